@@ -1,0 +1,314 @@
+"""Terminal cells: turning a rendered frame into characters and colours.
+
+A frame is ``color`` (H, W, 3) float32, linear and unclamped, and ``mask``
+(H, W) bool, True where a face covers the pixel. The functions here map it
+to :class:`Cells`, a grid of code points with foreground and background
+colours. No escape codes are produced here; see :mod:`termshade.output.ansi`.
+
+Glyph sets (sub-cell pixels per cell, see :func:`pixel_grid`):
+
+``ascii``
+    1 pixel per cell; the character comes from the luminance ramp.
+``half``
+    Upper half block ``▀``: fg = top pixel, bg = bottom pixel.
+``braille``
+    2x4 dots per cell (wire and cull modes); a dot is set where mask is True.
+
+Ramp mapping (ascii): ``Y = 0.2126 R + 0.7152 G + 0.0722 B`` of the clamped
+values, computed in float32; with a ramp of ``n`` characters the index is
+``min(floor(Y * n), n - 1)``, so ``[k/n, (k+1)/n)`` maps to ``ramp[k]`` and
+``Y = 1`` maps to the last character. Ramps run dark to light and contain no
+whitespace, so a covered pixel is never a space, even when black.
+
+8-bit colour: ``floor(255 * clamp(c, 0, 1) + 0.5)`` (round half up); NaN
+counts as 0.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+RAMP_10 = ".,:-=+*#%@"
+"""Default 10-step ramp, dark to light."""
+
+_BOURKE = "$@B%8&WM#*oahkbdpqwmZO0QLCJUYXzcvunxrjft/\\|()1{}[]?-_+~<>i!lI;:,\"^`'. "
+RAMP_70 = _BOURKE[::-1].lstrip()
+"""Long ramp: Paul Bourke's 70-level ramp (given light to dark, here reversed
+to dark to light) without its space, as a covered pixel never maps to a
+space; 69 characters."""
+
+UPPER_HALF = 0x2580   # ▀
+LOWER_HALF = 0x2584   # ▄
+FULL_BLOCK = 0x2588   # █
+BRAILLE_BASE = 0x2800
+SPACE = 0x20
+
+# Bit of each braille dot, indexed [row 0..3, col 0..1] within a cell.
+BRAILLE_BITS = np.array([[0x01, 0x08],
+                         [0x02, 0x10],
+                         [0x04, 0x20],
+                         [0x40, 0x80]], dtype=np.uint32)
+
+GLYPH_SETS = ("ascii", "half", "braille")
+
+
+@dataclass(frozen=True, eq=False)
+class Cells:
+    """A grid of terminal cells.
+
+    Attributes
+    ----------
+    chars : numpy.ndarray, shape (rows, cols), uint32
+        Unicode code points; each must be a single-width character.
+    fg : numpy.ndarray, shape (rows, cols, 3), uint8
+        Foreground RGB, meaningful where ``has_fg``.
+    bg : numpy.ndarray, shape (rows, cols, 3), uint8
+        Background RGB, meaningful where ``has_bg``.
+    has_fg : numpy.ndarray, shape (rows, cols), bool
+        False: the terminal's default foreground.
+    has_bg : numpy.ndarray, shape (rows, cols), bool
+        False: the terminal's default background.
+    """
+
+    chars: np.ndarray
+    fg: np.ndarray
+    bg: np.ndarray
+    has_fg: np.ndarray
+    has_bg: np.ndarray
+
+    def __post_init__(self) -> None:
+        rows, cols = np.shape(self.chars)
+        for name, shape in (("fg", (rows, cols, 3)), ("bg", (rows, cols, 3)),
+                            ("has_fg", (rows, cols)), ("has_bg", (rows, cols))):
+            if np.shape(getattr(self, name)) != shape:
+                raise ValueError(f"Cells.{name} has shape {np.shape(getattr(self, name))}, "
+                                 f"expected {shape}")
+        object.__setattr__(self, "chars", np.ascontiguousarray(self.chars, dtype=np.uint32))
+        object.__setattr__(self, "fg", np.ascontiguousarray(self.fg, dtype=np.uint8))
+        object.__setattr__(self, "bg", np.ascontiguousarray(self.bg, dtype=np.uint8))
+        object.__setattr__(self, "has_fg", np.ascontiguousarray(self.has_fg, dtype=bool))
+        object.__setattr__(self, "has_bg", np.ascontiguousarray(self.has_bg, dtype=bool))
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(rows, cols)."""
+        return self.chars.shape
+
+    @classmethod
+    def blank(cls, rows: int, cols: int) -> Cells:
+        """All spaces in default colours."""
+        return cls(np.full((rows, cols), SPACE, np.uint32),
+                   np.zeros((rows, cols, 3), np.uint8), np.zeros((rows, cols, 3), np.uint8),
+                   np.zeros((rows, cols), bool), np.zeros((rows, cols), bool))
+
+    def text(self) -> list[str]:
+        """The characters of each row as strings (no colour)."""
+        flat = self.chars.astype("<u4").tobytes().decode("utf-32-le")
+        cols = self.chars.shape[1]
+        return [flat[i:i + cols] for i in range(0, len(flat), cols)] if cols else [
+            "" for _ in range(self.chars.shape[0])]
+
+
+def pixel_grid(glyphs: str, cols: int, rows: int,
+               cell_aspect: float = 2.0) -> tuple[int, int, float]:
+    """Pixel resolution of a glyph set on a terminal of ``cols`` x ``rows`` cells.
+
+    Parameters
+    ----------
+    glyphs : {"ascii", "half", "braille"}
+    cols, rows : int
+        Terminal size in cells.
+    cell_aspect : float
+        Displayed cell height / width.
+
+    Returns
+    -------
+    (width_px, height_px, pixel_aspect) : tuple[int, int, float]
+        ``pixel_aspect`` is displayed pixel height / width; the renderer
+        corrects its projection with it so that a sphere is round.
+    """
+    if glyphs == "ascii":
+        return cols, rows, float(cell_aspect)
+    if glyphs == "half":
+        return cols, 2 * rows, cell_aspect / 2.0
+    if glyphs == "braille":
+        return 2 * cols, 4 * rows, cell_aspect / 2.0
+    raise ValueError(f"unknown glyph set {glyphs!r}; expected one of {GLYPH_SETS}")
+
+
+def to_rgb8(color: np.ndarray) -> np.ndarray:
+    """Clamp linear colour to [0, 1] and convert to 8 bit.
+
+    Parameters
+    ----------
+    color : numpy.ndarray, shape (..., 3), float
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3), uint8
+        ``floor(255 * clamp(c) + 0.5)``; NaN gives 0.
+    """
+    c = np.clip(np.asarray(color, dtype=np.float32), 0.0, 1.0)
+    c = np.nan_to_num(c, copy=False, nan=0.0)
+    c *= 255.0
+    c += 0.5
+    return c.astype(np.uint8)
+
+
+def luminance(color: np.ndarray) -> np.ndarray:
+    """Relative luminance ``0.2126 R + 0.7152 G + 0.0722 B`` of clamped values.
+
+    Parameters
+    ----------
+    color : numpy.ndarray, shape (..., 3), float
+
+    Returns
+    -------
+    numpy.ndarray, shape (...), float32, in [0, 1]
+    """
+    c = np.nan_to_num(np.clip(np.asarray(color, dtype=np.float32), 0.0, 1.0), nan=0.0)
+    y = (np.float32(0.2126) * c[..., 0] + np.float32(0.7152) * c[..., 1]
+         + np.float32(0.0722) * c[..., 2])
+    return np.clip(y, 0.0, 1.0)
+
+
+def ramp_indices(y: np.ndarray, n: int) -> np.ndarray:
+    """Ramp index ``min(floor(y * n), n - 1)`` of luminance values.
+
+    Parameters
+    ----------
+    y : numpy.ndarray, float, in [0, 1]
+    n : int
+        Ramp length, >= 1.
+
+    Returns
+    -------
+    numpy.ndarray, same shape, int64, in 0..n-1
+    """
+    idx = np.floor(np.asarray(y, dtype=np.float32) * np.float32(n)).astype(np.int64)
+    return np.clip(idx, 0, n - 1)
+
+
+def _check_frame(color: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    color = np.asarray(color)
+    mask = np.asarray(mask, dtype=bool)
+    if color.ndim != 3 or color.shape[2] != 3 or mask.shape != color.shape[:2]:
+        raise ValueError(f"expected color (H, W, 3) and mask (H, W), got "
+                         f"{color.shape} and {mask.shape}")
+    return color, mask
+
+
+def _ramp_codes(ramp: str) -> np.ndarray:
+    if not ramp or any(ch.isspace() for ch in ramp):
+        raise ValueError("a ramp must be non-empty and contain no whitespace")
+    return np.array([ord(ch) for ch in ramp], dtype=np.uint32)
+
+
+def cells_ascii(color: np.ndarray, mask: np.ndarray, ramp: str = RAMP_10,
+                use_color: bool = True) -> Cells:
+    """One pixel per cell: a ramp character by luminance, coloured by the pixel.
+
+    Parameters
+    ----------
+    color : numpy.ndarray, shape (rows, cols, 3), float32
+        Linear, unclamped.
+    mask : numpy.ndarray, shape (rows, cols), bool
+        True where a face covers the pixel; False cells are default spaces.
+    ramp : str
+        Characters from dark to light, no whitespace.
+    use_color : bool
+        False: characters only, default colours everywhere.
+
+    Returns
+    -------
+    Cells
+    """
+    color, mask = _check_frame(color, mask)
+    codes = _ramp_codes(ramp)
+    chars = np.where(mask, codes[ramp_indices(luminance(color), len(codes))],
+                     np.uint32(SPACE)).astype(np.uint32)
+    rows, cols = mask.shape
+    has_fg = mask.copy() if use_color else np.zeros((rows, cols), bool)
+    fg = to_rgb8(color) if use_color else np.zeros((rows, cols, 3), np.uint8)
+    return Cells(chars, fg, np.zeros((rows, cols, 3), np.uint8), has_fg,
+                 np.zeros((rows, cols), bool))
+
+
+def cells_half(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -> Cells:
+    """Two vertical pixels per cell with half blocks.
+
+    Per cell (top covered, bottom covered): both: ``▀`` fg = top, bg = bottom;
+    top only: ``▀`` fg = top, default bg; bottom only: ``▄`` fg = bottom,
+    default bg; neither: a default space. Without colour the shape alone is
+    drawn: ``█``, ``▀``, ``▄`` or space.
+
+    Parameters
+    ----------
+    color : numpy.ndarray, shape (2 * rows, cols, 3), float32
+        Linear, unclamped.
+    mask : numpy.ndarray, shape (2 * rows, cols), bool
+    use_color : bool
+
+    Returns
+    -------
+    Cells, shape (rows, cols)
+    """
+    color, mask = _check_frame(color, mask)
+    if mask.shape[0] % 2:
+        raise ValueError(f"half blocks need an even pixel height, got {mask.shape[0]}")
+    top_m, bot_m = mask[0::2], mask[1::2]
+    rows, cols = top_m.shape
+    only_bot = bot_m & ~top_m
+    if not use_color:
+        chars = np.where(top_m, np.where(bot_m, FULL_BLOCK, UPPER_HALF),
+                         np.where(bot_m, LOWER_HALF, SPACE)).astype(np.uint32)
+        z3, z = np.zeros((rows, cols, 3), np.uint8), np.zeros((rows, cols), bool)
+        return Cells(chars, z3, z3.copy(), z, z.copy())
+    chars = np.where(top_m, UPPER_HALF, np.where(bot_m, LOWER_HALF, SPACE)).astype(np.uint32)
+    rgb = to_rgb8(color)
+    top, bot = rgb[0::2], rgb[1::2]
+    fg = np.where(only_bot[..., None], bot, top)
+    bg = np.ascontiguousarray(bot)
+    return Cells(chars, fg, bg, top_m | bot_m, top_m & bot_m)
+
+
+def cells_braille(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -> Cells:
+    """2x4 braille dots per cell; a dot is set where ``mask`` is True.
+
+    The cell's fg is the mean of the clamped colours of its set dots
+    (then converted to 8 bit); the bg is the default. A cell without dots
+    is a default space (not the blank braille pattern U+2800).
+
+    Parameters
+    ----------
+    color : numpy.ndarray, shape (4 * rows, 2 * cols, 3), float32
+        Linear, unclamped.
+    mask : numpy.ndarray, shape (4 * rows, 2 * cols), bool
+    use_color : bool
+
+    Returns
+    -------
+    Cells, shape (rows, cols)
+    """
+    color, mask = _check_frame(color, mask)
+    h, w = mask.shape
+    if h % 4 or w % 2:
+        raise ValueError(f"braille needs a pixel size that is a multiple of 4x2, got {h}x{w}")
+    rows, cols = h // 4, w // 2
+    m = mask.reshape(rows, 4, cols, 2)
+    bits = (m * BRAILLE_BITS[None, :, None, :]).sum(axis=(1, 3), dtype=np.uint32)
+    any_dot = bits > 0
+    chars = np.where(any_dot, BRAILLE_BASE + bits, SPACE).astype(np.uint32)
+    if not use_color:
+        z3, z = np.zeros((rows, cols, 3), np.uint8), np.zeros((rows, cols), bool)
+        return Cells(chars, z3, z3.copy(), z, z.copy())
+    c = np.nan_to_num(np.clip(color.astype(np.float32), 0.0, 1.0), nan=0.0)
+    c = c.reshape(rows, 4, cols, 2, 3) * m[..., None]
+    total = c.sum(axis=(1, 3))
+    count = m.sum(axis=(1, 3))
+    mean = total / np.maximum(count, 1)[..., None]
+    fg = to_rgb8(mean)
+    return Cells(chars, fg, np.zeros((rows, cols, 3), np.uint8), any_dot,
+                 np.zeros((rows, cols), bool))
