@@ -54,8 +54,8 @@ _UNKNOWN = -2          # cursor column: unknown position
 
 _KIND_NONE, _KIND_16, _KIND_256, _KIND_TRUE = 0, 1, 2, 3
 
-# Decimal digits of 0..255 (right-aligned in 3 bytes) and their lengths.
-_DIGITS = np.array([[ord(ch) for ch in f"{i:>3}"] for i in range(256)], dtype=np.uint8)
+# Decimal digits of 0..255 (left-aligned in 3 bytes, padded) and their lengths.
+_DIGITS = np.array([[ord(ch) for ch in f"{i:<3}"] for i in range(256)], dtype=np.uint8)
 _NDIGITS = np.array([len(str(i)) for i in range(256)], dtype=np.int64)
 
 _BYTES_PER_CELL = 64   # CUP (<= 14) + SGR (<= 38) + UTF-8 (<= 4), rounded up
@@ -77,6 +77,16 @@ def _depth_kind(depth: int | str) -> int:
     return {0: _KIND_NONE, 16: _KIND_16, 256: _KIND_256, TRUECOLOR: _KIND_TRUE}[d]
 
 
+@njit(cache=True)
+def _pack_kernel(rgb, present, out):
+    """0xRRGGBB of each (N, 3) row where present, else -1."""
+    for i in range(out.size):
+        if present[i]:
+            out[i] = (np.int32(rgb[i, 0]) << 16) | (np.int32(rgb[i, 1]) << 8) | rgb[i, 2]
+        else:
+            out[i] = -1
+
+
 def style_codes(rgb: np.ndarray, present: np.ndarray, kind: int) -> np.ndarray:
     """Per-cell colour code at a depth: what the kernel writes.
 
@@ -96,29 +106,21 @@ def style_codes(rgb: np.ndarray, present: np.ndarray, kind: int) -> np.ndarray:
     if kind == _KIND_NONE:
         return np.full(present.shape, _DEFAULT, np.int32)
     if kind == _KIND_TRUE:
-        r = rgb.astype(np.int32)
-        code = (r[..., 0] << 16) | (r[..., 1] << 8) | r[..., 2]
-    elif kind == _KIND_256:
-        code = rgb_to_256(rgb).astype(np.int32)
-    else:
-        code = rgb_to_16(rgb).astype(np.int32)
-    return np.where(present, code, np.int32(_DEFAULT)).astype(np.int32)
-
-
-@njit(cache=True, inline="always")
-def _put_byte(buf, n, b):
-    buf[n] = b
-    return n + 1
+        out = np.empty(present.shape, np.int32)
+        _pack_kernel(np.ascontiguousarray(rgb, np.uint8).reshape(-1, 3),
+                     np.ascontiguousarray(present, bool).reshape(-1), out.reshape(-1))
+        return out
+    code = rgb_to_256(rgb) if kind == _KIND_256 else rgb_to_16(rgb)
+    return np.where(present, code.astype(np.int32), np.int32(_DEFAULT))
 
 
 @njit(cache=True, inline="always")
 def _put_u8(buf, n, v, digits, ndigits):
-    """Decimal of 0..255."""
-    k = ndigits[v]
-    for j in range(3 - k, 3):
-        buf[n] = digits[v, j]
-        n += 1
-    return n
+    """Decimal of 0..255: write 3 bytes, keep as many as there are digits."""
+    buf[n] = digits[v, 0]
+    buf[n + 1] = digits[v, 1]
+    buf[n + 2] = digits[v, 2]
+    return n + ndigits[v]
 
 
 @njit(cache=True)
@@ -163,7 +165,7 @@ def _put_utf8(buf, n, cp):
     return n + 4
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _put_color(buf, n, code, is_bg, kind, digits, ndigits):
     """One SGR colour part (without separators), e.g. ``38;2;1;2;3`` or ``49``."""
     if code < 0:

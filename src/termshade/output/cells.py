@@ -29,6 +29,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 RAMP_10 = ".,:-=+*#%@"
 """Default 10-step ramp, dark to light."""
@@ -138,6 +139,22 @@ def pixel_grid(glyphs: str, cols: int, rows: int,
     raise ValueError(f"unknown glyph set {glyphs!r}; expected one of {GLYPH_SETS}")
 
 
+@njit(cache=True, inline="always")
+def _byte(v):
+    """floor(255 * clamp(v, 0, 1) + 0.5); NaN gives 0."""
+    if not v > 0.0:
+        return np.uint8(0)
+    if v >= 1.0:
+        return np.uint8(255)
+    return np.uint8(np.int32(v * np.float32(255.0) + np.float32(0.5)))
+
+
+@njit(cache=True)
+def _rgb8_kernel(flat, out):
+    for i in range(flat.size):
+        out[i] = _byte(flat[i])
+
+
 def to_rgb8(color: np.ndarray) -> np.ndarray:
     """Clamp linear colour to [0, 1] and convert to 8 bit.
 
@@ -148,13 +165,12 @@ def to_rgb8(color: np.ndarray) -> np.ndarray:
     Returns
     -------
     numpy.ndarray, shape (..., 3), uint8
-        ``floor(255 * clamp(c) + 0.5)``; NaN gives 0.
+        ``floor(255 * clamp(c) + 0.5)`` computed in float32; NaN gives 0.
     """
-    c = np.clip(np.asarray(color, dtype=np.float32), 0.0, 1.0)
-    c = np.nan_to_num(c, copy=False, nan=0.0)
-    c *= 255.0
-    c += 0.5
-    return c.astype(np.uint8)
+    c = np.ascontiguousarray(color, dtype=np.float32)
+    out = np.empty(c.shape, dtype=np.uint8)
+    _rgb8_kernel(c.reshape(-1), out.reshape(-1))
+    return out
 
 
 def luminance(color: np.ndarray) -> np.ndarray:
@@ -236,13 +252,36 @@ def cells_ascii(color: np.ndarray, mask: np.ndarray, ramp: str = RAMP_10,
                  np.zeros((rows, cols), bool))
 
 
+@njit(cache=True)
+def _half_kernel(color, mask, use_color, chars, fg, bg, has_fg, has_bg):
+    """Fill the cell arrays of :func:`cells_half` (one pass over the pixels)."""
+    rows, cols = chars.shape
+    for r in range(rows):
+        for c in range(cols):
+            t = mask[2 * r, c]
+            b = mask[2 * r + 1, c]
+            has_fg[r, c] = use_color and (t or b)
+            has_bg[r, c] = use_color and t and b
+            if not use_color:
+                chars[r, c] = (FULL_BLOCK if b else UPPER_HALF) if t else (
+                    LOWER_HALF if b else SPACE)
+                continue
+            chars[r, c] = UPPER_HALF if t else (LOWER_HALF if b else SPACE)
+            for k in range(3):
+                top = _byte(color[2 * r, c, k])
+                bot = _byte(color[2 * r + 1, c, k])
+                fg[r, c, k] = top if t else bot
+                bg[r, c, k] = bot
+
+
 def cells_half(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -> Cells:
     """Two vertical pixels per cell with half blocks.
 
     Per cell (top covered, bottom covered): both: ``▀`` fg = top, bg = bottom;
     top only: ``▀`` fg = top, default bg; bottom only: ``▄`` fg = bottom,
     default bg; neither: a default space. Without colour the shape alone is
-    drawn: ``█``, ``▀``, ``▄`` or space.
+    drawn: ``█``, ``▀``, ``▄`` or space. The rgb arrays hold the pixel
+    colours even where the has_ flags are False.
 
     Parameters
     ----------
@@ -258,20 +297,15 @@ def cells_half(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -> C
     color, mask = _check_frame(color, mask)
     if mask.shape[0] % 2:
         raise ValueError(f"half blocks need an even pixel height, got {mask.shape[0]}")
-    top_m, bot_m = mask[0::2], mask[1::2]
-    rows, cols = top_m.shape
-    only_bot = bot_m & ~top_m
-    if not use_color:
-        chars = np.where(top_m, np.where(bot_m, FULL_BLOCK, UPPER_HALF),
-                         np.where(bot_m, LOWER_HALF, SPACE)).astype(np.uint32)
-        z3, z = np.zeros((rows, cols, 3), np.uint8), np.zeros((rows, cols), bool)
-        return Cells(chars, z3, z3.copy(), z, z.copy())
-    chars = np.where(top_m, UPPER_HALF, np.where(bot_m, LOWER_HALF, SPACE)).astype(np.uint32)
-    rgb = to_rgb8(color)
-    top, bot = rgb[0::2], rgb[1::2]
-    fg = np.where(only_bot[..., None], bot, top)
-    bg = np.ascontiguousarray(bot)
-    return Cells(chars, fg, bg, top_m | bot_m, top_m & bot_m)
+    rows, cols = mask.shape[0] // 2, mask.shape[1]
+    chars = np.empty((rows, cols), np.uint32)
+    fg = np.zeros((rows, cols, 3), np.uint8)
+    bg = np.zeros((rows, cols, 3), np.uint8)
+    has_fg = np.empty((rows, cols), bool)
+    has_bg = np.empty((rows, cols), bool)
+    _half_kernel(np.ascontiguousarray(color, dtype=np.float32), np.ascontiguousarray(mask),
+                 bool(use_color), chars, fg, bg, has_fg, has_bg)
+    return Cells(chars, fg, bg, has_fg, has_bg)
 
 
 def cells_braille(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -> Cells:

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+from numba import njit
 
 TRUECOLOR = 16777216
 """Depth value for 24-bit colour."""
@@ -63,9 +64,50 @@ def _nearest_cube_lut() -> np.ndarray:
 _CUBE_LUT = _nearest_cube_lut()
 
 
-def _sq_dist(rgb: np.ndarray, r: np.ndarray, g: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Squared RGB distance between ``rgb`` (..., 3) int32 and channel arrays (...)."""
-    return (rgb[..., 0] - r) ** 2 + (rgb[..., 1] - g) ** 2 + (rgb[..., 2] - b) ** 2
+@njit(cache=True)
+def _to_256_kernel(rgb, cube_lut, cube_levels, out):
+    """Nearest 256-colour index of each row of ``rgb`` (N, 3) int32."""
+    for i in range(rgb.shape[0]):
+        r, g, b = rgb[i, 0], rgb[i, 1], rgb[i, 2]
+        ir, ig, ib = cube_lut[r], cube_lut[g], cube_lut[b]
+        dr = r - cube_levels[ir]
+        dg = g - cube_levels[ig]
+        db = b - cube_levels[ib]
+        d_cube = dr * dr + dg * dg + db * db
+        # The nearest grey level to a colour is the one nearest to its mean:
+        # k = round((mean - 8) / 10) = floor((sum - 24 + 15) / 30), clamped.
+        k = (r + g + b - 9) // 30
+        k = min(max(k, 0), 23)
+        v = 8 + 10 * k
+        d_grey = (r - v) * (r - v) + (g - v) * (g - v) + (b - v) * (b - v)
+        if d_grey < d_cube:
+            out[i] = 232 + k
+        else:
+            out[i] = 16 + 36 * ir + 6 * ig + ib
+
+
+@njit(cache=True)
+def _to_16_kernel(rgb, palette, out):
+    """Nearest of ``palette`` (16, 3) for each row of ``rgb`` (N, 3) int32."""
+    for i in range(rgb.shape[0]):
+        best = 0
+        best_d = 1 << 30
+        for j in range(palette.shape[0]):
+            dr = rgb[i, 0] - palette[j, 0]
+            dg = rgb[i, 1] - palette[j, 1]
+            db = rgb[i, 2] - palette[j, 2]
+            d = dr * dr + dg * dg + db * db
+            if d < best_d:
+                best_d = d
+                best = j
+        out[i] = best
+
+
+def _as_rows(rgb: np.ndarray) -> np.ndarray:
+    rgb = np.asarray(rgb)
+    if rgb.shape[-1:] != (3,):
+        raise ValueError(f"expected an (..., 3) array, got shape {rgb.shape}")
+    return np.ascontiguousarray(rgb.reshape(-1, 3), dtype=np.int32)
 
 
 def rgb_to_256(rgb: np.ndarray) -> np.ndarray:
@@ -73,8 +115,8 @@ def rgb_to_256(rgb: np.ndarray) -> np.ndarray:
 
     Only the colour cube (16..231) and the grey ramp (232..255) are
     candidates; 0..15 are left out because terminals theme them. The nearer
-    of the nearest cube colour and the nearest grey wins (squared RGB
-    distance); a tie goes to the cube.
+    of the nearest cube colour (per-channel nearest level) and the nearest
+    grey wins (squared RGB distance); a tie goes to the cube.
 
     Parameters
     ----------
@@ -85,17 +127,10 @@ def rgb_to_256(rgb: np.ndarray) -> np.ndarray:
     numpy.ndarray, shape (...), uint8
         Indices in 16..255.
     """
-    rgb = np.asarray(rgb).astype(np.int32)
-    ci = _CUBE_LUT[rgb]                               # (..., 3) level index per channel
-    cube_rgb = CUBE_LEVELS[ci]
-    cube_idx = 16 + 36 * ci[..., 0] + 6 * ci[..., 1] + ci[..., 2]
-    # The nearest grey level to a colour is the level nearest to its mean.
-    total = rgb.sum(axis=-1)
-    k = np.clip(np.floor((total / 3.0 - 8.0) / 10.0 + 0.5), 0, 23).astype(np.int32)
-    grey = GREY_LEVELS[k]
-    d_cube = _sq_dist(rgb, cube_rgb[..., 0], cube_rgb[..., 1], cube_rgb[..., 2])
-    d_grey = _sq_dist(rgb, grey, grey, grey)
-    return np.where(d_grey < d_cube, 232 + k, cube_idx).astype(np.uint8)
+    rows = _as_rows(rgb)
+    out = np.empty(rows.shape[0], dtype=np.uint8)
+    _to_256_kernel(rows, _CUBE_LUT, CUBE_LEVELS, out)
+    return out.reshape(np.shape(rgb)[:-1])
 
 
 def rgb_to_16(rgb: np.ndarray) -> np.ndarray:
@@ -112,16 +147,10 @@ def rgb_to_16(rgb: np.ndarray) -> np.ndarray:
     numpy.ndarray, shape (...), uint8
         Indices in 0..15.
     """
-    rgb = np.asarray(rgb).astype(np.int32)
-    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
-    best = np.zeros(r.shape, dtype=np.uint8)
-    best_d = _sq_dist(XTERM16[0], r, g, b)
-    for i in range(1, 16):
-        d = _sq_dist(XTERM16[i], r, g, b)
-        closer = d < best_d
-        best[closer] = i
-        best_d = np.where(closer, d, best_d)
-    return best
+    rows = _as_rows(rgb)
+    out = np.empty(rows.shape[0], dtype=np.uint8)
+    _to_16_kernel(rows, XTERM16, out)
+    return out.reshape(np.shape(rgb)[:-1])
 
 
 @dataclass(frozen=True)
