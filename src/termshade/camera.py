@@ -1,0 +1,80 @@
+"""Camera matrices: look-at view and the projection to clip space.
+
+Coordinate spaces: world (right-handed, y up) -> view (camera at the origin,
+looking down -z, y up) -> clip (x, y scaled so the image spans [-w, w]) ->
+screen (pixels, origin top left, y down).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from termshade.errors import SceneError
+from termshade.scene import Camera
+
+
+def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
+    """The world-to-view matrix of a camera at ``eye`` looking at ``target``.
+
+    Returns
+    -------
+    ndarray, shape (4, 4), float64
+        Rigid transform; the camera looks down -z in view space.
+    """
+    eye, target, up = (np.asarray(a, dtype=np.float64) for a in (eye, target, up))
+    forward = target - eye
+    if not np.linalg.norm(forward) > 0:
+        raise SceneError("camera.target: equals camera.position")
+    w = -forward / np.linalg.norm(forward)
+    u = np.cross(up, w)
+    if not np.linalg.norm(u) > 1e-12 * np.linalg.norm(up):
+        raise SceneError("camera.up: parallel to the viewing direction")
+    u /= np.linalg.norm(u)
+    v = np.cross(w, u)
+    m = np.eye(4)
+    m[0, :3], m[1, :3], m[2, :3] = u, v, w
+    m[:3, 3] = -m[:3, :3] @ eye
+    return m
+
+
+@dataclass(frozen=True)
+class Projection:
+    """Projection parameters for the kernels.
+
+    Perspective: ``x_clip = sx * x_view``, ``y_clip = sy * y_view``,
+    ``w = -z_view``. Orthographic: same scales, ``w = 1``. In both, the
+    eye depth ``d = -z_view`` is kept for depth testing and near clipping.
+    """
+
+    perspective: bool
+    sx: float
+    sy: float
+    near: float
+    far: float
+
+
+def projection(camera: Camera, width: int, height: int, pixel_aspect: float = 1.0) -> Projection:
+    """Projection for an image of ``width`` x ``height`` pixels.
+
+    Parameters
+    ----------
+    pixel_aspect : float
+        Displayed height / width of one pixel (2.0 for a terminal cell), so
+        that the picture is undistorted on the display.
+    """
+    display_aspect = (width * 1.0) / (height * pixel_aspect)
+    if camera.projection == "perspective":
+        sy = 1.0 / math.tan(math.radians(camera.fov) / 2.0)
+    else:
+        sy = 2.0 / camera.height
+    return Projection(camera.projection == "perspective", sy / display_aspect, sy,
+                      float(camera.near), float(camera.far))
+
+
+def view_direction(camera: Camera) -> np.ndarray:
+    """Unit viewing direction w (from eye to target), shape (3,)."""
+    d = np.subtract(camera.target, camera.position, dtype=np.float64)
+    return d / np.linalg.norm(d)

@@ -1,0 +1,161 @@
+"""What is evaluated: the illumination equation of spec section 2.
+
+For one surface point ``p`` with unit normal ``n`` and one material, the
+intensity of channel j is
+
+    I_j = I_a,j rho_j  +  sum over lights  I_Q,j (rho_j max(q.n, 0) + rho_s S)
+
+with ``rho_j = k c_j``, ``S = max(r.v, 0)^f`` (Phong) or ``max(n.h, 0)^f``
+(Blinn), and ``S = 0`` where ``q.n <= 0``. This module only knows the
+formula; :mod:`termshade.shading` decides where it is evaluated.
+
+All vectors passed to the kernels must be in one common space. The renderer
+uses the model's object space: the model matrix is a similarity transform
+(rotation, uniform scale, translation), which preserves every angle, so
+``q.n``, ``r.v`` and ``n.h`` are the same as in world space.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+SPEC_NONE, SPEC_PHONG, SPEC_BLINN = 0, 1, 2
+LIGHT_POINT, LIGHT_DIRECTIONAL = 0, 1
+
+
+@dataclass(frozen=True, eq=False)
+class LightArrays:
+    """Lights and viewer packed for the kernels, all in one space.
+
+    Attributes
+    ----------
+    kind : ndarray, shape (L,), int64
+        LIGHT_POINT or LIGHT_DIRECTIONAL.
+    vec : ndarray, shape (L, 3), float64
+        Position of a point light, or the unit vector q towards a
+        directional light (``q = -normalize(direction)``).
+    color : ndarray, shape (L, 3), float64
+        I_Q per channel.
+    ambient : ndarray, shape (3,), float64
+        I_a, already zero when the ambient term is switched off.
+    perspective : bool
+        True: v points to ``eye``; False: v is the constant ``view``.
+    eye : ndarray, shape (3,), float64
+        Camera position (perspective).
+    view : ndarray, shape (3,), float64
+        Unit vector towards the viewer (orthographic: ``-normalize(w)``).
+    diffuse : bool
+        Whether the diffuse term is included.
+    specular : int
+        SPEC_NONE, SPEC_PHONG or SPEC_BLINN.
+    """
+
+    kind: np.ndarray
+    vec: np.ndarray
+    color: np.ndarray
+    ambient: np.ndarray
+    perspective: bool
+    eye: np.ndarray
+    view: np.ndarray
+    diffuse: bool
+    specular: int
+
+
+@njit(cache=True, inline="always")
+def _unit(x: float, y: float, z: float) -> tuple[float, float, float]:
+    length = math.sqrt(x * x + y * y + z * z)
+    if length > 0.0:
+        return x / length, y / length, z / length
+    return 0.0, 0.0, 0.0
+
+
+@njit(cache=True)
+def light_terms(p, n, rho, rho_s, f, kind, vec, color, ambient, perspective, eye, view,
+                diffuse, specular):
+    """The three terms of the equation at one point.
+
+    Parameters
+    ----------
+    p, n : ndarray, shape (3,), float64
+        Surface point and its unit normal (a zero normal gets ambient only).
+    rho : ndarray, shape (3,), float64
+        rho_a = rho_d = k * c.
+    rho_s, f : float
+        Specular coefficient and exponent.
+    kind, vec, color, ambient, perspective, eye, view, diffuse, specular
+        As in :class:`LightArrays`.
+
+    Returns
+    -------
+    ndarray, shape (3, 3), float64
+        Rows: ambient, diffuse, specular; columns: R, G, B. Unclamped.
+    """
+    out = np.zeros((3, 3))
+    accumulate_terms(p[0], p[1], p[2], n[0], n[1], n[2], rho[0], rho[1], rho[2], rho_s, f,
+                     kind, vec, color, ambient, perspective, eye, view, diffuse, specular, out)
+    return out
+
+
+@njit(cache=True)
+def accumulate_terms(px, py, pz, nx, ny, nz, r0, r1, r2, rho_s, f, kind, vec, color, ambient,
+                     perspective, eye, view, diffuse, specular, out):
+    """Add the ambient, diffuse and specular terms at one point into ``out`` (3, 3)."""
+    out[0, 0] += ambient[0] * r0
+    out[0, 1] += ambient[1] * r1
+    out[0, 2] += ambient[2] * r2
+    if perspective:
+        vx, vy, vz = _unit(eye[0] - px, eye[1] - py, eye[2] - pz)
+    else:
+        vx, vy, vz = view[0], view[1], view[2]
+    for i in range(kind.shape[0]):
+        if kind[i] == LIGHT_POINT:
+            qx, qy, qz = _unit(vec[i, 0] - px, vec[i, 1] - py, vec[i, 2] - pz)
+        else:
+            qx, qy, qz = vec[i, 0], vec[i, 1], vec[i, 2]
+        qn = qx * nx + qy * ny + qz * nz
+        if qn <= 0.0:
+            continue  # turned away: no diffuse and no highlight
+        if diffuse:
+            out[1, 0] += color[i, 0] * r0 * qn
+            out[1, 1] += color[i, 1] * r1 * qn
+            out[1, 2] += color[i, 2] * r2 * qn
+        s = 0.0
+        if specular == SPEC_PHONG:
+            rx, ry, rz = 2.0 * qn * nx - qx, 2.0 * qn * ny - qy, 2.0 * qn * nz - qz
+            s = max(rx * vx + ry * vy + rz * vz, 0.0) ** f
+        elif specular == SPEC_BLINN:
+            hx, hy, hz = qx + vx, qy + vy, qz + vz
+            hl = math.sqrt(hx * hx + hy * hy + hz * hz)
+            if hl > 0.0:  # q + v = 0: no highlight
+                s = max((hx * nx + hy * ny + hz * nz) / hl, 0.0) ** f
+        if s > 0.0:
+            out[2, 0] += color[i, 0] * rho_s * s
+            out[2, 1] += color[i, 1] * rho_s * s
+            out[2, 2] += color[i, 2] * rho_s * s
+
+
+def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float, f: float,
+               lights: LightArrays) -> np.ndarray:
+    """Ambient, diffuse and specular terms at one point, from Python.
+
+    Parameters
+    ----------
+    p, n : array_like, shape (3,)
+        Point and unit normal, in the space of ``lights``.
+    rho : array_like, shape (3,)
+        k * c.
+
+    Returns
+    -------
+    ndarray, shape (3, 3), float64
+        Rows ambient, diffuse, specular; columns R, G, B. Their column sums
+        are the unclamped intensities I_j.
+    """
+    a = lights
+    return light_terms(np.asarray(p, np.float64), np.asarray(n, np.float64),
+                       np.asarray(rho, np.float64), float(rho_s), float(f), a.kind, a.vec,
+                       a.color, a.ambient, a.perspective, a.eye, a.view, a.diffuse, a.specular)

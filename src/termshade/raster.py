@@ -1,0 +1,345 @@
+"""Rasterisation: triangles into a visibility buffer, and lines.
+
+Spaces: vertices arrive in object space with the model-view matrix; the
+kernels transform them to view space (camera at the origin looking down -z),
+then to clip space ``(x_c, y_c, w)`` and eye depth ``d = -z_view``, then to
+screen pixels (origin top left, y down).
+
+Triangle rules (spec sections 5 and 6):
+
+- back faces are culled with the lighting test, viewer in place of light:
+  ``(e - P) . n' <= 0`` (perspective) or ``-w . n' <= 0`` (orthographic);
+- triangles crossing the near plane ``d = near`` (or a guard band far outside
+  the image) are clipped in clip space, never dropped;
+- vertex positions are snapped to 1/256 pixel and edge functions evaluated in
+  exact integer arithmetic at pixel centres; the top-left rule decides pixels
+  on an edge, so triangles sharing an edge cover each pixel once;
+- barycentric weights are perspective-correct and expressed on the original
+  (unclipped) triangle; the nearest fragment wins, the first on a tie.
+
+The output is a visibility buffer (face index, barycentrics, depth per
+pixel); :mod:`termshade.shading` turns it into colours.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+SUB = 256  # sub-pixel steps per pixel (8 bits)
+HALF = SUB // 2
+GUARD = float(1 << 21)  # pixels: larger screen coordinates are clipped away
+
+
+@njit(cache=True)
+def to_view(positions, mv):
+    """Object-space points to view space: ``mv[:3, :3] @ p + mv[:3, 3]``, (S, 3)."""
+    n = positions.shape[0]
+    out = np.empty((n, 3))
+    for i in range(n):
+        x, y, z = positions[i, 0], positions[i, 1], positions[i, 2]
+        for r in range(3):
+            out[i, r] = mv[r, 0] * x + mv[r, 1] * y + mv[r, 2] * z + mv[r, 3]
+    return out
+
+
+@njit(cache=True, inline="always")
+def _clip_coords(x, y, z, perspective, sx, sy):
+    """View-space point to (x_c, y_c, w, d)."""
+    d = -z
+    w = d if perspective else 1.0
+    return sx * x, sy * y, w, d
+
+
+@njit(cache=True, inline="always")
+def _fixed(v):
+    return np.int64(math.floor(v * SUB + 0.5))
+
+
+@njit(cache=True)
+def _is_back(view, i0, i1, i2, perspective):
+    """Back-facing test of spec section 5, in view space (the eye is the origin)."""
+    ax, ay, az = view[i0, 0], view[i0, 1], view[i0, 2]
+    ux, uy, uz = view[i1, 0] - ax, view[i1, 1] - ay, view[i1, 2] - az
+    vx, vy, vz = view[i2, 0] - ax, view[i2, 1] - ay, view[i2, 2] - az
+    nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+    if perspective:
+        return -(ax * nx + ay * ny + az * nz) <= 0.0
+    return nz <= 0.0
+
+
+@njit(cache=True)
+def _raster_tri(X, Y, IW, D, B, face, far, width, height, face_buf, bary_buf, depth_buf, counts):
+    """Fill one screen triangle into the visibility buffer.
+
+    X, Y : (3,) int64 fixed-point screen coordinates; IW : (3,) 1/w; D : (3,)
+    eye depth; B : (3, 3) barycentrics of these vertices on the original face.
+    """
+    x0, y0, x1, y1, x2, y2 = X[0], Y[0], X[1], Y[1], X[2], Y[2]
+    area = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0)
+    if area == 0:
+        return
+    c1, c2 = 1, 2
+    if area < 0:  # make the edge functions positive inside
+        x1, y1, x2, y2, c1, c2, area = x2, y2, x1, y1, 2, 1, -area
+    i_min = max(0, -((-(min(x0, x1, x2) - HALF)) // SUB))
+    i_max = min(width - 1, (max(x0, x1, x2) - HALF) // SUB)
+    j_min = max(0, -((-(min(y0, y1, y2) - HALF)) // SUB))
+    j_max = min(height - 1, (max(y0, y1, y2) - HALF) // SUB)
+    if i_min > i_max or j_min > j_max:
+        return
+    # edge k is opposite vertex k: e0 = E(v1, v2), e1 = E(v2, v0), e2 = E(v0, v1)
+    ax0, ay0, bx0, by0 = x1, y1, x2, y2
+    ax1, ay1, bx1, by1 = x2, y2, x0, y0
+    ax2, ay2, bx2, by2 = x0, y0, x1, y1
+    dx0, dy0 = bx0 - ax0, by0 - ay0
+    dx1, dy1 = bx1 - ax1, by1 - ay1
+    dx2, dy2 = bx2 - ax2, by2 - ay2
+    # top-left rule (y down, positive area): top edge dy == 0 and dx > 0, left edge dy < 0
+    bias0 = 0 if (dy0 < 0 or (dy0 == 0 and dx0 > 0)) else -1
+    bias1 = 0 if (dy1 < 0 or (dy1 == 0 and dx1 > 0)) else -1
+    bias2 = 0 if (dy2 < 0 or (dy2 == 0 and dx2 > 0)) else -1
+    px = i_min * SUB + HALF
+    py = j_min * SUB + HALF
+    r0 = dx0 * (py - ay0) - dy0 * (px - ax0)
+    r1 = dx1 * (py - ay1) - dy1 * (px - ax1)
+    r2 = dx2 * (py - ay2) - dy2 * (px - ax2)
+    inv_area = 1.0 / area
+    iw0, iw1, iw2 = IW[0], IW[c1], IW[c2]
+    d0, d1, d2 = D[0], D[c1], D[c2]
+    counting = counts.shape[0] > 0
+    for j in range(j_min, j_max + 1):
+        e0, e1, e2 = r0, r1, r2
+        for i in range(i_min, i_max + 1):
+            if (e0 + bias0) >= 0 and (e1 + bias1) >= 0 and (e2 + bias2) >= 0:
+                q0 = e0 * inv_area * iw0
+                q1 = e1 * inv_area * iw1
+                q2 = e2 * inv_area * iw2
+                s = q0 + q1 + q2
+                b0, b1, b2 = q0 / s, q1 / s, q2 / s
+                depth = b0 * d0 + b1 * d1 + b2 * d2
+                if depth <= far:
+                    if counting:
+                        counts[j, i] += 1
+                    if depth < depth_buf[j, i]:
+                        depth_buf[j, i] = depth
+                        face_buf[j, i] = face
+                        for k in range(3):
+                            bary_buf[j, i, k] = b0 * B[0, k] + b1 * B[c1, k] + b2 * B[c2, k]
+            e0 -= dy0 * SUB
+            e1 -= dy1 * SUB
+            e2 -= dy2 * SUB
+        r0 += dx0 * SUB
+        r1 += dx1 * SUB
+        r2 += dx2 * SUB
+
+
+@njit(cache=True)
+def _plane(poly, k, p, near, guard):
+    """Signed distance of polygon vertex k to clip plane p (>= 0 inside)."""
+    xc, yc, w, d = poly[k, 0], poly[k, 1], poly[k, 2], poly[k, 3]
+    if p == 0:
+        return d - near
+    if p == 1:
+        return guard * w - xc
+    if p == 2:
+        return guard * w + xc
+    if p == 3:
+        return guard * w - yc
+    return guard * w + yc
+
+
+@njit(cache=True)
+def _clip_polygon(poly, n, near, guard):
+    """Sutherland-Hodgman against the near plane and the guard band.
+
+    poly : (16, 7) rows (x_c, y_c, w, d, b0, b1, b2); returns (poly, n).
+    Intersections are computed from the inside vertex towards the outside
+    one, so an edge shared by two triangles is cut at the same point.
+    """
+    for p in range(5):
+        out = np.empty_like(poly)
+        m = 0
+        for k in range(n):
+            a, b = k, (k + 1) % n
+            da, db = _plane(poly, a, p, near, guard), _plane(poly, b, p, near, guard)
+            if da >= 0.0:
+                out[m] = poly[a]
+                m += 1
+            if (da >= 0.0) != (db >= 0.0):
+                ins, outs, di, do = (a, b, da, db) if da >= 0.0 else (b, a, db, da)
+                t = di / (di - do)
+                out[m] = poly[ins] + t * (poly[outs] - poly[ins])
+                m += 1
+        poly, n = out, m
+        if n < 3:
+            return poly, 0
+    return poly, n
+
+
+@njit(cache=True)
+def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, cull,
+              face_buf, bary_buf, depth_buf, counts):
+    """Draw triangles into the visibility buffer.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (S, 3), float64
+        Object-space vertex positions.
+    triangles : ndarray, shape (F, 3), int64
+    valid : ndarray, shape (F,), bool
+        False for degenerate faces, which are skipped.
+    mv : ndarray, shape (4, 4), float64
+        Model-view matrix.
+    perspective : bool
+    sx, sy, near, far : float
+        Projection (see :class:`termshade.camera.Projection`).
+    cull : bool
+        Skip back-facing triangles.
+    face_buf : ndarray, shape (H, W), int32
+        In: -1; out: index of the visible face.
+    bary_buf : ndarray, shape (H, W, 3), float32
+        Out: perspective-correct barycentrics on that face.
+    depth_buf : ndarray, shape (H, W), float32
+        In: +inf; out: eye depth of the visible fragment.
+    counts : ndarray, shape (H, W) or (0, 0), int32
+        When not empty, counts every fragment written or not (for tests).
+    """
+    height, width = face_buf.shape
+    view = to_view(positions, mv)
+    nv = view.shape[0]
+    # screen position per vertex; flag vertices that need clipping
+    sxf = np.empty(nv, np.int64)
+    syf = np.empty(nv, np.int64)
+    iw = np.empty(nv)
+    dep = np.empty(nv)
+    needs_clip = np.zeros(nv, np.bool_)
+    gx = GUARD / max(width, height)
+    for i in range(nv):
+        xc, yc, w, d = _clip_coords(view[i, 0], view[i, 1], view[i, 2], perspective, sx, sy)
+        dep[i] = d
+        if d < near or abs(xc) > gx * w or abs(yc) > gx * w:
+            needs_clip[i] = True
+            continue
+        iw[i] = 1.0 / w
+        sxf[i] = _fixed((xc / w + 1.0) * 0.5 * width)
+        syf[i] = _fixed((1.0 - yc / w) * 0.5 * height)
+    X = np.empty(3, np.int64)
+    Y = np.empty(3, np.int64)
+    IW = np.empty(3)
+    D = np.empty(3)
+    eye3 = np.eye(3)
+    B = np.empty((3, 3))
+    poly = np.empty((16, 7))
+    for f in range(triangles.shape[0]):
+        if not valid[f]:
+            continue
+        i0, i1, i2 = triangles[f, 0], triangles[f, 1], triangles[f, 2]
+        if cull and _is_back(view, i0, i1, i2, perspective):
+            continue
+        if not (needs_clip[i0] or needs_clip[i1] or needs_clip[i2]):
+            if dep[i0] > far and dep[i1] > far and dep[i2] > far:
+                continue
+            for k in range(3):
+                v = triangles[f, k]
+                X[k], Y[k], IW[k], D[k] = sxf[v], syf[v], iw[v], dep[v]
+            _raster_tri(X, Y, IW, D, eye3, f, far, width, height,
+                        face_buf, bary_buf, depth_buf, counts)
+            continue
+        for k in range(3):
+            v = triangles[f, k]
+            xc, yc, w, d = _clip_coords(view[v, 0], view[v, 1], view[v, 2], perspective, sx, sy)
+            poly[k, 0], poly[k, 1], poly[k, 2], poly[k, 3] = xc, yc, w, d
+            poly[k, 4:7] = eye3[k]
+        clipped, n = _clip_polygon(poly, 3, near, gx)
+        for t in range(1, n - 1):
+            for k, c in enumerate((0, t, t + 1)):
+                xc, yc, w, d = clipped[c, 0], clipped[c, 1], clipped[c, 2], clipped[c, 3]
+                X[k] = _fixed((xc / w + 1.0) * 0.5 * width)
+                Y[k] = _fixed((1.0 - yc / w) * 0.5 * height)
+                IW[k], D[k] = 1.0 / w, d
+                B[k, 0], B[k, 1], B[k, 2] = clipped[c, 4], clipped[c, 5], clipped[c, 6]
+            _raster_tri(X, Y, IW, D, B, f, far, width, height,
+                        face_buf, bary_buf, depth_buf, counts)
+
+
+@njit(cache=True)
+def _clip_segment_near(a, b, near):
+    """Clip a view-space segment (rows x, y, z) to eye depth >= near; None when outside."""
+    da, db = -a[2] - near, -b[2] - near
+    if da < 0.0 and db < 0.0:
+        return False, a, b
+    if da < 0.0:
+        a = b + (db / (db - da)) * (a - b)
+    elif db < 0.0:
+        b = a + (da / (da - db)) * (b - a)
+    return True, a, b
+
+
+@njit(cache=True)
+def _draw_segment(a, b, perspective, sx, sy, far, face, face_buf, depth_buf):
+    """DDA line between two view-space points already clipped to the near plane."""
+    height, width = face_buf.shape
+    ax, ay, wa, da = _clip_coords(a[0], a[1], a[2], perspective, sx, sy)
+    bx, by, wb, db = _clip_coords(b[0], b[1], b[2], perspective, sx, sy)
+    x0, y0 = (ax / wa + 1.0) * 0.5 * width, (1.0 - ay / wa) * 0.5 * height
+    x1, y1 = (bx / wb + 1.0) * 0.5 * width, (1.0 - by / wb) * 0.5 * height
+    # Liang-Barsky against the image rectangle, parameter t along a -> b
+    t0, t1 = 0.0, 1.0
+    ddx, ddy = x1 - x0, y1 - y0
+    for p, q in ((-ddx, x0), (ddx, width - x0), (-ddy, y0), (ddy, height - y0)):
+        if p == 0.0:
+            if q < 0.0:
+                return
+        else:
+            t = q / p
+            if p < 0.0:
+                t0 = max(t0, t)
+            else:
+                t1 = min(t1, t)
+    if t0 > t1:
+        return
+    steps = int(max(abs(ddx), abs(ddy)) * (t1 - t0)) + 1
+    ida, idb = 1.0 / da, 1.0 / db
+    for s in range(steps + 1):
+        t = t0 + (t1 - t0) * s / steps
+        i = int(math.floor(x0 + t * ddx))
+        j = int(math.floor(y0 + t * ddy))
+        if i < 0 or j < 0 or i >= width or j >= height:
+            continue
+        # 1/depth is linear in screen space under perspective
+        depth = 1.0 / ((1.0 - t) * ida + t * idb) if perspective else (1.0 - t) * da + t * db
+        if depth <= far and depth < depth_buf[j, i]:
+            depth_buf[j, i] = depth
+            face_buf[j, i] = face
+
+
+@njit(cache=True)
+def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, front_only,
+               face_buf, depth_buf):
+    """Draw polygon edges as 1-pixel lines (render modes ``wire`` and ``cull``).
+
+    Parameters
+    ----------
+    edges : ndarray, shape (F,), uint8
+        Bit k: the edge from corner k to corner k+1 is a polygon edge.
+    front_only : bool
+        Only edges of front-facing triangles (``cull`` mode).
+    face_buf, depth_buf
+        As in :func:`rasterize`; there is no hidden-line removal, the depth
+        only decides which face's colour a pixel shows.
+    """
+    view = to_view(positions, mv)
+    for f in range(triangles.shape[0]):
+        if front_only and _is_back(view, triangles[f, 0], triangles[f, 1], triangles[f, 2],
+                                   perspective):
+            continue
+        for k in range(3):
+            if not (edges[f] >> k) & 1:
+                continue
+            ok, a, b = _clip_segment_near(view[triangles[f, k]], view[triangles[f, (k + 1) % 3]],
+                                          near)
+            if ok:
+                _draw_segment(a, b, perspective, sx, sy, far, f, face_buf, depth_buf)

@@ -1,0 +1,154 @@
+"""The pipeline: prepared mesh -> visibility buffer -> colours, as a :class:`Frame`."""
+
+from __future__ import annotations
+
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
+
+from termshade import camera as cam
+from termshade.errors import SceneError
+from termshade.geometry import RenderMesh, prepare
+from termshade.lighting import (LIGHT_DIRECTIONAL, LIGHT_POINT, SPEC_BLINN, SPEC_NONE,
+                                SPEC_PHONG, LightArrays)
+from termshade.mesh import Material, Mesh
+from termshade.raster import draw_edges, rasterize
+from termshade.scene import Scene
+from termshade.shading import SHADING_CODES, UNLIT, shade
+from termshade.transform import light_at, model_matrix, to_object_direction, to_object_point
+
+
+@dataclass(frozen=True, eq=False)
+class Frame:
+    """One rendered image.
+
+    Attributes
+    ----------
+    color : ndarray, shape (H, W, 3), float32
+        Linear, unclamped intensities per channel; the background colour
+        where no face covers the pixel.
+    mask : ndarray, shape (H, W), bool
+        True where a face (or, in wire modes, a line) covers the pixel.
+    depth : ndarray, shape (H, W), float32
+        Eye depth (distance along the viewing direction) of the visible
+        point; +inf where ``mask`` is False.
+    face : ndarray, shape (H, W), int32
+        Index of the visible triangle; -1 where ``mask`` is False.
+    pixel_aspect : float
+        Displayed height / width of a pixel the frame was rendered for.
+    """
+
+    color: np.ndarray
+    mask: np.ndarray
+    depth: np.ndarray
+    face: np.ndarray
+    pixel_aspect: float = 1.0
+
+    @property
+    def width(self) -> int:
+        return int(self.color.shape[1])
+
+    @property
+    def height(self) -> int:
+        return int(self.color.shape[0])
+
+
+_PREPARED: "weakref.WeakKeyDictionary[Mesh, dict[float, RenderMesh]]" = weakref.WeakKeyDictionary()
+
+
+def prepared(mesh: Mesh, crease_angle: float) -> RenderMesh:
+    """The :class:`RenderMesh` of ``mesh``, computed once per mesh and crease angle."""
+    per_mesh = _PREPARED.setdefault(mesh, {})
+    if crease_angle not in per_mesh:
+        per_mesh[crease_angle] = prepare(mesh, crease_angle)
+    return per_mesh[crease_angle]
+
+
+def material_tables(scene_material: Material, materials: tuple[Material, ...]
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Row 0: the scene's material; row i + 1: the mesh's material i.
+
+    Returns
+    -------
+    rho : (M + 1, 3) k * c;  rho_s : (M + 1,);  f : (M + 1,);  c : (M + 1, 3)
+    """
+    mats = (scene_material,) + tuple(materials)
+    color = np.array([m.color for m in mats], np.float64).reshape(-1, 3)
+    k = np.array([m.k for m in mats], np.float64)
+    return (color * k[:, None], np.array([m.specular for m in mats], np.float64),
+            np.array([m.exponent for m in mats], np.float64), color)
+
+
+def object_lights(scene: Scene, m: np.ndarray, time: float) -> LightArrays:
+    """Lights and viewer of ``scene`` at ``time``, moved into object space."""
+    kinds, vecs, colors = [], [], []
+    for light in scene.lights:
+        pos, direction = light_at(light, time)
+        if light.type == "point":
+            kinds.append(LIGHT_POINT)
+            vecs.append(to_object_point(m, pos))
+        else:
+            kinds.append(LIGHT_DIRECTIONAL)
+            vecs.append(-to_object_direction(m, direction))
+        colors.append(light.color)
+    rs = scene.render
+    specular = {"phong": SPEC_PHONG, "blinn": SPEC_BLINN, "none": SPEC_NONE}[rs.specular]
+    perspective = scene.camera.projection == "perspective"
+    return LightArrays(
+        kind=np.array(kinds, np.int64), vec=np.array(vecs, np.float64).reshape(-1, 3),
+        color=np.array(colors, np.float64).reshape(-1, 3),
+        ambient=np.asarray(scene.ambient, np.float64) * (1.0 if rs.ambient_on else 0.0),
+        perspective=perspective,
+        eye=to_object_point(m, scene.camera.position),
+        view=-to_object_direction(m, cam.view_direction(scene.camera)),
+        diffuse=rs.diffuse_on, specular=specular if rs.specular_on else SPEC_NONE)
+
+
+def render(scene: Scene, width: int | None = None, height: int | None = None, *,
+           time: float = 0.0, pixel_aspect: float = 1.0, counts: np.ndarray | None = None
+           ) -> Frame:
+    """Render ``scene`` into a :class:`Frame`.
+
+    Parameters
+    ----------
+    width, height : int, optional
+        Image size in pixels; default the scene's ``[image]`` size.
+    time : float
+        Animation time in seconds (orbiting lights move with it).
+    pixel_aspect : float
+        Displayed height / width of one pixel (terminal cells: 2.0).
+    counts : ndarray, shape (H, W), int32, optional
+        When given, every triangle fragment is counted into it (tests).
+    """
+    if scene.mesh is None:
+        raise SceneError("scene has no mesh (use termshade.load_scene or make_scene)")
+    width = scene.width if width is None else int(width)
+    height = scene.height if height is None else int(height)
+    if width < 0 or height < 0:
+        raise SceneError(f"image size {width}x{height}: must not be negative")
+    rm = prepared(scene.mesh, scene.model.crease_angle)
+    m = model_matrix(scene.model, rm)
+    mv = cam.look_at(scene.camera.position, scene.camera.target, scene.camera.up) @ m
+    proj = cam.projection(scene.camera, max(width, 1), max(height, 1), pixel_aspect)
+    face = np.full((height, width), -1, np.int32)
+    bary = np.zeros((height, width, 3), np.float32)
+    depth = np.full((height, width), np.inf, np.float32)
+    rs = scene.render
+    if width and height:
+        if rs.mode in ("wire", "cull"):
+            draw_edges(rm.positions, rm.triangles, rm.edges, mv, proj.perspective, proj.sx,
+                       proj.sy, proj.near, proj.far, rs.mode == "cull", face, depth)
+        else:
+            cnt = np.zeros((0, 0), np.int32) if counts is None else counts
+            rasterize(rm.positions, rm.triangles, rm.valid, mv, proj.perspective, proj.sx,
+                      proj.sy, proj.near, proj.far, rs.cull, face, bary, depth, cnt)
+    model = SHADING_CODES[rs.shading] if rs.mode == "shade" else UNLIT
+    lights = object_lights(scene, m, time)
+    rho, rho_s, f, c = material_tables(scene.material, rm.materials)
+    color = np.empty((height, width, 3), np.float32)
+    shade(face, bary, model, rm.positions, rm.normals, rm.triangles, rm.face_normal,
+          rm.face_centroid, rm.face_material, rho, rho_s, f, c, lights.kind, lights.vec,
+          lights.color, lights.ambient, lights.perspective, lights.eye, lights.view,
+          lights.diffuse, lights.specular, np.asarray(rs.background, np.float64), color)
+    return Frame(color=color, mask=face >= 0, depth=depth, face=face, pixel_aspect=pixel_aspect)

@@ -1,0 +1,101 @@
+"""The scene: everything a render depends on, as frozen dataclasses.
+
+The data types mirror the tables of ``spec/scene.md``; :mod:`termshade.scenefile`
+reads them from TOML. A :class:`Scene` holds its loaded mesh, so rendering it
+again with another camera or light (``dataclasses.replace``) re-reads nothing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+from termshade.mesh import Material, Mesh
+
+Vec3 = tuple[float, float, float]
+
+MODES = ("wire", "cull", "fill", "shade")
+SHADINGS = ("flat", "gouraud", "phong")
+SPECULARS = ("phong", "blinn", "none")
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    """Where the mesh comes from and how it is placed in the world.
+
+    The model matrix is ``M = T * Rz * Ry * Rx * S * N``: N centres the
+    bounding box and scales the farthest vertex to distance 1 (when
+    ``normalize``), then the uniform scale S, the rotations in degrees about
+    x, y, z, and the translation T.
+    """
+
+    source: str = "teapot"
+    normalize: bool = True
+    scale: float = 1.0
+    rotate: Vec3 = (0.0, 30.0, 0.0)
+    translate: Vec3 = (0.0, 0.0, 0.0)
+    crease_angle: float = 180.0
+    sides: int = 12  # built-in prism only
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A look-at camera (spec section 9)."""
+
+    projection: Literal["perspective", "orthographic"] = "perspective"
+    position: Vec3 = (0.0, 0.0, 3.5)
+    target: Vec3 = (0.0, 0.0, 0.0)
+    up: Vec3 = (0.0, 1.0, 0.0)
+    fov: float = 45.0
+    height: float = 2.5
+    near: float = 0.1
+    far: float = 100.0
+
+
+@dataclass(frozen=True)
+class Light:
+    """A point light at ``position`` or a directional light travelling along ``direction``.
+
+    ``orbit`` lights turn about the world's vertical (y) axis through the
+    origin, once every ``orbit_period`` seconds of animation time.
+    """
+
+    type: Literal["point", "directional"] = "point"
+    position: Vec3 = (3.0, 3.0, 4.0)
+    direction: Vec3 = (0.0, 0.0, -1.0)
+    color: Vec3 = (1.0, 1.0, 1.0)
+    orbit: bool = True
+    orbit_period: float = 8.0
+
+
+@dataclass(frozen=True)
+class RenderSettings:
+    """What is drawn and with which formula (spec sections 7 and 8)."""
+
+    mode: Literal["wire", "cull", "fill", "shade"] = "shade"
+    shading: Literal["flat", "gouraud", "phong"] = "phong"
+    specular: Literal["phong", "blinn", "none"] = "phong"
+    cull: bool = True
+    background: Vec3 = (0.0, 0.0, 0.0)
+    ambient_on: bool = True
+    diffuse_on: bool = True
+    specular_on: bool = True
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A complete, reproducible description of a render.
+
+    ``mesh`` is the loaded mesh of ``model.source``; :func:`termshade.load_scene`
+    and :func:`termshade.make_scene` fill it in.
+    """
+
+    model: ModelSpec = ModelSpec()
+    camera: Camera = Camera()
+    lights: tuple[Light, ...] = (Light(),)
+    material: Material = Material()
+    render: RenderSettings = RenderSettings()
+    ambient: Vec3 = (0.15, 0.15, 0.15)
+    width: int = 640
+    height: int = 480
+    mesh: Mesh | None = field(default=None, compare=False, repr=False)

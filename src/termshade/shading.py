@@ -1,0 +1,131 @@
+"""Where the equation is evaluated: per face, per vertex or per pixel (spec 7).
+
+Input is the visibility buffer of :mod:`termshade.raster`; the formula
+itself is :func:`termshade.lighting.accumulate_terms`. Evaluation is lazy:
+flat shading lights each visible face once, Gouraud each visible vertex
+once, Phong each covered pixel once.
+
+- flat: at the polygon's centroid with its Newell normal;
+- Gouraud: at each vertex with its vertex normal, then the unclamped
+  colours are interpolated with the pixel's barycentrics;
+- Phong: position and normal interpolated, the normal renormalised, the
+  equation evaluated at the pixel.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from termshade.lighting import accumulate_terms
+
+FLAT, GOURAUD, PHONG, UNLIT = 0, 1, 2, 3
+SHADING_CODES = {"flat": FLAT, "gouraud": GOURAUD, "phong": PHONG}
+
+
+@njit(cache=True)
+def _evaluate(px, py, pz, nx, ny, nz, m, mat_rho, mat_rs, mat_f, kind, vec, lcolor, ambient,
+              perspective, eye, view, diffuse, specular, scratch, out):
+    """Sum of the three terms at one point into out (3,)."""
+    scratch[:, :] = 0.0
+    accumulate_terms(px, py, pz, nx, ny, nz, mat_rho[m, 0], mat_rho[m, 1], mat_rho[m, 2],
+                     mat_rs[m], mat_f[m], kind, vec, lcolor, ambient, perspective, eye, view,
+                     diffuse, specular, scratch)
+    for c in range(3):
+        out[c] = scratch[0, c] + scratch[1, c] + scratch[2, c]
+
+
+@njit(cache=True)
+def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal, face_centroid,
+          face_material, mat_rho, mat_rs, mat_f, mat_color, kind, vec, lcolor, ambient,
+          perspective, eye, view, diffuse, specular, background, color):
+    """Colour every pixel of the visibility buffer.
+
+    Parameters
+    ----------
+    face_buf : ndarray, shape (H, W), int32
+    bary_buf : ndarray, shape (H, W, 3), float32
+    model : int
+        FLAT, GOURAUD, PHONG, or UNLIT (material colour, for fill/wire/cull).
+    positions, normals : ndarray, shape (S, 3), float64
+        Object space, as the lights and viewer.
+    triangles : ndarray, shape (F, 3), int64
+    face_normal, face_centroid : ndarray, shape (F, 3), float64
+    face_material : ndarray, shape (F,), int32
+        -1 selects row 0 of the material tables (the scene's material).
+    mat_rho : ndarray, shape (M + 1, 3), float64
+        k * c per material; mat_rs, mat_f : (M + 1,) rho_s and f;
+        mat_color : (M + 1, 3) c, for unlit modes.
+    kind, vec, lcolor, ambient, perspective, eye, view, diffuse, specular
+        Lights and viewer, see :class:`termshade.lighting.LightArrays`.
+    background : ndarray, shape (3,), float64
+    color : ndarray, shape (H, W, 3), float32
+        Out: linear, unclamped intensities.
+    """
+    height, width = face_buf.shape
+    nf = triangles.shape[0]
+    scratch = np.zeros((3, 3))
+    rgb = np.zeros(3)
+    done = np.zeros(nf if model == FLAT else 0, np.bool_)
+    face_rgb = np.zeros((nf if model == FLAT else 0, 3))
+    ns = positions.shape[0] if model == GOURAUD else 0
+    vert_mat = np.full(ns, -2, np.int64)
+    vert_rgb = np.zeros((ns, 3))
+    for j in range(height):
+        for i in range(width):
+            f = face_buf[j, i]
+            if f < 0:
+                for c in range(3):
+                    color[j, i, c] = background[c]
+                continue
+            m = face_material[f] + 1
+            if model == UNLIT:
+                for c in range(3):
+                    color[j, i, c] = mat_color[m, c]
+            elif model == FLAT:
+                if not done[f]:
+                    _evaluate(face_centroid[f, 0], face_centroid[f, 1], face_centroid[f, 2],
+                              face_normal[f, 0], face_normal[f, 1], face_normal[f, 2], m,
+                              mat_rho, mat_rs, mat_f, kind, vec, lcolor, ambient, perspective,
+                              eye, view, diffuse, specular, scratch, face_rgb[f])
+                    done[f] = True
+                for c in range(3):
+                    color[j, i, c] = face_rgb[f, c]
+            elif model == GOURAUD:
+                acc0, acc1, acc2 = 0.0, 0.0, 0.0
+                for k in range(3):
+                    v = triangles[f, k]
+                    if vert_mat[v] == m:
+                        src = vert_rgb[v]
+                    else:
+                        _evaluate(positions[v, 0], positions[v, 1], positions[v, 2],
+                                  normals[v, 0], normals[v, 1], normals[v, 2], m, mat_rho,
+                                  mat_rs, mat_f, kind, vec, lcolor, ambient, perspective, eye,
+                                  view, diffuse, specular, scratch, rgb)
+                        if vert_mat[v] == -2:  # first material seen at v: keep it
+                            vert_mat[v] = m
+                            vert_rgb[v] = rgb
+                        src = rgb
+                    b = bary_buf[j, i, k]
+                    acc0 += b * src[0]
+                    acc1 += b * src[1]
+                    acc2 += b * src[2]
+                color[j, i, 0], color[j, i, 1], color[j, i, 2] = acc0, acc1, acc2
+            else:
+                b0, b1, b2 = bary_buf[j, i, 0], bary_buf[j, i, 1], bary_buf[j, i, 2]
+                v0, v1, v2 = triangles[f, 0], triangles[f, 1], triangles[f, 2]
+                px = b0 * positions[v0, 0] + b1 * positions[v1, 0] + b2 * positions[v2, 0]
+                py = b0 * positions[v0, 1] + b1 * positions[v1, 1] + b2 * positions[v2, 1]
+                pz = b0 * positions[v0, 2] + b1 * positions[v1, 2] + b2 * positions[v2, 2]
+                nx = b0 * normals[v0, 0] + b1 * normals[v1, 0] + b2 * normals[v2, 0]
+                ny = b0 * normals[v0, 1] + b1 * normals[v1, 1] + b2 * normals[v2, 1]
+                nz = b0 * normals[v0, 2] + b1 * normals[v1, 2] + b2 * normals[v2, 2]
+                length = math.sqrt(nx * nx + ny * ny + nz * nz)
+                if length > 0.0:
+                    nx, ny, nz = nx / length, ny / length, nz / length
+                _evaluate(px, py, pz, nx, ny, nz, m, mat_rho, mat_rs, mat_f, kind, vec, lcolor,
+                          ambient, perspective, eye, view, diffuse, specular, scratch, rgb)
+                for c in range(3):
+                    color[j, i, c] = rgb[c]

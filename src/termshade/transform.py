@@ -1,0 +1,82 @@
+"""Model transform and the object-space view of lights and camera.
+
+``M = T * Rz * Ry * Rx * S * N`` (scene.md): N centres the bounding box and
+scales the farthest vertex to distance 1. M is a similarity transform
+``M p = a R p + t``, so the lighting angles are the same in object space as
+in world space, and the renderer moves lights and eye into object space
+instead of moving every vertex and normal into world space.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from termshade.geometry import RenderMesh
+from termshade.scene import Light, ModelSpec
+
+
+def rotation_xyz(degrees: tuple[float, float, float]) -> np.ndarray:
+    """``Rz @ Ry @ Rx`` for rotations in degrees about x, then y, then z, shape (3, 3)."""
+    ax, ay, az = (math.radians(a) for a in degrees)
+    cx, sx, cy, sy, cz, sz = math.cos(ax), math.sin(ax), math.cos(ay), math.sin(ay), \
+        math.cos(az), math.sin(az)
+    rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def model_matrix(spec: ModelSpec, mesh: RenderMesh) -> np.ndarray:
+    """The model matrix M, shape (4, 4), float64."""
+    scale = spec.scale
+    center = np.zeros(3)
+    if spec.normalize:
+        center = mesh.center
+        if mesh.radius > 0:
+            scale = spec.scale / mesh.radius
+    m = np.eye(4)
+    m[:3, :3] = rotation_xyz(spec.rotate) * scale
+    m[:3, 3] = np.asarray(spec.translate, np.float64) - m[:3, :3] @ center
+    return m
+
+
+def inverse_similarity(m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For ``M p = A p + t`` with ``A = a R``, return (A^-1, R^T) as (3, 3) arrays."""
+    a = m[:3, :3]
+    scale = np.cbrt(np.linalg.det(a))
+    rot_t = (a / scale).T
+    return rot_t / scale, rot_t
+
+
+def to_object_point(m: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """World point to object space, shape (3,)."""
+    a_inv, _ = inverse_similarity(m)
+    return a_inv @ (np.asarray(p, np.float64) - m[:3, 3])
+
+
+def to_object_direction(m: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """World direction to a unit object-space direction, shape (3,)."""
+    _, rot_t = inverse_similarity(m)
+    v = rot_t @ np.asarray(d, np.float64)
+    return v / np.linalg.norm(v)
+
+
+def orbit_angle(light: Light, time: float) -> float:
+    """Angle in radians the light has turned about the y axis at ``time`` seconds."""
+    if not light.orbit or light.orbit_period <= 0:
+        return 0.0
+    return 2.0 * math.pi * (time / light.orbit_period)
+
+
+def light_at(light: Light, time: float) -> tuple[np.ndarray, np.ndarray]:
+    """World position and direction of ``light`` at ``time``, each shape (3,).
+
+    Orbiting lights turn counter-clockwise seen from above (+y).
+    """
+    ang = orbit_angle(light, time)
+    c, s = math.cos(ang), math.sin(ang)
+    rot = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    return rot @ np.asarray(light.position, np.float64), rot @ np.asarray(light.direction,
+                                                                            np.float64)
