@@ -1,0 +1,55 @@
+"""The Python API of spec/scene.md: ``load_scene``, ``make_scene``, ``render``, ``save``."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import replace
+from typing import Any
+
+from termshade.render import Frame, render
+from termshade.scene import Scene
+from termshade.scenefile import read_scene_file, scene_from_dict
+
+
+def with_mesh(scene: Scene) -> Scene:
+    """``scene`` with its mesh loaded from ``scene.model.source`` (once)."""
+    if scene.mesh is not None:
+        return scene
+    from termshade.io import load_mesh
+
+    mesh = load_mesh(scene.model.source, sides=scene.model.sides)
+    return replace(scene, mesh=mesh)
+
+
+def load_scene(path: str | os.PathLike[str]) -> Scene:
+    """Read a TOML scene file and load its mesh.
+
+    Raises
+    ------
+    termshade.errors.SceneError, termshade.errors.MeshError
+    """
+    return with_mesh(read_scene_file(path))
+
+
+def make_scene(source: str | None = None, **tables: Any) -> Scene:
+    """Build a scene in code, with the same keys and checks as a scene file.
+
+    Examples
+    --------
+    >>> scene = make_scene("sphere", render={"shading": "gouraud"},
+    ...                    lights=[{"type": "directional", "direction": [0, 0, -1]}])
+    """
+    data = dict(tables)
+    if source is not None:
+        data["model"] = {**data.get("model", {}), "source": source}
+    return with_mesh(scene_from_dict(data))
+
+
+def save(frame: Frame, path: str | os.PathLike[str], **text_options: Any) -> None:
+    """Write ``frame`` to ``path``: ``.png`` (RGBA, alpha = mask), ``.npy`` (float colour) or ``.txt``."""
+    from termshade.output.files import write_frame
+
+    write_frame(frame, path, **text_options)
+
+
+__all__ = ["Frame", "Scene", "load_scene", "make_scene", "render", "save"]
