@@ -1,0 +1,7 @@
+"""``python -m termshade``."""
+
+import sys
+
+from termshade.cli import main
+
+sys.exit(main())

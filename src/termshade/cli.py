@@ -1,0 +1,216 @@
+"""The command line: ``termshade [render|view] ...``.
+
+User errors print one line, ``termshade: error: FILE:LINE: what is wrong``,
+and exit with status 2; a closed output pipe ends quietly.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import sys
+from dataclasses import replace
+from typing import Sequence
+
+from termshade.errors import TermshadeError, UsageError
+from termshade.scene import MODES, SHADINGS, SPECULARS, Light, Scene
+
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors raised as :class:`UsageError`."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise UsageError(message)
+
+
+def _triple(text: str) -> tuple[float, float, float]:
+    parts = text.split(",")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 3 or not all(abs(v) < float("inf") for v in values):
+        raise argparse.ArgumentTypeError(f"expected X,Y,Z (three numbers), got '{text}'")
+    return values  # type: ignore[return-value]
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(p) for p in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WxH, e.g. 640x480, got '{text}'") from None
+    if not (0 < w <= 16384 and 0 < h <= 16384):
+        raise argparse.ArgumentTypeError(f"size {text}: width and height must be 1 to 16384")
+    return w, h
+
+
+def _positive(kind: type) -> object:
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got '{text}'") from None
+        if not value > 0 or value == float("inf"):
+            raise argparse.ArgumentTypeError(f"must be positive, got '{text}'")
+        return value
+    parse.__name__ = kind.__name__
+    return parse
+
+
+def _add_scene_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("model", nargs="?", help="mesh file or built-in: cube, prism, sphere, "
+                   "torus, teapot, triangle (default: the scene's, else teapot)")
+    p.add_argument("--scene", metavar="FILE", help="TOML scene file (options override it)")
+    p.add_argument("--mode", choices=MODES, help="wire, cull, fill or shade")
+    p.add_argument("--shading", choices=SHADINGS, help="flat, gouraud or phong")
+    p.add_argument("--specular", choices=SPECULARS, help="phong (r.v), blinn (n.h) or none")
+    light = p.add_mutually_exclusive_group()
+    light.add_argument("--light", type=_triple, metavar="X,Y,Z", help="one point light here")
+    light.add_argument("--light-dir", type=_triple, metavar="X,Y,Z",
+                       help="one directional light travelling along this direction")
+    p.add_argument("--exponent", type=float, metavar="F", help="specular exponent f")
+    p.add_argument("--crease", type=float, metavar="DEG", help="crease angle for normals")
+    p.add_argument("--sides", type=int, metavar="N", help="sides of the built-in prism")
+    p.add_argument("--no-cull", action="store_true", help="draw back faces in fill/shade")
+    p.add_argument("--time", type=float, default=0.0, metavar="S",
+                   help="animation time in seconds (orbiting lights move)")
+
+
+def _add_render(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("render", help="render one frame to the terminal or a file")
+    _add_scene_options(p)
+    p.add_argument("-o", "--output", metavar="OUT", help=".png, .npy or .txt (default: "
+                   "the terminal)")
+    p.add_argument("--size", type=_size, metavar="WxH", help="pixel size of image outputs")
+    p.add_argument("--cols", type=_positive(int), help="text width in cells")
+    p.add_argument("--rows", type=_positive(int), help="text height in cells")
+    p.add_argument("--cell-aspect", type=_positive(float), default=2.0, metavar="R",
+                   help="cell height / width (default 2.0)")
+    p.add_argument("--ramp", choices=("short", "long"), default="short",
+                   help="character ramp for text: 10 steps or about 70")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="termshade", description="Render 3D models in the terminal with "
+                     "ambient, Lambert, Phong and Blinn lighting; flat, Gouraud or Phong shading.")
+    from termshade import __version__
+
+    parser.add_argument("--version", action="version", version=f"termshade {__version__}")
+    sub = parser.add_subparsers(dest="command", parser_class=_Parser)
+    _add_render(sub)
+    return parser
+
+
+def scene_from_args(args: argparse.Namespace) -> Scene:
+    """The scene the options describe, with its mesh loaded."""
+    from termshade.api import with_mesh
+    from termshade.scenefile import read_scene_file
+
+    scene = read_scene_file(args.scene) if args.scene else Scene()
+    model = scene.model
+    if args.model:
+        model = replace(model, source=args.model)
+    if args.crease is not None:
+        if not 0 <= args.crease <= 180:
+            raise UsageError(f"--crease: {args.crease} is out of range [0, 180]")
+        model = replace(model, crease_angle=args.crease)
+    if args.sides is not None:
+        if not 3 <= args.sides <= 4096:
+            raise UsageError(f"--sides: {args.sides} is out of range [3, 4096]")
+        model = replace(model, sides=args.sides)
+    rs = scene.render
+    for key in ("mode", "shading", "specular"):
+        if getattr(args, key):
+            rs = replace(rs, **{key: getattr(args, key)})
+    if args.no_cull:
+        rs = replace(rs, cull=False)
+    lights = scene.lights
+    if args.light:
+        lights = (Light(type="point", position=args.light, orbit=False),)
+    elif args.light_dir:
+        if not any(args.light_dir):
+            raise UsageError("--light-dir: must not be zero")
+        lights = (Light(type="directional", direction=args.light_dir, orbit=False),)
+    material = scene.material
+    if args.exponent is not None:
+        if not 0 <= args.exponent <= 1e6:
+            raise UsageError(f"--exponent: {args.exponent} is out of range [0, 1000000]")
+        material = replace(material, exponent=args.exponent)
+    scene = replace(scene, model=model, render=rs, lights=lights, material=material)
+    return with_mesh(scene)
+
+
+def _text_size(args: argparse.Namespace, stream) -> tuple[int, int]:
+    """(cols, rows): the options, else the terminal's size, else 80 x 24."""
+    cols, rows = 80, 24
+    if stream.isatty():
+        size = shutil.get_terminal_size((80, 25))
+        cols, rows = size.columns, max(size.lines - 1, 1)  # keep the prompt line
+    return args.cols or cols, args.rows or rows
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    import termshade
+
+    scene = scene_from_args(args)
+    _print_warnings(scene)
+    if args.output:
+        width, height = args.size or (scene.width, scene.height)
+        suffix = os.path.splitext(args.output)[1].lower()
+        if suffix == ".txt":
+            cols, rows = (args.cols or 80), (args.rows or 24)
+            frame = termshade.render(scene, cols, rows, time=args.time,
+                                     pixel_aspect=args.cell_aspect)
+        else:
+            frame = termshade.render(scene, width, height, time=args.time)
+        termshade.save(frame, args.output, ramp=args.ramp)
+        return 0
+    from termshade.output.text import frame_text
+
+    cols, rows = _text_size(args, sys.stdout)
+    frame = termshade.render(scene, cols, rows, time=args.time, pixel_aspect=args.cell_aspect)
+    sys.stdout.write(frame_text(frame.color, frame.mask, ramp=args.ramp) + "\n")
+    sys.stdout.flush()
+    return 0
+
+
+def _print_warnings(scene: Scene) -> None:
+    if scene.mesh is not None:
+        for w in scene.mesh.warnings:
+            print(f"termshade: warning: {w}", file=sys.stderr)
+
+
+def run(argv: Sequence[str]) -> int:
+    argv = list(argv)
+    if not argv:
+        argv = ["render"]  # until the viewer exists: the default model as text
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command == "render":
+        return cmd_render(args)
+    parser.print_help()
+    return EXIT_USAGE
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``termshade`` command; returns the exit status."""
+    try:
+        return run(sys.argv[1:] if argv is None else argv)
+    except TermshadeError as exc:
+        print(f"termshade: error: {exc.location_message()}", file=sys.stderr)
+        return EXIT_USAGE
+    except BrokenPipeError:
+        # the reader went away (e.g. `| head`): stop quietly, and keep Python
+        # from complaining when it flushes stdout at exit
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

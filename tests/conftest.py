@@ -1,0 +1,42 @@
+"""Shared test helpers: tiny scenes where every pixel is known."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from termshade.mesh import Material, triangle_mesh
+from termshade.scene import Camera, Light, ModelSpec, RenderSettings, Scene
+
+
+def pixel_scene(vertices, faces, width: int, height: int, **render) -> Scene:
+    """An orthographic scene where world (x, y) maps to pixel (x + W/2, H/2 - y).
+
+    The mesh is not normalised, so a vertex at pixel (X, Y) is given as
+    world (X - W/2, H/2 - Y).
+    """
+    mesh = triangle_mesh(vertices, faces)
+    return Scene(
+        model=ModelSpec(source="test", normalize=False, rotate=(0.0, 0.0, 0.0)),
+        camera=Camera(projection="orthographic", position=(0.0, 0.0, 10.0), height=float(height),
+                      near=0.1, far=100.0),
+        lights=(Light(type="directional", direction=(0.0, 0.0, -1.0), orbit=False),),
+        material=Material(color=(1.0, 1.0, 1.0), specular=0.0),
+        render=RenderSettings(mode="fill", **render), ambient=(0.0, 0.0, 0.0),
+        width=width, height=height, mesh=mesh)
+
+
+def pixels_to_world(points, width: int, height: int, z: float = 0.0) -> np.ndarray:
+    """Pixel coordinates (X, Y) to the world coordinates of :func:`pixel_scene`."""
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    return np.column_stack([p[:, 0] - width / 2, height / 2 - p[:, 1], np.full(len(p), z)])
+
+
+@pytest.fixture
+def make_pixel_scene():
+    return pixel_scene
+
+
+__all__ = ["pixel_scene", "pixels_to_world", "replace"]
