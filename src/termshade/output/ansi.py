@@ -35,6 +35,7 @@ from .cells import Cells
 from .color import TRUECOLOR, normalize_depth, rgb_to_16, rgb_to_256
 
 ESC = b"\x1b"
+CSI = b"\x1b["
 RESET = b"\x1b[0m"
 SYNC_BEGIN = b"\x1b[?2026h"
 SYNC_END = b"\x1b[?2026l"
@@ -50,7 +51,6 @@ sync_begin = SYNC_BEGIN
 sync_end = SYNC_END
 
 _DEFAULT = -1          # style code: the terminal's default colour
-_UNKNOWN = -2          # cursor column: unknown position
 
 _KIND_NONE, _KIND_16, _KIND_256, _KIND_TRUE = 0, 1, 2, 3
 
