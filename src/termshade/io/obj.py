@@ -1,0 +1,249 @@
+"""Wavefront OBJ reader: file bytes to :class:`~termshade.mesh.Mesh`.
+
+The statements read are ``v`` (a 4th value and any further values, such as
+vertex colours, are ignored), ``vn``, ``vt`` (checked, then only used to
+validate face references), ``f`` in the forms ``v``, ``v/vt``, ``v//vn``,
+``v/vt/vn``, ``usemtl`` and ``mtllib``. Everything else (``g``, ``o``, ``s``,
+``l``, ``#`` comments, unknown statements) is ignored. Lines may end in
+``\\r\\n`` and may be continued with a trailing backslash.
+
+Index resolution: a positive index refers to the final list, so a face may
+name a vertex defined further down the file; a negative index counts back
+from the last element defined before the face's line, as the OBJ format says.
+
+The parsing is done by numba kernels (:mod:`._objparse`); the Python work is
+proportional to the number of ``mtllib``/``usemtl`` statements, not lines.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from termshade.errors import MeshError
+from termshade.io import _objparse as K
+from termshade.io._triangulate import triangulate
+from termshade.io.mtl import read_mtl
+from termshade.mesh import Material, Mesh
+
+_KIND = {K.K_V: "v", K.K_VN: "vn", K.K_VT: "vt", K.K_F: "f"}
+_NOT_FINITE = {K.K_V: "coordinate", K.K_VN: "normal", K.K_VT: "texture coordinate"}
+_NEED = {K.K_V: "3 numbers", K.K_VN: "3 numbers", K.K_VT: "1 to 3 numbers"}
+_QUOTE_MAX = 48
+
+
+def read_bytes(path: Path) -> bytes:
+    """The file's contents; a MeshError when it cannot be read."""
+    try:
+        return path.read_bytes()
+    except FileNotFoundError:
+        raise MeshError("no such file", path) from None
+    except IsADirectoryError:
+        raise MeshError("is a directory", path) from None
+    except PermissionError:
+        raise MeshError("permission denied", path) from None
+    except OSError as exc:
+        raise MeshError(f"cannot read: {(exc.strerror or str(exc)).lower()}", path) from None
+
+
+def _line_of(data: bytes, offset: int) -> int:
+    return data.count(b"\n", 0, offset) + 1
+
+
+def check_text(data: bytes, path: Path) -> np.ndarray:
+    """The bytes as an array, after checking that they are UTF-8 text.
+
+    Returns
+    -------
+    ndarray, shape (B,), uint8
+    """
+    buf = np.frombuffer(data, np.uint8)
+    if not buf.size:
+        return buf
+    lo, hi = K.byte_range(buf)
+    if lo == 0:
+        raise MeshError("not a text file", path, _line_of(data, data.index(b"\0")))
+    if hi >= 0x80:
+        try:
+            data.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise MeshError("not a text file", path, _line_of(data, exc.start)) from None
+    return buf
+
+
+def _quote(data: bytes, start: int, end: int) -> str:
+    text = data[start:end].decode("utf-8", "replace")
+    if len(text) > _QUOTE_MAX:
+        text = text[: _QUOTE_MAX - 3] + "..."
+    return f"'{text}'"
+
+
+def _count(n: int, one: str, many: str) -> str:
+    return f"{n} {one if n == 1 else many}"
+
+
+def _error_message(err: np.ndarray, data: bytes) -> str:
+    code, kind, s0, s1, t0, t1, index, count = (int(x) for x in err)
+    key = _KIND[kind]
+    if code == K.E_FEW_NUMBERS:
+        return f"{key}: expected {_NEED[kind]}, got {_quote(data, s0, s1)}"
+    if code == K.E_BAD_NUMBER:
+        return f"{key}: expected a number, got {_quote(data, t0, t1)}"
+    if code == K.E_NOT_FINITE:
+        return f"{key}: {_NOT_FINITE[kind]} is not finite"
+    if code == K.E_FEW_CORNERS:
+        return f"f: expected at least 3 vertices, got {_quote(data, s0, s1)}"
+    if code == K.E_BAD_REF:
+        return f"f: bad vertex reference {_quote(data, t0, t1)}"
+    if code == K.E_ZERO_INDEX:
+        return f"f: index 0 in {_quote(data, t0, t1)} (indices start at 1)"
+    if code == K.E_V_RANGE:
+        return f"f: vertex index {index} out of range ({_count(count, 'vertex', 'vertices')})"
+    if code == K.E_VT_RANGE:
+        return (f"f: texture index {index} out of range "
+                f"({_count(count, 'texture coordinate', 'texture coordinates')})")
+    if code == K.E_VN_RANGE:
+        return f"f: normal index {index} out of range ({_count(count, 'normal', 'normals')})"
+    raise AssertionError(f"unknown OBJ parser error code {code}")
+
+
+def _blank_continuations(data: bytes) -> bytes:
+    """Replace each backslash-newline by blanks of the same length (offsets kept)."""
+    if b"\\\n" not in data:
+        return data
+    return data.replace(b"\\\r\n", b"   ").replace(b"\\\n", b"  ")
+
+
+def _mtl_names(text: str, directory: Path) -> list[str]:
+    """Split a ``mtllib`` argument into file names, allowing spaces in names.
+
+    The whole argument wins when it names an existing file; otherwise words
+    are joined until they end in ``.mtl`` or name an existing file.
+    """
+    if (directory / text).is_file():
+        return [text]
+    names: list[str] = []
+    current: list[str] = []
+    for word in text.split():
+        current.append(word)
+        name = " ".join(current)
+        if name.lower().endswith(".mtl") or (directory / name).is_file():
+            names.append(name)
+            current = []
+    if current:
+        names.append(" ".join(current))
+    return names
+
+
+def _load_materials(path: Path, data: bytes, lib_span: np.ndarray,
+                    warnings: list[str]) -> tuple[list[Material], dict[str, int]]:
+    """Materials of every ``mtllib`` file, in order, and their index by name."""
+    materials: list[Material] = []
+    index: dict[str, int] = {}
+    for start, end in lib_span:
+        line = _line_of(data, int(start))
+        text = data[start:end].decode("utf-8")
+        for name in _mtl_names(text, path.parent):
+            mtl_path = path.parent / name
+            if not mtl_path.is_file():
+                warnings.append(f"{path}:{line}: no such material file '{name}'")
+                continue
+            try:
+                found = read_mtl(mtl_path, warnings)
+            except OSError as exc:
+                warnings.append(f"{path}:{line}: cannot read material file '{name}': "
+                                f"{(exc.strerror or str(exc)).lower()}")
+                continue
+            for material in found:
+                if material.name in index:
+                    materials[index[material.name]] = material
+                else:
+                    index[material.name] = len(materials)
+                    materials.append(material)
+    return materials, index
+
+
+def _polygon_materials(path: Path, data: bytes, n_polygons: int, use_face: np.ndarray,
+                       use_span: np.ndarray, index: dict[str, int],
+                       warnings: list[str]) -> np.ndarray:
+    """Material index per file face (int32, -1 before any usemtl or unknown)."""
+    values = np.full(len(use_face) + 1, -1, np.int32)
+    unknown: set[str] = set()
+    for u, (start, end) in enumerate(use_span):
+        name = data[start:end].decode("utf-8")
+        if name in index:
+            values[u + 1] = index[name]
+        elif name not in unknown:
+            unknown.add(name)
+            warnings.append(f"{path}:{_line_of(data, int(start))}: unknown material '{name}'")
+    bounds = np.concatenate(([0], use_face, [n_polygons]))
+    return np.repeat(values, np.diff(bounds))
+
+
+def read_obj(path: str | os.PathLike[str]) -> Mesh:
+    """Read a Wavefront OBJ file (and the MTL files it names).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    Mesh
+        ``vertices`` (V, 3) float64 in file order; ``faces`` (F, 3) int64,
+        polygons split (fan when convex, else ear clipping) with ``polygon``
+        (F,) int64 and ``edges`` (F,) uint8; ``normals`` (N, 3) float64 and
+        ``face_normals`` (F, 3) int64 only when every corner has a normal;
+        ``materials`` and ``face_material`` (F,) int32 from MTL files;
+        ``warnings`` for missing MTL files and unknown material names.
+
+    Raises
+    ------
+    MeshError
+        With the file and 1-based line: the file is missing or not text, a
+        number or face reference is malformed, an index is 0 or out of range,
+        a coordinate is not finite, a face has fewer than 3 vertices, or the
+        file has no faces. A malformed MTL line names the MTL file.
+    """
+    path = Path(path)
+    data = read_bytes(path)
+    check_text(data, path)
+    work = _blank_continuations(data)
+    buf = np.frombuffer(work, np.uint8)
+    counts = K.scan_counts(buf)
+    nv, nvn, nvt, nf, nc, nu, nl = (int(c) for c in counts)
+    vertices = np.zeros((nv, 3), np.float64)
+    normals = np.zeros((nvn, 3), np.float64)
+    face_start = np.zeros(nf + 1, np.int64)
+    cv = np.empty(nc, np.int64)
+    ct = np.empty(nc, np.int64)
+    cn = np.empty(nc, np.int64)
+    use_face = np.zeros(nu, np.int64)
+    use_span = np.zeros((nu, 2), np.int64)
+    lib_span = np.zeros((nl, 2), np.int64)
+    err = np.zeros(8, np.int64)
+    K.fill(buf, counts, K.POW10, vertices, normals, face_start, cv, ct, cn,
+           use_face, use_span, lib_span, err)
+    if err[0]:
+        raise MeshError(_error_message(err, data), path, _line_of(data, int(err[2])))
+    if nf == 0:
+        raise MeshError("no faces", path)
+    faces, polygon, edges, fn = triangulate(vertices, face_start, cv, cn)
+    warnings: list[str] = []
+    materials, index = _load_materials(path, data, lib_span, warnings)
+    poly_mat = _polygon_materials(path, data, nf, use_face, use_span, index, warnings)
+    has_normals = nvn > 0 and bool((cn >= 0).all())
+    return Mesh(
+        vertices=vertices,
+        faces=faces,
+        polygon=polygon,
+        edges=edges,
+        normals=normals if has_normals else None,
+        face_normals=fn if has_normals else None,
+        materials=tuple(materials),
+        face_material=poly_mat[polygon],
+        name=path.name,
+        warnings=tuple(warnings),
+    )
