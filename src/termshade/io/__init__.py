@@ -1,0 +1,53 @@
+"""Loading meshes: files (OBJ, PLY, STL, OFF, glTF/GLB) and built-in models.
+
+:func:`load_mesh` is the entry point for a scene's ``model.source``:
+
+- a string that is exactly a built-in name (``cube``, ``prism``, ``sphere``,
+  ``torus``, ``teapot``, ``triangle``) is that built-in model, even if a file
+  of that name exists in the current directory (such a file has no
+  extension, so it could not be read anyway); write ``./teapot`` to mean a
+  file;
+- anything else, and every :class:`os.PathLike`, is a path read by
+  :func:`read_mesh`, which chooses the reader by the extension.
+"""
+
+from __future__ import annotations
+
+import os
+
+from termshade.errors import MeshError
+from termshade.io.builtin import BUILTIN_NAMES, builtin_mesh
+from termshade.io.formats import KNOWN_EXTENSIONS, read_mesh
+from termshade.io.obj import read_obj
+from termshade.mesh import Mesh
+
+__all__ = ["BUILTIN_NAMES", "KNOWN_EXTENSIONS", "builtin_mesh", "load_mesh", "read_mesh", "read_obj",
+           "is_builtin"]
+
+
+def is_builtin(source: str | os.PathLike[str]) -> bool:
+    """True when ``source`` names a built-in model (see the module docstring)."""
+    return isinstance(source, str) and source in BUILTIN_NAMES
+
+
+def load_mesh(source: str | os.PathLike[str], **builtin_params) -> Mesh:
+    """A built-in model or a mesh file.
+
+    Parameters
+    ----------
+    source : str or os.PathLike
+        A built-in name or a path.
+    **builtin_params
+        Parameters of a built-in model (e.g. ``sides=8`` for ``prism``).
+
+    Raises
+    ------
+    MeshError
+        When the file cannot be read, or parameters are given for a file.
+    """
+    if is_builtin(source):
+        return builtin_mesh(source, **builtin_params)
+    if builtin_params:
+        names = ", ".join(sorted(builtin_params))
+        raise MeshError(f"parameters ({names}) apply only to built-in models", source)
+    return read_mesh(source)

@@ -1,0 +1,139 @@
+"""Reading a mesh file of any supported format, chosen by its extension.
+
+OBJ files are read by termshade's own reader (:func:`~termshade.io.obj.read_obj`).
+PLY, STL, OFF, glTF and GLB files are read by trimesh with ``process=False``
+(nothing merged or reordered) and what it returns is then validated, because
+trimesh accepts index 0 on a 1-based format, NaN coordinates, 2-D vertices and
+out-of-range indices without complaint; anything trimesh raises becomes a
+:class:`~termshade.errors.MeshError` naming the file.
+"""
+
+from __future__ import annotations
+
+import os
+import struct
+from pathlib import Path
+
+import numpy as np
+
+from termshade.errors import MeshError
+from termshade.io.obj import read_bytes, read_obj
+from termshade.mesh import Mesh
+
+#: Extensions :func:`read_mesh` knows, lower case.
+KNOWN_EXTENSIONS = (".obj", ".ply", ".stl", ".off", ".gltf", ".glb")
+_TRIMESH_TYPES = {".ply": "ply", ".stl": "stl", ".off": "off", ".gltf": "gltf", ".glb": "glb"}
+
+
+def read_mesh(path: str | os.PathLike[str]) -> Mesh:
+    """Read a mesh file; the format is the file's extension (any case).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    Mesh
+        See :func:`~termshade.io.obj.read_obj` for OBJ files. Other formats
+        give triangles only (``polygon = arange(F)``, ``edges = 7``), no
+        materials, and the file's vertex normals (PLY, glTF) as ``normals``
+        with ``face_normals = faces`` when present.
+
+    Raises
+    ------
+    MeshError
+        For an unknown extension, a missing or unreadable file, or a file the
+        reader rejects or whose content is invalid.
+    """
+    path = Path(path)
+    ext = path.suffix.lower()
+    if ext not in KNOWN_EXTENSIONS:
+        shown = f"'{path.suffix}'" if path.suffix else "(none)"
+        raise MeshError(f"unknown mesh format {shown} (known: {', '.join(KNOWN_EXTENSIONS)})", path)
+    if ext == ".obj":
+        return read_obj(path)
+    return _read_trimesh(path, _TRIMESH_TYPES[ext])
+
+
+def _short(exc: BaseException) -> str:
+    """A one-line description of what trimesh raised.
+
+    Only the messages of the exceptions a reader raises on purpose are
+    shown; others (KeyError, UnboundLocalError, ...) are trimesh's internals
+    and say nothing useful about the file.
+    """
+    if not isinstance(exc, (ValueError, IndexError, EOFError, OSError, struct.error)):
+        return f"malformed file ({type(exc).__name__})"
+    text = " ".join(str(exc).split()).rstrip(".!") or type(exc).__name__
+    if not text[:2].isupper():
+        text = text[:1].lower() + text[1:]
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def _read_trimesh(path: Path, file_type: str) -> Mesh:
+    """Load with trimesh, then validate and convert."""
+    data = read_bytes(path)  # missing file, directory, permissions
+    if not data:
+        raise MeshError("no faces (empty file)", path)
+    import io
+
+    import trimesh  # lazily: importing trimesh takes a noticeable time
+
+    try:
+        loaded = trimesh.load(io.BytesIO(data), file_type=file_type, process=False,
+                              resolver=trimesh.resolvers.FilePathResolver(str(path.parent)))
+        if isinstance(loaded, trimesh.Scene):
+            if not loaded.geometry:
+                raise MeshError("no faces", path)
+            loaded = loaded.dump(concatenate=True)
+    except MeshError:
+        raise
+    except BaseException as exc:  # trimesh raises anything: IndexError, KeyError, struct.error...
+        if isinstance(exc, (KeyboardInterrupt, SystemExit)):
+            raise
+        raise MeshError(f"cannot read {file_type}: {_short(exc)}", path) from None
+    return _validate(loaded, path)
+
+
+def _file_normals(loaded) -> np.ndarray | None:
+    """Vertex normals the file brought (trimesh caches them on load), or None."""
+    cache = getattr(getattr(loaded, "_cache", None), "cache", {})
+    normals = cache.get("vertex_normals") if isinstance(cache, dict) else None
+    return None if normals is None else np.asarray(normals)
+
+
+def _validate(loaded, path: Path) -> Mesh:
+    """Turn a trimesh result into a Mesh, rejecting what the pipeline cannot draw."""
+    vertices = np.asarray(getattr(loaded, "vertices", np.zeros((0, 3))))
+    faces = getattr(loaded, "faces", None)
+    if faces is None or len(faces) == 0:
+        raise MeshError("no faces", path)
+    faces = np.asarray(faces)
+    if vertices.ndim != 2 or vertices.shape[1] != 3:
+        raise MeshError(f"vertices have shape {vertices.shape}, expected (V, 3)", path)
+    if faces.ndim != 2 or faces.shape[1] != 3:
+        raise MeshError(f"faces have shape {faces.shape}, expected (F, 3) triangles", path)
+    if not np.issubdtype(faces.dtype, np.integer):
+        raise MeshError("face indices are not integers", path)
+    if not np.isfinite(vertices).all():
+        raise MeshError("coordinate is not finite", path)
+    lo, hi = int(faces.min()), int(faces.max())
+    if lo < 0 or hi >= len(vertices):
+        bad = lo if lo < 0 else hi
+        raise MeshError(f"vertex index {bad} out of range ({len(vertices)} vertices)", path)
+    n = len(faces)
+    normals = _file_normals(loaded)
+    if normals is not None and (normals.shape != vertices.shape or not np.isfinite(normals).all()):
+        normals = None
+    faces = np.ascontiguousarray(faces, dtype=np.int64)
+    return Mesh(
+        vertices=np.ascontiguousarray(vertices, dtype=np.float64),
+        faces=faces,
+        polygon=np.arange(n, dtype=np.int64),
+        edges=np.full(n, 7, dtype=np.uint8),
+        normals=None if normals is None else np.ascontiguousarray(normals, dtype=np.float64),
+        face_normals=None if normals is None else faces.copy(),
+        face_material=np.full(n, -1, dtype=np.int32),
+        name=path.name,
+    )
