@@ -404,7 +404,7 @@ def fill(buf, counts, pow10, vertices, normals, face_start, cv, ct, cn,
                     else:
                         te = _tok_end(buf, ts, n)
                         if idx == 0:
-                            _set_err(err, E_ZERO_INDEX, K_F, stmt, n, buf, ts, te, 0, total)
+                            _set_err(err, E_ZERO_INDEX, K_F, stmt, n, buf, ts, te, part, total)
                         else:
                             _set_err(err, code, K_F, stmt, n, buf, ts, te, idx,
                                      total if idx > 0 else cur)

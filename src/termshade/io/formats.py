@@ -76,6 +76,8 @@ def _read_trimesh(path: Path, file_type: str) -> Mesh:
     data = read_bytes(path)  # missing file, directory, permissions
     if not data:
         raise MeshError("no faces (empty file)", path)
+    if file_type == "gltf":
+        _check_json(data, path)
     import io
 
     import trimesh  # lazily: importing trimesh takes a noticeable time
@@ -94,6 +96,18 @@ def _read_trimesh(path: Path, file_type: str) -> Mesh:
             raise
         raise MeshError(f"cannot read {file_type}: {_short(exc)}", path) from None
     return _validate(loaded, path)
+
+
+def _check_json(data: bytes, path: Path) -> None:
+    """A glTF file must be JSON; say where it is not (trimesh does not)."""
+    import json
+
+    try:
+        json.loads(data)
+    except UnicodeDecodeError as exc:
+        raise MeshError("not a text file", path, data.count(b"\n", 0, exc.start) + 1) from None
+    except json.JSONDecodeError as exc:
+        raise MeshError(f"not valid json: {exc.msg.lower()}", path, exc.lineno) from None
 
 
 def _file_normals(loaded) -> np.ndarray | None:

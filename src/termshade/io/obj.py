@@ -98,7 +98,8 @@ def _error_message(err: np.ndarray, data: bytes) -> str:
     if code == K.E_BAD_REF:
         return f"f: bad vertex reference {_quote(data, t0, t1)}"
     if code == K.E_ZERO_INDEX:
-        return f"f: index 0 in {_quote(data, t0, t1)} (indices start at 1)"
+        what = ("vertex", "texture", "normal")[index]
+        return f"f: {what} index 0 in {_quote(data, t0, t1)} (indices start at 1)"
     if code == K.E_V_RANGE:
         return f"f: vertex index {index} out of range ({_count(count, 'vertex', 'vertices')})"
     if code == K.E_VT_RANGE:

@@ -1,0 +1,273 @@
+"""The OBJ reader: statements, face forms, polygons, materials, shared models."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from termshade.errors import MeshError
+from termshade.io.obj import read_obj
+
+DATA = Path(__file__).parent / "data" / "io"
+MODELS = Path("/work/shared/models")
+SQUARE = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+
+
+def obj(tmp_path: Path, text: str | bytes, name: str = "m.obj") -> Path:
+    path = tmp_path / name
+    path.write_bytes(text.encode() if isinstance(text, str) else text)
+    return path
+
+
+def area2(points: np.ndarray) -> float:
+    """Signed area of a 2-D polygon (shoelace)."""
+    x, y = points[:, 0], points[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def inside(poly: np.ndarray, p: np.ndarray) -> bool:
+    """Point strictly inside a 2-D polygon (even-odd ray casting)."""
+    hit = False
+    for a, b in zip(poly, np.roll(poly, -1, axis=0)):
+        if (a[1] > p[1]) != (b[1] > p[1]):
+            x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
+            hit ^= p[0] < x
+    return hit
+
+
+# --- statements and face forms ---------------------------------------------
+
+@pytest.mark.parametrize("face", ["f 1 2 3", "f 1/1 2/2 3/3", "f 1//1 2//1 3//1",
+                                  "f 1/1/1 2/2/1 3/3/1", "f -4 -3 -2", "f -4/-3/-1 -3/-2/-1 -2/-1/-1"])
+def test_face_forms(tmp_path, face):
+    text = SQUARE + "vt 0 0\nvt 1 0\nvt 1 1\nvn 0 0 1\n" + face + "\n"
+    mesh = read_obj(obj(tmp_path, text))
+    assert mesh.faces.tolist() == [[0, 1, 2]]
+    assert mesh.vertices.dtype == np.float64 and mesh.faces.dtype == np.int64
+    assert mesh.polygon.tolist() == [0] and mesh.edges.tolist() == [7]
+    assert mesh.face_material.tolist() == [-1] and mesh.face_material.dtype == np.int32
+    if "//" in face or face.count("/") == 6:
+        assert mesh.face_normals.tolist() == [[0, 0, 0]]
+        assert mesh.normals.tolist() == [[0, 0, 1]]
+    else:
+        assert mesh.normals is None and mesh.face_normals is None
+
+
+def test_negative_indices_are_relative_to_the_line(tmp_path):
+    text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\nv 5 5 5\nf -4 -3 -1\n"
+    mesh = read_obj(obj(tmp_path, text))
+    assert mesh.faces.tolist() == [[0, 1, 2], [0, 1, 3]]
+
+
+def test_positive_index_may_name_a_later_vertex(tmp_path):
+    mesh = read_obj(obj(tmp_path, "v 0 0 0\nv 1 0 0\nf 1 2 3\nv 0 1 0\n"))
+    assert mesh.faces.tolist() == [[0, 1, 2]]
+
+
+def test_comments_groups_and_unknown_statements(tmp_path):
+    text = ("# header\no thing\ng a b\ns 1\nv 0 0 0 # trailing\nv 1 0 0 1.0\nv 0 1 0\n"
+            "l 1 2\np 1\ncstype bezier\nvp 0.5\nusemap none\nf 1 2 3 # the face\n#f 1 2 3\n")
+    mesh = read_obj(obj(tmp_path, text))
+    assert mesh.faces.tolist() == [[0, 1, 2]]
+    assert mesh.vertices[1].tolist() == [1.0, 0.0, 0.0]
+
+
+def test_crlf_tabs_spaces_and_continuation(tmp_path):
+    text = "v\t0  0   0\r\nv 1 0 0\r\n  v 0 1 0 \r\nv 0 0 1\r\nf 1 2 \\\r\n 3\r\nf 1 \\\n2 4\r\n"
+    mesh = read_obj(obj(tmp_path, text))
+    assert mesh.faces.tolist() == [[0, 1, 2], [0, 1, 3]]
+
+
+def test_error_line_counts_continued_lines(tmp_path):
+    text = "v 0 0 \\\n 0\nv 1 0 0\nv 0 1 0\nf 1 2 \\\n 3\nf 1 2 7\n"
+    with pytest.raises(MeshError) as err:
+        read_obj(obj(tmp_path, text))
+    assert err.value.line == 7
+
+
+@pytest.mark.parametrize("text, value", [
+    ("1", 1.0), ("-2.5", -2.5), ("+.5", 0.5), ("3.", 3.0), ("1e3", 1000.0), ("-1.25E-2", -0.0125),
+    ("0.1", 0.1), ("123456789.123456789", 123456789.123456789), ("1e-300", 1e-300),
+    ("2.2250738585072014e-308", 2.2250738585072014e-308), ("1.7976931348623157e308", 1.7976931348623157e308),
+    ("0.000000000000000000000000000001234", 1.234e-30), ("00012", 12.0),
+])
+def test_number_parsing(tmp_path, text, value):
+    mesh = read_obj(obj(tmp_path, f"v {text} 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"))
+    assert mesh.vertices[0, 0] == pytest.approx(value, rel=4e-16, abs=0)
+
+
+def test_random_numbers_within_one_ulp(tmp_path):
+    rng = np.random.default_rng(1)
+    values = rng.standard_normal(3000) * 10.0 ** rng.integers(-12, 12, 3000)
+    text = "".join(f"v {float(a)!r} {b:.6f} {c:.9e}\n" for a, b, c in values.reshape(-1, 3)) + "f 1 2 3\n"
+    mesh = read_obj(obj(tmp_path, text))
+    expected = np.array([[float(w) for w in line.split()[1:]] for line in text.splitlines()[:-1]])
+    ulp = np.spacing(np.abs(expected))
+    assert np.all(np.abs(mesh.vertices - expected) <= ulp)
+
+
+def test_degenerate_faces_are_kept(tmp_path):
+    mesh = read_obj(obj(tmp_path, SQUARE + "f 1 1 2\nf 1 2 1 3\nv 2 0 0\nf 1 2 5\n"))
+    assert mesh.n_triangles == 4 and mesh.n_polygons == 3
+
+
+def test_partial_normals_give_none(tmp_path):
+    text = SQUARE + "vn 0 0 1\nf 1//1 2//1 3//1\nf 1 3 4\n"
+    mesh = read_obj(obj(tmp_path, text))
+    assert mesh.normals is None and mesh.face_normals is None
+
+
+# --- polygons ----------------------------------------------------------------
+
+def test_quad_is_a_fan_with_polygon_edges(tmp_path):
+    mesh = read_obj(obj(tmp_path, SQUARE + "f 1 2 3 4\n"))
+    assert mesh.faces.tolist() == [[0, 1, 2], [0, 2, 3]]
+    assert mesh.polygon.tolist() == [0, 0]
+    assert mesh.edges.tolist() == [0b011, 0b110]
+
+
+def test_convex_ngon_fan(tmp_path):
+    angles = np.linspace(0, 2 * np.pi, 7)[:-1]
+    text = "".join(f"v {np.cos(a)} {np.sin(a)} 0\n" for a in angles) + "f 1 2 3 4 5 6\nf 1 2 3\n"
+    mesh = read_obj(obj(tmp_path, text))
+    assert mesh.faces.tolist() == [[0, k, k + 1] for k in range(1, 5)] + [[0, 1, 2]]
+    assert mesh.polygon.tolist() == [0, 0, 0, 0, 1]
+    assert mesh.edges.tolist() == [3, 2, 2, 6, 7]
+
+
+NONCONVEX = {
+    # L shape starting next to the reflex corner, so a fan from vertex 1 leaves it
+    "L": [(1, 2), (0, 2), (0, 0), (2, 0), (2, 1), (1, 1)],
+    # arrow pointing right, tail notch at the first vertex
+    "arrow": [(1, 1), (0, 0), (2, 1), (2, 0), (4, 1.5), (2, 3), (2, 2), (0, 2)],
+    # comb with collinear vertices on its base
+    "comb": [(0, 0), (1, 0), (2, 0), (3, 0), (3, 2), (2, 2), (2, 1), (1, 1), (1, 2), (0, 2)],
+}
+
+
+@pytest.mark.parametrize("shape", sorted(NONCONVEX))
+@pytest.mark.parametrize("plane", ["xy", "tilted"])
+def test_nonconvex_polygon_is_covered_exactly(tmp_path, shape, plane):
+    pts = np.array(NONCONVEX[shape], dtype=float)
+    p3 = np.column_stack([pts, np.zeros(len(pts))])
+    if plane == "tilted":
+        c, s = np.cos(0.7), np.sin(0.7)
+        p3 = p3 @ np.array([[1, 0, 0], [0, c, s], [0, -s, c]]).T + [3, -1, 2]
+    text = "".join(f"v {x!r} {y!r} {z!r}\n" for x, y, z in p3.tolist())
+    text += "f " + " ".join(str(k + 1) for k in range(len(pts))) + "\n"
+    mesh = read_obj(obj(tmp_path, text))
+    n = len(pts)
+    assert mesh.n_triangles == n - 2 and (mesh.polygon == 0).all()
+    tri2 = pts[mesh.faces]
+    areas = [area2(t) for t in tri2]
+    assert min(areas) > 0  # counter-clockwise kept, none flipped
+    assert sum(areas) == pytest.approx(area2(pts))  # together they cover the polygon
+    for t in tri2:  # ... and none reaches outside it
+        assert inside(pts, t.mean(axis=0))
+    # the polygon edges are exactly the file's edges
+    found = set()
+    for f, bits in zip(mesh.faces, mesh.edges):
+        for i in range(3):
+            if bits >> i & 1:
+                found.add((int(f[i]), int(f[(i + 1) % 3])))
+    assert found == {(k, (k + 1) % n) for k in range(n)}
+    # and a fan from the first vertex would have drawn outside
+    fan = [np.array([pts[0], pts[k], pts[k + 1]]) for k in range(1, n - 1)]
+    assert any(area2(t) <= 0 or not inside(pts, t.mean(axis=0)) for t in fan)
+
+
+def test_nonconvex_keeps_normals_per_corner(tmp_path):
+    pts = NONCONVEX["L"]
+    text = "".join(f"v {x} {y} 0\nvn 0 0 {k + 1}\n" for k, (x, y) in enumerate(pts))
+    text += "f " + " ".join(f"{k + 1}//{k + 1}" for k in range(len(pts))) + "\n"
+    mesh = read_obj(obj(tmp_path, text))
+    assert (mesh.face_normals == mesh.faces).all()
+
+
+def test_clockwise_polygon_stays_clockwise(tmp_path):
+    pts = NONCONVEX["L"][::-1]
+    text = "".join(f"v {x} {y} 0\n" for x, y in pts)
+    text += "f " + " ".join(str(k + 1) for k in range(len(pts))) + "\n"
+    mesh = read_obj(obj(tmp_path, text))
+    areas = [area2(np.array(pts, float)[f]) for f in mesh.faces]
+    assert max(areas) < 0 and sum(areas) == pytest.approx(area2(np.array(pts, float)))
+
+
+def test_polygon_with_collinear_and_repeated_corners(tmp_path):
+    text = "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 2 2 0\nv 0 2 0\nf 1 2 3 4 5 1\nf 1 2 3\n"
+    mesh = read_obj(obj(tmp_path, text))
+    assert mesh.n_triangles == 4 + 1
+
+
+# --- materials ---------------------------------------------------------------
+
+def test_mtl_materials_and_face_material():
+    mesh = read_obj(DATA / "materials.obj")
+    red, blue = mesh.materials
+    assert red.name == "red" and red.color == (1.0, 0.0, 0.0)
+    assert red.specular == pytest.approx(0.4) and red.exponent == 50.0 and red.k == 1.0
+    assert blue.name == "shiny blue" and blue.color == (0.0, 0.0, 1.0)
+    assert blue.specular == pytest.approx(0.9) and blue.exponent == 200.0
+    assert mesh.face_material.tolist() == [-1, 0, 1, 1, -1]
+    assert mesh.polygon.tolist() == [0, 1, 2, 2, 3]
+    assert len(mesh.warnings) == 1
+    assert mesh.warnings[0].endswith("materials.obj:12: unknown material 'nosuch'")
+
+
+def test_missing_mtl_is_a_warning(tmp_path):
+    path = obj(tmp_path, "mtllib nothere.mtl\n" + SQUARE + "usemtl red\nf 1 2 3\n")
+    mesh = read_obj(path)
+    assert mesh.face_material.tolist() == [-1]
+    assert mesh.warnings == (f"{path}:1: no such material file 'nothere.mtl'",
+                             f"{path}:6: unknown material 'red'")
+
+
+def test_mtllib_several_files_and_spaces(tmp_path):
+    (tmp_path / "a b.mtl").write_text("newmtl one\nKd 0.5 0.5 0.5\n")
+    (tmp_path / "c.mtl").write_text("newmtl two\nKd 0.25\n")
+    mesh = read_obj(obj(tmp_path, "mtllib a b.mtl c.mtl\n" + SQUARE + "usemtl two\nf 1 2 3\nusemtl one\nf 1 3 4\n"))
+    assert [m.name for m in mesh.materials] == ["one", "two"]
+    assert mesh.materials[1].color == (0.25, 0.25, 0.25)
+    assert mesh.face_material.tolist() == [1, 0] and mesh.warnings == ()
+
+
+# --- shared models -----------------------------------------------------------
+
+def shared(name: str) -> Path:
+    path = MODELS / name
+    if not path.exists():
+        pytest.skip(f"{path} not available")
+    return path
+
+
+def test_tux():
+    mesh = read_obj(shared("linux-mascot-tux.obj"))
+    assert mesh.n_triangles == 41184 and mesh.n_polygons == 20592
+    assert len(mesh.vertices) == 20594 and mesh.normals.shape == (20594, 3)
+    assert [m.name for m in mesh.materials] == ["black", "orange", "white"]
+    assert mesh.materials[1].color == pytest.approx((0.8, 0.205095, 0.005634))
+    assert mesh.materials[1].specular == 0.5 and mesh.materials[1].exponent == 225.0
+    assert set(np.unique(mesh.face_material)) == {0, 1, 2} and mesh.warnings == ()
+
+
+def test_suzanne():
+    mesh = read_obj(shared("suzanne.obj"))
+    assert mesh.n_triangles == 968 and mesh.n_polygons == 500
+    assert mesh.normals.shape == (507, 3) and mesh.face_normals.shape == (968, 3)
+    wire_edges = sum(bin(int(b)).count("1") for b in mesh.edges)
+    assert wire_edges == 468 * 4 + 32 * 3
+
+
+def test_bunny_and_teapot_match_a_plain_parse():
+    for name, nv, nf in [("stanford-bunny.obj", 35947, 69451), ("teapot.obj", 3644, 6320)]:
+        path = shared(name)
+        mesh = read_obj(path)
+        assert mesh.vertices.shape == (nv, 3) and mesh.n_triangles == nf
+        lines = path.read_text().splitlines()
+        v = np.array([[float(w) for w in ln.split()[1:4]] for ln in lines if ln.startswith("v ")])
+        f = np.array([[int(w) - 1 for w in ln.split()[1:4]] for ln in lines if ln.startswith("f ")])
+        assert np.array_equal(mesh.vertices, v) and np.array_equal(mesh.faces, f)
+        assert (mesh.edges == 7).all() and np.array_equal(mesh.polygon, np.arange(nf))
+        assert mesh.normals is None
