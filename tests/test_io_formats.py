@@ -1,0 +1,136 @@
+"""read_mesh: format dispatch, trimesh formats, and every malformed file in data/bad."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from termshade.errors import MeshError
+from termshade.io import load_mesh, read_mesh
+
+BAD = Path(__file__).parent / "data" / "bad"
+
+# file in data/bad -> the message after "path:" in str(err) (":LINE: message" or " message")
+EXPECTED = {
+    "empty.obj": " no faces",
+    "glb_garbage.glb": " cannot read glb: buffer size must be a multiple of element size",
+    "gltf_bad.gltf": " cannot read gltf: malformed file (UnboundLocalError)",
+    "gltf_not_json.gltf": "1: not valid json: expecting value",
+    "mtl_bad_kd.obj": "3: Kd: expected 1 or 3 numbers, got 'Kd 1 x'",
+    "obj_bad_normal.obj": "4: vn: expected 3 numbers, got 'vn 0 0'",
+    "obj_bad_number.obj": "4: v: expected a number, got 'abc'",
+    "obj_bad_reference.obj": "4: f: bad vertex reference '2/x'",
+    "obj_binary.obj": "5: not a text file",
+    "obj_directory.obj": " is a directory",
+    "obj_few_numbers.obj": "4: v: expected 3 numbers, got 'v 1 2'",
+    "obj_index_range.obj": "4: f: vertex index 9 out of range (3 vertices)",
+    "obj_latin1.obj": "4: not a text file",
+    "obj_nan.obj": "4: v: coordinate is not finite",
+    "obj_negative_range.obj": "4: f: vertex index -4 out of range (3 vertices)",
+    "obj_no_faces.obj": " no faces",
+    "obj_normal_range.obj": "5: f: normal index 2 out of range (1 normal)",
+    "obj_overflow.obj": "4: v: coordinate is not finite",
+    "obj_texture_range.obj": "5: f: texture index 2 out of range (1 texture coordinate)",
+    "obj_two_vertices.obj": "4: f: expected at least 3 vertices, got 'f 1 2'",
+    "obj_zero_index.obj": "4: f: vertex index 0 in '0' (indices start at 1)",
+    "off_bad_count.off": " cannot read off: cannot reshape array of size 3 into shape (8,3)",
+    "off_nan.off": " coordinate is not finite",
+    "ply_index_range.ply": " vertex index 7 out of range (3 vertices)",
+    "ply_truncated.ply": " cannot read ply: PLY is unexpected length",
+    "ply_zero_faces.ply": " no faces",
+    "stl_garbage.stl": " no faces",
+    "stl_nan.stl": " coordinate is not finite",
+}
+# files whose error names another file of the folder (a malformed MTL)
+ERROR_FILE = {"mtl_bad_kd.obj": "mtl_bad_kd.mtl"}
+# files that are only read through another one
+HELPERS = {"mtl_bad_kd.mtl"}
+
+
+def test_every_bad_file_has_an_expected_message():
+    present = set(os.listdir(BAD)) - HELPERS
+    assert present == set(EXPECTED), "add each new file of tests/data/bad to EXPECTED"
+    assert len(EXPECTED) >= 15
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_bad_file_message(name):
+    path = BAD / name
+    with pytest.raises(MeshError) as err:
+        load_mesh(str(path))
+    where = BAD / ERROR_FILE.get(name, name)
+    assert str(err.value) == f"{where}:{EXPECTED[name]}"
+    assert Path(err.value.path).name == where.name
+    assert "\n" not in str(err.value)
+
+
+def test_missing_file_and_unknown_extension(tmp_path):
+    with pytest.raises(MeshError) as err:
+        read_mesh(tmp_path / "nothing.ply")
+    assert str(err.value) == f"{tmp_path / 'nothing.ply'}: no such file"
+    with pytest.raises(MeshError) as err:
+        read_mesh(tmp_path / "a.xyz")
+    assert err.value.message == "unknown mesh format '.xyz' (known: .obj, .ply, .stl, .off, .gltf, .glb)"
+
+
+def box_export(tmp_path: Path, ext: str) -> Path:
+    import trimesh
+
+    path = tmp_path / f"box{ext}"
+    trimesh.creation.box().export(path)
+    return path
+
+
+@pytest.mark.parametrize("ext", [".ply", ".off", ".glb", ".gltf", ".STL", ".Obj"])
+def test_trimesh_formats_and_case(tmp_path, ext):
+    path = box_export(tmp_path, ext.lower())
+    path = path.rename(path.with_suffix(ext))
+    mesh = read_mesh(path)
+    assert mesh.n_triangles == 12 and mesh.faces.dtype == np.int64
+    assert mesh.vertices.dtype == np.float64 and mesh.vertices.shape[1] == 3
+    assert (mesh.edges == 7).all() and np.array_equal(mesh.polygon, np.arange(12))
+    assert mesh.face_material.tolist() == [-1] * 12
+    assert np.allclose(np.abs(mesh.vertices), 0.5)
+
+
+def test_stl_merges_nothing(tmp_path):
+    mesh = read_mesh(box_export(tmp_path, ".stl"))
+    assert mesh.vertices.shape == (36, 3)  # 3 per triangle, as in the file
+
+
+def test_ply_normals(tmp_path):
+    path = tmp_path / "n.ply"
+    path.write_text("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                    "property float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
+                    "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                    "0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n3 0 1 2\n")
+    mesh = read_mesh(path)
+    assert mesh.normals.tolist() == [[0, 0, 1]] * 3
+    assert mesh.face_normals.tolist() == [[0, 1, 2]]
+    mesh = read_mesh(box_export(tmp_path, ".off"))
+    assert mesh.normals is None and mesh.face_normals is None
+
+
+def test_gltf_scene_applies_node_transforms(tmp_path):
+    import trimesh
+
+    scene = trimesh.Scene()
+    scene.add_geometry(trimesh.creation.box(), transform=trimesh.transformations.translation_matrix([5, 0, 0]))
+    scene.add_geometry(trimesh.creation.box())
+    scene.export(tmp_path / "s.glb")
+    mesh = read_mesh(tmp_path / "s.glb")
+    assert mesh.n_triangles == 24
+    assert mesh.vertices[:, 0].max() == pytest.approx(5.5)
+
+
+def test_read_mesh_does_not_import_trimesh_for_obj():
+    import subprocess
+    import sys
+
+    code = ("import sys; from termshade.io import load_mesh; load_mesh('triangle'); "
+            "print('trimesh' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
