@@ -88,7 +88,9 @@ def _read_trimesh(path: Path, file_type: str) -> Mesh:
         if isinstance(loaded, trimesh.Scene):
             if not loaded.geometry:
                 raise MeshError("no faces", path)
-            loaded = loaded.dump(concatenate=True)
+            # node transforms applied, all geometries in one mesh
+            to_geometry = getattr(loaded, "to_geometry", None)
+            loaded = to_geometry() if to_geometry else loaded.dump(concatenate=True)
     except MeshError:
         raise
     except BaseException as exc:  # trimesh raises anything: IndexError, KeyError, struct.error...
