@@ -94,23 +94,29 @@ def light_terms(p, n, rho, rho_s, f, kind, vec, color, ambient, perspective, eye
     ndarray, shape (3, 3), float64
         Rows: ambient, diffuse, specular; columns: R, G, B. Unclamped.
     """
-    out = np.zeros((3, 3))
-    accumulate_terms(p[0], p[1], p[2], n[0], n[1], n[2], rho[0], rho[1], rho[2], rho_s, f,
-                     kind, vec, color, ambient, perspective, eye, view, diffuse, specular, out)
+    t = terms(p[0], p[1], p[2], n[0], n[1], n[2], rho[0], rho[1], rho[2], rho_s, f,
+              kind, vec, color, ambient, perspective, eye, view, diffuse, specular)
+    out = np.empty((3, 3))
+    for k in range(9):
+        out[k // 3, k % 3] = t[k]
     return out
 
 
-@njit(cache=True)
-def accumulate_terms(px, py, pz, nx, ny, nz, r0, r1, r2, rho_s, f, kind, vec, color, ambient,
-                     perspective, eye, view, diffuse, specular, out):
-    """Add the ambient, diffuse and specular terms at one point into ``out`` (3, 3)."""
-    out[0, 0] += ambient[0] * r0
-    out[0, 1] += ambient[1] * r1
-    out[0, 2] += ambient[2] * r2
+@njit(cache=True, inline="always")
+def terms(px, py, pz, nx, ny, nz, r0, r1, r2, rho_s, f, kind, vec, color, ambient,
+          perspective, eye, view, diffuse, specular):
+    """Ambient, diffuse and specular terms at one point, as 9 numbers.
+
+    Returns
+    -------
+    tuple of 9 float
+        (ambient R, G, B, diffuse R, G, B, specular R, G, B), unclamped.
+    """
     if perspective:
         vx, vy, vz = _unit(eye[0] - px, eye[1] - py, eye[2] - pz)
     else:
         vx, vy, vz = view[0], view[1], view[2]
+    d0 = d1 = d2 = s0 = s1 = s2 = 0.0
     for i in range(kind.shape[0]):
         if kind[i] == LIGHT_POINT:
             qx, qy, qz = _unit(vec[i, 0] - px, vec[i, 1] - py, vec[i, 2] - pz)
@@ -120,9 +126,9 @@ def accumulate_terms(px, py, pz, nx, ny, nz, r0, r1, r2, rho_s, f, kind, vec, co
         if qn <= 0.0:
             continue  # turned away: no diffuse and no highlight
         if diffuse:
-            out[1, 0] += color[i, 0] * r0 * qn
-            out[1, 1] += color[i, 1] * r1 * qn
-            out[1, 2] += color[i, 2] * r2 * qn
+            d0 += color[i, 0] * r0 * qn
+            d1 += color[i, 1] * r1 * qn
+            d2 += color[i, 2] * r2 * qn
         s = 0.0
         if specular == SPEC_PHONG:
             rx, ry, rz = 2.0 * qn * nx - qx, 2.0 * qn * ny - qy, 2.0 * qn * nz - qz
@@ -132,10 +138,10 @@ def accumulate_terms(px, py, pz, nx, ny, nz, r0, r1, r2, rho_s, f, kind, vec, co
             hl = math.sqrt(hx * hx + hy * hy + hz * hz)
             if hl > 0.0:  # q + v = 0: no highlight
                 s = max((hx * nx + hy * ny + hz * nz) / hl, 0.0) ** f
-        if s > 0.0:
-            out[2, 0] += color[i, 0] * rho_s * s
-            out[2, 1] += color[i, 1] * rho_s * s
-            out[2, 2] += color[i, 2] * rho_s * s
+        s0 += color[i, 0] * rho_s * s
+        s1 += color[i, 1] * rho_s * s
+        s2 += color[i, 2] * rho_s * s
+    return (ambient[0] * r0, ambient[1] * r1, ambient[2] * r2, d0, d1, d2, s0, s1, s2)
 
 
 def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float, f: float,

@@ -28,7 +28,8 @@ import math
 import numpy as np
 from numba import njit
 
-SUB = 256  # sub-pixel steps per pixel (8 bits)
+SUB_BITS = 8
+SUB = 1 << SUB_BITS  # sub-pixel steps per pixel
 HALF = SUB // 2
 GUARD = float(1 << 21)  # pixels: larger screen coordinates are clipped away
 
@@ -58,7 +59,7 @@ def _fixed(v):
     return np.int64(math.floor(v * SUB + 0.5))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _is_back(view, i0, i1, i2, perspective):
     """Back-facing test of spec section 5, in view space (the eye is the origin)."""
     ax, ay, az = view[i0, 0], view[i0, 1], view[i0, 2]
@@ -70,24 +71,44 @@ def _is_back(view, i0, i1, i2, perspective):
     return nz <= 0.0
 
 
-@njit(cache=True)
-def _raster_tri(X, Y, IW, D, B, face, far, width, height, face_buf, bary_buf, depth_buf, counts):
+@njit(cache=True, inline="always")
+def _misses_centres(a, b, c, size):
+    """True when fixed-point coordinates a, b, c span no pixel centre in [0, size)."""
+    return max(0, _first_centre(min(a, b, c))) > min(size - 1, _last_centre(max(a, b, c)))
+
+
+@njit(cache=True, inline="always")
+def _first_centre(a):
+    """Index of the first pixel whose centre is at or after fixed-point a (ceil)."""
+    return -((HALF - a) >> SUB_BITS)  # an arithmetic shift floors, unlike a division
+
+
+@njit(cache=True, inline="always")
+def _last_centre(a):
+    """Index of the last pixel whose centre is at or before fixed-point a (floor)."""
+    return (a - HALF) >> SUB_BITS
+
+
+@njit(cache=True, inline="always")
+def _raster_tri(x0, y0, x1, y1, x2, y2, iw0, iw1, iw2, d0, d1, d2, B, clipped, face, far,
+                width, height, face_buf, bary_buf, depth_buf, counts):
     """Fill one screen triangle into the visibility buffer.
 
-    X, Y : (3,) int64 fixed-point screen coordinates; IW : (3,) 1/w; D : (3,)
-    eye depth; B : (3, 3) barycentrics of these vertices on the original face.
+    x, y : int64 fixed-point screen coordinates; iw : 1/w; d : eye depth;
+    B : (3, 3) barycentrics of these vertices on the original face, used
+    when ``clipped`` (else the identity).
     """
-    x0, y0, x1, y1, x2, y2 = X[0], Y[0], X[1], Y[1], X[2], Y[2]
     area = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0)
     if area == 0:
         return
     c1, c2 = 1, 2
     if area < 0:  # make the edge functions positive inside
         x1, y1, x2, y2, c1, c2, area = x2, y2, x1, y1, 2, 1, -area
-    i_min = max(0, -((-(min(x0, x1, x2) - HALF)) // SUB))
-    i_max = min(width - 1, (max(x0, x1, x2) - HALF) // SUB)
-    j_min = max(0, -((-(min(y0, y1, y2) - HALF)) // SUB))
-    j_max = min(height - 1, (max(y0, y1, y2) - HALF) // SUB)
+        iw1, iw2, d1, d2 = iw2, iw1, d2, d1
+    i_min = max(0, _first_centre(min(x0, x1, x2)))
+    i_max = min(width - 1, _last_centre(max(x0, x1, x2)))
+    j_min = max(0, _first_centre(min(y0, y1, y2)))
+    j_max = min(height - 1, _last_centre(max(y0, y1, y2)))
     if i_min > i_max or j_min > j_max:
         return
     # edge k is opposite vertex k: e0 = E(v1, v2), e1 = E(v2, v0), e2 = E(v0, v1)
@@ -107,8 +128,6 @@ def _raster_tri(X, Y, IW, D, B, face, far, width, height, face_buf, bary_buf, de
     r1 = dx1 * (py - ay1) - dy1 * (px - ax1)
     r2 = dx2 * (py - ay2) - dy2 * (px - ax2)
     inv_area = 1.0 / area
-    iw0, iw1, iw2 = IW[0], IW[c1], IW[c2]
-    d0, d1, d2 = D[0], D[c1], D[c2]
     counting = counts.shape[0] > 0
     for j in range(j_min, j_max + 1):
         e0, e1, e2 = r0, r1, r2
@@ -117,8 +136,8 @@ def _raster_tri(X, Y, IW, D, B, face, far, width, height, face_buf, bary_buf, de
                 q0 = e0 * inv_area * iw0
                 q1 = e1 * inv_area * iw1
                 q2 = e2 * inv_area * iw2
-                s = q0 + q1 + q2
-                b0, b1, b2 = q0 / s, q1 / s, q2 / s
+                inv_s = 1.0 / (q0 + q1 + q2)
+                b0, b1, b2 = q0 * inv_s, q1 * inv_s, q2 * inv_s
                 depth = b0 * d0 + b1 * d1 + b2 * d2
                 if depth <= far:
                     if counting:
@@ -126,8 +145,13 @@ def _raster_tri(X, Y, IW, D, B, face, far, width, height, face_buf, bary_buf, de
                     if depth < depth_buf[j, i]:
                         depth_buf[j, i] = depth
                         face_buf[j, i] = face
-                        for k in range(3):
-                            bary_buf[j, i, k] = b0 * B[0, k] + b1 * B[c1, k] + b2 * B[c2, k]
+                        if clipped:
+                            for k in range(3):
+                                bary_buf[j, i, k] = b0 * B[0, k] + b1 * B[c1, k] + b2 * B[c2, k]
+                        else:
+                            bary_buf[j, i, 0] = b0
+                            bary_buf[j, i, c1] = b1
+                            bary_buf[j, i, c2] = b2
             e0 -= dy0 * SUB
             e1 -= dy1 * SUB
             e2 -= dy2 * SUB
@@ -242,10 +266,11 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
         if not (needs_clip[i0] or needs_clip[i1] or needs_clip[i2]):
             if dep[i0] > far and dep[i1] > far and dep[i2] > far:
                 continue
-            for k in range(3):
-                v = triangles[f, k]
-                X[k], Y[k], IW[k], D[k] = sxf[v], syf[v], iw[v], dep[v]
-            _raster_tri(X, Y, IW, D, eye3, f, far, width, height,
+            if _misses_centres(sxf[i0], sxf[i1], sxf[i2], width) or \
+                    _misses_centres(syf[i0], syf[i1], syf[i2], height):
+                continue  # most triangles of a dense mesh cover no pixel centre
+            _raster_tri(sxf[i0], syf[i0], sxf[i1], syf[i1], sxf[i2], syf[i2], iw[i0], iw[i1],
+                        iw[i2], dep[i0], dep[i1], dep[i2], B, False, f, far, width, height,
                         face_buf, bary_buf, depth_buf, counts)
             continue
         for k in range(3):
@@ -261,8 +286,9 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
                 Y[k] = _fixed((1.0 - yc / w) * 0.5 * height)
                 IW[k], D[k] = 1.0 / w, d
                 B[k, 0], B[k, 1], B[k, 2] = clipped[c, 4], clipped[c, 5], clipped[c, 6]
-            _raster_tri(X, Y, IW, D, B, f, far, width, height,
-                        face_buf, bary_buf, depth_buf, counts)
+            _raster_tri(X[0], Y[0], X[1], Y[1], X[2], Y[2], IW[0], IW[1], IW[2], D[0], D[1],
+                        D[2], B, True, f, far, width, height, face_buf, bary_buf, depth_buf,
+                        counts)
 
 
 @njit(cache=True)

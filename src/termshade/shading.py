@@ -19,22 +19,19 @@ import math
 import numpy as np
 from numba import njit
 
-from termshade.lighting import accumulate_terms
+from termshade.lighting import terms
 
 FLAT, GOURAUD, PHONG, UNLIT = 0, 1, 2, 3
 SHADING_CODES = {"flat": FLAT, "gouraud": GOURAUD, "phong": PHONG}
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _evaluate(px, py, pz, nx, ny, nz, m, mat_rho, mat_rs, mat_f, kind, vec, lcolor, ambient,
-              perspective, eye, view, diffuse, specular, scratch, out):
-    """Sum of the three terms at one point into out (3,)."""
-    scratch[:, :] = 0.0
-    accumulate_terms(px, py, pz, nx, ny, nz, mat_rho[m, 0], mat_rho[m, 1], mat_rho[m, 2],
-                     mat_rs[m], mat_f[m], kind, vec, lcolor, ambient, perspective, eye, view,
-                     diffuse, specular, scratch)
-    for c in range(3):
-        out[c] = scratch[0, c] + scratch[1, c] + scratch[2, c]
+              perspective, eye, view, diffuse, specular):
+    """I = ambient + diffuse + specular at one point, as (R, G, B)."""
+    t = terms(px, py, pz, nx, ny, nz, mat_rho[m, 0], mat_rho[m, 1], mat_rho[m, 2], mat_rs[m],
+              mat_f[m], kind, vec, lcolor, ambient, perspective, eye, view, diffuse, specular)
+    return t[0] + t[3] + t[6], t[1] + t[4] + t[7], t[2] + t[5] + t[8]
 
 
 @njit(cache=True)
@@ -66,8 +63,6 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
     """
     height, width = face_buf.shape
     nf = triangles.shape[0]
-    scratch = np.zeros((3, 3))
-    rgb = np.zeros(3)
     done = np.zeros(nf if model == FLAT else 0, np.bool_)
     face_rgb = np.zeros((nf if model == FLAT else 0, 3))
     ns = positions.shape[0] if model == GOURAUD else 0
@@ -86,10 +81,11 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
                     color[j, i, c] = mat_color[m, c]
             elif model == FLAT:
                 if not done[f]:
-                    _evaluate(face_centroid[f, 0], face_centroid[f, 1], face_centroid[f, 2],
-                              face_normal[f, 0], face_normal[f, 1], face_normal[f, 2], m,
-                              mat_rho, mat_rs, mat_f, kind, vec, lcolor, ambient, perspective,
-                              eye, view, diffuse, specular, scratch, face_rgb[f])
+                    face_rgb[f, 0], face_rgb[f, 1], face_rgb[f, 2] = _evaluate(
+                        face_centroid[f, 0], face_centroid[f, 1], face_centroid[f, 2],
+                        face_normal[f, 0], face_normal[f, 1], face_normal[f, 2], m, mat_rho,
+                        mat_rs, mat_f, kind, vec, lcolor, ambient, perspective, eye, view,
+                        diffuse, specular)
                     done[f] = True
                 for c in range(3):
                     color[j, i, c] = face_rgb[f, c]
@@ -98,20 +94,19 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
                 for k in range(3):
                     v = triangles[f, k]
                     if vert_mat[v] == m:
-                        src = vert_rgb[v]
+                        c0, c1, c2 = vert_rgb[v, 0], vert_rgb[v, 1], vert_rgb[v, 2]
                     else:
-                        _evaluate(positions[v, 0], positions[v, 1], positions[v, 2],
-                                  normals[v, 0], normals[v, 1], normals[v, 2], m, mat_rho,
-                                  mat_rs, mat_f, kind, vec, lcolor, ambient, perspective, eye,
-                                  view, diffuse, specular, scratch, rgb)
+                        c0, c1, c2 = _evaluate(
+                            positions[v, 0], positions[v, 1], positions[v, 2], normals[v, 0],
+                            normals[v, 1], normals[v, 2], m, mat_rho, mat_rs, mat_f, kind, vec,
+                            lcolor, ambient, perspective, eye, view, diffuse, specular)
                         if vert_mat[v] == -2:  # first material seen at v: keep it
                             vert_mat[v] = m
-                            vert_rgb[v] = rgb
-                        src = rgb
+                            vert_rgb[v, 0], vert_rgb[v, 1], vert_rgb[v, 2] = c0, c1, c2
                     b = bary_buf[j, i, k]
-                    acc0 += b * src[0]
-                    acc1 += b * src[1]
-                    acc2 += b * src[2]
+                    acc0 += b * c0
+                    acc1 += b * c1
+                    acc2 += b * c2
                 color[j, i, 0], color[j, i, 1], color[j, i, 2] = acc0, acc1, acc2
             else:
                 b0, b1, b2 = bary_buf[j, i, 0], bary_buf[j, i, 1], bary_buf[j, i, 2]
@@ -125,7 +120,6 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
                 length = math.sqrt(nx * nx + ny * ny + nz * nz)
                 if length > 0.0:
                     nx, ny, nz = nx / length, ny / length, nz / length
-                _evaluate(px, py, pz, nx, ny, nz, m, mat_rho, mat_rs, mat_f, kind, vec, lcolor,
-                          ambient, perspective, eye, view, diffuse, specular, scratch, rgb)
-                for c in range(3):
-                    color[j, i, c] = rgb[c]
+                color[j, i, 0], color[j, i, 1], color[j, i, 2] = _evaluate(
+                    px, py, pz, nx, ny, nz, m, mat_rho, mat_rs, mat_f, kind, vec, lcolor,
+                    ambient, perspective, eye, view, diffuse, specular)
