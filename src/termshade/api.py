@@ -17,7 +17,8 @@ def with_mesh(scene: Scene) -> Scene:
         return scene
     from termshade.io import load_mesh
 
-    mesh = load_mesh(scene.model.source, sides=scene.model.sides)
+    params = {"sides": scene.model.sides} if scene.model.source == "prism" else {}
+    mesh = load_mesh(scene.model.source, **params)
     return replace(scene, mesh=mesh)
 
 
