@@ -1,0 +1,78 @@
+"""The Python API: load once, render many times."""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import replace
+
+import numpy as np
+
+import termshade
+from termshade import geometry
+
+render_module = importlib.import_module("termshade.render")  # the module, not the function
+from termshade.scene import Camera, Light
+
+
+def test_rendering_again_reloads_and_reprepares_nothing(monkeypatch, tmp_path):
+    path = tmp_path / "quad.obj"
+    path.write_text("v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1 2 3 4\n")
+    calls = {"prepare": 0}
+    real_prepare = geometry.prepare
+
+    def counting_prepare(*args, **kwargs):
+        calls["prepare"] += 1
+        return real_prepare(*args, **kwargs)
+
+    monkeypatch.setattr(render_module, "prepare", counting_prepare)
+    scene = termshade.make_scene(str(path))
+    path.unlink()   # any re-read would now fail
+    frames = []
+    for k in range(3):
+        moved = replace(scene, camera=Camera(position=(0.5 * k, 0.0, 3.0)),
+                        lights=(Light(position=(k, 2.0, 3.0)),))
+        frames.append(termshade.render(moved, 32, 24))
+    assert calls["prepare"] == 1
+    assert not np.array_equal(frames[0].color, frames[2].color)
+
+
+def test_frame_arrays_have_the_documented_types():
+    scene = termshade.make_scene("sphere")
+    frame = termshade.render(scene, width=40, height=30)
+    assert frame.color.dtype == np.float32 and frame.color.shape == (30, 40, 3)
+    assert frame.mask.dtype == bool and frame.mask.shape == (30, 40)
+    assert frame.depth.dtype == np.float32 and frame.depth.shape == (30, 40)
+    assert np.isinf(frame.depth[~frame.mask]).all()
+    assert np.isfinite(frame.depth[frame.mask]).all()
+    # row 0 is the top: a sphere lit from above-right is brighter in its upper half
+    rows = np.nonzero(frame.mask.any(axis=1))[0]
+    top, bottom = frame.color[rows[:3]].sum(), frame.color[rows[-3:]].sum()
+    assert top > bottom
+
+
+def test_render_uses_the_scene_image_size_by_default():
+    scene = replace(termshade.make_scene("cube"), width=20, height=10)
+    assert termshade.render(scene).color.shape == (10, 20, 3)
+
+
+def test_save_writes_rgba_png_and_float_npy(tmp_path):
+    from PIL import Image
+
+    frame = termshade.render(termshade.make_scene("torus"), 48, 32)
+    termshade.save(frame, tmp_path / "t.png")
+    termshade.save(frame, tmp_path / "t.npy")
+    img = Image.open(tmp_path / "t.png")
+    assert img.mode == "RGBA" and img.size == (48, 32)
+    alpha = np.asarray(img)[..., 3]
+    np.testing.assert_array_equal(alpha == 255, frame.mask)
+    np.testing.assert_array_equal(np.load(tmp_path / "t.npy"), frame.color)
+    assert not list(tmp_path.glob(".*tmp"))   # no temporary file left behind
+
+
+def test_orbiting_light_moves_with_time():
+    scene = termshade.make_scene("sphere")
+    a = termshade.render(scene, 40, 30, time=0.0)
+    b = termshade.render(scene, 40, 30, time=2.0)
+    c = termshade.render(scene, 40, 30, time=8.0)   # one full orbit (orbit_period 8 s)
+    assert not np.array_equal(a.color, b.color)
+    np.testing.assert_allclose(a.color, c.color, atol=1e-5)

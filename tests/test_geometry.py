@@ -1,0 +1,117 @@
+"""Normals and mesh preparation (spec section 4)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from termshade.geometry import prepare, triangle_cross
+from termshade.io import builtin_mesh
+from termshade.mesh import Mesh, triangle_mesh
+
+
+def test_face_normal_of_the_worked_example():
+    v = np.array([[0, 1, 1], [-1, -1, -1], [1, -1, -1]], float)
+    np.testing.assert_array_equal(triangle_cross(v, np.array([[0, 1, 2]])), [[0, -4, 4]])
+    rm = prepare(triangle_mesh(v, [[0, 1, 2]]))
+    np.testing.assert_allclose(rm.face_normal[0], [0, -np.sqrt(0.5), np.sqrt(0.5)])
+    np.testing.assert_allclose(rm.normals, np.tile(rm.face_normal[0], (3, 1)))
+
+
+def quad_mesh(verts, quads):
+    faces, poly = [], []
+    for p, (a, b, c, d) in enumerate(quads):
+        faces += [(a, b, c), (a, c, d)]
+        poly += [p, p]
+    n = len(faces)
+    return Mesh(vertices=np.asarray(verts, float), faces=np.array(faces), polygon=np.array(poly),
+                edges=np.tile(np.array([3, 6], np.uint8), len(quads)),
+                face_material=np.full(n, -1, np.int32))
+
+
+def test_newell_normal_of_a_non_planar_quad_is_shared_by_its_triangles():
+    m = quad_mesh([[0, 0, 0], [1, 0, 0.2], [1, 1, 0], [0, 1, 0.2]], [(0, 1, 2, 3)])
+    rm = prepare(m)
+    np.testing.assert_allclose(rm.face_normal[0], rm.face_normal[1])
+    v = m.vertices
+    newell = np.zeros(3)
+    for i in range(4):
+        a, b = v[i], v[(i + 1) % 4]
+        newell += [(a[1] - b[1]) * (a[2] + b[2]), (a[2] - b[2]) * (a[0] + b[0]),
+                   (a[0] - b[0]) * (a[1] + b[1])]
+    np.testing.assert_allclose(rm.face_normal[0], newell / np.linalg.norm(newell))
+
+
+def test_flat_shading_point_is_the_polygon_area_centroid():
+    # a trapezoid: bases 4 (y = 0) and 2 (y = 1); area centroid y = (4 + 2*2) / (3 * 6)
+    m = quad_mesh([[0, 0, 0], [4, 0, 0], [3, 1, 0], [1, 1, 0]], [(0, 1, 2, 3)])
+    rm = prepare(m)
+    np.testing.assert_allclose(rm.face_centroid, [[2, 4 / 9, 0]] * 2)
+
+
+def test_smooth_normals_are_area_weighted_by_polygon():
+    # vertex 0 is shared by a big face in the xy plane and a small one in the xz plane
+    v = [[0, 0, 0], [2, 0, 0], [0, 2, 0], [0, 0, -0.5]]
+    rm = prepare(triangle_mesh(v, [[0, 1, 2], [0, 3, 1]]))
+    big, small = np.array([0, 0, 4.0]), np.array([0, -1.0, 0])   # cross products: 2 * area * n
+    expected = (big + small) / np.linalg.norm(big + small)
+    np.testing.assert_allclose(rm.normals[0], expected)
+
+
+def test_a_split_quad_counts_once_per_vertex():
+    # two coplanar quads meeting at an edge, plus a tilted triangle at vertex 1;
+    # triangulating the quads must not change vertex 1's normal
+    v = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 0, 0], [2, 1, 0]]
+    m = quad_mesh(v, [(0, 1, 2, 3), (1, 4, 5, 2)])
+    rm = prepare(m)
+    np.testing.assert_allclose(rm.normals[:6], np.tile([0, 0, 1.0], (6, 1)))
+
+
+def test_file_normals_are_used_and_vertices_split_by_normal():
+    v = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]
+    normals = [[0, 0, 2.0], [0, 1, 1]]
+    m = triangle_mesh(v, [[0, 1, 2], [1, 3, 2]], normals=normals,
+                      face_normals=[[0, 0, 0], [1, 1, 1]])
+    rm = prepare(m)
+    # vertices 1 and 2 carry two different normals: 4 + 2 shading vertices
+    assert len(rm.positions) == 6
+    np.testing.assert_array_equal(rm.vertex, [0, 1, 1, 2, 2, 3])
+    got = {tuple(np.round(n, 6)) for n in rm.normals}
+    assert got == {(0, 0, 1), (0, round(np.sqrt(0.5), 6), round(np.sqrt(0.5), 6))}
+    for f in range(2):
+        np.testing.assert_allclose(rm.positions[rm.triangles[f]], m.vertices[m.faces[f]])
+
+
+def test_crease_angle_keeps_a_cube_a_cube():
+    v = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    m = quad_mesh(v, quads)
+    smooth = prepare(m, 180.0)
+    assert len(smooth.positions) == 8
+    np.testing.assert_allclose(np.abs(smooth.normals), 1 / np.sqrt(3))
+    creased = prepare(m, 60.0)
+    assert len(creased.positions) == 24
+    for f in range(12):
+        np.testing.assert_allclose(creased.normals[creased.triangles[f]],
+                                   np.tile(creased.face_normal[f], (3, 1)), atol=1e-12)
+
+
+def test_degenerate_faces_are_marked_invalid_and_never_nan():
+    v = [[0, 0, 0], [1, 0, 0], [2, 0, 0], [0, 1, 0]]
+    rm = prepare(triangle_mesh(v, [[0, 1, 2], [0, 0, 3], [0, 1, 3]]))
+    np.testing.assert_array_equal(rm.valid, [False, False, True])
+    assert np.isfinite(rm.normals).all() and np.isfinite(rm.face_normal).all()
+
+
+@pytest.mark.parametrize("name", ["cube", "prism", "sphere", "torus"])
+def test_builtin_normals_point_outwards(name):
+    rm = prepare(builtin_mesh(name))
+    p = rm.positions[rm.triangles].mean(axis=1)
+    centre = rm.center
+    radial = p - centre
+    if name == "torus":   # outward from the tube's centre circle
+        ring = radial.copy()
+        ring[:, 1] = 0
+        ring = ring / np.linalg.norm(ring, axis=1, keepdims=True)
+        radial = radial - ring
+    assert (np.einsum("ij,ij->i", rm.face_normal, radial) > 0).all()

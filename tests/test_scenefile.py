@@ -1,0 +1,144 @@
+"""Scene files (spec/scene.md): every key, its checks, and the error messages."""
+
+from __future__ import annotations
+
+import textwrap
+
+import pytest
+
+import termshade
+from termshade.errors import SceneError
+from termshade.scenefile import read_scene_file, scene_from_dict
+
+FULL = """
+ambient = [0.15, 0.15, 0.15]
+
+[image]
+width = 64
+height = 48
+
+[model]
+source = "teapot"
+normalize = true
+scale = 1.0
+rotate = [0.0, 30.0, 0.0]
+translate = [0.0, 0.0, 0.0]
+crease_angle = 180.0
+
+[camera]
+projection = "perspective"
+position = [0.0, 0.0, 3.5]
+target = [0.0, 0.0, 0.0]
+up = [0.0, 1.0, 0.0]
+fov = 45.0
+height = 2.5
+near = 0.1
+far = 100.0
+
+[[lights]]
+type = "point"
+position = [3.0, 3.0, 4.0]
+direction = [0.0, 0.0, -1.0]
+color = [1.0, 1.0, 1.0]
+orbit = true
+
+[[lights]]
+type = "directional"
+direction = [1.0, 0.0, 0.0]
+color = 0.5
+orbit = false
+
+[material]
+color = [0.8, 0.5, 0.2]
+k = 1.0
+specular = 0.5
+exponent = 20.0
+
+[render]
+mode = "shade"
+shading = "phong"
+specular = "phong"
+cull = true
+background = [0.0, 0.0, 0.0]
+"""
+
+
+def write(tmp_path, text, name="scene.toml"):
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def test_the_documented_example_loads_and_renders(tmp_path):
+    scene = termshade.load_scene(write(tmp_path, FULL))
+    assert (scene.width, scene.height) == (64, 48)
+    assert len(scene.lights) == 2 and scene.lights[1].color == (0.5, 0.5, 0.5)
+    assert scene.mesh is not None and scene.mesh.n_triangles == 6320
+    frame = termshade.render(scene)
+    assert frame.color.shape == (48, 64, 3) and frame.mask.any()
+
+
+def test_empty_file_gives_the_defaults(tmp_path):
+    scene = read_scene_file(write(tmp_path, ""))
+    assert scene.model.source == "teapot" and scene.render.shading == "phong"
+    assert scene.ambient == (0.15, 0.15, 0.15) and scene.material.exponent == 20.0
+
+
+@pytest.mark.parametrize("text, message", [
+    ("[lights]\ncolor = 1", None),  # a table where an array of tables is expected
+    ("[[lights]]\ncolor = [1, 2]", "lights[0].color: expected 3 numbers"),
+    ("[[lights]]\ncolor = 'red'", "lights[0].color: expected 3 numbers"),
+    ("[[lights]]\ntype = 'spot'", "lights[0].type: expected one of point, directional, got 'spot'"),
+    ("[[lights]]\ntype = 'directional'\ndirection = [0, 0, 0]", "lights[0].direction: must not be zero"),
+    ("[camera]\nfov = 'wide'", "camera.fov: expected a number"),
+    ("[camera]\nfov = 0", "camera.fov: 0 is out of range (0.0, 179.0]"),
+    ("[camera]\nnear = 5.0\nfar = 1.0", "camera.near: 5.0 must be less than camera.far (1.0)"),
+    ("[camera]\nzoom = 2", "camera.zoom: unknown key (known: projection, position, target, up, fov, height, near, far)"),
+    ("colour = 1", "colour: unknown key (known: ambient, camera, image, lights, material, model, render)"),
+    ("[material]\nk = 0", "material.k: 0 is out of range (0.0, 1.0]"),
+    ("[material]\ncolor = [1.5, 0, 0]", "material.color: 1.5 is out of range [0.0, 1.0]"),
+    ("[render]\nmode = 'solid'", "render.mode: expected one of wire, cull, fill, shade, got 'solid'"),
+    ("[render]\ncull = 1", "render.cull: expected true or false"),
+    ("[image]\nwidth = 1.5", "image.width: expected an integer"),
+    ("[model]\nscale = -1", "model.scale: -1 is out of range (0.0, inf]"),
+    ("[model]\ncrease_angle = 200", "model.crease_angle: 200 is out of range [0.0, 180.0]"),
+])
+def test_bad_values_name_the_key(tmp_path, text, message):
+    path = write(tmp_path, text)
+    with pytest.raises(SceneError) as err:
+        read_scene_file(path)
+    if message is None:
+        assert str(err.value).startswith(f"{path}: lights")
+    else:
+        assert str(err.value) == f"{path}: {message}"
+
+
+def test_toml_syntax_error_gives_the_line(tmp_path):
+    path = write(tmp_path, "[camera]\nfov = 45\nnear = = 1\n")
+    with pytest.raises(SceneError) as err:
+        read_scene_file(path)
+    assert err.value.line == 3
+    assert str(err.value).startswith(f"{path}:3: invalid TOML: ")
+
+
+def test_missing_and_binary_scene_files(tmp_path):
+    with pytest.raises(SceneError, match="no such file"):
+        read_scene_file(tmp_path / "nope.toml")
+    bad = tmp_path / "bin.toml"
+    bad.write_bytes(b"\xff\xfe\x00garbage")
+    with pytest.raises(SceneError, match="not a text file"):
+        read_scene_file(bad)
+
+
+def test_mesh_path_is_relative_to_the_scene_file(tmp_path):
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "tri.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    path = write(tmp_path / "sub", '[model]\nsource = "tri.obj"\n')
+    scene = termshade.load_scene(path)
+    assert scene.mesh.n_triangles == 1
+
+
+def test_scalar_colour_means_all_three_channels():
+    scene = scene_from_dict({"material": {"color": 0.25}, "ambient": 0.5})
+    assert scene.material.color == (0.25, 0.25, 0.25)
+    assert scene.ambient == (0.5, 0.5, 0.5)
