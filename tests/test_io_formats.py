@@ -16,7 +16,7 @@ BAD = Path(__file__).parent / "data" / "bad"
 # file in data/bad -> the message after "path:" in str(err) (":LINE: message" or " message")
 EXPECTED = {
     "empty.obj": " no faces",
-    "glb_garbage.glb": " cannot read glb: buffer size must be a multiple of element size",
+    "glb_garbage.glb": " glb: 15 bytes are too short for the header and first chunk header (20 bytes)",
     "gltf_bad.gltf": " cannot read gltf: malformed file (UnboundLocalError)",
     "gltf_not_json.gltf": "1: not valid json: expecting value",
     "mtl_bad_kd.obj": "3: Kd: expected 1 or 3 numbers, got 'Kd 1 x'",
@@ -36,7 +36,7 @@ EXPECTED = {
     "obj_texture_range.obj": "5: f: texture index 2 out of range (1 texture coordinate)",
     "obj_two_vertices.obj": "4: f: expected at least 3 vertices, got 'f 1 2'",
     "obj_zero_index.obj": "4: f: vertex index 0 in '0' (indices start at 1)",
-    "off_bad_count.off": " cannot read off: cannot reshape array of size 3 into shape (8,3)",
+    "off_bad_count.off": "2: off: header claims 8 vertices but the 6 bytes after it hold at most 1",
     "off_nan.off": " coordinate is not finite",
     "ply_index_range.ply": " vertex index 7 out of range (3 vertices)",
     "ply_truncated.ply": " cannot read ply: PLY is unexpected length",

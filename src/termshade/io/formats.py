@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from termshade.errors import MeshError
+from termshade.io.limits import CHECKS
 from termshade.io.obj import read_bytes, read_obj
 from termshade.mesh import Mesh
 
@@ -78,13 +79,18 @@ def _read_trimesh(path: Path, file_type: str) -> Mesh:
         raise MeshError("no faces (empty file)", path)
     if file_type == "gltf":
         _check_json(data, path)
+    CHECKS[file_type](data, path)  # header counts against the file's size, before any allocation
     import io
 
     import trimesh  # lazily: importing trimesh takes a noticeable time
 
+    # Only glTF gets a resolver, for its external buffers (checked to be regular
+    # files); materials are never loaded, so no texture or image file is read.
+    resolver = (trimesh.resolvers.FilePathResolver(str(path.parent))
+                if file_type in ("gltf", "glb") else None)
     try:
         loaded = trimesh.load(io.BytesIO(data), file_type=file_type, process=False,
-                              resolver=trimesh.resolvers.FilePathResolver(str(path.parent)))
+                              resolver=resolver, skip_materials=True)
         if isinstance(loaded, trimesh.Scene):
             if not loaded.geometry:
                 raise MeshError("no faces", path)
