@@ -1,0 +1,128 @@
+"""The command line end to end, in subprocesses as a user runs it."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+BAD = Path(__file__).parent / "data" / "bad"
+
+
+def run(*args, cwd=None, stdin=None):
+    env = {**os.environ, "COLUMNS": "100", "LINES": "30"}
+    env.pop("FORCE_COLOR", None)
+    return subprocess.run([sys.executable, "-m", "termshade", *args], capture_output=True,
+                          text=True, cwd=cwd, env=env, timeout=120, stdin=stdin)
+
+
+def test_render_teapot_png(tmp_path):
+    out = tmp_path / "x.png"
+    r = run("render", "teapot", "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    img = np.asarray(Image.open(out))
+    assert img.shape == (480, 640, 4)
+    covered = img[..., 3] == 255
+    assert 0.05 < covered.mean() < 0.6
+    lit = img[covered][:, :3].astype(int)
+    # orange material: red > green > blue, and a highlight near white
+    assert (lit[:, 0] >= lit[:, 2]).all()
+    assert lit.max() >= 250
+
+
+def test_render_size_npy_and_txt(tmp_path):
+    r = run("render", "sphere", "--size", "64x40", "-o", str(tmp_path / "s.npy"))
+    assert r.returncode == 0, r.stderr
+    arr = np.load(tmp_path / "s.npy")
+    assert arr.shape == (40, 64, 3) and arr.dtype == np.float32
+    r = run("render", "sphere", "--cols", "50", "--rows", "20", "-o", str(tmp_path / "s.txt"))
+    assert r.returncode == 0, r.stderr
+    lines = (tmp_path / "s.txt").read_text().split("\n")
+    assert len(lines) == 21 and lines[-1] == ""    # 20 rows and a final newline
+    assert max(len(line) for line in lines) <= 50
+
+
+@pytest.mark.parametrize("cols, rows", [(80, 24), (37, 11)])
+def test_plain_text_on_stdout_has_the_requested_size(cols, rows):
+    args = ["render", "sphere"] + ([] if (cols, rows) == (80, 24) else
+                                   ["--cols", str(cols), "--rows", str(rows)])
+    r = run(*args)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.split("\n")
+    assert lines[-1] == "" and len(lines) == rows + 1
+    assert max(len(line) for line in lines) <= cols
+    assert "\x1b" not in r.stdout
+    # the cell aspect is corrected: the sphere is about twice as wide as tall in cells
+    covered = [i for i, line in enumerate(lines) if line.strip()]
+    height = len(covered)
+    width = max(len(line.strip()) for line in lines)
+    assert 1.6 < width / height < 2.4
+
+
+def test_python_dash_m_and_version():
+    r = run("--version")
+    assert r.returncode == 0 and r.stdout.startswith("termshade ")
+
+
+@pytest.mark.parametrize("args, message", [
+    (["render", "nope.obj"], "termshade: error: nope.obj: no such file"),
+    (["render", "teapot", "--mode", "solid"],
+     "termshade: error: argument --mode: invalid choice: 'solid' (choose from 'wire', 'cull', 'fill', 'shade')"),
+    (["render", "teapot", "--light", "1,2"],
+     "termshade: error: argument --light: expected X,Y,Z (three numbers), got '1,2'"),
+    (["render", "teapot", "--size", "0x10"],
+     "termshade: error: argument --size: size 0x10: width and height must be 1 to 16384"),
+    (["render", "teapot", "-o", "x.gif"],
+     "termshade: error: x.gif: unknown output format '.gif' (known: .png, .npy, .txt)"),
+    (["render", "teapot", "--light", "1,2,3", "--light-dir", "0,0,-1"],
+     "termshade: error: argument --light-dir: not allowed with argument --light"),
+    (["render", "--scene", "missing.toml"], "termshade: error: missing.toml: no such file"),
+    (["render", "teapot", "-o", "no/such/dir/x.png"],
+     "termshade: error: no/such/dir: directory does not exist"),
+])
+def test_user_errors_are_one_line_with_status_2(args, message, tmp_path):
+    r = run(*args, cwd=tmp_path)
+    assert r.returncode == 2
+    assert r.stderr == message + "\n"
+    assert "Traceback" not in r.stderr
+
+
+def test_malformed_mesh_reports_file_and_line(tmp_path):
+    bad = tmp_path / "bad.obj"
+    bad.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n")
+    r = run("render", str(bad))
+    assert r.returncode == 2
+    assert r.stderr.startswith(f"termshade: error: {bad}:4: ")
+    assert r.stderr.count("\n") == 1
+
+
+def test_scene_error_names_the_key(tmp_path):
+    scene = tmp_path / "s.toml"
+    scene.write_text("[[lights]]\ncolor = [1, 2]\n")
+    r = run("render", "--scene", str(scene))
+    assert r.returncode == 2
+    assert r.stderr == f"termshade: error: {scene}: lights[0].color: expected 3 numbers\n"
+
+
+def test_every_bad_file_is_a_clean_error():
+    files = sorted(p for p in BAD.iterdir() if p.is_file() and p.suffix != ".mtl")
+    assert len(files) >= 20
+    # one process for all files, through the same entry point as the command
+    code = (
+        "import sys\nfrom termshade.cli import main\n"
+        "for p in sys.argv[1:]:\n"
+        "    status = main(['render', p, '--cols', '8', '--rows', '4', '-o', '/dev/null.txt'])\n"
+        "    print(status)\n")
+    r = subprocess.run([sys.executable, "-c", code, *map(str, files)], capture_output=True,
+                       text=True, timeout=300)
+    assert "Traceback" not in r.stderr, r.stderr
+    statuses = r.stdout.split()
+    assert statuses == ["2"] * len(files), list(zip(files, statuses))
+    lines = r.stderr.strip().split("\n")
+    assert len(lines) == len(files)
+    assert all(line.startswith("termshade: error: ") for line in lines)
