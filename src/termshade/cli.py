@@ -91,6 +91,33 @@ def _add_render(sub: argparse._SubParsersAction) -> None:
                    help="cell height / width (default 2.0)")
     p.add_argument("--ramp", choices=("short", "long"), default="short",
                    help="character ramp for text: 10 steps or about 70")
+    _add_terminal_options(p)
+
+
+def _add_terminal_options(p: argparse.ArgumentParser) -> None:
+    """Glyph set and colour options of terminal output (render and view)."""
+    p.add_argument("--glyphs", choices=("ascii", "half", "braille"),
+                   help="ascii: one pixel per cell; half: two per cell (upper half "
+                   "block); braille: 2x4 dots (default: half with colour, else ascii)")
+    p.add_argument("--color", choices=("auto", "always", "never"), default="auto",
+                   help="colour escape codes (auto: NO_COLOR, FORCE_COLOR, TERM, a tty)")
+    p.add_argument("--color-depth", choices=("16", "256", "truecolor"), default=None,
+                   help="colour depth (default: from COLORTERM and TERM)")
+
+
+def _add_view(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("view", help="the interactive full-screen viewer (the default)")
+    _add_scene_options(p)
+    p.add_argument("--cell-aspect", type=_positive(float), default=2.0, metavar="R",
+                   help="cell height / width (default 2.0)")
+    p.add_argument("--ramp", choices=("short", "long"), default="short",
+                   help="character ramp of the ascii glyphs: 10 steps or about 70")
+    p.add_argument("--fps", type=_positive(float), default=60.0,
+                   help="frame rate limit (default 60)")
+    p.add_argument("--tolerance", type=int, default=None, metavar="N", choices=range(0, 33),
+                   help="truecolor: leave a cell as it is on screen while its colour is "
+                   "within N of 255 levels per channel (default 1; 0 = exact)")
+    _add_terminal_options(p)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -101,6 +128,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"termshade {__version__}")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser)
     _add_render(sub)
+    _add_view(sub)
     return parser
 
 
@@ -157,7 +185,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
     scene = scene_from_args(args)
     _print_warnings(scene)
-    if args.output:
+    if args.output and not args.output.lower().endswith(".ans"):
         width, height = args.size or (scene.width, scene.height)
         suffix = os.path.splitext(args.output)[1].lower()
         if suffix == ".txt":
@@ -168,13 +196,56 @@ def cmd_render(args: argparse.Namespace) -> int:
             frame = termshade.render(scene, width, height, time=args.time)
         termshade.save(frame, args.output, ramp=args.ramp)
         return 0
-    from termshade.output.text import frame_text
+    if args.output and args.output.lower().endswith(".ans"):
+        from termshade.output.files import atomic_write
 
-    cols, rows = _text_size(args, sys.stdout)
-    frame = termshade.render(scene, cols, rows, time=args.time, pixel_aspect=args.cell_aspect)
-    sys.stdout.write(frame_text(frame.color, frame.mask, ramp=args.ramp) + "\n")
+        atomic_write(args.output, _terminal_bytes(scene, args, isatty=True))
+        return 0
+    data = _terminal_bytes(scene, args, isatty=sys.stdout.isatty())
     sys.stdout.flush()
+    sys.stdout.buffer.write(data)
+    sys.stdout.buffer.flush()
     return 0
+
+
+def _terminal_bytes(scene: Scene, args: argparse.Namespace, isatty: bool) -> bytes:
+    """One frame as a terminal shows it: colour and glyphs by the options and
+    the environment, plain text when there is no colour; ends with a newline."""
+    import termshade
+    from termshade.output.ansi import encode_lines, encode_text
+    from termshade.output.cells import cells_ascii, cells_braille, cells_half, pixel_grid
+    from termshade.output.color import decide_color
+    from termshade.output.text import RAMPS
+
+    choice = decide_color(args.color, args.color_depth, os.environ, isatty)
+    glyphs = args.glyphs or ("half" if choice.depth else "ascii")
+    cols, rows = _text_size(args, sys.stdout)
+    w, h, aspect = pixel_grid(glyphs, cols, rows, args.cell_aspect)
+    frame = termshade.render(scene, w, h, time=args.time, pixel_aspect=aspect)
+    use_color = choice.depth > 0
+    if glyphs == "half":
+        cells = cells_half(frame.color, frame.mask, use_color=use_color)
+    elif glyphs == "braille":
+        cells = cells_braille(frame.color, frame.mask, use_color=use_color)
+    else:
+        cells = cells_ascii(frame.color, frame.mask, ramp=RAMPS[args.ramp], use_color=use_color)
+    if use_color:
+        return encode_lines(cells, choice.depth) + b"\n"
+    return (encode_text(cells) + "\n").encode("utf-8")
+
+
+def cmd_view(args: argparse.Namespace) -> int:
+    from termshade.output.text import RAMPS
+    from termshade.terminal import require_tty
+    from termshade.viewer import DEFAULT_TOLERANCE, run_viewer
+
+    require_tty(sys.stdin.fileno(), sys.stdout.fileno())
+    scene = scene_from_args(args)
+    _print_warnings(scene)
+    tolerance = DEFAULT_TOLERANCE if args.tolerance is None else args.tolerance
+    return run_viewer(scene, glyphs=args.glyphs, color=args.color, depth=args.color_depth,
+                      ramp=RAMPS[args.ramp], cell_aspect=args.cell_aspect, fps=args.fps,
+                      tolerance=tolerance, time=args.time)
 
 
 def _print_warnings(scene: Scene) -> None:
@@ -186,11 +257,13 @@ def _print_warnings(scene: Scene) -> None:
 def run(argv: Sequence[str]) -> int:
     argv = list(argv)
     if not argv:
-        argv = ["render"]  # until the viewer exists: the default model as text
+        argv = ["view"]  # the viewer on the default scene (teapot, light orbiting)
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command == "render":
         return cmd_render(args)
+    if args.command == "view":
+        return cmd_view(args)
     parser.print_help()
     return EXIT_USAGE
 

@@ -45,6 +45,11 @@ CURSOR_HIDE = b"\x1b[?25l"
 CURSOR_SHOW = b"\x1b[?25h"
 CLEAR_SCREEN = b"\x1b[2J"
 HOME = b"\x1b[H"
+MOUSE_DRAG_ON = b"\x1b[?1002h\x1b[?1006h"
+"""Report button presses, releases and drags (1002) in SGR form (1006):
+``ESC[<b;x;yM`` on press and motion, ``ESC[<b;x;ym`` on release."""
+MOUSE_DRAG_OFF = b"\x1b[?1006l\x1b[?1002l"
+ERASE_LINE = b"\x1b[2K"
 
 # Lower-case aliases, as named in the design notes.
 sync_begin = SYNC_BEGIN
@@ -348,3 +353,66 @@ def encode_text(cells: Cells) -> str:
     str
     """
     return "\n".join(row.rstrip(" ") for row in cells.text())
+
+
+def _sgr_part(code: int, is_bg: bool, kind: int) -> str:
+    """One SGR colour part as :func:`_put_color` writes it, e.g. ``38;2;1;2;3``."""
+    base = 4 if is_bg else 3
+    if code < 0:
+        return f"{base}9"
+    if kind == _KIND_TRUE:
+        return f"{base}8;2;{(code >> 16) & 0xFF};{(code >> 8) & 0xFF};{code & 0xFF}"
+    if kind == _KIND_256:
+        return f"{base}8;5;{code}"
+    return str((40 if is_bg else 30) + code) if code < 8 else str(
+        (100 if is_bg else 90) + code - 8)
+
+
+def _line_end(chars: np.ndarray, fgc: np.ndarray, bgc: np.ndarray) -> int:
+    """Columns up to the last one that is not a default-coloured space."""
+    visible = (chars != 0x20) | (bgc >= 0)
+    idx = np.flatnonzero(visible)
+    return int(idx[-1]) + 1 if idx.size else 0
+
+
+def encode_lines(cells: Cells, depth: int | str) -> bytes:
+    """Encode a frame as lines of text with colour, for a scrolling terminal or a file.
+
+    Unlike :func:`encode_full` no cursor positioning is used, so the frame
+    prints at the cursor like text (``termshade render``, ``.ans`` files).
+
+    Parameters
+    ----------
+    cells : Cells
+    depth : {0, 16, 256, 16777216, "truecolor"}
+
+    Returns
+    -------
+    bytes
+        ``ESC[0m``, then the rows joined by ``"\\n"`` (no final newline). Within
+        a row SGR is written only where the style changes (as in
+        :func:`encode_full`); a row that ends in a non-default style ends
+        with ``ESC[0m``, so every row starts in the default style. Trailing
+        default-coloured spaces are left out. At depth 0 this is
+        :func:`encode_text` with ``ESC[0m`` in front.
+    """
+    kind = _depth_kind(depth)
+    fgc, bgc = _codes(cells, kind)
+    rows = []
+    for r in range(cells.shape[0]):
+        end = _line_end(cells.chars[r], fgc[r], bgc[r])
+        parts: list[str] = []
+        cur_f, cur_b = _DEFAULT, _DEFAULT
+        for c in range(end):
+            f, b = int(fgc[r, c]), int(bgc[r, c])
+            if f != cur_f or b != cur_b:
+                sgr = [_sgr_part(f, False, kind)] if f != cur_f else []
+                if b != cur_b:
+                    sgr.append(_sgr_part(b, True, kind))
+                parts.append("\x1b[" + ";".join(sgr) + "m")
+                cur_f, cur_b = f, b
+            parts.append(chr(cells.chars[r, c]))
+        if (cur_f, cur_b) != (_DEFAULT, _DEFAULT):
+            parts.append("\x1b[0m")
+        rows.append("".join(parts))
+    return RESET + "\n".join(rows).encode("utf-8")

@@ -1,0 +1,105 @@
+"""The interactive viewer: ``termshade view [MODEL]`` and ``termshade`` alone.
+
+Modules: :mod:`.keys` (input bytes to keys), :mod:`.state` (the pure state
+machine), :mod:`.frames` (state to cells and bytes; fps meter), :mod:`.loop`
+(the main loop). :func:`run_viewer` puts them together on a real terminal.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+
+from termshade.errors import UsageError
+from termshade.output.cells import RAMP_10
+from termshade.output.color import decide_color
+from termshade.scene import Scene
+
+from .frames import Display, FpsMeter, Screen, compose, settle, status_text
+from .keys import InputDecoder, Mouse, decode
+from .loop import Viewer, run
+from .state import GLYPH_ORDER, ViewState, advance, handle_key, initial_state, scene_for
+
+DEFAULT_TOLERANCE = 1
+"""Colour tolerance of the viewer at truecolor (see :mod:`.frames`)."""
+
+
+def utf8_locale(env: Mapping[str, str]) -> bool:
+    """Whether the locale (``LC_ALL``, else ``LC_CTYPE``, else ``LANG``) is UTF-8."""
+    for name in ("LC_ALL", "LC_CTYPE", "LANG"):
+        value = env.get(name, "")
+        if value:
+            low = value.lower()
+            return "utf-8" in low or "utf8" in low
+    return False
+
+
+def glyph_choice(requested: str | None, depth: int, utf8: bool) -> tuple[str, tuple[str, ...]]:
+    """The start glyph set and the sets ``g`` cycles through.
+
+    Without UTF-8 only ``ascii`` is possible (an explicit other set is an
+    error); otherwise the default is ``half`` with colour and ``ascii``
+    without.
+    """
+    if not utf8:
+        if requested not in (None, "ascii"):
+            raise UsageError(f"--glyphs {requested} needs a UTF-8 locale (LANG, LC_ALL)")
+        return "ascii", ("ascii",)
+    start = requested or ("half" if depth > 0 else "ascii")
+    return start, GLYPH_ORDER
+
+
+def run_viewer(scene: Scene, *, glyphs: str | None = None, color: str = "auto",
+               depth: str | int | None = None, ramp: str = RAMP_10,
+               cell_aspect: float = 2.0, fps: float = 60.0,
+               tolerance: int = DEFAULT_TOLERANCE, time: float = 0.0, env: Mapping[str, str] | None = None,
+               in_fd: int = 0, out_fd: int = 1) -> int:
+    """Run the full-screen viewer on ``scene`` until the user quits.
+
+    Parameters
+    ----------
+    scene : Scene
+        With its mesh loaded.
+    glyphs : {"ascii", "half", "braille"}, optional
+    color : {"auto", "always", "never"}
+    depth : 16, 256, "truecolor" or None (detect)
+    ramp : str
+        Characters of the ascii glyph set, dark to light.
+    cell_aspect : float
+    fps : float
+        Frame rate limit.
+    tolerance : int
+        Colour tolerance at truecolor (0: exact frames).
+    time : float
+        Animation time of the orbiting lights at the start, seconds.
+    env : Mapping, optional
+        The environment (default ``os.environ``).
+    in_fd, out_fd : int
+        The terminal.
+
+    Returns
+    -------
+    int
+        Exit status (see :func:`.loop.run`).
+    """
+    from termshade.terminal import Terminal, require_tty
+
+    env = os.environ if env is None else env
+    require_tty(in_fd, out_fd)
+    choice = decide_color(color, depth, env, isatty=True)
+    if not choice.escapes:
+        raise UsageError("the viewer needs a terminal that understands escape codes "
+                         "(TERM=dumb)")
+    start_glyphs, sets = glyph_choice(glyphs, choice.depth, utf8_locale(env))
+    state = initial_state(scene, start_glyphs, sets, light_time=time)
+    display = Display(depth=choice.depth, cell_aspect=cell_aspect, ramp=ramp,
+                      tolerance=tolerance)
+    viewer = Viewer(scene, state, display, fps=fps)
+    with Terminal(in_fd, out_fd) as term:
+        return run(viewer, term)
+
+
+__all__ = ["DEFAULT_TOLERANCE", "Display", "FpsMeter", "InputDecoder", "Mouse", "Screen",
+           "ViewState", "Viewer", "advance", "compose", "decode", "glyph_choice",
+           "handle_key", "initial_state", "run", "run_viewer", "scene_for", "settle",
+           "status_text", "utf8_locale"]

@@ -1,0 +1,300 @@
+"""From a viewer state to terminal cells and frame bytes.
+
+:func:`compose` renders the picture for a terminal of ``cols`` x ``rows``
+cells (the last row is the status line), :class:`Screen` remembers what the
+terminal shows and encodes each new frame as a diff against it, and
+:class:`FpsMeter` measures the frame rate from the times frames were written.
+
+Colour tolerance
+----------------
+With ``tolerance = t > 0`` (truecolor only) :func:`settle` changes a new
+frame before it is encoded, so that fewer bytes are sent while every cell
+on screen stays within ``t`` levels (of 255, per channel) of the frame's
+exact colour:
+
+* a cell whose glyph is unchanged and whose colours are within ``t`` of what
+  the screen shows is not re-sent (the screen keeps its colour);
+* a cell that is re-sent takes the colour of the pen (the SGR colour the
+  encoder wrote last) when that is within ``t``, so no new SGR is written.
+
+The comparison is always against what the screen shows, never against the
+previous frame, so the error cannot accumulate beyond ``t``. With ``t = 0``
+the frames are exact.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+import termshade
+from termshade.output.ansi import encode_diff, wrap_frame
+from termshade.output.cells import (RAMP_10, SPACE, Cells, cells_ascii, cells_braille,
+                                    cells_half, pixel_grid)
+from termshade.output.color import TRUECOLOR
+from termshade.scene import Scene
+
+from .state import HELP_LINES, ViewState, light_position, scene_for
+
+MIN_COLS = 16
+MIN_ROWS = 4
+TOO_SMALL = "terminal too small"
+
+
+@dataclass(frozen=True)
+class Display:
+    """Fixed output options of a viewer session.
+
+    Attributes
+    ----------
+    depth : int
+        Colour depth: 0, 16, 256 or 16777216.
+    cell_aspect : float
+        Displayed cell height / width.
+    ramp : str
+        Character ramp of the ascii glyph set.
+    tolerance : int
+        Colour tolerance of :func:`settle` (truecolor only), 0 = exact.
+    """
+
+    depth: int = TRUECOLOR
+    cell_aspect: float = 2.0
+    ramp: str = RAMP_10
+    tolerance: int = 0
+
+
+class FpsMeter:
+    """Frames per second measured from the times frames were written.
+
+    Parameters
+    ----------
+    window : float
+        Seconds of history the rate is measured over.
+    """
+
+    def __init__(self, window: float = 1.0) -> None:
+        self.window = window
+        self.times: deque[float] = deque()
+
+    def record(self, t: float) -> None:
+        """A frame was written at time ``t`` (seconds, non-decreasing)."""
+        self.times.append(t)
+        while self.times and self.times[0] < t - self.window:
+            self.times.popleft()
+
+    def fps(self) -> float | None:
+        """``(n - 1) / (t_last - t_first)`` over the window; None with fewer than 2 frames."""
+        if len(self.times) < 2 or self.times[-1] <= self.times[0]:
+            return None
+        return (len(self.times) - 1) / (self.times[-1] - self.times[0])
+
+    def reset(self) -> None:
+        """Forget the history (after a pause, so idle time does not count)."""
+        self.times.clear()
+
+
+def status_text(scene: Scene, state: ViewState, fps: float | None, animated: bool) -> str:
+    """The status line: mode, shading, specular model, light, triangles, fps.
+
+    Examples
+    --------
+    ``shade phong | spec phong | light (3.0, 3.0, 4.0) | 2256 tris | 58.7 fps | h: keys``
+    """
+    pos = light_position(scene, state)
+    light = "no light" if pos is None else "light ({:.1f}, {:.1f}, {:.1f})".format(*pos)
+    if not state.orbiting:
+        light += " stopped"
+    tris = 0 if scene.mesh is None else len(scene.mesh.faces)
+    if state.paused:
+        rate = "paused"
+    elif not animated:
+        rate = "idle"
+    else:
+        rate = "-- fps" if fps is None else f"{fps:.1f} fps"
+    return (f"{state.mode} {state.shading} | spec {state.specular} | {light} | "
+            f"{tris} tris | {rate} | {state.glyphs} | h: keys")
+
+
+def _text_cells(rows: int, cols: int) -> Cells:
+    return Cells.blank(rows, cols)
+
+
+def _put_text(cells: Cells, row: int, col: int, text: str) -> None:
+    """Write ``text`` (single-width characters) at (row, col) in default colours, clipped."""
+    rows, cols = cells.shape
+    if not 0 <= row < rows:
+        return
+    for i, ch in enumerate(text):
+        c = col + i
+        if 0 <= c < cols:
+            cells.chars[row, c] = ord(ch)
+            cells.has_fg[row, c] = False
+            cells.has_bg[row, c] = False
+
+
+def picture(scene: Scene, state: ViewState, cols: int, rows: int, display: Display) -> Cells:
+    """Render ``scene`` as ``state`` shows it into ``rows`` x ``cols`` cells."""
+    w, h, aspect = pixel_grid(state.glyphs, cols, rows, display.cell_aspect)
+    frame = termshade.render(scene_for(scene, state), w, h, time=state.light_time,
+                             pixel_aspect=aspect)
+    use_color = display.depth > 0
+    if state.glyphs == "half":
+        return cells_half(frame.color, frame.mask, use_color=use_color)
+    if state.glyphs == "braille":
+        return cells_braille(frame.color, frame.mask, use_color=use_color)
+    return cells_ascii(frame.color, frame.mask, ramp=display.ramp, use_color=use_color)
+
+
+def _stack(top: Cells, bottom: Cells) -> Cells:
+    return Cells(*(np.concatenate([getattr(top, k), getattr(bottom, k)])
+                   for k in ("chars", "fg", "bg", "has_fg", "has_bg")))
+
+
+def _help_overlay(cells: Cells) -> None:
+    rows, cols = cells.shape
+    width = max(len(line) for line in HELP_LINES) + 4
+    top = max((rows - len(HELP_LINES) - 2) // 2, 0)
+    left = max((cols - width) // 2, 0)
+    box = [""] + [f"  {line}" for line in HELP_LINES] + [""]
+    for i, line in enumerate(box):
+        _put_text(cells, top + i, left, line.ljust(width))
+
+
+def compose(scene: Scene, state: ViewState, cols: int, rows: int, display: Display,
+            fps: float | None = None, animated: bool = True) -> Cells:
+    """The whole screen: the picture, the status line in the last row, help on top.
+
+    A terminal smaller than :data:`MIN_COLS` x :data:`MIN_ROWS` gets the
+    message :data:`TOO_SMALL` (clipped) instead.
+    """
+    if cols < MIN_COLS or rows < MIN_ROWS:
+        cells = _text_cells(max(rows, 0), max(cols, 0))
+        _put_text(cells, 0, 0, TOO_SMALL)
+        return cells
+    pic = picture(scene, state, cols, rows - 1, display)
+    status = _text_cells(1, cols)
+    _put_text(status, 0, 0, status_text(scene, state, fps, animated))
+    cells = _stack(pic, status)
+    if state.help:
+        _help_overlay(cells)
+    return cells
+
+
+@njit(cache=True, inline="always")
+def _close(a, b, r, c, tol):
+    for k in range(3):
+        d = np.int32(a[r, c, k]) - np.int32(b[r, c, k])
+        if d > tol or d < -tol:
+            return False
+    return True
+
+
+@njit(cache=True, inline="always")
+def _close_pen(a, r, c, pen, tol):
+    for k in range(3):
+        d = np.int32(a[r, c, k]) - pen[k]
+        if d > tol or d < -tol:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _settle_kernel(s_chars, s_fg, s_bg, s_hf, s_hb, chars, fg, bg, hf, hb, tol):
+    """Modify ``fg``/``bg`` in place (see :func:`settle`); return the cells re-sent."""
+    rows, cols = chars.shape
+    pen_f = np.zeros(3, np.int32)
+    pen_b = np.zeros(3, np.int32)
+    pen_hf = False                    # the encoder starts from ESC[0m: default colours
+    pen_hb = False
+    sent = 0
+    for r in range(rows):
+        for c in range(cols):
+            same = chars[r, c] == s_chars[r, c] and hf[r, c] == s_hf[r, c] and \
+                hb[r, c] == s_hb[r, c]
+            if same and (not hf[r, c] or _close(fg, s_fg, r, c, tol)) and \
+                    (not hb[r, c] or _close(bg, s_bg, r, c, tol)):
+                for k in range(3):
+                    fg[r, c, k] = s_fg[r, c, k]
+                    bg[r, c, k] = s_bg[r, c, k]
+                continue
+            sent += 1
+            if hf[r, c] and pen_hf and _close_pen(fg, r, c, pen_f, tol):
+                for k in range(3):
+                    fg[r, c, k] = pen_f[k]
+            if hb[r, c] and pen_hb and _close_pen(bg, r, c, pen_b, tol):
+                for k in range(3):
+                    bg[r, c, k] = pen_b[k]
+            pen_hf = hf[r, c]
+            pen_hb = hb[r, c]
+            for k in range(3):
+                pen_f[k] = fg[r, c, k]
+                pen_b[k] = bg[r, c, k]
+    return sent
+
+
+def settle(shown: Cells | None, cells: Cells, tolerance: int) -> Cells:
+    """``cells`` with colours moved, by at most ``tolerance`` levels, to save bytes.
+
+    Parameters
+    ----------
+    shown : Cells or None
+        What the screen shows (None or another shape: nothing is kept).
+    cells : Cells
+        The exact new frame.
+    tolerance : int
+        Largest allowed difference per channel (0..255) between the result
+        and ``cells``; 0 returns ``cells`` unchanged.
+
+    Returns
+    -------
+    Cells
+        Same glyphs and colour flags as ``cells``; for truecolor encoding
+        only (the pen rule assumes colours are compared exactly).
+    """
+    if tolerance <= 0:
+        return cells
+    fg, bg = cells.fg.copy(), cells.bg.copy()
+    if shown is None or shown.shape != cells.shape:
+        shown = Cells.blank(*cells.shape)
+        shown.chars[:] = 0               # matches no glyph: every cell is re-sent
+    _settle_kernel(shown.chars, shown.fg, shown.bg, shown.has_fg, shown.has_bg,
+                   cells.chars, fg, bg, cells.has_fg, cells.has_bg, int(tolerance))
+    return Cells(cells.chars, fg, bg, cells.has_fg, cells.has_bg)
+
+
+class Screen:
+    """What the terminal shows, and the bytes that bring it to a new frame.
+
+    Parameters
+    ----------
+    depth : int
+        Colour depth of the encoding.
+    tolerance : int
+        See :func:`settle`; used only at truecolor.
+    """
+
+    def __init__(self, depth: int, tolerance: int = 0) -> None:
+        self.depth = depth
+        self.tolerance = tolerance if depth == TRUECOLOR else 0
+        self.shown: Cells | None = None
+
+    def invalidate(self) -> None:
+        """The screen content is unknown (resize, resume): the next frame is full."""
+        self.shown = None
+
+    def frame(self, cells: Cells) -> bytes:
+        """Bytes that turn the screen into ``cells``, wrapped in synchronized output.
+
+        ``b""`` when nothing changed.
+        """
+        new = settle(self.shown, cells, self.tolerance)
+        payload = encode_diff(self.shown, new, self.depth)
+        self.shown = new
+        return wrap_frame(payload)
+
+
+__all__ = ["Display", "FpsMeter", "MIN_COLS", "MIN_ROWS", "Screen", "SPACE", "TOO_SMALL",
+           "compose", "picture", "settle", "status_text"]
