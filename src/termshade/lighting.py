@@ -69,8 +69,28 @@ class LightArrays:
 def _unit(x: float, y: float, z: float) -> tuple[float, float, float]:
     length = math.sqrt(x * x + y * y + z * z)
     if length > 0.0:
-        return x / length, y / length, z / length
+        inv = 1.0 / length
+        return x * inv, y * inv, z * inv
     return 0.0, 0.0, 0.0
+
+
+@njit(cache=True, inline="always")
+def power(x: float, f: float) -> float:
+    """``x ** f`` for x >= 0; by repeated squaring when f is a whole number (``0 ** 0 = 1``).
+
+    Whole exponents are the common case (1 to 200) and squaring is several
+    times faster than ``pow``; the result differs from it by a few ulp.
+    """
+    n = int(f)
+    if n != f or n > 4096:
+        return x ** f
+    result = 1.0
+    while n > 0:
+        if n & 1:
+            result *= x
+        x *= x
+        n >>= 1
+    return result
 
 
 @njit(cache=True)
@@ -132,12 +152,12 @@ def terms(px, py, pz, nx, ny, nz, r0, r1, r2, rho_s, f, kind, vec, color, ambien
         s = 0.0
         if specular == SPEC_PHONG:
             rx, ry, rz = 2.0 * qn * nx - qx, 2.0 * qn * ny - qy, 2.0 * qn * nz - qz
-            s = max(rx * vx + ry * vy + rz * vz, 0.0) ** f
+            s = power(max(rx * vx + ry * vy + rz * vz, 0.0), f)
         elif specular == SPEC_BLINN:
             hx, hy, hz = qx + vx, qy + vy, qz + vz
             hl = math.sqrt(hx * hx + hy * hy + hz * hz)
             if hl > 0.0:  # q + v = 0: no highlight
-                s = max((hx * nx + hy * ny + hz * nz) / hl, 0.0) ** f
+                s = power(max((hx * nx + hy * ny + hz * nz) / hl, 0.0), f)
         s0 += color[i, 0] * rho_s * s
         s1 += color[i, 1] * rho_s * s
         s2 += color[i, 2] * rho_s * s

@@ -118,46 +118,60 @@ def _raster_tri(x0, y0, x1, y1, x2, y2, iw0, iw1, iw2, d0, d1, d2, B, clipped, f
     dx0, dy0 = bx0 - ax0, by0 - ay0
     dx1, dy1 = bx1 - ax1, by1 - ay1
     dx2, dy2 = bx2 - ax2, by2 - ay2
-    # top-left rule (y down, positive area): top edge dy == 0 and dx > 0, left edge dy < 0
-    bias0 = 0 if (dy0 < 0 or (dy0 == 0 and dx0 > 0)) else -1
-    bias1 = 0 if (dy1 < 0 or (dy1 == 0 and dx1 > 0)) else -1
-    bias2 = 0 if (dy2 < 0 or (dy2 == 0 and dx2 > 0)) else -1
+    # top-left rule (y down, positive area): top edge dy == 0 and dx > 0, left edge dy < 0;
+    # a pixel centre exactly on any other edge is outside (bias -1); written without branches
+    bias0 = np.int64((dy0 < 0) | ((dy0 == 0) & (dx0 > 0))) - 1
+    bias1 = np.int64((dy1 < 0) | ((dy1 == 0) & (dx1 > 0))) - 1
+    bias2 = np.int64((dy2 < 0) | ((dy2 == 0) & (dx2 > 0))) - 1
     px = i_min * SUB + HALF
     py = j_min * SUB + HALF
     r0 = dx0 * (py - ay0) - dy0 * (px - ax0)
     r1 = dx1 * (py - ay1) - dy1 * (px - ax1)
     r2 = dx2 * (py - ay2) - dy2 * (px - ax2)
     inv_area = 1.0 / area
-    counting = counts.shape[0] > 0
+    if i_min == i_max and j_min == j_max:  # the common case in dense meshes: one candidate
+        if (r0 + bias0) >= 0 and (r1 + bias1) >= 0 and (r2 + bias2) >= 0:
+            _fragment(i_min, j_min, r0, r1, r2, inv_area, iw0, iw1, iw2, d0, d1, d2, B, clipped,
+                      c1, c2, face, far, face_buf, bary_buf, depth_buf, counts)
+        return
     for j in range(j_min, j_max + 1):
         e0, e1, e2 = r0, r1, r2
         for i in range(i_min, i_max + 1):
             if (e0 + bias0) >= 0 and (e1 + bias1) >= 0 and (e2 + bias2) >= 0:
-                q0 = e0 * inv_area * iw0
-                q1 = e1 * inv_area * iw1
-                q2 = e2 * inv_area * iw2
-                inv_s = 1.0 / (q0 + q1 + q2)
-                b0, b1, b2 = q0 * inv_s, q1 * inv_s, q2 * inv_s
-                depth = b0 * d0 + b1 * d1 + b2 * d2
-                if depth <= far:
-                    if counting:
-                        counts[j, i] += 1
-                    if depth < depth_buf[j, i]:
-                        depth_buf[j, i] = depth
-                        face_buf[j, i] = face
-                        if clipped:
-                            for k in range(3):
-                                bary_buf[j, i, k] = b0 * B[0, k] + b1 * B[c1, k] + b2 * B[c2, k]
-                        else:
-                            bary_buf[j, i, 0] = b0
-                            bary_buf[j, i, c1] = b1
-                            bary_buf[j, i, c2] = b2
+                _fragment(i, j, e0, e1, e2, inv_area, iw0, iw1, iw2, d0, d1, d2, B, clipped,
+                          c1, c2, face, far, face_buf, bary_buf, depth_buf, counts)
             e0 -= dy0 * SUB
             e1 -= dy1 * SUB
             e2 -= dy2 * SUB
         r0 += dx0 * SUB
         r1 += dx1 * SUB
         r2 += dx2 * SUB
+
+
+@njit(cache=True, inline="always")
+def _fragment(i, j, e0, e1, e2, inv_area, iw0, iw1, iw2, d0, d1, d2, B, clipped, c1, c2, face,
+              far, face_buf, bary_buf, depth_buf, counts):
+    """Depth-test and write one covered pixel; e0..e2 are its edge functions."""
+    q0 = e0 * inv_area * iw0
+    q1 = e1 * inv_area * iw1
+    q2 = e2 * inv_area * iw2
+    inv_s = 1.0 / (q0 + q1 + q2)
+    b0, b1, b2 = q0 * inv_s, q1 * inv_s, q2 * inv_s
+    depth = b0 * d0 + b1 * d1 + b2 * d2
+    if depth > far:
+        return
+    if counts.shape[0] > 0:
+        counts[j, i] += 1
+    if depth < depth_buf[j, i]:
+        depth_buf[j, i] = depth
+        face_buf[j, i] = face
+        if clipped:
+            for k in range(3):
+                bary_buf[j, i, k] = b0 * B[0, k] + b1 * B[c1, k] + b2 * B[c2, k]
+        else:
+            bary_buf[j, i, 0] = b0
+            bary_buf[j, i, c1] = b1
+            bary_buf[j, i, c2] = b2
 
 
 @njit(cache=True)
