@@ -1,0 +1,64 @@
+"""numba's cache: outside the package directory, keyed by every source file."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import termshade
+from termshade import jit
+
+PACKAGE = Path(termshade.__file__).parent
+
+
+def test_user_setting_is_respected():
+    assert jit.choose_cache_dir({"NUMBA_CACHE_DIR": "/somewhere"}) is None
+
+
+def test_cache_goes_to_the_user_cache_directory(tmp_path):
+    path = jit.choose_cache_dir({"XDG_CACHE_HOME": str(tmp_path)})
+    assert path is not None and path.is_relative_to(tmp_path / "termshade" / "numba")
+    assert path.name == jit.source_key()
+
+
+def test_unwritable_user_cache_falls_back_to_the_temporary_directory(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a directory")
+    path = jit.choose_cache_dir({"XDG_CACHE_HOME": str(blocker)})
+    assert path is not None and not path.is_relative_to(blocker)
+    assert os.access(path, os.W_OK)
+
+
+def test_any_source_change_gives_a_new_key(tmp_path):
+    copy = tmp_path / "termshade"
+    shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    before = jit.source_key(copy)
+    assert before == jit.source_key(PACKAGE)
+    helper = copy / "lighting.py"   # a module whose kernels others inline
+    helper.write_text(helper.read_text() + "\n# changed\n")
+    assert jit.source_key(copy) != before
+
+
+def test_compiled_kernels_are_cached_outside_a_copied_package(tmp_path):
+    # a private copy of the package, as if installed; its directory gets no cache files
+    site = tmp_path / "site"
+    shutil.copytree(PACKAGE, site / "termshade", ignore=shutil.ignore_patterns("__pycache__"))
+    cache = tmp_path / "cache"
+    env = {**os.environ, "PYTHONPATH": str(site), "XDG_CACHE_HOME": str(cache)}
+    env.pop("NUMBA_CACHE_DIR", None)
+    code = ("import termshade, numpy as np\n"
+            "from termshade.lighting import illuminate, LightArrays\n"
+            "a = LightArrays(np.array([1]), np.array([[0., 0., 1.]]), np.ones((1, 3)), "
+            "np.zeros(3), False, np.zeros(3), np.array([0., 0., 1.]), True, 0)\n"
+            "print(illuminate([0, 0, 0], [0, 0, 1], [1, 1, 1], 0.0, 1.0, a).sum())\n")
+    for _ in range(2):
+        r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                           text=True, timeout=300)
+        assert r.returncode == 0, r.stderr
+        assert r.stdout.strip() == "3.0"   # diffuse 1 in each channel
+    cached = list(cache.rglob("*.nbi"))
+    assert cached, "no numba index written to the user cache"
+    assert not list(site.rglob("*.nbi")) and not list(site.rglob("*.nbc"))
