@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from termshade.geometry import prepare, triangle_cross
+from termshade.geometry import edge_owners, prepare, triangle_cross
 from termshade.io import builtin_mesh
 from termshade.mesh import Mesh, triangle_mesh
 
@@ -115,3 +115,15 @@ def test_builtin_normals_point_outwards(name):
         ring = ring / np.linalg.norm(ring, axis=1, keepdims=True)
         radial = radial - ring
     assert (np.einsum("ij,ij->i", rm.face_normal, radial) > 0).all()
+
+
+def test_edge_owners_keep_each_shared_edge_once():
+    # two triangles sharing edge 0-2, and a quad's diagonal that is no edge at all
+    tris = np.array([[0, 1, 2], [0, 2, 3]])
+    bits = edge_owners(tris, np.array([7, 7], np.uint8))
+    drawn = {tuple(sorted((t[k], t[(k + 1) % 3]))) for t, b in zip(tris, bits)
+             for k in range(3) if b >> k & 1}
+    assert drawn == {(0, 1), (1, 2), (0, 2), (2, 3), (0, 3)}
+    assert sum(bin(int(b)).count("1") for b in bits) == 5
+    quad = edge_owners(tris, np.array([3, 6], np.uint8))   # diagonal 0-2 not an edge
+    assert sum(bin(int(b)).count("1") for b in quad) == 4

@@ -46,9 +46,15 @@ class RenderMesh:
         As in :class:`termshade.mesh.Mesh`.
     materials : tuple of Material
     center : ndarray, shape (3,), float64
-        Bounding-box centre of the used vertices.
+        Bounding-box centre of the used vertices (in the units of ``positions``).
     radius : float
-        Distance of the farthest used vertex from ``center``.
+        Distance of the farthest used vertex from ``center`` (same units).
+    unit : float
+        ``positions`` are the file's coordinates times ``unit``, an exact power
+        of two: 1 for ordinary coordinates; for a mesh whose largest coordinate
+        is beyond 2**+-64 (1e30, 1e-300, ...) it brings that coordinate near 1,
+        so that cross products, lengths and the lighting's squares neither
+        overflow nor underflow. The model matrix includes ``1 / unit``.
     """
 
     positions: np.ndarray
@@ -64,6 +70,7 @@ class RenderMesh:
     materials: tuple[Material, ...]
     center: np.ndarray
     radius: float
+    unit: float = 1.0
 
 
 def triangle_cross(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -209,9 +216,26 @@ def _shading_vertices(vertices: np.ndarray, faces: np.ndarray,
     return keys // stride, inverse.reshape(faces.shape)
 
 
+#: Coordinates up to this magnitude (and down to its inverse) are used as they are.
+UNIT_RANGE = 2.0 ** 64
+
+
+def coordinate_unit(vertices: np.ndarray) -> float:
+    """The power of two :attr:`RenderMesh.unit` for these coordinates (1 when ordinary)."""
+    if not len(vertices):
+        return 1.0
+    big = float(np.abs(vertices).max())
+    if not (0.0 < big < math.inf) or 1.0 / UNIT_RANGE <= big <= UNIT_RANGE:
+        return 1.0
+    return math.ldexp(1.0, -math.frexp(big)[1])  # big * unit in [0.5, 1)
+
+
 def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
     """Compute everything the renderer needs that does not change per frame."""
     verts, faces = mesh.vertices, mesh.faces
+    unit = coordinate_unit(verts)
+    if unit != 1.0:
+        verts = verts * unit  # exact: a power of two
     cross = triangle_cross(verts, faces)
     newell = polygon_normals(cross, mesh.polygon)
     valid = (np.linalg.norm(cross, axis=1) > 0) & (np.linalg.norm(newell, axis=1) > 0)
@@ -248,4 +272,33 @@ def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
         triangles=np.ascontiguousarray(tris, dtype=np.int64), vertex=vertex,
         face_normal=face_normal, face_centroid=centroid, valid=valid,
         edges=mesh.edges, face_material=face_material.astype(np.int32), polygon=mesh.polygon,
-        materials=mesh.materials, center=center, radius=radius)
+        materials=mesh.materials, center=center, radius=radius, unit=unit)
+
+
+def edge_owners(triangles: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """Polygon-edge bits with each edge shared by several triangles kept once.
+
+    Parameters
+    ----------
+    triangles : ndarray, shape (F, 3), int64
+    edges : ndarray, shape (F,), uint8
+        Bit k: edge corner k -> corner k+1 is a polygon edge.
+
+    Returns
+    -------
+    ndarray, shape (F,), uint8
+        The same bits, cleared on every occurrence of an edge but the first
+        (in face order), so a wireframe draws each edge once.
+    """
+    f = len(triangles)
+    a = triangles.reshape(-1)
+    b = np.roll(triangles, -1, axis=1).reshape(-1)
+    bit = ((edges[:, None] >> np.arange(3)) & 1).reshape(-1).astype(bool)
+    n = np.int64(max(int(triangles.max(initial=0)) + 1, 1))
+    key = np.minimum(a, b) * n + np.maximum(a, b)
+    key = np.where(bit, key, -1 - np.arange(3 * f))   # non-edges never collide
+    _, first = np.unique(key, return_index=True)
+    keep = np.zeros(3 * f, bool)
+    keep[first] = True
+    keep &= bit
+    return (keep.reshape(f, 3) * np.array([1, 2, 4])).sum(axis=1).astype(np.uint8)

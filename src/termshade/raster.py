@@ -306,45 +306,31 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
 
 
 @njit(cache=True)
-def _clip_segment_near(a, b, near):
-    """Clip a view-space segment (rows x, y, z) to eye depth >= near; None when outside."""
-    da, db = -a[2] - near, -b[2] - near
-    if da < 0.0 and db < 0.0:
-        return False, a, b
-    if da < 0.0:
-        a = b + (db / (db - da)) * (a - b)
-    elif db < 0.0:
-        b = a + (da / (da - db)) * (b - a)
-    return True, a, b
-
-
-@njit(cache=True)
-def _draw_segment(a, b, perspective, sx, sy, far, face, face_buf, depth_buf):
-    """DDA line between two view-space points already clipped to the near plane."""
+def _draw_segment(x0, y0, da, x1, y1, db, perspective, far, face, face_buf, depth_buf):
+    """DDA line between two screen points (pixels) with eye depths da, db > 0."""
     height, width = face_buf.shape
-    ax, ay, wa, da = _clip_coords(a[0], a[1], a[2], perspective, sx, sy)
-    bx, by, wb, db = _clip_coords(b[0], b[1], b[2], perspective, sx, sy)
-    x0, y0 = (ax / wa + 1.0) * 0.5 * width, (1.0 - ay / wa) * 0.5 * height
-    x1, y1 = (bx / wb + 1.0) * 0.5 * width, (1.0 - by / wb) * 0.5 * height
-    # Liang-Barsky against the image rectangle, parameter t along a -> b
     t0, t1 = 0.0, 1.0
     ddx, ddy = x1 - x0, y1 - y0
-    for p, q in ((-ddx, x0), (ddx, width - x0), (-ddy, y0), (ddy, height - y0)):
-        if p == 0.0:
-            if q < 0.0:
-                return
-        else:
-            t = q / p
-            if p < 0.0:
-                t0 = max(t0, t)
+    inside = (0.0 <= x0 < width and 0.0 <= x1 < width and 0.0 <= y0 < height
+              and 0.0 <= y1 < height)
+    if not inside:  # Liang-Barsky against the image rectangle, t along a -> b
+        for p, q in ((-ddx, x0), (ddx, width - x0), (-ddy, y0), (ddy, height - y0)):
+            if p == 0.0:
+                if q < 0.0:
+                    return
             else:
-                t1 = min(t1, t)
-    if t0 > t1:
-        return
+                t = q / p
+                if p < 0.0:
+                    t0 = max(t0, t)
+                else:
+                    t1 = min(t1, t)
+        if t0 > t1:
+            return
     steps = int(max(abs(ddx), abs(ddy)) * (t1 - t0)) + 1
     ida, idb = 1.0 / da, 1.0 / db
+    dt = (t1 - t0) / steps
     for s in range(steps + 1):
-        t = t0 + (t1 - t0) * s / steps
+        t = t0 + dt * s
         i = int(math.floor(x0 + t * ddx))
         j = int(math.floor(y0 + t * ddy))
         if i < 0 or j < 0 or i >= width or j >= height:
@@ -356,6 +342,13 @@ def _draw_segment(a, b, perspective, sx, sy, far, face, face_buf, depth_buf):
             face_buf[j, i] = face
 
 
+@njit(cache=True, inline="always")
+def _screen(x, y, z, perspective, sx, sy, width, height):
+    """View-space point (in front of the near plane) to screen pixels (x, y, depth)."""
+    xc, yc, w, d = _clip_coords(x, y, z, perspective, sx, sy)
+    return (xc / w + 1.0) * 0.5 * width, (1.0 - yc / w) * 0.5 * height, d
+
+
 @njit(cache=True)
 def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, front_only,
                face_buf, depth_buf):
@@ -364,22 +357,48 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
     Parameters
     ----------
     edges : ndarray, shape (F,), uint8
-        Bit k: the edge from corner k to corner k+1 is a polygon edge.
+        Bit k: draw the edge from corner k to corner k+1 of triangle F (a
+        polygon edge, not a diagonal; see :func:`termshade.geometry.edge_owners`
+        for drawing each shared edge once).
     front_only : bool
         Only edges of front-facing triangles (``cull`` mode).
     face_buf, depth_buf
         As in :func:`rasterize`; there is no hidden-line removal, the depth
         only decides which face's colour a pixel shows.
     """
+    height, width = face_buf.shape
     view = to_view(positions, mv)
+    nv = view.shape[0]
+    scr = np.empty((nv, 3))
+    for i in range(nv):
+        if -view[i, 2] >= near:
+            scr[i, 0], scr[i, 1], scr[i, 2] = _screen(view[i, 0], view[i, 1], view[i, 2],
+                                                      perspective, sx, sy, width, height)
+        else:
+            scr[i, 2] = -1.0   # behind the near plane: clip the segment in view space
     for f in range(triangles.shape[0]):
+        bits = edges[f]
+        if bits == 0:
+            continue
         if front_only and _is_back(view, triangles[f, 0], triangles[f, 1], triangles[f, 2],
                                    perspective):
             continue
         for k in range(3):
-            if not (edges[f] >> k) & 1:
+            if not (bits >> k) & 1:
                 continue
-            ok, a, b = _clip_segment_near(view[triangles[f, k]], view[triangles[f, (k + 1) % 3]],
-                                          near)
-            if ok:
-                _draw_segment(a, b, perspective, sx, sy, far, f, face_buf, depth_buf)
+            u, w = triangles[f, k], triangles[f, (k + 1) % 3]
+            if scr[u, 2] > 0.0 and scr[w, 2] > 0.0:
+                _draw_segment(scr[u, 0], scr[u, 1], scr[u, 2], scr[w, 0], scr[w, 1], scr[w, 2],
+                              perspective, far, f, face_buf, depth_buf)
+                continue
+            a, b = view[u].copy(), view[w].copy()
+            da, db = -a[2] - near, -b[2] - near
+            if da < 0.0 and db < 0.0:
+                continue
+            if da < 0.0:
+                a = b + (db / (db - da)) * (a - b)
+            elif db < 0.0:
+                b = a + (da / (da - db)) * (b - a)
+            x0, y0, d0 = _screen(a[0], a[1], a[2], perspective, sx, sy, width, height)
+            x1, y1, d1 = _screen(b[0], b[1], b[2], perspective, sx, sy, width, height)
+            _draw_segment(x0, y0, d0, x1, y1, d1, perspective, far, f, face_buf, depth_buf)

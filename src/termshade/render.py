@@ -9,7 +9,7 @@ import numpy as np
 
 from termshade import camera as cam
 from termshade.errors import SceneError
-from termshade.geometry import RenderMesh, prepare
+from termshade.geometry import RenderMesh, edge_owners, prepare
 from termshade.lighting import (LIGHT_DIRECTIONAL, LIGHT_POINT, SPEC_BLINN, SPEC_NONE,
                                 SPEC_PHONG, LightArrays)
 from termshade.mesh import Material, Mesh
@@ -54,6 +54,10 @@ class Frame:
         return int(self.color.shape[0])
 
 
+#: Largest image side and pixel count :func:`render` accepts.
+MAX_SIDE = 16384
+MAX_PIXELS = 1 << 26  # 8192 x 8192: about 2.2 GB of buffers
+
 _PREPARED: "weakref.WeakKeyDictionary[Mesh, dict[float, RenderMesh]]" = weakref.WeakKeyDictionary()
 
 
@@ -63,6 +67,19 @@ def prepared(mesh: Mesh, crease_angle: float) -> RenderMesh:
     if crease_angle not in per_mesh:
         per_mesh[crease_angle] = prepare(mesh, crease_angle)
     return per_mesh[crease_angle]
+
+
+_EDGES: "weakref.WeakKeyDictionary[RenderMesh, np.ndarray]" = weakref.WeakKeyDictionary()
+
+
+def wire_edges(rm: RenderMesh, front_only: bool) -> np.ndarray:
+    """Edge bits for the line modes: each edge once in ``wire``; in ``cull`` every
+    front face draws its own edges (a shared edge may be a silhouette)."""
+    if front_only:
+        return rm.edges
+    if rm not in _EDGES:
+        _EDGES[rm] = edge_owners(rm.triangles, rm.edges)
+    return _EDGES[rm]
 
 
 def material_tables(scene_material: Material, materials: tuple[Material, ...]
@@ -127,6 +144,10 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, *,
     height = scene.height if height is None else int(height)
     if width < 0 or height < 0:
         raise SceneError(f"image size {width}x{height}: must not be negative")
+    if width > MAX_SIDE or height > MAX_SIDE or width * height > MAX_PIXELS:
+        # refused before the buffers (about 33 bytes a pixel) are allocated
+        raise SceneError(f"image size {width}x{height}: too large (at most {MAX_SIDE} "
+                         f"pixels a side and {MAX_PIXELS} pixels)")
     rm = prepared(scene.mesh, scene.model.crease_angle)
     m = model_matrix(scene.model, rm)
     mv = cam.look_at(scene.camera.position, scene.camera.target, scene.camera.up) @ m
@@ -137,8 +158,10 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, *,
     rs = scene.render
     if width and height:
         if rs.mode in ("wire", "cull"):
-            draw_edges(rm.positions, rm.triangles, rm.edges, mv, proj.perspective, proj.sx,
-                       proj.sy, proj.near, proj.far, rs.mode == "cull", face, depth)
+            front_only = rs.mode == "cull"
+            draw_edges(rm.positions, rm.triangles, wire_edges(rm, front_only), mv,
+                       proj.perspective, proj.sx, proj.sy, proj.near, proj.far, front_only,
+                       face, depth)
         else:
             cnt = np.zeros((0, 0), np.int32) if counts is None else counts
             rasterize(rm.positions, rm.triangles, rm.valid, mv, proj.perspective, proj.sx,
