@@ -30,7 +30,8 @@ def rotation_xyz(degrees: tuple[float, float, float]) -> np.ndarray:
 
 def model_matrix(spec: ModelSpec, mesh: RenderMesh) -> np.ndarray:
     """The model matrix M, shape (4, 4), float64."""
-    scale = spec.scale
+    # mesh.positions are the file's coordinates times mesh.unit (a power of two)
+    scale = spec.scale / getattr(mesh, "unit", 1.0)
     center = np.zeros(3)
     if spec.normalize:
         center = mesh.center
@@ -45,7 +46,10 @@ def model_matrix(spec: ModelSpec, mesh: RenderMesh) -> np.ndarray:
 def inverse_similarity(m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """For ``M p = A p + t`` with ``A = a R``, return (A^-1, R^T) as (3, 3) arrays."""
     a = m[:3, :3]
-    scale = np.cbrt(np.linalg.det(a))
+    # the length of a column is the scale factor a (det(A) = a**3 over- or underflows
+    # for scales beyond 1e+-103); scaled by the largest entry first for the same reason
+    big = np.abs(a[:, 0]).max()
+    scale = big * np.linalg.norm(a[:, 0] / big)
     rot_t = (a / scale).T
     return rot_t / scale, rot_t
 

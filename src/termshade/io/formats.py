@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 import struct
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -89,8 +90,10 @@ def _read_trimesh(path: Path, file_type: str) -> Mesh:
     resolver = (trimesh.resolvers.FilePathResolver(str(path.parent))
                 if file_type in ("gltf", "glb") else None)
     try:
-        loaded = trimesh.load(io.BytesIO(data), file_type=file_type, process=False,
-                              resolver=resolver, skip_materials=True)
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # trimesh casts NaN to int and the like
+            loaded = trimesh.load(io.BytesIO(data), file_type=file_type, process=False,
+                                  resolver=resolver, skip_materials=True)
         if isinstance(loaded, trimesh.Scene):
             if not loaded.geometry:
                 raise MeshError("no faces", path)
