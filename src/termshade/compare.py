@@ -1,0 +1,224 @@
+"""Shading models side by side: ``termshade compare [MODEL] [--what ...] [-o compare.png]``.
+
+Every panel is rendered by :func:`termshade.render` from the same scene
+(same camera, same light at the same time) with one setting changed:
+
+- ``shading`` (default): flat | Gouraud | Phong;
+- ``specular``: Phong's r.v | Blinn's n.h, at the same exponent (Phong shading);
+- ``terms``: ambient | diffuse | specular | their sum (the current shading).
+
+A panel is exactly the image ``render`` gives for its scene (the tests cut
+the panels out of the composite and compare). In the PNG the panels stand
+side by side, :data:`GAP` pixels apart, under a :data:`LABEL_HEIGHT`-pixel
+strip with each panel's label; :func:`panel_boxes` says where each is.
+
+On the terminal the panels share the screen's width, each labelled in the
+top row, and the light orbits in all of them at once until ``q``, Esc or
+Ctrl-C. When standard output is not a terminal one frame is printed.
+
+The built-in ``prism`` (the lecture's cylinder) gets a teaching default when
+the user sets no light and no exponent (:func:`teaching_defaults`): one point
+light at the camera's height, exponent 40, so that the flat facets show
+Mach bands, the Gouraud highlight jumps from vertex to vertex as the light
+orbits, and the Phong highlight moves smoothly.
+"""
+
+from __future__ import annotations
+
+import io
+from dataclasses import replace
+
+import numpy as np
+
+from termshade.output.cells import Cells, cells_ascii, cells_braille, cells_half
+from termshade.render import Frame, render
+from termshade.scene import Light, Scene
+
+WHATS = ("shading", "specular", "terms")
+EXPONENT = 40.0
+GAP = 4
+LABEL_HEIGHT = 16
+GAP_COLOR = (48, 48, 48, 255)
+LABEL_BG = (24, 24, 24, 255)
+LABEL_FG = (230, 230, 230, 255)
+
+
+def panel_scenes(scene: Scene, what: str = "shading") -> list[tuple[str, Scene]]:
+    """(label, scene) of each panel: ``scene`` with one setting changed."""
+    rs = replace(scene.render, mode="shade")
+    if what == "shading":
+        return [(label, replace(scene, render=replace(rs, shading=key)))
+                for label, key in (("flat", "flat"), ("Gouraud", "gouraud"),
+                                   ("Phong", "phong"))]
+    if what == "specular":
+        f = scene.material.exponent
+        base = replace(rs, shading="phong", specular_on=True)
+        return [(f"Phong r.v, f={f:g}", replace(scene, render=replace(base, specular="phong"))),
+                (f"Blinn n.h, f={f:g}", replace(scene, render=replace(base, specular="blinn")))]
+    if what == "terms":
+        spec = rs.specular if rs.specular != "none" else "phong"
+        base = replace(rs, specular=spec)
+        on = dict(ambient_on=True, diffuse_on=True, specular_on=True)
+        panels = [("ambient", dict(on, diffuse_on=False, specular_on=False)),
+                  ("diffuse", dict(on, ambient_on=False, specular_on=False)),
+                  ("specular", dict(on, ambient_on=False, diffuse_on=False)),
+                  ("sum", on)]
+        return [(label, replace(scene, render=replace(base, **flags)))
+                for label, flags in panels]
+    raise ValueError(f"unknown comparison {what!r}; expected one of {WHATS}")
+
+
+def teaching_defaults(scene: Scene) -> Scene:
+    """The prism's compare scene: a point light at eye height, orbiting, exponent 40.
+
+    Applied by the CLI only to the built-in ``prism`` and only when no light,
+    exponent or scene file was given.
+    """
+    light = Light(type="directional", direction=(0.0, 0.0, -1.0), orbit=True, orbit_period=8.0)
+    material = replace(scene.material, exponent=EXPONENT, specular=0.6)
+    camera = replace(scene.camera, projection="orthographic")
+    return replace(scene, lights=(light,), material=material, camera=camera)
+
+
+def compare_frames(scene: Scene, what: str, width: int, height: int, *, time: float = 0.0,
+                   pixel_aspect: float = 1.0) -> list[tuple[str, Frame]]:
+    """(label, frame) of each panel, each ``width`` x ``height`` pixels."""
+    return [(label, render(s, width, height, time=time, pixel_aspect=pixel_aspect))
+            for label, s in panel_scenes(scene, what)]
+
+
+def panel_boxes(n: int, width: int, height: int, gap: int = GAP,
+                label_height: int = LABEL_HEIGHT) -> list[tuple[int, int, int, int]]:
+    """(x0, y0, x1, y1) of each panel's pixels in the composite (x1, y1 exclusive)."""
+    return [(i * (width + gap), label_height, i * (width + gap) + width, label_height + height)
+            for i in range(n)]
+
+
+def composite(panels: list[tuple[str, Frame]], gap: int = GAP,
+              label_height: int = LABEL_HEIGHT) -> np.ndarray:
+    """The panels side by side with their labels, (H, W, 4) uint8 RGBA.
+
+    Each panel's RGB is :func:`termshade.output.files.to_rgba8` of its frame,
+    unchanged (``round(255 * clamp(I))``, the background colour where no face
+    is); the whole image is opaque, so the panels show their background.
+    """
+    from PIL import Image, ImageDraw
+
+    from termshade.output.files import to_rgba8
+
+    w, h = panels[0][1].width, panels[0][1].height
+    boxes = panel_boxes(len(panels), w, h, gap, label_height)
+    total_w = boxes[-1][2]
+    out = np.empty((label_height + h, total_w, 4), np.uint8)
+    out[:] = GAP_COLOR
+    out[:label_height] = LABEL_BG
+    strip = Image.fromarray(np.ascontiguousarray(out[:label_height]), "RGBA")
+    draw = ImageDraw.Draw(strip)
+    for (label, _), (x0, _, x1, _) in zip(panels, boxes):
+        tw = draw.textlength(label)
+        draw.text((x0 + max((x1 - x0 - tw) / 2, 0), max((label_height - 11) // 2, 0)), label,
+                  fill=LABEL_FG)
+    out[:label_height] = np.asarray(strip)
+    for (_, frame), (x0, y0, x1, y1) in zip(panels, boxes):
+        out[y0:y1, x0:x1, :3] = to_rgba8(frame.color, frame.mask)[..., :3]
+        out[y0:y1, x0:x1, 3] = 255
+    return out
+
+
+def compare_png(scene: Scene, what: str, width: int, height: int, *, time: float = 0.0) -> bytes:
+    """The composite as PNG bytes; ``width`` x ``height`` is the size of one panel."""
+    from PIL import Image
+
+    rgba = composite(compare_frames(scene, what, width, height, time=time))
+    buf = io.BytesIO()
+    Image.fromarray(rgba, "RGBA").save(buf, format="PNG")
+    return buf.getvalue()
+
+
+# --- terminal -----------------------------------------------------------------------
+
+def frame_cells(frame: Frame, glyphs: str, use_color: bool, ramp: str) -> Cells:
+    """A frame as terminal cells in the glyph set ``glyphs``."""
+    if glyphs == "half":
+        return cells_half(frame.color, frame.mask, use_color=use_color)
+    if glyphs == "braille":
+        return cells_braille(frame.color, frame.mask, use_color=use_color)
+    return cells_ascii(frame.color, frame.mask, ramp=ramp, use_color=use_color)
+
+
+def _put(cells: Cells, row: int, col: int, text: str, width: int) -> None:
+    text = text[:max(width, 0)]
+    for k, ch in enumerate(text):
+        cells.chars[row, col + k] = ord(ch)
+        cells.has_fg[row, col + k] = False
+        cells.has_bg[row, col + k] = False
+
+
+def compare_cells(scene: Scene, what: str, cols: int, rows: int, *, glyphs: str = "ascii",
+                  use_color: bool = True, ramp: str = "", cell_aspect: float = 2.0,
+                  time: float = 0.0) -> Cells:
+    """The panels on a ``cols`` x ``rows`` screen: labels in row 0, one blank column between."""
+    from termshade.output.cells import RAMP_10, pixel_grid
+
+    scenes = panel_scenes(scene, what)
+    n = len(scenes)
+    pcols = max((cols - (n - 1)) // n, 1)
+    prow = max(rows - 1, 1)
+    w, h, aspect = pixel_grid(glyphs, pcols, prow, cell_aspect)
+    out = Cells.blank(rows, cols)
+    for i, (label, s) in enumerate(scenes):
+        frame = render(s, w, h, time=time, pixel_aspect=aspect)
+        c = frame_cells(frame, glyphs, use_color, ramp or RAMP_10)
+        x0 = i * (pcols + 1)
+        if x0 >= cols:
+            break
+        x1 = min(x0 + pcols, cols)
+        r0 = rows - prow
+        for name in ("chars", "fg", "bg", "has_fg", "has_bg"):
+            getattr(out, name)[r0:, x0:x1] = getattr(c, name)[:, :x1 - x0]
+        _put(out, 0, x0 + max((pcols - len(label)) // 2, 0), label, x1 - x0)
+    return out
+
+
+def animate(scene: Scene, what: str, *, glyphs: str, depth: int, ramp: str,
+            cell_aspect: float, fps: float = 30.0, time0: float = 0.0,
+            in_fd: int = 0, out_fd: int = 1) -> int:
+    """The compare panels full screen, the light orbiting, until q, Esc or Ctrl-C.
+
+    Uses :class:`termshade.terminal.Terminal` (alternate screen, cbreak,
+    signals restored on every exit path). Returns the exit status.
+    """
+    import signal
+    import time as clock
+
+    from termshade.output.ansi import encode_diff, encode_full, wrap_frame
+    from termshade.terminal import Terminal
+
+    with Terminal(in_fd, out_fd, mouse=False) as term:
+        shown = None
+        size = None
+        start = clock.monotonic()
+        while True:
+            for sig in term.signals():
+                if sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+                    return 128 + sig
+                if sig == signal.SIGTSTP:
+                    term.suspend()
+                    shown = None
+                if sig == signal.SIGWINCH:
+                    shown = None
+            if getattr(term, "eof", False):
+                return 0
+            cols, rows = term.size()
+            if (cols, rows) != size:
+                shown, size = None, (cols, rows)
+            t = time0 + clock.monotonic() - start
+            cells = compare_cells(scene, what, cols, rows, glyphs=glyphs, use_color=depth > 0,
+                                  ramp=ramp, cell_aspect=cell_aspect, time=t)
+            payload = encode_full(cells, depth) if shown is None else encode_diff(shown, cells,
+                                                                                 depth)
+            term.write(wrap_frame(payload))
+            shown = cells
+            data = term.read(1.0 / fps)
+            if any(b in data for b in (b"q", b"Q", b"\x03")) or data == b"\x1b":
+                return 0
