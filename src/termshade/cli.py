@@ -91,7 +91,20 @@ def _add_render(sub: argparse._SubParsersAction) -> None:
                    help="cell height / width (default 2.0)")
     p.add_argument("--ramp", choices=("short", "long"), default="short",
                    help="character ramp for text: 10 steps or about 70")
+    p.add_argument("--show", action="append", choices=("normals", "light", "depth",
+                                                        "normal-colors"),
+                   help="see inside the pipeline: normals as lines, the light as a marker, "
+                   "the depth buffer, normals as colours (repeatable)")
     _add_terminal_options(p)
+
+
+def _overlay(frame, scene: Scene, args: argparse.Namespace):
+    """``frame`` with the ``--show`` overlays drawn on it (termshade.overlays)."""
+    if not getattr(args, "show", None):
+        return frame
+    from termshade.overlays import apply
+
+    return apply(frame, scene, args.show, time=args.time)
 
 
 def _add_terminal_options(p: argparse.ArgumentParser) -> None:
@@ -129,6 +142,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", parser_class=_Parser)
     _add_render(sub)
     _add_view(sub)
+    from termshade import cli, teach_cli
+
+    teach_cli.add_commands(sub, cli)  # compare, explain, record
     return parser
 
 
@@ -194,6 +210,7 @@ def cmd_render(args: argparse.Namespace) -> int:
                                      pixel_aspect=args.cell_aspect)
         else:
             frame = termshade.render(scene, width, height, time=args.time)
+        frame = _overlay(frame, scene, args)
         termshade.save(frame, args.output, ramp=args.ramp)
         return 0
     if args.output and args.output.lower().endswith(".ans"):
@@ -221,7 +238,8 @@ def _terminal_bytes(scene: Scene, args: argparse.Namespace, isatty: bool) -> byt
     glyphs = args.glyphs or ("half" if choice.depth else "ascii")
     cols, rows = _text_size(args, sys.stdout)
     w, h, aspect = pixel_grid(glyphs, cols, rows, args.cell_aspect)
-    frame = termshade.render(scene, w, h, time=args.time, pixel_aspect=aspect)
+    frame = _overlay(termshade.render(scene, w, h, time=args.time, pixel_aspect=aspect),
+                     scene, args)
     use_color = choice.depth > 0
     if glyphs == "half":
         cells = cells_half(frame.color, frame.mask, use_color=use_color)
@@ -264,6 +282,8 @@ def run(argv: Sequence[str]) -> int:
         return cmd_render(args)
     if args.command == "view":
         return cmd_view(args)
+    if getattr(args, "run", None) is not None:  # compare, explain, record (teach_cli)
+        return args.run(args)
     parser.print_help()
     return EXIT_USAGE
 

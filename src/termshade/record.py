@@ -1,0 +1,210 @@
+"""Record the light's orbit: ``termshade record [MODEL] -o FILE [--frames N] [--seconds S]``.
+
+Frame i of N is rendered at time ``i * span / N``, where the span is the
+orbit period of the scene's first orbiting light (one full orbit, which
+loops without a repeated frame) or ``--seconds``. Every light orbits while
+recording (a light given with ``--light`` too).
+
+Formats, by the file's suffix:
+
+- ``.gif``: an animated GIF (pixels, ``--size``), looping, each frame shown
+  for ``span / N`` seconds;
+- ``.png``: a PNG sequence: ``NAME_000.png``, ``NAME_001.png``, ... beside
+  ``NAME.png`` -- or, when the name holds a ``%`` format such as
+  ``orbit%03d.png``, that name formatted with the frame number;
+- ``.cast``: an asciinema v2 recording of the terminal frames (``--cols`` x
+  ``--rows`` cells, glyphs and colour depth as for ``render``): a JSON
+  header line (``version`` 2, ``width``, ``height``), then one
+  ``[time, "o", data]`` line per frame, written with the encoders of
+  :mod:`termshade.output.ansi` (the first frame in full, then only the cells
+  that change). ``asciinema play FILE`` replays it;
+- ``.txt``: plain text frames (the luminance ramp, one character a cell),
+  separated by a line holding only a form feed (``\\f``).
+
+A progress bar is drawn on standard error while it works, only when
+standard error is a terminal.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import re
+import sys
+from dataclasses import replace
+from pathlib import Path
+from typing import Iterator, TextIO
+
+import numpy as np
+
+from termshade.errors import UsageError
+from termshade.render import Frame
+from termshade.scene import Scene
+
+SUFFIXES = (".gif", ".png", ".cast", ".txt")
+FORM_FEED_LINE = "\x0c\n"
+
+
+def orbiting(scene: Scene) -> Scene:
+    """``scene`` with every light orbiting."""
+    return replace(scene, lights=tuple(replace(light, orbit=True) for light in scene.lights))
+
+
+def frame_times(scene: Scene, frames: int, seconds: float | None = None) -> np.ndarray:
+    """The times of the frames: ``i * span / frames`` for i in 0 .. frames-1."""
+    if frames < 1:
+        raise UsageError(f"--frames: {frames} must be at least 1")
+    if seconds is None:
+        periods = [light.orbit_period for light in scene.lights
+                   if light.orbit and light.orbit_period > 0]
+        if not periods:
+            raise UsageError("no light orbits: give --seconds")
+        span = float(periods[0])
+    else:
+        if not seconds > 0:
+            raise UsageError(f"--seconds: {seconds} must be positive")
+        span = float(seconds)
+    return span * np.arange(frames) / frames
+
+
+class Progress:
+    """``recording [#####.....] 12/48`` on ``stream``, only when it is a terminal."""
+
+    def __init__(self, total: int, stream: TextIO | None = None, label: str = "recording"):
+        self.stream = sys.stderr if stream is None else stream
+        self.total = total
+        self.label = label
+        try:
+            self.enabled = bool(self.stream.isatty())
+        except (AttributeError, ValueError):
+            self.enabled = False
+
+    def update(self, done: int) -> None:
+        if not self.enabled:
+            return
+        width = 30
+        fill = int(round(width * done / max(self.total, 1)))
+        self.stream.write(f"\r{self.label} [{'#' * fill}{'.' * (width - fill)}] "
+                          f"{done}/{self.total}")
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.enabled:
+            self.stream.write("\r\x1b[2K")
+            self.stream.flush()
+
+
+def frames_at(scene: Scene, times, width: int, height: int, *, pixel_aspect: float = 1.0,
+              shows=(), progress: Progress | None = None) -> Iterator[Frame]:
+    """The rendered frames, one per time (with the overlays ``shows``)."""
+    from termshade.overlays import render_with
+
+    for i, t in enumerate(times):
+        yield render_with(scene, width, height, shows, time=float(t), pixel_aspect=pixel_aspect)
+        if progress is not None:
+            progress.update(i + 1)
+
+
+def png_sequence_names(path: str | os.PathLike[str], n: int) -> list[Path]:
+    """File names of an n-frame PNG sequence for ``path`` (see the module docstring)."""
+    text = str(path)
+    if re.search(r"%0?\d*d", text):
+        return [Path(text % i) for i in range(n)]
+    p = Path(text)
+    digits = max(3, len(str(n - 1)))
+    return [p.with_name(f"{p.stem}_{i:0{digits}d}{p.suffix}") for i in range(n)]
+
+
+def _rgb8(frame: Frame) -> np.ndarray:
+    from termshade.output.files import to_rgba8
+
+    return np.ascontiguousarray(to_rgba8(frame.color, frame.mask)[..., :3])
+
+
+def write_gif(path, frames: list[Frame], seconds_per_frame: float) -> None:
+    from PIL import Image
+
+    from termshade.output.files import atomic_write
+
+    images = [Image.fromarray(_rgb8(f), "RGB") for f in frames]
+    buf = io.BytesIO()
+    images[0].save(buf, format="GIF", save_all=True, append_images=images[1:], loop=0,
+                   duration=max(int(round(1000 * seconds_per_frame)), 20), optimize=False)
+    atomic_write(path, buf.getvalue())
+
+
+def cast_text(cells_list, times, depth, cols: int, rows: int, *, title: str = "") -> str:
+    """An asciinema v2 recording of the cell frames shown at ``times``."""
+    from termshade.output.ansi import (CLEAR_SCREEN, CURSOR_HIDE, CURSOR_SHOW, HOME, RESET,
+                                       encode_diff, encode_full, wrap_frame)
+
+    header = {"version": 2, "width": int(cols), "height": int(rows),
+              "env": {"TERM": "xterm-256color", "SHELL": "/bin/sh"}}
+    if title:
+        header["title"] = title
+    lines = [json.dumps(header)]
+    prev = None
+    for cells, t in zip(cells_list, times):
+        if prev is None:
+            data = CLEAR_SCREEN + HOME + CURSOR_HIDE + wrap_frame(encode_full(cells, depth))
+        else:
+            data = wrap_frame(encode_diff(prev, cells, depth))
+        if data:
+            lines.append(json.dumps([round(float(t), 6), "o", data.decode("utf-8")]))
+        prev = cells
+    if len(times):
+        step = float(times[1] - times[0]) if len(times) > 1 else 0.1
+        end = RESET + CURSOR_SHOW + b"\x1b[%d;1H" % rows
+        lines.append(json.dumps([round(float(times[-1]) + step, 6), "o", end.decode()]))
+    return "\n".join(lines) + "\n"
+
+
+def record(scene: Scene, path: str | os.PathLike[str], *, frames: int = 48,
+           seconds: float | None = None, size: tuple[int, int] = (320, 240),
+           cols: int = 80, rows: int = 24, glyphs: str | None = None, depth: int = 16777216,
+           ramp: str = "short", cell_aspect: float = 2.0, shows=(),
+           stream: TextIO | None = None) -> list[Path]:
+    """Render the orbit and write it to ``path``; returns the files written."""
+    from termshade.compare import frame_cells
+    from termshade.output.cells import pixel_grid
+    from termshade.output.files import atomic_write, png_bytes
+    from termshade.output.text import RAMPS, frame_text
+
+    suffix = Path(path).suffix.lower()
+    if suffix not in SUFFIXES:
+        raise UsageError(f"unknown recording format '{suffix or Path(path).name}' "
+                         f"(known: {', '.join(SUFFIXES)})", path)
+    scene = orbiting(scene)
+    times = frame_times(scene, frames, seconds)
+    span = float(seconds) if seconds is not None else float(times[-1] + (times[1] - times[0])
+                                                            if len(times) > 1 else 1.0)
+    progress = Progress(len(times), stream)
+    try:
+        if suffix in (".gif", ".png"):
+            w, h = size
+            rendered = list(frames_at(scene, times, w, h, shows=shows, progress=progress))
+            if suffix == ".gif":
+                write_gif(path, rendered, span / len(times))
+                return [Path(path)]
+            names = png_sequence_names(path, len(rendered))
+            for name, f in zip(names, rendered):
+                atomic_write(name, png_bytes(np.concatenate(
+                    [_rgb8(f), np.full(f.mask.shape + (1,), 255, np.uint8)], axis=2)))
+            return names
+        if suffix == ".txt":
+            rendered = frames_at(scene, times, cols, rows, pixel_aspect=cell_aspect, shows=shows,
+                                 progress=progress)
+            texts = [frame_text(f.color, f.mask, ramp=ramp) + "\n" for f in rendered]
+            atomic_write(path, FORM_FEED_LINE.join(texts).encode("utf-8"))
+            return [Path(path)]
+        glyph_set = glyphs or ("half" if depth else "ascii")
+        w, h, aspect = pixel_grid(glyph_set, cols, rows, cell_aspect)
+        cells = [frame_cells(f, glyph_set, depth > 0, RAMPS.get(ramp, ramp))
+                 for f in frames_at(scene, times, w, h, pixel_aspect=aspect, shows=shows,
+                                    progress=progress)]
+        title = f"termshade: {scene.mesh.name if scene.mesh is not None else ''}"
+        atomic_write(path, cast_text(cells, times, depth, cols, rows, title=title).encode())
+        return [Path(path)]
+    finally:
+        progress.close()
