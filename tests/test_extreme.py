@@ -378,3 +378,13 @@ def test_wire_with_huge_coordinates_not_normalized():
     scene = Scene(model=ModelSpec(source="x", normalize=False), lights=(Light(orbit=False),),
                   render=RenderSettings(mode=mode, cull=False), mesh=mesh)
     frame_ok(render(scene, 24, 12, pixel_aspect=2.0), 24, 12)
+
+
+@pytest.mark.parametrize("big", [1.7976931348623157e308, 1e308, 5e-324, 2.2250738585072014e-308])
+@pytest.mark.parametrize("normalize", [True, False])
+def test_coordinates_at_the_ends_of_float64(big, normalize):
+    mesh = triangle_mesh([[-big, -big, 0.0], [big, -big, 0.0], [0.0, big, 0.0]], [[0, 1, 2]])
+    with np.errstate(all="raise"):  # no overflow to inf or NaN anywhere on the way
+        frame = frame_ok(render(scene_of(mesh, normalize=normalize), W, H))
+    if normalize and big > 1e-300:
+        assert frame.mask.sum() > 50

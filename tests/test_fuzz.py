@@ -21,7 +21,9 @@ about a minute in all. For longer local runs::
     TERMSHADE_FUZZ_EXAMPLES=5000 TERMSHADE_FUZZ_RANDOM=1 .venv/bin/python -m pytest tests/test_fuzz.py
 
 ``TERMSHADE_FUZZ_EXAMPLES`` is the number of examples per test (default 60);
-``TERMSHADE_FUZZ_RANDOM=1`` draws new examples each run instead of the fixed ones.
+``TERMSHADE_FUZZ_RANDOM=1`` draws new examples each run instead of the fixed ones;
+``TERMSHADE_FUZZ_SKIP_KNOWN=1`` leaves out inputs that hit a known kernel bug
+(each is an xfail in ``tests/test_extreme.py``), so that a long run finds new ones.
 Every crash found is kept in ``tests/data/bad/`` with its exact message
 (``tests/test_io_formats.py``).
 """
@@ -50,6 +52,8 @@ from termshade.scene import Camera, Light, ModelSpec, RenderSettings, Scene
 
 EXAMPLES = int(os.environ.get("TERMSHADE_FUZZ_EXAMPLES", "60"))
 RANDOM = os.environ.get("TERMSHADE_FUZZ_RANDOM", "") not in ("", "0")
+#: Long local runs: leave out render settings that hit a known, xfailed kernel bug.
+SKIP_KNOWN = os.environ.get("TERMSHADE_FUZZ_SKIP_KNOWN", "") not in ("", "0")
 
 settings.register_profile(
     "fuzz", max_examples=EXAMPLES, derandomize=not RANDOM, database=None,
@@ -128,9 +132,13 @@ WORK = Path(tempfile.mkdtemp(prefix="termshade-fuzz-"))
 def bounded_memory():
     """Warm up numba and trimesh, then limit the address space for the examples."""
     (WORK / "seed.mtl").write_bytes(MTL)
-    for name in SEED_NAMES:
+    import itertools
+
+    for name in SEED_NAMES:  # every kernel compiled (or loaded from numba's cache) now
         if name != "seed.mtl":
-            check_bytes(name, SEEDS[name], expect_mesh=True)
+            for args in itertools.product(["shade", "wire", "fill", "cull"], ["flat", "gouraud",
+                                          "phong"], [180.0, 40.0], [True, False]):
+                check_bytes(name, SEEDS[name], expect_mesh=True, render_args=args)
     soft, hard = resource.getrlimit(resource.RLIMIT_AS)
     with open("/proc/self/status") as f:
         vm = next(int(line.split()[1]) * 1024 for line in f if line.startswith("VmSize:"))
@@ -321,6 +329,9 @@ def mutated_file(draw):
 RENDER_ARGS = st.tuples(st.sampled_from(["shade", "wire", "fill"]),
                         st.sampled_from(["flat", "gouraud", "phong"]),
                         st.sampled_from([180.0, 40.0]), st.booleans())
+if SKIP_KNOWN:
+    # test_extreme.py::test_wire_with_huge_coordinates_not_normalized (xfail, raster.py)
+    RENDER_ARGS = RENDER_ARGS.filter(lambda a: a[0] != "wire" or a[3])
 
 
 @FUZZ

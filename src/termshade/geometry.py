@@ -82,71 +82,99 @@ def triangle_cross(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return np.cross(p3 - p2, p1 - p2)
 
 
+@njit(cache=True)
 def unit_rows(a: np.ndarray) -> np.ndarray:
     """Rows of ``a`` (N, 3) scaled to unit length; zero rows stay zero."""
-    length = np.linalg.norm(a, axis=1, keepdims=True)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(length > 0, a / np.where(length > 0, length, 1), 0.0)
+    out = np.zeros_like(a)
+    for i in range(a.shape[0]):
+        length = math.sqrt(a[i, 0] ** 2 + a[i, 1] ** 2 + a[i, 2] ** 2)
+        if length > 0.0:
+            out[i, 0], out[i, 1], out[i, 2] = a[i, 0] / length, a[i, 1] / length, a[i, 2] / length
+    return out
 
 
 def _polygon_starts(polygon: np.ndarray) -> np.ndarray:
     return np.flatnonzero(np.r_[True, polygon[1:] != polygon[:-1]]) if len(polygon) else polygon
 
 
-def polygon_normals(cross: np.ndarray, polygon: np.ndarray) -> np.ndarray:
-    """Newell vector of each triangle's polygon, repeated per triangle, shape (F, 3).
+@njit(cache=True)
+def _face_kernel(vertices, faces, starts):
+    """Per-polygon Newell vectors and area centroids, and their vertex sums.
 
-    For any triangulation of a polygon, the sum of its triangles' cross
-    products equals the polygon's Newell vector (interior diagonals cancel).
+    Parameters
+    ----------
+    vertices : (V, 3) float64;  faces : (F, 3) int64;  starts : (P + 1,) int64
+        First triangle of each polygon, then F.
+
+    Returns
+    -------
+    valid : (F,) bool
+        Triangle has a non-zero cross product and its polygon a non-zero
+        Newell vector.
+    newell : (F, 3) float64
+        Newell vector of each triangle's polygon (the sum of its triangles'
+        cross products ``(P3 - P2) x (P1 - P2)``; interior diagonals cancel).
+    centroid : (F, 3) float64
+        Area centroid of the polygon (vertex mean where the area is zero).
+    vertex_sum : (V, 3) float64
+        For each vertex, the sum of the Newell vectors of the polygons it
+        belongs to, each polygon counted once.
     """
-    starts = _polygon_starts(polygon)
-    if len(starts) == len(polygon):
-        return cross
-    sums = np.add.reduceat(cross, starts, axis=0)
-    return sums[np.repeat(np.arange(len(starts)), np.diff(np.r_[starts, len(polygon)]))]
-
-
-def polygon_centroids(vertices: np.ndarray, faces: np.ndarray, cross: np.ndarray,
-                      polygon: np.ndarray) -> np.ndarray:
-    """Area centroid of each triangle's polygon, repeated per triangle, shape (F, 3)."""
-    tri_centroid = vertices[faces].mean(axis=1)
-    starts = _polygon_starts(polygon)
-    if len(starts) == len(polygon):
-        return tri_centroid
-    area = np.linalg.norm(cross, axis=1)
-    counts = np.diff(np.r_[starts, len(polygon)])
-    weight = np.add.reduceat(area, starts)
-    weighted = np.add.reduceat(tri_centroid * area[:, None], starts, axis=0)
-    plain = np.add.reduceat(tri_centroid, starts, axis=0) / counts[:, None]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cen = np.where(weight[:, None] > 0, weighted / np.where(weight > 0, weight, 1)[:, None],
-                       plain)
-    return cen[np.repeat(np.arange(len(starts)), counts)]
-
-
-def _polygon_corners(faces: np.ndarray, polygon: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Distinct (polygon, vertex) pairs: the corners of each file polygon."""
-    pv = np.stack([np.repeat(polygon, 3), faces.reshape(-1)], axis=1)
-    if len(_polygon_starts(polygon)) == len(polygon):
-        return pv[:, 0], pv[:, 1]
-    pv = np.unique(pv, axis=0)
-    return pv[:, 0], pv[:, 1]
-
-
-def smooth_normals(n_vertices: int, faces: np.ndarray, polygon: np.ndarray,
-                   newell: np.ndarray) -> np.ndarray:
-    """Area-weighted vertex normals, shape (V, 3), unit (zero where undefined).
-
-    Each polygon adds its Newell vector (twice its area times its normal)
-    once to each of its vertices.
-    """
-    starts = _polygon_starts(polygon)
-    poly_vec = newell[starts]
-    poly_of_corner, vert = _polygon_corners(faces, polygon)
-    poly_index = np.searchsorted(polygon[starts], poly_of_corner)
-    acc = np.stack([np.bincount(vert, weights=poly_vec[poly_index, k], minlength=n_vertices)
-                    for k in range(3)], axis=1)
-    return unit_rows(acc)
+    nf = faces.shape[0]
+    valid = np.zeros(nf, np.bool_)
+    newell = np.zeros((nf, 3))
+    centroid = np.zeros((nf, 3))
+    vertex_sum = np.zeros((vertices.shape[0], 3))
+    tri_ok = np.zeros(nf, np.bool_)
+    for p in range(starts.shape[0] - 1):
+        s, e = starts[p], starts[p + 1]
+        n0 = n1 = n2 = 0.0           # Newell vector
+        c0 = c1 = c2 = 0.0           # area-weighted centroid sum
+        m0 = m1 = m2 = 0.0           # plain centroid sum
+        area = 0.0
+        for f in range(s, e):
+            a, b, d = faces[f, 0], faces[f, 1], faces[f, 2]
+            ux, uy, uz = vertices[d, 0] - vertices[b, 0], vertices[d, 1] - vertices[b, 1], \
+                vertices[d, 2] - vertices[b, 2]
+            wx, wy, wz = vertices[a, 0] - vertices[b, 0], vertices[a, 1] - vertices[b, 1], \
+                vertices[a, 2] - vertices[b, 2]
+            cx, cy, cz = uy * wz - uz * wy, uz * wx - ux * wz, ux * wy - uy * wx
+            n0 += cx
+            n1 += cy
+            n2 += cz
+            t_area = math.sqrt(cx * cx + cy * cy + cz * cz)
+            tri_ok[f] = t_area > 0.0
+            area += t_area
+            g0 = (vertices[a, 0] + vertices[b, 0] + vertices[d, 0]) / 3.0
+            g1 = (vertices[a, 1] + vertices[b, 1] + vertices[d, 1]) / 3.0
+            g2 = (vertices[a, 2] + vertices[b, 2] + vertices[d, 2]) / 3.0
+            c0 += t_area * g0
+            c1 += t_area * g1
+            c2 += t_area * g2
+            m0 += g0
+            m1 += g1
+            m2 += g2
+        if area > 0.0:
+            c0, c1, c2 = c0 / area, c1 / area, c2 / area
+        else:
+            c0, c1, c2 = m0 / (e - s), m1 / (e - s), m2 / (e - s)
+        ok = n0 != 0.0 or n1 != 0.0 or n2 != 0.0
+        for f in range(s, e):
+            valid[f] = ok and tri_ok[f]
+            newell[f, 0], newell[f, 1], newell[f, 2] = n0, n1, n2
+            centroid[f, 0], centroid[f, 1], centroid[f, 2] = c0, c1, c2
+            for k in range(3):  # add the Newell vector once per distinct vertex
+                v = faces[f, k]
+                seen = False
+                for g in range(s, f + 1):
+                    for m in range(3 if g < f else k):
+                        if faces[g, m] == v:
+                            seen = True
+                if not seen:
+                    vertex_sum[v, 0] += n0
+                    vertex_sum[v, 1] += n1
+                    vertex_sum[v, 2] += n2
+    return valid, newell, centroid, vertex_sum
 
 
 @njit(cache=True)
@@ -227,7 +255,34 @@ def coordinate_unit(vertices: np.ndarray) -> float:
     big = float(np.abs(vertices).max())
     if not (0.0 < big < math.inf) or 1.0 / UNIT_RANGE <= big <= UNIT_RANGE:
         return 1.0
-    return math.ldexp(1.0, -math.frexp(big)[1])  # big * unit in [0.5, 1)
+    # big * unit in [0.5, 1); the exponent is kept where both unit and 1 / unit are
+    # normal finite doubles (big near the largest double is then scaled into [1, 2))
+    return math.ldexp(1.0, -min(max(math.frexp(big)[1], -1021), 1023))
+
+
+@njit(cache=True)
+def _bounds(vertices, faces):
+    """Bounding-box centre of the vertices faces use, and the farthest one's distance."""
+    used = np.zeros(vertices.shape[0], np.bool_)
+    for f in range(faces.shape[0]):
+        for k in range(3):
+            used[faces[f, k]] = True
+    lo = np.full(3, np.inf)
+    hi = np.full(3, -np.inf)
+    for v in range(vertices.shape[0]):
+        if used[v]:
+            for k in range(3):
+                lo[k] = min(lo[k], vertices[v, k])
+                hi[k] = max(hi[k], vertices[v, k])
+    if not lo[0] <= hi[0]:
+        return np.zeros(3), 0.0
+    center = (lo + hi) / 2.0
+    r2 = 0.0
+    for v in range(vertices.shape[0]):
+        if used[v]:
+            r2 = max(r2, (vertices[v, 0] - center[0]) ** 2 + (vertices[v, 1] - center[1]) ** 2
+                     + (vertices[v, 2] - center[2]) ** 2)
+    return center, math.sqrt(r2)
 
 
 def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
@@ -236,11 +291,9 @@ def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
     unit = coordinate_unit(verts)
     if unit != 1.0:
         verts = verts * unit  # exact: a power of two
-    cross = triangle_cross(verts, faces)
-    newell = polygon_normals(cross, mesh.polygon)
-    valid = (np.linalg.norm(cross, axis=1) > 0) & (np.linalg.norm(newell, axis=1) > 0)
+    starts = np.append(_polygon_starts(mesh.polygon), len(faces)).astype(np.int64)
+    valid, newell, centroid, vertex_sum = _face_kernel(verts, faces, starts)
     face_normal = unit_rows(newell)
-    centroid = polygon_centroids(verts, faces, cross, mesh.polygon)
     if mesh.normals is not None and mesh.face_normals is not None:
         vertex, tris = _shading_vertices(verts, faces, mesh.face_normals.reshape(-1))
         key_normals = unit_rows(mesh.normals)
@@ -249,22 +302,18 @@ def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
         normals = key_normals[normal_of]
     elif crease_angle >= 180.0:
         vertex, tris = np.arange(len(verts)), faces
-        normals = smooth_normals(len(verts), faces, mesh.polygon, newell)
+        normals = unit_rows(vertex_sum)
     else:
-        starts = _polygon_starts(mesh.polygon)
-        poly_of_face = np.searchsorted(mesh.polygon[starts], mesh.polygon)
-        corner = _crease_corner_normals(faces, poly_of_face, newell[starts], len(verts),
+        first = starts[:-1]
+        poly_of_face = np.repeat(np.arange(len(first)), np.diff(starts))
+        corner = _crease_corner_normals(faces, poly_of_face, newell[first], len(verts),
                                         math.cos(math.radians(crease_angle)))
         corner = unit_rows(corner.reshape(-1, 3))
         _, key = np.unique(np.round(corner, 12), axis=0, return_inverse=True)
         vertex, tris = _shading_vertices(verts, faces, key.reshape(-1))
         normals = np.empty((len(vertex), 3))
         normals[tris.reshape(-1)] = corner
-    used = np.zeros(len(verts), bool)
-    used[faces.reshape(-1)] = True
-    pts = verts[used] if used.any() else np.zeros((1, 3))
-    center = (pts.min(axis=0) + pts.max(axis=0)) / 2
-    radius = float(np.sqrt(((pts - center) ** 2).sum(axis=1).max()))
+    center, radius = _bounds(verts, faces)
     face_material = mesh.face_material if len(mesh.face_material) == len(faces) \
         else np.full(len(faces), -1, np.int32)
     return RenderMesh(
