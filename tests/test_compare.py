@@ -1,0 +1,86 @@
+"""compare: every panel is exactly the image render gives with that one setting."""
+
+from __future__ import annotations
+
+import io
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import termshade
+from termshade import cli, compare
+from termshade.output.files import to_rgba8
+
+
+@pytest.mark.parametrize("what, labels", [
+    ("shading", ["flat", "Gouraud", "Phong"]),
+    ("specular", ["Phong r.v, f=20", "Blinn n.h, f=20"]),
+    ("terms", ["ambient", "diffuse", "specular", "sum"]),
+])
+def test_panels_cut_from_the_composite_are_separate_renders(what, labels):
+    scene = termshade.make_scene("teapot")
+    w, h, t = 48, 36, 1.3
+    png = compare.compare_png(scene, what, w, h, time=t)
+    img = np.asarray(Image.open(io.BytesIO(png)).convert("RGBA"))
+    boxes = compare.panel_boxes(len(labels), w, h)
+    assert img.shape == (compare.LABEL_HEIGHT + h, boxes[-1][2], 4)
+    shading = {"flat": "flat", "Gouraud": "gouraud", "Phong": "phong"}
+    for label, (x0, y0, x1, y1) in zip(labels, boxes):
+        rs = scene.render
+        if what == "shading":
+            rs = replace(rs, shading=shading[label])
+        elif what == "specular":
+            rs = replace(rs, specular="phong" if label.startswith("Phong") else "blinn")
+        elif label != "sum":
+            rs = replace(rs, ambient_on=label == "ambient", diffuse_on=label == "diffuse",
+                         specular_on=label == "specular")
+        alone = termshade.render(replace(scene, render=rs), w, h, time=t)
+        assert np.array_equal(img[y0:y1, x0:x1, :3], to_rgba8(alone.color, alone.mask)[..., :3])
+    assert [label for label, _ in compare.panel_scenes(scene, what)] == labels
+    strip = img[:compare.LABEL_HEIGHT, :, :3]
+    assert (strip > 150).any()  # the labels are drawn
+
+
+def test_terms_add_up_to_the_sum_panel():
+    scene = termshade.make_scene("sphere")
+    panels = dict(compare.compare_frames(scene, "terms", 40, 30, time=2.0))
+    total = panels["ambient"].color + panels["diffuse"].color + panels["specular"].color
+    assert np.allclose(total[panels["sum"].mask], panels["sum"].color[panels["sum"].mask],
+                       atol=1e-5)
+    assert panels["specular"].color.max() > 0.1 and panels["ambient"].color.max() > 0
+
+
+def test_prism_default_gouraud_highlight_jumps_and_phong_moves_smoothly():
+    """The teaching default: over a quarter orbit the Phong highlight stays about as bright
+    while Gouraud's comes and goes (bright only while it sits on a vertex)."""
+    scene = compare.teaching_defaults(termshade.make_scene("prism"))
+    peaks = {"gouraud": [], "phong": []}
+    for t in np.linspace(0.0, 1.4, 15):
+        for label, frame in compare.compare_frames(scene, "shading", 80, 60, time=t):
+            key = label.lower()
+            if key in peaks:
+                g = frame.color[30, :, 1]  # green channel along the middle row
+                peaks[key].append(float(g.max()))
+    g, p = np.array(peaks["gouraud"]), np.array(peaks["phong"])
+    assert p.min() > 0.85 * p.max()           # Phong: the highlight is always there
+    assert g.min() < 0.75 * g.max()           # Gouraud: it fades between vertices ...
+    assert g.max() > 0.95 * p.max()           # ... and is full when on a vertex
+    flat = dict(compare.compare_frames(scene, "shading", 80, 60))["flat"]
+    row = flat.color[30][flat.mask[30]]
+    assert len(np.unique(row.round(6), axis=0)) >= 3   # facets of constant colour (bands)
+
+
+def test_compare_cli_png_and_text(tmp_path, capsys):
+    out = tmp_path / "c.png"
+    assert cli.main(["compare", "prism", "-o", str(out), "--size", "60x40"]) == 0
+    img = Image.open(out)
+    assert img.size == (3 * 60 + 2 * compare.GAP, 40 + compare.LABEL_HEIGHT)
+    capsys.readouterr()
+    assert cli.main(["compare", "cube", "--what", "terms", "--cols", "83", "--rows", "12",
+                     "--color", "never"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 12 and all(len(x) <= 83 for x in lines)
+    for label in ("ambient", "diffuse", "specular", "sum"):
+        assert label in lines[0]

@@ -1,0 +1,78 @@
+"""explain: the lecture's worked example, and the printed value of a pixel = the render."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+import termshade
+from termshade import cli
+from termshade.explain import explain_face, explain_pixel, lecture_scene
+
+
+def run_cli(capsys, *args):
+    status = cli.main(list(args))
+    out = capsys.readouterr()
+    return status, out.out, out.err
+
+
+def test_explain_triangle_reproduces_the_lecture(capsys):
+    status, out, err = run_cli(capsys, "explain", "triangle")
+    assert status == 0, err
+    assert "P1 = (0, 1, 1)" in out and "P2 = (-1, -1, -1)" in out and "P3 = (1, -1, -1)" in out
+    assert "n' = (P3 - P2) x (P1 - P2) = (2, 0, 0) x (1, 2, 2) = (0, -4, 4)" in out
+    assert "|n'| = 5.6569 = sqrt(32)" in out
+    assert "q = -d = (0, 0, 1)" in out
+    assert "cos(theta) = q . n = 0.7071 = cos 45 deg" in out
+    assert "(180, 180, 180)" in out          # spec 3: stored as 180 in an 8-bit image
+    assert "front-facing: drawn" in out
+
+
+@pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
+def test_explain_triangle_face_and_every_shading_model_give_0_7071(capsys, shading):
+    status, out, _ = run_cli(capsys, "explain", "triangle", "--shading", shading, "--size",
+                             "64x48", "--pixel", "30,20")
+    assert status == 0
+    assert "cos(theta) = q . n = 0.7071" in out
+    sums = re.findall(r"^I \(unclamped\) = \((.*)\)$", out, re.M)
+    assert sums and all(abs(float(x) - 0.7071) < 1e-4 for x in sums[0].split(","))
+
+
+@pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
+@pytest.mark.parametrize("model", ["teapot", "prism"])
+def test_explained_pixel_equals_the_rendered_pixel(shading, model):
+    scene = termshade.make_scene(model, render={"shading": shading, "specular": "blinn"
+                                                if model == "prism" else "phong"})
+    w, h = 64, 48
+    frame = termshade.render(scene, w, h, time=0.7)
+    ys, xs = np.nonzero(frame.mask)
+    rng = np.random.default_rng(4)
+    picks = rng.choice(len(xs), size=8, replace=False)
+    for i in picks:
+        x, y = int(xs[i]), int(ys[i])
+        text, value, face = explain_pixel(scene, x, y, w, h, time=0.7)
+        assert face == frame.face[y, x]
+        assert np.abs(value - frame.color[y, x]).max() < 1e-6, (x, y, value, frame.color[y, x])
+        assert "rendered pixel" in text
+
+
+def test_explained_background_pixel():
+    scene = termshade.make_scene("teapot")
+    text, value, face = explain_pixel(scene, 0, 0, 32, 24)
+    assert face == -1 and "background" in text
+    assert np.array_equal(value, np.asarray(scene.render.background))
+
+
+def test_back_face_is_reported_culled():
+    scene = lecture_scene(termshade.make_scene("cube"))
+    texts = [explain_face(scene, f)[0] for f in range(12)]
+    culled = sum("back-facing: culled" in t for t in texts)
+    drawn = sum("front-facing: drawn" in t for t in texts)
+    assert culled + drawn == 12 and culled >= 6 and drawn >= 2
+
+
+def test_explain_face_out_of_range_is_a_usage_error(capsys):
+    status, _, err = run_cli(capsys, "explain", "triangle", "--face", "3")
+    assert status == 2 and "face 3" in err
