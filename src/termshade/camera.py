@@ -16,27 +16,44 @@ from termshade.errors import SceneError
 from termshade.scene import Camera
 
 
-def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
+def _sub(a, b):
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+def _cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _norm(a) -> float:
+    return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+
+
+def look_at(eye, target, up) -> np.ndarray:
     """The world-to-view matrix of a camera at ``eye`` looking at ``target``.
+
+    Parameters
+    ----------
+    eye, target, up : sequence of 3 float
 
     Returns
     -------
     ndarray, shape (4, 4), float64
         Rigid transform; the camera looks down -z in view space.
     """
-    eye, target, up = (np.asarray(a, dtype=np.float64) for a in (eye, target, up))
-    forward = target - eye
-    if not np.linalg.norm(forward) > 0:
+    eye, target, up = (tuple(float(x) for x in a) for a in (eye, target, up))
+    back = _sub(eye, target)              # w: from the target towards the eye
+    length = _norm(back)
+    if not length > 0:
         raise SceneError("camera.target: equals camera.position")
-    w = -forward / np.linalg.norm(forward)
-    u = np.cross(up, w)
-    if not np.linalg.norm(u) > 1e-12 * np.linalg.norm(up):
+    w = tuple(x / length for x in back)
+    u = _cross(up, w)
+    if not _norm(u) > 1e-12 * _norm(up):
         raise SceneError("camera.up: parallel to the viewing direction")
-    u /= np.linalg.norm(u)
-    v = np.cross(w, u)
+    u = tuple(x / _norm(u) for x in u)
+    v = _cross(w, u)
     m = np.eye(4)
     m[0, :3], m[1, :3], m[2, :3] = u, v, w
-    m[:3, 3] = -m[:3, :3] @ eye
+    m[:3, 3] = -m[:3, :3] @ np.array(eye)
     return m
 
 

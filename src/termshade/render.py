@@ -16,7 +16,7 @@ from termshade.mesh import Material, Mesh
 from termshade.raster import draw_edges, rasterize
 from termshade.scene import Scene
 from termshade.shading import SHADING_CODES, UNLIT, shade
-from termshade.transform import light_at, model_matrix, to_object_direction, to_object_point
+from termshade.transform import ObjectSpace, light_at, model_matrix
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,15 +99,16 @@ def material_tables(scene_material: Material, materials: tuple[Material, ...]
 
 def object_lights(scene: Scene, m: np.ndarray, time: float) -> LightArrays:
     """Lights and viewer of ``scene`` at ``time``, moved into object space."""
+    obj = ObjectSpace.of(m)
     kinds, vecs, colors = [], [], []
     for light in scene.lights:
         pos, direction = light_at(light, time)
         if light.type == "point":
             kinds.append(LIGHT_POINT)
-            vecs.append(to_object_point(m, pos))
+            vecs.append(obj.point(pos))
         else:
             kinds.append(LIGHT_DIRECTIONAL)
-            vecs.append(-to_object_direction(m, direction))
+            vecs.append(-obj.direction(direction))
         colors.append(light.color)
     rs = scene.render
     specular = {"phong": SPEC_PHONG, "blinn": SPEC_BLINN, "none": SPEC_NONE}[rs.specular]
@@ -117,8 +118,8 @@ def object_lights(scene: Scene, m: np.ndarray, time: float) -> LightArrays:
         color=np.array(colors, np.float64).reshape(-1, 3),
         ambient=np.asarray(scene.ambient, np.float64) * (1.0 if rs.ambient_on else 0.0),
         perspective=perspective,
-        eye=to_object_point(m, scene.camera.position),
-        view=-to_object_direction(m, cam.view_direction(scene.camera)),
+        eye=obj.point(scene.camera.position),
+        view=-obj.direction(cam.view_direction(scene.camera)),
         diffuse=rs.diffuse_on, specular=specular if rs.specular_on else SPEC_NONE)
 
 

@@ -10,6 +10,7 @@ instead of moving every vertex and normal into world space.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -43,28 +44,38 @@ def model_matrix(spec: ModelSpec, mesh: RenderMesh) -> np.ndarray:
     return m
 
 
-def inverse_similarity(m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """For ``M p = A p + t`` with ``A = a R``, return (A^-1, R^T) as (3, 3) arrays."""
-    a = m[:3, :3]
-    # the length of a column is the scale factor a (det(A) = a**3 over- or underflows
-    # for scales beyond 1e+-103); scaled by the largest entry first for the same reason
-    big = np.abs(a[:, 0]).max()
-    scale = big * np.linalg.norm(a[:, 0] / big)
-    rot_t = (a / scale).T
-    return rot_t / scale, rot_t
+@dataclass(frozen=True, eq=False)
+class ObjectSpace:
+    """The inverse of a model matrix ``M p = A p + t`` with ``A = a R`` (similarity).
 
+    Attributes
+    ----------
+    a_inv : ndarray, shape (3, 3)
+        A^-1 = R^T / a, for points.
+    rot_t : ndarray, shape (3, 3)
+        R^T, for directions.
+    t : ndarray, shape (3,)
+    """
 
-def to_object_point(m: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """World point to object space, shape (3,)."""
-    a_inv, _ = inverse_similarity(m)
-    return a_inv @ (np.asarray(p, np.float64) - m[:3, 3])
+    a_inv: np.ndarray
+    rot_t: np.ndarray
+    t: np.ndarray
 
+    @classmethod
+    def of(cls, m: np.ndarray) -> "ObjectSpace":
+        a = m[:3, :3]
+        scale = np.cbrt(np.linalg.det(a))
+        rot_t = (a / scale).T
+        return cls(rot_t / scale, rot_t, m[:3, 3].copy())
 
-def to_object_direction(m: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """World direction to a unit object-space direction, shape (3,)."""
-    _, rot_t = inverse_similarity(m)
-    v = rot_t @ np.asarray(d, np.float64)
-    return v / np.linalg.norm(v)
+    def point(self, p) -> np.ndarray:
+        """World point to object space, shape (3,)."""
+        return self.a_inv @ (np.asarray(p, np.float64) - self.t)
+
+    def direction(self, d) -> np.ndarray:
+        """World direction to a unit object-space direction, shape (3,)."""
+        v = self.rot_t @ np.asarray(d, np.float64)
+        return v / np.linalg.norm(v)
 
 
 def orbit_angle(light: Light, time: float) -> float:
