@@ -64,7 +64,11 @@ class ObjectSpace:
     @classmethod
     def of(cls, m: np.ndarray) -> "ObjectSpace":
         a = m[:3, :3]
-        scale = np.cbrt(np.linalg.det(a))
+        # every column of a R has length a; no det (a**3 over/underflows beyond 1e+-103),
+        # and the column is divided by its largest entry first, so that its squares
+        # do not overflow either (a near 2^1023 for a mesh of 1e-300 not normalized)
+        big = np.abs(a[:, 0]).max()
+        scale = big * np.linalg.norm(a[:, 0] / big)
         rot_t = (a / scale).T
         return cls(rot_t / scale, rot_t, m[:3, 3].copy())
 
