@@ -177,7 +177,8 @@ def render_check(mesh: Mesh, mode: str = "shade", shading: str = "phong",
     scene = Scene(model=ModelSpec(source="fuzz", normalize=normalize, crease_angle=crease),
                   camera=Camera(), lights=(Light(orbit=False),),
                   render=RenderSettings(mode=mode, shading=shading), mesh=mesh)
-    frame = render(scene, 24, 12, pixel_aspect=2.0)
+    with np.errstate(invalid="raise"):  # no NaN made anywhere on the way (model matrix...)
+        frame = render(scene, 24, 12, pixel_aspect=2.0)
     assert frame.color.shape == (12, 24, 3)
     assert not np.isnan(frame.color).any()
     assert np.isfinite(frame.color).all()
@@ -528,3 +529,28 @@ def test_memory_limit_is_active():
     """An allocation far beyond the headroom fails while the examples run."""
     with pytest.raises(MemoryError):
         np.ones(MEMORY_HEADROOM * 2, np.uint8)
+
+
+# ------------------------------------------- valid files that once crashed
+
+CRASH = Path(__file__).parent / "data" / "crash"
+#: crash files whose render still hits a known kernel bug: lines of vertices 1e15 and more
+#: away, not normalized (xfail test_extreme.py::test_wire_with_huge_coordinates_not_normalized)
+KNOWN_KERNEL_BUGS = {(name, mode, False) for name in ("stl_wire_huge.stl", "obj_fuzz_1e308.obj",
+                                                      "obj_quad_1e308.obj")
+                     for mode in ("wire", "cull")}
+
+
+@pytest.mark.parametrize("name", sorted(os.listdir(CRASH)))
+def test_crash_regressions(name):
+    """Valid files the fuzzer found crashing (errors are in data/bad): they load and render."""
+    import itertools
+
+    mesh = read_mesh(CRASH / name)
+    assert_valid_mesh(mesh)
+    for mode, shading, crease, normalize in itertools.product(
+            ["shade", "wire", "fill", "cull"], ["flat", "gouraud", "phong"], [180.0, 40.0],
+            [True, False]):
+        if (name, mode, normalize) in KNOWN_KERNEL_BUGS:
+            continue
+        render_check(mesh, mode, shading, crease, normalize)

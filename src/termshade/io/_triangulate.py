@@ -21,15 +21,26 @@ def _project(vertices, cv, a, m, xy):
 
     Fills ``xy`` (shape (>= m, 2)) so that the polygon winds counter-clockwise
     and returns the largest absolute coordinate, or -1.0 when the Newell
-    normal is zero (a degenerate polygon).
+    normal is zero (a degenerate polygon). The coordinates are those of the
+    corners scaled by a power of two (only shapes and turns are read from them).
     """
+    # Work in coordinates scaled by a power of two (exact) that brings the largest
+    # to [0.5, 1): differences, products and squares of coordinates near 1e308 or
+    # 1e-308 would otherwise overflow to inf or underflow to 0.
+    big = 0.0
+    for k in range(m):
+        for c in range(3):
+            big = max(big, abs(vertices[cv[a + k], c]))
+    if not big > 0.0:
+        return -1.0
+    s = math.ldexp(1.0, -min(max(math.frexp(big)[1], -1021), 1023))
     nx = 0.0
     ny = 0.0
     nz = 0.0
-    o = vertices[cv[a]]
+    o = vertices[cv[a]] * s
     for k in range(m):
-        p = vertices[cv[a + k]]
-        q = vertices[cv[a + (k + 1) % m]]
+        p = vertices[cv[a + k]] * s
+        q = vertices[cv[a + (k + 1) % m]] * s
         nx += (p[1] - q[1]) * (p[2] + q[2] - 2 * o[2])
         ny += (p[2] - q[2]) * (p[0] + q[0] - 2 * o[0])
         nz += (p[0] - q[0]) * (p[1] + q[1] - 2 * o[1])
@@ -55,7 +66,7 @@ def _project(vertices, cv, a, m, xy):
     vz = nx * uy - ny * ux
     ext = 0.0
     for k in range(m):
-        p = vertices[cv[a + k]]
+        p = vertices[cv[a + k]] * s
         dx = p[0] - o[0]
         dy = p[1] - o[1]
         dz = p[2] - o[2]
