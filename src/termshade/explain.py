@@ -60,7 +60,9 @@ def lecture_scene(scene: Scene) -> Scene:
 def num(x: float) -> str:
     """A number with up to 4 decimals, trailing zeros dropped (``-0`` is ``0``)."""
     x = float(x)
-    if 0.0 < abs(x) < 0.01:
+    if abs(x) < 1e-9:
+        return "0"
+    if abs(x) < 0.01:
         return f"{x:.4g}"
     text = f"{x:.4f}".rstrip("0").rstrip(".")
     return "0" if text in ("-0", "") else text
