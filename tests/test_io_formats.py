@@ -43,6 +43,25 @@ EXPECTED = {
     "ply_zero_faces.ply": " no faces",
     "stl_garbage.stl": " no faces",
     "stl_nan.stl": " coordinate is not finite",
+    # header counts checked against the file's size before anything is allocated
+    "ply_huge_vertex_count.ply": "3: ply: element vertex: header claims 1000000000 but the 26 "
+                                 "bytes of data hold at most 4",
+    "ply_huge_face_count.ply": "7: ply: element face: header claims 1000000000 but the 49 bytes "
+                               "of data hold at most 13",
+    "ply_bad_property.ply": "5: ply: expected 'property TYPE NAME' or 'property list TYPE TYPE "
+                            "NAME', got 'property bogus y'",
+    "off_huge_face_count.off": "2: off: header claims 1000000000 faces but the 26 bytes after it "
+                               "hold at most 4 after 3 vertices",
+    "stl_huge_count.stl": " stl: binary header claims 1000000000 triangles (84 + 50 * 1000000000 "
+                          "= 50000000084 bytes) but the file has 134",
+    "glb_huge_chunk.glb": " glb: chunk 1 claims 1000000000 bytes but 12 bytes are left",
+    "gltf_huge_accessor.gltf": " gltf: accessors[0].count: 1000000000 items without a buffer view "
+                               "(12000000000 bytes, more than the file's data)",
+    "gltf_accessor_past_view.gltf": " gltf: accessors[0].count: 1000000000 items need 12000000000 "
+                                    "bytes but buffer view 0 has 36",
+    "gltf_dev_zero.gltf": " gltf: buffers[0].uri: not a regular file "
+                          "'../../../../../../../../../../../../....'",
+    "gltf_huge_buffer.gltf": " gltf: buffers[0].byteLength: 1000000000 but only 36 bytes are there",
 }
 # files whose error names another file of the folder (a malformed MTL)
 ERROR_FILE = {"mtl_bad_kd.obj": "mtl_bad_kd.mtl"}
@@ -53,7 +72,9 @@ HELPERS = {"mtl_bad_kd.mtl"}
 def test_every_bad_file_has_an_expected_message():
     present = set(os.listdir(BAD)) - HELPERS
     assert present == set(EXPECTED), "add each new file of tests/data/bad to EXPECTED"
-    assert len(EXPECTED) >= 15
+    assert len(EXPECTED) >= 20
+    formats = {name.rsplit(".", 1)[1] for name in EXPECTED} | {name.rsplit(".", 1)[1] for name in HELPERS}
+    assert formats >= {"obj", "mtl", "ply", "stl", "off", "gltf", "glb"}
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))

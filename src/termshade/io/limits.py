@@ -260,8 +260,9 @@ def _uri_bytes(uri, key: str, directory: Path, path: Path, what: str) -> int:
             raise MeshError(f"{what}: {key}: bad base64 data", path) from None
         return len(payload) * 3 // 4
     target = directory / uri
-    if not target.is_file():
-        raise MeshError(f"{what}: {key}: no such file {_quote(uri)}", path)
+    if not target.is_file():  # a device or FIFO would be read without end
+        problem = "not a regular file" if target.exists() else "no such file"
+        raise MeshError(f"{what}: {key}: {problem} {_quote(uri)}", path)
     return target.stat().st_size
 
 
