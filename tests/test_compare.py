@@ -84,3 +84,19 @@ def test_compare_cli_png_and_text(tmp_path, capsys):
     assert len(lines) == 12 and all(len(x) <= 83 for x in lines)
     for label in ("ambient", "diffuse", "specular", "sum"):
         assert label in lines[0]
+
+
+@pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
+def test_readme_shows_each_shading_model_made_by_termshade(shading):
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    readme = (root / "README.md").read_text()
+    name = f"docs/shading_{shading}.png"
+    assert f"({name})" in readme and "docs/make_pictures.py" in readme
+    assert "termshade compare" in readme and "termshade explain" in readme
+    img = np.asarray(Image.open(root / name).convert("RGB")).astype(int)
+    scene = termshade.make_scene("teapot", render={"shading": shading})
+    frame = termshade.render(scene, img.shape[1], img.shape[0])
+    now = to_rgba8(frame.color, frame.mask)[..., :3].astype(int)
+    assert (np.abs(img - now) <= 2).mean() > 0.99  # the picture is this render
