@@ -282,10 +282,6 @@ def test_one_million_identical_triangles(million):
         assert np.array_equal(frame.color, ref.color)
 
 
-@pytest.mark.xfail(strict=True, reason="raster.py: the depth test compares the float64 fragment "
-                   "depth with the float32 stored depth (depth < depth_buf[j, i]); where float32 "
-                   "rounding went up, an exactly equal later fragment wins the tie (spec 5: the "
-                   "first drawn stays)")
 def test_identical_triangles_first_drawn_stays(million):
     frame = render(scene_of(million), 12, 8)
     assert frame.mask.any()
@@ -343,10 +339,7 @@ def test_scene_file_values_at_their_limits(tmp_path):
 
 @pytest.mark.parametrize("distance", [
     1e150,
-    pytest.param(1e300, marks=pytest.mark.xfail(strict=True, reason=(
-        "lighting.py terms/_unit: q = normalize(L - p) squares the components, which "
-        "overflows beyond 1.3e154: a point light 1e300 away gives q = 0, so no diffuse "
-        "light at all (scaling by the largest component first, or math.hypot, fixes it)"))),
+    1e300,
 ])
 def test_far_point_light_acts_as_a_directional_light(distance):
     point = scene_of(sphere(), lights=(Light(type="point", position=(distance, 0.0, 0.0),
@@ -366,11 +359,6 @@ def test_mesh_error_for_file_is_clear(tmp_path):
         read_mesh(path)
 
 
-@pytest.mark.xfail(strict=True, raises=ZeroDivisionError,
-                   reason="raster.py draw_edges/_draw_segment: a segment from a vertex 1e15 "
-                   "behind the near plane is clipped to a point at eye depth 0 instead of near "
-                   "(cancellation in the clip interpolation), then x / w divides by zero "
-                   "(found by test_fuzz: a binary STL with coordinates -1.2e15 and 2.2e15)")
 def test_wire_with_huge_coordinates_not_normalized():
     mode = "wire"
     x0, x1 = np.frombuffer(b"Z\xc6\x8a\xd8\xf0\xb4\xffX", "<f4")  # the STL's float32 values

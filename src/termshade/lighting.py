@@ -67,11 +67,14 @@ class LightArrays:
 
 @njit(cache=True, inline="always")
 def _unit(x: float, y: float, z: float) -> tuple[float, float, float]:
-    length = math.sqrt(x * x + y * y + z * z)
-    if length > 0.0:
-        inv = 1.0 / length
-        return x * inv, y * inv, z * inv
-    return 0.0, 0.0, 0.0
+    # scaled by the largest component first, so squaring cannot overflow (|x| > 1e154)
+    # or underflow to zero (|x| < 1e-154)
+    big = max(abs(x), abs(y), abs(z))
+    if not big > 0.0 or big == math.inf:
+        return 0.0, 0.0, 0.0
+    x, y, z = x / big, y / big, z / big
+    inv = 1.0 / math.sqrt(x * x + y * y + z * z)
+    return x * inv, y * inv, z * inv
 
 
 @njit(cache=True, inline="always")

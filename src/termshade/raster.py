@@ -157,7 +157,8 @@ def _fragment(i, j, e0, e1, e2, inv_area, iw0, iw1, iw2, d0, d1, d2, B, clipped,
     q2 = e2 * inv_area * iw2
     inv_s = 1.0 / (q0 + q1 + q2)
     b0, b1, b2 = q0 * inv_s, q1 * inv_s, q2 * inv_s
-    depth = b0 * d0 + b1 * d1 + b2 * d2
+    # compared as stored (float32), so an equal later fragment never wins the tie
+    depth = np.float32(b0 * d0 + b1 * d1 + b2 * d2)
     if depth > far:
         return
     if counts.shape[0] > 0:
@@ -190,12 +191,15 @@ def _plane(poly, k, p, near, guard):
 
 
 @njit(cache=True)
-def _clip_polygon(poly, n, near, guard):
+def _clip_polygon(poly, n, near, guard, perspective):
     """Sutherland-Hodgman against the near plane and the guard band.
 
     poly : (16, 7) rows (x_c, y_c, w, d, b0, b1, b2); returns (poly, n).
     Intersections are computed from the inside vertex towards the outside
-    one, so an edge shared by two triangles is cut at the same point.
+    one, so an edge shared by two triangles is cut at the same point. A
+    point cut at the near plane gets its depth (and perspective w) set to
+    ``near`` exactly: interpolating towards a vertex far behind the camera
+    can cancel it to 0.
     """
     for p in range(5):
         out = np.empty_like(poly)
@@ -210,6 +214,10 @@ def _clip_polygon(poly, n, near, guard):
                 ins, outs, di, do = (a, b, da, db) if da >= 0.0 else (b, a, db, da)
                 t = di / (di - do)
                 out[m] = poly[ins] + t * (poly[outs] - poly[ins])
+                if p == 0:
+                    out[m, 3] = near
+                    if perspective:
+                        out[m, 2] = near
                 m += 1
         poly, n = out, m
         if n < 3:
@@ -292,7 +300,7 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
             xc, yc, w, d = _clip_coords(view[v, 0], view[v, 1], view[v, 2], perspective, sx, sy)
             poly[k, 0], poly[k, 1], poly[k, 2], poly[k, 3] = xc, yc, w, d
             poly[k, 4:7] = eye3[k]
-        clipped, n = _clip_polygon(poly, 3, near, gx)
+        clipped, n = _clip_polygon(poly, 3, near, gx, perspective)
         for t in range(1, n - 1):
             for k, c in enumerate((0, t, t + 1)):
                 xc, yc, w, d = clipped[c, 0], clipped[c, 1], clipped[c, 2], clipped[c, 3]
@@ -336,7 +344,8 @@ def _draw_segment(x0, y0, da, x1, y1, db, perspective, far, face, face_buf, dept
         if i < 0 or j < 0 or i >= width or j >= height:
             continue
         # 1/depth is linear in screen space under perspective
-        depth = 1.0 / ((1.0 - t) * ida + t * idb) if perspective else (1.0 - t) * da + t * db
+        depth = np.float32(1.0 / ((1.0 - t) * ida + t * idb) if perspective
+                           else (1.0 - t) * da + t * db)
         if depth <= far and depth < depth_buf[j, i]:
             depth_buf[j, i] = depth
             face_buf[j, i] = face
@@ -397,8 +406,10 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
                 continue
             if da < 0.0:
                 a = b + (db / (db - da)) * (a - b)
+                a[2] = -near   # exactly on the plane (the interpolation can cancel)
             elif db < 0.0:
                 b = a + (da / (da - db)) * (b - a)
+                b[2] = -near
             x0, y0, d0 = _screen(a[0], a[1], a[2], perspective, sx, sy, width, height)
             x1, y1, d1 = _screen(b[0], b[1], b[2], perspective, sx, sy, width, height)
             _draw_segment(x0, y0, d0, x1, y1, d1, perspective, far, f, face_buf, depth_buf)
