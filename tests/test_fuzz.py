@@ -20,7 +20,7 @@ about a minute in all. For longer local runs::
 
     TERMSHADE_FUZZ_EXAMPLES=5000 TERMSHADE_FUZZ_RANDOM=1 .venv/bin/python -m pytest tests/test_fuzz.py
 
-``TERMSHADE_FUZZ_EXAMPLES`` is the number of examples per test (default 60);
+``TERMSHADE_FUZZ_EXAMPLES`` is the number of examples per test (default 1500);
 ``TERMSHADE_FUZZ_RANDOM=1`` draws new examples each run instead of the fixed ones;
 ``TERMSHADE_FUZZ_SKIP_KNOWN=1`` leaves out inputs that hit a known kernel bug
 (each is an xfail in ``tests/test_extreme.py``), so that a long run finds new ones.
@@ -50,7 +50,7 @@ from termshade.mesh import Mesh
 from termshade.render import render
 from termshade.scene import Camera, Light, ModelSpec, RenderSettings, Scene
 
-EXAMPLES = int(os.environ.get("TERMSHADE_FUZZ_EXAMPLES", "60"))
+EXAMPLES = int(os.environ.get("TERMSHADE_FUZZ_EXAMPLES", "1500"))
 RANDOM = os.environ.get("TERMSHADE_FUZZ_RANDOM", "") not in ("", "0")
 #: Long local runs: leave out render settings that hit a known, xfailed kernel bug.
 SKIP_KNOWN = os.environ.get("TERMSHADE_FUZZ_SKIP_KNOWN", "") not in ("", "0")
