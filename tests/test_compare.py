@@ -100,3 +100,23 @@ def test_readme_shows_each_shading_model_made_by_termshade(shading):
     frame = termshade.render(scene, img.shape[1], img.shape[0])
     now = to_rgba8(frame.color, frame.mask)[..., :3].astype(int)
     assert (np.abs(img - now) <= 2).mean() > 0.99  # the picture is this render
+
+
+def test_viewer_keys_compare_explain_terms_overlays():
+    from termshade.viewer.frames import Display, compose
+    from termshade.viewer.state import ViewState, handle_key, scene_for
+
+    scene = termshade.make_scene("prism")
+    st = ViewState(glyphs="ascii")
+    off = handle_key(handle_key(handle_key(st, "a"), "d"), "e")
+    rs = scene_for(scene, off).render
+    assert not (rs.ambient_on or rs.diffuse_on or rs.specular_on)
+    assert scene_for(scene, handle_key(off, "d")).render.diffuse_on
+    display = Display(depth=0, cell_aspect=2.0, ramp=".,:-=+*#%@", tolerance=0)
+    cmp_cells = compose(scene, handle_key(st, "v"), 90, 20, display)
+    assert all(label in cmp_cells.text()[0] for label in ("flat", "Gouraud", "Phong"))
+    panel = "\n".join(compose(scene, handle_key(st, "p"), 120, 40, display).text())
+    assert "n' = (P3 - P2) x (P1 - P2)" in panel and "cos(theta)" in panel
+    plain = compose(scene, st, 60, 20, display).text()
+    st_o = handle_key(st, "o")
+    assert st_o.show == "normals" and compose(scene, st_o, 60, 20, display).text() != plain

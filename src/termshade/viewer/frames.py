@@ -137,10 +137,20 @@ def _put_text(cells: Cells, row: int, col: int, text: str) -> None:
 
 def picture(scene: Scene, state: ViewState, cols: int, rows: int, display: Display) -> Cells:
     """Render ``scene`` as ``state`` shows it into ``rows`` x ``cols`` cells."""
+    use_color = display.depth > 0
+    if state.compare:  # v: flat | Gouraud | Phong side by side (termshade.compare)
+        from termshade.compare import compare_cells
+
+        return compare_cells(scene_for(scene, state), "shading", cols, rows,
+                             glyphs=state.glyphs, use_color=use_color, ramp=display.ramp,
+                             cell_aspect=display.cell_aspect, time=state.light_time)
     w, h, aspect = pixel_grid(state.glyphs, cols, rows, display.cell_aspect)
     frame = termshade.render(scene_for(scene, state), w, h, time=state.light_time,
                              pixel_aspect=aspect)
-    use_color = display.depth > 0
+    if state.show:  # o: see inside the pipeline (termshade.overlays)
+        from termshade.overlays import apply
+
+        frame = apply(frame, scene_for(scene, state), [state.show], time=state.light_time)
     if state.glyphs == "half":
         return cells_half(frame.color, frame.mask, use_color=use_color)
     if state.glyphs == "braille":
@@ -163,6 +173,26 @@ def _help_overlay(cells: Cells) -> None:
         _put_text(cells, top + i, left, line.ljust(width))
 
 
+EXPLAIN_WIDTH = 58
+"""Columns of the explain panel (key ``p``), at the right of the screen."""
+
+
+def _explain_panel(scene: Scene, state: ViewState, cols: int, rows: int, display: Display,
+                   cells: Cells) -> None:
+    """p: the numbers of termshade.explain for the pixel at the centre of the picture."""
+    from termshade.explain import explain_pixel
+
+    w, h, aspect = pixel_grid(state.glyphs, cols, rows, display.cell_aspect)
+    text, _, _ = explain_pixel(scene_for(scene, state), w // 2, h // 2, w, h,
+                               time=state.light_time, pixel_aspect=aspect)
+    width = min(max(EXPLAIN_WIDTH, cols // 2), cols)
+    left = cols - width
+    lines = [line for line in text.splitlines() if line.strip()]
+    for i in range(rows):
+        line = lines[i] if i < len(lines) else ""
+        _put_text(cells, i, left, ("| " + line)[:width].ljust(width))
+
+
 def compose(scene: Scene, state: ViewState, cols: int, rows: int, display: Display,
             fps: float | None = None, animated: bool = True) -> Cells:
     """The whole screen: the picture, the status line in the last row, help on top.
@@ -178,6 +208,8 @@ def compose(scene: Scene, state: ViewState, cols: int, rows: int, display: Displ
     status = _text_cells(1, cols)
     _put_text(status, 0, 0, status_text(scene, state, fps, animated))
     cells = _stack(pic, status)
+    if state.explain and not state.compare:
+        _explain_panel(scene, state, cols, rows - 1, display, cells)
     if state.help:
         _help_overlay(cells)
     return cells

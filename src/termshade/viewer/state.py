@@ -43,6 +43,9 @@ HELP_LINES = (
     "arrows, mouse drag  orbit the camera",
     "+ -  zoom           l  light orbit on/off",
     "j k  move the light space  pause",
+    "a d e  ambient, diffuse, specular term on/off",
+    "v compare flat|Gouraud|Phong   p explain the centre pixel",
+    "o overlays (normals, light, depth, normal colours)",
     "r reset   h ? this help   q Esc quit",
 )
 
@@ -94,6 +97,13 @@ class ViewState:
     help: bool = False
     quit: bool = False
     drag: tuple[int, int] | None = None
+    # issue 4 (teaching): the three terms, compare panels, explain panel, overlay
+    ambient_on: bool = True
+    diffuse_on: bool = True
+    specular_on: bool = True
+    compare: bool = False
+    explain: bool = False
+    show: str = ""
 
 
 def initial_state(scene: Scene, glyphs: str, glyph_sets: tuple[str, ...],
@@ -111,6 +121,8 @@ def reset(state: ViewState, start: ViewState) -> ViewState:
 
 _MODE_KEYS = {"w": "wire", "c": "cull", "f": "fill", "s": "shade"}
 _SHADING_KEYS = {"1": "flat", "2": "gouraud", "3": "phong"}
+_TERM_KEYS = {"a": "ambient_on", "d": "diffuse_on", "e": "specular_on"}
+SHOW_CYCLE = ("", "normals", "light", "depth", "normal-colors")
 
 
 def _next_glyphs(state: ViewState) -> str:
@@ -189,6 +201,15 @@ def handle_key(state: ViewState, key: Key, start: ViewState | None = None) -> Vi
         return reset(state, base)
     if key in ("h", "?"):
         return replace(state, help=not state.help)
+    if key in _TERM_KEYS:
+        return replace(state, **{_TERM_KEYS[key]: not getattr(state, _TERM_KEYS[key])})
+    if key == "v":
+        return replace(state, compare=not state.compare)
+    if key == "p":
+        return replace(state, explain=not state.explain)
+    if key == "o":
+        i = SHOW_CYCLE.index(state.show) if state.show in SHOW_CYCLE else 0
+        return replace(state, show=SHOW_CYCLE[(i + 1) % len(SHOW_CYCLE)])
     if key in ("q", "ESC", "CTRL_C"):
         return replace(state, quit=True)
     return state
@@ -236,7 +257,8 @@ def _turned(light: Light, degrees: float) -> Light:
 def scene_for(scene: Scene, state: ViewState) -> Scene:
     """``scene`` as the viewer shows it in ``state`` (render with ``time=state.light_time``)."""
     rs: RenderSettings = replace(scene.render, mode=state.mode, shading=state.shading,
-                                 specular=state.specular)
+                                 specular=state.specular, ambient_on=state.ambient_on,
+                                 diffuse_on=state.diffuse_on, specular_on=state.specular_on)
     lights = tuple(_turned(light, state.light_turn) for light in scene.lights)
     return replace(scene, render=rs, camera=_camera(scene.camera, state), lights=lights)
 
