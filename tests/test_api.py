@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import os
 from dataclasses import replace
 
 import numpy as np
@@ -76,3 +77,12 @@ def test_orbiting_light_moves_with_time():
     c = termshade.render(scene, 40, 30, time=8.0)   # one full orbit (orbit_period 8 s)
     assert not np.array_equal(a.color, b.color)
     np.testing.assert_allclose(a.color, c.color, atol=1e-5)
+
+
+def test_saved_files_get_the_usual_permissions(tmp_path):
+    old = os.umask(0o022)
+    try:
+        termshade.save(termshade.render(termshade.make_scene("cube"), 8, 8), tmp_path / "c.png")
+    finally:
+        os.umask(old)
+    assert (tmp_path / "c.png").stat().st_mode & 0o777 == 0o644
