@@ -171,3 +171,13 @@ def test_on_a_terminal_auto_is_colour_and_sized_to_it():
     covered = np.array([[screen.buffer[y][x].data != " " for x in range(70)]
                         for y in range(19)])
     assert covered.sum() > 50
+
+
+@pytest.mark.parametrize("args", [["view"], [], ["view", "sphere", "--fps", "30"]])
+def test_viewer_needs_a_terminal(args):
+    r = subprocess.run([sys.executable, "-m", "termshade", *args], capture_output=True,
+                       text=True, stdin=subprocess.DEVNULL, env=BASE_ENV, timeout=120)
+    assert r.returncode == 2
+    assert r.stderr == ("termshade: error: the viewer needs a terminal "
+                        "(standard input is not a tty)\n")
+    assert r.stdout == ""

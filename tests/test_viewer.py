@@ -181,6 +181,9 @@ def test_utf8_locale_and_glyph_choice():
     assert not utf8_locale({"LANG": "C"})
     assert not utf8_locale({"LC_ALL": "C", "LANG": "en_US.UTF-8"})
     assert not utf8_locale({})
+    assert not utf8_locale({"LANG": "C", "LC_CTYPE": "C.UTF-8"})    # Python's coercion
+    assert utf8_locale({"LANG": "de_DE.UTF-8", "LC_CTYPE": "C.UTF-8"})
+    assert not utf8_locale({"LANG": "en_US.UTF-8", "LC_CTYPE": "POSIX"})
     assert glyph_choice(None, TRUECOLOR, True) == ("half", ("half", "ascii", "braille"))
     assert glyph_choice(None, 0, True)[0] == "ascii"
     assert glyph_choice(None, TRUECOLOR, False) == ("ascii", ("ascii",))
@@ -418,6 +421,14 @@ def test_esc_is_taken_after_a_quiet_time(state, scene):
     assert not v.state.quit
     v.feed(b"", 1.0 + ESC_TIMEOUT)
     assert v.state.quit
+
+
+def test_a_late_frame_does_not_cause_a_burst(state, scene):
+    v = make_viewer(scene, state)
+    size = (40, 12)
+    v.frame(size, 0.0)
+    v.frame(size, 0.030)                  # due at 1/60, drawn 13 ms late
+    assert v.next_due == pytest.approx(0.030 + 1 / 60)
 
 
 def test_stall_does_not_make_the_light_jump(state, scene):

@@ -110,13 +110,23 @@ def warm_cache():
     subprocess.run([sys.executable, "-c", WARM], check=True, timeout=600)
 
 
-@pytest.fixture
-def viewer():
+STARTUP = 60.0
+"""Seconds a viewer may take to start: normally about 1, but a kernel edited
+since the cache was warmed is compiled again."""
+
+
+def start_viewer(args: str, env: str = "") -> Tmux:
     t = Tmux()
     t.start()
+    t.line(f"{env}{sys.executable} -m termshade {args}")
+    return t
+
+
+@pytest.fixture
+def viewer():
+    t = start_viewer("view teapot")
     try:
-        t.line(f"{sys.executable} -m termshade view teapot")
-        t.wait(lambda: "fps" in status(t) and block_count(t) > 200, "the model")
+        t.wait(lambda: "fps" in status(t) and block_count(t) > 200, "the model", STARTUP)
         yield t
     finally:
         t.kill()
@@ -188,6 +198,31 @@ def test_quit_restores_the_main_screen(viewer, keys, code):
     assert viewer.flag("cursor_flag") == "1"
     assert "\x1b[38;2" not in viewer.escapes()
     assert exit_status(viewer) == code
+
+
+def test_no_arguments_open_the_viewer_on_the_teapot():
+    t = start_viewer("")
+    try:
+        t.wait(lambda: "fps" in status(t) and block_count(t) > 200, "the model", STARTUP)
+        assert "shade phong" in status(t) and t.flag("alternate_on") == "1"
+        t.keys("q")
+        t.wait(lambda: t.flag("alternate_on") == "0", "the main screen")
+    finally:
+        t.kill()
+
+
+def test_a_c_locale_gets_ascii_glyphs():
+    t = start_viewer("view sphere", env="env -u LC_ALL -u LC_CTYPE LANG=C ")
+    try:
+        t.wait(lambda: "fps" in status(t), "the status line", STARTUP)
+        assert "| ascii |" in status(t)
+        t.keys("g", "w")                              # no other glyph set to go to
+        t.wait(lambda: "wire" in status(t), "wire mode")
+        assert "| ascii |" in status(t)
+        assert block_count(t) == 0
+        assert sum(t.text().count(ch) for ch in "%@#*+=") > 50
+    finally:
+        t.kill()
 
 
 def test_ctrl_z_suspends_and_fg_resumes(viewer):

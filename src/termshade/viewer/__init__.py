@@ -24,14 +24,30 @@ DEFAULT_TOLERANCE = 1
 """Colour tolerance of the viewer at truecolor (see :mod:`.frames`)."""
 
 
+_COERCED = ("C.UTF-8", "C.utf8", "UTF-8")
+"""LC_CTYPE values Python itself sets when it starts in the C locale (PEP 538)."""
+
+
+def _is_utf8(value: str) -> bool:
+    low = value.lower()
+    return "utf-8" in low or "utf8" in low
+
+
 def utf8_locale(env: Mapping[str, str]) -> bool:
-    """Whether the locale (``LC_ALL``, else ``LC_CTYPE``, else ``LANG``) is UTF-8."""
-    for name in ("LC_ALL", "LC_CTYPE", "LANG"):
-        value = env.get(name, "")
-        if value:
-            low = value.lower()
-            return "utf-8" in low or "utf8" in low
-    return False
+    """Whether the locale (``LC_ALL``, else ``LC_CTYPE``, else ``LANG``) is UTF-8.
+
+    Python coerces a C locale to UTF-8 at start-up by setting ``LC_CTYPE``
+    (PEP 538), so ``LANG=C`` reaches us as ``LANG=C, LC_CTYPE=C.UTF-8``;
+    such an ``LC_CTYPE`` next to a C or missing ``LANG`` is taken as that
+    coercion, and the locale as not UTF-8.
+    """
+    if env.get("LC_ALL"):
+        return _is_utf8(env["LC_ALL"])
+    lang = env.get("LANG", "")
+    ctype = env.get("LC_CTYPE", "")
+    if ctype and not (ctype in _COERCED and lang in ("", "C", "POSIX")):
+        return _is_utf8(ctype)
+    return _is_utf8(lang)
 
 
 def glyph_choice(requested: str | None, depth: int, utf8: bool) -> tuple[str, tuple[str, ...]]:

@@ -88,9 +88,9 @@ class Viewer:
         if self.last_step is not None:
             self.state = advance(self.state, min(now - self.last_step, MAX_STEP), self.scene)
         self.last_step = now
-        late = now - self.next_due
-        self.next_due = self.next_due + self.interval if late < self.interval else (
-            now + self.interval)
+        late = now - self.next_due        # on time: keep the schedule; late: start anew,
+        self.next_due = self.next_due + self.interval if late < self.interval / 2 else (
+            now + self.interval)          # no burst of frames to catch up
         cols, rows = size
         cells = compose(self.scene, self.state, cols, rows, self.display,
                         fps=self.meter.fps(), animated=self.animated())
