@@ -82,7 +82,7 @@ def _add_scene_options(p: argparse.ArgumentParser) -> None:
 def _add_render(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("render", help="render one frame to the terminal or a file")
     _add_scene_options(p)
-    p.add_argument("-o", "--output", metavar="OUT", help=".png, .npy or .txt (default: "
+    p.add_argument("-o", "--output", metavar="OUT", help=".png, .npy, .txt or .ans (default: "
                    "the terminal)")
     p.add_argument("--size", type=_size, metavar="WxH", help="pixel size of image outputs")
     p.add_argument("--cols", type=_positive(int), help="text width in cells")
