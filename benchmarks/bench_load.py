@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-BUNNY = Path("/work/shared/models/stanford-bunny.obj")
+BUNNY = Path(__file__).resolve().parents[2] / "shared" / "models" / "stanford-bunny.obj"
 
 
 def write_grid_obj(path: Path, triangles: int, seed: int = 0) -> tuple[int, int]:

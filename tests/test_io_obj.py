@@ -11,7 +11,7 @@ from termshade.errors import MeshError
 from termshade.io.obj import read_obj
 
 DATA = Path(__file__).parent / "data" / "io"
-MODELS = Path("/work/shared/models")
+MODELS = Path(__file__).resolve().parents[2] / "shared" / "models"  # ../shared beside the clone
 SQUARE = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
 
 
