@@ -329,7 +329,9 @@ def test_scene_file_values_at_their_limits(tmp_path):
                     '[[lights]]\ntype = "point"\nposition = [1e300, 0, 0]\ncolor = [1e30, 1e30, 1e30]\n')
     with np.errstate(over="ignore"):
         frame = frame_ok(render(termshade.load_scene(path), W, H))
-    assert not frame.mask.any()  # 1e-300 in size
+    # the sphere is 1e-300 in size but the view is narrower still: at the sphere's
+    # distance 3.5 it spans 3.5 tan(0.5e-300 deg) = 3e-302, so the sphere fills it
+    assert frame.mask.all()
     path.write_text('[model]\nsource = "sphere"\n[camera]\nnear = 1e-300\nfar = 1e300\n'
                     '[material]\nexponent = 1000000\nspecular = 1.0\n'
                     '[[lights]]\ntype = "point"\nposition = [0, 0, 5]\ncolor = [1e30, 1e30, 1e30]\n')

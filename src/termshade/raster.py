@@ -89,92 +89,6 @@ def _last_centre(a):
     return (a - HALF) >> SUB_BITS
 
 
-@njit(cache=True, inline="always")
-def _raster_tri(x0, y0, x1, y1, x2, y2, iw0, iw1, iw2, d0, d1, d2, B, clipped, face, far,
-                width, height, face_buf, bary_buf, depth_buf, counts):
-    """Fill one screen triangle into the visibility buffer.
-
-    x, y : int64 fixed-point screen coordinates; iw : 1/w; d : eye depth;
-    B : (3, 3) barycentrics of these vertices on the original face, used
-    when ``clipped`` (else the identity).
-    """
-    area = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0)
-    if area == 0:
-        return
-    c1, c2 = 1, 2
-    if area < 0:  # make the edge functions positive inside
-        x1, y1, x2, y2, c1, c2, area = x2, y2, x1, y1, 2, 1, -area
-        iw1, iw2, d1, d2 = iw2, iw1, d2, d1
-    i_min = max(0, _first_centre(min(x0, x1, x2)))
-    i_max = min(width - 1, _last_centre(max(x0, x1, x2)))
-    j_min = max(0, _first_centre(min(y0, y1, y2)))
-    j_max = min(height - 1, _last_centre(max(y0, y1, y2)))
-    if i_min > i_max or j_min > j_max:
-        return
-    # edge k is opposite vertex k: e0 = E(v1, v2), e1 = E(v2, v0), e2 = E(v0, v1)
-    ax0, ay0, bx0, by0 = x1, y1, x2, y2
-    ax1, ay1, bx1, by1 = x2, y2, x0, y0
-    ax2, ay2, bx2, by2 = x0, y0, x1, y1
-    dx0, dy0 = bx0 - ax0, by0 - ay0
-    dx1, dy1 = bx1 - ax1, by1 - ay1
-    dx2, dy2 = bx2 - ax2, by2 - ay2
-    # top-left rule (y down, positive area): top edge dy == 0 and dx > 0, left edge dy < 0;
-    # a pixel centre exactly on any other edge is outside (bias -1); written without branches
-    bias0 = np.int64((dy0 < 0) | ((dy0 == 0) & (dx0 > 0))) - 1
-    bias1 = np.int64((dy1 < 0) | ((dy1 == 0) & (dx1 > 0))) - 1
-    bias2 = np.int64((dy2 < 0) | ((dy2 == 0) & (dx2 > 0))) - 1
-    px = i_min * SUB + HALF
-    py = j_min * SUB + HALF
-    r0 = dx0 * (py - ay0) - dy0 * (px - ax0)
-    r1 = dx1 * (py - ay1) - dy1 * (px - ax1)
-    r2 = dx2 * (py - ay2) - dy2 * (px - ax2)
-    inv_area = 1.0 / area
-    if i_min == i_max and j_min == j_max:  # the common case in dense meshes: one candidate
-        if (r0 + bias0) >= 0 and (r1 + bias1) >= 0 and (r2 + bias2) >= 0:
-            _fragment(i_min, j_min, r0, r1, r2, inv_area, iw0, iw1, iw2, d0, d1, d2, B, clipped,
-                      c1, c2, face, far, face_buf, bary_buf, depth_buf, counts)
-        return
-    for j in range(j_min, j_max + 1):
-        e0, e1, e2 = r0, r1, r2
-        for i in range(i_min, i_max + 1):
-            if (e0 + bias0) >= 0 and (e1 + bias1) >= 0 and (e2 + bias2) >= 0:
-                _fragment(i, j, e0, e1, e2, inv_area, iw0, iw1, iw2, d0, d1, d2, B, clipped,
-                          c1, c2, face, far, face_buf, bary_buf, depth_buf, counts)
-            e0 -= dy0 * SUB
-            e1 -= dy1 * SUB
-            e2 -= dy2 * SUB
-        r0 += dx0 * SUB
-        r1 += dx1 * SUB
-        r2 += dx2 * SUB
-
-
-@njit(cache=True, inline="always")
-def _fragment(i, j, e0, e1, e2, inv_area, iw0, iw1, iw2, d0, d1, d2, B, clipped, c1, c2, face,
-              far, face_buf, bary_buf, depth_buf, counts):
-    """Depth-test and write one covered pixel; e0..e2 are its edge functions."""
-    q0 = e0 * inv_area * iw0
-    q1 = e1 * inv_area * iw1
-    q2 = e2 * inv_area * iw2
-    inv_s = 1.0 / (q0 + q1 + q2)
-    b0, b1, b2 = q0 * inv_s, q1 * inv_s, q2 * inv_s
-    # compared as stored (float32), so an equal later fragment never wins the tie
-    depth = np.float32(b0 * d0 + b1 * d1 + b2 * d2)
-    if depth > far:
-        return
-    if counts.shape[0] > 0:
-        counts[j, i] += 1
-    if depth < depth_buf[j, i]:
-        depth_buf[j, i] = depth
-        face_buf[j, i] = face
-        if clipped:
-            for k in range(3):
-                bary_buf[j, i, k] = b0 * B[0, k] + b1 * B[c1, k] + b2 * B[c2, k]
-        else:
-            bary_buf[j, i, 0] = b0
-            bary_buf[j, i, c1] = b1
-            bary_buf[j, i, c2] = b2
-
-
 @njit(cache=True)
 def _plane(poly, k, p, near, guard):
     """Signed distance of polygon vertex k to clip plane p (>= 0 inside)."""
@@ -251,66 +165,150 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
     depth_buf : ndarray, shape (H, W), float32
         In: +inf; out: eye depth of the visible fragment.
     counts : ndarray, shape (H, W) or (0, 0), int32
-        When not empty, counts every fragment written or not (for tests).
+        When not empty, counts every fragment, written or not (for tests).
+
+    Notes
+    -----
+    One function on purpose: numba keeps a reference count on every array
+    passed to a helper, even an inlined one, which cost ~100 ns per triangle;
+    the helpers called here take scalars only.
     """
     height, width = face_buf.shape
+    counting = counts.shape[0] > 0
     view = to_view(positions, mv)
     nv = view.shape[0]
-    # screen position per vertex; flag vertices that need clipping
-    sxf = np.empty(nv, np.int64)
-    syf = np.empty(nv, np.int64)
-    iw = np.empty(nv)
-    dep = np.empty(nv)
-    needs_clip = np.zeros(nv, np.bool_)
+    # per vertex, packed in one row so a triangle's gathers touch few cache lines:
+    # fixed-point screen x, y (exact in float64), 1/w, eye depth; 1/w = -1 marks a
+    # vertex behind the near plane or outside the guard band (clip the triangle)
+    scr = np.empty((nv, 4))
     gx = GUARD / max(width, height)
     for i in range(nv):
         xc, yc, w, d = _clip_coords(view[i, 0], view[i, 1], view[i, 2], perspective, sx, sy)
-        dep[i] = d
+        scr[i, 3] = d
         if d < near or abs(xc) > gx * w or abs(yc) > gx * w:
-            needs_clip[i] = True
+            scr[i, 2] = -1.0
             continue
-        iw[i] = 1.0 / w
-        sxf[i] = _fixed((xc / w + 1.0) * 0.5 * width)
-        syf[i] = _fixed((1.0 - yc / w) * 0.5 * height)
-    X = np.empty(3, np.int64)
-    Y = np.empty(3, np.int64)
-    IW = np.empty(3)
-    D = np.empty(3)
+        scr[i, 2] = 1.0 / w
+        scr[i, 0] = _fixed((xc / w + 1.0) * 0.5 * width)
+        scr[i, 1] = _fixed((1.0 - yc / w) * 0.5 * height)
     eye3 = np.eye(3)
-    B = np.empty((3, 3))
+    B = np.empty((3, 3))     # barycentrics of a clipped sub-triangle's corners on its face
     poly = np.empty((16, 7))
+    clipped = poly
     for f in range(triangles.shape[0]):
         if not valid[f]:
             continue
         i0, i1, i2 = triangles[f, 0], triangles[f, 1], triangles[f, 2]
-        if cull and _is_back(view, i0, i1, i2, perspective):
-            continue
-        if not (needs_clip[i0] or needs_clip[i1] or needs_clip[i2]):
-            if dep[i0] > far and dep[i1] > far and dep[i2] > far:
+        iw0, iw1, iw2 = scr[i0, 2], scr[i1, 2], scr[i2, 2]
+        x0 = y0 = x1 = y1 = x2 = y2 = np.int64(0)
+        d0 = d1 = d2 = 0.0
+        was_clipped = not (iw0 > 0.0 and iw1 > 0.0 and iw2 > 0.0)
+        n_tri = 1
+        if not was_clipped:
+            x0, y0 = np.int64(scr[i0, 0]), np.int64(scr[i0, 1])
+            x1, y1 = np.int64(scr[i1, 0]), np.int64(scr[i1, 1])
+            x2, y2 = np.int64(scr[i2, 0]), np.int64(scr[i2, 1])
+            # With every vertex in front of the camera the signed screen area (y down)
+            # has the sign of -(e - P) . n' (spec 5): back-facing exactly when it is >= 0.
+            if cull and (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0) >= 0:
                 continue
-            if _misses_centres(sxf[i0], sxf[i1], sxf[i2], width) or \
-                    _misses_centres(syf[i0], syf[i1], syf[i2], height):
+            if _misses_centres(x0, x1, x2, width) or _misses_centres(y0, y1, y2, height):
                 continue  # most triangles of a dense mesh cover no pixel centre
-            _raster_tri(sxf[i0], syf[i0], sxf[i1], syf[i1], sxf[i2], syf[i2], iw[i0], iw[i1],
-                        iw[i2], dep[i0], dep[i1], dep[i2], B, False, f, far, width, height,
-                        face_buf, bary_buf, depth_buf, counts)
-            continue
-        for k in range(3):
-            v = triangles[f, k]
-            xc, yc, w, d = _clip_coords(view[v, 0], view[v, 1], view[v, 2], perspective, sx, sy)
-            poly[k, 0], poly[k, 1], poly[k, 2], poly[k, 3] = xc, yc, w, d
-            poly[k, 4:7] = eye3[k]
-        clipped, n = _clip_polygon(poly, 3, near, gx, perspective)
-        for t in range(1, n - 1):
-            for k, c in enumerate((0, t, t + 1)):
-                xc, yc, w, d = clipped[c, 0], clipped[c, 1], clipped[c, 2], clipped[c, 3]
-                X[k] = _fixed((xc / w + 1.0) * 0.5 * width)
-                Y[k] = _fixed((1.0 - yc / w) * 0.5 * height)
-                IW[k], D[k] = 1.0 / w, d
-                B[k, 0], B[k, 1], B[k, 2] = clipped[c, 4], clipped[c, 5], clipped[c, 6]
-            _raster_tri(X[0], Y[0], X[1], Y[1], X[2], Y[2], IW[0], IW[1], IW[2], D[0], D[1],
-                        D[2], B, True, f, far, width, height, face_buf, bary_buf, depth_buf,
-                        counts)
+            d0, d1, d2 = scr[i0, 3], scr[i1, 3], scr[i2, 3]
+            if d0 > far and d1 > far and d2 > far:
+                continue
+        else:
+            if cull and _is_back(view, i0, i1, i2, perspective):
+                continue
+            for k in range(3):
+                v = triangles[f, k]
+                xc, yc, w, d = _clip_coords(view[v, 0], view[v, 1], view[v, 2], perspective,
+                                            sx, sy)
+                poly[k, 0], poly[k, 1], poly[k, 2], poly[k, 3] = xc, yc, w, d
+                poly[k, 4], poly[k, 5], poly[k, 6] = eye3[k, 0], eye3[k, 1], eye3[k, 2]
+            clipped, n = _clip_polygon(poly, 3, near, gx, perspective)
+            n_tri = n - 2 if n >= 3 else 0
+        for t in range(n_tri):
+            if was_clipped:  # fan triangle (0, t + 1, t + 2) of the clipped polygon
+                for k in range(3):
+                    c = 0 if k == 0 else t + k
+                    w = clipped[c, 2]
+                    xf = _fixed((clipped[c, 0] / w + 1.0) * 0.5 * width)
+                    yf = _fixed((1.0 - clipped[c, 1] / w) * 0.5 * height)
+                    if k == 0:
+                        x0, y0, iw0, d0 = xf, yf, 1.0 / w, clipped[c, 3]
+                    elif k == 1:
+                        x1, y1, iw1, d1 = xf, yf, 1.0 / w, clipped[c, 3]
+                    else:
+                        x2, y2, iw2, d2 = xf, yf, 1.0 / w, clipped[c, 3]
+                    B[k, 0], B[k, 1], B[k, 2] = clipped[c, 4], clipped[c, 5], clipped[c, 6]
+            # --- one screen triangle: (x, y) fixed point, iw = 1/w, d = eye depth ---
+            area = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0)
+            if area == 0:
+                continue
+            c1, c2 = 1, 2
+            ax1, ay1, ax2, ay2, aw1, aw2, ad1, ad2 = x1, y1, x2, y2, iw1, iw2, d1, d2
+            if area < 0:  # make the edge functions positive inside
+                ax1, ay1, ax2, ay2, aw1, aw2, ad1, ad2 = x2, y2, x1, y1, iw2, iw1, d2, d1
+                c1, c2, area = 2, 1, -area
+            i_min = max(0, _first_centre(min(x0, ax1, ax2)))
+            i_max = min(width - 1, _last_centre(max(x0, ax1, ax2)))
+            j_min = max(0, _first_centre(min(y0, ay1, ay2)))
+            j_max = min(height - 1, _last_centre(max(y0, ay1, ay2)))
+            if i_min > i_max or j_min > j_max:
+                continue
+            # edge k is opposite vertex k: e0 = E(v1, v2), e1 = E(v2, v0), e2 = E(v0, v1),
+            # E(a, b, p) = (b - a) x (p - a), exact in int64 at pixel centres
+            px, py = i_min * SUB + HALF, j_min * SUB + HALF
+            r0, bias0, dx0, dy0 = _edge(ax1, ay1, ax2, ay2, px, py)
+            r1, bias1, dx1, dy1 = _edge(ax2, ay2, x0, y0, px, py)
+            r2, bias2, dx2, dy2 = _edge(x0, y0, ax1, ay1, px, py)
+            inv_area = 1.0 / area
+            for j in range(j_min, j_max + 1):
+                e0, e1, e2 = r0, r1, r2
+                for i in range(i_min, i_max + 1):
+                    if (e0 + bias0) >= 0 and (e1 + bias1) >= 0 and (e2 + bias2) >= 0:
+                        # perspective-correct weights: screen weights / w, renormalised
+                        q0 = e0 * inv_area * iw0
+                        q1 = e1 * inv_area * aw1
+                        q2 = e2 * inv_area * aw2
+                        inv_s = 1.0 / (q0 + q1 + q2)
+                        b0, b1, b2 = q0 * inv_s, q1 * inv_s, q2 * inv_s
+                        # compared as stored (float32): an equal later fragment never wins
+                        depth = np.float32(b0 * d0 + b1 * ad1 + b2 * ad2)
+                        if depth <= far:
+                            if counting:
+                                counts[j, i] += 1
+                            if depth < depth_buf[j, i]:
+                                depth_buf[j, i] = depth
+                                face_buf[j, i] = f
+                                if was_clipped:
+                                    for k in range(3):
+                                        bary_buf[j, i, k] = (b0 * B[0, k] + b1 * B[c1, k]
+                                                             + b2 * B[c2, k])
+                                else:
+                                    bary_buf[j, i, 0] = b0
+                                    bary_buf[j, i, c1] = b1
+                                    bary_buf[j, i, c2] = b2
+                    e0 -= dy0 * SUB
+                    e1 -= dy1 * SUB
+                    e2 -= dy2 * SUB
+                r0 += dx0 * SUB
+                r1 += dx1 * SUB
+                r2 += dx2 * SUB
+
+
+@njit(cache=True, inline="always")
+def _edge(ax, ay, bx, by, px, py):
+    """Edge function E(a, b, p), its top-left bias and (dx, dy) = b - a.
+
+    Top-left rule (y down, positive area): a top edge has dy == 0 and dx > 0,
+    a left edge dy < 0; a pixel centre exactly on any other edge is outside
+    (bias -1). Written without branches.
+    """
+    dx, dy = bx - ax, by - ay
+    bias = np.int64((dy < 0) | ((dy == 0) & (dx > 0))) - 1
+    return dx * (py - ay) - dy * (px - ax), bias, dx, dy
 
 
 @njit(cache=True)
