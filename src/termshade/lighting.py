@@ -64,6 +64,17 @@ class LightArrays:
     diffuse: bool
     specular: int
 
+    @property
+    def table(self) -> np.ndarray:
+        """The lights packed for the kernels, shape (L, 7), float64.
+
+        Columns: kind, vec (3), color (3). One array instead of three: numba
+        reference-counts every array handed to a helper, per call.
+        """
+        return np.column_stack([np.asarray(self.kind, np.float64).reshape(-1, 1),
+                                np.asarray(self.vec, np.float64).reshape(-1, 3),
+                                np.asarray(self.color, np.float64).reshape(-1, 3)])
+
 
 @njit(cache=True, inline="always")
 def _unit(x: float, y: float, z: float) -> tuple[float, float, float]:
@@ -97,8 +108,8 @@ def power(x: float, f: float) -> float:
 
 
 @njit(cache=True)
-def light_terms(p, n, rho, rho_s, f, kind, vec, color, ambient, perspective, eye, view,
-                diffuse, specular):
+def light_terms(p, n, rho, rho_s, f, lights, ambient, perspective, eye, view, diffuse,
+                specular):
     """The three terms of the equation at one point.
 
     Parameters
@@ -109,7 +120,9 @@ def light_terms(p, n, rho, rho_s, f, kind, vec, color, ambient, perspective, eye
         rho_a = rho_d = k * c.
     rho_s, f : float
         Specular coefficient and exponent.
-    kind, vec, color, ambient, perspective, eye, view, diffuse, specular
+    lights : ndarray, shape (L, 7), float64
+        :attr:`LightArrays.table`.
+    ambient, perspective, eye, view, diffuse, specular
         As in :class:`LightArrays`.
 
     Returns
@@ -117,8 +130,9 @@ def light_terms(p, n, rho, rho_s, f, kind, vec, color, ambient, perspective, eye
     ndarray, shape (3, 3), float64
         Rows: ambient, diffuse, specular; columns: R, G, B. Unclamped.
     """
-    t = terms(p[0], p[1], p[2], n[0], n[1], n[2], rho[0], rho[1], rho[2], rho_s, f,
-              kind, vec, color, ambient, perspective, eye, view, diffuse, specular)
+    t = terms(p[0], p[1], p[2], n[0], n[1], n[2], rho[0], rho[1], rho[2], rho_s, f, lights,
+              ambient[0], ambient[1], ambient[2], perspective, eye[0], eye[1], eye[2],
+              view[0], view[1], view[2], diffuse, specular)
     out = np.empty((3, 3))
     for k in range(9):
         out[k // 3, k % 3] = t[k]
@@ -126,9 +140,25 @@ def light_terms(p, n, rho, rho_s, f, kind, vec, color, ambient, perspective, eye
 
 
 @njit(cache=True, inline="always")
-def terms(px, py, pz, nx, ny, nz, r0, r1, r2, rho_s, f, kind, vec, color, ambient,
-          perspective, eye, view, diffuse, specular):
+def terms(px, py, pz, nx, ny, nz, r0, r1, r2, rho_s, f, lights, a0, a1, a2, perspective,
+          ex, ey, ez, wx, wy, wz, diffuse, specular):
     """Ambient, diffuse and specular terms at one point, as 9 numbers.
+
+    Parameters
+    ----------
+    px, py, pz, nx, ny, nz : float
+        Point and unit normal.
+    r0, r1, r2, rho_s, f : float
+        k * c per channel, rho_s and the exponent.
+    lights : ndarray, shape (L, 7), float64
+        :attr:`LightArrays.table`.
+    a0, a1, a2 : float
+        I_a (zero when the ambient term is off).
+    perspective : bool
+        v towards the eye (ex, ey, ez), else the constant v = (wx, wy, wz).
+    diffuse : bool
+    specular : int
+        SPEC_NONE, SPEC_PHONG or SPEC_BLINN.
 
     Returns
     -------
@@ -136,22 +166,23 @@ def terms(px, py, pz, nx, ny, nz, r0, r1, r2, rho_s, f, kind, vec, color, ambien
         (ambient R, G, B, diffuse R, G, B, specular R, G, B), unclamped.
     """
     if perspective:
-        vx, vy, vz = _unit(eye[0] - px, eye[1] - py, eye[2] - pz)
+        vx, vy, vz = _unit(ex - px, ey - py, ez - pz)
     else:
-        vx, vy, vz = view[0], view[1], view[2]
+        vx, vy, vz = wx, wy, wz
     d0 = d1 = d2 = s0 = s1 = s2 = 0.0
-    for i in range(kind.shape[0]):
-        if kind[i] == LIGHT_POINT:
-            qx, qy, qz = _unit(vec[i, 0] - px, vec[i, 1] - py, vec[i, 2] - pz)
+    for i in range(lights.shape[0]):
+        if lights[i, 0] == LIGHT_POINT:
+            qx, qy, qz = _unit(lights[i, 1] - px, lights[i, 2] - py, lights[i, 3] - pz)
         else:
-            qx, qy, qz = vec[i, 0], vec[i, 1], vec[i, 2]
+            qx, qy, qz = lights[i, 1], lights[i, 2], lights[i, 3]
         qn = qx * nx + qy * ny + qz * nz
         if qn <= 0.0:
             continue  # turned away: no diffuse and no highlight
+        c0, c1, c2 = lights[i, 4], lights[i, 5], lights[i, 6]
         if diffuse:
-            d0 += color[i, 0] * r0 * qn
-            d1 += color[i, 1] * r1 * qn
-            d2 += color[i, 2] * r2 * qn
+            d0 += c0 * r0 * qn
+            d1 += c1 * r1 * qn
+            d2 += c2 * r2 * qn
         s = 0.0
         if specular == SPEC_PHONG:
             rx, ry, rz = 2.0 * qn * nx - qx, 2.0 * qn * ny - qy, 2.0 * qn * nz - qz
@@ -161,10 +192,10 @@ def terms(px, py, pz, nx, ny, nz, r0, r1, r2, rho_s, f, kind, vec, color, ambien
             hl = math.sqrt(hx * hx + hy * hy + hz * hz)
             if hl > 0.0:  # q + v = 0: no highlight
                 s = power(max((hx * nx + hy * ny + hz * nz) / hl, 0.0), f)
-        s0 += color[i, 0] * rho_s * s
-        s1 += color[i, 1] * rho_s * s
-        s2 += color[i, 2] * rho_s * s
-    return (ambient[0] * r0, ambient[1] * r1, ambient[2] * r2, d0, d1, d2, s0, s1, s2)
+        s0 += c0 * rho_s * s
+        s1 += c1 * rho_s * s
+        s2 += c2 * rho_s * s
+    return (a0 * r0, a1 * r1, a2 * r2, d0, d1, d2, s0, s1, s2)
 
 
 def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float, f: float,
@@ -186,5 +217,7 @@ def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float, f: f
     """
     a = lights
     return light_terms(np.asarray(p, np.float64), np.asarray(n, np.float64),
-                       np.asarray(rho, np.float64), float(rho_s), float(f), a.kind, a.vec,
-                       a.color, a.ambient, a.perspective, a.eye, a.view, a.diffuse, a.specular)
+                       np.asarray(rho, np.float64), float(rho_s), float(f), a.table,
+                       np.asarray(a.ambient, np.float64), a.perspective,
+                       np.asarray(a.eye, np.float64), np.asarray(a.view, np.float64),
+                       a.diffuse, a.specular)

@@ -181,6 +181,7 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
     # fixed-point screen x, y (exact in float64), 1/w, eye depth; 1/w = -1 marks a
     # vertex behind the near plane or outside the guard band (clip the triangle)
     scr = np.empty((nv, 4))
+    scr_i = scr.view(np.int64)   # columns 0 and 1 hold int64 fixed point
     gx = GUARD / max(width, height)
     for i in range(nv):
         xc, yc, w, d = _clip_coords(view[i, 0], view[i, 1], view[i, 2], perspective, sx, sy)
@@ -189,8 +190,8 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
             scr[i, 2] = -1.0
             continue
         scr[i, 2] = 1.0 / w
-        scr[i, 0] = _fixed((xc / w + 1.0) * 0.5 * width)
-        scr[i, 1] = _fixed((1.0 - yc / w) * 0.5 * height)
+        scr_i[i, 0] = _fixed((xc / w + 1.0) * 0.5 * width)
+        scr_i[i, 1] = _fixed((1.0 - yc / w) * 0.5 * height)
     eye3 = np.eye(3)
     B = np.empty((3, 3))     # barycentrics of a clipped sub-triangle's corners on its face
     poly = np.empty((16, 7))
@@ -205,9 +206,9 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
         was_clipped = not (iw0 > 0.0 and iw1 > 0.0 and iw2 > 0.0)
         n_tri = 1
         if not was_clipped:
-            x0, y0 = np.int64(scr[i0, 0]), np.int64(scr[i0, 1])
-            x1, y1 = np.int64(scr[i1, 0]), np.int64(scr[i1, 1])
-            x2, y2 = np.int64(scr[i2, 0]), np.int64(scr[i2, 1])
+            x0, y0 = scr_i[i0, 0], scr_i[i0, 1]
+            x1, y1 = scr_i[i1, 0], scr_i[i1, 1]
+            x2, y2 = scr_i[i2, 0], scr_i[i2, 1]
             # With every vertex in front of the camera the signed screen area (y down)
             # has the sign of -(e - P) . n' (spec 5): back-facing exactly when it is >= 0.
             if cull and (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0) >= 0:

@@ -172,7 +172,7 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, *,
     rho, rho_s, f, c = material_tables(scene.material, rm.materials)
     color = np.empty((height, width, 3), np.float32)
     shade(face, bary, model, rm.positions, rm.normals, rm.triangles, rm.face_normal,
-          rm.face_centroid, rm.face_material, rho, rho_s, f, c, lights.kind, lights.vec,
-          lights.color, lights.ambient, lights.perspective, lights.eye, lights.view,
+          rm.face_centroid, rm.face_material, rho, rho_s, f, c, lights.table,
+          lights.ambient, lights.perspective, lights.eye, lights.view,
           lights.diffuse, lights.specular, np.asarray(rs.background, np.float64), color)
     return Frame(color=color, mask=face >= 0, depth=depth, face=face, pixel_aspect=pixel_aspect)

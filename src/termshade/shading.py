@@ -1,7 +1,7 @@
 """Where the equation is evaluated: per face, per vertex or per pixel (spec 7).
 
 Input is the visibility buffer of :mod:`termshade.raster`; the formula
-itself is :func:`termshade.lighting.accumulate_terms`. Evaluation is lazy:
+itself is :func:`termshade.lighting.terms`. Evaluation is lazy:
 flat shading lights each visible face once, Gouraud each visible vertex
 once, Phong each covered pixel once.
 
@@ -26,18 +26,18 @@ SHADING_CODES = {"flat": FLAT, "gouraud": GOURAUD, "phong": PHONG}
 
 
 @njit(cache=True, inline="always")
-def _evaluate(px, py, pz, nx, ny, nz, m, mat_rho, mat_rs, mat_f, kind, vec, lcolor, ambient,
-              perspective, eye, view, diffuse, specular):
+def _evaluate(px, py, pz, nx, ny, nz, r0, r1, r2, rho_s, f, lights, a0, a1, a2, perspective,
+              ex, ey, ez, wx, wy, wz, diffuse, specular):
     """I = ambient + diffuse + specular at one point, as (R, G, B)."""
-    t = terms(px, py, pz, nx, ny, nz, mat_rho[m, 0], mat_rho[m, 1], mat_rho[m, 2], mat_rs[m],
-              mat_f[m], kind, vec, lcolor, ambient, perspective, eye, view, diffuse, specular)
+    t = terms(px, py, pz, nx, ny, nz, r0, r1, r2, rho_s, f, lights, a0, a1, a2, perspective,
+              ex, ey, ez, wx, wy, wz, diffuse, specular)
     return t[0] + t[3] + t[6], t[1] + t[4] + t[7], t[2] + t[5] + t[8]
 
 
 @njit(cache=True)
 def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal, face_centroid,
-          face_material, mat_rho, mat_rs, mat_f, mat_color, kind, vec, lcolor, ambient,
-          perspective, eye, view, diffuse, specular, background, color):
+          face_material, mat_rho, mat_rs, mat_f, mat_color, lights, ambient, perspective, eye,
+          view, diffuse, specular, background, color):
     """Colour every pixel of the visibility buffer.
 
     Parameters
@@ -55,14 +55,19 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
     mat_rho : ndarray, shape (M + 1, 3), float64
         k * c per material; mat_rs, mat_f : (M + 1,) rho_s and f;
         mat_color : (M + 1, 3) c, for unlit modes.
-    kind, vec, lcolor, ambient, perspective, eye, view, diffuse, specular
-        Lights and viewer, see :class:`termshade.lighting.LightArrays`.
+    lights : ndarray, shape (L, 7), float64
+        :attr:`termshade.lighting.LightArrays.table`.
+    ambient, perspective, eye, view, diffuse, specular
+        Viewer and switches, see :class:`termshade.lighting.LightArrays`.
     background : ndarray, shape (3,), float64
     color : ndarray, shape (H, W, 3), float32
         Out: linear, unclamped intensities.
     """
     height, width = face_buf.shape
     nf = triangles.shape[0]
+    a0, a1, a2 = ambient[0], ambient[1], ambient[2]
+    ex, ey, ez = eye[0], eye[1], eye[2]
+    wx, wy, wz = view[0], view[1], view[2]
     done = np.zeros(nf if model == FLAT else 0, np.bool_)
     face_rgb = np.zeros((nf if model == FLAT else 0, 3))
     ns = positions.shape[0] if model == GOURAUD else 0
@@ -83,9 +88,10 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
                 if not done[f]:
                     face_rgb[f, 0], face_rgb[f, 1], face_rgb[f, 2] = _evaluate(
                         face_centroid[f, 0], face_centroid[f, 1], face_centroid[f, 2],
-                        face_normal[f, 0], face_normal[f, 1], face_normal[f, 2], m, mat_rho,
-                        mat_rs, mat_f, kind, vec, lcolor, ambient, perspective, eye, view,
-                        diffuse, specular)
+                        face_normal[f, 0], face_normal[f, 1], face_normal[f, 2],
+                        mat_rho[m, 0], mat_rho[m, 1], mat_rho[m, 2], mat_rs[m], mat_f[m],
+                        lights, a0, a1, a2, perspective, ex, ey, ez, wx, wy, wz, diffuse,
+                        specular)
                     done[f] = True
                 for c in range(3):
                     color[j, i, c] = face_rgb[f, c]
@@ -98,8 +104,9 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
                     else:
                         c0, c1, c2 = _evaluate(
                             positions[v, 0], positions[v, 1], positions[v, 2], normals[v, 0],
-                            normals[v, 1], normals[v, 2], m, mat_rho, mat_rs, mat_f, kind, vec,
-                            lcolor, ambient, perspective, eye, view, diffuse, specular)
+                            normals[v, 1], normals[v, 2], mat_rho[m, 0], mat_rho[m, 1],
+                            mat_rho[m, 2], mat_rs[m], mat_f[m], lights, a0, a1, a2,
+                            perspective, ex, ey, ez, wx, wy, wz, diffuse, specular)
                         if vert_mat[v] == -2:  # first material seen at v: keep it
                             vert_mat[v] = m
                             vert_rgb[v, 0], vert_rgb[v, 1], vert_rgb[v, 2] = c0, c1, c2
@@ -121,5 +128,6 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
                 if length > 0.0:
                     nx, ny, nz = nx / length, ny / length, nz / length
                 color[j, i, 0], color[j, i, 1], color[j, i, 2] = _evaluate(
-                    px, py, pz, nx, ny, nz, m, mat_rho, mat_rs, mat_f, kind, vec, lcolor,
-                    ambient, perspective, eye, view, diffuse, specular)
+                    px, py, pz, nx, ny, nz, mat_rho[m, 0], mat_rho[m, 1], mat_rho[m, 2],
+                    mat_rs[m], mat_f[m], lights, a0, a1, a2, perspective, ex, ey, ez, wx, wy,
+                    wz, diffuse, specular)
