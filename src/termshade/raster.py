@@ -199,7 +199,9 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
     for f in range(triangles.shape[0]):
         if not valid[f]:
             continue
-        i0, i1, i2 = triangles[f, 0], triangles[f, 1], triangles[f, 2]
+        # unsigned indices: numba then omits the negative-index wraparound on each access
+        i0, i1, i2 = (np.uint64(triangles[f, 0]), np.uint64(triangles[f, 1]),
+                      np.uint64(triangles[f, 2]))
         iw0, iw1, iw2 = scr[i0, 2], scr[i1, 2], scr[i2, 2]
         x0 = y0 = x1 = y1 = x2 = y2 = np.int64(0)
         d0 = d1 = d2 = 0.0

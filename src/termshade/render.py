@@ -154,7 +154,7 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, *,
     mv = cam.look_at(scene.camera.position, scene.camera.target, scene.camera.up) @ m
     proj = cam.projection(scene.camera, max(width, 1), max(height, 1), pixel_aspect)
     face = np.full((height, width), -1, np.int32)
-    bary = np.zeros((height, width, 3), np.float32)
+    bary = np.empty((height, width, 3), np.float32)  # read only where face >= 0
     depth = np.full((height, width), np.inf, np.float32)
     rs = scene.render
     if width and height:

@@ -75,11 +75,12 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
     vert_rgb = np.zeros((ns, 3))
     for j in range(height):
         for i in range(width):
-            f = face_buf[j, i]
-            if f < 0:
+            fs = face_buf[j, i]
+            if fs < 0:
                 for c in range(3):
                     color[j, i, c] = background[c]
                 continue
+            f = np.uint64(fs)  # unsigned: no negative-index wraparound on each access
             m = face_material[f] + 1
             if model == UNLIT:
                 for c in range(3):
@@ -98,7 +99,7 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
             elif model == GOURAUD:
                 acc0, acc1, acc2 = 0.0, 0.0, 0.0
                 for k in range(3):
-                    v = triangles[f, k]
+                    v = np.uint64(triangles[f, k])
                     if vert_mat[v] == m:
                         c0, c1, c2 = vert_rgb[v, 0], vert_rgb[v, 1], vert_rgb[v, 2]
                     else:
@@ -117,7 +118,8 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
                 color[j, i, 0], color[j, i, 1], color[j, i, 2] = acc0, acc1, acc2
             else:
                 b0, b1, b2 = bary_buf[j, i, 0], bary_buf[j, i, 1], bary_buf[j, i, 2]
-                v0, v1, v2 = triangles[f, 0], triangles[f, 1], triangles[f, 2]
+                v0, v1, v2 = (np.uint64(triangles[f, 0]), np.uint64(triangles[f, 1]),
+                              np.uint64(triangles[f, 2]))
                 px = b0 * positions[v0, 0] + b1 * positions[v1, 0] + b2 * positions[v2, 0]
                 py = b0 * positions[v0, 1] + b1 * positions[v1, 1] + b2 * positions[v2, 1]
                 pz = b0 * positions[v0, 2] + b1 * positions[v1, 2] + b2 * positions[v2, 2]
