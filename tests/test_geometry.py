@@ -75,7 +75,7 @@ def test_file_normals_are_used_and_vertices_split_by_normal():
     rm = prepare(m)
     # vertices 1 and 2 carry two different normals: 4 + 2 shading vertices
     assert len(rm.positions) == 6
-    np.testing.assert_array_equal(rm.vertex, [0, 1, 1, 2, 2, 3])
+    np.testing.assert_array_equal(np.sort(rm.vertex), [0, 1, 1, 2, 2, 3])
     got = {tuple(np.round(n, 6)) for n in rm.normals}
     assert got == {(0, 0, 1), (0, round(np.sqrt(0.5), 6), round(np.sqrt(0.5), 6))}
     for f in range(2):
