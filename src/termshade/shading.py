@@ -69,10 +69,10 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
     ex, ey, ez = eye[0], eye[1], eye[2]
     wx, wy, wz = view[0], view[1], view[2]
     done = np.zeros(nf if model == FLAT else 0, np.bool_)
-    face_rgb = np.zeros((nf if model == FLAT else 0, 3))
+    face_rgb = np.empty((nf if model == FLAT else 0, 3))
     ns = positions.shape[0] if model == GOURAUD else 0
-    vert_mat = np.full(ns, -2, np.int64)
-    vert_rgb = np.zeros((ns, 3))
+    vert_mat = np.full(ns, -2, np.int32)  # material seen first at each vertex; -2: none yet
+    vert_rgb = np.empty((ns, 3))
     for j in range(height):
         for i in range(width):
             fs = face_buf[j, i]
