@@ -1,7 +1,5 @@
 """``python -m termshade``."""
 
-import sys
+from termshade.cli import console_main
 
-from termshade.cli import main
-
-sys.exit(main())
+console_main()

@@ -305,5 +305,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
 
 
+def console_main() -> None:
+    """The installed ``termshade`` command: :func:`main`, then a fast exit.
+
+    Everything is written and closed by then (files go through a rename,
+    the terminal is restored in ``finally`` blocks), so the interpreter's
+    teardown, which spends ~0.15 s finalising numba and LLVM, is skipped.
+    """
+    status = main()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (BrokenPipeError, OSError, ValueError):
+            pass
+    os._exit(status)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    console_main()
