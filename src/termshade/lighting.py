@@ -78,12 +78,17 @@ class LightArrays:
 
 @njit(cache=True, inline="always")
 def _unit(x: float, y: float, z: float) -> tuple[float, float, float]:
+    length2 = x * x + y * y + z * z
+    if 1e-280 < length2 < 1e280:  # the usual case: no over- or underflow in the squares
+        inv = 1.0 / math.sqrt(length2)
+        return x * inv, y * inv, z * inv
     # scaled by the largest component first, so squaring cannot overflow (|x| > 1e154)
     # or underflow to zero (|x| < 1e-154)
     big = max(abs(x), abs(y), abs(z))
     if not big > 0.0 or big == math.inf:
         return 0.0, 0.0, 0.0
-    x, y, z = x / big, y / big, z / big
+    inv_big = 1.0 / big
+    x, y, z = x * inv_big, y * inv_big, z * inv_big
     inv = 1.0 / math.sqrt(x * x + y * y + z * z)
     return x * inv, y * inv, z * inv
 

@@ -183,15 +183,17 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
     scr = np.empty((nv, 4))
     scr_i = scr.view(np.int64)   # columns 0 and 1 hold int64 fixed point
     gx = GUARD / max(width, height)
+    half_w, half_h = 0.5 * width, 0.5 * height
     for i in range(nv):
         xc, yc, w, d = _clip_coords(view[i, 0], view[i, 1], view[i, 2], perspective, sx, sy)
         scr[i, 3] = d
         if d < near or abs(xc) > gx * w or abs(yc) > gx * w:
             scr[i, 2] = -1.0
             continue
-        scr[i, 2] = 1.0 / w
-        scr_i[i, 0] = _fixed((xc / w + 1.0) * 0.5 * width)
-        scr_i[i, 1] = _fixed((1.0 - yc / w) * 0.5 * height)
+        inv_w = 1.0 / w
+        scr[i, 2] = inv_w
+        scr_i[i, 0] = _fixed((xc * inv_w + 1.0) * half_w)
+        scr_i[i, 1] = _fixed((1.0 - yc * inv_w) * half_h)
     eye3 = np.eye(3)
     B = np.empty((3, 3))     # barycentrics of a clipped sub-triangle's corners on its face
     poly = np.empty((16, 7))

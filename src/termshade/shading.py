@@ -73,6 +73,26 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
     ns = positions.shape[0] if model == GOURAUD else 0
     vert_mat = np.full(ns, -2, np.int32)  # material seen first at each vertex; -2: none yet
     vert_rgb = np.empty((ns, 3))
+    if model == GOURAUD:
+        # light each visible vertex once, in memory order (the pixel pass then only
+        # interpolates); a vertex shared by faces of another material is lit per pixel
+        for j in range(height):
+            for i in range(width):
+                fs = face_buf[j, i]
+                if fs >= 0:
+                    m = face_material[fs] + 1
+                    for k in range(3):
+                        v = np.uint64(triangles[fs, k])
+                        if vert_mat[v] == -2:
+                            vert_mat[v] = m
+        for v in range(ns):
+            m = vert_mat[v]
+            if m >= 0:
+                vert_rgb[v, 0], vert_rgb[v, 1], vert_rgb[v, 2] = _evaluate(
+                    positions[v, 0], positions[v, 1], positions[v, 2], normals[v, 0],
+                    normals[v, 1], normals[v, 2], mat_rho[m, 0], mat_rho[m, 1], mat_rho[m, 2],
+                    mat_rs[m], mat_f[m], lights, a0, a1, a2, perspective, ex, ey, ez, wx, wy,
+                    wz, diffuse, specular)
     for j in range(height):
         for i in range(width):
             fs = face_buf[j, i]
@@ -108,9 +128,6 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
                             normals[v, 1], normals[v, 2], mat_rho[m, 0], mat_rho[m, 1],
                             mat_rho[m, 2], mat_rs[m], mat_f[m], lights, a0, a1, a2,
                             perspective, ex, ey, ez, wx, wy, wz, diffuse, specular)
-                        if vert_mat[v] == -2:  # first material seen at v: keep it
-                            vert_mat[v] = m
-                            vert_rgb[v, 0], vert_rgb[v, 1], vert_rgb[v, 2] = c0, c1, c2
                     b = bary_buf[j, i, k]
                     acc0 += b * c0
                     acc1 += b * c1
