@@ -25,12 +25,12 @@ orbits, and the Phong highlight moves smoothly.
 
 from __future__ import annotations
 
-import io
 from dataclasses import replace
 
 import numpy as np
 
 from termshade.output.cells import Cells, cells_ascii, cells_braille, cells_half
+from termshade.output.files import png_bytes, to_rgba8
 from termshade.render import Frame, render
 from termshade.scene import Light, Scene
 
@@ -104,7 +104,6 @@ def composite(panels: list[tuple[str, Frame]], gap: int = GAP,
     """
     from PIL import Image, ImageDraw
 
-    from termshade.output.files import to_rgba8
 
     w, h = panels[0][1].width, panels[0][1].height
     boxes = panel_boxes(len(panels), w, h, gap, label_height)
@@ -127,12 +126,7 @@ def composite(panels: list[tuple[str, Frame]], gap: int = GAP,
 
 def compare_png(scene: Scene, what: str, width: int, height: int, *, time: float = 0.0) -> bytes:
     """The composite as PNG bytes; ``width`` x ``height`` is the size of one panel."""
-    from PIL import Image
-
-    rgba = composite(compare_frames(scene, what, width, height, time=time))
-    buf = io.BytesIO()
-    Image.fromarray(rgba, "RGBA").save(buf, format="PNG")
-    return buf.getvalue()
+    return png_bytes(composite(compare_frames(scene, what, width, height, time=time)))
 
 
 # --- terminal -----------------------------------------------------------------------
