@@ -18,20 +18,20 @@ viewer) draw what the renderer computes on the way to a picture:
   interpolated, renormalised vertex normal otherwise.
 
 Everything here is pure Python/NumPy glue around the kernels: the
-visibility buffer comes from :func:`termshade.raster.rasterize` with the
-same arguments as :func:`termshade.render.render`.
+visibility buffer is :func:`termshade.render.visibility`, the one
+:func:`termshade.render.render` shades.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
 from termshade import camera as cam
-from termshade.raster import rasterize
-from termshade.render import Frame, prepared, render
+from termshade.render import Frame, Visibility, prepared, render
+from termshade.render import visibility as render_visibility
 from termshade.scene import Scene
 from termshade.transform import light_at, model_matrix
 
@@ -43,40 +43,9 @@ ROOT_COLOR = np.array([1.0, 0.2, 0.2], np.float32)     # the point a normal star
 LIGHT_COLOR = np.array([1.0, 1.0, 0.6], np.float32)
 
 
-@dataclass(frozen=True, eq=False)
-class Visibility:
-    """The renderer's visibility buffer and the transforms that made it.
-
-    Attributes
-    ----------
-    face : (H, W) int32, -1 background;  bary : (H, W, 3) float32;  depth : (H, W) float32
-    rm : RenderMesh;  m : (4, 4) model matrix;  mv : (4, 4) model-view matrix
-    proj : camera.Projection
-    """
-
-    face: np.ndarray
-    bary: np.ndarray
-    depth: np.ndarray
-    rm: object
-    m: np.ndarray
-    mv: np.ndarray
-    proj: cam.Projection
-
-
 def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0) -> Visibility:
-    """The visibility buffer :func:`termshade.render` builds (triangle modes)."""
-    rm = prepared(scene.mesh, scene.model.crease_angle)
-    m = model_matrix(scene.model, rm)
-    mv = cam.look_at(scene.camera.position, scene.camera.target, scene.camera.up) @ m
-    proj = cam.projection(scene.camera, max(width, 1), max(height, 1), pixel_aspect)
-    face = np.full((height, width), -1, np.int32)
-    bary = np.zeros((height, width, 3), np.float32)
-    depth = np.full((height, width), np.inf, np.float32)
-    if width and height:
-        rasterize(rm.positions, rm.triangles, rm.valid, mv, proj.perspective, proj.sx, proj.sy,
-                  proj.near, proj.far, scene.render.cull, face, bary, depth,
-                  np.zeros((0, 0), np.int32))
-    return Visibility(face, bary, depth, rm, m, mv, proj)
+    """The visibility buffer :func:`termshade.render` builds, of the triangles in every mode."""
+    return render_visibility(scene, width, height, pixel_aspect, triangles=True)
 
 
 def to_world(m: np.ndarray, p: np.ndarray) -> np.ndarray:

@@ -123,6 +123,66 @@ def object_lights(scene: Scene, m: np.ndarray, time: float) -> LightArrays:
         diffuse=rs.diffuse_on, specular=specular if rs.specular_on else SPEC_NONE)
 
 
+@dataclass(frozen=True, eq=False)
+class Visibility:
+    """The visibility buffer of one frame and the transforms that made it.
+
+    Attributes
+    ----------
+    face : (H, W) int32, -1 background;  bary : (H, W, 3) float32, valid where
+    face >= 0;  depth : (H, W) float32;  rm : RenderMesh;  m : (4, 4) model
+    matrix;  mv : (4, 4) model-view matrix;  proj : camera.Projection
+    """
+
+    face: np.ndarray
+    bary: np.ndarray
+    depth: np.ndarray
+    rm: RenderMesh
+    m: np.ndarray
+    mv: np.ndarray
+    proj: cam.Projection
+
+
+def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0, *,
+               triangles: bool = False, counts: np.ndarray | None = None) -> Visibility:
+    """Rasterise ``scene``: which face each pixel shows, where on it, how deep.
+
+    Parameters
+    ----------
+    triangles : bool
+        Rasterise the triangles even in the line modes ``wire`` and ``cull``.
+    counts : ndarray, shape (H, W), int32, optional
+        When given, every triangle fragment is counted into it (tests).
+    """
+    if scene.mesh is None:
+        raise SceneError("scene has no mesh (use termshade.load_scene or make_scene)")
+    if width < 0 or height < 0:
+        raise SceneError(f"image size {width}x{height}: must not be negative")
+    if width > MAX_SIDE or height > MAX_SIDE or width * height > MAX_PIXELS:
+        # refused before the buffers (about 33 bytes a pixel) are allocated
+        raise SceneError(f"image size {width}x{height}: too large (at most {MAX_SIDE} "
+                         f"pixels a side and {MAX_PIXELS} pixels)")
+    rm = prepared(scene.mesh, scene.model.crease_angle)
+    m = model_matrix(scene.model, rm)
+    mv = cam.look_at(scene.camera.position, scene.camera.target, scene.camera.up) @ m
+    proj = cam.projection(scene.camera, max(width, 1), max(height, 1), pixel_aspect)
+    face = np.full((height, width), -1, np.int32)
+    bary = np.empty((height, width, 3), np.float32)  # read only where face >= 0
+    depth = np.full((height, width), np.inf, np.float32)
+    rs = scene.render
+    if width and height:
+        if rs.mode in ("wire", "cull") and not triangles:
+            front_only = rs.mode == "cull"
+            draw_edges(rm.positions, rm.triangles, wire_edges(rm, front_only), mv,
+                       proj.perspective, proj.sx, proj.sy, proj.near, proj.far, front_only,
+                       face, depth)
+        else:
+            cnt = np.zeros((0, 0), np.int32) if counts is None else counts
+            rasterize(rm.positions, rm.triangles, rm.valid, mv, proj.perspective, proj.sx,
+                      proj.sy, proj.near, proj.far, rs.cull, face, bary, depth, cnt)
+    return Visibility(face, bary, depth, rm, m, mv, proj)
+
+
 def render(scene: Scene, width: int | None = None, height: int | None = None, *,
            time: float = 0.0, pixel_aspect: float = 1.0, counts: np.ndarray | None = None
            ) -> Frame:
@@ -139,40 +199,17 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, *,
     counts : ndarray, shape (H, W), int32, optional
         When given, every triangle fragment is counted into it (tests).
     """
-    if scene.mesh is None:
-        raise SceneError("scene has no mesh (use termshade.load_scene or make_scene)")
     width = scene.width if width is None else int(width)
     height = scene.height if height is None else int(height)
-    if width < 0 or height < 0:
-        raise SceneError(f"image size {width}x{height}: must not be negative")
-    if width > MAX_SIDE or height > MAX_SIDE or width * height > MAX_PIXELS:
-        # refused before the buffers (about 33 bytes a pixel) are allocated
-        raise SceneError(f"image size {width}x{height}: too large (at most {MAX_SIDE} "
-                         f"pixels a side and {MAX_PIXELS} pixels)")
-    rm = prepared(scene.mesh, scene.model.crease_angle)
-    m = model_matrix(scene.model, rm)
-    mv = cam.look_at(scene.camera.position, scene.camera.target, scene.camera.up) @ m
-    proj = cam.projection(scene.camera, max(width, 1), max(height, 1), pixel_aspect)
-    face = np.full((height, width), -1, np.int32)
-    bary = np.empty((height, width, 3), np.float32)  # read only where face >= 0
-    depth = np.full((height, width), np.inf, np.float32)
-    rs = scene.render
-    if width and height:
-        if rs.mode in ("wire", "cull"):
-            front_only = rs.mode == "cull"
-            draw_edges(rm.positions, rm.triangles, wire_edges(rm, front_only), mv,
-                       proj.perspective, proj.sx, proj.sy, proj.near, proj.far, front_only,
-                       face, depth)
-        else:
-            cnt = np.zeros((0, 0), np.int32) if counts is None else counts
-            rasterize(rm.positions, rm.triangles, rm.valid, mv, proj.perspective, proj.sx,
-                      proj.sy, proj.near, proj.far, rs.cull, face, bary, depth, cnt)
+    vis = visibility(scene, width, height, pixel_aspect, counts=counts)
+    rm, face, rs = vis.rm, vis.face, scene.render
     model = SHADING_CODES[rs.shading] if rs.mode == "shade" else UNLIT
-    lights = object_lights(scene, m, time)
+    lights = object_lights(scene, vis.m, time)
     rho, rho_s, f, c = material_tables(scene.material, rm.materials)
     color = np.empty((height, width, 3), np.float32)
-    shade(face, bary, model, rm.positions, rm.normals, rm.triangles, rm.face_normal,
+    shade(face, vis.bary, model, rm.positions, rm.normals, rm.triangles, rm.face_normal,
           rm.face_centroid, rm.face_material, rho, rho_s, f, c, lights.table,
           lights.ambient, lights.perspective, lights.eye, lights.view,
           lights.diffuse, lights.specular, np.asarray(rs.background, np.float64), color)
-    return Frame(color=color, mask=face >= 0, depth=depth, face=face, pixel_aspect=pixel_aspect)
+    return Frame(color=color, mask=face >= 0, depth=vis.depth, face=face,
+                 pixel_aspect=pixel_aspect)
