@@ -127,3 +127,11 @@ def test_edge_owners_keep_each_shared_edge_once():
     assert sum(bin(int(b)).count("1") for b in bits) == 5
     quad = edge_owners(tris, np.array([3, 6], np.uint8))   # diagonal 0-2 not an edge
     assert sum(bin(int(b)).count("1") for b in quad) == 4
+
+
+def test_crease_at_exactly_the_angle_stays_smooth():
+    cube = builtin_mesh("cube")
+    plain = Mesh(vertices=cube.vertices, faces=cube.faces, polygon=cube.polygon,
+                 edges=cube.edges, face_material=cube.face_material)   # without its normals
+    assert len(prepare(plain, 90.0).positions) == 8      # faces meet at 90: not more
+    assert len(prepare(plain, 89.9).positions) == 24

@@ -271,3 +271,9 @@ def test_bunny_and_teapot_match_a_plain_parse():
         assert np.array_equal(mesh.vertices, v) and np.array_equal(mesh.faces, f)
         assert (mesh.edges == 7).all() and np.array_equal(mesh.polygon, np.arange(nf))
         assert mesh.normals is None
+
+
+def test_line_continuation_in_a_crlf_file(tmp_path):
+    path = tmp_path / "c.obj"
+    path.write_bytes(b"v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 \\\r\n3\r\n")
+    np.testing.assert_array_equal(read_obj(path).faces, [[0, 1, 2]])

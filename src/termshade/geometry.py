@@ -217,7 +217,9 @@ def _crease_corner_normals(faces, poly_of_face, poly_vec, n_vertices, cos_limit)
                         break
                 if dup:
                     continue
-                if (unit[own] * unit[q]).sum() >= cos_limit:
+                # "more than the angle" splits: faces at exactly the angle stay smooth
+                # (cos 90 deg is 6e-17, not 0, in floating point)
+                if (unit[own] * unit[q]).sum() >= cos_limit - 1e-12:
                     out[f, k] += poly_vec[q]
     return out
 
