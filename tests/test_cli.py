@@ -78,7 +78,9 @@ def test_python_dash_m_and_version():
     (["render", "teapot", "--size", "0x10"],
      "termshade: error: argument --size: size 0x10: width and height must be 1 to 16384"),
     (["render", "teapot", "-o", "x.gif"],
-     "termshade: error: x.gif: unknown output format '.gif' (known: .png, .npy, .txt)"),
+     "termshade: error: x.gif: unknown output format '.gif' (known: .png, .npy, .txt, .ans)"),
+    (["render", "teapot", "-o", "noext"],
+     "termshade: error: noext: unknown output format (none) (known: .png, .npy, .txt, .ans)"),
     (["render", "teapot", "--light", "1,2,3", "--light-dir", "0,0,-1"],
      "termshade: error: argument --light-dir: not allowed with argument --light"),
     (["render", "--scene", "missing.toml"], "termshade: error: missing.toml: no such file"),
@@ -126,3 +128,23 @@ def test_every_bad_file_is_a_clean_error():
     lines = r.stderr.strip().split("\n")
     assert len(lines) == len(files)
     assert all(line.startswith("termshade: error: ") for line in lines)
+
+
+@pytest.mark.parametrize("model, message", [
+    ("teapott", "teapott: no such file or built-in model (built-ins: cube, prism, sphere, torus, "
+                "teapot, triangle); did you mean teapot?"),
+    ("tux.ob", "tux.ob: no such file"),
+    (".", ".: is a directory"),
+])
+def test_missing_models_say_what_is_missing(model, message, tmp_path):
+    r = run("render", model, cwd=tmp_path)
+    assert r.returncode == 2 and r.stderr == f"termshade: error: {message}\n"
+
+
+def test_a_bare_model_or_viewer_option_opens_the_viewer():
+    # without a terminal the viewer refuses, which shows the arguments went to it
+    for args in (["cube"], ["--glyphs", "ascii"]):
+        r = run(*args, stdin=subprocess.DEVNULL)
+        assert r.returncode == 2
+        assert r.stderr == ("termshade: error: the viewer needs a terminal "
+                            "(standard input is not a tty)\n")

@@ -196,9 +196,23 @@ def _text_size(args: argparse.Namespace, stream) -> tuple[int, int]:
     return args.cols or cols, args.rows or rows
 
 
+RENDER_OUTPUTS = (".png", ".npy", ".txt", ".ans")
+
+
+def _check_output_format(path: str) -> None:
+    """Refuse an unknown ``-o`` suffix before any work is done."""
+    suffix = os.path.splitext(path)[1].lower()
+    if suffix not in RENDER_OUTPUTS:
+        shown = f"'{suffix}'" if suffix else "(none)"
+        raise UsageError(f"unknown output format {shown} (known: {', '.join(RENDER_OUTPUTS)})",
+                         path)
+
+
 def cmd_render(args: argparse.Namespace) -> int:
     import termshade
 
+    if args.output:
+        _check_output_format(args.output)
     scene = scene_from_args(args)
     _print_warnings(scene)
     if args.output and not args.output.lower().endswith(".ans"):
@@ -274,9 +288,11 @@ def _print_warnings(scene: Scene) -> None:
 
 def run(argv: Sequence[str]) -> int:
     argv = list(argv)
-    if not argv:
-        argv = ["view"]  # the viewer on the default scene (teapot, light orbiting)
     parser = build_parser()
+    commands = _subcommands(parser)
+    if not argv or (argv[0] not in commands and argv[0] not in ("-h", "--help", "--version")):
+        # `termshade`, `termshade MODEL`, `termshade --glyphs ascii`: the viewer
+        argv = ["view", *argv]
     args = parser.parse_args(argv)
     if args.command == "render":
         return cmd_render(args)
@@ -286,6 +302,13 @@ def run(argv: Sequence[str]) -> int:
         return args.run(args)
     parser.print_help()
     return EXIT_USAGE
+
+
+def _subcommands(parser: argparse.ArgumentParser) -> set[str]:
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return set(action.choices)
+    return set()
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+import difflib
 import os
 
 from termshade.errors import MeshError
@@ -50,4 +51,18 @@ def load_mesh(source: str | os.PathLike[str], **builtin_params) -> Mesh:
     if builtin_params:
         names = ", ".join(sorted(builtin_params))
         raise MeshError(f"parameters ({names}) apply only to built-in models", source)
+    path = os.fspath(source)
+    if not os.path.lexists(path):
+        raise MeshError(_not_found(path), source)
+    if os.path.isdir(path):
+        raise MeshError("is a directory", source)
     return read_mesh(source)
+
+
+def _not_found(path: str) -> str:
+    """``no such file`` and, for a bare word, the built-ins it may have meant."""
+    if os.sep in path or os.path.splitext(path)[1]:
+        return "no such file"
+    close = difflib.get_close_matches(path, BUILTIN_NAMES, n=1)
+    hint = f"; did you mean {close[0]}?" if close else ""
+    return f"no such file or built-in model (built-ins: {', '.join(BUILTIN_NAMES)}){hint}"

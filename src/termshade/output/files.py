@@ -98,6 +98,7 @@ def write_frame(frame, path: str | os.PathLike[str], *, ramp: str | None = None)
 
         data = (frame_text(frame.color, frame.mask, ramp=ramp) + "\n").encode()
     else:
-        raise UsageError(f"unknown output format '{suffix or Path(path).name}' "
-                         f"(known: {', '.join(IMAGE_SUFFIXES)})", path)
+        shown = f"'{suffix}'" if suffix else "(none)"
+        raise UsageError(f"unknown output format {shown} (known: {', '.join(IMAGE_SUFFIXES)})",
+                         path)
     atomic_write(path, data)
