@@ -53,4 +53,26 @@ def save(frame: Frame, path: str | os.PathLike[str], **text_options: Any) -> Non
     write_frame(frame, path, **text_options)
 
 
+def warm_up() -> None:
+    """Compile (or load) every rendering and encoding kernel, on a tiny scene.
+
+    The viewer calls this on a cold cache, so that switching mode, shading or
+    glyphs later never stalls for a compile.
+    """
+    from termshade.output.ansi import encode_diff, encode_full
+    from termshade.output.cells import cells_ascii, cells_braille, cells_half
+    from termshade.output.color import TRUECOLOR
+
+    base = make_scene("cube")
+    for mode, shading in (("wire", "phong"), ("cull", "phong"), ("fill", "phong"),
+                          ("shade", "flat"), ("shade", "gouraud"), ("shade", "phong")):
+        scene = replace(base, render=replace(base.render, mode=mode, shading=shading))
+        frame = render(scene, 8, 8, pixel_aspect=2.0)
+        for cells in (cells_ascii(frame.color, frame.mask), cells_half(frame.color, frame.mask),
+                      cells_braille(frame.color, frame.mask)):
+            for depth in (16, 256, TRUECOLOR):
+                encode_diff(cells, cells, depth)
+                encode_full(cells, depth)
+
+
 __all__ = ["Frame", "Scene", "load_scene", "make_scene", "render", "save"]

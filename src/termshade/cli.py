@@ -272,6 +272,12 @@ def cmd_view(args: argparse.Namespace) -> int:
     from termshade.viewer import DEFAULT_TOLERANCE, run_viewer
 
     require_tty(sys.stdin.fileno(), sys.stdout.fileno())
+    from termshade.jit import cache_is_cold
+
+    if cache_is_cold():  # compile every mode now, not on the first key press
+        from termshade.api import warm_up
+
+        warm_up()
     scene = scene_from_args(args)
     _print_warnings(scene)
     tolerance = DEFAULT_TOLERANCE if args.tolerance is None else args.tolerance
@@ -294,6 +300,7 @@ def run(argv: Sequence[str]) -> int:
         # `termshade`, `termshade MODEL`, `termshade --glyphs ascii`: the viewer
         argv = ["view", *argv]
     args = parser.parse_args(argv)
+    _announce_first_compile(args.command)
     if args.command == "render":
         return cmd_render(args)
     if args.command == "view":
@@ -302,6 +309,15 @@ def run(argv: Sequence[str]) -> int:
         return args.run(args)
     parser.print_help()
     return EXIT_USAGE
+
+
+def _announce_first_compile(command: str | None) -> None:
+    """On a terminal, say why the very first run is slow (numba compiles the kernels)."""
+    from termshade.jit import cache_is_cold
+
+    if command and sys.stderr.isatty() and cache_is_cold():
+        print("termshade: compiling the rendering kernels (first run only, about half a "
+              "minute) ...", file=sys.stderr, flush=True)
 
 
 def _subcommands(parser: argparse.ArgumentParser) -> set[str]:

@@ -78,6 +78,18 @@ def choose_cache_dir(env: dict[str, str] | os._Environ[str] = os.environ) -> Pat
     return None
 
 
+def cache_is_cold() -> bool:
+    """True when no compiled kernel is cached yet for this version of the sources.
+
+    Only meaningful for the cache this module chose; a user's own
+    ``NUMBA_CACHE_DIR`` counts as warm when it holds any index file.
+    """
+    root = numba.config.CACHE_DIR
+    if not root or not os.path.isdir(root):
+        return True
+    return next(Path(root).rglob("*.nbi"), None) is None
+
+
 def configure() -> None:
     """Point numba's cache at :func:`choose_cache_dir` (idempotent)."""
     path = choose_cache_dir()
