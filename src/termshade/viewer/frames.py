@@ -177,20 +177,38 @@ EXPLAIN_WIDTH = 58
 """Columns of the explain panel (key ``p``), at the right of the screen."""
 
 
-def _explain_panel(scene: Scene, state: ViewState, cols: int, rows: int, display: Display,
+def _explain_width(cols: int) -> int:
+    return min(max(EXPLAIN_WIDTH, cols // 2), cols - MIN_COLS // 2)
+
+
+def _explain_panel(scene: Scene, state: ViewState, pic_cols: int, rows: int, display: Display,
                    cells: Cells) -> None:
-    """p: the numbers of termshade.explain for the pixel at the centre of the picture."""
+    """p: the numbers of termshade.explain for the pixel at the centre of the picture.
+
+    The picture fills the ``pic_cols`` columns left of the panel; the explained
+    pixel is marked with a red ``+``.
+    """
     from termshade.explain import explain_pixel
 
-    w, h, aspect = pixel_grid(state.glyphs, cols, rows, display.cell_aspect)
+    w, h, aspect = pixel_grid(state.glyphs, pic_cols, rows, display.cell_aspect)
     text, _, _ = explain_pixel(scene_for(scene, state), w // 2, h // 2, w, h,
                                time=state.light_time, pixel_aspect=aspect)
-    width = min(max(EXPLAIN_WIDTH, cols // 2), cols)
-    left = cols - width
+    mr, mc = (h // 2) * rows // h, (w // 2) * pic_cols // w
+    cells.chars[mr, mc] = ord("+")
+    cells.fg[mr, mc] = (255, 40, 40)
+    cells.has_fg[mr, mc] = True
+    width = cells.shape[1] - pic_cols
     lines = [line for line in text.splitlines() if line.strip()]
     for i in range(rows):
         line = lines[i] if i < len(lines) else ""
-        _put_text(cells, i, left, ("| " + line)[:width].ljust(width))
+        _put_text(cells, i, pic_cols, ("| " + line)[:width].ljust(width))
+
+
+def _side_by_side(left: Cells, right_cols: int) -> Cells:
+    rows = left.shape[0]
+    right = _text_cells(rows, right_cols)
+    return Cells(*(np.concatenate([getattr(left, k), getattr(right, k)], axis=1)
+                   for k in ("chars", "fg", "bg", "has_fg", "has_bg")))
 
 
 def compose(scene: Scene, state: ViewState, cols: int, rows: int, display: Display,
@@ -204,12 +222,16 @@ def compose(scene: Scene, state: ViewState, cols: int, rows: int, display: Displ
         cells = _text_cells(max(rows, 0), max(cols, 0))
         _put_text(cells, 0, 0, TOO_SMALL)
         return cells
-    pic = picture(scene, state, cols, rows - 1, display)
+    explain = state.explain and not state.compare
+    pic_cols = cols - _explain_width(cols) if explain else cols
+    pic = picture(scene, state, pic_cols, rows - 1, display)
+    if explain:  # the picture left of the panel, so the explained pixel stays in view
+        pic = _side_by_side(pic, cols - pic_cols)
     status = _text_cells(1, cols)
     _put_text(status, 0, 0, status_text(scene, state, fps, animated))
     cells = _stack(pic, status)
-    if state.explain and not state.compare:
-        _explain_panel(scene, state, cols, rows - 1, display, cells)
+    if explain:
+        _explain_panel(scene, state, pic_cols, rows - 1, display, cells)
     if state.help:
         _help_overlay(cells)
     return cells
