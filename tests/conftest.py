@@ -34,9 +34,19 @@ def pixels_to_world(points, width: int, height: int, z: float = 0.0) -> np.ndarr
     return np.column_stack([p[:, 0] - width / 2, height / 2 - p[:, 1], np.full(len(p), z)])
 
 
+def frame_from_pixels(h: int, w: int, pixels: dict[tuple[int, int], tuple[float, float, float]]):
+    """Colour (h, w, 3) float32 and mask (h, w) bool with the given covered pixels."""
+    color = np.zeros((h, w, 3), np.float32)
+    mask = np.zeros((h, w), bool)
+    for (y, x), rgb in pixels.items():
+        color[y, x] = rgb
+        mask[y, x] = True
+    return color, mask
+
+
 @pytest.fixture
 def make_pixel_scene():
     return pixel_scene
 
 
-__all__ = ["pixel_scene", "pixels_to_world", "replace"]
+__all__ = ["frame_from_pixels", "pixel_scene", "pixels_to_world", "replace"]

@@ -22,19 +22,13 @@ from termshade.output.ansi import (encode_diff, encode_full, encode_text,  # noq
 from termshade.output.cells import (Cells, cells_ascii, cells_braille,  # noqa: E402
                                     cells_half)
 from termshade.output.color import TRUECOLOR, rgb_to_16, rgb_to_256  # noqa: E402
+from conftest import frame_from_pixels as frame  # noqa: E402
 
 E = "\x1b["
 RED, GREEN, BLUE, WHITE = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), (1.0, 1.0, 1.0)
 DEPTHS = [0, 16, 256, TRUECOLOR]
 
 
-def frame(h, w, pixels):
-    color = np.zeros((h, w, 3), np.float32)
-    mask = np.zeros((h, w), bool)
-    for (y, x), rgb in pixels.items():
-        color[y, x] = rgb
-        mask[y, x] = True
-    return color, mask
 
 
 def ascii_2x2() -> Cells:

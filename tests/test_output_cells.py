@@ -20,18 +20,11 @@ except ImportError:  # not installed: use the checkout
 from termshade.output.cells import (RAMP_10, RAMP_70, Cells, cells_ascii,  # noqa: E402
                                     cells_braille, cells_half, luminance, pixel_grid,
                                     ramp_indices, to_rgb8)
+from conftest import frame_from_pixels as frame  # noqa: E402
 
 RED, GREEN, BLUE, WHITE = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), (1.0, 1.0, 1.0)
 
 
-def frame(h: int, w: int, pixels: dict[tuple[int, int], tuple[float, float, float]]):
-    """Colour and mask with the given covered pixels."""
-    color = np.zeros((h, w, 3), np.float32)
-    mask = np.zeros((h, w), bool)
-    for (y, x), rgb in pixels.items():
-        color[y, x] = rgb
-        mask[y, x] = True
-    return color, mask
 
 
 # ---------------------------------------------------------------- pixel grid
