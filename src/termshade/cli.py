@@ -244,7 +244,7 @@ def _terminal_bytes(scene: Scene, args: argparse.Namespace, isatty: bool) -> byt
     the environment, plain text when there is no colour; ends with a newline."""
     import termshade
     from termshade.output.ansi import encode_lines, encode_text
-    from termshade.output.cells import cells_ascii, cells_braille, cells_half, pixel_grid
+    from termshade.output.cells import cells_for, pixel_grid
     from termshade.output.color import decide_color
     from termshade.output.text import RAMPS
 
@@ -255,12 +255,7 @@ def _terminal_bytes(scene: Scene, args: argparse.Namespace, isatty: bool) -> byt
     frame = _overlay(termshade.render(scene, w, h, time=args.time, pixel_aspect=aspect),
                      scene, args)
     use_color = choice.depth > 0
-    if glyphs == "half":
-        cells = cells_half(frame.color, frame.mask, use_color=use_color)
-    elif glyphs == "braille":
-        cells = cells_braille(frame.color, frame.mask, use_color=use_color)
-    else:
-        cells = cells_ascii(frame.color, frame.mask, ramp=RAMPS[args.ramp], use_color=use_color)
+    cells = cells_for(glyphs, frame.color, frame.mask, use_color, RAMPS[args.ramp])
     if use_color:
         return encode_lines(cells, choice.depth) + b"\n"
     return (encode_text(cells) + "\n").encode("utf-8")

@@ -29,7 +29,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from termshade.output.cells import Cells, cells_ascii, cells_braille, cells_half
+from termshade.output.cells import Cells, cells_for
 from termshade.output.files import png_bytes, to_rgba8
 from termshade.render import Frame, render
 from termshade.scene import Light, Scene
@@ -133,11 +133,7 @@ def compare_png(scene: Scene, what: str, width: int, height: int, *, time: float
 
 def frame_cells(frame: Frame, glyphs: str, use_color: bool, ramp: str) -> Cells:
     """A frame as terminal cells in the glyph set ``glyphs``."""
-    if glyphs == "half":
-        return cells_half(frame.color, frame.mask, use_color=use_color)
-    if glyphs == "braille":
-        return cells_braille(frame.color, frame.mask, use_color=use_color)
-    return cells_ascii(frame.color, frame.mask, ramp=ramp, use_color=use_color)
+    return cells_for(glyphs, frame.color, frame.mask, use_color, ramp)
 
 
 def _put(cells: Cells, row: int, col: int, text: str, width: int) -> None:

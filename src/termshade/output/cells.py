@@ -346,3 +346,21 @@ def cells_braille(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -
     fg = to_rgb8(mean)
     return Cells(chars, fg, np.zeros((rows, cols, 3), np.uint8), any_dot,
                  np.zeros((rows, cols), bool))
+
+
+def cells_for(glyphs: str, color: np.ndarray, mask: np.ndarray, use_color: bool = True,
+              ramp: str = RAMP_10) -> Cells:
+    """A frame as cells of the glyph set ``glyphs`` (one of :data:`GLYPH_SETS`).
+
+    Parameters
+    ----------
+    color : ndarray, shape (H, W, 3), float32;  mask : ndarray, shape (H, W), bool
+        Sized for the set by :func:`pixel_grid`.
+    ramp : str
+        Characters, dark to light, for ``ascii``.
+    """
+    if glyphs == "half":
+        return cells_half(color, mask, use_color=use_color)
+    if glyphs == "braille":
+        return cells_braille(color, mask, use_color=use_color)
+    return cells_ascii(color, mask, ramp=ramp, use_color=use_color)

@@ -32,8 +32,7 @@ from numba import njit
 
 import termshade
 from termshade.output.ansi import encode_diff, wrap_frame
-from termshade.output.cells import (RAMP_10, SPACE, Cells, cells_ascii, cells_braille,
-                                    cells_half, pixel_grid)
+from termshade.output.cells import RAMP_10, SPACE, Cells, cells_for, pixel_grid
 from termshade.output.color import TRUECOLOR
 from termshade.scene import Scene
 
@@ -151,11 +150,7 @@ def picture(scene: Scene, state: ViewState, cols: int, rows: int, display: Displ
         from termshade.overlays import apply
 
         frame = apply(frame, scene_for(scene, state), [state.show], time=state.light_time)
-    if state.glyphs == "half":
-        return cells_half(frame.color, frame.mask, use_color=use_color)
-    if state.glyphs == "braille":
-        return cells_braille(frame.color, frame.mask, use_color=use_color)
-    return cells_ascii(frame.color, frame.mask, ramp=display.ramp, use_color=use_color)
+    return cells_for(state.glyphs, frame.color, frame.mask, use_color, display.ramp)
 
 
 def _stack(top: Cells, bottom: Cells) -> Cells:
