@@ -13,6 +13,8 @@ from termshade.mesh import Material, triangle_mesh
 from termshade.output.files import to_rgba8
 from termshade.scene import Camera, Light
 
+from conftest import pixels_to_world
+
 WORKED_LIGHT = [{"type": "directional", "direction": [0, 0, -1], "orbit": False}]
 
 
@@ -141,3 +143,38 @@ def test_phong_normal_is_renormalised():
     frame = termshade.render(scene, 81, 81)
     # centre pixel: normal (0, 0, 1) on any tessellation after renormalising
     assert frame.color[40, 40, 0] == pytest.approx(1.0, abs=0.02)
+
+
+@pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
+def test_lights_add_up_and_no_light_leaves_the_ambient_term(shading):
+    # I(A and B) = I(A) + I(B) - I(no light): the kernels sum the lights in their own loops
+    a = Light(type="point", position=(2.0, 1.0, 3.0), orbit=False, color=(1.0, 0.5, 0.25))
+    b = Light(type="directional", direction=(1.0, -1.0, -1.0), orbit=False, color=(0.2, 0.4, 1.0))
+    scene = termshade.make_scene("sphere", ambient=0.3, render={"shading": shading},
+                                 material={"color": [0.9, 0.6, 0.3], "k": 0.8, "specular": 0.5})
+    frames = {name: termshade.render(replace(scene, lights=lights), 64, 64)
+              for name, lights in (("ab", (a, b)), ("a", (a,)), ("b", (b,)), ("none", ()))}
+    mask = frames["none"].mask
+    np.testing.assert_allclose(frames["ab"].color[mask],
+                               (frames["a"].color + frames["b"].color
+                                - frames["none"].color)[mask], atol=1e-6)
+    np.testing.assert_allclose(frames["none"].color[mask],
+                               np.broadcast_to([0.3 * 0.8 * 0.9, 0.3 * 0.8 * 0.6, 0.3 * 0.8 * 0.3],
+                                               (mask.sum(), 3)), rtol=1e-6)
+    assert (frames["ab"].color[mask] > frames["a"].color[mask] + 1e-3).any()
+
+
+def test_gouraud_lights_a_shared_vertex_with_each_face_s_own_material(make_pixel_scene):
+    # two triangles share an edge; red and blue faces under light along the view:
+    # every pixel has exactly its own face's colour, also next to the shared vertices
+    verts = pixels_to_world([(1, 1), (9, 1), (9, 9), (1, 9)], 10, 10)
+    scene = make_pixel_scene(verts, [[0, 2, 1], [0, 3, 2]], 10, 10, shading="gouraud")
+    scene = replace(scene, render=replace(scene.render, mode="shade"))
+    mesh = replace(scene.mesh, materials=(Material(color=(1.0, 0.0, 0.0), specular=0.0),
+                                          Material(color=(0.0, 0.0, 1.0), specular=0.0)),
+                   face_material=np.array([0, 1], np.int32))
+    frame = termshade.render(replace(scene, mesh=mesh))
+    for f, rgb in ((0, (1.0, 0.0, 0.0)), (1, (0.0, 0.0, 1.0))):
+        assert (frame.face == f).sum() > 20
+        np.testing.assert_allclose(frame.color[frame.face == f],
+                                   np.broadcast_to(rgb, ((frame.face == f).sum(), 3)), atol=1e-6)

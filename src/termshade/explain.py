@@ -83,12 +83,12 @@ class _Ctx:
     def __init__(self, scene: Scene, time: float):
         self.scene = scene
         self.time = time
-        from termshade.render import prepared
-        from termshade.transform import model_matrix
+        from termshade.render import placement, prepared
 
         self.rm = prepared(scene.mesh, scene.model.crease_angle)
-        self.m = model_matrix(scene.model, self.rm)
-        self.lights = object_lights(scene, self.m, time)
+        place = placement(scene, self.rm)
+        self.m = place.m
+        self.lights = object_lights(scene, place, time)
         self.rho, self.rho_s, self.f, self.c = material_tables(scene.material,
                                                                self.rm.materials)
         self.world_lights = [(light, *light_at(light, time)) for light in scene.lights]

@@ -68,12 +68,15 @@ class LightArrays:
     def table(self) -> np.ndarray:
         """The lights packed for the kernels, shape (L, 7), float64.
 
-        Columns: kind, vec (3), color (3). One array instead of three: numba
-        reference-counts every array handed to a helper, per call.
+        Columns: kind, vec (3), color (3). At least one row: with no lights,
+        a row that adds nothing (the kernels hoist the first light's numbers).
         """
-        return np.column_stack([np.asarray(self.kind, np.float64).reshape(-1, 1),
-                                np.asarray(self.vec, np.float64).reshape(-1, 3),
-                                np.asarray(self.color, np.float64).reshape(-1, 3)])
+        table = np.column_stack([np.asarray(self.kind, np.float64).reshape(-1, 1),
+                                 np.asarray(self.vec, np.float64).reshape(-1, 3),
+                                 np.asarray(self.color, np.float64).reshape(-1, 3)])
+        if len(table) == 0:  # no lights: one that adds nothing (q = 0, so q.n <= 0)
+            table = np.array([[LIGHT_DIRECTIONAL, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]])
+        return table
 
 
 @njit(cache=True, inline="always")
@@ -135,32 +138,61 @@ def light_terms(p, n, rho, rho_s, f, lights, ambient, perspective, eye, view, di
     ndarray, shape (3, 3), float64
         Rows: ambient, diffuse, specular; columns: R, G, B. Unclamped.
     """
-    t = terms(p[0], p[1], p[2], n[0], n[1], n[2], rho[0], rho[1], rho[2], rho_s, f, lights,
-              ambient[0], ambient[1], ambient[2], perspective, eye[0], eye[1], eye[2],
-              view[0], view[1], view[2], diffuse, specular)
+    vx, vy, vz = toward_viewer(p[0], p[1], p[2], perspective, eye[0], eye[1], eye[2],
+                               view[0], view[1], view[2])
+    t = ambient_terms(ambient[0], ambient[1], ambient[2], rho[0], rho[1], rho[2])
+    for i in range(lights.shape[0]):
+        t = add_light(t, p[0], p[1], p[2], n[0], n[1], n[2], vx, vy, vz, lights[i, 0],
+                      lights[i, 1], lights[i, 2], lights[i, 3], lights[i, 4], lights[i, 5],
+                      lights[i, 6], rho[0], rho[1], rho[2], rho_s, f, diffuse, specular)
     out = np.empty((3, 3))
     for k in range(9):
         out[k // 3, k % 3] = t[k]
     return out
 
 
+# The kernel-facing formula comes in three scalar-only pieces, so a kernel can sum over
+# the lights in its own body: numba reference-counts every array handed to a helper
+# (even an inlined one), which cost ~14 ns per evaluation with the light table passed in.
+#
+#   t = ambient_terms(...)                       # (I_a rho, 0, 0)
+#   for each light: t = add_light(t, ...)        # + I_Q (rho max(q.n, 0) + rho_s S)
+#   I_j = t[j] + t[3 + j] + t[6 + j]
+
+
 @njit(cache=True, inline="always")
-def terms(px, py, pz, nx, ny, nz, r0, r1, r2, rho_s, f, lights, a0, a1, a2, perspective,
-          ex, ey, ez, wx, wy, wz, diffuse, specular):
-    """Ambient, diffuse and specular terms at one point, as 9 numbers.
+def toward_viewer(px, py, pz, perspective, ex, ey, ez, wx, wy, wz):
+    """Unit vector v from the point towards the viewer: to the eye (perspective) or
+    the constant (wx, wy, wz) (orthographic)."""
+    if perspective:
+        return _unit(ex - px, ey - py, ez - pz)
+    return wx, wy, wz
+
+
+@njit(cache=True, inline="always")
+def ambient_terms(a0, a1, a2, r0, r1, r2):
+    """The 9 terms (ambient R, G, B, diffuse R, G, B, specular R, G, B) before any light."""
+    return (a0 * r0, a1 * r1, a2 * r2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+@njit(cache=True, inline="always")
+def add_light(t, px, py, pz, nx, ny, nz, vx, vy, vz, kind, lx, ly, lz, c0, c1, c2,
+              r0, r1, r2, rho_s, f, diffuse, specular):
+    """``t`` plus one light's diffuse and specular terms at one point.
 
     Parameters
     ----------
+    t : tuple of 9 float
+        (ambient R, G, B, diffuse R, G, B, specular R, G, B) so far.
     px, py, pz, nx, ny, nz : float
         Point and unit normal.
+    vx, vy, vz : float
+        Unit vector towards the viewer (:func:`toward_viewer`).
+    kind, lx, ly, lz, c0, c1, c2 : float
+        One row of :attr:`LightArrays.table`: LIGHT_POINT and its position, or
+        LIGHT_DIRECTIONAL and the unit q; I_Q per channel.
     r0, r1, r2, rho_s, f : float
         k * c per channel, rho_s and the exponent.
-    lights : ndarray, shape (L, 7), float64
-        :attr:`LightArrays.table`.
-    a0, a1, a2 : float
-        I_a (zero when the ambient term is off).
-    perspective : bool
-        v towards the eye (ex, ey, ez), else the constant v = (wx, wy, wz).
     diffuse : bool
     specular : int
         SPEC_NONE, SPEC_PHONG or SPEC_BLINN.
@@ -168,39 +200,31 @@ def terms(px, py, pz, nx, ny, nz, r0, r1, r2, rho_s, f, lights, a0, a1, a2, pers
     Returns
     -------
     tuple of 9 float
-        (ambient R, G, B, diffuse R, G, B, specular R, G, B), unclamped.
+        Unclamped.
     """
-    if perspective:
-        vx, vy, vz = _unit(ex - px, ey - py, ez - pz)
+    if kind == LIGHT_POINT:
+        qx, qy, qz = _unit(lx - px, ly - py, lz - pz)
     else:
-        vx, vy, vz = wx, wy, wz
-    d0 = d1 = d2 = s0 = s1 = s2 = 0.0
-    for i in range(lights.shape[0]):
-        if lights[i, 0] == LIGHT_POINT:
-            qx, qy, qz = _unit(lights[i, 1] - px, lights[i, 2] - py, lights[i, 3] - pz)
-        else:
-            qx, qy, qz = lights[i, 1], lights[i, 2], lights[i, 3]
-        qn = qx * nx + qy * ny + qz * nz
-        if qn <= 0.0:
-            continue  # turned away: no diffuse and no highlight
-        c0, c1, c2 = lights[i, 4], lights[i, 5], lights[i, 6]
-        if diffuse:
-            d0 += c0 * r0 * qn
-            d1 += c1 * r1 * qn
-            d2 += c2 * r2 * qn
-        s = 0.0
-        if specular == SPEC_PHONG:
-            rx, ry, rz = 2.0 * qn * nx - qx, 2.0 * qn * ny - qy, 2.0 * qn * nz - qz
-            s = power(max(rx * vx + ry * vy + rz * vz, 0.0), f)
-        elif specular == SPEC_BLINN:
-            hx, hy, hz = qx + vx, qy + vy, qz + vz
-            hl = math.sqrt(hx * hx + hy * hy + hz * hz)
-            if hl > 0.0:  # q + v = 0: no highlight
-                s = power(max((hx * nx + hy * ny + hz * nz) / hl, 0.0), f)
-        s0 += c0 * rho_s * s
-        s1 += c1 * rho_s * s
-        s2 += c2 * rho_s * s
-    return (a0 * r0, a1 * r1, a2 * r2, d0, d1, d2, s0, s1, s2)
+        qx, qy, qz = lx, ly, lz
+    qn = qx * nx + qy * ny + qz * nz
+    if qn <= 0.0:
+        return t  # turned away: no diffuse and no highlight
+    d0, d1, d2 = t[3], t[4], t[5]
+    if diffuse:
+        d0 += c0 * r0 * qn
+        d1 += c1 * r1 * qn
+        d2 += c2 * r2 * qn
+    s = 0.0
+    if specular == SPEC_PHONG:
+        rx, ry, rz = 2.0 * qn * nx - qx, 2.0 * qn * ny - qy, 2.0 * qn * nz - qz
+        s = power(max(rx * vx + ry * vy + rz * vz, 0.0), f)
+    elif specular == SPEC_BLINN:
+        hx, hy, hz = qx + vx, qy + vy, qz + vz
+        hl = math.sqrt(hx * hx + hy * hy + hz * hz)
+        if hl > 0.0:  # q + v = 0: no highlight
+            s = power(max((hx * nx + hy * ny + hz * nz) / hl, 0.0), f)
+    return (t[0], t[1], t[2], d0, d1, d2,
+            t[6] + c0 * rho_s * s, t[7] + c1 * rho_s * s, t[8] + c2 * rho_s * s)
 
 
 def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float, f: float,

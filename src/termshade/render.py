@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import weakref
 from dataclasses import dataclass
 
@@ -84,22 +85,83 @@ def wire_edges(rm: RenderMesh, front_only: bool) -> np.ndarray:
 
 def material_tables(scene_material: Material, materials: tuple[Material, ...]
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Row 0: the scene's material; row i + 1: the mesh's material i.
+    """Row 0: the scene's material; row i + 1: the mesh's material i (read-only, cached).
 
     Returns
     -------
     rho : (M + 1, 3) k * c;  rho_s : (M + 1,);  f : (M + 1,);  c : (M + 1, 3)
     """
-    mats = (scene_material,) + tuple(materials)
+    try:
+        return _material_tables(scene_material, tuple(materials))
+    except TypeError:  # unhashable (a material built by hand with a list colour)
+        return _material_tables.__wrapped__(scene_material, tuple(materials))
+
+
+@functools.lru_cache(maxsize=32)
+def _material_tables(scene_material: Material, materials: tuple[Material, ...]):
+    mats = (scene_material,) + materials
     color = np.array([m.color for m in mats], np.float64).reshape(-1, 3)
     k = np.array([m.k for m in mats], np.float64)
-    return (color * k[:, None], np.array([m.specular for m in mats], np.float64),
-            np.array([m.exponent for m in mats], np.float64), color)
+    out = (color * k[:, None], np.array([m.specular for m in mats], np.float64),
+           np.array([m.exponent for m in mats], np.float64), color)
+    for a in out:
+        a.flags.writeable = False
+    return out
 
 
-def object_lights(scene: Scene, m: np.ndarray, time: float) -> LightArrays:
+@dataclass(frozen=True, eq=False)
+class Placement:
+    """Where the model and the camera are: the per-frame numbers that do not depend
+    on the animation time, computed once per (model, camera, mesh).
+
+    Attributes
+    ----------
+    m : (4, 4) model matrix;  mv : (4, 4) model-view matrix (both read-only);
+    obj : world -> object space;  eye : (3,) camera position and view : (3,) unit
+    vector towards the viewer (orthographic), both in object space
+    """
+
+    m: np.ndarray
+    mv: np.ndarray
+    obj: ObjectSpace
+    eye: np.ndarray
+    view: np.ndarray
+
+    @classmethod
+    def of(cls, scene: Scene, rm: RenderMesh) -> "Placement":
+        m = model_matrix(scene.model, rm)
+        mv = cam.look_at(scene.camera.position, scene.camera.target, scene.camera.up) @ m
+        obj = ObjectSpace.of(m)
+        out = cls(m, mv, obj, obj.point(scene.camera.position),
+                  -obj.direction(cam.view_direction(scene.camera)))
+        for a in (out.m, out.mv, out.eye, out.view):
+            a.flags.writeable = False  # shared by every frame with this placement
+        return out
+
+
+_PLACEMENTS: "weakref.WeakKeyDictionary[RenderMesh, dict]" = weakref.WeakKeyDictionary()
+
+
+def placement(scene: Scene, rm: RenderMesh) -> Placement:
+    """:class:`Placement` of ``scene`` on ``rm``, cached (a viewer whose camera stands
+    still while the light orbits computes it once)."""
+    key = (scene.model, scene.camera)
+    try:
+        hash(key)
+    except TypeError:  # a spec built by hand with lists in it
+        return Placement.of(scene, rm)
+    per_mesh = _PLACEMENTS.setdefault(rm, {})
+    found = per_mesh.get(key)
+    if found is None:
+        if len(per_mesh) >= 64:  # a camera that keeps moving: keep the cache small
+            per_mesh.clear()
+        found = per_mesh[key] = Placement.of(scene, rm)
+    return found
+
+
+def object_lights(scene: Scene, place: Placement, time: float) -> LightArrays:
     """Lights and viewer of ``scene`` at ``time``, moved into object space."""
-    obj = ObjectSpace.of(m)
+    obj = place.obj
     kinds, vecs, colors = [], [], []
     for light in scene.lights:
         pos, direction = light_at(light, time)
@@ -112,14 +174,11 @@ def object_lights(scene: Scene, m: np.ndarray, time: float) -> LightArrays:
         colors.append(light.color)
     rs = scene.render
     specular = {"phong": SPEC_PHONG, "blinn": SPEC_BLINN, "none": SPEC_NONE}[rs.specular]
-    perspective = scene.camera.projection == "perspective"
     return LightArrays(
         kind=np.array(kinds, np.int64), vec=np.array(vecs, np.float64).reshape(-1, 3),
         color=np.array(colors, np.float64).reshape(-1, 3),
         ambient=np.asarray(scene.ambient, np.float64) * (1.0 if rs.ambient_on else 0.0),
-        perspective=perspective,
-        eye=obj.point(scene.camera.position),
-        view=-obj.direction(cam.view_direction(scene.camera)),
+        perspective=scene.camera.projection == "perspective", eye=place.eye, view=place.view,
         diffuse=rs.diffuse_on, specular=specular if rs.specular_on else SPEC_NONE)
 
 
@@ -131,7 +190,8 @@ class Visibility:
     ----------
     face : (H, W) int32, -1 background;  bary : (H, W, 3) float32, valid where
     face >= 0;  depth : (H, W) float32;  rm : RenderMesh;  m : (4, 4) model
-    matrix;  mv : (4, 4) model-view matrix;  proj : camera.Projection
+    matrix;  mv : (4, 4) model-view matrix (both read-only);  proj :
+    camera.Projection;  place : the :class:`Placement` they come from
     """
 
     face: np.ndarray
@@ -141,6 +201,7 @@ class Visibility:
     m: np.ndarray
     mv: np.ndarray
     proj: cam.Projection
+    place: Placement
 
 
 def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0, *,
@@ -163,8 +224,8 @@ def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0,
         raise SceneError(f"image size {width}x{height}: too large (at most {MAX_SIDE} "
                          f"pixels a side and {MAX_PIXELS} pixels)")
     rm = prepared(scene.mesh, scene.model.crease_angle)
-    m = model_matrix(scene.model, rm)
-    mv = cam.look_at(scene.camera.position, scene.camera.target, scene.camera.up) @ m
+    place = placement(scene, rm)
+    mv = place.mv
     proj = cam.projection(scene.camera, max(width, 1), max(height, 1), pixel_aspect)
     face = np.full((height, width), -1, np.int32)
     bary = np.empty((height, width, 3), np.float32)  # read only where face >= 0
@@ -180,7 +241,7 @@ def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0,
             cnt = np.zeros((0, 0), np.int32) if counts is None else counts
             rasterize(rm.positions, rm.triangles, rm.valid, mv, proj.perspective, proj.sx,
                       proj.sy, proj.near, proj.far, rs.cull, face, bary, depth, cnt)
-    return Visibility(face, bary, depth, rm, m, mv, proj)
+    return Visibility(face, bary, depth, rm, place.m, mv, proj, place)
 
 
 def render(scene: Scene, width: int | None = None, height: int | None = None, *,
@@ -204,7 +265,7 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, *,
     vis = visibility(scene, width, height, pixel_aspect, counts=counts)
     rm, face, rs = vis.rm, vis.face, scene.render
     model = SHADING_CODES[rs.shading] if rs.mode == "shade" else UNLIT
-    lights = object_lights(scene, vis.m, time)
+    lights = object_lights(scene, vis.place, time)
     rho, rho_s, f, c = material_tables(scene.material, rm.materials)
     color = np.empty((height, width, 3), np.float32)
     shade(face, vis.bary, model, rm.positions, rm.normals, rm.triangles, rm.face_normal,

@@ -1,7 +1,7 @@
 """Where the equation is evaluated: per face, per vertex or per pixel (spec 7).
 
 Input is the visibility buffer of :mod:`termshade.raster`; the formula
-itself is :func:`termshade.lighting.terms`. Evaluation is lazy:
+itself is in :mod:`termshade.lighting`. Evaluation is lazy:
 flat shading lights each visible face once, Gouraud each visible vertex
 once, Phong each covered pixel once.
 
@@ -10,6 +10,12 @@ once, Phong each covered pixel once.
   colours are interpolated with the pixel's barycentrics;
 - Phong: position and normal interpolated, the normal renormalised, the
   equation evaluated at the pixel.
+
+The equation is summed over the lights in the kernels' own loops: the
+helpers of :mod:`termshade.lighting` take scalars only, and the hot loops
+get a light's numbers as loop constants (the lights as the outer loop, or
+the first light hoisted). Reading them from the light table inside the loop
+costs ~10 %: LLVM must reload them, as the table might alias the output.
 """
 
 from __future__ import annotations
@@ -19,19 +25,10 @@ import math
 import numpy as np
 from numba import njit
 
-from termshade.lighting import terms
+from termshade.lighting import add_light, ambient_terms, toward_viewer
 
 FLAT, GOURAUD, PHONG, UNLIT = 0, 1, 2, 3
 SHADING_CODES = {"flat": FLAT, "gouraud": GOURAUD, "phong": PHONG}
-
-
-@njit(cache=True, inline="always")
-def _evaluate(px, py, pz, nx, ny, nz, r0, r1, r2, rho_s, f, lights, a0, a1, a2, perspective,
-              ex, ey, ez, wx, wy, wz, diffuse, specular):
-    """I = ambient + diffuse + specular at one point, as (R, G, B)."""
-    t = terms(px, py, pz, nx, ny, nz, r0, r1, r2, rho_s, f, lights, a0, a1, a2, perspective,
-              ex, ey, ez, wx, wy, wz, diffuse, specular)
-    return t[0] + t[3] + t[6], t[1] + t[4] + t[7], t[2] + t[5] + t[8]
 
 
 @njit(cache=True)
@@ -55,7 +52,7 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
     mat_rho : ndarray, shape (M + 1, 3), float64
         k * c per material; mat_rs, mat_f : (M + 1,) rho_s and f;
         mat_color : (M + 1, 3) c, for unlit modes.
-    lights : ndarray, shape (L, 7), float64
+    lights : ndarray, shape (L, 7), float64, L >= 1
         :attr:`termshade.lighting.LightArrays.table`.
     ambient, perspective, eye, view, diffuse, specular
         Viewer and switches, see :class:`termshade.lighting.LightArrays`.
@@ -63,36 +60,176 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
     color : ndarray, shape (H, W, 3), float32
         Out: linear, unclamped intensities.
     """
+    if model == FLAT:
+        faces, face_mat, pixel_slot = _visible_faces(face_buf, face_material, triangles.shape[0])
+        face_rgb = _sample_colors(face_centroid, face_normal, faces, face_mat, mat_rho, mat_rs,
+                                  mat_f, lights, ambient, perspective, eye, view, diffuse,
+                                  specular)
+        _flat_pixels(face_buf, pixel_slot, face_rgb, background, color)
+    elif model == GOURAUD:
+        vert, vert_mat, pixel_slots = _visible_vertices(face_buf, triangles, face_material,
+                                                        positions.shape[0])
+        vert_rgb = _sample_colors(positions, normals, vert, vert_mat, mat_rho, mat_rs, mat_f,
+                                  lights, ambient, perspective, eye, view, diffuse, specular)
+        _gouraud_pixels(face_buf, bary_buf, positions, normals, triangles, face_material,
+                        vert_mat, vert_rgb, pixel_slots, mat_rho, mat_rs, mat_f, lights, ambient,
+                        perspective, eye, view, diffuse, specular, background, color)
+    elif model == PHONG:
+        _phong_pixels(face_buf, bary_buf, positions, normals, triangles, face_material, mat_rho,
+                      mat_rs, mat_f, lights, ambient, perspective, eye, view, diffuse, specular,
+                      background, color)
+    else:
+        _unlit_pixels(face_buf, face_material, mat_color, background, color)
+
+
+@njit(cache=True)
+def _visible_faces(face_buf, face_material, n_faces):
+    """The faces the frame shows, each once, in the order the scan meets them.
+
+    Returns
+    -------
+    faces : (K,) int64;  mat : (K,) int32, material row (face_material + 1);
+    pixel_slot : (P,) int32, per covered pixel in scan order, its face's index in ``faces``
+    """
     height, width = face_buf.shape
-    nf = triangles.shape[0]
+    slot = np.full(n_faces, -1, np.int32)
+    cap = min(n_faces, height * width)
+    faces = np.empty(cap, np.int64)
+    mat = np.empty(cap, np.int32)
+    pixel_slot = np.empty(height * width, np.int32)
+    k = p = 0
+    for j in range(height):
+        for i in range(width):
+            fs = face_buf[j, i]
+            if fs >= 0:
+                f = np.uint64(fs)  # unsigned: no negative-index wraparound check
+                sl = slot[f]
+                if sl < 0:
+                    sl = slot[f] = k
+                    faces[k] = f
+                    mat[k] = face_material[f] + 1
+                    k += 1
+                pixel_slot[p] = sl
+                p += 1
+    return faces[:k], mat[:k], pixel_slot[:p]
+
+
+@njit(cache=True)
+def _visible_vertices(face_buf, triangles, face_material, n_vertices):
+    """The vertices of the faces the frame shows, each once, in scan order.
+
+    Returns
+    -------
+    verts : (K,) int64;  mat : (K,) int32, material row of the first face seen at
+    the vertex;  pixel_slots : (P, 3) int32, per covered pixel in scan order, the
+    index in ``verts`` of its face's three corners
+    """
+    height, width = face_buf.shape
+    slot = np.full(n_vertices, -1, np.int32)
+    cap = min(n_vertices, 3 * height * width)
+    verts = np.empty(cap, np.int64)
+    mat = np.empty(cap, np.int32)
+    pixel_slots = np.empty((height * width, 3), np.int32)
+    k = p = 0
+    for j in range(height):
+        for i in range(width):
+            fs = face_buf[j, i]
+            if fs >= 0:
+                m = face_material[fs] + 1
+                for c in range(3):
+                    v = np.uint64(triangles[fs, c])
+                    sl = slot[v]
+                    if sl < 0:
+                        sl = slot[v] = k
+                        verts[k] = v
+                        mat[k] = m
+                        k += 1
+                    pixel_slots[p, c] = sl
+                p += 1
+    return verts[:k], mat[:k], pixel_slots[:p]
+
+
+@njit(cache=True)
+def _sample_colors(points, normals, index, mat, mat_rho, mat_rs, mat_f, lights, ambient,
+                   perspective, eye, view, diffuse, specular):
+    """I at the samples ``points[index[s]]`` with unit normal ``normals[index[s]]`` and
+    material row ``mat[s]``.
+
+    Returns
+    -------
+    ndarray, shape (K, 3), float64
+        Unclamped R, G, B per sample.
+    """
+    ns = index.shape[0]
+    rgb = np.empty((ns, 3))
+    ex, ey, ez = eye[0], eye[1], eye[2]
+    wx, wy, wz = view[0], view[1], view[2]
+    for q in range(lights.shape[0]):  # lights outermost: loop constants of the sample loop
+        lk, lx, ly, lz = lights[q, 0], lights[q, 1], lights[q, 2], lights[q, 3]
+        c0, c1, c2 = lights[q, 4], lights[q, 5], lights[q, 6]
+        a0, a1, a2 = (ambient[0], ambient[1], ambient[2]) if q == 0 else (0.0, 0.0, 0.0)
+        for s in range(ns):
+            m = mat[s]
+            v = np.uint64(index[s])
+            px, py, pz = points[v, 0], points[v, 1], points[v, 2]
+            nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
+            r0, r1, r2 = mat_rho[m, 0], mat_rho[m, 1], mat_rho[m, 2]
+            vx, vy, vz = toward_viewer(px, py, pz, perspective, ex, ey, ez, wx, wy, wz)
+            t = add_light(ambient_terms(a0, a1, a2, r0, r1, r2), px, py, pz, nx, ny, nz,
+                          vx, vy, vz, lk, lx, ly, lz, c0, c1, c2, r0, r1, r2, mat_rs[m],
+                          mat_f[m], diffuse, specular)
+            i0, i1, i2 = t[0] + t[3] + t[6], t[1] + t[4] + t[7], t[2] + t[5] + t[8]
+            if q == 0:
+                rgb[s, 0], rgb[s, 1], rgb[s, 2] = i0, i1, i2
+            else:
+                rgb[s, 0] += i0
+                rgb[s, 1] += i1
+                rgb[s, 2] += i2
+    return rgb
+
+
+@njit(cache=True)
+def _flat_pixels(face_buf, pixel_slot, face_rgb, background, color):
+    height, width = face_buf.shape
+    p = 0
+    for j in range(height):
+        for i in range(width):
+            if face_buf[j, i] < 0:
+                for c in range(3):
+                    color[j, i, c] = background[c]
+            else:
+                sl = np.uint64(pixel_slot[p])
+                p += 1
+                for c in range(3):
+                    color[j, i, c] = face_rgb[sl, c]
+
+
+@njit(cache=True)
+def _unlit_pixels(face_buf, face_material, mat_color, background, color):
+    height, width = face_buf.shape
+    for j in range(height):
+        for i in range(width):
+            fs = face_buf[j, i]
+            if fs < 0:
+                for c in range(3):
+                    color[j, i, c] = background[c]
+            else:
+                m = face_material[np.uint64(fs)] + 1
+                for c in range(3):
+                    color[j, i, c] = mat_color[m, c]
+
+
+@njit(cache=True)
+def _phong_pixels(face_buf, bary_buf, positions, normals, triangles, face_material, mat_rho,
+                  mat_rs, mat_f, lights, ambient, perspective, eye, view, diffuse, specular,
+                  background, color):
+    """Interpolate position and normal, renormalise, evaluate at the pixel."""
+    height, width = face_buf.shape
     a0, a1, a2 = ambient[0], ambient[1], ambient[2]
     ex, ey, ez = eye[0], eye[1], eye[2]
     wx, wy, wz = view[0], view[1], view[2]
-    done = np.zeros(nf if model == FLAT else 0, np.bool_)
-    face_rgb = np.empty((nf if model == FLAT else 0, 3))
-    ns = positions.shape[0] if model == GOURAUD else 0
-    vert_mat = np.full(ns, -2, np.int32)  # material seen first at each vertex; -2: none yet
-    vert_rgb = np.empty((ns, 3))
-    if model == GOURAUD:
-        # light each visible vertex once, in memory order (the pixel pass then only
-        # interpolates); a vertex shared by faces of another material is lit per pixel
-        for j in range(height):
-            for i in range(width):
-                fs = face_buf[j, i]
-                if fs >= 0:
-                    m = face_material[fs] + 1
-                    for k in range(3):
-                        v = np.uint64(triangles[fs, k])
-                        if vert_mat[v] == -2:
-                            vert_mat[v] = m
-        for v in range(ns):
-            m = vert_mat[v]
-            if m >= 0:
-                vert_rgb[v, 0], vert_rgb[v, 1], vert_rgb[v, 2] = _evaluate(
-                    positions[v, 0], positions[v, 1], positions[v, 2], normals[v, 0],
-                    normals[v, 1], normals[v, 2], mat_rho[m, 0], mat_rho[m, 1], mat_rho[m, 2],
-                    mat_rs[m], mat_f[m], lights, a0, a1, a2, perspective, ex, ey, ez, wx, wy,
-                    wz, diffuse, specular)
+    lk, lx, ly, lz = lights[0, 0], lights[0, 1], lights[0, 2], lights[0, 3]  # hoisted
+    lc0, lc1, lc2 = lights[0, 4], lights[0, 5], lights[0, 6]
     for j in range(height):
         for i in range(width):
             fs = face_buf[j, i]
@@ -100,53 +237,74 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
                 for c in range(3):
                     color[j, i, c] = background[c]
                 continue
-            f = np.uint64(fs)  # unsigned: no negative-index wraparound on each access
+            f = np.uint64(fs)
             m = face_material[f] + 1
-            if model == UNLIT:
+            b0, b1, b2 = bary_buf[j, i, 0], bary_buf[j, i, 1], bary_buf[j, i, 2]
+            v0, v1, v2 = (np.uint64(triangles[f, 0]), np.uint64(triangles[f, 1]),
+                          np.uint64(triangles[f, 2]))
+            px = b0 * positions[v0, 0] + b1 * positions[v1, 0] + b2 * positions[v2, 0]
+            py = b0 * positions[v0, 1] + b1 * positions[v1, 1] + b2 * positions[v2, 1]
+            pz = b0 * positions[v0, 2] + b1 * positions[v1, 2] + b2 * positions[v2, 2]
+            nx = b0 * normals[v0, 0] + b1 * normals[v1, 0] + b2 * normals[v2, 0]
+            ny = b0 * normals[v0, 1] + b1 * normals[v1, 1] + b2 * normals[v2, 1]
+            nz = b0 * normals[v0, 2] + b1 * normals[v1, 2] + b2 * normals[v2, 2]
+            length = math.sqrt(nx * nx + ny * ny + nz * nz)
+            if length > 0.0:
+                nx, ny, nz = nx / length, ny / length, nz / length
+            r0, r1, r2 = mat_rho[m, 0], mat_rho[m, 1], mat_rho[m, 2]
+            vx, vy, vz = toward_viewer(px, py, pz, perspective, ex, ey, ez, wx, wy, wz)
+            t = add_light(ambient_terms(a0, a1, a2, r0, r1, r2), px, py, pz, nx, ny, nz,
+                          vx, vy, vz, lk, lx, ly, lz, lc0, lc1, lc2, r0, r1, r2, mat_rs[m],
+                          mat_f[m], diffuse, specular)
+            for q in range(1, lights.shape[0]):
+                t = add_light(t, px, py, pz, nx, ny, nz, vx, vy, vz, lights[q, 0],
+                              lights[q, 1], lights[q, 2], lights[q, 3], lights[q, 4],
+                              lights[q, 5], lights[q, 6], r0, r1, r2, mat_rs[m], mat_f[m],
+                              diffuse, specular)
+            color[j, i, 0] = t[0] + t[3] + t[6]
+            color[j, i, 1] = t[1] + t[4] + t[7]
+            color[j, i, 2] = t[2] + t[5] + t[8]
+
+
+@njit(cache=True)
+def _gouraud_pixels(face_buf, bary_buf, positions, normals, triangles, face_material, vert_mat,
+                    vert_rgb, pixel_slots, mat_rho, mat_rs, mat_f, lights, ambient, perspective,
+                    eye, view, diffuse, specular, background, color):
+    """Interpolate the vertex colours (:func:`_visible_vertices` slots). A vertex lit with
+    another face's material (it is shared by faces of two materials) is lit again here."""
+    height, width = face_buf.shape
+    p = 0
+    for j in range(height):
+        for i in range(width):
+            fs = face_buf[j, i]
+            if fs < 0:
                 for c in range(3):
-                    color[j, i, c] = mat_color[m, c]
-            elif model == FLAT:
-                if not done[f]:
-                    face_rgb[f, 0], face_rgb[f, 1], face_rgb[f, 2] = _evaluate(
-                        face_centroid[f, 0], face_centroid[f, 1], face_centroid[f, 2],
-                        face_normal[f, 0], face_normal[f, 1], face_normal[f, 2],
-                        mat_rho[m, 0], mat_rho[m, 1], mat_rho[m, 2], mat_rs[m], mat_f[m],
-                        lights, a0, a1, a2, perspective, ex, ey, ez, wx, wy, wz, diffuse,
-                        specular)
-                    done[f] = True
-                for c in range(3):
-                    color[j, i, c] = face_rgb[f, c]
-            elif model == GOURAUD:
-                acc0, acc1, acc2 = 0.0, 0.0, 0.0
-                for k in range(3):
+                    color[j, i, c] = background[c]
+                continue
+            f = np.uint64(fs)
+            m = face_material[f] + 1
+            acc0, acc1, acc2 = 0.0, 0.0, 0.0
+            for k in range(3):
+                sl = np.uint64(pixel_slots[p, k])
+                if vert_mat[sl] == m:
+                    c0, c1, c2 = vert_rgb[sl, 0], vert_rgb[sl, 1], vert_rgb[sl, 2]
+                else:
                     v = np.uint64(triangles[f, k])
-                    if vert_mat[v] == m:
-                        c0, c1, c2 = vert_rgb[v, 0], vert_rgb[v, 1], vert_rgb[v, 2]
-                    else:
-                        c0, c1, c2 = _evaluate(
-                            positions[v, 0], positions[v, 1], positions[v, 2], normals[v, 0],
-                            normals[v, 1], normals[v, 2], mat_rho[m, 0], mat_rho[m, 1],
-                            mat_rho[m, 2], mat_rs[m], mat_f[m], lights, a0, a1, a2,
-                            perspective, ex, ey, ez, wx, wy, wz, diffuse, specular)
-                    b = bary_buf[j, i, k]
-                    acc0 += b * c0
-                    acc1 += b * c1
-                    acc2 += b * c2
-                color[j, i, 0], color[j, i, 1], color[j, i, 2] = acc0, acc1, acc2
-            else:
-                b0, b1, b2 = bary_buf[j, i, 0], bary_buf[j, i, 1], bary_buf[j, i, 2]
-                v0, v1, v2 = (np.uint64(triangles[f, 0]), np.uint64(triangles[f, 1]),
-                              np.uint64(triangles[f, 2]))
-                px = b0 * positions[v0, 0] + b1 * positions[v1, 0] + b2 * positions[v2, 0]
-                py = b0 * positions[v0, 1] + b1 * positions[v1, 1] + b2 * positions[v2, 1]
-                pz = b0 * positions[v0, 2] + b1 * positions[v1, 2] + b2 * positions[v2, 2]
-                nx = b0 * normals[v0, 0] + b1 * normals[v1, 0] + b2 * normals[v2, 0]
-                ny = b0 * normals[v0, 1] + b1 * normals[v1, 1] + b2 * normals[v2, 1]
-                nz = b0 * normals[v0, 2] + b1 * normals[v1, 2] + b2 * normals[v2, 2]
-                length = math.sqrt(nx * nx + ny * ny + nz * nz)
-                if length > 0.0:
-                    nx, ny, nz = nx / length, ny / length, nz / length
-                color[j, i, 0], color[j, i, 1], color[j, i, 2] = _evaluate(
-                    px, py, pz, nx, ny, nz, mat_rho[m, 0], mat_rho[m, 1], mat_rho[m, 2],
-                    mat_rs[m], mat_f[m], lights, a0, a1, a2, perspective, ex, ey, ez, wx, wy,
-                    wz, diffuse, specular)
+                    px, py, pz = positions[v, 0], positions[v, 1], positions[v, 2]
+                    nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
+                    r0, r1, r2 = mat_rho[m, 0], mat_rho[m, 1], mat_rho[m, 2]
+                    vx, vy, vz = toward_viewer(px, py, pz, perspective, eye[0], eye[1],
+                                               eye[2], view[0], view[1], view[2])
+                    t = ambient_terms(ambient[0], ambient[1], ambient[2], r0, r1, r2)
+                    for q in range(lights.shape[0]):
+                        t = add_light(t, px, py, pz, nx, ny, nz, vx, vy, vz, lights[q, 0],
+                                      lights[q, 1], lights[q, 2], lights[q, 3], lights[q, 4],
+                                      lights[q, 5], lights[q, 6], r0, r1, r2, mat_rs[m],
+                                      mat_f[m], diffuse, specular)
+                    c0, c1, c2 = t[0] + t[3] + t[6], t[1] + t[4] + t[7], t[2] + t[5] + t[8]
+                b = bary_buf[j, i, k]
+                acc0 += b * c0
+                acc1 += b * c1
+                acc2 += b * c2
+            p += 1
+            color[j, i, 0], color[j, i, 1], color[j, i, 2] = acc0, acc1, acc2
