@@ -72,9 +72,11 @@ def _is_back(view, i0, i1, i2, perspective):
 
 
 @njit(cache=True, inline="always")
-def _misses_centres(a, b, c, size):
-    """True when fixed-point coordinates a, b, c span no pixel centre in [0, size)."""
-    return max(0, _first_centre(min(a, b, c))) > min(size - 1, _last_centre(max(a, b, c)))
+def _centre_box(x0, y0, x1, y1, x2, y2, width, height):
+    """Pixels (i_min, i_max, j_min, j_max) whose centres lie in the bounding box of the
+    fixed-point triangle, clamped to the image; empty when i_min > i_max or j_min > j_max."""
+    return (max(0, _first_centre(min(x0, x1, x2))), min(width - 1, _last_centre(max(x0, x1, x2))),
+            max(0, _first_centre(min(y0, y1, y2))), min(height - 1, _last_centre(max(y0, y1, y2))))
 
 
 @njit(cache=True, inline="always")
@@ -206,6 +208,7 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
                       np.uint64(triangles[f, 2]))
         iw0, iw1, iw2 = scr[i0, 2], scr[i1, 2], scr[i2, 2]
         x0 = y0 = x1 = y1 = x2 = y2 = np.int64(0)
+        i_min = i_max = j_min = j_max = 0
         d0 = d1 = d2 = 0.0
         was_clipped = not (iw0 > 0.0 and iw1 > 0.0 and iw2 > 0.0)
         n_tri = 1
@@ -217,8 +220,9 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
             # has the sign of -(e - P) . n' (spec 5): back-facing exactly when it is >= 0.
             if cull and (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0) >= 0:
                 continue
-            if _misses_centres(x0, x1, x2, width) or _misses_centres(y0, y1, y2, height):
-                continue  # most triangles of a dense mesh cover no pixel centre
+            i_min, i_max, j_min, j_max = _centre_box(x0, y0, x1, y1, x2, y2, width, height)
+            if i_min > i_max or j_min > j_max:
+                continue  # most triangles of a dense mesh span no pixel centre
             d0, d1, d2 = scr[i0, 3], scr[i1, 3], scr[i2, 3]
             if d0 > far and d1 > far and d2 > far:
                 continue
@@ -247,6 +251,10 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
                     else:
                         x2, y2, iw2, d2 = xf, yf, 1.0 / w, clipped[c, 3]
                     B[k, 0], B[k, 1], B[k, 2] = clipped[c, 4], clipped[c, 5], clipped[c, 6]
+                i_min, i_max, j_min, j_max = _centre_box(x0, y0, x1, y1, x2, y2, width,
+                                                         height)
+                if i_min > i_max or j_min > j_max:
+                    continue
             # --- one screen triangle: (x, y) fixed point, iw = 1/w, d = eye depth ---
             area = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0)
             if area == 0:
@@ -256,18 +264,15 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
             if area < 0:  # make the edge functions positive inside
                 ax1, ay1, ax2, ay2, aw1, aw2, ad1, ad2 = x2, y2, x1, y1, iw2, iw1, d2, d1
                 c1, c2, area = 2, 1, -area
-            i_min = max(0, _first_centre(min(x0, ax1, ax2)))
-            i_max = min(width - 1, _last_centre(max(x0, ax1, ax2)))
-            j_min = max(0, _first_centre(min(y0, ay1, ay2)))
-            j_max = min(height - 1, _last_centre(max(y0, ay1, ay2)))
-            if i_min > i_max or j_min > j_max:
-                continue
             # edge k is opposite vertex k: e0 = E(v1, v2), e1 = E(v2, v0), e2 = E(v0, v1),
             # E(a, b, p) = (b - a) x (p - a), exact in int64 at pixel centres
             px, py = i_min * SUB + HALF, j_min * SUB + HALF
             r0, bias0, dx0, dy0 = _edge(ax1, ay1, ax2, ay2, px, py)
             r1, bias1, dx1, dy1 = _edge(ax2, ay2, x0, y0, px, py)
             r2, bias2, dx2, dy2 = _edge(x0, y0, ax1, ay1, px, py)
+            if i_min == i_max and j_min == j_max and not (
+                    (r0 + bias0) >= 0 and (r1 + bias1) >= 0 and (r2 + bias2) >= 0):
+                continue  # the common case in a dense mesh: one candidate pixel, missed
             inv_area = 1.0 / area
             for j in range(j_min, j_max + 1):
                 e0, e1, e2 = r0, r1, r2

@@ -112,7 +112,7 @@ def _error_message(err: np.ndarray, data: bytes) -> str:
 
 def _blank_continuations(data: bytes) -> bytes:
     """Replace each backslash-newline by blanks of the same length (offsets kept)."""
-    if b"\\\n" not in data and b"\\\r\n" not in data:
+    if b"\\" not in data:  # one memchr; the two-byte searches cost 60 ms on 30 MB
         return data
     return data.replace(b"\\\r\n", b"   ").replace(b"\\\n", b"  ")
 
