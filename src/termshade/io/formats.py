@@ -1,7 +1,7 @@
 """Reading a mesh file of any supported format, chosen by its extension.
 
-OBJ files are read by termshade's own reader (:func:`~termshade.io.obj.read_obj`).
-PLY, STL, OFF, glTF and GLB files are read by trimesh with ``process=False``
+OBJ and PLY files are read by termshade's own readers (:func:`~termshade.io.obj.read_obj`,
+:func:`~termshade.io.ply.read_ply`). STL, OFF, glTF and GLB files are read by trimesh with ``process=False``
 (nothing merged or reordered) and what it returns is then validated, because
 trimesh accepts index 0 on a 1-based format, NaN coordinates, 2-D vertices and
 out-of-range indices without complaint; anything trimesh raises becomes a
@@ -20,11 +20,12 @@ import numpy as np
 from termshade.errors import MeshError
 from termshade.io.limits import CHECKS
 from termshade.io.obj import read_bytes, read_obj
+from termshade.io.ply import read_ply
 from termshade.mesh import Mesh
 
 #: Extensions :func:`read_mesh` knows, lower case.
 KNOWN_EXTENSIONS = (".obj", ".ply", ".stl", ".off", ".gltf", ".glb")
-_TRIMESH_TYPES = {".ply": "ply", ".stl": "stl", ".off": "off", ".gltf": "gltf", ".glb": "glb"}
+_TRIMESH_TYPES = {".stl": "stl", ".off": "off", ".gltf": "gltf", ".glb": "glb"}
 
 
 def read_mesh(path: str | os.PathLike[str]) -> Mesh:
@@ -37,10 +38,10 @@ def read_mesh(path: str | os.PathLike[str]) -> Mesh:
     Returns
     -------
     Mesh
-        See :func:`~termshade.io.obj.read_obj` for OBJ files. Other formats
-        give triangles only (``polygon = arange(F)``, ``edges = 7``), no
-        materials, and the file's vertex normals (PLY, glTF) as ``normals``
-        with ``face_normals = faces`` when present.
+        See :func:`~termshade.io.obj.read_obj` and :func:`~termshade.io.ply.read_ply`.
+        Other formats give triangles only (``polygon = arange(F)``, ``edges = 7``),
+        no materials, and the file's vertex normals (glTF) as ``normals`` with
+        ``face_normals = faces`` when present.
 
     Raises
     ------
@@ -55,6 +56,8 @@ def read_mesh(path: str | os.PathLike[str]) -> Mesh:
         raise MeshError(f"unknown mesh format {shown} (known: {', '.join(KNOWN_EXTENSIONS)})", path)
     if ext == ".obj":
         return read_obj(path)
+    if ext == ".ply":
+        return read_ply(path)
     return _read_trimesh(path, _TRIMESH_TYPES[ext])
 
 

@@ -15,7 +15,8 @@ the reader and to :func:`termshade.io.formats._validate`.
 
 The OBJ reader needs no such check: it counts statements before it
 allocates, and every counted statement takes at least two bytes of the file,
-so its arrays are bounded by a small multiple of the file's size.
+so its arrays are bounded by a small multiple of the file's size. The PLY
+reader (:mod:`termshade.io.ply`) checks its header counts itself.
 """
 
 from __future__ import annotations
@@ -28,15 +29,6 @@ from pathlib import Path
 
 from termshade.errors import MeshError
 
-# bytes of a PLY scalar type (both spellings of the PLY spec)
-PLY_TYPES = {
-    "char": 1, "uchar": 1, "int8": 1, "uint8": 1,
-    "short": 2, "ushort": 2, "int16": 2, "uint16": 2,
-    "int": 4, "uint": 4, "int32": 4, "uint32": 4,
-    "float": 4, "float32": 4, "double": 8, "float64": 8,
-}
-#: An ASCII PLY value needs at least a digit and a separator.
-PLY_ASCII_VALUE = 2
 #: An OFF vertex needs at least "0 0 0" and a line end; a face at least "0" and a line end.
 OFF_VERTEX_BYTES = 6
 OFF_FACE_BYTES = 2
@@ -54,69 +46,6 @@ def _quote(text: str) -> str:
 
 def _at_most(n: int, one: str, many: str) -> str:
     return f"{n} {one if n == 1 else many}"
-
-
-# ---------------------------------------------------------------- PLY
-
-def check_ply(data: bytes, path: Path) -> None:
-    """Header counts of a PLY file against the bytes after ``end_header``."""
-    end = data.find(b"end_header")
-    if end < 0:
-        raise MeshError("ply: no end_header line", path)
-    nl = data.find(b"\n", end)
-    body = 0 if nl < 0 else len(data) - nl - 1
-    try:
-        header = data[:end].decode("ascii")
-    except UnicodeDecodeError:
-        raise MeshError("ply: header is not ASCII text", path) from None
-    lines = header.split("\n")
-    if lines[0].strip().lower() != "ply":
-        raise MeshError("ply: first line is not 'ply'", path, 1)
-    fmt = lines[1].split() if len(lines) > 1 else []
-    if len(fmt) < 2 or fmt[0] != "format" or fmt[1] not in (
-            "ascii", "binary_little_endian", "binary_big_endian"):
-        raise MeshError(f"ply: expected 'format ascii|binary_little_endian|binary_big_endian "
-                        f"1.0', got {_quote(lines[1] if len(lines) > 1 else '')}", path, 2)
-    ascii_ = fmt[1] == "ascii"
-    elements: list[list] = []  # [name, count, line, min bytes per item]
-    for lineno, raw in enumerate(lines[2:], start=3):
-        words = raw.split()
-        if not words or words[0] in ("comment", "obj_info"):
-            continue
-        if words[0] == "element":
-            if len(words) != 3:
-                raise MeshError(f"ply: expected 'element NAME COUNT', got {_quote(raw)}",
-                                path, lineno)
-            try:
-                count = int(words[2])
-            except ValueError:
-                count = -1
-            if count < 0:
-                raise MeshError(f"ply: element {words[1]}: count {_quote(words[2])} is not a "
-                                f"non-negative integer", path, lineno)
-            elements.append([words[1], count, lineno, 0])
-        elif words[0] == "property":
-            if not elements:
-                raise MeshError("ply: property before any element", path, lineno)
-            if len(words) == 3 and words[1] in PLY_TYPES:
-                size = PLY_TYPES[words[1]]
-            elif (len(words) == 5 and words[1] == "list" and words[2] in PLY_TYPES
-                  and words[3] in PLY_TYPES):
-                size = PLY_TYPES[words[2]]  # a list may be empty: its count only
-            else:
-                raise MeshError(f"ply: expected 'property TYPE NAME' or 'property list "
-                                f"TYPE TYPE NAME', got {_quote(raw)}", path, lineno)
-            elements[-1][3] += PLY_ASCII_VALUE if ascii_ else size
-    remaining = body + (1 if ascii_ else 0)  # the last ASCII value needs no separator
-    for name, count, lineno, size in elements:
-        if size == 0:
-            continue
-        most = remaining // size
-        if count > most:
-            raise MeshError(f"ply: element {name}: header claims {count} but the "
-                            f"{_at_most(body, 'byte', 'bytes')} of data hold at most {most}",
-                            path, lineno)
-        remaining -= count * size
 
 
 # ---------------------------------------------------------------- OFF
@@ -358,8 +287,8 @@ def check_glb(data: bytes, path: Path) -> None:
     check_gltf_tree(tree, bin_length, path.parent, path, "glb")
 
 
-CHECKS = {"ply": check_ply, "off": check_off, "stl": check_stl, "gltf": check_gltf,
+CHECKS = {"off": check_off, "stl": check_stl, "gltf": check_gltf,
           "glb": check_glb}
 
-__all__ = ["CHECKS", "check_glb", "check_gltf", "check_gltf_tree", "check_off", "check_ply",
+__all__ = ["CHECKS", "check_glb", "check_gltf", "check_gltf_tree", "check_off",
            "check_stl"]

@@ -1,0 +1,273 @@
+"""termshade's own PLY reader (ASCII, binary little and big endian).
+
+The header is read here; the body by the numba kernels of
+:mod:`termshade.io._plyparse`. Like the OBJ reader it merges nothing: the
+mesh has the file's vertices in file order. Faces (``vertex_indices`` or
+``vertex_index`` lists of the ``face`` element) may be polygons and are split
+as OBJ polygons are (fan when convex, else ear clipping). Vertex normals
+(``nx``, ``ny``, ``nz``) are used when all three are present; every other
+element and property is read and dropped.
+
+Errors name the header line or, in an ASCII body, the line of the bad value;
+in a binary body, the element and item.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from termshade.errors import MeshError
+from termshade.io import _plyparse as K
+from termshade.io._objparse import POW10
+from termshade.io._triangulate import triangulate
+from termshade.io.obj import read_bytes
+from termshade.mesh import Mesh
+
+#: PLY scalar types (both spellings of the PLY spec) -> kernel type code.
+TYPES = {
+    "char": K.T_INT8, "int8": K.T_INT8, "uchar": K.T_UINT8, "uint8": K.T_UINT8,
+    "short": K.T_INT16, "int16": K.T_INT16, "ushort": K.T_UINT16, "uint16": K.T_UINT16,
+    "int": K.T_INT32, "int32": K.T_INT32, "uint": K.T_UINT32, "uint32": K.T_UINT32,
+    "float": K.T_FLOAT32, "float32": K.T_FLOAT32, "double": K.T_FLOAT64, "float64": K.T_FLOAT64,
+}
+FORMATS = ("ascii", "binary_little_endian", "binary_big_endian")
+#: An ASCII value needs at least a digit and a separator.
+ASCII_VALUE_BYTES = 2
+_VERTEX_TARGETS = {"x": K.X, "y": K.Y, "z": K.Z, "nx": K.NX, "ny": K.NY, "nz": K.NZ}
+_CORNER_LISTS = ("vertex_indices", "vertex_index")
+_QUOTE = 40
+
+
+@dataclass(frozen=True)
+class Property:
+    name: str
+    type: int          # value type code
+    count_type: int    # list count type code, -1 for a scalar
+    line: int
+
+
+@dataclass(frozen=True)
+class Element:
+    name: str
+    count: int
+    line: int
+    properties: tuple[Property, ...]
+
+    def min_bytes(self, ascii_: bool) -> int:
+        """Fewest bytes one item can take (a list may be empty: its count only)."""
+        return sum(ASCII_VALUE_BYTES if ascii_ else
+                   int(K.SIZES[p.type if p.count_type < 0 else p.count_type])
+                   for p in self.properties)
+
+
+@dataclass(frozen=True)
+class Header:
+    format: str
+    elements: tuple[Element, ...]
+    body: int          # offset of the first byte after the end_header line
+    lines: int         # lines of the header, end_header included
+
+
+def _quote(text: str) -> str:
+    text = " ".join(text.split())
+    return f"'{text if len(text) <= _QUOTE else text[:_QUOTE - 3] + '...'}'"
+
+
+def read_header(data: bytes, path: Path) -> Header:
+    """Parse and check the header, including every count against the body's size
+    (before anything of that size is allocated)."""
+    end = data.find(b"end_header")
+    if end < 0:
+        raise MeshError("ply: no end_header line", path)
+    nl = data.find(b"\n", end)
+    body = len(data) if nl < 0 else nl + 1
+    try:
+        text = data[:end].decode("ascii")
+    except UnicodeDecodeError:
+        raise MeshError("ply: header is not ASCII text", path) from None
+    lines = text.split("\n")
+    if lines[0].strip().lower() != "ply":
+        raise MeshError("ply: first line is not 'ply'", path, 1)
+    fmt = lines[1].split() if len(lines) > 1 else []
+    if len(fmt) < 2 or fmt[0] != "format" or fmt[1] not in FORMATS:
+        raise MeshError(f"ply: expected 'format ascii|binary_little_endian|binary_big_endian "
+                        f"1.0', got {_quote(lines[1] if len(lines) > 1 else '')}", path, 2)
+    elements: list[tuple[Element, list[Property]]] = []
+    for lineno, raw in enumerate(lines[2:], start=3):
+        words = raw.split()
+        if not words or words[0] in ("comment", "obj_info"):
+            continue
+        if words[0] == "element":
+            elements.append((_element(words, raw, path, lineno), []))
+        elif words[0] == "property":
+            if not elements:
+                raise MeshError("ply: property before any element", path, lineno)
+            elements[-1][1].append(_property(words, raw, path, lineno))
+        else:
+            raise MeshError(f"ply: unknown header line {_quote(raw)}", path, lineno)
+    header = Header(fmt[1], tuple(Element(e.name, e.count, e.line, tuple(ps))
+                                  for e, ps in elements), body, len(lines))
+    _check_sizes(header, len(data) - body, path)
+    return header
+
+
+def _element(words: list[str], raw: str, path: Path, lineno: int) -> Element:
+    if len(words) != 3:
+        raise MeshError(f"ply: expected 'element NAME COUNT', got {_quote(raw)}", path, lineno)
+    try:
+        count = int(words[2])
+    except ValueError:
+        count = -1
+    if count < 0:
+        raise MeshError(f"ply: element {words[1]}: count {_quote(words[2])} is not a "
+                        f"non-negative integer", path, lineno)
+    return Element(words[1], count, lineno, ())
+
+
+def _property(words: list[str], raw: str, path: Path, lineno: int) -> Property:
+    if len(words) == 3 and words[1] in TYPES:
+        return Property(words[2], TYPES[words[1]], -1, lineno)
+    if len(words) == 5 and words[1] == "list" and words[2] in TYPES and words[3] in TYPES:
+        if TYPES[words[2]] >= K.T_FLOAT32:
+            raise MeshError(f"ply: list count type {words[2]} is not an integer type",
+                            path, lineno)
+        return Property(words[4], TYPES[words[3]], TYPES[words[2]], lineno)
+    raise MeshError(f"ply: expected 'property TYPE NAME' or 'property list TYPE TYPE NAME', "
+                    f"got {_quote(raw)}", path, lineno)
+
+
+def _check_sizes(header: Header, body: int, path: Path) -> None:
+    ascii_ = header.format == "ascii"
+    remaining = body + (1 if ascii_ else 0)  # the last ASCII value needs no separator
+    for e in header.elements:
+        size = e.min_bytes(ascii_)
+        if size == 0:
+            continue
+        most = remaining // size
+        if e.count > most:
+            held = f"{body} byte" if body == 1 else f"{body} bytes"
+            raise MeshError(f"ply: element {e.name}: header claims {e.count} but the {held} "
+                            f"of data hold at most {most}", path, e.line)
+        remaining -= e.count * size
+
+
+def _tables(header: Header, path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, int,
+                                                  bool]:
+    """The kernels' element counts (E,), property starts (E + 1,) and property
+    table (P, 4), and the numbers of vertices and faces, and whether normals come."""
+    vertex = next((e for e in header.elements if e.name == "vertex"), None)
+    face = next((e for e in header.elements if e.name == "face"), None)
+    if vertex is None:
+        raise MeshError("ply: no vertex element", path)
+    names = {p.name for p in vertex.properties if p.count_type < 0}
+    missing = [c for c in ("x", "y", "z") if c not in names]
+    if missing:
+        raise MeshError(f"ply: element vertex has no property {', '.join(missing)}",
+                        path, vertex.line)
+    has_normals = {"nx", "ny", "nz"} <= names
+    corner_list = None
+    if face is not None:
+        corner_list = next((p for p in face.properties
+                            if p.name in _CORNER_LISTS and p.count_type >= 0), None)
+        if corner_list is None:
+            raise MeshError("ply: element face has no list property vertex_indices",
+                            path, face.line)
+    rows, starts = [], [0]
+    for e in header.elements:
+        seen: set[str] = set()
+        for p in e.properties:
+            target = K.DROP
+            if e is vertex and p.count_type < 0 and p.name not in seen:
+                target = _VERTEX_TARGETS.get(p.name, K.DROP)
+                if target >= K.NX and not has_normals:
+                    target = K.DROP
+            elif e is face and p is corner_list:
+                target = K.CORNERS
+            seen.add(p.name)
+            rows.append((int(p.count_type >= 0), p.type, max(p.count_type, 0), target))
+        starts.append(len(rows))
+    counts = np.array([e.count for e in header.elements], np.int64)
+    table = np.array(rows, np.int64).reshape(-1, 4)
+    return (counts, np.array(starts, np.int64), table, vertex.count,
+            0 if face is None else face.count, has_normals)
+
+
+def _error(err: np.ndarray, data: bytes, header: Header, path: Path) -> MeshError:
+    code, start, end, e, item, value = (int(err[k]) for k in (0, 1, 2, 3, 4, 6))
+    element = header.elements[e]
+    where = f"element {element.name}, item {item + 1} of {element.count}"
+    line = None
+    if header.format == "ascii":
+        line = data.count(b"\n", 0, min(start, len(data))) + 1
+        if code == K.E_TRUNCATED:
+            line = data.count(b"\n", 0, len(data.rstrip())) + 1
+        where = element.name
+    token = data[start:end].decode("utf-8", "replace")
+    token = token if len(token) <= _QUOTE else token[:_QUOTE - 3] + "..."
+    if code == K.E_TRUNCATED:
+        what = f"data ends inside element {element.name}, item {item + 1} of {element.count}"
+    elif code == K.E_NOT_FINITE:
+        what = (f"{where}: coordinate is not finite" if header.format != "ascii"
+                else f"{where}: coordinate '{token}' is not finite")
+    elif code == K.E_BAD_NUMBER:
+        what = f"{where}: '{token}' is not a number"
+    elif code == K.E_BAD_COUNT:
+        what = (f"{where}: list count '{token}' is not a non-negative integer"
+                if header.format == "ascii" else f"{where}: list count {value} is negative")
+    elif code == K.E_BAD_INDEX:
+        what = f"{where}: vertex index '{token}' is not an integer"
+    elif code == K.E_FEW_CORNERS:
+        what = f"{where}: a face of {value} vertices (at least 3 needed)"
+    elif code == K.E_INDEX_RANGE:
+        n = header.elements[[x.name for x in header.elements].index("vertex")].count
+        what = f"{where}: vertex index {value} out of range ({n} vertices)"
+    else:
+        raise AssertionError(f"unknown PLY parser error code {code}")
+    return MeshError(f"ply: {what}", path, line)
+
+
+def read_ply(path: str | os.PathLike[str]) -> Mesh:
+    """Read a PLY file.
+
+    Returns
+    -------
+    Mesh
+        ``vertices`` (V, 3) float64 in file order; ``faces`` (F, 3) int64 with
+        ``polygon`` (F,) and ``edges`` (F,) as for OBJ polygons; ``normals``
+        (V, 3) and ``face_normals = faces`` when the vertices have nx, ny, nz.
+
+    Raises
+    ------
+    MeshError
+        With the file and line: a malformed header, a count the file's size
+        cannot hold, a bad or non-finite number, a face with fewer than three
+        vertices or an index out of range, data that ends early, no faces.
+    """
+    path = Path(path)
+    data = read_bytes(path)
+    if not data:
+        raise MeshError("no faces (empty file)", path)
+    header = read_header(data, path)
+    counts, starts, table, nv, nf, has_normals = _tables(header, path)
+    if nf == 0:
+        raise MeshError("no faces", path)
+    buf = np.frombuffer(data, np.uint8)
+    err = np.zeros(7, np.int64)
+    if header.format == "ascii":
+        vertices, normals, face_start, cv = K.parse_ascii(
+            buf, header.body, counts, starts, table, POW10, nv, nf, has_normals, err)
+    else:
+        vertices, normals, face_start, cv = K.parse_binary(
+            buf, header.body, counts, starts, table, nv, nf, has_normals,
+            header.format == "binary_big_endian", err)
+    if err[0]:
+        raise _error(err, data, header, path)
+    faces, polygon, edges, fn = triangulate(vertices, face_start, cv, cv)
+    return Mesh(vertices=vertices, faces=faces, polygon=polygon, edges=edges,
+                normals=normals if has_normals else None,
+                face_normals=fn if has_normals else None,
+                face_material=np.full(len(faces), -1, np.int32), name=path.name)

@@ -1,0 +1,99 @@
+"""termshade's PLY reader: ASCII and both binary byte orders, polygons, normals, skipping."""
+
+from __future__ import annotations
+
+import struct
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from termshade.io import read_mesh
+from termshade.io.ply import read_ply
+
+HEAD = ("ply\nformat {fmt} 1.0\nelement vertex {nv}\n{vprops}element face {nf}\n"
+        "{fprops}end_header\n")
+
+
+def write(tmp_path: Path, name: str, data: bytes | str) -> Path:
+    path = tmp_path / name
+    path.write_bytes(data.encode() if isinstance(data, str) else data)
+    return path
+
+
+@pytest.mark.parametrize("encoding", ["ascii", "binary"])
+def test_same_mesh_as_trimesh_writes_it(tmp_path, encoding):
+    import trimesh
+
+    ico = trimesh.creation.icosphere(subdivisions=2)
+    path = write(tmp_path, "ico.ply", trimesh.exchange.ply.export_ply(ico, encoding=encoding))
+    mesh = read_mesh(path)
+    np.testing.assert_allclose(mesh.vertices, ico.vertices, atol=1e-6)  # float32 in the file
+    np.testing.assert_array_equal(mesh.faces, ico.faces)
+    assert mesh.faces.dtype == np.int64 and mesh.vertices.dtype == np.float64
+    np.testing.assert_array_equal(mesh.polygon, np.arange(len(ico.faces)))
+    assert (mesh.edges == 7).all() and (mesh.face_material == -1).all()
+
+
+def _binary(order: str) -> bytes:
+    head = HEAD.format(fmt=f"binary_{order}_endian", nv=4,
+                       vprops="property double x\nproperty float y\nproperty short z\n"
+                              "property uchar red\nproperty list uchar int junk\n",
+                       nf=1, fprops="property uchar flags\nproperty list ushort uint vertex_index\n")
+    e = "<" if order == "little" else ">"
+    body = b""
+    for x, y, z in [(0.0, 0.0, 0), (1.5, 0.0, 0), (1.5, 2.0, 3), (0.0, 2.0, -3)]:
+        body += struct.pack(e + "dfhBBii", x, y, z, 200, 2, 7, -7)
+    body += struct.pack(e + "BH4I", 9, 4, 0, 1, 2, 3)
+    return head.encode() + body
+
+
+@pytest.mark.parametrize("order", ["little", "big"])
+def test_binary_types_byte_orders_and_dropped_properties(tmp_path, order):
+    mesh = read_ply(write(tmp_path, f"{order}.ply", _binary(order)))
+    assert mesh.vertices.tolist() == [[0, 0, 0], [1.5, 0, 0], [1.5, 2, 3], [0, 2, -3]]
+    assert mesh.faces.tolist() == [[0, 1, 2], [0, 2, 3]]      # the quad, split as in OBJ
+    assert mesh.polygon.tolist() == [0, 0] and mesh.edges.tolist() == [3, 6]
+    assert mesh.normals is None
+
+
+def test_ascii_polygons_normals_other_elements_and_token_stream(tmp_path):
+    head = ("ply\r\nformat ascii 1.0\r\ncomment made by hand\r\nobj_info x\r\n"
+            "element vertex 6\r\nproperty float x\r\nproperty float y\r\nproperty float z\r\n"
+            "property float nx\r\nproperty float ny\r\nproperty float nz\r\n"
+            "property uchar confidence\r\n"
+            "element edge 1\r\nproperty int vertex1\r\nproperty int vertex2\r\n"
+            "element face 2\r\nproperty list uchar int vertex_indices\r\n"
+            "property list uchar float texcoord\r\nend_header\r\n")
+    # a non-convex pentagon (ear clipping) and a triangle; values split over lines freely
+    body = ("0 0 0 0 0 1 9\n4 0 0 0 0 1 9\n4 4 0 0 0 1 9\n2 1 0 0 0 1 9\n0 4 0 0 0 1 9\n"
+            "0 0 0\n0 0 1 9\n"
+            "0 1\n"
+            "5 0 1 2 3 4 0\n3 0 1 5\n2 0.5 0.5\n")
+    mesh = read_ply(write(tmp_path, "poly.ply", head + body))
+    assert mesh.vertices.shape == (6, 3)
+    assert (mesh.vertices[0] == mesh.vertices[5]).all()      # repeated positions not merged
+    assert mesh.polygon.tolist() == [0, 0, 0, 1]
+    assert mesh.normals.tolist() == [[0, 0, 1]] * 6
+    np.testing.assert_array_equal(mesh.face_normals, mesh.faces)
+    # the pentagon's triangles cover its area exactly (shoelace: 16 - 6 = 10)
+    v = mesh.vertices
+    area = sum(abs(np.cross(v[b] - v[a], v[c] - v[a])[2]) / 2 for a, b, c in mesh.faces[:3])
+    assert area == pytest.approx(10.0)
+
+
+def test_normals_only_with_all_three_components(tmp_path):
+    head = HEAD.format(fmt="ascii", nv=3, nf=1,
+                       vprops="property float x\nproperty float y\nproperty float z\n"
+                              "property float nx\nproperty float ny\n",
+                       fprops="property list uchar int vertex_indices\n")
+    mesh = read_ply(write(tmp_path, "n.ply", head + "0 0 0 1 0\n1 0 0 1 0\n0 1 0 1 0\n3 0 1 2\n"))
+    assert mesh.normals is None and mesh.face_normals is None
+
+
+def test_integer_coordinates_and_scientific_notation(tmp_path):
+    head = HEAD.format(fmt="ascii", nv=3, nf=1,
+                       vprops="property int x\nproperty int y\nproperty double z\n",
+                       fprops="property list uchar int vertex_indices\n")
+    mesh = read_ply(write(tmp_path, "i.ply", head + "0 0 -1e-3\n7 0 2.5E2\n0 -7 0\n3 0 1 2\n"))
+    assert mesh.vertices.tolist() == [[0, 0, -0.001], [7, 0, 250], [0, -7, 0]]
