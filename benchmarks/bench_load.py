@@ -1,4 +1,4 @@
-"""Time termshade's OBJ reader against ``trimesh.load(..., process=False)``.
+"""Time termshade's OBJ and PLY readers against ``trimesh.load(..., process=False)``.
 
 Usage::
 
@@ -7,8 +7,10 @@ Usage::
 Measures the Stanford bunny from ``/work/shared/models`` (when present) and a
 generated grid OBJ of about ``--triangles`` triangles (the size of the
 Stanford dragon: 871k triangles, ~435k vertices, ~1.3M lines), written to a
-temporary file with dragon-like number formatting. Prints the median of
-``--repeat`` runs after one warm-up run (which also loads numba's cache).
+temporary file with dragon-like number formatting, and the same grid as ASCII
+and binary PLY (the Stanford dragon is distributed as ``dragon_vrip.ply``, an
+ASCII PLY). Prints the median of ``--repeat`` runs after one warm-up run
+(which also loads numba's cache).
 """
 
 from __future__ import annotations
@@ -24,14 +26,8 @@ import numpy as np
 BUNNY = Path(__file__).resolve().parents[2] / "shared" / "models" / "stanford-bunny.obj"
 
 
-def write_grid_obj(path: Path, triangles: int, seed: int = 0) -> tuple[int, int]:
-    """Write a bumpy height-field grid with about ``triangles`` triangles.
-
-    Returns
-    -------
-    (int, int)
-        Numbers of vertices and triangles written.
-    """
+def grid(triangles: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """A bumpy height-field grid with about ``triangles`` triangles: (V, 3) and (F, 3) 0-based."""
     side = int(np.sqrt(triangles / 2.0)) + 1
     rng = np.random.default_rng(seed)
     u, v = np.meshgrid(np.linspace(-1, 1, side), np.linspace(-1, 1, side))
@@ -39,13 +35,36 @@ def write_grid_obj(path: Path, triangles: int, seed: int = 0) -> tuple[int, int]
     verts = np.column_stack([u.ravel(), h.ravel(), v.ravel()])
     i = np.arange(side - 1)
     a = (i[:, None] * side + i[None, :]).ravel()
-    quads = np.column_stack([a, a + side, a + side + 1, a + 1]) + 1
-    tris = np.concatenate([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
+    quads = np.column_stack([a, a + side, a + side + 1, a + 1])
+    return verts, np.concatenate([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
+
+
+def write_grid_obj(path: Path, triangles: int, seed: int = 0) -> tuple[int, int]:
+    """Write :func:`grid` as OBJ; returns the numbers of vertices and triangles written."""
+    verts, tris = grid(triangles, seed)
     with open(path, "w") as f:
         f.write("# generated grid for bench_load.py\n")
         np.savetxt(f, verts, fmt="v %.6f %.6f %.6f")
-        np.savetxt(f, tris, fmt="f %d %d %d")
+        np.savetxt(f, tris + 1, fmt="f %d %d %d")
     return len(verts), len(tris)
+
+
+def write_grid_ply(path: Path, triangles: int, binary: bool = False, seed: int = 0) -> None:
+    """Write :func:`grid` as PLY laid out like ``dragon_vrip.ply`` (float x y z, uchar/int lists)."""
+    verts, tris = grid(triangles, seed)
+    head = ("ply\nformat " + ("binary_little_endian" if binary else "ascii") + " 1.0\n"
+            f"element vertex {len(verts)}\nproperty float x\nproperty float y\nproperty float z\n"
+            f"element face {len(tris)}\nproperty list uchar int vertex_indices\nend_header\n")
+    with open(path, "wb") as f:
+        f.write(head.encode())
+        if binary:
+            f.write(verts.astype("<f4").tobytes())
+            rec = np.zeros(len(tris), dtype=[("n", "u1"), ("v", "<i4", 3)])
+            rec["n"], rec["v"] = 3, tris
+            f.write(rec.tobytes())
+        else:
+            np.savetxt(f, verts, fmt="%.6f %.6f %.6f")
+            np.savetxt(f, tris, fmt="3 %d %d %d")
 
 
 def median_time(fn, repeat: int) -> float:
@@ -61,14 +80,14 @@ def median_time(fn, repeat: int) -> float:
 def bench(path: Path, repeat: int) -> None:
     import trimesh
 
-    from termshade.io.obj import read_obj
+    from termshade.io import read_mesh
 
-    mesh = read_obj(path)
+    mesh = read_mesh(path)
     size = path.stat().st_size / 1e6
-    ours = median_time(lambda: read_obj(path), repeat)
+    ours = median_time(lambda: read_mesh(path), repeat)
     theirs = median_time(lambda: trimesh.load(path, process=False, force="mesh"), repeat)
     print(f"{path.name}: {len(mesh.vertices)} vertices, {mesh.n_triangles} triangles, {size:.1f} MB")
-    print(f"  termshade read_obj        {ours * 1000:8.1f} ms")
+    print(f"  termshade read_mesh       {ours * 1000:8.1f} ms")
     print(f"  trimesh process=False     {theirs * 1000:8.1f} ms   ({theirs / ours:.1f}x slower)")
 
 
@@ -83,6 +102,10 @@ def main() -> None:
         path = Path(tmp) / "grid.obj"
         write_grid_obj(path, args.triangles)
         bench(path, args.repeat)
+        for binary in (False, True):
+            path = Path(tmp) / ("grid_binary.ply" if binary else "grid_ascii.ply")
+            write_grid_ply(path, args.triangles, binary)
+            bench(path, args.repeat if binary else 1)  # trimesh's ASCII PLY takes seconds
 
 
 if __name__ == "__main__":

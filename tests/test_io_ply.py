@@ -97,3 +97,45 @@ def test_integer_coordinates_and_scientific_notation(tmp_path):
                        fprops="property list uchar int vertex_indices\n")
     mesh = read_ply(write(tmp_path, "i.ply", head + "0 0 -1e-3\n7 0 2.5E2\n0 -7 0\n3 0 1 2\n"))
     assert mesh.vertices.tolist() == [[0, 0, -0.001], [7, 0, 250], [0, -7, 0]]
+
+
+@pytest.mark.parametrize("order", ["<", ">"])
+def test_binary_records_path_equals_the_kernel(tmp_path, order):
+    # equal-length lists are read as numpy records; the kernel must agree value for value
+    from termshade.io import _plyparse as K
+    from termshade.io import ply
+
+    rng = np.random.default_rng(7)
+    nv, nf, m = 40, 30, 5
+    fmt = "binary_little_endian" if order == "<" else "binary_big_endian"
+    head = HEAD.format(fmt=fmt, nv=nv, nf=nf,
+                       vprops="property double x\nproperty float y\nproperty int z\n"
+                              "property float nx\nproperty float ny\nproperty float nz\n",
+                       fprops="property list uchar int vertex_indices\nproperty uchar c\n")
+    body = b"".join(struct.pack(order + "dfifff", *r[:2], int(r[2] * 10), *r[3:])
+                    for r in rng.normal(size=(nv, 6)))
+    body += b"".join(struct.pack(order + "B5iB", m, *rng.integers(0, nv, m), 1) for _ in range(nf))
+    path = write(tmp_path, "r.ply", head.encode() + body)
+    data = path.read_bytes()
+    header = ply.read_header(data, path)
+    counts, starts, table, nv_, nf_, normals = ply._tables(header, path)
+    fast = ply._binary_records(data, header, table, starts, nv_)
+    err = np.zeros(7, np.int64)
+    slow = K.parse_binary(np.frombuffer(data, np.uint8), header.body, counts, starts, table,
+                          nv_, nf_, normals, order == ">", err)
+    assert fast is not None and err[0] == 0
+    for a, b in zip(fast, slow):
+        np.testing.assert_array_equal(a, b)
+    assert read_ply(path).n_triangles == 3 * nf
+
+
+def test_binary_lists_of_different_lengths(tmp_path):
+    head = HEAD.format(fmt="binary_little_endian", nv=5, nf=2,
+                       vprops="property float x\nproperty float y\nproperty float z\n",
+                       fprops="property list uchar int vertex_indices\n")
+    body = b"".join(struct.pack("<3f", *v) for v in
+                    [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (2, 0, 0)])
+    body += struct.pack("<B4i", 4, 0, 1, 2, 3) + struct.pack("<B3i", 3, 1, 4, 2)
+    mesh = read_ply(write(tmp_path, "mixed.ply", head.encode() + body))
+    assert mesh.faces.tolist() == [[0, 1, 2], [0, 2, 3], [1, 4, 2]]
+    assert mesh.polygon.tolist() == [0, 0, 1]

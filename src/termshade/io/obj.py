@@ -24,7 +24,7 @@ import numpy as np
 
 from termshade.errors import MeshError
 from termshade.io import _objparse as K
-from termshade.io._triangulate import triangulate
+from termshade.io._triangulate import split_polygons
 from termshade.io.mtl import read_mtl
 from termshade.mesh import Material, Mesh
 
@@ -231,7 +231,7 @@ def read_obj(path: str | os.PathLike[str]) -> Mesh:
         raise MeshError(_error_message(err, data), path, _line_of(data, int(err[2])))
     if nf == 0:
         raise MeshError("no faces", path)
-    faces, polygon, edges, fn = triangulate(vertices, face_start, cv, cn)
+    faces, polygon, edges, fn = split_polygons(vertices, face_start, cv, cn)
     warnings: list[str] = []
     materials, index = _load_materials(path, data, lib_span, warnings)
     poly_mat = _polygon_materials(path, data, nf, use_face, use_span, index, warnings)

@@ -23,7 +23,7 @@ import numpy as np
 from termshade.errors import MeshError
 from termshade.io import _plyparse as K
 from termshade.io._objparse import POW10
-from termshade.io._triangulate import triangulate
+from termshade.io._triangulate import split_polygons
 from termshade.io.obj import read_bytes
 from termshade.mesh import Mesh
 
@@ -230,6 +230,69 @@ def _error(err: np.ndarray, data: bytes, header: Header, path: Path) -> MeshErro
     return MeshError(f"ply: {what}", path, line)
 
 
+_NUMPY_TYPES = {K.T_INT8: "i1", K.T_UINT8: "u1", K.T_INT16: "i2", K.T_UINT16: "u2",
+                K.T_INT32: "i4", K.T_UINT32: "u4", K.T_FLOAT32: "f4", K.T_FLOAT64: "f8"}
+
+
+def _binary_records(data: bytes, header: Header, table: np.ndarray, starts: np.ndarray, nv: int
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+    """The binary body read as numpy records, when every list of an element has the
+    length of its first item's (the usual case: all triangles). None when it has not,
+    or when anything is wrong (the kernel then finds and reports it).
+
+    Returns the results of :func:`~termshade.io._plyparse.parse_binary`.
+    """
+    order = "<" if header.format == "binary_little_endian" else ">"
+    offset, n = header.body, len(data)
+    vertices = normals = face_start = cv = None
+    for e, element in enumerate(header.elements):
+        rows = table[starts[e]:starts[e + 1]]
+        fields = []
+        for k, (is_list, vtype, ctype, _) in enumerate(rows):
+            if not is_list:
+                fields.append((f"p{k}", order + _NUMPY_TYPES[vtype]))
+                continue
+            at = offset + sum(np.dtype(t).itemsize for _, t in fields)  # first item's count
+            size = int(K.SIZES[ctype])
+            if element.count == 0 or at + size > n:
+                return None
+            m = int(np.frombuffer(data, order + _NUMPY_TYPES[ctype], 1, at)[0])
+            if m < 0 or m > n:
+                return None
+            fields += [(f"n{k}", order + _NUMPY_TYPES[ctype]),
+                       (f"p{k}", order + _NUMPY_TYPES[vtype], (m,))]
+        dtype = np.dtype(fields)
+        if offset + dtype.itemsize * element.count > n:
+            return None
+        rec = np.frombuffer(data, dtype, element.count, offset)
+        offset += dtype.itemsize * element.count
+        for k, (is_list, _, _, target) in enumerate(rows):
+            if is_list and (rec[f"n{k}"] != rec[f"n{k}"][:1]).any():
+                return None
+            if target in (K.X, K.Y, K.Z):
+                vertices = np.empty((nv, 3)) if vertices is None else vertices
+                vertices[:, target] = rec[f"p{k}"]
+            elif target in (K.NX, K.NY, K.NZ):
+                normals = np.empty((nv, 3)) if normals is None else normals
+                normals[:, target - K.NX] = rec[f"p{k}"]
+            elif target == K.CORNERS:
+                corners = rec[f"p{k}"]
+                m = corners.shape[1]
+                if m < 3 or np.issubdtype(corners.dtype, np.floating):
+                    return None
+                cv = corners.astype(np.int64).reshape(-1)
+                face_start = np.arange(element.count + 1, dtype=np.int64) * m
+    if vertices is None or not np.isfinite(vertices).all():
+        return None
+    if cv is not None and cv.size and (int(cv.min()) < 0 or int(cv.max()) >= nv):
+        return None
+    if normals is None:
+        normals = np.zeros((0, 3))
+    if cv is None:
+        cv, face_start = np.zeros(0, np.int64), np.zeros(1, np.int64)
+    return vertices, normals, face_start, cv
+
+
 def read_ply(path: str | os.PathLike[str]) -> Mesh:
     """Read a PLY file.
 
@@ -261,12 +324,16 @@ def read_ply(path: str | os.PathLike[str]) -> Mesh:
         vertices, normals, face_start, cv = K.parse_ascii(
             buf, header.body, counts, starts, table, POW10, nv, nf, has_normals, err)
     else:
-        vertices, normals, face_start, cv = K.parse_binary(
-            buf, header.body, counts, starts, table, nv, nf, has_normals,
-            header.format == "binary_big_endian", err)
+        fast = _binary_records(data, header, table, starts, nv)
+        if fast is not None:
+            vertices, normals, face_start, cv = fast
+        else:  # lists of varying length, or something to report: the kernel says where
+            vertices, normals, face_start, cv = K.parse_binary(
+                buf, header.body, counts, starts, table, nv, nf, has_normals,
+                header.format == "binary_big_endian", err)
     if err[0]:
         raise _error(err, data, header, path)
-    faces, polygon, edges, fn = triangulate(vertices, face_start, cv, cv)
+    faces, polygon, edges, fn = split_polygons(vertices, face_start, cv, cv)
     return Mesh(vertices=vertices, faces=faces, polygon=polygon, edges=edges,
                 normals=normals if has_normals else None,
                 face_normals=fn if has_normals else None,
