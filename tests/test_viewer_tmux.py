@@ -126,7 +126,9 @@ def start_viewer(args: str, env: str = "") -> Tmux:
 def viewer():
     t = start_viewer("view teapot")
     try:
-        t.wait(lambda: "fps" in status(t) and block_count(t) > 200, "the model", STARTUP)
+        # "-- fps" until the meter has frames to measure: wait for a number
+        t.wait(lambda: re.search(r"\d\.\d fps", status(t)) and block_count(t) > 200,
+               "the model", STARTUP)
         yield t
     finally:
         t.kill()
