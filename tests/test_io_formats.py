@@ -45,6 +45,9 @@ EXPECTED = {
     "ply_big_endian_truncated.ply": " ply: data ends inside element face, item 1 of 1",
     "ply_binary_inf.ply": " ply: element vertex, item 2 of 3: coordinate is not finite",
     "ply_float_count.ply": "8: ply: list count type float is not an integer type",
+    "ply_float_indices.ply": "8: ply: vertex_indices must be a list of integers",
+    "ply_count_too_large.ply": "3: ply: element vertex: count '99999999999999999999' is too "
+                               "large",
     "ply_huge_list.ply": "13: ply: data ends inside element face, item 1 of 1",
     "ply_index_range.ply": "13: ply: face: vertex index 7 out of range (3 vertices)",
     "ply_nan.ply": "12: ply: vertex: coordinate 'nan' is not finite",

@@ -139,3 +139,52 @@ def test_binary_lists_of_different_lengths(tmp_path):
     mesh = read_ply(write(tmp_path, "mixed.ply", head.encode() + body))
     assert mesh.faces.tolist() == [[0, 1, 2], [0, 2, 3], [1, 4, 2]]
     assert mesh.polygon.tolist() == [0, 0, 1]
+
+
+def test_two_list_properties_in_binary_faces(tmp_path):
+    # MeshLab writes texture coordinates as a second list of each face
+    head = HEAD.format(fmt="binary_little_endian", nv=3, nf=1,
+                       vprops="property float x\nproperty float y\nproperty float z\n",
+                       fprops="property list uchar int vertex_indices\n"
+                              "property list uchar float texcoord\n")
+    body = b"".join(struct.pack("<3f", *v) for v in [(0, 0, 0), (1, 0, 0), (0, 1, 0)])
+    body += struct.pack("<B3iB6f", 3, 0, 1, 2, 6, 0, 0, 1, 0, 0, 1)
+    assert read_ply(write(tmp_path, "uv.ply", head.encode() + body)).faces.tolist() == [[0, 1, 2]]
+
+
+@pytest.mark.parametrize("fmt", ["ascii", "binary_little_endian"])
+def test_element_without_properties_takes_no_time_whatever_its_count(tmp_path, fmt):
+    head = ("ply\nformat " + fmt + " 1.0\ncomment une tête, see end_header below\n"
+            "element pad 1000000000000000000\nelement vertex 3\nproperty float x\n"
+            "property float y\nproperty float z\nelement face 1\n"
+            "property list uchar int vertex_indices\nend_header\n")
+    if fmt == "ascii":
+        body = b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"
+    else:
+        body = b"".join(struct.pack("<3f", *v) for v in [(0, 0, 0), (1, 0, 0), (0, 1, 0)])
+        body += struct.pack("<B3i", 3, 0, 1, 2)
+    mesh = read_ply(write(tmp_path, "pad.ply", head.encode() + body))
+    assert mesh.faces.tolist() == [[0, 1, 2]]
+
+
+@pytest.mark.parametrize("lists", ["equal", "mixed"])
+def test_non_finite_normals_are_dropped_with_a_warning(tmp_path, lists):
+    vprops = ("property float x\nproperty float y\nproperty float z\nproperty float nx\n"
+              "property float ny\nproperty float nz\n")
+    fprops = "property list uchar int vertex_indices\n"
+    rows = [(0, 0, 0, 0, 0, 1), (1, 0, 0, 0, float("nan"), 1), (0, 1, 0, 0, 0, 1),
+            (1, 1, 0, 0, 0, 1)]
+    faces = [[0, 1, 2], [1, 3, 2]] if lists == "equal" else [[0, 1, 3, 2]]
+    head = HEAD.format(fmt="binary_little_endian", nv=4, nf=len(faces), vprops=vprops,
+                       fprops=fprops)
+    body = b"".join(struct.pack("<6f", *r) for r in rows)
+    body += b"".join(struct.pack(f"<B{len(f)}i", len(f), *f) for f in faces)
+    binary = read_ply(write(tmp_path, "b.ply", head.encode() + body))
+    text = HEAD.format(fmt="ascii", nv=4, nf=len(faces), vprops=vprops, fprops=fprops)
+    text += "".join(" ".join(str(x) for x in r) + "\n" for r in rows)
+    text += "".join(" ".join(str(x) for x in [len(f), *f]) + "\n" for f in faces)
+    ascii_ = read_ply(write(tmp_path, "a.ply", text))
+    for mesh in (binary, ascii_):
+        assert mesh.normals is None and mesh.face_normals is None
+        assert len(mesh.warnings) == 1 and "vertex 1 has a normal that is not finite" in \
+            mesh.warnings[0]

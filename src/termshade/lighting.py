@@ -25,6 +25,7 @@ from numba import njit
 
 SPEC_NONE, SPEC_PHONG, SPEC_BLINN = 0, 1, 2
 LIGHT_POINT, LIGHT_DIRECTIONAL = 0, 1
+LIGHT_NONE = -1  # the placeholder row of a scene without lights
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,8 +75,8 @@ class LightArrays:
         table = np.column_stack([np.asarray(self.kind, np.float64).reshape(-1, 1),
                                  np.asarray(self.vec, np.float64).reshape(-1, 3),
                                  np.asarray(self.color, np.float64).reshape(-1, 3)])
-        if len(table) == 0:  # no lights: one that adds nothing (q = 0, so q.n <= 0)
-            table = np.array([[LIGHT_DIRECTIONAL, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]])
+        if len(table) == 0:  # no lights: a row that adds nothing
+            table = np.array([[LIGHT_NONE, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]])
         return table
 
 
@@ -190,7 +191,7 @@ def add_light(t, px, py, pz, nx, ny, nz, vx, vy, vz, kind, lx, ly, lz, c0, c1, c
         Unit vector towards the viewer (:func:`toward_viewer`).
     kind, lx, ly, lz, c0, c1, c2 : float
         One row of :attr:`LightArrays.table`: LIGHT_POINT and its position, or
-        LIGHT_DIRECTIONAL and the unit q; I_Q per channel.
+        LIGHT_DIRECTIONAL and the unit q; I_Q per channel. LIGHT_NONE adds nothing.
     r0, r1, r2, rho_s, f : float
         k * c per channel, rho_s and the exponent.
     diffuse : bool
@@ -202,6 +203,8 @@ def add_light(t, px, py, pz, nx, ny, nz, vx, vy, vz, kind, lx, ly, lz, c0, c1, c
     tuple of 9 float
         Unclamped.
     """
+    if kind == LIGHT_NONE:
+        return t
     if kind == LIGHT_POINT:
         qx, qy, qz = _unit(lx - px, ly - py, lz - pz)
     else:

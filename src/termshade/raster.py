@@ -321,42 +321,36 @@ def _edge(ax, ay, bx, by, px, py):
     return dx * (py - ay) - dy * (px - ax), bias, dx, dy
 
 
-@njit(cache=True)
-def _draw_segment(x0, y0, da, x1, y1, db, perspective, far, face, face_buf, depth_buf):
-    """DDA line between two screen points (pixels) with eye depths da, db > 0."""
-    height, width = face_buf.shape
+@njit(cache=True, inline="always")
+def _segment_span(x0, y0, x1, y1, width, height):
+    """Liang-Barsky: the part (t0, t1) of the segment a -> b inside the image
+    rectangle [0, width) x [0, height) in pixels; t0 > t1 when none is."""
     t0, t1 = 0.0, 1.0
+    if 0.0 <= x0 < width and 0.0 <= x1 < width and 0.0 <= y0 < height and 0.0 <= y1 < height:
+        return t0, t1
     ddx, ddy = x1 - x0, y1 - y0
-    inside = (0.0 <= x0 < width and 0.0 <= x1 < width and 0.0 <= y0 < height
-              and 0.0 <= y1 < height)
-    if not inside:  # Liang-Barsky against the image rectangle, t along a -> b
-        for p, q in ((-ddx, x0), (ddx, width - x0), (-ddy, y0), (ddy, height - y0)):
-            if p == 0.0:
-                if q < 0.0:
-                    return
+    for p, q in ((-ddx, x0), (ddx, width - x0), (-ddy, y0), (ddy, height - y0)):
+        if p == 0.0:
+            if q < 0.0:
+                return 1.0, 0.0
+        else:
+            t = q / p
+            if p < 0.0:
+                t0 = max(t0, t)
             else:
-                t = q / p
-                if p < 0.0:
-                    t0 = max(t0, t)
-                else:
-                    t1 = min(t1, t)
-        if t0 > t1:
-            return
-    steps = int(max(abs(ddx), abs(ddy)) * (t1 - t0)) + 1
-    ida, idb = 1.0 / da, 1.0 / db
-    dt = (t1 - t0) / steps
-    for s in range(steps + 1):
-        t = t0 + dt * s
-        i = int(math.floor(x0 + t * ddx))
-        j = int(math.floor(y0 + t * ddy))
-        if i < 0 or j < 0 or i >= width or j >= height:
-            continue
-        # 1/depth is linear in screen space under perspective
-        depth = np.float32(1.0 / ((1.0 - t) * ida + t * idb) if perspective
-                           else (1.0 - t) * da + t * db)
-        if depth <= far and depth < depth_buf[j, i]:
-            depth_buf[j, i] = depth
-            face_buf[j, i] = face
+                t1 = min(t1, t)
+    return t0, t1
+
+
+@njit(cache=True, inline="always")
+def _is_back_scalar(ax, ay, az, bx, by, bz, cx, cy, cz, perspective):
+    """:func:`_is_back` on three view-space points given as numbers."""
+    ux, uy, uz = bx - ax, by - ay, bz - az
+    vx, vy, vz = cx - ax, cy - ay, cz - az
+    nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+    if perspective:
+        return -(ax * nx + ay * ny + az * nz) <= 0.0
+    return nz <= 0.0
 
 
 @njit(cache=True, inline="always")
@@ -393,31 +387,55 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
                                                       perspective, sx, sy, width, height)
         else:
             scr[i, 2] = -1.0   # behind the near plane: clip the segment in view space
+    # One function on purpose, like rasterize: array arguments of a helper cost a
+    # reference count per call, per edge here.
     for f in range(triangles.shape[0]):
         bits = edges[f]
         if bits == 0:
             continue
-        if front_only and _is_back(view, triangles[f, 0], triangles[f, 1], triangles[f, 2],
-                                   perspective):
-            continue
+        if front_only:
+            i0, i1, i2 = triangles[f, 0], triangles[f, 1], triangles[f, 2]
+            if _is_back_scalar(view[i0, 0], view[i0, 1], view[i0, 2], view[i1, 0], view[i1, 1],
+                               view[i1, 2], view[i2, 0], view[i2, 1], view[i2, 2], perspective):
+                continue
         for k in range(3):
             if not (bits >> k) & 1:
                 continue
             u, w = triangles[f, k], triangles[f, (k + 1) % 3]
             if scr[u, 2] > 0.0 and scr[w, 2] > 0.0:
-                _draw_segment(scr[u, 0], scr[u, 1], scr[u, 2], scr[w, 0], scr[w, 1], scr[w, 2],
-                              perspective, far, f, face_buf, depth_buf)
+                x0, y0, da, x1, y1, db = scr[u, 0], scr[u, 1], scr[u, 2], scr[w, 0], scr[w, 1], \
+                    scr[w, 2]
+            else:
+                ax, ay, az = view[u, 0], view[u, 1], view[u, 2]
+                bx, by, bz = view[w, 0], view[w, 1], view[w, 2]
+                ea, eb = -az - near, -bz - near
+                if ea < 0.0 and eb < 0.0:
+                    continue
+                if ea < 0.0:
+                    t = eb / (eb - ea)
+                    ax, ay, az = bx + t * (ax - bx), by + t * (ay - by), -near
+                elif eb < 0.0:  # exactly on the plane (the interpolation can cancel)
+                    t = ea / (ea - eb)
+                    bx, by, bz = ax + t * (bx - ax), ay + t * (by - ay), -near
+                x0, y0, da = _screen(ax, ay, az, perspective, sx, sy, width, height)
+                x1, y1, db = _screen(bx, by, bz, perspective, sx, sy, width, height)
+            # DDA between the two screen points (pixels), eye depths da, db > 0
+            t0, t1 = _segment_span(x0, y0, x1, y1, width, height)
+            if t0 > t1:
                 continue
-            a, b = view[u].copy(), view[w].copy()
-            da, db = -a[2] - near, -b[2] - near
-            if da < 0.0 and db < 0.0:
-                continue
-            if da < 0.0:
-                a = b + (db / (db - da)) * (a - b)
-                a[2] = -near   # exactly on the plane (the interpolation can cancel)
-            elif db < 0.0:
-                b = a + (da / (da - db)) * (b - a)
-                b[2] = -near
-            x0, y0, d0 = _screen(a[0], a[1], a[2], perspective, sx, sy, width, height)
-            x1, y1, d1 = _screen(b[0], b[1], b[2], perspective, sx, sy, width, height)
-            _draw_segment(x0, y0, d0, x1, y1, d1, perspective, far, f, face_buf, depth_buf)
+            ddx, ddy = x1 - x0, y1 - y0
+            steps = int(max(abs(ddx), abs(ddy)) * (t1 - t0)) + 1
+            ida, idb = 1.0 / da, 1.0 / db
+            dt = (t1 - t0) / steps
+            for st in range(steps + 1):
+                t = t0 + dt * st
+                i = int(math.floor(x0 + t * ddx))
+                j = int(math.floor(y0 + t * ddy))
+                if i < 0 or j < 0 or i >= width or j >= height:
+                    continue
+                # 1/depth is linear in screen space under perspective
+                depth = np.float32(1.0 / ((1.0 - t) * ida + t * idb) if perspective
+                                   else (1.0 - t) * da + t * db)
+                if depth <= far and depth < depth_buf[j, i]:
+                    depth_buf[j, i] = depth
+                    face_buf[j, i] = f

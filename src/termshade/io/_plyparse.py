@@ -117,6 +117,8 @@ def parse_ascii(buf, start, counts, prop_start, props, pow10, nv, nf, has_normal
     k = 0
     i = start
     for e in range(counts.shape[0]):
+        if prop_start[e] == prop_start[e + 1]:
+            continue  # no properties: its items take no bytes (any count is harmless)
         for item in range(counts[e]):
             for p in range(prop_start[e], prop_start[e + 1]):
                 target = props[p, TARGET]
@@ -126,13 +128,13 @@ def parse_ascii(buf, start, counts, prop_start, props, pow10, nv, nf, has_normal
                     return vertices, normals, face_start, cv[:k]
                 if props[p, IS_LIST] == 0:
                     value, end, status = parse_float(buf, i, n, pow10)
-                    if status == E_BAD_NUMBER or (status != 0 and target != DROP):
+                    if status == E_BAD_NUMBER or (status != 0 and target >= X and target <= Z):
                         _set_err(err, status, i, end, e, item, 0)
                         return vertices, normals, face_start, cv[:k]
                     if target >= X and target <= Z:
                         vertices[item, target] = value
-                    elif target >= NX and target <= NZ:
-                        normals[item, target - NX] = value
+                    elif target >= NX and target <= NZ:  # a bad normal: the caller drops them
+                        normals[item, target - NX] = value if status == 0 else np.nan
                     i = end
                     continue
                 m, end, ok = _parse_int(buf, i, n)
@@ -189,6 +191,8 @@ def parse_binary(buf, start, counts, prop_start, props, nv, nf, has_normals, big
     k = 0
     i = start
     for e in range(counts.shape[0]):
+        if prop_start[e] == prop_start[e + 1]:
+            continue  # no properties: its items take no bytes (any count is harmless)
         for item in range(counts[e]):
             for p in range(prop_start[e], prop_start[e + 1]):
                 target = props[p, TARGET]
@@ -207,7 +211,7 @@ def parse_binary(buf, start, counts, prop_start, props, nv, nf, has_normals, big
                             value = as_f64[0]
                         else:
                             value = np.float64(_int_of(scratch, size, SIGNED[t]))
-                        if not np.isfinite(value):
+                        if target <= Z and not np.isfinite(value):
                             _set_err(err, E_NOT_FINITE, i, i + size, e, item, 0)
                             return vertices, normals, face_start, cv[:k]
                         if target <= Z:

@@ -15,6 +15,7 @@ in a binary body, the element and item.
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -40,6 +41,10 @@ ASCII_VALUE_BYTES = 2
 _VERTEX_TARGETS = {"x": K.X, "y": K.Y, "z": K.Z, "nx": K.NX, "ny": K.NY, "nz": K.NZ}
 _CORNER_LISTS = ("vertex_indices", "vertex_index")
 _QUOTE = 40
+#: The line that ends the header: the word alone (a comment may contain it).
+_END_HEADER = re.compile(rb"^end_header[ \t\r]*(?=\n|$)", re.M)
+#: Largest element count accepted (counts are int64 in the kernels).
+MAX_COUNT = 1 << 62
 
 
 @dataclass(frozen=True)
@@ -80,16 +85,13 @@ def _quote(text: str) -> str:
 def read_header(data: bytes, path: Path) -> Header:
     """Parse and check the header, including every count against the body's size
     (before anything of that size is allocated)."""
-    end = data.find(b"end_header")
-    if end < 0:
+    found = _END_HEADER.search(data)
+    if found is None:
         raise MeshError("ply: no end_header line", path)
-    nl = data.find(b"\n", end)
-    body = len(data) if nl < 0 else nl + 1
-    try:
-        text = data[:end].decode("ascii")
-    except UnicodeDecodeError:
-        raise MeshError("ply: header is not ASCII text", path) from None
-    lines = text.split("\n")
+    end = found.start()
+    body = found.end() + 1 if found.end() < len(data) else len(data)
+    # comments may be in any encoding; a keyword that is not ASCII is an unknown line
+    lines = data[:end].decode("utf-8", "replace").split("\n")
     if lines[0].strip().lower() != "ply":
         raise MeshError("ply: first line is not 'ply'", path, 1)
     fmt = lines[1].split() if len(lines) > 1 else []
@@ -125,6 +127,9 @@ def _element(words: list[str], raw: str, path: Path, lineno: int) -> Element:
     if count < 0:
         raise MeshError(f"ply: element {words[1]}: count {_quote(words[2])} is not a "
                         f"non-negative integer", path, lineno)
+    if count > MAX_COUNT:
+        raise MeshError(f"ply: element {words[1]}: count {_quote(words[2])} is too large",
+                        path, lineno)
     return Element(words[1], count, lineno, ())
 
 
@@ -176,6 +181,9 @@ def _tables(header: Header, path: Path) -> tuple[np.ndarray, np.ndarray, np.ndar
         if corner_list is None:
             raise MeshError("ply: element face has no list property vertex_indices",
                             path, face.line)
+        if corner_list.type >= K.T_FLOAT32:
+            raise MeshError(f"ply: {corner_list.name} must be a list of integers",
+                            path, corner_list.line)
     rows, starts = [], [0]
     for e in header.elements:
         seen: set[str] = set()
@@ -247,12 +255,14 @@ def _binary_records(data: bytes, header: Header, table: np.ndarray, starts: np.n
     vertices = normals = face_start = cv = None
     for e, element in enumerate(header.elements):
         rows = table[starts[e]:starts[e + 1]]
+        if not len(rows):
+            continue  # no properties: no bytes
         fields = []
         for k, (is_list, vtype, ctype, _) in enumerate(rows):
             if not is_list:
                 fields.append((f"p{k}", order + _NUMPY_TYPES[vtype]))
                 continue
-            at = offset + sum(np.dtype(t).itemsize for _, t in fields)  # first item's count
+            at = offset + np.dtype(fields).itemsize  # the first item's count
             size = int(K.SIZES[ctype])
             if element.count == 0 or at + size > n:
                 return None
@@ -301,7 +311,8 @@ def read_ply(path: str | os.PathLike[str]) -> Mesh:
     Mesh
         ``vertices`` (V, 3) float64 in file order; ``faces`` (F, 3) int64 with
         ``polygon`` (F,) and ``edges`` (F,) as for OBJ polygons; ``normals``
-        (V, 3) and ``face_normals = faces`` when the vertices have nx, ny, nz.
+        (V, 3) and ``face_normals = faces`` when the vertices have nx, ny, nz
+        (all finite; else they are dropped with a ``warnings`` entry).
 
     Raises
     ------
@@ -334,7 +345,14 @@ def read_ply(path: str | os.PathLike[str]) -> Mesh:
     if err[0]:
         raise _error(err, data, header, path)
     faces, polygon, edges, fn = split_polygons(vertices, face_start, cv, cv)
+    warnings = []
+    if has_normals and not np.isfinite(normals).all():
+        bad = int(np.flatnonzero(~np.isfinite(normals).all(axis=1))[0])
+        warnings.append(f"{path}: ply: vertex {bad} has a normal that is not finite; the "
+                        f"file's normals are ignored")
+        has_normals = False
     return Mesh(vertices=vertices, faces=faces, polygon=polygon, edges=edges,
                 normals=normals if has_normals else None,
                 face_normals=fn if has_normals else None,
-                face_material=np.full(len(faces), -1, np.int32), name=path.name)
+                face_material=np.full(len(faces), -1, np.int32), name=path.name,
+                warnings=tuple(warnings))
