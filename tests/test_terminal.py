@@ -48,10 +48,12 @@ class Pty:
         with self._lock:
             return bytes(self.output)
 
-    def wait_for(self, needle: bytes, timeout: float = 5.0) -> bool:
+    def wait_for(self, needle: bytes, timeout: float = 5.0, count: int = 1) -> bool:
+        """True once ``needle`` has arrived ``count`` times (the reader thread is
+        asynchronous: a part of the output may still be on its way)."""
         end = time.monotonic() + timeout
         while time.monotonic() < end:
-            if needle in self.text():
+            if self.text().count(needle) >= count:
                 return True
             time.sleep(0.01)
         return False
@@ -155,7 +157,7 @@ def test_suspend_leaves_and_reenters(pty):
         term.suspend(stop)
         assert states == [(termios.ECHO, False)]          # normal mode while stopped
         assert term.active and not termios.tcgetattr(pty.slave)[3] & termios.ECHO
-    out = pty.text() if pty.wait_for(LEAVE_SEQUENCE) else b""
+    out = pty.text() if pty.wait_for(LEAVE_SEQUENCE, count=2) else b""
     assert out.count(ENTER_SEQUENCE) == 2 and out.count(LEAVE_SEQUENCE) == 2
 
 
