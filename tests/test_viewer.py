@@ -226,6 +226,18 @@ def test_status_line_names_everything(state, scene):
     assert "-- fps" in status_text(scene, state, None, animated=True)
 
 
+def test_status_line_keeps_mode_rate_and_help_when_narrow(state, scene):
+    full = status_text(scene, state, 58.7, animated=True)
+    assert len(full) > 60
+    for width in (80, 60, 40):
+        text = status_text(scene, state, 58.7, animated=True, width=width)
+        assert text.startswith("shade phong | ") and "58.7 fps" in text
+        assert text.endswith("| h: keys") and (len(text) <= width or width < 40)
+    assert status_text(scene, state, 58.7, animated=True, width=len(full)) == full
+    one_less = status_text(scene, state, 58.7, animated=True, width=len(full) - 1)
+    assert "| half |" not in one_less and "tris" in one_less     # the glyph set goes first
+
+
 # ----------------------------------------------------------------- frames
 
 

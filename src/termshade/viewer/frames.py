@@ -95,8 +95,13 @@ class FpsMeter:
         self.times.clear()
 
 
-def status_text(scene: Scene, state: ViewState, fps: float | None, animated: bool) -> str:
+def status_text(scene: Scene, state: ViewState, fps: float | None, animated: bool,
+                width: int | None = None) -> str:
     """The status line: mode, shading, specular model, light, triangles, fps.
+
+    When ``width`` is given and the line is longer, the least useful parts go
+    first (glyph set, triangle count, light position, specular model), so that
+    mode, rate and the help hint stay in an 80-column terminal.
 
     Examples
     --------
@@ -113,8 +118,13 @@ def status_text(scene: Scene, state: ViewState, fps: float | None, animated: boo
         rate = "idle"
     else:
         rate = "-- fps" if fps is None else f"{fps:.1f} fps"
-    return (f"{state.mode} {state.shading} | spec {state.specular} | {light} | "
-            f"{tris} tris | {rate} | {state.glyphs} | h: keys")
+    parts = [f"{state.mode} {state.shading}", f"spec {state.specular}", light,
+             f"{tris} tris", rate, state.glyphs, "h: keys"]
+    for drop in (5, 3, 2, 1):  # glyphs, tris, light, spec
+        if width is None or len(" | ".join(p for p in parts if p)) <= width:
+            break
+        parts[drop] = ""
+    return " | ".join(p for p in parts if p)
 
 
 def _text_cells(rows: int, cols: int) -> Cells:
@@ -223,7 +233,7 @@ def compose(scene: Scene, state: ViewState, cols: int, rows: int, display: Displ
     if explain:  # the picture left of the panel, so the explained pixel stays in view
         pic = _side_by_side(pic, cols - pic_cols)
     status = _text_cells(1, cols)
-    _put_text(status, 0, 0, status_text(scene, state, fps, animated))
+    _put_text(status, 0, 0, status_text(scene, state, fps, animated, cols))
     cells = _stack(pic, status)
     if explain:
         _explain_panel(scene, state, pic_cols, rows - 1, display, cells)
