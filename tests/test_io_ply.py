@@ -188,3 +188,46 @@ def test_non_finite_normals_are_dropped_with_a_warning(tmp_path, lists):
         assert mesh.normals is None and mesh.face_normals is None
         assert len(mesh.warnings) == 1 and "vertex 1 has a normal that is not finite" in \
             mesh.warnings[0]
+
+
+def _ply_bytes(fmt: str, verts: np.ndarray, polys: list[list[int]], extra: bool) -> bytes:
+    """PLY of double vertices and int polygons, with an extra property and element."""
+    vprops = "property double x\nproperty double y\nproperty double z\n"
+    vprops += "property uchar red\n" if extra else ""
+    head = HEAD.format(fmt=fmt, nv=len(verts), nf=len(polys), vprops=vprops,
+                       fprops="property list uchar int vertex_indices\n")
+    if extra:
+        head = head.replace("end_header\n", "element note 2\nproperty short a\nend_header\n")
+    if fmt == "ascii":
+        rows = [" ".join(repr(float(c)) for c in v) + (" 7" if extra else "") for v in verts]
+        rows += [" ".join(str(x) for x in [len(p), *p]) for p in polys]
+        rows += ["1", "-2"] if extra else []
+        return (head + "\n".join(rows) + "\n").encode()
+    e = "<" if fmt == "binary_little_endian" else ">"
+    body = b"".join(struct.pack(e + "3d", *v) + (struct.pack("B", 7) if extra else b"")
+                    for v in verts)
+    body += b"".join(struct.pack(f"{e}B{len(p)}i", len(p), *p) for p in polys)
+    body += struct.pack(e + "2h", 1, -2) if extra else b""
+    return head.encode() + body
+
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(st.integers(3, 12).flatmap(lambda nv: st.tuples(
+           st.lists(st.tuples(*[st.floats(-1e6, 1e6, allow_nan=False)] * 3),
+                    min_size=nv, max_size=nv),
+           st.lists(st.lists(st.integers(0, nv - 1), min_size=3, max_size=3), min_size=1,
+                    max_size=8))),
+       st.sampled_from(["ascii", "binary_little_endian", "binary_big_endian"]), st.booleans())
+def test_round_trip_of_triangles_in_every_format(tmp_path_factory, mesh, fmt, extra):
+    verts, tris = np.array(mesh[0], np.float64), mesh[1]
+    path = tmp_path_factory.mktemp("rt") / "m.ply"
+    path.write_bytes(_ply_bytes(fmt, verts, tris, extra))
+    got = read_ply(path)
+    if fmt == "ascii":  # decimal text: exact up to 2^53 * 10^+-22, else within one ulp
+        np.testing.assert_array_max_ulp(got.vertices, verts, maxulp=1)
+    else:
+        np.testing.assert_array_equal(got.vertices, verts)
+    np.testing.assert_array_equal(got.faces, np.array(tris, np.int64))
