@@ -86,12 +86,40 @@ def test_python_dash_m_and_version():
     (["render", "--scene", "missing.toml"], "termshade: error: missing.toml: no such file"),
     (["render", "teapot", "-o", "no/such/dir/x.png"],
      "termshade: error: no/such/dir: directory does not exist"),
+    (["render", "teapot", "--time", "inf"],
+     "termshade: error: argument --time: must be a finite number, got 'inf'"),
+    (["render", "teapot", "--time", "nan"],
+     "termshade: error: argument --time: must be a finite number, got 'nan'"),
 ])
 def test_user_errors_are_one_line_with_status_2(args, message, tmp_path):
     r = run(*args, cwd=tmp_path)
     assert r.returncode == 2
     assert r.stderr == message + "\n"
     assert "Traceback" not in r.stderr
+
+
+def test_negative_light_coordinates_need_no_equals_sign(tmp_path):
+    import numpy as np
+
+    for opt, value in (("--light", "-5,3,-0.6"), ("--light-dir", "-1,0,-1")):
+        r = run("render", "teapot", opt, value, "--size", "40x30", "-o", "a.npy", cwd=tmp_path)
+        assert r.returncode == 0, r.stderr
+        r = run("render", "teapot", f"{opt}={value}", "--size", "40x30", "-o", "b.npy",
+                cwd=tmp_path)
+        assert r.returncode == 0, r.stderr
+        np.testing.assert_array_equal(np.load(tmp_path / "a.npy"), np.load(tmp_path / "b.npy"))
+
+
+def test_tiny_light_direction_is_a_direction(tmp_path):
+    import numpy as np
+
+    r = run("render", "teapot", "--light-dir", "1e-320,0,0", "--size", "40x30", "-o", "t.npy",
+            cwd=tmp_path)
+    assert r.returncode == 0 and r.stderr == ""
+    r = run("render", "teapot", "--light-dir", "1,0,0", "--size", "40x30", "-o", "u.npy",
+            cwd=tmp_path)
+    np.testing.assert_allclose(np.load(tmp_path / "t.npy"), np.load(tmp_path / "u.npy"),
+                               rtol=1e-6)
 
 
 def test_malformed_mesh_reports_file_and_line(tmp_path):

@@ -48,7 +48,13 @@ EXPECTED = {
     "ply_float_indices.ply": "8: ply: vertex_indices must be a list of integers",
     "ply_count_too_large.ply": "3: ply: element vertex: count '99999999999999999999' is too "
                                "large",
-    "ply_huge_list.ply": "13: ply: data ends inside element face, item 1 of 1",
+    "ply_int_not_integer.ply": "11: ply: vertex: '1.5' is not an integer (the property is int)",
+    "ply_uchar_range.ply": "11: ply: vertex: 300 is out of range for uchar",
+    "ply_count_range.ply": "13: ply: face: 256 is out of range for uchar",
+    "ply_version.ply": "2: ply: format version '2.0' is not 1.0 (the only one)",
+    "ply_duplicate_property.ply": "5: ply: element vertex: property x appears twice",
+    "ply_huge_list_int.ply": "13: ply: data ends inside element face, item 1 of 1",
+    "ply_huge_list.ply": "13: ply: face: 999999999999 is out of range for uchar",
     "ply_index_range.ply": "13: ply: face: vertex index 7 out of range (3 vertices)",
     "ply_nan.ply": "12: ply: vertex: coordinate 'nan' is not finite",
     "ply_negative_index.ply": " ply: element face, item 1 of 1: vertex index -1 out of range "

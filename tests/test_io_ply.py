@@ -231,3 +231,12 @@ def test_round_trip_of_triangles_in_every_format(tmp_path_factory, mesh, fmt, ex
     else:
         np.testing.assert_array_equal(got.vertices, verts)
     np.testing.assert_array_equal(got.faces, np.array(tris, np.int64))
+
+
+def test_byte_order_mark_and_integer_coordinates_in_range(tmp_path):
+    head = HEAD.format(fmt="ascii", nv=3, nf=1,
+                       vprops="property char x\nproperty short y\nproperty uint z\n",
+                       fprops="property list uchar int vertex_indices\n")
+    data = b"\xef\xbb\xbf" + (head + "-128 -32768 4294967295\n127 32767 0\n0 1 0\n3 0 1 2\n").encode()
+    mesh = read_ply(write(tmp_path, "bom.ply", data))
+    assert mesh.vertices.tolist() == [[-128, -32768, 4294967295], [127, 32767, 0], [0, 1, 0]]

@@ -91,7 +91,17 @@ def projection(camera: Camera, width: int, height: int, pixel_aspect: float = 1.
                       float(camera.near), float(camera.far))
 
 
+def unit(v: np.ndarray) -> np.ndarray:
+    """``v / |v|``, shape (3,), also for tiny or huge v (scaled by its largest entry
+    first, so the squares neither underflow nor overflow); zero stays zero."""
+    v = np.asarray(v, np.float64)
+    big = float(np.abs(v).max())
+    if not 0.0 < big < math.inf:
+        return np.zeros(3)
+    v = v / big
+    return v / np.linalg.norm(v)
+
+
 def view_direction(camera: Camera) -> np.ndarray:
     """Unit viewing direction w (from eye to target), shape (3,)."""
-    d = np.subtract(camera.target, camera.position, dtype=np.float64)
-    return d / np.linalg.norm(d)
+    return unit(np.subtract(camera.target, camera.position, dtype=np.float64))

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import shutil
 import sys
 from dataclasses import replace
@@ -35,6 +36,16 @@ def _triple(text: str) -> tuple[float, float, float]:
     if len(values) != 3 or not all(abs(v) < float("inf") for v in values):
         raise argparse.ArgumentTypeError(f"expected X,Y,Z (three numbers), got '{text}'")
     return values  # type: ignore[return-value]
+
+
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got '{text}'") from None
+    if not abs(value) < float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got '{text}'")
+    return value
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -75,7 +86,7 @@ def _add_scene_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--crease", type=float, metavar="DEG", help="crease angle for normals")
     p.add_argument("--sides", type=int, metavar="N", help="sides of the built-in prism")
     p.add_argument("--no-cull", action="store_true", help="draw back faces in fill/shade")
-    p.add_argument("--time", type=float, default=0.0, metavar="S",
+    p.add_argument("--time", type=_finite, default=0.0, metavar="S",
                    help="animation time in seconds (orbiting lights move)")
 
 
@@ -287,8 +298,28 @@ def _print_warnings(scene: Scene) -> None:
             print(f"termshade: warning: {w}", file=sys.stderr)
 
 
+#: Options whose value is a comma list that may start with a minus sign.
+_VECTOR_OPTIONS = ("--light", "--light-dir")
+_NUMBER_LIST = re.compile(r"^-[0-9.]")
+
+
+def _join_negative_values(argv: list[str]) -> list[str]:
+    """``--light -5,3,-1`` as ``--light=-5,3,-1``: argparse takes a value starting with
+    '-' that is not a plain number for an option and refuses it."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        if argv[i] in _VECTOR_OPTIONS and i + 1 < len(argv) and _NUMBER_LIST.match(argv[i + 1]):
+            out.append(f"{argv[i]}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(argv[i])
+            i += 1
+    return out
+
+
 def run(argv: Sequence[str]) -> int:
-    argv = list(argv)
+    argv = _join_negative_values(list(argv))
     parser = build_parser()
     commands = _subcommands(parser)
     if not argv or (argv[0] not in commands and argv[0] not in ("-h", "--help", "--version")):

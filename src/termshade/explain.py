@@ -194,12 +194,12 @@ def _point_lines(ctx: _Ctx, face: int, p_obj: np.ndarray, n_obj: np.ndarray,
     out.append(f"{indent}material: k c = {vec(rho)}, rho_s = {num(ctx.rho_s[row])}, f = {num(f)};"
                f"  I_a = {vec(scene.ambient)}" + ("" if rs.ambient_on else " (ambient off)")
                + ("" if rs.diffuse_on else "; diffuse off"))
-    out.append(f"{indent}{'':28}{'R':>9}{'G':>9}{'B':>9}")
+    out.append(f"{indent}{'':28}{'R':>10}{'G':>10}{'B':>10}")
     for label, k in (("ambient   I_a k c", 0), ("diffuse   I_Q k c max(q.n,0)", 1),
                      ("specular  I_Q rho_s S", 2)):
-        out.append(f"{indent}{label:<28}" + "".join(f"{num(x):>9}" for x in t[k]))
+        out.append(f"{indent}{label:<28}" + "".join(f" {num(x):>9}" for x in t[k]))
     total = t[0] + t[1] + t[2]
-    out.append(f"{indent}{'sum':<28}" + "".join(f"{num(x):>9}" for x in total))
+    out.append(f"{indent}{'sum':<28}" + "".join(f" {num(x):>9}" for x in total))
     return out, total
 
 

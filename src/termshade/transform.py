@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from termshade.camera import unit
+from termshade.errors import SceneError
 from termshade.geometry import RenderMesh
 from termshade.scene import Light, ModelSpec
 
@@ -78,12 +80,14 @@ class ObjectSpace:
 
     def direction(self, d) -> np.ndarray:
         """World direction to a unit object-space direction, shape (3,)."""
-        v = self.rot_t @ np.asarray(d, np.float64)
-        return v / np.linalg.norm(v)
+        return unit(self.rot_t @ unit(d))  # unit first: a subnormal d loses bits
+
 
 
 def orbit_angle(light: Light, time: float) -> float:
     """Angle in radians the light has turned about the y axis at ``time`` seconds."""
+    if not math.isfinite(time):
+        raise SceneError(f"time {time}: must be a finite number of seconds")
     if not light.orbit or light.orbit_period <= 0:
         return 0.0
     return 2.0 * math.pi * (time / light.orbit_period)

@@ -18,6 +18,9 @@ from termshade.io._objparse import E_BAD_NUMBER, E_NOT_FINITE, parse_float
 T_INT8, T_UINT8, T_INT16, T_UINT16, T_INT32, T_UINT32, T_FLOAT32, T_FLOAT64 = range(8)
 SIZES = np.array([1, 1, 2, 2, 4, 4, 4, 8], np.int64)
 SIGNED = np.array([1, 0, 1, 0, 1, 0, 1, 1], np.int64)
+#: value range of the integer types (the float rows are unused)
+INT_MIN = np.array([-128, 0, -32768, 0, -2147483648, 0, 0, 0], np.int64)
+INT_MAX = np.array([127, 255, 32767, 65535, 2147483647, 4294967295, 0, 0], np.int64)
 
 # targets (column TARGET): where a value goes
 DROP, X, Y, Z, NX, NY, NZ, CORNERS = -1, 0, 1, 2, 3, 4, 5, 6
@@ -32,9 +35,11 @@ E_BAD_COUNT = 11      # a list count that is not a non-negative integer
 E_BAD_INDEX = 12      # a vertex index that is not an integer
 E_FEW_CORNERS = 13    # a face with fewer than 3 vertices (err[6]: the count)
 E_INDEX_RANGE = 14    # vertex index err[6] outside [0, V)
+E_NOT_INTEGER = 15    # a value of an integer property that is not an integer (ASCII)
+E_TYPE_RANGE = 16     # an integer err[6] outside its type's range (ASCII); err[5]: the type
 
-#: err[k] meaning: 0 code, 1 token start, 2 token end, 3 element, 4 item, 5 -, 6 value.
-ERR_FIELDS = ("code", "tok_start", "tok_end", "element", "item", "unused", "value")
+#: err[k] meaning: 0 code, 1 token start, 2 token end, 3 element, 4 item, 5 type, 6 value.
+ERR_FIELDS = ("code", "tok_start", "tok_end", "element", "item", "type", "value")
 
 
 @njit(cache=True)
@@ -127,6 +132,23 @@ def parse_ascii(buf, start, counts, prop_start, props, pow10, nv, nf, has_normal
                     _set_err(err, E_TRUNCATED, n, n, e, item, 0)
                     return vertices, normals, face_start, cv[:k]
                 if props[p, IS_LIST] == 0:
+                    t = props[p, TYPE]
+                    if target != DROP and t < T_FLOAT32:  # an integer property in use
+                        iv, end, ok = _parse_int(buf, i, n)
+                        if not ok:
+                            _set_err(err, E_NOT_INTEGER, i, end, e, item, 0)
+                            err[5] = t
+                            return vertices, normals, face_start, cv[:k]
+                        if iv < INT_MIN[t] or iv > INT_MAX[t]:
+                            _set_err(err, E_TYPE_RANGE, i, end, e, item, iv)
+                            err[5] = t
+                            return vertices, normals, face_start, cv[:k]
+                        if target <= Z:
+                            vertices[item, target] = iv
+                        else:
+                            normals[item, target - NX] = iv
+                        i = end
+                        continue
                     value, end, status = parse_float(buf, i, n, pow10)
                     if status == E_BAD_NUMBER or (status != 0 and target >= X and target <= Z):
                         _set_err(err, status, i, end, e, item, 0)
@@ -140,6 +162,10 @@ def parse_ascii(buf, start, counts, prop_start, props, pow10, nv, nf, has_normal
                 m, end, ok = _parse_int(buf, i, n)
                 if not ok or m < 0:
                     _set_err(err, E_BAD_COUNT, i, end, e, item, 0)
+                    return vertices, normals, face_start, cv[:k]
+                if m > INT_MAX[props[p, COUNT_TYPE]]:
+                    _set_err(err, E_TYPE_RANGE, i, end, e, item, m)
+                    err[5] = props[p, COUNT_TYPE]
                     return vertices, normals, face_start, cv[:k]
                 if target == CORNERS and m < 3:
                     _set_err(err, E_FEW_CORNERS, i, end, e, item, m)
@@ -159,6 +185,10 @@ def parse_ascii(buf, start, counts, prop_start, props, pow10, nv, nf, has_normal
                         v, end, ok = _parse_int(buf, i, n)
                         if not ok:
                             _set_err(err, E_BAD_INDEX, i, end, e, item, 0)
+                            return vertices, normals, face_start, cv[:k]
+                        if v < INT_MIN[props[p, TYPE]] or v > INT_MAX[props[p, TYPE]]:
+                            _set_err(err, E_TYPE_RANGE, i, end, e, item, v)
+                            err[5] = props[p, TYPE]
                             return vertices, normals, face_start, cv[:k]
                         if v < 0 or v >= nv:
                             _set_err(err, E_INDEX_RANGE, i, end, e, item, v)

@@ -35,6 +35,9 @@ TYPES = {
     "int": K.T_INT32, "int32": K.T_INT32, "uint": K.T_UINT32, "uint32": K.T_UINT32,
     "float": K.T_FLOAT32, "float32": K.T_FLOAT32, "double": K.T_FLOAT64, "float64": K.T_FLOAT64,
 }
+_TYPE_NAMES = {K.T_INT8: "char", K.T_UINT8: "uchar", K.T_INT16: "short", K.T_UINT16: "ushort",
+               K.T_INT32: "int", K.T_UINT32: "uint", K.T_FLOAT32: "float",
+               K.T_FLOAT64: "double"}
 FORMATS = ("ascii", "binary_little_endian", "binary_big_endian")
 #: An ASCII value needs at least a digit and a separator.
 ASCII_VALUE_BYTES = 2
@@ -92,12 +95,15 @@ def read_header(data: bytes, path: Path) -> Header:
     body = found.end() + 1 if found.end() < len(data) else len(data)
     # comments may be in any encoding; a keyword that is not ASCII is an unknown line
     lines = data[:end].decode("utf-8", "replace").split("\n")
-    if lines[0].strip().lower() != "ply":
+    if lines[0].strip().lstrip("\ufeff").lower() != "ply":  # a byte order mark is allowed
         raise MeshError("ply: first line is not 'ply'", path, 1)
     fmt = lines[1].split() if len(lines) > 1 else []
-    if len(fmt) < 2 or fmt[0] != "format" or fmt[1] not in FORMATS:
+    if len(fmt) != 3 or fmt[0] != "format" or fmt[1] not in FORMATS:
         raise MeshError(f"ply: expected 'format ascii|binary_little_endian|binary_big_endian "
                         f"1.0', got {_quote(lines[1] if len(lines) > 1 else '')}", path, 2)
+    if fmt[2] not in ("1.0", "1"):
+        raise MeshError(f"ply: format version {_quote(fmt[2])} is not 1.0 (the only one)",
+                        path, 2)
     elements: list[tuple[Element, list[Property]]] = []
     for lineno, raw in enumerate(lines[2:], start=3):
         words = raw.split()
@@ -108,7 +114,11 @@ def read_header(data: bytes, path: Path) -> Header:
         elif words[0] == "property":
             if not elements:
                 raise MeshError("ply: property before any element", path, lineno)
-            elements[-1][1].append(_property(words, raw, path, lineno))
+            prop = _property(words, raw, path, lineno)
+            if any(q.name == prop.name for q in elements[-1][1]):
+                raise MeshError(f"ply: element {elements[-1][0].name}: property {prop.name} "
+                                f"appears twice", path, lineno)
+            elements[-1][1].append(prop)
         else:
             raise MeshError(f"ply: unknown header line {_quote(raw)}", path, lineno)
     header = Header(fmt[1], tuple(Element(e.name, e.count, e.line, tuple(ps))
@@ -230,6 +240,10 @@ def _error(err: np.ndarray, data: bytes, header: Header, path: Path) -> MeshErro
         what = f"{where}: vertex index '{token}' is not an integer"
     elif code == K.E_FEW_CORNERS:
         what = f"{where}: a face of {value} vertices (at least 3 needed)"
+    elif code == K.E_NOT_INTEGER:
+        what = f"{where}: '{token}' is not an integer (the property is {_TYPE_NAMES[int(err[5])]})"
+    elif code == K.E_TYPE_RANGE:
+        what = f"{where}: {value} is out of range for {_TYPE_NAMES[int(err[5])]}"
     elif code == K.E_INDEX_RANGE:
         n = header.elements[[x.name for x in header.elements].index("vertex")].count
         what = f"{where}: vertex index {value} out of range ({n} vertices)"
