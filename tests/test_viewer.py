@@ -224,6 +224,12 @@ def test_status_line_names_everything(state, scene):
     assert "idle" in status_text(scene, handle_key(state, "l"), None, animated=False)
     assert "stopped" in status_text(scene, handle_key(state, "l"), None, animated=False)
     assert "-- fps" in status_text(scene, state, None, animated=True)
+    assert "terms" not in status_text(scene, state, 60.0, animated=True)
+    no_ambient = handle_key(state, "a")
+    assert "| terms diffuse+specular |" in status_text(scene, no_ambient, 60.0, animated=True)
+    dark = handle_key(handle_key(no_ambient, "d"), "e")
+    assert "| terms none |" in status_text(scene, dark, 60.0, animated=True)
+    assert "| show normals |" in status_text(scene, handle_key(state, "o"), 60.0, animated=True)
 
 
 def test_status_line_keeps_mode_rate_and_help_when_narrow(state, scene):

@@ -97,7 +97,8 @@ class FpsMeter:
 
 def status_text(scene: Scene, state: ViewState, fps: float | None, animated: bool,
                 width: int | None = None) -> str:
-    """The status line: mode, shading, specular model, light, triangles, fps.
+    """The status line: mode, shading, specular model, light, triangles, fps, and
+    the terms switched off (a/d/e) and the overlay shown (o), when there are.
 
     When ``width`` is given and the line is longer, the least useful parts go
     first (glyph set, triangle count, light position, specular model), so that
@@ -118,8 +119,12 @@ def status_text(scene: Scene, state: ViewState, fps: float | None, animated: boo
         rate = "idle"
     else:
         rate = "-- fps" if fps is None else f"{fps:.1f} fps"
+    on = [name for name, flag in (("ambient", state.ambient_on), ("diffuse", state.diffuse_on),
+                                  ("specular", state.specular_on)) if flag]
+    terms = "" if len(on) == 3 else "terms " + ("+".join(on) if on else "none")
+    show = f"show {state.show}" if state.show else ""
     parts = [f"{state.mode} {state.shading}", f"spec {state.specular}", light,
-             f"{tris} tris", rate, state.glyphs, "h: keys"]
+             f"{tris} tris", rate, state.glyphs, terms, show, "h: keys"]
     for drop in (5, 3, 2, 1):  # glyphs, tris, light, spec
         if width is None or len(" | ".join(p for p in parts if p)) <= width:
             break
