@@ -454,3 +454,16 @@ def test_stall_does_not_make_the_light_jump(state, scene):
     v.frame((40, 12), 0.0)
     v.frame((40, 12), 10.0)
     assert v.state.light_time <= 0.25
+
+
+def test_explain_panel_wraps_and_keeps_the_result_at_the_end():
+    from termshade.viewer.frames import panel_lines
+
+    text = "\n".join([f"line {i} " + "x" * 50 for i in range(30)] + ["", "result = (1, 2, 3)"])
+    lines = panel_lines(text, 40, 20, "termshade explain --pixel 1,2")
+    assert len(lines) == 20 and all(len(x) <= 40 for x in lines)
+    assert lines[0].startswith("line 0 ") and lines[1].startswith("  ")     # continuation
+    assert lines[-1] == "result = (1, 2, 3)"
+    assert any(x.startswith("... full text: termshade explain --pix") for x in lines)
+    short = panel_lines("a\n\nb", 40, 20, "x")
+    assert short == ["a", "b"]

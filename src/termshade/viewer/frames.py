@@ -208,10 +208,31 @@ def _explain_panel(scene: Scene, state: ViewState, pic_cols: int, rows: int, dis
     cells.fg[mr, mc] = (255, 40, 40)
     cells.has_fg[mr, mc] = True
     width = cells.shape[1] - pic_cols
-    lines = [line for line in text.splitlines() if line.strip()]
+    lines = panel_lines(text, width - 2, rows, f"termshade explain {scene.model.source} "
+                        f"--pixel {w // 2},{h // 2} --size {w}x{h}")
     for i in range(rows):
         line = lines[i] if i < len(lines) else ""
         _put_text(cells, i, pic_cols, ("| " + line)[:width].ljust(width))
+
+
+def panel_lines(text: str, width: int, rows: int, full: str) -> list[str]:
+    """``text`` wrapped to ``width`` columns (continuations indented) in at most
+    ``rows`` lines: when it is longer, the start and the result at the end are
+    kept and the middle is left out with a line saying where the full text is."""
+    import textwrap
+
+    out: list[str] = []
+    for line in text.splitlines():
+        if not line.strip():
+            continue
+        indent = " " * (len(line) - len(line.lstrip()) + 2)
+        out += textwrap.wrap(line, max(width, 8), subsequent_indent=indent[:width // 2],
+                             drop_whitespace=False, replace_whitespace=False) or [line]
+    if len(out) <= rows or rows < 3:
+        return out[:rows]
+    tail = min(len(out), max(rows // 2, 1), 12)
+    head = rows - tail - 1
+    return out[:head] + [f"... full text: {full}"[:max(width, 1)]] + out[-tail:]
 
 
 def _side_by_side(left: Cells, right_cols: int) -> Cells:
