@@ -7,6 +7,7 @@ import os
 from dataclasses import replace
 
 import numpy as np
+import pytest
 
 import termshade
 from termshade import geometry
@@ -86,3 +87,23 @@ def test_saved_files_get_the_usual_permissions(tmp_path):
     finally:
         os.umask(old)
     assert (tmp_path / "c.png").stat().st_mode & 0o777 == 0o644
+
+
+def test_a_zero_or_non_finite_light_or_time_is_a_scene_error():
+    from dataclasses import replace
+
+    from termshade.errors import SceneError
+    from termshade.scene import Light
+
+    scene = termshade.make_scene("cube")
+    zero = replace(scene, lights=(Light(type="directional", direction=(0.0, 0.0, 0.0)),))
+    with pytest.raises(SceneError, match=r"lights\[0\].direction: must not be zero"):
+        termshade.render(zero, 8, 8)
+    with pytest.raises(SceneError, match="time inf: must be a finite number"):
+        termshade.render(scene, 8, 8, time=float("inf"))
+    tiny = replace(scene, lights=(Light(type="directional", direction=(0.0, 0.0, -1e-320),
+                                        orbit=False),))
+    unit = replace(scene, lights=(Light(type="directional", direction=(0.0, 0.0, -1.0),
+                                        orbit=False),))
+    np.testing.assert_array_equal(termshade.render(tiny, 16, 16).color,
+                                  termshade.render(unit, 16, 16).color)

@@ -101,7 +101,8 @@ def test_user_errors_are_one_line_with_status_2(args, message, tmp_path):
 def test_negative_light_coordinates_need_no_equals_sign(tmp_path):
     import numpy as np
 
-    for opt, value in (("--light", "-5,3,-0.6"), ("--light-dir", "-1,0,-1")):
+    for opt, value in (("--light", "-5,3,-0.6"), ("--light-dir", "-1,0,-1"),
+                       ("--light-d", "-1,0,-1")):
         r = run("render", "teapot", opt, value, "--size", "40x30", "-o", "a.npy", cwd=tmp_path)
         assert r.returncode == 0, r.stderr
         r = run("render", "teapot", f"{opt}={value}", "--size", "40x30", "-o", "b.npy",

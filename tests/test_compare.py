@@ -119,7 +119,7 @@ def test_viewer_keys_compare_explain_terms_overlays():
     assert "n' = (P3 - P2) x (P1 - P2)" in panel and "cos(theta)" in panel
     small = "\n".join(compose(scene, handle_key(st, "p"), 80, 24, display).text())
     assert "n' = (P3 - P2)" in small and "I (unclamped)" in small     # start and result
-    assert "full text: termshade explain prism --pixel" in small
+    assert "lines left out)" in small
     plain = compose(scene, st, 60, 20, display).text()
     st_o = handle_key(st, "o")
     assert st_o.show == "normals" and compose(scene, st_o, 60, 20, display).text() != plain

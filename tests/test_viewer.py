@@ -460,10 +460,14 @@ def test_explain_panel_wraps_and_keeps_the_result_at_the_end():
     from termshade.viewer.frames import panel_lines
 
     text = "\n".join([f"line {i} " + "x" * 50 for i in range(30)] + ["", "result = (1, 2, 3)"])
-    lines = panel_lines(text, 40, 20, "termshade explain --pixel 1,2")
-    assert len(lines) == 20 and all(len(x) <= 40 for x in lines)
+    lines = panel_lines(text, 40, 20)
+    assert len(lines) <= 20 and all(len(x) <= 40 for x in lines)
     assert lines[0].startswith("line 0 ") and lines[1].startswith("  ")     # continuation
     assert lines[-1] == "result = (1, 2, 3)"
-    assert any(x.startswith("... full text: termshade explain --pix") for x in lines)
-    short = panel_lines("a\n\nb", 40, 20, "x")
-    assert short == ["a", "b"]
+    gap = [x for x in lines if x.startswith("... (")]
+    assert len(gap) == 1 and gap[0].endswith(" lines left out)")
+    # whole lines only: nothing after the gap starts as a continuation
+    after = lines[lines.index(gap[0]) + 1]
+    assert after.startswith("line ") or after.startswith("result")
+    assert panel_lines("a\n\nb", 40, 20) == ["a", "b"]
+    assert panel_lines("abc " * 40, -1, 5)  # a silly width still ends

@@ -304,12 +304,15 @@ _NUMBER_LIST = re.compile(r"^-[0-9.]")
 
 
 def _join_negative_values(argv: list[str]) -> list[str]:
-    """``--light -5,3,-1`` as ``--light=-5,3,-1``: argparse takes a value starting with
-    '-' that is not a plain number for an option and refuses it."""
+    """``--light -5,3,-1`` as ``--light=-5,3,-1`` (also for an abbreviation such as
+    ``--light-d``): argparse takes a value starting with '-' that is not a plain
+    number for an option and refuses it."""
     out: list[str] = []
     i = 0
     while i < len(argv):
-        if argv[i] in _VECTOR_OPTIONS and i + 1 < len(argv) and _NUMBER_LIST.match(argv[i + 1]):
+        option = [o for o in _VECTOR_OPTIONS if o == argv[i]] or \
+            [o for o in _VECTOR_OPTIONS if len(argv[i]) > 3 and o.startswith(argv[i])]
+        if len(option) == 1 and i + 1 < len(argv) and _NUMBER_LIST.match(argv[i + 1]):
             out.append(f"{argv[i]}={argv[i + 1]}")
             i += 2
         else:

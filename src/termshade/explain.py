@@ -38,6 +38,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from termshade.camera import unit
 from termshade.lighting import illuminate
 from termshade.mesh import Material
 from termshade.overlays import normal_to_world, to_world, visibility
@@ -70,11 +71,6 @@ def num(x: float) -> str:
 
 def vec(v) -> str:
     return "(" + ", ".join(num(x) for x in np.asarray(v, np.float64).reshape(-1)) + ")"
-
-
-def _unit(v: np.ndarray) -> np.ndarray:
-    length = float(np.linalg.norm(v))
-    return v / length if length > 0 else np.zeros(3)
 
 
 class _Ctx:
@@ -152,10 +148,10 @@ def _point_lines(ctx: _Ctx, face: int, p_obj: np.ndarray, n_obj: np.ndarray,
     rs = scene.render
     out = [f"{indent}p = {vec(p)}", f"{indent}n = {vec(n)}"]
     if scene.camera.projection == "perspective":
-        v = _unit(np.asarray(scene.camera.position, np.float64) - p)
+        v = unit(np.asarray(scene.camera.position, np.float64) - p)
         out.append(f"{indent}v = normalize(e - p) = {vec(v)}")
     else:
-        v = -_unit(np.subtract(scene.camera.target, scene.camera.position, dtype=np.float64))
+        v = -unit(np.subtract(scene.camera.target, scene.camera.position, dtype=np.float64))
         out.append(f"{indent}v = -w = {vec(v)}")
     row = ctx.material_row(face)
     f = float(ctx.f[row])
@@ -163,10 +159,10 @@ def _point_lines(ctx: _Ctx, face: int, p_obj: np.ndarray, n_obj: np.ndarray,
     for i, (light, pos, direction) in enumerate(ctx.world_lights):
         tag = f"light {i}" if len(ctx.world_lights) > 1 else "light"
         if light.type == "point":
-            q = _unit(pos - p)
+            q = unit(pos - p)
             out.append(f"{indent}{tag}: point at {vec(pos)};  q = normalize(L - p) = {vec(q)}")
         else:
-            q = -_unit(direction)
+            q = -unit(direction)
             out.append(f"{indent}{tag}: parallel, travelling along {vec(direction)};  "
                        f"q = -d = {vec(q)}")
         qn = float(q @ n)
@@ -175,7 +171,7 @@ def _point_lines(ctx: _Ctx, face: int, p_obj: np.ndarray, n_obj: np.ndarray,
         r = 2.0 * qn * n - q
         out.append(f"{indent}  r = 2 (q . n) n - q = {vec(r)};  r . v = {num(r @ v)}")
         hsum = q + v
-        h = _unit(hsum)
+        h = unit(hsum)
         out.append(f"{indent}  h = normalize(q + v) = {vec(h)};  n . h = {num(h @ n)}")
         if qn <= 0:
             out.append(f"{indent}  q . n <= 0: the side is turned away, no diffuse, S = 0")
@@ -194,12 +190,12 @@ def _point_lines(ctx: _Ctx, face: int, p_obj: np.ndarray, n_obj: np.ndarray,
     out.append(f"{indent}material: k c = {vec(rho)}, rho_s = {num(ctx.rho_s[row])}, f = {num(f)};"
                f"  I_a = {vec(scene.ambient)}" + ("" if rs.ambient_on else " (ambient off)")
                + ("" if rs.diffuse_on else "; diffuse off"))
-    out.append(f"{indent}{'':28}{'R':>10}{'G':>10}{'B':>10}")
+    out.append(f"{indent}{'':28}{'R':>8}{'G':>8}{'B':>8}")
     for label, k in (("ambient   I_a k c", 0), ("diffuse   I_Q k c max(q.n,0)", 1),
                      ("specular  I_Q rho_s S", 2)):
-        out.append(f"{indent}{label:<28}" + "".join(f" {num(x):>9}" for x in t[k]))
+        out.append(f"{indent}{label:<28}" + "".join(f" {num(x):>7}" for x in t[k]))
     total = t[0] + t[1] + t[2]
-    out.append(f"{indent}{'sum':<28}" + "".join(f" {num(x):>9}" for x in total))
+    out.append(f"{indent}{'sum':<28}" + "".join(f" {num(x):>7}" for x in total))
     return out, total
 
 
@@ -306,7 +302,7 @@ def explain_pixel(scene: Scene, x: int, y: int, width: int, height: int, *, time
         lines.append(f"  vertex normals n1, n2, n3 = {vec(nw[0])}, {vec(nw[1])}, {vec(nw[2])}")
         sw = b[0] * nw[0] + b[1] * nw[1] + b[2] * nw[2]
         lines.append(f"  b1 n1 + b2 n2 + b3 n3 = {vec(sw)}, length {num(np.linalg.norm(sw))}"
-                     f" -> n = {vec(_unit(sw))}")
+                     f" -> n = {vec(unit(sw))}")
         pl, value = _point_lines(ctx, face, p, n)
         lines += pl
     lines += _result_lines(value, rendered)

@@ -163,7 +163,9 @@ def object_lights(scene: Scene, place: Placement, time: float) -> LightArrays:
     """Lights and viewer of ``scene`` at ``time``, moved into object space."""
     obj = place.obj
     kinds, vecs, colors = [], [], []
-    for light in scene.lights:
+    for i, light in enumerate(scene.lights):
+        if light.type == "directional" and not np.any(np.asarray(light.direction, np.float64)):
+            raise SceneError(f"lights[{i}].direction: must not be zero")
         pos, direction = light_at(light, time)
         if light.type == "point":
             kinds.append(LIGHT_POINT)

@@ -125,7 +125,7 @@ def status_text(scene: Scene, state: ViewState, fps: float | None, animated: boo
     show = f"show {state.show}" if state.show else ""
     parts = [f"{state.mode} {state.shading}", f"spec {state.specular}", light,
              f"{tris} tris", rate, state.glyphs, terms, show, "h: keys"]
-    for drop in (5, 3, 2, 1):  # glyphs, tris, light, spec
+    for drop in (5, 3, 2, 1, 7, 6):  # glyphs, tris, light, spec, then overlay and terms
         if width is None or len(" | ".join(p for p in parts if p)) <= width:
             break
         parts[drop] = ""
@@ -208,31 +208,40 @@ def _explain_panel(scene: Scene, state: ViewState, pic_cols: int, rows: int, dis
     cells.fg[mr, mc] = (255, 40, 40)
     cells.has_fg[mr, mc] = True
     width = cells.shape[1] - pic_cols
-    lines = panel_lines(text, width - 2, rows, f"termshade explain {scene.model.source} "
-                        f"--pixel {w // 2},{h // 2} --size {w}x{h}")
+    lines = panel_lines(text, width - 2, rows)
     for i in range(rows):
         line = lines[i] if i < len(lines) else ""
         _put_text(cells, i, pic_cols, ("| " + line)[:width].ljust(width))
 
 
-def panel_lines(text: str, width: int, rows: int, full: str) -> list[str]:
+def panel_lines(text: str, width: int, rows: int) -> list[str]:
     """``text`` wrapped to ``width`` columns (continuations indented) in at most
-    ``rows`` lines: when it is longer, the start and the result at the end are
-    kept and the middle is left out with a line saying where the full text is."""
+    ``rows`` lines: when it is longer, whole lines from the start and from the
+    end (the result) are kept and a line says how many were left out."""
     import textwrap
 
-    out: list[str] = []
+    width = max(width, 8)
+    groups: list[list[str]] = []
     for line in text.splitlines():
-        if not line.strip():
-            continue
-        indent = " " * (len(line) - len(line.lstrip()) + 2)
-        out += textwrap.wrap(line, max(width, 8), subsequent_indent=indent[:width // 2],
-                             drop_whitespace=False, replace_whitespace=False) or [line]
-    if len(out) <= rows or rows < 3:
-        return out[:rows]
-    tail = min(len(out), max(rows // 2, 1), 12)
-    head = rows - tail - 1
-    return out[:head] + [f"... full text: {full}"[:max(width, 1)]] + out[-tail:]
+        if line.strip():
+            indent = " " * min(len(line) - len(line.lstrip()) + 2, width // 2)
+            groups.append(textwrap.wrap(line, width, subsequent_indent=indent,
+                                        drop_whitespace=False, replace_whitespace=False)
+                          or [line])
+    total = sum(len(g) for g in groups)
+    if total <= rows or rows < 3:
+        return [x for g in groups for x in g][:max(rows, 0)]
+    tail: list[list[str]] = []
+    budget = min(rows // 2, 14)
+    while groups and len(groups[-1]) + sum(len(g) for g in tail) <= budget:
+        tail.insert(0, groups.pop())
+    head: list[list[str]] = []
+    budget = rows - 1 - sum(len(g) for g in tail)
+    while groups and len(groups[0]) + sum(len(g) for g in head) <= budget:
+        head.append(groups.pop(0))
+    left_out = sum(len(g) for g in groups)
+    return ([x for g in head for x in g] + [f"... ({left_out} lines left out)"[:width]]
+            + [x for g in tail for x in g])
 
 
 def _side_by_side(left: Cells, right_cols: int) -> Cells:
