@@ -60,11 +60,11 @@ def _fixed(v):
 
 
 @njit(cache=True, inline="always")
-def _is_back(view, i0, i1, i2, perspective):
-    """Back-facing test of spec section 5, in view space (the eye is the origin)."""
-    ax, ay, az = view[i0, 0], view[i0, 1], view[i0, 2]
-    ux, uy, uz = view[i1, 0] - ax, view[i1, 1] - ay, view[i1, 2] - az
-    vx, vy, vz = view[i2, 0] - ax, view[i2, 1] - ay, view[i2, 2] - az
+def _is_back(ax, ay, az, bx, by, bz, cx, cy, cz, perspective):
+    """Back-facing test of spec section 5 for the view-space triangle a, b, c (the eye
+    is the origin). Numbers, not the view array: see :func:`rasterize`'s notes."""
+    ux, uy, uz = bx - ax, by - ay, bz - az
+    vx, vy, vz = cx - ax, cy - ay, cz - az
     nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
     if perspective:
         return -(ax * nx + ay * ny + az * nz) <= 0.0
@@ -227,7 +227,9 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
             if d0 > far and d1 > far and d2 > far:
                 continue
         else:
-            if cull and _is_back(view, i0, i1, i2, perspective):
+            if cull and _is_back(view[i0, 0], view[i0, 1], view[i0, 2], view[i1, 0], view[i1, 1],
+                                 view[i1, 2], view[i2, 0], view[i2, 1], view[i2, 2],
+                                 perspective):
                 continue
             for k in range(3):
                 v = triangles[f, k]
@@ -343,17 +345,6 @@ def _segment_span(x0, y0, x1, y1, width, height):
 
 
 @njit(cache=True, inline="always")
-def _is_back_scalar(ax, ay, az, bx, by, bz, cx, cy, cz, perspective):
-    """:func:`_is_back` on three view-space points given as numbers."""
-    ux, uy, uz = bx - ax, by - ay, bz - az
-    vx, vy, vz = cx - ax, cy - ay, cz - az
-    nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
-    if perspective:
-        return -(ax * nx + ay * ny + az * nz) <= 0.0
-    return nz <= 0.0
-
-
-@njit(cache=True, inline="always")
 def _screen(x, y, z, perspective, sx, sy, width, height):
     """View-space point (in front of the near plane) to screen pixels (x, y, depth)."""
     xc, yc, w, d = _clip_coords(x, y, z, perspective, sx, sy)
@@ -395,8 +386,8 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
             continue
         if front_only:
             i0, i1, i2 = triangles[f, 0], triangles[f, 1], triangles[f, 2]
-            if _is_back_scalar(view[i0, 0], view[i0, 1], view[i0, 2], view[i1, 0], view[i1, 1],
-                               view[i1, 2], view[i2, 0], view[i2, 1], view[i2, 2], perspective):
+            if _is_back(view[i0, 0], view[i0, 1], view[i0, 2], view[i1, 0], view[i1, 1],
+                        view[i1, 2], view[i2, 0], view[i2, 1], view[i2, 2], perspective):
                 continue
         for k in range(3):
             if not (bits >> k) & 1:
