@@ -141,11 +141,9 @@ def light_terms(p, n, rho, rho_s, f, lights, ambient, perspective, eye, view, di
     """
     vx, vy, vz = toward_viewer(p[0], p[1], p[2], perspective, eye[0], eye[1], eye[2],
                                view[0], view[1], view[2])
-    t = ambient_terms(ambient[0], ambient[1], ambient[2], rho[0], rho[1], rho[2])
-    for i in range(lights.shape[0]):
-        t = add_light(t, p[0], p[1], p[2], n[0], n[1], n[2], vx, vy, vz, lights[i, 0],
-                      lights[i, 1], lights[i, 2], lights[i, 3], lights[i, 4], lights[i, 5],
-                      lights[i, 6], rho[0], rho[1], rho[2], rho_s, f, diffuse, specular)
+    t = add_lights(ambient_terms(ambient[0], ambient[1], ambient[2], rho[0], rho[1], rho[2]),
+                   lights, 0, p[0], p[1], p[2], n[0], n[1], n[2], vx, vy, vz, rho[0], rho[1],
+                   rho[2], rho_s, f, diffuse, specular)
     out = np.empty((3, 3))
     for k in range(9):
         out[k // 3, k % 3] = t[k]
@@ -159,6 +157,9 @@ def light_terms(p, n, rho, rho_s, f, lights, ambient, perspective, eye, view, di
 #   t = ambient_terms(...)                       # (I_a rho, 0, 0)
 #   for each light: t = add_light(t, ...)        # + I_Q (rho max(q.n, 0) + rho_s S)
 #   I_j = t[j] + t[3 + j] + t[6 + j]
+#
+# add_lights is that loop over a table; it takes the array, so hot loops call it only
+# where they must (the lights after the first, a rare fallback).
 
 
 @njit(cache=True, inline="always")
@@ -228,6 +229,17 @@ def add_light(t, px, py, pz, nx, ny, nz, vx, vy, vz, kind, lx, ly, lz, c0, c1, c
             s = power(max((hx * nx + hy * ny + hz * nz) / hl, 0.0), f)
     return (t[0], t[1], t[2], d0, d1, d2,
             t[6] + c0 * rho_s * s, t[7] + c1 * rho_s * s, t[8] + c2 * rho_s * s)
+
+
+@njit(cache=True, inline="always")
+def add_lights(t, lights, first, px, py, pz, nx, ny, nz, vx, vy, vz, r0, r1, r2, rho_s, f,
+               diffuse, specular):
+    """``t`` plus :func:`add_light` of each row ``first:`` of ``lights`` (L, 7)."""
+    for q in range(first, lights.shape[0]):
+        t = add_light(t, px, py, pz, nx, ny, nz, vx, vy, vz, lights[q, 0], lights[q, 1],
+                      lights[q, 2], lights[q, 3], lights[q, 4], lights[q, 5], lights[q, 6],
+                      r0, r1, r2, rho_s, f, diffuse, specular)
+    return t
 
 
 def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float, f: float,

@@ -25,7 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
-from termshade.lighting import add_light, ambient_terms, toward_viewer
+from termshade.lighting import add_light, add_lights, ambient_terms, toward_viewer
 
 FLAT, GOURAUD, PHONG, UNLIT = 0, 1, 2, 3
 SHADING_CODES = {"flat": FLAT, "gouraud": GOURAUD, "phong": PHONG}
@@ -256,11 +256,9 @@ def _phong_pixels(face_buf, bary_buf, positions, normals, triangles, face_materi
             t = add_light(ambient_terms(a0, a1, a2, r0, r1, r2), px, py, pz, nx, ny, nz,
                           vx, vy, vz, lk, lx, ly, lz, lc0, lc1, lc2, r0, r1, r2, mat_rs[m],
                           mat_f[m], diffuse, specular)
-            for q in range(1, lights.shape[0]):
-                t = add_light(t, px, py, pz, nx, ny, nz, vx, vy, vz, lights[q, 0],
-                              lights[q, 1], lights[q, 2], lights[q, 3], lights[q, 4],
-                              lights[q, 5], lights[q, 6], r0, r1, r2, mat_rs[m], mat_f[m],
-                              diffuse, specular)
+            if lights.shape[0] > 1:  # only then: an array argument costs per call
+                t = add_lights(t, lights, 1, px, py, pz, nx, ny, nz, vx, vy, vz, r0, r1, r2,
+                               mat_rs[m], mat_f[m], diffuse, specular)
             color[j, i, 0] = t[0] + t[3] + t[6]
             color[j, i, 1] = t[1] + t[4] + t[7]
             color[j, i, 2] = t[2] + t[5] + t[8]
@@ -295,12 +293,9 @@ def _gouraud_pixels(face_buf, bary_buf, positions, normals, triangles, face_mate
                     r0, r1, r2 = mat_rho[m, 0], mat_rho[m, 1], mat_rho[m, 2]
                     vx, vy, vz = toward_viewer(px, py, pz, perspective, eye[0], eye[1],
                                                eye[2], view[0], view[1], view[2])
-                    t = ambient_terms(ambient[0], ambient[1], ambient[2], r0, r1, r2)
-                    for q in range(lights.shape[0]):
-                        t = add_light(t, px, py, pz, nx, ny, nz, vx, vy, vz, lights[q, 0],
-                                      lights[q, 1], lights[q, 2], lights[q, 3], lights[q, 4],
-                                      lights[q, 5], lights[q, 6], r0, r1, r2, mat_rs[m],
-                                      mat_f[m], diffuse, specular)
+                    t = add_lights(ambient_terms(ambient[0], ambient[1], ambient[2], r0, r1,
+                                                 r2), lights, 0, px, py, pz, nx, ny, nz, vx,
+                                   vy, vz, r0, r1, r2, mat_rs[m], mat_f[m], diffuse, specular)
                     c0, c1, c2 = t[0] + t[3] + t[6], t[1] + t[4] + t[7], t[2] + t[5] + t[8]
                 b = bary_buf[j, i, k]
                 acc0 += b * c0
