@@ -62,3 +62,46 @@ def test_compiled_kernels_are_cached_outside_a_copied_package(tmp_path):
     cached = list(cache.rglob("*.nbi"))
     assert cached, "no numba index written to the user cache"
     assert not list(site.rglob("*.nbi")) and not list(site.rglob("*.nbc"))
+
+
+def test_a_cached_kernel_loads_without_numbas_compiler_set_up_and_compiling_still_works(tmp_path):
+    # first run compiles (and refreshes numba's registries); the second loads from
+    # the cache only, and must not import what only compiling needs (WarmCache)
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    env.pop("NUMBA_CACHE_DIR", None)
+    code = ("import sys, numpy as np, numba\n"
+            "from termshade.lighting import illuminate, LightArrays\n"
+            "a = LightArrays(np.array([1]), np.array([[0., 0., 1.]]), np.ones((1, 3)), "
+            "np.zeros(3), False, np.zeros(3), np.array([0., 0., 1.]), True, 0)\n"
+            "print(illuminate([0, 0, 0], [0, 0, 1], [1, 1, 1], 0.0, 1.0, a).sum())\n"
+            "print('numba.np.arraymath' in sys.modules)\n"
+            "@numba.njit\n"
+            "def f(x):\n"
+            "    d = {1: 2.0}\n"
+            "    return np.median(x) + d[1]\n"
+            "print(f(np.arange(5.0)))\n")
+    runs = []
+    for _ in range(2):
+        r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                           text=True, timeout=300)
+        assert r.returncode == 0, r.stderr
+        runs.append(r.stdout.split())
+    assert runs[0] == ["3.0", "True", "4.0"]    # compiled: numba set itself up
+    assert runs[1] == ["3.0", "False", "4.0"]   # loaded: no set-up until f compiles
+
+
+def test_every_cached_kernel_uses_the_warm_cache():
+    import importlib
+    import pkgutil
+
+    from numba.core.registry import CPUDispatcher
+    kernels = []
+    for info in pkgutil.walk_packages(termshade.__path__, "termshade."):
+        if info.name.endswith("__main__"):   # runs the command line
+            continue
+        module = importlib.import_module(info.name)
+        kernels += [v for v in vars(module).values()
+                    if isinstance(v, CPUDispatcher) and v.__module__ == info.name]
+    assert len(kernels) > 50
+    missing = [k.__name__ for k in kernels if not isinstance(k._cache, jit.WarmCache)]
+    assert not missing

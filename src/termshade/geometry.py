@@ -17,8 +17,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
+from termshade.jit import njit
 from termshade.mesh import Material, Mesh
 
 

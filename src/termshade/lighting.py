@@ -21,7 +21,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+
+from termshade.jit import njit
 
 SPEC_NONE, SPEC_PHONG, SPEC_BLINN = 0, 1, 2
 LIGHT_POINT, LIGHT_DIRECTIONAL = 0, 1

@@ -26,7 +26,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from termshade.jit import njit
 
 SUB_BITS = 8
 SUB = 1 << SUB_BITS  # sub-pixel steps per pixel

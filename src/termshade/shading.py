@@ -23,8 +23,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from termshade.jit import njit
 from termshade.lighting import add_light, add_lights, ambient_terms, toward_viewer
 
 FLAT, GOURAUD, PHONG, UNLIT = 0, 1, 2, 3

@@ -13,7 +13,8 @@ Error codes (``err[0]``) and the other ``err`` slots are documented at
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from termshade.jit import njit
 
 # Statement kinds, stored in err[1].
 K_V, K_VN, K_VT, K_F = 1, 2, 3, 4

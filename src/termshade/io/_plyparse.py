@@ -10,8 +10,8 @@ an offset into a line number only when an error happened.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from termshade.jit import njit
 from termshade.io._objparse import E_BAD_NUMBER, E_NOT_FINITE, parse_float
 
 # value types (column TYPE and COUNT_TYPE of the property table)

@@ -29,8 +29,8 @@ The per-cell loop is a numba kernel writing into a preallocated buffer.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from termshade.jit import njit
 from .cells import Cells
 from .color import TRUECOLOR, normalize_depth, rgb_to_16, rgb_to_256
 

@@ -29,7 +29,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+
+from termshade.jit import njit
 
 RAMP_10 = ".,:-=+*#%@"
 """Default 10-step ramp, dark to light."""

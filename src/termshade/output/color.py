@@ -35,7 +35,8 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from numba import njit
+
+from termshade.jit import njit
 
 TRUECOLOR = 16777216
 """Depth value for 24-bit colour."""

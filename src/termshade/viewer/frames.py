@@ -28,9 +28,9 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 import termshade
+from termshade.jit import njit
 from termshade.output.ansi import encode_diff, wrap_frame
 from termshade.output.cells import RAMP_10, SPACE, Cells, cells_for, pixel_grid
 from termshade.output.color import TRUECOLOR
