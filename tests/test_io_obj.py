@@ -277,3 +277,66 @@ def test_line_continuation_in_a_crlf_file(tmp_path):
     path = tmp_path / "c.obj"
     path.write_bytes(b"v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 \\\r\n3\r\n")
     np.testing.assert_array_equal(read_obj(path).faces, [[0, 1, 2]])
+
+
+# --- a file read in parts, on several threads ----------------------------------
+
+def _in_parts(monkeypatch: pytest.MonkeyPatch, parts: int) -> None:
+    from termshade.io import _parallel
+    monkeypatch.setattr(_parallel, "MIN_PART", 1)
+    monkeypatch.setattr(_parallel, "cpu_count", lambda: parts)
+
+
+PARTED = ("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\n"
+          "usemtl red\nf 1//1 2//1 3//1\n# a comment \\\n continued\n"
+          "v 2 0 0\nf -1//-1 -4//1 -3//1 -2//1\nusemtl blue\nvt 0 0\n"
+          "f 5/1/1 2/1/1 3/1/1\nv 3 3 3\nf -1//1 1//1 2//1\n")
+
+
+@pytest.mark.parametrize("parts", [2, 3, 5, 40])
+def test_a_file_read_in_parts_gives_the_same_mesh(tmp_path, monkeypatch, parts):
+    (tmp_path / "m.mtl").write_text("newmtl red\nKd 1 0 0\nnewmtl blue\nKd 0 0 1\n")
+    path = obj(tmp_path, PARTED)
+    whole = read_obj(path)
+    _in_parts(monkeypatch, parts)
+    from termshade.io._parallel import MAX_PARTS, part_bounds
+    assert len(part_bounds(path.read_bytes())) - 1 == min(parts, MAX_PARTS)
+    split = read_obj(path)
+    for field in ("vertices", "faces", "polygon", "edges", "normals", "face_normals",
+                  "face_material"):
+        assert np.array_equal(getattr(whole, field), getattr(split, field)), field
+    assert split.materials == whole.materials
+    # negative indices count back within the whole file, not within a part
+    assert split.faces.tolist()[-1] == [5, 0, 1]
+    assert [m.name for m in split.materials] == ["red", "blue"]
+
+
+def test_a_file_read_in_parts_reports_its_first_error(tmp_path, monkeypatch):
+    lines = [f"v {k} 0 0" for k in range(50)] + ["f 1 2 x"] + ["f 1 2 3"] * 30 + ["f 1 2 99"]
+    path = obj(tmp_path, "\n".join(lines) + "\n")
+    _in_parts(monkeypatch, 4)
+    with pytest.raises(MeshError) as info:
+        read_obj(path)
+    assert str(info.value) == f"{path}:51: f: bad vertex reference 'x'"
+    lines[50] = "f 1 2 3"   # now only the last part has an error
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(MeshError) as info:
+        read_obj(path)
+    assert str(info.value) == f"{path}:82: f: vertex index 99 out of range (50 vertices)"
+
+
+def test_a_binary_byte_in_any_part_is_found(tmp_path, monkeypatch):
+    path = obj(tmp_path, SQUARE * 20 + "f 1 2 3\n" + "v 0 0 \0\n" + "f 1 2 3\n" * 20)
+    _in_parts(monkeypatch, 3)
+    with pytest.raises(MeshError, match=r":82: not a text file"):
+        read_obj(path)
+
+
+def test_part_bounds_split_after_line_feeds_only():
+    from termshade.io._parallel import part_bounds
+    data = b"v 1 2 3\n" * 1000
+    bounds = part_bounds(data, 7)
+    assert bounds[0] == 0 and bounds[-1] == len(data) and len(bounds) == 8
+    assert all(data[b - 1:b] == b"\n" for b in bounds[1:-1])
+    assert part_bounds(b"no line feed at all", 4) == [0, 19]
+    assert part_bounds(b"", 3) == [0, 0]

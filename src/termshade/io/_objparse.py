@@ -4,7 +4,8 @@ The reader makes two passes over the file's bytes: :func:`scan_counts` counts
 the statements (so that every array is allocated once, at its final size) and
 :func:`fill` parses them. Neither pass counts lines: errors are reported as
 byte offsets and turned into line numbers by the caller, once, when an error
-actually happens.
+actually happens. Both passes take a byte range and release the GIL, so the
+parts of a large file are read on several threads (:mod:`._parallel`).
 
 Error codes (``err[0]``) and the other ``err`` slots are documented at
 :data:`ERR_FIELDS`; :mod:`termshade.io.obj` turns them into messages.
@@ -64,7 +65,7 @@ def _stmt_end(buf, i, n):
     return i
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def byte_range(buf):
     """Smallest and largest byte of ``buf`` (uint8, 1-D): NUL and non-ASCII checks."""
     lo = 255
@@ -102,14 +103,17 @@ def _keyword(buf, s, e):
     return 0
 
 
-@njit(cache=True)
-def scan_counts(buf):
-    """First pass: count statements.
+@njit(cache=True, nogil=True)
+def scan_counts(buf, lo=0, hi=-1):
+    """First pass: count statements in ``buf[lo:hi]``.
 
     Parameters
     ----------
     buf : ndarray, shape (B,), uint8
         The file's bytes, line continuations already blanked.
+    lo, hi : int
+        The part to scan (``hi = -1``: to the end); ``lo`` is 0 or just after
+        a line feed, ``hi`` the end or just after one.
 
     Returns
     -------
@@ -118,8 +122,8 @@ def scan_counts(buf):
         (tokens on ``f`` lines), ``usemtl`` and ``mtllib`` statements.
     """
     counts = np.zeros(7, np.int64)
-    n = buf.size
-    i = 0
+    n = buf.size if hi < 0 else hi
+    i = lo
     while i < n:
         while i < n and _is_space(buf[i]):
             i += 1
@@ -284,16 +288,22 @@ def _set_err(err, code, kind, stmt, n, buf, ts, te, index, count):
     err[7] = count
 
 
-@njit(cache=True)
-def fill(buf, counts, pow10, vertices, normals, face_start, cv, ct, cn,
+@njit(cache=True, nogil=True)
+def fill(buf, lo, hi, start, counts, pow10, vertices, normals, face_start, cv, ct, cn,
          use_face, use_span, lib_span, err):
-    """Second pass: parse every statement into the preallocated arrays.
+    """Second pass: parse every statement of ``buf[lo:hi]`` into the preallocated arrays.
+
+    Parts of a file can be filled at the same time, each with its own ``err``.
 
     Parameters
     ----------
     buf : ndarray, shape (B,), uint8
+    lo, hi : int
+        The part, as for :func:`scan_counts`.
+    start : ndarray, shape (7,), int64
+        The :func:`scan_counts` numbers of everything before ``lo``.
     counts : ndarray, shape (7,), int64
-        From :func:`scan_counts`.
+        The :func:`scan_counts` numbers of the whole file.
     pow10 : ndarray, shape (309,), float64
     vertices : ndarray, shape (V, 3), float64
         Output positions.
@@ -311,19 +321,19 @@ def fill(buf, counts, pow10, vertices, normals, face_start, cv, ct, cn,
         Output: error description (see :data:`ERR_FIELDS`), ``err[0] == 0``
         when the file is valid.
     """
-    n = buf.size
+    n = hi
     nv_total = counts[0]
     nvn_total = counts[1]
     nvt_total = counts[2]
-    nv = 0  # v, vn, vt defined so far
-    nvn = 0
-    nvt = 0
-    nf = 0
-    nc = 0
-    nu = 0
-    nl = 0
-    face_start[0] = 0
-    i = 0
+    nv = start[0]  # v, vn, vt defined so far
+    nvn = start[1]
+    nvt = start[2]
+    nf = start[3]
+    nc = start[4]
+    nu = start[5]
+    nl = start[6]
+    face_start[nf] = nc
+    i = lo
     while i < n:
         while i < n and _is_space(buf[i]):
             i += 1

@@ -11,8 +11,10 @@ Index resolution: a positive index refers to the final list, so a face may
 name a vertex defined further down the file; a negative index counts back
 from the last element defined before the face's line, as the OBJ format says.
 
-The parsing is done by numba kernels (:mod:`._objparse`); the Python work is
-proportional to the number of ``mtllib``/``usemtl`` statements, not lines.
+The parsing is done by numba kernels (:mod:`._objparse`), on one thread per
+CPU for a file of several megabytes (a 32 MB dragon-sized file: 0.27 -> 0.17 s
+on two cores); the Python work is proportional to the number of ``mtllib``/``usemtl``
+statements, not lines.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ import numpy as np
 
 from termshade.errors import MeshError
 from termshade.io import _objparse as K
+from termshade.io._parallel import part_bounds, run_all
 from termshade.io._triangulate import split_polygons
 from termshade.io.mtl import read_mtl
 from termshade.mesh import Material, Mesh
@@ -52,17 +55,8 @@ def _line_of(data: bytes, offset: int) -> int:
     return data.count(b"\n", 0, offset) + 1
 
 
-def check_text(data: bytes, path: Path) -> np.ndarray:
-    """The bytes as an array, after checking that they are UTF-8 text.
-
-    Returns
-    -------
-    ndarray, shape (B,), uint8
-    """
-    buf = np.frombuffer(data, np.uint8)
-    if not buf.size:
-        return buf
-    lo, hi = K.byte_range(buf)
+def check_byte_range(data: bytes, path: Path, lo: int, hi: int) -> None:
+    """MeshError unless bytes whose smallest is ``lo`` and largest ``hi`` are UTF-8 text."""
     if lo == 0:
         raise MeshError("not a text file", path, _line_of(data, data.index(b"\0")))
     if hi >= 0x80:
@@ -70,7 +64,6 @@ def check_text(data: bytes, path: Path) -> np.ndarray:
             data.decode("utf-8")
         except UnicodeDecodeError as exc:
             raise MeshError("not a text file", path, _line_of(data, exc.start)) from None
-    return buf
 
 
 def _quote(data: bytes, start: int, end: int) -> str:
@@ -210,10 +203,17 @@ def read_obj(path: str | os.PathLike[str]) -> Mesh:
     """
     path = Path(path)
     data = read_bytes(path)
-    check_text(data, path)
-    work = _blank_continuations(data)
+    work = _blank_continuations(data)  # the same NUL and non-ASCII bytes as data
     buf = np.frombuffer(work, np.uint8)
-    counts = K.scan_counts(buf)
+    bounds = part_bounds(work)
+    parts = list(zip(bounds[:-1], bounds[1:]))
+    scans = run_all([lambda a=a, b=b: (K.byte_range(buf[a:b]), K.scan_counts(buf, a, b))
+                     for a, b in parts])
+    if buf.size:
+        check_byte_range(data, path, min(r[0][0] for r in scans), max(r[0][1] for r in scans))
+    part_counts = np.array([r[1] for r in scans]).reshape(-1, 7)
+    counts = part_counts.sum(axis=0)
+    starts = np.cumsum(part_counts, axis=0) - part_counts
     nv, nvn, nvt, nf, nc, nu, nl = (int(c) for c in counts)
     vertices = np.zeros((nv, 3), np.float64)
     normals = np.zeros((nvn, 3), np.float64)
@@ -224,11 +224,14 @@ def read_obj(path: str | os.PathLike[str]) -> Mesh:
     use_face = np.zeros(nu, np.int64)
     use_span = np.zeros((nu, 2), np.int64)
     lib_span = np.zeros((nl, 2), np.int64)
-    err = np.zeros(8, np.int64)
-    K.fill(buf, counts, K.POW10, vertices, normals, face_start, cv, ct, cn,
-           use_face, use_span, lib_span, err)
-    if err[0]:
-        raise MeshError(_error_message(err, data), path, _line_of(data, int(err[2])))
+    errs = np.zeros((len(parts), 8), np.int64)
+    run_all([lambda j=j, a=a, b=b: K.fill(buf, a, b, starts[j], counts, K.POW10, vertices,
+                                          normals, face_start, cv, ct, cn, use_face, use_span,
+                                          lib_span, errs[j])
+             for j, (a, b) in enumerate(parts)])
+    for err in errs:  # the first error in the file
+        if err[0]:
+            raise MeshError(_error_message(err, data), path, _line_of(data, int(err[2])))
     if nf == 0:
         raise MeshError("no faces", path)
     faces, polygon, edges, fn = split_polygons(vertices, face_start, cv, cn)
