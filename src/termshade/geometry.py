@@ -98,35 +98,49 @@ def _polygon_starts(polygon: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def _face_kernel(vertices, faces, starts):
-    """Per-polygon Newell vectors and area centroids, and their vertex sums.
+def _face_kernel(vertices, faces, starts, keep_polygon_vectors):
+    """Per-polygon Newell normals and area centroids, vertex normals, and bounds.
+
+    One pass over the faces does what the renderer needs of the mesh as a whole
+    (a dragon-sized mesh: 0.1 s in five kernels, 0.06 s in this one).
 
     Parameters
     ----------
     vertices : (V, 3) float64;  faces : (F, 3) int64;  starts : (P + 1,) int64
         First triangle of each polygon, then F.
+    keep_polygon_vectors : bool
+        Return the polygons' Newell vectors (the crease-angle path needs them).
 
     Returns
     -------
     valid : (F,) bool
         Triangle has a non-zero cross product and its polygon a non-zero
         Newell vector.
-    newell : (F, 3) float64
-        Newell vector of each triangle's polygon (the sum of its triangles'
-        cross products ``(P3 - P2) x (P1 - P2)``; interior diagonals cancel).
+    face_normal : (F, 3) float64
+        Unit Newell vector of each triangle's polygon (the sum of its
+        triangles' cross products ``(P3 - P2) x (P1 - P2)``; interior
+        diagonals cancel); zero when that sum is zero.
     centroid : (F, 3) float64
         Area centroid of the polygon (vertex mean where the area is zero).
-    vertex_sum : (V, 3) float64
-        For each vertex, the sum of the Newell vectors of the polygons it
-        belongs to, each polygon counted once.
+    vertex_normal : (V, 3) float64
+        Unit sum, for each vertex, of the Newell vectors of the polygons it
+        belongs to, each polygon counted once; zero where the sum is.
+    polygon_vector : (P, 3) or (0, 3) float64
+        The Newell vectors, when ``keep_polygon_vectors``.
+    center : (3,) float64;  radius : float
+        Bounding-box centre of the vertices the faces use, and the distance
+        of the farthest one from it (zeros when there are no faces).
     """
     nf = faces.shape[0]
-    valid = np.zeros(nf, np.bool_)
-    newell = np.zeros((nf, 3))
-    centroid = np.zeros((nf, 3))
-    vertex_sum = np.zeros((vertices.shape[0], 3))
-    tri_ok = np.zeros(nf, np.bool_)
-    for p in range(starts.shape[0] - 1):
+    nv = vertices.shape[0]
+    npoly = starts.shape[0] - 1
+    valid = np.empty(nf, np.bool_)          # first the triangle's own test
+    face_normal = np.empty((nf, 3))
+    centroid = np.empty((nf, 3))
+    vertex_normal = np.zeros((nv, 3))
+    used = np.zeros(nv, np.bool_)
+    polygon_vector = np.zeros((npoly if keep_polygon_vectors else 0, 3))
+    for p in range(npoly):
         s, e = starts[p], starts[p + 1]
         n0 = n1 = n2 = 0.0           # Newell vector
         c0 = c1 = c2 = 0.0           # area-weighted centroid sum
@@ -143,7 +157,7 @@ def _face_kernel(vertices, faces, starts):
             n1 += cy
             n2 += cz
             t_area = math.sqrt(cx * cx + cy * cy + cz * cz)
-            tri_ok[f] = t_area > 0.0
+            valid[f] = t_area > 0.0
             area += t_area
             g0 = (vertices[a, 0] + vertices[b, 0] + vertices[d, 0]) / 3.0
             g1 = (vertices[a, 1] + vertices[b, 1] + vertices[d, 1]) / 3.0
@@ -154,14 +168,23 @@ def _face_kernel(vertices, faces, starts):
             m0 += g0
             m1 += g1
             m2 += g2
+            used[a] = True
+            used[b] = True
+            used[d] = True
         if area > 0.0:
             c0, c1, c2 = c0 / area, c1 / area, c2 / area
         else:
             c0, c1, c2 = m0 / (e - s), m1 / (e - s), m2 / (e - s)
         ok = n0 != 0.0 or n1 != 0.0 or n2 != 0.0
+        u0 = u1 = u2 = 0.0
+        if ok:
+            length = math.sqrt(n0 ** 2 + n1 ** 2 + n2 ** 2)
+            u0, u1, u2 = n0 / length, n1 / length, n2 / length
+        if keep_polygon_vectors:
+            polygon_vector[p, 0], polygon_vector[p, 1], polygon_vector[p, 2] = n0, n1, n2
         for f in range(s, e):
-            valid[f] = ok and tri_ok[f]
-            newell[f, 0], newell[f, 1], newell[f, 2] = n0, n1, n2
+            valid[f] = ok and valid[f]
+            face_normal[f, 0], face_normal[f, 1], face_normal[f, 2] = u0, u1, u2
             centroid[f, 0], centroid[f, 1], centroid[f, 2] = c0, c1, c2
             for k in range(3):  # add the Newell vector once per distinct vertex
                 v = faces[f, k]
@@ -171,10 +194,32 @@ def _face_kernel(vertices, faces, starts):
                         if faces[g, m] == v:
                             seen = True
                 if not seen:
-                    vertex_sum[v, 0] += n0
-                    vertex_sum[v, 1] += n1
-                    vertex_sum[v, 2] += n2
-    return valid, newell, centroid, vertex_sum
+                    vertex_normal[v, 0] += n0
+                    vertex_normal[v, 1] += n1
+                    vertex_normal[v, 2] += n2
+    lo0 = lo1 = lo2 = np.inf
+    hi0 = hi1 = hi2 = -np.inf
+    for v in range(nv):
+        length = math.sqrt(vertex_normal[v, 0] ** 2 + vertex_normal[v, 1] ** 2
+                           + vertex_normal[v, 2] ** 2)
+        if length > 0.0:
+            vertex_normal[v, 0] /= length
+            vertex_normal[v, 1] /= length
+            vertex_normal[v, 2] /= length
+        if used[v]:
+            lo0, hi0 = min(lo0, vertices[v, 0]), max(hi0, vertices[v, 0])
+            lo1, hi1 = min(lo1, vertices[v, 1]), max(hi1, vertices[v, 1])
+            lo2, hi2 = min(lo2, vertices[v, 2]), max(hi2, vertices[v, 2])
+    center = np.zeros(3)
+    if not lo0 <= hi0:
+        return valid, face_normal, centroid, vertex_normal, polygon_vector, center, 0.0
+    center[0], center[1], center[2] = (lo0 + hi0) / 2.0, (lo1 + hi1) / 2.0, (lo2 + hi2) / 2.0
+    r2 = 0.0
+    for v in range(nv):
+        if used[v]:
+            r2 = max(r2, (vertices[v, 0] - center[0]) ** 2 + (vertices[v, 1] - center[1]) ** 2
+                     + (vertices[v, 2] - center[2]) ** 2)
+    return valid, face_normal, centroid, vertex_normal, polygon_vector, center, math.sqrt(r2)
 
 
 @njit(cache=True)
@@ -263,14 +308,31 @@ def coordinate_unit(vertices: np.ndarray) -> float:
 
 
 @njit(cache=True)
-def _first_use_order(triangles, n):
-    """Shading vertices in the order triangles first use them; unused ones dropped.
+def _by_first_use(vertices, vertex, normals, triangles):
+    """Relabel shading vertices in the order triangles first use them; drop unused ones.
 
-    Returns (order, new_index): order[k] is the old index of new vertex k, and
-    new_index[old] its new index (-1 when unused).
+    A triangle's corners then tend to be near each other in memory (the
+    rasteriser gathers them per triangle; ~5 % faster on the bunny). Face
+    order, and so every result, is unchanged.
+
+    Parameters
+    ----------
+    vertices : (V, 3) float64
+        File vertex positions.
+    vertex : (S,) int64;  normals : (S, 3) float64;  triangles : (F, 3) int64
+        Shading vertices (file vertex, unit normal) and the triangles' indices into them.
+
+    Returns
+    -------
+    positions : (K, 3) float64;  vertex : (K,) int64;  normals : (K, 3) float64
+        The K used shading vertices, in first-use order.
+    triangles : (F, 3) int64
+        Indices into them.
     """
+    n = vertex.shape[0]
     new_index = np.full(n, -1, np.int64)
     order = np.empty(n, np.int64)
+    out = np.empty_like(triangles)
     k = 0
     for f in range(triangles.shape[0]):
         for c in range(3):
@@ -279,41 +341,18 @@ def _first_use_order(triangles, n):
                 new_index[v] = k
                 order[k] = v
                 k += 1
-    return order[:k], new_index
-
-
-def _by_first_use(vertex: np.ndarray, normals: np.ndarray, tris: np.ndarray
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Relabel shading vertices by first use, so that a triangle's corners tend to be
-    near each other in memory (the rasteriser gathers them per triangle; ~5 % faster
-    on the bunny). Face order, and so every result, is unchanged."""
-    order, new_index = _first_use_order(tris, len(vertex))
-    return vertex[order], normals[order], new_index[tris]
-
-
-@njit(cache=True)
-def _bounds(vertices, faces):
-    """Bounding-box centre of the vertices faces use, and the farthest one's distance."""
-    used = np.zeros(vertices.shape[0], np.bool_)
-    for f in range(faces.shape[0]):
-        for k in range(3):
-            used[faces[f, k]] = True
-    lo = np.full(3, np.inf)
-    hi = np.full(3, -np.inf)
-    for v in range(vertices.shape[0]):
-        if used[v]:
-            for k in range(3):
-                lo[k] = min(lo[k], vertices[v, k])
-                hi[k] = max(hi[k], vertices[v, k])
-    if not lo[0] <= hi[0]:
-        return np.zeros(3), 0.0
-    center = (lo + hi) / 2.0
-    r2 = 0.0
-    for v in range(vertices.shape[0]):
-        if used[v]:
-            r2 = max(r2, (vertices[v, 0] - center[0]) ** 2 + (vertices[v, 1] - center[1]) ** 2
-                     + (vertices[v, 2] - center[2]) ** 2)
-    return center, math.sqrt(r2)
+            out[f, c] = new_index[v]
+    positions = np.empty((k, 3))
+    used_vertex = np.empty(k, np.int64)
+    used_normals = np.empty((k, 3))
+    for j in range(k):
+        v = order[j]
+        w = vertex[v]
+        used_vertex[j] = w
+        for c in range(3):
+            positions[j, c] = vertices[w, c]
+            used_normals[j, c] = normals[v, c]
+    return positions, used_vertex, used_normals, out
 
 
 def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
@@ -323,9 +362,10 @@ def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
     if unit != 1.0:
         verts = verts * unit  # exact: a power of two
     starts = np.append(_polygon_starts(mesh.polygon), len(faces)).astype(np.int64)
-    valid, newell, centroid, vertex_sum = _face_kernel(verts, faces, starts)
-    face_normal = unit_rows(newell)
-    if mesh.normals is not None and mesh.face_normals is not None:
+    file_normals = mesh.normals is not None and mesh.face_normals is not None
+    valid, face_normal, centroid, vertex_normal, polygon_vector, center, radius = \
+        _face_kernel(verts, faces, starts, not file_normals and crease_angle < 180.0)
+    if file_normals:
         vertex, tris = _shading_vertices(verts, faces, mesh.face_normals.reshape(-1))
         key_normals = unit_rows(mesh.normals)
         normal_of = np.empty(len(vertex), np.int64)
@@ -333,27 +373,28 @@ def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
         normals = key_normals[normal_of]
     elif crease_angle >= 180.0:
         vertex, tris = np.arange(len(verts)), faces
-        normals = unit_rows(vertex_sum)
+        normals = vertex_normal
     else:
         first = starts[:-1]
         poly_of_face = np.repeat(np.arange(len(first)), np.diff(starts))
-        corner = _crease_corner_normals(faces, poly_of_face, newell[first], len(verts),
+        corner = _crease_corner_normals(faces, poly_of_face, polygon_vector, len(verts),
                                         math.cos(math.radians(crease_angle)))
         corner = unit_rows(corner.reshape(-1, 3))
         _, key = np.unique(np.round(corner, 12), axis=0, return_inverse=True)
         vertex, tris = _shading_vertices(verts, faces, key.reshape(-1))
         normals = np.empty((len(vertex), 3))
         normals[tris.reshape(-1)] = corner
-    center, radius = _bounds(verts, faces)
     face_material = mesh.face_material if len(mesh.face_material) == len(faces) \
         else np.full(len(faces), -1, np.int32)
-    vertex, normals, tris = _by_first_use(vertex, normals, np.asarray(tris, np.int64))
+    positions, vertex, normals, tris = _by_first_use(
+        np.ascontiguousarray(verts), np.ascontiguousarray(vertex, dtype=np.int64),
+        np.ascontiguousarray(normals), np.ascontiguousarray(tris, dtype=np.int64))
     return RenderMesh(
-        positions=np.ascontiguousarray(verts[vertex]), normals=np.ascontiguousarray(normals),
-        triangles=np.ascontiguousarray(tris, dtype=np.int64), vertex=vertex,
+        positions=positions, normals=normals, triangles=tris, vertex=vertex,
         face_normal=face_normal, face_centroid=centroid, valid=valid,
-        edges=mesh.edges, face_material=face_material.astype(np.int32), polygon=mesh.polygon,
-        materials=mesh.materials, center=center, radius=radius, unit=unit)
+        edges=mesh.edges, face_material=face_material.astype(np.int32, copy=False),
+        polygon=mesh.polygon, materials=mesh.materials, center=center, radius=radius,
+        unit=unit)
 
 
 def edge_owners(triangles: np.ndarray, edges: np.ndarray) -> np.ndarray:
