@@ -177,3 +177,22 @@ def test_a_bare_model_or_viewer_option_opens_the_viewer():
         assert r.returncode == 2
         assert r.stderr == ("termshade: error: the viewer needs a terminal "
                             "(standard input is not a tty)\n")
+
+
+def test_the_rehearsal_renders_one_triangle_small_and_keeps_its_errors():
+    # cmd_render runs the same job on a one-triangle 4x2 copy of the scene on a
+    # thread, to load the kernels early; it must not touch the real scene or fail
+    from termshade import cli
+    from termshade.api import make_scene
+
+    seen = []
+
+    def job(scene, args):
+        seen.append((len(scene.mesh.faces), args.cols, args.rows, args.size, args.mode))
+        raise RuntimeError("dropped")
+
+    scene = make_scene("cube")
+    args = cli.build_parser().parse_args(["render", "cube", "--mode", "fill", "--cols", "90"])
+    cli._rehearse(job, scene, args).join()
+    assert seen == [(1, 4, 2, (4, 2), "fill")]
+    assert args.cols == 90 and len(scene.mesh.faces) == 12

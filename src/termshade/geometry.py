@@ -97,7 +97,7 @@ def _polygon_starts(polygon: np.ndarray) -> np.ndarray:
     return np.flatnonzero(np.r_[True, polygon[1:] != polygon[:-1]]) if len(polygon) else polygon
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _face_kernel(vertices, faces, starts, keep_polygon_vectors):
     """Per-polygon Newell normals and area centroids, vertex normals, and bounds.
 
@@ -307,7 +307,7 @@ def coordinate_unit(vertices: np.ndarray) -> float:
     return math.ldexp(1.0, -min(max(math.frexp(big)[1], -1021), 1023))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _by_first_use(vertices, vertex, normals, triangles):
     """Relabel shading vertices in the order triangles first use them; drop unused ones.
 
