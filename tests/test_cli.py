@@ -179,20 +179,19 @@ def test_a_bare_model_or_viewer_option_opens_the_viewer():
                             "(standard input is not a tty)\n")
 
 
-def test_the_rehearsal_renders_one_triangle_small_and_keeps_its_errors():
-    # cmd_render runs the same job on a one-triangle 4x2 copy of the scene on a
-    # thread, to load the kernels early; it must not touch the real scene or fail
-    from termshade import cli
-    from termshade.api import make_scene
+def test_a_rehearsal_runs_on_one_triangle_and_keeps_its_errors():
+    # cmd_render and the viewer run their frame's path on a one-triangle copy of
+    # the scene on a thread, to load the kernels early; it must not touch the
+    # real scene, and its errors stay on its thread
+    from termshade.api import make_scene, rehearsal
 
     seen = []
 
-    def job(scene, args):
-        seen.append((len(scene.mesh.faces), args.cols, args.rows, args.size, args.mode))
+    def job(small):
+        seen.append((len(small.mesh.faces), small.render.mode))
         raise RuntimeError("dropped")
 
-    scene = make_scene("cube")
-    args = cli.build_parser().parse_args(["render", "cube", "--mode", "fill", "--cols", "90"])
-    cli._rehearse(job, scene, args).join()
-    assert seen == [(1, 4, 2, (4, 2), "fill")]
-    assert args.cols == 90 and len(scene.mesh.faces) == 12
+    scene = make_scene("cube", render={"mode": "fill"})
+    rehearsal(job, scene).join()
+    assert seen == [(1, "fill")]
+    assert len(scene.mesh.faces) == 12

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import threading
+from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
@@ -51,6 +53,30 @@ def save(frame: Frame, path: str | os.PathLike[str], **text_options: Any) -> Non
     from termshade.output.files import write_frame
 
     write_frame(frame, path, **text_options)
+
+
+def rehearsal(job: Callable[[Scene], object], scene: Scene) -> threading.Thread:
+    """Start ``job`` on a one-triangle copy of ``scene`` on a daemon thread.
+
+    A rehearsal that takes the path of the real frame (at a tiny size) loads
+    that frame's kernels from numba's cache while the calling thread is busy
+    in the first ones: the kernels that prepare a mesh release the GIL, and
+    loading the rest takes 40-50 ms. Errors in the rehearsal are dropped; the
+    real frame meets them again.
+    """
+    from termshade.io.builtin import triangle
+
+    small = replace(scene, mesh=triangle())
+
+    def run() -> None:
+        try:
+            job(small)
+        except Exception:
+            pass
+
+    thread = threading.Thread(target=run, name="termshade-rehearsal", daemon=True)
+    thread.start()
+    return thread
 
 
 def warm_up() -> None:

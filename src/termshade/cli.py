@@ -11,8 +11,6 @@ import os
 import re
 import shutil
 import sys
-import threading
-from collections.abc import Callable
 from dataclasses import replace
 from typing import Sequence
 
@@ -221,38 +219,15 @@ def _check_output_format(path: str) -> None:
                          path)
 
 
-def _rehearse(job: Callable[[Scene, argparse.Namespace], object], scene: Scene,
-              args: argparse.Namespace) -> threading.Thread:
-    """Run ``job`` on a one-triangle copy of ``scene`` at 4x2 on another thread.
-
-    The rehearsal takes the same path as the real frame, so it loads the same
-    kernels from numba's cache while this thread is busy in the first ones
-    (preparing a large mesh releases the GIL): an 869k-triangle first frame
-    comes about 30 ms sooner. Its errors are dropped; the real frame meets
-    them again.
-    """
-    from termshade.io.builtin import triangle
-
-    small = replace(scene, mesh=triangle())
-    small_args = argparse.Namespace(**{**vars(args), "cols": 4, "rows": 2, "size": (4, 2)})
-
-    def run() -> None:
-        try:
-            job(small, small_args)
-        except Exception:
-            pass
-
-    thread = threading.Thread(target=run, daemon=True)
-    thread.start()
-    return thread
-
-
 def cmd_render(args: argparse.Namespace) -> int:
+    import termshade.api
+
     if args.output:
         _check_output_format(args.output)
     scene = scene_from_args(args)
     _print_warnings(scene)
-    rehearsal = _rehearse(_render_output, scene, args)
+    small_args = argparse.Namespace(**{**vars(args), "cols": 4, "rows": 2, "size": (4, 2)})
+    rehearsal = termshade.api.rehearsal(lambda small: _render_output(small, small_args), scene)
     out = _render_output(scene, args)
     rehearsal.join()
     if isinstance(out, bytes) and not args.output:
@@ -264,9 +239,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
         atomic_write(args.output, out)
     else:
-        import termshade
-
-        termshade.save(out, args.output, ramp=args.ramp)
+        termshade.api.save(out, args.output, ramp=args.ramp)
     return 0
 
 

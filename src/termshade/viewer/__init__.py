@@ -10,12 +10,13 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping
 
+from termshade.api import rehearsal
 from termshade.errors import UsageError
 from termshade.output.cells import RAMP_10
 from termshade.output.color import decide_color
 from termshade.scene import Scene
 
-from .frames import Display, FpsMeter, Screen, compose, settle, status_text
+from .frames import MIN_COLS, MIN_ROWS, Display, FpsMeter, Screen, compose, settle, status_text
 from .keys import InputDecoder, Mouse, decode
 from .loop import Viewer, run
 from .state import GLYPH_ORDER, ViewState, advance, handle_key, initial_state, scene_for
@@ -111,6 +112,8 @@ def run_viewer(scene: Scene, *, glyphs: str | None = None, color: str = "auto",
     display = Display(depth=choice.depth, cell_aspect=cell_aspect, ramp=ramp,
                       tolerance=tolerance)
     viewer = Viewer(scene, state, display, fps=fps)
+    rehearsal(lambda small: Viewer(small, initial_state(small, start_glyphs, sets),
+                                   display, fps=fps).frame((MIN_COLS, MIN_ROWS), 0.0), scene)
     with Terminal(in_fd, out_fd) as term:
         return run(viewer, term)
 
