@@ -135,3 +135,13 @@ def test_crease_at_exactly_the_angle_stays_smooth():
                  edges=cube.edges, face_material=cube.face_material)   # without its normals
     assert len(prepare(plain, 90.0).positions) == 8      # faces meet at 90: not more
     assert len(prepare(plain, 89.9).positions) == 24
+
+
+def test_a_face_whose_squared_normal_underflows_is_skipped_not_divided_by_zero():
+    # beside a unit triangle (so no rescaling), a 1e-160 triangle: its cross product
+    # is 1e-320, a non-zero subnormal, but the squares under its length underflow to 0
+    v = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1e-160, 0, 1], [0, 1e-160, 1]]
+    rm = prepare(triangle_mesh(np.array(v, float), [[0, 1, 2], [3, 4, 5]]))
+    assert rm.valid.tolist() == [True, False]
+    np.testing.assert_array_equal(rm.face_normal, [[0, 0, 1], [0, 0, 0]])
+    assert np.isfinite(rm.normals).all()

@@ -177,8 +177,8 @@ def _face_kernel(vertices, faces, starts, keep_polygon_vectors):
             c0, c1, c2 = m0 / (e - s), m1 / (e - s), m2 / (e - s)
         ok = n0 != 0.0 or n1 != 0.0 or n2 != 0.0
         u0 = u1 = u2 = 0.0
-        if ok:
-            length = math.sqrt(n0 ** 2 + n1 ** 2 + n2 ** 2)
+        length = math.sqrt(n0 ** 2 + n1 ** 2 + n2 ** 2)  # 0 also when the squares underflow
+        if length > 0.0:
             u0, u1, u2 = n0 / length, n1 / length, n2 / length
         if keep_polygon_vectors:
             polygon_vector[p, 0], polygon_vector[p, 1], polygon_vector[p, 2] = n0, n1, n2
