@@ -6,9 +6,11 @@ Usage::
 
 Without files, writes a dragon-sized grid (bench_load.py) as OBJ, ASCII PLY and
 binary PLY to a temporary directory. Each run is a fresh ``termshade render
-FILE --cols 160 --rows 48`` with its output to /dev/null (warm numba cache:
-one run first). Prints the median wall time. The C++ peer of issue 2 shows
-its first frame of the 871k-triangle Stanford dragon after 0.86 s.
+FILE --cols 160 --rows 48`` with its output to /dev/null (warm numba cache
+and byte code: one run first). Prints the median wall time; then, with tmux, the time from
+typing ``termshade FILE`` (the viewer) to its status line on screen, for the
+first file. The C++ peer of issue 2 shows its first frame of the
+871k-triangle Stanford dragon after 0.86 s.
 """
 
 from __future__ import annotations
@@ -34,12 +36,43 @@ def termshade_command() -> list[str]:
 
 def first_frame(path: Path, repeat: int) -> float:
     cmd = termshade_command() + ["render", str(path), "--cols", "160", "--rows", "48"]
-    subprocess.run(cmd, stdout=subprocess.DEVNULL, check=True)  # warm the numba cache
+    # warm the numba cache, and write byte code as a regular (pip) install has it,
+    # also for an editable install where PYTHONDONTWRITEBYTECODE is set
+    warm_env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    subprocess.run(cmd, stdout=subprocess.DEVNULL, check=True, env=warm_env)
     times = []
     for _ in range(repeat):
         t = time.perf_counter()
         subprocess.run(cmd, stdout=subprocess.DEVNULL, check=True)
         times.append(time.perf_counter() - t)
+    return statistics.median(times)
+
+
+def viewer_first_frame(path: Path, repeat: int) -> float | None:
+    """Median time from typing ``termshade FILE`` in a 160x48 tmux pane to the
+    viewer's status line on screen (None without tmux)."""
+    if shutil.which("tmux") is None:
+        return None
+    command = " ".join(termshade_command() + [str(path)])
+    times = []
+    for k in range(repeat + 1):  # the first run warms the viewer's kernels
+        tmux = ["tmux", "-L", f"bench-first-frame-{os.getpid()}-{k}"]
+        try:
+            subprocess.run(tmux + ["new", "-d", "-x", "160", "-y", "48", "sh"], check=True)
+            time.sleep(0.5)
+            t = time.perf_counter()
+            subprocess.run(tmux + ["send-keys", command, "Enter"], check=True)
+            while " tris " not in subprocess.run(tmux + ["capture-pane", "-p"], text=True,
+                                                 capture_output=True).stdout:
+                if time.perf_counter() - t > 300:
+                    raise RuntimeError("the viewer showed no status line")
+                time.sleep(0.005)
+            if k:
+                times.append(time.perf_counter() - t)
+            subprocess.run(tmux + ["send-keys", "q"])
+            time.sleep(0.3)
+        finally:
+            subprocess.run(tmux + ["kill-server"], stderr=subprocess.DEVNULL)
     return statistics.median(times)
 
 
@@ -61,6 +94,9 @@ def main() -> None:
             write_grid_ply(files[2], args.triangles, binary=True)
         for path in files:
             print(f"{path.name}: first frame {first_frame(path, args.repeat):.2f} s (median)")
+        viewer = viewer_first_frame(files[0], args.repeat)
+        if viewer is not None:
+            print(f"{files[0].name}: viewer status line after {viewer:.2f} s (median, tmux)")
 
 
 if __name__ == "__main__":
