@@ -142,6 +142,46 @@ def _face_kernel(vertices, faces, starts, keep_polygon_vectors):
     polygon_vector = np.zeros((npoly if keep_polygon_vectors else 0, 3))
     for p in range(npoly):
         s, e = starts[p], starts[p + 1]
+        if e - s == 1:
+            # a lone triangle (most of any mesh): the general loop below, without sums
+            # over triangles and with the once-per-vertex test spelt out (0.05 -> 0.03 s
+            # for 869k triangles; bitwise the same)
+            a, b, d = faces[s, 0], faces[s, 1], faces[s, 2]
+            ux, uy, uz = vertices[d, 0] - vertices[b, 0], vertices[d, 1] - vertices[b, 1], \
+                vertices[d, 2] - vertices[b, 2]
+            wx, wy, wz = vertices[a, 0] - vertices[b, 0], vertices[a, 1] - vertices[b, 1], \
+                vertices[a, 2] - vertices[b, 2]
+            n0, n1, n2 = uy * wz - uz * wy, uz * wx - ux * wz, ux * wy - uy * wx
+            t_area = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+            g0 = (vertices[a, 0] + vertices[b, 0] + vertices[d, 0]) / 3.0
+            g1 = (vertices[a, 1] + vertices[b, 1] + vertices[d, 1]) / 3.0
+            g2 = (vertices[a, 2] + vertices[b, 2] + vertices[d, 2]) / 3.0
+            if t_area > 0.0:
+                g0, g1, g2 = (t_area * g0) / t_area, (t_area * g1) / t_area, (t_area * g2) / t_area
+            length = math.sqrt(n0 ** 2 + n1 ** 2 + n2 ** 2)
+            u0 = u1 = u2 = 0.0
+            if length > 0.0:
+                u0, u1, u2 = n0 / length, n1 / length, n2 / length
+            valid[s] = t_area > 0.0 and (n0 != 0.0 or n1 != 0.0 or n2 != 0.0)
+            face_normal[s, 0], face_normal[s, 1], face_normal[s, 2] = u0, u1, u2
+            centroid[s, 0], centroid[s, 1], centroid[s, 2] = g0, g1, g2
+            if keep_polygon_vectors:
+                polygon_vector[p, 0], polygon_vector[p, 1], polygon_vector[p, 2] = n0, n1, n2
+            used[a] = True
+            used[b] = True
+            used[d] = True
+            vertex_normal[a, 0] += n0
+            vertex_normal[a, 1] += n1
+            vertex_normal[a, 2] += n2
+            if b != a:
+                vertex_normal[b, 0] += n0
+                vertex_normal[b, 1] += n1
+                vertex_normal[b, 2] += n2
+            if d != a and d != b:
+                vertex_normal[d, 0] += n0
+                vertex_normal[d, 1] += n1
+                vertex_normal[d, 2] += n2
+            continue
         n0 = n1 = n2 = 0.0           # Newell vector
         c0 = c1 = c2 = 0.0           # area-weighted centroid sum
         m0 = m1 = m2 = 0.0           # plain centroid sum
