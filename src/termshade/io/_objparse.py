@@ -312,7 +312,8 @@ def fill(buf, lo, hi, start, counts, pow10, vertices, normals, face_start, cv, c
     face_start : ndarray, shape (P + 1,), int64
         Output: corners of face p are ``face_start[p]:face_start[p + 1]``.
     cv, ct, cn : ndarray, shape (C,), int64
-        Output: 0-based vertex, texture and normal index per corner (-1: none).
+        Output: 0-based vertex, texture and normal index per corner (-1: none);
+        ``ct`` (``cn``) may be empty when the file has no ``vt`` (``vn``).
     use_face : ndarray, shape (U,), int64
         Output: number of faces before each ``usemtl``.
     use_span, lib_span : ndarray, shape (U, 2) and (L, 2), int64
@@ -380,8 +381,10 @@ def fill(buf, lo, hi, start, counts, pow10, vertices, normals, face_start, cv, c
                 ts = i
                 # vertex index, then optional /texture and /normal
                 c = nc + m
-                ct[c] = -1
-                cn[c] = -1
+                if ct.shape[0]:  # empty when the file has no vt (vn): nothing to record
+                    ct[c] = -1
+                if cn.shape[0]:
+                    cn[c] = -1
                 for part in range(3):
                     neg = False
                     if i < n and (buf[i] == 45 or buf[i] == 43):

@@ -255,12 +255,14 @@ def split_polygons(vertices: np.ndarray, face_start: np.ndarray, cv: np.ndarray,
                    cn: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """:func:`triangulate`, with the common all-triangle mesh done without copying.
 
-    Same parameters and results; when every face has exactly three corners
-    the faces are ``cv`` as (F, 3) rows (the kernel would give the same, and
-    costs ~25 ns a triangle).
+    Same parameters and results; every face must have at least three corners
+    (both readers refuse fewer), so when there are three times as many
+    corners as faces every face has exactly three, and the faces are ``cv``
+    as (F, 3) rows (the kernel would give the same, and costs ~25 ns a
+    triangle).
     """
     n = face_start.size - 1
-    if cv.size == 3 * n and (n == 0 or int(np.diff(face_start).min()) == 3):
+    if cv.size == 3 * n:
         return (cv.reshape(n, 3), np.arange(n, dtype=np.int64), np.full(n, 7, np.uint8),
                 cn.reshape(n, 3))
     return triangulate(vertices, face_start, cv, cn)

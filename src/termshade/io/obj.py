@@ -20,6 +20,7 @@ statements, not lines.
 from __future__ import annotations
 
 import os
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -202,7 +203,24 @@ def read_obj(path: str | os.PathLike[str]) -> Mesh:
         file has no faces. A malformed MTL line names the MTL file.
     """
     path = Path(path)
+    rehearsal = threading.Thread(target=_rehearse, daemon=True)
+    rehearsal.start()
     data = read_bytes(path)
+    rehearsal.join()
+    return parse_obj(data, path)
+
+
+def _rehearse() -> None:
+    """Parse a one-triangle OBJ: numba loads the parsing kernels from its cache, and
+    in a new process sets up its runtime (0.05-0.08 s), while the caller reads the file."""
+    try:
+        parse_obj(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", Path("rehearsal.obj"))
+    except Exception:  # the real file meets any such error again
+        pass
+
+
+def parse_obj(data: bytes, path: Path) -> Mesh:
+    """:func:`read_obj` of the bytes ``data`` of the file ``path`` (MTL files are read)."""
     work = _blank_continuations(data)  # the same NUL and non-ASCII bytes as data
     buf = np.frombuffer(work, np.uint8)
     bounds = part_bounds(work)
@@ -219,8 +237,8 @@ def read_obj(path: str | os.PathLike[str]) -> Mesh:
     normals = np.zeros((nvn, 3), np.float64)
     face_start = np.zeros(nf + 1, np.int64)
     cv = np.empty(nc, np.int64)
-    ct = np.empty(nc, np.int64)
-    cn = np.empty(nc, np.int64)
+    ct = np.empty(nc if nvt else 0, np.int64)  # without vt/vn no corner can name one
+    cn = np.empty(nc if nvn else 0, np.int64)
     use_face = np.zeros(nu, np.int64)
     use_span = np.zeros((nu, 2), np.int64)
     lib_span = np.zeros((nl, 2), np.int64)
@@ -234,7 +252,7 @@ def read_obj(path: str | os.PathLike[str]) -> Mesh:
             raise MeshError(_error_message(err, data), path, _line_of(data, int(err[2])))
     if nf == 0:
         raise MeshError("no faces", path)
-    faces, polygon, edges, fn = split_polygons(vertices, face_start, cv, cn)
+    faces, polygon, edges, fn = split_polygons(vertices, face_start, cv, cn if nvn else cv)
     warnings: list[str] = []
     materials, index = _load_materials(path, data, lib_span, warnings)
     poly_mat = _polygon_materials(path, data, nf, use_face, use_span, index, warnings)
