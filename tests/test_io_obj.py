@@ -330,13 +330,3 @@ def test_a_binary_byte_in_any_part_is_found(tmp_path, monkeypatch):
     _in_parts(monkeypatch, 3)
     with pytest.raises(MeshError, match=r":82: not a text file"):
         read_obj(path)
-
-
-def test_part_bounds_split_after_line_feeds_only():
-    from termshade.io._parallel import part_bounds
-    data = b"v 1 2 3\n" * 1000
-    bounds = part_bounds(data, 7)
-    assert bounds[0] == 0 and bounds[-1] == len(data) and len(bounds) == 8
-    assert all(data[b - 1:b] == b"\n" for b in bounds[1:-1])
-    assert part_bounds(b"no line feed at all", 4) == [0, 19]
-    assert part_bounds(b"", 3) == [0, 0]

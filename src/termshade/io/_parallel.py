@@ -81,3 +81,24 @@ def run_all(jobs: list[Callable[[], T]]) -> list[T]:
     if errors:
         raise errors[0]
     return results  # type: ignore[return-value]
+
+
+def alongside(rehearsal: Callable[[], object], work: Callable[[], T]) -> T:
+    """``work()``, with ``rehearsal()`` run on another thread meanwhile; its errors are dropped.
+
+    The readers rehearse on a one-triangle file while they read the real one:
+    numba then loads the parsing kernels, and in a new process sets up its
+    runtime (0.05-0.08 s), while the file's bytes arrive.
+    """
+    def run() -> None:
+        try:
+            rehearsal()
+        except Exception:  # the real file meets any such error again
+            pass
+
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    try:
+        return work()
+    finally:
+        thread.join()

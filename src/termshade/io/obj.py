@@ -20,14 +20,13 @@ statements, not lines.
 from __future__ import annotations
 
 import os
-import threading
 from pathlib import Path
 
 import numpy as np
 
 from termshade.errors import MeshError
 from termshade.io import _objparse as K
-from termshade.io._parallel import part_bounds, run_all
+from termshade.io._parallel import alongside, part_bounds, run_all
 from termshade.io._triangulate import split_polygons
 from termshade.io.mtl import read_mtl
 from termshade.mesh import Material, Mesh
@@ -203,20 +202,12 @@ def read_obj(path: str | os.PathLike[str]) -> Mesh:
         file has no faces. A malformed MTL line names the MTL file.
     """
     path = Path(path)
-    rehearsal = threading.Thread(target=_rehearse, daemon=True)
-    rehearsal.start()
-    data = read_bytes(path)
-    rehearsal.join()
+    data = alongside(lambda: parse_obj(_TRIANGLE, Path("rehearsal.obj")),
+                     lambda: read_bytes(path))
     return parse_obj(data, path)
 
 
-def _rehearse() -> None:
-    """Parse a one-triangle OBJ: numba loads the parsing kernels from its cache, and
-    in a new process sets up its runtime (0.05-0.08 s), while the caller reads the file."""
-    try:
-        parse_obj(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", Path("rehearsal.obj"))
-    except Exception:  # the real file meets any such error again
-        pass
+_TRIANGLE = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
 
 
 def parse_obj(data: bytes, path: Path) -> Mesh:

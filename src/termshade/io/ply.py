@@ -24,6 +24,7 @@ import numpy as np
 from termshade.errors import MeshError
 from termshade.io import _plyparse as K
 from termshade.io._objparse import POW10
+from termshade.io._parallel import alongside
 from termshade.io._triangulate import split_polygons
 from termshade.io.obj import read_bytes
 from termshade.mesh import Mesh
@@ -336,7 +337,18 @@ def read_ply(path: str | os.PathLike[str]) -> Mesh:
         vertices or an index out of range, data that ends early, no faces.
     """
     path = Path(path)
-    data = read_bytes(path)
+    data = alongside(lambda: parse_ply(_TRIANGLE, Path("rehearsal.ply")),
+                     lambda: read_bytes(path))
+    return parse_ply(data, path)
+
+
+_TRIANGLE = (b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+             b"property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+             b"end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+
+
+def parse_ply(data: bytes, path: Path) -> Mesh:
+    """:func:`read_ply` of the bytes ``data`` of the file ``path``."""
     if not data:
         raise MeshError("no faces (empty file)", path)
     header = read_header(data, path)
