@@ -100,7 +100,7 @@ def cache_is_cold() -> bool:
     return next(Path(root).rglob("*.nbi"), None) is None
 
 
-class WarmCache(FunctionCache):
+class _Loader(FunctionCache):
     """numba's per-function disk cache, minus the compiler set-up on a hit.
 
     numba's ``Cache.load_overload`` refreshes the target context before every
@@ -124,10 +124,36 @@ class WarmCache(FunctionCache):
         return super().load_overload(sig, target_context)
 
 
+class WarmCache:
+    """The disk cache of one kernel: a :class:`_Loader`, made when first used.
+
+    numba makes a kernel's cache when the kernel is decorated (it finds the
+    cache directory and the index file's name: 0.15 ms); of the 77 kernels a
+    frame uses about ten, so making it on first use saves 10-20 ms at import.
+    """
+
+    def __init__(self, py_func: Callable[..., Any]) -> None:
+        self._py_func = py_func
+        self._loader: _Loader | None = None
+
+    def _real(self) -> _Loader:
+        if self._loader is None:
+            self._loader = _Loader(self._py_func)
+        return self._loader
+
+    def load_overload(self, sig: Any, target_context: Any) -> Any:
+        return self._real().load_overload(sig, target_context)
+
+    def __getattr__(self, name: str) -> Any:  # save_overload, flush, cache_path, ...
+        if name.startswith("__") or name in ("_py_func", "_loader"):
+            raise AttributeError(name)
+        return getattr(self._real(), name)
+
+
 def njit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
     """``numba.njit(**options)``; with ``cache=True`` the cache is a :class:`WarmCache`."""
     def decorate(func: Callable[..., Any]) -> Any:
-        dispatcher = numba.njit(**options)(func)
+        dispatcher = numba.njit(**{**options, "cache": False})(func)
         if options.get("cache"):
             dispatcher._cache = WarmCache(dispatcher.py_func)
         return dispatcher
