@@ -98,7 +98,7 @@ def _polygon_starts(polygon: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True, nogil=True)
-def _face_kernel(vertices, faces, starts, keep_polygon_vectors):
+def _face_kernel(vertices, faces, polygon, keep_polygon_vectors):
     """Per-polygon Newell normals and area centroids, vertex normals, and bounds.
 
     One pass over the faces does what the renderer needs of the mesh as a whole
@@ -106,8 +106,9 @@ def _face_kernel(vertices, faces, starts, keep_polygon_vectors):
 
     Parameters
     ----------
-    vertices : (V, 3) float64;  faces : (F, 3) int64;  starts : (P + 1,) int64
-        First triangle of each polygon, then F.
+    vertices : (V, 3) float64;  faces : (F, 3) int64
+    polygon : (F,) int64
+        The polygon of each triangle; a polygon's triangles are consecutive.
     keep_polygon_vectors : bool
         Return the polygons' Newell vectors (the crease-angle path needs them).
 
@@ -126,22 +127,27 @@ def _face_kernel(vertices, faces, starts, keep_polygon_vectors):
         Unit sum, for each vertex, of the Newell vectors of the polygons it
         belongs to, each polygon counted once; zero where the sum is.
     polygon_vector : (P, 3) or (0, 3) float64
-        The Newell vectors, when ``keep_polygon_vectors``.
+        The Newell vectors of the P polygons, when ``keep_polygon_vectors``.
     center : (3,) float64;  radius : float
         Bounding-box centre of the vertices the faces use, and the distance
         of the farthest one from it (zeros when there are no faces).
     """
     nf = faces.shape[0]
     nv = vertices.shape[0]
-    npoly = starts.shape[0] - 1
     valid = np.empty(nf, np.bool_)          # first the triangle's own test
     face_normal = np.empty((nf, 3))
     centroid = np.empty((nf, 3))
     vertex_normal = np.zeros((nv, 3))
     used = np.zeros(nv, np.bool_)
-    polygon_vector = np.zeros((npoly if keep_polygon_vectors else 0, 3))
-    for p in range(npoly):
-        s, e = starts[p], starts[p + 1]
+    polygon_vector = np.zeros((nf if keep_polygon_vectors else 0, 3))
+    p = 0   # polygon number
+    e = 0   # its triangles: faces[s:e]
+    while e < nf:
+        s = e
+        e = s + 1
+        while e < nf and polygon[e] == polygon[s]:
+            e += 1
+        p += 1
         if e - s == 1:
             # a lone triangle (most of any mesh): the general loop below, without sums
             # over triangles and with the once-per-vertex test spelt out (0.05 -> 0.03 s
@@ -166,7 +172,8 @@ def _face_kernel(vertices, faces, starts, keep_polygon_vectors):
             face_normal[s, 0], face_normal[s, 1], face_normal[s, 2] = u0, u1, u2
             centroid[s, 0], centroid[s, 1], centroid[s, 2] = g0, g1, g2
             if keep_polygon_vectors:
-                polygon_vector[p, 0], polygon_vector[p, 1], polygon_vector[p, 2] = n0, n1, n2
+                polygon_vector[p - 1, 0], polygon_vector[p - 1, 1], polygon_vector[p - 1, 2] = \
+                    n0, n1, n2
             used[a] = True
             used[b] = True
             used[d] = True
@@ -221,7 +228,8 @@ def _face_kernel(vertices, faces, starts, keep_polygon_vectors):
         if length > 0.0:
             u0, u1, u2 = n0 / length, n1 / length, n2 / length
         if keep_polygon_vectors:
-            polygon_vector[p, 0], polygon_vector[p, 1], polygon_vector[p, 2] = n0, n1, n2
+            polygon_vector[p - 1, 0], polygon_vector[p - 1, 1], polygon_vector[p - 1, 2] = \
+                n0, n1, n2
         for f in range(s, e):
             valid[f] = ok and valid[f]
             face_normal[f, 0], face_normal[f, 1], face_normal[f, 2] = u0, u1, u2
@@ -250,6 +258,7 @@ def _face_kernel(vertices, faces, starts, keep_polygon_vectors):
             lo0, hi0 = min(lo0, vertices[v, 0]), max(hi0, vertices[v, 0])
             lo1, hi1 = min(lo1, vertices[v, 1]), max(hi1, vertices[v, 1])
             lo2, hi2 = min(lo2, vertices[v, 2]), max(hi2, vertices[v, 2])
+    polygon_vector = polygon_vector[:p]
     center = np.zeros(3)
     if not lo0 <= hi0:
         return valid, face_normal, centroid, vertex_normal, polygon_vector, center, 0.0
@@ -401,10 +410,10 @@ def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
     unit = coordinate_unit(verts)
     if unit != 1.0:
         verts = verts * unit  # exact: a power of two
-    starts = np.append(_polygon_starts(mesh.polygon), len(faces)).astype(np.int64)
     file_normals = mesh.normals is not None and mesh.face_normals is not None
     valid, face_normal, centroid, vertex_normal, polygon_vector, center, radius = \
-        _face_kernel(verts, faces, starts, not file_normals and crease_angle < 180.0)
+        _face_kernel(verts, faces, np.ascontiguousarray(mesh.polygon, dtype=np.int64),
+                     not file_normals and crease_angle < 180.0)
     if file_normals:
         vertex, tris = _shading_vertices(verts, faces, mesh.face_normals.reshape(-1))
         key_normals = unit_rows(mesh.normals)
@@ -415,8 +424,8 @@ def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
         vertex, tris = np.arange(len(verts)), faces
         normals = vertex_normal
     else:
-        first = starts[:-1]
-        poly_of_face = np.repeat(np.arange(len(first)), np.diff(starts))
+        starts = np.append(_polygon_starts(mesh.polygon), len(faces))
+        poly_of_face = np.repeat(np.arange(len(starts) - 1), np.diff(starts))
         corner = _crease_corner_normals(faces, poly_of_face, polygon_vector, len(verts),
                                         math.cos(math.radians(crease_angle)))
         corner = unit_rows(corner.reshape(-1, 3))
