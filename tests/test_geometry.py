@@ -145,3 +145,14 @@ def test_a_face_whose_squared_normal_underflows_is_skipped_not_divided_by_zero()
     assert rm.valid.tolist() == [True, False]
     np.testing.assert_array_equal(rm.face_normal, [[0, 0, 1], [0, 0, 0]])
     assert np.isfinite(rm.normals).all()
+
+
+def test_shading_vertices_split_by_normal_key_and_are_numbered_by_first_use():
+    from termshade.geometry import _shading_vertices
+
+    tris = np.array([[0, 1, 2], [2, 1, 3], [3, 2, 0]], np.int64)
+    key = np.array([0, 0, 0, 1, 0, 0, 0, 1, 0], np.int64)  # vertex 2: key 0, then 1, then 1
+    out, vertex, used_key = _shading_vertices(tris, key, 4)
+    assert out.tolist() == [[0, 1, 2], [3, 1, 4], [4, 3, 0]]
+    assert vertex.tolist() == [0, 1, 2, 2, 3]
+    assert used_key.tolist() == [0, 0, 0, 1, 0]

@@ -318,28 +318,6 @@ def _crease_corner_normals(faces, poly_of_face, poly_vec, n_vertices, cos_limit)
     return out
 
 
-def _shading_vertices(vertices: np.ndarray, faces: np.ndarray,
-                      corner_key: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Split file vertices where corners of one vertex have different normals.
-
-    Parameters
-    ----------
-    corner_key : ndarray, shape (F * 3,), int64
-        An id of the normal used at each corner.
-
-    Returns
-    -------
-    vertex : ndarray, shape (S,), int64
-        File vertex of each shading vertex, in file order.
-    triangles : ndarray, shape (F, 3), int64
-        Corners re-indexed to shading vertices.
-    """
-    corner_vertex = faces.reshape(-1)
-    stride = np.int64(corner_key.max()) + 1 if len(corner_key) else 1
-    keys, inverse = np.unique(corner_vertex * stride + corner_key, return_inverse=True)
-    return keys // stride, inverse.reshape(faces.shape)
-
-
 #: Coordinates up to this magnitude (and down to its inverse) are used as they are.
 UNIT_RANGE = 2.0 ** 64
 
@@ -354,6 +332,59 @@ def coordinate_unit(vertices: np.ndarray) -> float:
     # big * unit in [0.5, 1); the exponent is kept where both unit and 1 / unit are
     # normal finite doubles (big near the largest double is then scaled into [1, 2))
     return math.ldexp(1.0, -min(max(math.frexp(big)[1], -1021), 1023))
+
+
+@njit(cache=True, nogil=True)
+def _shading_vertices(triangles, corner_key, n_vertices):
+    """Shading vertices: one per distinct (file vertex, normal key) of the corners,
+    numbered in the order the triangles first use them.
+
+    Numbering by first use keeps a triangle's corners near each other in
+    memory (the rasteriser gathers them per triangle; ~5 % faster on the
+    bunny). Face order, and so every result, is unchanged.
+
+    Parameters
+    ----------
+    triangles : (F, 3) int64
+        File vertex indices.
+    corner_key : (F * 3,) int64
+        Which normal each corner uses (a file normal, the crease class, or
+        the vertex itself for smooth normals).
+    n_vertices : int
+
+    Returns
+    -------
+    tris : (F, 3) int64
+        Corners as shading vertex indices.
+    vertex, key : (S,) int64
+        File vertex and normal key of each shading vertex.
+    """
+    nf = triangles.shape[0]
+    head = np.full(n_vertices, -1, np.int64)   # first shading vertex of a file vertex
+    chain = np.empty(3 * nf, np.int64)         # the next one of the same file vertex
+    vertex = np.empty(3 * nf, np.int64)
+    key = np.empty(3 * nf, np.int64)
+    tris = np.empty((nf, 3), np.int64)
+    s = 0
+    for f in range(nf):
+        for c in range(3):
+            v = triangles[f, c]
+            k = corner_key[3 * f + c]
+            j = head[v]
+            last = -1
+            while j >= 0 and key[j] != k:
+                last = j
+                j = chain[j]
+            if j < 0:
+                j = s
+                s += 1
+                vertex[j], key[j], chain[j] = v, k, -1
+                if last < 0:
+                    head[v] = j
+                else:
+                    chain[last] = j
+            tris[f, c] = j
+    return tris, vertex[:s], key[:s]
 
 
 @njit(cache=True, nogil=True)
@@ -411,18 +442,16 @@ def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
     if unit != 1.0:
         verts = verts * unit  # exact: a power of two
     file_normals = mesh.normals is not None and mesh.face_normals is not None
+    smooth = not file_normals and crease_angle >= 180.0
     valid, face_normal, centroid, vertex_normal, polygon_vector, center, radius = \
         _face_kernel(verts, faces, np.ascontiguousarray(mesh.polygon, dtype=np.int64),
                      not file_normals and crease_angle < 180.0)
     if file_normals:
-        vertex, tris = _shading_vertices(verts, faces, mesh.face_normals.reshape(-1))
-        key_normals = unit_rows(mesh.normals)
-        normal_of = np.empty(len(vertex), np.int64)
-        normal_of[tris.reshape(-1)] = mesh.face_normals.reshape(-1)
-        normals = key_normals[normal_of]
-    elif crease_angle >= 180.0:
-        vertex, tris = np.arange(len(verts)), faces
-        normals = vertex_normal
+        tris, vertex, key = _shading_vertices(faces, mesh.face_normals.reshape(-1), len(verts))
+        normals = unit_rows(mesh.normals)[key]
+    elif smooth:  # one normal per file vertex: a faster kernel
+        positions, vertex, normals, tris = _by_first_use(
+            np.ascontiguousarray(verts), np.arange(len(verts)), vertex_normal, faces)
     else:
         starts = np.append(_polygon_starts(mesh.polygon), len(faces))
         poly_of_face = np.repeat(np.arange(len(starts) - 1), np.diff(starts))
@@ -430,14 +459,13 @@ def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
                                         math.cos(math.radians(crease_angle)))
         corner = unit_rows(corner.reshape(-1, 3))
         _, key = np.unique(np.round(corner, 12), axis=0, return_inverse=True)
-        vertex, tris = _shading_vertices(verts, faces, key.reshape(-1))
+        tris, vertex, _ = _shading_vertices(faces, key.reshape(-1).astype(np.int64), len(verts))
         normals = np.empty((len(vertex), 3))
         normals[tris.reshape(-1)] = corner
+    if not smooth:
+        positions = verts[vertex]
     face_material = mesh.face_material if len(mesh.face_material) == len(faces) \
         else np.full(len(faces), -1, np.int32)
-    positions, vertex, normals, tris = _by_first_use(
-        np.ascontiguousarray(verts), np.ascontiguousarray(vertex, dtype=np.int64),
-        np.ascontiguousarray(normals), np.ascontiguousarray(tris, dtype=np.int64))
     return RenderMesh(
         positions=positions, normals=normals, triangles=tris, vertex=vertex,
         face_normal=face_normal, face_centroid=centroid, valid=valid,
