@@ -148,11 +148,39 @@ def test_a_face_whose_squared_normal_underflows_is_skipped_not_divided_by_zero()
 
 
 def test_shading_vertices_split_by_normal_key_and_are_numbered_by_first_use():
-    from termshade.geometry import _shading_vertices
+    from termshade.geometry import shading_vertices
 
     tris = np.array([[0, 1, 2], [2, 1, 3], [3, 2, 0]], np.int64)
     key = np.array([0, 0, 0, 1, 0, 0, 0, 1, 0], np.int64)  # vertex 2: key 0, then 1, then 1
-    out, vertex, used_key = _shading_vertices(tris, key, 4)
+    out, vertex, used_key = shading_vertices(tris, key, 4)
     assert out.tolist() == [[0, 1, 2], [3, 1, 4], [4, 3, 0]]
     assert vertex.tolist() == [0, 1, 2, 2, 3]
     assert used_key.tolist() == [0, 0, 0, 1, 0]
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_shading_vertices_by_chains_and_by_sorting_agree(seed):
+    from termshade.geometry import _chained_shading_vertices, _sorted_shading_vertices
+
+    rng = np.random.default_rng(seed)
+    tris = rng.integers(0, 30, (200, 3))
+    key = rng.integers(0, 4, 600)
+    chained = _chained_shading_vertices(tris, key, 30, 10**9)
+    assert chained[3]
+    for a, b in zip(chained[:3], _sorted_shading_vertices(tris, key)):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_a_fan_with_a_normal_per_corner_is_split_by_sorting():
+    # 3000 triangles around vertex 0, each corner with its own normal (as some
+    # exporters write): the chains give up after MAX_KEYS_PER_VERTEX at the apex
+    from termshade.geometry import MAX_KEYS_PER_VERTEX, _chained_shading_vertices, shading_vertices
+
+    n = 3000
+    k = np.arange(n)
+    tris = np.column_stack([np.zeros(n, np.int64), 1 + k, 1 + (k + 1) % n])
+    key = np.arange(3 * n)
+    assert not _chained_shading_vertices(tris, key, n + 1, MAX_KEYS_PER_VERTEX)[3]
+    out, vertex, used_key = shading_vertices(tris, key, n + 1)
+    assert out.tolist() == np.arange(3 * n).reshape(n, 3).tolist()   # every corner its own
+    assert vertex.tolist() == tris.reshape(-1).tolist() and used_key.tolist() == key.tolist()

@@ -105,3 +105,14 @@ def test_every_cached_kernel_uses_the_warm_cache():
     assert len(kernels) > 50
     missing = [k.__name__ for k in kernels if not isinstance(k._cache, jit.WarmCache)]
     assert not missing
+
+
+def test_the_kernels_run_as_plain_python_with_numba_disabled():
+    # NUMBA_DISABLE_JIT=1 (for debugging a kernel) turns njit into a no-op
+    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
+    r = subprocess.run([sys.executable, "-m", "termshade", "render", "cube", "--cols", "12",
+                        "--rows", "4", "--color", "never"], env=env, capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.split("\n")
+    assert len(lines) == 5 and "+" in r.stdout

@@ -157,13 +157,18 @@ def _face_kernel(vertices, faces, polygon, keep_polygon_vectors):
                 vertices[d, 2] - vertices[b, 2]
             wx, wy, wz = vertices[a, 0] - vertices[b, 0], vertices[a, 1] - vertices[b, 1], \
                 vertices[a, 2] - vertices[b, 2]
-            n0, n1, n2 = uy * wz - uz * wy, uz * wx - ux * wz, ux * wy - uy * wx
+            # "0.0 +" as in the sums below: -0.0 becomes +0.0 there too
+            n0 = 0.0 + (uy * wz - uz * wy)
+            n1 = 0.0 + (uz * wx - ux * wz)
+            n2 = 0.0 + (ux * wy - uy * wx)
             t_area = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
-            g0 = (vertices[a, 0] + vertices[b, 0] + vertices[d, 0]) / 3.0
-            g1 = (vertices[a, 1] + vertices[b, 1] + vertices[d, 1]) / 3.0
-            g2 = (vertices[a, 2] + vertices[b, 2] + vertices[d, 2]) / 3.0
+            g0 = 0.0 + (vertices[a, 0] + vertices[b, 0] + vertices[d, 0]) / 3.0
+            g1 = 0.0 + (vertices[a, 1] + vertices[b, 1] + vertices[d, 1]) / 3.0
+            g2 = 0.0 + (vertices[a, 2] + vertices[b, 2] + vertices[d, 2]) / 3.0
             if t_area > 0.0:
-                g0, g1, g2 = (t_area * g0) / t_area, (t_area * g1) / t_area, (t_area * g2) / t_area
+                g0 = (0.0 + t_area * g0) / t_area
+                g1 = (0.0 + t_area * g1) / t_area
+                g2 = (0.0 + t_area * g2) / t_area
             length = math.sqrt(n0 ** 2 + n1 ** 2 + n2 ** 2)
             u0 = u1 = u2 = 0.0
             if length > 0.0:
@@ -334,8 +339,12 @@ def coordinate_unit(vertices: np.ndarray) -> float:
     return math.ldexp(1.0, -min(max(math.frexp(big)[1], -1021), 1023))
 
 
-@njit(cache=True, nogil=True)
-def _shading_vertices(triangles, corner_key, n_vertices):
+#: Most normal keys :func:`_chained_shading_vertices` looks through at one vertex.
+MAX_KEYS_PER_VERTEX = 32
+
+
+def shading_vertices(triangles: np.ndarray, corner_key: np.ndarray, n_vertices: int
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Shading vertices: one per distinct (file vertex, normal key) of the corners,
     numbered in the order the triangles first use them.
 
@@ -345,20 +354,45 @@ def _shading_vertices(triangles, corner_key, n_vertices):
 
     Parameters
     ----------
-    triangles : (F, 3) int64
+    triangles : ndarray, shape (F, 3), int64
         File vertex indices.
-    corner_key : (F * 3,) int64
-        Which normal each corner uses (a file normal, the crease class, or
-        the vertex itself for smooth normals).
+    corner_key : ndarray, shape (F * 3,), int64
+        Which normal each corner uses (a file normal or the crease class), >= 0.
     n_vertices : int
 
     Returns
     -------
-    tris : (F, 3) int64
+    tris : ndarray, shape (F, 3), int64
         Corners as shading vertex indices.
-    vertex, key : (S,) int64
+    vertex, key : ndarray, shape (S,), int64
         File vertex and normal key of each shading vertex.
     """
+    tris, vertex, key, ok = _chained_shading_vertices(triangles, corner_key, n_vertices,
+                                                      MAX_KEYS_PER_VERTEX)
+    if ok:
+        return tris, vertex, key
+    return _sorted_shading_vertices(triangles, corner_key)
+
+
+def _sorted_shading_vertices(triangles: np.ndarray, corner_key: np.ndarray
+                             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`shading_vertices` by sorting: O(n log n) however many keys a vertex has
+    (a fan of 100k triangles with a normal each around one vertex: 0.06 s)."""
+    stride = np.int64(corner_key.max()) + 1 if len(corner_key) else 1
+    pairs, first, label = np.unique(triangles.reshape(-1) * stride + corner_key,
+                                    return_index=True, return_inverse=True)
+    order = np.argsort(first, kind="stable")          # classes by first use
+    number = np.empty(len(order), np.int64)
+    number[order] = np.arange(len(order))
+    tris = number[label.reshape(-1)].reshape(triangles.shape)
+    return tris, pairs[order] // stride, pairs[order] % stride
+
+
+@njit(cache=True, nogil=True)
+def _chained_shading_vertices(triangles, corner_key, n_vertices, max_keys):
+    """:func:`shading_vertices` in one pass: each file vertex keeps a chain of its
+    shading vertices. ``ok`` is False (and the rest unusable) when a vertex has
+    more than ``max_keys`` of them: the chains would make it quadratic."""
     nf = triangles.shape[0]
     head = np.full(n_vertices, -1, np.int64)   # first shading vertex of a file vertex
     chain = np.empty(3 * nf, np.int64)         # the next one of the same file vertex
@@ -372,9 +406,13 @@ def _shading_vertices(triangles, corner_key, n_vertices):
             k = corner_key[3 * f + c]
             j = head[v]
             last = -1
+            walked = 0
             while j >= 0 and key[j] != k:
                 last = j
                 j = chain[j]
+                walked += 1
+                if walked > max_keys:
+                    return tris, vertex[:0], key[:0], False
             if j < 0:
                 j = s
                 s += 1
@@ -384,7 +422,7 @@ def _shading_vertices(triangles, corner_key, n_vertices):
                 else:
                     chain[last] = j
             tris[f, c] = j
-    return tris, vertex[:s], key[:s]
+    return tris, vertex[:s], key[:s], True
 
 
 @njit(cache=True, nogil=True)
@@ -447,7 +485,7 @@ def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
         _face_kernel(verts, faces, np.ascontiguousarray(mesh.polygon, dtype=np.int64),
                      not file_normals and crease_angle < 180.0)
     if file_normals:
-        tris, vertex, key = _shading_vertices(faces, mesh.face_normals.reshape(-1), len(verts))
+        tris, vertex, key = shading_vertices(faces, mesh.face_normals.reshape(-1), len(verts))
         normals = unit_rows(mesh.normals)[key]
     elif smooth:  # one normal per file vertex: a faster kernel
         positions, vertex, normals, tris = _by_first_use(
@@ -459,7 +497,7 @@ def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
                                         math.cos(math.radians(crease_angle)))
         corner = unit_rows(corner.reshape(-1, 3))
         _, key = np.unique(np.round(corner, 12), axis=0, return_inverse=True)
-        tris, vertex, _ = _shading_vertices(faces, key.reshape(-1).astype(np.int64), len(verts))
+        tris, vertex, _ = shading_vertices(faces, key.reshape(-1).astype(np.int64), len(verts))
         normals = np.empty((len(vertex), 3))
         normals[tris.reshape(-1)] = corner
     if not smooth:

@@ -154,7 +154,7 @@ def njit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
     """``numba.njit(**options)``; with ``cache=True`` the cache is a :class:`WarmCache`."""
     def decorate(func: Callable[..., Any]) -> Any:
         dispatcher = numba.njit(**{**options, "cache": False})(func)
-        if options.get("cache"):
+        if options.get("cache") and hasattr(dispatcher, "py_func"):  # not NUMBA_DISABLE_JIT
             dispatcher._cache = WarmCache(dispatcher.py_func)
         return dispatcher
     return decorate
