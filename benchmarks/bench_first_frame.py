@@ -4,13 +4,14 @@ Usage::
 
     .venv/bin/python benchmarks/bench_first_frame.py [--repeat 5] [--triangles 870000] [FILE ...]
 
-Without files, writes a dragon-sized grid (bench_load.py) as OBJ, ASCII PLY and
-binary PLY to a temporary directory. Each run is a fresh ``termshade render
-FILE --cols 160 --rows 48`` with its output to /dev/null (warm numba cache
-and byte code: one run first). Prints the median wall time; then, with tmux, the time from
-typing ``termshade FILE`` (the viewer) to its status line on screen, for the
-first file. The C++ peer of issue 2 shows its first frame of the
-871k-triangle Stanford dragon after 0.86 s.
+Without files, writes a dragon-sized grid (bench_load.py) as OBJ, ASCII PLY,
+binary PLY, and OBJ with a normal per vertex, to a temporary directory. Each
+run is a fresh ``termshade render FILE --cols 160 --rows 48`` with its output
+to /dev/null (warm numba cache and byte code: one run first). Prints the
+median wall time; then, with tmux, the time from typing ``termshade FILE``
+(the viewer) to its status line on screen, for the first file. The C++ peer
+of issue 2 shows its first frame of the 871k-triangle Stanford dragon after
+0.86 s.
 """
 
 from __future__ import annotations
@@ -88,10 +89,11 @@ def main() -> None:
         files = args.files
         if not files:
             files = [Path(tmp) / "grid.obj", Path(tmp) / "grid_ascii.ply",
-                     Path(tmp) / "grid_binary.ply"]
+                     Path(tmp) / "grid_binary.ply", Path(tmp) / "grid_normals.obj"]
             write_grid_obj(files[0], args.triangles)
             write_grid_ply(files[1], args.triangles, binary=False)
             write_grid_ply(files[2], args.triangles, binary=True)
+            write_grid_obj(files[3], args.triangles, normals=True)
         for path in files:
             print(f"{path.name}: first frame {first_frame(path, args.repeat):.2f} s (median)")
         viewer = viewer_first_frame(files[0], args.repeat)

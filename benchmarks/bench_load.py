@@ -39,13 +39,21 @@ def grid(triangles: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     return verts, np.concatenate([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
 
 
-def write_grid_obj(path: Path, triangles: int, seed: int = 0) -> tuple[int, int]:
-    """Write :func:`grid` as OBJ; returns the numbers of vertices and triangles written."""
+def write_grid_obj(path: Path, triangles: int, seed: int = 0,
+                   normals: bool = False) -> tuple[int, int]:
+    """Write :func:`grid` as OBJ, with a ``vn`` per vertex and ``f a//a ...`` faces when
+    ``normals``; returns the numbers of vertices and triangles written."""
     verts, tris = grid(triangles, seed)
     with open(path, "w") as f:
         f.write("# generated grid for bench_load.py\n")
         np.savetxt(f, verts, fmt="v %.6f %.6f %.6f")
-        np.savetxt(f, tris + 1, fmt="f %d %d %d")
+        if normals:
+            up = np.zeros_like(verts)
+            up[:, 1] = 1.0
+            np.savetxt(f, up, fmt="vn %.6f %.6f %.6f")
+            np.savetxt(f, np.repeat(tris + 1, 2, axis=1), fmt="f %d//%d %d//%d %d//%d")
+        else:
+            np.savetxt(f, tris + 1, fmt="f %d %d %d")
     return len(verts), len(tris)
 
 
