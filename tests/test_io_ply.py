@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from termshade.errors import MeshError
 from termshade.io import read_mesh
 from termshade.io.ply import read_ply
 
@@ -240,3 +241,40 @@ def test_byte_order_mark_and_integer_coordinates_in_range(tmp_path):
     data = b"\xef\xbb\xbf" + (head + "-128 -32768 4294967295\n127 32767 0\n0 1 0\n3 0 1 2\n").encode()
     mesh = read_ply(write(tmp_path, "bom.ply", data))
     assert mesh.vertices.tolist() == [[-128, -32768, 4294967295], [127, 32767, 0], [0, 1, 0]]
+
+
+# --- a large ASCII body read as two parts (vertices | faces) on two threads ----------
+
+SPLIT_CASES = {
+    "lines": "0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n4 0 1 3 2\n",
+    "crlf and blank lines": "0 0 0\r\n1 0 0\r\n\r\n0 1 0\r\n1 1 0\r\n3 0 1 2\r\n3 1 3 2\r\n",
+    "items span lines": "0 0\n0 1 0 0\n0 1\n0 1 1 0 3 0 1 2\n3 1 3 2\n",   # the guess fails
+    "two items a line": "0 0 0 1 0 0\n0 1 0 1 1 0\n3 0 1 2\n3 1 3 2\n",
+    "bad vertex and bad face": "0 0 0\n1 x 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 9\n",
+    "bad face only": "0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 9\n",
+    "truncated vertices": "0 0 0\n1 0 0\n0 1 0\n",
+    "truncated faces": "0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3\n",
+    "no final newline": "0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 2",
+}
+
+
+@pytest.mark.parametrize("case", SPLIT_CASES)
+def test_a_large_ascii_body_in_two_parts_reads_as_one(tmp_path, monkeypatch, case):
+    from termshade.io import ply
+
+    head = ("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+            "property float z\nelement face 2\nproperty list uchar int vertex_indices\n"
+            "end_header\n")
+    path = tmp_path / "m.ply"
+    path.write_bytes((head + SPLIT_CASES[case]).encode())
+
+    def read():
+        try:
+            m = read_ply(path)
+            return [m.vertices.tolist(), m.faces.tolist(), m.polygon.tolist()]
+        except MeshError as exc:
+            return str(exc)
+
+    whole = read()
+    monkeypatch.setattr(ply, "SPLIT_BODY", 0)
+    assert read() == whole

@@ -97,13 +97,30 @@ def _grow(cv, need):
     return bigger
 
 
-@njit(cache=True)
-def parse_ascii(buf, start, counts, prop_start, props, pow10, nv, nf, has_normals, err):
+@njit(cache=True, nogil=True)
+def line_end(buf, start, lines):
+    """Offset just after the ``lines``-th line feed from ``start`` (-1: there are fewer)."""
+    n = buf.shape[0]
+    i = start
+    for _ in range(lines):
+        while i < n and buf[i] != 10:
+            i += 1
+        if i >= n:
+            return -1
+        i += 1
+    return i
+
+
+@njit(cache=True, nogil=True)
+def parse_ascii(buf, start, e_lo, e_hi, counts, prop_start, props, pow10, nv, nf, has_normals,
+                err):
     """Parse an ASCII body: white-space separated numbers, element after element.
 
     Parameters
     ----------
-    buf : (B,) uint8;  start : offset of the first byte after ``end_header``
+    buf : (B,) uint8;  start : offset of element ``e_lo``'s first item (the first
+    byte after ``end_header`` for element 0)
+    e_lo, e_hi : the elements to parse (all: 0, E); the arrays of the others stay zero
     counts : (E,) int64, items per element;  prop_start : (E + 1,) int64, each
     element's rows of ``props`` (P, 4) int64: IS_LIST, TYPE, COUNT_TYPE, TARGET
     nv, nf : vertices and faces (items of the elements feeding X..NZ and CORNERS)
@@ -112,7 +129,8 @@ def parse_ascii(buf, start, counts, prop_start, props, pow10, nv, nf, has_normal
     Returns
     -------
     vertices : (nv, 3) float64;  normals : (nv or 0, 3) float64;
-    face_start : (nf + 1,) int64;  cv : (C,) int64, vertex index per corner
+    face_start : (nf + 1,) int64;  cv : (C,) int64, vertex index per corner;
+    end : offset just after the last value read
     """
     n = buf.shape[0]
     vertices = np.zeros((nv, 3))
@@ -121,7 +139,7 @@ def parse_ascii(buf, start, counts, prop_start, props, pow10, nv, nf, has_normal
     cv = np.empty(3 * nf, np.int64)
     k = 0
     i = start
-    for e in range(counts.shape[0]):
+    for e in range(e_lo, e_hi):
         if prop_start[e] == prop_start[e + 1]:
             continue  # no properties: its items take no bytes (any count is harmless)
         for item in range(counts[e]):
@@ -130,7 +148,7 @@ def parse_ascii(buf, start, counts, prop_start, props, pow10, nv, nf, has_normal
                 i = _skip_space(buf, i, n)
                 if i >= n:
                     _set_err(err, E_TRUNCATED, n, n, e, item, 0)
-                    return vertices, normals, face_start, cv[:k]
+                    return vertices, normals, face_start, cv[:k], i
                 if props[p, IS_LIST] == 0:
                     t = props[p, TYPE]
                     if target != DROP and t < T_FLOAT32:  # an integer property in use
@@ -138,11 +156,11 @@ def parse_ascii(buf, start, counts, prop_start, props, pow10, nv, nf, has_normal
                         if not ok:
                             _set_err(err, E_NOT_INTEGER, i, end, e, item, 0)
                             err[5] = t
-                            return vertices, normals, face_start, cv[:k]
+                            return vertices, normals, face_start, cv[:k], i
                         if iv < INT_MIN[t] or iv > INT_MAX[t]:
                             _set_err(err, E_TYPE_RANGE, i, end, e, item, iv)
                             err[5] = t
-                            return vertices, normals, face_start, cv[:k]
+                            return vertices, normals, face_start, cv[:k], i
                         if target <= Z:
                             vertices[item, target] = iv
                         else:
@@ -152,7 +170,7 @@ def parse_ascii(buf, start, counts, prop_start, props, pow10, nv, nf, has_normal
                     value, end, status = parse_float(buf, i, n, pow10)
                     if status == E_BAD_NUMBER or (status != 0 and target >= X and target <= Z):
                         _set_err(err, status, i, end, e, item, 0)
-                        return vertices, normals, face_start, cv[:k]
+                        return vertices, normals, face_start, cv[:k], i
                     if target >= X and target <= Z:
                         vertices[item, target] = value
                     elif target >= NX and target <= NZ:  # a bad normal: the caller drops them
@@ -162,48 +180,48 @@ def parse_ascii(buf, start, counts, prop_start, props, pow10, nv, nf, has_normal
                 m, end, ok = _parse_int(buf, i, n)
                 if not ok or m < 0:
                     _set_err(err, E_BAD_COUNT, i, end, e, item, 0)
-                    return vertices, normals, face_start, cv[:k]
+                    return vertices, normals, face_start, cv[:k], i
                 if m > INT_MAX[props[p, COUNT_TYPE]]:
                     _set_err(err, E_TYPE_RANGE, i, end, e, item, m)
                     err[5] = props[p, COUNT_TYPE]
-                    return vertices, normals, face_start, cv[:k]
+                    return vertices, normals, face_start, cv[:k], i
                 if target == CORNERS and m < 3:
                     _set_err(err, E_FEW_CORNERS, i, end, e, item, m)
-                    return vertices, normals, face_start, cv[:k]
+                    return vertices, normals, face_start, cv[:k], i
                 i = end
                 if m > (n - i + 1) // 2:  # each value needs a separator and a digit
                     _set_err(err, E_TRUNCATED, n, n, e, item, 0)
-                    return vertices, normals, face_start, cv[:k]
+                    return vertices, normals, face_start, cv[:k], i
                 if target == CORNERS:
                     cv = _grow(cv, k + m)
                 for c in range(m):
                     i = _skip_space(buf, i, n)
                     if i >= n:
                         _set_err(err, E_TRUNCATED, n, n, e, item, 0)
-                        return vertices, normals, face_start, cv[:k]
+                        return vertices, normals, face_start, cv[:k], i
                     if target == CORNERS:
                         v, end, ok = _parse_int(buf, i, n)
                         if not ok:
                             _set_err(err, E_BAD_INDEX, i, end, e, item, 0)
-                            return vertices, normals, face_start, cv[:k]
+                            return vertices, normals, face_start, cv[:k], i
                         if v < INT_MIN[props[p, TYPE]] or v > INT_MAX[props[p, TYPE]]:
                             _set_err(err, E_TYPE_RANGE, i, end, e, item, v)
                             err[5] = props[p, TYPE]
-                            return vertices, normals, face_start, cv[:k]
+                            return vertices, normals, face_start, cv[:k], i
                         if v < 0 or v >= nv:
                             _set_err(err, E_INDEX_RANGE, i, end, e, item, v)
-                            return vertices, normals, face_start, cv[:k]
+                            return vertices, normals, face_start, cv[:k], i
                         cv[k] = v
                         k += 1
                     else:
                         value, end, status = parse_float(buf, i, n, pow10)
                         if status == E_BAD_NUMBER:
                             _set_err(err, status, i, end, e, item, 0)
-                            return vertices, normals, face_start, cv[:k]
+                            return vertices, normals, face_start, cv[:k], i
                     i = end
                 if target == CORNERS:
                     face_start[item + 1] = k
-    return vertices, normals, face_start, cv[:k]
+    return vertices, normals, face_start, cv[:k], i
 
 
 @njit(cache=True)

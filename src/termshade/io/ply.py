@@ -24,7 +24,7 @@ import numpy as np
 from termshade.errors import MeshError
 from termshade.io import _plyparse as K
 from termshade.io._objparse import POW10
-from termshade.io._parallel import alongside
+from termshade.io._parallel import alongside, run_all
 from termshade.io._triangulate import split_polygons
 from termshade.io.obj import read_bytes
 from termshade.mesh import Mesh
@@ -337,14 +337,48 @@ def read_ply(path: str | os.PathLike[str]) -> Mesh:
         vertices or an index out of range, data that ends early, no faces.
     """
     path = Path(path)
-    data = alongside(lambda: parse_ply(_TRIANGLE, Path("rehearsal.ply")),
-                     lambda: read_bytes(path))
+    data = alongside(_rehearse, lambda: read_bytes(path))
     return parse_ply(data, path)
+
+
+def _rehearse() -> None:
+    parse_ply(_TRIANGLE, Path("rehearsal.ply"))
+    K.line_end(np.frombuffer(_TRIANGLE, np.uint8), 0, 1)  # used for large ASCII files
 
 
 _TRIANGLE = (b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
              b"property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
              b"end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+
+
+#: Smallest ASCII body read in two parts (vertices and faces) on two threads.
+SPLIT_BODY = 4 << 20
+
+
+def _parse_ascii(data: bytes, buf: np.ndarray, header: Header, tables: tuple, err: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The ASCII body; for a large ``vertex`` + ``face`` file, both elements at once.
+
+    The face element is taken to start after as many lines as there are
+    vertices (one item per line, as writers do). That guess is checked: the
+    vertex part must end, blanks aside, where the face part began; else the
+    body is read again in one piece (an item may span lines). The vertex part's
+    errors come first, as they do in one piece.
+    """
+    names = [e.name for e in header.elements]
+    cut = -1
+    if names == ["vertex", "face"] and len(data) - header.body >= SPLIT_BODY:
+        cut = K.line_end(buf, header.body, header.elements[0].count)
+    if cut < 0:
+        return K.parse_ascii(buf, header.body, 0, len(names), *tables, err)[:4]
+    errs = np.zeros((2, 7), np.int64)
+    (vertices, normals, _, _, end), (_, _, face_start, cv, _) = run_all([
+        lambda: K.parse_ascii(buf, header.body, 0, 1, *tables, errs[0]),
+        lambda: K.parse_ascii(buf, cut, 1, 2, *tables, errs[1])])
+    if errs[0, 0] == 0 and (end > cut or data[end:cut].strip()):
+        return K.parse_ascii(buf, header.body, 0, len(names), *tables, err)[:4]
+    err[:] = errs[0] if errs[0, 0] else errs[1]
+    return vertices, normals, face_start, cv
 
 
 def parse_ply(data: bytes, path: Path) -> Mesh:
@@ -358,8 +392,8 @@ def parse_ply(data: bytes, path: Path) -> Mesh:
     buf = np.frombuffer(data, np.uint8)
     err = np.zeros(7, np.int64)
     if header.format == "ascii":
-        vertices, normals, face_start, cv = K.parse_ascii(
-            buf, header.body, counts, starts, table, POW10, nv, nf, has_normals, err)
+        vertices, normals, face_start, cv = _parse_ascii(
+            data, buf, header, (counts, starts, table, POW10, nv, nf, has_normals), err)
     else:
         fast = _binary_records(data, header, table, starts, nv)
         if fast is not None:
