@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import threading
 from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
@@ -11,6 +10,7 @@ from typing import Any
 from termshade.render import Frame, render
 from termshade.scene import Scene
 from termshade.scenefile import read_scene_file, scene_from_dict
+from termshade.threads import in_background
 
 
 def with_mesh(scene: Scene) -> Scene:
@@ -67,16 +67,7 @@ def rehearsal(job: Callable[[Scene], object], scene: Scene) -> threading.Thread:
     from termshade.io.builtin import triangle
 
     small = replace(scene, mesh=triangle())
-
-    def run() -> None:
-        try:
-            job(small)
-        except Exception:
-            pass
-
-    thread = threading.Thread(target=run, name="termshade-rehearsal", daemon=True)
-    thread.start()
-    return thread
+    return in_background(lambda: job(small))
 
 
 def warm_up() -> None:

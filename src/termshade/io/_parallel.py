@@ -1,30 +1,17 @@
-"""Reading a large text file on several cores: its parts, and threads for them.
+"""Reading a large text file on several cores: where to cut it.
 
-The parsing kernels release the GIL (``nogil=True``), so plain threads run
-them in parallel. A part always ends just after a line feed, so no statement
-is split between two parts.
+The parsing kernels release the GIL (``nogil=True``), so plain threads
+(:mod:`termshade.threads`) run them in parallel. A part always ends just
+after a line feed, so no statement is split between two parts.
 """
 
 from __future__ import annotations
 
-import os
-import threading
-from collections.abc import Callable
-from typing import TypeVar
-
-T = TypeVar("T")
+from termshade.threads import cpu_count
 
 #: Smallest part worth a thread of its own (bytes): below it, one thread.
 MIN_PART = 4 << 20
 MAX_PARTS = 8
-
-
-def cpu_count() -> int:
-    """The number of CPUs this process may run on."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        return os.cpu_count() or 1
 
 
 def part_bounds(data: bytes, parts: int | None = None) -> list[int]:
@@ -55,50 +42,3 @@ def part_bounds(data: bytes, parts: int | None = None) -> list[int]:
             bounds.append(cut + 1)
     bounds.append(n)
     return bounds
-
-
-def run_all(jobs: list[Callable[[], T]]) -> list[T]:
-    """Run the jobs, each on its own thread but the first, and return their results in order.
-
-    An exception in a job is raised here, after every job has ended.
-    """
-    results: list[T | None] = [None] * len(jobs)
-    errors: list[BaseException] = []
-
-    def run(k: int) -> None:
-        try:
-            results[k] = jobs[k]()
-        except BaseException as exc:  # re-raised in the calling thread
-            errors.append(exc)
-
-    threads = [threading.Thread(target=run, args=(k,), daemon=True) for k in range(1, len(jobs))]
-    for thread in threads:
-        thread.start()
-    if jobs:
-        run(0)
-    for thread in threads:
-        thread.join()
-    if errors:
-        raise errors[0]
-    return results  # type: ignore[return-value]
-
-
-def alongside(rehearsal: Callable[[], object], work: Callable[[], T]) -> T:
-    """``work()``, with ``rehearsal()`` run on another thread meanwhile; its errors are dropped.
-
-    The readers rehearse on a one-triangle file while they read the real one:
-    numba then loads the parsing kernels, and in a new process sets up its
-    runtime (0.05-0.08 s), while the file's bytes arrive.
-    """
-    def run() -> None:
-        try:
-            rehearsal()
-        except Exception:  # the real file meets any such error again
-            pass
-
-    thread = threading.Thread(target=run, daemon=True)
-    thread.start()
-    try:
-        return work()
-    finally:
-        thread.join()

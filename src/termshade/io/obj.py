@@ -26,10 +26,11 @@ import numpy as np
 
 from termshade.errors import MeshError
 from termshade.io import _objparse as K
-from termshade.io._parallel import alongside, part_bounds, run_all
+from termshade.io._parallel import part_bounds
 from termshade.io._triangulate import split_polygons
 from termshade.io.mtl import read_mtl
 from termshade.mesh import Material, Mesh
+from termshade.threads import alongside, run_all
 
 _KIND = {K.K_V: "v", K.K_VN: "vn", K.K_VT: "vt", K.K_F: "f"}
 _NOT_FINITE = {K.K_V: "coordinate", K.K_VN: "normal", K.K_VT: "texture coordinate"}

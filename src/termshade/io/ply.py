@@ -24,10 +24,10 @@ import numpy as np
 from termshade.errors import MeshError
 from termshade.io import _plyparse as K
 from termshade.io._objparse import POW10
-from termshade.io._parallel import alongside, run_all
 from termshade.io._triangulate import split_polygons
 from termshade.io.obj import read_bytes
 from termshade.mesh import Mesh
+from termshade.threads import alongside, run_all
 
 #: PLY scalar types (both spellings of the PLY spec) -> kernel type code.
 TYPES = {
