@@ -68,7 +68,7 @@ def main() -> int:
     args = p.parse_args()
     # warm numba's cache so that compilation does not count
     peak_rss([str(TERMSHADE), "render", "cube", "--cols", "20", "--rows", "10"])
-    base, _ = peak_rss([sys.executable, "-c", "import termshade.render, termshade.io"])
+    base, _ = peak_rss([sys.executable, "-c", "import termshade.pipeline, termshade.io"])
     print(f"baseline (python + termshade imports): {base / 2**20:.0f} MiB")
     ok = True
     for n in args.triangles:

@@ -2,13 +2,21 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from termshade.mesh import Material, triangle_mesh
-from termshade.scene import Camera, Light, ModelSpec, RenderSettings, Scene
+# The suite tests the compiled kernels (in this process and in the commands it
+# starts); the plain numpy twins are tested against them explicitly
+# (tests/test_plain_*.py, tests/test_kernels.py), and the cold start with its
+# background compile in tests/test_warmup.py, which set these themselves.
+os.environ.setdefault("TERMSHADE_KERNELS", "numba")
+os.environ.setdefault("TERMSHADE_COMPILE", "0")
+
+from termshade.mesh import Material, triangle_mesh  # noqa: E402
+from termshade.scene import Camera, Light, ModelSpec, RenderSettings, Scene  # noqa: E402
 
 
 def pixel_scene(vertices, faces, width: int, height: int, **render) -> Scene:

@@ -12,7 +12,7 @@ import pytest
 import termshade
 from termshade import geometry
 
-render_module = importlib.import_module("termshade.render")  # the module, not the function
+pipeline = importlib.import_module("termshade.pipeline")
 from termshade.scene import Camera, Light
 
 
@@ -26,7 +26,7 @@ def test_rendering_again_reloads_and_reprepares_nothing(monkeypatch, tmp_path):
         calls["prepare"] += 1
         return real_prepare(*args, **kwargs)
 
-    monkeypatch.setattr(render_module, "prepare", counting_prepare)
+    monkeypatch.setattr(geometry, "prepare", counting_prepare)
     scene = termshade.make_scene(str(path))
     path.unlink()   # any re-read would now fail
     frames = []

@@ -20,7 +20,7 @@ import termshade
 from termshade.errors import MeshError, SceneError
 from termshade.io import builtin_mesh, read_mesh
 from termshade.mesh import Material, triangle_mesh
-from termshade.render import render
+from termshade.pipeline import render
 from termshade.scene import Camera, Light, ModelSpec, RenderSettings, Scene
 
 W, H = 48, 32

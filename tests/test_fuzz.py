@@ -47,7 +47,7 @@ from hypothesis import strategies as st
 from termshade.errors import MeshError
 from termshade.io import read_mesh
 from termshade.mesh import Mesh
-from termshade.render import render
+from termshade.pipeline import render
 from termshade.scene import Camera, Light, ModelSpec, RenderSettings, Scene
 
 EXAMPLES = int(os.environ.get("TERMSHADE_FUZZ_EXAMPLES", "1500"))

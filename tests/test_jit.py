@@ -95,11 +95,13 @@ def test_every_cached_kernel_uses_the_warm_cache():
     import pkgutil
 
     from numba.core.registry import CPUDispatcher
+    jit.activate()
     kernels = []
     for info in pkgutil.walk_packages(termshade.__path__, "termshade."):
         if info.name.endswith("__main__"):   # runs the command line
             continue
         module = importlib.import_module(info.name)
+        jit.activate()  # a module imported now has its dispatchers at once
         kernels += [v for v in vars(module).values()
                     if isinstance(v, CPUDispatcher) and v.__module__ == info.name]
     assert len(kernels) > 50
@@ -116,3 +118,42 @@ def test_the_kernels_run_as_plain_python_with_numba_disabled():
     assert r.returncode == 0, r.stderr
     lines = r.stdout.split("\n")
     assert len(lines) == 5 and "+" in r.stdout
+
+
+def test_importing_termshade_does_not_import_numba():
+    code = ("import sys, termshade, termshade.pipeline, termshade.cli, termshade.viewer\n"
+            "print('numba' in sys.modules)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["False"]
+
+
+def test_a_kernel_is_a_dispatcher_once_called_and_its_callers_see_dispatchers():
+    # shade's compiled code calls lighting's kernels through its module globals:
+    # after activation they hold numba dispatchers, not jit.Kernel wrappers
+    from numba.core.registry import CPUDispatcher
+
+    from termshade import lighting, shading
+    jit.activate()
+    assert jit.numba_active()
+    assert isinstance(shading.shade, CPUDispatcher)
+    assert isinstance(vars(shading)["add_light"], CPUDispatcher)
+    assert isinstance(lighting.power, CPUDispatcher)
+
+
+def test_without_the_warm_cache_kernels_use_numbas_own_cache(tmp_path):
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path / "cache"), "TERMSHADE_WARM_CACHE": "0"}
+    env.pop("NUMBA_CACHE_DIR", None)
+    code = ("from termshade import jit, lighting\n"
+            "jit.activate()\n"
+            "print(type(lighting.light_terms._cache).__name__)\n")
+    r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["FunctionCache"]
+
+
+def test_the_warm_cache_fits_the_installed_numba():
+    # if this fails, numba moved an internal WarmCache needs: termshade still works
+    # (numba's own cache), only a cached load is slower; check jit.warm_cache_fits
+    assert jit.warm_cache_fits()

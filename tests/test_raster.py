@@ -11,7 +11,7 @@ import pytest
 
 from conftest import pixel_scene, pixels_to_world
 from termshade.mesh import triangle_mesh
-from termshade.render import render
+from termshade.pipeline import render
 from termshade.scene import Camera, RenderSettings
 
 

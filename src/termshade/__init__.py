@@ -8,7 +8,15 @@
 
 __version__ = "0.1.0"
 
-from termshade import jit as _jit  # noqa: E402,F401  (sets numba's cache before any kernel)
-from termshade.api import Frame, Scene, load_scene, make_scene, render, save  # noqa: E402
+from typing import Any
 
 __all__ = ["Frame", "Scene", "load_scene", "make_scene", "render", "save"]
+
+
+def __getattr__(name: str) -> Any:
+    """The API, imported when first used (``termshade --version`` needs no numpy)."""
+    if name in __all__:
+        from termshade import api
+
+        return getattr(api, name)
+    raise AttributeError(f"module 'termshade' has no attribute {name!r}")

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import os
+import threading
 from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
-from termshade.render import Frame, render
+from termshade import kernels
+from termshade.pipeline import Frame, render
 from termshade.scene import Scene
 from termshade.scenefile import read_scene_file, scene_from_dict
 from termshade.threads import in_background
@@ -55,8 +57,9 @@ def save(frame: Frame, path: str | os.PathLike[str], **text_options: Any) -> Non
     write_frame(frame, path, **text_options)
 
 
-def rehearsal(job: Callable[[Scene], object], scene: Scene) -> threading.Thread:
-    """Start ``job`` on a one-triangle copy of ``scene`` on a daemon thread.
+def rehearsal(job: Callable[[Scene], object], scene: Scene) -> threading.Thread | None:
+    """Start ``job`` on a one-triangle copy of ``scene`` on a daemon thread, when the
+    frame will run on numba (None otherwise: the plain path has nothing to load).
 
     A rehearsal that takes the path of the real frame (at a tiny size) loads
     that frame's kernels from numba's cache while the calling thread is busy
@@ -66,30 +69,10 @@ def rehearsal(job: Callable[[Scene], object], scene: Scene) -> threading.Thread:
     """
     from termshade.io.builtin import triangle
 
+    if scene.mesh is None or not kernels.compiled(len(scene.mesh.faces)):
+        return None
     small = replace(scene, mesh=triangle())
     return in_background(lambda: job(small))
-
-
-def warm_up() -> None:
-    """Compile (or load) every rendering and encoding kernel, on a tiny scene.
-
-    The viewer calls this on a cold cache, so that switching mode, shading or
-    glyphs later never stalls for a compile.
-    """
-    from termshade.output.ansi import encode_diff, encode_full
-    from termshade.output.cells import cells_ascii, cells_braille, cells_half
-    from termshade.output.color import TRUECOLOR
-
-    base = make_scene("cube")
-    for mode, shading in (("wire", "phong"), ("cull", "phong"), ("fill", "phong"),
-                          ("shade", "flat"), ("shade", "gouraud"), ("shade", "phong")):
-        scene = replace(base, render=replace(base.render, mode=mode, shading=shading))
-        frame = render(scene, 8, 8, pixel_aspect=2.0)
-        for cells in (cells_ascii(frame.color, frame.mask), cells_half(frame.color, frame.mask),
-                      cells_braille(frame.color, frame.mask)):
-            for depth in (16, 256, TRUECOLOR):
-                encode_diff(cells, cells, depth)
-                encode_full(cells, depth)
 
 
 __all__ = ["Frame", "Scene", "load_scene", "make_scene", "render", "save"]

@@ -229,7 +229,8 @@ def cmd_render(args: argparse.Namespace) -> int:
     small_args = argparse.Namespace(**{**vars(args), "cols": 4, "rows": 2, "size": (4, 2)})
     rehearsal = termshade.api.rehearsal(lambda small: _render_output(small, small_args), scene)
     out = _render_output(scene, args)
-    rehearsal.join()
+    if rehearsal is not None:
+        rehearsal.join()
     if isinstance(out, bytes) and not args.output:
         sys.stdout.flush()
         sys.stdout.buffer.write(out)
@@ -288,12 +289,6 @@ def cmd_view(args: argparse.Namespace) -> int:
     from termshade.viewer import DEFAULT_TOLERANCE, run_viewer
 
     require_tty(sys.stdin.fileno(), sys.stdout.fileno())
-    from termshade.jit import cache_is_cold
-
-    if cache_is_cold():  # compile every mode now, not on the first key press
-        from termshade.api import warm_up
-
-        warm_up()
     scene = scene_from_args(args)
     _print_warnings(scene)
     tolerance = DEFAULT_TOLERANCE if args.tolerance is None else args.tolerance
@@ -351,12 +346,13 @@ def run(argv: Sequence[str]) -> int:
 
 
 def _announce_first_compile(command: str | None) -> None:
-    """On a terminal, say why the very first run is slow (numba compiles the kernels)."""
-    from termshade.jit import cache_is_cold
+    """On a cold cache, start compiling the numba kernels in the background and, on a
+    terminal, say so (the viewer shows the progress in its status line)."""
+    from termshade import warmup
 
-    if command and sys.stderr.isatty() and cache_is_cold():
-        print("termshade: compiling the rendering kernels (first run only, about half a "
-              "minute) ...", file=sys.stderr, flush=True)
+    if command and warmup.start() and command != "view" and sys.stderr.isatty():
+        print("termshade: first run: compiling the fast kernels in the background (about "
+              "a minute); until then frames use the numpy path", file=sys.stderr, flush=True)
 
 
 def _subcommands(parser: argparse.ArgumentParser) -> set[str]:

@@ -31,7 +31,7 @@ import numpy as np
 
 from termshade.output.cells import Cells, cells_for
 from termshade.output.files import png_bytes, to_rgba8
-from termshade.render import Frame, render
+from termshade.pipeline import Frame, render
 from termshade.scene import Light, Scene
 
 WHATS = ("shading", "specular", "terms")

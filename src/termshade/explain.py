@@ -42,7 +42,7 @@ from termshade.camera import unit
 from termshade.lighting import illuminate
 from termshade.mesh import Material
 from termshade.overlays import normal_to_world, to_world, visibility
-from termshade.render import material_tables, object_lights, render
+from termshade.pipeline import material_tables, object_lights, render
 from termshade.scene import Light, ModelSpec, Scene
 from termshade.transform import light_at
 
@@ -79,7 +79,7 @@ class _Ctx:
     def __init__(self, scene: Scene, time: float):
         self.scene = scene
         self.time = time
-        from termshade.render import placement, prepared
+        from termshade.pipeline import placement, prepared
 
         self.rm = prepared(scene.mesh, scene.model.crease_angle)
         place = placement(scene, self.rm)

@@ -1,7 +1,10 @@
-"""numba set-up: where compiled kernels are cached.
+"""numba set-up: lazy kernels, and where compiled kernels are cached.
 
-Imported by ``termshade/__init__.py`` before any kernel is defined, because
-numba fixes a kernel's cache location when the kernel is decorated.
+Kernels are declared with this module's :func:`njit`. Declaring one does not
+import numba: it makes a :class:`Kernel`, which becomes numba's dispatcher the
+first time any kernel is called (:func:`activate`). A process that only runs
+the plain numpy pipeline (:mod:`termshade.plain`) never imports numba, which
+costs about as much as numpy and Pillow together.
 
 Kernels are cached under ``<user cache>/termshade/numba/<key>``, where the key
 hashes the package version and the bytes of every source file of the package.
@@ -16,24 +19,23 @@ This does two things numba's own in-tree cache does not:
 
 A ``NUMBA_CACHE_DIR`` set by the user is respected as it is.
 
-Kernels are declared with this module's :func:`njit`, which is numba's with a
-disk cache that loads a compiled kernel without first preparing numba to
-compile (see :class:`WarmCache`): a fresh process renders its first frame
-about 0.12 s sooner.
+A cached kernel loads without first preparing numba to compile
+(:class:`WarmCache`). That leans on two numba internals; :func:`warm_cache_fits`
+checks them, and without them (or with ``TERMSHADE_WARM_CACHE=0``) kernels use
+numba's own ``cache=True``.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
+import sys
 import tempfile
+import threading
 from collections.abc import Callable
+from functools import update_wrapper
 from pathlib import Path
 from typing import Any
-
-import numba
-from numba.core.caching import FunctionCache
-from numba.core.runtime import rtsys
 
 from termshade import __version__
 
@@ -87,83 +89,170 @@ def choose_cache_dir(env: dict[str, str] | os._Environ[str] = os.environ) -> Pat
     return None
 
 
-def cache_is_cold() -> bool:
-    """True when no compiled kernel is cached yet for this version of the sources.
+_CACHE_DIR: list[Path | None] = []
 
-    Only meaningful for the cache this module chose; a user's own
-    ``NUMBA_CACHE_DIR`` counts as warm when it holds any index file.
+
+def cache_dir() -> Path | None:
+    """Where this process's compiled kernels live (and the compile state beside them):
+    :func:`choose_cache_dir`, or the user's ``NUMBA_CACHE_DIR``; None when no
+    directory can be written (kernels are then compiled in memory only)."""
+    if not _CACHE_DIR:
+        own = os.environ.get("NUMBA_CACHE_DIR")
+        path = Path(own) if own else choose_cache_dir()
+        _CACHE_DIR.append(path if path is not None and _writable(path) else None)
+    return _CACHE_DIR[0]
+
+
+# -- lazy kernels ---------------------------------------------------------------
+
+_DECLARED: list["Kernel"] = []
+_LOCK = threading.RLock()
+_ACTIVE: list[bool] = []
+
+
+class Kernel:
+    """A function declared with :func:`njit`; numba's dispatcher once activated.
+
+    Calling it, or reading an attribute numba's dispatcher has, activates
+    numba (:func:`activate`). After that, the module globals that held the
+    Kernel hold the dispatcher itself, so compiled callers see a dispatcher.
     """
-    root = numba.config.CACHE_DIR
-    if not root or not os.path.isdir(root):
-        return True
-    return next(Path(root).rglob("*.nbi"), None) is None
+
+    def __init__(self, func: Callable[..., Any], options: dict[str, Any]) -> None:
+        update_wrapper(self, func)
+        self.py_func = func
+        self.options = options
+        self.dispatcher: Any = None
+
+    def __call__(self, *args: Any) -> Any:
+        if self.dispatcher is None:
+            activate()
+        return self.dispatcher(*args)
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("__") or name in ("py_func", "options", "dispatcher"):
+            raise AttributeError(name)
+        if self.dispatcher is None:
+            activate()
+        return getattr(self.dispatcher, name)
 
 
-class _Loader(FunctionCache):
-    """numba's per-function disk cache, minus the compiler set-up on a hit.
+def numba_active() -> bool:
+    """True once numba is imported and the kernels are dispatchers."""
+    return bool(_ACTIVE)
 
-    numba's ``Cache.load_overload`` refreshes the target context before every
-    look-up. The first refresh imports and registers everything numba can
-    compile (linalg, random, typed containers, jitclass, ...): 0.2 s on a
-    2 GHz machine, needed to compile a function but not to link one that is
-    already compiled. Here a hit only initialises the runtime (NRT, whose
-    symbols the cached object code links against) and loads. A miss, or a
-    load that fails, takes numba's own path, which refreshes; the compiler
-    refreshes the contexts itself as well (``CompilerBase.__init__``).
-    """
 
-    def load_overload(self, sig: Any, target_context: Any) -> Any:
-        rtsys.initialize(target_context)
-        try:
-            data = self._load_overload(sig, target_context)
-        except Exception:  # a stale or foreign entry: numba's path decides
-            data = None
-        if data is not None:
-            return data
-        return super().load_overload(sig, target_context)
+def activate() -> None:
+    """Import numba, point its cache at :func:`cache_dir` and make every declared
+    kernel a dispatcher (idempotent, thread-safe)."""
+    with _LOCK:
+        if _ACTIVE:
+            return
+        import numba
+
+        path = cache_dir()
+        if path is not None and not os.environ.get("NUMBA_CACHE_DIR"):
+            numba.config.CACHE_DIR = str(path)
+        for kernel in _DECLARED:
+            kernel.dispatcher = _dispatcher(kernel.py_func, kernel.options)
+        _swap_globals()
+        _ACTIVE.append(True)
+
+
+def _swap_globals() -> None:
+    """Replace each :class:`Kernel` in a termshade module's globals by its dispatcher
+    (numba resolves a kernel's callees through its module's globals)."""
+    for name, module in list(sys.modules.items()):
+        if module is None or not (name == "termshade" or name.startswith("termshade.")):
+            continue
+        space = vars(module)
+        for key, value in list(space.items()):
+            if isinstance(value, Kernel) and value.dispatcher is not None:
+                space[key] = value.dispatcher
+
+
+def njit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
+    """``numba.njit(**options)``, made when first needed (a :class:`Kernel`);
+    with ``cache=True`` the cache is a :class:`WarmCache` where that fits."""
+    def decorate(func: Callable[..., Any]) -> Any:
+        with _LOCK:
+            if _ACTIVE:  # declared after activation: a dispatcher at once
+                return _dispatcher(func, options)
+            kernel = Kernel(func, options)
+            _DECLARED.append(kernel)
+            return kernel
+    return decorate
+
+
+def _dispatcher(func: Callable[..., Any], options: dict[str, Any]) -> Any:
+    import numba
+
+    warm = options.get("cache") and warm_cache_fits()
+    dispatcher = numba.njit(**{**options, "cache": options.get("cache") and not warm})(func)
+    if warm and hasattr(dispatcher, "py_func"):  # not under NUMBA_DISABLE_JIT
+        dispatcher._cache = WarmCache(dispatcher.py_func)
+    return dispatcher
+
+
+# -- loading cached kernels without the compiler's set-up -------------------------
+
+def warm_cache_fits() -> bool:
+    """True when numba has the internals :class:`WarmCache` relies on and the user
+    has not turned it off (``TERMSHADE_WARM_CACHE=0``)."""
+    if os.environ.get("TERMSHADE_WARM_CACHE", "1") == "0":
+        return False
+    try:
+        from numba.core.caching import FunctionCache
+        from numba.core.dispatcher import Dispatcher
+        from numba.core.runtime import rtsys
+    except ImportError:
+        return False
+    return (callable(getattr(FunctionCache, "_load_overload", None))
+            and callable(getattr(rtsys, "initialize", None))
+            and "_cache" in getattr(Dispatcher, "__init__").__code__.co_names)
 
 
 class WarmCache:
-    """The disk cache of one kernel: a :class:`_Loader`, made when first used.
+    """The disk cache of one kernel: numba's per-function cache, minus the compiler
+    set-up on a hit, made when first used.
 
-    numba makes a kernel's cache when the kernel is decorated (it finds the
-    cache directory and the index file's name: 0.15 ms); of the 77 kernels a
-    frame uses about ten, so making it on first use saves 10-20 ms at import.
+    numba's ``Cache.load_overload`` refreshes the target context before every
+    look-up. The first refresh imports and registers everything numba can
+    compile (linalg, random, typed containers, jitclass, ...), needed to
+    compile a function but not to link one that is already compiled. Here a
+    hit only initialises the runtime (NRT, whose symbols the cached object
+    code links against) and loads. A miss, or a load that fails, takes
+    numba's own path, which refreshes; the compiler refreshes the contexts
+    itself as well (``CompilerBase.__init__``). numba makes a kernel's cache
+    when the kernel is decorated; making it on first use saves that for the
+    many kernels a frame does not call.
     """
 
     def __init__(self, py_func: Callable[..., Any]) -> None:
         self._py_func = py_func
-        self._loader: _Loader | None = None
+        self._loader: Any = None
 
-    def _real(self) -> _Loader:
+    def _real(self) -> Any:
         if self._loader is None:
-            self._loader = _Loader(self._py_func)
+            from numba.core.caching import FunctionCache
+
+            self._loader = FunctionCache(self._py_func)
         return self._loader
 
     def load_overload(self, sig: Any, target_context: Any) -> Any:
-        return self._real().load_overload(sig, target_context)
+        from numba.core.runtime import rtsys
+
+        loader = self._real()
+        rtsys.initialize(target_context)
+        try:
+            data = loader._load_overload(sig, target_context)
+        except Exception:  # a stale or foreign entry: numba's path decides
+            data = None
+        if data is not None:
+            return data
+        return loader.load_overload(sig, target_context)
 
     def __getattr__(self, name: str) -> Any:  # save_overload, flush, cache_path, ...
         if name.startswith("__") or name in ("_py_func", "_loader"):
             raise AttributeError(name)
         return getattr(self._real(), name)
-
-
-def njit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
-    """``numba.njit(**options)``; with ``cache=True`` the cache is a :class:`WarmCache`."""
-    def decorate(func: Callable[..., Any]) -> Any:
-        dispatcher = numba.njit(**{**options, "cache": False})(func)
-        if options.get("cache") and hasattr(dispatcher, "py_func"):  # not NUMBA_DISABLE_JIT
-            dispatcher._cache = WarmCache(dispatcher.py_func)
-        return dispatcher
-    return decorate
-
-
-def configure() -> None:
-    """Point numba's cache at :func:`choose_cache_dir` (idempotent)."""
-    path = choose_cache_dir()
-    if path is not None:
-        numba.config.CACHE_DIR = str(path)
-
-
-configure()

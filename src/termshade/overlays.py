@@ -18,8 +18,8 @@ viewer) draw what the renderer computes on the way to a picture:
   interpolated, renormalised vertex normal otherwise.
 
 Everything here is pure Python/NumPy glue around the kernels: the
-visibility buffer is :func:`termshade.render.visibility`, the one
-:func:`termshade.render.render` shades.
+visibility buffer is :func:`termshade.pipeline.visibility`, the one
+:func:`termshade.pipeline.render` shades.
 """
 
 from __future__ import annotations
@@ -30,8 +30,8 @@ from dataclasses import replace
 import numpy as np
 
 from termshade import camera as cam
-from termshade.render import Frame, Visibility, prepared, render
-from termshade.render import visibility as render_visibility
+from termshade.pipeline import Frame, Visibility, prepared, render
+from termshade.pipeline import visibility as render_visibility
 from termshade.scene import Scene
 from termshade.transform import light_at, model_matrix
 

@@ -39,7 +39,7 @@ from typing import Iterator, TextIO
 import numpy as np
 
 from termshade.errors import UsageError
-from termshade.render import Frame
+from termshade.pipeline import Frame
 from termshade.scene import Scene
 
 SUFFIXES = (".gif", ".png", ".cast", ".txt")

@@ -8,9 +8,12 @@ again with another camera or light (``dataclasses.replace``) re-reads nothing.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
-from termshade.mesh import Material, Mesh
+from termshade.material import Material
+
+if TYPE_CHECKING:
+    from termshade.mesh import Mesh
 
 Vec3 = tuple[float, float, float]
 

@@ -96,11 +96,13 @@ class FpsMeter:
 
 
 def status_text(scene: Scene, state: ViewState, fps: float | None, animated: bool,
-                width: int | None = None) -> str:
+                width: int | None = None, engine: str = "") -> str:
     """The status line: mode, shading, specular model, light, triangles, fps, and
     the terms switched off (a/d/e) and the overlay shown (o), when there are.
 
-    When ``width`` is given and the line is longer, the least useful parts go
+    ``engine`` says what runs while it is not the compiled kernels (``numpy,
+    compiling 40 %``); it follows the rate. When ``width`` is given and the
+    line is longer, the least useful parts go
     first (glyph set, triangle count, light position, specular model), so that
     mode, rate and the help hint stay in an 80-column terminal.
 
@@ -124,8 +126,8 @@ def status_text(scene: Scene, state: ViewState, fps: float | None, animated: boo
     terms = "" if len(on) == 3 else "terms " + ("+".join(on) if on else "none")
     show = f"show {state.show}" if state.show else ""
     parts = [f"{state.mode} {state.shading}", f"spec {state.specular}", light,
-             f"{tris} tris", rate, state.glyphs, terms, show, "h: keys"]
-    for drop in (5, 3, 2, 1, 7, 6):  # glyphs, tris, light, spec, then overlay and terms
+             f"{tris} tris", rate, engine, state.glyphs, terms, show, "h: keys"]
+    for drop in (6, 3, 2, 1, 8, 7, 5):  # glyphs, tris, light, spec, then overlay and terms
         if width is None or len(" | ".join(p for p in parts if p)) <= width:
             break
         parts[drop] = ""
@@ -252,7 +254,7 @@ def _side_by_side(left: Cells, right_cols: int) -> Cells:
 
 
 def compose(scene: Scene, state: ViewState, cols: int, rows: int, display: Display,
-            fps: float | None = None, animated: bool = True) -> Cells:
+            fps: float | None = None, animated: bool = True, engine: str = "") -> Cells:
     """The whole screen: the picture, the status line in the last row, help on top.
 
     A terminal smaller than :data:`MIN_COLS` x :data:`MIN_ROWS` gets the
@@ -268,7 +270,7 @@ def compose(scene: Scene, state: ViewState, cols: int, rows: int, display: Displ
     if explain:  # the picture left of the panel, so the explained pixel stays in view
         pic = _side_by_side(pic, cols - pic_cols)
     status = _text_cells(1, cols)
-    _put_text(status, 0, 0, status_text(scene, state, fps, animated, cols))
+    _put_text(status, 0, 0, status_text(scene, state, fps, animated, cols, engine))
     cells = _stack(pic, status)
     if explain:
         _explain_panel(scene, state, pic_cols, rows - 1, display, cells)

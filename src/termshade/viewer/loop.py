@@ -22,6 +22,7 @@ from typing import Callable
 from termshade.scene import Scene
 from termshade.terminal import Terminal
 
+from .engine import Engine
 from .frames import Display, FpsMeter, Screen, compose
 from .keys import ESC_TIMEOUT, InputDecoder, Key
 from .state import ViewState, advance, animating, handle_key
@@ -60,6 +61,7 @@ class Viewer:
         self.drawn: tuple[ViewState, tuple[int, int]] | None = None
         self.last_step: float | None = None
         self.next_due = float("-inf")
+        self.engine = Engine()
 
     def keys(self, keys: list[Key]) -> None:
         """Apply keys to the state."""
@@ -93,7 +95,8 @@ class Viewer:
             now + self.interval)          # no burst of frames to catch up
         cols, rows = size
         cells = compose(self.scene, self.state, cols, rows, self.display,
-                        fps=self.meter.fps(), animated=self.animated())
+                        fps=self.meter.fps(), animated=self.animated(),
+                        engine=self.engine.note(now))
         self.drawn = (self.state, size)
         return self.screen.frame(cells)
 

@@ -9,14 +9,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from termshade import camera as cam
+from termshade import geometry, kernels, raster, shading
 from termshade.errors import SceneError
-from termshade.geometry import RenderMesh, edge_owners, prepare
+from termshade.geometry import RenderMesh
 from termshade.lighting import (LIGHT_DIRECTIONAL, LIGHT_POINT, SPEC_BLINN, SPEC_NONE,
                                 SPEC_PHONG, LightArrays)
 from termshade.mesh import Material, Mesh
-from termshade.raster import draw_edges, rasterize
 from termshade.scene import Scene
-from termshade.shading import SHADING_CODES, UNLIT, shade
+from termshade.shading import SHADING_CODES, UNLIT
 from termshade.transform import ObjectSpace, light_at, model_matrix
 
 
@@ -66,8 +66,16 @@ def prepared(mesh: Mesh, crease_angle: float) -> RenderMesh:
     """The :class:`RenderMesh` of ``mesh``, computed once per mesh and crease angle."""
     per_mesh = _PREPARED.setdefault(mesh, {})
     if crease_angle not in per_mesh:
-        per_mesh[crease_angle] = prepare(mesh, crease_angle)
+        impl = geometry if kernels.compiled(len(mesh.faces)) else _plain("geometry")
+        per_mesh[crease_angle] = impl.prepare(mesh, crease_angle)
     return per_mesh[crease_angle]
+
+
+def _plain(name: str):
+    """The numpy twin module ``termshade.plain.<name>`` (imported when first used)."""
+    import importlib
+
+    return importlib.import_module(f"termshade.plain.{name}")
 
 
 _EDGES: "weakref.WeakKeyDictionary[RenderMesh, np.ndarray]" = weakref.WeakKeyDictionary()
@@ -79,7 +87,8 @@ def wire_edges(rm: RenderMesh, front_only: bool) -> np.ndarray:
     if front_only:
         return rm.edges
     if rm not in _EDGES:
-        _EDGES[rm] = edge_owners(rm.triangles, rm.edges)
+        impl = geometry if kernels.compiled(len(rm.triangles)) else _plain("geometry")
+        _EDGES[rm] = impl.edge_owners(rm.triangles, rm.edges)
     return _EDGES[rm]
 
 
@@ -233,15 +242,16 @@ def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0,
     bary = np.empty((height, width, 3), np.float32)  # read only where face >= 0
     depth = np.full((height, width), np.inf, np.float32)
     rs = scene.render
+    impl = raster if kernels.compiled(len(rm.triangles)) else _plain("raster")
     if width and height:
         if rs.mode in ("wire", "cull") and not triangles:
             front_only = rs.mode == "cull"
-            draw_edges(rm.positions, rm.triangles, wire_edges(rm, front_only), mv,
+            impl.draw_edges(rm.positions, rm.triangles, wire_edges(rm, front_only), mv,
                        proj.perspective, proj.sx, proj.sy, proj.near, proj.far, front_only,
                        face, depth)
         else:
             cnt = np.zeros((0, 0), np.int32) if counts is None else counts
-            rasterize(rm.positions, rm.triangles, rm.valid, mv, proj.perspective, proj.sx,
+            impl.rasterize(rm.positions, rm.triangles, rm.valid, mv, proj.perspective, proj.sx,
                       proj.sy, proj.near, proj.far, rs.cull, face, bary, depth, cnt)
     return Visibility(face, bary, depth, rm, place.m, mv, proj, place)
 
@@ -270,7 +280,8 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, *,
     lights = object_lights(scene, vis.place, time)
     rho, rho_s, f, c = material_tables(scene.material, rm.materials)
     color = np.empty((height, width, 3), np.float32)
-    shade(face, vis.bary, model, rm.positions, rm.normals, rm.triangles, rm.face_normal,
+    impl = shading if kernels.compiled(len(rm.triangles)) else _plain("shading")
+    impl.shade(face, vis.bary, model, rm.positions, rm.normals, rm.triangles, rm.face_normal,
           rm.face_centroid, rm.face_material, rho, rho_s, f, c, lights.table,
           lights.ambient, lights.perspective, lights.eye, lights.view,
           lights.diffuse, lights.specular, np.asarray(rs.background, np.float64), color)

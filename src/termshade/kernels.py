@@ -1,0 +1,100 @@
+"""Which implementation runs the pipeline: the compiled numba kernels or the plain
+numpy twins of :mod:`termshade.plain`.
+
+Both give the same frames (tested to the tolerance of the GL reference
+comparison; coverage identical). The numba kernels are several times faster
+on large meshes and images, but a fresh install has to compile them first
+(about a minute, done by :mod:`termshade.warmup` in a background process) and
+even a warm start pays for importing numba. So, with ``TERMSHADE_KERNELS``
+unset or ``auto``:
+
+- numba runs once the background compile has finished (:func:`ready`) and
+  either the mesh has more than :data:`PLAIN_MAX_TRIANGLES` triangles or the
+  front end asked for numba (:func:`prefer_numba`: the viewer, once it has
+  loaded the kernels);
+- otherwise the plain numpy path runs.
+
+``TERMSHADE_KERNELS=numba`` always uses numba (compiling in this process if
+the cache lacks a kernel); ``TERMSHADE_KERNELS=plain`` never imports numba.
+A front end may pin the choice for its process with :func:`use`.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+from termshade import jit
+
+CHOICES = ("auto", "numba", "plain")
+
+#: Largest mesh the plain path takes in ``auto`` when numba is not running yet:
+#: up to here a new process draws its first frame sooner without importing numba.
+PLAIN_MAX_TRIANGLES = 200_000
+
+#: The background compiler writes this file into the cache directory when every
+#: kernel is compiled and cached.
+COMPLETE = "compiled"
+
+_PINNED: list[str] = []
+_PREFER: list[bool] = []
+_LOCAL = threading.local()
+
+
+def setting(env: dict[str, str] | os._Environ[str] = os.environ) -> str:
+    """The user's ``TERMSHADE_KERNELS`` (``auto`` when unset or unknown)."""
+    value = env.get("TERMSHADE_KERNELS", "auto").strip().lower() or "auto"
+    return value if value in CHOICES else "auto"
+
+
+def use(choice: str) -> None:
+    """Pin this process to ``"numba"``, ``"plain"`` or back to ``"auto"``."""
+    if choice not in CHOICES:
+        raise ValueError(f"kernels: {choice!r} is not one of {CHOICES}")
+    _PINNED[:] = [] if choice == "auto" else [choice]
+
+
+def prefer_numba() -> None:
+    """In ``auto``, run every mesh on numba from now on, once it is :func:`ready`
+    (the viewer calls this when it has loaded the kernels)."""
+    _PREFER[:] = [True]
+
+
+@contextmanager
+def forced(choice: str) -> Iterator[None]:
+    """Within the block, this thread runs on ``choice`` whatever else is set."""
+    if choice not in ("numba", "plain"):
+        raise ValueError(f"kernels: {choice!r} is not 'numba' or 'plain'")
+    before = getattr(_LOCAL, "choice", None)
+    _LOCAL.choice = choice
+    try:
+        yield
+    finally:
+        _LOCAL.choice = before
+
+
+def state_dir() -> Path | None:
+    """The cache directory of this version's kernels (None: nothing can be written)."""
+    return jit.cache_dir()
+
+
+def ready() -> bool:
+    """True when the background compile finished for this version of the sources."""
+    path = state_dir()
+    return path is not None and (path / COMPLETE).is_file()
+
+
+def compiled(triangles: int = 0) -> bool:
+    """Should a frame of a mesh with ``triangles`` triangles run on numba?"""
+    choice = getattr(_LOCAL, "choice", None) or (_PINNED[0] if _PINNED else setting())
+    if choice != "auto":
+        return choice == "numba"
+    return ready() and (bool(_PREFER) or triangles > PLAIN_MAX_TRIANGLES)
+
+
+def name(triangles: int = 0) -> str:
+    """``"numba"`` or ``"numpy"``: what :func:`compiled` picks, for a status line."""
+    return "numba" if compiled(triangles) else "numpy"

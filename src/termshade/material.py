@@ -1,0 +1,31 @@
+"""The surface reflection parameters of one material (no numpy: the command line's
+option parsing reads the defaults without loading the pipeline)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Material:
+    """Surface reflection parameters of spec section 2.
+
+    Attributes
+    ----------
+    color : tuple of 3 float
+        c, RGB in [0, 1].
+    k : float
+        Factor in (0, 1]: rho_a = rho_d = k * c.
+    specular : float
+        rho_s, the same for all channels.
+    exponent : float
+        f, the specular exponent.
+    name : str
+        The material's name (MTL ``newmtl``), for display only.
+    """
+
+    color: tuple[float, float, float] = (0.8, 0.5, 0.2)
+    k: float = 1.0
+    specular: float = 0.5
+    exponent: float = 20.0
+    name: str = "default"

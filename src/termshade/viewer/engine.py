@@ -1,0 +1,58 @@
+"""Which kernels draw the viewer's frames, and the switch to numba once it is ready.
+
+On a cold cache the viewer starts on the plain numpy path while
+:mod:`termshade.warmup` compiles in a background process; the status line
+says ``numpy, compiling 40 %``. When the compile is done, a thread imports
+numba and loads the kernels from the cache, and the next frames run on them;
+the note disappears.
+"""
+
+from __future__ import annotations
+
+import threading
+
+from termshade import kernels, warmup
+from termshade.threads import in_background
+
+#: Seconds between looks at the compile's progress file.
+POLL = 0.25
+
+
+class Engine:
+    """Tracks the kernels in use; :meth:`note` is the status line's text for them."""
+
+    def __init__(self) -> None:
+        self._loader: threading.Thread | None = None
+        self._checked = float("-inf")
+        self._note = ""
+
+    def note(self, now: float) -> str:
+        """``""`` when numba runs, else ``"numpy"`` with what is under way."""
+        if now - self._checked >= POLL:
+            self._checked = now
+            self._note = self._look()
+        return self._note
+
+    def _look(self) -> str:
+        if kernels.compiled():
+            return ""
+        if kernels.setting() == "plain":
+            return "numpy"
+        if kernels.ready():
+            if self._loader is None:
+                self._loader = in_background(_load_numba)
+            return "numpy, loading numba"
+        done = warmup.progress()
+        if done is None and warmup.wanted():  # not started yet, or the compiler died
+            warmup.start()
+            done = 0.0
+        return "numpy" if done is None else f"numpy, compiling {done:.0%}"
+
+
+def _load_numba() -> None:
+    """Import numba and load every kernel the viewer may call from the cache, then
+    switch this process's frames to them."""
+    with kernels.forced("numba"):
+        for _, job in warmup.render_steps():
+            job()
+    kernels.prefer_numba()
