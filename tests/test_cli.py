@@ -161,7 +161,7 @@ def test_every_bad_file_is_a_clean_error():
 
 @pytest.mark.parametrize("model, message", [
     ("teapott", "teapott: no such file or built-in model (built-ins: cube, prism, sphere, torus, "
-                "teapot, triangle); did you mean teapot?"),
+                "teapot, tux, triangle); did you mean teapot?"),
     ("tux.ob", "tux.ob: no such file"),
     (".", ".: is a directory"),
 ])

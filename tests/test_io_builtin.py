@@ -27,7 +27,8 @@ def check_arrays(mesh):
     assert mesh.faces.dtype == np.int64 and mesh.faces.shape == (f, 3)
     assert mesh.polygon.dtype == np.int64 and (np.diff(mesh.polygon) >= 0).all()
     assert mesh.edges.dtype == np.uint8 and mesh.face_material.dtype == np.int32
-    assert (mesh.face_material == -1).all() and mesh.faces.max() < len(mesh.vertices)
+    assert mesh.faces.max() < len(mesh.vertices)
+    assert ((mesh.face_material >= -1) & (mesh.face_material < len(mesh.materials))).all()
     if mesh.normals is not None:
         assert mesh.face_normals.shape == (f, 3) and mesh.face_normals.max() < len(mesh.normals)
 
@@ -37,6 +38,7 @@ def test_arrays(name):
     mesh = builtin_mesh(name)
     check_arrays(mesh)
     assert mesh.name == name
+    assert (mesh.face_material >= 0).all() if name == "tux" else (mesh.face_material == -1).all()
 
 
 @pytest.mark.parametrize("name", CLOSED)
@@ -62,7 +64,7 @@ def test_analytic_normals_agree_with_faces(name):
     assert np.allclose(np.linalg.norm(mesh.normals, axis=1), 1.0)
 
 
-@pytest.mark.parametrize("name", CLOSED)
+@pytest.mark.parametrize("name", CLOSED + ["tux"])
 def test_closed_models_are_watertight(name):
     mesh = builtin_mesh(name)
     directed = mesh.faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
@@ -121,6 +123,18 @@ def test_teapot_from_package_data():
     assert mesh.vertices.shape == (3644, 3) and mesh.n_triangles == 6320 and mesh.normals is None
 
 
+def test_tux_from_package_data_with_its_materials():
+    mesh = builtin_mesh("tux")
+    assert mesh.vertices.shape == (4001, 3) and mesh.n_triangles == 7998 and mesh.normals is None
+    assert mesh.warnings == ()  # tux.mtl was found beside tux.obj
+    assert [m.name for m in mesh.materials] == ["black", "orange", "white"]
+    assert mesh.materials[1].color == pytest.approx((0.8, 0.205095, 0.005634))
+    assert mesh.materials[1].exponent == 225.0 and mesh.materials[1].specular == 0.5
+    assert np.bincount(mesh.face_material).tolist() == [4482, 2852, 664]
+    assert signed_volume(mesh) > 0  # counter-clockwise from outside
+    assert (np.linalg.norm(cross(mesh), axis=1) > 0).all()
+
+
 def test_triangle_is_the_worked_example():
     mesh = builtin_mesh("triangle")
     assert mesh.vertices.tolist() == [[0, 1, 1], [-1, -1, -1], [1, -1, -1]]
@@ -136,7 +150,7 @@ def test_triangle_is_the_worked_example():
     ("torus", {"major": -1.0}, "torus: major must be a positive number, got -1.0"),
     ("cube", {"sides": 4}, "cube: unknown parameter 'sides' (known: none)"),
     ("dodecahedron", {}, "unknown built-in model 'dodecahedron' "
-                         "(known: cube, prism, sphere, torus, teapot, triangle)"),
+                         "(known: cube, prism, sphere, torus, teapot, tux, triangle)"),
 ])
 def test_bad_parameters(name, params, message):
     with pytest.raises(MeshError) as err:

@@ -73,8 +73,9 @@ def _positive(kind: type) -> object:
 
 def _add_scene_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("model", nargs="?", help="mesh file or built-in: cube, prism, sphere, "
-                   "torus, teapot, triangle (default: the scene's, else teapot)")
-    p.add_argument("--scene", metavar="FILE", help="TOML scene file (options override it)")
+                   "torus, teapot, tux, triangle (default: the scene's, else teapot)")
+    p.add_argument("--scene", metavar="FILE", help="TOML scene file (options override it; "
+                   "its keys: docs/spec/scene.md)")
     p.add_argument("--mode", choices=MODES, help="wire, cull, fill or shade")
     p.add_argument("--shading", choices=SHADINGS, help="flat, gouraud or phong")
     p.add_argument("--specular", choices=SPECULARS, help="phong (r.v), blinn (n.h) or none")

@@ -3,7 +3,7 @@
 :func:`load_mesh` is the entry point for a scene's ``model.source``:
 
 - a string that is exactly a built-in name (``cube``, ``prism``, ``sphere``,
-  ``torus``, ``teapot``, ``triangle``) is that built-in model, even if a file
+  ``torus``, ``teapot``, ``tux``, ``triangle``) is that built-in model, even if a file
   of that name exists in the current directory (such a file has no
   extension, so it could not be read anyway); write ``./teapot`` to mean a
   file;

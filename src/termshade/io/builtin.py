@@ -1,10 +1,12 @@
-"""Built-in models, by name: analytic shapes, the Utah teapot and the spec's triangle.
+"""Built-in models, by name: analytic shapes, the Utah teapot, Tux and the spec's triangle.
 
 Every closed model is counter-clockwise seen from outside. Quads and caps
 are kept as polygons (``Mesh.polygon``/``Mesh.edges``) so that a wireframe
 shows their edges and not the diagonals of the split. Analytic normals are
-set where the shape has them (``normals`` + ``face_normals``); the teapot and
-the triangle have none (the pipeline computes them).
+set where the shape has them (``normals`` + ``face_normals``); the teapot, Tux
+and the triangle have none (the pipeline computes them). Tux is the one
+built-in with materials of its own (``data/tux.mtl``); the teapot and Tux are
+read from package data (``data/SOURCES.md`` gives their origin and licence).
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from termshade.errors import MeshError
 from termshade.mesh import Mesh
 
 #: The names :func:`builtin_mesh` knows.
-BUILTIN_NAMES = ("cube", "prism", "sphere", "torus", "teapot", "triangle")
+BUILTIN_NAMES = ("cube", "prism", "sphere", "torus", "teapot", "tux", "triangle")
 
 
 def _from_polygons(name: str, vertices, polygons: list[tuple[int, ...]],
@@ -146,18 +148,27 @@ def torus(segments: int = 32, rings: int = 16, major: float = 1.0, minor: float 
     return _from_polygons("torus", vertices, polygons, normals, polygons)
 
 
-def teapot() -> Mesh:
-    """The Utah teapot (Newell 1975), from the package's ``data/teapot.obj``; no normals."""
+def _package_obj(file: str, name: str) -> Mesh:
+    """An OBJ file of the package's ``data/`` folder (with the MTL files beside it)."""
     from termshade.io.obj import read_obj
 
-    source = resources.files("termshade") / "data" / "teapot.obj"
-    with resources.as_file(source) as path:
-        mesh = read_obj(path)
-    return _renamed(mesh, "teapot")
+    with resources.as_file(resources.files("termshade") / "data") as folder:
+        mesh = read_obj(folder / file)
+    return _renamed(mesh, name)
+
+
+def teapot() -> Mesh:
+    """The Utah teapot (Newell 1975), from the package's ``data/teapot.obj``; no normals."""
+    return _package_obj("teapot.obj", "teapot")
+
+
+def tux() -> Mesh:
+    """Tux (CC0), from ``data/tux.obj`` and ``data/tux.mtl``: 7998 triangles, 3 materials."""
+    return _package_obj("tux.obj", "tux")
 
 
 def triangle() -> Mesh:
-    """The worked example of spec section 3: P1 (0, 1, 1), P2 (-1, -1, -1), P3 (1, -1, -1)."""
+    """The worked example of docs/spec/shading.md §3: P1 (0, 1, 1), P2 (-1, -1, -1), P3 (1, -1, -1)."""
     return _from_polygons("triangle", [(0, 1, 1), (-1, -1, -1), (1, -1, -1)], [(0, 1, 2)])
 
 
@@ -190,6 +201,7 @@ _BUILDERS = {
     "sphere": (sphere, {"segments": 3, "rings": 2}),
     "torus": (torus, {"segments": 3, "rings": 3, "major": None, "minor": None}),
     "teapot": (teapot, {}),
+    "tux": (tux, {}),
     "triangle": (triangle, {}),
 }
 
