@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -26,8 +27,24 @@ def test_explain_triangle_reproduces_the_lecture(capsys):
     assert "|n'| = 5.6569 = sqrt(32)" in out
     assert "q = -d = (0, 0, 1)" in out
     assert "cos(theta) = q . n = 0.7071 = cos 45 deg" in out
-    assert "(180, 180, 180)" in out          # spec 3: stored as 180 in an 8-bit image
+    assert "(180, 180, 180)" in out          # docs/spec/shading.md §3: stored as 180 in an 8-bit image
     assert "front-facing: drawn" in out
+
+
+ROOT = Path(__file__).resolve().parents[1]  # the repository
+
+
+@pytest.mark.parametrize("projection", ["perspective", "orthographic"])
+def test_the_cited_spec_sections_are_in_the_repository(capsys, tmp_path, projection):
+    scene = tmp_path / "scene.toml"
+    scene.write_text(f'[model]\nsource = "cube"\n[camera]\nprojection = "{projection}"\n')
+    status, out, err = run_cli(capsys, "explain", "--scene", str(scene), "--face", "0")
+    assert status == 0, err
+    cited = re.findall(r"\((docs/spec/[a-z]+\.md) section (\d+)\)", out)
+    assert "back-face test (docs/spec/shading.md section 5)" in out and out.isascii()
+    for path, section in cited:
+        text = (ROOT / path).read_text()
+        assert re.search(rf"^## {section}\. ", text, re.M), (path, section)
 
 
 @pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])

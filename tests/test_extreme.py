@@ -170,7 +170,7 @@ def test_blinn_q_plus_v_zero(shading):
                      ambient=(0.0, 0.0, 0.0), shading=shading, specular="blinn", cull=False)
     frame = frame_ok(render(scene, W, H))
     assert frame.mask.sum() > 50
-    # q . n = 1, the highlight is 0 (spec 1: h undefined where q + v = 0)
+    # q . n = 1, the highlight is 0 (docs/spec/shading.md §1: h undefined where q + v = 0)
     assert np.allclose(frame.color[frame.mask], 1.0, atol=1e-6)
 
 

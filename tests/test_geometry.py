@@ -1,4 +1,4 @@
-"""Normals and mesh preparation (spec section 4)."""
+"""Normals and mesh preparation (docs/spec/shading.md §4)."""
 
 from __future__ import annotations
 

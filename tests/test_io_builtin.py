@@ -13,7 +13,7 @@ CLOSED = ["cube", "prism", "sphere", "torus"]
 
 def cross(mesh):
     v = mesh.vertices[mesh.faces]
-    return np.cross(v[:, 2] - v[:, 1], v[:, 0] - v[:, 1])  # spec 4: (P3 - P2) x (P1 - P2)
+    return np.cross(v[:, 2] - v[:, 1], v[:, 0] - v[:, 1])  # docs/spec/shading.md §4: (P3 - P2) x (P1 - P2)
 
 
 def signed_volume(mesh) -> float:

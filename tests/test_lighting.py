@@ -1,4 +1,4 @@
-"""Each term of the illumination equation (spec section 2) on hand-computed vectors."""
+"""Each term of the illumination equation (docs/spec/shading.md §2) on hand-computed vectors."""
 
 from __future__ import annotations
 

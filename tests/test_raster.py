@@ -1,4 +1,4 @@
-"""Rasterisation on tiny framebuffers where every pixel is known (spec 5 and 6)."""
+"""Rasterisation on tiny framebuffers where every pixel is known (docs/spec/shading.md §5 and §6)."""
 
 from __future__ import annotations
 

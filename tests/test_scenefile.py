@@ -1,14 +1,21 @@
-"""Scene files (spec/scene.md): every key, its checks, and the error messages."""
+"""Scene files (docs/spec/scene.md): every key, its checks, and the error messages."""
 
 from __future__ import annotations
 
+import re
 import textwrap
+import tomllib
+from pathlib import Path
 
 import pytest
 
 import termshade
 from termshade.errors import SceneError
-from termshade.scenefile import read_scene_file, scene_from_dict
+from termshade.scene import Scene
+from termshade.scenefile import SCHEMA, read_scene_file, scene_from_dict
+
+ROOT = Path(__file__).resolve().parents[1]  # the repository
+SCENE_MD = ROOT / "docs" / "spec" / "scene.md"
 
 FULL = """
 ambient = [0.15, 0.15, 0.15]
@@ -82,6 +89,33 @@ def test_empty_file_gives_the_defaults(tmp_path):
     scene = read_scene_file(write(tmp_path, ""))
     assert scene.model.source == "teapot" and scene.render.shading == "phong"
     assert scene.ambient == (0.15, 0.15, 0.15) and scene.material.exponent == 20.0
+
+
+def test_the_spec_s_example_and_examples_scene_toml_are_the_default_scene():
+    block = SCENE_MD.read_text().split("```toml\n")[1].split("```")[0]
+    assert scene_from_dict(tomllib.loads(block)) == Scene()
+    assert read_scene_file(ROOT / "examples" / "scene.toml") == Scene()
+
+
+def test_the_spec_s_key_table_lists_every_key_with_its_default():
+    text = SCENE_MD.read_text()
+    rows = re.findall(r"^\| `([a-z_\[\].]+)` \| [^|]+ \| ([^|]+) \|", text, re.M)
+    listed = {key.replace("[i]", ""): default.strip() for key, default in rows}
+    assert set(listed) == {"ambient", "lights"} | {f"{t}.{k}" for t, keys in SCHEMA.items()
+                                                   for k in keys}
+    example = tomllib.loads(text.split("```toml\n")[1].split("```")[0])  # = the defaults
+    for key, default in listed.items():
+        table, _, name = key.partition(".")
+        if name:
+            value = example[table][0] if table == "lights" else example[table]
+            assert tomllib.loads(f"x = {default.strip('`')}")["x"] == value[name], key
+
+
+def test_examples_tux_toml_renders(tmp_path):
+    scene = termshade.load_scene(ROOT / "examples" / "tux.toml")
+    assert scene.mesh.name == "tux" and len(scene.mesh.materials) == 3
+    frame = termshade.render(scene, 64, 48)
+    assert frame.mask.any()
 
 
 @pytest.mark.parametrize("text, message", [

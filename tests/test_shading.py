@@ -1,4 +1,4 @@
-"""Shading models (spec section 7) and the worked example (spec section 3)."""
+"""Shading models (docs/spec/shading.md §7) and the worked example (docs/spec/shading.md §3)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The Python API of spec/scene.md: ``load_scene``, ``make_scene``, ``render``, ``save``."""
+"""The Python API of docs/spec/scene.md: ``load_scene``, ``make_scene``, ``render``, ``save``."""
 
 from __future__ import annotations
 

@@ -4,7 +4,7 @@ Prints each step of the lecture's computation for one face, or for the
 pixel of a rendered image, with its numbers:
 
 1. the face: P1, P2, P3 (world space), n' = (P3 - P2) x (P1 - P2), |n'|,
-   n = n' / |n'|, and the back-face test (spec 5) -- whether it is culled;
+   n = n' / |n'|, and the back-face test (docs/spec/shading.md §5) -- whether it is culled;
 2. where the equation is evaluated, by the shading model in use:
    flat -- once, at the face's centroid with the face normal;
    Gouraud -- at each of the three vertices with its vertex normal, then the
@@ -25,7 +25,7 @@ points with the same barycentrics, so the printed value of a pixel equals
 the rendered pixel (the tests check it to 1e-6 for all three models).
 
 The built-in ``triangle`` is the lecture's worked example. :func:`lecture_scene`
-sets the example up as spec section 3 states it (no normalisation or
+sets the example up as docs/spec/shading.md §3 states it (no normalisation or
 rotation, a parallel light travelling along (0, 0, -1), I_a = 0, I_Q = 1,
 k c = 1, rho_s = 0); the CLI uses it for ``explain triangle`` unless a scene
 file is given, and options such as ``--light`` still apply on top.
@@ -48,7 +48,7 @@ from termshade.transform import light_at
 
 
 def lecture_scene(scene: Scene) -> Scene:
-    """``scene`` set up as the lecture's worked example (spec section 3)."""
+    """``scene`` set up as the lecture's worked example (docs/spec/shading.md §3)."""
     return replace(
         scene, model=replace(scene.model, normalize=False, rotate=(0.0, 0.0, 0.0),
                              translate=(0.0, 0.0, 0.0), scale=1.0),
@@ -122,14 +122,14 @@ def _face_lines(ctx: _Ctx, face: int) -> list[str]:
         e = np.asarray(cam.position, np.float64)
         tests = [float((e - p) @ nprime) for p in (p1, p2, p3)]
         facing = all(t > 0 for t in tests)
-        out.append(f"  back-face test (spec 5): (e - P) . n' for P1, P2, P3 = "
+        out.append(f"  back-face test (docs/spec/shading.md section 5): (e - P) . n' for P1, P2, P3 = "
                    f"{', '.join(num(t) for t in tests)}  (e = {vec(e)})")
     else:
         w = np.subtract(cam.target, cam.position, dtype=np.float64)
         w /= np.linalg.norm(w)
         t = float(-w @ nprime)
         facing = t > 0
-        out.append(f"  back-face test (spec 5): -w . n' = {num(t)}  (w = {vec(w)})")
+        out.append(f"  back-face test (docs/spec/shading.md section 5): -w . n' = {num(t)}  (w = {vec(w)})")
     if facing:
         out.append("  -> front-facing: drawn")
     elif scene.render.cull:

@@ -4,7 +4,7 @@ Done once per mesh (and crease angle), in object space. Rendering a
 prepared mesh again with another camera, light or material re-computes
 nothing here.
 
-Spec section 4: the face normal of a polygon is its Newell normal (equal to
+docs/spec/shading.md §4: the face normal of a polygon is its Newell normal (equal to
 the sum of its triangles' cross products ``(P3 - P2) x (P1 - P2)``); vertex
 normals come from the file where every corner has one, else they are the
 normalised sum of the un-normalised normals of the faces around the vertex,

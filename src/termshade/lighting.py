@@ -1,4 +1,4 @@
-"""What is evaluated: the illumination equation of spec section 2.
+"""What is evaluated: the illumination equation of docs/spec/shading.md §2.
 
 For one surface point ``p`` with unit normal ``n`` and one material, the
 intensity of channel j is

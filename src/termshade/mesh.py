@@ -14,7 +14,7 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Material:
-    """Surface reflection parameters of spec section 2.
+    """Surface reflection parameters of docs/spec/shading.md §2.
 
     Attributes
     ----------

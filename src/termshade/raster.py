@@ -5,7 +5,7 @@ kernels transform them to view space (camera at the origin looking down -z),
 then to clip space ``(x_c, y_c, w)`` and eye depth ``d = -z_view``, then to
 screen pixels (origin top left, y down).
 
-Triangle rules (spec sections 5 and 6):
+Triangle rules (docs/spec/shading.md §5 and §6):
 
 - back faces are culled with the lighting test, viewer in place of light:
   ``(e - P) . n' <= 0`` (perspective) or ``-w . n' <= 0`` (orthographic);
@@ -62,7 +62,7 @@ def _fixed(v):
 
 @njit(cache=True, inline="always")
 def _is_back(ax, ay, az, bx, by, bz, cx, cy, cz, perspective):
-    """Back-facing test of spec section 5 for the view-space triangle a, b, c (the eye
+    """Back-facing test of docs/spec/shading.md §5 for the view-space triangle a, b, c (the eye
     is the origin). Numbers, not the view array: see :func:`rasterize`'s notes."""
     ux, uy, uz = bx - ax, by - ay, bz - az
     vx, vy, vz = cx - ax, cy - ay, cz - az
@@ -218,7 +218,7 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
             x1, y1 = scr_i[i1, 0], scr_i[i1, 1]
             x2, y2 = scr_i[i2, 0], scr_i[i2, 1]
             # With every vertex in front of the camera the signed screen area (y down)
-            # has the sign of -(e - P) . n' (spec 5): back-facing exactly when it is >= 0.
+            # has the sign of -(e - P) . n' (docs/spec/shading.md §5): back-facing exactly when it is >= 0.
             if cull and (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0) >= 0:
                 continue
             i_min, i_max, j_min, j_max = _centre_box(x0, y0, x1, y1, x2, y2, width, height)

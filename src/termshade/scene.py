@@ -1,6 +1,6 @@
 """The scene: everything a render depends on, as frozen dataclasses.
 
-The data types mirror the tables of ``spec/scene.md``; :mod:`termshade.scenefile`
+The data types mirror the tables of ``docs/spec/scene.md``; :mod:`termshade.scenefile`
 reads them from TOML. A :class:`Scene` holds its loaded mesh, so rendering it
 again with another camera or light (``dataclasses.replace``) re-reads nothing.
 """
@@ -40,7 +40,7 @@ class ModelSpec:
 
 @dataclass(frozen=True)
 class Camera:
-    """A look-at camera (spec section 9)."""
+    """A look-at camera (docs/spec/shading.md §9)."""
 
     projection: Literal["perspective", "orthographic"] = "perspective"
     position: Vec3 = (0.0, 0.0, 3.5)
@@ -70,7 +70,7 @@ class Light:
 
 @dataclass(frozen=True)
 class RenderSettings:
-    """What is drawn and with which formula (spec sections 7 and 8)."""
+    """What is drawn and with which formula (docs/spec/shading.md §7 and §8)."""
 
     mode: Literal["wire", "cull", "fill", "shade"] = "shade"
     shading: Literal["flat", "gouraud", "phong"] = "phong"

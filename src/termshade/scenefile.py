@@ -1,4 +1,4 @@
-"""Scene files (TOML, spec/scene.md): read, validate, and build a :class:`Scene`.
+"""Scene files (TOML, docs/spec/scene.md): read, validate, and build a :class:`Scene`.
 
 Every key is optional. An unknown key, a wrong type or a value out of range
 raises :class:`SceneError` naming the key, e.g.

@@ -1,4 +1,4 @@
-"""Where the equation is evaluated: per face, per vertex or per pixel (spec 7).
+"""Where the equation is evaluated: per face, per vertex or per pixel (docs/spec/shading.md §7).
 
 Input is the visibility buffer of :mod:`termshade.raster`; the formula
 itself is in :mod:`termshade.lighting`. Evaluation is lazy:

@@ -1,6 +1,6 @@
 """Model transform and the object-space view of lights and camera.
 
-``M = T * Rz * Ry * Rx * S * N`` (scene.md): N centres the bounding box and
+``M = T * Rz * Ry * Rx * S * N`` (docs/spec/scene.md): N centres the bounding box and
 scales the farthest vertex to distance 1. M is a similarity transform
 ``M p = a R p + t``, so the lighting angles are the same in object space as
 in world space, and the renderer moves lights and eye into object space

@@ -1,4 +1,4 @@
-"""Splitting polygons into triangles (spec section 4), as a numba kernel.
+"""Splitting polygons into triangles (docs/spec/shading.md §4), as a numba kernel.
 
 A polygon is projected onto the plane of its Newell normal, where it winds
 counter-clockwise. A convex polygon is split as a fan from its first vertex;

@@ -1,4 +1,4 @@
-"""Wavefront MTL material libraries (only what spec section 2 uses).
+"""Wavefront MTL material libraries (only what docs/spec/shading.md §2 uses).
 
 ``newmtl NAME`` starts a material; ``Kd r g b`` is its colour c, ``Ks r g b``
 its specular coefficient rho_s (the mean of the three values: the spec has one

@@ -84,7 +84,7 @@ def write_frame(frame, path: str | os.PathLike[str], *, ramp: str | None = None)
     """Write a frame to ``.png``, ``.npy`` or ``.txt`` by the file's suffix.
 
     A ``.txt`` file holds the frame as plain text, one character per pixel
-    (luminance ramp of spec section 9).
+    (luminance ramp of docs/spec/shading.md §9).
     """
     suffix = Path(path).suffix.lower()
     if suffix == ".png":

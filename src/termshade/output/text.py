@@ -1,4 +1,4 @@
-"""A frame as plain text: one character per pixel, by luminance (spec section 9)."""
+"""A frame as plain text: one character per pixel, by luminance (docs/spec/shading.md §9)."""
 
 from __future__ import annotations
 
