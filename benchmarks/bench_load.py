@@ -2,10 +2,11 @@
 
 Usage::
 
-    .venv/bin/python benchmarks/bench_load.py [--repeat 5] [--triangles 870000]
+    .venv/bin/python benchmarks/bench_load.py [--repeat 5] [--triangles 870000] [MESH ...]
 
-Measures the Stanford bunny from ``/work/shared/models`` (when present) and a
-generated grid OBJ of about ``--triangles`` triangles (the size of the
+Measures the mesh files given (default: the package's ``tux.obj``, the
+built-in Tux; pass e.g. the Stanford bunny's OBJ for the README's figure) and
+a generated grid OBJ of about ``--triangles`` triangles (the size of the
 Stanford dragon: 871k triangles, ~435k vertices, ~1.3M lines), written to a
 temporary file with dragon-like number formatting, and the same grid as ASCII
 and binary PLY (the Stanford dragon is distributed as ``dragon_vrip.ply``, an
@@ -23,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-BUNNY = Path(__file__).resolve().parents[2] / "shared" / "models" / "stanford-bunny.obj"
+SHIPPED = Path(__file__).resolve().parents[1] / "src" / "termshade" / "data" / "tux.obj"
 
 
 def grid(triangles: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -101,11 +102,16 @@ def bench(path: Path, repeat: int) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("meshes", nargs="*", type=Path, default=[SHIPPED], metavar="MESH",
+                        help="mesh files to read (default: %(default)s)")
     parser.add_argument("--repeat", type=int, default=5)
-    parser.add_argument("--triangles", type=int, default=870_000)
+    parser.add_argument("--triangles", type=int, default=870_000,
+                        help="triangles of the generated grid (0: none)")
     args = parser.parse_args()
-    if BUNNY.exists():
-        bench(BUNNY, args.repeat)
+    for path in args.meshes:
+        bench(path, args.repeat)
+    if not args.triangles:
+        return
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "grid.obj"
         write_grid_obj(path, args.triangles)

@@ -2,10 +2,13 @@
 
 Usage: python benchmarks/bench_render.py [MESH ...] [--size WxH] [--repeat N]
 
-Prints the median and the best of N warm renders per shading mode (and the
-fill and wire modes), on one core. Targets (issue 2): Stanford bunny at
-320x192 at most 3 ms per frame in each shading mode; a 1,000,000-triangle
-mesh at most 35 ms.
+Each MESH is a mesh file, a built-in model name, or ``sphereN``: a generated
+UV sphere of about N triangles. The default is the built-in ``tux`` (7998
+triangles), ``sphere70000`` (the size of the Stanford bunny) and
+``sphere1000000``. Prints the median and the best of N warm renders per
+shading mode (and the fill and wire modes), on one core. Targets (issue 2):
+the Stanford bunny (69,451 triangles; pass its file) at 320x192 at most 3 ms
+per frame in each shading mode; a 1,000,000-triangle mesh at most 35 ms.
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ import numpy as np  # noqa: E402
 import termshade  # noqa: E402
 from termshade.mesh import triangle_mesh  # noqa: E402
 
-BUNNY = os.path.join(os.path.dirname(__file__), "..", "..", "shared", "models", "stanford-bunny.obj")
+DEFAULT_MESHES = ["tux", "sphere70000", "sphere1000000"]
 
 
 def grid_sphere(n_triangles: int):
@@ -54,8 +57,9 @@ def bench(scene, width, height, repeat):
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("meshes", nargs="*", default=[BUNNY, "sphere1000000"])
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("meshes", nargs="*", default=DEFAULT_MESHES, metavar="MESH",
+                    help="mesh file, built-in name or sphereN (default: %(default)s)")
     ap.add_argument("--size", default="320x192")
     ap.add_argument("--repeat", type=int, default=50)
     args = ap.parse_args()

@@ -16,7 +16,9 @@ on the analytic sphere of ``bench_encode.py`` at 320 x 96 cells, for the
 light steps of that benchmark (0.1 rad per frame) and of the viewer at
 60 fps (one orbit in 8 s: 2 pi / 480 rad per frame).
 
-Run: ``.venv/bin/python benchmarks/bench_viewer.py [--model PATH] [--cols 160 --rows 48]``
+Run: ``.venv/bin/python benchmarks/bench_viewer.py [--model MODEL] [--cols 160 --rows 48]``
+(MODEL: a mesh file or a built-in name; default the built-in ``tux``; the
+README's figure is for the Stanford bunny's OBJ)
 or ``.venv/bin/python benchmarks/bench_viewer.py --sizes``.
 """
 
@@ -34,7 +36,6 @@ import time
 import uuid
 
 SYNC_BEGIN = b"\x1b[?2026h"
-BUNNY = "/work/shared/models/stanford-bunny.obj"
 
 
 def tmux(socket: str, *args: str) -> str:
@@ -126,7 +127,7 @@ def frame_sizes(cols: int = 320, rows: int = 96, frames: int = 24) -> None:
 def main(argv: list[str] | None = None) -> int:
     """Command-line entry point."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--model", default=BUNNY)
+    p.add_argument("--model", default="tux", help="mesh file or built-in name (default: tux)")
     p.add_argument("--cols", type=int, default=160)
     p.add_argument("--rows", type=int, default=48)
     p.add_argument("--seconds", type=float, default=5.0)
