@@ -1,4 +1,9 @@
-"""The OBJ reader: statements, face forms, polygons, materials, shared models."""
+"""The OBJ reader: statements, face forms, polygons, materials, real models.
+
+The real models are the package's own (``src/termshade/data``: teapot, Tux),
+always there; the developer models of ``../shared/models`` beside the clone,
+where present, add more coverage and are skipped without it.
+"""
 
 from __future__ import annotations
 
@@ -11,6 +16,7 @@ from termshade.errors import MeshError
 from termshade.io.obj import read_obj
 
 DATA = Path(__file__).parent / "data" / "io"
+PACKAGE_DATA = Path(__file__).resolve().parents[1] / "src" / "termshade" / "data"
 MODELS = Path(__file__).resolve().parents[2] / "shared" / "models"  # ../shared beside the clone
 SQUARE = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
 
@@ -233,7 +239,7 @@ def test_mtllib_several_files_and_spaces(tmp_path):
     assert mesh.face_material.tolist() == [1, 0] and mesh.warnings == ()
 
 
-# --- shared models -----------------------------------------------------------
+# --- real models: the package's, and ../shared's where present ---------------
 
 def shared(name: str) -> Path:
     path = MODELS / name
@@ -242,7 +248,7 @@ def shared(name: str) -> Path:
     return path
 
 
-def test_tux():
+def test_tux_with_quads_texture_coordinates_and_normals():
     mesh = read_obj(shared("linux-mascot-tux.obj"))
     assert mesh.n_triangles == 41184 and mesh.n_polygons == 20592
     assert len(mesh.vertices) == 20594 and mesh.normals.shape == (20594, 3)
@@ -260,17 +266,19 @@ def test_suzanne():
     assert wire_edges == 468 * 4 + 32 * 3
 
 
-def test_bunny_and_teapot_match_a_plain_parse():
-    for name, nv, nf in [("stanford-bunny.obj", 35947, 69451), ("teapot.obj", 3644, 6320)]:
-        path = shared(name)
-        mesh = read_obj(path)
-        assert mesh.vertices.shape == (nv, 3) and mesh.n_triangles == nf
-        lines = path.read_text().splitlines()
-        v = np.array([[float(w) for w in ln.split()[1:4]] for ln in lines if ln.startswith("v ")])
-        f = np.array([[int(w) - 1 for w in ln.split()[1:4]] for ln in lines if ln.startswith("f ")])
-        assert np.array_equal(mesh.vertices, v) and np.array_equal(mesh.faces, f)
-        assert (mesh.edges == 7).all() and np.array_equal(mesh.polygon, np.arange(nf))
-        assert mesh.normals is None
+@pytest.mark.parametrize("where, name, nv, nf", [
+    ("package", "teapot.obj", 3644, 6320), ("package", "tux.obj", 4001, 7998),
+    ("shared", "stanford-bunny.obj", 35947, 69451)])
+def test_triangle_files_match_a_plain_parse(where, name, nv, nf):
+    path = PACKAGE_DATA / name if where == "package" else shared(name)
+    mesh = read_obj(path)
+    assert mesh.vertices.shape == (nv, 3) and mesh.n_triangles == nf
+    lines = path.read_text().splitlines()
+    v = np.array([[float(w) for w in ln.split()[1:4]] for ln in lines if ln.startswith("v ")])
+    f = np.array([[int(w) - 1 for w in ln.split()[1:4]] for ln in lines if ln.startswith("f ")])
+    assert np.array_equal(mesh.vertices, v) and np.array_equal(mesh.faces, f)
+    assert (mesh.edges == 7).all() and np.array_equal(mesh.polygon, np.arange(nf))
+    assert mesh.normals is None
 
 
 def test_line_continuation_in_a_crlf_file(tmp_path):
