@@ -97,12 +97,18 @@ def test_the_spec_s_example_and_examples_scene_toml_are_the_default_scene():
     assert read_scene_file(ROOT / "examples" / "scene.toml") == Scene()
 
 
-def test_the_spec_s_key_table_lists_every_key_with_its_default():
-    text = SCENE_MD.read_text()
-    rows = re.findall(r"^\| `([a-z_\[\].]+)` \| [^|]+ \| ([^|]+) \|", text, re.M)
-    listed = {key.replace("[i]", ""): default.strip() for key, default in rows}
+def key_table(text: str, column: int) -> dict[str, str]:
+    """``{key: default}`` of a Markdown table whose rows start with a `key` cell."""
+    rows = re.findall(r"^\| `([a-z_]{2,}[a-z_\[\].]*)` \|(.*)$", text, re.M)
+    return {key.replace("[i]", ""): cells.split("|")[column - 1].strip() for key, cells in rows}
+
+
+@pytest.mark.parametrize("document, column", [(SCENE_MD, 2), (ROOT / "README.md", 1)])
+def test_the_key_tables_list_every_key_with_its_default(document, column):
+    listed = key_table(document.read_text(), column)
     assert set(listed) == {"ambient", "lights"} | {f"{t}.{k}" for t, keys in SCHEMA.items()
                                                    for k in keys}
+    text = SCENE_MD.read_text()
     example = tomllib.loads(text.split("```toml\n")[1].split("```")[0])  # = the defaults
     for key, default in listed.items():
         table, _, name = key.partition(".")
