@@ -147,7 +147,9 @@ def _add_view(sub: argparse._SubParsersAction) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="termshade", description="Render 3D models in the terminal with "
-                     "ambient, Lambert, Phong and Blinn lighting; flat, Gouraud or Phong shading.")
+                     "ambient, Lambert, Phong and Blinn lighting; flat, Gouraud or Phong shading.",
+                     epilog="What is computed: docs/spec/shading.md; scene files: "
+                     "docs/spec/scene.md (in the termshade repository).")
     from termshade import __version__
 
     parser.add_argument("--version", action="version", version=f"termshade {__version__}")
