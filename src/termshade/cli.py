@@ -73,8 +73,9 @@ def _positive(kind: type) -> object:
 
 def _add_scene_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("model", nargs="?", help="mesh file or built-in: cube, prism, sphere, "
-                   "torus, teapot, triangle (default: the scene's, else teapot)")
-    p.add_argument("--scene", metavar="FILE", help="TOML scene file (options override it)")
+                   "torus, teapot, tux, triangle (default: the scene's, else teapot)")
+    p.add_argument("--scene", metavar="FILE", help="TOML scene file (options override it; "
+                   "its keys: docs/spec/scene.md)")
     p.add_argument("--mode", choices=MODES, help="wire, cull, fill or shade")
     p.add_argument("--shading", choices=SHADINGS, help="flat, gouraud or phong")
     p.add_argument("--specular", choices=SPECULARS, help="phong (r.v), blinn (n.h) or none")
@@ -146,7 +147,9 @@ def _add_view(sub: argparse._SubParsersAction) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="termshade", description="Render 3D models in the terminal with "
-                     "ambient, Lambert, Phong and Blinn lighting; flat, Gouraud or Phong shading.")
+                     "ambient, Lambert, Phong and Blinn lighting; flat, Gouraud or Phong shading.",
+                     epilog="What is computed: docs/spec/shading.md; scene files: "
+                     "docs/spec/scene.md (in the termshade repository).")
     from termshade import __version__
 
     parser.add_argument("--version", action="version", version=f"termshade {__version__}")

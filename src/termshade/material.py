@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class Material:
-    """Surface reflection parameters of spec section 2.
+    """Surface reflection parameters of docs/spec/shading.md §2.
 
     Attributes
     ----------

@@ -8,7 +8,8 @@ on with the plain numpy path meanwhile.
 
 State lives beside the kernels in :func:`termshade.kernels.state_dir`:
 
-- ``compile.lock``: held (``flock``) by the one process compiling. A second
+- ``compile.lock``: held (``flock``) by the one process compiling, which
+  writes its process id into it. A second
   start finds it held and leaves; a killed compiler releases it, and the next
   start completes the cache (numba loads what is cached already).
 - ``progress``: ``DONE TOTAL`` steps, replaced atomically after each step.
@@ -89,8 +90,9 @@ def steps() -> list[tuple[str, Callable[[], object]]]:
 
 
 @contextmanager
-def _held(path: Path) -> Iterator[bool]:
-    """Hold the exclusive lock file ``path`` if nobody else does (yields False if taken)."""
+def _held(path: Path, mark: bool = False) -> Iterator[bool]:
+    """Hold the exclusive lock file ``path`` if nobody else does (yields False if taken);
+    with ``mark``, write this process's id into it while holding it."""
     fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
     try:
         try:
@@ -98,6 +100,9 @@ def _held(path: Path) -> Iterator[bool]:
         except BlockingIOError:
             yield False
             return
+        if mark:
+            os.ftruncate(fd, 0)
+            os.write(fd, f"{os.getpid()}\n".encode())
         yield True
     finally:
         os.close(fd)
@@ -112,7 +117,7 @@ def _write_atomically(path: Path, text: str) -> None:
 def compile_all(state: Path) -> bool:
     """Run every step with numba, recording progress in ``state``; False if another
     process holds the lock (it is compiling)."""
-    with _held(state / LOCK) as mine:
+    with _held(state / LOCK, mark=True) as mine:
         if not mine:
             return False
         kernels.use("numba")

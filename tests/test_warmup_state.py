@@ -1,0 +1,81 @@
+"""The background compile's state files: the lock, the progress, the marker."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from termshade import jit, kernels, warmup
+
+
+@pytest.fixture
+def state(tmp_path, monkeypatch):
+    monkeypatch.setattr(jit, "_CACHE_DIR", [tmp_path])
+    monkeypatch.setenv("TERMSHADE_KERNELS", "auto")
+    monkeypatch.setenv("TERMSHADE_COMPILE", "1")
+    return tmp_path
+
+
+HOLD = ("import fcntl, os, sys, time\n"
+        "fd = os.open(sys.argv[1], os.O_RDWR | os.O_CREAT)\n"
+        "fcntl.flock(fd, fcntl.LOCK_EX)\n"
+        "print('held', flush=True)\n"
+        "time.sleep(60)\n")
+
+
+def test_progress_is_read_while_another_process_holds_the_lock(state):
+    (state / warmup.PROGRESS).write_text("3 12\n")
+    assert warmup.progress() is None and not warmup.compiling()   # nobody compiles
+    holder = subprocess.Popen([sys.executable, "-c", HOLD, str(state / warmup.LOCK)],
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        assert warmup.compiling()
+        assert warmup.progress() == 0.25
+        assert warmup.start()                 # one runs: no second compiler
+        assert not warmup.compile_all(state)  # the lock is taken
+    finally:
+        holder.kill()
+        holder.wait()
+    assert not warmup.compiling()
+
+
+def test_wanted_only_on_auto_with_a_cache_that_is_not_complete(state, monkeypatch):
+    assert warmup.wanted()
+    (state / kernels.COMPLETE).write_text("ok\n")
+    assert not warmup.wanted() and kernels.ready()
+    (state / kernels.COMPLETE).unlink()
+    monkeypatch.setenv("TERMSHADE_COMPILE", "0")
+    assert not warmup.wanted()
+    monkeypatch.setenv("TERMSHADE_COMPILE", "1")
+    monkeypatch.setenv("TERMSHADE_KERNELS", "plain")
+    assert not warmup.wanted()
+
+
+def test_no_writable_cache_means_no_compile(monkeypatch):
+    monkeypatch.setattr(jit, "_CACHE_DIR", [None])
+    monkeypatch.setenv("TERMSHADE_KERNELS", "auto")
+    assert not warmup.wanted() and not kernels.ready() and not kernels.compiled(10**9)
+
+
+def test_auto_choice(state, monkeypatch):
+    monkeypatch.setattr(kernels, "_PREFER", [])
+    assert not kernels.compiled(10**9)                  # not compiled yet: plain
+    (state / kernels.COMPLETE).write_text("ok\n")
+    assert kernels.compiled(kernels.PLAIN_MAX_TRIANGLES + 1)
+    assert not kernels.compiled(6320)                   # small: no numba import
+    kernels.prefer_numba()
+    assert kernels.compiled(6320)
+    with kernels.forced("plain"):
+        assert not kernels.compiled(10**9)
+    monkeypatch.setenv("TERMSHADE_KERNELS", "plain")
+    assert not kernels.compiled(10**9)
+
+
+def test_the_steps_cover_every_mode_and_both_readers():
+    names = [name for name, _ in warmup.steps()]
+    for want in ("obj", "ply", "shade phong", "shade gouraud", "shade flat", "fill phong",
+                 "wire phong", "cull phong"):
+        assert want in names
