@@ -12,8 +12,8 @@ picture is on screen), to the viewer's first frame in tmux, and until the
 viewer runs on the compiled kernels (its status line loses "numpy").
 Warm (after the background compile finished): the same, plus ``--version``,
 ``--help`` and ``python -c "import numpy, PIL.Image"`` as the yardstick, and
-the first frame of a scan-like mesh: ``--scan`` (default: the Stanford bunny
-shipped with termshade) subdivided (each triangle into four, new vertices
+the first frame of a scan-like mesh: ``--scan`` (a scanned mesh such as the
+Stanford bunny; default the built-in tux, which is not a scan) subdivided (each triangle into four, new vertices
 after the old ones in order of first use, so the file keeps the scan's vertex
 order) until it has about ``--scan-triangles`` triangles.
 Prints medians; ratios from one run are what to compare on a noisy machine.
@@ -152,7 +152,7 @@ def scan_like(source: Path, triangles: int, out: Path) -> int:
 def default_scan() -> Path:
     import termshade
 
-    return Path(termshade.__file__).parent / "data" / "bunny.obj"
+    return Path(termshade.__file__).parent / "data" / "tux.obj"
 
 
 def main() -> None:
