@@ -262,8 +262,14 @@ def _render_output(scene: Scene, args: argparse.Namespace):
 
 def _terminal_bytes(scene: Scene, args: argparse.Namespace, isatty: bool) -> bytes:
     """One frame as a terminal shows it: colour and glyphs by the options and
-    the environment, plain text when there is no colour; ends with a newline."""
+    the environment, plain text when there is no colour; ends with a newline.
+
+    The picture is as wide as the terminal (or ``--cols``); unless ``--rows``
+    is given, a framed camera's picture has only the rows it needs (the
+    model's projected height plus the margin), at most the terminal's height.
+    """
     import termshade
+    from termshade.framing import fitted_height
     from termshade.output.ansi import encode_lines, encode_text
     from termshade.output.cells import cells_for, pixel_grid
     from termshade.output.color import decide_color
@@ -273,6 +279,8 @@ def _terminal_bytes(scene: Scene, args: argparse.Namespace, isatty: bool) -> byt
     glyphs = args.glyphs or ("half" if choice.depth else "ascii")
     cols, rows = _text_size(args, sys.stdout)
     w, h, aspect = pixel_grid(glyphs, cols, rows, args.cell_aspect)
+    if not args.rows:  # only the rows the framed picture needs, as far as the terminal has
+        h = fitted_height(scene, w, h, aspect, step=h // rows)
     frame = _overlay(termshade.render(scene, w, h, time=args.time, pixel_aspect=aspect),
                      scene, args)
     use_color = choice.depth > 0

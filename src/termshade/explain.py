@@ -39,6 +39,7 @@ from dataclasses import replace
 import numpy as np
 
 from termshade.camera import unit
+from termshade.framing import framed
 from termshade.lighting import illuminate
 from termshade.mesh import Material
 from termshade.overlays import normal_to_world, to_world, visibility
@@ -231,8 +232,9 @@ def explain_face(scene: Scene, face: int, *, time: float = 0.0) -> tuple[str, np
     """The steps for ``face``, evaluated at its centroid with its face normal.
 
     Returns the text and the unclamped colour (what flat shading gives every
-    pixel of the face).
+    pixel of the face). A framed camera is framed for the scene's ``[image]`` size.
     """
+    scene = framed(scene, scene.width, scene.height)
     ctx = _Ctx(scene, time)
     nf = len(ctx.rm.triangles)
     if not 0 <= face < nf:
@@ -255,6 +257,7 @@ def explain_pixel(scene: Scene, x: int, y: int, width: int, height: int, *, time
     """
     if not (0 <= x < width and 0 <= y < height):
         raise IndexError(f"pixel {x},{y}: outside the {width}x{height} image")
+    scene = framed(scene, width, height, pixel_aspect)  # the camera of this image
     frame = render(scene, width, height, time=time, pixel_aspect=pixel_aspect)
     rendered = frame.color[y, x]
     lines = _header(scene, time) + [f"pixel ({x}, {y}) of a {width}x{height} image "

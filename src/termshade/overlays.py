@@ -30,6 +30,7 @@ from dataclasses import replace
 import numpy as np
 
 from termshade import camera as cam
+from termshade.framing import framed
 from termshade.render import Frame, Visibility, prepared, render
 from termshade.render import visibility as render_visibility
 from termshade.scene import Scene
@@ -69,6 +70,7 @@ def project(scene: Scene, points: np.ndarray, width: int, height: int,
     xy : (N, 2) float64, pixel coordinates (pixel (i, j) has its centre at i + .5, j + .5)
     depth : (N,) float64, eye depth (<= near: behind the camera or too close)
     """
+    scene = framed(scene, width, height, pixel_aspect)
     view = cam.look_at(scene.camera.position, scene.camera.target, scene.camera.up)
     proj = cam.projection(scene.camera, max(width, 1), max(height, 1), pixel_aspect)
     pts = np.asarray(points, np.float64).reshape(-1, 3)
@@ -92,8 +94,10 @@ def hedgehog(scene: Scene, length: float | None = None) -> tuple[np.ndarray, np.
     -------
     start, end : (N, 3) float64
     front : (N,) bool -- the segment belongs to a front face (for a vertex:
-        to at least one front face)
+        to at least one front face); a framed camera is framed for the scene's
+    ``[image]`` size
     """
+    scene = framed(scene, scene.width, scene.height)
     rm = prepared(scene.mesh, scene.model.crease_angle)
     m = model_matrix(scene.model, rm)
     world = to_world(m, rm.positions)
@@ -178,6 +182,7 @@ def light_screen(scene: Scene, width: int, height: int, pixel_aspect: float = 1.
                  time: float = 0.0) -> list[np.ndarray | None]:
     """Pixel position of each light's marker, pulled onto the image's border when
     it is outside; None when it is behind the camera."""
+    scene = framed(scene, width, height, pixel_aspect)
     out: list[np.ndarray | None] = []
     near = scene.camera.near
     view = cam.look_at(scene.camera.position, scene.camera.target, scene.camera.up)
@@ -238,6 +243,7 @@ def apply(frame: Frame, scene: Scene, shows, *, time: float = 0.0) -> Frame:
     if unknown:
         raise ValueError(f"unknown overlay {unknown[0]!r}; expected one of {SHOWS}")
     w, h, aspect = frame.width, frame.height, frame.pixel_aspect
+    scene = framed(scene, w, h, aspect)  # the camera the frame was rendered with
     color = frame.color.copy()
     mask = frame.mask.copy()
     if "normal-colors" in shows:

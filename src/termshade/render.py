@@ -10,6 +10,7 @@ import numpy as np
 
 from termshade import camera as cam
 from termshade.errors import SceneError
+from termshade.framing import framed
 from termshade.geometry import RenderMesh, edge_owners, prepare
 from termshade.lighting import (LIGHT_DIRECTIONAL, LIGHT_POINT, SPEC_BLINN, SPEC_NONE,
                                 SPEC_PHONG, LightArrays)
@@ -225,6 +226,7 @@ def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0,
         # refused before the buffers (about 33 bytes a pixel) are allocated
         raise SceneError(f"image size {width}x{height}: too large (at most {MAX_SIDE} "
                          f"pixels a side and {MAX_PIXELS} pixels)")
+    scene = framed(scene, width, height, pixel_aspect)  # the default camera, for this size
     rm = prepared(scene.mesh, scene.model.crease_angle)
     place = placement(scene, rm)
     mv = place.mv

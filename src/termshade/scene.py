@@ -40,16 +40,39 @@ class ModelSpec:
 
 @dataclass(frozen=True)
 class Camera:
-    """A look-at camera (spec section 9)."""
+    """A look-at camera (spec section 9), or, by default, a framed one.
+
+    With a ``position``, the camera is exactly the look-at camera (position,
+    target, up). Without one (None, the default) the camera is *framed* for
+    each image (:mod:`termshade.framing`): it looks along ``direction`` and
+    stands where the model's projected bounds fill :data:`termshade.framing.FILL`
+    of the image's width or height, whichever binds, centred; ``target`` and
+    (orthographic) ``height`` are then chosen by the framing.
+
+    Attributes
+    ----------
+    direction : Vec3
+        Framed camera only: the viewing direction (default: from +z).
+    zoom : float
+        Framed camera only: factor on the framed distance (perspective) or
+        view height (orthographic); < 1 comes closer.
+    fit : Vec3 or None
+        Framed camera only: the viewing direction whose framing sets the size
+        (the viewer's start view, so that orbiting keeps the model's size);
+        None: ``direction``.
+    """
 
     projection: Literal["perspective", "orthographic"] = "perspective"
-    position: Vec3 = (0.0, 0.0, 3.5)
+    position: Vec3 | None = None
     target: Vec3 = (0.0, 0.0, 0.0)
     up: Vec3 = (0.0, 1.0, 0.0)
     fov: float = 45.0
     height: float = 2.5
     near: float = 0.1
     far: float = 100.0
+    direction: Vec3 = (0.0, 0.0, -1.0)
+    zoom: float = 1.0
+    fit: Vec3 | None = None
 
 
 @dataclass(frozen=True)

@@ -123,7 +123,14 @@ def scene_from_dict(data: dict[str, Any], base: Scene = Scene()) -> Scene:
                     height=image.get("height", scene.height))
     scene = replace(scene, model=replace(scene.model, **_table(data.get("model", {}), "model",
                                                                SCHEMA["model"])))
-    cam = replace(scene.camera, **_table(data.get("camera", {}), "camera", SCHEMA["camera"]))
+    camera = _table(data.get("camera", {}), "camera", SCHEMA["camera"])
+    if "position" not in camera and scene.camera.position is None:
+        # without a position the camera is framed: it chooses these itself
+        for key in ("target", "height"):
+            if key in camera:
+                raise SceneError(f"camera.{key}: needs camera.position (without one the "
+                                 "camera frames the model itself)")
+    cam = replace(scene.camera, **camera)
     if cam.near >= cam.far:
         raise SceneError(f"camera.near: {cam.near} must be less than camera.far ({cam.far})")
     scene = replace(scene, camera=cam)

@@ -63,9 +63,11 @@ class ViewState:
     glyph_sets : tuple of str
         The sets ``g`` cycles through (only ``ascii`` without UTF-8).
     yaw, pitch : float
-        Camera orbit about the target, degrees, added to the scene's camera.
+        Camera orbit, degrees, added to the scene's camera (about its target;
+        a framed camera turns its viewing direction and stays framed).
     zoom : float
-        Camera distance (perspective) or view height (orthographic) factor.
+        Camera distance (perspective) or view height (orthographic) factor,
+        relative to the framed view for a framed camera.
     light_time : float
         Animation time of orbiting lights, seconds.
     light_turn : float
@@ -228,18 +230,36 @@ def advance(state: ViewState, dt: float, scene: Scene) -> ViewState:
     return replace(state, light_time=state.light_time + dt)
 
 
-def _camera(cam: Camera, state: ViewState) -> Camera:
-    target = np.asarray(cam.target, np.float64)
-    offset = np.asarray(cam.position, np.float64) - target
+def _orbited(offset: np.ndarray, state: ViewState) -> np.ndarray:
+    """``offset`` (eye minus target) turned by the state's yaw about the y axis
+    and its pitch in elevation (kept within +-PITCH_LIMIT), same length."""
     dist = float(np.linalg.norm(offset)) or 1.0
     elev = math.degrees(math.asin(max(-1.0, min(1.0, offset[1] / dist))))
     azim = math.degrees(math.atan2(offset[0], offset[2]))
     elev = min(max(elev + state.pitch, -PITCH_LIMIT), PITCH_LIMIT)
     azim = math.radians(azim + state.yaw)
     e = math.radians(elev)
-    d = dist * (state.zoom if cam.projection == "perspective" else 1.0)
-    pos = target + d * np.array([math.cos(e) * math.sin(azim), math.sin(e),
-                                 math.cos(e) * math.cos(azim)])
+    return dist * np.array([math.cos(e) * math.sin(azim), math.sin(e),
+                            math.cos(e) * math.cos(azim)])
+
+
+def _camera(cam: Camera, state: ViewState) -> Camera:
+    """The scene's camera orbited and zoomed as ``state`` says.
+
+    A framed camera (no position, the default) keeps being framed for every
+    image: it looks along the orbited direction, its size set by the start
+    direction (``fit``), and the zoom scales the framed distance or view
+    height. A camera with a position orbits about its target.
+    """
+    if cam.position is None:
+        start = cam.fit if cam.fit is not None else cam.direction
+        direction = -_orbited(-np.asarray(cam.direction, np.float64), state)
+        return replace(cam, direction=tuple(float(v) for v in direction), up=(0.0, 1.0, 0.0),
+                       zoom=cam.zoom * state.zoom, fit=tuple(float(v) for v in start))
+    target = np.asarray(cam.target, np.float64)
+    offset = _orbited(np.asarray(cam.position, np.float64) - target, state)
+    d = state.zoom if cam.projection == "perspective" else 1.0
+    pos = target + d * offset
     height = cam.height * (state.zoom if cam.projection == "orthographic" else 1.0)
     return replace(cam, position=tuple(float(v) for v in pos), up=(0.0, 1.0, 0.0),
                    height=height)

@@ -1,0 +1,370 @@
+"""The default camera: frame the model so that its projected bounds fill the image.
+
+A :class:`~termshade.scene.Camera` whose ``position`` is None is *framed*:
+:func:`framed` turns it into an ordinary look-at camera for one image size
+(``width`` x ``height`` pixels of display aspect ``pixel_aspect``) before
+anything is drawn. The framed camera looks along ``camera.direction`` (default
+(0, 0, -1): from +z, like the old fixed camera at (0, 0, 3.5)) with
+``camera.up``, and is placed so that
+
+* perspective: every vertex has ``|x_ndc|, |y_ndc| <= FILL`` with equality on
+  the binding side (the camera's distance along the viewing direction), and the
+  centre of the projected bounds is at the image centre (its sideways offset);
+* orthographic: the view height is the smallest for which the same holds, and
+  the view is centred on the bounds.
+
+``camera.zoom`` then scales the camera's distance to the model's centre
+(perspective) or the view height (orthographic). When ``camera.fit`` is set (the
+viewer's start direction), the distance is the one that frames the model seen
+from ``fit`` -- so orbiting does not change the model's size -- but never less
+than the one at which it would fill :data:`FILL_MAX` seen from ``direction``.
+
+Coordinate space of the computation: *aligned* world coordinates, the world
+rotated so that the camera looks down -z (rows u, v, w of :func:`basis`, as
+:func:`termshade.camera.look_at` builds them). A camera at aligned (cx, cy, cz)
+sees the aligned point (x, y, z) at depth ``d = cz - z`` and
+``x_ndc = sx (x - cx) / d`` (perspective), ``x_ndc = sx (x - cx)`` (orthographic).
+
+Only the model's unique used vertices enter (the extreme points of a mesh are
+vertices); they are cached per mesh, their aligned coordinates per model
+placement and direction, and the framed camera per image size.
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+from dataclasses import replace
+
+import numpy as np
+
+from termshade.camera import unit
+from termshade.errors import SceneError
+from termshade.geometry import RenderMesh
+from termshade.scene import Camera, Scene
+from termshade.transform import model_matrix
+
+FILL = 0.875
+"""Fraction of the image's half-width or half-height the projected bounds reach."""
+FILL_MAX = 0.95
+"""While orbiting (``camera.fit``), the camera backs off before the model exceeds this."""
+
+_CACHE_SIZE = 64
+
+
+def is_framed(camera: Camera) -> bool:
+    """Whether ``camera`` is framed automatically (its ``position`` is None)."""
+    return camera.position is None
+
+
+def basis(direction, up) -> np.ndarray:
+    """Rows u, v, w (right, up, towards the viewer) of a camera looking along
+    ``direction``, shape (3, 3), float64: the world-to-aligned rotation."""
+    w = -unit(np.asarray(direction, np.float64))
+    if not np.any(w):
+        raise SceneError("camera.direction: must not be zero")
+    up = np.asarray(up, np.float64)
+    u = np.cross(up, w)
+    if not np.linalg.norm(u) > 1e-12 * np.linalg.norm(up):
+        raise SceneError("camera.up: parallel to the viewing direction")
+    u = unit(u)
+    return np.stack([u, np.cross(w, u), w])
+
+
+_POINTS: "weakref.WeakKeyDictionary[RenderMesh, np.ndarray]" = weakref.WeakKeyDictionary()
+
+
+def vertex_columns(rm: RenderMesh) -> np.ndarray:
+    """The vertices the triangles use, as columns x, y, z: shape (3, N), float64.
+
+    Shading vertices repeat a file vertex once per distinct normal (any copy
+    has the same position, and a repeat changes no extreme); when they repeat
+    it much (a file with a normal per face corner), each file vertex is kept once.
+    """
+    found = _POINTS.get(rm)
+    if found is None:
+        positions = rm.positions
+        if len(rm.vertex) and len(rm.vertex) > 1.25 * (int(rm.vertex.max()) + 1):
+            index = np.full(int(rm.vertex.max()) + 1, -1, np.int64)
+            index[rm.vertex] = np.arange(len(rm.vertex))
+            positions = positions[index[index >= 0]]
+        found = np.ascontiguousarray(np.asarray(positions, np.float64).T)
+        found.flags.writeable = False
+        _POINTS[rm] = found
+    return found
+
+
+_ALIGNED: "weakref.WeakKeyDictionary[RenderMesh, dict]" = weakref.WeakKeyDictionary()
+
+
+def _cached(store: weakref.WeakKeyDictionary, rm: RenderMesh, key, make):
+    try:
+        hash(key)
+    except TypeError:  # a spec built by hand with lists in it
+        return make()
+    per_mesh = store.setdefault(rm, {})
+    found = per_mesh.get(key)
+    if found is None:
+        if len(per_mesh) >= _CACHE_SIZE:
+            per_mesh.clear()
+        found = per_mesh[key] = make()
+    return found
+
+
+def _affine_columns(a: np.ndarray, t: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """``a @ p + t[:, None]`` for columns p (3, N), as three scaled sums (a BLAS
+    product with an inner size of 3 is slower)."""
+    out = np.empty_like(p)
+    tmp = np.empty(p.shape[1])
+    for k in range(3):
+        np.multiply(p[0], a[k, 0], out=out[k])
+        out[k] += t[k]
+        for j in (1, 2):
+            np.multiply(p[j], a[k, j], out=tmp)
+            out[k] += tmp
+    return out
+
+
+def aligned(scene: Scene, rm: RenderMesh, direction) -> tuple[np.ndarray, np.ndarray, float]:
+    """The model's vertices in aligned coordinates for ``direction``.
+
+    Returns
+    -------
+    q : ndarray, shape (3, N), float64
+        Rows x, y, z of the aligned coordinates (read-only).
+    rot : ndarray, shape (3, 3)
+        World to aligned rotation (:func:`basis`).
+    centre_z : float
+        Aligned z of the model's centre (its bounding-box centre in the world).
+    """
+    def make():
+        rot = basis(direction, scene.camera.up)
+        m = model_matrix(scene.model, rm)
+        a = rot @ m[:3, :3]
+        t = rot @ m[:3, 3]
+        q = _affine_columns(a, t, vertex_columns(rm))
+        q.flags.writeable = False
+        return q, rot, float(a[2] @ rm.center + t[2])
+
+    key = (scene.model, tuple(direction), tuple(scene.camera.up))
+    return _cached(_ALIGNED, rm, key, make)
+
+
+def _plane_fit(q: np.ndarray, tx: float, ty: float) -> tuple[float, float, float]:
+    """The nearest camera (cz) whose frustum ``|x - cx| <= tx (cz - z)``,
+    ``|y - cy| <= ty (cz - z)`` holds every point, touching on the binding side.
+
+    On each axis the two planes touch a point when ``cx + tx cz = max(x + tx z)``
+    and ``-cx + tx cz = max(-x + tx z)``; the larger of the two axes' depths binds.
+
+    Returns
+    -------
+    cx, cy, cz : float
+        cx (cy) is exact for the x (y) axis at its own depth only.
+    """
+    tz, buf = np.empty(q.shape[1]), np.empty(q.shape[1])
+    out = []
+    for lateral, t in ((q[0], tx), (q[1], ty)):
+        np.multiply(q[2], t, out=tz)
+        a = float(np.add(tz, lateral, out=buf).max())
+        b = float(np.subtract(tz, lateral, out=buf).max())
+        out.append(((a - b) / 2.0, (a + b) / (2.0 * t)))
+    (cx, czx), (cy, czy) = out
+    return cx, cy, max(czx, czy)
+
+
+def centre_offset(lateral: np.ndarray, inv_depth: np.ndarray, start: float) -> float:
+    """The sideways camera offset c at which the points' projections
+    ``(lateral - c) / depth`` reach as far on both sides: max = -min.
+
+    ``f(c) = max + min`` falls strictly with c (every term does), is >= 0 at
+    ``min(lateral)`` and <= 0 at ``max(lateral)``: Newton's step on the two
+    active points, kept inside that bracket (a bisection step when it leaves it).
+
+    Parameters
+    ----------
+    lateral, inv_depth : ndarray, shape (N,), float64
+        Aligned x (or y) of the points and ``1 / (cz - z)`` (> 0).
+    start : float
+    """
+    lo, hi = float(lateral.min()), float(lateral.max())
+    c = min(max(start, lo), hi)
+    g = np.empty_like(lateral)
+    for _ in range(60):
+        np.subtract(lateral, c, out=g)
+        g *= inv_depth
+        i, j = int(np.argmax(g)), int(np.argmin(g))
+        f = float(g[i] + g[j])
+        if abs(f) <= 1e-13 * (abs(float(g[i])) + abs(float(g[j]))) or not hi > lo:
+            break
+        if f > 0:
+            lo = c
+        else:
+            hi = c
+        step = c + f / float(inv_depth[i] + inv_depth[j])
+        c = step if lo < step < hi else 0.5 * (lo + hi)
+    return c
+
+
+_FIT: "weakref.WeakKeyDictionary[RenderMesh, dict]" = weakref.WeakKeyDictionary()
+
+
+def _fit_distance(scene: Scene, rm: RenderMesh, tx: float, ty: float) -> float:
+    """Distance from the model's centre of the camera that frames it seen from
+    ``camera.fit`` (cached: the viewer asks for it at every orbit step)."""
+    def make():
+        qf, _, centre_f = aligned(scene, rm, scene.camera.fit)
+        return _plane_fit(qf, tx, ty)[2] - centre_f
+
+    key = (scene.model, tuple(scene.camera.fit), tuple(scene.camera.up), tx, ty)
+    return _cached(_FIT, rm, key, make)
+
+
+def _perspective(scene: Scene, rm: RenderMesh, display_aspect: float) -> tuple:
+    """(aligned points, rotation, cx, cy, cz) of the framed perspective camera."""
+    camera = scene.camera
+    tan_y = math.tan(math.radians(camera.fov) / 2.0)
+    ty, tx = FILL * tan_y, FILL * tan_y * display_aspect
+    q, rot, centre_z = aligned(scene, rm, camera.direction)
+    if q.shape[1] == 0:
+        return q, rot, 0.0, 0.0, centre_z + 3.5
+    cx, cy, cz = _plane_fit(q, tx, ty)
+    dist = cz - centre_z
+    if camera.fit is not None and tuple(camera.fit) != tuple(camera.direction):
+        guard = _plane_fit(q, tx * FILL_MAX / FILL, ty * FILL_MAX / FILL)[2] - centre_z
+        dist = max(_fit_distance(scene, rm, tx, ty), guard)
+    if not dist > 0 or not math.isfinite(dist):  # no extent: a point or a line along w
+        dist = 3.5 * max(float(np.ptp(q[2])), 1.0)
+    dist *= camera.zoom
+    cz = centre_z + dist
+    depth = np.subtract(cz, q[2])
+    if depth.min() > 0:  # in front of the camera: centre the bounds on both axes
+        inv = np.divide(1.0, depth, out=depth)
+        cx = centre_offset(q[0], inv, cx)
+        cy = centre_offset(q[1], inv, cy)
+    return q, rot, cx, cy, cz
+
+
+def _orthographic(scene: Scene, rm: RenderMesh, display_aspect: float) -> tuple:
+    """(aligned points, rotation, cx, cy, cz, view height) of the framed orthographic camera."""
+    camera = scene.camera
+    q, rot, centre_z = aligned(scene, rm, camera.direction)
+    if q.shape[1] == 0:
+        return q, rot, 0.0, 0.0, centre_z + 3.5, camera.height
+
+    def height_for(points: np.ndarray, fill: float) -> float:
+        ex, ey = np.ptp(points[0]) / 2.0, np.ptp(points[1]) / 2.0
+        return max(2.0 * ey / fill, 2.0 * ex / (fill * display_aspect))
+
+    height = height_for(q, FILL)
+    if camera.fit is not None and tuple(camera.fit) != tuple(camera.direction):
+        qf = aligned(scene, rm, camera.fit)[0]
+        height = max(height_for(qf, FILL), height_for(q, FILL_MAX))
+    if not height > 0 or not math.isfinite(height):
+        height = camera.height
+    height *= camera.zoom
+    lo, hi = q.min(axis=1), q.max(axis=1)
+    cz = float(hi[2]) + camera.near + max(height, float(hi[2] - lo[2]))
+    return q, rot, float(lo[0] + hi[0]) / 2.0, float(lo[1] + hi[1]) / 2.0, cz, height
+
+
+def _framed_camera(scene: Scene, rm: RenderMesh, width: int, height: int,
+                   pixel_aspect: float) -> Camera:
+    camera = scene.camera
+    display_aspect = max(width, 1) / (max(height, 1) * pixel_aspect)
+    if camera.projection == "perspective":
+        q, rot, cx, cy, cz = _perspective(scene, rm, display_aspect)
+        view_height = camera.height
+    else:
+        q, rot, cx, cy, cz, view_height = _orthographic(scene, rm, display_aspect)
+    position = rot.T @ np.array([cx, cy, cz])
+    near, far = camera.near, camera.far
+    if q.shape[1]:
+        depth = cz - q[2]
+        nearest, farthest = float(depth.min()), float(depth.max())
+        if nearest > 0 and nearest <= near:  # a model smaller than the near distance
+            near = nearest / 2.0
+        if farthest >= far:  # a model larger than the far distance
+            far = math.nextafter(farthest * 1.01, math.inf)
+    centre_z = aligned(scene, rm, camera.direction)[2]
+    reach = cz - centre_z if cz - centre_z > 0 else 1.0
+    target = position - reach * rot[2]
+    return replace(camera, position=tuple(float(v) for v in position),
+                   target=tuple(float(v) for v in target), up=tuple(float(v) for v in rot[1]),
+                   height=float(view_height), near=float(near), far=float(far))
+
+
+_FRAMED: "weakref.WeakKeyDictionary[RenderMesh, dict]" = weakref.WeakKeyDictionary()
+
+
+def framed(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0) -> Scene:
+    """``scene`` with its camera framed for a ``width`` x ``height`` image.
+
+    A scene whose camera has a position is returned as it is.
+
+    Parameters
+    ----------
+    scene : Scene
+        With its mesh loaded.
+    width, height : int
+        Image size in pixels.
+    pixel_aspect : float
+        Displayed height / width of a pixel (2.0 for a terminal cell).
+    """
+    if not is_framed(scene.camera):
+        return scene
+    if scene.mesh is None:
+        raise SceneError("scene has no mesh (use termshade.load_scene or make_scene)")
+    from termshade.render import prepared
+
+    rm = prepared(scene.mesh, scene.model.crease_angle)
+    key = (scene.model, scene.camera, int(width), int(height), float(pixel_aspect))
+    camera = _cached(_FRAMED, rm, key,
+                     lambda: _framed_camera(scene, rm, width, height, pixel_aspect))
+    return replace(scene, camera=camera)
+
+
+def fitted_height(scene: Scene, width: int, max_height: int, pixel_aspect: float = 1.0,
+                  step: int = 1) -> int:
+    """The image height (a multiple of ``step``, at most ``max_height``) that a
+    framed ``width``-pixel-wide picture of ``scene`` needs: the model fills the
+    width and its height plus the margin, as far as ``max_height`` allows.
+
+    A scene with a fixed camera gets ``max_height``.
+    """
+    step = max(int(step), 1)
+    top = max(int(max_height) // step, 1) * step
+    if not is_framed(scene.camera) or width <= 0:
+        return top
+    height = top
+    for _ in range(6):  # the height changes the framing a little (perspective)
+        extent_y = projected_extent(scene, width, height, pixel_aspect)[1]
+        if not extent_y > 0:
+            return top
+        need = min(max(math.ceil(extent_y * height / FILL / step - 1e-9), 1) * step, top)
+        if need == height:
+            break
+        height = need
+    return height
+
+
+def projected_extent(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0
+                     ) -> tuple[float, float]:
+    """Largest ``|x_ndc|`` and ``|y_ndc|`` of the model's vertices in front of the
+    camera of ``scene`` framed for this image size."""
+    from termshade import camera as cam
+    from termshade.render import prepared
+
+    scene = framed(scene, width, height, pixel_aspect)
+    rm = prepared(scene.mesh, scene.model.crease_angle)
+    c = scene.camera
+    mv = cam.look_at(c.position, c.target, c.up) @ model_matrix(scene.model, rm)
+    proj = cam.projection(c, max(width, 1), max(height, 1), pixel_aspect)
+    v = _affine_columns(mv[:3, :3], mv[:3, 3], vertex_columns(rm))
+    d = -v[2]
+    keep = d > c.near if proj.perspective else np.ones(len(d), bool)
+    if not keep.any():
+        return 0.0, 0.0
+    w = d[keep] if proj.perspective else 1.0
+    return (float(np.max(np.abs(proj.sx * v[0, keep] / w))),
+            float(np.max(np.abs(proj.sy * v[1, keep] / w))))
