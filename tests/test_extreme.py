@@ -24,9 +24,10 @@ from termshade.render import render
 from termshade.scene import Camera, Light, ModelSpec, RenderSettings, Scene
 
 W, H = 48, 32
+FIXED = (0.0, 0.0, 3.5)  # these tests pin the camera the numbers are worked out for
 
 
-def scene_of(mesh, *, normalize=True, camera=Camera(), lights=None, material=None, ambient=None,
+def scene_of(mesh, *, normalize=True, camera=Camera(position=FIXED), lights=None, material=None, ambient=None,
              **render_settings) -> Scene:
     return Scene(model=ModelSpec(source="x", normalize=normalize, rotate=(0.0, 0.0, 0.0)),
                  camera=camera, lights=lights or (Light(orbit=False),),
@@ -71,25 +72,25 @@ def test_camera_inside_the_mesh(shading):
 def test_near_and_far_planes_cut_the_model():
     full = frame_ok(render(scene_of(sphere(), cull=False), W, H))
     # the unit sphere spans eye depths 2.5 .. 4.5
-    slab = frame_ok(render(scene_of(sphere(), camera=Camera(near=3.2, far=3.6), cull=False), W, H))
+    slab = frame_ok(render(scene_of(sphere(), camera=Camera(position=FIXED, near=3.2, far=3.6), cull=False), W, H))
     assert slab.mask.any() and slab.mask.sum() <= full.mask.sum()
     d = slab.depth[slab.mask]
     assert (d >= 3.2 - 1e-5).all() and (d <= 3.6 + 1e-5).all()
     assert not slab.mask[H // 2, W // 2]  # the centre line meets the sphere at 2.5 and 4.5 only
     # the near plane cuts off the front cap: the hole shows the back inside, further away
-    cut = frame_ok(render(scene_of(sphere(), camera=Camera(near=3.2), cull=False), W, H))
+    cut = frame_ok(render(scene_of(sphere(), camera=Camera(position=FIXED, near=3.2), cull=False), W, H))
     assert np.array_equal(cut.mask, full.mask)
     assert cut.depth[H // 2, W // 2] > 4.4 and full.depth[H // 2, W // 2] < 2.6
     assert (cut.depth[cut.mask] >= 3.2 - 1e-5).all()
     # with culling the hole is empty: only back faces are behind it
-    culled = frame_ok(render(scene_of(sphere(), camera=Camera(near=3.2)), W, H))
+    culled = frame_ok(render(scene_of(sphere(), camera=Camera(position=FIXED, near=3.2)), W, H))
     assert not culled.mask[H // 2, W // 2]
     # the far plane keeps only the front cap
-    cap = frame_ok(render(scene_of(sphere(), camera=Camera(far=2.8)), W, H))
+    cap = frame_ok(render(scene_of(sphere(), camera=Camera(position=FIXED, far=2.8)), W, H))
     assert cap.mask[H // 2, W // 2] and 0 < cap.mask.sum() < full.mask.sum()
     assert (cap.depth[cap.mask] <= 2.8 + 1e-5).all()
     # a slab in front of the whole model shows nothing
-    empty = frame_ok(render(scene_of(sphere(), camera=Camera(near=0.5, far=2.0)), W, H))
+    empty = frame_ok(render(scene_of(sphere(), camera=Camera(position=FIXED, near=0.5, far=2.0)), W, H))
     assert not empty.mask.any()
 
 
@@ -103,7 +104,7 @@ def test_camera_degenerate_is_a_scene_error():
 
 @pytest.mark.parametrize("fov", [1e-9, 179.0])
 def test_extreme_field_of_view(fov):
-    frame = frame_ok(render(scene_of(sphere(), camera=Camera(fov=fov)), W, H))
+    frame = frame_ok(render(scene_of(sphere(), camera=Camera(position=FIXED, fov=fov)), W, H))
     if fov == 179.0:
         assert frame.mask.sum() <= 4  # far below a pixel: tan(89.5 deg) = 115
     else:
@@ -324,7 +325,7 @@ def test_cli_huge_text_size_is_one_line_error():
 
 def test_scene_file_values_at_their_limits(tmp_path):
     path = tmp_path / "s.toml"
-    path.write_text('[model]\nsource = "sphere"\nscale = 1e-300\n[camera]\nnear = 1e-300\n'
+    path.write_text('[model]\nsource = "sphere"\nscale = 1e-300\n[camera]\nposition = [0, 0, 3.5]\nnear = 1e-300\n'
                     'far = 1e300\nfov = 1e-300\n[material]\nexponent = 1000000\n'
                     '[[lights]]\ntype = "point"\nposition = [1e300, 0, 0]\ncolor = [1e30, 1e30, 1e30]\n')
     with np.errstate(over="ignore"):
@@ -332,7 +333,7 @@ def test_scene_file_values_at_their_limits(tmp_path):
     # the sphere is 1e-300 in size but the view is narrower still: at the sphere's
     # distance 3.5 it spans 3.5 tan(0.5e-300 deg) = 3e-302, so the sphere fills it
     assert frame.mask.all()
-    path.write_text('[model]\nsource = "sphere"\n[camera]\nnear = 1e-300\nfar = 1e300\n'
+    path.write_text('[model]\nsource = "sphere"\n[camera]\nposition = [0, 0, 3.5]\nnear = 1e-300\nfar = 1e300\n'
                     '[material]\nexponent = 1000000\nspecular = 1.0\n'
                     '[[lights]]\ntype = "point"\nposition = [0, 0, 5]\ncolor = [1e30, 1e30, 1e30]\n')
     frame = frame_ok(render(termshade.load_scene(path), W, H))

@@ -28,6 +28,12 @@ def scene():
 
 
 @pytest.fixture
+def placed():
+    """A scene with a camera of its own (not framed): it orbits about its target."""
+    return termshade.make_scene("sphere", camera={"position": [0.0, 0.0, 3.5]})
+
+
+@pytest.fixture
 def state(scene):
     return initial_state(scene, "half", ("half", "ascii", "braille"))
 
@@ -99,38 +105,38 @@ def test_g_cycles_the_glyph_sets(state):
     assert handle_key(only, "g").glyphs == "ascii"
 
 
-def test_arrows_orbit_the_camera(state, scene):
+def test_arrows_orbit_the_camera(state, placed):
     left = handle_key(state, "LEFT")
     assert left.yaw == pytest.approx(5.0)
     assert handle_key(left, "RIGHT").yaw == pytest.approx(0.0)
     assert handle_key(state, "UP").pitch == pytest.approx(5.0)
     # the camera keeps its distance to the target and moves
-    cam0 = np.array(scene_for(scene, state).camera.position)
-    cam1 = np.array(scene_for(scene, left).camera.position)
+    cam0 = np.array(scene_for(placed, state).camera.position)
+    cam1 = np.array(scene_for(placed, left).camera.position)
     assert np.linalg.norm(cam1) == pytest.approx(np.linalg.norm(cam0))
     assert not np.allclose(cam0, cam1)
 
 
-def test_yaw_of_90_degrees_puts_the_camera_on_the_side(state, scene):
+def test_yaw_of_90_degrees_puts_the_camera_on_the_side(state, placed):
     turned = replace(state, yaw=90.0)
-    x, y, z = scene_for(scene, turned).camera.position
-    dist = np.linalg.norm(scene.camera.position)
+    x, y, z = scene_for(placed, turned).camera.position
+    dist = np.linalg.norm(placed.camera.position)
     assert (x, y, z) == pytest.approx((dist, 0.0, 0.0), abs=1e-9)
 
 
-def test_pitch_stops_short_of_the_pole(state, scene):
+def test_pitch_stops_short_of_the_pole(state, placed):
     up = state
     for _ in range(100):
         up = handle_key(up, "UP")
-    _, y, _ = scene_for(scene, up).camera.position
-    dist = np.linalg.norm(scene.camera.position)
+    _, y, _ = scene_for(placed, up).camera.position
+    dist = np.linalg.norm(placed.camera.position)
     assert y == pytest.approx(dist * math.sin(math.radians(89.0)))
 
 
-def test_zoom_changes_the_distance_within_limits(state, scene):
+def test_zoom_changes_the_distance_within_limits(state, placed):
     near = handle_key(state, "+")
     far = handle_key(state, "-")
-    d = lambda s: np.linalg.norm(scene_for(scene, s).camera.position)  # noqa: E731
+    d = lambda s: np.linalg.norm(scene_for(placed, s).camera.position)  # noqa: E731
     assert d(near) < d(state) < d(far)
     for _ in range(100):
         near = handle_key(near, "+")

@@ -268,9 +268,34 @@ def _orthographic(scene: Scene, rm: RenderMesh, display_aspect: float) -> tuple:
     return q, rot, float(lo[0] + hi[0]) / 2.0, float(lo[1] + hi[1]) / 2.0, cz, height
 
 
+SIZE_RANGE = (1e-100, 1e100)
+"""World sizes (radius) of a model the framing handles; outside (only without
+``normalize``) the camera stays at :func:`fixed_camera`."""
+
+
+def fixed_camera(camera: Camera) -> Camera:
+    """The unframed default: 3.5 from the origin, looking along ``direction`` at it."""
+    back = -unit(np.asarray(camera.direction, np.float64))
+    if not np.any(back):
+        raise SceneError("camera.direction: must not be zero")
+    return replace(camera, position=tuple(float(v) for v in 3.5 * back),
+                   target=(0.0, 0.0, 0.0))
+
+
+def world_size(scene: Scene, rm: RenderMesh) -> float:
+    """Radius of the model in world units (its farthest vertex from its centre)."""
+    m = model_matrix(scene.model, rm)
+    column = m[:3, 0]
+    big = float(np.abs(column).max())
+    return big * float(np.linalg.norm(column / big)) * rm.radius if big > 0 else 0.0
+
+
 def _framed_camera(scene: Scene, rm: RenderMesh, width: int, height: int,
                    pixel_aspect: float) -> Camera:
     camera = scene.camera
+    size = world_size(scene, rm)
+    if not SIZE_RANGE[0] <= size <= SIZE_RANGE[1]:
+        return fixed_camera(camera)
     display_aspect = max(width, 1) / (max(height, 1) * pixel_aspect)
     if camera.projection == "perspective":
         q, rot, cx, cy, cz = _perspective(scene, rm, display_aspect)
@@ -289,6 +314,9 @@ def _framed_camera(scene: Scene, rm: RenderMesh, width: int, height: int,
     centre_z = aligned(scene, rm, camera.direction)[2]
     reach = cz - centre_z if cz - centre_z > 0 else 1.0
     target = position - reach * rot[2]
+    values = np.concatenate([position, target, [view_height, near, far]])
+    if not np.isfinite(values).all() or not reach > 1e-9 * np.abs(position).max():
+        return fixed_camera(camera)  # a model far off the origin, tiny for its distance
     return replace(camera, position=tuple(float(v) for v in position),
                    target=tuple(float(v) for v in target), up=tuple(float(v) for v in rot[1]),
                    height=float(view_height), near=float(near), far=float(far))
