@@ -150,26 +150,28 @@ def aligned(scene: Scene, rm: RenderMesh, direction) -> tuple[np.ndarray, np.nda
     return _cached(_ALIGNED, rm, key, make)
 
 
+def _axis_fit(lateral: np.ndarray, z: np.ndarray, t: float) -> tuple[float, float]:
+    """(c, cz) of the nearest camera whose planes ``|lateral - c| = t (cz - z)`` hold
+    every point and touch one on each side: ``c + t cz = max(lateral + t z)`` and
+    ``-c + t cz = max(-lateral + t z)``."""
+    tz = np.multiply(z, t)
+    buf = np.empty_like(tz)
+    a = float(np.add(tz, lateral, out=buf).max())
+    b = float(np.subtract(tz, lateral, out=buf).max())
+    return (a - b) / 2.0, (a + b) / (2.0 * t)
+
+
 def _plane_fit(q: np.ndarray, tx: float, ty: float) -> tuple[float, float, float]:
     """The nearest camera (cz) whose frustum ``|x - cx| <= tx (cz - z)``,
-    ``|y - cy| <= ty (cz - z)`` holds every point, touching on the binding side.
-
-    On each axis the two planes touch a point when ``cx + tx cz = max(x + tx z)``
-    and ``-cx + tx cz = max(-x + tx z)``; the larger of the two axes' depths binds.
+    ``|y - cy| <= ty (cz - z)`` holds every point, touching on the binding side
+    (:func:`_axis_fit` per axis; the larger of the two depths binds).
 
     Returns
     -------
     cx, cy, cz : float
         cx (cy) is exact for the x (y) axis at its own depth only.
     """
-    tz, buf = np.empty(q.shape[1]), np.empty(q.shape[1])
-    out = []
-    for lateral, t in ((q[0], tx), (q[1], ty)):
-        np.multiply(q[2], t, out=tz)
-        a = float(np.add(tz, lateral, out=buf).max())
-        b = float(np.subtract(tz, lateral, out=buf).max())
-        out.append(((a - b) / 2.0, (a + b) / (2.0 * t)))
-    (cx, czx), (cy, czy) = out
+    (cx, czx), (cy, czy) = _axis_fit(q[0], q[2], tx), _axis_fit(q[1], q[2], ty)
     return cx, cy, max(czx, czy)
 
 
@@ -355,25 +357,48 @@ def framed(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0) -> 
 def fitted_height(scene: Scene, width: int, max_height: int, pixel_aspect: float = 1.0,
                   step: int = 1) -> int:
     """The image height (a multiple of ``step``, at most ``max_height``) that a
-    framed ``width``-pixel-wide picture of ``scene`` needs: the model fills the
-    width and its height plus the margin, as far as ``max_height`` allows.
+    framed ``width``-pixel-wide picture of ``scene`` needs: the smallest at which
+    the width binds, so the model fills the width and its height plus the
+    margin; ``max_height`` when even there the height binds.
 
     A scene with a fixed camera gets ``max_height``.
     """
     step = max(int(step), 1)
-    top = max(int(max_height) // step, 1) * step
-    if not is_framed(scene.camera) or width <= 0:
-        return top
-    height = top
-    for _ in range(6):  # the height changes the framing a little (perspective)
-        extent_y = projected_extent(scene, width, height, pixel_aspect)[1]
-        if not extent_y > 0:
-            return top
-        need = min(max(math.ceil(extent_y * height / FILL / step - 1e-9), 1) * step, top)
-        if need == height:
-            break
-        height = need
-    return height
+    steps = max(int(max_height) // step, 1)
+    if not is_framed(scene.camera) or width <= 0 or scene.mesh is None:
+        return steps * step
+    from termshade.render import prepared
+
+    rm = prepared(scene.mesh, scene.model.crease_angle)
+    if not SIZE_RANGE[0] <= world_size(scene, rm) <= SIZE_RANGE[1]:
+        return steps * step
+    q = aligned(scene, rm, scene.camera.direction)[0]
+    if q.shape[1] == 0:
+        return steps * step
+    camera = scene.camera
+    if camera.projection == "perspective":
+        tan_y = math.tan(math.radians(camera.fov) / 2.0)
+        depth_y = _axis_fit(q[1], q[2], FILL * tan_y)[1]
+
+        def width_binds(k: int) -> bool:  # the camera's distance is the x axis's
+            aspect = width / (k * step * pixel_aspect)
+            return _axis_fit(q[0], q[2], FILL * tan_y * aspect)[1] >= depth_y
+    else:
+        half_x, half_y = float(np.ptp(q[0])) / 2.0, float(np.ptp(q[1])) / 2.0
+
+        def width_binds(k: int) -> bool:  # view height 2 e_x / (F a) >= 2 e_y / F
+            return half_x * k * step * pixel_aspect >= half_y * width
+
+    if not width_binds(steps):
+        return steps * step
+    lo, hi = 0, steps  # width_binds(hi); the height shrinks while it still does
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if width_binds(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi * step
 
 
 def projected_extent(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0
