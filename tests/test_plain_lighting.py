@@ -158,3 +158,15 @@ def test_many_seeded_random_points_match_the_kernel_bit_for_bit():
         args = (rng.normal(size=3), n / np.linalg.norm(n), rng.uniform(0, 1, 3),
                 float(rng.uniform(0, 1)), f, a)
         assert np.array_equal(plain.illuminate(*args), kernel.illuminate(*args)), i
+
+
+def test_imports_only_numpy_and_modules_that_need_no_compiling():
+    """No numba and no kernel module; termshade.lighting and termshade.output.cells
+    reach numba only through termshade.jit's njit (to be made lazy)."""
+    import ast
+    import inspect
+
+    tree = ast.parse(inspect.getsource(plain))
+    names = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    names |= {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+    assert names - {"__future__"} == {'math', 'numpy', 'termshade.lighting'}

@@ -119,3 +119,15 @@ def test_colours_that_are_not_contiguous_are_modified_too():
     assert kernel._settle_kernel(*fields(shown), ch, fk, bk, hf, hb, 3) == \
         plain.settle_kernel(*fields(shown), ch, fp, bp, hf, hb, 3)
     assert np.array_equal(fp, fk) and np.array_equal(bp, bk)
+
+
+def test_imports_only_numpy_and_modules_that_need_no_compiling():
+    """No numba and no kernel module; termshade.lighting and termshade.output.cells
+    reach numba only through termshade.jit's njit (to be made lazy)."""
+    import ast
+    import inspect
+
+    tree = ast.parse(inspect.getsource(plain))
+    names = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    names |= {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+    assert names - {"__future__"} == {'numpy', 'termshade.output.cells'}

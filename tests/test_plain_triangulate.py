@@ -292,3 +292,15 @@ def test_a_grid_of_quads_and_its_concave_twin():
     both(vertices, face_start, cv, cv)
     vertices[::7, 0] += 1.7  # pushes some corners past a diagonal: concave quads
     both(vertices, face_start, cv, cv)
+
+
+def test_imports_only_numpy_and_modules_that_need_no_compiling():
+    """No numba and no kernel module; termshade.lighting and termshade.output.cells
+    reach numba only through termshade.jit's njit (to be made lazy)."""
+    import ast
+    import inspect
+
+    tree = ast.parse(inspect.getsource(plain))
+    names = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    names |= {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+    assert names - {"__future__"} == {'math', 'numpy'}

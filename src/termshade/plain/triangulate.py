@@ -337,12 +337,14 @@ def triangulate(vertices: np.ndarray, face_start: np.ndarray, cv: np.ndarray,
     bits = np.full(polygon.size, 2, np.uint8)
     bits[first_tri] |= 1
     bits[first_tri + count - 3] |= 4
-    for m in np.unique(count[count > 3]).tolist():
+    sizes = np.flatnonzero(np.bincount(count, minlength=4)) if count.size else []
+    for m in (m for m in np.asarray(sizes).tolist() if m > 3):
         polys = np.flatnonzero(count == m)
         step = max(_CHUNK_CORNERS // m, 1)
         for a in range(0, polys.size, step):
             _clip_chunk(coords, face_start, cv, polys[a:a + step], m, first_tri, corner, bits)
-    return cv[corner], polygon, bits, cn[corner]
+    faces = cv[corner]
+    return faces, polygon, bits, faces.copy() if cn is cv else cn[corner]
 
 
 def split_polygons(vertices: np.ndarray, face_start: np.ndarray, cv: np.ndarray,
