@@ -337,8 +337,8 @@ def triangulate(vertices: np.ndarray, face_start: np.ndarray, cv: np.ndarray,
     bits = np.full(polygon.size, 2, np.uint8)
     bits[first_tri] |= 1
     bits[first_tri + count - 3] |= 4
-    sizes = np.flatnonzero(np.bincount(count, minlength=4)) if count.size else []
-    for m in (m for m in np.asarray(sizes).tolist() if m > 3):
+    polygons_of_size = np.bincount(count) if count.size else np.zeros(0, np.int64)
+    for m in (np.flatnonzero(polygons_of_size[4:]) + 4).tolist():
         polys = np.flatnonzero(count == m)
         step = max(_CHUNK_CORNERS // m, 1)
         for a in range(0, polys.size, step):
