@@ -1,4 +1,4 @@
-"""The illumination equation of spec section 2 at one point, in plain Python.
+"""The illumination equation of docs/spec/shading.md §2 at one point, in plain Python.
 
 The twin of :func:`termshade.lighting.illuminate` (same signature, same
 numbers): for a surface point p with unit normal n and one material,

@@ -1,4 +1,4 @@
-"""Splitting polygons into triangles (spec section 4), in numpy.
+"""Splitting polygons into triangles (docs/spec/shading.md §4), in numpy.
 
 The twin of :mod:`termshade.io._triangulate`, with the same results bit for
 bit: a polygon is projected onto the plane of its Newell normal, where it
