@@ -26,7 +26,8 @@ def arrays(kinds, vecs, colors, *, ambient=(0.0, 0.0, 0.0), eye=None, view=(0.0,
 
 
 def test_the_lectures_worked_example_is_180():
-    """docs/spec/shading.md §3: P1 = (0, 1, 1), P2 = (-1, -1, -1), P3 = (1, -1, -1), q = (0, 0, 1)."""
+    """docs/spec/shading.md §3: P1 = (0, 1, 1), P2 = (-1, -1, -1), P3 = (1, -1, -1),
+    q = (0, 0, 1)."""
     p1, p2, p3 = np.array([0.0, 1, 1]), np.array([-1.0, -1, -1]), np.array([1.0, -1, -1])
     nprime = np.cross(p3 - p2, p1 - p2)
     assert nprime.tolist() == [0.0, -4.0, 4.0]
