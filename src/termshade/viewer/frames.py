@@ -30,7 +30,9 @@ from dataclasses import dataclass
 import numpy as np
 
 import termshade
+from termshade import kernels
 from termshade.jit import njit
+from termshade.plain import settle as plain_settle
 from termshade.output.ansi import encode_diff, wrap_frame
 from termshade.output.cells import RAMP_10, SPACE, Cells, cells_for, pixel_grid
 from termshade.output.color import TRUECOLOR
@@ -356,8 +358,9 @@ def settle(shown: Cells | None, cells: Cells, tolerance: int) -> Cells:
     if shown is None or shown.shape != cells.shape:
         shown = Cells.blank(*cells.shape)
         shown.chars[:] = 0               # matches no glyph: every cell is re-sent
-    _settle_kernel(shown.chars, shown.fg, shown.bg, shown.has_fg, shown.has_bg,
-                   cells.chars, fg, bg, cells.has_fg, cells.has_bg, int(tolerance))
+    kernel = _settle_kernel if kernels.compiled() else plain_settle.settle_kernel
+    kernel(shown.chars, shown.fg, shown.bg, shown.has_fg, shown.has_bg,
+           cells.chars, fg, bg, cells.has_fg, cells.has_bg, int(tolerance))
     return Cells(cells.chars, fg, bg, cells.has_fg, cells.has_bg)
 
 
