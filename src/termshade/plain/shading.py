@@ -1,0 +1,320 @@
+"""The illumination equation and the shading models in numpy: twin of :mod:`termshade.shading`.
+
+:func:`shade` takes exactly the arguments of the kernel ``termshade.shading.shade``
+and writes the same colours into the same buffer. It is written to be read
+next to the spec (sections 2 and 7 of ``spec/shading.md``):
+
+- :func:`illuminate` is the equation, per RGB channel j,
+
+      I_j = I_a,j rho_j + sum over lights  I_Q,j (rho_j max(q.n, 0) + rho_s S)
+
+  with ``S = max(r.v, 0)^f`` (Phong) or ``max(n.h, 0)^f`` (Blinn), and no
+  diffuse or specular term where ``q.n <= 0``;
+- :func:`shade` decides where it is evaluated: once per visible face (flat),
+  once per visible vertex (Gouraud), once per covered pixel (Phong).
+
+All vectors are in the model's object space (lights and eye were moved
+there, see ``docs/decisions.md``, "Lighting"). Inside this module a set of N
+vectors is stored component-first, shape (3, N), so that ``x, y, z = p``
+are contiguous rows; a vector that is the same for every point (a
+directional light, an orthographic viewer) has shape (3, 1) and broadcasts.
+
+The results equal the kernel's bit for bit with one light (the operations
+are done in the kernel's order); with several lights, flat and Gouraud
+shading may differ by an ulp, because the kernel sums each light's total
+there while this module sums the ambient, diffuse and specular terms first.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from termshade.lighting import LIGHT_NONE, LIGHT_POINT, SPEC_BLINN, SPEC_NONE, SPEC_PHONG
+from termshade.shading import FLAT, GOURAUD, PHONG, UNLIT
+
+__all__ = ["FLAT", "GOURAUD", "PHONG", "UNLIT", "illuminate", "power", "shade", "unit"]
+
+#: Whole exponents up to this are evaluated by repeated squaring (as lighting.power).
+MAX_SQUARED_EXPONENT = 4096
+
+
+# --- vectors -----------------------------------------------------------------------------
+
+def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a . b`` per column of (3, N) (or (3, 1)) arrays, summed x, y, z in that order."""
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def unit(a: np.ndarray) -> np.ndarray:
+    """The columns of ``a`` (3, N) scaled to length 1; zero (or inf, NaN) columns become 0.
+
+    As the kernels' ``lighting._unit``: ``a / |a|`` computed as ``a * (1 / |a|)``;
+    where ``|a|^2`` would over- or underflow, ``a`` is first divided by its
+    largest component.
+    """
+    length2 = dot(a, a)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = a * (1.0 / np.sqrt(length2))
+    odd = ~((length2 > 1e-280) & (length2 < 1e280))
+    if odd.any():
+        out[:, odd] = _unit_scaled(a[:, odd])
+    return out
+
+
+def _unit_scaled(a: np.ndarray) -> np.ndarray:
+    big = np.abs(a).max(axis=0)
+    ok = (big > 0.0) & (big < np.inf)
+    out = np.zeros_like(a)
+    s = a[:, ok] * (1.0 / big[ok])
+    out[:, ok] = s * (1.0 / np.sqrt(dot(s, s)))
+    return out
+
+
+def power(x: np.ndarray, f: float | np.ndarray) -> np.ndarray:
+    """``x ** f`` for x >= 0, ``0 ** 0 = 1``, as the kernels' ``lighting.power``.
+
+    A whole exponent (up to :data:`MAX_SQUARED_EXPONENT`) is evaluated by
+    repeated squaring, bit for bit as the kernel does; others by ``pow``.
+
+    Parameters
+    ----------
+    x : ndarray, shape (N,), float64
+    f : float, or ndarray of shape (N,), float64
+    """
+    f = np.asarray(f, np.float64)
+    if f.ndim and len(f) and (f == f[0]).all():
+        f = f[0]  # one exponent for all: the loop below with scalars
+    if f.ndim == 0:
+        n = int(f) if np.isfinite(f) else None
+        if n is None or n != f or n > MAX_SQUARED_EXPONENT:
+            return x ** f
+        result = np.ones_like(x)
+        while n > 0:              # x ** n = product of x ** (2 ** k) over the bits k of n
+            if n & 1:
+                result = result * x
+            x = x * x
+            n >>= 1
+        return result
+    whole = (np.trunc(f) == f) & (f <= MAX_SQUARED_EXPONENT)
+    n = np.where(whole, f, 0.0).astype(np.int64)
+    result = np.ones_like(x)
+    while (n > 0).any():
+        bit = (n > 0) & (n & 1 == 1)
+        result = np.where(bit, result * x, result)
+        x = x * x
+        n >>= 1
+    if not whole.all():
+        result = np.where(whole, result, x ** f)
+    return result
+
+
+# --- the illumination equation -----------------------------------------------------------
+
+def toward_viewer(p: np.ndarray, perspective: bool, eye: np.ndarray, view: np.ndarray
+                  ) -> np.ndarray:
+    """v: unit vectors from the points ``p`` (3, N) to the eye (perspective), or the
+    constant ``view`` (orthographic, shape (3, 1))."""
+    if perspective:
+        return unit(np.asarray(eye, np.float64).reshape(3, 1) - p)
+    return np.asarray(view, np.float64).reshape(3, 1)
+
+
+def highlight(q: np.ndarray, n: np.ndarray, v: np.ndarray, qn: np.ndarray,
+              f: float | np.ndarray, specular: int) -> np.ndarray:
+    """S, the specular factor (before ``q.n > 0`` is tested).
+
+    Phong: ``S = max(r.v, 0)^f`` with the reflection ``r = 2 (q.n) n - q``;
+    Blinn: ``S = max(n.h, 0)^f`` with the halfway vector ``h = (q + v) / |q + v|``,
+    and S = 0 where ``q + v = 0``; none: S = 0.
+
+    Parameters
+    ----------
+    q, n, v : ndarray, shape (3, N) or (3, 1), float64
+        Unit vectors to the light, normal, to the viewer.
+    qn : ndarray, shape (N,), float64
+        q . n.
+    """
+    if specular == SPEC_PHONG:
+        r = 2.0 * qn * n - q
+        return power(np.maximum(dot(r, v), 0.0), f)
+    if specular == SPEC_BLINN:
+        h = q + v
+        h_length = np.sqrt(dot(h, h))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            nh = dot(h, n) / h_length
+        s = power(np.maximum(nh, 0.0), f)
+        return np.where(h_length > 0.0, s, 0.0)
+    return np.zeros(np.shape(qn))
+
+
+def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float | np.ndarray,
+               f: float | np.ndarray, lights: np.ndarray, ambient: np.ndarray,
+               perspective: bool, eye: np.ndarray, view: np.ndarray, diffuse: bool,
+               specular: int) -> np.ndarray:
+    """I, the unclamped R, G, B intensity at N surface points (spec section 2).
+
+    Parameters
+    ----------
+    p, n : ndarray, shape (3, N), float64
+        Points and their unit normals (a zero normal gets the ambient term only).
+    rho : ndarray, shape (3, N) or (3, 1), float64
+        rho_a = rho_d = k * c per channel.
+    rho_s, f : float, or ndarray of shape (N,)
+        Specular coefficient and exponent.
+    lights : ndarray, shape (L, 7), float64
+        :attr:`termshade.lighting.LightArrays.table`: kind, position (point
+        light) or unit q (directional), I_Q per channel.
+    ambient, perspective, eye, view, diffuse, specular
+        As in :class:`termshade.lighting.LightArrays`.
+
+    Returns
+    -------
+    ndarray, shape (3, N), float64
+    """
+    v = toward_viewer(p, perspective, eye, view)
+    I_a = np.asarray(ambient, np.float64).reshape(3, 1)
+    ambient_term = I_a * rho
+    diffuse_term = np.zeros(p.shape)
+    specular_term = np.zeros(p.shape)
+    for kind, lx, ly, lz, c0, c1, c2 in lights:
+        if kind == LIGHT_NONE:
+            continue
+        L = np.array([[lx], [ly], [lz]])
+        q = unit(L - p) if kind == LIGHT_POINT else L   # a light at p itself: q = 0
+        I_Q = np.array([[c0], [c1], [c2]])
+        qn = dot(q, n)
+        lit = qn > 0.0                                  # turned away: no light at all
+        if diffuse:
+            diffuse_term += np.where(lit, I_Q * rho * qn, 0.0)
+        if specular != SPEC_NONE:
+            S = highlight(q, n, v, qn, f, specular)
+            specular_term += np.where(lit, I_Q * rho_s * S, 0.0)
+    return ambient_term + diffuse_term + specular_term
+
+
+# --- where it is evaluated ---------------------------------------------------------------
+
+def distinct(keys: np.ndarray, n_keys: int) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct values of ``keys`` and where each element is among them.
+
+    Parameters
+    ----------
+    keys : ndarray, shape (N,), integer in [0, n_keys)
+
+    Returns
+    -------
+    values : ndarray, shape (K,), int64, ascending
+    index : ndarray, shape (N,), intp
+        ``values[index] == keys``.
+    """
+    if n_keys > 8 * len(keys) + 65536:  # few keys from a large range: sort them
+        values, index = np.unique(keys, return_inverse=True)
+        return values.astype(np.int64), index.reshape(-1)
+    present = np.zeros(n_keys, bool)
+    present[keys] = True
+    values = np.flatnonzero(present)
+    number = np.empty(n_keys, np.intp)
+    number[values] = np.arange(len(values))
+    return values.astype(np.int64), number[keys]
+
+
+def material_columns(row: np.ndarray, mat_rho: np.ndarray, mat_rs: np.ndarray,
+                     mat_f: np.ndarray):
+    """rho (3, N), rho_s (N,) and f (N,) of the material rows ``row`` (N,);
+    (3, 1) and scalars when all N use one row."""
+    if len(row) and (row == row[0]).all():
+        m = row[0]
+        return mat_rho[m].reshape(3, 1), float(mat_rs[m]), float(mat_f[m])
+    return mat_rho[row].T, mat_rs[row], mat_f[row]
+
+
+def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal, face_centroid,
+          face_material, mat_rho, mat_rs, mat_f, mat_color, lights, ambient, perspective, eye,
+          view, diffuse, specular, background, color) -> None:
+    """Colour every pixel of the visibility buffer (the arguments of ``termshade.shading.shade``).
+
+    Parameters
+    ----------
+    face_buf : ndarray, shape (H, W), int32
+        Visible triangle per pixel, -1 for the background.
+    bary_buf : ndarray, shape (H, W, 3), float32
+        Barycentric weights of the pixel on that triangle (read where face_buf >= 0).
+    model : int
+        FLAT, GOURAUD, PHONG, or UNLIT (material colour, for fill/wire/cull).
+    positions, normals : ndarray, shape (S, 3), float64
+        Shading vertices and their unit normals, in object space.
+    triangles : ndarray, shape (F, 3), int64
+    face_normal, face_centroid : ndarray, shape (F, 3), float64
+    face_material : ndarray, shape (F,), int32
+        -1 selects row 0 of the material tables (the scene's material).
+    mat_rho : ndarray, shape (M + 1, 3), float64
+        k * c per material; mat_rs, mat_f : (M + 1,) rho_s and f;
+        mat_color : (M + 1, 3) c, for the unlit modes.
+    lights : ndarray, shape (L, 7), float64, L >= 1
+        :attr:`termshade.lighting.LightArrays.table`.
+    ambient, perspective, eye, view, diffuse, specular
+        Viewer and switches, see :class:`termshade.lighting.LightArrays`.
+    background : ndarray, shape (3,), float64
+    color : ndarray, shape (H, W, 3), float32
+        Out: linear, unclamped intensities.
+    """
+    covered = face_buf >= 0
+    face = face_buf[covered].astype(np.intp)        # (P,): the covered pixels in scan order
+    terms = (mat_rho, mat_rs, mat_f, lights, ambient, perspective, eye, view, diffuse,
+             specular)
+    if model == FLAT:
+        rgb = _flat(face, face_normal, face_centroid, face_material, *terms)
+    elif model == GOURAUD:
+        rgb = _gouraud(face, bary_buf[covered], positions, normals, triangles, face_material,
+                       *terms)
+    elif model == PHONG:
+        rgb = _phong(face, bary_buf[covered], positions, normals, triangles, face_material,
+                     *terms)
+    else:
+        rgb = mat_color[face_material[face] + 1].T
+    color[~covered] = background
+    color[covered] = rgb.T
+
+
+def _flat(face, face_normal, face_centroid, face_material, mat_rho, mat_rs, mat_f, *light):
+    """Flat: each visible face lit once, at its centroid with its face normal (P pixels)."""
+    faces, slot = distinct(face, len(face_normal))
+    row = face_material[faces] + 1
+    rgb = illuminate(face_centroid[faces].T, face_normal[faces].T,
+                     *material_columns(row, mat_rho, mat_rs, mat_f), *light)
+    return rgb[:, slot]
+
+
+def _gouraud(face, bary, positions, normals, triangles, face_material, mat_rho, mat_rs, mat_f,
+             *light):
+    """Gouraud: each visible vertex lit once (per material of the faces showing it),
+    the unclamped colours interpolated with the pixel's barycentric weights."""
+    faces, face_slot = distinct(face, len(triangles))
+    rows = len(mat_rho)
+    row = face_material[faces] + 1                                  # (K,)
+    corner_key = triangles[faces] * rows + row[:, None]             # (K, 3): vertex, material
+    keys, corner_slot = distinct(corner_key.reshape(-1), len(positions) * rows)
+    vertex, vertex_row = keys // rows, keys % rows
+    vertex_rgb = illuminate(positions[vertex].T, normals[vertex].T,
+                            *material_columns(vertex_row, mat_rho, mat_rs, mat_f), *light)
+    corners = corner_slot.reshape(-1, 3)[face_slot]                 # (P, 3)
+    b = bary.astype(np.float64)
+    return (0.0 + b[:, 0] * vertex_rgb[:, corners[:, 0]] + b[:, 1] * vertex_rgb[:, corners[:, 1]]
+            + b[:, 2] * vertex_rgb[:, corners[:, 2]])
+
+
+def _phong(face, bary, positions, normals, triangles, face_material, mat_rho, mat_rs, mat_f,
+           *light):
+    """Phong: position and normal interpolated at each pixel, the normal renormalised,
+    the equation evaluated there."""
+    corner = triangles[face]                                        # (P, 3)
+    b = bary.astype(np.float64)
+    p = (b[:, 0] * positions[corner[:, 0]].T + b[:, 1] * positions[corner[:, 1]].T
+         + b[:, 2] * positions[corner[:, 2]].T)
+    n = (b[:, 0] * normals[corner[:, 0]].T + b[:, 1] * normals[corner[:, 1]].T
+         + b[:, 2] * normals[corner[:, 2]].T)
+    length = np.sqrt(dot(n, n))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        n = np.where(length > 0.0, n / length, n)
+    row = face_material[face] + 1
+    return illuminate(p, n, *material_columns(row, mat_rho, mat_rs, mat_f), *light)
