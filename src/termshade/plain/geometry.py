@@ -354,6 +354,11 @@ def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
         Degrees; below 180, vertex normals are split where faces meet at more
         than this angle (ignored where the file has normals).
     """
+    with np.errstate(all="ignore"):  # IEEE arithmetic without warnings, as in the kernels
+        return _prepare(mesh, crease_angle)
+
+
+def _prepare(mesh: Mesh, crease_angle: float) -> RenderMesh:
     unit = coordinate_unit(mesh.vertices)
     verts = columns(mesh.vertices * unit if unit != 1.0 else mesh.vertices)  # exact: 2 ** k
     faces = mesh.faces

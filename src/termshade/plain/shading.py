@@ -52,11 +52,11 @@ def unit(a: np.ndarray) -> np.ndarray:
     where ``|a|^2`` would over- or underflow, ``a`` is first divided by its
     largest component.
     """
-    length2 = dot(a, a)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(all="ignore"):  # IEEE results, as in the kernels; fixed up below
+        length2 = dot(a, a)
         out = a * (1.0 / np.sqrt(length2))
-    odd = ~((length2 > 1e-280) & (length2 < 1e280))
-    if odd.any():
+    if not (length2.min(initial=1.0) > 1e-280 and length2.max(initial=1.0) < 1e280):
+        odd = ~((length2 > 1e-280) & (length2 < 1e280))
         out[:, odd] = _unit_scaled(a[:, odd])
     return out
 
@@ -88,20 +88,22 @@ def power(x: np.ndarray, f: float | np.ndarray) -> np.ndarray:
         n = int(f) if np.isfinite(f) else None
         if n is None or n != f or n > MAX_SQUARED_EXPONENT:
             return x ** f
-        result = np.ones_like(x)
-        while n > 0:              # x ** n = product of x ** (2 ** k) over the bits k of n
+        result = None             # x ** n = the product of x ** (2 ** k) over the bits k of n
+        while n > 0:
             if n & 1:
-                result = result * x
-            x = x * x
+                result = x if result is None else result * x
             n >>= 1
-        return result
+            if n:
+                x = x * x
+        return np.ones_like(x) if result is None else result
     whole = (np.trunc(f) == f) & (f <= MAX_SQUARED_EXPONENT)
     n = np.where(whole, f, 0.0).astype(np.int64)
     result = np.ones_like(x)
+    square = x                    # x ** (2 ** k) at step k
     while (n > 0).any():
         bit = (n > 0) & (n & 1 == 1)
-        result = np.where(bit, result * x, result)
-        x = x * x
+        result = np.where(bit, result * square, result)
+        square = square * square
         n >>= 1
     if not whole.all():
         result = np.where(whole, result, x ** f)
@@ -183,12 +185,12 @@ def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float | np.
         q = unit(L - p) if kind == LIGHT_POINT else L   # a light at p itself: q = 0
         I_Q = np.array([[c0], [c1], [c2]])
         qn = dot(q, n)
-        lit = qn > 0.0                                  # turned away: no light at all
+        qn_lit = np.where(qn > 0.0, qn, 0.0)            # turned away: no light at all
         if diffuse:
-            diffuse_term += np.where(lit, I_Q * rho * qn, 0.0)
+            diffuse_term += I_Q * rho * qn_lit
         if specular != SPEC_NONE:
-            S = highlight(q, n, v, qn, f, specular)
-            specular_term += np.where(lit, I_Q * rho_s * S, 0.0)
+            S = np.where(qn > 0.0, highlight(q, n, v, qn, f, specular), 0.0)
+            specular_term += I_Q * rho_s * S
     return ambient_term + diffuse_term + specular_term
 
 
@@ -218,6 +220,11 @@ def distinct(keys: np.ndarray, n_keys: int) -> tuple[np.ndarray, np.ndarray]:
     return values.astype(np.int64), number[keys]
 
 
+def _gather(a: np.ndarray, index: np.ndarray) -> np.ndarray:
+    """Rows ``index`` (M,) of ``a`` (N, 3) as a contiguous (3, M) array of components."""
+    return np.ascontiguousarray(np.take(a, index, axis=0).T)
+
+
 def material_columns(row: np.ndarray, mat_rho: np.ndarray, mat_rs: np.ndarray,
                      mat_f: np.ndarray):
     """rho (3, N), rho_s (N,) and f (N,) of the material rows ``row`` (N,);
@@ -225,7 +232,7 @@ def material_columns(row: np.ndarray, mat_rho: np.ndarray, mat_rs: np.ndarray,
     if len(row) and (row == row[0]).all():
         m = row[0]
         return mat_rho[m].reshape(3, 1), float(mat_rs[m]), float(mat_f[m])
-    return mat_rho[row].T, mat_rs[row], mat_f[row]
+    return _gather(mat_rho, row), mat_rs.take(row), mat_f.take(row)
 
 
 def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal, face_centroid,
@@ -258,63 +265,123 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
     color : ndarray, shape (H, W, 3), float32
         Out: linear, unclamped intensities.
     """
-    covered = face_buf >= 0
-    face = face_buf[covered].astype(np.intp)        # (P,): the covered pixels in scan order
+    with np.errstate(all="ignore"):  # IEEE arithmetic without warnings, as in the kernel
+        _shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
+               face_centroid, face_material, mat_rho, mat_rs, mat_f, mat_color, lights, ambient,
+               perspective, eye, view, diffuse, specular, background, color)
+
+
+def _shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal, face_centroid,
+           face_material, mat_rho, mat_rs, mat_f, mat_color, lights, ambient, perspective, eye,
+           view, diffuse, specular, background, color) -> None:
+    pixel = np.flatnonzero(face_buf.reshape(-1) >= 0)   # (P,): covered pixels, scan order
+    face = face_buf.reshape(-1).take(pixel).astype(np.intp)
     terms = (mat_rho, mat_rs, mat_f, lights, ambient, perspective, eye, view, diffuse,
              specular)
     if model == FLAT:
         rgb = _flat(face, face_normal, face_centroid, face_material, *terms)
     elif model == GOURAUD:
-        rgb = _gouraud(face, bary_buf[covered], positions, normals, triangles, face_material,
+        rgb = _gouraud(face, pixel, bary_buf, positions, normals, triangles, face_material,
                        *terms)
     elif model == PHONG:
-        rgb = _phong(face, bary_buf[covered], positions, normals, triangles, face_material,
-                     *terms)
+        rgb = blockwise(len(face), lambda s: _phong(
+            face[s], _weights(bary_buf, pixel[s]), positions, normals, triangles,
+            face_material, *terms))
     else:
-        rgb = mat_color[face_material[face] + 1].T
-    color[~covered] = background
-    color[covered] = rgb.T
+        rgb = np.take(mat_color, face_material.take(face) + 1, axis=0).T
+    _write(color, pixel, rgb, background)
+
+
+#: Pixels (or samples) evaluated at a time: the temporaries stay in the cache (and in
+#: memory the process already has), about twice as fast as all at once at 640x480.
+BLOCK = 8192
+
+
+def blockwise(n: int, evaluate) -> np.ndarray:
+    """``evaluate(s)`` (3, m) for the slices s of ``range(n)`` of :data:`BLOCK` items,
+    side by side: shape (3, n)."""
+    out = np.empty((3, n))
+    for start in range(0, n, BLOCK):
+        s = slice(start, min(start + BLOCK, n))
+        out[:, s] = evaluate(s)
+    return out
+
+
+def _weights(bary_buf: np.ndarray, pixel: np.ndarray) -> np.ndarray:
+    """The barycentric weights (3, P) float64 of the pixels ``pixel`` (flat indices)."""
+    b = np.take(bary_buf.reshape(-1, 3), pixel, axis=0)
+    return np.array(b.T, np.float64, order="C")  # float32 -> float64 is exact
+
+
+def _write(color: np.ndarray, pixel: np.ndarray, rgb: np.ndarray, background) -> None:
+    """color = background, then ``rgb`` (3, P) at the pixels ``pixel`` (flat indices)."""
+    if not color.flags.c_contiguous:  # no flat view to write through
+        covered = np.zeros(color.shape[:2], bool)
+        covered.reshape(-1)[pixel] = True
+        color[~covered] = background
+        color[covered] = rgb.T
+        return
+    if color.size:
+        color[0] = background   # one row, then copied: much faster than broadcasting (3,)
+        color[1:] = color[0]
+    flat = color.reshape(-1, 3)
+    for c in range(3):
+        flat[:, c][pixel] = rgb[c]
 
 
 def _flat(face, face_normal, face_centroid, face_material, mat_rho, mat_rs, mat_f, *light):
-    """Flat: each visible face lit once, at its centroid with its face normal (P pixels)."""
+    """Flat: each visible face lit once, at its centroid with its face normal."""
     faces, slot = distinct(face, len(face_normal))
-    row = face_material[faces] + 1
-    rgb = illuminate(face_centroid[faces].T, face_normal[faces].T,
-                     *material_columns(row, mat_rho, mat_rs, mat_f), *light)
-    return rgb[:, slot]
+    row = face_material.take(faces) + 1
+    rgb = blockwise(len(faces), lambda s: illuminate(
+        _gather(face_centroid, faces[s]), _gather(face_normal, faces[s]),
+        *material_columns(row[s], mat_rho, mat_rs, mat_f), *light))
+    return np.take(rgb, slot, axis=1)
 
 
-def _gouraud(face, bary, positions, normals, triangles, face_material, mat_rho, mat_rs, mat_f,
-             *light):
+def _gouraud(face, pixel, bary_buf, positions, normals, triangles, face_material, mat_rho,
+             mat_rs, mat_f, *light):
     """Gouraud: each visible vertex lit once (per material of the faces showing it),
     the unclamped colours interpolated with the pixel's barycentric weights."""
     faces, face_slot = distinct(face, len(triangles))
     rows = len(mat_rho)
-    row = face_material[faces] + 1                                  # (K,)
-    corner_key = triangles[faces] * rows + row[:, None]             # (K, 3): vertex, material
+    row = face_material.take(faces) + 1                             # (K,)
+    corner_key = np.take(triangles, faces, axis=0) * rows + row[:, None]  # (K, 3): vertex, row
     keys, corner_slot = distinct(corner_key.reshape(-1), len(positions) * rows)
     vertex, vertex_row = keys // rows, keys % rows
-    vertex_rgb = illuminate(positions[vertex].T, normals[vertex].T,
-                            *material_columns(vertex_row, mat_rho, mat_rs, mat_f), *light)
-    corners = corner_slot.reshape(-1, 3)[face_slot]                 # (P, 3)
-    b = bary.astype(np.float64)
-    return (0.0 + b[:, 0] * vertex_rgb[:, corners[:, 0]] + b[:, 1] * vertex_rgb[:, corners[:, 1]]
-            + b[:, 2] * vertex_rgb[:, corners[:, 2]])
+    vertex_rgb = blockwise(len(keys), lambda s: illuminate(
+        _gather(positions, vertex[s]), _gather(normals, vertex[s]),
+        *material_columns(vertex_row[s], mat_rho, mat_rs, mat_f), *light))
+    corner_slot = corner_slot.reshape(-1, 3)
+
+    def interpolate(s):
+        b0, b1, b2 = _weights(bary_buf, pixel[s])
+        c0, c1, c2 = np.take(corner_slot, face_slot[s], axis=0).T  # the pixel's 3 vertices
+        return (0.0 + b0 * np.take(vertex_rgb, c0, axis=1) + b1 * np.take(vertex_rgb, c1, axis=1)
+                + b2 * np.take(vertex_rgb, c2, axis=1))
+    return blockwise(len(face), interpolate)
+
+
+def _interpolate(a: np.ndarray, corner: np.ndarray, bary: np.ndarray) -> np.ndarray:
+    """``b0 a[c0] + b1 a[c1] + b2 a[c2]`` (3, P) for the corners ``corner`` (3, P) of the
+    rows of ``a`` (S, 3), with the weights ``bary`` (3, P)."""
+    out = _gather(a, corner[0])
+    out *= bary[0]
+    for k in (1, 2):
+        term = _gather(a, corner[k])
+        term *= bary[k]
+        out += term
+    return out
 
 
 def _phong(face, bary, positions, normals, triangles, face_material, mat_rho, mat_rs, mat_f,
            *light):
     """Phong: position and normal interpolated at each pixel, the normal renormalised,
     the equation evaluated there."""
-    corner = triangles[face]                                        # (P, 3)
-    b = bary.astype(np.float64)
-    p = (b[:, 0] * positions[corner[:, 0]].T + b[:, 1] * positions[corner[:, 1]].T
-         + b[:, 2] * positions[corner[:, 2]].T)
-    n = (b[:, 0] * normals[corner[:, 0]].T + b[:, 1] * normals[corner[:, 1]].T
-         + b[:, 2] * normals[corner[:, 2]].T)
+    corner = np.take(triangles, face, axis=0).T                     # (3, P)
+    p, n = _interpolate(positions, corner, bary), _interpolate(normals, corner, bary)
     length = np.sqrt(dot(n, n))
     with np.errstate(divide="ignore", invalid="ignore"):
         n = np.where(length > 0.0, n / length, n)
-    row = face_material[face] + 1
+    row = face_material.take(face) + 1
     return illuminate(p, n, *material_columns(row, mat_rho, mat_rs, mat_f), *light)
