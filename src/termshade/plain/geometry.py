@@ -115,6 +115,36 @@ def sum_over_polygons(values: np.ndarray, start: np.ndarray, count: np.ndarray) 
     return out
 
 
+#: Triangles computed at a time: the temporaries stay in the cache.
+BLOCK = 8192
+
+
+def triangle_blocks(vertices: np.ndarray, faces: np.ndarray):
+    """Per triangle P1 P2 P3: ``n' = (P3 - P2) x (P1 - P2)``, its length (twice the
+    triangle's area) and the centroid ``(P1 + P2 + P3) / 3``, :data:`BLOCK` at a time.
+
+    Parameters
+    ----------
+    vertices : (3, V) float64, component-first;  faces : (F, 3) int64
+
+    Yields
+    ------
+    s : slice of the triangles;  cross : (3, m);  length : (m,);  centre : (3, m)
+    """
+    for start in range(0, len(faces), BLOCK):
+        s = slice(start, min(start + BLOCK, len(faces)))
+        p1, p2, p3 = (gather(vertices, faces[s, k]) for k in range(3))
+        centre = p1 + p2
+        centre += p3
+        centre /= 3.0
+        u, w = np.subtract(p3, p2, out=p3), np.subtract(p1, p2, out=p1)
+        cross = np.stack([u[1] * w[2] - u[2] * w[1],                 # n' = u x w
+                          u[2] * w[0] - u[0] * w[2],
+                          u[0] * w[1] - u[1] * w[0]])
+        yield s, cross, np.sqrt(cross[0] * cross[0] + cross[1] * cross[1]
+                                + cross[2] * cross[2]), centre
+
+
 def newell_polygons(vertices: np.ndarray, faces: np.ndarray, polygon: np.ndarray):
     """Newell vectors, face normals, area centroids and validity of the polygons.
 
@@ -130,9 +160,9 @@ def newell_polygons(vertices: np.ndarray, faces: np.ndarray, polygon: np.ndarray
         The polygons' Newell vectors: the sums of their triangles' cross
         products (interior diagonals cancel); length twice the area of a
         planar polygon.
-    face_normal : (3, F) float64
+    face_normal : (F, 3) float64
         Unit Newell vector of each triangle's polygon, zero where it is zero.
-    centroid : (3, F) float64
+    centroid : (F, 3) float64
         Area centroid of each triangle's polygon (mean of its triangles'
         centroids where its area is zero).
     valid : (F,) bool
@@ -141,30 +171,50 @@ def newell_polygons(vertices: np.ndarray, faces: np.ndarray, polygon: np.ndarray
     of_face : (F,) int64
         Polygon number of each triangle.
     """
-    p1, p2, p3 = (gather(vertices, faces[:, k]) for k in range(3))
-    centre = p1 + p2                                                  # of each triangle
-    centre += p3
-    centre /= 3.0
-    u, w = np.subtract(p3, p2, out=p3), np.subtract(p1, p2, out=p1)  # (in place: fewer
-    cross = np.empty_like(u)                                          #  fresh pages)
-    for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):                 # n' = u x w
-        np.multiply(u[j], w[k], out=cross[i])
-        cross[i] -= u[k] * w[j]
-    area2 = np.sqrt(cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2])  # |n'|
     start, count, of_face = polygon_runs(polygon)
+    if len(start) == len(faces):
+        return lone_triangles(vertices, faces) + (of_face,)
+    f = len(faces)
+    cross, area2, centre = np.empty((3, f)), np.empty(f), np.empty((3, f))
+    for s, n, length, g in triangle_blocks(vertices, faces):
+        cross[:, s], area2[s], centre[:, s] = n, length, g
     newell = sum_over_polygons(cross, start, count)
     area = sum_over_polygons(area2, start, count)
-    centroid = sum_over_polygons(np.multiply(centre, area2, out=u), start, count)  # sum a g
+    centroid = sum_over_polygons(centre * area2, start, count)         # sum of area * centre
     np.divide(centroid, area, out=centroid, where=area > 0.0)
     if not (area > 0.0).all():  # no area: the mean of the triangles' centres
         flat = np.flatnonzero(~(area > 0.0))
         centroid[:, flat] = sum_over_polygons(centre, start, count)[:, flat] / count[flat]
     normal = unit_columns(newell)
     nonzero = (newell[0] != 0.0) | (newell[1] != 0.0) | (newell[2] != 0.0)
-    if len(start) < len(faces):  # polygons to triangles
-        normal, centroid, nonzero = gather(normal, of_face), gather(centroid, of_face), \
-            nonzero[of_face]
-    return newell, normal, centroid, (area2 > 0.0) & nonzero, of_face
+    return (newell, rows(gather(normal, of_face)), rows(gather(centroid, of_face)),
+            (area2 > 0.0) & nonzero[of_face], of_face)
+
+
+def lone_triangles(vertices: np.ndarray, faces: np.ndarray):
+    """:func:`newell_polygons` where every polygon is one triangle (most meshes): the
+    sums over a polygon's triangles are ``0.0 + `` its one triangle's terms, and
+    written where they belong block by block.
+
+    Returns
+    -------
+    newell : (3, F);  face_normal, centroid : (F, 3);  valid : (F,)
+    """
+    f = len(faces)
+    newell, valid = np.empty((3, f)), np.empty(f, bool)
+    face_normal, centroid = np.empty((f, 3)), np.empty((f, 3))
+    for s, n, area, g in triangle_blocks(vertices, faces):
+        n += 0.0                                   # the kernel's "0.0 +": -0.0 becomes +0.0
+        newell[:, s] = n
+        positive = area > 0.0
+        weighted = g * area                        # 0.0 + area * centre, over the area
+        weighted += 0.0
+        np.divide(weighted, area, out=weighted, where=positive)
+        g += 0.0
+        centroid[s] = np.where(positive, weighted, g).T
+        face_normal[s] = np.divide(n, area, out=np.zeros_like(n), where=positive).T
+        valid[s] = positive
+    return newell, face_normal, centroid, valid
 
 
 def vertex_normals(faces: np.ndarray, of_face: np.ndarray, newell: np.ndarray,
@@ -385,7 +435,7 @@ def _prepare(mesh: Mesh, crease_angle: float) -> RenderMesh:
         else np.full(len(faces), -1, np.int32)
     return RenderMesh(
         positions=rows(gather(verts, vertex)), normals=normals, triangles=tris, vertex=vertex,
-        face_normal=rows(face_normal), face_centroid=rows(centroid), valid=valid,
+        face_normal=face_normal, face_centroid=centroid, valid=valid,
         edges=mesh.edges, face_material=face_material.astype(np.int32, copy=False),
         polygon=mesh.polygon, materials=mesh.materials, center=center, radius=radius,
         unit=unit)

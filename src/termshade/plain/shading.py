@@ -184,8 +184,9 @@ def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float | np.
         L = np.array([[lx], [ly], [lz]])
         q = unit(L - p) if kind == LIGHT_POINT else L   # a light at p itself: q = 0
         I_Q = np.array([[c0], [c1], [c2]])
+        # this light adds I_Q (rho max(q.n, 0) + rho_s S), and nothing where q.n <= 0
         qn = dot(q, n)
-        qn_lit = np.where(qn > 0.0, qn, 0.0)            # turned away: no light at all
+        qn_lit = np.where(qn > 0.0, qn, 0.0)
         if diffuse:
             diffuse_term += I_Q * rho * qn_lit
         if specular != SPEC_NONE:
@@ -381,7 +382,6 @@ def _phong(face, bary, positions, normals, triangles, face_material, mat_rho, ma
     corner = np.take(triangles, face, axis=0).T                     # (3, P)
     p, n = _interpolate(positions, corner, bary), _interpolate(normals, corner, bary)
     length = np.sqrt(dot(n, n))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        n = np.where(length > 0.0, n / length, n)
+    np.divide(n, length, out=n, where=length > 0.0)  # renormalised (a zero normal stays 0)
     row = face_material.take(face) + 1
     return illuminate(p, n, *material_columns(row, mat_rho, mat_rs, mat_f), *light)
