@@ -32,10 +32,12 @@ import math
 import numpy as np
 
 from termshade.geometry import RenderMesh, coordinate_unit
+from termshade.geometry import edge_owners, triangle_cross  # numpy already: no twin needed
 from termshade.mesh import Mesh
 
-__all__ = ["bounds", "crease_corner_normals", "first_alike", "newell_polygons", "prepare",
-           "shading_vertices", "unit_rows", "vertex_normals"]
+__all__ = ["RenderMesh", "bounds", "crease_corner_normals", "edge_owners", "first_alike",
+           "newell_polygons", "prepare", "shading_vertices", "triangle_cross", "unit_rows",
+           "vertex_normals"]
 
 
 # --- vectors -----------------------------------------------------------------------------
