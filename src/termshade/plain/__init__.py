@@ -1,0 +1,1 @@
+"""numpy twins of the numba kernels, the spec in code."""

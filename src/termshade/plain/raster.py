@@ -1,0 +1,674 @@
+"""Rasterisation in plain numpy: the twin of the numba kernels in :mod:`termshade.raster`.
+
+Same functions, same arguments, same in-place outputs, the same pixels: the
+kernels walk the triangles one by one and test every pixel of each one's box;
+this module does the same arithmetic for a batch of triangles (and then a batch
+of their fragments) at a time, in the same order, so each floating-point result
+is the kernel's bit for bit.
+
+Spaces
+------
+- object space, the mesh's own coordinates; ``mv`` takes them to
+- view space: camera at the origin looking down -z; then
+- clip space ``(x_c, y_c, w) = (sx x, sy y, d)`` with eye depth ``d = -z``
+  (orthographic: ``w = 1``); then
+- screen pixels ``X = (x_c / w + 1) W / 2``, ``Y = (1 - y_c / w) H / 2``: the
+  origin at the image's top left corner, y down, pixel ``(i, j)`` centred at
+  ``(i + 1/2, j + 1/2)``.
+
+Fixed point and the top-left rule
+---------------------------------
+Screen positions are snapped to 1/256 pixel, ``X_f = floor(256 X + 1/2)`` as an
+int64; pixel centre ``i`` is ``256 i + 128``. The edge function of the directed
+edge a -> b at point p,
+
+    E(a, b, p) = (b - a) x (p - a) = dx (p_y - a_y) - dy (p_x - a_x),
+
+is then an exact integer (|E| < 2^60 inside the guard band). With the corners
+ordered so that the doubled area ``E(v0, v1, v2)`` is positive, a pixel centre
+is inside when all three edge functions ``e0 = E(v1, v2, p)``,
+``e1 = E(v2, v0, p)``, ``e2 = E(v0, v1, p)`` are > 0, or = 0 on a *top* edge
+(horizontal, ``dy == 0, dx > 0``: the triangle lies below it) or a *left* edge
+(``dy < 0``). Written as ``e + bias >= 0`` with bias 0 on those edges and -1 on
+the others; two triangles sharing an edge see it with opposite directions, so
+exactly one of them owns a pixel centre on it.
+
+Along a row of pixel centres E changes by ``-256 dy`` per pixel, so the pixels
+of row j inside a triangle are one span ``[lo, hi]``, solved exactly with
+integer floor division; fragments are generated only inside the spans.
+
+Depth test
+----------
+The kernels draw fragment after fragment and keep one when its float32 depth
+is strictly less than the stored one: a pixel ends up showing the first of its
+nearest fragments. Here each batch of fragments (in drawing order) is resolved
+at once: the least ``(depth, position in the batch)`` per pixel, compared with
+the buffer at the end of the previous batch.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from typing import NamedTuple
+
+import numpy as np
+
+SUB_BITS = 8
+SUB = 1 << SUB_BITS  # sub-pixel steps per pixel
+HALF = SUB // 2
+GUARD = float(1 << 21)  # pixels: larger screen coordinates are clipped away
+
+ROWS_PER_BATCH = 1 << 15       # triangle rows set up at once
+FRAGMENTS_PER_BATCH = 1 << 15  # fragments (or line samples) shaded and depth-tested at once
+_NO_FRAGMENT = np.iinfo(np.uint64).max
+_EYE3 = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+
+
+# ---------------------------------------------------------------- vertices
+
+
+def to_view(positions: np.ndarray, mv: np.ndarray) -> np.ndarray:
+    """Object-space points to view space: ``mv[:3, :3] @ p + mv[:3, 3]``.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (S, 3), float64
+    mv : ndarray, shape (4, 4), float64
+
+    Returns
+    -------
+    ndarray, shape (S, 3), float64
+        Summed left to right, as the kernel does (not ``@``, which may round differently).
+    """
+    p = np.asarray(positions, np.float64)
+    x, y, z = p[:, 0], p[:, 1], p[:, 2]
+    out = np.empty((p.shape[0], 3))
+    for r in range(3):
+        out[:, r] = mv[r, 0] * x + mv[r, 1] * y + mv[r, 2] * z + mv[r, 3]
+    return out
+
+
+def clip_coords(view: np.ndarray, perspective: bool, sx: float, sy: float
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """View-space points (..., 3) to clip space ``x_c, y_c, w`` and eye depth ``d``, each (...)."""
+    d = -view[..., 2]
+    w = d if perspective else np.ones_like(d)
+    return sx * view[..., 0], sy * view[..., 1], w, d
+
+
+def fixed(v: np.ndarray) -> np.ndarray:
+    """Pixels (float64) to the nearest 1/256 pixel, int64: ``floor(256 v + 1/2)``."""
+    return np.floor(v * SUB + 0.5).astype(np.int64)
+
+
+class Vertices(NamedTuple):
+    """Screen positions of the mesh vertices, each of shape (S,).
+
+    inside : bool, in front of the near plane and within the guard band; the
+        triangles of other vertices are clipped
+    x, y : int64, fixed-point screen position (0 where not inside)
+    inv_w : float64, 1/w (-1 where not inside)
+    depth : float64, eye depth d
+    """
+
+    inside: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    inv_w: np.ndarray
+    depth: np.ndarray
+
+
+def screen_vertices(view: np.ndarray, perspective: bool, sx: float, sy: float, near: float,
+                    width: int, height: int) -> Vertices:
+    """Project view-space vertices (S, 3) to fixed-point screen positions."""
+    xc, yc, w, d = clip_coords(view, perspective, sx, sy)
+    g = GUARD / max(width, height)  # the guard band, |x_c / w| <= g, in clip units
+    inside = ~((d < near) | (np.abs(xc) > g * w) | (np.abs(yc) > g * w))
+    if not inside.all():
+        xc, yc, w = np.where(inside, xc, 0.0), np.where(inside, yc, 0.0), np.where(inside, w, 1.0)
+    inv_w = 1.0 / w
+    x = fixed((xc * inv_w + 1.0) * (0.5 * width))
+    y = fixed((1.0 - yc * inv_w) * (0.5 * height))
+    if not inside.all():
+        inv_w[~inside] = -1.0
+    return Vertices(inside, x, y, inv_w, d)
+
+
+def is_back(a: np.ndarray, b: np.ndarray, c: np.ndarray, perspective: bool) -> np.ndarray:
+    """Back-face test of spec 5 for view-space triangles with corners a, b, c (each (T, 3)).
+
+    With the eye at the origin: ``(e - P) . n' <= 0`` is ``-a . n <= 0`` (perspective),
+    ``-w . n' <= 0`` with ``w = (0, 0, -1)`` is ``n_z <= 0`` (orthographic);
+    ``n = (b - a) x (c - a)``. Returns (T,) bool.
+    """
+    ux, uy, uz = b[:, 0] - a[:, 0], b[:, 1] - a[:, 1], b[:, 2] - a[:, 2]
+    vx, vy, vz = c[:, 0] - a[:, 0], c[:, 1] - a[:, 1], c[:, 2] - a[:, 2]
+    nz = ux * vy - uy * vx
+    if not perspective:
+        return nz <= 0.0
+    nx, ny = uy * vz - uz * vy, uz * vx - ux * vz
+    return -(a[:, 0] * nx + a[:, 1] * ny + a[:, 2] * nz) <= 0.0
+
+
+# ---------------------------------------------------------------- screen triangles
+#
+# Per-triangle data is kept corner-major: an array of shape (3, T) holds corner k
+# of every triangle in row k, so row operations run over contiguous memory.
+
+
+def gather(a: np.ndarray, index: np.ndarray) -> np.ndarray:
+    """Columns ``index`` of a (K, T) array, (K, N) (row by row: faster than ``a[:, index]``)."""
+    out = np.empty((a.shape[0], index.shape[0]), a.dtype)
+    for k in range(a.shape[0]):
+        out[k] = a[k][index]
+    return out
+
+
+def first_centre(a):
+    """Index of the first pixel whose centre is at or after fixed-point a (a ceiling).
+
+    ``>>`` on int64 is an arithmetic shift, so it floors also for negative a.
+    """
+    return -((HALF - a) >> SUB_BITS)
+
+
+def last_centre(a):
+    """Index of the last pixel whose centre is at or before fixed-point a (a floor)."""
+    return (a - HALF) >> SUB_BITS
+
+
+def centre_box(x: np.ndarray, y: np.ndarray, width: int, height: int) -> np.ndarray:
+    """Pixels whose centres lie in each triangle's bounding box, clamped to the image.
+
+    x, y : (3, T) int64 fixed-point corners. Returns (4, T) int64 rows
+    ``i_min, i_max, j_min, j_max``; empty when ``i_min > i_max`` or ``j_min > j_max``.
+    """
+    return np.stack([np.maximum(0, first_centre(x.min(axis=0))),
+                     np.minimum(width - 1, last_centre(x.max(axis=0))),
+                     np.maximum(0, first_centre(y.min(axis=0))),
+                     np.minimum(height - 1, last_centre(y.max(axis=0)))])
+
+
+def doubled_area(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``E(v0, v1, v2)`` of (3, T) fixed-point corners, (T,) int64: twice the signed area,
+    > 0 when the corners turn clockwise in the image (y down)."""
+    return (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0])
+
+
+class Triangles(NamedTuple):
+    """Screen triangles in drawing order, corners ordered to give a positive area.
+
+    face : (T,) int64, the mesh face each one draws
+    x, y : (3, T) int64, fixed-point corners
+    inv_w, depth : (3, T) float64, 1/w and eye depth of the corners
+    area : (T,) int64 > 0, the doubled area ``E(v0, v1, v2)``
+    box : (4, T) int64, :func:`centre_box`, not empty
+    swapped : (T,) bool, corners 1 and 2 of the face were exchanged for a positive area
+    clip_row : (T,) int64, -1 when the corners are the face's own; else the index
+        into ``corner_bary`` of a triangle cut out of a clipped face
+    corner_bary : (C, 3, 3) float64, ``[c, k]`` = barycentrics on its face of
+        corner k of clipped triangle c (in the order of ``x``, ``y``)
+    """
+
+    face: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    inv_w: np.ndarray
+    depth: np.ndarray
+    area: np.ndarray
+    box: np.ndarray
+    swapped: np.ndarray
+    clip_row: np.ndarray
+    corner_bary: np.ndarray
+
+
+def screen_triangles(view: np.ndarray, verts: Vertices, triangles: np.ndarray, valid: np.ndarray,
+                     perspective: bool, sx: float, sy: float, near: float, far: float, cull: bool,
+                     width: int, height: int) -> Triangles:
+    """The screen triangles :func:`rasterize` draws, in the kernel's order.
+
+    A face whose corners are all inside (in front of the near plane and within
+    the guard band) is drawn as it is, unless it is culled (its screen area is
+    >= 0: it faces away), has zero area, covers no pixel centre or lies beyond
+    the far plane. Any other face is clipped in clip space
+    (:func:`clipped_triangles`) and drawn as the fan of the clipped polygon.
+    """
+    faces = np.flatnonzero(valid)
+    corners = np.ascontiguousarray(triangles[faces].T)   # (3, T) vertex indices
+    cut_faces = faces[:0]
+    if not verts.inside.all():
+        whole = verts.inside[corners].all(axis=0)
+        cut_faces = faces[~whole]
+        keep = np.flatnonzero(whole)
+        faces, corners = faces[keep], gather(corners, keep)
+    x, y = verts.x[corners], verts.y[corners]
+    area = doubled_area(x, y)
+    box = centre_box(x, y, width, height)
+    keep = (area < 0 if cull else area != 0) & (box[0] <= box[1]) & (box[2] <= box[3])
+    keep = np.flatnonzero(keep)   # most faces of a dense mesh cover no pixel centre
+    faces, corners, x, y, area, box = (faces[keep], gather(corners, keep), gather(x, keep),
+                                       gather(y, keep), area[keep], gather(box, keep))
+    depth = verts.depth[corners]
+    beyond = (depth > far).all(axis=0)
+    if beyond.any():
+        keep = np.flatnonzero(~beyond)
+        faces, corners, x, y, area, box, depth = (
+            faces[keep], gather(corners, keep), gather(x, keep), gather(y, keep), area[keep],
+            gather(box, keep), gather(depth, keep))
+    whole_tris = (faces, x, y, verts.inv_w[corners], depth, area, box,
+                  np.full(len(faces), -1, np.int64))
+    cut = clipped_triangles(view, triangles, cut_faces, perspective, sx, sy, near, cull,
+                            width, height)
+    if cut[0].size == 0:
+        return orient(*whole_tris, np.empty((0, 3, 3)))
+    cut_tris = (*cut[:-1], np.arange(len(cut[0]), dtype=np.int64))
+    merged = [np.concatenate(pair, axis=-1) for pair in zip(whole_tris, cut_tris)]
+    order = np.argsort(merged[0], kind="stable")  # by face; a face's fan keeps its order
+    return orient(*(a[..., order] for a in merged), cut[-1])
+
+
+def orient(face, x, y, inv_w, depth, area, box, clip_row, corner_bary) -> Triangles:
+    """Exchange corners 1 and 2 where the area is negative, so every area is positive."""
+    swapped = area < 0
+    for a in (x, y, inv_w, depth):
+        a[1], a[2] = np.where(swapped, a[2], a[1]), np.where(swapped, a[1], a[2])
+    rows = clip_row[swapped & (clip_row >= 0)]
+    corner_bary[rows, 1], corner_bary[rows, 2] = corner_bary[rows, 2], corner_bary[rows, 1]
+    return Triangles(face, x, y, inv_w, depth, np.abs(area), box, swapped, clip_row,
+                     corner_bary)
+
+
+# ---------------------------------------------------------------- clipping (rare: a loop)
+
+
+def clipped_triangles(view, triangles, faces, perspective, sx, sy, near, cull, width, height):
+    """The fan triangles of the faces that need clipping, in drawing order.
+
+    Returns arrays face (C,), x, y (3, C) int64, inv_w, depth (3, C), area (C,)
+    int64 (not zero), box (4, C) and corner_bary (C, 3, 3): see :class:`Triangles`.
+    """
+    if cull and faces.size:
+        t = triangles[faces]
+        faces = faces[~is_back(view[t[:, 0]], view[t[:, 1]], view[t[:, 2]], perspective)]
+    g = GUARD / max(width, height)
+    out: list[tuple] = []
+    for f in faces.tolist():
+        xc, yc, w, d = clip_coords(view[triangles[f]], perspective, sx, sy)
+        poly = [(float(xc[k]), float(yc[k]), float(w[k]), float(d[k]), *_EYE3[k])
+                for k in range(3)]
+        poly = clip_polygon(poly, near, g, perspective)
+        for t in range(len(poly) - 2):  # fan (0, t + 1, t + 2)
+            corners = [poly[0], poly[t + 1], poly[t + 2]]
+            xs = [math.floor((c[0] / c[2] + 1.0) * 0.5 * width * SUB + 0.5) for c in corners]
+            ys = [math.floor((1.0 - c[1] / c[2]) * 0.5 * height * SUB + 0.5) for c in corners]
+            box = (max(0, first_centre(min(xs))), min(width - 1, last_centre(max(xs))),
+                   max(0, first_centre(min(ys))), min(height - 1, last_centre(max(ys))))
+            area = (xs[1] - xs[0]) * (ys[2] - ys[0]) - (ys[1] - ys[0]) * (xs[2] - xs[0])
+            if box[0] > box[1] or box[2] > box[3] or area == 0:
+                continue
+            out.append((f, xs, ys, [1.0 / c[2] for c in corners], [c[3] for c in corners], area,
+                        box, [c[4:] for c in corners]))
+    if not out:
+        z3 = np.empty((3, 0), np.int64)
+        return (np.empty(0, np.int64), z3, z3, np.empty((3, 0)), np.empty((3, 0)),
+                np.empty(0, np.int64), np.empty((4, 0), np.int64), np.empty((0, 3, 3)))
+    cols = list(zip(*out))
+    dtypes = (np.int64, np.int64, np.int64, np.float64, np.float64, np.int64, np.int64, np.float64)
+    arrays = [np.array(c, dt) for c, dt in zip(cols, dtypes)]
+    return tuple(a if a.ndim == 1 or k == 7 else np.ascontiguousarray(a.T)
+                 for k, a in enumerate(arrays))
+
+
+def clip_polygon(poly: list[tuple[float, ...]], near: float, g: float, perspective: bool
+                 ) -> list[tuple[float, ...]]:
+    """Sutherland-Hodgman against the near plane and the four guard-band planes.
+
+    poly : rows ``(x_c, y_c, w, d, b0, b1, b2)`` (b: barycentrics on the face).
+    Returns the clipped polygon's rows; fewer than 3 when nothing is left.
+    Each intersection is computed from the inside vertex towards the outside
+    one, so an edge shared by two faces is cut at the same point for both. A
+    point cut at the near plane gets its depth (and perspective w) set to
+    ``near`` exactly: interpolating towards a vertex far behind the camera
+    can cancel it to 0.
+    """
+    planes = (lambda r: r[3] - near,          # d >= near
+              lambda r: g * r[2] - r[0],      # x_c <= g w
+              lambda r: g * r[2] + r[0],      # x_c >= -g w
+              lambda r: g * r[2] - r[1],      # y_c <= g w
+              lambda r: g * r[2] + r[1])      # y_c >= -g w
+    for p, plane in enumerate(planes):
+        out = []
+        n = len(poly)
+        for k in range(n):
+            a, b = poly[k], poly[(k + 1) % n]
+            da, db = plane(a), plane(b)
+            if da >= 0.0:
+                out.append(a)
+            if (da >= 0.0) != (db >= 0.0):
+                ins, outs, di, do = (a, b, da, db) if da >= 0.0 else (b, a, db, da)
+                t = di / (di - do)
+                cut = [u + t * (v - u) for u, v in zip(ins, outs)]
+                if p == 0:
+                    cut[3] = near
+                    if perspective:
+                        cut[2] = near
+                out.append(tuple(cut))
+        poly = out
+        if len(poly) < 3:
+            return []
+    return poly
+
+
+# ---------------------------------------------------------------- fragments
+
+
+def batches(sizes: np.ndarray, limit: int) -> Iterator[tuple[int, int]]:
+    """Split ``range(len(sizes))`` into consecutive ``[start, stop)`` holding at most
+    ``limit`` in total (or a single item larger than that)."""
+    ends = np.cumsum(sizes)
+    start = 0
+    while start < len(sizes):
+        base = ends[start - 1] if start else 0
+        stop = max(int(np.searchsorted(ends, base + limit, side="right")), start + 1)
+        yield start, stop
+        start = stop
+
+
+def expand(counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``owner, offset`` (each (sum(counts),) int64): item ``owner[n]`` repeated, and
+    ``offset[n]`` counting 0, 1, ... within each item's run."""
+    owner = np.repeat(np.arange(len(counts)), counts)
+    starts = np.cumsum(counts) - counts
+    return owner, np.arange(owner.size) - starts[owner]
+
+
+class Fragments(NamedTuple):
+    """A batch of fragments in drawing order.
+
+    tri : (N,) int64, index into the :class:`Triangles`
+    pix : (N,) int64, pixel ``j * W + i``
+    e : (3, N) int64, the edge functions ``e0, e1, e2`` at the pixel centre
+    """
+
+    tri: np.ndarray
+    pix: np.ndarray
+    e: np.ndarray
+
+
+def fragments(tris: Triangles, width: int) -> Iterator[Fragments]:
+    """The pixel centres inside each triangle by the top-left rule, in drawing order."""
+    heights = tris.box[3] - tris.box[2] + 1
+    for start, stop in batches(heights, ROWS_PER_BATCH):
+        yield from row_fragments(tris, start, stop, heights[start:stop], width)
+
+
+def row_fragments(tris: Triangles, start: int, stop: int, heights: np.ndarray, width: int
+                  ) -> Iterator[Fragments]:
+    """The fragments of triangles ``start:stop``, a row of pixel centres at a time."""
+    x, y, box = tris.x[:, start:stop], tris.y[:, start:stop], tris.box[:, start:stop]
+    # edge k runs from corner a_k to b_k, opposite corner k: e0 = E(v1, v2), ...
+    ax, ay = x[[1, 2, 0]], y[[1, 2, 0]]
+    dx, dy = x[[2, 0, 1]] - ax, y[[2, 0, 1]] - ay
+    bias = ((dy < 0) | ((dy == 0) & (dx > 0))).astype(np.int64) - 1  # 0 on top/left edges
+    px = box[0] * SUB + HALF   # the centre of the box's top left pixel
+    py = box[2] * SUB + HALF
+    e_corner = dx * (py - ay) - dy * (px - ax)
+    # one row per (triangle, j) of the box: E at its first pixel in the box, which is
+    # E one pixel down from the row above (+256 dx); one pixel right is -256 dy
+    rt, dj = expand(heights)
+    e_row = gather(e_corner, rt) + gather(dx, rt) * (SUB * dj)
+    step = gather(dy, rt) * SUB
+    # the pixel offsets k in [0, i_max - i_min] with e_row + bias - step k >= 0 for each
+    # edge: an upper bound on k where step > 0, a lower bound where step < 0
+    lim = e_row + gather(bias, rt)
+    q = lim // np.maximum(np.abs(step), 1)  # floor division: exact
+    lo = np.maximum(np.where(step < 0, -q, 0).max(axis=0), 0)
+    hi = np.where(step > 0, q, np.iinfo(np.int64).max).min(axis=0)
+    hi = np.minimum(hi, box[1][rt] - box[0][rt])
+    hi[((step == 0) & (lim < 0)).any(axis=0)] = -1   # an edge < 0 along the whole row
+    length = np.maximum(hi - lo + 1, 0)
+    e_first = e_row - step * lo
+    pix_first = (box[2][rt] + dj) * width + box[0][rt] + lo
+    for a, b in batches(length, FRAGMENTS_PER_BATCH):
+        fr, off = expand(length[a:b])
+        fr += a
+        yield Fragments(rt[fr] + start, pix_first[fr] + off,
+                        gather(e_first, fr) - gather(step, fr) * off)
+
+
+def nearest_first(pix: np.ndarray, depth: np.ndarray, best: np.ndarray) -> np.ndarray:
+    """The fragments a sequence of strict less-than depth tests keeps, one per pixel.
+
+    Parameters
+    ----------
+    pix : (N,) int64, pixels, in drawing order
+    depth : (N,) float32, not NaN
+    best : (H * W,) uint64 scratch, all ``_NO_FRAGMENT``; left so
+
+    Returns
+    -------
+    (M,) int64, for each distinct pixel the index of its least-depth fragment,
+    the first one on a tie.
+    """
+    depth = depth + np.float32(0.0)  # -0 to +0: they compare equal
+    bits = depth.view(np.uint32)
+    # float32 bit patterns to unsigned integers in the same order as the numbers
+    order = np.where(bits >> 31 == 1, ~bits, bits | np.uint32(0x80000000)).astype(np.uint64)
+    key = (order << np.uint64(32)) | np.arange(len(pix), dtype=np.uint64)
+    np.minimum.at(best, pix, key)
+    win = np.flatnonzero(best[pix] == key)
+    best[pix[win]] = _NO_FRAGMENT
+    return win
+
+
+def float32_at_most(v: float) -> np.float32:
+    """The largest float32 <= v, so that ``d32 <= v`` holds in float32 exactly when it
+    holds in float64 (as in the kernels, where float32 is promoted)."""
+    v32 = np.float32(v)
+    return np.nextafter(v32, np.float32(-np.inf)) if v32 > v else v32
+
+
+def _flat(a: np.ndarray) -> np.ndarray:
+    """A C-contiguous array's flat view (the buffers :func:`termshade.render.visibility` makes)."""
+    if not a.flags.c_contiguous:
+        raise ValueError("plain.raster: the output buffers must be C-contiguous")
+    return a.reshape(-1)
+
+
+# ---------------------------------------------------------------- triangles
+
+
+def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, cull,
+              face_buf, bary_buf, depth_buf, counts) -> None:
+    """Draw triangles into the visibility buffer (the twin of :func:`termshade.raster.rasterize`).
+
+    Parameters
+    ----------
+    positions : ndarray, shape (S, 3), float64
+        Object-space vertex positions.
+    triangles : ndarray, shape (F, 3), int64
+    valid : ndarray, shape (F,), bool
+        False for degenerate faces, which are skipped.
+    mv : ndarray, shape (4, 4), float64
+        Model-view matrix.
+    perspective : bool
+    sx, sy, near, far : float
+        Projection (see :class:`termshade.camera.Projection`).
+    cull : bool
+        Skip back-facing triangles.
+    face_buf : ndarray, shape (H, W), int32
+        In: -1; out: index of the visible face.
+    bary_buf : ndarray, shape (H, W, 3), float32
+        Out: perspective-correct barycentrics on that face.
+    depth_buf : ndarray, shape (H, W), float32
+        In: +inf; out: eye depth of the visible fragment.
+    counts : ndarray, shape (H, W) or (0, 0), int32
+        When not empty, counts every fragment, written or not (for tests).
+
+    Notes
+    -----
+    All buffers C-contiguous. Memory beyond the buffers: 8 bytes a pixel and a
+    few MB for a batch.
+    """
+    height, width = face_buf.shape
+    if height == 0 or width == 0:
+        return
+    triangles = np.asarray(triangles, np.int64)
+    view = to_view(positions, mv)
+    verts = screen_vertices(view, perspective, sx, sy, near, width, height)
+    tris = screen_triangles(view, verts, triangles, np.asarray(valid, bool), perspective, sx, sy,
+                            near, far, cull, width, height)
+    face_flat, depth_flat = _flat(face_buf), _flat(depth_buf)
+    bary_flat = _flat(bary_buf).reshape(-1, 3)
+    count_flat = _flat(counts) if counts.size else None
+    far32 = float32_at_most(far)
+    inv_area = 1.0 / tris.area
+    best = np.full(height * width, _NO_FRAGMENT, np.uint64)
+    for fr in fragments(tris, width):
+        t, pix = fr.tri, fr.pix
+        # perspective-correct weights: screen weights e_k / area, divided by w, renormalised
+        q = fr.e * inv_area[t] * gather(tris.inv_w, t)
+        b = q * (1.0 / (q[0] + q[1] + q[2]))
+        d = gather(tris.depth, t)
+        depth = (b[0] * d[0] + b[1] * d[1] + b[2] * d[2]).astype(np.float32)
+        near_enough = depth <= far32
+        if not near_enough.all():
+            keep = np.flatnonzero(near_enough)
+            t, pix, b, depth = t[keep], pix[keep], gather(b, keep), depth[keep]
+        if count_flat is not None and pix.size:
+            lo = pix.min()
+            hits = np.bincount(pix - lo)
+            count_flat[lo:lo + hits.size] += hits.astype(np.int32)
+        win = nearest_first(pix, depth, best)
+        win = win[depth[win] < depth_flat[pix[win]]]
+        p, t = pix[win], t[win]
+        depth_flat[p] = depth[win]
+        face_flat[p] = tris.face[t]
+        bary_flat[p] = face_bary(tris, t, gather(b, win)).T
+
+
+def face_bary(tris: Triangles, t: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Barycentrics (3, N) on the face of weights b (3, N) on screen triangles t (N,)."""
+    out = b.copy()
+    sw = tris.swapped[t] & (tris.clip_row[t] < 0)
+    out[1], out[2] = np.where(sw, b[2], b[1]), np.where(sw, b[1], b[2])
+    cut = np.flatnonzero(tris.clip_row[t] >= 0)
+    if cut.size:
+        rows = tris.corner_bary[tris.clip_row[t[cut]]]   # (n, 3 corners, 3)
+        bc = b[:, cut]
+        out[:, cut] = (bc[0] * rows[:, 0].T + bc[1] * rows[:, 1].T + bc[2] * rows[:, 2].T)
+    return out
+
+
+# ---------------------------------------------------------------- lines
+
+
+def screen_points(x, y, z, perspective, sx, sy, width, height):
+    """View-space points (in front of the near plane) to screen pixels ``X, Y`` and depth."""
+    xc, yc, w, d = sx * x, sy * y, (-z if perspective else 1.0), -z
+    return (xc / w + 1.0) * 0.5 * width, (1.0 - yc / w) * 0.5 * height, d
+
+
+def segment_span(x0, y0, x1, y1, width, height):
+    """Liang-Barsky: the part ``(t0, t1)`` of each segment a -> b (arrays (N,)) inside the
+    image rectangle ``[0, W) x [0, H)``; ``t0 > t1`` where none is."""
+    n = x0.shape[0]
+    t0, t1 = np.zeros(n), np.ones(n)
+    ddx, ddy = x1 - x0, y1 - y0
+    none = np.zeros(n, bool)
+    for p, q in ((-ddx, x0), (ddx, width - x0), (-ddy, y0), (ddy, height - y0)):
+        none |= (p == 0.0) & (q < 0.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = q / p
+        t0 = np.where(p < 0.0, np.maximum(t0, t), t0)
+        t1 = np.where(p > 0.0, np.minimum(t1, t), t1)
+    inside = ((0.0 <= x0) & (x0 < width) & (0.0 <= x1) & (x1 < width)
+              & (0.0 <= y0) & (y0 < height) & (0.0 <= y1) & (y1 < height))
+    t0[inside], t1[inside] = 0.0, 1.0
+    t0[none & ~inside], t1[none & ~inside] = 1.0, 0.0
+    return t0, t1
+
+
+def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, front_only,
+               face_buf, depth_buf) -> None:
+    """Draw polygon edges as 1-pixel lines (render modes ``wire`` and ``cull``), the twin of
+    :func:`termshade.raster.draw_edges`.
+
+    Parameters
+    ----------
+    positions, triangles, mv, perspective, sx, sy, near, far
+        As in :func:`rasterize`.
+    edges : ndarray, shape (F,), uint8
+        Bit k: draw the edge from corner k to corner k+1 of triangle F.
+    front_only : bool
+        Only edges of front-facing triangles (``cull`` mode).
+    face_buf : ndarray, shape (H, W), int32
+    depth_buf : ndarray, shape (H, W), float32
+        As in :func:`rasterize`; the depth only decides which face's colour a
+        pixel shows (no hidden-line removal).
+
+    Notes
+    -----
+    Each segment is clipped to the near plane in view space and to the image
+    (Liang-Barsky), then sampled at ``steps + 1`` evenly spaced points, ``steps``
+    = its longer screen extent + 1; a sample marks the pixel it falls in.
+    """
+    height, width = face_buf.shape
+    if height == 0 or width == 0:
+        return
+    triangles = np.asarray(triangles, np.int64)
+    view = to_view(positions, mv)
+    faces = np.flatnonzero(np.asarray(edges) != 0)
+    if front_only:
+        t = triangles[faces]
+        faces = faces[~is_back(view[t[:, 0]], view[t[:, 1]], view[t[:, 2]], perspective)]
+    # segments in drawing order (face, k): corner k to corner k + 1
+    bits = (np.asarray(edges)[faces, None] >> np.arange(3, dtype=np.uint8)) & 1
+    sf, sk = np.nonzero(bits)
+    seg_face = faces[sf]
+    a = view[triangles[seg_face, sk]]
+    b = view[triangles[seg_face, (sk + 1) % 3]]
+    # clip at the near plane d = near, moving the point behind it onto the plane
+    ea, eb = -a[:, 2] - near, -b[:, 2] - near
+    keep = ~((ea < 0.0) & (eb < 0.0))
+    a, b, ea, eb, seg_face = a[keep], b[keep], ea[keep], eb[keep], seg_face[keep]
+    cut_a = ea < 0.0
+    cut_b = (eb < 0.0) & ~cut_a
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ta = (eb / (eb - ea))[:, None]
+        tb = (ea / (ea - eb))[:, None]
+    a[cut_a, :2] = b[cut_a, :2] + ta[cut_a] * (a[cut_a, :2] - b[cut_a, :2])
+    a[cut_a, 2] = -near
+    b[cut_b, :2] = a[cut_b, :2] + tb[cut_b] * (b[cut_b, :2] - a[cut_b, :2])
+    b[cut_b, 2] = -near
+    x0, y0, da = screen_points(a[:, 0], a[:, 1], a[:, 2], perspective, sx, sy, width, height)
+    x1, y1, db = screen_points(b[:, 0], b[:, 1], b[:, 2], perspective, sx, sy, width, height)
+    t0, t1 = segment_span(x0, y0, x1, y1, width, height)
+    keep = ~(t0 > t1)
+    x0, y0, da, x1, y1, db, t0, t1, seg_face = (v[keep] for v in (x0, y0, da, x1, y1, db, t0, t1,
+                                                                  seg_face))
+    ddx, ddy = x1 - x0, y1 - y0
+    steps = (np.maximum(np.abs(ddx), np.abs(ddy)) * (t1 - t0)).astype(np.int64) + 1
+    dt = (t1 - t0) / steps
+    ida, idb = 1.0 / da, 1.0 / db
+    face_flat, depth_flat = _flat(face_buf), _flat(depth_buf)
+    far32 = float32_at_most(far)
+    best = np.full(height * width, _NO_FRAGMENT, np.uint64)
+    for lo, hi in batches(steps + 1, FRAGMENTS_PER_BATCH):
+        s, st = expand(steps[lo:hi] + 1)
+        s += lo
+        t = t0[s] + dt[s] * st
+        i = np.floor(x0[s] + t * ddx[s])
+        j = np.floor(y0[s] + t * ddy[s])
+        if perspective:   # 1/depth is linear in screen space
+            depth = (1.0 / ((1.0 - t) * ida[s] + t * idb[s])).astype(np.float32)
+        else:
+            depth = ((1.0 - t) * da[s] + t * db[s]).astype(np.float32)
+        ok = (i >= 0) & (j >= 0) & (i < width) & (j < height) & (depth <= far32)
+        s, depth = s[ok], depth[ok]
+        pix = j[ok].astype(np.int64) * width + i[ok].astype(np.int64)
+        win = nearest_first(pix, depth, best)
+        win = win[depth[win] < depth_flat[pix[win]]]
+        depth_flat[pix[win]] = depth[win]
+        face_flat[pix[win]] = seg_face[s[win]]
