@@ -1,0 +1,379 @@
+"""The numpy rasteriser gives the numba kernels' pixels (termshade.plain.raster vs termshade.raster).
+
+Every test draws the same input with both and compares: the face buffer and
+the fragment counts must be identical, depth and barycentrics equal to float32
+rounding.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from termshade import raster as kernel
+from termshade.api import make_scene
+from termshade.io.builtin import BUILTIN_NAMES
+from termshade.plain import raster as plain
+
+render_module = importlib.import_module("termshade.render")  # the package shadows it
+MODELS = Path("/work/shared/models")
+RTOL = 1e-5
+
+
+# ---------------------------------------------------------------- helpers
+
+
+def buffers(width, height):
+    return (np.full((height, width), -1, np.int32), np.zeros((height, width, 3), np.float32),
+            np.full((height, width), np.inf, np.float32), np.zeros((height, width), np.int32))
+
+
+def assert_same_visibility(a, b):
+    """a, b: (face, bary, depth[, counts]) from the kernel and from numpy."""
+    np.testing.assert_array_equal(a[0], b[0])
+    covered = a[0] >= 0
+    np.testing.assert_array_equal(np.isinf(a[2]), np.isinf(b[2]))
+    np.testing.assert_allclose(b[2][covered], a[2][covered], rtol=RTOL)
+    if a[1] is not None:
+        np.testing.assert_allclose(b[1][covered], a[1][covered], rtol=RTOL, atol=1e-6)
+    for extra_a, extra_b in zip(a[3:], b[3:]):
+        np.testing.assert_array_equal(extra_a, extra_b)
+
+
+def rasterize_both(positions, triangles, width, height, *, valid=None, mv=None,
+                   perspective=False, sx=1.0, sy=1.0, near=0.1, far=100.0, cull=False):
+    """Run both rasterisers on fresh buffers; returns (kernel result, numpy result)."""
+    positions = np.asarray(positions, np.float64).reshape(-1, 3)
+    triangles = np.asarray(triangles, np.int64).reshape(-1, 3)
+    valid = np.ones(len(triangles), bool) if valid is None else np.asarray(valid, bool)
+    mv = np.eye(4) if mv is None else mv
+    out = []
+    for module in (kernel, plain):
+        face, bary, depth, counts = buffers(width, height)
+        module.rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, cull,
+                         face, bary, depth, counts)
+        out.append((face, bary, depth, counts))
+    return out
+
+
+def pixel_positions(points, width, height, depth=5.0):
+    """View-space points that an orthographic camera with sx = sy = 1 shows at the given
+    pixel coordinates (x right, y down) and eye depths."""
+    p = np.asarray(points, np.float64).reshape(-1, 2)
+    d = np.broadcast_to(np.asarray(depth, np.float64), (len(p),))
+    return np.column_stack([2 * p[:, 0] / width - 1, 1 - 2 * p[:, 1] / height, -d])
+
+
+def draw_pixels(tris_px, width, height, depth=5.0, **kw):
+    pos = pixel_positions(tris_px, width, height, depth)
+    k, p = rasterize_both(pos, np.arange(len(pos)).reshape(-1, 3), width, height, **kw)
+    assert_same_visibility(k, p)
+    return k
+
+
+def visibility_both(scene, width, height, monkeypatch, **kw):
+    """render.visibility with the kernels, then with the numpy functions swapped in."""
+    counts = np.zeros((height, width), np.int32)
+    a = render_module.visibility(scene, width, height, counts=counts, **kw)
+    with monkeypatch.context() as m:
+        m.setattr(render_module, "rasterize", plain.rasterize)
+        m.setattr(render_module, "draw_edges", plain.draw_edges)
+        counts_plain = np.zeros((height, width), np.int32)
+        b = render_module.visibility(scene, width, height, counts=counts_plain, **kw)
+    lines = scene.render.mode in ("wire", "cull")
+    assert_same_visibility((a.face, None if lines else a.bary, a.depth, counts),
+                           (b.face, None if lines else b.bary, b.depth, counts_plain))
+    return a
+
+
+# ---------------------------------------------------------------- the module
+
+
+def test_constants_match_the_kernels():
+    assert (plain.SUB_BITS, plain.SUB, plain.HALF, plain.GUARD) == (
+        kernel.SUB_BITS, kernel.SUB, kernel.HALF, kernel.GUARD)
+
+
+def test_module_imports_no_numba():
+    path = Path(plain.__file__)
+    code = ("import importlib.util, sys\n"
+            f"spec = importlib.util.spec_from_file_location('plain_raster', {str(path)!r})\n"
+            "module = importlib.util.module_from_spec(spec)\n"
+            "spec.loader.exec_module(module)\n"
+            "print('numba' in sys.modules, hasattr(module, 'rasterize'))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["False", "True"]
+    assert importlib.util.find_spec("termshade.plain") is not None
+
+
+def test_to_view_is_the_kernels_bit_for_bit():
+    rng = np.random.default_rng(0)
+    p = rng.normal(size=(1000, 3)) * 10
+    mv = rng.normal(size=(4, 4))
+    np.testing.assert_array_equal(plain.to_view(p, mv), kernel.to_view(p, mv))
+
+
+# ---------------------------------------------------------------- hand-made framebuffers
+
+
+def test_one_pixel_image():
+    k = draw_pixels([(0, 0), (1, 0), (0, 1)], 1, 1)
+    assert k[0][0, 0] == -1   # the centre lies on the hypotenuse, a bottom-right edge
+    k = draw_pixels([(0, 0), (1, 0), (0, 1), (1, 0), (1, 1), (0, 1)], 1, 1)
+    assert k[0][0, 0] == 1 and k[3][0, 0] == 1
+
+
+def test_seven_by_three_image():
+    tris = [(0, 0), (7, 0), (0, 3), (7, 0), (7, 3), (0, 3), (1, 0.5), (6.5, 1.5), (2, 3)]
+    k = draw_pixels(tris, 7, 3, depth=np.repeat([5.0, 5.0, 4.0], 3))
+    assert (k[0] >= 0).all() and (k[0] == 2).any()
+
+
+def test_shared_edges_cover_each_pixel_once():
+    # a 6 x 6 square of four triangles around its centre and along diagonals through centres
+    c = (3.0, 3.0)
+    corners = [(0, 0), (6, 0), (6, 6), (0, 6)]
+    tris = []
+    for a in range(4):
+        tris += [c, corners[a], corners[(a + 1) % 4]]
+    k = draw_pixels(tris, 6, 6)
+    np.testing.assert_array_equal(k[3], 1)
+
+
+def test_top_left_ties_on_half_pixel_edges():
+    # edges through pixel centres in every direction
+    tris = [(0.5, 0.5), (4.5, 0.5), (0.5, 4.5), (4.5, 0.5), (4.5, 4.5), (0.5, 4.5),
+            (2.5, 0.5), (4.5, 2.5), (2.5, 4.5), (2.5, 0.5), (0.5, 2.5), (2.5, 4.5)]
+    draw_pixels(tris, 6, 6, depth=np.repeat([5, 5, 4, 4], 3))
+
+
+def test_equal_depth_overlap_keeps_the_first():
+    tri = [(0, 0), (8, 0), (0, 8)]
+    k = draw_pixels(tri * 3, 8, 8)
+    assert set(np.unique(k[0])) == {-1, 0} and k[3].max() == 3
+
+
+def test_degenerate_triangles():
+    tris = [(1, 1), (5, 5), (9, 9),      # collinear
+            (2, 2), (2, 2), (6, 1),      # two equal corners
+            (3, 3), (3, 3), (3, 3),      # a point
+            (0, 0), (8, 0), (0, 8)]      # a real one, marked invalid below
+    pos = pixel_positions(tris, 10, 10)
+    k, p = rasterize_both(pos, np.arange(12).reshape(4, 3), 10, 10, valid=[1, 1, 1, 0])
+    assert_same_visibility(k, p)
+    assert (k[0] == -1).all()
+
+
+@pytest.mark.parametrize("cull", [False, True])
+def test_culling_by_winding(cull):
+    tris = [(0, 0), (0, 6), (6, 0), (6, 6), (0, 6), (6, 0)]   # one of each winding
+    k = draw_pixels(tris, 6, 6, cull=cull)
+    assert (k[0] >= 0).sum() > 0
+
+
+def test_far_plane_cuts_fragments():
+    tris = [(0, 0), (10, 0), (0, 10), (10, 10), (0, 10), (10, 0)]
+    depths = [90.0, 110.0, 95.0, 120.0, 130.0, 125.0]   # the second triangle beyond far
+    k = draw_pixels(tris, 10, 10, depth=depths, far=100.0)
+    assert (k[0] == 0).any() and (k[0] == -1).any() and not (k[0] == 1).any()
+
+
+def test_far_plane_at_a_float32_rounding_boundary():
+    # depth 100 as float32 is within the far plane 100 + 1e-6 but a depth just above it is not
+    far = 100.000001
+    tris = [(0, 0), (4, 0), (0, 4)]
+    for d in (100.0, np.nextafter(np.float32(100.0), np.float32(200.0)), far):
+        draw_pixels(tris, 4, 4, depth=float(d), far=far)
+
+
+def perspective_args(width, height, fov=60.0):
+    sy = 1.0 / np.tan(np.radians(fov) / 2)
+    return dict(perspective=True, sx=sy * height / width, sy=sy, near=0.5, far=100.0)
+
+
+@pytest.mark.parametrize("cull", [False, True])
+def test_triangles_crossing_the_near_plane(cull):
+    # a ground plane under the camera reaching behind it, and a wall cut by the near plane
+    pos = [(-10, -1, -10), (10, -1, -10), (0, -1, 10),
+           (-3, -2, 1), (3, -2, 1), (0, 3, -3),
+           (-1, 0.5, -0.2), (1, 0.6, -0.1), (0, -0.5, -3),
+           (-2, -2, 3), (2, -2, 3), (0, 2, 4)]            # entirely behind: nothing
+    tri = np.arange(12).reshape(4, 3)
+    for order in (tri, tri[:, ::-1]):
+        k, p = rasterize_both(pos, order, 48, 32, cull=cull, **perspective_args(48, 32))
+        assert_same_visibility(k, p)
+    assert (k[0] >= 0).sum() > 300
+
+
+def test_shared_edge_crossing_the_near_plane_has_no_gap():
+    pos = [(-4, -1, -6), (4, -1, -6), (4, -1, 3), (-4, -1, 3)]
+    k, p = rasterize_both(pos, [[0, 2, 1], [0, 3, 2]], 40, 30, **perspective_args(40, 30))
+    assert_same_visibility(k, p)
+    assert k[3].max() == 1 and (k[3] == 1).sum() > 200
+
+
+@pytest.mark.parametrize("scale", [1e3, 1e7, 1e30])
+@pytest.mark.parametrize("perspective", [False, True])
+def test_huge_coordinates_are_clipped_at_the_guard_band(scale, perspective):
+    pos = np.array([(-1, -1, -5), (1, -1, -5), (0, 1, -5),
+                    (-scale, -scale, -6), (scale, -0.5, -6), (0.2, scale, -6),
+                    (-scale, 0.3, -7), (0.1, 0.2, -7), (0.4, -scale, -4)], float)
+    args = perspective_args(33, 21) if perspective else dict(sx=1.0, sy=1.0)
+    for cull in (False, True):
+        k, p = rasterize_both(pos, np.arange(9).reshape(3, 3), 33, 21, cull=cull, **args)
+        assert_same_visibility(k, p)
+    assert (k[0] >= 0).any()
+
+
+def test_camera_inside_a_mesh(monkeypatch):
+    # near-plane and guard-band clipping of many faces at once
+    for source, position in (("sphere", (0.1, 0.2, 0.3)), ("torus", (0.95, 0.05, 0.1)),
+                             ("teapot", (0.2, 0.3, 0.9))):
+        scene = make_scene(source, camera={"position": list(position), "near": 0.05})
+        for cull in (False, True):
+            s = replace(scene, render=replace(scene.render, cull=cull, mode="fill"))
+            vis = visibility_both(s, 80, 48, monkeypatch)
+            assert cull or (vis.face >= 0).sum() > 1000   # seen from inside: all back faces
+
+
+@settings(max_examples=300, deadline=None, derandomize=True, database=None)
+@given(st.integers(1, 12), st.integers(1, 12), st.integers(1, 6), st.booleans(), st.booleans(),
+       st.data())
+def test_random_triangles(width, height, n, perspective, cull, data):
+    # corners on a 1/4-pixel grid (many centres on edges) or anywhere, near and far
+    grid = data.draw(st.booleans())
+    coord = (st.integers(-8, 4 * 14).map(lambda v: v / 4) if grid
+             else st.floats(-30, 45, allow_nan=False))
+    pts = data.draw(st.lists(st.tuples(coord, coord), min_size=3 * n, max_size=3 * n))
+    depth = data.draw(st.lists(st.sampled_from([0.05, 0.5, 1.0, 3.0, 5.0, 99.0, 150.0])
+                               | st.floats(0.01, 200), min_size=3 * n, max_size=3 * n))
+    pos = pixel_positions(pts, width, height, depth)
+    if perspective:   # the same picture at depth 1, then moved along the rays to its depth
+        args = dict(perspective=True, sx=1.0, sy=1.0, near=0.5, far=100.0)
+        pos[:, :2] *= np.asarray(depth)[:, None]
+    else:
+        args = dict(sx=1.0, sy=1.0, near=0.5, far=100.0)
+    tri = np.arange(3 * n).reshape(n, 3)
+    k, p = rasterize_both(pos, tri, width, height, cull=cull, **args)
+    assert_same_visibility(k, p)
+
+
+# ---------------------------------------------------------------- meshes
+
+
+SIZES = [(80, 48), (320, 192), (640, 480), (37, 23), (321, 191)]
+
+
+def scene_cases():
+    out = []
+    for source in [*BUILTIN_NAMES, "stanford-bunny", "suzanne", "teapot.obj",
+                   "linux-mascot-tux"]:
+        shared = source not in BUILTIN_NAMES
+        marks = [pytest.mark.skipif(not MODELS.is_dir(), reason="no /work/shared/models")
+                 ] if shared else []
+        for projection in ("perspective", "orthographic"):
+            out.append(pytest.param(source, projection, marks=marks, id=f"{source}-{projection}"))
+    return out
+
+
+_SCENES: dict = {}
+
+
+def scene_for(source, projection):
+    if (source, projection) not in _SCENES:
+        path = source if source in BUILTIN_NAMES else str(MODELS / (
+            source if source.endswith(".obj") else source + ".obj"))
+        _SCENES[source, projection] = make_scene(path, camera={"projection": projection})
+    return _SCENES[source, projection]
+
+
+@pytest.mark.parametrize("source, projection", scene_cases())
+def test_meshes_fill_and_shade(source, projection, monkeypatch):
+    scene = scene_for(source, projection)
+    for mode in ("fill", "shade"):
+        for cull in (False, True):
+            s = replace(scene, render=replace(scene.render, mode=mode, cull=cull))
+            for width, height in SIZES:
+                vis = visibility_both(s, width, height, monkeypatch)
+                assert (vis.face >= 0).sum() > 0.02 * width * height
+
+
+@pytest.mark.parametrize("source, projection", scene_cases())
+def test_meshes_wire_and_cull(source, projection, monkeypatch):
+    scene = scene_for(source, projection)
+    for mode in ("wire", "cull"):
+        s = replace(scene, render=replace(scene.render, mode=mode))
+        for width, height in SIZES:
+            vis = visibility_both(s, width, height, monkeypatch)
+            assert (vis.face >= 0).sum() > min(width, height)
+
+
+@pytest.mark.parametrize("source", ["teapot", "torus"])
+def test_meshes_turned_and_close(source, monkeypatch):
+    for k, rotate in enumerate([(30, 40, 0), (-70, 10, 120), (90, 0, 0)]):
+        scene = make_scene(source, model={"rotate": list(rotate)},
+                           camera={"position": [0.3 * k, 0.5, 1.6 + k]})
+        for mode in ("fill", "wire", "cull"):
+            s = replace(scene, render=replace(scene.render, mode=mode))
+            visibility_both(s, 161, 97, monkeypatch)
+
+
+# ---------------------------------------------------------------- lines
+
+
+def draw_edges_both(positions, triangles, edges, width, height, *, front_only=False, **kw):
+    args = dict(perspective=False, sx=1.0, sy=1.0, near=0.1, far=100.0) | kw
+    out = []
+    for module in (kernel, plain):
+        face = np.full((height, width), -1, np.int32)
+        depth = np.full((height, width), np.inf, np.float32)
+        module.draw_edges(np.asarray(positions, float), np.asarray(triangles, np.int64),
+                          np.asarray(edges, np.uint8), np.eye(4), args["perspective"],
+                          args["sx"], args["sy"], args["near"], args["far"], front_only,
+                          face, depth)
+        out.append((face, None, depth))
+    assert_same_visibility(*out)
+    return out[0]
+
+
+@pytest.mark.parametrize("front_only", [False, True])
+def test_edges_of_hand_made_triangles(front_only):
+    tris = [(0.5, 0.5), (6.5, 0.5), (0.5, 4.5), (7, 5), (1, 5), (7, 0), (3.3, -2), (3.3, 9),
+            (-4, 2.5)]
+    pos = pixel_positions(tris, 8, 6, depth=np.arange(9) + 1.0)
+    draw_edges_both(pos, np.arange(9).reshape(3, 3), [7, 5, 2], 8, 6, front_only=front_only)
+
+
+@pytest.mark.parametrize("front_only", [False, True])
+def test_edges_crossing_the_near_plane(front_only):
+    pos = [(-10, -1, -10), (10, -1, -10), (0, -1, 10), (-1, 0.5, -0.2), (1, 0.6, -0.1),
+           (0, -0.5, -3), (-2, -2, 3), (2, -2, 3), (0, 2, 4)]
+    tri = np.arange(9).reshape(3, 3)
+    face, _, _ = draw_edges_both(pos, np.vstack([tri, tri[:, ::-1]]), [7, 7, 7, 7, 3, 5], 48,
+                                 32, front_only=front_only, **perspective_args(48, 32))
+    assert (face >= 0).sum() > 20
+
+
+@settings(max_examples=200, deadline=None, derandomize=True, database=None)
+@given(st.integers(1, 12), st.integers(1, 12), st.integers(1, 5), st.booleans(), st.booleans(),
+       st.data())
+def test_random_edges(width, height, n, perspective, front_only, data):
+    coord = st.floats(-20, 30, allow_nan=False)
+    pts = data.draw(st.lists(st.tuples(coord, coord), min_size=3 * n, max_size=3 * n))
+    depth = np.array(data.draw(st.lists(st.floats(0.05, 150), min_size=3 * n,
+                                        max_size=3 * n)))
+    bits = data.draw(st.lists(st.integers(0, 7), min_size=n, max_size=n))
+    pos = pixel_positions(pts, width, height, depth)
+    if perspective:
+        pos[:, :2] *= depth[:, None]
+    draw_edges_both(pos, np.arange(3 * n).reshape(n, 3), bits, width, height,
+                    front_only=front_only, perspective=perspective, near=0.5)
