@@ -187,12 +187,16 @@ def test_far_plane_cuts_fragments():
     assert (k[0] == 0).any() and (k[0] == -1).any() and not (k[0] == 1).any()
 
 
-def test_far_plane_at_a_float32_rounding_boundary():
-    # depth 100 as float32 is within the far plane 100 + 1e-6 but a depth just above it is not
-    far = 100.000001
+def test_far_plane_at_float32_rounding_boundaries():
+    # The kernel compares the float32 depth with the float64 far plane. far = 100.000005
+    # rounds up to the float32 just above 100, which is beyond it; corners just beyond
+    # far = 100.0000001 skip the triangle although their float32 depth would be 100.
+    up = float(np.nextafter(np.float32(100.0), np.float32(200.0)))
     tris = [(0, 0), (4, 0), (0, 4)]
-    for d in (100.0, np.nextafter(np.float32(100.0), np.float32(200.0)), far):
-        draw_pixels(tris, 4, 4, depth=float(d), far=far)
+    for far, d in ((100.000005, up), (100.000005, 100.0), (100.0000001, 100.0000002),
+                   (100.0000001, 100.0)):
+        k = draw_pixels(tris, 4, 4, depth=d, far=far)
+        assert (k[0] == 0).any() == (d <= far)
 
 
 def perspective_args(width, height, fov=60.0):
@@ -232,6 +236,19 @@ def test_huge_coordinates_are_clipped_at_the_guard_band(scale, perspective):
         k, p = rasterize_both(pos, np.arange(9).reshape(3, 3), 33, 21, cull=cull, **args)
         assert_same_visibility(k, p)
     assert (k[0] >= 0).any()
+
+
+def test_near_plane_crossings_bit_for_bit():
+    # corners up to 3e7 in front of and behind the camera: many faces cut at the near
+    # plane, where the cut's depth is set to ``near`` exactly
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        d = rng.uniform(-30, 30, 60) * 10 ** rng.uniform(0, 6, 60)
+        pos = np.column_stack([rng.uniform(-5, 5, 60), rng.uniform(-3, 3, 60), -d])
+        k, p = rasterize_both(pos, np.arange(60).reshape(20, 3), 40, 30,
+                              **perspective_args(40, 30))
+        np.testing.assert_array_equal(k[0], p[0])
+        np.testing.assert_array_equal(k[2], p[2])
 
 
 def test_camera_inside_a_mesh(monkeypatch):
@@ -325,6 +342,40 @@ def test_meshes_turned_and_close(source, monkeypatch):
         for mode in ("fill", "wire", "cull"):
             s = replace(scene, render=replace(scene.render, mode=mode))
             visibility_both(s, 161, 97, monkeypatch)
+
+
+def test_small_batches_give_the_same_pixels(monkeypatch):
+    # triangles and fragments split into many batches: ties and the depth test across them
+    monkeypatch.setattr(plain, "ROWS_PER_BATCH", 3)
+    monkeypatch.setattr(plain, "FRAGMENTS_PER_BATCH", 5)
+    draw_pixels([(0, 0), (8, 0), (0, 8)] * 4, 8, 8)
+    draw_pixels([(0, 0), (8, 0), (0, 8), (8, 8), (0, 8), (8, 0)] * 2, 8, 8,
+                depth=[5, 5, 5, 4, 6, 5] * 2)
+    for mode in ("fill", "wire"):
+        scene = make_scene("teapot", render={"mode": mode, "cull": False})
+        visibility_both(scene, 57, 31, monkeypatch)
+
+
+@pytest.mark.parametrize("case", ["teapot", "inside", "near"])
+def test_same_bits_as_the_kernel(case, monkeypatch):
+    """Not only within rounding: the same float operations in the same order give the
+    kernel's depth and barycentrics bit for bit (also where faces are clipped)."""
+    if case == "near":
+        pos = [(-10, -1, -10), (10, -1, -10), (0, -1, 1e17), (-1, 0.5, -0.2), (1, 0.6, -0.1),
+               (0, -0.5, -3)]
+        k, p = rasterize_both(pos, [[0, 1, 2], [3, 4, 5]], 48, 32, **perspective_args(48, 32))
+        np.testing.assert_array_equal(k[2], p[2])
+        np.testing.assert_array_equal(k[1][k[0] >= 0], p[1][k[0] >= 0])
+        return
+    camera = {"position": [0.2, 0.3, 0.9], "near": 0.05} if case == "inside" else {}
+    scene = make_scene("teapot", camera=camera, render={"cull": False})
+    a = render_module.visibility(scene, 123, 77)
+    with monkeypatch.context() as m:
+        m.setattr(render_module, "rasterize", plain.rasterize)
+        b = render_module.visibility(scene, 123, 77)
+    np.testing.assert_array_equal(a.face, b.face)
+    np.testing.assert_array_equal(a.depth, b.depth)
+    np.testing.assert_array_equal(a.bary[a.face >= 0], b.bary[a.face >= 0])
 
 
 # ---------------------------------------------------------------- lines
