@@ -1,10 +1,10 @@
 """Rasterisation in plain numpy: the twin of the numba kernels in :mod:`termshade.raster`.
 
-Same functions, same arguments, same in-place outputs, the same pixels: the
+Same functions, same arguments, same in-place outputs, the same pixels. The
 kernels walk the triangles one by one and test every pixel of each one's box;
-this module does the same arithmetic for a batch of triangles (and then a batch
-of their fragments) at a time, in the same order, so each floating-point result
-is the kernel's bit for bit.
+this module does the same arithmetic, in the same order for each number, for a
+batch of triangles (then of their fragments) at a time, so depths and
+barycentrics come out bit for bit.
 
 Spaces
 ------
@@ -19,8 +19,8 @@ Spaces
 Fixed point and the top-left rule
 ---------------------------------
 Screen positions are snapped to 1/256 pixel, ``X_f = floor(256 X + 1/2)`` as an
-int64; pixel centre ``i`` is ``256 i + 128``. The edge function of the directed
-edge a -> b at point p,
+int64; pixel centre ``i`` is at ``256 i + 128``. The edge function of the
+directed edge a -> b at point p,
 
     E(a, b, p) = (b - a) x (p - a) = dx (p_y - a_y) - dy (p_x - a_x),
 
@@ -29,21 +29,22 @@ ordered so that the doubled area ``E(v0, v1, v2)`` is positive, a pixel centre
 is inside when all three edge functions ``e0 = E(v1, v2, p)``,
 ``e1 = E(v2, v0, p)``, ``e2 = E(v0, v1, p)`` are > 0, or = 0 on a *top* edge
 (horizontal, ``dy == 0, dx > 0``: the triangle lies below it) or a *left* edge
-(``dy < 0``). Written as ``e + bias >= 0`` with bias 0 on those edges and -1 on
-the others; two triangles sharing an edge see it with opposite directions, so
+(``dy < 0``); written ``e + bias >= 0``, bias 0 on those edges and -1 on the
+others. Two triangles sharing an edge see it in opposite directions, so
 exactly one of them owns a pixel centre on it.
 
 Along a row of pixel centres E changes by ``-256 dy`` per pixel, so the pixels
-of row j inside a triangle are one span ``[lo, hi]``, solved exactly with
-integer floor division; fragments are generated only inside the spans.
+of row j inside a triangle form one span, found exactly with integer floor
+division; fragments are made only inside the spans.
 
 Depth test
 ----------
 The kernels draw fragment after fragment and keep one when its float32 depth
 is strictly less than the stored one: a pixel ends up showing the first of its
-nearest fragments. Here each batch of fragments (in drawing order) is resolved
-at once: the least ``(depth, position in the batch)`` per pixel, compared with
-the buffer at the end of the previous batch.
+nearest fragments. Here every fragment gets the key ``(depth, drawing order)``
+and each pixel keeps its least key; a pixel's initial depth has order 0, ahead
+of every fragment, so an equal depth never replaces it. Batches can then be
+resolved in any order.
 """
 
 from __future__ import annotations
@@ -59,9 +60,9 @@ SUB = 1 << SUB_BITS  # sub-pixel steps per pixel
 HALF = SUB // 2
 GUARD = float(1 << 21)  # pixels: larger screen coordinates are clipped away
 
-ROWS_PER_BATCH = 1 << 15       # triangle rows set up at once
-FRAGMENTS_PER_BATCH = 1 << 15  # fragments (or line samples) shaded and depth-tested at once
-_NO_FRAGMENT = np.iinfo(np.uint64).max
+FAN = 8  # drawing order of fan triangle t of face f: FAN * f + t (a clipped polygon has <= 8 corners)
+ROWS_PER_BATCH = 1 << 13       # triangle rows set up at once
+FRAGMENTS_PER_BATCH = 1 << 14  # fragments (or line samples) shaded and depth-tested at once
 _EYE3 = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 
 
@@ -79,7 +80,7 @@ def to_view(positions: np.ndarray, mv: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray, shape (S, 3), float64
-        Summed left to right, as the kernel does (not ``@``, which may round differently).
+        Summed left to right, as the kernel does (``@`` may round differently).
     """
     p = np.asarray(positions, np.float64)
     x, y, z = p[:, 0], p[:, 1], p[:, 2]
@@ -102,14 +103,30 @@ def fixed(v: np.ndarray) -> np.ndarray:
     return np.floor(v * SUB + 0.5).astype(np.int64)
 
 
+def first_centre(a):
+    """Index of the first pixel whose centre is at or after fixed-point a (a ceiling).
+
+    ``>>`` on int64 is an arithmetic shift, so it floors also for negative a.
+    """
+    return -((HALF - a) >> SUB_BITS)
+
+
+def last_centre(a):
+    """Index of the last pixel whose centre is at or before fixed-point a (a floor)."""
+    return (a - HALF) >> SUB_BITS
+
+
 class Vertices(NamedTuple):
     """Screen positions of the mesh vertices, each of shape (S,).
 
-    inside : bool, in front of the near plane and within the guard band; the
-        triangles of other vertices are clipped
+    inside : bool, in front of the near plane and within the guard band; faces
+        with a corner not inside are clipped
     x, y : int64, fixed-point screen position (0 where not inside)
     inv_w : float64, 1/w (-1 where not inside)
     depth : float64, eye depth d
+    i0, i1, j0, j1 : int32, the first column and row of pixel centres at or
+        after the vertex (at least 0) and the last at or before it (at most
+        W - 1, H - 1): a face's box of pixel centres is their min, max, min, max
     """
 
     inside: np.ndarray
@@ -117,6 +134,10 @@ class Vertices(NamedTuple):
     y: np.ndarray
     inv_w: np.ndarray
     depth: np.ndarray
+    i0: np.ndarray
+    i1: np.ndarray
+    j0: np.ndarray
+    j1: np.ndarray
 
 
 def screen_vertices(view: np.ndarray, perspective: bool, sx: float, sy: float, near: float,
@@ -132,15 +153,20 @@ def screen_vertices(view: np.ndarray, perspective: bool, sx: float, sy: float, n
     y = fixed((1.0 - yc * inv_w) * (0.5 * height))
     if not inside.all():
         inv_w[~inside] = -1.0
-    return Vertices(inside, x, y, inv_w, d)
+    i32 = np.int32
+    return Vertices(inside, x, y, inv_w, d,
+                    np.maximum(first_centre(x), 0).astype(i32),
+                    np.minimum(last_centre(x), width - 1).astype(i32),
+                    np.maximum(first_centre(y), 0).astype(i32),
+                    np.minimum(last_centre(y), height - 1).astype(i32))
 
 
 def is_back(a: np.ndarray, b: np.ndarray, c: np.ndarray, perspective: bool) -> np.ndarray:
     """Back-face test of spec 5 for view-space triangles with corners a, b, c (each (T, 3)).
 
-    With the eye at the origin: ``(e - P) . n' <= 0`` is ``-a . n <= 0`` (perspective),
-    ``-w . n' <= 0`` with ``w = (0, 0, -1)`` is ``n_z <= 0`` (orthographic);
-    ``n = (b - a) x (c - a)``. Returns (T,) bool.
+    With the eye at the origin, ``(e - P) . n' <= 0`` is ``-a . n <= 0``
+    (perspective) and ``-w . n' <= 0`` with ``w = (0, 0, -1)`` is ``n_z <= 0``
+    (orthographic), ``n = (b - a) x (c - a)``. Returns (T,) bool.
     """
     ux, uy, uz = b[:, 0] - a[:, 0], b[:, 1] - a[:, 1], b[:, 2] - a[:, 2]
     vx, vy, vz = c[:, 0] - a[:, 0], c[:, 1] - a[:, 1], c[:, 2] - a[:, 2]
@@ -154,7 +180,7 @@ def is_back(a: np.ndarray, b: np.ndarray, c: np.ndarray, perspective: bool) -> n
 # ---------------------------------------------------------------- screen triangles
 #
 # Per-triangle data is kept corner-major: an array of shape (3, T) holds corner k
-# of every triangle in row k, so row operations run over contiguous memory.
+# of every triangle in row k, so that row operations run over contiguous memory.
 
 
 def gather(a: np.ndarray, index: np.ndarray) -> np.ndarray:
@@ -165,31 +191,6 @@ def gather(a: np.ndarray, index: np.ndarray) -> np.ndarray:
     return out
 
 
-def first_centre(a):
-    """Index of the first pixel whose centre is at or after fixed-point a (a ceiling).
-
-    ``>>`` on int64 is an arithmetic shift, so it floors also for negative a.
-    """
-    return -((HALF - a) >> SUB_BITS)
-
-
-def last_centre(a):
-    """Index of the last pixel whose centre is at or before fixed-point a (a floor)."""
-    return (a - HALF) >> SUB_BITS
-
-
-def centre_box(x: np.ndarray, y: np.ndarray, width: int, height: int) -> np.ndarray:
-    """Pixels whose centres lie in each triangle's bounding box, clamped to the image.
-
-    x, y : (3, T) int64 fixed-point corners. Returns (4, T) int64 rows
-    ``i_min, i_max, j_min, j_max``; empty when ``i_min > i_max`` or ``j_min > j_max``.
-    """
-    return np.stack([np.maximum(0, first_centre(x.min(axis=0))),
-                     np.minimum(width - 1, last_centre(x.max(axis=0))),
-                     np.maximum(0, first_centre(y.min(axis=0))),
-                     np.minimum(height - 1, last_centre(y.max(axis=0)))])
-
-
 def doubled_area(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """``E(v0, v1, v2)`` of (3, T) fixed-point corners, (T,) int64: twice the signed area,
     > 0 when the corners turn clockwise in the image (y down)."""
@@ -197,20 +198,22 @@ def doubled_area(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 class Triangles(NamedTuple):
-    """Screen triangles in drawing order, corners ordered to give a positive area.
+    """Screen triangles with corners ordered to give a positive area.
 
+    order : (T,) int64, drawing order, ``FAN * face + fan index``
     face : (T,) int64, the mesh face each one draws
     x, y : (3, T) int64, fixed-point corners
     inv_w, depth : (3, T) float64, 1/w and eye depth of the corners
     area : (T,) int64 > 0, the doubled area ``E(v0, v1, v2)``
-    box : (4, T) int64, :func:`centre_box`, not empty
+    box : (4, T) int64, ``i_min, i_max, j_min, j_max``: the pixels whose centres
+        lie in the bounding box, clamped to the image (not empty)
     swapped : (T,) bool, corners 1 and 2 of the face were exchanged for a positive area
-    clip_row : (T,) int64, -1 when the corners are the face's own; else the index
-        into ``corner_bary`` of a triangle cut out of a clipped face
-    corner_bary : (C, 3, 3) float64, ``[c, k]`` = barycentrics on its face of
-        corner k of clipped triangle c (in the order of ``x``, ``y``)
+    corner_bary : (T, 3, 3) float64 or None, ``[t, k]`` = barycentrics on its face of
+        corner k of a triangle cut out of a clipped face; None when the corners
+        are the face's own (then ``swapped`` says which is which)
     """
 
+    order: np.ndarray
     face: np.ndarray
     x: np.ndarray
     y: np.ndarray
@@ -219,74 +222,78 @@ class Triangles(NamedTuple):
     area: np.ndarray
     box: np.ndarray
     swapped: np.ndarray
-    clip_row: np.ndarray
-    corner_bary: np.ndarray
+    corner_bary: np.ndarray | None
 
 
-def screen_triangles(view: np.ndarray, verts: Vertices, triangles: np.ndarray, valid: np.ndarray,
-                     perspective: bool, sx: float, sy: float, near: float, far: float, cull: bool,
-                     width: int, height: int) -> Triangles:
-    """The screen triangles :func:`rasterize` draws, in the kernel's order.
+def least(a: np.ndarray, corners: list[np.ndarray]) -> np.ndarray:
+    """Per triangle, the least of ``a`` at its three corners (vertex indices, each (T,))."""
+    return np.minimum(np.minimum(a[corners[0]], a[corners[1]]), a[corners[2]])
+
+
+def most(a: np.ndarray, corners: list[np.ndarray]) -> np.ndarray:
+    """Per triangle, the greatest of ``a`` at its three corners."""
+    return np.maximum(np.maximum(a[corners[0]], a[corners[1]]), a[corners[2]])
+
+
+def whole_triangles(verts: Vertices, triangles: np.ndarray, valid: np.ndarray, far: float,
+                    cull: bool) -> tuple[Triangles, np.ndarray]:
+    """The faces drawn as they are, and the faces (F',) that need clipping.
 
     A face whose corners are all inside (in front of the near plane and within
-    the guard band) is drawn as it is, unless it is culled (its screen area is
-    >= 0: it faces away), has zero area, covers no pixel centre or lies beyond
-    the far plane. Any other face is clipped in clip space
-    (:func:`clipped_triangles`) and drawn as the fan of the clipped polygon.
+    the guard band) is drawn unless it covers no pixel centre, is culled (its
+    screen area is >= 0: it faces away), has zero area or lies beyond the far
+    plane.
     """
-    faces = np.flatnonzero(valid)
-    corners = np.ascontiguousarray(triangles[faces].T)   # (3, T) vertex indices
+    if valid.all():
+        faces, corners = np.arange(len(triangles)), [triangles[:, k] for k in range(3)]
+    else:
+        faces = np.flatnonzero(valid)
+        corners = [triangles[faces, k] for k in range(3)]
+    box = [least(verts.i0, corners), most(verts.i1, corners),
+           least(verts.j0, corners), most(verts.j1, corners)]
+    keep = (box[0] <= box[1]) & (box[2] <= box[3])   # most faces of a dense mesh: False
     cut_faces = faces[:0]
     if not verts.inside.all():
-        whole = verts.inside[corners].all(axis=0)
+        whole = (verts.inside[corners[0]] & verts.inside[corners[1]]
+                 & verts.inside[corners[2]])
         cut_faces = faces[~whole]
-        keep = np.flatnonzero(whole)
-        faces, corners = faces[keep], gather(corners, keep)
+        keep &= whole
+    sel = np.flatnonzero(keep)
+    faces, corners, box = faces[sel], np.stack([c[sel] for c in corners]), [b[sel] for b in box]
     x, y = verts.x[corners], verts.y[corners]
     area = doubled_area(x, y)
-    box = centre_box(x, y, width, height)
-    keep = (area < 0 if cull else area != 0) & (box[0] <= box[1]) & (box[2] <= box[3])
-    keep = np.flatnonzero(keep)   # most faces of a dense mesh cover no pixel centre
-    faces, corners, x, y, area, box = (faces[keep], gather(corners, keep), gather(x, keep),
-                                       gather(y, keep), area[keep], gather(box, keep))
     depth = verts.depth[corners]
-    beyond = (depth > far).all(axis=0)
-    if beyond.any():
-        keep = np.flatnonzero(~beyond)
-        faces, corners, x, y, area, box, depth = (
-            faces[keep], gather(corners, keep), gather(x, keep), gather(y, keep), area[keep],
-            gather(box, keep), gather(depth, keep))
-    whole_tris = (faces, x, y, verts.inv_w[corners], depth, area, box,
-                  np.full(len(faces), -1, np.int64))
-    cut = clipped_triangles(view, triangles, cut_faces, perspective, sx, sy, near, cull,
-                            width, height)
-    if cut[0].size == 0:
-        return orient(*whole_tris, np.empty((0, 3, 3)))
-    cut_tris = (*cut[:-1], np.arange(len(cut[0]), dtype=np.int64))
-    merged = [np.concatenate(pair, axis=-1) for pair in zip(whole_tris, cut_tris)]
-    order = np.argsort(merged[0], kind="stable")  # by face; a face's fan keeps its order
-    return orient(*(a[..., order] for a in merged), cut[-1])
+    keep = (area < 0) if cull else (area != 0)
+    keep &= ~((depth[0] > far) & (depth[1] > far) & (depth[2] > far))
+    sel = np.flatnonzero(keep)
+    corners = gather(corners, sel)
+    return orient(FAN * faces[sel], faces[sel], gather(x, sel), gather(y, sel),
+                  verts.inv_w[corners], gather(depth, sel), area[sel],
+                  np.stack([b[sel] for b in box]).astype(np.int64), None), cut_faces
 
 
-def orient(face, x, y, inv_w, depth, area, box, clip_row, corner_bary) -> Triangles:
-    """Exchange corners 1 and 2 where the area is negative, so every area is positive."""
+def orient(order, face, x, y, inv_w, depth, area, box, corner_bary) -> Triangles:
+    """Exchange corners 1 and 2 where the area is negative, so that every area is positive."""
     swapped = area < 0
-    for a in (x, y, inv_w, depth):
-        a[1], a[2] = np.where(swapped, a[2], a[1]), np.where(swapped, a[1], a[2])
-    rows = clip_row[swapped & (clip_row >= 0)]
-    corner_bary[rows, 1], corner_bary[rows, 2] = corner_bary[rows, 2], corner_bary[rows, 1]
-    return Triangles(face, x, y, inv_w, depth, np.abs(area), box, swapped, clip_row,
-                     corner_bary)
+    if swapped.any():
+        for a in (x, y, inv_w, depth):
+            a[1], a[2] = np.where(swapped, a[2], a[1]), np.where(swapped, a[1], a[2])
+        if corner_bary is not None:
+            corner_bary[swapped, 1], corner_bary[swapped, 2] = (corner_bary[swapped, 2],
+                                                                corner_bary[swapped, 1])
+    return Triangles(order, face, x, y, inv_w, depth, np.abs(area), box, swapped, corner_bary)
 
 
 # ---------------------------------------------------------------- clipping (rare: a loop)
 
 
-def clipped_triangles(view, triangles, faces, perspective, sx, sy, near, cull, width, height):
-    """The fan triangles of the faces that need clipping, in drawing order.
+def clipped_triangles(view: np.ndarray, triangles: np.ndarray, faces: np.ndarray,
+                      perspective: bool, sx: float, sy: float, near: float, cull: bool,
+                      width: int, height: int) -> Triangles:
+    """The fan triangles of the clipped polygons of ``faces``.
 
-    Returns arrays face (C,), x, y (3, C) int64, inv_w, depth (3, C), area (C,)
-    int64 (not zero), box (4, C) and corner_bary (C, 3, 3): see :class:`Triangles`.
+    Back faces are culled first with the view-space test (:func:`is_back`);
+    fan triangles with no pixel centre in their box or zero area are dropped.
     """
     if cull and faces.size:
         t = triangles[faces]
@@ -307,17 +314,15 @@ def clipped_triangles(view, triangles, faces, perspective, sx, sy, near, cull, w
             area = (xs[1] - xs[0]) * (ys[2] - ys[0]) - (ys[1] - ys[0]) * (xs[2] - xs[0])
             if box[0] > box[1] or box[2] > box[3] or area == 0:
                 continue
-            out.append((f, xs, ys, [1.0 / c[2] for c in corners], [c[3] for c in corners], area,
-                        box, [c[4:] for c in corners]))
-    if not out:
-        z3 = np.empty((3, 0), np.int64)
-        return (np.empty(0, np.int64), z3, z3, np.empty((3, 0)), np.empty((3, 0)),
-                np.empty(0, np.int64), np.empty((4, 0), np.int64), np.empty((0, 3, 3)))
-    cols = list(zip(*out))
-    dtypes = (np.int64, np.int64, np.int64, np.float64, np.float64, np.int64, np.int64, np.float64)
-    arrays = [np.array(c, dt) for c, dt in zip(cols, dtypes)]
-    return tuple(a if a.ndim == 1 or k == 7 else np.ascontiguousarray(a.T)
-                 for k, a in enumerate(arrays))
+            out.append((FAN * f + t, f, xs, ys, [1.0 / c[2] for c in corners],
+                        [c[3] for c in corners], area, box, [c[4:] for c in corners]))
+    cols = list(zip(*out)) if out else [()] * 9
+    order, face, x, y, inv_w, depth, area, box = (
+        np.array(c, dt).reshape(shape).T.copy() for c, dt, shape in zip(cols, (
+            np.int64, np.int64, np.int64, np.int64, float, float, np.int64, np.int64), (
+            -1, -1, (-1, 3), (-1, 3), (-1, 3), (-1, 3), -1, (-1, 4))))
+    return orient(order, face, x, y, inv_w, depth, area, box,
+                  np.array(cols[8], float).reshape(-1, 3, 3))
 
 
 def clip_polygon(poly: list[tuple[float, ...]], near: float, g: float, perspective: bool
@@ -384,11 +389,11 @@ def expand(counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 class Fragments(NamedTuple):
-    """A batch of fragments in drawing order.
+    """Pixel centres inside triangles.
 
     tri : (N,) int64, index into the :class:`Triangles`
     pix : (N,) int64, pixel ``j * W + i``
-    e : (3, N) int64, the edge functions ``e0, e1, e2`` at the pixel centre
+    e : (3, N) int64, the edge functions ``e0, e1, e2`` there
     """
 
     tri: np.ndarray
@@ -396,36 +401,67 @@ class Fragments(NamedTuple):
     e: np.ndarray
 
 
-def fragments(tris: Triangles, width: int) -> Iterator[Fragments]:
-    """The pixel centres inside each triangle by the top-left rule, in drawing order."""
-    heights = tris.box[3] - tris.box[2] + 1
-    for start, stop in batches(heights, ROWS_PER_BATCH):
-        yield from row_fragments(tris, start, stop, heights[start:stop], width)
+class Edges(NamedTuple):
+    """The three edges of triangles, each (3, T) int64: edge k runs from corner k + 1
+    to corner k + 2 (opposite corner k), from ``(ax, ay)`` by ``(dx, dy)``; ``bias``
+    is 0 on a top or left edge and -1 on the others (see the module notes)."""
+
+    ax: np.ndarray
+    ay: np.ndarray
+    dx: np.ndarray
+    dy: np.ndarray
+    bias: np.ndarray
 
 
-def row_fragments(tris: Triangles, start: int, stop: int, heights: np.ndarray, width: int
-                  ) -> Iterator[Fragments]:
-    """The fragments of triangles ``start:stop``, a row of pixel centres at a time."""
-    x, y, box = tris.x[:, start:stop], tris.y[:, start:stop], tris.box[:, start:stop]
-    # edge k runs from corner a_k to b_k, opposite corner k: e0 = E(v1, v2), ...
+def edges(x: np.ndarray, y: np.ndarray) -> Edges:
+    """The :class:`Edges` of triangles with (3, T) fixed-point corners."""
     ax, ay = x[[1, 2, 0]], y[[1, 2, 0]]
     dx, dy = x[[2, 0, 1]] - ax, y[[2, 0, 1]] - ay
-    bias = ((dy < 0) | ((dy == 0) & (dx > 0))).astype(np.int64) - 1  # 0 on top/left edges
-    px = box[0] * SUB + HALF   # the centre of the box's top left pixel
-    py = box[2] * SUB + HALF
-    e_corner = dx * (py - ay) - dy * (px - ax)
-    # one row per (triangle, j) of the box: E at its first pixel in the box, which is
-    # E one pixel down from the row above (+256 dx); one pixel right is -256 dy
-    rt, dj = expand(heights)
-    e_row = gather(e_corner, rt) + gather(dx, rt) * (SUB * dj)
-    step = gather(dy, rt) * SUB
-    # the pixel offsets k in [0, i_max - i_min] with e_row + bias - step k >= 0 for each
-    # edge: an upper bound on k where step > 0, a lower bound where step < 0
-    lim = e_row + gather(bias, rt)
+    bias = ((dy < 0) | ((dy == 0) & (dx > 0))).astype(np.int64) - 1
+    return Edges(ax, ay, dx, dy, bias)
+
+
+def fragments(tris: Triangles, width: int) -> Iterator[Fragments]:
+    """The pixel centres inside each triangle by the top-left rule, in batches."""
+    box = tris.box
+    one = (box[0] == box[1]) & (box[2] == box[3])
+    # most triangles of a dense mesh have just one candidate pixel: test it directly
+    single = np.flatnonzero(one)
+    for start, stop in batches(np.ones(len(single), np.int64), FRAGMENTS_PER_BATCH):
+        yield pixel_fragments(tris, single[start:stop], width)
+    rest = np.flatnonzero(~one)
+    heights = box[3][rest] - box[2][rest] + 1
+    for start, stop in batches(heights, ROWS_PER_BATCH):
+        yield from row_fragments(tris, rest[start:stop], width)
+
+
+def pixel_fragments(tris: Triangles, ids: np.ndarray, width: int) -> Fragments:
+    """The fragments of triangles ``ids`` whose box is the single pixel ``(i_min, j_min)``."""
+    ed = edges(gather(tris.x, ids), gather(tris.y, ids))
+    i, j = tris.box[0][ids], tris.box[2][ids]
+    e = ed.dx * ((j * SUB + HALF) - ed.ay) - ed.dy * ((i * SUB + HALF) - ed.ax)
+    inside = np.flatnonzero(((e + ed.bias) >= 0).all(axis=0))
+    return Fragments(ids[inside], (j * width + i)[inside], gather(e, inside))
+
+
+def row_fragments(tris: Triangles, ids: np.ndarray, width: int) -> Iterator[Fragments]:
+    """The fragments of triangles ``ids``, found a row of pixel centres at a time."""
+    ed = edges(gather(tris.x, ids), gather(tris.y, ids))
+    box = gather(tris.box, ids)
+    # E at the centre of the box's top left pixel
+    e_corner = ed.dx * ((box[2] * SUB + HALF) - ed.ay) - ed.dy * ((box[0] * SUB + HALF) - ed.ax)
+    # one row per (triangle, j) in the box; E at its first pixel in the box is E one
+    # pixel down from the row above (+256 dx), and one pixel right is -256 dy
+    rt, dj = expand(box[3] - box[2] + 1)
+    e_row = gather(e_corner, rt) + gather(ed.dx, rt) * (SUB * dj)
+    step = gather(ed.dy, rt) * SUB
+    # the pixel offsets k in [0, i_max - i_min] with e_row + bias - step k >= 0 for all
+    # edges: an upper bound on k where step > 0, a lower bound where step < 0
+    lim = e_row + gather(ed.bias, rt)
     q = lim // np.maximum(np.abs(step), 1)  # floor division: exact
     lo = np.maximum(np.where(step < 0, -q, 0).max(axis=0), 0)
     hi = np.where(step > 0, q, np.iinfo(np.int64).max).min(axis=0)
-    hi = np.minimum(hi, box[1][rt] - box[0][rt])
+    hi = np.minimum(hi, (box[1] - box[0])[rt])
     hi[((step == 0) & (lim < 0)).any(axis=0)] = -1   # an edge < 0 along the whole row
     length = np.maximum(hi - lo + 1, 0)
     e_first = e_row - step * lo
@@ -433,40 +469,48 @@ def row_fragments(tris: Triangles, start: int, stop: int, heights: np.ndarray, w
     for a, b in batches(length, FRAGMENTS_PER_BATCH):
         fr, off = expand(length[a:b])
         fr += a
-        yield Fragments(rt[fr] + start, pix_first[fr] + off,
+        yield Fragments(ids[rt[fr]], pix_first[fr] + off,
                         gather(e_first, fr) - gather(step, fr) * off)
 
 
-def nearest_first(pix: np.ndarray, depth: np.ndarray, best: np.ndarray) -> np.ndarray:
-    """The fragments a sequence of strict less-than depth tests keeps, one per pixel.
-
-    Parameters
-    ----------
-    pix : (N,) int64, pixels, in drawing order
-    depth : (N,) float32, not NaN
-    best : (H * W,) uint64 scratch, all ``_NO_FRAGMENT``; left so
-
-    Returns
-    -------
-    (M,) int64, for each distinct pixel the index of its least-depth fragment,
-    the first one on a tie.
-    """
-    depth = depth + np.float32(0.0)  # -0 to +0: they compare equal
-    bits = depth.view(np.uint32)
-    # float32 bit patterns to unsigned integers in the same order as the numbers
-    order = np.where(bits >> 31 == 1, ~bits, bits | np.uint32(0x80000000)).astype(np.uint64)
-    key = (order << np.uint64(32)) | np.arange(len(pix), dtype=np.uint64)
-    np.minimum.at(best, pix, key)
-    win = np.flatnonzero(best[pix] == key)
-    best[pix[win]] = _NO_FRAGMENT
-    return win
+# ---------------------------------------------------------------- the depth test
 
 
 def float32_at_most(v: float) -> np.float32:
-    """The largest float32 <= v, so that ``d32 <= v`` holds in float32 exactly when it
-    holds in float64 (as in the kernels, where float32 is promoted)."""
+    """The largest float32 <= v: ``d32 <= v`` holds in float32 exactly when it holds in
+    float64, as in the kernels, where float32 is promoted."""
     v32 = np.float32(v)
     return np.nextafter(v32, np.float32(-np.inf)) if v32 > v else v32
+
+
+def depth_key(depth: np.ndarray) -> np.ndarray:
+    """float32 depths (N,) to uint64 ``bits << 32``, ordered as the numbers (-0 as +0)."""
+    bits = (depth + np.float32(0.0)).view(np.uint32)
+    # sign bit clear: set it; set: flip every bit (then more negative is smaller)
+    bits = np.where(bits >> 31 == 1, ~bits, bits | np.uint32(0x80000000))
+    return bits.astype(np.uint64) << np.uint64(32)
+
+
+class DepthTest:
+    """The kernels' sequence of strict less-than tests, a batch of fragments at a time.
+
+    ``best`` (H * W,) uint64 holds per pixel the least ``depth_key | (order + 1)``
+    so far; the buffer's initial depth counts as order -1, so a fragment at an
+    equal depth does not replace it. A NaN in the buffer is never replaced.
+    """
+
+    def __init__(self, depth_flat: np.ndarray):
+        if (depth_flat == np.inf).all():
+            self.best = np.full(depth_flat.shape, depth_key(np.array([np.inf], np.float32))[0])
+        else:
+            self.best = depth_key(depth_flat)
+            self.best[np.isnan(depth_flat)] = 0
+
+    def winners(self, pix: np.ndarray, depth: np.ndarray, order: np.ndarray) -> np.ndarray:
+        """Indices of the fragments (pix, depth, order: each (N,)) that now hold their pixel."""
+        key = depth_key(depth) | (order + 1).astype(np.uint64)
+        np.minimum.at(self.best, pix, key)
+        return np.flatnonzero(self.best[pix] == key)
 
 
 def _flat(a: np.ndarray) -> np.ndarray:
@@ -508,57 +552,65 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
 
     Notes
     -----
-    All buffers C-contiguous. Memory beyond the buffers: 8 bytes a pixel and a
-    few MB for a batch.
+    The buffers must be C-contiguous. Memory beyond them: 8 bytes a pixel and a
+    few MB for a batch of fragments.
     """
     height, width = face_buf.shape
     if height == 0 or width == 0:
         return
     triangles = np.asarray(triangles, np.int64)
+    if FAN * len(triangles) >= 1 << 32:
+        raise ValueError("plain.raster: too many triangles for a 32-bit drawing order")
     view = to_view(positions, mv)
     verts = screen_vertices(view, perspective, sx, sy, near, width, height)
-    tris = screen_triangles(view, verts, triangles, np.asarray(valid, bool), perspective, sx, sy,
-                            near, far, cull, width, height)
-    face_flat, depth_flat = _flat(face_buf), _flat(depth_buf)
-    bary_flat = _flat(bary_buf).reshape(-1, 3)
+    whole, cut_faces = whole_triangles(verts, triangles, np.asarray(valid, bool), far, cull)
+    parts = [whole]
+    if cut_faces.size:
+        parts.append(clipped_triangles(view, triangles, cut_faces, perspective, sx, sy, near,
+                                       cull, width, height))
+    face_flat, depth_flat, bary_flat = _flat(face_buf), _flat(depth_buf), _flat(bary_buf)
     count_flat = _flat(counts) if counts.size else None
     far32 = float32_at_most(far)
-    inv_area = 1.0 / tris.area
-    best = np.full(height * width, _NO_FRAGMENT, np.uint64)
-    for fr in fragments(tris, width):
-        t, pix = fr.tri, fr.pix
-        # perspective-correct weights: screen weights e_k / area, divided by w, renormalised
-        q = fr.e * inv_area[t] * gather(tris.inv_w, t)
-        b = q * (1.0 / (q[0] + q[1] + q[2]))
-        d = gather(tris.depth, t)
-        depth = (b[0] * d[0] + b[1] * d[1] + b[2] * d[2]).astype(np.float32)
-        near_enough = depth <= far32
-        if not near_enough.all():
-            keep = np.flatnonzero(near_enough)
-            t, pix, b, depth = t[keep], pix[keep], gather(b, keep), depth[keep]
-        if count_flat is not None and pix.size:
-            lo = pix.min()
-            hits = np.bincount(pix - lo)
-            count_flat[lo:lo + hits.size] += hits.astype(np.int32)
-        win = nearest_first(pix, depth, best)
-        win = win[depth[win] < depth_flat[pix[win]]]
-        p, t = pix[win], t[win]
-        depth_flat[p] = depth[win]
-        face_flat[p] = tris.face[t]
-        bary_flat[p] = face_bary(tris, t, gather(b, win)).T
+    test = DepthTest(depth_flat)
+    for tris in parts:
+        inv_area = 1.0 / tris.area
+        for fr in fragments(tris, width):
+            t, pix = fr.tri, fr.pix
+            # perspective-correct weights: screen weights e_k / area divided by w_k,
+            # renormalised; the depth interpolated with them, stored as float32
+            q = fr.e * inv_area[t] * gather(tris.inv_w, t)
+            b = q * (1.0 / (q[0] + q[1] + q[2]))
+            d = gather(tris.depth, t)
+            depth = (b[0] * d[0] + b[1] * d[1] + b[2] * d[2]).astype(np.float32)
+            near_enough = depth <= far32
+            if not near_enough.all():
+                keep = np.flatnonzero(near_enough)
+                t, pix, b, depth = t[keep], pix[keep], gather(b, keep), depth[keep]
+            if count_flat is not None and pix.size:
+                lo = pix.min()
+                hits = np.bincount(pix - lo)
+                count_flat[lo:lo + hits.size] += hits.astype(np.int32)
+            win = test.winners(pix, depth, tris.order[t])
+            p, t = pix[win], t[win]
+            depth_flat[p] = depth[win]
+            face_flat[p] = tris.face[t]
+            write_bary(bary_flat, p, gather(b, win), tris, t)
 
 
-def face_bary(tris: Triangles, t: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Barycentrics (3, N) on the face of weights b (3, N) on screen triangles t (N,)."""
-    out = b.copy()
-    sw = tris.swapped[t] & (tris.clip_row[t] < 0)
-    out[1], out[2] = np.where(sw, b[2], b[1]), np.where(sw, b[1], b[2])
-    cut = np.flatnonzero(tris.clip_row[t] >= 0)
-    if cut.size:
-        rows = tris.corner_bary[tris.clip_row[t[cut]]]   # (n, 3 corners, 3)
-        bc = b[:, cut]
-        out[:, cut] = (bc[0] * rows[:, 0].T + bc[1] * rows[:, 1].T + bc[2] * rows[:, 2].T)
-    return out
+def write_bary(bary_flat: np.ndarray, p: np.ndarray, b: np.ndarray, tris: Triangles,
+               t: np.ndarray) -> None:
+    """Store weights b (3, N) on screen triangles t (N,) as barycentrics on their faces at
+    pixels p (N,) of the flat (H * W * 3,) buffer."""
+    at = 3 * p
+    if tris.corner_bary is None:   # screen corners 0, 1, 2 are face corners 0, c1, c2
+        c1 = 1 + tris.swapped[t]
+        bary_flat[at] = b[0]
+        bary_flat[at + c1] = b[1]
+        bary_flat[at + 3 - c1] = b[2]
+    else:   # corners of a clipped face's fan triangle: weigh their barycentrics
+        rows = tris.corner_bary[t]
+        for k in range(3):
+            bary_flat[at + k] = b[0] * rows[:, 0, k] + b[1] * rows[:, 1, k] + b[2] * rows[:, 2, k]
 
 
 # ---------------------------------------------------------------- lines
@@ -635,7 +687,7 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
     a, b, ea, eb, seg_face = a[keep], b[keep], ea[keep], eb[keep], seg_face[keep]
     cut_a = ea < 0.0
     cut_b = (eb < 0.0) & ~cut_a
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore"):   # 0 / 0 where not cut
         ta = (eb / (eb - ea))[:, None]
         tb = (ea / (ea - eb))[:, None]
     a[cut_a, :2] = b[cut_a, :2] + ta[cut_a] * (a[cut_a, :2] - b[cut_a, :2])
@@ -651,10 +703,13 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
     ddx, ddy = x1 - x0, y1 - y0
     steps = (np.maximum(np.abs(ddx), np.abs(ddy)) * (t1 - t0)).astype(np.int64) + 1
     dt = (t1 - t0) / steps
-    ida, idb = 1.0 / da, 1.0 / db
+    with np.errstate(divide="ignore"):   # orthographic with near <= 0: unused
+        ida, idb = 1.0 / da, 1.0 / db
     face_flat, depth_flat = _flat(face_buf), _flat(depth_buf)
     far32 = float32_at_most(far)
-    best = np.full(height * width, _NO_FRAGMENT, np.uint64)
+    # drawing order: the segment's; samples of one segment at one pixel and equal depth
+    # would write the same face and depth, so their order does not matter
+    test = DepthTest(depth_flat)
     for lo, hi in batches(steps + 1, FRAGMENTS_PER_BATCH):
         s, st = expand(steps[lo:hi] + 1)
         s += lo
@@ -665,10 +720,9 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
             depth = (1.0 / ((1.0 - t) * ida[s] + t * idb[s])).astype(np.float32)
         else:
             depth = ((1.0 - t) * da[s] + t * db[s]).astype(np.float32)
-        ok = (i >= 0) & (j >= 0) & (i < width) & (j < height) & (depth <= far32)
+        ok = np.flatnonzero((i >= 0) & (j >= 0) & (i < width) & (j < height) & (depth <= far32))
         s, depth = s[ok], depth[ok]
         pix = j[ok].astype(np.int64) * width + i[ok].astype(np.int64)
-        win = nearest_first(pix, depth, best)
-        win = win[depth[win] < depth_flat[pix[win]]]
+        win = test.winners(pix, depth, s)
         depth_flat[pix[win]] = depth[win]
         face_flat[pix[win]] = seg_face[s[win]]
