@@ -50,6 +50,7 @@ resolved in any order.
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Iterator
 from typing import NamedTuple
 
@@ -124,9 +125,11 @@ class Vertices(NamedTuple):
     x, y : int64, fixed-point screen position (0 where not inside)
     inv_w : float64, 1/w (-1 where not inside)
     depth : float64, eye depth d
-    i0, i1, j0, j1 : int32, the first column and row of pixel centres at or
-        after the vertex (at least 0) and the last at or before it (at most
-        W - 1, H - 1): a face's box of pixel centres is their min, max, min, max
+    box : int64, four int16 packed in one number for a single gather per corner:
+        the first column and row of pixel centres at or after the vertex and the
+        last ones at or before it, ``(i0, i1, j0, j1)``, clamped to [-1, W] and
+        [-1, H]. A face's box of pixel centres (clamped to the image) is the min,
+        max, min, max over its corners (:func:`centre_box`).
     """
 
     inside: np.ndarray
@@ -134,10 +137,7 @@ class Vertices(NamedTuple):
     y: np.ndarray
     inv_w: np.ndarray
     depth: np.ndarray
-    i0: np.ndarray
-    i1: np.ndarray
-    j0: np.ndarray
-    j1: np.ndarray
+    box: np.ndarray
 
 
 def screen_vertices(view: np.ndarray, perspective: bool, sx: float, sy: float, near: float,
@@ -153,12 +153,23 @@ def screen_vertices(view: np.ndarray, perspective: bool, sx: float, sy: float, n
     y = fixed((1.0 - yc * inv_w) * (0.5 * height))
     if not inside.all():
         inv_w[~inside] = -1.0
-    i32 = np.int32
-    return Vertices(inside, x, y, inv_w, d,
-                    np.maximum(first_centre(x), 0).astype(i32),
-                    np.minimum(last_centre(x), width - 1).astype(i32),
-                    np.maximum(first_centre(y), 0).astype(i32),
-                    np.minimum(last_centre(y), height - 1).astype(i32))
+    # Clamping each corner's value clamps the face's min / max alike; a first index
+    # beyond the image (W) or a last one before it (-1) keeps the box empty.
+    box = np.empty((len(x), 4), np.int16)
+    box[:, 0] = np.clip(first_centre(x), 0, width)
+    box[:, 1] = np.clip(last_centre(x), -1, width - 1)
+    box[:, 2] = np.clip(first_centre(y), 0, height)
+    box[:, 3] = np.clip(last_centre(y), -1, height - 1)
+    return Vertices(inside, x, y, inv_w, d, box.view(np.int64)[:, 0])
+
+
+def centre_box(verts: Vertices, corners: list[np.ndarray]) -> list[np.ndarray]:
+    """``i_min, i_max, j_min, j_max`` (each (T,) int16) of the pixels whose centres lie in
+    the bounding box of the triangles with vertices ``corners`` (3 arrays (T,)), clamped
+    to the image; empty when ``i_min > i_max`` or ``j_min > j_max``."""
+    a, b, c = (verts.box[k].view(np.int16).reshape(-1, 4) for k in corners)
+    lo, hi = np.minimum(np.minimum(a, b), c), np.maximum(np.maximum(a, b), c)
+    return [lo[:, 0], hi[:, 1], lo[:, 2], hi[:, 3]]
 
 
 def is_back(a: np.ndarray, b: np.ndarray, c: np.ndarray, perspective: bool) -> np.ndarray:
@@ -225,16 +236,6 @@ class Triangles(NamedTuple):
     corner_bary: np.ndarray | None
 
 
-def least(a: np.ndarray, corners: list[np.ndarray]) -> np.ndarray:
-    """Per triangle, the least of ``a`` at its three corners (vertex indices, each (T,))."""
-    return np.minimum(np.minimum(a[corners[0]], a[corners[1]]), a[corners[2]])
-
-
-def most(a: np.ndarray, corners: list[np.ndarray]) -> np.ndarray:
-    """Per triangle, the greatest of ``a`` at its three corners."""
-    return np.maximum(np.maximum(a[corners[0]], a[corners[1]]), a[corners[2]])
-
-
 def whole_triangles(verts: Vertices, triangles: np.ndarray, valid: np.ndarray, far: float,
                     cull: bool) -> tuple[Triangles, np.ndarray]:
     """The faces drawn as they are, and the faces (F',) that need clipping.
@@ -249,8 +250,7 @@ def whole_triangles(verts: Vertices, triangles: np.ndarray, valid: np.ndarray, f
     else:
         faces = np.flatnonzero(valid)
         corners = [triangles[faces, k] for k in range(3)]
-    box = [least(verts.i0, corners), most(verts.i1, corners),
-           least(verts.j0, corners), most(verts.j1, corners)]
+    box = centre_box(verts, corners)
     keep = (box[0] <= box[1]) & (box[2] <= box[3])   # most faces of a dense mesh: False
     cut_faces = faces[:0]
     if not verts.inside.all():
@@ -491,6 +491,20 @@ def depth_key(depth: np.ndarray) -> np.ndarray:
     return bits.astype(np.uint64) << np.uint64(32)
 
 
+_INF_KEY = int(depth_key(np.array([np.inf], np.float32))[0])
+_work = threading.local()
+
+
+def key_buffer(n: int) -> np.ndarray:
+    """An (n,) uint64 work array, reused within a thread up to 32 MB: a new one for
+    every frame would cost a page fault per 4 KB."""
+    keys = getattr(_work, "keys", None)
+    if keys is None or keys.size != n:
+        keys = np.empty(n, np.uint64)
+        _work.keys = keys if n <= 1 << 22 else None
+    return keys
+
+
 class DepthTest:
     """The kernels' sequence of strict less-than tests, a batch of fragments at a time.
 
@@ -500,10 +514,11 @@ class DepthTest:
     """
 
     def __init__(self, depth_flat: np.ndarray):
+        self.best = key_buffer(depth_flat.size)
         if (depth_flat == np.inf).all():
-            self.best = np.full(depth_flat.shape, depth_key(np.array([np.inf], np.float32))[0])
+            self.best.fill(_INF_KEY)
         else:
-            self.best = depth_key(depth_flat)
+            self.best[:] = depth_key(depth_flat)
             self.best[np.isnan(depth_flat)] = 0
 
     def winners(self, pix: np.ndarray, depth: np.ndarray, order: np.ndarray) -> np.ndarray:
@@ -559,8 +574,8 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
     if height == 0 or width == 0:
         return
     triangles = np.asarray(triangles, np.int64)
-    if FAN * len(triangles) >= 1 << 32:
-        raise ValueError("plain.raster: too many triangles for a 32-bit drawing order")
+    if FAN * len(triangles) >= 1 << 32 or max(width, height) >= 1 << 15:
+        raise ValueError("plain.raster: at most 2^29 triangles and 32767 pixels a side")
     view = to_view(positions, mv)
     verts = screen_vertices(view, perspective, sx, sy, near, width, height)
     whole, cut_faces = whole_triangles(verts, triangles, np.asarray(valid, bool), far, cull)
