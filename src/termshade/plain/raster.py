@@ -81,22 +81,29 @@ def to_view(positions: np.ndarray, mv: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray, shape (S, 3), float64
-        Summed left to right, as the kernel does (``@`` may round differently).
     """
+    return np.ascontiguousarray(view_space(positions, mv).T)
+
+
+def view_space(positions: np.ndarray, mv: np.ndarray) -> np.ndarray:
+    """:func:`to_view` as rows x, y, z: shape (3, S), the layout used below (numpy
+    gathers from 1-D rows much faster than rows of a 2-D array). Summed left to
+    right, as the kernel does (``@`` may round differently)."""
     p = np.asarray(positions, np.float64)
     x, y, z = p[:, 0], p[:, 1], p[:, 2]
-    out = np.empty((p.shape[0], 3))
+    out = np.empty((3, p.shape[0]))
     for r in range(3):
-        out[:, r] = mv[r, 0] * x + mv[r, 1] * y + mv[r, 2] * z + mv[r, 3]
+        out[r] = mv[r, 0] * x + mv[r, 1] * y + mv[r, 2] * z + mv[r, 3]
     return out
 
 
 def clip_coords(view: np.ndarray, perspective: bool, sx: float, sy: float
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """View-space points (..., 3) to clip space ``x_c, y_c, w`` and eye depth ``d``, each (...)."""
-    d = -view[..., 2]
+    """View-space points (rows x, y, z of shape (3, ...)) to clip space ``x_c, y_c, w``
+    and eye depth ``d``, each (...)."""
+    d = -view[2]
     w = d if perspective else np.ones_like(d)
-    return sx * view[..., 0], sy * view[..., 1], w, d
+    return sx * view[0], sy * view[1], w, d
 
 
 def fixed(v: np.ndarray) -> np.ndarray:
@@ -142,7 +149,7 @@ class Vertices(NamedTuple):
 
 def screen_vertices(view: np.ndarray, perspective: bool, sx: float, sy: float, near: float,
                     width: int, height: int) -> Vertices:
-    """Project view-space vertices (S, 3) to fixed-point screen positions."""
+    """Project view-space vertices (3, S) to fixed-point screen positions."""
     xc, yc, w, d = clip_coords(view, perspective, sx, sy)
     g = GUARD / max(width, height)  # the guard band, |x_c / w| <= g, in clip units
     inside = ~((d < near) | (np.abs(xc) > g * w) | (np.abs(yc) > g * w))
@@ -172,26 +179,33 @@ def centre_box(verts: Vertices, corners: list[np.ndarray]) -> list[np.ndarray]:
     return [lo[:, 0], hi[:, 1], lo[:, 2], hi[:, 3]]
 
 
-def is_back(a: np.ndarray, b: np.ndarray, c: np.ndarray, perspective: bool) -> np.ndarray:
-    """Back-face test of spec 5 for view-space triangles with corners a, b, c (each (T, 3)).
+def is_back(view: np.ndarray, corners: list[np.ndarray], perspective: bool) -> np.ndarray:
+    """Back-face test of spec 5 for view-space triangles (``view`` (3, S), ``corners``
+    three (T,) vertex index arrays a, b, c).
 
     With the eye at the origin, ``(e - P) . n' <= 0`` is ``-a . n <= 0``
     (perspective) and ``-w . n' <= 0`` with ``w = (0, 0, -1)`` is ``n_z <= 0``
     (orthographic), ``n = (b - a) x (c - a)``. Returns (T,) bool.
     """
-    ux, uy, uz = b[:, 0] - a[:, 0], b[:, 1] - a[:, 1], b[:, 2] - a[:, 2]
-    vx, vy, vz = c[:, 0] - a[:, 0], c[:, 1] - a[:, 1], c[:, 2] - a[:, 2]
+    (ax, bx, cx), (ay, by, cy), (az, bz, cz) = ([v[k] for k in corners] for v in view)
+    ux, uy, uz = bx - ax, by - ay, bz - az
+    vx, vy, vz = cx - ax, cy - ay, cz - az
     nz = ux * vy - uy * vx
     if not perspective:
         return nz <= 0.0
     nx, ny = uy * vz - uz * vy, uz * vx - ux * vz
-    return -(a[:, 0] * nx + a[:, 1] * ny + a[:, 2] * nz) <= 0.0
+    return -(ax * nx + ay * ny + az * nz) <= 0.0
 
 
 # ---------------------------------------------------------------- screen triangles
 #
 # Per-triangle data is kept corner-major: an array of shape (3, T) holds corner k
 # of every triangle in row k, so that row operations run over contiguous memory.
+
+
+def true_at(mask: np.ndarray) -> np.ndarray:
+    """Indices (N,) int64 where a (T,) bool array is True (``np.flatnonzero``, faster)."""
+    return mask.nonzero()[0]
 
 
 def gather(a: np.ndarray, index: np.ndarray) -> np.ndarray:
@@ -248,7 +262,7 @@ def whole_triangles(verts: Vertices, triangles: np.ndarray, valid: np.ndarray, f
     if valid.all():
         faces, corners = np.arange(len(triangles)), [triangles[:, k] for k in range(3)]
     else:
-        faces = np.flatnonzero(valid)
+        faces = true_at(valid)
         corners = [triangles[faces, k] for k in range(3)]
     box = centre_box(verts, corners)
     keep = (box[0] <= box[1]) & (box[2] <= box[3])   # most faces of a dense mesh: False
@@ -256,16 +270,16 @@ def whole_triangles(verts: Vertices, triangles: np.ndarray, valid: np.ndarray, f
     if not verts.inside.all():
         whole = (verts.inside[corners[0]] & verts.inside[corners[1]]
                  & verts.inside[corners[2]])
-        cut_faces = faces[~whole]
+        cut_faces = faces[true_at(~whole)]
         keep &= whole
-    sel = np.flatnonzero(keep)
+    sel = true_at(keep)
     faces, corners, box = faces[sel], np.stack([c[sel] for c in corners]), [b[sel] for b in box]
     x, y = verts.x[corners], verts.y[corners]
     area = doubled_area(x, y)
     depth = verts.depth[corners]
     keep = (area < 0) if cull else (area != 0)
     keep &= ~((depth[0] > far) & (depth[1] > far) & (depth[2] > far))
-    sel = np.flatnonzero(keep)
+    sel = true_at(keep)
     corners = gather(corners, sel)
     return orient(FAN * faces[sel], faces[sel], gather(x, sel), gather(y, sel),
                   verts.inv_w[corners], gather(depth, sel), area[sel],
@@ -296,12 +310,12 @@ def clipped_triangles(view: np.ndarray, triangles: np.ndarray, faces: np.ndarray
     fan triangles with no pixel centre in their box or zero area are dropped.
     """
     if cull and faces.size:
-        t = triangles[faces]
-        faces = faces[~is_back(view[t[:, 0]], view[t[:, 1]], view[t[:, 2]], perspective)]
+        corners = [triangles[faces, k] for k in range(3)]
+        faces = faces[true_at(~is_back(view, corners, perspective))]
     g = GUARD / max(width, height)
     out: list[tuple] = []
     for f in faces.tolist():
-        xc, yc, w, d = clip_coords(view[triangles[f]], perspective, sx, sy)
+        xc, yc, w, d = clip_coords(view[:, triangles[f]], perspective, sx, sy)
         poly = [(float(xc[k]), float(yc[k]), float(w[k]), float(d[k]), *_EYE3[k])
                 for k in range(3)]
         poly = clip_polygon(poly, near, g, perspective)
@@ -426,10 +440,10 @@ def fragments(tris: Triangles, width: int) -> Iterator[Fragments]:
     box = tris.box
     one = (box[0] == box[1]) & (box[2] == box[3])
     # most triangles of a dense mesh have just one candidate pixel: test it directly
-    single = np.flatnonzero(one)
+    single = true_at(one)
     for start, stop in batches(np.ones(len(single), np.int64), FRAGMENTS_PER_BATCH):
         yield pixel_fragments(tris, single[start:stop], width)
-    rest = np.flatnonzero(~one)
+    rest = true_at(~one)
     heights = box[3][rest] - box[2][rest] + 1
     for start, stop in batches(heights, ROWS_PER_BATCH):
         yield from row_fragments(tris, rest[start:stop], width)
@@ -440,7 +454,7 @@ def pixel_fragments(tris: Triangles, ids: np.ndarray, width: int) -> Fragments:
     ed = edges(gather(tris.x, ids), gather(tris.y, ids))
     i, j = tris.box[0][ids], tris.box[2][ids]
     e = ed.dx * ((j * SUB + HALF) - ed.ay) - ed.dy * ((i * SUB + HALF) - ed.ax)
-    inside = np.flatnonzero(((e + ed.bias) >= 0).all(axis=0))
+    inside = true_at(((e + ed.bias) >= 0).all(axis=0))
     return Fragments(ids[inside], (j * width + i)[inside], gather(e, inside))
 
 
@@ -462,7 +476,7 @@ def row_fragments(tris: Triangles, ids: np.ndarray, width: int) -> Iterator[Frag
     lo = np.maximum(np.where(step < 0, -q, 0).max(axis=0), 0)
     hi = np.where(step > 0, q, np.iinfo(np.int64).max).min(axis=0)
     hi = np.minimum(hi, (box[1] - box[0])[rt])
-    hi[((step == 0) & (lim < 0)).any(axis=0)] = -1   # an edge < 0 along the whole row
+    hi = np.where(((step == 0) & (lim < 0)).any(axis=0), -1, hi)   # an edge < 0 all along
     length = np.maximum(hi - lo + 1, 0)
     e_first = e_row - step * lo
     pix_first = (box[2][rt] + dj) * width + box[0][rt] + lo
@@ -525,7 +539,7 @@ class DepthTest:
         """Indices of the fragments (pix, depth, order: each (N,)) that now hold their pixel."""
         key = depth_key(depth) | (order + 1).astype(np.uint64)
         np.minimum.at(self.best, pix, key)
-        return np.flatnonzero(self.best[pix] == key)
+        return true_at(self.best[pix] == key)
 
 
 def _flat(a: np.ndarray) -> np.ndarray:
@@ -576,7 +590,7 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
     triangles = np.asarray(triangles, np.int64)
     if FAN * len(triangles) >= 1 << 32 or max(width, height) >= 1 << 15:
         raise ValueError("plain.raster: at most 2^29 triangles and 32767 pixels a side")
-    view = to_view(positions, mv)
+    view = view_space(positions, mv)
     verts = screen_vertices(view, perspective, sx, sy, near, width, height)
     whole, cut_faces = whole_triangles(verts, triangles, np.asarray(valid, bool), far, cull)
     parts = [whole]
@@ -599,7 +613,7 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
             depth = (b[0] * d[0] + b[1] * d[1] + b[2] * d[2]).astype(np.float32)
             near_enough = depth <= far32
             if not near_enough.all():
-                keep = np.flatnonzero(near_enough)
+                keep = true_at(near_enough)
                 t, pix, b, depth = t[keep], pix[keep], gather(b, keep), depth[keep]
             if count_flat is not None and pix.size:
                 lo = pix.min()
@@ -632,28 +646,80 @@ def write_bary(bary_flat: np.ndarray, p: np.ndarray, b: np.ndarray, tris: Triang
 
 
 def screen_points(x, y, z, perspective, sx, sy, width, height):
-    """View-space points (in front of the near plane) to screen pixels ``X, Y`` and depth."""
+    """View-space points (arrays) in front of the near plane to screen pixels ``X, Y``
+    (float64, not snapped) and eye depth."""
     xc, yc, w, d = sx * x, sy * y, (-z if perspective else 1.0), -z
     return (xc / w + 1.0) * 0.5 * width, (1.0 - yc / w) * 0.5 * height, d
 
 
+def segments(view, triangles, edges, front_only, perspective):
+    """The polygon edges to draw: ``order, face, u, v`` (each (G,) int64), from vertex u
+    to vertex v, drawn in the kernel as edge k of face f, ``order = 3 f + k``."""
+    edges = np.asarray(edges)
+    draw = edges != 0
+    if front_only:
+        draw &= ~is_back(view, [triangles[:, k] for k in range(3)], perspective)
+    parts = []
+    for k in range(3):   # bit k: the edge from corner k to corner k + 1
+        face = true_at(draw & ((edges >> k) & 1).astype(bool))
+        parts.append((3 * face + k, face, triangles[face, k], triangles[face, (k + 1) % 3]))
+    return [np.concatenate(c) for c in zip(*parts)]
+
+
+def segment_ends(view, u, v, perspective, sx, sy, near, width, height):
+    """Screen end points ``x0, y0, d0, x1, y1, d1`` (each (G,) float64) of segments u -> v,
+    and a (G,) bool: False for a segment wholly behind the near plane.
+
+    An end behind the near plane (``d < near``) is moved along the segment onto it, in
+    view space, the new point computed from the other end.
+    """
+    X, Y, D = screen_points(view[0], view[1], view[2], perspective, sx, sy, width, height)
+    front = (D >= near) & (D > 0.0)
+    out = [X[u], Y[u], D[u], X[v], Y[v], D[v]]
+    keep = np.ones(len(u), bool)
+    cut = true_at(~(front[u] & front[v]))
+    if cut.size:
+        a, b = view[:, u[cut]], view[:, v[cut]]   # (3, n): x, y, z
+        ea, eb = -a[2] - near, -b[2] - near
+        front_part = ~((ea < 0.0) & (eb < 0.0))
+        keep[cut] = front_part
+        move_a = (ea < 0.0) & front_part
+        move_b = (eb < 0.0) & front_part & ~move_a
+        with np.errstate(divide="ignore", invalid="ignore"):   # 0 / 0 where nothing moves
+            ta, tb = eb / (eb - ea), ea / (ea - eb)
+        a[:2, move_a] = b[:2, move_a] + ta[move_a] * (a[:2, move_a] - b[:2, move_a])
+        a[2, move_a] = -near
+        b[:2, move_b] = a[:2, move_b] + tb[move_b] * (b[:2, move_b] - a[:2, move_b])
+        b[2, move_b] = -near
+        with np.errstate(divide="ignore", invalid="ignore"):   # wholly behind: unused
+            ends = (*screen_points(*a, perspective, sx, sy, width, height),
+                    *screen_points(*b, perspective, sx, sy, width, height))
+        for o, e in zip(out, ends):
+            o[cut] = e
+    return (*out, keep)
+
+
 def segment_span(x0, y0, x1, y1, width, height):
-    """Liang-Barsky: the part ``(t0, t1)`` of each segment a -> b (arrays (N,)) inside the
+    """Liang-Barsky: the part ``(t0, t1)`` of each segment a -> b (arrays (G,)) inside the
     image rectangle ``[0, W) x [0, H)``; ``t0 > t1`` where none is."""
-    n = x0.shape[0]
-    t0, t1 = np.zeros(n), np.ones(n)
-    ddx, ddy = x1 - x0, y1 - y0
-    none = np.zeros(n, bool)
-    for p, q in ((-ddx, x0), (ddx, width - x0), (-ddy, y0), (ddy, height - y0)):
-        none |= (p == 0.0) & (q < 0.0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = q / p
-        t0 = np.where(p < 0.0, np.maximum(t0, t), t0)
-        t1 = np.where(p > 0.0, np.minimum(t1, t), t1)
+    t0, t1 = np.zeros(len(x0)), np.ones(len(x0))
     inside = ((0.0 <= x0) & (x0 < width) & (0.0 <= x1) & (x1 < width)
               & (0.0 <= y0) & (y0 < height) & (0.0 <= y1) & (y1 < height))
-    t0[inside], t1[inside] = 0.0, 1.0
-    t0[none & ~inside], t1[none & ~inside] = 1.0, 0.0
+    out = true_at(~inside)
+    if out.size == 0:
+        return t0, t1
+    x0, y0, x1, y1 = x0[out], y0[out], x1[out], y1[out]
+    lo, hi = t0[out], t1[out]
+    ddx, ddy = x1 - x0, y1 - y0
+    none = np.zeros(len(out), bool)
+    for p, q in ((-ddx, x0), (ddx, width - x0), (-ddy, y0), (ddy, height - y0)):
+        none |= (p == 0.0) & (q < 0.0)   # parallel to this side, outside it
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = q / p
+        lo = np.where(p < 0.0, np.maximum(lo, t), lo)   # entering
+        hi = np.where(p > 0.0, np.minimum(hi, t), hi)   # leaving
+    lo[none], hi[none] = 1.0, 0.0
+    t0[out], t1[out] = lo, hi
     return t0, t1
 
 
@@ -679,42 +745,23 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
     -----
     Each segment is clipped to the near plane in view space and to the image
     (Liang-Barsky), then sampled at ``steps + 1`` evenly spaced points, ``steps``
-    = its longer screen extent + 1; a sample marks the pixel it falls in.
+    = its longer screen extent (of the part in the image) + 1, rounded down; a
+    sample marks the pixel it falls in.
     """
     height, width = face_buf.shape
     if height == 0 or width == 0:
         return
     triangles = np.asarray(triangles, np.int64)
-    view = to_view(positions, mv)
-    faces = np.flatnonzero(np.asarray(edges) != 0)
-    if front_only:
-        t = triangles[faces]
-        faces = faces[~is_back(view[t[:, 0]], view[t[:, 1]], view[t[:, 2]], perspective)]
-    # segments in drawing order (face, k): corner k to corner k + 1
-    bits = (np.asarray(edges)[faces, None] >> np.arange(3, dtype=np.uint8)) & 1
-    sf, sk = np.nonzero(bits)
-    seg_face = faces[sf]
-    a = view[triangles[seg_face, sk]]
-    b = view[triangles[seg_face, (sk + 1) % 3]]
-    # clip at the near plane d = near, moving the point behind it onto the plane
-    ea, eb = -a[:, 2] - near, -b[:, 2] - near
-    keep = ~((ea < 0.0) & (eb < 0.0))
-    a, b, ea, eb, seg_face = a[keep], b[keep], ea[keep], eb[keep], seg_face[keep]
-    cut_a = ea < 0.0
-    cut_b = (eb < 0.0) & ~cut_a
-    with np.errstate(divide="ignore", invalid="ignore"):   # 0 / 0 where not cut
-        ta = (eb / (eb - ea))[:, None]
-        tb = (ea / (ea - eb))[:, None]
-    a[cut_a, :2] = b[cut_a, :2] + ta[cut_a] * (a[cut_a, :2] - b[cut_a, :2])
-    a[cut_a, 2] = -near
-    b[cut_b, :2] = a[cut_b, :2] + tb[cut_b] * (b[cut_b, :2] - a[cut_b, :2])
-    b[cut_b, 2] = -near
-    x0, y0, da = screen_points(a[:, 0], a[:, 1], a[:, 2], perspective, sx, sy, width, height)
-    x1, y1, db = screen_points(b[:, 0], b[:, 1], b[:, 2], perspective, sx, sy, width, height)
+    view = view_space(positions, mv)
+    order, face, u, v = segments(view, triangles, edges, front_only, perspective)
+    x0, y0, da, x1, y1, db, keep = segment_ends(view, u, v, perspective, sx, sy, near, width,
+                                                height)
     t0, t1 = segment_span(x0, y0, x1, y1, width, height)
-    keep = ~(t0 > t1)
-    x0, y0, da, x1, y1, db, t0, t1, seg_face = (v[keep] for v in (x0, y0, da, x1, y1, db, t0, t1,
-                                                                  seg_face))
+    keep &= ~(t0 > t1)
+    if not keep.all():
+        keep = true_at(keep)
+        x0, y0, da, x1, y1, db, t0, t1, order, face = (
+            a[keep] for a in (x0, y0, da, x1, y1, db, t0, t1, order, face))
     ddx, ddy = x1 - x0, y1 - y0
     steps = (np.maximum(np.abs(ddx), np.abs(ddy)) * (t1 - t0)).astype(np.int64) + 1
     dt = (t1 - t0) / steps
@@ -723,21 +770,22 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
     face_flat, depth_flat = _flat(face_buf), _flat(depth_buf)
     far32 = float32_at_most(far)
     # drawing order: the segment's; samples of one segment at one pixel and equal depth
-    # would write the same face and depth, so their order does not matter
+    # write the same face and depth, so their order among themselves does not matter
     test = DepthTest(depth_flat)
     for lo, hi in batches(steps + 1, FRAGMENTS_PER_BATCH):
         s, st = expand(steps[lo:hi] + 1)
         s += lo
         t = t0[s] + dt[s] * st
-        i = np.floor(x0[s] + t * ddx[s])
-        j = np.floor(y0[s] + t * ddy[s])
+        i = np.floor(x0[s] + t * ddx[s]).astype(np.int64)
+        j = np.floor(y0[s] + t * ddy[s]).astype(np.int64)
         if perspective:   # 1/depth is linear in screen space
             depth = (1.0 / ((1.0 - t) * ida[s] + t * idb[s])).astype(np.float32)
         else:
             depth = ((1.0 - t) * da[s] + t * db[s]).astype(np.float32)
-        ok = np.flatnonzero((i >= 0) & (j >= 0) & (i < width) & (j < height) & (depth <= far32))
-        s, depth = s[ok], depth[ok]
-        pix = j[ok].astype(np.int64) * width + i[ok].astype(np.int64)
-        win = test.winners(pix, depth, s)
+        # as unsigned numbers, negative i and j are huge: one test for 0 <= i < W
+        ok = true_at((i.view(np.uint64) < width) & (j.view(np.uint64) < height)
+                            & (depth <= far32))
+        s, depth, pix = s[ok], depth[ok], j[ok] * width + i[ok]
+        win = test.winners(pix, depth, order[s])
         depth_flat[pix[win]] = depth[win]
-        face_flat[pix[win]] = seg_face[s[win]]
+        face_flat[pix[win]] = face[s[win]]
