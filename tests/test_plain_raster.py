@@ -1,4 +1,4 @@
-"""The numpy rasteriser gives the numba kernels' pixels (termshade.plain.raster vs termshade.raster).
+"""The numpy rasteriser (termshade.plain.raster) gives the numba kernels' pixels.
 
 Every test draws the same input with both and compares: the face buffer and
 the fragment counts must be identical, depth and barycentrics equal to float32

@@ -42,9 +42,21 @@ Depth test
 The kernels draw fragment after fragment and keep one when its float32 depth
 is strictly less than the stored one: a pixel ends up showing the first of its
 nearest fragments. Here every fragment gets the key ``(depth, drawing order)``
-and each pixel keeps its least key; a pixel's initial depth has order 0, ahead
-of every fragment, so an equal depth never replaces it. Batches can then be
+and each pixel keeps its least key; a pixel's initial depth counts as drawn
+before every fragment, so an equal depth never replaces it. Batches can then be
 resolved in any order.
+
+Steps of :func:`rasterize`
+--------------------------
+1. vertices to view space, clip space and fixed-point screen positions
+   (:func:`screen_vertices`);
+2. faces with all corners inside the near plane and the guard band: culling,
+   zero area, empty boxes, beyond the far plane (:func:`whole_triangles`);
+   the others are clipped in clip space, a face at a time in Python, into fans
+   of screen triangles (:func:`clipped_triangles`, rare);
+3. the pixel centres inside each screen triangle (:func:`fragments`), their
+   perspective-correct weights and depth, the depth test (:class:`DepthTest`)
+   and the writes, a batch of fragments at a time.
 """
 
 from __future__ import annotations
@@ -61,7 +73,7 @@ SUB = 1 << SUB_BITS  # sub-pixel steps per pixel
 HALF = SUB // 2
 GUARD = float(1 << 21)  # pixels: larger screen coordinates are clipped away
 
-FAN = 8  # drawing order of fan triangle t of face f: FAN * f + t (a clipped polygon has <= 8 corners)
+FAN = 8  # drawing order of fan triangle t of face f: FAN f + t (a clipped polygon: <= 8 corners)
 ROWS_PER_BATCH = 1 << 13       # triangle rows set up at once
 FRAGMENTS_PER_BATCH = 1 << 14  # fragments (or line samples) shaded and depth-tested at once
 _EYE3 = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
@@ -208,6 +220,14 @@ def true_at(mask: np.ndarray) -> np.ndarray:
     return mask.nonzero()[0]
 
 
+def rows(arrays: list[np.ndarray], dtype=None) -> np.ndarray:
+    """(K, N) array of K arrays (N,) (``np.stack``, with less overhead)."""
+    out = np.empty((len(arrays), len(arrays[0])), dtype or arrays[0].dtype)
+    for k, a in enumerate(arrays):
+        out[k] = a
+    return out
+
+
 def gather(a: np.ndarray, index: np.ndarray) -> np.ndarray:
     """Columns ``index`` of a (K, T) array, (K, N) (row by row: faster than ``a[:, index]``)."""
     out = np.empty((a.shape[0], index.shape[0]), a.dtype)
@@ -273,7 +293,7 @@ def whole_triangles(verts: Vertices, triangles: np.ndarray, valid: np.ndarray, f
         cut_faces = faces[true_at(~whole)]
         keep &= whole
     sel = true_at(keep)
-    faces, corners, box = faces[sel], np.stack([c[sel] for c in corners]), [b[sel] for b in box]
+    faces, corners, box = faces[sel], rows([c[sel] for c in corners]), [b[sel] for b in box]
     x, y = verts.x[corners], verts.y[corners]
     area = doubled_area(x, y)
     depth = verts.depth[corners]
@@ -283,7 +303,7 @@ def whole_triangles(verts: Vertices, triangles: np.ndarray, valid: np.ndarray, f
     corners = gather(corners, sel)
     return orient(FAN * faces[sel], faces[sel], gather(x, sel), gather(y, sel),
                   verts.inv_w[corners], gather(depth, sel), area[sel],
-                  np.stack([b[sel] for b in box]).astype(np.int64), None), cut_faces
+                  rows([b[sel] for b in box], np.int64), None), cut_faces
 
 
 def orient(order, face, x, y, inv_w, depth, area, box, corner_bary) -> Triangles:
@@ -330,13 +350,17 @@ def clipped_triangles(view: np.ndarray, triangles: np.ndarray, faces: np.ndarray
                 continue
             out.append((FAN * f + t, f, xs, ys, [1.0 / c[2] for c in corners],
                         [c[3] for c in corners], area, box, [c[4:] for c in corners]))
-    cols = list(zip(*out)) if out else [()] * 9
-    order, face, x, y, inv_w, depth, area, box = (
-        np.array(c, dt).reshape(shape).T.copy() for c, dt, shape in zip(cols, (
-            np.int64, np.int64, np.int64, np.int64, float, float, np.int64, np.int64), (
-            -1, -1, (-1, 3), (-1, 3), (-1, 3), (-1, 3), -1, (-1, 4))))
-    return orient(order, face, x, y, inv_w, depth, area, box,
-                  np.array(cols[8], float).reshape(-1, 3, 3))
+
+    def column(k: int, dtype: type) -> np.ndarray:   # item k of every fan triangle
+        return np.array([o[k] for o in out], dtype)
+
+    def corner_rows(k: int, dtype: type, n: int = 3) -> np.ndarray:   # (n, C)
+        return np.ascontiguousarray(column(k, dtype).reshape(-1, n).T)
+
+    return orient(column(0, np.int64), column(1, np.int64), corner_rows(2, np.int64),
+                  corner_rows(3, np.int64), corner_rows(4, np.float64),
+                  corner_rows(5, np.float64), column(6, np.int64), corner_rows(7, np.int64, 4),
+                  column(8, np.float64).reshape(-1, 3, 3))
 
 
 def clip_polygon(poly: list[tuple[float, ...]], near: float, g: float, perspective: bool
@@ -441,12 +465,36 @@ def fragments(tris: Triangles, width: int) -> Iterator[Fragments]:
     one = (box[0] == box[1]) & (box[2] == box[3])
     # most triangles of a dense mesh have just one candidate pixel: test it directly
     single = true_at(one)
-    for start, stop in batches(np.ones(len(single), np.int64), FRAGMENTS_PER_BATCH):
-        yield pixel_fragments(tris, single[start:stop], width)
+    for start in range(0, len(single), FRAGMENTS_PER_BATCH):
+        yield pixel_fragments(tris, single[start:start + FRAGMENTS_PER_BATCH], width)
     rest = true_at(~one)
     heights = box[3][rest] - box[2][rest] + 1
     for start, stop in batches(heights, ROWS_PER_BATCH):
         yield from row_fragments(tris, rest[start:stop], width)
+
+
+def coalesced(pieces: Iterator[Fragments], limit: int) -> Iterator[Fragments]:
+    """The same fragments, consecutive small batches joined up to about ``limit``
+    (fewer numpy calls for a small image)."""
+    held: list[Fragments] = []
+    size = 0
+    for fr in pieces:
+        held.append(fr)
+        size += len(fr.tri)
+        if size >= limit // 2:
+            yield join(held)
+            held, size = [], 0
+    if held:
+        yield join(held)
+
+
+def join(pieces: list[Fragments]) -> Fragments:
+    """Fragments one after another, in one batch."""
+    if len(pieces) == 1:
+        return pieces[0]
+    return Fragments(np.concatenate([f.tri for f in pieces]),
+                     np.concatenate([f.pix for f in pieces]),
+                     np.concatenate([f.e for f in pieces], axis=1))
 
 
 def pixel_fragments(tris: Triangles, ids: np.ndarray, width: int) -> Fragments:
@@ -469,10 +517,11 @@ def row_fragments(tris: Triangles, ids: np.ndarray, width: int) -> Iterator[Frag
     rt, dj = expand(box[3] - box[2] + 1)
     e_row = gather(e_corner, rt) + gather(ed.dx, rt) * (SUB * dj)
     step = gather(ed.dy, rt) * SUB
-    # the pixel offsets k in [0, i_max - i_min] with e_row + bias - step k >= 0 for all
-    # edges: an upper bound on k where step > 0, a lower bound where step < 0
+    # the pixel offsets k in [0, i_max - i_min] with lim - step k >= 0 for all three
+    # edges, lim = e_row + bias: with q = floor(lim / |step|) (exact integer division),
+    # k <= q where step > 0 and k >= ceil(-lim / |step|) = -q where step < 0
     lim = e_row + gather(ed.bias, rt)
-    q = lim // np.maximum(np.abs(step), 1)  # floor division: exact
+    q = lim // np.maximum(np.abs(step), 1)
     lo = np.maximum(np.where(step < 0, -q, 0).max(axis=0), 0)
     hi = np.where(step > 0, q, np.iinfo(np.int64).max).min(axis=0)
     hi = np.minimum(hi, (box[1] - box[0])[rt])
@@ -603,7 +652,7 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
     test = DepthTest(depth_flat)
     for tris in parts:
         inv_area = 1.0 / tris.area
-        for fr in fragments(tris, width):
+        for fr in coalesced(fragments(tris, width), FRAGMENTS_PER_BATCH):
             t, pix = fr.tri, fr.pix
             # perspective-correct weights: screen weights e_k / area divided by w_k,
             # renormalised; the depth interpolated with them, stored as float32
