@@ -15,13 +15,18 @@ kernel's output between the leading and trailing ``ESC[0m``.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 _ESC_BRACKET = b"\x1b["
 _RESET = b"\x1b[0m"
 
+_POW10 = 10 ** np.arange(19, dtype=np.int64)
+
 Field = tuple[np.ndarray, np.ndarray]
-"""A field: bytes (N, w) uint8 and a length (N,) int64 in 0..w per cell."""
+"""A field: bytes (w, N) uint8 (byte j of cell i at [j, i]) and a length (N,)
+int8 in 0..w per cell."""
 
 
 # ------------------------------------------------------------------ per value
@@ -54,8 +59,8 @@ def put_int(buf: np.ndarray, n: int, v: int) -> int:
 
 def put_utf8(buf: np.ndarray, n: int, cp: int) -> int:
     """UTF-8 of the code point ``cp`` (< 0x200000) at ``buf[n]``."""
-    mat, length = utf8_field(np.array([cp], np.int64))
-    buf[n:n + length[0]] = mat[0, :length[0]]
+    mat, length = utf8(np.array([cp], np.int64))
+    buf[n:n + length[0]] = mat[:length[0], 0]
     return n + int(length[0])
 
 
@@ -85,77 +90,140 @@ def put_color(buf: np.ndarray, n: int, code: int, is_bg: bool, kind: int,
 
 # ------------------------------------------------------------------ fields
 
+def _table(entries: list[bytes]) -> tuple[np.ndarray, np.ndarray]:
+    """Byte strings as a table (w, K) uint8, column k the k-th padded with NULs,
+    and their lengths (K,) int8."""
+    width = max(1, max(len(e) for e in entries))
+    flat = b"".join(e.ljust(width, b"\0") for e in entries)
+    return (np.frombuffer(flat, np.uint8).reshape(len(entries), width).T.copy(),
+            np.array([len(e) for e in entries], np.int8))
+
+
+def table_field(table: tuple[np.ndarray, np.ndarray], index: np.ndarray,
+                on: np.ndarray) -> Field:
+    """Entry ``index`` (N,) int of a :func:`_table`, where ``on``."""
+    mat, lengths = table
+    return np.take(mat, index, axis=1), np.where(on, np.take(lengths, index), 0).astype(np.int8)
+
+
 def const_field(text: bytes, on: np.ndarray) -> Field:
     """``text`` where ``on`` (N,) bool, else nothing."""
-    row = np.frombuffer(text, np.uint8)
-    return np.broadcast_to(row, (on.size, row.size)), np.where(on, row.size, 0)
+    row = np.frombuffer(text, np.uint8)[:, None]
+    return np.broadcast_to(row, (row.shape[0], on.size)), (on * row.shape[0]).astype(np.int8)
 
 
-def int_field(v: np.ndarray, on: np.ndarray) -> Field:
-    """Decimal digits of non-negative ints ``v`` (N,) where ``on``."""
+def _decimal(v: int, digits: np.ndarray, ndigits: np.ndarray) -> bytes:
+    """Decimal of 0..255 as the kernel writes it, from its digit tables."""
+    return digits[v, :ndigits[v]].tobytes()
+
+
+@lru_cache(maxsize=8)
+def _tables(kind: int, digit_bytes: bytes, ndigit_bytes: bytes) -> dict[str, tuple]:
+    """The byte tables (:func:`_table`) of one depth kind.
+
+    ``dec``: decimals of 0..999 (CUP/CUF numbers). Truecolor: ``fg_head``
+    ("39", "38;2;"), ``bg_head`` (the same for bg, then both after a ";"),
+    ``chan;`` and ``chan`` (a channel's digits with and without a ";"
+    after). 16 and 256: ``fg`` indexed by code + 1 (0: the default), ``bg``
+    the same, then again after a ";".
+    """
+    digits = np.frombuffer(digit_bytes, np.uint8).reshape(256, 3)
+    ndigits = np.frombuffer(ndigit_bytes, np.int64)
+    dec = [_decimal(v, digits, ndigits) for v in range(256)]
+    t = {"dec": _table([str(v).encode() for v in range(1000)])}
+    if kind == 3:
+        t["fg_head"] = _table([b"39", b"38;2;"])
+        t["bg_head"] = _table([b"49", b"48;2;", b";49", b";48;2;"])
+        t["chan;"] = _table([d + b";" for d in dec])
+        t["chan"] = _table(dec)
+        return t
+    for key, base, first, bright in (("fg", b"3", 30, 90), ("bg", b"4", 40, 100)):
+        if kind == 2:
+            parts = [base + b"8;5;" + d for d in dec]
+        else:
+            parts = [dec[first + c] if c < 8 else dec[bright + c - 8] for c in range(16)]
+        entries = [base + b"9"] + parts
+        t[key] = _table(entries if key == "fg" else entries + [b";" + e for e in entries])
+    return t
+
+
+def int_field(v: np.ndarray, on: np.ndarray, small: tuple) -> Field:
+    """Decimal digits of non-negative ints ``v`` (N,) where ``on``; ``small`` is
+    the table of 0..999."""
     v = np.asarray(v, np.int64)
     top = int(v[on].max()) if on.any() else 0
+    if top < 1000:
+        return table_field(small, np.where(on, v, 0), on)
     width = len(str(top))
     nd = np.ones(v.size, np.int64)
     for k in range(1, width):                       # digits of each value
-        nd += v >= 10 ** k
+        nd += v >= _POW10[k]
     # digit j (from the left) of a value with nd digits is v // 10**(nd-1-j) % 10
-    shift = np.maximum(nd[:, None] - 1 - np.arange(width)[None, :], 0)
-    mat = (48 + (v[:, None] // 10 ** shift) % 10).astype(np.uint8)
-    return mat, np.where(on, nd, 0)
+    shift = np.maximum(nd[None, :] - 1 - np.arange(width)[:, None], 0)
+    mat = (48 + (v[None, :] // _POW10[shift]) % 10).astype(np.uint8)
+    return mat, np.where(on, nd, 0).astype(np.int8)
 
 
-def u8_field(v: np.ndarray, on: np.ndarray, digits: np.ndarray, ndigits: np.ndarray) -> Field:
-    """Decimal of ``v`` (N,) in 0..255 from the kernel's digit tables, where ``on``."""
-    v = np.where(on, v, 0)
-    return digits[v], np.where(on, ndigits[v], 0)
-
-
-def utf8_field(cp: np.ndarray) -> Field:
-    """UTF-8 of code points ``cp`` (N,): 1 to 4 bytes each (the kernel's cases)."""
+def utf8(cp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """UTF-8 of code points ``cp`` (K,) < 0x200000, as (4, K) uint8 and lengths (K,) int8."""
     cp = np.asarray(cp, np.int64)
     n1, n2, n3 = cp < 0x80, cp < 0x800, cp < 0x10000
     length = np.where(n1, 1, np.where(n2, 2, np.where(n3, 3, 4)))
-    mat = np.zeros((cp.size, 4), np.int64)
+    mat = np.zeros((4, cp.size), np.int64)
     # lead byte, then 6 bits per continuation byte (0x80 | bits), most significant first
-    lead = np.where(n1, cp, np.where(n2, 0xC0 | (cp >> 6),
-                                     np.where(n3, 0xE0 | (cp >> 12), 0xF0 | (cp >> 18))))
-    mat[:, 0] = lead
+    mat[0] = np.where(n1, cp, np.where(n2, 0xC0 | (cp >> 6),
+                                       np.where(n3, 0xE0 | (cp >> 12), 0xF0 | (cp >> 18))))
     for j in (1, 2, 3):
-        shift = 6 * (length - 1 - j)
-        mat[:, j] = 0x80 | ((cp >> np.maximum(shift, 0)) & 0x3F)
-    return mat.astype(np.uint8), length
+        mat[j] = 0x80 | ((cp >> np.maximum(6 * (length - 1 - j), 0)) & 0x3F)
+    return mat.astype(np.uint8), length.astype(np.int8)
+
+
+@lru_cache(maxsize=1)
+def _bmp_table() -> tuple[np.ndarray, np.ndarray]:
+    """:func:`utf8` of U+0000..U+FFFF, a table for :func:`table_field`."""
+    return utf8(np.arange(0x10000))
+
+
+def utf8_field(cp: np.ndarray) -> Field:
+    """UTF-8 of code points ``cp`` (N,)."""
+    on = np.ones(cp.size, bool)
+    if cp.size and int(cp.max()) >= 0x10000:
+        mat, length = utf8(cp)
+        return mat, length
+    return table_field(_bmp_table(), cp, on)
 
 
 def join_fields(fields: list[Field]) -> np.ndarray:
     """Each cell's fields cut to length and joined, cells in order: (B,) uint8."""
-    mats = np.concatenate([np.asarray(m, np.uint8) for m, _ in fields], axis=1)
-    keep = np.concatenate([np.arange(m.shape[1])[None, :] < ln[:, None] for m, ln in fields],
-                          axis=1)
-    return mats[keep]
+    mats = np.concatenate([m for m, _ in fields], axis=0)                  # (W, N)
+    widths = [m.shape[0] for m, _ in fields]
+    field_of = np.repeat(np.arange(len(fields)), widths)                    # (W,)
+    column = np.arange(mats.shape[0]) - np.repeat(np.cumsum(widths) - widths, widths)
+    lengths = np.stack([ln for _, ln in fields], axis=0)                    # (F, N)
+    keep = lengths[field_of] > column.astype(np.int8)[:, None]              # (W, N)
+    return np.ascontiguousarray(mats.T).reshape(-1)[np.ascontiguousarray(keep.T).reshape(-1)]
 
 
-def color_fields(code: np.ndarray, on: np.ndarray, is_bg: bool, kind: int,
-                 digits: np.ndarray, ndigits: np.ndarray) -> list[Field]:
-    """:func:`sgr_part` of style codes ``code`` (N,) int where ``on``, as fields."""
-    base = b"4" if is_bg else b"3"
-    default = code < 0
-    colour = on & ~default
-    head_default = const_field(base + b"9", on & default)
-    if kind == 3:   # 38;2;R;G;B
-        sep = const_field(b";", colour)
-        return [head_default, const_field(base + b"8;2;", colour),
-                u8_field((code >> 16) & 0xFF, colour, digits, ndigits), sep,
-                u8_field((code >> 8) & 0xFF, colour, digits, ndigits), sep,
-                u8_field(code & 0xFF, colour, digits, ndigits)]
-    if kind == 2:   # 38;5;N
-        return [head_default, const_field(base + b"8;5;", colour),
-                u8_field(code, colour, digits, ndigits)]
-    # 16 colours: 30-37 / 90-97 fg, 40-47 / 100-107 bg
-    first = 40 if is_bg else 30
-    bright = 100 if is_bg else 90
-    number = np.where(code < 8, first + code, bright + code - 8)
-    return [head_default, u8_field(number, colour, digits, ndigits)]
+def color_fields(f: np.ndarray, b: np.ndarray, f_new: np.ndarray, b_new: np.ndarray,
+                 kind: int, digits: np.ndarray, ndigits: np.ndarray) -> list[Field]:
+    """The SGR body between ``ESC[`` and ``m``: :func:`sgr_part` of the fg codes
+    ``f`` (N,) where ``f_new``, then, after a ``;`` when both, of the bg codes."""
+    t = _tables(kind, digits.tobytes(), ndigits.tobytes())
+    if kind != 3:
+        after_fg = t["bg"][1].size // 2                     # the entries after a ";"
+        return [table_field(t["fg"], np.where(f_new, f + 1, 0), f_new),
+                table_field(t["bg"], np.where(b_new, b + 1, 0) + after_fg * f_new, b_new)]
+    out = []
+    for code, new, head in ((f, f_new, t["fg_head"]), (b, b_new, t["bg_head"])):
+        colour = new & (code >= 0)
+        which = colour.astype(np.int64)
+        if head is t["bg_head"]:
+            which += 2 * f_new
+        out += [table_field(head, which, new),
+                table_field(t["chan;"], (code >> 16) & 0xFF, colour),
+                table_field(t["chan;"], (code >> 8) & 0xFF, colour),
+                table_field(t["chan"], code & 0xFF, colour)]
+    return out
 
 
 # ------------------------------------------------------------------ encoder
@@ -200,10 +268,12 @@ def encode_kernel(chars: np.ndarray, fgc: np.ndarray, bgc: np.ndarray, changed: 
     gap[1:] = c[1:] - c[:-1] - 1
     cup = ~same_row
     cuf = same_row & (gap > 0)
+    small = _tables(kind, digits.tobytes(), ndigits.tobytes())["dec"]
     fields = [const_field(_ESC_BRACKET, cup | cuf),
-              int_field(np.where(cup, r + 1, gap), cup | (cuf & (gap > 1))),
-              const_field(b";", cup), int_field(c + 1, cup),
-              const_field(b"H", cup), const_field(b"C", cuf)]
+              int_field(np.where(cup, r + 1, gap), cup | (cuf & (gap > 1)), small),
+              const_field(b";", cup), int_field(c + 1, cup, small),
+              (np.where(cup, 72, 67).astype(np.uint8)[None, :],       # 'H' / 'C'
+               (cup | cuf).astype(np.int8))]
     if kind != 0:
         f = fgc.reshape(-1)[cells].astype(np.int64)
         b = bgc.reshape(-1)[cells].astype(np.int64)
@@ -211,9 +281,7 @@ def encode_kernel(chars: np.ndarray, fgc: np.ndarray, bgc: np.ndarray, changed: 
         b_new = b != np.concatenate(([-1], b[:-1]))
         sgr = f_new | b_new
         fields += [const_field(_ESC_BRACKET, sgr),
-                   *color_fields(f, f_new, False, kind, digits, ndigits),
-                   const_field(b";", f_new & b_new),
-                   *color_fields(b, b_new, True, kind, digits, ndigits),
+                   *color_fields(f, b, f_new, b_new, kind, digits, ndigits),
                    const_field(b"m", sgr)]
     fields.append(utf8_field(chars.reshape(-1)[cells]))
     body = join_fields(fields)
