@@ -50,3 +50,14 @@ def make_pixel_scene():
 
 
 __all__ = ["frame_from_pixels", "pixel_scene", "pixels_to_world", "replace"]
+
+
+if __import__("os").environ.get("TERMSHADE_TWINS") == "1":
+    # Run the suite with the numpy twins (termshade.plain) in place of the mesh
+    # readers' and the output's numba kernels: TERMSHADE_TWINS=1 pytest ...
+    from test_plain_io import use_twins
+    from test_plain_output import TWINS as _OUTPUT_TWINS
+
+    use_twins()
+    for _m, _name, _twin in _OUTPUT_TWINS:
+        setattr(_m, _name, _twin)

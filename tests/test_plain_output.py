@@ -216,7 +216,7 @@ def test_rendered_builtins(model):
 
 # ------------------------------------------------------------------ imports
 
-ALLOWED = {"numpy", "__future__", "dataclasses", "math", "typing", "re", "collections",
+ALLOWED = {"numpy", "__future__", "dataclasses", "math", "typing", "re", "collections", "functools",
            "termshade.output.cells", "termshade.errors", "termshade.io._objparse",
            "termshade.io._plyparse", "termshade.plain.objparse"}
 

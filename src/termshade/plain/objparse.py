@@ -156,9 +156,9 @@ def _remember(buf: np.ndarray, lo: int, hi: int, t: Tokens) -> None:
         return
     key = (id(buf), lo, hi)
 
-    def forget(ref: weakref.ref) -> None:
-        if _TOKENS.get(key, (None,))[0] is ref:
-            _TOKENS.pop(key, None)
+    def forget(ref: weakref.ref, table: dict = _TOKENS) -> None:
+        if table.get(key, (None,))[0] is ref:
+            table.pop(key, None)
 
     _TOKENS[key] = (weakref.ref(buf, forget), t)
 
@@ -298,10 +298,11 @@ def parse_numbers(buf: np.ndarray, start: np.ndarray, end: np.ndarray
     value = _scale(mant, exp10, fast)
     slow = np.flatnonzero((n <= MAX_TOKEN) & ~fast)       # rare forms, or not a number
     for k in slow:
-        value[k], _, status = parse_float(buf, int(start[k]), int(end[k]), POW10)
-        ok[k] = status == 0
+        value[k], stop, status = parse_float(buf, int(start[k]), int(end[k]), POW10)
+        ok[k] = status == 0 and stop == end[k]     # a PLY token may go on after a '#'
+        neg[k] = False
     ok &= np.isfinite(value)
-    return np.where(neg & fast, -value, value), ok
+    return np.where(neg, -value, value), ok
 
 
 def _scale(mant: np.ndarray, exp10: np.ndarray, wanted: np.ndarray) -> np.ndarray:
