@@ -22,9 +22,10 @@ except ImportError:  # not installed: use the checkout
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from termshade.errors import MeshError  # noqa: E402
-from termshade.io import _objparse, _plyparse, obj, ply  # noqa: E402
+from termshade.io import _objparse, _plyparse, _triangulate, obj, ply  # noqa: E402
 from termshade.io._parallel import part_bounds  # noqa: E402
 from termshade.plain import objparse, objscalar, plyparse, plyscalar  # noqa: E402
+from termshade.plain import triangulate as ptriangulate  # noqa: E402
 
 DATA = Path(__file__).resolve().parent / "data"
 SHARED = Path("/work/shared/models")
@@ -32,19 +33,20 @@ FIELDS = ("vertices", "faces", "polygon", "edges", "normals", "face_normals", "f
 
 
 def use_twins() -> None:
-    """The readers' kernel modules replaced by the twins (for the whole process)."""
+    """The readers' kernels replaced by the twins (for the whole process)."""
     obj.K = objparse
     ply.K = plyparse
+    _triangulate.triangulate = ptriangulate.triangulate
 
 
 @contextmanager
 def twins():
-    saved = obj.K, ply.K
-    obj.K, ply.K = objparse, plyparse
+    saved = obj.K, ply.K, _triangulate.triangulate
+    use_twins()
     try:
         yield
     finally:
-        obj.K, ply.K = saved
+        obj.K, ply.K, _triangulate.triangulate = saved
 
 
 def outcome(parse, data: bytes, path: Path):
@@ -301,3 +303,48 @@ def test_large_ascii_ply_in_two_parts(tmp_path):
     data = (head + body).encode()
     assert len(data) > ply.SPLIT_BODY
     assert_same(ply.parse_ply, data, tmp_path / "big.ply")
+
+
+# ------------------------------------------------------------------ polygons
+
+@st.composite
+def polygons(draw):
+    """Polygons of 3 to 9 corners: star-shaped, random (often non-convex or
+    self-intersecting), flat, repeated points, tiny and huge coordinates."""
+    count = draw(st.integers(1, 12))
+    verts, starts, cv = [], [0], []
+    for _ in range(count):
+        m = draw(st.integers(3, 9))
+        kind = draw(st.sampled_from(["star", "random", "line", "same", "scaled"]))
+        seed = draw(st.integers(0, 2**32 - 1))
+        rng = np.random.default_rng(seed)
+        angle = np.sort(rng.uniform(0, 2 * np.pi, m))
+        radius = rng.uniform(0.2, 1.0, m) if kind != "random" else np.ones(m)
+        p = np.stack([radius * np.cos(angle), radius * np.sin(angle), rng.normal(0, 0.05, m)], 1)
+        if kind == "random":
+            p = rng.normal(size=(m, 3))
+        elif kind == "line":
+            p = np.outer(rng.uniform(-1, 1, m), rng.normal(size=3))
+        elif kind == "same":
+            p[rng.integers(0, m, m // 2)] = p[0]
+        elif kind == "scaled":
+            p *= draw(st.sampled_from([1e-200, 1e-9, 1e9, 1e200]))
+        rot = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        base = len(verts)
+        verts += list(p @ rot)
+        order = list(range(m)) if draw(st.booleans()) else list(range(m))[::-1]
+        cv += [base + k for k in order]
+        starts.append(len(cv))
+    return np.array(verts, np.float64), np.array(starts, np.int64), np.array(cv, np.int64)
+
+
+@given(polygons())
+@settings(max_examples=300, deadline=None)
+def test_triangulate(mesh):
+    vertices, face_start, cv = mesh
+    cn = cv[::-1].copy()
+    kernel = _triangulate.triangulate(vertices, face_start, cv, cn)
+    twin = ptriangulate.triangulate(vertices, face_start, cv, cn)
+    for a, b in zip(kernel, twin):
+        assert a.dtype == b.dtype and a.shape == b.shape
+        np.testing.assert_array_equal(a, b)

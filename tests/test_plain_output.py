@@ -216,9 +216,10 @@ def test_rendered_builtins(model):
 
 # ------------------------------------------------------------------ imports
 
-ALLOWED = {"numpy", "__future__", "dataclasses", "math", "typing", "re", "collections", "functools",
-           "termshade.output.cells", "termshade.errors", "termshade.io._objparse",
-           "termshade.io._plyparse", "termshade.plain.objparse"}
+ALLOWED = {"numpy", "__future__", "math", "struct", "weakref", "functools",
+           "termshade.output.cells", "termshade.io._objparse", "termshade.io._plyparse"}
+"""termshade.output.cells and the two parse-kernel modules are imported for their
+constants: they must not import numba once ``termshade.jit.njit`` is lazy."""
 
 
 def test_plain_modules_import_no_kernels():
@@ -233,4 +234,5 @@ def test_plain_modules_import_no_kernels():
             else:
                 continue
             for name in names:
-                assert name in ALLOWED, f"{path.name} imports {name}"
+                assert name in ALLOWED or name.startswith("termshade.plain"), \
+                    f"{path.name} imports {name}"

@@ -131,9 +131,9 @@ def _matrix(buf: np.ndarray, start: np.ndarray, end: np.ndarray) -> np.ndarray:
     (at most MAX_TOKEN: longer tokens are cut, and refused by the parsers' callers)."""
     length = np.minimum(end - start, MAX_TOKEN)
     width = int(length.max()) if length.size else 0
-    row = np.arange(width)[:, None]
+    row = np.arange(width, dtype=np.int64)[:, None]
     idx = np.minimum(start[None, :] + row, buf.size - 1)
-    return np.where(row < length[None, :], buf[idx], np.uint8(32))
+    return np.where(row < length[None, :], np.take(buf, idx), np.uint8(32))
 
 
 def scan_counts(buf: np.ndarray, lo: int = 0, hi: int = -1) -> np.ndarray:
@@ -173,12 +173,15 @@ def _tokens(buf: np.ndarray, lo: int, hi: int) -> Tokens:
 
 def _stmt_counts(t: Tokens) -> np.ndarray:
     """What each statement adds to the :func:`scan_counts` numbers, (S, 7) int64."""
+    if getattr(t, "adds", None) is not None:
+        return t.adds
     out = np.zeros((t.kind.size, 7), np.int64)
     for col, kind in enumerate((K_V, K_VN, K_VT, K_F)):
         out[:, col] = t.kind == kind
     out[:, 4] = np.where(t.kind == K_F, t.nargs, 0)
     out[:, 5] = t.kind == K_USEMTL
     out[:, 6] = t.kind == K_MTLLIB
+    t.adds = out
     return out
 
 
@@ -230,16 +233,18 @@ class TokenMatrix:
             return self.length
         return np.where(found, where.argmax(axis=0), self.length)
 
+    def _flat(self, pos: np.ndarray) -> np.ndarray:
+        """Flat index of row ``pos`` (clipped) of every column."""
+        rows, cols = self.mat.shape
+        return np.minimum(pos, rows - 1) * cols + np.arange(cols)
+
     def is_at(self, pos: np.ndarray, cls: int) -> np.ndarray:
         """Whether the byte at row ``pos`` (T,) of each column is of class ``cls``."""
-        inside = pos < self.length
-        col = np.arange(pos.size)
-        return inside & (self.cls[np.minimum(pos, self.mat.shape[0] - 1), col] == cls)
+        return (pos < self.length) & (np.take(self.cls, self._flat(pos)) == cls)
 
     def byte_at(self, pos: np.ndarray) -> np.ndarray:
-        col = np.arange(pos.size)
-        return np.where(pos < self.length, self.mat[np.minimum(pos, self.mat.shape[0] - 1), col],
-                        32)
+        """The byte at row ``pos`` (T,) of each column (a space past its end)."""
+        return np.where(pos < self.length, np.take(self.mat, self._flat(pos)), 32)
 
     def digits(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The rows a..b-1 of each column read as a decimal integer.
