@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 import termshade
-from termshade.io import _objparse, _plyparse, obj, ply
+from termshade.io import _triangulate, obj, ply
 from termshade.output import ansi, cells, color
 from termshade.output.cells import cells_for, pixel_grid
 from termshade.plain import ansi as pansi
@@ -28,6 +28,7 @@ from termshade.plain import cells as pcells
 from termshade.plain import color as pcolor
 from termshade.plain import objparse as pobj
 from termshade.plain import plyparse as pply
+from termshade.plain import triangulate as ptri
 
 OUTPUT_TWINS = [(cells, "_rgb8_kernel", pcells.rgb8_kernel),
                 (cells, "_half_kernel", pcells.half_kernel),
@@ -35,7 +36,7 @@ OUTPUT_TWINS = [(cells, "_rgb8_kernel", pcells.rgb8_kernel),
                 (color, "_to_16_kernel", pcolor.to_16_kernel),
                 (ansi, "_pack_kernel", pansi.pack_kernel),
                 (ansi, "_encode_kernel", pansi.encode_kernel)]
-MESH_TWINS = [(obj, "K", pobj), (ply, "K", pply)]
+MESH_TWINS = [(obj, "K", pobj), (ply, "K", pply), (_triangulate, "triangulate", ptri.triangulate)]
 
 
 @contextmanager
@@ -50,13 +51,14 @@ def swapped(twins):
             setattr(m, name, old)
 
 
-def median_ms(fn, repeat: int = 30) -> float:
+def median_ms(fn, repeat: int = 30, clock=time.perf_counter) -> float:
+    """Median milliseconds of warm calls (``clock``: wall, or time.process_time for CPU)."""
     fn()
     times = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = clock()
         fn()
-        times.append(time.perf_counter() - t0)
+        times.append(clock() - t0)
     return 1e3 * statistics.median(times)
 
 
@@ -93,13 +95,16 @@ def bench_output() -> None:
 
 
 def bench_mesh(paths: list[Path]) -> None:
-    print("mesh reading (ms, median of 5):")
-    print(f"{'':34}{'kernel':>9}{'plain':>9}")
+    print("mesh reading, load_mesh (ms, median of 5; wall and CPU):")
+    print(f"{'':30}{'kernel':>9}{'plain':>9}{'kernel cpu':>12}{'plain cpu':>11}")
     for path in paths:
-        k = median_ms(lambda: termshade.io.load_mesh(str(path)), 5)
+        load = lambda: termshade.io.load_mesh(str(path))  # noqa: E731
+        k = median_ms(load, 5)
+        kc = median_ms(load, 5, time.process_time)
         with swapped(MESH_TWINS):
-            p = median_ms(lambda: termshade.io.load_mesh(str(path)), 5)
-        print(f"{path.name:34}{k:9.1f}{p:9.1f}")
+            p = median_ms(load, 5)
+            pc = median_ms(load, 5, time.process_time)
+        print(f"{path.name:30}{k:9.1f}{p:9.1f}{kc:12.1f}{pc:11.1f}")
 
 
 def ply_copies(path: Path, folder: Path) -> list[Path]:

@@ -348,3 +348,46 @@ def test_triangulate(mesh):
     for a, b in zip(kernel, twin):
         assert a.dtype == b.dtype and a.shape == b.shape
         np.testing.assert_array_equal(a, b)
+
+
+def test_twins_work_without_numba(tmp_path):
+    """With numba unimportable (and ``termshade.jit.njit`` a no-op, as it will be
+    lazily), a frame encodes and OBJ/PLY files with polygons load through the twins."""
+    import subprocess
+    import textwrap
+    (tmp_path / "q.obj").write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0.5 0\n"
+                                    "f 1 2 3 4\nf 2 5 3\n")
+    (tmp_path / "q.ply").write_text("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n"
+                                    "property float y\nproperty float z\nelement face 1\n"
+                                    "property list uchar int vertex_indices\nend_header\n"
+                                    "0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n")
+    script = textwrap.dedent(f"""
+        import sys, types
+        sys.modules["numba"] = None                     # import numba fails
+        jit = types.ModuleType("termshade.jit")
+        jit.njit = lambda *a, **k: a[0] if a and callable(a[0]) else (lambda f: f)
+        sys.modules["termshade.jit"] = jit
+        import numpy as np
+        from termshade.io import obj, ply, _triangulate
+        from termshade.output import ansi, cells, color
+        from termshade.plain import ansi as pa, cells as pc, color as pco
+        from termshade.plain import objparse, plyparse, triangulate
+        obj.K, ply.K, _triangulate.triangulate = objparse, plyparse, triangulate.triangulate
+        for m, name, twin in [(cells, "_rgb8_kernel", pc.rgb8_kernel),
+                              (cells, "_half_kernel", pc.half_kernel),
+                              (color, "_to_256_kernel", pco.to_256_kernel),
+                              (color, "_to_16_kernel", pco.to_16_kernel),
+                              (ansi, "_pack_kernel", pa.pack_kernel),
+                              (ansi, "_encode_kernel", pa.encode_kernel)]:
+            setattr(m, name, twin)
+        a = obj.read_obj({str(tmp_path / "q.obj")!r})
+        b = ply.read_ply({str(tmp_path / "q.ply")!r})
+        assert a.faces.shape == (3, 3) and b.faces.shape == (2, 3), (a.faces, b.faces)
+        frame = cells.cells_half(np.full((4, 3, 3), 0.5, np.float32), np.ones((4, 3), bool))
+        assert ansi.encode_full(frame, 256).startswith(b"\\x1b[0m")
+        print("numba" in sys.modules and sys.modules["numba"] is not None)
+    """)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "False"

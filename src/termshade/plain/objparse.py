@@ -325,6 +325,24 @@ def _scale(mant: np.ndarray, exp10: np.ndarray, wanted: np.ndarray) -> np.ndarra
 
 
 _INDEX_DIGITS = 12                                  # more: left to the line-for-line reader
+_FPOW10 = 10.0 ** np.arange(_INDEX_DIGITS)
+
+
+def _plain_integers(buf: np.ndarray, start: np.ndarray, end: np.ndarray) -> np.ndarray | None:
+    """The values of tokens that are all digits (at most 12 each), or None when any
+    is not. Tokens are read right-aligned, so each row is one power of ten."""
+    length = end - start
+    width = int(length.max())
+    if width > _INDEX_DIGITS or int(length.min()) < 1:
+        return None
+    row = np.arange(width)[:, None]
+    idx = np.maximum(end[None, :] - width + row, 0)
+    pad = row < (width - length)[None, :]
+    d = np.where(pad, np.uint8(48), np.take(buf, idx)) - np.uint8(48)   # padding reads as '0'
+    if int(d.max()) > 9:                                  # uint8: bytes below '0' wrap up
+        return None
+    # below 10**12 every sum is an integer a double holds exactly
+    return (_FPOW10[width - 1::-1] @ d.astype(np.float64)).astype(np.int64)
 
 
 def parse_corners(buf: np.ndarray, start: np.ndarray, end: np.ndarray
@@ -345,6 +363,12 @@ def parse_corners(buf: np.ndarray, start: np.ndarray, end: np.ndarray
     """
     if start.size == 0:
         return (np.zeros((3, 0), np.int64), np.zeros((3, 0), bool), np.zeros(0, bool))
+    plain = _plain_integers(buf, start, end)
+    if plain is not None:                                 # every token is digits only
+        absent = np.zeros(start.size, np.int64)
+        return (np.stack([plain, absent, absent]),
+                np.stack([np.ones(start.size, bool), absent > 0, absent > 0]),
+                np.ones(start.size, bool))
     m = TokenMatrix(buf, start, end)
     n = m.length
     slash = m.cls == _C_SLASH
