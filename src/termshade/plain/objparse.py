@@ -10,14 +10,15 @@ How :func:`fill` reads a part of a file:
 1. Tokens: bytes that are not white space, line feed or comment (from the
    first ``#`` of a line to its end) form tokens; a line's first token is
    its statement keyword, the others its arguments.
-2. ``v``/``vn``/``vt`` arguments go through a number automaton (columns of
-   a token matrix, one byte position per step) that also accumulates the
-   kernel's mantissa and exponent, so values are the kernel's bit for bit;
-   ``f`` arguments through a corner automaton (``a``, ``a/b``, ``a//c``,
-   ``a/b/c``) and the kernel's index resolution.
-3. Every statement the automata do not accept (malformed, out of range,
-   rare forms such as a 40-byte token), and every ``usemtl``/``mtllib``, is
-   read by the line-for-line transliteration :func:`.objscalar.fill`, in file
+2. ``v``/``vn``/``vt`` arguments are checked and read column-wise on a
+   token byte matrix (:class:`TokenMatrix`): the positions of '.' and 'e'
+   split a token into digit runs, read as integers, which give the kernel's
+   mantissa and exponent, so values are the kernel's bit for bit
+   (:func:`parse_numbers`); ``f`` arguments are split at '/' the same way
+   and resolved as the kernel resolves indices (:func:`parse_corners`).
+3. Every statement that reading refuses (malformed, out of range, rare
+   forms such as a 41-byte token), and every ``usemtl``/``mtllib``, is read
+   by the line-for-line transliteration :func:`.objscalar.fill`, in file
    order, so that the first error and its offsets are the kernel's.
 """
 
@@ -32,7 +33,7 @@ from termshade.io._objparse import (E_BAD_NUMBER, E_BAD_REF, E_FEW_CORNERS,  # n
                                     E_VN_RANGE, E_VT_RANGE, E_ZERO_INDEX, ERR_FIELDS, K_F,
                                     K_V, K_VN, K_VT, POW10)
 from termshade.plain import objscalar
-from termshade.plain.objscalar import MANT_LIMIT, TWO53, parse_float  # noqa: F401
+from termshade.plain.objscalar import TWO53, parse_float
 
 K_USEMTL, K_MTLLIB = 5, 6
 MAX_TOKEN = 40
@@ -98,10 +99,12 @@ class Tokens:
         self.nargs = np.diff(np.append(kw, start.size)) - 1
         self.kw_start = start[kw] + lo
         self.start, self.end = start + lo, end + lo
+        self.adds: np.ndarray | None = None      # _stmt_counts, once
+        self._lf: np.ndarray | None = None       # line feeds, when line_span needs them
 
     def line_span(self, s: int) -> tuple[int, int]:
         """Statement ``s``'s line: its first byte, and the offset after its line feed."""
-        if not hasattr(self, "_lf"):
+        if self._lf is None:
             self._lf = np.flatnonzero(self.buf[self.lo:self.hi] == 10) + self.lo
         k = int(np.searchsorted(self._lf, self.kw_start[s]))
         first = int(self._lf[k - 1]) + 1 if k > 0 else self.lo
@@ -173,7 +176,7 @@ def _tokens(buf: np.ndarray, lo: int, hi: int) -> Tokens:
 
 def _stmt_counts(t: Tokens) -> np.ndarray:
     """What each statement adds to the :func:`scan_counts` numbers, (S, 7) int64."""
-    if getattr(t, "adds", None) is not None:
+    if t.adds is not None:
         return t.adds
     out = np.zeros((t.kind.size, 7), np.int64)
     for col, kind in enumerate((K_V, K_VN, K_VT, K_F)):
@@ -427,7 +430,7 @@ def fill(buf, lo, hi, start, counts, pow10, vertices, normals, face_start, cv, c
 def _fill_numbers(buf, t: Tokens, kind_of, before, vertices, normals) -> np.ndarray:
     """Parse the arguments of v, vn, vt; write the first three of v and vn.
 
-    Returns (S,) bool: False for statements with a token the automaton refused.
+    Returns (S,) bool: False for statements with a token :func:`parse_numbers` refused.
     """
     good = np.ones(t.kind.size, bool)
     arg = np.flatnonzero(t.is_arg & np.isin(kind_of, (K_V, K_VN, K_VT)))
@@ -447,7 +450,7 @@ def _fill_numbers(buf, t: Tokens, kind_of, before, vertices, normals) -> np.ndar
 def _fill_faces(buf, t: Tokens, kind_of, before, counts, face_start, cv, ct, cn) -> np.ndarray:
     """Parse and resolve the corners of f statements; write cv, ct, cn, face_start.
 
-    Returns (S,) bool: False for statements with a corner the automaton
+    Returns (S,) bool: False for statements with a corner :func:`parse_corners`
     refused or an index out of range.
     """
     good = np.ones(t.kind.size, bool)
