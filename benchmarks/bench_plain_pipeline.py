@@ -1,6 +1,6 @@
 """The numpy twins (termshade.plain) next to the numba kernels, warm.
 
-Usage: python benchmarks/bench_plain.py [--repeat N]
+Usage: python benchmarks/bench_plain_pipeline.py [--repeat N]
 
 Prints, per case, the median and best wall time and the median CPU time of
 N warm calls, for the twin and for the kernel; the two are called in turn,
@@ -26,7 +26,7 @@ from termshade import geometry  # noqa: E402
 from termshade.io import load_mesh  # noqa: E402
 from termshade.plain import geometry as plain_geometry  # noqa: E402
 from termshade.plain import shading as plain_shading  # noqa: E402
-from termshade.render import material_tables, object_lights, visibility  # noqa: E402
+from termshade.pipeline import material_tables, object_lights, visibility  # noqa: E402
 from termshade.shading import SHADING_CODES, shade  # noqa: E402
 
 from pathlib import Path  # noqa: E402
