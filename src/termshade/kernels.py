@@ -21,11 +21,13 @@ A front end may pin the choice for its process with :func:`use`.
 
 from __future__ import annotations
 
+import importlib
 import os
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 from termshade import jit
 
@@ -98,3 +100,13 @@ def compiled(triangles: int = 0) -> bool:
 def name(triangles: int = 0) -> str:
     """``"numba"`` or ``"numpy"``: what :func:`compiled` picks, for a status line."""
     return "numba" if compiled(triangles) else "numpy"
+
+
+def pick(kernel: Callable[..., Any], twin: str, triangles: int = 0) -> Callable[..., Any]:
+    """``kernel`` when :func:`compiled`, else its numpy twin ``"module:function"`` in
+    :mod:`termshade.plain` (imported when first needed: the twins import the
+    modules that call them, for their constants)."""
+    if compiled(triangles):
+        return kernel
+    module, _, function = twin.partition(":")
+    return getattr(importlib.import_module(f"termshade.plain.{module}"), function)

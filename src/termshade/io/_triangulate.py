@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from termshade import kernels
 from termshade.jit import njit
 
 
@@ -265,4 +266,8 @@ def split_polygons(vertices: np.ndarray, face_start: np.ndarray, cv: np.ndarray,
     if cv.size == 3 * n:
         return (cv.reshape(n, 3), np.arange(n, dtype=np.int64), np.full(n, 7, np.uint8),
                 cn.reshape(n, 3))
-    return triangulate(vertices, face_start, cv, cn)
+    if kernels.compiled(n):
+        return triangulate(vertices, face_start, cv, cn)
+    from termshade.plain import triangulate as twin
+
+    return twin.triangulate(vertices, face_start, cv, cn)

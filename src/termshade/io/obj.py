@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from termshade import kernels
 from termshade.errors import MeshError
 from termshade.io import _objparse as K
 from termshade.io._parallel import part_bounds
@@ -203,9 +204,32 @@ def read_obj(path: str | os.PathLike[str]) -> Mesh:
         file has no faces. A malformed MTL line names the MTL file.
     """
     path = Path(path)
-    data = alongside(lambda: parse_obj(_TRIANGLE, Path("rehearsal.obj")),
-                     lambda: read_bytes(path))
+    if _parser(_file_size(path)) is K:  # numba: load the kernels while the file is read
+        data = alongside(lambda: parse_obj(_TRIANGLE, Path("rehearsal.obj")),
+                         lambda: read_bytes(path))
+    else:
+        data = read_bytes(path)
     return parse_obj(data, path)
+
+
+#: Bytes of an OBJ file per triangle, roughly (a face line and half a vertex line).
+BYTES_PER_TRIANGLE = 36
+
+
+def _file_size(path: Path) -> int:
+    try:
+        return path.stat().st_size
+    except OSError:
+        return 0  # read_bytes says what is wrong
+
+
+def _parser(size: int):
+    """The parse kernels for a file of ``size`` bytes: numba's (:data:`K`) or the twins."""
+    if kernels.compiled(size // BYTES_PER_TRIANGLE):
+        return K
+    from termshade.plain import objparse
+
+    return objparse
 
 
 _TRIANGLE = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
@@ -217,7 +241,8 @@ def parse_obj(data: bytes, path: Path) -> Mesh:
     buf = np.frombuffer(work, np.uint8)
     bounds = part_bounds(work)
     parts = list(zip(bounds[:-1], bounds[1:]))
-    scans = run_all([lambda a=a, b=b: (K.byte_range(buf[a:b]), K.scan_counts(buf, a, b))
+    P = _parser(len(data))
+    scans = run_all([lambda a=a, b=b: (P.byte_range(buf[a:b]), P.scan_counts(buf, a, b))
                      for a, b in parts])
     if buf.size:
         check_byte_range(data, path, min(r[0][0] for r in scans), max(r[0][1] for r in scans))
@@ -235,7 +260,7 @@ def parse_obj(data: bytes, path: Path) -> Mesh:
     use_span = np.zeros((nu, 2), np.int64)
     lib_span = np.zeros((nl, 2), np.int64)
     errs = np.zeros((len(parts), 8), np.int64)
-    run_all([lambda j=j, a=a, b=b: K.fill(buf, a, b, starts[j], counts, K.POW10, vertices,
+    run_all([lambda j=j, a=a, b=b: P.fill(buf, a, b, starts[j], counts, K.POW10, vertices,
                                           normals, face_start, cv, ct, cn, use_face, use_span,
                                           lib_span, errs[j])
              for j, (a, b) in enumerate(parts)])

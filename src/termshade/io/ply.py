@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from termshade.errors import MeshError
+from termshade import kernels
 from termshade.io import _plyparse as K
 from termshade.io._objparse import POW10
 from termshade.io._triangulate import split_polygons
@@ -337,8 +338,28 @@ def read_ply(path: str | os.PathLike[str]) -> Mesh:
         vertices or an index out of range, data that ends early, no faces.
     """
     path = Path(path)
-    data = alongside(_rehearse, lambda: read_bytes(path))
+    try:
+        size = path.stat().st_size
+    except OSError:
+        size = 0  # read_bytes says what is wrong
+    if _parser(size) is K:  # numba: load the kernels while the file is read
+        data = alongside(_rehearse, lambda: read_bytes(path))
+    else:
+        data = read_bytes(path)
     return parse_ply(data, path)
+
+
+#: Bytes of a PLY file per triangle, roughly (ASCII; binary files are smaller).
+BYTES_PER_TRIANGLE = 30
+
+
+def _parser(size: int):
+    """The body kernels for a file of ``size`` bytes: numba's (:data:`K`) or the twins."""
+    if kernels.compiled(size // BYTES_PER_TRIANGLE):
+        return K
+    from termshade.plain import plyparse
+
+    return plyparse
 
 
 def _rehearse() -> None:
@@ -367,16 +388,17 @@ def _parse_ascii(data: bytes, buf: np.ndarray, header: Header, tables: tuple, er
     """
     names = [e.name for e in header.elements]
     cut = -1
+    P = _parser(len(data))
     if names == ["vertex", "face"] and len(data) - header.body >= SPLIT_BODY:
-        cut = K.line_end(buf, header.body, header.elements[0].count)
+        cut = P.line_end(buf, header.body, header.elements[0].count)
     if cut < 0:
-        return K.parse_ascii(buf, header.body, 0, len(names), *tables, err)[:4]
+        return P.parse_ascii(buf, header.body, 0, len(names), *tables, err)[:4]
     errs = np.zeros((2, 7), np.int64)
     (vertices, normals, _, _, end), (_, _, face_start, cv, _) = run_all([
-        lambda: K.parse_ascii(buf, header.body, 0, 1, *tables, errs[0]),
-        lambda: K.parse_ascii(buf, cut, 1, 2, *tables, errs[1])])
+        lambda: P.parse_ascii(buf, header.body, 0, 1, *tables, errs[0]),
+        lambda: P.parse_ascii(buf, cut, 1, 2, *tables, errs[1])])
     if errs[0, 0] == 0 and (end > cut or data[end:cut].strip()):
-        return K.parse_ascii(buf, header.body, 0, len(names), *tables, err)[:4]
+        return P.parse_ascii(buf, header.body, 0, len(names), *tables, err)[:4]
     err[:] = errs[0] if errs[0, 0] else errs[1]
     return vertices, normals, face_start, cv
 
@@ -399,7 +421,7 @@ def parse_ply(data: bytes, path: Path) -> Mesh:
         if fast is not None:
             vertices, normals, face_start, cv = fast
         else:  # lists of varying length, or something to report: the kernel says where
-            vertices, normals, face_start, cv = K.parse_binary(
+            vertices, normals, face_start, cv = _parser(len(data)).parse_binary(
                 buf, header.body, counts, starts, table, nv, nf, has_normals,
                 header.format == "binary_big_endian", err)
     if err[0]:

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from termshade import kernels
 from termshade.jit import njit
 from .cells import Cells
 from .color import TRUECOLOR, normalize_depth, rgb_to_16, rgb_to_256
@@ -112,8 +113,9 @@ def style_codes(rgb: np.ndarray, present: np.ndarray, kind: int) -> np.ndarray:
         return np.full(present.shape, _DEFAULT, np.int32)
     if kind == _KIND_TRUE:
         out = np.empty(present.shape, np.int32)
-        _pack_kernel(np.ascontiguousarray(rgb, np.uint8).reshape(-1, 3),
-                     np.ascontiguousarray(present, bool).reshape(-1), out.reshape(-1))
+        kernels.pick(_pack_kernel, "ansi:pack_kernel")(
+            np.ascontiguousarray(rgb, np.uint8).reshape(-1, 3),
+            np.ascontiguousarray(present, bool).reshape(-1), out.reshape(-1))
         return out
     code = rgb_to_256(rgb) if kind == _KIND_256 else rgb_to_16(rgb)
     return np.where(present, code.astype(np.int32), np.int32(_DEFAULT))
@@ -287,7 +289,8 @@ def _run_kernel(cells: Cells, fgc: np.ndarray, bgc: np.ndarray, changed: np.ndar
                 kind: int) -> bytes:
     rows, cols = cells.shape
     buf = np.empty(_BYTES_PER_CELL * rows * cols + _SLACK, dtype=np.uint8)
-    n = _encode_kernel(cells.chars, fgc, bgc, changed, kind, _DIGITS, _NDIGITS, buf)
+    encode = kernels.pick(_encode_kernel, "ansi:encode_kernel")
+    n = encode(cells.chars, fgc, bgc, changed, kind, _DIGITS, _NDIGITS, buf)
     return buf[:n].tobytes()
 
 

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from termshade import kernels
 from termshade.jit import njit
 
 RAMP_10 = ".,:-=+*#%@"
@@ -170,7 +171,7 @@ def to_rgb8(color: np.ndarray) -> np.ndarray:
     """
     c = np.ascontiguousarray(color, dtype=np.float32)
     out = np.empty(c.shape, dtype=np.uint8)
-    _rgb8_kernel(c.reshape(-1), out.reshape(-1))
+    kernels.pick(_rgb8_kernel, "cells:rgb8_kernel")(c.reshape(-1), out.reshape(-1))
     return out
 
 
@@ -304,8 +305,9 @@ def cells_half(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -> C
     bg = np.zeros((rows, cols, 3), np.uint8)
     has_fg = np.empty((rows, cols), bool)
     has_bg = np.empty((rows, cols), bool)
-    _half_kernel(np.ascontiguousarray(color, dtype=np.float32), np.ascontiguousarray(mask),
-                 bool(use_color), chars, fg, bg, has_fg, has_bg)
+    kernels.pick(_half_kernel, "cells:half_kernel")(
+        np.ascontiguousarray(color, dtype=np.float32), np.ascontiguousarray(mask),
+        bool(use_color), chars, fg, bg, has_fg, has_bg)
     return Cells(chars, fg, bg, has_fg, has_bg)
 
 

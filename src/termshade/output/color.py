@@ -36,6 +36,7 @@ from typing import Literal
 
 import numpy as np
 
+from termshade import kernels
 from termshade.jit import njit
 
 TRUECOLOR = 16777216
@@ -130,7 +131,7 @@ def rgb_to_256(rgb: np.ndarray) -> np.ndarray:
     """
     rows = _as_rows(rgb)
     out = np.empty(rows.shape[0], dtype=np.uint8)
-    _to_256_kernel(rows, _CUBE_LUT, CUBE_LEVELS, out)
+    kernels.pick(_to_256_kernel, "color:to_256_kernel")(rows, _CUBE_LUT, CUBE_LEVELS, out)
     return out.reshape(np.shape(rgb)[:-1])
 
 
@@ -150,7 +151,7 @@ def rgb_to_16(rgb: np.ndarray) -> np.ndarray:
     """
     rows = _as_rows(rgb)
     out = np.empty(rows.shape[0], dtype=np.uint8)
-    _to_16_kernel(rows, XTERM16, out)
+    kernels.pick(_to_16_kernel, "color:to_16_kernel")(rows, XTERM16, out)
     return out.reshape(np.shape(rgb)[:-1])
 
 
