@@ -12,7 +12,7 @@ import pytest
 # starts); the plain numpy twins are tested against them explicitly
 # (tests/test_plain_*.py, tests/test_kernels.py), and the cold start with its
 # background compile in tests/test_warmup.py, which set these themselves.
-os.environ.setdefault("TERMSHADE_KERNELS", "numba")
+os.environ.setdefault("TERMSHADE_KERNELS", "numba")  # TERMSHADE_KERNELS=plain pytest: the twins
 os.environ.setdefault("TERMSHADE_COMPILE", "0")
 
 from termshade.mesh import Material, triangle_mesh  # noqa: E402
@@ -59,13 +59,3 @@ def make_pixel_scene():
 
 __all__ = ["frame_from_pixels", "pixel_scene", "pixels_to_world", "replace"]
 
-
-if __import__("os").environ.get("TERMSHADE_TWINS") == "1":
-    # Run the suite with the numpy twins (termshade.plain) in place of the mesh
-    # readers' and the output's numba kernels: TERMSHADE_TWINS=1 pytest ...
-    from test_plain_io import use_twins
-    from test_plain_output import TWINS as _OUTPUT_TWINS
-
-    use_twins()
-    for _m, _name, _twin in _OUTPUT_TWINS:
-        setattr(_m, _name, _twin)

@@ -51,12 +51,16 @@ def wait_until(cond, timeout: float, what: str) -> None:
         time.sleep(0.2)
 
 
-def compiler_pid(state: Path) -> int | None:
-    try:
-        text = (state / warmup.LOCK).read_text().strip()
-    except OSError:
-        return None
-    return int(text) if text else None
+def compiler_pids(state: Path) -> list[int]:
+    pids = []
+    for k in range(warmup.PARTS):
+        try:
+            text = (state / f"{warmup.LOCK}.{k}").read_text().strip()
+        except OSError:
+            continue
+        if text and alive(int(text)):
+            pids.append(int(text))
+    return pids
 
 
 def alive(pid: int) -> bool:
@@ -92,12 +96,12 @@ def test_cold_starts_at_once_then_killed_compiler_then_complete(tmp_path):
     assert took < 60, took   # no compile in the foreground (a compile alone is ~50 s here)
 
     state = state_of(cache)
-    wait_until(lambda: compiler_pid(state) is not None, 30, "the background compiler")
-    pid = compiler_pid(state)
-    assert pid is not None and alive(pid)
+    wait_until(lambda: len(compiler_pids(state)) == warmup.PARTS, 30, "the background compilers")
+    pids = compiler_pids(state)   # one per part although two commands started them
     assert not (state / kernels.COMPLETE).exists()
-    os.kill(pid, signal.SIGKILL)           # interrupted half-way
-    wait_until(lambda: not alive(pid), 10, "the compiler to die")
+    for pid in pids:
+        os.kill(pid, signal.SIGKILL)           # interrupted half-way
+    wait_until(lambda: not any(alive(pid) for pid in pids), 10, "the compilers to die")
 
     again = render_png(env, tmp_path / "again.png")
     _, err = again.communicate(timeout=120)

@@ -26,20 +26,31 @@ HOLD = ("import fcntl, os, sys, time\n"
 
 
 def test_progress_is_read_while_another_process_holds_the_lock(state):
-    (state / warmup.PROGRESS).write_text("3 12\n")
+    total = sum(w for _, w, _ in warmup.steps())
+    part1 = sum(w for _, w, _ in warmup.part_of(1))
+    (state / f"{warmup.PROGRESS}.0").write_text(f"{total / 4}\n")
+    (state / f"{warmup.DONE}.1").write_text("ok\n")
     assert warmup.progress() is None and not warmup.compiling()   # nobody compiles
-    holder = subprocess.Popen([sys.executable, "-c", HOLD, str(state / warmup.LOCK)],
+    holder = subprocess.Popen([sys.executable, "-c", HOLD, str(state / f"{warmup.LOCK}.0")],
                               stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout.readline().strip() == "held"
         assert warmup.compiling()
-        assert warmup.progress() == 0.25
-        assert warmup.start()                 # one runs: no second compiler
-        assert not warmup.compile_all(state)  # the lock is taken
+        assert warmup.progress() == pytest.approx((total / 4 + part1) / total)
+        assert warmup.start()                    # part 0 runs, part 1 is done: nothing new
+        assert not warmup.compile_part(state, 0)  # the lock is taken
     finally:
         holder.kill()
         holder.wait()
     assert not warmup.compiling()
+
+
+def test_the_parts_share_the_steps_and_balance_their_weight():
+    parts = [warmup.part_of(k) for k in range(warmup.PARTS)]
+    names = sorted(name for part in parts for name, _, _ in part)
+    assert names == sorted(name for name, _, _ in warmup.steps())
+    loads = [sum(w for _, w, _ in part) for part in parts]
+    assert max(loads) <= 0.65 * sum(loads)
 
 
 def test_wanted_only_on_auto_with_a_cache_that_is_not_complete(state, monkeypatch):
@@ -75,7 +86,7 @@ def test_auto_choice(state, monkeypatch):
 
 
 def test_the_steps_cover_every_mode_and_both_readers():
-    names = [name for name, _ in warmup.steps()]
+    names = [name for name, _, _ in warmup.steps()]
     for want in ("obj", "ply", "shade phong", "shade gouraud", "shade flat", "fill phong",
                  "wire phong", "cull phong"):
         assert want in names

@@ -8,13 +8,17 @@ on with the plain numpy path meanwhile.
 
 State lives beside the kernels in :func:`termshade.kernels.state_dir`:
 
-- ``compile.lock``: held (``flock``) by the one process compiling, which
-  writes its process id into it. A second
-  start finds it held and leaves; a killed compiler releases it, and the next
-  start completes the cache (numba loads what is cached already).
-- ``progress``: ``DONE TOTAL`` steps, replaced atomically after each step.
-- ``compiled`` (:data:`termshade.kernels.COMPLETE`): written last, when every
-  step succeeded; until then front ends run the plain path.
+The compile runs as :data:`PARTS` processes, each its own share of the steps.
+For part K:
+
+- ``compile.lock.K``: held (``flock``) by the one process compiling part K,
+  which writes its process id into it. A second start finds it held and
+  leaves it be; a killed compiler releases it, and the next start compiles
+  the part again (numba loads what is cached already).
+- ``progress.K``: the weight of part K's steps done, replaced atomically.
+- ``done.K``: part K finished.
+- ``compiled`` (:data:`termshade.kernels.COMPLETE`): written by the part that
+  finds every part done; until then front ends run the plain path.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ from termshade import kernels
 
 LOCK = "compile.lock"
 PROGRESS = "progress"
+DONE = "done"
 
 
 def render_steps() -> list[tuple[str, Callable[[], object]]]:
@@ -84,9 +89,35 @@ def file_steps() -> list[tuple[str, Callable[[], object]]]:
             ("crease", lambda: render(make_scene("prism", model={"crease_angle": 30.0}), 4, 4))]
 
 
-def steps() -> list[tuple[str, Callable[[], object]]]:
-    """The compile's steps: (name, job), each loading or compiling some kernels."""
-    return file_steps() + render_steps()
+Step = tuple[str, float, Callable[[], object]]
+
+
+def steps() -> list[Step]:
+    """The compile's steps: (name, weight, job), each loading or compiling some kernels.
+
+    The weights are the steps' shares of a compile's time, measured on one
+    machine (about 85 s of CPU in all on a 2 GHz core), so the progress shown
+    moves evenly.
+    """
+    weights = {"obj": 27.0, "ply": 14.0, "crease": 34.0, "shade phong": 8.0, "wire phong": 2.0}
+    return [(name, weights.get(name, 0.5), job) for name, job in file_steps() + render_steps()]
+
+
+#: Processes the compile runs in (numba compiles under one lock per process, so
+#: only processes use more than one core); each takes every PARTS-th step by weight.
+PARTS = 2
+
+
+def part_of(k: int, parts: int = PARTS) -> list[Step]:
+    """The steps of part ``k``: dealt out heaviest first to the lightest part."""
+    loads = [0.0] * parts
+    mine: list[Step] = []
+    for step in sorted(steps(), key=lambda s: -s[1]):
+        j = loads.index(min(loads))
+        loads[j] += step[1]
+        if j == k:
+            mine.append(step)
+    return mine
 
 
 @contextmanager
@@ -114,41 +145,69 @@ def _write_atomically(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def compile_all(state: Path) -> bool:
-    """Run every step with numba, recording progress in ``state``; False if another
-    process holds the lock (it is compiling)."""
-    with _held(state / LOCK, mark=True) as mine:
+def _name(stem: str, k: int) -> str:
+    return f"{stem}.{k}"
+
+
+def compile_part(state: Path, k: int, parts: int = PARTS) -> bool:
+    """Run part ``k``'s steps with numba, recording progress in ``state``; False if
+    another process holds that part's lock (it is compiling). The process that
+    finds every part done writes the marker."""
+    with _held(state / _name(LOCK, k), mark=True) as mine:
         if not mine:
             return False
         kernels.use("numba")
-        todo = steps()
-        for done, (_, job) in enumerate(todo):
-            _write_atomically(state / PROGRESS, f"{done} {len(todo)}\n")
+        done = 0.0
+        for _, weight, job in part_of(k, parts):
+            _write_atomically(state / _name(PROGRESS, k), f"{done}\n")
             job()
-        _write_atomically(state / PROGRESS, f"{len(todo)} {len(todo)}\n")
+            done += weight
+        _write_atomically(state / _name(PROGRESS, k), f"{done}\n")
+        _write_atomically(state / _name(DONE, k), "ok\n")
+    if all((state / _name(DONE, j)).exists() for j in range(parts)):
         _write_atomically(state / kernels.COMPLETE, "ok\n")
-        return True
+    return True
+
+
+def compile_all(state: Path) -> bool:
+    """Every part in this process, one after the other (False if one is being compiled)."""
+    return all([compile_part(state, k) for k in range(PARTS)])
+
+
+def _holders(state: Path) -> list[int]:
+    """The parts whose lock some process holds now."""
+    held = []
+    for k in range(PARTS):
+        path = state / _name(LOCK, k)
+        if path.exists():
+            with _held(path) as free:
+                if not free:
+                    held.append(k)
+    return held
 
 
 def compiling() -> bool:
-    """True while some process holds the compile lock."""
+    """True while some process compiles a part."""
     state = kernels.state_dir()
-    if state is None or not (state / LOCK).exists():
-        return False
-    with _held(state / LOCK) as free:
-        return not free
+    return state is not None and bool(_holders(state))
 
 
 def progress() -> float | None:
-    """Fraction of the compile done, while a compile runs; else None."""
+    """Fraction of the compile done (by weight), while a compile runs; else None."""
     state = kernels.state_dir()
-    if state is None or not compiling():
+    if state is None or not _holders(state):
         return None
-    try:
-        done, total = (int(x) for x in (state / PROGRESS).read_text().split())
-    except (OSError, ValueError):
-        return 0.0
-    return min(done / total, 1.0) if total > 0 else 0.0
+    total = sum(w for _, w, _ in steps())
+    done = 0.0
+    for k in range(PARTS):
+        if (state / _name(DONE, k)).exists():
+            done += sum(w for _, w, _ in part_of(k))
+            continue
+        try:
+            done += float((state / _name(PROGRESS, k)).read_text())
+        except (OSError, ValueError):
+            pass
+    return min(done / total, 1.0)
 
 
 def wanted(env: dict[str, str] | os._Environ[str] = os.environ) -> bool:
@@ -161,30 +220,40 @@ def wanted(env: dict[str, str] | os._Environ[str] = os.environ) -> bool:
 
 
 def start() -> bool:
-    """Start the background compile in a new process of its own unless one runs or it
-    is not :func:`wanted`; True if one is running now. The process outlives the
-    command that started it, so the next start is warm."""
+    """Start the background compile, one new process per part not done and not being
+    compiled, unless it is not :func:`wanted`; True if a compile runs now. The
+    processes outlive the command that started them, so the next start is warm."""
     if not wanted():
         return False
-    if compiling():
-        return True
+    state = kernels.state_dir()
+    assert state is not None
+    busy = _holders(state)
     env = {**os.environ, "TERMSHADE_KERNELS": "numba"}
-    subprocess.Popen([sys.executable, "-m", "termshade.warmup"], env=env,
-                     stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                     stderr=subprocess.DEVNULL, start_new_session=True, close_fds=True)
+    for k in range(PARTS):
+        if k in busy or (state / _name(DONE, k)).exists():
+            continue
+        subprocess.Popen([sys.executable, "-m", "termshade.warmup", str(k)], env=env,
+                         stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                         stderr=subprocess.DEVNULL, start_new_session=True, close_fds=True)
     return True
 
 
-def main() -> int:
-    """``python -m termshade.warmup``: compile everything now (0: done or running)."""
+def main(argv: list[str]) -> int:
+    """``python -m termshade.warmup [PART]``: compile one part, or all of them, now."""
     state = kernels.state_dir()
     if state is None:
         print("termshade: warmup: no writable cache directory", file=sys.stderr)
         return 2
+    if argv and not (argv[0].isdigit() and int(argv[0]) < PARTS):
+        print(f"termshade: warmup: PART must be 0 to {PARTS - 1}", file=sys.stderr)
+        return 2
     os.nice(5)  # the user's own work comes first
-    compile_all(state)
+    if argv:
+        compile_part(state, int(argv[0]))
+    else:
+        compile_all(state)
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(sys.argv[1:]))
