@@ -19,6 +19,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from termshade import camera
 from termshade import raster as kernel
 from termshade.api import make_scene
 from termshade.io.builtin import BUILTIN_NAMES
@@ -251,15 +252,32 @@ def test_near_plane_crossings_bit_for_bit():
         np.testing.assert_array_equal(k[2], p[2])
 
 
-def test_camera_inside_a_mesh(monkeypatch):
-    # near-plane and guard-band clipping of many faces at once
-    for source, position in (("sphere", (0.1, 0.2, 0.3)), ("torus", (0.95, 0.05, 0.1)),
-                             ("teapot", (0.2, 0.3, 0.9))):
-        scene = make_scene(source, camera={"position": list(position), "near": 0.05})
-        for cull in (False, True):
-            s = replace(scene, render=replace(scene.render, cull=cull, mode="fill"))
+def fan_triangles(scene, width, height):
+    """How many screen triangles plain.raster cuts out of faces clipped in ``scene``."""
+    rm = render_module.prepared(scene.mesh, scene.model.crease_angle)
+    mv = render_module.placement(scene, rm).mv
+    p = camera.projection(scene.camera, width, height)
+    view = plain.view_space(rm.positions, mv)
+    verts = plain.screen_vertices(view, p.perspective, p.sx, p.sy, p.near, width, height)
+    _, cut = plain.whole_triangles(verts, rm.triangles, rm.valid, p.far, False)
+    fans = plain.clipped_triangles(view, rm.triangles, cut, p.perspective, p.sx, p.sy, p.near,
+                                   False, width, height)
+    return len(fans.face)
+
+
+@pytest.mark.parametrize("source, position, near", [
+    ("sphere", (0.1, 0.2, 0.3), 0.3), ("sphere", (0.0, 0.0, 1.2), 0.5),
+    ("torus", (0.95, 0.05, 0.1), 0.2), ("torus", (0.3, 0.4, 0.2), 0.3),
+    ("teapot", (0.2, 0.3, 0.9), 0.5), ("cube", (0.3, 0.2, 0.4), 0.2)])
+def test_camera_in_or_near_a_mesh(source, position, near, monkeypatch):
+    # a wide view from inside or just outside: faces cut by the near plane are in view
+    scene = make_scene(source, camera={"position": list(position), "near": near, "fov": 100})
+    assert fan_triangles(scene, 80, 48) > 0
+    for cull in (False, True):
+        for mode in ("fill", "wire", "cull"):
+            s = replace(scene, render=replace(scene.render, cull=cull, mode=mode))
             vis = visibility_both(s, 80, 48, monkeypatch)
-            assert cull or (vis.face >= 0).sum() > 1000   # seen from inside: all back faces
+            assert cull or mode == "cull" or (vis.face >= 0).sum() > 100   # inside: back faces
 
 
 @settings(max_examples=300, deadline=None, derandomize=True, database=None)
