@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import importlib.util
 import statistics
 import sys
 import time
@@ -32,12 +33,16 @@ from termshade import raster as kernel
 from termshade.api import make_scene
 from termshade.plain import raster as plain
 
-render = importlib.import_module("termshade.render")
+# the pipeline module (termshade.render, later termshade.pipeline)
+render = importlib.import_module("termshade.pipeline" if importlib.util.find_spec(
+    "termshade.pipeline") else "termshade.render")
 BUNNY = Path("/work/shared/models/stanford-bunny.obj")
 
 
 def call(module, scene, width, height, what):
     """One rasterisation of ``scene`` by ``module`` into fresh buffers."""
+    if hasattr(render, "framed"):   # the default camera framed for the image size
+        scene = render.framed(scene, width, height, 1.0)
     rm = render.prepared(scene.mesh, scene.model.crease_angle)
     mv = render.placement(scene, rm).mv
     p = camera.projection(scene.camera, width, height, 1.0)

@@ -11,6 +11,7 @@ import importlib
 import importlib.util
 import subprocess
 import sys
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 
@@ -25,7 +26,11 @@ from termshade.api import make_scene
 from termshade.io.builtin import BUILTIN_NAMES
 from termshade.plain import raster as plain
 
-render_module = importlib.import_module("termshade.render")  # the package shadows it
+# the pipeline module (termshade.render, later termshade.pipeline; the package's
+# ``render`` function shadows the former as an attribute)
+render_module = importlib.import_module(
+    "termshade.pipeline" if importlib.util.find_spec("termshade.pipeline") else
+    "termshade.render")
 MODELS = Path("/work/shared/models")
 RTOL = 1e-5
 
@@ -81,13 +86,28 @@ def draw_pixels(tris_px, width, height, depth=5.0, **kw):
     return k
 
 
+@contextmanager
+def backend(name, monkeypatch):
+    """Within the block the pipeline rasterises with ``name``: "numba" or "plain"."""
+    if importlib.util.find_spec("termshade.kernels"):   # the pipeline's own switch
+        kernels = importlib.import_module("termshade.kernels")
+        with kernels.forced(name):
+            yield
+    elif name == "plain":   # a pipeline that calls termshade.raster directly
+        with monkeypatch.context() as m:
+            m.setattr(render_module, "rasterize", plain.rasterize)
+            m.setattr(render_module, "draw_edges", plain.draw_edges)
+            yield
+    else:
+        yield
+
+
 def visibility_both(scene, width, height, monkeypatch, **kw):
-    """render.visibility with the kernels, then with the numpy functions swapped in."""
+    """The pipeline's visibility with the kernels, then with the numpy functions."""
     counts = np.zeros((height, width), np.int32)
-    a = render_module.visibility(scene, width, height, counts=counts, **kw)
-    with monkeypatch.context() as m:
-        m.setattr(render_module, "rasterize", plain.rasterize)
-        m.setattr(render_module, "draw_edges", plain.draw_edges)
+    with backend("numba", monkeypatch):
+        a = render_module.visibility(scene, width, height, counts=counts, **kw)
+    with backend("plain", monkeypatch):
         counts_plain = np.zeros((height, width), np.int32)
         b = render_module.visibility(scene, width, height, counts=counts_plain, **kw)
     lines = scene.render.mode in ("wire", "cull")
@@ -254,6 +274,8 @@ def test_near_plane_crossings_bit_for_bit():
 
 def fan_triangles(scene, width, height):
     """How many screen triangles plain.raster cuts out of faces clipped in ``scene``."""
+    if hasattr(render_module, "framed"):   # the camera framed for the image size
+        scene = render_module.framed(scene, width, height, 1.0)
     rm = render_module.prepared(scene.mesh, scene.model.crease_angle)
     mv = render_module.placement(scene, rm).mv
     p = camera.projection(scene.camera, width, height)
@@ -387,9 +409,9 @@ def test_same_bits_as_the_kernel(case, monkeypatch):
         return
     camera = {"position": [0.2, 0.3, 0.9], "near": 0.05} if case == "inside" else {}
     scene = make_scene("teapot", camera=camera, render={"cull": False})
-    a = render_module.visibility(scene, 123, 77)
-    with monkeypatch.context() as m:
-        m.setattr(render_module, "rasterize", plain.rasterize)
+    with backend("numba", monkeypatch):
+        a = render_module.visibility(scene, 123, 77)
+    with backend("plain", monkeypatch):
         b = render_module.visibility(scene, 123, 77)
     np.testing.assert_array_equal(a.face, b.face)
     np.testing.assert_array_equal(a.depth, b.depth)

@@ -679,16 +679,17 @@ def write_bary(bary_flat: np.ndarray, p: np.ndarray, b: np.ndarray, tris: Triang
                t: np.ndarray) -> None:
     """Store weights b (3, N) on screen triangles t (N,) as barycentrics on their faces at
     pixels p (N,) of the flat (H * W * 3,) buffer."""
-    at = 3 * p
+    out = np.empty((len(p), 3), np.float32)
     if tris.corner_bary is None:   # screen corners 0, 1, 2 are face corners 0, c1, c2
-        c1 = 1 + tris.swapped[t]
-        bary_flat[at] = b[0]
-        bary_flat[at + c1] = b[1]
-        bary_flat[at + 3 - c1] = b[2]
+        swapped = tris.swapped[t]
+        out[:, 0] = b[0]
+        out[:, 1] = np.where(swapped, b[2], b[1])
+        out[:, 2] = np.where(swapped, b[1], b[2])
     else:   # corners of a clipped face's fan triangle: weigh their barycentrics
         rows = tris.corner_bary[t]
         for k in range(3):
-            bary_flat[at + k] = b[0] * rows[:, 0, k] + b[1] * rows[:, 1, k] + b[2] * rows[:, 2, k]
+            out[:, k] = b[0] * rows[:, 0, k] + b[1] * rows[:, 1, k] + b[2] * rows[:, 2, k]
+    bary_flat.reshape(-1, 3)[p] = out
 
 
 # ---------------------------------------------------------------- lines
