@@ -11,6 +11,7 @@ import importlib
 import importlib.util
 import subprocess
 import sys
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 
@@ -19,12 +20,17 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from termshade import camera
 from termshade import raster as kernel
 from termshade.api import make_scene
 from termshade.io.builtin import BUILTIN_NAMES
 from termshade.plain import raster as plain
 
-render_module = importlib.import_module("termshade.render")  # the package shadows it
+# the pipeline module (termshade.render, later termshade.pipeline; the package's
+# ``render`` function shadows the former as an attribute)
+render_module = importlib.import_module(
+    "termshade.pipeline" if importlib.util.find_spec("termshade.pipeline") else
+    "termshade.render")
 MODELS = Path("/work/shared/models")
 RTOL = 1e-5
 
@@ -80,13 +86,28 @@ def draw_pixels(tris_px, width, height, depth=5.0, **kw):
     return k
 
 
+@contextmanager
+def backend(name, monkeypatch):
+    """Within the block the pipeline rasterises with ``name``: "numba" or "plain"."""
+    if importlib.util.find_spec("termshade.kernels"):   # the pipeline's own switch
+        kernels = importlib.import_module("termshade.kernels")
+        with kernels.forced(name):
+            yield
+    elif name == "plain":   # a pipeline that calls termshade.raster directly
+        with monkeypatch.context() as m:
+            m.setattr(render_module, "rasterize", plain.rasterize)
+            m.setattr(render_module, "draw_edges", plain.draw_edges)
+            yield
+    else:
+        yield
+
+
 def visibility_both(scene, width, height, monkeypatch, **kw):
-    """render.visibility with the kernels, then with the numpy functions swapped in."""
+    """The pipeline's visibility with the kernels, then with the numpy functions."""
     counts = np.zeros((height, width), np.int32)
-    a = render_module.visibility(scene, width, height, counts=counts, **kw)
-    with monkeypatch.context() as m:
-        m.setattr(render_module, "rasterize", plain.rasterize)
-        m.setattr(render_module, "draw_edges", plain.draw_edges)
+    with backend("numba", monkeypatch):
+        a = render_module.visibility(scene, width, height, counts=counts, **kw)
+    with backend("plain", monkeypatch):
         counts_plain = np.zeros((height, width), np.int32)
         b = render_module.visibility(scene, width, height, counts=counts_plain, **kw)
     lines = scene.render.mode in ("wire", "cull")
@@ -251,15 +272,34 @@ def test_near_plane_crossings_bit_for_bit():
         np.testing.assert_array_equal(k[2], p[2])
 
 
-def test_camera_inside_a_mesh(monkeypatch):
-    # near-plane and guard-band clipping of many faces at once
-    for source, position in (("sphere", (0.1, 0.2, 0.3)), ("torus", (0.95, 0.05, 0.1)),
-                             ("teapot", (0.2, 0.3, 0.9))):
-        scene = make_scene(source, camera={"position": list(position), "near": 0.05})
-        for cull in (False, True):
-            s = replace(scene, render=replace(scene.render, cull=cull, mode="fill"))
+def fan_triangles(scene, width, height):
+    """How many screen triangles plain.raster cuts out of faces clipped in ``scene``."""
+    if hasattr(render_module, "framed"):   # the camera framed for the image size
+        scene = render_module.framed(scene, width, height, 1.0)
+    rm = render_module.prepared(scene.mesh, scene.model.crease_angle)
+    mv = render_module.placement(scene, rm).mv
+    p = camera.projection(scene.camera, width, height)
+    view = plain.view_space(rm.positions, mv)
+    verts = plain.screen_vertices(view, p.perspective, p.sx, p.sy, p.near, width, height)
+    _, cut = plain.whole_triangles(verts, rm.triangles, rm.valid, p.far, False)
+    fans = plain.clipped_triangles(view, rm.triangles, cut, p.perspective, p.sx, p.sy, p.near,
+                                   False, width, height)
+    return len(fans.face)
+
+
+@pytest.mark.parametrize("source, position, near", [
+    ("sphere", (0.1, 0.2, 0.3), 0.3), ("sphere", (0.0, 0.0, 1.2), 0.5),
+    ("torus", (0.95, 0.05, 0.1), 0.2), ("torus", (0.3, 0.4, 0.2), 0.3),
+    ("teapot", (0.2, 0.3, 0.9), 0.5), ("cube", (0.3, 0.2, 0.4), 0.2)])
+def test_camera_in_or_near_a_mesh(source, position, near, monkeypatch):
+    # a wide view from inside or just outside: faces cut by the near plane are in view
+    scene = make_scene(source, camera={"position": list(position), "near": near, "fov": 100})
+    assert fan_triangles(scene, 80, 48) > 0
+    for cull in (False, True):
+        for mode in ("fill", "wire", "cull"):
+            s = replace(scene, render=replace(scene.render, cull=cull, mode=mode))
             vis = visibility_both(s, 80, 48, monkeypatch)
-            assert cull or (vis.face >= 0).sum() > 1000   # seen from inside: all back faces
+            assert cull or mode == "cull" or (vis.face >= 0).sum() > 100   # inside: back faces
 
 
 @settings(max_examples=300, deadline=None, derandomize=True, database=None)
@@ -369,9 +409,9 @@ def test_same_bits_as_the_kernel(case, monkeypatch):
         return
     camera = {"position": [0.2, 0.3, 0.9], "near": 0.05} if case == "inside" else {}
     scene = make_scene("teapot", camera=camera, render={"cull": False})
-    a = render_module.visibility(scene, 123, 77)
-    with monkeypatch.context() as m:
-        m.setattr(render_module, "rasterize", plain.rasterize)
+    with backend("numba", monkeypatch):
+        a = render_module.visibility(scene, 123, 77)
+    with backend("plain", monkeypatch):
         b = render_module.visibility(scene, 123, 77)
     np.testing.assert_array_equal(a.face, b.face)
     np.testing.assert_array_equal(a.depth, b.depth)
