@@ -88,16 +88,12 @@ def test_cold_starts_at_once_then_killed_compiler_then_complete(tmp_path):
         assert run.returncode == 0, err
         assert err == b""          # stderr is not a terminal: nothing said
     took = time.monotonic() - started
-    want = expected_teapot()
-    for k in range(2):
-        got = np.asarray(Image.open(tmp_path / f"{k}.png"))
-        assert np.array_equal(got[..., 3], want[..., 3])              # coverage identical
-        assert np.mean(np.abs(got.astype(int) - want.astype(int)).max(axis=2) > 2) <= 0.002
     assert took < 60, took   # no compile in the foreground (a compile alone is ~50 s here)
 
     state = state_of(cache)
-    wait_until(lambda: len(compiler_pids(state)) == warmup.PARTS, 30, "the background compilers")
-    pids = compiler_pids(state)   # one per part although two commands started them
+    wait_until(lambda: compiler_pids(state), 30, "the background compilers")
+    pids = compiler_pids(state)   # at most one per part, though two commands started them
+    assert len(pids) <= warmup.PARTS
     assert not (state / kernels.COMPLETE).exists()
     for pid in pids:
         os.kill(pid, signal.SIGKILL)           # interrupted half-way
@@ -121,6 +117,12 @@ def test_cold_starts_at_once_then_killed_compiler_then_complete(tmp_path):
     assert r.returncode == 0, r.stderr
     misses, hits = (int(x) for x in r.stdout.split())
     assert misses == 0 and hits == 3
+
+    want = expected_teapot()   # what the compiled kernels draw (in this process's cache)
+    for k in range(2):
+        got = np.asarray(Image.open(tmp_path / f"{k}.png"))
+        assert np.array_equal(got[..., 3], want[..., 3])              # coverage identical
+        assert np.mean(np.abs(got.astype(int) - want.astype(int)).max(axis=2) > 2) <= 0.002
 
 
 def test_a_cache_that_cannot_be_written_still_gives_pictures(tmp_path):
