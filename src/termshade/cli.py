@@ -247,12 +247,15 @@ def _render_output(scene: Scene, args: argparse.Namespace):
     """What ``args`` ask for: a Frame for an image or text file, else terminal bytes
     (for ``.ans`` or standard output)."""
     import termshade
+    from termshade.lines import terminal_spacing
 
     if args.output and not args.output.lower().endswith(".ans"):
         width, height = args.size or (scene.width, scene.height)
         if os.path.splitext(args.output)[1].lower() == ".txt":
-            frame = termshade.render(scene, args.cols or 80, args.rows or 24, time=args.time,
-                                     pixel_aspect=args.cell_aspect)
+            cols = args.cols or 80
+            frame = termshade.render(scene, cols, args.rows or 24, time=args.time,
+                                     pixel_aspect=args.cell_aspect,
+                                     line_spacing=terminal_spacing(cols, cols))
         else:
             frame = termshade.render(scene, width, height, time=args.time)
         return _overlay(frame, scene, args)
@@ -265,16 +268,18 @@ def _terminal_bytes(scene: Scene, args: argparse.Namespace, isatty: bool) -> byt
     the environment, plain text when there is no colour; ends with a newline."""
     import termshade
     from termshade.output.ansi import encode_lines, encode_text
-    from termshade.output.cells import cells_for, pixel_grid
+    from termshade.lines import terminal_spacing
+    from termshade.output.cells import cells_for, line_glyphs, pixel_grid
     from termshade.output.color import decide_color
     from termshade.output.text import RAMPS
 
     choice = decide_color(args.color, args.color_depth, os.environ, isatty)
-    glyphs = args.glyphs or ("half" if choice.depth else "ascii")
+    glyphs = line_glyphs(args.glyphs or ("half" if choice.depth else "ascii"),
+                         scene.render.mode)
     cols, rows = _text_size(args, sys.stdout)
     w, h, aspect = pixel_grid(glyphs, cols, rows, args.cell_aspect)
-    frame = _overlay(termshade.render(scene, w, h, time=args.time, pixel_aspect=aspect),
-                     scene, args)
+    frame = _overlay(termshade.render(scene, w, h, time=args.time, pixel_aspect=aspect,
+                                      line_spacing=terminal_spacing(w, cols)), scene, args)
     use_color = choice.depth > 0
     cells = cells_for(glyphs, frame.color, frame.mask, use_color, RAMPS[args.ramp])
     if use_color:

@@ -11,6 +11,7 @@ import numpy as np
 from termshade import camera as cam
 from termshade.errors import SceneError
 from termshade.geometry import RenderMesh, edge_owners, prepare
+from termshade.lines import SPACING, LinePlan, outline, plan as line_plan
 from termshade.lighting import (LIGHT_DIRECTIONAL, LIGHT_POINT, SPEC_BLINN, SPEC_NONE,
                                 SPEC_PHONG, LightArrays)
 from termshade.mesh import Material, Mesh
@@ -38,6 +39,9 @@ class Frame:
         Index of the visible triangle; -1 where ``mask`` is False.
     pixel_aspect : float
         Displayed height / width of a pixel the frame was rendered for.
+    lines : tuple of int, or None
+        Line modes on a mesh too dense for the frame: (lines drawn, edges of the
+        mesh the mode would draw), see :mod:`termshade.lines`; None otherwise.
     """
 
     color: np.ndarray
@@ -45,6 +49,7 @@ class Frame:
     depth: np.ndarray
     face: np.ndarray
     pixel_aspect: float = 1.0
+    lines: tuple[int, int] | None = None
 
     @property
     def width(self) -> int:
@@ -193,7 +198,8 @@ class Visibility:
     face : (H, W) int32, -1 background;  bary : (H, W, 3) float32, valid where
     face >= 0;  depth : (H, W) float32;  rm : RenderMesh;  m : (4, 4) model
     matrix;  mv : (4, 4) model-view matrix (both read-only);  proj :
-    camera.Projection;  place : the :class:`Placement` they come from
+    camera.Projection;  place : the :class:`Placement` they come from;  lines : the
+    :class:`termshade.lines.LinePlan` of a thinned line mode, else None
     """
 
     face: np.ndarray
@@ -204,10 +210,12 @@ class Visibility:
     mv: np.ndarray
     proj: cam.Projection
     place: Placement
+    lines: LinePlan | None = None
 
 
 def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0, *,
-               triangles: bool = False, counts: np.ndarray | None = None) -> Visibility:
+               triangles: bool = False, counts: np.ndarray | None = None,
+               line_spacing: float = SPACING) -> Visibility:
     """Rasterise ``scene``: which face each pixel shows, where on it, how deep.
 
     Parameters
@@ -216,6 +224,10 @@ def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0,
         Rasterise the triangles even in the line modes ``wire`` and ``cull``.
     counts : ndarray, shape (H, W), int32, optional
         When given, every triangle fragment is counted into it (tests).
+    line_spacing : float
+        Line modes: a mesh whose edges project much shorter than this (pixel
+        widths) draws a lattice about this far apart and its outline instead of
+        every edge (:mod:`termshade.lines`); 0 draws every edge.
     """
     if scene.mesh is None:
         raise SceneError("scene has no mesh (use termshade.load_scene or make_scene)")
@@ -233,22 +245,46 @@ def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0,
     bary = np.empty((height, width, 3), np.float32)  # read only where face >= 0
     depth = np.full((height, width), np.inf, np.float32)
     rs = scene.render
+    lines = None
     if width and height:
         if rs.mode in ("wire", "cull") and not triangles:
             front_only = rs.mode == "cull"
-            draw_edges(rm.positions, rm.triangles, wire_edges(rm, front_only), mv,
-                       proj.perspective, proj.sx, proj.sy, proj.near, proj.far, front_only,
-                       face, depth)
+            lines = line_plan(rm, mv, proj, width, place.eye, place.view, front_only,
+                              line_spacing)
+            if lines is None:
+                draw_edges(rm.positions, rm.triangles, wire_edges(rm, front_only), mv,
+                           proj.perspective, proj.sx, proj.sy, proj.near, proj.far,
+                           front_only, face, depth)
+            else:
+                _draw_plan(lines, rm, mv, proj, face, bary, depth)
         else:
             cnt = np.zeros((0, 0), np.int32) if counts is None else counts
             rasterize(rm.positions, rm.triangles, rm.valid, mv, proj.perspective, proj.sx,
                       proj.sy, proj.near, proj.far, rs.cull, face, bary, depth, cnt)
-    return Visibility(face, bary, depth, rm, place.m, mv, proj, place)
+    return Visibility(face, bary, depth, rm, place.m, mv, proj, place, lines)
+
+
+def _draw_plan(lines: LinePlan, rm: RenderMesh, mv: np.ndarray, proj: cam.Projection,
+               face: np.ndarray, bary: np.ndarray, depth: np.ndarray) -> None:
+    """Draw a thinned line mode: the outline of the triangles' coverage, then the
+    lattice and boundary edges; lattice pixels show the face their edge came from."""
+    cover_face = np.full_like(face, -1)
+    cover_depth = np.full_like(depth, np.inf)
+    rasterize(rm.positions, rm.triangles, rm.valid, mv, proj.perspective, proj.sx, proj.sy,
+              proj.near, proj.far, False, cover_face, bary, cover_depth,
+              np.zeros((0, 0), np.int32))
+    line = outline(cover_face >= 0)
+    face[line], depth[line] = cover_face[line], cover_depth[line]
+    draw_edges(lines.positions, lines.triangles, lines.edges, mv, proj.perspective, proj.sx,
+               proj.sy, proj.near, proj.far, False, face, depth)
+    f = len(rm.triangles)
+    on_lattice = face >= f
+    face[on_lattice] = lines.face[face[on_lattice] - f]
 
 
 def render(scene: Scene, width: int | None = None, height: int | None = None, *,
-           time: float = 0.0, pixel_aspect: float = 1.0, counts: np.ndarray | None = None
-           ) -> Frame:
+           time: float = 0.0, pixel_aspect: float = 1.0, counts: np.ndarray | None = None,
+           line_spacing: float = SPACING) -> Frame:
     """Render ``scene`` into a :class:`Frame`.
 
     Parameters
@@ -261,10 +297,13 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, *,
         Displayed height / width of one pixel (terminal cells: 2.0).
     counts : ndarray, shape (H, W), int32, optional
         When given, every triangle fragment is counted into it (tests).
+    line_spacing : float
+        See :func:`visibility`.
     """
     width = scene.width if width is None else int(width)
     height = scene.height if height is None else int(height)
-    vis = visibility(scene, width, height, pixel_aspect, counts=counts)
+    vis = visibility(scene, width, height, pixel_aspect, counts=counts,
+                     line_spacing=line_spacing)
     rm, face, rs = vis.rm, vis.face, scene.render
     model = SHADING_CODES[rs.shading] if rs.mode == "shade" else UNLIT
     lights = object_lights(scene, vis.place, time)
@@ -274,5 +313,6 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, *,
           rm.face_centroid, rm.face_material, rho, rho_s, f, c, lights.table,
           lights.ambient, lights.perspective, lights.eye, lights.view,
           lights.diffuse, lights.specular, np.asarray(rs.background, np.float64), color)
+    lines = None if vis.lines is None else (vis.lines.drawn, vis.lines.total)
     return Frame(color=color, mask=face >= 0, depth=vis.depth, face=face,
-                 pixel_aspect=pixel_aspect)
+                 pixel_aspect=pixel_aspect, lines=lines)

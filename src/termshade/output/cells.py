@@ -13,6 +13,9 @@ Glyph sets (sub-cell pixels per cell, see :func:`pixel_grid`):
     Upper half block ``▀``: fg = top pixel, bg = bottom pixel.
 ``braille``
     2x4 dots per cell (wire and cull modes); a dot is set where mask is True.
+``quadrant``
+    2x2 quarter blocks per cell (``▘▝▖▗▚▞▌▐▙▛▜▟``...), drawn where mask is True;
+    what ``half`` draws lines with (see :func:`line_glyphs`).
 
 Ramp mapping (ascii): ``Y = 0.2126 R + 0.7152 G + 0.0722 B`` of the clamped
 values, computed in float32; with a ramp of ``n`` characters the index is
@@ -54,6 +57,21 @@ BRAILLE_BITS = np.array([[0x01, 0x08],
                          [0x40, 0x80]], dtype=np.uint32)
 
 GLYPH_SETS = ("ascii", "half", "braille")
+
+# Quadrant block of each 2x2 pattern, bits: 1 top left, 2 top right, 4 bottom left,
+# 8 bottom right.
+QUADRANTS = np.array([SPACE, 0x2598, 0x259D, 0x2580, 0x2596, 0x258C, 0x259E, 0x259B,
+                      0x2597, 0x259A, 0x2590, 0x259C, 0x2584, 0x2599, 0x259F, 0x2588],
+                     dtype=np.uint32)
+QUADRANT_BITS = np.array([[1, 2], [4, 8]], dtype=np.uint32)
+LINE_MODES = ("wire", "cull")
+
+
+def line_glyphs(glyphs: str, mode: str) -> str:
+    """The glyph set a frame of render ``mode`` is drawn with: lines in ``wire`` and
+    ``cull`` use quarter blocks where ``half`` is chosen (twice the columns, so a
+    line is half a cell wide); every other case is ``glyphs`` itself."""
+    return "quadrant" if glyphs == "half" and mode in LINE_MODES else glyphs
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,6 +155,8 @@ def pixel_grid(glyphs: str, cols: int, rows: int,
         return cols, 2 * rows, cell_aspect / 2.0
     if glyphs == "braille":
         return 2 * cols, 4 * rows, cell_aspect / 2.0
+    if glyphs == "quadrant":
+        return 2 * cols, 2 * rows, float(cell_aspect)
     raise ValueError(f"unknown glyph set {glyphs!r}; expected one of {GLYPH_SETS}")
 
 
@@ -349,6 +369,48 @@ def cells_braille(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -
                  np.zeros((rows, cols), bool))
 
 
+def _sub_cell_mean(color: np.ndarray, m: np.ndarray, rows: int, cols: int, dy: int,
+                   dx: int) -> np.ndarray:
+    """8-bit mean of the clamped colours of the set sub-pixels of each cell."""
+    c = np.nan_to_num(np.clip(color.astype(np.float32), 0.0, 1.0), nan=0.0)
+    c = c.reshape(rows, dy, cols, dx, 3) * m[..., None]
+    count = m.sum(axis=(1, 3))
+    return to_rgb8(c.sum(axis=(1, 3)) / np.maximum(count, 1)[..., None])
+
+
+def cells_quadrant(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -> Cells:
+    """2x2 quarter blocks per cell; a quarter is drawn where ``mask`` is True.
+
+    As :func:`cells_braille`: fg is the mean colour of the drawn quarters, the bg
+    the default; a cell without any is a default space.
+
+    Parameters
+    ----------
+    color : numpy.ndarray, shape (2 * rows, 2 * cols, 3), float32
+    mask : numpy.ndarray, shape (2 * rows, 2 * cols), bool
+    use_color : bool
+
+    Returns
+    -------
+    Cells, shape (rows, cols)
+    """
+    color, mask = _check_frame(color, mask)
+    h, w = mask.shape
+    if h % 2 or w % 2:
+        raise ValueError(f"quadrants need an even pixel size, got {h}x{w}")
+    rows, cols = h // 2, w // 2
+    m = mask.reshape(rows, 2, cols, 2)
+    bits = (m * QUADRANT_BITS[None, :, None, :]).sum(axis=(1, 3), dtype=np.uint32)
+    chars = QUADRANTS[bits]
+    any_on = bits > 0
+    z = np.zeros((rows, cols), bool)
+    if not use_color:
+        z3 = np.zeros((rows, cols, 3), np.uint8)
+        return Cells(chars, z3, z3.copy(), z, z.copy())
+    return Cells(chars, _sub_cell_mean(color, m, rows, cols, 2, 2),
+                 np.zeros((rows, cols, 3), np.uint8), any_on, z)
+
+
 def cells_for(glyphs: str, color: np.ndarray, mask: np.ndarray, use_color: bool = True,
               ramp: str = RAMP_10) -> Cells:
     """A frame as cells of the glyph set ``glyphs`` (one of :data:`GLYPH_SETS`).
@@ -364,4 +426,6 @@ def cells_for(glyphs: str, color: np.ndarray, mask: np.ndarray, use_color: bool 
         return cells_half(color, mask, use_color=use_color)
     if glyphs == "braille":
         return cells_braille(color, mask, use_color=use_color)
+    if glyphs == "quadrant":
+        return cells_quadrant(color, mask, use_color=use_color)
     return cells_ascii(color, mask, ramp=ramp, use_color=use_color)

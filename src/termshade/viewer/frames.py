@@ -32,7 +32,8 @@ import numpy as np
 import termshade
 from termshade.jit import njit
 from termshade.output.ansi import encode_diff, wrap_frame
-from termshade.output.cells import RAMP_10, SPACE, Cells, cells_for, pixel_grid
+from termshade.lines import terminal_spacing
+from termshade.output.cells import RAMP_10, SPACE, Cells, cells_for, line_glyphs, pixel_grid
 from termshade.output.color import TRUECOLOR
 from termshade.scene import Scene
 
@@ -96,9 +97,12 @@ class FpsMeter:
 
 
 def status_text(scene: Scene, state: ViewState, fps: float | None, animated: bool,
-                width: int | None = None) -> str:
+                width: int | None = None, lines: tuple[int, int] | None = None) -> str:
     """The status line: mode, shading, specular model, light, triangles, fps, and
     the terms switched off (a/d/e) and the overlay shown (o), when there are.
+
+    ``lines`` = (drawn, of): a line mode thins a dense mesh; the mode then reads
+    ``wire 1,234/9,560 edges`` in place of the shading.
 
     When ``width`` is given and the line is longer, the least useful parts go
     first (glyph set, triangle count, light position, specular model), so that
@@ -123,7 +127,9 @@ def status_text(scene: Scene, state: ViewState, fps: float | None, animated: boo
                                   ("specular", state.specular_on)) if flag]
     terms = "" if len(on) == 3 else "terms " + ("+".join(on) if on else "none")
     show = f"show {state.show}" if state.show else ""
-    parts = [f"{state.mode} {state.shading}", f"spec {state.specular}", light,
+    mode = f"{state.mode} {state.shading}" if lines is None else \
+        f"{state.mode} {lines[0]:,}/{lines[1]:,} edges"
+    parts = [mode, f"spec {state.specular}", light,
              f"{tris} tris", rate, state.glyphs, terms, show, "h: keys"]
     for drop in (5, 3, 2, 1, 7, 6):  # glyphs, tris, light, spec, then overlay and terms
         if width is None or len(" | ".join(p for p in parts if p)) <= width:
@@ -151,21 +157,30 @@ def _put_text(cells: Cells, row: int, col: int, text: str) -> None:
 
 def picture(scene: Scene, state: ViewState, cols: int, rows: int, display: Display) -> Cells:
     """Render ``scene`` as ``state`` shows it into ``rows`` x ``cols`` cells."""
+    return picture_lines(scene, state, cols, rows, display)[0]
+
+
+def picture_lines(scene: Scene, state: ViewState, cols: int, rows: int, display: Display
+                  ) -> tuple[Cells, tuple[int, int] | None]:
+    """:func:`picture`, and (lines drawn, mesh edges) when a line mode thins a dense
+    mesh (:attr:`termshade.render.Frame.lines`), else None."""
     use_color = display.depth > 0
     if state.compare:  # v: flat | Gouraud | Phong side by side (termshade.compare)
         from termshade.compare import compare_cells
 
         return compare_cells(scene_for(scene, state), "shading", cols, rows,
                              glyphs=state.glyphs, use_color=use_color, ramp=display.ramp,
-                             cell_aspect=display.cell_aspect, time=state.light_time)
-    w, h, aspect = pixel_grid(state.glyphs, cols, rows, display.cell_aspect)
+                             cell_aspect=display.cell_aspect, time=state.light_time), None
+    glyphs = line_glyphs(state.glyphs, state.mode)
+    w, h, aspect = pixel_grid(glyphs, cols, rows, display.cell_aspect)
     frame = termshade.render(scene_for(scene, state), w, h, time=state.light_time,
-                             pixel_aspect=aspect)
+                             pixel_aspect=aspect, line_spacing=terminal_spacing(w, cols))
+    lines = frame.lines
     if state.show:  # o: see inside the pipeline (termshade.overlays)
         from termshade.overlays import apply
 
         frame = apply(frame, scene_for(scene, state), [state.show], time=state.light_time)
-    return cells_for(state.glyphs, frame.color, frame.mask, use_color, display.ramp)
+    return cells_for(glyphs, frame.color, frame.mask, use_color, display.ramp), lines
 
 
 def _stack(top: Cells, bottom: Cells) -> Cells:
@@ -264,11 +279,11 @@ def compose(scene: Scene, state: ViewState, cols: int, rows: int, display: Displ
         return cells
     explain = state.explain and not state.compare
     pic_cols = cols - _explain_width(cols) if explain else cols
-    pic = picture(scene, state, pic_cols, rows - 1, display)
+    pic, lines = picture_lines(scene, state, pic_cols, rows - 1, display)
     if explain:  # the picture left of the panel, so the explained pixel stays in view
         pic = _side_by_side(pic, cols - pic_cols)
     status = _text_cells(1, cols)
-    _put_text(status, 0, 0, status_text(scene, state, fps, animated, cols))
+    _put_text(status, 0, 0, status_text(scene, state, fps, animated, cols, lines))
     cells = _stack(pic, status)
     if explain:
         _explain_panel(scene, state, pic_cols, rows - 1, display, cells)
@@ -391,4 +406,4 @@ class Screen:
 
 
 __all__ = ["Display", "FpsMeter", "MIN_COLS", "MIN_ROWS", "Screen", "SPACE", "TOO_SMALL",
-           "compose", "picture", "settle", "status_text"]
+           "compose", "picture", "picture_lines", "settle", "status_text"]

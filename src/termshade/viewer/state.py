@@ -38,6 +38,7 @@ HELP_LINES = (
     "termshade viewer keys",
     "",
     "w wire    c cull    f fill    s shade",
+    "  (a dense mesh: a coarser lattice and the outline, status: drawn/edges)",
     "1 flat    2 Gouraud 3 Phong   b Phong/Blinn",
     "g glyphs (half, ascii, braille)",
     "arrows, mouse drag  orbit the camera",

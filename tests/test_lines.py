@@ -1,0 +1,155 @@
+"""Line modes on dense meshes: which lines are drawn (termshade.lines)."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+import termshade
+from termshade import camera as cam
+from termshade import lines
+from termshade.output.cells import SPACE
+from termshade.render import placement, prepared, render, wire_edges
+from termshade.viewer.frames import Display, picture_lines, status_text
+from termshade.viewer.state import ViewState
+
+BUNNY = "/work/shared/models/stanford-bunny.obj"
+
+
+def _mode(scene, mode):
+    return replace(scene, render=replace(scene.render, mode=mode))
+
+
+def _cells_on(scene, mode, cols, rows, glyphs="half", time=0.0):
+    cells, counts = picture_lines(scene, ViewState(mode=mode, glyphs=glyphs, light_time=time),
+                                  cols, rows, Display())
+    return cells.chars != SPACE, counts
+
+
+@pytest.mark.parametrize("name", ["cube", "prism", "triangle", "sphere", "torus"])
+@pytest.mark.parametrize("cols,rows", [(80, 23), (160, 47)])
+def test_small_meshes_draw_every_edge(name, cols, rows):
+    scene = termshade.make_scene(name)
+    for mode in ("wire", "cull"):
+        frame = render(_mode(scene, mode), 2 * cols, 2 * rows, pixel_aspect=2.0,
+                       line_spacing=lines.terminal_spacing(2 * cols, cols))
+        plain = render(_mode(scene, mode), 2 * cols, 2 * rows, pixel_aspect=2.0,
+                       line_spacing=0.0)
+        assert frame.lines is None
+        assert np.array_equal(frame.mask, plain.mask)
+
+
+def test_teapot_is_thinned_and_counted():
+    scene = termshade.make_scene("teapot")
+    rm = prepared(scene.mesh, scene.model.crease_angle)
+    frame = render(_mode(scene, "wire"), 320, 94, pixel_aspect=2.0,
+                   line_spacing=lines.terminal_spacing(320, 160))
+    drawn, total = frame.lines
+    assert total == lines.topology(rm).n_edges
+    assert 0 < drawn < total / 4
+    # every position-welded polygon edge once; fewer than the per-index edges
+    assert total <= int(np.unpackbits(wire_edges(rm, False)[:, None], axis=1).sum())
+
+
+@pytest.mark.parametrize("mode", ["wire", "cull"])
+def test_deterministic_and_light_independent(mode):
+    scene = termshade.make_scene("teapot", model={"scale": 1.8})
+    a, ca = _cells_on(scene, mode, 160, 47, time=0.0)
+    b, cb = _cells_on(scene, mode, 160, 47, time=3.7)   # the light has moved on
+    assert ca == cb and ca is not None
+    assert np.array_equal(a, b)
+
+
+def _coverage(scene, mode, cols, rows):
+    fill, _ = _cells_on(scene, "fill", cols, rows)
+    on, counts = _cells_on(scene, mode, cols, rows)
+    assert counts is not None
+    return np.count_nonzero(on & fill) / np.count_nonzero(fill)
+
+
+# The model as large as an auto-framed camera shows it (the default camera of this
+# version shows it smaller).
+MODELS = [("teapot", None), (BUNNY, None)]
+
+
+@pytest.mark.parametrize("source,_", MODELS)
+@pytest.mark.parametrize("mode", ["wire", "cull"])
+@pytest.mark.parametrize("cols,rows,high", [(160, 47, 0.65), (80, 23, 0.8)])
+def test_lines_do_not_fill_the_silhouette(source, _, mode, cols, rows, high):
+    if source == BUNNY and not os.path.exists(BUNNY):
+        pytest.skip("no shared bunny")
+    scene = termshade.make_scene(source, model={"scale": 1.8})
+    full = render(_mode(scene, mode), 2 * cols, 2 * rows, pixel_aspect=2.0, line_spacing=0.0)
+    frac = _coverage(scene, mode, cols, rows)
+    assert 0.3 <= frac <= high, frac
+    assert full.mask.mean() > 0  # (the unthinned frame: a solid silhouette)
+
+
+def test_unthinned_teapot_is_solid():
+    """The measure above is not trivially met: every edge covers ~every cell."""
+    scene = termshade.make_scene("teapot", model={"scale": 1.8})
+    fill, _ = _cells_on(scene, "fill", 160, 47)
+    frame = render(_mode(scene, "wire"), 320, 94, pixel_aspect=2.0, line_spacing=0.0)
+    on = frame.mask.reshape(47, 2, 160, 2).any(axis=(1, 3))
+    assert np.count_nonzero(on & fill) / np.count_nonzero(fill) > 0.9
+
+
+@pytest.mark.parametrize("mode", ["wire", "cull"])
+def test_outline_kept(mode):
+    scene = termshade.make_scene("teapot", model={"scale": 1.8})
+    fill = render(_mode(scene, "fill"), 320, 94, pixel_aspect=2.0)
+    frame = render(_mode(scene, mode), 320, 94, pixel_aspect=2.0,
+                   line_spacing=lines.terminal_spacing(320, 160))
+    edge = lines.outline(fill.mask)
+    assert edge.sum() > 100
+    assert frame.mask[edge].all()
+    assert not (frame.mask & ~fill.mask).sum() > 0.02 * fill.mask.sum()
+
+
+def test_rule_follows_the_projected_size():
+    """The grid level follows pixels per unit: a model twice as large on screen
+    gets cubes half as large in object space (two half-octave levels)."""
+    scene = termshade.make_scene("teapot")
+    rm = prepared(scene.mesh, scene.model.crease_angle)
+    pl = placement(scene, rm)
+    proj = cam.projection(scene.camera, 320, 94, 2.0)
+    ppu = lines.pixels_per_unit(rm, pl.mv, proj, 320)
+    level = lines.grid_level(rm, ppu, 20.0)
+    assert level is not None and lines.grid_level(rm, 2 * ppu, 20.0) == level + 2
+    assert lines.grid_level(rm, 1000 * ppu, 20.0) is None   # close up: every edge
+
+
+def test_camera_orbit_keeps_the_lattice():
+    scene = termshade.make_scene("teapot", model={"scale": 1.8})
+    rm = prepared(scene.mesh, scene.model.crease_angle)
+    levels = set()
+    for yaw in (0.0, 40.0, 130.0):
+        st = ViewState(mode="wire", yaw=yaw)
+        from termshade.viewer.state import scene_for
+        s = scene_for(scene, st)
+        pl = placement(s, rm)
+        proj = cam.projection(s.camera, 320, 94, 2.0)
+        p = lines.plan(rm, pl.mv, proj, 320, pl.eye, pl.view, False,
+                       lines.terminal_spacing(320, 160))
+        levels.add(p.level)
+    assert len(levels) == 1
+
+
+def test_status_line_says_thinned():
+    scene = termshade.make_scene("teapot")
+    st = ViewState(mode="wire")
+    assert status_text(scene, st, None, True, None, (1234, 9560)).startswith(
+        "wire 1,234/9,560 edges")
+    assert status_text(scene, st, None, True).startswith("wire phong")
+
+
+def test_quadrant_glyphs_for_lines():
+    scene = termshade.make_scene("cube")
+    on, _ = _cells_on(scene, "wire", 80, 23)
+    cells, _ = picture_lines(scene, ViewState(mode="wire"), 80, 23, Display())
+    used = set(np.unique(cells.chars[on]).tolist())
+    assert used <= set(range(0x2580, 0x25A0))
+    assert used - {0x2580, 0x2584, 0x2588}   # quarter blocks, not only half blocks
