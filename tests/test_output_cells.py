@@ -256,3 +256,31 @@ def test_cells_blank_and_validation():
     with pytest.raises(ValueError):
         Cells(np.zeros((2, 2), np.uint32), np.zeros((2, 2, 3), np.uint8),
               np.zeros((2, 3, 3), np.uint8), np.zeros((2, 2), bool), np.zeros((2, 2), bool))
+
+
+# --- quadrant glyphs (lines with the half set) ---
+
+def test_quadrant_patterns():
+    from termshade.output.cells import cells_quadrant
+    named = {(1, 0, 0, 0): "▘", (0, 1, 0, 0): "▝", (0, 0, 1, 0): "▖", (0, 0, 0, 1): "▗",
+             (1, 1, 0, 0): "▀", (0, 0, 1, 1): "▄", (1, 0, 1, 0): "▌", (0, 1, 0, 1): "▐",
+             (1, 0, 0, 1): "▚", (0, 1, 1, 0): "▞", (1, 1, 1, 1): "█", (0, 1, 1, 1): "▟",
+             (1, 0, 1, 1): "▙", (1, 1, 1, 0): "▛", (1, 1, 0, 1): "▜", (0, 0, 0, 0): " "}
+    for (tl, tr, bl, br), ch in named.items():
+        mask = np.array([[tl, tr], [bl, br]], bool)
+        color = np.zeros((2, 2, 3), np.float32)
+        color[0, 0] = (1.0, 0.0, 0.0)
+        color[1, 1] = (0.0, 0.0, 1.0)
+        cells = cells_quadrant(color, mask)
+        assert cells.text() == [ch]
+        assert cells.has_fg[0, 0] == mask.any() and not cells.has_bg[0, 0]
+        if tl and br and not (tr or bl):
+            assert tuple(cells.fg[0, 0]) == (128, 0, 128)   # mean of the drawn quarters
+
+
+def test_line_glyphs_and_grid():
+    from termshade.output.cells import line_glyphs
+    assert line_glyphs("half", "wire") == "quadrant" == line_glyphs("half", "cull")
+    assert line_glyphs("half", "fill") == "half"
+    assert line_glyphs("braille", "wire") == "braille" and line_glyphs("ascii", "cull") == "ascii"
+    assert pixel_grid("quadrant", 80, 23, 2.0) == (160, 46, 2.0)

@@ -226,7 +226,8 @@ def cmd_render(args: argparse.Namespace) -> int:
         _check_output_format(args.output)
     scene = scene_from_args(args)
     _print_warnings(scene)
-    small_args = argparse.Namespace(**{**vars(args), "cols": 4, "rows": 2, "size": (4, 2)})
+    small_args = argparse.Namespace(**{**vars(args), "cols": 4, "rows": 2, "size": (4, 2),
+                                       "rehearsal": True})
     rehearsal = termshade.api.rehearsal(lambda small: _render_output(small, small_args), scene)
     out = _render_output(scene, args)
     rehearsal.join()
@@ -258,9 +259,19 @@ def _render_output(scene: Scene, args: argparse.Namespace):
                                      line_spacing=terminal_spacing(cols, cols))
         else:
             frame = termshade.render(scene, width, height, time=args.time)
+        _note_thinned(frame, scene, args)
         return _overlay(frame, scene, args)
     isatty = bool(args.output) or sys.stdout.isatty()
     return _terminal_bytes(scene, args, isatty=isatty)
+
+
+def _note_thinned(frame, scene: Scene, args: argparse.Namespace) -> None:
+    """Say on stderr when a line mode drew a lattice instead of every edge."""
+    if frame.lines is not None and not getattr(args, "rehearsal", False):
+        drawn, total = frame.lines
+        print(f"termshade: note: {scene.render.mode}: the mesh is denser than the frame; "
+              f"drew a coarser lattice of {drawn:,} lines and the outline "
+              f"(of {total:,} edges)", file=sys.stderr)
 
 
 def _terminal_bytes(scene: Scene, args: argparse.Namespace, isatty: bool) -> bytes:
@@ -280,6 +291,7 @@ def _terminal_bytes(scene: Scene, args: argparse.Namespace, isatty: bool) -> byt
     w, h, aspect = pixel_grid(glyphs, cols, rows, args.cell_aspect)
     frame = _overlay(termshade.render(scene, w, h, time=args.time, pixel_aspect=aspect,
                                       line_spacing=terminal_spacing(w, cols)), scene, args)
+    _note_thinned(frame, scene, args)
     use_color = choice.depth > 0
     cells = cells_for(glyphs, frame.color, frame.mask, use_color, RAMPS[args.ramp])
     if use_color:

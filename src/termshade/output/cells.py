@@ -369,15 +369,6 @@ def cells_braille(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -
                  np.zeros((rows, cols), bool))
 
 
-def _sub_cell_mean(color: np.ndarray, m: np.ndarray, rows: int, cols: int, dy: int,
-                   dx: int) -> np.ndarray:
-    """8-bit mean of the clamped colours of the set sub-pixels of each cell."""
-    c = np.nan_to_num(np.clip(color.astype(np.float32), 0.0, 1.0), nan=0.0)
-    c = c.reshape(rows, dy, cols, dx, 3) * m[..., None]
-    count = m.sum(axis=(1, 3))
-    return to_rgb8(c.sum(axis=(1, 3)) / np.maximum(count, 1)[..., None])
-
-
 def cells_quadrant(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -> Cells:
     """2x2 quarter blocks per cell; a quarter is drawn where ``mask`` is True.
 
@@ -399,16 +390,26 @@ def cells_quadrant(color: np.ndarray, mask: np.ndarray, use_color: bool = True) 
     if h % 2 or w % 2:
         raise ValueError(f"quadrants need an even pixel size, got {h}x{w}")
     rows, cols = h // 2, w // 2
-    m = mask.reshape(rows, 2, cols, 2)
-    bits = (m * QUADRANT_BITS[None, :, None, :]).sum(axis=(1, 3), dtype=np.uint32)
+    # the four quarters as strided views (faster than reducing a reshaped array)
+    quarters = [(dy, dx) for dy in (0, 1) for dx in (0, 1)]
+    bits = np.zeros((rows, cols), np.uint32)
+    for (dy, dx), bit in zip(quarters, (1, 2, 4, 8)):
+        bits |= mask[dy::2, dx::2].astype(np.uint32) * np.uint32(bit)
     chars = QUADRANTS[bits]
     any_on = bits > 0
     z = np.zeros((rows, cols), bool)
     if not use_color:
         z3 = np.zeros((rows, cols, 3), np.uint8)
         return Cells(chars, z3, z3.copy(), z, z.copy())
-    return Cells(chars, _sub_cell_mean(color, m, rows, cols, 2, 2),
-                 np.zeros((rows, cols, 3), np.uint8), any_on, z)
+    c = np.nan_to_num(np.clip(color.astype(np.float32), 0.0, 1.0), nan=0.0)
+    total = np.zeros((rows, cols, 3), np.float32)
+    for dy, dx in quarters:
+        total += c[dy::2, dx::2] * mask[dy::2, dx::2, None]
+    count = np.zeros((rows, cols), np.float32)
+    for dy, dx in quarters:
+        count += mask[dy::2, dx::2]
+    fg = to_rgb8(total / np.maximum(count, 1)[..., None])
+    return Cells(chars, fg, np.zeros((rows, cols, 3), np.uint8), any_on, z)
 
 
 def cells_for(glyphs: str, color: np.ndarray, mask: np.ndarray, use_color: bool = True,
