@@ -280,13 +280,23 @@ def pixels_per_unit(rm: RenderMesh, mv: np.ndarray, proj: Projection, width: int
     """Projected length, in pixel widths, of one object-space unit at the model's centre
     (seen across the line of sight); 0 when that centre is not in front of the camera."""
     a = np.asarray(mv, np.float64)[:3, :3]
-    scale = abs(float(np.linalg.det(a))) ** (1.0 / 3.0)
+    scale, _ = _scale_and_hand(a)
     if not proj.perspective:
         return proj.sx * 0.5 * width * scale
     depth = -float(a[2] @ rm.center + mv[2, 3])
     if not depth > proj.near:
         return 0.0
     return proj.sx * 0.5 * width * scale / depth
+
+
+def _scale_and_hand(a: np.ndarray) -> tuple[float, float]:
+    """Geometric-mean column length of the 3x3 matrix ``a`` and the sign of its
+    determinant (taken of the columns scaled to unit length: no overflow)."""
+    col = np.linalg.norm(a, axis=0)
+    if not np.all(col > 0.0) or not np.all(np.isfinite(col)):
+        return 0.0, 1.0
+    scale = float(np.exp(np.log(col).mean()))
+    return scale, 1.0 if np.linalg.det(a / col) >= 0.0 else -1.0
 
 
 def grid_level(rm: RenderMesh, ppu: float, spacing: float, factor: float = 1.0
@@ -345,7 +355,7 @@ def plan(rm: RenderMesh, mv: np.ndarray, proj: Projection, width: int, eye: np.n
     if level is None:
         return None
     topo, lat = topology(rm), lattice(rm, level)
-    handed = 1.0 if np.linalg.det(np.asarray(mv)[:3, :3]) >= 0 else -1.0
+    _, handed = _scale_and_hand(np.asarray(mv, np.float64)[:3, :3])
     facing = handed * _cosines(lat, eye, view, proj.perspective)
     if front_only:
         front = front_faces(rm, eye, view, proj.perspective, handed)
