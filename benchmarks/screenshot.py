@@ -169,8 +169,9 @@ def run_tmux(argv: list[str], cols: int, rows: int, keys: str, settle: float,
                 subprocess.run(["tmux", "send-keys", "-t", name, key], check=True)
                 time.sleep(0.2)
         time.sleep(settle)
-        return subprocess.run(["tmux", "capture-pane", "-p", "-e", "-t", name],
-                              stdout=subprocess.PIPE, check=True).stdout
+        out = subprocess.run(["tmux", "capture-pane", "-p", "-e", "-t", name],
+                             stdout=subprocess.PIPE, check=True).stdout
+        return out[:-1] if out.endswith(b"\n") else out  # no scroll after the last row
     finally:
         subprocess.run(["tmux", "kill-session", "-t", name], check=False)
 

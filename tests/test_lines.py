@@ -153,3 +153,17 @@ def test_quadrant_glyphs_for_lines():
     used = set(np.unique(cells.chars[on]).tolist())
     assert used <= set(range(0x2580, 0x25A0))
     assert used - {0x2580, 0x2584, 0x2588}   # quarter blocks, not only half blocks
+
+
+def test_line_frame_reused_only_for_the_same_view():
+    from termshade.render import _LINE_FRAMES
+    scene = _mode(termshade.make_scene("teapot", model={"scale": 1.8}), "cull")
+    first = render(scene, 320, 94, pixel_aspect=2.0, line_spacing=20.0, time=0.0)
+    again = render(scene, 320, 94, pixel_aspect=2.0, line_spacing=20.0, time=5.0)
+    _LINE_FRAMES.clear()
+    fresh = render(scene, 320, 94, pixel_aspect=2.0, line_spacing=20.0, time=5.0)
+    assert np.array_equal(first.face, again.face) and np.array_equal(again.face, fresh.face)
+    assert again.lines == fresh.lines
+    turned = render(replace(scene, camera=replace(scene.camera, position=(3.0, 1.0, 2.0))),
+                    320, 94, pixel_aspect=2.0, line_spacing=20.0)
+    assert not np.array_equal(turned.face, fresh.face)

@@ -248,20 +248,41 @@ def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0,
     lines = None
     if width and height:
         if rs.mode in ("wire", "cull") and not triangles:
-            front_only = rs.mode == "cull"
-            lines = line_plan(rm, mv, proj, width, place.eye, place.view, front_only,
-                              line_spacing)
-            if lines is None:
-                draw_edges(rm.positions, rm.triangles, wire_edges(rm, front_only), mv,
-                           proj.perspective, proj.sx, proj.sy, proj.near, proj.far,
-                           front_only, face, depth)
-            else:
-                _draw_plan(lines, rm, mv, proj, face, bary, depth)
+            lines = _line_frame(rm, rs.mode, mv, proj, place, line_spacing, face, bary, depth)
         else:
             cnt = np.zeros((0, 0), np.int32) if counts is None else counts
             rasterize(rm.positions, rm.triangles, rm.valid, mv, proj.perspective, proj.sx,
                       proj.sy, proj.near, proj.far, rs.cull, face, bary, depth, cnt)
     return Visibility(face, bary, depth, rm, place.m, mv, proj, place, lines)
+
+
+_LINE_FRAMES: "weakref.WeakKeyDictionary[RenderMesh, tuple]" = weakref.WeakKeyDictionary()
+
+
+def _line_frame(rm: RenderMesh, mode: str, mv: np.ndarray, proj: cam.Projection,
+                place: Placement, spacing: float, face: np.ndarray, bary: np.ndarray,
+                depth: np.ndarray) -> LinePlan | None:
+    """Draw the line mode ``mode`` into ``face`` and ``depth``; the thinned plan or None.
+
+    Lines are unlit, so a frame whose camera and size did not change (the light
+    orbits) copies the last one drawn.
+    """
+    key = (mode, face.shape, float(spacing), proj, mv.tobytes())
+    last = _LINE_FRAMES.get(rm)
+    if last is not None and last[0] == key:
+        face[:], depth[:] = last[1], last[2]
+        return last[3]
+    front_only = mode == "cull"
+    lines = line_plan(rm, mv, proj, face.shape[1], place.eye, place.view, front_only,
+                      spacing)
+    if lines is None:
+        draw_edges(rm.positions, rm.triangles, wire_edges(rm, front_only), mv,
+                   proj.perspective, proj.sx, proj.sy, proj.near, proj.far, front_only,
+                   face, depth)
+    else:
+        _draw_plan(lines, rm, mv, proj, face, bary, depth)
+    _LINE_FRAMES[rm] = (key, face.copy(), depth.copy(), lines)
+    return lines
 
 
 def _draw_plan(lines: LinePlan, rm: RenderMesh, mv: np.ndarray, proj: cam.Projection,
