@@ -14,9 +14,12 @@ from termshade import lines
 from termshade.output.cells import SPACE
 from termshade.render import placement, prepared, render, wire_edges
 from termshade.viewer.frames import Display, picture_lines, status_text
-from termshade.viewer.state import ViewState
+from termshade.viewer.state import ViewState, scene_for
 
 BUNNY = "/work/shared/models/stanford-bunny.obj"
+#: The model about as large as an auto-framed camera shows it (this version's
+#: default camera shows it 1.8x smaller; with an auto-framing default, use {}).
+FRAMED = {"scale": 1.8}
 
 
 def _mode(scene, mode):
@@ -56,7 +59,7 @@ def test_teapot_is_thinned_and_counted():
 
 @pytest.mark.parametrize("mode", ["wire", "cull"])
 def test_deterministic_and_light_independent(mode):
-    scene = termshade.make_scene("teapot", model={"scale": 1.8})
+    scene = termshade.make_scene("teapot", model=FRAMED)
     a, ca = _cells_on(scene, mode, 160, 47, time=0.0)
     b, cb = _cells_on(scene, mode, 160, 47, time=3.7)   # the light has moved on
     assert ca == cb and ca is not None
@@ -70,27 +73,21 @@ def _coverage(scene, mode, cols, rows):
     return np.count_nonzero(on & fill) / np.count_nonzero(fill)
 
 
-# The model as large as an auto-framed camera shows it (the default camera of this
-# version shows it smaller).
-MODELS = [("teapot", None), (BUNNY, None)]
-
-
-@pytest.mark.parametrize("source,_", MODELS)
+@pytest.mark.parametrize("source", ["teapot", BUNNY])
 @pytest.mark.parametrize("mode", ["wire", "cull"])
 @pytest.mark.parametrize("cols,rows,high", [(160, 47, 0.65), (80, 23, 0.8)])
-def test_lines_do_not_fill_the_silhouette(source, _, mode, cols, rows, high):
+def test_lines_do_not_fill_the_silhouette(source, mode, cols, rows, high):
+    """Fraction of the fill mode's cells that show a line (measured 0.49-0.75)."""
     if source == BUNNY and not os.path.exists(BUNNY):
         pytest.skip("no shared bunny")
-    scene = termshade.make_scene(source, model={"scale": 1.8})
-    full = render(_mode(scene, mode), 2 * cols, 2 * rows, pixel_aspect=2.0, line_spacing=0.0)
+    scene = termshade.make_scene(source, model=FRAMED)
     frac = _coverage(scene, mode, cols, rows)
     assert 0.3 <= frac <= high, frac
-    assert full.mask.mean() > 0  # (the unthinned frame: a solid silhouette)
 
 
 def test_unthinned_teapot_is_solid():
     """The measure above is not trivially met: every edge covers ~every cell."""
-    scene = termshade.make_scene("teapot", model={"scale": 1.8})
+    scene = termshade.make_scene("teapot", model=FRAMED)
     fill, _ = _cells_on(scene, "fill", 160, 47)
     frame = render(_mode(scene, "wire"), 320, 94, pixel_aspect=2.0, line_spacing=0.0)
     on = frame.mask.reshape(47, 2, 160, 2).any(axis=(1, 3))
@@ -99,7 +96,7 @@ def test_unthinned_teapot_is_solid():
 
 @pytest.mark.parametrize("mode", ["wire", "cull"])
 def test_outline_kept(mode):
-    scene = termshade.make_scene("teapot", model={"scale": 1.8})
+    scene = termshade.make_scene("teapot", model=FRAMED)
     fill = render(_mode(scene, "fill"), 320, 94, pixel_aspect=2.0)
     frame = render(_mode(scene, mode), 320, 94, pixel_aspect=2.0,
                    line_spacing=lines.terminal_spacing(320, 160))
@@ -123,13 +120,11 @@ def test_rule_follows_the_projected_size():
 
 
 def test_camera_orbit_keeps_the_lattice():
-    scene = termshade.make_scene("teapot", model={"scale": 1.8})
+    scene = termshade.make_scene("teapot", model=FRAMED)
     rm = prepared(scene.mesh, scene.model.crease_angle)
     levels = set()
     for yaw in (0.0, 40.0, 130.0):
-        st = ViewState(mode="wire", yaw=yaw)
-        from termshade.viewer.state import scene_for
-        s = scene_for(scene, st)
+        s = scene_for(scene, ViewState(mode="wire", yaw=yaw))
         pl = placement(s, rm)
         proj = cam.projection(s.camera, 320, 94, 2.0)
         p = lines.plan(rm, pl.mv, proj, 320, pl.eye, pl.view, False,
@@ -157,7 +152,7 @@ def test_quadrant_glyphs_for_lines():
 
 def test_line_frame_reused_only_for_the_same_view():
     from termshade.render import _LINE_FRAMES
-    scene = _mode(termshade.make_scene("teapot", model={"scale": 1.8}), "cull")
+    scene = _mode(termshade.make_scene("teapot", model=FRAMED), "cull")
     first = render(scene, 320, 94, pixel_aspect=2.0, line_spacing=20.0, time=0.0)
     again = render(scene, 320, 94, pixel_aspect=2.0, line_spacing=20.0, time=5.0)
     _LINE_FRAMES.clear()

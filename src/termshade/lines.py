@@ -49,6 +49,8 @@ MIN_EDGES = 2000
 #: Lattice edges on surface seen more obliquely than this cosine are left out: there
 #: the lattice's lines crowd together on screen, and the outline is drawn anyway.
 GRAZING = 0.3
+#: Lattice edges join cubes whose grid indices differ by at most this many steps
+#: in all (1: sharing a face; 2: also an edge; 3 would add the corner diagonals).
 JOIN = 2
 #: ``wire`` sees the lattice of the far side through the near one: its cubes are
 #: this much larger, so the two layers together are about as dense as ``cull``'s one.
@@ -200,10 +202,11 @@ class Lattice:
         tri = rm.triangles
         va = tri[topo.occ_face, topo.occ_corner]
         vb = tri[topo.occ_face, (topo.occ_corner + 1) % 3]
-        # an edge joins two clusters when its ends lie in cubes sharing a face; edges
-        # to cubes touching at an edge or a corner would add the diagonals of a
-        # triangulated lattice, edges inside one cube vanish
-        joins = (np.abs(ijk[va] - ijk[vb]).sum(axis=1) >= 1) & (np.abs(ijk[va] - ijk[vb]).sum(axis=1) <= JOIN)
+        # an edge joins two clusters when its ends lie in cubes sharing a face or an
+        # edge (JOIN); corner neighbours would add the diagonals of a triangulated
+        # lattice, face neighbours alone leave gaps; edges inside one cube vanish
+        steps = np.abs(ijk[va] - ijk[vb]).sum(axis=1)
+        joins = (steps >= 1) & (steps <= JOIN)
         ca, cb = cluster[va], cluster[vb]
         pair = np.minimum(ca, cb) * np.int64(max(c, 1)) + np.maximum(ca, cb)
         occ_lattice = np.full(len(ca), -1, np.int64)
