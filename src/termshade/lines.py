@@ -294,8 +294,10 @@ def pixels_per_unit(rm: RenderMesh, mv: np.ndarray, proj: Projection, width: int
 
 def _scale_and_hand(a: np.ndarray) -> tuple[float, float]:
     """Geometric-mean column length of the 3x3 matrix ``a`` and the sign of its
-    determinant (taken of the columns scaled to unit length: no overflow)."""
-    col = np.linalg.norm(a, axis=0)
+    determinant (taken of the columns scaled to unit length); (0, 1) when a column
+    length is zero or overflows (the caller then draws every edge)."""
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow: no thinning
+        col = np.linalg.norm(a, axis=0)
     if not np.all(col > 0.0) or not np.all(np.isfinite(col)):
         return 0.0, 1.0
     scale = float(np.exp(np.log(col).mean()))
