@@ -229,7 +229,8 @@ def cmd_render(args: argparse.Namespace) -> int:
         _check_output_format(args.output)
     scene = scene_from_args(args)
     _print_warnings(scene)
-    small_args = argparse.Namespace(**{**vars(args), "cols": 4, "rows": 2, "size": (4, 2)})
+    small_args = argparse.Namespace(**{**vars(args), "cols": 4, "rows": 2, "size": (4, 2),
+                                       "rehearsal": True})
     rehearsal = termshade.api.rehearsal(lambda small: _render_output(small, small_args), scene)
     out = _render_output(scene, args)
     if rehearsal is not None:
@@ -251,17 +252,30 @@ def _render_output(scene: Scene, args: argparse.Namespace):
     """What ``args`` ask for: a Frame for an image or text file, else terminal bytes
     (for ``.ans`` or standard output)."""
     import termshade
+    from termshade.lines import terminal_spacing
 
     if args.output and not args.output.lower().endswith(".ans"):
         width, height = args.size or (scene.width, scene.height)
         if os.path.splitext(args.output)[1].lower() == ".txt":
-            frame = termshade.render(scene, args.cols or 80, args.rows or 24, time=args.time,
-                                     pixel_aspect=args.cell_aspect)
+            cols = args.cols or 80
+            frame = termshade.render(scene, cols, args.rows or 24, time=args.time,
+                                     pixel_aspect=args.cell_aspect,
+                                     line_spacing=terminal_spacing(cols, cols))
         else:
             frame = termshade.render(scene, width, height, time=args.time)
+        _note_thinned(frame, scene, args)
         return _overlay(frame, scene, args)
     isatty = bool(args.output) or sys.stdout.isatty()
     return _terminal_bytes(scene, args, isatty=isatty)
+
+
+def _note_thinned(frame, scene: Scene, args: argparse.Namespace) -> None:
+    """Say on stderr when a line mode drew a lattice instead of every edge."""
+    if frame.lines is not None and not getattr(args, "rehearsal", False):
+        drawn, total = frame.lines
+        print(f"termshade: note: {scene.render.mode}: the mesh is denser than the frame; "
+              f"drew a coarser lattice of {drawn:,} lines and the outline "
+              f"(of {total:,} edges)", file=sys.stderr)
 
 
 def _terminal_bytes(scene: Scene, args: argparse.Namespace, isatty: bool) -> bytes:
@@ -275,18 +289,21 @@ def _terminal_bytes(scene: Scene, args: argparse.Namespace, isatty: bool) -> byt
     import termshade
     from termshade.framing import fitted_height
     from termshade.output.ansi import encode_lines, encode_text
-    from termshade.output.cells import cells_for, pixel_grid
+    from termshade.lines import terminal_spacing
+    from termshade.output.cells import cells_for, line_glyphs, pixel_grid
     from termshade.output.color import decide_color
     from termshade.output.text import RAMPS
 
     choice = decide_color(args.color, args.color_depth, os.environ, isatty)
-    glyphs = args.glyphs or ("half" if choice.depth else "ascii")
+    glyphs = line_glyphs(args.glyphs or ("half" if choice.depth else "ascii"),
+                         scene.render.mode)
     cols, rows = _text_size(args, sys.stdout)
     w, h, aspect = pixel_grid(glyphs, cols, rows, args.cell_aspect)
     if not args.rows:  # only the rows the framed picture needs, as far as the terminal has
         h = fitted_height(scene, w, h, aspect, step=h // rows)
-    frame = _overlay(termshade.render(scene, w, h, time=args.time, pixel_aspect=aspect),
-                     scene, args)
+    frame = _overlay(termshade.render(scene, w, h, time=args.time, pixel_aspect=aspect,
+                                      line_spacing=terminal_spacing(w, cols)), scene, args)
+    _note_thinned(frame, scene, args)
     use_color = choice.depth > 0
     cells = cells_for(glyphs, frame.color, frame.mask, use_color, RAMPS[args.ramp])
     if use_color:
