@@ -12,7 +12,7 @@ import termshade
 from termshade import camera as cam
 from termshade import lines
 from termshade.output.cells import SPACE
-from termshade.render import placement, prepared, render, wire_edges
+from termshade.pipeline import placement, prepared, render, wire_edges
 from termshade.viewer.frames import Display, picture_lines, status_text
 from termshade.viewer.state import ViewState, scene_for
 
@@ -151,7 +151,7 @@ def test_quadrant_glyphs_for_lines():
 
 
 def test_line_frame_reused_only_for_the_same_view():
-    from termshade.render import _LINE_FRAMES
+    from termshade.pipeline import _LINE_FRAMES
     scene = _mode(termshade.make_scene("teapot", model=FRAMED), "cull")
     first = render(scene, 320, 94, pixel_aspect=2.0, line_spacing=20.0, time=0.0)
     again = render(scene, 320, 94, pixel_aspect=2.0, line_spacing=20.0, time=5.0)

@@ -344,7 +344,7 @@ def plan(rm: RenderMesh, mv: np.ndarray, proj: Projection, width: int, eye: np.n
     width : int
         Frame width in pixels.
     eye : (3,) camera position;  view : (3,) unit vector towards the viewer (both in
-        object space, as :class:`termshade.render.Placement`)
+        object space, as :class:`termshade.pipeline.Placement`)
     front_only : bool
         ``cull`` mode: only what faces towards the viewer.
     spacing : float

@@ -592,7 +592,7 @@ class DepthTest:
 
 
 def _flat(a: np.ndarray) -> np.ndarray:
-    """A C-contiguous array's flat view (the buffers :func:`termshade.render.visibility` makes)."""
+    """A C-contiguous array's flat view (the buffers :func:`termshade.pipeline.visibility` makes)."""
     if not a.flags.c_contiguous:
         raise ValueError("plain.raster: the output buffers must be C-contiguous")
     return a.reshape(-1)

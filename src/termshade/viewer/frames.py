@@ -168,7 +168,7 @@ def picture(scene: Scene, state: ViewState, cols: int, rows: int, display: Displ
 def picture_lines(scene: Scene, state: ViewState, cols: int, rows: int, display: Display
                   ) -> tuple[Cells, tuple[int, int] | None]:
     """:func:`picture`, and (lines drawn, mesh edges) when a line mode thins a dense
-    mesh (:attr:`termshade.render.Frame.lines`), else None."""
+    mesh (:attr:`termshade.pipeline.Frame.lines`), else None."""
     use_color = display.depth > 0
     if state.compare:  # v: flat | Gouraud | Phong side by side (termshade.compare)
         from termshade.compare import compare_cells
