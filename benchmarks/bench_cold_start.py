@@ -2,8 +2,8 @@
 
 Usage::
 
-    .venv/bin/python benchmarks/bench_cold_start.py [--repeat 5] [--scan MESH.obj]
-        [--scan-triangles 1000000]
+    .venv/bin/python benchmarks/bench_cold_start.py [--repeat 5] [--cold-repeat 1]
+        [--scan MESH.obj] [--scan-triangles 1000000] [--skip-cold]
 
 Cold (an empty ``XDG_CACHE_HOME`` each time, as right after ``pip install``):
 time to the first PNG (``termshade render teapot -o x.png``), to the first
@@ -157,7 +157,9 @@ def default_scan() -> Path:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--repeat", type=int, default=5, help="warm runs per figure")
+    parser.add_argument("--cold-repeat", type=int, default=1,
+                        help="cold runs per figure (each waits for a whole compile)")
     parser.add_argument("--scan", type=Path, default=None, help="a scanned mesh (OBJ/PLY)")
     parser.add_argument("--scan-triangles", type=int, default=1_000_000)
     parser.add_argument("--skip-cold", action="store_true")
@@ -169,7 +171,7 @@ def main() -> None:
         if not args.skip_cold:
             cold = {"png": [], "terminal": [], "viewer": [], "viewer on numba": [],
                     "compile": []}
-            for k in range(args.repeat):
+            for k in range(args.cold_repeat):
                 env = user_env(tmp_path / f"cold-png-{k}")
                 cold["png"].append(timed(ts + ["render", "teapot", "-o", png], env))
                 cold["compile"].append(wait_compiled(tmp_path / f"cold-png-{k}"))
