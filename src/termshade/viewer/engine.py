@@ -41,6 +41,8 @@ class Engine:
         if kernels.ready():
             if self._loader is None:
                 self._loader = in_background(_load_numba)
+            elif not self._loader.is_alive():  # it failed: stay on numpy
+                return "numpy"
             return "numpy, loading numba"
         done = warmup.progress()
         if done is None and warmup.wanted():  # not started yet, or the compiler died
