@@ -10,6 +10,7 @@ import pytest
 
 import termshade
 from termshade import camera as cam
+from termshade.framing import framed
 from termshade import lines
 from termshade.output.cells import SPACE
 from termshade.pipeline import placement, prepared, render, wire_edges
@@ -19,7 +20,7 @@ from termshade.viewer.state import ViewState, scene_for
 BUNNY = "/work/shared/models/stanford-bunny.obj"
 #: The model about as large as an auto-framed camera shows it (this version's
 #: default camera shows it 1.8x smaller; with an auto-framing default, use {}).
-FRAMED = {"scale": 1.8}
+FRAMED: dict = {}  # the default camera frames the model
 
 
 def _mode(scene, mode):
@@ -109,7 +110,7 @@ def test_outline_kept(mode):
 def test_rule_follows_the_projected_size():
     """The grid level follows pixels per unit: a model twice as large on screen
     gets cubes half as large in object space (two half-octave levels)."""
-    scene = termshade.make_scene("teapot")
+    scene = framed(termshade.make_scene("teapot"), 320, 94, 2.0)
     rm = prepared(scene.mesh, scene.model.crease_angle)
     pl = placement(scene, rm)
     proj = cam.projection(scene.camera, 320, 94, 2.0)
@@ -124,7 +125,7 @@ def test_camera_orbit_keeps_the_lattice():
     rm = prepared(scene.mesh, scene.model.crease_angle)
     levels = set()
     for yaw in (0.0, 40.0, 130.0):
-        s = scene_for(scene, ViewState(mode="wire", yaw=yaw))
+        s = framed(scene_for(scene, ViewState(mode="wire", yaw=yaw)), 320, 94, 2.0)
         pl = placement(s, rm)
         proj = cam.projection(s.camera, 320, 94, 2.0)
         p = lines.plan(rm, pl.mv, proj, 320, pl.eye, pl.view, False,
