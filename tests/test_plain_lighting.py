@@ -45,7 +45,9 @@ def test_the_triangle_scene_of_explain():
     from termshade.explain import _Ctx, lecture_scene
     from termshade.api import make_scene
 
-    ctx = _Ctx(lecture_scene(make_scene("triangle")), 0.0)
+    from termshade.framing import framed
+
+    ctx = _Ctx(framed(lecture_scene(make_scene("triangle")), 640, 480, 1.0), 0.0)
     tri = ctx.rm.triangles[0]
     p = ctx.rm.positions[tri].mean(axis=0)
     n = ctx.rm.face_normal[0]

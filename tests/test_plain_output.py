@@ -216,10 +216,26 @@ def test_rendered_builtins(model):
 
 # ------------------------------------------------------------------ imports
 
-ALLOWED = {"numpy", "__future__", "math", "struct", "weakref", "functools",
-           "termshade.output.cells", "termshade.io._objparse", "termshade.io._plyparse"}
-"""termshade.output.cells and the two parse-kernel modules are imported for their
-constants: they must not import numba once ``termshade.jit.njit`` is lazy."""
+ALLOWED = {"numpy", "__future__", "math", "struct", "weakref", "functools", "dataclasses",
+           "typing", "collections.abc", "termshade.output.cells", "termshade.io._objparse",
+           "termshade.io._plyparse", "termshade.lighting", "termshade.shading",
+           "termshade.geometry", "termshade.mesh"}
+"""The termshade modules are imported for their constants and data types: they do
+not import numba (``termshade.jit.njit`` is lazy; test_the_twins_import_no_numba)."""
+
+
+def test_the_twins_import_no_numba():
+    import subprocess
+    import sys
+
+    folder = Path(__file__).resolve().parents[1] / "src" / "termshade" / "plain"
+    names = sorted(p.stem for p in folder.glob("*.py") if p.stem != "__init__")
+    code = ("import sys\n" + "".join(f"import termshade.plain.{n}\n" for n in names)
+            + "print('numba' in sys.modules)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["False"]
 
 
 def test_plain_modules_import_no_kernels():
@@ -234,5 +250,6 @@ def test_plain_modules_import_no_kernels():
             else:
                 continue
             for name in names:
-                assert name in ALLOWED or name.startswith("termshade.plain"), \
+                stdlib = name.split(".")[0] in sys.stdlib_module_names
+                assert stdlib or name in ALLOWED or name.startswith("termshade.plain"), \
                     f"{path.name} imports {name}"
