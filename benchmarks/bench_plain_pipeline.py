@@ -1,6 +1,6 @@
 """The numpy twins (termshade.plain) next to the numba kernels, warm.
 
-Usage: python benchmarks/bench_plain_pipeline.py [--repeat N]
+Usage: python benchmarks/bench_plain_pipeline.py [--repeat N] [MESH ...]
 
 Prints, per case, the median and best wall time and the median CPU time of
 N warm calls, for the twin and for the kernel; the two are called in turn,
@@ -30,11 +30,6 @@ from termshade.pipeline import material_tables, object_lights, visibility  # noq
 from termshade.shading import SHADING_CODES, shade  # noqa: E402
 
 from pathlib import Path  # noqa: E402
-
-# the shared test models, next to the checkout or next to its worktree directory
-BUNNY = next((p / "shared" / "models" / "stanford-bunny.obj"
-              for p in Path(__file__).resolve().parents
-              if (p / "shared" / "models" / "stanford-bunny.obj").exists()), None)
 
 
 def shade_args(scene, width, height):
@@ -71,10 +66,12 @@ def compare(label, twin, kernel, repeat):
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=30)
+    ap.add_argument("meshes", nargs="*", type=Path,
+                    help="more mesh files (e.g. the Stanford bunny)")
     args = ap.parse_args()
     meshes = {"teapot": termshade.make_scene("teapot").mesh}
-    if BUNNY is not None:
-        meshes["bunny"] = load_mesh(BUNNY)
+    for path in args.meshes:
+        meshes[path.stem] = load_mesh(str(path))
     for name, mesh in meshes.items():
         for crease in (180.0, 30.0):
             compare(f"prepare {name} crease {crease:g}",

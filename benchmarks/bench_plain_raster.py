@@ -1,8 +1,8 @@
 """Benchmark of the numpy rasteriser (termshade.plain.raster) against the numba kernels.
 
 Cases: the teapot framed as ``make_scene("teapot")`` frames it at 640x480 and
-160x96, and the Stanford bunny (``/work/shared/models``, skipped when missing)
-at 320x192; triangles with the scene's culling (on) and off, and the wire and
+160x96, and any mesh files given (e.g. the Stanford bunny) at 320x192;
+triangles with the scene's culling (on) and off, and the wire and
 cull line modes. Each call gets fresh buffers, as render.visibility makes them.
 Times are warm (the kernels compiled, numpy's code paths used once), the
 median of ``--repeat`` runs, wall clock and process CPU time (on a shared
@@ -33,16 +33,12 @@ from termshade import raster as kernel
 from termshade.api import make_scene
 from termshade.plain import raster as plain
 
-# the pipeline module (termshade.render, later termshade.pipeline)
-render = importlib.import_module("termshade.pipeline" if importlib.util.find_spec(
-    "termshade.pipeline") else "termshade.render")
-BUNNY = Path("/work/shared/models/stanford-bunny.obj")
+render = importlib.import_module("termshade.pipeline")  # the module, not the function
 
 
 def call(module, scene, width, height, what):
     """One rasterisation of ``scene`` by ``module`` into fresh buffers."""
-    if hasattr(render, "framed"):   # the default camera framed for the image size
-        scene = render.framed(scene, width, height, 1.0)
+    scene = render.framed(scene, width, height, 1.0)  # the default camera for the size
     rm = render.prepared(scene.mesh, scene.model.crease_angle)
     mv = render.placement(scene, rm).mv
     p = camera.projection(scene.camera, width, height, 1.0)
@@ -73,10 +69,11 @@ def median_ms(fn, repeat):
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=15)
+    parser.add_argument("meshes", nargs="*", help="more meshes, drawn at 320x192 "
+                        "(e.g. the Stanford bunny)")
     args = parser.parse_args()
     cases = [("teapot", 640, 480), ("teapot", 160, 96)]
-    if BUNNY.exists():
-        cases.append((str(BUNNY), 320, 192))
+    cases += [(mesh, 320, 192) for mesh in args.meshes]
     print(f"{'model':10} {'size':>8} {'what':8} {'numba wall/cpu ms':>18} "
           f"{'numpy wall/cpu ms':>18}")
     for source, width, height in cases:

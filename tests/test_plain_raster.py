@@ -26,11 +26,7 @@ from termshade.api import make_scene
 from termshade.io.builtin import BUILTIN_NAMES
 from termshade.plain import raster as plain
 
-# the pipeline module (termshade.render, later termshade.pipeline; the package's
-# ``render`` function shadows the former as an attribute)
-render_module = importlib.import_module(
-    "termshade.pipeline" if importlib.util.find_spec("termshade.pipeline") else
-    "termshade.render")
+render_module = importlib.import_module("termshade.pipeline")  # the module, not termshade.render
 MODELS = Path("/work/shared/models")
 RTOL = 1e-5
 
@@ -89,16 +85,9 @@ def draw_pixels(tris_px, width, height, depth=5.0, **kw):
 @contextmanager
 def backend(name, monkeypatch):
     """Within the block the pipeline rasterises with ``name``: "numba" or "plain"."""
-    if importlib.util.find_spec("termshade.kernels"):   # the pipeline's own switch
-        kernels = importlib.import_module("termshade.kernels")
-        with kernels.forced(name):
-            yield
-    elif name == "plain":   # a pipeline that calls termshade.raster directly
-        with monkeypatch.context() as m:
-            m.setattr(render_module, "rasterize", plain.rasterize)
-            m.setattr(render_module, "draw_edges", plain.draw_edges)
-            yield
-    else:
+    from termshade import kernels
+
+    with kernels.forced(name):
         yield
 
 
@@ -274,8 +263,7 @@ def test_near_plane_crossings_bit_for_bit():
 
 def fan_triangles(scene, width, height):
     """How many screen triangles plain.raster cuts out of faces clipped in ``scene``."""
-    if hasattr(render_module, "framed"):   # the camera framed for the image size
-        scene = render_module.framed(scene, width, height, 1.0)
+    scene = render_module.framed(scene, width, height, 1.0)  # the camera for the size
     rm = render_module.prepared(scene.mesh, scene.model.crease_angle)
     mv = render_module.placement(scene, rm).mv
     p = camera.projection(scene.camera, width, height)
