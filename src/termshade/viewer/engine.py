@@ -17,6 +17,10 @@ from termshade.threads import in_background
 #: Seconds between looks at the compile's progress file.
 POLL = 0.25
 
+#: Seconds after the first frame before numba is loaded (its import would hold
+#: up the first frames).
+SETTLE = 0.5
+
 
 class Engine:
     """Tracks the kernels in use; :meth:`note` is the status line's text for them."""
@@ -24,23 +28,28 @@ class Engine:
     def __init__(self) -> None:
         self._loader: threading.Thread | None = None
         self._checked = float("-inf")
+        self._first: float | None = None
         self._note = ""
 
     def note(self, now: float) -> str:
         """``""`` when numba runs, else ``"numpy"`` with what is under way."""
+        if self._first is None:
+            self._first = now
         if now - self._checked >= POLL:
             self._checked = now
-            self._note = self._look()
+            self._note = self._look(now - self._first >= SETTLE)
         return self._note
 
-    def _look(self) -> str:
+    def _look(self, settled: bool) -> str:
         if kernels.compiled():
             return ""
         if kernels.setting() == "plain":
             return "numpy"
         if kernels.ready():
-            if self._loader is None:
+            if self._loader is None and settled:
                 self._loader = in_background(_load_numba)
+            elif self._loader is None:
+                return "numpy"
             elif not self._loader.is_alive():  # it failed: stay on numpy
                 return "numpy"
             return "numpy, loading numba"
