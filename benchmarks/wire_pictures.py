@@ -49,7 +49,7 @@ def main() -> int:
     p.add_argument("models", nargs="*", default=["teapot"])
     p.add_argument("--before", help="src directory of the checkout to compare with")
     p.add_argument("--scale", type=float, default=1.0)
-    p.add_argument("--crop", default="0.2,0.1,0.8,0.95",
+    p.add_argument("--crop", default="0.0,0.0,1.0,1.0",
                    help="part of the screen kept: x0,y0,x1,y1 as fractions")
     args = p.parse_args()
     x0, y0, x1, y1 = (float(v) for v in args.crop.split(","))
