@@ -90,3 +90,43 @@ def test_the_steps_cover_every_mode_and_both_readers():
     for want in ("obj", "ply", "shade phong", "shade gouraud", "shade flat", "fill phong",
                  "wire phong", "cull phong"):
         assert want in names
+
+
+def test_a_failed_part_is_not_tried_again_for_this_version(state):
+    (state / f"{warmup.FAILED}.0").write_text("Traceback ...\n")
+    assert not warmup.wanted() and not warmup.start()
+
+
+def test_every_part_done_but_no_marker_is_completed_by_the_next_start(state):
+    for k in range(warmup.PARTS):
+        (state / f"{warmup.DONE}.{k}").write_text("ok\n")
+    assert not kernels.ready()
+    assert not warmup.wanted() and kernels.ready()
+
+
+def test_a_part_already_done_is_not_compiled_again(state, monkeypatch):
+    (state / f"{warmup.DONE}.0").write_text("ok\n")
+    monkeypatch.setattr(warmup, "_run_part", lambda *a: pytest.fail("compiled again"))
+    assert warmup.compile_part(state, 0)
+
+
+def test_a_failing_step_leaves_its_error_and_no_marker(state, monkeypatch):
+    def boom():
+        raise RuntimeError("typing failed")
+    monkeypatch.setattr(warmup, "part_of", lambda k, parts=warmup.PARTS: [("x", 1.0, boom)])
+    monkeypatch.setattr(kernels, "_PINNED", [])
+    with pytest.raises(RuntimeError):
+        warmup.compile_part(state, 0)
+    assert "typing failed" in (state / f"{warmup.FAILED}.0").read_text()
+    assert not (state / f"{warmup.DONE}.0").exists() and not kernels.ready()
+
+
+def test_numba_disabled_compiles_nothing(state, monkeypatch):
+    monkeypatch.setenv("NUMBA_DISABLE_JIT", "1")
+    assert not warmup.wanted()
+
+
+def test_the_cache_key_covers_the_compiler(monkeypatch):
+    before = jit.source_key()
+    monkeypatch.setattr(jit, "_compiler_identity", lambda: b"another numba")
+    assert jit.source_key() != before

@@ -72,7 +72,7 @@ def rehearsal(job: Callable[[Scene], object], scene: Scene) -> threading.Thread 
     if scene.mesh is None or not kernels.compiled(len(scene.mesh.faces)):
         return None
     small = replace(scene, mesh=triangle())
-    return in_background(lambda: job(small))
+    return in_background(lambda: kernels.on_numba(lambda: job(small)))
 
 
 __all__ = ["Frame", "Scene", "load_scene", "make_scene", "render", "save"]

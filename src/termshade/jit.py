@@ -42,8 +42,26 @@ from termshade import __version__
 _PACKAGE_DIR = Path(__file__).resolve().parent
 
 
+def _compiler_identity() -> bytes:
+    """What else decides whether compiled kernels can be reused: the interpreter, the
+    machine, and which numba and llvmlite are installed (their files' place, size and
+    time, found without importing them)."""
+    import importlib.util
+    import platform
+
+    parts = [sys.implementation.cache_tag or "", platform.machine()]
+    for name in ("numba", "llvmlite"):
+        spec = importlib.util.find_spec(name)
+        origin = spec.origin if spec is not None else None
+        if origin:
+            st = os.stat(origin)
+            parts.append(f"{origin}:{st.st_size}:{st.st_mtime_ns}")
+    return "|".join(parts).encode()
+
+
 def source_key(package_dir: Path = _PACKAGE_DIR) -> str:
-    """Hash of the package version and all its ``.py`` files' contents.
+    """Hash of the package version, all its ``.py`` files' contents, and the
+    compiler's identity (:func:`_compiler_identity`).
 
     Returns
     -------
@@ -51,6 +69,7 @@ def source_key(package_dir: Path = _PACKAGE_DIR) -> str:
         16 hex digits.
     """
     digest = hashlib.sha1(__version__.encode())
+    digest.update(_compiler_identity())
     for path in sorted(package_dir.rglob("*.py")):
         digest.update(str(path.relative_to(package_dir)).encode())
         digest.update(path.read_bytes())

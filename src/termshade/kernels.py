@@ -78,6 +78,12 @@ def forced(choice: str) -> Iterator[None]:
         _LOCAL.choice = before
 
 
+def on_numba(job: Callable[[], Any]) -> Any:
+    """``job()`` on numba in this thread (a rehearsal that loads the real job's kernels)."""
+    with forced("numba"):
+        return job()
+
+
 def state_dir() -> Path | None:
     """The cache directory of this version's kernels (None: nothing can be written)."""
     return jit.cache_dir()

@@ -27,6 +27,8 @@ import fcntl
 import os
 import subprocess
 import sys
+import time
+import traceback
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import replace
@@ -37,6 +39,7 @@ from termshade import kernels
 LOCK = "compile.lock"
 PROGRESS = "progress"
 DONE = "done"
+FAILED = "failed"
 
 
 def render_steps() -> list[tuple[str, Callable[[], object]]]:
@@ -151,22 +154,40 @@ def _name(stem: str, k: int) -> str:
 
 def compile_part(state: Path, k: int, parts: int = PARTS) -> bool:
     """Run part ``k``'s steps with numba, recording progress in ``state``; False if
-    another process holds that part's lock (it is compiling). The process that
-    finds every part done writes the marker."""
-    with _held(state / _name(LOCK, k), mark=True) as mine:
-        if not mine:
-            return False
-        kernels.use("numba")
-        done = 0.0
+    another process holds that part's lock (it is compiling). A step that fails
+    writes ``failed.K`` with its error, and no later start tries again for this
+    version. The process that finds every part done writes the marker."""
+    for attempt in range(5):  # another process may be probing the lock just now
+        with _held(state / _name(LOCK, k), mark=True) as mine:
+            if mine:
+                if not (state / _name(DONE, k)).exists():
+                    _run_part(state, k, parts)
+                break
+        time.sleep(0.1)
+    else:
+        return False
+    _mark_if_complete(state, parts)
+    return True
+
+
+def _run_part(state: Path, k: int, parts: int) -> None:
+    kernels.use("numba")
+    done = 0.0
+    try:
         for _, weight, job in part_of(k, parts):
             _write_atomically(state / _name(PROGRESS, k), f"{done}\n")
             job()
             done += weight
-        _write_atomically(state / _name(PROGRESS, k), f"{done}\n")
-        _write_atomically(state / _name(DONE, k), "ok\n")
+    except Exception:
+        _write_atomically(state / _name(FAILED, k), traceback.format_exc())
+        raise
+    _write_atomically(state / _name(PROGRESS, k), f"{done}\n")
+    _write_atomically(state / _name(DONE, k), "ok\n")
+
+
+def _mark_if_complete(state: Path, parts: int = PARTS) -> None:
     if all((state / _name(DONE, j)).exists() for j in range(parts)):
         _write_atomically(state / kernels.COMPLETE, "ok\n")
-    return True
 
 
 def compile_all(state: Path) -> bool:
@@ -216,7 +237,15 @@ def wanted(env: dict[str, str] | os._Environ[str] = os.environ) -> bool:
     ``TERMSHADE_COMPILE=0``."""
     if env.get("TERMSHADE_COMPILE", "1") == "0" or kernels.setting(env) != "auto":
         return False
-    return kernels.state_dir() is not None and not kernels.ready()
+    if env.get("NUMBA_DISABLE_JIT", "0") not in ("", "0"):  # nothing would be compiled
+        return False
+    state = kernels.state_dir()
+    if state is None or kernels.ready():
+        return False
+    if any((state / _name(FAILED, k)).exists() for k in range(PARTS)):
+        return False  # it failed for this version: the plain path it is
+    _mark_if_complete(state)  # every part done, but the last was stopped before the marker
+    return not kernels.ready()
 
 
 def start() -> bool:
@@ -246,6 +275,9 @@ def main(argv: list[str]) -> int:
         return 2
     if argv and not (argv[0].isdigit() and int(argv[0]) < PARTS):
         print(f"termshade: warmup: PART must be 0 to {PARTS - 1}", file=sys.stderr)
+        return 2
+    if os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0"):
+        print("termshade: warmup: NUMBA_DISABLE_JIT is set: nothing to compile", file=sys.stderr)
         return 2
     os.nice(5)  # the user's own work comes first
     if argv:

@@ -205,7 +205,8 @@ def read_obj(path: str | os.PathLike[str]) -> Mesh:
     """
     path = Path(path)
     if _parser(_file_size(path)) is K:  # numba: load the kernels while the file is read
-        data = alongside(lambda: parse_obj(_TRIANGLE, Path("rehearsal.obj")),
+        data = alongside(lambda: kernels.on_numba(lambda: parse_obj(_TRIANGLE,
+                                                                    Path("rehearsal.obj"))),
                          lambda: read_bytes(path))
     else:
         data = read_bytes(path)

@@ -343,7 +343,7 @@ def read_ply(path: str | os.PathLike[str]) -> Mesh:
     except OSError:
         size = 0  # read_bytes says what is wrong
     if _parser(size) is K:  # numba: load the kernels while the file is read
-        data = alongside(_rehearse, lambda: read_bytes(path))
+        data = alongside(lambda: kernels.on_numba(_rehearse), lambda: read_bytes(path))
     else:
         data = read_bytes(path)
     return parse_ply(data, path)
