@@ -8,11 +8,18 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import termshade
+from termshade import kernels
 from termshade.output.cells import Cells
 from termshade.output.color import TRUECOLOR
 from termshade.plain import settle as plain
 from termshade.viewer import Display, advance, compose, initial_state
 from termshade.viewer import frames as kernel
+
+
+def on(backend, function, *args):
+    """``function(*args)`` with the kernels of ``backend`` ("numba" or "plain")."""
+    with kernels.forced(backend):
+        return function(*args)
 
 
 def fields(c: Cells):
@@ -100,12 +107,13 @@ def test_settle_of_viewer_frames():
     for _ in range(4):
         cells = compose(scene, state, 160, 48, Display(depth=TRUECOLOR), animated=False)
         for tol in (1, 3):
-            want, got = kernel.settle(shown, cells, tol), plain.settle(shown, cells, tol)
+            want, got = on("numba", kernel.settle, shown, cells, tol), \
+                on("plain", kernel.settle, shown, cells, tol)
             for a, b in zip(fields(want), fields(got)):
                 assert np.array_equal(a, b)
         shown = kernel.settle(shown, cells, 2)
         state = advance(state, 1 / 30, scene)
-    assert plain.settle(shown, cells, 0) is cells
+    assert on("plain", kernel.settle, shown, cells, 0) is cells
 
 
 def test_colours_that_are_not_contiguous_are_modified_too():
@@ -122,12 +130,11 @@ def test_colours_that_are_not_contiguous_are_modified_too():
 
 
 def test_imports_only_numpy_and_modules_that_need_no_compiling():
-    """No numba and no kernel module; termshade.lighting and termshade.output.cells
-    reach numba only through termshade.jit's njit (to be made lazy)."""
+    """No numba and no kernel module: numpy only."""
     import ast
     import inspect
 
     tree = ast.parse(inspect.getsource(plain))
     names = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
     names |= {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
-    assert names - {"__future__"} == {'numpy', 'termshade.output.cells'}
+    assert names - {"__future__"} == {"numpy"}

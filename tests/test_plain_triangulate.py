@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from termshade import kernels
 from termshade.io import _triangulate as kernel
 from termshade.io.builtin import builtin_mesh
 from termshade.plain import triangulate as plain
@@ -120,8 +121,11 @@ def test_no_faces_and_an_offset_face_start():
 
 def test_split_polygons_triangles_only():
     face_start, cv, cn = packed([(0, 1, 2), (0, 2, 3)])
-    for w, g in zip(kernel.split_polygons(np.array(SQUARE, float), face_start, cv, cn),
-                    plain.split_polygons(np.array(SQUARE, float), face_start, cv, cn)):
+    results = []
+    for backend in ("numba", "plain"):
+        with kernels.forced(backend):
+            results.append(kernel.split_polygons(np.array(SQUARE, float), face_start, cv, cn))
+    for w, g in zip(*results):
         assert np.array_equal(w, g) and w.dtype == g.dtype
 
 

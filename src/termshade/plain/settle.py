@@ -19,9 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from termshade.output.cells import Cells
 
-__all__ = ["settle", "settle_kernel"]
+__all__ = ["settle_kernel"]
 
 
 def _within(a: np.ndarray, b: np.ndarray, tol: int) -> np.ndarray:
@@ -97,21 +96,3 @@ def settle_kernel(s_chars: np.ndarray, s_fg: np.ndarray, s_bg: np.ndarray, s_hf:
         if not np.may_share_memory(flat, colour):
             colour[...] = flat.reshape(colour.shape)
     return int(sent.size)
-
-
-def settle(shown: Cells | None, cells: Cells, tolerance: int) -> Cells:
-    """``cells`` with colours moved, by at most ``tolerance`` levels, to save bytes.
-
-    The twin of :func:`termshade.viewer.frames.settle`: ``shown`` is what the
-    screen shows (None or another shape: nothing is kept), ``cells`` the exact
-    new frame; 0 returns ``cells`` unchanged. For truecolor encoding only.
-    """
-    if tolerance <= 0:
-        return cells
-    fg, bg = cells.fg.copy(), cells.bg.copy()
-    if shown is None or shown.shape != cells.shape:
-        shown = Cells.blank(*cells.shape)
-        shown.chars[:] = 0               # matches no glyph: every cell is re-sent
-    settle_kernel(shown.chars, shown.fg, shown.bg, shown.has_fg, shown.has_bg,
-                  cells.chars, fg, bg, cells.has_fg, cells.has_bg, int(tolerance))
-    return Cells(cells.chars, fg, bg, cells.has_fg, cells.has_bg)

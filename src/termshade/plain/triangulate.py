@@ -345,16 +345,3 @@ def triangulate(vertices: np.ndarray, face_start: np.ndarray, cv: np.ndarray,
             _clip_chunk(coords, face_start, cv, polys[a:a + step], m, first_tri, corner, bits)
     faces = cv[corner]
     return faces, polygon, bits, faces.copy() if cn is cv else cn[corner]
-
-
-def split_polygons(vertices: np.ndarray, face_start: np.ndarray, cv: np.ndarray,
-                   cn: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`triangulate`, with an all-triangle mesh as views of ``cv`` and ``cn``.
-
-    The twin of :func:`termshade.io._triangulate.split_polygons`.
-    """
-    n = face_start.size - 1
-    if cv.size == 3 * n:
-        return (cv.reshape(n, 3), np.arange(n, dtype=np.int64), np.full(n, 7, np.uint8),
-                cn.reshape(n, 3))
-    return triangulate(vertices, face_start, cv, cn)
