@@ -41,7 +41,6 @@ import numpy as np
 from termshade.camera import unit
 from termshade.framing import framed
 from termshade import kernels, lighting
-from termshade.plain import lighting as plain_lighting
 from termshade.mesh import Material
 from termshade.overlays import normal_to_world, to_world, visibility
 from termshade.pipeline import material_tables, object_lights, render
@@ -97,8 +96,8 @@ class _Ctx:
     def terms(self, p_obj: np.ndarray, n_obj: np.ndarray, face: int) -> np.ndarray:
         """(3, 3) ambient/diffuse/specular x RGB, by the renderer's kernel."""
         row = self.material_row(face)
-        impl = lighting if kernels.compiled() else plain_lighting
-        return impl.illuminate(p_obj, n_obj, self.rho[row], self.rho_s[row], self.f[row], self.lights)
+        illuminate = kernels.module(lighting).illuminate
+        return illuminate(p_obj, n_obj, self.rho[row], self.rho_s[row], self.f[row], self.lights)
 
 
 def _face_lines(ctx: _Ctx, face: int) -> list[str]:

@@ -27,6 +27,7 @@ import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 from termshade import jit
@@ -106,6 +107,17 @@ def compiled(triangles: int = 0) -> bool:
 def name(triangles: int = 0) -> str:
     """``"numba"`` or ``"numpy"``: what :func:`compiled` picks, for a status line."""
     return "numba" if compiled(triangles) else "numpy"
+
+
+def module(compiled_module: ModuleType, triangles: int = 0) -> ModuleType:
+    """``compiled_module`` when :func:`compiled`, else its numpy twin: the module of
+    :mod:`termshade.plain` of the same name without a leading underscore
+    (``termshade.raster`` -> ``termshade.plain.raster``, ``termshade.io._objparse``
+    -> ``termshade.plain.objparse``), imported when first needed."""
+    if compiled(triangles):
+        return compiled_module
+    name = compiled_module.__name__.rpartition(".")[2].lstrip("_")
+    return importlib.import_module(f"termshade.plain.{name}")
 
 
 def pick(kernel: Callable[..., Any], twin: str, triangles: int = 0) -> Callable[..., Any]:

@@ -72,21 +72,14 @@ def prepared(mesh: Mesh, crease_angle: float) -> RenderMesh:
     """The :class:`RenderMesh` of ``mesh``, computed once per mesh and crease angle."""
     per_mesh = _PREPARED.setdefault(mesh, {})
     if crease_angle not in per_mesh:
-        impl = geometry if kernels.compiled(len(mesh.faces)) else _plain("geometry")
+        impl = kernels.module(geometry, len(mesh.faces))
         per_mesh[crease_angle] = impl.prepare(mesh, crease_angle)
     return per_mesh[crease_angle]
 
 
 def _raster(rm: RenderMesh):
     """The rasteriser for ``rm``: :mod:`termshade.raster` or its numpy twin."""
-    return raster if kernels.compiled(len(rm.triangles)) else _plain("raster")
-
-
-def _plain(name: str):
-    """The numpy twin module ``termshade.plain.<name>`` (imported when first used)."""
-    import importlib
-
-    return importlib.import_module(f"termshade.plain.{name}")
+    return kernels.module(raster, len(rm.triangles))
 
 
 _EDGES: "weakref.WeakKeyDictionary[RenderMesh, np.ndarray]" = weakref.WeakKeyDictionary()
@@ -98,8 +91,7 @@ def wire_edges(rm: RenderMesh, front_only: bool) -> np.ndarray:
     if front_only:
         return rm.edges
     if rm not in _EDGES:
-        impl = geometry if kernels.compiled(len(rm.triangles)) else _plain("geometry")
-        _EDGES[rm] = impl.edge_owners(rm.triangles, rm.edges)
+        _EDGES[rm] = geometry.edge_owners(rm.triangles, rm.edges)  # numpy: no kernel
     return _EDGES[rm]
 
 
@@ -348,8 +340,8 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, *,
     lights = object_lights(scene, vis.place, time)
     rho, rho_s, f, c = material_tables(scene.material, rm.materials)
     color = np.empty((height, width, 3), np.float32)
-    impl = shading if kernels.compiled(len(rm.triangles)) else _plain("shading")
-    impl.shade(face, vis.bary, model, rm.positions, rm.normals, rm.triangles, rm.face_normal,
+    shade = kernels.module(shading, len(rm.triangles)).shade
+    shade(face, vis.bary, model, rm.positions, rm.normals, rm.triangles, rm.face_normal,
           rm.face_centroid, rm.face_material, rho, rho_s, f, c, lights.table,
           lights.ambient, lights.perspective, lights.eye, lights.view,
           lights.diffuse, lights.specular, np.asarray(rs.background, np.float64), color)

@@ -226,11 +226,7 @@ def _file_size(path: Path) -> int:
 
 def _parser(size: int):
     """The parse kernels for a file of ``size`` bytes: numba's (:data:`K`) or the twins."""
-    if kernels.compiled(size // BYTES_PER_TRIANGLE):
-        return K
-    from termshade.plain import objparse
-
-    return objparse
+    return kernels.module(K, size // BYTES_PER_TRIANGLE)
 
 
 _TRIANGLE = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"

@@ -355,11 +355,7 @@ BYTES_PER_TRIANGLE = 30
 
 def _parser(size: int):
     """The body kernels for a file of ``size`` bytes: numba's (:data:`K`) or the twins."""
-    if kernels.compiled(size // BYTES_PER_TRIANGLE):
-        return K
-    from termshade.plain import plyparse
-
-    return plyparse
+    return kernels.module(K, size // BYTES_PER_TRIANGLE)
 
 
 def _rehearse() -> None:
