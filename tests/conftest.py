@@ -15,8 +15,8 @@ import pytest
 os.environ.setdefault("TERMSHADE_KERNELS", "numba")  # TERMSHADE_KERNELS=plain pytest: the twins
 os.environ.setdefault("TERMSHADE_COMPILE", "0")
 
-from termshade.mesh import Material, triangle_mesh  # noqa: E402
-from termshade.scene import Camera, Light, ModelSpec, RenderSettings, Scene  # noqa: E402
+from termshade.mesh import Material, triangle_mesh
+from termshade.scene import Camera, Light, ModelSpec, RenderSettings, Scene
 
 
 def pixel_scene(vertices, faces, width: int, height: int, **render) -> Scene:

@@ -212,7 +212,8 @@ def _ply_bytes(fmt: str, verts: np.ndarray, polys: list[list[int]], extra: bool)
     return head.encode() + body
 
 
-from hypothesis import given, settings, strategies as st  # noqa: E402
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st
 
 
 @settings(max_examples=60, deadline=None, derandomize=True)

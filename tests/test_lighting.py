@@ -7,8 +7,15 @@ import math
 import numpy as np
 import pytest
 
-from termshade.lighting import (LIGHT_DIRECTIONAL, LIGHT_POINT, SPEC_BLINN, SPEC_NONE,
-                                SPEC_PHONG, LightArrays, illuminate)
+from termshade.lighting import (
+    LIGHT_DIRECTIONAL,
+    LIGHT_POINT,
+    SPEC_BLINN,
+    SPEC_NONE,
+    SPEC_PHONG,
+    LightArrays,
+    illuminate,
+)
 
 S2 = math.sqrt(0.5)
 

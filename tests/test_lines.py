@@ -10,8 +10,8 @@ import pytest
 
 import termshade
 from termshade import camera as cam
-from termshade.framing import framed
 from termshade import lines
+from termshade.framing import framed
 from termshade.output.cells import SPACE
 from termshade.pipeline import placement, prepared, render, wire_edges
 from termshade.viewer.frames import Display, picture_lines, status_text

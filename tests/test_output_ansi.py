@@ -16,13 +16,11 @@ try:
 except ImportError:  # not installed: use the checkout
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
-from termshade.output import ansi  # noqa: E402
-from termshade.output.ansi import (encode_diff, encode_full, encode_text,  # noqa: E402
-                                   wrap_frame)
-from termshade.output.cells import (Cells, cells_ascii, cells_braille,  # noqa: E402
-                                    cells_half)
-from termshade.output.color import TRUECOLOR, rgb_to_16, rgb_to_256  # noqa: E402
-from conftest import frame_from_pixels as frame  # noqa: E402
+from conftest import frame_from_pixels as frame
+from termshade.output import ansi
+from termshade.output.ansi import encode_diff, encode_full, encode_text, wrap_frame
+from termshade.output.cells import Cells, cells_ascii, cells_braille, cells_half
+from termshade.output.color import TRUECOLOR, rgb_to_16, rgb_to_256
 
 E = "\x1b["
 RED, GREEN, BLUE, WHITE = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), (1.0, 1.0, 1.0)

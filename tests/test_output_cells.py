@@ -17,10 +17,19 @@ try:
 except ImportError:  # not installed: use the checkout
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
-from termshade.output.cells import (RAMP_10, RAMP_70, Cells, cells_ascii,  # noqa: E402
-                                    cells_braille, cells_half, luminance, pixel_grid,
-                                    ramp_indices, to_rgb8)
-from conftest import frame_from_pixels as frame  # noqa: E402
+from conftest import frame_from_pixels as frame
+from termshade.output.cells import (
+    RAMP_10,
+    RAMP_70,
+    Cells,
+    cells_ascii,
+    cells_braille,
+    cells_half,
+    luminance,
+    pixel_grid,
+    ramp_indices,
+    to_rgb8,
+)
 
 RED, GREEN, BLUE, WHITE = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), (1.0, 1.0, 1.0)
 

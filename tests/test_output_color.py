@@ -9,7 +9,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 from hypothesis import given
-from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 try:
@@ -17,8 +16,15 @@ try:
 except ImportError:  # not installed: use the checkout
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
-from termshade.output.color import (TRUECOLOR, ColorChoice, decide_color,  # noqa: E402
-                                    detect_depth, normalize_depth, rgb_to_16, rgb_to_256)
+from termshade.output.color import (
+    TRUECOLOR,
+    ColorChoice,
+    decide_color,
+    detect_depth,
+    normalize_depth,
+    rgb_to_16,
+    rgb_to_256,
+)
 
 
 def palette_256() -> np.ndarray:

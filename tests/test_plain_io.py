@@ -17,15 +17,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 try:
-    import termshade  # noqa: F401
+    import termshade
 except ImportError:  # not installed: use the checkout
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
-from termshade.errors import MeshError  # noqa: E402
-from termshade.io import _objparse, _plyparse, _triangulate, obj, ply  # noqa: E402
-from termshade.io._parallel import part_bounds  # noqa: E402
-from termshade.plain import objparse, objscalar, plyparse, plyscalar  # noqa: E402
-from termshade.plain import triangulate as ptriangulate  # noqa: E402
+from termshade.errors import MeshError
+from termshade.io import _objparse, _plyparse, _triangulate, obj, ply
+from termshade.io._parallel import part_bounds
+from termshade.plain import objparse, objscalar, plyparse, plyscalar
+from termshade.plain import triangulate as ptriangulate
 
 DATA = Path(__file__).resolve().parent / "data"
 SHARED = Path("/work/shared/models")

@@ -5,13 +5,18 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from termshade import lighting as kernel
-from termshade.lighting import (LIGHT_DIRECTIONAL, LIGHT_POINT, SPEC_BLINN, SPEC_NONE,
-                                SPEC_PHONG, LightArrays)
+from termshade.lighting import (
+    LIGHT_DIRECTIONAL,
+    LIGHT_POINT,
+    SPEC_BLINN,
+    SPEC_NONE,
+    SPEC_PHONG,
+    LightArrays,
+)
 from termshade.plain import lighting as plain
 
 
@@ -42,9 +47,8 @@ def test_the_lectures_worked_example_is_180():
 
 def test_the_triangle_scene_of_explain():
     """The built-in triangle set up as explain does: the same 0.7071 at its centroid."""
-    from termshade.explain import _Ctx, lecture_scene
     from termshade.api import make_scene
-
+    from termshade.explain import _Ctx, lecture_scene
     from termshade.framing import framed
 
     ctx = _Ctx(framed(lecture_scene(make_scene("triangle")), 640, 480, 1.0), 0.0)

@@ -13,17 +13,17 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 try:
-    import termshade  # noqa: F401
+    import termshade
 except ImportError:  # not installed: use the checkout
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
-import termshade  # noqa: E402
-from termshade.output import ansi, cells, color  # noqa: E402
-from termshade.output.cells import GLYPH_SETS, RAMP_10, RAMP_70, cells_for, pixel_grid  # noqa: E402
-from termshade.output.color import TRUECOLOR  # noqa: E402
-from termshade.plain import ansi as pansi  # noqa: E402
-from termshade.plain import cells as pcells  # noqa: E402
-from termshade.plain import color as pcolor  # noqa: E402
+import termshade
+from termshade.output import ansi, cells, color
+from termshade.output.cells import GLYPH_SETS, RAMP_10, RAMP_70, cells_for, pixel_grid
+from termshade.output.color import TRUECOLOR
+from termshade.plain import ansi as pansi
+from termshade.plain import cells as pcells
+from termshade.plain import color as pcolor
 
 DEPTHS = [0, 16, 256, TRUECOLOR]
 

@@ -12,9 +12,9 @@ import pytest
 import termshade
 from termshade.lighting import LIGHT_DIRECTIONAL, LIGHT_NONE, LIGHT_POINT, SPEC_BLINN, SPEC_PHONG
 from termshade.output.files import to_rgba8
+from termshade.pipeline import material_tables, object_lights, visibility
 from termshade.plain import geometry as plain_geometry
 from termshade.plain import shading as plain
-from termshade.pipeline import material_tables, object_lights, visibility
 from termshade.scene import Light
 from termshade.shading import FLAT, GOURAUD, PHONG, SHADING_CODES, UNLIT
 from termshade.shading import shade as kernel_shade

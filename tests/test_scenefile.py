@@ -112,9 +112,9 @@ def test_the_key_tables_list_every_key_with_its_default(document, column):
     example = tomllib.loads(text.split("```toml\n")[1].split("```")[0])  # = the defaults
     for key, default in listed.items():
         table, _, name = key.partition(".")
-        if default == "unset":   # a key whose absence means something (the framed camera)
-            assert name not in example[table], key
-        elif key in ("camera.target", "camera.height"):  # read only with camera.position
+        # absent: a key whose absence means something (the framed camera), and the keys
+        # read only with camera.position
+        if default == "unset" or key in ("camera.target", "camera.height"):
             assert name not in example[table], key
         elif name:
             value = example[table][0] if table == "lights" else example[table]

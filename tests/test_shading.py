@@ -9,11 +9,10 @@ import numpy as np
 import pytest
 
 import termshade
+from conftest import pixels_to_world
 from termshade.mesh import Material, triangle_mesh
 from termshade.output.files import to_rgba8
 from termshade.scene import Camera, Light
-
-from conftest import pixels_to_world
 
 WORKED_LIGHT = [{"type": "directional", "direction": [0, 0, -1], "orbit": False}]
 

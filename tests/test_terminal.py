@@ -14,8 +14,7 @@ import pytest
 
 import termshade
 from termshade.errors import UsageError
-from termshade.terminal import (ENTER_SEQUENCE, LEAVE_SEQUENCE, Terminal, cbreak_attrs,
-                                require_tty)
+from termshade.terminal import ENTER_SEQUENCE, LEAVE_SEQUENCE, Terminal, cbreak_attrs, require_tty
 from termshade.viewer import Display, Viewer, initial_state, run
 
 
@@ -117,9 +116,8 @@ def test_enter_and_leave_restore_the_terminal(pty):
 
 def test_an_exception_restores_the_terminal(pty):
     saved = termios.tcgetattr(pty.slave)
-    with pytest.raises(RuntimeError):
-        with Terminal(pty.slave, pty.slave):
-            raise RuntimeError("boom")
+    with pytest.raises(RuntimeError), Terminal(pty.slave, pty.slave):
+        raise RuntimeError("boom")
     assert termios.tcgetattr(pty.slave) == saved
     assert pty.wait_for(LEAVE_SEQUENCE)
 

@@ -14,9 +14,25 @@ from termshade.errors import UsageError
 from termshade.output.cells import Cells, cells_half, pixel_grid
 from termshade.output.color import TRUECOLOR
 from termshade.scene import Light
-from termshade.viewer import (Display, FpsMeter, InputDecoder, Mouse, Screen, ViewState,
-                              Viewer, advance, compose, decode, glyph_choice, handle_key,
-                              initial_state, scene_for, settle, status_text, utf8_locale)
+from termshade.viewer import (
+    Display,
+    FpsMeter,
+    InputDecoder,
+    Mouse,
+    Screen,
+    Viewer,
+    ViewState,
+    advance,
+    compose,
+    decode,
+    glyph_choice,
+    handle_key,
+    initial_state,
+    scene_for,
+    settle,
+    status_text,
+    utf8_locale,
+)
 from termshade.viewer.frames import TOO_SMALL
 from termshade.viewer.keys import ESC_TIMEOUT
 from termshade.viewer.state import ZOOM_RANGE, light_position

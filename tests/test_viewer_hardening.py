@@ -13,10 +13,17 @@ import subprocess
 import sys
 import time
 
-import pytest
-
-from test_viewer_tmux import (STARTUP, Tmux, block_count, exit_status, pytestmark,  # noqa: F401
-                              start_viewer, status, viewer, warm_cache)
+from test_viewer_tmux import (  # noqa: F401
+    STARTUP,
+    Tmux,
+    block_count,
+    exit_status,
+    pytestmark,
+    start_viewer,
+    status,
+    viewer,
+    warm_cache,
+)
 
 
 def running(t: Tmux) -> Tmux:

@@ -11,8 +11,8 @@ import os
 import re
 import shutil
 import sys
+from collections.abc import Sequence
 from dataclasses import replace
-from typing import Sequence
 
 from termshade.errors import TermshadeError, UsageError
 from termshade.scene import MODES, SHADINGS, SPECULARS, Light, Scene
@@ -139,7 +139,7 @@ def _add_view(sub: argparse._SubParsersAction) -> None:
                    help="character ramp of the ascii glyphs: 10 steps or about 70")
     p.add_argument("--fps", type=_positive(float), default=60.0,
                    help="frame rate limit (default 60)")
-    p.add_argument("--tolerance", type=int, default=None, metavar="N", choices=range(0, 33),
+    p.add_argument("--tolerance", type=int, default=None, metavar="N", choices=range(33),
                    help="truecolor: leave a cell as it is on screen while its colour is "
                    "within N of 255 levels per channel (default 1; 0 = exact)")
     _add_terminal_options(p)
@@ -288,8 +288,8 @@ def _terminal_bytes(scene: Scene, args: argparse.Namespace, isatty: bool) -> byt
     """
     import termshade
     from termshade.framing import fitted_height
-    from termshade.output.ansi import encode_lines, encode_text
     from termshade.lines import terminal_spacing
+    from termshade.output.ansi import encode_lines, encode_text
     from termshade.output.cells import cells_for, line_glyphs, pixel_grid
     from termshade.output.color import decide_color
     from termshade.output.text import RAMPS

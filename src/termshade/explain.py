@@ -38,13 +38,13 @@ from dataclasses import replace
 
 import numpy as np
 
+from termshade import kernels, lighting
 from termshade.camera import unit
 from termshade.framing import framed
-from termshade import kernels, lighting
 from termshade.mesh import Material
 from termshade.overlays import normal_to_world, to_world, visibility
 from termshade.pipeline import material_tables, object_lights, render
-from termshade.scene import Light, ModelSpec, Scene
+from termshade.scene import Light, Scene
 from termshade.transform import light_at
 
 

@@ -71,7 +71,7 @@ def basis(direction, up) -> np.ndarray:
     return np.stack([u, np.cross(w, u), w])
 
 
-_POINTS: "weakref.WeakKeyDictionary[RenderMesh, np.ndarray]" = weakref.WeakKeyDictionary()
+_POINTS: weakref.WeakKeyDictionary[RenderMesh, np.ndarray] = weakref.WeakKeyDictionary()
 
 
 def vertex_columns(rm: RenderMesh) -> np.ndarray:
@@ -94,7 +94,7 @@ def vertex_columns(rm: RenderMesh) -> np.ndarray:
     return found
 
 
-_ALIGNED: "weakref.WeakKeyDictionary[RenderMesh, dict]" = weakref.WeakKeyDictionary()
+_ALIGNED: weakref.WeakKeyDictionary[RenderMesh, dict] = weakref.WeakKeyDictionary()
 
 
 def _cached(store: weakref.WeakKeyDictionary, rm: RenderMesh, key, make):
@@ -208,7 +208,7 @@ def centre_offset(lateral: np.ndarray, inv_depth: np.ndarray, start: float) -> f
     return c
 
 
-_FIT: "weakref.WeakKeyDictionary[RenderMesh, dict]" = weakref.WeakKeyDictionary()
+_FIT: weakref.WeakKeyDictionary[RenderMesh, dict] = weakref.WeakKeyDictionary()
 
 
 def _fit_distance(scene: Scene, rm: RenderMesh, tx: float, ty: float) -> float:
@@ -324,7 +324,7 @@ def _framed_camera(scene: Scene, rm: RenderMesh, width: int, height: int,
                    height=float(view_height), near=float(near), far=float(far))
 
 
-_FRAMED: "weakref.WeakKeyDictionary[RenderMesh, dict]" = weakref.WeakKeyDictionary()
+_FRAMED: weakref.WeakKeyDictionary[RenderMesh, dict] = weakref.WeakKeyDictionary()
 
 
 def framed(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0) -> Scene:

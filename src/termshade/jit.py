@@ -124,7 +124,7 @@ def cache_dir() -> Path | None:
 
 # -- lazy kernels ---------------------------------------------------------------
 
-_DECLARED: list["Kernel"] = []
+_DECLARED: list[Kernel] = []
 _LOCK = threading.RLock()
 _ACTIVE: list[bool] = []
 
@@ -228,7 +228,7 @@ def warm_cache_fits() -> bool:
         return False
     return (callable(getattr(FunctionCache, "_load_overload", None))
             and callable(getattr(rtsys, "initialize", None))
-            and "_cache" in getattr(Dispatcher, "__init__").__code__.co_names)
+            and "_cache" in Dispatcher.__init__.__code__.co_names)
 
 
 class WarmCache:

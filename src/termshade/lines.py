@@ -112,7 +112,7 @@ class Topology:
         return len(self.uses)
 
     @classmethod
-    def of(cls, rm: RenderMesh) -> "Topology":
+    def of(cls, rm: RenderMesh) -> Topology:
         tri = rm.triangles
         f = len(tri)
         bit = ((rm.edges[:, None] >> np.arange(3)) & 1).astype(bool)
@@ -186,7 +186,7 @@ class Lattice:
         return len(self.face)
 
     @classmethod
-    def of(cls, rm: RenderMesh, topo: Topology, level: int) -> "Lattice":
+    def of(cls, rm: RenderMesh, topo: Topology, level: int) -> Lattice:
         cells = grid_cubes(level)
         side = 2.0 * rm.radius / cells
         # grid cube of every shading vertex; the copies of a vertex share one
@@ -256,8 +256,8 @@ class LinePlan:
     level: int
 
 
-_TOPOLOGY: "weakref.WeakKeyDictionary[RenderMesh, Topology]" = weakref.WeakKeyDictionary()
-_LATTICES: "weakref.WeakKeyDictionary[RenderMesh, dict[int, Lattice]]" = \
+_TOPOLOGY: weakref.WeakKeyDictionary[RenderMesh, Topology] = weakref.WeakKeyDictionary()
+_LATTICES: weakref.WeakKeyDictionary[RenderMesh, dict[int, Lattice]] = \
     weakref.WeakKeyDictionary()
 
 

@@ -13,9 +13,16 @@ from termshade import geometry, kernels, raster, shading
 from termshade.errors import SceneError
 from termshade.framing import framed
 from termshade.geometry import RenderMesh
-from termshade.lines import SPACING, LinePlan, outline, plan as line_plan
-from termshade.lighting import (LIGHT_DIRECTIONAL, LIGHT_POINT, SPEC_BLINN, SPEC_NONE,
-                                SPEC_PHONG, LightArrays)
+from termshade.lighting import (
+    LIGHT_DIRECTIONAL,
+    LIGHT_POINT,
+    SPEC_BLINN,
+    SPEC_NONE,
+    SPEC_PHONG,
+    LightArrays,
+)
+from termshade.lines import SPACING, LinePlan, outline
+from termshade.lines import plan as line_plan
 from termshade.mesh import Material, Mesh
 from termshade.scene import Scene
 from termshade.shading import SHADING_CODES, UNLIT
@@ -65,7 +72,7 @@ class Frame:
 MAX_SIDE = 16384
 MAX_PIXELS = 1 << 26  # 8192 x 8192: about 2.2 GB of buffers
 
-_PREPARED: "weakref.WeakKeyDictionary[Mesh, dict[float, RenderMesh]]" = weakref.WeakKeyDictionary()
+_PREPARED: weakref.WeakKeyDictionary[Mesh, dict[float, RenderMesh]] = weakref.WeakKeyDictionary()
 
 
 def prepared(mesh: Mesh, crease_angle: float) -> RenderMesh:
@@ -82,7 +89,7 @@ def _raster(rm: RenderMesh):
     return kernels.module(raster, len(rm.triangles))
 
 
-_EDGES: "weakref.WeakKeyDictionary[RenderMesh, np.ndarray]" = weakref.WeakKeyDictionary()
+_EDGES: weakref.WeakKeyDictionary[RenderMesh, np.ndarray] = weakref.WeakKeyDictionary()
 
 
 def wire_edges(rm: RenderMesh, front_only: bool) -> np.ndarray:
@@ -140,7 +147,7 @@ class Placement:
     view: np.ndarray
 
     @classmethod
-    def of(cls, scene: Scene, rm: RenderMesh) -> "Placement":
+    def of(cls, scene: Scene, rm: RenderMesh) -> Placement:
         m = model_matrix(scene.model, rm)
         mv = cam.look_at(scene.camera.position, scene.camera.target, scene.camera.up) @ m
         obj = ObjectSpace.of(m)
@@ -151,7 +158,7 @@ class Placement:
         return out
 
 
-_PLACEMENTS: "weakref.WeakKeyDictionary[RenderMesh, dict]" = weakref.WeakKeyDictionary()
+_PLACEMENTS: weakref.WeakKeyDictionary[RenderMesh, dict] = weakref.WeakKeyDictionary()
 
 
 def placement(scene: Scene, rm: RenderMesh) -> Placement:
@@ -265,7 +272,7 @@ def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0,
     return Visibility(face, bary, depth, rm, place.m, mv, proj, place, lines)
 
 
-_LINE_FRAMES: "weakref.WeakKeyDictionary[RenderMesh, tuple]" = weakref.WeakKeyDictionary()
+_LINE_FRAMES: weakref.WeakKeyDictionary[RenderMesh, tuple] = weakref.WeakKeyDictionary()
 
 
 def _line_frame(rm: RenderMesh, mode: str, mv: np.ndarray, proj: cam.Projection,

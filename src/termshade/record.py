@@ -32,9 +32,10 @@ import json
 import os
 import re
 import sys
+from collections.abc import Iterator
 from dataclasses import replace
 from pathlib import Path
-from typing import Iterator, TextIO
+from typing import TextIO
 
 import numpy as np
 
@@ -136,8 +137,16 @@ def write_gif(path, frames: list[Frame], seconds_per_frame: float) -> None:
 
 def cast_text(cells_list, times, depth, cols: int, rows: int, *, title: str = "") -> str:
     """An asciinema v2 recording of the cell frames shown at ``times``."""
-    from termshade.output.ansi import (CLEAR_SCREEN, CURSOR_HIDE, CURSOR_SHOW, HOME, RESET,
-                                       encode_diff, encode_full, wrap_frame)
+    from termshade.output.ansi import (
+        CLEAR_SCREEN,
+        CURSOR_HIDE,
+        CURSOR_SHOW,
+        HOME,
+        RESET,
+        encode_diff,
+        encode_full,
+        wrap_frame,
+    )
 
     header = {"version": 2, "width": int(cols), "height": int(rows),
               "env": {"TERM": "xterm-256color", "SHELL": "/bin/sh"}}

@@ -10,9 +10,10 @@ from __future__ import annotations
 import math
 import os
 import tomllib
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from termshade.errors import SceneError
 from termshade.scene import MODES, SHADINGS, SPECULARS, Light, Scene

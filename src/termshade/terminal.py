@@ -23,12 +23,20 @@ import os
 import selectors
 import signal
 import termios
+from collections.abc import Callable
 from types import FrameType
-from typing import Callable
 
 from termshade.errors import UsageError
-from termshade.output.ansi import (ALT_SCREEN_OFF, ALT_SCREEN_ON, CURSOR_HIDE, CURSOR_SHOW,
-                                   MOUSE_DRAG_OFF, MOUSE_DRAG_ON, RESET, SYNC_END)
+from termshade.output.ansi import (
+    ALT_SCREEN_OFF,
+    ALT_SCREEN_ON,
+    CURSOR_HIDE,
+    CURSOR_SHOW,
+    MOUSE_DRAG_OFF,
+    MOUSE_DRAG_ON,
+    RESET,
+    SYNC_END,
+)
 
 HANDLED = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGWINCH, signal.SIGTSTP,
            signal.SIGCONT)

@@ -64,7 +64,7 @@ class ObjectSpace:
     t: np.ndarray
 
     @classmethod
-    def of(cls, m: np.ndarray) -> "ObjectSpace":
+    def of(cls, m: np.ndarray) -> ObjectSpace:
         a = m[:3, :3]
         # every column of a R has length a; no det (a**3 over/underflows beyond 1e+-103),
         # and the column is divided by its largest entry first, so that its squares

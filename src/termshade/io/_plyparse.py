@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from termshade.jit import njit
 from termshade.io._objparse import E_BAD_NUMBER, E_NOT_FINITE, parse_float
+from termshade.jit import njit
 
 # value types (column TYPE and COUNT_TYPE of the property table)
 T_INT8, T_UINT8, T_INT16, T_UINT16, T_INT32, T_UINT32, T_FLOAT32, T_FLOAT64 = range(8)

@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from termshade.errors import MeshError
 from termshade import kernels
+from termshade.errors import MeshError
 from termshade.io import _plyparse as K
 from termshade.io._objparse import POW10
 from termshade.io._triangulate import split_polygons

@@ -32,6 +32,7 @@ import numpy as np
 
 from termshade import kernels
 from termshade.jit import njit
+
 from .cells import Cells
 from .color import TRUECOLOR, normalize_depth, rgb_to_16, rgb_to_256
 

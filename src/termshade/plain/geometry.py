@@ -31,8 +31,12 @@ import math
 
 import numpy as np
 
-from termshade.geometry import RenderMesh, coordinate_unit
-from termshade.geometry import edge_owners, triangle_cross  # numpy already: no twin needed
+from termshade.geometry import (  # numpy already: no twin needed
+    RenderMesh,
+    coordinate_unit,
+    edge_owners,
+    triangle_cross,
+)
 from termshade.mesh import Mesh
 
 __all__ = ["RenderMesh", "bounds", "crease_corner_normals", "edge_owners", "first_alike",

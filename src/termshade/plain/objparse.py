@@ -28,10 +28,24 @@ import weakref
 
 import numpy as np
 
-from termshade.io._objparse import (E_BAD_NUMBER, E_BAD_REF, E_FEW_CORNERS,  # noqa: F401
-                                    E_FEW_NUMBERS, E_NONE, E_NOT_FINITE, E_V_RANGE,
-                                    E_VN_RANGE, E_VT_RANGE, E_ZERO_INDEX, ERR_FIELDS, K_F,
-                                    K_V, K_VN, K_VT, POW10)
+from termshade.io._objparse import (  # noqa: F401
+    E_BAD_NUMBER,
+    E_BAD_REF,
+    E_FEW_CORNERS,
+    E_FEW_NUMBERS,
+    E_NONE,
+    E_NOT_FINITE,
+    E_V_RANGE,
+    E_VN_RANGE,
+    E_VT_RANGE,
+    E_ZERO_INDEX,
+    ERR_FIELDS,
+    K_F,
+    K_V,
+    K_VN,
+    K_VT,
+    POW10,
+)
 from termshade.plain import objscalar
 from termshade.plain.objscalar import TWO53, parse_float
 

@@ -12,9 +12,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from termshade.io._objparse import (E_BAD_NUMBER, E_BAD_REF, E_FEW_CORNERS, E_FEW_NUMBERS,
-                                    E_NOT_FINITE, E_V_RANGE, E_VN_RANGE, E_VT_RANGE,
-                                    E_ZERO_INDEX, K_F, K_V, K_VN, K_VT)
+from termshade.io._objparse import (
+    E_BAD_NUMBER,
+    E_BAD_REF,
+    E_FEW_CORNERS,
+    E_FEW_NUMBERS,
+    E_NOT_FINITE,
+    E_V_RANGE,
+    E_VN_RANGE,
+    E_VT_RANGE,
+    E_ZERO_INDEX,
+    K_F,
+    K_V,
+    K_VN,
+    K_VT,
+)
 
 MANT_LIMIT = 100_000_000_000_000_000   # 1e17: keep 17-18 significant digits
 TWO53 = 9007199254740992

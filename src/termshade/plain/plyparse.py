@@ -23,13 +23,42 @@ from __future__ import annotations
 
 import numpy as np
 
-from termshade.io._plyparse import (CORNERS, COUNT_TYPE, DROP, E_BAD_COUNT,  # noqa: F401
-                                    E_BAD_INDEX, E_FEW_CORNERS, E_INDEX_RANGE, E_NONE,
-                                    E_NOT_INTEGER, E_TRUNCATED, E_TYPE_RANGE, ERR_FIELDS,
-                                    INT_MAX, INT_MIN, IS_LIST, NX, NY, NZ, SIGNED, SIZES,
-                                    T_FLOAT32, T_FLOAT64, T_INT8, T_INT16, T_INT32, T_UINT8,
-                                    T_UINT16, T_UINT32, TARGET, TYPE, X, Y, Z)
 from termshade.io._objparse import E_BAD_NUMBER, E_NOT_FINITE  # noqa: F401
+from termshade.io._plyparse import (  # noqa: F401
+    CORNERS,
+    COUNT_TYPE,
+    DROP,
+    E_BAD_COUNT,
+    E_BAD_INDEX,
+    E_FEW_CORNERS,
+    E_INDEX_RANGE,
+    E_NONE,
+    E_NOT_INTEGER,
+    E_TRUNCATED,
+    E_TYPE_RANGE,
+    ERR_FIELDS,
+    INT_MAX,
+    INT_MIN,
+    IS_LIST,
+    NX,
+    NY,
+    NZ,
+    SIGNED,
+    SIZES,
+    T_FLOAT32,
+    T_FLOAT64,
+    T_INT8,
+    T_INT16,
+    T_INT32,
+    T_UINT8,
+    T_UINT16,
+    T_UINT32,
+    TARGET,
+    TYPE,
+    X,
+    Y,
+    Z,
+)
 from termshade.plain import plyscalar
 from termshade.plain.objparse import MAX_TOKEN, TokenMatrix, parse_numbers
 from termshade.plain.plyscalar import parse_binary  # noqa: F401

@@ -15,10 +15,27 @@ import struct
 import numpy as np
 
 from termshade.io._objparse import E_BAD_NUMBER, E_NOT_FINITE
-from termshade.io._plyparse import (CORNERS, DROP, E_BAD_COUNT, E_BAD_INDEX, E_FEW_CORNERS,
-                                    E_INDEX_RANGE, E_NOT_INTEGER, E_TRUNCATED, E_TYPE_RANGE,
-                                    INT_MAX, INT_MIN, NX, NZ, SIGNED, SIZES, T_FLOAT32,
-                                    T_FLOAT64, X, Z)
+from termshade.io._plyparse import (
+    CORNERS,
+    DROP,
+    E_BAD_COUNT,
+    E_BAD_INDEX,
+    E_FEW_CORNERS,
+    E_INDEX_RANGE,
+    E_NOT_INTEGER,
+    E_TRUNCATED,
+    E_TYPE_RANGE,
+    INT_MAX,
+    INT_MIN,
+    NX,
+    NZ,
+    SIGNED,
+    SIZES,
+    T_FLOAT32,
+    T_FLOAT64,
+    X,
+    Z,
+)
 from termshade.plain.objscalar import parse_float
 
 _SPACE = frozenset(b" \t\n\r\x0b\x0c")

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import numpy as np
 
-
 __all__ = ["settle_kernel"]
 
 

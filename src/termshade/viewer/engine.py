@@ -48,9 +48,7 @@ class Engine:
         if kernels.ready():
             if self._loader is None and settled:
                 self._loader = in_background(_load_numba)
-            elif self._loader is None:
-                return "numpy"
-            elif not self._loader.is_alive():  # it failed: stay on numpy
+            elif self._loader is None or not self._loader.is_alive():  # unsettled, or failed
                 return "numpy"
             return "numpy, loading numba"
         done = warmup.progress()

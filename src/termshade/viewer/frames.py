@@ -32,11 +32,11 @@ import numpy as np
 import termshade
 from termshade import kernels
 from termshade.jit import njit
-from termshade.plain import settle as plain_settle
-from termshade.output.ansi import encode_diff, wrap_frame
 from termshade.lines import terminal_spacing
+from termshade.output.ansi import encode_diff, wrap_frame
 from termshade.output.cells import RAMP_10, SPACE, Cells, cells_for, line_glyphs, pixel_grid
 from termshade.output.color import TRUECOLOR
+from termshade.plain import settle as plain_settle
 from termshade.scene import Scene
 
 from .state import HELP_LINES, ViewState, light_position, scene_for

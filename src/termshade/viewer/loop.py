@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import signal
 import time
-from typing import Callable
+from collections.abc import Callable
 
 from termshade.scene import Scene
 from termshade.terminal import Terminal
