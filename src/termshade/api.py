@@ -51,7 +51,8 @@ def make_scene(source: str | None = None, **tables: Any) -> Scene:
 
 
 def save(frame: Frame, path: str | os.PathLike[str], **text_options: Any) -> None:
-    """Write ``frame`` to ``path``: ``.png`` (RGBA, alpha = mask), ``.npy`` (float colour) or ``.txt``."""
+    """Write ``frame`` to ``path``: ``.png`` (RGBA, alpha = mask), ``.npy`` (float colour)
+    or ``.txt``."""
     from termshade.output.files import write_frame
 
     write_frame(frame, path, **text_options)

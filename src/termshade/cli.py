@@ -7,6 +7,7 @@ and exit with status 2; a closed output pipe ends quietly.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import re
 import shutil
@@ -416,10 +417,8 @@ def console_main() -> None:
     """
     status = main()
     for stream in (sys.stdout, sys.stderr):
-        try:
+        with contextlib.suppress(BrokenPipeError, OSError, ValueError):
             stream.flush()
-        except (BrokenPipeError, OSError, ValueError):
-            pass
     os._exit(status)
 
 

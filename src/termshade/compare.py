@@ -113,12 +113,12 @@ def composite(panels: list[tuple[str, Frame]], gap: int = GAP,
     out[:label_height] = LABEL_BG
     strip = Image.fromarray(np.ascontiguousarray(out[:label_height]), "RGBA")
     draw = ImageDraw.Draw(strip)
-    for (label, _), (x0, _, x1, _) in zip(panels, boxes):
+    for (label, _), (x0, _, x1, _) in zip(panels, boxes, strict=True):
         tw = draw.textlength(label)
         draw.text((x0 + max((x1 - x0 - tw) / 2, 0), max((label_height - 11) // 2, 0)), label,
                   fill=LABEL_FG)
     out[:label_height] = np.asarray(strip)
-    for (_, frame), (x0, y0, x1, y1) in zip(panels, boxes):
+    for (_, frame), (x0, y0, x1, y1) in zip(panels, boxes, strict=True):
         out[y0:y1, x0:x1, :3] = to_rgba8(frame.color, frame.mask)[..., :3]
         out[y0:y1, x0:x1, 3] = 255
     return out

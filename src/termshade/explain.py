@@ -124,14 +124,15 @@ def _face_lines(ctx: _Ctx, face: int) -> list[str]:
         e = np.asarray(cam.position, np.float64)
         tests = [float((e - p) @ nprime) for p in (p1, p2, p3)]
         facing = all(t > 0 for t in tests)
-        out.append(f"  back-face test (docs/spec/shading.md section 5): (e - P) . n' for P1, P2, P3 = "
-                   f"{', '.join(num(t) for t in tests)}  (e = {vec(e)})")
+        out.append("  back-face test (docs/spec/shading.md section 5): (e - P) . n' for P1, P2, "
+                   f"P3 = {', '.join(num(t) for t in tests)}  (e = {vec(e)})")
     else:
         w = np.subtract(cam.target, cam.position, dtype=np.float64)
         w /= np.linalg.norm(w)
         t = float(-w @ nprime)
         facing = t > 0
-        out.append(f"  back-face test (docs/spec/shading.md section 5): -w . n' = {num(t)}  (w = {vec(w)})")
+        out.append("  back-face test (docs/spec/shading.md section 5): "
+                   f"-w . n' = {num(t)}  (w = {vec(w)})")
     if facing:
         out.append("  -> front-facing: drawn")
     elif scene.render.cull:
@@ -289,7 +290,8 @@ def explain_pixel(scene: Scene, x: int, y: int, width: int, height: int, *, time
                      "the colours then weighted by b1, b2, b3")
         colours = []
         for k, sv in enumerate(tri):
-            lines.append(f"  vertex P{k + 1} (vertex normal {vec(normal_to_world(ctx.m, rm.normals[sv]))}):")
+            normal = normal_to_world(ctx.m, rm.normals[sv])
+            lines.append(f"  vertex P{k + 1} (vertex normal {vec(normal)}):")
             pl, c = _point_lines(ctx, face, rm.positions[sv], rm.normals[sv], indent="    ")
             lines += pl
             colours.append(c)

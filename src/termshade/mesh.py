@@ -89,8 +89,10 @@ def triangle_mesh(vertices: np.ndarray, faces: np.ndarray, *, name: str = "mesh"
         faces=faces,
         polygon=np.arange(n, dtype=np.int64),
         edges=np.full(n, 7, dtype=np.uint8),
-        normals=None if normals is None else np.ascontiguousarray(normals, np.float64).reshape(-1, 3),
-        face_normals=None if face_normals is None else np.ascontiguousarray(face_normals, np.int64).reshape(-1, 3),
+        normals=(None if normals is None
+                 else np.ascontiguousarray(normals, np.float64).reshape(-1, 3)),
+        face_normals=(None if face_normals is None
+                      else np.ascontiguousarray(face_normals, np.int64).reshape(-1, 3)),
         face_material=np.full(n, -1, dtype=np.int32),
         name=name,
     )

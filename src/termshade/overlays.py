@@ -82,7 +82,8 @@ def project(scene: Scene, points: np.ndarray, width: int, height: int,
     return np.stack([x, y], axis=1), d
 
 
-def hedgehog(scene: Scene, length: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def hedgehog(scene: Scene,
+             length: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The normals the shading model uses, as world-space segments.
 
     Flat shading: one per valid triangle, from its centroid along the face

@@ -217,8 +217,9 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
             x0, y0 = scr_i[i0, 0], scr_i[i0, 1]
             x1, y1 = scr_i[i1, 0], scr_i[i1, 1]
             x2, y2 = scr_i[i2, 0], scr_i[i2, 1]
-            # With every vertex in front of the camera the signed screen area (y down)
-            # has the sign of -(e - P) . n' (docs/spec/shading.md §5): back-facing exactly when it is >= 0.
+            # With every vertex in front of the camera the signed screen area (y down) has
+            # the sign of -(e - P) . n' (docs/spec/shading.md §5): back-facing exactly when
+            # it is >= 0.
             if cull and (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0) >= 0:
                 continue
             i_min, i_max, j_min, j_max = _centre_box(x0, y0, x1, y1, x2, y2, width, height)

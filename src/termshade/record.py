@@ -154,7 +154,7 @@ def cast_text(cells_list, times, depth, cols: int, rows: int, *, title: str = ""
         header["title"] = title
     lines = [json.dumps(header)]
     prev = None
-    for cells, t in zip(cells_list, times):
+    for cells, t in zip(cells_list, times, strict=True):
         if prev is None:
             data = CLEAR_SCREEN + HOME + CURSOR_HIDE + wrap_frame(encode_full(cells, depth))
         else:
@@ -197,7 +197,7 @@ def record(scene: Scene, path: str | os.PathLike[str], *, frames: int = 48,
                 write_gif(path, rendered, span / len(times))
                 return [Path(path)]
             names = png_sequence_names(path, len(rendered))
-            for name, f in zip(names, rendered):
+            for name, f in zip(names, rendered, strict=True):
                 atomic_write(name, png_bytes(np.concatenate(
                     [_rgb8(f), np.full(f.mask.shape + (1,), 255, np.uint8)], axis=2)))
             return names

@@ -19,6 +19,7 @@ the loop can sleep in ``select`` without polling.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import selectors
 import signal
@@ -149,16 +150,12 @@ class Terminal:
         if not self.active:
             return
         self.active = False
-        try:
+        with contextlib.suppress(OSError):
             self.write(LEAVE_SEQUENCE)
-        except OSError:
-            pass
         if self._saved_attrs is not None:
             when = termios.TCSAFLUSH if flush_input else termios.TCSADRAIN
-            try:
+            with contextlib.suppress(OSError, termios.error):
                 termios.tcsetattr(self.in_fd, when, self._saved_attrs)
-            except (OSError, termios.error):
-                pass
 
     def suspend(self, stop: Callable[[], None] | None = None) -> None:
         """Ctrl-Z: restore the terminal, stop the process, re-enter on resume.

@@ -4,6 +4,7 @@ numba loads the kernels the real input needs while this thread is busy)."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import threading
 from collections.abc import Callable
@@ -50,10 +51,8 @@ def in_background(job: Callable[[], object]) -> threading.Thread:
     """Start ``job`` on a daemon thread; its exceptions are dropped (a rehearsal's
     errors are met again by the real work)."""
     def run() -> None:
-        try:
+        with contextlib.suppress(Exception):
             job()
-        except Exception:
-            pass
 
     thread = threading.Thread(target=run, name="termshade-rehearsal", daemon=True)
     thread.start()

@@ -23,6 +23,7 @@ For part K:
 
 from __future__ import annotations
 
+import contextlib
 import fcntl
 import os
 import subprocess
@@ -157,7 +158,7 @@ def compile_part(state: Path, k: int, parts: int = PARTS) -> bool:
     another process holds that part's lock (it is compiling). A step that fails
     writes ``failed.K`` with its error, and no later start tries again for this
     version. The process that finds every part done writes the marker."""
-    for attempt in range(5):  # another process may be probing the lock just now
+    for _ in range(5):  # another process may be probing the lock just now
         with _held(state / _name(LOCK, k), mark=True) as mine:
             if mine:
                 if not (state / _name(DONE, k)).exists():
@@ -192,7 +193,8 @@ def _mark_if_complete(state: Path, parts: int = PARTS) -> None:
 
 def compile_all(state: Path) -> bool:
     """Every part in this process, one after the other (False if one is being compiled)."""
-    return all([compile_part(state, k) for k in range(PARTS)])
+    done = [compile_part(state, k) for k in range(PARTS)]  # each part, also after a False
+    return all(done)
 
 
 def _holders(state: Path) -> list[int]:
@@ -224,10 +226,8 @@ def progress() -> float | None:
         if (state / _name(DONE, k)).exists():
             done += sum(w for _, w, _ in part_of(k))
             continue
-        try:
+        with contextlib.suppress(OSError, ValueError):
             done += float((state / _name(PROGRESS, k)).read_text())
-        except (OSError, ValueError):
-            pass
     return min(done / total, 1.0)
 
 

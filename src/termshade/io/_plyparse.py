@@ -194,7 +194,7 @@ def parse_ascii(buf, start, e_lo, e_hi, counts, prop_start, props, pow10, nv, nf
                     return vertices, normals, face_start, cv[:k], i
                 if target == CORNERS:
                     cv = _grow(cv, k + m)
-                for c in range(m):
+                for _ in range(m):
                     i = _skip_space(buf, i, n)
                     if i >= n:
                         _set_err(err, E_TRUNCATED, n, n, e, item, 0)
@@ -294,7 +294,7 @@ def parse_binary(buf, start, counts, prop_start, props, nv, nf, has_normals, big
                         _set_err(err, E_BAD_INDEX, i, i + vsize, e, item, 0)
                         return vertices, normals, face_start, cv[:k]
                     cv = _grow(cv, k + m)
-                    for c in range(m):
+                    for _ in range(m):
                         for b in range(vsize):
                             scratch[b] = buf[i + vsize - 1 - b] if big else buf[i + b]
                         v = _int_of(scratch, vsize, SIGNED[vt])

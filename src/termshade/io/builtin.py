@@ -52,7 +52,8 @@ def _from_polygons(name: str, vertices, polygons: list[tuple[int, ...]],
         faces=np.array(faces, dtype=np.int64).reshape(n, 3),
         polygon=np.array(poly, dtype=np.int64),
         edges=np.array(edges, dtype=np.uint8),
-        normals=None if normals is None else np.ascontiguousarray(normals, np.float64).reshape(-1, 3),
+        normals=(None if normals is None
+                 else np.ascontiguousarray(normals, np.float64).reshape(-1, 3)),
         face_normals=None if corner_normals is None else np.array(fn, dtype=np.int64).reshape(n, 3),
         face_material=np.full(n, -1, dtype=np.int32),
         name=name,
@@ -125,7 +126,8 @@ def sphere(segments: int = 24, rings: int = 12) -> Mesh:
 
     polygons = [(at(1, j), at(1, j + 1), 0) for j in range(segments)]
     for r in range(1, rings - 1):
-        polygons += [(at(r + 1, j), at(r + 1, j + 1), at(r, j + 1), at(r, j)) for j in range(segments)]
+        polygons += [(at(r + 1, j), at(r + 1, j + 1), at(r, j + 1), at(r, j))
+                     for j in range(segments)]
     polygons += [(south, at(rings - 1, j + 1), at(rings - 1, j)) for j in range(segments)]
     return _from_polygons("sphere", vertices, polygons, vertices, polygons)
 
@@ -133,7 +135,8 @@ def sphere(segments: int = 24, rings: int = 12) -> Mesh:
 def torus(segments: int = 32, rings: int = 16, major: float = 1.0, minor: float = 0.4) -> Mesh:
     """Torus around the y axis: ``segments`` around the ring, ``rings`` around the tube."""
     x, z = _ring(segments)
-    cphi, sphi = np.cos(2 * np.pi * np.arange(rings) / rings), np.sin(2 * np.pi * np.arange(rings) / rings)
+    phi = 2 * np.pi * np.arange(rings) / rings
+    cphi, sphi = np.cos(phi), np.sin(phi)
     # vertex (i, j) = i * rings + j
     normals = np.stack([np.outer(x, cphi), np.broadcast_to(sphi, (segments, rings)),
                         np.outer(z, cphi)], axis=-1).reshape(-1, 3)
@@ -168,7 +171,8 @@ def tux() -> Mesh:
 
 
 def triangle() -> Mesh:
-    """The worked example of docs/spec/shading.md §3: P1 (0, 1, 1), P2 (-1, -1, -1), P3 (1, -1, -1)."""
+    """The worked example of docs/spec/shading.md §3: P1 (0, 1, 1), P2 (-1, -1, -1),
+    P3 (1, -1, -1)."""
     return _from_polygons("triangle", [(0, 1, 1), (-1, -1, -1), (1, -1, -1)], [(0, 1, 2)])
 
 
@@ -233,7 +237,8 @@ def builtin_mesh(name: str, **params) -> Mesh:
             known = ", ".join(allowed) or "none"
             raise MeshError(f"{name}: unknown parameter '{key}' (known: {known})")
         least = allowed[key]
-        checked[key] = _check_float(name, key, value) if least is None else _check_int(name, key, value, least)
+        checked[key] = (_check_float(name, key, value) if least is None
+                        else _check_int(name, key, value, least))
     if name == "torus" and checked.get("minor", 0.4) >= checked.get("major", 1.0):
         raise MeshError("torus: minor must be less than major")
     return builder(**checked)

@@ -1,8 +1,8 @@
 """Reading a mesh file of any supported format, chosen by its extension.
 
 OBJ and PLY files are read by termshade's own readers (:func:`~termshade.io.obj.read_obj`,
-:func:`~termshade.io.ply.read_ply`). STL, OFF, glTF and GLB files are read by trimesh with ``process=False``
-(nothing merged or reordered) and what it returns is then validated, because
+:func:`~termshade.io.ply.read_ply`). STL, OFF, glTF and GLB files are read by trimesh with
+``process=False`` (nothing merged or reordered) and what it returns is then validated, because
 trimesh accepts index 0 on a 1-based format, NaN coordinates, 2-D vertices and
 out-of-range indices without complaint; anything trimesh raises becomes a
 :class:`~termshade.errors.MeshError` naming the file.

@@ -83,8 +83,9 @@ def check_off(data: bytes, path: Path) -> None:
     rest = max(len(data) - after, 0)
     room = rest + 1  # the last line needs no line end
     if nv * OFF_VERTEX_BYTES > room:
-        raise MeshError(f"off: header claims {nv} vertices but the {_at_most(rest, 'byte', 'bytes')} "
-                        f"after it hold at most {room // OFF_VERTEX_BYTES}", path, lineno)
+        raise MeshError(f"off: header claims {nv} vertices but the "
+                        f"{_at_most(rest, 'byte', 'bytes')} after it hold at most "
+                        f"{room // OFF_VERTEX_BYTES}", path, lineno)
     room -= nv * OFF_VERTEX_BYTES
     if nf * OFF_FACE_BYTES > room:
         raise MeshError(f"off: header claims {nf} faces but the {_at_most(rest, 'byte', 'bytes')} "
@@ -244,7 +245,8 @@ def check_gltf_tree(tree: dict, bin_length: int | None, directory: Path, path: P
         count = _uint(a.get("count"), f"{key}.count", path, what)
         comp = a.get("componentType")
         if comp not in GLTF_COMPONENT or isinstance(comp, bool):
-            raise MeshError(f"{what}: {key}.componentType: unknown {_quote(json.dumps(comp))}", path)
+            raise MeshError(f"{what}: {key}.componentType: unknown {_quote(json.dumps(comp))}",
+                            path)
         kind = a.get("type")
         if not isinstance(kind, str) or kind not in GLTF_TYPE:
             raise MeshError(f"{what}: {key}.type: unknown {_quote(json.dumps(kind))}", path)

@@ -19,6 +19,7 @@ statements, not lines.
 
 from __future__ import annotations
 
+import itertools
 import os
 from pathlib import Path
 
@@ -237,7 +238,7 @@ def parse_obj(data: bytes, path: Path) -> Mesh:
     work = _blank_continuations(data)  # the same NUL and non-ASCII bytes as data
     buf = np.frombuffer(work, np.uint8)
     bounds = part_bounds(work)
-    parts = list(zip(bounds[:-1], bounds[1:]))
+    parts = list(itertools.pairwise(bounds))
     P = _parser(len(data))
     scans = run_all([lambda a=a, b=b: (P.byte_range(buf[a:b]), P.scan_counts(buf, a, b))
                      for a, b in parts])

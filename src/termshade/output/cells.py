@@ -395,7 +395,7 @@ def cells_quadrant(color: np.ndarray, mask: np.ndarray, use_color: bool = True) 
     # the four quarters as strided views (faster than reducing a reshaped array)
     quarters = [(dy, dx) for dy in (0, 1) for dx in (0, 1)]
     bits = np.zeros((rows, cols), np.uint32)
-    for (dy, dx), bit in zip(quarters, (1, 2, 4, 8)):
+    for (dy, dx), bit in zip(quarters, (1, 2, 4, 8), strict=True):
         bits |= mask[dy::2, dx::2].astype(np.uint32) * np.uint32(bit)
     chars = QUADRANTS[bits]
     any_on = bits > 0

@@ -6,6 +6,7 @@ into place, so no half-written file is ever left under the final name.
 
 from __future__ import annotations
 
+import contextlib
 import io
 import os
 import tempfile
@@ -51,10 +52,8 @@ def atomic_write(path: str | os.PathLike[str], data: bytes) -> None:
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; a new file is 0666 - umask
         os.replace(tmp, target)
     except BaseException:
-        try:
+        with contextlib.suppress(OSError):
             os.unlink(tmp)
-        except OSError:
-            pass
         raise
 
 

@@ -93,10 +93,7 @@ def _add_light(t: list[float], p: Vec, n: Vec, v: Vec, light: list[float], rho: 
     kind, lx, ly, lz, c0, c1, c2 = light
     if kind == LIGHT_NONE:
         return
-    if kind == LIGHT_POINT:
-        q = unit(lx - p[0], ly - p[1], lz - p[2])
-    else:
-        q = (lx, ly, lz)
+    q = unit(lx - p[0], ly - p[1], lz - p[2]) if kind == LIGHT_POINT else (lx, ly, lz)
     qn = q[0] * n[0] + q[1] * n[1] + q[2] * n[2]
     if qn <= 0.0:
         return  # turned away: no diffuse and no highlight

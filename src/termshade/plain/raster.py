@@ -391,7 +391,7 @@ def clip_polygon(poly: list[tuple[float, ...]], near: float, g: float, perspecti
             if (da >= 0.0) != (db >= 0.0):
                 ins, outs, di, do = (a, b, da, db) if da >= 0.0 else (b, a, db, da)
                 t = di / (di - do)
-                cut = [u + t * (v - u) for u, v in zip(ins, outs)]
+                cut = [u + t * (v - u) for u, v in zip(ins, outs, strict=True)]
                 if p == 0:
                     cut[3] = near
                     if perspective:
@@ -592,7 +592,8 @@ class DepthTest:
 
 
 def _flat(a: np.ndarray) -> np.ndarray:
-    """A C-contiguous array's flat view (the buffers :func:`termshade.pipeline.visibility` makes)."""
+    """A C-contiguous array's flat view (the buffers :func:`termshade.pipeline.visibility`
+    makes)."""
     if not a.flags.c_contiguous:
         raise ValueError("plain.raster: the output buffers must be C-contiguous")
     return a.reshape(-1)
@@ -713,7 +714,7 @@ def segments(view, triangles, edges, front_only, perspective):
     for k in range(3):   # bit k: the edge from corner k to corner k + 1
         face = true_at(draw & ((edges >> k) & 1).astype(bool))
         parts.append((3 * face + k, face, triangles[face, k], triangles[face, (k + 1) % 3]))
-    return [np.concatenate(c) for c in zip(*parts)]
+    return [np.concatenate(c) for c in zip(*parts, strict=True)]
 
 
 def segment_ends(view, u, v, perspective, sx, sy, near, width, height):
@@ -744,7 +745,7 @@ def segment_ends(view, u, v, perspective, sx, sy, near, width, height):
         with np.errstate(divide="ignore", invalid="ignore"):   # wholly behind: unused
             ends = (*screen_points(*a, perspective, sx, sy, width, height),
                     *screen_points(*b, perspective, sx, sy, width, height))
-        for o, e in zip(out, ends):
+        for o, e in zip(out, ends, strict=True):
             o[cut] = e
     return (*out, keep)
 

@@ -56,7 +56,7 @@ def _follow_pen(colour: np.ndarray, has: np.ndarray, sent: np.ndarray, tol: int)
     r, g, b = rgb.T.tolist()
     anchor = []
     here = pr = pg = pb = 0
-    for i, new_pen, x, y, z in zip(range(pos.size), fresh.tolist(), r, g, b):
+    for i, new_pen, x, y, z in zip(range(pos.size), fresh.tolist(), r, g, b, strict=True):
         if new_pen or x - pr > tol or pr - x > tol or y - pg > tol or pg - y > tol \
                 or z - pb > tol or pb - z > tol:
             here, pr, pg, pb = i, x, y, z

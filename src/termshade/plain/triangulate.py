@@ -143,7 +143,7 @@ def _winds_once(c: np.ndarray, d: np.ndarray) -> np.ndarray:
     once = off < 1.0
     for i in np.flatnonzero(np.abs(off - 1.0) < _TURNING_MARGIN):
         total = 0.0
-        for ck, dk in zip(c[:, i].tolist(), d[:, i].tolist()):
+        for ck, dk in zip(c[:, i].tolist(), d[:, i].tolist(), strict=True):
             total += math.atan2(ck, dk)
         once[i] = abs(total - 2.0 * math.pi) < 1.0
     return once
@@ -193,10 +193,10 @@ def _is_ear(xy, nxt: list[int], p: int, k: int, q: int, eps: float) -> bool:
         return False
     j = nxt[q]
     while j != p:
-        if not (_same(xy, j, p) or _same(xy, j, k) or _same(xy, j, q)):
-            if (_cross_at(xy, p, k, j) >= -eps and _cross_at(xy, k, q, j) >= -eps
-                    and _cross_at(xy, q, p, j) >= -eps):
-                return False
+        if (not (_same(xy, j, p) or _same(xy, j, k) or _same(xy, j, q))
+                and _cross_at(xy, p, k, j) >= -eps and _cross_at(xy, k, q, j) >= -eps
+                and _cross_at(xy, q, p, j) >= -eps):
+            return False
         j = nxt[j]
     return True
 
@@ -292,8 +292,8 @@ def _clip_chunk(coords: np.ndarray, face_start: np.ndarray, cv: np.ndarray,
             bits[t0] = bits[t0 + 1] = 3
             return
     xs, ys = x.T.tolist(), y.T.tolist()
-    for i, (t, start) in enumerate(zip(t0.tolist(), a[:, 0].tolist())):
-        triangles, b = ear_clip(list(zip(xs[i], ys[i])), float(eps[i]))
+    for i, (t, start) in enumerate(zip(t0.tolist(), a[:, 0].tolist(), strict=True)):
+        triangles, b = ear_clip(list(zip(xs[i], ys[i], strict=True)), float(eps[i]))
         corner[t:t + m - 2] = np.add(triangles, start)
         bits[t:t + m - 2] = b
 

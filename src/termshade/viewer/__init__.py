@@ -69,8 +69,8 @@ def glyph_choice(requested: str | None, depth: int, utf8: bool) -> tuple[str, tu
 def run_viewer(scene: Scene, *, glyphs: str | None = None, color: str = "auto",
                depth: str | int | None = None, ramp: str = RAMP_10,
                cell_aspect: float = 2.0, fps: float = 60.0,
-               tolerance: int = DEFAULT_TOLERANCE, time: float = 0.0, env: Mapping[str, str] | None = None,
-               in_fd: int = 0, out_fd: int = 1) -> int:
+               tolerance: int = DEFAULT_TOLERANCE, time: float = 0.0,
+               env: Mapping[str, str] | None = None, in_fd: int = 0, out_fd: int = 1) -> int:
     """Run the full-screen viewer on ``scene`` until the user quits.
 
     Parameters
