@@ -11,9 +11,9 @@ import pytest
 
 import termshade
 from termshade import geometry
+from termshade.scene import Camera, Light
 
 pipeline = importlib.import_module("termshade.pipeline")
-from termshade.scene import Camera, Light
 
 
 def test_rendering_again_reloads_and_reprepares_nothing(monkeypatch, tmp_path):

@@ -153,7 +153,7 @@ def test_every_bad_file_is_a_clean_error():
                        text=True, timeout=300)
     assert "Traceback" not in r.stderr, r.stderr
     statuses = r.stdout.split()
-    assert statuses == ["2"] * len(files), list(zip(files, statuses))
+    assert statuses == ["2"] * len(files), list(zip(files, statuses, strict=False))  # lengths may differ here
     lines = r.stderr.strip().split("\n")
     assert len(lines) == len(files)
     assert all(line.startswith("termshade: error: ") for line in lines)

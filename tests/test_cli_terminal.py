@@ -87,11 +87,11 @@ def test_half_block_colour_frame_replays_to_the_render():
             ch = screen.buffer[y][x]
             assert ord(ch.data) == cells.chars[y, x]
             if cells.has_fg[y, x]:
-                assert ch.fg == "%02x%02x%02x" % tuple(cells.fg[y, x])
+                assert ch.fg == "".join(f"{int(c):02x}" for c in cells.fg[y, x])
             else:
                 assert ch.fg == "default"
             if cells.has_bg[y, x]:
-                assert ch.bg == "%02x%02x%02x" % tuple(cells.bg[y, x])
+                assert ch.bg == "".join(f"{int(c):02x}" for c in cells.bg[y, x])
             else:
                 assert ch.bg == "default"
 

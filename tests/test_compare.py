@@ -27,7 +27,7 @@ def test_panels_cut_from_the_composite_are_separate_renders(what, labels):
     boxes = compare.panel_boxes(len(labels), w, h)
     assert img.shape == (compare.LABEL_HEIGHT + h, boxes[-1][2], 4)
     shading = {"flat": "flat", "Gouraud": "gouraud", "Phong": "phong"}
-    for label, (x0, y0, x1, y1) in zip(labels, boxes):
+    for label, (x0, y0, x1, y1) in zip(labels, boxes, strict=True):
         rs = scene.render
         if what == "shading":
             rs = replace(rs, shading=shading[label])

@@ -121,7 +121,7 @@ def test_edge_owners_keep_each_shared_edge_once():
     # two triangles sharing edge 0-2, and a quad's diagonal that is no edge at all
     tris = np.array([[0, 1, 2], [0, 2, 3]])
     bits = edge_owners(tris, np.array([7, 7], np.uint8))
-    drawn = {tuple(sorted((t[k], t[(k + 1) % 3]))) for t, b in zip(tris, bits)
+    drawn = {tuple(sorted((t[k], t[(k + 1) % 3]))) for t, b in zip(tris, bits, strict=True)
              for k in range(3) if b >> k & 1}
     assert drawn == {(0, 1), (1, 2), (0, 2), (2, 3), (0, 3)}
     assert sum(bin(int(b)).count("1") for b in bits) == 5
@@ -167,7 +167,7 @@ def test_shading_vertices_by_chains_and_by_sorting_agree(seed):
     key = rng.integers(0, 4, 600)
     chained = _chained_shading_vertices(tris, key, 30, 10**9)
     assert chained[3]
-    for a, b in zip(chained[:3], _sorted_shading_vertices(tris, key)):
+    for a, b in zip(chained[:3], _sorted_shading_vertices(tris, key), strict=True):
         np.testing.assert_array_equal(a, b)
 
 

@@ -75,7 +75,7 @@ def test_closed_models_are_watertight(name):
 
 def wire_edges(mesh) -> set[frozenset]:
     out = set()
-    for f, bits in zip(mesh.faces.tolist(), mesh.edges.tolist()):
+    for f, bits in zip(mesh.faces.tolist(), mesh.edges.tolist(), strict=True):
         for i in range(3):
             if bits >> i & 1:
                 out.add(frozenset((f[i], f[(i + 1) % 3])))

@@ -36,7 +36,7 @@ def area2(points: np.ndarray) -> float:
 def inside(poly: np.ndarray, p: np.ndarray) -> bool:
     """Point strictly inside a 2-D polygon (even-odd ray casting)."""
     hit = False
-    for a, b in zip(poly, np.roll(poly, -1, axis=0)):
+    for a, b in zip(poly, np.roll(poly, -1, axis=0), strict=True):
         if (a[1] > p[1]) != (b[1] > p[1]):
             x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
             hit ^= p[0] < x
@@ -174,7 +174,7 @@ def test_nonconvex_polygon_is_covered_exactly(tmp_path, shape, plane):
         assert inside(pts, t.mean(axis=0))
     # the polygon edges are exactly the file's edges
     found = set()
-    for f, bits in zip(mesh.faces, mesh.edges):
+    for f, bits in zip(mesh.faces, mesh.edges, strict=True):
         for i in range(3):
             if bits >> i & 1:
                 found.add((int(f[i]), int(f[(i + 1) % 3])))

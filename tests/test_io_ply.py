@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from termshade.errors import MeshError
 from termshade.io import read_mesh
@@ -125,7 +127,7 @@ def test_binary_records_path_equals_the_kernel(tmp_path, order):
     slow = K.parse_binary(np.frombuffer(data, np.uint8), header.body, counts, starts, table,
                           nv_, nf_, normals, order == ">", err)
     assert fast is not None and err[0] == 0
-    for a, b in zip(fast, slow):
+    for a, b in zip(fast, slow, strict=True):
         np.testing.assert_array_equal(a, b)
     assert read_ply(path).n_triangles == 3 * nf
 
@@ -210,10 +212,6 @@ def _ply_bytes(fmt: str, verts: np.ndarray, polys: list[list[int]], extra: bool)
     body += b"".join(struct.pack(f"{e}B{len(p)}i", len(p), *p) for p in polys)
     body += struct.pack(e + "2h", 1, -2) if extra else b""
     return head.encode() + body
-
-
-from hypothesis import given, settings  # noqa: E402
-from hypothesis import strategies as st
 
 
 @settings(max_examples=60, deadline=None, derandomize=True)

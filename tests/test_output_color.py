@@ -186,7 +186,7 @@ def all_envs():
         "COLORTERM": [None, "truecolor", "24bit"],
     }
     for values in itertools.product(*options.values()):
-        yield {k: v for k, v in zip(options, values) if v is not None}
+        yield {k: v for k, v in zip(options, values, strict=True) if v is not None}
 
 
 ALL = [(mode, env, isatty) for mode in ("auto", "always", "never")

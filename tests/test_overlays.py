@@ -55,7 +55,7 @@ def test_cube_normals_drawn_on_screen_as_parallel_line_groups():
     ys, xs = np.nonzero(changed)
     centres = np.column_stack([xs + 0.5, ys + 0.5])
     dist = np.full(len(centres), np.inf)
-    for p, q in zip(a, b):
+    for p, q in zip(a, b, strict=True):
         t = np.clip(((centres - p) @ (q - p)) / max((q - p) @ (q - p), 1e-12), 0, 1)
         dist = np.minimum(dist, np.linalg.norm(centres - (p + t[:, None] * (q - p)), axis=1))
     assert dist.max() < 2.0  # a pixel from the line at most (plus the root marker's cross)

@@ -7,6 +7,7 @@ models, and generated files with many rare and malformed forms.
 
 from __future__ import annotations
 
+import itertools
 import sys
 from contextlib import contextmanager
 from pathlib import Path
@@ -151,7 +152,7 @@ def test_obj_kernels_on_parts(data, parts):
     bounds = part_bounds(bytes(buf), parts)
     results = []
     for module in (_objparse, objparse):
-        scans = [module.scan_counts(buf, a, b) for a, b in zip(bounds[:-1], bounds[1:])]
+        scans = [module.scan_counts(buf, a, b) for a, b in itertools.pairwise(bounds)]
         per = np.array(scans).reshape(-1, 7)
         counts = per.sum(axis=0)
         starts = np.cumsum(per, axis=0) - per
@@ -161,14 +162,14 @@ def test_obj_kernels_on_parts(data, parts):
                np.full(nc if nvn else 0, -7, np.int64), np.zeros(nu, np.int64),
                np.zeros((nu, 2), np.int64), np.zeros((nl, 2), np.int64)]
         errs = np.zeros((len(bounds) - 1, 8), np.int64)
-        for j, (a, b) in enumerate(zip(bounds[:-1], bounds[1:])):
+        for j, (a, b) in enumerate(itertools.pairwise(bounds)):
             module.fill(buf, a, b, starts[j], counts, _objparse.POW10, *out, errs[j])
         results.append((counts, out, errs))
     (ck, ok_, ek), (ct, ot, et) = results
     np.testing.assert_array_equal(ck, ct)
     np.testing.assert_array_equal(ek, et)
     if not ek[:, 0].any():
-        for a, b in zip(ok_, ot):
+        for a, b in zip(ok_, ot, strict=True):
             assert a.tobytes() == b.tobytes()
 
 
@@ -240,7 +241,7 @@ def ply_file(draw):
     code = {"char": "i1", "uchar": "u1", "short": "i2", "ushort": "u2", "int": "i4",
             "uint": "u4", "float": "f4", "double": "f8"}
     body = b"".join(np.array(v, order + code[t]).tobytes()
-                    for row in values for (_, t), v in zip(vprops, row))
+                    for row in values for (_, t), v in zip(vprops, row, strict=True))
     for f in faces:
         body += np.array(len(f), order + code[count_type]).tobytes()
         body += np.array(f, order + code[index_type]).tobytes()
@@ -277,7 +278,7 @@ def test_ply_scalar_binary_walk(data):
                                big, et)
     np.testing.assert_array_equal(ek, et)
     if not ek[0]:
-        for a, b in zip(k, t):
+        for a, b in zip(k, t, strict=True):
             assert a.dtype == b.dtype and a.tobytes() == b.tobytes()
 
 
@@ -345,7 +346,7 @@ def test_triangulate(mesh):
     cn = cv[::-1].copy()
     kernel = _triangulate.triangulate(vertices, face_start, cv, cn)
     twin = ptriangulate.triangulate(vertices, face_start, cv, cn)
-    for a, b in zip(kernel, twin):
+    for a, b in zip(kernel, twin, strict=True):
         assert a.dtype == b.dtype and a.shape == b.shape
         np.testing.assert_array_equal(a, b)
 

@@ -45,7 +45,7 @@ def plain():
     try:
         yield
     finally:
-        for (m, name, _), kernel in zip(TWINS, saved):
+        for (m, name, _), kernel in zip(TWINS, saved, strict=True):
             setattr(m, name, kernel)
 
 

@@ -47,7 +47,7 @@ def assert_same_visibility(a, b):
     np.testing.assert_allclose(b[2][covered], a[2][covered], rtol=RTOL)
     if a[1] is not None:
         np.testing.assert_allclose(b[1][covered], a[1][covered], rtol=RTOL, atol=1e-6)
-    for extra_a, extra_b in zip(a[3:], b[3:]):
+    for extra_a, extra_b in zip(a[3:], b[3:], strict=True):
         np.testing.assert_array_equal(extra_a, extra_b)
 
 

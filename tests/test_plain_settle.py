@@ -109,7 +109,7 @@ def test_settle_of_viewer_frames():
         for tol in (1, 3):
             want, got = on("numba", kernel.settle, shown, cells, tol), \
                 on("plain", kernel.settle, shown, cells, tol)
-            for a, b in zip(fields(want), fields(got)):
+            for a, b in zip(fields(want), fields(got), strict=True):
                 assert np.array_equal(a, b)
         shown = kernel.settle(shown, cells, 2)
         state = advance(state, 1 / 30, scene)

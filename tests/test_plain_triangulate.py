@@ -36,7 +36,7 @@ def both(vertices, face_start, cv, cn):
     vertices = np.ascontiguousarray(vertices, np.float64)
     want = kernel.triangulate(vertices, face_start, cv, cn)
     got = plain.triangulate(vertices, face_start, cv, cn)
-    for name, w, g in zip(("faces", "polygon", "edges", "face_normals"), want, got):
+    for name, w, g in zip(("faces", "polygon", "edges", "face_normals"), want, got, strict=True):
         assert g.dtype == w.dtype and g.shape == w.shape, name
         assert np.array_equal(g, w), name
     return got
@@ -70,7 +70,7 @@ def test_concave_quads_mirrored_and_with_opposite_winding():
 def test_pentagons_convex_and_concave():
     convex = [(np.cos(a), np.sin(a), 0.0) for a in np.linspace(0, 2 * np.pi, 6)[:-1]]
     star = [(np.cos(a) * r, np.sin(a) * r, 0.3)
-            for a, r in zip(np.linspace(0, 2 * np.pi, 11)[:-1], [1, 0.4] * 5)]
+            for a, r in zip(np.linspace(0, 2 * np.pi, 11)[:-1], [1, 0.4] * 5, strict=True)]
     faces, _, edges, _ = same_as_kernel(convex, [tuple(range(5))])
     assert faces.tolist() == [[0, 1, 2], [0, 2, 3], [0, 3, 4]] and edges.tolist() == [3, 2, 6]
     same_as_kernel(star, [tuple(range(10)), tuple(range(9, -1, -1))])
@@ -125,7 +125,7 @@ def test_split_polygons_triangles_only():
     for backend in ("numba", "plain"):
         with kernels.forced(backend):
             results.append(kernel.split_polygons(np.array(SQUARE, float), face_start, cv, cn))
-    for w, g in zip(*results):
+    for w, g in zip(*results, strict=True):
         assert np.array_equal(w, g) and w.dtype == g.dtype
 
 
@@ -200,7 +200,7 @@ def test_quad_clipping_at_once_matches_the_ear_clipper():
     quads = pts[rng.integers(0, len(pts), size=(20000, 4))]   # (n, 4, 2)
     for eps in (0.0, 0.5):
         k = plain._quad_corner(quads[:, :, 0].T, quads[:, :, 1].T, np.full(len(quads), eps))
-        for quad, corner in zip(quads.tolist(), k.tolist()):
+        for quad, corner in zip(quads.tolist(), k.tolist(), strict=True):
             triangles, bits = plain.ear_clip([tuple(p) for p in quad], eps)
             assert triangles == [((corner + 3) % 4, corner, (corner + 1) % 4),
                                  ((corner + 1) % 4, (corner + 2) % 4, (corner + 3) % 4)]
@@ -215,7 +215,7 @@ def test_borderline_winding_is_summed_with_math_atan2():
     angles = np.vstack([angles, 2 * np.pi + rng.choice([1.0, -1.0], n) - angles.sum(0)])
     r = rng.uniform(0.5, 2.0, size=angles.shape)
     c, d = np.sin(angles) * r, np.cos(angles) * r
-    want = [abs(sum(math.atan2(*cd) for cd in zip(c[:, i], d[:, i])) - 2 * math.pi) < 1.0
+    want = [abs(sum(math.atan2(*cd) for cd in zip(c[:, i], d[:, i], strict=True)) - 2 * math.pi) < 1.0
             for i in range(n)]
     assert plain._winds_once(c, d).tolist() == want
 
@@ -261,7 +261,7 @@ def fan_polygons(mesh):
     ends = np.r_[starts[1:], len(mesh.faces)]
     normals = mesh.face_normals if mesh.face_normals is not None else mesh.faces
     cv, cn = [], []
-    for a, b in zip(starts, ends):
+    for a, b in zip(starts, ends, strict=True):
         cv.append([*mesh.faces[a, :2], *mesh.faces[a:b, 2]])
         cn.append([*normals[a, :2], *normals[a:b, 2]])
     face_start = np.concatenate([[0], np.cumsum([len(c) for c in cv])]).astype(np.int64)

@@ -172,6 +172,10 @@ def test_triangle_passing_behind_the_camera_is_clipped_at_the_near_plane():
     t = math.tan(math.radians(fov) / 2)
     expected = np.zeros((height, width), bool)
     depth = np.full((height, width), np.inf)
+
+    def side(p, q, x, z):  # which side of the edge p -> q the point (x, z) is on (xz plane)
+        return (q[0] - p[0]) * (z - p[2]) - (q[2] - p[2]) * (x - p[0])
+
     for j in range(height):
         for i in range(width):
             dx = ((i + 0.5) / width * 2 - 1) * t * width / height
@@ -181,9 +185,7 @@ def test_triangle_passing_behind_the_camera_is_clipped_at_the_near_plane():
             s = -1.0 / dy           # ray (dx, dy, -1) * s reaches y = -1
             x, z = dx * s, -s
             # inside triangle a, b, c in the xz plane
-            def side(p, q):
-                return (q[0] - p[0]) * (z - p[2]) - (q[2] - p[2]) * (x - p[0])
-            d1, d2, d3 = side(a, b), side(b, c), side(c, a)
+            d1, d2, d3 = side(a, b, x, z), side(b, c, x, z), side(c, a, x, z)
             inside = (d1 >= 0 and d2 >= 0 and d3 >= 0) or (d1 <= 0 and d2 <= 0 and d3 <= 0)
             if inside and s >= near:
                 expected[j, i] = True

@@ -83,7 +83,7 @@ def _replay(path):
         assert isinstance(t, float) and t >= last and kind == "o" and isinstance(data, str)
         last = t
         stream.feed(data)
-        screens.append(([row for row in screen.display],
+        screens.append((list(screen.display),
                         {(y, x): (c.fg, c.bg) for y, row in screen.buffer.items()
                          for x, c in row.items()}))
     return header, screens
@@ -99,13 +99,13 @@ def test_cast_is_asciinema_v2_and_replays_to_the_frames(tmp_path, scene, glyphs)
     assert len(screens) == n + 1  # n frames, then the cursor shown again
     w, h, aspect = pixel_grid(glyphs, cols, rows, 2.0)
     times = record.frame_times(record.orbiting(scene), n)
-    for (text, colours), t in zip(screens, times):
+    for (text, colours), t in zip(screens, times, strict=True):
         frame = termshade.render(record.orbiting(scene), w, h, time=float(t), pixel_aspect=aspect)
         cells = frame_cells(frame, glyphs, True, ".,:-=+*#%@")
         assert text == cells.text()
         ys, xs = np.nonzero(cells.has_fg)
-        for y, x in list(zip(ys, xs))[::7]:
-            assert colours[(y, x)][0] == "%02x%02x%02x" % tuple(cells.fg[y, x])
+        for y, x in list(zip(ys, xs, strict=True))[::7]:
+            assert colours[(y, x)][0] == "".join(f"{int(c):02x}" for c in cells.fg[y, x])
     assert screens[0] != screens[1]  # the light moved
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import fcntl
 import os
 import signal
@@ -61,15 +62,11 @@ class Pty:
         """Close the slave, let the reader see the end, then close the master (so
         no reader thread outlives its descriptor, whose number may be reused)."""
         for fd in (self.slave,):
-            try:
+            with contextlib.suppress(OSError):
                 os.close(fd)
-            except OSError:
-                pass
         self._thread.join(timeout=5)
-        try:
+        with contextlib.suppress(OSError):
             os.close(self.master)
-        except OSError:
-            pass
 
 
 @pytest.fixture

@@ -490,6 +490,6 @@ def test_explain_panel_wraps_and_keeps_the_result_at_the_end():
     assert len(gap) == 1 and gap[0].endswith(" lines left out)")
     # whole lines only: nothing after the gap starts as a continuation
     after = lines[lines.index(gap[0]) + 1]
-    assert after.startswith("line ") or after.startswith("result")
+    assert after.startswith(("line ", "result"))
     assert panel_lines("a\n\nb", 40, 20) == ["a", "b"]
     assert panel_lines("abc " * 40, -1, 5)  # a silly width still ends
