@@ -26,13 +26,14 @@ orbits, and the Phong highlight moves smoothly.
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
 from termshade.output.cells import Cells, cells_for
 from termshade.output.files import png_bytes, to_rgba8
 from termshade.pipeline import Frame, render
-from termshade.scene import Light, Scene
+from termshade.scene import Light, Scene, ShadingModel
 
 WHATS = ("shading", "specular", "terms")
 EXPONENT = 40.0
@@ -47,9 +48,10 @@ def panel_scenes(scene: Scene, what: str = "shading") -> list[tuple[str, Scene]]
     """(label, scene) of each panel: ``scene`` with one setting changed."""
     rs = replace(scene.render, mode="shade")
     if what == "shading":
+        shadings: list[tuple[str, ShadingModel]] = [("flat", "flat"), ("Gouraud", "gouraud"),
+                                                    ("Phong", "phong")]
         return [(label, replace(scene, render=replace(rs, shading=key)))
-                for label, key in (("flat", "flat"), ("Gouraud", "gouraud"),
-                                   ("Phong", "phong"))]
+                for label, key in shadings]
     if what == "specular":
         f = scene.material.exponent
         base = replace(rs, shading="phong", specular_on=True)
@@ -58,7 +60,7 @@ def panel_scenes(scene: Scene, what: str = "shading") -> list[tuple[str, Scene]]
     if what == "terms":
         spec = rs.specular if rs.specular != "none" else "phong"
         base = replace(rs, specular=spec)
-        on = dict(ambient_on=True, diffuse_on=True, specular_on=True)
+        on: dict[str, Any] = dict(ambient_on=True, diffuse_on=True, specular_on=True)
         panels = [("ambient", dict(on, diffuse_on=False, specular_on=False)),
                   ("diffuse", dict(on, ambient_on=False, specular_on=False)),
                   ("specular", dict(on, ambient_on=False, diffuse_on=False)),

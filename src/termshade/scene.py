@@ -16,10 +16,19 @@ if TYPE_CHECKING:
     from termshade.mesh import Mesh
 
 Vec3 = tuple[float, float, float]
+Mode = Literal["wire", "cull", "fill", "shade"]
+ShadingModel = Literal["flat", "gouraud", "phong"]
+SpecularModel = Literal["phong", "blinn", "none"]
 
-MODES = ("wire", "cull", "fill", "shade")
-SHADINGS = ("flat", "gouraud", "phong")
-SPECULARS = ("phong", "blinn", "none")
+MODES: tuple[Mode, ...] = ("wire", "cull", "fill", "shade")
+SHADINGS: tuple[ShadingModel, ...] = ("flat", "gouraud", "phong")
+SPECULARS: tuple[SpecularModel, ...] = ("phong", "blinn", "none")
+
+
+def vec3(values) -> Vec3:
+    """Three floats of a sequence of three numbers (a numpy row, a list)."""
+    x, y, z = (float(v) for v in values)
+    return (x, y, z)
 
 
 @dataclass(frozen=True)

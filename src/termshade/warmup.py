@@ -33,9 +33,14 @@ import traceback
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import replace
+from functools import partial
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from termshade import kernels
+
+if TYPE_CHECKING:
+    from termshade.scene import Mode, ShadingModel
 
 LOCK = "compile.lock"
 PROGRESS = "progress"
@@ -51,8 +56,10 @@ def render_steps() -> list[tuple[str, Callable[[], object]]]:
 
     base = make_scene("cube")
     scenes = []
-    for mode, shading in (("shade", "phong"), ("shade", "gouraud"), ("shade", "flat"),
-                          ("fill", "phong"), ("wire", "phong"), ("cull", "phong")):
+    kinds: list[tuple[Mode, ShadingModel]] = [("shade", "phong"), ("shade", "gouraud"),
+                                              ("shade", "flat"), ("fill", "phong"),
+                                              ("wire", "phong"), ("cull", "phong")]
+    for mode, shading in kinds:
         scenes.append(replace(base, render=replace(base.render, mode=mode, shading=shading)))
 
     def frame_and_text(scene) -> None:
@@ -68,7 +75,7 @@ def render_steps() -> list[tuple[str, Callable[[], object]]]:
     steps: list[tuple[str, Callable[[], object]]] = []
     for scene in scenes:
         steps.append((f"{scene.render.mode} {scene.render.shading}",
-                      lambda scene=scene: frame_and_text(scene)))
+                      partial(frame_and_text, scene)))
     return steps
 
 

@@ -15,10 +15,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
-from termshade.scene import Camera, Light, RenderSettings, Scene
+from termshade.scene import (
+    Camera,
+    Light,
+    Mode,
+    RenderSettings,
+    Scene,
+    ShadingModel,
+    SpecularModel,
+    vec3,
+)
 from termshade.transform import light_at
 
 from .keys import Key, Mouse
@@ -85,9 +95,9 @@ class ViewState:
         Cell where the current mouse drag was last seen.
     """
 
-    mode: str = "shade"
-    shading: str = "phong"
-    specular: str = "phong"
+    mode: Mode = "shade"
+    shading: ShadingModel = "phong"
+    specular: SpecularModel = "phong"
     glyphs: str = "half"
     glyph_sets: tuple[str, ...] = GLYPH_ORDER
     yaw: float = 0.0
@@ -122,8 +132,8 @@ def reset(state: ViewState, start: ViewState) -> ViewState:
     return replace(start, glyphs=state.glyphs, help=state.help)
 
 
-_MODE_KEYS = {"w": "wire", "c": "cull", "f": "fill", "s": "shade"}
-_SHADING_KEYS = {"1": "flat", "2": "gouraud", "3": "phong"}
+_MODE_KEYS: dict[str, Mode] = {"w": "wire", "c": "cull", "f": "fill", "s": "shade"}
+_SHADING_KEYS: dict[str, ShadingModel] = {"1": "flat", "2": "gouraud", "3": "phong"}
 _TERM_KEYS = {"a": "ambient_on", "d": "diffuse_on", "e": "specular_on"}
 SHOW_CYCLE = ("", "normals", "light", "depth", "normal-colors")
 
@@ -205,7 +215,8 @@ def handle_key(state: ViewState, key: Key, start: ViewState | None = None) -> Vi
     if key in ("h", "?"):
         return replace(state, help=not state.help)
     if key in _TERM_KEYS:
-        return replace(state, **{_TERM_KEYS[key]: not getattr(state, _TERM_KEYS[key])})
+        flip: dict[str, Any] = {_TERM_KEYS[key]: not getattr(state, _TERM_KEYS[key])}
+        return replace(state, **flip)
     if key == "v":
         return replace(state, compare=not state.compare)
     if key == "p":
@@ -255,15 +266,14 @@ def _camera(cam: Camera, state: ViewState) -> Camera:
     if cam.position is None:
         start = cam.fit if cam.fit is not None else cam.direction
         direction = -_orbited(-np.asarray(cam.direction, np.float64), state)
-        return replace(cam, direction=tuple(float(v) for v in direction), up=(0.0, 1.0, 0.0),
-                       zoom=cam.zoom * state.zoom, fit=tuple(float(v) for v in start))
+        return replace(cam, direction=vec3(direction), up=(0.0, 1.0, 0.0),
+                       zoom=cam.zoom * state.zoom, fit=vec3(start))
     target = np.asarray(cam.target, np.float64)
     offset = _orbited(np.asarray(cam.position, np.float64) - target, state)
     d = state.zoom if cam.projection == "perspective" else 1.0
     pos = target + d * offset
     height = cam.height * (state.zoom if cam.projection == "orthographic" else 1.0)
-    return replace(cam, position=tuple(float(v) for v in pos), up=(0.0, 1.0, 0.0),
-                   height=height)
+    return replace(cam, position=vec3(pos), up=(0.0, 1.0, 0.0), height=height)
 
 
 def _turned(light: Light, degrees: float) -> Light:
@@ -271,8 +281,7 @@ def _turned(light: Light, degrees: float) -> Light:
         return light
     turn = replace(light, orbit=True, orbit_period=360.0)
     pos, direction = light_at(turn, degrees)
-    return replace(light, position=tuple(float(v) for v in pos),
-                   direction=tuple(float(v) for v in direction))
+    return replace(light, position=vec3(pos), direction=vec3(direction))
 
 
 def scene_for(scene: Scene, state: ViewState) -> Scene:
