@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import difflib
 import os
+from typing import TypeGuard
 
 from termshade.errors import MeshError
 from termshade.io.builtin import BUILTIN_NAMES, builtin_mesh
@@ -26,7 +27,7 @@ __all__ = ["BUILTIN_NAMES", "KNOWN_EXTENSIONS", "builtin_mesh", "load_mesh", "re
            "read_obj", "is_builtin"]
 
 
-def is_builtin(source: str | os.PathLike[str]) -> bool:
+def is_builtin(source: str | os.PathLike[str]) -> TypeGuard[str]:
     """True when ``source`` names a built-in model (see the module docstring)."""
     return isinstance(source, str) and source in BUILTIN_NAMES
 

@@ -313,7 +313,7 @@ def parse_binary(buf, start, counts, prop_start, props, nv, nf, has_normals, big
 @njit(cache=True)
 def _int_of(scratch, size, signed):
     """The little-endian integer in scratch[:size], sign-extended when ``signed``."""
-    v = 0
+    v = np.int64(0)
     for b in range(size):
         v |= np.int64(scratch[b]) << (8 * b)
     if signed and size < 8 and v >= (np.int64(1) << (8 * size - 1)):

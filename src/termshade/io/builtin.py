@@ -12,6 +12,7 @@ read from package data (``data/SOURCES.md`` gives their origin and licence).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from importlib import resources
 
 import numpy as np
@@ -23,8 +24,8 @@ from termshade.mesh import Mesh
 BUILTIN_NAMES = ("cube", "prism", "sphere", "torus", "teapot", "tux", "triangle")
 
 
-def _from_polygons(name: str, vertices, polygons: list[tuple[int, ...]],
-                   normals=None, corner_normals: list[tuple[int, ...]] | None = None) -> Mesh:
+def _from_polygons(name: str, vertices, polygons: Sequence[tuple[int, ...]],
+                   normals=None, corner_normals: Sequence[tuple[int, ...]] | None = None) -> Mesh:
     """A Mesh from convex polygons, each split as a fan from its first corner.
 
     Parameters
@@ -62,8 +63,11 @@ def _from_polygons(name: str, vertices, polygons: list[tuple[int, ...]],
 
 def cube() -> Mesh:
     """Cube [-1, 1]^3: 8 shared vertices, 6 quads, one normal per side (6)."""
-    vertices = [((k & 1) * 2 - 1, (k >> 1 & 1) * 2 - 1, (k >> 2 & 1) * 2 - 1) for k in range(8)]
-    polygons, corner_normals, normals = [], [], []
+    vertices: list[tuple[int, ...]] = [((k & 1) * 2 - 1, (k >> 1 & 1) * 2 - 1, (k >> 2 & 1) * 2 - 1)
+                                       for k in range(8)]
+    polygons: list[tuple[int, ...]] = []
+    corner_normals: list[tuple[int, ...]] = []
+    normals: list[list[float]] = []
     for axis in range(3):
         b, c = (axis + 1) % 3, (axis + 2) % 3  # e_b x e_c = e_axis
         for sign in (-1, 1):
@@ -99,7 +103,8 @@ def prism(sides: int = 12) -> Mesh:
                                np.column_stack([x, np.ones(sides), z])])
     normals = np.concatenate([np.column_stack([x, np.zeros(sides), z]),
                               [[0.0, 1.0, 0.0], [0.0, -1.0, 0.0]]])
-    polygons, corner_normals = [], []
+    polygons: list[tuple[int, ...]] = []
+    corner_normals: list[tuple[int, ...]] = []
     for i in range(sides):
         j = (i + 1) % sides
         polygons.append((i, j, sides + j, sides + i))
@@ -124,7 +129,7 @@ def sphere(segments: int = 24, rings: int = 12) -> Mesh:
     def at(r: int, j: int) -> int:  # ring r in 1 .. rings-1 (top to bottom)
         return 1 + (r - 1) * segments + j % segments
 
-    polygons = [(at(1, j), at(1, j + 1), 0) for j in range(segments)]
+    polygons: list[tuple[int, ...]] = [(at(1, j), at(1, j + 1), 0) for j in range(segments)]
     for r in range(1, rings - 1):
         polygons += [(at(r + 1, j), at(r + 1, j + 1), at(r, j + 1), at(r, j))
                      for j in range(segments)]
@@ -199,7 +204,8 @@ def _check_float(model: str, key: str, value) -> float:
 
 
 # name -> (builder, {parameter: least integer value, or None for a positive float})
-_BUILDERS = {
+#: name -> (builder, parameter -> least int value, or None for a float)
+_BUILDERS: dict[str, tuple[Callable[..., Mesh], dict[str, int | None]]] = {
     "cube": (cube, {}),
     "prism": (prism, {"sides": 3}),
     "sphere": (sphere, {"segments": 3, "rings": 2}),

@@ -14,6 +14,7 @@ import os
 import struct
 import warnings
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -95,8 +96,9 @@ def _read_trimesh(path: Path, file_type: str) -> Mesh:
     try:
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore")  # trimesh casts NaN to int and the like
-            loaded = trimesh.load(io.BytesIO(data), file_type=file_type, process=False,
-                                  resolver=resolver, skip_materials=True)
+            # a Trimesh, a Scene, or whatever else the loader of the format makes
+            loaded: Any = trimesh.load(io.BytesIO(data), file_type=file_type, process=False,
+                                       resolver=resolver, skip_materials=True)
         if isinstance(loaded, trimesh.Scene):
             if not loaded.geometry:
                 raise MeshError("no faces", path)

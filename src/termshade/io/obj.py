@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import itertools
 import os
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -240,8 +241,11 @@ def parse_obj(data: bytes, path: Path) -> Mesh:
     bounds = part_bounds(work)
     parts = list(itertools.pairwise(bounds))
     P = _parser(len(data))
-    scans = run_all([lambda a=a, b=b: (P.byte_range(buf[a:b]), P.scan_counts(buf, a, b))
-                     for a, b in parts])
+
+    def scan(a: int, b: int) -> tuple:
+        return P.byte_range(buf[a:b]), P.scan_counts(buf, a, b)
+
+    scans = run_all([partial(scan, a, b) for a, b in parts])
     if buf.size:
         check_byte_range(data, path, min(r[0][0] for r in scans), max(r[0][1] for r in scans))
     part_counts = np.array([r[1] for r in scans]).reshape(-1, 7)
@@ -258,9 +262,8 @@ def parse_obj(data: bytes, path: Path) -> Mesh:
     use_span = np.zeros((nu, 2), np.int64)
     lib_span = np.zeros((nl, 2), np.int64)
     errs = np.zeros((len(parts), 8), np.int64)
-    run_all([lambda j=j, a=a, b=b: P.fill(buf, a, b, starts[j], counts, K.POW10, vertices,
-                                          normals, face_start, cv, ct, cn, use_face, use_span,
-                                          lib_span, errs[j])
+    run_all([partial(P.fill, buf, a, b, starts[j], counts, K.POW10, vertices, normals,
+                     face_start, cv, ct, cn, use_face, use_span, lib_span, errs[j])
              for j, (a, b) in enumerate(parts)])
     for err in errs:  # the first error in the file
         if err[0]:

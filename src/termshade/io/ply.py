@@ -18,6 +18,7 @@ import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -273,7 +274,7 @@ def _binary_records(data: bytes, header: Header, table: np.ndarray, starts: np.n
         rows = table[starts[e]:starts[e + 1]]
         if not len(rows):
             continue  # no properties: no bytes
-        fields = []
+        fields: list[tuple[Any, ...]] = []  # numpy record fields (name, type[, shape])
         for k, (is_list, vtype, ctype, _) in enumerate(rows):
             if not is_list:
                 fields.append((f"p{k}", order + _NUMPY_TYPES[vtype]))
@@ -314,7 +315,7 @@ def _binary_records(data: bytes, header: Header, table: np.ndarray, starts: np.n
         return None
     if normals is None:
         normals = np.zeros((0, 3))
-    if cv is None:
+    if cv is None or face_start is None:  # (set together)
         cv, face_start = np.zeros(0, np.int64), np.zeros(1, np.int64)
     return vertices, normals, face_start, cv
 
