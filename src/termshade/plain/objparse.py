@@ -183,7 +183,7 @@ def _remember(buf: np.ndarray, lo: int, hi: int, t: Tokens) -> None:
 def _tokens(buf: np.ndarray, lo: int, hi: int) -> Tokens:
     """The :class:`Tokens` of ``buf[lo:hi]``, from :func:`scan_counts` when it made them."""
     ref, t = _TOKENS.pop((id(buf), lo, hi), (None, None))
-    if ref is not None and ref() is buf:
+    if ref is not None and ref() is buf and t is not None:
         return t
     return Tokens(buf, lo, hi)
 
@@ -433,7 +433,7 @@ def fill(buf, lo, hi, start, counts, pow10, vertices, normals, face_start, cv, c
     kind_of = t.kind[t.stmt]
     good &= _fill_numbers(buf, t, kind_of, before, vertices, normals)
     good &= _fill_faces(buf, t, kind_of, before, counts, face_start, cv, ct, cn)
-    for s in np.flatnonzero(~good):                   # in file order: the first error wins
+    for s in np.flatnonzero(~good).tolist():          # in file order: the first error wins
         objscalar.fill(buf, *t.line_span(s), before[s], counts,
                        pow10, vertices, normals, face_start, cv, ct, cn, use_face, use_span,
                        lib_span, err)

@@ -86,7 +86,7 @@ def scale(mant: int, exp10: int, pow10: np.ndarray) -> float:
 
 
 def _view(buf):
-    return memoryview(buf) if isinstance(buf, np.ndarray) else buf
+    return buf.data if isinstance(buf, np.ndarray) else buf  # ndarray.data: its memoryview
 
 
 def parse_float(buf, i: int, n: int, pow10: np.ndarray) -> tuple[float, int, int]:

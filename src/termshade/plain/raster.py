@@ -293,16 +293,16 @@ def whole_triangles(verts: Vertices, triangles: np.ndarray, valid: np.ndarray, f
         cut_faces = faces[true_at(~whole)]
         keep &= whole
     sel = true_at(keep)
-    faces, corners, box = faces[sel], rows([c[sel] for c in corners]), [b[sel] for b in box]
-    x, y = verts.x[corners], verts.y[corners]
+    faces, at, box = faces[sel], rows([c[sel] for c in corners]), [b[sel] for b in box]
+    x, y = verts.x[at], verts.y[at]  # at: (3, T) the corners' vertex indices
     area = doubled_area(x, y)
-    depth = verts.depth[corners]
+    depth = verts.depth[at]
     keep = (area < 0) if cull else (area != 0)
     keep &= ~((depth[0] > far) & (depth[1] > far) & (depth[2] > far))
     sel = true_at(keep)
-    corners = gather(corners, sel)
+    at = gather(at, sel)
     return orient(FAN * faces[sel], faces[sel], gather(x, sel), gather(y, sel),
-                  verts.inv_w[corners], gather(depth, sel), area[sel],
+                  verts.inv_w[at], gather(depth, sel), area[sel],
                   rows([b[sel] for b in box], np.int64), None), cut_faces
 
 
@@ -336,8 +336,8 @@ def clipped_triangles(view: np.ndarray, triangles: np.ndarray, faces: np.ndarray
     out: list[tuple] = []
     for f in faces.tolist():
         xc, yc, w, d = clip_coords(view[:, triangles[f]], perspective, sx, sy)
-        poly = [(float(xc[k]), float(yc[k]), float(w[k]), float(d[k]), *_EYE3[k])
-                for k in range(3)]
+        poly: list[tuple[float, ...]] = [
+            (float(xc[k]), float(yc[k]), float(w[k]), float(d[k]), *_EYE3[k]) for k in range(3)]
         poly = clip_polygon(poly, near, g, perspective)
         for t in range(len(poly) - 2):  # fan (0, t + 1, t + 2)
             corners = [poly[0], poly[t + 1], poly[t + 2]]
@@ -743,8 +743,8 @@ def segment_ends(view, u, v, perspective, sx, sy, near, width, height):
         b[:2, move_b] = a[:2, move_b] + tb[move_b] * (b[:2, move_b] - a[:2, move_b])
         b[2, move_b] = -near
         with np.errstate(divide="ignore", invalid="ignore"):   # wholly behind: unused
-            ends = (*screen_points(*a, perspective, sx, sy, width, height),
-                    *screen_points(*b, perspective, sx, sy, width, height))
+            ends = (*screen_points(a[0], a[1], a[2], perspective, sx, sy, width, height),
+                    *screen_points(b[0], b[1], b[2], perspective, sx, sy, width, height))
         for o, e in zip(out, ends, strict=True):
             o[cut] = e
     return (*out, keep)

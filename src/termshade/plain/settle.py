@@ -25,7 +25,7 @@ __all__ = ["settle_kernel"]
 def _within(a: np.ndarray, b: np.ndarray, tol: int) -> np.ndarray:
     """Every channel of ``a`` within ``tol`` of ``b``: (..., 3) uint8 -> (...) bool."""
     d = a.astype(np.int32) - b.astype(np.int32)
-    return ((d <= tol) & (d >= -tol)).all(axis=-1)
+    return np.all((d <= tol) & (d >= -tol), axis=-1)
 
 
 def _follow_pen(colour: np.ndarray, has: np.ndarray, sent: np.ndarray, tol: int) -> None:

@@ -83,7 +83,7 @@ def power(x: np.ndarray, f: float | np.ndarray) -> np.ndarray:
     """
     f = np.asarray(f, np.float64)
     if f.ndim and len(f) and (f == f[0]).all():
-        f = f[0]  # one exponent for all: the loop below with scalars
+        f = f[:1].reshape(())  # one exponent for all: the loop below with scalars
     if f.ndim == 0:
         n = int(f) if np.isfinite(f) else None
         if n is None or n != f or n > MAX_SQUARED_EXPONENT:
@@ -97,14 +97,14 @@ def power(x: np.ndarray, f: float | np.ndarray) -> np.ndarray:
                 x = x * x
         return np.ones_like(x) if result is None else result
     whole = (np.trunc(f) == f) & (f <= MAX_SQUARED_EXPONENT)
-    n = np.where(whole, f, 0.0).astype(np.int64)
+    ns = np.where(whole, f, 0.0).astype(np.int64)
     result = np.ones_like(x)
     square = x                    # x ** (2 ** k) at step k
-    while (n > 0).any():
-        bit = (n > 0) & (n & 1 == 1)
+    while (ns > 0).any():
+        bit = (ns > 0) & (ns & 1 == 1)
         result = np.where(bit, result * square, result)
         square = square * square
-        n >>= 1
+        ns >>= 1
     if not whole.all():
         result = np.where(whole, result, x ** f)
     return result
