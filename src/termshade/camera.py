@@ -103,5 +103,8 @@ def unit(v: np.ndarray) -> np.ndarray:
 
 
 def view_direction(camera: Camera) -> np.ndarray:
-    """Unit viewing direction w (from eye to target), shape (3,)."""
+    """Unit viewing direction w (from eye to target), shape (3,), of a camera with a
+    position (a framed camera: once :func:`termshade.framing.framed`)."""
+    if camera.position is None:
+        raise SceneError("view_direction: the camera has no position (frame it first)")
     return unit(np.subtract(camera.target, camera.position, dtype=np.float64))

@@ -43,7 +43,7 @@ from termshade.camera import unit
 from termshade.framing import framed
 from termshade.mesh import Material
 from termshade.overlays import normal_to_world, to_world, visibility
-from termshade.pipeline import material_tables, object_lights, render
+from termshade.pipeline import material_tables, object_lights, render, scene_mesh
 from termshade.scene import Light, Scene
 from termshade.transform import light_at
 
@@ -82,7 +82,7 @@ class _Ctx:
         self.time = time
         from termshade.pipeline import placement, prepared
 
-        self.rm = prepared(scene.mesh, scene.model.crease_angle)
+        self.rm = prepared(scene_mesh(scene), scene.model.crease_angle)
         place = placement(scene, self.rm)
         self.m = place.m
         self.lights = object_lights(scene, place, time)
@@ -120,6 +120,7 @@ def _face_lines(ctx: _Ctx, face: int) -> list[str]:
     if np.abs(newell - n).max() > 5e-5:
         out.append(f"  face normal of its polygon (Newell, used by flat shading) = {vec(newell)}")
     cam = scene.camera
+    assert cam.position is not None, "the scene's camera is framed (_Ctx)"
     if cam.projection == "perspective":
         e = np.asarray(cam.position, np.float64)
         tests = [float((e - p) @ nprime) for p in (p1, p2, p3)]
@@ -154,6 +155,7 @@ def _point_lines(ctx: _Ctx, face: int, p_obj: np.ndarray, n_obj: np.ndarray,
         v = unit(np.asarray(scene.camera.position, np.float64) - p)
         out.append(f"{indent}v = normalize(e - p) = {vec(v)}")
     else:
+        assert scene.camera.position is not None, "the scene's camera is framed (_Ctx)"
         v = -unit(np.subtract(scene.camera.target, scene.camera.position, dtype=np.float64))
         out.append(f"{indent}v = -w = {vec(v)}")
     row = ctx.material_row(face)
@@ -226,7 +228,7 @@ def _result_lines(value: np.ndarray, rendered: np.ndarray | None = None) -> list
 
 def _header(scene: Scene, time: float) -> list[str]:
     rs = scene.render
-    return [f"model {scene.mesh.name}: {rs.mode} mode, {rs.shading} shading, "
+    return [f"model {scene_mesh(scene).name}: {rs.mode} mode, {rs.shading} shading, "
             f"specular {rs.specular if rs.specular_on else 'off'}, time {num(time)} s"]
 
 
@@ -307,7 +309,7 @@ def explain_pixel(scene: Scene, x: int, y: int, width: int, height: int, *, time
         lines.append("Phong shading: position and normal interpolated, the normal renormalised")
         lines.append(f"  vertex normals n1, n2, n3 = {vec(nw[0])}, {vec(nw[1])}, {vec(nw[2])}")
         sw = b[0] * nw[0] + b[1] * nw[1] + b[2] * nw[2]
-        lines.append(f"  b1 n1 + b2 n2 + b3 n3 = {vec(sw)}, length {num(np.linalg.norm(sw))}"
+        lines.append(f"  b1 n1 + b2 n2 + b3 n3 = {vec(sw)}, length {num(float(np.linalg.norm(sw)))}"
                      f" -> n = {vec(unit(sw))}")
         pl, value = _point_lines(ctx, face, p, n)
         lines += pl

@@ -41,7 +41,7 @@ import numpy as np
 from termshade.camera import unit
 from termshade.errors import SceneError
 from termshade.geometry import RenderMesh
-from termshade.scene import Camera, Scene
+from termshade.scene import Camera, Scene, Vec3, vec3
 from termshade.transform import model_matrix
 
 FILL = 0.875
@@ -211,14 +211,14 @@ def centre_offset(lateral: np.ndarray, inv_depth: np.ndarray, start: float) -> f
 _FIT: weakref.WeakKeyDictionary[RenderMesh, dict] = weakref.WeakKeyDictionary()
 
 
-def _fit_distance(scene: Scene, rm: RenderMesh, tx: float, ty: float) -> float:
+def _fit_distance(scene: Scene, rm: RenderMesh, fit: Vec3, tx: float, ty: float) -> float:
     """Distance from the model's centre of the camera that frames it seen from
-    ``camera.fit`` (cached: the viewer asks for it at every orbit step)."""
+    ``fit`` (the camera's; cached: the viewer asks for it at every orbit step)."""
     def make():
-        qf, _, centre_f = aligned(scene, rm, scene.camera.fit)
+        qf, _, centre_f = aligned(scene, rm, fit)
         return _plane_fit(qf, tx, ty)[2] - centre_f
 
-    key = (scene.model, tuple(scene.camera.fit), tuple(scene.camera.up), tx, ty)
+    key = (scene.model, tuple(fit), tuple(scene.camera.up), tx, ty)
     return _cached(_FIT, rm, key, make)
 
 
@@ -234,7 +234,7 @@ def _perspective(scene: Scene, rm: RenderMesh, display_aspect: float) -> tuple:
     dist = cz - centre_z
     if camera.fit is not None and tuple(camera.fit) != tuple(camera.direction):
         guard = _plane_fit(q, tx * FILL_MAX / FILL, ty * FILL_MAX / FILL)[2] - centre_z
-        dist = max(_fit_distance(scene, rm, tx, ty), guard)
+        dist = max(_fit_distance(scene, rm, camera.fit, tx, ty), guard)
     if not dist > 0 or not math.isfinite(dist):  # no extent: a point or a line along w
         dist = 3.5 * max(float(np.ptp(q[2])), 1.0)
     dist *= camera.zoom
@@ -280,8 +280,7 @@ def fixed_camera(camera: Camera) -> Camera:
     back = -unit(np.asarray(camera.direction, np.float64))
     if not np.any(back):
         raise SceneError("camera.direction: must not be zero")
-    return replace(camera, position=tuple(float(v) for v in 3.5 * back),
-                   target=(0.0, 0.0, 0.0))
+    return replace(camera, position=vec3(3.5 * back), target=(0.0, 0.0, 0.0))
 
 
 def world_size(scene: Scene, rm: RenderMesh) -> float:
@@ -319,8 +318,7 @@ def _framed_camera(scene: Scene, rm: RenderMesh, width: int, height: int,
     values = np.concatenate([position, target, [view_height, near, far]])
     if not np.isfinite(values).all() or not reach > 1e-9 * np.abs(position).max():
         return fixed_camera(camera)  # a model far off the origin, tiny for its distance
-    return replace(camera, position=tuple(float(v) for v in position),
-                   target=tuple(float(v) for v in target), up=tuple(float(v) for v in rot[1]),
+    return replace(camera, position=vec3(position), target=vec3(target), up=vec3(rot[1]),
                    height=float(view_height), near=float(near), far=float(far))
 
 
@@ -406,10 +404,10 @@ def projected_extent(scene: Scene, width: int, height: int, pixel_aspect: float 
     """Largest ``|x_ndc|`` and ``|y_ndc|`` of the model's vertices in front of the
     camera of ``scene`` framed for this image size."""
     from termshade import camera as cam
-    from termshade.pipeline import prepared
+    from termshade.pipeline import prepared, scene_mesh
 
     scene = framed(scene, width, height, pixel_aspect)
-    rm = prepared(scene.mesh, scene.model.crease_angle)
+    rm = prepared(scene_mesh(scene), scene.model.crease_angle)
     c = scene.camera
     mv = cam.look_at(c.position, c.target, c.up) @ model_matrix(scene.model, rm)
     proj = cam.projection(c, max(width, 1), max(height, 1), pixel_aspect)

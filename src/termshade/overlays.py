@@ -31,7 +31,7 @@ import numpy as np
 
 from termshade import camera as cam
 from termshade.framing import framed
-from termshade.pipeline import Frame, Visibility, prepared, render
+from termshade.pipeline import Frame, Visibility, prepared, render, scene_mesh
 from termshade.pipeline import visibility as render_visibility
 from termshade.scene import Scene
 from termshade.transform import light_at, model_matrix
@@ -99,7 +99,7 @@ def hedgehog(scene: Scene,
     ``[image]`` size
     """
     scene = framed(scene, scene.width, scene.height)
-    rm = prepared(scene.mesh, scene.model.crease_angle)
+    rm = prepared(scene_mesh(scene), scene.model.crease_angle)
     m = model_matrix(scene.model, rm)
     world = to_world(m, rm.positions)
     tris = rm.triangles

@@ -84,6 +84,13 @@ def prepared(mesh: Mesh, crease_angle: float) -> RenderMesh:
     return per_mesh[crease_angle]
 
 
+def scene_mesh(scene: Scene) -> Mesh:
+    """The loaded mesh of ``scene`` (a :class:`SceneError` when it has none)."""
+    if scene.mesh is None:
+        raise SceneError("scene has no mesh (use termshade.load_scene or make_scene)")
+    return scene.mesh
+
+
 def _raster(rm: RenderMesh):
     """The rasteriser for ``rm``: :mod:`termshade.raster` or its numpy twin."""
     return kernels.module(raster, len(rm.triangles))
@@ -243,8 +250,7 @@ def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0,
         widths) draws a lattice about this far apart and its outline instead of
         every edge (:mod:`termshade.lines`); 0 draws every edge.
     """
-    if scene.mesh is None:
-        raise SceneError("scene has no mesh (use termshade.load_scene or make_scene)")
+    mesh = scene_mesh(scene)
     if width < 0 or height < 0:
         raise SceneError(f"image size {width}x{height}: must not be negative")
     if width > MAX_SIDE or height > MAX_SIDE or width * height > MAX_PIXELS:
@@ -252,7 +258,7 @@ def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0,
         raise SceneError(f"image size {width}x{height}: too large (at most {MAX_SIDE} "
                          f"pixels a side and {MAX_PIXELS} pixels)")
     scene = framed(scene, width, height, pixel_aspect)  # the default camera, for this size
-    rm = prepared(scene.mesh, scene.model.crease_angle)
+    rm = prepared(mesh, scene.model.crease_angle)
     place = placement(scene, rm)
     mv = place.mv
     proj = cam.projection(scene.camera, max(width, 1), max(height, 1), pixel_aspect)
