@@ -36,7 +36,7 @@ def _triple(text: str) -> tuple[float, float, float]:
         values = ()
     if len(values) != 3 or not all(abs(v) < float("inf") for v in values):
         raise argparse.ArgumentTypeError(f"expected X,Y,Z (three numbers), got '{text}'")
-    return values  # type: ignore[return-value]
+    return values
 
 
 def _finite(text: str) -> float:

@@ -483,7 +483,7 @@ def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
     valid, face_normal, centroid, vertex_normal, polygon_vector, center, radius = \
         _face_kernel(verts, faces, np.ascontiguousarray(mesh.polygon, dtype=np.int64),
                      not file_normals and crease_angle < 180.0)
-    if file_normals:
+    if mesh.normals is not None and mesh.face_normals is not None:  # file_normals
         tris, vertex, key = shading_vertices(faces, mesh.face_normals.reshape(-1), len(verts))
         normals = unit_rows(mesh.normals)[key]
     elif smooth:  # one normal per file vertex: a faster kernel

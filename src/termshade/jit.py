@@ -171,7 +171,7 @@ def activate() -> None:
 
         path = cache_dir()
         if path is not None and not os.environ.get("NUMBA_CACHE_DIR"):
-            numba.config.CACHE_DIR = str(path)
+            numba.config.CACHE_DIR = str(path)  # type: ignore[attr-defined]  # set at run time
         for kernel in _DECLARED:
             kernel.dispatcher = _dispatcher(kernel.py_func, kernel.options)
         _swap_globals()

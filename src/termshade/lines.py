@@ -197,8 +197,8 @@ class Lattice:
         cluster = cluster.reshape(-1)
         c = len(first_vertex)
         count = np.bincount(cluster, minlength=c).astype(np.float64)
-        means = np.stack([np.bincount(cluster, rm.positions[:, k], c) for k in range(3)], 1)
-        means /= np.maximum(count, 1.0)[:, None]
+        sums = np.stack([np.bincount(cluster, rm.positions[:, k], c) for k in range(3)], 1)
+        means = sums / np.maximum(count, 1.0)[:, None]
         tri = rm.triangles
         va = tri[topo.occ_face, topo.occ_corner]
         vb = tri[topo.occ_face, (topo.occ_corner + 1) % 3]

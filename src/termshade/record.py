@@ -202,9 +202,9 @@ def record(scene: Scene, path: str | os.PathLike[str], *, frames: int = 48,
                     [_rgb8(f), np.full(f.mask.shape + (1,), 255, np.uint8)], axis=2)))
             return names
         if suffix == ".txt":
-            rendered = frames_at(scene, times, cols, rows, pixel_aspect=cell_aspect, shows=shows,
-                                 progress=progress)
-            texts = [frame_text(f.color, f.mask, ramp=ramp) + "\n" for f in rendered]
+            text_frames = frames_at(scene, times, cols, rows, pixel_aspect=cell_aspect,
+                                    shows=shows, progress=progress)
+            texts = [frame_text(f.color, f.mask, ramp=ramp) + "\n" for f in text_frames]
             atomic_write(path, FORM_FEED_LINE.join(texts).encode("utf-8"))
             return [Path(path)]
         glyph_set = glyphs or ("half" if depth else "ascii")

@@ -53,7 +53,7 @@ def _vec3(lo: float = -math.inf, hi: float = math.inf, *, scalar: bool = False) 
         if not isinstance(value, list) or len(value) != 3 or any(
                 isinstance(x, bool) or not isinstance(x, (int, float)) for x in value):
             raise SceneError(f"{key}: expected 3 numbers")
-        return tuple(one(x, key) for x in value)  # type: ignore[return-value]
+        return tuple(one(x, key) for x in value)
     return check
 
 

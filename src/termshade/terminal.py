@@ -26,6 +26,7 @@ import signal
 import termios
 from collections.abc import Callable
 from types import FrameType
+from typing import Any
 
 from termshade.errors import UsageError
 from termshade.output.ansi import (
@@ -65,7 +66,7 @@ def cbreak_attrs(attrs: list) -> list:
     attrs : list
         As returned by :func:`termios.tcgetattr`; not modified.
     """
-    new = [list(a) if isinstance(a, list) else a for a in attrs]
+    new: list[Any] = [list(a) if isinstance(a, list) else a for a in attrs]
     new[3] &= ~(termios.ECHO | termios.ICANON | termios.IEXTEN)
     new[3] |= termios.ISIG
     new[0] &= ~(termios.IXON | termios.ICRNL)

@@ -19,5 +19,6 @@ def frame_text(color: np.ndarray, mask: np.ndarray, ramp: str | None = "short") 
     mask : ndarray, shape (rows, cols), bool
     ramp : {"short", "long"} or a string of characters from dark to light
     """
-    chars = RAMPS.get(ramp or "short", ramp)
+    name = ramp or "short"
+    chars = RAMPS.get(name, name)
     return encode_text(cells_ascii(color, mask, ramp=chars, use_color=False))
