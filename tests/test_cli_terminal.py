@@ -137,6 +137,7 @@ def test_closed_pipe_ends_quietly():
     assert r.stderr == ""
 
 
+@pytest.mark.terminal
 def test_on_a_terminal_auto_is_colour_and_sized_to_it():
     master, slave = os.openpty()
     fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 20, 70, 0, 0))
@@ -156,7 +157,8 @@ def test_on_a_terminal_auto_is_colour_and_sized_to_it():
             if not chunk:
                 break
             data += chunk
-        assert proc.wait(timeout=120) == 0, proc.stderr.read()
+        _, err = proc.communicate(timeout=120)  # (closes the pipe)
+        assert proc.returncode == 0, err
     finally:
         os.close(master)
         if slave >= 0:

@@ -75,8 +75,8 @@ def test_prism_default_gouraud_highlight_jumps_and_phong_moves_smoothly():
 def test_compare_cli_png_and_text(tmp_path, capsys):
     out = tmp_path / "c.png"
     assert cli.main(["compare", "prism", "-o", str(out), "--size", "60x40"]) == 0
-    img = Image.open(out)
-    assert img.size == (3 * 60 + 2 * compare.GAP, 40 + compare.LABEL_HEIGHT)
+    with Image.open(out) as img:
+        assert img.size == (3 * 60 + 2 * compare.GAP, 40 + compare.LABEL_HEIGHT)
     capsys.readouterr()
     assert cli.main(["compare", "cube", "--what", "terms", "--cols", "83", "--rows", "12",
                      "--color", "never"]) == 0

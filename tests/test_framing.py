@@ -327,7 +327,8 @@ def pty_render(model: str, cols: int, rows: int) -> bytes:
             if not chunk:
                 break
             data += chunk
-        assert proc.wait(timeout=120) == 0, proc.stderr.read()
+        _, err = proc.communicate(timeout=120)  # (closes the pipe)
+        assert proc.returncode == 0, err
     finally:
         os.close(master)
         if slave >= 0:
@@ -335,6 +336,7 @@ def pty_render(model: str, cols: int, rows: int) -> bytes:
     return data.replace(b"\r\n", b"\n")
 
 
+@pytest.mark.terminal
 def test_render_on_a_terminal_prints_the_needed_rows_at_its_width():
     import pyte
 

@@ -126,7 +126,12 @@ def box_export(tmp_path: Path, ext: str) -> Path:
     import trimesh
 
     path = tmp_path / f"box{ext}"
-    trimesh.creation.box().export(path)
+    # written here: given a path, trimesh leaves the file of a glTF export open
+    exported = trimesh.creation.box().export(file_type=ext[1:])
+    files = exported if isinstance(exported, dict) else {path.name: exported}
+    for name, data in files.items():  # glTF: the JSON (model.gltf) and its buffers
+        target = path if name == "model.gltf" else tmp_path / name
+        target.write_bytes(data.encode() if isinstance(data, str) else data)
     return path
 
 

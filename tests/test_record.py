@@ -31,12 +31,12 @@ def test_frame_times_cover_one_orbit_or_the_seconds(scene):
 
 
 def _gif_frames(path):
-    img = Image.open(path)
     frames, durations = [], []
-    for i in range(img.n_frames):
-        img.seek(i)
-        frames.append(np.asarray(img.convert("RGB")).astype(int))
-        durations.append(img.info["duration"])
+    with Image.open(path) as img:
+        for i in range(img.n_frames):
+            img.seek(i)
+            frames.append(np.asarray(img.convert("RGB")).astype(int))
+            durations.append(img.info["duration"])
     return frames, durations
 
 
@@ -99,7 +99,7 @@ def test_cast_is_asciinema_v2_and_replays_to_the_frames(tmp_path, scene, glyphs)
     assert len(screens) == n + 1  # n frames, then the cursor shown again
     w, h, aspect = pixel_grid(glyphs, cols, rows, 2.0)
     times = record.frame_times(record.orbiting(scene), n)
-    for (text, colours), t in zip(screens, times, strict=True):
+    for (text, colours), t in zip(screens[:n], times, strict=True):
         frame = termshade.render(record.orbiting(scene), w, h, time=float(t), pixel_aspect=aspect)
         cells = frame_cells(frame, glyphs, True, ".,:-=+*#%@")
         assert text == cells.text()

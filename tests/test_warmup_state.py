@@ -41,7 +41,7 @@ def test_progress_is_read_while_another_process_holds_the_lock(state):
         assert not warmup.compile_part(state, 0)  # the lock is taken
     finally:
         holder.kill()
-        holder.wait()
+        holder.communicate()  # waits, and closes the pipe
     assert not warmup.compiling()
 
 
