@@ -140,6 +140,7 @@ def test_scene_error_names_the_key(tmp_path):
     assert r.stderr == f"termshade: error: {scene}: lights[0].color: expected 3 numbers\n"
 
 
+@pytest.mark.slow
 def test_every_bad_file_is_a_clean_error():
     files = sorted(p for p in BAD.iterdir() if p.is_file() and p.suffix != ".mtl")
     assert len(files) >= 20

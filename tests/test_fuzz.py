@@ -65,7 +65,7 @@ FUZZ = settings.get_profile("fuzz")
 #: Extra address space the examples may use beyond what the process has after warm-up.
 MEMORY_HEADROOM = 1536 << 20
 
-pytestmark = pytest.mark.timeout(600, method="thread")
+pytestmark = [pytest.mark.timeout(600, method="thread"), pytest.mark.slow]
 
 # --------------------------------------------------------------------- seeds
 

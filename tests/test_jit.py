@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 import termshade
 from termshade import jit
 
@@ -64,6 +66,7 @@ def test_compiled_kernels_are_cached_outside_a_copied_package(tmp_path):
     assert not list(site.rglob("*.nbi")) and not list(site.rglob("*.nbc"))
 
 
+@pytest.mark.slow
 def test_a_cached_kernel_loads_without_numbas_compiler_set_up_and_compiling_still_works(tmp_path):
     # first run compiles (and refreshes numba's registries); the second loads from
     # the cache only, and must not import what only compiling needs (WarmCache)

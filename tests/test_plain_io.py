@@ -138,6 +138,7 @@ def obj_text(draw):
     return text.encode()
 
 
+@pytest.mark.slow
 @given(obj_text())
 @settings(max_examples=400, deadline=None)
 def test_generated_obj(data):
@@ -252,6 +253,7 @@ def ply_file(draw):
     return header + body
 
 
+@pytest.mark.slow
 @given(ply_file())
 @settings(max_examples=400, deadline=None)
 def test_generated_ply(data):
@@ -339,6 +341,7 @@ def polygons(draw):
     return np.array(verts, np.float64), np.array(starts, np.int64), np.array(cv, np.int64)
 
 
+@pytest.mark.slow
 @given(polygons())
 @settings(max_examples=300, deadline=None)
 def test_triangulate(mesh):

@@ -290,6 +290,7 @@ def test_camera_in_or_near_a_mesh(source, position, near, monkeypatch):
             assert cull or mode == "cull" or (vis.face >= 0).sum() > 100   # inside: back faces
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None, derandomize=True, database=None)
 @given(st.integers(1, 12), st.integers(1, 12), st.integers(1, 6), st.booleans(), st.booleans(),
        st.data())

@@ -86,6 +86,7 @@ def test_require_tty_names_the_stream():
         os.close(w)
 
 
+@pytest.mark.terminal
 def test_cbreak_attrs_keep_signals_and_do_not_touch_the_original(pty):
     attrs = termios.tcgetattr(pty.slave)
     before = [list(a) if isinstance(a, list) else a for a in attrs]
@@ -96,6 +97,7 @@ def test_cbreak_attrs_keep_signals_and_do_not_touch_the_original(pty):
     assert new[6][termios.VMIN] == 1
 
 
+@pytest.mark.terminal
 def test_enter_and_leave_restore_the_terminal(pty):
     saved = termios.tcgetattr(pty.slave)
     handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM, signal.SIGWINCH)}
@@ -111,6 +113,7 @@ def test_enter_and_leave_restore_the_terminal(pty):
     assert out.index(ENTER_SEQUENCE) < out.index(LEAVE_SEQUENCE)
 
 
+@pytest.mark.terminal
 def test_an_exception_restores_the_terminal(pty):
     saved = termios.tcgetattr(pty.slave)
     with pytest.raises(RuntimeError), Terminal(pty.slave, pty.slave):
@@ -119,6 +122,7 @@ def test_an_exception_restores_the_terminal(pty):
     assert pty.wait_for(LEAVE_SEQUENCE)
 
 
+@pytest.mark.terminal
 def test_input_is_read(pty):
     with Terminal(pty.slave, pty.slave) as term:
         os.write(pty.master, b"w\x1b[A")
@@ -132,6 +136,7 @@ def test_input_is_read(pty):
         assert time.monotonic() - t0 >= 0.04
 
 
+@pytest.mark.terminal
 def test_signals_become_flags_and_wake_the_reader(pty):
     with Terminal(pty.slave, pty.slave) as term:
         threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGWINCH)).start()
@@ -142,6 +147,7 @@ def test_signals_become_flags_and_wake_the_reader(pty):
         assert term.signals() == []
 
 
+@pytest.mark.terminal
 def test_suspend_leaves_and_reenters(pty):
     with Terminal(pty.slave, pty.slave) as term:
         states = []
@@ -156,6 +162,7 @@ def test_suspend_leaves_and_reenters(pty):
     assert out.count(ENTER_SEQUENCE) == 2 and out.count(LEAVE_SEQUENCE) == 2
 
 
+@pytest.mark.terminal
 def test_hangup_of_the_terminal_ends_reading():
     master, slave = os.openpty()          # no reader: the little output fits the buffer
     try:
@@ -173,6 +180,7 @@ def small_viewer_parts():
     return scene, initial_state(scene, "half", ("half", "ascii", "braille"))
 
 
+@pytest.mark.terminal
 def test_run_quits_on_q(pty, small_viewer_parts):
     scene, state = small_viewer_parts
     saved = termios.tcgetattr(pty.slave)
@@ -185,6 +193,7 @@ def test_run_quits_on_q(pty, small_viewer_parts):
     assert b"\x1b[?2026h" in pty.text()                  # a frame was drawn
 
 
+@pytest.mark.terminal
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
 def test_run_ends_on_signals_and_restores(pty, small_viewer_parts, sig):
     scene, state = small_viewer_parts

@@ -19,7 +19,8 @@ from collections.abc import Callable
 
 import pytest
 
-pytestmark = pytest.mark.skipif(shutil.which("tmux") is None, reason="tmux is not installed")
+pytestmark = [pytest.mark.skipif(shutil.which("tmux") is None, reason="tmux is not installed"),
+              pytest.mark.terminal, pytest.mark.slow]
 
 PROMPT = "PROMPT$ "
 COLS, ROWS = 160, 48
