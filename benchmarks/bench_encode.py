@@ -29,8 +29,10 @@ try:
 except ImportError:  # running from a checkout without installing
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
-from termshade.output import (TRUECOLOR, cells_half, encode_diff,  # noqa: E402
-                              encode_full, pixel_grid)
+from termshade.output.ansi import encode_diff, encode_full  # noqa: E402
+from termshade.output.cells import cells_half  # noqa: E402
+from termshade.output.color import TRUECOLOR  # noqa: E402
+from termshade.output.glyphs import pixel_grid  # noqa: E402
 
 
 def sphere_frame(width: int, height: int, pixel_aspect: float, light_angle: float,

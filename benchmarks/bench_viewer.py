@@ -105,7 +105,9 @@ def frame_sizes(cols: int = 320, rows: int = 96, frames: int = 24) -> None:
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from bench_encode import sphere_frame
 
-    from termshade.output import TRUECOLOR, cells_half, pixel_grid
+    from termshade.output.cells import cells_half
+    from termshade.output.color import TRUECOLOR
+    from termshade.output.glyphs import pixel_grid
     from termshade.viewer import Screen
 
     w, h, aspect = pixel_grid("half", cols, rows)

@@ -52,9 +52,9 @@ def make_scene(source: str | None = None, **tables: Any) -> Scene:
 
 def save(frame: Frame, path: str | os.PathLike[str], **text_options: Any) -> None:
     """Write ``frame`` to ``path``: ``.png`` (RGBA, alpha = mask), ``.npy`` (float colour) or ``.txt``."""
-    from termshade.output.files import write_frame
+    from termshade.output.present import save as save_frame
 
-    write_frame(frame, path, **text_options)
+    save_frame(frame, path, **text_options)
 
 
 def rehearsal(job: Callable[[Scene], object], scene: Scene) -> threading.Thread | None:

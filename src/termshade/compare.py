@@ -29,9 +29,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from termshade.output.cells import Cells, cells_for
-from termshade.output.files import png_bytes, to_rgba8
-from termshade.pipeline import Frame, render
+from termshade.output.cells import Cells
+from termshade.output.files import png_bytes
+from termshade.output.present import Target, render_for, rgba8, to_cells
+from termshade.pipeline import Frame
 from termshade.scene import Light, Scene
 
 WHATS = ("shading", "specular", "terms")
@@ -80,11 +81,11 @@ def teaching_defaults(scene: Scene) -> Scene:
     return replace(scene, lights=(light,), material=material, camera=camera)
 
 
-def compare_frames(scene: Scene, what: str, width: int, height: int, *, time: float = 0.0,
-                   pixel_aspect: float = 1.0) -> list[tuple[str, Frame]]:
+def compare_frames(scene: Scene, what: str, width: int, height: int, *,
+                   time: float = 0.0) -> list[tuple[str, Frame]]:
     """(label, frame) of each panel, each ``width`` x ``height`` pixels."""
-    return [(label, render(s, width, height, time=time, pixel_aspect=pixel_aspect))
-            for label, s in panel_scenes(scene, what)]
+    target = Target(kind="png", width=width, height=height)
+    return [(label, render_for(s, target, time)) for label, s in panel_scenes(scene, what)]
 
 
 def panel_boxes(n: int, width: int, height: int, gap: int = GAP,
@@ -98,7 +99,7 @@ def composite(panels: list[tuple[str, Frame]], gap: int = GAP,
               label_height: int = LABEL_HEIGHT) -> np.ndarray:
     """The panels side by side with their labels, (H, W, 4) uint8 RGBA.
 
-    Each panel's RGB is :func:`termshade.output.files.to_rgba8` of its frame,
+    Each panel's RGB is :func:`termshade.output.present.rgba8` of its frame,
     unchanged (``round(255 * clamp(I))``, the background colour where no face
     is); the whole image is opaque, so the panels show their background.
     """
@@ -119,7 +120,7 @@ def composite(panels: list[tuple[str, Frame]], gap: int = GAP,
                   fill=LABEL_FG)
     out[:label_height] = np.asarray(strip)
     for (_, frame), (x0, y0, x1, y1) in zip(panels, boxes):
-        out[y0:y1, x0:x1, :3] = to_rgba8(frame.color, frame.mask)[..., :3]
+        out[y0:y1, x0:x1, :3] = rgba8(frame)[..., :3]
         out[y0:y1, x0:x1, 3] = 255
     return out
 
@@ -131,11 +132,6 @@ def compare_png(scene: Scene, what: str, width: int, height: int, *, time: float
 
 # --- terminal -----------------------------------------------------------------------
 
-def frame_cells(frame: Frame, glyphs: str, use_color: bool, ramp: str) -> Cells:
-    """A frame as terminal cells in the glyph set ``glyphs``."""
-    return cells_for(glyphs, frame.color, frame.mask, use_color, ramp)
-
-
 def _put(cells: Cells, row: int, col: int, text: str, width: int) -> None:
     text = text[:max(width, 0)]
     for k, ch in enumerate(text):
@@ -144,21 +140,17 @@ def _put(cells: Cells, row: int, col: int, text: str, width: int) -> None:
         cells.has_bg[row, col + k] = False
 
 
-def compare_cells(scene: Scene, what: str, cols: int, rows: int, *, glyphs: str = "ascii",
-                  use_color: bool = True, ramp: str = "", cell_aspect: float = 2.0,
-                  time: float = 0.0) -> Cells:
-    """The panels on a ``cols`` x ``rows`` screen: labels in row 0, one blank column between."""
-    from termshade.output.cells import RAMP_10, pixel_grid
-
+def compare_cells(scene: Scene, what: str, target: Target, *, time: float = 0.0) -> Cells:
+    """The panels on a screen of ``target.cols`` x ``target.rows`` cells: labels in
+    row 0, one blank column between panels, each drawn as ``target`` says."""
     scenes = panel_scenes(scene, what)
-    n = len(scenes)
+    n, cols, rows = len(scenes), target.cols, target.rows
     pcols = max((cols - (n - 1)) // n, 1)
     prow = max(rows - 1, 1)
-    w, h, aspect = pixel_grid(glyphs, pcols, prow, cell_aspect)
+    panel = replace(target, cols=pcols, rows=prow, shows=())
     out = Cells.blank(rows, cols)
     for i, (label, s) in enumerate(scenes):
-        frame = render(s, w, h, time=time, pixel_aspect=aspect)
-        c = frame_cells(frame, glyphs, use_color, ramp or RAMP_10)
+        c = to_cells(render_for(s, panel, time), panel, s.render.mode)
         x0 = i * (pcols + 1)
         if x0 >= cols:
             break
@@ -168,47 +160,3 @@ def compare_cells(scene: Scene, what: str, cols: int, rows: int, *, glyphs: str 
             getattr(out, name)[r0:, x0:x1] = getattr(c, name)[:, :x1 - x0]
         _put(out, 0, x0 + max((pcols - len(label)) // 2, 0), label, x1 - x0)
     return out
-
-
-def animate(scene: Scene, what: str, *, glyphs: str, depth: int, ramp: str,
-            cell_aspect: float, fps: float = 30.0, time0: float = 0.0,
-            in_fd: int = 0, out_fd: int = 1) -> int:
-    """The compare panels full screen, the light orbiting, until q, Esc or Ctrl-C.
-
-    Uses :class:`termshade.terminal.Terminal` (alternate screen, cbreak,
-    signals restored on every exit path). Returns the exit status.
-    """
-    import signal
-    import time as clock
-
-    from termshade.output.ansi import encode_diff, encode_full, wrap_frame
-    from termshade.terminal import Terminal
-
-    with Terminal(in_fd, out_fd, mouse=False) as term:
-        shown = None
-        size = None
-        start = clock.monotonic()
-        while True:
-            for sig in term.signals():
-                if sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-                    return 128 + sig
-                if sig == signal.SIGTSTP:
-                    term.suspend()
-                    shown = None
-                if sig == signal.SIGWINCH:
-                    shown = None
-            if getattr(term, "eof", False):
-                return 0
-            cols, rows = term.size()
-            if (cols, rows) != size:
-                shown, size = None, (cols, rows)
-            t = time0 + clock.monotonic() - start
-            cells = compare_cells(scene, what, cols, rows, glyphs=glyphs, use_color=depth > 0,
-                                  ramp=ramp, cell_aspect=cell_aspect, time=t)
-            payload = encode_full(cells, depth) if shown is None else encode_diff(shown, cells,
-                                                                                 depth)
-            term.write(wrap_frame(payload))
-            shown = cells
-            data = term.read(1.0 / fps)
-            if any(b in data for b in (b"q", b"Q", b"\x03")) or data == b"\x1b":
-                return 0

@@ -34,11 +34,18 @@ import re
 import sys
 from dataclasses import replace
 from pathlib import Path
-from typing import Iterator, TextIO
+from collections.abc import Iterable, Iterator
+from typing import TextIO
 
 import numpy as np
 
 from termshade.errors import UsageError
+from termshade.output.ansi import CLEAR_SCREEN, CURSOR_HIDE, CURSOR_SHOW, HOME, RESET, cursor_to
+from termshade.output.files import atomic_write, png_bytes
+from termshade.output.glyphs import default_glyphs
+from termshade.output.present import (Target, file_kind, present, render_for, rgba8,
+                                      to_cells)
+from termshade.output.screen import Screen
 from termshade.pipeline import Frame
 from termshade.scene import Scene
 
@@ -95,13 +102,11 @@ class Progress:
             self.stream.flush()
 
 
-def frames_at(scene: Scene, times, width: int, height: int, *, pixel_aspect: float = 1.0,
-              shows=(), progress: Progress | None = None) -> Iterator[Frame]:
-    """The rendered frames, one per time (with the overlays ``shows``)."""
-    from termshade.overlays import render_with
-
+def frames_at(scene: Scene, times, target: Target,
+              progress: Progress | None = None) -> Iterator[Frame]:
+    """The frames rendered for ``target``, one per time, as they are made."""
     for i, t in enumerate(times):
-        yield render_with(scene, width, height, shows, time=float(t), pixel_aspect=pixel_aspect)
+        yield render_for(scene, target, float(t))
         if progress is not None:
             progress.update(i + 1)
 
@@ -117,15 +122,11 @@ def png_sequence_names(path: str | os.PathLike[str], n: int) -> list[Path]:
 
 
 def _rgb8(frame: Frame) -> np.ndarray:
-    from termshade.output.files import to_rgba8
-
-    return np.ascontiguousarray(to_rgba8(frame.color, frame.mask)[..., :3])
+    return np.ascontiguousarray(rgba8(frame)[..., :3])
 
 
-def write_gif(path, frames: list[Frame], seconds_per_frame: float) -> None:
+def write_gif(path, frames: Iterable[Frame], seconds_per_frame: float) -> None:
     from PIL import Image
-
-    from termshade.output.files import atomic_write
 
     images = [Image.fromarray(_rgb8(f), "RGB") for f in frames]
     buf = io.BytesIO()
@@ -136,28 +137,36 @@ def write_gif(path, frames: list[Frame], seconds_per_frame: float) -> None:
 
 def cast_text(cells_list, times, depth, cols: int, rows: int, *, title: str = "") -> str:
     """An asciinema v2 recording of the cell frames shown at ``times``."""
-    from termshade.output.ansi import (CLEAR_SCREEN, CURSOR_HIDE, CURSOR_SHOW, HOME, RESET,
-                                       encode_diff, encode_full, wrap_frame)
-
     header = {"version": 2, "width": int(cols), "height": int(rows),
               "env": {"TERM": "xterm-256color", "SHELL": "/bin/sh"}}
     if title:
         header["title"] = title
     lines = [json.dumps(header)]
-    prev = None
+    screen = Screen(depth)
     for cells, t in zip(cells_list, times):
-        if prev is None:
-            data = CLEAR_SCREEN + HOME + CURSOR_HIDE + wrap_frame(encode_full(cells, depth))
-        else:
-            data = wrap_frame(encode_diff(prev, cells, depth))
+        first = screen.shown is None
+        data = screen.frame(cells)
+        if first:
+            data = CLEAR_SCREEN + HOME + CURSOR_HIDE + data
         if data:
             lines.append(json.dumps([round(float(t), 6), "o", data.decode("utf-8")]))
-        prev = cells
     if len(times):
         step = float(times[1] - times[0]) if len(times) > 1 else 0.1
-        end = RESET + CURSOR_SHOW + b"\x1b[%d;1H" % rows
+        end = RESET + CURSOR_SHOW + cursor_to(rows - 1, 0)
         lines.append(json.dumps([round(float(times[-1]) + step, 6), "o", end.decode()]))
     return "\n".join(lines) + "\n"
+
+
+def recording_target(path: str | os.PathLike[str], *, size: tuple[int, int] = (320, 240),
+                     cols: int = 80, rows: int = 24, glyphs: str | None = None,
+                     depth: int = 16777216, ramp: str = "short", cell_aspect: float = 2.0,
+                     shows=()) -> Target:
+    """The target a recording to ``path`` draws its frames for (by the file's suffix)."""
+    kind = file_kind(path, SUFFIXES)
+    if kind in ("gif", "png"):
+        return Target(kind="png", width=size[0], height=size[1], shows=tuple(shows))
+    return Target(kind=kind, glyphs=glyphs or default_glyphs(depth), depth=depth, cols=cols,
+                  rows=rows, ramp=ramp, cell_aspect=cell_aspect, shows=tuple(shows))
 
 
 def record(scene: Scene, path: str | os.PathLike[str], *, frames: int = 48,
@@ -165,46 +174,38 @@ def record(scene: Scene, path: str | os.PathLike[str], *, frames: int = 48,
            cols: int = 80, rows: int = 24, glyphs: str | None = None, depth: int = 16777216,
            ramp: str = "short", cell_aspect: float = 2.0, shows=(),
            stream: TextIO | None = None) -> list[Path]:
-    """Render the orbit and write it to ``path``; returns the files written."""
-    from termshade.compare import frame_cells
-    from termshade.output.cells import pixel_grid
-    from termshade.output.files import atomic_write, png_bytes
-    from termshade.output.text import RAMPS, frame_text
+    """Render the orbit and write it to ``path``; returns the files written.
 
+    The keywords describe the frames as for :func:`recording_target`.
+    """
+    target = recording_target(path, size=size, cols=cols, rows=rows, glyphs=glyphs,
+                              depth=depth, ramp=ramp, cell_aspect=cell_aspect, shows=shows)
     suffix = Path(path).suffix.lower()
-    if suffix not in SUFFIXES:
-        raise UsageError(f"unknown recording format '{suffix or Path(path).name}' "
-                         f"(known: {', '.join(SUFFIXES)})", path)
     scene = orbiting(scene)
     times = frame_times(scene, frames, seconds)
     span = float(seconds) if seconds is not None else float(times[-1] + (times[1] - times[0])
                                                             if len(times) > 1 else 1.0)
     progress = Progress(len(times), stream)
+    rendered = frames_at(scene, times, target, progress)
+    mode = scene.render.mode
     try:
-        if suffix in (".gif", ".png"):
-            w, h = size
-            rendered = list(frames_at(scene, times, w, h, shows=shows, progress=progress))
-            if suffix == ".gif":
-                write_gif(path, rendered, span / len(times))
-                return [Path(path)]
-            names = png_sequence_names(path, len(rendered))
+        if suffix == ".gif":
+            write_gif(path, rendered, span / len(times))
+            return [Path(path)]
+        if suffix == ".png":
+            names = png_sequence_names(path, len(times))
             for name, f in zip(names, rendered):
                 atomic_write(name, png_bytes(np.concatenate(
                     [_rgb8(f), np.full(f.mask.shape + (1,), 255, np.uint8)], axis=2)))
             return names
         if suffix == ".txt":
-            rendered = frames_at(scene, times, cols, rows, pixel_aspect=cell_aspect, shows=shows,
-                                 progress=progress)
-            texts = [frame_text(f.color, f.mask, ramp=ramp) + "\n" for f in rendered]
+            texts = [present(f, target, mode).decode("utf-8") for f in rendered]
             atomic_write(path, FORM_FEED_LINE.join(texts).encode("utf-8"))
             return [Path(path)]
-        glyph_set = glyphs or ("half" if depth else "ascii")
-        w, h, aspect = pixel_grid(glyph_set, cols, rows, cell_aspect)
-        cells = [frame_cells(f, glyph_set, depth > 0, RAMPS.get(ramp, ramp))
-                 for f in frames_at(scene, times, w, h, pixel_aspect=aspect, shows=shows,
-                                    progress=progress)]
+        cells = (to_cells(f, target, mode) for f in rendered)
         title = f"termshade: {scene.mesh.name if scene.mesh is not None else ''}"
-        atomic_write(path, cast_text(cells, times, depth, cols, rows, title=title).encode())
+        atomic_write(path, cast_text(cells, times, target.depth, target.cols, target.rows,
+                                     title=title).encode())
         return [Path(path)]
     finally:
         progress.close()

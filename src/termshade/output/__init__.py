@@ -1,22 +1,12 @@
-"""Terminal output: frames to cells (data), and cells to bytes (escape codes).
+"""Presentation: from a rendered frame to terminal cells, escape codes and files.
 
-Following rich's design, :mod:`.cells` and :mod:`.color` hold data only;
-:mod:`.ansi` is the one module that writes escape sequences.
+Following rich's design, data and encoding are apart:
+
+- :mod:`.glyphs`: glyph sets as data (pixels per cell, how a glyph is chosen);
+- :mod:`.cells`: frames to :class:`~.cells.Cells` (code points and colours);
+- :mod:`.color`: colour depths, palettes and the choice of depth;
+- :mod:`.ansi`: the one module that writes escape sequences;
+- :mod:`.screen`: a terminal screen drawn as diffs;
+- :mod:`.files`: atomic file writes, PNG and NumPy bytes;
+- :mod:`.present`: the one path from a frame to any output (:class:`~.present.Target`).
 """
-
-from .ansi import (ALT_SCREEN_OFF, ALT_SCREEN_ON, CURSOR_HIDE, CURSOR_SHOW, RESET,
-                   SYNC_BEGIN, SYNC_END, encode_diff, encode_full, encode_text,
-                   sync_begin, sync_end, wrap_frame)
-from .cells import (RAMP_10, RAMP_70, Cells, cells_ascii, cells_braille, cells_half,
-                    luminance, pixel_grid, ramp_indices, to_rgb8)
-from .color import (TRUECOLOR, ColorChoice, decide_color, detect_depth, rgb_to_16,
-                    rgb_to_256)
-
-__all__ = [
-    "ALT_SCREEN_OFF", "ALT_SCREEN_ON", "CURSOR_HIDE", "CURSOR_SHOW", "RESET",
-    "SYNC_BEGIN", "SYNC_END", "encode_diff", "encode_full", "encode_text",
-    "sync_begin", "sync_end", "wrap_frame",
-    "RAMP_10", "RAMP_70", "Cells", "cells_ascii", "cells_braille", "cells_half",
-    "luminance", "pixel_grid", "ramp_indices", "to_rgb8",
-    "TRUECOLOR", "ColorChoice", "decide_color", "detect_depth", "rgb_to_16", "rgb_to_256",
-]

@@ -32,6 +32,8 @@ import numpy as np
 
 from termshade import kernels
 from termshade.jit import njit
+from termshade.plain.ansi import sgr_part
+
 from .cells import Cells
 from .color import TRUECOLOR, normalize_depth, rgb_to_16, rgb_to_256
 
@@ -358,19 +360,6 @@ def encode_text(cells: Cells) -> str:
     return "\n".join(row.rstrip(" ") for row in cells.text())
 
 
-def _sgr_part(code: int, is_bg: bool, kind: int) -> str:
-    """One SGR colour part as :func:`_put_color` writes it, e.g. ``38;2;1;2;3``."""
-    base = 4 if is_bg else 3
-    if code < 0:
-        return f"{base}9"
-    if kind == _KIND_TRUE:
-        return f"{base}8;2;{(code >> 16) & 0xFF};{(code >> 8) & 0xFF};{code & 0xFF}"
-    if kind == _KIND_256:
-        return f"{base}8;5;{code}"
-    return str((40 if is_bg else 30) + code) if code < 8 else str(
-        (100 if is_bg else 90) + code - 8)
-
-
 def _line_end(chars: np.ndarray, fgc: np.ndarray, bgc: np.ndarray) -> int:
     """Columns up to the last one that is not a default-coloured space."""
     visible = (chars != 0x20) | (bgc >= 0)
@@ -404,18 +393,18 @@ def encode_lines(cells: Cells, depth: int | str) -> bytes:
     rows = []
     for r in range(cells.shape[0]):
         end = _line_end(cells.chars[r], fgc[r], bgc[r])
-        parts: list[str] = []
+        parts: list[bytes] = []
         cur_f, cur_b = _DEFAULT, _DEFAULT
         for c in range(end):
             f, b = int(fgc[r, c]), int(bgc[r, c])
-            if f != cur_f or b != cur_b:
-                sgr = [_sgr_part(f, False, kind)] if f != cur_f else []
+            if kind != _KIND_NONE and (f != cur_f or b != cur_b):
+                sgr = [sgr_part(f, False, kind)] if f != cur_f else []
                 if b != cur_b:
-                    sgr.append(_sgr_part(b, True, kind))
-                parts.append("\x1b[" + ";".join(sgr) + "m")
+                    sgr.append(sgr_part(b, True, kind))
+                parts.append(CSI + b";".join(sgr) + b"m")
                 cur_f, cur_b = f, b
-            parts.append(chr(cells.chars[r, c]))
+            parts.append(chr(cells.chars[r, c]).encode("utf-8"))
         if (cur_f, cur_b) != (_DEFAULT, _DEFAULT):
-            parts.append("\x1b[0m")
-        rows.append("".join(parts))
-    return RESET + "\n".join(rows).encode("utf-8")
+            parts.append(RESET)
+        rows.append(b"".join(parts))
+    return RESET + b"\n".join(rows)

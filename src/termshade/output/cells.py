@@ -5,7 +5,7 @@ A frame is ``color`` (H, W, 3) float32, linear and unclamped, and ``mask``
 to :class:`Cells`, a grid of code points with foreground and background
 colours. No escape codes are produced here; see :mod:`termshade.output.ansi`.
 
-Glyph sets (sub-cell pixels per cell, see :func:`pixel_grid`):
+Glyph sets (their sizes and choice are data in :mod:`termshade.output.glyphs`):
 
 ``ascii``
     1 pixel per cell; the character comes from the luminance ramp.
@@ -15,7 +15,7 @@ Glyph sets (sub-cell pixels per cell, see :func:`pixel_grid`):
     2x4 dots per cell (wire and cull modes); a dot is set where mask is True.
 ``quadrant``
     2x2 quarter blocks per cell (``▘▝▖▗▚▞▌▐▙▛▜▟``...), drawn where mask is True;
-    what ``half`` draws lines with (see :func:`line_glyphs`).
+    what ``half`` draws lines with (:attr:`~termshade.output.glyphs.GlyphSet.lines`).
 
 Ramp mapping (ascii): ``Y = 0.2126 R + 0.7152 G + 0.0722 B`` of the clamped
 values, computed in float32; with a ramp of ``n`` characters the index is
@@ -23,7 +23,8 @@ values, computed in float32; with a ramp of ``n`` characters the index is
 ``Y = 1`` maps to the last character. Ramps run dark to light and contain no
 whitespace, so a covered pixel is never a space, even when black.
 
-8-bit colour: ``floor(255 * clamp(c, 0, 1) + 0.5)`` (round half up); NaN
+8-bit colour (:func:`to_rgb8`, for every output, PNG included): the spec's
+``round(255 * clamp(c, 0, 1))`` as ``floor(255 * c + 0.5)`` in float32; NaN
 counts as 0.
 """
 
@@ -57,24 +58,12 @@ BRAILLE_BITS = np.array([[0x01, 0x08],
                          [0x04, 0x20],
                          [0x40, 0x80]], dtype=np.uint32)
 
-GLYPH_SETS = ("ascii", "half", "braille")
-
 # Quadrant block of each 2x2 pattern, bits: 1 top left, 2 top right, 4 bottom left,
 # 8 bottom right.
 QUADRANTS = np.array([SPACE, 0x2598, 0x259D, 0x2580, 0x2596, 0x258C, 0x259E, 0x259B,
                       0x2597, 0x259A, 0x2590, 0x259C, 0x2584, 0x2599, 0x259F, 0x2588],
                      dtype=np.uint32)
 QUADRANT_BITS = np.array([[1, 2], [4, 8]], dtype=np.uint32)
-LINE_MODES = ("wire", "cull")
-
-
-def line_glyphs(glyphs: str, mode: str) -> str:
-    """The glyph set a frame of render ``mode`` is drawn with: lines in ``wire`` and
-    ``cull`` use quarter blocks where ``half`` is chosen (twice the columns, so a
-    line is half a cell wide); every other case is ``glyphs`` itself."""
-    return "quadrant" if glyphs == "half" and mode in LINE_MODES else glyphs
-
-
 @dataclass(frozen=True, eq=False)
 class Cells:
     """A grid of terminal cells.
@@ -130,35 +119,6 @@ class Cells:
         cols = self.chars.shape[1]
         return [flat[i:i + cols] for i in range(0, len(flat), cols)] if cols else [
             "" for _ in range(self.chars.shape[0])]
-
-
-def pixel_grid(glyphs: str, cols: int, rows: int,
-               cell_aspect: float = 2.0) -> tuple[int, int, float]:
-    """Pixel resolution of a glyph set on a terminal of ``cols`` x ``rows`` cells.
-
-    Parameters
-    ----------
-    glyphs : {"ascii", "half", "braille"}
-    cols, rows : int
-        Terminal size in cells.
-    cell_aspect : float
-        Displayed cell height / width.
-
-    Returns
-    -------
-    (width_px, height_px, pixel_aspect) : tuple[int, int, float]
-        ``pixel_aspect`` is displayed pixel height / width; the renderer
-        corrects its projection with it so that a sphere is round.
-    """
-    if glyphs == "ascii":
-        return cols, rows, float(cell_aspect)
-    if glyphs == "half":
-        return cols, 2 * rows, cell_aspect / 2.0
-    if glyphs == "braille":
-        return 2 * cols, 4 * rows, cell_aspect / 2.0
-    if glyphs == "quadrant":
-        return 2 * cols, 2 * rows, float(cell_aspect)
-    raise ValueError(f"unknown glyph set {glyphs!r}; expected one of {GLYPH_SETS}")
 
 
 @njit(cache=True, inline="always")
@@ -412,23 +372,3 @@ def cells_quadrant(color: np.ndarray, mask: np.ndarray, use_color: bool = True) 
         count += mask[dy::2, dx::2]
     fg = to_rgb8(total / np.maximum(count, 1)[..., None])
     return Cells(chars, fg, np.zeros((rows, cols, 3), np.uint8), any_on, z)
-
-
-def cells_for(glyphs: str, color: np.ndarray, mask: np.ndarray, use_color: bool = True,
-              ramp: str = RAMP_10) -> Cells:
-    """A frame as cells of the glyph set ``glyphs`` (one of :data:`GLYPH_SETS`).
-
-    Parameters
-    ----------
-    color : ndarray, shape (H, W, 3), float32;  mask : ndarray, shape (H, W), bool
-        Sized for the set by :func:`pixel_grid`.
-    ramp : str
-        Characters, dark to light, for ``ascii``.
-    """
-    if glyphs == "half":
-        return cells_half(color, mask, use_color=use_color)
-    if glyphs == "braille":
-        return cells_braille(color, mask, use_color=use_color)
-    if glyphs == "quadrant":
-        return cells_quadrant(color, mask, use_color=use_color)
-    return cells_ascii(color, mask, ramp=ramp, use_color=use_color)

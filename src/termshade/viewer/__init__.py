@@ -14,6 +14,7 @@ from termshade.api import rehearsal
 from termshade.errors import UsageError
 from termshade.output.cells import RAMP_10
 from termshade.output.color import decide_color
+from termshade.output.glyphs import default_glyphs
 from termshade.scene import Scene
 
 from .frames import MIN_COLS, MIN_ROWS, Display, FpsMeter, Screen, compose, settle, status_text
@@ -62,15 +63,14 @@ def glyph_choice(requested: str | None, depth: int, utf8: bool) -> tuple[str, tu
         if requested not in (None, "ascii"):
             raise UsageError(f"--glyphs {requested} needs a UTF-8 locale (LANG, LC_ALL)")
         return "ascii", ("ascii",)
-    start = requested or ("half" if depth > 0 else "ascii")
-    return start, GLYPH_ORDER
+    return requested or default_glyphs(depth), GLYPH_ORDER
 
 
 def run_viewer(scene: Scene, *, glyphs: str | None = None, color: str = "auto",
                depth: str | int | None = None, ramp: str = RAMP_10,
                cell_aspect: float = 2.0, fps: float = 60.0,
-               tolerance: int = DEFAULT_TOLERANCE, time: float = 0.0, env: Mapping[str, str] | None = None,
-               in_fd: int = 0, out_fd: int = 1) -> int:
+               tolerance: int = DEFAULT_TOLERANCE, time: float = 0.0, compare: str = "",
+               env: Mapping[str, str] | None = None, in_fd: int = 0, out_fd: int = 1) -> int:
     """Run the full-screen viewer on ``scene`` until the user quits.
 
     Parameters
@@ -89,6 +89,10 @@ def run_viewer(scene: Scene, *, glyphs: str | None = None, color: str = "auto",
         Colour tolerance at truecolor (0: exact frames).
     time : float
         Animation time of the orbiting lights at the start, seconds.
+    compare : str
+        Start with the panels of :mod:`termshade.compare` side by side
+        (``"shading"``, ``"specular"`` or ``"terms"``; ``termshade compare``),
+        or "" for one picture.
     env : Mapping, optional
         The environment (default ``os.environ``).
     in_fd, out_fd : int
@@ -108,11 +112,12 @@ def run_viewer(scene: Scene, *, glyphs: str | None = None, color: str = "auto",
         raise UsageError("the viewer needs a terminal that understands escape codes "
                          "(TERM=dumb)")
     start_glyphs, sets = glyph_choice(glyphs, choice.depth, utf8_locale(env))
-    state = initial_state(scene, start_glyphs, sets, light_time=time)
+    state = initial_state(scene, start_glyphs, sets, light_time=time, compare=compare)
     display = Display(depth=choice.depth, cell_aspect=cell_aspect, ramp=ramp,
                       tolerance=tolerance)
     viewer = Viewer(scene, state, display, fps=fps)
-    rehearsal(lambda small: Viewer(small, initial_state(small, start_glyphs, sets),
+    rehearsal(lambda small: Viewer(small, initial_state(small, start_glyphs, sets,
+                                                        compare=compare),
                                    display, fps=fps).frame((MIN_COLS, MIN_ROWS), 0.0), scene)
     with Terminal(in_fd, out_fd) as term:
         return run(viewer, term)

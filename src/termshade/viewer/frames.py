@@ -5,21 +5,8 @@ cells (the last row is the status line), :class:`Screen` remembers what the
 terminal shows and encodes each new frame as a diff against it, and
 :class:`FpsMeter` measures the frame rate from the times frames were written.
 
-Colour tolerance
-----------------
-With ``tolerance = t > 0`` (truecolor only) :func:`settle` changes a new
-frame before it is encoded, so that fewer bytes are sent while every cell
-on screen stays within ``t`` levels (of 255, per channel) of the frame's
-exact colour:
-
-* a cell whose glyph is unchanged and whose colours are within ``t`` of what
-  the screen shows is not re-sent (the screen keeps its colour);
-* a cell that is re-sent takes the colour of the pen (the SGR colour the
-  encoder wrote last) when that is within ``t``, so no new SGR is written.
-
-The comparison is always against what the screen shows, never against the
-previous frame, so the error cannot accumulate beyond ``t``. With ``t = 0``
-the frames are exact.
+The colour tolerance of the frames (:func:`settle`) and the diffing
+:class:`Screen` live in :mod:`termshade.output.screen`.
 """
 
 from __future__ import annotations
@@ -29,14 +16,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-import termshade
-from termshade import kernels
-from termshade.jit import njit
-from termshade.plain import settle as plain_settle
-from termshade.output.ansi import encode_diff, wrap_frame
-from termshade.lines import terminal_spacing
-from termshade.output.cells import RAMP_10, SPACE, Cells, cells_for, line_glyphs, pixel_grid
+from termshade.compare import compare_cells
+from termshade.output.cells import RAMP_10, SPACE, Cells
 from termshade.output.color import TRUECOLOR
+from termshade.output.glyphs import pixel_grid
+from termshade.output.present import Target, render_for, to_cells
+from termshade.output.screen import Screen, settle
 from termshade.scene import Scene
 
 from .state import HELP_LINES, ViewState, light_position, scene_for
@@ -66,6 +51,12 @@ class Display:
     cell_aspect: float = 2.0
     ramp: str = RAMP_10
     tolerance: int = 0
+
+    def target(self, state: ViewState, cols: int, rows: int) -> Target:
+        """The picture's output: ``cols`` x ``rows`` cells as ``state`` draws them."""
+        return Target(kind="screen", glyphs=state.glyphs, depth=self.depth, cols=cols,
+                      rows=rows, cell_aspect=self.cell_aspect, ramp=self.ramp,
+                      shows=(state.show,) if state.show else ())
 
 
 class FpsMeter:
@@ -134,6 +125,8 @@ def status_text(scene: Scene, state: ViewState, fps: float | None, animated: boo
     show = f"show {state.show}" if state.show else ""
     mode = f"{state.mode} {state.shading}" if lines is None else \
         f"{state.mode} {lines[0]:,}/{lines[1]:,} edges"
+    if state.compare:
+        mode = f"compare {state.compare}"
     parts = [mode, f"spec {state.specular}", light,
              f"{tris} tris", rate, engine, state.glyphs, terms, show, "h: keys"]
     for drop in (6, 3, 2, 1, 8, 7, 5):  # glyphs, tris, light, spec, overlay, terms, engine
@@ -169,23 +162,12 @@ def picture_lines(scene: Scene, state: ViewState, cols: int, rows: int, display:
                   ) -> tuple[Cells, tuple[int, int] | None]:
     """:func:`picture`, and (lines drawn, mesh edges) when a line mode thins a dense
     mesh (:attr:`termshade.pipeline.Frame.lines`), else None."""
-    use_color = display.depth > 0
-    if state.compare:  # v: flat | Gouraud | Phong side by side (termshade.compare)
-        from termshade.compare import compare_cells
-
-        return compare_cells(scene_for(scene, state), "shading", cols, rows,
-                             glyphs=state.glyphs, use_color=use_color, ramp=display.ramp,
-                             cell_aspect=display.cell_aspect, time=state.light_time), None
-    glyphs = line_glyphs(state.glyphs, state.mode)
-    w, h, aspect = pixel_grid(glyphs, cols, rows, display.cell_aspect)
-    frame = termshade.render(scene_for(scene, state), w, h, time=state.light_time,
-                             pixel_aspect=aspect, line_spacing=terminal_spacing(w, cols))
-    lines = frame.lines
-    if state.show:  # o: see inside the pipeline (termshade.overlays)
-        from termshade.overlays import apply
-
-        frame = apply(frame, scene_for(scene, state), [state.show], time=state.light_time)
-    return cells_for(glyphs, frame.color, frame.mask, use_color, display.ramp), lines
+    target = display.target(state, cols, rows)
+    shown = scene_for(scene, state)
+    if state.compare:  # v: panels side by side (termshade.compare)
+        return compare_cells(shown, state.compare, target, time=state.light_time), None
+    frame = render_for(shown, target, state.light_time)
+    return to_cells(frame, target, shown.render.mode), frame.lines
 
 
 def _stack(top: Cells, bottom: Cells) -> Cells:
@@ -295,120 +277,6 @@ def compose(scene: Scene, state: ViewState, cols: int, rows: int, display: Displ
     if state.help:
         _help_overlay(cells)
     return cells
-
-
-@njit(cache=True, inline="always")
-def _close(a, b, r, c, tol):
-    for k in range(3):
-        d = np.int32(a[r, c, k]) - np.int32(b[r, c, k])
-        if d > tol or d < -tol:
-            return False
-    return True
-
-
-@njit(cache=True, inline="always")
-def _close_pen(a, r, c, pen, tol):
-    for k in range(3):
-        d = np.int32(a[r, c, k]) - pen[k]
-        if d > tol or d < -tol:
-            return False
-    return True
-
-
-@njit(cache=True)
-def _settle_kernel(s_chars, s_fg, s_bg, s_hf, s_hb, chars, fg, bg, hf, hb, tol):
-    """Modify ``fg``/``bg`` in place (see :func:`settle`); return the cells re-sent."""
-    rows, cols = chars.shape
-    pen_f = np.zeros(3, np.int32)
-    pen_b = np.zeros(3, np.int32)
-    pen_hf = False                    # the encoder starts from ESC[0m: default colours
-    pen_hb = False
-    sent = 0
-    for r in range(rows):
-        for c in range(cols):
-            same = chars[r, c] == s_chars[r, c] and hf[r, c] == s_hf[r, c] and \
-                hb[r, c] == s_hb[r, c]
-            if same and (not hf[r, c] or _close(fg, s_fg, r, c, tol)) and \
-                    (not hb[r, c] or _close(bg, s_bg, r, c, tol)):
-                for k in range(3):
-                    fg[r, c, k] = s_fg[r, c, k]
-                    bg[r, c, k] = s_bg[r, c, k]
-                continue
-            sent += 1
-            if hf[r, c] and pen_hf and _close_pen(fg, r, c, pen_f, tol):
-                for k in range(3):
-                    fg[r, c, k] = pen_f[k]
-            if hb[r, c] and pen_hb and _close_pen(bg, r, c, pen_b, tol):
-                for k in range(3):
-                    bg[r, c, k] = pen_b[k]
-            pen_hf = hf[r, c]
-            pen_hb = hb[r, c]
-            for k in range(3):
-                pen_f[k] = fg[r, c, k]
-                pen_b[k] = bg[r, c, k]
-    return sent
-
-
-def settle(shown: Cells | None, cells: Cells, tolerance: int) -> Cells:
-    """``cells`` with colours moved, by at most ``tolerance`` levels, to save bytes.
-
-    Parameters
-    ----------
-    shown : Cells or None
-        What the screen shows (None or another shape: nothing is kept).
-    cells : Cells
-        The exact new frame.
-    tolerance : int
-        Largest allowed difference per channel (0..255) between the result
-        and ``cells``; 0 returns ``cells`` unchanged.
-
-    Returns
-    -------
-    Cells
-        Same glyphs and colour flags as ``cells``; for truecolor encoding
-        only (the pen rule assumes colours are compared exactly).
-    """
-    if tolerance <= 0:
-        return cells
-    fg, bg = cells.fg.copy(), cells.bg.copy()
-    if shown is None or shown.shape != cells.shape:
-        shown = Cells.blank(*cells.shape)
-        shown.chars[:] = 0               # matches no glyph: every cell is re-sent
-    kernel = _settle_kernel if kernels.compiled() else plain_settle.settle_kernel
-    kernel(shown.chars, shown.fg, shown.bg, shown.has_fg, shown.has_bg,
-           cells.chars, fg, bg, cells.has_fg, cells.has_bg, int(tolerance))
-    return Cells(cells.chars, fg, bg, cells.has_fg, cells.has_bg)
-
-
-class Screen:
-    """What the terminal shows, and the bytes that bring it to a new frame.
-
-    Parameters
-    ----------
-    depth : int
-        Colour depth of the encoding.
-    tolerance : int
-        See :func:`settle`; used only at truecolor.
-    """
-
-    def __init__(self, depth: int, tolerance: int = 0) -> None:
-        self.depth = depth
-        self.tolerance = tolerance if depth == TRUECOLOR else 0
-        self.shown: Cells | None = None
-
-    def invalidate(self) -> None:
-        """The screen content is unknown (resize, resume): the next frame is full."""
-        self.shown = None
-
-    def frame(self, cells: Cells) -> bytes:
-        """Bytes that turn the screen into ``cells``, wrapped in synchronized output.
-
-        ``b""`` when nothing changed.
-        """
-        new = settle(self.shown, cells, self.tolerance)
-        payload = encode_diff(self.shown, new, self.depth)
-        self.shown = new
-        return wrap_frame(payload)
 
 
 __all__ = ["Display", "FpsMeter", "MIN_COLS", "MIN_ROWS", "Screen", "SPACE", "TOO_SMALL",

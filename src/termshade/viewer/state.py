@@ -45,7 +45,7 @@ HELP_LINES = (
     "+ -  zoom           l  light orbit on/off",
     "j k  move the light space  pause",
     "a d e  ambient, diffuse, specular term on/off",
-    "v compare flat|Gouraud|Phong   p explain the centre pixel",
+    "v compare: shading, specular, terms, off   p explain the centre pixel",
     "o overlays (normals, light, depth, normal colours)",
     "r reset   h ? this help   q Esc quit",
 )
@@ -83,6 +83,9 @@ class ViewState:
         The viewer should end.
     drag : tuple of int, or None
         Cell where the current mouse drag was last seen.
+    compare : str
+        "" (one picture) or the panels of :func:`termshade.compare.panel_scenes`
+        shown side by side: "shading", "specular" or "terms" (``v`` cycles).
     """
 
     mode: str = "shade"
@@ -104,17 +107,17 @@ class ViewState:
     ambient_on: bool = True
     diffuse_on: bool = True
     specular_on: bool = True
-    compare: bool = False
+    compare: str = ""
     explain: bool = False
     show: str = ""
 
 
 def initial_state(scene: Scene, glyphs: str, glyph_sets: tuple[str, ...],
-                  light_time: float = 0.0) -> ViewState:
-    """The state a viewer on ``scene`` starts in."""
+                  light_time: float = 0.0, compare: str = "") -> ViewState:
+    """The state a viewer on ``scene`` starts in (``compare``: its panels, if any)."""
     rs = scene.render
     return ViewState(mode=rs.mode, shading=rs.shading, specular=rs.specular, glyphs=glyphs,
-                     glyph_sets=glyph_sets, light_time=light_time)
+                     glyph_sets=glyph_sets, light_time=light_time, compare=compare)
 
 
 def reset(state: ViewState, start: ViewState) -> ViewState:
@@ -126,6 +129,7 @@ _MODE_KEYS = {"w": "wire", "c": "cull", "f": "fill", "s": "shade"}
 _SHADING_KEYS = {"1": "flat", "2": "gouraud", "3": "phong"}
 _TERM_KEYS = {"a": "ambient_on", "d": "diffuse_on", "e": "specular_on"}
 SHOW_CYCLE = ("", "normals", "light", "depth", "normal-colors")
+COMPARE_CYCLE = ("", "shading", "specular", "terms")
 
 
 def _next_glyphs(state: ViewState) -> str:
@@ -207,7 +211,8 @@ def handle_key(state: ViewState, key: Key, start: ViewState | None = None) -> Vi
     if key in _TERM_KEYS:
         return replace(state, **{_TERM_KEYS[key]: not getattr(state, _TERM_KEYS[key])})
     if key == "v":
-        return replace(state, compare=not state.compare)
+        i = COMPARE_CYCLE.index(state.compare) if state.compare in COMPARE_CYCLE else 0
+        return replace(state, compare=COMPARE_CYCLE[(i + 1) % len(COMPARE_CYCLE)])
     if key == "p":
         return replace(state, explain=not state.explain)
     if key == "o":

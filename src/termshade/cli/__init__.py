@@ -1,0 +1,81 @@
+"""The command line: ``termshade [render|view|compare|explain|record] ...``.
+
+:mod:`.options` builds the parser (standard library only, so ``--help`` and
+``--version`` start fast); each command is a module here with
+``run(args) -> int``, imported only when it runs; :mod:`.common` holds what
+they share.
+
+User errors print one line, ``termshade: error: FILE:LINE: what is wrong``,
+and exit with status 2; a closed output pipe ends quietly.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import sys
+from collections.abc import Sequence
+
+from termshade import warmup
+from termshade.errors import TermshadeError
+
+from .options import COMMANDS, build_parser, join_negative_values
+
+EXIT_USAGE = 2
+
+
+def run(argv: Sequence[str]) -> int:
+    """Parse ``argv`` and run its command; returns the exit status."""
+    argv = join_negative_values(list(argv))
+    if not argv or (argv[0] not in COMMANDS and argv[0] not in ("-h", "--help", "--version")):
+        # `termshade`, `termshade MODEL`, `termshade --glyphs ascii`: the viewer
+        argv = ["view", *argv]
+    args = build_parser().parse_args(argv)
+    announce_first_compile(args.command)
+    command = importlib.import_module(f"termshade.cli.{args.command}")
+    status: int = command.run(args)
+    return status
+
+
+def announce_first_compile(command: str) -> None:
+    """On a cold cache, start compiling the numba kernels in the background and, on a
+    terminal, say so (the viewer shows the progress in its status line)."""
+    if warmup.start() and command != "view" and sys.stderr.isatty():
+        print("termshade: first run: compiling the fast kernels in the background (about "
+              "a minute); until then frames use the numpy path", file=sys.stderr, flush=True)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``termshade`` command; returns the exit status."""
+    try:
+        return run(sys.argv[1:] if argv is None else argv)
+    except TermshadeError as exc:
+        print(f"termshade: error: {exc.location_message()}", file=sys.stderr)
+        return EXIT_USAGE
+    except BrokenPipeError:
+        # the reader went away (e.g. `| head`): stop quietly, and keep Python
+        # from complaining when it flushes stdout at exit
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
+    except KeyboardInterrupt:
+        return 130
+
+
+def console_main() -> None:
+    """The installed ``termshade`` command: :func:`main`, then a fast exit.
+
+    Everything is written and closed by then (files go through a rename,
+    the terminal is restored in ``finally`` blocks), so the interpreter's
+    teardown, which spends ~0.15 s finalising numba and LLVM, is skipped.
+    """
+    status = main()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (BrokenPipeError, OSError, ValueError):
+            pass
+    os._exit(status)
+
+
+__all__ = ["EXIT_USAGE", "build_parser", "console_main", "main", "run"]

@@ -1,0 +1,96 @@
+"""What the commands share: the scene the options describe, warnings, the terminal."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import sys
+from dataclasses import replace
+from typing import TextIO
+
+from termshade.api import with_mesh
+from termshade.errors import UsageError
+from termshade.output.color import ColorChoice, decide_color
+from termshade.output.present import Target, cell_target
+from termshade.scene import Light, Scene
+from termshade.scenefile import read_scene_file
+
+
+def scene_from_args(args: argparse.Namespace) -> Scene:
+    """The scene the options describe, with its mesh loaded."""
+    scene = read_scene_file(args.scene) if args.scene else Scene()
+    model = scene.model
+    if args.model:
+        model = replace(model, source=args.model)
+    if args.crease is not None:
+        if not 0 <= args.crease <= 180:
+            raise UsageError(f"--crease: {args.crease} is out of range [0, 180]")
+        model = replace(model, crease_angle=args.crease)
+    if args.sides is not None:
+        if not 3 <= args.sides <= 4096:
+            raise UsageError(f"--sides: {args.sides} is out of range [3, 4096]")
+        model = replace(model, sides=args.sides)
+    rs = scene.render
+    for key in ("mode", "shading", "specular"):
+        if getattr(args, key):
+            rs = replace(rs, **{key: getattr(args, key)})
+    if args.no_cull:
+        rs = replace(rs, cull=False)
+    lights = scene.lights
+    if args.light:
+        lights = (Light(type="point", position=args.light, orbit=False),)
+    elif args.light_dir:
+        if not any(args.light_dir):
+            raise UsageError("--light-dir: must not be zero")
+        lights = (Light(type="directional", direction=args.light_dir, orbit=False),)
+    material = scene.material
+    if args.exponent is not None:
+        if not 0 <= args.exponent <= 1e6:
+            raise UsageError(f"--exponent: {args.exponent} is out of range [0, 1000000]")
+        material = replace(material, exponent=args.exponent)
+    scene = replace(scene, model=model, render=rs, lights=lights, material=material)
+    return with_mesh(scene)
+
+
+def print_warnings(scene: Scene) -> None:
+    """The mesh's warnings on standard error, one line each."""
+    if scene.mesh is not None:
+        for w in scene.mesh.warnings:
+            print(f"termshade: warning: {w}", file=sys.stderr)
+
+
+def loaded_scene(args: argparse.Namespace) -> Scene:
+    """:func:`scene_from_args`, its warnings printed."""
+    scene = scene_from_args(args)
+    print_warnings(scene)
+    return scene
+
+
+def text_size(args: argparse.Namespace, stream: TextIO) -> tuple[int, int]:
+    """(cols, rows): the options, else the terminal's size, else 80 x 24."""
+    cols, rows = 80, 24
+    if stream.isatty():
+        size = shutil.get_terminal_size((80, 25))
+        cols, rows = size.columns, max(size.lines - 1, 1)  # keep the prompt line
+    return args.cols or cols, args.rows or rows
+
+
+def color_choice(args: argparse.Namespace, isatty: bool) -> ColorChoice:
+    """Escapes and colour depth by ``--color``, ``--color-depth`` and the environment."""
+    return decide_color(args.color, args.color_depth, os.environ, isatty)
+
+
+def lines_target(args: argparse.Namespace, depth: int, cols: int, rows: int,
+                 kind: str = "lines") -> Target:
+    """The target of text with colour (standard output or ``.ans``) by the options."""
+    return cell_target(kind, depth, glyphs=args.glyphs, cols=cols, rows=rows,
+                       cell_aspect=args.cell_aspect, ramp=args.ramp,
+                       shows=tuple(getattr(args, "show", None) or ()))
+
+
+def write_stdout(data: bytes) -> None:
+    """``data`` to standard output, after whatever text is buffered there."""
+    sys.stdout.flush()
+    sys.stdout.buffer.write(data)
+    sys.stdout.buffer.flush()

@@ -1,0 +1,52 @@
+"""``termshade compare``: shading models side by side (a PNG, the viewer, or text)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from termshade import compare
+from termshade.errors import UsageError
+from termshade.output.files import atomic_write
+from termshade.output.present import RAMPS, present_cells
+from termshade.scene import Scene
+from termshade.viewer import run_viewer
+
+from .common import color_choice, lines_target, loaded_scene, text_size, write_stdout
+
+
+def given(args: argparse.Namespace, *names: str) -> bool:
+    """Whether any of the options ``names`` was given."""
+    return any(getattr(args, n, None) not in (None, False) for n in names)
+
+
+def compare_scene(args: argparse.Namespace) -> Scene:
+    """The options' scene; the prism's teaching defaults when no light, exponent or
+    scene file is given (:func:`termshade.compare.teaching_defaults`)."""
+    scene = loaded_scene(args)
+    if scene.model.source == "prism" and not given(args, "scene", "light", "light_dir",
+                                                   "exponent"):
+        scene = compare.teaching_defaults(scene)
+    return scene
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.output and not args.output.lower().endswith(".png"):
+        raise UsageError("compare writes .png files", args.output)
+    scene = compare_scene(args)
+    if args.output:
+        w, h = args.size or (320, 280)
+        atomic_write(args.output, compare.compare_png(scene, args.what, w, h, time=args.time))
+        return 0
+    isatty = sys.stdout.isatty()
+    choice = color_choice(args, isatty)
+    if isatty and sys.stdin.isatty() and choice.escapes:
+        return run_viewer(scene, glyphs=args.glyphs, color=args.color,
+                          depth=args.color_depth, ramp=RAMPS[args.ramp],
+                          cell_aspect=args.cell_aspect, fps=args.fps, time=args.time,
+                          compare=args.what)
+    cols, rows = text_size(args, sys.stdout)
+    target = lines_target(args, choice.depth, cols, rows)
+    cells = compare.compare_cells(scene, args.what, target, time=args.time)
+    write_stdout(present_cells(cells, target))
+    return 0

@@ -1,0 +1,263 @@
+"""The command line's options: value parsers, the shared option groups, the parser.
+
+Only the standard library and termshade's lightweight modules are imported
+here, so ``termshade --help`` and ``--version`` start without numpy.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+
+from termshade import __version__
+from termshade.errors import UsageError
+from termshade.scene import MODES, SHADINGS, SPECULARS
+
+COMMANDS = ("render", "view", "compare", "explain", "record")
+"""The subcommands; ``termshade.cli.<name>`` runs each (``run(args) -> int``)."""
+
+SHOWS = ("normals", "light", "depth", "normal-colors")
+GLYPH_CHOICES = ("ascii", "half", "braille")
+WHATS = ("shading", "specular", "terms")
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with one-line errors raised as :class:`UsageError`."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise UsageError(message)
+
+
+# --- values ---------------------------------------------------------------------------
+
+def triple(text: str) -> tuple[float, float, float]:
+    """``X,Y,Z``: three finite numbers."""
+    parts = text.split(",")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 3 or not all(abs(v) < float("inf") for v in values):
+        raise argparse.ArgumentTypeError(f"expected X,Y,Z (three numbers), got '{text}'")
+    return values  # type: ignore[return-value]
+
+
+def finite(text: str) -> float:
+    """A finite number."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got '{text}'") from None
+    if not abs(value) < float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got '{text}'")
+    return value
+
+
+def size(text: str) -> tuple[int, int]:
+    """``WxH``, each 1 to 16384."""
+    try:
+        w, h = (int(p) for p in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WxH, e.g. 640x480, got '{text}'") from None
+    if not (0 < w <= 16384 and 0 < h <= 16384):
+        raise argparse.ArgumentTypeError(f"size {text}: width and height must be 1 to 16384")
+    return w, h
+
+
+def positive(kind: type) -> object:
+    """A parser of positive finite values of ``kind`` (int or float)."""
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got '{text}'") from None
+        if not value > 0 or value == float("inf"):
+            raise argparse.ArgumentTypeError(f"must be positive, got '{text}'")
+        return value
+    parse.__name__ = kind.__name__
+    return parse
+
+
+def pixel(text: str) -> tuple[int, int]:
+    """``X,Y``: two whole numbers."""
+    try:
+        x, y = (int(p) for p in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y (two whole numbers), got '{text}'") \
+            from None
+    return x, y
+
+
+# --- option groups --------------------------------------------------------------------
+
+def add_scene_options(p: argparse.ArgumentParser) -> None:
+    """The model and what to render: every command."""
+    p.add_argument("model", nargs="?", help="mesh file or built-in: cube, prism, sphere, "
+                   "torus, teapot, tux, triangle (default: the scene's, else teapot)")
+    p.add_argument("--scene", metavar="FILE", help="TOML scene file (options override it; "
+                   "its keys: docs/spec/scene.md)")
+    p.add_argument("--mode", choices=MODES, help="wire, cull, fill or shade")
+    p.add_argument("--shading", choices=SHADINGS, help="flat, gouraud or phong")
+    p.add_argument("--specular", choices=SPECULARS, help="phong (r.v), blinn (n.h) or none")
+    light = p.add_mutually_exclusive_group()
+    light.add_argument("--light", type=triple, metavar="X,Y,Z", help="one point light here")
+    light.add_argument("--light-dir", type=triple, metavar="X,Y,Z",
+                       help="one directional light travelling along this direction")
+    p.add_argument("--exponent", type=float, metavar="F", help="specular exponent f")
+    p.add_argument("--crease", type=float, metavar="DEG", help="crease angle for normals")
+    p.add_argument("--sides", type=int, metavar="N", help="sides of the built-in prism")
+    p.add_argument("--no-cull", action="store_true", help="draw back faces in fill/shade")
+    p.add_argument("--time", type=finite, default=0.0, metavar="S",
+                   help="animation time in seconds (orbiting lights move)")
+
+
+def add_cell_options(p: argparse.ArgumentParser, *, ramp_help: str = "character ramp for "
+                     "text: 10 steps or about 70") -> None:
+    """The shape of terminal cells and the ascii ramp."""
+    p.add_argument("--cell-aspect", type=positive(float), default=2.0, metavar="R",
+                   help="cell height / width (default 2.0)")
+    p.add_argument("--ramp", choices=("short", "long"), default="short", help=ramp_help)
+
+
+def add_terminal_options(p: argparse.ArgumentParser) -> None:
+    """Glyph set and colour of terminal output (render, view, compare)."""
+    p.add_argument("--glyphs", choices=GLYPH_CHOICES,
+                   help="ascii: one pixel per cell; half: two per cell (upper half "
+                   "block); braille: 2x4 dots (default: half with colour, else ascii)")
+    p.add_argument("--color", choices=("auto", "always", "never"), default="auto",
+                   help="colour escape codes (auto: NO_COLOR, FORCE_COLOR, TERM, a tty)")
+    p.add_argument("--color-depth", choices=("16", "256", "truecolor"), default=None,
+                   help="colour depth (default: from COLORTERM and TERM)")
+
+
+def add_text_size(p: argparse.ArgumentParser, cols: int | None = None,
+                  rows: int | None = None) -> None:
+    """``--cols`` and ``--rows`` of text output."""
+    say = (lambda n: f" (default {n})") if cols else (lambda n: "")
+    p.add_argument("--cols", type=positive(int), default=cols,
+                   help="text width in cells" + say(cols))
+    p.add_argument("--rows", type=positive(int), default=rows,
+                   help="text height in cells" + say(rows))
+
+
+def add_shows(p: argparse.ArgumentParser, help: str) -> None:
+    p.add_argument("--show", action="append", choices=SHOWS, help=help)
+
+
+# --- commands -------------------------------------------------------------------------
+
+def _add_render(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("render", help="render one frame to the terminal or a file")
+    add_scene_options(p)
+    p.add_argument("-o", "--output", metavar="OUT", help=".png, .npy, .txt or .ans (default: "
+                   "the terminal)")
+    p.add_argument("--size", type=size, metavar="WxH", help="pixel size of image outputs")
+    add_text_size(p)
+    add_cell_options(p)
+    add_shows(p, "see inside the pipeline: normals as lines, the light as a marker, "
+              "the depth buffer, normals as colours (repeatable)")
+    add_terminal_options(p)
+
+
+def _add_view(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("view", help="the interactive full-screen viewer (the default)")
+    add_scene_options(p)
+    add_cell_options(p, ramp_help="character ramp of the ascii glyphs: 10 steps or about 70")
+    p.add_argument("--fps", type=positive(float), default=60.0,
+                   help="frame rate limit (default 60)")
+    p.add_argument("--tolerance", type=int, default=None, metavar="N", choices=range(0, 33),
+                   help="truecolor: leave a cell as it is on screen while its colour is "
+                   "within N of 255 levels per channel (default 1; 0 = exact)")
+    add_terminal_options(p)
+
+
+def _add_compare(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("compare", help="shading models side by side, the light orbiting")
+    add_scene_options(p)
+    p.add_argument("--what", choices=WHATS, default="shading",
+                   help="shading: flat | Gouraud | Phong (default); specular: Phong r.v | "
+                   "Blinn n.h; terms: ambient | diffuse | specular | sum")
+    p.add_argument("-o", "--output", metavar="OUT.png", help="write the panels to a PNG")
+    p.add_argument("--size", type=size, metavar="WxH",
+                   help="pixel size of one panel in the PNG (default 320x280)")
+    add_text_size(p)
+    add_cell_options(p, ramp_help="character ramp for text")
+    p.add_argument("--fps", type=positive(float), default=30.0,
+                   help="frame rate limit of the animation (default 30)")
+    add_terminal_options(p)
+
+
+def _add_explain(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("explain", help="the lecture's computation for one face or pixel, "
+                       "with its numbers")
+    add_scene_options(p)
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--face", type=int, metavar="N", help="triangle N, evaluated at its "
+                       "centroid")
+    where.add_argument("--pixel", type=pixel, metavar="X,Y", help="pixel X,Y of the image "
+                       "rendered at --size, with the shading model in use (default: the "
+                       "centre pixel)")
+    p.add_argument("--size", type=size, metavar="WxH",
+                   help="image size for --pixel (default: the scene's, 640x480)")
+
+
+def _add_record(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("record", help="the light's orbit to a GIF, PNG sequence, "
+                       "asciinema .cast or .txt")
+    add_scene_options(p)
+    p.add_argument("-o", "--output", metavar="FILE", required=True,
+                   help=".gif, .png (a sequence NAME_000.png ...), .cast or .txt")
+    p.add_argument("--frames", type=positive(int), default=48,
+                   help="number of frames (default 48)")
+    p.add_argument("--seconds", type=positive(float), metavar="S",
+                   help="record S seconds instead of one full orbit")
+    p.add_argument("--size", type=size, metavar="WxH",
+                   help="pixel size of .gif and .png frames (default 320x240)")
+    p.add_argument("--cols", type=positive(int), default=80,
+                   help="width in cells of .cast and .txt (default 80)")
+    p.add_argument("--rows", type=positive(int), default=24,
+                   help="height in cells of .cast and .txt (default 24)")
+    add_cell_options(p, ramp_help="character ramp for ascii glyphs and .txt")
+    p.add_argument("--glyphs", choices=GLYPH_CHOICES,
+                   help=".cast glyphs (default: half, ascii without colour)")
+    p.add_argument("--color", choices=("always", "never"), default="always",
+                   help=".cast colour (default always)")
+    p.add_argument("--color-depth", choices=("16", "256", "truecolor"), default="truecolor",
+                   help=".cast colour depth (default truecolor)")
+    add_shows(p, "draw an overlay into every frame (repeatable)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``termshade`` parser with every subcommand."""
+    parser = Parser(prog="termshade", description="Render 3D models in the terminal with "
+                    "ambient, Lambert, Phong and Blinn lighting; flat, Gouraud or Phong shading.",
+                    epilog="What is computed: docs/spec/shading.md; scene files: "
+                    "docs/spec/scene.md (in the termshade repository).")
+    parser.add_argument("--version", action="version", version=f"termshade {__version__}")
+    sub = parser.add_subparsers(dest="command", parser_class=Parser)
+    for add in (_add_render, _add_view, _add_compare, _add_explain, _add_record):
+        add(sub)
+    return parser
+
+
+#: Options whose value is a comma list that may start with a minus sign.
+VECTOR_OPTIONS = ("--light", "--light-dir")
+_NUMBER_LIST = re.compile(r"^-[0-9.]")
+
+
+def join_negative_values(argv: list[str]) -> list[str]:
+    """``--light -5,3,-1`` as ``--light=-5,3,-1`` (also for an abbreviation such as
+    ``--light-d``): argparse takes a value starting with '-' that is not a plain
+    number for an option and refuses it."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        option = [o for o in VECTOR_OPTIONS if o == argv[i]] or \
+            [o for o in VECTOR_OPTIONS if len(argv[i]) > 3 and o.startswith(argv[i])]
+        if len(option) == 1 and i + 1 < len(argv) and _NUMBER_LIST.match(argv[i + 1]):
+            out.append(f"{argv[i]}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(argv[i])
+            i += 1
+    return out

@@ -1,0 +1,78 @@
+"""``termshade render``: one frame to the terminal or a file (.png, .npy, .txt, .ans)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import replace
+
+from termshade.api import rehearsal
+from termshade.framing import fitted_height
+from termshade.output.files import atomic_write
+from termshade.output.present import Target, file_kind, present, render_for
+from termshade.pipeline import Frame
+from termshade.scene import Scene
+
+from .common import color_choice, lines_target, loaded_scene, text_size, write_stdout
+
+OUTPUTS = (".png", ".npy", ".txt", ".ans")
+"""The files ``-o`` writes."""
+
+
+def run(args: argparse.Namespace) -> int:
+    kind = file_kind(args.output, OUTPUTS) if args.output else "lines"
+    scene = loaded_scene(args)
+    target = output_target(scene, args, kind)
+    mode = scene.render.mode
+    small = replace(target, cols=4, rows=2, width=4, height=2)
+    warming = rehearsal(lambda s: present(render_for(s, small), small, mode), scene)
+    if target.in_cells and not args.rows:
+        target = fitted_rows(scene, target)
+    frame = render_for(scene, target, args.time)
+    note_thinned(frame, scene)
+    data = present(frame, target, mode)
+    if warming is not None:
+        warming.join()
+    if args.output:
+        atomic_write(args.output, data)
+    else:
+        write_stdout(data)
+    return 0
+
+
+def output_target(scene: Scene, args: argparse.Namespace, kind: str) -> Target:
+    """What ``-o`` (or its absence) asks for, sized by the options.
+
+    Text for standard output (``lines``) and ``.ans`` is as wide as the
+    terminal (or ``--cols``); its colour follows ``--color`` and the
+    environment, a file counting as a terminal.
+    """
+    shows = tuple(args.show or ())
+    if kind in ("png", "npy"):
+        width, height = args.size or (scene.width, scene.height)
+        return Target(kind=kind, width=width, height=height, shows=shows)
+    if kind == "txt":
+        return Target(kind="txt", glyphs="ascii", depth=0, cols=args.cols or 80,
+                      rows=args.rows or 24, cell_aspect=args.cell_aspect, ramp=args.ramp,
+                      shows=shows)
+    choice = color_choice(args, isatty=kind == "ans" or sys.stdout.isatty())
+    cols, rows = text_size(args, sys.stdout)
+    return lines_target(args, choice.depth, cols, rows, kind)
+
+
+def fitted_rows(scene: Scene, target: Target) -> Target:
+    """``target`` with only the rows a framed picture needs (the model's projected
+    height plus the margin), at most the rows it has."""
+    w, h, aspect = target.pixels(scene.render.mode)
+    step = h // target.rows
+    rows = fitted_height(scene, w, h, aspect, step=step) // step
+    return replace(target, rows=max(rows, 1))
+
+
+def note_thinned(frame: Frame, scene: Scene) -> None:
+    """Say on stderr when a line mode drew a lattice instead of every edge."""
+    if frame.lines is not None:
+        drawn, total = frame.lines
+        print(f"termshade: note: {scene.render.mode}: the mesh is denser than the frame; "
+              f"drew a coarser lattice of {drawn:,} lines and the outline "
+              f"(of {total:,} edges)", file=sys.stderr)

@@ -1,0 +1,211 @@
+"""One path from a rendered frame to any output.
+
+A :class:`Target` is data: the destination (a file kind or a terminal), the
+glyph set, the colour depth, the size and the overlays. Every front end
+(``render``, ``compare``, ``record``, the viewer) goes the same way::
+
+    frame = render_for(scene, target, time)      # pixels sized for the target
+    cells = to_cells(frame, target)              # glyphs and colours (cells targets)
+    data = present(frame, target)                # bytes of one frame
+
+and streams of frames (a terminal screen, an asciinema cast) encode cells
+with :class:`~termshade.output.screen.Screen`. The defaults (glyph set,
+colour depth), the 8-bit conversion, the SGR encoding and the check of a
+file's format each exist once, here or in the module named.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from termshade.errors import UsageError
+from termshade.lines import terminal_spacing
+from termshade.pipeline import Frame, render
+from termshade.scene import Scene
+
+from .ansi import encode_lines, encode_text
+from .cells import RAMP_10, RAMP_70, Cells, to_rgb8
+from .color import TRUECOLOR
+from .files import atomic_write, npy_bytes, png_bytes
+from .glyphs import GlyphSet, default_glyphs, glyph_set
+
+RAMPS = {"short": RAMP_10, "long": RAMP_70}
+"""The character ramps of ``--ramp``, dark to light."""
+
+CELL_KINDS = ("lines", "ans", "txt", "screen", "cast")
+"""Destinations drawn in terminal cells."""
+PIXEL_KINDS = ("png", "npy", "gif")
+"""Destinations drawn in pixels."""
+
+
+@dataclass(frozen=True)
+class Target:
+    """Where and how a frame is shown.
+
+    Attributes
+    ----------
+    kind : str
+        ``lines`` (text with colour for a scrolling terminal, standard output),
+        ``ans`` (the same in a file), ``txt`` (plain text, one character per
+        pixel), ``screen`` (a full-screen terminal, drawn as diffs), ``cast``
+        (an asciinema recording), ``png``, ``npy`` or ``gif``.
+    glyphs : str
+        Glyph set of cell kinds (:data:`termshade.output.glyphs.GLYPH_SETS`);
+        ``txt`` always uses ``ascii``.
+    depth : int
+        Colour depth: 0 (none), 16, 256 or 16777216 (truecolor).
+    cols, rows : int
+        Size in cells of cell kinds.
+    width, height : int
+        Size in pixels of pixel kinds.
+    cell_aspect : float
+        Displayed cell height / width.
+    ramp : str
+        Characters of the ``ascii`` glyph set, dark to light.
+    shows : tuple of str
+        Overlays drawn into the frame (:mod:`termshade.overlays`).
+    """
+
+    kind: str = "png"
+    glyphs: str = "half"
+    depth: int = TRUECOLOR
+    cols: int = 80
+    rows: int = 24
+    width: int = 640
+    height: int = 480
+    cell_aspect: float = 2.0
+    ramp: str = RAMP_10
+    shows: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.kind not in CELL_KINDS + PIXEL_KINDS:
+            raise ValueError(f"unknown target kind {self.kind!r}")
+        glyph_set(self.glyphs)  # a known set
+        object.__setattr__(self, "shows", tuple(self.shows))
+        object.__setattr__(self, "ramp", RAMPS.get(self.ramp, self.ramp))
+
+    @property
+    def in_cells(self) -> bool:
+        """Whether the target is drawn in terminal cells."""
+        return self.kind in CELL_KINDS
+
+    def glyph_set(self, mode: str = "shade") -> GlyphSet:
+        """The glyph set frames of render ``mode`` are drawn with."""
+        return glyph_set("ascii" if self.kind == "txt" else self.glyphs, mode)
+
+    def pixels(self, mode: str = "shade") -> tuple[int, int, float]:
+        """(width, height, pixel_aspect) a frame of render ``mode`` is rendered at."""
+        if not self.in_cells:
+            return self.width, self.height, 1.0
+        return self.glyph_set(mode).grid(self.cols, self.rows, self.cell_aspect)
+
+
+def cell_target(kind: str, depth: int, *, glyphs: str | None = None, utf8: bool = True,
+                **size: object) -> Target:
+    """A cells target with the default glyph set for ``depth`` unless ``glyphs`` is given."""
+    return Target(kind=kind, depth=depth, glyphs=glyphs or default_glyphs(depth, utf8),
+                  **size)  # type: ignore[arg-type]
+
+
+def render_for(scene: Scene, target: Target, time: float = 0.0) -> Frame:
+    """Render ``scene`` at ``time`` for ``target``: at its pixel size and aspect, with
+    the line spacing of its cells and its overlays drawn in."""
+    w, h, aspect = target.pixels(scene.render.mode)
+    spacing = terminal_spacing(w, target.cols) if target.in_cells else None
+    frame = render(scene, w, h, time=time, pixel_aspect=aspect,
+                   **({"line_spacing": spacing} if spacing is not None else {}))
+    if target.shows:
+        from termshade.overlays import apply
+
+        frame = apply(frame, scene, target.shows, time=time)
+    return frame
+
+
+def to_cells(frame: Frame, target: Target, mode: str = "shade") -> Cells:
+    """``frame`` (rendered by :func:`render_for` for ``target``) as terminal cells."""
+    use_color = target.depth > 0 and target.kind != "txt"
+    return target.glyph_set(mode).cells(frame.color, frame.mask, use_color, target.ramp)
+
+
+def rgba8(frame: Frame) -> np.ndarray:
+    """8-bit RGBA of a frame: :func:`~termshade.output.cells.to_rgb8` of its colour,
+    alpha 255 where a face covers the pixel.
+
+    Returns
+    -------
+    ndarray, shape (H, W, 4), uint8
+    """
+    alpha = np.where(frame.mask, 255, 0).astype(np.uint8)[..., None]
+    return np.concatenate([to_rgb8(frame.color), alpha], axis=2)
+
+
+def present_cells(cells: Cells, target: Target) -> bytes:
+    """Cells as lines for a scrolling terminal or a file (``lines``, ``ans``, ``txt``),
+    ending with a newline: with colour escapes at the target's depth, plain UTF-8
+    text at depth 0 and for ``txt``."""
+    if target.kind not in ("lines", "ans", "txt"):
+        raise ValueError(f"a {target.kind} target is not drawn as lines of text")
+    if target.depth > 0 and target.kind != "txt":
+        return encode_lines(cells, target.depth) + b"\n"
+    return (encode_text(cells) + "\n").encode("utf-8")
+
+
+def present(frame: Frame, target: Target, mode: str = "shade") -> bytes:
+    """The bytes of one frame at ``target`` (a single-frame kind).
+
+    Parameters
+    ----------
+    frame : Frame
+        Rendered by :func:`render_for` for ``target``.
+    target : Target
+        Of kind ``lines``, ``ans``, ``txt``, ``png`` or ``npy``.
+    mode : str
+        The render mode of the frame (line modes use the glyph set's line variant).
+    """
+    if target.kind in ("lines", "ans", "txt"):
+        return present_cells(to_cells(frame, target, mode), target)
+    if target.kind == "png":
+        if frame.width == 0 or frame.height == 0:
+            raise UsageError(f"cannot write a {frame.width}x{frame.height} PNG")
+        return png_bytes(rgba8(frame))
+    if target.kind == "npy":
+        return npy_bytes(np.ascontiguousarray(frame.color, dtype=np.float32))
+    raise ValueError(f"a {target.kind} target takes a stream of frames, not one")
+
+
+def file_kind(path: str | os.PathLike[str], known: tuple[str, ...]) -> str:
+    """The kind of output a file name asks for, by its suffix (``.png`` -> ``png``).
+
+    Raises
+    ------
+    UsageError
+        ``unknown output format '.x' (known: ...)`` when the suffix is not in ``known``.
+    """
+    suffix = Path(path).suffix.lower()
+    if suffix not in known:
+        shown = f"'{suffix}'" if suffix else "(none)"
+        raise UsageError(f"unknown output format {shown} (known: {', '.join(known)})", path)
+    return suffix[1:]
+
+
+def with_kind(target: Target, kind: str) -> Target:
+    """``target`` for another destination kind."""
+    return replace(target, kind=kind)
+
+
+IMAGE_SUFFIXES = (".png", ".npy", ".txt")
+"""The files :func:`save` writes a frame to."""
+
+
+def save(frame: Frame, path: str | os.PathLike[str], *, ramp: str | None = None) -> None:
+    """Write a frame to ``.png`` (RGBA, alpha = mask), ``.npy`` (float colour) or
+    ``.txt`` (one character per pixel, the ``ramp``), by the file's suffix."""
+    kind = file_kind(path, IMAGE_SUFFIXES)
+    if kind == "png" and (frame.width == 0 or frame.height == 0):
+        raise UsageError(f"cannot write a {frame.width}x{frame.height} PNG", path)
+    target = Target(kind=kind, glyphs="ascii", depth=0, ramp=ramp or "short")
+    atomic_write(path, present(frame, target))
