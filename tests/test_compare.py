@@ -11,7 +11,7 @@ from PIL import Image
 
 import termshade
 from termshade import cli, compare
-from termshade.output.files import to_rgba8
+from termshade.output.present import rgba8 as to_rgba8
 
 
 @pytest.mark.parametrize("what, labels", [

@@ -267,14 +267,16 @@ def test_explicit_camera_in_the_viewer_orbits_about_its_target():
 
 def test_compare_panels_and_record_frames_are_framed(tmp_path):
     from termshade.compare import compare_cells, compare_frames
+    from termshade.output.present import Target
     from termshade.record import frames_at
 
     scene = termshade.make_scene("teapot")
     for _, frame in compare_frames(scene, "shading", 200, 150):
         assert_framed(frame.mask, "compare panel")
-    cells = compare_cells(scene, "terms", 160, 30, glyphs="ascii", use_color=False)
+    cells = compare_cells(scene, "terms", Target(kind="lines", glyphs="ascii", depth=0,
+                                                 cols=160, rows=30))
     assert (cells.chars[1:] != ord(" ")).any()
-    for frame in frames_at(scene, [0.0, 1.0], 120, 90):
+    for frame in frames_at(scene, [0.0, 1.0], Target(kind="png", width=120, height=90)):
         assert_framed(frame.mask, "record frame")
 
 

@@ -17,8 +17,9 @@ try:
 except ImportError:  # not installed: use the checkout
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
+from termshade.output.glyphs import pixel_grid  # noqa: E402
 from termshade.output.cells import (RAMP_10, RAMP_70, Cells, cells_ascii,  # noqa: E402
-                                    cells_braille, cells_half, luminance, pixel_grid,
+                                    cells_braille, cells_half, luminance,
                                     ramp_indices, to_rgb8)
 from conftest import frame_from_pixels as frame  # noqa: E402
 
@@ -279,7 +280,11 @@ def test_quadrant_patterns():
 
 
 def test_line_glyphs_and_grid():
-    from termshade.output.cells import line_glyphs
+    from termshade.output.glyphs import glyph_set
+
+    def line_glyphs(name, mode):
+        return glyph_set(name, mode).name
+
     assert line_glyphs("half", "wire") == "quadrant" == line_glyphs("half", "cull")
     assert line_glyphs("half", "fill") == "half"
     assert line_glyphs("braille", "wire") == "braille" and line_glyphs("ascii", "cull") == "ascii"

@@ -19,7 +19,9 @@ except ImportError:  # not installed: use the checkout
 
 import termshade  # noqa: E402
 from termshade.output import ansi, cells, color  # noqa: E402
-from termshade.output.cells import GLYPH_SETS, RAMP_10, RAMP_70, cells_for, pixel_grid  # noqa: E402
+from termshade.output.cells import RAMP_10, RAMP_70  # noqa: E402
+from termshade.output.glyphs import CHOICES as GLYPH_SETS  # noqa: E402
+from termshade.output.glyphs import cells_for, pixel_grid  # noqa: E402
 from termshade.output.color import TRUECOLOR  # noqa: E402
 from termshade.plain import ansi as pansi  # noqa: E402
 from termshade.plain import cells as pcells  # noqa: E402

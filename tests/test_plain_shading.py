@@ -11,7 +11,7 @@ import pytest
 
 import termshade
 from termshade.lighting import LIGHT_DIRECTIONAL, LIGHT_NONE, LIGHT_POINT, SPEC_BLINN, SPEC_PHONG
-from termshade.output.files import to_rgba8
+from termshade.output.present import rgba8 as to_rgba8
 from termshade.plain import geometry as plain_geometry
 from termshade.plain import shading as plain
 from termshade.pipeline import material_tables, object_lights, visibility

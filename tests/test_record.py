@@ -12,8 +12,7 @@ from PIL import Image
 
 import termshade
 from termshade import cli, record
-from termshade.compare import frame_cells
-from termshade.output.cells import pixel_grid
+from termshade.output.glyphs import cells_for, pixel_grid
 from termshade.overlays import light_points
 
 
@@ -101,7 +100,7 @@ def test_cast_is_asciinema_v2_and_replays_to_the_frames(tmp_path, scene, glyphs)
     times = record.frame_times(record.orbiting(scene), n)
     for (text, colours), t in zip(screens, times):
         frame = termshade.render(record.orbiting(scene), w, h, time=float(t), pixel_aspect=aspect)
-        cells = frame_cells(frame, glyphs, True, ".,:-=+*#%@")
+        cells = cells_for(glyphs, frame.color, frame.mask, True, ".,:-=+*#%@")
         assert text == cells.text()
         ys, xs = np.nonzero(cells.has_fg)
         for y, x in list(zip(ys, xs))[::7]:
@@ -124,4 +123,4 @@ def test_progress_bar_only_on_a_terminal(tmp_path, scene):
 
 def test_unknown_format_is_a_usage_error(tmp_path, capsys):
     assert cli.main(["record", "cube", "-o", str(tmp_path / "x.mp4")]) == 2
-    assert "unknown recording format" in capsys.readouterr().err
+    assert "unknown output format" in capsys.readouterr().err

@@ -10,7 +10,7 @@ import pytest
 
 import termshade
 from termshade.mesh import Material, triangle_mesh
-from termshade.output.files import to_rgba8
+from termshade.output.present import rgba8 as to_rgba8
 from termshade.scene import Camera, Light
 
 from conftest import pixels_to_world

@@ -11,7 +11,8 @@ import pytest
 
 import termshade
 from termshade.errors import UsageError
-from termshade.output.cells import Cells, cells_half, pixel_grid
+from termshade.output.cells import Cells, cells_half
+from termshade.output.glyphs import pixel_grid
 from termshade.output.color import TRUECOLOR
 from termshade.scene import Light
 from termshade.viewer import (Display, FpsMeter, InputDecoder, Mouse, Screen, ViewState,

@@ -74,7 +74,7 @@ def alive(pid: int) -> bool:
 def expected_teapot() -> np.ndarray:
     with kernels.forced("numba"):
         frame = termshade.render(termshade.make_scene("teapot"))
-    from termshade.output.files import to_rgba8
+    from termshade.output.present import rgba8 as to_rgba8
     return to_rgba8(frame.color, frame.mask)
 
 

@@ -120,7 +120,7 @@ def composite(panels: list[tuple[str, Frame]], gap: int = GAP,
                   fill=LABEL_FG)
     out[:label_height] = np.asarray(strip)
     for (_, frame), (x0, y0, x1, y1) in zip(panels, boxes):
-        out[y0:y1, x0:x1, :3] = rgba8(frame)[..., :3]
+        out[y0:y1, x0:x1, :3] = rgba8(frame.color, frame.mask)[..., :3]
         out[y0:y1, x0:x1, 3] = 255
     return out
 

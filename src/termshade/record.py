@@ -122,7 +122,7 @@ def png_sequence_names(path: str | os.PathLike[str], n: int) -> list[Path]:
 
 
 def _rgb8(frame: Frame) -> np.ndarray:
-    return np.ascontiguousarray(rgba8(frame)[..., :3])
+    return np.ascontiguousarray(rgba8(frame.color, frame.mask)[..., :3])
 
 
 def write_gif(path, frames: Iterable[Frame], seconds_per_frame: float) -> None:

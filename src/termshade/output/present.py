@@ -131,16 +131,21 @@ def to_cells(frame: Frame, target: Target, mode: str = "shade") -> Cells:
     return target.glyph_set(mode).cells(frame.color, frame.mask, use_color, target.ramp)
 
 
-def rgba8(frame: Frame) -> np.ndarray:
+def rgba8(color: np.ndarray, mask: np.ndarray) -> np.ndarray:
     """8-bit RGBA of a frame: :func:`~termshade.output.cells.to_rgb8` of its colour,
     alpha 255 where a face covers the pixel.
+
+    Parameters
+    ----------
+    color : ndarray, shape (H, W, 3), float
+    mask : ndarray, shape (H, W), bool
 
     Returns
     -------
     ndarray, shape (H, W, 4), uint8
     """
-    alpha = np.where(frame.mask, 255, 0).astype(np.uint8)[..., None]
-    return np.concatenate([to_rgb8(frame.color), alpha], axis=2)
+    alpha = np.where(mask, 255, 0).astype(np.uint8)[..., None]
+    return np.concatenate([to_rgb8(color), alpha], axis=2)
 
 
 def present_cells(cells: Cells, target: Target) -> bytes:
@@ -171,7 +176,7 @@ def present(frame: Frame, target: Target, mode: str = "shade") -> bytes:
     if target.kind == "png":
         if frame.width == 0 or frame.height == 0:
             raise UsageError(f"cannot write a {frame.width}x{frame.height} PNG")
-        return png_bytes(rgba8(frame))
+        return png_bytes(rgba8(frame.color, frame.mask))
     if target.kind == "npy":
         return npy_bytes(np.ascontiguousarray(frame.color, dtype=np.float32))
     raise ValueError(f"a {target.kind} target takes a stream of frames, not one")
