@@ -15,7 +15,8 @@ import numpy as np
 
 import termshade
 from termshade import compare, overlays, record
-from termshade.output.files import atomic_write, png_bytes, to_rgba8
+from termshade.output.files import atomic_write, png_bytes
+from termshade.output.present import rgba8 as to_rgba8
 
 DOCS = Path(__file__).resolve().parent
 
