@@ -22,7 +22,7 @@ import numpy as np
 import termshade
 from termshade.io import _triangulate, obj, ply
 from termshade.output import ansi, cells, color
-from termshade.output.cells import cells_for, pixel_grid
+from termshade.output.glyphs import cells_for, pixel_grid
 from termshade.plain import ansi as pansi
 from termshade.plain import cells as pcells
 from termshade.plain import color as pcolor

@@ -13,7 +13,7 @@ from termshade.output.cells import Cells
 from termshade.output.color import TRUECOLOR
 from termshade.plain import settle as plain
 from termshade.viewer import Display, advance, compose, initial_state
-from termshade.viewer import frames as kernel
+from termshade.output import screen as kernel
 
 
 def on(backend, function, *args):

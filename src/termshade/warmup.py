@@ -45,7 +45,7 @@ FAILED = "failed"
 def render_steps() -> list[tuple[str, Callable[[], object]]]:
     from termshade.api import make_scene, render
     from termshade.output.ansi import encode_diff, encode_full, encode_lines
-    from termshade.output.cells import cells_for
+    from termshade.output.glyphs import cells_for
     from termshade.output.color import TRUECOLOR
 
     base = make_scene("cube")

@@ -6,9 +6,8 @@ import argparse
 import sys
 
 from termshade import compare
-from termshade.errors import UsageError
 from termshade.output.files import atomic_write
-from termshade.output.present import RAMPS, present_cells
+from termshade.output.present import RAMPS, file_kind, present_cells
 from termshade.scene import Scene
 from termshade.viewer import run_viewer
 
@@ -31,8 +30,8 @@ def compare_scene(args: argparse.Namespace) -> Scene:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.output and not args.output.lower().endswith(".png"):
-        raise UsageError("compare writes .png files", args.output)
+    if args.output:
+        file_kind(args.output, (".png",))
     scene = compare_scene(args)
     if args.output:
         w, h = args.size or (320, 280)

@@ -1,7 +1,7 @@
 """Colour tolerance of the viewer's frames, in numpy and Python.
 
-The twin of ``_settle_kernel`` in :mod:`termshade.viewer.frames` (see
-:func:`termshade.viewer.frames.settle` for the rule), with the same results.
+The twin of ``_settle_kernel`` in :mod:`termshade.output.screen` (see
+:func:`termshade.output.screen.settle` for the rule), with the same results.
 A new frame's colours move by at most ``tol`` levels per channel so that
 fewer bytes are sent:
 

@@ -1,0 +1,106 @@
+"""The one presentation path (termshade.output.present)."""
+
+import io
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import termshade
+from termshade.errors import UsageError
+from termshade.output.present import (Target, file_kind, present, present_cells, render_for,
+                                      rgba8, save, to_cells)
+
+
+def test_rgba8_rounds_halves_up_as_to_rgb8_does():
+    # 255 * c: 0.5 -> 1 (half up; half to even would give 0), 127.5 -> 128,
+    # 0.7071 (the lecture's worked example) -> 180.31 -> 180; clamped outside [0, 1]
+    c = np.array([[[np.float32(0.5 / 255), 0.5, 0.7071], [-1.0, 2.0, np.nan]]], np.float32)
+    mask = np.array([[True, False]])
+    out = rgba8(c, mask)
+    assert out.dtype == np.uint8 and out.shape == (1, 2, 4)
+    assert out[0, 0].tolist() == [1, 128, 180, 255]
+    assert out[0, 1].tolist() == [0, 255, 0, 0]
+
+
+@pytest.mark.parametrize("target, expected", [
+    (Target(kind="png", width=64, height=48), (64, 48, 1.0)),
+    (Target(kind="lines", glyphs="half", cols=20, rows=5), (20, 10, 1.0)),
+    (Target(kind="lines", glyphs="braille", cols=20, rows=5, cell_aspect=2.4), (40, 20, 1.2)),
+    (Target(kind="txt", glyphs="half", cols=20, rows=5), (20, 5, 2.0)),  # txt: one per cell
+])
+def test_pixels_follow_the_kind_and_glyph_set(target, expected):
+    w, h, aspect = target.pixels()
+    assert (w, h) == expected[:2] and aspect == pytest.approx(expected[2])
+
+
+def test_line_modes_render_quadrants_for_half():
+    t = Target(kind="lines", glyphs="half", cols=20, rows=5)
+    assert t.pixels("wire")[:2] == (40, 10)
+
+
+def test_unknown_kind_and_glyphs_are_refused():
+    with pytest.raises(ValueError):
+        Target(kind="mp4")
+    with pytest.raises(ValueError):
+        Target(glyphs="sextant-someday")
+
+
+def test_file_kind_is_the_one_format_check(tmp_path):
+    assert file_kind("a/B.PNG", (".png", ".txt")) == "png"
+    with pytest.raises(UsageError, match=r"unknown output format '\.mp4' \(known: \.png, \.txt\)"):
+        file_kind("x.mp4", (".png", ".txt"))
+    with pytest.raises(UsageError, match=r"unknown output format \(none\)"):
+        file_kind("x", (".png",))
+
+
+@pytest.fixture(scope="module")
+def cube():
+    return termshade.make_scene("cube")
+
+
+def test_png_is_the_frame_rgba(cube):
+    target = Target(kind="png", width=40, height=30)
+    frame = render_for(cube, target)
+    img = np.asarray(Image.open(io.BytesIO(present(frame, target))))
+    assert img.shape == (30, 40, 4)
+    assert np.array_equal(img, rgba8(frame.color, frame.mask))
+
+
+def test_lines_are_the_cells_encoded_and_plain_without_colour(cube):
+    colour = Target(kind="lines", glyphs="half", depth=256, cols=24, rows=8)
+    frame = render_for(cube, colour)
+    data = present(frame, colour)
+    assert data.startswith(b"\x1b[0m") and b"38;5;" in data and data.endswith(b"\n")
+    plain = Target(kind="lines", glyphs="half", depth=0, cols=24, rows=8)
+    text = present(frame, plain).decode()
+    assert "\x1b" not in text and "\u2580" in text + "\u2584"
+    assert text == present_cells(to_cells(frame, plain), plain).decode()
+
+
+def test_txt_is_ascii_without_escapes_even_with_a_depth(cube):
+    target = Target(kind="txt", glyphs="half", depth=16777216, cols=30, rows=10)
+    text = present(render_for(cube, target), target).decode()
+    assert "\x1b" not in text and len(text.splitlines()) == 10
+    assert set(text) <= set(".,:-=+*#%@ \n")
+
+
+def test_streams_are_not_single_frames(cube):
+    frame = render_for(cube, Target(kind="png", width=8, height=8))
+    with pytest.raises(ValueError):
+        present(frame, Target(kind="cast"))
+
+
+def test_overlays_are_part_of_the_target(cube):
+    plain = render_for(cube, Target(kind="png", width=40, height=30))
+    depth = render_for(cube, Target(kind="png", width=40, height=30, shows=("depth",)))
+    assert not np.array_equal(plain.color, depth.color)
+    assert np.array_equal(plain.mask, depth.mask)
+
+
+def test_save_writes_by_suffix_and_refuses_others(tmp_path, cube):
+    frame = render_for(cube, Target(kind="png", width=20, height=10))
+    save(frame, tmp_path / "a.npy")
+    assert np.array_equal(np.load(tmp_path / "a.npy"), frame.color)
+    with pytest.raises(UsageError, match="unknown output format"):
+        save(frame, tmp_path / "a.gif")
