@@ -478,3 +478,25 @@ def test_explain_panel_wraps_and_keeps_the_result_at_the_end():
     assert after.startswith("line ") or after.startswith("result")
     assert panel_lines("a\n\nb", 40, 20) == ["a", "b"]
     assert panel_lines("abc " * 40, -1, 5)  # a silly width still ends
+
+
+def test_v_cycles_the_comparisons_and_the_status_line_says_which():
+    from termshade.viewer.state import ViewState, handle_key
+
+    s = ViewState()
+    seen = []
+    for _ in range(4):
+        s = handle_key(s, "v")
+        seen.append(s.compare)
+    assert seen == ["shading", "specular", "terms", ""]
+    scene = termshade.make_scene("cube")
+    line = status_text(scene, ViewState(compare="terms"), 30.0, True)
+    assert line.startswith("compare terms |")
+
+
+def test_compare_mode_shows_the_labelled_panels():
+    scene = termshade.make_scene("cube")
+    state = initial_state(scene, "ascii", ("ascii",), compare="specular")
+    cells = compose(scene, state, 100, 20, Display(depth=0))
+    top = cells.text()[0]
+    assert "Phong r.v" in top and "Blinn n.h" in top

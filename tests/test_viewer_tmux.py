@@ -238,3 +238,22 @@ def test_ctrl_z_suspends_and_fg_resumes(viewer):
     assert viewer.flag("cursor_flag") == "0"
     viewer.keys("q")
     viewer.wait(lambda: viewer.flag("alternate_on") == "0", "the main screen")
+
+
+def test_compare_is_the_viewer_in_compare_mode():
+    # `termshade compare` on a terminal: the panels with the viewer's status line and
+    # keys; v goes on to the next comparison, q restores the main screen
+    t = start_viewer("compare prism --what specular")
+    try:
+        t.wait(lambda: "compare specular" in status(t) and "fps" in status(t), "the panels",
+               STARTUP)
+        assert t.flag("alternate_on") == "1"
+        assert "Phong r.v" in t.text() and "Blinn n.h" in t.text()
+        t.keys("v")
+        t.wait(lambda: "compare terms" in status(t), "the next comparison")
+        assert "ambient" in t.text() and "diffuse" in t.text()
+        t.keys("q")
+        t.wait(lambda: t.flag("alternate_on") == "0", "the main screen")
+        assert exit_status(t) == 0
+    finally:
+        t.kill()
