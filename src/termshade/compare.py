@@ -13,8 +13,9 @@ side by side, :data:`GAP` pixels apart, under a :data:`LABEL_HEIGHT`-pixel
 strip with each panel's label; :func:`panel_boxes` says where each is.
 
 On the terminal the panels share the screen's width, each labelled in the
-top row, and the light orbits in all of them at once until ``q``, Esc or
-Ctrl-C. When standard output is not a terminal one frame is printed.
+top row (:func:`compare_cells`); ``termshade compare`` there is the viewer in
+its compare mode (``ViewState.compare``), the light orbiting in all panels at
+once. When standard output is not a terminal one frame is printed.
 
 The built-in ``prism`` (the lecture's cylinder) gets a teaching default when
 the user sets no light and no exponent (:func:`teaching_defaults`): one point
