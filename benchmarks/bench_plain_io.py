@@ -63,7 +63,7 @@ def median_ms(fn, repeat: int = 30, clock=time.perf_counter) -> float:
 
 
 def frames(cols: int = 160, rows: int = 48):
-    scene = termshade.make_scene("teapot", render={"mode": "shade"})
+    scene = termshade.make_scene("teapot", settings={"mode": "shade"})
     w, h, aspect = pixel_grid("half", cols, rows)
     f = termshade.render(scene, w, h, pixel_aspect=aspect)
     new = cells_for("half", f.color, f.mask)

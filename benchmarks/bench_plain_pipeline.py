@@ -38,10 +38,11 @@ def shade_args(scene, width, height):
     rm = vis.rm
     lights = object_lights(scene, vis.place, 0.0)
     rho, rho_s, f, c = material_tables(scene.material, rm.materials)
-    return (vis.face, vis.bary, SHADING_CODES[scene.render.shading], rm.positions, rm.normals,
+    return (vis.face, vis.bary, SHADING_CODES[scene.settings.shading], rm.positions, rm.normals,
             rm.triangles, rm.face_normal, rm.face_centroid, rm.face_material, rho, rho_s, f, c,
             lights.table, lights.ambient, lights.perspective, lights.eye, lights.view,
-            lights.diffuse, lights.specular, np.asarray(scene.render.background, np.float64),
+            lights.diffuse, lights.specular_model,
+            np.asarray(scene.settings.background, np.float64),
             np.empty((height, width, 3), np.float32))
 
 
@@ -75,11 +76,11 @@ def main() -> None:
     for name, mesh in meshes.items():
         for crease in (180.0, 30.0):
             compare(f"prepare {name} crease {crease:g}",
-                    lambda: plain_geometry.prepare(mesh, crease),
-                    lambda: geometry.prepare(mesh, crease), args.repeat)
+                    lambda: plain_geometry.build_render_mesh(mesh, crease),
+                    lambda: geometry.build_render_mesh(mesh, crease), args.repeat)
     teapot = termshade.make_scene("teapot")
     for shading in ("phong", "gouraud", "flat"):
-        scene = replace(teapot, render=replace(teapot.render, shading=shading))
+        scene = replace(teapot, settings=replace(teapot.settings, shading=shading))
         for width, height in ((640, 480), (160, 96)):
             a = shade_args(scene, width, height)
             compare(f"shade {shading} teapot {width}x{height}",

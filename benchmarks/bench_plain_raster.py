@@ -39,7 +39,7 @@ render = importlib.import_module("termshade.pipeline")  # the module, not the fu
 def call(module, scene, width, height, what):
     """One rasterisation of ``scene`` by ``module`` into fresh buffers."""
     scene = render.framed(scene, width, height, 1.0)  # the default camera for the size
-    rm = render.prepared(scene.mesh, scene.model.crease_angle)
+    rm = render.cached_render_mesh(scene.mesh, scene.model.crease_angle)
     mv = render.placement(scene, rm).mv
     p = camera.projection(scene.camera, width, height, 1.0)
     face = np.full((height, width), -1, np.int32)

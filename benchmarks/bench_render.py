@@ -76,7 +76,7 @@ def main() -> None:
         print(f"{mesh.name}: {mesh.n_triangles} triangles at {width}x{height}")
         for mode, shading in (("shade", "flat"), ("shade", "gouraud"), ("shade", "phong"),
                               ("fill", "phong"), ("wire", "phong")):
-            scene = replace(base, render=replace(base.render, mode=mode, shading=shading))
+            scene = replace(base, settings=replace(base.settings, mode=mode, shading=shading))
             med, best = bench(scene, width, height, args.repeat)
             print(f"  {mode:5} {shading:8} median {med:7.2f} ms   best {best:7.2f} ms")
 

@@ -29,7 +29,7 @@ def opaque_png(frame) -> bytes:
 def main() -> None:
     teapot = termshade.make_scene("teapot")
     for shading in ("flat", "gouraud", "phong"):
-        scene = replace(teapot, render=replace(teapot.render, shading=shading))
+        scene = replace(teapot, settings=replace(teapot.settings, shading=shading))
         frame = termshade.render(scene, 320, 240)
         atomic_write(DOCS / f"shading_{shading}.png", opaque_png(frame))
     prism = compare.teaching_defaults(termshade.make_scene("prism"))
@@ -37,7 +37,7 @@ def main() -> None:
     atomic_write(DOCS / "compare_prism_later.png",
                  compare.compare_png(prism, "shading", 240, 200, time=0.7))
     atomic_write(DOCS / "compare_terms.png", compare.compare_png(teapot, "terms", 200, 160))
-    cube = termshade.make_scene("cube", render={"shading": "flat"},
+    cube = termshade.make_scene("cube", settings={"shading": "flat"},
                                 model={"rotate": [20.0, 35.0, 0.0]})
     frame = overlays.render_with(cube, 400, 300, ["normals", "light"])
     atomic_write(DOCS / "normals_cube.png", opaque_png(frame))

@@ -31,8 +31,8 @@ def pixel_scene(vertices, faces, width: int, height: int, **render) -> Scene:
         camera=Camera(projection="orthographic", position=(0.0, 0.0, 10.0), height=float(height),
                       near=0.1, far=100.0),
         lights=(Light(type="directional", direction=(0.0, 0.0, -1.0), orbit=False),),
-        material=Material(color=(1.0, 1.0, 1.0), specular=0.0),
-        render=RenderSettings(mode="fill", **render), ambient=(0.0, 0.0, 0.0),
+        material=Material(color=(1.0, 1.0, 1.0), specular_coefficient=0.0),
+        settings=RenderSettings(mode="fill", **render), ambient=(0.0, 0.0, 0.0),
         width=width, height=height, mesh=mesh)
 
 

@@ -19,14 +19,14 @@ from termshade.scene import Camera, Light
 def test_rendering_again_reloads_and_reprepares_nothing(monkeypatch, tmp_path):
     path = tmp_path / "quad.obj"
     path.write_text("v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1 2 3 4\n")
-    calls = {"prepare": 0}
-    real_prepare = geometry.prepare
+    calls = {"build_render_mesh": 0}
+    real_build = geometry.build_render_mesh
 
-    def counting_prepare(*args, **kwargs):
-        calls["prepare"] += 1
-        return real_prepare(*args, **kwargs)
+    def counting_build(*args, **kwargs):
+        calls["build_render_mesh"] += 1
+        return real_build(*args, **kwargs)
 
-    monkeypatch.setattr(geometry, "prepare", counting_prepare)
+    monkeypatch.setattr(geometry, "build_render_mesh", counting_build)
     scene = termshade.make_scene(str(path))
     path.unlink()   # any re-read would now fail
     frames = []
@@ -34,7 +34,7 @@ def test_rendering_again_reloads_and_reprepares_nothing(monkeypatch, tmp_path):
         moved = replace(scene, camera=Camera(position=(0.5 * k, 0.0, 3.0)),
                         lights=(Light(position=(k, 2.0, 3.0)),))
         frames.append(termshade.render(moved, 32, 24))
-    assert calls["prepare"] == 1
+    assert calls["build_render_mesh"] == 1
     assert not np.array_equal(frames[0].color, frames[2].color)
 
 

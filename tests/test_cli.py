@@ -188,10 +188,44 @@ def test_a_rehearsal_runs_on_one_triangle_and_keeps_its_errors():
     seen = []
 
     def job(small):
-        seen.append((len(small.mesh.faces), small.render.mode))
+        seen.append((len(small.mesh.faces), small.settings.mode))
         raise RuntimeError("dropped")
 
-    scene = make_scene("cube", render={"mode": "fill"})
+    scene = make_scene("cube", settings={"mode": "fill"})
     rehearsal(job, scene).join()
     assert seen == [(1, "fill")]
     assert len(scene.mesh.faces) == 12
+
+
+def test_old_scene_keys_warn_once_each_and_render_the_same(tmp_path):
+    old = tmp_path / "old.toml"
+    old.write_text('[model]\nsource = "cube"\n\n[render]\nspecular = "blinn"\n')
+    new = tmp_path / "new.toml"
+    new.write_text('[model]\nsource = "cube"\n\n[settings]\nspecular_model = "blinn"\n')
+    r = run("render", "--scene", str(old), "--size", "40x30", "-o", "old.npy", cwd=tmp_path)
+    assert r.returncode == 0
+    assert r.stderr == (
+        f"termshade: warning: {old}:4: 'render' is deprecated; use 'settings'\n"
+        f"termshade: warning: {old}:5: 'render.specular' is deprecated; "
+        "use 'settings.specular_model'\n")
+    r = run("render", "--scene", str(new), "--size", "40x30", "-o", "new.npy", cwd=tmp_path)
+    assert r.returncode == 0 and r.stderr == ""
+    np.testing.assert_array_equal(np.load(tmp_path / "old.npy"), np.load(tmp_path / "new.npy"))
+
+
+def test_old_and_new_scene_key_together_is_a_usage_error(tmp_path):
+    scene = tmp_path / "s.toml"
+    scene.write_text("[material]\nspecular = 0.1\nspecular_coefficient = 0.2\n")
+    r = run("render", "--scene", str(scene), "-o", "x.png", cwd=tmp_path)
+    assert r.returncode == 2 and not (tmp_path / "x.png").exists()
+    assert r.stderr == (f"termshade: error: {scene}: 'material.specular' and "
+                        "'material.specular_coefficient' both given; use only "
+                        "'material.specular_coefficient'\n")
+
+
+@pytest.mark.parametrize("option", ["--specular", "--specular-model"])
+def test_specular_option_sets_the_specular_model(option):
+    from termshade.cli import build_parser, scene_from_args
+
+    args = build_parser().parse_args(["render", "cube", option, "blinn"])
+    assert scene_from_args(args).settings.specular_model == "blinn"

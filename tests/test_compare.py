@@ -28,15 +28,15 @@ def test_panels_cut_from_the_composite_are_separate_renders(what, labels):
     assert img.shape == (compare.LABEL_HEIGHT + h, boxes[-1][2], 4)
     shading = {"flat": "flat", "Gouraud": "gouraud", "Phong": "phong"}
     for label, (x0, y0, x1, y1) in zip(labels, boxes):
-        rs = scene.render
+        rs = scene.settings
         if what == "shading":
             rs = replace(rs, shading=shading[label])
         elif what == "specular":
-            rs = replace(rs, specular="phong" if label.startswith("Phong") else "blinn")
+            rs = replace(rs, specular_model="phong" if label.startswith("Phong") else "blinn")
         elif label != "sum":
             rs = replace(rs, ambient_on=label == "ambient", diffuse_on=label == "diffuse",
                          specular_on=label == "specular")
-        alone = termshade.render(replace(scene, render=rs), w, h, time=t)
+        alone = termshade.render(replace(scene, settings=rs), w, h, time=t)
         assert np.array_equal(img[y0:y1, x0:x1, :3], to_rgba8(alone.color, alone.mask)[..., :3])
     assert [label for label, _ in compare.panel_scenes(scene, what)] == labels
     strip = img[:compare.LABEL_HEIGHT, :, :3]
@@ -96,7 +96,7 @@ def test_readme_shows_each_shading_model_made_by_termshade(shading):
     assert f"({name})" in readme and "docs/make_pictures.py" in readme
     assert "termshade compare" in readme and "termshade explain" in readme
     img = np.asarray(Image.open(root / name).convert("RGB")).astype(int)
-    scene = termshade.make_scene("teapot", render={"shading": shading})
+    scene = termshade.make_scene("teapot", settings={"shading": shading})
     frame = termshade.render(scene, img.shape[1], img.shape[0])
     now = to_rgba8(frame.color, frame.mask)[..., :3].astype(int)
     assert (np.abs(img - now) <= 2).mean() > 0.99  # the picture is this render
@@ -109,9 +109,9 @@ def test_viewer_keys_compare_explain_terms_overlays():
     scene = termshade.make_scene("prism")
     st = ViewState(glyphs="ascii")
     off = handle_key(handle_key(handle_key(st, "a"), "d"), "e")
-    rs = scene_for(scene, off).render
+    rs = scene_for(scene, off).settings
     assert not (rs.ambient_on or rs.diffuse_on or rs.specular_on)
-    assert scene_for(scene, handle_key(off, "d")).render.diffuse_on
+    assert scene_for(scene, handle_key(off, "d")).settings.diffuse_on
     display = Display(depth=0, cell_aspect=2.0, ramp=".,:-=+*#%@", tolerance=0)
     cmp_cells = compose(scene, handle_key(st, "v"), 90, 20, display)
     assert all(label in cmp_cells.text()[0] for label in ("flat", "Gouraud", "Phong"))

@@ -60,7 +60,7 @@ def test_explain_triangle_face_and_every_shading_model_give_0_7071(capsys, shadi
 @pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
 @pytest.mark.parametrize("model", ["teapot", "prism"])
 def test_explained_pixel_equals_the_rendered_pixel(shading, model):
-    scene = termshade.make_scene(model, render={"shading": shading, "specular": "blinn"
+    scene = termshade.make_scene(model, settings={"shading": shading, "specular_model": "blinn"
                                                 if model == "prism" else "phong"})
     w, h = 64, 48
     frame = termshade.render(scene, w, h, time=0.7)
@@ -79,7 +79,7 @@ def test_explained_background_pixel():
     scene = termshade.make_scene("teapot")
     text, value, face = explain_pixel(scene, 0, 0, 32, 24)
     assert face == -1 and "background" in text
-    assert np.array_equal(value, np.asarray(scene.render.background))
+    assert np.array_equal(value, np.asarray(scene.settings.background))
 
 
 def test_back_face_is_reported_culled():

@@ -31,7 +31,7 @@ def scene_of(mesh, *, normalize=True, camera=Camera(position=FIXED), lights=None
              **render_settings) -> Scene:
     return Scene(model=ModelSpec(source="x", normalize=normalize, rotate=(0.0, 0.0, 0.0)),
                  camera=camera, lights=lights or (Light(orbit=False),),
-                 material=material or Material(), render=RenderSettings(**render_settings),
+                 material=material or Material(), settings=RenderSettings(**render_settings),
                  ambient=(0.15, 0.15, 0.15) if ambient is None else ambient, mesh=mesh)
 
 
@@ -115,7 +115,7 @@ def test_extreme_field_of_view(fov):
 
 @pytest.mark.parametrize("shading", SHADINGS)
 def test_light_inside_the_mesh_gives_ambient_only(shading):
-    mat = Material(color=(1.0, 0.5, 0.25), k=0.8, specular=0.5, exponent=10.0)
+    mat = Material(color=(1.0, 0.5, 0.25), k=0.8, specular_coefficient=0.5, exponent=10.0)
     scene = scene_of(sphere(), lights=(Light(type="point", position=(0.0, 0.0, 0.0), orbit=False),),
                      material=mat, shading=shading)
     frame = frame_ok(render(scene, W, H))
@@ -144,8 +144,8 @@ def test_light_exactly_on_the_surface(shading, where):
 def test_light_at_the_eye(specular):
     eye = (0.0, 0.0, 3.5)
     scene = scene_of(sphere(), lights=(Light(type="point", position=eye, orbit=False),),
-                     ambient=(0.0, 0.0, 0.0), shading="phong", specular=specular,
-                     material=Material(color=(1.0, 1.0, 1.0), specular=0.5, exponent=20.0))
+                     ambient=(0.0, 0.0, 0.0), shading="phong", specular_model=specular,
+                     material=Material(color=(1.0, 1.0, 1.0), specular_coefficient=0.5, exponent=20.0))
     frame = frame_ok(render(scene, W, H))
     # a head light: brightest at the centre, lit wherever the viewer sees the surface
     lum = frame.color.sum(axis=2)
@@ -166,9 +166,9 @@ def test_blinn_q_plus_v_zero(shading):
     mesh = _back_facing_triangle()
     light = Light(type="directional", direction=(0.0, 0.0, 1.0), orbit=False)  # q = (0, 0, -1)
     cam = Camera(projection="orthographic", position=(0.0, 0.0, 5.0), height=3.0)
-    mat = Material(color=(1.0, 1.0, 1.0), k=1.0, specular=0.9, exponent=1.0)
+    mat = Material(color=(1.0, 1.0, 1.0), k=1.0, specular_coefficient=0.9, exponent=1.0)
     scene = scene_of(mesh, normalize=False, camera=cam, lights=(light,), material=mat,
-                     ambient=(0.0, 0.0, 0.0), shading=shading, specular="blinn", cull=False)
+                     ambient=(0.0, 0.0, 0.0), shading=shading, specular_model="blinn", cull=False)
     frame = frame_ok(render(scene, W, H))
     assert frame.mask.sum() > 50
     # q . n = 1, the highlight is 0 (docs/spec/shading.md §1: h undefined where q + v = 0)
@@ -188,9 +188,9 @@ def test_exponent_extremes(exponent, specular):
     mesh = triangle_mesh(verts, [[0, 1, 2]])
     cam = Camera(projection="orthographic", position=(0.0, 0.0, 5.0), height=4.0)
     light = Light(type="directional", direction=(0.0, 0.0, -1.0), orbit=False)  # q = v = +z
-    mat = Material(color=(1.0, 1.0, 1.0), k=1.0, specular=0.5, exponent=exponent)
+    mat = Material(color=(1.0, 1.0, 1.0), k=1.0, specular_coefficient=0.5, exponent=exponent)
     scene = scene_of(mesh, normalize=False, camera=cam, lights=(light,), material=mat,
-                     ambient=(0.0, 0.0, 0.0), shading="phong", specular=specular)
+                     ambient=(0.0, 0.0, 0.0), shading="phong", specular_model=specular)
     frame = frame_ok(render(scene, W, H))
     qn = math.cos(a)
     base = qn  # diffuse
@@ -334,7 +334,7 @@ def test_scene_file_values_at_their_limits(tmp_path):
     # distance 3.5 it spans 3.5 tan(0.5e-300 deg) = 3e-302, so the sphere fills it
     assert frame.mask.all()
     path.write_text('[model]\nsource = "sphere"\n[camera]\nposition = [0, 0, 3.5]\nnear = 1e-300\nfar = 1e300\n'
-                    '[material]\nexponent = 1000000\nspecular = 1.0\n'
+                    '[material]\nexponent = 1000000\nspecular_coefficient = 1.0\n'
                     '[[lights]]\ntype = "point"\nposition = [0, 0, 5]\ncolor = [1e30, 1e30, 1e30]\n')
     frame = frame_ok(render(termshade.load_scene(path), W, H))
     assert frame.mask.sum() > 100 and frame.color.max() > 1e29
@@ -346,9 +346,9 @@ def test_scene_file_values_at_their_limits(tmp_path):
 ])
 def test_far_point_light_acts_as_a_directional_light(distance):
     point = scene_of(sphere(), lights=(Light(type="point", position=(distance, 0.0, 0.0),
-                                             orbit=False),), specular="none")
+                                             orbit=False),), specular_model="none")
     parallel = scene_of(sphere(), lights=(Light(type="directional", direction=(-1.0, 0.0, 0.0),
-                                                orbit=False),), specular="none")
+                                                orbit=False),), specular_model="none")
     a, b = frame_ok(render(point, W, H)), render(parallel, W, H)
     assert np.array_equal(a.mask, b.mask)
     assert np.allclose(a.color, b.color, atol=1e-5)
@@ -367,7 +367,7 @@ def test_wire_with_huge_coordinates_not_normalized():
     x0, x1 = np.frombuffer(b"Z\xc6\x8a\xd8\xf0\xb4\xffX", "<f4")  # the STL's float32 values
     mesh = triangle_mesh([[x0, 0.0, 0.0], [x1, 0.0, 0.0], [0.0, 0.0, 0.0]], [[0, 1, 2]])
     scene = Scene(model=ModelSpec(source="x", normalize=False), lights=(Light(orbit=False),),
-                  render=RenderSettings(mode=mode, cull=False), mesh=mesh)
+                  settings=RenderSettings(mode=mode, cull=False), mesh=mesh)
     frame_ok(render(scene, 24, 12, pixel_aspect=2.0), 24, 12)
 
 

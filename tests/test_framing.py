@@ -20,7 +20,7 @@ from termshade import camera as cam
 from termshade import framing
 from termshade.errors import SceneError
 from termshade.io import builtin_mesh
-from termshade.pipeline import prepared
+from termshade.pipeline import cached_render_mesh
 from termshade.scene import Camera, ModelSpec, Scene
 from termshade.transform import model_matrix
 
@@ -78,7 +78,7 @@ def ndc(scene: Scene, width: int, height: int, aspect: float) -> np.ndarray:
     """Every vertex of the model projected by the camera ``render`` uses, (N, 2)."""
     placed = framing.framed(scene, width, height, aspect)
     c = placed.camera
-    rm = prepared(scene.mesh, scene.model.crease_angle)
+    rm = cached_render_mesh(scene.mesh, scene.model.crease_angle)
     mv = cam.look_at(c.position, c.target, c.up) @ model_matrix(scene.model, rm)
     proj = cam.projection(c, width, height, aspect)
     v = rm.positions @ mv[:3, :3].T + mv[:3, 3]

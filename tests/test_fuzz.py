@@ -176,7 +176,7 @@ def render_check(mesh: Mesh, mode: str = "shade", shading: str = "phong",
                  crease: float = 180.0, normalize: bool = True) -> None:
     scene = Scene(model=ModelSpec(source="fuzz", normalize=normalize, crease_angle=crease),
                   camera=Camera(), lights=(Light(orbit=False),),
-                  render=RenderSettings(mode=mode, shading=shading), mesh=mesh)
+                  settings=RenderSettings(mode=mode, shading=shading), mesh=mesh)
     with np.errstate(invalid="raise"):  # no NaN made anywhere on the way (model matrix...)
         frame = render(scene, 24, 12, pixel_aspect=2.0)
     assert frame.color.shape == (12, 24, 3)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from termshade.geometry import edge_owners, prepare, triangle_cross
+from termshade.geometry import build_render_mesh, edge_owners, triangle_cross
 from termshade.io import builtin_mesh
 from termshade.mesh import Mesh, triangle_mesh
 
@@ -13,7 +13,7 @@ from termshade.mesh import Mesh, triangle_mesh
 def test_face_normal_of_the_worked_example():
     v = np.array([[0, 1, 1], [-1, -1, -1], [1, -1, -1]], float)
     np.testing.assert_array_equal(triangle_cross(v, np.array([[0, 1, 2]])), [[0, -4, 4]])
-    rm = prepare(triangle_mesh(v, [[0, 1, 2]]))
+    rm = build_render_mesh(triangle_mesh(v, [[0, 1, 2]]))
     np.testing.assert_allclose(rm.face_normal[0], [0, -np.sqrt(0.5), np.sqrt(0.5)])
     np.testing.assert_allclose(rm.normals, np.tile(rm.face_normal[0], (3, 1)))
 
@@ -31,7 +31,7 @@ def quad_mesh(verts, quads):
 
 def test_newell_normal_of_a_non_planar_quad_is_shared_by_its_triangles():
     m = quad_mesh([[0, 0, 0], [1, 0, 0.2], [1, 1, 0], [0, 1, 0.2]], [(0, 1, 2, 3)])
-    rm = prepare(m)
+    rm = build_render_mesh(m)
     np.testing.assert_allclose(rm.face_normal[0], rm.face_normal[1])
     v = m.vertices
     newell = np.zeros(3)
@@ -45,14 +45,14 @@ def test_newell_normal_of_a_non_planar_quad_is_shared_by_its_triangles():
 def test_flat_shading_point_is_the_polygon_area_centroid():
     # a trapezoid: bases 4 (y = 0) and 2 (y = 1); area centroid y = (4 + 2*2) / (3 * 6)
     m = quad_mesh([[0, 0, 0], [4, 0, 0], [3, 1, 0], [1, 1, 0]], [(0, 1, 2, 3)])
-    rm = prepare(m)
+    rm = build_render_mesh(m)
     np.testing.assert_allclose(rm.face_centroid, [[2, 4 / 9, 0]] * 2)
 
 
 def test_smooth_normals_are_area_weighted_by_polygon():
     # vertex 0 is shared by a big face in the xy plane and a small one in the xz plane
     v = [[0, 0, 0], [2, 0, 0], [0, 2, 0], [0, 0, -0.5]]
-    rm = prepare(triangle_mesh(v, [[0, 1, 2], [0, 3, 1]]))
+    rm = build_render_mesh(triangle_mesh(v, [[0, 1, 2], [0, 3, 1]]))
     big, small = np.array([0, 0, 4.0]), np.array([0, -1.0, 0])   # cross products: 2 * area * n
     expected = (big + small) / np.linalg.norm(big + small)
     np.testing.assert_allclose(rm.normals[0], expected)
@@ -63,7 +63,7 @@ def test_a_split_quad_counts_once_per_vertex():
     # triangulating the quads must not change vertex 1's normal
     v = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 0, 0], [2, 1, 0]]
     m = quad_mesh(v, [(0, 1, 2, 3), (1, 4, 5, 2)])
-    rm = prepare(m)
+    rm = build_render_mesh(m)
     np.testing.assert_allclose(rm.normals[:6], np.tile([0, 0, 1.0], (6, 1)))
 
 
@@ -72,7 +72,7 @@ def test_file_normals_are_used_and_vertices_split_by_normal():
     normals = [[0, 0, 2.0], [0, 1, 1]]
     m = triangle_mesh(v, [[0, 1, 2], [1, 3, 2]], normals=normals,
                       face_normals=[[0, 0, 0], [1, 1, 1]])
-    rm = prepare(m)
+    rm = build_render_mesh(m)
     # vertices 1 and 2 carry two different normals: 4 + 2 shading vertices
     assert len(rm.positions) == 6
     np.testing.assert_array_equal(np.sort(rm.vertex), [0, 1, 1, 2, 2, 3])
@@ -86,10 +86,10 @@ def test_crease_angle_keeps_a_cube_a_cube():
     v = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
     quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
     m = quad_mesh(v, quads)
-    smooth = prepare(m, 180.0)
+    smooth = build_render_mesh(m, 180.0)
     assert len(smooth.positions) == 8
     np.testing.assert_allclose(np.abs(smooth.normals), 1 / np.sqrt(3))
-    creased = prepare(m, 60.0)
+    creased = build_render_mesh(m, 60.0)
     assert len(creased.positions) == 24
     for f in range(12):
         np.testing.assert_allclose(creased.normals[creased.triangles[f]],
@@ -98,14 +98,14 @@ def test_crease_angle_keeps_a_cube_a_cube():
 
 def test_degenerate_faces_are_marked_invalid_and_never_nan():
     v = [[0, 0, 0], [1, 0, 0], [2, 0, 0], [0, 1, 0]]
-    rm = prepare(triangle_mesh(v, [[0, 1, 2], [0, 0, 3], [0, 1, 3]]))
+    rm = build_render_mesh(triangle_mesh(v, [[0, 1, 2], [0, 0, 3], [0, 1, 3]]))
     np.testing.assert_array_equal(rm.valid, [False, False, True])
     assert np.isfinite(rm.normals).all() and np.isfinite(rm.face_normal).all()
 
 
 @pytest.mark.parametrize("name", ["cube", "prism", "sphere", "torus"])
 def test_builtin_normals_point_outwards(name):
-    rm = prepare(builtin_mesh(name))
+    rm = build_render_mesh(builtin_mesh(name))
     p = rm.positions[rm.triangles].mean(axis=1)
     centre = rm.center
     radial = p - centre
@@ -133,15 +133,15 @@ def test_crease_at_exactly_the_angle_stays_smooth():
     cube = builtin_mesh("cube")
     plain = Mesh(vertices=cube.vertices, faces=cube.faces, polygon=cube.polygon,
                  edges=cube.edges, face_material=cube.face_material)   # without its normals
-    assert len(prepare(plain, 90.0).positions) == 8      # faces meet at 90: not more
-    assert len(prepare(plain, 89.9).positions) == 24
+    assert len(build_render_mesh(plain, 90.0).positions) == 8      # faces meet at 90: not more
+    assert len(build_render_mesh(plain, 89.9).positions) == 24
 
 
 def test_a_face_whose_squared_normal_underflows_is_skipped_not_divided_by_zero():
     # beside a unit triangle (so no rescaling), a 1e-160 triangle: its cross product
     # is 1e-320, a non-zero subnormal, but the squares under its length underflow to 0
     v = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1e-160, 0, 1], [0, 1e-160, 1]]
-    rm = prepare(triangle_mesh(np.array(v, float), [[0, 1, 2], [3, 4, 5]]))
+    rm = build_render_mesh(triangle_mesh(np.array(v, float), [[0, 1, 2], [3, 4, 5]]))
     assert rm.valid.tolist() == [True, False]
     np.testing.assert_array_equal(rm.face_normal, [[0, 0, 1], [0, 0, 0]])
     assert np.isfinite(rm.normals).all()

@@ -129,7 +129,7 @@ def test_tux_from_package_data_with_its_materials():
     assert mesh.warnings == ()  # tux.mtl was found beside tux.obj
     assert [m.name for m in mesh.materials] == ["black", "orange", "white"]
     assert mesh.materials[1].color == pytest.approx((0.8, 0.205095, 0.005634))
-    assert mesh.materials[1].exponent == 225.0 and mesh.materials[1].specular == 0.5
+    assert mesh.materials[1].exponent == 225.0 and mesh.materials[1].specular_coefficient == 0.5
     assert np.bincount(mesh.face_material).tolist() == [4482, 2852, 664]
     assert signed_volume(mesh) > 0  # counter-clockwise from outside
     assert (np.linalg.norm(cross(mesh), axis=1) > 0).all()

@@ -213,9 +213,9 @@ def test_mtl_materials_and_face_material():
     mesh = read_obj(DATA / "materials.obj")
     red, blue = mesh.materials
     assert red.name == "red" and red.color == (1.0, 0.0, 0.0)
-    assert red.specular == pytest.approx(0.4) and red.exponent == 50.0 and red.k == 1.0
+    assert red.specular_coefficient == pytest.approx(0.4) and red.exponent == 50.0 and red.k == 1.0
     assert blue.name == "shiny blue" and blue.color == (0.0, 0.0, 1.0)
-    assert blue.specular == pytest.approx(0.9) and blue.exponent == 200.0
+    assert blue.specular_coefficient == pytest.approx(0.9) and blue.exponent == 200.0
     assert mesh.face_material.tolist() == [-1, 0, 1, 1, -1]
     assert mesh.polygon.tolist() == [0, 1, 2, 2, 3]
     assert len(mesh.warnings) == 1
@@ -254,7 +254,7 @@ def test_tux_with_quads_texture_coordinates_and_normals():
     assert len(mesh.vertices) == 20594 and mesh.normals.shape == (20594, 3)
     assert [m.name for m in mesh.materials] == ["black", "orange", "white"]
     assert mesh.materials[1].color == pytest.approx((0.8, 0.205095, 0.005634))
-    assert mesh.materials[1].specular == 0.5 and mesh.materials[1].exponent == 225.0
+    assert mesh.materials[1].specular_coefficient == 0.5 and mesh.materials[1].exponent == 225.0
     assert set(np.unique(mesh.face_material)) == {0, 1, 2} and mesh.warnings == ()
 
 

@@ -14,13 +14,13 @@ S2 = math.sqrt(0.5)
 
 
 def lights(q_or_pos, *, kind=LIGHT_DIRECTIONAL, color=(1.0, 1.0, 1.0), ambient=(0.0, 0.0, 0.0),
-           view=(0.0, 0.0, 1.0), eye=None, specular=SPEC_PHONG, diffuse=True) -> LightArrays:
+           view=(0.0, 0.0, 1.0), eye=None, specular_model=SPEC_PHONG, diffuse=True) -> LightArrays:
     """One light; the viewer is orthographic along ``view`` unless ``eye`` is given."""
     return LightArrays(
         kind=np.array([kind]), vec=np.array([q_or_pos], float), color=np.array([color], float),
         ambient=np.array(ambient, float), perspective=eye is not None,
         eye=np.array(eye if eye is not None else (0.0, 0.0, 0.0), float),
-        view=np.array(view, float), diffuse=diffuse, specular=specular)
+        view=np.array(view, float), diffuse=diffuse, specular_model=specular_model)
 
 
 N = (0.0, 0.0, 1.0)
@@ -39,7 +39,7 @@ def test_ambient_only():
 def test_lambert_diffuse_at_known_angles(degrees, expected):
     th = math.radians(degrees)
     q = (math.sin(th), 0.0, math.cos(th))
-    t = illuminate(P, N, (0.8, 0.8, 0.8), 0.0, 1.0, lights(q, specular=SPEC_NONE))
+    t = illuminate(P, N, (0.8, 0.8, 0.8), 0.0, 1.0, lights(q, specular_model=SPEC_NONE))
     np.testing.assert_allclose(t[1], 0.8 * expected, atol=1e-12)
 
 
@@ -57,14 +57,15 @@ def test_phong_highlight_off_mirror():
 
 def test_blinn_highlight_uses_halfway_vector():
     # h between q (45 degrees) and v (0 degrees) is at 22.5 degrees: n.h = cos 22.5
-    t = illuminate(P, N, (0.0, 0.0, 0.0), 0.5, 2.0, lights((S2, 0.0, S2), specular=SPEC_BLINN))
+    t = illuminate(P, N, (0.0, 0.0, 0.0), 0.5, 2.0,
+                   lights((S2, 0.0, S2), specular_model=SPEC_BLINN))
     np.testing.assert_allclose(t[2], 0.5 * math.cos(math.radians(22.5)) ** 2)
     assert t[2, 0] == pytest.approx(0.4267766952966369)
 
 
 def test_blinn_with_q_plus_v_zero_has_no_highlight():
     t = illuminate(P, N, (0.0, 0.0, 0.0), 1.0, 1.0,
-                   lights((0.0, 0.0, 1.0), view=(0.0, 0.0, -1.0), specular=SPEC_BLINN))
+                   lights((0.0, 0.0, 1.0), view=(0.0, 0.0, -1.0), specular_model=SPEC_BLINN))
     np.testing.assert_array_equal(t[2], 0.0)
 
 
@@ -84,7 +85,7 @@ def test_specular_gate_where_light_is_behind_the_surface():
     assert r.dot(view) > 0.9
     t = illuminate(P, N, (1.0, 1.0, 1.0), 1.0, 1.0, lights(q, view=view))
     np.testing.assert_array_equal(t[1:], 0.0)
-    t = illuminate(P, N, (1.0, 1.0, 1.0), 1.0, 1.0, lights(q, view=view, specular=SPEC_BLINN))
+    t = illuminate(P, N, (1.0, 1.0, 1.0), 1.0, 1.0, lights(q, view=view, specular_model=SPEC_BLINN))
     np.testing.assert_array_equal(t[1:], 0.0)
 
 
@@ -118,7 +119,7 @@ def test_two_lights_add_diffuse_and_count_ambient_once():
                       vec=np.array([[0.0, 0.0, 1.0], [0.0, 0.6, 0.8]]),
                       color=np.ones((2, 3)), ambient=np.full(3, 0.1), perspective=False,
                       eye=np.zeros(3), view=np.array([0.0, 0.0, 1.0]), diffuse=True,
-                      specular=SPEC_NONE)
+                      specular_model=SPEC_NONE)
     t = illuminate(P, N, (0.5, 0.5, 0.5), 0.0, 1.0, two)
     np.testing.assert_allclose(t[0], 0.05)
     np.testing.assert_allclose(t[1], 0.5 * (1.0 + 0.8))

@@ -13,7 +13,7 @@ from termshade import camera as cam
 from termshade.framing import framed
 from termshade import lines
 from termshade.output.cells import SPACE
-from termshade.pipeline import placement, prepared, render, wire_edges
+from termshade.pipeline import cached_render_mesh, placement, render, wire_edges
 from termshade.viewer.frames import Display, picture_lines, status_text
 from termshade.viewer.state import ViewState, scene_for
 
@@ -24,7 +24,7 @@ FRAMED: dict = {}  # the default camera frames the model
 
 
 def _mode(scene, mode):
-    return replace(scene, render=replace(scene.render, mode=mode))
+    return replace(scene, settings=replace(scene.settings, mode=mode))
 
 
 def _cells_on(scene, mode, cols, rows, glyphs="half", time=0.0):
@@ -48,7 +48,7 @@ def test_small_meshes_draw_every_edge(name, cols, rows):
 
 def test_teapot_is_thinned_and_counted():
     scene = termshade.make_scene("teapot")
-    rm = prepared(scene.mesh, scene.model.crease_angle)
+    rm = cached_render_mesh(scene.mesh, scene.model.crease_angle)
     frame = render(_mode(scene, "wire"), 320, 94, pixel_aspect=2.0,
                    line_spacing=lines.terminal_spacing(320, 160))
     drawn, total = frame.lines
@@ -111,7 +111,7 @@ def test_rule_follows_the_projected_size():
     """The grid level follows pixels per unit: a model twice as large on screen
     gets cubes half as large in object space (two half-octave levels)."""
     scene = framed(termshade.make_scene("teapot"), 320, 94, 2.0)
-    rm = prepared(scene.mesh, scene.model.crease_angle)
+    rm = cached_render_mesh(scene.mesh, scene.model.crease_angle)
     pl = placement(scene, rm)
     proj = cam.projection(scene.camera, 320, 94, 2.0)
     ppu = lines.pixels_per_unit(rm, pl.mv, proj, 320)
@@ -122,7 +122,7 @@ def test_rule_follows_the_projected_size():
 
 def test_camera_orbit_keeps_the_lattice():
     scene = termshade.make_scene("teapot", model=FRAMED)
-    rm = prepared(scene.mesh, scene.model.crease_angle)
+    rm = cached_render_mesh(scene.mesh, scene.model.crease_angle)
     levels = set()
     for yaw in (0.0, 40.0, 130.0):
         s = framed(scene_for(scene, ViewState(mode="wire", yaw=yaw)), 320, 94, 2.0)

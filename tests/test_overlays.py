@@ -23,7 +23,7 @@ def _groups(directions: np.ndarray, tol: float = 1e-6) -> list[list[int]]:
 
 
 def test_cube_flat_normals_are_six_groups_of_parallel_lines():
-    scene = termshade.make_scene("cube", render={"shading": "flat"})
+    scene = termshade.make_scene("cube", settings={"shading": "flat"})
     start, end, front = overlays.hedgehog(scene)
     d = end - start
     d /= np.linalg.norm(d, axis=1, keepdims=True)
@@ -38,7 +38,7 @@ def test_cube_flat_normals_are_six_groups_of_parallel_lines():
 
 def test_cube_normals_drawn_on_screen_as_parallel_line_groups():
     """Orthographic camera: parallel 3D lines stay parallel on screen; the picture has them."""
-    scene = termshade.make_scene("cube", render={"shading": "flat"},
+    scene = termshade.make_scene("cube", settings={"shading": "flat"},
                                  camera={"projection": "orthographic"},
                                  model={"rotate": [25.0, 35.0, 0.0]})
     w, h = 120, 90
@@ -64,7 +64,7 @@ def test_cube_normals_drawn_on_screen_as_parallel_line_groups():
 
 
 def test_smooth_normals_are_vertex_normals():
-    scene = termshade.make_scene("sphere", render={"shading": "phong"})
+    scene = termshade.make_scene("sphere", settings={"shading": "phong"})
     start, end, _ = overlays.hedgehog(scene, length=0.2)
     d = (end - start) / 0.2
     # sphere normals point away from the centre
@@ -73,7 +73,7 @@ def test_smooth_normals_are_vertex_normals():
 
 
 def test_depth_ramp_and_normal_colors():
-    scene = termshade.make_scene("cube", render={"shading": "flat"})
+    scene = termshade.make_scene("cube", settings={"shading": "flat"})
     frame = termshade.render(scene, 64, 48)
     depth = overlays.apply(frame, scene, "depth")
     grey = depth.color[frame.mask]

@@ -47,9 +47,11 @@ def without_normals(mesh: Mesh) -> Mesh:
 @pytest.mark.parametrize("name", BUILTINS)
 def test_builtins(name, crease):
     mesh = builtin_mesh(name)
-    assert_same_render_mesh(kernel.prepare(mesh, crease), plain.prepare(mesh, crease))
+    assert_same_render_mesh(kernel.build_render_mesh(mesh, crease),
+                            plain.build_render_mesh(mesh, crease))
     bare = without_normals(mesh)  # polygons (quads, the prism's caps) without file normals
-    assert_same_render_mesh(kernel.prepare(bare, crease), plain.prepare(bare, crease))
+    assert_same_render_mesh(kernel.build_render_mesh(bare, crease),
+                            plain.build_render_mesh(bare, crease))
 
 
 @pytest.mark.parametrize("crease", [0.0, 30.0, 180.0])
@@ -59,10 +61,12 @@ def test_shared_models(name, crease):
     if not path.exists():
         pytest.skip(f"{path} missing")
     mesh = load_mesh(path)
-    assert_same_render_mesh(kernel.prepare(mesh, crease), plain.prepare(mesh, crease))
+    assert_same_render_mesh(kernel.build_render_mesh(mesh, crease),
+                            plain.build_render_mesh(mesh, crease))
     if mesh.normals is not None:  # suzanne and the tux have vn
         bare = without_normals(mesh)
-        assert_same_render_mesh(kernel.prepare(bare, crease), plain.prepare(bare, crease))
+        assert_same_render_mesh(kernel.build_render_mesh(bare, crease),
+                                plain.build_render_mesh(bare, crease))
 
 
 def polygon_mesh(vertices, faces, polygon) -> Mesh:
@@ -95,7 +99,8 @@ ODD_MESHES = {
 @pytest.mark.parametrize("name", list(ODD_MESHES))
 def test_odd_meshes(name, crease):
     mesh = ODD_MESHES[name]
-    assert_same_render_mesh(kernel.prepare(mesh, crease), plain.prepare(mesh, crease))
+    assert_same_render_mesh(kernel.build_render_mesh(mesh, crease),
+                            plain.build_render_mesh(mesh, crease))
 
 
 def test_materials_and_file_normals_per_corner():
@@ -104,8 +109,8 @@ def test_materials_and_file_normals_per_corner():
                                  face_normals=[[0, 0, 0], [1, 1, 1]]),
                    materials=(Material(color=(1.0, 0.0, 0.0)),),
                    face_material=np.array([0, -1], np.int32))
-    rm = plain.prepare(mesh)
-    assert_same_render_mesh(kernel.prepare(mesh), rm)
+    rm = plain.build_render_mesh(mesh)
+    assert_same_render_mesh(kernel.build_render_mesh(mesh), rm)
     assert len(rm.positions) == 6  # vertices 1 and 2 carry two normals each
 
 
@@ -120,7 +125,8 @@ def test_random_polygon_soup():
             polygon.append(p)
     mesh = polygon_mesh(verts, faces, polygon)
     for crease in CREASES:
-        assert_same_render_mesh(kernel.prepare(mesh, crease), plain.prepare(mesh, crease))
+        assert_same_render_mesh(kernel.build_render_mesh(mesh, crease),
+                                plain.build_render_mesh(mesh, crease))
 
 
 def test_a_vertex_with_many_normals_takes_the_sorting_path():
@@ -134,7 +140,7 @@ def test_a_vertex_with_many_normals_takes_the_sorting_path():
     normals = np.random.default_rng(3).normal(size=(3 * n, 3))
     mesh = triangle_mesh(verts, faces, normals=normals,
                          face_normals=np.arange(3 * n).reshape(n, 3))
-    assert_same_render_mesh(kernel.prepare(mesh), plain.prepare(mesh))
+    assert_same_render_mesh(kernel.build_render_mesh(mesh), plain.build_render_mesh(mesh))
 
 
 def test_first_alike_sorting_fallback_agrees_with_the_rounds():

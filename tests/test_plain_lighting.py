@@ -16,13 +16,14 @@ from termshade.plain import lighting as plain
 
 
 def arrays(kinds, vecs, colors, *, ambient=(0.0, 0.0, 0.0), eye=None, view=(0.0, 0.0, 1.0),
-           diffuse=True, specular=SPEC_PHONG) -> LightArrays:
+           diffuse=True, specular_model=SPEC_PHONG) -> LightArrays:
     return LightArrays(kind=np.array(kinds, np.int64),
                        vec=np.array(vecs, np.float64).reshape(-1, 3),
                        color=np.array(colors, np.float64).reshape(-1, 3),
                        ambient=np.array(ambient, np.float64), perspective=eye is not None,
                        eye=np.array(eye if eye is not None else (0.0, 0.0, 0.0), np.float64),
-                       view=np.array(view, np.float64), diffuse=diffuse, specular=specular)
+                       view=np.array(view, np.float64), diffuse=diffuse,
+                       specular_model=specular_model)
 
 
 def test_the_lectures_worked_example_is_180():
@@ -65,14 +66,14 @@ def test_specular_by_hand():
     assert t[2].tolist() == [0.8, 0.4, 0.2] and t[1].tolist() == [0.5, 0.25, 0.125]
     s2 = math.sqrt(0.5)
     lights = arrays([LIGHT_DIRECTIONAL], [(s2, 0.0, s2)], [(1.0, 1.0, 1.0)],
-                    view=(-s2, 0.0, s2), specular=SPEC_BLINN)
+                    view=(-s2, 0.0, s2), specular_model=SPEC_BLINN)
     t = plain.illuminate((0, 0, 0), (0, 0, 1), (0.5, 0.5, 0.5), 1.0, 2.0, lights)
     np.testing.assert_allclose(t[2], 1.0, atol=1e-15)  # h = n
     # q at 45 degrees from n, v = n: Phong r = (-s2, 0, s2), r.v = s2, S = 1/2 (f = 2);
     # Blinn h at 22.5 degrees from n, S = cos^2(pi/8)
     for specular, want in ((SPEC_PHONG, 0.5), (SPEC_BLINN, math.cos(math.pi / 8) ** 2)):
         lights = arrays([LIGHT_DIRECTIONAL], [(s2, 0.0, s2)], [(1.0, 1.0, 1.0)],
-                        view=(0.0, 0.0, 1.0), specular=specular)
+                        view=(0.0, 0.0, 1.0), specular_model=specular)
         t = plain.illuminate((0, 0, 0), (0, 0, 1), (0.5, 0.5, 0.5), 1.0, 2.0, lights)
         np.testing.assert_allclose(t[2], want, atol=1e-15)
         np.testing.assert_allclose(t[1], 0.5 * s2, atol=1e-15)
@@ -115,7 +116,7 @@ def test_random_points_match_the_kernel(p, n, rho, rho_s, f, lights, eye, view, 
     vecs = [pos if k == LIGHT_POINT else q for k, pos, q, _ in lights]
     colors = [c for _, _, _, c in lights]
     a = arrays(kinds, vecs, colors, ambient=ambient, eye=eye, view=view, diffuse=diffuse,
-               specular=specular)
+               specular_model=specular)
     want = kernel.illuminate(p, n, rho, rho_s, f, a)
     got = plain.illuminate(p, n, rho, rho_s, f, a)
     assert got.shape == (3, 3) and got.dtype == np.float64
@@ -130,7 +131,7 @@ def test_extreme_vectors_match_the_kernel():
                       ((0, 0, 0), (0, 0, 0), (0, 0, 1)),
                       ((0, 0, 1), (0, 0, 1), (0, 0, 1))]:
         for specular in (SPEC_PHONG, SPEC_BLINN):
-            a = arrays([LIGHT_POINT], [pos], [(1, 1, 1)], eye=p, specular=specular)
+            a = arrays([LIGHT_POINT], [pos], [(1, 1, 1)], eye=p, specular_model=specular)
             args = (p, n, (0.5, 0.5, 0.5), 0.5, 3.0, a)
             assert np.array_equal(plain.illuminate(*args), kernel.illuminate(*args),
                                   equal_nan=True)
@@ -156,7 +157,7 @@ def test_many_seeded_random_points_match_the_kernel_bit_for_bit():
         a = arrays(kinds, vecs, rng.uniform(0, 2, (nl, 3)), ambient=rng.uniform(0, 1, 3),
                    eye=rng.normal(size=3) * 5 if i % 2 else None,
                    view=n / np.linalg.norm(n) * -1, diffuse=bool(i % 3),
-                   specular=(SPEC_NONE, SPEC_PHONG, SPEC_BLINN)[i % 3 if i % 5 else 1])
+                   specular_model=(SPEC_NONE, SPEC_PHONG, SPEC_BLINN)[i % 3 if i % 5 else 1])
         f = float(rng.integers(1, 200)) if i % 4 else float(rng.uniform(1, 200))
         args = (rng.normal(size=3), n / np.linalg.norm(n), rng.uniform(0, 1, 3),
                 float(rng.uniform(0, 1)), f, a)

@@ -203,7 +203,7 @@ def test_rendered_builtins(model):
     """Frames of the built-in models at two times (an orbiting light), all glyph sets."""
     for glyphs in GLYPH_SETS:
         mode = "wire" if glyphs == "braille" else "shade"
-        scene = termshade.make_scene(model, render={"mode": mode},
+        scene = termshade.make_scene(model, settings={"mode": mode},
                                      lights=[{"type": "point", "position": [2, 2, 3],
                                               "orbit": True}])
         w, h, aspect = pixel_grid(glyphs, 80, 24)

@@ -99,7 +99,7 @@ def visibility_both(scene, width, height, monkeypatch, **kw):
     with backend("plain", monkeypatch):
         counts_plain = np.zeros((height, width), np.int32)
         b = render_module.visibility(scene, width, height, counts=counts_plain, **kw)
-    lines = scene.render.mode in ("wire", "cull")
+    lines = scene.settings.mode in ("wire", "cull")
     assert_same_visibility((a.face, None if lines else a.bary, a.depth, counts),
                            (b.face, None if lines else b.bary, b.depth, counts_plain))
     return a
@@ -264,7 +264,7 @@ def test_near_plane_crossings_bit_for_bit():
 def fan_triangles(scene, width, height):
     """How many screen triangles plain.raster cuts out of faces clipped in ``scene``."""
     scene = render_module.framed(scene, width, height, 1.0)  # the camera for the size
-    rm = render_module.prepared(scene.mesh, scene.model.crease_angle)
+    rm = render_module.cached_render_mesh(scene.mesh, scene.model.crease_angle)
     mv = render_module.placement(scene, rm).mv
     p = camera.projection(scene.camera, width, height)
     view = plain.view_space(rm.positions, mv)
@@ -285,7 +285,7 @@ def test_camera_in_or_near_a_mesh(source, position, near, monkeypatch):
     assert fan_triangles(scene, 80, 48) > 0
     for cull in (False, True):
         for mode in ("fill", "wire", "cull"):
-            s = replace(scene, render=replace(scene.render, cull=cull, mode=mode))
+            s = replace(scene, settings=replace(scene.settings, cull=cull, mode=mode))
             vis = visibility_both(s, 80, 48, monkeypatch)
             assert cull or mode == "cull" or (vis.face >= 0).sum() > 100   # inside: back faces
 
@@ -346,7 +346,7 @@ def test_meshes_fill_and_shade(source, projection, monkeypatch):
     scene = scene_for(source, projection)
     for mode in ("fill", "shade"):
         for cull in (False, True):
-            s = replace(scene, render=replace(scene.render, mode=mode, cull=cull))
+            s = replace(scene, settings=replace(scene.settings, mode=mode, cull=cull))
             for width, height in SIZES:
                 vis = visibility_both(s, width, height, monkeypatch)
                 assert (vis.face >= 0).sum() > 0.02 * width * height
@@ -356,7 +356,7 @@ def test_meshes_fill_and_shade(source, projection, monkeypatch):
 def test_meshes_wire_and_cull(source, projection, monkeypatch):
     scene = scene_for(source, projection)
     for mode in ("wire", "cull"):
-        s = replace(scene, render=replace(scene.render, mode=mode))
+        s = replace(scene, settings=replace(scene.settings, mode=mode))
         for width, height in SIZES:
             vis = visibility_both(s, width, height, monkeypatch)
             assert (vis.face >= 0).sum() > min(width, height)
@@ -368,7 +368,7 @@ def test_meshes_turned_and_close(source, monkeypatch):
         scene = make_scene(source, model={"rotate": list(rotate)},
                            camera={"position": [0.3 * k, 0.5, 1.6 + k]})
         for mode in ("fill", "wire", "cull"):
-            s = replace(scene, render=replace(scene.render, mode=mode))
+            s = replace(scene, settings=replace(scene.settings, mode=mode))
             visibility_both(s, 161, 97, monkeypatch)
 
 
@@ -380,7 +380,7 @@ def test_small_batches_give_the_same_pixels(monkeypatch):
     draw_pixels([(0, 0), (8, 0), (0, 8), (8, 8), (0, 8), (8, 0)] * 2, 8, 8,
                 depth=[5, 5, 5, 4, 6, 5] * 2)
     for mode in ("fill", "wire"):
-        scene = make_scene("teapot", render={"mode": mode, "cull": False})
+        scene = make_scene("teapot", settings={"mode": mode, "cull": False})
         visibility_both(scene, 57, 31, monkeypatch)
 
 
@@ -396,7 +396,7 @@ def test_same_bits_as_the_kernel(case, monkeypatch):
         np.testing.assert_array_equal(k[1][k[0] >= 0], p[1][k[0] >= 0])
         return
     camera = {"position": [0.2, 0.3, 0.9], "near": 0.05} if case == "inside" else {}
-    scene = make_scene("teapot", camera=camera, render={"cull": False})
+    scene = make_scene("teapot", camera=camera, settings={"cull": False})
     with backend("numba", monkeypatch):
         a = render_module.visibility(scene, 123, 77)
     with backend("plain", monkeypatch):

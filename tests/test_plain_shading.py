@@ -34,13 +34,13 @@ LIGHTS = {"point": (POINT,), "directional": (DIRECTIONAL,), "three": (POINT, DIR
 def shade_args(scene, width, height, time=0.0):
     """The arguments render() passes to the kernel, for ``scene`` rasterised by numba."""
     vis = visibility(scene, width, height)
-    rm, rs = vis.rm, scene.render
+    rm, rs = vis.rm, scene.settings
     model = SHADING_CODES[rs.shading] if rs.mode == "shade" else UNLIT
     lights = object_lights(scene, vis.place, time)
     rho, rho_s, f, c = material_tables(scene.material, rm.materials)
     return (vis.face, vis.bary, model, rm.positions, rm.normals, rm.triangles, rm.face_normal,
             rm.face_centroid, rm.face_material, rho, rho_s, f, c, lights.table, lights.ambient,
-            lights.perspective, lights.eye, lights.view, lights.diffuse, lights.specular,
+            lights.perspective, lights.eye, lights.view, lights.diffuse, lights.specular_model,
             np.asarray(rs.background, np.float64))
 
 
@@ -65,8 +65,8 @@ def assert_same_picture(expected, got, face, min_covered=50):
 
 def variant(scene, *, shading="phong", mode="shade", specular="phong", lights="point",
             orthographic=False, **render):
-    out = replace(scene, render=replace(scene.render, mode=mode, shading=shading,
-                                        specular=specular, background=(0.1, 0.2, 0.3),
+    out = replace(scene, settings=replace(scene.settings, mode=mode, shading=shading,
+                                        specular_model=specular, background=(0.1, 0.2, 0.3),
                                         **render),
                   lights=LIGHTS[lights])
     if orthographic:
@@ -178,8 +178,8 @@ def test_gouraud_vertex_shared_by_two_materials_gets_each_face_its_own():
     v = np.array([[-1, -1, 0], [1, -1, 0], [0, 1, 0], [0, -3, 0]], float)
     mesh = Mesh(vertices=v, faces=np.array([[0, 1, 2], [1, 0, 3]]), polygon=np.arange(2),
                 edges=np.full(2, 7, np.uint8), face_material=np.array([0, 1], np.int32),
-                materials=(Material(color=(1.0, 0.0, 0.0), specular=0.0),
-                           Material(color=(0.0, 0.0, 1.0), specular=0.0)))
+                materials=(Material(color=(1.0, 0.0, 0.0), specular_coefficient=0.0),
+                           Material(color=(0.0, 0.0, 1.0), specular_coefficient=0.0)))
     sc = termshade.make_scene("triangle")
     scene = replace(variant(sc, shading="gouraud"), mesh=mesh,
                     model=replace(sc.model, rotate=(0.0, 0.0, 0.0)))
@@ -197,7 +197,7 @@ def worked_example_buffers(model):
     """The spec's worked example (section 3), prepared and shaded by the twins alone,
     on a hand-made 4 x 3 visibility buffer: 8 pixels on the triangle, 4 background."""
     mesh = termshade.make_scene("triangle").mesh
-    rm = plain_geometry.prepare(mesh)
+    rm = plain_geometry.build_render_mesh(mesh)
     face = np.array([[0, 0, 0, -1], [0, 0, 0, -1], [0, 0, -1, -1]], np.int32)
     bary = np.random.default_rng(1).dirichlet([1, 1, 1], size=(3, 4)).astype(np.float32)
     one = np.ones((1, 3))
@@ -226,7 +226,7 @@ def test_worked_example_through_the_numba_rasteriser(shading):
     scene = termshade.make_scene(
         "triangle", ambient=0.0, model={"normalize": False, "rotate": [0, 0, 0]},
         lights=[{"type": "directional", "direction": [0, 0, -1], "orbit": False}],
-        material={"color": 1.0, "k": 1.0, "specular": 0.0}, render={"shading": shading})
+        material={"color": 1.0, "k": 1.0, "specular_coefficient": 0.0}, settings={"shading": shading})
     expected, got, face = both(scene, 96, 72)
     assert_same_picture(expected, got, face, min_covered=300)
     assert (to_rgba8(got, face >= 0)[face >= 0][:, :3] == 180).all()

@@ -210,7 +210,7 @@ def test_zero_area_triangle_is_skipped():
 
 def test_wire_mode_draws_edges_only():
     scene = pixel_scene(pixels_to_world([(1, 1), (1, 9), (9, 1)], 12, 12), [[0, 1, 2]], 12, 12)
-    frame = render(replace(scene, render=RenderSettings(mode="wire")))
+    frame = render(replace(scene, settings=RenderSettings(mode="wire")))
     filled = render(scene)
     assert frame.mask.sum() < filled.mask.sum()
     assert frame.mask[1, 1] and frame.mask[5, 1] and frame.mask[1, 5]
@@ -220,8 +220,8 @@ def test_wire_mode_draws_edges_only():
 def test_cull_mode_draws_front_faces_only():
     cw = pixels_to_world([(1, 1), (9, 1), (1, 9)], 12, 12)
     scene = pixel_scene(cw, [[0, 1, 2]], 12, 12)
-    assert render(replace(scene, render=RenderSettings(mode="wire"))).mask.any()
-    assert not render(replace(scene, render=RenderSettings(mode="cull"))).mask.any()
+    assert render(replace(scene, settings=RenderSettings(mode="wire"))).mask.any()
+    assert not render(replace(scene, settings=RenderSettings(mode="cull"))).mask.any()
 
 
 def test_zero_size_and_one_pixel_images():

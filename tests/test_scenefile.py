@@ -58,13 +58,13 @@ orbit = false
 [material]
 color = [0.8, 0.5, 0.2]
 k = 1.0
-specular = 0.5
+specular_coefficient = 0.5
 exponent = 20.0
 
-[render]
+[settings]
 mode = "shade"
 shading = "phong"
-specular = "phong"
+specular_model = "phong"
 cull = true
 background = [0.0, 0.0, 0.0]
 """
@@ -87,7 +87,7 @@ def test_the_documented_example_loads_and_renders(tmp_path):
 
 def test_empty_file_gives_the_defaults(tmp_path):
     scene = read_scene_file(write(tmp_path, ""))
-    assert scene.model.source == "teapot" and scene.render.shading == "phong"
+    assert scene.model.source == "teapot" and scene.settings.shading == "phong"
     assert scene.ambient == (0.15, 0.15, 0.15) and scene.material.exponent == 20.0
 
 
@@ -138,11 +138,11 @@ def test_examples_tux_toml_renders(tmp_path):
     ("[camera]\nfov = 0", "camera.fov: 0 is out of range (0.0, 179.0]"),
     ("[camera]\nnear = 5.0\nfar = 1.0", "camera.near: 5.0 must be less than camera.far (1.0)"),
     ("[camera]\nzoom = 2", "camera.zoom: unknown key (known: projection, position, target, up, fov, height, near, far)"),
-    ("colour = 1", "colour: unknown key (known: ambient, camera, image, lights, material, model, render)"),
+    ("colour = 1", "colour: unknown key (known: ambient, camera, image, lights, material, model, settings)"),
     ("[material]\nk = 0", "material.k: 0 is out of range (0.0, 1.0]"),
     ("[material]\ncolor = [1.5, 0, 0]", "material.color: 1.5 is out of range [0.0, 1.0]"),
-    ("[render]\nmode = 'solid'", "render.mode: expected one of wire, cull, fill, shade, got 'solid'"),
-    ("[render]\ncull = 1", "render.cull: expected true or false"),
+    ("[settings]\nmode = 'solid'", "settings.mode: expected one of wire, cull, fill, shade, got 'solid'"),
+    ("[settings]\ncull = 1", "settings.cull: expected true or false"),
     ("[image]\nwidth = 1.5", "image.width: expected an integer"),
     ("[model]\nscale = -1", "model.scale: -1 is out of range (0.0, inf]"),
     ("[model]\ncrease_angle = 200", "model.crease_angle: 200 is out of range [0.0, 180.0]"),
@@ -186,3 +186,93 @@ def test_scalar_colour_means_all_three_channels():
     scene = scene_from_dict({"material": {"color": 0.25}, "ambient": 0.5})
     assert scene.material.color == (0.25, 0.25, 0.25)
     assert scene.ambient == (0.5, 0.5, 0.5)
+
+
+OLD_KEYS = """
+[material]
+color = 0.5
+specular = 0.25
+
+[render]
+mode = "fill"
+specular = "blinn"
+"""
+
+NEW_KEYS = """
+[material]
+color = 0.5
+specular_coefficient = 0.25
+
+[settings]
+mode = "fill"
+specular_model = "blinn"
+"""
+
+
+def test_old_keys_give_the_same_scene_and_a_warning_line_each(tmp_path):
+    old = read_scene_file(write(tmp_path, OLD_KEYS, "old.toml"))
+    new = read_scene_file(write(tmp_path, NEW_KEYS, "new.toml"))
+    assert old == new != Scene()
+    assert old.settings.specular_model == "blinn" and old.material.specular_coefficient == 0.25
+    path = tmp_path / "old.toml"
+    assert old.warnings == (
+        f"{path}:4: 'material.specular' is deprecated; use 'material.specular_coefficient'",
+        f"{path}:6: 'render' is deprecated; use 'settings'",
+        f"{path}:8: 'render.specular' is deprecated; use 'settings.specular_model'")
+    assert new.warnings == ()
+
+
+@pytest.mark.parametrize("text, line", [
+    ('render.specular = "blinn"\n', 1),
+    ('ambient = 0.1\nrender = { mode = "fill", specular = "blinn" }\n', 2),
+    ('[model]\nscale = 1.0\n[render]\n# specular = "phong"\nspecular="blinn"\n', 5),
+])
+def test_the_warning_finds_the_line_of_a_dotted_or_inline_key(tmp_path, text, line):
+    path = write(tmp_path, text)
+    scene = read_scene_file(path)
+    assert scene.settings.specular_model == "blinn"
+    assert f"{path}:{line}: 'render.specular' is deprecated; use 'settings.specular_model'" \
+        in scene.warnings
+
+
+@pytest.mark.parametrize("text, message", [
+    ('[render]\nmode = "fill"\n[settings]\nshading = "flat"\n',
+     "'render' and 'settings' both given; use only 'settings'"),
+    ("[material]\nspecular = 0.1\nspecular_coefficient = 0.2\n",
+     "'material.specular' and 'material.specular_coefficient' both given; "
+     "use only 'material.specular_coefficient'"),
+    ('[render]\nspecular = "blinn"\nspecular_model = "phong"\n',
+     "'render.specular' and 'render.specular_model' both given; "
+     "use only 'settings.specular_model'"),
+])
+def test_an_old_and_a_new_name_together_are_an_error(tmp_path, text, message):
+    path = write(tmp_path, text)
+    with pytest.raises(SceneError) as err:
+        read_scene_file(path)
+    assert str(err.value) == f"{path}: {message}"
+
+
+def test_an_old_key_with_a_bad_value_is_named_as_written(tmp_path):
+    path = write(tmp_path, '[render]\nspecular = "gouraud"\n')
+    with pytest.raises(SceneError) as err:
+        read_scene_file(path)
+    assert str(err.value) == \
+        f"{path}: render.specular: expected one of phong, blinn, none, got 'gouraud'"
+    path = write(tmp_path, "[settings]\nspecular = 'blinn'\n")  # never a key of [settings]
+    with pytest.raises(SceneError, match=r"settings\.specular: unknown key"):
+        read_scene_file(path)
+
+
+def test_the_api_warns_of_old_keys(tmp_path):
+    with pytest.warns(DeprecationWarning, match="'render' is deprecated; use 'settings'") as got:
+        old = termshade.make_scene("cube", render={"shading": "flat"})
+    assert got[0].filename == __file__  # points at the caller
+    assert old == termshade.make_scene("cube", settings={"shading": "flat"})
+    path = write(tmp_path, OLD_KEYS)
+    with pytest.warns(DeprecationWarning) as got:
+        scene = termshade.load_scene(path)
+    assert [str(w.message) for w in got] == list(scene.warnings) and len(got) == 3
+    assert got[0].filename == __file__
+    with pytest.warns(DeprecationWarning, match="'material.specular' is deprecated"):
+        assert scene_from_dict({"material": {"specular": 0.25}}).material == \
+            scene_from_dict({"material": {"specular_coefficient": 0.25}}).material

@@ -24,8 +24,8 @@ def test_worked_example_is_180_in_every_covered_pixel(shading, normalize):
     scene = termshade.make_scene(
         "triangle", ambient=0.0, lights=WORKED_LIGHT,
         model={"normalize": normalize, "rotate": [0, 0, 0]},
-        material={"color": 1.0, "k": 1.0, "specular": 0.0},
-        render={"shading": shading})
+        material={"color": 1.0, "k": 1.0, "specular_coefficient": 0.0},
+        settings={"shading": shading})
     frame = termshade.render(scene, 96, 72)
     assert frame.mask.sum() > 300
     np.testing.assert_allclose(frame.color[frame.mask], 1 / math.sqrt(2), rtol=1e-6)
@@ -39,7 +39,7 @@ def test_worked_example_through_the_png_file(tmp_path):
 
     scene = termshade.make_scene("triangle", ambient=0.0, lights=WORKED_LIGHT,
                                  model={"normalize": False, "rotate": [0, 0, 0]},
-                                 material={"color": 1.0, "specular": 0.0})
+                                 material={"color": 1.0, "specular_coefficient": 0.0})
     path = tmp_path / "tri.png"
     termshade.save(termshade.render(scene, 64, 48), path)
     img = np.asarray(Image.open(path))
@@ -75,9 +75,9 @@ def low_poly_scene(shading):
         "triangle", ambient=0.0, lights=[{"type": "directional", "direction": [0, 0, -1],
                                            "orbit": False}],
         model={"normalize": False, "rotate": [0, 0, 0]},
-        material={"color": 1.0, "k": 0.5, "specular": 0.8, "exponent": 50.0},
+        material={"color": 1.0, "k": 0.5, "specular_coefficient": 0.8, "exponent": 50.0},
         camera={"projection": "orthographic", "height": 2.4, "position": [0, 0, 5]},
-        render={"shading": shading})
+        settings={"shading": shading})
     return replace(scene, mesh=icosahedron())
 
 
@@ -116,8 +116,8 @@ def test_flat_evaluates_at_the_centroid_with_the_face_normal():
     scene = termshade.make_scene("triangle", ambient=0.0,
                                  lights=[{"type": "point", "position": [1, 0, 1], "orbit": False}],
                                  model={"normalize": False, "rotate": [0, 0, 0]},
-                                 material={"color": 1.0, "specular": 0.0},
-                                 render={"shading": "flat"})
+                                 material={"color": 1.0, "specular_coefficient": 0.0},
+                                 settings={"shading": "flat"})
     frame = termshade.render(replace(scene, mesh=mesh), 40, 40)
     tri_centroids = [verts[[0, 1, 2]].mean(0), verts[[0, 2, 3]].mean(0)]
     for f, c in enumerate(tri_centroids):
@@ -137,7 +137,7 @@ def test_gouraud_interpolates_unclamped_vertex_colours():
 
 def test_phong_normal_is_renormalised():
     # on a sphere with radial normals Phong's diffuse equals n.q of the true sphere closely
-    scene = replace(low_poly_scene("phong"), material=Material(color=(1, 1, 1), specular=0.0))
+    scene = replace(low_poly_scene("phong"), material=Material(color=(1, 1, 1), specular_coefficient=0.0))
     scene = replace(scene, mesh=termshade.make_scene("sphere").mesh,
                     camera=Camera(projection="orthographic", height=2.2, position=(0, 0, 5)))
     frame = termshade.render(scene, 81, 81)
@@ -150,8 +150,8 @@ def test_lights_add_up_and_no_light_leaves_the_ambient_term(shading):
     # I(A and B) = I(A) + I(B) - I(no light): the kernels sum the lights in their own loops
     a = Light(type="point", position=(2.0, 1.0, 3.0), orbit=False, color=(1.0, 0.5, 0.25))
     b = Light(type="directional", direction=(1.0, -1.0, -1.0), orbit=False, color=(0.2, 0.4, 1.0))
-    scene = termshade.make_scene("sphere", ambient=0.3, render={"shading": shading},
-                                 material={"color": [0.9, 0.6, 0.3], "k": 0.8, "specular": 0.5})
+    scene = termshade.make_scene("sphere", ambient=0.3, settings={"shading": shading},
+                                 material={"color": [0.9, 0.6, 0.3], "k": 0.8, "specular_coefficient": 0.5})
     frames = {name: termshade.render(replace(scene, lights=lights), 64, 64)
               for name, lights in (("ab", (a, b)), ("a", (a,)), ("b", (b,)), ("none", ()))}
     mask = frames["none"].mask
@@ -169,9 +169,9 @@ def test_gouraud_lights_a_shared_vertex_with_each_face_s_own_material(make_pixel
     # every pixel has exactly its own face's colour, also next to the shared vertices
     verts = pixels_to_world([(1, 1), (9, 1), (9, 9), (1, 9)], 10, 10)
     scene = make_pixel_scene(verts, [[0, 2, 1], [0, 3, 2]], 10, 10, shading="gouraud")
-    scene = replace(scene, render=replace(scene.render, mode="shade"))
-    mesh = replace(scene.mesh, materials=(Material(color=(1.0, 0.0, 0.0), specular=0.0),
-                                          Material(color=(0.0, 0.0, 1.0), specular=0.0)),
+    scene = replace(scene, settings=replace(scene.settings, mode="shade"))
+    mesh = replace(scene.mesh, materials=(Material(color=(1.0, 0.0, 0.0), specular_coefficient=0.0),
+                                          Material(color=(0.0, 0.0, 1.0), specular_coefficient=0.0)),
                    face_material=np.array([0, 1], np.int32))
     frame = termshade.render(replace(scene, mesh=mesh))
     for f, rgb in ((0, (1.0, 0.0, 0.0)), (1, (0.0, 0.0, 1.0))):

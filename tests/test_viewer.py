@@ -76,14 +76,14 @@ def test_lone_escape_waits_for_the_rest_of_a_sequence():
     ("1", "shading", "flat"), ("2", "shading", "gouraud"),
     ("l", "orbiting", False), (" ", "paused", True), ("h", "help", True),
     ("?", "help", True), ("q", "quit", True), ("ESC", "quit", True),
-    ("CTRL_C", "quit", True), ("b", "specular", "blinn"),
+    ("CTRL_C", "quit", True), ("b", "specular_model", "blinn"),
 ])
 def test_keys_set_state(state, key, field, value):
     assert getattr(handle_key(state, key), field) == value
 
 
 def test_keys_toggle_back(state):
-    for key, field in (("b", "specular"), ("l", "orbiting"), (" ", "paused"), ("h", "help")):
+    for key, field in (("b", "specular_model"), ("l", "orbiting"), (" ", "paused"), ("h", "help")):
         assert getattr(handle_key(handle_key(state, key), key), field) == getattr(state, field)
     shaded = handle_key(handle_key(state, "w"), "s")
     assert shaded.mode == "shade"

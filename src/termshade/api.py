@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import threading
+import warnings
 from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
@@ -33,7 +34,10 @@ def load_scene(path: str | os.PathLike[str]) -> Scene:
     ------
     termshade.errors.SceneError, termshade.errors.MeshError
     """
-    return with_mesh(read_scene_file(path))
+    scene = read_scene_file(path)
+    for w in scene.warnings:  # deprecated keys; the CLI prints them instead
+        warnings.warn(w, DeprecationWarning, stacklevel=2)
+    return with_mesh(scene)
 
 
 def make_scene(source: str | None = None, **tables: Any) -> Scene:
@@ -41,13 +45,18 @@ def make_scene(source: str | None = None, **tables: Any) -> Scene:
 
     Examples
     --------
-    >>> scene = make_scene("sphere", render={"shading": "gouraud"},
+    >>> scene = make_scene("sphere", settings={"shading": "gouraud"},
     ...                    lights=[{"type": "directional", "direction": [0, 0, -1]}])
     """
     data = dict(tables)
     if source is not None:
         data["model"] = {**data.get("model", {}), "source": source}
-    return with_mesh(scene_from_dict(data))
+    renamed: list[tuple[str, str]] = []
+    scene = scene_from_dict(data, renamed=renamed)
+    for old, new in renamed:
+        warnings.warn(f"make_scene: '{old}' is deprecated; use '{new}'", DeprecationWarning,
+                      stacklevel=2)
+    return with_mesh(scene)
 
 
 def save(frame: Frame, path: str | os.PathLike[str], **text_options: Any) -> None:

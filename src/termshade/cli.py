@@ -15,7 +15,7 @@ from dataclasses import replace
 from typing import Sequence
 
 from termshade.errors import TermshadeError, UsageError
-from termshade.scene import MODES, SHADINGS, SPECULARS, Light, Scene
+from termshade.scene import MODES, SHADINGS, SPECULAR_MODELS, Light, Scene
 
 EXIT_USAGE = 2
 
@@ -78,7 +78,8 @@ def _add_scene_options(p: argparse.ArgumentParser) -> None:
                    "its keys: docs/spec/scene.md)")
     p.add_argument("--mode", choices=MODES, help="wire, cull, fill or shade")
     p.add_argument("--shading", choices=SHADINGS, help="flat, gouraud or phong")
-    p.add_argument("--specular", choices=SPECULARS, help="phong (r.v), blinn (n.h) or none")
+    p.add_argument("--specular", "--specular-model", dest="specular_model",
+                   choices=SPECULAR_MODELS, help="phong (r.v), blinn (n.h) or none")
     light = p.add_mutually_exclusive_group()
     light.add_argument("--light", type=_triple, metavar="X,Y,Z", help="one point light here")
     light.add_argument("--light-dir", type=_triple, metavar="X,Y,Z",
@@ -179,8 +180,8 @@ def scene_from_args(args: argparse.Namespace) -> Scene:
         if not 3 <= args.sides <= 4096:
             raise UsageError(f"--sides: {args.sides} is out of range [3, 4096]")
         model = replace(model, sides=args.sides)
-    rs = scene.render
-    for key in ("mode", "shading", "specular"):
+    rs = scene.settings
+    for key in ("mode", "shading", "specular_model"):
         if getattr(args, key):
             rs = replace(rs, **{key: getattr(args, key)})
     if args.no_cull:
@@ -197,7 +198,7 @@ def scene_from_args(args: argparse.Namespace) -> Scene:
         if not 0 <= args.exponent <= 1e6:
             raise UsageError(f"--exponent: {args.exponent} is out of range [0, 1000000]")
         material = replace(material, exponent=args.exponent)
-    scene = replace(scene, model=model, render=rs, lights=lights, material=material)
+    scene = replace(scene, model=model, settings=rs, lights=lights, material=material)
     return with_mesh(scene)
 
 
@@ -273,7 +274,7 @@ def _note_thinned(frame, scene: Scene, args: argparse.Namespace) -> None:
     """Say on stderr when a line mode drew a lattice instead of every edge."""
     if frame.lines is not None and not getattr(args, "rehearsal", False):
         drawn, total = frame.lines
-        print(f"termshade: note: {scene.render.mode}: the mesh is denser than the frame; "
+        print(f"termshade: note: {scene.settings.mode}: the mesh is denser than the frame; "
               f"drew a coarser lattice of {drawn:,} lines and the outline "
               f"(of {total:,} edges)", file=sys.stderr)
 
@@ -296,7 +297,7 @@ def _terminal_bytes(scene: Scene, args: argparse.Namespace, isatty: bool) -> byt
 
     choice = decide_color(args.color, args.color_depth, os.environ, isatty)
     glyphs = line_glyphs(args.glyphs or ("half" if choice.depth else "ascii"),
-                         scene.render.mode)
+                         scene.settings.mode)
     cols, rows = _text_size(args, sys.stdout)
     w, h, aspect = pixel_grid(glyphs, cols, rows, args.cell_aspect)
     if not args.rows:  # only the rows the framed picture needs, as far as the terminal has
@@ -326,6 +327,8 @@ def cmd_view(args: argparse.Namespace) -> int:
 
 
 def _print_warnings(scene: Scene) -> None:
+    for w in scene.warnings:  # the scene file's
+        print(f"termshade: warning: {w}", file=sys.stderr)
     if scene.mesh is not None:
         for w in scene.mesh.warnings:
             print(f"termshade: warning: {w}", file=sys.stderr)

@@ -45,25 +45,25 @@ LABEL_FG = (230, 230, 230, 255)
 
 def panel_scenes(scene: Scene, what: str = "shading") -> list[tuple[str, Scene]]:
     """(label, scene) of each panel: ``scene`` with one setting changed."""
-    rs = replace(scene.render, mode="shade")
+    rs = replace(scene.settings, mode="shade")
     if what == "shading":
-        return [(label, replace(scene, render=replace(rs, shading=key)))
+        return [(label, replace(scene, settings=replace(rs, shading=key)))
                 for label, key in (("flat", "flat"), ("Gouraud", "gouraud"),
                                    ("Phong", "phong"))]
     if what == "specular":
         f = scene.material.exponent
         base = replace(rs, shading="phong", specular_on=True)
-        return [(f"Phong r.v, f={f:g}", replace(scene, render=replace(base, specular="phong"))),
-                (f"Blinn n.h, f={f:g}", replace(scene, render=replace(base, specular="blinn")))]
+        return [(f"{name}, f={f:g}", replace(scene, settings=replace(base, specular_model=model)))
+                for name, model in (("Phong r.v", "phong"), ("Blinn n.h", "blinn"))]
     if what == "terms":
-        spec = rs.specular if rs.specular != "none" else "phong"
-        base = replace(rs, specular=spec)
+        spec = rs.specular_model if rs.specular_model != "none" else "phong"
+        base = replace(rs, specular_model=spec)
         on = dict(ambient_on=True, diffuse_on=True, specular_on=True)
         panels = [("ambient", dict(on, diffuse_on=False, specular_on=False)),
                   ("diffuse", dict(on, ambient_on=False, specular_on=False)),
                   ("specular", dict(on, ambient_on=False, diffuse_on=False)),
                   ("sum", on)]
-        return [(label, replace(scene, render=replace(base, **flags)))
+        return [(label, replace(scene, settings=replace(base, **flags)))
                 for label, flags in panels]
     raise ValueError(f"unknown comparison {what!r}; expected one of {WHATS}")
 
@@ -75,7 +75,7 @@ def teaching_defaults(scene: Scene) -> Scene:
     exponent or scene file was given.
     """
     light = Light(type="directional", direction=(0.0, 0.0, -1.0), orbit=True, orbit_period=8.0)
-    material = replace(scene.material, exponent=EXPONENT, specular=0.6)
+    material = replace(scene.material, exponent=EXPONENT, specular_coefficient=0.6)
     camera = replace(scene.camera, projection="orthographic")
     return replace(scene, lights=(light,), material=material, camera=camera)
 

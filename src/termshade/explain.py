@@ -55,7 +55,7 @@ def lecture_scene(scene: Scene) -> Scene:
                              translate=(0.0, 0.0, 0.0), scale=1.0),
         lights=(Light(type="directional", direction=(0.0, 0.0, -1.0), orbit=False),),
         ambient=(0.0, 0.0, 0.0),
-        material=Material(color=(1.0, 1.0, 1.0), k=1.0, specular=0.0,
+        material=Material(color=(1.0, 1.0, 1.0), k=1.0, specular_coefficient=0.0,
                           exponent=scene.material.exponent))
 
 
@@ -80,9 +80,9 @@ class _Ctx:
     def __init__(self, scene: Scene, time: float):
         self.scene = scene
         self.time = time
-        from termshade.pipeline import placement, prepared
+        from termshade.pipeline import cached_render_mesh, placement
 
-        self.rm = prepared(scene.mesh, scene.model.crease_angle)
+        self.rm = cached_render_mesh(scene.mesh, scene.model.crease_angle)
         place = placement(scene, self.rm)
         self.m = place.m
         self.lights = object_lights(scene, place, time)
@@ -134,7 +134,7 @@ def _face_lines(ctx: _Ctx, face: int) -> list[str]:
         out.append(f"  back-face test (docs/spec/shading.md section 5): -w . n' = {num(t)}  (w = {vec(w)})")
     if facing:
         out.append("  -> front-facing: drawn")
-    elif scene.render.cull:
+    elif scene.settings.cull:
         out.append("  -> back-facing: culled (not drawn)")
     else:
         out.append("  -> back-facing, drawn because culling is off")
@@ -147,7 +147,7 @@ def _point_lines(ctx: _Ctx, face: int, p_obj: np.ndarray, n_obj: np.ndarray,
     scene, m = ctx.scene, ctx.m
     p = to_world(m, p_obj)
     n = normal_to_world(m, n_obj)
-    rs = scene.render
+    rs = scene.settings
     out = [f"{indent}p = {vec(p)}", f"{indent}n = {vec(n)}"]
     if scene.camera.projection == "perspective":
         v = unit(np.asarray(scene.camera.position, np.float64) - p)
@@ -157,7 +157,7 @@ def _point_lines(ctx: _Ctx, face: int, p_obj: np.ndarray, n_obj: np.ndarray,
         out.append(f"{indent}v = -w = {vec(v)}")
     row = ctx.material_row(face)
     f = float(ctx.f[row])
-    spec = rs.specular if rs.specular_on else "none"
+    spec = rs.specular_model if rs.specular_on else "none"
     for i, (light, pos, direction) in enumerate(ctx.world_lights):
         tag = f"light {i}" if len(ctx.world_lights) > 1 else "light"
         if light.type == "point":
@@ -224,9 +224,9 @@ def _result_lines(value: np.ndarray, rendered: np.ndarray | None = None) -> list
 
 
 def _header(scene: Scene, time: float) -> list[str]:
-    rs = scene.render
+    rs = scene.settings
     return [f"model {scene.mesh.name}: {rs.mode} mode, {rs.shading} shading, "
-            f"specular {rs.specular if rs.specular_on else 'off'}, time {num(time)} s"]
+            f"specular {rs.specular_model if rs.specular_on else 'off'}, time {num(time)} s"]
 
 
 def explain_face(scene: Scene, face: int, *, time: float = 0.0) -> tuple[str, np.ndarray]:
@@ -263,14 +263,14 @@ def explain_pixel(scene: Scene, x: int, y: int, width: int, height: int, *, time
     rendered = frame.color[y, x]
     lines = _header(scene, time) + [f"pixel ({x}, {y}) of a {width}x{height} image "
                                     f"(centre at ({x + 0.5}, {y + 0.5}))"]
-    if scene.render.mode != "shade":
-        lines.append(f"{scene.render.mode} mode draws without lighting")
+    if scene.settings.mode != "shade":
+        lines.append(f"{scene.settings.mode} mode draws without lighting")
         return "\n".join(lines + _result_lines(rendered, rendered)) + "\n", rendered, \
             int(frame.face[y, x])
     vis = visibility(scene, width, height, pixel_aspect)
     face = int(vis.face[y, x])
     if face < 0:
-        bg = np.asarray(scene.render.background, np.float64)
+        bg = np.asarray(scene.settings.background, np.float64)
         lines.append("no face covers this pixel: background")
         return "\n".join(lines + _result_lines(bg, rendered)) + "\n", bg, -1
     ctx = _Ctx(scene, time)
@@ -278,7 +278,7 @@ def explain_pixel(scene: Scene, x: int, y: int, width: int, height: int, *, time
     lines += _face_lines(ctx, face)
     b = vis.bary[y, x].astype(np.float64)  # the renderer's float32 weights, exactly
     tri = rm.triangles[face]
-    shading = scene.render.shading
+    shading = scene.settings.shading
     lines.append(f"barycentric weights (perspective-correct) b1, b2, b3 = {vec(b)}")
     if shading == "flat":
         lines.append("flat shading: evaluated once at the face's centroid with the face normal")

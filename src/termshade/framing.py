@@ -345,9 +345,9 @@ def framed(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0) -> 
         return scene
     if scene.mesh is None:
         raise SceneError("scene has no mesh (use termshade.load_scene or make_scene)")
-    from termshade.pipeline import prepared
+    from termshade.pipeline import cached_render_mesh
 
-    rm = prepared(scene.mesh, scene.model.crease_angle)
+    rm = cached_render_mesh(scene.mesh, scene.model.crease_angle)
     key = (scene.model, scene.camera, int(width), int(height), float(pixel_aspect))
     camera = _cached(_FRAMED, rm, key,
                      lambda: _framed_camera(scene, rm, width, height, pixel_aspect))
@@ -367,9 +367,9 @@ def fitted_height(scene: Scene, width: int, max_height: int, pixel_aspect: float
     steps = max(int(max_height) // step, 1)
     if not is_framed(scene.camera) or width <= 0 or scene.mesh is None:
         return steps * step
-    from termshade.pipeline import prepared
+    from termshade.pipeline import cached_render_mesh
 
-    rm = prepared(scene.mesh, scene.model.crease_angle)
+    rm = cached_render_mesh(scene.mesh, scene.model.crease_angle)
     if not SIZE_RANGE[0] <= world_size(scene, rm) <= SIZE_RANGE[1]:
         return steps * step
     q = aligned(scene, rm, scene.camera.direction)[0]
@@ -406,10 +406,10 @@ def projected_extent(scene: Scene, width: int, height: int, pixel_aspect: float 
     """Largest ``|x_ndc|`` and ``|y_ndc|`` of the model's vertices in front of the
     camera of ``scene`` framed for this image size."""
     from termshade import camera as cam
-    from termshade.pipeline import prepared
+    from termshade.pipeline import cached_render_mesh
 
     scene = framed(scene, width, height, pixel_aspect)
-    rm = prepared(scene.mesh, scene.model.crease_angle)
+    rm = cached_render_mesh(scene.mesh, scene.model.crease_angle)
     c = scene.camera
     mv = cam.look_at(c.position, c.target, c.up) @ model_matrix(scene.model, rm)
     proj = cam.projection(c, max(width, 1), max(height, 1), pixel_aspect)

@@ -1,7 +1,7 @@
 """Mesh preparation for rendering: face normals, vertex normals, shading vertices.
 
-Done once per mesh (and crease angle), in object space. Rendering a
-prepared mesh again with another camera, light or material re-computes
+Done once per mesh (and crease angle), in object space. Rendering the
+result again with another camera, light or material re-computes
 nothing here.
 
 docs/spec/shading.md §4: the face normal of a polygon is its Newell normal (equal to
@@ -472,8 +472,12 @@ def _by_first_use(vertices, vertex, normals, triangles):
     return positions, used_vertex, used_normals, out
 
 
-def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
-    """Compute everything the renderer needs that does not change per frame."""
+def build_render_mesh(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
+    """Compute everything the renderer needs that does not change per frame.
+
+    Computed anew on each call; :func:`termshade.pipeline.cached_render_mesh`
+    keeps one per mesh and crease angle.
+    """
     verts, faces = mesh.vertices, mesh.faces
     unit = coordinate_unit(verts)
     if unit != 1.0:

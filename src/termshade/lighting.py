@@ -52,8 +52,8 @@ class LightArrays:
         Unit vector towards the viewer (orthographic: ``-normalize(w)``).
     diffuse : bool
         Whether the diffuse term is included.
-    specular : int
-        SPEC_NONE, SPEC_PHONG or SPEC_BLINN.
+    specular_model : int
+        The specular model's code: SPEC_NONE, SPEC_PHONG or SPEC_BLINN.
     """
 
     kind: np.ndarray
@@ -64,7 +64,7 @@ class LightArrays:
     eye: np.ndarray
     view: np.ndarray
     diffuse: bool
-    specular: int
+    specular_model: int
 
     @property
     def table(self) -> np.ndarray:
@@ -265,4 +265,4 @@ def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float, f: f
                        np.asarray(rho, np.float64), float(rho_s), float(f), a.table,
                        np.asarray(a.ambient, np.float64), a.perspective,
                        np.asarray(a.eye, np.float64), np.asarray(a.view, np.float64),
-                       a.diffuse, a.specular)
+                       a.diffuse, a.specular_model)

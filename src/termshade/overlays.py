@@ -31,7 +31,7 @@ import numpy as np
 
 from termshade import camera as cam
 from termshade.framing import framed
-from termshade.pipeline import Frame, Visibility, prepared, render
+from termshade.pipeline import Frame, Visibility, cached_render_mesh, render
 from termshade.pipeline import visibility as render_visibility
 from termshade.scene import Scene
 from termshade.transform import light_at, model_matrix
@@ -98,7 +98,7 @@ def hedgehog(scene: Scene, length: float | None = None) -> tuple[np.ndarray, np.
     ``[image]`` size
     """
     scene = framed(scene, scene.width, scene.height)
-    rm = prepared(scene.mesh, scene.model.crease_angle)
+    rm = cached_render_mesh(scene.mesh, scene.model.crease_angle)
     m = model_matrix(scene.model, rm)
     world = to_world(m, rm.positions)
     tris = rm.triangles
@@ -112,7 +112,7 @@ def hedgehog(scene: Scene, length: float | None = None) -> tuple[np.ndarray, np.
     else:
         facing = (-cam.view_direction(scene.camera) * nprime).sum(axis=1) > 0
     facing &= rm.valid
-    if scene.render.shading == "flat":
+    if scene.settings.shading == "flat":
         keep = rm.valid
         start = (p1 + p2 + p3)[keep] / 3.0
         n = normal_to_world(m, rm.face_normal[keep])
@@ -211,7 +211,7 @@ def normal_image(scene: Scene, vis: Visibility) -> np.ndarray:
     out = np.zeros(face.shape + (3,), np.float64)
     cov = face >= 0
     f = face[cov]
-    if scene.render.shading == "flat":
+    if scene.settings.shading == "flat":
         n = rm.face_normal[f]
     else:
         b = vis.bary[cov].astype(np.float64)

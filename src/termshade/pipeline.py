@@ -1,4 +1,4 @@
-"""The pipeline: prepared mesh -> visibility buffer -> colours, as a :class:`Frame`."""
+"""The pipeline: render mesh -> visibility buffer -> colours, as a :class:`Frame`."""
 
 from __future__ import annotations
 
@@ -65,15 +65,17 @@ class Frame:
 MAX_SIDE = 16384
 MAX_PIXELS = 1 << 26  # 8192 x 8192: about 2.2 GB of buffers
 
-_PREPARED: "weakref.WeakKeyDictionary[Mesh, dict[float, RenderMesh]]" = weakref.WeakKeyDictionary()
+_RENDER_MESHES: "weakref.WeakKeyDictionary[Mesh, dict[float, RenderMesh]]" = \
+    weakref.WeakKeyDictionary()
 
 
-def prepared(mesh: Mesh, crease_angle: float) -> RenderMesh:
-    """The :class:`RenderMesh` of ``mesh``, computed once per mesh and crease angle."""
-    per_mesh = _PREPARED.setdefault(mesh, {})
+def cached_render_mesh(mesh: Mesh, crease_angle: float) -> RenderMesh:
+    """The :class:`RenderMesh` of ``mesh``, computed once per mesh and crease angle
+    (by :func:`termshade.geometry.build_render_mesh`, or its numpy twin)."""
+    per_mesh = _RENDER_MESHES.setdefault(mesh, {})
     if crease_angle not in per_mesh:
         impl = kernels.module(geometry, len(mesh.faces))
-        per_mesh[crease_angle] = impl.prepare(mesh, crease_angle)
+        per_mesh[crease_angle] = impl.build_render_mesh(mesh, crease_angle)
     return per_mesh[crease_angle]
 
 
@@ -114,7 +116,7 @@ def _material_tables(scene_material: Material, materials: tuple[Material, ...]):
     mats = (scene_material,) + materials
     color = np.array([m.color for m in mats], np.float64).reshape(-1, 3)
     k = np.array([m.k for m in mats], np.float64)
-    out = (color * k[:, None], np.array([m.specular for m in mats], np.float64),
+    out = (color * k[:, None], np.array([m.specular_coefficient for m in mats], np.float64),
            np.array([m.exponent for m in mats], np.float64), color)
     for a in out:
         a.flags.writeable = False
@@ -186,14 +188,14 @@ def object_lights(scene: Scene, place: Placement, time: float) -> LightArrays:
             kinds.append(LIGHT_DIRECTIONAL)
             vecs.append(-obj.direction(direction))
         colors.append(light.color)
-    rs = scene.render
-    specular = {"phong": SPEC_PHONG, "blinn": SPEC_BLINN, "none": SPEC_NONE}[rs.specular]
+    rs = scene.settings
+    model = {"phong": SPEC_PHONG, "blinn": SPEC_BLINN, "none": SPEC_NONE}[rs.specular_model]
     return LightArrays(
         kind=np.array(kinds, np.int64), vec=np.array(vecs, np.float64).reshape(-1, 3),
         color=np.array(colors, np.float64).reshape(-1, 3),
         ambient=np.asarray(scene.ambient, np.float64) * (1.0 if rs.ambient_on else 0.0),
         perspective=scene.camera.projection == "perspective", eye=place.eye, view=place.view,
-        diffuse=rs.diffuse_on, specular=specular if rs.specular_on else SPEC_NONE)
+        diffuse=rs.diffuse_on, specular_model=model if rs.specular_on else SPEC_NONE)
 
 
 @dataclass(frozen=True, eq=False)
@@ -245,14 +247,14 @@ def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0,
         raise SceneError(f"image size {width}x{height}: too large (at most {MAX_SIDE} "
                          f"pixels a side and {MAX_PIXELS} pixels)")
     scene = framed(scene, width, height, pixel_aspect)  # the default camera, for this size
-    rm = prepared(scene.mesh, scene.model.crease_angle)
+    rm = cached_render_mesh(scene.mesh, scene.model.crease_angle)
     place = placement(scene, rm)
     mv = place.mv
     proj = cam.projection(scene.camera, max(width, 1), max(height, 1), pixel_aspect)
     face = np.full((height, width), -1, np.int32)
     bary = np.empty((height, width, 3), np.float32)  # read only where face >= 0
     depth = np.full((height, width), np.inf, np.float32)
-    rs = scene.render
+    rs = scene.settings
     lines = None
     if width and height:
         if rs.mode in ("wire", "cull") and not triangles:
@@ -335,7 +337,7 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, *,
     height = scene.height if height is None else int(height)
     vis = visibility(scene, width, height, pixel_aspect, counts=counts,
                      line_spacing=line_spacing)
-    rm, face, rs = vis.rm, vis.face, scene.render
+    rm, face, rs = vis.rm, vis.face, scene.settings
     model = SHADING_CODES[rs.shading] if rs.mode == "shade" else UNLIT
     lights = object_lights(scene, vis.place, time)
     rho, rho_s, f, c = material_tables(scene.material, rm.materials)
@@ -344,7 +346,7 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, *,
     shade(face, vis.bary, model, rm.positions, rm.normals, rm.triangles, rm.face_normal,
           rm.face_centroid, rm.face_material, rho, rho_s, f, c, lights.table,
           lights.ambient, lights.perspective, lights.eye, lights.view,
-          lights.diffuse, lights.specular, np.asarray(rs.background, np.float64), color)
+          lights.diffuse, lights.specular_model, np.asarray(rs.background, np.float64), color)
     lines = None if vis.lines is None else (vis.lines.drawn, vis.lines.total)
     return Frame(color=color, mask=face >= 0, depth=vis.depth, face=face,
                  pixel_aspect=pixel_aspect, lines=lines)

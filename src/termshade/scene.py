@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Literal
 
 from termshade.material import Material
+from termshade.renamed import old_keyword, warn_renamed
 
 if TYPE_CHECKING:
     from termshade.mesh import Mesh
@@ -19,7 +20,7 @@ Vec3 = tuple[float, float, float]
 
 MODES = ("wire", "cull", "fill", "shade")
 SHADINGS = ("flat", "gouraud", "phong")
-SPECULARS = ("phong", "blinn", "none")
+SPECULAR_MODELS = ("phong", "blinn", "none")
 
 
 @dataclass(frozen=True)
@@ -94,34 +95,57 @@ class Light:
     orbit_period: float = 8.0
 
 
+@old_keyword("specular", "specular_model")
 @dataclass(frozen=True)
 class RenderSettings:
-    """What is drawn and with which formula (docs/spec/shading.md §7 and §8)."""
+    """What is drawn and with which formula (docs/spec/shading.md §7 and §8).
+
+    ``specular_model`` is the specular formula: Phong's r.v, Blinn's n.h, or
+    none (its coefficient rho_s is :attr:`Material.specular_coefficient`).
+    The old name ``specular`` is still read, with a DeprecationWarning.
+    """
 
     mode: Literal["wire", "cull", "fill", "shade"] = "shade"
     shading: Literal["flat", "gouraud", "phong"] = "phong"
-    specular: Literal["phong", "blinn", "none"] = "phong"
+    specular_model: Literal["phong", "blinn", "none"] = "phong"
     cull: bool = True
     background: Vec3 = (0.0, 0.0, 0.0)
     ambient_on: bool = True
     diffuse_on: bool = True
     specular_on: bool = True
 
+    @property
+    def specular(self) -> str:
+        """Deprecated: :attr:`specular_model`."""
+        warn_renamed("RenderSettings.specular", "RenderSettings.specular_model")
+        return self.specular_model
 
+
+@old_keyword("render", "settings")
 @dataclass(frozen=True)
 class Scene:
     """A complete, reproducible description of a render.
 
     ``mesh`` is the loaded mesh of ``model.source``; :func:`termshade.load_scene`
-    and :func:`termshade.make_scene` fill it in.
+    and :func:`termshade.make_scene` fill it in. ``warnings`` are the scene
+    file's (deprecated keys), ``FILE:LINE: what``; front ends print them.
+    The old name ``render`` of ``settings`` is still read, with a
+    DeprecationWarning.
     """
 
     model: ModelSpec = ModelSpec()
     camera: Camera = Camera()
     lights: tuple[Light, ...] = (Light(),)
     material: Material = Material()
-    render: RenderSettings = RenderSettings()
+    settings: RenderSettings = RenderSettings()
     ambient: Vec3 = (0.15, 0.15, 0.15)
     width: int = 640
     height: int = 480
     mesh: Mesh | None = field(default=None, compare=False, repr=False)
+    warnings: tuple[str, ...] = field(default=(), compare=False, repr=False)
+
+    @property
+    def render(self) -> RenderSettings:
+        """Deprecated: :attr:`settings`."""
+        warn_renamed("Scene.render", "Scene.settings")
+        return self.settings

@@ -3,19 +3,26 @@
 Every key is optional. An unknown key, a wrong type or a value out of range
 raises :class:`SceneError` naming the key, e.g.
 ``scene.toml: lights[0].color: expected 3 numbers``.
+
+Keys of older files (:data:`RENAMED_TABLES`, :data:`RENAMED_KEYS`) are still
+read: each one gives a warning ``FILE:LINE: 'render' is deprecated; use
+'settings'`` in :attr:`Scene.warnings`; an old and a new name of the same key
+in one file is an error.
 """
 
 from __future__ import annotations
 
 import math
 import os
+import re
 import tomllib
+import warnings
 from dataclasses import replace
 from pathlib import Path
 from typing import Any, Callable
 
 from termshade.errors import SceneError
-from termshade.scene import MODES, SHADINGS, SPECULARS, Light, Scene
+from termshade.scene import MODES, SHADINGS, SPECULAR_MODELS, Light, Scene
 
 Check = Callable[[Any, str], Any]
 
@@ -91,17 +98,42 @@ SCHEMA: dict[str, dict[str, Check]] = {
                "direction": _vec3(), "color": _COLOR, "orbit": _boolean,
                "orbit_period": _number(0.0, lo_open=True)},
     "material": {"color": _vec3(0.0, 1.0, scalar=True), "k": _number(0.0, 1.0, lo_open=True),
-                 "specular": _number(0.0, 1.0), "exponent": _number(0.0, 1e6)},
-    "render": {"mode": _choice(*MODES), "shading": _choice(*SHADINGS),
-               "specular": _choice(*SPECULARS), "cull": _boolean, "background": _COLOR},
+                 "specular_coefficient": _number(0.0, 1.0), "exponent": _number(0.0, 1e6)},
+    "settings": {"mode": _choice(*MODES), "shading": _choice(*SHADINGS),
+                 "specular_model": _choice(*SPECULAR_MODELS), "cull": _boolean,
+                 "background": _COLOR},
 }
 
+#: Old table names still read: old -> new.
+RENAMED_TABLES = {"render": "settings"}
+#: Old keys still read, by the table name they were written in: old -> new key.
+RENAMED_KEYS = {"material": {"specular": "specular_coefficient"},
+                "render": {"specular": "specular_model"}}
 
-def _table(data: Any, name: str, schema: dict[str, Check]) -> dict[str, Any]:
+#: An old name and its new one, as dotted keys: ("render.specular", "settings.specular_model").
+Renamed = tuple[str, str]
+
+
+def _both(old: str, new: str, use: str | None = None) -> SceneError:
+    return SceneError(f"'{old}' and '{new}' both given; use only '{use or new}'")
+
+
+def _table(data: Any, name: str, schema: dict[str, Check],
+           renamed: list[Renamed] | None = None) -> dict[str, Any]:
+    """Check the table ``name``; old keys (:data:`RENAMED_KEYS`) are appended to ``renamed``."""
     if not isinstance(data, dict):
         raise SceneError(f"{name}: expected a table")
+    old_keys = RENAMED_KEYS.get(name, {}) if renamed is not None else {}
     out = {}
     for key, value in data.items():
+        new = old_keys.get(key)
+        if new is not None and renamed is not None:
+            new_name = f"{RENAMED_TABLES.get(name, name)}.{new}"
+            if new in data:
+                raise _both(f"{name}.{key}", f"{name}.{new}", new_name)
+            renamed.append((f"{name}.{key}", new_name))
+            out[new] = schema[new](value, f"{name}.{key}")
+            continue
         if key not in schema:
             known = ", ".join(schema)
             raise SceneError(f"{name}.{key}: unknown key (known: {known})")
@@ -109,12 +141,33 @@ def _table(data: Any, name: str, schema: dict[str, Check]) -> dict[str, Any]:
     return out
 
 
-def scene_from_dict(data: dict[str, Any], base: Scene = Scene()) -> Scene:
-    """Validate a parsed scene table and apply it over ``base`` (mesh not loaded)."""
+def scene_from_dict(data: dict[str, Any], base: Scene = Scene(), *,
+                    renamed: list[Renamed] | None = None) -> Scene:
+    """Validate a parsed scene table and apply it over ``base`` (mesh not loaded).
+
+    Old names (:data:`RENAMED_TABLES`, :data:`RENAMED_KEYS`) are read as their
+    new ones; each is appended to ``renamed`` as (old, new), or, without a
+    ``renamed`` list, is a DeprecationWarning. An old name and its new one
+    both given raise :class:`SceneError`.
+    """
+    if renamed is None:
+        found: list[Renamed] = []
+        scene = scene_from_dict(data, base, renamed=found)
+        for old, new in found:
+            warnings.warn(f"scene key '{old}' is deprecated; use '{new}'", DeprecationWarning,
+                          stacklevel=2)
+        return scene
     top = {"ambient", *SCHEMA}
     for key in data:
-        if key not in top:
+        if key not in top and key not in RENAMED_TABLES:
             raise SceneError(f"{key}: unknown key (known: {', '.join(sorted(top))})")
+    settings = "settings"
+    for old, new in RENAMED_TABLES.items():
+        if old in data:
+            if new in data:
+                raise _both(old, new)
+            renamed.append((old, new))
+            settings = old
     scene = base
     if "ambient" in data:
         scene = replace(scene, ambient=_COLOR(data["ambient"], "ambient"))
@@ -144,10 +197,37 @@ def scene_from_dict(data: dict[str, Any], base: Scene = Scene()) -> Scene:
         if light.type == "directional" and not any(light.direction):
             raise SceneError(f"lights[{i}].direction: must not be zero")
     scene = replace(scene, material=replace(scene.material, **_table(
-        data.get("material", {}), "material", SCHEMA["material"])))
-    scene = replace(scene, render=replace(scene.render, **_table(
-        data.get("render", {}), "render", SCHEMA["render"])))
+        data.get("material", {}), "material", SCHEMA["material"], renamed)))
+    scene = replace(scene, settings=replace(scene.settings, **_table(
+        data.get(settings, {}), settings, SCHEMA["settings"], renamed)))
     return scene
+
+
+def key_line(text: str, dotted: str) -> int | None:
+    """The 1-based line of ``text`` (TOML) where ``dotted`` is written, or None.
+
+    ``dotted`` is a table (``render``) or a key in one (``render.specular``),
+    written as a ``[table]`` header and ``key =`` line under it, as a dotted
+    key (``render.specular =``) or in an inline table (``render = {specular = ...}``).
+    """
+    table, _, key = dotted.partition(".")
+    t, k = re.escape(table), re.escape(key)
+    current = None  # the table the lines are in; None: the top level
+    for number, line in enumerate(text.splitlines(), 1):
+        s = line.strip()
+        header = re.match(r"\[\[?\s*([^\]\s]+)\s*\]", s)
+        if header:
+            current = header.group(1)
+            if not key and current == table:
+                return number
+        elif not key:
+            if current is None and re.match(rf"{t}\s*[.=]", s):
+                return number
+        elif current == table and re.match(rf"{k}\s*=", s):
+            return number
+        elif current is None and re.match(rf"{t}\s*(\.\s*{k}\s*=|=.*[{{,]\s*{k}\s*=)", s):
+            return number
+    return None
 
 
 def read_scene_file(path: str | os.PathLike[str]) -> Scene:
@@ -176,10 +256,17 @@ def read_scene_file(path: str | os.PathLike[str]) -> Scene:
             line = int(msg.split("(at line ")[1].split(",")[0])
             msg = msg.split(" (at line ")[0]
         raise SceneError(f"invalid TOML: {msg[:1].lower() + msg[1:]}", p, line) from None
+    renamed: list[Renamed] = []
     try:
-        scene = scene_from_dict(data)
+        scene = scene_from_dict(data, renamed=renamed)
     except SceneError as exc:
         raise SceneError(exc.message, p) from None
+    if renamed:
+        text = raw.decode("utf-8")
+        found = sorted(((key_line(text, old) or 0), old, new) for old, new in renamed)
+        scene = replace(scene, warnings=tuple(
+            SceneError(f"'{old}' is deprecated; use '{new}'", p, line or None).location_message()
+            for line, old, new in found))
     source = Path(scene.model.source)
     if not source.is_absolute() and (p.parent / source).is_file():
         # a mesh path in a scene file is relative to the scene file

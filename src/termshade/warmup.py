@@ -52,7 +52,7 @@ def render_steps() -> list[tuple[str, Callable[[], object]]]:
     scenes = []
     for mode, shading in (("shade", "phong"), ("shade", "gouraud"), ("shade", "flat"),
                           ("fill", "phong"), ("wire", "phong"), ("cull", "phong")):
-        scenes.append(replace(base, render=replace(base.render, mode=mode, shading=shading)))
+        scenes.append(replace(base, settings=replace(base.settings, mode=mode, shading=shading)))
 
     def frame_and_text(scene) -> None:
         frame = render(scene, 8, 8, pixel_aspect=2.0)
@@ -66,7 +66,7 @@ def render_steps() -> list[tuple[str, Callable[[], object]]]:
 
     steps: list[tuple[str, Callable[[], object]]] = []
     for scene in scenes:
-        steps.append((f"{scene.render.mode} {scene.render.shading}",
+        steps.append((f"{scene.settings.mode} {scene.settings.shading}",
                       lambda scene=scene: frame_and_text(scene)))
     return steps
 

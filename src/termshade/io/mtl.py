@@ -102,5 +102,5 @@ def read_mtl(path: str | os.PathLike[str], warnings: list[str]) -> list[Material
         if key == "Kd":
             materials[-1] = replace(materials[-1], color=(values[0], values[1], values[2]))
         else:
-            materials[-1] = replace(materials[-1], specular=sum(values) / 3.0)
+            materials[-1] = replace(materials[-1], specular_coefficient=sum(values) / 3.0)
     return materials

@@ -1,7 +1,7 @@
-"""Mesh preparation in numpy: twin of :func:`termshade.geometry.prepare`.
+"""Mesh preparation in numpy: twin of :func:`termshade.geometry.build_render_mesh`.
 
-:func:`prepare` returns the same :class:`~termshade.geometry.RenderMesh` as
-the kernel version: the integer arrays (triangles, vertex, valid, ...) are
+:func:`build_render_mesh` returns the same :class:`~termshade.geometry.RenderMesh`
+as the kernel version: the integer arrays (triangles, vertex, valid, ...) are
 identical, so pixel face ids line up, and the float arrays are equal bit for
 bit (every sum is taken in the kernel's order, starting from 0.0).
 
@@ -35,8 +35,8 @@ from termshade.geometry import RenderMesh, coordinate_unit
 from termshade.geometry import edge_owners, triangle_cross  # numpy already: no twin needed
 from termshade.mesh import Mesh
 
-__all__ = ["RenderMesh", "bounds", "crease_corner_normals", "edge_owners", "first_alike",
-           "newell_polygons", "prepare", "shading_vertices", "triangle_cross", "unit_rows",
+__all__ = ["RenderMesh", "bounds", "build_render_mesh", "crease_corner_normals", "edge_owners",
+           "first_alike", "newell_polygons", "shading_vertices", "triangle_cross", "unit_rows",
            "vertex_normals"]
 
 
@@ -396,8 +396,9 @@ def shading_vertices(faces: np.ndarray, n_vertices: int, corner_key: np.ndarray 
     return number[alike].reshape(faces.shape), first
 
 
-def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
-    """Everything the renderer needs that does not change per frame (``geometry.prepare``).
+def build_render_mesh(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
+    """Everything the renderer needs that does not change per frame (as
+    ``geometry.build_render_mesh``).
 
     Parameters
     ----------
@@ -407,10 +408,10 @@ def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
         than this angle (ignored where the file has normals).
     """
     with np.errstate(all="ignore"):  # IEEE arithmetic without warnings, as in the kernels
-        return _prepare(mesh, crease_angle)
+        return _build_render_mesh(mesh, crease_angle)
 
 
-def _prepare(mesh: Mesh, crease_angle: float) -> RenderMesh:
+def _build_render_mesh(mesh: Mesh, crease_angle: float) -> RenderMesh:
     unit = coordinate_unit(mesh.vertices)
     verts = columns(mesh.vertices * unit if unit != 1.0 else mesh.vertices)  # exact: 2 ** k
     faces = mesh.faces

@@ -146,5 +146,6 @@ def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float, f: f
     a = _vec(lights.ambient)
     t = [a[0] * r3[0], a[1] * r3[1], a[2] * r3[2], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     for row in lights.table.tolist():
-        _add_light(t, p3, n3, v, row, r3, rho_s, f, bool(lights.diffuse), int(lights.specular))
+        _add_light(t, p3, n3, v, row, r3, rho_s, f, bool(lights.diffuse),
+                   int(lights.specular_model))
     return np.array(t, np.float64).reshape(3, 3)

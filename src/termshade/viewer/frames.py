@@ -134,7 +134,7 @@ def status_text(scene: Scene, state: ViewState, fps: float | None, animated: boo
     show = f"show {state.show}" if state.show else ""
     mode = f"{state.mode} {state.shading}" if lines is None else \
         f"{state.mode} {lines[0]:,}/{lines[1]:,} edges"
-    parts = [mode, f"spec {state.specular}", light,
+    parts = [mode, f"spec {state.specular_model}", light,
              f"{tris} tris", rate, engine, state.glyphs, terms, show, "h: keys"]
     for drop in (6, 3, 2, 1, 8, 7, 5):  # glyphs, tris, light, spec, overlay, terms, engine
         if width is None or len(" | ".join(p for p in parts if p)) <= width:

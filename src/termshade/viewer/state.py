@@ -57,7 +57,7 @@ class ViewState:
 
     Attributes
     ----------
-    mode, shading, specular : str
+    mode, shading, specular_model : str
         As in :class:`~termshade.scene.RenderSettings`.
     glyphs : str
         Current glyph set, one of ``glyph_sets``.
@@ -87,7 +87,7 @@ class ViewState:
 
     mode: str = "shade"
     shading: str = "phong"
-    specular: str = "phong"
+    specular_model: str = "phong"
     glyphs: str = "half"
     glyph_sets: tuple[str, ...] = GLYPH_ORDER
     yaw: float = 0.0
@@ -112,8 +112,9 @@ class ViewState:
 def initial_state(scene: Scene, glyphs: str, glyph_sets: tuple[str, ...],
                   light_time: float = 0.0) -> ViewState:
     """The state a viewer on ``scene`` starts in."""
-    rs = scene.render
-    return ViewState(mode=rs.mode, shading=rs.shading, specular=rs.specular, glyphs=glyphs,
+    rs = scene.settings
+    return ViewState(mode=rs.mode, shading=rs.shading, specular_model=rs.specular_model,
+                     glyphs=glyphs,
                      glyph_sets=glyph_sets, light_time=light_time)
 
 
@@ -181,7 +182,8 @@ def handle_key(state: ViewState, key: Key, start: ViewState | None = None) -> Vi
     if key in _SHADING_KEYS:
         return replace(state, shading=_SHADING_KEYS[key])
     if key == "b":
-        return replace(state, specular="blinn" if state.specular == "phong" else "phong")
+        return replace(state, specular_model="blinn" if state.specular_model == "phong"
+                       else "phong")
     if key == "g":
         return replace(state, glyphs=_next_glyphs(state))
     arrows = {"LEFT": (ORBIT_STEP, 0.0), "RIGHT": (-ORBIT_STEP, 0.0),
@@ -277,11 +279,11 @@ def _turned(light: Light, degrees: float) -> Light:
 
 def scene_for(scene: Scene, state: ViewState) -> Scene:
     """``scene`` as the viewer shows it in ``state`` (render with ``time=state.light_time``)."""
-    rs: RenderSettings = replace(scene.render, mode=state.mode, shading=state.shading,
-                                 specular=state.specular, ambient_on=state.ambient_on,
+    rs: RenderSettings = replace(scene.settings, mode=state.mode, shading=state.shading,
+                                 specular_model=state.specular_model, ambient_on=state.ambient_on,
                                  diffuse_on=state.diffuse_on, specular_on=state.specular_on)
     lights = tuple(_turned(light, state.light_turn) for light in scene.lights)
-    return replace(scene, render=rs, camera=_camera(scene.camera, state), lights=lights)
+    return replace(scene, settings=rs, camera=_camera(scene.camera, state), lights=lights)
 
 
 def light_position(scene: Scene, state: ViewState) -> tuple[float, float, float] | None:
