@@ -23,7 +23,7 @@ def run(args: argparse.Namespace) -> int:
     kind = file_kind(args.output, OUTPUTS) if args.output else "lines"
     scene = loaded_scene(args)
     target = output_target(scene, args, kind)
-    mode = scene.render.mode
+    mode = scene.settings.mode
     small = replace(target, cols=4, rows=2, width=4, height=2)
     warming = rehearsal(lambda s: present(render_for(s, small), small, mode), scene)
     if target.in_cells and not args.rows:
@@ -63,7 +63,7 @@ def output_target(scene: Scene, args: argparse.Namespace, kind: str) -> Target:
 def fitted_rows(scene: Scene, target: Target) -> Target:
     """``target`` with only the rows a framed picture needs (the model's projected
     height plus the margin), at most the rows it has."""
-    w, h, aspect = target.pixels(scene.render.mode)
+    w, h, aspect = target.pixels(scene.settings.mode)
     step = h // target.rows
     rows = fitted_height(scene, w, h, aspect, step=step) // step
     return replace(target, rows=max(rows, 1))
@@ -73,6 +73,6 @@ def note_thinned(frame: Frame, scene: Scene) -> None:
     """Say on stderr when a line mode drew a lattice instead of every edge."""
     if frame.lines is not None:
         drawn, total = frame.lines
-        print(f"termshade: note: {scene.render.mode}: the mesh is denser than the frame; "
+        print(f"termshade: note: {scene.settings.mode}: the mesh is denser than the frame; "
               f"drew a coarser lattice of {drawn:,} lines and the outline "
               f"(of {total:,} edges)", file=sys.stderr)

@@ -114,7 +114,7 @@ def cell_target(kind: str, depth: int, *, glyphs: str | None = None, utf8: bool 
 def render_for(scene: Scene, target: Target, time: float = 0.0) -> Frame:
     """Render ``scene`` at ``time`` for ``target``: at its pixel size and aspect, with
     the line spacing of its cells and its overlays drawn in."""
-    w, h, aspect = target.pixels(scene.render.mode)
+    w, h, aspect = target.pixels(scene.settings.mode)
     spacing = terminal_spacing(w, target.cols) if target.in_cells else None
     frame = render(scene, w, h, time=time, pixel_aspect=aspect,
                    **({"line_spacing": spacing} if spacing is not None else {}))

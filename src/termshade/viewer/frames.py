@@ -127,7 +127,7 @@ def status_text(scene: Scene, state: ViewState, fps: float | None, animated: boo
         f"{state.mode} {lines[0]:,}/{lines[1]:,} edges"
     if state.compare:
         mode = f"compare {state.compare}"
-    parts = [mode, f"spec {state.specular}", light,
+    parts = [mode, f"spec {state.specular_model}", light,
              f"{tris} tris", rate, engine, state.glyphs, terms, show, "h: keys"]
     for drop in (6, 3, 2, 1, 8, 7, 5):  # glyphs, tris, light, spec, overlay, terms, engine
         if width is None or len(" | ".join(p for p in parts if p)) <= width:
@@ -167,7 +167,7 @@ def picture_lines(scene: Scene, state: ViewState, cols: int, rows: int, display:
     if state.compare:  # v: panels side by side (termshade.compare)
         return compare_cells(shown, state.compare, target, time=state.light_time), None
     frame = render_for(shown, target, state.light_time)
-    return to_cells(frame, target, shown.render.mode), frame.lines
+    return to_cells(frame, target, shown.settings.mode), frame.lines
 
 
 def _stack(top: Cells, bottom: Cells) -> Cells:
