@@ -225,7 +225,8 @@ def test_old_and_new_scene_key_together_is_a_usage_error(tmp_path):
 
 @pytest.mark.parametrize("option", ["--specular", "--specular-model"])
 def test_specular_option_sets_the_specular_model(option):
-    from termshade.cli import build_parser, scene_from_args
+    from termshade.cli.common import scene_from_args
+    from termshade.cli.options import build_parser
 
     args = build_parser().parse_args(["render", "cube", option, "blinn"])
     assert scene_from_args(args).settings.specular_model == "blinn"
