@@ -22,7 +22,7 @@ import numpy as np
 import termshade
 from termshade.io import _triangulate, obj, ply
 from termshade.output import ansi, cells, color
-from termshade.output.cells import cells_for, pixel_grid
+from termshade.output.glyphs import cells_for, pixel_grid
 from termshade.plain import ansi as pansi
 from termshade.plain import cells as pcells
 from termshade.plain import color as pcolor
@@ -63,7 +63,7 @@ def median_ms(fn, repeat: int = 30, clock=time.perf_counter) -> float:
 
 
 def frames(cols: int = 160, rows: int = 48):
-    scene = termshade.make_scene("teapot", render={"mode": "shade"})
+    scene = termshade.make_scene("teapot", settings={"mode": "shade"})
     w, h, aspect = pixel_grid("half", cols, rows)
     f = termshade.render(scene, w, h, pixel_aspect=aspect)
     new = cells_for("half", f.color, f.mask)

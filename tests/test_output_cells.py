@@ -26,10 +26,10 @@ from termshade.output.cells import (
     cells_braille,
     cells_half,
     luminance,
-    pixel_grid,
     ramp_indices,
     to_rgb8,
 )
+from termshade.output.glyphs import pixel_grid
 
 RED, GREEN, BLUE, WHITE = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), (1.0, 1.0, 1.0)
 
@@ -288,7 +288,11 @@ def test_quadrant_patterns():
 
 
 def test_line_glyphs_and_grid():
-    from termshade.output.cells import line_glyphs
+    from termshade.output.glyphs import glyph_set
+
+    def line_glyphs(name, mode):
+        return glyph_set(name, mode).name
+
     assert line_glyphs("half", "wire") == "quadrant" == line_glyphs("half", "cull")
     assert line_glyphs("half", "fill") == "half"
     assert line_glyphs("braille", "wire") == "braille" and line_glyphs("ascii", "cull") == "ascii"

@@ -19,8 +19,10 @@ except ImportError:  # not installed: use the checkout
 
 import termshade
 from termshade.output import ansi, cells, color
-from termshade.output.cells import GLYPH_SETS, RAMP_10, RAMP_70, cells_for, pixel_grid
+from termshade.output.cells import RAMP_10, RAMP_70
 from termshade.output.color import TRUECOLOR
+from termshade.output.glyphs import CHOICES as GLYPH_SETS
+from termshade.output.glyphs import cells_for, pixel_grid
 from termshade.plain import ansi as pansi
 from termshade.plain import cells as pcells
 from termshade.plain import color as pcolor
@@ -203,7 +205,7 @@ def test_rendered_builtins(model):
     """Frames of the built-in models at two times (an orbiting light), all glyph sets."""
     for glyphs in GLYPH_SETS:
         mode = "wire" if glyphs == "braille" else "shade"
-        scene = termshade.make_scene(model, render={"mode": mode},
+        scene = termshade.make_scene(model, settings={"mode": mode},
                                      lights=[{"type": "point", "position": [2, 2, 3],
                                               "orbit": True}])
         w, h, aspect = pixel_grid(glyphs, 80, 24)

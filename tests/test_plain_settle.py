@@ -9,11 +9,11 @@ from hypothesis import strategies as st
 
 import termshade
 from termshade import kernels
+from termshade.output import screen as kernel
 from termshade.output.cells import Cells
 from termshade.output.color import TRUECOLOR
 from termshade.plain import settle as plain
 from termshade.viewer import Display, advance, compose, initial_state
-from termshade.viewer import frames as kernel
 
 
 def on(backend, function, *args):

@@ -11,8 +11,9 @@ import pytest
 
 import termshade
 from termshade.errors import UsageError
-from termshade.output.cells import Cells, cells_half, pixel_grid
+from termshade.output.cells import Cells, cells_half
 from termshade.output.color import TRUECOLOR
+from termshade.output.glyphs import pixel_grid
 from termshade.scene import Light
 from termshade.viewer import (
     Display,
@@ -92,14 +93,14 @@ def test_lone_escape_waits_for_the_rest_of_a_sequence():
     ("1", "shading", "flat"), ("2", "shading", "gouraud"),
     ("l", "orbiting", False), (" ", "paused", True), ("h", "help", True),
     ("?", "help", True), ("q", "quit", True), ("ESC", "quit", True),
-    ("CTRL_C", "quit", True), ("b", "specular", "blinn"),
+    ("CTRL_C", "quit", True), ("b", "specular_model", "blinn"),
 ])
 def test_keys_set_state(state, key, field, value):
     assert getattr(handle_key(state, key), field) == value
 
 
 def test_keys_toggle_back(state):
-    for key, field in (("b", "specular"), ("l", "orbiting"), (" ", "paused"), ("h", "help")):
+    for key, field in (("b", "specular_model"), ("l", "orbiting"), (" ", "paused"), ("h", "help")):
         assert getattr(handle_key(handle_key(state, key), key), field) == getattr(state, field)
     shaded = handle_key(handle_key(state, "w"), "s")
     assert shaded.mode == "shade"
@@ -493,3 +494,25 @@ def test_explain_panel_wraps_and_keeps_the_result_at_the_end():
     assert after.startswith(("line ", "result"))
     assert panel_lines("a\n\nb", 40, 20) == ["a", "b"]
     assert panel_lines("abc " * 40, -1, 5)  # a silly width still ends
+
+
+def test_v_cycles_the_comparisons_and_the_status_line_says_which():
+    from termshade.viewer.state import ViewState, handle_key
+
+    s = ViewState()
+    seen = []
+    for _ in range(4):
+        s = handle_key(s, "v")
+        seen.append(s.compare)
+    assert seen == ["shading", "specular", "terms", ""]
+    scene = termshade.make_scene("cube")
+    line = status_text(scene, ViewState(compare="terms"), 30.0, True)
+    assert line.startswith("compare terms |")
+
+
+def test_compare_mode_shows_the_labelled_panels():
+    scene = termshade.make_scene("cube")
+    state = initial_state(scene, "ascii", ("ascii",), compare="specular")
+    cells = compose(scene, state, 100, 20, Display(depth=0))
+    top = cells.text()[0]
+    assert "Phong r.v" in top and "Blinn n.h" in top

@@ -51,8 +51,8 @@ FAILED = "failed"
 def render_steps() -> list[tuple[str, Callable[[], object]]]:
     from termshade.api import make_scene, render
     from termshade.output.ansi import encode_diff, encode_full, encode_lines
-    from termshade.output.cells import cells_for
     from termshade.output.color import TRUECOLOR
+    from termshade.output.glyphs import cells_for
 
     base = make_scene("cube")
     scenes = []
@@ -60,7 +60,7 @@ def render_steps() -> list[tuple[str, Callable[[], object]]]:
                                               ("shade", "flat"), ("fill", "phong"),
                                               ("wire", "phong"), ("cull", "phong")]
     for mode, shading in kinds:
-        scenes.append(replace(base, render=replace(base.render, mode=mode, shading=shading)))
+        scenes.append(replace(base, settings=replace(base.settings, mode=mode, shading=shading)))
 
     def frame_and_text(scene) -> None:
         frame = render(scene, 8, 8, pixel_aspect=2.0)
@@ -74,7 +74,7 @@ def render_steps() -> list[tuple[str, Callable[[], object]]]:
 
     steps: list[tuple[str, Callable[[], object]]] = []
     for scene in scenes:
-        steps.append((f"{scene.render.mode} {scene.render.shading}",
+        steps.append((f"{scene.settings.mode} {scene.settings.shading}",
                       partial(frame_and_text, scene)))
     return steps
 

@@ -55,7 +55,7 @@ HELP_LINES = (
     "+ -  zoom           l  light orbit on/off",
     "j k  move the light space  pause",
     "a d e  ambient, diffuse, specular term on/off",
-    "v compare flat|Gouraud|Phong   p explain the centre pixel",
+    "v compare: shading, specular, terms, off   p explain the centre pixel",
     "o overlays (normals, light, depth, normal colours)",
     "r reset   h ? this help   q Esc quit",
 )
@@ -67,7 +67,7 @@ class ViewState:
 
     Attributes
     ----------
-    mode, shading, specular : str
+    mode, shading, specular_model : str
         As in :class:`~termshade.scene.RenderSettings`.
     glyphs : str
         Current glyph set, one of ``glyph_sets``.
@@ -93,11 +93,14 @@ class ViewState:
         The viewer should end.
     drag : tuple of int, or None
         Cell where the current mouse drag was last seen.
+    compare : str
+        "" (one picture) or the panels of :func:`termshade.compare.panel_scenes`
+        shown side by side: "shading", "specular" or "terms" (``v`` cycles).
     """
 
     mode: Mode = "shade"
     shading: ShadingModel = "phong"
-    specular: SpecularModel = "phong"
+    specular_model: SpecularModel = "phong"
     glyphs: str = "half"
     glyph_sets: tuple[str, ...] = GLYPH_ORDER
     yaw: float = 0.0
@@ -114,17 +117,18 @@ class ViewState:
     ambient_on: bool = True
     diffuse_on: bool = True
     specular_on: bool = True
-    compare: bool = False
+    compare: str = ""
     explain: bool = False
     show: str = ""
 
 
 def initial_state(scene: Scene, glyphs: str, glyph_sets: tuple[str, ...],
-                  light_time: float = 0.0) -> ViewState:
-    """The state a viewer on ``scene`` starts in."""
-    rs = scene.render
-    return ViewState(mode=rs.mode, shading=rs.shading, specular=rs.specular, glyphs=glyphs,
-                     glyph_sets=glyph_sets, light_time=light_time)
+                  light_time: float = 0.0, compare: str = "") -> ViewState:
+    """The state a viewer on ``scene`` starts in (``compare``: its panels, if any)."""
+    rs = scene.settings
+    return ViewState(mode=rs.mode, shading=rs.shading, specular_model=rs.specular_model,
+                     glyphs=glyphs, glyph_sets=glyph_sets, light_time=light_time,
+                     compare=compare)
 
 
 def reset(state: ViewState, start: ViewState) -> ViewState:
@@ -136,6 +140,7 @@ _MODE_KEYS: dict[str, Mode] = {"w": "wire", "c": "cull", "f": "fill", "s": "shad
 _SHADING_KEYS: dict[str, ShadingModel] = {"1": "flat", "2": "gouraud", "3": "phong"}
 _TERM_KEYS = {"a": "ambient_on", "d": "diffuse_on", "e": "specular_on"}
 SHOW_CYCLE = ("", "normals", "light", "depth", "normal-colors")
+COMPARE_CYCLE = ("", "shading", "specular", "terms")
 
 
 def _next_glyphs(state: ViewState) -> str:
@@ -191,7 +196,8 @@ def handle_key(state: ViewState, key: Key, start: ViewState | None = None) -> Vi
     if key in _SHADING_KEYS:
         return replace(state, shading=_SHADING_KEYS[key])
     if key == "b":
-        return replace(state, specular="blinn" if state.specular == "phong" else "phong")
+        return replace(state, specular_model="blinn" if state.specular_model == "phong"
+                       else "phong")
     if key == "g":
         return replace(state, glyphs=_next_glyphs(state))
     arrows = {"LEFT": (ORBIT_STEP, 0.0), "RIGHT": (-ORBIT_STEP, 0.0),
@@ -218,7 +224,8 @@ def handle_key(state: ViewState, key: Key, start: ViewState | None = None) -> Vi
         flip: dict[str, Any] = {_TERM_KEYS[key]: not getattr(state, _TERM_KEYS[key])}
         return replace(state, **flip)
     if key == "v":
-        return replace(state, compare=not state.compare)
+        i = COMPARE_CYCLE.index(state.compare) if state.compare in COMPARE_CYCLE else 0
+        return replace(state, compare=COMPARE_CYCLE[(i + 1) % len(COMPARE_CYCLE)])
     if key == "p":
         return replace(state, explain=not state.explain)
     if key == "o":
@@ -286,11 +293,11 @@ def _turned(light: Light, degrees: float) -> Light:
 
 def scene_for(scene: Scene, state: ViewState) -> Scene:
     """``scene`` as the viewer shows it in ``state`` (render with ``time=state.light_time``)."""
-    rs: RenderSettings = replace(scene.render, mode=state.mode, shading=state.shading,
-                                 specular=state.specular, ambient_on=state.ambient_on,
+    rs: RenderSettings = replace(scene.settings, mode=state.mode, shading=state.shading,
+                                 specular_model=state.specular_model, ambient_on=state.ambient_on,
                                  diffuse_on=state.diffuse_on, specular_on=state.specular_on)
     lights = tuple(_turned(light, state.light_turn) for light in scene.lights)
-    return replace(scene, render=rs, camera=_camera(scene.camera, state), lights=lights)
+    return replace(scene, settings=rs, camera=_camera(scene.camera, state), lights=lights)
 
 
 def light_position(scene: Scene, state: ViewState) -> tuple[float, float, float] | None:
