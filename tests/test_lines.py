@@ -139,7 +139,7 @@ def test_status_line_says_thinned():
     st = ViewState(mode="wire")
     assert status_text(scene, st, None, True, None, (1234, 9560)).startswith(
         "wire 1,234/9,560 edges")
-    assert status_text(scene, st, None, True).startswith("wire phong")
+    assert status_text(scene, st, None, True).startswith("wire | light")  # no shading
 
 
 def test_quadrant_glyphs_for_lines():

@@ -228,7 +228,7 @@ def test_status_line_names_everything(state, scene):
                  f"{tris} tris", "58.7 fps", "half"):
         assert part in text
     assert "paused" in status_text(scene, handle_key(state, " "), 60.0, animated=False)
-    assert "idle" in status_text(scene, handle_key(state, "l"), None, animated=False)
+    assert "still" in status_text(scene, handle_key(state, "l"), None, animated=False)
     assert "stopped" in status_text(scene, handle_key(state, "l"), None, animated=False)
     assert "-- fps" in status_text(scene, state, None, animated=True)
     assert "terms" not in status_text(scene, state, 60.0, animated=True)
@@ -248,7 +248,7 @@ def test_status_line_keeps_mode_rate_and_help_when_narrow(state, scene):
         assert text.endswith("| h: keys") and (len(text) <= width or width < 40)
     assert status_text(scene, state, 58.7, animated=True, width=len(full)) == full
     one_less = status_text(scene, state, 58.7, animated=True, width=len(full) - 1)
-    assert "| half |" not in one_less and "tris" in one_less     # the glyph set goes first
+    assert "| glyphs half |" not in one_less and "tris" in one_less  # the glyph set goes first
 
 
 # ----------------------------------------------------------------- frames
@@ -500,3 +500,13 @@ def test_compare_mode_shows_the_labelled_panels():
     cells = compose(scene, state, 100, 20, Display(depth=0))
     top = cells.text()[0]
     assert "Phong r.v" in top and "Blinn n.h" in top
+
+
+def test_status_line_shows_only_what_applies_and_the_zoom(state, scene):
+    for key, mode in (("w", "wire"), ("c", "cull"), ("f", "fill")):
+        text = status_text(scene, handle_key(state, key), 60.0, animated=True)
+        assert text.startswith(f"{mode} | light") and "spec" not in text and "phong" not in text
+    assert "zoom" not in status_text(scene, state, 60.0, animated=True)
+    zoomed = handle_key(state, "+")
+    assert f"| zoom {zoomed.zoom:.2g}x |" in status_text(scene, zoomed, 60.0, animated=True)
+    assert "| glyphs half |" in status_text(scene, state, 60.0, animated=True)

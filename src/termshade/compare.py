@@ -101,8 +101,8 @@ def composite(panels: list[tuple[str, Frame]], gap: int = GAP,
     """The panels side by side with their labels, (H, W, 4) uint8 RGBA.
 
     Each panel's RGB is :func:`termshade.output.present.rgba8` of its frame,
-    unchanged (``round(255 * clamp(I))``, the background colour where no face
-    is); the whole image is opaque, so the panels show their background.
+    unchanged: ``round(255 * clamp(I))``, the background colour where no face is,
+    alpha = coverage, as every PNG termshade writes; the labels and gaps are opaque.
     """
     from PIL import Image, ImageDraw
 
@@ -121,8 +121,7 @@ def composite(panels: list[tuple[str, Frame]], gap: int = GAP,
                   fill=LABEL_FG)
     out[:label_height] = np.asarray(strip)
     for (_, frame), (x0, y0, x1, y1) in zip(panels, boxes):
-        out[y0:y1, x0:x1, :3] = rgba8(frame.color, frame.mask)[..., :3]
-        out[y0:y1, x0:x1, 3] = 255
+        out[y0:y1, x0:x1] = rgba8(frame.color, frame.mask)
     return out
 
 

@@ -41,7 +41,7 @@ import numpy as np
 
 from termshade.errors import UsageError
 from termshade.output.ansi import CLEAR_SCREEN, CURSOR_HIDE, CURSOR_SHOW, HOME, RESET, cursor_to
-from termshade.output.files import atomic_write, png_bytes
+from termshade.output.files import atomic_write
 from termshade.output.glyphs import default_glyphs
 from termshade.output.present import (Target, file_kind, present, render_for, rgba8,
                                       to_cells)
@@ -195,8 +195,7 @@ def record(scene: Scene, path: str | os.PathLike[str], *, frames: int = 48,
         if suffix == ".png":
             names = png_sequence_names(path, len(times))
             for name, f in zip(names, rendered):
-                atomic_write(name, png_bytes(np.concatenate(
-                    [_rgb8(f), np.full(f.mask.shape + (1,), 255, np.uint8)], axis=2)))
+                atomic_write(name, present(f, target))
             return names
         if suffix == ".txt":
             texts = [present(f, target, mode).decode("utf-8") for f in rendered]

@@ -6,30 +6,72 @@ import argparse
 import os
 import shutil
 import sys
+import tempfile
 from dataclasses import replace
 from typing import TextIO
 
 from termshade.api import with_mesh
-from termshade.errors import UsageError
+from termshade.errors import TermshadeError, UsageError
 from termshade.output.color import ColorChoice, decide_color
 from termshade.output.present import Target, cell_target
 from termshade.scene import Light, Scene
 from termshade.scenefile import read_scene_file
 
 
+STDIN_LIMIT = 1 << 31
+"""Largest mesh read from standard input, bytes."""
+
+
+def sniff_mesh_format(head: bytes) -> str:
+    """The mesh format of a file by its first bytes: ``ply``, ``glb``, ``gltf``, ``off``,
+    ``stl`` (binary or ASCII ``solid``), else ``obj``."""
+    start = head.lstrip(b"\xef\xbb\xbf").lstrip()
+    if start[:3].lower() == b"ply":
+        return "ply"
+    if head[:4] == b"glTF":
+        return "glb"
+    if start[:1] == b"{":
+        return "gltf"
+    if start[:3] in (b"OFF", b"COF", b"NOF") or start[:4] == b"STOF":
+        return "off"
+    if start[:5].lower() == b"solid" or (len(head) >= 84 and b"\0" in head[:84]):
+        return "stl"
+    return "obj"
+
+
+def mesh_from_stdin(scene: Scene, mesh_format: str | None) -> Scene:
+    """``scene`` with the mesh on standard input: saved to a private folder under a
+    name for its format (``--mesh-format``, else :func:`sniff_mesh_format`), read,
+    and the folder removed; errors name the file ``-``."""
+    data = sys.stdin.buffer.read(STDIN_LIMIT + 1)
+    if not data:
+        raise UsageError("standard input is empty (give a mesh, e.g. < model.obj)", "-")
+    if len(data) > STDIN_LIMIT:
+        raise UsageError(f"a mesh on standard input may have at most {STDIN_LIMIT:,} bytes",
+                         "-")
+    folder = tempfile.mkdtemp(prefix="termshade-stdin-")
+    try:
+        path = os.path.join(folder, f"stdin.{mesh_format or sniff_mesh_format(data[:4096])}")
+        with open(path, "wb") as fh:
+            fh.write(data)
+        return with_mesh(replace(scene, model=replace(scene.model, source=path)))
+    except TermshadeError as exc:
+        if exc.path is not None and exc.path.startswith(folder):
+            exc.path = "-"
+        raise type(exc)(exc.message, exc.path, exc.line) from None
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
 def scene_from_args(args: argparse.Namespace) -> Scene:
     """The scene the options describe, with its mesh loaded."""
     scene = read_scene_file(args.scene) if args.scene else Scene()
     model = scene.model
-    if args.model:
+    if args.model and args.model != "-":
         model = replace(model, source=args.model)
-    if args.crease is not None:
-        if not 0 <= args.crease <= 180:
-            raise UsageError(f"--crease: {args.crease} is out of range [0, 180]")
+    if args.crease is not None:  # the ranges are checked by the options' parsers
         model = replace(model, crease_angle=args.crease)
     if args.sides is not None:
-        if not 3 <= args.sides <= 4096:
-            raise UsageError(f"--sides: {args.sides} is out of range [3, 4096]")
         model = replace(model, sides=args.sides)
     rs = scene.settings
     for key in ("mode", "shading", "specular_model"):
@@ -46,10 +88,10 @@ def scene_from_args(args: argparse.Namespace) -> Scene:
         lights = (Light(type="directional", direction=args.light_dir, orbit=False),)
     material = scene.material
     if args.exponent is not None:
-        if not 0 <= args.exponent <= 1e6:
-            raise UsageError(f"--exponent: {args.exponent} is out of range [0, 1000000]")
         material = replace(material, exponent=args.exponent)
     scene = replace(scene, model=model, settings=rs, lights=lights, material=material)
+    if args.model == "-":
+        return mesh_from_stdin(scene, getattr(args, "mesh_format", None))
     return with_mesh(scene)
 
 

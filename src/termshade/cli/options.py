@@ -19,6 +19,10 @@ COMMANDS = ("render", "view", "compare", "explain", "record")
 SHOWS = ("normals", "light", "depth", "normal-colors")
 GLYPH_CHOICES = ("ascii", "half", "braille")
 WHATS = ("shading", "specular", "terms")
+MAX_CELLS = 4096
+"""Largest ``--cols`` and ``--rows``."""
+MAX_FRAMES = 100000
+"""Largest ``record --frames``."""
 
 
 class Parser(argparse.ArgumentParser):
@@ -64,18 +68,27 @@ def size(text: str) -> tuple[int, int]:
     return w, h
 
 
-def positive(kind: type) -> object:
-    """A parser of positive finite values of ``kind`` (int or float)."""
+def ranged(kind: type, low: float, high: float, *, open_low: bool = False) -> object:
+    """A parser of values of ``kind`` (int or float) in ``[low, high]`` (``(low, high]``
+    with ``open_low``); a value outside is a one-line error that names the range."""
+    shown = f"{'more than ' if open_low else ''}{low:g} to {high:g}"
+
     def parse(text: str):
         try:
             value = kind(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"expected a number, got '{text}'") from None
-        if not value > 0 or value == float("inf"):
-            raise argparse.ArgumentTypeError(f"must be positive, got '{text}'")
+        inside = (value > low if open_low else value >= low) and value <= high
+        if not inside:  # NaN too
+            raise argparse.ArgumentTypeError(f"{text} is out of range ({shown})")
         return value
     parse.__name__ = kind.__name__
     return parse
+
+
+def positive(kind: type, high: float = 1e6) -> object:
+    """A parser of positive values of ``kind`` up to ``high``."""
+    return ranged(kind, 0, high, open_low=True)
 
 
 def pixel(text: str) -> tuple[int, int]:
@@ -92,8 +105,11 @@ def pixel(text: str) -> tuple[int, int]:
 
 def add_scene_options(p: argparse.ArgumentParser) -> None:
     """The model and what to render: every command."""
-    p.add_argument("model", nargs="?", help="mesh file or built-in: cube, prism, sphere, "
-                   "torus, teapot, tux, triangle (default: the scene's, else teapot)")
+    p.add_argument("model", nargs="?", help="mesh file, '-' for standard input, or built-in: "
+                   "cube, prism, sphere, torus, teapot, tux, triangle (default: the scene's, "
+                   "else teapot)")
+    p.add_argument("--mesh-format", choices=MESH_FORMATS, help="the format of a mesh on "
+                   "standard input (default: told by its first bytes)")
     p.add_argument("--scene", metavar="FILE", help="TOML scene file (options override it; "
                    "its keys: docs/spec/scene.md)")
     p.add_argument("--mode", choices=MODES, help="wire, cull, fill or shade")
@@ -104,9 +120,12 @@ def add_scene_options(p: argparse.ArgumentParser) -> None:
     light.add_argument("--light", type=triple, metavar="X,Y,Z", help="one point light here")
     light.add_argument("--light-dir", type=triple, metavar="X,Y,Z",
                        help="one directional light travelling along this direction")
-    p.add_argument("--exponent", type=float, metavar="F", help="specular exponent f")
-    p.add_argument("--crease", type=float, metavar="DEG", help="crease angle for normals")
-    p.add_argument("--sides", type=int, metavar="N", help="sides of the built-in prism")
+    p.add_argument("--exponent", type=ranged(float, 0, 1e6), metavar="F",
+                   help="specular exponent f, 0 to 1000000 (default: the material's, 20)")
+    p.add_argument("--crease", type=ranged(float, 0, 180), metavar="DEG",
+                   help="crease angle for normals, 0 to 180 degrees (default 180: smooth)")
+    p.add_argument("--sides", type=ranged(int, 3, 4096), metavar="N",
+                   help="sides of the built-in prism, 3 to 4096 (default 12)")
     p.add_argument("--no-cull", action="store_true", help="draw back faces in fill/shade")
     p.add_argument("--time", type=finite, default=0.0, metavar="S",
                    help="animation time in seconds (orbiting lights move)")
@@ -115,8 +134,8 @@ def add_scene_options(p: argparse.ArgumentParser) -> None:
 def add_cell_options(p: argparse.ArgumentParser, *, ramp_help: str = "character ramp for "
                      "text: 10 steps or about 70") -> None:
     """The shape of terminal cells and the ascii ramp."""
-    p.add_argument("--cell-aspect", type=positive(float), default=2.0, metavar="R",
-                   help="cell height / width (default 2.0)")
+    p.add_argument("--cell-aspect", type=ranged(float, 0.25, 8), default=2.0, metavar="R",
+                   help="cell height / width, 0.25 to 8 (default 2.0)")
     p.add_argument("--ramp", choices=("short", "long"), default="short", help=ramp_help)
 
 
@@ -134,15 +153,33 @@ def add_terminal_options(p: argparse.ArgumentParser) -> None:
 def add_text_size(p: argparse.ArgumentParser, cols: int | None = None,
                   rows: int | None = None) -> None:
     """``--cols`` and ``--rows`` of text output."""
-    say = (lambda n: f" (default {n})") if cols else (lambda n: "")
-    p.add_argument("--cols", type=positive(int), default=cols,
-                   help="text width in cells" + say(cols))
-    p.add_argument("--rows", type=positive(int), default=rows,
-                   help="text height in cells" + say(rows))
+    say = (lambda n: f" (default {n})") if cols else (lambda n: " (default: the terminal's)")
+    p.add_argument("--cols", type=ranged(int, 1, MAX_CELLS), default=cols,
+                   help=f"text width in cells, 1 to {MAX_CELLS}" + say(cols))
+    p.add_argument("--rows", type=ranged(int, 1, MAX_CELLS), default=rows,
+                   help=f"text height in cells, 1 to {MAX_CELLS}" + say(rows))
 
 
 def add_shows(p: argparse.ArgumentParser, help: str) -> None:
     p.add_argument("--show", action="append", choices=SHOWS, help=help)
+
+
+MESH_FORMATS = ("obj", "ply", "stl", "off", "gltf", "glb")
+"""``--mesh-format``: the mesh formats termshade reads."""
+
+FORMATS = ("png", "npy", "txt", "ans")
+"""``render --format``: the kinds of output ``-o`` writes."""
+
+EPILOG = """\
+termshade alone (or termshade MODEL) opens the interactive viewer on the teapot (or
+MODEL) with the light orbiting. Its keys: w c f s (wire, cull, fill, shade),
+1 2 3 (flat, Gouraud, Phong), b (Phong/Blinn), g (glyphs), arrows and mouse
+(orbit), + - (zoom), l j k space (the light), a d e (terms), v p o (compare,
+explain, overlays), r (reset), h (help), q (quit). `termshade COMMAND -h` for each
+command's options.
+
+What is computed: docs/spec/shading.md; scene files: docs/spec/scene.md (in the
+termshade repository)."""
 
 
 # --- commands -------------------------------------------------------------------------
@@ -150,9 +187,13 @@ def add_shows(p: argparse.ArgumentParser, help: str) -> None:
 def _add_render(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("render", help="render one frame to the terminal or a file")
     add_scene_options(p)
-    p.add_argument("-o", "--output", metavar="OUT", help=".png, .npy, .txt or .ans (default: "
-                   "the terminal)")
-    p.add_argument("--size", type=size, metavar="WxH", help="pixel size of image outputs")
+    p.add_argument("-o", "--output", metavar="OUT", help=".png, .npy, .txt or .ans; '-' for "
+                   "standard output (default: the terminal)")
+    p.add_argument("--format", choices=FORMATS, help="the output's format where its name "
+                   "does not say (-o -, /dev/null, a pipe); default: text as on the terminal")
+    p.add_argument("--size", type=size, metavar="WxH",
+                   help="pixel size of image outputs, 1 to 16384 each (default: the "
+                   "scene's, 640x480)")
     add_text_size(p)
     add_cell_options(p)
     add_shows(p, "see inside the pipeline: normals as lines, the light as a marker, "
@@ -164,8 +205,8 @@ def _add_view(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("view", help="the interactive full-screen viewer (the default)")
     add_scene_options(p)
     add_cell_options(p, ramp_help="character ramp of the ascii glyphs: 10 steps or about 70")
-    p.add_argument("--fps", type=positive(float), default=60.0,
-                   help="frame rate limit (default 60)")
+    p.add_argument("--fps", type=positive(float, 1000), default=60.0,
+                   help="frame rate limit, up to 1000 (default 60)")
     p.add_argument("--tolerance", type=int, default=None, metavar="N", choices=range(0, 33),
                    help="truecolor: leave a cell as it is on screen while its colour is "
                    "within N of 255 levels per channel (default 1; 0 = exact)")
@@ -183,8 +224,8 @@ def _add_compare(sub: argparse._SubParsersAction) -> None:
                    help="pixel size of one panel in the PNG (default 320x280)")
     add_text_size(p)
     add_cell_options(p, ramp_help="character ramp for text")
-    p.add_argument("--fps", type=positive(float), default=30.0,
-                   help="frame rate limit of the animation (default 30)")
+    p.add_argument("--fps", type=positive(float, 1000), default=30.0,
+                   help="frame rate limit of the animation, up to 1000 (default 30)")
     add_terminal_options(p)
 
 
@@ -208,16 +249,16 @@ def _add_record(sub: argparse._SubParsersAction) -> None:
     add_scene_options(p)
     p.add_argument("-o", "--output", metavar="FILE", required=True,
                    help=".gif, .png (a sequence NAME_000.png ...), .cast or .txt")
-    p.add_argument("--frames", type=positive(int), default=48,
-                   help="number of frames (default 48)")
-    p.add_argument("--seconds", type=positive(float), metavar="S",
-                   help="record S seconds instead of one full orbit")
+    p.add_argument("--frames", type=ranged(int, 1, MAX_FRAMES), default=48,
+                   help=f"number of frames, 1 to {MAX_FRAMES} (default 48)")
+    p.add_argument("--seconds", type=positive(float, 86400), metavar="S",
+                   help="record S seconds instead of one full orbit (up to a day)")
     p.add_argument("--size", type=size, metavar="WxH",
                    help="pixel size of .gif and .png frames (default 320x240)")
-    p.add_argument("--cols", type=positive(int), default=80,
-                   help="width in cells of .cast and .txt (default 80)")
-    p.add_argument("--rows", type=positive(int), default=24,
-                   help="height in cells of .cast and .txt (default 24)")
+    p.add_argument("--cols", type=ranged(int, 1, MAX_CELLS), default=80,
+                   help=f"width in cells of .cast and .txt, 1 to {MAX_CELLS} (default 80)")
+    p.add_argument("--rows", type=ranged(int, 1, MAX_CELLS), default=24,
+                   help=f"height in cells of .cast and .txt, 1 to {MAX_CELLS} (default 24)")
     add_cell_options(p, ramp_help="character ramp for ascii glyphs and .txt")
     p.add_argument("--glyphs", choices=GLYPH_CHOICES,
                    help=".cast glyphs (default: half, ascii without colour)")
@@ -232,8 +273,9 @@ def build_parser() -> argparse.ArgumentParser:
     """The ``termshade`` parser with every subcommand."""
     parser = Parser(prog="termshade", description="Render 3D models in the terminal with "
                     "ambient, Lambert, Phong and Blinn lighting; flat, Gouraud or Phong shading.",
-                    epilog="What is computed: docs/spec/shading.md; scene files: "
-                    "docs/spec/scene.md (in the termshade repository).")
+                    usage="termshade [MODEL] [view options]  |  termshade COMMAND ...",
+                    formatter_class=argparse.RawDescriptionHelpFormatter,
+                    epilog=EPILOG)
     parser.add_argument("--version", action="version", version=f"termshade {__version__}")
     sub = parser.add_subparsers(dest="command", parser_class=Parser)
     for add in (_add_render, _add_view, _add_compare, _add_explain, _add_record):
@@ -241,8 +283,8 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-#: Options whose value is a comma list that may start with a minus sign.
-VECTOR_OPTIONS = ("--light", "--light-dir")
+#: Options whose value may start with a minus sign without being a plain number.
+VECTOR_OPTIONS = ("--light", "--light-dir", "--size", "--pixel")
 _NUMBER_LIST = re.compile(r"^-[0-9.]")
 
 

@@ -8,7 +8,8 @@ from dataclasses import replace
 
 from termshade.api import rehearsal
 from termshade.framing import fitted_height
-from termshade.output.files import atomic_write
+from termshade.output.color import TRUECOLOR, normalize_depth
+from termshade.output.files import atomic_write, is_regular
 from termshade.output.present import Target, file_kind, present, render_for
 from termshade.pipeline import Frame
 from termshade.scene import Scene
@@ -19,8 +20,23 @@ OUTPUTS = (".png", ".npy", ".txt", ".ans")
 """The files ``-o`` writes."""
 
 
+def output_kind(args: argparse.Namespace) -> str:
+    """The kind of output asked for: ``--format``; else by ``-o``'s suffix; text on the
+    terminal without ``-o`` or with ``-o -``; a ``.ans`` text file for a name that is
+    not a regular file (``/dev/null``, a pipe) and has no known suffix."""
+    if args.format:
+        return "lines" if args.format == "ans" and args.output in (None, "-") and \
+            sys.stdout.isatty() else args.format
+    if args.output in (None, "-"):
+        return "lines"
+    if not is_regular(args.output) and not any(
+            args.output.lower().endswith(s) for s in OUTPUTS):
+        return "ans"
+    return file_kind(args.output, OUTPUTS)
+
+
 def run(args: argparse.Namespace) -> int:
-    kind = file_kind(args.output, OUTPUTS) if args.output else "lines"
+    kind = output_kind(args)
     scene = loaded_scene(args)
     target = output_target(scene, args, kind)
     mode = scene.settings.mode
@@ -33,10 +49,10 @@ def run(args: argparse.Namespace) -> int:
     data = present(frame, target, mode)
     if warming is not None:
         warming.join()
-    if args.output:
-        atomic_write(args.output, data)
-    else:
+    if args.output in (None, "-"):
         write_stdout(data)
+    else:
+        atomic_write(args.output, data)
     return 0
 
 
@@ -55,8 +71,11 @@ def output_target(scene: Scene, args: argparse.Namespace, kind: str) -> Target:
         return Target(kind="txt", glyphs="ascii", depth=0, cols=args.cols or 80,
                       rows=args.rows or 24, cell_aspect=args.cell_aspect, ramp=args.ramp,
                       shows=shows)
-    choice = color_choice(args, isatty=kind == "ans" or sys.stdout.isatty())
     cols, rows = text_size(args, sys.stdout)
+    if kind == "ans":  # a file has no terminal: the depth asked for, truecolor by default
+        depth = 0 if args.color == "never" else normalize_depth(args.color_depth or TRUECOLOR)
+        return lines_target(args, depth, cols, rows, kind)
+    choice = color_choice(args, isatty=sys.stdout.isatty())
     return lines_target(args, choice.depth, cols, rows, kind)
 
 

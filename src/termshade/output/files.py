@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import io
 import os
+import stat
 import tempfile
 from pathlib import Path
 
@@ -15,8 +16,27 @@ import numpy as np
 
 from termshade.errors import UsageError
 
+def is_regular(path: str | os.PathLike[str]) -> bool:
+    """Whether ``path`` is a regular file or does not exist yet (not a device, pipe,
+    socket or directory)."""
+    try:
+        return stat.S_ISREG(os.stat(path).st_mode)
+    except FileNotFoundError:
+        return True
+    except OSError:
+        return False
+
+
 def atomic_write(path: str | os.PathLike[str], data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file and a rename."""
+    """Write ``data`` to ``path`` through a temporary file and a rename; a path that is
+    not a regular file (``/dev/null``, a named pipe) is written directly."""
+    if not is_regular(path) and not os.path.isdir(path):
+        try:
+            with open(path, "wb") as fh:
+                fh.write(data)
+        except OSError as exc:
+            raise UsageError(f"cannot write: {exc.strerror}", path) from None
+        return
     target = Path(path)
     directory = target.parent if str(target.parent) else Path(".")
     try:

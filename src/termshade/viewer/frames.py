@@ -92,8 +92,9 @@ class FpsMeter:
 def status_text(scene: Scene, state: ViewState, fps: float | None, animated: bool,
                 width: int | None = None, lines: tuple[int, int] | None = None,
                 engine: str = "") -> str:
-    """The status line: mode, shading, specular model, light, triangles, fps, and
-    the terms switched off (a/d/e) and the overlay shown (o), when there are.
+    """The status line: mode (with the shading and specular model where they apply,
+    in ``shade``), light, triangles, fps, glyphs, and the terms switched off
+    (a/d/e), the overlay shown (o) and the zoom, when there are.
 
     ``lines`` = (drawn, of): a line mode thins a dense mesh; the mode then reads
     ``wire 1,234/9,560 edges`` in place of the shading. ``engine`` says what
@@ -101,12 +102,13 @@ def status_text(scene: Scene, state: ViewState, fps: float | None, animated: boo
     follows the rate.
 
     When ``width`` is given and the line is longer, the least useful parts go
-    first (glyph set, triangle count, light position, specular model), so that
+    first (glyph set, triangle count, zoom, light position, specular model), so that
     mode, rate and the help hint stay in an 80-column terminal.
 
     Examples
     --------
-    ``shade phong | spec phong | light (3.0, 3.0, 4.0) | 2256 tris | 58.7 fps | h: keys``
+    ``shade phong | spec phong | light (3.0, 3.0, 4.0) | 2256 tris | 58.7 fps | glyphs half
+    | h: keys``
     """
     pos = light_position(scene, state)
     light = "no light" if pos is None else "light ({:.1f}, {:.1f}, {:.1f})".format(*pos)
@@ -116,20 +118,25 @@ def status_text(scene: Scene, state: ViewState, fps: float | None, animated: boo
     if state.paused:
         rate = "paused"
     elif not animated:
-        rate = "idle"
+        rate = "still"
     else:
         rate = "-- fps" if fps is None else f"{fps:.1f} fps"
     on = [name for name, flag in (("ambient", state.ambient_on), ("diffuse", state.diffuse_on),
                                   ("specular", state.specular_on)) if flag]
     terms = "" if len(on) == 3 else "terms " + ("+".join(on) if on else "none")
     show = f"show {state.show}" if state.show else ""
-    mode = f"{state.mode} {state.shading}" if lines is None else \
-        f"{state.mode} {lines[0]:,}/{lines[1]:,} edges"
+    shaded = state.mode == "shade" or bool(state.compare)
+    mode = f"{state.mode} {state.shading}" if state.mode == "shade" else state.mode
+    if lines is not None:
+        mode = f"{state.mode} {lines[0]:,}/{lines[1]:,} edges"
     if state.compare:
         mode = f"compare {state.compare}"
-    parts = [mode, f"spec {state.specular_model}", light,
-             f"{tris} tris", rate, engine, state.glyphs, terms, show, "h: keys"]
-    for drop in (6, 3, 2, 1, 8, 7, 5):  # glyphs, tris, light, spec, overlay, terms, engine
+    spec = f"spec {state.specular_model}" if shaded else ""
+    zoom = f"zoom {state.zoom:.2g}x" if abs(state.zoom - 1.0) > 1e-9 else ""
+    parts = [mode, spec, light, f"{tris} tris", rate, engine, f"glyphs {state.glyphs}",
+             terms, show, zoom, "h: keys"]
+    for drop in (6, 3, 9, 2, 1, 8, 7, 5):  # glyphs, tris, zoom, light, spec, overlay, terms,
+        # engine
         if width is None or len(" | ".join(p for p in parts if p)) <= width:
             break
         parts[drop] = ""

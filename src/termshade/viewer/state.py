@@ -43,11 +43,11 @@ HELP_LINES = (
     "g glyphs (half, ascii, braille)",
     "arrows, mouse drag  orbit the camera",
     "+ -  zoom           l  light orbit on/off",
-    "j k  move the light space  pause",
+    "j k  move the light   space  pause",
     "a d e  ambient, diffuse, specular term on/off",
     "v compare: shading, specular, terms, off   p explain the centre pixel",
     "o overlays (normals, light, depth, normal colours)",
-    "r reset   h ? this help   q Esc quit",
+    "r reset view and light (keeps the glyphs)   h ? this help   q Esc quit",
 )
 
 
