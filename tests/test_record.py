@@ -124,3 +124,33 @@ def test_progress_bar_only_on_a_terminal(tmp_path, scene):
 def test_unknown_format_is_a_usage_error(tmp_path, capsys):
     assert cli.main(["record", "cube", "-o", str(tmp_path / "x.mp4")]) == 2
     assert "unknown output format" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name", ["o.gif", "o.cast", "o.txt", "o.png"])
+def test_memory_does_not_grow_with_the_frames(tmp_path, scene, name):
+    # frames are streamed to the file: the peak of 110 frames is that of 10
+    import tracemalloc
+
+    def peak(frames: int) -> int:
+        tracemalloc.start()
+        try:
+            record.record(scene, tmp_path / name, frames=frames, size=(160, 120), cols=80,
+                          rows=24)
+            return tracemalloc.get_traced_memory()[1]
+        finally:
+            tracemalloc.stop()
+
+    peak(2)  # caches (the render mesh, palettes) filled outside the measurement
+    small, large = peak(10), peak(110)
+    assert large < small + 1_000_000, (small, large)
+
+
+def test_a_failed_recording_leaves_no_file(tmp_path, scene, monkeypatch):
+    def broken(*args, **kwargs):
+        raise RuntimeError("disk on fire")
+        yield
+
+    monkeypatch.setattr(record, "frames_at", broken)
+    with pytest.raises(RuntimeError):
+        record.record(scene, tmp_path / "o.gif", frames=3)
+    assert list(tmp_path.iterdir()) == []

@@ -21,13 +21,14 @@ Formats, by the file's suffix:
 - ``.txt``: plain text frames (the luminance ramp, one character a cell),
   separated by a line holding only a form feed (``\\f``).
 
-A progress bar is drawn on standard error while it works, only when
-standard error is a terminal.
+Frames are rendered and written one at a time (into a temporary file renamed
+into place at the end), so memory does not grow with the number of frames. A
+progress bar is drawn on standard error while it works, only when standard
+error is a terminal; it counts frames written, so it covers the whole job.
 """
 
 from __future__ import annotations
 
-import io
 import json
 import os
 import re
@@ -41,7 +42,8 @@ import numpy as np
 
 from termshade.errors import UsageError
 from termshade.output.ansi import CLEAR_SCREEN, CURSOR_HIDE, CURSOR_SHOW, HOME, RESET, cursor_to
-from termshade.output.files import atomic_write
+from termshade.output.cells import Cells
+from termshade.output.files import GifStream, atomic_file, atomic_write
 from termshade.output.glyphs import default_glyphs
 from termshade.output.present import (Target, file_kind, present, render_for, rgba8,
                                       to_cells)
@@ -125,36 +127,28 @@ def _rgb8(frame: Frame) -> np.ndarray:
     return np.ascontiguousarray(rgba8(frame.color, frame.mask)[..., :3])
 
 
-def write_gif(path, frames: Iterable[Frame], seconds_per_frame: float) -> None:
-    from PIL import Image
-
-    images = [Image.fromarray(_rgb8(f), "RGB") for f in frames]
-    buf = io.BytesIO()
-    images[0].save(buf, format="GIF", save_all=True, append_images=images[1:], loop=0,
-                   duration=max(int(round(1000 * seconds_per_frame)), 20), optimize=False)
-    atomic_write(path, buf.getvalue())
-
-
-def cast_text(cells_list, times, depth, cols: int, rows: int, *, title: str = "") -> str:
-    """An asciinema v2 recording of the cell frames shown at ``times``."""
+def cast_lines(cells: Iterable[Cells], times, depth: int, cols: int, rows: int, *,
+               title: str = "") -> Iterator[str]:
+    """The lines of an asciinema v2 recording of the cell frames shown at ``times``:
+    the header, one ``[time, "o", data]`` event per frame (a full frame first, then
+    the cells that change), and one that shows the cursor again."""
     header = {"version": 2, "width": int(cols), "height": int(rows),
               "env": {"TERM": "xterm-256color", "SHELL": "/bin/sh"}}
     if title:
         header["title"] = title
-    lines = [json.dumps(header)]
+    yield json.dumps(header)
     screen = Screen(depth)
-    for cells, t in zip(cells_list, times):
+    for frame_cells, t in zip(cells, times):
         first = screen.shown is None
-        data = screen.frame(cells)
+        data = screen.frame(frame_cells)
         if first:
             data = CLEAR_SCREEN + HOME + CURSOR_HIDE + data
         if data:
-            lines.append(json.dumps([round(float(t), 6), "o", data.decode("utf-8")]))
+            yield json.dumps([round(float(t), 6), "o", data.decode("utf-8")])
     if len(times):
         step = float(times[1] - times[0]) if len(times) > 1 else 0.1
         end = RESET + CURSOR_SHOW + cursor_to(rows - 1, 0)
-        lines.append(json.dumps([round(float(times[-1]) + step, 6), "o", end.decode()]))
-    return "\n".join(lines) + "\n"
+        yield json.dumps([round(float(times[-1]) + step, 6), "o", end.decode()])
 
 
 def recording_target(path: str | os.PathLike[str], *, size: tuple[int, int] = (320, 240),
@@ -186,25 +180,29 @@ def record(scene: Scene, path: str | os.PathLike[str], *, frames: int = 48,
     span = float(seconds) if seconds is not None else float(times[-1] + (times[1] - times[0])
                                                             if len(times) > 1 else 1.0)
     progress = Progress(len(times), stream)
-    rendered = frames_at(scene, times, target, progress)
+    rendered = frames_at(scene, times, target, progress)  # one at a time, as written
     mode = scene.settings.mode
     try:
-        if suffix == ".gif":
-            write_gif(path, rendered, span / len(times))
-            return [Path(path)]
         if suffix == ".png":
             names = png_sequence_names(path, len(times))
             for name, f in zip(names, rendered):
                 atomic_write(name, present(f, target))
             return names
-        if suffix == ".txt":
-            texts = [present(f, target, mode).decode("utf-8") for f in rendered]
-            atomic_write(path, FORM_FEED_LINE.join(texts).encode("utf-8"))
-            return [Path(path)]
-        cells = (to_cells(f, target, mode) for f in rendered)
-        title = f"termshade: {scene.mesh.name if scene.mesh is not None else ''}"
-        atomic_write(path, cast_text(cells, times, target.depth, target.cols, target.rows,
-                                     title=title).encode())
+        with atomic_file(path) as fh:
+            if suffix == ".gif":
+                gif = GifStream(fh, span / len(times))
+                for f in rendered:
+                    gif.add(_rgb8(f))
+                gif.close()
+            elif suffix == ".txt":
+                for i, f in enumerate(rendered):
+                    fh.write((FORM_FEED_LINE if i else "").encode() + present(f, target, mode))
+            else:
+                cells = (to_cells(f, target, mode) for f in rendered)
+                title = f"termshade: {scene.mesh.name if scene.mesh is not None else ''}"
+                for line in cast_lines(cells, times, target.depth, target.cols, target.rows,
+                                       title=title):
+                    fh.write(line.encode("utf-8") + b"\n")
         return [Path(path)]
     finally:
         progress.close()

@@ -10,7 +10,10 @@ import io
 import os
 import stat
 import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 
@@ -27,15 +30,19 @@ def is_regular(path: str | os.PathLike[str]) -> bool:
         return False
 
 
-def atomic_write(path: str | os.PathLike[str], data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file and a rename; a path that is
-    not a regular file (``/dev/null``, a named pipe) is written directly."""
+@contextmanager
+def atomic_file(path: str | os.PathLike[str]) -> Iterator[BinaryIO]:
+    """A binary file to write ``path`` with, in pieces: a temporary file in the same
+    folder, renamed to ``path`` when the block ends normally and removed when it
+    raises, so no half-written file is left under the final name. A path that is not a
+    regular file (``/dev/null``, a named pipe) is written directly."""
     if not is_regular(path) and not os.path.isdir(path):
         try:
-            with open(path, "wb") as fh:
-                fh.write(data)
+            fh = open(path, "wb")
         except OSError as exc:
             raise UsageError(f"cannot write: {exc.strerror}", path) from None
+        with fh:
+            yield fh
         return
     target = Path(path)
     directory = target.parent if str(target.parent) else Path(".")
@@ -47,7 +54,7 @@ def atomic_write(path: str | os.PathLike[str], data: bytes) -> None:
         raise UsageError(f"cannot write: {exc.strerror}", target) from None
     try:
         with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
+            yield fh
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; a new file is 0666 - umask
         os.replace(tmp, target)
     except BaseException:
@@ -56,6 +63,49 @@ def atomic_write(path: str | os.PathLike[str], data: bytes) -> None:
         except OSError:
             pass
         raise
+
+
+def atomic_write(path: str | os.PathLike[str], data: bytes) -> None:
+    """Write ``data`` to ``path`` at once through :func:`atomic_file`."""
+    with atomic_file(path) as fh:
+        fh.write(data)
+
+
+class GifStream:
+    """An animated GIF written frame by frame, so memory does not grow with the frames.
+
+    Each frame is reduced to its own adaptive 256-colour palette (as Pillow does for
+    a GIF of RGB frames) and written with Pillow's documented frame encoders
+    (``GifImagePlugin.getheader``/``getdata``); the file loops forever.
+
+    Parameters
+    ----------
+    fh : binary file
+    seconds_per_frame : float
+    """
+
+    def __init__(self, fh: BinaryIO, seconds_per_frame: float) -> None:
+        self.fh = fh
+        self.duration = max(int(round(1000 * seconds_per_frame)), 20)
+        self.frames = 0
+
+    def add(self, rgb: np.ndarray) -> None:
+        """Append a frame, (H, W, 3) uint8."""
+        from PIL import GifImagePlugin, Image
+
+        im = Image.fromarray(np.ascontiguousarray(rgb, np.uint8), "RGB").convert(
+            "P", palette=Image.Palette.ADAPTIVE)
+        if self.frames == 0:
+            header, _ = GifImagePlugin.getheader(im, None, {"loop": 0})
+            self.fh.write(b"".join(header))
+        for chunk in GifImagePlugin.getdata(im, (0, 0), duration=self.duration,
+                                            include_color_table=True, disposal=1):
+            self.fh.write(chunk)
+        self.frames += 1
+
+    def close(self) -> None:
+        """Write the trailer."""
+        self.fh.write(b";")
 
 
 def _umask() -> int:
