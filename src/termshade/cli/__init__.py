@@ -58,6 +58,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 0
+    except MemoryError:
+        # numpy's _ArrayMemoryError included: a size the machine (or a ulimit) cannot hold
+        print("termshade: error: not enough memory for this job (a smaller --size, --cols, "
+              "--rows or --frames needs less)", file=sys.stderr)
+        return EXIT_USAGE
     except KeyboardInterrupt:
         return 130
 
