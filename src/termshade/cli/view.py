@@ -12,8 +12,16 @@ from termshade.viewer import DEFAULT_TOLERANCE, run_viewer
 from .common import loaded_scene
 
 
+def descriptor(stream: object) -> int:
+    """The file descriptor of a standard stream; -1 (not a terminal) when it has none."""
+    try:
+        return int(stream.fileno())  # type: ignore[attr-defined]
+    except (AttributeError, OSError, ValueError):
+        return -1
+
+
 def run(args: argparse.Namespace) -> int:
-    require_tty(sys.stdin.fileno(), sys.stdout.fileno())
+    require_tty(descriptor(sys.stdin), descriptor(sys.stdout))
     scene = loaded_scene(args)
     tolerance = DEFAULT_TOLERANCE if args.tolerance is None else args.tolerance
     return run_viewer(scene, glyphs=args.glyphs, color=args.color, depth=args.color_depth,
