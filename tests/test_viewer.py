@@ -508,5 +508,6 @@ def test_status_line_shows_only_what_applies_and_the_zoom(state, scene):
         assert text.startswith(f"{mode} | light") and "spec" not in text and "phong" not in text
     assert "zoom" not in status_text(scene, state, 60.0, animated=True)
     zoomed = handle_key(state, "+")
-    assert f"| zoom {zoomed.zoom:.2g}x |" in status_text(scene, zoomed, 60.0, animated=True)
+    assert f"| zoom {1 / zoomed.zoom:.2g}x |" in status_text(scene, zoomed, 60.0, animated=True)
+    assert 1 / zoomed.zoom > 1  # + magnifies
     assert "| glyphs half |" in status_text(scene, state, 60.0, animated=True)

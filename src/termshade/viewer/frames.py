@@ -132,7 +132,7 @@ def status_text(scene: Scene, state: ViewState, fps: float | None, animated: boo
     if state.compare:
         mode = f"compare {state.compare}"
     spec = f"spec {state.specular_model}" if shaded else ""
-    zoom = f"zoom {state.zoom:.2g}x" if abs(state.zoom - 1.0) > 1e-9 else ""
+    zoom = f"zoom {1.0 / state.zoom:.2g}x" if abs(state.zoom - 1.0) > 1e-9 else ""  # magnification
     parts = [mode, spec, light, f"{tris} tris", rate, engine, f"glyphs {state.glyphs}",
              terms, show, zoom, "h: keys"]
     for drop in (6, 3, 9, 2, 1, 8, 7, 5):  # glyphs, tris, zoom, light, spec, overlay, terms,
