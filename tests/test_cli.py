@@ -98,6 +98,7 @@ def test_user_errors_are_one_line_with_status_2(args, message, tmp_path):
     assert "Traceback" not in r.stderr
 
 
+@pytest.mark.slow
 def test_negative_light_coordinates_need_no_equals_sign(tmp_path):
     import numpy as np
 
