@@ -165,8 +165,9 @@ def recording_target(path: str | os.PathLike[str], *, size: tuple[int, int] = (3
     kind = file_kind(path, SUFFIXES)
     if kind in ("gif", "png"):
         return Target(kind="png", width=size[0], height=size[1], shows=tuple(shows))
-    return Target(kind=kind, glyphs=glyphs or default_glyphs(depth), depth=depth, cols=cols,
-                  rows=rows, ramp=ramp, cell_aspect=cell_aspect, shows=tuple(shows))
+    return Target(kind=kind, glyphs=glyphs or default_glyphs(depth, terminal=False),
+                  depth=depth, cols=cols, rows=rows, ramp=ramp, cell_aspect=cell_aspect,
+                  shows=tuple(shows))
 
 
 def record(scene: Scene, path: str | os.PathLike[str], *, frames: int = 48,

@@ -17,7 +17,7 @@ COMMANDS = ("render", "view", "compare", "explain", "record")
 """The subcommands; ``termshade.cli.<name>`` runs each (``run(args) -> int``)."""
 
 SHOWS = ("normals", "light", "depth", "normal-colors")
-GLYPH_CHOICES = ("ascii", "half", "braille")
+GLYPH_CHOICES = ("ramp", "ascii", "half", "quadrant", "sextant", "octant", "braille")
 WHATS = ("shading", "specular", "terms")
 
 
@@ -122,8 +122,11 @@ def add_cell_options(p: argparse.ArgumentParser, *, ramp_help: str = "character 
 def add_terminal_options(p: argparse.ArgumentParser) -> None:
     """Glyph set and colour of terminal output (render, view, compare)."""
     p.add_argument("--glyphs", choices=GLYPH_CHOICES,
-                   help="ascii: one pixel per cell; half: two per cell (upper half "
-                   "block); braille: 2x4 dots (default: half with colour, else ascii)")
+                   help="ramp (or ascii): a character by luminance, one pixel per cell; "
+                   "half, quadrant, sextant, octant: blocks of 1x2, 2x2, 2x3, 2x4 pixels "
+                   "in two fitted colours; braille: 2x4 dots (default: TERMSHADE_GLYPHS, "
+                   "else sextant on kitty, foot, VTE, WezTerm, Contour, Ghostty, half "
+                   "elsewhere and in tmux, ascii without colour)")
     p.add_argument("--color", choices=("auto", "always", "never"), default="auto",
                    help="colour escape codes (auto: NO_COLOR, FORCE_COLOR, TERM, a tty)")
     p.add_argument("--color-depth", choices=("16", "256", "truecolor"), default=None,
@@ -219,7 +222,8 @@ def _add_record(sub: argparse._SubParsersAction) -> None:
                    help="height in cells of .cast and .txt (default 24)")
     add_cell_options(p, ramp_help="character ramp for ascii glyphs and .txt")
     p.add_argument("--glyphs", choices=GLYPH_CHOICES,
-                   help=".cast glyphs (default: half, ascii without colour)")
+                   help=".cast glyphs (default: TERMSHADE_GLYPHS, else half, ascii "
+                   "without colour)")
     p.add_argument("--color", choices=("always", "never"), default="always",
                    help=".cast colour (default always)")
     p.add_argument("--color-depth", choices=("16", "256", "truecolor"), default="truecolor",

@@ -8,12 +8,16 @@ its colours. Adding a glyph set is one entry in :data:`GLYPH_SETS`.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import os
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
-from .cells import RAMP_10, Cells, cells_ascii, cells_braille, cells_half, cells_quadrant
+from termshade.errors import UsageError
+
+from .cells import RAMP_10, Cells, cells_ascii, cells_braille, cells_half
+from .fit import cells_octant, cells_quadrant_fit, cells_sextant
 
 CellFunction = Callable[[np.ndarray, np.ndarray, bool, str], Cells]
 """``(color (H, W, 3) float32, mask (H, W) bool, use_color, ramp) -> Cells``."""
@@ -74,19 +78,37 @@ def _braille(color: np.ndarray, mask: np.ndarray, use_color: bool, ramp: str) ->
 
 
 def _quadrant(color: np.ndarray, mask: np.ndarray, use_color: bool, ramp: str) -> Cells:
-    return cells_quadrant(color, mask, use_color=use_color)
+    return cells_quadrant_fit(color, mask, use_color=use_color)
+
+
+def _sextant(color: np.ndarray, mask: np.ndarray, use_color: bool, ramp: str) -> Cells:
+    return cells_sextant(color, mask, use_color=use_color)
+
+
+def _octant(color: np.ndarray, mask: np.ndarray, use_color: bool, ramp: str) -> Cells:
+    return cells_octant(color, mask, use_color=use_color)
 
 
 GLYPH_SETS: dict[str, GlyphSet] = {
+    "ramp": GlyphSet("ramp", 1, 1, False, _ascii),
     "ascii": GlyphSet("ascii", 1, 1, False, _ascii),
     "half": GlyphSet("half", 1, 2, True, _half, lines="quadrant"),
-    "braille": GlyphSet("braille", 2, 4, True, _braille),
     "quadrant": GlyphSet("quadrant", 2, 2, True, _quadrant),
+    "sextant": GlyphSet("sextant", 2, 3, True, _sextant),
+    "octant": GlyphSet("octant", 2, 4, True, _octant),
+    "braille": GlyphSet("braille", 2, 4, True, _braille),
 }
-"""Every glyph set by name."""
+"""Every glyph set by name. ``ramp`` is the luminance ramp, one pixel per cell;
+``ascii`` is the same set under its old name (there is no fitted ASCII yet).
+``half`` keeps its rule (fg top, bg bottom), which is already the least-squares
+fit of two sub-pixels; ``quadrant``, ``sextant`` and ``octant`` are fitted
+(:mod:`termshade.output.fit`)."""
 
-CHOICES = ("ascii", "half", "braille")
+CHOICES = ("ramp", "ascii", "half", "quadrant", "sextant", "octant", "braille")
 """The sets a user chooses with ``--glyphs`` (and ``g`` in the viewer)."""
+
+SEXTANT_TERMINALS = ("kitty", "foot", "VTE", "WezTerm", "Contour", "Ghostty")
+"""Terminals whose own glyph drawing has sextants (notcurses' table)."""
 
 
 def glyph_set(name: str, mode: str = "shade") -> GlyphSet:
@@ -107,10 +129,68 @@ def glyph_set(name: str, mode: str = "shade") -> GlyphSet:
     return chosen
 
 
-def default_glyphs(depth: int, utf8: bool = True) -> str:
-    """The glyph set used when none is asked for: ``half`` with colour on a UTF-8
-    terminal, else ``ascii`` (shapes of blocks without colour read poorly)."""
-    return "half" if depth > 0 and utf8 else "ascii"
+def sextant_terminal(env: Mapping[str, str]) -> str | None:
+    """Which of :data:`SEXTANT_TERMINALS` the environment says we run in, if any.
+
+    Inside tmux or screen (``TMUX``, ``STY``, ``TERM=tmux*`` or ``screen*``) the
+    outer terminal is not known: None.
+    """
+    term = env.get("TERM", "")
+    program = env.get("TERM_PROGRAM", "").lower()
+    if env.get("TMUX") or env.get("STY") or term.startswith(("tmux", "screen")):
+        return None
+    if env.get("KITTY_WINDOW_ID") or term == "xterm-kitty":
+        return "kitty"
+    if term.startswith("foot"):
+        return "foot"
+    if env.get("WEZTERM_PANE") or program == "wezterm" or term == "wezterm":
+        return "WezTerm"
+    if program == "ghostty" or term == "xterm-ghostty" or env.get("GHOSTTY_RESOURCES_DIR"):
+        return "Ghostty"
+    if program == "contour" or term.startswith("contour") or env.get("TERMINAL_NAME") == "contour":
+        return "Contour"
+    if env.get("VTE_VERSION"):
+        return "VTE"
+    return None
+
+
+def default_glyphs(depth: int, utf8: bool = True, env: Mapping[str, str] | None = None,
+                   terminal: bool = True) -> str:
+    """The glyph set used when none is asked for.
+
+    ``TERMSHADE_GLYPHS`` when set (one of :data:`CHOICES`); else ``ascii`` without
+    colour or UTF-8 (shapes of blocks without colour read poorly); else
+    ``sextant`` on a terminal known to draw them (:func:`sextant_terminal`),
+    ``half`` elsewhere (and inside tmux, whose outer terminal is not known).
+    ``terminal=False`` (a file shown later elsewhere: ``.ans``, ``.cast``) skips
+    the detection.
+
+    Raises
+    ------
+    UsageError
+        For a ``TERMSHADE_GLYPHS`` that is not a glyph set.
+    """
+    env = os.environ if env is None else env
+    asked = env.get("TERMSHADE_GLYPHS", "").strip()
+    if asked:
+        if asked not in CHOICES:
+            raise UsageError(f"TERMSHADE_GLYPHS={asked} is not a glyph set "
+                             f"(known: {', '.join(CHOICES)})")
+        return asked
+    if depth <= 0 or not utf8:
+        return "ascii"
+    return "sextant" if terminal and sextant_terminal(env) else "half"
+
+
+def showable(order: tuple[str, ...], keep: str | None = None,
+             env: Mapping[str, str] | None = None) -> tuple[str, ...]:
+    """The sets of ``order`` the terminal can show: without sextants and octants
+    unless :func:`sextant_terminal` knows it has them (``keep`` stays in any case).
+    """
+    env = os.environ if env is None else env
+    if sextant_terminal(env):
+        return order
+    return tuple(g for g in order if g not in ("sextant", "octant") or g == keep)
 
 
 def pixel_grid(glyphs: str, cols: int, rows: int,

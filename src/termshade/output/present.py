@@ -31,7 +31,8 @@ from .ansi import encode_lines, encode_text
 from .cells import RAMP_10, RAMP_70, Cells, to_rgb8
 from .color import TRUECOLOR
 from .files import atomic_write, npy_bytes, png_bytes
-from .glyphs import GlyphSet, default_glyphs, glyph_set
+from .fit import BLOCK_SETS, downsample, on_background
+from .glyphs import LINE_MODES, GlyphSet, default_glyphs, glyph_set
 
 RAMPS = {"short": RAMP_10, "long": RAMP_70}
 """The character ramps of ``--ramp``, dark to light."""
@@ -40,6 +41,11 @@ CELL_KINDS = ("lines", "ans", "txt", "screen", "cast")
 """Destinations drawn in terminal cells."""
 PIXEL_KINDS = ("png", "npy", "gif")
 """Destinations drawn in pixels."""
+
+SAMPLES = 3
+"""Samples per glyph sub-pixel, along each axis, of a still frame in cells
+(measured in ``benchmarks/bench_fidelity.py``: 3 x 3 gives most of the gain of 4 x 4 at
+about half its render time)."""
 
 
 @dataclass(frozen=True)
@@ -68,6 +74,18 @@ class Target:
         Characters of the ``ascii`` glyph set, dark to light.
     shows : tuple of str
         Overlays drawn into the frame (:mod:`termshade.overlays`).
+    samples : int
+        Cell kinds: each sub-pixel of a glyph is rendered as ``samples`` x
+        ``samples`` samples and area-averaged (:func:`~termshade.output.fit.downsample`:
+        covered when more than half its samples are, in the mean colour of
+        those); 1 renders one sample per sub-pixel. Line modes always use 1
+        (their lines are one sample wide).
+    background : (r, g, b) or None
+        The terminal's background colour (frame values, 8-bit / 255) when it is
+        known: the block sets then fit edge cells with it as a colour
+        (:func:`~termshade.output.fit.on_background`) and supersampled edges
+        blend toward it. None (the default): uncovered sub-pixels are the
+        terminal's default background, whatever it is.
     """
 
     kind: str = "png"
@@ -80,6 +98,8 @@ class Target:
     cell_aspect: float = 2.0
     ramp: str = RAMP_10
     shows: tuple[str, ...] = ()
+    samples: int = SAMPLES
+    background: tuple[float, float, float] | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in CELL_KINDS + PIXEL_KINDS:
@@ -87,6 +107,8 @@ class Target:
         glyph_set(self.glyphs)  # a known set
         object.__setattr__(self, "shows", tuple(self.shows))
         object.__setattr__(self, "ramp", RAMPS.get(self.ramp, self.ramp))
+        if int(self.samples) != self.samples or self.samples < 1:
+            raise ValueError(f"samples must be a positive integer, got {self.samples!r}")
 
     @property
     def in_cells(self) -> bool:
@@ -103,21 +125,32 @@ class Target:
             return self.width, self.height, 1.0
         return self.glyph_set(mode).grid(self.cols, self.rows, self.cell_aspect)
 
+    def supersampling(self, mode: str = "shade") -> int:
+        """Samples per pixel along each axis a frame of render ``mode`` is rendered with."""
+        return int(self.samples) if self.in_cells and mode not in LINE_MODES else 1
+
 
 def cell_target(kind: str, depth: int, *, glyphs: str | None = None, utf8: bool = True,
                 **size: object) -> Target:
     """A cells target with the default glyph set for ``depth`` unless ``glyphs`` is given."""
-    return Target(kind=kind, depth=depth, glyphs=glyphs or default_glyphs(depth, utf8),
+    return Target(kind=kind, depth=depth, glyphs=glyphs or default_glyphs(
+        depth, utf8, terminal=kind in ("lines", "screen")),
                   **size)  # type: ignore[arg-type]
 
 
 def render_for(scene: Scene, target: Target, time: float = 0.0) -> Frame:
-    """Render ``scene`` at ``time`` for ``target``: at its pixel size and aspect, with
+    """Render ``scene`` at ``time`` for ``target``: at its pixel size and aspect
+    (supersampled by :meth:`Target.supersampling` and area-averaged back), with
     the line spacing of its cells and its overlays drawn in."""
     w, h, aspect = target.pixels(scene.render.mode)
+    k = target.supersampling(scene.render.mode)
     spacing = terminal_spacing(w, target.cols) if target.in_cells else None
-    frame = render(scene, w, h, time=time, pixel_aspect=aspect,
+    frame = render(scene, w * k, h * k, time=time, pixel_aspect=aspect,
                    **({"line_spacing": spacing} if spacing is not None else {}))
+    if k > 1:
+        color, mask, depth, face = downsample(frame.color, frame.mask, frame.depth,
+                                              frame.face, k, target.background)
+        frame = replace(frame, color=color, mask=mask, depth=depth, face=face)
     if target.shows:
         from termshade.overlays import apply
 
@@ -128,7 +161,11 @@ def render_for(scene: Scene, target: Target, time: float = 0.0) -> Frame:
 def to_cells(frame: Frame, target: Target, mode: str = "shade") -> Cells:
     """``frame`` (rendered by :func:`render_for` for ``target``) as terminal cells."""
     use_color = target.depth > 0 and target.kind != "txt"
-    return target.glyph_set(mode).cells(frame.color, frame.mask, use_color, target.ramp)
+    glyphs = target.glyph_set(mode)
+    color, mask = frame.color, frame.mask
+    if target.background is not None and use_color and glyphs.name in BLOCK_SETS:
+        color, mask = on_background(color, mask, glyphs.across, glyphs.down, target.background)
+    return glyphs.cells(color, mask, use_color, target.ramp)
 
 
 def rgba8(color: np.ndarray, mask: np.ndarray) -> np.ndarray:

@@ -14,7 +14,7 @@ from termshade.api import rehearsal
 from termshade.errors import UsageError
 from termshade.output.cells import RAMP_10
 from termshade.output.color import decide_color
-from termshade.output.glyphs import default_glyphs
+from termshade.output.glyphs import default_glyphs, showable
 from termshade.scene import Scene
 
 from .frames import MIN_COLS, MIN_ROWS, Display, FpsMeter, Screen, compose, settle, status_text
@@ -56,14 +56,16 @@ def glyph_choice(requested: str | None, depth: int, utf8: bool) -> tuple[str, tu
     """The start glyph set and the sets ``g`` cycles through.
 
     Without UTF-8 only ``ascii`` is possible (an explicit other set is an
-    error); otherwise the default is ``half`` with colour and ``ascii``
-    without.
+    error); otherwise the default is :func:`~termshade.output.glyphs.default_glyphs`
+    and ``g`` cycles the sets the terminal can show
+    (:func:`~termshade.output.glyphs.showable`).
     """
     if not utf8:
         if requested not in (None, "ascii"):
             raise UsageError(f"--glyphs {requested} needs a UTF-8 locale (LANG, LC_ALL)")
         return "ascii", ("ascii",)
-    return requested or default_glyphs(depth), GLYPH_ORDER
+    start = requested or default_glyphs(depth)
+    return start, showable(GLYPH_ORDER, start)
 
 
 def run_viewer(scene: Scene, *, glyphs: str | None = None, color: str = "auto",
@@ -77,7 +79,7 @@ def run_viewer(scene: Scene, *, glyphs: str | None = None, color: str = "auto",
     ----------
     scene : Scene
         With its mesh loaded.
-    glyphs : {"ascii", "half", "braille"}, optional
+    glyphs : one of termshade.output.glyphs.CHOICES, optional
     color : {"auto", "always", "never"}
     depth : 16, 256, "truecolor" or None (detect)
     ramp : str

@@ -56,7 +56,7 @@ class Display:
         """The picture's output: ``cols`` x ``rows`` cells as ``state`` draws them."""
         return Target(kind="screen", glyphs=state.glyphs, depth=self.depth, cols=cols,
                       rows=rows, cell_aspect=self.cell_aspect, ramp=self.ramp,
-                      shows=(state.show,) if state.show else ())
+                      shows=(state.show,) if state.show else (), samples=1)
 
 
 class FpsMeter:
