@@ -20,7 +20,7 @@ from termshade.viewer import (Display, FpsMeter, InputDecoder, Mouse, Screen, Vi
                               initial_state, scene_for, settle, status_text, utf8_locale)
 from termshade.viewer.frames import TOO_SMALL
 from termshade.viewer.keys import ESC_TIMEOUT
-from termshade.viewer.state import ZOOM_RANGE, light_position
+from termshade.viewer.state import GLYPH_ORDER, ZOOM_RANGE, light_position
 
 
 @pytest.fixture(scope="module")
@@ -182,7 +182,11 @@ def test_light_time_advances_only_while_the_light_orbits(state, scene):
     assert advance(state, 0.5, fixed).light_time == 0.0
 
 
-def test_utf8_locale_and_glyph_choice():
+def test_utf8_locale_and_glyph_choice(monkeypatch):
+    for name in ("TMUX", "STY", "KITTY_WINDOW_ID", "VTE_VERSION", "WEZTERM_PANE", "TERM_PROGRAM",
+                 "GHOSTTY_RESOURCES_DIR", "TERMINAL_NAME", "TERMSHADE_GLYPHS"):
+        monkeypatch.delenv(name, raising=False)
+    monkeypatch.setenv("TERM", "xterm-256color")
     assert utf8_locale({"LANG": "en_US.UTF-8"})
     assert utf8_locale({"LC_ALL": "C.utf8", "LANG": "C"})
     assert not utf8_locale({"LANG": "C"})
@@ -191,7 +195,11 @@ def test_utf8_locale_and_glyph_choice():
     assert not utf8_locale({"LANG": "C", "LC_CTYPE": "C.UTF-8"})    # Python's coercion
     assert utf8_locale({"LANG": "de_DE.UTF-8", "LC_CTYPE": "C.UTF-8"})
     assert not utf8_locale({"LANG": "en_US.UTF-8", "LC_CTYPE": "POSIX"})
-    assert glyph_choice(None, TRUECOLOR, True) == ("half", ("half", "ascii", "braille"))
+    assert glyph_choice(None, TRUECOLOR, True) == ("half", ("half", "quadrant", "ramp", "braille"))
+    assert glyph_choice("sextant", TRUECOLOR, True) == (
+        "sextant", ("half", "quadrant", "sextant", "ramp", "braille"))
+    monkeypatch.setenv("TERM", "foot")
+    assert glyph_choice(None, TRUECOLOR, True) == ("sextant", GLYPH_ORDER)
     assert glyph_choice(None, 0, True)[0] == "ascii"
     assert glyph_choice(None, TRUECOLOR, False) == ("ascii", ("ascii",))
     with pytest.raises(UsageError, match="UTF-8"):

@@ -1,0 +1,35 @@
+"""The fidelity measurement of benchmarks/fidelity.py: pyte painting and RMSE on a built-in."""
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pyte")
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+
+import termshade  # noqa: E402
+from fidelity import CELL_H, CELL_W, paint, reference, rmse, termshade_bytes  # noqa: E402
+
+
+def test_painting_a_left_half_and_a_sextant():
+    data = "\x1b[38;2;255;0;0;48;2;0;0;255m\u258c\U0001FB00\x1b[0m\n".encode()
+    pic = paint(data, 2, 1)
+    assert pic.shape == (CELL_H, 2 * CELL_W, 3)
+    assert (pic[:, :6] == (255, 0, 0)).all() and (pic[:, 6:12] == (0, 0, 255)).all()
+    # BLOCK SEXTANT-1: the top left third of the second cell
+    assert (pic[:8, 12:18] == (255, 0, 0)).all() and (pic[8:, 12:18] == (0, 0, 255)).all()
+    assert (pic[:, 18:] == (0, 0, 255)).all()
+
+
+def test_sextant_beats_half_beats_the_ramp_on_the_teapot():
+    scene = termshade.make_scene("teapot")
+    cols, rows = 32, 10
+    ref = reference(scene, cols, rows, samples=1)
+    err = {g: rmse(paint(termshade_bytes(scene, g, cols, rows), cols, rows), ref)
+           for g in ("ramp", "half", "sextant")}
+    assert err["sextant"] < err["half"] < err["ramp"]
+    # a known black background lowers the error at the silhouette
+    dark = termshade_bytes(scene, "sextant", cols, rows, background=(0.0, 0.0, 0.0))
+    assert rmse(paint(dark, cols, rows), ref) < err["sextant"]
