@@ -31,6 +31,9 @@ except ImportError:  # running from a checkout without installing
 
 import termshade  # noqa: E402
 from fidelity import chafa_bytes, paint, reference, rmse, termshade_bytes  # noqa: E402
+from termshade import kernels  # noqa: E402
+from termshade.output.ansi import encode_full  # noqa: E402
+from termshade.output.color import TRUECOLOR  # noqa: E402
 from termshade.output.present import Target, render_for, to_cells  # noqa: E402
 
 BUNNY = Path("/work/shared/models/stanford-bunny.obj")
@@ -68,7 +71,8 @@ def fidelity_rows(scene, cols: int, rows: int, samples: list[int]) -> list[list[
 
 
 def encode_times(scene, sizes: list[tuple[int, int]]) -> None:
-    print("\nto_cells per frame (ms, best of 5; the frame rendered once, samples=1)")
+    print("\nto_cells + encode_full per frame (ms, best of 5; the frame rendered once, "
+          "samples=1), numba / numpy twins")
     print("| glyphs | " + " | ".join(f"{c}x{r}" for c, r in sizes) + " |")
     print("|---|" + "---|" * len(sizes))
     for glyphs in SETS:
@@ -76,9 +80,14 @@ def encode_times(scene, sizes: list[tuple[int, int]]) -> None:
         for cols, rows in sizes:
             target = Target(kind="screen", glyphs=glyphs, cols=cols, rows=rows, samples=1)
             frame = render_for(scene, target)
-            to_cells(frame, target)
-            best = min(_timed(lambda: to_cells(frame, target)) for _ in range(5))
-            cells.append(f"{best * 1000:.1f}")
+            shown = []
+            for choice in ("numba", "plain"):
+                with kernels.forced(choice):
+                    def job():
+                        encode_full(to_cells(frame, target), TRUECOLOR)
+                    job()
+                    shown.append(f"{min(_timed(job) for _ in range(5)) * 1000:.1f}")
+            cells.append(" / ".join(shown))
         print(f"| {glyphs} | " + " | ".join(cells) + " |")
 
 

@@ -329,6 +329,14 @@ def on_background(color: np.ndarray, mask: np.ndarray, across: int, down: int,
     return np.where(mask[..., None], np.asarray(color, np.float32), bg), cell_mask
 
 
+def _block_sum(a: np.ndarray, k: int) -> np.ndarray:
+    """Sums of ``k`` x ``k`` blocks of ``a`` (k*H, k*W, C) -> (H, W, C), one axis at a time
+    (numpy reduces one strided axis much faster than two)."""
+    h, w, ch = a.shape[0] // k, a.shape[1] // k, a.shape[2]
+    rows = a.reshape(h, k, w * k * ch).sum(axis=1)
+    return rows.reshape(h, w, k, ch).sum(axis=2)
+
+
 def downsample(color: np.ndarray, mask: np.ndarray, depth: np.ndarray, face: np.ndarray,
                k: int, background: tuple[float, float, float] | None = None,
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -355,19 +363,22 @@ def downsample(color: np.ndarray, mask: np.ndarray, depth: np.ndarray, face: np.
     -------
     (color (H, W, 3) float32, mask (H, W) bool, depth (H, W) float32, face (H, W) int32)
     """
-    on = sub_pixels(mask, k, k)  # (H, W, k*k)
-    count = on.sum(axis=2)
-    samples = sub_pixels(np.asarray(color, np.float32), k, k)  # (H, W, k*k, 3)
+    h, w = mask.shape[0] // k, mask.shape[1] // k
+    c = np.asarray(color, np.float32)
+    m = np.asarray(mask, bool)
+    count = _block_sum(m[..., None].astype(np.int32), k)[..., 0]
+    covered_sum = _block_sum(np.where(m[..., None], c, np.float32(0)), k)
+    others = k * k - count
     if background is None:
         covered = 2 * count > k * k
-        weight = np.where(covered[..., None], on, ~on).astype(np.float32)
+        rest = _block_sum(c, k) - covered_sum
+        out = np.where(covered[..., None], covered_sum / np.maximum(count, 1)[..., None],
+                       rest / np.maximum(others, 1)[..., None])
     else:
         covered = count > 0
-        weight = np.ones(on.shape, np.float32)
-        samples = np.where(on[..., None], samples, np.asarray(background, np.float32))
-    out = ((samples * weight[..., None]).sum(axis=2)
-           / np.maximum(weight.sum(axis=2), 1)[..., None]).astype(np.float32)
-    d = np.where(on, sub_pixels(depth, k, k), np.float32(np.inf))
+        out = (covered_sum + others[..., None] * np.asarray(background, np.float32)) / (k * k)
+    out = out.astype(np.float32)
+    d = sub_pixels(np.where(m, depth, np.float32(np.inf)), k, k)  # (H, W, k*k)
     near = np.argmin(d, axis=2)[..., None]
     out_depth = np.where(covered, np.take_along_axis(d, near, 2)[..., 0], np.float32(np.inf))
     out_face = np.where(covered, np.take_along_axis(sub_pixels(face, k, k), near, 2)[..., 0], -1)
