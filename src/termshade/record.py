@@ -188,7 +188,7 @@ def record(scene: Scene, path: str | os.PathLike[str], *, frames: int = 48,
                                                             if len(times) > 1 else 1.0)
     progress = Progress(len(times), stream)
     rendered = frames_at(scene, times, target, progress)
-    mode = scene.render.mode
+    mode = scene.settings.mode
     try:
         if suffix == ".gif":
             write_gif(path, rendered, span / len(times))

@@ -31,8 +31,8 @@ def scene_from_args(args: argparse.Namespace) -> Scene:
         if not 3 <= args.sides <= 4096:
             raise UsageError(f"--sides: {args.sides} is out of range [3, 4096]")
         model = replace(model, sides=args.sides)
-    rs = scene.render
-    for key in ("mode", "shading", "specular"):
+    rs = scene.settings
+    for key in ("mode", "shading", "specular_model"):
         if getattr(args, key):
             rs = replace(rs, **{key: getattr(args, key)})
     if args.no_cull:
@@ -49,12 +49,14 @@ def scene_from_args(args: argparse.Namespace) -> Scene:
         if not 0 <= args.exponent <= 1e6:
             raise UsageError(f"--exponent: {args.exponent} is out of range [0, 1000000]")
         material = replace(material, exponent=args.exponent)
-    scene = replace(scene, model=model, render=rs, lights=lights, material=material)
+    scene = replace(scene, model=model, settings=rs, lights=lights, material=material)
     return with_mesh(scene)
 
 
 def print_warnings(scene: Scene) -> None:
-    """The mesh's warnings on standard error, one line each."""
+    """The scene file's and the mesh's warnings on standard error, one line each."""
+    for w in scene.warnings:
+        print(f"termshade: warning: {w}", file=sys.stderr)
     if scene.mesh is not None:
         for w in scene.mesh.warnings:
             print(f"termshade: warning: {w}", file=sys.stderr)

@@ -11,7 +11,7 @@ import re
 
 from termshade import __version__
 from termshade.errors import UsageError
-from termshade.scene import MODES, SHADINGS, SPECULARS
+from termshade.scene import MODES, SHADINGS, SPECULAR_MODELS
 
 COMMANDS = ("render", "view", "compare", "explain", "record")
 """The subcommands; ``termshade.cli.<name>`` runs each (``run(args) -> int``)."""
@@ -98,7 +98,8 @@ def add_scene_options(p: argparse.ArgumentParser) -> None:
                    "its keys: docs/spec/scene.md)")
     p.add_argument("--mode", choices=MODES, help="wire, cull, fill or shade")
     p.add_argument("--shading", choices=SHADINGS, help="flat, gouraud or phong")
-    p.add_argument("--specular", choices=SPECULARS, help="phong (r.v), blinn (n.h) or none")
+    p.add_argument("--specular", "--specular-model", dest="specular_model",
+                   choices=SPECULAR_MODELS, help="phong (r.v), blinn (n.h) or none")
     light = p.add_mutually_exclusive_group()
     light.add_argument("--light", type=triple, metavar="X,Y,Z", help="one point light here")
     light.add_argument("--light-dir", type=triple, metavar="X,Y,Z",

@@ -142,8 +142,8 @@ def render_for(scene: Scene, target: Target, time: float = 0.0) -> Frame:
     """Render ``scene`` at ``time`` for ``target``: at its pixel size and aspect
     (supersampled by :meth:`Target.supersampling` and area-averaged back), with
     the line spacing of its cells and its overlays drawn in."""
-    w, h, aspect = target.pixels(scene.render.mode)
-    k = target.supersampling(scene.render.mode)
+    w, h, aspect = target.pixels(scene.settings.mode)
+    k = target.supersampling(scene.settings.mode)
     spacing = terminal_spacing(w, target.cols) if target.in_cells else None
     frame = render(scene, w * k, h * k, time=time, pixel_aspect=aspect,
                    **({"line_spacing": spacing} if spacing is not None else {}))
