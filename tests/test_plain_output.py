@@ -18,7 +18,7 @@ except ImportError:  # not installed: use the checkout
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 import termshade  # noqa: E402
-from termshade.output import ansi, cells, color  # noqa: E402
+from termshade.output import ansi, cells, color, fit  # noqa: E402
 from termshade.output.cells import RAMP_10, RAMP_70  # noqa: E402
 from termshade.output.glyphs import CHOICES as GLYPH_SETS  # noqa: E402
 from termshade.output.glyphs import cells_for, pixel_grid  # noqa: E402
@@ -26,12 +26,14 @@ from termshade.output.color import TRUECOLOR  # noqa: E402
 from termshade.plain import ansi as pansi  # noqa: E402
 from termshade.plain import cells as pcells  # noqa: E402
 from termshade.plain import color as pcolor  # noqa: E402
+from termshade.plain import fit as pfit  # noqa: E402
 
 DEPTHS = [0, 16, 256, TRUECOLOR]
 
 #: (module, kernel name, twin): the call-site swaps the lead wires.
 TWINS = [(cells, "_rgb8_kernel", pcells.rgb8_kernel),
          (cells, "_half_kernel", pcells.half_kernel),
+         (fit, "_fit_kernel", pfit.fit_kernel),
          (color, "_to_256_kernel", pcolor.to_256_kernel),
          (color, "_to_16_kernel", pcolor.to_16_kernel),
          (ansi, "_pack_kernel", pansi.pack_kernel),
@@ -219,7 +221,8 @@ def test_rendered_builtins(model):
 # ------------------------------------------------------------------ imports
 
 ALLOWED = {"numpy", "__future__", "math", "struct", "weakref", "functools", "dataclasses",
-           "typing", "collections.abc", "termshade.output.cells", "termshade.io._objparse",
+           "typing", "collections.abc", "termshade.output.cells", "termshade.output.fit",
+           "termshade.io._objparse",
            "termshade.io._plyparse", "termshade.lighting", "termshade.shading",
            "termshade.geometry", "termshade.mesh"}
 """The termshade modules are imported for their constants and data types: they do

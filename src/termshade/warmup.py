@@ -56,7 +56,7 @@ def render_steps() -> list[tuple[str, Callable[[], object]]]:
 
     def frame_and_text(scene) -> None:
         frame = render(scene, 8, 8, pixel_aspect=2.0)
-        for glyphs in ("half", "ascii", "braille"):
+        for glyphs in ("half", "ascii", "braille", "quadrant"):  # quadrant: the fit kernel
             cells = cells_for(glyphs, frame.color, frame.mask, True)
             for depth in (16, 256, TRUECOLOR):
                 encode_diff(cells, cells, depth)
