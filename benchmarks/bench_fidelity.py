@@ -4,10 +4,10 @@ For each scene and size, every glyph set's bytes (truecolor) are decoded with
 pyte and painted at 12x24 pixels per cell, then compared with the scene
 rendered at 2x2 samples per painted pixel (see ``benchmarks/fidelity.py``): RMSE
 in 8-bit sRGB. chafa, when installed, gets the same reference as an opaque PNG
-over black and the same cells (``--symbols X -w 9``). ``--samples`` lists the
+(over the painted terminal's background) and the same cells (``--symbols X -w 9``). ``--samples`` lists the
 supersampling factors measured for termshade, each with the terminal's
 background unknown (the default: edges over the default background) and known
-to be black (``Target.background``, as chafa assumes). ``--times`` also reports the
+(``Target.background``, as chafa's input implies). ``--times`` also reports the
 time of :func:`~termshade.output.present.to_cells` per frame for each set at
 160x48 and 320x96 cells (best of 5, frame already rendered).
 
@@ -30,7 +30,7 @@ except ImportError:  # running from a checkout without installing
     sys.path.insert(0, str(HERE.parent / "src"))
 
 import termshade  # noqa: E402
-from fidelity import chafa_bytes, paint, reference, rmse, termshade_bytes  # noqa: E402
+from fidelity import TERMINAL_BG, chafa_bytes, paint, reference, rmse, termshade_bytes  # noqa: E402
 from termshade import kernels  # noqa: E402
 from termshade.output.ansi import encode_full  # noqa: E402
 from termshade.output.color import TRUECOLOR  # noqa: E402
@@ -41,8 +41,6 @@ SETS = ("ramp", "half", "quadrant", "sextant", "octant", "braille")
 CHAFA = {"ramp": "ascii", "half": "half", "quadrant": "quad", "sextant": "sextant",
          "octant": None, "braille": "braille"}
 """chafa 1.12's symbol class of each set (it has no octants)."""
-BLACK = (0.0, 0.0, 0.0)
-"""The painted terminal's background, for the ``bg known`` columns."""
 
 
 def scene_named(name: str):
@@ -60,7 +58,7 @@ def fidelity_rows(scene, cols: int, rows: int, samples: list[int]) -> list[list[
     for glyphs in SETS:
         row = [glyphs]
         for k in samples:
-            for bg in (None, BLACK):
+            for bg in (None, TERMINAL_BG):
                 data = termshade_bytes(scene, glyphs, cols, rows, samples=k, background=bg)
                 row.append(f"{rmse(paint(data, cols, rows), ref):.2f}")
         sym = CHAFA[glyphs]

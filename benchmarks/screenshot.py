@@ -12,8 +12,8 @@ the keys (space separated tmux key names; ``wait:S`` sleeps S seconds), waits
 ``--settle`` seconds and captures the pane with its escape codes.
 
 Painting: each cell is ``--cell WxH`` pixels in its background colour; block
-elements (U+2580..U+259F) and braille (U+2800..U+28FF) are painted as exact
-geometric masks, other characters with DejaVu Sans Mono when present, else PIL's
+elements (U+2580..U+259F), sextants, octants and braille (U+2800..U+28FF) are
+painted as exact geometric masks, other characters with DejaVu Sans Mono when present, else PIL's
 default font. Colours: truecolor and 256 as sent, the 16 named ones from the
 xterm palette; the default colours are light grey on near-black.
 """
@@ -98,8 +98,31 @@ def block_mask(code: int, w: int, h: int) -> np.ndarray | None:
                     cx, cy = (col + 0.5) * w / 2, (row + 0.5) * h / 4
                     m[(xx - cx) ** 2 + (yy - cy) ** 2 <= r * r] = 1
     else:
-        return None
+        cells = _block_patterns().get(code)
+        if cells is None:
+            return None
+        grid = np.asarray(cells, float)   # sextants, octants: (down, across) on/off
+        down, across = grid.shape
+        ys = np.minimum(np.arange(h) * down // h, down - 1)
+        xs = np.minimum(np.arange(w) * across // w, across - 1)
+        m = grid[ys][:, xs]
     return m
+
+
+def _block_patterns() -> dict[int, np.ndarray]:
+    """The sub-cell patterns of termshade's fitted block glyphs (sextants, octants and
+    the quarter blocks octants use), by code point."""
+    if not _PATTERNS:
+        from termshade.output.fit import OCTANTS, SEXTANTS
+
+        for table, down in ((SEXTANTS, 3), (OCTANTS, 4)):
+            for pattern, code in enumerate(table.tolist()):
+                bits = (pattern >> np.arange(2 * down)) & 1
+                _PATTERNS.setdefault(code, bits.reshape(down, 2))
+    return _PATTERNS
+
+
+_PATTERNS: dict[int, np.ndarray] = {}
 
 
 def load_font(size: int) -> ImageFont.ImageFont:

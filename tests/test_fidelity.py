@@ -10,7 +10,8 @@ pytest.importorskip("pyte")
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 
 import termshade  # noqa: E402
-from fidelity import CELL_H, CELL_W, paint, reference, rmse, termshade_bytes  # noqa: E402
+from fidelity import (CELL_H, CELL_W, TERMINAL_BG, paint, reference, rmse,  # noqa: E402
+                      termshade_bytes)
 
 
 def test_painting_a_left_half_and_a_sextant():
@@ -30,6 +31,6 @@ def test_sextant_beats_half_beats_the_ramp_on_the_teapot():
     err = {g: rmse(paint(termshade_bytes(scene, g, cols, rows), cols, rows), ref)
            for g in ("ramp", "half", "sextant")}
     assert err["sextant"] < err["half"] < err["ramp"]
-    # a known black background lowers the error at the silhouette
-    dark = termshade_bytes(scene, "sextant", cols, rows, background=(0.0, 0.0, 0.0))
+    # a known background lowers the error at the silhouette
+    dark = termshade_bytes(scene, "sextant", cols, rows, background=TERMINAL_BG)
     assert rmse(paint(dark, cols, rows), ref) < err["sextant"]
