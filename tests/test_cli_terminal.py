@@ -79,8 +79,10 @@ def test_half_block_colour_frame_replays_to_the_render():
     assert r.stdout.count(b"\n") == rows
     assert b"\x1b[2J" not in r.stdout and b"H" not in r.stdout.replace(b"\xe2\x96\x80", b"")
     scene = termshade.make_scene("sphere")
-    w, h, aspect = pixel_grid("half", cols, rows)
-    frame = termshade.render(scene, w, h, pixel_aspect=aspect)
+    from termshade.output.present import Target, render_for
+
+    # the still frame is supersampled (Target.samples), then drawn in half blocks
+    frame = render_for(scene, Target(kind="lines", glyphs="half", cols=cols, rows=rows))
     cells = cells_half(frame.color, frame.mask)
     screen = replay(r.stdout, cols, rows + 1)
     for y in range(rows):

@@ -104,3 +104,16 @@ def test_save_writes_by_suffix_and_refuses_others(tmp_path, cube):
     assert np.array_equal(np.load(tmp_path / "a.npy"), frame.color)
     with pytest.raises(UsageError, match="unknown output format"):
         save(frame, tmp_path / "a.gif")
+
+
+def test_supersampled_frames_have_the_target_size_and_line_modes_one_sample():
+    scene = termshade.make_scene("sphere")
+    target = Target(kind="lines", glyphs="sextant", cols=12, rows=4, samples=3)
+    assert target.supersampling("shade") == 3 and target.supersampling("wire") == 1
+    assert Target(kind="png", samples=3).supersampling() == 1
+    frame = render_for(scene, target)
+    assert frame.color.shape == (12, 24, 3) and frame.mask.shape == (12, 24)
+    assert ((frame.face >= 0) == frame.mask).all()
+    assert np.isinf(frame.depth[~frame.mask]).all() and np.isfinite(frame.depth[frame.mask]).all()
+    with pytest.raises(ValueError, match="samples"):
+        Target(samples=0)

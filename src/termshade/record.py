@@ -167,7 +167,7 @@ def recording_target(path: str | os.PathLike[str], *, size: tuple[int, int] = (3
         return Target(kind="png", width=size[0], height=size[1], shows=tuple(shows))
     return Target(kind=kind, glyphs=glyphs or default_glyphs(depth, terminal=False),
                   depth=depth, cols=cols, rows=rows, ramp=ramp, cell_aspect=cell_aspect,
-                  shows=tuple(shows))
+                  shows=tuple(shows), samples=1)  # animated: one sample, as the viewer
 
 
 def record(scene: Scene, path: str | os.PathLike[str], *, frames: int = 48,
