@@ -15,7 +15,6 @@ import pytest
 
 import termshade
 from termshade.output.cells import cells_half
-from termshade.output.glyphs import pixel_grid
 
 BASE_ENV = {k: v for k, v in os.environ.items()
             if k not in ("NO_COLOR", "FORCE_COLOR", "COLORTERM", "TERM")}

@@ -166,6 +166,15 @@ def _fit_kernel(color, mask, across, down, table, use_color, chars, fg, bg, has_
     n = across * down
     full = (1 << n) - 1
     c = np.empty((n, 3))
+    inv = np.zeros(n + 1)  # 1 / set size
+    for m in range(1, n + 1):
+        inv[m] = 1.0 / m
+    flip = np.zeros(1 << (n - 1), np.int64)  # sub-pixel moved at each Gray-code step
+    for step in range(1, 1 << (n - 1)):
+        low = 0
+        while not (step >> low) & 1:
+            low += 1
+        flip[step] = low + 1
     for r in range(rows):
         for q in range(cols):
             bits = 0
@@ -204,28 +213,21 @@ def _fit_kernel(color, mask, across, down, table, use_color, chars, fg, bg, has_
             na = 1
             pattern = 1
             best, best_score = 1, -1.0
-            for step in range(1, 1 << (n - 1)):
+            for step in range(1, (1 << (n - 1)) + 1):
                 if pattern != full:
                     b0, b1, b2 = t0 - a0, t1 - a1, t2 - a2
-                    score = ((a0 * a0 + a1 * a1 + a2 * a2) / na
-                             + (b0 * b0 + b1 * b1 + b2 * b2) / (n - na))
+                    score = ((a0 * a0 + a1 * a1 + a2 * a2) * inv[na]
+                             + (b0 * b0 + b1 * b1 + b2 * b2) * inv[n - na])
                     if score > best_score:
                         best, best_score = pattern, score
-                low = 0
-                while not (step >> low) & 1:
-                    low += 1
-                i = low + 1
+                if step == 1 << (n - 1):
+                    break
+                i = flip[step]
                 if (pattern >> i) & 1:
                     a0, a1, a2, na = a0 - c[i, 0], a1 - c[i, 1], a2 - c[i, 2], na - 1
                 else:
                     a0, a1, a2, na = a0 + c[i, 0], a1 + c[i, 1], a2 + c[i, 2], na + 1
                 pattern ^= 1 << i
-            if pattern != full:  # the last of the Gray sequence
-                b0, b1, b2 = t0 - a0, t1 - a1, t2 - a2
-                score = ((a0 * a0 + a1 * a1 + a2 * a2) / na
-                         + (b0 * b0 + b1 * b1 + b2 * b2) / (n - na))
-                if score > best_score:
-                    best, best_score = pattern, score
             if not best_score > score_full + TIE:
                 chars[r, q] = table[full]
                 for k in range(3):
