@@ -12,7 +12,8 @@ time of :func:`~termshade.output.present.to_cells` per frame for each set at
 160x48 and 320x96 cells (best of 5, frame already rendered).
 
 Run: ``.venv/bin/python benchmarks/bench_fidelity.py [--sizes 80x24,160x48]
-[--scenes teapot,bunny] [--samples 1,3] [--times]``.
+[--scenes teapot,stanford-bunny.obj] [--samples 1,3] [--times]`` (the times on
+the last scene).
 """
 
 from __future__ import annotations
@@ -36,7 +37,6 @@ from termshade.output.ansi import encode_full  # noqa: E402
 from termshade.output.color import TRUECOLOR  # noqa: E402
 from termshade.output.present import Target, render_for, to_cells  # noqa: E402
 
-BUNNY = Path("/work/shared/models/stanford-bunny.obj")
 SETS = ("ramp", "half", "quadrant", "sextant", "octant", "braille")
 CHAFA = {"ramp": "ascii", "half": "half", "quadrant": "quad", "sextant": "sextant",
          "octant": None, "braille": "braille"}
@@ -44,11 +44,7 @@ CHAFA = {"ramp": "ascii", "half": "half", "quadrant": "quad", "sextant": "sextan
 
 
 def scene_named(name: str):
-    """A built-in, or the bunny from the shared models when it is there."""
-    if name == "bunny":
-        if not BUNNY.is_file():
-            return None
-        return termshade.make_scene(str(BUNNY))
+    """A built-in model or a mesh file, in its default scene."""
     return termshade.make_scene(name)
 
 
@@ -98,7 +94,8 @@ def _timed(job) -> float:
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--sizes", default="80x24,160x48")
-    p.add_argument("--scenes", default="teapot,bunny")
+    p.add_argument("--scenes", default="teapot",
+                   help="built-in models or mesh files, comma separated")
     p.add_argument("--samples", default="1,3")
     p.add_argument("--times", action="store_true")
     args = p.parse_args(argv)
@@ -106,9 +103,6 @@ def main(argv: list[str] | None = None) -> int:
     samples = [int(k) for k in args.samples.split(",")]
     for name in args.scenes.split(","):
         scene = scene_named(name)
-        if scene is None:
-            print(f"({name}: not found, skipped)")
-            continue
         for cols, rows in sizes:
             print(f"\n{name} {cols}x{rows}, truecolor, RMSE (8-bit sRGB)")
             print("| glyphs | " + " | ".join(f"termshade k={k}{bg}" for k in samples
@@ -118,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
             for row in fidelity_rows(scene, cols, rows, samples):
                 print("| " + " | ".join(row) + " |", flush=True)
     if args.times:
-        encode_times(scene_named("bunny") or scene_named("teapot"), [(160, 48), (320, 96)])
+        encode_times(scene_named(args.scenes.split(",")[-1]), [(160, 48), (320, 96)])
     return 0
 
 
