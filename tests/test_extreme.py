@@ -320,7 +320,7 @@ def test_cli_huge_text_size_is_one_line_error():
                           "--rows", "1000000"], capture_output=True, text=True, timeout=120)
     assert out.returncode == 2
     assert out.stderr.count("\n") == 1 and out.stderr.startswith("termshade: error: ")
-    assert "too large" in out.stderr
+    assert "out of range (1 to 4096)" in out.stderr
 
 
 def test_scene_file_values_at_their_limits(tmp_path):

@@ -217,10 +217,10 @@ def test_a_c_locale_gets_ascii_glyphs():
     t = start_viewer("view sphere", env="env -u LC_ALL -u LC_CTYPE LANG=C ")
     try:
         t.wait(lambda: "fps" in status(t), "the status line", STARTUP)
-        assert "| ascii |" in status(t)
+        assert "| glyphs ascii |" in status(t)
         t.keys("g", "w")                              # no other glyph set to go to
         t.wait(lambda: "wire" in status(t), "wire mode")
-        assert "| ascii |" in status(t)
+        assert "| glyphs ascii |" in status(t)
         assert block_count(t) == 0
         assert sum(t.text().count(ch) for ch in "%@#*+=") > 50
     finally:
