@@ -61,9 +61,9 @@ def glyph_choice(requested: str | None, depth: int, utf8: bool) -> tuple[str, tu
     (:func:`~termshade.output.glyphs.showable`).
     """
     if not utf8:
-        if requested not in (None, "ascii"):
+        if requested not in (None, "ascii", "ramp"):
             raise UsageError(f"--glyphs {requested} needs a UTF-8 locale (LANG, LC_ALL)")
-        return "ascii", ("ascii",)
+        return requested or "ascii", (requested or "ascii",)
     start = requested or default_glyphs(depth)
     return start, showable(GLYPH_ORDER, start)
 
