@@ -8,7 +8,9 @@ screen pixels (origin top left, y down).
 Triangle rules (docs/spec/shading.md §5 and §6):
 
 - back faces are culled with the lighting test, viewer in place of light:
-  ``(e - P) . n' <= 0`` (perspective) or ``-w . n' <= 0`` (orthographic);
+  ``(e - P) . n' <= 0`` (perspective) or ``-w . n' <= 0`` (orthographic),
+  evaluated as :mod:`termshade.facing` says (on the snapped screen corners
+  when all are inside, else in view space);
 - triangles crossing the near plane ``d = near`` (or a guard band far outside
   the image) are clipped in clip space, never dropped;
 - vertex positions are snapped to 1/256 pixel and edge functions evaluated in
@@ -27,6 +29,7 @@ import math
 
 import numpy as np
 
+from termshade import facing
 from termshade.jit import njit
 
 SUB_BITS = 8
@@ -60,16 +63,21 @@ def _fixed(v):
     return np.int64(math.floor(v * SUB + 0.5))
 
 
+# The front-face test of termshade.facing, compiled inline: numbers, not the view
+# array (see rasterize's notes).
+_is_back = njit(cache=True, inline="always")(facing.view_back)
+_screen_back = njit(cache=True, inline="always")(facing.screen_back)
+
+
 @njit(cache=True, inline="always")
-def _is_back(ax, ay, az, bx, by, bz, cx, cy, cz, perspective):
-    """Back-facing test of docs/spec/shading.md §5 for the view-space triangle a, b, c (the eye
-    is the origin). Numbers, not the view array: see :func:`rasterize`'s notes."""
-    ux, uy, uz = bx - ax, by - ay, bz - az
-    vx, vy, vz = cx - ax, cy - ay, cz - az
-    nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
-    if perspective:
-        return -(ax * nx + ay * ny + az * nz) <= 0.0
-    return nz <= 0.0
+def _snap(xc, yc, w, d, near, gx, half_w, half_h):
+    """A clip-space vertex on screen: (inside, x, y, 1/w) with x, y fixed point; outside
+    (behind the near plane or beyond the guard band ``|x_c|, |y_c| <= gx w``) gives
+    (False, 0, 0, -1): the triangles using it are clipped."""
+    if d < near or abs(xc) > gx * w or abs(yc) > gx * w:
+        return False, np.int64(0), np.int64(0), -1.0
+    inv_w = 1.0 / w
+    return True, _fixed((xc * inv_w + 1.0) * half_w), _fixed((1.0 - yc * inv_w) * half_h), inv_w
 
 
 @njit(cache=True, inline="always")
@@ -190,13 +198,9 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
     for i in range(nv):
         xc, yc, w, d = _clip_coords(view[i, 0], view[i, 1], view[i, 2], perspective, sx, sy)
         scr[i, 3] = d
-        if d < near or abs(xc) > gx * w or abs(yc) > gx * w:
-            scr[i, 2] = -1.0
-            continue
-        inv_w = 1.0 / w
-        scr[i, 2] = inv_w
-        scr_i[i, 0] = _fixed((xc * inv_w + 1.0) * half_w)
-        scr_i[i, 1] = _fixed((1.0 - yc * inv_w) * half_h)
+        inside, fx, fy, scr[i, 2] = _snap(xc, yc, w, d, near, gx, half_w, half_h)
+        if inside:
+            scr_i[i, 0], scr_i[i, 1] = fx, fy
     eye3 = np.eye(3)
     B = np.empty((3, 3))     # barycentrics of a clipped sub-triangle's corners on its face
     poly = np.empty((16, 7))
@@ -217,9 +221,8 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
             x0, y0 = scr_i[i0, 0], scr_i[i0, 1]
             x1, y1 = scr_i[i1, 0], scr_i[i1, 1]
             x2, y2 = scr_i[i2, 0], scr_i[i2, 1]
-            # With every vertex in front of the camera the signed screen area (y down)
-            # has the sign of -(e - P) . n' (docs/spec/shading.md §5): back-facing exactly when it is >= 0.
-            if cull and (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0) >= 0:
+            # every corner inside: the signed screen area decides (termshade.facing)
+            if cull and _screen_back(x0, y0, x1, y1, x2, y2):
                 continue
             i_min, i_max, j_min, j_max = _centre_box(x0, y0, x1, y1, x2, y2, width, height)
             if i_min > i_max or j_min > j_max:
@@ -373,7 +376,15 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
     view = to_view(positions, mv)
     nv = view.shape[0]
     scr = np.empty((nv, 3))
+    # cull: the fixed-point corners and whether they are inside, as rasterize has them
+    fix = np.zeros((nv if front_only else 0, 2), np.int64)
+    inside = np.zeros(nv if front_only else 0, np.bool_)
+    gx = GUARD / max(width, height)
     for i in range(nv):
+        if front_only:
+            xc, yc, w, d = _clip_coords(view[i, 0], view[i, 1], view[i, 2], perspective, sx, sy)
+            inside[i], fix[i, 0], fix[i, 1], _ = _snap(xc, yc, w, d, near, gx, 0.5 * width,
+                                                       0.5 * height)
         if -view[i, 2] >= near:
             scr[i, 0], scr[i, 1], scr[i, 2] = _screen(view[i, 0], view[i, 1], view[i, 2],
                                                       perspective, sx, sy, width, height)
@@ -385,10 +396,15 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
         bits = edges[f]
         if bits == 0:
             continue
-        if front_only:
+        if front_only:  # the test of rasterize (termshade.facing)
             i0, i1, i2 = triangles[f, 0], triangles[f, 1], triangles[f, 2]
-            if _is_back(view[i0, 0], view[i0, 1], view[i0, 2], view[i1, 0], view[i1, 1],
-                        view[i1, 2], view[i2, 0], view[i2, 1], view[i2, 2], perspective):
+            if inside[i0] and inside[i1] and inside[i2]:
+                back = _screen_back(fix[i0, 0], fix[i0, 1], fix[i1, 0], fix[i1, 1], fix[i2, 0],
+                                    fix[i2, 1])
+            else:
+                back = _is_back(view[i0, 0], view[i0, 1], view[i0, 2], view[i1, 0], view[i1, 1],
+                                view[i1, 2], view[i2, 0], view[i2, 1], view[i2, 2], perspective)
+            if back:
                 continue
         for k in range(3):
             if not (bits >> k) & 1:

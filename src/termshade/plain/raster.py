@@ -68,6 +68,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from termshade import facing
+
 SUB_BITS = 8
 SUB = 1 << SUB_BITS  # sub-pixel steps per pixel
 HALF = SUB // 2
@@ -192,21 +194,11 @@ def centre_box(verts: Vertices, corners: list[np.ndarray]) -> list[np.ndarray]:
 
 
 def is_back(view: np.ndarray, corners: list[np.ndarray], perspective: bool) -> np.ndarray:
-    """Back-face test of spec 5 for view-space triangles (``view`` (3, S), ``corners``
-    three (T,) vertex index arrays a, b, c).
-
-    With the eye at the origin, ``(e - P) . n' <= 0`` is ``-a . n <= 0``
-    (perspective) and ``-w . n' <= 0`` with ``w = (0, 0, -1)`` is ``n_z <= 0``
-    (orthographic), ``n = (b - a) x (c - a)``. Returns (T,) bool.
-    """
+    """Back-face test in view space (:func:`termshade.facing.view_back`) of the triangles
+    with vertex indices ``corners`` (three (T,) arrays a, b, c) into ``view`` (3, S).
+    Returns (T,) bool."""
     (ax, bx, cx), (ay, by, cy), (az, bz, cz) = ([v[k] for k in corners] for v in view)
-    ux, uy, uz = bx - ax, by - ay, bz - az
-    vx, vy, vz = cx - ax, cy - ay, cz - az
-    nz = ux * vy - uy * vx
-    if not perspective:
-        return nz <= 0.0
-    nx, ny = uy * vz - uz * vy, uz * vx - ux * vz
-    return -(ax * nx + ay * ny + az * nz) <= 0.0
+    return facing.view_back(ax, ay, az, bx, by, bz, cx, cy, cz, perspective)
 
 
 # ---------------------------------------------------------------- screen triangles
@@ -297,7 +289,7 @@ def whole_triangles(verts: Vertices, triangles: np.ndarray, valid: np.ndarray, f
     x, y = verts.x[corners], verts.y[corners]
     area = doubled_area(x, y)
     depth = verts.depth[corners]
-    keep = (area < 0) if cull else (area != 0)
+    keep = ~facing.screen_back(x[0], y[0], x[1], y[1], x[2], y[2]) if cull else (area != 0)
     keep &= ~((depth[0] > far) & (depth[1] > far) & (depth[2] > far))
     sel = true_at(keep)
     corners = gather(corners, sel)
@@ -702,13 +694,16 @@ def screen_points(x, y, z, perspective, sx, sy, width, height):
     return (xc / w + 1.0) * 0.5 * width, (1.0 - yc / w) * 0.5 * height, d
 
 
-def segments(view, triangles, edges, front_only, perspective):
+def segments(view, triangles, edges, front_only, perspective, sx, sy, near, width, height):
     """The polygon edges to draw: ``order, face, u, v`` (each (G,) int64), from vertex u
-    to vertex v, drawn in the kernel as edge k of face f, ``order = 3 f + k``."""
+    to vertex v, drawn in the kernel as edge k of face f, ``order = 3 f + k``; with
+    ``front_only``, of the faces :func:`termshade.facing.back_faces` calls front-facing."""
     edges = np.asarray(edges)
     draw = edges != 0
     if front_only:
-        draw &= ~is_back(view, [triangles[:, k] for k in range(3)], perspective)
+        verts = screen_vertices(view, perspective, sx, sy, near, width, height)
+        draw &= ~facing.back_faces(view, verts.x, verts.y, verts.inside, triangles,
+                                   perspective)
     parts = []
     for k in range(3):   # bit k: the edge from corner k to corner k + 1
         face = true_at(draw & ((edges >> k) & 1).astype(bool))
@@ -773,6 +768,57 @@ def segment_span(x0, y0, x1, y1, width, height):
     return t0, t1
 
 
+def line_samples(x0, y0, x1, y1, t0, t1, limit: int = FRAGMENTS_PER_BATCH
+                 ) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """The samples of the line routine on the parts ``[t0, t1]`` of segments a -> b (screen
+    pixels; each argument (G,) float64): ``steps + 1`` evenly spaced points, ``steps`` =
+    the part's longer screen extent, rounded down, + 1.
+
+    Yields, a batch of about ``limit`` samples at a time and in segment order, ``s``
+    (segment index), ``t`` (parameter along a -> b) and the pixel ``i, j`` each sample
+    falls in (each (N,); ``i, j`` int64, maybe outside the image).
+    """
+    ddx, ddy = x1 - x0, y1 - y0
+    steps = (np.maximum(np.abs(ddx), np.abs(ddy)) * (t1 - t0)).astype(np.int64) + 1
+    dt = (t1 - t0) / steps
+    for lo, hi in batches(steps + 1, limit):
+        s, st = expand(steps[lo:hi] + 1)
+        s += lo
+        t = t0[s] + dt[s] * st
+        i = np.floor(x0[s] + t * ddx[s]).astype(np.int64)
+        j = np.floor(y0[s] + t * ddy[s]).astype(np.int64)
+        yield s, t, i, j
+
+
+def line_pixels(x0, y0, x1, y1, width: int, height: int) -> tuple[np.ndarray, np.ndarray,
+                                                                   np.ndarray]:
+    """The pixels the line routine of :func:`draw_edges` marks for 2D segments a -> b.
+
+    Parameters
+    ----------
+    x0, y0, x1, y1 : ndarray, shape (G,), float64
+        End points in screen pixels (finite).
+    width, height : int
+
+    Returns
+    -------
+    s, i, j : ndarray, shape (N,), int64
+        For every sample inside the image, in segment order: its segment and pixel
+        (column i, row j).
+    """
+    x0, y0, x1, y1 = (np.asarray(a, np.float64).reshape(-1) for a in (x0, y0, x1, y1))
+    t0, t1 = segment_span(x0, y0, x1, y1, width, height)
+    keep = true_at(~(t0 > t1))
+    out = []
+    for s, _, i, j in line_samples(x0[keep], y0[keep], x1[keep], y1[keep], t0[keep], t1[keep]):
+        ok = true_at((i.view(np.uint64) < width) & (j.view(np.uint64) < height))
+        out.append((keep[s[ok]], i[ok], j[ok]))
+    if not out:
+        empty = np.zeros(0, np.int64)
+        return empty, empty, empty
+    return tuple(np.concatenate(c) for c in zip(*out))
+
+
 def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, front_only,
                face_buf, depth_buf) -> None:
     """Draw polygon edges as 1-pixel lines (render modes ``wire`` and ``cull``), the twin of
@@ -803,7 +849,8 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
         return
     triangles = np.asarray(triangles, np.int64)
     view = view_space(positions, mv)
-    order, face, u, v = segments(view, triangles, edges, front_only, perspective)
+    order, face, u, v = segments(view, triangles, edges, front_only, perspective, sx, sy, near,
+                                 width, height)
     x0, y0, da, x1, y1, db, keep = segment_ends(view, u, v, perspective, sx, sy, near, width,
                                                 height)
     t0, t1 = segment_span(x0, y0, x1, y1, width, height)
@@ -812,9 +859,6 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
         keep = true_at(keep)
         x0, y0, da, x1, y1, db, t0, t1, order, face = (
             a[keep] for a in (x0, y0, da, x1, y1, db, t0, t1, order, face))
-    ddx, ddy = x1 - x0, y1 - y0
-    steps = (np.maximum(np.abs(ddx), np.abs(ddy)) * (t1 - t0)).astype(np.int64) + 1
-    dt = (t1 - t0) / steps
     with np.errstate(divide="ignore"):   # orthographic with near <= 0: unused
         ida, idb = 1.0 / da, 1.0 / db
     face_flat, depth_flat = _flat(face_buf), _flat(depth_buf)
@@ -822,12 +866,7 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
     # drawing order: the segment's; samples of one segment at one pixel and equal depth
     # write the same face and depth, so their order among themselves does not matter
     test = DepthTest(depth_flat)
-    for lo, hi in batches(steps + 1, FRAGMENTS_PER_BATCH):
-        s, st = expand(steps[lo:hi] + 1)
-        s += lo
-        t = t0[s] + dt[s] * st
-        i = np.floor(x0[s] + t * ddx[s]).astype(np.int64)
-        j = np.floor(y0[s] + t * ddy[s]).astype(np.int64)
+    for s, t, i, j in line_samples(x0, y0, x1, y1, t0, t1):
         if perspective:   # 1/depth is linear in screen space
             depth = (1.0 / ((1.0 - t) * ida[s] + t * idb[s])).astype(np.float32)
         else:
