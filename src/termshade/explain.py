@@ -38,14 +38,12 @@ from dataclasses import replace
 
 import numpy as np
 
+from termshade import kernels, lighting, pipeline
 from termshade.camera import unit
-from termshade.framing import framed
-from termshade import kernels, lighting
 from termshade.mesh import Material
-from termshade.overlays import normal_to_world, to_world, visibility
-from termshade.pipeline import material_tables, object_lights, render
+from termshade.pipeline import Frame, Setup, material_tables, render
 from termshade.scene import Light, ModelSpec, Scene
-from termshade.transform import light_at
+from termshade.transform import normal_to_world, to_world
 
 
 def lecture_scene(scene: Scene) -> Scene:
@@ -75,20 +73,22 @@ def vec(v) -> str:
 
 
 class _Ctx:
-    """Everything about the scene that every step needs."""
+    """Everything about the render that every step needs, from its :class:`Setup`
+    (``setup``; without one, the setup of a render of ``scene`` at its ``[image]``
+    size at ``time``)."""
 
-    def __init__(self, scene: Scene, time: float):
-        self.scene = scene
-        self.time = time
-        from termshade.pipeline import placement, prepared
-
-        self.rm = prepared(scene.mesh, scene.model.crease_angle)
-        place = placement(scene, self.rm)
-        self.m = place.m
-        self.lights = object_lights(scene, place, time)
-        self.rho, self.rho_s, self.f, self.c = material_tables(scene.material,
+    def __init__(self, scene: Scene, time: float, setup: Setup | None = None):
+        su = setup if setup is not None else pipeline.setup(scene, scene.width, scene.height,
+                                                            1.0, time)
+        self.setup = su
+        self.scene = su.scene
+        self.time = su.time
+        self.rm = su.mesh
+        self.m = su.model
+        self.lights = su.lights
+        self.rho, self.rho_s, self.f, self.c = material_tables(self.scene.material,
                                                                self.rm.materials)
-        self.world_lights = [(light, *light_at(light, time)) for light in scene.lights]
+        self.world_lights = list(su.world_lights)
 
     def material_row(self, face: int) -> int:
         return int(self.rm.face_material[face]) + 1
@@ -120,17 +120,16 @@ def _face_lines(ctx: _Ctx, face: int) -> list[str]:
     if np.abs(newell - n).max() > 5e-5:
         out.append(f"  face normal of its polygon (Newell, used by flat shading) = {vec(newell)}")
     cam = scene.camera
+    facing = bool(ctx.setup.front[face])  # the rasteriser's test (termshade.facing)
     if cam.projection == "perspective":
         e = np.asarray(cam.position, np.float64)
         tests = [float((e - p) @ nprime) for p in (p1, p2, p3)]
-        facing = all(t > 0 for t in tests)
         out.append(f"  back-face test (docs/spec/shading.md section 5): (e - P) . n' for P1, P2, P3 = "
                    f"{', '.join(num(t) for t in tests)}  (e = {vec(e)})")
     else:
         w = np.subtract(cam.target, cam.position, dtype=np.float64)
         w /= np.linalg.norm(w)
         t = float(-w @ nprime)
-        facing = t > 0
         out.append(f"  back-face test (docs/spec/shading.md section 5): -w . n' = {num(t)}  (w = {vec(w)})")
     if facing:
         out.append("  -> front-facing: drawn")
@@ -235,8 +234,8 @@ def explain_face(scene: Scene, face: int, *, time: float = 0.0) -> tuple[str, np
     Returns the text and the unclamped colour (what flat shading gives every
     pixel of the face). A framed camera is framed for the scene's ``[image]`` size.
     """
-    scene = framed(scene, scene.width, scene.height)
     ctx = _Ctx(scene, time)
+    scene = ctx.scene
     nf = len(ctx.rm.triangles)
     if not 0 <= face < nf:
         raise IndexError(f"face {face}: the mesh has faces 0 to {nf - 1}")
@@ -252,14 +251,33 @@ def explain_face(scene: Scene, face: int, *, time: float = 0.0) -> tuple[str, np
 
 def explain_pixel(scene: Scene, x: int, y: int, width: int, height: int, *, time: float = 0.0,
                   pixel_aspect: float = 1.0) -> tuple[str, np.ndarray, int]:
-    """The steps for pixel (x, y) of a ``width`` x ``height`` render.
+    """The steps for pixel (x, y) of a ``width`` x ``height`` render (rendered here;
+    :func:`explain_frame_pixel` explains a pixel of a frame already rendered).
 
     Returns the text, the computed unclamped colour and the face (-1: background).
     """
     if not (0 <= x < width and 0 <= y < height):
         raise IndexError(f"pixel {x},{y}: outside the {width}x{height} image")
-    scene = framed(scene, width, height, pixel_aspect)  # the camera of this image
     frame = render(scene, width, height, time=time, pixel_aspect=pixel_aspect)
+    return explain_frame_pixel(frame, x, y)
+
+
+def explain_frame_pixel(frame: Frame, x: int, y: int) -> tuple[str, np.ndarray, int]:
+    """The steps for pixel (x, y) of ``frame``, a frame of :func:`termshade.render`.
+
+    The face and the barycentric weights are the frame's visibility buffer
+    (``Frame.face``, ``Frame.bary``), the camera, lights and time its
+    ``Frame.setup``: nothing is rasterised again.
+
+    Returns the text, the computed unclamped colour and the face (-1: background).
+    """
+    width, height = frame.width, frame.height
+    if not (0 <= x < width and 0 <= y < height):
+        raise IndexError(f"pixel {x},{y}: outside the {width}x{height} image")
+    if frame.setup is None:
+        raise ValueError("explain: the frame has no setup (not made by termshade.render)")
+    su = frame.setup
+    scene, time = su.scene, su.time
     rendered = frame.color[y, x]
     lines = _header(scene, time) + [f"pixel ({x}, {y}) of a {width}x{height} image "
                                     f"(centre at ({x + 0.5}, {y + 0.5}))"]
@@ -267,16 +285,15 @@ def explain_pixel(scene: Scene, x: int, y: int, width: int, height: int, *, time
         lines.append(f"{scene.render.mode} mode draws without lighting")
         return "\n".join(lines + _result_lines(rendered, rendered)) + "\n", rendered, \
             int(frame.face[y, x])
-    vis = visibility(scene, width, height, pixel_aspect)
-    face = int(vis.face[y, x])
+    face = int(frame.face[y, x])
     if face < 0:
         bg = np.asarray(scene.render.background, np.float64)
         lines.append("no face covers this pixel: background")
         return "\n".join(lines + _result_lines(bg, rendered)) + "\n", bg, -1
-    ctx = _Ctx(scene, time)
+    ctx = _Ctx(scene, time, su)
     rm = ctx.rm
     lines += _face_lines(ctx, face)
-    b = vis.bary[y, x].astype(np.float64)  # the renderer's float32 weights, exactly
+    b = frame.bary[y, x].astype(np.float64)  # the renderer's float32 weights, exactly
     tri = rm.triangles[face]
     shading = scene.render.shading
     lines.append(f"barycentric weights (perspective-correct) b1, b2, b3 = {vec(b)}")

@@ -17,9 +17,11 @@ viewer) draw what the renderer computes on the way to a picture:
   colour ``(n + 1) / 2``: the face normal in flat shading, the
   interpolated, renormalised vertex normal otherwise.
 
-Everything here is pure Python/NumPy glue around the kernels: the
-visibility buffer is :func:`termshade.pipeline.visibility`, the one
-:func:`termshade.pipeline.render` shades.
+Everything here is pure Python/NumPy glue that reads what the pipeline did:
+the frame's visibility buffer (``Frame.face``, ``Frame.bary``,
+``Frame.surface``) and its :class:`~termshade.pipeline.Setup` (matrices,
+camera, lights, the front-face test of :mod:`termshade.facing`); lines are
+drawn with the rasteriser's line routine.
 """
 
 from __future__ import annotations
@@ -29,12 +31,12 @@ from dataclasses import replace
 
 import numpy as np
 
-from termshade import camera as cam
-from termshade.framing import framed
-from termshade.pipeline import Frame, Visibility, prepared, render
+from termshade import pipeline
+from termshade.pipeline import Frame, Setup, Visibility, render
 from termshade.pipeline import visibility as render_visibility
+from termshade.plain.raster import line_pixels
 from termshade.scene import Scene
-from termshade.transform import light_at, model_matrix
+from termshade.transform import light_at, normal_to_world, to_world
 
 SHOWS = ("normals", "light", "depth", "normal-colors")
 
@@ -43,47 +45,44 @@ HIDDEN_COLOR = np.array([0.35, 0.3, 0.1], np.float32)  # normals of back faces
 ROOT_COLOR = np.array([1.0, 0.2, 0.2], np.float32)     # the point a normal starts from
 LIGHT_COLOR = np.array([1.0, 1.0, 0.6], np.float32)
 
+__all__ = ["SHOWS", "apply", "depth_image", "hedgehog", "light_points", "light_screen",
+           "normal_image", "normal_to_world", "project", "render_with", "to_world",
+           "visibility"]
+
 
 def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0) -> Visibility:
     """The visibility buffer :func:`termshade.render` builds, of the triangles in every mode."""
     return render_visibility(scene, width, height, pixel_aspect, triangles=True)
 
 
-def to_world(m: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """Object-space points (..., 3) to world space."""
-    return np.asarray(p, np.float64) @ m[:3, :3].T + m[:3, 3]
-
-
-def normal_to_world(m: np.ndarray, n: np.ndarray) -> np.ndarray:
-    """Object-space unit normals (..., 3) to unit world normals (M is a similarity)."""
-    w = np.asarray(n, np.float64) @ m[:3, :3].T
-    length = np.linalg.norm(w, axis=-1, keepdims=True)
-    return np.where(length > 0, w / np.where(length > 0, length, 1.0), 0.0)
-
-
 def project(scene: Scene, points: np.ndarray, width: int, height: int,
             pixel_aspect: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-    """World points (N, 3) to screen pixels as the rasteriser maps them.
+    """World points (N, 3) to screen pixels as the rasteriser maps them
+    (:meth:`termshade.pipeline.Setup.project` of a ``width`` x ``height`` render).
 
     Returns
     -------
     xy : (N, 2) float64, pixel coordinates (pixel (i, j) has its centre at i + .5, j + .5)
     depth : (N,) float64, eye depth (<= near: behind the camera or too close)
     """
-    scene = framed(scene, width, height, pixel_aspect)
-    view = cam.look_at(scene.camera.position, scene.camera.target, scene.camera.up)
-    proj = cam.projection(scene.camera, max(width, 1), max(height, 1), pixel_aspect)
-    pts = np.asarray(points, np.float64).reshape(-1, 3)
-    v = pts @ view[:3, :3].T + view[:3, 3]
-    d = -v[:, 2]
-    w = np.where(d > 0, d, np.nan) if proj.perspective else np.ones(len(d))
-    x = (proj.sx * v[:, 0] / w + 1.0) * 0.5 * width
-    y = (1.0 - proj.sy * v[:, 1] / w) * 0.5 * height
-    return np.stack([x, y], axis=1), d
+    return pipeline.setup(scene, width, height, pixel_aspect).project(points)
 
 
 def hedgehog(scene: Scene, length: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The normals the shading model uses, as world-space segments.
+    """The normals the shading model uses, as world-space segments, for a render of
+    ``scene`` at its ``[image]`` size (:func:`segments_of` of its setup).
+
+    Returns
+    -------
+    start, end : (N, 3) float64
+    front : (N,) bool
+    """
+    return segments_of(pipeline.setup(scene, scene.width, scene.height), length)
+
+
+def segments_of(su: Setup, length: float | None = None
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The normals the shading model uses in the render ``su``, as world-space segments.
 
     Flat shading: one per valid triangle, from its centroid along the face
     normal. Gouraud and Phong: one per shading vertex along its vertex
@@ -94,26 +93,15 @@ def hedgehog(scene: Scene, length: float | None = None) -> tuple[np.ndarray, np.
     -------
     start, end : (N, 3) float64
     front : (N,) bool -- the segment belongs to a front face (for a vertex:
-        to at least one front face); a framed camera is framed for the scene's
-    ``[image]`` size
+        to at least one front face), by the rasteriser's test (``Setup.front``)
     """
-    scene = framed(scene, scene.width, scene.height)
-    rm = prepared(scene.mesh, scene.model.crease_angle)
-    m = model_matrix(scene.model, rm)
-    world = to_world(m, rm.positions)
+    rm, m = su.mesh, su.model
+    world = su.world_positions
     tris = rm.triangles
-    p1, p2, p3 = world[tris[:, 0]], world[tris[:, 1]], world[tris[:, 2]]
-    nprime = np.cross(p3 - p2, p1 - p2)
-    if scene.camera.projection == "perspective":
-        eye = np.asarray(scene.camera.position, np.float64)
-        facing = np.ones(len(tris), bool)
-        for p in (p1, p2, p3):
-            facing &= ((eye - p) * nprime).sum(axis=1) > 0
-    else:
-        facing = (-cam.view_direction(scene.camera) * nprime).sum(axis=1) > 0
-    facing &= rm.valid
-    if scene.render.shading == "flat":
+    facing = su.front
+    if su.scene.render.shading == "flat":
         keep = rm.valid
+        p1, p2, p3 = world[tris[:, 0]], world[tris[:, 1]], world[tris[:, 2]]
         start = (p1 + p2 + p3)[keep] / 3.0
         n = normal_to_world(m, rm.face_normal[keep])
         front = facing[keep]
@@ -131,19 +119,17 @@ def hedgehog(scene: Scene, length: float | None = None) -> tuple[np.ndarray, np.
     return start, start + length * n, front
 
 
-def _line(img: np.ndarray, mask: np.ndarray, a: np.ndarray, b: np.ndarray,
-          color: np.ndarray) -> None:
-    """Draw a 1-pixel line between pixel-space points a and b (DDA, clipped to the image)."""
+def _lines(img: np.ndarray, mask: np.ndarray, a: np.ndarray, b: np.ndarray,
+           colors: np.ndarray) -> None:
+    """Draw 1-pixel lines a[k] -> b[k] (pixel-space points (G, 2)) in colours (G, 3), in
+    order (a later line covers an earlier one), with the rasteriser's line routine."""
     h, w = mask.shape
-    if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
-        return
-    steps = int(min(max(abs(b[0] - a[0]), abs(b[1] - a[1]), 1.0), 4 * (w + h))) + 1
-    t = np.linspace(0.0, 1.0, steps + 1)
-    xs = np.floor(a[0] + (b[0] - a[0]) * t).astype(np.int64)
-    ys = np.floor(a[1] + (b[1] - a[1]) * t).astype(np.int64)
-    ok = (xs >= 0) & (xs < w) & (ys >= 0) & (ys < h)
-    img[ys[ok], xs[ok]] = color
-    mask[ys[ok], xs[ok]] = True
+    s, i, j = line_pixels(a[:, 0], a[:, 1], b[:, 0], b[:, 1], w, h)
+    pix = j * w + i
+    _, last = np.unique(pix[::-1], return_index=True)   # the last sample at each pixel
+    last = len(pix) - 1 - last
+    img[j[last], i[last]] = colors[s[last]]
+    mask[j[last], i[last]] = True
 
 
 def _marker(img: np.ndarray, mask: np.ndarray, xy: np.ndarray, color: np.ndarray,
@@ -180,20 +166,26 @@ def light_points(scene: Scene, time: float = 0.0) -> list[tuple[str, np.ndarray]
 
 def light_screen(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0,
                  time: float = 0.0) -> list[np.ndarray | None]:
-    """Pixel position of each light's marker, pulled onto the image's border when
-    it is outside; None when it is behind the camera."""
-    scene = framed(scene, width, height, pixel_aspect)
+    """Pixel position of each light's marker in a ``width`` x ``height`` render of ``scene``
+    at ``time`` (:func:`markers_of`)."""
+    return markers_of(pipeline.setup(scene, width, height, pixel_aspect, time))
+
+
+def markers_of(su: Setup) -> list[np.ndarray | None]:
+    """Pixel position of each light's marker in the render ``su``, pulled onto the
+    image's border when it is outside; None when it is behind the camera."""
+    width, height, camera = su.width, su.height, su.camera
     out: list[np.ndarray | None] = []
-    near = scene.camera.near
-    view = cam.look_at(scene.camera.position, scene.camera.target, scene.camera.up)
+    near = camera.near
+    view = su.view
     centre = np.array([width / 2.0, height / 2.0])
-    for _, p in light_points(scene, time):
-        xy, d = project(scene, p[None], width, height, pixel_aspect)
+    for _, p in light_points(su.scene, su.time):
+        xy, d = su.project(p[None])
         xy = xy[0]
-        if scene.camera.projection == "perspective" and not d[0] > near:
+        if camera.projection == "perspective" and not d[0] > near:
             # behind the camera: on the border, in the direction it lies in
             v = view[:3, :3] @ p + view[:3, 3]
-            direction = np.array([v[0], -v[1] / pixel_aspect])
+            direction = np.array([v[0], -v[1] / su.pixel_aspect])
             if not np.linalg.norm(direction) > 0:
                 out.append(None)
                 continue
@@ -232,45 +224,67 @@ def depth_image(depth: np.ndarray) -> np.ndarray:
     return out
 
 
-def apply(frame: Frame, scene: Scene, shows, *, time: float = 0.0) -> Frame:
-    """``frame`` (a render of ``scene`` at ``time``) with the overlays ``shows`` drawn on it.
+def apply(frame: Frame, shows, *args, time: float | None = None) -> Frame:
+    """``frame`` with the overlays ``shows`` drawn on it: ``apply(frame, shows)``.
+
+    Everything comes from the frame: its visibility buffer and its
+    :class:`~termshade.pipeline.Setup` (camera, transforms, lights, time). The
+    older form ``apply(frame, scene, shows, time=t)``, ``frame`` a render of
+    ``scene`` at ``t``, is still accepted; it takes the transforms from ``scene``.
 
     ``depth`` and ``normal-colors`` replace the picture; ``normals`` and
     ``light`` are drawn over it (normals first, the light on top).
     """
+    if isinstance(shows, Scene):  # the older form apply(frame, scene, shows, time=t)
+        if len(args) != 1:
+            raise TypeError("apply(frame, scene, shows, time=t): shows missing")
+        su = pipeline.setup(shows, frame.width, frame.height, frame.pixel_aspect,
+                            0.0 if time is None else time)
+        shows = args[0]
+    elif args or time is not None:
+        raise TypeError("apply(frame, shows) takes the time from the frame; with a scene: "
+                        "apply(frame, scene, shows, time=t)")
+    elif frame.setup is None:
+        raise ValueError("apply(frame, shows): the frame has no setup (not made by "
+                         "termshade.render); pass the scene: apply(frame, scene, shows)")
+    else:
+        su = frame.setup
+    return _drawn(frame, su, shows)
+
+
+def _drawn(frame: Frame, su: Setup, shows) -> Frame:
     shows = [shows] if isinstance(shows, str) else list(shows or ())
     unknown = [s for s in shows if s not in SHOWS]
     if unknown:
         raise ValueError(f"unknown overlay {unknown[0]!r}; expected one of {SHOWS}")
-    w, h, aspect = frame.width, frame.height, frame.pixel_aspect
-    scene = framed(scene, w, h, aspect)  # the camera the frame was rendered with
+    w, h = frame.width, frame.height
     color = frame.color.copy()
     mask = frame.mask.copy()
     if "normal-colors" in shows:
-        vis = visibility(scene, w, h, aspect)
-        color = ((normal_image(scene, vis) + 1.0) * 0.5).astype(np.float32)
+        vis = frame.surface if frame.setup is not None else pipeline.triangle_buffer(su)
+        color = ((normal_image(su.scene, vis) + 1.0) * 0.5).astype(np.float32)
         color[vis.face < 0] = 0.0
     if "depth" in shows:
         color = depth_image(frame.depth)
     if "normals" in shows:
-        start, end, front = hedgehog(scene)
-        a, da = project(scene, start, w, h, aspect)
-        b, db = project(scene, end, w, h, aspect)
-        ok = (da > scene.camera.near) & (db > scene.camera.near) \
-            if scene.camera.projection == "perspective" else np.ones(len(da), bool)
+        start, end, front = segments_of(su)
+        a, da = su.project(start)
+        b, db = su.project(end)
+        near = su.camera.near
+        ok = (da > near) & (db > near) if su.camera.projection == "perspective" \
+            else np.ones(len(da), bool)
+        ok &= np.isfinite(a).all(axis=1) & np.isfinite(b).all(axis=1)
         order = np.argsort(front, kind="stable")  # hidden ones first, front ones on top
         dense = len(order) > 300  # many normals: the hidden ones only clutter
-        for i in order:
-            if dense and not front[i]:
-                continue
-            if ok[i]:
-                _line(color, mask, a[i], b[i], NORMAL_COLOR if front[i] else HIDDEN_COLOR)
-        for i in order:
-            if ok[i] and front[i] and not dense:
+        drawn = order[ok[order] & (front[order] | (not dense))]
+        _lines(color, mask, a[drawn], b[drawn],
+               np.where(front[drawn, None], NORMAL_COLOR, HIDDEN_COLOR).astype(np.float32))
+        if not dense:
+            for i in drawn[front[drawn]]:
                 _marker(color, mask, a[i], ROOT_COLOR, 0)
     if "light" in shows:
         radius = max(1, min(w, h) // 60)
-        for xy in light_screen(scene, w, h, aspect, time):
+        for xy in markers_of(su):
             if xy is not None:
                 _marker(color, mask, xy, LIGHT_COLOR, radius)
     return replace(frame, color=color, mask=mask)
@@ -280,4 +294,4 @@ def render_with(scene: Scene, width: int, height: int, shows, *, time: float = 0
                 pixel_aspect: float = 1.0) -> Frame:
     """:func:`termshade.render` and then :func:`apply`."""
     frame = render(scene, width, height, time=time, pixel_aspect=pixel_aspect)
-    return apply(frame, scene, shows, time=time) if shows else frame
+    return apply(frame, shows) if shows else frame

@@ -5,11 +5,12 @@ from __future__ import annotations
 import functools
 import weakref
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from termshade import camera as cam
-from termshade import geometry, kernels, raster, shading
+from termshade import facing, geometry, kernels, raster, shading
 from termshade.errors import SceneError
 from termshade.framing import framed
 from termshade.geometry import RenderMesh
@@ -17,9 +18,13 @@ from termshade.lines import SPACING, LinePlan, outline, plan as line_plan
 from termshade.lighting import (LIGHT_DIRECTIONAL, LIGHT_POINT, SPEC_BLINN, SPEC_NONE,
                                 SPEC_PHONG, LightArrays)
 from termshade.mesh import Material, Mesh
-from termshade.scene import Scene
+from termshade.plain import raster as plain_raster
+from termshade.scene import Camera, Light, Scene
 from termshade.shading import SHADING_CODES, UNLIT
-from termshade.transform import ObjectSpace, light_at, model_matrix
+from termshade.transform import (ObjectSpace, light_at, model_matrix, normal_to_world,
+                                 to_world)
+
+LINE_MODES = ("wire", "cull")
 
 
 @dataclass(frozen=True, eq=False)
@@ -43,6 +48,15 @@ class Frame:
     lines : tuple of int, or None
         Line modes on a mesh too dense for the frame: (lines drawn, edges of the
         mesh the mode would draw), see :mod:`termshade.lines`; None otherwise.
+    bary : ndarray, shape (H, W, 3), float32, or None
+        With ``face`` the visibility buffer the shading read: the perspective-correct
+        barycentric weights of the visible point on triangle ``face`` (the weights
+        of its corners ``RenderMesh.triangles[face]``), valid where ``face >= 0``
+        (undefined elsewhere). None in the line modes, whose pixels are lines, not
+        points of triangles (:meth:`surface` has the triangles' buffer there).
+    setup : Setup or None
+        What :func:`render` used: transforms, camera, lights, prepared mesh
+        (:class:`Setup`); None for a frame not made by :func:`render`.
     """
 
     color: np.ndarray
@@ -51,6 +65,8 @@ class Frame:
     face: np.ndarray
     pixel_aspect: float = 1.0
     lines: tuple[int, int] | None = None
+    bary: np.ndarray | None = None
+    setup: "Setup | None" = None
 
     @property
     def width(self) -> int:
@@ -59,6 +75,22 @@ class Frame:
     @property
     def height(self) -> int:
         return int(self.color.shape[0])
+
+    @cached_property
+    def surface(self) -> "Visibility":
+        """The triangles' visibility buffer of this frame, in every render mode.
+
+        The frame's own ``face``, ``bary`` and ``depth`` when it shows triangles;
+        in the line modes the triangles rasterised (as with ``mode = "fill"``) on
+        first use, with the frame's setup.
+        """
+        if self.setup is None:
+            raise ValueError("frame: made without termshade.render, it has no setup")
+        if self.bary is None:
+            return triangle_buffer(self.setup)
+        su = self.setup
+        return Visibility(self.face, self.bary, self.depth, su.mesh, su.model, su.model_view,
+                          su.projection, su.placement)
 
 
 #: Largest image side and pixel count :func:`render` accepts.
@@ -128,9 +160,10 @@ class Placement:
 
     Attributes
     ----------
-    m : (4, 4) model matrix;  mv : (4, 4) model-view matrix (both read-only);
-    obj : world -> object space;  eye : (3,) camera position and view : (3,) unit
-    vector towards the viewer (orthographic), both in object space
+    m : (4, 4) model matrix;  mv : (4, 4) model-view matrix;  v : (4, 4) view
+    matrix, world -> view space (all three read-only);  obj : world -> object space;
+    eye : (3,) camera position and view : (3,) unit vector towards the viewer
+    (orthographic), both in object space
     """
 
     m: np.ndarray
@@ -138,15 +171,17 @@ class Placement:
     obj: ObjectSpace
     eye: np.ndarray
     view: np.ndarray
+    v: np.ndarray
 
     @classmethod
     def of(cls, scene: Scene, rm: RenderMesh) -> "Placement":
         m = model_matrix(scene.model, rm)
-        mv = cam.look_at(scene.camera.position, scene.camera.target, scene.camera.up) @ m
+        v = cam.look_at(scene.camera.position, scene.camera.target, scene.camera.up)
+        mv = v @ m
         obj = ObjectSpace.of(m)
         out = cls(m, mv, obj, obj.point(scene.camera.position),
-                  -obj.direction(cam.view_direction(scene.camera)))
-        for a in (out.m, out.mv, out.eye, out.view):
+                  -obj.direction(cam.view_direction(scene.camera)), v)
+        for a in (out.m, out.mv, out.eye, out.view, out.v):
             a.flags.writeable = False  # shared by every frame with this placement
         return out
 
@@ -220,6 +255,153 @@ class Visibility:
     lines: LinePlan | None = None
 
 
+@dataclass(frozen=True, eq=False)
+class Setup:
+    """What :func:`render` used to make a frame (``Frame.setup``): the scene as drawn,
+    its transforms, camera, lights and prepared mesh.
+
+    Spaces: object space (the mesh's ``positions``) --model--> world space --view-->
+    view space (camera at the origin looking down -z) --projection--> clip space
+    ``(sx x, sy y, w)``, ``w = -z`` (perspective) or 1, and eye depth ``d = -z`` -->
+    screen pixels ``X = (x_c / w + 1) W / 2``, ``Y = (1 - y_c / w) H / 2`` (origin top
+    left, y down; pixel (i, j) has its centre at (i + 1/2, j + 1/2)).
+
+    Attributes
+    ----------
+    scene : Scene
+        The scene as rendered: a framed camera framed for this image
+        (:func:`termshade.framing.framed`).
+    width, height : int
+        Image size in pixels.
+    pixel_aspect : float
+        Displayed height / width of a pixel.
+    time : float
+        Animation time in seconds.
+    mesh : RenderMesh
+        The prepared mesh (object space); world space in :attr:`world_positions`,
+        :attr:`world_normals`, :attr:`world_face_normals`.
+    placement : Placement
+        Model and camera in object space (what the kernels use).
+    projection : camera.Projection
+        View -> clip space: ``perspective``, ``sx``, ``sy``, ``near``, ``far``.
+
+    The matrices (4, 4) float64, read-only, are :attr:`model`, :attr:`view` and
+    :attr:`model_view`; :attr:`eye` is the camera position (3,) float64 in world space;
+    :attr:`lights` what the shading used at ``time``, :attr:`world_lights` the same
+    lights in world space; :attr:`front` the triangles the rasteriser treats as
+    front-facing.
+    """
+
+    scene: Scene
+    width: int
+    height: int
+    pixel_aspect: float
+    time: float
+    mesh: RenderMesh
+    placement: Placement
+    projection: cam.Projection
+
+    @property
+    def model(self) -> np.ndarray:
+        """(4, 4) float64 model matrix M: object -> world space."""
+        return self.placement.m
+
+    @property
+    def view(self) -> np.ndarray:
+        """(4, 4) float64 view matrix V: world -> view space."""
+        return self.placement.v
+
+    @property
+    def model_view(self) -> np.ndarray:
+        """(4, 4) float64 ``V M``: object -> view space (what the rasteriser uses)."""
+        return self.placement.mv
+
+    @property
+    def camera(self) -> Camera:
+        """The camera as used (framed for this image)."""
+        return self.scene.camera
+
+    @property
+    def eye(self) -> np.ndarray:
+        """(3,) float64 camera position, world space."""
+        return np.asarray(self.scene.camera.position, np.float64)
+
+    @cached_property
+    def lights(self) -> LightArrays:
+        """Lights at ``time`` and the viewer in object space, as the shading used them."""
+        return object_lights(self.scene, self.placement, self.time)
+
+    @cached_property
+    def world_lights(self) -> tuple[tuple[Light, np.ndarray, np.ndarray], ...]:
+        """Each light with its world position and direction ((3,) float64) at ``time``."""
+        return tuple((light, *light_at(light, self.time)) for light in self.scene.lights)
+
+    @cached_property
+    def world_positions(self) -> np.ndarray:
+        """(S, 3) float64 shading vertices in world space."""
+        return to_world(self.model, self.mesh.positions)
+
+    @cached_property
+    def world_normals(self) -> np.ndarray:
+        """(S, 3) float64 unit vertex normals in world space (zero where none)."""
+        return normal_to_world(self.model, self.mesh.normals)
+
+    @cached_property
+    def world_face_normals(self) -> np.ndarray:
+        """(F, 3) float64 unit face (Newell) normals in world space."""
+        return normal_to_world(self.model, self.mesh.face_normal)
+
+    @cached_property
+    def front(self) -> np.ndarray:
+        """(F,) bool: valid triangles front-facing by :mod:`termshade.facing`, the test the
+        rasteriser culls with (read-only)."""
+        rm, proj = self.mesh, self.projection
+        view = plain_raster.view_space(rm.positions, self.model_view)
+        verts = plain_raster.screen_vertices(view, proj.perspective, proj.sx, proj.sy,
+                                             proj.near, max(self.width, 1),
+                                             max(self.height, 1))
+        out = ~facing.back_faces(view, verts.x, verts.y, verts.inside, rm.triangles,
+                                 proj.perspective) & rm.valid
+        out.flags.writeable = False
+        return out
+
+    def project(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World points (N, 3) to screen pixels as the rasteriser maps them.
+
+        Returns
+        -------
+        xy : (N, 2) float64, pixel coordinates (not snapped; NaN for a point at or
+            behind the eye in perspective)
+        depth : (N,) float64, eye depth (<= near: behind the camera or too close)
+        """
+        proj, view, w, h = self.projection, self.view, self.width, self.height
+        pts = np.asarray(points, np.float64).reshape(-1, 3)
+        v = pts @ view[:3, :3].T + view[:3, 3]
+        d = -v[:, 2]
+        wc = np.where(d > 0, d, np.nan) if proj.perspective else np.ones(len(d))
+        x = (proj.sx * v[:, 0] / wc + 1.0) * 0.5 * w
+        y = (1.0 - proj.sy * v[:, 1] / wc) * 0.5 * h
+        return np.stack([x, y], axis=1), d
+
+
+def setup(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0,
+          time: float = 0.0) -> Setup:
+    """The :class:`Setup` of a ``width`` x ``height`` render of ``scene`` at ``time``
+    (nothing is rasterised)."""
+    if scene.mesh is None:
+        raise SceneError("scene has no mesh (use termshade.load_scene or make_scene)")
+    if width < 0 or height < 0:
+        raise SceneError(f"image size {width}x{height}: must not be negative")
+    if width > MAX_SIDE or height > MAX_SIDE or width * height > MAX_PIXELS:
+        # refused before the buffers (about 33 bytes a pixel) are allocated
+        raise SceneError(f"image size {width}x{height}: too large (at most {MAX_SIDE} "
+                         f"pixels a side and {MAX_PIXELS} pixels)")
+    scene = framed(scene, width, height, pixel_aspect)  # the default camera, for this size
+    rm = prepared(scene.mesh, scene.model.crease_angle)
+    proj = cam.projection(scene.camera, max(width, 1), max(height, 1), pixel_aspect)
+    return Setup(scene, width, height, pixel_aspect, time, rm, placement(scene, rm), proj)
+
+
 def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0, *,
                triangles: bool = False, counts: np.ndarray | None = None,
                line_spacing: float = SPACING) -> Visibility:
@@ -236,26 +418,27 @@ def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0,
         widths) draws a lattice about this far apart and its outline instead of
         every edge (:mod:`termshade.lines`); 0 draws every edge.
     """
-    if scene.mesh is None:
-        raise SceneError("scene has no mesh (use termshade.load_scene or make_scene)")
-    if width < 0 or height < 0:
-        raise SceneError(f"image size {width}x{height}: must not be negative")
-    if width > MAX_SIDE or height > MAX_SIDE or width * height > MAX_PIXELS:
-        # refused before the buffers (about 33 bytes a pixel) are allocated
-        raise SceneError(f"image size {width}x{height}: too large (at most {MAX_SIDE} "
-                         f"pixels a side and {MAX_PIXELS} pixels)")
-    scene = framed(scene, width, height, pixel_aspect)  # the default camera, for this size
-    rm = prepared(scene.mesh, scene.model.crease_angle)
-    place = placement(scene, rm)
+    return _visibility(setup(scene, width, height, pixel_aspect), triangles=triangles,
+                       counts=counts, line_spacing=line_spacing)
+
+
+def triangle_buffer(su: Setup) -> Visibility:
+    """The triangles' visibility buffer of ``su`` (in the line modes too)."""
+    return _visibility(su, triangles=True)
+
+
+def _visibility(su: Setup, *, triangles: bool = False, counts: np.ndarray | None = None,
+                line_spacing: float = SPACING) -> Visibility:
+    """:func:`visibility` of a :class:`Setup`."""
+    width, height, rm, place, proj = su.width, su.height, su.mesh, su.placement, su.projection
     mv = place.mv
-    proj = cam.projection(scene.camera, max(width, 1), max(height, 1), pixel_aspect)
     face = np.full((height, width), -1, np.int32)
     bary = np.empty((height, width, 3), np.float32)  # read only where face >= 0
     depth = np.full((height, width), np.inf, np.float32)
-    rs = scene.render
+    rs = su.scene.render
     lines = None
     if width and height:
-        if rs.mode in ("wire", "cull") and not triangles:
+        if rs.mode in LINE_MODES and not triangles:
             lines = _line_frame(rm, rs.mode, mv, proj, place, line_spacing, face, bary, depth)
         else:
             cnt = np.zeros((0, 0), np.int32) if counts is None else counts
@@ -333,11 +516,11 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, *,
     """
     width = scene.width if width is None else int(width)
     height = scene.height if height is None else int(height)
-    vis = visibility(scene, width, height, pixel_aspect, counts=counts,
-                     line_spacing=line_spacing)
+    su = setup(scene, width, height, pixel_aspect, time)
+    vis = _visibility(su, counts=counts, line_spacing=line_spacing)
     rm, face, rs = vis.rm, vis.face, scene.render
     model = SHADING_CODES[rs.shading] if rs.mode == "shade" else UNLIT
-    lights = object_lights(scene, vis.place, time)
+    lights = su.lights
     rho, rho_s, f, c = material_tables(scene.material, rm.materials)
     color = np.empty((height, width, 3), np.float32)
     shade = kernels.module(shading, len(rm.triangles)).shade
@@ -347,4 +530,5 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, *,
           lights.diffuse, lights.specular, np.asarray(rs.background, np.float64), color)
     lines = None if vis.lines is None else (vis.lines.drawn, vis.lines.total)
     return Frame(color=color, mask=face >= 0, depth=vis.depth, face=face,
-                 pixel_aspect=pixel_aspect, lines=lines)
+                 pixel_aspect=pixel_aspect, lines=lines,
+                 bary=None if rs.mode in LINE_MODES else vis.bary, setup=su)

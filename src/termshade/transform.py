@@ -83,6 +83,18 @@ class ObjectSpace:
         return unit(self.rot_t @ unit(d))  # unit first: a subnormal d loses bits
 
 
+def to_world(m: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Object-space points (..., 3) to world space with the model matrix ``m`` (4, 4)."""
+    return np.asarray(p, np.float64) @ m[:3, :3].T + m[:3, 3]
+
+
+def normal_to_world(m: np.ndarray, n: np.ndarray) -> np.ndarray:
+    """Object-space unit normals (..., 3) to unit world normals (M is a similarity);
+    a zero normal stays zero."""
+    w = np.asarray(n, np.float64) @ m[:3, :3].T
+    length = np.linalg.norm(w, axis=-1, keepdims=True)
+    return np.where(length > 0, w / np.where(length > 0, length, 1.0), 0.0)
+
 
 def orbit_angle(light: Light, time: float) -> float:
     """Angle in radians the light has turned about the y axis at ``time`` seconds."""

@@ -37,6 +37,7 @@ from termshade.output.ansi import encode_diff, wrap_frame
 from termshade.lines import terminal_spacing
 from termshade.output.cells import RAMP_10, SPACE, Cells, cells_for, line_glyphs, pixel_grid
 from termshade.output.color import TRUECOLOR
+from termshade.pipeline import Frame
 from termshade.scene import Scene
 
 from .state import HELP_LINES, ViewState, light_position, scene_for
@@ -169,23 +170,30 @@ def picture_lines(scene: Scene, state: ViewState, cols: int, rows: int, display:
                   ) -> tuple[Cells, tuple[int, int] | None]:
     """:func:`picture`, and (lines drawn, mesh edges) when a line mode thins a dense
     mesh (:attr:`termshade.pipeline.Frame.lines`), else None."""
+    return picture_frame(scene, state, cols, rows, display)[:2]
+
+
+def picture_frame(scene: Scene, state: ViewState, cols: int, rows: int, display: Display
+                  ) -> tuple[Cells, tuple[int, int] | None, Frame | None]:
+    """:func:`picture_lines`, and the frame rendered (before overlays; None for the
+    side-by-side comparison)."""
     use_color = display.depth > 0
     if state.compare:  # v: flat | Gouraud | Phong side by side (termshade.compare)
         from termshade.compare import compare_cells
 
         return compare_cells(scene_for(scene, state), "shading", cols, rows,
                              glyphs=state.glyphs, use_color=use_color, ramp=display.ramp,
-                             cell_aspect=display.cell_aspect, time=state.light_time), None
+                             cell_aspect=display.cell_aspect, time=state.light_time), None, None
     glyphs = line_glyphs(state.glyphs, state.mode)
     w, h, aspect = pixel_grid(glyphs, cols, rows, display.cell_aspect)
     frame = termshade.render(scene_for(scene, state), w, h, time=state.light_time,
                              pixel_aspect=aspect, line_spacing=terminal_spacing(w, cols))
-    lines = frame.lines
+    lines, rendered = frame.lines, frame
     if state.show:  # o: see inside the pipeline (termshade.overlays)
         from termshade.overlays import apply
 
         frame = apply(frame, scene_for(scene, state), [state.show], time=state.light_time)
-    return cells_for(glyphs, frame.color, frame.mask, use_color, display.ramp), lines
+    return cells_for(glyphs, frame.color, frame.mask, use_color, display.ramp), lines, rendered
 
 
 def _stack(top: Cells, bottom: Cells) -> Cells:
@@ -211,18 +219,16 @@ def _explain_width(cols: int) -> int:
     return min(max(EXPLAIN_WIDTH, cols // 2), cols - MIN_COLS // 2)
 
 
-def _explain_panel(scene: Scene, state: ViewState, pic_cols: int, rows: int, display: Display,
-                   cells: Cells) -> None:
+def _explain_panel(frame: Frame, pic_cols: int, rows: int, cells: Cells) -> None:
     """p: the numbers of termshade.explain for the pixel at the centre of the picture.
 
-    The picture fills the ``pic_cols`` columns left of the panel; the explained
-    pixel is marked with a red ``+``.
+    The picture, ``frame`` as rendered, fills the ``pic_cols`` columns left of the
+    panel; the explained pixel is marked with a red ``+``.
     """
-    from termshade.explain import explain_pixel
+    from termshade.explain import explain_frame_pixel
 
-    w, h, aspect = pixel_grid(state.glyphs, pic_cols, rows, display.cell_aspect)
-    text, _, _ = explain_pixel(scene_for(scene, state), w // 2, h // 2, w, h,
-                               time=state.light_time, pixel_aspect=aspect)
+    w, h = frame.width, frame.height
+    text, _, _ = explain_frame_pixel(frame, w // 2, h // 2)
     mr, mc = (h // 2) * rows // h, (w // 2) * pic_cols // w
     cells.chars[mr, mc] = ord("+")
     cells.fg[mr, mc] = (255, 40, 40)
@@ -284,14 +290,14 @@ def compose(scene: Scene, state: ViewState, cols: int, rows: int, display: Displ
         return cells
     explain = state.explain and not state.compare
     pic_cols = cols - _explain_width(cols) if explain else cols
-    pic, lines = picture_lines(scene, state, pic_cols, rows - 1, display)
+    pic, lines, frame = picture_frame(scene, state, pic_cols, rows - 1, display)
     if explain:  # the picture left of the panel, so the explained pixel stays in view
         pic = _side_by_side(pic, cols - pic_cols)
     status = _text_cells(1, cols)
     _put_text(status, 0, 0, status_text(scene, state, fps, animated, cols, lines, engine))
     cells = _stack(pic, status)
-    if explain:
-        _explain_panel(scene, state, pic_cols, rows - 1, display, cells)
+    if explain and frame is not None:
+        _explain_panel(frame, pic_cols, rows - 1, cells)
     if state.help:
         _help_overlay(cells)
     return cells
@@ -412,4 +418,4 @@ class Screen:
 
 
 __all__ = ["Display", "FpsMeter", "MIN_COLS", "MIN_ROWS", "Screen", "SPACE", "TOO_SMALL",
-           "compose", "picture", "picture_lines", "settle", "status_text"]
+           "compose", "picture", "picture_frame", "picture_lines", "settle", "status_text"]
