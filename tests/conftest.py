@@ -57,5 +57,30 @@ def make_pixel_scene():
     return pixel_scene
 
 
-__all__ = ["frame_from_pixels", "pixel_scene", "pixels_to_world", "replace"]
+__all__ = ["frame_from_pixels", "pixel_scene", "pixels_to_world", "raster_calls", "replace"]
 
+
+
+@pytest.fixture
+def raster_calls(monkeypatch):
+    """A list that gets "rasterize" or "draw_edges" each time the pipeline runs one of
+    the rasteriser's kernels (of either backend)."""
+    from termshade import pipeline
+
+    calls: list[str] = []
+    real = pipeline._raster
+
+    class Counting:
+        def __init__(self, impl):
+            self.impl = impl
+
+        def rasterize(self, *args):
+            calls.append("rasterize")
+            return self.impl.rasterize(*args)
+
+        def draw_edges(self, *args):
+            calls.append("draw_edges")
+            return self.impl.draw_edges(*args)
+
+    monkeypatch.setattr(pipeline, "_raster", lambda rm: Counting(real(rm)))
+    return calls

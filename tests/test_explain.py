@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -10,7 +11,8 @@ import pytest
 
 import termshade
 from termshade import cli
-from termshade.explain import explain_face, explain_pixel, lecture_scene
+from termshade.explain import (explain_face, explain_frame_pixel, explain_pixel,
+                               lecture_scene, num)
 
 
 def run_cli(capsys, *args):
@@ -93,3 +95,40 @@ def test_back_face_is_reported_culled():
 def test_explain_face_out_of_range_is_a_usage_error(capsys):
     status, _, err = run_cli(capsys, "explain", "triangle", "--face", "3")
     assert status == 2 and "face 3" in err
+
+
+def test_a_pixel_of_a_rendered_frame_reads_its_visibility_buffer(raster_calls):
+    """explain_frame_pixel rasterises nothing; explain_pixel renders once (it rasterised
+    twice before); both print the same."""
+    scene = termshade.make_scene("teapot", render={"shading": "phong"})
+    frame = termshade.render(scene, 64, 48, time=0.7, pixel_aspect=2.0)
+    ys, xs = np.nonzero(frame.mask)
+    x, y = int(xs[len(xs) // 2]), int(ys[len(ys) // 2])
+    del raster_calls[:]
+    text, value, face = explain_frame_pixel(frame, x, y)
+    assert raster_calls == []
+    assert face == frame.face[y, x] and np.abs(value - frame.color[y, x]).max() < 1e-6
+    b = frame.bary[y, x].astype(np.float64)
+    assert f"b1, b2, b3 = ({', '.join(num(v) for v in b)})" in text
+    again = explain_pixel(scene, x, y, 64, 48, time=0.7, pixel_aspect=2.0)
+    assert raster_calls == ["rasterize"]
+    assert again[0] == text and again[2] == face
+
+
+@pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
+def test_the_lecture_example_from_a_frame(shading):
+    """docs/spec/shading.md section 3: cos(theta) = 4 / sqrt(32) = 0.7071 -> 8 bits 180."""
+    scene = lecture_scene(termshade.make_scene("triangle", render={"shading": shading}))
+    frame = termshade.render(scene, 64, 48)
+    text, value, face = explain_frame_pixel(frame, 30, 20)
+    assert face == 0 and "cos(theta) = q . n = 0.7071 = cos 45 deg" in text
+    assert np.allclose(value, 4 / np.sqrt(32), atol=1e-6)
+    assert "8 bit: round(255 I) = (180, 180, 180)" in text
+
+
+def test_explain_frame_pixel_refuses_pixels_outside_and_frames_without_setup():
+    frame = termshade.render(termshade.make_scene("cube"), 16, 12)
+    with pytest.raises(IndexError):
+        explain_frame_pixel(frame, 16, 0)
+    with pytest.raises(ValueError, match="no setup"):
+        explain_frame_pixel(replace(frame, setup=None), 8, 6)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+import pytest
 
 import termshade
 from termshade import cli, overlays
@@ -116,3 +117,79 @@ def test_render_show_cli(tmp_path, capsys):
     assert cli.main(["render", "cube", "--show", "depth", "--cols", "30", "--rows", "10",
                      "--color", "never"]) == 0
     assert len(capsys.readouterr().out.splitlines()) == 10
+
+
+SHOW_SETS = [["normals"], ["light"], ["depth"], ["normal-colors"],
+             ["normal-colors", "normals", "light"]]
+
+
+@pytest.mark.parametrize("model, render", [("teapot", {"shading": "phong"}),
+                                           ("cube", {"shading": "flat", "mode": "wire"})])
+def test_the_frame_alone_gives_what_frame_and_scene_gave(model, render):
+    """apply(frame, shows) reads the frame's setup; apply(frame, scene, shows, time=t)
+    rebuilds it from the scene: the same pictures."""
+    scene = termshade.make_scene(model, render=render)
+    frame = termshade.render(scene, 70, 28, time=0.7, pixel_aspect=2.0)
+    for shows in SHOW_SETS:
+        new = overlays.apply(frame, shows)
+        old = overlays.apply(frame, scene, shows, time=0.7)
+        assert np.array_equal(new.color, old.color) and np.array_equal(new.mask, old.mask)
+        assert new.setup is frame.setup
+
+
+def test_light_marker_moves_with_the_frames_time():
+    scene = termshade.make_scene("cube", lights=[{"type": "point", "position": [2.0, 0.5, 0.0],
+                                                  "orbit": True, "orbit_period": 4.0}])
+    marks = []
+    for t in (0.0, 1.0):
+        frame = termshade.render(scene, 60, 40, time=t)
+        shown = overlays.apply(frame, ["light"])
+        (xy,) = overlays.light_screen(scene, 60, 40, time=t)
+        assert np.allclose(shown.color[int(xy[1]), int(xy[0])], overlays.LIGHT_COLOR)
+        marks.append(xy)
+    assert np.abs(marks[0] - marks[1]).max() > 5    # a quarter turn apart
+
+
+def test_apply_needs_a_setup_or_a_scene():
+    frame = termshade.render(termshade.make_scene("cube"), 16, 12)
+    bare = replace(frame, setup=None)
+    with pytest.raises(ValueError, match="no setup"):
+        overlays.apply(bare, ["depth"])
+    assert np.array_equal(overlays.apply(bare, termshade.make_scene("cube"), ["depth"]).color,
+                          overlays.apply(frame, ["depth"]).color)
+    with pytest.raises(TypeError):
+        overlays.apply(frame, ["depth"], time=1.0)
+
+
+def test_overlays_rasterise_nothing_of_a_shaded_frame(raster_calls):
+    scene = termshade.make_scene("teapot", render={"shading": "gouraud"})
+    frame = termshade.render(scene, 48, 36)
+    assert raster_calls == ["rasterize"]
+    overlays.apply(frame, ["normal-colors", "normals", "light", "depth"])
+    assert raster_calls == ["rasterize"]
+
+
+def test_normal_colors_of_a_line_mode_rasterise_the_triangles_once(raster_calls):
+    frame = termshade.render(termshade.make_scene("cube", render={"mode": "cull"}), 48, 36)
+    assert raster_calls == ["draw_edges"]
+    a = overlays.apply(frame, ["normal-colors"])
+    b = overlays.apply(frame, ["normal-colors"])
+    assert raster_calls == ["draw_edges", "rasterize"] and np.array_equal(a.color, b.color)
+
+
+def test_normals_are_drawn_with_the_line_routine_in_order():
+    """Two segments by hand on a blank 6x4 frame: (0.5, 0.5) -> (4.5, 2.5) samples
+    t = k/5 at x = 0.5 + 4t, y = 0.5 + 2t: pixels (0, 0) (1, 0) (2, 1) (3, 2) (4, 2);
+    (4.5, 0.5) -> (0.5, 2.5), drawn later, crosses it at (2, 1) (its samples: x = 4.5 -
+    4t: (4, 0) (3, 0) (2, 1) (1, 2) (0, 2)) and covers that pixel with its colour."""
+    img = np.zeros((4, 6, 3), np.float32)
+    mask = np.zeros((4, 6), bool)
+    red, blue = np.array([1, 0, 0], np.float32), np.array([0, 0, 1], np.float32)
+    overlays._lines(img, mask, np.array([[0.5, 0.5], [4.5, 0.5]]),
+                    np.array([[4.5, 2.5], [0.5, 2.5]]), np.array([red, blue]))
+    want_red = {(0, 0), (1, 0), (3, 2), (4, 2)}
+    want_blue = {(4, 0), (3, 0), (2, 1), (1, 2), (0, 2)}
+    got_red = {(x, y) for y, x in zip(*np.nonzero(np.all(img == red, axis=2)))}
+    got_blue = {(x, y) for y, x in zip(*np.nonzero(np.all(img == blue, axis=2)))}
+    assert got_red == want_red and got_blue == want_blue
+    assert mask.sum() == len(want_red | want_blue)

@@ -456,3 +456,32 @@ def test_random_edges(width, height, n, perspective, front_only, data):
         pos[:, :2] *= depth[:, None]
     draw_edges_both(pos, np.arange(3 * n).reshape(n, 3), bits, width, height,
                     front_only=front_only, perspective=perspective, near=0.5)
+
+
+def test_line_pixels_by_hand():
+    """(0.5, 0.5) -> (4.5, 2.5): 5 steps, x = 0.5 + 4 k/5, y = 0.5 + 2 k/5; and
+    (-2.5, 0.5) -> (3.5, 0.5) clipped at x = 0 (t0 = 5/12): 4 steps of 7/8 pixel from x = 0."""
+    s, i, j = plain.line_pixels([0.5, -2.5], [0.5, 0.5], [4.5, 3.5], [2.5, 0.5], 6, 4)
+    first = list(zip(i[s == 0].tolist(), j[s == 0].tolist()))
+    assert first == [(0, 0), (1, 0), (2, 1), (2, 1), (3, 2), (4, 2)]
+    assert set(zip(i[s == 1].tolist(), j[s == 1].tolist())) == {(0, 0), (1, 0), (2, 0), (3, 0)}
+    assert np.all(np.diff(s) >= 0)                       # in segment order
+
+
+@pytest.mark.parametrize("kernel_module", ["numba", "plain"])
+def test_line_pixels_are_the_pixels_draw_edges_draws(kernel_module):
+    """Segments given in view space of an orthographic 8x4 image with sx = 1/4, sy = 1/2
+    (screen X = x + 4, Y = 2 - y, exact): draw_edges marks exactly line_pixels' pixels."""
+    impl = kernel if kernel_module == "numba" else plain
+    rng = np.random.default_rng(11)
+    for _ in range(40):
+        a, b = rng.uniform(-6, 6, 2), rng.uniform(-4, 4, 2)
+        positions = np.array([[a[0] - 4, 2 - a[1], -1.0], [b[0] - 4, 2 - b[1], -1.0]])
+        face = np.full((4, 8), -1, np.int32)
+        impl.draw_edges(positions, np.array([[0, 1, 1]]), np.array([1], np.uint8), np.eye(4),
+                        False, 0.25, 0.5, 0.1, 100.0, False, face,
+                        np.full((4, 8), np.inf, np.float32))
+        _, i, j = plain.line_pixels([a[0]], [a[1]], [b[0]], [b[1]], 8, 4)
+        want = np.zeros((4, 8), bool)
+        want[j, i] = True
+        assert np.array_equal(face >= 0, want), (a, b)

@@ -477,3 +477,20 @@ def test_explain_panel_wraps_and_keeps_the_result_at_the_end():
     assert after.startswith("line ") or after.startswith("result")
     assert panel_lines("a\n\nb", 40, 20) == ["a", "b"]
     assert panel_lines("abc " * 40, -1, 5)  # a silly width still ends
+
+
+def test_explain_panel_explains_the_frame_on_screen(state, scene, raster_calls):
+    """p: the panel's numbers are those of the picture's own frame, rendered once."""
+    from termshade.explain import explain_frame_pixel
+    from termshade.viewer.frames import picture_frame, panel_lines
+
+    st = replace(state, explain=True)
+    cells = compose(scene, st, 120, 40, Display())
+    assert raster_calls == ["rasterize"]               # was three: picture, panel x 2
+    pic_cols = 120 - 60
+    _, _, frame = picture_frame(scene, st, pic_cols, 39, Display())
+    text, _, _ = explain_frame_pixel(frame, frame.width // 2, frame.height // 2)
+    panel = ["".join(chr(c) for c in cells.chars[r, pic_cols + 2:]).rstrip()
+             for r in range(39)]
+    want = panel_lines(text, 60 - 2, 39)
+    assert panel[:len(want)] == [w.rstrip() for w in want]
