@@ -143,3 +143,12 @@ def test_a_frame_made_by_hand_has_no_setup():
     assert frame.setup is None and frame.bary is None
     with pytest.raises(ValueError):
         frame.surface
+
+
+@pytest.mark.parametrize("projection", ["perspective", "orthographic"])
+def test_front_of_some_faces_is_front_of_all(projection):
+    su = termshade.render(termshade.make_scene("teapot", camera={"projection": projection}),
+                          64, 48).setup
+    some = np.array([5, 3000, 1, 1, 6000])
+    assert np.array_equal(su.front_of(some), su.front[some])
+    assert 0.2 < su.front.mean() < 0.8 and not su.front.flags.writeable

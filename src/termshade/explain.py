@@ -120,7 +120,7 @@ def _face_lines(ctx: _Ctx, face: int) -> list[str]:
     if np.abs(newell - n).max() > 5e-5:
         out.append(f"  face normal of its polygon (Newell, used by flat shading) = {vec(newell)}")
     cam = scene.camera
-    facing = bool(ctx.setup.front[face])  # the rasteriser's test (termshade.facing)
+    facing = bool(ctx.setup.front_of([face])[0])  # the rasteriser's test (termshade.facing)
     if cam.projection == "perspective":
         e = np.asarray(cam.position, np.float64)
         tests = [float((e - p) @ nprime) for p in (p1, p2, p3)]

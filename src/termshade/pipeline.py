@@ -355,15 +355,22 @@ class Setup:
     def front(self) -> np.ndarray:
         """(F,) bool: valid triangles front-facing by :mod:`termshade.facing`, the test the
         rasteriser culls with (read-only)."""
+        out = self.front_of(np.arange(len(self.mesh.triangles)))
+        out.flags.writeable = False
+        return out
+
+    def front_of(self, faces: np.ndarray) -> np.ndarray:
+        """:attr:`front` of the triangles ``faces`` (N,) int only, (N,) bool."""
         rm, proj = self.mesh, self.projection
-        view = plain_raster.view_space(rm.positions, self.model_view)
+        faces = np.asarray(faces, np.int64).reshape(-1)
+        used, corners = np.unique(rm.triangles[faces], return_inverse=True)
+        view = plain_raster.view_space(rm.positions[used], self.model_view)
         verts = plain_raster.screen_vertices(view, proj.perspective, proj.sx, proj.sy,
                                              proj.near, max(self.width, 1),
                                              max(self.height, 1))
-        out = ~facing.back_faces(view, verts.x, verts.y, verts.inside, rm.triangles,
-                                 proj.perspective) & rm.valid
-        out.flags.writeable = False
-        return out
+        back = facing.back_faces(view, verts.x, verts.y, verts.inside,
+                                 corners.reshape(-1, 3), proj.perspective)
+        return ~back & rm.valid[faces]
 
     def project(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """World points (N, 3) to screen pixels as the rasteriser maps them.
