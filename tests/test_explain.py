@@ -62,7 +62,7 @@ def test_explain_triangle_face_and_every_shading_model_give_0_7071(capsys, shadi
 @pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
 @pytest.mark.parametrize("model", ["teapot", "prism"])
 def test_explained_pixel_equals_the_rendered_pixel(shading, model):
-    scene = termshade.make_scene(model, render={"shading": shading, "specular": "blinn"
+    scene = termshade.make_scene(model, settings={"shading": shading, "specular_model": "blinn"
                                                 if model == "prism" else "phong"})
     w, h = 64, 48
     frame = termshade.render(scene, w, h, time=0.7)
@@ -81,7 +81,7 @@ def test_explained_background_pixel():
     scene = termshade.make_scene("teapot")
     text, value, face = explain_pixel(scene, 0, 0, 32, 24)
     assert face == -1 and "background" in text
-    assert np.array_equal(value, np.asarray(scene.render.background))
+    assert np.array_equal(value, np.asarray(scene.settings.background))
 
 
 def test_back_face_is_reported_culled():
@@ -100,7 +100,7 @@ def test_explain_face_out_of_range_is_a_usage_error(capsys):
 def test_a_pixel_of_a_rendered_frame_reads_its_visibility_buffer(raster_calls):
     """explain_frame_pixel rasterises nothing; explain_pixel renders once (it rasterised
     twice before); both print the same."""
-    scene = termshade.make_scene("teapot", render={"shading": "phong"})
+    scene = termshade.make_scene("teapot", settings={"shading": "phong"})
     frame = termshade.render(scene, 64, 48, time=0.7, pixel_aspect=2.0)
     ys, xs = np.nonzero(frame.mask)
     x, y = int(xs[len(xs) // 2]), int(ys[len(ys) // 2])
@@ -118,7 +118,7 @@ def test_a_pixel_of_a_rendered_frame_reads_its_visibility_buffer(raster_calls):
 @pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
 def test_the_lecture_example_from_a_frame(shading):
     """docs/spec/shading.md section 3: cos(theta) = 4 / sqrt(32) = 0.7071 -> 8 bits 180."""
-    scene = lecture_scene(termshade.make_scene("triangle", render={"shading": shading}))
+    scene = lecture_scene(termshade.make_scene("triangle", settings={"shading": shading}))
     frame = termshade.render(scene, 64, 48)
     text, value, face = explain_frame_pixel(frame, 30, 20)
     assert face == 0 and "cos(theta) = q . n = 0.7071 = cos 45 deg" in text

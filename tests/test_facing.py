@@ -48,7 +48,7 @@ def edge_on_scene(tilt: float):
     cam = Camera(projection="perspective", position=(0.0, 0.0, 5.0), target=(0.0, 0.0, 0.0),
                  fov=40.0, near=0.1, far=100.0)
     return replace(scene, mesh=mesh, camera=cam,
-                   render=replace(scene.render, mode="shade", shading="flat"))
+                   settings=replace(scene.settings, mode="shade", shading="flat"))
 
 
 @pytest.mark.parametrize("tilt", [0.0, -1e-9])

@@ -24,7 +24,7 @@ def _groups(directions: np.ndarray, tol: float = 1e-6) -> list[list[int]]:
 
 
 def test_cube_flat_normals_are_six_groups_of_parallel_lines():
-    scene = termshade.make_scene("cube", render={"shading": "flat"})
+    scene = termshade.make_scene("cube", settings={"shading": "flat"})
     start, end, front = overlays.hedgehog(scene)
     d = end - start
     d /= np.linalg.norm(d, axis=1, keepdims=True)
@@ -39,7 +39,7 @@ def test_cube_flat_normals_are_six_groups_of_parallel_lines():
 
 def test_cube_normals_drawn_on_screen_as_parallel_line_groups():
     """Orthographic camera: parallel 3D lines stay parallel on screen; the picture has them."""
-    scene = termshade.make_scene("cube", render={"shading": "flat"},
+    scene = termshade.make_scene("cube", settings={"shading": "flat"},
                                  camera={"projection": "orthographic"},
                                  model={"rotate": [25.0, 35.0, 0.0]})
     w, h = 120, 90
@@ -65,7 +65,7 @@ def test_cube_normals_drawn_on_screen_as_parallel_line_groups():
 
 
 def test_smooth_normals_are_vertex_normals():
-    scene = termshade.make_scene("sphere", render={"shading": "phong"})
+    scene = termshade.make_scene("sphere", settings={"shading": "phong"})
     start, end, _ = overlays.hedgehog(scene, length=0.2)
     d = (end - start) / 0.2
     # sphere normals point away from the centre
@@ -74,7 +74,7 @@ def test_smooth_normals_are_vertex_normals():
 
 
 def test_depth_ramp_and_normal_colors():
-    scene = termshade.make_scene("cube", render={"shading": "flat"})
+    scene = termshade.make_scene("cube", settings={"shading": "flat"})
     frame = termshade.render(scene, 64, 48)
     depth = overlays.apply(frame, scene, "depth")
     grey = depth.color[frame.mask]
@@ -123,12 +123,12 @@ SHOW_SETS = [["normals"], ["light"], ["depth"], ["normal-colors"],
              ["normal-colors", "normals", "light"]]
 
 
-@pytest.mark.parametrize("model, render", [("teapot", {"shading": "phong"}),
+@pytest.mark.parametrize("model, settings", [("teapot", {"shading": "phong"}),
                                            ("cube", {"shading": "flat", "mode": "wire"})])
-def test_the_frame_alone_gives_what_frame_and_scene_gave(model, render):
+def test_the_frame_alone_gives_what_frame_and_scene_gave(model, settings):
     """apply(frame, shows) reads the frame's setup; apply(frame, scene, shows, time=t)
     rebuilds it from the scene: the same pictures."""
-    scene = termshade.make_scene(model, render=render)
+    scene = termshade.make_scene(model, settings=settings)
     frame = termshade.render(scene, 70, 28, time=0.7, pixel_aspect=2.0)
     for shows in SHOW_SETS:
         new = overlays.apply(frame, shows)
@@ -162,7 +162,7 @@ def test_apply_needs_a_setup_or_a_scene():
 
 
 def test_overlays_rasterise_nothing_of_a_shaded_frame(raster_calls):
-    scene = termshade.make_scene("teapot", render={"shading": "gouraud"})
+    scene = termshade.make_scene("teapot", settings={"shading": "gouraud"})
     frame = termshade.render(scene, 48, 36)
     assert raster_calls == ["rasterize"]
     overlays.apply(frame, ["normal-colors", "normals", "light", "depth"])
@@ -170,7 +170,7 @@ def test_overlays_rasterise_nothing_of_a_shaded_frame(raster_calls):
 
 
 def test_normal_colors_of_a_line_mode_rasterise_the_triangles_once(raster_calls):
-    frame = termshade.render(termshade.make_scene("cube", render={"mode": "cull"}), 48, 36)
+    frame = termshade.render(termshade.make_scene("cube", settings={"mode": "cull"}), 48, 36)
     assert raster_calls == ["draw_edges"]
     a = overlays.apply(frame, ["normal-colors"])
     b = overlays.apply(frame, ["normal-colors"])

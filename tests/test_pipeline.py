@@ -121,8 +121,8 @@ def test_a_framed_camera_is_the_framed_one():
 
 @pytest.mark.parametrize("mode", ["wire", "cull"])
 def test_line_modes_have_no_barycentrics_but_a_surface(mode):
-    scene = termshade.make_scene("cube", render={"mode": mode})
-    fill = termshade.render(termshade.make_scene("cube", render={"mode": "fill"}), 48, 36)
+    scene = termshade.make_scene("cube", settings={"mode": mode})
+    fill = termshade.render(termshade.make_scene("cube", settings={"mode": "fill"}), 48, 36)
     frame = termshade.render(scene, 48, 36)
     assert frame.bary is None
     surface = frame.surface

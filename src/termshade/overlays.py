@@ -99,7 +99,7 @@ def segments_of(su: Setup, length: float | None = None
     world = su.world_positions
     tris = rm.triangles
     facing = su.front
-    if su.scene.render.shading == "flat":
+    if su.scene.settings.shading == "flat":
         keep = rm.valid
         p1, p2, p3 = world[tris[:, 0]], world[tris[:, 1]], world[tris[:, 2]]
         start = (p1 + p2 + p3)[keep] / 3.0
@@ -203,7 +203,7 @@ def normal_image(scene: Scene, vis: Visibility) -> np.ndarray:
     out = np.zeros(face.shape + (3,), np.float64)
     cov = face >= 0
     f = face[cov]
-    if scene.render.shading == "flat":
+    if scene.settings.shading == "flat":
         n = rm.face_normal[f]
     else:
         b = vis.bary[cov].astype(np.float64)
