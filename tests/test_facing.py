@@ -10,7 +10,7 @@ import pytest
 
 import termshade
 from conftest import pixel_scene
-from termshade import facing, kernels, overlays, raster
+from termshade import facing, kernels, overlays
 from termshade.explain import explain_face
 from termshade.mesh import triangle_mesh
 from termshade.scene import Camera
@@ -83,40 +83,25 @@ def random_soup(n: int, seed: int, near_plane: bool):
 @pytest.mark.parametrize("choice", KERNELS)
 @pytest.mark.parametrize("projection", ["perspective", "orthographic"])
 def test_the_rasteriser_culls_exactly_what_setup_front_calls_back(choice, projection):
-    """Each triangle alone, culling on and off: it covers pixels with culling on exactly
-    when it covers any with culling off and Setup.front says front; the cull line mode
-    draws its edges on the same condition."""
-    mesh = random_soup(60, 3, projection == "perspective")
+    """Each triangle of a soup rendered alone, culling on and off: it covers pixels with
+    culling on exactly when it covers any with culling off and the soup's Setup.front
+    says front; the cull line mode draws its edges on the same condition (wire: always)."""
+    soup = random_soup(60, 3, projection == "perspective")
     scene = termshade.make_scene("cube")
     cam = Camera(projection=projection, position=(0.0, 0.0, 4.0), target=(0.0, 0.0, 0.0),
                  height=3.0, near=0.1, far=100.0)
-    scene = replace(scene, mesh=mesh, camera=cam, model=replace(scene.model, normalize=False))
+    scene = replace(scene, mesh=soup, camera=cam, model=replace(scene.model, normalize=False))
     w, h = 40, 30
+
+    def covers(mesh, mode, cull=True) -> bool:
+        one = replace(scene, mesh=mesh, settings=replace(scene.settings, mode=mode, cull=cull))
+        return bool(termshade.render(one, w, h, line_spacing=0).mask.any())
+
     with kernels.forced(choice):
-        su = termshade.render(scene, w, h).setup
-        impl = kernels.module(raster, 1000)
-        rm, proj, mv = su.mesh, su.projection, su.model_view
-        assert len(rm.triangles) == 60 and 10 < su.front.sum() < 50
-        for f in range(len(rm.triangles)):
-            one = np.zeros(len(rm.triangles), bool)
-            one[f] = rm.valid[f]
-            drawn = {}
-            for cull in (False, True):
-                face = np.full((h, w), -1, np.int32)
-                depth = np.full((h, w), np.inf, np.float32)
-                impl.rasterize(rm.positions, rm.triangles, one, mv, proj.perspective, proj.sx,
-                               proj.sy, proj.near, proj.far, cull, face,
-                               np.empty((h, w, 3), np.float32), depth,
-                               np.zeros((0, 0), np.int32))
-                drawn[cull] = bool((face >= 0).any())
-            assert drawn[True] == (drawn[False] and su.front[f]), f
-            edges = np.zeros(len(rm.triangles), np.uint8)
-            edges[f] = 7 if rm.valid[f] else 0
-            lines = {}
-            for front_only in (False, True):
-                face = np.full((h, w), -1, np.int32)
-                impl.draw_edges(rm.positions, rm.triangles, edges, mv, proj.perspective,
-                                proj.sx, proj.sy, proj.near, proj.far, front_only, face,
-                                np.full((h, w), np.inf, np.float32))
-                lines[front_only] = bool((face >= 0).any())
-            assert lines[True] == (lines[False] and su.front[f]), f
+        front = termshade.render(scene, w, h).setup.front
+        assert 10 < front.sum() < 50
+        tris = np.asarray(soup.vertices, np.float64).reshape(-1, 3, 3)
+        for f, corners in enumerate(tris):
+            mesh = triangle_mesh(corners, [(0, 1, 2)])
+            assert covers(mesh, "fill") == (covers(mesh, "fill", cull=False) and front[f]), f
+            assert covers(mesh, "cull") == (covers(mesh, "wire") and front[f]), f
