@@ -53,7 +53,7 @@ class Frame:
         barycentric weights of the visible point on triangle ``face`` (the weights
         of its corners ``RenderMesh.triangles[face]``), valid where ``face >= 0``
         (undefined elsewhere). None in the line modes, whose pixels are lines, not
-        points of triangles (:meth:`surface` has the triangles' buffer there).
+        points of triangles (:attr:`surface` has the triangles' buffer there).
     setup : Setup or None
         What :func:`render` used: transforms, camera, lights, prepared mesh
         (:class:`Setup`); None for a frame not made by :func:`render`.

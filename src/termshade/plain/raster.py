@@ -68,7 +68,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from termshade import facing
+from termshade.facing import back_faces, screen_back, view_back
 
 SUB_BITS = 8
 SUB = 1 << SUB_BITS  # sub-pixel steps per pixel
@@ -198,7 +198,7 @@ def is_back(view: np.ndarray, corners: list[np.ndarray], perspective: bool) -> n
     with vertex indices ``corners`` (three (T,) arrays a, b, c) into ``view`` (3, S).
     Returns (T,) bool."""
     (ax, bx, cx), (ay, by, cy), (az, bz, cz) = ([v[k] for k in corners] for v in view)
-    return facing.view_back(ax, ay, az, bx, by, bz, cx, cy, cz, perspective)
+    return view_back(ax, ay, az, bx, by, bz, cx, cy, cz, perspective)
 
 
 # ---------------------------------------------------------------- screen triangles
@@ -289,7 +289,7 @@ def whole_triangles(verts: Vertices, triangles: np.ndarray, valid: np.ndarray, f
     x, y = verts.x[corners], verts.y[corners]
     area = doubled_area(x, y)
     depth = verts.depth[corners]
-    keep = ~facing.screen_back(x[0], y[0], x[1], y[1], x[2], y[2]) if cull else (area != 0)
+    keep = ~screen_back(x[0], y[0], x[1], y[1], x[2], y[2]) if cull else (area != 0)
     keep &= ~((depth[0] > far) & (depth[1] > far) & (depth[2] > far))
     sel = true_at(keep)
     corners = gather(corners, sel)
@@ -702,7 +702,7 @@ def segments(view, triangles, edges, front_only, perspective, sx, sy, near, widt
     draw = edges != 0
     if front_only:
         verts = screen_vertices(view, perspective, sx, sy, near, width, height)
-        draw &= ~facing.back_faces(view, verts.x, verts.y, verts.inside, triangles,
+        draw &= ~back_faces(view, verts.x, verts.y, verts.inside, triangles,
                                    perspective)
     parts = []
     for k in range(3):   # bit k: the edge from corner k to corner k + 1
