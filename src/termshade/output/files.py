@@ -1,4 +1,4 @@
-"""Writing frames to files: PNG, NumPy arrays, plain text.
+"""Writing files: atomically, and PNG and NumPy bytes.
 
 Files are written to a temporary name in the target directory and renamed
 into place, so no half-written file is ever left under the final name.
@@ -8,35 +8,42 @@ from __future__ import annotations
 
 import io
 import os
+import stat
 import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 
 from termshade.errors import UsageError
 
-IMAGE_SUFFIXES = (".png", ".npy", ".txt")
+def is_regular(path: str | os.PathLike[str]) -> bool:
+    """Whether ``path`` is a regular file or does not exist yet (not a device, pipe,
+    socket or directory)."""
+    try:
+        return stat.S_ISREG(os.stat(path).st_mode)
+    except FileNotFoundError:
+        return True
+    except OSError:
+        return False
 
 
-def to_rgba8(color: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    """8-bit RGBA: ``round(255 * clamp(I))`` per channel, alpha 255 where covered.
-
-    Parameters
-    ----------
-    color : ndarray, shape (H, W, 3), float
-    mask : ndarray, shape (H, W), bool
-
-    Returns
-    -------
-    ndarray, shape (H, W, 4), uint8
-    """
-    rgb = np.rint(np.clip(np.nan_to_num(color, nan=0.0), 0.0, 1.0) * 255.0).astype(np.uint8)
-    alpha = np.where(mask, 255, 0).astype(np.uint8)[..., None]
-    return np.concatenate([rgb, alpha], axis=2)
-
-
-def atomic_write(path: str | os.PathLike[str], data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file and a rename."""
+@contextmanager
+def atomic_file(path: str | os.PathLike[str]) -> Iterator[BinaryIO]:
+    """A binary file to write ``path`` with, in pieces: a temporary file in the same
+    folder, renamed to ``path`` when the block ends normally and removed when it
+    raises, so no half-written file is left under the final name. A path that is not a
+    regular file (``/dev/null``, a named pipe) is written directly."""
+    if not is_regular(path) and not os.path.isdir(path):
+        try:
+            fh = open(path, "wb")
+        except OSError as exc:
+            raise UsageError(f"cannot write: {exc.strerror}", path) from None
+        with fh:
+            yield fh
+        return
     target = Path(path)
     directory = target.parent if str(target.parent) else Path(".")
     try:
@@ -47,7 +54,7 @@ def atomic_write(path: str | os.PathLike[str], data: bytes) -> None:
         raise UsageError(f"cannot write: {exc.strerror}", target) from None
     try:
         with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
+            yield fh
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; a new file is 0666 - umask
         os.replace(tmp, target)
     except BaseException:
@@ -56,6 +63,49 @@ def atomic_write(path: str | os.PathLike[str], data: bytes) -> None:
         except OSError:
             pass
         raise
+
+
+def atomic_write(path: str | os.PathLike[str], data: bytes) -> None:
+    """Write ``data`` to ``path`` at once through :func:`atomic_file`."""
+    with atomic_file(path) as fh:
+        fh.write(data)
+
+
+class GifStream:
+    """An animated GIF written frame by frame, so memory does not grow with the frames.
+
+    Each frame is reduced to its own adaptive 256-colour palette (as Pillow does for
+    a GIF of RGB frames) and written with Pillow's documented frame encoders
+    (``GifImagePlugin.getheader``/``getdata``); the file loops forever.
+
+    Parameters
+    ----------
+    fh : binary file
+    seconds_per_frame : float
+    """
+
+    def __init__(self, fh: BinaryIO, seconds_per_frame: float) -> None:
+        self.fh = fh
+        self.duration = max(int(round(1000 * seconds_per_frame)), 20)
+        self.frames = 0
+
+    def add(self, rgb: np.ndarray) -> None:
+        """Append a frame, (H, W, 3) uint8."""
+        from PIL import GifImagePlugin, Image
+
+        im = Image.fromarray(np.ascontiguousarray(rgb, np.uint8), "RGB").convert(
+            "P", palette=Image.Palette.ADAPTIVE)
+        if self.frames == 0:
+            header, _ = GifImagePlugin.getheader(im, None, {"loop": 0})
+            self.fh.write(b"".join(header))
+        for chunk in GifImagePlugin.getdata(im, (0, 0), duration=self.duration,
+                                            include_color_table=True, disposal=1):
+            self.fh.write(chunk)
+        self.frames += 1
+
+    def close(self) -> None:
+        """Write the trailer."""
+        self.fh.write(b";")
 
 
 def _umask() -> int:
@@ -78,27 +128,3 @@ def npy_bytes(array: np.ndarray) -> bytes:
     buf = io.BytesIO()
     np.save(buf, array)
     return buf.getvalue()
-
-
-def write_frame(frame, path: str | os.PathLike[str], *, ramp: str | None = None) -> None:
-    """Write a frame to ``.png``, ``.npy`` or ``.txt`` by the file's suffix.
-
-    A ``.txt`` file holds the frame as plain text, one character per pixel
-    (luminance ramp of docs/spec/shading.md §9).
-    """
-    suffix = Path(path).suffix.lower()
-    if suffix == ".png":
-        if frame.width == 0 or frame.height == 0:
-            raise UsageError(f"cannot write a {frame.width}x{frame.height} PNG", path)
-        data = png_bytes(to_rgba8(frame.color, frame.mask))
-    elif suffix == ".npy":
-        data = npy_bytes(np.ascontiguousarray(frame.color, dtype=np.float32))
-    elif suffix == ".txt":
-        from termshade.output.text import frame_text
-
-        data = (frame_text(frame.color, frame.mask, ramp=ramp) + "\n").encode()
-    else:
-        shown = f"'{suffix}'" if suffix else "(none)"
-        raise UsageError(f"unknown output format {shown} (known: {', '.join(IMAGE_SUFFIXES)})",
-                         path)
-    atomic_write(path, data)

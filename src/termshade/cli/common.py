@@ -1,0 +1,140 @@
+"""What the commands share: the scene the options describe, warnings, the terminal."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import sys
+import tempfile
+from dataclasses import replace
+from typing import TextIO
+
+from termshade.api import with_mesh
+from termshade.errors import TermshadeError, UsageError
+from termshade.output.color import ColorChoice, decide_color
+from termshade.output.present import Target, cell_target
+from termshade.scene import Light, Scene
+from termshade.scenefile import read_scene_file
+
+
+STDIN_LIMIT = 1 << 31
+"""Largest mesh read from standard input, bytes."""
+
+
+def sniff_mesh_format(head: bytes) -> str:
+    """The mesh format of a file by its first bytes: ``ply``, ``glb``, ``gltf``, ``off``,
+    ``stl`` (binary or ASCII ``solid``), else ``obj``."""
+    start = head.lstrip(b"\xef\xbb\xbf").lstrip()
+    if start[:3].lower() == b"ply":
+        return "ply"
+    if head[:4] == b"glTF":
+        return "glb"
+    if start[:1] == b"{":
+        return "gltf"
+    if start[:3] in (b"OFF", b"COF", b"NOF") or start[:4] == b"STOF":
+        return "off"
+    if start[:5].lower() == b"solid" or (len(head) >= 84 and b"\0" in head[:84]):
+        return "stl"
+    return "obj"
+
+
+def mesh_from_stdin(scene: Scene, mesh_format: str | None) -> Scene:
+    """``scene`` with the mesh on standard input: saved to a private folder under a
+    name for its format (``--mesh-format``, else :func:`sniff_mesh_format`), read,
+    and the folder removed; errors name the file ``-``."""
+    data = sys.stdin.buffer.read(STDIN_LIMIT + 1)
+    if not data:
+        raise UsageError("standard input is empty (give a mesh, e.g. < model.obj)", "-")
+    if len(data) > STDIN_LIMIT:
+        raise UsageError(f"a mesh on standard input may have at most {STDIN_LIMIT:,} bytes",
+                         "-")
+    folder = tempfile.mkdtemp(prefix="termshade-stdin-")
+    try:
+        path = os.path.join(folder, f"stdin.{mesh_format or sniff_mesh_format(data[:4096])}")
+        with open(path, "wb") as fh:
+            fh.write(data)
+        return with_mesh(replace(scene, model=replace(scene.model, source=path)))
+    except TermshadeError as exc:
+        if exc.path is not None and exc.path.startswith(folder):
+            exc.path = "-"
+        raise type(exc)(exc.message, exc.path, exc.line) from None
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def scene_from_args(args: argparse.Namespace) -> Scene:
+    """The scene the options describe, with its mesh loaded."""
+    scene = read_scene_file(args.scene) if args.scene else Scene()
+    model = scene.model
+    if args.model and args.model != "-":
+        model = replace(model, source=args.model)
+    if args.crease is not None:  # the ranges are checked by the options' parsers
+        model = replace(model, crease_angle=args.crease)
+    if args.sides is not None:
+        model = replace(model, sides=args.sides)
+    rs = scene.settings
+    for key in ("mode", "shading", "specular_model"):
+        if getattr(args, key):
+            rs = replace(rs, **{key: getattr(args, key)})
+    if args.no_cull:
+        rs = replace(rs, cull=False)
+    lights = scene.lights
+    if args.light:
+        lights = (Light(type="point", position=args.light, orbit=False),)
+    elif args.light_dir:
+        if not any(args.light_dir):
+            raise UsageError("--light-dir: must not be zero")
+        lights = (Light(type="directional", direction=args.light_dir, orbit=False),)
+    material = scene.material
+    if args.exponent is not None:
+        material = replace(material, exponent=args.exponent)
+    scene = replace(scene, model=model, settings=rs, lights=lights, material=material)
+    if args.model == "-":
+        return mesh_from_stdin(scene, getattr(args, "mesh_format", None))
+    return with_mesh(scene)
+
+
+def print_warnings(scene: Scene) -> None:
+    """The scene file's and the mesh's warnings on standard error, one line each."""
+    for w in scene.warnings:
+        print(f"termshade: warning: {w}", file=sys.stderr)
+    if scene.mesh is not None:
+        for w in scene.mesh.warnings:
+            print(f"termshade: warning: {w}", file=sys.stderr)
+
+
+def loaded_scene(args: argparse.Namespace) -> Scene:
+    """:func:`scene_from_args`, its warnings printed."""
+    scene = scene_from_args(args)
+    print_warnings(scene)
+    return scene
+
+
+def text_size(args: argparse.Namespace, stream: TextIO) -> tuple[int, int]:
+    """(cols, rows): the options, else the terminal's size, else 80 x 24."""
+    cols, rows = 80, 24
+    if stream.isatty():
+        size = shutil.get_terminal_size((80, 25))
+        cols, rows = size.columns, max(size.lines - 1, 1)  # keep the prompt line
+    return args.cols or cols, args.rows or rows
+
+
+def color_choice(args: argparse.Namespace, isatty: bool) -> ColorChoice:
+    """Escapes and colour depth by ``--color``, ``--color-depth`` and the environment."""
+    return decide_color(args.color, args.color_depth, os.environ, isatty)
+
+
+def lines_target(args: argparse.Namespace, depth: int, cols: int, rows: int,
+                 kind: str = "lines") -> Target:
+    """The target of text with colour (standard output or ``.ans``) by the options."""
+    return cell_target(kind, depth, glyphs=args.glyphs, cols=cols, rows=rows,
+                       cell_aspect=args.cell_aspect, ramp=args.ramp,
+                       shows=tuple(getattr(args, "show", None) or ()))
+
+
+def write_stdout(data: bytes) -> None:
+    """``data`` to standard output, after whatever text is buffered there."""
+    sys.stdout.flush()
+    sys.stdout.buffer.write(data)
+    sys.stdout.buffer.flush()
