@@ -480,16 +480,21 @@ def test_explain_panel_wraps_and_keeps_the_result_at_the_end():
     assert panel_lines("abc " * 40, -1, 5)  # a silly width still ends
 
 
-def test_explain_panel_explains_the_frame_on_screen(state, scene, raster_calls):
-    """p: the panel's numbers are those of the picture's own frame, rendered once."""
+@pytest.mark.parametrize("show", ["", "normal-colors"])
+def test_explain_panel_explains_the_frame_on_screen(state, scene, raster_calls, show):
+    """p: the panel's numbers are those of the picture's own frame, rendered once; with
+    an overlay on (o), of the frame as shaded, before the overlay."""
     from termshade.explain import explain_frame_pixel
     from termshade.viewer.frames import picture_frame, panel_lines
 
-    st = replace(state, explain=True)
+    st = replace(state, explain=True, show=show)
     cells = compose(scene, st, 120, 40, Display())
     assert raster_calls == ["rasterize"]               # was three: picture, panel x 2
     pic_cols = 120 - 60
     _, _, frame = picture_frame(scene, st, pic_cols, 39, Display())
+    plain = termshade.render(scene_for(scene, st), frame.width, frame.height,
+                             time=st.light_time, pixel_aspect=frame.pixel_aspect)
+    assert np.array_equal(frame.color, plain.color)
     text, _, _ = explain_frame_pixel(frame, frame.width // 2, frame.height // 2)
     panel = ["".join(chr(c) for c in cells.chars[r, pic_cols + 2:]).rstrip()
              for r in range(39)]
