@@ -154,7 +154,7 @@ def render_for(scene: Scene, target: Target, time: float = 0.0) -> Frame:
     if target.shows:
         from termshade.overlays import apply
 
-        frame = apply(frame, scene, target.shows, time=time)
+        frame = apply(frame, target.shows)
     return frame
 
 
