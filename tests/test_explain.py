@@ -132,3 +132,13 @@ def test_explain_frame_pixel_refuses_pixels_outside_and_frames_without_setup():
         explain_frame_pixel(frame, 16, 0)
     with pytest.raises(ValueError, match="no setup"):
         explain_frame_pixel(replace(frame, setup=None), 8, 6)
+
+
+def test_a_background_pixel_is_a_blank_as_render_draws_it():
+    from termshade.explain import explain_pixel
+
+    scene = termshade.make_scene("teapot")
+    text, _, face = explain_pixel(scene, 0, 0, 64, 48)
+    assert face == -1 and "a blank" in text and "character '.'" not in text
+    covered, _, face = explain_pixel(scene, 32, 24, 64, 48)
+    assert face >= 0 and "-> character '" in covered

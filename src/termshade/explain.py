@@ -200,7 +200,8 @@ def _point_lines(ctx: _Ctx, face: int, p_obj: np.ndarray, n_obj: np.ndarray,
     return out, total
 
 
-def _result_lines(value: np.ndarray, rendered: np.ndarray | None = None) -> list[str]:
+def _result_lines(value: np.ndarray, rendered: np.ndarray | None = None,
+                  covered: bool = True) -> list[str]:
     from termshade.output.cells import RAMP_10, luminance, ramp_indices, to_rgb8
     from termshade.output.color import rgb_to_256
 
@@ -215,7 +216,8 @@ def _result_lines(value: np.ndarray, rendered: np.ndarray | None = None) -> list
            f"8 bit: round(255 I) = ({', '.join(str(int(c)) for c in rgb8)}) = "
            f"#{''.join(f'{int(c):02x}' for c in rgb8)}  (256-colour palette: {idx})",
            f"luminance Y = 0.2126 R + 0.7152 G + 0.0722 B = {num(y)}"
-           f" -> character '{ch}' of the ramp \"{RAMP_10}\""]
+           + (f" -> character '{ch}' of the ramp \"{RAMP_10}\"" if covered else
+              " -> a blank: text draws no character where no face is")]
     if rendered is not None:
         out.append(f"rendered pixel = {vec(rendered)}  (difference "
                    f"{float(np.abs(np.asarray(rendered, np.float64) - v32).max()):.1e})")
@@ -283,13 +285,14 @@ def explain_frame_pixel(frame: Frame, x: int, y: int) -> tuple[str, np.ndarray, 
                                     f"(centre at ({x + 0.5}, {y + 0.5}))"]
     if scene.settings.mode != "shade":
         lines.append(f"{scene.settings.mode} mode draws without lighting")
-        return "\n".join(lines + _result_lines(rendered, rendered)) + "\n", rendered, \
+        return "\n".join(lines + _result_lines(rendered, rendered, bool(frame.mask[y, x]))) \
+            + "\n", rendered, \
             int(frame.face[y, x])
     face = int(frame.face[y, x])
     if face < 0:
         bg = np.asarray(scene.settings.background, np.float64)
         lines.append("no face covers this pixel: background")
-        return "\n".join(lines + _result_lines(bg, rendered)) + "\n", bg, -1
+        return "\n".join(lines + _result_lines(bg, rendered, covered=False)) + "\n", bg, -1
     ctx = _Ctx(scene, time, su)
     rm = ctx.rm
     lines += _face_lines(ctx, face)
