@@ -193,3 +193,33 @@ def test_normals_are_drawn_with_the_line_routine_in_order():
     got_blue = {(x, y) for y, x in zip(*np.nonzero(np.all(img == blue, axis=2)))}
     assert got_red == want_red and got_blue == want_blue
     assert mask.sum() == len(want_red | want_blue)
+
+
+def test_dense_normals_are_spread_so_they_read_as_lines():
+    scene = termshade.make_scene("teapot")
+    plain = termshade.render(scene, 160, 96)
+    shown = overlays.apply(plain, ["normals"])
+    added = shown.mask & np.any(shown.color != plain.color, axis=2)
+    # at most one normal per 4x4-pixel square: a light sprinkle, not a mat
+    assert 0 < added.sum() < 0.35 * plain.mask.sum()
+
+
+def test_spread_keeps_the_first_point_of_each_square():
+    xy = np.array([[0.5, 0.5], [1.0, 1.0], [5.0, 0.5], [0.2, 4.1]])
+    assert overlays.spread(np.array([1, 0, 2, 3]), xy, 4.0).tolist() == [1, 2, 3]
+
+
+def test_a_light_off_screen_is_drawn_whole_at_the_border():
+    from termshade.scene import Light
+
+    def marker_pixels(position):
+        scene = termshade.make_scene("cube")
+        scene = replace(scene, lights=(Light(position=position, orbit=False),))
+        plain = termshade.render(scene, 120, 90)
+        shown = overlays.apply(plain, ["light"])
+        return int((np.any(shown.color != plain.color, axis=2) & ~plain.mask).sum()
+                   + (np.any(shown.color != plain.color, axis=2) & plain.mask).sum())
+
+    inside = marker_pixels((0.0, 0.0, 6.0))     # in front of the camera, near the middle
+    outside = marker_pixels((60.0, 0.0, 4.0))   # far to the right: pulled to the border
+    assert outside >= inside > 0

@@ -132,6 +132,15 @@ def _lines(img: np.ndarray, mask: np.ndarray, a: np.ndarray, b: np.ndarray,
     mask[j[last], i[last]] = True
 
 
+def spread(order: np.ndarray, xy: np.ndarray, spacing: float) -> np.ndarray:
+    """The entries of ``order`` (indices into ``xy``, (N, 2) pixel positions) whose
+    point is the first in its ``spacing``-pixel square of the image, in their order."""
+    cells = np.floor(xy[order] / spacing).astype(np.int64)
+    key = cells[:, 0] * 1_000_003 + cells[:, 1]
+    _, first = np.unique(key, return_index=True)
+    return order[np.sort(first)]
+
+
 def _marker(img: np.ndarray, mask: np.ndarray, xy: np.ndarray, color: np.ndarray,
             radius: int) -> None:
     """A filled disc with a cross through it, centred on pixel-space ``xy``."""
@@ -171,14 +180,21 @@ def light_screen(scene: Scene, width: int, height: int, pixel_aspect: float = 1.
     return markers_of(pipeline.setup(scene, width, height, pixel_aspect, time))
 
 
+def marker_radius(width: int, height: int) -> int:
+    """Radius of the light's marker disc in a ``width`` x ``height`` image, pixels."""
+    return max(1, min(width, height) // 60)
+
+
 def markers_of(su: Setup) -> list[np.ndarray | None]:
     """Pixel position of each light's marker in the render ``su``, pulled onto the
-    image's border when it is outside; None when it is behind the camera."""
+    image's border when it is outside (inside it by the marker's size, so that the
+    marker is seen whole); None when it is behind the camera."""
     width, height, camera = su.width, su.height, su.camera
     out: list[np.ndarray | None] = []
     near = camera.near
     view = su.view
     centre = np.array([width / 2.0, height / 2.0])
+    margin = 2 * marker_radius(width, height) + 1.5
     for _, p in light_points(su.scene, su.time):
         xy, d = su.project(p[None])
         xy = xy[0]
@@ -191,7 +207,7 @@ def markers_of(su: Setup) -> list[np.ndarray | None]:
                 continue
             xy = centre + direction / np.abs(direction).max() * max(width, height)
         offset = xy - centre
-        half = np.maximum(centre - 0.5, 0.0)
+        half = np.maximum(centre - 0.5 - margin, 0.0)
         over = np.max(np.abs(offset) / np.where(half > 0, half, 1.0))
         out.append(centre + offset / over if over > 1.0 else xy)
     return out
@@ -277,13 +293,15 @@ def _drawn(frame: Frame, su: Setup, shows) -> Frame:
         order = np.argsort(front, kind="stable")  # hidden ones first, front ones on top
         dense = len(order) > 300  # many normals: the hidden ones only clutter
         drawn = order[ok[order] & (front[order] | (not dense))]
+        if dense:  # one normal per cell of a grid, so that they read as lines
+            drawn = spread(drawn, a, max(4.0, min(w, h) / 40.0))
         _lines(color, mask, a[drawn], b[drawn],
                np.where(front[drawn, None], NORMAL_COLOR, HIDDEN_COLOR).astype(np.float32))
         if not dense:
             for i in drawn[front[drawn]]:
                 _marker(color, mask, a[i], ROOT_COLOR, 0)
     if "light" in shows:
-        radius = max(1, min(w, h) // 60)
+        radius = marker_radius(w, h)
         for xy in markers_of(su):
             if xy is not None:
                 _marker(color, mask, xy, LIGHT_COLOR, radius)
