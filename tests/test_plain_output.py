@@ -18,7 +18,7 @@ except ImportError:  # not installed: use the checkout
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 import termshade
-from termshade.output import ansi, cells, color
+from termshade.output import ansi, cells, color, fit
 from termshade.output.cells import RAMP_10, RAMP_70
 from termshade.output.color import TRUECOLOR
 from termshade.output.glyphs import CHOICES as GLYPH_SETS
@@ -26,12 +26,14 @@ from termshade.output.glyphs import cells_for, pixel_grid
 from termshade.plain import ansi as pansi
 from termshade.plain import cells as pcells
 from termshade.plain import color as pcolor
+from termshade.plain import fit as pfit
 
 DEPTHS = [0, 16, 256, TRUECOLOR]
 
 #: (module, kernel name, twin): the call-site swaps the lead wires.
 TWINS = [(cells, "_rgb8_kernel", pcells.rgb8_kernel),
          (cells, "_half_kernel", pcells.half_kernel),
+         (fit, "_fit_kernel", pfit.fit_kernel),
          (color, "_to_256_kernel", pcolor.to_256_kernel),
          (color, "_to_16_kernel", pcolor.to_16_kernel),
          (ansi, "_pack_kernel", pansi.pack_kernel),
@@ -219,9 +221,10 @@ def test_rendered_builtins(model):
 # ------------------------------------------------------------------ imports
 
 ALLOWED = {"numpy", "__future__", "math", "struct", "weakref", "functools", "dataclasses",
-           "typing", "collections.abc", "termshade.output.cells", "termshade.io._objparse",
+           "typing", "collections.abc", "termshade.output.cells", "termshade.output.fit",
+           "termshade.io._objparse",
            "termshade.io._plyparse", "termshade.lighting", "termshade.shading",
-           "termshade.geometry", "termshade.mesh"}
+           "termshade.geometry", "termshade.mesh", "termshade.facing"}
 """The termshade modules are imported for their constants and data types: they do
 not import numba (``termshade.jit.njit`` is lazy; test_the_twins_import_no_numba)."""
 

@@ -38,14 +38,12 @@ from dataclasses import replace
 
 import numpy as np
 
-from termshade import kernels, lighting
+from termshade import kernels, lighting, pipeline
 from termshade.camera import unit
-from termshade.framing import framed
 from termshade.mesh import Material
-from termshade.overlays import normal_to_world, to_world, visibility
-from termshade.pipeline import material_tables, object_lights, render, scene_mesh
+from termshade.pipeline import Frame, Setup, material_tables, render
 from termshade.scene import Light, Scene
-from termshade.transform import light_at
+from termshade.transform import normal_to_world, to_world
 
 
 def lecture_scene(scene: Scene) -> Scene:
@@ -75,20 +73,22 @@ def vec(v) -> str:
 
 
 class _Ctx:
-    """Everything about the scene that every step needs."""
+    """Everything about the render that every step needs, from its :class:`Setup`
+    (``setup``; without one, the setup of a render of ``scene`` at its ``[image]``
+    size at ``time``)."""
 
-    def __init__(self, scene: Scene, time: float):
-        self.scene = scene
-        self.time = time
-        from termshade.pipeline import cached_render_mesh, placement
-
-        self.rm = cached_render_mesh(scene_mesh(scene), scene.model.crease_angle)
-        place = placement(scene, self.rm)
-        self.m = place.m
-        self.lights = object_lights(scene, place, time)
-        self.rho, self.rho_s, self.f, self.c = material_tables(scene.material,
+    def __init__(self, scene: Scene, time: float, setup: Setup | None = None):
+        su = setup if setup is not None else pipeline.setup(scene, scene.width, scene.height,
+                                                            1.0, time)
+        self.setup = su
+        self.scene = su.scene
+        self.time = su.time
+        self.rm = su.mesh
+        self.m = su.model
+        self.lights = su.lights
+        self.rho, self.rho_s, self.f, self.c = material_tables(self.scene.material,
                                                                self.rm.materials)
-        self.world_lights = [(light, *light_at(light, time)) for light in scene.lights]
+        self.world_lights = list(su.world_lights)
 
     def material_row(self, face: int) -> int:
         return int(self.rm.face_material[face]) + 1
@@ -120,18 +120,17 @@ def _face_lines(ctx: _Ctx, face: int) -> list[str]:
     if np.abs(newell - n).max() > 5e-5:
         out.append(f"  face normal of its polygon (Newell, used by flat shading) = {vec(newell)}")
     cam = scene.camera
-    assert cam.position is not None, "the scene's camera is framed (_Ctx)"
+    assert cam.position is not None, "the setup's camera is framed"
+    facing = bool(ctx.setup.front_of(np.array([face]))[0])  # the rasteriser's test (facing)
     if cam.projection == "perspective":
         e = np.asarray(cam.position, np.float64)
         tests = [float((e - p) @ nprime) for p in (p1, p2, p3)]
-        facing = all(t > 0 for t in tests)
         out.append("  back-face test (docs/spec/shading.md section 5): (e - P) . n' for P1, P2, "
                    f"P3 = {', '.join(num(t) for t in tests)}  (e = {vec(e)})")
     else:
         w = np.subtract(cam.target, cam.position, dtype=np.float64)
         w /= np.linalg.norm(w)
         t = float(-w @ nprime)
-        facing = t > 0
         out.append("  back-face test (docs/spec/shading.md section 5): "
                    f"-w . n' = {num(t)}  (w = {vec(w)})")
     if facing:
@@ -204,7 +203,8 @@ def _point_lines(ctx: _Ctx, face: int, p_obj: np.ndarray, n_obj: np.ndarray,
     return out, total
 
 
-def _result_lines(value: np.ndarray, rendered: np.ndarray | None = None) -> list[str]:
+def _result_lines(value: np.ndarray, rendered: np.ndarray | None = None,
+                  covered: bool = True) -> list[str]:
     from termshade.output.cells import RAMP_10, luminance, ramp_indices, to_rgb8
     from termshade.output.color import rgb_to_256
 
@@ -219,7 +219,8 @@ def _result_lines(value: np.ndarray, rendered: np.ndarray | None = None) -> list
            f"8 bit: round(255 I) = ({', '.join(str(int(c)) for c in rgb8)}) = "
            f"#{''.join(f'{int(c):02x}' for c in rgb8)}  (256-colour palette: {idx})",
            f"luminance Y = 0.2126 R + 0.7152 G + 0.0722 B = {num(y)}"
-           f" -> character '{ch}' of the ramp \"{RAMP_10}\""]
+           + (f" -> character '{ch}' of the ramp \"{RAMP_10}\"" if covered else
+              " -> a blank: text draws no character where no face is")]
     if rendered is not None:
         out.append(f"rendered pixel = {vec(rendered)}  (difference "
                    f"{float(np.abs(np.asarray(rendered, np.float64) - v32).max()):.1e})")
@@ -228,7 +229,7 @@ def _result_lines(value: np.ndarray, rendered: np.ndarray | None = None) -> list
 
 def _header(scene: Scene, time: float) -> list[str]:
     rs = scene.settings
-    return [f"model {scene_mesh(scene).name}: {rs.mode} mode, {rs.shading} shading, "
+    return [f"model {pipeline.scene_mesh(scene).name}: {rs.mode} mode, {rs.shading} shading, "
             f"specular {rs.specular_model if rs.specular_on else 'off'}, time {num(time)} s"]
 
 
@@ -238,8 +239,8 @@ def explain_face(scene: Scene, face: int, *, time: float = 0.0) -> tuple[str, np
     Returns the text and the unclamped colour (what flat shading gives every
     pixel of the face). A framed camera is framed for the scene's ``[image]`` size.
     """
-    scene = framed(scene, scene.width, scene.height)
     ctx = _Ctx(scene, time)
+    scene = ctx.scene
     nf = len(ctx.rm.triangles)
     if not 0 <= face < nf:
         raise IndexError(f"face {face}: the mesh has faces 0 to {nf - 1}")
@@ -255,31 +256,51 @@ def explain_face(scene: Scene, face: int, *, time: float = 0.0) -> tuple[str, np
 
 def explain_pixel(scene: Scene, x: int, y: int, width: int, height: int, *, time: float = 0.0,
                   pixel_aspect: float = 1.0) -> tuple[str, np.ndarray, int]:
-    """The steps for pixel (x, y) of a ``width`` x ``height`` render.
+    """The steps for pixel (x, y) of a ``width`` x ``height`` render (rendered here;
+    :func:`explain_frame_pixel` explains a pixel of a frame already rendered).
 
     Returns the text, the computed unclamped colour and the face (-1: background).
     """
     if not (0 <= x < width and 0 <= y < height):
         raise IndexError(f"pixel {x},{y}: outside the {width}x{height} image")
-    scene = framed(scene, width, height, pixel_aspect)  # the camera of this image
     frame = render(scene, width, height, time=time, pixel_aspect=pixel_aspect)
+    return explain_frame_pixel(frame, x, y)
+
+
+def explain_frame_pixel(frame: Frame, x: int, y: int) -> tuple[str, np.ndarray, int]:
+    """The steps for pixel (x, y) of ``frame``, a frame of :func:`termshade.render`.
+
+    The face and the barycentric weights are the frame's visibility buffer
+    (``Frame.face``, ``Frame.bary``), the camera, lights and time its
+    ``Frame.setup``: nothing is rasterised again.
+
+    Returns the text, the computed unclamped colour and the face (-1: background).
+    """
+    width, height = frame.width, frame.height
+    if not (0 <= x < width and 0 <= y < height):
+        raise IndexError(f"pixel {x},{y}: outside the {width}x{height} image")
+    if frame.setup is None:
+        raise ValueError("explain: the frame has no setup (not made by termshade.render)")
+    su = frame.setup
+    scene, time = su.scene, su.time
     rendered = frame.color[y, x]
     lines = _header(scene, time) + [f"pixel ({x}, {y}) of a {width}x{height} image "
                                     f"(centre at ({x + 0.5}, {y + 0.5}))"]
     if scene.settings.mode != "shade":
         lines.append(f"{scene.settings.mode} mode draws without lighting")
-        return "\n".join(lines + _result_lines(rendered, rendered)) + "\n", rendered, \
+        return "\n".join(lines + _result_lines(rendered, rendered, bool(frame.mask[y, x]))) \
+            + "\n", rendered, \
             int(frame.face[y, x])
-    vis = visibility(scene, width, height, pixel_aspect)
-    face = int(vis.face[y, x])
+    face = int(frame.face[y, x])
     if face < 0:
         bg = np.asarray(scene.settings.background, np.float64)
         lines.append("no face covers this pixel: background")
-        return "\n".join(lines + _result_lines(bg, rendered)) + "\n", bg, -1
-    ctx = _Ctx(scene, time)
+        return "\n".join(lines + _result_lines(bg, rendered, covered=False)) + "\n", bg, -1
+    ctx = _Ctx(scene, time, su)
     rm = ctx.rm
     lines += _face_lines(ctx, face)
-    b = vis.bary[y, x].astype(np.float64)  # the renderer's float32 weights, exactly
+    assert frame.bary is not None, "a frame rendered here has its visibility buffer"
+    b = frame.bary[y, x].astype(np.float64)  # the renderer's float32 weights, exactly
     tri = rm.triangles[face]
     shading = scene.settings.shading
     lines.append(f"barycentric weights (perspective-correct) b1, b2, b3 = {vec(b)}")

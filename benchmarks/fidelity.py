@@ -1,0 +1,104 @@
+"""How close a terminal frame is to the picture: decode, paint, compare.
+
+The bytes a program writes for ``cols`` x ``rows`` cells are decoded with the VT
+emulator pyte and each cell is painted at ``CELL_W`` x ``CELL_H`` pixels by
+``benchmarks/screenshot.py``: its glyph's shape in the foreground colour over the
+background colour (the default colours are screenshot's, light grey on
+near-black #121212). Block elements, quadrants, sextants, octants and braille are
+exact geometric masks; other glyphs (ASCII) are drawn with DejaVu Sans Mono when
+it is installed. The painting is compared with the scene rendered at
+``REFERENCE_SAMPLES`` x ``REFERENCE_SAMPLES`` samples per painted pixel, over
+the default background, area-averaged to the painting's grid: RMSE in 8-bit sRGB
+(the frame's clamped values, as termshade writes them), lower is better.
+
+Used by ``benchmarks/bench_fidelity.py`` and the fidelity tests.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from screenshot import DEFAULT_BG, screen_of
+from screenshot import paint as paint_screen
+from termshade.output.color import TRUECOLOR
+from termshade.output.files import png_bytes
+from termshade.output.present import Target, present, render_for
+from termshade.pipeline import render
+from termshade.scene import Scene
+
+CELL_W, CELL_H = 12, 24
+"""Painted pixels per cell (a 1:2 cell; painted pixels are square)."""
+REFERENCE_SAMPLES = 2
+"""Samples per painted pixel along each axis of the reference rendering."""
+TERMINAL_BG = tuple(v / 255 for v in DEFAULT_BG)
+"""The painted terminal's default background as frame values (for ``background=``)."""
+
+
+def paint(data: bytes, cols: int, rows: int) -> np.ndarray:
+    """The picture ``data`` makes on a ``cols`` x ``rows`` terminal
+    (:func:`screenshot.paint` at ``CELL_W`` x ``CELL_H`` pixels per cell).
+
+    Returns
+    -------
+    ndarray, shape (rows * CELL_H, cols * CELL_W, 3), float32, 0..255
+    """
+    screen = screen_of(data, cols, rows + 1)  # room for a final newline
+    return np.asarray(paint_screen(screen, (CELL_W, CELL_H)), np.float32)[: rows * CELL_H]
+
+
+def reference(scene: Scene, cols: int, rows: int, time: float = 0.0,
+              samples: int = REFERENCE_SAMPLES) -> np.ndarray:
+    """The scene over the terminal's default background at the painting's grid,
+    area-averaged from ``samples`` x ``samples`` per pixel.
+
+    Returns
+    -------
+    ndarray, shape (rows * CELL_H, cols * CELL_W, 3), float32, 0..255
+    """
+    w, h = cols * CELL_W, rows * CELL_H
+    frame = render(scene, w * samples, h * samples, time=time, pixel_aspect=1.0)
+    c = np.where(frame.mask[..., None], np.clip(np.nan_to_num(frame.color, nan=0.0), 0.0, 1.0),
+                 np.asarray(TERMINAL_BG, np.float32))
+    c = c.reshape(h, samples, w, samples, 3).mean(axis=(1, 3))
+    return (c * 255.0).astype(np.float32)
+
+
+def rmse(a: np.ndarray, b: np.ndarray) -> float:
+    """Root mean square difference of two paintings (over pixels and channels)."""
+    return float(np.sqrt(np.mean((np.asarray(a, np.float64) - b) ** 2)))
+
+
+def termshade_bytes(scene: Scene, glyphs: str, cols: int, rows: int, time: float = 0.0,
+                    depth: int = TRUECOLOR, samples: int | None = None,
+                    background: tuple[float, float, float] | None = None) -> bytes:
+    """What ``termshade render`` writes for the scene (the lines target); with
+    ``background``, for a terminal whose background colour is known."""
+    extra: dict = {"background": background}
+    if samples is not None:
+        extra["samples"] = samples
+    target = Target(kind="lines", glyphs=glyphs, depth=depth, cols=cols, rows=rows, **extra)
+    return present(render_for(scene, target, time), target)
+
+
+def chafa_bytes(picture: np.ndarray, symbols: str, cols: int, rows: int,
+                extra: tuple[str, ...] = ()) -> bytes | None:
+    """What chafa writes for ``picture`` (a painting-sized 0..255 opaque image) in ``cols`` x
+    ``rows`` cells of the symbol class ``symbols``; None without chafa."""
+    exe = shutil.which("chafa")
+    if exe is None:
+        return None
+    rgba = np.concatenate([np.clip(picture + 0.5, 0, 255).astype(np.uint8),
+                           np.full(picture.shape[:2] + (1,), 255, np.uint8)], axis=2)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "ref.png"
+        path.write_bytes(png_bytes(rgba))
+        cmd = [exe, "-f", "symbols", "--symbols", symbols, "-w", "9", "-c", "full",
+               "--size", f"{cols}x{rows}", "--stretch", "--animate", "off", *extra, str(path)]
+        return subprocess.run(cmd, check=True, capture_output=True).stdout
