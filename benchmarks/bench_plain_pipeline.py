@@ -27,7 +27,7 @@ from termshade.io import load_mesh  # noqa: E402
 from termshade.plain import geometry as plain_geometry  # noqa: E402
 from termshade.plain import shading as plain_shading  # noqa: E402
 from termshade.pipeline import material_tables, object_lights, visibility  # noqa: E402
-from termshade.shading import SHADING_CODES, shade  # noqa: E402
+from termshade.shading import SHADING_CODES, MaterialTables, ShadedMesh, shade  # noqa: E402
 
 from pathlib import Path  # noqa: E402
 
@@ -37,11 +37,10 @@ def shade_args(scene, width, height):
     vis = visibility(scene, width, height)
     rm = vis.rm
     lights = object_lights(scene, vis.place, 0.0)
-    rho, rho_s, f, c = material_tables(scene.material, rm.materials)
-    return (vis.face, vis.bary, SHADING_CODES[scene.render.shading], rm.positions, rm.normals,
-            rm.triangles, rm.face_normal, rm.face_centroid, rm.face_material, rho, rho_s, f, c,
-            lights.table, lights.ambient, lights.perspective, lights.eye, lights.view,
-            lights.diffuse, lights.specular, np.asarray(scene.render.background, np.float64),
+    materials = MaterialTables(*material_tables(scene.material, rm.materials))
+    return (vis.face, vis.bary, SHADING_CODES[scene.render.shading], ShadedMesh.of(rm),
+            materials, lights.table, lights.viewer, lights.switches,
+            np.asarray(scene.render.background, np.float64),
             np.empty((height, width, 3), np.float32))
 
 

@@ -10,13 +10,15 @@ import numpy as np
 import pytest
 
 import termshade
-from termshade.lighting import LIGHT_DIRECTIONAL, LIGHT_NONE, LIGHT_POINT, SPEC_BLINN, SPEC_PHONG
+from termshade.lighting import (LIGHT_DIRECTIONAL, LIGHT_NONE, LIGHT_POINT, SPEC_BLINN,
+                                SPEC_PHONG, Switches, Viewer)
 from termshade.output.files import to_rgba8
 from termshade.plain import geometry as plain_geometry
 from termshade.plain import shading as plain
 from termshade.pipeline import material_tables, object_lights, visibility
 from termshade.scene import Light
-from termshade.shading import FLAT, GOURAUD, PHONG, SHADING_CODES, UNLIT
+from termshade.shading import (FLAT, GOURAUD, PHONG, SHADING_CODES, UNLIT, MaterialTables,
+                               ShadedMesh)
 from termshade.shading import shade as kernel_shade
 
 MODELS = Path("/work/shared/models")
@@ -37,11 +39,9 @@ def shade_args(scene, width, height, time=0.0):
     rm, rs = vis.rm, scene.render
     model = SHADING_CODES[rs.shading] if rs.mode == "shade" else UNLIT
     lights = object_lights(scene, vis.place, time)
-    rho, rho_s, f, c = material_tables(scene.material, rm.materials)
-    return (vis.face, vis.bary, model, rm.positions, rm.normals, rm.triangles, rm.face_normal,
-            rm.face_centroid, rm.face_material, rho, rho_s, f, c, lights.table, lights.ambient,
-            lights.perspective, lights.eye, lights.view, lights.diffuse, lights.specular,
-            np.asarray(rs.background, np.float64))
+    materials = MaterialTables(*material_tables(scene.material, rm.materials))
+    return (vis.face, vis.bary, model, ShadedMesh.of(rm), materials, lights.table,
+            lights.viewer, lights.switches, np.asarray(rs.background, np.float64))
 
 
 def both(scene, width=96, height=64, time=0.0):
@@ -202,10 +202,10 @@ def worked_example_buffers(model):
     bary = np.random.default_rng(1).dirichlet([1, 1, 1], size=(3, 4)).astype(np.float32)
     one = np.ones((1, 3))
     color = np.full((3, 4, 3), np.nan, np.float32)
-    plain.shade(face, bary, model, rm.positions, rm.normals, rm.triangles, rm.face_normal,
-                rm.face_centroid, rm.face_material, one, np.zeros(1), np.ones(1), one,
-                WORKED_LIGHT, np.zeros(3), False, np.zeros(3), np.array([0.0, 0.0, 1.0]),
-                True, SPEC_PHONG, np.zeros(3), color)
+    plain.shade(face, bary, model, ShadedMesh.of(rm),
+                MaterialTables(one, np.zeros(1), np.ones(1), one), WORKED_LIGHT,
+                Viewer(False, (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
+                Switches((0.0, 0.0, 0.0), True, SPEC_PHONG), np.zeros(3), color)
     return face, color
 
 
@@ -260,8 +260,8 @@ def test_unit_vectors_without_over_or_underflow():
 def illuminate_one(p, n, lights, specular=SPEC_PHONG, perspective=True):
     return plain.illuminate(np.reshape(p, (3, 1)).astype(float), np.reshape(n, (3, 1)),
                             np.array([[0.5], [0.5], [0.5]]), 0.5, 10.0, np.asarray(lights, float),
-                            np.array([0.1, 0.2, 0.3]), perspective, np.array([0.0, 0.0, 5.0]),
-                            np.array([0.0, 0.0, 1.0]), True, specular)[:, 0]
+                            Viewer(perspective, (0.0, 0.0, 5.0), (0.0, 0.0, 1.0)),
+                            Switches((0.1, 0.2, 0.3), True, specular))[:, 0]
 
 
 def test_a_point_light_at_the_surface_point_adds_nothing():

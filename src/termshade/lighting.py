@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -27,6 +28,55 @@ from termshade.jit import njit
 SPEC_NONE, SPEC_PHONG, SPEC_BLINN = 0, 1, 2
 LIGHT_POINT, LIGHT_DIRECTIONAL = 0, 1
 LIGHT_NONE = -1  # the placeholder row of a scene without lights
+
+
+Vec = tuple[float, float, float]
+RGB = tuple[float, float, float]
+
+
+class LightRecord(NamedTuple):
+    """One light as the kernels read it: a row of :attr:`LightArrays.table`."""
+
+    kind: float  #: LIGHT_POINT, LIGHT_DIRECTIONAL or LIGHT_NONE (adds nothing)
+    vec: Vec     #: position of a point light, or the unit q towards a directional one
+    color: RGB   #: I_Q per channel
+
+
+class MaterialRecord(NamedTuple):
+    """One material as the equation reads it."""
+
+    rho: RGB     #: rho_a = rho_d = k * c per channel
+    rho_s: float  #: specular coefficient
+    f: float     #: specular exponent
+
+
+class Viewer(NamedTuple):
+    """Where v, the unit vector towards the viewer, comes from."""
+
+    perspective: bool  #: True: v points to ``eye``; False: v is the constant ``direction``
+    eye: Vec           #: camera position (perspective)
+    direction: Vec     #: unit vector towards the viewer (orthographic; numba reserves ``view``)
+
+
+class Switches(NamedTuple):
+    """Which terms of the equation are evaluated, and the ambient light."""
+
+    ambient: RGB   #: I_a, already zero when the ambient term is switched off
+    diffuse: bool  #: whether the diffuse term is included
+    specular: int  #: SPEC_NONE, SPEC_PHONG or SPEC_BLINN
+
+
+class Terms(NamedTuple):
+    """The equation's three terms at one point, per channel, unclamped."""
+
+    ambient: RGB
+    diffuse: RGB
+    specular: RGB
+
+
+def _floats(a) -> Vec:
+    x, y, z = np.asarray(a, np.float64).reshape(3).tolist()
+    return x, y, z
 
 
 @dataclass(frozen=True, eq=False)
@@ -80,6 +130,16 @@ class LightArrays:
             table = np.array([[LIGHT_NONE, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]])
         return table
 
+    @property
+    def viewer(self) -> Viewer:
+        """perspective, eye and view as the kernels take them (Python scalars)."""
+        return Viewer(bool(self.perspective), _floats(self.eye), _floats(self.view))
+
+    @property
+    def switches(self) -> Switches:
+        """ambient, diffuse and specular as the kernels take them (Python scalars)."""
+        return Switches(_floats(self.ambient), bool(self.diffuse), int(self.specular))
+
 
 @njit(cache=True, inline="always")
 def _unit(x: float, y: float, z: float) -> tuple[float, float, float]:
@@ -118,93 +178,109 @@ def power(x: float, f: float) -> float:
 
 
 @njit(cache=True)
-def light_terms(p, n, rho, rho_s, f, lights, ambient, perspective, eye, view, diffuse,
-                specular):
+def light_terms(p, n, material, lights, viewer, switches):
     """The three terms of the equation at one point.
 
     Parameters
     ----------
-    p, n : ndarray, shape (3,), float64
+    p, n : tuple of 3 float
         Surface point and its unit normal (a zero normal gets ambient only).
-    rho : ndarray, shape (3,), float64
-        rho_a = rho_d = k * c.
-    rho_s, f : float
-        Specular coefficient and exponent.
+    material : MaterialRecord
     lights : ndarray, shape (L, 7), float64
         :attr:`LightArrays.table`.
-    ambient, perspective, eye, view, diffuse, specular
-        As in :class:`LightArrays`.
+    viewer : Viewer
+    switches : Switches
 
     Returns
     -------
     ndarray, shape (3, 3), float64
         Rows: ambient, diffuse, specular; columns: R, G, B. Unclamped.
     """
-    vx, vy, vz = toward_viewer(p[0], p[1], p[2], perspective, eye[0], eye[1], eye[2],
-                               view[0], view[1], view[2])
-    t = add_lights(ambient_terms(ambient[0], ambient[1], ambient[2], rho[0], rho[1], rho[2]),
-                   lights, 0, p[0], p[1], p[2], n[0], n[1], n[2], vx, vy, vz, rho[0], rho[1],
-                   rho[2], rho_s, f, diffuse, specular)
+    v = toward_viewer(p, viewer)
+    t = add_lights(ambient_terms(switches.ambient, material.rho), lights, 0, p, n, v,
+                   material, switches)
     out = np.empty((3, 3))
-    for k in range(9):
-        out[k // 3, k % 3] = t[k]
+    for c in range(3):
+        out[0, c] = t.ambient[c]
+        out[1, c] = t.diffuse[c]
+        out[2, c] = t.specular[c]
     return out
 
 
-# The kernel-facing formula comes in three scalar-only pieces, so a kernel can sum over
-# the lights in its own body: numba reference-counts every array handed to a helper
-# (even an inlined one), which cost ~14 ns per evaluation with the light table passed in.
+# The kernel-facing formula comes in pieces that take scalars and tuples of scalars
+# (passed by value), so a kernel can sum over the lights in its own body: numba
+# reference-counts every array handed to a helper, even an inlined one.
 #
-#   t = ambient_terms(...)                       # (I_a rho, 0, 0)
+#   t = ambient_terms(I_a, rho)                  # Terms(I_a rho, 0, 0)
 #   for each light: t = add_light(t, ...)        # + I_Q (rho max(q.n, 0) + rho_s S)
-#   I_j = t[j] + t[3 + j] + t[6 + j]
+#   I = total(t)
 #
 # add_lights is that loop over a table; it takes the array, so hot loops call it only
 # where they must (the lights after the first, a rare fallback).
 
 
 @njit(cache=True, inline="always")
-def toward_viewer(px, py, pz, perspective, ex, ey, ez, wx, wy, wz):
-    """Unit vector v from the point towards the viewer: to the eye (perspective) or
-    the constant (wx, wy, wz) (orthographic)."""
-    if perspective:
-        return _unit(ex - px, ey - py, ez - pz)
-    return wx, wy, wz
+def toward_viewer(p, viewer):
+    """Unit vector v (3 floats) from the point ``p`` towards the viewer: to the eye
+    (perspective) or the constant ``viewer.direction`` (orthographic)."""
+    if viewer.perspective:
+        e = viewer.eye
+        return _unit(e[0] - p[0], e[1] - p[1], e[2] - p[2])
+    return viewer.direction
 
 
 @njit(cache=True, inline="always")
-def ambient_terms(a0, a1, a2, r0, r1, r2):
-    """The 9 terms (ambient R, G, B, diffuse R, G, B, specular R, G, B) before any light."""
-    return (a0 * r0, a1 * r1, a2 * r2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+def ambient_terms(ambient, rho):
+    """:class:`Terms` before any light: I_a rho, no diffuse, no specular."""
+    return Terms((ambient[0] * rho[0], ambient[1] * rho[1], ambient[2] * rho[2]),
+                 (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
 
 
 @njit(cache=True, inline="always")
-def add_light(t, px, py, pz, nx, ny, nz, vx, vy, vz, kind, lx, ly, lz, c0, c1, c2,
-              r0, r1, r2, rho_s, f, diffuse, specular):
+def total(t):
+    """I per channel (3 floats): ambient + diffuse + specular."""
+    a, d, s = t.ambient, t.diffuse, t.specular
+    return a[0] + d[0] + s[0], a[1] + d[1] + s[1], a[2] + d[2] + s[2]
+
+
+@njit(cache=True, inline="always")
+def light_row(lights, q):
+    """Row ``q`` of :attr:`LightArrays.table` as a :class:`LightRecord`."""
+    return LightRecord(lights[q, 0], (lights[q, 1], lights[q, 2], lights[q, 3]),
+                       (lights[q, 4], lights[q, 5], lights[q, 6]))
+
+
+@njit(cache=True, inline="always")
+def material_row(rho, rho_s, f, m):
+    """Row ``m`` of the material tables (rho (M, 3), rho_s (M,), f (M,)) as a
+    :class:`MaterialRecord`."""
+    return MaterialRecord((rho[m, 0], rho[m, 1], rho[m, 2]), rho_s[m], f[m])
+
+
+@njit(cache=True, inline="always")
+def add_light(t, p, n, v, light, material, switches):
     """``t`` plus one light's diffuse and specular terms at one point.
 
     Parameters
     ----------
-    t : tuple of 9 float
-        (ambient R, G, B, diffuse R, G, B, specular R, G, B) so far.
-    px, py, pz, nx, ny, nz : float
-        Point and unit normal.
-    vx, vy, vz : float
-        Unit vector towards the viewer (:func:`toward_viewer`).
-    kind, lx, ly, lz, c0, c1, c2 : float
-        One row of :attr:`LightArrays.table`: LIGHT_POINT and its position, or
-        LIGHT_DIRECTIONAL and the unit q; I_Q per channel. LIGHT_NONE adds nothing.
-    r0, r1, r2, rho_s, f : float
-        k * c per channel, rho_s and the exponent.
-    diffuse : bool
-    specular : int
-        SPEC_NONE, SPEC_PHONG or SPEC_BLINN.
+    t : Terms
+        The terms so far.
+    p, n, v : tuple of 3 float
+        Point, unit normal, unit vector towards the viewer (:func:`toward_viewer`).
+    light : LightRecord
+    material : MaterialRecord
+    switches : Switches
+        Its ``diffuse`` and ``specular`` (the ambient term is in ``t`` already).
 
     Returns
     -------
-    tuple of 9 float
+    Terms
         Unclamped.
     """
+    kind, (lx, ly, lz), (c0, c1, c2) = light
+    px, py, pz = p
+    nx, ny, nz = n
+    vx, vy, vz = v
     if kind == LIGHT_NONE:
         return t
     if kind == LIGHT_POINT:
@@ -214,12 +290,14 @@ def add_light(t, px, py, pz, nx, ny, nz, vx, vy, vz, kind, lx, ly, lz, c0, c1, c
     qn = qx * nx + qy * ny + qz * nz
     if qn <= 0.0:
         return t  # turned away: no diffuse and no highlight
-    d0, d1, d2 = t[3], t[4], t[5]
-    if diffuse:
+    (r0, r1, r2), rho_s, f = material
+    d0, d1, d2 = t.diffuse
+    if switches.diffuse:
         d0 += c0 * r0 * qn
         d1 += c1 * r1 * qn
         d2 += c2 * r2 * qn
     s = 0.0
+    specular = switches.specular
     if specular == SPEC_PHONG:
         rx, ry, rz = 2.0 * qn * nx - qx, 2.0 * qn * ny - qy, 2.0 * qn * nz - qz
         s = power(max(rx * vx + ry * vy + rz * vz, 0.0), f)
@@ -228,18 +306,16 @@ def add_light(t, px, py, pz, nx, ny, nz, vx, vy, vz, kind, lx, ly, lz, c0, c1, c
         hl = math.sqrt(hx * hx + hy * hy + hz * hz)
         if hl > 0.0:  # q + v = 0: no highlight
             s = power(max((hx * nx + hy * ny + hz * nz) / hl, 0.0), f)
-    return (t[0], t[1], t[2], d0, d1, d2,
-            t[6] + c0 * rho_s * s, t[7] + c1 * rho_s * s, t[8] + c2 * rho_s * s)
+    s0, s1, s2 = t.specular
+    return Terms(t.ambient, (d0, d1, d2),
+                 (s0 + c0 * rho_s * s, s1 + c1 * rho_s * s, s2 + c2 * rho_s * s))
 
 
 @njit(cache=True, inline="always")
-def add_lights(t, lights, first, px, py, pz, nx, ny, nz, vx, vy, vz, r0, r1, r2, rho_s, f,
-               diffuse, specular):
+def add_lights(t, lights, first, p, n, v, material, switches):
     """``t`` plus :func:`add_light` of each row ``first:`` of ``lights`` (L, 7)."""
     for q in range(first, lights.shape[0]):
-        t = add_light(t, px, py, pz, nx, ny, nz, vx, vy, vz, lights[q, 0], lights[q, 1],
-                      lights[q, 2], lights[q, 3], lights[q, 4], lights[q, 5], lights[q, 6],
-                      r0, r1, r2, rho_s, f, diffuse, specular)
+        t = add_light(t, p, n, v, light_row(lights, q), material, switches)
     return t
 
 
@@ -260,9 +336,6 @@ def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float, f: f
         Rows ambient, diffuse, specular; columns R, G, B. Their column sums
         are the unclamped intensities I_j.
     """
-    a = lights
-    return light_terms(np.asarray(p, np.float64), np.asarray(n, np.float64),
-                       np.asarray(rho, np.float64), float(rho_s), float(f), a.table,
-                       np.asarray(a.ambient, np.float64), a.perspective,
-                       np.asarray(a.eye, np.float64), np.asarray(a.view, np.float64),
-                       a.diffuse, a.specular)
+    material = MaterialRecord(_floats(rho), float(rho_s), float(f))
+    return light_terms(_floats(p), _floats(n), material, lights.table, lights.viewer,
+                       lights.switches)

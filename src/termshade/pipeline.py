@@ -18,7 +18,7 @@ from termshade.lighting import (LIGHT_DIRECTIONAL, LIGHT_POINT, SPEC_BLINN, SPEC
                                 SPEC_PHONG, LightArrays)
 from termshade.mesh import Material, Mesh
 from termshade.scene import Scene
-from termshade.shading import SHADING_CODES, UNLIT
+from termshade.shading import SHADING_CODES, UNLIT, MaterialTables, ShadedMesh
 from termshade.transform import ObjectSpace, light_at, model_matrix
 
 
@@ -338,13 +338,11 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, *,
     rm, face, rs = vis.rm, vis.face, scene.render
     model = SHADING_CODES[rs.shading] if rs.mode == "shade" else UNLIT
     lights = object_lights(scene, vis.place, time)
-    rho, rho_s, f, c = material_tables(scene.material, rm.materials)
+    materials = MaterialTables(*material_tables(scene.material, rm.materials))
     color = np.empty((height, width, 3), np.float32)
     shade = kernels.module(shading, len(rm.triangles)).shade
-    shade(face, vis.bary, model, rm.positions, rm.normals, rm.triangles, rm.face_normal,
-          rm.face_centroid, rm.face_material, rho, rho_s, f, c, lights.table,
-          lights.ambient, lights.perspective, lights.eye, lights.view,
-          lights.diffuse, lights.specular, np.asarray(rs.background, np.float64), color)
+    shade(face, vis.bary, model, ShadedMesh.of(rm), materials, lights.table, lights.viewer,
+          lights.switches, np.asarray(rs.background, np.float64), color)
     lines = None if vis.lines is None else (vis.lines.drawn, vis.lines.total)
     return Frame(color=color, mask=face >= 0, depth=vis.depth, face=face,
                  pixel_aspect=pixel_aspect, lines=lines)

@@ -12,29 +12,81 @@ once, Phong each covered pixel once.
   equation evaluated at the pixel.
 
 The equation is summed over the lights in the kernels' own loops: the
-helpers of :mod:`termshade.lighting` take scalars only, and the hot loops
-get a light's numbers as loop constants (the lights as the outer loop, or
-the first light hoisted). Reading them from the light table inside the loop
-costs ~10 %: LLVM must reload them, as the table might alias the output.
+helpers of :mod:`termshade.lighting` take scalars and tuples of scalars only,
+and the hot loops get a light's numbers as loop constants (the lights as the
+outer loop, or the first light hoisted): read from the light table inside
+the loop, LLVM must reload them, as the table might alias the output.
+
+The kernels take the mesh and the material tables as named tuples of arrays
+(:class:`ShadedMesh`, :class:`MaterialTables`), the viewer and the switches
+as named tuples of scalars (:class:`termshade.lighting.Viewer`,
+:class:`termshade.lighting.Switches`).
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from termshade.jit import njit
-from termshade.lighting import add_light, add_lights, ambient_terms, toward_viewer
+from termshade.lighting import (add_light, add_lights, ambient_terms, light_row, material_row,
+                                toward_viewer, total)
 
 FLAT, GOURAUD, PHONG, UNLIT = 0, 1, 2, 3
 SHADING_CODES = {"flat": FLAT, "gouraud": GOURAUD, "phong": PHONG}
 
 
+class ShadedMesh(NamedTuple):
+    """The arrays of a mesh the shading reads, in object space (as the lights).
+
+    Attributes
+    ----------
+    positions, normals : ndarray, shape (S, 3), float64
+        Shading vertices and their unit normals.
+    triangles : ndarray, shape (F, 3), int64
+    face_normal, face_centroid : ndarray, shape (F, 3), float64
+    face_material : ndarray, shape (F,), int32
+        -1 selects row 0 of the material tables (the scene's material).
+    """
+
+    positions: np.ndarray
+    normals: np.ndarray
+    triangles: np.ndarray
+    face_normal: np.ndarray
+    face_centroid: np.ndarray
+    face_material: np.ndarray
+
+    @classmethod
+    def of(cls, rm: Any) -> "ShadedMesh":
+        """The arrays of a :class:`termshade.geometry.RenderMesh`."""
+        return cls(rm.positions, rm.normals, rm.triangles, rm.face_normal, rm.face_centroid,
+                   rm.face_material)
+
+
+class MaterialTables(NamedTuple):
+    """Row 0: the scene's material; row i + 1: the mesh's material i.
+
+    Attributes
+    ----------
+    rho : ndarray, shape (M + 1, 3), float64
+        k * c.
+    rho_s, f : ndarray, shape (M + 1,), float64
+        Specular coefficient and exponent.
+    color : ndarray, shape (M + 1, 3), float64
+        c, for the unlit modes.
+    """
+
+    rho: np.ndarray
+    rho_s: np.ndarray
+    f: np.ndarray
+    color: np.ndarray
+
+
 @njit(cache=True)
-def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal, face_centroid,
-          face_material, mat_rho, mat_rs, mat_f, mat_color, lights, ambient, perspective, eye,
-          view, diffuse, specular, background, color):
+def shade(face_buf, bary_buf, model, mesh, materials, lights, viewer, switches, background,
+          color):
     """Colour every pixel of the visibility buffer.
 
     Parameters
@@ -43,43 +95,35 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
     bary_buf : ndarray, shape (H, W, 3), float32
     model : int
         FLAT, GOURAUD, PHONG, or UNLIT (material colour, for fill/wire/cull).
-    positions, normals : ndarray, shape (S, 3), float64
-        Object space, as the lights and viewer.
-    triangles : ndarray, shape (F, 3), int64
-    face_normal, face_centroid : ndarray, shape (F, 3), float64
-    face_material : ndarray, shape (F,), int32
-        -1 selects row 0 of the material tables (the scene's material).
-    mat_rho : ndarray, shape (M + 1, 3), float64
-        k * c per material; mat_rs, mat_f : (M + 1,) rho_s and f;
-        mat_color : (M + 1, 3) c, for unlit modes.
+    mesh : ShadedMesh
+    materials : MaterialTables
     lights : ndarray, shape (L, 7), float64, L >= 1
         :attr:`termshade.lighting.LightArrays.table`.
-    ambient, perspective, eye, view, diffuse, specular
-        Viewer and switches, see :class:`termshade.lighting.LightArrays`.
+    viewer : termshade.lighting.Viewer
+    switches : termshade.lighting.Switches
     background : ndarray, shape (3,), float64
     color : ndarray, shape (H, W, 3), float32
         Out: linear, unclamped intensities.
     """
     if model == FLAT:
-        faces, face_mat, pixel_slot = _visible_faces(face_buf, face_material, triangles.shape[0])
-        face_rgb = _sample_colors(face_centroid, face_normal, faces, face_mat, mat_rho, mat_rs,
-                                  mat_f, lights, ambient, perspective, eye, view, diffuse,
-                                  specular)
+        faces, face_mat, pixel_slot = _visible_faces(face_buf, mesh.face_material,
+                                                     mesh.triangles.shape[0])
+        face_rgb = _sample_colors(mesh.face_centroid, mesh.face_normal, faces, face_mat,
+                                  materials, lights, viewer, switches)
         _flat_pixels(face_buf, pixel_slot, face_rgb, background, color)
     elif model == GOURAUD:
-        vert, vert_mat, pixel_slots = _visible_vertices(face_buf, triangles, face_material,
-                                                        positions.shape[0])
-        vert_rgb = _sample_colors(positions, normals, vert, vert_mat, mat_rho, mat_rs, mat_f,
-                                  lights, ambient, perspective, eye, view, diffuse, specular)
-        _gouraud_pixels(face_buf, bary_buf, positions, normals, triangles, face_material,
-                        vert_mat, vert_rgb, pixel_slots, mat_rho, mat_rs, mat_f, lights, ambient,
-                        perspective, eye, view, diffuse, specular, background, color)
+        vert, vert_mat, pixel_slots = _visible_vertices(face_buf, mesh.triangles,
+                                                        mesh.face_material,
+                                                        mesh.positions.shape[0])
+        vert_rgb = _sample_colors(mesh.positions, mesh.normals, vert, vert_mat, materials,
+                                  lights, viewer, switches)
+        _gouraud_pixels(face_buf, bary_buf, mesh, vert_mat, vert_rgb, pixel_slots, materials,
+                        lights, viewer, switches, background, color)
     elif model == PHONG:
-        _phong_pixels(face_buf, bary_buf, positions, normals, triangles, face_material, mat_rho,
-                      mat_rs, mat_f, lights, ambient, perspective, eye, view, diffuse, specular,
+        _phong_pixels(face_buf, bary_buf, mesh, materials, lights, viewer, switches,
                       background, color)
     else:
-        _unlit_pixels(face_buf, face_material, mat_color, background, color)
+        _unlit_pixels(face_buf, mesh.face_material, materials.color, background, color)
 
 
 @njit(cache=True)
@@ -150,8 +194,7 @@ def _visible_vertices(face_buf, triangles, face_material, n_vertices):
 
 
 @njit(cache=True)
-def _sample_colors(points, normals, index, mat, mat_rho, mat_rs, mat_f, lights, ambient,
-                   perspective, eye, view, diffuse, specular):
+def _sample_colors(points, normals, index, mat, materials, lights, viewer, switches):
     """I at the samples ``points[index[s]]`` with unit normal ``normals[index[s]]`` and
     material row ``mat[s]``.
 
@@ -162,23 +205,18 @@ def _sample_colors(points, normals, index, mat, mat_rho, mat_rs, mat_f, lights, 
     """
     ns = index.shape[0]
     rgb = np.empty((ns, 3))
-    ex, ey, ez = eye[0], eye[1], eye[2]
-    wx, wy, wz = view[0], view[1], view[2]
+    rho, rho_s, f = materials.rho, materials.rho_s, materials.f
     for q in range(lights.shape[0]):  # lights outermost: loop constants of the sample loop
-        lk, lx, ly, lz = lights[q, 0], lights[q, 1], lights[q, 2], lights[q, 3]
-        c0, c1, c2 = lights[q, 4], lights[q, 5], lights[q, 6]
-        a0, a1, a2 = (ambient[0], ambient[1], ambient[2]) if q == 0 else (0.0, 0.0, 0.0)
+        light = light_row(lights, q)
+        ambient = switches.ambient if q == 0 else (0.0, 0.0, 0.0)
         for s in range(ns):
-            m = mat[s]
             v = np.uint64(index[s])
-            px, py, pz = points[v, 0], points[v, 1], points[v, 2]
-            nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
-            r0, r1, r2 = mat_rho[m, 0], mat_rho[m, 1], mat_rho[m, 2]
-            vx, vy, vz = toward_viewer(px, py, pz, perspective, ex, ey, ez, wx, wy, wz)
-            t = add_light(ambient_terms(a0, a1, a2, r0, r1, r2), px, py, pz, nx, ny, nz,
-                          vx, vy, vz, lk, lx, ly, lz, c0, c1, c2, r0, r1, r2, mat_rs[m],
-                          mat_f[m], diffuse, specular)
-            i0, i1, i2 = t[0] + t[3] + t[6], t[1] + t[4] + t[7], t[2] + t[5] + t[8]
+            p = (points[v, 0], points[v, 1], points[v, 2])
+            n = (normals[v, 0], normals[v, 1], normals[v, 2])
+            material = material_row(rho, rho_s, f, mat[s])
+            t = add_light(ambient_terms(ambient, material.rho), p, n, toward_viewer(p, viewer),
+                          light, material, switches)
+            i0, i1, i2 = total(t)
             if q == 0:
                 rgb[s, 0], rgb[s, 1], rgb[s, 2] = i0, i1, i2
             else:
@@ -220,16 +258,14 @@ def _unlit_pixels(face_buf, face_material, mat_color, background, color):
 
 
 @njit(cache=True)
-def _phong_pixels(face_buf, bary_buf, positions, normals, triangles, face_material, mat_rho,
-                  mat_rs, mat_f, lights, ambient, perspective, eye, view, diffuse, specular,
-                  background, color):
+def _phong_pixels(face_buf, bary_buf, mesh, materials, lights, viewer, switches, background,
+                  color):
     """Interpolate position and normal, renormalise, evaluate at the pixel."""
     height, width = face_buf.shape
-    a0, a1, a2 = ambient[0], ambient[1], ambient[2]
-    ex, ey, ez = eye[0], eye[1], eye[2]
-    wx, wy, wz = view[0], view[1], view[2]
-    lk, lx, ly, lz = lights[0, 0], lights[0, 1], lights[0, 2], lights[0, 3]  # hoisted
-    lc0, lc1, lc2 = lights[0, 4], lights[0, 5], lights[0, 6]
+    positions, normals, triangles = mesh.positions, mesh.normals, mesh.triangles
+    face_material = mesh.face_material
+    rho, rho_s, f_exp = materials.rho, materials.rho_s, materials.f
+    light = light_row(lights, 0)  # hoisted
     for j in range(height):
         for i in range(width):
             fs = face_buf[j, i]
@@ -251,26 +287,24 @@ def _phong_pixels(face_buf, bary_buf, positions, normals, triangles, face_materi
             length = math.sqrt(nx * nx + ny * ny + nz * nz)
             if length > 0.0:
                 nx, ny, nz = nx / length, ny / length, nz / length
-            r0, r1, r2 = mat_rho[m, 0], mat_rho[m, 1], mat_rho[m, 2]
-            vx, vy, vz = toward_viewer(px, py, pz, perspective, ex, ey, ez, wx, wy, wz)
-            t = add_light(ambient_terms(a0, a1, a2, r0, r1, r2), px, py, pz, nx, ny, nz,
-                          vx, vy, vz, lk, lx, ly, lz, lc0, lc1, lc2, r0, r1, r2, mat_rs[m],
-                          mat_f[m], diffuse, specular)
+            p, n = (px, py, pz), (nx, ny, nz)
+            material = material_row(rho, rho_s, f_exp, m)
+            v = toward_viewer(p, viewer)
+            t = add_light(ambient_terms(switches.ambient, material.rho), p, n, v, light,
+                          material, switches)
             if lights.shape[0] > 1:  # only then: an array argument costs per call
-                t = add_lights(t, lights, 1, px, py, pz, nx, ny, nz, vx, vy, vz, r0, r1, r2,
-                               mat_rs[m], mat_f[m], diffuse, specular)
-            color[j, i, 0] = t[0] + t[3] + t[6]
-            color[j, i, 1] = t[1] + t[4] + t[7]
-            color[j, i, 2] = t[2] + t[5] + t[8]
+                t = add_lights(t, lights, 1, p, n, v, material, switches)
+            color[j, i, 0], color[j, i, 1], color[j, i, 2] = total(t)
 
 
 @njit(cache=True)
-def _gouraud_pixels(face_buf, bary_buf, positions, normals, triangles, face_material, vert_mat,
-                    vert_rgb, pixel_slots, mat_rho, mat_rs, mat_f, lights, ambient, perspective,
-                    eye, view, diffuse, specular, background, color):
+def _gouraud_pixels(face_buf, bary_buf, mesh, vert_mat, vert_rgb, pixel_slots, materials,
+                    lights, viewer, switches, background, color):
     """Interpolate the vertex colours (:func:`_visible_vertices` slots). A vertex lit with
     another face's material (it is shared by faces of two materials) is lit again here."""
     height, width = face_buf.shape
+    positions, normals, triangles = mesh.positions, mesh.normals, mesh.triangles
+    face_material = mesh.face_material
     p = 0
     for j in range(height):
         for i in range(width):
@@ -288,15 +322,13 @@ def _gouraud_pixels(face_buf, bary_buf, positions, normals, triangles, face_mate
                     c0, c1, c2 = vert_rgb[sl, 0], vert_rgb[sl, 1], vert_rgb[sl, 2]
                 else:
                     v = np.uint64(triangles[f, k])
-                    px, py, pz = positions[v, 0], positions[v, 1], positions[v, 2]
-                    nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
-                    r0, r1, r2 = mat_rho[m, 0], mat_rho[m, 1], mat_rho[m, 2]
-                    vx, vy, vz = toward_viewer(px, py, pz, perspective, eye[0], eye[1],
-                                               eye[2], view[0], view[1], view[2])
-                    t = add_lights(ambient_terms(ambient[0], ambient[1], ambient[2], r0, r1,
-                                                 r2), lights, 0, px, py, pz, nx, ny, nz, vx,
-                                   vy, vz, r0, r1, r2, mat_rs[m], mat_f[m], diffuse, specular)
-                    c0, c1, c2 = t[0] + t[3] + t[6], t[1] + t[4] + t[7], t[2] + t[5] + t[8]
+                    point = (positions[v, 0], positions[v, 1], positions[v, 2])
+                    normal = (normals[v, 0], normals[v, 1], normals[v, 2])
+                    material = material_row(materials.rho, materials.rho_s, materials.f, m)
+                    t = add_lights(ambient_terms(switches.ambient, material.rho), lights, 0,
+                                   point, normal, toward_viewer(point, viewer), material,
+                                   switches)
+                    c0, c1, c2 = total(t)
                 b = bary_buf[j, i, k]
                 acc0 += b * c0
                 acc1 += b * c1

@@ -29,8 +29,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from termshade.lighting import LIGHT_NONE, LIGHT_POINT, SPEC_BLINN, SPEC_NONE, SPEC_PHONG
-from termshade.shading import FLAT, GOURAUD, PHONG, UNLIT
+from termshade.lighting import (LIGHT_NONE, LIGHT_POINT, SPEC_BLINN, SPEC_NONE, SPEC_PHONG,
+                                Switches, Viewer)
+from termshade.shading import FLAT, GOURAUD, PHONG, UNLIT, MaterialTables, ShadedMesh
 
 __all__ = ["FLAT", "GOURAUD", "PHONG", "UNLIT", "illuminate", "power", "shade", "unit"]
 
@@ -112,13 +113,12 @@ def power(x: np.ndarray, f: float | np.ndarray) -> np.ndarray:
 
 # --- the illumination equation -----------------------------------------------------------
 
-def toward_viewer(p: np.ndarray, perspective: bool, eye: np.ndarray, view: np.ndarray
-                  ) -> np.ndarray:
+def toward_viewer(p: np.ndarray, viewer: Viewer) -> np.ndarray:
     """v: unit vectors from the points ``p`` (3, N) to the eye (perspective), or the
-    constant ``view`` (orthographic, shape (3, 1))."""
-    if perspective:
-        return unit(np.asarray(eye, np.float64).reshape(3, 1) - p)
-    return np.asarray(view, np.float64).reshape(3, 1)
+    constant ``viewer.direction`` (orthographic, shape (3, 1))."""
+    if viewer.perspective:
+        return unit(np.asarray(viewer.eye, np.float64).reshape(3, 1) - p)
+    return np.asarray(viewer.direction, np.float64).reshape(3, 1)
 
 
 def highlight(q: np.ndarray, n: np.ndarray, v: np.ndarray, qn: np.ndarray,
@@ -150,9 +150,8 @@ def highlight(q: np.ndarray, n: np.ndarray, v: np.ndarray, qn: np.ndarray,
 
 
 def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float | np.ndarray,
-               f: float | np.ndarray, lights: np.ndarray, ambient: np.ndarray,
-               perspective: bool, eye: np.ndarray, view: np.ndarray, diffuse: bool,
-               specular: int) -> np.ndarray:
+               f: float | np.ndarray, lights: np.ndarray, viewer: Viewer, switches: Switches
+               ) -> np.ndarray:
     """I, the unclamped R, G, B intensity at N surface points (spec section 2).
 
     Parameters
@@ -166,15 +165,16 @@ def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float | np.
     lights : ndarray, shape (L, 7), float64
         :attr:`termshade.lighting.LightArrays.table`: kind, position (point
         light) or unit q (directional), I_Q per channel.
-    ambient, perspective, eye, view, diffuse, specular
-        As in :class:`termshade.lighting.LightArrays`.
+    viewer : termshade.lighting.Viewer
+    switches : termshade.lighting.Switches
 
     Returns
     -------
     ndarray, shape (3, N), float64
     """
-    v = toward_viewer(p, perspective, eye, view)
-    I_a = np.asarray(ambient, np.float64).reshape(3, 1)
+    v = toward_viewer(p, viewer)
+    diffuse, specular = switches.diffuse, switches.specular
+    I_a = np.asarray(switches.ambient, np.float64).reshape(3, 1)
     ambient_term = I_a * rho
     diffuse_term = np.zeros(p.shape)
     specular_term = np.zeros(p.shape)
@@ -236,9 +236,9 @@ def material_columns(row: np.ndarray, mat_rho: np.ndarray, mat_rs: np.ndarray,
     return _gather(mat_rho, row), mat_rs.take(row), mat_f.take(row)
 
 
-def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal, face_centroid,
-          face_material, mat_rho, mat_rs, mat_f, mat_color, lights, ambient, perspective, eye,
-          view, diffuse, specular, background, color) -> None:
+def shade(face_buf: np.ndarray, bary_buf: np.ndarray, model: int, mesh: ShadedMesh,
+          materials: MaterialTables, lights: np.ndarray, viewer: Viewer, switches: Switches,
+          background: np.ndarray, color: np.ndarray) -> None:
     """Colour every pixel of the visibility buffer (the arguments of ``termshade.shading.shade``).
 
     Parameters
@@ -249,47 +249,39 @@ def shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
         Barycentric weights of the pixel on that triangle (read where face_buf >= 0).
     model : int
         FLAT, GOURAUD, PHONG, or UNLIT (material colour, for fill/wire/cull).
-    positions, normals : ndarray, shape (S, 3), float64
-        Shading vertices and their unit normals, in object space.
-    triangles : ndarray, shape (F, 3), int64
-    face_normal, face_centroid : ndarray, shape (F, 3), float64
-    face_material : ndarray, shape (F,), int32
-        -1 selects row 0 of the material tables (the scene's material).
-    mat_rho : ndarray, shape (M + 1, 3), float64
-        k * c per material; mat_rs, mat_f : (M + 1,) rho_s and f;
-        mat_color : (M + 1, 3) c, for the unlit modes.
+    mesh : termshade.shading.ShadedMesh
+        Shading vertices, their unit normals, triangles, face normals, centroids and
+        materials, in object space.
+    materials : termshade.shading.MaterialTables
+        Row 0 the scene's material, row i + 1 the mesh's material i.
     lights : ndarray, shape (L, 7), float64, L >= 1
         :attr:`termshade.lighting.LightArrays.table`.
-    ambient, perspective, eye, view, diffuse, specular
-        Viewer and switches, see :class:`termshade.lighting.LightArrays`.
+    viewer : termshade.lighting.Viewer
+    switches : termshade.lighting.Switches
     background : ndarray, shape (3,), float64
     color : ndarray, shape (H, W, 3), float32
         Out: linear, unclamped intensities.
     """
     with np.errstate(all="ignore"):  # IEEE arithmetic without warnings, as in the kernel
-        _shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal,
-               face_centroid, face_material, mat_rho, mat_rs, mat_f, mat_color, lights, ambient,
-               perspective, eye, view, diffuse, specular, background, color)
+        _shade(face_buf, bary_buf, model, mesh, materials, (lights, viewer, switches),
+               background, color)
 
 
-def _shade(face_buf, bary_buf, model, positions, normals, triangles, face_normal, face_centroid,
-           face_material, mat_rho, mat_rs, mat_f, mat_color, lights, ambient, perspective, eye,
-           view, diffuse, specular, background, color) -> None:
+def _shade(face_buf, bary_buf, model, mesh, materials, light, background, color) -> None:
     pixel = np.flatnonzero(face_buf.reshape(-1) >= 0)   # (P,): covered pixels, scan order
     face = face_buf.reshape(-1).take(pixel).astype(np.intp)
-    terms = (mat_rho, mat_rs, mat_f, lights, ambient, perspective, eye, view, diffuse,
-             specular)
+    terms = (materials.rho, materials.rho_s, materials.f, *light)
     if model == FLAT:
-        rgb = _flat(face, face_normal, face_centroid, face_material, *terms)
+        rgb = _flat(face, mesh.face_normal, mesh.face_centroid, mesh.face_material, *terms)
     elif model == GOURAUD:
-        rgb = _gouraud(face, pixel, bary_buf, positions, normals, triangles, face_material,
-                       *terms)
+        rgb = _gouraud(face, pixel, bary_buf, mesh.positions, mesh.normals, mesh.triangles,
+                       mesh.face_material, *terms)
     elif model == PHONG:
         rgb = blockwise(len(face), lambda s: _phong(
-            face[s], _weights(bary_buf, pixel[s]), positions, normals, triangles,
-            face_material, *terms))
+            face[s], _weights(bary_buf, pixel[s]), mesh.positions, mesh.normals,
+            mesh.triangles, mesh.face_material, *terms))
     else:
-        rgb = np.take(mat_color, face_material.take(face) + 1, axis=0).T
+        rgb = np.take(materials.color, mesh.face_material.take(face) + 1, axis=0).T
     _write(color, pixel, rgb, background)
 
 
