@@ -10,7 +10,8 @@ times the first ``render`` minus a second one (the shading kernels compile:
 ``shading.shade`` and the helpers it calls, every model), and the first
 ``lighting.illuminate`` call (``light_terms``). With ``--src``, the runs
 alternate between the source trees given (each a ``src`` directory holding
-``termshade``), so two versions are measured in one run. Prints medians.
+``termshade``), so two versions are measured in one run. Prints medians of
+the CPU and wall time (CPU time is steadier on a shared machine).
 """
 
 from __future__ import annotations
@@ -38,22 +39,22 @@ def child() -> None:
 
     scene = termshade.make_scene("teapot")
     pipeline.visibility(scene, 64, 48)          # raster and geometry kernels: not timed
-    t0 = time.perf_counter()
-    termshade.render(scene, 64, 48)
-    first = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    termshade.render(scene, 64, 48)
-    shade = first - (time.perf_counter() - t0)
+    shade = _timed(lambda: termshade.render(scene, 64, 48))
+    again = _timed(lambda: termshade.render(scene, 64, 48))
     a = lighting.LightArrays(np.array([1]), np.array([[0.0, 0.0, 1.0]]), np.ones((1, 3)),
                              np.zeros(3), False, np.zeros(3), np.array([0.0, 0.0, 1.0]),
                              True, lighting.SPEC_PHONG)
-    t0 = time.perf_counter()
-    lighting.illuminate([0, 0, 0], [0, 0, 1], [1, 1, 1], 0.5, 10.0, a)
-    illuminate = time.perf_counter() - t0
-    print(json.dumps({"shade": shade, "illuminate": illuminate}))
+    illuminate = _timed(lambda: lighting.illuminate([0, 0, 0], [0, 0, 1], [1, 1, 1], 0.5,
+                                                    10.0, a))
+    print(json.dumps({"shade": [x - y for x, y in zip(shade, again)], "illuminate": illuminate}))
 
 
-COLD = ("lighting.", "shading.")  # cache files of the kernels measured
+def _timed(job) -> tuple[float, float]:
+    """Wall and CPU seconds of ``job()`` (the compiler runs on this thread: CPU time is
+    the steadier figure on a shared machine)."""
+    w, c = time.perf_counter(), time.process_time()
+    job()
+    return time.perf_counter() - w, time.process_time() - c
 
 
 def run_once(src: str | None, template: Path) -> dict[str, float]:
@@ -95,11 +96,13 @@ def main() -> None:
             for src in sources:  # alternating: the versions share the machine's state
                 runs[src].append(run_once(src, templates[src]))
     for src in sources:
-        shade = statistics.median(r["shade"] for r in runs[src])
-        illum = statistics.median(r["illuminate"] for r in runs[src])
-        print(f"{src or 'installed'}: shade {shade:6.2f} s   light_terms {illum:6.2f} s"
-              f"   (medians of {args.repeat})")
-
+        line = [f"{src or 'installed'}:"]
+        for name, label in (("shade", "shade"), ("illuminate", "light_terms")):
+            wall = statistics.median(r[name][0] for r in runs[src])
+            cpu = [r[name][1] for r in runs[src]]
+            line.append(f"{label} cpu {statistics.median(cpu):6.2f} s "
+                        f"({', '.join(f'{c:.2f}' for c in cpu)}), wall {wall:6.2f} s")
+        print("   ".join(line) + f"   (medians of {args.repeat})")
 
 if __name__ == "__main__":
     main()

@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 import termshade
 from termshade import jit
 
@@ -157,3 +159,117 @@ def test_the_warm_cache_fits_the_installed_numba():
     # if this fails, numba moved an internal WarmCache needs: termshade still works
     # (numba's own cache), only a cached load is slower; check jit.warm_cache_fits
     assert jit.warm_cache_fits()
+
+
+# --- the fence around numba's internals -----------------------------------------------------
+
+def _moved_load_overload(monkeypatch):
+    from numba.core.caching import Cache, FunctionCache
+
+    def _load_overload(self, sig, target_context, flags=None):  # a parameter more
+        return Cache._load_overload(self, sig, target_context)
+    monkeypatch.setattr(FunctionCache, "_load_overload", _load_overload, raising=False)
+
+
+def _no_load_overload(monkeypatch):
+    from numba.core.caching import FunctionCache
+
+    monkeypatch.setattr(FunctionCache, "_load_overload", None, raising=False)
+
+
+def _no_rtsys_initialize(monkeypatch):
+    from numba.core.runtime import rtsys
+
+    monkeypatch.setattr(rtsys, "initialize", None, raising=False)
+
+
+def _dispatcher_without_cache_attribute(monkeypatch):
+    from numba.core.dispatcher import Dispatcher
+
+    original = Dispatcher.__init__
+
+    def __init__(self, *args, **kwargs):  # names no _cache itself
+        original(self, *args, **kwargs)
+    monkeypatch.setattr(Dispatcher, "__init__", __init__)
+
+
+MOVES = [_moved_load_overload, _no_load_overload, _no_rtsys_initialize,
+         _dispatcher_without_cache_attribute]
+
+
+def test_the_warm_cache_is_turned_off_by_its_switch(monkeypatch):
+    monkeypatch.setenv("TERMSHADE_WARM_CACHE", "0")
+    assert not jit.warm_cache_fits()
+
+
+@pytest.mark.parametrize("move", MOVES, ids=lambda m: m.__name__.strip("_"))
+def test_moved_numba_internals_do_not_fit(move, monkeypatch):
+    assert jit.warm_cache_fits()
+    move(monkeypatch)
+    assert not jit.warm_cache_fits()
+
+
+def test_with_moved_internals_kernels_use_numbas_cache_and_say_nothing(tmp_path):
+    # _load_overload with another signature (numba's own path still works with it):
+    # termshade falls back to cache=True, compiles, caches, loads, and prints nothing
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    env.pop("NUMBA_CACHE_DIR", None)
+    code = ("from numba.core.caching import Cache, FunctionCache\n"
+            "def moved(self, sig, target_context, flags=None):\n"
+            "    return Cache._load_overload(self, sig, target_context)\n"
+            "FunctionCache._load_overload = moved\n"
+            "import numpy as np\n"
+            "from termshade import jit, lighting\n"
+            "a = lighting.LightArrays(np.array([1]), np.array([[0., 0., 1.]]), np.ones((1, 3)),"
+            " np.zeros(3), False, np.zeros(3), np.array([0., 0., 1.]), True, 0)\n"
+            "print(lighting.illuminate([0, 0, 0], [0, 0, 1], [1, 1, 1], 0.0, 1.0, a).sum())\n"
+            "print(type(lighting.light_terms._cache).__name__)\n"
+            "print(sum(lighting.light_terms.stats.cache_hits.values()))\n")
+    runs = []
+    for _ in range(2):
+        r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                           text=True, timeout=300)
+        assert r.returncode == 0 and r.stderr == "", r.stderr
+        runs.append(r.stdout.split())
+    assert runs[0] == ["3.0", "FunctionCache", "0"]   # compiled
+    assert runs[1] == ["3.0", "FunctionCache", "1"]   # loaded by numba's own cache
+
+
+def _cached_light_terms():
+    import numpy as np
+
+    from termshade import lighting
+    a = lighting.LightArrays(np.array([1]), np.array([[0.0, 0.0, 1.0]]), np.ones((1, 3)),
+                             np.zeros(3), False, np.zeros(3), np.array([0.0, 0.0, 1.0]), True, 0)
+    lighting.illuminate([0, 0, 0], [0, 0, 1], [1, 1, 1], 0.0, 1.0, a)  # compiled or loaded
+    kernel = lighting.light_terms
+    assert isinstance(kernel._cache, jit.WarmCache)
+    return kernel, kernel.signatures[0], kernel.targetctx
+
+
+def _failing_once(monkeypatch, error):
+    from numba.core.caching import Cache, FunctionCache
+
+    calls = []
+
+    def _load_overload(self, sig, target_context):
+        calls.append(sig)
+        if len(calls) == 1:
+            raise error
+        return Cache._load_overload(self, sig, target_context)
+    monkeypatch.setattr(FunctionCache, "_load_overload", _load_overload, raising=False)
+    return calls
+
+
+def test_an_entry_that_fails_to_load_takes_numbas_path(monkeypatch):
+    kernel, sig, ctx = _cached_light_terms()
+    calls = _failing_once(monkeypatch, EOFError("truncated"))
+    data = kernel._cache.load_overload(sig, ctx)
+    assert len(calls) == 2 and data is not None   # numba's own load found the entry
+
+
+def test_a_type_error_from_numbas_internals_is_not_hidden(monkeypatch):
+    kernel, sig, ctx = _cached_light_terms()
+    _failing_once(monkeypatch, TypeError("_load_overload() takes 4 arguments"))
+    with pytest.raises(TypeError):
+        kernel._cache.load_overload(sig, ctx)

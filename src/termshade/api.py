@@ -8,7 +8,7 @@ from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
-from termshade import kernels
+from termshade import kernels, speedups
 from termshade.pipeline import Frame, render
 from termshade.scene import Scene
 from termshade.scenefile import read_scene_file, scene_from_dict
@@ -59,16 +59,18 @@ def save(frame: Frame, path: str | os.PathLike[str], **text_options: Any) -> Non
 
 def rehearsal(job: Callable[[Scene], object], scene: Scene) -> threading.Thread | None:
     """Start ``job`` on a one-triangle copy of ``scene`` on a daemon thread, when the
-    frame will run on numba (None otherwise: the plain path has nothing to load).
+    frame will run on numba (None otherwise: the plain path has nothing to load, and
+    with ``TERMSHADE_REHEARSAL=0`` nothing is rehearsed, see :mod:`termshade.speedups`).
 
     A rehearsal that takes the path of the real frame (at a tiny size) loads
     that frame's kernels from numba's cache while the calling thread is busy
-    in the first ones: the kernels that prepare a mesh release the GIL, and
-    loading the rest takes 40-50 ms. Errors in the rehearsal are dropped; the
-    real frame meets them again.
+    in the first ones: the kernels that prepare a mesh release the GIL. Errors
+    in the rehearsal are dropped; the real frame meets them again.
     """
     from termshade.io.builtin import triangle
 
+    if not speedups.on(speedups.REHEARSAL):
+        return None
     if scene.mesh is None or not kernels.compiled(len(scene.mesh.faces)):
         return None
     small = replace(scene, mesh=triangle())

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from termshade import speedups
 from termshade.jit import njit
 from termshade.mesh import Material, Mesh
 
@@ -98,11 +99,10 @@ def _polygon_starts(polygon: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True, nogil=True)
-def _face_kernel(vertices, faces, polygon, keep_polygon_vectors):
+def _face_kernel(vertices, faces, polygon, keep_polygon_vectors, lone_triangles):
     """Per-polygon Newell normals and area centroids, vertex normals, and bounds.
 
-    One pass over the faces does what the renderer needs of the mesh as a whole
-    (a dragon-sized mesh: 0.09 s in four kernels, 0.03 s in this one).
+    One pass over the faces does what the renderer needs of the mesh as a whole.
 
     Parameters
     ----------
@@ -111,6 +111,9 @@ def _face_kernel(vertices, faces, polygon, keep_polygon_vectors):
         The polygon of each triangle; a polygon's triangles are consecutive.
     keep_polygon_vectors : bool
         Return the polygons' Newell vectors (the crease-angle path needs them).
+    lone_triangles : bool
+        Take the shortcut for a polygon of one triangle (bitwise the same results;
+        False: ``TERMSHADE_FAST_PATHS=0``, :mod:`termshade.speedups`).
 
     Returns
     -------
@@ -148,10 +151,9 @@ def _face_kernel(vertices, faces, polygon, keep_polygon_vectors):
         while e < nf and polygon[e] == polygon[s]:
             e += 1
         p += 1
-        if e - s == 1:
+        if e - s == 1 and lone_triangles:
             # a lone triangle (most of any mesh): the general loop below, without sums
-            # over triangles and with the once-per-vertex test spelt out (0.05 -> 0.03 s
-            # for 869k triangles; bitwise the same)
+            # over triangles and with the once-per-vertex test spelt out (bitwise the same)
             a, b, d = faces[s, 0], faces[s, 1], faces[s, 2]
             ux, uy, uz = vertices[d, 0] - vertices[b, 0], vertices[d, 1] - vertices[b, 1], \
                 vertices[d, 2] - vertices[b, 2]
@@ -348,8 +350,8 @@ def shading_vertices(triangles: np.ndarray, corner_key: np.ndarray, n_vertices: 
     numbered in the order the triangles first use them.
 
     Numbering by first use keeps a triangle's corners near each other in
-    memory (the rasteriser gathers them per triangle; ~5 % faster on the
-    bunny). Face order, and so every result, is unchanged.
+    memory (the rasteriser gathers them per triangle). Face order, and so every
+    result, is unchanged.
 
     Parameters
     ----------
@@ -376,7 +378,7 @@ def shading_vertices(triangles: np.ndarray, corner_key: np.ndarray, n_vertices: 
 def _sorted_shading_vertices(triangles: np.ndarray, corner_key: np.ndarray
                              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`shading_vertices` by sorting: O(n log n) however many keys a vertex has
-    (a fan of 100k triangles with a normal each around one vertex: 0.06 s)."""
+    (a fan of triangles with a normal each around one vertex stays fast)."""
     stride = np.int64(corner_key.max()) + 1 if len(corner_key) else 1
     pairs, first, label = np.unique(triangles.reshape(-1) * stride + corner_key,
                                     return_index=True, return_inverse=True)
@@ -429,8 +431,8 @@ def _by_first_use(vertices, vertex, normals, triangles):
     """Relabel shading vertices in the order triangles first use them; drop unused ones.
 
     A triangle's corners then tend to be near each other in memory (the
-    rasteriser gathers them per triangle; ~5 % faster on the bunny). Face
-    order, and so every result, is unchanged.
+    rasteriser gathers them per triangle). Face order, and so every result, is
+    unchanged.
 
     Parameters
     ----------
@@ -482,7 +484,8 @@ def prepare(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
     smooth = not file_normals and crease_angle >= 180.0
     valid, face_normal, centroid, vertex_normal, polygon_vector, center, radius = \
         _face_kernel(verts, faces, np.ascontiguousarray(mesh.polygon, dtype=np.int64),
-                     not file_normals and crease_angle < 180.0)
+                     not file_normals and crease_angle < 180.0,
+                     speedups.on(speedups.FAST_PATHS))
     if file_normals:
         tris, vertex, key = shading_vertices(faces, mesh.face_normals.reshape(-1), len(verts))
         normals = unit_rows(mesh.normals)[key]

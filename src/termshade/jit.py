@@ -20,14 +20,15 @@ This does two things numba's own in-tree cache does not:
 A ``NUMBA_CACHE_DIR`` set by the user is respected as it is.
 
 A cached kernel loads without first preparing numba to compile
-(:class:`WarmCache`). That leans on two numba internals; :func:`warm_cache_fits`
-checks them, and without them (or with ``TERMSHADE_WARM_CACHE=0``) kernels use
-numba's own ``cache=True``.
+(:class:`WarmCache`). That leans on numba internals; :func:`warm_cache_fits`
+checks them (names and parameters), and without them (or with
+``TERMSHADE_WARM_CACHE=0``) kernels use numba's own ``cache=True``, silently.
 """
 
 from __future__ import annotations
 
 import hashlib
+import inspect
 import os
 import sys
 import tempfile
@@ -37,7 +38,7 @@ from functools import update_wrapper
 from pathlib import Path
 from typing import Any
 
-from termshade import __version__
+from termshade import __version__, speedups
 
 _PACKAGE_DIR = Path(__file__).resolve().parent
 
@@ -215,10 +216,17 @@ def _dispatcher(func: Callable[..., Any], options: dict[str, Any]) -> Any:
 
 # -- loading cached kernels without the compiler's set-up -------------------------
 
+#: The numba internals :class:`WarmCache` calls, and the parameters it calls them with.
+WARM_CACHE_NEEDS = {"FunctionCache._load_overload": ("self", "sig", "target_context"),
+                    "rtsys.initialize": ("ctx",)}
+
+
 def warm_cache_fits() -> bool:
-    """True when numba has the internals :class:`WarmCache` relies on and the user
-    has not turned it off (``TERMSHADE_WARM_CACHE=0``)."""
-    if os.environ.get("TERMSHADE_WARM_CACHE", "1") == "0":
+    """True when numba has the internals :class:`WarmCache` relies on, with the
+    parameters it passes (:data:`WARM_CACHE_NEEDS`), and the user has not turned
+    it off (``TERMSHADE_WARM_CACHE=0``, :mod:`termshade.speedups`). Otherwise
+    kernels use numba's own ``cache=True``, and nothing is said."""
+    if not speedups.on(speedups.WARM_CACHE):
         return False
     try:
         from numba.core.caching import FunctionCache
@@ -226,9 +234,38 @@ def warm_cache_fits() -> bool:
         from numba.core.runtime import rtsys
     except ImportError:
         return False
-    return (callable(getattr(FunctionCache, "_load_overload", None))
-            and callable(getattr(rtsys, "initialize", None))
-            and "_cache" in getattr(Dispatcher, "__init__").__code__.co_names)
+    found = {"FunctionCache._load_overload": getattr(FunctionCache, "_load_overload", None),
+             "rtsys.initialize": getattr(rtsys, "initialize", None)}
+    init = getattr(Dispatcher, "__init__", None)
+    return (all(_parameters(found[name]) == params for name, params in WARM_CACHE_NEEDS.items())
+            and "_cache" in getattr(getattr(init, "__code__", None), "co_names", ()))
+
+
+def _parameters(function: Any) -> tuple[str, ...] | None:
+    """The parameter names of ``function``; None when it is not a plain function with
+    positional parameters only."""
+    if not callable(function):
+        return None
+    try:
+        params = inspect.signature(function).parameters.values()
+    except (TypeError, ValueError):
+        return None
+    if any(p.kind not in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD) or p.default is not p.empty
+           for p in params):
+        return None
+    return tuple(p.name for p in params)
+
+
+def _stale_entry_errors() -> tuple[type[BaseException], ...]:
+    """What loading a cache entry that numba cannot use without its set-up may raise
+    (unreadable, truncated or foreign files, a failed rebuild). Not TypeError or
+    AttributeError: those mean numba's internals moved, and are raised, not hidden."""
+    import pickle
+
+    from numba.core.errors import NumbaError
+
+    return (OSError, EOFError, ImportError, KeyError, ValueError, pickle.UnpicklingError,
+            NumbaError)
 
 
 class WarmCache:
@@ -265,7 +302,7 @@ class WarmCache:
         rtsys.initialize(target_context)
         try:
             data = loader._load_overload(sig, target_context)
-        except Exception:  # a stale or foreign entry: numba's path decides
+        except _stale_entry_errors():  # numba's path, after its set-up, decides
             data = None
         if data is not None:
             return data

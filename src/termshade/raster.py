@@ -173,8 +173,8 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
     Notes
     -----
     One function on purpose: numba keeps a reference count on every array
-    passed to a helper, even an inlined one, which cost ~100 ns per triangle;
-    the helpers called here take scalars only.
+    passed to a helper, even an inlined one, a cost per triangle; the helpers
+    called here take scalars only.
     """
     height, width = face_buf.shape
     counting = counts.shape[0] > 0

@@ -9,6 +9,8 @@ import threading
 from collections.abc import Callable
 from typing import TypeVar
 
+from termshade import speedups
+
 T = TypeVar("T")
 
 
@@ -65,8 +67,11 @@ def alongside(rehearsal: Callable[[], object], work: Callable[[], T]) -> T:
 
     The mesh readers rehearse on a one-triangle file while they read the real
     one: numba then loads the parsing kernels, and in a new process sets up
-    its runtime (0.05-0.08 s), while the file's bytes arrive.
+    its runtime, while the file's bytes arrive. With ``TERMSHADE_REHEARSAL=0``
+    (:mod:`termshade.speedups`) only ``work()`` runs.
     """
+    if not speedups.on(speedups.REHEARSAL):
+        return work()
     thread = in_background(rehearsal)
     try:
         return work()

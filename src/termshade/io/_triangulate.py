@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from termshade import kernels
+from termshade import kernels, speedups
 from termshade.jit import njit
 
 
@@ -259,11 +259,12 @@ def split_polygons(vertices: np.ndarray, face_start: np.ndarray, cv: np.ndarray,
     Same parameters and results; every face must have at least three corners
     (both readers refuse fewer), so when there are three times as many
     corners as faces every face has exactly three, and the faces are ``cv``
-    as (F, 3) rows (the kernel would give the same, and costs ~25 ns a
-    triangle).
+    as (F, 3) rows (the kernel would give the same, at a cost per triangle).
+    ``TERMSHADE_FAST_PATHS=0`` (:mod:`termshade.speedups`) sends them through the
+    kernel too.
     """
     n = face_start.size - 1
-    if cv.size == 3 * n:
+    if cv.size == 3 * n and speedups.on(speedups.FAST_PATHS):
         return (cv.reshape(n, 3), np.arange(n, dtype=np.int64), np.full(n, 7, np.uint8),
                 cn.reshape(n, 3))
     if kernels.compiled(n):

@@ -12,8 +12,8 @@ name a vertex defined further down the file; a negative index counts back
 from the last element defined before the face's line, as the OBJ format says.
 
 The parsing is done by numba kernels (:mod:`._objparse`), on one thread per
-CPU for a file of several megabytes (a 32 MB dragon-sized file: 0.27 -> 0.17 s
-on two cores); the Python work is proportional to the number of ``mtllib``/``usemtl``
+CPU for a file of several megabytes (:func:`termshade.io._parallel.max_threads`);
+the Python work is proportional to the number of ``mtllib``/``usemtl``
 statements, not lines.
 """
 
@@ -107,7 +107,7 @@ def _error_message(err: np.ndarray, data: bytes) -> str:
 
 def _blank_continuations(data: bytes) -> bytes:
     """Replace each backslash-newline by blanks of the same length (offsets kept)."""
-    if b"\\" not in data:  # one memchr; the two-byte searches cost 60 ms on 30 MB
+    if b"\\" not in data:  # one memchr, cheaper than the two-byte searches
         return data
     return data.replace(b"\\\r\n", b"   ").replace(b"\\\n", b"  ")
 

@@ -22,9 +22,10 @@ from pathlib import Path
 import numpy as np
 
 from termshade.errors import MeshError
-from termshade import kernels
+from termshade import kernels, speedups
 from termshade.io import _plyparse as K
 from termshade.io._objparse import POW10
+from termshade.io._parallel import max_threads
 from termshade.io._triangulate import split_polygons
 from termshade.io.obj import read_bytes
 from termshade.mesh import Mesh
@@ -368,7 +369,8 @@ _TRIANGLE = (b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproper
              b"end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
 
 
-#: Smallest ASCII body read in two parts (vertices and faces) on two threads.
+#: Smallest ASCII body read in two parts (vertices and faces) on two threads (when
+#: :func:`~termshade.io._parallel.max_threads` allows two).
 SPLIT_BODY = 4 << 20
 
 
@@ -385,7 +387,8 @@ def _parse_ascii(data: bytes, buf: np.ndarray, header: Header, tables: tuple, er
     names = [e.name for e in header.elements]
     cut = -1
     P = _parser(len(data))
-    if names == ["vertex", "face"] and len(data) - header.body >= SPLIT_BODY:
+    if (names == ["vertex", "face"] and len(data) - header.body >= SPLIT_BODY
+            and max_threads() > 1):
         cut = P.line_end(buf, header.body, header.elements[0].count)
     if cut < 0:
         return P.parse_ascii(buf, header.body, 0, len(names), *tables, err)[:4]
@@ -413,7 +416,8 @@ def parse_ply(data: bytes, path: Path) -> Mesh:
         vertices, normals, face_start, cv = _parse_ascii(
             data, buf, header, (counts, starts, table, POW10, nv, nf, has_normals), err)
     else:
-        fast = _binary_records(data, header, table, starts, nv)
+        fast = (_binary_records(data, header, table, starts, nv)
+                if speedups.on(speedups.FAST_PATHS) else None)
         if fast is not None:
             vertices, normals, face_start, cv = fast
         else:  # lists of varying length, or something to report: the kernel says where

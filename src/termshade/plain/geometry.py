@@ -31,6 +31,7 @@ import math
 
 import numpy as np
 
+from termshade import speedups
 from termshade.geometry import RenderMesh, coordinate_unit
 from termshade.geometry import edge_owners, triangle_cross  # numpy already: no twin needed
 from termshade.mesh import Mesh
@@ -174,7 +175,7 @@ def newell_polygons(vertices: np.ndarray, faces: np.ndarray, polygon: np.ndarray
         Polygon number of each triangle.
     """
     start, count, of_face = polygon_runs(polygon)
-    if len(start) == len(faces):
+    if len(start) == len(faces) and speedups.on(speedups.FAST_PATHS):
         return lone_triangles(vertices, faces) + (of_face,)
     f = len(faces)
     cross, area2, centre = np.empty((3, f)), np.empty(f), np.empty((3, f))

@@ -286,7 +286,7 @@ def _shade(face_buf, bary_buf, model, mesh, materials, light, background, color)
 
 
 #: Pixels (or samples) evaluated at a time: the temporaries stay in the cache (and in
-#: memory the process already has), about twice as fast as all at once at 640x480.
+#: memory the process already has).
 BLOCK = 8192
 
 
