@@ -10,8 +10,8 @@ S = 0 where q.n <= 0. The operations are the kernel's, in its order, on
 Python floats; so the results are the kernel's, bit for bit.
 
 All vectors are in one space (the renderer uses the model's object space).
-Imports only numpy and :mod:`termshade.lighting` for :class:`LightArrays`
-and its constants.
+Imports only numpy and :mod:`termshade.lighting` for :class:`LightArrays`, its
+records and constants.
 """
 
 from __future__ import annotations
@@ -20,9 +20,8 @@ import math
 
 import numpy as np
 
-from termshade.lighting import LIGHT_NONE, LIGHT_POINT, SPEC_BLINN, SPEC_PHONG, LightArrays
-
-Vec = tuple[float, float, float]
+from termshade.lighting import (LIGHT_NONE, LIGHT_POINT, SPEC_BLINN, SPEC_PHONG, LightArrays,
+                                LightRecord, MaterialRecord, Switches, Terms, Vec)
 
 __all__ = ["illuminate", "power", "unit"]
 
@@ -84,30 +83,29 @@ def _specular(q: Vec, n: Vec, v: Vec, qn: float, f: float, specular: int) -> flo
     return 0.0
 
 
-def _add_light(t: list[float], p: Vec, n: Vec, v: Vec, light: list[float], rho: Vec,
-               rho_s: float, f: float, diffuse: bool, specular: int) -> None:
-    """Add one light's diffuse and specular terms to ``t`` (9 floats) in place.
-
-    ``light`` is a row of :attr:`LightArrays.table`: kind, vec (3), color (3).
-    """
-    kind, lx, ly, lz, c0, c1, c2 = light
+def _add_light(t: Terms, p: Vec, n: Vec, v: Vec, light: LightRecord,
+               material: MaterialRecord, switches: Switches) -> Terms:
+    """``t`` plus one light's diffuse and specular terms (``lighting.add_light``)."""
+    kind, (lx, ly, lz), (c0, c1, c2) = light
     if kind == LIGHT_NONE:
-        return
+        return t
     if kind == LIGHT_POINT:
         q = unit(lx - p[0], ly - p[1], lz - p[2])
     else:
         q = (lx, ly, lz)
     qn = q[0] * n[0] + q[1] * n[1] + q[2] * n[2]
     if qn <= 0.0:
-        return  # turned away: no diffuse and no highlight
-    if diffuse:
-        t[3] += c0 * rho[0] * qn
-        t[4] += c1 * rho[1] * qn
-        t[5] += c2 * rho[2] * qn
-    s = _specular(q, n, v, qn, f, specular)
-    t[6] += c0 * rho_s * s
-    t[7] += c1 * rho_s * s
-    t[8] += c2 * rho_s * s
+        return t  # turned away: no diffuse and no highlight
+    (r0, r1, r2), rho_s, f = material
+    d0, d1, d2 = t.diffuse
+    if switches.diffuse:
+        d0 += c0 * r0 * qn
+        d1 += c1 * r1 * qn
+        d2 += c2 * r2 * qn
+    s = _specular(q, n, v, qn, f, switches.specular)
+    s0, s1, s2 = t.specular
+    return Terms(t.ambient, (d0, d1, d2),
+                 (s0 + c0 * rho_s * s, s1 + c1 * rho_s * s, s2 + c2 * rho_s * s))
 
 
 def _vec(a) -> Vec:
@@ -136,15 +134,17 @@ def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float, f: f
         Rows ambient, diffuse, specular; columns R, G, B. Their column sums
         are the unclamped intensities I_j.
     """
-    p3, n3, r3 = _vec(p), _vec(n), _vec(rho)
-    rho_s, f = float(rho_s), float(f)
-    if lights.perspective:  # v: towards the eye, or the constant view vector
-        e = _vec(lights.eye)
+    p3, n3 = _vec(p), _vec(n)
+    material = MaterialRecord(_vec(rho), float(rho_s), float(f))
+    viewer, switches = lights.viewer, lights.switches
+    if viewer.perspective:  # v: towards the eye, or the constant direction
+        e = viewer.eye
         v = unit(e[0] - p3[0], e[1] - p3[1], e[2] - p3[2])
     else:
-        v = _vec(lights.view)
-    a = _vec(lights.ambient)
-    t = [a[0] * r3[0], a[1] * r3[1], a[2] * r3[2], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
-    for row in lights.table.tolist():
-        _add_light(t, p3, n3, v, row, r3, rho_s, f, bool(lights.diffuse), int(lights.specular))
-    return np.array(t, np.float64).reshape(3, 3)
+        v = viewer.direction
+    a, r = switches.ambient, material.rho
+    t = Terms((a[0] * r[0], a[1] * r[1], a[2] * r[2]), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+    for kind, x, y, z, c0, c1, c2 in lights.table.tolist():
+        t = _add_light(t, p3, n3, v, LightRecord(kind, (x, y, z), (c0, c1, c2)), material,
+                       switches)
+    return np.array(t, np.float64)
