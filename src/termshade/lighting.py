@@ -63,7 +63,7 @@ class Switches(NamedTuple):
 
     ambient: RGB   #: I_a, already zero when the ambient term is switched off
     diffuse: bool  #: whether the diffuse term is included
-    specular: int  #: SPEC_NONE, SPEC_PHONG or SPEC_BLINN
+    specular_model: int  #: SPEC_NONE (specular term off), SPEC_PHONG or SPEC_BLINN
 
 
 class Terms(NamedTuple):
@@ -137,7 +137,7 @@ class LightArrays:
 
     @property
     def switches(self) -> Switches:
-        """ambient, diffuse and specular as the kernels take them (Python scalars)."""
+        """ambient, diffuse and specular (the model) as the kernels take them (Python scalars)."""
         return Switches(_floats(self.ambient), bool(self.diffuse), int(self.specular))
 
 
@@ -270,7 +270,7 @@ def add_light(t, p, n, v, light, material, switches):
     light : LightRecord
     material : MaterialRecord
     switches : Switches
-        Its ``diffuse`` and ``specular`` (the ambient term is in ``t`` already).
+        Its ``diffuse`` and ``specular_model`` (the ambient term is in ``t`` already).
 
     Returns
     -------
@@ -297,7 +297,7 @@ def add_light(t, p, n, v, light, material, switches):
         d1 += c1 * r1 * qn
         d2 += c2 * r2 * qn
     s = 0.0
-    specular = switches.specular
+    specular = switches.specular_model
     if specular == SPEC_PHONG:
         rx, ry, rz = 2.0 * qn * nx - qx, 2.0 * qn * ny - qy, 2.0 * qn * nz - qz
         s = power(max(rx * vx + ry * vy + rz * vz, 0.0), f)

@@ -102,7 +102,7 @@ def _add_light(t: Terms, p: Vec, n: Vec, v: Vec, light: LightRecord,
         d0 += c0 * r0 * qn
         d1 += c1 * r1 * qn
         d2 += c2 * r2 * qn
-    s = _specular(q, n, v, qn, f, switches.specular)
+    s = _specular(q, n, v, qn, f, switches.specular_model)
     s0, s1, s2 = t.specular
     return Terms(t.ambient, (d0, d1, d2),
                  (s0 + c0 * rho_s * s, s1 + c1 * rho_s * s, s2 + c2 * rho_s * s))

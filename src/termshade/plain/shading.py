@@ -173,7 +173,7 @@ def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float | np.
     ndarray, shape (3, N), float64
     """
     v = toward_viewer(p, viewer)
-    diffuse, specular = switches.diffuse, switches.specular
+    diffuse, specular = switches.diffuse, switches.specular_model
     I_a = np.asarray(switches.ambient, np.float64).reshape(3, 1)
     ambient_term = I_a * rho
     diffuse_term = np.zeros(p.shape)
