@@ -102,8 +102,8 @@ class LightArrays:
         Unit vector towards the viewer (orthographic: ``-normalize(w)``).
     diffuse : bool
         Whether the diffuse term is included.
-    specular : int
-        SPEC_NONE, SPEC_PHONG or SPEC_BLINN.
+    specular_model : int
+        The specular model's code: SPEC_NONE, SPEC_PHONG or SPEC_BLINN.
     """
 
     kind: np.ndarray
@@ -114,7 +114,7 @@ class LightArrays:
     eye: np.ndarray
     view: np.ndarray
     diffuse: bool
-    specular: int
+    specular_model: int
 
     @property
     def table(self) -> np.ndarray:
@@ -138,7 +138,7 @@ class LightArrays:
     @property
     def switches(self) -> Switches:
         """ambient, diffuse and specular (the model) as the kernels take them (Python scalars)."""
-        return Switches(_floats(self.ambient), bool(self.diffuse), int(self.specular))
+        return Switches(_floats(self.ambient), bool(self.diffuse), int(self.specular_model))
 
 
 @njit(cache=True, inline="always")
