@@ -161,16 +161,16 @@ def test_all_triangles_through_the_triangulation_give_the_same_faces(backend, mo
         assert a.dtype == b.dtype and np.array_equal(a, b)
 
 
-@pytest.mark.parametrize("prepare", [geometry.prepare, plain_geometry.prepare],
-                         ids=["numba", "plain"])
+@pytest.mark.parametrize("build", [geometry.build_render_mesh,
+                                   plain_geometry.build_render_mesh], ids=["numba", "plain"])
 @pytest.mark.parametrize("model, crease", [("teapot", 180.0), ("cube", 180.0), ("prism", 30.0),
                                            ("torus", 30.0)])
-def test_lone_triangles_through_the_polygon_loop_give_the_same_mesh(prepare, model, crease,
+def test_lone_triangles_through_the_polygon_loop_give_the_same_mesh(build, model, crease,
                                                                     monkeypatch):
     mesh = termshade.make_scene(model).mesh
-    fast = prepare(mesh, crease)
+    fast = build(mesh, crease)
     monkeypatch.setenv(speedups.FAST_PATHS, "0")
-    slow = prepare(mesh, crease)
+    slow = build(mesh, crease)
     for field in dataclasses.fields(fast):
         a, b = getattr(fast, field.name), getattr(slow, field.name)
         if isinstance(a, np.ndarray):
