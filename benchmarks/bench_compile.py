@@ -57,6 +57,9 @@ def _timed(job) -> tuple[float, float]:
     return time.perf_counter() - w, time.process_time() - c
 
 
+COLD = ("lighting.", "shading.")  # cache files of the kernels measured
+
+
 def run_once(src: str | None, template: Path) -> dict[str, float]:
     """One measured process; ``template`` is the cache of a full compile (made at once
     when empty)."""
