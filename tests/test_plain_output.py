@@ -221,7 +221,7 @@ def test_rendered_builtins(model):
 ALLOWED = {"numpy", "__future__", "math", "struct", "weakref", "functools", "dataclasses",
            "typing", "collections.abc", "termshade.output.cells", "termshade.io._objparse",
            "termshade.io._plyparse", "termshade.lighting", "termshade.shading",
-           "termshade.geometry", "termshade.mesh"}
+           "termshade.geometry", "termshade.mesh", "termshade.speedups"}
 """The termshade modules are imported for their constants and data types: they do
 not import numba (``termshade.jit.njit`` is lazy; test_the_twins_import_no_numba)."""
 

@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from termshade import speedups
+import termshade.speedups as speedups
 from termshade.geometry import RenderMesh, coordinate_unit
 from termshade.geometry import edge_owners, triangle_cross  # numpy already: no twin needed
 from termshade.mesh import Mesh
