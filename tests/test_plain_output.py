@@ -224,7 +224,8 @@ ALLOWED = {"numpy", "__future__", "math", "struct", "weakref", "functools", "dat
            "typing", "collections.abc", "termshade.output.cells", "termshade.output.fit",
            "termshade.io._objparse",
            "termshade.io._plyparse", "termshade.lighting", "termshade.shading",
-           "termshade.geometry", "termshade.mesh", "termshade.facing"}
+           "termshade.geometry", "termshade.mesh", "termshade.facing",
+           "termshade.speedups"}
 """The termshade modules are imported for their constants and data types: they do
 not import numba (``termshade.jit.njit`` is lazy; test_the_twins_import_no_numba)."""
 

@@ -27,7 +27,7 @@ from termshade.lines import plan as line_plan
 from termshade.mesh import Material, Mesh
 from termshade.plain import raster as plain_raster
 from termshade.scene import Camera, Light, Scene
-from termshade.shading import SHADING_CODES, UNLIT
+from termshade.shading import SHADING_CODES, UNLIT, MaterialTables, ShadedMesh
 from termshade.transform import ObjectSpace, light_at, model_matrix, normal_to_world, to_world
 
 LINE_MODES = ("wire", "cull")
@@ -542,13 +542,11 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, *,
     rm, face, rs = vis.rm, vis.face, scene.settings
     model = SHADING_CODES[rs.shading] if rs.mode == "shade" else UNLIT
     lights = su.lights
-    rho, rho_s, f, c = material_tables(scene.material, rm.materials)
+    materials = MaterialTables(*material_tables(scene.material, rm.materials))
     color = np.empty((height, width, 3), np.float32)
     shade = kernels.module(shading, len(rm.triangles)).shade
-    shade(face, vis.bary, model, rm.positions, rm.normals, rm.triangles, rm.face_normal,
-          rm.face_centroid, rm.face_material, rho, rho_s, f, c, lights.table,
-          lights.ambient, lights.perspective, lights.eye, lights.view,
-          lights.diffuse, lights.specular_model, np.asarray(rs.background, np.float64), color)
+    shade(face, vis.bary, model, ShadedMesh.of(rm), materials, lights.table, lights.viewer,
+          lights.switches, np.asarray(rs.background, np.float64), color)
     lines = None if vis.lines is None else (vis.lines.drawn, vis.lines.total)
     return Frame(color=color, mask=face >= 0, depth=vis.depth, face=face,
                  pixel_aspect=pixel_aspect, lines=lines,
