@@ -11,6 +11,7 @@ out-of-range indices without complaint; anything trimesh raises becomes a
 from __future__ import annotations
 
 import os
+import stat
 import struct
 import warnings
 from pathlib import Path
@@ -18,7 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from termshade.errors import MeshError
-from termshade.io.limits import CHECKS
+from termshade.io.limits import CHECKS, HEAD_CHECKS, plain_off
+from termshade.io.text import BLOCK, check_text, sniff_file
 from termshade.io.obj import read_bytes, read_obj
 from termshade.io.ply import read_ply
 from termshade.mesh import Mesh
@@ -78,11 +80,16 @@ def _short(exc: BaseException) -> str:
 
 def _read_trimesh(path: Path, file_type: str) -> Mesh:
     """Load with trimesh, then validate and convert."""
+    _check_head(path, file_type)  # a binary or sparse file is refused before it is read
     data = read_bytes(path)  # missing file, directory, permissions
     if not data:
         raise MeshError("no faces (empty file)", path)
+    if file_type in ("gltf", "off"):
+        check_text(data, path)
     if file_type == "gltf":
         _check_json(data, path)
+    if file_type == "off":
+        data = plain_off(data)  # what trimesh's line-by-line reader takes
     CHECKS[file_type](data, path)  # header counts against the file's size, before any allocation
     import io
 
@@ -110,6 +117,22 @@ def _read_trimesh(path: Path, file_type: str) -> Mesh:
             raise
         raise MeshError(f"cannot read {file_type}: {_short(exc)}", path) from None
     return _validate(loaded, path)
+
+
+def _check_head(path: Path, file_type: str) -> None:
+    """The checks that need only the first bytes and the size, made before reading."""
+    if file_type in ("gltf", "off"):
+        sniff_file(path)
+        return
+    try:
+        with open(path, "rb") as f:
+            info = os.fstat(f.fileno())
+            if not stat.S_ISREG(info.st_mode):
+                return
+            head = f.read(BLOCK)
+    except OSError:
+        return  # read_bytes says what is wrong
+    HEAD_CHECKS[file_type](head, info.st_size, path)
 
 
 def _check_json(data: bytes, path: Path) -> None:

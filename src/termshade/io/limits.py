@@ -28,6 +28,7 @@ import struct
 from pathlib import Path
 
 from termshade.errors import MeshError
+from termshade.io.text import check_text, text_lines
 
 #: An OFF vertex needs at least "0 0 0" and a line end; a face at least "0" and a line end.
 OFF_VERTEX_BYTES = 6
@@ -49,6 +50,16 @@ def _at_most(n: int, one: str, many: str) -> str:
 
 
 # ---------------------------------------------------------------- OFF
+
+def plain_off(data: bytes) -> bytes:
+    """An OFF file as trimesh reads it: comments removed, LF line ends, no byte order
+    mark, ASCII (any other byte outside comments becomes '?', which is no number).
+
+    Lines stay lines, so line numbers are the file's.
+    """
+    lines = [line.split(b"#", 1)[0] for line in text_lines(data)]
+    return b"\n".join(lines).decode("latin-1").encode("ascii", "replace")
+
 
 def check_off(data: bytes, path: Path) -> None:
     """Vertex and face counts of an OFF file against the bytes after them."""
@@ -94,40 +105,61 @@ def check_off(data: bytes, path: Path) -> None:
 
 # ---------------------------------------------------------------- STL
 
-def check_stl(data: bytes, path: Path) -> None:
+def check_stl_head(head: bytes, size: int, path: Path) -> None:
+    """:func:`check_stl` from the file's first bytes and size, before it is read;
+    an ASCII STL must start as text."""
+    if size >= STL_HEADER and len(head) >= STL_HEADER:
+        (count,) = struct.unpack_from("<I", head, 80)
+        if STL_HEADER + STL_TRIANGLE * count == size:
+            return
+    if head.lstrip()[:5].lower() == b"solid":
+        check_text(head, path)
+        return
+    check_stl(head[:STL_HEADER] if size >= STL_HEADER else head, path, size)
+
+
+def check_stl(data: bytes, path: Path, size: int | None = None) -> None:
     """A binary STL's triangle count must match the file's size exactly.
 
     A file that starts with ``solid`` and does not match is read as ASCII STL.
+    ``size``: the file's size when ``data`` is only its first bytes.
     """
-    if len(data) >= STL_HEADER:
+    size = len(data) if size is None else size
+    if size >= STL_HEADER:
         (count,) = struct.unpack_from("<I", data, 80)
-        if STL_HEADER + STL_TRIANGLE * count == len(data):
+        if STL_HEADER + STL_TRIANGLE * count == size:
             return
     if data.lstrip()[:5].lower() == b"solid":
         return
-    if len(data) < STL_HEADER:
-        raise MeshError(f"stl: not 'solid ...' text, and {len(data)} bytes are too short for "
+    if size < STL_HEADER:
+        raise MeshError(f"stl: not 'solid ...' text, and {size} bytes are too short for "
                         f"a binary header ({STL_HEADER} bytes)", path)
     raise MeshError(f"stl: binary header claims {count} triangles "
                     f"({STL_HEADER} + {STL_TRIANGLE} * {count} = "
-                    f"{STL_HEADER + STL_TRIANGLE * count} bytes) but the file has {len(data)}",
+                    f"{STL_HEADER + STL_TRIANGLE * count} bytes) but the file has {size}",
                     path)
 
 
 # ---------------------------------------------------------------- glTF / GLB
 
-def _glb_chunks(data: bytes, path: Path) -> tuple[bytes, int]:
-    """The JSON chunk of a GLB file and the length of its BIN chunk (0 if none)."""
-    if len(data) < 20:
-        raise MeshError(f"glb: {len(data)} bytes are too short for the header and first "
+def check_glb_head(head: bytes, size: int, path: Path) -> None:
+    """The GLB header (magic, version, length) against the file's size, before it is read."""
+    if size < 20:
+        raise MeshError(f"glb: {size} bytes are too short for the header and first "
                         f"chunk header (20 bytes)", path)
-    magic, version, length = struct.unpack_from("<III", data, 0)
+    magic, version, length = struct.unpack_from("<III", head, 0)
     if magic != 0x46546C67:
         raise MeshError("glb: not a GLB file (no 'glTF' magic)", path)
     if version != 2:
         raise MeshError(f"glb: version {version} (only 2 is supported)", path)
-    if length > len(data):
-        raise MeshError(f"glb: header claims {length} bytes but the file has {len(data)}", path)
+    if length > size:
+        raise MeshError(f"glb: header claims {length} bytes but the file has {size}", path)
+
+
+def _glb_chunks(data: bytes, path: Path) -> tuple[bytes, int]:
+    """The JSON chunk of a GLB file and the length of its BIN chunk (0 if none)."""
+    check_glb_head(data[:20], len(data), path)
+    (length,) = struct.unpack_from("<I", data, 8)
     pos, json_chunk, bin_length, k = 12, None, 0, 0
     while pos + 8 <= length:
         chunk_length, chunk_type = struct.unpack_from("<II", data, pos)
@@ -289,6 +321,9 @@ def check_glb(data: bytes, path: Path) -> None:
 
 CHECKS = {"off": check_off, "stl": check_stl, "gltf": check_gltf,
           "glb": check_glb}
+#: Checks of a file's first :data:`~termshade.io.text.BLOCK` bytes and size, made before
+#: it is read (the text formats are sniffed by :func:`~termshade.io.text.sniff_file`).
+HEAD_CHECKS = {"stl": check_stl_head, "glb": check_glb_head}
 
-__all__ = ["CHECKS", "check_glb", "check_gltf", "check_gltf_tree", "check_off",
-           "check_stl"]
+__all__ = ["CHECKS", "HEAD_CHECKS", "check_glb", "check_glb_head", "check_gltf",
+           "check_gltf_tree", "check_off", "check_stl", "check_stl_head", "plain_off"]

@@ -3,7 +3,9 @@
 ``newmtl NAME`` starts a material; ``Kd r g b`` is its colour c, ``Ks r g b``
 its specular coefficient rho_s (the mean of the three values: the spec has one
 rho_s for all channels), ``Ns f`` its exponent f; k is 1. Every other
-statement is ignored. A statement read here with a bad value is a
+statement is ignored. Comments may hold any bytes; names are UTF-8 or else
+Latin-1 (:func:`~termshade.io.text.decode_name`, as the OBJ reader reads
+``usemtl`` names). A statement read here with a bad value is a
 :class:`~termshade.errors.MeshError` naming the MTL file and line.
 """
 
@@ -15,6 +17,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from termshade.errors import MeshError
+from termshade.io.text import check_text, decode_name, sniff_file, text_lines
 from termshade.mesh import Material
 
 
@@ -62,16 +65,12 @@ def read_mtl(path: str | os.PathLike[str], warnings: list[str]) -> list[Material
         A missing file is the caller's concern.
     """
     path = Path(path)
+    sniff_file(path)
     data = path.read_bytes()
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise MeshError("not a text file", path, data.count(b"\n", 0, exc.start) + 1) from None
-    if "\0" in text:
-        raise MeshError("not a text file", path, text.count("\n", 0, text.index("\0")) + 1)
+    check_text(data, path)
     materials: list[Material] = []
-    for lineno, raw in enumerate(text.splitlines(), start=1):
-        line = raw.split("#", 1)[0].strip()
+    for lineno, raw in enumerate(text_lines(data), start=1):
+        line = decode_name(raw.split(b"#", 1)[0]).strip()
         words = line.split()
         if not words:
             continue

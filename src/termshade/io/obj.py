@@ -30,6 +30,7 @@ from termshade.io import _objparse as K
 from termshade.io._parallel import part_bounds
 from termshade.io._triangulate import split_polygons
 from termshade.io.mtl import read_mtl
+from termshade.io.text import BLOCK, candidate_paths, check_text, decode_name, line_of, sniff_file, without_bom
 from termshade.mesh import Material, Mesh
 from termshade.threads import alongside, run_all
 
@@ -53,23 +54,14 @@ def read_bytes(path: Path) -> bytes:
         raise MeshError(f"cannot read: {(exc.strerror or str(exc)).lower()}", path) from None
 
 
-def _line_of(data: bytes, offset: int) -> int:
-    return data.count(b"\n", 0, offset) + 1
-
-
-def check_byte_range(data: bytes, path: Path, lo: int, hi: int) -> None:
-    """MeshError unless bytes whose smallest is ``lo`` and largest ``hi`` are UTF-8 text."""
-    if lo == 0:
-        raise MeshError("not a text file", path, _line_of(data, data.index(b"\0")))
-    if hi >= 0x80:
-        try:
-            data.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            raise MeshError("not a text file", path, _line_of(data, exc.start)) from None
+def check_binary(data: bytes, path: Path, lo: int) -> None:
+    """MeshError "not a text file" when ``data`` is binary (see :mod:`.text`);
+    ``lo`` is its smallest byte (0: a NUL somewhere)."""
+    check_text(data[:BLOCK] if lo else data, path)
 
 
 def _quote(data: bytes, start: int, end: int) -> str:
-    text = data[start:end].decode("utf-8", "replace")
+    text = decode_name(data[start:min(end, start + 4 * _QUOTE_MAX)])
     if len(text) > _QUOTE_MAX:
         text = text[: _QUOTE_MAX - 3] + "..."
     return f"'{text}'"
@@ -105,6 +97,19 @@ def _error_message(err: np.ndarray, data: bytes) -> str:
     raise AssertionError(f"unknown OBJ parser error code {code}")
 
 
+_CR_TO_LF = bytes.maketrans(b"\r", b"\n")
+
+
+def _line_feeds(data: bytes) -> bytes:
+    """A file whose lines end in CR alone (classic Mac OS) with LF instead (offsets kept).
+
+    The kernels end statements at LF only; a CR before an LF is white space.
+    """
+    if b"\n" in data or b"\r" not in data:  # one memchr, stopping at the first LF
+        return data
+    return data.translate(_CR_TO_LF)
+
+
 def _blank_continuations(data: bytes) -> bytes:
     """Replace each backslash-newline by blanks of the same length (offsets kept)."""
     if b"\\" not in data:  # one memchr; the two-byte searches cost 60 ms on 30 MB
@@ -118,19 +123,23 @@ def _mtl_names(text: str, directory: Path) -> list[str]:
     The whole argument wins when it names an existing file; otherwise words
     are joined until they end in ``.mtl`` or name an existing file.
     """
-    if (directory / text).is_file():
+    if _exists(directory, text):
         return [text]
     names: list[str] = []
     current: list[str] = []
     for word in text.split():
         current.append(word)
         name = " ".join(current)
-        if name.lower().endswith(".mtl") or (directory / name).is_file():
+        if name.lower().endswith(".mtl") or _exists(directory, name):
             names.append(name)
             current = []
     if current:
         names.append(" ".join(current))
     return names
+
+
+def _exists(directory: Path, name: str) -> bool:
+    return any(p.is_file() for p in candidate_paths(directory, name))
 
 
 def _load_materials(path: Path, data: bytes, lib_span: np.ndarray,
@@ -139,11 +148,12 @@ def _load_materials(path: Path, data: bytes, lib_span: np.ndarray,
     materials: list[Material] = []
     index: dict[str, int] = {}
     for start, end in lib_span:
-        line = _line_of(data, int(start))
-        text = data[start:end].decode("utf-8")
+        line = line_of(data, int(start))
+        text = decode_name(data[start:end])
         for name in _mtl_names(text, path.parent):
-            mtl_path = path.parent / name
-            if not mtl_path.is_file():
+            mtl_path = next((p for p in candidate_paths(path.parent, name) if p.is_file()),
+                            None)
+            if mtl_path is None:
                 warnings.append(f"{path}:{line}: no such material file '{name}'")
                 continue
             try:
@@ -168,12 +178,12 @@ def _polygon_materials(path: Path, data: bytes, n_polygons: int, use_face: np.nd
     values = np.full(len(use_face) + 1, -1, np.int32)
     unknown: set[str] = set()
     for u, (start, end) in enumerate(use_span):
-        name = data[start:end].decode("utf-8")
+        name = decode_name(data[start:end])
         if name in index:
             values[u + 1] = index[name]
         elif name not in unknown:
             unknown.add(name)
-            warnings.append(f"{path}:{_line_of(data, int(start))}: unknown material '{name}'")
+            warnings.append(f"{path}:{line_of(data, int(start))}: unknown material '{name}'")
     bounds = np.concatenate(([0], use_face, [n_polygons]))
     return np.repeat(values, np.diff(bounds))
 
@@ -204,7 +214,7 @@ def read_obj(path: str | os.PathLike[str]) -> Mesh:
         file has no faces. A malformed MTL line names the MTL file.
     """
     path = Path(path)
-    if _parser(_file_size(path)) is K:  # numba: load the kernels while the file is read
+    if _parser(sniff_file(path)) is K:  # numba: load the kernels while the file is read
         data = alongside(lambda: kernels.on_numba(lambda: parse_obj(_TRIANGLE,
                                                                     Path("rehearsal.obj"))),
                          lambda: read_bytes(path))
@@ -217,13 +227,6 @@ def read_obj(path: str | os.PathLike[str]) -> Mesh:
 BYTES_PER_TRIANGLE = 36
 
 
-def _file_size(path: Path) -> int:
-    try:
-        return path.stat().st_size
-    except OSError:
-        return 0  # read_bytes says what is wrong
-
-
 def _parser(size: int):
     """The parse kernels for a file of ``size`` bytes: numba's (:data:`K`) or the twins."""
     return kernels.module(K, size // BYTES_PER_TRIANGLE)
@@ -234,7 +237,7 @@ _TRIANGLE = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
 
 def parse_obj(data: bytes, path: Path) -> Mesh:
     """:func:`read_obj` of the bytes ``data`` of the file ``path`` (MTL files are read)."""
-    work = _blank_continuations(data)  # the same NUL and non-ASCII bytes as data
+    work = _blank_continuations(_line_feeds(without_bom(data)))  # offsets and NULs kept
     buf = np.frombuffer(work, np.uint8)
     bounds = part_bounds(work)
     parts = list(zip(bounds[:-1], bounds[1:]))
@@ -242,7 +245,7 @@ def parse_obj(data: bytes, path: Path) -> Mesh:
     scans = run_all([lambda a=a, b=b: (P.byte_range(buf[a:b]), P.scan_counts(buf, a, b))
                      for a, b in parts])
     if buf.size:
-        check_byte_range(data, path, min(r[0][0] for r in scans), max(r[0][1] for r in scans))
+        check_binary(data, path, min(r[0][0] for r in scans))
     part_counts = np.array([r[1] for r in scans]).reshape(-1, 7)
     counts = part_counts.sum(axis=0)
     starts = np.cumsum(part_counts, axis=0) - part_counts
@@ -263,7 +266,7 @@ def parse_obj(data: bytes, path: Path) -> Mesh:
              for j, (a, b) in enumerate(parts)])
     for err in errs:  # the first error in the file
         if err[0]:
-            raise MeshError(_error_message(err, data), path, _line_of(data, int(err[2])))
+            raise MeshError(_error_message(err, data), path, line_of(data, int(err[2])))
     if nf == 0:
         raise MeshError("no faces", path)
     faces, polygon, edges, fn = split_polygons(vertices, face_start, cv, cn if nvn else cv)

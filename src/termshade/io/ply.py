@@ -27,6 +27,7 @@ from termshade.io import _plyparse as K
 from termshade.io._objparse import POW10
 from termshade.io._triangulate import split_polygons
 from termshade.io.obj import read_bytes
+from termshade.io.text import BLOCK, check_text, line_of, sniff_file, text_lines
 from termshade.mesh import Mesh
 from termshade.threads import alongside, run_all
 
@@ -46,8 +47,11 @@ ASCII_VALUE_BYTES = 2
 _VERTEX_TARGETS = {"x": K.X, "y": K.Y, "z": K.Z, "nx": K.NX, "ny": K.NY, "nz": K.NZ}
 _CORNER_LISTS = ("vertex_indices", "vertex_index")
 _QUOTE = 40
-#: The line that ends the header: the word alone (a comment may contain it).
-_END_HEADER = re.compile(rb"^end_header[ \t\r]*(?=\n|$)", re.M)
+#: The line that ends the header: the word alone (a comment may contain it), and its
+#: line end (LF, CR LF or CR alone; group 1).
+_END_HEADER = re.compile(rb"(?:^|(?<=[\r\n]))end_header[ \t]*(\r\n|\n|\r|$)", re.M)
+#: The line end of the header's first line.
+_FIRST_LINE_END = re.compile(rb"\r\n|\n|\r")
 #: Largest element count accepted (counts are int64 in the kernels).
 MAX_COUNT = 1 << 62
 
@@ -90,14 +94,15 @@ def _quote(text: str) -> str:
 def read_header(data: bytes, path: Path) -> Header:
     """Parse and check the header, including every count against the body's size
     (before anything of that size is allocated)."""
-    found = _END_HEADER.search(data)
+    found = _header_end(data)
     if found is None:
+        check_text(data[:BLOCK], path)
         raise MeshError("ply: no end_header line", path)
-    end = found.start()
-    body = found.end() + 1 if found.end() < len(data) else len(data)
+    end, body = found
+    check_text(data, path, end)
     # comments may be in any encoding; a keyword that is not ASCII is an unknown line
-    lines = data[:end].decode("utf-8", "replace").split("\n")
-    if lines[0].strip().lstrip("\ufeff").lower() != "ply":  # a byte order mark is allowed
+    lines = [line.decode("utf-8", "replace") for line in text_lines(data[:end])]
+    if lines[0].strip().lower() != "ply":
         raise MeshError("ply: first line is not 'ply'", path, 1)
     fmt = lines[1].split() if len(lines) > 1 else []
     if len(fmt) != 3 or fmt[0] != "format" or fmt[1] not in FORMATS:
@@ -127,6 +132,28 @@ def read_header(data: bytes, path: Path) -> Header:
                                   for e, ps in elements), body, len(lines))
     _check_sizes(header, len(data) - body, path)
     return header
+
+
+def _header_end(data: bytes) -> tuple[int, int] | None:
+    """Offsets of the ``end_header`` line and of the body after it, or None.
+
+    The header's lines end as its first line does, so that a binary body
+    after ``end_header`` CR may start with a LF byte.
+    """
+    found = _END_HEADER.search(data)
+    if found is None:
+        return None
+    if found.group(1) == b"\r\n":
+        first = _FIRST_LINE_END.search(data)
+        if first is not None and first.group() == b"\r":
+            return found.start(), found.start(1) + 1
+    return found.start(), found.end()
+
+
+def header_end(block: bytes) -> int:
+    """Where the text of a PLY file ends in its first block (for :func:`.sniff_file`)."""
+    found = _header_end(block)
+    return len(block) if found is None else found[0]
 
 
 def _element(words: list[str], raw: str, path: Path, lineno: int) -> Element:
@@ -222,9 +249,9 @@ def _error(err: np.ndarray, data: bytes, header: Header, path: Path) -> MeshErro
     where = f"element {element.name}, item {item + 1} of {element.count}"
     line = None
     if header.format == "ascii":
-        line = data.count(b"\n", 0, min(start, len(data))) + 1
+        line = line_of(data, min(start, len(data)))
         if code == K.E_TRUNCATED:
-            line = data.count(b"\n", 0, len(data.rstrip())) + 1
+            line = line_of(data, len(data.rstrip()))
         where = element.name
     token = data[start:end].decode("utf-8", "replace")
     token = token if len(token) <= _QUOTE else token[:_QUOTE - 3] + "..."
@@ -338,10 +365,7 @@ def read_ply(path: str | os.PathLike[str]) -> Mesh:
         vertices or an index out of range, data that ends early, no faces.
     """
     path = Path(path)
-    try:
-        size = path.stat().st_size
-    except OSError:
-        size = 0  # read_bytes says what is wrong
+    size = sniff_file(path, header_end)  # a binary header is refused before reading
     if _parser(size) is K:  # numba: load the kernels while the file is read
         data = alongside(lambda: kernels.on_numba(_rehearse), lambda: read_bytes(path))
     else:

@@ -1,0 +1,175 @@
+"""The bytes of text mesh files: refusing binary early, line ends and names.
+
+Mesh files come from many tools and systems, so the text readers (OBJ, MTL,
+PLY headers, OFF, glTF) take what such files are:
+
+- any bytes in comments, and names (groups, materials, ``mtllib`` files) in
+  UTF-8 or, when they are not valid UTF-8, Latin-1 (:func:`decode_name`);
+- a UTF-8 byte order mark, ``\\n``, ``\\r\\n`` or ``\\r`` alone as line end
+  (:func:`line_of` counts lines the same way), no final line end;
+- "not a text file" only for what is binary: a NUL byte, or more than
+  :data:`CONTROL_SHARE` of the first :data:`BLOCK` bytes being control bytes
+  other than white space (:func:`binary_offset`).
+
+:func:`sniff_file` decides that from a file's first block (and, for a sparse
+file, from where its first hole is) before the file is read, so a 2 GB file
+of zeros is refused after reading 64 KiB.
+"""
+
+from __future__ import annotations
+
+import os
+import stat
+from collections.abc import Callable
+from pathlib import Path
+
+from termshade.errors import MeshError
+
+#: Bytes sniffed at the start of a file.
+BLOCK = 1 << 16
+#: Largest share of control bytes in the first block of a text file.
+CONTROL_SHARE = 0.1
+#: Fewest control bytes that can make a block binary (a short file may end in ^Z).
+CONTROL_MIN = 8
+#: Control bytes that are not white space (tab, LF, VT, FF, CR are).
+CONTROL = bytes(range(0, 9)) + bytes(range(14, 32)) + b"\x7f"
+BOM = b"\xef\xbb\xbf"
+
+
+def binary_offset(block: bytes) -> int:
+    """Offset of the byte that shows ``block`` is not text, or -1.
+
+    That is the first NUL byte, or, when more than :data:`CONTROL_SHARE` of
+    the block's bytes (and at least :data:`CONTROL_MIN`) are control bytes
+    other than white space, the first of those.
+    """
+    nul = block.find(b"\0")
+    if nul >= 0:
+        return nul
+    controls = len(block) - len(block.translate(None, CONTROL))
+    if controls >= CONTROL_MIN and controls > CONTROL_SHARE * len(block):
+        return min(k for k in (block.find(bytes([c])) for c in CONTROL) if k >= 0)
+    return -1
+
+
+def line_of(data: bytes, offset: int) -> int:
+    """1-based line of byte ``offset``; a line ends in LF, CR LF or a CR alone."""
+    lf = data.count(b"\n", 0, offset)
+    cr = data.count(b"\r", 0, offset)
+    return 1 + lf + (cr - data.count(b"\r\n", 0, offset + 1) if cr else 0)
+
+
+def check_text(data: bytes, path: Path, end: int | None = None) -> None:
+    """MeshError "not a text file" (with its line) unless ``data[:end]`` is text.
+
+    The control-byte share is judged on the first :data:`BLOCK` bytes, NUL
+    bytes everywhere.
+    """
+    text = data if end is None else data[:end]
+    at = binary_offset(text[:BLOCK])
+    if at < 0 and len(text) > BLOCK:
+        at = text.find(b"\0", BLOCK)
+    if at >= 0:
+        raise MeshError("not a text file", path, line_of(data, at))
+
+
+def sniff_file(path: Path, text_end: Callable[[bytes], int] | None = None) -> int:
+    """Refuse a binary file from its first bytes, before it is read; returns its size.
+
+    Parameters
+    ----------
+    path : Path
+    text_end : callable, optional
+        ``text_end(block)``: where the text part of the file ends in its first
+        block (a PLY header); by default the whole file is text, and then a
+        sparse file's first hole (zeros on disk) is a NUL byte too.
+
+    Returns
+    -------
+    int
+        The file's size; 0 when it is not a regular file or cannot be
+        opened (the reader then says why, or checks the bytes it gets).
+    """
+    try:
+        with open(path, "rb") as f:
+            info = os.fstat(f.fileno())
+            if not stat.S_ISREG(info.st_mode):
+                return 0
+            block = f.read(BLOCK)
+            end = len(block) if text_end is None else text_end(block)
+            at = binary_offset(block[:end])
+            if at < 0 and text_end is None and info.st_size > len(block):
+                at = _first_hole(f.fileno(), info.st_size)
+                if at >= 0:
+                    raise MeshError("not a text file", path, _line_in_file(f, at))
+    except OSError:
+        return 0
+    if at >= 0:
+        raise MeshError("not a text file", path, line_of(block, at))
+    return info.st_size
+
+
+def _first_hole(fd: int, size: int) -> int:
+    """Offset of the first hole of a sparse file (its bytes read as zeros), or -1."""
+    try:
+        hole = os.lseek(fd, 0, os.SEEK_HOLE)
+    except (OSError, AttributeError):  # no SEEK_HOLE here: the reader finds the zeros
+        return -1
+    return hole if hole < size else -1
+
+
+def _line_in_file(f, offset: int) -> int:
+    """:func:`line_of` ``offset`` in an open file, read in blocks (memory stays small)."""
+    f.seek(0)
+    line, last_cr, done = 1, False, 0
+    while done < offset:
+        chunk = f.read(min(1 << 20, offset - done))
+        if not chunk:
+            break
+        if last_cr and chunk[:1] == b"\n":
+            line -= 1  # the CR LF split between two blocks is one line end
+        line += line_of(chunk, len(chunk)) - 1
+        last_cr = chunk[-1:] == b"\r"
+        done += len(chunk)
+    return line
+
+
+def decode_name(raw: bytes) -> str:
+    """A name from a file: UTF-8 when it is valid UTF-8, else Latin-1."""
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError:
+        return raw.decode("latin-1")
+
+
+def candidate_paths(directory: Path, name: str) -> list[Path]:
+    """Where a file named ``name`` in a mesh file may be: the name as text, and,
+    for a Latin-1 name, the name's raw bytes (a file unpacked without conversion)."""
+    paths = [directory / name]
+    try:
+        raw = name.encode("latin-1")
+    except UnicodeEncodeError:
+        return paths
+    try:
+        raw.decode("utf-8")
+    except UnicodeDecodeError:
+        paths.append(directory / os.fsdecode(raw))
+    return paths
+
+
+def text_lines(data: bytes) -> list[bytes]:
+    """The lines of ``data`` (LF, CR LF or CR alone end a line), byte order mark removed."""
+    if data.startswith(BOM):
+        data = data[len(BOM):]
+    if b"\r" in data:
+        data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+    return data.split(b"\n")
+
+
+def without_bom(data: bytes) -> bytes:
+    """``data`` with a leading UTF-8 byte order mark blanked (offsets kept)."""
+    return b"   " + data[3:] if data.startswith(BOM) else data
+
+
+__all__ = ["BLOCK", "BOM", "CONTROL_SHARE", "binary_offset", "candidate_paths", "check_text",
+           "decode_name", "line_of", "sniff_file", "text_lines", "without_bom"]
