@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from termshade import kernels
 from termshade.errors import MeshError
 from termshade.io import load_mesh, read_mesh
 
@@ -27,7 +28,10 @@ EXPECTED = {
     "obj_directory.obj": " is a directory",
     "obj_few_numbers.obj": "4: v: expected 3 numbers, got 'v 1 2'",
     "obj_index_range.obj": "4: f: vertex index 9 out of range (3 vertices)",
-    "obj_latin1.obj": "4: not a text file",
+    "obj_control_bytes.obj": "1: not a text file",
+    "mtl_binary.obj": "3: not a text file",
+    "off_binary.off": "3: not a text file",
+    "ply_binary_header.ply": "4: not a text file",
     "obj_nan.obj": "4: v: coordinate is not finite",
     "obj_negative_range.obj": "4: f: vertex index -4 out of range (3 vertices)",
     "obj_no_faces.obj": " no faces",
@@ -89,9 +93,9 @@ EXPECTED = {
     "gltf_huge_buffer.gltf": " gltf: buffers[0].byteLength: 1000000000 but only 36 bytes are there",
 }
 # files whose error names another file of the folder (a malformed MTL)
-ERROR_FILE = {"mtl_bad_kd.obj": "mtl_bad_kd.mtl"}
+ERROR_FILE = {"mtl_bad_kd.obj": "mtl_bad_kd.mtl", "mtl_binary.obj": "mtl_binary.mtl"}
 # files that are only read through another one
-HELPERS = {"mtl_bad_kd.mtl"}
+HELPERS = {"mtl_bad_kd.mtl", "mtl_binary.mtl"}
 
 
 def test_every_bad_file_has_an_expected_message():
@@ -102,10 +106,11 @@ def test_every_bad_file_has_an_expected_message():
     assert formats >= {"obj", "mtl", "ply", "stl", "off", "gltf", "glb"}
 
 
+@pytest.mark.parametrize("backend", ["plain", "numba"])
 @pytest.mark.parametrize("name", sorted(EXPECTED))
-def test_bad_file_message(name):
+def test_bad_file_message(name, backend):
     path = BAD / name
-    with pytest.raises(MeshError) as err:
+    with pytest.raises(MeshError) as err, kernels.forced(backend):
         load_mesh(str(path))
     where = BAD / ERROR_FILE.get(name, name)
     assert str(err.value) == f"{where}:{EXPECTED[name]}"
@@ -180,3 +185,43 @@ def test_read_mesh_does_not_import_trimesh_for_obj():
             "print('trimesh' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+# ------------------------------------------------------------------ files from the real world
+
+REAL = Path(__file__).parent / "data"
+
+
+@pytest.mark.parametrize("name", ["windows_cp1252.off", "mac_cr.off"])
+def test_off_bom_crlf_cr_alone_latin1_comments_and_comments_after_data(name):
+    data = (REAL / name).read_bytes()
+    assert "façade".encode("cp1252") in data and b"0 0 0 # first" in data
+    mesh = read_mesh(REAL / name)
+    np.testing.assert_array_equal(mesh.vertices, [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    np.testing.assert_array_equal(mesh.faces, [[0, 1, 2], [0, 2, 3]])
+
+
+def test_off_count_errors_name_the_line_of_a_cr_alone_file(tmp_path):
+    path = tmp_path / "a.off"
+    path.write_bytes(b"OFF\r# \xe9\r8 1 0\r0 0 0\r")
+    with pytest.raises(MeshError) as err:
+        read_mesh(path)
+    assert str(err.value) == (f"{path}:3: off: header claims 8 vertices but the 6 bytes after it "
+                              f"hold at most 1")
+
+
+def test_ascii_stl_with_a_latin1_name(tmp_path):
+    path = tmp_path / "a.stl"
+    path.write_bytes("solid Côté\r\nfacet normal 0 0 1\r\nouter loop\r\nvertex 0 0 0\r\n"
+                     "vertex 1 0 0\r\nvertex 0 1 0\r\nendloop\r\nendfacet\r\nendsolid Côté\r\n"
+                     .encode("cp1252"))
+    mesh = read_mesh(path)
+    np.testing.assert_array_equal(mesh.vertices, [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+
+
+def test_an_ascii_stl_that_is_binary_is_refused_before_it_is_read(tmp_path):
+    path = tmp_path / "a.stl"
+    path.write_bytes(b"solid x\n" + bytes(range(256)) * 4)
+    with pytest.raises(MeshError) as err:
+        read_mesh(path)
+    assert str(err.value) == f"{path}:2: not a text file"

@@ -7,6 +7,7 @@ where present, add more coverage and are skipped without it.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -338,3 +339,105 @@ def test_a_binary_byte_in_any_part_is_found(tmp_path, monkeypatch):
     _in_parts(monkeypatch, 3)
     with pytest.raises(MeshError, match=r":82: not a text file"):
         read_obj(path)
+
+
+# ------------------------------------------------------------------ files from the real world
+
+REAL = Path(__file__).parent / "data"
+BACKENDS = ["plain", "numba"]
+
+
+def _read(path: Path, backend: str):
+    from termshade import kernels
+
+    with kernels.forced(backend):
+        return read_obj(path)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_windows_cp1252_file_with_latin1_names(backend):
+    """cp1252 and CRLF, accents in comments, groups and objects; mtllib and usemtl names
+    in Latin-1 bytes matching an MTL file whose names are cp1252 and UTF-8 bytes."""
+    data = (REAL / "windows_cp1252.obj").read_bytes()
+    assert b"\r\n" in data and "Côté_façade".encode("cp1252") in data
+    mesh = _read(REAL / "windows_cp1252.obj", backend)
+    assert mesh.warnings == ()
+    assert [m.name for m in mesh.materials] == ["rouge_foncé", "vert_forêt"]
+    assert [m.color for m in mesh.materials] == [(0.8, 0.1, 0.1), (0.1, 0.6, 0.2)]
+    np.testing.assert_array_equal(mesh.face_material, [0, 1])
+    np.testing.assert_array_equal(mesh.faces, [[0, 1, 2], [0, 2, 3]])
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_mtllib_named_by_its_raw_latin1_bytes(tmp_path, backend):
+    """A material file unpacked with its Latin-1 name as is (not converted to UTF-8)."""
+    raw = "matières.mtl".encode("latin-1")
+    (tmp_path / os.fsdecode(raw)).write_bytes("newmtl bleu\nKd 0 0 1\n".encode("latin-1"))
+    path = obj(tmp_path, b"mtllib " + raw + b"\r\n" + SQUARE.encode() + b"usemtl bleu\nf 1 2 3\n")
+    mesh = _read(path, backend)
+    assert mesh.warnings == () and mesh.materials[0].color == (0.0, 0.0, 1.0)
+    (tmp_path / os.fsdecode(raw)).unlink()
+    mesh = _read(path, backend)
+    assert mesh.warnings == (f"{path}:1: no such material file 'matières.mtl'",
+                             f"{path}:6: unknown material 'bleu'")
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("name", ["obj_latin1_comment.obj", "bom_utf8.obj", "mac_cr.obj",
+                                  "odd_spacing.obj"])
+def test_real_world_forms_read_as_the_plain_file(backend, name):
+    """Each file has the mesh of the same statements written plainly (LF, single spaces)."""
+    mesh = _read(REAL / name, backend)
+    plain = {"obj_latin1_comment.obj": "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+             "bom_utf8.obj": "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+             "mac_cr.obj": "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\n",
+             "odd_spacing.obj": "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\n"
+                                "f 1 2 4\n"}[name]
+    from termshade.io.obj import parse_obj
+
+    expected = parse_obj(plain.encode(), Path("plain.obj"))
+    np.testing.assert_array_equal(mesh.vertices, expected.vertices)
+    np.testing.assert_array_equal(mesh.faces, expected.faces)
+    assert mesh.warnings == ()
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_errors_count_cr_alone_and_crlf_lines(tmp_path, backend):
+    path = obj(tmp_path, b"\xef\xbb\xbfv 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 9\r")
+    with pytest.raises(MeshError) as err:
+        _read(path, backend)
+    assert str(err.value) == f"{path}:4: f: vertex index 9 out of range (3 vertices)"
+    path = obj(tmp_path, "# é\r\nv 0 0 0\r\nv 1 0 0\r\nv 0 1 x\r\n".encode("cp1252"))
+    with pytest.raises(MeshError) as err:
+        _read(path, backend)
+    assert str(err.value) == f"{path}:4: v: expected a number, got 'x'"
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_very_long_lines(tmp_path, backend):
+    """A 1 MB comment, a 40 000-corner polygon, a 100 000-digit number; quotes stay short."""
+    n = 40_000
+    angle = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    verts = "".join(f"v {np.cos(a):.9f} {np.sin(a):.9f} 0\n" for a in angle)
+    text = ("# " + "é" * 500_000 + "\n" + verts + "v 0." + "1" * 100_000 + " 0 0\n"
+            + "f " + " ".join(str(k) for k in range(1, n + 1)) + "\n")
+    mesh = _read(obj(tmp_path, text), backend)
+    assert mesh.n_triangles == n - 2 and len(mesh.vertices) == n + 1
+    assert mesh.vertices[-1, 0] == 0.1111111111111111
+    path = obj(tmp_path, SQUARE + "f 1 2 3 " + "x" * 1_000_000 + "\n")
+    with pytest.raises(MeshError) as err:
+        _read(path, backend)
+    assert len(str(err.value)) < len(str(path)) + 80
+    assert str(err.value).startswith(f"{path}:5: f: bad vertex reference 'xxx")
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("data, line", [
+    (b"v 0 0 0\n\x00\x01\x02", 2),
+    (SQUARE.encode() + b"\x1b\x01\x02\x03\x04\x05\x06\x07\x08" * 3, 5),   # control bytes, no NUL
+])
+def test_binary_is_not_a_text_file(tmp_path, backend, data, line):
+    path = obj(tmp_path, data)
+    with pytest.raises(MeshError) as err:
+        _read(path, backend)
+    assert str(err.value) == f"{path}:{line}: not a text file"

@@ -278,3 +278,51 @@ def test_a_large_ascii_body_in_two_parts_reads_as_one(tmp_path, monkeypatch, cas
     whole = read()
     monkeypatch.setattr(ply, "SPLIT_BODY", 0)
     assert read() == whole
+
+
+# ------------------------------------------------------------------ files from the real world
+
+REAL = Path(__file__).parent / "data"
+
+
+def _read(path: Path, backend: str):
+    from termshade import kernels
+
+    with kernels.forced(backend):
+        return read_ply(path)
+
+
+@pytest.mark.parametrize("backend", ["plain", "numba"])
+@pytest.mark.parametrize("name", ["windows_cp1252.ply", "mac_cr.ply"])
+def test_bom_crlf_cr_alone_latin1_comments_tabs_no_final_newline(backend, name):
+    data = (REAL / name).read_bytes()
+    assert "façade".encode("cp1252") in data
+    mesh = _read(REAL / name, backend)
+    np.testing.assert_array_equal(mesh.vertices, [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    np.testing.assert_array_equal(mesh.faces, [[0, 1, 2], [0, 2, 3]])
+
+
+@pytest.mark.parametrize("backend", ["plain", "numba"])
+@pytest.mark.parametrize("ending", [b"\r", b"\r\n", b"\n"])
+def test_binary_body_after_a_header_of_any_line_end(tmp_path, backend, ending):
+    """The header's line end is its first line's: after 'end_header' CR, a body whose first
+    byte is LF (0x0a) is data."""
+    head = HEAD.format(fmt="binary_little_endian", nv=3,
+                       vprops="property float x\nproperty float y\nproperty float z\n", nf=1,
+                       fprops="property list uchar int vertex_indices\n")
+    verts = np.array([[1.0000001, 0, 0], [1, 0, 0], [0, 1, 0]], "<f4")
+    verts.view("u1")[0, 0] = 0x0A  # the body starts with a LF byte
+    body = verts.tobytes() + b"\x03" + np.array([0, 1, 2], "<i4").tobytes()
+    path = write(tmp_path, "b.ply", head.encode().replace(b"\n", ending) + body)
+    mesh = _read(path, backend)
+    np.testing.assert_array_equal(mesh.vertices, verts.astype(np.float64))
+    np.testing.assert_array_equal(mesh.faces, [[0, 1, 2]])
+
+
+@pytest.mark.parametrize("backend", ["plain", "numba"])
+def test_ascii_errors_count_cr_alone_lines(tmp_path, backend):
+    text = (REAL / "mac_cr.ply").read_bytes().replace(b"1\t1  0", b"1\tx  0")
+    path = write(tmp_path, "cr.ply", text)
+    with pytest.raises(MeshError) as err:
+        _read(path, backend)
+    assert str(err.value) == f"{path}:14: ply: vertex: 'x' is not a number"

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from termshade.errors import MeshError
-from termshade.io.limits import CHECKS, HEAD_CHECKS, plain_off
+from termshade.io.limits import CHECKS, HEAD_CHECKS, plain_off, plain_stl
 from termshade.io.text import BLOCK, check_text, sniff_file
 from termshade.io.obj import read_bytes, read_obj
 from termshade.io.ply import read_ply
@@ -91,6 +91,8 @@ def _read_trimesh(path: Path, file_type: str) -> Mesh:
     if file_type == "off":
         data = plain_off(data)  # what trimesh's line-by-line reader takes
     CHECKS[file_type](data, path)  # header counts against the file's size, before any allocation
+    if file_type == "stl":
+        data = plain_stl(data)
     import io
 
     import trimesh  # lazily: importing trimesh takes a noticeable time

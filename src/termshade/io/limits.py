@@ -105,13 +105,25 @@ def check_off(data: bytes, path: Path) -> None:
 
 # ---------------------------------------------------------------- STL
 
+def _is_binary_stl(data: bytes, size: int) -> bool:
+    if size < STL_HEADER or len(data) < STL_HEADER:
+        return False
+    (count,) = struct.unpack_from("<I", data, 80)
+    return STL_HEADER + STL_TRIANGLE * count == size
+
+
+def plain_stl(data: bytes) -> bytes:
+    """An ASCII STL file as trimesh reads it: ASCII (a name's other bytes become '?')."""
+    if _is_binary_stl(data, len(data)) or data.isascii():
+        return data
+    return data.decode("latin-1").encode("ascii", "replace")
+
+
 def check_stl_head(head: bytes, size: int, path: Path) -> None:
     """:func:`check_stl` from the file's first bytes and size, before it is read;
     an ASCII STL must start as text."""
-    if size >= STL_HEADER and len(head) >= STL_HEADER:
-        (count,) = struct.unpack_from("<I", head, 80)
-        if STL_HEADER + STL_TRIANGLE * count == size:
-            return
+    if _is_binary_stl(head, size):
+        return
     if head.lstrip()[:5].lower() == b"solid":
         check_text(head, path)
         return
@@ -326,4 +338,5 @@ CHECKS = {"off": check_off, "stl": check_stl, "gltf": check_gltf,
 HEAD_CHECKS = {"stl": check_stl_head, "glb": check_glb_head}
 
 __all__ = ["CHECKS", "HEAD_CHECKS", "check_glb", "check_glb_head", "check_gltf",
-           "check_gltf_tree", "check_off", "check_stl", "check_stl_head", "plain_off"]
+           "check_gltf_tree", "check_off", "check_stl", "check_stl_head", "plain_off",
+           "plain_stl"]

@@ -5,7 +5,11 @@ vertex colours, are ignored), ``vn``, ``vt`` (checked, then only used to
 validate face references), ``f`` in the forms ``v``, ``v/vt``, ``v//vn``,
 ``v/vt/vn``, ``usemtl`` and ``mtllib``. Everything else (``g``, ``o``, ``s``,
 ``l``, ``#`` comments, unknown statements) is ignored. Lines may end in
-``\\r\\n`` and may be continued with a trailing backslash.
+``\\n``, ``\\r\\n`` or (in a file without any LF) ``\\r`` alone, and may be continued
+with a trailing backslash; a UTF-8 byte order mark is skipped. Comments may hold
+any bytes; ``mtllib`` and ``usemtl`` names are UTF-8 when they are valid UTF-8,
+else Latin-1 (:mod:`.text`), as MTL names are, so they match whatever each file's
+encoding. Only binary (a NUL byte, or many control bytes) is "not a text file".
 
 Index resolution: a positive index refers to the final list, so a face may
 name a vertex defined further down the file; a negative index counts back
@@ -208,7 +212,7 @@ def read_obj(path: str | os.PathLike[str]) -> Mesh:
     Raises
     ------
     MeshError
-        With the file and 1-based line: the file is missing or not text, a
+        With the file and 1-based line: the file is missing or binary, a
         number or face reference is malformed, an index is 0 or out of range,
         a coordinate is not finite, a face has fewer than 3 vertices, or the
         file has no faces. A malformed MTL line names the MTL file.
