@@ -225,3 +225,12 @@ def test_an_ascii_stl_that_is_binary_is_refused_before_it_is_read(tmp_path):
     with pytest.raises(MeshError) as err:
         read_mesh(path)
     assert str(err.value) == f"{path}:2: not a text file"
+
+
+def test_gltf_in_latin1_is_text_but_not_utf8(tmp_path):
+    path = tmp_path / "a.gltf"
+    path.write_bytes('{\r\n"asset": {"version": "2.0", "generator": "Modeleur \xe9t\xe9"}}'
+                     .encode("latin-1"))
+    with pytest.raises(MeshError) as err:
+        read_mesh(path)
+    assert str(err.value) == f"{path}:2: gltf: JSON is not UTF-8 text"

@@ -441,3 +441,24 @@ def test_binary_is_not_a_text_file(tmp_path, backend, data, line):
     with pytest.raises(MeshError) as err:
         _read(path, backend)
     assert str(err.value) == f"{path}:{line}: not a text file"
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("ending", ["\r", "\r\n", "\n"])
+def test_mtl_with_bom_line_ends_long_comments_and_comments_after_values(tmp_path, backend,
+                                                                        ending):
+    mtl = ("\ufeff# " + "ü" * 200_000 + "\nnewmtl Côté\n\tKd  0.5\t0.25 1 # bleu\nNs 8#x\n"
+           "newmtl façade\nKd 1 1 1").replace("\n", ending)
+    (tmp_path / "m.mtl").write_bytes(mtl.encode("utf-8")[:3] + mtl[1:].encode("cp1252"))
+    path = obj(tmp_path, "mtllib m.mtl\n" + SQUARE + "usemtl Côté\nf 1 2 3\nusemtl façade\n"
+               "f 1 3 4\n")
+    mesh = _read(path, backend)
+    assert mesh.warnings == ()
+    assert [(m.name, m.color) for m in mesh.materials] == [("Côté", (0.5, 0.25, 1.0)),
+                                                           ("façade", (1.0, 1.0, 1.0))]
+    assert mesh.materials[0].exponent == 8.0
+    np.testing.assert_array_equal(mesh.face_material, [0, 1])
+    (tmp_path / "m.mtl").write_bytes(mtl.replace("Ns 8", "Ns x").encode("utf-8"))
+    with pytest.raises(MeshError) as err:
+        _read(path, backend)
+    assert str(err.value) == f"{tmp_path / 'm.mtl'}:4: Ns: expected a number, got 'x'"

@@ -20,7 +20,7 @@ import numpy as np
 
 from termshade.errors import MeshError
 from termshade.io.limits import CHECKS, HEAD_CHECKS, plain_off, plain_stl
-from termshade.io.text import BLOCK, check_text, sniff_file
+from termshade.io.text import BLOCK, check_text, line_of, sniff_file
 from termshade.io.obj import read_bytes, read_obj
 from termshade.io.ply import read_ply
 from termshade.mesh import Mesh
@@ -143,8 +143,8 @@ def _check_json(data: bytes, path: Path) -> None:
 
     try:
         json.loads(data)
-    except UnicodeDecodeError as exc:
-        raise MeshError("not a text file", path, data.count(b"\n", 0, exc.start) + 1) from None
+    except UnicodeDecodeError as exc:  # text (binary was refused), in another encoding
+        raise MeshError("gltf: JSON is not UTF-8 text", path, line_of(data, exc.start)) from None
     except json.JSONDecodeError as exc:
         raise MeshError(f"not valid json: {exc.msg.lower()}", path, exc.lineno) from None
 
