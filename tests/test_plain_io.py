@@ -134,7 +134,14 @@ def obj_text(draw):
     text = ending.join(lines) + draw(st.sampled_from(["", ending]))
     if draw(st.booleans()):
         text = text.replace("v ", "v\\\n ", 1)       # a continued line
-    return text.encode()
+    data = text.encode()
+    if draw(st.booleans()):                          # files from other systems
+        data = data.replace("é".encode(), draw(st.sampled_from([b"\xe9", b"\xe9\x00", b"\x01"])))
+    if draw(st.booleans()):
+        data = b"\xef\xbb\xbf" + data
+    if ending == "\n" and b"\r" not in data and draw(st.booleans()):
+        data = data.replace(b"\n", b"\r")            # CR alone (classic Mac OS)
+    return data
 
 
 @given(obj_text())
