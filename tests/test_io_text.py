@@ -122,7 +122,7 @@ def test_check_text_finds_a_nul_beyond_the_first_block(tmp_path):
 def test_line_of_counts_lf_crlf_and_cr_alone(data):
     for offset in range(len(data) + 1):
         expected = len(text_lines(data[:offset]))
-        if offset < len(data) and data[offset:offset + 1] == b"\n" and data[offset - 1:offset] == b"\r":
+        if 0 < offset < len(data) and data[offset - 1:offset + 1] == b"\r\n":
             expected -= 1  # the LF of a CR LF belongs to the line the CR ends
         assert line_of(data, offset) == expected, offset
 
