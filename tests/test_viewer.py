@@ -20,7 +20,7 @@ from termshade.viewer import (Display, FpsMeter, InputDecoder, Mouse, Screen, Vi
                               initial_state, scene_for, settle, status_text, utf8_locale)
 from termshade.viewer.frames import TOO_SMALL
 from termshade.viewer.keys import ESC_TIMEOUT
-from termshade.viewer.state import ZOOM_RANGE, light_position
+from termshade.viewer.state import GLYPH_ORDER, ZOOM_RANGE, light_position
 
 
 @pytest.fixture(scope="module")
@@ -182,7 +182,11 @@ def test_light_time_advances_only_while_the_light_orbits(state, scene):
     assert advance(state, 0.5, fixed).light_time == 0.0
 
 
-def test_utf8_locale_and_glyph_choice():
+def test_utf8_locale_and_glyph_choice(monkeypatch):
+    for name in ("TMUX", "STY", "KITTY_WINDOW_ID", "VTE_VERSION", "WEZTERM_PANE", "TERM_PROGRAM",
+                 "GHOSTTY_RESOURCES_DIR", "TERMINAL_NAME", "TERMSHADE_GLYPHS"):
+        monkeypatch.delenv(name, raising=False)
+    monkeypatch.setenv("TERM", "xterm-256color")
     assert utf8_locale({"LANG": "en_US.UTF-8"})
     assert utf8_locale({"LC_ALL": "C.utf8", "LANG": "C"})
     assert not utf8_locale({"LANG": "C"})
@@ -191,7 +195,11 @@ def test_utf8_locale_and_glyph_choice():
     assert not utf8_locale({"LANG": "C", "LC_CTYPE": "C.UTF-8"})    # Python's coercion
     assert utf8_locale({"LANG": "de_DE.UTF-8", "LC_CTYPE": "C.UTF-8"})
     assert not utf8_locale({"LANG": "en_US.UTF-8", "LC_CTYPE": "POSIX"})
-    assert glyph_choice(None, TRUECOLOR, True) == ("half", ("half", "ascii", "braille"))
+    assert glyph_choice(None, TRUECOLOR, True) == ("half", ("half", "quadrant", "ramp", "braille"))
+    assert glyph_choice("sextant", TRUECOLOR, True) == (
+        "sextant", ("half", "quadrant", "sextant", "ramp", "braille"))
+    monkeypatch.setenv("TERM", "foot")
+    assert glyph_choice(None, TRUECOLOR, True) == ("sextant", GLYPH_ORDER)
     assert glyph_choice(None, 0, True)[0] == "ascii"
     assert glyph_choice(None, TRUECOLOR, False) == ("ascii", ("ascii",))
     with pytest.raises(UsageError, match="UTF-8"):
@@ -478,6 +486,28 @@ def test_explain_panel_wraps_and_keeps_the_result_at_the_end():
     assert after.startswith("line ") or after.startswith("result")
     assert panel_lines("a\n\nb", 40, 20) == ["a", "b"]
     assert panel_lines("abc " * 40, -1, 5)  # a silly width still ends
+
+
+@pytest.mark.parametrize("show", ["", "normal-colors"])
+def test_explain_panel_explains_the_frame_on_screen(state, scene, raster_calls, show):
+    """p: the panel's numbers are those of the picture's own frame, rendered once; with
+    an overlay on (o), of the frame as shaded, before the overlay."""
+    from termshade.explain import explain_frame_pixel
+    from termshade.viewer.frames import picture_frame, panel_lines
+
+    st = replace(state, explain=True, show=show)
+    cells = compose(scene, st, 120, 40, Display())
+    assert raster_calls == ["rasterize"]               # was three: picture, panel x 2
+    pic_cols = 120 - 60
+    _, _, frame = picture_frame(scene, st, pic_cols, 39, Display())
+    plain = termshade.render(scene_for(scene, st), frame.width, frame.height,
+                             time=st.light_time, pixel_aspect=frame.pixel_aspect)
+    assert np.array_equal(frame.color, plain.color)
+    text, _, _ = explain_frame_pixel(frame, frame.width // 2, frame.height // 2)
+    panel = ["".join(chr(c) for c in cells.chars[r, pic_cols + 2:]).rstrip()
+             for r in range(39)]
+    want = panel_lines(text, 60 - 2, 39)
+    assert panel[:len(want)] == [w.rstrip() for w in want]
 
 
 def test_v_cycles_the_comparisons_and_the_status_line_says_which():
