@@ -11,6 +11,7 @@ out-of-range indices without complaint; anything trimesh raises becomes a
 from __future__ import annotations
 
 import os
+import stat
 import struct
 import warnings
 from pathlib import Path
@@ -19,7 +20,8 @@ from typing import Any
 import numpy as np
 
 from termshade.errors import MeshError
-from termshade.io.limits import CHECKS
+from termshade.io.limits import CHECKS, HEAD_CHECKS, plain_off, plain_stl
+from termshade.io.text import BLOCK, check_text, line_of, sniff_file
 from termshade.io.obj import read_bytes, read_obj
 from termshade.io.ply import read_ply
 from termshade.mesh import Mesh
@@ -79,12 +81,19 @@ def _short(exc: BaseException) -> str:
 
 def _read_trimesh(path: Path, file_type: str) -> Mesh:
     """Load with trimesh, then validate and convert."""
+    _check_head(path, file_type)  # a binary or sparse file is refused before it is read
     data = read_bytes(path)  # missing file, directory, permissions
     if not data:
         raise MeshError("no faces (empty file)", path)
+    if file_type in ("gltf", "off"):
+        check_text(data, path)
     if file_type == "gltf":
         _check_json(data, path)
+    if file_type == "off":
+        data = plain_off(data)  # what trimesh's line-by-line reader takes
     CHECKS[file_type](data, path)  # header counts against the file's size, before any allocation
+    if file_type == "stl":
+        data = plain_stl(data)
     import io
 
     import trimesh  # lazily: importing trimesh takes a noticeable time
@@ -114,14 +123,30 @@ def _read_trimesh(path: Path, file_type: str) -> Mesh:
     return _validate(loaded, path)
 
 
+def _check_head(path: Path, file_type: str) -> None:
+    """The checks that need only the first bytes and the size, made before reading."""
+    if file_type in ("gltf", "off"):
+        sniff_file(path)
+        return
+    try:
+        with open(path, "rb") as f:
+            info = os.fstat(f.fileno())
+            if not stat.S_ISREG(info.st_mode):
+                return
+            head = f.read(BLOCK)
+    except OSError:
+        return  # read_bytes says what is wrong
+    HEAD_CHECKS[file_type](head, info.st_size, path)
+
+
 def _check_json(data: bytes, path: Path) -> None:
     """A glTF file must be JSON; say where it is not (trimesh does not)."""
     import json
 
     try:
         json.loads(data)
-    except UnicodeDecodeError as exc:
-        raise MeshError("not a text file", path, data.count(b"\n", 0, exc.start) + 1) from None
+    except UnicodeDecodeError as exc:  # text (binary was refused), in another encoding
+        raise MeshError("gltf: JSON is not UTF-8 text", path, line_of(data, exc.start)) from None
     except json.JSONDecodeError as exc:
         raise MeshError(f"not valid json: {exc.msg.lower()}", path, exc.lineno) from None
 
