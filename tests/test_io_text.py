@@ -13,8 +13,16 @@ import pytest
 from termshade import kernels
 from termshade.errors import MeshError
 from termshade.io import load_mesh
-from termshade.io.text import (BLOCK, binary_offset, candidate_paths, check_text, decode_name,
-                               line_of, sniff_file, text_lines)
+from termshade.io.text import (
+    BLOCK,
+    binary_offset,
+    candidate_paths,
+    check_text,
+    decode_name,
+    line_of,
+    sniff_file,
+    text_lines,
+)
 
 TERMSHADE = Path(sys.executable).with_name("termshade")
 BACKENDS = ["plain", "numba"]
@@ -133,7 +141,7 @@ def test_text_lines():
 
 
 def test_decode_name_utf8_else_latin1():
-    assert decode_name("Côté_façade".encode("utf-8")) == "Côté_façade"
+    assert decode_name("Côté_façade".encode()) == "Côté_façade"
     assert decode_name("Côté_façade".encode("cp1252")) == "Côté_façade"
     assert decode_name(b"plain") == "plain"
 

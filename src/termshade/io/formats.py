@@ -21,9 +21,9 @@ import numpy as np
 
 from termshade.errors import MeshError
 from termshade.io.limits import CHECKS, HEAD_CHECKS, plain_off, plain_stl
-from termshade.io.text import BLOCK, check_text, line_of, sniff_file
 from termshade.io.obj import read_bytes, read_obj
 from termshade.io.ply import read_ply
+from termshade.io.text import BLOCK, check_text, line_of, sniff_file
 from termshade.mesh import Mesh
 
 #: Extensions :func:`read_mesh` knows, lower case.

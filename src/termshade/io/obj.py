@@ -36,8 +36,15 @@ from termshade.io import _objparse as K
 from termshade.io._parallel import part_bounds
 from termshade.io._triangulate import split_polygons
 from termshade.io.mtl import read_mtl
-from termshade.io.text import (BLOCK, candidate_paths, check_text, decode_name, line_of,
-                               sniff_file, without_bom)
+from termshade.io.text import (
+    BLOCK,
+    candidate_paths,
+    check_text,
+    decode_name,
+    line_of,
+    sniff_file,
+    without_bom,
+)
 from termshade.mesh import Material, Mesh
 from termshade.threads import alongside, run_all
 

@@ -32,7 +32,7 @@ CONTROL_SHARE = 0.1
 #: Fewest control bytes that can make a block binary (a short file may end in ^Z).
 CONTROL_MIN = 8
 #: Control bytes that are not white space (tab, LF, VT, FF, CR are).
-CONTROL = bytes(range(0, 9)) + bytes(range(14, 32)) + b"\x7f"
+CONTROL = bytes(range(9)) + bytes(range(14, 32)) + b"\x7f"
 BOM = b"\xef\xbb\xbf"
 
 
