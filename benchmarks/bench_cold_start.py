@@ -42,15 +42,17 @@ def termshade_command() -> list[str]:
 
 
 def user_env(cache: Path) -> dict[str, str]:
-    env = {k: v for k, v in os.environ.items()
-           if k not in ("NUMBA_CACHE_DIR", "TERMSHADE_KERNELS", "TERMSHADE_COMPILE")}
+    env = {
+        k: v
+        for k, v in os.environ.items()
+        if k not in ("NUMBA_CACHE_DIR", "TERMSHADE_KERNELS", "TERMSHADE_COMPILE")
+    }
     return {**env, "XDG_CACHE_HOME": str(cache)}
 
 
 def timed(cmd: list[str], env: dict[str, str]) -> float:
     t = time.perf_counter()
-    subprocess.run(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                   check=True)
+    subprocess.run(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
     return time.perf_counter() - t
 
 
@@ -59,8 +61,11 @@ class Pane:
 
     def __init__(self, env: dict[str, str]) -> None:
         self.tmux = ["tmux", "-L", f"bench-cold-{os.getpid()}-{time.monotonic_ns()}"]
-        subprocess.run(self.tmux + ["new", "-d", "-x", TMUX_SIZE[0], "-y", TMUX_SIZE[1], "sh"],
-                       check=True, env=env)
+        subprocess.run(
+            self.tmux + ["new", "-d", "-x", TMUX_SIZE[0], "-y", TMUX_SIZE[1], "sh"],
+            check=True,
+            env=env,
+        )
         time.sleep(0.3)
 
     def type(self, line: str) -> float:
@@ -69,8 +74,9 @@ class Pane:
         return t
 
     def text(self) -> str:
-        return subprocess.run(self.tmux + ["capture-pane", "-p"], text=True,
-                              capture_output=True).stdout
+        return subprocess.run(
+            self.tmux + ["capture-pane", "-p"], text=True, capture_output=True
+        ).stdout
 
     def wait(self, cond, start: float, timeout: float = 600.0) -> float:
         while not cond(self.text()):
@@ -124,15 +130,23 @@ def subdivide(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.n
     a, b, c = faces[:, 0], faces[:, 1], faces[:, 2]
     edges = np.stack([np.stack([a, b], 1), np.stack([b, c], 1), np.stack([c, a], 1)], 1)
     keys = np.sort(edges, axis=2).reshape(-1, 2)
-    _, first, inverse = np.unique(keys[:, 0] * len(vertices) + keys[:, 1], return_index=True,
-                                  return_inverse=True)
-    order = np.argsort(np.argsort(first))          # unique edges by first use
+    _, first, inverse = np.unique(
+        keys[:, 0] * len(vertices) + keys[:, 1], return_index=True, return_inverse=True
+    )
+    order = np.argsort(np.argsort(first))  # unique edges by first use
     mid = len(vertices) + order[inverse].reshape(-1, 3)
     new = np.empty((len(first), 3))
     new[order] = (vertices[keys[first, 0]] + vertices[keys[first, 1]]) / 2
     ab, bc, ca = mid[:, 0], mid[:, 1], mid[:, 2]
-    out = np.stack([np.stack([a, ab, ca], 1), np.stack([ab, b, bc], 1),
-                    np.stack([ca, bc, c], 1), np.stack([ab, bc, ca], 1)], 1).reshape(-1, 3)
+    out = np.stack(
+        [
+            np.stack([a, ab, ca], 1),
+            np.stack([ab, b, bc], 1),
+            np.stack([ca, bc, c], 1),
+            np.stack([ab, bc, ca], 1),
+        ],
+        1,
+    ).reshape(-1, 3)
     return np.concatenate([vertices, new]), out
 
 
@@ -158,8 +172,12 @@ def default_scan() -> Path:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5, help="warm runs per figure")
-    parser.add_argument("--cold-repeat", type=int, default=1,
-                        help="cold runs per figure (each waits for a whole compile)")
+    parser.add_argument(
+        "--cold-repeat",
+        type=int,
+        default=1,
+        help="cold runs per figure (each waits for a whole compile)",
+    )
     parser.add_argument("--scan", type=Path, default=None, help="a scanned mesh (OBJ/PLY)")
     parser.add_argument("--scan-triangles", type=int, default=1_000_000)
     parser.add_argument("--skip-cold", action="store_true")
@@ -169,14 +187,14 @@ def main() -> None:
         tmp_path = Path(tmp)
         png = str(tmp_path / "x.png")
         if not args.skip_cold:
-            cold = {"png": [], "terminal": [], "viewer": [], "viewer on numba": [],
-                    "compile": []}
+            cold = {"png": [], "terminal": [], "viewer": [], "viewer on numba": [], "compile": []}
             for k in range(args.cold_repeat):
                 env = user_env(tmp_path / f"cold-png-{k}")
                 cold["png"].append(timed(ts + ["render", "teapot", "-o", png], env))
                 cold["compile"].append(wait_compiled(tmp_path / f"cold-png-{k}"))
-                cold["terminal"].append(terminal_frame(user_env(tmp_path / f"cold-t-{k}"),
-                                                       "teapot"))
+                cold["terminal"].append(
+                    terminal_frame(user_env(tmp_path / f"cold-t-{k}"), "teapot")
+                )
                 wait_compiled(tmp_path / f"cold-t-{k}")
                 first, compiled = viewer_frames(user_env(tmp_path / f"cold-v-{k}"))
                 cold["viewer"].append(first)
@@ -192,31 +210,35 @@ def main() -> None:
         scan = tmp_path / "scan.obj"
         n = scan_like(source, args.scan_triangles, scan)
         base = {k: v for k, v in env.items() if k != "PYTHONDONTWRITEBYTECODE"}
-        for cmd in (ts + ["render", str(scan), "--cols", "160", "--rows", "48"],
-                    ts + ["render", str(source), "--cols", "160", "--rows", "48"]):
-            timed(cmd, base)           # byte code and kernels in place
+        for cmd in (
+            ts + ["render", str(scan), "--cols", "160", "--rows", "48"],
+            ts + ["render", str(source), "--cols", "160", "--rows", "48"],
+        ):
+            timed(cmd, base)  # byte code and kernels in place
         jobs = {
             "import numpy, PIL": [sys.executable, "-c", "import numpy, PIL.Image"],
             "--version": ts + ["--version"],
             "--help": ts + ["--help"],
             "teapot png": ts + ["render", "teapot", "-o", png],
             "teapot 160x48 text": ts + ["render", "teapot", "--cols", "160", "--rows", "48"],
-            f"{source.name} 160x48": ts + ["render", str(source), "--cols", "160", "--rows",
-                                           "48"],
+            f"{source.name} 160x48": ts + ["render", str(source), "--cols", "160", "--rows", "48"],
             f"scan-like {n} tris": ts + ["render", str(scan), "--cols", "160", "--rows", "48"],
         }
-        results = {name: statistics.median(timed(cmd, env) for _ in range(args.repeat))
-                   for name, cmd in jobs.items()}
+        results = {
+            name: statistics.median(timed(cmd, env) for _ in range(args.repeat))
+            for name, cmd in jobs.items()
+        }
         yard = results["import numpy, PIL"]
         for name, value in results.items():
             print(f"warm  {name:24s} {value:6.2f} s  ({value / yard:.2f}x import numpy, PIL)")
         if shutil.which("tmux"):
             for model in ("", str(source)):
-                first = statistics.median(viewer_frames(env, model)[0]
-                                          for _ in range(args.repeat))
+                first = statistics.median(viewer_frames(env, model)[0] for _ in range(args.repeat))
                 shown = model and Path(model).name or "teapot"
-                print(f"warm  viewer {shown:17s} {first:6.2f} s  "
-                      f"({first / yard:.2f}x import numpy, PIL)")
+                print(
+                    f"warm  viewer {shown:17s} {first:6.2f} s  "
+                    f"({first / yard:.2f}x import numpy, PIL)"
+                )
             t = terminal_frame(env, "teapot")
             print(f"warm  terminal teapot           {t:6.2f} s")
 

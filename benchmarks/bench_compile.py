@@ -38,14 +38,21 @@ def child() -> None:
     from termshade import lighting, pipeline
 
     scene = termshade.make_scene("teapot")
-    pipeline.visibility(scene, 64, 48)          # raster and geometry kernels: not timed
+    pipeline.visibility(scene, 64, 48)  # raster and geometry kernels: not timed
     shade = _timed(lambda: termshade.render(scene, 64, 48))
     again = _timed(lambda: termshade.render(scene, 64, 48))
-    a = lighting.LightArrays(np.array([1]), np.array([[0.0, 0.0, 1.0]]), np.ones((1, 3)),
-                             np.zeros(3), False, np.zeros(3), np.array([0.0, 0.0, 1.0]),
-                             True, lighting.SPEC_PHONG)
-    illuminate = _timed(lambda: lighting.illuminate([0, 0, 0], [0, 0, 1], [1, 1, 1], 0.5,
-                                                    10.0, a))
+    a = lighting.LightArrays(
+        np.array([1]),
+        np.array([[0.0, 0.0, 1.0]]),
+        np.ones((1, 3)),
+        np.zeros(3),
+        False,
+        np.zeros(3),
+        np.array([0.0, 0.0, 1.0]),
+        True,
+        lighting.SPEC_PHONG,
+    )
+    illuminate = _timed(lambda: lighting.illuminate([0, 0, 0], [0, 0, 1], [1, 1, 1], 0.5, 10.0, a))
     print(json.dumps({"shade": [x - y for x, y in zip(shade, again)], "illuminate": illuminate}))
 
 
@@ -66,8 +73,12 @@ def run_once(src: str | None, template: Path) -> dict[str, float]:
     if not any(template.iterdir()):
         _child(src, template)
     with tempfile.TemporaryDirectory(prefix="termshade-compile-") as cache:
-        shutil.copytree(template, cache, dirs_exist_ok=True,
-                        ignore=lambda _, names: [n for n in names if n.startswith(COLD)])
+        shutil.copytree(
+            template,
+            cache,
+            dirs_exist_ok=True,
+            ignore=lambda _, names: [n for n in names if n.startswith(COLD)],
+        )
         return _child(src, Path(cache))
 
 
@@ -75,8 +86,14 @@ def _child(src: str | None, cache: Path) -> dict[str, float]:
     env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "TERMSHADE_COMPILE": "0"}
     if src:
         env["PYTHONPATH"] = src
-    r = subprocess.run([sys.executable, __file__, CHILD], env=env, capture_output=True,
-                       text=True, timeout=900, check=True)
+    r = subprocess.run(
+        [sys.executable, __file__, CHILD],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=900,
+        check=True,
+    )
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
@@ -86,8 +103,12 @@ def main() -> None:
         return
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--src", action="append", default=[],
-                    help="a src directory to measure (repeatable; default: the installed one)")
+    ap.add_argument(
+        "--src",
+        action="append",
+        default=[],
+        help="a src directory to measure (repeatable; default: the installed one)",
+    )
     args = ap.parse_args()
     sources = args.src or [None]
     runs: dict[str | None, list[dict[str, float]]] = {s: [] for s in sources}
@@ -103,9 +124,12 @@ def main() -> None:
         for name, label in (("shade", "shade"), ("illuminate", "light_terms")):
             wall = statistics.median(r[name][0] for r in runs[src])
             cpu = [r[name][1] for r in runs[src]]
-            line.append(f"{label} cpu {statistics.median(cpu):6.2f} s "
-                        f"({', '.join(f'{c:.2f}' for c in cpu)}), wall {wall:6.2f} s")
+            line.append(
+                f"{label} cpu {statistics.median(cpu):6.2f} s "
+                f"({', '.join(f'{c:.2f}' for c in cpu)}), wall {wall:6.2f} s"
+            )
         print("   ".join(line) + f"   (medians of {args.repeat})")
+
 
 if __name__ == "__main__":
     main()

@@ -35,8 +35,14 @@ from termshade.output.color import TRUECOLOR  # noqa: E402
 from termshade.output.glyphs import pixel_grid  # noqa: E402
 
 
-def sphere_frame(width: int, height: int, pixel_aspect: float, light_angle: float,
-                 spin: float = 0.0, facets: int = 0) -> tuple[np.ndarray, np.ndarray]:
+def sphere_frame(
+    width: int,
+    height: int,
+    pixel_aspect: float,
+    light_angle: float,
+    spin: float = 0.0,
+    facets: int = 0,
+) -> tuple[np.ndarray, np.ndarray]:
     """A shaded sphere filling 90 % of the frame height.
 
     Parameters
@@ -104,14 +110,15 @@ def run(cols: int, rows: int, depth: int, frames: int, repeat: int) -> None:
         else:
             seq = [sphere_frame(w, h, aspect, 0.6, spin=0.05 * i, **kw) for i in range(frames)]
         cells = [cells_half(c, m) for c, m in seq]
-        encode_full(cells[0], depth)                      # compile / load cache
+        encode_full(cells[0], depth)  # compile / load cache
         encode_diff(cells[0], cells[1], depth)
         t_cells = median_ms(lambda: cells_half(*seq[0]), repeat)
         t_full = median_ms(lambda: encode_full(cells[0], depth), repeat)
         t_both = median_ms(lambda: encode_full(cells_half(*seq[0]), depth), repeat)
         i = iter(range(10**9))
-        t_diff = median_ms(lambda: encode_diff(cells[(k := next(i) % (frames - 1))],
-                                               cells[k + 1], depth), repeat)
+        t_diff = median_ms(
+            lambda: encode_diff(cells[(k := next(i) % (frames - 1))], cells[k + 1], depth), repeat
+        )
         full_sizes = [len(encode_full(c, depth)) for c in cells]
         diff_sizes = [len(encode_diff(a, b, depth)) for a, b in zip(cells, cells[1:])]
         covered = int(np.count_nonzero(cells[0].has_fg))
@@ -121,8 +128,10 @@ def run(cols: int, rows: int, depth: int, frames: int, repeat: int) -> None:
         print(f"  cells_half+encode_full{t_both:7.3f} ms")
         print(f"  encode_diff           {t_diff:7.3f} ms")
         print(f"  full frame bytes      {statistics.median(full_sizes) / 1e3:7.1f} kB (median)")
-        print(f"  diff frame bytes      {statistics.median(diff_sizes) / 1e3:7.1f} kB (median),"
-              f" max {max(diff_sizes) / 1e3:.1f} kB")
+        print(
+            f"  diff frame bytes      {statistics.median(diff_sizes) / 1e3:7.1f} kB (median),"
+            f" max {max(diff_sizes) / 1e3:.1f} kB"
+        )
 
 
 def main(argv: list[str] | None = None) -> None:

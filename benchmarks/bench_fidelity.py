@@ -38,8 +38,14 @@ from termshade.output.color import TRUECOLOR  # noqa: E402
 from termshade.output.present import Target, render_for, to_cells  # noqa: E402
 
 SETS = ("ramp", "half", "quadrant", "sextant", "octant", "braille")
-CHAFA = {"ramp": "ascii", "half": "half", "quadrant": "quad", "sextant": "sextant",
-         "octant": None, "braille": "braille"}
+CHAFA = {
+    "ramp": "ascii",
+    "half": "half",
+    "quadrant": "quad",
+    "sextant": "sextant",
+    "octant": None,
+    "braille": "braille",
+}
 """chafa 1.12's symbol class of each set (it has no octants)."""
 
 
@@ -65,8 +71,10 @@ def fidelity_rows(scene, cols: int, rows: int, samples: list[int]) -> list[list[
 
 
 def encode_times(scene, sizes: list[tuple[int, int]]) -> None:
-    print("\nto_cells + encode_full per frame (ms, best of 5; the frame rendered once, "
-          "samples=1), numba / numpy twins")
+    print(
+        "\nto_cells + encode_full per frame (ms, best of 5; the frame rendered once, "
+        "samples=1), numba / numpy twins"
+    )
     print("| glyphs | " + " | ".join(f"{c}x{r}" for c, r in sizes) + " |")
     print("|---|" + "---|" * len(sizes))
     for glyphs in SETS:
@@ -77,8 +85,10 @@ def encode_times(scene, sizes: list[tuple[int, int]]) -> None:
             shown = []
             for choice in ("numba", "plain"):
                 with kernels.forced(choice):
+
                     def job():
                         encode_full(to_cells(frame, target), TRUECOLOR)
+
                     job()
                     shown.append(f"{min(_timed(job) for _ in range(5)) * 1000:.1f}")
             cells.append(" / ".join(shown))
@@ -94,8 +104,9 @@ def _timed(job) -> float:
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--sizes", default="80x24,160x48")
-    p.add_argument("--scenes", default="teapot",
-                   help="built-in models or mesh files, comma separated")
+    p.add_argument(
+        "--scenes", default="teapot", help="built-in models or mesh files, comma separated"
+    )
     p.add_argument("--samples", default="1,3")
     p.add_argument("--times", action="store_true")
     args = p.parse_args(argv)
@@ -105,9 +116,11 @@ def main(argv: list[str] | None = None) -> int:
         scene = scene_named(name)
         for cols, rows in sizes:
             print(f"\n{name} {cols}x{rows}, truecolor, RMSE (8-bit sRGB)")
-            print("| glyphs | " + " | ".join(f"termshade k={k}{bg}" for k in samples
-                                             for bg in ("", ", bg known"))
-                  + " | chafa -w 9 |")
+            print(
+                "| glyphs | "
+                + " | ".join(f"termshade k={k}{bg}" for k in samples for bg in ("", ", bg known"))
+                + " | chafa -w 9 |"
+            )
             print("|---|" + "---|" * (2 * len(samples) + 1))
             for row in fidelity_rows(scene, cols, rows, samples):
                 print("| " + " | ".join(row) + " |", flush=True)

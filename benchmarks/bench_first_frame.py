@@ -31,7 +31,9 @@ from bench_load import write_grid_obj, write_grid_ply  # noqa: E402
 
 
 def termshade_command() -> list[str]:
-    exe = shutil.which("termshade", path=str(Path(sys.executable).parent)) or shutil.which("termshade")
+    exe = shutil.which("termshade", path=str(Path(sys.executable).parent)) or shutil.which(
+        "termshade"
+    )
     return [exe] if exe else [sys.executable, "-m", "termshade"]
 
 
@@ -63,8 +65,12 @@ def viewer_first_frame(path: Path, repeat: int) -> float | None:
             time.sleep(0.5)
             t = time.perf_counter()
             subprocess.run(tmux + ["send-keys", command, "Enter"], check=True)
-            while " tris " not in subprocess.run(tmux + ["capture-pane", "-p"], text=True,
-                                                 capture_output=True).stdout:
+            while (
+                " tris "
+                not in subprocess.run(
+                    tmux + ["capture-pane", "-p"], text=True, capture_output=True
+                ).stdout
+            ):
                 if time.perf_counter() - t > 300:
                     raise RuntimeError("the viewer showed no status line")
                 time.sleep(0.005)
@@ -88,8 +94,12 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         files = args.files
         if not files:
-            files = [Path(tmp) / "grid.obj", Path(tmp) / "grid_ascii.ply",
-                     Path(tmp) / "grid_binary.ply", Path(tmp) / "grid_normals.obj"]
+            files = [
+                Path(tmp) / "grid.obj",
+                Path(tmp) / "grid_ascii.ply",
+                Path(tmp) / "grid_binary.ply",
+                Path(tmp) / "grid_normals.obj",
+            ]
             write_grid_obj(files[0], args.triangles)
             write_grid_ply(files[1], args.triangles, binary=False)
             write_grid_ply(files[2], args.triangles, binary=True)

@@ -40,8 +40,9 @@ def grid(triangles: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     return verts, np.concatenate([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
 
 
-def write_grid_obj(path: Path, triangles: int, seed: int = 0,
-                   normals: bool = False) -> tuple[int, int]:
+def write_grid_obj(
+    path: Path, triangles: int, seed: int = 0, normals: bool = False
+) -> tuple[int, int]:
     """Write :func:`grid` as OBJ, with a ``vn`` per vertex and ``f a//a ...`` faces when
     ``normals``; returns the numbers of vertices and triangles written."""
     verts, tris = grid(triangles, seed)
@@ -61,9 +62,11 @@ def write_grid_obj(path: Path, triangles: int, seed: int = 0,
 def write_grid_ply(path: Path, triangles: int, binary: bool = False, seed: int = 0) -> None:
     """Write :func:`grid` as PLY laid out like ``dragon_vrip.ply`` (float x y z, uchar/int lists)."""
     verts, tris = grid(triangles, seed)
-    head = ("ply\nformat " + ("binary_little_endian" if binary else "ascii") + " 1.0\n"
-            f"element vertex {len(verts)}\nproperty float x\nproperty float y\nproperty float z\n"
-            f"element face {len(tris)}\nproperty list uchar int vertex_indices\nend_header\n")
+    head = (
+        "ply\nformat " + ("binary_little_endian" if binary else "ascii") + " 1.0\n"
+        f"element vertex {len(verts)}\nproperty float x\nproperty float y\nproperty float z\n"
+        f"element face {len(tris)}\nproperty list uchar int vertex_indices\nend_header\n"
+    )
     with open(path, "wb") as f:
         f.write(head.encode())
         if binary:
@@ -95,18 +98,27 @@ def bench(path: Path, repeat: int) -> None:
     size = path.stat().st_size / 1e6
     ours = median_time(lambda: read_mesh(path), repeat)
     theirs = median_time(lambda: trimesh.load(path, process=False, force="mesh"), repeat)
-    print(f"{path.name}: {len(mesh.vertices)} vertices, {mesh.n_triangles} triangles, {size:.1f} MB")
+    print(
+        f"{path.name}: {len(mesh.vertices)} vertices, {mesh.n_triangles} triangles, {size:.1f} MB"
+    )
     print(f"  termshade read_mesh       {ours * 1000:8.1f} ms")
     print(f"  trimesh process=False     {theirs * 1000:8.1f} ms   ({theirs / ours:.1f}x slower)")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("meshes", nargs="*", type=Path, default=[SHIPPED], metavar="MESH",
-                        help="mesh files to read (default: %(default)s)")
+    parser.add_argument(
+        "meshes",
+        nargs="*",
+        type=Path,
+        default=[SHIPPED],
+        metavar="MESH",
+        help="mesh files to read (default: %(default)s)",
+    )
     parser.add_argument("--repeat", type=int, default=5)
-    parser.add_argument("--triangles", type=int, default=870_000,
-                        help="triangles of the generated grid (0: none)")
+    parser.add_argument(
+        "--triangles", type=int, default=870_000, help="triangles of the generated grid (0: none)"
+    )
     args = parser.parse_args()
     for path in args.meshes:
         bench(path, args.repeat)

@@ -56,8 +56,9 @@ def write_grid_obj(path: Path, triangles: int) -> tuple[int, int]:
 def peak_rss(cmd: list[str]) -> tuple[int, float]:
     """(peak RSS in bytes, seconds) of ``cmd`` run with stdout to /dev/null."""
     t = time.perf_counter()
-    out = subprocess.run([sys.executable, "-c", _PEAK, *cmd], capture_output=True, text=True,
-                         check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", _PEAK, *cmd], capture_output=True, text=True, check=True
+    )
     return int(out.stdout.split()[-1]) * 1024, time.perf_counter() - t
 
 
@@ -78,12 +79,16 @@ def main() -> int:
             write_grid_obj(path, n)
             print(f"wrote {path} in {time.perf_counter() - t:.1f} s")
         size = path.stat().st_size
-        load, t_load = peak_rss([sys.executable, "-c",
-                                 f"from termshade.io import read_mesh; read_mesh({str(path)!r})"])
-        full, t_full = peak_rss([str(TERMSHADE), "render", str(path), "--cols", "160",
-                                 "--rows", "48"])
-        print(f"{n:>9} triangles ({size / 2**20:.0f} MiB file): load {load / 2**20:.0f} MiB "
-              f"({t_load:.1f} s), load + render to text {full / 2**20:.0f} MiB ({t_full:.1f} s)")
+        load, t_load = peak_rss(
+            [sys.executable, "-c", f"from termshade.io import read_mesh; read_mesh({str(path)!r})"]
+        )
+        full, t_full = peak_rss(
+            [str(TERMSHADE), "render", str(path), "--cols", "160", "--rows", "48"]
+        )
+        print(
+            f"{n:>9} triangles ({size / 2**20:.0f} MiB file): load {load / 2**20:.0f} MiB "
+            f"({t_load:.1f} s), load + render to text {full / 2**20:.0f} MiB ({t_full:.1f} s)"
+        )
         if n <= 1_000_000 and full > LIMIT_1M:
             print(f"  over the {LIMIT_1M >> 20} MiB target")
             ok = False

@@ -30,12 +30,14 @@ from termshade.plain import objparse as pobj
 from termshade.plain import plyparse as pply
 from termshade.plain import triangulate as ptri
 
-OUTPUT_TWINS = [(cells, "_rgb8_kernel", pcells.rgb8_kernel),
-                (cells, "_half_kernel", pcells.half_kernel),
-                (color, "_to_256_kernel", pcolor.to_256_kernel),
-                (color, "_to_16_kernel", pcolor.to_16_kernel),
-                (ansi, "_pack_kernel", pansi.pack_kernel),
-                (ansi, "_encode_kernel", pansi.encode_kernel)]
+OUTPUT_TWINS = [
+    (cells, "_rgb8_kernel", pcells.rgb8_kernel),
+    (cells, "_half_kernel", pcells.half_kernel),
+    (color, "_to_256_kernel", pcolor.to_256_kernel),
+    (color, "_to_16_kernel", pcolor.to_16_kernel),
+    (ansi, "_pack_kernel", pansi.pack_kernel),
+    (ansi, "_encode_kernel", pansi.encode_kernel),
+]
 MESH_TWINS = [(obj, "K", pobj), (ply, "K", pply), (_triangulate, "triangulate", ptri.triangulate)]
 
 
@@ -70,7 +72,7 @@ def frames(cols: int = 160, rows: int = 48):
     rng = np.random.default_rng(0)
     pick = rng.random(new.shape) < 0.10
     px = f.color.copy()
-    px[np.repeat(pick, 2, axis=0)] *= 0.5               # ~10 % of the cells change
+    px[np.repeat(pick, 2, axis=0)] *= 0.5  # ~10 % of the cells change
     old = cells_for("half", px, f.mask | np.repeat(pick, 2, axis=0))
     return f, old, new
 
@@ -111,9 +113,11 @@ def ply_copies(path: Path, folder: Path) -> list[Path]:
     """ASCII and binary PLY files of the mesh of ``path``."""
     mesh = termshade.io.load_mesh(str(path))
     v, fc = mesh.vertices, mesh.faces
-    head = (f"ply\nformat {{}} 1.0\nelement vertex {len(v)}\nproperty float x\n"
-            f"property float y\nproperty float z\nelement face {len(fc)}\n"
-            f"property list uchar int vertex_indices\nend_header\n")
+    head = (
+        f"ply\nformat {{}} 1.0\nelement vertex {len(v)}\nproperty float x\n"
+        f"property float y\nproperty float z\nelement face {len(fc)}\n"
+        f"property list uchar int vertex_indices\nend_header\n"
+    )
     a = folder / (path.stem + "-ascii.ply")
     lines = [" ".join(f"{x:.6g}" for x in row) for row in v]
     lines += [f"3 {i} {j} {k}" for i, j, k in fc]
@@ -121,8 +125,9 @@ def ply_copies(path: Path, folder: Path) -> list[Path]:
     b = folder / (path.stem + "-binary.ply")
     rec = np.zeros(len(fc), [("n", "u1"), ("i", "<i4", (3,))])
     rec["n"], rec["i"] = 3, fc
-    b.write_bytes(head.format("binary_little_endian").encode()
-                  + v.astype("<f4").tobytes() + rec.tobytes())
+    b.write_bytes(
+        head.format("binary_little_endian").encode() + v.astype("<f4").tobytes() + rec.tobytes()
+    )
     return [a, b]
 
 

@@ -38,10 +38,18 @@ def shade_args(scene, width, height):
     rm = vis.rm
     lights = object_lights(scene, vis.place, 0.0)
     materials = MaterialTables(*material_tables(scene.material, rm.materials))
-    return (vis.face, vis.bary, SHADING_CODES[scene.settings.shading], ShadedMesh.of(rm),
-            materials, lights.table, lights.viewer, lights.switches,
-            np.asarray(scene.settings.background, np.float64),
-            np.empty((height, width, 3), np.float32))
+    return (
+        vis.face,
+        vis.bary,
+        SHADING_CODES[scene.settings.shading],
+        ShadedMesh.of(rm),
+        materials,
+        lights.table,
+        lights.viewer,
+        lights.switches,
+        np.asarray(scene.settings.background, np.float64),
+        np.empty((height, width, 3), np.float32),
+    )
 
 
 def compare(label, twin, kernel, repeat):
@@ -57,32 +65,42 @@ def compare(label, twin, kernel, repeat):
             times[k][0].append(time.perf_counter() - w)
     line = [f"{label:34s}"]
     for k, (wall, cpu) in times.items():
-        line.append(f"{k} {statistics.median(wall) * 1e3:7.2f} ms (best {min(wall) * 1e3:6.2f}, "
-                    f"cpu {statistics.median(cpu) * 1e3:6.2f})")
+        line.append(
+            f"{k} {statistics.median(wall) * 1e3:7.2f} ms (best {min(wall) * 1e3:6.2f}, "
+            f"cpu {statistics.median(cpu) * 1e3:6.2f})"
+        )
     print("   ".join(line), flush=True)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=30)
-    ap.add_argument("meshes", nargs="*", type=Path,
-                    help="more mesh files (e.g. the Stanford bunny)")
+    ap.add_argument(
+        "meshes", nargs="*", type=Path, help="more mesh files (e.g. the Stanford bunny)"
+    )
     args = ap.parse_args()
     meshes = {"teapot": termshade.make_scene("teapot").mesh}
     for path in args.meshes:
         meshes[path.stem] = load_mesh(str(path))
     for name, mesh in meshes.items():
         for crease in (180.0, 30.0):
-            compare(f"prepare {name} crease {crease:g}",
-                    lambda: plain_geometry.build_render_mesh(mesh, crease),
-                    lambda: geometry.build_render_mesh(mesh, crease), args.repeat)
+            compare(
+                f"prepare {name} crease {crease:g}",
+                lambda: plain_geometry.build_render_mesh(mesh, crease),
+                lambda: geometry.build_render_mesh(mesh, crease),
+                args.repeat,
+            )
     teapot = termshade.make_scene("teapot")
     for shading in ("phong", "gouraud", "flat"):
         scene = replace(teapot, settings=replace(teapot.settings, shading=shading))
         for width, height in ((640, 480), (160, 96)):
             a = shade_args(scene, width, height)
-            compare(f"shade {shading} teapot {width}x{height}",
-                    lambda: plain_shading.shade(*a), lambda: shade(*a), args.repeat)
+            compare(
+                f"shade {shading} teapot {width}x{height}",
+                lambda: plain_shading.shade(*a),
+                lambda: shade(*a),
+                args.repeat,
+            )
 
 
 if __name__ == "__main__":

@@ -46,14 +46,38 @@ def call(module, scene, width, height, what):
     depth = np.full((height, width), np.inf, np.float32)
     if what in ("wire", "cull"):
         edges = render.wire_edges(rm, what == "cull")
-        return lambda: module.draw_edges(rm.positions, rm.triangles, edges, mv, p.perspective,
-                                         p.sx, p.sy, p.near, p.far, what == "cull",
-                                         face.copy(), depth.copy())
+        return lambda: module.draw_edges(
+            rm.positions,
+            rm.triangles,
+            edges,
+            mv,
+            p.perspective,
+            p.sx,
+            p.sy,
+            p.near,
+            p.far,
+            what == "cull",
+            face.copy(),
+            depth.copy(),
+        )
     bary = np.empty((height, width, 3), np.float32)
     none = np.zeros((0, 0), np.int32)
-    return lambda: module.rasterize(rm.positions, rm.triangles, rm.valid, mv, p.perspective,
-                                    p.sx, p.sy, p.near, p.far, what == "cull on", face.copy(),
-                                    bary.copy(), depth.copy(), none)
+    return lambda: module.rasterize(
+        rm.positions,
+        rm.triangles,
+        rm.valid,
+        mv,
+        p.perspective,
+        p.sx,
+        p.sy,
+        p.near,
+        p.far,
+        what == "cull on",
+        face.copy(),
+        bary.copy(),
+        depth.copy(),
+        none,
+    )
 
 
 def median_ms(fn, repeat):
@@ -69,13 +93,15 @@ def median_ms(fn, repeat):
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=15)
-    parser.add_argument("meshes", nargs="*", help="more meshes, drawn at 320x192 "
-                        "(e.g. the Stanford bunny)")
+    parser.add_argument(
+        "meshes", nargs="*", help="more meshes, drawn at 320x192 (e.g. the Stanford bunny)"
+    )
     args = parser.parse_args()
     cases = [("teapot", 640, 480), ("teapot", 160, 96)]
     cases += [(mesh, 320, 192) for mesh in args.meshes]
-    print(f"{'model':10} {'size':>8} {'what':8} {'numba wall/cpu ms':>18} "
-          f"{'numpy wall/cpu ms':>18}")
+    print(
+        f"{'model':10} {'size':>8} {'what':8} {'numba wall/cpu ms':>18} {'numpy wall/cpu ms':>18}"
+    )
     for source, width, height in cases:
         scene = make_scene(source)
         for what in ("cull on", "cull off", "wire", "cull"):
@@ -85,8 +111,10 @@ def main() -> None:
                 fn()  # warm
                 times.append(median_ms(fn, args.repeat))
             (kw, kc), (pw, pc) = times
-            print(f"{Path(source).stem[:10]:10} {width:>4}x{height:<4}{what:8} "
-                  f"{kw:9.2f}/{kc:<8.2f} {pw:9.2f}/{pc:<8.2f}")
+            print(
+                f"{Path(source).stem[:10]:10} {width:>4}x{height:<4}{what:8} "
+                f"{kw:9.2f}/{kc:<8.2f} {pw:9.2f}/{pc:<8.2f}"
+            )
 
 
 if __name__ == "__main__":

@@ -41,8 +41,9 @@ def grid_sphere(n_triangles: int):
     idx = np.arange((rings + 1) * seg).reshape(rings + 1, seg)
     a, b = idx[:-1], np.roll(idx[:-1], -1, axis=1)
     c, d = idx[1:], np.roll(idx[1:], -1, axis=1)
-    faces = np.concatenate([np.stack([a, c, d], -1).reshape(-1, 3),
-                            np.stack([a, d, b], -1).reshape(-1, 3)])
+    faces = np.concatenate(
+        [np.stack([a, c, d], -1).reshape(-1, 3), np.stack([a, d, b], -1).reshape(-1, 3)]
+    )
     return triangle_mesh(v, faces, name=f"sphere{len(faces)}")
 
 
@@ -58,8 +59,13 @@ def bench(scene, width, height, repeat):
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("meshes", nargs="*", default=DEFAULT_MESHES, metavar="MESH",
-                    help="mesh file, built-in name or sphereN (default: %(default)s)")
+    ap.add_argument(
+        "meshes",
+        nargs="*",
+        default=DEFAULT_MESHES,
+        metavar="MESH",
+        help="mesh file, built-in name or sphereN (default: %(default)s)",
+    )
     ap.add_argument("--size", default="320x192")
     ap.add_argument("--repeat", type=int, default=50)
     args = ap.parse_args()
@@ -74,8 +80,13 @@ def main() -> None:
         base = termshade.make_scene("triangle")
         base = replace(base, mesh=mesh)
         print(f"{mesh.name}: {mesh.n_triangles} triangles at {width}x{height}")
-        for mode, shading in (("shade", "flat"), ("shade", "gouraud"), ("shade", "phong"),
-                              ("fill", "phong"), ("wire", "phong")):
+        for mode, shading in (
+            ("shade", "flat"),
+            ("shade", "gouraud"),
+            ("shade", "phong"),
+            ("fill", "phong"),
+            ("wire", "phong"),
+        ):
             scene = replace(base, settings=replace(base.settings, mode=mode, shading=shading))
             med, best = bench(scene, width, height, args.repeat)
             print(f"  {mode:5} {shading:8} median {med:7.2f} ms   best {best:7.2f} ms")

@@ -40,8 +40,9 @@ SYNC_BEGIN = b"\x1b[?2026h"
 
 def tmux(socket: str, *args: str) -> str:
     """Run a tmux command on the private server; its stdout."""
-    return subprocess.run(["tmux", "-L", socket, *args], check=True, capture_output=True,
-                          text=True, timeout=10).stdout
+    return subprocess.run(
+        ["tmux", "-L", socket, *args], check=True, capture_output=True, text=True, timeout=10
+    ).stdout
 
 
 def status_line(socket: str) -> str:
@@ -66,14 +67,27 @@ def measure(model: str, cols: int, rows: int, seconds: float, extra: list[str]) 
     socket = f"termshade-bench-{os.getpid()}-{uuid.uuid4().hex[:6]}"
     log = tempfile.NamedTemporaryFile(prefix="termshade-bench-", suffix=".out", delete=False)
     log.close()
-    cmd = " ".join([sys.executable, "-m", "termshade", "view", model, "--shading", "phong",
-                    *extra])
+    cmd = " ".join([sys.executable, "-m", "termshade", "view", model, "--shading", "phong", *extra])
     try:
-        tmux(socket, "new-session", "-d", "-s", "b", "-x", str(cols), "-y", str(rows),
-             "-e", "LANG=C.UTF-8", "-e", "COLORTERM=truecolor", cmd)
+        tmux(
+            socket,
+            "new-session",
+            "-d",
+            "-s",
+            "b",
+            "-x",
+            str(cols),
+            "-y",
+            str(rows),
+            "-e",
+            "LANG=C.UTF-8",
+            "-e",
+            "COLORTERM=truecolor",
+            cmd,
+        )
         tmux(socket, "set-option", "-t", "b", "status", "off")
         wait_for(lambda: "fps" in status_line(socket), 120, "the first frames")
-        time.sleep(1.0)                             # let the 1 s fps window fill
+        time.sleep(1.0)  # let the 1 s fps window fill
         tmux(socket, "pipe-pane", "-o", "-t", "b", f"cat >> {log.name}")
         t0 = time.monotonic()
         readings = []
@@ -82,7 +96,7 @@ def measure(model: str, cols: int, rows: int, seconds: float, extra: list[str]) 
             if m:
                 readings.append(float(m[1]))
             time.sleep(0.25)
-        tmux(socket, "pipe-pane", "-t", "b")        # stop copying
+        tmux(socket, "pipe-pane", "-t", "b")  # stop copying
         elapsed = time.monotonic() - t0
         last_status = status_line(socket)
     finally:
@@ -91,8 +105,13 @@ def measure(model: str, cols: int, rows: int, seconds: float, extra: list[str]) 
     os.unlink(log.name)
     frames = data.count(SYNC_BEGIN)
     sizes = [len(chunk) + len(SYNC_BEGIN) for chunk in data.split(SYNC_BEGIN)[1:]]
-    return {"status_fps": readings, "frames": frames, "elapsed": elapsed,
-            "bytes": sizes, "status": last_status}
+    return {
+        "status_fps": readings,
+        "frames": frames,
+        "elapsed": elapsed,
+        "bytes": sizes,
+        "status": last_status,
+    }
 
 
 def frame_sizes(cols: int = 320, rows: int = 96, frames: int = 24) -> None:
@@ -121,9 +140,11 @@ def frame_sizes(cols: int = 320, rows: int = 96, frames: int = 24) -> None:
                 t0 = time.perf_counter()
                 sizes.append(len(screen.frame(c)))
                 times.append(time.perf_counter() - t0)
-            print(f"sphere {cols}x{rows} light step {step:.4f} rad, tolerance {tol}: "
-                  f"median {np.median(sizes) / 1e3:6.1f} kB, max {max(sizes) / 1e3:6.1f} kB, "
-                  f"settle+encode {1e3 * statistics.median(times):.2f} ms")
+            print(
+                f"sphere {cols}x{rows} light step {step:.4f} rad, tolerance {tol}: "
+                f"median {np.median(sizes) / 1e3:6.1f} kB, max {max(sizes) / 1e3:6.1f} kB, "
+                f"settle+encode {1e3 * statistics.median(times):.2f} ms"
+            )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -133,8 +154,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--cols", type=int, default=160)
     p.add_argument("--rows", type=int, default=48)
     p.add_argument("--seconds", type=float, default=5.0)
-    p.add_argument("--sizes", action="store_true",
-                   help="measure bytes per frame of the encoder instead (no terminal)")
+    p.add_argument(
+        "--sizes",
+        action="store_true",
+        help="measure bytes per frame of the encoder instead (no terminal)",
+    )
     p.add_argument("extra", nargs="*", help="more viewer options (after --)")
     a = p.parse_args(argv)
     if a.sizes:
@@ -148,14 +172,20 @@ def main(argv: list[str] | None = None) -> int:
     print(f"viewer {os.path.basename(a.model)} phong, light orbiting, {a.cols}x{a.rows} cells")
     print(f"  status line   : {r['status']}")
     if fps:
-        print(f"  status fps    : median {statistics.median(fps):.1f}, min {min(fps):.1f}, "
-              f"max {max(fps):.1f} ({len(fps)} readings)")
-    print(f"  frames counted: {r['frames']} in {r['elapsed']:.2f} s = "
-          f"{r['frames'] / r['elapsed']:.1f} fps (tmux pipe-pane)")
+        print(
+            f"  status fps    : median {statistics.median(fps):.1f}, min {min(fps):.1f}, "
+            f"max {max(fps):.1f} ({len(fps)} readings)"
+        )
+    print(
+        f"  frames counted: {r['frames']} in {r['elapsed']:.2f} s = "
+        f"{r['frames'] / r['elapsed']:.1f} fps (tmux pipe-pane)"
+    )
     if r["bytes"]:
         b = r["bytes"]
-        print(f"  bytes/frame   : median {statistics.median(b) / 1e3:.1f} kB, "
-              f"max {max(b) / 1e3:.1f} kB")
+        print(
+            f"  bytes/frame   : median {statistics.median(b) / 1e3:.1f} kB, "
+            f"max {max(b) / 1e3:.1f} kB"
+        )
     return 0
 
 

@@ -53,8 +53,9 @@ def paint(data: bytes, cols: int, rows: int) -> np.ndarray:
     return np.asarray(paint_screen(screen, (CELL_W, CELL_H)), np.float32)[: rows * CELL_H]
 
 
-def reference(scene: Scene, cols: int, rows: int, time: float = 0.0,
-              samples: int = REFERENCE_SAMPLES) -> np.ndarray:
+def reference(
+    scene: Scene, cols: int, rows: int, time: float = 0.0, samples: int = REFERENCE_SAMPLES
+) -> np.ndarray:
     """The scene over the terminal's default background at the painting's grid,
     area-averaged from ``samples`` x ``samples`` per pixel.
 
@@ -64,8 +65,11 @@ def reference(scene: Scene, cols: int, rows: int, time: float = 0.0,
     """
     w, h = cols * CELL_W, rows * CELL_H
     frame = render(scene, w * samples, h * samples, time=time, pixel_aspect=1.0)
-    c = np.where(frame.mask[..., None], np.clip(np.nan_to_num(frame.color, nan=0.0), 0.0, 1.0),
-                 np.asarray(TERMINAL_BG, np.float32))
+    c = np.where(
+        frame.mask[..., None],
+        np.clip(np.nan_to_num(frame.color, nan=0.0), 0.0, 1.0),
+        np.asarray(TERMINAL_BG, np.float32),
+    )
     c = c.reshape(h, samples, w, samples, 3).mean(axis=(1, 3))
     return (c * 255.0).astype(np.float32)
 
@@ -75,9 +79,16 @@ def rmse(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.sqrt(np.mean((np.asarray(a, np.float64) - b) ** 2)))
 
 
-def termshade_bytes(scene: Scene, glyphs: str, cols: int, rows: int, time: float = 0.0,
-                    depth: int = TRUECOLOR, samples: int | None = None,
-                    background: tuple[float, float, float] | None = None) -> bytes:
+def termshade_bytes(
+    scene: Scene,
+    glyphs: str,
+    cols: int,
+    rows: int,
+    time: float = 0.0,
+    depth: int = TRUECOLOR,
+    samples: int | None = None,
+    background: tuple[float, float, float] | None = None,
+) -> bytes:
     """What ``termshade render`` writes for the scene (the lines target); with
     ``background``, for a terminal whose background colour is known."""
     extra: dict = {"background": background}
@@ -87,18 +98,40 @@ def termshade_bytes(scene: Scene, glyphs: str, cols: int, rows: int, time: float
     return present(render_for(scene, target, time), target)
 
 
-def chafa_bytes(picture: np.ndarray, symbols: str, cols: int, rows: int,
-                extra: tuple[str, ...] = ()) -> bytes | None:
+def chafa_bytes(
+    picture: np.ndarray, symbols: str, cols: int, rows: int, extra: tuple[str, ...] = ()
+) -> bytes | None:
     """What chafa writes for ``picture`` (a painting-sized 0..255 opaque image) in ``cols`` x
     ``rows`` cells of the symbol class ``symbols``; None without chafa."""
     exe = shutil.which("chafa")
     if exe is None:
         return None
-    rgba = np.concatenate([np.clip(picture + 0.5, 0, 255).astype(np.uint8),
-                           np.full(picture.shape[:2] + (1,), 255, np.uint8)], axis=2)
+    rgba = np.concatenate(
+        [
+            np.clip(picture + 0.5, 0, 255).astype(np.uint8),
+            np.full(picture.shape[:2] + (1,), 255, np.uint8),
+        ],
+        axis=2,
+    )
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "ref.png"
         path.write_bytes(png_bytes(rgba))
-        cmd = [exe, "-f", "symbols", "--symbols", symbols, "-w", "9", "-c", "full",
-               "--size", f"{cols}x{rows}", "--stretch", "--animate", "off", *extra, str(path)]
+        cmd = [
+            exe,
+            "-f",
+            "symbols",
+            "--symbols",
+            symbols,
+            "-w",
+            "9",
+            "-c",
+            "full",
+            "--size",
+            f"{cols}x{rows}",
+            "--stretch",
+            "--animate",
+            "off",
+            *extra,
+            str(path),
+        ]
         return subprocess.run(cmd, check=True, capture_output=True).stdout

@@ -35,17 +35,30 @@ from PIL import Image, ImageDraw, ImageFont
 DEFAULT_FG = (204, 204, 204)
 DEFAULT_BG = (18, 18, 18)
 XTERM_16 = {
-    "black": (0, 0, 0), "red": (205, 0, 0), "green": (0, 205, 0), "brown": (205, 205, 0),
-    "yellow": (205, 205, 0), "blue": (0, 0, 238), "magenta": (205, 0, 205),
-    "cyan": (0, 205, 205), "white": (229, 229, 229), "brightblack": (127, 127, 127),
-    "brightred": (255, 0, 0), "brightgreen": (0, 255, 0), "brightbrown": (255, 255, 0),
-    "brightyellow": (255, 255, 0), "brightblue": (92, 92, 255),
-    "brightmagenta": (255, 0, 255), "brightcyan": (0, 255, 255),
+    "black": (0, 0, 0),
+    "red": (205, 0, 0),
+    "green": (0, 205, 0),
+    "brown": (205, 205, 0),
+    "yellow": (205, 205, 0),
+    "blue": (0, 0, 238),
+    "magenta": (205, 0, 205),
+    "cyan": (0, 205, 205),
+    "white": (229, 229, 229),
+    "brightblack": (127, 127, 127),
+    "brightred": (255, 0, 0),
+    "brightgreen": (0, 255, 0),
+    "brightbrown": (255, 255, 0),
+    "brightyellow": (255, 255, 0),
+    "brightblue": (92, 92, 255),
+    "brightmagenta": (255, 0, 255),
+    "brightcyan": (0, 255, 255),
     "brightwhite": (255, 255, 255),
 }
-FONT_PATHS = ("/usr/share/fonts/truetype/dejavu/DejaVuSansMono.ttf",
-              "/usr/share/fonts/dejavu/DejaVuSansMono.ttf",
-              "/Library/Fonts/DejaVuSansMono.ttf")
+FONT_PATHS = (
+    "/usr/share/fonts/truetype/dejavu/DejaVuSansMono.ttf",
+    "/usr/share/fonts/dejavu/DejaVuSansMono.ttf",
+    "/Library/Fonts/DejaVuSansMono.ttf",
+)
 
 # braille dot bits by (row, col) in the 2x4 grid
 _BRAILLE = ((0x01, 0x08), (0x02, 0x10), (0x04, 0x20), (0x40, 0x80))
@@ -69,21 +82,31 @@ def block_mask(code: int, w: int, h: int) -> np.ndarray | None:
     m = np.zeros((h, w))
     if code == 0x2580:
         m[: h // 2] = 1
-    elif 0x2581 <= code <= 0x2588:          # lower 1/8 .. full block
-        m[h - round(h * (code - 0x2580) / 8):] = 1
-    elif 0x2589 <= code <= 0x258F:          # left 7/8 .. left 1/8
+    elif 0x2581 <= code <= 0x2588:  # lower 1/8 .. full block
+        m[h - round(h * (code - 0x2580) / 8) :] = 1
+    elif 0x2589 <= code <= 0x258F:  # left 7/8 .. left 1/8
         m[:, : round(w * (0x2590 - code) / 8)] = 1
     elif code == 0x2590:
-        m[:, w // 2:] = 1
-    elif 0x2591 <= code <= 0x2593:          # light, medium, dark shade
+        m[:, w // 2 :] = 1
+    elif 0x2591 <= code <= 0x2593:  # light, medium, dark shade
         m[:] = (code - 0x2590) / 4
     elif code == 0x2594:
         m[: max(h // 8, 1)] = 1
     elif code == 0x2595:
-        m[:, w - max(w // 8, 1):] = 1
-    elif 0x2596 <= code <= 0x259F:          # quadrants
-        quads = {0x2596: "l", 0x2597: "r", 0x2598: "L", 0x2599: "Llr", 0x259A: "Lr",
-                 0x259B: "LRl", 0x259C: "LRr", 0x259D: "R", 0x259E: "Rl", 0x259F: "Rlr"}
+        m[:, w - max(w // 8, 1) :] = 1
+    elif 0x2596 <= code <= 0x259F:  # quadrants
+        quads = {
+            0x2596: "l",
+            0x2597: "r",
+            0x2598: "L",
+            0x2599: "Llr",
+            0x259A: "Lr",
+            0x259B: "LRl",
+            0x259C: "LRr",
+            0x259D: "R",
+            0x259E: "Rl",
+            0x259F: "Rlr",
+        }
         for q in quads[code]:
             rows = slice(0, h // 2) if q.isupper() else slice(h // 2, h)
             cols = slice(0, w // 2) if q.lower() == "l" else slice(w // 2, w)
@@ -101,7 +124,7 @@ def block_mask(code: int, w: int, h: int) -> np.ndarray | None:
         cells = _block_patterns().get(code)
         if cells is None:
             return None
-        grid = np.asarray(cells, float)   # sextants, octants: (down, across) on/off
+        grid = np.asarray(cells, float)  # sextants, octants: (down, across) on/off
         down, across = grid.shape
         ys = np.minimum(np.arange(h) * down // h, down - 1)
         xs = np.minimum(np.arange(w) * across // w, across - 1)
@@ -147,7 +170,7 @@ def paint(screen: pyte.Screen, cell: tuple[int, int] = (8, 16)) -> Image.Image:
             if char.reverse:
                 fg, bg = bg, fg
             y, x = r * ch, c * cw
-            img[y:y + ch, x:x + cw] = bg
+            img[y : y + ch, x : x + cw] = bg
             data = char.data or " "
             if data == " ":
                 continue
@@ -155,8 +178,9 @@ def paint(screen: pyte.Screen, cell: tuple[int, int] = (8, 16)) -> Image.Image:
             if m is None:
                 text_cells.append((x, y, data, fg))
                 continue
-            img[y:y + ch, x:x + cw] = (m[..., None] * np.array(fg)
-                                       + (1 - m[..., None]) * np.array(bg))
+            img[y : y + ch, x : x + cw] = m[..., None] * np.array(fg) + (
+                1 - m[..., None]
+            ) * np.array(bg)
     out = Image.fromarray(np.clip(img + 0.5, 0, 255).astype(np.uint8), "RGB")
     draw = ImageDraw.Draw(out)
     for x, y, data, fg in text_cells:
@@ -177,12 +201,26 @@ def run_command(argv: list[str], cols: int, rows: int) -> bytes:
     return subprocess.run(argv, env=env, stdout=subprocess.PIPE, check=True).stdout
 
 
-def run_tmux(argv: list[str], cols: int, rows: int, keys: str, settle: float,
-             start: float) -> bytes:
+def run_tmux(
+    argv: list[str], cols: int, rows: int, keys: str, settle: float, start: float
+) -> bytes:
     """Run ``argv`` in a detached tmux session, send ``keys``, capture the pane."""
     name = f"shot-{uuid.uuid4().hex[:8]}"
-    subprocess.run(["tmux", "new-session", "-d", "-s", name, "-x", str(cols), "-y",
-                    str(rows), shlex.join(argv)], check=True)
+    subprocess.run(
+        [
+            "tmux",
+            "new-session",
+            "-d",
+            "-s",
+            name,
+            "-x",
+            str(cols),
+            "-y",
+            str(rows),
+            shlex.join(argv),
+        ],
+        check=True,
+    )
     try:
         time.sleep(start)
         for key in keys.split():
@@ -192,8 +230,9 @@ def run_tmux(argv: list[str], cols: int, rows: int, keys: str, settle: float,
                 subprocess.run(["tmux", "send-keys", "-t", name, key], check=True)
                 time.sleep(0.2)
         time.sleep(settle)
-        out = subprocess.run(["tmux", "capture-pane", "-p", "-e", "-t", name],
-                             stdout=subprocess.PIPE, check=True).stdout
+        out = subprocess.run(
+            ["tmux", "capture-pane", "-p", "-e", "-t", name], stdout=subprocess.PIPE, check=True
+        ).stdout
         return out[:-1] if out.endswith(b"\n") else out  # no scroll after the last row
     finally:
         subprocess.run(["tmux", "kill-session", "-t", name], check=False)

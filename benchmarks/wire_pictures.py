@@ -27,8 +27,21 @@ COLS, ROWS = 160, 48
 
 
 def shot(model: str, mode: str, src: str | None, scale: float, tmp: str) -> Image.Image:
-    argv = [sys.executable, "-m", "termshade", "render", model, "--mode", mode,
-            "--cols", str(COLS), "--rows", str(ROWS - 1), "--color", "always"]
+    argv = [
+        sys.executable,
+        "-m",
+        "termshade",
+        "render",
+        model,
+        "--mode",
+        mode,
+        "--cols",
+        str(COLS),
+        "--rows",
+        str(ROWS - 1),
+        "--color",
+        "always",
+    ]
     if scale != 1.0:
         path = os.path.join(tmp, "scene.toml")
         with open(path, "w") as f:
@@ -49,8 +62,11 @@ def main() -> int:
     p.add_argument("models", nargs="*", default=["teapot"])
     p.add_argument("--before", help="src directory of the checkout to compare with")
     p.add_argument("--scale", type=float, default=1.0)
-    p.add_argument("--crop", default="0.0,0.0,1.0,1.0",
-                   help="part of the screen kept: x0,y0,x1,y1 as fractions")
+    p.add_argument(
+        "--crop",
+        default="0.0,0.0,1.0,1.0",
+        help="part of the screen kept: x0,y0,x1,y1 as fractions",
+    )
     args = p.parse_args()
     x0, y0, x1, y1 = (float(v) for v in args.crop.split(","))
     rows = []
@@ -63,8 +79,9 @@ def main() -> int:
     w, h = rows[0][0].size
     box = (int(x0 * w), int(y0 * h), int(x1 * w), int(y1 * h))
     cw, ch = box[2] - box[0], box[3] - box[1]
-    out = Image.new("RGB", (cw * len(rows[0]) + 8 * (len(rows[0]) - 1), ch * len(rows)),
-                    (60, 60, 60))
+    out = Image.new(
+        "RGB", (cw * len(rows[0]) + 8 * (len(rows[0]) - 1), ch * len(rows)), (60, 60, 60)
+    )
     for r, row in enumerate(rows):
         for c, img in enumerate(row):
             out.paste(img.crop(box), (c * (cw + 8), r * ch))

@@ -35,11 +35,13 @@ def main() -> None:
         atomic_write(DOCS / f"shading_{shading}.png", opaque_png(frame))
     prism = compare.teaching_defaults(termshade.make_scene("prism"))
     atomic_write(DOCS / "compare_prism.png", compare.compare_png(prism, "shading", 240, 200))
-    atomic_write(DOCS / "compare_prism_later.png",
-                 compare.compare_png(prism, "shading", 240, 200, time=0.7))
+    atomic_write(
+        DOCS / "compare_prism_later.png", compare.compare_png(prism, "shading", 240, 200, time=0.7)
+    )
     atomic_write(DOCS / "compare_terms.png", compare.compare_png(teapot, "terms", 200, 160))
-    cube = termshade.make_scene("cube", settings={"shading": "flat"},
-                                model={"rotate": [20.0, 35.0, 0.0]})
+    cube = termshade.make_scene(
+        "cube", settings={"shading": "flat"}, model={"rotate": [20.0, 35.0, 0.0]}
+    )
     frame = overlays.render_with(cube, 400, 300, ["normals", "light"])
     atomic_write(DOCS / "normals_cube.png", opaque_png(frame))
     record.record(teapot, DOCS / "orbit.gif", frames=32, size=(200, 150))

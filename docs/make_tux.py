@@ -46,8 +46,12 @@ def decimate(vertices: np.ndarray, groups: dict, target: int) -> tuple[list, dic
         tri = np.array(triangles)
         used, local = np.unique(tri, return_inverse=True)
         points, faces = fast_simplification.simplify(
-            vertices[used], local.reshape(-1, 3).astype(np.int32),
-            target_count=max(4, round(target * len(tri) / total)), preserve_border=True, agg=3)
+            vertices[used],
+            local.reshape(-1, 3).astype(np.int32),
+            target_count=max(4, round(target * len(tri) / total)),
+            preserve_border=True,
+            agg=3,
+        )
         remap = np.empty(len(points), np.int64)
         for i, p in enumerate(points):  # kept border vertices are bit-for-bit the input's
             remap[i] = index_of.setdefault(tuple(p), len(out_vertices))
@@ -62,8 +66,10 @@ def write(path: str, vertices: list, groups: dict) -> None:
         return ("%.6f" % x).rstrip("0").rstrip(".") if x else "0"
 
     with open(path, "w") as f:
-        f.write("# Tux, the Linux mascot, by Vido89 (CC0 1.0, public domain); "
-                "decimated, see SOURCES.md\nmtllib tux.mtl\n")
+        f.write(
+            "# Tux, the Linux mascot, by Vido89 (CC0 1.0, public domain); "
+            "decimated, see SOURCES.md\nmtllib tux.mtl\n"
+        )
         for p in vertices:
             f.write(f"v {num(p[0])} {num(p[1])} {num(p[2])}\n")
         for name, faces in groups.items():

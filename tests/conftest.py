@@ -28,12 +28,21 @@ def pixel_scene(vertices, faces, width: int, height: int, **render) -> Scene:
     mesh = triangle_mesh(vertices, faces)
     return Scene(
         model=ModelSpec(source="test", normalize=False, rotate=(0.0, 0.0, 0.0)),
-        camera=Camera(projection="orthographic", position=(0.0, 0.0, 10.0), height=float(height),
-                      near=0.1, far=100.0),
+        camera=Camera(
+            projection="orthographic",
+            position=(0.0, 0.0, 10.0),
+            height=float(height),
+            near=0.1,
+            far=100.0,
+        ),
         lights=(Light(type="directional", direction=(0.0, 0.0, -1.0), orbit=False),),
         material=Material(color=(1.0, 1.0, 1.0), specular_coefficient=0.0),
-        settings=RenderSettings(mode="fill", **render), ambient=(0.0, 0.0, 0.0),
-        width=width, height=height, mesh=mesh)
+        settings=RenderSettings(mode="fill", **render),
+        ambient=(0.0, 0.0, 0.0),
+        width=width,
+        height=height,
+        mesh=mesh,
+    )
 
 
 def pixels_to_world(points, width: int, height: int, z: float = 0.0) -> np.ndarray:
@@ -58,7 +67,6 @@ def make_pixel_scene():
 
 
 __all__ = ["frame_from_pixels", "pixel_scene", "pixels_to_world", "raster_calls", "replace"]
-
 
 
 @pytest.fixture

@@ -28,11 +28,14 @@ def test_rendering_again_reloads_and_reprepares_nothing(monkeypatch, tmp_path):
 
     monkeypatch.setattr(geometry, "build_render_mesh", counting_build)
     scene = termshade.make_scene(str(path))
-    path.unlink()   # any re-read would now fail
+    path.unlink()  # any re-read would now fail
     frames = []
     for k in range(3):
-        moved = replace(scene, camera=Camera(position=(0.5 * k, 0.0, 3.0)),
-                        lights=(Light(position=(k, 2.0, 3.0)),))
+        moved = replace(
+            scene,
+            camera=Camera(position=(0.5 * k, 0.0, 3.0)),
+            lights=(Light(position=(k, 2.0, 3.0)),),
+        )
         frames.append(termshade.render(moved, 32, 24))
     assert calls["build_render_mesh"] == 1
     assert not np.array_equal(frames[0].color, frames[2].color)
@@ -68,14 +71,14 @@ def test_save_writes_rgba_png_and_float_npy(tmp_path):
     alpha = np.asarray(img)[..., 3]
     np.testing.assert_array_equal(alpha == 255, frame.mask)
     np.testing.assert_array_equal(np.load(tmp_path / "t.npy"), frame.color)
-    assert not list(tmp_path.glob(".*tmp"))   # no temporary file left behind
+    assert not list(tmp_path.glob(".*tmp"))  # no temporary file left behind
 
 
 def test_orbiting_light_moves_with_time():
     scene = termshade.make_scene("sphere")
     a = termshade.render(scene, 40, 30, time=0.0)
     b = termshade.render(scene, 40, 30, time=2.0)
-    c = termshade.render(scene, 40, 30, time=8.0)   # one full orbit (orbit_period 8 s)
+    c = termshade.render(scene, 40, 30, time=8.0)  # one full orbit (orbit_period 8 s)
     assert not np.array_equal(a.color, b.color)
     np.testing.assert_allclose(a.color, c.color, atol=1e-5)
 
@@ -101,9 +104,12 @@ def test_a_zero_or_non_finite_light_or_time_is_a_scene_error():
         termshade.render(zero, 8, 8)
     with pytest.raises(SceneError, match="time inf: must be a finite number"):
         termshade.render(scene, 8, 8, time=float("inf"))
-    tiny = replace(scene, lights=(Light(type="directional", direction=(0.0, 0.0, -1e-320),
-                                        orbit=False),))
-    unit = replace(scene, lights=(Light(type="directional", direction=(0.0, 0.0, -1.0),
-                                        orbit=False),))
-    np.testing.assert_array_equal(termshade.render(tiny, 16, 16).color,
-                                  termshade.render(unit, 16, 16).color)
+    tiny = replace(
+        scene, lights=(Light(type="directional", direction=(0.0, 0.0, -1e-320), orbit=False),)
+    )
+    unit = replace(
+        scene, lights=(Light(type="directional", direction=(0.0, 0.0, -1.0), orbit=False),)
+    )
+    np.testing.assert_array_equal(
+        termshade.render(tiny, 16, 16).color, termshade.render(unit, 16, 16).color
+    )

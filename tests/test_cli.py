@@ -17,8 +17,15 @@ BAD = Path(__file__).parent / "data" / "bad"
 def run(*args, cwd=None, stdin=None):
     env = {**os.environ, "COLUMNS": "100", "LINES": "30"}
     env.pop("FORCE_COLOR", None)
-    return subprocess.run([sys.executable, "-m", "termshade", *args], capture_output=True,
-                          text=True, cwd=cwd, env=env, timeout=120, stdin=stdin)
+    return subprocess.run(
+        [sys.executable, "-m", "termshade", *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        env=env,
+        timeout=120,
+        stdin=stdin,
+    )
 
 
 def test_render_teapot_png(tmp_path):
@@ -43,14 +50,15 @@ def test_render_size_npy_and_txt(tmp_path):
     r = run("render", "sphere", "--cols", "50", "--rows", "20", "-o", str(tmp_path / "s.txt"))
     assert r.returncode == 0, r.stderr
     lines = (tmp_path / "s.txt").read_text().split("\n")
-    assert len(lines) == 21 and lines[-1] == ""    # 20 rows and a final newline
+    assert len(lines) == 21 and lines[-1] == ""  # 20 rows and a final newline
     assert max(len(line) for line in lines) <= 50
 
 
 @pytest.mark.parametrize("cols, rows", [(80, 24), (37, 11)])
 def test_plain_text_on_stdout_has_the_requested_size(cols, rows):
-    args = ["render", "sphere"] + ([] if (cols, rows) == (80, 24) else
-                                   ["--cols", str(cols), "--rows", str(rows)])
+    args = ["render", "sphere"] + (
+        [] if (cols, rows) == (80, 24) else ["--cols", str(cols), "--rows", str(rows)]
+    )
     r = run(*args)
     assert r.returncode == 0, r.stderr
     lines = r.stdout.split("\n")
@@ -69,28 +77,49 @@ def test_python_dash_m_and_version():
     assert r.returncode == 0 and r.stdout.startswith("termshade ")
 
 
-@pytest.mark.parametrize("args, message", [
-    (["render", "nope.obj"], "termshade: error: nope.obj: no such file"),
-    (["render", "teapot", "--mode", "solid"],
-     "termshade: error: argument --mode: invalid choice: 'solid' (choose from 'wire', 'cull', 'fill', 'shade')"),
-    (["render", "teapot", "--light", "1,2"],
-     "termshade: error: argument --light: expected X,Y,Z (three numbers), got '1,2'"),
-    (["render", "teapot", "--size", "0x10"],
-     "termshade: error: argument --size: size 0x10: width and height must be 1 to 16384"),
-    (["render", "teapot", "-o", "x.gif"],
-     "termshade: error: x.gif: unknown output format '.gif' (known: .png, .npy, .txt, .ans)"),
-    (["render", "teapot", "-o", "noext"],
-     "termshade: error: noext: unknown output format (none) (known: .png, .npy, .txt, .ans)"),
-    (["render", "teapot", "--light", "1,2,3", "--light-dir", "0,0,-1"],
-     "termshade: error: argument --light-dir: not allowed with argument --light"),
-    (["render", "--scene", "missing.toml"], "termshade: error: missing.toml: no such file"),
-    (["render", "teapot", "-o", "no/such/dir/x.png"],
-     "termshade: error: no/such/dir: directory does not exist"),
-    (["render", "teapot", "--time", "inf"],
-     "termshade: error: argument --time: must be a finite number, got 'inf'"),
-    (["render", "teapot", "--time", "nan"],
-     "termshade: error: argument --time: must be a finite number, got 'nan'"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["render", "nope.obj"], "termshade: error: nope.obj: no such file"),
+        (
+            ["render", "teapot", "--mode", "solid"],
+            "termshade: error: argument --mode: invalid choice: 'solid' (choose from 'wire', 'cull', 'fill', 'shade')",
+        ),
+        (
+            ["render", "teapot", "--light", "1,2"],
+            "termshade: error: argument --light: expected X,Y,Z (three numbers), got '1,2'",
+        ),
+        (
+            ["render", "teapot", "--size", "0x10"],
+            "termshade: error: argument --size: size 0x10: width and height must be 1 to 16384",
+        ),
+        (
+            ["render", "teapot", "-o", "x.gif"],
+            "termshade: error: x.gif: unknown output format '.gif' (known: .png, .npy, .txt, .ans)",
+        ),
+        (
+            ["render", "teapot", "-o", "noext"],
+            "termshade: error: noext: unknown output format (none) (known: .png, .npy, .txt, .ans)",
+        ),
+        (
+            ["render", "teapot", "--light", "1,2,3", "--light-dir", "0,0,-1"],
+            "termshade: error: argument --light-dir: not allowed with argument --light",
+        ),
+        (["render", "--scene", "missing.toml"], "termshade: error: missing.toml: no such file"),
+        (
+            ["render", "teapot", "-o", "no/such/dir/x.png"],
+            "termshade: error: no/such/dir: directory does not exist",
+        ),
+        (
+            ["render", "teapot", "--time", "inf"],
+            "termshade: error: argument --time: must be a finite number, got 'inf'",
+        ),
+        (
+            ["render", "teapot", "--time", "nan"],
+            "termshade: error: argument --time: must be a finite number, got 'nan'",
+        ),
+    ],
+)
 def test_user_errors_are_one_line_with_status_2(args, message, tmp_path):
     r = run(*args, cwd=tmp_path)
     assert r.returncode == 2
@@ -102,12 +131,16 @@ def test_user_errors_are_one_line_with_status_2(args, message, tmp_path):
 def test_negative_light_coordinates_need_no_equals_sign(tmp_path):
     import numpy as np
 
-    for opt, value in (("--light", "-5,3,-0.6"), ("--light-dir", "-1,0,-1"),
-                       ("--light-d", "-1,0,-1")):
+    for opt, value in (
+        ("--light", "-5,3,-0.6"),
+        ("--light-dir", "-1,0,-1"),
+        ("--light-d", "-1,0,-1"),
+    ):
         r = run("render", "teapot", opt, value, "--size", "40x30", "-o", "a.npy", cwd=tmp_path)
         assert r.returncode == 0, r.stderr
-        r = run("render", "teapot", f"{opt}={value}", "--size", "40x30", "-o", "b.npy",
-                cwd=tmp_path)
+        r = run(
+            "render", "teapot", f"{opt}={value}", "--size", "40x30", "-o", "b.npy", cwd=tmp_path
+        )
         assert r.returncode == 0, r.stderr
         np.testing.assert_array_equal(np.load(tmp_path / "a.npy"), np.load(tmp_path / "b.npy"))
 
@@ -115,13 +148,22 @@ def test_negative_light_coordinates_need_no_equals_sign(tmp_path):
 def test_tiny_light_direction_is_a_direction(tmp_path):
     import numpy as np
 
-    r = run("render", "teapot", "--light-dir", "1e-320,0,0", "--size", "40x30", "-o", "t.npy",
-            cwd=tmp_path)
+    r = run(
+        "render",
+        "teapot",
+        "--light-dir",
+        "1e-320,0,0",
+        "--size",
+        "40x30",
+        "-o",
+        "t.npy",
+        cwd=tmp_path,
+    )
     assert r.returncode == 0 and r.stderr == ""
-    r = run("render", "teapot", "--light-dir", "1,0,0", "--size", "40x30", "-o", "u.npy",
-            cwd=tmp_path)
-    np.testing.assert_allclose(np.load(tmp_path / "t.npy"), np.load(tmp_path / "u.npy"),
-                               rtol=1e-6)
+    r = run(
+        "render", "teapot", "--light-dir", "1,0,0", "--size", "40x30", "-o", "u.npy", cwd=tmp_path
+    )
+    np.testing.assert_allclose(np.load(tmp_path / "t.npy"), np.load(tmp_path / "u.npy"), rtol=1e-6)
 
 
 def test_malformed_mesh_reports_file_and_line(tmp_path):
@@ -150,23 +192,33 @@ def test_every_bad_file_is_a_clean_error():
         "import sys\nfrom termshade.cli import main\n"
         "for p in sys.argv[1:]:\n"
         "    status = main(['render', p, '--cols', '8', '--rows', '4', '-o', '/dev/null.txt'])\n"
-        "    print(status)\n")
-    r = subprocess.run([sys.executable, "-c", code, *map(str, files)], capture_output=True,
-                       text=True, timeout=300)
+        "    print(status)\n"
+    )
+    r = subprocess.run(
+        [sys.executable, "-c", code, *map(str, files)], capture_output=True, text=True, timeout=300
+    )
     assert "Traceback" not in r.stderr, r.stderr
     statuses = r.stdout.split()
-    assert statuses == ["2"] * len(files), list(zip(files, statuses, strict=False))  # lengths may differ here
+    assert statuses == ["2"] * len(files), list(
+        zip(files, statuses, strict=False)
+    )  # lengths may differ here
     lines = r.stderr.strip().split("\n")
     assert len(lines) == len(files)
     assert all(line.startswith("termshade: error: ") for line in lines)
 
 
-@pytest.mark.parametrize("model, message", [
-    ("teapott", "teapott: no such file or built-in model (built-ins: cube, prism, sphere, torus, "
-                "teapot, tux, triangle); did you mean teapot?"),
-    ("tux.ob", "tux.ob: no such file"),
-    (".", ".: is a directory"),
-])
+@pytest.mark.parametrize(
+    "model, message",
+    [
+        (
+            "teapott",
+            "teapott: no such file or built-in model (built-ins: cube, prism, sphere, torus, "
+            "teapot, tux, triangle); did you mean teapot?",
+        ),
+        ("tux.ob", "tux.ob: no such file"),
+        (".", ".: is a directory"),
+    ],
+)
 def test_missing_models_say_what_is_missing(model, message, tmp_path):
     r = run("render", model, cwd=tmp_path)
     assert r.returncode == 2 and r.stderr == f"termshade: error: {message}\n"
@@ -177,8 +229,9 @@ def test_a_bare_model_or_viewer_option_opens_the_viewer():
     for args in (["cube"], ["--glyphs", "ascii"]):
         r = run(*args, stdin=subprocess.DEVNULL)
         assert r.returncode == 2
-        assert r.stderr == ("termshade: error: the viewer needs a terminal "
-                            "(standard input is not a tty)\n")
+        assert r.stderr == (
+            "termshade: error: the viewer needs a terminal (standard input is not a tty)\n"
+        )
 
 
 def test_a_rehearsal_runs_on_one_triangle_and_keeps_its_errors():
@@ -209,7 +262,8 @@ def test_old_scene_keys_warn_once_each_and_render_the_same(tmp_path):
     assert r.stderr == (
         f"termshade: warning: {old}:4: 'render' is deprecated; use 'settings'\n"
         f"termshade: warning: {old}:5: 'render.specular' is deprecated; "
-        "use 'settings.specular_model'\n")
+        "use 'settings.specular_model'\n"
+    )
     r = run("render", "--scene", str(new), "--size", "40x30", "-o", "new.npy", cwd=tmp_path)
     assert r.returncode == 0 and r.stderr == ""
     np.testing.assert_array_equal(np.load(tmp_path / "old.npy"), np.load(tmp_path / "new.npy"))
@@ -220,9 +274,11 @@ def test_old_and_new_scene_key_together_is_a_usage_error(tmp_path):
     scene.write_text("[material]\nspecular = 0.1\nspecular_coefficient = 0.2\n")
     r = run("render", "--scene", str(scene), "-o", "x.png", cwd=tmp_path)
     assert r.returncode == 2 and not (tmp_path / "x.png").exists()
-    assert r.stderr == (f"termshade: error: {scene}: 'material.specular' and "
-                        "'material.specular_coefficient' both given; use only "
-                        "'material.specular_coefficient'\n")
+    assert r.stderr == (
+        f"termshade: error: {scene}: 'material.specular' and "
+        "'material.specular_coefficient' both given; use only "
+        "'material.specular_coefficient'\n"
+    )
 
 
 @pytest.mark.parametrize("option", ["--specular", "--specular-model"])

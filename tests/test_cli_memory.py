@@ -18,18 +18,26 @@ def limited() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("args", [
-    ["render", "teapot", "-o", "{d}/a.png", "--size", "8000x8000"],
-    ["render", "teapot", "-o", "{d}/a.ans", "--cols", "2048", "--rows", "2048"],
-    ["compare", "teapot", "-o", "{d}/c.png", "--size", "8000x8000"],
-    ["record", "cube", "-o", "{d}/r.gif", "--size", "8000x8000", "--frames", "2"],
-    ["record", "cube", "-o", "{d}/r.cast", "--cols", "2048", "--rows", "2048", "--frames", "2"],
-])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["render", "teapot", "-o", "{d}/a.png", "--size", "8000x8000"],
+        ["render", "teapot", "-o", "{d}/a.ans", "--cols", "2048", "--rows", "2048"],
+        ["compare", "teapot", "-o", "{d}/c.png", "--size", "8000x8000"],
+        ["record", "cube", "-o", "{d}/r.gif", "--size", "8000x8000", "--frames", "2"],
+        ["record", "cube", "-o", "{d}/r.cast", "--cols", "2048", "--rows", "2048", "--frames", "2"],
+    ],
+)
 def test_large_jobs_finish_or_refuse_in_one_line(tmp_path, args):
     argv = [a.format(d=tmp_path) for a in args]
-    r = subprocess.run([sys.executable, "-m", "termshade", *argv], capture_output=True,
-                       text=True, timeout=600, preexec_fn=limited,
-                       env={**os.environ, "TERMSHADE_COMPILE": "0"})
+    r = subprocess.run(
+        [sys.executable, "-m", "termshade", *argv],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        preexec_fn=limited,
+        env={**os.environ, "TERMSHADE_COMPILE": "0"},
+    )
     assert r.returncode in (0, 2), r.stderr[-2000:]
     assert "Traceback" not in r.stderr
     if r.returncode == 2:

@@ -14,9 +14,11 @@ from PIL import Image
 from termshade import cli
 
 OBJ = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
-PLY = (b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-       b"property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
-       b"end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+PLY = (
+    b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+    b"property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+    b"end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"
+)
 
 
 class Stdio:
@@ -74,20 +76,25 @@ def test_dash_model_errors_name_standard_input(monkeypatch, capsys):
     assert "standard input is empty" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("args, says", [
-    (["render", "cube", "--size", "-5x10"], "size -5x10: width and height must be 1 to 16384"),
-    (["render", "cube", "--cols", "0"], "--cols: 0 is out of range (1 to 4096)"),
-    (["render", "cube", "--rows", "99999"], "--rows: 99999 is out of range (1 to 4096)"),
-    (["render", "cube", "--crease", "200"], "--crease: 200 is out of range (0 to 180)"),
-    (["render", "cube", "--exponent", "nan"], "--exponent: nan is out of range"),
-    (["render", "cube", "--cell-aspect", "0"], "--cell-aspect: 0 is out of range"),
-    (["render", "prism", "--sides", "2"], "--sides: 2 is out of range (3 to 4096)"),
-    (["record", "cube", "-o", "x.gif", "--frames", "1000000000"],
-     "--frames: 1000000000 is out of range (1 to 100000)"),
-    (["record", "cube", "-o", "x.gif", "--seconds", "1e9"], "--seconds: 1e9 is out of range"),
-    (["view", "cube", "--fps", "1e9"], "--fps: 1e9 is out of range"),
-    (["explain", "cube", "--pixel", "-1,2"], None),
-])
+@pytest.mark.parametrize(
+    "args, says",
+    [
+        (["render", "cube", "--size", "-5x10"], "size -5x10: width and height must be 1 to 16384"),
+        (["render", "cube", "--cols", "0"], "--cols: 0 is out of range (1 to 4096)"),
+        (["render", "cube", "--rows", "99999"], "--rows: 99999 is out of range (1 to 4096)"),
+        (["render", "cube", "--crease", "200"], "--crease: 200 is out of range (0 to 180)"),
+        (["render", "cube", "--exponent", "nan"], "--exponent: nan is out of range"),
+        (["render", "cube", "--cell-aspect", "0"], "--cell-aspect: 0 is out of range"),
+        (["render", "prism", "--sides", "2"], "--sides: 2 is out of range (3 to 4096)"),
+        (
+            ["record", "cube", "-o", "x.gif", "--frames", "1000000000"],
+            "--frames: 1000000000 is out of range (1 to 100000)",
+        ),
+        (["record", "cube", "-o", "x.gif", "--seconds", "1e9"], "--seconds: 1e9 is out of range"),
+        (["view", "cube", "--fps", "1e9"], "--fps: 1e9 is out of range"),
+        (["explain", "cube", "--pixel", "-1,2"], None),
+    ],
+)
 def test_every_number_has_a_checked_range(args, says, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     status = main(*args)
@@ -104,8 +111,12 @@ def test_an_ans_file_is_truecolor_whatever_the_terminal(tmp_path, monkeypatch):
     out = tmp_path / "f.ans"
     assert main("render", "cube", "-o", str(out), "--cols", "20", "--rows", "5") == 0
     assert b"\x1b[38;2;" in out.read_bytes()
-    assert main("render", "cube", "-o", str(out), "--cols", "20", "--rows", "5",
-                "--color-depth", "256") == 0
+    assert (
+        main(
+            "render", "cube", "-o", str(out), "--cols", "20", "--rows", "5", "--color-depth", "256"
+        )
+        == 0
+    )
     data = out.read_bytes()
     assert b"\x1b[38;5;" in data and b"38;2;" not in data
     assert main("render", "cube", "-o", str(out), "--color", "never") == 0
@@ -116,8 +127,10 @@ def test_every_png_has_alpha_coverage(tmp_path):
     # render, compare and record: the scene's background colour, alpha = coverage
     assert main("render", "cube", "-o", str(tmp_path / "r.png"), "--size", "60x40") == 0
     assert main("compare", "cube", "-o", str(tmp_path / "c.png"), "--size", "60x40") == 0
-    assert main("record", "cube", "-o", str(tmp_path / "s.png"), "--frames", "2",
-                "--size", "60x40") == 0
+    assert (
+        main("record", "cube", "-o", str(tmp_path / "s.png"), "--frames", "2", "--size", "60x40")
+        == 0
+    )
     for name in ("r.png", "c.png", "s_000.png"):
         alpha = np.asarray(Image.open(tmp_path / name))[..., 3]
         assert (alpha == 0).any() and (alpha == 255).any(), name
@@ -132,6 +145,10 @@ def test_help_shows_defaults_and_the_viewer(capsys):
     with pytest.raises(SystemExit):
         main("render", "--help")
     text = " ".join(capsys.readouterr().out.split())
-    for default in ("default: the scene's, 640x480", "default 180", "default: the "
-                    "material's, 20", "default 2.0"):
+    for default in (
+        "default: the scene's, 640x480",
+        "default 180",
+        "default: the material's, 20",
+        "default 2.0",
+    ):
         assert default in text

@@ -14,11 +14,14 @@ from termshade import cli, compare
 from termshade.output.present import rgba8 as to_rgba8
 
 
-@pytest.mark.parametrize("what, labels", [
-    ("shading", ["flat", "Gouraud", "Phong"]),
-    ("specular", ["Phong r.v, f=20", "Blinn n.h, f=20"]),
-    ("terms", ["ambient", "diffuse", "specular", "sum"]),
-])
+@pytest.mark.parametrize(
+    "what, labels",
+    [
+        ("shading", ["flat", "Gouraud", "Phong"]),
+        ("specular", ["Phong r.v, f=20", "Blinn n.h, f=20"]),
+        ("terms", ["ambient", "diffuse", "specular", "sum"]),
+    ],
+)
 def test_panels_cut_from_the_composite_are_separate_renders(what, labels):
     scene = termshade.make_scene("teapot")
     w, h, t = 48, 36, 1.3
@@ -34,12 +37,16 @@ def test_panels_cut_from_the_composite_are_separate_renders(what, labels):
         elif what == "specular":
             rs = replace(rs, specular_model="phong" if label.startswith("Phong") else "blinn")
         elif label != "sum":
-            rs = replace(rs, ambient_on=label == "ambient", diffuse_on=label == "diffuse",
-                         specular_on=label == "specular")
+            rs = replace(
+                rs,
+                ambient_on=label == "ambient",
+                diffuse_on=label == "diffuse",
+                specular_on=label == "specular",
+            )
         alone = termshade.render(replace(scene, settings=rs), w, h, time=t)
         assert np.array_equal(img[y0:y1, x0:x1, :3], to_rgba8(alone.color, alone.mask)[..., :3])
     assert [label for label, _ in compare.panel_scenes(scene, what)] == labels
-    strip = img[:compare.LABEL_HEIGHT, :, :3]
+    strip = img[: compare.LABEL_HEIGHT, :, :3]
     assert (strip > 150).any()  # the labels are drawn
 
 
@@ -47,8 +54,9 @@ def test_terms_add_up_to_the_sum_panel():
     scene = termshade.make_scene("sphere")
     panels = dict(compare.compare_frames(scene, "terms", 40, 30, time=2.0))
     total = panels["ambient"].color + panels["diffuse"].color + panels["specular"].color
-    assert np.allclose(total[panels["sum"].mask], panels["sum"].color[panels["sum"].mask],
-                       atol=1e-5)
+    assert np.allclose(
+        total[panels["sum"].mask], panels["sum"].color[panels["sum"].mask], atol=1e-5
+    )
     assert panels["specular"].color.max() > 0.1 and panels["ambient"].color.max() > 0
 
 
@@ -64,12 +72,12 @@ def test_prism_default_gouraud_highlight_jumps_and_phong_moves_smoothly():
                 g = frame.color[30, :, 1]  # green channel along the middle row
                 peaks[key].append(float(g.max()))
     g, p = np.array(peaks["gouraud"]), np.array(peaks["phong"])
-    assert p.min() > 0.85 * p.max()           # Phong: the highlight is always there
-    assert g.min() < 0.75 * g.max()           # Gouraud: it fades between vertices ...
-    assert g.max() > 0.95 * p.max()           # ... and is full when on a vertex
+    assert p.min() > 0.85 * p.max()  # Phong: the highlight is always there
+    assert g.min() < 0.75 * g.max()  # Gouraud: it fades between vertices ...
+    assert g.max() > 0.95 * p.max()  # ... and is full when on a vertex
     flat = dict(compare.compare_frames(scene, "shading", 80, 60))["flat"]
     row = flat.color[30][flat.mask[30]]
-    assert len(np.unique(row.round(6), axis=0)) >= 3   # facets of constant colour (bands)
+    assert len(np.unique(row.round(6), axis=0)) >= 3  # facets of constant colour (bands)
 
 
 def test_compare_cli_png_and_text(tmp_path, capsys):
@@ -78,8 +86,23 @@ def test_compare_cli_png_and_text(tmp_path, capsys):
     with Image.open(out) as img:
         assert img.size == (3 * 60 + 2 * compare.GAP, 40 + compare.LABEL_HEIGHT)
     capsys.readouterr()
-    assert cli.main(["compare", "cube", "--what", "terms", "--cols", "83", "--rows", "12",
-                     "--color", "never"]) == 0
+    assert (
+        cli.main(
+            [
+                "compare",
+                "cube",
+                "--what",
+                "terms",
+                "--cols",
+                "83",
+                "--rows",
+                "12",
+                "--color",
+                "never",
+            ]
+        )
+        == 0
+    )
     lines = capsys.readouterr().out.splitlines()
     assert len(lines) == 12 and all(len(x) <= 83 for x in lines)
     for label in ("ambient", "diffuse", "specular", "sum"):
@@ -118,7 +141,7 @@ def test_viewer_keys_compare_explain_terms_overlays():
     panel = "\n".join(compose(scene, handle_key(st, "p"), 200, 60, display).text())
     assert "n' = (P3 - P2) x (P1 - P2)" in panel and "cos(theta)" in panel
     small = "\n".join(compose(scene, handle_key(st, "p"), 80, 24, display).text())
-    assert "n' = (P3 - P2)" in small and "I (unclamped)" in small     # start and result
+    assert "n' = (P3 - P2)" in small and "I (unclamped)" in small  # start and result
     assert "lines left out)" in small
     plain = compose(scene, st, 60, 20, display).text()
     st_o = handle_key(st, "o")

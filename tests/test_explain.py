@@ -28,7 +28,7 @@ def test_explain_triangle_reproduces_the_lecture(capsys):
     assert "|n'| = 5.6569 = sqrt(32)" in out
     assert "q = -d = (0, 0, 1)" in out
     assert "cos(theta) = q . n = 0.7071 = cos 45 deg" in out
-    assert "(180, 180, 180)" in out          # docs/spec/shading.md §3: stored as 180 in an 8-bit image
+    assert "(180, 180, 180)" in out  # docs/spec/shading.md §3: stored as 180 in an 8-bit image
     assert "front-facing: drawn" in out
 
 
@@ -50,8 +50,9 @@ def test_the_cited_spec_sections_are_in_the_repository(capsys, tmp_path, project
 
 @pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
 def test_explain_triangle_face_and_every_shading_model_give_0_7071(capsys, shading):
-    status, out, _ = run_cli(capsys, "explain", "triangle", "--shading", shading, "--size",
-                             "64x48", "--pixel", "30,20")
+    status, out, _ = run_cli(
+        capsys, "explain", "triangle", "--shading", shading, "--size", "64x48", "--pixel", "30,20"
+    )
     assert status == 0
     assert "cos(theta) = q . n = 0.7071" in out
     sums = re.findall(r"^I \(unclamped\) = \((.*)\)$", out, re.M)
@@ -61,8 +62,10 @@ def test_explain_triangle_face_and_every_shading_model_give_0_7071(capsys, shadi
 @pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
 @pytest.mark.parametrize("model", ["teapot", "prism"])
 def test_explained_pixel_equals_the_rendered_pixel(shading, model):
-    scene = termshade.make_scene(model, settings={"shading": shading, "specular_model": "blinn"
-                                                if model == "prism" else "phong"})
+    scene = termshade.make_scene(
+        model,
+        settings={"shading": shading, "specular_model": "blinn" if model == "prism" else "phong"},
+    )
     w, h = 64, 48
     frame = termshade.render(scene, w, h, time=0.7)
     ys, xs = np.nonzero(frame.mask)

@@ -27,12 +27,25 @@ W, H = 48, 32
 FIXED = (0.0, 0.0, 3.5)  # these tests pin the camera the numbers are worked out for
 
 
-def scene_of(mesh, *, normalize=True, camera=Camera(position=FIXED), lights=None, material=None, ambient=None,
-             **render_settings) -> Scene:
-    return Scene(model=ModelSpec(source="x", normalize=normalize, rotate=(0.0, 0.0, 0.0)),
-                 camera=camera, lights=lights or (Light(orbit=False),),
-                 material=material or Material(), settings=RenderSettings(**render_settings),
-                 ambient=(0.15, 0.15, 0.15) if ambient is None else ambient, mesh=mesh)
+def scene_of(
+    mesh,
+    *,
+    normalize=True,
+    camera=Camera(position=FIXED),
+    lights=None,
+    material=None,
+    ambient=None,
+    **render_settings,
+) -> Scene:
+    return Scene(
+        model=ModelSpec(source="x", normalize=normalize, rotate=(0.0, 0.0, 0.0)),
+        camera=camera,
+        lights=lights or (Light(orbit=False),),
+        material=material or Material(),
+        settings=RenderSettings(**render_settings),
+        ambient=(0.15, 0.15, 0.15) if ambient is None else ambient,
+        mesh=mesh,
+    )
 
 
 def frame_ok(frame, width=W, height=H):
@@ -72,13 +85,19 @@ def test_camera_inside_the_mesh(shading):
 def test_near_and_far_planes_cut_the_model():
     full = frame_ok(render(scene_of(sphere(), cull=False), W, H))
     # the unit sphere spans eye depths 2.5 .. 4.5
-    slab = frame_ok(render(scene_of(sphere(), camera=Camera(position=FIXED, near=3.2, far=3.6), cull=False), W, H))
+    slab = frame_ok(
+        render(
+            scene_of(sphere(), camera=Camera(position=FIXED, near=3.2, far=3.6), cull=False), W, H
+        )
+    )
     assert slab.mask.any() and slab.mask.sum() <= full.mask.sum()
     d = slab.depth[slab.mask]
     assert (d >= 3.2 - 1e-5).all() and (d <= 3.6 + 1e-5).all()
     assert not slab.mask[H // 2, W // 2]  # the centre line meets the sphere at 2.5 and 4.5 only
     # the near plane cuts off the front cap: the hole shows the back inside, further away
-    cut = frame_ok(render(scene_of(sphere(), camera=Camera(position=FIXED, near=3.2), cull=False), W, H))
+    cut = frame_ok(
+        render(scene_of(sphere(), camera=Camera(position=FIXED, near=3.2), cull=False), W, H)
+    )
     assert np.array_equal(cut.mask, full.mask)
     assert cut.depth[H // 2, W // 2] > 4.4 and full.depth[H // 2, W // 2] < 2.6
     assert (cut.depth[cut.mask] >= 3.2 - 1e-5).all()
@@ -90,14 +109,19 @@ def test_near_and_far_planes_cut_the_model():
     assert cap.mask[H // 2, W // 2] and 0 < cap.mask.sum() < full.mask.sum()
     assert (cap.depth[cap.mask] <= 2.8 + 1e-5).all()
     # a slab in front of the whole model shows nothing
-    empty = frame_ok(render(scene_of(sphere(), camera=Camera(position=FIXED, near=0.5, far=2.0)), W, H))
+    empty = frame_ok(
+        render(scene_of(sphere(), camera=Camera(position=FIXED, near=0.5, far=2.0)), W, H)
+    )
     assert not empty.mask.any()
 
 
 def test_camera_degenerate_is_a_scene_error():
     with pytest.raises(SceneError, match="camera.target: equals camera.position"):
-        render(scene_of(sphere(), camera=Camera(position=(0.0, 0.0, 0.0), target=(0.0, 0.0, 0.0))),
-               W, H)
+        render(
+            scene_of(sphere(), camera=Camera(position=(0.0, 0.0, 0.0), target=(0.0, 0.0, 0.0))),
+            W,
+            H,
+        )
     with pytest.raises(SceneError, match="camera.up: parallel"):
         render(scene_of(sphere(), camera=Camera(up=(0.0, 0.0, 1.0))), W, H)
 
@@ -113,11 +137,16 @@ def test_extreme_field_of_view(fov):
 
 # ------------------------------------------------------------------ lights
 
+
 @pytest.mark.parametrize("shading", SHADINGS)
 def test_light_inside_the_mesh_gives_ambient_only(shading):
     mat = Material(color=(1.0, 0.5, 0.25), k=0.8, specular_coefficient=0.5, exponent=10.0)
-    scene = scene_of(sphere(), lights=(Light(type="point", position=(0.0, 0.0, 0.0), orbit=False),),
-                     material=mat, shading=shading)
+    scene = scene_of(
+        sphere(),
+        lights=(Light(type="point", position=(0.0, 0.0, 0.0), orbit=False),),
+        material=mat,
+        shading=shading,
+    )
     frame = frame_ok(render(scene, W, H))
     assert frame.mask.sum() > 100
     expected = np.float32(0.15) * np.array([0.8, 0.4, 0.2], np.float32)
@@ -130,12 +159,18 @@ def test_light_exactly_on_the_surface(shading, where):
     cube = builtin_mesh("cube")
     v = cube.vertices
     tri = cube.faces[0]
-    point = {"vertex": v[tri[0]], "centroid": v[tri].mean(axis=0),
-             "edge": (v[tri[0]] + v[tri[1]]) / 2}[where]
+    point = {
+        "vertex": v[tri[0]],
+        "centroid": v[tri].mean(axis=0),
+        "edge": (v[tri[0]] + v[tri[1]]) / 2,
+    }[where]
     light = Light(type="point", position=tuple(float(x) for x in point), orbit=False)
-    cam = Camera(position=tuple(float(x) for x in 3 * point / np.linalg.norm(point) + [0.3, 0.2, 0]))
-    frame = frame_ok(render(scene_of(cube, normalize=False, camera=cam, lights=(light,),
-                                     shading=shading), W, H))
+    cam = Camera(
+        position=tuple(float(x) for x in 3 * point / np.linalg.norm(point) + [0.3, 0.2, 0])
+    )
+    frame = frame_ok(
+        render(scene_of(cube, normalize=False, camera=cam, lights=(light,), shading=shading), W, H)
+    )
     assert frame.mask.any()
     assert (frame.color[frame.mask] >= 0).all()
 
@@ -143,9 +178,14 @@ def test_light_exactly_on_the_surface(shading, where):
 @pytest.mark.parametrize("specular", ["phong", "blinn"])
 def test_light_at_the_eye(specular):
     eye = (0.0, 0.0, 3.5)
-    scene = scene_of(sphere(), lights=(Light(type="point", position=eye, orbit=False),),
-                     ambient=(0.0, 0.0, 0.0), shading="phong", specular_model=specular,
-                     material=Material(color=(1.0, 1.0, 1.0), specular_coefficient=0.5, exponent=20.0))
+    scene = scene_of(
+        sphere(),
+        lights=(Light(type="point", position=eye, orbit=False),),
+        ambient=(0.0, 0.0, 0.0),
+        shading="phong",
+        specular_model=specular,
+        material=Material(color=(1.0, 1.0, 1.0), specular_coefficient=0.5, exponent=20.0),
+    )
     frame = frame_ok(render(scene, W, H))
     # a head light: brightest at the centre, lit wherever the viewer sees the surface
     lum = frame.color.sum(axis=2)
@@ -167,8 +207,17 @@ def test_blinn_q_plus_v_zero(shading):
     light = Light(type="directional", direction=(0.0, 0.0, 1.0), orbit=False)  # q = (0, 0, -1)
     cam = Camera(projection="orthographic", position=(0.0, 0.0, 5.0), height=3.0)
     mat = Material(color=(1.0, 1.0, 1.0), k=1.0, specular_coefficient=0.9, exponent=1.0)
-    scene = scene_of(mesh, normalize=False, camera=cam, lights=(light,), material=mat,
-                     ambient=(0.0, 0.0, 0.0), shading=shading, specular_model="blinn", cull=False)
+    scene = scene_of(
+        mesh,
+        normalize=False,
+        camera=cam,
+        lights=(light,),
+        material=mat,
+        ambient=(0.0, 0.0, 0.0),
+        shading=shading,
+        specular_model="blinn",
+        cull=False,
+    )
     frame = frame_ok(render(scene, W, H))
     assert frame.mask.sum() > 50
     # q . n = 1, the highlight is 0 (docs/spec/shading.md §1: h undefined where q + v = 0)
@@ -189,8 +238,16 @@ def test_exponent_extremes(exponent, specular):
     cam = Camera(projection="orthographic", position=(0.0, 0.0, 5.0), height=4.0)
     light = Light(type="directional", direction=(0.0, 0.0, -1.0), orbit=False)  # q = v = +z
     mat = Material(color=(1.0, 1.0, 1.0), k=1.0, specular_coefficient=0.5, exponent=exponent)
-    scene = scene_of(mesh, normalize=False, camera=cam, lights=(light,), material=mat,
-                     ambient=(0.0, 0.0, 0.0), shading="phong", specular_model=specular)
+    scene = scene_of(
+        mesh,
+        normalize=False,
+        camera=cam,
+        lights=(light,),
+        material=mat,
+        ambient=(0.0, 0.0, 0.0),
+        shading="phong",
+        specular_model=specular,
+    )
     frame = frame_ok(render(scene, W, H))
     qn = math.cos(a)
     base = qn  # diffuse
@@ -204,6 +261,7 @@ def test_exponent_extremes(exponent, specular):
 
 
 # ------------------------------------------------------------ coordinates
+
 
 def _unit_mask():
     return render(scene_of(sphere()), W, H).mask
@@ -227,8 +285,9 @@ def test_huge_and_tiny_coordinates_not_normalized(factor):
     # 1e30: the camera is inside (all back faces, and beyond far); 1e-30: far below a pixel
     assert frame.mask.sum() <= 1
     if factor > 1:
-        frame = frame_ok(render(scene_of(scaled(sphere(), factor), normalize=False, cull=False),
-                                W, H))
+        frame = frame_ok(
+            render(scene_of(scaled(sphere(), factor), normalize=False, cull=False), W, H)
+        )
         assert not frame.mask.any()  # every surface point is far beyond camera.far
 
 
@@ -242,6 +301,7 @@ def test_huge_coordinates_from_a_file(tmp_path):
 
 # ---------------------------------------------------------- degenerate
 
+
 @pytest.mark.parametrize("mode", ["shade", "fill", "wire", "cull"])
 @pytest.mark.parametrize("normalize", [True, False])
 def test_all_degenerate_mesh(mode, normalize):
@@ -252,8 +312,14 @@ def test_all_degenerate_mesh(mode, normalize):
         assert not frame.mask.any()  # zero-area faces cover nothing
 
 
-@pytest.mark.parametrize("text", ["v 0 0 0\nf 1 1 1\n", "v 1 2 3\nv 1 2 3\nv 1 2 3\nf 1 2 3\n",
-                                  "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n"])
+@pytest.mark.parametrize(
+    "text",
+    [
+        "v 0 0 0\nf 1 1 1\n",
+        "v 1 2 3\nv 1 2 3\nv 1 2 3\nf 1 2 3\n",
+        "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n",
+    ],
+)
 @pytest.mark.parametrize("shading", SHADINGS)
 def test_single_point_and_single_degenerate_face(tmp_path, text, shading):
     path = tmp_path / "p.obj"
@@ -291,6 +357,7 @@ def test_identical_triangles_first_drawn_stays(million):
 
 # ------------------------------------------------------------ image size
 
+
 @pytest.mark.parametrize("size", [(0, 0), (0, 5), (5, 0)])
 def test_zero_size_images(size):
     frame = render(scene_of(sphere()), *size)
@@ -316,8 +383,22 @@ def test_huge_images_are_refused_before_allocating(size):
 
 
 def test_cli_huge_text_size_is_one_line_error():
-    out = subprocess.run([sys.executable, "-m", "termshade", "render", "cube", "--cols", "1000000",
-                          "--rows", "1000000"], capture_output=True, text=True, timeout=120)
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "termshade",
+            "render",
+            "cube",
+            "--cols",
+            "1000000",
+            "--rows",
+            "1000000",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert out.returncode == 2
     assert out.stderr.count("\n") == 1 and out.stderr.startswith("termshade: error: ")
     assert "out of range (1 to 4096)" in out.stderr
@@ -325,30 +406,43 @@ def test_cli_huge_text_size_is_one_line_error():
 
 def test_scene_file_values_at_their_limits(tmp_path):
     path = tmp_path / "s.toml"
-    path.write_text('[model]\nsource = "sphere"\nscale = 1e-300\n[camera]\nposition = [0, 0, 3.5]\nnear = 1e-300\n'
-                    'far = 1e300\nfov = 1e-300\n[material]\nexponent = 1000000\n'
-                    '[[lights]]\ntype = "point"\nposition = [1e300, 0, 0]\ncolor = [1e30, 1e30, 1e30]\n')
+    path.write_text(
+        '[model]\nsource = "sphere"\nscale = 1e-300\n[camera]\nposition = [0, 0, 3.5]\nnear = 1e-300\n'
+        "far = 1e300\nfov = 1e-300\n[material]\nexponent = 1000000\n"
+        '[[lights]]\ntype = "point"\nposition = [1e300, 0, 0]\ncolor = [1e30, 1e30, 1e30]\n'
+    )
     with np.errstate(over="ignore"):
         frame = frame_ok(render(termshade.load_scene(path), W, H))
     # the sphere is 1e-300 in size but the view is narrower still: at the sphere's
     # distance 3.5 it spans 3.5 tan(0.5e-300 deg) = 3e-302, so the sphere fills it
     assert frame.mask.all()
-    path.write_text('[model]\nsource = "sphere"\n[camera]\nposition = [0, 0, 3.5]\nnear = 1e-300\nfar = 1e300\n'
-                    '[material]\nexponent = 1000000\nspecular_coefficient = 1.0\n'
-                    '[[lights]]\ntype = "point"\nposition = [0, 0, 5]\ncolor = [1e30, 1e30, 1e30]\n')
+    path.write_text(
+        '[model]\nsource = "sphere"\n[camera]\nposition = [0, 0, 3.5]\nnear = 1e-300\nfar = 1e300\n'
+        "[material]\nexponent = 1000000\nspecular_coefficient = 1.0\n"
+        '[[lights]]\ntype = "point"\nposition = [0, 0, 5]\ncolor = [1e30, 1e30, 1e30]\n'
+    )
     frame = frame_ok(render(termshade.load_scene(path), W, H))
     assert frame.mask.sum() > 100 and frame.color.max() > 1e29
 
 
-@pytest.mark.parametrize("distance", [
-    1e150,
-    1e300,
-])
+@pytest.mark.parametrize(
+    "distance",
+    [
+        1e150,
+        1e300,
+    ],
+)
 def test_far_point_light_acts_as_a_directional_light(distance):
-    point = scene_of(sphere(), lights=(Light(type="point", position=(distance, 0.0, 0.0),
-                                             orbit=False),), specular_model="none")
-    parallel = scene_of(sphere(), lights=(Light(type="directional", direction=(-1.0, 0.0, 0.0),
-                                                orbit=False),), specular_model="none")
+    point = scene_of(
+        sphere(),
+        lights=(Light(type="point", position=(distance, 0.0, 0.0), orbit=False),),
+        specular_model="none",
+    )
+    parallel = scene_of(
+        sphere(),
+        lights=(Light(type="directional", direction=(-1.0, 0.0, 0.0), orbit=False),),
+        specular_model="none",
+    )
     a, b = frame_ok(render(point, W, H)), render(parallel, W, H)
     assert np.array_equal(a.mask, b.mask)
     assert np.allclose(a.color, b.color, atol=1e-5)
@@ -356,8 +450,10 @@ def test_far_point_light_acts_as_a_directional_light(distance):
 
 def test_mesh_error_for_file_is_clear(tmp_path):
     path = tmp_path / "x.ply"
-    path.write_text("ply\nformat ascii 1.0\nelement vertex 1000000000\nproperty float x\n"
-                    "property float y\nproperty float z\nend_header\n0 0 0\n")
+    path.write_text(
+        "ply\nformat ascii 1.0\nelement vertex 1000000000\nproperty float x\n"
+        "property float y\nproperty float z\nend_header\n0 0 0\n"
+    )
     with pytest.raises(MeshError, match="claims 1000000000"):
         read_mesh(path)
 
@@ -366,8 +462,12 @@ def test_wire_with_huge_coordinates_not_normalized():
     mode = "wire"
     x0, x1 = np.frombuffer(b"Z\xc6\x8a\xd8\xf0\xb4\xffX", "<f4")  # the STL's float32 values
     mesh = triangle_mesh([[x0, 0.0, 0.0], [x1, 0.0, 0.0], [0.0, 0.0, 0.0]], [[0, 1, 2]])
-    scene = Scene(model=ModelSpec(source="x", normalize=False), lights=(Light(orbit=False),),
-                  settings=RenderSettings(mode=mode, cull=False), mesh=mesh)
+    scene = Scene(
+        model=ModelSpec(source="x", normalize=False),
+        lights=(Light(orbit=False),),
+        settings=RenderSettings(mode=mode, cull=False),
+        mesh=mesh,
+    )
     frame_ok(render(scene, 24, 12, pixel_aspect=2.0), 24, 12)
 
 

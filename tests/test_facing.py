@@ -21,8 +21,8 @@ KERNELS = ["numba", "plain"]
 def test_screen_area_sign_by_hand():
     # y down: (0, 0) -> (0, 4) -> (4, 0) turns counter-clockwise on screen, area -16: front
     assert not facing.screen_back(0, 0, 0, 4, 4, 0)
-    assert facing.screen_back(0, 0, 4, 0, 0, 4)            # area +16: back
-    assert facing.screen_back(0, 0, 2, 2, 5, 5)            # collinear, area 0: back
+    assert facing.screen_back(0, 0, 4, 0, 0, 4)  # area +16: back
+    assert facing.screen_back(0, 0, 2, 2, 5, 5)  # collinear, area 0: back
     # both at once, as arrays (the numpy form): corners k of the two triangles
     x0, y0, x1, y1, x2, y2 = ([0, 0], [0, 0], [0, 4], [4, 0], [4, 0], [0, 4])
     got = facing.screen_back(*(np.array(a, np.int64) for a in (x0, y0, x1, y1, x2, y2)))
@@ -45,10 +45,17 @@ def edge_on_scene(tilt: float):
     moves one corner by that much along x (a fraction of a 1/256 pixel)."""
     mesh = triangle_mesh([(0.0, -1.0, 0.0), (0.0, 1.0, 0.0), (tilt, 0.0, 1.0)], [(0, 1, 2)])
     scene = pixel_scene([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1, 2)], 32, 32)
-    cam = Camera(projection="perspective", position=(0.0, 0.0, 5.0), target=(0.0, 0.0, 0.0),
-                 fov=40.0, near=0.1, far=100.0)
-    return replace(scene, mesh=mesh, camera=cam,
-                   settings=replace(scene.settings, mode="shade", shading="flat"))
+    cam = Camera(
+        projection="perspective",
+        position=(0.0, 0.0, 5.0),
+        target=(0.0, 0.0, 0.0),
+        fov=40.0,
+        near=0.1,
+        far=100.0,
+    )
+    return replace(
+        scene, mesh=mesh, camera=cam, settings=replace(scene.settings, mode="shade", shading="flat")
+    )
 
 
 @pytest.mark.parametrize("tilt", [0.0, -1e-9])
@@ -63,7 +70,7 @@ def test_a_triangle_seen_edge_on_is_back_facing_everywhere(tilt):
     assert old_overlays == (tilt < 0)
     frame = termshade.render(scene)
     assert frame.setup.front.tolist() == [False]
-    assert not frame.mask.any()                         # nothing to see, nothing drawn
+    assert not frame.mask.any()  # nothing to see, nothing drawn
     _, _, front = overlays.hedgehog(scene)
     assert not front.any()
     text, _ = explain_face(scene, 0)
@@ -75,7 +82,7 @@ def random_soup(n: int, seed: int, near_plane: bool):
     rng = np.random.default_rng(seed)
     centres = rng.uniform(-1.0, 1.0, (n, 3))
     if near_plane:
-        centres[: n // 4, 2] = rng.uniform(3.5, 4.5, n // 4)   # camera at z = 4
+        centres[: n // 4, 2] = rng.uniform(3.5, 4.5, n // 4)  # camera at z = 4
     v = centres[:, None, :] + rng.normal(0.0, 0.4, (n, 3, 3))
     return triangle_mesh(v.reshape(-1, 3), np.arange(3 * n).reshape(n, 3))
 
@@ -88,8 +95,14 @@ def test_the_rasteriser_culls_exactly_what_setup_front_calls_back(choice, projec
     says front; the cull line mode draws its edges on the same condition (wire: always)."""
     soup = random_soup(60, 3, projection == "perspective")
     scene = termshade.make_scene("cube")
-    cam = Camera(projection=projection, position=(0.0, 0.0, 4.0), target=(0.0, 0.0, 0.0),
-                 height=3.0, near=0.1, far=100.0)
+    cam = Camera(
+        projection=projection,
+        position=(0.0, 0.0, 4.0),
+        target=(0.0, 0.0, 0.0),
+        height=3.0,
+        near=0.1,
+        far=100.0,
+    )
     scene = replace(scene, mesh=soup, camera=cam, model=replace(scene.model, normalize=False))
     w, h = 40, 30
 

@@ -14,7 +14,7 @@ import termshade
 
 
 def test_painting_a_left_half_and_a_sextant():
-    data = "\x1b[38;2;255;0;0;48;2;0;0;255m\u258c\U0001FB00\x1b[0m\n".encode()
+    data = "\x1b[38;2;255;0;0;48;2;0;0;255m\u258c\U0001fb00\x1b[0m\n".encode()
     pic = paint(data, 2, 1)
     assert pic.shape == (CELL_H, 2 * CELL_W, 3)
     assert (pic[:, :6] == (255, 0, 0)).all() and (pic[:, 6:12] == (0, 0, 255)).all()
@@ -27,8 +27,10 @@ def test_sextant_beats_half_beats_the_ramp_on_the_teapot():
     scene = termshade.make_scene("teapot")
     cols, rows = 32, 10
     ref = reference(scene, cols, rows, samples=1)
-    err = {g: rmse(paint(termshade_bytes(scene, g, cols, rows), cols, rows), ref)
-           for g in ("ramp", "half", "sextant")}
+    err = {
+        g: rmse(paint(termshade_bytes(scene, g, cols, rows), cols, rows), ref)
+        for g in ("ramp", "half", "sextant")
+    }
     assert err["sextant"] < err["half"] < err["ramp"]
     # a known background lowers the error at the silhouette
     dark = termshade_bytes(scene, "sextant", cols, rows, background=TERMINAL_BG)

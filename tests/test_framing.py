@@ -37,8 +37,12 @@ def bounds(mask: np.ndarray) -> tuple[float, float, float, float]:
     ys, xs = np.nonzero(mask)
     assert len(xs), "nothing drawn"
     h, w = mask.shape
-    return ((xs.max() - xs.min() + 1) / w, (ys.max() - ys.min() + 1) / h,
-            (xs.min() + xs.max() + 1) / 2 - w / 2, (ys.min() + ys.max() + 1) / 2 - h / 2)
+    return (
+        (xs.max() - xs.min() + 1) / w,
+        (ys.max() - ys.min() + 1) / h,
+        (xs.min() + xs.max() + 1) / 2 - w / 2,
+        (ys.min() + ys.max() + 1) / 2 - h / 2,
+    )
 
 
 def assert_framed(mask: np.ndarray, what: str, slack: int = 0) -> None:
@@ -89,21 +93,26 @@ def ndc(scene: Scene, width: int, height: int, aspect: float) -> np.ndarray:
 @pytest.mark.parametrize("projection", ["perspective", "orthographic"])
 @pytest.mark.parametrize("width, height, aspect", SIZES)
 @pytest.mark.parametrize("name", ["teapot", "torus", "triangle", "prism"])
-def test_projected_vertices_reach_the_fill_on_the_binding_side_centred(name, width, height,
-                                                                        aspect, projection):
+def test_projected_vertices_reach_the_fill_on_the_binding_side_centred(
+    name, width, height, aspect, projection
+):
     scene = termshade.make_scene(name, camera={"projection": projection})
     p = ndc(scene, width, height, aspect)
     hi, lo = p.max(axis=0), p.min(axis=0)
     assert max(hi.max(), -lo.min()) == pytest.approx(framing.FILL, abs=1e-9)
-    assert hi == pytest.approx(-lo, abs=1e-9)              # centred on both axes
+    assert hi == pytest.approx(-lo, abs=1e-9)  # centred on both axes
 
 
 def test_orthographic_and_other_orientations_fill_the_frame():
-    for model in ({"rotate": [0, 0, 0]}, {"rotate": [70, 10, 0]}, {"rotate": [0, 90, 30]},
-                  {"translate": [3, -2, 1]}, {"scale": 7.0}):
+    for model in (
+        {"rotate": [0, 0, 0]},
+        {"rotate": [70, 10, 0]},
+        {"rotate": [0, 90, 30]},
+        {"translate": [3, -2, 1]},
+        {"scale": 7.0},
+    ):
         for projection in ("perspective", "orthographic"):
-            scene = termshade.make_scene("teapot", model=model,
-                                         camera={"projection": projection})
+            scene = termshade.make_scene("teapot", model=model, camera={"projection": projection})
             for w, h, a in SIZES:
                 frame = termshade.render(scene, w, h, pixel_aspect=a)
                 assert_framed(frame.mask, f"{model} {projection} {w}x{h}", slack=2)
@@ -128,10 +137,12 @@ def test_a_camera_with_a_position_is_kept_exactly(tmp_path):
     assert scene.camera == old
     frame = termshade.render(scene, 320, 240)
     fx, _, _, _ = bounds(frame.mask)
-    assert fx < 0.6                          # the old picture: the teapot small in the middle
+    assert fx < 0.6  # the old picture: the teapot small in the middle
     path = tmp_path / "s.toml"
-    path.write_text('[model]\nsource = "sphere"\n[camera]\nposition = [0.5, 1.0, 4.0]\n'
-                    'target = [0.1, 0.0, 0.0]\nfov = 30\n')
+    path.write_text(
+        '[model]\nsource = "sphere"\n[camera]\nposition = [0.5, 1.0, 4.0]\n'
+        "target = [0.1, 0.0, 0.0]\nfov = 30\n"
+    )
     loaded = termshade.load_scene(path)
     assert loaded.camera.position == (0.5, 1.0, 4.0)
     assert loaded.camera.target == (0.1, 0.0, 0.0)
@@ -142,8 +153,7 @@ def test_a_camera_with_a_position_is_kept_exactly(tmp_path):
 
 def test_a_camera_table_without_a_position_is_framed(tmp_path):
     path = tmp_path / "s.toml"
-    path.write_text('[model]\nsource = "torus"\n[camera]\nfov = 30\n'
-                    'projection = "orthographic"\n')
+    path.write_text('[model]\nsource = "torus"\n[camera]\nfov = 30\nprojection = "orthographic"\n')
     scene = termshade.load_scene(path)
     assert scene.camera.position is None
     assert_framed(termshade.render(scene, 200, 100).mask, "scene file without a position")
@@ -159,7 +169,7 @@ def test_default_camera_api_and_the_default_image():
     frame = termshade.render(scene)
     assert frame.mask.shape == (480, 640)
     assert_framed(frame.mask, "the default 640x480 PNG")
-    assert frame.mask.mean() > 0.3                   # was 9 % with the old fixed camera
+    assert frame.mask.mean() > 0.3  # was 9 % with the old fixed camera
 
 
 def test_overlays_and_explain_use_the_framed_camera():
@@ -178,12 +188,18 @@ def test_overlays_and_explain_use_the_framed_camera():
 
 # ------------------------------------------------------------------ viewer
 
+
 def viewer_mask(scene, state, cols: int, rows: int) -> np.ndarray:
     """Cells the picture covers (ascii glyphs, fill mode: lit cells are not blank)."""
     from termshade.viewer.frames import Display, compose
 
-    cells = compose(scene, replace(state, mode="fill"), cols, rows,
-                    Display(depth=0, cell_aspect=2.0, tolerance=0))
+    cells = compose(
+        scene,
+        replace(state, mode="fill"),
+        cols,
+        rows,
+        Display(depth=0, cell_aspect=2.0, tolerance=0),
+    )
     return cells.chars[:-1] != ord(" ")  # the last row is the status line
 
 
@@ -197,8 +213,11 @@ def test_viewer_frames_the_model_and_again_after_a_resize():
     from termshade.viewer import Display, Viewer
 
     scene = termshade.make_scene("teapot")
-    viewer = Viewer(scene, replace(viewer_state(scene), mode="fill"),
-                    Display(depth=0, cell_aspect=2.0, tolerance=0))
+    viewer = Viewer(
+        scene,
+        replace(viewer_state(scene), mode="fill"),
+        Display(depth=0, cell_aspect=2.0, tolerance=0),
+    )
     for size in [(120, 40), (60, 40), (200, 30), (40, 41)]:
         viewer.invalidate()
         viewer.frame(size, 0.0)
@@ -222,10 +241,10 @@ def test_viewer_orbit_keeps_the_size_zoom_is_relative_and_r_resets():
     for _ in range(72):  # a full turn in 5-degree steps
         state = handle_key(state, "LEFT")
         fx, fy, _, _ = bounds(viewer_mask(scene, state, cols, rows))
-        assert max(fx, fy) <= 0.95 + 2.0 / cols     # never out of the frame
+        assert max(fx, fy) <= 0.95 + 2.0 / cols  # never out of the frame
         widths.append(fx)
     steps = np.abs(np.diff([fx0] + widths))
-    assert steps.max() < 0.06                        # no jump in size from one step to the next
+    assert steps.max() < 0.06  # no jump in size from one step to the next
     assert widths[-1] == pytest.approx(fx0, abs=1.0 / cols)
     # the body (not the spout) keeps its size: seen from the front it is narrower than fx0
     front = bounds(viewer_mask(scene, replace(start, yaw=90.0), cols, rows))[0]
@@ -235,8 +254,9 @@ def test_viewer_orbit_keeps_the_size_zoom_is_relative_and_r_resets():
     away = handle_key(start, "-")
     assert bounds(viewer_mask(scene, away, cols, rows))[0] < fx0 - 0.03
     back = handle_key(handle_key(away, "UP"), "r", start)
-    assert np.array_equal(viewer_mask(scene, back, cols, rows),
-                          viewer_mask(scene, start, cols, rows))
+    assert np.array_equal(
+        viewer_mask(scene, back, cols, rows), viewer_mask(scene, start, cols, rows)
+    )
 
 
 def test_viewer_orbit_backs_off_before_the_model_leaves_the_frame():
@@ -265,6 +285,7 @@ def test_explicit_camera_in_the_viewer_orbits_about_its_target():
 
 # ------------------------------------------------------------------ compare, record
 
+
 def test_compare_panels_and_record_frames_are_framed(tmp_path):
     from termshade.compare import compare_cells, compare_frames
     from termshade.output.present import Target
@@ -273,8 +294,9 @@ def test_compare_panels_and_record_frames_are_framed(tmp_path):
     scene = termshade.make_scene("teapot")
     for _, frame in compare_frames(scene, "shading", 200, 150):
         assert_framed(frame.mask, "compare panel")
-    cells = compare_cells(scene, "terms", Target(kind="lines", glyphs="ascii", depth=0,
-                                                 cols=160, rows=30))
+    cells = compare_cells(
+        scene, "terms", Target(kind="lines", glyphs="ascii", depth=0, cols=160, rows=30)
+    )
     assert (cells.chars[1:] != ord(" ")).any()
     for frame in frames_at(scene, [0.0, 1.0], Target(kind="png", width=120, height=90)):
         assert_framed(frame.mask, "record frame")
@@ -282,8 +304,9 @@ def test_compare_panels_and_record_frames_are_framed(tmp_path):
 
 # ------------------------------------------------------------------ termshade render
 
-BASE_ENV = {k: v for k, v in os.environ.items()
-            if k not in ("NO_COLOR", "FORCE_COLOR", "COLORTERM", "TERM")}
+BASE_ENV = {
+    k: v for k, v in os.environ.items() if k not in ("NO_COLOR", "FORCE_COLOR", "COLORTERM", "TERM")
+}
 BASE_ENV["LANG"] = "C.UTF-8"
 
 
@@ -294,30 +317,52 @@ def printed_rows(text: str) -> list[str]:
 
 
 def test_render_prints_only_the_rows_the_picture_needs():
-    r = subprocess.run([sys.executable, "-m", "termshade", "render", "torus", "--cols", "60",
-                        "--color", "never"], capture_output=True, text=True, env=BASE_ENV,
-                       timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-m", "termshade", "render", "torus", "--cols", "60", "--color", "never"],
+        capture_output=True,
+        text=True,
+        env=BASE_ENV,
+        timeout=120,
+    )
     assert r.returncode == 0, r.stderr
     lines = printed_rows(r.stdout)
-    assert 8 <= len(lines) < 24                      # not the 24 rows of a pipe
+    assert 8 <= len(lines) < 24  # not the 24 rows of a pipe
     drawn = [i for i, line in enumerate(lines) if line.strip()]
-    assert drawn[-1] - drawn[0] + 1 >= 0.8 * len(lines)   # the margins only
+    assert drawn[-1] - drawn[0] + 1 >= 0.8 * len(lines)  # the margins only
     widest = max(len(line.rstrip()) - (len(line) - len(line.lstrip())) for line in lines)
     assert 0.85 * 60 - 1 <= widest <= 0.9 * 60
-    r = subprocess.run([sys.executable, "-m", "termshade", "render", "torus", "--cols", "60",
-                        "--rows", "20", "--color", "never"], capture_output=True, text=True,
-                       env=BASE_ENV, timeout=120)
-    assert len(printed_rows(r.stdout)) == 20         # --rows: exactly those
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "termshade",
+            "render",
+            "torus",
+            "--cols",
+            "60",
+            "--rows",
+            "20",
+            "--color",
+            "never",
+        ],
+        capture_output=True,
+        text=True,
+        env=BASE_ENV,
+        timeout=120,
+    )
+    assert len(printed_rows(r.stdout)) == 20  # --rows: exactly those
 
 
 def pty_render(model: str, cols: int, rows: int) -> bytes:
     master, slave = os.openpty()
     fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", rows, cols, 0, 0))
     try:
-        proc = subprocess.Popen([sys.executable, "-m", "termshade", "render", model],
-                                stdout=slave, stderr=subprocess.PIPE,
-                                env={**BASE_ENV, "COLORTERM": "truecolor",
-                                     "TERM": "xterm-256color"})
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "termshade", "render", model],
+            stdout=slave,
+            stderr=subprocess.PIPE,
+            env={**BASE_ENV, "COLORTERM": "truecolor", "TERM": "xterm-256color"},
+        )
         os.close(slave)
         slave = -1
         data = b""
@@ -344,14 +389,14 @@ def test_render_on_a_terminal_prints_the_needed_rows_at_its_width():
 
     data = pty_render("torus", 70, 30)
     n = data.count(b"\n")
-    assert 8 <= n < 29                               # fewer than the terminal's rows - 1
+    assert 8 <= n < 29  # fewer than the terminal's rows - 1
     screen = pyte.Screen(70, 30)
     pyte.ByteStream(screen).feed(data.replace(b"\n", b"\r\n"))
     covered = np.array([[screen.buffer[y][x].data != " " for x in range(70)] for y in range(n)])
     fx, fy, _, _ = bounds(covered)
-    assert 0.85 <= fx <= 0.9                          # framed to the width
+    assert 0.85 <= fx <= 0.9  # framed to the width
     assert fy <= 0.95
-    tall = pty_render("sphere", 70, 20)               # a round model: capped by the height
+    tall = pty_render("sphere", 70, 20)  # a round model: capped by the height
     assert tall.count(b"\n") == 19
 
 
@@ -362,6 +407,6 @@ def test_fitted_height():
     frame = termshade.render(scene, 200, h)
     fx, fy, _, _ = bounds(frame.mask)
     assert 0.85 <= fx <= 0.9 and 0.8 <= fy <= 0.9
-    assert framing.fitted_height(scene, 200, 40, 1.0, step=2) == 40   # capped
+    assert framing.fitted_height(scene, 200, 40, 1.0, step=2) == 40  # capped
     fixed = termshade.make_scene("torus", camera={"position": [0, 0, 3.5]})
     assert framing.fitted_height(fixed, 200, 400, 1.0, step=2) == 400

@@ -56,10 +56,18 @@ RANDOM = os.environ.get("TERMSHADE_FUZZ_RANDOM", "") not in ("", "0")
 SKIP_KNOWN = os.environ.get("TERMSHADE_FUZZ_SKIP_KNOWN", "") not in ("", "0")
 
 settings.register_profile(
-    "fuzz", max_examples=EXAMPLES, derandomize=not RANDOM, database=None,
+    "fuzz",
+    max_examples=EXAMPLES,
+    derandomize=not RANDOM,
+    database=None,
     deadline=10_000,  # ms per example: a hang, not a slow machine
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
-                           HealthCheck.filter_too_much], print_blob=True)
+    suppress_health_check=[
+        HealthCheck.too_slow,
+        HealthCheck.data_too_large,
+        HealthCheck.filter_too_much,
+    ],
+    print_blob=True,
+)
 FUZZ = settings.get_profile("fuzz")
 
 #: Extra address space the examples may use beyond what the process has after warm-up.
@@ -136,8 +144,12 @@ def bounded_memory():
 
     for name in SEED_NAMES:  # every kernel compiled (or loaded from numba's cache) now
         if name != "seed.mtl":
-            for args in itertools.product(["shade", "wire", "fill", "cull"], ["flat", "gouraud",
-                                          "phong"], [180.0, 40.0], [True, False]):
+            for args in itertools.product(
+                ["shade", "wire", "fill", "cull"],
+                ["flat", "gouraud", "phong"],
+                [180.0, 40.0],
+                [True, False],
+            ):
                 check_bytes(name, SEEDS[name], expect_mesh=True, render_args=args)
     soft, hard = resource.getrlimit(resource.RLIMIT_AS)
     with open("/proc/self/status") as f:
@@ -172,11 +184,20 @@ def assert_valid_mesh(mesh: Mesh) -> None:
         assert "\n" not in w
 
 
-def render_check(mesh: Mesh, mode: str = "shade", shading: str = "phong",
-                 crease: float = 180.0, normalize: bool = True) -> None:
-    scene = Scene(model=ModelSpec(source="fuzz", normalize=normalize, crease_angle=crease),
-                  camera=Camera(), lights=(Light(orbit=False),),
-                  settings=RenderSettings(mode=mode, shading=shading), mesh=mesh)
+def render_check(
+    mesh: Mesh,
+    mode: str = "shade",
+    shading: str = "phong",
+    crease: float = 180.0,
+    normalize: bool = True,
+) -> None:
+    scene = Scene(
+        model=ModelSpec(source="fuzz", normalize=normalize, crease_angle=crease),
+        camera=Camera(),
+        lights=(Light(orbit=False),),
+        settings=RenderSettings(mode=mode, shading=shading),
+        mesh=mesh,
+    )
     with np.errstate(invalid="raise"):  # no NaN made anywhere on the way (model matrix...)
         frame = render(scene, 24, 12, pixel_aspect=2.0)
     assert frame.color.shape == (12, 24, 3)
@@ -187,8 +208,9 @@ def render_check(mesh: Mesh, mode: str = "shade", shading: str = "phong",
     assert (frame.face < mesh.n_triangles).all()
 
 
-def check_bytes(name: str, data: bytes, *, expect_mesh: bool = False,
-                render_args: tuple = ()) -> Mesh | None:
+def check_bytes(
+    name: str, data: bytes, *, expect_mesh: bool = False, render_args: tuple = ()
+) -> Mesh | None:
     """Write ``data`` as ``name`` (a mutated MTL is read through the OBJ seed) and check it."""
     if name == "seed.mtl":
         (WORK / "seed.mtl").write_bytes(data)
@@ -214,31 +236,91 @@ def check_bytes(name: str, data: bytes, *, expect_mesh: bool = False,
 # ---------------------------------------------------------------- mutations
 
 NUMBER = re.compile(rb"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
-REPLACEMENTS = [b"1e308", b"-1e308", b"1e309", b"1e-320", b"nan", b"NaN", b"inf", b"-inf", b"-1",
-                b"-0", b"0", b"1000000000", b"-2147483649", b"4294967296", b"1e30", b"1e-30",
-                b"99999999999999999999999", b"0x10", b"abc", b"", b"1.5", b"3e38", b"255", b"65536",
-                b"2", b"3", b"1/2/3", b"//", b"-", b"."]
-WORDS32 = [0, 1, 3, 0xFF, 0xFFFF, 0x7FFFFFFF, 0x80000000, 0xFFFFFFFF, 0x3B9ACA00,
-           0x7FC00000, 0x7F800000, 0xFF800000, 0x7F7FFFFF, 0x00000001, 0x0DF0ADBA]
+REPLACEMENTS = [
+    b"1e308",
+    b"-1e308",
+    b"1e309",
+    b"1e-320",
+    b"nan",
+    b"NaN",
+    b"inf",
+    b"-inf",
+    b"-1",
+    b"-0",
+    b"0",
+    b"1000000000",
+    b"-2147483649",
+    b"4294967296",
+    b"1e30",
+    b"1e-30",
+    b"99999999999999999999999",
+    b"0x10",
+    b"abc",
+    b"",
+    b"1.5",
+    b"3e38",
+    b"255",
+    b"65536",
+    b"2",
+    b"3",
+    b"1/2/3",
+    b"//",
+    b"-",
+    b".",
+]
+WORDS32 = [
+    0,
+    1,
+    3,
+    0xFF,
+    0xFFFF,
+    0x7FFFFFFF,
+    0x80000000,
+    0xFFFFFFFF,
+    0x3B9ACA00,
+    0x7FC00000,
+    0x7F800000,
+    0xFF800000,
+    0x7F7FFFFF,
+    0x00000001,
+    0x0DF0ADBA,
+]
 
 
 @st.composite
 def mutation(draw, data: bytes) -> bytes:
     """One random change to ``data``."""
     n = len(data)
-    kind = draw(st.sampled_from(["flip", "insert", "delete", "truncate", "dup_line", "number",
-                                 "word32", "swap_lines", "delete_line"]))
+    kind = draw(
+        st.sampled_from(
+            [
+                "flip",
+                "insert",
+                "delete",
+                "truncate",
+                "dup_line",
+                "number",
+                "word32",
+                "swap_lines",
+                "delete_line",
+            ]
+        )
+    )
     pos = draw(st.integers(0, max(n - 1, 0)))
     if kind == "flip" and n:
         bit = draw(st.integers(0, 7))
-        return data[:pos] + bytes([data[pos] ^ (1 << bit)]) + data[pos + 1:]
+        return data[:pos] + bytes([data[pos] ^ (1 << bit)]) + data[pos + 1 :]
     if kind == "insert":
-        ins = draw(st.binary(min_size=1, max_size=8) | st.sampled_from(
-            [b"\n", b" ", b"\0", b"#", b"/", b"-", b"\\\n", b"\r", b"\xff", b"\xc3"]))
+        ins = draw(
+            st.binary(min_size=1, max_size=8)
+            | st.sampled_from(
+                [b"\n", b" ", b"\0", b"#", b"/", b"-", b"\\\n", b"\r", b"\xff", b"\xc3"]
+            )
+        )
         return data[:pos] + ins + data[pos:]
     if kind == "delete" and n:
         k = draw(st.integers(1, 16))
-        return data[:pos] + data[pos + k:]
+        return data[:pos] + data[pos + k :]
     if kind == "truncate":
         return data[:pos]
     lines = data.split(b"\n")
@@ -246,9 +328,9 @@ def mutation(draw, data: bytes) -> bytes:
         i = draw(st.integers(0, len(lines) - 1))
         if kind == "dup_line":
             times = draw(st.sampled_from([1, 2, 3, 50]))
-            return b"\n".join(lines[:i] + [lines[i]] * (times + 1) + lines[i + 1:])
+            return b"\n".join(lines[:i] + [lines[i]] * (times + 1) + lines[i + 1 :])
         if kind == "delete_line":
-            return b"\n".join(lines[:i] + lines[i + 1:])
+            return b"\n".join(lines[:i] + lines[i + 1 :])
         j = draw(st.integers(0, len(lines) - 1))
         lines[i], lines[j] = lines[j], lines[i]
         return b"\n".join(lines)
@@ -260,12 +342,35 @@ def mutation(draw, data: bytes) -> bytes:
     if kind == "word32" and n >= 4:
         at = draw(st.integers(0, (n - 4) // 4)) * 4
         word = draw(st.sampled_from(WORDS32) | st.integers(0, 2**32 - 1))
-        return data[:at] + struct.pack("<I", word) + data[at + 4:]
+        return data[:at] + struct.pack("<I", word) + data[at + 4 :]
     return data
 
 
-JSON_VALUES = [0, -1, 1, 3, 5126, 5125, 1e30, -1e30, 1.5, 2**31, 2**32, 10**9, 10**18, None, True,
-               "", "VEC3", "SCALAR", "x", [], {}, [0, 1, 2], float("nan")]
+JSON_VALUES = [
+    0,
+    -1,
+    1,
+    3,
+    5126,
+    5125,
+    1e30,
+    -1e30,
+    1.5,
+    2**31,
+    2**32,
+    10**9,
+    10**18,
+    None,
+    True,
+    "",
+    "VEC3",
+    "SCALAR",
+    "x",
+    [],
+    {},
+    [0, 1, 2],
+    float("nan"),
+]
 
 
 def _json_paths(tree, prefix=()):
@@ -282,8 +387,11 @@ def _json_paths(tree, prefix=()):
 def json_mutation(draw, tree):
     """Replace or delete one value somewhere in a glTF JSON document."""
     tree = json.loads(json.dumps(tree))
-    paths = [p for p in _json_paths(tree) if p and not (len(p) >= 2 and p[0] == "buffers"
-                                                        and p[-1] == "uri")]
+    paths = [
+        p
+        for p in _json_paths(tree)
+        if p and not (len(p) >= 2 and p[0] == "buffers" and p[-1] == "uri")
+    ]
     path = draw(st.sampled_from(paths))
     parent = tree
     for key in path[:-1]:
@@ -297,8 +405,8 @@ def json_mutation(draw, tree):
 
 def _glb_split(data: bytes) -> tuple[dict, bytes]:
     (jlen,) = struct.unpack_from("<I", data, 12)
-    tree = json.loads(data[20:20 + jlen])
-    rest = data[20 + jlen:]
+    tree = json.loads(data[20 : 20 + jlen])
+    rest = data[20 + jlen :]
     return tree, rest[8:] if len(rest) >= 8 else b""
 
 
@@ -327,9 +435,12 @@ def mutated_file(draw):
     return name, data
 
 
-RENDER_ARGS = st.tuples(st.sampled_from(["shade", "wire", "fill"]),
-                        st.sampled_from(["flat", "gouraud", "phong"]),
-                        st.sampled_from([180.0, 40.0]), st.booleans())
+RENDER_ARGS = st.tuples(
+    st.sampled_from(["shade", "wire", "fill"]),
+    st.sampled_from(["flat", "gouraud", "phong"]),
+    st.sampled_from([180.0, 40.0]),
+    st.booleans(),
+)
 if SKIP_KNOWN:
     # test_extreme.py::test_wire_with_huge_coordinates_not_normalized (xfail, raster.py)
     RENDER_ARGS = RENDER_ARGS.filter(lambda a: a[0] != "wire" or a[3])
@@ -344,23 +455,41 @@ def test_mutated_files(case, render_args):
 
 # ---------------------------------------------------------- random files
 
+
 def _num():
     return st.one_of(
         st.floats(allow_nan=True, allow_infinity=True).map(lambda x: repr(x).encode()),
         st.integers(-5, 10).map(lambda i: str(i).encode()),
-        st.sampled_from(REPLACEMENTS))
+        st.sampled_from(REPLACEMENTS),
+    )
 
 
 @st.composite
 def random_obj(draw):
     lines = []
     for _ in range(draw(st.integers(0, 30))):
-        kind = draw(st.sampled_from([b"v", b"vn", b"vt", b"f", b"f", b"usemtl", b"mtllib", b"g",
-                                     b"#", b"", b"l", b"junk"]))
+        kind = draw(
+            st.sampled_from(
+                [
+                    b"v",
+                    b"vn",
+                    b"vt",
+                    b"f",
+                    b"f",
+                    b"usemtl",
+                    b"mtllib",
+                    b"g",
+                    b"#",
+                    b"",
+                    b"l",
+                    b"junk",
+                ]
+            )
+        )
         if kind == b"f":
-            ref = st.tuples(st.integers(-6, 8), st.sampled_from(["", "/", "//"]),
-                            st.integers(-3, 4)).map(
-                lambda t: (str(t[0]) + (t[1] + str(t[2]) if t[1] else "")).encode())
+            ref = st.tuples(
+                st.integers(-6, 8), st.sampled_from(["", "/", "//"]), st.integers(-3, 4)
+            ).map(lambda t: (str(t[0]) + (t[1] + str(t[2]) if t[1] else "")).encode())
             words = draw(st.lists(ref, min_size=0, max_size=7))
         elif kind in (b"v", b"vn", b"vt"):
             words = draw(st.lists(_num(), min_size=0, max_size=5))
@@ -376,8 +505,21 @@ def random_obj(draw):
 @st.composite
 def random_ply(draw):
     fmt = draw(st.sampled_from([b"ascii", b"binary_little_endian", b"binary_big_endian"]))
-    types = st.sampled_from([b"float", b"double", b"uchar", b"int", b"uint", b"short", b"char",
-                             b"float32", b"int32", b"uint8", b"bogus"])
+    types = st.sampled_from(
+        [
+            b"float",
+            b"double",
+            b"uchar",
+            b"int",
+            b"uint",
+            b"short",
+            b"char",
+            b"float32",
+            b"int32",
+            b"uint8",
+            b"bogus",
+        ]
+    )
     header = [b"ply", b"format " + fmt + b" 1.0"]
     nv = draw(st.integers(0, 6))
     nf = draw(st.integers(0, 4))
@@ -385,16 +527,22 @@ def random_ply(draw):
     header += [b"property " + draw(types) + b" " + c for c in (b"x", b"y", b"z")]
     if draw(st.booleans()):
         header += [b"property " + draw(types) + b" nx"]
-    header += [b"element face " + str(nf).encode(),
-               b"property list " + draw(types) + b" " + draw(types) + b" vertex_indices",
-               b"end_header"]
+    header += [
+        b"element face " + str(nf).encode(),
+        b"property list " + draw(types) + b" " + draw(types) + b" vertex_indices",
+        b"end_header",
+    ]
     head = b"\n".join(header) + b"\n"
     if fmt == b"ascii":
         rows = [b" ".join(draw(st.lists(_num(), min_size=3, max_size=4))) for _ in range(nv)]
         for _ in range(nf):
             k = draw(st.integers(0, 5))
-            rows.append(b" ".join([str(k).encode()] + [str(draw(st.integers(-1, nv + 1))).encode()
-                                                       for _ in range(k)]))
+            rows.append(
+                b" ".join(
+                    [str(k).encode()]
+                    + [str(draw(st.integers(-1, nv + 1))).encode() for _ in range(k)]
+                )
+            )
         return head + b"\n".join(rows) + b"\n"
     return head + draw(st.binary(max_size=200))
 
@@ -403,13 +551,22 @@ def random_ply(draw):
 def random_off(draw):
     nv = draw(st.integers(0, 6))
     nf = draw(st.integers(0, 4))
-    rows = [draw(st.sampled_from([b"OFF", b"COFF", b"OFF ", b"NOFF", b"off"])),
-            f"{nv} {nf} 0".encode()]
+    rows = [
+        draw(st.sampled_from([b"OFF", b"COFF", b"OFF ", b"NOFF", b"off"])),
+        f"{nv} {nf} 0".encode(),
+    ]
     rows += [b" ".join(draw(st.lists(_num(), min_size=2, max_size=4))) for _ in range(nv)]
     for _ in range(nf):
         k = draw(st.integers(0, 5))
-        rows.append(b" ".join([str(k).encode()] + [str(draw(st.integers(-1, nv + 1))).encode()
-                                                   for _ in range(draw(st.integers(0, 6)))]))
+        rows.append(
+            b" ".join(
+                [str(k).encode()]
+                + [
+                    str(draw(st.integers(-1, nv + 1))).encode()
+                    for _ in range(draw(st.integers(0, 6)))
+                ]
+            )
+        )
     return b"\n".join(rows) + b"\n"
 
 
@@ -418,8 +575,10 @@ def random_stl(draw):
     floats = st.floats(width=32, allow_nan=True, allow_infinity=True)
     n = draw(st.integers(0, 5))
     if draw(st.booleans()):
-        tris = b"".join(struct.pack("<12fH", *draw(st.lists(floats, min_size=12, max_size=12)), 0)
-                        for _ in range(n))
+        tris = b"".join(
+            struct.pack("<12fH", *draw(st.lists(floats, min_size=12, max_size=12)), 0)
+            for _ in range(n)
+        )
         count = draw(st.sampled_from([n, n, n + 1, 10**9, 2**32 - 1]))
         return b"\0" * 80 + struct.pack("<I", count) + tris
     out = [b"solid x"]
@@ -439,16 +598,24 @@ def random_gltf_tree(draw, binary_size: int):
     small = st.integers(0, 8) | st.sampled_from([10**9, 2**32, -1])
     accessors = []
     for _ in range(n_acc):
-        a = {"componentType": draw(st.sampled_from([5126, 5125, 5123, 5121, 5120, 1])),
-             "type": draw(st.sampled_from(["VEC3", "SCALAR", "VEC2", "MAT4", "X"])),
-             "count": draw(small)}
+        a = {
+            "componentType": draw(st.sampled_from([5126, 5125, 5123, 5121, 5120, 1])),
+            "type": draw(st.sampled_from(["VEC3", "SCALAR", "VEC2", "MAT4", "X"])),
+            "count": draw(small),
+        }
         if draw(st.integers(0, 4)):
             a["bufferView"] = draw(st.integers(0, 2))
         if draw(st.integers(0, 3)) == 0:
             a["byteOffset"] = draw(small)
         accessors.append(a)
-    views = [{"buffer": draw(st.integers(0, 1)), "byteOffset": draw(st.integers(0, 16)),
-              "byteLength": draw(st.integers(0, binary_size + 8))} for _ in range(2)]
+    views = [
+        {
+            "buffer": draw(st.integers(0, 1)),
+            "byteOffset": draw(st.integers(0, 16)),
+            "byteLength": draw(st.integers(0, binary_size + 8)),
+        }
+        for _ in range(2)
+    ]
     if draw(st.booleans()):
         views[0]["byteStride"] = draw(st.integers(0, 24))
     prim = {"attributes": {"POSITION": draw(st.integers(0, n_acc))}}
@@ -456,11 +623,16 @@ def random_gltf_tree(draw, binary_size: int):
         prim["indices"] = draw(st.integers(0, n_acc))
     if draw(st.booleans()):
         prim["mode"] = draw(st.sampled_from([0, 1, 4, 5, 6, 7]))
-    return {"asset": {"version": draw(st.sampled_from(["2.0", "1.0", 2]))},
-            "buffers": [{"byteLength": draw(st.sampled_from([binary_size, binary_size + 4, 10**9]))}],
-            "bufferViews": views, "accessors": accessors,
-            "meshes": [{"primitives": [prim]}], "nodes": [{"mesh": draw(st.integers(0, 1))}],
-            "scenes": [{"nodes": [0]}], "scene": 0}
+    return {
+        "asset": {"version": draw(st.sampled_from(["2.0", "1.0", 2]))},
+        "buffers": [{"byteLength": draw(st.sampled_from([binary_size, binary_size + 4, 10**9]))}],
+        "bufferViews": views,
+        "accessors": accessors,
+        "meshes": [{"primitives": [prim]}],
+        "nodes": [{"mesh": draw(st.integers(0, 1))}],
+        "scenes": [{"nodes": [0]}],
+        "scene": 0,
+    }
 
 
 @st.composite
@@ -478,9 +650,17 @@ def random_gltf(draw):
 
     binary = draw(st.binary(max_size=96))
     tree = draw(random_gltf_tree(len(binary)))
-    tree["buffers"][0]["uri"] = draw(st.sampled_from([
-        "data:application/octet-stream;base64," + base64.b64encode(binary).decode(),
-        "missing.bin", "/dev/zero", "../../../../../../dev/zero", "."]))
+    tree["buffers"][0]["uri"] = draw(
+        st.sampled_from(
+            [
+                "data:application/octet-stream;base64," + base64.b64encode(binary).decode(),
+                "missing.bin",
+                "/dev/zero",
+                "../../../../../../dev/zero",
+                ".",
+            ]
+        )
+    )
     return json.dumps(tree).encode()
 
 
@@ -492,8 +672,10 @@ RANDOM_FILES = st.one_of(
     st.tuples(st.just("r.glb"), random_glb()),
     st.tuples(st.just("r.gltf"), random_gltf()),
     st.tuples(st.just("seed.mtl"), random_obj()),  # OBJ-like junk as an MTL file
-    st.tuples(st.sampled_from(["b.obj", "b.ply", "b.stl", "b.off", "b.glb", "b.gltf"]),
-              st.binary(max_size=300)),
+    st.tuples(
+        st.sampled_from(["b.obj", "b.ply", "b.stl", "b.off", "b.glb", "b.gltf"]),
+        st.binary(max_size=300),
+    ),
 )
 
 
@@ -505,6 +687,7 @@ def test_random_files(case, render_args):
 
 
 # ------------------------------------------------- the property can fail
+
 
 def test_seeds_load_and_render():
     """Every seed is a valid mesh (so mutations start from real files)."""
@@ -536,9 +719,11 @@ def test_memory_limit_is_active():
 CRASH = Path(__file__).parent / "data" / "crash"
 #: crash files whose render still hits a known kernel bug: lines of vertices 1e15 and more
 #: away, not normalized (xfail test_extreme.py::test_wire_with_huge_coordinates_not_normalized)
-KNOWN_KERNEL_BUGS = {(name, mode, False) for name in ("stl_wire_huge.stl", "obj_fuzz_1e308.obj",
-                                                      "obj_quad_1e308.obj")
-                     for mode in ("wire", "cull")}
+KNOWN_KERNEL_BUGS = {
+    (name, mode, False)
+    for name in ("stl_wire_huge.stl", "obj_fuzz_1e308.obj", "obj_quad_1e308.obj")
+    for mode in ("wire", "cull")
+}
 
 
 @pytest.mark.parametrize("name", sorted(os.listdir(CRASH)))
@@ -549,8 +734,11 @@ def test_crash_regressions(name):
     mesh = read_mesh(CRASH / name)
     assert_valid_mesh(mesh)
     for mode, shading, crease, normalize in itertools.product(
-            ["shade", "wire", "fill", "cull"], ["flat", "gouraud", "phong"], [180.0, 40.0],
-            [True, False]):
+        ["shade", "wire", "fill", "cull"],
+        ["flat", "gouraud", "phong"],
+        [180.0, 40.0],
+        [True, False],
+    ):
         if (name, mode, normalize) in KNOWN_KERNEL_BUGS:
             continue
         render_check(mesh, mode, shading, crease, normalize)

@@ -45,12 +45,25 @@ VALUES = {
     "--pixel": ["0,0", "5,5", "-1,2", "1e3,1", "x"],
     "--fps": ["30", "0", "1e9"],
 }
-OUTPUTS = ["out.png", "out.npy", "out.txt", "out.ans", "out.gif", "out.cast", "out.mp4",
-           "out", "-", os.devnull, "missing/dir/out.png", "."]
+OUTPUTS = [
+    "out.png",
+    "out.npy",
+    "out.txt",
+    "out.ans",
+    "out.gif",
+    "out.cast",
+    "out.mp4",
+    "out",
+    "-",
+    os.devnull,
+    "missing/dir/out.png",
+    ".",
+]
 COMMANDS = ["render", "compare", "explain", "record", "view", "bogus", "--version"]
 
 option = st.sampled_from(sorted(VALUES)).flatmap(
-    lambda name: st.tuples(st.just(name), st.sampled_from(VALUES[name])))
+    lambda name: st.tuples(st.just(name), st.sampled_from(VALUES[name]))
+)
 
 
 @st.composite
@@ -67,8 +80,13 @@ def argv(draw) -> list[str]:
     return words
 
 
-@settings(max_examples=60, deadline=None, database=None, derandomize=True,
-          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@settings(
+    max_examples=60,
+    deadline=None,
+    database=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
 @given(words=argv())
 def test_any_argument_list_exits_0_or_2_in_one_line(words, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)

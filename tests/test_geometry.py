@@ -24,9 +24,13 @@ def quad_mesh(verts, quads):
         faces += [(a, b, c), (a, c, d)]
         poly += [p, p]
     n = len(faces)
-    return Mesh(vertices=np.asarray(verts, float), faces=np.array(faces), polygon=np.array(poly),
-                edges=np.tile(np.array([3, 6], np.uint8), len(quads)),
-                face_material=np.full(n, -1, np.int32))
+    return Mesh(
+        vertices=np.asarray(verts, float),
+        faces=np.array(faces),
+        polygon=np.array(poly),
+        edges=np.tile(np.array([3, 6], np.uint8), len(quads)),
+        face_material=np.full(n, -1, np.int32),
+    )
 
 
 def test_newell_normal_of_a_non_planar_quad_is_shared_by_its_triangles():
@@ -37,8 +41,11 @@ def test_newell_normal_of_a_non_planar_quad_is_shared_by_its_triangles():
     newell = np.zeros(3)
     for i in range(4):
         a, b = v[i], v[(i + 1) % 4]
-        newell += [(a[1] - b[1]) * (a[2] + b[2]), (a[2] - b[2]) * (a[0] + b[0]),
-                   (a[0] - b[0]) * (a[1] + b[1])]
+        newell += [
+            (a[1] - b[1]) * (a[2] + b[2]),
+            (a[2] - b[2]) * (a[0] + b[0]),
+            (a[0] - b[0]) * (a[1] + b[1]),
+        ]
     np.testing.assert_allclose(rm.face_normal[0], newell / np.linalg.norm(newell))
 
 
@@ -53,7 +60,7 @@ def test_smooth_normals_are_area_weighted_by_polygon():
     # vertex 0 is shared by a big face in the xy plane and a small one in the xz plane
     v = [[0, 0, 0], [2, 0, 0], [0, 2, 0], [0, 0, -0.5]]
     rm = build_render_mesh(triangle_mesh(v, [[0, 1, 2], [0, 3, 1]]))
-    big, small = np.array([0, 0, 4.0]), np.array([0, -1.0, 0])   # cross products: 2 * area * n
+    big, small = np.array([0, 0, 4.0]), np.array([0, -1.0, 0])  # cross products: 2 * area * n
     expected = (big + small) / np.linalg.norm(big + small)
     np.testing.assert_allclose(rm.normals[0], expected)
 
@@ -70,8 +77,9 @@ def test_a_split_quad_counts_once_per_vertex():
 def test_file_normals_are_used_and_vertices_split_by_normal():
     v = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]
     normals = [[0, 0, 2.0], [0, 1, 1]]
-    m = triangle_mesh(v, [[0, 1, 2], [1, 3, 2]], normals=normals,
-                      face_normals=[[0, 0, 0], [1, 1, 1]])
+    m = triangle_mesh(
+        v, [[0, 1, 2], [1, 3, 2]], normals=normals, face_normals=[[0, 0, 0], [1, 1, 1]]
+    )
     rm = build_render_mesh(m)
     # vertices 1 and 2 carry two different normals: 4 + 2 shading vertices
     assert len(rm.positions) == 6
@@ -92,8 +100,11 @@ def test_crease_angle_keeps_a_cube_a_cube():
     creased = build_render_mesh(m, 60.0)
     assert len(creased.positions) == 24
     for f in range(12):
-        np.testing.assert_allclose(creased.normals[creased.triangles[f]],
-                                   np.tile(creased.face_normal[f], (3, 1)), atol=1e-12)
+        np.testing.assert_allclose(
+            creased.normals[creased.triangles[f]],
+            np.tile(creased.face_normal[f], (3, 1)),
+            atol=1e-12,
+        )
 
 
 def test_degenerate_faces_are_marked_invalid_and_never_nan():
@@ -109,7 +120,7 @@ def test_builtin_normals_point_outwards(name):
     p = rm.positions[rm.triangles].mean(axis=1)
     centre = rm.center
     radial = p - centre
-    if name == "torus":   # outward from the tube's centre circle
+    if name == "torus":  # outward from the tube's centre circle
         ring = radial.copy()
         ring[:, 1] = 0
         ring = ring / np.linalg.norm(ring, axis=1, keepdims=True)
@@ -121,19 +132,28 @@ def test_edge_owners_keep_each_shared_edge_once():
     # two triangles sharing edge 0-2, and a quad's diagonal that is no edge at all
     tris = np.array([[0, 1, 2], [0, 2, 3]])
     bits = edge_owners(tris, np.array([7, 7], np.uint8))
-    drawn = {tuple(sorted((t[k], t[(k + 1) % 3]))) for t, b in zip(tris, bits, strict=True)
-             for k in range(3) if b >> k & 1}
+    drawn = {
+        tuple(sorted((t[k], t[(k + 1) % 3])))
+        for t, b in zip(tris, bits, strict=True)
+        for k in range(3)
+        if b >> k & 1
+    }
     assert drawn == {(0, 1), (1, 2), (0, 2), (2, 3), (0, 3)}
     assert sum(bin(int(b)).count("1") for b in bits) == 5
-    quad = edge_owners(tris, np.array([3, 6], np.uint8))   # diagonal 0-2 not an edge
+    quad = edge_owners(tris, np.array([3, 6], np.uint8))  # diagonal 0-2 not an edge
     assert sum(bin(int(b)).count("1") for b in quad) == 4
 
 
 def test_crease_at_exactly_the_angle_stays_smooth():
     cube = builtin_mesh("cube")
-    plain = Mesh(vertices=cube.vertices, faces=cube.faces, polygon=cube.polygon,
-                 edges=cube.edges, face_material=cube.face_material)   # without its normals
-    assert len(build_render_mesh(plain, 90.0).positions) == 8      # faces meet at 90: not more
+    plain = Mesh(
+        vertices=cube.vertices,
+        faces=cube.faces,
+        polygon=cube.polygon,
+        edges=cube.edges,
+        face_material=cube.face_material,
+    )  # without its normals
+    assert len(build_render_mesh(plain, 90.0).positions) == 8  # faces meet at 90: not more
     assert len(build_render_mesh(plain, 89.9).positions) == 24
 
 
@@ -182,5 +202,5 @@ def test_a_fan_with_a_normal_per_corner_is_split_by_sorting():
     key = np.arange(3 * n)
     assert not _chained_shading_vertices(tris, key, n + 1, MAX_KEYS_PER_VERTEX)[3]
     out, vertex, used_key = shading_vertices(tris, key, n + 1)
-    assert out.tolist() == np.arange(3 * n).reshape(n, 3).tolist()   # every corner its own
+    assert out.tolist() == np.arange(3 * n).reshape(n, 3).tolist()  # every corner its own
     assert vertex.tolist() == tris.reshape(-1).tolist() and used_key.tolist() == key.tolist()

@@ -13,7 +13,9 @@ CLOSED = ["cube", "prism", "sphere", "torus"]
 
 def cross(mesh):
     v = mesh.vertices[mesh.faces]
-    return np.cross(v[:, 2] - v[:, 1], v[:, 0] - v[:, 1])  # docs/spec/shading.md §4: (P3 - P2) x (P1 - P2)
+    return np.cross(
+        v[:, 2] - v[:, 1], v[:, 0] - v[:, 1]
+    )  # docs/spec/shading.md §4: (P3 - P2) x (P1 - P2)
 
 
 def signed_volume(mesh) -> float:
@@ -114,7 +116,7 @@ def test_sphere_and_torus_normals():
     assert np.allclose(s.normals, s.vertices)
     t = builtin_mesh("torus")
     assert t.n_polygons == 32 * 16 and t.n_triangles == 1024
-    volume = 2 * np.pi ** 2 * 1.0 * 0.4 ** 2
+    volume = 2 * np.pi**2 * 1.0 * 0.4**2
     assert signed_volume(t) == pytest.approx(volume, rel=0.05)
 
 
@@ -142,16 +144,23 @@ def test_triangle_is_the_worked_example():
     assert cross(mesh).tolist() == [[0, -4, 4]]
 
 
-@pytest.mark.parametrize("name, params, message", [
-    ("prism", {"sides": 2}, "prism: sides must be at least 3, got 2"),
-    ("prism", {"sides": 3.5}, "prism: sides must be an integer, got 3.5"),
-    ("sphere", {"rings": 1}, "sphere: rings must be at least 2, got 1"),
-    ("torus", {"minor": 2.0}, "torus: minor must be less than major"),
-    ("torus", {"major": -1.0}, "torus: major must be a positive number, got -1.0"),
-    ("cube", {"sides": 4}, "cube: unknown parameter 'sides' (known: none)"),
-    ("dodecahedron", {}, "unknown built-in model 'dodecahedron' "
-                         "(known: cube, prism, sphere, torus, teapot, tux, triangle)"),
-])
+@pytest.mark.parametrize(
+    "name, params, message",
+    [
+        ("prism", {"sides": 2}, "prism: sides must be at least 3, got 2"),
+        ("prism", {"sides": 3.5}, "prism: sides must be an integer, got 3.5"),
+        ("sphere", {"rings": 1}, "sphere: rings must be at least 2, got 1"),
+        ("torus", {"minor": 2.0}, "torus: minor must be less than major"),
+        ("torus", {"major": -1.0}, "torus: major must be a positive number, got -1.0"),
+        ("cube", {"sides": 4}, "cube: unknown parameter 'sides' (known: none)"),
+        (
+            "dodecahedron",
+            {},
+            "unknown built-in model 'dodecahedron' "
+            "(known: cube, prism, sphere, torus, teapot, tux, triangle)",
+        ),
+    ],
+)
 def test_bad_parameters(name, params, message):
     with pytest.raises(MeshError) as err:
         builtin_mesh(name, **params)

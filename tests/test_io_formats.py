@@ -50,8 +50,7 @@ EXPECTED = {
     "ply_binary_inf.ply": " ply: element vertex, item 2 of 3: coordinate is not finite",
     "ply_float_count.ply": "8: ply: list count type float is not an integer type",
     "ply_float_indices.ply": "8: ply: vertex_indices must be a list of integers",
-    "ply_count_too_large.ply": "3: ply: element vertex: count '99999999999999999999' is too "
-                               "large",
+    "ply_count_too_large.ply": "3: ply: element vertex: count '99999999999999999999' is too large",
     "ply_int_not_integer.ply": "11: ply: vertex: '1.5' is not an integer (the property is int)",
     "ply_uchar_range.ply": "11: ply: vertex: 300 is out of range for uchar",
     "ply_count_range.ply": "13: ply: face: 256 is out of range for uchar",
@@ -62,7 +61,7 @@ EXPECTED = {
     "ply_index_range.ply": "13: ply: face: vertex index 7 out of range (3 vertices)",
     "ply_nan.ply": "12: ply: vertex: coordinate 'nan' is not finite",
     "ply_negative_index.ply": " ply: element face, item 1 of 1: vertex index -1 out of range "
-                              "(3 vertices)",
+    "(3 vertices)",
     "ply_no_end_header.ply": " ply: no end_header line",
     "ply_no_indices.ply": "7: ply: element face has no list property vertex_indices",
     "ply_no_z.ply": "3: ply: element vertex has no property z",
@@ -74,22 +73,22 @@ EXPECTED = {
     "stl_nan.stl": " coordinate is not finite",
     # header counts checked against the file's size before anything is allocated
     "ply_huge_vertex_count.ply": "3: ply: element vertex: header claims 1000000000 but the 26 "
-                                 "bytes of data hold at most 4",
+    "bytes of data hold at most 4",
     "ply_huge_face_count.ply": "7: ply: element face: header claims 1000000000 but the 49 bytes "
-                               "of data hold at most 13",
+    "of data hold at most 13",
     "ply_bad_property.ply": "5: ply: expected 'property TYPE NAME' or 'property list TYPE TYPE "
-                            "NAME', got 'property bogus y'",
+    "NAME', got 'property bogus y'",
     "off_huge_face_count.off": "2: off: header claims 1000000000 faces but the 26 bytes after it "
-                               "hold at most 4 after 3 vertices",
+    "hold at most 4 after 3 vertices",
     "stl_huge_count.stl": " stl: binary header claims 1000000000 triangles (84 + 50 * 1000000000 "
-                          "= 50000000084 bytes) but the file has 134",
+    "= 50000000084 bytes) but the file has 134",
     "glb_huge_chunk.glb": " glb: chunk 1 claims 1000000000 bytes but 12 bytes are left",
     "gltf_huge_accessor.gltf": " gltf: accessors[0].count: 1000000000 items without a buffer view "
-                               "(12000000000 bytes, more than the file's data)",
+    "(12000000000 bytes, more than the file's data)",
     "gltf_accessor_past_view.gltf": " gltf: accessors[0].count: 1000000000 items need 12000000000 "
-                                    "bytes but buffer view 0 has 36",
+    "bytes but buffer view 0 has 36",
     "gltf_dev_zero.gltf": " gltf: buffers[0].uri: not a regular file "
-                          "'../../../../../../../../../../../../....'",
+    "'../../../../../../../../../../../../....'",
     "gltf_huge_buffer.gltf": " gltf: buffers[0].byteLength: 1000000000 but only 36 bytes are there",
 }
 # files whose error names another file of the folder (a malformed MTL)
@@ -102,7 +101,9 @@ def test_every_bad_file_has_an_expected_message():
     present = set(os.listdir(BAD)) - HELPERS
     assert present == set(EXPECTED), "add each new file of tests/data/bad to EXPECTED"
     assert len(EXPECTED) >= 20
-    formats = {name.rsplit(".", 1)[1] for name in EXPECTED} | {name.rsplit(".", 1)[1] for name in HELPERS}
+    formats = {name.rsplit(".", 1)[1] for name in EXPECTED} | {
+        name.rsplit(".", 1)[1] for name in HELPERS
+    }
     assert formats >= {"obj", "mtl", "ply", "stl", "off", "gltf", "glb"}
 
 
@@ -124,7 +125,10 @@ def test_missing_file_and_unknown_extension(tmp_path):
     assert str(err.value) == f"{tmp_path / 'nothing.ply'}: no such file"
     with pytest.raises(MeshError) as err:
         read_mesh(tmp_path / "a.xyz")
-    assert err.value.message == "unknown mesh format '.xyz' (known: .obj, .ply, .stl, .off, .gltf, .glb)"
+    assert (
+        err.value.message
+        == "unknown mesh format '.xyz' (known: .obj, .ply, .stl, .off, .gltf, .glb)"
+    )
 
 
 def box_export(tmp_path: Path, ext: str) -> Path:
@@ -159,10 +163,12 @@ def test_stl_merges_nothing(tmp_path):
 
 def test_ply_normals(tmp_path):
     path = tmp_path / "n.ply"
-    path.write_text("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                    "property float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
-                    "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
-                    "0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n3 0 1 2\n")
+    path.write_text(
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
+        "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+        "0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n3 0 1 2\n"
+    )
     mesh = read_mesh(path)
     assert mesh.normals.tolist() == [[0, 0, 1]] * 3
     assert mesh.face_normals.tolist() == [[0, 1, 2]]
@@ -174,7 +180,9 @@ def test_gltf_scene_applies_node_transforms(tmp_path):
     import trimesh
 
     scene = trimesh.Scene()
-    scene.add_geometry(trimesh.creation.box(), transform=trimesh.transformations.translation_matrix([5, 0, 0]))
+    scene.add_geometry(
+        trimesh.creation.box(), transform=trimesh.transformations.translation_matrix([5, 0, 0])
+    )
     scene.add_geometry(trimesh.creation.box())
     scene.export(tmp_path / "s.glb")
     mesh = read_mesh(tmp_path / "s.glb")
@@ -186,8 +194,10 @@ def test_read_mesh_does_not_import_trimesh_for_obj():
     import subprocess
     import sys
 
-    code = ("import sys; from termshade.io import load_mesh; load_mesh('triangle'); "
-            "print('trimesh' in sys.modules)")
+    code = (
+        "import sys; from termshade.io import load_mesh; load_mesh('triangle'); "
+        "print('trimesh' in sys.modules)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
 
@@ -211,15 +221,17 @@ def test_off_count_errors_name_the_line_of_a_cr_alone_file(tmp_path):
     path.write_bytes(b"OFF\r# \xe9\r8 1 0\r0 0 0\r")
     with pytest.raises(MeshError) as err:
         read_mesh(path)
-    assert str(err.value) == (f"{path}:3: off: header claims 8 vertices but the 6 bytes after it "
-                              f"hold at most 1")
+    assert str(err.value) == (
+        f"{path}:3: off: header claims 8 vertices but the 6 bytes after it hold at most 1"
+    )
 
 
 def test_ascii_stl_with_a_latin1_name(tmp_path):
     path = tmp_path / "a.stl"
-    path.write_bytes("solid Côté\r\nfacet normal 0 0 1\r\nouter loop\r\nvertex 0 0 0\r\n"
-                     "vertex 1 0 0\r\nvertex 0 1 0\r\nendloop\r\nendfacet\r\nendsolid Côté\r\n"
-                     .encode("cp1252"))
+    path.write_bytes(
+        "solid Côté\r\nfacet normal 0 0 1\r\nouter loop\r\nvertex 0 0 0\r\n"
+        "vertex 1 0 0\r\nvertex 0 1 0\r\nendloop\r\nendfacet\r\nendsolid Côté\r\n".encode("cp1252")
+    )
     mesh = read_mesh(path)
     np.testing.assert_array_equal(mesh.vertices, [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
 
@@ -234,8 +246,9 @@ def test_an_ascii_stl_that_is_binary_is_refused_before_it_is_read(tmp_path):
 
 def test_gltf_in_latin1_is_text_but_not_utf8(tmp_path):
     path = tmp_path / "a.gltf"
-    path.write_bytes('{\r\n"asset": {"version": "2.0", "generator": "Modeleur \xe9t\xe9"}}'
-                     .encode("latin-1"))
+    path.write_bytes(
+        '{\r\n"asset": {"version": "2.0", "generator": "Modeleur \xe9t\xe9"}}'.encode("latin-1")
+    )
     with pytest.raises(MeshError) as err:
         read_mesh(path)
     assert str(err.value) == f"{path}:2: gltf: JSON is not UTF-8 text"

@@ -32,10 +32,21 @@ def write_quad_grid(path: Path, side: int) -> int:
     i = np.arange(side - 1)
     a = (i[:, None] * side + i[None, :]).ravel() + 1
     with open(path, "w") as f:
-        f.write("\n".join(map("v {} {} {}".format, x.tolist(), z.tolist(), y.tolist())))  # facing +z
+        f.write(
+            "\n".join(map("v {} {} {}".format, x.tolist(), z.tolist(), y.tolist()))
+        )  # facing +z
         f.write("\n")
-        f.write("\n".join(map("f {} {} {} {}".format, a.tolist(), (a + 1).tolist(),
-                              (a + side + 1).tolist(), (a + side).tolist())))  # ccw from +z
+        f.write(
+            "\n".join(
+                map(
+                    "f {} {} {} {}".format,
+                    a.tolist(),
+                    (a + 1).tolist(),
+                    (a + side + 1).tolist(),
+                    (a + side).tolist(),
+                )
+            )
+        )  # ccw from +z
         f.write("\n")
     return 2 * (side - 1) ** 2
 
@@ -45,9 +56,23 @@ def test_million_triangles_render_to_text_under_one_gigabyte(tmp_path):
     path = tmp_path / "grid.obj"
     n = write_quad_grid(path, 709)
     assert n >= 1_000_000
-    out = subprocess.run([sys.executable, "-c", _PEAK, str(TERMSHADE), "render", str(path),
-                          "--cols", "160", "--rows", "48"], capture_output=True, text=True,
-                         timeout=280)
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            _PEAK,
+            str(TERMSHADE),
+            "render",
+            str(path),
+            "--cols",
+            "160",
+            "--rows",
+            "48",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=280,
+    )
     code, ink, peak_kib = (int(x) for x in out.stdout.split())
     assert code == 0, out.stderr
     assert ink >= 500  # the picture was written (the plate covers about 1/8 of it)
@@ -55,9 +80,15 @@ def test_million_triangles_render_to_text_under_one_gigabyte(tmp_path):
 
 
 @settings(max_examples=200, derandomize=True, database=None, deadline=None)
-@given(st.binary(max_size=400) | st.lists(st.sampled_from(
-    [b"v", b"vn", b"vt", b"f", b"usemtl", b"mtllib", b" ", b"\n", b"1", b"/", b"#", b"\\\n"]),
-    max_size=200).map(b"".join))
+@given(
+    st.binary(max_size=400)
+    | st.lists(
+        st.sampled_from(
+            [b"v", b"vn", b"vt", b"f", b"usemtl", b"mtllib", b" ", b"\n", b"1", b"/", b"#", b"\\\n"]
+        ),
+        max_size=200,
+    ).map(b"".join)
+)
 def test_obj_counts_are_bounded_by_the_file_size(data):
     """Every counted statement or corner needs at least 2 bytes of the file ("v\\n", "1 ").
 

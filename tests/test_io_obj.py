@@ -46,8 +46,18 @@ def inside(poly: np.ndarray, p: np.ndarray) -> bool:
 
 # --- statements and face forms ---------------------------------------------
 
-@pytest.mark.parametrize("face", ["f 1 2 3", "f 1/1 2/2 3/3", "f 1//1 2//1 3//1",
-                                  "f 1/1/1 2/2/1 3/3/1", "f -4 -3 -2", "f -4/-3/-1 -3/-2/-1 -2/-1/-1"])
+
+@pytest.mark.parametrize(
+    "face",
+    [
+        "f 1 2 3",
+        "f 1/1 2/2 3/3",
+        "f 1//1 2//1 3//1",
+        "f 1/1/1 2/2/1 3/3/1",
+        "f -4 -3 -2",
+        "f -4/-3/-1 -3/-2/-1 -2/-1/-1",
+    ],
+)
 def test_face_forms(tmp_path, face):
     text = SQUARE + "vt 0 0\nvt 1 0\nvt 1 1\nvn 0 0 1\n" + face + "\n"
     mesh = read_obj(obj(tmp_path, text))
@@ -74,8 +84,10 @@ def test_positive_index_may_name_a_later_vertex(tmp_path):
 
 
 def test_comments_groups_and_unknown_statements(tmp_path):
-    text = ("# header\no thing\ng a b\ns 1\nv 0 0 0 # trailing\nv 1 0 0 1.0\nv 0 1 0\n"
-            "l 1 2\np 1\ncstype bezier\nvp 0.5\nusemap none\nf 1 2 3 # the face\n#f 1 2 3\n")
+    text = (
+        "# header\no thing\ng a b\ns 1\nv 0 0 0 # trailing\nv 1 0 0 1.0\nv 0 1 0\n"
+        "l 1 2\np 1\ncstype bezier\nvp 0.5\nusemap none\nf 1 2 3 # the face\n#f 1 2 3\n"
+    )
     mesh = read_obj(obj(tmp_path, text))
     assert mesh.faces.tolist() == [[0, 1, 2]]
     assert mesh.vertices[1].tolist() == [1.0, 0.0, 0.0]
@@ -94,12 +106,24 @@ def test_error_line_counts_continued_lines(tmp_path):
     assert err.value.line == 7
 
 
-@pytest.mark.parametrize("text, value", [
-    ("1", 1.0), ("-2.5", -2.5), ("+.5", 0.5), ("3.", 3.0), ("1e3", 1000.0), ("-1.25E-2", -0.0125),
-    ("0.1", 0.1), ("123456789.123456789", 123456789.123456789), ("1e-300", 1e-300),
-    ("2.2250738585072014e-308", 2.2250738585072014e-308), ("1.7976931348623157e308", 1.7976931348623157e308),
-    ("0.000000000000000000000000000001234", 1.234e-30), ("00012", 12.0),
-])
+@pytest.mark.parametrize(
+    "text, value",
+    [
+        ("1", 1.0),
+        ("-2.5", -2.5),
+        ("+.5", 0.5),
+        ("3.", 3.0),
+        ("1e3", 1000.0),
+        ("-1.25E-2", -0.0125),
+        ("0.1", 0.1),
+        ("123456789.123456789", 123456789.123456789),
+        ("1e-300", 1e-300),
+        ("2.2250738585072014e-308", 2.2250738585072014e-308),
+        ("1.7976931348623157e308", 1.7976931348623157e308),
+        ("0.000000000000000000000000000001234", 1.234e-30),
+        ("00012", 12.0),
+    ],
+)
 def test_number_parsing(tmp_path, text, value):
     mesh = read_obj(obj(tmp_path, f"v {text} 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"))
     assert mesh.vertices[0, 0] == pytest.approx(value, rel=4e-16, abs=0)
@@ -108,7 +132,10 @@ def test_number_parsing(tmp_path, text, value):
 def test_random_numbers_within_one_ulp(tmp_path):
     rng = np.random.default_rng(1)
     values = rng.standard_normal(3000) * 10.0 ** rng.integers(-12, 12, 3000)
-    text = "".join(f"v {float(a)!r} {b:.6f} {c:.9e}\n" for a, b, c in values.reshape(-1, 3)) + "f 1 2 3\n"
+    text = (
+        "".join(f"v {float(a)!r} {b:.6f} {c:.9e}\n" for a, b, c in values.reshape(-1, 3))
+        + "f 1 2 3\n"
+    )
     mesh = read_obj(obj(tmp_path, text))
     expected = np.array([[float(w) for w in line.split()[1:]] for line in text.splitlines()[:-1]])
     ulp = np.spacing(np.abs(expected))
@@ -127,6 +154,7 @@ def test_partial_normals_give_none(tmp_path):
 
 
 # --- polygons ----------------------------------------------------------------
+
 
 def test_quad_is_a_fan_with_polygon_edges(tmp_path):
     mesh = read_obj(obj(tmp_path, SQUARE + "f 1 2 3 4\n"))
@@ -210,6 +238,7 @@ def test_polygon_with_collinear_and_repeated_corners(tmp_path):
 
 # --- materials ---------------------------------------------------------------
 
+
 def test_mtl_materials_and_face_material():
     mesh = read_obj(DATA / "materials.obj")
     red, blue = mesh.materials
@@ -227,20 +256,28 @@ def test_missing_mtl_is_a_warning(tmp_path):
     path = obj(tmp_path, "mtllib nothere.mtl\n" + SQUARE + "usemtl red\nf 1 2 3\n")
     mesh = read_obj(path)
     assert mesh.face_material.tolist() == [-1]
-    assert mesh.warnings == (f"{path}:1: no such material file 'nothere.mtl'",
-                             f"{path}:6: unknown material 'red'")
+    assert mesh.warnings == (
+        f"{path}:1: no such material file 'nothere.mtl'",
+        f"{path}:6: unknown material 'red'",
+    )
 
 
 def test_mtllib_several_files_and_spaces(tmp_path):
     (tmp_path / "a b.mtl").write_text("newmtl one\nKd 0.5 0.5 0.5\n")
     (tmp_path / "c.mtl").write_text("newmtl two\nKd 0.25\n")
-    mesh = read_obj(obj(tmp_path, "mtllib a b.mtl c.mtl\n" + SQUARE + "usemtl two\nf 1 2 3\nusemtl one\nf 1 3 4\n"))
+    mesh = read_obj(
+        obj(
+            tmp_path,
+            "mtllib a b.mtl c.mtl\n" + SQUARE + "usemtl two\nf 1 2 3\nusemtl one\nf 1 3 4\n",
+        )
+    )
     assert [m.name for m in mesh.materials] == ["one", "two"]
     assert mesh.materials[1].color == (0.25, 0.25, 0.25)
     assert mesh.face_material.tolist() == [1, 0] and mesh.warnings == ()
 
 
 # --- real models: the package's, and ../shared's where present ---------------
+
 
 def shared(name: str) -> Path:
     path = MODELS / name
@@ -267,9 +304,14 @@ def test_suzanne():
     assert wire_edges == 468 * 4 + 32 * 3
 
 
-@pytest.mark.parametrize("where, name, nv, nf", [
-    ("package", "teapot.obj", 3644, 6320), ("package", "tux.obj", 4001, 7998),
-    ("shared", "stanford-bunny.obj", 35947, 69451)])
+@pytest.mark.parametrize(
+    "where, name, nv, nf",
+    [
+        ("package", "teapot.obj", 3644, 6320),
+        ("package", "tux.obj", 4001, 7998),
+        ("shared", "stanford-bunny.obj", 35947, 69451),
+    ],
+)
 def test_triangle_files_match_a_plain_parse(where, name, nv, nf):
     path = PACKAGE_DATA / name if where == "package" else shared(name)
     mesh = read_obj(path)
@@ -290,16 +332,20 @@ def test_line_continuation_in_a_crlf_file(tmp_path):
 
 # --- a file read in parts, on several threads ----------------------------------
 
+
 def _in_parts(monkeypatch: pytest.MonkeyPatch, parts: int) -> None:
     from termshade.io import _parallel
+
     monkeypatch.setattr(_parallel, "MIN_PART", 1)
     monkeypatch.setattr(_parallel, "cpu_count", lambda: parts)
 
 
-PARTED = ("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\n"
-          "usemtl red\nf 1//1 2//1 3//1\n# a comment \\\n continued\n"
-          "v 2 0 0\nf -1//-1 -4//1 -3//1 -2//1\nusemtl blue\nvt 0 0\n"
-          "f 5/1/1 2/1/1 3/1/1\nv 3 3 3\nf -1//1 1//1 2//1\n")
+PARTED = (
+    "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\n"
+    "usemtl red\nf 1//1 2//1 3//1\n# a comment \\\n continued\n"
+    "v 2 0 0\nf -1//-1 -4//1 -3//1 -2//1\nusemtl blue\nvt 0 0\n"
+    "f 5/1/1 2/1/1 3/1/1\nv 3 3 3\nf -1//1 1//1 2//1\n"
+)
 
 
 @pytest.mark.parametrize("parts", [2, 3, 5, 40])
@@ -309,10 +355,18 @@ def test_a_file_read_in_parts_gives_the_same_mesh(tmp_path, monkeypatch, parts):
     whole = read_obj(path)
     _in_parts(monkeypatch, parts)
     from termshade.io._parallel import MAX_PARTS, part_bounds
+
     assert len(part_bounds(path.read_bytes())) - 1 == min(parts, MAX_PARTS)
     split = read_obj(path)
-    for field in ("vertices", "faces", "polygon", "edges", "normals", "face_normals",
-                  "face_material"):
+    for field in (
+        "vertices",
+        "faces",
+        "polygon",
+        "edges",
+        "normals",
+        "face_normals",
+        "face_material",
+    ):
         assert np.array_equal(getattr(whole, field), getattr(split, field)), field
     assert split.materials == whole.materials
     # negative indices count back within the whole file, not within a part
@@ -327,7 +381,7 @@ def test_a_file_read_in_parts_reports_its_first_error(tmp_path, monkeypatch):
     with pytest.raises(MeshError) as info:
         read_obj(path)
     assert str(info.value) == f"{path}:51: f: bad vertex reference 'x'"
-    lines[50] = "f 1 2 3"   # now only the last part has an error
+    lines[50] = "f 1 2 3"  # now only the last part has an error
     path.write_text("\n".join(lines) + "\n")
     with pytest.raises(MeshError) as info:
         read_obj(path)
@@ -378,21 +432,25 @@ def test_mtllib_named_by_its_raw_latin1_bytes(tmp_path, backend):
     assert mesh.warnings == () and mesh.materials[0].color == (0.0, 0.0, 1.0)
     (tmp_path / os.fsdecode(raw)).unlink()
     mesh = _read(path, backend)
-    assert mesh.warnings == (f"{path}:1: no such material file 'matières.mtl'",
-                             f"{path}:6: unknown material 'bleu'")
+    assert mesh.warnings == (
+        f"{path}:1: no such material file 'matières.mtl'",
+        f"{path}:6: unknown material 'bleu'",
+    )
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
-@pytest.mark.parametrize("name", ["obj_latin1_comment.obj", "bom_utf8.obj", "mac_cr.obj",
-                                  "odd_spacing.obj"])
+@pytest.mark.parametrize(
+    "name", ["obj_latin1_comment.obj", "bom_utf8.obj", "mac_cr.obj", "odd_spacing.obj"]
+)
 def test_real_world_forms_read_as_the_plain_file(backend, name):
     """Each file has the mesh of the same statements written plainly (LF, single spaces)."""
     mesh = _read(REAL / name, backend)
-    plain = {"obj_latin1_comment.obj": "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
-             "bom_utf8.obj": "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
-             "mac_cr.obj": "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\n",
-             "odd_spacing.obj": "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\n"
-                                "f 1 2 4\n"}[name]
+    plain = {
+        "obj_latin1_comment.obj": "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+        "bom_utf8.obj": "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+        "mac_cr.obj": "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\n",
+        "odd_spacing.obj": "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\nf 1 2 4\n",
+    }[name]
     from termshade.io.obj import parse_obj
 
     expected = parse_obj(plain.encode(), Path("plain.obj"))
@@ -419,8 +477,18 @@ def test_very_long_lines(tmp_path, backend):
     n = 40_000
     angle = np.linspace(0, 2 * np.pi, n, endpoint=False)
     verts = "".join(f"v {np.cos(a):.9f} {np.sin(a):.9f} 0\n" for a in angle)
-    text = ("# " + "é" * 500_000 + "\n" + verts + "v 0." + "1" * 100_000 + " 0 0\n"
-            + "f " + " ".join(str(k) for k in range(1, n + 1)) + "\n")
+    text = (
+        "# "
+        + "é" * 500_000
+        + "\n"
+        + verts
+        + "v 0."
+        + "1" * 100_000
+        + " 0 0\n"
+        + "f "
+        + " ".join(str(k) for k in range(1, n + 1))
+        + "\n"
+    )
     mesh = _read(obj(tmp_path, text), backend)
     assert mesh.n_triangles == n - 2 and len(mesh.vertices) == n + 1
     assert mesh.vertices[-1, 0] == 0.1111111111111111
@@ -432,10 +500,13 @@ def test_very_long_lines(tmp_path, backend):
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
-@pytest.mark.parametrize("data, line", [
-    (b"v 0 0 0\n\x00\x01\x02", 2),
-    (SQUARE.encode() + b"\x1b\x01\x02\x03\x04\x05\x06\x07\x08" * 3, 5),   # control bytes, no NUL
-])
+@pytest.mark.parametrize(
+    "data, line",
+    [
+        (b"v 0 0 0\n\x00\x01\x02", 2),
+        (SQUARE.encode() + b"\x1b\x01\x02\x03\x04\x05\x06\x07\x08" * 3, 5),  # control bytes, no NUL
+    ],
+)
 def test_binary_is_not_a_text_file(tmp_path, backend, data, line):
     path = obj(tmp_path, data)
     with pytest.raises(MeshError) as err:
@@ -445,17 +516,21 @@ def test_binary_is_not_a_text_file(tmp_path, backend, data, line):
 
 @pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("ending", ["\r", "\r\n", "\n"])
-def test_mtl_with_bom_line_ends_long_comments_and_comments_after_values(tmp_path, backend,
-                                                                        ending):
-    mtl = ("\ufeff# " + "ü" * 200_000 + "\nnewmtl Côté\n\tKd  0.5\t0.25 1 # bleu\nNs 8#x\n"
-           "newmtl façade\nKd 1 1 1").replace("\n", ending)
+def test_mtl_with_bom_line_ends_long_comments_and_comments_after_values(tmp_path, backend, ending):
+    mtl = (
+        "\ufeff# " + "ü" * 200_000 + "\nnewmtl Côté\n\tKd  0.5\t0.25 1 # bleu\nNs 8#x\n"
+        "newmtl façade\nKd 1 1 1"
+    ).replace("\n", ending)
     (tmp_path / "m.mtl").write_bytes(mtl.encode("utf-8")[:3] + mtl[1:].encode("cp1252"))
-    path = obj(tmp_path, "mtllib m.mtl\n" + SQUARE + "usemtl Côté\nf 1 2 3\nusemtl façade\n"
-               "f 1 3 4\n")
+    path = obj(
+        tmp_path, "mtllib m.mtl\n" + SQUARE + "usemtl Côté\nf 1 2 3\nusemtl façade\nf 1 3 4\n"
+    )
     mesh = _read(path, backend)
     assert mesh.warnings == ()
-    assert [(m.name, m.color) for m in mesh.materials] == [("Côté", (0.5, 0.25, 1.0)),
-                                                           ("façade", (1.0, 1.0, 1.0))]
+    assert [(m.name, m.color) for m in mesh.materials] == [
+        ("Côté", (0.5, 0.25, 1.0)),
+        ("façade", (1.0, 1.0, 1.0)),
+    ]
     assert mesh.materials[0].exponent == 8.0
     np.testing.assert_array_equal(mesh.face_material, [0, 1])
     (tmp_path / "m.mtl").write_bytes(mtl.replace("Ns 8", "Ns x").encode("utf-8"))

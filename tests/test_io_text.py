@@ -61,8 +61,10 @@ def test_a_sparse_two_gigabyte_file_is_refused_at_once(tmp_path, backend, ext):
     if ext in TEXT_FORMATS:
         assert str(err) == f"{path}:1: not a text file"
     elif ext == ".stl":
-        assert str(err) == (f"{path}: stl: binary header claims 0 triangles (84 + 50 * 0 = 84 "
-                            f"bytes) but the file has {2 << 30}")
+        assert str(err) == (
+            f"{path}: stl: binary header claims 0 triangles (84 + 50 * 0 = 84 "
+            f"bytes) but the file has {2 << 30}"
+        )
     else:
         assert str(err) == f"{path}: glb: not a GLB file (no 'glTF' magic)"
 
@@ -93,27 +95,38 @@ def test_a_sparse_mtl_file_is_refused_at_once(tmp_path, backend):
 def test_render_refuses_a_sparse_file_in_one_line(tmp_path):
     path = sparse(tmp_path / "x.obj")
     start = time.perf_counter()
-    done = subprocess.run([str(TERMSHADE), "render", str(path), "-o", str(tmp_path / "o.txt")],
-                          capture_output=True, text=True, timeout=50)
+    done = subprocess.run(
+        [str(TERMSHADE), "render", str(path), "-o", str(tmp_path / "o.txt")],
+        capture_output=True,
+        text=True,
+        timeout=50,
+    )
     alone = time.perf_counter() - start
     start = time.perf_counter()
-    missing = subprocess.run([str(TERMSHADE), "render", str(tmp_path / "none.obj")],
-                             capture_output=True, text=True, timeout=50)
+    missing = subprocess.run(
+        [str(TERMSHADE), "render", str(tmp_path / "none.obj")],
+        capture_output=True,
+        text=True,
+        timeout=50,
+    )
     baseline = time.perf_counter() - start  # the same command on a missing file: start-up only
     assert done.returncode == 2 and missing.returncode == 2
     assert done.stderr == f"termshade: error: {path}:1: not a text file\n"
     assert alone < baseline + 1.0, (alone, baseline)
 
 
-@pytest.mark.parametrize("block, expected", [
-    (b"v 1 2 3\n", -1),
-    ("# caf\xe9 \xfc \u20ac\r\nv 1 2 3\r\n".encode("cp1252"), -1),   # Latin-1 / cp1252 text
-    (b"v 1 2 3\n\x1a", -1),                       # a DOS end-of-file mark
-    (b"\tv\x0b1\x0c2 3\r\n", -1),                 # white space control bytes
-    (b"v 1 2 3\n\0", 8),                          # a NUL byte
-    (bytes(range(1, 9)) * 4 + b"v 1 2 3\n" * 4, 0),   # 32 of 64 bytes are control bytes
-    (b"v 1 2 3\n" * 100 + b"\x01\x02" * 8, -1),   # 16 of 816: text
-])
+@pytest.mark.parametrize(
+    "block, expected",
+    [
+        (b"v 1 2 3\n", -1),
+        ("# caf\xe9 \xfc \u20ac\r\nv 1 2 3\r\n".encode("cp1252"), -1),  # Latin-1 / cp1252 text
+        (b"v 1 2 3\n\x1a", -1),  # a DOS end-of-file mark
+        (b"\tv\x0b1\x0c2 3\r\n", -1),  # white space control bytes
+        (b"v 1 2 3\n\0", 8),  # a NUL byte
+        (bytes(range(1, 9)) * 4 + b"v 1 2 3\n" * 4, 0),  # 32 of 64 bytes are control bytes
+        (b"v 1 2 3\n" * 100 + b"\x01\x02" * 8, -1),  # 16 of 816: text
+    ],
+)
 def test_binary_offset(block, expected):
     assert binary_offset(block) == expected
 
@@ -130,7 +143,7 @@ def test_check_text_finds_a_nul_beyond_the_first_block(tmp_path):
 def test_line_of_counts_lf_crlf_and_cr_alone(data):
     for offset in range(len(data) + 1):
         expected = len(text_lines(data[:offset]))
-        if 0 < offset < len(data) and data[offset - 1:offset + 1] == b"\r\n":
+        if 0 < offset < len(data) and data[offset - 1 : offset + 1] == b"\r\n":
             expected -= 1  # the LF of a CR LF belongs to the line the CR ends
         assert line_of(data, offset) == expected, offset
 
@@ -151,7 +164,8 @@ def test_candidate_paths_include_the_raw_latin1_name(tmp_path):
     paths = candidate_paths(tmp_path, "matériaux.mtl")
     assert paths[0] == tmp_path / "matériaux.mtl"
     assert Path(paths[1]).name.encode("utf-8", "surrogateescape") == "matériaux.mtl".encode(
-        "latin-1")
+        "latin-1"
+    )
 
 
 def test_sniff_file_returns_the_size_and_passes_what_it_cannot_judge(tmp_path):

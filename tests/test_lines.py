@@ -28,8 +28,9 @@ def _mode(scene, mode):
 
 
 def _cells_on(scene, mode, cols, rows, glyphs="half", time=0.0):
-    cells, counts = picture_lines(scene, ViewState(mode=mode, glyphs=glyphs, light_time=time),
-                                  cols, rows, Display())
+    cells, counts = picture_lines(
+        scene, ViewState(mode=mode, glyphs=glyphs, light_time=time), cols, rows, Display()
+    )
     return cells.chars != SPACE, counts
 
 
@@ -38,10 +39,14 @@ def _cells_on(scene, mode, cols, rows, glyphs="half", time=0.0):
 def test_small_meshes_draw_every_edge(name, cols, rows):
     scene = termshade.make_scene(name)
     for mode in ("wire", "cull"):
-        frame = render(_mode(scene, mode), 2 * cols, 2 * rows, pixel_aspect=2.0,
-                       line_spacing=lines.terminal_spacing(2 * cols, cols))
-        plain = render(_mode(scene, mode), 2 * cols, 2 * rows, pixel_aspect=2.0,
-                       line_spacing=0.0)
+        frame = render(
+            _mode(scene, mode),
+            2 * cols,
+            2 * rows,
+            pixel_aspect=2.0,
+            line_spacing=lines.terminal_spacing(2 * cols, cols),
+        )
+        plain = render(_mode(scene, mode), 2 * cols, 2 * rows, pixel_aspect=2.0, line_spacing=0.0)
         assert frame.lines is None
         assert np.array_equal(frame.mask, plain.mask)
 
@@ -49,8 +54,13 @@ def test_small_meshes_draw_every_edge(name, cols, rows):
 def test_teapot_is_thinned_and_counted():
     scene = termshade.make_scene("teapot")
     rm = cached_render_mesh(scene.mesh, scene.model.crease_angle)
-    frame = render(_mode(scene, "wire"), 320, 94, pixel_aspect=2.0,
-                   line_spacing=lines.terminal_spacing(320, 160))
+    frame = render(
+        _mode(scene, "wire"),
+        320,
+        94,
+        pixel_aspect=2.0,
+        line_spacing=lines.terminal_spacing(320, 160),
+    )
     drawn, total = frame.lines
     assert total == lines.topology(rm).n_edges
     assert 0 < drawn < total / 4
@@ -62,7 +72,7 @@ def test_teapot_is_thinned_and_counted():
 def test_deterministic_and_light_independent(mode):
     scene = termshade.make_scene("teapot", model=FRAMED)
     a, ca = _cells_on(scene, mode, 160, 47, time=0.0)
-    b, cb = _cells_on(scene, mode, 160, 47, time=3.7)   # the light has moved on
+    b, cb = _cells_on(scene, mode, 160, 47, time=3.7)  # the light has moved on
     assert ca == cb and ca is not None
     assert np.array_equal(a, b)
 
@@ -99,8 +109,9 @@ def test_unthinned_teapot_is_solid():
 def test_outline_kept(mode):
     scene = termshade.make_scene("teapot", model=FRAMED)
     fill = render(_mode(scene, "fill"), 320, 94, pixel_aspect=2.0)
-    frame = render(_mode(scene, mode), 320, 94, pixel_aspect=2.0,
-                   line_spacing=lines.terminal_spacing(320, 160))
+    frame = render(
+        _mode(scene, mode), 320, 94, pixel_aspect=2.0, line_spacing=lines.terminal_spacing(320, 160)
+    )
     edge = lines.outline(fill.mask)
     assert edge.sum() > 100
     assert frame.mask[edge].all()
@@ -117,7 +128,7 @@ def test_rule_follows_the_projected_size():
     ppu = lines.pixels_per_unit(rm, pl.mv, proj, 320)
     level = lines.grid_level(rm, ppu, 20.0)
     assert level is not None and lines.grid_level(rm, 2 * ppu, 20.0) == level + 2
-    assert lines.grid_level(rm, 1000 * ppu, 20.0) is None   # close up: every edge
+    assert lines.grid_level(rm, 1000 * ppu, 20.0) is None  # close up: every edge
 
 
 def test_camera_orbit_keeps_the_lattice():
@@ -128,8 +139,9 @@ def test_camera_orbit_keeps_the_lattice():
         s = framed(scene_for(scene, ViewState(mode="wire", yaw=yaw)), 320, 94, 2.0)
         pl = placement(s, rm)
         proj = cam.projection(s.camera, 320, 94, 2.0)
-        p = lines.plan(rm, pl.mv, proj, 320, pl.eye, pl.view, False,
-                       lines.terminal_spacing(320, 160))
+        p = lines.plan(
+            rm, pl.mv, proj, 320, pl.eye, pl.view, False, lines.terminal_spacing(320, 160)
+        )
         levels.add(p.level)
     assert len(levels) == 1
 
@@ -138,7 +150,8 @@ def test_status_line_says_thinned():
     scene = termshade.make_scene("teapot")
     st = ViewState(mode="wire")
     assert status_text(scene, st, None, True, None, (1234, 9560)).startswith(
-        "wire 1,234/9,560 edges")
+        "wire 1,234/9,560 edges"
+    )
     assert status_text(scene, st, None, True).startswith("wire | light")  # no shading
 
 
@@ -148,11 +161,12 @@ def test_quadrant_glyphs_for_lines():
     cells, _ = picture_lines(scene, ViewState(mode="wire"), 80, 23, Display())
     used = set(np.unique(cells.chars[on]).tolist())
     assert used <= set(range(0x2580, 0x25A0))
-    assert used - {0x2580, 0x2584, 0x2588}   # quarter blocks, not only half blocks
+    assert used - {0x2580, 0x2584, 0x2588}  # quarter blocks, not only half blocks
 
 
 def test_line_frame_reused_only_for_the_same_view():
     from termshade.pipeline import _LINE_FRAMES
+
     scene = _mode(termshade.make_scene("teapot", model=FRAMED), "cull")
     first = render(scene, 320, 94, pixel_aspect=2.0, line_spacing=20.0, time=0.0)
     again = render(scene, 320, 94, pixel_aspect=2.0, line_spacing=20.0, time=5.0)
@@ -160,6 +174,11 @@ def test_line_frame_reused_only_for_the_same_view():
     fresh = render(scene, 320, 94, pixel_aspect=2.0, line_spacing=20.0, time=5.0)
     assert np.array_equal(first.face, again.face) and np.array_equal(again.face, fresh.face)
     assert again.lines == fresh.lines
-    turned = render(replace(scene, camera=replace(scene.camera, position=(3.0, 1.0, 2.0))),
-                    320, 94, pixel_aspect=2.0, line_spacing=20.0)
+    turned = render(
+        replace(scene, camera=replace(scene.camera, position=(3.0, 1.0, 2.0))),
+        320,
+        94,
+        pixel_aspect=2.0,
+        line_spacing=20.0,
+    )
     assert not np.array_equal(turned.face, fresh.face)

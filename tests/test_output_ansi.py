@@ -27,8 +27,6 @@ RED, GREEN, BLUE, WHITE = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), (1.
 DEPTHS = [0, 16, 256, TRUECOLOR]
 
 
-
-
 def ascii_2x2() -> Cells:
     """':' red, '#' green / '+' grey 140, background."""
     return cells_ascii(*frame(2, 2, {(0, 0): RED, (0, 1): GREEN, (1, 0): (0.55, 0.55, 0.55)}))
@@ -50,18 +48,18 @@ def braille_2x2() -> Cells:
 
 EXPECTED = {
     ("ascii", TRUECOLOR): f"{E}0m{E}1;1H{E}38;2;255;0;0m:{E}38;2;0;255;0m#"
-                          f"{E}2;1H{E}38;2;140;140;140m+{E}39m {E}0m",
+    f"{E}2;1H{E}38;2;140;140;140m+{E}39m {E}0m",
     ("ascii", 256): f"{E}0m{E}1;1H{E}38;5;196m:{E}38;5;46m#{E}2;1H{E}38;5;245m+{E}39m {E}0m",
     ("ascii", 16): f"{E}0m{E}1;1H{E}91m:{E}92m#{E}2;1H{E}90m+{E}39m {E}0m",
     ("ascii", 0): f"{E}0m{E}1;1H:#{E}2;1H+ {E}0m",
     ("half", TRUECOLOR): f"{E}0m{E}1;1H{E}38;2;255;0;0;48;2;0;0;255m▀{E}38;2;255;255;255;49m▀"
-                         f"{E}2;1H{E}38;2;0;255;0m▄{E}39m {E}0m",
+    f"{E}2;1H{E}38;2;0;255;0m▄{E}39m {E}0m",
     ("half", 256): f"{E}0m{E}1;1H{E}38;5;196;48;5;21m▀{E}38;5;231;49m▀"
-                   f"{E}2;1H{E}38;5;46m▄{E}39m {E}0m",
+    f"{E}2;1H{E}38;5;46m▄{E}39m {E}0m",
     ("half", 16): f"{E}0m{E}1;1H{E}91;44m▀{E}97;49m▀{E}2;1H{E}92m▄{E}39m {E}0m",
     ("half", 0): f"{E}0m{E}1;1H▀▀{E}2;1H▄ {E}0m",
     ("braille", TRUECOLOR): f"{E}0m{E}1;1H{E}38;2;128;0;128m⢁{E}38;2;255;255;255m⠂"
-                            f"{E}2;1H{E}38;2;0;255;0m⣿{E}39m {E}0m",
+    f"{E}2;1H{E}38;2;0;255;0m⣿{E}39m {E}0m",
     ("braille", 256): f"{E}0m{E}1;1H{E}38;5;90m⢁{E}38;5;231m⠂{E}2;1H{E}38;5;46m⣿{E}39m {E}0m",
     ("braille", 16): f"{E}0m{E}1;1H{E}35m⢁{E}97m⠂{E}2;1H{E}92m⣿{E}39m {E}0m",
     ("braille", 0): f"{E}0m{E}1;1H⢁⠂{E}2;1H⣿ {E}0m",
@@ -93,8 +91,13 @@ def test_encode_full_empty_grid():
 def test_encode_full_wide_code_points():
     """UTF-8 of 1-, 2-, 3- and 4-byte code points."""
     chars = np.array([[ord("a"), 0xE9, 0x2580, 0x10348]], np.uint32)
-    cells = Cells(chars, np.zeros((1, 4, 3), np.uint8), np.zeros((1, 4, 3), np.uint8),
-                  np.zeros((1, 4), bool), np.zeros((1, 4), bool))
+    cells = Cells(
+        chars,
+        np.zeros((1, 4, 3), np.uint8),
+        np.zeros((1, 4, 3), np.uint8),
+        np.zeros((1, 4), bool),
+        np.zeros((1, 4), bool),
+    )
     assert encode_full(cells, 0) == f"{E}0m{E}1;1Ha\u00e9\u2580\U00010348{E}0m".encode()
 
 
@@ -105,6 +108,7 @@ def test_encode_full_large_coordinates():
 
 
 # ------------------------------------------------------------------ diffs
+
 
 def test_encode_diff_none_and_shape_change_is_full():
     cells = half_2x2()
@@ -123,7 +127,7 @@ def test_encode_diff_exact_with_cursor_forward():
     color[0, 4] = GREEN
     mask[0, 5] = False
     cells = cells_ascii(color, mask)
-    expected = (f"{E}0m{E}1;2H{E}38;2;0;255;0m#{E}2C#{E}39m {E}0m")
+    expected = f"{E}0m{E}1;2H{E}38;2;0;255;0m#{E}2C#{E}39m {E}0m"
     assert encode_diff(prev, cells, TRUECOLOR) == expected.encode()
 
 
@@ -139,7 +143,7 @@ def test_encode_diff_adjacent_gap_of_one():
 def test_encode_diff_positions_with_cup_across_rows():
     color, mask = frame(3, 3, {(y, x): RED for y in range(3) for x in range(3)})
     prev = cells_ascii(color, mask)
-    color[0, 2] = GREEN          # last column: next change needs CUP
+    color[0, 2] = GREEN  # last column: next change needs CUP
     color[2, 1] = GREEN
     expected = f"{E}0m{E}1;3H{E}38;2;0;255;0m#{E}3;2H#{E}0m"
     assert encode_diff(prev, cells_ascii(color, mask), TRUECOLOR) == expected.encode()
@@ -147,7 +151,7 @@ def test_encode_diff_positions_with_cup_across_rows():
 
 def test_encode_diff_compares_at_depth():
     """Colours that reduce to the same palette entry are not re-sent."""
-    prev = cells_ascii(*frame(1, 1, {(0, 0): (0.60, 0.60, 0.60)}))   # 153
+    prev = cells_ascii(*frame(1, 1, {(0, 0): (0.60, 0.60, 0.60)}))  # 153
     cells = cells_ascii(*frame(1, 1, {(0, 0): (0.61, 0.61, 0.61)}))  # 156
     assert encode_diff(prev, cells, 16) == b""
     assert encode_diff(prev, cells, TRUECOLOR) != b""
@@ -161,6 +165,7 @@ def test_encode_diff_ignores_colour_where_default():
 
 
 # ------------------------------------------------------------------- text
+
 
 def test_encode_text_strips_trailing_spaces_keeps_rows():
     cells = ascii_2x2()
@@ -193,11 +198,28 @@ BG16 = [n if n != "brightmagenta" else "bfightmagenta" for n in FG16]
 
 
 def pyte_palette_256() -> list[str]:
-    base16 = ["000000", "cd0000", "00cd00", "cdcd00", "0000ee", "cd00cd", "00cdcd", "e5e5e5",
-              "7f7f7f", "ff0000", "00ff00", "ffff00", "5c5cff", "ff00ff", "00ffff", "ffffff"]
+    base16 = [
+        "000000",
+        "cd0000",
+        "00cd00",
+        "cdcd00",
+        "0000ee",
+        "cd00cd",
+        "00cdcd",
+        "e5e5e5",
+        "7f7f7f",
+        "ff0000",
+        "00ff00",
+        "ffff00",
+        "5c5cff",
+        "ff00ff",
+        "00ffff",
+        "ffffff",
+    ]
     levels = [0x00, 0x5F, 0x87, 0xAF, 0xD7, 0xFF]
-    cube = [f"{levels[i // 36]:02x}{levels[(i // 6) % 6]:02x}{levels[i % 6]:02x}"
-            for i in range(216)]
+    cube = [
+        f"{levels[i // 36]:02x}{levels[(i // 6) % 6]:02x}{levels[i % 6]:02x}" for i in range(216)
+    ]
     greys = [f"{8 + 10 * k:02x}" * 3 for k in range(24)]
     return base16 + cube + greys
 
@@ -244,17 +266,31 @@ def test_pyte_full_small(glyphs, depth):
     assert_screen_shows(screen, cells, depth)
 
 
-PALETTE = np.array([[0, 0, 0], [255, 0, 0], [0, 255, 0], [0, 0, 255], [255, 255, 255],
-                    [128, 128, 128], [200, 120, 40], [17, 99, 201]], np.uint8)
+PALETTE = np.array(
+    [
+        [0, 0, 0],
+        [255, 0, 0],
+        [0, 255, 0],
+        [0, 0, 255],
+        [255, 255, 255],
+        [128, 128, 128],
+        [200, 120, 40],
+        [17, 99, 201],
+    ],
+    np.uint8,
+)
 GLYPHS = np.array([0x20, ord("#"), ord("."), 0x2580, 0x2584, 0x2588, 0x2881, 0x28FF], np.uint32)
 
 
 def random_cells(rng: np.random.Generator, rows: int, cols: int) -> Cells:
     """Random cells from small palettes, so that style runs happen."""
-    return Cells(GLYPHS[rng.integers(0, len(GLYPHS), (rows, cols))],
-                 PALETTE[rng.integers(0, len(PALETTE), (rows, cols))],
-                 PALETTE[rng.integers(0, len(PALETTE), (rows, cols))],
-                 rng.random((rows, cols)) < 0.7, rng.random((rows, cols)) < 0.5)
+    return Cells(
+        GLYPHS[rng.integers(0, len(GLYPHS), (rows, cols))],
+        PALETTE[rng.integers(0, len(PALETTE), (rows, cols))],
+        PALETTE[rng.integers(0, len(PALETTE), (rows, cols))],
+        rng.random((rows, cols)) < 0.7,
+        rng.random((rows, cols)) < 0.5,
+    )
 
 
 def mutate(rng: np.random.Generator, cells: Cells, fraction: float) -> Cells:
@@ -262,17 +298,24 @@ def mutate(rng: np.random.Generator, cells: Cells, fraction: float) -> Cells:
     rows, cols = cells.shape
     other = random_cells(rng, rows, cols)
     pick = rng.random((rows, cols)) < fraction
-    return Cells(np.where(pick, other.chars, cells.chars),
-                 np.where(pick[..., None], other.fg, cells.fg),
-                 np.where(pick[..., None], other.bg, cells.bg),
-                 np.where(pick, other.has_fg, cells.has_fg),
-                 np.where(pick, other.has_bg, cells.has_bg))
+    return Cells(
+        np.where(pick, other.chars, cells.chars),
+        np.where(pick[..., None], other.fg, cells.fg),
+        np.where(pick[..., None], other.bg, cells.bg),
+        np.where(pick, other.has_fg, cells.has_fg),
+        np.where(pick, other.has_bg, cells.has_bg),
+    )
 
 
 @settings(max_examples=80, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), rows=st.integers(1, 6), cols=st.integers(1, 9),
-       depth=st.sampled_from(DEPTHS), steps=st.integers(1, 6),
-       fraction=st.sampled_from([0.05, 0.2, 0.5, 1.0]))
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    rows=st.integers(1, 6),
+    cols=st.integers(1, 9),
+    depth=st.sampled_from(DEPTHS),
+    steps=st.integers(1, 6),
+    fraction=st.sampled_from([0.05, 0.2, 0.5, 1.0]),
+)
 def test_pyte_diff_sequence(seed, rows, cols, depth, steps, fraction):
     """Full frame then several diffs: the screen always equals the last frame."""
     rng = np.random.default_rng(seed)

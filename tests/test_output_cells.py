@@ -34,15 +34,17 @@ from termshade.output.glyphs import pixel_grid
 RED, GREEN, BLUE, WHITE = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), (1.0, 1.0, 1.0)
 
 
-
-
 # ---------------------------------------------------------------- pixel grid
 
-@pytest.mark.parametrize("glyphs, expected", [
-    ("ascii", (80, 24, 2.0)),
-    ("half", (80, 48, 1.0)),
-    ("braille", (160, 96, 1.0)),
-])
+
+@pytest.mark.parametrize(
+    "glyphs, expected",
+    [
+        ("ascii", (80, 24, 2.0)),
+        ("half", (80, 48, 1.0)),
+        ("braille", (160, 96, 1.0)),
+    ],
+)
 def test_pixel_grid(glyphs, expected):
     assert pixel_grid(glyphs, 80, 24) == expected
 
@@ -69,9 +71,11 @@ def test_pixel_grid_unknown():
 
 # ------------------------------------------------------- 8 bit and luminance
 
+
 def test_to_rgb8_rounding_clamp_nan():
-    c = np.array([[0.0, 1.0, 0.5], [-0.3, 7.0, np.nan], [0.999, 1 / 255, 0.5 / 255 - 1e-4]],
-                 np.float32)
+    c = np.array(
+        [[0.0, 1.0, 0.5], [-0.3, 7.0, np.nan], [0.999, 1 / 255, 0.5 / 255 - 1e-4]], np.float32
+    )
     assert to_rgb8(c).tolist() == [[0, 255, 128], [0, 255, 0], [255, 1, 0]]
     assert to_rgb8(c).dtype == np.uint8
 
@@ -87,12 +91,24 @@ def test_luminance_weights_and_clamp():
     assert luminance(c) == pytest.approx([0.2126, 0.7152, 0.0722, 1.0, 0.2126, 0.0], abs=1e-6)
 
 
-@pytest.mark.parametrize("y, n, index", [
-    (0.0, 10, 0), (0.0999, 10, 0), (0.1001, 10, 1), (0.5, 10, 5), (0.4999, 10, 4),
-    (0.9999, 10, 9), (1.0, 10, 9),
-    (0.0, 4, 0), (0.25, 4, 1), (0.75, 4, 3), (1.0, 4, 3),
-    (0.5, 1, 0), (1.0, 1, 0),
-])
+@pytest.mark.parametrize(
+    "y, n, index",
+    [
+        (0.0, 10, 0),
+        (0.0999, 10, 0),
+        (0.1001, 10, 1),
+        (0.5, 10, 5),
+        (0.4999, 10, 4),
+        (0.9999, 10, 9),
+        (1.0, 10, 9),
+        (0.0, 4, 0),
+        (0.25, 4, 1),
+        (0.75, 4, 3),
+        (1.0, 4, 3),
+        (0.5, 1, 0),
+        (1.0, 1, 0),
+    ],
+)
 def test_ramp_index_mapping(y, n, index):
     """index = min(floor(Y * n), n - 1)."""
     assert ramp_indices(np.array([y]), n).tolist() == [index]
@@ -115,6 +131,7 @@ def test_ramps():
 
 
 # ---------------------------------------------------------------------- ascii
+
 
 def test_cells_ascii_2x2():
     color, mask = frame(2, 2, {(0, 0): RED, (0, 1): GREEN, (1, 0): (0.55, 0.55, 0.55)})
@@ -143,7 +160,7 @@ def test_cells_ascii_unclamped_bright_is_last_char():
 
 
 def test_cells_ascii_long_ramp_index():
-    grey = 0.5 + 0.5 / len(RAMP_70)        # mid-bucket: no float boundary issue
+    grey = 0.5 + 0.5 / len(RAMP_70)  # mid-bucket: no float boundary issue
     color, mask = frame(1, 1, {(0, 0): (grey, grey, grey)})
     k = math.floor(grey * len(RAMP_70))
     assert cells_ascii(color, mask, ramp=RAMP_70).text() == [RAMP_70[k]]
@@ -174,6 +191,7 @@ def test_cells_bad_shapes():
 
 # ----------------------------------------------------------------------- half
 
+
 def half_2x2():
     """Cells: both covered (red over blue), top only (white), bottom only (green), empty."""
     return frame(4, 2, {(0, 0): RED, (1, 0): BLUE, (0, 1): WHITE, (3, 0): GREEN})
@@ -201,8 +219,9 @@ def test_cells_half_no_color():
 @settings(max_examples=60)
 @given(st.integers(1, 5), st.integers(1, 6), st.data())
 def test_cells_half_matches_reference(rows, cols, data):
-    color = data.draw(hnp.arrays(np.float32, (2 * rows, cols, 3),
-                                 elements=st.floats(-0.5, 1.5, width=32)))
+    color = data.draw(
+        hnp.arrays(np.float32, (2 * rows, cols, 3), elements=st.floats(-0.5, 1.5, width=32))
+    )
     mask = data.draw(hnp.arrays(bool, (2 * rows, cols)))
     cells = cells_half(color, mask)
     rgb = to_rgb8(color)
@@ -223,6 +242,7 @@ def test_cells_half_matches_reference(rows, cols, data):
 
 # -------------------------------------------------------------------- braille
 
+
 def test_cells_braille_2x2():
     # cell (0,0): dots (0,0) red and (3,1) blue -> bits 0x01|0x80, mean (0.5, 0, 0.5)
     # cell (0,1): dot (1,0) white -> 0x02
@@ -239,8 +259,19 @@ def test_cells_braille_2x2():
     assert cells.fg[1, 0].tolist() == [0, 255, 0]
 
 
-@pytest.mark.parametrize("y, x, bit", [(0, 0, 0x01), (1, 0, 0x02), (2, 0, 0x04), (0, 1, 0x08),
-                                       (1, 1, 0x10), (2, 1, 0x20), (3, 0, 0x40), (3, 1, 0x80)])
+@pytest.mark.parametrize(
+    "y, x, bit",
+    [
+        (0, 0, 0x01),
+        (1, 0, 0x02),
+        (2, 0, 0x04),
+        (0, 1, 0x08),
+        (1, 1, 0x10),
+        (2, 1, 0x20),
+        (3, 0, 0x40),
+        (3, 1, 0x80),
+    ],
+)
 def test_cells_braille_dot_bits(y, x, bit):
     cells = cells_braille(*frame(4, 2, {(y, x): WHITE}))
     assert cells.chars.tolist() == [[0x2800 + bit]]
@@ -259,22 +290,44 @@ def test_cells_braille_no_color():
 
 # ---------------------------------------------------------------------- Cells
 
+
 def test_cells_blank_and_validation():
     blank = Cells.blank(2, 3)
     assert blank.shape == (2, 3) and blank.text() == ["   ", "   "]
     with pytest.raises(ValueError):
-        Cells(np.zeros((2, 2), np.uint32), np.zeros((2, 2, 3), np.uint8),
-              np.zeros((2, 3, 3), np.uint8), np.zeros((2, 2), bool), np.zeros((2, 2), bool))
+        Cells(
+            np.zeros((2, 2), np.uint32),
+            np.zeros((2, 2, 3), np.uint8),
+            np.zeros((2, 3, 3), np.uint8),
+            np.zeros((2, 2), bool),
+            np.zeros((2, 2), bool),
+        )
 
 
 # --- quadrant glyphs (lines with the half set) ---
 
+
 def test_quadrant_patterns():
     from termshade.output.cells import cells_quadrant
-    named = {(1, 0, 0, 0): "▘", (0, 1, 0, 0): "▝", (0, 0, 1, 0): "▖", (0, 0, 0, 1): "▗",
-             (1, 1, 0, 0): "▀", (0, 0, 1, 1): "▄", (1, 0, 1, 0): "▌", (0, 1, 0, 1): "▐",
-             (1, 0, 0, 1): "▚", (0, 1, 1, 0): "▞", (1, 1, 1, 1): "█", (0, 1, 1, 1): "▟",
-             (1, 0, 1, 1): "▙", (1, 1, 1, 0): "▛", (1, 1, 0, 1): "▜", (0, 0, 0, 0): " "}
+
+    named = {
+        (1, 0, 0, 0): "▘",
+        (0, 1, 0, 0): "▝",
+        (0, 0, 1, 0): "▖",
+        (0, 0, 0, 1): "▗",
+        (1, 1, 0, 0): "▀",
+        (0, 0, 1, 1): "▄",
+        (1, 0, 1, 0): "▌",
+        (0, 1, 0, 1): "▐",
+        (1, 0, 0, 1): "▚",
+        (0, 1, 1, 0): "▞",
+        (1, 1, 1, 1): "█",
+        (0, 1, 1, 1): "▟",
+        (1, 0, 1, 1): "▙",
+        (1, 1, 1, 0): "▛",
+        (1, 1, 0, 1): "▜",
+        (0, 0, 0, 0): " ",
+    }
     for (tl, tr, bl, br), ch in named.items():
         mask = np.array([[tl, tr], [bl, br]], bool)
         color = np.zeros((2, 2, 3), np.float32)
@@ -284,7 +337,7 @@ def test_quadrant_patterns():
         assert cells.text() == [ch]
         assert cells.has_fg[0, 0] == mask.any() and not cells.has_bg[0, 0]
         if tl and br and not (tr or bl):
-            assert tuple(cells.fg[0, 0]) == (128, 0, 128)   # mean of the drawn quarters
+            assert tuple(cells.fg[0, 0]) == (128, 0, 128)  # mean of the drawn quarters
 
 
 def test_line_glyphs_and_grid():

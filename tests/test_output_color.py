@@ -35,20 +35,50 @@ def palette_256() -> np.ndarray:
     return np.array(cube + greys, np.int64)
 
 
-XTERM16 = np.array([
-    (0, 0, 0), (205, 0, 0), (0, 205, 0), (205, 205, 0), (0, 0, 238), (205, 0, 205),
-    (0, 205, 205), (229, 229, 229), (127, 127, 127), (255, 0, 0), (0, 255, 0),
-    (255, 255, 0), (92, 92, 255), (255, 0, 255), (0, 255, 255), (255, 255, 255)], np.int64)
+XTERM16 = np.array(
+    [
+        (0, 0, 0),
+        (205, 0, 0),
+        (0, 205, 0),
+        (205, 205, 0),
+        (0, 0, 238),
+        (205, 0, 205),
+        (0, 205, 205),
+        (229, 229, 229),
+        (127, 127, 127),
+        (255, 0, 0),
+        (0, 255, 0),
+        (255, 255, 0),
+        (92, 92, 255),
+        (255, 0, 255),
+        (0, 255, 255),
+        (255, 255, 255),
+    ],
+    np.int64,
+)
 
 
 # ------------------------------------------------------------------ 256 colours
 
-@pytest.mark.parametrize("rgb, index", [
-    ((255, 0, 0), 196), ((0, 255, 0), 46), ((0, 0, 255), 21), ((255, 255, 255), 231),
-    ((0, 0, 0), 16), ((128, 128, 128), 244), ((8, 8, 8), 232), ((238, 238, 238), 255),
-    ((95, 95, 95), 59), ((140, 140, 140), 245), ((255, 135, 0), 208), ((3, 3, 3), 16),
-    ((250, 250, 250), 231),
-])
+
+@pytest.mark.parametrize(
+    "rgb, index",
+    [
+        ((255, 0, 0), 196),
+        ((0, 255, 0), 46),
+        ((0, 0, 255), 21),
+        ((255, 255, 255), 231),
+        ((0, 0, 0), 16),
+        ((128, 128, 128), 244),
+        ((8, 8, 8), 232),
+        ((238, 238, 238), 255),
+        ((95, 95, 95), 59),
+        ((140, 140, 140), 245),
+        ((255, 135, 0), 208),
+        ((3, 3, 3), 16),
+        ((250, 250, 250), 231),
+    ],
+)
 def test_rgb_to_256_known(rgb, index):
     assert int(rgb_to_256(np.array(rgb))) == index
 
@@ -78,11 +108,21 @@ def test_rgb_to_256_shape_and_dtype():
 
 # ------------------------------------------------------------------- 16 colours
 
-@pytest.mark.parametrize("rgb, index", [
-    ((255, 0, 0), 9), ((205, 0, 0), 1), ((255, 255, 255), 15), ((0, 0, 0), 0),
-    ((128, 128, 128), 8), ((230, 230, 230), 7), ((0, 0, 255), 4), ((90, 90, 250), 12),
-    ((60, 0, 0), 0),
-])
+
+@pytest.mark.parametrize(
+    "rgb, index",
+    [
+        ((255, 0, 0), 9),
+        ((205, 0, 0), 1),
+        ((255, 255, 255), 15),
+        ((0, 0, 0), 0),
+        ((128, 128, 128), 8),
+        ((230, 230, 230), 7),
+        ((0, 0, 255), 4),
+        ((90, 90, 250), 12),
+        ((60, 0, 0), 0),
+    ],
+)
 def test_rgb_to_16_known(rgb, index):
     assert int(rgb_to_16(np.array(rgb))) == index
 
@@ -95,9 +135,19 @@ def test_rgb_to_16_is_nearest_first(rgb):
 
 # ------------------------------------------------------------------- depth
 
-@pytest.mark.parametrize("arg, depth", [
-    (16, 16), (256, 256), ("truecolor", TRUECOLOR), ("24bit", TRUECOLOR), (0, 0),
-    (TRUECOLOR, TRUECOLOR), ("256", 256)])
+
+@pytest.mark.parametrize(
+    "arg, depth",
+    [
+        (16, 16),
+        (256, 256),
+        ("truecolor", TRUECOLOR),
+        ("24bit", TRUECOLOR),
+        (0, 0),
+        (TRUECOLOR, TRUECOLOR),
+        ("256", 256),
+    ],
+)
 def test_normalize_depth(arg, depth):
     assert normalize_depth(arg) == depth
 
@@ -108,13 +158,19 @@ def test_normalize_depth_bad(arg):
         normalize_depth(arg)
 
 
-@pytest.mark.parametrize("env, depth", [
-    ({}, 16), ({"TERM": "xterm"}, 16), ({"TERM": "xterm-256color"}, 256),
-    ({"TERM": "screen.xterm-256color"}, 256), ({"COLORTERM": "truecolor"}, TRUECOLOR),
-    ({"COLORTERM": "24bit", "TERM": "xterm"}, TRUECOLOR),
-    ({"COLORTERM": "TrueColor", "TERM": "xterm-256color"}, TRUECOLOR),
-    ({"COLORTERM": "yes", "TERM": "xterm-256color"}, 256),
-])
+@pytest.mark.parametrize(
+    "env, depth",
+    [
+        ({}, 16),
+        ({"TERM": "xterm"}, 16),
+        ({"TERM": "xterm-256color"}, 256),
+        ({"TERM": "screen.xterm-256color"}, 256),
+        ({"COLORTERM": "truecolor"}, TRUECOLOR),
+        ({"COLORTERM": "24bit", "TERM": "xterm"}, TRUECOLOR),
+        ({"COLORTERM": "TrueColor", "TERM": "xterm-256color"}, TRUECOLOR),
+        ({"COLORTERM": "yes", "TERM": "xterm-256color"}, 256),
+    ],
+)
 def test_detect_depth(env, depth):
     assert detect_depth(env) == depth
 
@@ -164,8 +220,9 @@ def oracle(mode: str, env: dict[str, str], isatty: bool) -> tuple[bool, int]:
     dumb = term == "dumb"
     no_color = bool(env.get("NO_COLOR"))
     forced = env.get("FORCE_COLOR", "") not in ("", "0")
-    depth = TRUECOLOR if colorterm in ("truecolor", "24bit") else (
-        256 if "256color" in term else 16)
+    depth = (
+        TRUECOLOR if colorterm in ("truecolor", "24bit") else (256 if "256color" in term else 16)
+    )
     rules = [
         (mode == "never", (isatty and not dumb, 0)),
         (mode == "always", (True, depth)),
@@ -189,16 +246,21 @@ def all_envs():
         yield {k: v for k, v in zip(options, values, strict=True) if v is not None}
 
 
-ALL = [(mode, env, isatty) for mode in ("auto", "always", "never")
-       for env in all_envs() for isatty in (False, True)]
+ALL = [
+    (mode, env, isatty)
+    for mode in ("auto", "always", "never")
+    for env in all_envs()
+    for isatty in (False, True)
+]
 
 
-@pytest.mark.parametrize("mode, env, isatty", ALL,
-                         ids=[f"{m}-{sorted(e.items())}-{t}" for m, e, t in ALL])
+@pytest.mark.parametrize(
+    "mode, env, isatty", ALL, ids=[f"{m}-{sorted(e.items())}-{t}" for m, e, t in ALL]
+)
 def test_decide_color_every_combination(mode, env, isatty):
     choice = decide_color(mode, None, env, isatty)
     assert (choice.escapes, choice.depth) == oracle(mode, env, isatty)
-    assert choice.depth == 0 or choice.escapes      # colour implies escapes
+    assert choice.depth == 0 or choice.escapes  # colour implies escapes
 
 
 def test_decide_color_does_not_read_os_environ(monkeypatch):

@@ -35,6 +35,7 @@ def _byte(v):
 
 # --- code points ---
 
+
 def test_sextants_follow_their_unicode_names():
     for pattern in range(64):
         code = int(SEXTANTS[pattern])
@@ -47,8 +48,34 @@ def test_sextants_follow_their_unicode_names():
 
 def test_octants_run_in_pattern_order_over_the_ones_unicode_16_names():
     older = [p for p in range(256) if not 0x1CD00 <= OCTANTS[p] <= 0x1CDE5]
-    assert older == [0, 1, 2, 3, 5, 10, 15, 20, 40, 63, 64, 80, 85, 90, 95, 128, 160, 165, 170,
-                     175, 192, 240, 245, 250, 252, 255]
+    assert older == [
+        0,
+        1,
+        2,
+        3,
+        5,
+        10,
+        15,
+        20,
+        40,
+        63,
+        64,
+        80,
+        85,
+        90,
+        95,
+        128,
+        160,
+        165,
+        170,
+        175,
+        192,
+        240,
+        245,
+        250,
+        252,
+        255,
+    ]
     named = [int(OCTANTS[p]) for p in range(256) if p not in older]
     assert named == list(range(0x1CD00, 0x1CDE6))
     # anchors from UnicodeData 16.0: BLOCK OCTANT-3, -23, -5, -2345678
@@ -57,19 +84,34 @@ def test_octants_run_in_pattern_order_over_the_ones_unicode_16_names():
 
 
 def test_octant_patterns_of_older_characters():
-    expected = {0b00000101: 0x2598, 0b10100000: 0x2597,   # quadrants: octants 1, 3; 6, 8
-                0b11111111: 0x2588, 0b00001111: 0x2580, 0b11110000: 0x2584,
-                0b01010101: 0x258C, 0b10101010: 0x2590, 0b10100101: 0x259A,
-                0b01011010: 0x259E, 0b11000000: 0x2582, 0b11111100: 0x2586,
-                0b00000011: 0x1FB82, 0b00111111: 0x1FB85, 0b00000001: 0x1CEA8,
-                0b00000010: 0x1CEAB, 0b01000000: 0x1CEA3, 0b10000000: 0x1CEA0,
-                0b00010100: 0x1FBE6, 0b00101000: 0x1FBE7}
+    expected = {
+        0b00000101: 0x2598,
+        0b10100000: 0x2597,  # quadrants: octants 1, 3; 6, 8
+        0b11111111: 0x2588,
+        0b00001111: 0x2580,
+        0b11110000: 0x2584,
+        0b01010101: 0x258C,
+        0b10101010: 0x2590,
+        0b10100101: 0x259A,
+        0b01011010: 0x259E,
+        0b11000000: 0x2582,
+        0b11111100: 0x2586,
+        0b00000011: 0x1FB82,
+        0b00111111: 0x1FB85,
+        0b00000001: 0x1CEA8,
+        0b00000010: 0x1CEAB,
+        0b01000000: 0x1CEA3,
+        0b10000000: 0x1CEA0,
+        0b00010100: 0x1FBE6,
+        0b00101000: 0x1FBE7,
+    }
     for pattern, code in expected.items():
         assert int(OCTANTS[pattern]) == code, hex(pattern)
     assert list(HALF_TABLE) == [0x20, 0x2580, 0x2584, 0x2588]
 
 
 # --- the fit ---
+
 
 def test_two_colour_sextant_gets_its_split_and_zero_error():
     red, blue = (0.8, 0.1, 0.1), (0.1, 0.2, 0.9)
@@ -94,7 +136,7 @@ def test_quadrant_means_by_hand():
     grey = [(v, v, v) for v in (0.0, 0.0, 0.4, 1.0)]
     cells = cells_quadrant_fit(_cell(grey, 2, 2), np.ones((2, 2), bool))
     assert cells.chars[0, 0] == 0x259B
-    assert tuple(cells.fg[0, 0]) == (34,) * 3   # floor(255 * 0.4 / 3 + 0.5)
+    assert tuple(cells.fg[0, 0]) == (34,) * 3  # floor(255 * 0.4 / 3 + 0.5)
     assert tuple(cells.bg[0, 0]) == (255,) * 3
     _, _, _, err = best_splits(np.asarray([grey], np.float64))
     assert err[0] == pytest.approx(3 * (2 * (0.4 / 3) ** 2 + (0.8 / 3) ** 2))
@@ -109,8 +151,9 @@ def test_best_split_is_the_brute_force_minimum(n):
         errors = []
         for bits in itertools.product((0, 1), repeat=n):
             a = np.array(bits, bool)
-            errors.append(sum(((cell[s] - cell[s].mean(axis=0)) ** 2).sum()
-                              for s in (a, ~a) if s.any()))
+            errors.append(
+                sum(((cell[s] - cell[s].mean(axis=0)) ** 2).sum() for s in (a, ~a) if s.any())
+            )
         assert e == pytest.approx(min(errors), abs=1e-9)
         on = (p >> np.arange(n)) & 1
         assert on[0] == 1
@@ -138,7 +181,7 @@ def test_partly_covered_cell_keeps_the_default_background():
     cells = cells_sextant(color, mask)
     assert cells.chars[0, 0] == SEXTANTS[0b000101]
     assert cells.has_fg[0, 0] and not cells.has_bg[0, 0]
-    assert tuple(cells.fg[0, 0]) == (128, 0, 128)   # mean of red and blue
+    assert tuple(cells.fg[0, 0]) == (128, 0, 128)  # mean of red and blue
     empty = cells_sextant(color, np.zeros((3, 2), bool))
     assert empty.chars[0, 0] == 0x20 and not empty.has_fg[0, 0]
 
@@ -152,26 +195,29 @@ def test_without_colour_the_coverage_pattern():
     assert not cells.has_fg.any() and not cells.has_bg.any()
 
 
-@pytest.mark.parametrize("across, down, table", [(2, 2, QUADRANTS), (2, 3, SEXTANTS),
-                                                 (2, 4, OCTANTS)])
+@pytest.mark.parametrize(
+    "across, down, table", [(2, 2, QUADRANTS), (2, 3, SEXTANTS), (2, 4, OCTANTS)]
+)
 def test_kernel_and_twin_agree(across, down, table):
     rng = np.random.default_rng(7)
     h, w = 12 * down, 10 * across
     color = (rng.random((h, w, 3)) * 1.4 - 0.2).astype(np.float32)
-    color[:down, :across] = 0.3          # a uniform cell
+    color[:down, :across] = 0.3  # a uniform cell
     color[0, 2] = np.nan
     mask = rng.random((h, w)) > 0.15
-    mask[:2 * down] = True
+    mask[: 2 * down] = True
     out = {}
     for choice in ("numba", "plain"):
         with kernels.forced(choice):
             out[choice] = fit_cells(color, mask, across, down, table)
     for name in ("chars", "fg", "bg", "has_fg", "has_bg"):
-        np.testing.assert_array_equal(getattr(out["numba"], name), getattr(out["plain"], name),
-                                      err_msg=name)
+        np.testing.assert_array_equal(
+            getattr(out["numba"], name), getattr(out["plain"], name), err_msg=name
+        )
 
 
 # --- supersampling and a known background ---
+
 
 def test_downsample_by_hand():
     color = np.zeros((2, 4, 3), np.float32)
@@ -181,7 +227,7 @@ def test_downsample_by_hand():
     depth = np.array([[3, 2, 5, 9], [1, 9, 9, 9]], np.float32)
     face = np.array([[7, 8, 4, -1], [6, -1, -1, -1]], np.int32)
     c, m, d, f = downsample(color, mask, depth, face, 2)
-    assert m.tolist() == [[True, False]]     # 3 of 4 samples; 1 of 4
+    assert m.tolist() == [[True, False]]  # 3 of 4 samples; 1 of 4
     np.testing.assert_allclose(c[0, 0], (np.array([0.2, 0.4, 0.6]) * 2 + 1.0) / 3)
     np.testing.assert_allclose(c[0, 1], 0.0)  # the uncovered samples' colour
     assert d[0, 0] == 1 and f[0, 0] == 6 and d[0, 1] == np.inf and f[0, 1] == -1
@@ -196,5 +242,5 @@ def test_on_background_makes_edge_cells_two_colour():
     c, m = on_background(color, mask, 1, 2, (0.0, 0.0, 0.0))
     assert m.tolist() == [[True, False, False, False]] * 2
     cells = cells_quadrant_fit(*on_background(color, mask, 2, 2, (0.0, 0.0, 0.0)))
-    assert cells.chars[0, 0] == 0x258C and cells.has_bg[0, 0]     # ▌ over explicit black
+    assert cells.chars[0, 0] == 0x258C and cells.has_bg[0, 0]  # ▌ over explicit black
     assert tuple(cells.bg[0, 0]) == (0, 0, 0) and cells.chars[0, 1] == 0x20

@@ -16,9 +16,18 @@ from termshade.output.glyphs import (
 )
 
 
-@pytest.mark.parametrize("name, across, down, aspect", [
-    ("ascii", 1, 1, 2.0), ("ramp", 1, 1, 2.0), ("half", 1, 2, 1.0), ("braille", 2, 4, 1.0),
-    ("quadrant", 2, 2, 2.0), ("sextant", 2, 3, 4 / 3), ("octant", 2, 4, 1.0)])
+@pytest.mark.parametrize(
+    "name, across, down, aspect",
+    [
+        ("ascii", 1, 1, 2.0),
+        ("ramp", 1, 1, 2.0),
+        ("half", 1, 2, 1.0),
+        ("braille", 2, 4, 1.0),
+        ("quadrant", 2, 2, 2.0),
+        ("sextant", 2, 3, 4 / 3),
+        ("octant", 2, 4, 1.0),
+    ],
+)
 def test_grid_is_cells_times_pixels_per_cell(name, across, down, aspect):
     g = GLYPH_SETS[name]
     assert (g.across, g.down) == (across, down)
@@ -47,19 +56,28 @@ def test_default_is_half_with_colour_on_utf8_else_ascii():
     assert default_glyphs(256, utf8=False, env=plain) == "ascii"
 
 
-@pytest.mark.parametrize("env, name", [
-    ({"TERM": "xterm-kitty"}, "kitty"), ({"KITTY_WINDOW_ID": "1", "TERM": "xterm"}, "kitty"),
-    ({"TERM": "foot"}, "foot"), ({"TERM": "foot-extra"}, "foot"),
-    ({"TERM": "xterm-256color", "VTE_VERSION": "7600"}, "VTE"),
-    ({"TERM": "xterm-256color", "WEZTERM_PANE": "0"}, "WezTerm"),
-    ({"TERM_PROGRAM": "WezTerm"}, "WezTerm"), ({"TERM": "contour"}, "Contour"),
-    ({"TERM": "xterm-ghostty"}, "Ghostty"), ({"TERM_PROGRAM": "ghostty"}, "Ghostty"),
-    ({"TERM": "xterm-256color"}, None), ({"TERM": "alacritty"}, None), ({"TERM": "linux"}, None),
-    # inside tmux the outer terminal is not known, whatever leaked into the environment
-    ({"TERM": "tmux-256color", "KITTY_WINDOW_ID": "1"}, None),
-    ({"TERM": "screen-256color", "VTE_VERSION": "7600"}, None),
-    ({"TERM": "xterm-kitty", "TMUX": "/tmp/tmux-0/default,1,0"}, None),
-])
+@pytest.mark.parametrize(
+    "env, name",
+    [
+        ({"TERM": "xterm-kitty"}, "kitty"),
+        ({"KITTY_WINDOW_ID": "1", "TERM": "xterm"}, "kitty"),
+        ({"TERM": "foot"}, "foot"),
+        ({"TERM": "foot-extra"}, "foot"),
+        ({"TERM": "xterm-256color", "VTE_VERSION": "7600"}, "VTE"),
+        ({"TERM": "xterm-256color", "WEZTERM_PANE": "0"}, "WezTerm"),
+        ({"TERM_PROGRAM": "WezTerm"}, "WezTerm"),
+        ({"TERM": "contour"}, "Contour"),
+        ({"TERM": "xterm-ghostty"}, "Ghostty"),
+        ({"TERM_PROGRAM": "ghostty"}, "Ghostty"),
+        ({"TERM": "xterm-256color"}, None),
+        ({"TERM": "alacritty"}, None),
+        ({"TERM": "linux"}, None),
+        # inside tmux the outer terminal is not known, whatever leaked into the environment
+        ({"TERM": "tmux-256color", "KITTY_WINDOW_ID": "1"}, None),
+        ({"TERM": "screen-256color", "VTE_VERSION": "7600"}, None),
+        ({"TERM": "xterm-kitty", "TMUX": "/tmp/tmux-0/default,1,0"}, None),
+    ],
+)
 def test_sextant_terminals_from_the_environment(env, name):
     assert sextant_terminal(env) == name
     assert default_glyphs(16777216, env=env) == ("sextant" if name else "half")
@@ -76,10 +94,14 @@ def test_termshade_glyphs_overrides_the_default():
 def test_showable_drops_sextants_and_octants_where_unknown():
     order = ("half", "quadrant", "sextant", "octant", "ramp", "braille")
     assert showable(order, env={"TERM": "foot"}) == order
-    assert showable(order, env={"TERM": "tmux-256color"}) == ("half", "quadrant", "ramp",
-                                                              "braille")
-    assert showable(order, "octant", env={"TERM": "xterm"}) == ("half", "quadrant", "octant",
-                                                                "ramp", "braille")
+    assert showable(order, env={"TERM": "tmux-256color"}) == ("half", "quadrant", "ramp", "braille")
+    assert showable(order, "octant", env={"TERM": "xterm"}) == (
+        "half",
+        "quadrant",
+        "octant",
+        "ramp",
+        "braille",
+    )
 
 
 def test_choices_are_known_and_only_the_ramp_is_plain():
@@ -91,8 +113,12 @@ def test_cell_functions_are_the_cells_module_ones():
     rng = np.random.default_rng(3)
     color = rng.random((24, 6, 3), dtype=np.float32)
     mask = rng.random((24, 6)) > 0.3
-    for name, direct in (("half", cells_half), ("quadrant", cells_quadrant_fit),
-                         ("sextant", cells_sextant), ("octant", cells_octant)):
+    for name, direct in (
+        ("half", cells_half),
+        ("quadrant", cells_quadrant_fit),
+        ("sextant", cells_sextant),
+        ("octant", cells_octant),
+    ):
         a = GLYPH_SETS[name].cells(color, mask, True, ".")
         b = direct(color, mask, use_color=True)
         assert np.array_equal(a.chars, b.chars) and np.array_equal(a.fg, b.fg)

@@ -31,12 +31,15 @@ def test_rgba8_rounds_halves_up_as_to_rgb8_does():
     assert out[0, 1].tolist() == [0, 255, 0, 0]
 
 
-@pytest.mark.parametrize("target, expected", [
-    (Target(kind="png", width=64, height=48), (64, 48, 1.0)),
-    (Target(kind="lines", glyphs="half", cols=20, rows=5), (20, 10, 1.0)),
-    (Target(kind="lines", glyphs="braille", cols=20, rows=5, cell_aspect=2.4), (40, 20, 1.2)),
-    (Target(kind="txt", glyphs="half", cols=20, rows=5), (20, 5, 2.0)),  # txt: one per cell
-])
+@pytest.mark.parametrize(
+    "target, expected",
+    [
+        (Target(kind="png", width=64, height=48), (64, 48, 1.0)),
+        (Target(kind="lines", glyphs="half", cols=20, rows=5), (20, 10, 1.0)),
+        (Target(kind="lines", glyphs="braille", cols=20, rows=5, cell_aspect=2.4), (40, 20, 1.2)),
+        (Target(kind="txt", glyphs="half", cols=20, rows=5), (20, 5, 2.0)),  # txt: one per cell
+    ],
+)
 def test_pixels_follow_the_kind_and_glyph_set(target, expected):
     w, h, aspect = target.pixels()
     assert (w, h) == expected[:2] and aspect == pytest.approx(expected[2])

@@ -34,14 +34,17 @@ def test_cube_flat_normals_are_six_groups_of_parallel_lines():
     axes = np.array([d[g[0]] for g in groups])
     dots = np.abs(axes @ axes.T)
     assert np.allclose(dots[dots > 0.5], 1.0) and np.allclose(dots[dots <= 0.5], 0.0, atol=1e-9)
-    assert 2 <= front.sum() // 2 <= 3   # a cube shows two or three faces
+    assert 2 <= front.sum() // 2 <= 3  # a cube shows two or three faces
 
 
 def test_cube_normals_drawn_on_screen_as_parallel_line_groups():
     """Orthographic camera: parallel 3D lines stay parallel on screen; the picture has them."""
-    scene = termshade.make_scene("cube", settings={"shading": "flat"},
-                                 camera={"projection": "orthographic"},
-                                 model={"rotate": [25.0, 35.0, 0.0]})
+    scene = termshade.make_scene(
+        "cube",
+        settings={"shading": "flat"},
+        camera={"projection": "orthographic"},
+        model={"rotate": [25.0, 35.0, 0.0]},
+    )
     w, h = 120, 90
     start, end, _ = overlays.hedgehog(scene)
     a, _ = overlays.project(scene, start, w, h)
@@ -91,8 +94,9 @@ def test_depth_ramp_and_normal_colors():
 
 
 def test_light_marker_where_the_light_is():
-    scene = termshade.make_scene("teapot", lights=[{"type": "point", "position": [1.2, 0.8, 1.0],
-                                                    "orbit": False}])
+    scene = termshade.make_scene(
+        "teapot", lights=[{"type": "point", "position": [1.2, 0.8, 1.0], "orbit": False}]
+    )
     w, h = 80, 60
     frame = termshade.render(scene, w, h)
     shown = overlays.apply(frame, scene, ["light"])
@@ -107,24 +111,65 @@ def test_light_marker_where_the_light_is():
 
 def test_render_show_cli(tmp_path, capsys):
     plain, shown = tmp_path / "a.png", tmp_path / "b.png"
-    assert cli.main(["render", "cube", "--shading", "flat", "--size", "80x60", "-o",
-                     str(plain)]) == 0
-    assert cli.main(["render", "cube", "--shading", "flat", "--size", "80x60", "--show",
-                     "normals", "--show", "light", "-o", str(shown)]) == 0
+    assert (
+        cli.main(["render", "cube", "--shading", "flat", "--size", "80x60", "-o", str(plain)]) == 0
+    )
+    assert (
+        cli.main(
+            [
+                "render",
+                "cube",
+                "--shading",
+                "flat",
+                "--size",
+                "80x60",
+                "--show",
+                "normals",
+                "--show",
+                "light",
+                "-o",
+                str(shown),
+            ]
+        )
+        == 0
+    )
     from PIL import Image
+
     a, b = np.asarray(Image.open(plain)), np.asarray(Image.open(shown))
     assert a.shape == b.shape and (a != b).any()
-    assert cli.main(["render", "cube", "--show", "depth", "--cols", "30", "--rows", "10",
-                     "--color", "never"]) == 0
+    assert (
+        cli.main(
+            [
+                "render",
+                "cube",
+                "--show",
+                "depth",
+                "--cols",
+                "30",
+                "--rows",
+                "10",
+                "--color",
+                "never",
+            ]
+        )
+        == 0
+    )
     assert len(capsys.readouterr().out.splitlines()) == 10
 
 
-SHOW_SETS = [["normals"], ["light"], ["depth"], ["normal-colors"],
-             ["normal-colors", "normals", "light"]]
+SHOW_SETS = [
+    ["normals"],
+    ["light"],
+    ["depth"],
+    ["normal-colors"],
+    ["normal-colors", "normals", "light"],
+]
 
 
-@pytest.mark.parametrize("model, settings", [("teapot", {"shading": "phong"}),
-                                           ("cube", {"shading": "flat", "mode": "wire"})])
+@pytest.mark.parametrize(
+    "model, settings",
+    [("teapot", {"shading": "phong"}), ("cube", {"shading": "flat", "mode": "wire"})],
+)
 def test_the_frame_alone_gives_what_frame_and_scene_gave(model, settings):
     """apply(frame, shows) reads the frame's setup; apply(frame, scene, shows, time=t)
     rebuilds it from the scene: the same pictures."""
@@ -138,8 +183,10 @@ def test_the_frame_alone_gives_what_frame_and_scene_gave(model, settings):
 
 
 def test_light_marker_moves_with_the_frames_time():
-    scene = termshade.make_scene("cube", lights=[{"type": "point", "position": [2.0, 0.5, 0.0],
-                                                  "orbit": True, "orbit_period": 4.0}])
+    scene = termshade.make_scene(
+        "cube",
+        lights=[{"type": "point", "position": [2.0, 0.5, 0.0], "orbit": True, "orbit_period": 4.0}],
+    )
     marks = []
     for t in (0.0, 1.0):
         frame = termshade.render(scene, 60, 40, time=t)
@@ -147,7 +194,7 @@ def test_light_marker_moves_with_the_frames_time():
         (xy,) = overlays.light_screen(scene, 60, 40, time=t)
         assert np.allclose(shown.color[int(xy[1]), int(xy[0])], overlays.LIGHT_COLOR)
         marks.append(xy)
-    assert np.abs(marks[0] - marks[1]).max() > 5    # a quarter turn apart
+    assert np.abs(marks[0] - marks[1]).max() > 5  # a quarter turn apart
 
 
 def test_apply_needs_a_setup_or_a_scene():
@@ -155,8 +202,10 @@ def test_apply_needs_a_setup_or_a_scene():
     bare = replace(frame, setup=None)
     with pytest.raises(ValueError, match="no setup"):
         overlays.apply(bare, ["depth"])
-    assert np.array_equal(overlays.apply(bare, termshade.make_scene("cube"), ["depth"]).color,
-                          overlays.apply(frame, ["depth"]).color)
+    assert np.array_equal(
+        overlays.apply(bare, termshade.make_scene("cube"), ["depth"]).color,
+        overlays.apply(frame, ["depth"]).color,
+    )
     with pytest.raises(TypeError):
         overlays.apply(frame, ["depth"], time=1.0)
 
@@ -185,8 +234,13 @@ def test_normals_are_drawn_with_the_line_routine_in_order():
     img = np.zeros((4, 6, 3), np.float32)
     mask = np.zeros((4, 6), bool)
     red, blue = np.array([1, 0, 0], np.float32), np.array([0, 0, 1], np.float32)
-    overlays._lines(img, mask, np.array([[0.5, 0.5], [4.5, 0.5]]),
-                    np.array([[4.5, 2.5], [0.5, 2.5]]), np.array([red, blue]))
+    overlays._lines(
+        img,
+        mask,
+        np.array([[0.5, 0.5], [4.5, 0.5]]),
+        np.array([[4.5, 2.5], [0.5, 2.5]]),
+        np.array([red, blue]),
+    )
     want_red = {(0, 0), (1, 0), (3, 2), (4, 2)}
     want_blue = {(4, 0), (3, 0), (2, 1), (1, 2), (0, 2)}
     got_red = {(x, y) for y, x in zip(*np.nonzero(np.all(img == red, axis=2)), strict=True)}
@@ -217,9 +271,11 @@ def test_a_light_off_screen_is_drawn_whole_at_the_border():
         scene = replace(scene, lights=(Light(position=position, orbit=False),))
         plain = termshade.render(scene, 120, 90)
         shown = overlays.apply(plain, ["light"])
-        return int((np.any(shown.color != plain.color, axis=2) & ~plain.mask).sum()
-                   + (np.any(shown.color != plain.color, axis=2) & plain.mask).sum())
+        return int(
+            (np.any(shown.color != plain.color, axis=2) & ~plain.mask).sum()
+            + (np.any(shown.color != plain.color, axis=2) & plain.mask).sum()
+        )
 
-    inside = marker_pixels((0.0, 0.0, 6.0))     # in front of the camera, near the middle
-    outside = marker_pixels((60.0, 0.0, 4.0))   # far to the right: pulled to the border
+    inside = marker_pixels((0.0, 0.0, 6.0))  # in front of the camera, near the middle
+    outside = marker_pixels((60.0, 0.0, 4.0))  # far to the right: pulled to the border
     assert outside >= inside > 0

@@ -65,8 +65,14 @@ def perspective_scene():
     (0, 0) at eye depths 1, 2, 3."""
     verts = [(-1.0, -1.0, -1.0), (2.0, -2.0, -2.0), (-3.0, 3.0, -3.0)]
     scene = pixel_scene(verts, [(0, 1, 2)], 4, 4)
-    cam = Camera(projection="perspective", position=(0.0, 0.0, 0.0), target=(0.0, 0.0, -1.0),
-                 fov=90.0, near=0.1, far=100.0)
+    cam = Camera(
+        projection="perspective",
+        position=(0.0, 0.0, 0.0),
+        target=(0.0, 0.0, -1.0),
+        fov=90.0,
+        near=0.1,
+        far=100.0,
+    )
     return replace(scene, camera=cam), verts
 
 
@@ -78,10 +84,12 @@ def test_perspective_correct_barycentrics_by_hand(choice):
     scene, verts = perspective_scene()
     with kernels.forced(choice):
         frame = termshade.render(scene, 4, 4)
-    assert np.allclose(weights_by_vertex(frame, 0, 3, verts), [36 / 41, 3 / 41, 2 / 41],
-                       rtol=0, atol=1e-7)
-    assert np.allclose(weights_by_vertex(frame, 1, 2, verts), [4 / 9, 3 / 9, 2 / 9],
-                       rtol=0, atol=1e-7)
+    assert np.allclose(
+        weights_by_vertex(frame, 0, 3, verts), [36 / 41, 3 / 41, 2 / 41], rtol=0, atol=1e-7
+    )
+    assert np.allclose(
+        weights_by_vertex(frame, 1, 2, verts), [4 / 9, 3 / 9, 2 / 9], rtol=0, atol=1e-7
+    )
     assert frame.depth[2, 1] == pytest.approx(16 / 9, abs=1e-6)
 
 
@@ -101,8 +109,8 @@ def test_the_setup_matrices_and_projection():
     assert su.world_positions.shape == (3, 3) and su.world_normals.shape == (3, 3)
     n = np.cross(np.subtract(verts[1], verts[0]), np.subtract(verts[2], verts[0]))
     assert np.allclose(su.world_face_normals[0], n / np.linalg.norm(n))
-    assert su.front.tolist() == [True]           # counter-clockwise seen from the eye
-    (light, position, direction), = su.world_lights
+    assert su.front.tolist() == [True]  # counter-clockwise seen from the eye
+    ((light, position, direction),) = su.world_lights
     assert light.type == "directional" and np.array_equal(direction, [0.0, 0.0, -1.0])
     assert su.lights.vec.shape == (1, 3)
 
@@ -115,8 +123,9 @@ def test_a_framed_camera_is_the_framed_one():
     mv = su.model_view
     # the prepared mesh in view space through the setup equals the world mesh through view
     world = su.world_positions
-    assert np.allclose(world @ su.view[:3, :3].T + su.view[:3, 3],
-                       su.mesh.positions @ mv[:3, :3].T + mv[:3, 3])
+    assert np.allclose(
+        world @ su.view[:3, :3].T + su.view[:3, 3], su.mesh.positions @ mv[:3, :3].T + mv[:3, 3]
+    )
 
 
 @pytest.mark.parametrize("mode", ["wire", "cull"])
@@ -129,7 +138,7 @@ def test_line_modes_have_no_barycentrics_but_a_surface(mode):
     assert np.array_equal(surface.face, fill.face)
     covered = fill.face >= 0
     assert np.array_equal(surface.bary[covered], fill.bary[covered])
-    assert frame.surface is surface    # rasterised once
+    assert frame.surface is surface  # rasterised once
 
 
 def test_shade_mode_surface_is_the_frame_itself():
@@ -138,8 +147,12 @@ def test_shade_mode_surface_is_the_frame_itself():
 
 
 def test_a_frame_made_by_hand_has_no_setup():
-    frame = pipeline.Frame(np.zeros((2, 2, 3), np.float32), np.zeros((2, 2), bool),
-                           np.full((2, 2), np.inf, np.float32), np.full((2, 2), -1, np.int32))
+    frame = pipeline.Frame(
+        np.zeros((2, 2, 3), np.float32),
+        np.zeros((2, 2), bool),
+        np.full((2, 2), np.inf, np.float32),
+        np.full((2, 2), -1, np.int32),
+    )
     assert frame.setup is None and frame.bary is None
     with pytest.raises(ValueError):
         _ = frame.surface
@@ -147,8 +160,9 @@ def test_a_frame_made_by_hand_has_no_setup():
 
 @pytest.mark.parametrize("projection", ["perspective", "orthographic"])
 def test_front_of_some_faces_is_front_of_all(projection):
-    su = termshade.render(termshade.make_scene("teapot", camera={"projection": projection}),
-                          64, 48).setup
+    su = termshade.render(
+        termshade.make_scene("teapot", camera={"projection": projection}), 64, 48
+    ).setup
     some = np.array([5, 3000, 1, 1, 6000])
     assert np.array_equal(su.front_of(some), su.front[some])
     assert 0.2 < su.front.mean() < 0.8 and not su.front.flags.writeable

@@ -47,11 +47,13 @@ def without_normals(mesh: Mesh) -> Mesh:
 @pytest.mark.parametrize("name", BUILTINS)
 def test_builtins(name, crease):
     mesh = builtin_mesh(name)
-    assert_same_render_mesh(kernel.build_render_mesh(mesh, crease),
-                            plain.build_render_mesh(mesh, crease))
+    assert_same_render_mesh(
+        kernel.build_render_mesh(mesh, crease), plain.build_render_mesh(mesh, crease)
+    )
     bare = without_normals(mesh)  # polygons (quads, the prism's caps) without file normals
-    assert_same_render_mesh(kernel.build_render_mesh(bare, crease),
-                            plain.build_render_mesh(bare, crease))
+    assert_same_render_mesh(
+        kernel.build_render_mesh(bare, crease), plain.build_render_mesh(bare, crease)
+    )
 
 
 @pytest.mark.parametrize("crease", [0.0, 30.0, 180.0])
@@ -61,19 +63,25 @@ def test_shared_models(name, crease):
     if not path.exists():
         pytest.skip(f"{path} missing")
     mesh = load_mesh(path)
-    assert_same_render_mesh(kernel.build_render_mesh(mesh, crease),
-                            plain.build_render_mesh(mesh, crease))
+    assert_same_render_mesh(
+        kernel.build_render_mesh(mesh, crease), plain.build_render_mesh(mesh, crease)
+    )
     if mesh.normals is not None:  # suzanne and the tux have vn
         bare = without_normals(mesh)
-        assert_same_render_mesh(kernel.build_render_mesh(bare, crease),
-                                plain.build_render_mesh(bare, crease))
+        assert_same_render_mesh(
+            kernel.build_render_mesh(bare, crease), plain.build_render_mesh(bare, crease)
+        )
 
 
 def polygon_mesh(vertices, faces, polygon) -> Mesh:
     n = len(faces)
-    return Mesh(vertices=np.asarray(vertices, float), faces=np.asarray(faces, np.int64),
-                polygon=np.asarray(polygon, np.int64), edges=np.full(n, 7, np.uint8),
-                face_material=np.full(n, -1, np.int32))
+    return Mesh(
+        vertices=np.asarray(vertices, float),
+        faces=np.asarray(faces, np.int64),
+        polygon=np.asarray(polygon, np.int64),
+        edges=np.full(n, 7, np.uint8),
+        face_material=np.full(n, -1, np.int32),
+    )
 
 
 SQUARES = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 0, 0], [2, 1, 0], [5, 5, 5]]
@@ -87,11 +95,15 @@ ODD_MESHES = {
     "tiny": triangle_mesh(np.array(SQUARES, float) * 1e-300, ODD_FACES),
     "empty": triangle_mesh(np.zeros((3, 3)), np.zeros((0, 3), int)),
     # a non-planar 6-gon as a fan, its last triangle degenerate (repeated vertex)
-    "fan": polygon_mesh([[0, 0, 0], [1, 0, 0], [1.5, 1, 0.1], [1, 2, 0], [0, 2, 0.2],
-                         [-0.5, 1, 0]], [[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 5], [0, 5, 0]],
-                        [0] * 5),
-    "signed zeros": triangle_mesh([[-0.0, 0.0, -0.0], [1.0, -0.0, 0.0], [-0.0, 1.0, -0.0],
-                                   [0.0, 0.0, 1.0]], [[0, 1, 2], [0, 2, 3], [0, 3, 1]]),
+    "fan": polygon_mesh(
+        [[0, 0, 0], [1, 0, 0], [1.5, 1, 0.1], [1, 2, 0], [0, 2, 0.2], [-0.5, 1, 0]],
+        [[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 5], [0, 5, 0]],
+        [0] * 5,
+    ),
+    "signed zeros": triangle_mesh(
+        [[-0.0, 0.0, -0.0], [1.0, -0.0, 0.0], [-0.0, 1.0, -0.0], [0.0, 0.0, 1.0]],
+        [[0, 1, 2], [0, 2, 3], [0, 3, 1]],
+    ),
 }
 
 
@@ -99,16 +111,23 @@ ODD_MESHES = {
 @pytest.mark.parametrize("name", list(ODD_MESHES))
 def test_odd_meshes(name, crease):
     mesh = ODD_MESHES[name]
-    assert_same_render_mesh(kernel.build_render_mesh(mesh, crease),
-                            plain.build_render_mesh(mesh, crease))
+    assert_same_render_mesh(
+        kernel.build_render_mesh(mesh, crease), plain.build_render_mesh(mesh, crease)
+    )
 
 
 def test_materials_and_file_normals_per_corner():
     v = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]
-    mesh = replace(triangle_mesh(v, [[0, 1, 2], [1, 3, 2]], normals=[[0, 0, 2.0], [0, 1, 1]],
-                                 face_normals=[[0, 0, 0], [1, 1, 1]]),
-                   materials=(Material(color=(1.0, 0.0, 0.0)),),
-                   face_material=np.array([0, -1], np.int32))
+    mesh = replace(
+        triangle_mesh(
+            v,
+            [[0, 1, 2], [1, 3, 2]],
+            normals=[[0, 0, 2.0], [0, 1, 1]],
+            face_normals=[[0, 0, 0], [1, 1, 1]],
+        ),
+        materials=(Material(color=(1.0, 0.0, 0.0)),),
+        face_material=np.array([0, -1], np.int32),
+    )
     rm = plain.build_render_mesh(mesh)
     assert_same_render_mesh(kernel.build_render_mesh(mesh), rm)
     assert len(rm.positions) == 6  # vertices 1 and 2 carry two normals each
@@ -125,21 +144,22 @@ def test_random_polygon_soup():
             polygon.append(p)
     mesh = polygon_mesh(verts, faces, polygon)
     for crease in CREASES:
-        assert_same_render_mesh(kernel.build_render_mesh(mesh, crease),
-                                plain.build_render_mesh(mesh, crease))
+        assert_same_render_mesh(
+            kernel.build_render_mesh(mesh, crease), plain.build_render_mesh(mesh, crease)
+        )
 
 
 def test_a_vertex_with_many_normals_takes_the_sorting_path():
     # a fan of 100 triangles around vertex 0, each corner with its own file normal:
     # more normals at one vertex than first_alike's rounds
     n = 100
-    ring = np.column_stack([np.cos(np.arange(n) * 2 * np.pi / n),
-                            np.sin(np.arange(n) * 2 * np.pi / n), np.zeros(n)])
+    ring = np.column_stack(
+        [np.cos(np.arange(n) * 2 * np.pi / n), np.sin(np.arange(n) * 2 * np.pi / n), np.zeros(n)]
+    )
     verts = np.vstack([[0, 0, 0.5], ring])
     faces = np.column_stack([np.zeros(n, int), 1 + np.arange(n), 1 + (np.arange(n) + 1) % n])
     normals = np.random.default_rng(3).normal(size=(3 * n, 3))
-    mesh = triangle_mesh(verts, faces, normals=normals,
-                         face_normals=np.arange(3 * n).reshape(n, 3))
+    mesh = triangle_mesh(verts, faces, normals=normals, face_normals=np.arange(3 * n).reshape(n, 3))
     assert_same_render_mesh(kernel.build_render_mesh(mesh), plain.build_render_mesh(mesh))
 
 

@@ -94,19 +94,67 @@ number = st.one_of(
     st.floats(allow_nan=False, allow_infinity=False, width=64).map(repr),
     st.floats(-1e3, 1e3).map(lambda x: f"{x:.6f}"),
     st.floats(-1e3, 1e3).map(lambda x: f"{x:.9e}"),
-    st.integers(-10**20, 10**20).map(str),
-    st.sampled_from(["0", "-0", "+1", ".5", "-.5", "5.", "1e5", "1E-5", "1.e3", "00012.5000",
-                     "1e400", "-1e-400", "12345678901234567890.5", "0.000000000000000000001234",
-                     "1e+999999", "1e", ".", "-", "+-1", "1.2.3", "1e5.5", "nan", "-inf",
-                     "Infinity", "0x10", "1_0", "1,5", "1#c", "7\\"]))
+    st.integers(-(10**20), 10**20).map(str),
+    st.sampled_from(
+        [
+            "0",
+            "-0",
+            "+1",
+            ".5",
+            "-.5",
+            "5.",
+            "1e5",
+            "1E-5",
+            "1.e3",
+            "00012.5000",
+            "1e400",
+            "-1e-400",
+            "12345678901234567890.5",
+            "0.000000000000000000001234",
+            "1e+999999",
+            "1e",
+            ".",
+            "-",
+            "+-1",
+            "1.2.3",
+            "1e5.5",
+            "nan",
+            "-inf",
+            "Infinity",
+            "0x10",
+            "1_0",
+            "1,5",
+            "1#c",
+            "7\\",
+        ]
+    ),
+)
 
 
 def corner(nv: int):
     i = st.integers(-nv - 2, nv + 2).map(str)
-    return st.one_of(i, st.tuples(i, i).map("/".join), st.tuples(i, i).map("//".join),
-                     st.tuples(i, i, i).map("/".join),
-                     st.sampled_from(["1/+/1", "1/-/1", "1/", "1//", "/1", "1/1/1/1", "+1", "-1",
-                                      "a", "1a", "0", "1234567890123"]))
+    return st.one_of(
+        i,
+        st.tuples(i, i).map("/".join),
+        st.tuples(i, i).map("//".join),
+        st.tuples(i, i, i).map("/".join),
+        st.sampled_from(
+            [
+                "1/+/1",
+                "1/-/1",
+                "1/",
+                "1//",
+                "/1",
+                "1/1/1/1",
+                "+1",
+                "-1",
+                "a",
+                "1a",
+                "0",
+                "1234567890123",
+            ]
+        ),
+    )
 
 
 @st.composite
@@ -115,8 +163,11 @@ def obj_text(draw):
     lines = [f"v {draw(number)} {draw(number)} {draw(number)}" for _ in range(nv)]
     space = st.sampled_from([" ", "  ", "\t", " \x0b", "\x0c "])
     for _ in range(draw(st.integers(0, 25))):
-        kind = draw(st.sampled_from(["v", "vn", "vt", "f", "f", "usemtl", "mtllib", "#", "g",
-                                     "", "o", "vp"]))
+        kind = draw(
+            st.sampled_from(
+                ["v", "vn", "vt", "f", "f", "usemtl", "mtllib", "#", "g", "", "o", "vp"]
+            )
+        )
         if kind in ("v", "vn", "vt"):
             args = draw(st.lists(number, min_size=0, max_size=5))
         elif kind == "f":
@@ -134,14 +185,14 @@ def obj_text(draw):
     ending = draw(st.sampled_from(["\n", "\r\n"]))
     text = ending.join(lines) + draw(st.sampled_from(["", ending]))
     if draw(st.booleans()):
-        text = text.replace("v ", "v\\\n ", 1)       # a continued line
+        text = text.replace("v ", "v\\\n ", 1)  # a continued line
     data = text.encode()
-    if draw(st.booleans()):                          # files from other systems
+    if draw(st.booleans()):  # files from other systems
         data = data.replace("é".encode(), draw(st.sampled_from([b"\xe9", b"\xe9\x00", b"\x01"])))
     if draw(st.booleans()):
         data = b"\xef\xbb\xbf" + data
     if ending == "\n" and b"\r" not in data and draw(st.booleans()):
-        data = data.replace(b"\n", b"\r")            # CR alone (classic Mac OS)
+        data = data.replace(b"\n", b"\r")  # CR alone (classic Mac OS)
     return data
 
 
@@ -165,10 +216,17 @@ def test_obj_kernels_on_parts(data, parts):
         counts = per.sum(axis=0)
         starts = np.cumsum(per, axis=0) - per
         nv, nvn, nvt, nf, nc, nu, nl = (int(c) for c in counts)
-        out = [np.zeros((nv, 3)), np.zeros((nvn, 3)), np.zeros(nf + 1, np.int64),
-               np.full(nc, -7, np.int64), np.full(nc if nvt else 0, -7, np.int64),
-               np.full(nc if nvn else 0, -7, np.int64), np.zeros(nu, np.int64),
-               np.zeros((nu, 2), np.int64), np.zeros((nl, 2), np.int64)]
+        out = [
+            np.zeros((nv, 3)),
+            np.zeros((nvn, 3)),
+            np.zeros(nf + 1, np.int64),
+            np.full(nc, -7, np.int64),
+            np.full(nc if nvt else 0, -7, np.int64),
+            np.full(nc if nvn else 0, -7, np.int64),
+            np.zeros(nu, np.int64),
+            np.zeros((nu, 2), np.int64),
+            np.zeros((nl, 2), np.int64),
+        ]
         errs = np.zeros((len(bounds) - 1, 8), np.int64)
         for j, (a, b) in enumerate(itertools.pairwise(bounds)):
             module.fill(buf, a, b, starts[j], counts, _objparse.POW10, *out, errs[j])
@@ -206,18 +264,36 @@ def ply_file(draw):
     fmt = draw(st.sampled_from(["ascii", "ascii", "binary_little_endian", "binary_big_endian"]))
     nv = draw(st.integers(3, 6))
     nf = draw(st.integers(1, 5))
-    extra = draw(st.sampled_from([[], ["red uchar"], ["nx float", "ny float", "nz float"],
-                                  ["w double", "nx float", "ny float", "nz float"]]))
-    vprops = [("x", "float"), ("y", draw(st.sampled_from(["float", "double", "int"]))),
-              ("z", "float")] + [tuple(p.split()) for p in extra]
+    extra = draw(
+        st.sampled_from(
+            [
+                [],
+                ["red uchar"],
+                ["nx float", "ny float", "nz float"],
+                ["w double", "nx float", "ny float", "nz float"],
+            ]
+        )
+    )
+    vprops = [
+        ("x", "float"),
+        ("y", draw(st.sampled_from(["float", "double", "int"]))),
+        ("z", "float"),
+    ] + [tuple(p.split()) for p in extra]
     count_type = draw(st.sampled_from(["uchar", "int", "ushort"]))
     index_type = draw(st.sampled_from(["int", "uint", "short"]))
     lengths = draw(st.lists(st.integers(3, 5), min_size=nf, max_size=nf))
     if draw(st.booleans()):
         lengths = [lengths[0]] * nf
     faces = [[draw(st.integers(0, nv - 1)) for _ in range(m)] for m in lengths]
-    values = [[draw(st.floats(-100, 100, width=32)) if t in ("float", "double")
-               else draw(st.integers(0, 100)) for _, t in vprops] for _ in range(nv)]
+    values = [
+        [
+            draw(st.floats(-100, 100, width=32))
+            if t in ("float", "double")
+            else draw(st.integers(0, 100))
+            for _, t in vprops
+        ]
+        for _ in range(nv)
+    ]
     head = ["ply", f"format {fmt} 1.0", f"element vertex {nv}"]
     head += [f"property {t} {n}" for n, t in vprops]
     head += [f"element face {nf}", f"property list {count_type} {index_type} vertex_indices"]
@@ -231,32 +307,48 @@ def ply_file(draw):
     header = ("\n".join(head) + "\n").encode()
     if fmt == "ascii":
         fmt_value = draw(st.sampled_from(["{:.6g}", "{!r}", "{:.3e}"]))
-        rows = [" ".join(fmt_value.format(v) if isinstance(v, float) else str(v) for v in row)
-                for row in values]
+        rows = [
+            " ".join(fmt_value.format(v) if isinstance(v, float) else str(v) for v in row)
+            for row in values
+        ]
         rows += [" ".join(map(str, [len(f)] + f + ([7] if flag else []))) for f in faces]
         rows += ["1.5", "2.5"] if tail else []
         text = "\n".join(rows) + "\n"
-        if draw(st.integers(0, 3)) == 0:                     # break something
+        if draw(st.integers(0, 3)) == 0:  # break something
             words = text.split(" ")
             k = draw(st.integers(0, len(words) - 1))
-            words[k] = draw(st.sampled_from(["x", "nan", "-1", "99999", "1e400", "2.5", "",
-                                             "3#", "-0", "+5", "inf"]))
+            words[k] = draw(
+                st.sampled_from(
+                    ["x", "nan", "-1", "99999", "1e400", "2.5", "", "3#", "-0", "+5", "inf"]
+                )
+            )
             text = " ".join(words)
         if draw(st.booleans()):
             text = text.replace("\n", draw(st.sampled_from(["\r\n", " \n", "\n\n", "  "])))
         return header + text.encode()
     order = ">" if fmt == "binary_big_endian" else "<"
-    code = {"char": "i1", "uchar": "u1", "short": "i2", "ushort": "u2", "int": "i4",
-            "uint": "u4", "float": "f4", "double": "f8"}
-    body = b"".join(np.array(v, order + code[t]).tobytes()
-                    for row in values for (_, t), v in zip(vprops, row, strict=True))
+    code = {
+        "char": "i1",
+        "uchar": "u1",
+        "short": "i2",
+        "ushort": "u2",
+        "int": "i4",
+        "uint": "u4",
+        "float": "f4",
+        "double": "f8",
+    }
+    body = b"".join(
+        np.array(v, order + code[t]).tobytes()
+        for row in values
+        for (_, t), v in zip(vprops, row, strict=True)
+    )
     for f in faces:
         body += np.array(len(f), order + code[count_type]).tobytes()
         body += np.array(f, order + code[index_type]).tobytes()
         body += b"\x07" if flag else b""
     body += np.array([1.5, 2.5], order + "f4").tobytes() if tail else b""
     if draw(st.integers(0, 3)) == 0:
-        body = body[:draw(st.integers(0, len(body)))]
+        body = body[: draw(st.integers(0, len(body)))]
     return header + body
 
 
@@ -281,10 +373,12 @@ def test_ply_scalar_binary_walk(data):
     buf = np.frombuffer(data, np.uint8)
     big = header.format == "binary_big_endian"
     ek, et = np.zeros(7, np.int64), np.zeros(7, np.int64)
-    k = _plyparse.parse_binary(buf, header.body, counts, starts, table, nv, nf, has_normals,
-                               big, ek)
-    t = plyscalar.parse_binary(buf, header.body, counts, starts, table, nv, nf, has_normals,
-                               big, et)
+    k = _plyparse.parse_binary(
+        buf, header.body, counts, starts, table, nv, nf, has_normals, big, ek
+    )
+    t = plyscalar.parse_binary(
+        buf, header.body, counts, starts, table, nv, nf, has_normals, big, et
+    )
     np.testing.assert_array_equal(ek, et)
     if not ek[0]:
         for a, b in zip(k, t, strict=True):
@@ -307,15 +401,18 @@ def test_large_ascii_ply_in_two_parts(tmp_path):
     f = rng.integers(0, nv, (nf, 3))
     body = "\n".join(f"{a:.6f} {b:.6f} {c:.6f}" for a, b, c in v) + "\n"
     body += "\n".join(f"3 {a} {b} {c}" for a, b, c in f) + "\n"
-    head = (f"ply\nformat ascii 1.0\nelement vertex {nv}\nproperty float x\nproperty float y\n"
-            f"property float z\nelement face {nf}\nproperty list uchar int vertex_indices\n"
-            "end_header\n")
+    head = (
+        f"ply\nformat ascii 1.0\nelement vertex {nv}\nproperty float x\nproperty float y\n"
+        f"property float z\nelement face {nf}\nproperty list uchar int vertex_indices\n"
+        "end_header\n"
+    )
     data = (head + body).encode()
     assert len(data) > ply.SPLIT_BODY
     assert_same(ply.parse_ply, data, tmp_path / "big.ply")
 
 
 # ------------------------------------------------------------------ polygons
+
 
 @st.composite
 def polygons(draw):
@@ -366,12 +463,16 @@ def test_twins_work_without_numba(tmp_path):
     lazily), a frame encodes and OBJ/PLY files with polygons load through the twins."""
     import subprocess
     import textwrap
-    (tmp_path / "q.obj").write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0.5 0\n"
-                                    "f 1 2 3 4\nf 2 5 3\n")
-    (tmp_path / "q.ply").write_text("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n"
-                                    "property float y\nproperty float z\nelement face 1\n"
-                                    "property list uchar int vertex_indices\nend_header\n"
-                                    "0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n")
+
+    (tmp_path / "q.obj").write_text(
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0.5 0\nf 1 2 3 4\nf 2 5 3\n"
+    )
+    (tmp_path / "q.ply").write_text(
+        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n"
+        "property float y\nproperty float z\nelement face 1\n"
+        "property list uchar int vertex_indices\nend_header\n"
+        "0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n"
+    )
     script = textwrap.dedent(f"""
         import sys, types
         sys.modules["numba"] = None                     # import numba fails
@@ -398,7 +499,8 @@ def test_twins_work_without_numba(tmp_path):
         assert ansi.encode_full(frame, 256).startswith(b"\\x1b[0m")
         print("numba" in sys.modules and sys.modules["numba"] is not None)
     """)
-    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
-                          timeout=120)
+    done = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=120
+    )
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "False"

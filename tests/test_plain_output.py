@@ -31,13 +31,15 @@ from termshade.plain import fit as pfit
 DEPTHS = [0, 16, 256, TRUECOLOR]
 
 #: (module, kernel name, twin): the call-site swaps the lead wires.
-TWINS = [(cells, "_rgb8_kernel", pcells.rgb8_kernel),
-         (cells, "_half_kernel", pcells.half_kernel),
-         (fit, "_fit_kernel", pfit.fit_kernel),
-         (color, "_to_256_kernel", pcolor.to_256_kernel),
-         (color, "_to_16_kernel", pcolor.to_16_kernel),
-         (ansi, "_pack_kernel", pansi.pack_kernel),
-         (ansi, "_encode_kernel", pansi.encode_kernel)]
+TWINS = [
+    (cells, "_rgb8_kernel", pcells.rgb8_kernel),
+    (cells, "_half_kernel", pcells.half_kernel),
+    (fit, "_fit_kernel", pfit.fit_kernel),
+    (color, "_to_256_kernel", pcolor.to_256_kernel),
+    (color, "_to_16_kernel", pcolor.to_16_kernel),
+    (ansi, "_pack_kernel", pansi.pack_kernel),
+    (ansi, "_encode_kernel", pansi.encode_kernel),
+]
 
 
 @contextmanager
@@ -71,23 +73,44 @@ def assert_same_cells(a: cells.Cells, b: cells.Cells) -> None:
 def check_frame(color_px: np.ndarray, mask: np.ndarray, glyphs: str, prev=None) -> None:
     """Cells and every encoding of a frame agree, kernels against twins."""
     for use_color in (True, False):
-        for ramp in ((RAMP_10, RAMP_70) if glyphs == "ascii" else (RAMP_10,)):
+        for ramp in (RAMP_10, RAMP_70) if glyphs == "ascii" else (RAMP_10,):
             k, t = both(cells_for, glyphs, color_px, mask, use_color=use_color, ramp=ramp)
             assert_same_cells(k, t)
     frame = cells_for(glyphs, color_px, mask)
     for depth in DEPTHS:
-        for fn, args in ((ansi.encode_full, (frame, depth)), (ansi.encode_lines, (frame, depth)),
-                         (ansi.encode_diff, (prev, frame, depth))):
+        for fn, args in (
+            (ansi.encode_full, (frame, depth)),
+            (ansi.encode_lines, (frame, depth)),
+            (ansi.encode_diff, (prev, frame, depth)),
+        ):
             k, t = both(fn, *args)
             assert k == t, (fn.__name__, depth)
 
 
 # ------------------------------------------------------------------ kernels one by one
 
+
 def test_rgb8_kernel_edge_values():
-    special = np.array([np.nan, -np.nan, np.inf, -np.inf, -0.0, 0.0, 1.0, -1.0, 2.0, 1e30,
-                        np.nextafter(np.float32(1), np.float32(0)), 0.5 / 255, 1.5 / 255,
-                        254.5 / 255, np.float32(1e-45)], np.float32)
+    special = np.array(
+        [
+            np.nan,
+            -np.nan,
+            np.inf,
+            -np.inf,
+            -0.0,
+            0.0,
+            1.0,
+            -1.0,
+            2.0,
+            1e30,
+            np.nextafter(np.float32(1), np.float32(0)),
+            0.5 / 255,
+            1.5 / 255,
+            254.5 / 255,
+            np.float32(1e-45),
+        ],
+        np.float32,
+    )
     grid = np.linspace(-0.01, 1.01, 200_001, dtype=np.float32)
     flat = np.concatenate([special, grid])
     a, b = np.empty(flat.size, np.uint8), np.zeros(flat.size, np.uint8)
@@ -99,17 +122,23 @@ def test_rgb8_kernel_edge_values():
 def test_palette_kernels_on_a_colour_grid():
     levels = np.arange(0, 256, 3, dtype=np.int32)
     rgb = np.stack(np.meshgrid(levels, levels, levels, indexing="ij"), -1).reshape(-1, 3)
-    for kernel, twin, args in ((color._to_256_kernel, pcolor.to_256_kernel,
-                                (color._CUBE_LUT, color.CUBE_LEVELS)),
-                               (color._to_16_kernel, pcolor.to_16_kernel, (color.XTERM16,))):
+    for kernel, twin, args in (
+        (color._to_256_kernel, pcolor.to_256_kernel, (color._CUBE_LUT, color.CUBE_LEVELS)),
+        (color._to_16_kernel, pcolor.to_16_kernel, (color.XTERM16,)),
+    ):
         a, b = np.empty(len(rgb), np.uint8), np.zeros(len(rgb), np.uint8)
         kernel(rgb, *args, a)
         twin(rgb, *args, b)
         np.testing.assert_array_equal(a, b)
 
 
-@given(st.lists(st.tuples(st.integers(0, 255), st.integers(0, 255), st.integers(0, 255),
-                          st.booleans()), min_size=0, max_size=40))
+@given(
+    st.lists(
+        st.tuples(st.integers(0, 255), st.integers(0, 255), st.integers(0, 255), st.booleans()),
+        min_size=0,
+        max_size=40,
+    )
+)
 @settings(max_examples=100, deadline=None)
 def test_pack_kernel(rows):
     rgb = np.array([r[:3] for r in rows], np.uint8).reshape(-1, 3)
@@ -120,17 +149,25 @@ def test_pack_kernel(rows):
     np.testing.assert_array_equal(a, b)
 
 
-@given(st.integers(0, 2**62), st.integers(0, 0x10FFFF), st.integers(-1, 0xFFFFFF),
-       st.booleans(), st.integers(1, 3))
+@given(
+    st.integers(0, 2**62),
+    st.integers(0, 0x10FFFF),
+    st.integers(-1, 0xFFFFFF),
+    st.booleans(),
+    st.integers(1, 3),
+)
 @settings(max_examples=300, deadline=None)
 def test_byte_writers(v, cp, code, is_bg, kind):
     if kind == 2:
         code = min(code, 255)
     elif kind == 1:
         code = min(code, 15)
-    calls = [("_put_int", "put_int", (v,)), ("_put_utf8", "put_utf8", (cp,)),
-             ("_put_u8", "put_u8", (v % 256, ansi._DIGITS, ansi._NDIGITS)),
-             ("_put_color", "put_color", (code, is_bg, kind, ansi._DIGITS, ansi._NDIGITS))]
+    calls = [
+        ("_put_int", "put_int", (v,)),
+        ("_put_utf8", "put_utf8", (cp,)),
+        ("_put_u8", "put_u8", (v % 256, ansi._DIGITS, ansi._NDIGITS)),
+        ("_put_color", "put_color", (code, is_bg, kind, ansi._DIGITS, ansi._NDIGITS)),
+    ]
     for kernel, twin, args in calls:
         a, b = np.zeros(40, np.uint8), np.zeros(40, np.uint8)
         na = getattr(ansi, kernel)(a, 3, *args)
@@ -138,17 +175,23 @@ def test_byte_writers(v, cp, code, is_bg, kind):
         assert na == nb and a[:na].tobytes() == b[:nb].tobytes(), kernel
 
 
-@given(st.integers(1, 9), st.integers(1, 40), st.integers(0, 3), st.integers(0, 2**32 - 1),
-       st.floats(0.0, 1.0))
+@given(
+    st.integers(1, 9),
+    st.integers(1, 40),
+    st.integers(0, 3),
+    st.integers(0, 2**32 - 1),
+    st.floats(0.0, 1.0),
+)
 @settings(max_examples=200, deadline=None)
 def test_encode_kernel_random_codes(rows, cols, kind, seed, share):
     rng = np.random.default_rng(seed)
     top = {0: 2, 1: 16, 2: 256, 3: 1 << 24}[kind]
     fgc = rng.integers(-1, top, (rows, cols)).astype(np.int32)
     bgc = np.where(rng.random((rows, cols)) < 0.5, -1, fgc[::-1]).astype(np.int32)
-    fgc[rng.random((rows, cols)) < 0.5] = fgc.flat[0]   # runs of one style
-    chars = rng.choice(np.array([0x20, 0x41, 0xE9, 0x2580, 0x28FF, 0x1F600], np.uint32),
-                       (rows, cols))
+    fgc[rng.random((rows, cols)) < 0.5] = fgc.flat[0]  # runs of one style
+    chars = rng.choice(
+        np.array([0x20, 0x41, 0xE9, 0x2580, 0x28FF, 0x1F600], np.uint32), (rows, cols)
+    )
     changed = rng.random((rows, cols)) < share
     a = np.zeros(64 * rows * cols + 64, np.uint8)
     b = np.zeros_like(a)
@@ -176,8 +219,14 @@ finite = st.floats(-0.5, 1.5, width=32)
 special = st.sampled_from([np.nan, np.inf, -np.inf, 0.0, 1.0, 1e-8, 0.999999])
 
 
-@given(st.sampled_from(GLYPH_SETS), st.integers(1, 7), st.integers(1, 9),
-       st.integers(0, 2**32 - 1), st.floats(0.0, 1.0), st.floats(0.0, 0.5))
+@given(
+    st.sampled_from(GLYPH_SETS),
+    st.integers(1, 7),
+    st.integers(1, 9),
+    st.integers(0, 2**32 - 1),
+    st.floats(0.0, 1.0),
+    st.floats(0.0, 0.5),
+)
 @settings(max_examples=150, deadline=None)
 def test_random_frames(glyphs, rows, cols, seed, coverage, change):
     rng = np.random.default_rng(seed)
@@ -185,7 +234,7 @@ def test_random_frames(glyphs, rows, cols, seed, coverage, change):
     px = rng.uniform(-0.3, 1.3, (h, w, 3)).astype(np.float32)
     px[rng.random((h, w, 3)) < 0.05] = np.nan
     px[rng.random((h, w, 3)) < 0.05] = np.inf
-    px[rng.random((h, w)) < 0.3] = px[0, 0]           # repeated colours: runs of one style
+    px[rng.random((h, w)) < 0.3] = px[0, 0]  # repeated colours: runs of one style
     mask = rng.random((h, w)) < coverage
     prev_px = np.where(rng.random((h, w, 1)) < change, px[::-1, ::-1], px)
     prev_mask = np.where(rng.random((h, w)) < change, ~mask, mask)
@@ -207,12 +256,13 @@ def test_rendered_builtins(model):
     """Frames of the built-in models at two times (an orbiting light), all glyph sets."""
     for glyphs in GLYPH_SETS:
         mode = "wire" if glyphs == "braille" else "shade"
-        scene = termshade.make_scene(model, settings={"mode": mode},
-                                     lights=[{"type": "point", "position": [2, 2, 3],
-                                              "orbit": True}])
+        scene = termshade.make_scene(
+            model,
+            settings={"mode": mode},
+            lights=[{"type": "point", "position": [2, 2, 3], "orbit": True}],
+        )
         w, h, aspect = pixel_grid(glyphs, 80, 24)
-        frames = [termshade.render(scene, w, h, time=t, pixel_aspect=aspect)
-                  for t in (0.0, 0.4)]
+        frames = [termshade.render(scene, w, h, time=t, pixel_aspect=aspect) for t in (0.0, 0.4)]
         prev = cells_for(glyphs, frames[0].color, frames[0].mask)
         assert frames[1].mask.any()
         check_frame(frames[1].color, frames[1].mask, glyphs, prev)
@@ -220,12 +270,27 @@ def test_rendered_builtins(model):
 
 # ------------------------------------------------------------------ imports
 
-ALLOWED = {"numpy", "__future__", "math", "struct", "weakref", "functools", "dataclasses",
-           "typing", "collections.abc", "termshade.output.cells", "termshade.output.fit",
-           "termshade.io._objparse",
-           "termshade.io._plyparse", "termshade.lighting", "termshade.shading",
-           "termshade.geometry", "termshade.mesh", "termshade.facing",
-           "termshade.speedups"}
+ALLOWED = {
+    "numpy",
+    "__future__",
+    "math",
+    "struct",
+    "weakref",
+    "functools",
+    "dataclasses",
+    "typing",
+    "collections.abc",
+    "termshade.output.cells",
+    "termshade.output.fit",
+    "termshade.io._objparse",
+    "termshade.io._plyparse",
+    "termshade.lighting",
+    "termshade.shading",
+    "termshade.geometry",
+    "termshade.mesh",
+    "termshade.facing",
+    "termshade.speedups",
+}
 """The termshade modules are imported for their constants and data types: they do
 not import numba (``termshade.jit.njit`` is lazy; test_the_twins_import_no_numba)."""
 
@@ -236,10 +301,12 @@ def test_the_twins_import_no_numba():
 
     folder = Path(__file__).resolve().parents[1] / "src" / "termshade" / "plain"
     names = sorted(p.stem for p in folder.glob("*.py") if p.stem != "__init__")
-    code = ("import sys\n" + "".join(f"import termshade.plain.{n}\n" for n in names)
-            + "print('numba' in sys.modules)\n")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       timeout=120)
+    code = (
+        "import sys\n"
+        + "".join(f"import termshade.plain.{n}\n" for n in names)
+        + "print('numba' in sys.modules)\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert r.stdout.split() == ["False"]
 
@@ -257,5 +324,6 @@ def test_plain_modules_import_no_kernels():
                 continue
             for name in names:
                 stdlib = name.split(".")[0] in sys.stdlib_module_names
-                assert stdlib or name in ALLOWED or name.startswith("termshade.plain"), \
+                assert stdlib or name in ALLOWED or name.startswith("termshade.plain"), (
                     f"{path.name} imports {name}"
+                )

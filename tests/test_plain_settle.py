@@ -44,28 +44,45 @@ def random_cells(rng, rows, cols, base=None, spread=3):
         fg = rng.integers(0, 256, (rows, cols, 3))
         bg = rng.integers(0, 256, (rows, cols, 3))
     else:
-        fg = np.clip(base.fg.astype(int) + rng.integers(-spread, spread + 1, (rows, cols, 3)),
-                     0, 255)
-        bg = np.clip(base.bg.astype(int) + rng.integers(-spread, spread + 1, (rows, cols, 3)),
-                     0, 255)
+        fg = np.clip(
+            base.fg.astype(int) + rng.integers(-spread, spread + 1, (rows, cols, 3)), 0, 255
+        )
+        bg = np.clip(
+            base.bg.astype(int) + rng.integers(-spread, spread + 1, (rows, cols, 3)), 0, 255
+        )
         chars = np.where(rng.random((rows, cols)) < 0.8, base.chars, chars)
-    return Cells(chars, fg.astype(np.uint8), bg.astype(np.uint8),
-                 rng.random((rows, cols)) < 0.9, rng.random((rows, cols)) < 0.8)
+    return Cells(
+        chars,
+        fg.astype(np.uint8),
+        bg.astype(np.uint8),
+        rng.random((rows, cols)) < 0.9,
+        rng.random((rows, cols)) < 0.8,
+    )
 
 
 def test_a_row_by_hand():
     """Screen shows grey 100; new frame 101, 103, 99 on one row, tolerance 2."""
     fg = np.array([[[101] * 3, [103] * 3, [99] * 3, [101] * 3]], np.uint8)
-    new = Cells(np.full((1, 4), 65, np.uint32), fg, np.zeros_like(fg), np.ones((1, 4), bool),
-                np.zeros((1, 4), bool))
-    shown = Cells(new.chars.copy(), np.full_like(fg, 100), np.zeros_like(fg),
-                  new.has_fg.copy(), new.has_bg.copy())
-    shown.chars[0, 2] = 66                    # cell 2 shows another glyph: re-sent
+    new = Cells(
+        np.full((1, 4), 65, np.uint32),
+        fg,
+        np.zeros_like(fg),
+        np.ones((1, 4), bool),
+        np.zeros((1, 4), bool),
+    )
+    shown = Cells(
+        new.chars.copy(),
+        np.full_like(fg, 100),
+        np.zeros_like(fg),
+        new.has_fg.copy(),
+        new.has_bg.copy(),
+    )
+    shown.chars[0, 2] = 66  # cell 2 shows another glyph: re-sent
     f, _, sent = both(shown, new, 2)
     # 0: kept (100); 1: 103 is 3 away: re-sent, pen empty -> 103; 2: re-sent, pen 103 is
     # 4 away -> 99; 3: kept
     assert sent == 2 and f[0, :, 0].tolist() == [100, 103, 99, 100]
-    f, _, sent = both(shown, new, 4)          # 1 is kept too; 2 is the first cell sent
+    f, _, sent = both(shown, new, 4)  # 1 is kept too; 2 is the first cell sent
     assert sent == 1 and f[0, :, 0].tolist() == [100, 100, 99, 100]
 
 
@@ -73,8 +90,13 @@ def test_pen_carries_along_a_row_and_resets_at_default_colours():
     rows, cols = 1, 6
     fg = np.array([[[10] * 3, [11] * 3, [12] * 3, [13] * 3, [12] * 3, [11] * 3]], np.uint8)
     hf = np.array([[True, True, True, False, True, True]])
-    new = Cells(np.full((rows, cols), 65, np.uint32), fg, np.zeros_like(fg), hf,
-                np.zeros((rows, cols), bool))
+    new = Cells(
+        np.full((rows, cols), 65, np.uint32),
+        fg,
+        np.zeros_like(fg),
+        hf,
+        np.zeros((rows, cols), bool),
+    )
     shown = Cells.blank(rows, cols)
     shown.chars[:] = 0
     f, _, sent = both(shown, new, 2)
@@ -107,8 +129,10 @@ def test_settle_of_viewer_frames():
     for _ in range(4):
         cells = compose(scene, state, 160, 48, Display(depth=TRUECOLOR), animated=False)
         for tol in (1, 3):
-            want, got = on("numba", kernel.settle, shown, cells, tol), \
-                on("plain", kernel.settle, shown, cells, tol)
+            want, got = (
+                on("numba", kernel.settle, shown, cells, tol),
+                on("plain", kernel.settle, shown, cells, tol),
+            )
             for a, b in zip(fields(want), fields(got), strict=True):
                 assert np.array_equal(a, b)
         shown = kernel.settle(shown, cells, 2)
@@ -124,8 +148,9 @@ def test_colours_that_are_not_contiguous_are_modified_too():
     fp = np.asfortranarray(new.fg)
     bk, bp = new.bg.copy(), new.bg.copy()[:, ::-1][:, ::-1]
     ch, _, _, hf, hb = fields(new)
-    assert kernel._settle_kernel(*fields(shown), ch, fk, bk, hf, hb, 3) == \
-        plain.settle_kernel(*fields(shown), ch, fp, bp, hf, hb, 3)
+    assert kernel._settle_kernel(*fields(shown), ch, fk, bk, hf, hb, 3) == plain.settle_kernel(
+        *fields(shown), ch, fp, bp, hf, hb, 3
+    )
     assert np.array_equal(fp, fk) and np.array_equal(bp, bk)
 
 

@@ -16,8 +16,10 @@ from termshade.io.builtin import builtin_mesh
 from termshade.plain import triangulate as plain
 
 _HERE = Path(__file__).resolve()
-MODELS = next((p / "shared" / "models" for p in _HERE.parents[2:4]
-               if (p / "shared" / "models").is_dir()), _HERE.parents[2] / "shared" / "models")
+MODELS = next(
+    (p / "shared" / "models" for p in _HERE.parents[2:4] if (p / "shared" / "models").is_dir()),
+    _HERE.parents[2] / "shared" / "models",
+)
 
 SQUARE = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)]
 DART = [(0, 0, 0), (2, 1, 0), (4, 0, 0), (2, 3, 0)]  # reflex corner 1
@@ -69,8 +71,10 @@ def test_concave_quads_mirrored_and_with_opposite_winding():
 
 def test_pentagons_convex_and_concave():
     convex = [(np.cos(a), np.sin(a), 0.0) for a in np.linspace(0, 2 * np.pi, 6)[:-1]]
-    star = [(np.cos(a) * r, np.sin(a) * r, 0.3)
-            for a, r in zip(np.linspace(0, 2 * np.pi, 11)[:-1], [1, 0.4] * 5, strict=True)]
+    star = [
+        (np.cos(a) * r, np.sin(a) * r, 0.3)
+        for a, r in zip(np.linspace(0, 2 * np.pi, 11)[:-1], [1, 0.4] * 5, strict=True)
+    ]
     faces, _, edges, _ = same_as_kernel(convex, [tuple(range(5))])
     assert faces.tolist() == [[0, 1, 2], [0, 2, 3], [0, 3, 4]] and edges.tolist() == [3, 2, 6]
     same_as_kernel(star, [tuple(range(10)), tuple(range(9, -1, -1))])
@@ -79,15 +83,15 @@ def test_pentagons_convex_and_concave():
 def test_repeated_collinear_and_degenerate_polygons():
     v = [(0, 0, 0), (1, 0, 0), (2, 0, 0), (2, 1, 0), (0, 1, 0), (1, 1, 0), (1, 0.5, 0)]
     polygons = [
-        (0, 1, 2, 3, 4),        # a straight corner
-        (0, 0, 1, 3),           # a repeated corner
-        (0, 1, 3, 3, 4, 4),     # two repeated corners
-        (0, 1, 2),              # a triangle on a line
-        (0, 1, 2, 1),           # all on a line: zero Newell normal
-        (0, 0, 0, 0),           # a point
-        (0, 2, 3, 6, 4),        # a reflex corner at 6
-        (0, 2, 6, 3, 5, 4),     # reflex corner between collinear ones
-        (0, 6, 2, 6, 3, 4),     # a repeated reflex corner
+        (0, 1, 2, 3, 4),  # a straight corner
+        (0, 0, 1, 3),  # a repeated corner
+        (0, 1, 3, 3, 4, 4),  # two repeated corners
+        (0, 1, 2),  # a triangle on a line
+        (0, 1, 2, 1),  # all on a line: zero Newell normal
+        (0, 0, 0, 0),  # a point
+        (0, 2, 3, 6, 4),  # a reflex corner at 6
+        (0, 2, 6, 3, 5, 4),  # reflex corner between collinear ones
+        (0, 6, 2, 6, 3, 4),  # a repeated reflex corner
     ]
     same_as_kernel(v, polygons)
 
@@ -95,8 +99,13 @@ def test_repeated_collinear_and_degenerate_polygons():
 def test_non_planar_polygons():
     rng = np.random.default_rng(5)
     for m in (4, 5, 6, 9):
-        flat = np.column_stack([np.cos(np.arange(m) * 2 * np.pi / m),
-                                np.sin(np.arange(m) * 2 * np.pi / m), np.zeros(m)])
+        flat = np.column_stack(
+            [
+                np.cos(np.arange(m) * 2 * np.pi / m),
+                np.sin(np.arange(m) * 2 * np.pi / m),
+                np.zeros(m),
+            ]
+        )
         for bump in (0.1, 1.0, 5.0):
             v = flat + rng.normal(size=flat.shape) * bump
             same_as_kernel(v, [tuple(range(m)), tuple(range(m - 1, -1, -1))])
@@ -129,22 +138,21 @@ def test_split_polygons_triangles_only():
         assert np.array_equal(w, g) and w.dtype == g.dtype
 
 
-coordinate = st.one_of(st.integers(-3, 3).map(float),
-                       st.floats(-10, 10, allow_nan=False, width=64))
+coordinate = st.one_of(st.integers(-3, 3).map(float), st.floats(-10, 10, allow_nan=False, width=64))
 
 
 @st.composite
 def polygon_meshes(draw):
     """A few vertices (on a small grid or anywhere, maybe flat) and polygons over them."""
     nv = draw(st.integers(3, 12))
-    v = np.array(draw(st.lists(st.tuples(coordinate, coordinate, coordinate),
-                               min_size=nv, max_size=nv)))
+    v = np.array(
+        draw(st.lists(st.tuples(coordinate, coordinate, coordinate), min_size=nv, max_size=nv))
+    )
     if draw(st.booleans()):
         v[:, 2] = 0.5 * v[:, 0] - v[:, 1]  # planar
     v *= draw(st.sampled_from([1.0, 1e-300, 1e300]))
     corner = st.integers(0, nv - 1)
-    polygons = draw(st.lists(st.lists(corner, min_size=3, max_size=9), min_size=1,
-                             max_size=8))
+    polygons = draw(st.lists(st.lists(corner, min_size=3, max_size=9), min_size=1, max_size=8))
     return v, polygons
 
 
@@ -182,11 +190,14 @@ def test_ear_clip_of_any_corners_matches_the_kernel(xy, eps):
     assert plain.ear_clip(xy, eps) == kernel_ear_clip(xy, eps)
 
 
-@pytest.mark.parametrize("xy", [
-    [(0, 0), (0, 1), (1, 1), (1, 0)],                   # clockwise: no ear, tied turns
-    [(0, 0), (0, 2), (2, 2), (3, 1), (2, 0)],           # clockwise pentagon
-    [(0, 0), (1, 0), (2, 0), (3, 0), (1, 0)],           # all on a line
-])
+@pytest.mark.parametrize(
+    "xy",
+    [
+        [(0, 0), (0, 1), (1, 1), (1, 0)],  # clockwise: no ear, tied turns
+        [(0, 0), (0, 2), (2, 2), (3, 1), (2, 0)],  # clockwise pentagon
+        [(0, 0), (1, 0), (2, 0), (3, 0), (1, 0)],  # all on a line
+    ],
+)
 def test_ear_clip_without_ears_matches_the_kernel(xy):
     for eps in (0.0, 0.5):
         assert plain.ear_clip(xy, eps) == kernel_ear_clip(xy, eps)
@@ -197,13 +208,15 @@ def test_quad_clipping_at_once_matches_the_ear_clipper():
     g = np.arange(4.0)
     pts = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
     rng = np.random.default_rng(2)
-    quads = pts[rng.integers(0, len(pts), size=(20000, 4))]   # (n, 4, 2)
+    quads = pts[rng.integers(0, len(pts), size=(20000, 4))]  # (n, 4, 2)
     for eps in (0.0, 0.5):
         k = plain._quad_corner(quads[:, :, 0].T, quads[:, :, 1].T, np.full(len(quads), eps))
         for quad, corner in zip(quads.tolist(), k.tolist(), strict=True):
             triangles, bits = plain.ear_clip([tuple(p) for p in quad], eps)
-            assert triangles == [((corner + 3) % 4, corner, (corner + 1) % 4),
-                                 ((corner + 1) % 4, (corner + 2) % 4, (corner + 3) % 4)]
+            assert triangles == [
+                ((corner + 3) % 4, corner, (corner + 1) % 4),
+                ((corner + 1) % 4, (corner + 2) % 4, (corner + 3) % 4),
+            ]
             assert bits == [3, 3]
 
 
@@ -215,8 +228,10 @@ def test_borderline_winding_is_summed_with_math_atan2():
     angles = np.vstack([angles, 2 * np.pi + rng.choice([1.0, -1.0], n) - angles.sum(0)])
     r = rng.uniform(0.5, 2.0, size=angles.shape)
     c, d = np.sin(angles) * r, np.cos(angles) * r
-    want = [abs(sum(math.atan2(*cd) for cd in zip(c[:, i], d[:, i], strict=True)) - 2 * math.pi) < 1.0
-            for i in range(n)]
+    want = [
+        abs(sum(math.atan2(*cd) for cd in zip(c[:, i], d[:, i], strict=True)) - 2 * math.pi) < 1.0
+        for i in range(n)
+    ]
     assert plain._winds_once(c, d).tolist() == want
 
 
@@ -307,4 +322,4 @@ def test_imports_only_numpy_and_modules_that_need_no_compiling():
     tree = ast.parse(inspect.getsource(plain))
     names = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
     names |= {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
-    assert names - {"__future__"} == {'math', 'numpy'}
+    assert names - {"__future__"} == {"math", "numpy"}

@@ -99,7 +99,7 @@ def test_fan_of_triangles_has_no_holes_and_no_double_pixels(seed):
     assert counts.max() == 1
     polygon = np.zeros((16, 16), bool)
     for k in range(0, len(tris), 3):
-        polygon |= reference_coverage(np.round(np.array(tris[k:k + 3]) * 4) / 4, 16, 16)
+        polygon |= reference_coverage(np.round(np.array(tris[k : k + 3]) * 4) / 4, 16, 16)
     np.testing.assert_array_equal(counts == 1, polygon)
 
 
@@ -112,9 +112,12 @@ def cube_mesh():
 
 def closed_scene(cull):
     scene = pixel_scene([[0, 0, 0]], [[0, 0, 0]], 40, 30, cull=cull)
-    return replace(scene, mesh=cube_mesh(),
-                   model=replace(scene.model, rotate=(25.0, 35.0, 10.0), normalize=True),
-                   camera=Camera(position=(0.3, 0.2, 3.2), fov=50.0))
+    return replace(
+        scene,
+        mesh=cube_mesh(),
+        model=replace(scene.model, rotate=(25.0, 35.0, 10.0), normalize=True),
+        camera=Camera(position=(0.3, 0.2, 3.2), fov=50.0),
+    )
 
 
 def test_cube_is_counter_clockwise_from_outside():
@@ -135,7 +138,7 @@ def test_closed_convex_mesh_fragment_count(cull, per_pixel):
 
 
 def test_culling_drops_clockwise_triangles():
-    ccw = [(0, 0), (0, 4), (4, 0)]   # counter-clockwise in world (y up) = front-facing
+    ccw = [(0, 0), (0, 4), (4, 0)]  # counter-clockwise in world (y up) = front-facing
     cw = [(0, 0), (4, 0), (0, 4)]
     assert draw(ccw, 4, 4, cull=True)[0].mask.any()
     assert not draw(cw, 4, 4, cull=True)[0].mask.any()
@@ -150,7 +153,7 @@ def test_nearest_fragment_wins_in_either_order():
         frame = render(scene)
         near_face = 1 if order[0] is big else 0
         assert (frame.face[reference_coverage([(0, 0), (0, 4), (4, 0)], 8, 8)] == near_face).all()
-        np.testing.assert_allclose(frame.depth[0, 0], 9.0)   # eye at z = 10
+        np.testing.assert_allclose(frame.depth[0, 0], 9.0)  # eye at z = 10
 
 
 def test_depth_tie_keeps_the_first_drawn():
@@ -165,8 +168,12 @@ def test_triangle_passing_behind_the_camera_is_clipped_at_the_near_plane():
     a, b, c = (-10.0, -1.0, -10.0), (10.0, -1.0, -10.0), (0.0, -1.0, 10.0)
     width, height, fov, near = 48, 32, 60.0, 0.5
     scene = pixel_scene(np.array([a, c, b]), [[0, 1, 2]], width, height, cull=False)
-    scene = replace(scene, camera=Camera(position=(0.0, 0.0, 0.0), target=(0.0, 0.0, -1.0),
-                                         fov=fov, near=near, far=100.0))
+    scene = replace(
+        scene,
+        camera=Camera(
+            position=(0.0, 0.0, 0.0), target=(0.0, 0.0, -1.0), fov=fov, near=near, far=100.0
+        ),
+    )
     frame = render(scene)
     # reference: cast the ray through each pixel centre onto the plane y = -1
     t = math.tan(math.radians(fov) / 2)
@@ -182,7 +189,7 @@ def test_triangle_passing_behind_the_camera_is_clipped_at_the_near_plane():
             dy = (1 - (j + 0.5) / height * 2) * t
             if dy >= 0:
                 continue
-            s = -1.0 / dy           # ray (dx, dy, -1) * s reaches y = -1
+            s = -1.0 / dy  # ray (dx, dy, -1) * s reaches y = -1
             x, z = dx * s, -s
             # inside triangle a, b, c in the xz plane
             d1, d2, d3 = side(a, b, x, z), side(b, c, x, z), side(c, a, x, z)
@@ -194,7 +201,7 @@ def test_triangle_passing_behind_the_camera_is_clipped_at_the_near_plane():
     np.testing.assert_array_equal(frame.mask, expected)
     # vertices are snapped to 1/256 pixel; near the horizon that moves depth by ~0.1 %
     np.testing.assert_allclose(frame.depth[expected], depth[expected], rtol=2e-3)
-    assert not frame.mask[: height // 2].any()   # nothing above the horizon
+    assert not frame.mask[: height // 2].any()  # nothing above the horizon
 
 
 def test_triangle_entirely_behind_the_camera_draws_nothing():
@@ -216,7 +223,7 @@ def test_wire_mode_draws_edges_only():
     filled = render(scene)
     assert frame.mask.sum() < filled.mask.sum()
     assert frame.mask[1, 1] and frame.mask[5, 1] and frame.mask[1, 5]
-    assert not frame.mask[3, 3]   # inside the triangle, off the edges
+    assert not frame.mask[3, 3]  # inside the triangle, off the edges
 
 
 def test_cull_mode_draws_front_faces_only():

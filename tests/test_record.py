@@ -41,8 +41,25 @@ def _gif_frames(path):
 
 def test_gif_has_the_frames_and_the_light_moves(tmp_path, scene):
     out = tmp_path / "o.gif"
-    assert cli.main(["record", "prism", "--sides", "8", "-o", str(out), "--frames", "6",
-                     "--seconds", "2", "--size", "48x36"]) == 0
+    assert (
+        cli.main(
+            [
+                "record",
+                "prism",
+                "--sides",
+                "8",
+                "-o",
+                str(out),
+                "--frames",
+                "6",
+                "--seconds",
+                "2",
+                "--size",
+                "48x36",
+            ]
+        )
+        == 0
+    )
     frames, durations = _gif_frames(out)
     assert len(frames) == 6
     assert all((frames[i] != frames[i - 1]).any() for i in range(1, 6))
@@ -63,7 +80,7 @@ def test_png_sequence_and_txt(tmp_path, scene):
     assert [n.name for n in names] == [f"seq_{i:03d}.png" for i in range(5)]
     arrays = [np.asarray(Image.open(n)) for n in names]
     assert all(a.shape == (24, 32, 4) for a in arrays)
-    assert len({a.tobytes() for a in arrays}) == 5   # the light is elsewhere in each
+    assert len({a.tobytes() for a in arrays}) == 5  # the light is elsewhere in each
     record.record(scene, tmp_path / "o.txt", frames=3, cols=30, rows=10)
     frames = (tmp_path / "o.txt").read_text().split(record.FORM_FEED_LINE)
     assert len(frames) == 3 and all(len(f.splitlines()) == 10 for f in frames)
@@ -82,9 +99,12 @@ def _replay(path):
         assert isinstance(t, float) and t >= last and kind == "o" and isinstance(data, str)
         last = t
         stream.feed(data)
-        screens.append((list(screen.display),
-                        {(y, x): (c.fg, c.bg) for y, row in screen.buffer.items()
-                         for x, c in row.items()}))
+        screens.append(
+            (
+                list(screen.display),
+                {(y, x): (c.fg, c.bg) for y, row in screen.buffer.items() for x, c in row.items()},
+            )
+        )
     return header, screens
 
 
@@ -134,8 +154,7 @@ def test_memory_does_not_grow_with_the_frames(tmp_path, scene, name):
     def peak(frames: int) -> int:
         tracemalloc.start()
         try:
-            record.record(scene, tmp_path / name, frames=frames, size=(160, 120), cols=80,
-                          rows=24)
+            record.record(scene, tmp_path / name, frames=frames, size=(160, 120), cols=80, rows=24)
             return tracemalloc.get_traced_memory()[1]
         finally:
             tracemalloc.stop()

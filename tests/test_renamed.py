@@ -9,16 +9,21 @@ import pytest
 from termshade.material import Material
 from termshade.scene import RenderSettings, Scene
 
-RENAMED = [(Scene, "render", "settings", RenderSettings(mode="wire")),
-           (RenderSettings, "specular", "specular_model", "blinn"),
-           (Material, "specular", "specular_coefficient", 0.125)]
+RENAMED = [
+    (Scene, "render", "settings", RenderSettings(mode="wire")),
+    (RenderSettings, "specular", "specular_model", "blinn"),
+    (Material, "specular", "specular_coefficient", 0.125),
+]
 
 
 @pytest.mark.parametrize("cls, old, new, value", RENAMED)
 def test_the_old_attribute_reads_the_new_field(cls, old, new, value):
     obj = cls(**{new: value})
-    with pytest.warns(DeprecationWarning, match=rf"{cls.__name__}\.{old} is deprecated; "
-                                                rf"use {cls.__name__}\.{new}") as got:
+    with pytest.warns(
+        DeprecationWarning,
+        match=rf"{cls.__name__}\.{old} is deprecated; "
+        rf"use {cls.__name__}\.{new}",
+    ) as got:
         assert getattr(obj, old) == value
     assert got[0].filename == __file__
     with pytest.raises(AttributeError):
@@ -27,8 +32,11 @@ def test_the_old_attribute_reads_the_new_field(cls, old, new, value):
 
 @pytest.mark.parametrize("cls, old, new, value", RENAMED)
 def test_the_old_keyword_builds_the_same_object(cls, old, new, value):
-    with pytest.warns(DeprecationWarning, match=rf"{cls.__name__}\({old}=\.\.\.\) is "
-                                                rf"deprecated; use {new}=\.\.\.") as got:
+    with pytest.warns(
+        DeprecationWarning,
+        match=rf"{cls.__name__}\({old}=\.\.\.\) is "
+        rf"deprecated; use {new}=\.\.\.",
+    ) as got:
         obj = cls(**{old: value})
     assert got[0].filename == __file__
     assert obj == cls(**{new: value}) != cls()
@@ -50,7 +58,8 @@ def test_both_names_in_a_constructor_are_an_error(cls, old, new, value):
 
 
 def test_positional_arguments_and_other_keywords_are_untouched():
-    assert Material((1.0, 0.0, 0.0), 0.5, 0.25) == Material(color=(1.0, 0.0, 0.0), k=0.5,
-                                                         specular_coefficient=0.25)
+    assert Material((1.0, 0.0, 0.0), 0.5, 0.25) == Material(
+        color=(1.0, 0.0, 0.0), k=0.5, specular_coefficient=0.25
+    )
     scene = Scene(width=10, settings=RenderSettings(shading="flat"))
     assert (scene.width, scene.settings.shading) == (10, "flat")

@@ -106,8 +106,9 @@ def key_table(text: str, column: int) -> dict[str, str]:
 @pytest.mark.parametrize("document, column", [(SCENE_MD, 2), (ROOT / "README.md", 1)])
 def test_the_key_tables_list_every_key_with_its_default(document, column):
     listed = key_table(document.read_text(), column)
-    assert set(listed) == {"ambient", "lights"} | {f"{t}.{k}" for t, keys in SCHEMA.items()
-                                                   for k in keys}
+    assert set(listed) == {"ambient", "lights"} | {
+        f"{t}.{k}" for t, keys in SCHEMA.items() for k in keys
+    }
     text = SCENE_MD.read_text()
     example = tomllib.loads(text.split("```toml\n")[1].split("```")[0])  # = the defaults
     for key, default in listed.items():
@@ -128,25 +129,43 @@ def test_examples_tux_toml_renders(tmp_path):
     assert frame.mask.any()
 
 
-@pytest.mark.parametrize("text, message", [
-    ("[lights]\ncolor = 1", None),  # a table where an array of tables is expected
-    ("[[lights]]\ncolor = [1, 2]", "lights[0].color: expected 3 numbers"),
-    ("[[lights]]\ncolor = 'red'", "lights[0].color: expected 3 numbers"),
-    ("[[lights]]\ntype = 'spot'", "lights[0].type: expected one of point, directional, got 'spot'"),
-    ("[[lights]]\ntype = 'directional'\ndirection = [0, 0, 0]", "lights[0].direction: must not be zero"),
-    ("[camera]\nfov = 'wide'", "camera.fov: expected a number"),
-    ("[camera]\nfov = 0", "camera.fov: 0 is out of range (0.0, 179.0]"),
-    ("[camera]\nnear = 5.0\nfar = 1.0", "camera.near: 5.0 must be less than camera.far (1.0)"),
-    ("[camera]\nzoom = 2", "camera.zoom: unknown key (known: projection, position, target, up, fov, height, near, far)"),
-    ("colour = 1", "colour: unknown key (known: ambient, camera, image, lights, material, model, settings)"),
-    ("[material]\nk = 0", "material.k: 0 is out of range (0.0, 1.0]"),
-    ("[material]\ncolor = [1.5, 0, 0]", "material.color: 1.5 is out of range [0.0, 1.0]"),
-    ("[settings]\nmode = 'solid'", "settings.mode: expected one of wire, cull, fill, shade, got 'solid'"),
-    ("[settings]\ncull = 1", "settings.cull: expected true or false"),
-    ("[image]\nwidth = 1.5", "image.width: expected an integer"),
-    ("[model]\nscale = -1", "model.scale: -1 is out of range (0.0, inf]"),
-    ("[model]\ncrease_angle = 200", "model.crease_angle: 200 is out of range [0.0, 180.0]"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("[lights]\ncolor = 1", None),  # a table where an array of tables is expected
+        ("[[lights]]\ncolor = [1, 2]", "lights[0].color: expected 3 numbers"),
+        ("[[lights]]\ncolor = 'red'", "lights[0].color: expected 3 numbers"),
+        (
+            "[[lights]]\ntype = 'spot'",
+            "lights[0].type: expected one of point, directional, got 'spot'",
+        ),
+        (
+            "[[lights]]\ntype = 'directional'\ndirection = [0, 0, 0]",
+            "lights[0].direction: must not be zero",
+        ),
+        ("[camera]\nfov = 'wide'", "camera.fov: expected a number"),
+        ("[camera]\nfov = 0", "camera.fov: 0 is out of range (0.0, 179.0]"),
+        ("[camera]\nnear = 5.0\nfar = 1.0", "camera.near: 5.0 must be less than camera.far (1.0)"),
+        (
+            "[camera]\nzoom = 2",
+            "camera.zoom: unknown key (known: projection, position, target, up, fov, height, near, far)",
+        ),
+        (
+            "colour = 1",
+            "colour: unknown key (known: ambient, camera, image, lights, material, model, settings)",
+        ),
+        ("[material]\nk = 0", "material.k: 0 is out of range (0.0, 1.0]"),
+        ("[material]\ncolor = [1.5, 0, 0]", "material.color: 1.5 is out of range [0.0, 1.0]"),
+        (
+            "[settings]\nmode = 'solid'",
+            "settings.mode: expected one of wire, cull, fill, shade, got 'solid'",
+        ),
+        ("[settings]\ncull = 1", "settings.cull: expected true or false"),
+        ("[image]\nwidth = 1.5", "image.width: expected an integer"),
+        ("[model]\nscale = -1", "model.scale: -1 is out of range (0.0, inf]"),
+        ("[model]\ncrease_angle = 200", "model.crease_angle: 200 is out of range [0.0, 180.0]"),
+    ],
+)
 def test_bad_values_name_the_key(tmp_path, text, message):
     path = write(tmp_path, text)
     with pytest.raises(SceneError) as err:
@@ -218,33 +237,48 @@ def test_old_keys_give_the_same_scene_and_a_warning_line_each(tmp_path):
     assert old.warnings == (
         f"{path}:4: 'material.specular' is deprecated; use 'material.specular_coefficient'",
         f"{path}:6: 'render' is deprecated; use 'settings'",
-        f"{path}:8: 'render.specular' is deprecated; use 'settings.specular_model'")
+        f"{path}:8: 'render.specular' is deprecated; use 'settings.specular_model'",
+    )
     assert new.warnings == ()
 
 
-@pytest.mark.parametrize("text, line", [
-    ('render.specular = "blinn"\n', 1),
-    ('ambient = 0.1\nrender = { mode = "fill", specular = "blinn" }\n', 2),
-    ('[model]\nscale = 1.0\n[render]\n# specular = "phong"\nspecular="blinn"\n', 5),
-])
+@pytest.mark.parametrize(
+    "text, line",
+    [
+        ('render.specular = "blinn"\n', 1),
+        ('ambient = 0.1\nrender = { mode = "fill", specular = "blinn" }\n', 2),
+        ('[model]\nscale = 1.0\n[render]\n# specular = "phong"\nspecular="blinn"\n', 5),
+    ],
+)
 def test_the_warning_finds_the_line_of_a_dotted_or_inline_key(tmp_path, text, line):
     path = write(tmp_path, text)
     scene = read_scene_file(path)
     assert scene.settings.specular_model == "blinn"
-    assert f"{path}:{line}: 'render.specular' is deprecated; use 'settings.specular_model'" \
+    assert (
+        f"{path}:{line}: 'render.specular' is deprecated; use 'settings.specular_model'"
         in scene.warnings
+    )
 
 
-@pytest.mark.parametrize("text, message", [
-    ('[render]\nmode = "fill"\n[settings]\nshading = "flat"\n',
-     "'render' and 'settings' both given; use only 'settings'"),
-    ("[material]\nspecular = 0.1\nspecular_coefficient = 0.2\n",
-     "'material.specular' and 'material.specular_coefficient' both given; "
-     "use only 'material.specular_coefficient'"),
-    ('[render]\nspecular = "blinn"\nspecular_model = "phong"\n',
-     "'render.specular' and 'render.specular_model' both given; "
-     "use only 'settings.specular_model'"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (
+            '[render]\nmode = "fill"\n[settings]\nshading = "flat"\n',
+            "'render' and 'settings' both given; use only 'settings'",
+        ),
+        (
+            "[material]\nspecular = 0.1\nspecular_coefficient = 0.2\n",
+            "'material.specular' and 'material.specular_coefficient' both given; "
+            "use only 'material.specular_coefficient'",
+        ),
+        (
+            '[render]\nspecular = "blinn"\nspecular_model = "phong"\n',
+            "'render.specular' and 'render.specular_model' both given; "
+            "use only 'settings.specular_model'",
+        ),
+    ],
+)
 def test_an_old_and_a_new_name_together_are_an_error(tmp_path, text, message):
     path = write(tmp_path, text)
     with pytest.raises(SceneError) as err:
@@ -256,8 +290,10 @@ def test_an_old_key_with_a_bad_value_is_named_as_written(tmp_path):
     path = write(tmp_path, '[render]\nspecular = "gouraud"\n')
     with pytest.raises(SceneError) as err:
         read_scene_file(path)
-    assert str(err.value) == \
-        f"{path}: render.specular: expected one of phong, blinn, none, got 'gouraud'"
+    assert (
+        str(err.value)
+        == f"{path}: render.specular: expected one of phong, blinn, none, got 'gouraud'"
+    )
     path = write(tmp_path, "[settings]\nspecular = 'blinn'\n")  # never a key of [settings]
     with pytest.raises(SceneError, match=r"settings\.specular: unknown key"):
         read_scene_file(path)
@@ -274,5 +310,7 @@ def test_the_api_warns_of_old_keys(tmp_path):
     assert [str(w.message) for w in got] == list(scene.warnings) and len(got) == 3
     assert got[0].filename == __file__
     with pytest.warns(DeprecationWarning, match="'material.specular' is deprecated"):
-        assert scene_from_dict({"material": {"specular": 0.25}}).material == \
-            scene_from_dict({"material": {"specular_coefficient": 0.25}}).material
+        assert (
+            scene_from_dict({"material": {"specular": 0.25}}).material
+            == scene_from_dict({"material": {"specular_coefficient": 0.25}}).material
+        )

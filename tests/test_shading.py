@@ -21,10 +21,13 @@ WORKED_LIGHT = [{"type": "directional", "direction": [0, 0, -1], "orbit": False}
 @pytest.mark.parametrize("normalize", [False, True])
 def test_worked_example_is_180_in_every_covered_pixel(shading, normalize):
     scene = termshade.make_scene(
-        "triangle", ambient=0.0, lights=WORKED_LIGHT,
+        "triangle",
+        ambient=0.0,
+        lights=WORKED_LIGHT,
         model={"normalize": normalize, "rotate": [0, 0, 0]},
         material={"color": 1.0, "k": 1.0, "specular_coefficient": 0.0},
-        settings={"shading": shading})
+        settings={"shading": shading},
+    )
     frame = termshade.render(scene, 96, 72)
     assert frame.mask.sum() > 300
     np.testing.assert_allclose(frame.color[frame.mask], 1 / math.sqrt(2), rtol=1e-6)
@@ -36,9 +39,13 @@ def test_worked_example_is_180_in_every_covered_pixel(shading, normalize):
 def test_worked_example_through_the_png_file(tmp_path):
     from PIL import Image
 
-    scene = termshade.make_scene("triangle", ambient=0.0, lights=WORKED_LIGHT,
-                                 model={"normalize": False, "rotate": [0, 0, 0]},
-                                 material={"color": 1.0, "specular_coefficient": 0.0})
+    scene = termshade.make_scene(
+        "triangle",
+        ambient=0.0,
+        lights=WORKED_LIGHT,
+        model={"normalize": False, "rotate": [0, 0, 0]},
+        material={"color": 1.0, "specular_coefficient": 0.0},
+    )
     path = tmp_path / "tri.png"
     termshade.save(termshade.render(scene, 64, 48), path)
     img = np.asarray(Image.open(path))
@@ -49,34 +56,70 @@ def test_worked_example_through_the_png_file(tmp_path):
 
 def icosahedron(face_to_front: int = 0):
     """A unit icosahedron with radial normals, rotated so one face centre looks along +z."""
-    t = (1 + 5 ** 0.5) / 2
-    v = np.array([[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t],
-                  [0, -1, -t], [0, 1, -t], [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]],
-                 float)
+    t = (1 + 5**0.5) / 2
+    v = np.array(
+        [
+            [-1, t, 0],
+            [1, t, 0],
+            [-1, -t, 0],
+            [1, -t, 0],
+            [0, -1, t],
+            [0, 1, t],
+            [0, -1, -t],
+            [0, 1, -t],
+            [t, 0, -1],
+            [t, 0, 1],
+            [-t, 0, -1],
+            [-t, 0, 1],
+        ],
+        float,
+    )
     v /= np.linalg.norm(v, axis=1, keepdims=True)
-    f = np.array([[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9],
-                  [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2],
-                  [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10],
-                  [8, 6, 7], [9, 8, 1]])
+    f = np.array(
+        [
+            [0, 11, 5],
+            [0, 5, 1],
+            [0, 1, 7],
+            [0, 7, 10],
+            [0, 10, 11],
+            [1, 5, 9],
+            [5, 11, 4],
+            [11, 10, 2],
+            [10, 7, 6],
+            [7, 1, 8],
+            [3, 9, 4],
+            [3, 4, 2],
+            [3, 2, 6],
+            [3, 6, 8],
+            [3, 8, 9],
+            [4, 9, 5],
+            [2, 4, 11],
+            [6, 2, 10],
+            [8, 6, 7],
+            [9, 8, 1],
+        ]
+    )
     c = v[f[face_to_front]].mean(axis=0)
     c /= np.linalg.norm(c)
     z = np.array([0.0, 0.0, 1.0])
     axis = np.cross(c, z)
     s, cos = np.linalg.norm(axis), c @ z
     k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]]) / s
-    rot = np.eye(3) + s * k + (1 - cos) * k @ k   # Rodrigues: c -> z
+    rot = np.eye(3) + s * k + (1 - cos) * k @ k  # Rodrigues: c -> z
     v = v @ rot.T
     return triangle_mesh(v, f, normals=v, face_normals=f)
 
 
 def low_poly_scene(shading):
     scene = termshade.make_scene(
-        "triangle", ambient=0.0, lights=[{"type": "directional", "direction": [0, 0, -1],
-                                           "orbit": False}],
+        "triangle",
+        ambient=0.0,
+        lights=[{"type": "directional", "direction": [0, 0, -1], "orbit": False}],
         model={"normalize": False, "rotate": [0, 0, 0]},
         material={"color": 1.0, "k": 0.5, "specular_coefficient": 0.8, "exponent": 50.0},
         camera={"projection": "orthographic", "height": 2.4, "position": [0, 0, 5]},
-        settings={"shading": shading})
+        settings={"shading": shading},
+    )
     return replace(scene, mesh=icosahedron())
 
 
@@ -112,11 +155,14 @@ def test_flat_evaluates_at_the_centroid_with_the_face_normal():
     # point light close to a single square face: the centroid decides the colour
     verts = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float)
     mesh = triangle_mesh(verts, [[0, 1, 2], [0, 2, 3]])
-    scene = termshade.make_scene("triangle", ambient=0.0,
-                                 lights=[{"type": "point", "position": [1, 0, 1], "orbit": False}],
-                                 model={"normalize": False, "rotate": [0, 0, 0]},
-                                 material={"color": 1.0, "specular_coefficient": 0.0},
-                                 settings={"shading": "flat"})
+    scene = termshade.make_scene(
+        "triangle",
+        ambient=0.0,
+        lights=[{"type": "point", "position": [1, 0, 1], "orbit": False}],
+        model={"normalize": False, "rotate": [0, 0, 0]},
+        material={"color": 1.0, "specular_coefficient": 0.0},
+        settings={"shading": "flat"},
+    )
     frame = termshade.render(replace(scene, mesh=mesh), 40, 40)
     tri_centroids = [verts[[0, 1, 2]].mean(0), verts[[0, 2, 3]].mean(0)]
     for f, c in enumerate(tri_centroids):
@@ -128,17 +174,26 @@ def test_flat_evaluates_at_the_centroid_with_the_face_normal():
 def test_gouraud_interpolates_unclamped_vertex_colours():
     # two vertices lit above 1.0: interpolated values stay above 1 and are not clamped
     scene = low_poly_scene("gouraud")
-    scene = replace(scene, lights=(Light(type="directional", direction=(0, 0, -1), orbit=False,
-                                         color=(3.0, 3.0, 3.0)),))
+    scene = replace(
+        scene,
+        lights=(
+            Light(type="directional", direction=(0, 0, -1), orbit=False, color=(3.0, 3.0, 3.0)),
+        ),
+    )
     frame = termshade.render(scene, 60, 60)
     assert frame.color.max() > 1.0
 
 
 def test_phong_normal_is_renormalised():
     # on a sphere with radial normals Phong's diffuse equals n.q of the true sphere closely
-    scene = replace(low_poly_scene("phong"), material=Material(color=(1, 1, 1), specular_coefficient=0.0))
-    scene = replace(scene, mesh=termshade.make_scene("sphere").mesh,
-                    camera=Camera(projection="orthographic", height=2.2, position=(0, 0, 5)))
+    scene = replace(
+        low_poly_scene("phong"), material=Material(color=(1, 1, 1), specular_coefficient=0.0)
+    )
+    scene = replace(
+        scene,
+        mesh=termshade.make_scene("sphere").mesh,
+        camera=Camera(projection="orthographic", height=2.2, position=(0, 0, 5)),
+    )
     frame = termshade.render(scene, 81, 81)
     # centre pixel: normal (0, 0, 1) on any tessellation after renormalising
     assert frame.color[40, 40, 0] == pytest.approx(1.0, abs=0.02)
@@ -149,17 +204,27 @@ def test_lights_add_up_and_no_light_leaves_the_ambient_term(shading):
     # I(A and B) = I(A) + I(B) - I(no light): the kernels sum the lights in their own loops
     a = Light(type="point", position=(2.0, 1.0, 3.0), orbit=False, color=(1.0, 0.5, 0.25))
     b = Light(type="directional", direction=(1.0, -1.0, -1.0), orbit=False, color=(0.2, 0.4, 1.0))
-    scene = termshade.make_scene("sphere", ambient=0.3, settings={"shading": shading},
-                                 material={"color": [0.9, 0.6, 0.3], "k": 0.8, "specular_coefficient": 0.5})
-    frames = {name: termshade.render(replace(scene, lights=lights), 64, 64)
-              for name, lights in (("ab", (a, b)), ("a", (a,)), ("b", (b,)), ("none", ()))}
+    scene = termshade.make_scene(
+        "sphere",
+        ambient=0.3,
+        settings={"shading": shading},
+        material={"color": [0.9, 0.6, 0.3], "k": 0.8, "specular_coefficient": 0.5},
+    )
+    frames = {
+        name: termshade.render(replace(scene, lights=lights), 64, 64)
+        for name, lights in (("ab", (a, b)), ("a", (a,)), ("b", (b,)), ("none", ()))
+    }
     mask = frames["none"].mask
-    np.testing.assert_allclose(frames["ab"].color[mask],
-                               (frames["a"].color + frames["b"].color
-                                - frames["none"].color)[mask], atol=1e-6)
-    np.testing.assert_allclose(frames["none"].color[mask],
-                               np.broadcast_to([0.3 * 0.8 * 0.9, 0.3 * 0.8 * 0.6, 0.3 * 0.8 * 0.3],
-                                               (mask.sum(), 3)), rtol=1e-6)
+    np.testing.assert_allclose(
+        frames["ab"].color[mask],
+        (frames["a"].color + frames["b"].color - frames["none"].color)[mask],
+        atol=1e-6,
+    )
+    np.testing.assert_allclose(
+        frames["none"].color[mask],
+        np.broadcast_to([0.3 * 0.8 * 0.9, 0.3 * 0.8 * 0.6, 0.3 * 0.8 * 0.3], (mask.sum(), 3)),
+        rtol=1e-6,
+    )
     assert (frames["ab"].color[mask] > frames["a"].color[mask] + 1e-3).any()
 
 
@@ -169,11 +234,19 @@ def test_gouraud_lights_a_shared_vertex_with_each_face_s_own_material(make_pixel
     verts = pixels_to_world([(1, 1), (9, 1), (9, 9), (1, 9)], 10, 10)
     scene = make_pixel_scene(verts, [[0, 2, 1], [0, 3, 2]], 10, 10, shading="gouraud")
     scene = replace(scene, settings=replace(scene.settings, mode="shade"))
-    mesh = replace(scene.mesh, materials=(Material(color=(1.0, 0.0, 0.0), specular_coefficient=0.0),
-                                          Material(color=(0.0, 0.0, 1.0), specular_coefficient=0.0)),
-                   face_material=np.array([0, 1], np.int32))
+    mesh = replace(
+        scene.mesh,
+        materials=(
+            Material(color=(1.0, 0.0, 0.0), specular_coefficient=0.0),
+            Material(color=(0.0, 0.0, 1.0), specular_coefficient=0.0),
+        ),
+        face_material=np.array([0, 1], np.int32),
+    )
     frame = termshade.render(replace(scene, mesh=mesh))
     for f, rgb in ((0, (1.0, 0.0, 0.0)), (1, (0.0, 0.0, 1.0))):
         assert (frame.face == f).sum() > 20
-        np.testing.assert_allclose(frame.color[frame.face == f],
-                                   np.broadcast_to(rgb, ((frame.face == f).sum(), 3)), atol=1e-6)
+        np.testing.assert_allclose(
+            frame.color[frame.face == f],
+            np.broadcast_to(rgb, ((frame.face == f).sum(), 3)),
+            atol=1e-6,
+        )

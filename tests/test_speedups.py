@@ -44,9 +44,11 @@ def grid_text(n: int, ply: bool) -> bytes:
     k = (i[:-1, :-1] * n + j[:-1, :-1]).ravel()
     f = np.concatenate([np.stack([k, k + n, k + 1], 1), np.stack([k + 1, k + n, k + n + 1], 1)])
     if ply:
-        head = (f"ply\nformat ascii 1.0\nelement vertex {len(v)}\nproperty float x\n"
-                f"property float y\nproperty float z\nelement face {len(f)}\n"
-                "property list uchar int vertex_indices\nend_header\n")
+        head = (
+            f"ply\nformat ascii 1.0\nelement vertex {len(v)}\nproperty float x\n"
+            f"property float y\nproperty float z\nelement face {len(f)}\n"
+            "property list uchar int vertex_indices\nend_header\n"
+        )
         body = "".join(f"{x:.6f} {y:.6f} {z:.6f}\n" for x, y, z in v.tolist())
         body += "".join(f"3 {a} {b} {c}\n" for a, b, c in f.tolist())
         return (head + body).encode()
@@ -104,8 +106,12 @@ def test_without_rehearsals_nothing_runs_on_the_side(monkeypatch):
 
 
 def run_cli(args: list[str], **env: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "termshade", *args], capture_output=True,
-                          env={**os.environ, "TERMSHADE_KERNELS": "numba", **env}, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "termshade", *args],
+        capture_output=True,
+        env={**os.environ, "TERMSHADE_KERNELS": "numba", **env},
+        timeout=300,
+    )
 
 
 def test_a_render_without_rehearsals_writes_the_same_bytes(tmp_path):
@@ -120,12 +126,15 @@ def test_a_render_without_rehearsals_writes_the_same_bytes(tmp_path):
 
 # --- special-case fast paths ------------------------------------------------------------
 
+
 def binary_ply(mesh: Mesh, order: str) -> bytes:
     fmt = {"<": "binary_little_endian", ">": "binary_big_endian"}[order]
-    head = (f"ply\nformat {fmt} 1.0\nelement vertex {len(mesh.vertices)}\n"
-            "property float x\nproperty float y\nproperty float z\n"
-            f"element face {len(mesh.faces)}\nproperty list uchar int vertex_indices\n"
-            "end_header\n").encode()
+    head = (
+        f"ply\nformat {fmt} 1.0\nelement vertex {len(mesh.vertices)}\n"
+        "property float x\nproperty float y\nproperty float z\n"
+        f"element face {len(mesh.faces)}\nproperty list uchar int vertex_indices\n"
+        "end_header\n"
+    ).encode()
     verts = mesh.vertices.astype(order + "f4").tobytes()
     rec = np.zeros(len(mesh.faces), [("n", "u1"), ("v", order + "i4", (3,))])
     rec["n"], rec["v"] = 3, mesh.faces
@@ -134,8 +143,9 @@ def binary_ply(mesh: Mesh, order: str) -> bytes:
 
 @pytest.mark.parametrize("backend", ["numba", "plain"])
 @pytest.mark.parametrize("order", ["<", ">"])
-def test_binary_ply_without_the_record_shortcut_reads_the_same_mesh(tmp_path, order, backend,
-                                                                   monkeypatch):
+def test_binary_ply_without_the_record_shortcut_reads_the_same_mesh(
+    tmp_path, order, backend, monkeypatch
+):
     path = tmp_path / "t.ply"
     path.write_bytes(binary_ply(termshade.make_scene("teapot").mesh, order))
     with kernels.forced(backend):
@@ -161,12 +171,15 @@ def test_all_triangles_through_the_triangulation_give_the_same_faces(backend, mo
         assert a.dtype == b.dtype and np.array_equal(a, b)
 
 
-@pytest.mark.parametrize("build", [geometry.build_render_mesh,
-                                   plain_geometry.build_render_mesh], ids=["numba", "plain"])
-@pytest.mark.parametrize("model, crease", [("teapot", 180.0), ("cube", 180.0), ("prism", 30.0),
-                                           ("torus", 30.0)])
-def test_lone_triangles_through_the_polygon_loop_give_the_same_mesh(build, model, crease,
-                                                                    monkeypatch):
+@pytest.mark.parametrize(
+    "build", [geometry.build_render_mesh, plain_geometry.build_render_mesh], ids=["numba", "plain"]
+)
+@pytest.mark.parametrize(
+    "model, crease", [("teapot", 180.0), ("cube", 180.0), ("prism", 30.0), ("torus", 30.0)]
+)
+def test_lone_triangles_through_the_polygon_loop_give_the_same_mesh(
+    build, model, crease, monkeypatch
+):
     mesh = termshade.make_scene(model).mesh
     fast = build(mesh, crease)
     monkeypatch.setenv(speedups.FAST_PATHS, "0")

@@ -156,7 +156,7 @@ def test_suspend_leaves_and_reenters(pty):
             states.append((termios.tcgetattr(pty.slave)[3] & termios.ECHO, term.active))
 
         term.suspend(stop)
-        assert states == [(termios.ECHO, False)]          # normal mode while stopped
+        assert states == [(termios.ECHO, False)]  # normal mode while stopped
         assert term.active and not termios.tcgetattr(pty.slave)[3] & termios.ECHO
     out = pty.text() if pty.wait_for(LEAVE_SEQUENCE, count=2) else b""
     assert out.count(ENTER_SEQUENCE) == 2 and out.count(LEAVE_SEQUENCE) == 2
@@ -164,7 +164,7 @@ def test_suspend_leaves_and_reenters(pty):
 
 @pytest.mark.terminal
 def test_hangup_of_the_terminal_ends_reading():
-    master, slave = os.openpty()          # no reader: the little output fits the buffer
+    master, slave = os.openpty()  # no reader: the little output fits the buffer
     try:
         with Terminal(slave, slave) as term:
             os.close(master)
@@ -190,7 +190,7 @@ def test_run_quits_on_q(pty, small_viewer_parts):
     assert status == 0
     assert termios.tcgetattr(pty.slave) == saved
     assert pty.wait_for(LEAVE_SEQUENCE)
-    assert b"\x1b[?2026h" in pty.text()                  # a frame was drawn
+    assert b"\x1b[?2026h" in pty.text()  # a frame was drawn
 
 
 @pytest.mark.terminal

@@ -46,7 +46,7 @@ def test_alongside_runs_both_and_drops_the_rehearsals_error():
         raise RuntimeError("dropped")
 
     def work():
-        assert started.wait(5)   # the rehearsal runs at the same time, on another thread
+        assert started.wait(5)  # the rehearsal runs at the same time, on another thread
         return "read"
 
     assert alongside(rehearsal, work) == "read"

@@ -58,18 +58,23 @@ def state(scene):
 # ------------------------------------------------------------------ keys
 
 
-@pytest.mark.parametrize("data, keys", [
-    (b"wq", ["w", "q"]),
-    (b"\x1b[A\x1b[B\x1b[C\x1b[D", ["UP", "DOWN", "RIGHT", "LEFT"]),
-    (b"\x1bOA", ["UP"]),
-    (b"\x03", ["CTRL_C"]),
-    (b"\r", ["ENTER"]),
-    (b"+- ?", ["+", "-", " ", "?"]),
-    (b"\x1b[1;5Hx", ["x"]),               # unknown CSI sequences are dropped
-    (b"\x1b[<0;10;5M\x1b[<32;12;6M\x1b[<0;12;6m",
-     [Mouse("press", 0, 9, 4), Mouse("drag", 0, 11, 5), Mouse("release", 0, 11, 5)]),
-    (b"\x1bq", ["ESC", "q"]),
-])
+@pytest.mark.parametrize(
+    "data, keys",
+    [
+        (b"wq", ["w", "q"]),
+        (b"\x1b[A\x1b[B\x1b[C\x1b[D", ["UP", "DOWN", "RIGHT", "LEFT"]),
+        (b"\x1bOA", ["UP"]),
+        (b"\x03", ["CTRL_C"]),
+        (b"\r", ["ENTER"]),
+        (b"+- ?", ["+", "-", " ", "?"]),
+        (b"\x1b[1;5Hx", ["x"]),  # unknown CSI sequences are dropped
+        (
+            b"\x1b[<0;10;5M\x1b[<32;12;6M\x1b[<0;12;6m",
+            [Mouse("press", 0, 9, 4), Mouse("drag", 0, 11, 5), Mouse("release", 0, 11, 5)],
+        ),
+        (b"\x1bq", ["ESC", "q"]),
+    ],
+)
 def test_decode(data, keys):
     assert decode(data) == (keys, b"")
 
@@ -78,9 +83,9 @@ def test_lone_escape_waits_for_the_rest_of_a_sequence():
     dec = InputDecoder()
     assert dec.feed(b"w\x1b") == ["w"]
     assert dec.pending == b"\x1b"
-    assert dec.feed(b"[A") == ["UP"]       # it was the start of an arrow key
+    assert dec.feed(b"[A") == ["UP"]  # it was the start of an arrow key
     assert dec.feed(b"\x1b[") == []
-    assert dec.flush() == ["ESC", "["]      # nothing came: Esc, then the '['
+    assert dec.flush() == ["ESC", "["]  # nothing came: Esc, then the '['
     assert dec.feed(b"\x1b") == [] and dec.flush() == ["ESC"]
     assert dec.flush() == []
 
@@ -88,13 +93,24 @@ def test_lone_escape_waits_for_the_rest_of_a_sequence():
 # ------------------------------------------------------------ state machine
 
 
-@pytest.mark.parametrize("key, field, value", [
-    ("w", "mode", "wire"), ("c", "mode", "cull"), ("f", "mode", "fill"),
-    ("1", "shading", "flat"), ("2", "shading", "gouraud"),
-    ("l", "orbiting", False), (" ", "paused", True), ("h", "help", True),
-    ("?", "help", True), ("q", "quit", True), ("ESC", "quit", True),
-    ("CTRL_C", "quit", True), ("b", "specular_model", "blinn"),
-])
+@pytest.mark.parametrize(
+    "key, field, value",
+    [
+        ("w", "mode", "wire"),
+        ("c", "mode", "cull"),
+        ("f", "mode", "fill"),
+        ("1", "shading", "flat"),
+        ("2", "shading", "gouraud"),
+        ("l", "orbiting", False),
+        (" ", "paused", True),
+        ("h", "help", True),
+        ("?", "help", True),
+        ("q", "quit", True),
+        ("ESC", "quit", True),
+        ("CTRL_C", "quit", True),
+        ("b", "specular_model", "blinn"),
+    ],
+)
 def test_keys_set_state(state, key, field, value):
     assert getattr(handle_key(state, key), field) == value
 
@@ -168,7 +184,7 @@ def test_mouse_drag_orbits(state):
     assert s.drag == (13, 11)
     s = handle_key(s, Mouse("release", 0, 13, 11))
     assert s.drag is None
-    assert handle_key(state, Mouse("press", 64, 1, 1)).zoom < 1.0    # wheel up: closer
+    assert handle_key(state, Mouse("press", 64, 1, 1)).zoom < 1.0  # wheel up: closer
 
 
 def test_j_and_k_move_the_light_by_hand(state, scene):
@@ -199,8 +215,17 @@ def test_light_time_advances_only_while_the_light_orbits(state, scene):
 
 
 def test_utf8_locale_and_glyph_choice(monkeypatch):
-    for name in ("TMUX", "STY", "KITTY_WINDOW_ID", "VTE_VERSION", "WEZTERM_PANE", "TERM_PROGRAM",
-                 "GHOSTTY_RESOURCES_DIR", "TERMINAL_NAME", "TERMSHADE_GLYPHS"):
+    for name in (
+        "TMUX",
+        "STY",
+        "KITTY_WINDOW_ID",
+        "VTE_VERSION",
+        "WEZTERM_PANE",
+        "TERM_PROGRAM",
+        "GHOSTTY_RESOURCES_DIR",
+        "TERMINAL_NAME",
+        "TERMSHADE_GLYPHS",
+    ):
         monkeypatch.delenv(name, raising=False)
     monkeypatch.setenv("TERM", "xterm-256color")
     assert utf8_locale({"LANG": "en_US.UTF-8"})
@@ -208,12 +233,14 @@ def test_utf8_locale_and_glyph_choice(monkeypatch):
     assert not utf8_locale({"LANG": "C"})
     assert not utf8_locale({"LC_ALL": "C", "LANG": "en_US.UTF-8"})
     assert not utf8_locale({})
-    assert not utf8_locale({"LANG": "C", "LC_CTYPE": "C.UTF-8"})    # Python's coercion
+    assert not utf8_locale({"LANG": "C", "LC_CTYPE": "C.UTF-8"})  # Python's coercion
     assert utf8_locale({"LANG": "de_DE.UTF-8", "LC_CTYPE": "C.UTF-8"})
     assert not utf8_locale({"LANG": "en_US.UTF-8", "LC_CTYPE": "POSIX"})
     assert glyph_choice(None, TRUECOLOR, True) == ("half", ("half", "quadrant", "ramp", "braille"))
     assert glyph_choice("sextant", TRUECOLOR, True) == (
-        "sextant", ("half", "quadrant", "sextant", "ramp", "braille"))
+        "sextant",
+        ("half", "quadrant", "sextant", "ramp", "braille"),
+    )
     monkeypatch.setenv("TERM", "foot")
     assert glyph_choice(None, TRUECOLOR, True) == ("sextant", GLYPH_ORDER)
     assert glyph_choice(None, 0, True)[0] == "ascii"
@@ -248,8 +275,14 @@ def test_status_line_names_everything(state, scene):
     text = status_text(scene, state, meter.fps(), animated=True)
     tris = len(scene.mesh.faces)
     x, y, z = light_position(scene, state)
-    for part in ("shade phong", "spec phong", f"light ({x:.1f}, {y:.1f}, {z:.1f})",
-                 f"{tris} tris", "58.7 fps", "half"):
+    for part in (
+        "shade phong",
+        "spec phong",
+        f"light ({x:.1f}, {y:.1f}, {z:.1f})",
+        f"{tris} tris",
+        "58.7 fps",
+        "half",
+    ):
         assert part in text
     assert "paused" in status_text(scene, handle_key(state, " "), 60.0, animated=False)
     assert "still" in status_text(scene, handle_key(state, "l"), None, animated=False)
@@ -284,7 +317,7 @@ def test_compose_lays_out_picture_and_status_line(state, scene):
     assert cells.shape == (20, 60)
     text = cells.text()
     assert text[-1].startswith("shade phong")
-    assert not cells.has_fg[-1].any()                     # status in default colours
+    assert not cells.has_fg[-1].any()  # status in default colours
     picture = cells.has_fg[:-1]
     assert picture.sum() > 100
     # the picture is the render of the view at (w, h, aspect) of pixel_grid
@@ -300,8 +333,8 @@ def test_sphere_is_round_on_screen(state, scene):
     covered = cells.has_fg[:-1]
     rows = np.flatnonzero(covered.any(axis=1))
     cols = np.flatnonzero(covered.any(axis=0))
-    height_px = 2 * (rows[-1] - rows[0] + 1)      # half blocks: 2 pixels per cell
-    width_px = cols[-1] - cols[0] + 1             # a pixel is 1 x 1 on screen
+    height_px = 2 * (rows[-1] - rows[0] + 1)  # half blocks: 2 pixels per cell
+    width_px = cols[-1] - cols[0] + 1  # a pixel is 1 x 1 on screen
     assert width_px / height_px == pytest.approx(1.0, abs=0.1)
 
 
@@ -318,8 +351,8 @@ def test_light_moves_the_shading(state, scene):
     display = Display(depth=TRUECOLOR)
     a = compose(scene, state, 60, 20, display)
     b = compose(scene, advance(state, 2.0, scene), 60, 20, display)
-    assert np.array_equal(a.chars[:-1], b.chars[:-1])            # same silhouette
-    assert (a.fg[:-1] != b.fg[:-1]).any()                        # other colours
+    assert np.array_equal(a.chars[:-1], b.chars[:-1])  # same silhouette
+    assert (a.fg[:-1] != b.fg[:-1]).any()  # other colours
 
 
 def test_help_overlay(state, scene):
@@ -362,15 +395,16 @@ def screen_rgb(screen: pyte.Screen, rows: int, cols: int):
             for arr, has, value in ((fg, has_fg, ch.fg), (bg, has_bg, ch.bg)):
                 if value != "default":
                     has[r, c] = True
-                    arr[r, c] = [int(value[i:i + 2], 16) for i in (0, 2, 4)]
+                    arr[r, c] = [int(value[i : i + 2], 16) for i in (0, 2, 4)]
     return chars, fg, bg, has_fg, has_bg
 
 
 def light_sequence(scene, state, n: int, cols=40, rows=12, dt=1 / 60):
     out = []
     for _ in range(n):
-        out.append(compose(scene, state, cols, rows, Display(depth=TRUECOLOR), fps=None,
-                           animated=False))
+        out.append(
+            compose(scene, state, cols, rows, Display(depth=TRUECOLOR), fps=None, animated=False)
+        )
         state = advance(state, dt, scene)
     return out
 
@@ -416,7 +450,7 @@ def test_tolerance_error_never_accumulates():
         cells = cells_half(color, np.ones((2, cols), bool))
         chunks.append(screen.frame(cells))
         check_screen(replay(chunks, rows, cols), cells, 1)
-    assert sum(1 for c in chunks if c) < 20          # not every frame was re-sent
+    assert sum(1 for c in chunks if c) < 20  # not every frame was re-sent
 
 
 def test_unchanged_frame_sends_nothing(state, scene):
@@ -425,7 +459,7 @@ def test_unchanged_frame_sends_nothing(state, scene):
     assert screen.frame(cells)
     assert screen.frame(cells) == b""
     screen.invalidate()
-    assert screen.frame(cells).count(b"H") >= 12          # every row positioned again
+    assert screen.frame(cells).count(b"H") >= 12  # every row positioned again
 
 
 # ----------------------------------------------------------- pacing
@@ -455,8 +489,8 @@ def test_nothing_moves_no_frames(state, scene):
     assert v.needs_frame(size)
     v.frame(size, 0.0)
     assert not v.needs_frame(size)
-    assert v.timeout(size, 0.1) >= 0.25                  # sleeps, no busy loop
-    assert v.needs_frame((41, 12))                       # a resize redraws
+    assert v.timeout(size, 0.1) >= 0.25  # sleeps, no busy loop
+    assert v.needs_frame((41, 12))  # a resize redraws
     v.keys(["w"])
     assert v.needs_frame(size)
 
@@ -476,7 +510,7 @@ def test_a_late_frame_does_not_cause_a_burst(state, scene):
     v = make_viewer(scene, state)
     size = (40, 12)
     v.frame(size, 0.0)
-    v.frame(size, 0.030)                  # due at 1/60, drawn 13 ms late
+    v.frame(size, 0.030)  # due at 1/60, drawn 13 ms late
     assert v.next_due == pytest.approx(0.030 + 1 / 60)
 
 
@@ -493,7 +527,7 @@ def test_explain_panel_wraps_and_keeps_the_result_at_the_end():
     text = "\n".join([f"line {i} " + "x" * 50 for i in range(30)] + ["", "result = (1, 2, 3)"])
     lines = panel_lines(text, 40, 20)
     assert len(lines) <= 20 and all(len(x) <= 40 for x in lines)
-    assert lines[0].startswith("line 0 ") and lines[1].startswith("  ")     # continuation
+    assert lines[0].startswith("line 0 ") and lines[1].startswith("  ")  # continuation
     assert lines[-1] == "result = (1, 2, 3)"
     gap = [x for x in lines if x.startswith("... (")]
     assert len(gap) == 1 and gap[0].endswith(" lines left out)")
@@ -513,17 +547,21 @@ def test_explain_panel_explains_the_frame_on_screen(state, scene, raster_calls, 
 
     st = replace(state, explain=True, show=show)
     cells = compose(scene, st, 120, 40, Display())
-    assert raster_calls == ["rasterize"]               # was three: picture, panel x 2
+    assert raster_calls == ["rasterize"]  # was three: picture, panel x 2
     pic_cols = 120 - 60
     _, _, frame = picture_frame(scene, st, pic_cols, 39, Display())
-    plain = termshade.render(scene_for(scene, st), frame.width, frame.height,
-                             time=st.light_time, pixel_aspect=frame.pixel_aspect)
+    plain = termshade.render(
+        scene_for(scene, st),
+        frame.width,
+        frame.height,
+        time=st.light_time,
+        pixel_aspect=frame.pixel_aspect,
+    )
     assert np.array_equal(frame.color, plain.color)
     text, _, _ = explain_frame_pixel(frame, frame.width // 2, frame.height // 2)
-    panel = ["".join(chr(c) for c in cells.chars[r, pic_cols + 2:]).rstrip()
-             for r in range(39)]
+    panel = ["".join(chr(c) for c in cells.chars[r, pic_cols + 2 :]).rstrip() for r in range(39)]
     want = panel_lines(text, 60 - 2, 39)
-    assert panel[:len(want)] == [w.rstrip() for w in want]
+    assert panel[: len(want)] == [w.rstrip() for w in want]
 
 
 def test_v_cycles_the_comparisons_and_the_status_line_says_which():

@@ -15,7 +15,7 @@ def state(tmp_path, monkeypatch):
     monkeypatch.setattr(jit, "_CACHE_DIR", [tmp_path])
     monkeypatch.setattr(kernels, "_PREFER", [])
     monkeypatch.setenv("TERMSHADE_KERNELS", "auto")
-    monkeypatch.setenv("TERMSHADE_COMPILE", "0")   # no real compiler from this test
+    monkeypatch.setenv("TERMSHADE_COMPILE", "0")  # no real compiler from this test
     return tmp_path
 
 
@@ -33,7 +33,7 @@ def test_once_compiled_the_viewer_loads_numba_after_its_first_frames(state, monk
     loads = []
     monkeypatch.setattr(engine, "_load_numba", lambda: (loads.append(1), kernels.prefer_numba()))
     e = engine.Engine()
-    assert e.note(0.0) == "numpy" and not loads          # the first frame: no numba import
+    assert e.note(0.0) == "numpy" and not loads  # the first frame: no numba import
     assert e.note(engine.SETTLE + 0.01) in ("numpy, loading numba", "")
     deadline = time.monotonic() + 10
     while e.note(engine.SETTLE + 1 + time.monotonic()) != "":

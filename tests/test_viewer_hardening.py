@@ -48,8 +48,8 @@ def test_a_one_by_one_terminal_and_back():
     try:
         running(t)
         t.cmd("resize-window", "-t", "t", "-x", "1", "-y", "1")
-        time.sleep(0.5)   # let it draw a few frames at 1x1
-        assert t.flag("alternate_on") == "1"   # still running, not crashed
+        time.sleep(0.5)  # let it draw a few frames at 1x1
+        assert t.flag("alternate_on") == "1"  # still running, not crashed
         t.cmd("resize-window", "-t", "t", "-x", "100", "-y", "30")
         t.wait(lambda: "fps" in status(t) and block_count(t) > 50, "the picture again")
         quit_cleanly(t)
@@ -63,11 +63,20 @@ def test_rapid_resizing_in_a_loop():
         running(t)
         rng = random.Random(5)
         for _ in range(40):
-            t.cmd("resize-window", "-t", "t", "-x", str(rng.randint(1, 200)),
-                  "-y", str(rng.randint(1, 60)))
+            t.cmd(
+                "resize-window",
+                "-t",
+                "t",
+                "-x",
+                str(rng.randint(1, 200)),
+                "-y",
+                str(rng.randint(1, 60)),
+            )
         t.cmd("resize-window", "-t", "t", "-x", "120", "-y", "40")
-        t.wait(lambda: "fps" in status(t) and len(t.text().split("\n")[0]) <= 120,
-               "a picture laid out for 120x40")
+        t.wait(
+            lambda: "fps" in status(t) and len(t.text().split("\n")[0]) <= 120,
+            "a picture laid out for 120x40",
+        )
         quit_cleanly(t)
     finally:
         t.kill()
@@ -79,10 +88,13 @@ def test_output_pipe_closed_under_it():
     t = Tmux()
     t.start()
     try:
-        t.line(f"{sys.executable} -m termshade view teapot | head -c 10 >/dev/null; "
-               "echo status=${PIPESTATUS[0]}")
-        found = t.wait(lambda: re.search(r"^status=(\d+)", t.text(), re.M), "the exit status",
-                       STARTUP)
+        t.line(
+            f"{sys.executable} -m termshade view teapot | head -c 10 >/dev/null; "
+            "echo status=${PIPESTATUS[0]}"
+        )
+        found = t.wait(
+            lambda: re.search(r"^status=(\d+)", t.text(), re.M), "the exit status", STARTUP
+        )
         assert int(found[1]) in (0, 2)
         assert "Traceback" not in t.text()
         restored(t)
@@ -96,14 +108,21 @@ def test_background_and_foreground_twice(viewer):
         viewer.wait(lambda: viewer.flag("alternate_on") == "0", "the main screen")
         restored(viewer)
         viewer.line("fg")
-        viewer.wait(lambda: viewer.flag("alternate_on") == "1" and "fps" in status(viewer),
-                    "the viewer again")
+        viewer.wait(
+            lambda: viewer.flag("alternate_on") == "1" and "fps" in status(viewer),
+            "the viewer again",
+        )
     quit_cleanly(viewer)
 
 
 def test_standard_input_not_a_terminal():
-    r = subprocess.run([sys.executable, "-m", "termshade", "view", "teapot"],
-                       stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-m", "termshade", "view", "teapot"],
+        stdin=subprocess.DEVNULL,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert r.returncode == 2
     assert r.stderr.startswith("termshade: error: ") and r.stderr.count("\n") == 1
     assert "terminal" in r.stderr

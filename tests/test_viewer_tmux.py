@@ -19,8 +19,11 @@ from collections.abc import Callable
 
 import pytest
 
-pytestmark = [pytest.mark.skipif(shutil.which("tmux") is None, reason="tmux is not installed"),
-              pytest.mark.terminal, pytest.mark.slow]
+pytestmark = [
+    pytest.mark.skipif(shutil.which("tmux") is None, reason="tmux is not installed"),
+    pytest.mark.terminal,
+    pytest.mark.slow,
+]
 
 PROMPT = "PROMPT$ "
 COLS, ROWS = 160, 48
@@ -45,8 +48,9 @@ class Tmux:
         self.socket = f"termshade-test-{os.getpid()}-{uuid.uuid4().hex[:8]}"
 
     def cmd(self, *args: str) -> str:
-        r = subprocess.run(["tmux", "-L", self.socket, *args], capture_output=True, text=True,
-                           timeout=10)
+        r = subprocess.run(
+            ["tmux", "-L", self.socket, *args], capture_output=True, text=True, timeout=10
+        )
         if r.returncode != 0:
             raise RuntimeError(f"tmux {' '.join(args)}: {r.stderr.strip()}")
         return r.stdout
@@ -128,8 +132,11 @@ def viewer():
     t = start_viewer("view teapot")
     try:
         # "-- fps" until the meter has frames to measure: wait for a number
-        t.wait(lambda: re.search(r"\d\.\d fps", status(t)) and block_count(t) > 200,
-               "the model", STARTUP)
+        t.wait(
+            lambda: re.search(r"\d\.\d fps", status(t)) and block_count(t) > 200,
+            "the model",
+            STARTUP,
+        )
         yield t
     finally:
         t.kill()
@@ -147,15 +154,14 @@ def test_model_appears_full_screen_with_the_cursor_hidden(viewer):
     s = status(viewer)
     assert s.startswith("shade phong | spec phong | light (")
     assert re.search(r"\| \d+ tris \| \d+\.\d fps \|", s)
-    assert "\x1b[38;2;" in viewer.escapes()               # truecolor from COLORTERM
+    assert "\x1b[38;2;" in viewer.escapes()  # truecolor from COLORTERM
 
 
-@pytest.mark.parametrize("key, word", [("w", "wire"), ("s", None), ("1", "flat"),
-                                       ("3", None)])
+@pytest.mark.parametrize("key, word", [("w", "wire"), ("s", None), ("1", "flat"), ("3", None)])
 def test_keys_change_the_screen(viewer, key, word):
-    viewer.keys("Space")                                   # still light: only keys change it
+    viewer.keys("Space")  # still light: only keys change it
     viewer.wait(lambda: "paused" in status(viewer), "pause")
-    if key in ("s", "3"):                                  # from another mode first
+    if key in ("s", "3"):  # from another mode first
         viewer.keys("w" if key == "s" else "1")
         viewer.wait(lambda: ("wire" if key == "s" else "flat") in status(viewer), "setup")
     before = picture(viewer)
@@ -169,8 +175,10 @@ def test_the_light_moves_between_two_captures(viewer):
     first_status, first = status(viewer), picture(viewer)
     light = re.search(r"light \(([^)]*)\)", first_status)[1]
     viewer.wait(lambda: picture(viewer) != first, "the shading to change")
-    viewer.wait(lambda: re.search(r"light \(([^)]*)\)", status(viewer))[1] != light,
-                "the light position to change")
+    viewer.wait(
+        lambda: re.search(r"light \(([^)]*)\)", status(viewer))[1] != light,
+        "the light position to change",
+    )
 
 
 def test_resizing_relays_the_picture(viewer):
@@ -183,8 +191,11 @@ def test_resizing_relays_the_picture(viewer):
         cols = [i for line in lines[:-1] for i, ch in enumerate(line) if ch in "\u2580\u2584"]
         rows = [i for i, line in enumerate(lines[:-1]) if "\u2580" in line or "\u2584" in line]
         # centred in the new size (the old frame, clipped, is centred at column 80)
-        return cols and abs((min(cols) + max(cols)) / 2 - 50) < 8 and \
-            abs((min(rows) + max(rows)) / 2 - 14.5) < 5
+        return (
+            cols
+            and abs((min(cols) + max(cols)) / 2 - 50) < 8
+            and abs((min(rows) + max(rows)) / 2 - 14.5) < 5
+        )
 
     viewer.wait(relaid, "the picture re-laid at 100x30")
     viewer.cmd("resize-window", "-t", "t", "-x", "12", "-y", "3")
@@ -219,7 +230,7 @@ def test_a_c_locale_gets_ascii_glyphs():
     try:
         t.wait(lambda: "fps" in status(t), "the status line", STARTUP)
         assert "| glyphs ascii |" in status(t)
-        t.keys("g", "w")                              # no other glyph set to go to
+        t.keys("g", "w")  # no other glyph set to go to
         t.wait(lambda: "wire" in status(t), "wire mode")
         assert "| glyphs ascii |" in status(t)
         assert block_count(t) == 0
@@ -246,8 +257,9 @@ def test_compare_is_the_viewer_in_compare_mode():
     # keys; v goes on to the next comparison, q restores the main screen
     t = start_viewer("compare prism --what specular")
     try:
-        t.wait(lambda: "compare specular" in status(t) and "fps" in status(t), "the panels",
-               STARTUP)
+        t.wait(
+            lambda: "compare specular" in status(t) and "fps" in status(t), "the panels", STARTUP
+        )
         assert t.flag("alternate_on") == "1"
         assert "Phong r.v" in t.text() and "Blinn n.h" in t.text()
         t.keys("v")

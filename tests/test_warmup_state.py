@@ -18,11 +18,13 @@ def state(tmp_path, monkeypatch):
     return tmp_path
 
 
-HOLD = ("import fcntl, os, sys, time\n"
-        "fd = os.open(sys.argv[1], os.O_RDWR | os.O_CREAT)\n"
-        "fcntl.flock(fd, fcntl.LOCK_EX)\n"
-        "print('held', flush=True)\n"
-        "time.sleep(60)\n")
+HOLD = (
+    "import fcntl, os, sys, time\n"
+    "fd = os.open(sys.argv[1], os.O_RDWR | os.O_CREAT)\n"
+    "fcntl.flock(fd, fcntl.LOCK_EX)\n"
+    "print('held', flush=True)\n"
+    "time.sleep(60)\n"
+)
 
 
 def test_progress_is_read_while_another_process_holds_the_lock(state):
@@ -30,14 +32,17 @@ def test_progress_is_read_while_another_process_holds_the_lock(state):
     part1 = sum(w for _, w, _ in warmup.part_of(1))
     (state / f"{warmup.PROGRESS}.0").write_text(f"{total / 4}\n")
     (state / f"{warmup.DONE}.1").write_text("ok\n")
-    assert warmup.progress() is None and not warmup.compiling()   # nobody compiles
-    holder = subprocess.Popen([sys.executable, "-c", HOLD, str(state / f"{warmup.LOCK}.0")],
-                              stdout=subprocess.PIPE, text=True)
+    assert warmup.progress() is None and not warmup.compiling()  # nobody compiles
+    holder = subprocess.Popen(
+        [sys.executable, "-c", HOLD, str(state / f"{warmup.LOCK}.0")],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     try:
         assert holder.stdout.readline().strip() == "held"
         assert warmup.compiling()
         assert warmup.progress() == pytest.approx((total / 4 + part1) / total)
-        assert warmup.start()                    # part 0 runs, part 1 is done: nothing new
+        assert warmup.start()  # part 0 runs, part 1 is done: nothing new
         assert not warmup.compile_part(state, 0)  # the lock is taken
     finally:
         holder.kill()
@@ -73,10 +78,10 @@ def test_no_writable_cache_means_no_compile(monkeypatch):
 
 def test_auto_choice(state, monkeypatch):
     monkeypatch.setattr(kernels, "_PREFER", [])
-    assert not kernels.compiled(10**9)                  # not compiled yet: plain
+    assert not kernels.compiled(10**9)  # not compiled yet: plain
     (state / kernels.COMPLETE).write_text("ok\n")
     assert kernels.compiled(kernels.PLAIN_MAX_TRIANGLES + 1)
-    assert not kernels.compiled(6320)                   # small: no numba import
+    assert not kernels.compiled(6320)  # small: no numba import
     kernels.prefer_numba()
     assert kernels.compiled(6320)
     with kernels.forced("plain"):
@@ -87,8 +92,16 @@ def test_auto_choice(state, monkeypatch):
 
 def test_the_steps_cover_every_mode_and_both_readers():
     names = [name for name, _, _ in warmup.steps()]
-    for want in ("obj", "ply", "shade phong", "shade gouraud", "shade flat", "fill phong",
-                 "wire phong", "cull phong"):
+    for want in (
+        "obj",
+        "ply",
+        "shade phong",
+        "shade gouraud",
+        "shade flat",
+        "fill phong",
+        "wire phong",
+        "cull phong",
+    ):
         assert want in names
 
 
@@ -113,6 +126,7 @@ def test_a_part_already_done_is_not_compiled_again(state, monkeypatch):
 def test_a_failing_step_leaves_its_error_and_no_marker(state, monkeypatch):
     def boom():
         raise RuntimeError("typing failed")
+
     monkeypatch.setattr(warmup, "part_of", lambda k, parts=warmup.PARTS: [("x", 1.0, boom)])
     monkeypatch.setattr(kernels, "_PINNED", [])
     with pytest.raises(RuntimeError):

@@ -54,8 +54,9 @@ def make_scene(source: str | None = None, **tables: Any) -> Scene:
     renamed: list[tuple[str, str]] = []
     scene = scene_from_dict(data, renamed=renamed)
     for old, new in renamed:
-        warnings.warn(f"make_scene: '{old}' is deprecated; use '{new}'", DeprecationWarning,
-                      stacklevel=2)
+        warnings.warn(
+            f"make_scene: '{old}' is deprecated; use '{new}'", DeprecationWarning, stacklevel=2
+        )
     return with_mesh(scene)
 
 

@@ -41,7 +41,7 @@ def look_at(eye, target, up) -> np.ndarray:
         Rigid transform; the camera looks down -z in view space.
     """
     eye, target, up = (tuple(float(x) for x in a) for a in (eye, target, up))
-    back = _sub(eye, target)              # w: from the target towards the eye
+    back = _sub(eye, target)  # w: from the target towards the eye
     length = _norm(back)
     if not length > 0:
         raise SceneError("camera.target: equals camera.position")
@@ -87,8 +87,13 @@ def projection(camera: Camera, width: int, height: int, pixel_aspect: float = 1.
         sy = 1.0 / math.tan(math.radians(camera.fov) / 2.0)
     else:
         sy = 2.0 / camera.height
-    return Projection(camera.projection == "perspective", sy / display_aspect, sy,
-                      float(camera.near), float(camera.far))
+    return Projection(
+        camera.projection == "perspective",
+        sy / display_aspect,
+        sy,
+        float(camera.near),
+        float(camera.far),
+    )
 
 
 def unit(v: np.ndarray) -> np.ndarray:

@@ -50,26 +50,33 @@ def panel_scenes(scene: Scene, what: str = "shading") -> list[tuple[str, Scene]]
     """(label, scene) of each panel: ``scene`` with one setting changed."""
     rs = replace(scene.settings, mode="shade")
     if what == "shading":
-        shadings: list[tuple[str, ShadingModel]] = [("flat", "flat"), ("Gouraud", "gouraud"),
-                                                    ("Phong", "phong")]
-        return [(label, replace(scene, settings=replace(rs, shading=key)))
-                for label, key in shadings]
+        shadings: list[tuple[str, ShadingModel]] = [
+            ("flat", "flat"),
+            ("Gouraud", "gouraud"),
+            ("Phong", "phong"),
+        ]
+        return [
+            (label, replace(scene, settings=replace(rs, shading=key))) for label, key in shadings
+        ]
     if what == "specular":
         f = scene.material.exponent
         base = replace(rs, shading="phong", specular_on=True)
         models: list[tuple[str, SpecularModel]] = [("Phong r.v", "phong"), ("Blinn n.h", "blinn")]
-        return [(f"{name}, f={f:g}", replace(scene, settings=replace(base, specular_model=model)))
-                for name, model in models]
+        return [
+            (f"{name}, f={f:g}", replace(scene, settings=replace(base, specular_model=model)))
+            for name, model in models
+        ]
     if what == "terms":
         spec = rs.specular_model if rs.specular_model != "none" else "phong"
         base = replace(rs, specular_model=spec)
         on: dict[str, Any] = dict(ambient_on=True, diffuse_on=True, specular_on=True)
-        panels = [("ambient", dict(on, diffuse_on=False, specular_on=False)),
-                  ("diffuse", dict(on, ambient_on=False, specular_on=False)),
-                  ("specular", dict(on, ambient_on=False, diffuse_on=False)),
-                  ("sum", on)]
-        return [(label, replace(scene, settings=replace(base, **flags)))
-                for label, flags in panels]
+        panels = [
+            ("ambient", dict(on, diffuse_on=False, specular_on=False)),
+            ("diffuse", dict(on, ambient_on=False, specular_on=False)),
+            ("specular", dict(on, ambient_on=False, diffuse_on=False)),
+            ("sum", on),
+        ]
+        return [(label, replace(scene, settings=replace(base, **flags))) for label, flags in panels]
     raise ValueError(f"unknown comparison {what!r}; expected one of {WHATS}")
 
 
@@ -85,22 +92,27 @@ def teaching_defaults(scene: Scene) -> Scene:
     return replace(scene, lights=(light,), material=material, camera=camera)
 
 
-def compare_frames(scene: Scene, what: str, width: int, height: int, *,
-                   time: float = 0.0) -> list[tuple[str, Frame]]:
+def compare_frames(
+    scene: Scene, what: str, width: int, height: int, *, time: float = 0.0
+) -> list[tuple[str, Frame]]:
     """(label, frame) of each panel, each ``width`` x ``height`` pixels."""
     target = Target(kind="png", width=width, height=height)
     return [(label, render_for(s, target, time)) for label, s in panel_scenes(scene, what)]
 
 
-def panel_boxes(n: int, width: int, height: int, gap: int = GAP,
-                label_height: int = LABEL_HEIGHT) -> list[tuple[int, int, int, int]]:
+def panel_boxes(
+    n: int, width: int, height: int, gap: int = GAP, label_height: int = LABEL_HEIGHT
+) -> list[tuple[int, int, int, int]]:
     """(x0, y0, x1, y1) of each panel's pixels in the composite (x1, y1 exclusive)."""
-    return [(i * (width + gap), label_height, i * (width + gap) + width, label_height + height)
-            for i in range(n)]
+    return [
+        (i * (width + gap), label_height, i * (width + gap) + width, label_height + height)
+        for i in range(n)
+    ]
 
 
-def composite(panels: list[tuple[str, Frame]], gap: int = GAP,
-              label_height: int = LABEL_HEIGHT) -> np.ndarray:
+def composite(
+    panels: list[tuple[str, Frame]], gap: int = GAP, label_height: int = LABEL_HEIGHT
+) -> np.ndarray:
     """The panels side by side with their labels, (H, W, 4) uint8 RGBA.
 
     Each panel's RGB is :func:`termshade.output.present.rgba8` of its frame,
@@ -108,7 +120,6 @@ def composite(panels: list[tuple[str, Frame]], gap: int = GAP,
     alpha = coverage, as every PNG termshade writes; the labels and gaps are opaque.
     """
     from PIL import Image, ImageDraw
-
 
     w, h = panels[0][1].width, panels[0][1].height
     boxes = panel_boxes(len(panels), w, h, gap, label_height)
@@ -120,8 +131,11 @@ def composite(panels: list[tuple[str, Frame]], gap: int = GAP,
     draw = ImageDraw.Draw(strip)
     for (label, _), (x0, _, x1, _) in zip(panels, boxes, strict=True):
         tw = draw.textlength(label)
-        draw.text((x0 + max((x1 - x0 - tw) / 2, 0), max((label_height - 11) // 2, 0)), label,
-                  fill=LABEL_FG)
+        draw.text(
+            (x0 + max((x1 - x0 - tw) / 2, 0), max((label_height - 11) // 2, 0)),
+            label,
+            fill=LABEL_FG,
+        )
     out[:label_height] = np.asarray(strip)
     for (_, frame), (x0, y0, x1, y1) in zip(panels, boxes, strict=True):
         out[y0:y1, x0:x1] = rgba8(frame.color, frame.mask)
@@ -135,8 +149,9 @@ def compare_png(scene: Scene, what: str, width: int, height: int, *, time: float
 
 # --- terminal -----------------------------------------------------------------------
 
+
 def _put(cells: Cells, row: int, col: int, text: str, width: int) -> None:
-    text = text[:max(width, 0)]
+    text = text[: max(width, 0)]
     for k, ch in enumerate(text):
         cells.chars[row, col + k] = ord(ch)
         cells.has_fg[row, col + k] = False
@@ -160,6 +175,6 @@ def compare_cells(scene: Scene, what: str, target: Target, *, time: float = 0.0)
         x1 = min(x0 + pcols, cols)
         r0 = rows - prow
         for name in ("chars", "fg", "bg", "has_fg", "has_bg"):
-            getattr(out, name)[r0:, x0:x1] = getattr(c, name)[:, :x1 - x0]
+            getattr(out, name)[r0:, x0:x1] = getattr(c, name)[:, : x1 - x0]
         _put(out, 0, x0 + max((pcols - len(label)) // 2, 0), label, x1 - x0)
     return out

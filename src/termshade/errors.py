@@ -18,8 +18,9 @@ class TermshadeError(Exception):
         1-based line number in ``path`` where the error applies.
     """
 
-    def __init__(self, message: str, path: str | os.PathLike[str] | None = None,
-                 line: int | None = None) -> None:
+    def __init__(
+        self, message: str, path: str | os.PathLike[str] | None = None, line: int | None = None
+    ) -> None:
         self.message = message
         self.path = None if path is None else os.fspath(path)
         self.line = line

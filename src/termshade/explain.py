@@ -49,12 +49,20 @@ from termshade.transform import normal_to_world, to_world
 def lecture_scene(scene: Scene) -> Scene:
     """``scene`` set up as the lecture's worked example (docs/spec/shading.md §3)."""
     return replace(
-        scene, model=replace(scene.model, normalize=False, rotate=(0.0, 0.0, 0.0),
-                             translate=(0.0, 0.0, 0.0), scale=1.0),
+        scene,
+        model=replace(
+            scene.model,
+            normalize=False,
+            rotate=(0.0, 0.0, 0.0),
+            translate=(0.0, 0.0, 0.0),
+            scale=1.0,
+        ),
         lights=(Light(type="directional", direction=(0.0, 0.0, -1.0), orbit=False),),
         ambient=(0.0, 0.0, 0.0),
-        material=Material(color=(1.0, 1.0, 1.0), k=1.0, specular_coefficient=0.0,
-                          exponent=scene.material.exponent))
+        material=Material(
+            color=(1.0, 1.0, 1.0), k=1.0, specular_coefficient=0.0, exponent=scene.material.exponent
+        ),
+    )
 
 
 def num(x: float) -> str:
@@ -78,16 +86,20 @@ class _Ctx:
     size at ``time``)."""
 
     def __init__(self, scene: Scene, time: float, setup: Setup | None = None):
-        su = setup if setup is not None else pipeline.setup(scene, scene.width, scene.height,
-                                                            1.0, time)
+        su = (
+            setup
+            if setup is not None
+            else pipeline.setup(scene, scene.width, scene.height, 1.0, time)
+        )
         self.setup = su
         self.scene = su.scene
         self.time = su.time
         self.rm = su.mesh
         self.m = su.model
         self.lights = su.lights
-        self.rho, self.rho_s, self.f, self.c = material_tables(self.scene.material,
-                                                               self.rm.materials)
+        self.rho, self.rho_s, self.f, self.c = material_tables(
+            self.scene.material, self.rm.materials
+        )
         self.world_lights = list(su.world_lights)
 
     def material_row(self, face: int) -> int:
@@ -106,11 +118,15 @@ def _face_lines(ctx: _Ctx, face: int) -> list[str]:
     p1, p2, p3 = (to_world(m, rm.positions[k]) for k in tri)
     nprime = np.cross(p3 - p2, p1 - p2)
     length = float(np.linalg.norm(nprime))
-    out = [f"face {face} (polygon {int(rm.polygon[face])} of the file, vertices "
-           f"{', '.join(str(int(rm.vertex[k])) for k in tri)}), world space:",
-           f"  P1 = {vec(p1)}", f"  P2 = {vec(p2)}", f"  P3 = {vec(p3)}",
-           f"  n' = (P3 - P2) x (P1 - P2) = {vec(p3 - p2)} x {vec(p1 - p2)} = {vec(nprime)}",
-           f"  |n'| = {num(length)}" + (f" = sqrt({length * length:.6g})" if length else "")]
+    out = [
+        f"face {face} (polygon {int(rm.polygon[face])} of the file, vertices "
+        f"{', '.join(str(int(rm.vertex[k])) for k in tri)}), world space:",
+        f"  P1 = {vec(p1)}",
+        f"  P2 = {vec(p2)}",
+        f"  P3 = {vec(p3)}",
+        f"  n' = (P3 - P2) x (P1 - P2) = {vec(p3 - p2)} x {vec(p1 - p2)} = {vec(nprime)}",
+        f"  |n'| = {num(length)}" + (f" = sqrt({length * length:.6g})" if length else ""),
+    ]
     if not rm.valid[face]:
         out.append("  degenerate (zero area): skipped by rasterisation and shading")
         return out
@@ -125,14 +141,17 @@ def _face_lines(ctx: _Ctx, face: int) -> list[str]:
     if cam.projection == "perspective":
         e = np.asarray(cam.position, np.float64)
         tests = [float((e - p) @ nprime) for p in (p1, p2, p3)]
-        out.append("  back-face test (docs/spec/shading.md section 5): (e - P) . n' for P1, P2, "
-                   f"P3 = {', '.join(num(t) for t in tests)}  (e = {vec(e)})")
+        out.append(
+            "  back-face test (docs/spec/shading.md section 5): (e - P) . n' for P1, P2, "
+            f"P3 = {', '.join(num(t) for t in tests)}  (e = {vec(e)})"
+        )
     else:
         w = np.subtract(cam.target, cam.position, dtype=np.float64)
         w /= np.linalg.norm(w)
         t = float(-w @ nprime)
-        out.append("  back-face test (docs/spec/shading.md section 5): "
-                   f"-w . n' = {num(t)}  (w = {vec(w)})")
+        out.append(
+            f"  back-face test (docs/spec/shading.md section 5): -w . n' = {num(t)}  (w = {vec(w)})"
+        )
     if facing:
         out.append("  -> front-facing: drawn")
     elif scene.settings.cull:
@@ -142,8 +161,9 @@ def _face_lines(ctx: _Ctx, face: int) -> list[str]:
     return out
 
 
-def _point_lines(ctx: _Ctx, face: int, p_obj: np.ndarray, n_obj: np.ndarray,
-                 indent: str = "  ") -> tuple[list[str], np.ndarray]:
+def _point_lines(
+    ctx: _Ctx, face: int, p_obj: np.ndarray, n_obj: np.ndarray, indent: str = "  "
+) -> tuple[list[str], np.ndarray]:
     """The lighting at one point, and its unclamped (R, G, B) as the kernel sums it."""
     scene, m = ctx.scene, ctx.m
     p = to_world(m, p_obj)
@@ -167,8 +187,9 @@ def _point_lines(ctx: _Ctx, face: int, p_obj: np.ndarray, n_obj: np.ndarray,
             out.append(f"{indent}{tag}: point at {vec(pos)};  q = normalize(L - p) = {vec(q)}")
         else:
             q = -unit(direction)
-            out.append(f"{indent}{tag}: parallel, travelling along {vec(direction)};  "
-                       f"q = -d = {vec(q)}")
+            out.append(
+                f"{indent}{tag}: parallel, travelling along {vec(direction)};  q = -d = {vec(q)}"
+            )
         qn = float(q @ n)
         deg = math.degrees(math.acos(max(-1.0, min(1.0, qn))))
         out.append(f"{indent}  cos(theta) = q . n = {num(qn)} = cos {num(deg)} deg")
@@ -181,30 +202,41 @@ def _point_lines(ctx: _Ctx, face: int, p_obj: np.ndarray, n_obj: np.ndarray,
             out.append(f"{indent}  q . n <= 0: the side is turned away, no diffuse, S = 0")
         elif spec == "phong":
             s = max(float(r @ v), 0.0) ** f
-            out.append(f"{indent}  S = max(r . v, 0)^f = {num(max(float(r @ v), 0))}^{num(f)}"
-                       f" = {num(s)}  (Phong)")
+            out.append(
+                f"{indent}  S = max(r . v, 0)^f = {num(max(float(r @ v), 0))}^{num(f)}"
+                f" = {num(s)}  (Phong)"
+            )
         elif spec == "blinn":
             s = max(float(h @ n), 0.0) ** f if np.linalg.norm(hsum) > 0 else 0.0
-            out.append(f"{indent}  S = max(n . h, 0)^f = {num(max(float(h @ n), 0))}^{num(f)}"
-                       f" = {num(s)}  (Blinn)")
+            out.append(
+                f"{indent}  S = max(n . h, 0)^f = {num(max(float(h @ n), 0))}^{num(f)}"
+                f" = {num(s)}  (Blinn)"
+            )
         else:
             out.append(f"{indent}  S = 0 (specular term off)")
     t = ctx.terms(p_obj, n_obj, face)
     rho = ctx.rho[row]
-    out.append(f"{indent}material: k c = {vec(rho)}, rho_s = {num(ctx.rho_s[row])}, f = {num(f)};"
-               f"  I_a = {vec(scene.ambient)}" + ("" if rs.ambient_on else " (ambient off)")
-               + ("" if rs.diffuse_on else "; diffuse off"))
+    out.append(
+        f"{indent}material: k c = {vec(rho)}, rho_s = {num(ctx.rho_s[row])}, f = {num(f)};"
+        f"  I_a = {vec(scene.ambient)}"
+        + ("" if rs.ambient_on else " (ambient off)")
+        + ("" if rs.diffuse_on else "; diffuse off")
+    )
     out.append(f"{indent}{'':28}{'R':>8}{'G':>8}{'B':>8}")
-    for label, k in (("ambient   I_a k c", 0), ("diffuse   I_Q k c max(q.n,0)", 1),
-                     ("specular  I_Q rho_s S", 2)):
+    for label, k in (
+        ("ambient   I_a k c", 0),
+        ("diffuse   I_Q k c max(q.n,0)", 1),
+        ("specular  I_Q rho_s S", 2),
+    ):
         out.append(f"{indent}{label:<28}" + "".join(f" {num(x):>7}" for x in t[k]))
     total = t[0] + t[1] + t[2]
     out.append(f"{indent}{'sum':<28}" + "".join(f" {num(x):>7}" for x in total))
     return out, total
 
 
-def _result_lines(value: np.ndarray, rendered: np.ndarray | None = None,
-                  covered: bool = True) -> list[str]:
+def _result_lines(
+    value: np.ndarray, rendered: np.ndarray | None = None, covered: bool = True
+) -> list[str]:
     from termshade.output.cells import RAMP_10, luminance, ramp_indices, to_rgb8
     from termshade.output.color import rgb_to_256
 
@@ -214,23 +246,32 @@ def _result_lines(value: np.ndarray, rendered: np.ndarray | None = None,
     y = float(luminance(v32[None])[0])
     ch = RAMP_10[int(ramp_indices(np.array([y]), len(RAMP_10))[0])]
     idx = int(np.asarray(rgb_to_256(rgb8[None])).reshape(-1)[0])
-    out = [f"I (unclamped) = {vec(v32)}",
-           f"clamped to [0, 1] = {vec(clamped)}",
-           f"8 bit: round(255 I) = ({', '.join(str(int(c)) for c in rgb8)}) = "
-           f"#{''.join(f'{int(c):02x}' for c in rgb8)}  (256-colour palette: {idx})",
-           f"luminance Y = 0.2126 R + 0.7152 G + 0.0722 B = {num(y)}"
-           + (f" -> character '{ch}' of the ramp \"{RAMP_10}\"" if covered else
-              " -> a blank: text draws no character where no face is")]
+    out = [
+        f"I (unclamped) = {vec(v32)}",
+        f"clamped to [0, 1] = {vec(clamped)}",
+        f"8 bit: round(255 I) = ({', '.join(str(int(c)) for c in rgb8)}) = "
+        f"#{''.join(f'{int(c):02x}' for c in rgb8)}  (256-colour palette: {idx})",
+        f"luminance Y = 0.2126 R + 0.7152 G + 0.0722 B = {num(y)}"
+        + (
+            f" -> character '{ch}' of the ramp \"{RAMP_10}\""
+            if covered
+            else " -> a blank: text draws no character where no face is"
+        ),
+    ]
     if rendered is not None:
-        out.append(f"rendered pixel = {vec(rendered)}  (difference "
-                   f"{float(np.abs(np.asarray(rendered, np.float64) - v32).max()):.1e})")
+        out.append(
+            f"rendered pixel = {vec(rendered)}  (difference "
+            f"{float(np.abs(np.asarray(rendered, np.float64) - v32).max()):.1e})"
+        )
     return out
 
 
 def _header(scene: Scene, time: float) -> list[str]:
     rs = scene.settings
-    return [f"model {pipeline.scene_mesh(scene).name}: {rs.mode} mode, {rs.shading} shading, "
-            f"specular {rs.specular_model if rs.specular_on else 'off'}, time {num(time)} s"]
+    return [
+        f"model {pipeline.scene_mesh(scene).name}: {rs.mode} mode, {rs.shading} shading, "
+        f"specular {rs.specular_model if rs.specular_on else 'off'}, time {num(time)} s"
+    ]
 
 
 def explain_face(scene: Scene, face: int, *, time: float = 0.0) -> tuple[str, np.ndarray]:
@@ -247,15 +288,22 @@ def explain_face(scene: Scene, face: int, *, time: float = 0.0) -> tuple[str, np
     lines = _header(scene, time) + _face_lines(ctx, face)
     value = np.zeros(3)
     if ctx.rm.valid[face]:
-        lines.append("evaluated once at the face's centroid with the face normal "
-                     "(flat shading):")
+        lines.append("evaluated once at the face's centroid with the face normal (flat shading):")
         pl, value = _point_lines(ctx, face, ctx.rm.face_centroid[face], ctx.rm.face_normal[face])
         lines += pl + _result_lines(value)
     return "\n".join(lines) + "\n", value
 
 
-def explain_pixel(scene: Scene, x: int, y: int, width: int, height: int, *, time: float = 0.0,
-                  pixel_aspect: float = 1.0) -> tuple[str, np.ndarray, int]:
+def explain_pixel(
+    scene: Scene,
+    x: int,
+    y: int,
+    width: int,
+    height: int,
+    *,
+    time: float = 0.0,
+    pixel_aspect: float = 1.0,
+) -> tuple[str, np.ndarray, int]:
     """The steps for pixel (x, y) of a ``width`` x ``height`` render (rendered here;
     :func:`explain_frame_pixel` explains a pixel of a frame already rendered).
 
@@ -284,13 +332,16 @@ def explain_frame_pixel(frame: Frame, x: int, y: int) -> tuple[str, np.ndarray, 
     su = frame.setup
     scene, time = su.scene, su.time
     rendered = frame.color[y, x]
-    lines = _header(scene, time) + [f"pixel ({x}, {y}) of a {width}x{height} image "
-                                    f"(centre at ({x + 0.5}, {y + 0.5}))"]
+    lines = _header(scene, time) + [
+        f"pixel ({x}, {y}) of a {width}x{height} image (centre at ({x + 0.5}, {y + 0.5}))"
+    ]
     if scene.settings.mode != "shade":
         lines.append(f"{scene.settings.mode} mode draws without lighting")
-        return "\n".join(lines + _result_lines(rendered, rendered, bool(frame.mask[y, x]))) \
-            + "\n", rendered, \
-            int(frame.face[y, x])
+        return (
+            "\n".join(lines + _result_lines(rendered, rendered, bool(frame.mask[y, x]))) + "\n",
+            rendered,
+            int(frame.face[y, x]),
+        )
     face = int(frame.face[y, x])
     if face < 0:
         bg = np.asarray(scene.settings.background, np.float64)
@@ -309,8 +360,10 @@ def explain_frame_pixel(frame: Frame, x: int, y: int) -> tuple[str, np.ndarray, 
         pl, value = _point_lines(ctx, face, rm.face_centroid[face], rm.face_normal[face])
         lines += pl
     elif shading == "gouraud":
-        lines.append("Gouraud shading: evaluated at each vertex with its vertex normal, "
-                     "the colours then weighted by b1, b2, b3")
+        lines.append(
+            "Gouraud shading: evaluated at each vertex with its vertex normal, "
+            "the colours then weighted by b1, b2, b3"
+        )
         colours = []
         for k, sv in enumerate(tri):
             normal = normal_to_world(ctx.m, rm.normals[sv])
@@ -319,8 +372,10 @@ def explain_frame_pixel(frame: Frame, x: int, y: int) -> tuple[str, np.ndarray, 
             lines += pl
             colours.append(c)
         value = b[0] * colours[0] + b[1] * colours[1] + b[2] * colours[2]
-        lines.append("  I = b1 I(P1) + b2 I(P2) + b3 I(P3) = "
-                     + " + ".join(f"{num(b[k])} {vec(colours[k])}" for k in range(3)))
+        lines.append(
+            "  I = b1 I(P1) + b2 I(P2) + b3 I(P3) = "
+            + " + ".join(f"{num(b[k])} {vec(colours[k])}" for k in range(3))
+        )
     else:
         p = b @ rm.positions[tri]
         n_interp = b @ rm.normals[tri]
@@ -330,8 +385,10 @@ def explain_frame_pixel(frame: Frame, x: int, y: int) -> tuple[str, np.ndarray, 
         lines.append("Phong shading: position and normal interpolated, the normal renormalised")
         lines.append(f"  vertex normals n1, n2, n3 = {vec(nw[0])}, {vec(nw[1])}, {vec(nw[2])}")
         sw = b[0] * nw[0] + b[1] * nw[1] + b[2] * nw[2]
-        lines.append(f"  b1 n1 + b2 n2 + b3 n3 = {vec(sw)}, length {num(float(np.linalg.norm(sw)))}"
-                     f" -> n = {vec(unit(sw))}")
+        lines.append(
+            f"  b1 n1 + b2 n2 + b3 n3 = {vec(sw)}, length {num(float(np.linalg.norm(sw)))}"
+            f" -> n = {vec(unit(sw))}"
+        )
         pl, value = _point_lines(ctx, face, p, n)
         lines += pl
     lines += _result_lines(value, rendered)

@@ -53,8 +53,14 @@ def view_back(ax, ay, az, bx, by, bz, cx, cy, cz, perspective):
     return nz <= 0.0
 
 
-def back_faces(view: np.ndarray, x: np.ndarray, y: np.ndarray, inside: np.ndarray,
-               triangles: np.ndarray, perspective: bool) -> np.ndarray:
+def back_faces(
+    view: np.ndarray,
+    x: np.ndarray,
+    y: np.ndarray,
+    inside: np.ndarray,
+    triangles: np.ndarray,
+    perspective: bool,
+) -> np.ndarray:
     """The rule of this module for every triangle (numpy).
 
     Parameters

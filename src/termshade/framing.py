@@ -137,6 +137,7 @@ def aligned(scene: Scene, rm: RenderMesh, direction) -> tuple[np.ndarray, np.nda
     centre_z : float
         Aligned z of the model's centre (its bounding-box centre in the world).
     """
+
     def make():
         rot = basis(direction, scene.camera.up)
         m = model_matrix(scene.model, rm)
@@ -214,6 +215,7 @@ _FIT: weakref.WeakKeyDictionary[RenderMesh, dict] = weakref.WeakKeyDictionary()
 def _fit_distance(scene: Scene, rm: RenderMesh, fit: Vec3, tx: float, ty: float) -> float:
     """Distance from the model's centre of the camera that frames it seen from
     ``fit`` (the camera's; cached: the viewer asks for it at every orbit step)."""
+
     def make():
         qf, _, centre_f = aligned(scene, rm, fit)
         return _plane_fit(qf, tx, ty)[2] - centre_f
@@ -291,8 +293,9 @@ def world_size(scene: Scene, rm: RenderMesh) -> float:
     return big * float(np.linalg.norm(column / big)) * rm.radius if big > 0 else 0.0
 
 
-def _framed_camera(scene: Scene, rm: RenderMesh, width: int, height: int,
-                   pixel_aspect: float) -> Camera:
+def _framed_camera(
+    scene: Scene, rm: RenderMesh, width: int, height: int, pixel_aspect: float
+) -> Camera:
     camera = scene.camera
     size = world_size(scene, rm)
     if not SIZE_RANGE[0] <= size <= SIZE_RANGE[1]:
@@ -318,8 +321,15 @@ def _framed_camera(scene: Scene, rm: RenderMesh, width: int, height: int,
     values = np.concatenate([position, target, [view_height, near, far]])
     if not np.isfinite(values).all() or not reach > 1e-9 * np.abs(position).max():
         return fixed_camera(camera)  # a model far off the origin, tiny for its distance
-    return replace(camera, position=vec3(position), target=vec3(target), up=vec3(rot[1]),
-                   height=float(view_height), near=float(near), far=float(far))
+    return replace(
+        camera,
+        position=vec3(position),
+        target=vec3(target),
+        up=vec3(rot[1]),
+        height=float(view_height),
+        near=float(near),
+        far=float(far),
+    )
 
 
 _FRAMED: weakref.WeakKeyDictionary[RenderMesh, dict] = weakref.WeakKeyDictionary()
@@ -347,13 +357,15 @@ def framed(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0) -> 
 
     rm = cached_render_mesh(scene.mesh, scene.model.crease_angle)
     key = (scene.model, scene.camera, int(width), int(height), float(pixel_aspect))
-    camera = _cached(_FRAMED, rm, key,
-                     lambda: _framed_camera(scene, rm, width, height, pixel_aspect))
+    camera = _cached(
+        _FRAMED, rm, key, lambda: _framed_camera(scene, rm, width, height, pixel_aspect)
+    )
     return replace(scene, camera=camera)
 
 
-def fitted_height(scene: Scene, width: int, max_height: int, pixel_aspect: float = 1.0,
-                  step: int = 1) -> int:
+def fitted_height(
+    scene: Scene, width: int, max_height: int, pixel_aspect: float = 1.0, step: int = 1
+) -> int:
     """The image height (a multiple of ``step``, at most ``max_height``) that a
     framed ``width``-pixel-wide picture of ``scene`` needs: the smallest at which
     the width binds, so the model fills the width and its height plus the
@@ -399,8 +411,9 @@ def fitted_height(scene: Scene, width: int, max_height: int, pixel_aspect: float
     return hi * step
 
 
-def projected_extent(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0
-                     ) -> tuple[float, float]:
+def projected_extent(
+    scene: Scene, width: int, height: int, pixel_aspect: float = 1.0
+) -> tuple[float, float]:
     """Largest ``|x_ndc|`` and ``|y_ndc|`` of the model's vertices in front of the
     camera of ``scene`` framed for this image size."""
     from termshade import camera as cam
@@ -417,5 +430,7 @@ def projected_extent(scene: Scene, width: int, height: int, pixel_aspect: float 
     if not keep.any():
         return 0.0, 0.0
     w = d[keep] if proj.perspective else 1.0
-    return (float(np.max(np.abs(proj.sx * v[0, keep] / w))),
-            float(np.max(np.abs(proj.sy * v[1, keep] / w))))
+    return (
+        float(np.max(np.abs(proj.sx * v[0, keep] / w))),
+        float(np.max(np.abs(proj.sy * v[1, keep] / w))),
+    )

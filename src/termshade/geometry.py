@@ -137,14 +137,14 @@ def _face_kernel(vertices, faces, polygon, keep_polygon_vectors, lone_triangles)
     """
     nf = faces.shape[0]
     nv = vertices.shape[0]
-    valid = np.empty(nf, np.bool_)          # first the triangle's own test
+    valid = np.empty(nf, np.bool_)  # first the triangle's own test
     face_normal = np.empty((nf, 3))
     centroid = np.empty((nf, 3))
     vertex_normal = np.zeros((nv, 3))
     used = np.zeros(nv, np.bool_)
     polygon_vector = np.zeros((nf if keep_polygon_vectors else 0, 3))
-    p = 0   # polygon number
-    e = 0   # its triangles: faces[s:e]
+    p = 0  # polygon number
+    e = 0  # its triangles: faces[s:e]
     while e < nf:
         s = e
         e = s + 1
@@ -155,10 +155,16 @@ def _face_kernel(vertices, faces, polygon, keep_polygon_vectors, lone_triangles)
             # a lone triangle (most of any mesh): the general loop below, without sums
             # over triangles and with the once-per-vertex test spelt out (bitwise the same)
             a, b, d = faces[s, 0], faces[s, 1], faces[s, 2]
-            ux, uy, uz = vertices[d, 0] - vertices[b, 0], vertices[d, 1] - vertices[b, 1], \
-                vertices[d, 2] - vertices[b, 2]
-            wx, wy, wz = vertices[a, 0] - vertices[b, 0], vertices[a, 1] - vertices[b, 1], \
-                vertices[a, 2] - vertices[b, 2]
+            ux, uy, uz = (
+                vertices[d, 0] - vertices[b, 0],
+                vertices[d, 1] - vertices[b, 1],
+                vertices[d, 2] - vertices[b, 2],
+            )
+            wx, wy, wz = (
+                vertices[a, 0] - vertices[b, 0],
+                vertices[a, 1] - vertices[b, 1],
+                vertices[a, 2] - vertices[b, 2],
+            )
             # "0.0 +" as in the sums below: -0.0 becomes +0.0 there too
             n0 = 0.0 + (uy * wz - uz * wy)
             n1 = 0.0 + (uz * wx - ux * wz)
@@ -178,8 +184,11 @@ def _face_kernel(vertices, faces, polygon, keep_polygon_vectors, lone_triangles)
             face_normal[s, 0], face_normal[s, 1], face_normal[s, 2] = u0, u1, u2
             centroid[s, 0], centroid[s, 1], centroid[s, 2] = g0, g1, g2
             if keep_polygon_vectors:
-                polygon_vector[p - 1, 0], polygon_vector[p - 1, 1], polygon_vector[p - 1, 2] = \
-                    n0, n1, n2
+                polygon_vector[p - 1, 0], polygon_vector[p - 1, 1], polygon_vector[p - 1, 2] = (
+                    n0,
+                    n1,
+                    n2,
+                )
             used[a] = True
             used[b] = True
             used[d] = True
@@ -195,16 +204,22 @@ def _face_kernel(vertices, faces, polygon, keep_polygon_vectors, lone_triangles)
                 vertex_normal[d, 1] += n1
                 vertex_normal[d, 2] += n2
             continue
-        n0 = n1 = n2 = 0.0           # Newell vector
-        c0 = c1 = c2 = 0.0           # area-weighted centroid sum
-        m0 = m1 = m2 = 0.0           # plain centroid sum
+        n0 = n1 = n2 = 0.0  # Newell vector
+        c0 = c1 = c2 = 0.0  # area-weighted centroid sum
+        m0 = m1 = m2 = 0.0  # plain centroid sum
         area = 0.0
         for f in range(s, e):
             a, b, d = faces[f, 0], faces[f, 1], faces[f, 2]
-            ux, uy, uz = vertices[d, 0] - vertices[b, 0], vertices[d, 1] - vertices[b, 1], \
-                vertices[d, 2] - vertices[b, 2]
-            wx, wy, wz = vertices[a, 0] - vertices[b, 0], vertices[a, 1] - vertices[b, 1], \
-                vertices[a, 2] - vertices[b, 2]
+            ux, uy, uz = (
+                vertices[d, 0] - vertices[b, 0],
+                vertices[d, 1] - vertices[b, 1],
+                vertices[d, 2] - vertices[b, 2],
+            )
+            wx, wy, wz = (
+                vertices[a, 0] - vertices[b, 0],
+                vertices[a, 1] - vertices[b, 1],
+                vertices[a, 2] - vertices[b, 2],
+            )
             cx, cy, cz = uy * wz - uz * wy, uz * wx - ux * wz, ux * wy - uy * wx
             n0 += cx
             n1 += cy
@@ -230,12 +245,15 @@ def _face_kernel(vertices, faces, polygon, keep_polygon_vectors, lone_triangles)
             c0, c1, c2 = m0 / (e - s), m1 / (e - s), m2 / (e - s)
         ok = n0 != 0.0 or n1 != 0.0 or n2 != 0.0
         u0 = u1 = u2 = 0.0
-        length = math.sqrt(n0 ** 2 + n1 ** 2 + n2 ** 2)  # 0 also when the squares underflow
+        length = math.sqrt(n0**2 + n1**2 + n2**2)  # 0 also when the squares underflow
         if length > 0.0:
             u0, u1, u2 = n0 / length, n1 / length, n2 / length
         if keep_polygon_vectors:
-            polygon_vector[p - 1, 0], polygon_vector[p - 1, 1], polygon_vector[p - 1, 2] = \
-                n0, n1, n2
+            polygon_vector[p - 1, 0], polygon_vector[p - 1, 1], polygon_vector[p - 1, 2] = (
+                n0,
+                n1,
+                n2,
+            )
         for f in range(s, e):
             valid[f] = ok and valid[f]
             face_normal[f, 0], face_normal[f, 1], face_normal[f, 2] = u0, u1, u2
@@ -254,8 +272,9 @@ def _face_kernel(vertices, faces, polygon, keep_polygon_vectors, lone_triangles)
     lo0 = lo1 = lo2 = np.inf
     hi0 = hi1 = hi2 = -np.inf
     for v in range(nv):
-        length = math.sqrt(vertex_normal[v, 0] ** 2 + vertex_normal[v, 1] ** 2
-                           + vertex_normal[v, 2] ** 2)
+        length = math.sqrt(
+            vertex_normal[v, 0] ** 2 + vertex_normal[v, 1] ** 2 + vertex_normal[v, 2] ** 2
+        )
         if length > 0.0:
             vertex_normal[v, 0] /= length
             vertex_normal[v, 1] /= length
@@ -272,8 +291,12 @@ def _face_kernel(vertices, faces, polygon, keep_polygon_vectors, lone_triangles)
     r2 = 0.0
     for v in range(nv):
         if used[v]:
-            r2 = max(r2, (vertices[v, 0] - center[0]) ** 2 + (vertices[v, 1] - center[1]) ** 2
-                     + (vertices[v, 2] - center[2]) ** 2)
+            r2 = max(
+                r2,
+                (vertices[v, 0] - center[0]) ** 2
+                + (vertices[v, 1] - center[1]) ** 2
+                + (vertices[v, 2] - center[2]) ** 2,
+            )
     return valid, face_normal, centroid, vertex_normal, polygon_vector, center, math.sqrt(r2)
 
 
@@ -307,7 +330,7 @@ def _crease_corner_normals(faces, poly_of_face, poly_vec, n_vertices, cos_limit)
         own = poly_of_face[f]
         for k in range(3):
             v = faces[f, k]
-            seen = inc[start[v]:start[v + 1]]
+            seen = inc[start[v] : start[v + 1]]
             for a in range(seen.shape[0]):
                 q = seen[a]
                 dup = False
@@ -325,7 +348,7 @@ def _crease_corner_normals(faces, poly_of_face, poly_vec, n_vertices, cos_limit)
 
 
 #: Coordinates up to this magnitude (and down to its inverse) are used as they are.
-UNIT_RANGE = 2.0 ** 64
+UNIT_RANGE = 2.0**64
 
 
 def coordinate_unit(vertices: np.ndarray) -> float:
@@ -344,8 +367,9 @@ def coordinate_unit(vertices: np.ndarray) -> float:
 MAX_KEYS_PER_VERTEX = 32
 
 
-def shading_vertices(triangles: np.ndarray, corner_key: np.ndarray, n_vertices: int
-                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def shading_vertices(
+    triangles: np.ndarray, corner_key: np.ndarray, n_vertices: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Shading vertices: one per distinct (file vertex, normal key) of the corners,
     numbered in the order the triangles first use them.
 
@@ -368,21 +392,24 @@ def shading_vertices(triangles: np.ndarray, corner_key: np.ndarray, n_vertices: 
     vertex, key : ndarray, shape (S,), int64
         File vertex and normal key of each shading vertex.
     """
-    tris, vertex, key, ok = _chained_shading_vertices(triangles, corner_key, n_vertices,
-                                                      MAX_KEYS_PER_VERTEX)
+    tris, vertex, key, ok = _chained_shading_vertices(
+        triangles, corner_key, n_vertices, MAX_KEYS_PER_VERTEX
+    )
     if ok:
         return tris, vertex, key
     return _sorted_shading_vertices(triangles, corner_key)
 
 
-def _sorted_shading_vertices(triangles: np.ndarray, corner_key: np.ndarray
-                             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _sorted_shading_vertices(
+    triangles: np.ndarray, corner_key: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`shading_vertices` by sorting: O(n log n) however many keys a vertex has
     (a fan of triangles with a normal each around one vertex stays fast)."""
     stride = np.int64(corner_key.max()) + 1 if len(corner_key) else 1
-    pairs, first, label = np.unique(triangles.reshape(-1) * stride + corner_key,
-                                    return_index=True, return_inverse=True)
-    order = np.argsort(first, kind="stable")          # classes by first use
+    pairs, first, label = np.unique(
+        triangles.reshape(-1) * stride + corner_key, return_index=True, return_inverse=True
+    )
+    order = np.argsort(first, kind="stable")  # classes by first use
     number = np.empty(len(order), np.int64)
     number[order] = np.arange(len(order))
     tris = number[label.reshape(-1)].reshape(triangles.shape)
@@ -395,8 +422,8 @@ def _chained_shading_vertices(triangles, corner_key, n_vertices, max_keys):
     shading vertices. ``ok`` is False (and the rest unusable) when a vertex has
     more than ``max_keys`` of them: the chains would make it quadratic."""
     nf = triangles.shape[0]
-    head = np.full(n_vertices, -1, np.int64)   # first shading vertex of a file vertex
-    chain = np.empty(3 * nf, np.int64)         # the next one of the same file vertex
+    head = np.full(n_vertices, -1, np.int64)  # first shading vertex of a file vertex
+    chain = np.empty(3 * nf, np.int64)  # the next one of the same file vertex
     vertex = np.empty(3 * nf, np.int64)
     key = np.empty(3 * nf, np.int64)
     tris = np.empty((nf, 3), np.int64)
@@ -486,21 +513,26 @@ def build_render_mesh(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
         verts = verts * unit  # exact: a power of two
     file_normals = mesh.normals is not None and mesh.face_normals is not None
     smooth = not file_normals and crease_angle >= 180.0
-    valid, face_normal, centroid, vertex_normal, polygon_vector, center, radius = \
-        _face_kernel(verts, faces, np.ascontiguousarray(mesh.polygon, dtype=np.int64),
-                     not file_normals and crease_angle < 180.0,
-                     speedups.on(speedups.FAST_PATHS))
+    valid, face_normal, centroid, vertex_normal, polygon_vector, center, radius = _face_kernel(
+        verts,
+        faces,
+        np.ascontiguousarray(mesh.polygon, dtype=np.int64),
+        not file_normals and crease_angle < 180.0,
+        speedups.on(speedups.FAST_PATHS),
+    )
     if mesh.normals is not None and mesh.face_normals is not None:  # file_normals
         tris, vertex, key = shading_vertices(faces, mesh.face_normals.reshape(-1), len(verts))
         normals = unit_rows(mesh.normals)[key]
     elif smooth:  # one normal per file vertex: a faster kernel
         positions, vertex, normals, tris = _by_first_use(
-            np.ascontiguousarray(verts), np.arange(len(verts)), vertex_normal, faces)
+            np.ascontiguousarray(verts), np.arange(len(verts)), vertex_normal, faces
+        )
     else:
         starts = np.append(_polygon_starts(mesh.polygon), len(faces))
         poly_of_face = np.repeat(np.arange(len(starts) - 1), np.diff(starts))
-        corner = _crease_corner_normals(faces, poly_of_face, polygon_vector, len(verts),
-                                        math.cos(math.radians(crease_angle)))
+        corner = _crease_corner_normals(
+            faces, poly_of_face, polygon_vector, len(verts), math.cos(math.radians(crease_angle))
+        )
         corner = unit_rows(corner.reshape(-1, 3))
         _, key = np.unique(np.round(corner, 12), axis=0, return_inverse=True)
         tris, vertex, _ = shading_vertices(faces, key.reshape(-1).astype(np.int64), len(verts))
@@ -508,14 +540,27 @@ def build_render_mesh(mesh: Mesh, crease_angle: float = 180.0) -> RenderMesh:
         normals[tris.reshape(-1)] = corner
     if not smooth:
         positions = verts[vertex]
-    face_material = mesh.face_material if len(mesh.face_material) == len(faces) \
+    face_material = (
+        mesh.face_material
+        if len(mesh.face_material) == len(faces)
         else np.full(len(faces), -1, np.int32)
+    )
     return RenderMesh(
-        positions=positions, normals=normals, triangles=tris, vertex=vertex,
-        face_normal=face_normal, face_centroid=centroid, valid=valid,
-        edges=mesh.edges, face_material=face_material.astype(np.int32, copy=False),
-        polygon=mesh.polygon, materials=mesh.materials, center=center, radius=radius,
-        unit=unit)
+        positions=positions,
+        normals=normals,
+        triangles=tris,
+        vertex=vertex,
+        face_normal=face_normal,
+        face_centroid=centroid,
+        valid=valid,
+        edges=mesh.edges,
+        face_material=face_material.astype(np.int32, copy=False),
+        polygon=mesh.polygon,
+        materials=mesh.materials,
+        center=center,
+        radius=radius,
+        unit=unit,
+    )
 
 
 def edge_owners(triangles: np.ndarray, edges: np.ndarray) -> np.ndarray:
@@ -539,7 +584,7 @@ def edge_owners(triangles: np.ndarray, edges: np.ndarray) -> np.ndarray:
     bit = ((edges[:, None] >> np.arange(3)) & 1).reshape(-1).astype(bool)
     n = np.int64(max(int(triangles.max(initial=0)) + 1, 1))
     key = np.minimum(a, b) * n + np.maximum(a, b)
-    key = np.where(bit, key, -1 - np.arange(3 * f))   # non-edges never collide
+    key = np.where(bit, key, -1 - np.arange(3 * f))  # non-edges never collide
     _, first = np.unique(key, return_index=True)
     keep = np.zeros(3 * f, bool)
     keep[first] = True

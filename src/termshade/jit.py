@@ -194,6 +194,7 @@ def _swap_globals() -> None:
 def njit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
     """``numba.njit(**options)``, made when first needed (a :class:`Kernel`);
     with ``cache=True`` the cache is a :class:`WarmCache` where that fits."""
+
     def decorate(func: Callable[..., Any]) -> Any:
         with _LOCK:
             if _ACTIVE:  # declared after activation: a dispatcher at once
@@ -201,6 +202,7 @@ def njit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
             kernel = Kernel(func, options)
             _DECLARED.append(kernel)
             return kernel
+
     return decorate
 
 
@@ -217,8 +219,10 @@ def _dispatcher(func: Callable[..., Any], options: dict[str, Any]) -> Any:
 # -- loading cached kernels without the compiler's set-up -------------------------
 
 #: The numba internals :class:`WarmCache` calls, and the parameters it calls them with.
-WARM_CACHE_NEEDS = {"FunctionCache._load_overload": ("self", "sig", "target_context"),
-                    "rtsys.initialize": ("ctx",)}
+WARM_CACHE_NEEDS = {
+    "FunctionCache._load_overload": ("self", "sig", "target_context"),
+    "rtsys.initialize": ("ctx",),
+}
 
 
 def warm_cache_fits() -> bool:
@@ -234,11 +238,14 @@ def warm_cache_fits() -> bool:
         from numba.core.runtime import rtsys
     except ImportError:
         return False
-    found = {"FunctionCache._load_overload": getattr(FunctionCache, "_load_overload", None),
-             "rtsys.initialize": getattr(rtsys, "initialize", None)}
+    found = {
+        "FunctionCache._load_overload": getattr(FunctionCache, "_load_overload", None),
+        "rtsys.initialize": getattr(rtsys, "initialize", None),
+    }
     init = getattr(Dispatcher, "__init__", None)
-    return (all(_parameters(found[name]) == params for name, params in WARM_CACHE_NEEDS.items())
-            and "_cache" in getattr(getattr(init, "__code__", None), "co_names", ()))
+    return all(
+        _parameters(found[name]) == params for name, params in WARM_CACHE_NEEDS.items()
+    ) and "_cache" in getattr(getattr(init, "__code__", None), "co_names", ())
 
 
 def _parameters(function: Any) -> tuple[str, ...] | None:
@@ -250,8 +257,10 @@ def _parameters(function: Any) -> tuple[str, ...] | None:
         params = inspect.signature(function).parameters.values()
     except (TypeError, ValueError):
         return None
-    if any(p.kind not in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD) or p.default is not p.empty
-           for p in params):
+    if any(
+        p.kind not in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD) or p.default is not p.empty
+        for p in params
+    ):
         return None
     return tuple(p.name for p in params)
 
@@ -264,8 +273,15 @@ def _stale_entry_errors() -> tuple[type[BaseException], ...]:
 
     from numba.core.errors import NumbaError
 
-    return (OSError, EOFError, ImportError, KeyError, ValueError, pickle.UnpicklingError,
-            NumbaError)
+    return (
+        OSError,
+        EOFError,
+        ImportError,
+        KeyError,
+        ValueError,
+        pickle.UnpicklingError,
+        NumbaError,
+    )
 
 
 class WarmCache:

@@ -38,30 +38,30 @@ class LightRecord(NamedTuple):
     """One light as the kernels read it: a row of :attr:`LightArrays.table`."""
 
     kind: float  #: LIGHT_POINT, LIGHT_DIRECTIONAL or LIGHT_NONE (adds nothing)
-    vec: Vec     #: position of a point light, or the unit q towards a directional one
-    color: RGB   #: I_Q per channel
+    vec: Vec  #: position of a point light, or the unit q towards a directional one
+    color: RGB  #: I_Q per channel
 
 
 class MaterialRecord(NamedTuple):
     """One material as the equation reads it."""
 
-    rho: RGB     #: rho_a = rho_d = k * c per channel
+    rho: RGB  #: rho_a = rho_d = k * c per channel
     rho_s: float  #: specular coefficient
-    f: float     #: specular exponent
+    f: float  #: specular exponent
 
 
 class Viewer(NamedTuple):
     """Where v, the unit vector towards the viewer, comes from."""
 
     perspective: bool  #: True: v points to ``eye``; False: v is the constant ``direction``
-    eye: Vec           #: camera position (perspective)
-    direction: Vec     #: unit vector towards the viewer (orthographic; numba reserves ``view``)
+    eye: Vec  #: camera position (perspective)
+    direction: Vec  #: unit vector towards the viewer (orthographic; numba reserves ``view``)
 
 
 class Switches(NamedTuple):
     """Which terms of the equation are evaluated, and the ambient light."""
 
-    ambient: RGB   #: I_a, already zero when the ambient term is switched off
+    ambient: RGB  #: I_a, already zero when the ambient term is switched off
     diffuse: bool  #: whether the diffuse term is included
     specular_model: int  #: SPEC_NONE (specular term off), SPEC_PHONG or SPEC_BLINN
 
@@ -123,9 +123,13 @@ class LightArrays:
         Columns: kind, vec (3), color (3). At least one row: with no lights,
         a row that adds nothing (the kernels hoist the first light's numbers).
         """
-        table = np.column_stack([np.asarray(self.kind, np.float64).reshape(-1, 1),
-                                 np.asarray(self.vec, np.float64).reshape(-1, 3),
-                                 np.asarray(self.color, np.float64).reshape(-1, 3)])
+        table = np.column_stack(
+            [
+                np.asarray(self.kind, np.float64).reshape(-1, 1),
+                np.asarray(self.vec, np.float64).reshape(-1, 3),
+                np.asarray(self.color, np.float64).reshape(-1, 3),
+            ]
+        )
         if len(table) == 0:  # no lights: a row that adds nothing
             table = np.array([[LIGHT_NONE, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]])
         return table
@@ -167,7 +171,7 @@ def power(x: float, f: float) -> float:
     """
     n = int(f)
     if n != f or n > 4096:
-        return x ** f
+        return x**f
     result = 1.0
     while n > 0:
         if n & 1:
@@ -197,8 +201,9 @@ def light_terms(p, n, material, lights, viewer, switches):
         Rows: ambient, diffuse, specular; columns: R, G, B. Unclamped.
     """
     v = toward_viewer(p, viewer)
-    t = add_lights(ambient_terms(switches.ambient, material.rho), lights, 0, p, n, v,
-                   material, switches)
+    t = add_lights(
+        ambient_terms(switches.ambient, material.rho), lights, 0, p, n, v, material, switches
+    )
     out = np.empty((3, 3))
     for c in range(3):
         out[0, c] = t.ambient[c]
@@ -232,8 +237,11 @@ def toward_viewer(p, viewer):
 @njit(cache=True, inline="always")
 def ambient_terms(ambient, rho):
     """:class:`Terms` before any light: I_a rho, no diffuse, no specular."""
-    return Terms((ambient[0] * rho[0], ambient[1] * rho[1], ambient[2] * rho[2]),
-                 (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+    return Terms(
+        (ambient[0] * rho[0], ambient[1] * rho[1], ambient[2] * rho[2]),
+        (0.0, 0.0, 0.0),
+        (0.0, 0.0, 0.0),
+    )
 
 
 @njit(cache=True, inline="always")
@@ -246,8 +254,11 @@ def total(t):
 @njit(cache=True, inline="always")
 def light_row(lights, q):
     """Row ``q`` of :attr:`LightArrays.table` as a :class:`LightRecord`."""
-    return LightRecord(lights[q, 0], (lights[q, 1], lights[q, 2], lights[q, 3]),
-                       (lights[q, 4], lights[q, 5], lights[q, 6]))
+    return LightRecord(
+        lights[q, 0],
+        (lights[q, 1], lights[q, 2], lights[q, 3]),
+        (lights[q, 4], lights[q, 5], lights[q, 6]),
+    )
 
 
 @njit(cache=True, inline="always")
@@ -307,8 +318,9 @@ def add_light(t, p, n, v, light, material, switches):
         if hl > 0.0:  # q + v = 0: no highlight
             s = power(max((hx * nx + hy * ny + hz * nz) / hl, 0.0), f)
     s0, s1, s2 = t.specular
-    return Terms(t.ambient, (d0, d1, d2),
-                 (s0 + c0 * rho_s * s, s1 + c1 * rho_s * s, s2 + c2 * rho_s * s))
+    return Terms(
+        t.ambient, (d0, d1, d2), (s0 + c0 * rho_s * s, s1 + c1 * rho_s * s, s2 + c2 * rho_s * s)
+    )
 
 
 @njit(cache=True, inline="always")
@@ -319,8 +331,9 @@ def add_lights(t, lights, first, p, n, v, material, switches):
     return t
 
 
-def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float, f: float,
-               lights: LightArrays) -> np.ndarray:
+def illuminate(
+    p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float, f: float, lights: LightArrays
+) -> np.ndarray:
     """Ambient, diffuse and specular terms at one point, from Python.
 
     Parameters
@@ -337,5 +350,6 @@ def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float, f: f
         are the unclamped intensities I_j.
     """
     material = MaterialRecord(_floats(rho), float(rho_s), float(f))
-    return light_terms(_floats(p), _floats(n), material, lights.table, lights.viewer,
-                       lights.switches)
+    return light_terms(
+        _floats(p), _floats(n), material, lights.table, lights.viewer, lights.switches
+    )

@@ -132,10 +132,17 @@ class Topology:
         cross = np.cross(p1 - p0, p2 - p0) if f else np.zeros((0, 3))
         occ_edge = occ_edge.reshape(-1).astype(np.int64)
         uses = np.bincount(occ_edge, minlength=len(first)).astype(np.int64)
-        return cls(occ_face.astype(np.int64), occ_corner.astype(np.int64), occ_edge,
-                   occ_first, uses, cross, np.einsum("ij,ij->i", p0, cross),
-                   np.flatnonzero(uses[occ_edge] == 1),
-                   0.5 * float(np.linalg.norm(cross[rm.valid], axis=1).sum()))
+        return cls(
+            occ_face.astype(np.int64),
+            occ_corner.astype(np.int64),
+            occ_edge,
+            occ_first,
+            uses,
+            cross,
+            np.einsum("ij,ij->i", p0, cross),
+            np.flatnonzero(uses[occ_edge] == 1),
+            0.5 * float(np.linalg.norm(cross[rm.valid], axis=1).sum()),
+        )
 
     def spacing(self, ppu: float, front_only: bool) -> float:
         """Mean projected distance between the mesh's lines, in pixel widths.
@@ -219,11 +226,21 @@ class Lattice:
         face = topo.occ_face[np.flatnonzero(joins)[first]]
         # the surface's direction along each lattice edge: its faces' area-weighted normal
         cross = topo.cross[topo.occ_face[joins]]
-        normal = np.stack([np.bincount(inv, cross[:, k], len(keys)) for k in range(3)],
-                          1).astype(np.float64).reshape(-1, 3)
+        normal = (
+            np.stack([np.bincount(inv, cross[:, k], len(keys)) for k in range(3)], 1)
+            .astype(np.float64)
+            .reshape(-1, 3)
+        )
         normal /= np.maximum(np.linalg.norm(normal, axis=1), 1e-300)[:, None]
-        return cls(np.vstack([rm.positions, means]), np.vstack([tri, segs]), face,
-                   occ_lattice, np.flatnonzero(joins), normal, 0.5 * (means[lo] + means[hi]))
+        return cls(
+            np.vstack([rm.positions, means]),
+            np.vstack([tri, segs]),
+            face,
+            occ_lattice,
+            np.flatnonzero(joins),
+            normal,
+            0.5 * (means[lo] + means[hi]),
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -257,8 +274,7 @@ class LinePlan:
 
 
 _TOPOLOGY: weakref.WeakKeyDictionary[RenderMesh, Topology] = weakref.WeakKeyDictionary()
-_LATTICES: weakref.WeakKeyDictionary[RenderMesh, dict[int, Lattice]] = \
-    weakref.WeakKeyDictionary()
+_LATTICES: weakref.WeakKeyDictionary[RenderMesh, dict[int, Lattice]] = weakref.WeakKeyDictionary()
 
 
 def topology(rm: RenderMesh) -> Topology:
@@ -304,8 +320,7 @@ def _scale_and_hand(a: np.ndarray) -> tuple[float, float]:
     return scale, 1.0 if np.linalg.det(a / col) >= 0.0 else -1.0
 
 
-def grid_level(rm: RenderMesh, ppu: float, spacing: float, factor: float = 1.0
-               ) -> int | None:
+def grid_level(rm: RenderMesh, ppu: float, spacing: float, factor: float = 1.0) -> int | None:
     """Grid level whose cube side projects nearest to ``factor * spacing`` pixels (in
     log scale), or None when the mesh's lines, on the side facing the viewer, are far
     enough apart to draw them all (the same test for ``wire`` and ``cull``)."""
@@ -318,8 +333,9 @@ def grid_level(rm: RenderMesh, ppu: float, spacing: float, factor: float = 1.0
     return min(max(level, 0), MAX_LEVEL)
 
 
-def front_faces(rm: RenderMesh, eye: np.ndarray, view: np.ndarray, perspective: bool,
-                handed: float) -> np.ndarray:
+def front_faces(
+    rm: RenderMesh, eye: np.ndarray, view: np.ndarray, perspective: bool, handed: float
+) -> np.ndarray:
     """Triangles facing the viewer (the culling test of spec section 5), (F,) bool.
 
     ``eye`` and ``view`` (towards the viewer) are in object space; ``handed`` is the
@@ -333,8 +349,16 @@ def front_faces(rm: RenderMesh, eye: np.ndarray, view: np.ndarray, perspective: 
     return handed * towards > 0.0
 
 
-def plan(rm: RenderMesh, mv: np.ndarray, proj: Projection, width: int, eye: np.ndarray,
-         view: np.ndarray, front_only: bool, spacing: float = SPACING) -> LinePlan | None:
+def plan(
+    rm: RenderMesh,
+    mv: np.ndarray,
+    proj: Projection,
+    width: int,
+    eye: np.ndarray,
+    view: np.ndarray,
+    front_only: bool,
+    spacing: float = SPACING,
+) -> LinePlan | None:
     """The lines of a line mode when the mesh is too dense for the frame, else None.
 
     Parameters
@@ -355,8 +379,9 @@ def plan(rm: RenderMesh, mv: np.ndarray, proj: Projection, width: int, eye: np.n
     LinePlan or None
         None: draw every edge (the mesh's edges are long enough on screen).
     """
-    level = grid_level(rm, pixels_per_unit(rm, mv, proj, width), spacing,
-                       1.0 if front_only else WIRE_FACTOR)
+    level = grid_level(
+        rm, pixels_per_unit(rm, mv, proj, width), spacing, 1.0 if front_only else WIRE_FACTOR
+    )
     if level is None:
         return None
     topo, lat = topology(rm), lattice(rm, level)
@@ -378,18 +403,25 @@ def plan(rm: RenderMesh, mv: np.ndarray, proj: Projection, width: int, eye: np.n
     bits = np.zeros(len(rm.triangles), np.uint8)
     np.bitwise_or.at(bits, topo.occ_face[pick], (1 << topo.occ_corner[pick]).astype(np.uint8))
     edges = np.concatenate([bits, seen.astype(np.uint8)])
-    return LinePlan(lat.positions, lat.triangles, edges, lat.face,
-                    int(np.count_nonzero(pick)) + int(np.count_nonzero(seen)), total, level)
+    return LinePlan(
+        lat.positions,
+        lat.triangles,
+        edges,
+        lat.face,
+        int(np.count_nonzero(pick)) + int(np.count_nonzero(seen)),
+        total,
+        level,
+    )
 
 
-def _cosines(lat: Lattice, eye: np.ndarray, view: np.ndarray, perspective: bool
-             ) -> np.ndarray:
+def _cosines(lat: Lattice, eye: np.ndarray, view: np.ndarray, perspective: bool) -> np.ndarray:
     """Cosine between each lattice edge's normal and the direction to the viewer."""
     if not perspective:
         return lat.normal @ view
     to_eye = eye - lat.middle
     return np.einsum("ij,ij->i", lat.normal, to_eye) / np.maximum(
-        np.linalg.norm(to_eye, axis=1), 1e-300)
+        np.linalg.norm(to_eye, axis=1), 1e-300
+    )
 
 
 def outline(mask: np.ndarray) -> np.ndarray:

@@ -70,9 +70,14 @@ class Mesh:
         return int(self.polygon[-1]) + 1 if len(self.polygon) else 0
 
 
-def triangle_mesh(vertices: np.ndarray, faces: np.ndarray, *, name: str = "mesh",
-                  normals: np.ndarray | None = None,
-                  face_normals: np.ndarray | None = None) -> Mesh:
+def triangle_mesh(
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    *,
+    name: str = "mesh",
+    normals: np.ndarray | None = None,
+    face_normals: np.ndarray | None = None,
+) -> Mesh:
     """Build a :class:`Mesh` whose faces are all triangles.
 
     Parameters
@@ -89,10 +94,14 @@ def triangle_mesh(vertices: np.ndarray, faces: np.ndarray, *, name: str = "mesh"
         faces=faces,
         polygon=np.arange(n, dtype=np.int64),
         edges=np.full(n, 7, dtype=np.uint8),
-        normals=(None if normals is None
-                 else np.ascontiguousarray(normals, np.float64).reshape(-1, 3)),
-        face_normals=(None if face_normals is None
-                      else np.ascontiguousarray(face_normals, np.int64).reshape(-1, 3)),
+        normals=(
+            None if normals is None else np.ascontiguousarray(normals, np.float64).reshape(-1, 3)
+        ),
+        face_normals=(
+            None
+            if face_normals is None
+            else np.ascontiguousarray(face_normals, np.int64).reshape(-1, 3)
+        ),
         face_material=np.full(n, -1, dtype=np.int32),
         name=name,
     )

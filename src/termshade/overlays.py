@@ -40,14 +40,25 @@ from termshade.transform import light_at, normal_to_world, to_world
 
 SHOWS = ("normals", "light", "depth", "normal-colors")
 
-NORMAL_COLOR = np.array([1.0, 0.9, 0.1], np.float32)   # front-face normals
+NORMAL_COLOR = np.array([1.0, 0.9, 0.1], np.float32)  # front-face normals
 HIDDEN_COLOR = np.array([0.35, 0.3, 0.1], np.float32)  # normals of back faces
-ROOT_COLOR = np.array([1.0, 0.2, 0.2], np.float32)     # the point a normal starts from
+ROOT_COLOR = np.array([1.0, 0.2, 0.2], np.float32)  # the point a normal starts from
 LIGHT_COLOR = np.array([1.0, 1.0, 0.6], np.float32)
 
-__all__ = ["SHOWS", "apply", "depth_image", "hedgehog", "light_points", "light_screen",
-           "normal_image", "normal_to_world", "project", "render_with", "to_world",
-           "visibility"]
+__all__ = [
+    "SHOWS",
+    "apply",
+    "depth_image",
+    "hedgehog",
+    "light_points",
+    "light_screen",
+    "normal_image",
+    "normal_to_world",
+    "project",
+    "render_with",
+    "to_world",
+    "visibility",
+]
 
 
 def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0) -> Visibility:
@@ -55,8 +66,9 @@ def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0)
     return render_visibility(scene, width, height, pixel_aspect, triangles=True)
 
 
-def project(scene: Scene, points: np.ndarray, width: int, height: int,
-            pixel_aspect: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+def project(
+    scene: Scene, points: np.ndarray, width: int, height: int, pixel_aspect: float = 1.0
+) -> tuple[np.ndarray, np.ndarray]:
     """World points (N, 3) to screen pixels as the rasteriser maps them
     (:meth:`termshade.pipeline.Setup.project` of a ``width`` x ``height`` render).
 
@@ -68,8 +80,9 @@ def project(scene: Scene, points: np.ndarray, width: int, height: int,
     return pipeline.setup(scene, width, height, pixel_aspect).project(points)
 
 
-def hedgehog(scene: Scene,
-             length: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def hedgehog(
+    scene: Scene, length: float | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The normals the shading model uses, as world-space segments, for a render of
     ``scene`` at its ``[image]`` size (:func:`segments_of` of its setup).
 
@@ -81,8 +94,9 @@ def hedgehog(scene: Scene,
     return segments_of(pipeline.setup(scene, scene.width, scene.height), length)
 
 
-def segments_of(su: Setup, length: float | None = None
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def segments_of(
+    su: Setup, length: float | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The normals the shading model uses in the render ``su``, as world-space segments.
 
     Flat shading: one per valid triangle, from its centroid along the face
@@ -120,14 +134,15 @@ def segments_of(su: Setup, length: float | None = None
     return start, start + length * n, front
 
 
-def _lines(img: np.ndarray, mask: np.ndarray, a: np.ndarray, b: np.ndarray,
-           colors: np.ndarray) -> None:
+def _lines(
+    img: np.ndarray, mask: np.ndarray, a: np.ndarray, b: np.ndarray, colors: np.ndarray
+) -> None:
     """Draw 1-pixel lines a[k] -> b[k] (pixel-space points (G, 2)) in colours (G, 3), in
     order (a later line covers an earlier one), with the rasteriser's line routine."""
     h, w = mask.shape
     s, i, j = line_pixels(a[:, 0], a[:, 1], b[:, 0], b[:, 1], w, h)
     pix = j * w + i
-    _, last = np.unique(pix[::-1], return_index=True)   # the last sample at each pixel
+    _, last = np.unique(pix[::-1], return_index=True)  # the last sample at each pixel
     last = len(pix) - 1 - last
     img[j[last], i[last]] = colors[s[last]]
     mask[j[last], i[last]] = True
@@ -142,16 +157,20 @@ def spread(order: np.ndarray, xy: np.ndarray, spacing: float) -> np.ndarray:
     return order[np.sort(first)]
 
 
-def _marker(img: np.ndarray, mask: np.ndarray, xy: np.ndarray, color: np.ndarray,
-            radius: int) -> None:
+def _marker(
+    img: np.ndarray, mask: np.ndarray, xy: np.ndarray, color: np.ndarray, radius: int
+) -> None:
     """A filled disc with a cross through it, centred on pixel-space ``xy``."""
     h, w = mask.shape
     cx, cy = int(math.floor(xy[0])), int(math.floor(xy[1]))
     for dy in range(-radius, radius + 1):
         for dx in range(-radius, radius + 1):
             x, y = cx + dx, cy + dy
-            if 0 <= x < w and 0 <= y < h and (dx * dx + dy * dy <= radius * radius
-                                               or dx == 0 or dy == 0):
+            if (
+                0 <= x < w
+                and 0 <= y < h
+                and (dx * dx + dy * dy <= radius * radius or dx == 0 or dy == 0)
+            ):
                 img[y, x] = color
                 mask[y, x] = True
     for d in range(radius + 1, 2 * radius + 2):
@@ -174,8 +193,9 @@ def light_points(scene: Scene, time: float = 0.0) -> list[tuple[str, np.ndarray]
     return out
 
 
-def light_screen(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0,
-                 time: float = 0.0) -> list[np.ndarray | None]:
+def light_screen(
+    scene: Scene, width: int, height: int, pixel_aspect: float = 1.0, time: float = 0.0
+) -> list[np.ndarray | None]:
     """Pixel position of each light's marker in a ``width`` x ``height`` render of ``scene``
     at ``time`` (:func:`markers_of`)."""
     return markers_of(pipeline.setup(scene, width, height, pixel_aspect, time))
@@ -255,15 +275,20 @@ def apply(frame: Frame, shows, *args, time: float | None = None) -> Frame:
     if isinstance(shows, Scene):  # the older form apply(frame, scene, shows, time=t)
         if len(args) != 1:
             raise TypeError("apply(frame, scene, shows, time=t): shows missing")
-        su = pipeline.setup(shows, frame.width, frame.height, frame.pixel_aspect,
-                            0.0 if time is None else time)
+        su = pipeline.setup(
+            shows, frame.width, frame.height, frame.pixel_aspect, 0.0 if time is None else time
+        )
         shows = args[0]
     elif args or time is not None:
-        raise TypeError("apply(frame, shows) takes the time from the frame; with a scene: "
-                        "apply(frame, scene, shows, time=t)")
+        raise TypeError(
+            "apply(frame, shows) takes the time from the frame; with a scene: "
+            "apply(frame, scene, shows, time=t)"
+        )
     elif frame.setup is None:
-        raise ValueError("apply(frame, shows): the frame has no setup (not made by "
-                         "termshade.render); pass the scene: apply(frame, scene, shows)")
+        raise ValueError(
+            "apply(frame, shows): the frame has no setup (not made by "
+            "termshade.render); pass the scene: apply(frame, scene, shows)"
+        )
     else:
         su = frame.setup
     return _drawn(frame, su, shows)
@@ -288,16 +313,24 @@ def _drawn(frame: Frame, su: Setup, shows) -> Frame:
         a, da = su.project(start)
         b, db = su.project(end)
         near = su.camera.near
-        ok = (da > near) & (db > near) if su.camera.projection == "perspective" \
+        ok = (
+            (da > near) & (db > near)
+            if su.camera.projection == "perspective"
             else np.ones(len(da), bool)
+        )
         ok &= np.isfinite(a).all(axis=1) & np.isfinite(b).all(axis=1)
         order = np.argsort(front, kind="stable")  # hidden ones first, front ones on top
         dense = len(order) > 300  # many normals: the hidden ones only clutter
         drawn = order[ok[order] & (front[order] | (not dense))]
         if dense:  # one normal per cell of a grid, so that they read as lines
             drawn = spread(drawn, a, max(4.0, min(w, h) / 40.0))
-        _lines(color, mask, a[drawn], b[drawn],
-               np.where(front[drawn, None], NORMAL_COLOR, HIDDEN_COLOR).astype(np.float32))
+        _lines(
+            color,
+            mask,
+            a[drawn],
+            b[drawn],
+            np.where(front[drawn, None], NORMAL_COLOR, HIDDEN_COLOR).astype(np.float32),
+        )
         if not dense:
             for i in drawn[front[drawn]]:
                 _marker(color, mask, a[i], ROOT_COLOR, 0)
@@ -309,8 +342,9 @@ def _drawn(frame: Frame, su: Setup, shows) -> Frame:
     return replace(frame, color=color, mask=mask)
 
 
-def render_with(scene: Scene, width: int, height: int, shows, *, time: float = 0.0,
-                pixel_aspect: float = 1.0) -> Frame:
+def render_with(
+    scene: Scene, width: int, height: int, shows, *, time: float = 0.0, pixel_aspect: float = 1.0
+) -> Frame:
     """:func:`termshade.render` and then :func:`apply`."""
     frame = render(scene, width, height, time=time, pixel_aspect=pixel_aspect)
     return apply(frame, shows) if shows else frame

@@ -95,16 +95,25 @@ class Frame:
         if self.bary is None:
             return triangle_buffer(self.setup)
         su = self.setup
-        return Visibility(self.face, self.bary, self.depth, su.mesh, su.model, su.model_view,
-                          su.projection, su.placement)
+        return Visibility(
+            self.face,
+            self.bary,
+            self.depth,
+            su.mesh,
+            su.model,
+            su.model_view,
+            su.projection,
+            su.placement,
+        )
 
 
 #: Largest image side and pixel count :func:`render` accepts.
 MAX_SIDE = 16384
 MAX_PIXELS = 1 << 26  # 8192 x 8192: about 2.2 GB of buffers
 
-_RENDER_MESHES: weakref.WeakKeyDictionary[Mesh, dict[float, RenderMesh]] = \
+_RENDER_MESHES: weakref.WeakKeyDictionary[Mesh, dict[float, RenderMesh]] = (
     weakref.WeakKeyDictionary()
+)
 
 
 def cached_render_mesh(mesh: Mesh, crease_angle: float) -> RenderMesh:
@@ -142,8 +151,9 @@ def wire_edges(rm: RenderMesh, front_only: bool) -> np.ndarray:
     return _EDGES[rm]
 
 
-def material_tables(scene_material: Material, materials: tuple[Material, ...]
-                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def material_tables(
+    scene_material: Material, materials: tuple[Material, ...]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Row 0: the scene's material; row i + 1: the mesh's material i (read-only, cached).
 
     Returns
@@ -161,8 +171,12 @@ def _material_tables(scene_material: Material, materials: tuple[Material, ...]):
     mats = (scene_material,) + materials
     color = np.array([m.color for m in mats], np.float64).reshape(-1, 3)
     k = np.array([m.k for m in mats], np.float64)
-    out = (color * k[:, None], np.array([m.specular_coefficient for m in mats], np.float64),
-           np.array([m.exponent for m in mats], np.float64), color)
+    out = (
+        color * k[:, None],
+        np.array([m.specular_coefficient for m in mats], np.float64),
+        np.array([m.exponent for m in mats], np.float64),
+        color,
+    )
     for a in out:
         a.flags.writeable = False
     return out
@@ -194,8 +208,14 @@ class Placement:
         v = cam.look_at(scene.camera.position, scene.camera.target, scene.camera.up)
         mv = v @ m
         obj = ObjectSpace.of(m)
-        out = cls(m, mv, obj, obj.point(scene.camera.position),
-                  -obj.direction(cam.view_direction(scene.camera)), v)
+        out = cls(
+            m,
+            mv,
+            obj,
+            obj.point(scene.camera.position),
+            -obj.direction(cam.view_direction(scene.camera)),
+            v,
+        )
         for a in (out.m, out.mv, out.eye, out.view, out.v):
             a.flags.writeable = False  # shared by every frame with this placement
         return out
@@ -239,11 +259,16 @@ def object_lights(scene: Scene, place: Placement, time: float) -> LightArrays:
     rs = scene.settings
     model = {"phong": SPEC_PHONG, "blinn": SPEC_BLINN, "none": SPEC_NONE}[rs.specular_model]
     return LightArrays(
-        kind=np.array(kinds, np.int64), vec=np.array(vecs, np.float64).reshape(-1, 3),
+        kind=np.array(kinds, np.int64),
+        vec=np.array(vecs, np.float64).reshape(-1, 3),
         color=np.array(colors, np.float64).reshape(-1, 3),
         ambient=np.asarray(scene.ambient, np.float64) * (1.0 if rs.ambient_on else 0.0),
-        perspective=scene.camera.projection == "perspective", eye=place.eye, view=place.view,
-        diffuse=rs.diffuse_on, specular_model=model if rs.specular_on else SPEC_NONE)
+        perspective=scene.camera.projection == "perspective",
+        eye=place.eye,
+        view=place.view,
+        diffuse=rs.diffuse_on,
+        specular_model=model if rs.specular_on else SPEC_NONE,
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -380,11 +405,18 @@ class Setup:
         faces = np.asarray(faces, np.int64).reshape(-1)
         used, corners = np.unique(rm.triangles[faces], return_inverse=True)
         view = plain_raster.view_space(rm.positions[used], self.model_view)
-        verts = plain_raster.screen_vertices(view, proj.perspective, proj.sx, proj.sy,
-                                             proj.near, max(self.width, 1),
-                                             max(self.height, 1))
-        back = facing.back_faces(view, verts.x, verts.y, verts.inside,
-                                 corners.reshape(-1, 3), proj.perspective)
+        verts = plain_raster.screen_vertices(
+            view,
+            proj.perspective,
+            proj.sx,
+            proj.sy,
+            proj.near,
+            max(self.width, 1),
+            max(self.height, 1),
+        )
+        back = facing.back_faces(
+            view, verts.x, verts.y, verts.inside, corners.reshape(-1, 3), proj.perspective
+        )
         return ~back & rm.valid[faces]
 
     def project(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -406,8 +438,9 @@ class Setup:
         return np.stack([x, y], axis=1), d
 
 
-def setup(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0,
-          time: float = 0.0) -> Setup:
+def setup(
+    scene: Scene, width: int, height: int, pixel_aspect: float = 1.0, time: float = 0.0
+) -> Setup:
     """The :class:`Setup` of a ``width`` x ``height`` render of ``scene`` at ``time``
     (nothing is rasterised)."""
     mesh = scene_mesh(scene)
@@ -415,17 +448,26 @@ def setup(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0,
         raise SceneError(f"image size {width}x{height}: must not be negative")
     if width > MAX_SIDE or height > MAX_SIDE or width * height > MAX_PIXELS:
         # refused before the buffers (about 33 bytes a pixel) are allocated
-        raise SceneError(f"image size {width}x{height}: too large (at most {MAX_SIDE} "
-                         f"pixels a side and {MAX_PIXELS} pixels)")
+        raise SceneError(
+            f"image size {width}x{height}: too large (at most {MAX_SIDE} "
+            f"pixels a side and {MAX_PIXELS} pixels)"
+        )
     scene = framed(scene, width, height, pixel_aspect)  # the default camera, for this size
     rm = cached_render_mesh(mesh, scene.model.crease_angle)
     proj = cam.projection(scene.camera, max(width, 1), max(height, 1), pixel_aspect)
     return Setup(scene, width, height, pixel_aspect, time, rm, placement(scene, rm), proj)
 
 
-def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0, *,
-               triangles: bool = False, counts: np.ndarray | None = None,
-               line_spacing: float = SPACING) -> Visibility:
+def visibility(
+    scene: Scene,
+    width: int,
+    height: int,
+    pixel_aspect: float = 1.0,
+    *,
+    triangles: bool = False,
+    counts: np.ndarray | None = None,
+    line_spacing: float = SPACING,
+) -> Visibility:
     """Rasterise ``scene``: which face each pixel shows, where on it, how deep.
 
     Parameters
@@ -439,8 +481,12 @@ def visibility(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0,
         widths) draws a lattice about this far apart and its outline instead of
         every edge (:mod:`termshade.lines`); 0 draws every edge.
     """
-    return _visibility(setup(scene, width, height, pixel_aspect), triangles=triangles,
-                       counts=counts, line_spacing=line_spacing)
+    return _visibility(
+        setup(scene, width, height, pixel_aspect),
+        triangles=triangles,
+        counts=counts,
+        line_spacing=line_spacing,
+    )
 
 
 def triangle_buffer(su: Setup) -> Visibility:
@@ -448,8 +494,13 @@ def triangle_buffer(su: Setup) -> Visibility:
     return _visibility(su, triangles=True)
 
 
-def _visibility(su: Setup, *, triangles: bool = False, counts: np.ndarray | None = None,
-                line_spacing: float = SPACING) -> Visibility:
+def _visibility(
+    su: Setup,
+    *,
+    triangles: bool = False,
+    counts: np.ndarray | None = None,
+    line_spacing: float = SPACING,
+) -> Visibility:
     """:func:`visibility` of a :class:`Setup`."""
     width, height, rm, place, proj = su.width, su.height, su.mesh, su.placement, su.projection
     mv = place.mv
@@ -463,18 +514,39 @@ def _visibility(su: Setup, *, triangles: bool = False, counts: np.ndarray | None
             lines = _line_frame(rm, rs.mode, mv, proj, place, line_spacing, face, bary, depth)
         else:
             cnt = np.zeros((0, 0), np.int32) if counts is None else counts
-            _raster(rm).rasterize(rm.positions, rm.triangles, rm.valid, mv, proj.perspective,
-                                  proj.sx, proj.sy, proj.near, proj.far, rs.cull, face, bary,
-                                  depth, cnt)
+            _raster(rm).rasterize(
+                rm.positions,
+                rm.triangles,
+                rm.valid,
+                mv,
+                proj.perspective,
+                proj.sx,
+                proj.sy,
+                proj.near,
+                proj.far,
+                rs.cull,
+                face,
+                bary,
+                depth,
+                cnt,
+            )
     return Visibility(face, bary, depth, rm, place.m, mv, proj, place, lines)
 
 
 _LINE_FRAMES: weakref.WeakKeyDictionary[RenderMesh, tuple] = weakref.WeakKeyDictionary()
 
 
-def _line_frame(rm: RenderMesh, mode: str, mv: np.ndarray, proj: cam.Projection,
-                place: Placement, spacing: float, face: np.ndarray, bary: np.ndarray,
-                depth: np.ndarray) -> LinePlan | None:
+def _line_frame(
+    rm: RenderMesh,
+    mode: str,
+    mv: np.ndarray,
+    proj: cam.Projection,
+    place: Placement,
+    spacing: float,
+    face: np.ndarray,
+    bary: np.ndarray,
+    depth: np.ndarray,
+) -> LinePlan | None:
     """Draw the line mode ``mode`` into ``face`` and ``depth``; the thinned plan or None.
 
     Lines are unlit, so a frame whose camera and size did not change (the light
@@ -486,40 +558,89 @@ def _line_frame(rm: RenderMesh, mode: str, mv: np.ndarray, proj: cam.Projection,
         face[:], depth[:] = last[1], last[2]
         return last[3]
     front_only = mode == "cull"
-    lines = line_plan(rm, mv, proj, face.shape[1], place.eye, place.view, front_only,
-                      spacing)
+    lines = line_plan(rm, mv, proj, face.shape[1], place.eye, place.view, front_only, spacing)
     if lines is None:
-        _raster(rm).draw_edges(rm.positions, rm.triangles, wire_edges(rm, front_only), mv,
-                   proj.perspective, proj.sx, proj.sy, proj.near, proj.far, front_only,
-                   face, depth)
+        _raster(rm).draw_edges(
+            rm.positions,
+            rm.triangles,
+            wire_edges(rm, front_only),
+            mv,
+            proj.perspective,
+            proj.sx,
+            proj.sy,
+            proj.near,
+            proj.far,
+            front_only,
+            face,
+            depth,
+        )
     else:
         _draw_plan(lines, rm, mv, proj, face, bary, depth)
     _LINE_FRAMES[rm] = (key, face.copy(), depth.copy(), lines)
     return lines
 
 
-def _draw_plan(lines: LinePlan, rm: RenderMesh, mv: np.ndarray, proj: cam.Projection,
-               face: np.ndarray, bary: np.ndarray, depth: np.ndarray) -> None:
+def _draw_plan(
+    lines: LinePlan,
+    rm: RenderMesh,
+    mv: np.ndarray,
+    proj: cam.Projection,
+    face: np.ndarray,
+    bary: np.ndarray,
+    depth: np.ndarray,
+) -> None:
     """Draw a thinned line mode: the outline of the triangles' coverage, then the
     lattice and boundary edges; lattice pixels show the face their edge came from."""
     cover_face = np.full_like(face, -1)
     cover_depth = np.full_like(depth, np.inf)
     impl = _raster(rm)
-    impl.rasterize(rm.positions, rm.triangles, rm.valid, mv, proj.perspective, proj.sx,
-                   proj.sy, proj.near, proj.far, False, cover_face, bary, cover_depth,
-                   np.zeros((0, 0), np.int32))
+    impl.rasterize(
+        rm.positions,
+        rm.triangles,
+        rm.valid,
+        mv,
+        proj.perspective,
+        proj.sx,
+        proj.sy,
+        proj.near,
+        proj.far,
+        False,
+        cover_face,
+        bary,
+        cover_depth,
+        np.zeros((0, 0), np.int32),
+    )
     line = outline(cover_face >= 0)
     face[line], depth[line] = cover_face[line], cover_depth[line]
-    impl.draw_edges(lines.positions, lines.triangles, lines.edges, mv, proj.perspective,
-                    proj.sx, proj.sy, proj.near, proj.far, False, face, depth)
+    impl.draw_edges(
+        lines.positions,
+        lines.triangles,
+        lines.edges,
+        mv,
+        proj.perspective,
+        proj.sx,
+        proj.sy,
+        proj.near,
+        proj.far,
+        False,
+        face,
+        depth,
+    )
     f = len(rm.triangles)
     on_lattice = face >= f
     face[on_lattice] = lines.face[face[on_lattice] - f]
 
 
-def render(scene: Scene, width: int | None = None, height: int | None = None, *,
-           time: float = 0.0, pixel_aspect: float = 1.0, counts: np.ndarray | None = None,
-           line_spacing: float = SPACING) -> Frame:
+def render(
+    scene: Scene,
+    width: int | None = None,
+    height: int | None = None,
+    *,
+    time: float = 0.0,
+    pixel_aspect: float = 1.0,
+    counts: np.ndarray | None = None,
+    line_spacing: float = SPACING,
+) -> Frame:
     """Render ``scene`` into a :class:`Frame`.
 
     Parameters
@@ -545,9 +666,26 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, *,
     materials = MaterialTables(*material_tables(scene.material, rm.materials))
     color = np.empty((height, width, 3), np.float32)
     shade = kernels.module(shading, len(rm.triangles)).shade
-    shade(face, vis.bary, model, ShadedMesh.of(rm), materials, lights.table, lights.viewer,
-          lights.switches, np.asarray(rs.background, np.float64), color)
+    shade(
+        face,
+        vis.bary,
+        model,
+        ShadedMesh.of(rm),
+        materials,
+        lights.table,
+        lights.viewer,
+        lights.switches,
+        np.asarray(rs.background, np.float64),
+        color,
+    )
     lines = None if vis.lines is None else (vis.lines.drawn, vis.lines.total)
-    return Frame(color=color, mask=face >= 0, depth=vis.depth, face=face,
-                 pixel_aspect=pixel_aspect, lines=lines,
-                 bary=None if rs.mode in LINE_MODES else vis.bary, setup=su)
+    return Frame(
+        color=color,
+        mask=face >= 0,
+        depth=vis.depth,
+        face=face,
+        pixel_aspect=pixel_aspect,
+        lines=lines,
+        bary=None if rs.mode in LINE_MODES else vis.bary,
+        setup=su,
+    )

@@ -84,8 +84,12 @@ def _snap(xc, yc, w, d, near, gx, half_w, half_h):
 def _centre_box(x0, y0, x1, y1, x2, y2, width, height):
     """Pixels (i_min, i_max, j_min, j_max) whose centres lie in the bounding box of the
     fixed-point triangle, clamped to the image; empty when i_min > i_max or j_min > j_max."""
-    return (max(0, _first_centre(min(x0, x1, x2))), min(width - 1, _last_centre(max(x0, x1, x2))),
-            max(0, _first_centre(min(y0, y1, y2))), min(height - 1, _last_centre(max(y0, y1, y2))))
+    return (
+        max(0, _first_centre(min(x0, x1, x2))),
+        min(width - 1, _last_centre(max(x0, x1, x2))),
+        max(0, _first_centre(min(y0, y1, y2))),
+        min(height - 1, _last_centre(max(y0, y1, y2))),
+    )
 
 
 @njit(cache=True, inline="always")
@@ -151,8 +155,22 @@ def _clip_polygon(poly, n, near, guard, perspective):
 
 
 @njit(cache=True)
-def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, cull,
-              face_buf, bary_buf, depth_buf, counts):
+def rasterize(
+    positions,
+    triangles,
+    valid,
+    mv,
+    perspective,
+    sx,
+    sy,
+    near,
+    far,
+    cull,
+    face_buf,
+    bary_buf,
+    depth_buf,
+    counts,
+):
     """Draw triangles into the visibility buffer.
 
     Parameters
@@ -192,7 +210,7 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
     # fixed-point screen x, y (exact in float64), 1/w, eye depth; 1/w = -1 marks a
     # vertex behind the near plane or outside the guard band (clip the triangle)
     scr = np.empty((nv, 4))
-    scr_i = scr.view(np.int64)   # columns 0 and 1 hold int64 fixed point
+    scr_i = scr.view(np.int64)  # columns 0 and 1 hold int64 fixed point
     gx = GUARD / max(width, height)
     half_w, half_h = 0.5 * width, 0.5 * height
     for i in range(nv):
@@ -202,15 +220,18 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
         if inside:
             scr_i[i, 0], scr_i[i, 1] = fx, fy
     eye3 = np.eye(3)
-    B = np.empty((3, 3))     # barycentrics of a clipped sub-triangle's corners on its face
+    B = np.empty((3, 3))  # barycentrics of a clipped sub-triangle's corners on its face
     poly = np.empty((16, 7))
     clipped = poly
     for f in range(triangles.shape[0]):
         if not valid[f]:
             continue
         # unsigned indices: numba then omits the negative-index wraparound on each access
-        i0, i1, i2 = (np.uint64(triangles[f, 0]), np.uint64(triangles[f, 1]),
-                      np.uint64(triangles[f, 2]))
+        i0, i1, i2 = (
+            np.uint64(triangles[f, 0]),
+            np.uint64(triangles[f, 1]),
+            np.uint64(triangles[f, 2]),
+        )
         iw0, iw1, iw2 = scr[i0, 2], scr[i1, 2], scr[i2, 2]
         x0 = y0 = x1 = y1 = x2 = y2 = np.int64(0)
         i_min = i_max = j_min = j_max = 0
@@ -231,14 +252,22 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
             if d0 > far and d1 > far and d2 > far:
                 continue
         else:
-            if cull and _is_back(view[i0, 0], view[i0, 1], view[i0, 2], view[i1, 0], view[i1, 1],
-                                 view[i1, 2], view[i2, 0], view[i2, 1], view[i2, 2],
-                                 perspective):
+            if cull and _is_back(
+                view[i0, 0],
+                view[i0, 1],
+                view[i0, 2],
+                view[i1, 0],
+                view[i1, 1],
+                view[i1, 2],
+                view[i2, 0],
+                view[i2, 1],
+                view[i2, 2],
+                perspective,
+            ):
                 continue
             for k in range(3):
                 v = triangles[f, k]
-                xc, yc, w, d = _clip_coords(view[v, 0], view[v, 1], view[v, 2], perspective,
-                                            sx, sy)
+                xc, yc, w, d = _clip_coords(view[v, 0], view[v, 1], view[v, 2], perspective, sx, sy)
                 poly[k, 0], poly[k, 1], poly[k, 2], poly[k, 3] = xc, yc, w, d
                 poly[k, 4], poly[k, 5], poly[k, 6] = eye3[k, 0], eye3[k, 1], eye3[k, 2]
             clipped, n = _clip_polygon(poly, 3, near, gx, perspective)
@@ -257,8 +286,7 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
                     else:
                         x2, y2, iw2, d2 = xf, yf, 1.0 / w, clipped[c, 3]
                     B[k, 0], B[k, 1], B[k, 2] = clipped[c, 4], clipped[c, 5], clipped[c, 6]
-                i_min, i_max, j_min, j_max = _centre_box(x0, y0, x1, y1, x2, y2, width,
-                                                         height)
+                i_min, i_max, j_min, j_max = _centre_box(x0, y0, x1, y1, x2, y2, width, height)
                 if i_min > i_max or j_min > j_max:
                     continue
             # --- one screen triangle: (x, y) fixed point, iw = 1/w, d = eye depth ---
@@ -276,8 +304,11 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
             r0, bias0, dx0, dy0 = _edge(ax1, ay1, ax2, ay2, px, py)
             r1, bias1, dx1, dy1 = _edge(ax2, ay2, x0, y0, px, py)
             r2, bias2, dx2, dy2 = _edge(x0, y0, ax1, ay1, px, py)
-            if i_min == i_max and j_min == j_max and not (
-                    (r0 + bias0) >= 0 and (r1 + bias1) >= 0 and (r2 + bias2) >= 0):
+            if (
+                i_min == i_max
+                and j_min == j_max
+                and not ((r0 + bias0) >= 0 and (r1 + bias1) >= 0 and (r2 + bias2) >= 0)
+            ):
                 continue  # the common case in a dense mesh: one candidate pixel, missed
             inv_area = 1.0 / area
             for j in range(j_min, j_max + 1):
@@ -300,8 +331,9 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
                                 face_buf[j, i] = f
                                 if was_clipped:
                                     for k in range(3):
-                                        bary_buf[j, i, k] = (b0 * B[0, k] + b1 * B[c1, k]
-                                                             + b2 * B[c2, k])
+                                        bary_buf[j, i, k] = (
+                                            b0 * B[0, k] + b1 * B[c1, k] + b2 * B[c2, k]
+                                        )
                                 else:
                                     bary_buf[j, i, 0] = b0
                                     bary_buf[j, i, c1] = b1
@@ -356,8 +388,9 @@ def _screen(x, y, z, perspective, sx, sy, width, height):
 
 
 @njit(cache=True)
-def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, front_only,
-               face_buf, depth_buf):
+def draw_edges(
+    positions, triangles, edges, mv, perspective, sx, sy, near, far, front_only, face_buf, depth_buf
+):
     """Draw polygon edges as 1-pixel lines (render modes ``wire`` and ``cull``).
 
     Parameters
@@ -383,13 +416,15 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
     for i in range(nv):
         if front_only:
             xc, yc, w, d = _clip_coords(view[i, 0], view[i, 1], view[i, 2], perspective, sx, sy)
-            inside[i], fix[i, 0], fix[i, 1], _ = _snap(xc, yc, w, d, near, gx, 0.5 * width,
-                                                       0.5 * height)
+            inside[i], fix[i, 0], fix[i, 1], _ = _snap(
+                xc, yc, w, d, near, gx, 0.5 * width, 0.5 * height
+            )
         if -view[i, 2] >= near:
-            scr[i, 0], scr[i, 1], scr[i, 2] = _screen(view[i, 0], view[i, 1], view[i, 2],
-                                                      perspective, sx, sy, width, height)
+            scr[i, 0], scr[i, 1], scr[i, 2] = _screen(
+                view[i, 0], view[i, 1], view[i, 2], perspective, sx, sy, width, height
+            )
         else:
-            scr[i, 2] = -1.0   # behind the near plane: clip the segment in view space
+            scr[i, 2] = -1.0  # behind the near plane: clip the segment in view space
     # One function on purpose, like rasterize: array arguments of a helper cost a
     # reference count per call, per edge here.
     for f in range(triangles.shape[0]):
@@ -399,11 +434,22 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
         if front_only:  # the test of rasterize (termshade.facing)
             i0, i1, i2 = triangles[f, 0], triangles[f, 1], triangles[f, 2]
             if inside[i0] and inside[i1] and inside[i2]:
-                back = _screen_back(fix[i0, 0], fix[i0, 1], fix[i1, 0], fix[i1, 1], fix[i2, 0],
-                                    fix[i2, 1])
+                back = _screen_back(
+                    fix[i0, 0], fix[i0, 1], fix[i1, 0], fix[i1, 1], fix[i2, 0], fix[i2, 1]
+                )
             else:
-                back = _is_back(view[i0, 0], view[i0, 1], view[i0, 2], view[i1, 0], view[i1, 1],
-                                view[i1, 2], view[i2, 0], view[i2, 1], view[i2, 2], perspective)
+                back = _is_back(
+                    view[i0, 0],
+                    view[i0, 1],
+                    view[i0, 2],
+                    view[i1, 0],
+                    view[i1, 1],
+                    view[i1, 2],
+                    view[i2, 0],
+                    view[i2, 1],
+                    view[i2, 2],
+                    perspective,
+                )
             if back:
                 continue
         for k in range(3):
@@ -411,8 +457,14 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
                 continue
             u, w = triangles[f, k], triangles[f, (k + 1) % 3]
             if scr[u, 2] > 0.0 and scr[w, 2] > 0.0:
-                x0, y0, da, x1, y1, db = scr[u, 0], scr[u, 1], scr[u, 2], scr[w, 0], scr[w, 1], \
-                    scr[w, 2]
+                x0, y0, da, x1, y1, db = (
+                    scr[u, 0],
+                    scr[u, 1],
+                    scr[u, 2],
+                    scr[w, 0],
+                    scr[w, 1],
+                    scr[w, 2],
+                )
             else:
                 ax, ay, az = view[u, 0], view[u, 1], view[u, 2]
                 bx, by, bz = view[w, 0], view[w, 1], view[w, 2]
@@ -442,8 +494,9 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
                 if i < 0 or j < 0 or i >= width or j >= height:
                     continue
                 # 1/depth is linear in screen space under perspective
-                depth = np.float32(1.0 / ((1.0 - t) * ida + t * idb) if perspective
-                                   else (1.0 - t) * da + t * db)
+                depth = np.float32(
+                    1.0 / ((1.0 - t) * ida + t * idb) if perspective else (1.0 - t) * da + t * db
+                )
                 if depth <= far and depth < depth_buf[j, i]:
                     depth_buf[j, i] = depth
                     face_buf[j, i] = f

@@ -64,8 +64,9 @@ def frame_times(scene: Scene, frames: int, seconds: float | None = None) -> np.n
     if frames < 1:
         raise UsageError(f"--frames: {frames} must be at least 1")
     if seconds is None:
-        periods = [light.orbit_period for light in scene.lights
-                   if light.orbit and light.orbit_period > 0]
+        periods = [
+            light.orbit_period for light in scene.lights if light.orbit and light.orbit_period > 0
+        ]
         if not periods:
             raise UsageError("no light orbits: give --seconds")
         span = float(periods[0])
@@ -93,8 +94,9 @@ class Progress:
             return
         width = 30
         fill = int(round(width * done / max(self.total, 1)))
-        self.stream.write(f"\r{self.label} [{'#' * fill}{'.' * (width - fill)}] "
-                          f"{done}/{self.total}")
+        self.stream.write(
+            f"\r{self.label} [{'#' * fill}{'.' * (width - fill)}] {done}/{self.total}"
+        )
         self.stream.flush()
 
     def close(self) -> None:
@@ -103,8 +105,9 @@ class Progress:
             self.stream.flush()
 
 
-def frames_at(scene: Scene, times, target: Target,
-              progress: Progress | None = None) -> Iterator[Frame]:
+def frames_at(
+    scene: Scene, times, target: Target, progress: Progress | None = None
+) -> Iterator[Frame]:
     """The frames rendered for ``target``, one per time, as they are made."""
     for i, t in enumerate(times):
         yield render_for(scene, target, float(t))
@@ -126,13 +129,18 @@ def _rgb8(frame: Frame) -> np.ndarray:
     return np.ascontiguousarray(rgba8(frame.color, frame.mask)[..., :3])
 
 
-def cast_lines(cells: Iterable[Cells], times, depth: int, cols: int, rows: int, *,
-               title: str = "") -> Iterator[str]:
+def cast_lines(
+    cells: Iterable[Cells], times, depth: int, cols: int, rows: int, *, title: str = ""
+) -> Iterator[str]:
     """The lines of an asciinema v2 recording of the cell frames shown at ``times``:
     the header, one ``[time, "o", data]`` event per frame (a full frame first, then
     the cells that change), and one that shows the cursor again."""
-    header = {"version": 2, "width": int(cols), "height": int(rows),
-              "env": {"TERM": "xterm-256color", "SHELL": "/bin/sh"}}
+    header = {
+        "version": 2,
+        "width": int(cols),
+        "height": int(rows),
+        "env": {"TERM": "xterm-256color", "SHELL": "/bin/sh"},
+    }
     if title:
         header["title"] = title
     yield json.dumps(header)
@@ -150,35 +158,74 @@ def cast_lines(cells: Iterable[Cells], times, depth: int, cols: int, rows: int, 
         yield json.dumps([round(float(times[-1]) + step, 6), "o", end.decode()])
 
 
-def recording_target(path: str | os.PathLike[str], *, size: tuple[int, int] = (320, 240),
-                     cols: int = 80, rows: int = 24, glyphs: str | None = None,
-                     depth: int = 16777216, ramp: str = "short", cell_aspect: float = 2.0,
-                     shows=()) -> Target:
+def recording_target(
+    path: str | os.PathLike[str],
+    *,
+    size: tuple[int, int] = (320, 240),
+    cols: int = 80,
+    rows: int = 24,
+    glyphs: str | None = None,
+    depth: int = 16777216,
+    ramp: str = "short",
+    cell_aspect: float = 2.0,
+    shows=(),
+) -> Target:
     """The target a recording to ``path`` draws its frames for (by the file's suffix)."""
     kind = file_kind(path, SUFFIXES)
     if kind in ("gif", "png"):
         return Target(kind="png", width=size[0], height=size[1], shows=tuple(shows))
-    return Target(kind=kind, glyphs=glyphs or default_glyphs(depth, terminal=False),
-                  depth=depth, cols=cols, rows=rows, ramp=ramp, cell_aspect=cell_aspect,
-                  shows=tuple(shows), samples=1)  # animated: one sample, as the viewer
+    return Target(
+        kind=kind,
+        glyphs=glyphs or default_glyphs(depth, terminal=False),
+        depth=depth,
+        cols=cols,
+        rows=rows,
+        ramp=ramp,
+        cell_aspect=cell_aspect,
+        shows=tuple(shows),
+        samples=1,
+    )  # animated: one sample, as the viewer
 
 
-def record(scene: Scene, path: str | os.PathLike[str], *, frames: int = 48,
-           seconds: float | None = None, size: tuple[int, int] = (320, 240),
-           cols: int = 80, rows: int = 24, glyphs: str | None = None, depth: int = 16777216,
-           ramp: str = "short", cell_aspect: float = 2.0, shows=(),
-           stream: TextIO | None = None) -> list[Path]:
+def record(
+    scene: Scene,
+    path: str | os.PathLike[str],
+    *,
+    frames: int = 48,
+    seconds: float | None = None,
+    size: tuple[int, int] = (320, 240),
+    cols: int = 80,
+    rows: int = 24,
+    glyphs: str | None = None,
+    depth: int = 16777216,
+    ramp: str = "short",
+    cell_aspect: float = 2.0,
+    shows=(),
+    stream: TextIO | None = None,
+) -> list[Path]:
     """Render the orbit and write it to ``path``; returns the files written.
 
     The keywords describe the frames as for :func:`recording_target`.
     """
-    target = recording_target(path, size=size, cols=cols, rows=rows, glyphs=glyphs,
-                              depth=depth, ramp=ramp, cell_aspect=cell_aspect, shows=shows)
+    target = recording_target(
+        path,
+        size=size,
+        cols=cols,
+        rows=rows,
+        glyphs=glyphs,
+        depth=depth,
+        ramp=ramp,
+        cell_aspect=cell_aspect,
+        shows=shows,
+    )
     suffix = Path(path).suffix.lower()
     scene = orbiting(scene)
     times = frame_times(scene, frames, seconds)
-    span = float(seconds) if seconds is not None else float(times[-1] + (times[1] - times[0])
-                                                            if len(times) > 1 else 1.0)
+    span = (
+        float(seconds)
+        if seconds is not None
+        else float(times[-1] + (times[1] - times[0]) if len(times) > 1 else 1.0)
+    )
     progress = Progress(len(times), stream)
     rendered = frames_at(scene, times, target, progress)  # one at a time, as written
     mode = scene.settings.mode
@@ -200,8 +247,9 @@ def record(scene: Scene, path: str | os.PathLike[str], *, frames: int = 48,
             else:
                 cells = (to_cells(f, target, mode) for f in rendered)
                 title = f"termshade: {scene.mesh.name if scene.mesh is not None else ''}"
-                for line in cast_lines(cells, times, target.depth, target.cols, target.rows,
-                                       title=title):
+                for line in cast_lines(
+                    cells, times, target.depth, target.cols, target.rows, title=title
+                ):
                     fh.write(line.encode("utf-8") + b"\n")
         return [Path(path)]
     finally:

@@ -40,6 +40,7 @@ def old_keyword(old: str, new: str) -> Callable[[type[T]], type[T]]:
     field, ``new`` among them, so when the caller is ``replace`` the old keyword
     wins (``replace(obj, old=x, new=y)`` therefore takes x).
     """
+
     def decorate(cls: type[T]) -> type[T]:
         init = cls.__init__
 
@@ -48,8 +49,10 @@ def old_keyword(old: str, new: str) -> Callable[[type[T]], type[T]]:
             if old in kwargs:
                 caller: Any = sys._getframe(1)  # a frame, then its callers (None at the end)
                 if new in kwargs and not _from_replace(caller):
-                    raise TypeError(f"{cls.__name__}() got both {old!r} (the old name) "
-                                    f"and {new!r}; use only {new!r}")
+                    raise TypeError(
+                        f"{cls.__name__}() got both {old!r} (the old name) "
+                        f"and {new!r}; use only {new!r}"
+                    )
                 level = 2  # the first frame outside dataclasses.replace
                 while _from_replace(caller):
                     caller, level = caller.f_back, level + 1
@@ -59,4 +62,5 @@ def old_keyword(old: str, new: str) -> Callable[[type[T]], type[T]]:
 
         cls.__init__ = __init__  # type: ignore[method-assign]
         return cls
+
     return decorate

@@ -37,6 +37,7 @@ def _number(lo: float = -math.inf, hi: float = math.inf, *, lo_open: bool = Fals
             bound = f"({lo}, {hi}]" if lo_open else f"[{lo}, {hi}]"
             raise SceneError(f"{key}: {value} is out of range {bound}")
         return v
+
     return check
 
 
@@ -47,6 +48,7 @@ def _integer(lo: int, hi: int) -> Check:
         if not lo <= value <= hi:
             raise SceneError(f"{key}: {value} is out of range [{lo}, {hi}]")
         return value
+
     return check
 
 
@@ -57,10 +59,14 @@ def _vec3(lo: float = -math.inf, hi: float = math.inf, *, scalar: bool = False) 
         if scalar and isinstance(value, (int, float)) and not isinstance(value, bool):
             v = one(value, key)
             return (v, v, v)
-        if not isinstance(value, list) or len(value) != 3 or any(
-                isinstance(x, bool) or not isinstance(x, (int, float)) for x in value):
+        if (
+            not isinstance(value, list)
+            or len(value) != 3
+            or any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in value)
+        ):
             raise SceneError(f"{key}: expected 3 numbers")
         return tuple(one(x, key) for x in value)
+
     return check
 
 
@@ -81,6 +87,7 @@ def _choice(*options: str) -> Check:
         if value not in options:
             raise SceneError(f"{key}: expected one of {', '.join(options)}, got {value!r}")
         return value
+
     return check
 
 
@@ -88,28 +95,55 @@ _COLOR = _vec3(0.0, math.inf, scalar=True)
 
 SCHEMA: dict[str, dict[str, Check]] = {
     "image": {"width": _integer(0, 16384), "height": _integer(0, 16384)},
-    "model": {"source": _string, "normalize": _boolean, "scale": _number(0.0, lo_open=True),
-              "rotate": _vec3(), "translate": _vec3(), "crease_angle": _number(0.0, 180.0),
-              "sides": _integer(3, 4096)},
-    "camera": {"projection": _choice("perspective", "orthographic"), "position": _vec3(),
-               "target": _vec3(), "up": _vec3(), "fov": _number(0.0, 179.0, lo_open=True),
-               "height": _number(0.0, lo_open=True), "near": _number(0.0, lo_open=True),
-               "far": _number(0.0, lo_open=True)},
-    "lights": {"type": _choice("point", "directional"), "position": _vec3(),
-               "direction": _vec3(), "color": _COLOR, "orbit": _boolean,
-               "orbit_period": _number(0.0, lo_open=True)},
-    "material": {"color": _vec3(0.0, 1.0, scalar=True), "k": _number(0.0, 1.0, lo_open=True),
-                 "specular_coefficient": _number(0.0, 1.0), "exponent": _number(0.0, 1e6)},
-    "settings": {"mode": _choice(*MODES), "shading": _choice(*SHADINGS),
-                 "specular_model": _choice(*SPECULAR_MODELS), "cull": _boolean,
-                 "background": _COLOR},
+    "model": {
+        "source": _string,
+        "normalize": _boolean,
+        "scale": _number(0.0, lo_open=True),
+        "rotate": _vec3(),
+        "translate": _vec3(),
+        "crease_angle": _number(0.0, 180.0),
+        "sides": _integer(3, 4096),
+    },
+    "camera": {
+        "projection": _choice("perspective", "orthographic"),
+        "position": _vec3(),
+        "target": _vec3(),
+        "up": _vec3(),
+        "fov": _number(0.0, 179.0, lo_open=True),
+        "height": _number(0.0, lo_open=True),
+        "near": _number(0.0, lo_open=True),
+        "far": _number(0.0, lo_open=True),
+    },
+    "lights": {
+        "type": _choice("point", "directional"),
+        "position": _vec3(),
+        "direction": _vec3(),
+        "color": _COLOR,
+        "orbit": _boolean,
+        "orbit_period": _number(0.0, lo_open=True),
+    },
+    "material": {
+        "color": _vec3(0.0, 1.0, scalar=True),
+        "k": _number(0.0, 1.0, lo_open=True),
+        "specular_coefficient": _number(0.0, 1.0),
+        "exponent": _number(0.0, 1e6),
+    },
+    "settings": {
+        "mode": _choice(*MODES),
+        "shading": _choice(*SHADINGS),
+        "specular_model": _choice(*SPECULAR_MODELS),
+        "cull": _boolean,
+        "background": _COLOR,
+    },
 }
 
 #: Old table names still read: old -> new.
 RENAMED_TABLES = {"render": "settings"}
 #: Old keys still read, by the table name they were written in: old -> new key.
-RENAMED_KEYS = {"material": {"specular": "specular_coefficient"},
-                "render": {"specular": "specular_model"}}
+RENAMED_KEYS = {
+    "material": {"specular": "specular_coefficient"},
+    "render": {"specular": "specular_model"},
+}
 
 #: An old name and its new one, as dotted keys: ("render.specular", "settings.specular_model").
 Renamed = tuple[str, str]
@@ -119,8 +153,9 @@ def _both(old: str, new: str, use: str | None = None) -> SceneError:
     return SceneError(f"'{old}' and '{new}' both given; use only '{use or new}'")
 
 
-def _table(data: Any, name: str, schema: dict[str, Check],
-           renamed: list[Renamed] | None = None) -> dict[str, Any]:
+def _table(
+    data: Any, name: str, schema: dict[str, Check], renamed: list[Renamed] | None = None
+) -> dict[str, Any]:
     """Check the table ``name``; old keys (:data:`RENAMED_KEYS`) are appended to ``renamed``."""
     if not isinstance(data, dict):
         raise SceneError(f"{name}: expected a table")
@@ -142,8 +177,9 @@ def _table(data: Any, name: str, schema: dict[str, Check],
     return out
 
 
-def scene_from_dict(data: dict[str, Any], base: Scene = Scene(), *,
-                    renamed: list[Renamed] | None = None) -> Scene:
+def scene_from_dict(
+    data: dict[str, Any], base: Scene = Scene(), *, renamed: list[Renamed] | None = None
+) -> Scene:
     """Validate a parsed scene table and apply it over ``base`` (mesh not loaded).
 
     Old names (:data:`RENAMED_TABLES`, :data:`RENAMED_KEYS`) are read as their
@@ -155,8 +191,9 @@ def scene_from_dict(data: dict[str, Any], base: Scene = Scene(), *,
         found: list[Renamed] = []
         scene = scene_from_dict(data, base, renamed=found)
         for old, new in found:
-            warnings.warn(f"scene key '{old}' is deprecated; use '{new}'", DeprecationWarning,
-                          stacklevel=2)
+            warnings.warn(
+                f"scene key '{old}' is deprecated; use '{new}'", DeprecationWarning, stacklevel=2
+            )
         return scene
     top = {"ambient", *SCHEMA}
     for key in data:
@@ -173,17 +210,21 @@ def scene_from_dict(data: dict[str, Any], base: Scene = Scene(), *,
     if "ambient" in data:
         scene = replace(scene, ambient=_COLOR(data["ambient"], "ambient"))
     image = _table(data.get("image", {}), "image", SCHEMA["image"])
-    scene = replace(scene, width=image.get("width", scene.width),
-                    height=image.get("height", scene.height))
-    scene = replace(scene, model=replace(scene.model, **_table(data.get("model", {}), "model",
-                                                               SCHEMA["model"])))
+    scene = replace(
+        scene, width=image.get("width", scene.width), height=image.get("height", scene.height)
+    )
+    scene = replace(
+        scene, model=replace(scene.model, **_table(data.get("model", {}), "model", SCHEMA["model"]))
+    )
     camera = _table(data.get("camera", {}), "camera", SCHEMA["camera"])
     if "position" not in camera and scene.camera.position is None:
         # without a position the camera is framed: it chooses these itself
         for key in ("target", "height"):
             if key in camera:
-                raise SceneError(f"camera.{key}: needs camera.position (without one the "
-                                 "camera frames the model itself)")
+                raise SceneError(
+                    f"camera.{key}: needs camera.position (without one the "
+                    "camera frames the model itself)"
+                )
     cam = replace(scene.camera, **camera)
     if cam.near >= cam.far:
         raise SceneError(f"camera.near: {cam.near} must be less than camera.far ({cam.far})")
@@ -192,15 +233,28 @@ def scene_from_dict(data: dict[str, Any], base: Scene = Scene(), *,
         lights = data["lights"]
         if not isinstance(lights, list) or not lights:
             raise SceneError("lights: expected one or more [[lights]] tables")
-        scene = replace(scene, lights=tuple(
-            Light(**_table(t, f"lights[{i}]", SCHEMA["lights"])) for i, t in enumerate(lights)))
+        scene = replace(
+            scene,
+            lights=tuple(
+                Light(**_table(t, f"lights[{i}]", SCHEMA["lights"])) for i, t in enumerate(lights)
+            ),
+        )
     for i, light in enumerate(scene.lights):
         if light.type == "directional" and not any(light.direction):
             raise SceneError(f"lights[{i}].direction: must not be zero")
-    scene = replace(scene, material=replace(scene.material, **_table(
-        data.get("material", {}), "material", SCHEMA["material"], renamed)))
-    scene = replace(scene, settings=replace(scene.settings, **_table(
-        data.get(settings, {}), settings, SCHEMA["settings"], renamed)))
+    scene = replace(
+        scene,
+        material=replace(
+            scene.material,
+            **_table(data.get("material", {}), "material", SCHEMA["material"], renamed),
+        ),
+    )
+    scene = replace(
+        scene,
+        settings=replace(
+            scene.settings, **_table(data.get(settings, {}), settings, SCHEMA["settings"], renamed)
+        ),
+    )
     return scene
 
 
@@ -224,8 +278,12 @@ def key_line(text: str, dotted: str) -> int | None:
         elif not key:
             if current is None and re.match(rf"{t}\s*[.=]", s):
                 return number
-        elif (current == table and re.match(rf"{k}\s*=", s)
-              or current is None and re.match(rf"{t}\s*(\.\s*{k}\s*=|=.*[{{,]\s*{k}\s*=)", s)):
+        elif (
+            current == table
+            and re.match(rf"{k}\s*=", s)
+            or current is None
+            and re.match(rf"{t}\s*(\.\s*{k}\s*=|=.*[{{,]\s*{k}\s*=)", s)
+        ):
             return number
     return None
 
@@ -264,12 +322,17 @@ def read_scene_file(path: str | os.PathLike[str]) -> Scene:
     if renamed:
         text = raw.decode("utf-8")
         found = sorted(((key_line(text, old) or 0), old, new) for old, new in renamed)
-        scene = replace(scene, warnings=tuple(
-            SceneError(f"'{old}' is deprecated; use '{new}'", p, line or None).location_message()
-            for line, old, new in found))
+        scene = replace(
+            scene,
+            warnings=tuple(
+                SceneError(
+                    f"'{old}' is deprecated; use '{new}'", p, line or None
+                ).location_message()
+                for line, old, new in found
+            ),
+        )
     source = Path(scene.model.source)
     if not source.is_absolute() and (p.parent / source).is_file():
         # a mesh path in a scene file is relative to the scene file
         scene = replace(scene, model=replace(scene.model, source=str(p.parent / source)))
     return scene
-

@@ -68,8 +68,14 @@ class ShadedMesh(NamedTuple):
     @classmethod
     def of(cls, rm: Any) -> ShadedMesh:
         """The arrays of a :class:`termshade.geometry.RenderMesh`."""
-        return cls(rm.positions, rm.normals, rm.triangles, rm.face_normal, rm.face_centroid,
-                   rm.face_material)
+        return cls(
+            rm.positions,
+            rm.normals,
+            rm.triangles,
+            rm.face_normal,
+            rm.face_centroid,
+            rm.face_material,
+        )
 
 
 class MaterialTables(NamedTuple):
@@ -92,8 +98,7 @@ class MaterialTables(NamedTuple):
 
 
 @njit(cache=True)
-def shade(face_buf, bary_buf, model, mesh, materials, lights, viewer, switches, background,
-          color):
+def shade(face_buf, bary_buf, model, mesh, materials, lights, viewer, switches, background, color):
     """Colour every pixel of the visibility buffer.
 
     Parameters
@@ -113,22 +118,45 @@ def shade(face_buf, bary_buf, model, mesh, materials, lights, viewer, switches, 
         Out: linear, unclamped intensities.
     """
     if model == FLAT:
-        faces, face_mat, pixel_slot = _visible_faces(face_buf, mesh.face_material,
-                                                     mesh.triangles.shape[0])
-        face_rgb = _sample_colors(mesh.face_centroid, mesh.face_normal, faces, face_mat,
-                                  materials, lights, viewer, switches)
+        faces, face_mat, pixel_slot = _visible_faces(
+            face_buf, mesh.face_material, mesh.triangles.shape[0]
+        )
+        face_rgb = _sample_colors(
+            mesh.face_centroid,
+            mesh.face_normal,
+            faces,
+            face_mat,
+            materials,
+            lights,
+            viewer,
+            switches,
+        )
         _flat_pixels(face_buf, pixel_slot, face_rgb, background, color)
     elif model == GOURAUD:
-        vert, vert_mat, pixel_slots = _visible_vertices(face_buf, mesh.triangles,
-                                                        mesh.face_material,
-                                                        mesh.positions.shape[0])
-        vert_rgb = _sample_colors(mesh.positions, mesh.normals, vert, vert_mat, materials,
-                                  lights, viewer, switches)
-        _gouraud_pixels(face_buf, bary_buf, mesh, vert_mat, vert_rgb, pixel_slots, materials,
-                        lights, viewer, switches, background, color)
+        vert, vert_mat, pixel_slots = _visible_vertices(
+            face_buf, mesh.triangles, mesh.face_material, mesh.positions.shape[0]
+        )
+        vert_rgb = _sample_colors(
+            mesh.positions, mesh.normals, vert, vert_mat, materials, lights, viewer, switches
+        )
+        _gouraud_pixels(
+            face_buf,
+            bary_buf,
+            mesh,
+            vert_mat,
+            vert_rgb,
+            pixel_slots,
+            materials,
+            lights,
+            viewer,
+            switches,
+            background,
+            color,
+        )
     elif model == PHONG:
-        _phong_pixels(face_buf, bary_buf, mesh, materials, lights, viewer, switches,
-                      background, color)
+        _phong_pixels(
+            face_buf, bary_buf, mesh, materials, lights, viewer, switches, background, color
+        )
     else:
         _unlit_pixels(face_buf, mesh.face_material, materials.color, background, color)
 
@@ -221,8 +249,15 @@ def _sample_colors(points, normals, index, mat, materials, lights, viewer, switc
             p = (points[v, 0], points[v, 1], points[v, 2])
             n = (normals[v, 0], normals[v, 1], normals[v, 2])
             material = material_row(rho, rho_s, f, mat[s])
-            t = add_light(ambient_terms(ambient, material.rho), p, n, toward_viewer(p, viewer),
-                          light, material, switches)
+            t = add_light(
+                ambient_terms(ambient, material.rho),
+                p,
+                n,
+                toward_viewer(p, viewer),
+                light,
+                material,
+                switches,
+            )
             i0, i1, i2 = total(t)
             if q == 0:
                 rgb[s, 0], rgb[s, 1], rgb[s, 2] = i0, i1, i2
@@ -265,8 +300,7 @@ def _unlit_pixels(face_buf, face_material, mat_color, background, color):
 
 
 @njit(cache=True)
-def _phong_pixels(face_buf, bary_buf, mesh, materials, lights, viewer, switches, background,
-                  color):
+def _phong_pixels(face_buf, bary_buf, mesh, materials, lights, viewer, switches, background, color):
     """Interpolate position and normal, renormalise, evaluate at the pixel."""
     height, width = face_buf.shape
     positions, normals, triangles = mesh.positions, mesh.normals, mesh.triangles
@@ -283,8 +317,11 @@ def _phong_pixels(face_buf, bary_buf, mesh, materials, lights, viewer, switches,
             f = np.uint64(fs)
             m = face_material[f] + 1
             b0, b1, b2 = bary_buf[j, i, 0], bary_buf[j, i, 1], bary_buf[j, i, 2]
-            v0, v1, v2 = (np.uint64(triangles[f, 0]), np.uint64(triangles[f, 1]),
-                          np.uint64(triangles[f, 2]))
+            v0, v1, v2 = (
+                np.uint64(triangles[f, 0]),
+                np.uint64(triangles[f, 1]),
+                np.uint64(triangles[f, 2]),
+            )
             px = b0 * positions[v0, 0] + b1 * positions[v1, 0] + b2 * positions[v2, 0]
             py = b0 * positions[v0, 1] + b1 * positions[v1, 1] + b2 * positions[v2, 1]
             pz = b0 * positions[v0, 2] + b1 * positions[v1, 2] + b2 * positions[v2, 2]
@@ -297,16 +334,29 @@ def _phong_pixels(face_buf, bary_buf, mesh, materials, lights, viewer, switches,
             p, n = (px, py, pz), (nx, ny, nz)
             material = material_row(rho, rho_s, f_exp, m)
             v = toward_viewer(p, viewer)
-            t = add_light(ambient_terms(switches.ambient, material.rho), p, n, v, light,
-                          material, switches)
+            t = add_light(
+                ambient_terms(switches.ambient, material.rho), p, n, v, light, material, switches
+            )
             if lights.shape[0] > 1:  # only then: an array argument costs per call
                 t = add_lights(t, lights, 1, p, n, v, material, switches)
             color[j, i, 0], color[j, i, 1], color[j, i, 2] = total(t)
 
 
 @njit(cache=True)
-def _gouraud_pixels(face_buf, bary_buf, mesh, vert_mat, vert_rgb, pixel_slots, materials,
-                    lights, viewer, switches, background, color):
+def _gouraud_pixels(
+    face_buf,
+    bary_buf,
+    mesh,
+    vert_mat,
+    vert_rgb,
+    pixel_slots,
+    materials,
+    lights,
+    viewer,
+    switches,
+    background,
+    color,
+):
     """Interpolate the vertex colours (:func:`_visible_vertices` slots). A vertex lit with
     another face's material (it is shared by faces of two materials) is lit again here."""
     height, width = face_buf.shape
@@ -332,9 +382,16 @@ def _gouraud_pixels(face_buf, bary_buf, mesh, vert_mat, vert_rgb, pixel_slots, m
                     point = (positions[v, 0], positions[v, 1], positions[v, 2])
                     normal = (normals[v, 0], normals[v, 1], normals[v, 2])
                     material = material_row(materials.rho, materials.rho_s, materials.f, m)
-                    t = add_lights(ambient_terms(switches.ambient, material.rho), lights, 0,
-                                   point, normal, toward_viewer(point, viewer), material,
-                                   switches)
+                    t = add_lights(
+                        ambient_terms(switches.ambient, material.rho),
+                        lights,
+                        0,
+                        point,
+                        normal,
+                        toward_viewer(point, viewer),
+                        material,
+                        switches,
+                    )
                     c0, c1, c2 = total(t)
                 b = bary_buf[j, i, k]
                 acc0 += b * c0

@@ -40,8 +40,14 @@ from termshade.output.ansi import (
     SYNC_END,
 )
 
-HANDLED = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGWINCH, signal.SIGTSTP,
-           signal.SIGCONT)
+HANDLED = (
+    signal.SIGINT,
+    signal.SIGTERM,
+    signal.SIGHUP,
+    signal.SIGWINCH,
+    signal.SIGTSTP,
+    signal.SIGCONT,
+)
 """Signals :class:`Terminal` catches while it is open."""
 
 ENTER_SEQUENCE = ALT_SCREEN_ON + CURSOR_HIDE + MOUSE_DRAG_ON
@@ -178,7 +184,7 @@ class Terminal:
     # -- signals ----------------------------------------------------------
     def _on_signal(self, signum: int, frame: FrameType | None) -> None:
         if signum == signal.SIGINT and signal.SIGINT in self._pending:
-            raise KeyboardInterrupt      # a second Ctrl-C before the loop looked
+            raise KeyboardInterrupt  # a second Ctrl-C before the loop looked
         self._pending.append(signum)
 
     def signals(self) -> list[int]:
@@ -209,7 +215,7 @@ class Terminal:
             else:
                 try:
                     chunk = os.read(self.in_fd, 65536)
-                except OSError:          # EIO: the terminal hung up
+                except OSError:  # EIO: the terminal hung up
                     chunk = b""
                 if not chunk:
                     self.eof = True

@@ -52,6 +52,7 @@ def run_all(jobs: list[Callable[[], T]]) -> list[T]:
 def in_background(job: Callable[[], object]) -> threading.Thread:
     """Start ``job`` on a daemon thread; its exceptions are dropped (a rehearsal's
     errors are met again by the real work)."""
+
     def run() -> None:
         with contextlib.suppress(Exception):
             job()

@@ -23,8 +23,14 @@ from termshade.scene import Light, ModelSpec
 def rotation_xyz(degrees: tuple[float, float, float]) -> np.ndarray:
     """``Rz @ Ry @ Rx`` for rotations in degrees about x, then y, then z, shape (3, 3)."""
     ax, ay, az = (math.radians(a) for a in degrees)
-    cx, sx, cy, sy, cz, sz = math.cos(ax), math.sin(ax), math.cos(ay), math.sin(ay), \
-        math.cos(az), math.sin(az)
+    cx, sx, cy, sy, cz, sz = (
+        math.cos(ax),
+        math.sin(ax),
+        math.cos(ay),
+        math.sin(ay),
+        math.cos(az),
+        math.sin(az),
+    )
     rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
     ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
     rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
@@ -113,5 +119,6 @@ def light_at(light: Light, time: float) -> tuple[np.ndarray, np.ndarray]:
     ang = orbit_angle(light, time)
     c, s = math.cos(ang), math.sin(ang)
     rot = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-    return rot @ np.asarray(light.position, np.float64), rot @ np.asarray(light.direction,
-                                                                            np.float64)
+    return rot @ np.asarray(light.position, np.float64), rot @ np.asarray(
+        light.direction, np.float64
+    )

@@ -56,9 +56,14 @@ def render_steps() -> list[tuple[str, Callable[[], object]]]:
 
     base = make_scene("cube")
     scenes = []
-    kinds: list[tuple[Mode, ShadingModel]] = [("shade", "phong"), ("shade", "gouraud"),
-                                              ("shade", "flat"), ("fill", "phong"),
-                                              ("wire", "phong"), ("cull", "phong")]
+    kinds: list[tuple[Mode, ShadingModel]] = [
+        ("shade", "phong"),
+        ("shade", "gouraud"),
+        ("shade", "flat"),
+        ("fill", "phong"),
+        ("wire", "phong"),
+        ("cull", "phong"),
+    ]
     for mode, shading in kinds:
         scenes.append(replace(base, settings=replace(base.settings, mode=mode, shading=shading)))
 
@@ -74,8 +79,9 @@ def render_steps() -> list[tuple[str, Callable[[], object]]]:
 
     steps: list[tuple[str, Callable[[], object]]] = []
     for scene in scenes:
-        steps.append((f"{scene.settings.mode} {scene.settings.shading}",
-                      partial(frame_and_text, scene)))
+        steps.append(
+            (f"{scene.settings.mode} {scene.settings.shading}", partial(frame_and_text, scene))
+        )
     return steps
 
 
@@ -93,11 +99,16 @@ def file_steps() -> list[tuple[str, Callable[[], object]]]:
             load_mesh(str(path))
 
     obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\nf 2 4 3\nf 1 2 4 3\n"
-    ply = ("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-           "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
-           "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
-    return [("obj", lambda: read(".obj", obj)), ("ply", lambda: read(".ply", ply)),
-            ("crease", lambda: render(make_scene("prism", model={"crease_angle": 30.0}), 4, 4))]
+    ply = (
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+        "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"
+    )
+    return [
+        ("obj", lambda: read(".obj", obj)),
+        ("ply", lambda: read(".ply", ply)),
+        ("crease", lambda: render(make_scene("prism", model={"crease_angle": 30.0}), 4, 4)),
+    ]
 
 
 Step = tuple[str, float, Callable[[], object]]
@@ -268,9 +279,15 @@ def start() -> bool:
     for k in range(PARTS):
         if k in busy or (state / _name(DONE, k)).exists():
             continue
-        subprocess.Popen([sys.executable, "-m", "termshade.warmup", str(k)], env=env,
-                         stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                         stderr=subprocess.DEVNULL, start_new_session=True, close_fds=True)
+        subprocess.Popen(
+            [sys.executable, "-m", "termshade.warmup", str(k)],
+            env=env,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+            close_fds=True,
+        )
     return True
 
 

@@ -42,8 +42,12 @@ def announce_first_compile(command: str) -> None:
     """On a cold cache, start compiling the numba kernels in the background and, on a
     terminal, say so (the viewer shows the progress in its status line)."""
     if warmup.start() and command != "view" and sys.stderr.isatty():
-        print("termshade: first run: compiling the fast kernels in the background (about "
-              "a minute); until then frames use the numpy path", file=sys.stderr, flush=True)
+        print(
+            "termshade: first run: compiling the fast kernels in the background (about "
+            "a minute); until then frames use the numpy path",
+            file=sys.stderr,
+            flush=True,
+        )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -61,8 +65,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     except MemoryError:
         # numpy's _ArrayMemoryError included: a size the machine (or a ulimit) cannot hold
-        print("termshade: error: not enough memory for this job (a smaller --size, --cols, "
-              "--rows or --frames needs less)", file=sys.stderr)
+        print(
+            "termshade: error: not enough memory for this job (a smaller --size, --cols, "
+            "--rows or --frames needs less)",
+            file=sys.stderr,
+        )
         return EXIT_USAGE
     except KeyboardInterrupt:
         return 130

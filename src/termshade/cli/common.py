@@ -46,8 +46,7 @@ def mesh_from_stdin(scene: Scene, mesh_format: str | None) -> Scene:
     if not data:
         raise UsageError("standard input is empty (give a mesh, e.g. < model.obj)", "-")
     if len(data) > STDIN_LIMIT:
-        raise UsageError(f"a mesh on standard input may have at most {STDIN_LIMIT:,} bytes",
-                         "-")
+        raise UsageError(f"a mesh on standard input may have at most {STDIN_LIMIT:,} bytes", "-")
     folder = tempfile.mkdtemp(prefix="termshade-stdin-")
     try:
         path = os.path.join(folder, f"stdin.{mesh_format or sniff_mesh_format(data[:4096])}")
@@ -124,12 +123,20 @@ def color_choice(args: argparse.Namespace, isatty: bool) -> ColorChoice:
     return decide_color(args.color, args.color_depth, os.environ, isatty)
 
 
-def lines_target(args: argparse.Namespace, depth: int, cols: int, rows: int,
-                 kind: str = "lines") -> Target:
+def lines_target(
+    args: argparse.Namespace, depth: int, cols: int, rows: int, kind: str = "lines"
+) -> Target:
     """The target of text with colour (standard output or ``.ans``) by the options."""
-    return cell_target(kind, depth, glyphs=args.glyphs, cols=cols, rows=rows,
-                       cell_aspect=args.cell_aspect, ramp=args.ramp,
-                       shows=tuple(getattr(args, "show", None) or ()))
+    return cell_target(
+        kind,
+        depth,
+        glyphs=args.glyphs,
+        cols=cols,
+        rows=rows,
+        cell_aspect=args.cell_aspect,
+        ramp=args.ramp,
+        shows=tuple(getattr(args, "show", None) or ()),
+    )
 
 
 def write_stdout(data: bytes) -> None:

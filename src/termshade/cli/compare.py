@@ -23,8 +23,7 @@ def compare_scene(args: argparse.Namespace) -> Scene:
     """The options' scene; the prism's teaching defaults when no light, exponent or
     scene file is given (:func:`termshade.compare.teaching_defaults`)."""
     scene = loaded_scene(args)
-    if scene.model.source == "prism" and not given(args, "scene", "light", "light_dir",
-                                                   "exponent"):
+    if scene.model.source == "prism" and not given(args, "scene", "light", "light_dir", "exponent"):
         scene = compare.teaching_defaults(scene)
     return scene
 
@@ -40,10 +39,17 @@ def run(args: argparse.Namespace) -> int:
     isatty = sys.stdout.isatty()
     choice = color_choice(args, isatty)
     if isatty and sys.stdin.isatty() and choice.escapes:
-        return run_viewer(scene, glyphs=args.glyphs, color=args.color,
-                          depth=args.color_depth, ramp=RAMPS[args.ramp],
-                          cell_aspect=args.cell_aspect, fps=args.fps, time=args.time,
-                          compare=args.what)
+        return run_viewer(
+            scene,
+            glyphs=args.glyphs,
+            color=args.color,
+            depth=args.color_depth,
+            ramp=RAMPS[args.ramp],
+            cell_aspect=args.cell_aspect,
+            fps=args.fps,
+            time=args.time,
+            compare=args.what,
+        )
     cols, rows = text_size(args, sys.stdout)
     target = lines_target(args, choice.depth, cols, rows)
     cells = compare.compare_cells(scene, args.what, target, time=args.time)

@@ -36,6 +36,7 @@ class Parser(argparse.ArgumentParser):
 
 # --- values ---------------------------------------------------------------------------
 
+
 def triple(text: str) -> tuple[float, float, float]:
     """``X,Y,Z``: three finite numbers."""
     parts = text.split(",")
@@ -70,8 +71,7 @@ def size(text: str) -> tuple[int, int]:
     return w, h
 
 
-def ranged(kind: type, low: float, high: float, *,
-           open_low: bool = False) -> Callable[[str], Any]:
+def ranged(kind: type, low: float, high: float, *, open_low: bool = False) -> Callable[[str], Any]:
     """A parser of values of ``kind`` (int or float) in ``[low, high]`` (``(low, high]``
     with ``open_low``); a value outside is a one-line error that names the range."""
     shown = f"{'more than ' if open_low else ''}{low:g} to {high:g}"
@@ -85,6 +85,7 @@ def ranged(kind: type, low: float, high: float, *,
         if not inside:  # NaN too
             raise argparse.ArgumentTypeError(f"{text} is out of range ({shown})")
         return value
+
     parse.__name__ = kind.__name__
     return parse
 
@@ -99,71 +100,135 @@ def pixel(text: str) -> tuple[int, int]:
     try:
         x, y = (int(p) for p in text.split(","))
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected X,Y (two whole numbers), got '{text}'") \
-            from None
+        raise argparse.ArgumentTypeError(
+            f"expected X,Y (two whole numbers), got '{text}'"
+        ) from None
     return x, y
 
 
 # --- option groups --------------------------------------------------------------------
 
+
 def add_scene_options(p: argparse.ArgumentParser) -> None:
     """The model and what to render: every command."""
-    p.add_argument("model", nargs="?", help="mesh file, '-' for standard input, or built-in: "
-                   "cube, prism, sphere, torus, teapot, tux, triangle (default: the scene's, "
-                   "else teapot)")
-    p.add_argument("--mesh-format", choices=MESH_FORMATS, help="the format of a mesh on "
-                   "standard input (default: told by its first bytes)")
-    p.add_argument("--scene", metavar="FILE", help="TOML scene file (options override it; "
-                   "its keys: docs/spec/scene.md)")
+    p.add_argument(
+        "model",
+        nargs="?",
+        help="mesh file, '-' for standard input, or built-in: "
+        "cube, prism, sphere, torus, teapot, tux, triangle (default: the scene's, "
+        "else teapot)",
+    )
+    p.add_argument(
+        "--mesh-format",
+        choices=MESH_FORMATS,
+        help="the format of a mesh on standard input (default: told by its first bytes)",
+    )
+    p.add_argument(
+        "--scene",
+        metavar="FILE",
+        help="TOML scene file (options override it; its keys: docs/spec/scene.md)",
+    )
     p.add_argument("--mode", choices=MODES, help="wire, cull, fill or shade")
     p.add_argument("--shading", choices=SHADINGS, help="flat, gouraud or phong")
-    p.add_argument("--specular", "--specular-model", dest="specular_model",
-                   choices=SPECULAR_MODELS, help="phong (r.v), blinn (n.h) or none")
+    p.add_argument(
+        "--specular",
+        "--specular-model",
+        dest="specular_model",
+        choices=SPECULAR_MODELS,
+        help="phong (r.v), blinn (n.h) or none",
+    )
     light = p.add_mutually_exclusive_group()
     light.add_argument("--light", type=triple, metavar="X,Y,Z", help="one point light here")
-    light.add_argument("--light-dir", type=triple, metavar="X,Y,Z",
-                       help="one directional light travelling along this direction")
-    p.add_argument("--exponent", type=ranged(float, 0, 1e6), metavar="F",
-                   help="specular exponent f, 0 to 1000000 (default: the material's, 20)")
-    p.add_argument("--crease", type=ranged(float, 0, 180), metavar="DEG",
-                   help="crease angle for normals, 0 to 180 degrees (default 180: smooth)")
-    p.add_argument("--sides", type=ranged(int, 3, 4096), metavar="N",
-                   help="sides of the built-in prism, 3 to 4096 (default 12)")
+    light.add_argument(
+        "--light-dir",
+        type=triple,
+        metavar="X,Y,Z",
+        help="one directional light travelling along this direction",
+    )
+    p.add_argument(
+        "--exponent",
+        type=ranged(float, 0, 1e6),
+        metavar="F",
+        help="specular exponent f, 0 to 1000000 (default: the material's, 20)",
+    )
+    p.add_argument(
+        "--crease",
+        type=ranged(float, 0, 180),
+        metavar="DEG",
+        help="crease angle for normals, 0 to 180 degrees (default 180: smooth)",
+    )
+    p.add_argument(
+        "--sides",
+        type=ranged(int, 3, 4096),
+        metavar="N",
+        help="sides of the built-in prism, 3 to 4096 (default 12)",
+    )
     p.add_argument("--no-cull", action="store_true", help="draw back faces in fill/shade")
-    p.add_argument("--time", type=finite, default=0.0, metavar="S",
-                   help="animation time in seconds (orbiting lights move)")
+    p.add_argument(
+        "--time",
+        type=finite,
+        default=0.0,
+        metavar="S",
+        help="animation time in seconds (orbiting lights move)",
+    )
 
 
-def add_cell_options(p: argparse.ArgumentParser, *, ramp_help: str = "character ramp for "
-                     "text: 10 steps or about 70") -> None:
+def add_cell_options(
+    p: argparse.ArgumentParser, *, ramp_help: str = "character ramp for text: 10 steps or about 70"
+) -> None:
     """The shape of terminal cells and the ascii ramp."""
-    p.add_argument("--cell-aspect", type=ranged(float, 0.25, 8), default=2.0, metavar="R",
-                   help="cell height / width, 0.25 to 8 (default 2.0)")
+    p.add_argument(
+        "--cell-aspect",
+        type=ranged(float, 0.25, 8),
+        default=2.0,
+        metavar="R",
+        help="cell height / width, 0.25 to 8 (default 2.0)",
+    )
     p.add_argument("--ramp", choices=("short", "long"), default="short", help=ramp_help)
 
 
 def add_terminal_options(p: argparse.ArgumentParser) -> None:
     """Glyph set and colour of terminal output (render, view, compare)."""
-    p.add_argument("--glyphs", choices=GLYPH_CHOICES,
-                   help="ramp (or ascii): a character by luminance, one pixel per cell; "
-                   "half, quadrant, sextant, octant: blocks of 1x2, 2x2, 2x3, 2x4 pixels "
-                   "in two fitted colours; braille: 2x4 dots (default: TERMSHADE_GLYPHS, "
-                   "else sextant on kitty, foot, VTE, WezTerm, Contour, Ghostty, half "
-                   "elsewhere and in tmux, ascii without colour)")
-    p.add_argument("--color", choices=("auto", "always", "never"), default="auto",
-                   help="colour escape codes (auto: NO_COLOR, FORCE_COLOR, TERM, a tty)")
-    p.add_argument("--color-depth", choices=("16", "256", "truecolor"), default=None,
-                   help="colour depth (default: from COLORTERM and TERM)")
+    p.add_argument(
+        "--glyphs",
+        choices=GLYPH_CHOICES,
+        help="ramp (or ascii): a character by luminance, one pixel per cell; "
+        "half, quadrant, sextant, octant: blocks of 1x2, 2x2, 2x3, 2x4 pixels "
+        "in two fitted colours; braille: 2x4 dots (default: TERMSHADE_GLYPHS, "
+        "else sextant on kitty, foot, VTE, WezTerm, Contour, Ghostty, half "
+        "elsewhere and in tmux, ascii without colour)",
+    )
+    p.add_argument(
+        "--color",
+        choices=("auto", "always", "never"),
+        default="auto",
+        help="colour escape codes (auto: NO_COLOR, FORCE_COLOR, TERM, a tty)",
+    )
+    p.add_argument(
+        "--color-depth",
+        choices=("16", "256", "truecolor"),
+        default=None,
+        help="colour depth (default: from COLORTERM and TERM)",
+    )
 
 
-def add_text_size(p: argparse.ArgumentParser, cols: int | None = None,
-                  rows: int | None = None) -> None:
+def add_text_size(
+    p: argparse.ArgumentParser, cols: int | None = None, rows: int | None = None
+) -> None:
     """``--cols`` and ``--rows`` of text output."""
     say = (lambda n: f" (default {n})") if cols else (lambda n: " (default: the terminal's)")
-    p.add_argument("--cols", type=ranged(int, 1, MAX_CELLS), default=cols,
-                   help=f"text width in cells, 1 to {MAX_CELLS}" + say(cols))
-    p.add_argument("--rows", type=ranged(int, 1, MAX_CELLS), default=rows,
-                   help=f"text height in cells, 1 to {MAX_CELLS}" + say(rows))
+    p.add_argument(
+        "--cols",
+        type=ranged(int, 1, MAX_CELLS),
+        default=cols,
+        help=f"text width in cells, 1 to {MAX_CELLS}" + say(cols),
+    )
+    p.add_argument(
+        "--rows",
+        type=ranged(int, 1, MAX_CELLS),
+        default=rows,
+        help=f"text height in cells, 1 to {MAX_CELLS}" + say(rows),
+    )
 
 
 def add_shows(p: argparse.ArgumentParser, help: str) -> None:
@@ -190,20 +255,35 @@ termshade repository)."""
 
 # --- commands -------------------------------------------------------------------------
 
+
 def _add_render(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("render", help="render one frame to the terminal or a file")
     add_scene_options(p)
-    p.add_argument("-o", "--output", metavar="OUT", help=".png, .npy, .txt or .ans; '-' for "
-                   "standard output (default: the terminal)")
-    p.add_argument("--format", choices=FORMATS, help="the output's format where its name "
-                   "does not say (-o -, /dev/null, a pipe); default: text as on the terminal")
-    p.add_argument("--size", type=size, metavar="WxH",
-                   help="pixel size of image outputs, 1 to 16384 each (default: the "
-                   "scene's, 640x480)")
+    p.add_argument(
+        "-o",
+        "--output",
+        metavar="OUT",
+        help=".png, .npy, .txt or .ans; '-' for standard output (default: the terminal)",
+    )
+    p.add_argument(
+        "--format",
+        choices=FORMATS,
+        help="the output's format where its name "
+        "does not say (-o -, /dev/null, a pipe); default: text as on the terminal",
+    )
+    p.add_argument(
+        "--size",
+        type=size,
+        metavar="WxH",
+        help="pixel size of image outputs, 1 to 16384 each (default: the scene's, 640x480)",
+    )
     add_text_size(p)
     add_cell_options(p)
-    add_shows(p, "see inside the pipeline: normals as lines, the light as a marker, "
-              "the depth buffer, normals as colours (repeatable)")
+    add_shows(
+        p,
+        "see inside the pipeline: normals as lines, the light as a marker, "
+        "the depth buffer, normals as colours (repeatable)",
+    )
     add_terminal_options(p)
 
 
@@ -211,78 +291,150 @@ def _add_view(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("view", help="the interactive full-screen viewer (the default)")
     add_scene_options(p)
     add_cell_options(p, ramp_help="character ramp of the ascii glyphs: 10 steps or about 70")
-    p.add_argument("--fps", type=positive(float, 1000), default=60.0,
-                   help="frame rate limit, up to 1000 (default 60)")
-    p.add_argument("--tolerance", type=int, default=None, metavar="N", choices=range(33),
-                   help="truecolor: leave a cell as it is on screen while its colour is "
-                   "within N of 255 levels per channel (default 1; 0 = exact)")
+    p.add_argument(
+        "--fps",
+        type=positive(float, 1000),
+        default=60.0,
+        help="frame rate limit, up to 1000 (default 60)",
+    )
+    p.add_argument(
+        "--tolerance",
+        type=int,
+        default=None,
+        metavar="N",
+        choices=range(33),
+        help="truecolor: leave a cell as it is on screen while its colour is "
+        "within N of 255 levels per channel (default 1; 0 = exact)",
+    )
     add_terminal_options(p)
 
 
 def _add_compare(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("compare", help="shading models side by side, the light orbiting")
     add_scene_options(p)
-    p.add_argument("--what", choices=WHATS, default="shading",
-                   help="shading: flat | Gouraud | Phong (default); specular: Phong r.v | "
-                   "Blinn n.h; terms: ambient | diffuse | specular | sum")
+    p.add_argument(
+        "--what",
+        choices=WHATS,
+        default="shading",
+        help="shading: flat | Gouraud | Phong (default); specular: Phong r.v | "
+        "Blinn n.h; terms: ambient | diffuse | specular | sum",
+    )
     p.add_argument("-o", "--output", metavar="OUT.png", help="write the panels to a PNG")
-    p.add_argument("--size", type=size, metavar="WxH",
-                   help="pixel size of one panel in the PNG (default 320x280)")
+    p.add_argument(
+        "--size",
+        type=size,
+        metavar="WxH",
+        help="pixel size of one panel in the PNG (default 320x280)",
+    )
     add_text_size(p)
     add_cell_options(p, ramp_help="character ramp for text")
-    p.add_argument("--fps", type=positive(float, 1000), default=30.0,
-                   help="frame rate limit of the animation, up to 1000 (default 30)")
+    p.add_argument(
+        "--fps",
+        type=positive(float, 1000),
+        default=30.0,
+        help="frame rate limit of the animation, up to 1000 (default 30)",
+    )
     add_terminal_options(p)
 
 
 def _add_explain(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("explain", help="the lecture's computation for one face or pixel, "
-                       "with its numbers")
+    p = sub.add_parser(
+        "explain", help="the lecture's computation for one face or pixel, with its numbers"
+    )
     add_scene_options(p)
     where = p.add_mutually_exclusive_group()
-    where.add_argument("--face", type=int, metavar="N", help="triangle N, evaluated at its "
-                       "centroid")
-    where.add_argument("--pixel", type=pixel, metavar="X,Y", help="pixel X,Y of the image "
-                       "rendered at --size, with the shading model in use (default: the "
-                       "centre pixel)")
-    p.add_argument("--size", type=size, metavar="WxH",
-                   help="image size for --pixel (default: the scene's, 640x480)")
+    where.add_argument(
+        "--face", type=int, metavar="N", help="triangle N, evaluated at its centroid"
+    )
+    where.add_argument(
+        "--pixel",
+        type=pixel,
+        metavar="X,Y",
+        help="pixel X,Y of the image "
+        "rendered at --size, with the shading model in use (default: the "
+        "centre pixel)",
+    )
+    p.add_argument(
+        "--size",
+        type=size,
+        metavar="WxH",
+        help="image size for --pixel (default: the scene's, 640x480)",
+    )
 
 
 def _add_record(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("record", help="the light's orbit to a GIF, PNG sequence, "
-                       "asciinema .cast or .txt")
+    p = sub.add_parser(
+        "record", help="the light's orbit to a GIF, PNG sequence, asciinema .cast or .txt"
+    )
     add_scene_options(p)
-    p.add_argument("-o", "--output", metavar="FILE", required=True,
-                   help=".gif, .png (a sequence NAME_000.png ...), .cast or .txt")
-    p.add_argument("--frames", type=ranged(int, 1, MAX_FRAMES), default=48,
-                   help=f"number of frames, 1 to {MAX_FRAMES} (default 48)")
-    p.add_argument("--seconds", type=positive(float, 86400), metavar="S",
-                   help="record S seconds instead of one full orbit (up to a day)")
-    p.add_argument("--size", type=size, metavar="WxH",
-                   help="pixel size of .gif and .png frames (default 320x240)")
-    p.add_argument("--cols", type=ranged(int, 1, MAX_CELLS), default=80,
-                   help=f"width in cells of .cast and .txt, 1 to {MAX_CELLS} (default 80)")
-    p.add_argument("--rows", type=ranged(int, 1, MAX_CELLS), default=24,
-                   help=f"height in cells of .cast and .txt, 1 to {MAX_CELLS} (default 24)")
+    p.add_argument(
+        "-o",
+        "--output",
+        metavar="FILE",
+        required=True,
+        help=".gif, .png (a sequence NAME_000.png ...), .cast or .txt",
+    )
+    p.add_argument(
+        "--frames",
+        type=ranged(int, 1, MAX_FRAMES),
+        default=48,
+        help=f"number of frames, 1 to {MAX_FRAMES} (default 48)",
+    )
+    p.add_argument(
+        "--seconds",
+        type=positive(float, 86400),
+        metavar="S",
+        help="record S seconds instead of one full orbit (up to a day)",
+    )
+    p.add_argument(
+        "--size",
+        type=size,
+        metavar="WxH",
+        help="pixel size of .gif and .png frames (default 320x240)",
+    )
+    p.add_argument(
+        "--cols",
+        type=ranged(int, 1, MAX_CELLS),
+        default=80,
+        help=f"width in cells of .cast and .txt, 1 to {MAX_CELLS} (default 80)",
+    )
+    p.add_argument(
+        "--rows",
+        type=ranged(int, 1, MAX_CELLS),
+        default=24,
+        help=f"height in cells of .cast and .txt, 1 to {MAX_CELLS} (default 24)",
+    )
     add_cell_options(p, ramp_help="character ramp for ascii glyphs and .txt")
-    p.add_argument("--glyphs", choices=GLYPH_CHOICES,
-                   help=".cast glyphs (default: TERMSHADE_GLYPHS, else half, ascii "
-                   "without colour)")
-    p.add_argument("--color", choices=("always", "never"), default="always",
-                   help=".cast colour (default always)")
-    p.add_argument("--color-depth", choices=("16", "256", "truecolor"), default="truecolor",
-                   help=".cast colour depth (default truecolor)")
+    p.add_argument(
+        "--glyphs",
+        choices=GLYPH_CHOICES,
+        help=".cast glyphs (default: TERMSHADE_GLYPHS, else half, ascii without colour)",
+    )
+    p.add_argument(
+        "--color",
+        choices=("always", "never"),
+        default="always",
+        help=".cast colour (default always)",
+    )
+    p.add_argument(
+        "--color-depth",
+        choices=("16", "256", "truecolor"),
+        default="truecolor",
+        help=".cast colour depth (default truecolor)",
+    )
     add_shows(p, "draw an overlay into every frame (repeatable)")
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``termshade`` parser with every subcommand."""
-    parser = Parser(prog="termshade", description="Render 3D models in the terminal with "
-                    "ambient, Lambert, Phong and Blinn lighting; flat, Gouraud or Phong shading.",
-                    usage="termshade [MODEL] [view options]  |  termshade COMMAND ...",
-                    formatter_class=argparse.RawDescriptionHelpFormatter,
-                    epilog=EPILOG)
+    parser = Parser(
+        prog="termshade",
+        description="Render 3D models in the terminal with "
+        "ambient, Lambert, Phong and Blinn lighting; flat, Gouraud or Phong shading.",
+        usage="termshade [MODEL] [view options]  |  termshade COMMAND ...",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=EPILOG,
+    )
     parser.add_argument("--version", action="version", version=f"termshade {__version__}")
     sub = parser.add_subparsers(dest="command", parser_class=Parser)
     for add in (_add_render, _add_view, _add_compare, _add_explain, _add_record):
@@ -302,8 +454,9 @@ def join_negative_values(argv: list[str]) -> list[str]:
     out: list[str] = []
     i = 0
     while i < len(argv):
-        option = [o for o in VECTOR_OPTIONS if o == argv[i]] or \
-            [o for o in VECTOR_OPTIONS if len(argv[i]) > 3 and o.startswith(argv[i])]
+        option = [o for o in VECTOR_OPTIONS if o == argv[i]] or [
+            o for o in VECTOR_OPTIONS if len(argv[i]) > 3 and o.startswith(argv[i])
+        ]
         if len(option) == 1 and i + 1 < len(argv) and _NUMBER_LIST.match(argv[i + 1]):
             out.append(f"{argv[i]}={argv[i + 1]}")
             i += 2

@@ -25,12 +25,14 @@ def output_kind(args: argparse.Namespace) -> str:
     terminal without ``-o`` or with ``-o -``; a ``.ans`` text file for a name that is
     not a regular file (``/dev/null``, a pipe) and has no known suffix."""
     if args.format:
-        return "lines" if args.format == "ans" and args.output in (None, "-") and \
-            sys.stdout.isatty() else args.format
+        return (
+            "lines"
+            if args.format == "ans" and args.output in (None, "-") and sys.stdout.isatty()
+            else args.format
+        )
     if args.output in (None, "-"):
         return "lines"
-    if not is_regular(args.output) and not any(
-            args.output.lower().endswith(s) for s in OUTPUTS):
+    if not is_regular(args.output) and not any(args.output.lower().endswith(s) for s in OUTPUTS):
         return "ans"
     return file_kind(args.output, OUTPUTS)
 
@@ -68,9 +70,16 @@ def output_target(scene: Scene, args: argparse.Namespace, kind: str) -> Target:
         width, height = args.size or (scene.width, scene.height)
         return Target(kind=kind, width=width, height=height, shows=shows)
     if kind == "txt":
-        return Target(kind="txt", glyphs="ascii", depth=0, cols=args.cols or 80,
-                      rows=args.rows or 24, cell_aspect=args.cell_aspect, ramp=args.ramp,
-                      shows=shows)
+        return Target(
+            kind="txt",
+            glyphs="ascii",
+            depth=0,
+            cols=args.cols or 80,
+            rows=args.rows or 24,
+            cell_aspect=args.cell_aspect,
+            ramp=args.ramp,
+            shows=shows,
+        )
     cols, rows = text_size(args, sys.stdout)
     if kind == "ans":  # a file has no terminal: the depth asked for, truecolor by default
         depth = 0 if args.color == "never" else normalize_depth(args.color_depth or TRUECOLOR)
@@ -92,6 +101,9 @@ def note_thinned(frame: Frame, scene: Scene) -> None:
     """Say on stderr when a line mode drew a lattice instead of every edge."""
     if frame.lines is not None:
         drawn, total = frame.lines
-        print(f"termshade: note: {scene.settings.mode}: the mesh is denser than the frame; "
-              f"drew a coarser lattice of {drawn:,} lines and the outline "
-              f"(of {total:,} edges)", file=sys.stderr)
+        print(
+            f"termshade: note: {scene.settings.mode}: the mesh is denser than the frame; "
+            f"drew a coarser lattice of {drawn:,} lines and the outline "
+            f"(of {total:,} edges)",
+            file=sys.stderr,
+        )

@@ -24,6 +24,14 @@ def run(args: argparse.Namespace) -> int:
     require_tty(descriptor(sys.stdin), descriptor(sys.stdout))
     scene = loaded_scene(args)
     tolerance = DEFAULT_TOLERANCE if args.tolerance is None else args.tolerance
-    return run_viewer(scene, glyphs=args.glyphs, color=args.color, depth=args.color_depth,
-                      ramp=RAMPS[args.ramp], cell_aspect=args.cell_aspect, fps=args.fps,
-                      tolerance=tolerance, time=args.time)
+    return run_viewer(
+        scene,
+        glyphs=args.glyphs,
+        color=args.color,
+        depth=args.color_depth,
+        ramp=RAMPS[args.ramp],
+        cell_aspect=args.cell_aspect,
+        fps=args.fps,
+        tolerance=tolerance,
+        time=args.time,
+    )

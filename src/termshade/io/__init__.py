@@ -23,8 +23,15 @@ from termshade.io.formats import KNOWN_EXTENSIONS, read_mesh
 from termshade.io.obj import read_obj
 from termshade.mesh import Mesh
 
-__all__ = ["BUILTIN_NAMES", "KNOWN_EXTENSIONS", "builtin_mesh", "load_mesh", "read_mesh",
-           "read_obj", "is_builtin"]
+__all__ = [
+    "BUILTIN_NAMES",
+    "KNOWN_EXTENSIONS",
+    "builtin_mesh",
+    "load_mesh",
+    "read_mesh",
+    "read_obj",
+    "is_builtin",
+]
 
 
 def is_builtin(source: str | os.PathLike[str]) -> TypeGuard[str]:

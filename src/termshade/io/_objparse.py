@@ -22,15 +22,15 @@ K_V, K_VN, K_VT, K_F = 1, 2, 3, 4
 
 # Error codes, stored in err[0].
 E_NONE = 0
-E_FEW_NUMBERS = 1     # v/vn: fewer than 3 numbers, vt: none
-E_BAD_NUMBER = 2      # a token that is not a number
-E_NOT_FINITE = 3      # nan, inf, or a number that overflows
-E_FEW_CORNERS = 4     # f with fewer than 3 vertices
-E_BAD_REF = 5         # f token that is not a/b/c
-E_ZERO_INDEX = 6      # f index 0
-E_V_RANGE = 7         # vertex index out of range
-E_VT_RANGE = 8        # texture index out of range
-E_VN_RANGE = 9        # normal index out of range
+E_FEW_NUMBERS = 1  # v/vn: fewer than 3 numbers, vt: none
+E_BAD_NUMBER = 2  # a token that is not a number
+E_NOT_FINITE = 3  # nan, inf, or a number that overflows
+E_FEW_CORNERS = 4  # f with fewer than 3 vertices
+E_BAD_REF = 5  # f token that is not a/b/c
+E_ZERO_INDEX = 6  # f index 0
+E_V_RANGE = 7  # vertex index out of range
+E_VT_RANGE = 8  # texture index out of range
+E_VN_RANGE = 9  # normal index out of range
 
 #: err[k] meaning: 0 code, 1 kind, 2 statement start, 3 statement end,
 #: 4 token start, 5 token end, 6 the index (range errors), 7 the count.
@@ -93,12 +93,22 @@ def _keyword(buf, s, e):
     if c == 102 and m == 1:  # f
         return K_F
     if m == 6 and c == 117:  # usemtl
-        if (buf[s + 1] == 115 and buf[s + 2] == 101 and buf[s + 3] == 109
-                and buf[s + 4] == 116 and buf[s + 5] == 108):
+        if (
+            buf[s + 1] == 115
+            and buf[s + 2] == 101
+            and buf[s + 3] == 109
+            and buf[s + 4] == 116
+            and buf[s + 5] == 108
+        ):
             return 5
     if m == 6 and c == 109:  # mtllib
-        if (buf[s + 1] == 116 and buf[s + 2] == 108 and buf[s + 3] == 108
-                and buf[s + 4] == 105 and buf[s + 5] == 98):
+        if (
+            buf[s + 1] == 116
+            and buf[s + 2] == 108
+            and buf[s + 3] == 108
+            and buf[s + 4] == 105
+            and buf[s + 5] == 98
+        ):
             return 6
     return 0
 
@@ -289,8 +299,24 @@ def _set_err(err, code, kind, stmt, n, buf, ts, te, index, count):
 
 
 @njit(cache=True, nogil=True)
-def fill(buf, lo, hi, start, counts, pow10, vertices, normals, face_start, cv, ct, cn,
-         use_face, use_span, lib_span, err):
+def fill(
+    buf,
+    lo,
+    hi,
+    start,
+    counts,
+    pow10,
+    vertices,
+    normals,
+    face_start,
+    cv,
+    ct,
+    cn,
+    use_face,
+    use_span,
+    lib_span,
+    err,
+):
     """Second pass: parse every statement of ``buf[lo:hi]`` into the preallocated arrays.
 
     Parts of a file can be filled at the same time, each with its own ``err``.
@@ -420,8 +446,9 @@ def fill(buf, lo, hi, start, counts, pow10, vertices, normals, face_start, cv, c
                         if idx == 0:
                             _set_err(err, E_ZERO_INDEX, K_F, stmt, n, buf, ts, te, part, total)
                         else:
-                            _set_err(err, code, K_F, stmt, n, buf, ts, te, idx,
-                                     total if idx > 0 else cur)
+                            _set_err(
+                                err, code, K_F, stmt, n, buf, ts, te, idx, total if idx > 0 else cur
+                            )
                         return
                     if part == 0:
                         cv[c] = r

@@ -30,13 +30,13 @@ IS_LIST, TYPE, COUNT_TYPE, TARGET = 0, 1, 2, 3
 
 # error codes, err[0]; E_BAD_NUMBER and E_NOT_FINITE as in the OBJ reader (2, 3)
 E_NONE = 0
-E_TRUNCATED = 10      # the data ends inside element err[3], item err[4]
-E_BAD_COUNT = 11      # a list count that is not a non-negative integer
-E_BAD_INDEX = 12      # a vertex index that is not an integer
-E_FEW_CORNERS = 13    # a face with fewer than 3 vertices (err[6]: the count)
-E_INDEX_RANGE = 14    # vertex index err[6] outside [0, V)
-E_NOT_INTEGER = 15    # a value of an integer property that is not an integer (ASCII)
-E_TYPE_RANGE = 16     # an integer err[6] outside its type's range (ASCII); err[5]: the type
+E_TRUNCATED = 10  # the data ends inside element err[3], item err[4]
+E_BAD_COUNT = 11  # a list count that is not a non-negative integer
+E_BAD_INDEX = 12  # a vertex index that is not an integer
+E_FEW_CORNERS = 13  # a face with fewer than 3 vertices (err[6]: the count)
+E_INDEX_RANGE = 14  # vertex index err[6] outside [0, V)
+E_NOT_INTEGER = 15  # a value of an integer property that is not an integer (ASCII)
+E_TYPE_RANGE = 16  # an integer err[6] outside its type's range (ASCII); err[5]: the type
 
 #: err[k] meaning: 0 code, 1 token start, 2 token end, 3 element, 4 item, 5 type, 6 value.
 ERR_FIELDS = ("code", "tok_start", "tok_end", "element", "item", "type", "value")
@@ -54,16 +54,18 @@ def _set_err(err, code, ts, te, element, item, value):
 
 @njit(cache=True)
 def _skip_space(buf, i, n):
-    while i < n and (buf[i] == 32 or buf[i] == 9 or buf[i] == 10 or buf[i] == 13
-                     or buf[i] == 11 or buf[i] == 12):
+    while i < n and (
+        buf[i] == 32 or buf[i] == 9 or buf[i] == 10 or buf[i] == 13 or buf[i] == 11 or buf[i] == 12
+    ):
         i += 1
     return i
 
 
 @njit(cache=True)
 def _tok_end(buf, i, n):
-    while i < n and not (buf[i] == 32 or buf[i] == 9 or buf[i] == 10 or buf[i] == 13
-                         or buf[i] == 11 or buf[i] == 12):
+    while i < n and not (
+        buf[i] == 32 or buf[i] == 9 or buf[i] == 10 or buf[i] == 13 or buf[i] == 11 or buf[i] == 12
+    ):
         i += 1
     return i
 
@@ -93,7 +95,7 @@ def _grow(cv, need):
     if need <= cv.shape[0]:
         return cv
     bigger = np.empty(max(need, 2 * cv.shape[0]), np.int64)
-    bigger[:cv.shape[0]] = cv
+    bigger[: cv.shape[0]] = cv
     return bigger
 
 
@@ -112,8 +114,7 @@ def line_end(buf, start, lines):
 
 
 @njit(cache=True, nogil=True)
-def parse_ascii(buf, start, e_lo, e_hi, counts, prop_start, props, pow10, nv, nf, has_normals,
-                err):
+def parse_ascii(buf, start, e_lo, e_hi, counts, prop_start, props, pow10, nv, nf, has_normals, err):
     """Parse an ASCII body: white-space separated numbers, element after element.
 
     Parameters
@@ -233,7 +234,7 @@ def parse_binary(buf, start, counts, prop_start, props, nv, nf, has_normals, big
     normals = np.zeros((nv if has_normals else 0, 3))
     face_start = np.zeros(nf + 1, np.int64)
     cv = np.empty(3 * nf, np.int64)
-    scratch = np.zeros(8, np.uint8)   # a value's bytes in machine (little-endian) order
+    scratch = np.zeros(8, np.uint8)  # a value's bytes in machine (little-endian) order
     as_f32 = scratch[:4].view(np.float32)
     as_f64 = scratch.view(np.float64)
     k = 0

@@ -98,8 +98,9 @@ def _is_convex(xy, m, eps):
         c = _cross(xy, i, k, j)
         if c < -eps:
             return False
-        d = ((xy[k, 0] - xy[i, 0]) * (xy[j, 0] - xy[k, 0])
-             + (xy[k, 1] - xy[i, 1]) * (xy[j, 1] - xy[k, 1]))
+        d = (xy[k, 0] - xy[i, 0]) * (xy[j, 0] - xy[k, 0]) + (xy[k, 1] - xy[i, 1]) * (
+            xy[j, 1] - xy[k, 1]
+        )
         turning += math.atan2(c, d)
     return m <= 4 or abs(turning - 2.0 * math.pi) < 1.0
 
@@ -107,8 +108,9 @@ def _is_convex(xy, m, eps):
 @njit(cache=True)
 def _inside(xy, p, a, b, c, eps):
     """Point p inside or on triangle (a, b, c) (counter-clockwise)."""
-    return (_cross(xy, a, b, p) >= -eps and _cross(xy, b, c, p) >= -eps
-            and _cross(xy, c, a, p) >= -eps)
+    return (
+        _cross(xy, a, b, p) >= -eps and _cross(xy, b, c, p) >= -eps and _cross(xy, c, a, p) >= -eps
+    )
 
 
 @njit(cache=True)
@@ -252,8 +254,9 @@ def triangulate(vertices, face_start, cv, cn):
     return faces, polygon, edges, fn
 
 
-def split_polygons(vertices: np.ndarray, face_start: np.ndarray, cv: np.ndarray,
-                   cn: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def split_polygons(
+    vertices: np.ndarray, face_start: np.ndarray, cv: np.ndarray, cn: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """:func:`triangulate`, with the common all-triangle mesh done without copying.
 
     Same parameters and results; every face must have at least three corners
@@ -265,8 +268,12 @@ def split_polygons(vertices: np.ndarray, face_start: np.ndarray, cv: np.ndarray,
     """
     n = face_start.size - 1
     if cv.size == 3 * n and speedups.on(speedups.FAST_PATHS):
-        return (cv.reshape(n, 3), np.arange(n, dtype=np.int64), np.full(n, 7, np.uint8),
-                cn.reshape(n, 3))
+        return (
+            cv.reshape(n, 3),
+            np.arange(n, dtype=np.int64),
+            np.full(n, 7, np.uint8),
+            cn.reshape(n, 3),
+        )
     if kernels.compiled(n):
         return triangulate(vertices, face_start, cv, cn)
     from termshade.plain import triangulate as twin

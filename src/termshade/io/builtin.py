@@ -24,8 +24,13 @@ from termshade.mesh import Mesh
 BUILTIN_NAMES = ("cube", "prism", "sphere", "torus", "teapot", "tux", "triangle")
 
 
-def _from_polygons(name: str, vertices, polygons: Sequence[tuple[int, ...]],
-                   normals=None, corner_normals: Sequence[tuple[int, ...]] | None = None) -> Mesh:
+def _from_polygons(
+    name: str,
+    vertices,
+    polygons: Sequence[tuple[int, ...]],
+    normals=None,
+    corner_normals: Sequence[tuple[int, ...]] | None = None,
+) -> Mesh:
     """A Mesh from convex polygons, each split as a fan from its first corner.
 
     Parameters
@@ -53,8 +58,9 @@ def _from_polygons(name: str, vertices, polygons: Sequence[tuple[int, ...]],
         faces=np.array(faces, dtype=np.int64).reshape(n, 3),
         polygon=np.array(poly, dtype=np.int64),
         edges=np.array(edges, dtype=np.uint8),
-        normals=(None if normals is None
-                 else np.ascontiguousarray(normals, np.float64).reshape(-1, 3)),
+        normals=(
+            None if normals is None else np.ascontiguousarray(normals, np.float64).reshape(-1, 3)
+        ),
         face_normals=None if corner_normals is None else np.array(fn, dtype=np.int64).reshape(n, 3),
         face_material=np.full(n, -1, dtype=np.int32),
         name=name,
@@ -63,8 +69,9 @@ def _from_polygons(name: str, vertices, polygons: Sequence[tuple[int, ...]],
 
 def cube() -> Mesh:
     """Cube [-1, 1]^3: 8 shared vertices, 6 quads, one normal per side (6)."""
-    vertices: list[tuple[int, ...]] = [((k & 1) * 2 - 1, (k >> 1 & 1) * 2 - 1, (k >> 2 & 1) * 2 - 1)
-                                       for k in range(8)]
+    vertices: list[tuple[int, ...]] = [
+        ((k & 1) * 2 - 1, (k >> 1 & 1) * 2 - 1, (k >> 2 & 1) * 2 - 1) for k in range(8)
+    ]
     polygons: list[tuple[int, ...]] = []
     corner_normals: list[tuple[int, ...]] = []
     normals: list[list[float]] = []
@@ -99,10 +106,12 @@ def prism(sides: int = 12) -> Mesh:
     the two cap n-gons share the positions and have axial normals.
     """
     x, z = _ring(sides)
-    vertices = np.concatenate([np.column_stack([x, -np.ones(sides), z]),
-                               np.column_stack([x, np.ones(sides), z])])
-    normals = np.concatenate([np.column_stack([x, np.zeros(sides), z]),
-                              [[0.0, 1.0, 0.0], [0.0, -1.0, 0.0]]])
+    vertices = np.concatenate(
+        [np.column_stack([x, -np.ones(sides), z]), np.column_stack([x, np.ones(sides), z])]
+    )
+    normals = np.concatenate(
+        [np.column_stack([x, np.zeros(sides), z]), [[0.0, 1.0, 0.0], [0.0, -1.0, 0.0]]]
+    )
     polygons: list[tuple[int, ...]] = []
     corner_normals: list[tuple[int, ...]] = []
     for i in range(sides):
@@ -121,8 +130,9 @@ def sphere(segments: int = 24, rings: int = 12) -> Mesh:
     x, z = _ring(segments)
     phi = np.pi * np.arange(1, rings) / rings
     rho, y = np.sin(phi), np.cos(phi)
-    body = np.column_stack([np.outer(rho, x).ravel(), np.repeat(y, segments),
-                            np.outer(rho, z).ravel()])
+    body = np.column_stack(
+        [np.outer(rho, x).ravel(), np.repeat(y, segments), np.outer(rho, z).ravel()]
+    )
     vertices = np.concatenate([[[0.0, 1.0, 0.0]], body, [[0.0, -1.0, 0.0]]])
     south = len(vertices) - 1
 
@@ -131,8 +141,9 @@ def sphere(segments: int = 24, rings: int = 12) -> Mesh:
 
     polygons: list[tuple[int, ...]] = [(at(1, j), at(1, j + 1), 0) for j in range(segments)]
     for r in range(1, rings - 1):
-        polygons += [(at(r + 1, j), at(r + 1, j + 1), at(r, j + 1), at(r, j))
-                     for j in range(segments)]
+        polygons += [
+            (at(r + 1, j), at(r + 1, j + 1), at(r, j + 1), at(r, j)) for j in range(segments)
+        ]
     polygons += [(south, at(rings - 1, j + 1), at(rings - 1, j)) for j in range(segments)]
     return _from_polygons("sphere", vertices, polygons, vertices, polygons)
 
@@ -143,16 +154,20 @@ def torus(segments: int = 32, rings: int = 16, major: float = 1.0, minor: float 
     phi = 2 * np.pi * np.arange(rings) / rings
     cphi, sphi = np.cos(phi), np.sin(phi)
     # vertex (i, j) = i * rings + j
-    normals = np.stack([np.outer(x, cphi), np.broadcast_to(sphi, (segments, rings)),
-                        np.outer(z, cphi)], axis=-1).reshape(-1, 3)
+    normals = np.stack(
+        [np.outer(x, cphi), np.broadcast_to(sphi, (segments, rings)), np.outer(z, cphi)], axis=-1
+    ).reshape(-1, 3)
     centres = np.repeat(np.column_stack([x, np.zeros(segments), z]) * major, rings, axis=0)
     vertices = centres + minor * normals
 
     def at(i: int, j: int) -> int:
         return (i % segments) * rings + j % rings
 
-    polygons = [(at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1))
-                for i in range(segments) for j in range(rings)]
+    polygons = [
+        (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1))
+        for i in range(segments)
+        for j in range(rings)
+    ]
     return _from_polygons("torus", vertices, polygons, normals, polygons)
 
 
@@ -243,8 +258,9 @@ def builtin_mesh(name: str, **params) -> Mesh:
             known = ", ".join(allowed) or "none"
             raise MeshError(f"{name}: unknown parameter '{key}' (known: {known})")
         least = allowed[key]
-        checked[key] = (_check_float(name, key, value) if least is None
-                        else _check_int(name, key, value, least))
+        checked[key] = (
+            _check_float(name, key, value) if least is None else _check_int(name, key, value, least)
+        )
     if name == "torus" and checked.get("minor", 0.4) >= checked.get("major", 1.0):
         raise MeshError("torus: minor must be less than major")
     return builder(**checked)

@@ -100,14 +100,22 @@ def _read_trimesh(path: Path, file_type: str) -> Mesh:
 
     # Only glTF gets a resolver, for its external buffers (checked to be regular
     # files); materials are never loaded, so no texture or image file is read.
-    resolver = (trimesh.resolvers.FilePathResolver(str(path.parent))
-                if file_type in ("gltf", "glb") else None)
+    resolver = (
+        trimesh.resolvers.FilePathResolver(str(path.parent))
+        if file_type in ("gltf", "glb")
+        else None
+    )
     try:
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore")  # trimesh casts NaN to int and the like
             # a Trimesh, a Scene, or whatever else the loader of the format makes
-            loaded: Any = trimesh.load(io.BytesIO(data), file_type=file_type, process=False,
-                                       resolver=resolver, skip_materials=True)
+            loaded: Any = trimesh.load(
+                io.BytesIO(data),
+                file_type=file_type,
+                process=False,
+                resolver=resolver,
+                skip_materials=True,
+            )
         if isinstance(loaded, trimesh.Scene):
             if not loaded.geometry:
                 raise MeshError("no faces", path)

@@ -42,7 +42,7 @@ _QUOTE = 40
 
 def _quote(text: str) -> str:
     text = " ".join(text.split())
-    return f"'{text if len(text) <= _QUOTE else text[:_QUOTE - 3] + '...'}'"
+    return f"'{text if len(text) <= _QUOTE else text[: _QUOTE - 3] + '...'}'"
 
 
 def _at_most(n: int, one: str, many: str) -> str:
@@ -50,6 +50,7 @@ def _at_most(n: int, one: str, many: str) -> str:
 
 
 # ---------------------------------------------------------------- OFF
+
 
 def plain_off(data: bytes) -> bytes:
     """An OFF file as trimesh reads it: comments removed, LF line ends, no byte order
@@ -88,23 +89,32 @@ def check_off(data: bytes, path: Path) -> None:
     except ValueError:
         counts = []
     if len(counts) < 2 or min(counts) < 0:
-        raise MeshError(f"off: expected vertex and face counts, got {_quote(' '.join(words))}",
-                        path, lineno)
+        raise MeshError(
+            f"off: expected vertex and face counts, got {_quote(' '.join(words))}", path, lineno
+        )
     nv, nf = counts
     rest = max(len(data) - after, 0)
     room = rest + 1  # the last line needs no line end
     if nv * OFF_VERTEX_BYTES > room:
-        raise MeshError(f"off: header claims {nv} vertices but the "
-                        f"{_at_most(rest, 'byte', 'bytes')} after it hold at most "
-                        f"{room // OFF_VERTEX_BYTES}", path, lineno)
+        raise MeshError(
+            f"off: header claims {nv} vertices but the "
+            f"{_at_most(rest, 'byte', 'bytes')} after it hold at most "
+            f"{room // OFF_VERTEX_BYTES}",
+            path,
+            lineno,
+        )
     room -= nv * OFF_VERTEX_BYTES
     if nf * OFF_FACE_BYTES > room:
-        raise MeshError(f"off: header claims {nf} faces but the {_at_most(rest, 'byte', 'bytes')} "
-                        f"after it hold at most {room // OFF_FACE_BYTES} after {nv} vertices",
-                        path, lineno)
+        raise MeshError(
+            f"off: header claims {nf} faces but the {_at_most(rest, 'byte', 'bytes')} "
+            f"after it hold at most {room // OFF_FACE_BYTES} after {nv} vertices",
+            path,
+            lineno,
+        )
 
 
 # ---------------------------------------------------------------- STL
+
 
 def _is_binary_stl(data: bytes, size: int) -> bool:
     if size < STL_HEADER or len(data) < STL_HEADER:
@@ -145,21 +155,29 @@ def check_stl(data: bytes, path: Path, size: int | None = None) -> None:
     if data.lstrip()[:5].lower() == b"solid":
         return
     if size < STL_HEADER:
-        raise MeshError(f"stl: not 'solid ...' text, and {size} bytes are too short for "
-                        f"a binary header ({STL_HEADER} bytes)", path)
-    raise MeshError(f"stl: binary header claims {count} triangles "
-                    f"({STL_HEADER} + {STL_TRIANGLE} * {count} = "
-                    f"{STL_HEADER + STL_TRIANGLE * count} bytes) but the file has {size}",
-                    path)
+        raise MeshError(
+            f"stl: not 'solid ...' text, and {size} bytes are too short for "
+            f"a binary header ({STL_HEADER} bytes)",
+            path,
+        )
+    raise MeshError(
+        f"stl: binary header claims {count} triangles "
+        f"({STL_HEADER} + {STL_TRIANGLE} * {count} = "
+        f"{STL_HEADER + STL_TRIANGLE * count} bytes) but the file has {size}",
+        path,
+    )
 
 
 # ---------------------------------------------------------------- glTF / GLB
 
+
 def check_glb_head(head: bytes, size: int, path: Path) -> None:
     """The GLB header (magic, version, length) against the file's size, before it is read."""
     if size < 20:
-        raise MeshError(f"glb: {size} bytes are too short for the header and first "
-                        f"chunk header (20 bytes)", path)
+        raise MeshError(
+            f"glb: {size} bytes are too short for the header and first chunk header (20 bytes)",
+            path,
+        )
     magic, version, length = struct.unpack_from("<III", head, 0)
     if magic != 0x46546C67:
         raise MeshError("glb: not a GLB file (no 'glTF' magic)", path)
@@ -177,13 +195,15 @@ def _glb_chunks(data: bytes, path: Path) -> tuple[bytes, int]:
     while pos + 8 <= length:
         chunk_length, chunk_type = struct.unpack_from("<II", data, pos)
         if pos + 8 + chunk_length > length:
-            raise MeshError(f"glb: chunk {k} claims {chunk_length} bytes but "
-                            f"{_at_most(max(length - pos - 8, 0), 'byte is', 'bytes are')} left",
-                            path)
+            raise MeshError(
+                f"glb: chunk {k} claims {chunk_length} bytes but "
+                f"{_at_most(max(length - pos - 8, 0), 'byte is', 'bytes are')} left",
+                path,
+            )
         if k == 0:
             if chunk_type != 0x4E4F534A:
                 raise MeshError("glb: first chunk is not JSON", path)
-            json_chunk = data[pos + 8:pos + 8 + chunk_length]
+            json_chunk = data[pos + 8 : pos + 8 + chunk_length]
         elif chunk_type == 0x004E4942 and not bin_length:
             bin_length = chunk_length
         pos += 8 + chunk_length
@@ -209,8 +229,9 @@ def _parse_json(text: bytes, path: Path, what: str):
 
 def _uint(value, key: str, path: Path, what: str) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise MeshError(f"{what}: {key}: expected a non-negative integer, got "
-                        f"{_quote(json.dumps(value))}", path)
+        raise MeshError(
+            f"{what}: {key}: expected a non-negative integer, got {_quote(json.dumps(value))}", path
+        )
     return value
 
 
@@ -227,7 +248,7 @@ def _uri_bytes(uri, key: str, directory: Path, path: Path, what: str) -> int:
         raise MeshError(f"{what}: {key}: expected a string", path)
     index = uri.find("base64,")
     if index >= 0:
-        payload = uri[index + 7:]
+        payload = uri[index + 7 :]
         try:
             base64.b64decode(payload[:4096] + "=" * (-len(payload[:4096]) % 4), validate=False)
         except (binascii.Error, ValueError):
@@ -240,8 +261,9 @@ def _uri_bytes(uri, key: str, directory: Path, path: Path, what: str) -> int:
     return target.stat().st_size
 
 
-def check_gltf_tree(tree: dict, bin_length: int | None, directory: Path, path: Path,
-                    what: str) -> None:
+def check_gltf_tree(
+    tree: dict, bin_length: int | None, directory: Path, path: Path, what: str
+) -> None:
     """Buffers, buffer views and accessor counts of a glTF document against the real bytes.
 
     Parameters
@@ -263,16 +285,22 @@ def check_gltf_tree(tree: dict, bin_length: int | None, directory: Path, path: P
         else:
             avail = 0
         if length > avail:
-            raise MeshError(f"{what}: {key}.byteLength: {length} but only "
-                            f"{_at_most(avail, 'byte is', 'bytes are')} there", path)
+            raise MeshError(
+                f"{what}: {key}.byteLength: {length} but only "
+                f"{_at_most(avail, 'byte is', 'bytes are')} there",
+                path,
+            )
         have.append(length)
     view_length = []
     for i, v in enumerate(views):
         key = f"bufferViews[{i}]"
         buf = _uint(v.get("buffer"), f"{key}.buffer", path, what)
         if buf >= len(have):
-            raise MeshError(f"{what}: {key}.buffer: {buf} out of range "
-                            f"({_at_most(len(have), 'buffer', 'buffers')})", path)
+            raise MeshError(
+                f"{what}: {key}.buffer: {buf} out of range "
+                f"({_at_most(len(have), 'buffer', 'buffers')})",
+                path,
+            )
         offset = _uint(v.get("byteOffset", 0), f"{key}.byteOffset", path, what)
         length = _uint(v.get("byteLength"), f"{key}.byteLength", path, what)
         if "byteStride" in v:
@@ -280,8 +308,11 @@ def check_gltf_tree(tree: dict, bin_length: int | None, directory: Path, path: P
             if stride == 0:
                 raise MeshError(f"{what}: {key}.byteStride: must be positive", path)
         if offset + length > have[buf]:
-            raise MeshError(f"{what}: {key}: bytes {offset} to {offset + length} are beyond "
-                            f"the end of buffer {buf} ({have[buf]} bytes)", path)
+            raise MeshError(
+                f"{what}: {key}: bytes {offset} to {offset + length} are beyond "
+                f"the end of buffer {buf} ({have[buf]} bytes)",
+                path,
+            )
         view_length.append(length)
     total = sum(have)
     for i, a in enumerate(accessors):
@@ -289,8 +320,9 @@ def check_gltf_tree(tree: dict, bin_length: int | None, directory: Path, path: P
         count = _uint(a.get("count"), f"{key}.count", path, what)
         comp = a.get("componentType")
         if comp not in GLTF_COMPONENT or isinstance(comp, bool):
-            raise MeshError(f"{what}: {key}.componentType: unknown {_quote(json.dumps(comp))}",
-                            path)
+            raise MeshError(
+                f"{what}: {key}.componentType: unknown {_quote(json.dumps(comp))}", path
+            )
         kind = a.get("type")
         if not isinstance(kind, str) or kind not in GLTF_TYPE:
             raise MeshError(f"{what}: {key}.type: unknown {_quote(json.dumps(kind))}", path)
@@ -299,25 +331,36 @@ def check_gltf_tree(tree: dict, bin_length: int | None, directory: Path, path: P
         if "bufferView" in a:
             view = _uint(a["bufferView"], f"{key}.bufferView", path, what)
             if view >= len(views):
-                raise MeshError(f"{what}: {key}.bufferView: {view} out of range "
-                                f"({_at_most(len(views), 'buffer view', 'buffer views')})", path)
+                raise MeshError(
+                    f"{what}: {key}.bufferView: {view} out of range "
+                    f"({_at_most(len(views), 'buffer view', 'buffer views')})",
+                    path,
+                )
             stride = views[view].get("byteStride", item)
             need = offset + (count - 1) * stride + item if count else 0
             if need > view_length[view]:
-                raise MeshError(f"{what}: {key}.count: {count} items need {need} bytes but "
-                                f"buffer view {view} has {view_length[view]}", path)
+                raise MeshError(
+                    f"{what}: {key}.count: {count} items need {need} bytes but "
+                    f"buffer view {view} has {view_length[view]}",
+                    path,
+                )
         elif count * item > max(total, 1 << 16):
             # no buffer view: zeros of this size would be allocated
-            raise MeshError(f"{what}: {key}.count: {count} items without a buffer view "
-                            f"({count * item} bytes, more than the file's data)", path)
+            raise MeshError(
+                f"{what}: {key}.count: {count} items without a buffer view "
+                f"({count * item} bytes, more than the file's data)",
+                path,
+            )
         if "sparse" in a:
             sparse = a["sparse"]
             if not isinstance(sparse, dict):
                 raise MeshError(f"{what}: {key}.sparse: expected an object", path)
             n = _uint(sparse.get("count"), f"{key}.sparse.count", path, what)
             if n > count:
-                raise MeshError(f"{what}: {key}.sparse.count: {n} is more than the accessor's "
-                                f"count ({count})", path)
+                raise MeshError(
+                    f"{what}: {key}.sparse.count: {n} is more than the accessor's count ({count})",
+                    path,
+                )
 
 
 def check_gltf(data: bytes, path: Path) -> None:
@@ -333,12 +376,21 @@ def check_glb(data: bytes, path: Path) -> None:
     check_gltf_tree(tree, bin_length, path.parent, path, "glb")
 
 
-CHECKS = {"off": check_off, "stl": check_stl, "gltf": check_gltf,
-          "glb": check_glb}
+CHECKS = {"off": check_off, "stl": check_stl, "gltf": check_gltf, "glb": check_glb}
 #: Checks of a file's first :data:`~termshade.io.text.BLOCK` bytes and size, made before
 #: it is read (the text formats are sniffed by :func:`~termshade.io.text.sniff_file`).
 HEAD_CHECKS = {"stl": check_stl_head, "glb": check_glb_head}
 
-__all__ = ["CHECKS", "HEAD_CHECKS", "check_glb", "check_glb_head", "check_gltf",
-           "check_gltf_tree", "check_off", "check_stl", "check_stl_head", "plain_off",
-           "plain_stl"]
+__all__ = [
+    "CHECKS",
+    "HEAD_CHECKS",
+    "check_glb",
+    "check_glb_head",
+    "check_gltf",
+    "check_gltf_tree",
+    "check_off",
+    "check_stl",
+    "check_stl_head",
+    "plain_off",
+    "plain_stl",
+]

@@ -21,8 +21,9 @@ from termshade.io.text import check_text, decode_name, sniff_file, text_lines
 from termshade.mesh import Material
 
 
-def _numbers(words: list[str], line: str, path: Path, lineno: int,
-             counts: tuple[int, ...]) -> list[float]:
+def _numbers(
+    words: list[str], line: str, path: Path, lineno: int, counts: tuple[int, ...]
+) -> list[float]:
     """The numbers after the keyword; their count must be one of ``counts``."""
     args = words[1:]
     want = " or ".join(str(c) for c in counts)
@@ -77,7 +78,7 @@ def read_mtl(path: str | os.PathLike[str], warnings: list[str]) -> list[Material
             continue
         key = words[0]
         if key == "newmtl":
-            name = line[len(key):].strip()
+            name = line[len(key) :].strip()
             if not name:
                 raise MeshError("newmtl: missing material name", path, lineno)
             materials.append(Material(name=name))
@@ -90,8 +91,9 @@ def read_mtl(path: str | os.PathLike[str], warnings: list[str]) -> list[Material
         if key == "Ns":
             (f,) = _numbers(words, line, path, lineno, (1,))
             if f < 0:
-                raise MeshError(f"Ns: exponent must not be negative, got '{words[1]}'", path,
-                                lineno)
+                raise MeshError(
+                    f"Ns: exponent must not be negative, got '{words[1]}'", path, lineno
+                )
             materials[-1] = replace(materials[-1], exponent=f)
             continue
         values = _numbers(words, line, path, lineno, (1, 3))

@@ -75,7 +75,7 @@ def check_binary(data: bytes, path: Path, lo: int) -> None:
 
 
 def _quote(data: bytes, start: int, end: int) -> str:
-    text = decode_name(data[start:min(end, start + 4 * _QUOTE_MAX)])
+    text = decode_name(data[start : min(end, start + 4 * _QUOTE_MAX)])
     if len(text) > _QUOTE_MAX:
         text = text[: _QUOTE_MAX - 3] + "..."
     return f"'{text}'"
@@ -104,8 +104,10 @@ def _error_message(err: np.ndarray, data: bytes) -> str:
     if code == K.E_V_RANGE:
         return f"f: vertex index {index} out of range ({_count(count, 'vertex', 'vertices')})"
     if code == K.E_VT_RANGE:
-        return (f"f: texture index {index} out of range "
-                f"({_count(count, 'texture coordinate', 'texture coordinates')})")
+        return (
+            f"f: texture index {index} out of range "
+            f"({_count(count, 'texture coordinate', 'texture coordinates')})"
+        )
     if code == K.E_VN_RANGE:
         return f"f: normal index {index} out of range ({_count(count, 'normal', 'normals')})"
     raise AssertionError(f"unknown OBJ parser error code {code}")
@@ -156,8 +158,9 @@ def _exists(directory: Path, name: str) -> bool:
     return any(p.is_file() for p in candidate_paths(directory, name))
 
 
-def _load_materials(path: Path, data: bytes, lib_span: np.ndarray,
-                    warnings: list[str]) -> tuple[list[Material], dict[str, int]]:
+def _load_materials(
+    path: Path, data: bytes, lib_span: np.ndarray, warnings: list[str]
+) -> tuple[list[Material], dict[str, int]]:
     """Materials of every ``mtllib`` file, in order, and their index by name."""
     materials: list[Material] = []
     index: dict[str, int] = {}
@@ -165,16 +168,17 @@ def _load_materials(path: Path, data: bytes, lib_span: np.ndarray,
         line = line_of(data, int(start))
         text = decode_name(data[start:end])
         for name in _mtl_names(text, path.parent):
-            mtl_path = next((p for p in candidate_paths(path.parent, name) if p.is_file()),
-                            None)
+            mtl_path = next((p for p in candidate_paths(path.parent, name) if p.is_file()), None)
             if mtl_path is None:
                 warnings.append(f"{path}:{line}: no such material file '{name}'")
                 continue
             try:
                 found = read_mtl(mtl_path, warnings)
             except OSError as exc:
-                warnings.append(f"{path}:{line}: cannot read material file '{name}': "
-                                f"{(exc.strerror or str(exc)).lower()}")
+                warnings.append(
+                    f"{path}:{line}: cannot read material file '{name}': "
+                    f"{(exc.strerror or str(exc)).lower()}"
+                )
                 continue
             for material in found:
                 if material.name in index:
@@ -185,9 +189,15 @@ def _load_materials(path: Path, data: bytes, lib_span: np.ndarray,
     return materials, index
 
 
-def _polygon_materials(path: Path, data: bytes, n_polygons: int, use_face: np.ndarray,
-                       use_span: np.ndarray, index: dict[str, int],
-                       warnings: list[str]) -> np.ndarray:
+def _polygon_materials(
+    path: Path,
+    data: bytes,
+    n_polygons: int,
+    use_face: np.ndarray,
+    use_span: np.ndarray,
+    index: dict[str, int],
+    warnings: list[str],
+) -> np.ndarray:
     """Material index per file face (int32, -1 before any usemtl or unknown)."""
     values = np.full(len(use_face) + 1, -1, np.int32)
     unknown: set[str] = set()
@@ -229,9 +239,10 @@ def read_obj(path: str | os.PathLike[str]) -> Mesh:
     """
     path = Path(path)
     if _parser(sniff_file(path)) is K:  # numba: load the kernels while the file is read
-        data = alongside(lambda: kernels.on_numba(lambda: parse_obj(_TRIANGLE,
-                                                                    Path("rehearsal.obj"))),
-                         lambda: read_bytes(path))
+        data = alongside(
+            lambda: kernels.on_numba(lambda: parse_obj(_TRIANGLE, Path("rehearsal.obj"))),
+            lambda: read_bytes(path),
+        )
     else:
         data = read_bytes(path)
     return parse_obj(data, path)
@@ -277,9 +288,30 @@ def parse_obj(data: bytes, path: Path) -> Mesh:
     use_span = np.zeros((nu, 2), np.int64)
     lib_span = np.zeros((nl, 2), np.int64)
     errs = np.zeros((len(parts), 8), np.int64)
-    run_all([partial(P.fill, buf, a, b, starts[j], counts, K.POW10, vertices, normals,
-                     face_start, cv, ct, cn, use_face, use_span, lib_span, errs[j])
-             for j, (a, b) in enumerate(parts)])
+    run_all(
+        [
+            partial(
+                P.fill,
+                buf,
+                a,
+                b,
+                starts[j],
+                counts,
+                K.POW10,
+                vertices,
+                normals,
+                face_start,
+                cv,
+                ct,
+                cn,
+                use_face,
+                use_span,
+                lib_span,
+                errs[j],
+            )
+            for j, (a, b) in enumerate(parts)
+        ]
+    )
     for err in errs:  # the first error in the file
         if err[0]:
             raise MeshError(_error_message(err, data), path, line_of(data, int(err[2])))

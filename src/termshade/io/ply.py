@@ -35,14 +35,33 @@ from termshade.threads import alongside, run_all
 
 #: PLY scalar types (both spellings of the PLY spec) -> kernel type code.
 TYPES = {
-    "char": K.T_INT8, "int8": K.T_INT8, "uchar": K.T_UINT8, "uint8": K.T_UINT8,
-    "short": K.T_INT16, "int16": K.T_INT16, "ushort": K.T_UINT16, "uint16": K.T_UINT16,
-    "int": K.T_INT32, "int32": K.T_INT32, "uint": K.T_UINT32, "uint32": K.T_UINT32,
-    "float": K.T_FLOAT32, "float32": K.T_FLOAT32, "double": K.T_FLOAT64, "float64": K.T_FLOAT64,
+    "char": K.T_INT8,
+    "int8": K.T_INT8,
+    "uchar": K.T_UINT8,
+    "uint8": K.T_UINT8,
+    "short": K.T_INT16,
+    "int16": K.T_INT16,
+    "ushort": K.T_UINT16,
+    "uint16": K.T_UINT16,
+    "int": K.T_INT32,
+    "int32": K.T_INT32,
+    "uint": K.T_UINT32,
+    "uint32": K.T_UINT32,
+    "float": K.T_FLOAT32,
+    "float32": K.T_FLOAT32,
+    "double": K.T_FLOAT64,
+    "float64": K.T_FLOAT64,
 }
-_TYPE_NAMES = {K.T_INT8: "char", K.T_UINT8: "uchar", K.T_INT16: "short", K.T_UINT16: "ushort",
-               K.T_INT32: "int", K.T_UINT32: "uint", K.T_FLOAT32: "float",
-               K.T_FLOAT64: "double"}
+_TYPE_NAMES = {
+    K.T_INT8: "char",
+    K.T_UINT8: "uchar",
+    K.T_INT16: "short",
+    K.T_UINT16: "ushort",
+    K.T_INT32: "int",
+    K.T_UINT32: "uint",
+    K.T_FLOAT32: "float",
+    K.T_FLOAT64: "double",
+}
 FORMATS = ("ascii", "binary_little_endian", "binary_big_endian")
 #: An ASCII value needs at least a digit and a separator.
 ASCII_VALUE_BYTES = 2
@@ -61,8 +80,8 @@ MAX_COUNT = 1 << 62
 @dataclass(frozen=True)
 class Property:
     name: str
-    type: int          # value type code
-    count_type: int    # list count type code, -1 for a scalar
+    type: int  # value type code
+    count_type: int  # list count type code, -1 for a scalar
     line: int
 
 
@@ -75,22 +94,25 @@ class Element:
 
     def min_bytes(self, ascii_: bool) -> int:
         """Fewest bytes one item can take (a list may be empty: its count only)."""
-        return sum(ASCII_VALUE_BYTES if ascii_ else
-                   int(K.SIZES[p.type if p.count_type < 0 else p.count_type])
-                   for p in self.properties)
+        return sum(
+            ASCII_VALUE_BYTES
+            if ascii_
+            else int(K.SIZES[p.type if p.count_type < 0 else p.count_type])
+            for p in self.properties
+        )
 
 
 @dataclass(frozen=True)
 class Header:
     format: str
     elements: tuple[Element, ...]
-    body: int          # offset of the first byte after the end_header line
-    lines: int         # lines of the header, end_header included
+    body: int  # offset of the first byte after the end_header line
+    lines: int  # lines of the header, end_header included
 
 
 def _quote(text: str) -> str:
     text = " ".join(text.split())
-    return f"'{text if len(text) <= _QUOTE else text[:_QUOTE - 3] + '...'}'"
+    return f"'{text if len(text) <= _QUOTE else text[: _QUOTE - 3] + '...'}'"
 
 
 def read_header(data: bytes, path: Path) -> Header:
@@ -108,11 +130,14 @@ def read_header(data: bytes, path: Path) -> Header:
         raise MeshError("ply: first line is not 'ply'", path, 1)
     fmt = lines[1].split() if len(lines) > 1 else []
     if len(fmt) != 3 or fmt[0] != "format" or fmt[1] not in FORMATS:
-        raise MeshError(f"ply: expected 'format ascii|binary_little_endian|binary_big_endian "
-                        f"1.0', got {_quote(lines[1] if len(lines) > 1 else '')}", path, 2)
+        raise MeshError(
+            f"ply: expected 'format ascii|binary_little_endian|binary_big_endian "
+            f"1.0', got {_quote(lines[1] if len(lines) > 1 else '')}",
+            path,
+            2,
+        )
     if fmt[2] not in ("1.0", "1"):
-        raise MeshError(f"ply: format version {_quote(fmt[2])} is not 1.0 (the only one)",
-                        path, 2)
+        raise MeshError(f"ply: format version {_quote(fmt[2])} is not 1.0 (the only one)", path, 2)
     elements: list[tuple[Element, list[Property]]] = []
     for lineno, raw in enumerate(lines[2:], start=3):
         words = raw.split()
@@ -125,13 +150,20 @@ def read_header(data: bytes, path: Path) -> Header:
                 raise MeshError("ply: property before any element", path, lineno)
             prop = _property(words, raw, path, lineno)
             if any(q.name == prop.name for q in elements[-1][1]):
-                raise MeshError(f"ply: element {elements[-1][0].name}: property {prop.name} "
-                                f"appears twice", path, lineno)
+                raise MeshError(
+                    f"ply: element {elements[-1][0].name}: property {prop.name} appears twice",
+                    path,
+                    lineno,
+                )
             elements[-1][1].append(prop)
         else:
             raise MeshError(f"ply: unknown header line {_quote(raw)}", path, lineno)
-    header = Header(fmt[1], tuple(Element(e.name, e.count, e.line, tuple(ps))
-                                  for e, ps in elements), body, len(lines))
+    header = Header(
+        fmt[1],
+        tuple(Element(e.name, e.count, e.line, tuple(ps)) for e, ps in elements),
+        body,
+        len(lines),
+    )
     _check_sizes(header, len(data) - body, path)
     return header
 
@@ -166,11 +198,15 @@ def _element(words: list[str], raw: str, path: Path, lineno: int) -> Element:
     except ValueError:
         count = -1
     if count < 0:
-        raise MeshError(f"ply: element {words[1]}: count {_quote(words[2])} is not a "
-                        f"non-negative integer", path, lineno)
+        raise MeshError(
+            f"ply: element {words[1]}: count {_quote(words[2])} is not a non-negative integer",
+            path,
+            lineno,
+        )
     if count > MAX_COUNT:
-        raise MeshError(f"ply: element {words[1]}: count {_quote(words[2])} is too large",
-                        path, lineno)
+        raise MeshError(
+            f"ply: element {words[1]}: count {_quote(words[2])} is too large", path, lineno
+        )
     return Element(words[1], count, lineno, ())
 
 
@@ -179,11 +215,13 @@ def _property(words: list[str], raw: str, path: Path, lineno: int) -> Property:
         return Property(words[2], TYPES[words[1]], -1, lineno)
     if len(words) == 5 and words[1] == "list" and words[2] in TYPES and words[3] in TYPES:
         if TYPES[words[2]] >= K.T_FLOAT32:
-            raise MeshError(f"ply: list count type {words[2]} is not an integer type",
-                            path, lineno)
+            raise MeshError(f"ply: list count type {words[2]} is not an integer type", path, lineno)
         return Property(words[4], TYPES[words[3]], TYPES[words[2]], lineno)
-    raise MeshError(f"ply: expected 'property TYPE NAME' or 'property list TYPE TYPE NAME', "
-                    f"got {_quote(raw)}", path, lineno)
+    raise MeshError(
+        f"ply: expected 'property TYPE NAME' or 'property list TYPE TYPE NAME', got {_quote(raw)}",
+        path,
+        lineno,
+    )
 
 
 def _check_sizes(header: Header, body: int, path: Path) -> None:
@@ -196,13 +234,18 @@ def _check_sizes(header: Header, body: int, path: Path) -> None:
         most = remaining // size
         if e.count > most:
             held = f"{body} byte" if body == 1 else f"{body} bytes"
-            raise MeshError(f"ply: element {e.name}: header claims {e.count} but the {held} "
-                            f"of data hold at most {most}", path, e.line)
+            raise MeshError(
+                f"ply: element {e.name}: header claims {e.count} but the {held} "
+                f"of data hold at most {most}",
+                path,
+                e.line,
+            )
         remaining -= e.count * size
 
 
-def _tables(header: Header, path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, int,
-                                                  bool]:
+def _tables(
+    header: Header, path: Path
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, int, bool]:
     """The kernels' element counts (E,), property starts (E + 1,) and property
     table (P, 4), and the numbers of vertices and faces, and whether normals come."""
     vertex = next((e for e in header.elements if e.name == "vertex"), None)
@@ -212,19 +255,23 @@ def _tables(header: Header, path: Path) -> tuple[np.ndarray, np.ndarray, np.ndar
     names = {p.name for p in vertex.properties if p.count_type < 0}
     missing = [c for c in ("x", "y", "z") if c not in names]
     if missing:
-        raise MeshError(f"ply: element vertex has no property {', '.join(missing)}",
-                        path, vertex.line)
+        raise MeshError(
+            f"ply: element vertex has no property {', '.join(missing)}", path, vertex.line
+        )
     has_normals = {"nx", "ny", "nz"} <= names
     corner_list = None
     if face is not None:
-        corner_list = next((p for p in face.properties
-                            if p.name in _CORNER_LISTS and p.count_type >= 0), None)
+        corner_list = next(
+            (p for p in face.properties if p.name in _CORNER_LISTS and p.count_type >= 0), None
+        )
         if corner_list is None:
-            raise MeshError("ply: element face has no list property vertex_indices",
-                            path, face.line)
+            raise MeshError(
+                "ply: element face has no list property vertex_indices", path, face.line
+            )
         if corner_list.type >= K.T_FLOAT32:
-            raise MeshError(f"ply: {corner_list.name} must be a list of integers",
-                            path, corner_list.line)
+            raise MeshError(
+                f"ply: {corner_list.name} must be a list of integers", path, corner_list.line
+            )
     rows, starts = [], [0]
     for e in header.elements:
         seen: set[str] = set()
@@ -241,8 +288,14 @@ def _tables(header: Header, path: Path) -> tuple[np.ndarray, np.ndarray, np.ndar
         starts.append(len(rows))
     counts = np.array([e.count for e in header.elements], np.int64)
     table = np.array(rows, np.int64).reshape(-1, 4)
-    return (counts, np.array(starts, np.int64), table, vertex.count,
-            0 if face is None else face.count, has_normals)
+    return (
+        counts,
+        np.array(starts, np.int64),
+        table,
+        vertex.count,
+        0 if face is None else face.count,
+        has_normals,
+    )
 
 
 def _error(err: np.ndarray, data: bytes, header: Header, path: Path) -> MeshError:
@@ -256,17 +309,23 @@ def _error(err: np.ndarray, data: bytes, header: Header, path: Path) -> MeshErro
             line = line_of(data, len(data.rstrip()))
         where = element.name
     token = data[start:end].decode("utf-8", "replace")
-    token = token if len(token) <= _QUOTE else token[:_QUOTE - 3] + "..."
+    token = token if len(token) <= _QUOTE else token[: _QUOTE - 3] + "..."
     if code == K.E_TRUNCATED:
         what = f"data ends inside element {element.name}, item {item + 1} of {element.count}"
     elif code == K.E_NOT_FINITE:
-        what = (f"{where}: coordinate is not finite" if header.format != "ascii"
-                else f"{where}: coordinate '{token}' is not finite")
+        what = (
+            f"{where}: coordinate is not finite"
+            if header.format != "ascii"
+            else f"{where}: coordinate '{token}' is not finite"
+        )
     elif code == K.E_BAD_NUMBER:
         what = f"{where}: '{token}' is not a number"
     elif code == K.E_BAD_COUNT:
-        what = (f"{where}: list count '{token}' is not a non-negative integer"
-                if header.format == "ascii" else f"{where}: list count {value} is negative")
+        what = (
+            f"{where}: list count '{token}' is not a non-negative integer"
+            if header.format == "ascii"
+            else f"{where}: list count {value} is negative"
+        )
     elif code == K.E_BAD_INDEX:
         what = f"{where}: vertex index '{token}' is not an integer"
     elif code == K.E_FEW_CORNERS:
@@ -283,12 +342,21 @@ def _error(err: np.ndarray, data: bytes, header: Header, path: Path) -> MeshErro
     return MeshError(f"ply: {what}", path, line)
 
 
-_NUMPY_TYPES = {K.T_INT8: "i1", K.T_UINT8: "u1", K.T_INT16: "i2", K.T_UINT16: "u2",
-                K.T_INT32: "i4", K.T_UINT32: "u4", K.T_FLOAT32: "f4", K.T_FLOAT64: "f8"}
+_NUMPY_TYPES = {
+    K.T_INT8: "i1",
+    K.T_UINT8: "u1",
+    K.T_INT16: "i2",
+    K.T_UINT16: "u2",
+    K.T_INT32: "i4",
+    K.T_UINT32: "u4",
+    K.T_FLOAT32: "f4",
+    K.T_FLOAT64: "f8",
+}
 
 
-def _binary_records(data: bytes, header: Header, table: np.ndarray, starts: np.ndarray, nv: int
-                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+def _binary_records(
+    data: bytes, header: Header, table: np.ndarray, starts: np.ndarray, nv: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
     """The binary body read as numpy records, when every list of an element has the
     length of its first item's (the usual case: all triangles). None when it has not,
     or when anything is wrong (the kernel then finds and reports it).
@@ -299,7 +367,7 @@ def _binary_records(data: bytes, header: Header, table: np.ndarray, starts: np.n
     offset, n = header.body, len(data)
     vertices = normals = face_start = cv = None
     for e, element in enumerate(header.elements):
-        rows = table[starts[e]:starts[e + 1]]
+        rows = table[starts[e] : starts[e + 1]]
         if not len(rows):
             continue  # no properties: no bytes
         fields: list[tuple[Any, ...]] = []  # numpy record fields (name, type[, shape])
@@ -314,8 +382,10 @@ def _binary_records(data: bytes, header: Header, table: np.ndarray, starts: np.n
             m = int(np.frombuffer(data, order + _NUMPY_TYPES[ctype], 1, at)[0])
             if m < 0 or m > n:
                 return None
-            fields += [(f"n{k}", order + _NUMPY_TYPES[ctype]),
-                       (f"p{k}", order + _NUMPY_TYPES[vtype], (m,))]
+            fields += [
+                (f"n{k}", order + _NUMPY_TYPES[ctype]),
+                (f"p{k}", order + _NUMPY_TYPES[vtype], (m,)),
+            ]
         dtype = np.dtype(fields)
         if offset + dtype.itemsize * element.count > n:
             return None
@@ -389,9 +459,11 @@ def _rehearse() -> None:
     K.line_end(np.frombuffer(_TRIANGLE, np.uint8), 0, 1)  # used for large ASCII files
 
 
-_TRIANGLE = (b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-             b"property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
-             b"end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+_TRIANGLE = (
+    b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+    b"property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+    b"end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"
+)
 
 
 #: Smallest ASCII body read in two parts (vertices and faces) on two threads (when
@@ -399,8 +471,9 @@ _TRIANGLE = (b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproper
 SPLIT_BODY = 4 << 20
 
 
-def _parse_ascii(data: bytes, buf: np.ndarray, header: Header, tables: tuple, err: np.ndarray
-                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _parse_ascii(
+    data: bytes, buf: np.ndarray, header: Header, tables: tuple, err: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The ASCII body; for a large ``vertex`` + ``face`` file, both elements at once.
 
     The face element is taken to start after as many lines as there are
@@ -412,15 +485,17 @@ def _parse_ascii(data: bytes, buf: np.ndarray, header: Header, tables: tuple, er
     names = [e.name for e in header.elements]
     cut = -1
     P = _parser(len(data))
-    if (names == ["vertex", "face"] and len(data) - header.body >= SPLIT_BODY
-            and max_threads() > 1):
+    if names == ["vertex", "face"] and len(data) - header.body >= SPLIT_BODY and max_threads() > 1:
         cut = P.line_end(buf, header.body, header.elements[0].count)
     if cut < 0:
         return P.parse_ascii(buf, header.body, 0, len(names), *tables, err)[:4]
     errs = np.zeros((2, 7), np.int64)
-    (vertices, normals, _, _, end), (_, _, face_start, cv, _) = run_all([
-        lambda: P.parse_ascii(buf, header.body, 0, 1, *tables, errs[0]),
-        lambda: P.parse_ascii(buf, cut, 1, 2, *tables, errs[1])])
+    (vertices, normals, _, _, end), (_, _, face_start, cv, _) = run_all(
+        [
+            lambda: P.parse_ascii(buf, header.body, 0, 1, *tables, errs[0]),
+            lambda: P.parse_ascii(buf, cut, 1, 2, *tables, errs[1]),
+        ]
+    )
     if errs[0, 0] == 0 and (end > cut or data[end:cut].strip()):
         return P.parse_ascii(buf, header.body, 0, len(names), *tables, err)[:4]
     err[:] = errs[0] if errs[0, 0] else errs[1]
@@ -439,27 +514,48 @@ def parse_ply(data: bytes, path: Path) -> Mesh:
     err = np.zeros(7, np.int64)
     if header.format == "ascii":
         vertices, normals, face_start, cv = _parse_ascii(
-            data, buf, header, (counts, starts, table, POW10, nv, nf, has_normals), err)
+            data, buf, header, (counts, starts, table, POW10, nv, nf, has_normals), err
+        )
     else:
-        fast = (_binary_records(data, header, table, starts, nv)
-                if speedups.on(speedups.FAST_PATHS) else None)
+        fast = (
+            _binary_records(data, header, table, starts, nv)
+            if speedups.on(speedups.FAST_PATHS)
+            else None
+        )
         if fast is not None:
             vertices, normals, face_start, cv = fast
         else:  # lists of varying length, or something to report: the kernel says where
             vertices, normals, face_start, cv = _parser(len(data)).parse_binary(
-                buf, header.body, counts, starts, table, nv, nf, has_normals,
-                header.format == "binary_big_endian", err)
+                buf,
+                header.body,
+                counts,
+                starts,
+                table,
+                nv,
+                nf,
+                has_normals,
+                header.format == "binary_big_endian",
+                err,
+            )
     if err[0]:
         raise _error(err, data, header, path)
     faces, polygon, edges, fn = split_polygons(vertices, face_start, cv, cv)
     warnings = []
     if has_normals and not np.isfinite(normals).all():
         bad = int(np.flatnonzero(~np.isfinite(normals).all(axis=1))[0])
-        warnings.append(f"{path}: ply: vertex {bad} has a normal that is not finite; the "
-                        f"file's normals are ignored")
+        warnings.append(
+            f"{path}: ply: vertex {bad} has a normal that is not finite; the "
+            f"file's normals are ignored"
+        )
         has_normals = False
-    return Mesh(vertices=vertices, faces=faces, polygon=polygon, edges=edges,
-                normals=normals if has_normals else None,
-                face_normals=fn if has_normals else None,
-                face_material=np.full(len(faces), -1, np.int32), name=path.name,
-                warnings=tuple(warnings))
+    return Mesh(
+        vertices=vertices,
+        faces=faces,
+        polygon=polygon,
+        edges=edges,
+        normals=normals if has_normals else None,
+        face_normals=fn if has_normals else None,
+        face_material=np.full(len(faces), -1, np.int32),
+        name=path.name,
+        warnings=tuple(warnings),
+    )

@@ -160,7 +160,7 @@ def candidate_paths(directory: Path, name: str) -> list[Path]:
 def text_lines(data: bytes) -> list[bytes]:
     """The lines of ``data`` (LF, CR LF or CR alone end a line), byte order mark removed."""
     if data.startswith(BOM):
-        data = data[len(BOM):]
+        data = data[len(BOM) :]
     if b"\r" in data:
         data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
     return data.split(b"\n")
@@ -171,5 +171,16 @@ def without_bom(data: bytes) -> bytes:
     return b"   " + data[3:] if data.startswith(BOM) else data
 
 
-__all__ = ["BLOCK", "BOM", "CONTROL_SHARE", "binary_offset", "candidate_paths", "check_text",
-           "decode_name", "line_of", "sniff_file", "text_lines", "without_bom"]
+__all__ = [
+    "BLOCK",
+    "BOM",
+    "CONTROL_SHARE",
+    "binary_offset",
+    "candidate_paths",
+    "check_text",
+    "decode_name",
+    "line_of",
+    "sniff_file",
+    "text_lines",
+    "without_bom",
+]

@@ -58,7 +58,7 @@ ERASE_LINE = b"\x1b[2K"
 sync_begin = SYNC_BEGIN
 sync_end = SYNC_END
 
-_DEFAULT = -1          # style code: the terminal's default colour
+_DEFAULT = -1  # style code: the terminal's default colour
 
 _KIND_NONE, _KIND_16, _KIND_256, _KIND_TRUE = 0, 1, 2, 3
 
@@ -66,7 +66,7 @@ _KIND_NONE, _KIND_16, _KIND_256, _KIND_TRUE = 0, 1, 2, 3
 _DIGITS = np.array([[ord(ch) for ch in f"{i:<3}"] for i in range(256)], dtype=np.uint8)
 _NDIGITS = np.array([len(str(i)) for i in range(256)], dtype=np.int64)
 
-_BYTES_PER_CELL = 64   # CUP (<= 14) + SGR (<= 38) + UTF-8 (<= 4), rounded up
+_BYTES_PER_CELL = 64  # CUP (<= 14) + SGR (<= 38) + UTF-8 (<= 4), rounded up
 _SLACK = 64
 
 
@@ -117,7 +117,9 @@ def style_codes(rgb: np.ndarray, present: np.ndarray, kind: int) -> np.ndarray:
         out = np.empty(present.shape, np.int32)
         kernels.pick(_pack_kernel, "ansi:pack_kernel")(
             np.ascontiguousarray(rgb, np.uint8).reshape(-1, 3),
-            np.ascontiguousarray(present, bool).reshape(-1), out.reshape(-1))
+            np.ascontiguousarray(present, bool).reshape(-1),
+            out.reshape(-1),
+        )
         return out
     code = rgb_to_256(rgb) if kind == _KIND_256 else rgb_to_16(rgb)
     return np.where(present, code.astype(np.int32), np.int32(_DEFAULT))
@@ -178,25 +180,25 @@ def _put_utf8(buf, n, cp):
 def _put_color(buf, n, code, is_bg, kind, digits, ndigits):
     """One SGR colour part (without separators), e.g. ``38;2;1;2;3`` or ``49``."""
     if code < 0:
-        buf[n] = 52 if is_bg else 51        # '4' / '3'
-        buf[n + 1] = 57                     # '9'
+        buf[n] = 52 if is_bg else 51  # '4' / '3'
+        buf[n + 1] = 57  # '9'
         return n + 2
-    if kind == 3:                           # truecolor
+    if kind == 3:  # truecolor
         buf[n] = 52 if is_bg else 51
-        buf[n + 1] = 56                     # '8'
-        buf[n + 2] = 59                     # ';'
-        buf[n + 3] = 50                     # '2'
+        buf[n + 1] = 56  # '8'
+        buf[n + 2] = 59  # ';'
+        buf[n + 3] = 50  # '2'
         buf[n + 4] = 59
         n = _put_u8(buf, n + 5, (code >> 16) & 0xFF, digits, ndigits)
         buf[n] = 59
         n = _put_u8(buf, n + 1, (code >> 8) & 0xFF, digits, ndigits)
         buf[n] = 59
         return _put_u8(buf, n + 1, code & 0xFF, digits, ndigits)
-    if kind == 2:                           # 256
+    if kind == 2:  # 256
         buf[n] = 52 if is_bg else 51
         buf[n + 1] = 56
         buf[n + 2] = 59
-        buf[n + 3] = 53                     # '5'
+        buf[n + 3] = 53  # '5'
         buf[n + 4] = 59
         return _put_u8(buf, n + 5, code, digits, ndigits)
     # 16 colours: 30-37 / 90-97 fg, 40-47 / 100-107 bg
@@ -227,12 +229,12 @@ def _encode_kernel(chars, fgc, bgc, changed, kind, digits, ndigits, buf):
     cur_bg = -1
     any_drawn = False
     for r in range(rows):
-        cur_col = -2                        # unknown at the start of every row
+        cur_col = -2  # unknown at the start of every row
         for c in range(cols):
             if not changed[r, c]:
                 continue
             if not any_drawn:
-                any_drawn = True            # ESC[0m: known default style
+                any_drawn = True  # ESC[0m: known default style
                 buf[n] = 27
                 buf[n + 1] = 91
                 buf[n + 2] = 48
@@ -242,17 +244,17 @@ def _encode_kernel(chars, fgc, bgc, changed, kind, digits, ndigits, buf):
                 buf[n] = 27
                 buf[n + 1] = 91
                 n += 2
-                if cur_col >= 0:            # CUF within the row
+                if cur_col >= 0:  # CUF within the row
                     gap = c - cur_col
                     if gap > 1:
                         n = _put_int(buf, n, gap)
-                    buf[n] = 67             # 'C'
+                    buf[n] = 67  # 'C'
                     n += 1
-                else:                       # CUP
+                else:  # CUP
                     n = _put_int(buf, n, r + 1)
                     buf[n] = 59
                     n = _put_int(buf, n + 1, c + 1)
-                    buf[n] = 72             # 'H'
+                    buf[n] = 72  # 'H'
                     n += 1
             f = fgc[r, c]
             b = bgc[r, c]
@@ -267,7 +269,7 @@ def _encode_kernel(chars, fgc, bgc, changed, kind, digits, ndigits, buf):
                         n += 1
                 if b != cur_bg:
                     n = _put_color(buf, n, b, True, kind, digits, ndigits)
-                buf[n] = 109                # 'm'
+                buf[n] = 109  # 'm'
                 n += 1
                 cur_fg = f
                 cur_bg = b
@@ -283,12 +285,12 @@ def _encode_kernel(chars, fgc, bgc, changed, kind, digits, ndigits, buf):
 
 
 def _codes(cells: Cells, kind: int) -> tuple[np.ndarray, np.ndarray]:
-    return (style_codes(cells.fg, cells.has_fg, kind),
-            style_codes(cells.bg, cells.has_bg, kind))
+    return (style_codes(cells.fg, cells.has_fg, kind), style_codes(cells.bg, cells.has_bg, kind))
 
 
-def _run_kernel(cells: Cells, fgc: np.ndarray, bgc: np.ndarray, changed: np.ndarray,
-                kind: int) -> bytes:
+def _run_kernel(
+    cells: Cells, fgc: np.ndarray, bgc: np.ndarray, changed: np.ndarray, kind: int
+) -> bytes:
     rows, cols = cells.shape
     buf = np.empty(_BYTES_PER_CELL * rows * cols + _SLACK, dtype=np.uint8)
     encode = kernels.pick(_encode_kernel, "ansi:encode_kernel")

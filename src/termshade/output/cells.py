@@ -46,24 +46,41 @@ RAMP_70 = _BOURKE[::-1].lstrip()
 to dark to light) without its space, as a covered pixel never maps to a
 space; 69 characters."""
 
-UPPER_HALF = 0x2580   # ▀
-LOWER_HALF = 0x2584   # ▄
-FULL_BLOCK = 0x2588   # █
+UPPER_HALF = 0x2580  # ▀
+LOWER_HALF = 0x2584  # ▄
+FULL_BLOCK = 0x2588  # █
 BRAILLE_BASE = 0x2800
 SPACE = 0x20
 
 # Bit of each braille dot, indexed [row 0..3, col 0..1] within a cell.
-BRAILLE_BITS = np.array([[0x01, 0x08],
-                         [0x02, 0x10],
-                         [0x04, 0x20],
-                         [0x40, 0x80]], dtype=np.uint32)
+BRAILLE_BITS = np.array([[0x01, 0x08], [0x02, 0x10], [0x04, 0x20], [0x40, 0x80]], dtype=np.uint32)
 
 # Quadrant block of each 2x2 pattern, bits: 1 top left, 2 top right, 4 bottom left,
 # 8 bottom right.
-QUADRANTS = np.array([SPACE, 0x2598, 0x259D, 0x2580, 0x2596, 0x258C, 0x259E, 0x259B,
-                      0x2597, 0x259A, 0x2590, 0x259C, 0x2584, 0x2599, 0x259F, 0x2588],
-                     dtype=np.uint32)
+QUADRANTS = np.array(
+    [
+        SPACE,
+        0x2598,
+        0x259D,
+        0x2580,
+        0x2596,
+        0x258C,
+        0x259E,
+        0x259B,
+        0x2597,
+        0x259A,
+        0x2590,
+        0x259C,
+        0x2584,
+        0x2599,
+        0x259F,
+        0x2588,
+    ],
+    dtype=np.uint32,
+)
 QUADRANT_BITS = np.array([[1, 2], [4, 8]], dtype=np.uint32)
+
+
 @dataclass(frozen=True, eq=False)
 class Cells:
     """A grid of terminal cells.
@@ -90,11 +107,16 @@ class Cells:
 
     def __post_init__(self) -> None:
         rows, cols = np.shape(self.chars)
-        for name, shape in (("fg", (rows, cols, 3)), ("bg", (rows, cols, 3)),
-                            ("has_fg", (rows, cols)), ("has_bg", (rows, cols))):
+        for name, shape in (
+            ("fg", (rows, cols, 3)),
+            ("bg", (rows, cols, 3)),
+            ("has_fg", (rows, cols)),
+            ("has_bg", (rows, cols)),
+        ):
             if np.shape(getattr(self, name)) != shape:
-                raise ValueError(f"Cells.{name} has shape {np.shape(getattr(self, name))}, "
-                                 f"expected {shape}")
+                raise ValueError(
+                    f"Cells.{name} has shape {np.shape(getattr(self, name))}, expected {shape}"
+                )
         object.__setattr__(self, "chars", np.ascontiguousarray(self.chars, dtype=np.uint32))
         object.__setattr__(self, "fg", np.ascontiguousarray(self.fg, dtype=np.uint8))
         object.__setattr__(self, "bg", np.ascontiguousarray(self.bg, dtype=np.uint8))
@@ -109,16 +131,23 @@ class Cells:
     @classmethod
     def blank(cls, rows: int, cols: int) -> Cells:
         """All spaces in default colours."""
-        return cls(np.full((rows, cols), SPACE, np.uint32),
-                   np.zeros((rows, cols, 3), np.uint8), np.zeros((rows, cols, 3), np.uint8),
-                   np.zeros((rows, cols), bool), np.zeros((rows, cols), bool))
+        return cls(
+            np.full((rows, cols), SPACE, np.uint32),
+            np.zeros((rows, cols, 3), np.uint8),
+            np.zeros((rows, cols, 3), np.uint8),
+            np.zeros((rows, cols), bool),
+            np.zeros((rows, cols), bool),
+        )
 
     def text(self) -> list[str]:
         """The characters of each row as strings (no colour)."""
         flat = self.chars.astype("<u4").tobytes().decode("utf-32-le")
         cols = self.chars.shape[1]
-        return [flat[i:i + cols] for i in range(0, len(flat), cols)] if cols else [
-            "" for _ in range(self.chars.shape[0])]
+        return (
+            [flat[i : i + cols] for i in range(0, len(flat), cols)]
+            if cols
+            else ["" for _ in range(self.chars.shape[0])]
+        )
 
 
 @njit(cache=True, inline="always")
@@ -167,8 +196,11 @@ def luminance(color: np.ndarray) -> np.ndarray:
     numpy.ndarray, shape (...), float32, in [0, 1]
     """
     c = np.nan_to_num(np.clip(np.asarray(color, dtype=np.float32), 0.0, 1.0), nan=0.0)
-    y = (np.float32(0.2126) * c[..., 0] + np.float32(0.7152) * c[..., 1]
-         + np.float32(0.0722) * c[..., 2])
+    y = (
+        np.float32(0.2126) * c[..., 0]
+        + np.float32(0.7152) * c[..., 1]
+        + np.float32(0.0722) * c[..., 2]
+    )
     return np.clip(y, 0.0, 1.0)
 
 
@@ -193,8 +225,9 @@ def _check_frame(color: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.nd
     color = np.asarray(color)
     mask = np.asarray(mask, dtype=bool)
     if color.ndim != 3 or color.shape[2] != 3 or mask.shape != color.shape[:2]:
-        raise ValueError(f"expected color (H, W, 3) and mask (H, W), got "
-                         f"{color.shape} and {mask.shape}")
+        raise ValueError(
+            f"expected color (H, W, 3) and mask (H, W), got {color.shape} and {mask.shape}"
+        )
     return color, mask
 
 
@@ -204,8 +237,9 @@ def _ramp_codes(ramp: str) -> np.ndarray:
     return np.array([ord(ch) for ch in ramp], dtype=np.uint32)
 
 
-def cells_ascii(color: np.ndarray, mask: np.ndarray, ramp: str = RAMP_10,
-                use_color: bool = True) -> Cells:
+def cells_ascii(
+    color: np.ndarray, mask: np.ndarray, ramp: str = RAMP_10, use_color: bool = True
+) -> Cells:
     """One pixel per cell: a ramp character by luminance, coloured by the pixel.
 
     Parameters
@@ -225,13 +259,15 @@ def cells_ascii(color: np.ndarray, mask: np.ndarray, ramp: str = RAMP_10,
     """
     color, mask = _check_frame(color, mask)
     codes = _ramp_codes(ramp)
-    chars = np.where(mask, codes[ramp_indices(luminance(color), len(codes))],
-                     np.uint32(SPACE)).astype(np.uint32)
+    chars = np.where(
+        mask, codes[ramp_indices(luminance(color), len(codes))], np.uint32(SPACE)
+    ).astype(np.uint32)
     rows, cols = mask.shape
     has_fg = mask.copy() if use_color else np.zeros((rows, cols), bool)
     fg = to_rgb8(color) if use_color else np.zeros((rows, cols, 3), np.uint8)
-    return Cells(chars, fg, np.zeros((rows, cols, 3), np.uint8), has_fg,
-                 np.zeros((rows, cols), bool))
+    return Cells(
+        chars, fg, np.zeros((rows, cols, 3), np.uint8), has_fg, np.zeros((rows, cols), bool)
+    )
 
 
 @njit(cache=True)
@@ -245,8 +281,9 @@ def _half_kernel(color, mask, use_color, chars, fg, bg, has_fg, has_bg):
             has_fg[r, c] = use_color and (t or b)
             has_bg[r, c] = use_color and t and b
             if not use_color:
-                chars[r, c] = (FULL_BLOCK if b else UPPER_HALF) if t else (
-                    LOWER_HALF if b else SPACE)
+                chars[r, c] = (
+                    (FULL_BLOCK if b else UPPER_HALF) if t else (LOWER_HALF if b else SPACE)
+                )
                 continue
             chars[r, c] = UPPER_HALF if t else (LOWER_HALF if b else SPACE)
             for k in range(3):
@@ -286,8 +323,15 @@ def cells_half(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -> C
     has_fg = np.empty((rows, cols), bool)
     has_bg = np.empty((rows, cols), bool)
     kernels.pick(_half_kernel, "cells:half_kernel")(
-        np.ascontiguousarray(color, dtype=np.float32), np.ascontiguousarray(mask),
-        bool(use_color), chars, fg, bg, has_fg, has_bg)
+        np.ascontiguousarray(color, dtype=np.float32),
+        np.ascontiguousarray(mask),
+        bool(use_color),
+        chars,
+        fg,
+        bg,
+        has_fg,
+        has_bg,
+    )
     return Cells(chars, fg, bg, has_fg, has_bg)
 
 
@@ -327,8 +371,9 @@ def cells_braille(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -
     count = m.sum(axis=(1, 3))
     mean = total / np.maximum(count, 1)[..., None]
     fg = to_rgb8(mean)
-    return Cells(chars, fg, np.zeros((rows, cols, 3), np.uint8), any_dot,
-                 np.zeros((rows, cols), bool))
+    return Cells(
+        chars, fg, np.zeros((rows, cols, 3), np.uint8), any_dot, np.zeros((rows, cols), bool)
+    )
 
 
 def cells_quadrant(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -> Cells:

@@ -48,12 +48,27 @@ CUBE_LEVELS = np.array([0, 95, 135, 175, 215, 255], dtype=np.int32)
 GREY_LEVELS = np.arange(8, 239, 10, dtype=np.int32)
 """The 24 values of the xterm grey ramp (indices 232..255): 8, 18, ..., 238."""
 
-XTERM16 = np.array([
-    (0, 0, 0), (205, 0, 0), (0, 205, 0), (205, 205, 0),
-    (0, 0, 238), (205, 0, 205), (0, 205, 205), (229, 229, 229),
-    (127, 127, 127), (255, 0, 0), (0, 255, 0), (255, 255, 0),
-    (92, 92, 255), (255, 0, 255), (0, 255, 255), (255, 255, 255),
-], dtype=np.int32)
+XTERM16 = np.array(
+    [
+        (0, 0, 0),
+        (205, 0, 0),
+        (0, 205, 0),
+        (205, 205, 0),
+        (0, 0, 238),
+        (205, 0, 205),
+        (0, 205, 205),
+        (229, 229, 229),
+        (127, 127, 127),
+        (255, 0, 0),
+        (0, 255, 0),
+        (255, 255, 0),
+        (92, 92, 255),
+        (255, 0, 255),
+        (0, 255, 255),
+        (255, 255, 255),
+    ],
+    dtype=np.int32,
+)
 """Standard xterm RGB values of colours 0..15, shape (16, 3)."""
 
 
@@ -205,8 +220,7 @@ def _forced(env: Mapping[str, str]) -> bool:
     return value != "" and value != "0"
 
 
-def decide_color(mode: str, depth: DepthArg, env: Mapping[str, str],
-                 isatty: bool) -> ColorChoice:
+def decide_color(mode: str, depth: DepthArg, env: Mapping[str, str], isatty: bool) -> ColorChoice:
     """Decide whether to use escape codes and colour, and at which depth.
 
     See the module docstring for the precedence.

@@ -94,12 +94,14 @@ class GifStream:
         from PIL import GifImagePlugin, Image
 
         im = Image.fromarray(np.ascontiguousarray(rgb, np.uint8), "RGB").convert(
-            "P", palette=Image.Palette.ADAPTIVE)
+            "P", palette=Image.Palette.ADAPTIVE
+        )
         if self.frames == 0:
             header, _ = GifImagePlugin.getheader(im, None, {"loop": 0})
             self.fh.write(b"".join(header))
-        for chunk in GifImagePlugin.getdata(im, (0, 0), duration=self.duration,
-                                            include_color_table=True, disposal=1):
+        for chunk in GifImagePlugin.getdata(
+            im, (0, 0), duration=self.duration, include_color_table=True, disposal=1
+        ):
             self.fh.write(chunk)
         self.frames += 1
 

@@ -50,8 +50,8 @@ OCTANT_OLDER = {
     0b00111111: 0x1FB85,  # UPPER THREE QUARTERS BLOCK (123456)
     0b01000000: 0x1CEA3,  # LEFT HALF LOWER ONE QUARTER BLOCK (octant 7)
     0b10000000: 0x1CEA0,  # RIGHT HALF LOWER ONE QUARTER BLOCK (octant 8)
-    0b11000000: 0x2582,   # LOWER ONE QUARTER BLOCK (78)
-    0b11111100: 0x2586,   # LOWER THREE QUARTERS BLOCK (345678)
+    0b11000000: 0x2582,  # LOWER ONE QUARTER BLOCK (78)
+    0b11111100: 0x2586,  # LOWER THREE QUARTERS BLOCK (345678)
 }
 
 
@@ -128,7 +128,7 @@ def split_patterns(n: int) -> np.ndarray:
     """
     q = np.arange(2 ** (n - 1), dtype=np.int64)
     gray = (q ^ (q >> 1)) * 2 + 1
-    full = 2 ** n - 1
+    full = 2**n - 1
     return np.concatenate([[full], gray[gray != full]])
 
 
@@ -216,8 +216,9 @@ def _fit_kernel(color, mask, across, down, table, use_color, chars, fg, bg, has_
             for step in range(1, (1 << (n - 1)) + 1):
                 if pattern != full:
                     b0, b1, b2 = t0 - a0, t1 - a1, t2 - a2
-                    score = ((a0 * a0 + a1 * a1 + a2 * a2) * inv[na]
-                             + (b0 * b0 + b1 * b1 + b2 * b2) * inv[n - na])
+                    score = (a0 * a0 + a1 * a1 + a2 * a2) * inv[na] + (
+                        b0 * b0 + b1 * b1 + b2 * b2
+                    ) * inv[n - na]
                     if score > best_score:
                         best, best_score = pattern, score
                 if step == 1 << (n - 1):
@@ -248,8 +249,14 @@ def _fit_kernel(color, mask, across, down, table, use_color, chars, fg, bg, has_
                 bg[r, q, k] = _byte(np.float32((tk - s) / (n - cnt)))
 
 
-def fit_cells(color: np.ndarray, mask: np.ndarray, across: int, down: int,
-              table: np.ndarray, use_color: bool = True) -> Cells:
+def fit_cells(
+    color: np.ndarray,
+    mask: np.ndarray,
+    across: int,
+    down: int,
+    table: np.ndarray,
+    use_color: bool = True,
+) -> Cells:
     """Cells of a block glyph set fitted to a frame (see the module docstring).
 
     Parameters
@@ -272,8 +279,10 @@ def fit_cells(color: np.ndarray, mask: np.ndarray, across: int, down: int,
     mask = np.asarray(mask, dtype=bool)
     h, w = mask.shape
     if color.shape != (h, w, 3) or h % down or w % across:
-        raise ValueError(f"expected color ({down}k, {across}j, 3) and a matching mask, "
-                         f"got {color.shape} and {mask.shape}")
+        raise ValueError(
+            f"expected color ({down}k, {across}j, 3) and a matching mask, "
+            f"got {color.shape} and {mask.shape}"
+        )
     rows, cols = h // down, w // across
     chars = np.empty((rows, cols), np.uint32)
     fg = np.zeros((rows, cols, 3), np.uint8)
@@ -281,9 +290,18 @@ def fit_cells(color: np.ndarray, mask: np.ndarray, across: int, down: int,
     has_fg = np.empty((rows, cols), bool)
     has_bg = np.empty((rows, cols), bool)
     kernels.pick(_fit_kernel, "fit:fit_kernel")(
-        np.ascontiguousarray(color, dtype=np.float32), np.ascontiguousarray(mask),
-        int(across), int(down), np.ascontiguousarray(table, dtype=np.uint32),
-        bool(use_color), chars, fg, bg, has_fg, has_bg)
+        np.ascontiguousarray(color, dtype=np.float32),
+        np.ascontiguousarray(mask),
+        int(across),
+        int(down),
+        np.ascontiguousarray(table, dtype=np.uint32),
+        bool(use_color),
+        chars,
+        fg,
+        bg,
+        has_fg,
+        has_bg,
+    )
     return Cells(chars, fg, bg, has_fg, has_bg)
 
 
@@ -306,8 +324,13 @@ BLOCK_SETS = ("half", "quadrant", "sextant", "octant")
 """The glyph sets whose cells are two-colour block patterns."""
 
 
-def on_background(color: np.ndarray, mask: np.ndarray, across: int, down: int,
-                  background: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
+def on_background(
+    color: np.ndarray,
+    mask: np.ndarray,
+    across: int,
+    down: int,
+    background: tuple[float, float, float],
+) -> tuple[np.ndarray, np.ndarray]:
     """A frame for a terminal whose background colour is known: each cell with any
     covered sub-pixel becomes fully covered, its uncovered sub-pixels in
     ``background``, so that the fit chooses both colours (and may draw the
@@ -339,9 +362,14 @@ def _block_sum(a: np.ndarray, k: int) -> np.ndarray:
     return rows.reshape(h, w, k, ch).sum(axis=2)
 
 
-def downsample(color: np.ndarray, mask: np.ndarray, depth: np.ndarray, face: np.ndarray,
-               k: int, background: tuple[float, float, float] | None = None,
-               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def downsample(
+    color: np.ndarray,
+    mask: np.ndarray,
+    depth: np.ndarray,
+    face: np.ndarray,
+    k: int,
+    background: tuple[float, float, float] | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Area-average ``k`` x ``k`` samples to one pixel.
 
     Without ``background`` (the terminal's is not known) a pixel is covered
@@ -373,8 +401,11 @@ def downsample(color: np.ndarray, mask: np.ndarray, depth: np.ndarray, face: np.
     if background is None:
         covered = 2 * count > k * k
         rest = _block_sum(c, k) - covered_sum
-        out = np.where(covered[..., None], covered_sum / np.maximum(count, 1)[..., None],
-                       rest / np.maximum(others, 1)[..., None])
+        out = np.where(
+            covered[..., None],
+            covered_sum / np.maximum(count, 1)[..., None],
+            rest / np.maximum(others, 1)[..., None],
+        )
     else:
         covered = count > 0
         out = (covered_sum + others[..., None] * np.asarray(background, np.float32)) / (k * k)

@@ -61,8 +61,7 @@ class GlyphSet:
             ``cell_aspect * across / down``; the renderer corrects its
             projection with it so that a sphere is round.
         """
-        return (self.across * cols, self.down * rows,
-                float(cell_aspect) * self.across / self.down)
+        return (self.across * cols, self.down * rows, float(cell_aspect) * self.across / self.down)
 
 
 def _ascii(color: np.ndarray, mask: np.ndarray, use_color: bool, ramp: str) -> Cells:
@@ -122,8 +121,9 @@ def glyph_set(name: str, mode: str = "shade") -> GlyphSet:
     try:
         chosen = GLYPH_SETS[name]
     except KeyError:
-        raise ValueError(f"unknown glyph set {name!r}; expected one of "
-                         f"{tuple(GLYPH_SETS)}") from None
+        raise ValueError(
+            f"unknown glyph set {name!r}; expected one of {tuple(GLYPH_SETS)}"
+        ) from None
     if mode in LINE_MODES and chosen.lines is not None:
         return GLYPH_SETS[chosen.lines]
     return chosen
@@ -154,8 +154,9 @@ def sextant_terminal(env: Mapping[str, str]) -> str | None:
     return None
 
 
-def default_glyphs(depth: int, utf8: bool = True, env: Mapping[str, str] | None = None,
-                   terminal: bool = True) -> str:
+def default_glyphs(
+    depth: int, utf8: bool = True, env: Mapping[str, str] | None = None, terminal: bool = True
+) -> str:
     """The glyph set used when none is asked for.
 
     ``TERMSHADE_GLYPHS`` when set (one of :data:`CHOICES`); else ``ascii`` without
@@ -174,16 +175,18 @@ def default_glyphs(depth: int, utf8: bool = True, env: Mapping[str, str] | None 
     asked = env.get("TERMSHADE_GLYPHS", "").strip()
     if asked:
         if asked not in CHOICES:
-            raise UsageError(f"TERMSHADE_GLYPHS={asked} is not a glyph set "
-                             f"(known: {', '.join(CHOICES)})")
+            raise UsageError(
+                f"TERMSHADE_GLYPHS={asked} is not a glyph set (known: {', '.join(CHOICES)})"
+            )
         return asked
     if depth <= 0 or not utf8:
         return "ascii"
     return "sextant" if terminal and sextant_terminal(env) else "half"
 
 
-def showable(order: tuple[str, ...], keep: str | None = None,
-             env: Mapping[str, str] | None = None) -> tuple[str, ...]:
+def showable(
+    order: tuple[str, ...], keep: str | None = None, env: Mapping[str, str] | None = None
+) -> tuple[str, ...]:
     """The sets of ``order`` the terminal can show: without sextants and octants
     unless :func:`sextant_terminal` knows it has them (``keep`` stays in any case).
     """
@@ -193,15 +196,17 @@ def showable(order: tuple[str, ...], keep: str | None = None,
     return tuple(g for g in order if g not in ("sextant", "octant") or g == keep)
 
 
-def pixel_grid(glyphs: str, cols: int, rows: int,
-               cell_aspect: float = 2.0) -> tuple[int, int, float]:
+def pixel_grid(
+    glyphs: str, cols: int, rows: int, cell_aspect: float = 2.0
+) -> tuple[int, int, float]:
     """``glyph_set(glyphs).grid(cols, rows, cell_aspect)``: (width_px, height_px,
     pixel_aspect) of ``cols`` x ``rows`` cells of the set."""
     return glyph_set(glyphs).grid(cols, rows, cell_aspect)
 
 
-def cells_for(glyphs: str, color: np.ndarray, mask: np.ndarray, use_color: bool = True,
-              ramp: str = RAMP_10) -> Cells:
+def cells_for(
+    glyphs: str, color: np.ndarray, mask: np.ndarray, use_color: bool = True, ramp: str = RAMP_10
+) -> Cells:
     """A frame as cells of the glyph set ``glyphs`` (no line-mode substitution).
 
     Parameters

@@ -131,12 +131,29 @@ class Target:
         return int(self.samples) if self.in_cells and mode not in LINE_MODES else 1
 
 
-def cell_target(kind: str, depth: int, *, glyphs: str | None = None, utf8: bool = True,
-                **size: object) -> Target:
+def cell_target(
+    kind: str,
+    depth: int,
+    *,
+    glyphs: str | None = None,
+    utf8: bool = True,
+    cols: int = 80,
+    rows: int = 24,
+    cell_aspect: float = 2.0,
+    ramp: str = RAMP_10,
+    shows: tuple[str, ...] = (),
+) -> Target:
     """A cells target with the default glyph set for ``depth`` unless ``glyphs`` is given."""
-    return Target(kind=kind, depth=depth, glyphs=glyphs or default_glyphs(
-        depth, utf8, terminal=kind in ("lines", "screen")),
-                  **size)  # type: ignore[arg-type]
+    return Target(
+        kind=kind,
+        depth=depth,
+        glyphs=glyphs or default_glyphs(depth, utf8, terminal=kind in ("lines", "screen")),
+        cols=cols,
+        rows=rows,
+        cell_aspect=cell_aspect,
+        ramp=ramp,
+        shows=shows,
+    )
 
 
 def render_for(scene: Scene, target: Target, time: float = 0.0) -> Frame:
@@ -149,8 +166,9 @@ def render_for(scene: Scene, target: Target, time: float = 0.0) -> Frame:
     extra: dict[str, Any] = {"line_spacing": spacing} if spacing is not None else {}
     frame = render(scene, w * k, h * k, time=time, pixel_aspect=aspect, **extra)
     if k > 1:
-        color, mask, depth, face = downsample(frame.color, frame.mask, frame.depth,
-                                              frame.face, k, target.background)
+        color, mask, depth, face = downsample(
+            frame.color, frame.mask, frame.depth, frame.face, k, target.background
+        )
         frame = replace(frame, color=color, mask=mask, depth=depth, face=face)
     if target.shows:
         from termshade.overlays import apply

@@ -57,15 +57,19 @@ def _settle_kernel(s_chars, s_fg, s_bg, s_hf, s_hb, chars, fg, bg, hf, hb, tol):
     rows, cols = chars.shape
     pen_f = np.zeros(3, np.int32)
     pen_b = np.zeros(3, np.int32)
-    pen_hf = False                    # the encoder starts from ESC[0m: default colours
+    pen_hf = False  # the encoder starts from ESC[0m: default colours
     pen_hb = False
     sent = 0
     for r in range(rows):
         for c in range(cols):
-            same = chars[r, c] == s_chars[r, c] and hf[r, c] == s_hf[r, c] and \
-                hb[r, c] == s_hb[r, c]
-            if same and (not hf[r, c] or _close(fg, s_fg, r, c, tol)) and \
-                    (not hb[r, c] or _close(bg, s_bg, r, c, tol)):
+            same = (
+                chars[r, c] == s_chars[r, c] and hf[r, c] == s_hf[r, c] and hb[r, c] == s_hb[r, c]
+            )
+            if (
+                same
+                and (not hf[r, c] or _close(fg, s_fg, r, c, tol))
+                and (not hb[r, c] or _close(bg, s_bg, r, c, tol))
+            ):
                 for k in range(3):
                     fg[r, c, k] = s_fg[r, c, k]
                     bg[r, c, k] = s_bg[r, c, k]
@@ -109,10 +113,21 @@ def settle(shown: Cells | None, cells: Cells, tolerance: int) -> Cells:
     fg, bg = cells.fg.copy(), cells.bg.copy()
     if shown is None or shown.shape != cells.shape:
         shown = Cells.blank(*cells.shape)
-        shown.chars[:] = 0               # matches no glyph: every cell is re-sent
+        shown.chars[:] = 0  # matches no glyph: every cell is re-sent
     kernel = _settle_kernel if kernels.compiled() else plain_settle.settle_kernel
-    kernel(shown.chars, shown.fg, shown.bg, shown.has_fg, shown.has_bg,
-           cells.chars, fg, bg, cells.has_fg, cells.has_bg, int(tolerance))
+    kernel(
+        shown.chars,
+        shown.fg,
+        shown.bg,
+        shown.has_fg,
+        shown.has_bg,
+        cells.chars,
+        fg,
+        bg,
+        cells.has_fg,
+        cells.has_bg,
+        int(tolerance),
+    )
     return Cells(cells.chars, fg, bg, cells.has_fg, cells.has_bg)
 
 

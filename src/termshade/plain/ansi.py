@@ -31,6 +31,7 @@ int8 in 0..w per cell."""
 
 # ------------------------------------------------------------------ per value
 
+
 def pack_kernel(rgb: np.ndarray, present: np.ndarray, out: np.ndarray) -> None:
     """0xRRGGBB of each row where ``present``, else -1.
 
@@ -46,21 +47,21 @@ def pack_kernel(rgb: np.ndarray, present: np.ndarray, out: np.ndarray) -> None:
 
 def put_u8(buf: np.ndarray, n: int, v: int, digits: np.ndarray, ndigits: np.ndarray) -> int:
     """Decimal of ``v`` in 0..255 at ``buf[n]``: 3 bytes written, ``ndigits[v]`` kept."""
-    buf[n:n + 3] = digits[v]
+    buf[n : n + 3] = digits[v]
     return n + int(ndigits[v])
 
 
 def put_int(buf: np.ndarray, n: int, v: int) -> int:
     """Decimal of a non-negative int at ``buf[n]``; returns the offset after it."""
     text = str(int(v)).encode()
-    buf[n:n + len(text)] = np.frombuffer(text, np.uint8)
+    buf[n : n + len(text)] = np.frombuffer(text, np.uint8)
     return n + len(text)
 
 
 def put_utf8(buf: np.ndarray, n: int, cp: int) -> int:
     """UTF-8 of the code point ``cp`` (< 0x200000) at ``buf[n]``."""
     mat, length = utf8(np.array([cp], np.int64))
-    buf[n:n + length[0]] = mat[:length[0], 0]
+    buf[n : n + length[0]] = mat[: length[0], 0]
     return n + int(length[0])
 
 
@@ -80,27 +81,36 @@ def sgr_part(code: int, is_bg: bool, kind: int) -> bytes:
     return b"%d" % ((base * 10 + code) if code < 8 else (base * 10 + 60 + code - 8))
 
 
-def put_color(buf: np.ndarray, n: int, code: int, is_bg: bool, kind: int,
-              digits: np.ndarray, ndigits: np.ndarray) -> int:
+def put_color(
+    buf: np.ndarray,
+    n: int,
+    code: int,
+    is_bg: bool,
+    kind: int,
+    digits: np.ndarray,
+    ndigits: np.ndarray,
+) -> int:
     """:func:`sgr_part` at ``buf[n]``; returns the offset after it."""
     part = sgr_part(int(code), bool(is_bg), int(kind))
-    buf[n:n + len(part)] = np.frombuffer(part, np.uint8)
+    buf[n : n + len(part)] = np.frombuffer(part, np.uint8)
     return n + len(part)
 
 
 # ------------------------------------------------------------------ fields
+
 
 def _table(entries: list[bytes]) -> tuple[np.ndarray, np.ndarray]:
     """Byte strings as a table (w, K) uint8, column k the k-th padded with NULs,
     and their lengths (K,) int8."""
     width = max(1, max(len(e) for e in entries))
     flat = b"".join(e.ljust(width, b"\0") for e in entries)
-    return (np.frombuffer(flat, np.uint8).reshape(len(entries), width).T.copy(),
-            np.array([len(e) for e in entries], np.int8))
+    return (
+        np.frombuffer(flat, np.uint8).reshape(len(entries), width).T.copy(),
+        np.array([len(e) for e in entries], np.int8),
+    )
 
 
-def table_field(table: tuple[np.ndarray, np.ndarray], index: np.ndarray,
-                on: np.ndarray) -> Field:
+def table_field(table: tuple[np.ndarray, np.ndarray], index: np.ndarray, on: np.ndarray) -> Field:
     """Entry ``index`` (N,) int of a :func:`_table`, where ``on``."""
     mat, lengths = table
     return np.take(mat, index, axis=1), np.where(on, np.take(lengths, index), 0).astype(np.int8)
@@ -114,7 +124,7 @@ def const_field(text: bytes, on: np.ndarray) -> Field:
 
 def _decimal(v: int, digits: np.ndarray, ndigits: np.ndarray) -> bytes:
     """Decimal of 0..255 as the kernel writes it, from its digit tables."""
-    return digits[v, :ndigits[v]].tobytes()
+    return digits[v, : ndigits[v]].tobytes()
 
 
 @lru_cache(maxsize=8)
@@ -156,7 +166,7 @@ def int_field(v: np.ndarray, on: np.ndarray, small: tuple) -> Field:
         return table_field(small, np.where(on, v, 0), on)
     width = len(str(top))
     nd = np.ones(v.size, np.int64)
-    for k in range(1, width):                       # digits of each value
+    for k in range(1, width):  # digits of each value
         nd += v >= _POW10[k]
     # digit j (from the left) of a value with nd digits is v // 10**(nd-1-j) % 10
     shift = np.maximum(nd[None, :] - 1 - np.arange(width)[:, None], 0)
@@ -171,8 +181,9 @@ def utf8(cp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     length = np.where(n1, 1, np.where(n2, 2, np.where(n3, 3, 4)))
     mat = np.zeros((4, cp.size), np.int64)
     # lead byte, then 6 bits per continuation byte (0x80 | bits), most significant first
-    mat[0] = np.where(n1, cp, np.where(n2, 0xC0 | (cp >> 6),
-                                       np.where(n3, 0xE0 | (cp >> 12), 0xF0 | (cp >> 18))))
+    mat[0] = np.where(
+        n1, cp, np.where(n2, 0xC0 | (cp >> 6), np.where(n3, 0xE0 | (cp >> 12), 0xF0 | (cp >> 18)))
+    )
     for j in (1, 2, 3):
         mat[j] = 0x80 | ((cp >> np.maximum(6 * (length - 1 - j), 0)) & 0x3F)
     return mat.astype(np.uint8), length.astype(np.int8)
@@ -195,41 +206,61 @@ def utf8_field(cp: np.ndarray) -> Field:
 
 def join_fields(fields: list[Field]) -> np.ndarray:
     """Each cell's fields cut to length and joined, cells in order: (B,) uint8."""
-    mats = np.concatenate([m for m, _ in fields], axis=0)                  # (W, N)
+    mats = np.concatenate([m for m, _ in fields], axis=0)  # (W, N)
     widths = [m.shape[0] for m, _ in fields]
-    field_of = np.repeat(np.arange(len(fields)), widths)                    # (W,)
+    field_of = np.repeat(np.arange(len(fields)), widths)  # (W,)
     column = np.arange(mats.shape[0]) - np.repeat(np.cumsum(widths) - widths, widths)
-    lengths = np.stack([ln for _, ln in fields], axis=0)                    # (F, N)
-    keep = lengths[field_of] > column.astype(np.int8)[:, None]              # (W, N)
+    lengths = np.stack([ln for _, ln in fields], axis=0)  # (F, N)
+    keep = lengths[field_of] > column.astype(np.int8)[:, None]  # (W, N)
     return np.ascontiguousarray(mats.T).reshape(-1)[np.ascontiguousarray(keep.T).reshape(-1)]
 
 
-def color_fields(f: np.ndarray, b: np.ndarray, f_new: np.ndarray, b_new: np.ndarray,
-                 kind: int, digits: np.ndarray, ndigits: np.ndarray) -> list[Field]:
+def color_fields(
+    f: np.ndarray,
+    b: np.ndarray,
+    f_new: np.ndarray,
+    b_new: np.ndarray,
+    kind: int,
+    digits: np.ndarray,
+    ndigits: np.ndarray,
+) -> list[Field]:
     """The SGR body between ``ESC[`` and ``m``: :func:`sgr_part` of the fg codes
     ``f`` (N,) where ``f_new``, then, after a ``;`` when both, of the bg codes."""
     t = _tables(kind, digits.tobytes(), ndigits.tobytes())
     if kind != 3:
-        after_fg = t["bg"][1].size // 2                     # the entries after a ";"
-        return [table_field(t["fg"], np.where(f_new, f + 1, 0), f_new),
-                table_field(t["bg"], np.where(b_new, b + 1, 0) + after_fg * f_new, b_new)]
+        after_fg = t["bg"][1].size // 2  # the entries after a ";"
+        return [
+            table_field(t["fg"], np.where(f_new, f + 1, 0), f_new),
+            table_field(t["bg"], np.where(b_new, b + 1, 0) + after_fg * f_new, b_new),
+        ]
     out = []
     for code, new, head in ((f, f_new, t["fg_head"]), (b, b_new, t["bg_head"])):
         colour = new & (code >= 0)
         which = colour.astype(np.int64)
         if head is t["bg_head"]:
             which += 2 * f_new
-        out += [table_field(head, which, new),
-                table_field(t["chan;"], (code >> 16) & 0xFF, colour),
-                table_field(t["chan;"], (code >> 8) & 0xFF, colour),
-                table_field(t["chan"], code & 0xFF, colour)]
+        out += [
+            table_field(head, which, new),
+            table_field(t["chan;"], (code >> 16) & 0xFF, colour),
+            table_field(t["chan;"], (code >> 8) & 0xFF, colour),
+            table_field(t["chan"], code & 0xFF, colour),
+        ]
     return out
 
 
 # ------------------------------------------------------------------ encoder
 
-def encode_kernel(chars: np.ndarray, fgc: np.ndarray, bgc: np.ndarray, changed: np.ndarray,
-                  kind: int, digits: np.ndarray, ndigits: np.ndarray, buf: np.ndarray) -> int:
+
+def encode_kernel(
+    chars: np.ndarray,
+    fgc: np.ndarray,
+    bgc: np.ndarray,
+    changed: np.ndarray,
+    kind: int,
+    digits: np.ndarray,
+    ndigits: np.ndarray,
+    buf: np.ndarray,
+) -> int:
     """Write the changed cells to ``buf``; return the number of bytes used.
 
     The rules (see :mod:`termshade.output.ansi`): ``ESC[0m`` first and last
@@ -269,25 +300,32 @@ def encode_kernel(chars: np.ndarray, fgc: np.ndarray, bgc: np.ndarray, changed: 
     cup = ~same_row
     cuf = same_row & (gap > 0)
     small = _tables(kind, digits.tobytes(), ndigits.tobytes())["dec"]
-    fields = [const_field(_ESC_BRACKET, cup | cuf),
-              int_field(np.where(cup, r + 1, gap), cup | (cuf & (gap > 1)), small),
-              const_field(b";", cup), int_field(c + 1, cup, small),
-              (np.where(cup, 72, 67).astype(np.uint8)[None, :],       # 'H' / 'C'
-               (cup | cuf).astype(np.int8))]
+    fields = [
+        const_field(_ESC_BRACKET, cup | cuf),
+        int_field(np.where(cup, r + 1, gap), cup | (cuf & (gap > 1)), small),
+        const_field(b";", cup),
+        int_field(c + 1, cup, small),
+        (
+            np.where(cup, 72, 67).astype(np.uint8)[None, :],  # 'H' / 'C'
+            (cup | cuf).astype(np.int8),
+        ),
+    ]
     if kind != 0:
         f = fgc.reshape(-1)[cells].astype(np.int64)
         b = bgc.reshape(-1)[cells].astype(np.int64)
         f_new = f != np.concatenate(([-1], f[:-1]))
         b_new = b != np.concatenate(([-1], b[:-1]))
         sgr = f_new | b_new
-        fields += [const_field(_ESC_BRACKET, sgr),
-                   *color_fields(f, b, f_new, b_new, kind, digits, ndigits),
-                   const_field(b"m", sgr)]
+        fields += [
+            const_field(_ESC_BRACKET, sgr),
+            *color_fields(f, b, f_new, b_new, kind, digits, ndigits),
+            const_field(b"m", sgr),
+        ]
     fields.append(utf8_field(chars.reshape(-1)[cells]))
     body = join_fields(fields)
     n = len(_RESET)
     buf[:n] = np.frombuffer(_RESET, np.uint8)
-    buf[n:n + body.size] = body
+    buf[n : n + body.size] = body
     n += body.size
-    buf[n:n + len(_RESET)] = np.frombuffer(_RESET, np.uint8)
+    buf[n : n + len(_RESET)] = np.frombuffer(_RESET, np.uint8)
     return n + len(_RESET)

@@ -32,8 +32,16 @@ def rgb8_kernel(flat: np.ndarray, out: np.ndarray) -> None:
     out[:] = to_byte(flat)
 
 
-def half_kernel(color: np.ndarray, mask: np.ndarray, use_color: bool, chars: np.ndarray,
-                fg: np.ndarray, bg: np.ndarray, has_fg: np.ndarray, has_bg: np.ndarray) -> None:
+def half_kernel(
+    color: np.ndarray,
+    mask: np.ndarray,
+    use_color: bool,
+    chars: np.ndarray,
+    fg: np.ndarray,
+    bg: np.ndarray,
+    has_fg: np.ndarray,
+    has_bg: np.ndarray,
+) -> None:
     """Fill the cell arrays of ``cells_half`` from pixel rows ``2r`` (top) and ``2r + 1``.
 
     Parameters
@@ -48,17 +56,18 @@ def half_kernel(color: np.ndarray, mask: np.ndarray, use_color: bool, chars: np.
     has_fg, has_bg : numpy.ndarray, shape (rows, cols), bool, out
     """
     rows = chars.shape[0]
-    top, bot = mask[0:2 * rows:2], mask[1:2 * rows:2]
+    top, bot = mask[0 : 2 * rows : 2], mask[1 : 2 * rows : 2]
     if not use_color:
         has_fg[:] = False
         has_bg[:] = False
-        chars[:] = np.where(top, np.where(bot, FULL_BLOCK, UPPER_HALF),
-                            np.where(bot, LOWER_HALF, SPACE))
+        chars[:] = np.where(
+            top, np.where(bot, FULL_BLOCK, UPPER_HALF), np.where(bot, LOWER_HALF, SPACE)
+        )
         return
     has_fg[:] = top | bot
     has_bg[:] = top & bot
     chars[:] = np.where(top, UPPER_HALF, np.where(bot, LOWER_HALF, SPACE))
-    top_rgb = to_byte(color[0:2 * rows:2])
-    bot_rgb = to_byte(color[1:2 * rows:2])
+    top_rgb = to_byte(color[0 : 2 * rows : 2])
+    bot_rgb = to_byte(color[1 : 2 * rows : 2])
     fg[:] = np.where(top[..., None], top_rgb, bot_rgb)
     bg[:] = bot_rgb

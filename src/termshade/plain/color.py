@@ -8,8 +8,9 @@ from __future__ import annotations
 import numpy as np
 
 
-def to_256_kernel(rgb: np.ndarray, cube_lut: np.ndarray, cube_levels: np.ndarray,
-                  out: np.ndarray) -> None:
+def to_256_kernel(
+    rgb: np.ndarray, cube_lut: np.ndarray, cube_levels: np.ndarray, out: np.ndarray
+) -> None:
     """Nearest xterm-256 index (cube or grey ramp; a tie goes to the cube).
 
     Parameters
@@ -20,10 +21,13 @@ def to_256_kernel(rgb: np.ndarray, cube_lut: np.ndarray, cube_levels: np.ndarray
     cube_levels : numpy.ndarray, shape (6,), int32
     out : numpy.ndarray, shape (N,), uint8, out
     """
-    r, g, b = np.ascontiguousarray(rgb.T, dtype=np.int32)   # channels, each (N,)
+    r, g, b = np.ascontiguousarray(rgb.T, dtype=np.int32)  # channels, each (N,)
     ir, ig, ib = np.take(cube_lut, r), np.take(cube_lut, g), np.take(cube_lut, b)
-    d_cube = ((r - np.take(cube_levels, ir)) ** 2 + (g - np.take(cube_levels, ig)) ** 2
-              + (b - np.take(cube_levels, ib)) ** 2)
+    d_cube = (
+        (r - np.take(cube_levels, ir)) ** 2
+        + (g - np.take(cube_levels, ig)) ** 2
+        + (b - np.take(cube_levels, ib)) ** 2
+    )
     # nearest grey 8 + 10 k: k = round((mean - 8) / 10) = floor((sum - 9) / 30), clamped
     k = np.clip((r + g + b - 9) // 30, 0, 23)
     v = 8 + 10 * k
@@ -46,5 +50,5 @@ def to_16_kernel(rgb: np.ndarray, palette: np.ndarray, out: np.ndarray) -> None:
     """
     c = rgb.astype(np.float32)
     p = palette.astype(np.float32)
-    score = (p * p).sum(axis=1)[None, :] - 2 * (c @ p.T)    # (N, P)
-    out[:] = np.argmin(score, axis=1)                       # the first of equals
+    score = (p * p).sum(axis=1)[None, :] - 2 * (c @ p.T)  # (N, P)
+    out[:] = np.argmin(score, axis=1)  # the first of equals

@@ -46,9 +46,11 @@ def best_splits(samples: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray
     pairs = (member[:, :, None] * member[:, None, :]).reshape(len(patterns), n * n)
     total = samples.sum(axis=1)  # (N, 3)
     dots = np.matmul(samples, total[:, :, None])[..., 0]  # (N, n): c_i.T
-    score = (gram @ (pairs.T * (1.0 / n_fg + inv_bg))
-             - dots @ (member.T * (2.0 * inv_bg))
-             + (total * total).sum(axis=1)[:, None] * inv_bg)  # (N, P)
+    score = (
+        gram @ (pairs.T * (1.0 / n_fg + inv_bg))
+        - dots @ (member.T * (2.0 * inv_bg))
+        + (total * total).sum(axis=1)[:, None] * inv_bg
+    )  # (N, P)
     split = 1 + np.argmax(score[:, 1:], axis=1) if len(patterns) > 1 else np.zeros(count, int)
     rows = np.arange(count)
     best = np.where(score[rows, split] > score[:, 0] + TIE, split, 0)
@@ -60,9 +62,19 @@ def best_splits(samples: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray
     return patterns[best], fg, bg, np.maximum(error, 0.0)
 
 
-def fit_kernel(color: np.ndarray, mask: np.ndarray, across: int, down: int, table: np.ndarray,
-               use_color: bool, chars: np.ndarray, fg: np.ndarray, bg: np.ndarray,
-               has_fg: np.ndarray, has_bg: np.ndarray) -> None:
+def fit_kernel(
+    color: np.ndarray,
+    mask: np.ndarray,
+    across: int,
+    down: int,
+    table: np.ndarray,
+    use_color: bool,
+    chars: np.ndarray,
+    fg: np.ndarray,
+    bg: np.ndarray,
+    has_fg: np.ndarray,
+    has_bg: np.ndarray,
+) -> None:
     """Fill the cell arrays of ``fit_cells``.
 
     Parameters
@@ -77,7 +89,7 @@ def fit_kernel(color: np.ndarray, mask: np.ndarray, across: int, down: int, tabl
     has_fg, has_bg : ndarray, shape (rows, cols), bool (out)
     """
     n = across * down
-    full_bits = 2 ** n - 1
+    full_bits = 2**n - 1
     on = sub_pixels(mask, across, down)  # (rows, cols, n)
     bits = (on.astype(np.int64) << np.arange(n)).sum(axis=2)
     chars[:] = table[bits]

@@ -40,12 +40,23 @@ from termshade.geometry import (  # numpy already: no twin needed
 )
 from termshade.mesh import Mesh
 
-__all__ = ["RenderMesh", "bounds", "build_render_mesh", "crease_corner_normals", "edge_owners",
-           "first_alike", "newell_polygons", "shading_vertices", "triangle_cross", "unit_rows",
-           "vertex_normals"]
+__all__ = [
+    "RenderMesh",
+    "bounds",
+    "build_render_mesh",
+    "crease_corner_normals",
+    "edge_owners",
+    "first_alike",
+    "newell_polygons",
+    "shading_vertices",
+    "triangle_cross",
+    "unit_rows",
+    "vertex_normals",
+]
 
 
 # --- vectors -----------------------------------------------------------------------------
+
 
 def columns(a: np.ndarray) -> np.ndarray:
     """(N, 3) rows as (3, N) contiguous components."""
@@ -79,6 +90,7 @@ def unit_rows(a: np.ndarray) -> np.ndarray:
 
 
 # --- polygons ----------------------------------------------------------------------------
+
 
 def polygon_runs(polygon: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The polygons as runs of consecutive triangles.
@@ -114,10 +126,10 @@ def sum_over_polygons(values: np.ndarray, start: np.ndarray, count: np.ndarray) 
     if len(start) == values.shape[-1]:  # all triangles: the usual case
         return 0.0 + values
     out = np.zeros(values.shape[:-1] + (len(start),))
-    by_count = np.argsort(-count, kind="stable")     # polygons with more triangles first
+    by_count = np.argsort(-count, kind="stable")  # polygons with more triangles first
     descending = -count[by_count]
-    for k in range(int(count.max(initial=0))):      # the k-th triangle of every polygon
-        has_k = by_count[:np.searchsorted(descending, -k, side="left")]
+    for k in range(int(count.max(initial=0))):  # the k-th triangle of every polygon
+        has_k = by_count[: np.searchsorted(descending, -k, side="left")]
         out[..., has_k] += values[..., start[has_k] + k]
     return out
 
@@ -145,11 +157,19 @@ def triangle_blocks(vertices: np.ndarray, faces: np.ndarray):
         centre += p3
         centre /= 3.0
         u, w = np.subtract(p3, p2, out=p3), np.subtract(p1, p2, out=p1)
-        cross = np.stack([u[1] * w[2] - u[2] * w[1],                 # n' = u x w
-                          u[2] * w[0] - u[0] * w[2],
-                          u[0] * w[1] - u[1] * w[0]])
-        yield s, cross, np.sqrt(cross[0] * cross[0] + cross[1] * cross[1]
-                                + cross[2] * cross[2]), centre
+        cross = np.stack(
+            [
+                u[1] * w[2] - u[2] * w[1],  # n' = u x w
+                u[2] * w[0] - u[0] * w[2],
+                u[0] * w[1] - u[1] * w[0],
+            ]
+        )
+        yield (
+            s,
+            cross,
+            np.sqrt(cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]),
+            centre,
+        )
 
 
 def newell_polygons(vertices: np.ndarray, faces: np.ndarray, polygon: np.ndarray):
@@ -187,15 +207,20 @@ def newell_polygons(vertices: np.ndarray, faces: np.ndarray, polygon: np.ndarray
         cross[:, s], area2[s], centre[:, s] = n, length, g
     newell = sum_over_polygons(cross, start, count)
     area = sum_over_polygons(area2, start, count)
-    centroid = sum_over_polygons(centre * area2, start, count)         # sum of area * centre
+    centroid = sum_over_polygons(centre * area2, start, count)  # sum of area * centre
     np.divide(centroid, area, out=centroid, where=area > 0.0)
     if not (area > 0.0).all():  # no area: the mean of the triangles' centres
         flat = np.flatnonzero(~(area > 0.0))
         centroid[:, flat] = sum_over_polygons(centre, start, count)[:, flat] / count[flat]
     normal = unit_columns(newell)
     nonzero = (newell[0] != 0.0) | (newell[1] != 0.0) | (newell[2] != 0.0)
-    return (newell, rows(gather(normal, of_face)), rows(gather(centroid, of_face)),
-            (area2 > 0.0) & nonzero[of_face], of_face)
+    return (
+        newell,
+        rows(gather(normal, of_face)),
+        rows(gather(centroid, of_face)),
+        (area2 > 0.0) & nonzero[of_face],
+        of_face,
+    )
 
 
 def lone_triangles(vertices: np.ndarray, faces: np.ndarray):
@@ -211,10 +236,10 @@ def lone_triangles(vertices: np.ndarray, faces: np.ndarray):
     newell, valid = np.empty((3, f)), np.empty(f, bool)
     face_normal, centroid = np.empty((f, 3)), np.empty((f, 3))
     for s, n, area, g in triangle_blocks(vertices, faces):
-        n += 0.0                                   # the kernel's "0.0 +": -0.0 becomes +0.0
+        n += 0.0  # the kernel's "0.0 +": -0.0 becomes +0.0
         newell[:, s] = n
         positive = area > 0.0
-        weighted = g * area                        # 0.0 + area * centre, over the area
+        weighted = g * area  # 0.0 + area * centre, over the area
         weighted += 0.0
         np.divide(weighted, area, out=weighted, where=positive)
         g += 0.0
@@ -224,8 +249,9 @@ def lone_triangles(vertices: np.ndarray, faces: np.ndarray):
     return newell, face_normal, centroid, valid
 
 
-def vertex_normals(faces: np.ndarray, of_face: np.ndarray, newell: np.ndarray,
-                   n_vertices: int) -> np.ndarray:
+def vertex_normals(
+    faces: np.ndarray, of_face: np.ndarray, newell: np.ndarray, n_vertices: int
+) -> np.ndarray:
     """Unit sum, per vertex, of the Newell vectors ``newell`` (3, P) of the polygons
     it belongs to, each polygon counted once; zero where the sum is zero.
 
@@ -248,8 +274,7 @@ def vertex_normals(faces: np.ndarray, of_face: np.ndarray, newell: np.ndarray,
     return unit_columns(total)
 
 
-def polygon_corners_once(faces: np.ndarray, of_face: np.ndarray, n_vertices: int
-                         ) -> np.ndarray:
+def polygon_corners_once(faces: np.ndarray, of_face: np.ndarray, n_vertices: int) -> np.ndarray:
     """The corners (ascending) that are the first of their polygon at their vertex."""
     if len(of_face) < 2 or (of_face[1:] != of_face[:-1]).all():  # triangles only
         a, b, d = faces[:, 0], faces[:, 1], faces[:, 2]
@@ -259,8 +284,9 @@ def polygon_corners_once(faces: np.ndarray, of_face: np.ndarray, n_vertices: int
     return np.flatnonzero(first == np.arange(len(first)))
 
 
-def first_alike(group: np.ndarray, n_groups: int, value: np.ndarray | None = None,
-                max_rounds: int = 32) -> np.ndarray:
+def first_alike(
+    group: np.ndarray, n_groups: int, value: np.ndarray | None = None, max_rounds: int = 32
+) -> np.ndarray:
     """For each item, the first item of its group with an equal value.
 
     Round by round: the earliest item of each group not matched yet is the
@@ -304,8 +330,9 @@ def first_alike(group: np.ndarray, n_groups: int, value: np.ndarray | None = Non
     return first
 
 
-def crease_corner_normals(faces: np.ndarray, of_face: np.ndarray, newell: np.ndarray,
-                          n_vertices: int, cos_limit: float) -> np.ndarray:
+def crease_corner_normals(
+    faces: np.ndarray, of_face: np.ndarray, newell: np.ndarray, n_vertices: int, cos_limit: float
+) -> np.ndarray:
     """Per corner, the sum of the Newell vectors ``newell`` (3, P) of the polygons at
     its vertex that lie within the crease angle of the corner's own polygon
     (``cos >= cos_limit``; faces at exactly the angle stay smooth).
@@ -331,7 +358,7 @@ def crease_corner_normals(faces: np.ndarray, of_face: np.ndarray, newell: np.nda
     unit = unit_columns(newell)
     own, other = gather(unit, of_face[pair_corner // 3]), gather(unit, pair_polygon)
     cos = own[0] * other[0] + own[1] * other[1] + own[2] * other[2]
-    within = cos >= cos_limit - 1e-12          # cos 90 deg is 6e-17, not 0
+    within = cos >= cos_limit - 1e-12  # cos 90 deg is 6e-17, not 0
     c, q = pair_corner[within], pair_polygon[within]
     out = np.empty((3, len(corner_vertex)))
     for k in range(3):  # in pair order: each corner's polygons ascending, from 0.0
@@ -363,8 +390,10 @@ def bounds(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, float]:
 
 # --- shading vertices --------------------------------------------------------------------
 
-def shading_vertices(faces: np.ndarray, n_vertices: int, corner_key: np.ndarray | None = None
-                     ) -> tuple[np.ndarray, np.ndarray]:
+
+def shading_vertices(
+    faces: np.ndarray, n_vertices: int, corner_key: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """One shading vertex per distinct (file vertex, normal key) of the corners,
     numbered in the order the corners first use them (``geometry.shading_vertices``).
 
@@ -421,29 +450,47 @@ def _build_render_mesh(mesh: Mesh, crease_angle: float) -> RenderMesh:
     verts = columns(mesh.vertices * unit if unit != 1.0 else mesh.vertices)  # exact: 2 ** k
     faces = mesh.faces
     newell, face_normal, centroid, valid, of_face = newell_polygons(
-        verts, faces, np.ascontiguousarray(mesh.polygon, dtype=np.int64))
+        verts, faces, np.ascontiguousarray(mesh.polygon, dtype=np.int64)
+    )
     center, radius = bounds(verts, faces)
     corner_vertex = faces.reshape(-1)
-    if mesh.normals is not None and mesh.face_normals is not None:   # the file's normals
+    if mesh.normals is not None and mesh.face_normals is not None:  # the file's normals
         key = mesh.face_normals.reshape(-1)
         tris, first = shading_vertices(faces, verts.shape[1], key)
         normals = rows(gather(columns(unit_rows(mesh.normals)), key[first]))
-    elif crease_angle >= 180.0:                     # one normal per file vertex
+    elif crease_angle >= 180.0:  # one normal per file vertex
         tris, first = shading_vertices(faces, verts.shape[1])
-        normals = rows(gather(vertex_normals(faces, of_face, newell, verts.shape[1]),
-                              corner_vertex[first]))
-    else:                                           # a normal per crease class of a corner
-        corner = unit_columns(crease_corner_normals(faces, of_face, newell, verts.shape[1],
-                                                    math.cos(math.radians(crease_angle))))
+        normals = rows(
+            gather(vertex_normals(faces, of_face, newell, verts.shape[1]), corner_vertex[first])
+        )
+    else:  # a normal per crease class of a corner
+        corner = unit_columns(
+            crease_corner_normals(
+                faces, of_face, newell, verts.shape[1], math.cos(math.radians(crease_angle))
+            )
+        )
         tris, first = shading_vertices(faces, verts.shape[1], np.round(corner, 12))
         normals = np.empty((len(first), 3))
         normals[tris.reshape(-1)] = rows(corner)  # as the kernel path: corners of a class
-    vertex = corner_vertex[first]                 # differ in the last bits; the last wins
-    face_material = mesh.face_material if len(mesh.face_material) == len(faces) \
+    vertex = corner_vertex[first]  # differ in the last bits; the last wins
+    face_material = (
+        mesh.face_material
+        if len(mesh.face_material) == len(faces)
         else np.full(len(faces), -1, np.int32)
+    )
     return RenderMesh(
-        positions=rows(gather(verts, vertex)), normals=normals, triangles=tris, vertex=vertex,
-        face_normal=face_normal, face_centroid=centroid, valid=valid,
-        edges=mesh.edges, face_material=face_material.astype(np.int32, copy=False),
-        polygon=mesh.polygon, materials=mesh.materials, center=center, radius=radius,
-        unit=unit)
+        positions=rows(gather(verts, vertex)),
+        normals=normals,
+        triangles=tris,
+        vertex=vertex,
+        face_normal=face_normal,
+        face_centroid=centroid,
+        valid=valid,
+        edges=mesh.edges,
+        face_material=face_material.astype(np.int32, copy=False),
+        polygon=mesh.polygon,
+        materials=mesh.materials,
+        center=center,
+        radius=radius,
+        unit=unit,
+    )

@@ -55,7 +55,7 @@ def unit(x: float, y: float, z: float) -> Vec:
 def _pow(x: float, f: float) -> float:
     """``x ** f`` as C's pow for x >= 0: inf for ``0 ** -f`` or an overflow, no exception."""
     try:
-        return x ** f
+        return x**f
     except (ZeroDivisionError, OverflowError):
         return math.inf
 
@@ -93,8 +93,15 @@ def _specular(q: Vec, n: Vec, v: Vec, qn: float, f: float, specular: int) -> flo
     return 0.0
 
 
-def _add_light(t: Terms, p: Vec, n: Vec, v: Vec, light: LightRecord,
-               material: MaterialRecord, switches: Switches) -> Terms:
+def _add_light(
+    t: Terms,
+    p: Vec,
+    n: Vec,
+    v: Vec,
+    light: LightRecord,
+    material: MaterialRecord,
+    switches: Switches,
+) -> Terms:
     """``t`` plus one light's diffuse and specular terms (``lighting.add_light``)."""
     kind, (lx, ly, lz), (c0, c1, c2) = light
     if kind == LIGHT_NONE:
@@ -111,8 +118,9 @@ def _add_light(t: Terms, p: Vec, n: Vec, v: Vec, light: LightRecord,
         d2 += c2 * r2 * qn
     s = _specular(q, n, v, qn, f, switches.specular_model)
     s0, s1, s2 = t.specular
-    return Terms(t.ambient, (d0, d1, d2),
-                 (s0 + c0 * rho_s * s, s1 + c1 * rho_s * s, s2 + c2 * rho_s * s))
+    return Terms(
+        t.ambient, (d0, d1, d2), (s0 + c0 * rho_s * s, s1 + c1 * rho_s * s, s2 + c2 * rho_s * s)
+    )
 
 
 def _vec(a) -> Vec:
@@ -120,8 +128,9 @@ def _vec(a) -> Vec:
     return x, y, z
 
 
-def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float, f: float,
-               lights: LightArrays) -> np.ndarray:
+def illuminate(
+    p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float, f: float, lights: LightArrays
+) -> np.ndarray:
     """Ambient, diffuse and specular terms at one point.
 
     Parameters
@@ -152,6 +161,5 @@ def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float, f: f
     a, r = switches.ambient, material.rho
     t = Terms((a[0] * r[0], a[1] * r[1], a[2] * r[2]), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
     for kind, x, y, z, c0, c1, c2 in lights.table.tolist():
-        t = _add_light(t, p3, n3, v, LightRecord(kind, (x, y, z), (c0, c1, c2)), material,
-                       switches)
+        t = _add_light(t, p3, n3, v, LightRecord(kind, (x, y, z), (c0, c1, c2)), material, switches)
     return np.array(t, np.float64)

@@ -54,7 +54,7 @@ MAX_TOKEN = 40
 """Longer argument tokens are left to the line-for-line reader."""
 
 _BREAK = np.zeros(256, bool)
-_BREAK[list(b" \t\r\n\x0b\x0c#")] = True        # bytes that are not part of a token
+_BREAK[list(b" \t\r\n\x0b\x0c#")] = True  # bytes that are not part of a token
 
 
 def byte_range(buf: np.ndarray) -> tuple[int, int]:
@@ -65,6 +65,7 @@ def byte_range(buf: np.ndarray) -> tuple[int, int]:
 
 
 # ------------------------------------------------------------------ tokens
+
 
 class Tokens:
     """The tokens and statements of ``buf[lo:hi]`` (offsets absolute).
@@ -87,7 +88,7 @@ class Tokens:
         word = ~_BREAK[seg]
         is_lf = seg == 10
         hashes = np.flatnonzero(seg == 35)
-        if hashes.size:                               # comments: '#' to the line's end
+        if hashes.size:  # comments: '#' to the line's end
             lf = np.flatnonzero(is_lf)
             line = np.searchsorted(lf, hashes)
             first = np.ones(hashes.size, bool)
@@ -113,13 +114,13 @@ class Tokens:
         self.nargs = np.diff(np.append(kw, start.size)) - 1
         self.kw_start = start[kw] + lo
         self.start, self.end = start + lo, end + lo
-        self.adds: np.ndarray | None = None      # _stmt_counts, once
-        self._lf: np.ndarray | None = None       # line feeds, when line_span needs them
+        self.adds: np.ndarray | None = None  # _stmt_counts, once
+        self._lf: np.ndarray | None = None  # line feeds, when line_span needs them
 
     def line_span(self, s: int) -> tuple[int, int]:
         """Statement ``s``'s line: its first byte, and the offset after its line feed."""
         if self._lf is None:
-            self._lf = np.flatnonzero(self.buf[self.lo:self.hi] == 10) + self.lo
+            self._lf = np.flatnonzero(self.buf[self.lo : self.hi] == 10) + self.lo
         k = int(np.searchsorted(self._lf, self.kw_start[s]))
         first = int(self._lf[k - 1]) + 1 if k > 0 else self.lo
         return first, int(self._lf[k]) + 1 if k < self._lf.size else self.hi
@@ -211,7 +212,7 @@ _CLASS[48:58] = _C_DIGIT
 _CLASS[ord(".")] = _C_DOT
 _CLASS[[ord("+"), ord("-")]] = _C_SIGN
 _CLASS[[ord("e"), ord("E")]] = _C_EXP
-_CLASS[ord(" ")] = _C_END                      # the padding: the token has ended
+_CLASS[ord(" ")] = _C_END  # the padding: the token has ended
 _CLASS[ord("/")] = _C_SLASH
 _IPOW10 = 10 ** np.arange(19, dtype=np.int64)
 FAST_DIGITS = 17
@@ -235,7 +236,7 @@ class TokenMatrix:
         self.mat = _matrix(buf, start, end)
         self.cls = _CLASS[self.mat]
         self.is_digit = self.cls == _C_DIGIT
-        self.value = self.mat.astype(np.int64) - 48          # digit values where digits
+        self.value = self.mat.astype(np.int64) - 48  # digit values where digits
         self.length = np.minimum(end - start, MAX_TOKEN)
         self.row = np.arange(self.mat.shape[0])[:, None]
 
@@ -276,8 +277,9 @@ class TokenMatrix:
         return (self.value * place * inside).sum(axis=0), ok
 
 
-def parse_numbers(buf: np.ndarray, start: np.ndarray, end: np.ndarray
-                  ) -> tuple[np.ndarray, np.ndarray]:
+def parse_numbers(
+    buf: np.ndarray, start: np.ndarray, end: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """:func:`parse_float` of the tokens ``buf[start:end]``, where they are numbers.
 
     A token is ``[sign] I [. F] [e [sign] X]`` with digit runs I, F, X (I and F
@@ -318,10 +320,10 @@ def parse_numbers(buf: np.ndarray, start: np.ndarray, end: np.ndarray
     eneg = exp_sign & (m.byte_at(e + 1) == 45)
     exp10 = np.where(eneg, -xv, xv) - n_frac
     value = _scale(mant, exp10, fast)
-    slow = np.flatnonzero((n <= MAX_TOKEN) & ~fast)       # rare forms, or not a number
+    slow = np.flatnonzero((n <= MAX_TOKEN) & ~fast)  # rare forms, or not a number
     for k in slow:
         value[k], stop, status = parse_float(buf, int(start[k]), int(end[k]), POW10)
-        ok[k] = status == 0 and stop == end[k]     # a PLY token may go on after a '#'
+        ok[k] = status == 0 and stop == end[k]  # a PLY token may go on after a '#'
         neg[k] = False
     ok &= np.isfinite(value)
     return np.where(neg, -value, value), ok
@@ -341,7 +343,7 @@ def _scale(mant: np.ndarray, exp10: np.ndarray, wanted: np.ndarray) -> np.ndarra
     return value
 
 
-_INDEX_DIGITS = 12                                  # more: left to the line-for-line reader
+_INDEX_DIGITS = 12  # more: left to the line-for-line reader
 _FPOW10 = 10.0 ** np.arange(_INDEX_DIGITS)
 
 
@@ -355,15 +357,16 @@ def _plain_integers(buf: np.ndarray, start: np.ndarray, end: np.ndarray) -> np.n
     row = np.arange(width)[:, None]
     idx = np.maximum(end[None, :] - width + row, 0)
     pad = row < (width - length)[None, :]
-    d = np.where(pad, np.uint8(48), np.take(buf, idx)) - np.uint8(48)   # padding reads as '0'
-    if int(d.max()) > 9:                                  # uint8: bytes below '0' wrap up
+    d = np.where(pad, np.uint8(48), np.take(buf, idx)) - np.uint8(48)  # padding reads as '0'
+    if int(d.max()) > 9:  # uint8: bytes below '0' wrap up
         return None
     # below 10**12 every sum is an integer a double holds exactly
-    return (_FPOW10[width - 1::-1] @ d.astype(np.float64)).astype(np.int64)
+    return (_FPOW10[width - 1 :: -1] @ d.astype(np.float64)).astype(np.int64)
 
 
-def parse_corners(buf: np.ndarray, start: np.ndarray, end: np.ndarray
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def parse_corners(
+    buf: np.ndarray, start: np.ndarray, end: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The signed indices of ``a``, ``a/b``, ``a//c``, ``a/b/c`` corner tokens.
 
     A token is split at its first two '/'; each part is ``[sign] digits``,
@@ -381,11 +384,13 @@ def parse_corners(buf: np.ndarray, start: np.ndarray, end: np.ndarray
     if start.size == 0:
         return (np.zeros((3, 0), np.int64), np.zeros((3, 0), bool), np.zeros(0, bool))
     plain = _plain_integers(buf, start, end)
-    if plain is not None:                                 # every token is digits only
+    if plain is not None:  # every token is digits only
         absent = np.zeros(start.size, np.int64)
-        return (np.stack([plain, absent, absent]),
-                np.stack([np.ones(start.size, bool), absent > 0, absent > 0]),
-                np.ones(start.size, bool))
+        return (
+            np.stack([plain, absent, absent]),
+            np.stack([np.ones(start.size, bool), absent > 0, absent > 0]),
+            np.ones(start.size, bool),
+        )
     m = TokenMatrix(buf, start, end)
     n = m.length
     slash = m.cls == _C_SLASH
@@ -393,7 +398,7 @@ def parse_corners(buf: np.ndarray, start: np.ndarray, end: np.ndarray
     s2 = m.first(slash, after=s1)
     s3 = m.first(slash, after=s2)
     bounds = [(np.zeros_like(n), s1), (s1 + 1, s2), (s2 + 1, n)]
-    ok = s3 >= n                                          # at most two slashes
+    ok = s3 >= n  # at most two slashes
     index, present = [], []
     for p, (a, b) in enumerate(bounds):
         exists = a <= n if p else np.ones(n.size, bool)
@@ -410,8 +415,25 @@ def parse_corners(buf: np.ndarray, start: np.ndarray, end: np.ndarray
 
 # ------------------------------------------------------------------ fill
 
-def fill(buf, lo, hi, start, counts, pow10, vertices, normals, face_start, cv, ct, cn,
-         use_face, use_span, lib_span, err) -> None:
+
+def fill(
+    buf,
+    lo,
+    hi,
+    start,
+    counts,
+    pow10,
+    vertices,
+    normals,
+    face_start,
+    cv,
+    ct,
+    cn,
+    use_face,
+    use_span,
+    lib_span,
+    err,
+) -> None:
     """Second pass: parse every statement of ``buf[lo:hi]`` into the preallocated arrays.
 
     Parameters and outputs as the kernel ``_objparse.fill``: ``start`` (7,)
@@ -426,17 +448,31 @@ def fill(buf, lo, hi, start, counts, pow10, vertices, normals, face_start, cv, c
     if t.kind.size == 0:
         return
     adds = _stmt_counts(t)
-    before = np.cumsum(adds, axis=0) - adds + np.asarray(start)[:7]   # (S, 7)
+    before = np.cumsum(adds, axis=0) - adds + np.asarray(start)[:7]  # (S, 7)
     good = np.isin(t.kind, (0, K_V, K_VN, K_VT, K_F))  # usemtl/mtllib: line for line
     few = np.where(t.kind == K_VT, 1, 3)
     good &= ~np.isin(t.kind, (K_V, K_VN, K_VT, K_F)) | (t.nargs >= few)
     kind_of = t.kind[t.stmt]
     good &= _fill_numbers(buf, t, kind_of, before, vertices, normals)
     good &= _fill_faces(buf, t, kind_of, before, counts, face_start, cv, ct, cn)
-    for s in np.flatnonzero(~good).tolist():          # in file order: the first error wins
-        objscalar.fill(buf, *t.line_span(s), before[s], counts,
-                       pow10, vertices, normals, face_start, cv, ct, cn, use_face, use_span,
-                       lib_span, err)
+    for s in np.flatnonzero(~good).tolist():  # in file order: the first error wins
+        objscalar.fill(
+            buf,
+            *t.line_span(s),
+            before[s],
+            counts,
+            pow10,
+            vertices,
+            normals,
+            face_start,
+            cv,
+            ct,
+            cn,
+            use_face,
+            use_span,
+            lib_span,
+            err,
+        )
         if err[0]:
             return
 
@@ -454,7 +490,7 @@ def _fill_numbers(buf, t: Tokens, kind_of, before, vertices, normals) -> np.ndar
     ok &= t.end[arg] - t.start[arg] <= MAX_TOKEN
     stmt = t.stmt[arg]
     good[stmt[~ok]] = False
-    k = np.arange(arg.size) - np.searchsorted(stmt, stmt)   # position in its statement
+    k = np.arange(arg.size) - np.searchsorted(stmt, stmt)  # position in its statement
     for kind, out, col in ((K_V, vertices, 0), (K_VN, normals, 1)):
         use = (kind_of[arg] == kind) & (k < 3) & good[stmt]
         out[before[stmt[use], col], k[use]] = value[use]
@@ -477,12 +513,15 @@ def _fill_faces(buf, t: Tokens, kind_of, before, counts, face_start, cv, ct, cn)
     index, present, ok = parse_corners(buf, t.start[arg], t.end[arg])
     ok &= t.end[arg] - t.start[arg] <= MAX_TOKEN
     stmt = t.stmt[arg]
-    col = np.ascontiguousarray(before.T)                 # (7, S)
+    col = np.ascontiguousarray(before.T)  # (7, S)
     slot = col[4][stmt] + np.arange(arg.size) - np.searchsorted(stmt, stmt)
     resolved = []
     # (part, total in the file, defined before the statement): v, vt, vn
-    for part, total, defined in ((0, counts[0], col[0][stmt]), (1, counts[2], col[2][stmt]),
-                                 (2, counts[1], col[1][stmt])):
+    for part, total, defined in (
+        (0, counts[0], col[0][stmt]),
+        (1, counts[2], col[2][stmt]),
+        (2, counts[1], col[1][stmt]),
+    ):
         if part and not present[part].any():
             resolved.append(np.full(arg.size, -1, np.int64))
             continue

@@ -28,12 +28,12 @@ from termshade.io._objparse import (
     K_VT,
 )
 
-MANT_LIMIT = 100_000_000_000_000_000   # 1e17: keep 17-18 significant digits
+MANT_LIMIT = 100_000_000_000_000_000  # 1e17: keep 17-18 significant digits
 TWO53 = 9007199254740992
-INDEX_LIMIT = 1_000_000_000_000        # face indices stop growing here (then out of range)
+INDEX_LIMIT = 1_000_000_000_000  # face indices stop growing here (then out of range)
 
-_SPACE = frozenset(b" \t\r\x0b\x0c")      # LF ends a statement and is handled apart
-_END = frozenset(b" \t\r\n\x0b\x0c#")     # ends a token: white space, LF, a comment
+_SPACE = frozenset(b" \t\r\x0b\x0c")  # LF ends a statement and is handled apart
+_END = frozenset(b" \t\r\n\x0b\x0c#")  # ends a token: white space, LF, a comment
 
 
 def _stmt_end(b, i: int, n: int) -> int:
@@ -48,8 +48,7 @@ def _stmt_end(b, i: int, n: int) -> int:
 def keyword(b, s: int, e: int) -> int:
     """Statement kind of the keyword b[s:e]: K_* or 5 usemtl, 6 mtllib, 0 other."""
     word = bytes(b[s:e])
-    return {b"v": K_V, b"vn": K_VN, b"vt": K_VT, b"f": K_F, b"usemtl": 5,
-            b"mtllib": 6}.get(word, 0)
+    return {b"v": K_V, b"vn": K_VN, b"vt": K_VT, b"f": K_F, b"usemtl": 5, b"mtllib": 6}.get(word, 0)
 
 
 def _tok_end(b, i: int, n: int) -> int:
@@ -175,7 +174,7 @@ def _face_corner(b, i, n, c, totals, defined, cv, ct, cn):
             d += 1
             i += 1
         if d == 0:
-            if part == 1 and not neg and i < n and b[i] == 47:   # a//c
+            if part == 1 and not neg and i < n and b[i] == 47:  # a//c
                 i += 1
                 continue
             return i, (E_BAD_REF, 0, 0)
@@ -199,12 +198,28 @@ def _face_corner(b, i, n, c, totals, defined, cv, ct, cn):
     return i, None
 
 
-def fill(buf, lo, hi, start, counts, pow10, vertices, normals, face_start, cv, ct, cn,
-         use_face, use_span, lib_span, err) -> None:
+def fill(
+    buf,
+    lo,
+    hi,
+    start,
+    counts,
+    pow10,
+    vertices,
+    normals,
+    face_start,
+    cv,
+    ct,
+    cn,
+    use_face,
+    use_span,
+    lib_span,
+    err,
+) -> None:
     """The kernel ``_objparse.fill``, statement by statement (same parameters)."""
     b = _view(buf)
     n = hi
-    totals = (int(counts[0]), int(counts[2]), int(counts[1]))     # v, vt, vn
+    totals = (int(counts[0]), int(counts[2]), int(counts[1]))  # v, vt, vn
     nv, nvn, nvt, nf, nc, nu, nl = (int(x) for x in start[:7])
     face_start[nf] = nc
     i = lo

@@ -75,8 +75,9 @@ def line_end(buf: np.ndarray, start: int, lines: int) -> int:
     return int(start + lf[lines - 1] + 1) if lf.size >= lines else -1
 
 
-def parse_ints(buf: np.ndarray, start: np.ndarray, end: np.ndarray
-               ) -> tuple[np.ndarray, np.ndarray]:
+def parse_ints(
+    buf: np.ndarray, start: np.ndarray, end: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """``_parse_int`` of the tokens ``buf[start:end]``: ``[sign] digits``, 1 to 18 digits.
 
     Returns (value (T,) int64, ok (T,) bool).
@@ -84,7 +85,7 @@ def parse_ints(buf: np.ndarray, start: np.ndarray, end: np.ndarray
     if start.size == 0:
         return np.zeros(0, np.int64), np.zeros(0, bool)
     m = TokenMatrix(buf, start, end)
-    sign = m.is_at(np.zeros_like(m.length), 2).astype(np.int64)   # 2: objparse's sign class
+    sign = m.is_at(np.zeros_like(m.length), 2).astype(np.int64)  # 2: objparse's sign class
     value, ok = m.digits(sign, m.length)
     count = m.length - sign
     ok &= (count >= 1) & (count <= 18) & (end - start <= MAX_TOKEN)
@@ -101,8 +102,7 @@ def _tokens(buf: np.ndarray, start: int) -> tuple[np.ndarray, np.ndarray]:
     return np.flatnonzero(edge == 1) + start, np.flatnonzero(edge == -1) + start
 
 
-def parse_ascii(buf, start, e_lo, e_hi, counts, prop_start, props, pow10, nv, nf, has_normals,
-                err):
+def parse_ascii(buf, start, e_lo, e_hi, counts, prop_start, props, pow10, nv, nf, has_normals, err):
     """Parse an ASCII body (parameters and results as the kernel ``parse_ascii``).
 
     Returns
@@ -111,20 +111,24 @@ def parse_ascii(buf, start, e_lo, e_hi, counts, prop_start, props, pow10, nv, nf
     face_start : (nf + 1,) int64;  cv : (C,) int64;  end : int
     """
     try:
-        return _parse_table(buf, start, e_lo, e_hi, counts, prop_start, props, nv, nf,
-                            has_normals)
+        return _parse_table(buf, start, e_lo, e_hi, counts, prop_start, props, nv, nf, has_normals)
     except _Misfit:
-        return plyscalar.parse_ascii(buf, start, e_lo, e_hi, counts, prop_start, props, pow10,
-                                     nv, nf, has_normals, err)
+        return plyscalar.parse_ascii(
+            buf, start, e_lo, e_hi, counts, prop_start, props, pow10, nv, nf, has_normals, err
+        )
 
 
 def _parse_table(buf, start, e_lo, e_hi, counts, prop_start, props, nv, nf, has_normals):
     ts, te = _tokens(buf, start)
-    out = {"vertices": np.zeros((nv, 3)), "normals": np.zeros((nv if has_normals else 0, 3)),
-           "face_start": np.zeros(nf + 1, np.int64), "cv": np.zeros(0, np.int64)}
-    pos = 0                                   # next token
+    out = {
+        "vertices": np.zeros((nv, 3)),
+        "normals": np.zeros((nv if has_normals else 0, 3)),
+        "face_start": np.zeros(nf + 1, np.int64),
+        "cv": np.zeros(0, np.int64),
+    }
+    pos = 0  # next token
     for e in range(e_lo, e_hi):
-        rows = props[prop_start[e]:prop_start[e + 1]]
+        rows = props[prop_start[e] : prop_start[e + 1]]
         if len(rows) == 0 or counts[e] == 0:
             continue
         lists = np.flatnonzero(rows[:, IS_LIST])
@@ -134,13 +138,13 @@ def _parse_table(buf, start, e_lo, e_hi, counts, prop_start, props, nv, nf, has_
         if len(lists) == 0:
             need = count * len(rows)
             if pos + need > ts.size:
-                raise _Misfit                 # the data end early
+                raise _Misfit  # the data end early
             first = pos + len(rows) * np.arange(count)
             for p, row in enumerate(rows):
                 _scalar_column(buf, ts[first + p], te[first + p], row, out)
             pos += need
             continue
-        at = int(lists[0])                    # the list, after `at` scalars
+        at = int(lists[0])  # the list, after `at` scalars
         item_start, m = _list_items(buf, ts, te, pos, count, at, len(rows) - at - 1)
         for p, row in enumerate(rows):
             if p == at:
@@ -158,7 +162,9 @@ def _list_items(buf, ts, te, pos, count, before, after) -> tuple[np.ndarray, np.
     ``before`` scalars, a list and ``after`` scalars from token ``pos`` on."""
     if pos + before >= ts.size:
         raise _Misfit
-    m0, ok = parse_ints(buf, ts[pos + before:pos + before + 1], te[pos + before:pos + before + 1])
+    m0, ok = parse_ints(
+        buf, ts[pos + before : pos + before + 1], te[pos + before : pos + before + 1]
+    )
     if not ok[0] or m0[0] < 0:
         raise _Misfit
     stride = before + 1 + int(m0[0]) + after
@@ -186,7 +192,7 @@ def _list_items(buf, ts, te, pos, count, before, after) -> tuple[np.ndarray, np.
 def _scalar_column(buf, s, e, row, out) -> None:
     """One scalar property of every item, tokens ``buf[s:e]`` (count,)."""
     _, t, _, target = (int(x) for x in row)
-    if target != DROP and t < T_FLOAT32:              # an integer property in use
+    if target != DROP and t < T_FLOAT32:  # an integer property in use
         value, ok = parse_ints(buf, s, e)
         if not (ok.all() and (value >= INT_MIN[t]).all() and (value <= INT_MAX[t]).all()):
             raise _Misfit
@@ -194,7 +200,7 @@ def _scalar_column(buf, s, e, row, out) -> None:
     else:
         value, ok = parse_numbers(buf, s, e)
         if not (ok & (e - s <= MAX_TOKEN)).all():
-            raise _Misfit                             # not a finite number: the kernel decides
+            raise _Misfit  # not a finite number: the kernel decides
     if X <= target <= Z:
         out["vertices"][:, target] = value
     elif NX <= target <= NZ:
@@ -216,8 +222,12 @@ def _list_column(buf, ts, te, count_at, m, row, nv, out) -> None:
             raise _Misfit
         return
     v, ok = parse_ints(buf, ts[k], te[k])
-    if not (ok.all() and (v >= max(0, int(INT_MIN[t]))).all() and (v <= INT_MAX[t]).all()
-            and (v < nv).all()):
+    if not (
+        ok.all()
+        and (v >= max(0, int(INT_MIN[t]))).all()
+        and (v <= INT_MAX[t]).all()
+        and (v < nv).all()
+    ):
         raise _Misfit
     out["cv"] = v
-    out["face_start"][1:m.size + 1] = np.cumsum(m)
+    out["face_start"][1 : m.size + 1] = np.cumsum(m)

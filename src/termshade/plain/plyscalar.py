@@ -82,19 +82,17 @@ class _Result:
         self.cv: list[int] = []
 
     def out(self, *extra):
-        return (self.vertices, self.normals, self.face_start,
-                np.array(self.cv, np.int64), *extra)
+        return (self.vertices, self.normals, self.face_start, np.array(self.cv, np.int64), *extra)
 
 
-def parse_ascii(buf, start, e_lo, e_hi, counts, prop_start, props, pow10, nv, nf, has_normals,
-                err):
+def parse_ascii(buf, start, e_lo, e_hi, counts, prop_start, props, pow10, nv, nf, has_normals, err):
     """The kernel ``_plyparse.parse_ascii``, value by value (same parameters and results)."""
     b = memoryview(buf)
     n = buf.shape[0]
     res = _Result(nv, nf, has_normals)
     i = start
     for e in range(e_lo, e_hi):
-        rows = props[prop_start[e]:prop_start[e + 1]].tolist()
+        rows = props[prop_start[e] : prop_start[e + 1]].tolist()
         if not rows:
             continue
         for item in range(int(counts[e])):
@@ -180,8 +178,16 @@ def _ascii_scalar(b, i, n, t, target, item, res, pow10):
     return end
 
 
-_FORMATS = {(1, 1): "b", (1, 0): "B", (2, 1): "h", (2, 0): "H", (4, 1): "i", (4, 0): "I",
-            (8, 1): "q", (8, 0): "Q"}
+_FORMATS = {
+    (1, 1): "b",
+    (1, 0): "B",
+    (2, 1): "h",
+    (2, 0): "H",
+    (4, 1): "i",
+    (4, 0): "I",
+    (8, 1): "q",
+    (8, 0): "Q",
+}
 
 
 def _read(b, i: int, t: int, big: bool):
@@ -202,7 +208,7 @@ def parse_binary(buf, start, counts, prop_start, props, nv, nf, has_normals, big
     res = _Result(nv, nf, has_normals)
     i = start
     for e in range(counts.shape[0]):
-        rows = props[prop_start[e]:prop_start[e + 1]].tolist()
+        rows = props[prop_start[e] : prop_start[e + 1]].tolist()
         if not rows:
             continue
         for item in range(int(counts[e])):

@@ -76,7 +76,7 @@ HALF = SUB // 2
 GUARD = float(1 << 21)  # pixels: larger screen coordinates are clipped away
 
 FAN = 8  # drawing order of fan triangle t of face f: FAN f + t (a clipped polygon: <= 8 corners)
-ROWS_PER_BATCH = 1 << 13       # triangle rows set up at once
+ROWS_PER_BATCH = 1 << 13  # triangle rows set up at once
 FRAGMENTS_PER_BATCH = 1 << 14  # fragments (or line samples) shaded and depth-tested at once
 _EYE3 = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 
@@ -111,8 +111,9 @@ def view_space(positions: np.ndarray, mv: np.ndarray) -> np.ndarray:
     return out
 
 
-def clip_coords(view: np.ndarray, perspective: bool, sx: float, sy: float
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def clip_coords(
+    view: np.ndarray, perspective: bool, sx: float, sy: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """View-space points (rows x, y, z of shape (3, ...)) to clip space ``x_c, y_c, w``
     and eye depth ``d``, each (...)."""
     d = -view[2]
@@ -161,8 +162,9 @@ class Vertices(NamedTuple):
     box: np.ndarray
 
 
-def screen_vertices(view: np.ndarray, perspective: bool, sx: float, sy: float, near: float,
-                    width: int, height: int) -> Vertices:
+def screen_vertices(
+    view: np.ndarray, perspective: bool, sx: float, sy: float, near: float, width: int, height: int
+) -> Vertices:
     """Project view-space vertices (3, S) to fixed-point screen positions."""
     xc, yc, w, d = clip_coords(view, perspective, sx, sy)
     g = GUARD / max(width, height)  # the guard band, |x_c / w| <= g, in clip units
@@ -262,8 +264,9 @@ class Triangles(NamedTuple):
     corner_bary: np.ndarray | None
 
 
-def whole_triangles(verts: Vertices, triangles: np.ndarray, valid: np.ndarray, far: float,
-                    cull: bool) -> tuple[Triangles, np.ndarray]:
+def whole_triangles(
+    verts: Vertices, triangles: np.ndarray, valid: np.ndarray, far: float, cull: bool
+) -> tuple[Triangles, np.ndarray]:
     """The faces drawn as they are, and the faces (F',) that need clipping.
 
     A face whose corners are all inside (in front of the near plane and within
@@ -277,11 +280,10 @@ def whole_triangles(verts: Vertices, triangles: np.ndarray, valid: np.ndarray, f
         faces = true_at(valid)
         corners = [triangles[faces, k] for k in range(3)]
     box = centre_box(verts, corners)
-    keep = (box[0] <= box[1]) & (box[2] <= box[3])   # most faces of a dense mesh: False
+    keep = (box[0] <= box[1]) & (box[2] <= box[3])  # most faces of a dense mesh: False
     cut_faces = faces[:0]
     if not verts.inside.all():
-        whole = (verts.inside[corners[0]] & verts.inside[corners[1]]
-                 & verts.inside[corners[2]])
+        whole = verts.inside[corners[0]] & verts.inside[corners[1]] & verts.inside[corners[2]]
         cut_faces = faces[true_at(~whole)]
         keep &= whole
     sel = true_at(keep)
@@ -293,9 +295,17 @@ def whole_triangles(verts: Vertices, triangles: np.ndarray, valid: np.ndarray, f
     keep &= ~((depth[0] > far) & (depth[1] > far) & (depth[2] > far))
     sel = true_at(keep)
     at = gather(at, sel)
-    return orient(FAN * faces[sel], faces[sel], gather(x, sel), gather(y, sel),
-                  verts.inv_w[at], gather(depth, sel), area[sel],
-                  rows([b[sel] for b in box], np.int64), None), cut_faces
+    return orient(
+        FAN * faces[sel],
+        faces[sel],
+        gather(x, sel),
+        gather(y, sel),
+        verts.inv_w[at],
+        gather(depth, sel),
+        area[sel],
+        rows([b[sel] for b in box], np.int64),
+        None,
+    ), cut_faces
 
 
 def orient(order, face, x, y, inv_w, depth, area, box, corner_bary) -> Triangles:
@@ -305,17 +315,28 @@ def orient(order, face, x, y, inv_w, depth, area, box, corner_bary) -> Triangles
         for a in (x, y, inv_w, depth):
             a[1], a[2] = np.where(swapped, a[2], a[1]), np.where(swapped, a[1], a[2])
         if corner_bary is not None:
-            corner_bary[swapped, 1], corner_bary[swapped, 2] = (corner_bary[swapped, 2],
-                                                                corner_bary[swapped, 1])
+            corner_bary[swapped, 1], corner_bary[swapped, 2] = (
+                corner_bary[swapped, 2],
+                corner_bary[swapped, 1],
+            )
     return Triangles(order, face, x, y, inv_w, depth, np.abs(area), box, swapped, corner_bary)
 
 
 # ---------------------------------------------------------------- clipping (rare: a loop)
 
 
-def clipped_triangles(view: np.ndarray, triangles: np.ndarray, faces: np.ndarray,
-                      perspective: bool, sx: float, sy: float, near: float, cull: bool,
-                      width: int, height: int) -> Triangles:
+def clipped_triangles(
+    view: np.ndarray,
+    triangles: np.ndarray,
+    faces: np.ndarray,
+    perspective: bool,
+    sx: float,
+    sy: float,
+    near: float,
+    cull: bool,
+    width: int,
+    height: int,
+) -> Triangles:
     """The fan triangles of the clipped polygons of ``faces``.
 
     Back faces are culled first with the view-space test (:func:`is_back`);
@@ -329,34 +350,58 @@ def clipped_triangles(view: np.ndarray, triangles: np.ndarray, faces: np.ndarray
     for f in faces.tolist():
         xc, yc, w, d = clip_coords(view[:, triangles[f]], perspective, sx, sy)
         poly: list[tuple[float, ...]] = [
-            (float(xc[k]), float(yc[k]), float(w[k]), float(d[k]), *_EYE3[k]) for k in range(3)]
+            (float(xc[k]), float(yc[k]), float(w[k]), float(d[k]), *_EYE3[k]) for k in range(3)
+        ]
         poly = clip_polygon(poly, near, g, perspective)
         for t in range(len(poly) - 2):  # fan (0, t + 1, t + 2)
             corners = [poly[0], poly[t + 1], poly[t + 2]]
             xs = [math.floor((c[0] / c[2] + 1.0) * 0.5 * width * SUB + 0.5) for c in corners]
             ys = [math.floor((1.0 - c[1] / c[2]) * 0.5 * height * SUB + 0.5) for c in corners]
-            box = (max(0, first_centre(min(xs))), min(width - 1, last_centre(max(xs))),
-                   max(0, first_centre(min(ys))), min(height - 1, last_centre(max(ys))))
+            box = (
+                max(0, first_centre(min(xs))),
+                min(width - 1, last_centre(max(xs))),
+                max(0, first_centre(min(ys))),
+                min(height - 1, last_centre(max(ys))),
+            )
             area = (xs[1] - xs[0]) * (ys[2] - ys[0]) - (ys[1] - ys[0]) * (xs[2] - xs[0])
             if box[0] > box[1] or box[2] > box[3] or area == 0:
                 continue
-            out.append((FAN * f + t, f, xs, ys, [1.0 / c[2] for c in corners],
-                        [c[3] for c in corners], area, box, [c[4:] for c in corners]))
+            out.append(
+                (
+                    FAN * f + t,
+                    f,
+                    xs,
+                    ys,
+                    [1.0 / c[2] for c in corners],
+                    [c[3] for c in corners],
+                    area,
+                    box,
+                    [c[4:] for c in corners],
+                )
+            )
 
-    def column(k: int, dtype: type) -> np.ndarray:   # item k of every fan triangle
+    def column(k: int, dtype: type) -> np.ndarray:  # item k of every fan triangle
         return np.array([o[k] for o in out], dtype)
 
-    def corner_rows(k: int, dtype: type, n: int = 3) -> np.ndarray:   # (n, C)
+    def corner_rows(k: int, dtype: type, n: int = 3) -> np.ndarray:  # (n, C)
         return np.ascontiguousarray(column(k, dtype).reshape(-1, n).T)
 
-    return orient(column(0, np.int64), column(1, np.int64), corner_rows(2, np.int64),
-                  corner_rows(3, np.int64), corner_rows(4, np.float64),
-                  corner_rows(5, np.float64), column(6, np.int64), corner_rows(7, np.int64, 4),
-                  column(8, np.float64).reshape(-1, 3, 3))
+    return orient(
+        column(0, np.int64),
+        column(1, np.int64),
+        corner_rows(2, np.int64),
+        corner_rows(3, np.int64),
+        corner_rows(4, np.float64),
+        corner_rows(5, np.float64),
+        column(6, np.int64),
+        corner_rows(7, np.int64, 4),
+        column(8, np.float64).reshape(-1, 3, 3),
+    )
 
 
-def clip_polygon(poly: list[tuple[float, ...]], near: float, g: float, perspective: bool
-                 ) -> list[tuple[float, ...]]:
+def clip_polygon(
+    poly: list[tuple[float, ...]], near: float, g: float, perspective: bool
+) -> list[tuple[float, ...]]:
     """Sutherland-Hodgman against the near plane and the four guard-band planes.
 
     poly : rows ``(x_c, y_c, w, d, b0, b1, b2)`` (b: barycentrics on the face).
@@ -367,11 +412,13 @@ def clip_polygon(poly: list[tuple[float, ...]], near: float, g: float, perspecti
     ``near`` exactly: interpolating towards a vertex far behind the camera
     can cancel it to 0.
     """
-    planes = (lambda r: r[3] - near,          # d >= near
-              lambda r: g * r[2] - r[0],      # x_c <= g w
-              lambda r: g * r[2] + r[0],      # x_c >= -g w
-              lambda r: g * r[2] - r[1],      # y_c <= g w
-              lambda r: g * r[2] + r[1])      # y_c >= -g w
+    planes = (
+        lambda r: r[3] - near,  # d >= near
+        lambda r: g * r[2] - r[0],  # x_c <= g w
+        lambda r: g * r[2] + r[0],  # x_c >= -g w
+        lambda r: g * r[2] - r[1],  # y_c <= g w
+        lambda r: g * r[2] + r[1],
+    )  # y_c >= -g w
     for p, plane in enumerate(planes):
         out = []
         n = len(poly)
@@ -458,7 +505,7 @@ def fragments(tris: Triangles, width: int) -> Iterator[Fragments]:
     # most triangles of a dense mesh have just one candidate pixel: test it directly
     single = true_at(one)
     for start in range(0, len(single), FRAGMENTS_PER_BATCH):
-        yield pixel_fragments(tris, single[start:start + FRAGMENTS_PER_BATCH], width)
+        yield pixel_fragments(tris, single[start : start + FRAGMENTS_PER_BATCH], width)
     rest = true_at(~one)
     heights = box[3][rest] - box[2][rest] + 1
     for start, stop in batches(heights, ROWS_PER_BATCH):
@@ -484,9 +531,11 @@ def join(pieces: list[Fragments]) -> Fragments:
     """Fragments one after another, in one batch."""
     if len(pieces) == 1:
         return pieces[0]
-    return Fragments(np.concatenate([f.tri for f in pieces]),
-                     np.concatenate([f.pix for f in pieces]),
-                     np.concatenate([f.e for f in pieces], axis=1))
+    return Fragments(
+        np.concatenate([f.tri for f in pieces]),
+        np.concatenate([f.pix for f in pieces]),
+        np.concatenate([f.e for f in pieces], axis=1),
+    )
 
 
 def pixel_fragments(tris: Triangles, ids: np.ndarray, width: int) -> Fragments:
@@ -517,15 +566,16 @@ def row_fragments(tris: Triangles, ids: np.ndarray, width: int) -> Iterator[Frag
     lo = np.maximum(np.where(step < 0, -q, 0).max(axis=0), 0)
     hi = np.where(step > 0, q, np.iinfo(np.int64).max).min(axis=0)
     hi = np.minimum(hi, (box[1] - box[0])[rt])
-    hi = np.where(((step == 0) & (lim < 0)).any(axis=0), -1, hi)   # an edge < 0 all along
+    hi = np.where(((step == 0) & (lim < 0)).any(axis=0), -1, hi)  # an edge < 0 all along
     length = np.maximum(hi - lo + 1, 0)
     e_first = e_row - step * lo
     pix_first = (box[2][rt] + dj) * width + box[0][rt] + lo
     for a, b in batches(length, FRAGMENTS_PER_BATCH):
         fr, off = expand(length[a:b])
         fr += a
-        yield Fragments(ids[rt[fr]], pix_first[fr] + off,
-                        gather(e_first, fr) - gather(step, fr) * off)
+        yield Fragments(
+            ids[rt[fr]], pix_first[fr] + off, gather(e_first, fr) - gather(step, fr) * off
+        )
 
 
 # ---------------------------------------------------------------- the depth test
@@ -594,8 +644,22 @@ def _flat(a: np.ndarray) -> np.ndarray:
 # ---------------------------------------------------------------- triangles
 
 
-def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, cull,
-              face_buf, bary_buf, depth_buf, counts) -> None:
+def rasterize(
+    positions,
+    triangles,
+    valid,
+    mv,
+    perspective,
+    sx,
+    sy,
+    near,
+    far,
+    cull,
+    face_buf,
+    bary_buf,
+    depth_buf,
+    counts,
+) -> None:
     """Draw triangles into the visibility buffer (the twin of :func:`termshade.raster.rasterize`).
 
     Parameters
@@ -637,8 +701,11 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
     whole, cut_faces = whole_triangles(verts, triangles, np.asarray(valid, bool), far, cull)
     parts = [whole]
     if cut_faces.size:
-        parts.append(clipped_triangles(view, triangles, cut_faces, perspective, sx, sy, near,
-                                       cull, width, height))
+        parts.append(
+            clipped_triangles(
+                view, triangles, cut_faces, perspective, sx, sy, near, cull, width, height
+            )
+        )
     face_flat, depth_flat, bary_flat = _flat(face_buf), _flat(depth_buf), _flat(bary_buf)
     count_flat = _flat(counts) if counts.size else None
     far32 = float32_at_most(far)
@@ -660,7 +727,7 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
             if count_flat is not None and pix.size:
                 lo = pix.min()
                 hits = np.bincount(pix - lo)
-                count_flat[lo:lo + hits.size] += hits.astype(np.int32)
+                count_flat[lo : lo + hits.size] += hits.astype(np.int32)
             win = test.winners(pix, depth, tris.order[t])
             p, t = pix[win], t[win]
             depth_flat[p] = depth[win]
@@ -668,17 +735,18 @@ def rasterize(positions, triangles, valid, mv, perspective, sx, sy, near, far, c
             write_bary(bary_flat, p, gather(b, win), tris, t)
 
 
-def write_bary(bary_flat: np.ndarray, p: np.ndarray, b: np.ndarray, tris: Triangles,
-               t: np.ndarray) -> None:
+def write_bary(
+    bary_flat: np.ndarray, p: np.ndarray, b: np.ndarray, tris: Triangles, t: np.ndarray
+) -> None:
     """Store weights b (3, N) on screen triangles t (N,) as barycentrics on their faces at
     pixels p (N,) of the flat (H * W * 3,) buffer."""
     out = np.empty((len(p), 3), np.float32)
-    if tris.corner_bary is None:   # screen corners 0, 1, 2 are face corners 0, c1, c2
+    if tris.corner_bary is None:  # screen corners 0, 1, 2 are face corners 0, c1, c2
         swapped = tris.swapped[t]
         out[:, 0] = b[0]
         out[:, 1] = np.where(swapped, b[2], b[1])
         out[:, 2] = np.where(swapped, b[1], b[2])
-    else:   # corners of a clipped face's fan triangle: weigh their barycentrics
+    else:  # corners of a clipped face's fan triangle: weigh their barycentrics
         rows = tris.corner_bary[t]
         for k in range(3):
             out[:, k] = b[0] * rows[:, 0, k] + b[1] * rows[:, 1, k] + b[2] * rows[:, 2, k]
@@ -703,10 +771,9 @@ def segments(view, triangles, edges, front_only, perspective, sx, sy, near, widt
     draw = edges != 0
     if front_only:
         verts = screen_vertices(view, perspective, sx, sy, near, width, height)
-        draw &= ~back_faces(view, verts.x, verts.y, verts.inside, triangles,
-                                   perspective)
+        draw &= ~back_faces(view, verts.x, verts.y, verts.inside, triangles, perspective)
     parts = []
-    for k in range(3):   # bit k: the edge from corner k to corner k + 1
+    for k in range(3):  # bit k: the edge from corner k to corner k + 1
         face = true_at(draw & ((edges >> k) & 1).astype(bool))
         parts.append((3 * face + k, face, triangles[face, k], triangles[face, (k + 1) % 3]))
     return [np.concatenate(c) for c in zip(*parts, strict=True)]
@@ -725,21 +792,23 @@ def segment_ends(view, u, v, perspective, sx, sy, near, width, height):
     keep = np.ones(len(u), bool)
     cut = true_at(~(front[u] & front[v]))
     if cut.size:
-        a, b = view[:, u[cut]], view[:, v[cut]]   # (3, n): x, y, z
+        a, b = view[:, u[cut]], view[:, v[cut]]  # (3, n): x, y, z
         ea, eb = -a[2] - near, -b[2] - near
         front_part = ~((ea < 0.0) & (eb < 0.0))
         keep[cut] = front_part
         move_a = (ea < 0.0) & front_part
         move_b = (eb < 0.0) & front_part & ~move_a
-        with np.errstate(divide="ignore", invalid="ignore"):   # 0 / 0 where nothing moves
+        with np.errstate(divide="ignore", invalid="ignore"):  # 0 / 0 where nothing moves
             ta, tb = eb / (eb - ea), ea / (ea - eb)
         a[:2, move_a] = b[:2, move_a] + ta[move_a] * (a[:2, move_a] - b[:2, move_a])
         a[2, move_a] = -near
         b[:2, move_b] = a[:2, move_b] + tb[move_b] * (b[:2, move_b] - a[:2, move_b])
         b[2, move_b] = -near
-        with np.errstate(divide="ignore", invalid="ignore"):   # wholly behind: unused
-            ends = (*screen_points(a[0], a[1], a[2], perspective, sx, sy, width, height),
-                    *screen_points(b[0], b[1], b[2], perspective, sx, sy, width, height))
+        with np.errstate(divide="ignore", invalid="ignore"):  # wholly behind: unused
+            ends = (
+                *screen_points(a[0], a[1], a[2], perspective, sx, sy, width, height),
+                *screen_points(b[0], b[1], b[2], perspective, sx, sy, width, height),
+            )
         for o, e in zip(out, ends, strict=True):
             o[cut] = e
     return (*out, keep)
@@ -749,8 +818,16 @@ def segment_span(x0, y0, x1, y1, width, height):
     """Liang-Barsky: the part ``(t0, t1)`` of each segment a -> b (arrays (G,)) inside the
     image rectangle ``[0, W) x [0, H)``; ``t0 > t1`` where none is."""
     t0, t1 = np.zeros(len(x0)), np.ones(len(x0))
-    inside = ((0.0 <= x0) & (x0 < width) & (0.0 <= x1) & (x1 < width)
-              & (0.0 <= y0) & (y0 < height) & (0.0 <= y1) & (y1 < height))
+    inside = (
+        (0.0 <= x0)
+        & (x0 < width)
+        & (0.0 <= x1)
+        & (x1 < width)
+        & (0.0 <= y0)
+        & (y0 < height)
+        & (0.0 <= y1)
+        & (y1 < height)
+    )
     out = true_at(~inside)
     if out.size == 0:
         return t0, t1
@@ -759,18 +836,19 @@ def segment_span(x0, y0, x1, y1, width, height):
     ddx, ddy = x1 - x0, y1 - y0
     none = np.zeros(len(out), bool)
     for p, q in ((-ddx, x0), (ddx, width - x0), (-ddy, y0), (ddy, height - y0)):
-        none |= (p == 0.0) & (q < 0.0)   # parallel to this side, outside it
+        none |= (p == 0.0) & (q < 0.0)  # parallel to this side, outside it
         with np.errstate(divide="ignore", invalid="ignore"):
             t = q / p
-        lo = np.where(p < 0.0, np.maximum(lo, t), lo)   # entering
-        hi = np.where(p > 0.0, np.minimum(hi, t), hi)   # leaving
+        lo = np.where(p < 0.0, np.maximum(lo, t), lo)  # entering
+        hi = np.where(p > 0.0, np.minimum(hi, t), hi)  # leaving
     lo[none], hi[none] = 1.0, 0.0
     t0[out], t1[out] = lo, hi
     return t0, t1
 
 
-def line_samples(x0, y0, x1, y1, t0, t1, limit: int = FRAGMENTS_PER_BATCH
-                 ) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+def line_samples(
+    x0, y0, x1, y1, t0, t1, limit: int = FRAGMENTS_PER_BATCH
+) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
     """The samples of the line routine on the parts ``[t0, t1]`` of segments a -> b (screen
     pixels; each argument (G,) float64): ``steps + 1`` evenly spaced points, ``steps`` =
     the part's longer screen extent, rounded down, + 1.
@@ -791,8 +869,9 @@ def line_samples(x0, y0, x1, y1, t0, t1, limit: int = FRAGMENTS_PER_BATCH
         yield s, t, i, j
 
 
-def line_pixels(x0, y0, x1, y1, width: int, height: int) -> tuple[np.ndarray, np.ndarray,
-                                                                   np.ndarray]:
+def line_pixels(
+    x0, y0, x1, y1, width: int, height: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The pixels the line routine of :func:`draw_edges` marks for 2D segments a -> b.
 
     Parameters
@@ -821,8 +900,9 @@ def line_pixels(x0, y0, x1, y1, width: int, height: int) -> tuple[np.ndarray, np
     return seg, col, row
 
 
-def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, front_only,
-               face_buf, depth_buf) -> None:
+def draw_edges(
+    positions, triangles, edges, mv, perspective, sx, sy, near, far, front_only, face_buf, depth_buf
+) -> None:
     """Draw polygon edges as 1-pixel lines (render modes ``wire`` and ``cull``), the twin of
     :func:`termshade.raster.draw_edges`.
 
@@ -851,17 +931,20 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
         return
     triangles = np.asarray(triangles, np.int64)
     view = view_space(positions, mv)
-    order, face, u, v = segments(view, triangles, edges, front_only, perspective, sx, sy, near,
-                                 width, height)
-    x0, y0, da, x1, y1, db, keep = segment_ends(view, u, v, perspective, sx, sy, near, width,
-                                                height)
+    order, face, u, v = segments(
+        view, triangles, edges, front_only, perspective, sx, sy, near, width, height
+    )
+    x0, y0, da, x1, y1, db, keep = segment_ends(
+        view, u, v, perspective, sx, sy, near, width, height
+    )
     t0, t1 = segment_span(x0, y0, x1, y1, width, height)
     keep &= ~(t0 > t1)
     if not keep.all():
         keep = true_at(keep)
         x0, y0, da, x1, y1, db, t0, t1, order, face = (
-            a[keep] for a in (x0, y0, da, x1, y1, db, t0, t1, order, face))
-    with np.errstate(divide="ignore"):   # orthographic with near <= 0: unused
+            a[keep] for a in (x0, y0, da, x1, y1, db, t0, t1, order, face)
+        )
+    with np.errstate(divide="ignore"):  # orthographic with near <= 0: unused
         ida, idb = 1.0 / da, 1.0 / db
     face_flat, depth_flat = _flat(face_buf), _flat(depth_buf)
     far32 = float32_at_most(far)
@@ -869,13 +952,12 @@ def draw_edges(positions, triangles, edges, mv, perspective, sx, sy, near, far, 
     # write the same face and depth, so their order among themselves does not matter
     test = DepthTest(depth_flat)
     for s, t, i, j in line_samples(x0, y0, x1, y1, t0, t1):
-        if perspective:   # 1/depth is linear in screen space
+        if perspective:  # 1/depth is linear in screen space
             depth = (1.0 / ((1.0 - t) * ida[s] + t * idb[s])).astype(np.float32)
         else:
             depth = ((1.0 - t) * da[s] + t * db[s]).astype(np.float32)
         # as unsigned numbers, negative i and j are huge: one test for 0 <= i < W
-        ok = true_at((i.view(np.uint64) < width) & (j.view(np.uint64) < height)
-                            & (depth <= far32))
+        ok = true_at((i.view(np.uint64) < width) & (j.view(np.uint64) < height) & (depth <= far32))
         s, depth, pix = s[ok], depth[ok], j[ok] * width + i[ok]
         win = test.winners(pix, depth, order[s])
         depth_flat[pix[win]] = depth[win]

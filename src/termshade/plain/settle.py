@@ -46,27 +46,44 @@ def _follow_pen(colour: np.ndarray, has: np.ndarray, sent: np.ndarray, tol: int)
     else it keeps its colour and the pen takes it ("anchor"). So every such
     cell ends up with the colour of the last anchor up to it.
     """
-    pos = np.flatnonzero(has[sent])           # positions in sending order
+    pos = np.flatnonzero(has[sent])  # positions in sending order
     if pos.size == 0:
         return
     cells = sent[pos]
-    fresh = np.ones(pos.size, bool)           # the cell sent before has no colour:
-    fresh[1:] = pos[1:] != pos[:-1] + 1       # the pen is empty (default colours)
+    fresh = np.ones(pos.size, bool)  # the cell sent before has no colour:
+    fresh[1:] = pos[1:] != pos[:-1] + 1  # the pen is empty (default colours)
     rgb = colour[cells]
     r, g, b = rgb.T.tolist()
     anchor = []
     here = pr = pg = pb = 0
     for i, new_pen, x, y, z in zip(range(pos.size), fresh.tolist(), r, g, b, strict=True):
-        if new_pen or x - pr > tol or pr - x > tol or y - pg > tol or pg - y > tol \
-                or z - pb > tol or pb - z > tol:
+        if (
+            new_pen
+            or x - pr > tol
+            or pr - x > tol
+            or y - pg > tol
+            or pg - y > tol
+            or z - pb > tol
+            or pb - z > tol
+        ):
             here, pr, pg, pb = i, x, y, z
         anchor.append(here)
     colour[cells] = rgb[anchor]
 
 
-def settle_kernel(s_chars: np.ndarray, s_fg: np.ndarray, s_bg: np.ndarray, s_hf: np.ndarray,
-                  s_hb: np.ndarray, chars: np.ndarray, fg: np.ndarray, bg: np.ndarray,
-                  hf: np.ndarray, hb: np.ndarray, tol: int) -> int:
+def settle_kernel(
+    s_chars: np.ndarray,
+    s_fg: np.ndarray,
+    s_bg: np.ndarray,
+    s_hf: np.ndarray,
+    s_hb: np.ndarray,
+    chars: np.ndarray,
+    fg: np.ndarray,
+    bg: np.ndarray,
+    hf: np.ndarray,
+    hb: np.ndarray,
+    tol: int,
+) -> int:
     """Move the new frame's colours ``fg``/``bg`` in place; return the cells re-sent.
 
     Parameters
@@ -86,9 +103,9 @@ def settle_kernel(s_chars: np.ndarray, s_fg: np.ndarray, s_bg: np.ndarray, s_hf:
     """
     same = (chars == s_chars) & (hf == s_hf) & (hb == s_hb)
     keep = same & (~hf | _within(fg, s_fg, tol)) & (~hb | _within(bg, s_bg, tol))
-    fg[keep] = s_fg[keep]           # both colours, as the screen has them
+    fg[keep] = s_fg[keep]  # both colours, as the screen has them
     bg[keep] = s_bg[keep]
-    sent = np.flatnonzero(~keep)    # screen order: row by row
+    sent = np.flatnonzero(~keep)  # screen order: row by row
     for colour, has in ((fg, hf), (bg, hb)):
         flat = colour.reshape(-1, 3)  # a view, unless colour is not contiguous
         _follow_pen(flat, has.reshape(-1), sent, int(tol))

@@ -48,6 +48,7 @@ MAX_SQUARED_EXPONENT = 4096
 
 # --- vectors -----------------------------------------------------------------------------
 
+
 def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``a . b`` per column of (3, N) (or (3, 1)) arrays, summed x, y, z in that order."""
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
@@ -95,8 +96,8 @@ def power(x: np.ndarray, f: float | np.ndarray) -> np.ndarray:
     if f.ndim == 0:
         n = int(f) if np.isfinite(f) else None
         if n is None or n != f or n > MAX_SQUARED_EXPONENT:
-            return x ** f
-        result = None             # x ** n = the product of x ** (2 ** k) over the bits k of n
+            return x**f
+        result = None  # x ** n = the product of x ** (2 ** k) over the bits k of n
         while n > 0:
             if n & 1:
                 result = x if result is None else result * x
@@ -107,18 +108,19 @@ def power(x: np.ndarray, f: float | np.ndarray) -> np.ndarray:
     whole = (np.trunc(f) == f) & (f <= MAX_SQUARED_EXPONENT)
     ns = np.where(whole, f, 0.0).astype(np.int64)
     result = np.ones_like(x)
-    square = x                    # x ** (2 ** k) at step k
+    square = x  # x ** (2 ** k) at step k
     while (ns > 0).any():
         bit = (ns > 0) & (ns & 1 == 1)
         result = np.where(bit, result * square, result)
         square = square * square
         ns >>= 1
     if not whole.all():
-        result = np.where(whole, result, x ** f)
+        result = np.where(whole, result, x**f)
     return result
 
 
 # --- the illumination equation -----------------------------------------------------------
+
 
 def toward_viewer(p: np.ndarray, viewer: Viewer) -> np.ndarray:
     """v: unit vectors from the points ``p`` (3, N) to the eye (perspective), or the
@@ -128,8 +130,14 @@ def toward_viewer(p: np.ndarray, viewer: Viewer) -> np.ndarray:
     return np.asarray(viewer.direction, np.float64).reshape(3, 1)
 
 
-def highlight(q: np.ndarray, n: np.ndarray, v: np.ndarray, qn: np.ndarray,
-              f: float | np.ndarray, specular: int) -> np.ndarray:
+def highlight(
+    q: np.ndarray,
+    n: np.ndarray,
+    v: np.ndarray,
+    qn: np.ndarray,
+    f: float | np.ndarray,
+    specular: int,
+) -> np.ndarray:
     """S, the specular factor (before ``q.n > 0`` is tested).
 
     Phong: ``S = max(r.v, 0)^f`` with the reflection ``r = 2 (q.n) n - q``;
@@ -156,9 +164,16 @@ def highlight(q: np.ndarray, n: np.ndarray, v: np.ndarray, qn: np.ndarray,
     return np.zeros(np.shape(qn))
 
 
-def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float | np.ndarray,
-               f: float | np.ndarray, lights: np.ndarray, viewer: Viewer, switches: Switches
-               ) -> np.ndarray:
+def illuminate(
+    p: np.ndarray,
+    n: np.ndarray,
+    rho: np.ndarray,
+    rho_s: float | np.ndarray,
+    f: float | np.ndarray,
+    lights: np.ndarray,
+    viewer: Viewer,
+    switches: Switches,
+) -> np.ndarray:
     """I, the unclamped R, G, B intensity at N surface points (spec section 2).
 
     Parameters
@@ -189,7 +204,7 @@ def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float | np.
         if kind == LIGHT_NONE:
             continue
         L = np.array([[lx], [ly], [lz]])
-        q = unit(L - p) if kind == LIGHT_POINT else L   # a light at p itself: q = 0
+        q = unit(L - p) if kind == LIGHT_POINT else L  # a light at p itself: q = 0
         I_Q = np.array([[c0], [c1], [c2]])
         # this light adds I_Q (rho max(q.n, 0) + rho_s S), and nothing where q.n <= 0
         qn = dot(q, n)
@@ -203,6 +218,7 @@ def illuminate(p: np.ndarray, n: np.ndarray, rho: np.ndarray, rho_s: float | np.
 
 
 # --- where it is evaluated ---------------------------------------------------------------
+
 
 def distinct(keys: np.ndarray, n_keys: int) -> tuple[np.ndarray, np.ndarray]:
     """The distinct values of ``keys`` and where each element is among them.
@@ -233,8 +249,7 @@ def _gather(a: np.ndarray, index: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(np.take(a, index, axis=0).T)
 
 
-def material_columns(row: np.ndarray, mat_rho: np.ndarray, mat_rs: np.ndarray,
-                     mat_f: np.ndarray):
+def material_columns(row: np.ndarray, mat_rho: np.ndarray, mat_rs: np.ndarray, mat_f: np.ndarray):
     """rho (3, N), rho_s (N,) and f (N,) of the material rows ``row`` (N,);
     (3, 1) and scalars when all N use one row."""
     if len(row) and (row == row[0]).all():
@@ -243,9 +258,18 @@ def material_columns(row: np.ndarray, mat_rho: np.ndarray, mat_rs: np.ndarray,
     return _gather(mat_rho, row), mat_rs.take(row), mat_f.take(row)
 
 
-def shade(face_buf: np.ndarray, bary_buf: np.ndarray, model: int, mesh: ShadedMesh,
-          materials: MaterialTables, lights: np.ndarray, viewer: Viewer, switches: Switches,
-          background: np.ndarray, color: np.ndarray) -> None:
+def shade(
+    face_buf: np.ndarray,
+    bary_buf: np.ndarray,
+    model: int,
+    mesh: ShadedMesh,
+    materials: MaterialTables,
+    lights: np.ndarray,
+    viewer: Viewer,
+    switches: Switches,
+    background: np.ndarray,
+    color: np.ndarray,
+) -> None:
     """Colour every pixel of the visibility buffer (the arguments of ``termshade.shading.shade``).
 
     Parameters
@@ -270,23 +294,48 @@ def shade(face_buf: np.ndarray, bary_buf: np.ndarray, model: int, mesh: ShadedMe
         Out: linear, unclamped intensities.
     """
     with np.errstate(all="ignore"):  # IEEE arithmetic without warnings, as in the kernel
-        _shade(face_buf, bary_buf, model, mesh, materials, (lights, viewer, switches),
-               background, color)
+        _shade(
+            face_buf,
+            bary_buf,
+            model,
+            mesh,
+            materials,
+            (lights, viewer, switches),
+            background,
+            color,
+        )
 
 
 def _shade(face_buf, bary_buf, model, mesh, materials, light, background, color) -> None:
-    pixel = np.flatnonzero(face_buf.reshape(-1) >= 0)   # (P,): covered pixels, scan order
+    pixel = np.flatnonzero(face_buf.reshape(-1) >= 0)  # (P,): covered pixels, scan order
     face = face_buf.reshape(-1).take(pixel).astype(np.intp)
     terms = (materials.rho, materials.rho_s, materials.f, *light)
     if model == FLAT:
         rgb = _flat(face, mesh.face_normal, mesh.face_centroid, mesh.face_material, *terms)
     elif model == GOURAUD:
-        rgb = _gouraud(face, pixel, bary_buf, mesh.positions, mesh.normals, mesh.triangles,
-                       mesh.face_material, *terms)
+        rgb = _gouraud(
+            face,
+            pixel,
+            bary_buf,
+            mesh.positions,
+            mesh.normals,
+            mesh.triangles,
+            mesh.face_material,
+            *terms,
+        )
     elif model == PHONG:
-        rgb = blockwise(len(face), lambda s: _phong(
-            face[s], _weights(bary_buf, pixel[s]), mesh.positions, mesh.normals,
-            mesh.triangles, mesh.face_material, *terms))
+        rgb = blockwise(
+            len(face),
+            lambda s: _phong(
+                face[s],
+                _weights(bary_buf, pixel[s]),
+                mesh.positions,
+                mesh.normals,
+                mesh.triangles,
+                mesh.face_material,
+                *terms,
+            ),
+        )
     else:
         rgb = np.take(materials.color, mesh.face_material.take(face) + 1, axis=0).T
     _write(color, pixel, rgb, background)
@@ -322,7 +371,7 @@ def _write(color: np.ndarray, pixel: np.ndarray, rgb: np.ndarray, background) ->
         color[covered] = rgb.T
         return
     if color.size:
-        color[0] = background   # one row, then copied: much faster than broadcasting (3,)
+        color[0] = background  # one row, then copied: much faster than broadcasting (3,)
         color[1:] = color[0]
     flat = color.reshape(-1, 3)
     for c in range(3):
@@ -333,32 +382,60 @@ def _flat(face, face_normal, face_centroid, face_material, mat_rho, mat_rs, mat_
     """Flat: each visible face lit once, at its centroid with its face normal."""
     faces, slot = distinct(face, len(face_normal))
     row = face_material.take(faces) + 1
-    rgb = blockwise(len(faces), lambda s: illuminate(
-        _gather(face_centroid, faces[s]), _gather(face_normal, faces[s]),
-        *material_columns(row[s], mat_rho, mat_rs, mat_f), *light))
+    rgb = blockwise(
+        len(faces),
+        lambda s: illuminate(
+            _gather(face_centroid, faces[s]),
+            _gather(face_normal, faces[s]),
+            *material_columns(row[s], mat_rho, mat_rs, mat_f),
+            *light,
+        ),
+    )
     return np.take(rgb, slot, axis=1)
 
 
-def _gouraud(face, pixel, bary_buf, positions, normals, triangles, face_material, mat_rho,
-             mat_rs, mat_f, *light):
+def _gouraud(
+    face,
+    pixel,
+    bary_buf,
+    positions,
+    normals,
+    triangles,
+    face_material,
+    mat_rho,
+    mat_rs,
+    mat_f,
+    *light,
+):
     """Gouraud: each visible vertex lit once (per material of the faces showing it),
     the unclamped colours interpolated with the pixel's barycentric weights."""
     faces, face_slot = distinct(face, len(triangles))
     rows = len(mat_rho)
-    row = face_material.take(faces) + 1                             # (K,)
+    row = face_material.take(faces) + 1  # (K,)
     corner_key = np.take(triangles, faces, axis=0) * rows + row[:, None]  # (K, 3): vertex, row
     keys, corner_slot = distinct(corner_key.reshape(-1), len(positions) * rows)
     vertex, vertex_row = keys // rows, keys % rows
-    vertex_rgb = blockwise(len(keys), lambda s: illuminate(
-        _gather(positions, vertex[s]), _gather(normals, vertex[s]),
-        *material_columns(vertex_row[s], mat_rho, mat_rs, mat_f), *light))
+    vertex_rgb = blockwise(
+        len(keys),
+        lambda s: illuminate(
+            _gather(positions, vertex[s]),
+            _gather(normals, vertex[s]),
+            *material_columns(vertex_row[s], mat_rho, mat_rs, mat_f),
+            *light,
+        ),
+    )
     corner_slot = corner_slot.reshape(-1, 3)
 
     def interpolate(s):
         b0, b1, b2 = _weights(bary_buf, pixel[s])
         c0, c1, c2 = np.take(corner_slot, face_slot[s], axis=0).T  # the pixel's 3 vertices
-        return (0.0 + b0 * np.take(vertex_rgb, c0, axis=1) + b1 * np.take(vertex_rgb, c1, axis=1)
-                + b2 * np.take(vertex_rgb, c2, axis=1))
+        return (
+            0.0
+            + b0 * np.take(vertex_rgb, c0, axis=1)
+            + b1 * np.take(vertex_rgb, c1, axis=1)
+            + b2 * np.take(vertex_rgb, c2, axis=1)
+        )
+
     return blockwise(len(face), interpolate)
 
 
@@ -374,11 +451,12 @@ def _interpolate(a: np.ndarray, corner: np.ndarray, bary: np.ndarray) -> np.ndar
     return out
 
 
-def _phong(face, bary, positions, normals, triangles, face_material, mat_rho, mat_rs, mat_f,
-           *light):
+def _phong(
+    face, bary, positions, normals, triangles, face_material, mat_rho, mat_rs, mat_f, *light
+):
     """Phong: position and normal interpolated at each pixel, the normal renormalised,
     the equation evaluated there."""
-    corner = np.take(triangles, face, axis=0).T                     # (3, P)
+    corner = np.take(triangles, face, axis=0).T  # (3, P)
     p, n = _interpolate(positions, corner, bary), _interpolate(normals, corner, bary)
     length = np.sqrt(dot(n, n))
     np.divide(n, length, out=n, where=length > 0.0)  # renormalised (a zero normal stays 0)

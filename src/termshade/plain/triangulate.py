@@ -35,8 +35,7 @@ def _minus(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a
 
 
-def _project(coords: np.ndarray, corners: np.ndarray) -> tuple[np.ndarray, np.ndarray,
-                                                                    np.ndarray]:
+def _project(coords: np.ndarray, corners: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """2-D coordinates of n polygons of m corners in their Newell planes.
 
     Parameters
@@ -58,7 +57,7 @@ def _project(coords: np.ndarray, corners: np.ndarray) -> tuple[np.ndarray, np.nd
         Newell normal). The coordinates of those are meaningless.
     """
     m, n = corners.shape[0] - 1, corners.shape[1]
-    pe = np.take(coords, corners, axis=1)          # (3, m + 1, n): corners 0 .. m - 1, 0
+    pe = np.take(coords, corners, axis=1)  # (3, m + 1, n): corners 0 .. m - 1, 0
     # Scale by a power of two (exact) that brings the largest coordinate to [0.5, 1), so
     # that products and squares neither overflow nor underflow. (A NaN coordinate makes
     # the Newell normal NaN below, so the polygon is degenerate whatever big is.)
@@ -66,7 +65,7 @@ def _project(coords: np.ndarray, corners: np.ndarray) -> tuple[np.ndarray, np.nd
     big = np.maximum(rows.max(axis=0), -rows.min(axis=0))
     s = np.ldexp(1.0, -np.clip(np.frexp(big)[1], -1021, 1023))
     pe *= s
-    (px, py, pz), (qx, qy, qz) = pe[:, :m], pe[:, 1:]    # corners k and k + 1
+    (px, py, pz), (qx, qy, qz) = pe[:, :m], pe[:, 1:]  # corners k and k + 1
     o2x, o2y, o2z = 2 * pe[:, 0]
     # Newell normal, summed corner by corner from 0.0 as the kernel does
     tx, ty, tz = py - qy, pz - qz, px - qx
@@ -93,7 +92,7 @@ def _project(coords: np.ndarray, corners: np.ndarray) -> tuple[np.ndarray, np.nd
     vx = ny * uz - nz * uy  # v = n x u
     vy = nz * ux - nx * uz
     vz = nx * uy - ny * ux
-    d = pe[:, :m] - pe[:, :1]                     # corner - corner 0
+    d = pe[:, :m] - pe[:, :1]  # corner - corner 0
     x = d[0] * ux
     x += d[1] * uy
     x += d[2] * uz
@@ -101,8 +100,10 @@ def _project(coords: np.ndarray, corners: np.ndarray) -> tuple[np.ndarray, np.nd
     y += d[1] * vy
     y += d[2] * vz
     # the kernel's max() skips NaN (from an infinite coordinate)
-    ext = np.fmax(np.fmax.reduce(np.abs(x), axis=0, initial=0.0),
-                  np.fmax.reduce(np.abs(y), axis=0, initial=0.0))
+    ext = np.fmax(
+        np.fmax.reduce(np.abs(x), axis=0, initial=0.0),
+        np.fmax.reduce(np.abs(y), axis=0, initial=0.0),
+    )
     return x, y, np.where(degenerate, -1.0, ext)
 
 
@@ -113,9 +114,9 @@ def _cross(xa, ya, xb, yb, xc, yc):
 
 def _edges_at_corners(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, ...]:
     """Edge into (a) and out of (b) each corner: ax, ay, bx, by, each (m, n)."""
-    ex = np.concatenate([x[-1:], x, x[:1]])      # corners m - 1, 0 .. m - 1, 0
+    ex = np.concatenate([x[-1:], x, x[:1]])  # corners m - 1, 0 .. m - 1, 0
     ey = np.concatenate([y[-1:], y, y[:1]])
-    ex = ex[1:] - ex[:-1]                         # row k: corner k - 1 -> k
+    ex = ex[1:] - ex[:-1]  # row k: corner k - 1 -> k
     ey = ey[1:] - ey[:-1]
     return ex[:-1], ey[:-1], ex[1:], ey[1:]
 
@@ -164,16 +165,23 @@ def _quad_corner(x: np.ndarray, y: np.ndarray, eps: np.ndarray) -> np.ndarray:
     def same(a, b):
         return (a[0] == b[0]) & (a[1] == b[1])
 
-    inside = ((_cross(*prev, *here, *opp) >= -eps) & (_cross(*here, *nxt, *opp) >= -eps)
-              & (_cross(*nxt, *prev, *opp) >= -eps))
+    inside = (
+        (_cross(*prev, *here, *opp) >= -eps)
+        & (_cross(*here, *nxt, *opp) >= -eps)
+        & (_cross(*nxt, *prev, *opp) >= -eps)
+    )
     ear = (c > eps) & (same(opp, prev) | same(opp, here) | same(opp, nxt) | ~inside)
     straight = np.abs(c) <= eps
     sharpest = np.argmax(np.where(np.isnan(c), -np.inf, c), axis=0)
-    return np.where(ear.any(axis=0), np.argmax(ear, axis=0),
-                    np.where(straight.any(axis=0), np.argmax(straight, axis=0), sharpest))
+    return np.where(
+        ear.any(axis=0),
+        np.argmax(ear, axis=0),
+        np.where(straight.any(axis=0), np.argmax(straight, axis=0), sharpest),
+    )
 
 
 # --- ear clipping of one polygon, step by step as in the kernel ---------------------------
+
 
 def _cross_at(xy: list[tuple[float, float]], i: int, j: int, k: int) -> float:
     ax = xy[j][0] - xy[i][0]
@@ -193,9 +201,12 @@ def _is_ear(xy, nxt: list[int], p: int, k: int, q: int, eps: float) -> bool:
         return False
     j = nxt[q]
     while j != p:
-        if (not (_same(xy, j, p) or _same(xy, j, k) or _same(xy, j, q))
-                and _cross_at(xy, p, k, j) >= -eps and _cross_at(xy, k, q, j) >= -eps
-                and _cross_at(xy, q, p, j) >= -eps):
+        if (
+            not (_same(xy, j, p) or _same(xy, j, k) or _same(xy, j, q))
+            and _cross_at(xy, p, k, j) >= -eps
+            and _cross_at(xy, k, q, j) >= -eps
+            and _cross_at(xy, q, p, j) >= -eps
+        ):
             return False
         j = nxt[j]
     return True
@@ -220,8 +231,9 @@ def _pick_ear(xy, nxt: list[int], prv: list[int], start: int, left: int, eps: fl
     return best
 
 
-def ear_clip(xy: list[tuple[float, float]], eps: float) -> tuple[list[tuple[int, int, int]],
-                                                                 list[int]]:
+def ear_clip(
+    xy: list[tuple[float, float]], eps: float
+) -> tuple[list[tuple[int, int, int]], list[int]]:
     """Ear-clip one counter-clockwise polygon (the kernel's ``ear_clip``).
 
     Parameters
@@ -267,9 +279,16 @@ def ear_clip(xy: list[tuple[float, float]], eps: float) -> tuple[list[tuple[int,
 _CHUNK_CORNERS = 65536
 
 
-def _clip_chunk(coords: np.ndarray, face_start: np.ndarray, cv: np.ndarray,
-                polys: np.ndarray, m: int, first_tri: np.ndarray, corner: np.ndarray,
-                bits: np.ndarray) -> None:
+def _clip_chunk(
+    coords: np.ndarray,
+    face_start: np.ndarray,
+    cv: np.ndarray,
+    polys: np.ndarray,
+    m: int,
+    first_tri: np.ndarray,
+    corner: np.ndarray,
+    bits: np.ndarray,
+) -> None:
     """Re-split those of the polygons ``polys`` (all of m >= 4 corners) that are not fans.
 
     ``corner`` (T, 3) (the corner number of each triangle corner) and
@@ -294,12 +313,13 @@ def _clip_chunk(coords: np.ndarray, face_start: np.ndarray, cv: np.ndarray,
     xs, ys = x.T.tolist(), y.T.tolist()
     for i, (t, start) in enumerate(zip(t0.tolist(), a[:, 0].tolist(), strict=True)):
         triangles, b = ear_clip(list(zip(xs[i], ys[i], strict=True)), float(eps[i]))
-        corner[t:t + m - 2] = np.add(triangles, start)
-        bits[t:t + m - 2] = b
+        corner[t : t + m - 2] = np.add(triangles, start)
+        bits[t : t + m - 2] = b
 
 
-def triangulate(vertices: np.ndarray, face_start: np.ndarray, cv: np.ndarray,
-                cn: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def triangulate(
+    vertices: np.ndarray, face_start: np.ndarray, cv: np.ndarray, cn: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Split every face into triangles, as :func:`termshade.io._triangulate.triangulate`.
 
     Parameters
@@ -320,10 +340,10 @@ def triangulate(vertices: np.ndarray, face_start: np.ndarray, cv: np.ndarray,
     face_normals : ndarray, shape (F, 3), int64
         ``cn`` of each triangle corner.
     """
-    coords = np.ascontiguousarray(np.asarray(vertices, np.float64).T)   # (3, V)
+    coords = np.ascontiguousarray(np.asarray(vertices, np.float64).T)  # (3, V)
     face_start = np.asarray(face_start, np.int64)
     cv, cn = np.asarray(cv, np.int64), np.asarray(cn, np.int64)
-    count = np.diff(face_start)                       # corners per polygon
+    count = np.diff(face_start)  # corners per polygon
     index = np.arange(count.size)
     first_tri = face_start[:-1] - face_start[0] - 2 * index
     polygon = np.repeat(index, count - 2)
@@ -342,6 +362,6 @@ def triangulate(vertices: np.ndarray, face_start: np.ndarray, cv: np.ndarray,
         polys = np.flatnonzero(count == m)
         step = max(_CHUNK_CORNERS // m, 1)
         for a in range(0, polys.size, step):
-            _clip_chunk(coords, face_start, cv, polys[a:a + step], m, first_tri, corner, bits)
+            _clip_chunk(coords, face_start, cv, polys[a : a + step], m, first_tri, corner, bits)
     faces = cv[corner]
     return faces, polygon, bits, faces.copy() if cn is cv else cn[corner]

@@ -68,11 +68,22 @@ def glyph_choice(requested: str | None, depth: int, utf8: bool) -> tuple[str, tu
     return start, showable(GLYPH_ORDER, start)
 
 
-def run_viewer(scene: Scene, *, glyphs: str | None = None, color: str = "auto",
-               depth: str | int | None = None, ramp: str = RAMP_10,
-               cell_aspect: float = 2.0, fps: float = 60.0,
-               tolerance: int = DEFAULT_TOLERANCE, time: float = 0.0, compare: str = "",
-               env: Mapping[str, str] | None = None, in_fd: int = 0, out_fd: int = 1) -> int:
+def run_viewer(
+    scene: Scene,
+    *,
+    glyphs: str | None = None,
+    color: str = "auto",
+    depth: str | int | None = None,
+    ramp: str = RAMP_10,
+    cell_aspect: float = 2.0,
+    fps: float = 60.0,
+    tolerance: int = DEFAULT_TOLERANCE,
+    time: float = 0.0,
+    compare: str = "",
+    env: Mapping[str, str] | None = None,
+    in_fd: int = 0,
+    out_fd: int = 1,
+) -> int:
     """Run the full-screen viewer on ``scene`` until the user quits.
 
     Parameters
@@ -111,21 +122,40 @@ def run_viewer(scene: Scene, *, glyphs: str | None = None, color: str = "auto",
     require_tty(in_fd, out_fd)
     choice = decide_color(color, depth, env, isatty=True)
     if not choice.escapes:
-        raise UsageError("the viewer needs a terminal that understands escape codes "
-                         "(TERM=dumb)")
+        raise UsageError("the viewer needs a terminal that understands escape codes (TERM=dumb)")
     start_glyphs, sets = glyph_choice(glyphs, choice.depth, utf8_locale(env))
     state = initial_state(scene, start_glyphs, sets, light_time=time, compare=compare)
-    display = Display(depth=choice.depth, cell_aspect=cell_aspect, ramp=ramp,
-                      tolerance=tolerance)
+    display = Display(depth=choice.depth, cell_aspect=cell_aspect, ramp=ramp, tolerance=tolerance)
     viewer = Viewer(scene, state, display, fps=fps)
-    rehearsal(lambda small: Viewer(small, initial_state(small, start_glyphs, sets,
-                                                        compare=compare),
-                                   display, fps=fps).frame((MIN_COLS, MIN_ROWS), 0.0), scene)
+    rehearsal(
+        lambda small: Viewer(
+            small, initial_state(small, start_glyphs, sets, compare=compare), display, fps=fps
+        ).frame((MIN_COLS, MIN_ROWS), 0.0),
+        scene,
+    )
     with Terminal(in_fd, out_fd) as term:
         return run(viewer, term)
 
 
-__all__ = ["DEFAULT_TOLERANCE", "Display", "FpsMeter", "InputDecoder", "Mouse", "Screen",
-           "ViewState", "Viewer", "advance", "compose", "decode", "glyph_choice",
-           "handle_key", "initial_state", "run", "run_viewer", "scene_for", "settle",
-           "status_text", "utf8_locale"]
+__all__ = [
+    "DEFAULT_TOLERANCE",
+    "Display",
+    "FpsMeter",
+    "InputDecoder",
+    "Mouse",
+    "Screen",
+    "ViewState",
+    "Viewer",
+    "advance",
+    "compose",
+    "decode",
+    "glyph_choice",
+    "handle_key",
+    "initial_state",
+    "run",
+    "run_viewer",
+    "scene_for",
+    "settle",
+    "status_text",
+    "utf8_locale",
+]

@@ -55,9 +55,17 @@ class Display:
 
     def target(self, state: ViewState, cols: int, rows: int) -> Target:
         """The picture's output: ``cols`` x ``rows`` cells as ``state`` draws them."""
-        return Target(kind="screen", glyphs=state.glyphs, depth=self.depth, cols=cols,
-                      rows=rows, cell_aspect=self.cell_aspect, ramp=self.ramp,
-                      shows=(state.show,) if state.show else (), samples=1)
+        return Target(
+            kind="screen",
+            glyphs=state.glyphs,
+            depth=self.depth,
+            cols=cols,
+            rows=rows,
+            cell_aspect=self.cell_aspect,
+            ramp=self.ramp,
+            shows=(state.show,) if state.show else (),
+            samples=1,
+        )
 
 
 class FpsMeter:
@@ -90,9 +98,15 @@ class FpsMeter:
         self.times.clear()
 
 
-def status_text(scene: Scene, state: ViewState, fps: float | None, animated: bool,
-                width: int | None = None, lines: tuple[int, int] | None = None,
-                engine: str = "") -> str:
+def status_text(
+    scene: Scene,
+    state: ViewState,
+    fps: float | None,
+    animated: bool,
+    width: int | None = None,
+    lines: tuple[int, int] | None = None,
+    engine: str = "",
+) -> str:
     """The status line: mode (with the shading and specular model where they apply,
     in ``shade``), light, triangles, fps, glyphs, and the terms switched off
     (a/d/e), the overlay shown (o) and the zoom, when there are.
@@ -122,8 +136,15 @@ def status_text(scene: Scene, state: ViewState, fps: float | None, animated: boo
         rate = "still"
     else:
         rate = "-- fps" if fps is None else f"{fps:.1f} fps"
-    on = [name for name, flag in (("ambient", state.ambient_on), ("diffuse", state.diffuse_on),
-                                  ("specular", state.specular_on)) if flag]
+    on = [
+        name
+        for name, flag in (
+            ("ambient", state.ambient_on),
+            ("diffuse", state.diffuse_on),
+            ("specular", state.specular_on),
+        )
+        if flag
+    ]
     terms = "" if len(on) == 3 else "terms " + ("+".join(on) if on else "none")
     show = f"show {state.show}" if state.show else ""
     shaded = state.mode == "shade" or bool(state.compare)
@@ -134,8 +155,19 @@ def status_text(scene: Scene, state: ViewState, fps: float | None, animated: boo
         mode = f"compare {state.compare}"
     spec = f"spec {state.specular_model}" if shaded else ""
     zoom = f"zoom {1.0 / state.zoom:.2g}x" if abs(state.zoom - 1.0) > 1e-9 else ""  # magnification
-    parts = [mode, spec, light, f"{tris} tris", rate, engine, f"glyphs {state.glyphs}",
-             terms, show, zoom, "h: keys"]
+    parts = [
+        mode,
+        spec,
+        light,
+        f"{tris} tris",
+        rate,
+        engine,
+        f"glyphs {state.glyphs}",
+        terms,
+        show,
+        zoom,
+        "h: keys",
+    ]
     for drop in (6, 3, 9, 2, 1, 8, 7, 5):  # glyphs, tris, zoom, light, spec, overlay, terms,
         # engine
         if width is None or len(" | ".join(p for p in parts if p)) <= width:
@@ -166,15 +198,17 @@ def picture(scene: Scene, state: ViewState, cols: int, rows: int, display: Displ
     return picture_lines(scene, state, cols, rows, display)[0]
 
 
-def picture_lines(scene: Scene, state: ViewState, cols: int, rows: int, display: Display
-                  ) -> tuple[Cells, tuple[int, int] | None]:
+def picture_lines(
+    scene: Scene, state: ViewState, cols: int, rows: int, display: Display
+) -> tuple[Cells, tuple[int, int] | None]:
     """:func:`picture`, and (lines drawn, mesh edges) when a line mode thins a dense
     mesh (:attr:`termshade.pipeline.Frame.lines`), else None."""
     return picture_frame(scene, state, cols, rows, display)[:2]
 
 
-def picture_frame(scene: Scene, state: ViewState, cols: int, rows: int, display: Display
-                  ) -> tuple[Cells, tuple[int, int] | None, Frame | None]:
+def picture_frame(
+    scene: Scene, state: ViewState, cols: int, rows: int, display: Display
+) -> tuple[Cells, tuple[int, int] | None, Frame | None]:
     """:func:`picture_lines`, and the frame rendered, before overlays (None for the
     side-by-side comparison)."""
     target = display.target(state, cols, rows)
@@ -187,8 +221,12 @@ def picture_frame(scene: Scene, state: ViewState, cols: int, rows: int, display:
 
 
 def _stack(top: Cells, bottom: Cells) -> Cells:
-    return Cells(*(np.concatenate([getattr(top, k), getattr(bottom, k)])
-                   for k in ("chars", "fg", "bg", "has_fg", "has_bg")))
+    return Cells(
+        *(
+            np.concatenate([getattr(top, k), getattr(bottom, k)])
+            for k in ("chars", "fg", "bg", "has_fg", "has_bg")
+        )
+    )
 
 
 def _help_overlay(cells: Cells) -> None:
@@ -241,12 +279,19 @@ def panel_lines(text: str, width: int, rows: int) -> list[str]:
     for line in text.splitlines():
         if line.strip():
             indent = " " * min(len(line) - len(line.lstrip()) + 2, width // 2)
-            groups.append(textwrap.wrap(line, width, subsequent_indent=indent,
-                                        drop_whitespace=False, replace_whitespace=False)
-                          or [line])
+            groups.append(
+                textwrap.wrap(
+                    line,
+                    width,
+                    subsequent_indent=indent,
+                    drop_whitespace=False,
+                    replace_whitespace=False,
+                )
+                or [line]
+            )
     total = sum(len(g) for g in groups)
     if total <= rows or rows < 3:
-        return [x for g in groups for x in g][:max(rows, 0)]
+        return [x for g in groups for x in g][: max(rows, 0)]
     tail: list[list[str]] = []
     budget = min(rows // 2, 14)
     while groups and len(groups[-1]) + sum(len(g) for g in tail) <= budget:
@@ -256,19 +301,34 @@ def panel_lines(text: str, width: int, rows: int) -> list[str]:
     while groups and len(groups[0]) + sum(len(g) for g in head) <= budget:
         head.append(groups.pop(0))
     left_out = sum(len(g) for g in groups)
-    return ([x for g in head for x in g] + [f"... ({left_out} lines left out)"[:width]]
-            + [x for g in tail for x in g])
+    return (
+        [x for g in head for x in g]
+        + [f"... ({left_out} lines left out)"[:width]]
+        + [x for g in tail for x in g]
+    )
 
 
 def _side_by_side(left: Cells, right_cols: int) -> Cells:
     rows = left.shape[0]
     right = _text_cells(rows, right_cols)
-    return Cells(*(np.concatenate([getattr(left, k), getattr(right, k)], axis=1)
-                   for k in ("chars", "fg", "bg", "has_fg", "has_bg")))
+    return Cells(
+        *(
+            np.concatenate([getattr(left, k), getattr(right, k)], axis=1)
+            for k in ("chars", "fg", "bg", "has_fg", "has_bg")
+        )
+    )
 
 
-def compose(scene: Scene, state: ViewState, cols: int, rows: int, display: Display,
-            fps: float | None = None, animated: bool = True, engine: str = "") -> Cells:
+def compose(
+    scene: Scene,
+    state: ViewState,
+    cols: int,
+    rows: int,
+    display: Display,
+    fps: float | None = None,
+    animated: bool = True,
+    engine: str = "",
+) -> Cells:
     """The whole screen: the picture, the status line in the last row, help on top.
 
     A terminal smaller than :data:`MIN_COLS` x :data:`MIN_ROWS` gets the
@@ -293,5 +353,18 @@ def compose(scene: Scene, state: ViewState, cols: int, rows: int, display: Displ
     return cells
 
 
-__all__ = ["Display", "FpsMeter", "MIN_COLS", "MIN_ROWS", "Screen", "SPACE", "TOO_SMALL",
-           "compose", "picture", "picture_frame", "picture_lines", "settle", "status_text"]
+__all__ = [
+    "Display",
+    "FpsMeter",
+    "MIN_COLS",
+    "MIN_ROWS",
+    "Screen",
+    "SPACE",
+    "TOO_SMALL",
+    "compose",
+    "picture",
+    "picture_frame",
+    "picture_lines",
+    "settle",
+    "status_text",
+]

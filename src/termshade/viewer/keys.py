@@ -49,7 +49,7 @@ _SS3 = re.compile(rb"\x1bO[\x40-\x7e]")
 
 def _mouse(match: re.Match[bytes]) -> Mouse:
     code, x, y, final = int(match[1]), int(match[2]) - 1, int(match[3]) - 1, match[4]
-    button = code & 0b11000011          # keep button bits and the wheel flag (64)
+    button = code & 0b11000011  # keep button bits and the wheel flag (64)
     if final == b"m":
         return Mouse("release", button, x, y)
     return Mouse("drag" if code & 32 else "press", button, x, y)
@@ -67,8 +67,8 @@ def _escape(data: bytes, i: int) -> tuple[Key | None, int] | None:
     if m:
         return _CSI_KEYS.get(m[0][-1:]), i + m.end()
     if rest[1:2] in (b"[", b"O") and len(rest) < 16 and not re.search(rb"[\x40-\x7e]", rest[2:]):
-        return None                      # a sequence still arriving
-    return "ESC", i + 1                  # Esc, then whatever follows
+        return None  # a sequence still arriving
+    return "ESC", i + 1  # Esc, then whatever follows
 
 
 def decode(data: bytes) -> tuple[list[Key], bytes]:
@@ -119,5 +119,5 @@ class InputDecoder:
         if not self.pending:
             return []
         data, self.pending = self.pending, b""
-        keys, _ = decode(data[1:])       # pending always starts with ESC
+        keys, _ = decode(data[1:])  # pending always starts with ESC
         return ["ESC"] + keys

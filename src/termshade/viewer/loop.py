@@ -47,8 +47,7 @@ class Viewer:
         Frame rate limit.
     """
 
-    def __init__(self, scene: Scene, state: ViewState, display: Display,
-                 fps: float = 60.0) -> None:
+    def __init__(self, scene: Scene, state: ViewState, display: Display, fps: float = 60.0) -> None:
         self.scene = scene
         self.start = state
         self.state = state
@@ -90,13 +89,21 @@ class Viewer:
         if self.last_step is not None:
             self.state = advance(self.state, min(now - self.last_step, MAX_STEP), self.scene)
         self.last_step = now
-        late = now - self.next_due        # on time: keep the schedule; late: start anew,
-        self.next_due = self.next_due + self.interval if late < self.interval / 2 else (
-            now + self.interval)          # no burst of frames to catch up
+        late = now - self.next_due  # on time: keep the schedule; late: start anew,
+        self.next_due = (
+            self.next_due + self.interval if late < self.interval / 2 else (now + self.interval)
+        )  # no burst of frames to catch up
         cols, rows = size
-        cells = compose(self.scene, self.state, cols, rows, self.display,
-                        fps=self.meter.fps(), animated=self.animated(),
-                        engine=self.engine.note(now))
+        cells = compose(
+            self.scene,
+            self.state,
+            cols,
+            rows,
+            self.display,
+            fps=self.meter.fps(),
+            animated=self.animated(),
+            engine=self.engine.note(now),
+        )
         self.drawn = (self.state, size)
         return self.screen.frame(cells)
 
@@ -134,8 +141,7 @@ def _signal_status(viewer: Viewer, term: Terminal, signals: list[int]) -> int | 
     return None
 
 
-def run(viewer: Viewer, term: Terminal,
-        clock: Callable[[], float] = time.monotonic) -> int:
+def run(viewer: Viewer, term: Terminal, clock: Callable[[], float] = time.monotonic) -> int:
     """Run the viewer on an open terminal until it quits.
 
     Returns

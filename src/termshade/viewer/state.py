@@ -122,13 +122,24 @@ class ViewState:
     show: str = ""
 
 
-def initial_state(scene: Scene, glyphs: str, glyph_sets: tuple[str, ...],
-                  light_time: float = 0.0, compare: str = "") -> ViewState:
+def initial_state(
+    scene: Scene,
+    glyphs: str,
+    glyph_sets: tuple[str, ...],
+    light_time: float = 0.0,
+    compare: str = "",
+) -> ViewState:
     """The state a viewer on ``scene`` starts in (``compare``: its panels, if any)."""
     rs = scene.settings
-    return ViewState(mode=rs.mode, shading=rs.shading, specular_model=rs.specular_model,
-                     glyphs=glyphs, glyph_sets=glyph_sets, light_time=light_time,
-                     compare=compare)
+    return ViewState(
+        mode=rs.mode,
+        shading=rs.shading,
+        specular_model=rs.specular_model,
+        glyphs=glyphs,
+        glyph_sets=glyph_sets,
+        light_time=light_time,
+        compare=compare,
+    )
 
 
 def reset(state: ViewState, start: ViewState) -> ViewState:
@@ -196,12 +207,17 @@ def handle_key(state: ViewState, key: Key, start: ViewState | None = None) -> Vi
     if key in _SHADING_KEYS:
         return replace(state, shading=_SHADING_KEYS[key])
     if key == "b":
-        return replace(state, specular_model="blinn" if state.specular_model == "phong"
-                       else "phong")
+        return replace(
+            state, specular_model="blinn" if state.specular_model == "phong" else "phong"
+        )
     if key == "g":
         return replace(state, glyphs=_next_glyphs(state))
-    arrows = {"LEFT": (ORBIT_STEP, 0.0), "RIGHT": (-ORBIT_STEP, 0.0),
-              "UP": (0.0, ORBIT_STEP), "DOWN": (0.0, -ORBIT_STEP)}
+    arrows = {
+        "LEFT": (ORBIT_STEP, 0.0),
+        "RIGHT": (-ORBIT_STEP, 0.0),
+        "UP": (0.0, ORBIT_STEP),
+        "DOWN": (0.0, -ORBIT_STEP),
+    }
     if key in arrows:
         return _orbit(state, *arrows[key])
     if key in ("+", "="):
@@ -238,8 +254,11 @@ def handle_key(state: ViewState, key: Key, start: ViewState | None = None) -> Vi
 
 def animating(state: ViewState, scene: Scene) -> bool:
     """Whether frames change with time (an orbiting light that is not stopped)."""
-    return (state.orbiting and not state.paused
-            and any(light.orbit and light.orbit_period > 0 for light in scene.lights))
+    return (
+        state.orbiting
+        and not state.paused
+        and any(light.orbit and light.orbit_period > 0 for light in scene.lights)
+    )
 
 
 def advance(state: ViewState, dt: float, scene: Scene) -> ViewState:
@@ -258,8 +277,9 @@ def _orbited(offset: np.ndarray, state: ViewState) -> np.ndarray:
     elev = min(max(elev + state.pitch, -PITCH_LIMIT), PITCH_LIMIT)
     azim = math.radians(azim + state.yaw)
     e = math.radians(elev)
-    return dist * np.array([math.cos(e) * math.sin(azim), math.sin(e),
-                            math.cos(e) * math.cos(azim)])
+    return dist * np.array(
+        [math.cos(e) * math.sin(azim), math.sin(e), math.cos(e) * math.cos(azim)]
+    )
 
 
 def _camera(cam: Camera, state: ViewState) -> Camera:
@@ -273,8 +293,13 @@ def _camera(cam: Camera, state: ViewState) -> Camera:
     if cam.position is None:
         start = cam.fit if cam.fit is not None else cam.direction
         direction = -_orbited(-np.asarray(cam.direction, np.float64), state)
-        return replace(cam, direction=vec3(direction), up=(0.0, 1.0, 0.0),
-                       zoom=cam.zoom * state.zoom, fit=vec3(start))
+        return replace(
+            cam,
+            direction=vec3(direction),
+            up=(0.0, 1.0, 0.0),
+            zoom=cam.zoom * state.zoom,
+            fit=vec3(start),
+        )
     target = np.asarray(cam.target, np.float64)
     offset = _orbited(np.asarray(cam.position, np.float64) - target, state)
     d = state.zoom if cam.projection == "perspective" else 1.0
@@ -293,9 +318,15 @@ def _turned(light: Light, degrees: float) -> Light:
 
 def scene_for(scene: Scene, state: ViewState) -> Scene:
     """``scene`` as the viewer shows it in ``state`` (render with ``time=state.light_time``)."""
-    rs: RenderSettings = replace(scene.settings, mode=state.mode, shading=state.shading,
-                                 specular_model=state.specular_model, ambient_on=state.ambient_on,
-                                 diffuse_on=state.diffuse_on, specular_on=state.specular_on)
+    rs: RenderSettings = replace(
+        scene.settings,
+        mode=state.mode,
+        shading=state.shading,
+        specular_model=state.specular_model,
+        ambient_on=state.ambient_on,
+        diffuse_on=state.diffuse_on,
+        specular_on=state.specular_on,
+    )
     lights = tuple(_turned(light, state.light_turn) for light in scene.lights)
     return replace(scene, settings=rs, camera=_camera(scene.camera, state), lights=lights)
 
