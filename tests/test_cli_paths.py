@@ -152,3 +152,30 @@ def test_help_shows_defaults_and_the_viewer(capsys):
         "default 2.0",
     ):
         assert default in text
+
+
+def test_samples_supersample_text_and_have_a_range(monkeypatch, capsys):
+    outs = []
+    for n in ("1", "3"):
+        io_ = Stdio(monkeypatch)
+        assert (
+            main(
+                "render",
+                "sphere",
+                "-o",
+                "-",
+                "--format",
+                "ans",
+                "--cols",
+                "30",
+                "--rows",
+                "10",
+                "--samples",
+                n,
+            )
+            == 0
+        )
+        outs.append(io_.out.getvalue())
+    assert outs[0] != outs[1]  # the edges are averaged
+    assert main("render", "cube", "--samples", "5") == 2
+    assert "--samples: 5 is out of range (1 to 4)" in capsys.readouterr().err

@@ -17,7 +17,6 @@ import os
 import sys
 from collections.abc import Sequence
 
-from termshade import warmup
 from termshade.errors import TermshadeError
 
 from .options import COMMANDS, build_parser, join_negative_values
@@ -41,6 +40,8 @@ def run(argv: Sequence[str]) -> int:
 def announce_first_compile(command: str) -> None:
     """On a cold cache, start compiling the numba kernels in the background and, on a
     terminal, say so (the viewer shows the progress in its status line)."""
+    from termshade import warmup  # not at the top: --help and --version start without it
+
     if warmup.start() and command != "view" and sys.stderr.isatty():
         print(
             "termshade: first run: compiling the fast kernels in the background (about "

@@ -136,6 +136,7 @@ def lines_target(
         cell_aspect=args.cell_aspect,
         ramp=args.ramp,
         shows=tuple(getattr(args, "show", None) or ()),
+        samples=getattr(args, "samples", 1),
     )
 
 

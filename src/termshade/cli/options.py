@@ -173,6 +173,18 @@ def add_scene_options(p: argparse.ArgumentParser) -> None:
     )
 
 
+def add_samples(p: argparse.ArgumentParser) -> None:
+    """``--samples``: supersampling of terminal output."""
+    p.add_argument(
+        "--samples",
+        type=ranged(int, 1, 4),
+        default=1,
+        metavar="N",
+        help="text: render N x N samples per glyph sub-pixel and average them, "
+        "1 to 4 (default 1; 3 smooths edges, about 9x the pixels)",
+    )
+
+
 def add_cell_options(
     p: argparse.ArgumentParser, *, ramp_help: str = "character ramp for text: 10 steps or about 70"
 ) -> None:
@@ -285,6 +297,7 @@ def _add_render(sub: argparse._SubParsersAction) -> None:
         "the depth buffer, normals as colours (repeatable)",
     )
     add_terminal_options(p)
+    add_samples(p)
 
 
 def _add_view(sub: argparse._SubParsersAction) -> None:
@@ -335,6 +348,7 @@ def _add_compare(sub: argparse._SubParsersAction) -> None:
         help="frame rate limit of the animation, up to 1000 (default 30)",
     )
     add_terminal_options(p)
+    add_samples(p)
 
 
 def _add_explain(sub: argparse._SubParsersAction) -> None:

@@ -79,6 +79,7 @@ def output_target(scene: Scene, args: argparse.Namespace, kind: str) -> Target:
             cell_aspect=args.cell_aspect,
             ramp=args.ramp,
             shows=shows,
+            samples=args.samples,
         )
     cols, rows = text_size(args, sys.stdout)
     if kind == "ans":  # a file has no terminal: the depth asked for, truecolor by default

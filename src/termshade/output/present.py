@@ -43,10 +43,11 @@ CELL_KINDS = ("lines", "ans", "txt", "screen", "cast")
 PIXEL_KINDS = ("png", "npy", "gif")
 """Destinations drawn in pixels."""
 
-SAMPLES = 3
-"""Samples per glyph sub-pixel, along each axis, of a still frame in cells
-(measured in ``benchmarks/bench_fidelity.py``: 3 x 3 gives most of the gain of 4 x 4 at
-about half its render time)."""
+SAMPLES = 1
+"""Samples per glyph sub-pixel, along each axis, of a frame in cells unless asked
+(``--samples``). 3 x 3 gives most of the gain of 4 x 4 at about half its render time
+but lowers the error by only 2-4 % (``benchmarks/bench_fidelity.py``) for about 9x
+the pixels, so the default keeps the frame as fast as one sample."""
 
 
 @dataclass(frozen=True)
@@ -142,6 +143,7 @@ def cell_target(
     cell_aspect: float = 2.0,
     ramp: str = RAMP_10,
     shows: tuple[str, ...] = (),
+    samples: int = SAMPLES,
 ) -> Target:
     """A cells target with the default glyph set for ``depth`` unless ``glyphs`` is given."""
     return Target(
@@ -153,6 +155,7 @@ def cell_target(
         cell_aspect=cell_aspect,
         ramp=ramp,
         shows=shows,
+        samples=samples,
     )
 
 
