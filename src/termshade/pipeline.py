@@ -25,7 +25,6 @@ from termshade.lighting import (
 from termshade.lines import SPACING, LinePlan, outline
 from termshade.lines import plan as line_plan
 from termshade.mesh import Material, Mesh
-from termshade.plain import raster as plain_raster
 from termshade.scene import Camera, Light, Scene
 from termshade.shading import SHADING_CODES, UNLIT, MaterialTables, ShadedMesh
 from termshade.transform import ObjectSpace, light_at, model_matrix, normal_to_world, to_world
@@ -401,6 +400,8 @@ class Setup:
 
     def front_of(self, faces: np.ndarray) -> np.ndarray:
         """:attr:`front` of the triangles ``faces`` (N,) int only, (N,) bool."""
+        from termshade.plain import raster as plain_raster  # loaded when first asked (30 ms)
+
         rm, proj = self.mesh, self.projection
         faces = np.asarray(faces, np.int64).reshape(-1)
         used, corners = np.unique(rm.triangles[faces], return_inverse=True)
