@@ -137,6 +137,37 @@ def _raster(rm: RenderMesh):
     return kernels.module(raster, len(rm.triangles))
 
 
+def _rasterize(
+    rm: RenderMesh,
+    mv: np.ndarray,
+    proj: cam.Projection,
+    cull: bool,
+    face: np.ndarray,
+    bary: np.ndarray,
+    depth: np.ndarray,
+    counts: np.ndarray | None = None,
+) -> None:
+    """Rasterise the triangles of ``rm`` (model-view ``mv``, projection ``proj``) into
+    the buffers ``face`` (H, W) int32, ``bary`` (H, W, 3) float32 and ``depth`` (H, W)
+    float32; ``counts``, when given, collects the rasteriser's per-triangle counts."""
+    _raster(rm).rasterize(
+        rm.positions,
+        rm.triangles,
+        rm.valid,
+        mv,
+        proj.perspective,
+        proj.sx,
+        proj.sy,
+        proj.near,
+        proj.far,
+        cull,
+        face,
+        bary,
+        depth,
+        np.zeros((0, 0), np.int32) if counts is None else counts,
+    )
+
+
 _EDGES: weakref.WeakKeyDictionary[RenderMesh, np.ndarray] = weakref.WeakKeyDictionary()
 
 
@@ -514,23 +545,7 @@ def _visibility(
         if rs.mode in LINE_MODES and not triangles:
             lines = _line_frame(rm, rs.mode, mv, proj, place, line_spacing, face, bary, depth)
         else:
-            cnt = np.zeros((0, 0), np.int32) if counts is None else counts
-            _raster(rm).rasterize(
-                rm.positions,
-                rm.triangles,
-                rm.valid,
-                mv,
-                proj.perspective,
-                proj.sx,
-                proj.sy,
-                proj.near,
-                proj.far,
-                rs.cull,
-                face,
-                bary,
-                depth,
-                cnt,
-            )
+            _rasterize(rm, mv, proj, rs.cull, face, bary, depth, counts)
     return Visibility(face, bary, depth, rm, place.m, mv, proj, place, lines)
 
 
@@ -595,22 +610,7 @@ def _draw_plan(
     cover_face = np.full_like(face, -1)
     cover_depth = np.full_like(depth, np.inf)
     impl = _raster(rm)
-    impl.rasterize(
-        rm.positions,
-        rm.triangles,
-        rm.valid,
-        mv,
-        proj.perspective,
-        proj.sx,
-        proj.sy,
-        proj.near,
-        proj.far,
-        False,
-        cover_face,
-        bary,
-        cover_depth,
-        np.zeros((0, 0), np.int32),
-    )
+    _rasterize(rm, mv, proj, False, cover_face, bary, cover_depth)
     line = outline(cover_face >= 0)
     face[line], depth[line] = cover_face[line], cover_depth[line]
     impl.draw_edges(
