@@ -256,11 +256,6 @@ def file_kind(path: str | os.PathLike[str], known: tuple[str, ...]) -> str:
     return suffix[1:]
 
 
-def with_kind(target: Target, kind: str) -> Target:
-    """``target`` for another destination kind."""
-    return replace(target, kind=kind)
-
-
 IMAGE_SUFFIXES = (".png", ".npy", ".txt")
 """The files :func:`save` writes a frame to."""
 
