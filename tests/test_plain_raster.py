@@ -24,6 +24,7 @@ from termshade import camera
 from termshade import raster as kernel
 from termshade.api import make_scene
 from termshade.io.builtin import BUILTIN_NAMES
+from termshade.mesh import Mesh
 from termshade.plain import raster as plain
 
 render_module = importlib.import_module("termshade.pipeline")  # the module, not termshade.render
@@ -332,6 +333,34 @@ def test_huge_coordinates_are_clipped_at_the_guard_band(scale, perspective):
         k, p = rasterize_both(pos, np.arange(9).reshape(3, 3), 33, 21, cull=cull, **args)
         assert_same_visibility(k, p)
     assert (k[0] >= 0).any()
+
+
+@pytest.mark.parametrize("big", [1.7976931348623157e308, 1e308, 5e-324, 2.2250738585072014e-308])
+@pytest.mark.parametrize("mode", ["shade", "wire"])
+@pytest.mark.parametrize("normalize", [False, True])
+def test_coordinates_at_the_ends_of_float64(big, mode, normalize, monkeypatch):
+    # not normalised, such coordinates overflow to inf or underflow to 0 on the way to
+    # clip space: the twin computes on (IEEE, no FloatingPointError) and agrees with
+    # the kernels pixel for pixel
+    pos = [[-big, -big, 0.0], [big, -big, 0.0], [0.0, big, 0.0]]
+    scene = make_scene(
+        "triangle",
+        model={"normalize": normalize, "rotate": [0, 0, 0]},
+        camera={"position": [0, 0, 3.5]},
+        settings={"mode": mode, "cull": False},
+    )
+    mesh = Mesh(
+        vertices=np.array(pos),
+        faces=np.array([[0, 1, 2]]),
+        polygon=np.zeros(1, np.int64),
+        edges=np.full(1, 7, np.uint8),
+    )
+    scene = replace(scene, mesh=mesh)
+    # (the line modes' spacing estimate takes a norm that underflows to 0, harmlessly)
+    with np.errstate(all="raise", under="ignore" if mode == "wire" else "raise"):
+        vis = visibility_both(scene, 24, 16, monkeypatch)
+    if normalize and big > 1e-300:
+        assert (vis.face >= 0).sum() > 20  # the triangle is drawn
 
 
 def test_near_plane_crossings_bit_for_bit():

@@ -696,6 +696,45 @@ def rasterize(
     triangles = np.asarray(triangles, np.int64)
     if FAN * len(triangles) >= 1 << 32 or max(width, height) >= 1 << 15:
         raise ValueError("plain.raster: at most 2^29 triangles and 32767 pixels a side")
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):  # IEEE, as the kernel
+        _rasterize(
+            positions,
+            triangles,
+            valid,
+            mv,
+            perspective,
+            sx,
+            sy,
+            near,
+            far,
+            cull,
+            face_buf,
+            bary_buf,
+            depth_buf,
+            counts,
+        )
+
+
+def _rasterize(
+    positions,
+    triangles,
+    valid,
+    mv,
+    perspective,
+    sx,
+    sy,
+    near,
+    far,
+    cull,
+    face_buf,
+    bary_buf,
+    depth_buf,
+    counts,
+) -> None:
+    """:func:`rasterize` after its checks, with overflow to inf, underflow to 0 and NaN silent
+    (as in the kernel: coordinates near the ends of float64 go to inf or 0 on the way to
+    clip space, and are then outside the guard band or degenerate)."""
+    height, width = face_buf.shape
     view = view_space(positions, mv)
     verts = screen_vertices(view, perspective, sx, sy, near, width, height)
     whole, cut_faces = whole_triangles(verts, triangles, np.asarray(valid, bool), far, cull)
@@ -930,6 +969,40 @@ def draw_edges(
     if height == 0 or width == 0:
         return
     triangles = np.asarray(triangles, np.int64)
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):  # IEEE, as the kernel
+        _draw_edges(
+            positions,
+            triangles,
+            edges,
+            mv,
+            perspective,
+            sx,
+            sy,
+            near,
+            far,
+            front_only,
+            face_buf,
+            depth_buf,
+        )
+
+
+def _draw_edges(
+    positions,
+    triangles,
+    edges,
+    mv,
+    perspective,
+    sx,
+    sy,
+    near,
+    far,
+    front_only,
+    face_buf,
+    depth_buf,
+) -> None:
+    """:func:`draw_edges` after its checks (overflow, underflow and NaN silent, as in
+    :func:`_rasterize`)."""
+    height, width = face_buf.shape
     view = view_space(positions, mv)
     order, face, u, v = segments(
         view, triangles, edges, front_only, perspective, sx, sy, near, width, height
