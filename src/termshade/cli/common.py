@@ -6,59 +6,41 @@ import argparse
 import os
 import shutil
 import sys
-import tempfile
 from dataclasses import replace
 from typing import TextIO
 
 from termshade.api import with_mesh
-from termshade.errors import TermshadeError, UsageError
+from termshade.errors import UsageError
 from termshade.output.color import ColorChoice, decide_color
 from termshade.output.present import Target, cell_target
 from termshade.scene import Light, Scene
 from termshade.scenefile import read_scene_file
 
-STDIN_LIMIT = 1 << 31
-"""Largest mesh read from standard input, bytes."""
-
-
-def sniff_mesh_format(head: bytes) -> str:
-    """The mesh format of a file by its first bytes: ``ply``, ``glb``, ``gltf``, ``off``,
-    ``stl`` (binary or ASCII ``solid``), else ``obj``."""
-    start = head.lstrip(b"\xef\xbb\xbf").lstrip()
-    if start[:3].lower() == b"ply":
-        return "ply"
-    if head[:4] == b"glTF":
-        return "glb"
-    if start[:1] == b"{":
-        return "gltf"
-    if start[:3] in (b"OFF", b"COF", b"NOF") or start[:4] == b"STOF":
-        return "off"
-    if start[:5].lower() == b"solid" or (len(head) >= 84 and b"\0" in head[:84]):
-        return "stl"
-    return "obj"
-
 
 def mesh_from_stdin(scene: Scene, mesh_format: str | None) -> Scene:
-    """``scene`` with the mesh on standard input: saved to a private folder under a
-    name for its format (``--mesh-format``, else :func:`sniff_mesh_format`), read,
-    and the folder removed; errors name the file ``-``."""
-    data = sys.stdin.buffer.read(STDIN_LIMIT + 1)
+    """``scene`` with the mesh on standard input, read to its end (at most
+    :data:`~termshade.io.stream.STREAM_LIMIT` bytes), in the format ``--mesh-format``
+    names, else the one its first bytes tell (:func:`~termshade.io.stream.sniff_mesh_format`);
+    errors name the file ``-``."""
+    from pathlib import Path
+
+    from termshade.io.formats import parse_mesh
+    from termshade.io.stream import read_stream, sniff_mesh_format
+
+    if _isatty(sys.stdin):
+        raise UsageError("standard input is a terminal (give a mesh, e.g. < model.obj)", "-")
+    data = read_stream(sys.stdin.buffer)
     if not data:
         raise UsageError("standard input is empty (give a mesh, e.g. < model.obj)", "-")
-    if len(data) > STDIN_LIMIT:
-        raise UsageError(f"a mesh on standard input may have at most {STDIN_LIMIT:,} bytes", "-")
-    folder = tempfile.mkdtemp(prefix="termshade-stdin-")
+    mesh = parse_mesh(data, Path("-"), mesh_format or sniff_mesh_format(data[:4096]))
+    return replace(scene, model=replace(scene.model, source="-"), mesh=mesh)
+
+
+def _isatty(stream) -> bool:
     try:
-        path = os.path.join(folder, f"stdin.{mesh_format or sniff_mesh_format(data[:4096])}")
-        with open(path, "wb") as fh:
-            fh.write(data)
-        return with_mesh(replace(scene, model=replace(scene.model, source=path)))
-    except TermshadeError as exc:
-        if exc.path is not None and exc.path.startswith(folder):
-            exc.path = "-"
-        raise type(exc)(exc.message, exc.path, exc.line) from None
-    finally:
-        shutil.rmtree(folder, ignore_errors=True)
+        return bool(stream.isatty())
+    except (AttributeError, ValueError, OSError):
+        return False
 
 
 def scene_from_args(args: argparse.Namespace) -> Scene:

@@ -1,5 +1,8 @@
 """Reading a mesh file of any supported format, chosen by its extension.
 
+A named pipe is read as a stream, its format by its extension or its first bytes; a
+device or a socket is refused (:mod:`.stream`).
+
 OBJ and PLY files are read by termshade's own readers (:func:`~termshade.io.obj.read_obj`,
 :func:`~termshade.io.ply.read_ply`). STL, OFF, glTF and GLB files are read by trimesh with
 ``process=False`` (nothing merged or reordered) and what it returns is then validated, because
@@ -20,10 +23,11 @@ from typing import Any
 import numpy as np
 
 from termshade.errors import MeshError
-from termshade.io.limits import CHECKS, HEAD_CHECKS, plain_off, plain_stl
-from termshade.io.obj import read_bytes, read_obj
-from termshade.io.ply import read_ply
-from termshade.io.text import BLOCK, check_text, line_of, sniff_file
+from termshade.io.limits import CHECKS, HEAD_CHECKS, is_binary_stl, plain_off, plain_stl
+from termshade.io.obj import parse_obj, read_bytes, read_obj
+from termshade.io.ply import parse_ply, read_ply
+from termshade.io.stream import mesh_format_of, read_pipe, refuse_device, stat_kind
+from termshade.io.text import BLOCK, check_text, line_of, sniff_file, to_utf8, wide_encoding
 from termshade.mesh import Mesh
 
 #: Extensions :func:`read_mesh` knows, lower case.
@@ -53,6 +57,12 @@ def read_mesh(path: str | os.PathLike[str]) -> Mesh:
         reader rejects or whose content is invalid.
     """
     path = Path(path)
+    kind = stat_kind(path)
+    if kind == "a named pipe":  # a stream: to its end, its format by name or first bytes
+        data = read_pipe(path)
+        return parse_mesh(data, path, mesh_format_of(path, data, KNOWN_EXTENSIONS))
+    if kind is not None:
+        raise refuse_device(path, kind)
     ext = path.suffix.lower()
     if ext not in KNOWN_EXTENSIONS:
         shown = f"'{path.suffix}'" if path.suffix else "(none)"
@@ -79,12 +89,31 @@ def _short(exc: BaseException) -> str:
     return text if len(text) <= 80 else text[:77] + "..."
 
 
+def parse_mesh(data: bytes, path: Path, mesh_format: str) -> Mesh:
+    """A mesh from the bytes ``data`` of a stream (standard input, a named pipe) named
+    ``path`` in errors, in ``mesh_format`` (``obj``, ``ply``, ``stl``, ``off``, ``gltf``,
+    ``glb``); an OBJ's MTL files and a glTF's buffers are looked for beside ``path``."""
+    if mesh_format == "obj":
+        return parse_obj(data, path)
+    if mesh_format == "ply":
+        return parse_ply(data, path)
+    if mesh_format in ("stl", "glb"):
+        _check_first(data[:BLOCK], len(data), path, mesh_format)
+    return _parse_trimesh(data, path, mesh_format)
+
+
 def _read_trimesh(path: Path, file_type: str) -> Mesh:
     """Load with trimesh, then validate and convert."""
     _check_head(path, file_type)  # a binary or sparse file is refused before it is read
-    data = read_bytes(path)  # missing file, directory, permissions
+    return _parse_trimesh(read_bytes(path), path, file_type)  # missing file, directory, ...
+
+
+def _parse_trimesh(data: bytes, path: Path, file_type: str) -> Mesh:
+    """:func:`_read_trimesh` of the file's bytes ``data``."""
     if not data:
         raise MeshError("no faces (empty file)", path)
+    if file_type in ("gltf", "off") or (file_type == "stl" and not is_binary_stl(data, len(data))):
+        data = to_utf8(data)  # UTF-16 or UTF-32 with a byte order mark
     if file_type in ("gltf", "off"):
         check_text(data, path)
     if file_type == "gltf":
@@ -144,7 +173,14 @@ def _check_head(path: Path, file_type: str) -> None:
             head = f.read(BLOCK)
     except OSError:
         return  # read_bytes says what is wrong
-    HEAD_CHECKS[file_type](head, info.st_size, path)
+    _check_first(head, info.st_size, path, file_type)
+
+
+def _check_first(head: bytes, size: int, path: Path, file_type: str) -> None:
+    """The STL or GLB checks of a file's first bytes ``head`` and its ``size``."""
+    if file_type == "stl" and wide_encoding(head) and not is_binary_stl(head, size):
+        head = to_utf8(head, final=len(head) == size)  # an ASCII STL in UTF-16
+    HEAD_CHECKS[file_type](head, size, path)
 
 
 def _check_json(data: bytes, path: Path) -> None:
@@ -156,7 +192,10 @@ def _check_json(data: bytes, path: Path) -> None:
     except UnicodeDecodeError as exc:  # text (binary was refused), in another encoding
         raise MeshError("gltf: JSON is not UTF-8 text", path, line_of(data, exc.start)) from None
     except json.JSONDecodeError as exc:
-        raise MeshError(f"not valid json: {exc.msg.lower()}", path, exc.lineno) from None
+        # the line as every reader counts it (json counts LF only, not a CR alone)
+        before = exc.doc[: exc.pos].encode("utf-8", "replace")
+        line = line_of(before, len(before))
+        raise MeshError(f"not valid json: {exc.msg.lower()}", path, line) from None
 
 
 def _file_normals(loaded) -> np.ndarray | None:

@@ -116,7 +116,7 @@ def check_off(data: bytes, path: Path) -> None:
 # ---------------------------------------------------------------- STL
 
 
-def _is_binary_stl(data: bytes, size: int) -> bool:
+def is_binary_stl(data: bytes, size: int) -> bool:
     if size < STL_HEADER or len(data) < STL_HEADER:
         return False
     (count,) = struct.unpack_from("<I", data, 80)
@@ -125,7 +125,7 @@ def _is_binary_stl(data: bytes, size: int) -> bool:
 
 def plain_stl(data: bytes) -> bytes:
     """An ASCII STL file as trimesh reads it: ASCII (a name's other bytes become '?')."""
-    if _is_binary_stl(data, len(data)) or data.isascii():
+    if is_binary_stl(data, len(data)) or data.isascii():
         return data
     return data.decode("latin-1").encode("ascii", "replace")
 
@@ -133,7 +133,7 @@ def plain_stl(data: bytes) -> bytes:
 def check_stl_head(head: bytes, size: int, path: Path) -> None:
     """:func:`check_stl` from the file's first bytes and size, before it is read;
     an ASCII STL must start as text."""
-    if _is_binary_stl(head, size):
+    if is_binary_stl(head, size):
         return
     if head.lstrip()[:5].lower() == b"solid":
         check_text(head, path)

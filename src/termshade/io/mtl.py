@@ -3,7 +3,8 @@
 ``newmtl NAME`` starts a material; ``Kd r g b`` is its colour c, ``Ks r g b``
 its specular coefficient rho_s (the mean of the three values: the spec has one
 rho_s for all channels), ``Ns f`` its exponent f; k is 1. Every other
-statement is ignored. Comments may hold any bytes; names are UTF-8 or else
+statement is ignored. Lines end as in OBJ files (LF, CR LF, CR alone; a UTF-16 file
+with a byte order mark is decoded). Comments may hold any bytes; names are UTF-8 or else
 Latin-1 (:func:`~termshade.io.text.decode_name`, as the OBJ reader reads
 ``usemtl`` names). A statement read here with a bad value is a
 :class:`~termshade.errors.MeshError` naming the MTL file and line.
@@ -17,7 +18,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from termshade.errors import MeshError
-from termshade.io.text import check_text, decode_name, sniff_file, text_lines
+from termshade.io.text import check_text, decode_name, sniff_file, text_lines, to_utf8
 from termshade.mesh import Material
 
 
@@ -68,7 +69,7 @@ def read_mtl(path: str | os.PathLike[str], warnings: list[str]) -> list[Material
     """
     path = Path(path)
     sniff_file(path)
-    data = path.read_bytes()
+    data = to_utf8(path.read_bytes())  # UTF-16 or UTF-32 with a byte order mark
     check_text(data, path)
     materials: list[Material] = []
     for lineno, raw in enumerate(text_lines(data), start=1):

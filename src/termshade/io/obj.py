@@ -5,8 +5,9 @@ vertex colours, are ignored), ``vn``, ``vt`` (checked, then only used to
 validate face references), ``f`` in the forms ``v``, ``v/vt``, ``v//vn``,
 ``v/vt/vn``, ``usemtl`` and ``mtllib``. Everything else (``g``, ``o``, ``s``,
 ``l``, ``#`` comments, unknown statements) is ignored. Lines may end in
-``\\n``, ``\\r\\n`` or (in a file without any LF) ``\\r`` alone, and may be continued
-with a trailing backslash; a UTF-8 byte order mark is skipped. Comments may hold
+``\\n``, ``\\r\\n`` or ``\\r`` alone (also mixed in one file), and may be continued
+with a trailing backslash; a UTF-8 byte order mark is skipped, a UTF-16 or UTF-32 file
+with one is decoded. Comments may hold
 any bytes; ``mtllib`` and ``usemtl`` names are UTF-8 when they are valid UTF-8,
 else Latin-1 (:mod:`.text`), as MTL names are, so they match whatever each file's
 encoding. Only binary (a NUL byte, or many control bytes) is "not a text file".
@@ -41,8 +42,10 @@ from termshade.io.text import (
     candidate_paths,
     check_text,
     decode_name,
+    line_feeds,
     line_of,
     sniff_file,
+    to_utf8,
     without_bom,
 )
 from termshade.mesh import Material, Mesh
@@ -111,19 +114,6 @@ def _error_message(err: np.ndarray, data: bytes) -> str:
     if code == K.E_VN_RANGE:
         return f"f: normal index {index} out of range ({_count(count, 'normal', 'normals')})"
     raise AssertionError(f"unknown OBJ parser error code {code}")
-
-
-_CR_TO_LF = bytes.maketrans(b"\r", b"\n")
-
-
-def _line_feeds(data: bytes) -> bytes:
-    """A file whose lines end in CR alone (classic Mac OS) with LF instead (offsets kept).
-
-    The kernels end statements at LF only; a CR before an LF is white space.
-    """
-    if b"\n" in data or b"\r" not in data:  # one memchr, stopping at the first LF
-        return data
-    return data.translate(_CR_TO_LF)
 
 
 def _blank_continuations(data: bytes) -> bytes:
@@ -262,7 +252,8 @@ _TRIANGLE = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
 
 def parse_obj(data: bytes, path: Path) -> Mesh:
     """:func:`read_obj` of the bytes ``data`` of the file ``path`` (MTL files are read)."""
-    work = _blank_continuations(_line_feeds(without_bom(data)))  # offsets and NULs kept
+    data = to_utf8(data)  # UTF-16 or UTF-32 with a byte order mark
+    work = _blank_continuations(line_feeds(without_bom(data)))  # offsets and NULs kept
     buf = np.frombuffer(work, np.uint8)
     bounds = part_bounds(work)
     parts = list(itertools.pairwise(bounds))

@@ -29,7 +29,15 @@ from termshade.io._objparse import POW10
 from termshade.io._parallel import max_threads
 from termshade.io._triangulate import split_polygons
 from termshade.io.obj import read_bytes
-from termshade.io.text import BLOCK, check_text, line_of, sniff_file, text_lines
+from termshade.io.text import (
+    BLOCK,
+    check_text,
+    line_of,
+    sniff_file,
+    text_lines,
+    to_utf8,
+    wide_encoding,
+)
 from termshade.mesh import Mesh
 from termshade.threads import alongside, run_all
 
@@ -506,6 +514,14 @@ def parse_ply(data: bytes, path: Path) -> Mesh:
     """:func:`read_ply` of the bytes ``data`` of the file ``path``."""
     if not data:
         raise MeshError("no faces (empty file)", path)
+    wide = wide_encoding(data)
+    data = to_utf8(data)  # UTF-16 or UTF-32 with a byte order mark: text, so ASCII PLY
+    if wide and re.search(rb"\A[^\n\r]*[\r\n]+format[ \t]+binary", data):
+        raise MeshError(
+            f"ply: a {wide[:6].upper()} file must be 'format ascii' (a binary body is not text)",
+            path,
+            2,
+        )
     header = read_header(data, path)
     counts, starts, table, nv, nf, has_normals = _tables(header, path)
     if nf == 0:

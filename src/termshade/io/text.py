@@ -5,8 +5,10 @@ PLY headers, OFF, glTF) take what such files are:
 
 - any bytes in comments, and names (groups, materials, ``mtllib`` files) in
   UTF-8 or, when they are not valid UTF-8, Latin-1 (:func:`decode_name`);
-- a UTF-8 byte order mark, ``\\n``, ``\\r\\n`` or ``\\r`` alone as line end
-  (:func:`line_of` counts lines the same way), no final line end;
+- a UTF-8 byte order mark, ``\\n``, ``\\r\\n`` or ``\\r`` alone as line end, also
+  mixed in one file (:func:`line_of` counts lines the same way), no final line end;
+- UTF-16 or UTF-32 with a byte order mark (Windows' "Unicode"), decoded to UTF-8
+  before anything else is done with the bytes (:func:`to_utf8`);
 - "not a text file" only for what is binary: a NUL byte, or more than
   :data:`CONTROL_SHARE` of the first :data:`BLOCK` bytes being control bytes
   other than white space (:func:`binary_offset`).
@@ -18,7 +20,9 @@ of zeros is refused after reading 64 KiB.
 
 from __future__ import annotations
 
+import codecs
 import os
+import re
 import stat
 from collections.abc import Callable
 from pathlib import Path
@@ -34,6 +38,39 @@ CONTROL_MIN = 8
 #: Control bytes that are not white space (tab, LF, VT, FF, CR are).
 CONTROL = bytes(range(9)) + bytes(range(14, 32)) + b"\x7f"
 BOM = b"\xef\xbb\xbf"
+#: Byte order marks of the wide Unicode encodings and their codecs (UTF-32 LE first: its
+#: mark starts with UTF-16 LE's).
+WIDE_BOMS = (
+    (b"\xff\xfe\x00\x00", "utf-32-le"),
+    (b"\x00\x00\xfe\xff", "utf-32-be"),
+    (b"\xff\xfe", "utf-16-le"),
+    (b"\xfe\xff", "utf-16-be"),
+)
+
+
+def wide_encoding(head: bytes) -> str | None:
+    """The codec of a file starting with ``head`` when it is UTF-16 or UTF-32 with a byte
+    order mark (``"utf-16-le"``, ...), else None."""
+    for mark, codec in WIDE_BOMS:
+        if head.startswith(mark):
+            return codec
+    return None
+
+
+def to_utf8(data: bytes, *, final: bool = True) -> bytes:
+    """``data`` as UTF-8 when it is UTF-16 or UTF-32 with a byte order mark, else as is.
+
+    The mark is dropped, so lines and their numbers stay the file's; a sequence that is
+    not valid in the encoding becomes U+FFFD (it can only be in a comment or a name), and
+    a NUL character stays a NUL byte (binary). ``final=False``: ``data`` is a file's
+    first block, which may end inside a character (that part is left out).
+    """
+    codec = wide_encoding(data)
+    if codec is None:
+        return data
+    skip = 4 if codec.startswith("utf-32") else 2
+    decoder = codecs.getincrementaldecoder(codec)("replace")
+    return decoder.decode(memoryview(data)[skip:], final).encode("utf-8", "surrogatepass")
 
 
 def binary_offset(block: bytes) -> int:
@@ -95,13 +132,15 @@ def sniff_file(path: Path, text_end: Callable[[bytes], int] | None = None) -> in
             info = os.fstat(f.fileno())
             if not stat.S_ISREG(info.st_mode):
                 return 0
-            block = f.read(BLOCK)
+            raw = f.read(BLOCK)
+            block = to_utf8(raw, final=len(raw) == info.st_size)
             end = len(block) if text_end is None else text_end(block)
             at = binary_offset(block[:end])
-            if at < 0 and text_end is None and info.st_size > len(block):
+            if at < 0 and text_end is None and info.st_size > len(raw):
                 at = _first_hole(f.fileno(), info.st_size)
                 if at >= 0:
-                    raise MeshError("not a text file", path, _line_in_file(f, at))
+                    line = _line_in_file(f, at, wide_encoding(raw))
+                    raise MeshError("not a text file", path, line)
     except OSError:
         return 0
     if at >= 0:
@@ -118,19 +157,25 @@ def _first_hole(fd: int, size: int) -> int:
     return hole if hole < size else -1
 
 
-def _line_in_file(f, offset: int) -> int:
-    """:func:`line_of` ``offset`` in an open file, read in blocks (memory stays small)."""
+def _line_in_file(f, offset: int, codec: str | None = None) -> int:
+    """:func:`line_of` ``offset`` in an open file, read in blocks (memory stays small);
+    ``codec``: the file is in this wide encoding (:func:`wide_encoding`)."""
     f.seek(0)
     line, last_cr, done = 1, False, 0
+    decoder = None if codec is None else codecs.getincrementaldecoder(codec)("replace")
     while done < offset:
         chunk = f.read(min(1 << 20, offset - done))
         if not chunk:
             break
+        done += len(chunk)
+        if decoder is not None:
+            chunk = decoder.decode(chunk).encode("utf-8", "surrogatepass")
+            if not chunk:
+                continue
         if last_cr and chunk[:1] == b"\n":
             line -= 1  # the CR LF split between two blocks is one line end
         line += line_of(chunk, len(chunk)) - 1
         last_cr = chunk[-1:] == b"\r"
-        done += len(chunk)
     return line
 
 
@@ -157,6 +202,26 @@ def candidate_paths(directory: Path, name: str) -> list[Path]:
     return paths
 
 
+_CR_TO_LF = bytes.maketrans(b"\r", b"\n")
+_LONE_CR = re.compile(rb"\r(?!\n)")
+
+
+def line_feeds(data: bytes) -> bytes:
+    """``data`` with every CR that ends a line alone (classic Mac OS, or mixed into a file
+    of LF or CR LF lines) made a LF; offsets kept, CR LF left as it is.
+
+    Costs a memchr on a file without CR; in a CR LF file, two counts (about 50 ms on
+    32 MB) tell whether any CR is alone.
+    """
+    if b"\r" not in data:
+        return data
+    if b"\n" not in data:
+        return data.translate(_CR_TO_LF)
+    if data.count(b"\r") == data.count(b"\r\n"):
+        return data
+    return _LONE_CR.sub(b"\n", data)
+
+
 def text_lines(data: bytes) -> list[bytes]:
     """The lines of ``data`` (LF, CR LF or CR alone end a line), byte order mark removed."""
     if data.startswith(BOM):
@@ -175,12 +240,16 @@ __all__ = [
     "BLOCK",
     "BOM",
     "CONTROL_SHARE",
+    "WIDE_BOMS",
     "binary_offset",
     "candidate_paths",
     "check_text",
     "decode_name",
+    "line_feeds",
     "line_of",
     "sniff_file",
     "text_lines",
+    "to_utf8",
+    "wide_encoding",
     "without_bom",
 ]
