@@ -175,12 +175,12 @@ def test_malformed_mesh_reports_file_and_line(tmp_path):
     assert r.stderr.count("\n") == 1
 
 
-def test_scene_error_names_the_key(tmp_path):
+def test_scene_error_names_the_key_and_its_line(tmp_path):
     scene = tmp_path / "s.toml"
     scene.write_text("[[lights]]\ncolor = [1, 2]\n")
     r = run("render", "--scene", str(scene))
     assert r.returncode == 2
-    assert r.stderr == f"termshade: error: {scene}: lights[0].color: expected 3 numbers\n"
+    assert r.stderr == f"termshade: error: {scene}:2: lights[0].color: expected 3 numbers\n"
 
 
 @pytest.mark.slow
@@ -275,7 +275,7 @@ def test_old_and_new_scene_key_together_is_a_usage_error(tmp_path):
     r = run("render", "--scene", str(scene), "-o", "x.png", cwd=tmp_path)
     assert r.returncode == 2 and not (tmp_path / "x.png").exists()
     assert r.stderr == (
-        f"termshade: error: {scene}: 'material.specular' and "
+        f"termshade: error: {scene}:2: 'material.specular' and "
         "'material.specular_coefficient' both given; use only "
         "'material.specular_coefficient'\n"
     )

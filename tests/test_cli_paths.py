@@ -12,6 +12,7 @@ import pytest
 from PIL import Image
 
 from termshade import cli
+from termshade.errors import MeshError
 
 OBJ = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
 PLY = (
@@ -179,3 +180,213 @@ def test_samples_supersample_text_and_have_a_range(monkeypatch, capsys):
     assert outs[0] != outs[1]  # the edges are averaged
     assert main("render", "cube", "--samples", "5") == 2
     assert "--samples: 5 is out of range (1 to 4)" in capsys.readouterr().err
+
+
+# ------------------------------------------------------- every numeric option has a range
+
+
+def _shown(x: float) -> str:
+    """A bound as the help writes it: 4096, 0.25, 1e300."""
+    text = f"{x:g}"
+    if "e" in text:
+        mantissa, exponent = text.split("e")
+        text = f"{mantissa}e{int(exponent)}"
+    return text
+
+
+def numeric_options():
+    """(command, action) for every option of every command whose value is parsed by a
+    type (a number, a vector, a size): from the parser itself, so a new one is tested."""
+    import argparse
+
+    from termshade.cli.options import build_parser
+
+    parser = build_parser()
+    subs = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for name, sub in subs.choices.items():
+        for action in sub._actions:
+            if action.type is not None or (
+                action.choices and all(isinstance(c, int) for c in action.choices)
+            ):
+                yield name, action
+
+
+def outside(bounds) -> list[str]:
+    """Values just outside ``(lo, hi, open_lo)``, and the non-numbers."""
+    lo, hi, open_lo = bounds
+
+    def text(v: float) -> str:
+        return str(int(v)) if abs(v) < 1e15 and v == int(v) else repr(float(v))
+
+    below = lo if open_lo else (lo - 1 if abs(lo) < 1e15 else -2 * abs(lo))
+    above = hi + 1 if abs(hi) < 1e15 else 2 * hi
+    return ["inf", "-inf", "nan", text(below), text(above)]
+
+
+NEEDS = {"record": ["-o", "x.gif"]}
+
+
+def test_every_numeric_option_has_a_documented_checked_range(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    seen = set()
+    for command, action in numeric_options():
+        option = action.option_strings[-1] if action.option_strings else action.dest
+        bounds = getattr(action.type, "bounds", None)
+        assert bounds is not None, f"{command} {option}: no range (give its type .bounds)"
+        seen.add(option)
+        if isinstance(bounds, str):  # checked later, against the mesh or the image
+            assert bounds in ("the mesh", "the image"), (command, option)
+            continue
+        lo, hi, _ = bounds
+        for b in (lo, hi):
+            forms = {_shown(b), str(int(b)) if abs(b) < 1e16 and b == int(b) else _shown(b)}
+            assert any(f in action.help for f in forms), f"{command} {option}: help lacks {b}"
+        for value in outside(bounds):
+            if action.type.__name__ == "triple":
+                value = f"{value},0,0"
+            elif action.type.__name__ == "size":
+                value = f"{value}x10"
+            status = main(command, "cube", *NEEDS.get(command, []), action.option_strings[0], value)
+            err = capsys.readouterr().err
+            assert status == 2, (command, option, value, err)
+            assert err.startswith(f"termshade: error: argument {'/'.join(action.option_strings)}")
+            assert err.count("\n") == 1, err
+    assert {"--time", "--light", "--exponent", "--face", "--pixel", "--tolerance"} <= seen
+    assert not list(tmp_path.iterdir())  # nothing written
+
+
+def test_negative_numbers_are_values_of_every_numeric_option(capsys):
+    from termshade.cli.options import NUMBER_OPTIONS, VECTOR_OPTIONS
+
+    options = {o for _, a in numeric_options() for o in a.option_strings if o.startswith("--")}
+    assert options <= set(NUMBER_OPTIONS + VECTOR_OPTIONS)
+    assert main("render", "cube", "--time", "-1e3", "-o", os.devnull) == 0
+    assert main("render", "cube", "--time", "-inf", "-o", os.devnull) == 2
+    assert "argument --time: -inf is out of range (-1e300 to 1e300)" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "args, says",
+    [
+        (["--face", "12"], "face 12: the mesh has faces 0 to 11"),
+        (["--face", "-1"], "face -1: the mesh has faces 0 to 11"),
+        (["--pixel", "640,0"], "pixel 640,0: outside the 640x480 image"),
+        (["--pixel", "3,-1", "--size", "8x8"], "pixel 3,-1: outside the 8x8 image"),
+    ],
+)
+def test_face_and_pixel_are_checked_against_the_mesh_and_the_image(args, says, capsys):
+    assert main("explain", "cube", *args) == 2
+    assert capsys.readouterr().err == f"termshade: error: {says}\n"
+
+
+# ------------------------------------------------------- named pipes, devices, stdin
+
+
+def test_a_named_pipe_as_the_model_is_read_as_a_stream(tmp_path, capsys):
+    import threading
+
+    fifo = tmp_path / "model"  # no extension: the format from its first bytes
+    os.mkfifo(fifo)
+
+    def write(data: bytes) -> threading.Thread:
+        def run():
+            with open(fifo, "wb") as f:
+                f.write(data)
+
+        thread = threading.Thread(target=run)
+        thread.start()
+        return thread
+
+    out = tmp_path / "x.npy"
+    for data in (PLY, OBJ):
+        writer = write(data)
+        assert main("render", str(fifo), "-o", str(out), "--size", "16x12") == 0
+        writer.join()
+        assert np.load(out).shape == (12, 16, 3) and (np.load(out) > 0).any()
+    writer = write(b"v 0 0 0\nf 1 2 3\n")  # its errors name the pipe and the line
+    assert main("render", str(fifo), "-o", os.devnull) == 2
+    writer.join()
+    assert capsys.readouterr().err.startswith(f"termshade: error: {fifo}:2: f: ")
+
+
+def test_a_named_pipe_without_a_writer_is_an_error_not_a_hang(tmp_path, capsys, monkeypatch):
+    import time
+
+    from termshade.io import stream
+
+    monkeypatch.setattr(stream, "PIPE_WAIT", 0.3)
+    monkeypatch.setattr(stream.read_pipe, "__defaults__", (stream.STREAM_LIMIT, 0.3, MeshError))
+    fifo = tmp_path / "m.obj"
+    os.mkfifo(fifo)
+    start = time.perf_counter()
+    assert main("render", str(fifo), "-o", os.devnull) == 2
+    assert time.perf_counter() - start < 5
+    assert capsys.readouterr().err == (
+        f"termshade: error: {fifo}: nothing came through the named pipe in 0.3 s "
+        "(is anything writing to it?)\n"
+    )
+    keep = os.open(fifo, os.O_RDWR | os.O_NONBLOCK)  # a writer that writes nothing
+    try:
+        assert main("render", str(fifo), "-o", os.devnull) == 2
+    finally:
+        os.close(keep)
+    assert "nothing came through the named pipe" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("device", ["/dev/zero", "/dev/urandom", "/dev/null"])
+def test_a_device_as_the_model_or_the_scene_is_refused_at_once(device, tmp_path, capsys):
+    import time
+    import tracemalloc
+
+    link = tmp_path / "zero.obj"  # behind a name with a mesh extension too
+    link.symlink_to(device)
+    for args in (["render", device], ["render", str(link)], ["render", "--scene", device]):
+        tracemalloc.start()
+        start = time.perf_counter()
+        try:
+            status = main(*args, "-o", os.devnull)
+        finally:
+            seconds = time.perf_counter() - start
+            peak = tracemalloc.get_traced_memory()[1]
+            tracemalloc.stop()
+        err = capsys.readouterr().err
+        assert status == 2 and seconds < 1.0 and peak < 8 << 20, (args, seconds, peak)
+        shown = link if str(link) in args else device
+        assert err == (
+            f"termshade: error: {shown}: not a regular file (a character device); "
+            "give a file, a named pipe or '-'\n"
+        )
+
+
+def test_a_named_pipe_as_the_scene_file(tmp_path):
+    import threading
+
+    fifo = tmp_path / "scene"
+    os.mkfifo(fifo)
+    out = tmp_path / "x.npy"
+
+    def run():
+        with open(fifo, "wb") as f:
+            f.write(b'[model]\nsource = "cube"\n[image]\nwidth = 8\nheight = 6\n')
+
+    writer = threading.Thread(target=run)
+    writer.start()
+    assert main("render", "--scene", str(fifo), "-o", str(out)) == 0
+    writer.join()
+    assert np.load(out).shape == (6, 8, 3)
+
+
+def test_a_terminal_as_standard_input_is_refused(monkeypatch, capsys):
+    Stdio(monkeypatch, OBJ)
+    monkeypatch.setattr(sys.stdin, "isatty", lambda: True)
+    assert main("render", "-", "-o", os.devnull) == 2
+    assert capsys.readouterr().err == (
+        "termshade: error: -: standard input is a terminal (give a mesh, e.g. < model.obj)\n"
+    )
+
+
+@pytest.mark.parametrize("mark, codec", [(b"\xff\xfe", "utf-16-le"), (b"\xfe\xff", "utf-16-be")])
+def test_a_utf16_mesh_on_standard_input_is_sniffed_and_read(monkeypatch, mark, codec):
+    io_ = Stdio(monkeypatch, mark + PLY.decode().encode(codec))
+    assert main("render", "-", "-o", "-", "--format", "npy", "--size", "16x12") == 0
+    assert (np.load(io.BytesIO(io_.out.getvalue())) > 0).any()

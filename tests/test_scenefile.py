@@ -132,48 +132,59 @@ def test_examples_tux_toml_renders(tmp_path):
 @pytest.mark.parametrize(
     "text, message",
     [
-        ("[lights]\ncolor = 1", None),  # a table where an array of tables is expected
-        ("[[lights]]\ncolor = [1, 2]", "lights[0].color: expected 3 numbers"),
-        ("[[lights]]\ncolor = 'red'", "lights[0].color: expected 3 numbers"),
+        ("[lights]\ncolor = 1", "1: lights: expected one or more [[lights]] tables"),
+        ("[[lights]]\ncolor = [1, 2]", "2: lights[0].color: expected 3 numbers"),
+        ("[[lights]]\ncolor = 'red'", "2: lights[0].color: expected 3 numbers"),
         (
             "[[lights]]\ntype = 'spot'",
-            "lights[0].type: expected one of point, directional, got 'spot'",
+            "2: lights[0].type: expected one of point, directional, got 'spot'",
         ),
         (
-            "[[lights]]\ntype = 'directional'\ndirection = [0, 0, 0]",
-            "lights[0].direction: must not be zero",
+            "[[lights]]\n[[lights]]\ntype = 'directional'\ndirection = [0, 0, 0]",
+            "4: lights[1].direction: must not be zero",
         ),
-        ("[camera]\nfov = 'wide'", "camera.fov: expected a number"),
-        ("[camera]\nfov = 0", "camera.fov: 0 is out of range (0.0, 179.0]"),
-        ("[camera]\nnear = 5.0\nfar = 1.0", "camera.near: 5.0 must be less than camera.far (1.0)"),
+        ("[camera]\nfov = 'wide'", "2: camera.fov: expected a number"),
+        ("[camera]\nfov = 0", "2: camera.fov: 0 is out of range ((0, 179])"),
+        (
+            "[camera]\nfar = 1.0\nnear = 5.0",
+            "3: camera.near: 5.0 must be less than camera.far (1.0)",
+        ),
         (
             "[camera]\nzoom = 2",
-            "camera.zoom: unknown key (known: projection, position, target, up, fov, height, near, far)",
+            "2: camera.zoom: unknown key (known: projection, position, target, up, fov, height, "
+            "near, far)",
         ),
         (
             "colour = 1",
-            "colour: unknown key (known: ambient, camera, image, lights, material, model, settings)",
+            "1: colour: unknown key (known: ambient, camera, image, lights, material, model, "
+            "settings)",
         ),
-        ("[material]\nk = 0", "material.k: 0 is out of range (0.0, 1.0]"),
-        ("[material]\ncolor = [1.5, 0, 0]", "material.color: 1.5 is out of range [0.0, 1.0]"),
+        ("[material]\nk = 0", "2: material.k: 0 is out of range ((0, 1])"),
+        ("[material]\ncolor = [1.5, 0, 0]", "2: material.color: 1.5 is out of range ([0, 1])"),
         (
             "[settings]\nmode = 'solid'",
-            "settings.mode: expected one of wire, cull, fill, shade, got 'solid'",
+            "2: settings.mode: expected one of wire, cull, fill, shade, got 'solid'",
         ),
-        ("[settings]\ncull = 1", "settings.cull: expected true or false"),
-        ("[image]\nwidth = 1.5", "image.width: expected an integer"),
-        ("[model]\nscale = -1", "model.scale: -1 is out of range (0.0, inf]"),
-        ("[model]\ncrease_angle = 200", "model.crease_angle: 200 is out of range [0.0, 180.0]"),
+        ("[settings]\ncull = 1", "2: settings.cull: expected true or false"),
+        ("[image]\nwidth = 1.5", "2: image.width: expected an integer"),
+        ("[model]\nscale = -1", "2: model.scale: -1 is out of range ((0, 1e300])"),
+        ("[model]\ncrease_angle = 200", "2: model.crease_angle: 200 is out of range ([0, 180])"),
+        ("[model]\nrotate = [0, inf, 0]", "2: model.rotate: inf is not a finite number"),
+        (
+            "[camera]\nposition = [0, 0, 1]\ntarget = [0, 0, 1]",
+            "3: camera.target: equals camera.position",
+        ),
+        (
+            "[camera]\nup = [0, 0, 1]\nposition = [0, 0, 3]",
+            "2: camera.up: parallel to the viewing direction",
+        ),
     ],
 )
-def test_bad_values_name_the_key(tmp_path, text, message):
+def test_bad_values_name_the_key_and_its_line(tmp_path, text, message):
     path = write(tmp_path, text)
     with pytest.raises(SceneError) as err:
         read_scene_file(path)
-    if message is None:
-        assert str(err.value).startswith(f"{path}: lights")
-    else:
-        assert str(err.value) == f"{path}: {message}"
+    assert str(err.value) == f"{path}:{message}"
 
 
 def test_toml_syntax_error_gives_the_line(tmp_path):
@@ -188,7 +199,7 @@ def test_missing_and_binary_scene_files(tmp_path):
     with pytest.raises(SceneError, match="no such file"):
         read_scene_file(tmp_path / "nope.toml")
     bad = tmp_path / "bin.toml"
-    bad.write_bytes(b"\xff\xfe\x00garbage")
+    bad.write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR")
     with pytest.raises(SceneError, match="not a text file"):
         read_scene_file(bad)
 
@@ -265,16 +276,16 @@ def test_the_warning_finds_the_line_of_a_dotted_or_inline_key(tmp_path, text, li
     [
         (
             '[render]\nmode = "fill"\n[settings]\nshading = "flat"\n',
-            "'render' and 'settings' both given; use only 'settings'",
+            "1: 'render' and 'settings' both given; use only 'settings'",
         ),
         (
             "[material]\nspecular = 0.1\nspecular_coefficient = 0.2\n",
-            "'material.specular' and 'material.specular_coefficient' both given; "
+            "2: 'material.specular' and 'material.specular_coefficient' both given; "
             "use only 'material.specular_coefficient'",
         ),
         (
             '[render]\nspecular = "blinn"\nspecular_model = "phong"\n',
-            "'render.specular' and 'render.specular_model' both given; "
+            "2: 'render.specular' and 'render.specular_model' both given; "
             "use only 'settings.specular_model'",
         ),
     ],
@@ -283,7 +294,7 @@ def test_an_old_and_a_new_name_together_are_an_error(tmp_path, text, message):
     path = write(tmp_path, text)
     with pytest.raises(SceneError) as err:
         read_scene_file(path)
-    assert str(err.value) == f"{path}: {message}"
+    assert str(err.value) == f"{path}:{message}"
 
 
 def test_an_old_key_with_a_bad_value_is_named_as_written(tmp_path):
@@ -292,7 +303,7 @@ def test_an_old_key_with_a_bad_value_is_named_as_written(tmp_path):
         read_scene_file(path)
     assert (
         str(err.value)
-        == f"{path}: render.specular: expected one of phong, blinn, none, got 'gouraud'"
+        == f"{path}:2: render.specular: expected one of phong, blinn, none, got 'gouraud'"
     )
     path = write(tmp_path, "[settings]\nspecular = 'blinn'\n")  # never a key of [settings]
     with pytest.raises(SceneError, match=r"settings\.specular: unknown key"):
@@ -314,3 +325,139 @@ def test_the_api_warns_of_old_keys(tmp_path):
             scene_from_dict({"material": {"specular": 0.25}}).material
             == scene_from_dict({"material": {"specular_coefficient": 0.25}}).material
         )
+
+
+# ------------------------------------------------------- every numeric key has a range
+
+
+def scene_keys():
+    """(table, key, check) of every key, from the code's own tables."""
+    from termshade.scenefile import TOP_LEVEL
+
+    for key, check in TOP_LEVEL.items():
+        yield "", key, check
+    for table, keys in SCHEMA.items():
+        for key, check in keys.items():
+            yield table, key, check
+
+
+def _toml_number(v: float, integer: bool) -> str:
+    if v != v:
+        return "nan"
+    if v in (float("inf"), float("-inf")):
+        return "inf" if v > 0 else "-inf"
+    return str(int(v)) if integer else repr(float(v))
+
+
+def outside(bounds) -> list[float]:
+    """Values just outside a key's bounds, and the non-finite ones."""
+    import math
+
+    values = [math.inf, -math.inf, math.nan]
+    if math.isfinite(bounds.lo):
+        step = 1 if bounds.integer else max(abs(bounds.lo), 1.0) * 1e-9
+        values.append(bounds.lo if bounds.lo_open else bounds.lo - step)
+    if math.isfinite(bounds.hi):
+        values.append(bounds.hi + (1 if bounds.integer else max(abs(bounds.hi), 1.0) * 1e-9))
+    return values
+
+
+def test_every_numeric_key_has_a_range_checked_with_file_and_line(tmp_path):
+    """Each numeric key of the table, written on line 3 of a file, with a value outside
+    its range: a one-line error naming the file, line 3, the key and the range. A key
+    added without a range (a check without ``bounds``) fails here."""
+    from termshade.scenefile import Bounds, _boolean, _Choice, _string
+
+    numeric = 0
+    for table, key, check in scene_keys():
+        bounds = getattr(check, "bounds", None)
+        if bounds is None:
+            assert check in (_boolean, _string) or isinstance(check, _Choice), (table, key)
+            continue
+        assert isinstance(bounds, Bounds)
+        numeric += 1
+        dotted = f"{table}.{key}" if table else key
+        shown = f"{'lights[0]' if table == 'lights' else table}.{key}" if table else key
+        header = {"": "# top level", "lights": "[[lights]]"}.get(table, f"[{table}]")
+        for value in outside(bounds):
+            number = _toml_number(value, bounds.integer)
+            written = f"[1, {number}, 1]" if getattr(check, "scalar", None) is False else number
+            path = write(tmp_path, f"# a scene\n{header}\n{key} = {written}\n")
+            with pytest.raises(SceneError) as err:
+                read_scene_file(path)
+            message = str(err.value)
+            assert message.startswith(f"{path}:3: {shown}: "), (dotted, number, message)
+            assert "\n" not in message
+            if value == value and abs(value) != float("inf"):
+                assert f"is out of range ({bounds.text()})" in message, message
+            elif bounds.integer:  # TOML's inf and nan are floats
+                assert message.endswith(": expected an integer"), message
+            else:
+                assert "is not a finite number" in message, message
+    assert numeric == 24  # ambient, image 2, model 5, camera 7, lights 4, material 4, background
+
+
+def test_every_numeric_key_s_range_is_in_the_spec_table():
+    """The range column of docs/spec/scene.md names each bound of the code's table."""
+    import math
+
+    from termshade.scenefile import _shown
+
+    ranges = key_table(SCENE_MD.read_text(), 3)
+    for table, key, check in scene_keys():
+        bounds = getattr(check, "bounds", None)
+        if bounds is None:
+            continue
+        cell = ranges[f"{table}.{key}" if table else key]
+        for b in (bounds.lo, bounds.hi):
+            if math.isfinite(b):
+                assert _shown(b) in cell or f"{b:g}" in cell, (key, b, cell)
+        assert ("> 0" in cell) == bounds.lo_open, (key, cell)
+
+
+def test_the_cli_prints_a_scene_range_error_as_file_line_key(tmp_path):
+    import subprocess
+    import sys
+
+    path = write(tmp_path, "[model]\nsource = 'cube'\n\n[[lights]]\n[[lights]]\ncolor = -1\n")
+    termshade_bin = Path(sys.executable).with_name("termshade")
+    done = subprocess.run(
+        [str(termshade_bin), "render", "--scene", str(path), "-o", str(tmp_path / "x.png")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert done.returncode == 2 and not (tmp_path / "x.png").exists()
+    assert done.stderr == (
+        f"termshade: error: {path}:6: lights[1].color: -1 is out of range ([0, 1e30])\n"
+    )
+
+
+@pytest.mark.parametrize(
+    "name, shading, exponent",
+    [("utf16le_bom.toml", "flat", 40.0), ("mixed_cr.toml", "gouraud", 40.0)],
+)
+def test_utf16_and_cr_alone_scene_files(name, shading, exponent):
+    data = ROOT / "tests" / "data" / name
+    scene = read_scene_file(data)
+    assert scene.settings.shading == shading and scene.material.exponent == exponent
+    if name.startswith("utf16"):
+        assert scene.model.source == str(data.parent / "utf16le_bom.obj")  # beside it
+        assert len(termshade.load_scene(data).mesh.materials) == 2
+
+
+@pytest.mark.parametrize(
+    "data, line, message",
+    [
+        (b"\xff\xfe" + "[camera]\r\nfov = 500\r\n".encode("utf-16-le"), 2, "camera.fov: 500"),
+        (b"\xef\xbb\xbf[camera]\rfov = 500\r", 2, "camera.fov: 500"),
+        (b"# \xe9t\xe9\n[camera]\n", 1, "not UTF-8 text (TOML files are UTF-8)"),
+        (b"[camera]\rfov = = 1\n", 2, "invalid TOML"),
+    ],
+)
+def test_scene_file_encodings_and_line_ends_in_errors(tmp_path, data, line, message):
+    path = tmp_path / "s.toml"
+    path.write_bytes(data)
+    with pytest.raises(SceneError) as err:
+        read_scene_file(path)
+    assert str(err.value).startswith(f"{path}:{line}: {message}"), str(err.value)

@@ -25,7 +25,7 @@ def _cross(a, b):
 
 
 def _norm(a) -> float:
-    return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+    return math.hypot(a[0], a[1], a[2])  # no overflow of the squares (|a| up to 1e308)
 
 
 def look_at(eye, target, up) -> np.ndarray:

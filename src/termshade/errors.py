@@ -42,6 +42,9 @@ class MeshError(TermshadeError):
 class SceneError(TermshadeError):
     """A scene file or scene value that is invalid."""
 
+    key: str | None = None
+    """The dotted key the error is about (``camera.fov``, ``lights[1].color``), if any."""
+
 
 class UsageError(TermshadeError):
     """A bad command-line option or argument."""

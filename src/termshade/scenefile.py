@@ -18,7 +18,7 @@ import re
 import tomllib
 import warnings
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -28,35 +28,75 @@ from termshade.scene import MODES, SHADINGS, SPECULAR_MODELS, Light, Scene
 Check = Callable[[Any, str], Any]
 
 
-def _number(lo: float = -math.inf, hi: float = math.inf, *, lo_open: bool = False) -> Check:
-    def check(value: Any, key: str) -> float:
+@dataclass(frozen=True)
+class Bounds:
+    """The range of a numeric key: ``lo <= v <= hi`` (``lo < v`` with ``lo_open``), finite.
+
+    Every numeric check in :data:`SCHEMA` has one (``check.bounds``), so the range can be
+    listed, documented and tested from the table itself.
+    """
+
+    integer: bool
+    lo: float = -math.inf
+    hi: float = math.inf
+    lo_open: bool = False
+
+    def __contains__(self, v: float) -> bool:
+        return math.isfinite(v) and (v > self.lo if self.lo_open else v >= self.lo) and v <= self.hi
+
+    def text(self) -> str:
+        """The range as the errors say it: ``[0, 180]``, ``(0, 179]``, ``[-1e300, 1e300]``."""
+        return f"{'(' if self.lo_open else '['}{_shown(self.lo)}, {_shown(self.hi)}]"
+
+
+def _shown(x: float) -> str:
+    """``x`` as the docs write it: ``16384``, ``0.5``, ``1e6``, ``-1e300``."""
+    text = f"{x:g}"
+    if "e" in text:
+        mantissa, exponent = text.split("e")
+        text = f"{mantissa}e{int(exponent)}"
+    return text
+
+
+def _out_of_range(value: Any, key: str, bounds: Bounds) -> SceneError:
+    if isinstance(value, float) and not math.isfinite(value):
+        return _error(key, f"{value} is not a finite number")
+    return _error(key, f"{value} is out of range ({bounds.text()})")
+
+
+def _error(key: str, what: str) -> SceneError:
+    """``SceneError("KEY: what")`` that knows its key (its line is found from it)."""
+    err = SceneError(f"{key}: {what}")
+    err.key = key
+    return err
+
+
+class _Number:
+    """A number in :attr:`bounds` (float)."""
+
+    def __init__(self, bounds: Bounds) -> None:
+        self.bounds = bounds
+
+    def __call__(self, value: Any, key: str) -> Any:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise SceneError(f"{key}: expected a number")
-        v = float(value)
-        if not math.isfinite(v) or v < lo or v > hi or (lo_open and v == lo):
-            bound = f"({lo}, {hi}]" if lo_open else f"[{lo}, {hi}]"
-            raise SceneError(f"{key}: {value} is out of range {bound}")
-        return v
-
-    return check
+            raise _error(key, "expected an integer" if self.bounds.integer else "expected a number")
+        if self.bounds.integer and not isinstance(value, int):
+            raise _error(key, "expected an integer")
+        if float(value) not in self.bounds:
+            raise _out_of_range(value, key, self.bounds)
+        return value if self.bounds.integer else float(value)
 
 
-def _integer(lo: int, hi: int) -> Check:
-    def check(value: Any, key: str) -> int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise SceneError(f"{key}: expected an integer")
-        if not lo <= value <= hi:
-            raise SceneError(f"{key}: {value} is out of range [{lo}, {hi}]")
-        return value
+class _Vec3(_Number):
+    """Three numbers in :attr:`bounds`; with ``scalar``, one number stands for all three."""
 
-    return check
+    def __init__(self, bounds: Bounds, scalar: bool) -> None:
+        super().__init__(bounds)
+        self.scalar = scalar
 
-
-def _vec3(lo: float = -math.inf, hi: float = math.inf, *, scalar: bool = False) -> Check:
-    one = _number(lo, hi)
-
-    def check(value: Any, key: str) -> tuple[float, float, float]:
-        if scalar and isinstance(value, (int, float)) and not isinstance(value, bool):
+    def __call__(self, value: Any, key: str) -> tuple[float, float, float]:
+        one = super().__call__
+        if self.scalar and isinstance(value, (int, float)) and not isinstance(value, bool):
             v = one(value, key)
             return (v, v, v)
         if (
@@ -64,63 +104,89 @@ def _vec3(lo: float = -math.inf, hi: float = math.inf, *, scalar: bool = False) 
             or len(value) != 3
             or any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in value)
         ):
-            raise SceneError(f"{key}: expected 3 numbers")
-        return tuple(one(x, key) for x in value)
+            raise _error(key, "expected 3 numbers")
+        return (one(value[0], key), one(value[1], key), one(value[2], key))
 
-    return check
+
+def _number(lo: float = -math.inf, hi: float = math.inf, *, lo_open: bool = False) -> Check:
+    return _Number(Bounds(False, lo, hi, lo_open))
+
+
+def _integer(lo: int, hi: int) -> Check:
+    return _Number(Bounds(True, lo, hi))
+
+
+def _vec3(lo: float = -math.inf, hi: float = math.inf, *, scalar: bool = False) -> Check:
+    return _Vec3(Bounds(False, lo, hi), scalar)
 
 
 def _boolean(value: Any, key: str) -> bool:
     if not isinstance(value, bool):
-        raise SceneError(f"{key}: expected true or false")
+        raise _error(key, "expected true or false")
     return value
 
 
 def _string(value: Any, key: str) -> str:
     if not isinstance(value, str) or not value:
-        raise SceneError(f"{key}: expected a non-empty string")
+        raise _error(key, "expected a non-empty string")
     return value
 
 
-def _choice(*options: str) -> Check:
-    def check(value: Any, key: str) -> str:
-        if value not in options:
-            raise SceneError(f"{key}: expected one of {', '.join(options)}, got {value!r}")
+class _Choice:
+    """One of :attr:`options`."""
+
+    def __init__(self, *options: str) -> None:
+        self.options = options
+
+    def __call__(self, value: Any, key: str) -> str:
+        if value not in self.options:
+            raise _error(key, f"expected one of {', '.join(self.options)}, got {value!r}")
         return value
 
-    return check
 
+_choice = _Choice
 
-_COLOR = _vec3(0.0, math.inf, scalar=True)
+#: Largest magnitude of a coordinate, an angle or a direction's component (the pipeline
+#: is tested up to here: differences and norms of such numbers stay finite).
+MAX_COORD = 1e300
+#: Largest colour channel of a light, the ambient light and the background: the products
+#: of the illumination equation stay finite in the float32 frame (3.4e38).
+MAX_INTENSITY = 1e30
+
+_VECTOR = _vec3(-MAX_COORD, MAX_COORD)
+_COLOR = _vec3(0.0, MAX_INTENSITY, scalar=True)
+
+#: The keys outside any table.
+TOP_LEVEL: dict[str, Check] = {"ambient": _COLOR}
 
 SCHEMA: dict[str, dict[str, Check]] = {
     "image": {"width": _integer(0, 16384), "height": _integer(0, 16384)},
     "model": {
         "source": _string,
         "normalize": _boolean,
-        "scale": _number(0.0, lo_open=True),
-        "rotate": _vec3(),
-        "translate": _vec3(),
+        "scale": _number(0.0, MAX_COORD, lo_open=True),
+        "rotate": _VECTOR,
+        "translate": _VECTOR,
         "crease_angle": _number(0.0, 180.0),
         "sides": _integer(3, 4096),
     },
     "camera": {
         "projection": _choice("perspective", "orthographic"),
-        "position": _vec3(),
-        "target": _vec3(),
-        "up": _vec3(),
+        "position": _VECTOR,
+        "target": _VECTOR,
+        "up": _VECTOR,
         "fov": _number(0.0, 179.0, lo_open=True),
-        "height": _number(0.0, lo_open=True),
-        "near": _number(0.0, lo_open=True),
-        "far": _number(0.0, lo_open=True),
+        "height": _number(0.0, MAX_COORD, lo_open=True),
+        "near": _number(0.0, MAX_COORD, lo_open=True),
+        "far": _number(0.0, MAX_COORD, lo_open=True),
     },
     "lights": {
         "type": _choice("point", "directional"),
-        "position": _vec3(),
-        "direction": _vec3(),
+        "position": _VECTOR,
+        "direction": _VECTOR,
         "color": _COLOR,
         "orbit": _boolean,
-        "orbit_period": _number(0.0, lo_open=True),
+        "orbit_period": _number(0.0, MAX_COORD, lo_open=True),
     },
     "material": {
         "color": _vec3(0.0, 1.0, scalar=True),
@@ -150,7 +216,9 @@ Renamed = tuple[str, str]
 
 
 def _both(old: str, new: str, use: str | None = None) -> SceneError:
-    return SceneError(f"'{old}' and '{new}' both given; use only '{use or new}'")
+    err = SceneError(f"'{old}' and '{new}' both given; use only '{use or new}'")
+    err.key = old
+    return err
 
 
 def _table(
@@ -158,7 +226,7 @@ def _table(
 ) -> dict[str, Any]:
     """Check the table ``name``; old keys (:data:`RENAMED_KEYS`) are appended to ``renamed``."""
     if not isinstance(data, dict):
-        raise SceneError(f"{name}: expected a table")
+        raise _error(name, "expected a table")
     old_keys = RENAMED_KEYS.get(name, {}) if renamed is not None else {}
     out = {}
     for key, value in data.items():
@@ -172,7 +240,7 @@ def _table(
             continue
         if key not in schema:
             known = ", ".join(schema)
-            raise SceneError(f"{name}.{key}: unknown key (known: {known})")
+            raise _error(f"{name}.{key}", f"unknown key (known: {known})")
         out[key] = schema[key](value, f"{name}.{key}")
     return out
 
@@ -195,10 +263,10 @@ def scene_from_dict(
                 f"scene key '{old}' is deprecated; use '{new}'", DeprecationWarning, stacklevel=2
             )
         return scene
-    top = {"ambient", *SCHEMA}
+    top = {*TOP_LEVEL, *SCHEMA}
     for key in data:
         if key not in top and key not in RENAMED_TABLES:
-            raise SceneError(f"{key}: unknown key (known: {', '.join(sorted(top))})")
+            raise _error(key, f"unknown key (known: {', '.join(sorted(top))})")
     settings = "settings"
     for old, new in RENAMED_TABLES.items():
         if old in data:
@@ -208,7 +276,7 @@ def scene_from_dict(
             settings = old
     scene = base
     if "ambient" in data:
-        scene = replace(scene, ambient=_COLOR(data["ambient"], "ambient"))
+        scene = replace(scene, ambient=TOP_LEVEL["ambient"](data["ambient"], "ambient"))
     image = _table(data.get("image", {}), "image", SCHEMA["image"])
     scene = replace(
         scene, width=image.get("width", scene.width), height=image.get("height", scene.height)
@@ -221,18 +289,26 @@ def scene_from_dict(
         # without a position the camera is framed: it chooses these itself
         for key in ("target", "height"):
             if key in camera:
-                raise SceneError(
-                    f"camera.{key}: needs camera.position (without one the "
-                    "camera frames the model itself)"
+                raise _error(
+                    f"camera.{key}",
+                    "needs camera.position (without one the camera frames the model itself)",
                 )
     cam = replace(scene.camera, **camera)
+    if cam.position is not None:  # the camera's own rules, named by key (and so by line)
+        from termshade.camera import look_at
+
+        try:
+            look_at(cam.position, cam.target, cam.up)
+        except SceneError as exc:
+            key, _, what = exc.message.partition(": ")
+            raise _error(key, what) from None
     if cam.near >= cam.far:
-        raise SceneError(f"camera.near: {cam.near} must be less than camera.far ({cam.far})")
+        raise _error("camera.near", f"{cam.near} must be less than camera.far ({cam.far})")
     scene = replace(scene, camera=cam)
     if "lights" in data:
         lights = data["lights"]
         if not isinstance(lights, list) or not lights:
-            raise SceneError("lights: expected one or more [[lights]] tables")
+            raise _error("lights", "expected one or more [[lights]] tables")
         scene = replace(
             scene,
             lights=tuple(
@@ -241,7 +317,7 @@ def scene_from_dict(
         )
     for i, light in enumerate(scene.lights):
         if light.type == "directional" and not any(light.direction):
-            raise SceneError(f"lights[{i}].direction: must not be zero")
+            raise _error(f"lights[{i}].direction", "must not be zero")
     scene = replace(
         scene,
         material=replace(
@@ -263,29 +339,84 @@ def key_line(text: str, dotted: str) -> int | None:
 
     ``dotted`` is a table (``render``) or a key in one (``render.specular``),
     written as a ``[table]`` header and ``key =`` line under it, as a dotted
-    key (``render.specular =``) or in an inline table (``render = {specular = ...}``).
+    key (``render.specular =``) or in an inline table (``render = {specular = ...}``);
+    ``lights[1].color`` is the key under the second ``[[lights]]`` header (in an inline
+    array of tables, the line of ``lights =``). Lines end in LF (CR LF, a CR alone
+    made LF by :func:`scene_text`), as TOML counts them.
     """
     table, _, key = dotted.partition(".")
+    item = re.fullmatch(r"(\w+)\[(\d+)\]", table)
+    if item:
+        table, index = item.group(1), int(item.group(2))
     t, k = re.escape(table), re.escape(key)
     current = None  # the table the lines are in; None: the top level
-    for number, line in enumerate(text.splitlines(), 1):
+    seen = -1  # [[table]] headers of ``table`` so far
+    for number, line in enumerate(text.split("\n"), 1):
         s = line.strip()
-        header = re.match(r"\[\[?\s*([^\]\s]+)\s*\]", s)
+        header = re.match(r"\[(\[?)\s*([^\]\s]+)\s*\]", s)
         if header:
-            current = header.group(1)
-            if not key and current == table:
+            current = header.group(2)
+            if current == table and header.group(1):
+                seen += 1
+            if current == table and (item is None or seen == index):
+                if not key:
+                    return number
+            elif item is not None and current == table:
+                current = None if seen < index else f"{table}[{seen}]"
+        elif current is None and re.match(rf"{t}\s*[.=]", s):
+            if not key or item is not None:
                 return number
-        elif not key:
-            if current is None and re.match(rf"{t}\s*[.=]", s):
+            if re.match(rf"{t}\s*(\.\s*{k}\s*=|=.*[{{,]\s*{k}\s*=)", s):
                 return number
-        elif (
-            current == table
-            and re.match(rf"{k}\s*=", s)
-            or current is None
-            and re.match(rf"{t}\s*(\.\s*{k}\s*=|=.*[{{,]\s*{k}\s*=)", s)
-        ):
+        elif key and current == table and re.match(rf"{k}\s*=", s):
             return number
     return None
+
+
+#: Largest scene file, bytes.
+SCENE_LIMIT = 1 << 24
+
+
+def _scene_bytes(p: Path) -> bytes:
+    """The bytes of the scene file ``p``: a regular file or a named pipe (read as a
+    stream); a device is refused, as is a file of more than :data:`SCENE_LIMIT` bytes."""
+    from termshade.io.stream import read_pipe, refuse_device, stat_kind
+
+    kind = stat_kind(p)
+    if kind == "a named pipe":
+        return read_pipe(p, SCENE_LIMIT, error=SceneError)
+    if kind is not None:
+        raise refuse_device(p, kind, SceneError)
+    try:
+        with open(p, "rb") as f:
+            raw = f.read(SCENE_LIMIT + 1)
+    except FileNotFoundError:
+        raise SceneError("no such file", p) from None
+    except IsADirectoryError:
+        raise SceneError("is a directory, not a scene file", p) from None
+    except OSError as exc:
+        raise SceneError(exc.strerror or "cannot read", p) from None
+    if len(raw) > SCENE_LIMIT:
+        raise SceneError(f"a scene file may have at most {SCENE_LIMIT:,} bytes", p)
+    return raw
+
+
+def scene_text(raw: bytes, p: Path) -> str:
+    """A scene file's text as TOML reads it: UTF-8 (a byte order mark skipped), or UTF-16
+    or UTF-32 with a byte order mark; a CR alone ends a line, as in mesh files (TOML
+    itself takes LF and CR LF); NUL or other control bytes are "not a text file"."""
+    from termshade.io.text import BOM, binary_offset, line_feeds, line_of, to_utf8
+
+    data = line_feeds(to_utf8(raw).removeprefix(BOM))
+    at = binary_offset(data)
+    if at >= 0:
+        raise SceneError("not a text file", p, line_of(data, at))
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise SceneError(
+            "not UTF-8 text (TOML files are UTF-8)", p, line_of(data, exc.start)
+        ) from None
 
 
 def read_scene_file(path: str | os.PathLike[str]) -> Scene:
@@ -295,18 +426,9 @@ def read_scene_file(path: str | os.PathLike[str]) -> Scene:
     TOML syntax errors give the line.
     """
     p = Path(path)
+    text = scene_text(_scene_bytes(p), p)
     try:
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise SceneError("no such file", p) from None
-    except IsADirectoryError:
-        raise SceneError("is a directory, not a scene file", p) from None
-    except OSError as exc:
-        raise SceneError(exc.strerror or "cannot read", p) from None
-    try:
-        data = tomllib.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError:
-        raise SceneError("not a text file", p) from None
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         msg = str(exc)
         line = None
@@ -318,9 +440,9 @@ def read_scene_file(path: str | os.PathLike[str]) -> Scene:
     try:
         scene = scene_from_dict(data, renamed=renamed)
     except SceneError as exc:
-        raise SceneError(exc.message, p) from None
+        line = key_line(text, exc.key) if exc.key else None
+        raise SceneError(exc.message, p, line) from None
     if renamed:
-        text = raw.decode("utf-8")
         found = sorted(((key_line(text, old) or 0), old, new) for old, new in renamed)
         scene = replace(
             scene,

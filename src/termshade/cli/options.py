@@ -37,27 +37,41 @@ class Parser(argparse.ArgumentParser):
 # --- values ---------------------------------------------------------------------------
 
 
+#: Largest magnitude of a coordinate given on the command line or in a scene file (a
+#: light's position, a direction): the pipeline is tested up to here (squares and
+#: differences of such numbers stay finite in float64 where it needs them).
+MAX_COORD = 1e300
+
+
 def triple(text: str) -> tuple[float, float, float]:
-    """``X,Y,Z``: three finite numbers."""
+    """``X,Y,Z``: three numbers, each -1e300 to 1e300."""
     parts = text.split(",")
     try:
         values = tuple(float(p) for p in parts)
     except ValueError:
         values = ()
-    if len(values) != 3 or not all(abs(v) < float("inf") for v in values):
-        raise argparse.ArgumentTypeError(f"expected X,Y,Z (three numbers), got '{text}'")
+    if len(values) != 3 or not all(abs(v) <= MAX_COORD for v in values):  # NaN too
+        raise argparse.ArgumentTypeError(
+            f"expected X,Y,Z (three numbers, each -1e300 to 1e300), got '{text}'"
+        )
     return values
 
 
+triple.bounds = (-MAX_COORD, MAX_COORD, False)  # type: ignore[attr-defined]
+
+
 def finite(text: str) -> float:
-    """A finite number."""
+    """A number from -1e300 to 1e300."""
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number, got '{text}'") from None
-    if not abs(value) < float("inf"):
-        raise argparse.ArgumentTypeError(f"must be a finite number, got '{text}'")
+    if not abs(value) <= MAX_COORD:
+        raise argparse.ArgumentTypeError(f"{text} is out of range (-1e300 to 1e300)")
     return value
+
+
+finite.bounds = (-MAX_COORD, MAX_COORD, False)  # type: ignore[attr-defined]
 
 
 def size(text: str) -> tuple[int, int]:
@@ -69,6 +83,9 @@ def size(text: str) -> tuple[int, int]:
     if not (0 < w <= 16384 and 0 < h <= 16384):
         raise argparse.ArgumentTypeError(f"size {text}: width and height must be 1 to 16384")
     return w, h
+
+
+size.bounds = (1, 16384, False)  # type: ignore[attr-defined]
 
 
 def ranged(kind: type, low: float, high: float, *, open_low: bool = False) -> Callable[[str], Any]:
@@ -87,6 +104,7 @@ def ranged(kind: type, low: float, high: float, *, open_low: bool = False) -> Ca
         return value
 
     parse.__name__ = kind.__name__
+    parse.bounds = (low, high, open_low)  # type: ignore[attr-defined]
     return parse
 
 
@@ -96,7 +114,7 @@ def positive(kind: type, high: float = 1e6) -> Callable[[str], Any]:
 
 
 def pixel(text: str) -> tuple[int, int]:
-    """``X,Y``: two whole numbers."""
+    """``X,Y``: two whole numbers (inside the image: checked by ``explain`` at its size)."""
     try:
         x, y = (int(p) for p in text.split(","))
     except ValueError:
@@ -104,6 +122,20 @@ def pixel(text: str) -> tuple[int, int]:
             f"expected X,Y (two whole numbers), got '{text}'"
         ) from None
     return x, y
+
+
+pixel.bounds = "the image"  # type: ignore[attr-defined]
+
+
+def face(text: str) -> int:
+    """A triangle's index (one of the mesh's: checked by ``explain`` with the mesh)."""
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got '{text}'") from None
+
+
+face.bounds = "the mesh"  # type: ignore[attr-defined]
 
 
 # --- option groups --------------------------------------------------------------------
@@ -138,12 +170,15 @@ def add_scene_options(p: argparse.ArgumentParser) -> None:
         help="phong (r.v), blinn (n.h) or none",
     )
     light = p.add_mutually_exclusive_group()
-    light.add_argument("--light", type=triple, metavar="X,Y,Z", help="one point light here")
+    light.add_argument(
+        "--light", type=triple, metavar="X,Y,Z", help="one point light here (each -1e300 to 1e300)"
+    )
     light.add_argument(
         "--light-dir",
         type=triple,
         metavar="X,Y,Z",
-        help="one directional light travelling along this direction",
+        help="one directional light travelling along this direction (each -1e300 to 1e300, "
+        "not all 0)",
     )
     p.add_argument(
         "--exponent",
@@ -169,7 +204,7 @@ def add_scene_options(p: argparse.ArgumentParser) -> None:
         type=finite,
         default=0.0,
         metavar="S",
-        help="animation time in seconds (orbiting lights move)",
+        help="animation time in seconds, -1e300 to 1e300 (orbiting lights move; default 0)",
     )
 
 
@@ -312,12 +347,11 @@ def _add_view(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--tolerance",
-        type=int,
+        type=ranged(int, 0, 32),
         default=None,
         metavar="N",
-        choices=range(33),
         help="truecolor: leave a cell as it is on screen while its colour is "
-        "within N of 255 levels per channel (default 1; 0 = exact)",
+        "within N of 255 levels per channel, 0 to 32 (default 1; 0 = exact)",
     )
     add_terminal_options(p)
 
@@ -337,7 +371,7 @@ def _add_compare(sub: argparse._SubParsersAction) -> None:
         "--size",
         type=size,
         metavar="WxH",
-        help="pixel size of one panel in the PNG (default 320x280)",
+        help="pixel size of one panel in the PNG, 1 to 16384 each (default 320x280)",
     )
     add_text_size(p)
     add_cell_options(p, ramp_help="character ramp for text")
@@ -358,7 +392,10 @@ def _add_explain(sub: argparse._SubParsersAction) -> None:
     add_scene_options(p)
     where = p.add_mutually_exclusive_group()
     where.add_argument(
-        "--face", type=int, metavar="N", help="triangle N, evaluated at its centroid"
+        "--face",
+        type=face,
+        metavar="N",
+        help="triangle N (0 to the mesh's triangles - 1), evaluated at its centroid",
     )
     where.add_argument(
         "--pixel",
@@ -372,7 +409,7 @@ def _add_explain(sub: argparse._SubParsersAction) -> None:
         "--size",
         type=size,
         metavar="WxH",
-        help="image size for --pixel (default: the scene's, 640x480)",
+        help="image size for --pixel, 1 to 16384 each (default: the scene's, 640x480)",
     )
 
 
@@ -398,13 +435,13 @@ def _add_record(sub: argparse._SubParsersAction) -> None:
         "--seconds",
         type=positive(float, 86400),
         metavar="S",
-        help="record S seconds instead of one full orbit (up to a day)",
+        help="record S seconds instead of one full orbit, more than 0 to 86400 (a day)",
     )
     p.add_argument(
         "--size",
         type=size,
         metavar="WxH",
-        help="pixel size of .gif and .png frames (default 320x240)",
+        help="pixel size of .gif and .png frames, 1 to 16384 each (default 320x240)",
     )
     p.add_argument(
         "--cols",
@@ -458,18 +495,35 @@ def build_parser() -> argparse.ArgumentParser:
 
 #: Options whose value may start with a minus sign without being a plain number.
 VECTOR_OPTIONS = ("--light", "--light-dir", "--size", "--pixel")
-_NUMBER_LIST = re.compile(r"^-[0-9.]")
+#: Options with a number as their value, which may be negative (``--time -1e3``).
+NUMBER_OPTIONS = (
+    "--time",
+    "--exponent",
+    "--crease",
+    "--sides",
+    "--samples",
+    "--cell-aspect",
+    "--cols",
+    "--rows",
+    "--fps",
+    "--tolerance",
+    "--face",
+    "--frames",
+    "--seconds",
+)
+_NUMBER_LIST = re.compile(r"^-([0-9.]|inf|nan)", re.I)
 
 
 def join_negative_values(argv: list[str]) -> list[str]:
-    """``--light -5,3,-1`` as ``--light=-5,3,-1`` (also for an abbreviation such as
-    ``--light-d``): argparse takes a value starting with '-' that is not a plain
-    number for an option and refuses it."""
+    """``--light -5,3,-1`` as ``--light=-5,3,-1``, ``--time -1e3`` as ``--time=-1e3`` (also
+    for an abbreviation such as ``--light-d``): argparse takes a value starting with '-'
+    that is not a plain number for an option and refuses it ("expected one argument")."""
+    valued = VECTOR_OPTIONS + NUMBER_OPTIONS
     out: list[str] = []
     i = 0
     while i < len(argv):
-        option = [o for o in VECTOR_OPTIONS if o == argv[i]] or [
-            o for o in VECTOR_OPTIONS if len(argv[i]) > 3 and o.startswith(argv[i])
+        option = [o for o in valued if o == argv[i]] or [
+            o for o in valued if len(argv[i]) > 3 and o.startswith(argv[i])
         ]
         if len(option) == 1 and i + 1 < len(argv) and _NUMBER_LIST.match(argv[i + 1]):
             out.append(f"{argv[i]}={argv[i + 1]}")
