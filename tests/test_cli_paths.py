@@ -326,11 +326,17 @@ def test_a_named_pipe_without_a_writer_is_an_error_not_a_hang(tmp_path, capsys, 
         "(is anything writing to it?)\n"
     )
     keep = os.open(fifo, os.O_RDWR | os.O_NONBLOCK)  # a writer that writes nothing
+    monkeypatch.setattr(stream, "NOTE_AFTER", 0.1)
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)  # a terminal: told what it waits for
     try:
         assert main("render", str(fifo), "-o", os.devnull) == 2
     finally:
         os.close(keep)
-    assert "nothing came through the named pipe" in capsys.readouterr().err
+    assert capsys.readouterr().err == (
+        f"termshade: waiting for something to write to {fifo}\n"
+        f"termshade: error: {fifo}: nothing came through the named pipe in 0.3 s "
+        "(is anything writing to it?)\n"
+    )
 
 
 @pytest.mark.parametrize("device", ["/dev/zero", "/dev/urandom", "/dev/null"])

@@ -5,7 +5,8 @@ A mesh (or scene) path may be a named pipe (``mkfifo``, ``<(cat model.obj)``,
 standard input is for the model ``-``, its format from its extension or else from
 its first bytes (:func:`sniff_mesh_format`). A pipe that nothing writes to for
 :data:`PIPE_WAIT` seconds is an error, so a pipe without a writer does not hang the
-command. A character or block device (``/dev/zero``, ``/dev/null``, a disk) or a
+command (on a terminal, a note says what it waits for after half a second). A
+character or block device (``/dev/zero``, ``/dev/null``, a disk) or a
 socket is refused at once (:func:`special_kind`): reading one has no end, or no use.
 """
 
@@ -14,6 +15,7 @@ from __future__ import annotations
 import os
 import select
 import stat
+import sys
 from pathlib import Path
 from typing import BinaryIO
 
@@ -24,6 +26,8 @@ from termshade.io.text import BOM, to_utf8
 STREAM_LIMIT = 1 << 31
 #: Seconds a named pipe may stay silent (no writer yet, or one that writes nothing).
 PIPE_WAIT = 10.0
+#: Seconds of silence after which a terminal is told what the command waits for.
+NOTE_AFTER = 0.5
 _CHUNK = 1 << 20
 
 
@@ -79,13 +83,19 @@ def read_pipe(
     try:
         poller = select.poll()
         poller.register(fd, select.POLLIN)
+        first = min(wait, NOTE_AFTER)
+        quiet = not poller.poll(int(1000 * first))
+        if quiet:
+            _note(f"termshade: waiting for something to write to {os.fspath(path)}")
+        timeout = wait - first  # of the first wait, what is left; then the whole wait
         while True:
-            if not poller.poll(int(wait * 1000)):
+            if quiet and not poller.poll(int(timeout * 1000)):
                 raise error(
                     f"nothing came through the named pipe in {wait:g} s "
                     "(is anything writing to it?)",
                     path,
                 )
+            quiet, timeout = True, wait
             try:
                 chunk = os.read(fd, _CHUNK)
             except BlockingIOError:  # a writer is there, its data is not yet
@@ -99,6 +109,15 @@ def read_pipe(
     finally:
         os.close(fd)
     return b"".join(chunks)
+
+
+def _note(text: str) -> None:
+    """``text`` on standard error when that is a terminal (as ``record``'s progress)."""
+    try:
+        if sys.stderr.isatty():
+            print(text, file=sys.stderr, flush=True)
+    except (AttributeError, ValueError, OSError):
+        pass
 
 
 def read_stream(stream: BinaryIO, limit: int = STREAM_LIMIT) -> bytes:
