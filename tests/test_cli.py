@@ -87,7 +87,8 @@ def test_python_dash_m_and_version():
         ),
         (
             ["render", "teapot", "--light", "1,2"],
-            "termshade: error: argument --light: expected X,Y,Z (three numbers), got '1,2'",
+            "termshade: error: argument --light: expected X,Y,Z (three numbers, each -1e300 "
+            "to 1e300), got '1,2'",
         ),
         (
             ["render", "teapot", "--size", "0x10"],
@@ -112,11 +113,11 @@ def test_python_dash_m_and_version():
         ),
         (
             ["render", "teapot", "--time", "inf"],
-            "termshade: error: argument --time: must be a finite number, got 'inf'",
+            "termshade: error: argument --time: inf is out of range (-1e300 to 1e300)",
         ),
         (
             ["render", "teapot", "--time", "nan"],
-            "termshade: error: argument --time: must be a finite number, got 'nan'",
+            "termshade: error: argument --time: nan is out of range (-1e300 to 1e300)",
         ),
     ],
 )

@@ -333,3 +333,14 @@ def test_line_feeds_keeps_offsets_and_cr_lf():
     assert line_feeds(b"a\r\r\nb") == b"a\n\r\nb"  # a CR before a CR LF is a line end
     for data in (b"a\rb\r\nc\nd\r", b"a\r\r\nb\n\r"):
         assert line_of(line_feeds(data), len(data)) == line_of(data, len(data))
+
+
+@pytest.mark.parametrize("chunk", [1, 2, 3, 7, 1 << 22])
+def test_lone_crs_across_chunk_ends(monkeypatch, chunk):
+    from termshade.io import text
+
+    monkeypatch.setattr(text, "_CR_CHUNK", chunk)
+    data = b"a\r\nb\rc\r\r\nd\n\re\r"
+    expected = [i for i, c in enumerate(data) if c == 13 and data[i + 1 : i + 2] != b"\n"]
+    assert text.lone_crs(data).tolist() == expected == [4, 6, 11, 13]
+    assert text.line_feeds(data) == b"a\r\nb\nc\n\r\nd\n\ne\n"

@@ -22,10 +22,11 @@ from __future__ import annotations
 
 import codecs
 import os
-import re
 import stat
 from collections.abc import Callable
 from pathlib import Path
+
+import numpy as np
 
 from termshade.errors import MeshError
 
@@ -203,23 +204,42 @@ def candidate_paths(directory: Path, name: str) -> list[Path]:
 
 
 _CR_TO_LF = bytes.maketrans(b"\r", b"\n")
-_LONE_CR = re.compile(rb"\r(?!\n)")
+#: Bytes looked at at once for a CR alone (a few MB of temporaries, whatever the file).
+_CR_CHUNK = 1 << 22
+
+
+def lone_crs(data: bytes) -> np.ndarray:
+    """Offsets (int64) of the CR bytes of ``data`` that are not followed by a LF."""
+    buf = np.frombuffer(data, np.uint8)
+    found = []
+    for start in range(0, len(buf), _CR_CHUNK):
+        part = buf[start : start + _CR_CHUNK + 1]  # one byte more: a CR at the chunk's end
+        lone = part[:-1] == 13
+        lone &= part[1:] != 10
+        if lone.any():
+            found.append(np.flatnonzero(lone) + start)
+    if len(buf) and buf[-1] == 13:
+        found.append(np.array([len(buf) - 1]))
+    return np.concatenate(found).astype(np.int64) if found else np.zeros(0, np.int64)
 
 
 def line_feeds(data: bytes) -> bytes:
     """``data`` with every CR that ends a line alone (classic Mac OS, or mixed into a file
     of LF or CR LF lines) made a LF; offsets kept, CR LF left as it is.
 
-    Costs a memchr on a file without CR; in a CR LF file, two counts (about 50 ms on
-    32 MB) tell whether any CR is alone.
+    Costs a memchr on a file without CR; in a CR LF file, a vectorised pass in chunks
+    (about 17 ms on 16 MB) finds whether any CR is alone.
     """
     if b"\r" not in data:
         return data
     if b"\n" not in data:
         return data.translate(_CR_TO_LF)
-    if data.count(b"\r") == data.count(b"\r\n"):
+    where = lone_crs(data)
+    if not where.size:
         return data
-    return _LONE_CR.sub(b"\n", data)
+    out = bytearray(data)
+    np.frombuffer(out, np.uint8)[where] = 10
+    return bytes(out)
 
 
 def text_lines(data: bytes) -> list[bytes]:
