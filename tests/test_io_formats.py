@@ -236,6 +236,83 @@ def test_ascii_stl_with_a_latin1_name(tmp_path):
     np.testing.assert_array_equal(mesh.vertices, [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
 
 
+ASCII_STL = (
+    "solid x\r\nfacet normal 0 0 1\r\nouter loop\r\nvertex 0 0 0\r\nvertex 1 0 0\r\n"
+    "vertex 0 1 0\r\nendloop\r\nendfacet\r\nendsolid x\r\n"
+)
+
+
+@pytest.mark.parametrize(
+    "data",
+    [
+        b"\xef\xbb\xbf" + ASCII_STL.encode(),  # a UTF-8 mark (was: a binary header's count)
+        ASCII_STL.replace("\r\n", "\r").encode(),  # CR alone (trimesh: unmatched data)
+        ASCII_STL.replace("\r\n", "\r", 4).encode(),  # mixed (trimesh logged a traceback)
+        b"\xfe\xff" + ASCII_STL.encode("utf-16-be"),
+    ],
+)
+def test_ascii_stl_with_a_mark_or_any_line_ends(tmp_path, data, caplog):
+    path = tmp_path / "a.stl"
+    path.write_bytes(data)
+    mesh = read_mesh(path)
+    np.testing.assert_array_equal(mesh.vertices, [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    assert not caplog.records
+
+
+def test_a_malformed_ascii_stl_is_one_error_and_nothing_logged(tmp_path, caplog):
+    path = tmp_path / "a.stl"
+    path.write_bytes(ASCII_STL.replace("vertex 0 1 0", "vertex 0 1 x").encode())
+    with pytest.raises(MeshError) as err:
+        read_mesh(path)
+    assert str(err.value).startswith(f"{path}: cannot read stl: ")
+    # a bad facet normal: trimesh logs a traceback (which Python printed on standard error
+    # under the command line) and reads the facets
+    path.write_bytes(ASCII_STL.replace("normal 0 0 1", "normal 0 0 x").encode())
+    mesh = read_mesh(path)
+    np.testing.assert_array_equal(mesh.faces, [[0, 1, 2]])
+    assert not caplog.records
+
+
+@pytest.mark.parametrize("mark, codec", [(b"\xef\xbb\xbf", "utf-8"), (b"\xff\xfe", "utf-16-le")])
+def test_gltf_with_a_byte_order_mark(tmp_path, mark, codec):
+    import base64
+    import json
+
+    buf = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32).tobytes()
+    buf += np.array([0, 1, 2, 0], np.uint16).tobytes()
+    tree = {
+        "asset": {"version": "2.0"},
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "buffers": [
+            {
+                "byteLength": len(buf),
+                "uri": "data:application/octet-stream;base64," + base64.b64encode(buf).decode(),
+            }
+        ],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 36},
+            {"buffer": 0, "byteOffset": 36, "byteLength": 6},
+        ],
+        "accessors": [
+            {
+                "bufferView": 0,
+                "componentType": 5126,
+                "count": 3,
+                "type": "VEC3",
+                "min": [0, 0, 0],
+                "max": [1, 1, 0],
+            },
+            {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"},
+        ],
+    }
+    path = tmp_path / "a.gltf"
+    path.write_bytes(mark + json.dumps(tree, indent=1).replace("\n", "\r\n").encode(codec))
+    mesh = read_mesh(path)
+    np.testing.assert_array_equal(mesh.faces, [[0, 1, 2]])
+
+
 def test_an_ascii_stl_that_is_binary_is_refused_before_it_is_read(tmp_path):
     path = tmp_path / "a.stl"
     path.write_bytes(b"solid x\n" + bytes(range(256)) * 4)

@@ -13,10 +13,13 @@ out-of-range indices without complaint; anything trimesh raises becomes a
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import os
 import stat
 import struct
 import warnings
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -27,7 +30,7 @@ from termshade.io.limits import CHECKS, HEAD_CHECKS, is_binary_stl, plain_off, p
 from termshade.io.obj import parse_obj, read_bytes, read_obj
 from termshade.io.ply import parse_ply, read_ply
 from termshade.io.stream import mesh_format_of, read_pipe, refuse_device, stat_kind
-from termshade.io.text import BLOCK, check_text, line_of, sniff_file, to_utf8, wide_encoding
+from termshade.io.text import BLOCK, BOM, check_text, line_feeds, line_of, sniff_file, to_utf8
 from termshade.mesh import Mesh
 
 #: Extensions :func:`read_mesh` knows, lower case.
@@ -114,6 +117,8 @@ def _parse_trimesh(data: bytes, path: Path, file_type: str) -> Mesh:
         raise MeshError("no faces (empty file)", path)
     if file_type in ("gltf", "off") or (file_type == "stl" and not is_binary_stl(data, len(data))):
         data = to_utf8(data)  # UTF-16 or UTF-32 with a byte order mark
+        if file_type != "off":  # (OFF: plain_off below) trimesh takes neither a UTF-8 mark
+            data = line_feeds(data.removeprefix(BOM))  # nor (STL) a CR alone as line end
     if file_type in ("gltf", "off"):
         check_text(data, path)
     if file_type == "gltf":
@@ -135,7 +140,7 @@ def _parse_trimesh(data: bytes, path: Path, file_type: str) -> Mesh:
         else None
     )
     try:
-        with np.errstate(all="ignore"), warnings.catch_warnings():
+        with np.errstate(all="ignore"), warnings.catch_warnings(), _quiet_trimesh():
             warnings.simplefilter("ignore")  # trimesh casts NaN to int and the like
             # a Trimesh, a Scene, or whatever else the loader of the format makes
             loaded: Any = trimesh.load(
@@ -176,10 +181,23 @@ def _check_head(path: Path, file_type: str) -> None:
     _check_first(head, info.st_size, path, file_type)
 
 
+@contextlib.contextmanager
+def _quiet_trimesh() -> Iterator[None]:
+    """trimesh's log records off (it logs a traceback for a malformed STL, which Python
+    prints on standard error when nothing handles it): its errors are raised and said
+    in one line instead."""
+    was = logging.root.manager.disable
+    logging.disable(logging.CRITICAL)  # trimesh.util, trimesh.exchange...: all of them
+    try:
+        yield
+    finally:
+        logging.disable(was)
+
+
 def _check_first(head: bytes, size: int, path: Path, file_type: str) -> None:
     """The STL or GLB checks of a file's first bytes ``head`` and its ``size``."""
-    if file_type == "stl" and wide_encoding(head) and not is_binary_stl(head, size):
-        head = to_utf8(head, final=len(head) == size)  # an ASCII STL in UTF-16
+    if file_type == "stl" and not is_binary_stl(head, size):  # an ASCII STL in UTF-16, or
+        head = to_utf8(head, final=len(head) == size).removeprefix(BOM)  # with a UTF-8 mark
     HEAD_CHECKS[file_type](head, size, path)
 
 
