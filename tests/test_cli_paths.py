@@ -396,3 +396,43 @@ def test_a_utf16_mesh_on_standard_input_is_sniffed_and_read(monkeypatch, mark, c
     io_ = Stdio(monkeypatch, mark + PLY.decode().encode(codec))
     assert main("render", "-", "-o", "-", "--format", "npy", "--size", "16x12") == 0
     assert (np.load(io.BytesIO(io_.out.getvalue())) > 0).any()
+
+
+# ------------------------------------------------------- compare and record to streams
+
+
+def test_compare_writes_a_png_to_standard_output_dev_null_and_a_pipe(monkeypatch, capsys):
+    io_ = Stdio(monkeypatch)
+    assert main("compare", "cube", "-o", "-", "--size", "20x16") == 0
+    img = Image.open(io.BytesIO(io_.out.getvalue()))
+    assert img.format == "PNG" and img.height > 16
+    assert main("compare", "cube", "-o", os.devnull, "--size", "20x16") == 0
+    assert capsys.readouterr().err == ""
+
+
+@pytest.mark.parametrize(
+    "extra, starts",
+    [([], b"GIF89a"), (["--format", "cast"], b'{"version": 2'), (["--format", "txt"], None)],
+)
+def test_record_writes_a_stream_in_the_format_asked_for(monkeypatch, capsys, extra, starts):
+    io_ = Stdio(monkeypatch)
+    args = ["--frames", "2", "--size", "16x12", "--cols", "12", "--rows", "4", *extra]
+    assert main("record", "cube", "-o", "-", *args) == 0
+    data = io_.out.getvalue()
+    if starts is None:  # two text frames, a form feed line between them
+        assert data.count(b"\f\n") == 1 and data.count(b"\n") == 9  # 4 + 1 + 4 lines
+    else:
+        assert data.startswith(starts)
+    assert main("record", "cube", "-o", os.devnull, *args) == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_a_png_sequence_needs_file_names(tmp_path, capsys):
+    from termshade.api import make_scene
+    from termshade.errors import UsageError
+    from termshade.record import record
+
+    with pytest.raises(UsageError, match="a PNG sequence needs a file name"):
+        record(make_scene("cube"), "-", frames=2, kind="png")
+    assert main("record", "cube", "-o", "-", "--format", "png") == 2
+    assert "invalid choice: 'png'" in capsys.readouterr().err

@@ -34,9 +34,10 @@ import os
 import re
 import sys
 from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
-from typing import TextIO
+from typing import BinaryIO, TextIO
 
 import numpy as np
 
@@ -158,6 +159,19 @@ def cast_lines(
         yield json.dumps([round(float(times[-1]) + step, 6), "o", end.decode()])
 
 
+@contextmanager
+def _output(path: str | os.PathLike[str]) -> Iterator[BinaryIO]:
+    """Where a recording is written: standard output for ``-``, else
+    :func:`~termshade.output.files.atomic_file` (a non-regular file directly)."""
+    if str(path) == "-":
+        sys.stdout.flush()
+        yield sys.stdout.buffer
+        sys.stdout.buffer.flush()
+        return
+    with atomic_file(path) as fh:
+        yield fh
+
+
 def recording_target(
     path: str | os.PathLike[str],
     *,
@@ -169,9 +183,11 @@ def recording_target(
     ramp: str = "short",
     cell_aspect: float = 2.0,
     shows=(),
+    kind: str | None = None,
 ) -> Target:
-    """The target a recording to ``path`` draws its frames for (by the file's suffix)."""
-    kind = file_kind(path, SUFFIXES)
+    """The target a recording to ``path`` draws its frames for (by ``kind``, else the
+    file's suffix)."""
+    kind = kind or file_kind(path, SUFFIXES)
     if kind in ("gif", "png"):
         return Target(kind="png", width=size[0], height=size[1], shows=tuple(shows))
     return Target(
@@ -202,11 +218,16 @@ def record(
     cell_aspect: float = 2.0,
     shows=(),
     stream: TextIO | None = None,
+    kind: str | None = None,
 ) -> list[Path]:
     """Render the orbit and write it to ``path``; returns the files written.
 
-    The keywords describe the frames as for :func:`recording_target`.
+    The keywords describe the frames as for :func:`recording_target`; ``kind``
+    (``gif``, ``cast``, ``txt``) is the format when the path does not say it (``-``:
+    standard output, ``/dev/null``, a named pipe); a PNG sequence needs file names.
     """
+    if kind == "png":
+        raise UsageError("a PNG sequence needs a file name (NAME.png: NAME_000.png, ...)", path)
     target = recording_target(
         path,
         size=size,
@@ -217,8 +238,9 @@ def record(
         ramp=ramp,
         cell_aspect=cell_aspect,
         shows=shows,
+        kind=kind,
     )
-    suffix = Path(path).suffix.lower()
+    suffix = f".{kind}" if kind else Path(path).suffix.lower()
     scene = orbiting(scene)
     times = frame_times(scene, frames, seconds)
     span = (
@@ -235,7 +257,7 @@ def record(
             for name, f in zip(names, rendered, strict=True):
                 atomic_write(name, present(f, target))
             return names
-        with atomic_file(path) as fh:
+        with _output(path) as fh:
             if suffix == ".gif":
                 gif = GifStream(fh, span / len(times))
                 for f in rendered:

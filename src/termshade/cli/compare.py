@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from termshade import compare
-from termshade.output.files import atomic_write
+from termshade.output.files import atomic_write, is_regular
 from termshade.output.present import RAMPS, file_kind, present_cells
 from termshade.scene import Scene
 from termshade.viewer import run_viewer
@@ -29,12 +29,16 @@ def compare_scene(args: argparse.Namespace) -> Scene:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.output:
-        file_kind(args.output, (".png",))
+    if args.output and args.output != "-" and is_regular(args.output):
+        file_kind(args.output, (".png",))  # a stream ('-', /dev/null, a pipe) gets a PNG too
     scene = compare_scene(args)
     if args.output:
         w, h = args.size or (320, 280)
-        atomic_write(args.output, compare.compare_png(scene, args.what, w, h, time=args.time))
+        data = compare.compare_png(scene, args.what, w, h, time=args.time)
+        if args.output == "-":
+            write_stdout(data)
+        else:
+            atomic_write(args.output, data)
         return 0
     isatty = sys.stdout.isatty()
     choice = color_choice(args, isatty)

@@ -297,6 +297,9 @@ MESH_FORMATS = ("obj", "ply", "stl", "off", "gltf", "glb")
 FORMATS = ("png", "npy", "txt", "ans")
 """``render --format``: the kinds of output ``-o`` writes."""
 
+RECORD_FORMATS = ("gif", "cast", "txt")
+"""``record --format``: the recordings one stream holds (a PNG sequence is files)."""
+
 EPILOG = """\
 termshade alone (or termshade MODEL) opens the interactive viewer on the teapot (or
 MODEL) with the light orbiting. Its keys: w c f s (wire, cull, fill, shade),
@@ -375,7 +378,12 @@ def _add_compare(sub: argparse._SubParsersAction) -> None:
         help="shading: flat | Gouraud | Phong (default); specular: Phong r.v | "
         "Blinn n.h; terms: ambient | diffuse | specular | sum",
     )
-    p.add_argument("-o", "--output", metavar="OUT.png", help="write the panels to a PNG")
+    p.add_argument(
+        "-o",
+        "--output",
+        metavar="OUT.png",
+        help="write the panels to a PNG ('-', /dev/null, a pipe: PNG too)",
+    )
     p.add_argument(
         "--size",
         type=size,
@@ -432,7 +440,13 @@ def _add_record(sub: argparse._SubParsersAction) -> None:
         "--output",
         metavar="FILE",
         required=True,
-        help=".gif, .png (a sequence NAME_000.png ...), .cast or .txt",
+        help=".gif, .png (a sequence NAME_000.png ...), .cast or .txt; '-' for standard output",
+    )
+    p.add_argument(
+        "--format",
+        choices=RECORD_FORMATS,
+        help="the output's format where its name does not say (-o -, /dev/null, a pipe; "
+        "default gif)",
     )
     p.add_argument(
         "--frames",
