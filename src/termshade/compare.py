@@ -158,23 +158,66 @@ def _put(cells: Cells, row: int, col: int, text: str, width: int) -> None:
         cells.has_bg[row, col + k] = False
 
 
+def panel_grid(n: int, cols: int, rows: int) -> tuple[int, int]:
+    """(columns, rows) of each of ``n`` panels on a screen of ``cols`` x ``rows``
+    cells: labels in row 0, one blank column between panels."""
+    return max((cols - (n - 1)) // n, 1), max(rows - 1, 1)
+
+
+def compare_labels(scene: Scene, what: str, cols: int, rows: int) -> Cells:
+    """A blank screen of ``cols`` x ``rows`` cells with each panel's label, centred
+    above it in row 0."""
+    scenes = panel_scenes(scene, what)
+    pcols, _ = panel_grid(len(scenes), cols, rows)
+    out = Cells.blank(rows, cols)
+    for i, (label, _) in enumerate(scenes):
+        x0 = i * (pcols + 1)
+        if x0 >= cols:
+            break
+        _put(out, 0, x0 + max((pcols - len(label)) // 2, 0), label, min(x0 + pcols, cols) - x0)
+    return out
+
+
 def compare_cells(scene: Scene, what: str, target: Target, *, time: float = 0.0) -> Cells:
     """The panels on a screen of ``target.cols`` x ``target.rows`` cells: labels in
     row 0, one blank column between panels, each drawn as ``target`` says."""
     scenes = panel_scenes(scene, what)
-    n, cols, rows = len(scenes), target.cols, target.rows
-    pcols = max((cols - (n - 1)) // n, 1)
-    prow = max(rows - 1, 1)
+    cols, rows = target.cols, target.rows
+    pcols, prow = panel_grid(len(scenes), cols, rows)
     panel = replace(target, cols=pcols, rows=prow, shows=())
-    out = Cells.blank(rows, cols)
-    for i, (label, s) in enumerate(scenes):
-        c = to_cells(render_for(s, panel, time), panel, s.settings.mode)
+    out = compare_labels(scene, what, cols, rows)
+    for i, (_, s) in enumerate(scenes):
         x0 = i * (pcols + 1)
         if x0 >= cols:
             break
+        c = to_cells(render_for(s, panel, time), panel, s.settings.mode)
         x1 = min(x0 + pcols, cols)
-        r0 = rows - prow
         for name in ("chars", "fg", "bg", "has_fg", "has_bg"):
-            getattr(out, name)[r0:, x0:x1] = getattr(c, name)[:, : x1 - x0]
-        _put(out, 0, x0 + max((pcols - len(label)) // 2, 0), label, x1 - x0)
+            getattr(out, name)[rows - prow :, x0:x1] = getattr(c, name)[:, : x1 - x0]
+    return out
+
+
+def compare_image(scene: Scene, what: str, target: Target, *, time: float = 0.0) -> np.ndarray:
+    """The panels of :func:`compare_cells` in real pixels: an RGBA image of
+    ``target.width`` x ``target.height`` pixels over ``target.cols`` x
+    ``target.rows`` cells, each panel over its cells (the labels' row and the
+    gaps transparent; :func:`compare_labels` gives the labels as text).
+
+    Returns
+    -------
+    ndarray, shape (target.height, target.width, 4), uint8
+    """
+    scenes = panel_scenes(scene, what)
+    cols, rows = target.cols, target.rows
+    pcols, prow = panel_grid(len(scenes), cols, rows)
+    cw, ch = target.width // cols, target.height // rows
+    panel = replace(target, width=pcols * cw, height=prow * ch, cols=pcols, rows=prow, shows=())
+    out = np.zeros((target.height, target.width, 4), np.uint8)
+    for i, (_, s) in enumerate(scenes):
+        x0 = i * (pcols + 1) * cw
+        if x0 >= target.width:
+            break
+        frame = render_for(s, panel, time)
+        x1 = min(x0 + frame.width, target.width)
+        out[(rows - prow) * ch :, x0:x1] = rgba8(frame.color, frame.mask)[:, : x1 - x0]
     return out

@@ -77,11 +77,20 @@ def render_steps() -> list[tuple[str, Callable[[], object]]]:
                 encode_lines(cells, depth)
             cells_for(glyphs, frame.color, frame.mask, False)
 
+    def pixel_frames() -> None:  # the sixel bands and whatever the protocols call
+        from termshade.output.pixels import PROTOCOLS
+        from termshade.output.present import Target, present
+
+        for kind in PROTOCOLS:
+            target = Target(kind=kind, width=8, height=8, cols=1, rows=1)
+            present(render(base, 8, 8), target)
+
     steps: list[tuple[str, Callable[[], object]]] = []
     for scene in scenes:
         steps.append(
             (f"{scene.settings.mode} {scene.settings.shading}", partial(frame_and_text, scene))
         )
+    steps.append(("pixels", pixel_frames))
     return steps
 
 

@@ -48,6 +48,7 @@ def run(args: argparse.Namespace) -> int:
             cell_aspect=args.cell_aspect,
             fps=args.fps,
             time=args.time,
+            pixels=args.pixels,
             compare=args.what,
         )
     cols, rows = text_size(args, sys.stdout)

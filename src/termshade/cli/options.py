@@ -243,6 +243,23 @@ def add_text_size(
     )
 
 
+PIXELS = ("auto", "kitty", "sixel", "iterm", "off")
+"""``--pixels``: the terminal graphics protocols (termshade.graphics.CHOICES)."""
+
+
+def add_pixels(p: argparse.ArgumentParser) -> None:
+    """``--pixels``: real pixels through a terminal graphics protocol."""
+    p.add_argument(
+        "--pixels",
+        choices=PIXELS,
+        default=None,
+        help="on a terminal, show real pixels: kitty graphics (kitty, Ghostty, WezTerm, "
+        "Konsole), sixel (foot, xterm -ti vt340, mlterm, WezTerm, Windows Terminal) or "
+        "iTerm2 images; auto asks the terminal, off draws glyphs "
+        "(default: TERMSHADE_PIXELS, else auto)",
+    )
+
+
 def add_shows(p: argparse.ArgumentParser, help: str) -> None:
     p.add_argument("--show", action="append", choices=SHOWS, help=help)
 
@@ -250,7 +267,7 @@ def add_shows(p: argparse.ArgumentParser, help: str) -> None:
 MESH_FORMATS = ("obj", "ply", "stl", "off", "gltf", "glb")
 """``--mesh-format``: the mesh formats termshade reads."""
 
-FORMATS = ("png", "npy", "txt", "ans")
+FORMATS = ("png", "npy", "txt", "ans", "kitty", "sixel", "iterm")
 """``render --format``: the kinds of output ``-o`` writes."""
 
 EPILOG = """\
@@ -275,7 +292,8 @@ def _add_render(sub: argparse._SubParsersAction) -> None:
         "-o",
         "--output",
         metavar="OUT",
-        help=".png, .npy, .txt or .ans; '-' for standard output (default: the terminal)",
+        help=".png, .npy, .txt, .ans, or a terminal image stream: .kitty, .six, .iterm; "
+        "'-' for standard output (default: the terminal)",
     )
     p.add_argument(
         "--format",
@@ -290,6 +308,7 @@ def _add_render(sub: argparse._SubParsersAction) -> None:
         help="pixel size of image outputs, 1 to 16384 each (default: the scene's, 640x480)",
     )
     add_text_size(p)
+    add_pixels(p)
     add_cell_options(p)
     add_shows(
         p,
@@ -320,6 +339,7 @@ def _add_view(sub: argparse._SubParsersAction) -> None:
         "within N of 255 levels per channel (default 1; 0 = exact)",
     )
     add_terminal_options(p)
+    add_pixels(p)
 
 
 def _add_compare(sub: argparse._SubParsersAction) -> None:
@@ -348,6 +368,7 @@ def _add_compare(sub: argparse._SubParsersAction) -> None:
         help="frame rate limit of the animation, up to 1000 (default 30)",
     )
     add_terminal_options(p)
+    add_pixels(p)
     add_samples(p)
 
 

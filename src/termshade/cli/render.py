@@ -1,22 +1,29 @@
-"""``termshade render``: one frame to the terminal or a file (.png, .npy, .txt, .ans)."""
+"""``termshade render``: one frame to the terminal or a file (.png, .npy, .txt, .ans,
+and the escape streams of the terminal graphics protocols, .kitty, .six, .iterm).
+
+On a terminal the frame is drawn in real pixels where the terminal has a
+graphics protocol (:mod:`termshade.graphics`; ``--pixels``), else in glyphs."""
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from dataclasses import replace
 
 from termshade.api import rehearsal
 from termshade.framing import fitted_height
+from termshade.graphics import Pixels, detect
 from termshade.output.color import TRUECOLOR, normalize_depth
 from termshade.output.files import atomic_write, is_regular
+from termshade.output.pixels import PROTOCOLS, SUFFIXES
 from termshade.output.present import Target, file_kind, present, render_for
 from termshade.pipeline import Frame
 from termshade.scene import Scene
 
 from .common import color_choice, lines_target, loaded_scene, text_size, write_stdout
 
-OUTPUTS = (".png", ".npy", ".txt", ".ans")
+OUTPUTS = (".png", ".npy", ".txt", ".ans", *SUFFIXES)
 """The files ``-o`` writes."""
 
 
@@ -34,13 +41,25 @@ def output_kind(args: argparse.Namespace) -> str:
         return "lines"
     if not is_regular(args.output) and not any(args.output.lower().endswith(s) for s in OUTPUTS):
         return "ans"
-    return file_kind(args.output, OUTPUTS)
+    kind = file_kind(args.output, OUTPUTS)
+    return SUFFIXES.get("." + kind, kind)
+
+
+def terminal_pixels(args: argparse.Namespace, kind: str) -> Pixels:
+    """The pixel protocol of a frame for the terminal (``lines`` without ``-o``)."""
+    if kind != "lines" or args.output not in (None, "-") or args.format:
+        return Pixels()
+    return detect(args.pixels, os.environ, 0, 1)
 
 
 def run(args: argparse.Namespace) -> int:
     kind = output_kind(args)
     scene = loaded_scene(args)
-    target = output_target(scene, args, kind)
+    pixels = terminal_pixels(args, kind)
+    if pixels.protocol:
+        target = pixel_target(scene, args, pixels)
+    else:
+        target = output_target(scene, args, kind)
     mode = scene.settings.mode
     small = replace(target, cols=4, rows=2, width=4, height=2)
     warming = rehearsal(lambda s: present(render_for(s, small), small, mode), scene)
@@ -49,6 +68,8 @@ def run(args: argparse.Namespace) -> int:
     frame = render_for(scene, target, args.time)
     note_thinned(frame, scene)
     data = present(frame, target, mode)
+    if pixels.protocol:  # the prompt goes below the image
+        data += b"\n"
     if warming is not None:
         warming.join()
     if args.output in (None, "-"):
@@ -66,8 +87,10 @@ def output_target(scene: Scene, args: argparse.Namespace, kind: str) -> Target:
     environment, a file counting as a terminal.
     """
     shows = tuple(args.show or ())
-    if kind in ("png", "npy"):
+    if kind in ("png", "npy", *PROTOCOLS):  # a protocol's file: at its own pixel size
         width, height = args.size or (scene.width, scene.height)
+        if kind in PROTOCOLS:
+            return Target(kind=kind, width=width, height=height, cols=0, rows=0, shows=shows)
         return Target(kind=kind, width=width, height=height, shows=shows)
     if kind == "txt":
         return Target(
@@ -87,6 +110,31 @@ def output_target(scene: Scene, args: argparse.Namespace, kind: str) -> Target:
         return lines_target(args, depth, cols, rows, kind)
     choice = color_choice(args, isatty=sys.stdout.isatty())
     return lines_target(args, choice.depth, cols, rows, kind)
+
+
+def pixel_target(scene: Scene, args: argparse.Namespace, pixels: Pixels) -> Target:
+    """A frame in real pixels over the terminal's width (or ``--cols``) and the rows
+    the framed model needs (or ``--rows``), at the terminal's cell size in pixels;
+    ``--size`` sets the pixels instead."""
+    cols, rows = text_size(args, sys.stdout)
+    cw, ch = pixels.cell
+    if args.size:
+        width, height = args.size
+        cols, rows = max(-(-width // cw), 1), max(-(-height // ch), 1)
+    else:
+        width, height = cols * cw, rows * ch
+        if not args.rows:
+            rows = max(fitted_height(scene, width, height, 1.0, step=ch) // ch, 1)
+            height = rows * ch
+    return Target(
+        kind=pixels.protocol,
+        width=width,
+        height=height,
+        cols=cols,
+        rows=rows,
+        shows=tuple(args.show or ()),
+        registers=pixels.registers,
+    )
 
 
 def fitted_rows(scene: Scene, target: Target) -> Target:

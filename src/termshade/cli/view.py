@@ -34,4 +34,5 @@ def run(args: argparse.Namespace) -> int:
         fps=args.fps,
         tolerance=tolerance,
         time=args.time,
+        pixels=args.pixels,
     )

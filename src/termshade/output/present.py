@@ -34,6 +34,8 @@ from .color import TRUECOLOR
 from .files import atomic_write, npy_bytes, png_bytes
 from .fit import BLOCK_SETS, downsample, on_background
 from .glyphs import LINE_MODES, GlyphSet, default_glyphs, glyph_set
+from .pixels import PROTOCOLS, encode
+from .sixel import REGISTERS
 
 RAMPS = {"short": RAMP_10, "long": RAMP_70}
 """The character ramps of ``--ramp``, dark to light."""
@@ -42,6 +44,10 @@ CELL_KINDS = ("lines", "ans", "txt", "screen", "cast")
 """Destinations drawn in terminal cells."""
 PIXEL_KINDS = ("png", "npy", "gif")
 """Destinations drawn in pixels."""
+PROTOCOL_KINDS = PROTOCOLS
+"""Destinations drawn in pixels by a terminal's graphics protocol
+(:mod:`termshade.output.pixels`): ``width`` x ``height`` pixels shown over
+``cols`` x ``rows`` cells (0 x 0: at the image's own size)."""
 
 SAMPLES = 1
 """Samples per glyph sub-pixel, along each axis, of a frame in cells unless asked
@@ -60,16 +66,19 @@ class Target:
         ``lines`` (text with colour for a scrolling terminal, standard output),
         ``ans`` (the same in a file), ``txt`` (plain text, one character per
         pixel), ``screen`` (a full-screen terminal, drawn as diffs), ``cast``
-        (an asciinema recording), ``png``, ``npy`` or ``gif``.
+        (an asciinema recording), ``png``, ``npy`` or ``gif``, or a terminal
+        graphics protocol, ``kitty``, ``sixel`` or ``iterm``
+        (:data:`PROTOCOL_KINDS`).
     glyphs : str
         Glyph set of cell kinds (:data:`termshade.output.glyphs.GLYPH_SETS`);
         ``txt`` always uses ``ascii``.
     depth : int
         Colour depth: 0 (none), 16, 256 or 16777216 (truecolor).
     cols, rows : int
-        Size in cells of cell kinds.
+        Size in cells of cell kinds; the cells a protocol kind's image covers
+        (0 x 0: its own size).
     width, height : int
-        Size in pixels of pixel kinds.
+        Size in pixels of pixel and protocol kinds.
     cell_aspect : float
         Displayed cell height / width.
     ramp : str
@@ -88,6 +97,8 @@ class Target:
         (:func:`~termshade.output.fit.on_background`) and supersampled edges
         blend toward it. None (the default): uncovered sub-pixels are the
         terminal's default background, whatever it is.
+    registers : int
+        Colour registers of a ``sixel`` image, 2..256.
     """
 
     kind: str = "png"
@@ -102,15 +113,18 @@ class Target:
     shows: tuple[str, ...] = ()
     samples: int = SAMPLES
     background: tuple[float, float, float] | None = None
+    registers: int = REGISTERS
 
     def __post_init__(self) -> None:
-        if self.kind not in CELL_KINDS + PIXEL_KINDS:
+        if self.kind not in CELL_KINDS + PIXEL_KINDS + PROTOCOL_KINDS:
             raise ValueError(f"unknown target kind {self.kind!r}")
         glyph_set(self.glyphs)  # a known set
         object.__setattr__(self, "shows", tuple(self.shows))
         object.__setattr__(self, "ramp", RAMPS.get(self.ramp, self.ramp))
         if int(self.samples) != self.samples or self.samples < 1:
             raise ValueError(f"samples must be a positive integer, got {self.samples!r}")
+        if not 2 <= self.registers <= 256:
+            raise ValueError(f"registers must be 2..256, got {self.registers!r}")
 
     @property
     def in_cells(self) -> bool:
@@ -226,7 +240,8 @@ def present(frame: Frame, target: Target, mode: str = "shade") -> bytes:
     frame : Frame
         Rendered by :func:`render_for` for ``target``.
     target : Target
-        Of kind ``lines``, ``ans``, ``txt``, ``png`` or ``npy``.
+        Of kind ``lines``, ``ans``, ``txt``, ``png``, ``npy`` or a protocol
+        (the escape sequence that shows the frame at the cursor).
     mode : str
         The render mode of the frame (line modes use the glyph set's line variant).
     """
@@ -238,6 +253,11 @@ def present(frame: Frame, target: Target, mode: str = "shade") -> bytes:
         return png_bytes(rgba8(frame.color, frame.mask))
     if target.kind == "npy":
         return npy_bytes(np.ascontiguousarray(frame.color, dtype=np.float32))
+    if target.kind in PROTOCOL_KINDS:
+        if frame.width == 0 or frame.height == 0:
+            raise UsageError(f"cannot show a {frame.width}x{frame.height} image")
+        rgba = rgba8(frame.color, frame.mask)
+        return encode(rgba, target.kind, target.cols, target.rows, colors=target.registers)
     raise ValueError(f"a {target.kind} target takes a stream of frames, not one")
 
 

@@ -151,15 +151,16 @@ class Screen:
         """The screen content is unknown (resize, resume): the next frame is full."""
         self.shown = None
 
-    def frame(self, cells: Cells) -> bytes:
-        """Bytes that turn the screen into ``cells``, wrapped in synchronized output.
+    def frame(self, cells: Cells, before: bytes = b"") -> bytes:
+        """Bytes that turn the screen into ``cells``, wrapped in synchronized output,
+        with ``before`` (images removed) in the same update.
 
         ``b""`` when nothing changed.
         """
         new = settle(self.shown, cells, self.tolerance)
         payload = encode_diff(self.shown, new, self.depth)
         self.shown = new
-        return wrap_frame(payload)
+        return wrap_frame(before + payload)
 
 
 __all__ = ["Screen", "settle"]

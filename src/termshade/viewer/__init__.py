@@ -17,7 +17,17 @@ from termshade.output.color import decide_color
 from termshade.output.glyphs import default_glyphs, showable
 from termshade.scene import Scene
 
-from .frames import MIN_COLS, MIN_ROWS, Display, FpsMeter, Screen, compose, settle, status_text
+from .frames import (
+    MIN_COLS,
+    MIN_ROWS,
+    PIXELS,
+    Display,
+    FpsMeter,
+    Screen,
+    compose,
+    settle,
+    status_text,
+)
 from .keys import InputDecoder, Mouse, decode
 from .loop import Viewer, run
 from .state import GLYPH_ORDER, ViewState, advance, handle_key, initial_state, scene_for
@@ -68,6 +78,17 @@ def glyph_choice(requested: str | None, depth: int, utf8: bool) -> tuple[str, tu
     return start, showable(GLYPH_ORDER, start)
 
 
+def with_pixels(
+    start: str, sets: tuple[str, ...], protocol: str, requested: str | None, explicit: bool
+) -> tuple[str, tuple[str, ...]]:
+    """The glyph choice when the terminal shows real pixels through ``protocol``:
+    :data:`~.frames.PIXELS` first in the ``g`` cycle, and the start unless glyphs
+    were asked for (``requested``) and pixels were not (``explicit``)."""
+    if not protocol:
+        return start, sets
+    return (start if requested and not explicit else PIXELS), (PIXELS, *sets)
+
+
 def run_viewer(
     scene: Scene,
     *,
@@ -80,6 +101,7 @@ def run_viewer(
     tolerance: int = DEFAULT_TOLERANCE,
     time: float = 0.0,
     compare: str = "",
+    pixels: str | None = None,
     env: Mapping[str, str] | None = None,
     in_fd: int = 0,
     out_fd: int = 1,
@@ -106,6 +128,9 @@ def run_viewer(
         Start with the panels of :mod:`termshade.compare` side by side
         (``"shading"``, ``"specular"`` or ``"terms"``; ``termshade compare``),
         or "" for one picture.
+    pixels : {"auto", "kitty", "sixel", "iterm", "off"}, optional
+        Real pixels through a terminal graphics protocol (None: ``TERMSHADE_PIXELS``,
+        else ``auto``: ask the terminal, :func:`termshade.graphics.detect`).
     env : Mapping, optional
         The environment (default ``os.environ``).
     in_fd, out_fd : int
@@ -116,6 +141,7 @@ def run_viewer(
     int
         Exit status (see :func:`.loop.run`).
     """
+    from termshade.graphics import detect, requested
     from termshade.terminal import Terminal, require_tty
 
     env = os.environ if env is None else env
@@ -124,8 +150,13 @@ def run_viewer(
     if not choice.escapes:
         raise UsageError("the viewer needs a terminal that understands escape codes (TERM=dumb)")
     start_glyphs, sets = glyph_choice(glyphs, choice.depth, utf8_locale(env))
+    found = detect(pixels, env, in_fd, out_fd)
+    explicit = requested(pixels, env) not in ("auto", "off")
+    start_glyphs, sets = with_pixels(start_glyphs, sets, found.protocol, glyphs, explicit)
     state = initial_state(scene, start_glyphs, sets, light_time=time, compare=compare)
-    display = Display(depth=choice.depth, cell_aspect=cell_aspect, ramp=ramp, tolerance=tolerance)
+    display = Display(
+        depth=choice.depth, cell_aspect=cell_aspect, ramp=ramp, tolerance=tolerance, pixels=found
+    )
     viewer = Viewer(scene, state, display, fps=fps)
     rehearsal(
         lambda small: Viewer(
@@ -134,7 +165,11 @@ def run_viewer(
         scene,
     )
     with Terminal(in_fd, out_fd) as term:
-        return run(viewer, term)
+        viewer.feed(found.typed, 0.0)  # keys typed while the terminal was asked
+        try:
+            return run(viewer, term)
+        finally:
+            term.write(viewer.close())
 
 
 __all__ = [

@@ -5,6 +5,13 @@ cells (the last row is the status line), :class:`Screen` remembers what the
 terminal shows and encodes each new frame as a diff against it, and
 :class:`FpsMeter` measures the frame rate from the times frames were written.
 
+Real pixels: when the terminal has a graphics protocol (:class:`Display`'s
+``pixels``), the glyph set :data:`PIXELS` is first in the ``g`` cycle.
+:func:`compose_screen` then leaves the picture's cells blank and gives the
+picture as an RGBA image of the cells' pixel size, which the viewer shows over
+them (:class:`~termshade.output.pixels.PixelStream`); the status line, the
+labels and the panels stay text.
+
 The colour tolerance of the frames (:func:`settle`) and the diffing
 :class:`Screen` live in :mod:`termshade.output.screen`.
 """
@@ -16,10 +23,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from termshade.compare import compare_cells
+from termshade.compare import compare_cells, compare_image, compare_labels
+from termshade.graphics import Pixels
 from termshade.output.cells import RAMP_10, SPACE, Cells
 from termshade.output.color import TRUECOLOR
-from termshade.output.present import Target, render_for, to_cells
+from termshade.output.present import Target, render_for, rgba8, to_cells
 from termshade.output.screen import Screen, settle
 from termshade.overlays import apply
 from termshade.pipeline import Frame
@@ -30,6 +38,8 @@ from .state import HELP_LINES, ViewState, light_position, scene_for
 MIN_COLS = 16
 MIN_ROWS = 4
 TOO_SMALL = "terminal too small"
+PIXELS = "pixels"
+"""The state's glyph set while the picture is drawn in real pixels."""
 
 
 @dataclass(frozen=True)
@@ -46,15 +56,35 @@ class Display:
         Character ramp of the ascii glyph set.
     tolerance : int
         Colour tolerance of :func:`settle` (truecolor only), 0 = exact.
+    pixels : termshade.graphics.Pixels
+        The terminal's graphics protocol (``protocol == ""``: none) and cell size.
     """
 
     depth: int = TRUECOLOR
     cell_aspect: float = 2.0
     ramp: str = RAMP_10
     tolerance: int = 0
+    pixels: Pixels = Pixels()
+
+    def in_pixels(self, state: ViewState) -> bool:
+        """Whether ``state`` draws the picture in real pixels."""
+        return state.glyphs == PIXELS and bool(self.pixels.protocol)
 
     def target(self, state: ViewState, cols: int, rows: int) -> Target:
-        """The picture's output: ``cols`` x ``rows`` cells as ``state`` draws them."""
+        """The picture's output: ``cols`` x ``rows`` cells as ``state`` draws them
+        (in pixels: an image of the cells' size in pixels)."""
+        shows = (state.show,) if state.show else ()
+        if self.in_pixels(state):
+            cw, ch = self.pixels.cell
+            return Target(
+                kind=self.pixels.protocol,
+                width=max(cols * cw, 1),
+                height=max(rows * ch, 1),
+                cols=cols,
+                rows=rows,
+                shows=shows,
+                registers=self.pixels.registers,
+            )
         return Target(
             kind="screen",
             glyphs=state.glyphs,
@@ -63,7 +93,7 @@ class Display:
             rows=rows,
             cell_aspect=self.cell_aspect,
             ramp=self.ramp,
-            shows=(state.show,) if state.show else (),
+            shows=shows,
             samples=1,
         )
 
@@ -106,6 +136,7 @@ def status_text(
     width: int | None = None,
     lines: tuple[int, int] | None = None,
     engine: str = "",
+    pixels: str = "",
 ) -> str:
     """The status line: mode (with the shading and specular model where they apply,
     in ``shade``), light, triangles, fps, glyphs, and the terms switched off
@@ -114,7 +145,8 @@ def status_text(
     ``lines`` = (drawn, of): a line mode thins a dense mesh; the mode then reads
     ``wire 1,234/9,560 edges`` in place of the shading. ``engine`` says what
     runs while it is not the compiled kernels (``numpy, compiling 40 %``); it
-    follows the rate.
+    follows the rate. ``pixels`` names the graphics protocol the picture is
+    drawn with (``pixels kitty`` in place of the glyph set).
 
     When ``width`` is given and the line is longer, the least useful parts go
     first (glyph set, triangle count, zoom, light position, specular model), so that
@@ -162,7 +194,7 @@ def status_text(
         f"{tris} tris",
         rate,
         engine,
-        f"glyphs {state.glyphs}",
+        f"pixels {pixels}" if pixels and state.glyphs == PIXELS else f"glyphs {state.glyphs}",
         terms,
         show,
         zoom,
@@ -220,6 +252,23 @@ def picture_frame(
     return to_cells(frame, target, shown.settings.mode), frame.lines, rendered
 
 
+def picture_image(
+    scene: Scene, state: ViewState, cols: int, rows: int, display: Display
+) -> tuple[np.ndarray, Cells, tuple[int, int] | None, Frame | None]:
+    """The picture in real pixels (``display.in_pixels(state)``): the RGBA image
+    over ``cols`` x ``rows`` cells, the cells under it (blank, or the comparison's
+    labels), the lines of a thinned line mode and the frame rendered (None for
+    the comparison)."""
+    target = display.target(state, cols, rows)
+    shown = scene_for(scene, state)
+    if state.compare:
+        image = compare_image(shown, state.compare, target, time=state.light_time)
+        return image, compare_labels(shown, state.compare, cols, rows), None, None
+    rendered = render_for(shown, replace(target, shows=()), state.light_time)
+    frame = apply(rendered, target.shows) if target.shows else rendered
+    return rgba8(frame.color, frame.mask), Cells.blank(rows, cols), frame.lines, rendered
+
+
 def _stack(top: Cells, bottom: Cells) -> Cells:
     return Cells(
         *(
@@ -230,6 +279,7 @@ def _stack(top: Cells, bottom: Cells) -> Cells:
 
 
 def _help_overlay(cells: Cells) -> None:
+    """The help text in the middle of the screen."""
     rows, cols = cells.shape
     width = max(len(line) for line in HELP_LINES) + 4
     top = max((rows - len(HELP_LINES) - 2) // 2, 0)
@@ -237,6 +287,7 @@ def _help_overlay(cells: Cells) -> None:
     box = [""] + [f"  {line}" for line in HELP_LINES] + [""]
     for i, line in enumerate(box):
         _put_text(cells, top + i, left, line.ljust(width))
+
 
 
 EXPLAIN_WIDTH = 58
@@ -247,20 +298,32 @@ def _explain_width(cols: int) -> int:
     return min(max(EXPLAIN_WIDTH, cols // 2), cols - MIN_COLS // 2)
 
 
-def _explain_panel(frame: Frame, pic_cols: int, rows: int, cells: Cells) -> None:
+MARK = (255, 40, 40)
+"""Colour of the explained pixel's mark."""
+
+
+def _explain_panel(
+    frame: Frame, pic_cols: int, rows: int, cells: Cells, image: np.ndarray | None = None
+) -> None:
     """p: the numbers of termshade.explain for the pixel at the centre of the picture.
 
     The picture, ``frame`` as rendered, fills the ``pic_cols`` columns left of the
-    panel; the explained pixel is marked with a red ``+``.
+    panel; the explained pixel is marked with a red ``+``: a glyph, or drawn into
+    ``image`` (the picture in pixels, modified) when given.
     """
     from termshade.explain import explain_frame_pixel
 
     w, h = frame.width, frame.height
     text, _, _ = explain_frame_pixel(frame, w // 2, h // 2)
-    mr, mc = (h // 2) * rows // h, (w // 2) * pic_cols // w
-    cells.chars[mr, mc] = ord("+")
-    cells.fg[mr, mc] = (255, 40, 40)
-    cells.has_fg[mr, mc] = True
+    if image is not None:
+        arm = max(min(w, h) // 60, 2)
+        image[h // 2, max(w // 2 - arm, 0) : w // 2 + arm + 1] = (*MARK, 255)
+        image[max(h // 2 - arm, 0) : h // 2 + arm + 1, w // 2] = (*MARK, 255)
+    else:
+        mr, mc = (h // 2) * rows // h, (w // 2) * pic_cols // w
+        cells.chars[mr, mc] = ord("+")
+        cells.fg[mr, mc] = MARK
+        cells.has_fg[mr, mc] = True
     width = cells.shape[1] - pic_cols
     lines = panel_lines(text, width - 2, rows)
     for i in range(rows):
@@ -332,25 +395,67 @@ def compose(
     """The whole screen: the picture, the status line in the last row, help on top.
 
     A terminal smaller than :data:`MIN_COLS` x :data:`MIN_ROWS` gets the
-    message :data:`TOO_SMALL` (clipped) instead.
+    message :data:`TOO_SMALL` (clipped) instead. In pixels, the picture's cells
+    are blank (:func:`compose_screen` gives the image).
     """
+    return compose_screen(scene, state, cols, rows, display, fps, animated, engine).cells
+
+
+@dataclass(frozen=True)
+class Screenful:
+    """One frame of the viewer: cells, and the picture in pixels over some of them.
+
+    Attributes
+    ----------
+    cells : Cells
+        The whole screen.
+    image : ndarray, shape (H, W, 4), uint8, or None
+        The picture in pixels, shown from the top left cell over ``cols`` x ``rows``
+        cells; None: no image (glyphs, or the help).
+    cols, rows : int
+    """
+
+    cells: Cells
+    image: np.ndarray | None = None
+    cols: int = 0
+    rows: int = 0
+
+
+def compose_screen(
+    scene: Scene,
+    state: ViewState,
+    cols: int,
+    rows: int,
+    display: Display,
+    fps: float | None = None,
+    animated: bool = True,
+    engine: str = "",
+) -> Screenful:
+    """:func:`compose`, with the picture as an image when it is drawn in pixels."""
     if cols < MIN_COLS or rows < MIN_ROWS:
         cells = _text_cells(max(rows, 0), max(cols, 0))
         _put_text(cells, 0, 0, TOO_SMALL)
-        return cells
+        return Screenful(cells)
     explain = state.explain and not state.compare
     pic_cols = cols - _explain_width(cols) if explain else cols
-    pic, lines, frame = picture_frame(scene, state, pic_cols, rows - 1, display)
+    image: np.ndarray | None = None
+    if display.in_pixels(state):
+        image, pic, lines, frame = picture_image(scene, state, pic_cols, rows - 1, display)
+    else:
+        pic, lines, frame = picture_frame(scene, state, pic_cols, rows - 1, display)
     if explain:  # the picture left of the panel, so the explained pixel stays in view
         pic = _side_by_side(pic, cols - pic_cols)
     status = _text_cells(1, cols)
-    _put_text(status, 0, 0, status_text(scene, state, fps, animated, cols, lines, engine))
+    protocol = display.pixels.protocol
+    line = status_text(scene, state, fps, animated, cols, lines, engine, protocol)
+    _put_text(status, 0, 0, line)
     cells = _stack(pic, status)
     if explain and frame is not None:
-        _explain_panel(frame, pic_cols, rows - 1, cells)
+        _explain_panel(frame, pic_cols, rows - 1, cells, image)
     if state.help:
         _help_overlay(cells)
-    return cells
+        image = None  # the help on its own: an image would cover it
+    return Screenful(cells, image, pic_cols, rows - 1)
 
 
 __all__ = [
@@ -360,8 +465,11 @@ __all__ = [
     "MIN_ROWS",
     "Screen",
     "SPACE",
+    "PIXELS",
     "TOO_SMALL",
+    "Screenful",
     "compose",
+    "compose_screen",
     "picture",
     "picture_frame",
     "picture_lines",

@@ -19,11 +19,12 @@ import signal
 import time
 from collections.abc import Callable
 
+from termshade.output.pixels import PixelStream
 from termshade.scene import Scene
 from termshade.terminal import Terminal
 
 from .engine import Engine
-from .frames import Display, FpsMeter, Screen, compose
+from .frames import Display, FpsMeter, Screen, compose_screen
 from .keys import ESC_TIMEOUT, InputDecoder, Key
 from .state import ViewState, advance, animating, handle_key
 
@@ -54,6 +55,13 @@ class Viewer:
         self.display = display
         self.interval = 1.0 / fps
         self.screen = Screen(display.depth, display.tolerance)
+        pixels = display.pixels
+        self.stream = PixelStream(
+            pixels.protocol or "kitty",
+            colors=pixels.registers,
+            background=pixels.background or (0, 0, 0),
+            tmux=pixels.tmux,
+        )
         self.meter = FpsMeter()
         self.decoder = InputDecoder()
         self.pending_since: float | None = None
@@ -94,7 +102,7 @@ class Viewer:
             self.next_due + self.interval if late < self.interval / 2 else (now + self.interval)
         )  # no burst of frames to catch up
         cols, rows = size
-        cells = compose(
+        shown = compose_screen(
             self.scene,
             self.state,
             cols,
@@ -105,7 +113,19 @@ class Viewer:
             engine=self.engine.note(now),
         )
         self.drawn = (self.state, size)
-        return self.screen.frame(cells)
+        if shown.image is not None:  # after the cells' synchronized update: kitty ends
+            # one that holds more than a few hundred kB, and shows each image whole anyway
+            image = self.stream.frame(shown.image, 0, 0, shown.cols, shown.rows)
+            return self.screen.frame(shown.cells) + image
+        if self.stream.serial:  # glyphs or the help now: no image may stay
+            if self.stream.protocol != "kitty":
+                self.screen.invalidate()  # sixel, iTerm2: every cell drawn anew covers it
+            return self.screen.frame(shown.cells, before=self.stream.clear())
+        return self.screen.frame(shown.cells)
+
+    def close(self) -> bytes:
+        """Bytes that remove the images the viewer showed (on exit)."""
+        return self.stream.clear()
 
     def idle(self) -> None:
         """Nothing moves: forget the last step time and the frame rate history."""

@@ -1,0 +1,153 @@
+"""Frames in real pixels: the terminal graphics protocols as one table.
+
+A protocol turns an 8-bit RGBA frame into the bytes that show it at the
+cursor over ``cols`` x ``rows`` cells (:func:`encode`); :class:`PixelStream`
+shows a sequence of frames in one place, each replacing the last (the
+viewer). Detection, shared memory and the terminal's cell size are the
+terminal side's (:mod:`termshade.graphics`).
+
+========  ==========================  ===============================
+protocol  terminals                    encoding
+========  ==========================  ===============================
+kitty     kitty, Ghostty, WezTerm,     :mod:`.kitty`: RGB(A), zlib,
+          Konsole                      base64 chunks, two ids in turn
+sixel     foot, WezTerm, xterm         :mod:`.sixel`: per-frame palette,
+          (vt340), mlterm, Konsole,    ordered dithering, run lengths
+          Windows Terminal
+iterm     iTerm2, WezTerm, mintty      :mod:`.iterm`: base64 PNG in OSC 1337
+========  ==========================  ===============================
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import iterm, kitty, sixel
+from .files import png_bytes
+
+PROTOCOLS = ("kitty", "sixel", "iterm")
+"""The pixel protocols, best first (what ``auto`` prefers when a terminal has several)."""
+
+SUFFIXES = {".kitty": "kitty", ".six": "sixel", ".sixel": "sixel", ".iterm": "iterm"}
+"""Files ``render -o`` writes a protocol's escape stream to."""
+
+TMUX_START = b"\x1bPtmux;"
+
+
+def encode(
+    rgba: np.ndarray,
+    protocol: str,
+    cols: int = 0,
+    rows: int = 0,
+    *,
+    colors: int = sixel.REGISTERS,
+) -> bytes:
+    """The bytes that show ``rgba`` once, at the cursor.
+
+    Parameters
+    ----------
+    rgba : ndarray, shape (H, W, 4), uint8
+        Alpha 0: the terminal's background shows.
+    protocol : one of :data:`PROTOCOLS`
+    cols, rows : int
+        Cells to show it over (kitty and iTerm2 scale to them; the frame should
+        be rendered at their pixel size); 0: the image's own size.
+    colors : int
+        Sixel colour registers.
+    """
+    if protocol == "kitty":
+        if cols and rows:
+            return kitty.image(rgba, cols=cols, rows=rows)
+        return kitty.command(*_natural_kitty(rgba))
+    if protocol == "sixel":
+        return sixel.image(rgba, colors=colors)
+    if protocol == "iterm":
+        height, width = rgba.shape[:2]
+        return iterm.image(png_bytes(rgba), cols or f"{width}px", rows or f"{height}px")
+    raise ValueError(f"unknown pixel protocol {protocol!r} (known: {', '.join(PROTOCOLS)})")
+
+
+def _natural_kitty(rgba: np.ndarray) -> tuple[dict[str, object], bytes]:
+    import zlib
+
+    height, width = rgba.shape[:2]
+    fmt, raw = kitty.pixels(rgba)
+    keys: dict[str, object] = {"a": "T", "f": fmt, "s": width, "v": height, "o": "z", "q": 2}
+    return keys, zlib.compress(raw, kitty.ZLIB_LEVEL)
+
+
+def passthrough(data: bytes) -> bytes:
+    """``data`` wrapped for tmux's passthrough (``allow-passthrough on``): one
+    ``ESC P tmux; ... ESC \\`` per escape sequence, every ESC inside doubled."""
+    if not data:
+        return b""
+    out = []
+    for part in data.split(b"\x1b\\"):
+        if part:
+            out.append(TMUX_START + (part + b"\x1b\\").replace(b"\x1b", b"\x1b\x1b") + b"\x1b\\")
+    return b"".join(out)
+
+
+@dataclass
+class PixelStream:
+    """Frames shown one after another at one place, each replacing the last.
+
+    Parameters
+    ----------
+    protocol : one of :data:`PROTOCOLS`
+    colors : int
+        Sixel colour registers.
+    background : (r, g, b) 8-bit
+        Sixel and iTerm2 frames are opaque, so a new frame covers the last one
+        everywhere: uncovered pixels get this colour (the terminal's background
+        when known).
+    tmux : bool
+        Wrap the images for tmux's passthrough.
+    compress : bool
+        zlib for kitty frames (off when the terminal is local and fast).
+    """
+
+    protocol: str
+    colors: int = sixel.REGISTERS
+    background: tuple[int, int, int] = (0, 0, 0)
+    tmux: bool = False
+    compress: bool = True
+    serial: int = field(default=0, init=False)
+    bytes_sent: int = field(default=0, init=False)
+
+    def frame(self, rgba: np.ndarray, row: int, col: int, cols: int, rows: int) -> bytes:
+        """The bytes that show ``rgba`` over ``cols`` x ``rows`` cells from (row, col)
+        (0-based), replacing the previous frame; the cursor is saved and restored."""
+        if self.protocol == "kitty":
+            image = kitty.frame(rgba, cols, rows, self.serial, self.compress)
+        elif self.protocol == "sixel":
+            image = sixel.image(rgba, colors=self.colors, background=self.background)
+        elif self.protocol == "iterm":
+            image = iterm.image(png_bytes(_opaque(rgba, self.background)), cols, rows)
+        else:
+            raise ValueError(f"unknown pixel protocol {self.protocol!r}")
+        self.serial += 1
+        if self.tmux:
+            image = passthrough(image)
+        data = b"\x1b7" + b"\x1b[%d;%dH" % (row + 1, col + 1) + image + b"\x1b8"
+        self.bytes_sent += len(data)
+        return data
+
+    def clear(self) -> bytes:
+        """Bytes that remove what the stream showed (kitty: its images; sixel and
+        iTerm2 images are text-cell content, gone when the cells are redrawn)."""
+        shown, self.serial = self.serial, 0
+        if self.protocol != "kitty" or shown == 0:
+            return b""
+        data = kitty.delete(kitty.IMAGE_IDS[0]) + kitty.delete(kitty.IMAGE_IDS[1])
+        return passthrough(data) if self.tmux else data
+
+
+def _opaque(rgba: np.ndarray, background: tuple[int, int, int]) -> np.ndarray:
+    """``rgba`` with uncovered pixels in ``background`` and alpha 255."""
+    out = np.array(rgba, copy=True)
+    out[rgba[..., 3] == 0, :3] = background
+    out[..., 3] = 255
+    return out

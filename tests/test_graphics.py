@@ -1,0 +1,154 @@
+"""Detection of the terminal's pixel protocol: answers parsed, choices, a real pty."""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import struct
+import termios
+import threading
+import time
+
+import pytest
+
+from termshade import graphics
+from termshade.errors import UsageError
+from termshade.graphics import Answers, choose, parse
+
+KITTY_OK = b"\x1b_Gi=31;OK\x1b\\"
+DA1_SIXEL = b"\x1b[?62;4;6;22c"
+
+
+def test_parse_every_answer():
+    data = (
+        KITTY_OK
+        + b"\x1b[4;768;1280t"  # window: height; width
+        + b"\x1b[6;20;10t"  # cell
+        + b"\x1b[?1;0;256S"  # XTSMGRAPHICS registers
+        + b"\x1b[?2;0;1000;800S"  # geometry
+        + b"\x1bP1+r524742=382F382F38\x1b\\"  # XTGETTCAP RGB=8/8/8
+        + b"\x1b]11;rgb:ffff/8080/0000\x1b\\"  # OSC 11, 16 bits per channel
+        + DA1_SIXEL
+    )
+    answers, typed = parse(data)
+    assert typed == b""
+    assert answers == Answers(
+        answered=True,
+        kitty=True,
+        sixel=True,
+        window=(1280, 768),
+        cell=(10, 20),
+        registers=256,
+        geometry=(1000, 800),
+        rgb=True,
+        background=(255, 128, 0),
+    )
+
+
+def test_parse_keeps_the_users_typing_and_reads_refusals():
+    data = b"q" + b"\x1b_Gi=31;ENOTSUPPORTED:no\x1b\\" + b"j" + b"\x1bP0+r524742\x1b\\"
+    data += b"\x1b[?1;3;0S" + b"\x1b]11;rgb:1f/13/08\x07" + b"\x1b[?1;2c" + b"k"
+    answers, typed = parse(data)
+    assert typed == b"qjk"
+    assert not answers.kitty and not answers.sixel and not answers.rgb
+    assert answers.registers is None  # status 3: failure
+    assert answers.background == (0x1F, 0x13, 0x08)  # 8-bit channels as they are
+    assert answers.answered
+
+
+def test_parse_nothing():
+    assert parse(b"") == (Answers(), b"")
+
+
+@pytest.mark.parametrize(
+    ("answers", "env", "passthrough", "expected"),
+    [
+        (Answers(kitty=True, sixel=True), {}, False, ("kitty", False)),
+        (Answers(sixel=True), {}, False, ("sixel", False)),
+        (Answers(), {"TERM_PROGRAM": "iTerm.app"}, False, ("iterm", False)),
+        (Answers(), {"LC_TERMINAL": "iTerm2"}, False, ("iterm", False)),
+        (Answers(), {"TERM": "xterm-256color"}, False, ("", False)),
+        (Answers(kitty=True), {"TMUX": "/tmp/t,1,0"}, False, ("", False)),
+        (Answers(), {"TMUX": "/tmp/t,1,0", "KITTY_WINDOW_ID": "1"}, True, ("kitty", True)),
+        (Answers(), {"TMUX": "/tmp/t,1,0", "KITTY_WINDOW_ID": "1"}, False, ("", False)),
+        (Answers(sixel=True), {"TMUX": "/tmp/t,1,0"}, False, ("sixel", False)),
+    ],
+)
+def test_choose(answers, env, passthrough, expected):
+    assert choose(answers, env, passthrough) == expected
+
+
+def test_requested():
+    assert graphics.requested(None, {}) == "auto"
+    assert graphics.requested(None, {"TERMSHADE_PIXELS": "Sixel"}) == "sixel"
+    assert graphics.requested("off", {"TERMSHADE_PIXELS": "kitty"}) == "off"
+    with pytest.raises(UsageError, match="TERMSHADE_PIXELS=png: expected one of auto, kitty"):
+        graphics.requested(None, {"TERMSHADE_PIXELS": "png"})
+
+
+class FakeTerminal:
+    """A pty whose far end answers the queries as ``answer`` says (or not at all)."""
+
+    def __init__(self, answer: bytes | None, typed: bytes = b"", pixels=(800, 480)) -> None:
+        self.master, self.slave = os.openpty()
+        fcntl.ioctl(
+            self.slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 80, pixels[0], pixels[1])
+        )
+        self.asked = bytearray()
+        self.answer, self.typed = answer, typed
+        threading.Thread(target=self._serve, daemon=True).start()
+
+    def _serve(self) -> None:
+        while b"\x1b[c" not in self.asked:
+            try:
+                self.asked += os.read(self.master, 4096)
+            except OSError:
+                return
+        if self.answer is not None:
+            os.write(self.master, self.typed + self.answer)
+
+    def close(self) -> None:
+        os.close(self.master)
+        os.close(self.slave)
+
+
+def test_probe_on_a_pty_reads_answers_and_restores_the_mode():
+    term = FakeTerminal(KITTY_OK + b"\x1b[6;16;8t" + DA1_SIXEL, typed=b"x")
+    try:
+        before = termios.tcgetattr(term.slave)
+        answers, typed = graphics.probe(term.slave, term.slave)
+        assert answers.kitty and answers.sixel and answers.cell == (8, 16)
+        assert typed == b"x"
+        assert termios.tcgetattr(term.slave) == before
+        assert bytes(term.asked) == graphics.QUERIES + graphics.DA1
+        assert graphics.cell_pixels(term.slave, answers) == (10, 20)  # TIOCGWINSZ first
+    finally:
+        term.close()
+
+
+def test_probe_of_a_silent_terminal_ends_after_the_timeout():
+    term = FakeTerminal(None, pixels=(0, 0))
+    try:
+        start = time.monotonic()
+        answers, typed = graphics.probe(term.slave, term.slave, timeout=0.2)
+        assert 0.15 < time.monotonic() - start < 1.0
+        assert answers == Answers() and typed == b""
+        assert graphics.cell_pixels(term.slave, answers) == graphics.CELL_DEFAULT
+    finally:
+        term.close()
+
+
+def test_detect_off_and_not_a_terminal_never_ask(tmp_path):
+    assert graphics.detect("off", {}) == graphics.Pixels()
+    with open(tmp_path / "f", "w") as f:
+        assert graphics.detect("auto", {}, f.fileno(), f.fileno()).protocol == ""
+        assert graphics.detect("sixel", {}, f.fileno(), f.fileno()).protocol == "sixel"
+
+
+def test_detect_on_a_pty():
+    term = FakeTerminal(b"\x1b[?1;0;16S" + DA1_SIXEL)
+    try:
+        found = graphics.detect(None, {"TERM": "xterm"}, term.slave, term.slave)
+        assert (found.protocol, found.registers, found.cell) == ("sixel", 16, (10, 20))
+    finally:
+        term.close()
