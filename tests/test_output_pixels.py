@@ -212,3 +212,40 @@ def test_stream_sixel_frames_are_opaque():
 def test_unknown_protocol():
     with pytest.raises(ValueError, match="unknown pixel protocol"):
         pixels.encode(_image(2, 2), "vt100")
+
+
+def test_sixel_spacing_by_hand():
+    # nearest neighbours: 0-3 (dist 3), 3-0 (3), 10-3 (7): median 3
+    palette = np.array([[0, 0, 0], [3, 0, 0], [10, 0, 0]], np.uint8)
+    assert sixel.spacing(palette) == pytest.approx(3.0)
+    assert sixel.spacing(palette[:1]) == 0.0
+
+
+def test_sixel_nearest_without_dither_is_the_nearest_colour():
+    palette = np.array([[0, 0, 0], [100, 100, 100], [250, 0, 0]], np.uint8)
+    rgb = np.array([[[10, 10, 10], [60, 60, 60], [200, 20, 20]]], np.uint8)
+    assert sixel.nearest(rgb, palette, dither=False).tolist() == [[0, 1, 2]]
+
+
+def test_sixel_dither_mixes_to_the_colour_and_is_fixed_in_screen_space():
+    palette = np.array([[v, v, v] for v in range(0, 256, 4)], np.uint8)  # spacing 4
+    flat = np.full((16, 16, 3), 102, np.uint8)  # between 100 and 104: half of each
+    index = sixel.nearest(flat, palette)
+    assert set(palette[index][..., 0].ravel().tolist()) == {100, 104}
+    assert abs(palette[index][..., 0].mean() - 102) < 0.6
+    wider = np.full((16, 40, 3), 102, np.uint8)
+    wider[:, 20:] = 7  # something else changes elsewhere: the still region keeps its pattern
+    assert np.array_equal(sixel.nearest(wider, palette)[:, :16], index)
+
+
+@pytest.mark.parametrize("colors", [17, 256])
+def test_sixel_nearest_kernel_and_twin_agree(colors):
+    rng = np.random.default_rng(colors)
+    rgb = rng.integers(0, 256, (21, 34, 3), dtype=np.uint8)
+    palette = rng.integers(0, 256, (colors, 3), dtype=np.uint8)
+    args = (np.ascontiguousarray(palette, np.int32), sixel.threshold_matrix(), 5.5, 1)
+    out = np.empty((21, 34), np.uint8)
+    twin = np.empty_like(out)
+    sixel._nearest_kernel(rgb, *args, np.full(1 << 21, -1, np.int32), out)
+    plain_sixel.nearest_kernel(rgb, *args, np.full(1 << 21, -1, np.int32), twin)
+    assert np.array_equal(out, twin)

@@ -12,8 +12,20 @@ next band. ``P2 = 1``: pixels no colour sets keep what the terminal had
 
 A frame's palette (:func:`palette_for`) is median-cut from the frame itself,
 at most the registers the terminal has (:data:`REGISTERS` unless it reports
-another number); pixels are then mapped to it with :func:`termshade.output.palette.quantize`,
-in OKLab with ordered dithering fixed in screen space.
+another number). Pixels are mapped to it with ordered dithering fixed in
+screen space (:func:`indices`), two ways, chosen by the palette's size:
+
+- up to :data:`PAIR_MAX` colours the palette is coarse, and each pixel is a
+  dithered mix of two of its colours chosen in OKLab
+  (:func:`termshade.output.palette.quantize`);
+- above, the palette is dense (a median cut of 256 colours of one shaded
+  material lies about one level apart), and a mix of two colours per 8-level
+  cell of the colour cube shows as contours. Instead each pixel, offset by
+  the 8 x 8 Bayer threshold times the palette's spacing (the median distance
+  of a colour to its nearest neighbour), takes the nearest palette colour
+  (squared RGB distance) of its node on a 128-level grid, found the first
+  time a frame meets the node. Measured on the teapot at 640 x 384 with 256
+  registers: RMSE 2.0 against 2.2 for the pairs, without their contours.
 """
 
 from __future__ import annotations
@@ -31,6 +43,13 @@ REGISTERS = 256
 """Colour registers used when the terminal does not say (xterm, foot, WezTerm,
 mlterm: 256 or more; the VT340 had 16, xterm ``-ti vt340`` reports 16 unless
 configured)."""
+
+PAIR_MAX = 64
+"""Largest palette mapped by pairs of colours (see the module docstring)."""
+
+GRID_SHIFT = 1
+"""Bits dropped per channel for the nearest-colour cache: a 128-level grid (a coarser
+one merges the few levels the dither moves a pixel by in a dense palette)."""
 
 PALETTE_SAMPLES = 16384
 """Pixels the median cut of :func:`palette_for` looks at, at most (a regular
@@ -109,6 +128,114 @@ def _bands_kernel(index, drawn, colors, out):
         out[pos] = 45  # '-'
         pos += 1
     return pos
+
+
+@njit(cache=True)
+def _nearest_kernel(rgb, palette, threshold, spread, shift, cache, out):
+    """Nearest palette colour of each pixel offset by its Bayer threshold; see
+    :func:`nearest`. ``cache`` (2 ** (3 * (8 - shift)),) int32, -1 = unknown."""
+    height, width = rgb.shape[:2]
+    levels = 256 >> shift
+    half = (1 << shift) >> 1
+    n = palette.shape[0]
+    for y in range(height):
+        for x in range(width):
+            t = threshold[y % threshold.shape[0], x % threshold.shape[1]] * spread
+            node = 0
+            for k in range(3):
+                v = int(np.floor(rgb[y, x, k] + t + 0.5))
+                v = min(max(v, 0), 255)
+                node = node * levels + (v >> shift)
+            best = cache[node]
+            if best < 0:
+                r = (node // (levels * levels)) * (1 << shift) + half
+                g = (node // levels % levels) * (1 << shift) + half
+                b = (node % levels) * (1 << shift) + half
+                best_d = 1 << 30
+                for j in range(n):
+                    dr = r - palette[j, 0]
+                    dg = g - palette[j, 1]
+                    db = b - palette[j, 2]
+                    d = dr * dr + dg * dg + db * db
+                    if d < best_d:
+                        best_d = d
+                        best = j
+                cache[node] = best
+            out[y, x] = best
+
+
+def spacing(palette: np.ndarray) -> float:
+    """Median distance (RGB levels) of a palette colour to its nearest other colour;
+    0 for a single colour.
+
+    Parameters
+    ----------
+    palette : ndarray, shape (N, 3), uint8
+    """
+    p = np.asarray(palette, dtype=np.float64)
+    if len(p) < 2:
+        return 0.0
+    d = ((p[:, None, :] - p[None, :, :]) ** 2).sum(axis=-1)
+    np.fill_diagonal(d, np.inf)
+    return float(np.median(np.sqrt(d.min(axis=1))))
+
+
+def threshold_matrix() -> np.ndarray:
+    """The 8 x 8 Bayer thresholds as offsets in (-1/2, 1/2), float64."""
+    from .palette import BAYER
+
+    return (BAYER.astype(np.float64) + 0.5) / BAYER.size - 0.5
+
+
+def nearest(rgb: np.ndarray, palette: np.ndarray, dither: bool = True) -> np.ndarray:
+    """Palette indices of an image: the nearest colour after an ordered-dither offset.
+
+    Pixel (y, x) is moved by ``t(y, x) * spacing(palette)`` on every channel,
+    ``t`` the 8 x 8 Bayer threshold at the pixel's screen position (0 without
+    ``dither``), and takes the palette colour nearest to the centre of its node
+    on a 128-level grid.
+
+    Parameters
+    ----------
+    rgb : ndarray, shape (H, W, 3), uint8
+    palette : ndarray, shape (N, 3), uint8
+
+    Returns
+    -------
+    ndarray, shape (H, W), uint8
+    """
+    rgb = np.ascontiguousarray(rgb, dtype=np.uint8)
+    out = np.empty(rgb.shape[:2], np.uint8)
+    cache = np.full(1 << (3 * (8 - GRID_SHIFT)), -1, np.int32)
+    kernels.pick(_nearest_kernel, "sixel:nearest_kernel")(
+        rgb,
+        np.ascontiguousarray(palette, dtype=np.int32),
+        threshold_matrix(),
+        spacing(palette) if dither else 0.0,
+        GRID_SHIFT,
+        cache,
+        out,
+    )
+    return out
+
+
+def indices(rgb: np.ndarray, palette: np.ndarray, dither: bool = True) -> np.ndarray:
+    """Palette indices of an image by the rule of the module docstring.
+
+    Parameters
+    ----------
+    rgb : ndarray, shape (H, W, 3), uint8
+    palette : ndarray, shape (N, 3), uint8
+
+    Returns
+    -------
+    ndarray, shape (H, W), uint8
+    """
+    if len(palette) <= PAIR_MAX:
+        from .palette import Palette, quantize
+
+        return quantize(rgb, Palette.from_rgb(palette, "frame"), dither=dither)
+    return nearest(rgb, palette, dither)
 
 
 def data_bound(height: int, width: int, colors: int) -> int:
@@ -201,14 +328,12 @@ def image(
     dither : bool
         Ordered dithering (:func:`termshade.output.palette.quantize`).
     """
-    from .palette import Palette, quantize
-
     rgba = np.asarray(rgba)
     height, width = rgba.shape[:2]
     rgb, covered = rgba[..., :3], rgba[..., 3] > 0
     limit = max(int(colors) - (background is not None), 1)
     palette = palette_for(rgb, covered, limit)
-    index = quantize(rgb, Palette.from_rgb(palette, "frame"), dither=dither)
+    index = indices(rgb, palette, dither)
     drawn = covered
     if background is not None:
         index = np.where(covered, index, len(palette)).astype(np.uint8)

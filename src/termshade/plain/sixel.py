@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["bands_kernel"]
+__all__ = ["bands_kernel", "nearest_kernel"]
 
 _WEIGHTS = (1 << np.arange(6, dtype=np.int32))[:, None]
 
@@ -53,3 +53,31 @@ def bands_kernel(index: np.ndarray, drawn: np.ndarray, colors: int, out: np.ndar
     )
     out[: len(data)] = np.frombuffer(data, np.uint8)
     return len(data)
+
+
+def nearest_kernel(
+    rgb: np.ndarray,
+    palette: np.ndarray,
+    threshold: np.ndarray,
+    spread: float,
+    shift: int,
+    cache: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """Twin of ``_nearest_kernel``: every node met is looked up once, all at once
+    (:func:`numpy.unique`), with the same integer distances and the first of equal
+    ones, so the indices are the kernel's."""
+    height, width = rgb.shape[:2]
+    levels = 256 >> shift
+    t = np.tile(threshold, (-(-height // 8), -(-width // 8)))[:height, :width] * spread
+    v = np.clip(np.floor(rgb.astype(np.float64) + t[..., None] + 0.5), 0, 255).astype(np.int64)
+    q = v >> shift
+    node = (q[..., 0] * levels + q[..., 1]) * levels + q[..., 2]
+    nodes, inverse = np.unique(node, return_inverse=True)
+    centre = np.stack(
+        [nodes // (levels * levels), nodes // levels % levels, nodes % levels], axis=1
+    ) * (1 << shift) + ((1 << shift) >> 1)
+    d = ((centre[:, None, :] - palette[None, :, :].astype(np.int64)) ** 2).sum(axis=2)
+    best = np.argmin(d, axis=1)
+    cache[nodes] = best
+    out[:] = best[inverse.reshape(height, width)]
