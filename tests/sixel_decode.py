@@ -6,7 +6,9 @@ import re
 
 import numpy as np
 
-_TOKEN = re.compile(rb'"(\d+);(\d+);(\d+);(\d+)|#(\d+)(?:;(\d+);(\d+);(\d+);(\d+))?|!(\d+)(.)|([?-~])|(\$)|(-)')
+_TOKEN = re.compile(
+    rb'"(\d+);(\d+);(\d+);(\d+)|#(\d+)(?:;(\d+);(\d+);(\d+);(\d+))?|!(\d+)(.)|([?-~])|(\$)|(-)'
+)
 
 
 def decode(data: bytes) -> tuple[np.ndarray, dict[int, tuple[int, int, int]]]:

@@ -152,3 +152,11 @@ def test_detect_on_a_pty():
         assert (found.protocol, found.registers, found.cell) == ("sixel", 16, (10, 20))
     finally:
         term.close()
+
+
+def test_sixel_images_fit_the_geometry_the_terminal_reports():
+    sixel = graphics.Pixels(protocol="sixel", geometry=(480, 312))
+    assert sixel.fit(600, 377) == (480, 312)
+    assert sixel.fit(100, 50) == (100, 50)
+    assert graphics.Pixels(protocol="kitty", geometry=(480, 312)).fit(600, 377) == (600, 377)
+    assert graphics.Pixels(protocol="sixel").fit(600, 377) == (600, 377)

@@ -251,9 +251,7 @@ def tmux_passthrough() -> bool:
     return any(v.strip() in ("on", "all") for v in out.splitlines())
 
 
-def choose(
-    answers: Answers, env: Mapping[str, str], passthrough: bool = False
-) -> tuple[str, bool]:
+def choose(answers: Answers, env: Mapping[str, str], passthrough: bool = False) -> tuple[str, bool]:
     """The protocol ``auto`` picks, and whether it goes through tmux's passthrough.
 
     Returns ("", False) for glyphs.
@@ -284,11 +282,17 @@ class Pixels:
     background: tuple[int, int, int] | None = None
     rgb: bool = False
     typed: bytes = b""
+    geometry: tuple[int, int] | None = None
+
+    def fit(self, width: int, height: int) -> tuple[int, int]:
+        """(width, height) within the largest sixel image the terminal takes (sixel
+        only; xterm reports its window's size and cuts off what lies beyond)."""
+        if self.protocol != "sixel" or self.geometry is None:
+            return width, height
+        return min(width, self.geometry[0]), min(height, self.geometry[1])
 
 
-def detect(
-    value: str | None, env: Mapping[str, str], in_fd: int = 0, out_fd: int = 1
-) -> Pixels:
+def detect(value: str | None, env: Mapping[str, str], in_fd: int = 0, out_fd: int = 1) -> Pixels:
     """The pixel output for ``--pixels value`` on the terminal ``in_fd``/``out_fd``.
 
     ``off`` never asks the terminal. A protocol named explicitly is used as it
@@ -315,4 +319,5 @@ def detect(
         background=answers.background,
         rgb=answers.rgb,
         typed=typed,
+        geometry=answers.geometry,
     )

@@ -126,6 +126,7 @@ def pixel_target(scene: Scene, args: argparse.Namespace, pixels: Pixels) -> Targ
         if not args.rows:
             rows = max(fitted_height(scene, width, height, 1.0, step=ch) // ch, 1)
             height = rows * ch
+        width, height = pixels.fit(width, height)
     return Target(
         kind=pixels.protocol,
         width=width,

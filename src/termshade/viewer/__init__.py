@@ -7,6 +7,7 @@ machine), :mod:`.frames` (state to cells and bytes; fps meter), :mod:`.loop`
 
 from __future__ import annotations
 
+import contextlib
 import os
 from collections.abc import Mapping
 
@@ -169,7 +170,8 @@ def run_viewer(
         try:
             return run(viewer, term)
         finally:
-            term.write(viewer.close())
+            with contextlib.suppress(OSError):  # a terminal that has gone away
+                term.write(viewer.close())
 
 
 __all__ = [

@@ -76,10 +76,11 @@ class Display:
         shows = (state.show,) if state.show else ()
         if self.in_pixels(state):
             cw, ch = self.pixels.cell
+            width, height = self.pixels.fit(max(cols * cw, 1), max(rows * ch, 1))
             return Target(
                 kind=self.pixels.protocol,
-                width=max(cols * cw, 1),
-                height=max(rows * ch, 1),
+                width=width,
+                height=height,
                 cols=cols,
                 rows=rows,
                 shows=shows,
@@ -287,7 +288,6 @@ def _help_overlay(cells: Cells) -> None:
     box = [""] + [f"  {line}" for line in HELP_LINES] + [""]
     for i, line in enumerate(box):
         _put_text(cells, top + i, left, line.ljust(width))
-
 
 
 EXPLAIN_WIDTH = 58
