@@ -120,7 +120,7 @@ def test_probe_on_a_pty_reads_answers_and_restores_the_mode():
         assert answers.kitty and answers.sixel and answers.cell == (8, 16)
         assert typed == b"x"
         assert termios.tcgetattr(term.slave) == before
-        assert bytes(term.asked) == graphics.QUERIES + graphics.DA1
+        assert bytes(term.asked) == graphics.QUERIES + graphics.DA1  # probe() alone
         assert graphics.cell_pixels(term.slave, answers) == (10, 20)  # TIOCGWINSZ first
     finally:
         term.close()
@@ -160,3 +160,31 @@ def test_sixel_images_fit_the_geometry_the_terminal_reports():
     assert sixel.fit(100, 50) == (100, 50)
     assert graphics.Pixels(protocol="kitty", geometry=(480, 312)).fit(600, 377) == (600, 377)
     assert graphics.Pixels(protocol="sixel").fit(600, 377) == (600, 377)
+
+
+def test_shared_memory_objects_hold_the_data_and_kitty_says_if_it_read_one():
+    name = graphics.write_shm(b"abc")
+    try:
+        assert name.startswith(f"/termshade-{os.getpid()}-")
+        with open(graphics.SHM_DIR + name, "rb") as f:
+            assert f.read() == b"abc"
+    finally:
+        os.unlink(graphics.SHM_DIR + name)
+    assert parse(b"\x1b_Gi=32;OK\x1b\\" + DA1_SIXEL)[0].shm
+    assert not parse(b"\x1b_Gi=32;EBADF:no\x1b\\" + DA1_SIXEL)[0].shm
+    assert graphics.local({}) and not graphics.local({"SSH_CONNECTION": "1 2 3 4"})
+
+
+def test_detect_asks_about_shared_memory_and_removes_the_object():
+    before = set(os.listdir(graphics.SHM_DIR))
+    term = FakeTerminal(KITTY_OK + b"\x1b_Gi=32;OK\x1b\\" + DA1_SIXEL)
+    try:
+        found = graphics.detect(None, {"TERM": "xterm-kitty"}, term.slave, term.slave)
+        assert b"t=s" in bytes(term.asked)
+        assert (found.protocol, found.shm, found.label()) == ("kitty", True, "kitty shm")
+        assert found.writer() is graphics.write_shm
+    finally:
+        term.close()
+    assert set(os.listdir(graphics.SHM_DIR)) == before  # the test object is gone
+    remote = graphics.Pixels(protocol="kitty", tmux=True, shm=True)
+    assert remote.writer() is None and remote.label() == "kitty via tmux"

@@ -249,3 +249,29 @@ def test_sixel_nearest_kernel_and_twin_agree(colors):
     sixel._nearest_kernel(rgb, *args, np.full(1 << 21, -1, np.int32), out)
     plain_sixel.nearest_kernel(rgb, *args, np.full(1 << 21, -1, np.int32), twin)
     assert np.array_equal(out, twin)
+
+
+def test_stream_through_a_writer_names_the_frames_data():
+    handed: dict[str, bytes] = {}
+
+    def writer(raw: bytes) -> str:
+        name = f"/frame-{len(handed)}"
+        handed[name] = raw
+        return name
+
+    stream = pixels.PixelStream("kitty", writer=writer)
+    rgba = _image(6, 5, holes=False)
+    first = kitty.decode(stream.frame(rgba, 0, 0, 5, 1))
+    second = kitty.decode(stream.frame(rgba, 0, 0, 5, 1))
+    ((keys, name),) = first
+    assert (keys["t"], keys["f"], keys["S"], keys["i"]) == (
+        "s",
+        "24",
+        "90",
+        str(kitty.IMAGE_IDS[0]),
+    )
+    assert handed[name.decode()] == rgba[..., :3].tobytes()
+    assert [(k["a"], k["i"]) for k, _ in second] == [
+        ("T", str(kitty.IMAGE_IDS[1])),
+        ("d", str(kitty.IMAGE_IDS[0])),
+    ]

@@ -4,7 +4,9 @@
 both the terminal: the kitty graphics query (``a=q``), the window and cell
 size in pixels (``CSI 14 t``, ``CSI 16 t``), the sixel colour registers and
 geometry (XTSMGRAPHICS, ``CSI ? 1 ; 1 ; 0 S`` and ``CSI ? 2 ; 1 ; 0 S``),
-truecolor (XTGETTCAP ``RGB``) and the background colour (``OSC 11 ; ?``), then
+truecolor (XTGETTCAP ``RGB``), the background colour (``OSC 11 ; ?``) and, on a
+local terminal, whether kitty can read frames from shared memory (a second
+kitty query with ``t=s``), then
 Primary Device Attributes (``CSI c``, DA1) as the sentinel: terminals answer in
 order, so once DA1's answer is in, every answer that is coming is in. DA1
 itself says sixel (attribute 4). The wait ends at the sentinel or after
@@ -24,6 +26,7 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
+import itertools
 import os
 import re
 import select
@@ -31,7 +34,7 @@ import struct
 import subprocess
 import termios
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 from termshade.errors import UsageError
@@ -71,6 +74,8 @@ class Answers:
         The DA1 sentinel came back.
     kitty : bool
         It answered the kitty graphics query with OK.
+    shm : bool
+        It read a frame from shared memory (the second kitty query).
     sixel : bool
         DA1 lists attribute 4.
     window, cell : (width, height) pixels or None
@@ -86,6 +91,7 @@ class Answers:
 
     answered: bool = False
     kitty: bool = False
+    shm: bool = False
     sixel: bool = False
     window: tuple[int, int] | None = None
     cell: tuple[int, int] | None = None
@@ -127,7 +133,11 @@ def parse(data: bytes) -> tuple[Answers, bytes]:
         pos = m.end()
         g = m.groups()
         if g[0] is not None:
-            found["kitty"] = g[0].startswith(b"i=31;") and g[0].endswith(b";OK")
+            ok = g[0].endswith(b";OK")
+            if g[0].startswith(b"i=31;"):
+                found["kitty"] = ok
+            elif g[0].startswith(b"i=32;"):
+                found["shm"] = ok
         elif g[1] is not None:
             found["answered"] = True
             found["sixel"] = b"4" in g[1].split(b";")[1:]
@@ -147,11 +157,14 @@ def parse(data: bytes) -> tuple[Answers, bytes]:
     return Answers(**found), b"".join(rest)  # type: ignore[arg-type]
 
 
-def probe(in_fd: int = 0, out_fd: int = 1, timeout: float = TIMEOUT) -> tuple[Answers, bytes]:
+def probe(
+    in_fd: int = 0, out_fd: int = 1, timeout: float = TIMEOUT, extra: bytes = b""
+) -> tuple[Answers, bytes]:
     """Ask the terminal (see the module docstring); (answers, the user's typing).
 
     Both descriptors must be the terminal. Input is read without echo or line
-    editing while asking; the terminal's mode is restored after.
+    editing while asking; the terminal's mode is restored after. ``extra`` is
+    asked too, before the sentinel.
     """
     saved = termios.tcgetattr(in_fd)
     quiet = list(saved)
@@ -162,7 +175,7 @@ def probe(in_fd: int = 0, out_fd: int = 1, timeout: float = TIMEOUT) -> tuple[An
     data = b""
     try:
         termios.tcsetattr(in_fd, termios.TCSANOW, quiet)
-        os.write(out_fd, QUERIES + DA1)
+        os.write(out_fd, QUERIES + extra + DA1)
         end = time.monotonic() + timeout
         while (left := end - time.monotonic()) > 0:
             ready, _, _ = select.select([in_fd], [], [], left)
@@ -177,6 +190,53 @@ def probe(in_fd: int = 0, out_fd: int = 1, timeout: float = TIMEOUT) -> tuple[An
     finally:
         termios.tcsetattr(in_fd, termios.TCSANOW, saved)
     return parse(data)
+
+
+SHM_DIR = "/dev/shm"
+"""Where Linux keeps POSIX shared-memory objects (``shm_open`` names)."""
+
+_SERIAL = itertools.count()
+
+
+def shm_name() -> str:
+    """A new shared-memory object name of this process (``/termshade-PID-N``)."""
+    return f"/termshade-{os.getpid()}-{next(_SERIAL)}"
+
+
+def write_shm(data: bytes, name: str | None = None) -> str:
+    """Put ``data`` into a new POSIX shared-memory object and return its name; the
+    terminal reads it and removes it (kitty ``t=s``)."""
+    name = name or shm_name()
+    fd = os.open(SHM_DIR + name, os.O_CREAT | os.O_EXCL | os.O_RDWR, 0o600)
+    try:
+        view = memoryview(data)
+        while view:
+            view = view[os.write(fd, view) :]
+    finally:
+        os.close(fd)
+    return name
+
+
+def local(env: Mapping[str, str]) -> bool:
+    """Whether the terminal runs on this machine (no SSH session in between) and
+    shared memory is there to hand it frames."""
+    remote = any(env.get(k) for k in ("SSH_CONNECTION", "SSH_CLIENT", "SSH_TTY"))
+    return not remote and os.path.isdir(SHM_DIR)
+
+
+SHM_QUERY_ID = 32
+"""Image id of the shared-memory query (kitty answers ``i=32;OK`` when it could read it)."""
+
+
+def shm_query() -> tuple[bytes, str] | None:
+    """The kitty query that checks shared-memory transmission, and the object's name
+    (to remove when the terminal did not); None when no object can be made."""
+    try:
+        name = write_shm(b"\0\0\0")
+    except OSError:
+        return None
+    keys = {"i": SHM_QUERY_ID, "s": 1, "v": 1, "a": "q", "t": "s", "f": 24, "S": 3}
+    return kitty.command(keys, name.encode()), name
 
 
 def window_pixels(fd: int) -> tuple[int, int, int, int] | None:
@@ -283,6 +343,20 @@ class Pixels:
     rgb: bool = False
     typed: bytes = b""
     geometry: tuple[int, int] | None = None
+    shm: bool = False
+
+    def label(self) -> str:
+        """What the status line says: ``kitty``, ``kitty shm``, ``kitty via tmux``,
+        ``sixel``, ``iterm`` ("" for glyphs)."""
+        if not self.protocol:
+            return ""
+        how = " shm" if self.writer() is not None else " via tmux" if self.tmux else ""
+        return self.protocol + how
+
+    def writer(self) -> Callable[[bytes], str] | None:
+        """How frames reach the terminal other than in the escape stream: kitty
+        frames through shared memory when the terminal read the test object."""
+        return write_shm if self.protocol == "kitty" and self.shm and not self.tmux else None
 
     def fit(self, width: int, height: int) -> tuple[int, int]:
         """(width, height) within the largest sixel image the terminal takes (sixel
@@ -305,7 +379,11 @@ def detect(value: str | None, env: Mapping[str, str], in_fd: int = 0, out_fd: in
         return Pixels()
     if not (os.isatty(in_fd) and os.isatty(out_fd)) or env.get("TERM", "") == "dumb":
         return Pixels(protocol="" if want == "auto" else want)
-    answers, typed = probe(in_fd, out_fd)
+    query = shm_query() if local(env) and not in_tmux(env) else None
+    answers, typed = probe(in_fd, out_fd, extra=query[0] if query else b"")
+    if query is not None:
+        with contextlib.suppress(OSError):  # a terminal that read it removed it
+            os.unlink(SHM_DIR + query[1])
     if want == "auto":
         protocol, tmux = choose(answers, env, in_tmux(env) and tmux_passthrough())
     else:
@@ -320,4 +398,5 @@ def detect(value: str | None, env: Mapping[str, str], in_fd: int = 0, out_fd: in
         rgb=answers.rgb,
         typed=typed,
         geometry=answers.geometry,
+        shm=answers.shm,
     )

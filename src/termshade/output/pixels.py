@@ -20,6 +20,7 @@ iterm     iTerm2, WezTerm, mintty      :mod:`.iterm`: base64 PNG in OSC 1337
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -106,7 +107,11 @@ class PixelStream:
     tmux : bool
         Wrap the images for tmux's passthrough.
     compress : bool
-        zlib for kitty frames (off when the terminal is local and fast).
+        zlib for kitty frames sent in the escape stream.
+    writer : callable, optional
+        ``writer(raw) -> name`` hands a kitty frame's raw pixels to the terminal
+        another way (shared memory, :func:`termshade.graphics.write_shm`); the
+        stream then only names it. None: in the escape stream.
     """
 
     protocol: str
@@ -114,13 +119,16 @@ class PixelStream:
     background: tuple[int, int, int] = (0, 0, 0)
     tmux: bool = False
     compress: bool = True
+    writer: Callable[[bytes], str] | None = None
     serial: int = field(default=0, init=False)
     bytes_sent: int = field(default=0, init=False)
 
     def frame(self, rgba: np.ndarray, row: int, col: int, cols: int, rows: int) -> bytes:
         """The bytes that show ``rgba`` over ``cols`` x ``rows`` cells from (row, col)
         (0-based), replacing the previous frame; the cursor is saved and restored."""
-        if self.protocol == "kitty":
+        if self.protocol == "kitty" and self.writer is not None:
+            image = self._shared(rgba, cols, rows)
+        elif self.protocol == "kitty":
             image = kitty.frame(rgba, cols, rows, self.serial, self.compress)
         elif self.protocol == "sixel":
             image = sixel.image(rgba, colors=self.colors, background=self.background)
@@ -134,6 +142,25 @@ class PixelStream:
         data = b"\x1b7" + b"\x1b[%d;%dH" % (row + 1, col + 1) + image + b"\x1b8"
         self.bytes_sent += len(data)
         return data
+
+    def _shared(self, rgba: np.ndarray, cols: int, rows: int) -> bytes:
+        """A kitty frame through :attr:`writer`, replacing the last as :func:`kitty.frame`."""
+        assert self.writer is not None
+        fmt, raw = kitty.pixels(rgba)
+        height, width = rgba.shape[:2]
+        new, old = kitty.IMAGE_IDS[self.serial % 2], kitty.IMAGE_IDS[(self.serial + 1) % 2]
+        shown = kitty.shared_image(
+            self.writer(raw),
+            len(raw),
+            width=width,
+            height=height,
+            fmt=fmt,
+            cols=cols,
+            rows=rows,
+            image_id=new,
+            placement_id=1,
+        )
+        return shown + (kitty.delete(old) if self.serial > 0 else b"")
 
     def clear(self) -> bytes:
         """Bytes that remove what the stream showed (kitty: its images; sixel and

@@ -446,8 +446,7 @@ def compose_screen(
     if explain:  # the picture left of the panel, so the explained pixel stays in view
         pic = _side_by_side(pic, cols - pic_cols)
     status = _text_cells(1, cols)
-    protocol = display.pixels.protocol
-    line = status_text(scene, state, fps, animated, cols, lines, engine, protocol)
+    line = status_text(scene, state, fps, animated, cols, lines, engine, display.pixels.label())
     _put_text(status, 0, 0, line)
     cells = _stack(pic, status)
     if explain and frame is not None:

@@ -61,6 +61,7 @@ class Viewer:
             colors=pixels.registers,
             background=pixels.background or (0, 0, 0),
             tmux=pixels.tmux,
+            writer=pixels.writer(),
         )
         self.meter = FpsMeter()
         self.decoder = InputDecoder()
