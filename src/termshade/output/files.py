@@ -116,12 +116,13 @@ def _umask() -> int:
     return mask
 
 
-def png_bytes(rgba: np.ndarray) -> bytes:
-    """Encode (H, W, 4) uint8 as PNG bytes."""
+def png_bytes(rgba: np.ndarray, compress_level: int = 6) -> bytes:
+    """Encode (H, W, 4) uint8 as PNG bytes (zlib ``compress_level`` 0-9: 1 for frames
+    that are shown once, several times faster than the default 6)."""
     from PIL import Image
 
     buf = io.BytesIO()
-    Image.fromarray(rgba, "RGBA").save(buf, format="PNG")
+    Image.fromarray(rgba, "RGBA").save(buf, format="PNG", compress_level=compress_level)
     return buf.getvalue()
 
 

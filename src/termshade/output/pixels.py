@@ -133,7 +133,8 @@ class PixelStream:
         elif self.protocol == "sixel":
             image = sixel.image(rgba, colors=self.colors, background=self.background)
         elif self.protocol == "iterm":
-            image = iterm.image(png_bytes(_opaque(rgba, self.background)), cols, rows)
+            png = png_bytes(_opaque(rgba, self.background), compress_level=1)
+            image = iterm.image(png, cols, rows)
         else:
             raise ValueError(f"unknown pixel protocol {self.protocol!r}")
         self.serial += 1
