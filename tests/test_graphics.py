@@ -188,3 +188,41 @@ def test_detect_asks_about_shared_memory_and_removes_the_object():
     assert set(os.listdir(graphics.SHM_DIR)) == before  # the test object is gone
     remote = graphics.Pixels(protocol="kitty", tmux=True, shm=True)
     assert remote.writer() is None and remote.label() == "kitty via tmux"
+
+
+def test_truecolor_from_the_terminal_when_colorterm_is_silent():
+    rgb = b"\x1bP1+r524742=382F382F38\x1b\\"
+    term = FakeTerminal(rgb + b"\x1b[?62;22c")
+    try:  # no pixel protocol, but direct colour
+        found = graphics.detect("off", {"TERM": "xterm-256color"}, term.slave, term.slave, True)
+        assert (found.protocol, found.rgb) == ("", True)
+        assert b"\x1bP+q524742\x1b\\" in bytes(term.asked)
+    finally:
+        term.close()
+    silent = FakeTerminal(b"\x1b[?62;22c")
+    try:
+        found = graphics.detect("off", {}, silent.slave, silent.slave, colour=False)
+        assert found == graphics.Pixels()
+        time.sleep(0.1)
+        assert bytes(silent.asked) == b""  # off, and no colour question: nothing asked
+    finally:
+        silent.close()
+
+
+def test_tmux_tells_its_clients_features(monkeypatch):
+    calls = []
+
+    class Done:
+        stdout = "256,RGB,title\n"
+
+    def run(argv, **kwargs):
+        calls.append(argv)
+        return Done()
+
+    monkeypatch.setattr(graphics.subprocess, "run", run)
+    assert graphics.tmux_rgb()
+    assert calls == [["tmux", "display", "-p", "#{client_termfeatures}"]]
+    Done.stdout = "256,title\n"
+    assert not graphics.tmux_rgb()
+    assert graphics.truecolor_named({"COLORTERM": "24bit"})
+    assert not graphics.truecolor_named({"COLORTERM": "yes"})

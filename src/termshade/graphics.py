@@ -311,6 +311,27 @@ def tmux_passthrough() -> bool:
     return any(v.strip() in ("on", "all") for v in out.splitlines())
 
 
+def tmux_rgb() -> bool:
+    """Whether tmux says its client (the outer terminal) has direct colour: ``RGB``
+    among ``#{client_termfeatures}`` (tmux 3.2+, from the terminal's Tc/RGB
+    capability or ``terminal-features``)."""
+    try:
+        out = subprocess.run(
+            ["tmux", "display", "-p", "#{client_termfeatures}"],
+            capture_output=True,
+            text=True,
+            timeout=1.0,
+        ).stdout
+    except (OSError, subprocess.SubprocessError):
+        return False
+    return "RGB" in out.strip().split(",")
+
+
+def truecolor_named(env: Mapping[str, str]) -> bool:
+    """``COLORTERM`` says truecolor (the way most terminals tell)."""
+    return env.get("COLORTERM", "").strip().lower() in ("truecolor", "24bit")
+
+
 def choose(answers: Answers, env: Mapping[str, str], passthrough: bool = False) -> tuple[str, bool]:
     """The protocol ``auto`` picks, and whether it goes through tmux's passthrough.
 
@@ -333,7 +354,8 @@ def choose(answers: Answers, env: Mapping[str, str], passthrough: bool = False) 
 
 @dataclass(frozen=True)
 class Pixels:
-    """The pixel output of a session: protocol ("" for glyphs) and its terms."""
+    """What a session learnt of its terminal: the pixel protocol ("" for glyphs) and
+    its terms, direct colour (``rgb``) and the keys typed while it asked (``typed``)."""
 
     protocol: str = ""
     tmux: bool = False
@@ -366,25 +388,39 @@ class Pixels:
         return min(width, self.geometry[0]), min(height, self.geometry[1])
 
 
-def detect(value: str | None, env: Mapping[str, str], in_fd: int = 0, out_fd: int = 1) -> Pixels:
-    """The pixel output for ``--pixels value`` on the terminal ``in_fd``/``out_fd``.
+def detect(
+    value: str | None,
+    env: Mapping[str, str],
+    in_fd: int = 0,
+    out_fd: int = 1,
+    colour: bool = False,
+) -> Pixels:
+    """The pixel output for ``--pixels value`` on the terminal ``in_fd``/``out_fd``,
+    and (``colour``) whether it has direct colour though ``COLORTERM`` does not say.
 
-    ``off`` never asks the terminal. A protocol named explicitly is used as it
-    is (the terminal is still asked for its cell size and registers). Nothing
-    is asked unless both descriptors are terminals: then only an explicit
-    protocol gives pixels.
+    ``off`` asks the terminal only for ``colour``. A protocol named explicitly is
+    used as it is (the terminal is still asked for its cell size and registers).
+    Nothing is asked unless both descriptors are terminals: then only an explicit
+    protocol gives pixels. Direct colour (:attr:`Pixels.rgb`): inside tmux what
+    tmux says of its client (:func:`tmux_rgb`), else the terminal's XTGETTCAP
+    answer for ``RGB``.
     """
     want = requested(value, env)
-    if want == "off":
+    tty = os.isatty(in_fd) and os.isatty(out_fd) and env.get("TERM", "") != "dumb"
+    if want == "off" and not (colour and tty):
         return Pixels()
-    if not (os.isatty(in_fd) and os.isatty(out_fd)) or env.get("TERM", "") == "dumb":
-        return Pixels(protocol="" if want == "auto" else want)
+    if not tty:
+        return Pixels(protocol="" if want in ("auto", "off") else want)
+    if want == "off" and in_tmux(env):
+        return Pixels(rgb=tmux_rgb())
     query = shm_query() if local(env) and not in_tmux(env) else None
     answers, typed = probe(in_fd, out_fd, extra=query[0] if query else b"")
     if query is not None:
         with contextlib.suppress(OSError):  # a terminal that read it removed it
             os.unlink(SHM_DIR + query[1])
-    if want == "auto":
+    if want == "off":
+        protocol, tmux = "", False
+    elif want == "auto":
         protocol, tmux = choose(answers, env, in_tmux(env) and tmux_passthrough())
     else:
         protocol, tmux = want, in_tmux(env) and want == "kitty" and tmux_passthrough()
@@ -395,7 +431,7 @@ def detect(value: str | None, env: Mapping[str, str], in_fd: int = 0, out_fd: in
         cell=cell_pixels(out_fd, answers),
         registers=min(max(registers, 2), 256),
         background=answers.background,
-        rgb=answers.rgb,
+        rgb=tmux_rgb() if colour and in_tmux(env) else answers.rgb,
         typed=typed,
         geometry=answers.geometry,
         shm=answers.shm,

@@ -13,7 +13,7 @@ from dataclasses import replace
 
 from termshade.api import rehearsal
 from termshade.framing import fitted_height
-from termshade.graphics import Pixels, detect
+from termshade.graphics import Pixels, detect, truecolor_named
 from termshade.output.color import TRUECOLOR, normalize_depth
 from termshade.output.files import atomic_write, is_regular
 from termshade.output.pixels import PROTOCOLS, SUFFIXES
@@ -46,10 +46,16 @@ def output_kind(args: argparse.Namespace) -> str:
 
 
 def terminal_pixels(args: argparse.Namespace, kind: str) -> Pixels:
-    """The pixel protocol of a frame for the terminal (``lines`` without ``-o``)."""
+    """The pixel protocol of a frame for the terminal (``lines`` without ``-o``); sets
+    ``args.color_depth`` to truecolor when the terminal says it has direct colour and
+    neither ``--color-depth`` nor ``COLORTERM`` says a depth."""
     if kind != "lines" or args.output not in (None, "-") or args.format:
         return Pixels()
-    return detect(args.pixels, os.environ, 0, 1)
+    ask = args.color_depth is None and args.color != "never" and not truecolor_named(os.environ)
+    found = detect(args.pixels, os.environ, 0, 1, colour=ask)
+    if ask and found.rgb:
+        args.color_depth = "truecolor"
+    return found
 
 
 def run(args: argparse.Namespace) -> int:

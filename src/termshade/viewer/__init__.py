@@ -142,16 +142,21 @@ def run_viewer(
     int
         Exit status (see :func:`.loop.run`).
     """
-    from termshade.graphics import detect, requested
+    from termshade.graphics import detect, requested, truecolor_named
     from termshade.terminal import Terminal, require_tty
 
     env = os.environ if env is None else env
     require_tty(in_fd, out_fd)
+    if env.get("TERM", "") == "dumb":
+        raise UsageError("the viewer needs a terminal that understands escape codes (TERM=dumb)")
+    ask_colour = depth is None and color != "never" and not truecolor_named(env)
+    found = detect(pixels, env, in_fd, out_fd, colour=ask_colour)
+    if ask_colour and found.rgb:  # the terminal says so, though COLORTERM does not
+        depth = "truecolor"
     choice = decide_color(color, depth, env, isatty=True)
     if not choice.escapes:
         raise UsageError("the viewer needs a terminal that understands escape codes (TERM=dumb)")
     start_glyphs, sets = glyph_choice(glyphs, choice.depth, utf8_locale(env))
-    found = detect(pixels, env, in_fd, out_fd)
     explicit = requested(pixels, env) not in ("auto", "off")
     start_glyphs, sets = with_pixels(start_glyphs, sets, found.protocol, glyphs, explicit)
     state = initial_state(scene, start_glyphs, sets, light_time=time, compare=compare)
