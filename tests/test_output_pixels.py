@@ -275,3 +275,26 @@ def test_stream_through_a_writer_names_the_frames_data():
         ("T", str(kitty.IMAGE_IDS[1])),
         ("d", str(kitty.IMAGE_IDS[0])),
     ]
+
+
+def test_sixel_stream_keeps_its_palette_while_it_fits():
+    stream = pixels.PixelStream("sixel", colors=64)
+    rgba = np.zeros((24, 24, 4), np.uint8)
+    rgba[..., 0] = np.arange(24)[None, :] * 10  # a red gradient
+    rgba[..., 3] = 255
+    first, _ = decode_sixel(stream.frame(rgba, 0, 0, 3, 2))
+    assert stream.palettes_cut == 1
+    again, _ = decode_sixel(stream.frame(rgba, 0, 0, 3, 2))
+    assert stream.palettes_cut == 1 and np.array_equal(first, again)  # a still picture
+    other = rgba[..., [2, 1, 0, 3]]  # blue: a new cut
+    stream.frame(other, 0, 0, 3, 2)
+    assert stream.palettes_cut == 2
+
+
+def test_palette_error_by_hand():
+    rgb = np.zeros((1, 9, 3), np.uint8)
+    rgb[0, 8] = (3, 4, 0)  # every 8th pixel is measured: columns 0 and 8
+    rgb[0, 4] = (200, 0, 0)  # not measured
+    # nearest distances 0 and 5: RMS sqrt(25 / 2)
+    err = sixel.palette_error(rgb, np.ones((1, 9), bool), np.array([[0, 0, 0]], np.uint8))
+    assert err == pytest.approx(np.sqrt(12.5))

@@ -36,6 +36,10 @@ SUFFIXES = {".kitty": "kitty", ".six": "sixel", ".sixel": "sixel", ".iterm": "it
 
 TMUX_START = b"\x1bPtmux;"
 
+REFIT = 1.25
+"""A sixel stream cuts a new palette when the last one fits a frame worse than this
+many times (plus half a level) what it did when it was cut."""
+
 
 def encode(
     rgba: np.ndarray,
@@ -122,6 +126,9 @@ class PixelStream:
     writer: Callable[[bytes], str] | None = None
     serial: int = field(default=0, init=False)
     bytes_sent: int = field(default=0, init=False)
+    palette: np.ndarray | None = field(default=None, init=False, repr=False)
+    palette_fit: float = field(default=0.0, init=False)
+    palettes_cut: int = field(default=0, init=False)
 
     def frame(self, rgba: np.ndarray, row: int, col: int, cols: int, rows: int) -> bytes:
         """The bytes that show ``rgba`` over ``cols`` x ``rows`` cells from (row, col)
@@ -131,7 +138,10 @@ class PixelStream:
         elif self.protocol == "kitty":
             image = kitty.frame(rgba, cols, rows, self.serial, self.compress)
         elif self.protocol == "sixel":
-            image = sixel.image(rgba, colors=self.colors, background=self.background)
+            palette = self._sixel_palette(rgba)
+            image = sixel.image(
+                rgba, colors=self.colors, background=self.background, palette=palette
+            )
         elif self.protocol == "iterm":
             png = png_bytes(_opaque(rgba, self.background), compress_level=1)
             image = iterm.image(png, cols, rows)
@@ -143,6 +153,20 @@ class PixelStream:
         data = b"\x1b7" + b"\x1b[%d;%dH" % (row + 1, col + 1) + image + b"\x1b8"
         self.bytes_sent += len(data)
         return data
+
+    def _sixel_palette(self, rgba: np.ndarray) -> np.ndarray:
+        """The last frame's palette while it fits this frame nearly as well as it fit
+        its own (:data:`REFIT`), else a new median cut: fewer cuts, and a still picture
+        keeps its colours exactly from frame to frame."""
+        rgb, covered = rgba[..., :3], rgba[..., 3] > 0
+        if self.palette is not None:
+            err = sixel.palette_error(rgb, covered, self.palette)
+            if err <= REFIT * self.palette_fit + 0.5:
+                return self.palette
+        self.palette = sixel.palette_for(rgb, covered, max(self.colors - 1, 1))
+        self.palette_fit = sixel.palette_error(rgb, covered, self.palette)
+        self.palettes_cut += 1
+        return self.palette
 
     def _shared(self, rgba: np.ndarray, cols: int, rows: int) -> bytes:
         """A kitty frame through :attr:`writer`, replacing the last as :func:`kitty.frame`."""

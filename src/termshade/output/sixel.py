@@ -175,9 +175,15 @@ def spacing(palette: np.ndarray) -> float:
     p = np.asarray(palette, dtype=np.float64)
     if len(p) < 2:
         return 0.0
-    d = ((p[:, None, :] - p[None, :, :]) ** 2).sum(axis=-1)
+    d = _squared_distances(p, p)
     np.fill_diagonal(d, np.inf)
     return float(np.median(np.sqrt(d.min(axis=1))))
+
+
+def _squared_distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """|a_i - b_j|^2 for (N, 3) and (M, 3) float64 as |a|^2 + |b|^2 - 2 a.b (one matrix
+    product instead of an (N, M, 3) array; exact for byte values in float64)."""
+    return np.maximum((a * a).sum(1)[:, None] + (b * b).sum(1)[None, :] - 2.0 * a @ b.T, 0.0)
 
 
 def threshold_matrix() -> np.ndarray:
@@ -306,12 +312,36 @@ def palette_for(rgb: np.ndarray, drawn: np.ndarray, colors: int = REGISTERS) -> 
     return flat.reshape(-1, 3)[used]
 
 
+def palette_error(rgb: np.ndarray, drawn: np.ndarray, palette: np.ndarray) -> float:
+    """RMS distance (RGB levels) of a regular subsample of the drawn pixels (every
+    8th row and column, at most :data:`ERROR_SAMPLES`) to their nearest palette
+    colour: how well ``palette`` still fits a frame.
+
+    Parameters
+    ----------
+    rgb : ndarray, shape (H, W, 3), uint8
+    drawn : ndarray, shape (H, W), bool
+    palette : ndarray, shape (N, 3), uint8
+    """
+    pixels = np.asarray(rgb)[::8, ::8][np.asarray(drawn)[::8, ::8]]
+    if len(pixels) == 0:
+        return 0.0
+    sample = pixels[:: max(1, -(-len(pixels) // ERROR_SAMPLES))].astype(np.float64)
+    d = _squared_distances(sample, np.asarray(palette, np.float64))
+    return float(np.sqrt(d.min(axis=1).mean()))
+
+
+ERROR_SAMPLES = 512
+"""Pixels :func:`palette_error` measures at most."""
+
+
 def image(
     rgba: np.ndarray,
     *,
     colors: int = REGISTERS,
     background: tuple[int, int, int] | None = None,
     dither: bool = True,
+    palette: np.ndarray | None = None,
 ) -> bytes:
     """A sixel image of an RGBA frame.
 
@@ -326,13 +356,16 @@ def image(
         Paint uncovered pixels in this colour, so that the image replaces what
         was there (the viewer's frames).
     dither : bool
-        Ordered dithering (:func:`termshade.output.palette.quantize`).
+        Ordered dithering (:func:`indices`).
+    palette : ndarray, shape (N, 3), uint8, optional
+        The colours to use (at most ``colors``, less one with ``background``);
+        default: :func:`palette_for` the frame.
     """
     rgba = np.asarray(rgba)
     height, width = rgba.shape[:2]
     rgb, covered = rgba[..., :3], rgba[..., 3] > 0
     limit = max(int(colors) - (background is not None), 1)
-    palette = palette_for(rgb, covered, limit)
+    palette = palette_for(rgb, covered, limit) if palette is None else np.asarray(palette)
     index = indices(rgb, palette, dither)
     drawn = covered
     if background is not None:
