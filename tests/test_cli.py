@@ -96,11 +96,11 @@ def test_python_dash_m_and_version():
         ),
         (
             ["render", "teapot", "-o", "x.gif"],
-            "termshade: error: x.gif: unknown output format '.gif' (known: .png, .npy, .txt, .ans)",
+            "termshade: error: x.gif: unknown output format '.gif' (known: .png, .npy, .txt, .ans, .kitty, .six, .sixel, .iterm)",
         ),
         (
             ["render", "teapot", "-o", "noext"],
-            "termshade: error: noext: unknown output format (none) (known: .png, .npy, .txt, .ans)",
+            "termshade: error: noext: unknown output format (none) (known: .png, .npy, .txt, .ans, .kitty, .six, .sixel, .iterm)",
         ),
         (
             ["render", "teapot", "--light", "1,2,3", "--light-dir", "0,0,-1"],
