@@ -77,7 +77,17 @@ def render_steps() -> list[tuple[str, Callable[[], object]]]:
                 encode_lines(cells, depth)
             cells_for(glyphs, frame.color, frame.mask, False)
 
-    steps: list[tuple[str, Callable[[], object]]] = []
+    def quantize_all() -> None:
+        import numpy as np
+
+        from termshade.output.palette import XTERM16, XTERM256, quantize
+
+        image = np.zeros((2, 2, 3), np.uint8)
+        for palette in (XTERM256, XTERM16):
+            for dither in (True, False):
+                quantize(image, palette, dither=dither)
+
+    steps: list[tuple[str, Callable[[], object]]] = [("palette", quantize_all)]
     for scene in scenes:
         steps.append(
             (f"{scene.settings.mode} {scene.settings.shading}", partial(frame_and_text, scene))

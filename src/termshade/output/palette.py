@@ -1,0 +1,543 @@
+"""Palettes and colour quantisation: OKLab matching with a stable ordered dither.
+
+Everything here is data and arithmetic on it; no escape codes are written
+(that is :mod:`termshade.output.ansi`'s job).
+
+OKLab
+-----
+:func:`oklab` is Björn Ottosson's OKLab (2020) of sRGB bytes: the sRGB
+transfer function undone (IEC 61966-2-1), linear sRGB to LMS (his matrix
+``M1``), a cube root, LMS' to Lab (``M2``). White is L = 1, a = b = 0.
+
+Palettes
+--------
+A :class:`Palette` is up to 256 colours (sRGB bytes) with their OKLab values.
+:data:`XTERM256` is the 6x6x6 colour cube and the 24 greys of xterm, its
+entry ``i`` being terminal colour ``16 + i``: colours 0..15 are left out,
+since terminals theme them and their real values are not known.
+:data:`XTERM16` is xterm's default values of colours 0..15, entry ``i``
+being colour ``i``.
+
+Quantisation (:func:`quantize`)
+-------------------------------
+Each pixel is drawn as one of two palette colours, A or B, chosen per pixel
+by an ordered dither: B where the pixel's position in the segment from A to
+B is beyond the threshold of a fixed 8x8 Bayer matrix at the pixel's screen
+position, so that the mix averages to the pixel's colour and a still region
+draws the same indices whatever changes elsewhere.
+
+- **The pair.** For the pixel's colour ``q`` in OKLab, A is tried among the
+  :data:`A_CANDIDATES` nearest palette colours and B among the
+  :data:`B_CANDIDATES` nearest (all of them in a small palette); with ``s``
+  the projection of ``q`` on the segment A-B, clamped to [0, 1], and
+  ``m = A + s (B - A)`` the mix, the pair of least
+  ``|q - m|^2 + LAMBDA * s (1 - s) |B - A|^2`` wins (the first term is the
+  error of the mix, the second the variance of the two-colour pattern around
+  it, i.e. how visible the dither is), against the nearest colour alone
+  (``s = 0``). So a dark brown such as ``#1f1308``, whose nearest xterm
+  colour is the grey 233 (``#121212``, the colour of many terminals'
+  background), is drawn as grey 232 with one pixel in seven of 130
+  (``#af5f00``): the mix keeps its lightness and its hue (measured in the tests).
+- **The ratio** is the projection of the pixel's own sRGB bytes on the
+  segment from A's to B's bytes: the dither mixes in the space the frame's
+  values are in (the 8-bit codes the terminal shows, averaged as the fidelity
+  benchmark and chafa average them), in exact integer arithmetic.
+- **Speed.** The pair depends on the colour only, and nearby colours share
+  one: it is computed for the colour's node on a grid of :data:`NODE_LEVELS`
+  levels per channel, even in OKLab lightness (64000 nodes, their OKLab values
+  computed once)
+  the first time a node is met, and cached with the palette; the ratio is
+  still each pixel's own. A frame touches a few thousand nodes.
+
+``dither=False`` gives each pixel the nearest in OKLab to its own colour of
+three: the palette colour nearest to its node's colour, A and B (the pixel's
+OKLab taken from its node's to first order); a palette colour is itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from termshade import kernels
+from termshade.jit import njit
+
+M1 = np.array(
+    [
+        [0.4122214708, 0.5363325363, 0.0514459929],
+        [0.2119034982, 0.6806995451, 0.1073969566],
+        [0.0883024619, 0.2817188376, 0.6299787005],
+    ]
+)
+"""Linear sRGB to LMS (Ottosson)."""
+
+M2 = np.array(
+    [
+        [0.2104542553, 0.7936177850, -0.0040720468],
+        [1.9779984951, -2.4285922050, 0.4505937099],
+        [0.0259040371, 0.7827717662, -0.8086757660],
+    ]
+)
+"""Cube-rooted LMS to OKLab (Ottosson)."""
+
+
+def srgb_to_linear(v: np.ndarray) -> np.ndarray:
+    """The sRGB transfer function undone: ``v / 12.92`` up to 0.04045, else
+    ``((v + 0.055) / 1.055) ** 2.4``, of values in [0, 1].
+
+    Parameters
+    ----------
+    v : ndarray, any shape, float
+
+    Returns
+    -------
+    ndarray, same shape, float64
+    """
+    v = np.asarray(v, np.float64)
+    return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4)
+
+
+_LINEAR = srgb_to_linear(np.arange(256) / 255.0)  # (256,) float64
+
+
+def oklab(rgb8: np.ndarray) -> np.ndarray:
+    """OKLab of sRGB bytes.
+
+    Parameters
+    ----------
+    rgb8 : ndarray, shape (..., 3), integer 0..255
+
+    Returns
+    -------
+    ndarray, shape (..., 3), float32
+        L (0 black .. 1 white), a (green - red), b (blue - yellow).
+    """
+    rgb = np.asarray(rgb8)
+    if rgb.shape[-1:] != (3,):
+        raise ValueError(f"expected an (..., 3) array of bytes, got shape {rgb.shape}")
+    lin = _LINEAR[np.clip(rgb, 0, 255).astype(np.intp)]  # (..., 3)
+    lms = np.cbrt(lin @ M1.T)
+    return (lms @ M2.T).astype(np.float32)
+
+
+NODE_LEVELS = 40
+"""Grid nodes per channel of the pair cache (see the module docstring)."""
+
+
+def _node_levels() -> tuple[np.ndarray, np.ndarray]:
+    """Level of each byte value, ``round(39 L)`` with ``L = cbrt(linear(v))`` the OKLab
+    lightness of the grey ``(v, v, v)`` (so levels are even in lightness, dense near
+    black, where a step of one code is seen most), and the byte of each level (the
+    mean of the bytes in it; of a level no byte falls in, the byte nearest to it).
+
+    Returns
+    -------
+    (ndarray (256,) int32, ndarray (NODE_LEVELS,) float64)
+    """
+    light = np.cbrt(_LINEAR)
+    level = np.round((NODE_LEVELS - 1) * light).astype(np.int32)
+    values = np.empty(NODE_LEVELS)
+    for i in range(NODE_LEVELS):
+        inside = np.flatnonzero(level == i)
+        if inside.size:
+            values[i] = np.round(inside.mean())
+        else:
+            values[i] = np.argmin(np.abs(light - i / (NODE_LEVELS - 1)))
+    return level, values
+
+
+_NODE_OF_BYTE, _NODE_VALUES = _node_levels()
+
+
+def _node_rgb() -> np.ndarray:
+    levels = _NODE_VALUES
+    grid = np.stack(np.meshgrid(levels, levels, levels, indexing="ij"), axis=-1)
+    return grid.reshape(-1, 3)
+
+
+def oklab_float(rgb: np.ndarray) -> np.ndarray:
+    """:func:`oklab` of fractional sRGB codes (..., 3), 0..255, in float64."""
+    lin = srgb_to_linear(np.asarray(rgb, np.float64) / 255.0)
+    return np.cbrt(lin @ M1.T) @ M2.T
+
+
+@lru_cache(maxsize=1)
+def node_tables() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The grid nodes: node ``(i * 40 + j) * 40 + k`` is the bytes of levels
+    ``(i, j, k)`` (:data:`NODE_LEVELS` per channel, even in lightness).
+
+    Returns
+    -------
+    rgb : ndarray, shape (64000, 3), float64
+        The node's bytes.
+    lab : ndarray, shape (64000, 3), float64
+        Their OKLab (the float32 values of :func:`oklab`).
+    jac : ndarray, shape (64000, 3, 3), float64
+        ``d lab_i / d rgb_k`` there (central differences of 2 codes, one-sided at
+        0 and 255): how an error of the mix in bytes is seen in OKLab.
+    """
+    rgb = _node_rgb()
+    lab = oklab(rgb.astype(np.int32)).astype(np.float64)
+    jac = np.empty((rgb.shape[0], 3, 3))
+    for k in range(3):
+        step = np.zeros(3)
+        step[k] = 2.0
+        hi = np.minimum(rgb + step, 255.0)
+        lo = np.maximum(rgb - step, 0.0)
+        jac[:, :, k] = (oklab_float(hi) - oklab_float(lo)) / (hi[:, k] - lo[:, k])[:, None]
+    return rgb, lab, jac
+
+
+def bayer(n: int) -> np.ndarray:
+    """The ``n`` x ``n`` Bayer index matrix (n a power of two): ``0 .. n*n - 1``,
+    ``B_2n = [[4 B_n, 4 B_n + 2], [4 B_n + 3, 4 B_n + 1]]``.
+
+    Returns
+    -------
+    ndarray, shape (n, n), int32
+    """
+    m = np.zeros((1, 1), np.int32)
+    while m.shape[0] < n:
+        m = np.block([[4 * m, 4 * m + 2], [4 * m + 3, 4 * m + 1]])
+    return m.astype(np.int32)
+
+
+BAYER = bayer(8)
+"""The dither's threshold ranks k; the threshold is ``(k + 1/2) / 64`` at screen pixel
+``(y % 8, x % 8)``."""
+
+A_CANDIDATES = 4
+"""How many of the colour's nearest palette colours are tried as A."""
+B_CANDIDATES = 48
+"""How many of the colour's nearest palette colours are tried as B."""
+LAMBDA = 0.01
+"""Weight of the dither's variance against the error of the mix (see the module
+docstring): 0 takes the pair whose mix is nearest whatever its spread, 1 never dithers."""
+
+
+@dataclass(frozen=True, eq=False)
+class Palette:
+    """Colours a quantised image may use.
+
+    Attributes
+    ----------
+    rgb : ndarray, shape (N, 3), uint8
+        sRGB bytes, 1 <= N <= 256 (read-only).
+    lab : ndarray, shape (N, 3), float32
+        :func:`oklab` of ``rgb`` (read-only).
+    name : str
+    """
+
+    rgb: np.ndarray
+    lab: np.ndarray
+    name: str = ""
+    _pairs: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        rgb = np.array(self.rgb, dtype=np.uint8)
+        lab = np.array(self.lab, dtype=np.float32)
+        if rgb.ndim != 2 or rgb.shape[1] != 3 or not 1 <= rgb.shape[0] <= 256:
+            raise ValueError(f"a palette is (N, 3) bytes with 1 <= N <= 256, got {rgb.shape}")
+        if lab.shape != rgb.shape:
+            raise ValueError(f"Palette.lab has shape {lab.shape}, expected {rgb.shape}")
+        rgb.flags.writeable = False
+        lab.flags.writeable = False
+        object.__setattr__(self, "rgb", rgb)
+        object.__setattr__(self, "lab", lab)
+        # each grid node's nearest entry and pair, (nearest << 16 | A << 8 | B) + 1;
+        # 0: not computed yet
+        object.__setattr__(self, "_pairs", np.zeros(NODE_LEVELS**3, np.int32))
+
+    @classmethod
+    def from_rgb(cls, rgb: np.ndarray, name: str = "") -> Palette:
+        """A palette of sRGB bytes ``rgb`` (N, 3), its OKLab values computed."""
+        rgb = np.asarray(rgb)
+        if rgb.ndim != 2 or rgb.shape[-1] != 3:
+            raise ValueError(f"a palette is (N, 3) bytes, got shape {rgb.shape}")
+        if rgb.size and (rgb.min() < 0 or rgb.max() > 255):
+            raise ValueError("palette values must be bytes, 0..255")
+        return cls(rgb.astype(np.uint8), oklab(rgb), name)
+
+    def __len__(self) -> int:
+        return int(self.rgb.shape[0])
+
+
+def _xterm256_rgb() -> np.ndarray:
+    levels = [0, 95, 135, 175, 215, 255]
+    cube = [(levels[i // 36], levels[i // 6 % 6], levels[i % 6]) for i in range(216)]
+    greys = [(8 + 10 * k,) * 3 for k in range(24)]
+    return np.array(cube + greys, np.uint8)
+
+
+XTERM256 = Palette.from_rgb(_xterm256_rgb(), "xterm256")
+"""xterm colours 16..255 (entry i is colour 16 + i): the 6x6x6 cube of levels
+0, 95, 135, 175, 215, 255 and the greys 8, 18, .., 238."""
+
+XTERM16 = Palette.from_rgb(
+    np.array(
+        [
+            (0, 0, 0),
+            (205, 0, 0),
+            (0, 205, 0),
+            (205, 205, 0),
+            (0, 0, 238),
+            (205, 0, 205),
+            (0, 205, 205),
+            (229, 229, 229),
+            (127, 127, 127),
+            (255, 0, 0),
+            (0, 255, 0),
+            (255, 255, 0),
+            (92, 92, 255),
+            (255, 0, 255),
+            (0, 255, 255),
+            (255, 255, 255),
+        ]
+    ),
+    "xterm16",
+)
+"""xterm's default colours 0..15 (entry i is colour i)."""
+
+FIRST_CODE = {"xterm256": 16, "xterm16": 0}
+"""Terminal colour number of entry 0 of the xterm palettes."""
+
+
+@njit(cache=True)
+def _node_pair(c0, c1, c2, q0, q1, q2, jac, pal_rgb, lab, n_a, n_b, lam, near, dist):
+    """The code ``(nearest << 16 | A << 8 | B) + 1`` of the node of bytes ``c``, OKLab ``q`` and
+    Jacobian ``jac`` (3, 3) (see the module docstring).
+
+    ``near`` (>= n_b,) int64 and ``dist`` (>= n_b,) float64 are scratch: the
+    ``n_b`` nearest entries in OKLab, nearest first (equal distances in index order).
+    """
+    n = lab.shape[0]
+    m = 0
+    for j in range(n):
+        d0 = lab[j, 0] - q0
+        d1 = lab[j, 1] - q1
+        d2 = lab[j, 2] - q2
+        d = d0 * d0 + d1 * d1 + d2 * d2
+        if m == n_b and d >= dist[m - 1]:
+            continue
+        pos = m if m < n_b else n_b - 1
+        while pos > 0 and dist[pos - 1] > d:
+            near[pos] = near[pos - 1]
+            dist[pos] = dist[pos - 1]
+            pos -= 1
+        near[pos] = j
+        dist[pos] = d
+        if m < n_b:
+            m += 1
+    best_a = near[0]
+    best_b = near[0]
+    best = np.inf
+    for ia in range(min(n_a, m)):
+        a = near[ia]
+        w0 = pal_rgb[a, 0] - c0  # A - c, bytes
+        w1 = pal_rgb[a, 1] - c1
+        w2 = pal_rgb[a, 2] - c2
+        # A alone, its error seen in OKLab through the Jacobian
+        r0 = jac[0, 0] * w0 + jac[0, 1] * w1 + jac[0, 2] * w2
+        r1 = jac[1, 0] * w0 + jac[1, 1] * w1 + jac[1, 2] * w2
+        r2 = jac[2, 0] * w0 + jac[2, 1] * w1 + jac[2, 2] * w2
+        cost = r0 * r0 + r1 * r1 + r2 * r2
+        if cost < best:
+            best = cost
+            best_a = a
+            best_b = a
+        for ib in range(m):
+            b = near[ib]
+            if b == a:
+                continue
+            e0 = pal_rgb[b, 0] - pal_rgb[a, 0]
+            e1 = pal_rgb[b, 1] - pal_rgb[a, 1]
+            e2 = pal_rgb[b, 2] - pal_rgb[a, 2]
+            den = e0 * e0 + e1 * e1 + e2 * e2
+            num = -(w0 * e0 + w1 * e1 + w2 * e2)
+            if not (den > 0.0 and num > 0.0):
+                continue
+            t = min(num / den, 1.0)
+            x0 = w0 + t * e0  # the mix - c, bytes
+            x1 = w1 + t * e1
+            x2 = w2 + t * e2
+            r0 = jac[0, 0] * x0 + jac[0, 1] * x1 + jac[0, 2] * x2
+            r1 = jac[1, 0] * x0 + jac[1, 1] * x1 + jac[1, 2] * x2
+            r2 = jac[2, 0] * x0 + jac[2, 1] * x1 + jac[2, 2] * x2
+            f0 = lab[b, 0] - lab[a, 0]
+            f1 = lab[b, 1] - lab[a, 1]
+            f2 = lab[b, 2] - lab[a, 2]
+            cost = (r0 * r0 + r1 * r1 + r2 * r2) + lam * (t * (1.0 - t)) * (
+                f0 * f0 + f1 * f1 + f2 * f2
+            )
+            if cost < best:
+                best = cost
+                best_a = a
+                best_b = b
+    return (near[0] << 16 | best_a << 8 | best_b) + 1
+
+
+@njit(cache=True, inline="always")
+def _nearest_of(code, r, g, b, lab, c, q, jac):
+    """Of the node's nearest entry, A and B (``code`` - 1), the one nearest in OKLab to
+    the bytes ``(r, g, b)``, whose OKLab is taken as ``q + jac (rgb - c)`` from the
+    node's bytes ``c``, OKLab ``q`` and Jacobian ``jac`` (the first of equals)."""
+    w0 = r - c[0]
+    w1 = g - c[1]
+    w2 = b - c[2]
+    p0 = q[0] + (jac[0, 0] * w0 + jac[0, 1] * w1 + jac[0, 2] * w2)
+    p1 = q[1] + (jac[1, 0] * w0 + jac[1, 1] * w1 + jac[1, 2] * w2)
+    p2 = q[2] + (jac[2, 0] * w0 + jac[2, 1] * w1 + jac[2, 2] * w2)
+    best = -1
+    best_d = 0.0
+    for shift in (16, 8, 0):
+        j = (code >> shift) & 255
+        d0 = lab[j, 0] - p0
+        d1 = lab[j, 1] - p1
+        d2 = lab[j, 2] - p2
+        d = d0 * d0 + d1 * d1 + d2 * d2
+        if best < 0 or d < best_d:
+            best = j
+            best_d = d
+    return best
+
+
+@njit(cache=True)
+def _quantize_kernel(
+    rgb,
+    pal_rgb,
+    lab,
+    node_rgb,
+    node_lab,
+    node_jac,
+    node_of_byte,
+    levels,
+    pairs,
+    ranks,
+    oy,
+    ox,
+    dither,
+    n_a,
+    n_b,
+    lam,
+    out,
+):
+    """Fill ``out`` (H, W) with the palette index of each pixel of ``rgb`` (H, W, 3) uint8.
+
+    ``pal_rgb`` (N, 3) float64 bytes, ``lab`` (N, 3) float64, the node tables of
+    :func:`node_tables`, ``node_of_byte`` (256,) int32 of ``levels`` levels, ``pairs``
+    (levels**3,) int32
+    (the palette's cache, filled here), ``ranks`` (8, 8) int32 Bayer ranks.
+    """
+    h, w = out.shape
+    near = np.empty(max(n_b, 1), np.int64)
+    dist = np.empty(max(n_b, 1), np.float64)
+    for y in range(h):
+        for x in range(w):
+            r = np.int64(rgb[y, x, 0])
+            g = np.int64(rgb[y, x, 1])
+            b = np.int64(rgb[y, x, 2])
+            node = (node_of_byte[r] * levels + node_of_byte[g]) * levels + node_of_byte[b]
+            code = pairs[node]
+            if code == 0:
+                code = _node_pair(
+                    node_rgb[node, 0],
+                    node_rgb[node, 1],
+                    node_rgb[node, 2],
+                    node_lab[node, 0],
+                    node_lab[node, 1],
+                    node_lab[node, 2],
+                    node_jac[node],
+                    pal_rgb,
+                    lab,
+                    n_a,
+                    n_b,
+                    lam,
+                    near,
+                    dist,
+                )
+                pairs[node] = code
+            code -= 1
+            if not dither:
+                out[y, x] = _nearest_of(
+                    code, r, g, b, lab, node_rgb[node], node_lab[node], node_jac[node]
+                )
+                continue
+            a = (code >> 8) & 255
+            bb = code & 255
+            if a == bb:
+                out[y, x] = a
+                continue
+            ar = np.int64(pal_rgb[a, 0])
+            ag = np.int64(pal_rgb[a, 1])
+            ab = np.int64(pal_rgb[a, 2])
+            er = np.int64(pal_rgb[bb, 0]) - ar
+            eg = np.int64(pal_rgb[bb, 1]) - ag
+            eb = np.int64(pal_rgb[bb, 2]) - ab
+            num = (r - ar) * er + (g - ag) * eg + (b - ab) * eb
+            den = er * er + eg * eg + eb * eb
+            # B where num / den > (k + 1/2) / 64
+            k = ranks[(y + oy) & 7, (x + ox) & 7]
+            out[y, x] = bb if 128 * num > (2 * k + 1) * den else a
+
+
+def quantize(
+    rgb8: np.ndarray,
+    palette: Palette,
+    *,
+    dither: bool = True,
+    origin: tuple[int, int] = (0, 0),
+) -> np.ndarray:
+    """Palette indices of an image, matched in OKLab, ordered-dithered in screen space.
+
+    See the module docstring for the rule.
+
+    Parameters
+    ----------
+    rgb8 : ndarray, shape (H, W, 3), uint8
+        sRGB bytes.
+    palette : Palette
+    dither : bool
+        False: each pixel the palette colour nearest in OKLab (among three
+        candidates of its grid node, see the module docstring).
+    origin : (int, int)
+        Screen position (row, column) of pixel (0, 0): the dither's threshold at
+        pixel (y, x) is that of screen pixel (y + origin[0], x + origin[1]), so
+        an image drawn in parts shows one pattern.
+
+    Returns
+    -------
+    ndarray, shape (H, W), uint8
+        Indices into ``palette``.
+    """
+    rgb = np.asarray(rgb8)
+    if rgb.ndim != 3 or rgb.shape[2] != 3:
+        raise ValueError(f"expected an (H, W, 3) image of bytes, got shape {rgb.shape}")
+    if rgb.dtype != np.uint8 and rgb.size and (rgb.min() < 0 or rgb.max() > 255):
+        raise ValueError("image values must be bytes, 0..255")
+    out = np.empty(rgb.shape[:2], np.uint8)
+    kernels.pick(_quantize_kernel, "palette:quantize_kernel")(
+        np.ascontiguousarray(rgb, np.uint8),
+        palette.rgb.astype(np.float64),
+        palette.lab.astype(np.float64),
+        *node_tables(),
+        _NODE_OF_BYTE,
+        NODE_LEVELS,
+        palette._pairs,
+        BAYER,
+        int(origin[0]),
+        int(origin[1]),
+        bool(dither),
+        A_CANDIDATES,
+        min(B_CANDIDATES, len(palette)),
+        float(LAMBDA),
+        out,
+    )
+    return out
+
+
+def mean_delta_e(a_rgb8: np.ndarray, b_rgb8: np.ndarray) -> float:
+    """Mean OKLab distance of two colour arrays of the same shape (..., 3) of bytes."""
+    d = oklab(a_rgb8).astype(np.float64) - oklab(b_rgb8)
+    return float(np.sqrt((d * d).sum(axis=-1)).mean()) if d.size else 0.0

@@ -1,0 +1,199 @@
+"""Twin of the kernel of :mod:`termshade.output.palette`: ``_quantize_kernel`` ->
+:func:`quantize_kernel` (the same pairs and indices, with whole-array numpy).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+_CHUNK = 4096  # nodes per block of the (nodes, palette) distance arrays
+
+
+def node_pairs(
+    c: np.ndarray,
+    q: np.ndarray,
+    jac: np.ndarray,
+    pal_rgb: np.ndarray,
+    lab: np.ndarray,
+    n_a: int,
+    n_b: int,
+    lam: float,
+) -> np.ndarray:
+    """The codes ``(nearest << 16 | A << 8 | B) + 1`` of grid nodes (the compiled ``_node_pair``).
+
+    Parameters
+    ----------
+    c : ndarray, shape (U, 3), float64
+        The nodes' bytes.
+    q : ndarray, shape (U, 3), float64
+        Their OKLab.
+    jac : ndarray, shape (U, 3, 3), float64
+        d lab / d bytes at the nodes.
+    pal_rgb : ndarray, shape (N, 3), float64
+    lab : ndarray, shape (N, 3), float64
+    n_a, n_b : int
+        Nearest entries tried as A and as B (n_b <= N).
+    lam : float
+
+    Returns
+    -------
+    ndarray, shape (U,), int32
+    """
+    d0 = lab[None, :, 0] - q[:, 0:1]
+    d1 = lab[None, :, 1] - q[:, 1:2]
+    d2 = lab[None, :, 2] - q[:, 2:3]
+    d = d0 * d0 + d1 * d1 + d2 * d2  # (U, N)
+    near = np.argsort(d, axis=1, kind="stable")[:, :n_b]  # (U, n_b)
+    j = [[jac[:, i, k] for k in range(3)] for i in range(3)]
+
+    def seen(x0: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+        r0 = j[0][0] * x0 + j[0][1] * x1 + j[0][2] * x2
+        r1 = j[1][0] * x0 + j[1][1] * x1 + j[1][2] * x2
+        r2 = j[2][0] * x0 + j[2][1] * x1 + j[2][2] * x2
+        return r0 * r0 + r1 * r1 + r2 * r2
+
+    best = np.full(q.shape[0], np.inf)
+    best_a = near[:, 0].copy()
+    best_b = near[:, 0].copy()
+    for ia in range(min(n_a, n_b)):
+        a = near[:, ia]
+        pa = pal_rgb[a]
+        w0 = pa[:, 0] - c[:, 0]
+        w1 = pa[:, 1] - c[:, 1]
+        w2 = pa[:, 2] - c[:, 2]
+        cost = seen(w0, w1, w2)
+        better = cost < best
+        best = np.where(better, cost, best)
+        best_a = np.where(better, a, best_a)
+        best_b = np.where(better, a, best_b)
+        for ib in range(n_b):
+            b = near[:, ib]
+            pb = pal_rgb[b]
+            e0 = pb[:, 0] - pa[:, 0]
+            e1 = pb[:, 1] - pa[:, 1]
+            e2 = pb[:, 2] - pa[:, 2]
+            den = e0 * e0 + e1 * e1 + e2 * e2
+            num = -(w0 * e0 + w1 * e1 + w2 * e2)
+            ok = (b != a) & (den > 0.0) & (num > 0.0)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = np.minimum(num / den, 1.0)
+            f = lab[b] - lab[a]
+            cost = seen(w0 + t * e0, w1 + t * e1, w2 + t * e2) + lam * (t * (1.0 - t)) * (
+                f[:, 0] * f[:, 0] + f[:, 1] * f[:, 1] + f[:, 2] * f[:, 2]
+            )
+            better = ok & (cost < best)
+            best = np.where(better, cost, best)
+            best_a = np.where(better, a, best_a)
+            best_b = np.where(better, b, best_b)
+    return ((near[:, 0] << 16 | best_a << 8 | best_b) + 1).astype(np.int32)
+
+
+def nearest_of(
+    code: np.ndarray,
+    c: np.ndarray,
+    lab: np.ndarray,
+    node_c: np.ndarray,
+    node_q: np.ndarray,
+    jac: np.ndarray,
+) -> np.ndarray:
+    """Of each pixel's nearest entry, A and B (``code`` - 1, (H, W) int64), the one
+    nearest in OKLab to its bytes ``c`` (H, W, 3) int64, whose OKLab is taken as
+    ``node_q + jac (c - node_c)`` from its node's bytes, OKLab (H, W, 3) and
+    Jacobian (H, W, 3, 3) (the compiled ``_nearest_of``).
+
+    Returns
+    -------
+    ndarray, shape (H, W), int64
+    """
+    w = c - node_c
+    w0, w1, w2 = w[..., 0], w[..., 1], w[..., 2]
+    p0 = node_q[..., 0] + (jac[..., 0, 0] * w0 + jac[..., 0, 1] * w1 + jac[..., 0, 2] * w2)
+    p1 = node_q[..., 1] + (jac[..., 1, 0] * w0 + jac[..., 1, 1] * w1 + jac[..., 1, 2] * w2)
+    p2 = node_q[..., 2] + (jac[..., 2, 0] * w0 + jac[..., 2, 1] * w1 + jac[..., 2, 2] * w2)
+    best = np.full(code.shape, -1, np.int64)
+    best_d = np.zeros(code.shape)
+    for shift in (16, 8, 0):
+        j = (code >> shift) & 255
+        lj = lab[j]
+        d0 = lj[..., 0] - p0
+        d1 = lj[..., 1] - p1
+        d2 = lj[..., 2] - p2
+        d = d0 * d0 + d1 * d1 + d2 * d2
+        better = (best < 0) | (d < best_d)
+        best = np.where(better, j, best)
+        best_d = np.where(better, d, best_d)
+    return best
+
+
+def quantize_kernel(
+    rgb: np.ndarray,
+    pal_rgb: np.ndarray,
+    lab: np.ndarray,
+    node_rgb: np.ndarray,
+    node_lab: np.ndarray,
+    node_jac: np.ndarray,
+    node_of_byte: np.ndarray,
+    levels: int,
+    pairs: np.ndarray,
+    ranks: np.ndarray,
+    oy: int,
+    ox: int,
+    dither: bool,
+    n_a: int,
+    n_b: int,
+    lam: float,
+    out: np.ndarray,
+) -> None:
+    """Fill ``out`` with the palette index of each pixel (the compiled ``_quantize_kernel``).
+
+    Parameters
+    ----------
+    rgb : ndarray, shape (H, W, 3), uint8
+    pal_rgb : ndarray, shape (N, 3), float64
+        Bytes.
+    lab : ndarray, shape (N, 3), float64
+    node_rgb, node_lab : ndarray, shape (levels**3, 3), float64
+    node_jac : ndarray, shape (levels**3, 3, 3), float64
+        The grid nodes (``termshade.output.palette.node_tables``).
+    node_of_byte : ndarray, shape (256,), int32
+    levels : int
+        Node levels per channel.
+    pairs : ndarray, shape (levels**3,), int32
+        The palette's pair cache (0: not computed), filled here.
+    ranks : ndarray, shape (8, 8), int32
+    oy, ox : int
+        Screen position of pixel (0, 0).
+    dither : bool
+    n_a, n_b : int
+    lam : float
+    out : ndarray, shape (H, W), uint8 (out)
+    """
+    h, w = out.shape
+    if h == 0 or w == 0:
+        return
+    c = rgb.astype(np.int64)
+    lv = node_of_byte.astype(np.int64)
+    node = (lv[c[..., 0]] * levels + lv[c[..., 1]]) * levels + lv[c[..., 2]]  # (H, W)
+    used = np.unique(node)
+    todo = used[pairs[used] == 0]
+    for start in range(0, todo.size, _CHUNK):
+        part = todo[start : start + _CHUNK]
+        pairs[part] = node_pairs(
+            node_rgb[part], node_lab[part], node_jac[part], pal_rgb, lab, n_a, n_b, lam
+        )
+    code = pairs[node].astype(np.int64) - 1
+    if not dither:
+        out[:] = nearest_of(code, c, lab, node_rgb[node], node_lab[node], node_jac[node])
+        return
+    a = (code >> 8) & 255
+    b = code & 255
+    p = pal_rgb.astype(np.int64)
+    pa, pb = p[a], p[b]  # (H, W, 3)
+    e = pb - pa
+    diff = c - pa
+    num = diff[..., 0] * e[..., 0] + diff[..., 1] * e[..., 1] + diff[..., 2] * e[..., 2]
+    den = e[..., 0] * e[..., 0] + e[..., 1] * e[..., 1] + e[..., 2] * e[..., 2]
+    ys = (np.arange(h) + oy) & 7
+    xs = (np.arange(w) + ox) & 7
+    k = ranks.astype(np.int64)[ys[:, None], xs[None, :]]
+    out[:] = np.where((a != b) & (128 * num > (2 * k + 1) * den), b, a)

@@ -1,0 +1,185 @@
+"""Palettes and quantisation (termshade.output.palette): OKLab, the xterm palettes,
+the ordered dither and the plain twin of its kernel."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from termshade import kernels
+from termshade.output import palette as P
+from termshade.output.color import rgb_to_16, rgb_to_256
+from termshade.output.palette import XTERM16, XTERM256, Palette, oklab, quantize
+
+
+def fresh(pal: Palette) -> Palette:
+    """The same colours with an empty pair cache."""
+    return Palette.from_rgb(pal.rgb, pal.name)
+
+
+def patch(rgb: tuple[int, int, int], h: int = 16, w: int = 16) -> np.ndarray:
+    return np.full((h, w, 3), rgb, np.uint8)
+
+
+def delta_e(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.linalg.norm(P.oklab_float(a) - P.oklab_float(b)))
+
+
+def test_srgb_to_linear_by_hand():
+    # 0.5: ((0.5 + 0.055) / 1.055) ** 2.4 = 0.526066 ** 2.4 = 0.214041
+    # 0.04: 0.04 / 12.92 = 0.0030960
+    assert P.srgb_to_linear(np.array([0.5, 0.04, 1.0])) == pytest.approx(
+        [0.214041, 0.0030960, 1.0], abs=1e-6
+    )
+
+
+def test_oklab_white_black_red_by_hand():
+    white, black, red = oklab(np.array([[255, 255, 255], [0, 0, 0], [255, 0, 0]]))
+    assert white == pytest.approx([1.0, 0.0, 0.0], abs=1e-4)
+    assert black == pytest.approx([0.0, 0.0, 0.0], abs=1e-7)
+    # red: LMS = M1[:, 0] = (0.41222, 0.21190, 0.08830), cube roots (0.74434, 0.59617,
+    # 0.44534); L = 0.21045*0.74434 + 0.79362*0.59617 - 0.00407*0.44534 = 0.62796
+    assert red == pytest.approx([0.6280, 0.2249, 0.1258], abs=1e-4)
+    assert oklab(np.zeros((2, 0, 3), np.uint8)).shape == (2, 0, 3)
+
+
+def test_oklab_greys_have_no_chroma_and_lightness_cbrt_of_linear():
+    grey = oklab(np.array([[128, 128, 128]]))[0]
+    # linear(128/255) = 0.215861, cbrt = 0.59987
+    assert grey == pytest.approx([0.59987, 0.0, 0.0], abs=1e-4)
+
+
+def test_bayer_matrices():
+    assert P.bayer(2).tolist() == [[0, 2], [3, 1]]
+    assert sorted(P.BAYER.ravel().tolist()) == list(range(64))
+    assert P.BAYER[0, :4].tolist() == [0, 32, 8, 40]
+
+
+def test_xterm_palettes_map_back_to_their_terminal_numbers():
+    assert len(XTERM256) == 240 and len(XTERM16) == 16
+    assert (rgb_to_256(XTERM256.rgb) == np.arange(16, 256)).all()
+    assert (rgb_to_16(XTERM16.rgb) == np.arange(16)).all()
+    assert tuple(XTERM256.rgb[233 - 16]) == (18, 18, 18)
+    assert tuple(XTERM256.rgb[58 - 16]) == (95, 95, 0)
+    assert XTERM256.lab == pytest.approx(oklab(XTERM256.rgb))
+
+
+def test_palette_checks():
+    with pytest.raises(ValueError):
+        Palette.from_rgb(np.zeros((0, 3)))
+    with pytest.raises(ValueError):
+        Palette.from_rgb(np.zeros((257, 3)))
+    with pytest.raises(ValueError):
+        Palette.from_rgb(np.full((2, 3), 256))
+    with pytest.raises(ValueError):
+        quantize(np.zeros((2, 3)), XTERM16)
+    assert not XTERM16.rgb.flags.writeable
+
+
+def test_palette_colours_are_themselves():
+    for pal in (XTERM256, XTERM16):
+        img = pal.rgb[None, :, :]
+        assert (quantize(img, pal) == np.arange(len(pal))).all()
+        assert (quantize(img, pal, dither=False) == np.arange(len(pal))).all()
+
+
+def test_dark_brown_keeps_its_hue_and_is_not_the_background():
+    # #1f1308, the teapot's ambient: its nearest xterm colour in OKLab is the grey 233
+    # (#121212, many terminals' background); the dither mixes colours that keep it
+    colour = (0x1F, 0x13, 0x08)
+    assert quantize(patch(colour, 1, 1), XTERM256, dither=False)[0, 0] == 233 - 16
+    idx = quantize(patch(colour), XTERM256)
+    used = XTERM256.rgb[np.unique(idx)].astype(int)
+    chroma = used.max(axis=1) - used.min(axis=1)
+    assert (chroma > 0).any(), "some pixels are not grey"
+    assert (idx != 233 - 16).any()
+    mean = XTERM256.rgb[idx].reshape(-1, 3).mean(axis=0)
+    assert delta_e(mean, np.array(colour)) < 0.012  # the nearest grey alone: 0.033
+    assert delta_e(np.array([18, 18, 18]), np.array(colour)) > 0.03
+    lab = P.oklab_float(mean)
+    hue = np.degrees(np.arctan2(lab[2], lab[1]))
+    assert 45 < hue < 85  # #1f1308 itself: 63 degrees
+
+
+def test_copper_is_not_olive():
+    colour = (0x73, 0x48, 0x1D)
+    assert quantize(patch(colour, 1, 1), XTERM256, dither=False)[0, 0] != 58 - 16
+    idx = quantize(patch(colour), XTERM256)
+    mean = XTERM256.rgb[idx].reshape(-1, 3).mean(axis=0)
+    assert delta_e(mean, np.array(colour)) < 0.02
+    assert delta_e(np.array([95, 95, 0]), np.array(colour)) > 0.08  # 58 alone
+
+
+def test_sixteen_colours_dither_a_dark_colour_instead_of_black():
+    colour = (60, 20, 20)
+    idx = quantize(patch(colour), XTERM16)
+    assert (idx != 0).any() and (idx == 0).any()
+    mean = XTERM16.rgb[idx].reshape(-1, 3).mean(axis=0)
+    assert delta_e(mean, np.array(colour)) < delta_e(np.zeros(3), np.array(colour))
+
+
+def test_ratio_follows_the_bayer_thresholds():
+    # a two-colour palette: black and (64, 0, 0); (16, 0, 0) is a quarter of the way,
+    # so B exactly where (k + 1/2) / 64 < 1/4, i.e. k < 15.5: 16 of the 64 pixels
+    pal = Palette.from_rgb(np.array([[0, 0, 0], [64, 0, 0]]))
+    idx = quantize(patch((16, 0, 0), 8, 8), pal)
+    assert (idx == (P.BAYER < 16)).all()
+    shifted = quantize(patch((16, 0, 0), 8, 8), pal, origin=(3, 5))
+    assert (shifted == np.roll(P.BAYER < 16, (-3, -5), axis=(0, 1))).all()
+
+
+def test_still_region_does_not_change_when_the_light_moves_elsewhere():
+    rng = np.random.default_rng(5)
+    img = rng.integers(0, 256, (48, 64, 3)).astype(np.uint8)
+    other = img.copy()
+    other[:, 40:] = rng.integers(0, 256, (48, 24, 3))
+    for pal in (XTERM256, XTERM16):
+        a, b = quantize(img, pal), quantize(other, pal)
+        assert (a[:, :40] == b[:, :40]).all()
+        # a sub-image drawn with its screen origin gives the same indices
+        assert (quantize(img[10:30, 7:33], pal, origin=(10, 7)) == a[10:30, 7:33]).all()
+
+
+@pytest.mark.parametrize("n", [1, 2, 16, 240, 256])
+def test_plain_twin_gives_the_same_indices(n):
+    rng = np.random.default_rng(n)
+    colours = rng.integers(0, 256, (n, 3)) if n not in (16, 240) else None
+    base = XTERM16 if n == 16 else XTERM256 if n == 240 else Palette.from_rgb(colours)
+    img = rng.integers(0, 256, (40, 56, 3)).astype(np.uint8)
+    img[:8] = np.linspace(0, 255, 56).astype(np.uint8)[None, :, None]  # greys
+    got = {}
+    for choice in ("numba", "plain"):
+        pal = fresh(base)
+        with kernels.forced(choice):
+            got[choice] = [
+                quantize(img, pal),
+                quantize(img, pal, origin=(-3, 11)),
+                quantize(img, pal, dither=False),
+            ]
+    for a, b in zip(got["numba"], got["plain"], strict=True):
+        assert (a == b).all()
+    # and a cache filled by the other twin gives the same again
+    pal = fresh(base)
+    with kernels.forced("numba"):
+        quantize(img, pal)
+    with kernels.forced("plain"):
+        assert (quantize(img, pal) == got["numba"][0]).all()
+
+
+def test_a_frame_of_640x384_in_a_few_milliseconds():
+    rng = np.random.default_rng(0)
+    img = np.repeat(np.linspace(0, 255, 640)[None, :, None], 384, 0).repeat(3, 2)
+    img = (img + rng.integers(0, 3, img.shape)).clip(0, 255).astype(np.uint8)
+    pal = Palette.from_rgb(rng.integers(0, 256, (256, 3)))
+    with kernels.forced("numba"):
+        quantize(img[:2, :2], fresh(pal))  # compiled or loaded
+        best = min(_timed(lambda: quantize(img, pal)) for _ in range(3))
+    assert best < 0.05
+
+
+def _timed(job) -> float:
+    import time
+
+    t0 = time.perf_counter()
+    job()
+    return time.perf_counter() - t0
