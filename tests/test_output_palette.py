@@ -14,7 +14,7 @@ from termshade.output.palette import XTERM16, XTERM256, Palette, oklab, quantize
 
 def fresh(pal: Palette) -> Palette:
     """The same colours with an empty pair cache."""
-    return Palette.from_rgb(pal.rgb, pal.name)
+    return Palette.from_rgb(pal.rgb, pal.name, pal.weight)
 
 
 def patch(rgb: tuple[int, int, int], h: int = 16, w: int = 16) -> np.ndarray:
@@ -94,11 +94,13 @@ def test_dark_brown_keeps_its_hue_and_is_not_the_background():
     assert (chroma > 0).any(), "some pixels are not grey"
     assert (idx != 233 - 16).any()
     mean = XTERM256.rgb[idx].reshape(-1, 3).mean(axis=0)
-    assert delta_e(mean, np.array(colour)) < 0.012  # the nearest grey alone: 0.033
-    assert delta_e(np.array([18, 18, 18]), np.array(colour)) > 0.03
-    lab = P.oklab_float(mean)
-    hue = np.degrees(np.arctan2(lab[2], lab[1]))
-    assert 45 < hue < 85  # #1f1308 itself: 63 degrees
+    # the mix: 233 and 52 (#5f0000) in about 1 : 5; its distance 0.022, 233 alone 0.033
+    assert delta_e(mean, np.array(colour)) < 0.025
+    assert delta_e(np.array([18, 18, 18]), np.array(colour)) > 0.033
+    lab, own = P.oklab_float(mean), P.oklab_float(np.array(colour))
+    assert lab[1] > 0 and lab[2] > 0  # a warm hue (#1f1308: 63 degrees), not grey
+    assert np.hypot(lab[1], lab[2]) > 0.5 * np.hypot(own[1], own[2])
+    assert abs(lab[0] - own[0]) < 0.01  # and its lightness
 
 
 def test_copper_is_not_olive():

@@ -53,6 +53,7 @@ def render_steps() -> list[tuple[str, Callable[[], object]]]:
     from termshade.output.ansi import encode_diff, encode_full, encode_lines
     from termshade.output.color import TRUECOLOR
     from termshade.output.glyphs import cells_for
+    from termshade.output.palette import XTERM16, XTERM256
 
     base = make_scene("cube")
     scenes = []
@@ -76,6 +77,8 @@ def render_steps() -> list[tuple[str, Callable[[], object]]]:
                 encode_full(cells, depth)
                 encode_lines(cells, depth)
             cells_for(glyphs, frame.color, frame.mask, False)
+            for palette in (XTERM256, XTERM16):  # dithered: the palette kernels
+                cells_for(glyphs, frame.color, frame.mask, True, palette=palette)
 
     def quantize_all() -> None:
         import numpy as np

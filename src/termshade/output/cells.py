@@ -26,6 +26,13 @@ whitespace, so a covered pixel is never a space, even when black.
 8-bit colour (:func:`to_rgb8`, for every output, PNG included): the spec's
 ``round(255 * clamp(c, 0, 1))`` as ``floor(255 * c + 0.5)`` in float32; NaN
 counts as 0.
+
+In a palette (256 or 16 colours; the ``palette`` argument) each pixel is first
+quantised with the ordered dither of :func:`termshade.output.palette.quantize`
+(at the frame's pixels, i.e. the glyph set's sub-pixels, anchored at the top
+left of the screen): ``ascii`` and ``half`` then draw each pixel in its palette
+colour; ``braille`` draws a cell's dots in the medoid of theirs
+(:func:`termshade.output.fit.palette_cells`). The characters do not change.
 """
 
 from __future__ import annotations
@@ -36,6 +43,8 @@ import numpy as np
 
 from termshade import kernels
 from termshade.jit import njit
+
+from .palette import Palette, quantize
 
 RAMP_10 = ".,:-=+*#%@"
 """Default 10-step ramp, dark to light."""
@@ -237,8 +246,29 @@ def _ramp_codes(ramp: str) -> np.ndarray:
     return np.array([ord(ch) for ch in ramp], dtype=np.uint32)
 
 
+def snapped(color: np.ndarray, palette: Palette) -> np.ndarray:
+    """Each pixel's dithered palette colour as frame values (bytes / 255), whose 8-bit
+    codes (:func:`to_rgb8`) are the palette's bytes.
+
+    Parameters
+    ----------
+    color : ndarray, shape (H, W, 3), float
+    palette : Palette
+
+    Returns
+    -------
+    ndarray, shape (H, W, 3), float32
+    """
+    idx = quantize(to_rgb8(color), palette)
+    return palette.rgb[idx].astype(np.float32) / np.float32(255.0)
+
+
 def cells_ascii(
-    color: np.ndarray, mask: np.ndarray, ramp: str = RAMP_10, use_color: bool = True
+    color: np.ndarray,
+    mask: np.ndarray,
+    ramp: str = RAMP_10,
+    use_color: bool = True,
+    palette: Palette | None = None,
 ) -> Cells:
     """One pixel per cell: a ramp character by luminance, coloured by the pixel.
 
@@ -252,6 +282,8 @@ def cells_ascii(
         Characters from dark to light, no whitespace.
     use_color : bool
         False: characters only, default colours everywhere.
+    palette : Palette, optional
+        Colours in this palette, dithered (the character by the colour itself).
 
     Returns
     -------
@@ -264,7 +296,8 @@ def cells_ascii(
     ).astype(np.uint32)
     rows, cols = mask.shape
     has_fg = mask.copy() if use_color else np.zeros((rows, cols), bool)
-    fg = to_rgb8(color) if use_color else np.zeros((rows, cols, 3), np.uint8)
+    shown = snapped(color, palette) if use_color and palette is not None else color
+    fg = to_rgb8(shown) if use_color else np.zeros((rows, cols, 3), np.uint8)
     return Cells(
         chars, fg, np.zeros((rows, cols, 3), np.uint8), has_fg, np.zeros((rows, cols), bool)
     )
@@ -293,7 +326,9 @@ def _half_kernel(color, mask, use_color, chars, fg, bg, has_fg, has_bg):
                 bg[r, c, k] = bot
 
 
-def cells_half(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -> Cells:
+def cells_half(
+    color: np.ndarray, mask: np.ndarray, use_color: bool = True, palette: Palette | None = None
+) -> Cells:
     """Two vertical pixels per cell with half blocks.
 
     Per cell (top covered, bottom covered): both: ``▀`` fg = top, bg = bottom;
@@ -308,12 +343,16 @@ def cells_half(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -> C
         Linear, unclamped.
     mask : numpy.ndarray, shape (2 * rows, cols), bool
     use_color : bool
+    palette : Palette, optional
+        Each half in its dithered colour of this palette.
 
     Returns
     -------
     Cells, shape (rows, cols)
     """
     color, mask = _check_frame(color, mask)
+    if use_color and palette is not None:
+        color = snapped(color, palette)
     if mask.shape[0] % 2:
         raise ValueError(f"half blocks need an even pixel height, got {mask.shape[0]}")
     rows, cols = mask.shape[0] // 2, mask.shape[1]
@@ -335,7 +374,9 @@ def cells_half(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -> C
     return Cells(chars, fg, bg, has_fg, has_bg)
 
 
-def cells_braille(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -> Cells:
+def cells_braille(
+    color: np.ndarray, mask: np.ndarray, use_color: bool = True, palette: Palette | None = None
+) -> Cells:
     """2x4 braille dots per cell; a dot is set where ``mask`` is True.
 
     The cell's fg is the mean of the clamped colours of its set dots
@@ -348,6 +389,8 @@ def cells_braille(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -
         Linear, unclamped.
     mask : numpy.ndarray, shape (4 * rows, 2 * cols), bool
     use_color : bool
+    palette : Palette, optional
+        The dots in the medoid of their dithered colours of this palette.
 
     Returns
     -------
@@ -365,6 +408,18 @@ def cells_braille(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -
     if not use_color:
         z3, z = np.zeros((rows, cols, 3), np.uint8), np.zeros((rows, cols), bool)
         return Cells(chars, z3, z3.copy(), z, z.copy())
+    if palette is not None:
+        from .fit import palette_cells, palette_rgb
+
+        _, fgi, _ = palette_cells(color, mask, 2, 4, palette, single=True)
+        fg_rgb, _ = palette_rgb(palette, fgi)
+        return Cells(
+            chars,
+            fg_rgb,
+            np.zeros((rows, cols, 3), np.uint8),
+            any_dot,
+            np.zeros((rows, cols), bool),
+        )
     c = np.nan_to_num(np.clip(color.astype(np.float32), 0.0, 1.0), nan=0.0)
     c = c.reshape(rows, 4, cols, 2, 3) * m[..., None]
     total = c.sum(axis=(1, 3))

@@ -21,6 +21,17 @@ Cells that are partly covered keep the terminal's default background on
 their uncovered sub-pixels (its colour is not known, so it cannot be fitted):
 the pattern is the coverage and the foreground the mean of the covered
 sub-pixels. Uncovered cells are default spaces.
+
+In a palette (256 or 16 colours, :func:`palette_cells`) the sub-pixels are
+first quantised with the ordered dither of :func:`~termshade.output.palette.quantize`
+(anchored at the screen's sub-pixels, so the dither runs at sub-cell
+resolution), and each cell then draws its sub-pixels' palette colours: a cell of
+two colours exactly (pattern: the sub-pixels of sub-pixel 1's colour in the
+foreground); one of more colours in the two of them that lose least (each
+sub-pixel drawn in the nearer, squared OKLab distances summed; the first pair in
+sub-pixel order of equals); a partly covered cell, or a set of one colour per
+cell (braille), in the medoid of its covered sub-pixels' colours (least summed
+squared OKLab distance to them, the first of equals).
 """
 
 from __future__ import annotations
@@ -30,7 +41,8 @@ import numpy as np
 from termshade import kernels
 from termshade.jit import njit
 
-from .cells import FULL_BLOCK, LOWER_HALF, QUADRANTS, SPACE, UPPER_HALF, Cells, _byte
+from .cells import FULL_BLOCK, LOWER_HALF, QUADRANTS, SPACE, UPPER_HALF, Cells, _byte, to_rgb8
+from .palette import Palette, quantize
 
 SEXTANT_BASE = 0x1FB00
 OCTANT_BASE = 0x1CD00
@@ -249,6 +261,121 @@ def _fit_kernel(color, mask, across, down, table, use_color, chars, fg, bg, has_
                 bg[r, q, k] = _byte(np.float32((tk - s) / (n - cnt)))
 
 
+@njit(cache=True)
+def _palette_kernel(idx, mask, across, down, single, dist, pattern, fg, bg):
+    """Fill ``pattern`` (rows, cols) int64 and the palette indices ``fg``, ``bg``
+    (rows, cols) int64 (-1: none) of :func:`palette_cells`."""
+    rows, cols = pattern.shape
+    n = across * down
+    full = (1 << n) - 1
+    ids = np.empty(n, np.int64)
+    cov = np.empty(n, np.bool_)
+    for r in range(rows):
+        for q in range(cols):
+            bits = 0
+            for i in range(n):
+                y, x = r * down + i // across, q * across + i % across
+                ids[i] = idx[y, x]
+                cov[i] = mask[y, x]
+                if cov[i]:
+                    bits |= 1 << i
+            pattern[r, q] = bits
+            fg[r, q] = -1
+            bg[r, q] = -1
+            if bits == 0:
+                continue
+            if single or bits != full:  # one colour: the medoid of the covered ones
+                best_j = -1
+                best = 0.0
+                for j in range(n):
+                    if not cov[j]:
+                        continue
+                    s = 0.0
+                    for k in range(n):
+                        if cov[k]:
+                            s += dist[ids[k], ids[j]]
+                    if best_j < 0 or s < best:
+                        best = s
+                        best_j = j
+                fg[r, q] = ids[best_j]
+                continue
+            bi = -1
+            bj = -1
+            best = 0.0
+            for i in range(n):
+                for j in range(i + 1, n):
+                    if ids[i] == ids[j]:
+                        continue
+                    s = 0.0
+                    for k in range(n):
+                        s += min(dist[ids[k], ids[i]], dist[ids[k], ids[j]])
+                    if bi < 0 or s < best:
+                        best = s
+                        bi = i
+                        bj = j
+            if bi < 0:  # one colour
+                fg[r, q] = ids[0]
+                continue
+            cx, cy = ids[bi], ids[bj]
+            first = dist[ids[0], cx] <= dist[ids[0], cy]
+            p = 0
+            for k in range(n):
+                if (dist[ids[k], cx] <= dist[ids[k], cy]) == first:
+                    p |= 1 << k
+            pattern[r, q] = p
+            fg[r, q] = cx if first else cy
+            if p != full:
+                bg[r, q] = cy if first else cx
+
+
+def palette_cells(
+    color: np.ndarray,
+    mask: np.ndarray,
+    across: int,
+    down: int,
+    palette: Palette,
+    single: bool = False,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pattern and palette colours of each cell, from the dithered sub-pixels (see the
+    module docstring).
+
+    Parameters
+    ----------
+    color : ndarray, shape (down * rows, across * cols, 3), float
+        Linear, unclamped.
+    mask : ndarray, shape (down * rows, across * cols), bool
+    across, down : int
+    palette : Palette
+    single : bool
+        One colour per cell over its coverage (braille).
+
+    Returns
+    -------
+    pattern : ndarray, shape (rows, cols), int64
+        Bit ``i``: sub-pixel ``i + 1`` (row by row) is drawn in the foreground.
+    fg, bg : ndarray, shape (rows, cols), int64
+        Palette indices, -1 for none (the default colour).
+    """
+    mask = np.ascontiguousarray(mask, dtype=bool)
+    h, w = mask.shape
+    rows, cols = h // down, w // across
+    idx = quantize(to_rgb8(color), palette)
+    pattern = np.empty((rows, cols), np.int64)
+    fg = np.empty((rows, cols), np.int64)
+    bg = np.empty((rows, cols), np.int64)
+    kernels.pick(_palette_kernel, "fit:palette_kernel")(
+        idx, mask, int(across), int(down), bool(single), palette.distances(), pattern, fg, bg
+    )
+    return pattern, fg, bg
+
+
+def palette_rgb(palette: Palette, index: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The bytes (..., 3) uint8 of palette indices (...) and where there is one (index
+    >= 0; the bytes are 0 where there is none)."""
+    has = index >= 0
+    return np.where(has[..., None], palette.rgb[np.where(has, index, 0)], 0).astype(np.uint8), has
+
+
 def fit_cells(
     color: np.ndarray,
     mask: np.ndarray,
@@ -256,6 +383,7 @@ def fit_cells(
     down: int,
     table: np.ndarray,
     use_color: bool = True,
+    palette: Palette | None = None,
 ) -> Cells:
     """Cells of a block glyph set fitted to a frame (see the module docstring).
 
@@ -270,6 +398,8 @@ def fit_cells(
         Code point of each pattern.
     use_color : bool
         False: the coverage pattern alone, default colours.
+    palette : Palette, optional
+        Draw in these colours (:func:`palette_cells`); None: any colour.
 
     Returns
     -------
@@ -284,6 +414,12 @@ def fit_cells(
             f"got {color.shape} and {mask.shape}"
         )
     rows, cols = h // down, w // across
+    if palette is not None and use_color:
+        pattern, fgi, bgi = palette_cells(color, mask, across, down, palette)
+        fg_rgb, has_fg = palette_rgb(palette, fgi)
+        bg_rgb, has_bg = palette_rgb(palette, bgi)
+        chars = np.asarray(table, np.uint32)[pattern]
+        return Cells(chars, fg_rgb, bg_rgb, has_fg, has_bg)
     chars = np.empty((rows, cols), np.uint32)
     fg = np.zeros((rows, cols, 3), np.uint8)
     bg = np.zeros((rows, cols, 3), np.uint8)
@@ -305,19 +441,25 @@ def fit_cells(
     return Cells(chars, fg, bg, has_fg, has_bg)
 
 
-def cells_quadrant_fit(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -> Cells:
+def cells_quadrant_fit(
+    color: np.ndarray, mask: np.ndarray, use_color: bool = True, palette: Palette | None = None
+) -> Cells:
     """2x2 quadrant blocks fitted to each cell (:func:`fit_cells`)."""
-    return fit_cells(color, mask, 2, 2, QUADRANTS, use_color)
+    return fit_cells(color, mask, 2, 2, QUADRANTS, use_color, palette)
 
 
-def cells_sextant(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -> Cells:
+def cells_sextant(
+    color: np.ndarray, mask: np.ndarray, use_color: bool = True, palette: Palette | None = None
+) -> Cells:
     """2x3 sextant blocks fitted to each cell (:func:`fit_cells`)."""
-    return fit_cells(color, mask, 2, 3, SEXTANTS, use_color)
+    return fit_cells(color, mask, 2, 3, SEXTANTS, use_color, palette)
 
 
-def cells_octant(color: np.ndarray, mask: np.ndarray, use_color: bool = True) -> Cells:
+def cells_octant(
+    color: np.ndarray, mask: np.ndarray, use_color: bool = True, palette: Palette | None = None
+) -> Cells:
     """2x4 octant blocks fitted to each cell (:func:`fit_cells`)."""
-    return fit_cells(color, mask, 2, 4, OCTANTS, use_color)
+    return fit_cells(color, mask, 2, 4, OCTANTS, use_color, palette)
 
 
 BLOCK_SETS = ("half", "quadrant", "sextant", "octant")

@@ -18,9 +18,11 @@ from termshade.errors import UsageError
 
 from .cells import RAMP_10, Cells, cells_ascii, cells_braille, cells_half
 from .fit import cells_octant, cells_quadrant_fit, cells_sextant
+from .palette import Palette
 
-CellFunction = Callable[[np.ndarray, np.ndarray, bool, str], Cells]
-"""``(color (H, W, 3) float32, mask (H, W) bool, use_color, ramp) -> Cells``."""
+CellFunction = Callable[[np.ndarray, np.ndarray, bool, str, "Palette | None"], Cells]
+"""``(color (H, W, 3) float32, mask (H, W) bool, use_color, ramp, palette) -> Cells``;
+``palette``: draw in its colours (256 or 16), None: any colour."""
 
 LINE_MODES = ("wire", "cull")
 """Render modes that draw lines (see :attr:`GlyphSet.lines`)."""
@@ -64,28 +66,64 @@ class GlyphSet:
         return (self.across * cols, self.down * rows, float(cell_aspect) * self.across / self.down)
 
 
-def _ascii(color: np.ndarray, mask: np.ndarray, use_color: bool, ramp: str) -> Cells:
-    return cells_ascii(color, mask, ramp=ramp, use_color=use_color)
+def _ascii(
+    color: np.ndarray,
+    mask: np.ndarray,
+    use_color: bool,
+    ramp: str,
+    palette: Palette | None = None,
+) -> Cells:
+    return cells_ascii(color, mask, ramp=ramp, use_color=use_color, palette=palette)
 
 
-def _half(color: np.ndarray, mask: np.ndarray, use_color: bool, ramp: str) -> Cells:
-    return cells_half(color, mask, use_color=use_color)
+def _half(
+    color: np.ndarray,
+    mask: np.ndarray,
+    use_color: bool,
+    ramp: str,
+    palette: Palette | None = None,
+) -> Cells:
+    return cells_half(color, mask, use_color=use_color, palette=palette)
 
 
-def _braille(color: np.ndarray, mask: np.ndarray, use_color: bool, ramp: str) -> Cells:
-    return cells_braille(color, mask, use_color=use_color)
+def _braille(
+    color: np.ndarray,
+    mask: np.ndarray,
+    use_color: bool,
+    ramp: str,
+    palette: Palette | None = None,
+) -> Cells:
+    return cells_braille(color, mask, use_color=use_color, palette=palette)
 
 
-def _quadrant(color: np.ndarray, mask: np.ndarray, use_color: bool, ramp: str) -> Cells:
-    return cells_quadrant_fit(color, mask, use_color=use_color)
+def _quadrant(
+    color: np.ndarray,
+    mask: np.ndarray,
+    use_color: bool,
+    ramp: str,
+    palette: Palette | None = None,
+) -> Cells:
+    return cells_quadrant_fit(color, mask, use_color=use_color, palette=palette)
 
 
-def _sextant(color: np.ndarray, mask: np.ndarray, use_color: bool, ramp: str) -> Cells:
-    return cells_sextant(color, mask, use_color=use_color)
+def _sextant(
+    color: np.ndarray,
+    mask: np.ndarray,
+    use_color: bool,
+    ramp: str,
+    palette: Palette | None = None,
+) -> Cells:
+    return cells_sextant(color, mask, use_color=use_color, palette=palette)
 
 
-def _octant(color: np.ndarray, mask: np.ndarray, use_color: bool, ramp: str) -> Cells:
-    return cells_octant(color, mask, use_color=use_color)
+def _octant(
+    color: np.ndarray,
+    mask: np.ndarray,
+    use_color: bool,
+    ramp: str,
+    palette: Palette | None = None,
+) -> Cells:
+    return cells_octant(color, mask, use_color=use_color, palette=palette)
 
 
 GLYPH_SETS: dict[str, GlyphSet] = {
@@ -205,7 +243,12 @@ def pixel_grid(
 
 
 def cells_for(
-    glyphs: str, color: np.ndarray, mask: np.ndarray, use_color: bool = True, ramp: str = RAMP_10
+    glyphs: str,
+    color: np.ndarray,
+    mask: np.ndarray,
+    use_color: bool = True,
+    ramp: str = RAMP_10,
+    palette: Palette | None = None,
 ) -> Cells:
     """A frame as cells of the glyph set ``glyphs`` (no line-mode substitution).
 
@@ -215,5 +258,7 @@ def cells_for(
         Sized for the set by :func:`pixel_grid`.
     ramp : str
         Characters, dark to light, for ``ascii``.
+    palette : Palette, optional
+        Draw in its colours (:func:`termshade.output.palette.for_depth`); None: any.
     """
-    return glyph_set(glyphs).cells(color, mask, use_color, ramp)
+    return glyph_set(glyphs).cells(color, mask, use_color, ramp, palette)

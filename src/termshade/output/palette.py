@@ -28,16 +28,18 @@ draws the same indices whatever changes elsewhere.
 
 - **The pair.** For the pixel's colour ``q`` in OKLab, A is tried among the
   :data:`A_CANDIDATES` nearest palette colours and B among the
-  :data:`B_CANDIDATES` nearest (all of them in a small palette); with ``s``
-  the projection of ``q`` on the segment A-B, clamped to [0, 1], and
-  ``m = A + s (B - A)`` the mix, the pair of least
-  ``|q - m|^2 + LAMBDA * s (1 - s) |B - A|^2`` wins (the first term is the
-  error of the mix, the second the variance of the two-colour pattern around
-  it, i.e. how visible the dither is), against the nearest colour alone
-  (``s = 0``). So a dark brown such as ``#1f1308``, whose nearest xterm
-  colour is the grey 233 (``#121212``, the colour of many terminals'
-  background), is drawn as grey 232 with one pixel in seven of 130
-  (``#af5f00``): the mix keeps its lightness and its hue (measured in the tests).
+  :data:`B_CANDIDATES` nearest (all of them in a smaller palette). With ``t``
+  the pixel's position on the segment from A to B (below) and ``m`` the mix,
+  the pair of least ``|q - m|^2 + weight * t (1 - t) |B - A|^2`` wins against
+  each A alone (its OKLab distance): the first term is the error of the mix (the
+  mix is made in bytes, so its OKLab error is taken through the Jacobian of
+  OKLab at the colour, exact as the mix nears it), the second the variance of
+  the two-colour pattern around it, i.e. how visible the dither is
+  (``Palette.weight``, :data:`LAMBDA`). So a dark brown such as ``#1f1308``,
+  whose nearest xterm colour is the grey 233 (``#121212``, the colour of many
+  terminals' background), is drawn as 233 with one pixel in six of 52
+  (``#5f0000``): the mix keeps its lightness and a warm hue (measured in the
+  tests), and the model does not vanish into the background.
 - **The ratio** is the projection of the pixel's own sRGB bytes on the
   segment from A's to B's bytes: the dither mixes in the space the frame's
   values are in (the 8-bit codes the terminal shows, averaged as the fidelity
@@ -210,11 +212,20 @@ BAYER = bayer(8)
 
 A_CANDIDATES = 4
 """How many of the colour's nearest palette colours are tried as A."""
-B_CANDIDATES = 48
+B_CANDIDATES = 96
 """How many of the colour's nearest palette colours are tried as B."""
-LAMBDA = 0.01
-"""Weight of the dither's variance against the error of the mix (see the module
-docstring): 0 takes the pair whose mix is nearest whatever its spread, 1 never dithers."""
+LAMBDA = 0.1
+"""Default weight of the dither's variance against the error of the mix (see the
+module docstring): 0 takes the pair whose mix is nearest whatever its spread (in
+256 colours, black with one pixel in seven of orange for ``#1f1308``), 1 hardly ever
+dithers. Measured on the teapot (``benchmarks/bench_fidelity.py --palette``): in 16
+colours 0.01 to 0.1 give the least OKLab error of the cells' colours and 0.3 twice
+that; in 256 colours with sextants 0.1 gives the least, 0.3 and more 5-10 % more."""
+LAMBDA_COARSE = 0.3
+"""The weight for 256 colours when a cell holds fewer than four pixels (``half``,
+``ascii``, and ``braille``, one colour per cell): a cell cannot average a wide
+dither, and 0.1 measured 5-30 % worse than 0.3 in OKLab error of the cells and 15-35 %
+in RMSE."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -228,11 +239,14 @@ class Palette:
     lab : ndarray, shape (N, 3), float32
         :func:`oklab` of ``rgb`` (read-only).
     name : str
+    weight : float
+        The dither's weight (:data:`LAMBDA` unless given), in [0, 1].
     """
 
     rgb: np.ndarray
     lab: np.ndarray
     name: str = ""
+    weight: float | None = None
     _pairs: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -242,6 +256,10 @@ class Palette:
             raise ValueError(f"a palette is (N, 3) bytes with 1 <= N <= 256, got {rgb.shape}")
         if lab.shape != rgb.shape:
             raise ValueError(f"Palette.lab has shape {lab.shape}, expected {rgb.shape}")
+        weight = LAMBDA if self.weight is None else float(self.weight)
+        if not 0.0 <= weight <= 1.0:
+            raise ValueError(f"a palette's dither weight is in [0, 1], got {self.weight!r}")
+        object.__setattr__(self, "weight", weight)
         rgb.flags.writeable = False
         lab.flags.writeable = False
         object.__setattr__(self, "rgb", rgb)
@@ -251,17 +269,33 @@ class Palette:
         object.__setattr__(self, "_pairs", np.zeros(NODE_LEVELS**3, np.int32))
 
     @classmethod
-    def from_rgb(cls, rgb: np.ndarray, name: str = "") -> Palette:
+    def from_rgb(cls, rgb: np.ndarray, name: str = "", weight: float | None = None) -> Palette:
         """A palette of sRGB bytes ``rgb`` (N, 3), its OKLab values computed."""
         rgb = np.asarray(rgb)
         if rgb.ndim != 2 or rgb.shape[-1] != 3:
             raise ValueError(f"a palette is (N, 3) bytes, got shape {rgb.shape}")
         if rgb.size and (rgb.min() < 0 or rgb.max() > 255):
             raise ValueError("palette values must be bytes, 0..255")
-        return cls(rgb.astype(np.uint8), oklab(rgb), name)
+        return cls(rgb.astype(np.uint8), oklab(rgb), name, weight)
 
     def __len__(self) -> int:
         return int(self.rgb.shape[0])
+
+    def distances(self) -> np.ndarray:
+        """Squared OKLab distance of every pair of entries, computed once.
+
+        Returns
+        -------
+        ndarray, shape (N, N), float64 (read-only)
+        """
+        cached = self.__dict__.get("_distances")
+        if cached is None:
+            lab = self.lab.astype(np.float64)
+            d = lab[:, None, :] - lab[None, :, :]
+            cached = d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1] + d[..., 2] * d[..., 2]
+            cached.flags.writeable = False
+            object.__setattr__(self, "_distances", cached)
+        return cached
 
 
 def _xterm256_rgb() -> np.ndarray:
@@ -304,6 +338,19 @@ FIRST_CODE = {"xterm256": 16, "xterm16": 0}
 """Terminal colour number of entry 0 of the xterm palettes."""
 
 
+XTERM256_COARSE = Palette.from_rgb(XTERM256.rgb, "xterm256", LAMBDA_COARSE)
+""":data:`XTERM256` with the weight :data:`LAMBDA_COARSE`."""
+
+
+def for_depth(depth: int, pixels: int = 4) -> Palette | None:
+    """The palette terminal cells of colour ``depth`` are drawn in, for a glyph set of
+    ``pixels`` colours per cell: :data:`XTERM256` for 256 (:data:`XTERM256_COARSE`
+    below 4), :data:`XTERM16` for 16, None (any colour, or none) otherwise."""
+    if int(depth) == 256:
+        return XTERM256 if pixels >= 4 else XTERM256_COARSE
+    return XTERM16 if int(depth) == 16 else None
+
+
 @njit(cache=True)
 def _node_pair(c0, c1, c2, q0, q1, q2, jac, pal_rgb, lab, n_a, n_b, lam, near, dist):
     """The code ``(nearest << 16 | A << 8 | B) + 1`` of the node of bytes ``c``, OKLab ``q`` and
@@ -338,11 +385,7 @@ def _node_pair(c0, c1, c2, q0, q1, q2, jac, pal_rgb, lab, n_a, n_b, lam, near, d
         w0 = pal_rgb[a, 0] - c0  # A - c, bytes
         w1 = pal_rgb[a, 1] - c1
         w2 = pal_rgb[a, 2] - c2
-        # A alone, its error seen in OKLab through the Jacobian
-        r0 = jac[0, 0] * w0 + jac[0, 1] * w1 + jac[0, 2] * w2
-        r1 = jac[1, 0] * w0 + jac[1, 1] * w1 + jac[1, 2] * w2
-        r2 = jac[2, 0] * w0 + jac[2, 1] * w1 + jac[2, 2] * w2
-        cost = r0 * r0 + r1 * r1 + r2 * r2
+        cost = dist[ia]  # A alone: its own OKLab distance
         if cost < best:
             best = cost
             best_a = a
@@ -531,7 +574,7 @@ def quantize(
         bool(dither),
         A_CANDIDATES,
         min(B_CANDIDATES, len(palette)),
-        float(LAMBDA),
+        float(palette.weight or 0.0),
         out,
     )
     return out

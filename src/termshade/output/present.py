@@ -34,6 +34,7 @@ from .color import TRUECOLOR
 from .files import atomic_write, npy_bytes, png_bytes
 from .fit import BLOCK_SETS, downsample, on_background
 from .glyphs import LINE_MODES, GlyphSet, default_glyphs, glyph_set
+from .palette import for_depth
 
 RAMPS = {"short": RAMP_10, "long": RAMP_70}
 """The character ramps of ``--ramp``, dark to light."""
@@ -187,7 +188,10 @@ def to_cells(frame: Frame, target: Target, mode: str = "shade") -> Cells:
     color, mask = frame.color, frame.mask
     if target.background is not None and use_color and glyphs.name in BLOCK_SETS:
         color, mask = on_background(color, mask, glyphs.across, glyphs.down, target.background)
-    return glyphs.cells(color, mask, use_color, target.ramp)
+    # 256 and 16 colours: dithered in the palette; a cell's own colours per cell
+    pixels = 1 if glyphs.name == "braille" else glyphs.across * glyphs.down
+    palette = for_depth(target.depth, pixels) if use_color else None
+    return glyphs.cells(color, mask, use_color, target.ramp, palette)
 
 
 def rgba8(color: np.ndarray, mask: np.ndarray) -> np.ndarray:

@@ -1,4 +1,5 @@
-"""Twin of the kernel of :mod:`termshade.output.fit`: ``_fit_kernel`` -> :func:`fit_kernel`.
+"""Twins of the kernels of :mod:`termshade.output.fit`: ``_fit_kernel`` -> :func:`fit_kernel`,
+``_palette_kernel`` -> :func:`palette_kernel`.
 
 The same fit with whole-array numpy: the score of every split of every cell
 from three matrix products (see :func:`best_splits`).
@@ -113,3 +114,81 @@ def fit_kernel(
         split = pattern != full_bits
         bg[full] = np.where(split[:, None], to_byte(b.astype(np.float32)), 0)
         has_bg[full] = split
+
+
+def palette_kernel(
+    idx: np.ndarray,
+    mask: np.ndarray,
+    across: int,
+    down: int,
+    single: bool,
+    dist: np.ndarray,
+    pattern: np.ndarray,
+    fg: np.ndarray,
+    bg: np.ndarray,
+) -> None:
+    """Fill the pattern and palette colours of ``palette_cells`` (the compiled
+    ``_palette_kernel``, cell for cell; sums taken in sub-pixel order as it does).
+
+    Parameters
+    ----------
+    idx : ndarray, shape (down * rows, across * cols), uint8
+        Palette index of each sub-pixel.
+    mask : ndarray, shape (down * rows, across * cols), bool
+    across, down : int
+    single : bool
+        One colour per cell over its coverage.
+    dist : ndarray, shape (N, N), float64
+        Squared OKLab distances of the palette's entries.
+    pattern, fg, bg : ndarray, shape (rows, cols), int64 (out)
+    """
+    n = across * down
+    full = 2**n - 1
+    ids = sub_pixels(idx, across, down).astype(np.int64)  # (rows, cols, n)
+    cov = sub_pixels(mask, across, down)
+    bits = (cov.astype(np.int64) << np.arange(n)).sum(axis=2)
+    pattern[:] = bits
+    fg[:] = -1
+    bg[:] = -1
+    d = dist[ids[..., :, None], ids[..., None, :]]  # (rows, cols, n, n): [k, j]
+    one = (bits > 0) & (single | (bits != full))
+    if one.any():
+        best = np.full(bits.shape, np.inf)
+        best_j = np.full(bits.shape, -1)
+        for j in range(n):
+            s = np.zeros(bits.shape)
+            for k in range(n):
+                s = s + np.where(cov[..., k], d[..., k, j], 0.0)
+            better = cov[..., j] & ((best_j < 0) | (s < best))
+            best = np.where(better, s, best)
+            best_j = np.where(better, j, best_j)
+        chosen = np.take_along_axis(ids, np.maximum(best_j, 0)[..., None], 2)[..., 0]
+        fg[one] = chosen[one]
+    if single:
+        return
+    two = bits == full
+    if not two.any():
+        return
+    best = np.full(bits.shape, np.inf)
+    bi = np.full(bits.shape, -1)
+    bj = np.full(bits.shape, -1)
+    for i in range(n):
+        for j in range(i + 1, n):
+            s = np.zeros(bits.shape)
+            for k in range(n):
+                s = s + np.minimum(d[..., k, i], d[..., k, j])
+            better = (ids[..., i] != ids[..., j]) & ((bi < 0) | (s < best))
+            best = np.where(better, s, best)
+            bi = np.where(better, i, bi)
+            bj = np.where(better, j, bj)
+    split = two & (bi >= 0)
+    fg[two & (bi < 0)] = ids[..., 0][two & (bi < 0)]
+    cx = np.take_along_axis(ids, np.maximum(bi, 0)[..., None], 2)[..., 0]
+    cy = np.take_along_axis(ids, np.maximum(bj, 0)[..., None], 2)[..., 0]
+    to_x = dist[ids, cx[..., None]] <= dist[ids, cy[..., None]]  # (rows, cols, n)
+    first = to_x[..., 0]
+    p = ((to_x == first[..., None]).astype(np.int64) << np.arange(n)).sum(axis=2)
+    pattern[split] = p[split]
+    fg[split] = np.where(first, cx, cy)[split]
+    has_bg = split & (p != full)
+    bg[has_bg] = np.where(first, cy, cx)[has_bg]

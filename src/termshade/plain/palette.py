@@ -61,7 +61,7 @@ def node_pairs(
         w0 = pa[:, 0] - c[:, 0]
         w1 = pa[:, 1] - c[:, 1]
         w2 = pa[:, 2] - c[:, 2]
-        cost = seen(w0, w1, w2)
+        cost = d[np.arange(q.shape[0]), a]  # A alone: its own OKLab distance
         better = cost < best
         best = np.where(better, cost, best)
         best_a = np.where(better, a, best_a)
