@@ -79,6 +79,23 @@ def rmse(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.sqrt(np.mean((np.asarray(a, np.float64) - b) ** 2)))
 
 
+def cell_delta_e(painting: np.ndarray, ref: np.ndarray, cols: int, rows: int) -> float:
+    """Mean OKLab distance (x 100) of each cell's mean colour, painting against
+    reference, over the cells where the reference is not the terminal's background
+    (any channel of its mean more than one code away): how far the colour a cell
+    shows from a distance is from the picture's."""
+    from termshade.output.palette import oklab_float
+
+    def means(p: np.ndarray) -> np.ndarray:
+        return np.asarray(p, np.float64).reshape(rows, CELL_H, cols, CELL_W, 3).mean(axis=(1, 3))
+
+    a, b = means(painting), means(ref)
+    on = np.abs(b - np.asarray(TERMINAL_BG) * 255).max(axis=2) > 1.0
+    if not on.any():
+        return 0.0
+    return float(np.linalg.norm(oklab_float(a[on]) - oklab_float(b[on]), axis=1).mean() * 100)
+
+
 def termshade_bytes(
     scene: Scene,
     glyphs: str,
@@ -99,10 +116,16 @@ def termshade_bytes(
 
 
 def chafa_bytes(
-    picture: np.ndarray, symbols: str, cols: int, rows: int, extra: tuple[str, ...] = ()
+    picture: np.ndarray,
+    symbols: str,
+    cols: int,
+    rows: int,
+    extra: tuple[str, ...] = (),
+    colors: str = "full",
 ) -> bytes | None:
     """What chafa writes for ``picture`` (a painting-sized 0..255 opaque image) in ``cols`` x
-    ``rows`` cells of the symbol class ``symbols``; None without chafa."""
+    ``rows`` cells of the symbol class ``symbols`` with ``--colors colors``; None without
+    chafa."""
     exe = shutil.which("chafa")
     if exe is None:
         return None
@@ -125,7 +148,7 @@ def chafa_bytes(
             "-w",
             "9",
             "-c",
-            "full",
+            colors,
             "--size",
             f"{cols}x{rows}",
             "--stretch",

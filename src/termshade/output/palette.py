@@ -210,21 +210,22 @@ BAYER = bayer(8)
 """The dither's threshold ranks k; the threshold is ``(k + 1/2) / 64`` at screen pixel
 ``(y % 8, x % 8)``."""
 
-A_CANDIDATES = 4
+A_CANDIDATES = 3
 """How many of the colour's nearest palette colours are tried as A."""
-B_CANDIDATES = 96
+B_CANDIDATES = 32
 """How many of the colour's nearest palette colours are tried as B."""
 LAMBDA = 0.1
 """Default weight of the dither's variance against the error of the mix (see the
 module docstring): 0 takes the pair whose mix is nearest whatever its spread (in
 256 colours, black with one pixel in seven of orange for ``#1f1308``), 1 hardly ever
-dithers. Measured on the teapot (``benchmarks/bench_fidelity.py --palette``): in 16
-colours 0.01 to 0.1 give the least OKLab error of the cells' colours and 0.3 twice
-that; in 256 colours with sextants 0.1 gives the least, 0.3 and more 5-10 % more."""
+dithers. Measured on the teapot with the painting of ``benchmarks/fidelity.py`` (the
+table is in docs/decisions.md): in 16 colours 0.05 to 0.2 give the least OKLab error
+of the cells' colours and 0.3 up to twice that; in 256 colours with sextants 0.1 gives
+the least, 0.3 and more 3-13 % more."""
 LAMBDA_COARSE = 0.3
 """The weight for 256 colours when a cell holds fewer than four pixels (``half``,
 ``ascii``, and ``braille``, one colour per cell): a cell cannot average a wide
-dither, and 0.1 measured 5-30 % worse than 0.3 in OKLab error of the cells and 15-35 %
+dither, and 0.1 measured 14-32 % worse than 0.3 in OKLab error of the cells and 7-35 %
 in RMSE."""
 
 
