@@ -46,6 +46,12 @@ def test_truecolor_bytes_are_what_they_were(glyphs, choice):
     assert hashlib.sha256(data).hexdigest()[:16] == GOLDEN[glyphs]
 
 
+FG_SHARE = {0x2580: 0.5, 0x2584: 0.5} | {
+    int(code): bin(p).count("1") / 6 for p, code in enumerate(SEXTANTS.tolist())
+}
+"""The share of a cell its foreground draws, of half blocks and sextants."""
+
+
 def frame_of(colour: tuple[int, int, int], h: int, w: int) -> tuple[np.ndarray, np.ndarray]:
     color = np.full((h, w, 3), np.asarray(colour, np.float32) / 255, np.float32)
     return color, np.ones((h, w), bool)
@@ -68,7 +74,7 @@ def test_every_set_draws_palette_colours(glyphs, depth):
     allowed = {tuple(int(v) for v in c) for c in palette.rgb}
     drawn = rgb_set(cells, "fg") | rgb_set(cells, "bg")
     assert drawn and drawn <= allowed
-    assert len(drawn) >= 3
+    assert len(drawn) >= 2
     # the characters are those of the truecolor frame where a cell is not split
     # differently: the coverage (and so the blank cells) is the same
     true = to_cells(frame, Target(kind="lines", glyphs=glyphs, cols=40, rows=12))
@@ -81,7 +87,7 @@ def test_half_blocks_dither_at_the_half_cells():
     palette = for_depth(256, 2)
     assert palette is not None
     cells = cells_for("half", color, mask, palette=palette)
-    idx = quantize(np.full((16, 8, 3), (0x1F, 0x13, 0x08), np.uint8), palette)
+    idx = quantize(np.full((16, 8, 3), (0x1F, 0x13, 0x08), np.uint8), palette, cell=(1, 2))
     assert (cells.fg == palette.rgb[idx[0::2]]).all()
     assert (cells.bg == palette.rgb[idx[1::2]]).all()
     assert cells.has_bg.all()
@@ -92,7 +98,7 @@ def test_sextant_cell_shows_its_dither_pattern():
     colour = (0x73, 0x48, 0x1D)
     color, mask = frame_of(colour, 12, 8)  # 4 x 4 cells
     cells = cells_sextant(color, mask, palette=XTERM256)
-    idx = quantize(np.full((12, 8, 3), colour, np.uint8), XTERM256)
+    idx = quantize(np.full((12, 8, 3), colour, np.uint8), XTERM256, cell=(2, 3))
     for r in range(4):
         for c in range(4):
             sub = idx[3 * r : 3 * r + 3, 2 * c : 2 * c + 2].ravel()  # row by row
@@ -179,8 +185,14 @@ def test_the_dark_side_of_the_teapot_is_not_the_background():
 
         # the mean colour of the drawn cells is near the truecolor one (in 16 colours
         # its lightness: they have no dark brown)
-        def mean_of(c):  # fg and bg both: a low dither ratio falls on even pixel rows
-            return np.concatenate([c.fg[c.has_fg], c.bg[c.has_bg]]).astype(float).mean(axis=0)
+        def mean_of(c):  # of the sub-pixels: fg and bg by the share of the cell they draw
+            share = np.vectorize(lambda ch: FG_SHARE.get(int(ch), 1.0))(c.chars)
+            both = c.has_fg & c.has_bg
+            w_fg = np.where(both, share, 1.0)[c.has_fg]
+            w_bg = (1.0 - share)[both]
+            rgb = np.concatenate([c.fg[c.has_fg], c.bg[both]]).astype(float)
+            w = np.concatenate([w_fg, w_bg])
+            return (rgb * w[:, None]).sum(axis=0) / w.sum()
 
         mean, want = mean_of(cells), mean_of(true)
         if depth == 256:

@@ -157,6 +157,8 @@ def test_plain_twin_gives_the_same_indices(n):
                 quantize(img, pal),
                 quantize(img, pal, origin=(-3, 11)),
                 quantize(img, pal, dither=False),
+                quantize(img, pal, cell=(2, 3), origin=(-3, 4)),
+                quantize(img, pal, cell=(2, 4), single=True),
             ]
     for a, b in zip(got["numba"], got["plain"], strict=True):
         assert (a == b).all()
@@ -185,3 +187,29 @@ def _timed(job) -> float:
     t0 = time.perf_counter()
     job()
     return time.perf_counter() - t0
+
+
+def test_cells_dithered_as_wholes():
+    # t = 1/4 in sextant cells: a cell of Bayer rank k draws floor(6/4 + 1 - (k + 1/2)/64)
+    # pixels in B: 2 where k < 32, else 1; the first in the cell's order are sub-pixels
+    # 1 and 4 (row by row: (0, 0) then (1, 1))
+    pal = Palette.from_rgb(np.array([[0, 0, 0], [64, 0, 0]]))
+    idx = quantize(patch((16, 0, 0), 3 * 8, 2 * 8), pal, cell=(2, 3))
+    for r in range(8):
+        for c in range(8):
+            sub = idx[3 * r : 3 * r + 3, 2 * c : 2 * c + 2].ravel()
+            want = [1, 0, 0, 1, 0, 0] if P.BAYER[r, c] < 32 else [1, 0, 0, 0, 0, 0]
+            assert sub.tolist() == want
+    assert idx.mean() == pytest.approx(0.25)
+    # one colour per cell: B where 1/4 > (k + 1/2) / 64, i.e. k < 16
+    idx = quantize(patch((16, 0, 0), 4 * 8, 2 * 8), pal, cell=(2, 4), single=True)
+    cells = idx.reshape(8, 4, 8, 2)
+    assert (cells == cells[:, :1, :, :1]).all()
+    assert (cells[:, 0, :, 0] == (P.BAYER < 16)).all()
+
+
+def test_cell_ranks_are_a_permutation_per_cell_block():
+    for across, down in P.WITHIN:
+        ranks, scale = P.cell_ranks(across, down)
+        assert scale == 64 * across * down
+        assert sorted(ranks.ravel().tolist()) == list(range(scale))

@@ -246,7 +246,7 @@ def _ramp_codes(ramp: str) -> np.ndarray:
     return np.array([ord(ch) for ch in ramp], dtype=np.uint32)
 
 
-def snapped(color: np.ndarray, palette: Palette) -> np.ndarray:
+def snapped(color: np.ndarray, palette: Palette, cell: tuple[int, int] = (1, 1)) -> np.ndarray:
     """Each pixel's dithered palette colour as frame values (bytes / 255), whose 8-bit
     codes (:func:`to_rgb8`) are the palette's bytes.
 
@@ -254,12 +254,15 @@ def snapped(color: np.ndarray, palette: Palette) -> np.ndarray:
     ----------
     color : ndarray, shape (H, W, 3), float
     palette : Palette
+    cell : (across, down)
+        Pixels per terminal cell: each cell is dithered as a whole (``quantize``'s
+        ``cell``).
 
     Returns
     -------
     ndarray, shape (H, W, 3), float32
     """
-    idx = quantize(to_rgb8(color), palette)
+    idx = quantize(to_rgb8(color), palette, cell=cell)
     return palette.rgb[idx].astype(np.float32) / np.float32(255.0)
 
 
@@ -352,7 +355,7 @@ def cells_half(
     """
     color, mask = _check_frame(color, mask)
     if use_color and palette is not None:
-        color = snapped(color, palette)
+        color = snapped(color, palette, (1, 2))
     if mask.shape[0] % 2:
         raise ValueError(f"half blocks need an even pixel height, got {mask.shape[0]}")
     rows, cols = mask.shape[0] // 2, mask.shape[1]

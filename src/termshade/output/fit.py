@@ -359,7 +359,7 @@ def palette_cells(
     mask = np.ascontiguousarray(mask, dtype=bool)
     h, w = mask.shape
     rows, cols = h // down, w // across
-    idx = quantize(to_rgb8(color), palette)
+    idx = quantize(to_rgb8(color), palette, cell=(across, down), single=single)
     pattern = np.empty((rows, cols), np.int64)
     fg = np.empty((rows, cols), np.int64)
     bg = np.empty((rows, cols), np.int64)

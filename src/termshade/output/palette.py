@@ -210,6 +210,44 @@ BAYER = bayer(8)
 """The dither's threshold ranks k; the threshold is ``(k + 1/2) / 64`` at screen pixel
 ``(y % 8, x % 8)``."""
 
+WITHIN = {
+    (1, 1): (0,),
+    (1, 2): (0, 1),
+    (2, 2): (0, 2, 3, 1),
+    (2, 3): (0, 3, 4, 1, 2, 5),
+    (2, 4): (0, 4, 6, 2, 1, 5, 7, 3),
+}
+"""The order in which a cell's sub-pixels (row by row) turn to B as its ratio grows,
+by cell size (across, down): spread out, so that any first few are apart."""
+
+
+@lru_cache(maxsize=16)
+def cell_ranks(across: int, down: int, single: bool = False) -> tuple[np.ndarray, int]:
+    """Threshold ranks that dither cells of ``across`` x ``down`` sub-pixels as wholes.
+
+    The cell at (row, col) has ``k = BAYER[row % 8, col % 8]``; its sub-pixel of
+    :data:`WITHIN` order ``j`` gets rank ``64 j + k`` of ``64 n``: so a cell whose
+    pixels all have the ratio ``t`` draws ``floor(n t + 1 - (k + 1/2) / 64)`` of them
+    in B, the nearest counts to ``n t`` in the proportions that average to it, and the
+    cell's own mean is as near the colour as ``n`` pixels allow. ``single``: every
+    sub-pixel the cell's rank ``k`` (of 64), the whole cell A or B (one colour per cell).
+
+    Returns
+    -------
+    ranks : ndarray, shape (8 * down, 8 * across), int32
+    scale : int
+        The number of ranks (64 n, or 64 with ``single``).
+    """
+    n = across * down
+    order = WITHIN.get((across, down), tuple(range(n)))
+    y, x = np.mgrid[0 : 8 * down, 0 : 8 * across]
+    k = BAYER[y // down, x // across]
+    if single:
+        return k.astype(np.int32), 64
+    j = np.asarray(order)[(y % down) * across + x % across]
+    return (64 * j + k).astype(np.int32), 64 * n
+
+
 A_CANDIDATES = 3
 """How many of the colour's nearest palette colours are tried as A."""
 B_CANDIDATES = 32
@@ -459,6 +497,7 @@ def _quantize_kernel(
     levels,
     pairs,
     ranks,
+    scale,
     oy,
     ox,
     dither,
@@ -472,7 +511,9 @@ def _quantize_kernel(
     ``pal_rgb`` (N, 3) float64 bytes, ``lab`` (N, 3) float64, the node tables of
     :func:`node_tables`, ``node_of_byte`` (256,) int32 of ``levels`` levels, ``pairs``
     (levels**3,) int32
-    (the palette's cache, filled here), ``ranks`` (8, 8) int32 Bayer ranks.
+    (the palette's cache, filled here), ``ranks`` (RH, RW) int32 threshold ranks
+    ``k`` of the screen pixels modulo its shape, ``scale`` their count: B where the
+    pixel's ratio exceeds ``(k + 1/2) / scale``.
     """
     h, w = out.shape
     near = np.empty(max(n_b, 1), np.int64)
@@ -522,8 +563,8 @@ def _quantize_kernel(
             num = (r - ar) * er + (g - ag) * eg + (b - ab) * eb
             den = er * er + eg * eg + eb * eb
             # B where num / den > (k + 1/2) / 64
-            k = ranks[(y + oy) & 7, (x + ox) & 7]
-            out[y, x] = bb if 128 * num > (2 * k + 1) * den else a
+            k = ranks[(y + oy) % ranks.shape[0], (x + ox) % ranks.shape[1]]
+            out[y, x] = bb if 2 * scale * num > (2 * k + 1) * den else a
 
 
 def quantize(
@@ -532,6 +573,8 @@ def quantize(
     *,
     dither: bool = True,
     origin: tuple[int, int] = (0, 0),
+    cell: tuple[int, int] | None = None,
+    single: bool = False,
 ) -> np.ndarray:
     """Palette indices of an image, matched in OKLab, ordered-dithered in screen space.
 
@@ -549,6 +592,14 @@ def quantize(
         Screen position (row, column) of pixel (0, 0): the dither's threshold at
         pixel (y, x) is that of screen pixel (y + origin[0], x + origin[1]), so
         an image drawn in parts shows one pattern.
+    cell : (across, down), optional
+        The pixels are the sub-pixels of terminal cells of this size, cell (0, 0) at
+        screen pixel (0, 0): each cell is dithered as a whole (:func:`cell_ranks`),
+        so its mean is as near its colour as its pixels allow. None: every pixel on
+        its own (the 8x8 Bayer matrix).
+    single : bool
+        With ``cell``: the whole cell one colour (a cell's ratio against the Bayer
+        threshold at cell resolution).
 
     Returns
     -------
@@ -560,6 +611,7 @@ def quantize(
         raise ValueError(f"expected an (H, W, 3) image of bytes, got shape {rgb.shape}")
     if rgb.dtype != np.uint8 and rgb.size and (rgb.min() < 0 or rgb.max() > 255):
         raise ValueError("image values must be bytes, 0..255")
+    ranks, scale = (BAYER, 64) if cell is None else cell_ranks(int(cell[0]), int(cell[1]), single)
     out = np.empty(rgb.shape[:2], np.uint8)
     kernels.pick(_quantize_kernel, "palette:quantize_kernel")(
         np.ascontiguousarray(rgb, np.uint8),
@@ -569,7 +621,8 @@ def quantize(
         _NODE_OF_BYTE,
         NODE_LEVELS,
         palette._pairs,
-        BAYER,
+        ranks,
+        scale,
         int(origin[0]),
         int(origin[1]),
         bool(dither),

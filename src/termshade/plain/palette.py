@@ -136,6 +136,7 @@ def quantize_kernel(
     levels: int,
     pairs: np.ndarray,
     ranks: np.ndarray,
+    scale: int,
     oy: int,
     ox: int,
     dither: bool,
@@ -160,7 +161,10 @@ def quantize_kernel(
         Node levels per channel.
     pairs : ndarray, shape (levels**3,), int32
         The palette's pair cache (0: not computed), filled here.
-    ranks : ndarray, shape (8, 8), int32
+    ranks : ndarray, shape (RH, RW), int32
+        Threshold ranks of the screen pixels modulo its shape.
+    scale : int
+        Their count: B where the ratio exceeds ``(k + 1/2) / scale``.
     oy, ox : int
         Screen position of pixel (0, 0).
     dither : bool
@@ -193,7 +197,7 @@ def quantize_kernel(
     diff = c - pa
     num = diff[..., 0] * e[..., 0] + diff[..., 1] * e[..., 1] + diff[..., 2] * e[..., 2]
     den = e[..., 0] * e[..., 0] + e[..., 1] * e[..., 1] + e[..., 2] * e[..., 2]
-    ys = (np.arange(h) + oy) & 7
-    xs = (np.arange(w) + ox) & 7
+    ys = (np.arange(h) + oy) % ranks.shape[0]
+    xs = (np.arange(w) + ox) % ranks.shape[1]
     k = ranks.astype(np.int64)[ys[:, None], xs[None, :]]
-    out[:] = np.where((a != b) & (128 * num > (2 * k + 1) * den), b, a)
+    out[:] = np.where((a != b) & (2 * scale * num > (2 * k + 1) * den), b, a)
