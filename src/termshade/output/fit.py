@@ -23,9 +23,10 @@ the pattern is the coverage and the foreground the mean of the covered
 sub-pixels. Uncovered cells are default spaces.
 
 In a palette (256 or 16 colours, :func:`palette_cells`) the sub-pixels are
-first quantised with the ordered dither of :func:`~termshade.output.palette.quantize`
-(anchored at the screen's sub-pixels, so the dither runs at sub-cell
-resolution), and each cell then draws its sub-pixels' palette colours: a cell of
+first quantised with the ordered dither of :func:`~termshade.output.palette.quantize`,
+each cell as a whole (``cell=(across, down)``: its count of pixels in the second
+colour is the one nearest its ratio, in a fixed order within the cell, ranked by a
+Bayer matrix at cell resolution anchored at the screen), and each cell then draws its sub-pixels' palette colours: a cell of
 two colours exactly (pattern: the sub-pixels of sub-pixel 1's colour in the
 foreground); one of more colours in the two of them that lose least (each
 sub-pixel drawn in the nearer, squared OKLab distances summed; the first pair in
