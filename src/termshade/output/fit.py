@@ -26,13 +26,14 @@ In a palette (256 or 16 colours, :func:`palette_cells`) the sub-pixels are
 first quantised with the ordered dither of :func:`~termshade.output.palette.quantize`,
 each cell as a whole (``cell=(across, down)``: its count of pixels in the second
 colour is the one nearest its ratio, in a fixed order within the cell, ranked by a
-Bayer matrix at cell resolution anchored at the screen), and each cell then draws its sub-pixels' palette colours: a cell of
-two colours exactly (pattern: the sub-pixels of sub-pixel 1's colour in the
-foreground); one of more colours in the two of them that lose least (each
-sub-pixel drawn in the nearer, squared OKLab distances summed; the first pair in
-sub-pixel order of equals); a partly covered cell, or a set of one colour per
-cell (braille), in the medoid of its covered sub-pixels' colours (least summed
-squared OKLab distance to them, the first of equals).
+Bayer matrix at cell resolution anchored at the screen). Each cell then draws its
+sub-pixels' palette colours: a cell of two colours exactly (pattern: the
+sub-pixels of sub-pixel 1's colour in the foreground); a cell of more colours in
+the two of them that lose least (each sub-pixel drawn in the nearer, squared
+OKLab distances summed; the first pair in sub-pixel order of equals); a partly
+covered cell, or a set of one colour per cell (braille), in the medoid of its
+covered sub-pixels' colours (least summed squared OKLab distance to them, the
+first of equals).
 """
 
 from __future__ import annotations
