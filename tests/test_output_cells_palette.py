@@ -84,8 +84,7 @@ def test_every_set_draws_palette_colours(glyphs, depth):
 def test_half_blocks_dither_at_the_half_cells():
     # #1f1308 over 8 x 16 half cells: each half is its sub-pixel's dithered colour
     color, mask = frame_of((0x1F, 0x13, 0x08), 16, 8)
-    palette = for_depth(256, 2)
-    assert palette is not None
+    palette = XTERM256
     cells = cells_for("half", color, mask, palette=palette)
     idx = quantize(np.full((16, 8, 3), (0x1F, 0x13, 0x08), np.uint8), palette, cell=(1, 2))
     assert (cells.fg == palette.rgb[idx[0::2]]).all()
@@ -204,5 +203,4 @@ def test_the_dark_side_of_the_teapot_is_not_the_background():
 def test_for_depth():
     assert for_depth(256) is XTERM256 and for_depth(16) is XTERM16
     assert for_depth(TRUECOLOR) is None and for_depth(0) is None
-    coarse = for_depth(256, 2)
-    assert coarse is not None and coarse.weight > XTERM256.weight
+    assert XTERM256.weight == XTERM16.weight == 0.1

@@ -259,12 +259,10 @@ module docstring): 0 takes the pair whose mix is nearest whatever its spread (in
 dithers. Measured on the teapot with the painting of ``benchmarks/fidelity.py`` (the
 table is in docs/decisions.md): in 16 colours 0.05 to 0.2 give the least OKLab error
 of the cells' colours and 0.3 up to twice that; in 256 colours with sextants 0.1 gives
-the least, 0.3 and more 3-13 % more."""
-LAMBDA_COARSE = 0.3
-"""The weight for 256 colours when a cell holds fewer than four pixels (``half``,
-``ascii``, and ``braille``, one colour per cell): a cell cannot average a wide
-dither, and 0.1 measured 14-32 % worse than 0.3 in OKLab error of the cells and 7-35 %
-in RMSE."""
+the least, 0.3 and more 3-13 % more. Half blocks measure better at 0.3 (a cell of two
+pixels cannot average a wide dither), but from 0.15 on ``#1f1308`` becomes the greys
+233 and 234, i.e. the background of many terminals, and the dark side of the model
+vanishes: 0.1 for every set."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -377,17 +375,10 @@ FIRST_CODE = {"xterm256": 16, "xterm16": 0}
 """Terminal colour number of entry 0 of the xterm palettes."""
 
 
-XTERM256_COARSE = Palette.from_rgb(XTERM256.rgb, "xterm256", LAMBDA_COARSE)
-""":data:`XTERM256` with the weight :data:`LAMBDA_COARSE`."""
-
-
-def for_depth(depth: int, pixels: int = 4) -> Palette | None:
-    """The palette terminal cells of colour ``depth`` are drawn in, for a glyph set of
-    ``pixels`` colours per cell: :data:`XTERM256` for 256 (:data:`XTERM256_COARSE`
-    below 4), :data:`XTERM16` for 16, None (any colour, or none) otherwise."""
-    if int(depth) == 256:
-        return XTERM256 if pixels >= 4 else XTERM256_COARSE
-    return XTERM16 if int(depth) == 16 else None
+def for_depth(depth: int) -> Palette | None:
+    """The palette terminal cells of colour ``depth`` are drawn in: :data:`XTERM256`
+    for 256, :data:`XTERM16` for 16, None (any colour, or none) otherwise."""
+    return {256: XTERM256, 16: XTERM16}.get(int(depth))
 
 
 @njit(cache=True)

@@ -188,9 +188,7 @@ def to_cells(frame: Frame, target: Target, mode: str = "shade") -> Cells:
     color, mask = frame.color, frame.mask
     if target.background is not None and use_color and glyphs.name in BLOCK_SETS:
         color, mask = on_background(color, mask, glyphs.across, glyphs.down, target.background)
-    # 256 and 16 colours: dithered in the palette; a cell's own colours per cell
-    pixels = 1 if glyphs.name == "braille" else glyphs.across * glyphs.down
-    palette = for_depth(target.depth, pixels) if use_color else None
+    palette = for_depth(target.depth) if use_color else None  # 256 and 16: dithered
     return glyphs.cells(color, mask, use_color, target.ramp, palette)
 
 
