@@ -35,3 +35,23 @@ def test_sextant_beats_half_beats_the_ramp_on_the_teapot():
     # a known background lowers the error at the silhouette
     dark = termshade_bytes(scene, "sextant", cols, rows, background=TERMINAL_BG)
     assert rmse(paint(dark, cols, rows), ref) < err["sextant"]
+
+
+def test_palette_cells_keep_the_colour_of_cells_better_than_nearest_rgb():
+    # the cells' mean OKLab distance (x 100), dithered in OKLab against each cell's colour
+    # as nearest RGB drew it before (truecolor cells reduced by the encoder); measured at
+    # 32x10: 16 colours, time 2: 6.2 against 14.8; 256 colours, time 0: 3.6 against 3.9
+    from fidelity import cell_delta_e
+
+    from termshade.output.ansi import encode_lines
+    from termshade.output.present import Target, render_for, to_cells
+
+    scene = termshade.make_scene("teapot")
+    cols, rows = 32, 10
+    for depth, t, factor in ((16, 2.0, 0.6), (256, 0.0, 1.0)):
+        ref = reference(scene, cols, rows, time=t, samples=1)
+        new = paint(termshade_bytes(scene, "sextant", cols, rows, t, depth), cols, rows)
+        true = Target(kind="lines", glyphs="sextant", cols=cols, rows=rows)
+        old_bytes = encode_lines(to_cells(render_for(scene, true, t), true), depth) + b"\n"
+        old = paint(old_bytes, cols, rows)
+        assert cell_delta_e(new, ref, cols, rows) < factor * cell_delta_e(old, ref, cols, rows)
