@@ -53,6 +53,7 @@ def render_steps() -> list[tuple[str, Callable[[], object]]]:
     from termshade.output.ansi import encode_diff, encode_full, encode_lines
     from termshade.output.color import TRUECOLOR
     from termshade.output.glyphs import cells_for
+    from termshade.output.palette import XTERM16, XTERM256
 
     base = make_scene("cube")
     scenes = []
@@ -76,16 +77,33 @@ def render_steps() -> list[tuple[str, Callable[[], object]]]:
                 encode_full(cells, depth)
                 encode_lines(cells, depth)
             cells_for(glyphs, frame.color, frame.mask, False)
+            for palette in (XTERM256, XTERM16):  # dithered: the palette kernels
+                cells_for(glyphs, frame.color, frame.mask, True, palette=palette)
 
     def pixel_frames() -> None:  # the sixel bands and whatever the protocols call
+        import numpy as np
+
+        from termshade.output import sixel
         from termshade.output.pixels import PROTOCOLS
         from termshade.output.present import Target, present
 
         for kind in PROTOCOLS:
             target = Target(kind=kind, width=8, height=8, cols=1, rows=1)
             present(render(base, 8, 8), target)
+        grey = np.arange(3 * 100, dtype=np.uint8).reshape(100, 3)  # a dense palette
+        sixel.nearest(np.zeros((2, 2, 3), np.uint8), grey)
 
-    steps: list[tuple[str, Callable[[], object]]] = []
+    def quantize_all() -> None:
+        import numpy as np
+
+        from termshade.output.palette import XTERM16, XTERM256, quantize
+
+        image = np.zeros((2, 2, 3), np.uint8)
+        for palette in (XTERM256, XTERM16):
+            for dither in (True, False):
+                quantize(image, palette, dither=dither)
+
+    steps: list[tuple[str, Callable[[], object]]] = [("palette", quantize_all)]
     for scene in scenes:
         steps.append(
             (f"{scene.settings.mode} {scene.settings.shading}", partial(frame_and_text, scene))

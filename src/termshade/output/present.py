@@ -34,6 +34,7 @@ from .color import TRUECOLOR
 from .files import atomic_write, npy_bytes, png_bytes
 from .fit import BLOCK_SETS, downsample, on_background
 from .glyphs import LINE_MODES, GlyphSet, default_glyphs, glyph_set
+from .palette import for_depth
 from .pixels import PROTOCOLS, encode
 from .sixel import REGISTERS
 
@@ -201,7 +202,8 @@ def to_cells(frame: Frame, target: Target, mode: str = "shade") -> Cells:
     color, mask = frame.color, frame.mask
     if target.background is not None and use_color and glyphs.name in BLOCK_SETS:
         color, mask = on_background(color, mask, glyphs.across, glyphs.down, target.background)
-    return glyphs.cells(color, mask, use_color, target.ramp)
+    palette = for_depth(target.depth) if use_color else None  # 256 and 16: dithered
+    return glyphs.cells(color, mask, use_color, target.ramp, palette)
 
 
 def rgba8(color: np.ndarray, mask: np.ndarray) -> np.ndarray:
