@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -17,6 +20,104 @@ os.environ.setdefault("TERMSHADE_COMPILE", "0")
 
 from termshade.mesh import Material, triangle_mesh
 from termshade.scene import Camera, Light, ModelSpec, RenderSettings, Scene
+
+# -- the numba cache, warmed once per run ---------------------------------------------
+#
+# On a cold cache (a fresh clone, CI, any edit under src/) the first test that calls a
+# kernel would compile it in the pytest process, one kernel after another on one core,
+# and every test's subprocess would find whatever was not compiled yet missing too. The
+# run instead does the program's own background compile (termshade.warmup: each part K
+# in a process of its own, in parallel, one per core) when the session starts, and waits
+# for it before the first test: collection overlaps it, and the tests (and the commands
+# they start) load the kernels from the cache. On a warm cache each part finds itself
+# done and exits at once. The tests of the cold start itself use caches of their own
+# (tests/test_warmup.py). TERMSHADE_TEST_WARMUP=0 leaves it out (a kernel is then
+# compiled by the first test that calls it, as before).
+
+WARMUP_TIMEOUT = 900.0  # seconds; a compile is ~85 s of CPU on a 2 GHz core
+
+#: ``python -m termshade.warmup K`` without its ``os.nice(5)``: here the compile is not
+#: in the background of the user's work, it is what the run waits for.
+WARM_PART = (
+    "import sys\n"
+    "from termshade import kernels, warmup\n"
+    "state = kernels.state_dir()\n"
+    "if state is None:\n"
+    "    sys.exit('no writable cache directory: nothing to warm')\n"
+    "warmup.compile_part(state, int(sys.argv[1]))  # False: another process compiles it\n"
+)
+
+_WARMING: list[tuple[int, subprocess.Popen[bytes]]] = []
+_WARM_STARTED: list[float] = []
+
+
+def _warmup_wanted(config: pytest.Config) -> bool:
+    if hasattr(config, "workerinput"):  # a pytest-xdist worker: its controller warms
+        return False
+    if config.option.collectonly or os.environ.get("TERMSHADE_TEST_WARMUP", "1") == "0":
+        return False
+    if os.environ.get("TERMSHADE_KERNELS") != "numba":  # the plain twins need no compile
+        return False
+    return os.environ.get("NUMBA_DISABLE_JIT", "0") in ("", "0")
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_sessionstart(session: pytest.Session) -> None:
+    if not _warmup_wanted(session.config):
+        return
+    from termshade import warmup
+
+    _WARM_STARTED.append(time.monotonic())
+    for k in range(warmup.PARTS):
+        proc = subprocess.Popen(
+            [sys.executable, "-c", WARM_PART, str(k)],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+        )
+        _WARMING.append((k, proc))
+
+
+def _finish_warmup(config: pytest.Config) -> None:
+    """Wait for the warm-up processes; say so when they compiled or failed."""
+    reporter = config.pluginmanager.get_plugin("terminalreporter")
+    waiting = time.monotonic()
+    for k, proc in _WARMING:
+        try:
+            _, err = proc.communicate(timeout=WARMUP_TIMEOUT)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            _, err = proc.communicate()
+        if proc.returncode != 0 and reporter is not None:
+            # not an error of the run: the tests that need a kernel compile it themselves
+            # and fail there, with their own message, if it cannot be compiled
+            tail = err.decode(errors="replace").strip().splitlines()[-1:] or [""]
+            reporter.write_line(
+                f"conftest: the numba warm-up's part {k} exited {proc.returncode}: "
+                f"{tail[0]} (the tests compile the kernels themselves)"
+            )
+    now = time.monotonic()
+    if now - waiting > 1.0 and reporter is not None:  # it compiled: say what it cost
+        reporter.write_line(
+            f"conftest: numba warm-up done {now - _WARM_STARTED[0]:.0f} s after the start "
+            f"(the tests waited {now - waiting:.0f} s for it after collecting)"
+        )
+    _WARMING.clear()
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_runtestloop(session: pytest.Session) -> None:
+    # runs after this process's collection and, under pytest-xdist, in the controller
+    # while its workers collect; the tests start only once this returns
+    if _WARMING:
+        _finish_warmup(session.config)
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    for _, proc in _WARMING:  # the run stopped before its tests (collection errors, ^C)
+        proc.kill()
+        proc.communicate()
+    _WARMING.clear()
 
 
 def pixel_scene(vertices, faces, width: int, height: int, **render) -> Scene:
