@@ -113,6 +113,39 @@ def pytest_runtestloop(session: pytest.Session) -> None:
         _finish_warmup(session.config)
 
 
+# -- pytest-xdist workers ----------------------------------------------------------------
+#
+# A worker (-n 2) starts with COLUMNS=80 and LINES=24 in its os.environ: GNU readline,
+# which pytest imports early, puts them into the controller's C-level environment (not
+# its os.environ), and the worker processes inherit that. Every command a test starts
+# from os.environ would then have them, and `termshade render` on a pseudo-terminal would
+# take 80 x 24 from them instead of the terminal's size; so a worker takes its
+# controller's os.environ values back.
+
+CONTROLLER_ENV = ("COLUMNS", "LINES")
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_configure_node(node) -> None:  # the controller, for each worker it starts
+    node.workerinput["termshade_env"] = {k: os.environ.get(k) for k in CONTROLLER_ENV}
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_configure(config: pytest.Config) -> None:
+    env = getattr(config, "workerinput", {}).get("termshade_env", {})
+    for key, value in env.items():
+        if value is None:
+            os.environ.pop(key, None)
+        else:
+            os.environ[key] = value
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    # the long tests marked early go first (a stable sort: the rest keep their order),
+    # so that with -n 2 the other worker runs the rest of the suite meanwhile
+    items.sort(key=lambda item: item.get_closest_marker("early") is None)
+
+
 def pytest_unconfigure(config: pytest.Config) -> None:
     for _, proc in _WARMING:  # the run stopped before its tests (collection errors, ^C)
         proc.kill()

@@ -86,6 +86,7 @@ def expected_teapot() -> np.ndarray:
     return to_rgba8(frame.color, frame.mask)
 
 
+@pytest.mark.early  # ~40 s, mostly waiting for its own background compile
 def test_cold_starts_at_once_then_killed_compiler_then_complete(tmp_path):
     cache = tmp_path / "cache"
     env = user_env(cache)
