@@ -47,7 +47,28 @@ WARM_PART = (
     "warmup.compile_part(state, int(sys.argv[1]))  # False: another process compiles it\n"
 )
 
-_WARMING: list[tuple[int, subprocess.Popen[bytes]]] = []
+#: Then every file of tests/data read once on numba (most are refused): the readers'
+#: error paths (the binary PLY kernel, the error codes) are kernels the warm-up does not
+#: compile. Without this the first test to reach one compiles it, on -n 2 possibly
+#: inside a test_fuzz example, whose deadline (10 s) is meant for hangs, not compiles.
+WARM_DATA = (
+    "import sys\n"
+    "from pathlib import Path\n"
+    "from termshade import kernels\n"
+    "from termshade.errors import MeshError\n"
+    "from termshade.io import load_mesh\n"
+    "kernels.use('numba')\n"
+    "for path in sorted(p for p in Path(sys.argv[1]).rglob('*') if p.is_file()):\n"
+    "    if path.parent.name != 'crash' and path.suffix != '.mtl':\n"
+    "        try:\n"
+    "            load_mesh(str(path))\n"
+    "        except MeshError:\n"
+    "            pass\n"
+)
+DATA = os.path.join(os.path.dirname(__file__), "data")
+READERS = "data"  # the name _WARMING gives the WARM_DATA process
+
+_WARMING: list[tuple[int | str, subprocess.Popen[bytes]]] = []
 _WARM_STARTED: list[float] = []
 
 
@@ -69,19 +90,38 @@ def pytest_sessionstart(session: pytest.Session) -> None:
 
     _WARM_STARTED.append(time.monotonic())
     for k in range(warmup.PARTS):
-        proc = subprocess.Popen(
-            [sys.executable, "-c", WARM_PART, str(k)],
-            stdin=subprocess.DEVNULL,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.PIPE,
-        )
-        _WARMING.append((k, proc))
+        _WARMING.append((k, _popen(WARM_PART, str(k))))
+
+
+def _popen(code: str, arg: str) -> subprocess.Popen[bytes]:
+    return subprocess.Popen(
+        [sys.executable, "-c", code, arg],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
+
+
+def _start_readers_when_compiled() -> None:
+    """Start WARM_DATA once the parts that compile the OBJ and PLY readers are done (it
+    then loads those and compiles only the rest), while the other parts still run."""
+    from termshade import warmup
+
+    readers = {
+        k
+        for k in range(warmup.PARTS)
+        if any(name in ("obj", "ply") for name, _, _ in warmup.part_of(k))
+    }
+    while any(k in readers and proc.poll() is None for k, proc in _WARMING):
+        time.sleep(0.05)
+    _WARMING.append((READERS, _popen(WARM_DATA, DATA)))
 
 
 def _finish_warmup(config: pytest.Config) -> None:
     """Wait for the warm-up processes; say so when they compiled or failed."""
     reporter = config.pluginmanager.get_plugin("terminalreporter")
     waiting = time.monotonic()
+    _start_readers_when_compiled()
     for k, proc in _WARMING:
         try:
             _, err = proc.communicate(timeout=WARMUP_TIMEOUT)
