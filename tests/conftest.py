@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import replace
 
@@ -20,6 +22,17 @@ os.environ.setdefault("TERMSHADE_COMPILE", "0")
 
 from termshade.mesh import Material, triangle_mesh
 from termshade.scene import Camera, Light, ModelSpec, RenderSettings, Scene
+
+# With PYTHONDONTWRITEBYTECODE set (it is on this project's machines and CI), each of
+# the few hundred Python processes a run starts (the commands tested, the warm-up, the
+# workers of -n 2) compiled termshade's modules from source again, 0.1 s of CPU each.
+# They write their bytecode into a directory of this run (PYTHONPYCACHEPREFIX) instead:
+# not into the sources, and removed at the end. The code run is the same.
+_PYCACHE: list[str] = []
+if os.environ.get("PYTHONDONTWRITEBYTECODE") and not os.environ.get("PYTHONPYCACHEPREFIX"):
+    _PYCACHE.append(tempfile.mkdtemp(prefix="termshade-test-pycache-"))
+    del os.environ["PYTHONDONTWRITEBYTECODE"]
+    os.environ["PYTHONPYCACHEPREFIX"] = _PYCACHE[0]
 
 # -- the numba cache, warmed once per run ---------------------------------------------
 #
@@ -191,6 +204,8 @@ def pytest_unconfigure(config: pytest.Config) -> None:
         proc.kill()
         proc.communicate()
     _WARMING.clear()
+    for path in _PYCACHE:  # only the process that made it (a worker inherits it)
+        shutil.rmtree(path, ignore_errors=True)
 
 
 def pixel_scene(vertices, faces, width: int, height: int, **render) -> Scene:
