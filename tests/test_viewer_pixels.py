@@ -121,3 +121,14 @@ def test_with_pixels():
     assert with_pixels("half", sets, "kitty", None, False) == (PIXELS, (PIXELS, *sets))
     assert with_pixels("braille", sets, "kitty", "braille", False)[0] == "braille"
     assert with_pixels("braille", sets, "sixel", "braille", True)[0] == PIXELS
+
+
+def test_a_resize_lays_the_image_out_again(scene):
+    v = viewer(scene)
+    v.frame((40, 12), 0.0)
+    v.invalidate()  # SIGWINCH
+    ((keys, _), (old, _)) = images(v.frame((30, 9), 0.1))
+    assert (keys["s"], keys["v"], keys["c"], keys["r"]) == ("120", "64", "30", "8")
+    assert old["a"] == "d"  # the image at the old size goes
+    too_small = v.frame((10, 3), 0.2)  # "terminal too small": no image
+    assert [k["a"] for k, _ in images(too_small)] == ["d", "d"]
