@@ -297,17 +297,17 @@ def in_tmux(env: Mapping[str, str]) -> bool:
     return bool(env.get("TMUX"))
 
 
+def _tmux(*args: str) -> str:
+    """What a tmux command prints ("" when tmux cannot be asked)."""
+    try:
+        return subprocess.run(["tmux", *args], capture_output=True, text=True, timeout=1.0).stdout
+    except (OSError, subprocess.SubprocessError):
+        return ""
+
+
 def tmux_passthrough() -> bool:
     """Whether this tmux pane lets escape sequences through (``allow-passthrough``)."""
-    try:
-        out = subprocess.run(
-            ["tmux", "show", "-Apv", "allow-passthrough"],
-            capture_output=True,
-            text=True,
-            timeout=1.0,
-        ).stdout
-    except (OSError, subprocess.SubprocessError):
-        return False
+    out = _tmux("show", "-Apv", "allow-passthrough")
     return any(v.strip() in ("on", "all") for v in out.splitlines())
 
 
@@ -315,16 +315,7 @@ def tmux_rgb() -> bool:
     """Whether tmux says its client (the outer terminal) has direct colour: ``RGB``
     among ``#{client_termfeatures}`` (tmux 3.2+, from the terminal's Tc/RGB
     capability or ``terminal-features``)."""
-    try:
-        out = subprocess.run(
-            ["tmux", "display", "-p", "#{client_termfeatures}"],
-            capture_output=True,
-            text=True,
-            timeout=1.0,
-        ).stdout
-    except (OSError, subprocess.SubprocessError):
-        return False
-    return "RGB" in out.strip().split(",")
+    return "RGB" in _tmux("display", "-p", "#{client_termfeatures}").strip().split(",")
 
 
 def truecolor_named(env: Mapping[str, str]) -> bool:
