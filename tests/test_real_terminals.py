@@ -48,12 +48,14 @@ def display():
     server.wait(timeout=10)
 
 
-def run_in(terminal: list[str], script: str, display: str, tmp_path: Path) -> subprocess.Popen:
+def run_in(
+    terminal: list[str], script: str, display: str, tmp_path: Path, kernels: str = "plain"
+) -> subprocess.Popen:
     """Start ``terminal`` running ``script`` (bash) on ``display``."""
     env = {
         **os.environ,
         "DISPLAY": display,
-        "TERMSHADE_KERNELS": "plain",
+        "TERMSHADE_KERNELS": kernels,
         "LIBGL_ALWAYS_SOFTWARE": "1",
     }
     env.pop("TERMSHADE_PIXELS", None)
@@ -194,7 +196,9 @@ def test_viewer_shows_the_shaded_model_in_pixels(display, tmp_path, terminal, pr
         "(sleep 8; touch done) &\n"
         f"{termshade('view', *SCENE)} 2> err.txt; echo $? > status.txt; sleep 60\n"
     )
-    proc = run_in(terminal, script, display, tmp_path)
+    # the compiled kernels (warm from the suite's warm-up): on the numpy path kitty's
+    # frames are half resolution, scaled up by the terminal
+    proc = run_in(terminal, script, display, tmp_path, kernels="numba")
     try:
         shot = shoot(display, tmp_path / "done", settle=0.5)
     finally:

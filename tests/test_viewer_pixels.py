@@ -132,3 +132,19 @@ def test_a_resize_lays_the_image_out_again(scene):
     assert old["a"] == "d"  # the image at the old size goes
     too_small = v.frame((10, 3), 0.2)  # "terminal too small": no image
     assert [k["a"] for k, _ in images(too_small)] == ["d", "d"]
+
+
+def test_while_numpy_draws_kitty_frames_are_half_resolution(scene):
+    v = viewer(scene)
+    full = compose_screen(scene, v.state, 40, 12, v.display, engine="")
+    coarse = compose_screen(scene, v.state, 40, 12, v.display, engine="numpy, compiling 40%")
+    assert full.image.shape == (88, 160, 4) and coarse.image.shape == (44, 80, 4)
+    assert (coarse.cols, coarse.rows) == (40, 11)  # the terminal scales it to the cells
+    sixel = viewer(scene, "sixel")  # sixel pixels are the screen's: never scaled
+    assert compose_screen(
+        scene, sixel.state, 40, 12, sixel.display, engine="numpy"
+    ).image.shape == (
+        88,
+        160,
+        4,
+    )

@@ -40,6 +40,8 @@ MIN_ROWS = 4
 TOO_SMALL = "terminal too small"
 PIXELS = "pixels"
 """The state's glyph set while the picture is drawn in real pixels."""
+SCALED = ("kitty", "iterm")
+"""Pixel protocols whose terminals scale an image to the cells it covers."""
 
 
 @dataclass(frozen=True)
@@ -70,13 +72,17 @@ class Display:
         """Whether ``state`` draws the picture in real pixels."""
         return state.glyphs == PIXELS and bool(self.pixels.protocol)
 
-    def target(self, state: ViewState, cols: int, rows: int) -> Target:
+    def target(self, state: ViewState, cols: int, rows: int, coarse: bool = False) -> Target:
         """The picture's output: ``cols`` x ``rows`` cells as ``state`` draws them
-        (in pixels: an image of the cells' size in pixels)."""
+        (in pixels: an image of the cells' size in pixels; ``coarse``: half that in
+        each direction where the terminal scales images to the cells, kitty and
+        iTerm2, while the plain numpy path draws)."""
         shows = (state.show,) if state.show else ()
         if self.in_pixels(state):
             cw, ch = self.pixels.cell
             width, height = self.pixels.fit(max(cols * cw, 1), max(rows * ch, 1))
+            if coarse and self.pixels.protocol in SCALED:
+                width, height = max(width // 2, 1), max(height // 2, 1)
             return Target(
                 kind=self.pixels.protocol,
                 width=width,
@@ -254,13 +260,18 @@ def picture_frame(
 
 
 def picture_image(
-    scene: Scene, state: ViewState, cols: int, rows: int, display: Display
+    scene: Scene,
+    state: ViewState,
+    cols: int,
+    rows: int,
+    display: Display,
+    coarse: bool = False,
 ) -> tuple[np.ndarray, Cells, tuple[int, int] | None, Frame | None]:
     """The picture in real pixels (``display.in_pixels(state)``): the RGBA image
     over ``cols`` x ``rows`` cells, the cells under it (blank, or the comparison's
     labels), the lines of a thinned line mode and the frame rendered (None for
-    the comparison)."""
-    target = display.target(state, cols, rows)
+    the comparison). ``coarse``: see :meth:`Display.target`."""
+    target = display.target(state, cols, rows, coarse)
     shown = scene_for(scene, state)
     if state.compare:
         image = compare_image(shown, state.compare, target, time=state.light_time)
@@ -431,7 +442,9 @@ def compose_screen(
     animated: bool = True,
     engine: str = "",
 ) -> Screenful:
-    """:func:`compose`, with the picture as an image when it is drawn in pixels."""
+    """:func:`compose`, with the picture as an image when it is drawn in pixels; while
+    the plain numpy path draws (``engine`` says so), at half the resolution where the
+    terminal scales it up (:meth:`Display.target`)."""
     if cols < MIN_COLS or rows < MIN_ROWS:
         cells = _text_cells(max(rows, 0), max(cols, 0))
         _put_text(cells, 0, 0, TOO_SMALL)
@@ -440,7 +453,8 @@ def compose_screen(
     pic_cols = cols - _explain_width(cols) if explain else cols
     image: np.ndarray | None = None
     if display.in_pixels(state):
-        image, pic, lines, frame = picture_image(scene, state, pic_cols, rows - 1, display)
+        coarse = engine.startswith("numpy")
+        image, pic, lines, frame = picture_image(scene, state, pic_cols, rows - 1, display, coarse)
     else:
         pic, lines, frame = picture_frame(scene, state, pic_cols, rows - 1, display)
     if explain:  # the picture left of the panel, so the explained pixel stays in view
