@@ -66,6 +66,9 @@ import numpy as np
 from termshade import kernels
 from termshade.jit import njit
 
+from .color import CUBE_LEVELS, GREY_LEVELS
+from .color import XTERM16 as XTERM16_RGB
+
 M1 = np.array(
     [
         [0.4122214708, 0.5363325363, 0.0514459929],
@@ -336,39 +339,19 @@ class Palette:
 
 
 def _xterm256_rgb() -> np.ndarray:
-    levels = [0, 95, 135, 175, 215, 255]
-    cube = [(levels[i // 36], levels[i // 6 % 6], levels[i % 6]) for i in range(216)]
-    greys = [(8 + 10 * k,) * 3 for k in range(24)]
-    return np.array(cube + greys, np.uint8)
+    """The cube (levels :data:`~.color.CUBE_LEVELS`, red slowest) and the greys of
+    :data:`~.color.GREY_LEVELS`, (240, 3) uint8: terminal colours 16..255."""
+    r, g, b = np.meshgrid(CUBE_LEVELS, CUBE_LEVELS, CUBE_LEVELS, indexing="ij")
+    cube = np.stack([r.ravel(), g.ravel(), b.ravel()], axis=1)
+    greys = np.repeat(GREY_LEVELS[:, None], 3, axis=1)
+    return np.concatenate([cube, greys]).astype(np.uint8)
 
 
 XTERM256 = Palette.from_rgb(_xterm256_rgb(), "xterm256")
 """xterm colours 16..255 (entry i is colour 16 + i): the 6x6x6 cube of levels
 0, 95, 135, 175, 215, 255 and the greys 8, 18, .., 238."""
 
-XTERM16 = Palette.from_rgb(
-    np.array(
-        [
-            (0, 0, 0),
-            (205, 0, 0),
-            (0, 205, 0),
-            (205, 205, 0),
-            (0, 0, 238),
-            (205, 0, 205),
-            (0, 205, 205),
-            (229, 229, 229),
-            (127, 127, 127),
-            (255, 0, 0),
-            (0, 255, 0),
-            (255, 255, 0),
-            (92, 92, 255),
-            (255, 0, 255),
-            (0, 255, 255),
-            (255, 255, 255),
-        ]
-    ),
-    "xterm16",
-)
+XTERM16 = Palette.from_rgb(XTERM16_RGB, "xterm16")
 """xterm's default colours 0..15 (entry i is colour i)."""
 
 FIRST_CODE = {"xterm256": 16, "xterm16": 0}
