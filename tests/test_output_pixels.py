@@ -243,7 +243,7 @@ def test_sixel_nearest_kernel_and_twin_agree(colors):
     rng = np.random.default_rng(colors)
     rgb = rng.integers(0, 256, (21, 34, 3), dtype=np.uint8)
     palette = rng.integers(0, 256, (colors, 3), dtype=np.uint8)
-    args = (np.ascontiguousarray(palette, np.int32), sixel.threshold_matrix(), 5.5, 1)
+    args = (np.ascontiguousarray(palette, np.int32), sixel.THRESHOLDS, 5.5, 1)
     out = np.empty((21, 34), np.uint8)
     twin = np.empty_like(out)
     sixel._nearest_kernel(rgb, *args, np.full(1 << 21, -1, np.int32), out)

@@ -35,6 +35,8 @@ import numpy as np
 from termshade import kernels
 from termshade.jit import njit
 
+from .palette import BAYER, Palette, quantize
+
 START = b"\x1bP0;1;0q"
 """DCS with P2 = 1 (pixels left out stay as they are)."""
 END = b"\x1b\\"
@@ -186,11 +188,9 @@ def _squared_distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.maximum((a * a).sum(1)[:, None] + (b * b).sum(1)[None, :] - 2.0 * a @ b.T, 0.0)
 
 
-def threshold_matrix() -> np.ndarray:
-    """The 8 x 8 Bayer thresholds as offsets in (-1/2, 1/2), float64."""
-    from .palette import BAYER
-
-    return (BAYER.astype(np.float64) + 0.5) / BAYER.size - 0.5
+THRESHOLDS = (BAYER.astype(np.float64) + 0.5) / BAYER.size - 0.5
+"""The 8 x 8 Bayer thresholds (:data:`termshade.output.palette.BAYER`) as offsets in
+(-1/2, 1/2), float64."""
 
 
 def nearest(rgb: np.ndarray, palette: np.ndarray, dither: bool = True) -> np.ndarray:
@@ -216,7 +216,7 @@ def nearest(rgb: np.ndarray, palette: np.ndarray, dither: bool = True) -> np.nda
     kernels.pick(_nearest_kernel, "sixel:nearest_kernel")(
         rgb,
         np.ascontiguousarray(palette, dtype=np.int32),
-        threshold_matrix(),
+        THRESHOLDS,
         spacing(palette) if dither else 0.0,
         GRID_SHIFT,
         cache,
@@ -238,8 +238,6 @@ def indices(rgb: np.ndarray, palette: np.ndarray, dither: bool = True) -> np.nda
     ndarray, shape (H, W), uint8
     """
     if len(palette) <= PAIR_MAX:
-        from .palette import Palette, quantize
-
         return quantize(rgb, Palette.from_rgb(palette, "frame"), dither=dither)
     return nearest(rgb, palette, dither)
 
