@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import base64
 import zlib
+from collections.abc import Callable
 
 import numpy as np
 
@@ -97,7 +98,7 @@ def image(
     rgba : ndarray, shape (H, W, 4), uint8
         Alpha 0 shows the terminal's background.
     cols, rows : int
-        Cells the image covers.
+        Cells the image covers; 0 x 0: its own size (no ``c``, ``r``).
     image_id, placement_id : int, optional
         Ids of the image and its placement (a later command can replace or delete
         them); without, the terminal picks one.
@@ -112,7 +113,9 @@ def image(
     """
     height, width = rgba.shape[:2]
     fmt, raw = pixels(rgba, opaque)
-    keys: dict[str, object] = {"a": "T", "f": fmt, "s": width, "v": height, "c": cols, "r": rows}
+    keys: dict[str, object] = {"a": "T", "f": fmt, "s": width, "v": height}
+    if cols and rows:
+        keys |= {"c": cols, "r": rows}
     if compress:
         raw = zlib.compress(raw, ZLIB_LEVEL)
         keys["o"] = "z"
@@ -176,21 +179,41 @@ def frame(
     serial: int,
     compress: bool = True,
     z: int | None = None,
+    writer: Callable[[bytes], str] | None = None,
 ) -> bytes:
     """Frame number ``serial`` of an animation at the cursor, without a blank in
     between: shown under ``IMAGE_IDS[serial % 2]``, then the previous frame's
-    image deleted. The cursor does not move."""
+    image deleted. The cursor does not move.
+
+    ``writer(raw) -> name``: the raw pixels go to the terminal that way (shared
+    memory, :func:`termshade.graphics.write_shm`) and the stream only names them
+    (:func:`shared_image`); None: in the stream (:func:`image`)."""
     new, old = IMAGE_IDS[serial % 2], IMAGE_IDS[(serial + 1) % 2]
-    shown = image(
-        rgba,
-        cols=cols,
-        rows=rows,
-        image_id=new,
-        placement_id=1,
-        compress=compress,
-        move_cursor=False,
-        z=z,
-    )
+    if writer is None:
+        shown = image(
+            rgba,
+            cols=cols,
+            rows=rows,
+            image_id=new,
+            placement_id=1,
+            compress=compress,
+            move_cursor=False,
+            z=z,
+        )
+    else:
+        fmt, raw = pixels(rgba)
+        height, width = rgba.shape[:2]
+        shown = shared_image(
+            writer(raw),
+            len(raw),
+            width=width,
+            height=height,
+            fmt=fmt,
+            cols=cols,
+            rows=rows,
+            image_id=new,
+            placement_id=1,
+        )
     return shown + (delete(old) if serial > 0 else b"")
 
 

@@ -63,24 +63,13 @@ def encode(
         Sixel colour registers.
     """
     if protocol == "kitty":
-        if cols and rows:
-            return kitty.image(rgba, cols=cols, rows=rows)
-        return kitty.command(*_natural_kitty(rgba))
+        return kitty.image(rgba, cols=cols, rows=rows)
     if protocol == "sixel":
         return sixel.image(rgba, colors=colors)
     if protocol == "iterm":
         height, width = rgba.shape[:2]
         return iterm.image(png_bytes(rgba), cols or f"{width}px", rows or f"{height}px")
     raise ValueError(f"unknown pixel protocol {protocol!r} (known: {', '.join(PROTOCOLS)})")
-
-
-def _natural_kitty(rgba: np.ndarray) -> tuple[dict[str, object], bytes]:
-    import zlib
-
-    height, width = rgba.shape[:2]
-    fmt, raw = kitty.pixels(rgba)
-    keys: dict[str, object] = {"a": "T", "f": fmt, "s": width, "v": height, "o": "z", "q": 2}
-    return keys, zlib.compress(raw, kitty.ZLIB_LEVEL)
 
 
 def passthrough(data: bytes) -> bytes:
@@ -133,10 +122,8 @@ class PixelStream:
     def frame(self, rgba: np.ndarray, row: int, col: int, cols: int, rows: int) -> bytes:
         """The bytes that show ``rgba`` over ``cols`` x ``rows`` cells from (row, col)
         (0-based), replacing the previous frame; the cursor is saved and restored."""
-        if self.protocol == "kitty" and self.writer is not None:
-            image = self._shared(rgba, cols, rows)
-        elif self.protocol == "kitty":
-            image = kitty.frame(rgba, cols, rows, self.serial, self.compress)
+        if self.protocol == "kitty":
+            image = kitty.frame(rgba, cols, rows, self.serial, self.compress, writer=self.writer)
         elif self.protocol == "sixel":
             palette = self._sixel_palette(rgba)
             image = sixel.image(
@@ -167,25 +154,6 @@ class PixelStream:
         self.palette_fit = sixel.palette_error(rgb, covered, self.palette)
         self.palettes_cut += 1
         return self.palette
-
-    def _shared(self, rgba: np.ndarray, cols: int, rows: int) -> bytes:
-        """A kitty frame through :attr:`writer`, replacing the last as :func:`kitty.frame`."""
-        assert self.writer is not None
-        fmt, raw = kitty.pixels(rgba)
-        height, width = rgba.shape[:2]
-        new, old = kitty.IMAGE_IDS[self.serial % 2], kitty.IMAGE_IDS[(self.serial + 1) % 2]
-        shown = kitty.shared_image(
-            self.writer(raw),
-            len(raw),
-            width=width,
-            height=height,
-            fmt=fmt,
-            cols=cols,
-            rows=rows,
-            image_id=new,
-            placement_id=1,
-        )
-        return shown + (kitty.delete(old) if self.serial > 0 else b"")
 
     def clear(self) -> bytes:
         """Bytes that remove what the stream showed (kitty: its images; sixel and
