@@ -147,8 +147,6 @@ def run_viewer(
 
     env = os.environ if env is None else env
     require_tty(in_fd, out_fd)
-    if env.get("TERM", "") == "dumb":
-        raise UsageError("the viewer needs a terminal that understands escape codes (TERM=dumb)")
     ask_colour = depth is None and color != "never" and not truecolor_named(env)
     found = detect(pixels, env, in_fd, out_fd, colour=ask_colour)
     if ask_colour and found.rgb:  # the terminal says so, though COLORTERM does not
