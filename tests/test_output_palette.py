@@ -33,6 +33,30 @@ def test_srgb_to_linear_by_hand():
     )
 
 
+def test_node_tables_fill_only_what_a_frame_meets():
+    tables = P.NodeTables()
+    image = np.array([[[0, 0, 0], [115, 72, 29]], [[255, 255, 255], [115, 72, 30]]], np.uint8)
+    tables.fill(P.node_of(image))
+    met = np.unique(P.node_of(image))
+    assert np.flatnonzero(tables.known).tolist() == met.tolist()
+    # a node's row is its bytes' OKLab (float32 values), and the Jacobian of oklab_float
+    node = int(P.node_of(np.array([115, 72, 29], np.uint8)))
+    c = tables.rgb[node]
+    assert tables.lab[node] == pytest.approx(oklab(c.astype(np.int32)).astype(np.float64), abs=0)
+    hi, lo = c + [0, 2, 0], c - [0, 2, 0]
+    slope = (P.oklab_float(hi) - P.oklab_float(lo)) / 4.0
+    assert tables.jac[node][:, 1] == pytest.approx(slope, abs=1e-15)
+
+
+def test_node_tables_in_any_batches_equal_the_whole_grid():
+    whole = P.node_tables()
+    parts = P.NodeTables()
+    for part in np.array_split(np.random.default_rng(7).permutation(len(parts.known)), 13):
+        parts.fill(part)
+    for got, want in zip(parts.tables(), whole, strict=True):
+        assert np.array_equal(got, want)
+
+
 def test_oklab_white_black_red_by_hand():
     white, black, red = oklab(np.array([[255, 255, 255], [0, 0, 0], [255, 0, 0]]))
     assert white == pytest.approx([1.0, 0.0, 0.0], abs=1e-4)

@@ -46,10 +46,10 @@ draws the same indices whatever changes elsewhere.
   benchmark and chafa average them), in exact integer arithmetic.
 - **Speed.** The pair depends on the colour only, and nearby colours share
   one: it is computed for the colour's node on a grid of :data:`NODE_LEVELS`
-  levels per channel, even in OKLab lightness (64000 nodes, their OKLab values
-  computed once)
+  levels per channel, even in OKLab lightness (64000 nodes, whose OKLab values
+  and Jacobians :class:`NodeTables` computes when a frame first meets them)
   the first time a node is met, and cached with the palette; the ratio is
-  still each pixel's own. A frame touches a few thousand nodes.
+  still each pixel's own. A frame touches a few hundred to a few thousand nodes.
 
 ``dither=False`` gives each pixel the nearest in OKLab to its own colour of
 three: the palette colour nearest to its node's colour, A and B (the pixel's
@@ -88,6 +88,13 @@ M2 = np.array(
 """Cube-rooted LMS to OKLab (Ottosson)."""
 
 
+def _times(x: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """``x @ m.T`` for x (..., 3) and m (3, 3), written out: each row's sums in a fixed
+    order, whatever the number of rows (a matrix product may round a row differently
+    in a larger batch, and the node tables are filled in batches of any size)."""
+    return x[..., 0:1] * m[:, 0] + x[..., 1:2] * m[:, 1] + x[..., 2:3] * m[:, 2]
+
+
 def srgb_to_linear(v: np.ndarray) -> np.ndarray:
     """The sRGB transfer function undone: ``v / 12.92`` up to 0.04045, else
     ``((v + 0.055) / 1.055) ** 2.4``, of values in [0, 1].
@@ -123,8 +130,8 @@ def oklab(rgb8: np.ndarray) -> np.ndarray:
     if rgb.shape[-1:] != (3,):
         raise ValueError(f"expected an (..., 3) array of bytes, got shape {rgb.shape}")
     lin = _LINEAR[np.clip(rgb, 0, 255).astype(np.intp)]  # (..., 3)
-    lms = np.cbrt(lin @ M1.T)
-    return (lms @ M2.T).astype(np.float32)
+    lms = np.cbrt(_times(lin, M1))
+    return _times(lms, M2).astype(np.float32)
 
 
 NODE_LEVELS = 40
@@ -165,25 +172,24 @@ def _node_rgb() -> np.ndarray:
 def oklab_float(rgb: np.ndarray) -> np.ndarray:
     """:func:`oklab` of fractional sRGB codes (..., 3), 0..255, in float64."""
     lin = srgb_to_linear(np.asarray(rgb, np.float64) / 255.0)
-    return np.cbrt(lin @ M1.T) @ M2.T
+    return _times(np.cbrt(_times(lin, M1)), M2)
 
 
-@lru_cache(maxsize=1)
-def node_tables() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The grid nodes: node ``(i * 40 + j) * 40 + k`` is the bytes of levels
-    ``(i, j, k)`` (:data:`NODE_LEVELS` per channel, even in lightness).
+def _node_lab_jac(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """OKLab and its Jacobian at nodes' bytes.
+
+    Parameters
+    ----------
+    rgb : ndarray, shape (M, 3), float64
+        The nodes' bytes.
 
     Returns
     -------
-    rgb : ndarray, shape (64000, 3), float64
-        The node's bytes.
-    lab : ndarray, shape (64000, 3), float64
-        Their OKLab (the float32 values of :func:`oklab`).
-    jac : ndarray, shape (64000, 3, 3), float64
-        ``d lab_i / d rgb_k`` there (central differences of 2 codes, one-sided at
-        0 and 255): how an error of the mix in bytes is seen in OKLab.
+    lab : ndarray, shape (M, 3), float64
+        The float32 values of :func:`oklab`.
+    jac : ndarray, shape (M, 3, 3), float64
+        ``d lab_i / d rgb_k`` (central differences of 2 codes, one-sided at 0 and 255).
     """
-    rgb = _node_rgb()
     lab = oklab(rgb.astype(np.int32)).astype(np.float64)
     jac = np.empty((rgb.shape[0], 3, 3))
     for k in range(3):
@@ -192,7 +198,87 @@ def node_tables() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         hi = np.minimum(rgb + step, 255.0)
         lo = np.maximum(rgb - step, 0.0)
         jac[:, :, k] = (oklab_float(hi) - oklab_float(lo)) / (hi[:, k] - lo[:, k])[:, None]
-    return rgb, lab, jac
+    return lab, jac
+
+
+class NodeTables:
+    """The grid nodes' bytes, OKLab and Jacobians, filled in as frames meet them.
+
+    Node ``(i * 40 + j) * 40 + k`` is the bytes of levels ``(i, j, k)``
+    (:data:`NODE_LEVELS` per channel, even in lightness). A frame meets a few
+    thousand of the 64000 nodes, so the rows are computed when first needed
+    (:meth:`fill`) and not all at start-up (about 80 ms, before the first frame).
+    A row is written before it is marked known, so a second thread sees either
+    nothing or the whole row.
+
+    Attributes
+    ----------
+    rgb : ndarray, shape (64000, 3), float64
+        The node's bytes.
+    lab : ndarray, shape (64000, 3), float64
+        Their OKLab (the float32 values of :func:`oklab`); zero until filled.
+    jac : ndarray, shape (64000, 3, 3), float64
+        ``d lab_i / d rgb_k`` there (central differences of 2 codes, one-sided at
+        0 and 255): how an error of the mix in bytes is seen in OKLab.
+    known : ndarray, shape (64000,), bool
+        The rows filled so far.
+    """
+
+    def __init__(self) -> None:
+        self.rgb = _node_rgb()
+        n = self.rgb.shape[0]
+        self.lab = np.zeros((n, 3))
+        self.jac = np.zeros((n, 3, 3))
+        self.known = np.zeros(n, bool)
+
+    def fill(self, nodes: np.ndarray) -> None:
+        """Compute the rows of ``nodes`` (any shape, int) not known yet."""
+        nodes = np.asarray(nodes).ravel()
+        todo = nodes[~self.known[nodes]]
+        if todo.size == 0:
+            return
+        todo = np.unique(todo)
+        self.lab[todo], self.jac[todo] = _node_lab_jac(self.rgb[todo])
+        self.known[todo] = True
+
+    def tables(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(rgb, lab, jac), as the kernels take them."""
+        return self.rgb, self.lab, self.jac
+
+
+@lru_cache(maxsize=1)
+def _nodes() -> NodeTables:
+    return NodeTables()
+
+
+def node_of(rgb8: np.ndarray) -> np.ndarray:
+    """The grid node of each pixel.
+
+    Parameters
+    ----------
+    rgb8 : ndarray, shape (..., 3), uint8
+
+    Returns
+    -------
+    ndarray, shape (...), int64
+    """
+    lv = _NODE_OF_BYTE.astype(np.int64)
+    c = np.asarray(rgb8)
+    return (lv[c[..., 0]] * NODE_LEVELS + lv[c[..., 1]]) * NODE_LEVELS + lv[c[..., 2]]
+
+
+def node_tables() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every row of the grid nodes' tables (see :class:`NodeTables`).
+
+    Returns
+    -------
+    rgb : ndarray, shape (64000, 3), float64
+    lab : ndarray, shape (64000, 3), float64
+    jac : ndarray, shape (64000, 3, 3), float64
+    """
+    nodes = _nodes()
+    nodes.fill(np.arange(nodes.rgb.shape[0]))
+    return nodes.tables()
 
 
 def bayer(n: int) -> np.ndarray:
@@ -587,11 +673,14 @@ def quantize(
         raise ValueError("image values must be bytes, 0..255")
     ranks, scale = (BAYER, 64) if cell is None else cell_ranks(int(cell[0]), int(cell[1]), single)
     out = np.empty(rgb.shape[:2], np.uint8)
+    rgb = np.ascontiguousarray(rgb, np.uint8)
+    nodes = _nodes()
+    nodes.fill(node_of(rgb))  # the kernels read the rows of this image's nodes only
     kernels.pick(_quantize_kernel, "palette:quantize_kernel")(
-        np.ascontiguousarray(rgb, np.uint8),
+        rgb,
         palette.rgb.astype(np.float64),
         palette.lab.astype(np.float64),
-        *node_tables(),
+        *nodes.tables(),
         _NODE_OF_BYTE,
         NODE_LEVELS,
         palette._pairs,
