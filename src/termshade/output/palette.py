@@ -237,7 +237,7 @@ class NodeTables:
         todo = nodes[~self.known[nodes]]
         if todo.size == 0:
             return
-        todo = np.unique(todo)
+        todo = np.flatnonzero(np.bincount(todo, minlength=self.known.size))  # sorted, unique
         self.lab[todo], self.jac[todo] = _node_lab_jac(self.rgb[todo])
         self.known[todo] = True
 

@@ -178,7 +178,7 @@ def quantize_kernel(
     c = rgb.astype(np.int64)
     lv = node_of_byte.astype(np.int64)
     node = (lv[c[..., 0]] * levels + lv[c[..., 1]]) * levels + lv[c[..., 2]]  # (H, W)
-    used = np.unique(node)
+    used = np.flatnonzero(np.bincount(node.ravel(), minlength=pairs.size))  # sorted, unique
     todo = used[pairs[used] == 0]
     for start in range(0, todo.size, _CHUNK):
         part = todo[start : start + _CHUNK]
