@@ -103,6 +103,18 @@ def terminal_frame(env: dict[str, str], model: str) -> float:
         pane.close()
 
 
+def viewer_first_frame(env: dict[str, str], model: str = "") -> float:
+    """Time to the viewer's first shaded frame with an fps figure."""
+    pane = Pane(env)
+    try:
+        start = pane.type(" ".join(termshade_command() + ([model] if model else [])))
+        first = pane.wait(lambda s: " fps" in s and blocks(s) > 50, start)
+        subprocess.run(pane.tmux + ["send-keys", "q"])
+        return first
+    finally:
+        pane.close()
+
+
 def viewer_frames(env: dict[str, str], model: str = "") -> tuple[float, float]:
     """(first shaded frame with an fps figure, first frame on the compiled kernels)."""
     pane = Pane(env)

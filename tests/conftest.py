@@ -19,6 +19,9 @@ import pytest
 # background compile in tests/test_warmup.py, which set these themselves.
 os.environ.setdefault("TERMSHADE_KERNELS", "numba")  # TERMSHADE_KERNELS=plain pytest: the twins
 os.environ.setdefault("TERMSHADE_COMPILE", "0")
+# Every read parses (the readers are what the suite tests); tests/test_io_meshcache.py
+# turns the kept copies of parsed meshes on for itself.
+os.environ.setdefault("TERMSHADE_MESH_CACHE", "0")
 
 from termshade.mesh import Material, triangle_mesh
 from termshade.scene import Camera, Light, ModelSpec, RenderSettings, Scene

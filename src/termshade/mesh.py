@@ -48,6 +48,10 @@ class Mesh:
     warnings : tuple of str
         Problems that did not stop loading (e.g. a missing MTL file), each a
         one-line ``FILE:LINE: what`` message for the CLI to print.
+    companions : tuple of str
+        The other files the reader looked at, found or not (an OBJ's MTL
+        files): a copy of the mesh kept on disk (:mod:`termshade.io.meshcache`)
+        holds while they and the file are unchanged.
     """
 
     vertices: np.ndarray
@@ -60,6 +64,7 @@ class Mesh:
     face_material: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int32))
     name: str = "mesh"
     warnings: tuple[str, ...] = ()
+    companions: tuple[str, ...] = ()
 
     @property
     def n_triangles(self) -> int:

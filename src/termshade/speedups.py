@@ -12,6 +12,8 @@
                             triangulation kernel, lone triangles through the polygon loop
                             of ``geometry._face_kernel``, binary PLY bodies through the
                             parsing kernel instead of numpy records
+``TERMSHADE_MESH_CACHE=0``  every mesh file is parsed: none is loaded from the copies kept
+                            in ``~/.cache/termshade/meshes`` (:mod:`termshade.io.meshcache`)
 ========================== ===================================================================
 
 Unset, or any other value, leaves a trick on. The switches are read when the
@@ -27,6 +29,7 @@ WARM_CACHE = "TERMSHADE_WARM_CACHE"
 REHEARSAL = "TERMSHADE_REHEARSAL"
 PARSE_THREADS = "TERMSHADE_PARSE_THREADS"
 FAST_PATHS = "TERMSHADE_FAST_PATHS"
+MESH_CACHE = "TERMSHADE_MESH_CACHE"
 
 
 def on(name: str, env: dict[str, str] | os._Environ[str] = os.environ) -> bool:

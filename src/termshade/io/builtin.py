@@ -173,10 +173,11 @@ def torus(segments: int = 32, rings: int = 16, major: float = 1.0, minor: float 
 
 def _package_obj(file: str, name: str) -> Mesh:
     """An OBJ file of the package's ``data/`` folder (with the MTL files beside it)."""
+    from termshade.io import meshcache
     from termshade.io.obj import read_obj
 
     with resources.as_file(resources.files("termshade") / "data") as folder:
-        mesh = read_obj(folder / file)
+        mesh = meshcache.read(folder / file, read_obj)
     return _renamed(mesh, name)
 
 

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from termshade.errors import MeshError
+from termshade.io import meshcache
 from termshade.io.limits import CHECKS, HEAD_CHECKS, is_binary_stl, plain_off, plain_stl
 from termshade.io.obj import parse_obj, read_bytes, read_obj
 from termshade.io.ply import parse_ply, read_ply
@@ -70,11 +71,16 @@ def read_mesh(path: str | os.PathLike[str]) -> Mesh:
     if ext not in KNOWN_EXTENSIONS:
         shown = f"'{path.suffix}'" if path.suffix else "(none)"
         raise MeshError(f"unknown mesh format {shown} (known: {', '.join(KNOWN_EXTENSIONS)})", path)
-    if ext == ".obj":
-        return read_obj(path)
-    if ext == ".ply":
-        return read_ply(path)
-    return _read_trimesh(path, _TRIMESH_TYPES[ext])
+    if ext == ".gltf":  # its buffers are files of their own, not followed by the cache
+        return _read_trimesh(path, "gltf")
+    return meshcache.read(path, _READERS.get(ext, _read_other))
+
+
+def _read_other(path: Path) -> Mesh:
+    return _read_trimesh(path, _TRIMESH_TYPES[path.suffix.lower()])
+
+
+_READERS = {".obj": read_obj, ".ply": read_ply}
 
 
 def _short(exc: BaseException) -> str:

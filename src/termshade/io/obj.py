@@ -123,20 +123,20 @@ def _blank_continuations(data: bytes) -> bytes:
     return data.replace(b"\\\r\n", b"   ").replace(b"\\\n", b"  ")
 
 
-def _mtl_names(text: str, directory: Path) -> list[str]:
+def _mtl_names(text: str, directory: Path, looked: list[Path]) -> list[str]:
     """Split a ``mtllib`` argument into file names, allowing spaces in names.
 
     The whole argument wins when it names an existing file; otherwise words
     are joined until they end in ``.mtl`` or name an existing file.
     """
-    if _exists(directory, text):
+    if _exists(directory, text, looked):
         return [text]
     names: list[str] = []
     current: list[str] = []
     for word in text.split():
         current.append(word)
         name = " ".join(current)
-        if name.lower().endswith(".mtl") or _exists(directory, name):
+        if name.lower().endswith(".mtl") or _exists(directory, name, looked):
             names.append(name)
             current = []
     if current:
@@ -144,21 +144,27 @@ def _mtl_names(text: str, directory: Path) -> list[str]:
     return names
 
 
-def _exists(directory: Path, name: str) -> bool:
-    return any(p.is_file() for p in candidate_paths(directory, name))
+def _exists(directory: Path, name: str, looked: list[Path]) -> bool:
+    """Is ``name`` a file in ``directory``? (The paths tried are added to ``looked``.)"""
+    paths = candidate_paths(directory, name)
+    looked.extend(paths)
+    return any(p.is_file() for p in paths)
 
 
 def _load_materials(
-    path: Path, data: bytes, lib_span: np.ndarray, warnings: list[str]
+    path: Path, data: bytes, lib_span: np.ndarray, warnings: list[str], looked: list[Path]
 ) -> tuple[list[Material], dict[str, int]]:
-    """Materials of every ``mtllib`` file, in order, and their index by name."""
+    """Materials of every ``mtllib`` file, in order, and their index by name (every
+    path where an MTL file was looked for is added to ``looked``)."""
     materials: list[Material] = []
     index: dict[str, int] = {}
     for start, end in lib_span:
         line = line_of(data, int(start))
         text = decode_name(data[start:end])
-        for name in _mtl_names(text, path.parent):
-            mtl_path = next((p for p in candidate_paths(path.parent, name) if p.is_file()), None)
+        for name in _mtl_names(text, path.parent, looked):
+            candidates = candidate_paths(path.parent, name)
+            looked.extend(candidates)
+            mtl_path = next((p for p in candidates if p.is_file()), None)
             if mtl_path is None:
                 warnings.append(f"{path}:{line}: no such material file '{name}'")
                 continue
@@ -310,7 +316,8 @@ def parse_obj(data: bytes, path: Path) -> Mesh:
         raise MeshError("no faces", path)
     faces, polygon, edges, fn = split_polygons(vertices, face_start, cv, cn if nvn else cv)
     warnings: list[str] = []
-    materials, index = _load_materials(path, data, lib_span, warnings)
+    looked: list[Path] = []
+    materials, index = _load_materials(path, data, lib_span, warnings, looked)
     poly_mat = _polygon_materials(path, data, nf, use_face, use_span, index, warnings)
     has_normals = nvn > 0 and bool((cn >= 0).all())
     return Mesh(
@@ -324,4 +331,5 @@ def parse_obj(data: bytes, path: Path) -> Mesh:
         face_material=poly_mat[polygon],
         name=path.name,
         warnings=tuple(warnings),
+        companions=tuple(dict.fromkeys(os.fspath(p) for p in looked)),
     )

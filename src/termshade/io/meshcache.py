@@ -1,0 +1,204 @@
+"""Parsed meshes kept on disk, so that opening the same file again skips its parser.
+
+A mesh file read once is stored as uncompressed ``.npz`` arrays in
+``$XDG_CACHE_HOME/termshade/meshes`` (``~/.cache/...``), with what it was read
+from: the file's size, modification and change times, inode and device, and the
+same of every companion file the reader looked at (an OBJ's MTL files, found or
+not). The next read of that file, by the same path and the same termshade,
+loads the arrays instead of parsing (the bunny: 0.17 s -> a few ms) and checks
+first that nothing it was read from has changed.
+
+- **Racy files.** File times are coarse (a few ms on many file systems), so a
+  file changed twice within one tick could keep its times. As git does with its
+  index, a mesh is stored only when its file and companions were last changed
+  (modified, or their inode changed) at least :data:`SETTLED` seconds before
+  they were read; a file written just
+  now is parsed every time until it has settled.
+- **What is kept**: every array of the :class:`~termshade.mesh.Mesh`, its
+  materials, name and warnings (so a cached read warns as the parse did);
+  nothing is pickled (``allow_pickle=False``), and an entry that does not load
+  or does not match is a miss, parsed again and replaced.
+- **Bounds.** Meshes of more than :data:`ENTRY_MAX` bytes of arrays are not kept;
+  when the folder passes :data:`TOTAL_MAX` bytes, the entries used least recently
+  go first. Writes go through a temporary file and a rename, so two processes
+  never see half an entry.
+- **Off switch**: ``TERMSHADE_MESH_CACHE=0`` (:mod:`termshade.speedups`); a cache
+  folder that cannot be written only means every read parses.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import os
+import time
+import zipfile
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from termshade import speedups
+from termshade.mesh import Material, Mesh
+
+#: Format of an entry; part of its key, so that a new layout never reads an old one.
+VERSION = 1
+#: Seconds a file must be unchanged before its mesh is kept (see the module docstring).
+SETTLED = 2.0
+#: Largest mesh kept, in bytes of arrays (a 10-million-triangle scan is about 500 MB).
+ENTRY_MAX = 256 << 20
+#: The folder is trimmed to this many bytes, least recently used first.
+TOTAL_MAX = 1 << 30
+
+_ARRAYS = ("vertices", "faces", "polygon", "edges", "normals", "face_normals", "face_material")
+
+
+def folder(env: dict[str, str] | os._Environ[str] = os.environ) -> Path:
+    """``$XDG_CACHE_HOME/termshade/meshes`` (``~/.cache`` when unset)."""
+    base = env.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "termshade" / "meshes"
+
+
+def _stamp(path: str) -> list[int] | None:
+    """What tells a file's content has changed: size, mtime, ctime (ns), inode, device;
+    None for a missing file."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return [st.st_size, st.st_mtime_ns, st.st_ctime_ns, st.st_ino, st.st_dev]
+
+
+def _entry(path: str, source_key: str) -> str:
+    """The entry's file name: the path as given and as absolute, the code's key, VERSION."""
+    text = f"{VERSION}\0{source_key}\0{os.path.abspath(path)}\0{path}"
+    return hashlib.sha1(text.encode("utf-8", "surrogateescape")).hexdigest() + ".npz"
+
+
+def _code_key() -> str:
+    from termshade import jit  # the hash of termshade's sources: a new parser, a new key
+
+    return jit.source_key()
+
+
+def read(path: str | os.PathLike[str], reader: Callable[[Path], Mesh]) -> Mesh:
+    """``reader(path)``, or the mesh it gave before for the unchanged file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A regular file.
+    reader : callable
+        Parses the file; its mesh's ``companions`` name the other files it looked at.
+    """
+    given = os.fspath(path)
+    if not speedups.on(speedups.MESH_CACHE):
+        return reader(Path(given))
+    name = _entry(given, _code_key())
+    where = folder()
+    mesh = load(where / name, given)
+    if mesh is not None:
+        return mesh
+    before = time.time()
+    mesh = reader(Path(given))
+    with contextlib.suppress(OSError):
+        store(where, name, given, mesh, before)
+    return mesh
+
+
+def load(entry: Path, path: str) -> Mesh | None:
+    """The mesh of ``entry`` when it was read from ``path`` as it is now, else None."""
+    try:
+        with open(entry, "rb") as file, np.load(file, allow_pickle=False) as data:
+            meta = json.loads(bytes(data["meta"]).decode())
+            if meta.get("path") != path or meta.get("stamp") != _stamp(path):
+                return None
+            if any(_stamp(c) != s for c, s in meta.get("companions", ())):
+                return None
+            arrays = {k: data[k] for k in _ARRAYS if k in data.files}
+            mesh = Mesh(
+                vertices=arrays["vertices"],
+                faces=arrays["faces"],
+                polygon=arrays["polygon"],
+                edges=arrays["edges"],
+                normals=arrays.get("normals"),
+                face_normals=arrays.get("face_normals"),
+                materials=tuple(Material(**_material(m)) for m in meta["materials"]),
+                face_material=arrays["face_material"],
+                name=meta["name"],
+                warnings=tuple(meta["warnings"]),
+                companions=tuple(c for c, _ in meta["companions"]),
+            )
+    except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile):
+        return None  # missing, partial (the zip's checksums), foreign
+    with contextlib.suppress(OSError):
+        os.utime(entry)  # used now: trimmed last
+    return mesh
+
+
+def _material(fields: dict) -> dict:
+    return {**fields, "color": tuple(fields["color"])}
+
+
+def store(where: Path, name: str, path: str, mesh: Mesh, read_at: float) -> bool:
+    """Keep ``mesh``, read from ``path`` at ``read_at`` (``time.time()``), as the entry
+    ``name`` of the folder ``where``; False when it is not kept (too large, or a file it
+    was read from changed less than :data:`SETTLED` seconds before it was read)."""
+    arrays = {k: getattr(mesh, k) for k in _ARRAYS if getattr(mesh, k) is not None}
+    if sum(a.nbytes for a in arrays.values()) > ENTRY_MAX:
+        return False
+    stamps = [(p, _stamp(p)) for p in (path, *mesh.companions)]
+    newest = max((max(s[1], s[2]) for _, s in stamps if s is not None), default=0) / 1e9
+    if stamps[0][1] is None or read_at - newest < SETTLED:
+        return False
+    meta = {
+        "path": path,
+        "stamp": stamps[0][1],
+        "companions": stamps[1:],
+        "name": mesh.name,
+        "warnings": list(mesh.warnings),
+        "materials": [_fields(m) for m in mesh.materials],
+    }
+    where.mkdir(parents=True, exist_ok=True)
+    part = where / f".{name}.{os.getpid()}.part"
+    try:
+        with open(part, "wb") as out:
+            blob = np.frombuffer(json.dumps(meta).encode(), np.uint8)
+            np.savez(out, meta=blob, **arrays)
+        os.replace(part, where / name)
+    finally:
+        with contextlib.suppress(OSError):
+            part.unlink()
+    trim(where)
+    return True
+
+
+def _fields(material: Material) -> dict:
+    return {
+        "color": list(material.color),
+        "k": material.k,
+        "specular_coefficient": material.specular_coefficient,
+        "exponent": material.exponent,
+        "name": material.name,
+    }
+
+
+def trim(where: Path, total_max: int = TOTAL_MAX) -> None:
+    """Delete the least recently used entries until the folder holds at most ``total_max``
+    bytes."""
+    entries: list[tuple[float, int, Path]] = []
+    for p in where.glob("*.npz"):
+        with contextlib.suppress(OSError):
+            st = p.stat()
+            entries.append((st.st_mtime, st.st_size, p))
+    total = sum(size for _, size, _ in entries)
+    for _, size, p in sorted(entries):
+        if total <= total_max:
+            break
+        with contextlib.suppress(OSError):
+            p.unlink()
+            total -= size
+
+
+__all__ = ["ENTRY_MAX", "SETTLED", "TOTAL_MAX", "folder", "load", "read", "store", "trim"]
