@@ -44,6 +44,29 @@ def test_any_source_change_gives_a_new_key(tmp_path):
     assert jit.source_key(copy) != before
 
 
+def test_the_key_is_kept_under_the_files_signature(tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.setattr(jit, "_KEYS", {})  # (a copy keeps the files' times: same signature)
+    copy = tmp_path / "termshade"
+    shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    files = sorted(copy.rglob("*.py"))
+    want = jit._content_key(copy, files, jit._compiler_identity())
+    assert jit.source_key(copy) == want
+    (memo,) = (tmp_path / "cache" / "termshade" / "source-keys").iterdir()
+    assert memo.read_text() == want
+    jit._KEYS.clear()
+    memo.write_text("0123456789abcdef")  # the file is trusted while the signature holds
+    assert jit.source_key(copy) == "0123456789abcdef"
+    jit._KEYS.clear()
+    memo.write_text("garbage")  # not a key: the contents are hashed again
+    assert jit.source_key(copy) == want and memo.read_text() == want
+    helper = copy / "lighting.py"  # same size, new time: a new signature, a new key
+    text = helper.read_text()
+    helper.write_text(text.replace("a", "b", 1) if "a" in text else text + " ")
+    os.utime(helper, ns=(helper.stat().st_atime_ns, helper.stat().st_mtime_ns + 10**9))
+    assert jit.source_key(copy) != want
+
+
 def test_compiled_kernels_are_cached_outside_a_copied_package(tmp_path):
     # a private copy of the package, as if installed; its directory gets no cache files
     site = tmp_path / "site"

@@ -27,6 +27,7 @@ checks them (names and parameters), and without them (or with
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import inspect
 import os
@@ -64,17 +65,67 @@ def source_key(package_dir: Path = _PACKAGE_DIR) -> str:
     """Hash of the package version, all its ``.py`` files' contents, and the
     compiler's identity (:func:`_compiler_identity`).
 
+    Reading and hashing the sources takes about 10 ms, so the key is kept
+    under the files' *signature* (:func:`_signature`: their names, sizes and
+    modification times, the rule by which Python trusts its own ``.pyc`` files),
+    in this process and in a file in the user cache; a changed file gives a new
+    signature, and the contents are hashed again.
+
     Returns
     -------
     str
         16 hex digits.
     """
+    files = sorted(package_dir.rglob("*.py"))
+    identity = _compiler_identity()
+    signature = _signature(package_dir, files, identity)
+    if signature in _KEYS:
+        return _KEYS[signature]
+    memo = user_cache_root().parent / "source-keys" / signature
+    try:
+        key = memo.read_text().strip()
+    except (OSError, UnicodeDecodeError):
+        key = ""
+    if len(key) != 16 or any(c not in "0123456789abcdef" for c in key):
+        key = _content_key(package_dir, files, identity)
+        _remember(memo, key)
+    _KEYS[signature] = key
+    return key
+
+
+_KEYS: dict[str, str] = {}
+
+
+def _signature(package_dir: Path, files: list[Path], identity: bytes) -> str:
+    """Hash of the version, the compiler's identity and each file's name, size and
+    modification time (ns)."""
     digest = hashlib.sha1(__version__.encode())
-    digest.update(_compiler_identity())
-    for path in sorted(package_dir.rglob("*.py")):
+    digest.update(identity)
+    for path in files:
+        st = path.stat()
+        digest.update(f"{path.relative_to(package_dir)}:{st.st_size}:{st.st_mtime_ns};".encode())
+    return digest.hexdigest()
+
+
+def _content_key(package_dir: Path, files: list[Path], identity: bytes) -> str:
+    digest = hashlib.sha1(__version__.encode())
+    digest.update(identity)
+    for path in files:
         digest.update(str(path.relative_to(package_dir)).encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
+
+
+def _remember(memo: Path, key: str) -> None:
+    """Write ``key`` to ``memo`` through a rename (nothing when it cannot be written)."""
+    part = memo.with_name(f".{memo.name}.{os.getpid()}")
+    try:
+        memo.parent.mkdir(parents=True, exist_ok=True)
+        part.write_text(key)
+        os.replace(part, memo)
+    except OSError:
+        with contextlib.suppress(OSError):
+            part.unlink()
 
 
 def user_cache_root(env: dict[str, str] | os._Environ[str] = os.environ) -> Path:
