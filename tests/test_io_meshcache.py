@@ -212,3 +212,15 @@ def test_the_command_gives_the_same_picture_from_the_kept_mesh(cache, tmp_path):
     env["TERMSHADE_MESH_CACHE"] = "0"
     parsed = subprocess.run(run, env=env, capture_output=True, check=True).stdout
     assert first == second == parsed and b"#" in first
+
+
+def test_a_kept_mesh_loads_without_importing_the_readers(cache):
+    code = (
+        "import sys; from termshade.io import load_mesh; m = load_mesh('teapot'); "
+        "print(m.n_triangles, 'termshade.io.obj' in sys.modules)"
+    )
+    env = {**os.environ, "XDG_CACHE_HOME": str(cache.parent.parent), "TERMSHADE_MESH_CACHE": "1"}
+    run = [sys.executable, "-c", code]
+    first = subprocess.run(run, env=env, capture_output=True, text=True, check=True).stdout
+    second = subprocess.run(run, env=env, capture_output=True, text=True, check=True).stdout
+    assert (first.split(), second.split()) == (["6320", "True"], ["6320", "False"])

@@ -15,13 +15,29 @@ from __future__ import annotations
 
 import difflib
 import os
-from typing import TypeGuard
+from typing import Any, TypeGuard
 
 from termshade.errors import MeshError
+from termshade.io import meshcache
 from termshade.io.builtin import BUILTIN_NAMES, builtin_mesh
-from termshade.io.formats import KNOWN_EXTENSIONS, read_mesh
-from termshade.io.obj import read_obj
 from termshade.mesh import Mesh
+
+_LAZY = {
+    "KNOWN_EXTENSIONS": "termshade.io.formats",
+    "read_mesh": "termshade.io.formats",
+    "read_obj": "termshade.io.obj",
+}
+
+
+def __getattr__(name: str) -> Any:
+    """The readers, imported when first used: a mesh loaded from its kept copy
+    (:mod:`.meshcache`) needs none of them."""
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "BUILTIN_NAMES",
@@ -64,6 +80,11 @@ def load_mesh(source: str | os.PathLike[str], **builtin_params) -> Mesh:
         raise MeshError(_not_found(path), source)
     if os.path.isdir(path):
         raise MeshError("is a directory", source)
+    kept = meshcache.lookup(path)
+    if kept is not None:
+        return kept
+    from termshade.io.formats import read_mesh
+
     return read_mesh(source)
 
 

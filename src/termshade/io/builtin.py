@@ -174,10 +174,13 @@ def torus(segments: int = 32, rings: int = 16, major: float = 1.0, minor: float 
 def _package_obj(file: str, name: str) -> Mesh:
     """An OBJ file of the package's ``data/`` folder (with the MTL files beside it)."""
     from termshade.io import meshcache
-    from termshade.io.obj import read_obj
 
     with resources.as_file(resources.files("termshade") / "data") as folder:
-        mesh = meshcache.read(folder / file, read_obj)
+        mesh = meshcache.lookup(folder / file)
+        if mesh is None:
+            from termshade.io.obj import read_obj  # not needed for a kept copy
+
+            mesh = meshcache.read(folder / file, read_obj)
     return _renamed(mesh, name)
 
 

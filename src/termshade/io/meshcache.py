@@ -32,6 +32,7 @@ import contextlib
 import hashlib
 import json
 import os
+import stat
 import time
 import zipfile
 from collections.abc import Callable
@@ -80,6 +81,24 @@ def _code_key() -> str:
     from termshade import jit  # the hash of termshade's sources: a new parser, a new key
 
     return jit.source_key()
+
+
+#: Extensions whose files are kept (a glTF file's buffers are files of their own).
+KEPT = (".obj", ".ply", ".stl", ".off", ".glb")
+
+
+def lookup(path: str | os.PathLike[str]) -> Mesh | None:
+    """The kept mesh of the regular file ``path`` when it is still valid, else None
+    (also when the file is of a kind not kept, or the copies are switched off)."""
+    given = os.fspath(path)
+    if not speedups.on(speedups.MESH_CACHE) or os.path.splitext(given)[1].lower() not in KEPT:
+        return None
+    try:
+        if not stat.S_ISREG(os.stat(given).st_mode):
+            return None
+    except OSError:
+        return None
+    return load(folder() / _entry(given, _code_key()), given)
 
 
 def read(path: str | os.PathLike[str], reader: Callable[[Path], Mesh]) -> Mesh:
@@ -201,4 +220,15 @@ def trim(where: Path, total_max: int = TOTAL_MAX) -> None:
             total -= size
 
 
-__all__ = ["ENTRY_MAX", "SETTLED", "TOTAL_MAX", "folder", "load", "read", "store", "trim"]
+__all__ = [
+    "ENTRY_MAX",
+    "KEPT",
+    "SETTLED",
+    "TOTAL_MAX",
+    "folder",
+    "load",
+    "lookup",
+    "read",
+    "store",
+    "trim",
+]
