@@ -204,6 +204,7 @@ def test_the_command_gives_the_same_picture_from_the_kept_mesh(cache, tmp_path):
     path.write_bytes(OBJ.replace(b"mtllib look.mtl\n", b""))
     env = {**os.environ, "XDG_CACHE_HOME": str(cache.parent.parent)}
     env["TERMSHADE_MESH_CACHE"] = "1"
+    env["TERMSHADE_KERNELS"] = "plain"  # this cache folder has no compiled kernels
     run = [sys.executable, "-m", "termshade", "render", str(path), "--cols", "40", "--rows", "12"]
     time.sleep(meshcache.SETTLED + 0.1)  # its ctime settles
     first = subprocess.run(run, env=env, capture_output=True, check=True).stdout
@@ -220,6 +221,7 @@ def test_a_kept_mesh_loads_without_importing_the_readers(cache):
         "print(m.n_triangles, 'termshade.io.obj' in sys.modules)"
     )
     env = {**os.environ, "XDG_CACHE_HOME": str(cache.parent.parent), "TERMSHADE_MESH_CACHE": "1"}
+    env["TERMSHADE_KERNELS"] = "plain"  # this cache folder has no compiled kernels
     run = [sys.executable, "-c", code]
     first = subprocess.run(run, env=env, capture_output=True, text=True, check=True).stdout
     second = subprocess.run(run, env=env, capture_output=True, text=True, check=True).stdout
