@@ -16,6 +16,9 @@ the first frame of a scan-like mesh: ``--scan`` (a scanned mesh such as the
 Stanford bunny; default the built-in tux, which is not a scan) subdivided (each triangle into four, new vertices
 after the old ones in order of first use, so the file keeps the scan's vertex
 order) until it has about ``--scan-triangles`` triangles.
+Files are read as a user meets them: a second open loads the mesh kept in the
+cache (:mod:`termshade.io.meshcache`); the rows marked "parsed" run with
+``TERMSHADE_MESH_CACHE=0``, as the first open of a file.
 Prints medians; ratios from one run are what to compare on a noisy machine.
 """
 
@@ -236,10 +239,14 @@ def main() -> None:
             f"{source.name} 160x48": ts + ["render", str(source), "--cols", "160", "--rows", "48"],
             f"scan-like {n} tris": ts + ["render", str(scan), "--cols", "160", "--rows", "48"],
         }
+        parsed = {**env, "TERMSHADE_MESH_CACHE": "0"}  # every read parses: a file's first open
         results = {
             name: statistics.median(timed(cmd, env) for _ in range(args.repeat))
             for name, cmd in jobs.items()
         }
+        for name in (f"{source.name} 160x48", f"scan-like {n} tris"):
+            first = statistics.median(timed(jobs[name], parsed) for _ in range(args.repeat))
+            results[f"{name}, parsed"] = first
         yard = results["import numpy, PIL"]
         for name, value in results.items():
             print(f"warm  {name:24s} {value:6.2f} s  ({value / yard:.2f}x import numpy, PIL)")
