@@ -5,6 +5,7 @@ from __future__ import annotations
 import fcntl
 import os
 import struct
+import subprocess
 import termios
 import threading
 import time
@@ -219,7 +220,7 @@ def test_tmux_tells_its_clients_features(monkeypatch):
         calls.append(argv)
         return Done()
 
-    monkeypatch.setattr(graphics.subprocess, "run", run)
+    monkeypatch.setattr(subprocess, "run", run)  # graphics imports it when it asks tmux
     assert graphics.tmux_rgb()
     assert calls == [["tmux", "display", "-p", "#{client_termfeatures}"]]
     Done.stdout = "256,title\n"

@@ -31,7 +31,6 @@ import os
 import re
 import select
 import struct
-import subprocess
 import termios
 import time
 from collections.abc import Callable, Mapping
@@ -299,6 +298,8 @@ def in_tmux(env: Mapping[str, str]) -> bool:
 
 def _tmux(*args: str) -> str:
     """What a tmux command prints ("" when tmux cannot be asked)."""
+    import subprocess  # only inside tmux
+
     try:
         return subprocess.run(["tmux", *args], capture_output=True, text=True, timeout=1.0).stdout
     except (OSError, subprocess.SubprocessError):

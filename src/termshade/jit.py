@@ -32,7 +32,6 @@ import hashlib
 import inspect
 import os
 import sys
-import tempfile
 import threading
 from collections.abc import Callable
 from functools import update_wrapper
@@ -49,9 +48,8 @@ def _compiler_identity() -> bytes:
     machine, and which numba and llvmlite are installed (their files' place, size and
     time, found without importing them)."""
     import importlib.util
-    import platform
 
-    parts = [sys.implementation.cache_tag or "", platform.machine()]
+    parts = [sys.implementation.cache_tag or "", os.uname().machine]  # platform.machine()
     for name in ("numba", "llvmlite"):
         spec = importlib.util.find_spec(name)
         origin = spec.origin if spec is not None else None
@@ -135,10 +133,13 @@ def user_cache_root(env: dict[str, str] | os._Environ[str] = os.environ) -> Path
 
 
 def _writable(path: Path) -> bool:
+    """Can files be made in ``path`` (made if missing)? Tried with a file of this
+    process, removed at once."""
+    probe = path / f".probe-{os.getpid()}-{threading.get_ident()}"
     try:
         path.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=path):
-            pass
+        os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+        os.unlink(probe)
         return True
     except OSError:
         return False
@@ -153,11 +154,12 @@ def choose_cache_dir(env: dict[str, str] | os._Environ[str] = os.environ) -> Pat
     if env.get("NUMBA_CACHE_DIR"):
         return None
     key = source_key()
-    for root in (user_cache_root(env), Path(tempfile.gettempdir()) / f"termshade-{os.getuid()}"):
-        path = root / key
-        if _writable(path):
-            return path
-    return None
+    if _writable(user_cache_root(env) / key):
+        return user_cache_root(env) / key
+    import tempfile  # only when the user cache cannot be written
+
+    path = Path(tempfile.gettempdir()) / f"termshade-{os.getuid()}" / key
+    return path if _writable(path) else None
 
 
 _CACHE_DIR: list[Path | None] = []

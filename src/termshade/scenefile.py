@@ -15,7 +15,6 @@ from __future__ import annotations
 import math
 import os
 import re
-import tomllib
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -427,6 +426,8 @@ def read_scene_file(path: str | os.PathLike[str]) -> Scene:
     """
     p = Path(path)
     text = scene_text(_scene_bytes(p), p)
+    import tomllib  # here: a start without a scene file does not import it
+
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

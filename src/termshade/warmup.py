@@ -26,10 +26,8 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import os
-import subprocess
 import sys
 import time
-import traceback
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import replace
@@ -225,6 +223,8 @@ def _run_part(state: Path, k: int, parts: int) -> None:
             job()
             done += weight
     except Exception:
+        import traceback
+
         _write_atomically(state / _name(FAILED, k), traceback.format_exc())
         raise
     _write_atomically(state / _name(PROGRESS, k), f"{done}\n")
@@ -299,6 +299,8 @@ def start() -> bool:
     processes outlive the command that started them, so the next start is warm."""
     if not wanted():
         return False
+    import subprocess  # only on a cold cache: a warm start does not import it
+
     state = kernels.state_dir()
     assert state is not None
     busy = _holders(state)

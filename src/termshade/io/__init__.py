@@ -13,7 +13,6 @@
 
 from __future__ import annotations
 
-import difflib
 import os
 from typing import Any, TypeGuard
 
@@ -92,6 +91,8 @@ def _not_found(path: str) -> str:
     """``no such file`` and, for a bare word, the built-ins it may have meant."""
     if os.sep in path or os.path.splitext(path)[1]:
         return "no such file"
+    import difflib
+
     close = difflib.get_close_matches(path, BUILTIN_NAMES, n=1)
     hint = f"; did you mean {close[0]}?" if close else ""
     return f"no such file or built-in model (built-ins: {', '.join(BUILTIN_NAMES)}){hint}"
