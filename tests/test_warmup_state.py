@@ -82,6 +82,10 @@ def test_auto_choice(state, monkeypatch):
     (state / kernels.COMPLETE).write_text("ok\n")
     assert kernels.compiled(kernels.PLAIN_MAX_TRIANGLES + 1)
     assert not kernels.compiled(6320)  # small: no numba import
+    # drawing: the plain path up to its own limit (a kept mesh needs no parsing)
+    render = kernels.PLAIN_MAX_RENDER
+    assert not kernels.compiled(kernels.PLAIN_MAX_TRIANGLES + 1, render)
+    assert kernels.compiled(render + 1, render)
     kernels.prefer_numba()
     assert kernels.compiled(6320)
     with kernels.forced("plain"):

@@ -82,7 +82,7 @@ def rehearsal(job: Callable[[Scene], object], scene: Scene) -> threading.Thread 
 
     if not speedups.on(speedups.REHEARSAL):
         return None
-    if scene.mesh is None or not kernels.compiled(len(scene.mesh.faces)):
+    if scene.mesh is None or not kernels.compiled(len(scene.mesh.faces), kernels.PLAIN_MAX_RENDER):
         return None
     small = replace(scene, mesh=triangle())
     return in_background(lambda: kernels.on_numba(lambda: job(small)))

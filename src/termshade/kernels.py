@@ -9,9 +9,12 @@ even a warm start pays for importing numba. So, with ``TERMSHADE_KERNELS``
 unset or ``auto``:
 
 - numba runs once the background compile has finished (:func:`ready`) and
-  either the mesh has more than :data:`PLAIN_MAX_TRIANGLES` triangles or the
-  front end asked for numba (:func:`prefer_numba`: the viewer, once it has
-  loaded the kernels);
+  either the front end asked for it (:func:`prefer_numba`: the viewer, once it
+  has loaded the kernels) or the work is larger than its stage's limit:
+  :data:`PLAIN_MAX_TRIANGLES` for parsing a file (the plain readers are slow),
+  :data:`PLAIN_MAX_RENDER` for drawing (importing numba and loading the
+  kernels, about 0.6 s, costs more than the plain path drawing a mesh of a
+  million triangles, as one loaded from :mod:`termshade.io.meshcache`);
 - otherwise the plain numpy path runs.
 
 ``TERMSHADE_KERNELS=numba`` always uses numba (compiling in this process if
@@ -37,6 +40,11 @@ CHOICES = ("auto", "numba", "plain")
 #: Largest mesh the plain path takes in ``auto`` when numba is not running yet:
 #: up to here a new process draws its first frame sooner without importing numba.
 PLAIN_MAX_TRIANGLES = 200_000
+
+#: Largest mesh the plain path draws in ``auto`` while numba is not loaded: the
+#: 1.1 M-triangle scan-like bunny, its mesh kept on disk, drew its first 160x48
+#: frame in 0.65-0.83 s on the plain path and 1.01 s on numba (warm, one run).
+PLAIN_MAX_RENDER = 2_000_000
 
 #: The background compiler writes this file into the cache directory when every
 #: kernel is compiled and cached.
@@ -96,12 +104,13 @@ def ready() -> bool:
     return path is not None and (path / COMPLETE).is_file()
 
 
-def compiled(triangles: int = 0) -> bool:
-    """Should a frame of a mesh with ``triangles`` triangles run on numba?"""
+def compiled(triangles: int = 0, limit: int = PLAIN_MAX_TRIANGLES) -> bool:
+    """Should work on ``triangles`` triangles run on numba? ``limit``: the most the
+    plain path takes while numba is not loaded (:data:`PLAIN_MAX_RENDER` for drawing)."""
     choice = getattr(_LOCAL, "choice", None) or (_PINNED[0] if _PINNED else setting())
     if choice != "auto":
         return choice == "numba"
-    return ready() and (bool(_PREFER) or triangles > PLAIN_MAX_TRIANGLES)
+    return ready() and (bool(_PREFER) or triangles > limit)
 
 
 def name(triangles: int = 0) -> str:
@@ -109,12 +118,14 @@ def name(triangles: int = 0) -> str:
     return "numba" if compiled(triangles) else "numpy"
 
 
-def module(compiled_module: ModuleType, triangles: int = 0) -> ModuleType:
+def module(
+    compiled_module: ModuleType, triangles: int = 0, limit: int = PLAIN_MAX_TRIANGLES
+) -> ModuleType:
     """``compiled_module`` when :func:`compiled`, else its numpy twin: the module of
     :mod:`termshade.plain` of the same name without a leading underscore
     (``termshade.raster`` -> ``termshade.plain.raster``, ``termshade.io._objparse``
     -> ``termshade.plain.objparse``), imported when first needed."""
-    if compiled(triangles):
+    if compiled(triangles, limit):
         return compiled_module
     name = compiled_module.__name__.rpartition(".")[2].lstrip("_")
     return importlib.import_module(f"termshade.plain.{name}")

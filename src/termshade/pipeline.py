@@ -120,7 +120,7 @@ def cached_render_mesh(mesh: Mesh, crease_angle: float) -> RenderMesh:
     (by :func:`termshade.geometry.build_render_mesh`, or its numpy twin)."""
     per_mesh = _RENDER_MESHES.setdefault(mesh, {})
     if crease_angle not in per_mesh:
-        impl = kernels.module(geometry, len(mesh.faces))
+        impl = kernels.module(geometry, len(mesh.faces), kernels.PLAIN_MAX_RENDER)
         per_mesh[crease_angle] = impl.build_render_mesh(mesh, crease_angle)
     return per_mesh[crease_angle]
 
@@ -134,7 +134,7 @@ def scene_mesh(scene: Scene) -> Mesh:
 
 def _raster(rm: RenderMesh):
     """The rasteriser for ``rm``: :mod:`termshade.raster` or its numpy twin."""
-    return kernels.module(raster, len(rm.triangles))
+    return kernels.module(raster, len(rm.triangles), kernels.PLAIN_MAX_RENDER)
 
 
 def _rasterize(
@@ -666,7 +666,7 @@ def render(
     lights = su.lights
     materials = MaterialTables(*material_tables(scene.material, rm.materials))
     color = np.empty((height, width, 3), np.float32)
-    shade = kernels.module(shading, len(rm.triangles)).shade
+    shade = kernels.module(shading, len(rm.triangles), kernels.PLAIN_MAX_RENDER).shade
     shade(
         face,
         vis.bary,
