@@ -289,3 +289,16 @@ def test_specular_option_sets_the_specular_model(option):
 
     args = build_parser().parse_args(["render", "cube", option, "blinn"])
     assert scene_from_args(args).settings.specular_model == "blinn"
+
+
+@pytest.mark.parametrize("user", [None, "3"])
+def test_the_command_runs_openblas_on_one_thread_unless_told(user):
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    if user:
+        env["OPENBLAS_NUM_THREADS"] = user
+    code = (
+        "import sys, os; import termshade.cli; assert 'numpy' not in sys.modules; "
+        "print(os.environ['OPENBLAS_NUM_THREADS'])"
+    )
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert out.stdout.split() == [user or "1"], out.stderr

@@ -23,6 +23,12 @@ from .options import COMMANDS, build_parser, join_negative_values
 
 EXIT_USAGE = 2
 
+# The pipeline's matrix products are 3x3 and 4x4 per vertex: OpenBLAS's worker
+# threads only spin (0.1 s of CPU per start on a 2-core machine, taken from the
+# parse threads). The command runs it on one thread unless the user set it; this is
+# before numpy is imported, and only for the command (library users keep theirs).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 
 def run(argv: Sequence[str]) -> int:
     """Parse ``argv`` and run its command; returns the exit status."""
