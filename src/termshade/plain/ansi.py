@@ -189,19 +189,11 @@ def utf8(cp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return mat.astype(np.uint8), length.astype(np.int8)
 
 
-@lru_cache(maxsize=1)
-def _bmp_table() -> tuple[np.ndarray, np.ndarray]:
-    """:func:`utf8` of U+0000..U+FFFF, a table for :func:`table_field`."""
-    return utf8(np.arange(0x10000))
-
-
 def utf8_field(cp: np.ndarray) -> Field:
-    """UTF-8 of code points ``cp`` (N,)."""
-    on = np.ones(cp.size, bool)
-    if cp.size and int(cp.max()) >= 0x10000:
-        mat, length = utf8(cp)
-        return mat, length
-    return table_field(_bmp_table(), cp, on)
+    """UTF-8 of code points ``cp`` (N,): of each distinct one (a frame has a few glyphs)."""
+    distinct, index = np.unique(cp, return_inverse=True)
+    mat, length = utf8(distinct)
+    return mat[:, index.reshape(-1)], length[index.reshape(-1)]
 
 
 def join_fields(fields: list[Field]) -> np.ndarray:
