@@ -23,13 +23,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from termshade.compare import compare_cells, compare_image, compare_labels
 from termshade.graphics import Pixels
 from termshade.output.cells import RAMP_10, SPACE, Cells
 from termshade.output.color import TRUECOLOR
 from termshade.output.present import Target, render_for, rgba8, to_cells
 from termshade.output.screen import Screen, settle
-from termshade.overlays import apply
 from termshade.pipeline import Frame
 from termshade.scene import Scene
 
@@ -42,6 +40,16 @@ PIXELS = "pixels"
 """The state's glyph set while the picture is drawn in real pixels."""
 SCALED = ("kitty", "iterm")
 """Pixel protocols whose terminals scale an image to the cells it covers."""
+
+
+def overlaid(frame: Frame, shows: tuple[str, ...]) -> Frame:
+    """``frame`` with the overlays ``shows`` drawn (:mod:`termshade.overlays`, imported
+    when the first is switched on)."""
+    if not shows:
+        return frame
+    from termshade.overlays import apply
+
+    return apply(frame, shows)
 
 
 @dataclass(frozen=True)
@@ -253,9 +261,11 @@ def picture_frame(
     target = display.target(state, cols, rows)
     shown = scene_for(scene, state)
     if state.compare:  # v: panels side by side (termshade.compare)
+        from termshade.compare import compare_cells  # the panels: imported when first shown
+
         return compare_cells(shown, state.compare, target, time=state.light_time), None, None
     rendered = render_for(shown, replace(target, shows=()), state.light_time)
-    frame = apply(rendered, target.shows) if target.shows else rendered
+    frame = overlaid(rendered, target.shows)
     return to_cells(frame, target, shown.settings.mode), frame.lines, rendered
 
 
@@ -274,10 +284,12 @@ def picture_image(
     target = display.target(state, cols, rows, coarse)
     shown = scene_for(scene, state)
     if state.compare:
+        from termshade.compare import compare_image, compare_labels
+
         image = compare_image(shown, state.compare, target, time=state.light_time)
         return image, compare_labels(shown, state.compare, cols, rows), None, None
     rendered = render_for(shown, replace(target, shows=()), state.light_time)
-    frame = apply(rendered, target.shows) if target.shows else rendered
+    frame = overlaid(rendered, target.shows)
     return rgba8(frame.color, frame.mask), Cells.blank(rows, cols), frame.lines, rendered
 
 
