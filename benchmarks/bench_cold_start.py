@@ -131,6 +131,18 @@ def viewer_frames(env: dict[str, str], model: str = "") -> tuple[float, float]:
         pane.close()
 
 
+def pane_yardstick(env: dict[str, str]) -> float:
+    """The yardstick measured as the viewer is: ``import numpy, PIL.Image`` typed into a
+    pane, until what it then prints (blocks and "fps") is on the screen."""
+    pane = Pane(env)
+    try:
+        code = "import numpy, PIL.Image; print(chr(0x2588) * 60, 'fps')"
+        start = pane.type(f'{sys.executable} -c "{code}"')
+        return pane.wait(lambda s: " fps" in s and blocks(s) > 50, start)
+    finally:
+        pane.close()
+
+
 def wait_compiled(cache: Path, timeout: float = 900.0) -> float:
     t = time.perf_counter()
     while not list((cache / "termshade" / "numba").glob("*/compiled")):

@@ -20,8 +20,9 @@ import pytest
 os.environ.setdefault("TERMSHADE_KERNELS", "numba")  # TERMSHADE_KERNELS=plain pytest: the twins
 os.environ.setdefault("TERMSHADE_COMPILE", "0")
 # Every read parses (the readers are what the suite tests); tests/test_io_meshcache.py
-# turns the kept copies of parsed meshes on for itself.
+# turns the kept copies of parsed meshes on for itself. Likewise a palette's pairs.
 os.environ.setdefault("TERMSHADE_MESH_CACHE", "0")
+os.environ.setdefault("TERMSHADE_TABLE_CACHE", "0")  # on in tests/test_io_tables.py
 
 from termshade.mesh import Material, triangle_mesh
 from termshade.scene import Camera, Light, ModelSpec, RenderSettings, Scene

@@ -14,6 +14,8 @@
                             parsing kernel instead of numpy records
 ``TERMSHADE_MESH_CACHE=0``  every mesh file is parsed: none is loaded from the copies kept
                             in ``~/.cache/termshade/meshes`` (:mod:`termshade.io.meshcache`)
+``TERMSHADE_TABLE_CACHE=0`` a palette's colour pairs are computed in each run, none kept in
+                            ``~/.cache/termshade/tables`` (:mod:`termshade.io.tables`)
 ========================== ===================================================================
 
 Unset, or any other value, leaves a trick on. The switches are read when the
@@ -30,6 +32,7 @@ REHEARSAL = "TERMSHADE_REHEARSAL"
 PARSE_THREADS = "TERMSHADE_PARSE_THREADS"
 FAST_PATHS = "TERMSHADE_FAST_PATHS"
 MESH_CACHE = "TERMSHADE_MESH_CACHE"
+TABLE_CACHE = "TERMSHADE_TABLE_CACHE"
 
 
 def on(name: str, env: dict[str, str] | os._Environ[str] = os.environ) -> bool:

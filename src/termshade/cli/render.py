@@ -14,8 +14,10 @@ from dataclasses import replace
 from termshade.api import rehearsal
 from termshade.framing import fitted_height
 from termshade.graphics import Pixels, detect, truecolor_named
+from termshade.io.tables import kept_pairs
 from termshade.output.color import TRUECOLOR, normalize_depth
 from termshade.output.files import atomic_write, is_regular
+from termshade.output.palette import for_depth
 from termshade.output.pixels import PROTOCOLS, SUFFIXES
 from termshade.output.present import Target, file_kind, present, render_for
 from termshade.pipeline import Frame
@@ -71,9 +73,10 @@ def run(args: argparse.Namespace) -> int:
     warming = rehearsal(lambda s: present(render_for(s, small), small, mode), scene)
     if target.in_cells and not args.rows:
         target = fitted_rows(scene, target)
-    frame = render_for(scene, target, args.time)
-    note_thinned(frame, scene)
-    data = present(frame, target, mode)
+    with kept_pairs(for_depth(target.depth) if target.in_cells else None):
+        frame = render_for(scene, target, args.time)
+        note_thinned(frame, scene)
+        data = present(frame, target, mode)
     if pixels.protocol:  # the prompt goes below the image
         data += b"\n"
     if warming is not None:

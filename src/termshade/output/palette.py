@@ -407,6 +407,47 @@ class Palette:
     def __len__(self) -> int:
         return int(self.rgb.shape[0])
 
+    @property
+    def pairs_key(self) -> str:
+        """A name for this palette's pair cache kept between runs (its name, size,
+        weight and a checksum of its colours)."""
+        import zlib
+
+        crc = zlib.crc32(self.rgb.tobytes())
+        return f"pairs-{self.name or 'palette'}-{len(self)}-{self.weight:.6g}-{crc:08x}"
+
+    def pairs(self) -> np.ndarray:
+        """A copy of the pair cache (:data:`NODE_LEVELS` ** 3,) int32, 0 where a node's
+        pair is not computed yet."""
+        return self._pairs.copy()
+
+    def add_pairs(self, pairs: np.ndarray) -> int:
+        """Take the computed entries of ``pairs`` (from :meth:`pairs`, perhaps of another
+        process) where this cache has none; returns how many were taken.
+
+        Raises
+        ------
+        ValueError
+            When ``pairs`` is not such a cache for a palette of this size: each
+            entry is 0 or ``1 + (n << 16 | a << 8 | b)`` with n, a, b entries of it.
+        """
+        pairs = np.asarray(pairs)
+        if pairs.shape != self._pairs.shape or pairs.dtype != np.int32:
+            raise ValueError(f"a pair cache is ({self._pairs.size},) int32")
+        code = pairs.astype(np.int64) - 1
+        bad = (pairs != 0) & (
+            (code < 0)
+            | (code >= 1 << 24)
+            | ((code >> 16 & 255) >= len(self))
+            | ((code >> 8 & 255) >= len(self))
+            | ((code & 255) >= len(self))
+        )
+        if bad.any():
+            raise ValueError("a pair cache names colours the palette does not have")
+        take = (self._pairs == 0) & (pairs != 0)
+        self._pairs[take] = pairs[take]
+        return int(np.count_nonzero(take))
+
     def distances(self) -> np.ndarray:
         """Squared OKLab distance of every pair of entries, computed once.
 

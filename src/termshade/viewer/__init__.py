@@ -13,9 +13,11 @@ from collections.abc import Mapping
 
 from termshade.api import rehearsal
 from termshade.errors import UsageError
+from termshade.io.tables import kept_pairs
 from termshade.output.cells import RAMP_10
 from termshade.output.color import decide_color
 from termshade.output.glyphs import default_glyphs, showable
+from termshade.output.palette import for_depth
 from termshade.scene import Scene
 
 from .frames import (
@@ -168,7 +170,7 @@ def run_viewer(
         ).frame((MIN_COLS, MIN_ROWS), 0.0),
         scene,
     )
-    with Terminal(in_fd, out_fd) as term:
+    with kept_pairs(for_depth(choice.depth)), Terminal(in_fd, out_fd) as term:
         viewer.feed(found.typed, 0.0)  # keys typed while the terminal was asked
         try:
             return run(viewer, term)
