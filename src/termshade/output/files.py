@@ -116,9 +116,14 @@ def _umask() -> int:
     return mask
 
 
-def png_bytes(rgba: np.ndarray, compress_level: int = 6) -> bytes:
+#: zlib level of PNG files: a rendered frame at 640x480 takes 16 ms and 93 kB at 3,
+#: 41 ms and 71 kB at Pillow's 6, 234 ms and 63 kB at 9 (the teapot, one run).
+PNG_LEVEL = 3
+
+
+def png_bytes(rgba: np.ndarray, compress_level: int = PNG_LEVEL) -> bytes:
     """Encode (H, W, 4) uint8 as PNG bytes (zlib ``compress_level`` 0-9: 1 for frames
-    that are shown once, several times faster than the default 6)."""
+    that are shown once, several times faster)."""
     from PIL import Image
 
     buf = io.BytesIO()
