@@ -226,3 +226,12 @@ def test_a_kept_mesh_loads_without_importing_the_readers(cache):
     first = subprocess.run(run, env=env, capture_output=True, text=True, check=True).stdout
     second = subprocess.run(run, env=env, capture_output=True, text=True, check=True).stdout
     assert (first.split(), second.split()) == (["6320", "True"], ["6320", "False"])
+
+
+def test_an_entry_of_other_code_is_not_loaded(cache, tmp_path):
+    path = tmp_path / "m.obj"
+    path.write_bytes(OBJ)
+    mesh = read_obj(path)
+    assert meshcache.store(cache, "x.npz", str(path), mesh, time.time() + 5.0, "aaaa")
+    assert meshcache.load(cache / "x.npz", str(path), "aaaa") is not None
+    assert meshcache.load(cache / "x.npz", str(path), "bbbb") is None

@@ -53,13 +53,17 @@ def test_the_key_is_kept_under_the_files_signature(tmp_path, monkeypatch):
     want = jit._content_key(copy, files, jit._compiler_identity())
     assert jit.source_key(copy) == want
     (memo,) = (tmp_path / "cache" / "termshade" / "source-keys").iterdir()
-    assert memo.read_text() == want
+    signature, _, kept = memo.read_text().rpartition("\n")
+    assert kept == want and "lighting.py:" in signature
     jit._KEYS.clear()
-    memo.write_text("0123456789abcdef")  # the file is trusted while the signature holds
+    memo.write_text(f"{signature}\n0123456789abcdef")  # trusted while the signature holds
     assert jit.source_key(copy) == "0123456789abcdef"
     jit._KEYS.clear()
-    memo.write_text("garbage")  # not a key: the contents are hashed again
-    assert jit.source_key(copy) == want and memo.read_text() == want
+    memo.write_text(f"{signature}\ngarbage")  # not a key: the contents are hashed again
+    assert jit.source_key(copy) == want and memo.read_text().endswith(want)
+    jit._KEYS.clear()
+    memo.write_text("another signature\n0123456789abcdef")  # a checksum's twin: a miss
+    assert jit.source_key(copy) == want
     helper = copy / "lighting.py"  # same size, new time: a new signature, a new key
     text = helper.read_text()
     helper.write_text(text.replace("a", "b", 1) if "a" in text else text + " ")

@@ -28,11 +28,11 @@ checks them (names and parameters), and without them (or with
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import inspect
 import os
 import sys
 import threading
+import zlib
 from collections.abc import Callable
 from functools import update_wrapper
 from pathlib import Path
@@ -79,14 +79,16 @@ def source_key(package_dir: Path = _PACKAGE_DIR) -> str:
     signature = _signature(package_dir, files, identity)
     if signature in _KEYS:
         return _KEYS[signature]
-    memo = user_cache_root().parent / "source-keys" / signature
+    # the file is named by a checksum of the signature and holds the signature itself,
+    # checked whole: two signatures that share a checksum only miss
+    memo = user_cache_root().parent / "source-keys" / f"{zlib.crc32(signature.encode()):08x}"
     try:
-        key = memo.read_text().strip()
+        held, _, key = memo.read_text().rpartition("\n")
     except (OSError, UnicodeDecodeError):
-        key = ""
-    if len(key) != 16 or any(c not in "0123456789abcdef" for c in key):
+        held, key = "", ""
+    if held != signature or len(key) != 16 or any(c not in "0123456789abcdef" for c in key):
         key = _content_key(package_dir, files, identity)
-        _remember(memo, key)
+        _remember(memo, f"{signature}\n{key}")
     _KEYS[signature] = key
     return key
 
@@ -95,17 +97,18 @@ _KEYS: dict[str, str] = {}
 
 
 def _signature(package_dir: Path, files: list[Path], identity: bytes) -> str:
-    """Hash of the version, the compiler's identity and each file's name, size and
-    modification time (ns)."""
-    digest = hashlib.sha1(__version__.encode())
-    digest.update(identity)
+    """The version, the compiler's identity and each file's name, size and modification
+    time (ns), as one line of text."""
+    parts = [__version__, identity.decode("utf-8", "replace")]
     for path in files:
         st = path.stat()
-        digest.update(f"{path.relative_to(package_dir)}:{st.st_size}:{st.st_mtime_ns};".encode())
-    return digest.hexdigest()
+        parts.append(f"{path.relative_to(package_dir)}:{st.st_size}:{st.st_mtime_ns}")
+    return ";".join(parts).replace("\n", " ")
 
 
 def _content_key(package_dir: Path, files: list[Path], identity: bytes) -> str:
+    import hashlib  # only when the sources changed: a warm start does not import it
+
     digest = hashlib.sha1(__version__.encode())
     digest.update(identity)
     for path in files:
@@ -115,7 +118,8 @@ def _content_key(package_dir: Path, files: list[Path], identity: bytes) -> str:
 
 
 def _remember(memo: Path, key: str) -> None:
-    """Write ``key`` to ``memo`` through a rename (nothing when it cannot be written)."""
+    """Write the text ``key`` to ``memo`` through a rename (nothing when it cannot be
+    written)."""
     part = memo.with_name(f".{memo.name}.{os.getpid()}")
     try:
         memo.parent.mkdir(parents=True, exist_ok=True)

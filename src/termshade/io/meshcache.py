@@ -29,12 +29,12 @@ first that nothing it was read from has changed.
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import json
 import os
 import stat
 import time
 import zipfile
+import zlib
 from collections.abc import Callable
 from pathlib import Path
 
@@ -72,9 +72,13 @@ def _stamp(path: str) -> list[int] | None:
 
 
 def _entry(path: str, source_key: str) -> str:
-    """The entry's file name: the path as given and as absolute, the code's key, VERSION."""
-    text = f"{VERSION}\0{source_key}\0{os.path.abspath(path)}\0{path}"
-    return hashlib.sha1(text.encode("utf-8", "surrogateescape")).hexdigest() + ".npz"
+    """The entry's file name: checksums of the path as given and as absolute, the code's
+    key and VERSION (an entry holds the path and the key and is checked against them, so
+    names that collide only miss)."""
+    text = f"{VERSION}\0{source_key}\0{os.path.abspath(path)}\0{path}".encode(
+        "utf-8", "surrogateescape"
+    )
+    return f"{zlib.crc32(text):08x}{zlib.adler32(text):08x}.npz"
 
 
 def _code_key() -> str:
@@ -98,7 +102,8 @@ def lookup(path: str | os.PathLike[str]) -> Mesh | None:
             return None
     except OSError:
         return None
-    return load(folder() / _entry(given, _code_key()), given)
+    key = _code_key()
+    return load(folder() / _entry(given, key), given, key)
 
 
 def read(path: str | os.PathLike[str], reader: Callable[[Path], Mesh]) -> Mesh:
@@ -114,24 +119,28 @@ def read(path: str | os.PathLike[str], reader: Callable[[Path], Mesh]) -> Mesh:
     given = os.fspath(path)
     if not speedups.on(speedups.MESH_CACHE):
         return reader(Path(given))
-    name = _entry(given, _code_key())
+    key = _code_key()
+    name = _entry(given, key)
     where = folder()
-    mesh = load(where / name, given)
+    mesh = load(where / name, given, key)
     if mesh is not None:
         return mesh
     before = time.time()
     mesh = reader(Path(given))
     with contextlib.suppress(OSError):
-        store(where, name, given, mesh, before)
+        store(where, name, given, mesh, before, key)
     return mesh
 
 
-def load(entry: Path, path: str) -> Mesh | None:
-    """The mesh of ``entry`` when it was read from ``path`` as it is now, else None."""
+def load(entry: Path, path: str, key: str) -> Mesh | None:
+    """The mesh of ``entry`` when it was read from ``path`` as it is now, by the code of
+    source key ``key`` (:func:`termshade.jit.source_key`), else None."""
     try:
         with open(entry, "rb") as file, np.load(file, allow_pickle=False) as data:
             meta = json.loads(bytes(data["meta"]).decode())
-            if meta.get("path") != path or meta.get("stamp") != _stamp(path):
+            if meta.get("path") != path or meta.get("key") != key:
+                return None
+            if meta.get("stamp") != _stamp(path):
                 return None
             if any(_stamp(c) != s for c, s in meta.get("companions", ())):
                 return None
@@ -160,10 +169,11 @@ def _material(fields: dict) -> dict:
     return {**fields, "color": tuple(fields["color"])}
 
 
-def store(where: Path, name: str, path: str, mesh: Mesh, read_at: float) -> bool:
-    """Keep ``mesh``, read from ``path`` at ``read_at`` (``time.time()``), as the entry
-    ``name`` of the folder ``where``; False when it is not kept (too large, or a file it
-    was read from changed less than :data:`SETTLED` seconds before it was read)."""
+def store(where: Path, name: str, path: str, mesh: Mesh, read_at: float, key: str = "") -> bool:
+    """Keep ``mesh``, read from ``path`` at ``read_at`` (``time.time()``) by the code of
+    source key ``key``, as the entry ``name`` of the folder ``where``; False when it is
+    not kept (too large, or a file it was read from changed less than :data:`SETTLED`
+    seconds before it was read)."""
     arrays = {k: getattr(mesh, k) for k in _ARRAYS if getattr(mesh, k) is not None}
     if sum(a.nbytes for a in arrays.values()) > ENTRY_MAX:
         return False
@@ -173,6 +183,7 @@ def store(where: Path, name: str, path: str, mesh: Mesh, read_at: float) -> bool
         return False
     meta = {
         "path": path,
+        "key": key,
         "stamp": stamps[0][1],
         "companions": stamps[1:],
         "name": mesh.name,
