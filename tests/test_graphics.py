@@ -155,6 +155,23 @@ def test_detect_on_a_pty():
         term.close()
 
 
+@pytest.mark.parametrize("kitty_window", [False, True])
+def test_detect_in_tmux_asks_for_passthrough_only_with_kitty_outside(monkeypatch, kitty_window):
+    asked = []
+    monkeypatch.setattr(graphics, "tmux_passthrough", lambda: asked.append(1) or True)
+    env = {"TERM": "tmux-256color", "TMUX": "/tmp/t,1,0"}
+    if kitty_window:
+        env["KITTY_WINDOW_ID"] = "1"
+    term = FakeTerminal(b"\x1b[?62;22c")
+    try:
+        found = graphics.detect(None, env, term.slave, term.slave)
+    finally:
+        term.close()
+    assert (found.protocol, found.tmux, len(asked)) == (
+        ("kitty", True, 1) if kitty_window else ("", False, 0)
+    )
+
+
 def test_sixel_images_fit_the_geometry_the_terminal_reports():
     sixel = graphics.Pixels(protocol="sixel", geometry=(480, 312))
     assert sixel.fit(600, 377) == (480, 312)

@@ -412,8 +412,9 @@ def detect(
             os.unlink(SHM_DIR + query[1])
     if want == "off":
         protocol, tmux = "", False
-    elif want == "auto":
-        protocol, tmux = choose(answers, env, in_tmux(env) and tmux_passthrough())
+    elif want == "auto":  # tmux is asked of its passthrough only where it could matter
+        asked = in_tmux(env) and bool(env.get("KITTY_WINDOW_ID")) and not answers.sixel
+        protocol, tmux = choose(answers, env, asked and tmux_passthrough())
     else:
         protocol, tmux = want, in_tmux(env) and want == "kitty" and tmux_passthrough()
     registers = answers.registers or 256
