@@ -14,7 +14,7 @@ from termshade.output.palette import XTERM16, XTERM256, Palette, oklab, quantize
 
 def fresh(pal: Palette) -> Palette:
     """The same colours with an empty pair cache."""
-    return Palette.from_rgb(pal.rgb, pal.name, pal.weight)
+    return Palette.from_rgb(pal.rgb, pal.name, pal.weight, pal.light_weight)
 
 
 def patch(rgb: tuple[int, int, int], h: int = 16, w: int = 16) -> np.ndarray:
@@ -98,13 +98,31 @@ def test_palette_checks():
     with pytest.raises(ValueError):
         quantize(np.zeros((2, 3)), XTERM16)
     assert not XTERM16.rgb.flags.writeable
+    with pytest.raises(ValueError):
+        Palette.from_rgb(np.zeros((2, 3)), light_weight=1.5)
+    assert Palette.from_rgb(np.zeros((2, 3)), weight=0.3).light_weight == 0.3  # one weight
+    assert XTERM256.weight == XTERM16.weight == P.LAMBDA == 0.1
+    assert XTERM256.light_weight == XTERM16.light_weight == P.LIGHT_WEIGHT == 0.6
 
 
-def test_palette_colours_are_themselves():
-    for pal in (XTERM256, XTERM16):
+def test_weight_follows_lightness_by_hand():
+    # 0.1 up to L 0.3, 0.6 from L 0.45, linear between: at 0.375, halfway, 0.35;
+    # at 0.42, 0.8 of the way, 0.1 + 0.5 * 0.8 = 0.5
+    got = P.weight_at(np.array([0.0, 0.2, 0.3, 0.375, 0.42, 0.45, 0.9]), 0.1, 0.6)
+    assert got == pytest.approx([0.1, 0.1, 0.1, 0.35, 0.5, 0.6, 0.6], abs=1e-12)
+    assert P.weight_at(0.5, 0.2, 0.2) == pytest.approx(0.2)
+
+
+@pytest.mark.parametrize(("weight", "light"), [(None, None), (0.1, 0.1), (1.0, 1.0), (0.0, 0.6)])
+def test_palette_colours_are_themselves(weight, light):
+    # whatever the weight: a node that draws A alone (every node at weight 1) takes the
+    # nearer of its two nearest entries, and a pixel of a palette colour is that colour
+    for base in (XTERM256, XTERM16):
+        pal = base if weight is None else Palette.from_rgb(base.rgb, base.name, weight, light)
         img = pal.rgb[None, :, :]
         assert (quantize(img, pal) == np.arange(len(pal))).all()
         assert (quantize(img, pal, dither=False) == np.arange(len(pal))).all()
+        assert (quantize(img, pal, cell=(2, 3)) == np.arange(len(pal))).all()
 
 
 def test_dark_brown_keeps_its_hue_and_is_not_the_background():
@@ -128,12 +146,64 @@ def test_dark_brown_keeps_its_hue_and_is_not_the_background():
 
 
 def test_copper_is_not_olive():
+    # #73481d: its nearest xterm colours are 94 (#875f00) and olive 58 (#5f5f00), both
+    # 0.081 away. It is drawn as 94 with the grey 239 (#4e4e4e): no olive pixel and no
+    # far dot (at weight 0.1 it was olive 58 with one pixel in four of magenta 125, 0.185
+    # from copper: right on average, seen as olive and magenta); the mix halves 94's
+    # error and keeps the hue and chroma
     colour = (0x73, 0x48, 0x1D)
     assert quantize(patch(colour, 1, 1), XTERM256, dither=False)[0, 0] != 58 - 16
     idx = quantize(patch(colour), XTERM256)
+    used = np.unique(idx)
+    assert 58 - 16 not in used and len(used) == 2
+    assert max(delta_e(XTERM256.rgb[i], np.array(colour)) for i in used) < 0.09
     mean = XTERM256.rgb[idx].reshape(-1, 3).mean(axis=0)
-    assert delta_e(mean, np.array(colour)) < 0.02
+    assert delta_e(mean, np.array(colour)) < 0.05
     assert delta_e(np.array([95, 95, 0]), np.array(colour)) > 0.08  # 58 alone
+    assert delta_e(np.array([135, 95, 0]), np.array(colour)) > 0.08  # 94 alone
+    lab, own = P.oklab_float(mean), P.oklab_float(np.array(colour))
+    hue = np.degrees(np.arctan2(lab[2], lab[1]) - np.arctan2(own[2], own[1]))
+    assert abs(hue) < 25  # copper 63 degrees, the mix 86; olive 58 alone is 110
+    assert np.hypot(lab[1], lab[2]) == pytest.approx(np.hypot(own[1], own[2]), rel=0.1)
+
+
+def best_mix(colour: tuple[int, int, int], radius: float) -> float:
+    """The least OKLab distance to ``colour`` of a two-colour mix (in bytes, at the best
+    ratio) of xterm colours each within ``radius`` of it."""
+    c = np.array(colour, float)
+    own = P.oklab_float(c)
+    rgb = XTERM256.rgb.astype(float)
+    near = np.flatnonzero(np.linalg.norm(P.oklab_float(rgb) - own, axis=1) < radius)
+    best = np.inf
+    for i in near:
+        for j in near:
+            if i != j:
+                e = rgb[j] - rgb[i]
+                t = np.clip(np.dot(c - rgb[i], e) / np.dot(e, e), 0, 1)
+                best = min(best, float(np.linalg.norm(P.oklab_float(rgb[i] + t * e) - own)))
+    return best
+
+
+def test_copper_has_no_near_pair_that_mixes_within_0_02():
+    # why the test above allows 0.05: of the xterm colours within 0.09 of #73481d the
+    # best mix is 0.0456 away (94 and 239, the pair drawn); within 0.13 still 0.028
+    # (olive 58 and 88); 0.02 takes a dot 0.137 away or more (58 with red 124, or with
+    # magenta 125)
+    copper = (0x73, 0x48, 0x1D)
+    assert best_mix(copper, 0.09) == pytest.approx(0.0456, abs=5e-4)
+    assert best_mix(copper, 0.13) > 0.02
+    idx = quantize(patch(copper), XTERM256)
+    mean = XTERM256.rgb[idx].reshape(-1, 3).mean(axis=0)
+    assert delta_e(mean, np.array(copper)) < best_mix(copper, 0.09) + 0.001
+
+
+def test_a_lit_colour_is_not_dotted_where_its_nearest_is_close():
+    # #905a25 (OKLab L 0.52, weight 0.6 there) is 94 (#875f00, 0.033 away) alone; at the
+    # weight of the dark, 0.1, it was 94 with dots of 95 (#875f5f), pink-grey
+    colour = (0x90, 0x5A, 0x25)
+    assert np.unique(quantize(patch(colour), XTERM256)).tolist() == [94 - 16]
+    flat = Palette.from_rgb(XTERM256.rgb, "flat", 0.1)
+    assert np.unique(quantize(patch(colour), flat)).tolist() == [94 - 16, 95 - 16]
 
 
 def test_sixteen_colours_dither_a_dark_colour_instead_of_black():
@@ -170,7 +240,13 @@ def test_still_region_does_not_change_when_the_light_moves_elsewhere():
 def test_plain_twin_gives_the_same_indices(n):
     rng = np.random.default_rng(n)
     colours = rng.integers(0, 256, (n, 3)) if n not in (16, 240) else None
-    base = XTERM16 if n == 16 else XTERM256 if n == 240 else Palette.from_rgb(colours)
+    base = (
+        XTERM16
+        if n == 16
+        else XTERM256
+        if n == 240
+        else Palette.from_rgb(colours, light_weight=0.5)
+    )
     img = rng.integers(0, 256, (40, 56, 3)).astype(np.uint8)
     img[:8] = np.linspace(0, 255, 56).astype(np.uint8)[None, :, None]  # greys
     got = {}

@@ -34,12 +34,21 @@ draws the same indices whatever changes elsewhere.
   each A alone (its OKLab distance): the first term is the error of the mix (the
   mix is made in bytes, so its OKLab error is taken through the Jacobian of
   OKLab at the colour, exact as the mix nears it), the second the variance of
-  the two-colour pattern around it, i.e. how visible the dither is
-  (``Palette.weight``, :data:`LAMBDA`). So a dark brown such as ``#1f1308``,
-  whose nearest xterm colour is the grey 233 (``#121212``, the colour of many
-  terminals' background), is drawn as 233 with one pixel in six of 52
-  (``#5f0000``): the mix keeps its lightness and a warm hue (measured in the
-  tests), and the model does not vanish into the background.
+  the two-colour pattern around it, i.e. how visible the dither is.
+- **The weight** follows the colour's OKLab lightness ``L``
+  (:func:`weight_at`): ``Palette.weight`` (:data:`LAMBDA`, 0.1) up to
+  :data:`LIGHT_FROM`, ``Palette.light_weight`` (:data:`LIGHT_WEIGHT`, 0.6, for
+  the xterm palettes) from :data:`LIGHT_TO` on, linear between. Where the palette has
+  no dark colour of the hue (xterm's cube: every colour but the greys has a channel
+  of 95 or more) only a light dither keeps a dark colour off the greys. In the light
+  a pattern is seen as its dots: at 0.1 copper ``#73481d`` was olive 58 with one
+  pixel in four of magenta 125 (a mean 0.006 from it), at 0.6 it is 94
+  (``#875f00``) and the grey 239 (0.046; each dot within 0.084 of it).
+- **The dark.** A dark brown such as ``#1f1308``, whose nearest xterm colour
+  is the grey 233 (``#121212``, the colour of many terminals' background), is
+  drawn as 233 with one pixel in six of 52 (``#5f0000``): the mix keeps its
+  lightness and a warm hue (measured in the tests), and the model does not vanish
+  into the background.
 - **The ratio** is the projection of the pixel's own sRGB bytes on the
   segment from A's to B's bytes: the dither mixes in the space the frame's
   values are in (the 8-bit codes the terminal shows, averaged as the fidelity
@@ -52,8 +61,10 @@ draws the same indices whatever changes elsewhere.
   still each pixel's own. A frame touches a few hundred to a few thousand nodes.
 
 ``dither=False`` gives each pixel the nearest in OKLab to its own colour of
-three: the palette colour nearest to its node's colour, A and B (the pixel's
-OKLab taken from its node's to first order); a palette colour is itself.
+three: a palette colour near its node's colour (the nearest, or the second nearest
+when the nearest is A or B), A and B (the pixel's OKLab taken from its node's to
+first order). So does the dither where a node draws A alone (no pair won). A pixel
+whose bytes are one of the three is that colour: a palette colour is itself.
 """
 
 from __future__ import annotations
@@ -351,7 +362,37 @@ of the cells' colours and 0.3 up to twice that; in 256 colours with sextants 0.1
 the least, 0.3 and more 3-13 % more. Half blocks measure better at 0.3 (a cell of two
 pixels cannot average a wide dither), but from 0.15 on ``#1f1308`` becomes the greys
 233 and 234, i.e. the background of many terminals, and the dark side of the model
-vanishes: 0.1 for every set."""
+vanishes: 0.1 for every set, in the dark (see :data:`LIGHT_WEIGHT` for the light)."""
+LIGHT_WEIGHT = 0.6
+"""The xterm palettes' weight in the light (:func:`weight_at`): measured with
+``benchmarks/bench_fidelity.py --palette`` (notes in benchmarks/notes/palette.md), the
+ramp from 0.1 to 0.6 lowers RMSE on lit moments of the teapot by 1.3-2 in 256 colours
+and 6-8 in 16, and half blocks' OKLab error of the cells; sextants' goes up from about
+3.2 to 3.6 (x 100), still below chafa's. Looked at: the copper has no magenta, olive
+or blue-grey dots."""
+LIGHT_FROM = 0.3
+"""OKLab lightness up to which the weight is ``Palette.weight`` (``#1f1308``: 0.20)."""
+LIGHT_TO = 0.45
+"""OKLab lightness from which the weight is ``Palette.light_weight`` (``#73481d``: 0.44)."""
+
+
+def weight_at(lightness: np.ndarray | float, weight: float, light_weight: float) -> np.ndarray:
+    """The dither's weight at a colour of OKLab ``lightness``: ``weight`` up to
+    :data:`LIGHT_FROM`, ``light_weight`` from :data:`LIGHT_TO`, linear between,
+    ``weight + (light_weight - weight) * s`` with ``s = (L - 0.3) / 0.15`` clipped to
+    [0, 1] (the compiled kernel computes it the same way, operation for operation).
+
+    Parameters
+    ----------
+    lightness : float or ndarray, any shape
+    weight, light_weight : float
+
+    Returns
+    -------
+    ndarray, same shape, float64
+    """
+    s = np.clip((np.asarray(lightness, np.float64) - LIGHT_FROM) / (LIGHT_TO - LIGHT_FROM), 0, 1)
+    return weight + (light_weight - weight) * s
 
 
 @dataclass(frozen=True, eq=False)
@@ -366,13 +407,17 @@ class Palette:
         :func:`oklab` of ``rgb`` (read-only).
     name : str
     weight : float
-        The dither's weight (:data:`LAMBDA` unless given), in [0, 1].
+        The dither's weight in the dark (:data:`LAMBDA` unless given), in [0, 1].
+    light_weight : float
+        Its weight in the light (:func:`weight_at`; ``weight`` unless given: one weight
+        at every lightness), in [0, 1].
     """
 
     rgb: np.ndarray
     lab: np.ndarray
     name: str = ""
     weight: float | None = None
+    light_weight: float | None = None
     _pairs: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -386,6 +431,10 @@ class Palette:
         if not 0.0 <= weight <= 1.0:
             raise ValueError(f"a palette's dither weight is in [0, 1], got {self.weight!r}")
         object.__setattr__(self, "weight", weight)
+        light = weight if self.light_weight is None else float(self.light_weight)
+        if not 0.0 <= light <= 1.0:
+            raise ValueError(f"a palette's light weight is in [0, 1], got {self.light_weight!r}")
+        object.__setattr__(self, "light_weight", light)
         rgb.flags.writeable = False
         lab.flags.writeable = False
         object.__setattr__(self, "rgb", rgb)
@@ -395,14 +444,20 @@ class Palette:
         object.__setattr__(self, "_pairs", np.zeros(NODE_LEVELS**3, np.int32))
 
     @classmethod
-    def from_rgb(cls, rgb: np.ndarray, name: str = "", weight: float | None = None) -> Palette:
+    def from_rgb(
+        cls,
+        rgb: np.ndarray,
+        name: str = "",
+        weight: float | None = None,
+        light_weight: float | None = None,
+    ) -> Palette:
         """A palette of sRGB bytes ``rgb`` (N, 3), its OKLab values computed."""
         rgb = np.asarray(rgb)
         if rgb.ndim != 2 or rgb.shape[-1] != 3:
             raise ValueError(f"a palette is (N, 3) bytes, got shape {rgb.shape}")
         if rgb.size and (rgb.min() < 0 or rgb.max() > 255):
             raise ValueError("palette values must be bytes, 0..255")
-        return cls(rgb.astype(np.uint8), oklab(rgb), name, weight)
+        return cls(rgb.astype(np.uint8), oklab(rgb), name, weight, light_weight)
 
     def __len__(self) -> int:
         return int(self.rgb.shape[0])
@@ -474,11 +529,11 @@ def _xterm256_rgb() -> np.ndarray:
     return np.concatenate([cube, greys]).astype(np.uint8)
 
 
-XTERM256 = Palette.from_rgb(_xterm256_rgb(), "xterm256")
+XTERM256 = Palette.from_rgb(_xterm256_rgb(), "xterm256", light_weight=LIGHT_WEIGHT)
 """xterm colours 16..255 (entry i is colour 16 + i): the 6x6x6 cube of levels
 0, 95, 135, 175, 215, 255 and the greys 8, 18, .., 238."""
 
-XTERM16 = Palette.from_rgb(XTERM16_RGB, "xterm16")
+XTERM16 = Palette.from_rgb(XTERM16_RGB, "xterm16", light_weight=LIGHT_WEIGHT)
 """xterm's default colours 0..15 (entry i is colour i)."""
 
 FIRST_CODE = {"xterm256": 16, "xterm16": 0}
@@ -493,8 +548,9 @@ def for_depth(depth: int) -> Palette | None:
 
 @njit(cache=True)
 def _node_pair(c0, c1, c2, q0, q1, q2, jac, pal_rgb, lab, n_a, n_b, lam, near, dist):
-    """The code ``(nearest << 16 | A << 8 | B) + 1`` of the node of bytes ``c``, OKLab ``q`` and
-    Jacobian ``jac`` (3, 3) (see the module docstring).
+    """The code ``(near << 16 | A << 8 | B) + 1`` of the node of bytes ``c``, OKLab ``q`` and
+    Jacobian ``jac`` (3, 3) (see the module docstring); ``near`` is the nearest entry, or
+    the second nearest when the nearest is A or B (so a pixel can take either).
 
     ``near`` (>= n_b,) int64 and ``dist`` (>= n_b,) float64 are scratch: the
     ``n_b`` nearest entries in OKLab, nearest first (equal distances in index order).
@@ -558,12 +614,15 @@ def _node_pair(c0, c1, c2, q0, q1, q2, jac, pal_rgb, lab, n_a, n_b, lam, near, d
                 best = cost
                 best_a = a
                 best_b = b
-    return (near[0] << 16 | best_a << 8 | best_b) + 1
+    first = near[0]
+    if m > 1 and (best_a == first or best_b == first):
+        first = near[1]
+    return (first << 16 | best_a << 8 | best_b) + 1
 
 
 @njit(cache=True, inline="always")
 def _nearest_of(code, r, g, b, lab, c, q, jac):
-    """Of the node's nearest entry, A and B (``code`` - 1), the one nearest in OKLab to
+    """Of the node's near entry, A and B (``code`` - 1), the one nearest in OKLab to
     the bytes ``(r, g, b)``, whose OKLab is taken as ``q + jac (rgb - c)`` from the
     node's bytes ``c``, OKLab ``q`` and Jacobian ``jac`` (the first of equals)."""
     w0 = r - c[0]
@@ -606,6 +665,9 @@ def _quantize_kernel(
     n_b,
     lam,
     out,
+    lam_light,
+    l_from,
+    l_to,
 ):
     """Fill ``out`` (H, W) with the palette index of each pixel of ``rgb`` (H, W, 3) uint8.
 
@@ -614,7 +676,9 @@ def _quantize_kernel(
     (levels**3,) int32
     (the palette's cache, filled here), ``ranks`` (RH, RW) int32 threshold ranks
     ``k`` of the screen pixels modulo its shape, ``scale`` their count: B where the
-    pixel's ratio exceeds ``(k + 1/2) / scale``.
+    pixel's ratio exceeds ``(k + 1/2) / scale``. The dither's weight at a node is
+    :func:`weight_at` of its lightness (``lam`` up to ``l_from``, ``lam_light`` from
+    ``l_to``).
     """
     h, w = out.shape
     near = np.empty(max(n_b, 1), np.int64)
@@ -627,6 +691,7 @@ def _quantize_kernel(
             node = (node_of_byte[r] * levels + node_of_byte[g]) * levels + node_of_byte[b]
             code = pairs[node]
             if code == 0:
+                s = min(max((node_lab[node, 0] - l_from) / (l_to - l_from), 0.0), 1.0)
                 code = _node_pair(
                     node_rgb[node, 0],
                     node_rgb[node, 1],
@@ -639,7 +704,7 @@ def _quantize_kernel(
                     lab,
                     n_a,
                     n_b,
-                    lam,
+                    lam + (lam_light - lam) * s,
                     near,
                     dist,
                 )
@@ -652,8 +717,17 @@ def _quantize_kernel(
                 continue
             a = (code >> 8) & 255
             bb = code & 255
-            if a == bb:
-                out[y, x] = a
+            j = (code >> 16) & 255
+            if a == bb:  # A alone: the nearer of it and the node's other near entry
+                out[y, x] = _nearest_of(
+                    code, r, g, b, lab, node_rgb[node], node_lab[node], node_jac[node]
+                )
+                continue
+            jr = np.int64(pal_rgb[j, 0])
+            jg = np.int64(pal_rgb[j, 1])
+            jb = np.int64(pal_rgb[j, 2])
+            if r == jr and g == jg and b == jb:  # a palette colour is itself
+                out[y, x] = j
                 continue
             ar = np.int64(pal_rgb[a, 0])
             ag = np.int64(pal_rgb[a, 1])
@@ -734,6 +808,9 @@ def quantize(
         min(B_CANDIDATES, len(palette)),
         float(palette.weight or 0.0),
         out,
+        float(palette.light_weight or 0.0),
+        LIGHT_FROM,
+        LIGHT_TO,
     )
     return out
 

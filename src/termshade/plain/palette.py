@@ -17,9 +17,10 @@ def node_pairs(
     lab: np.ndarray,
     n_a: int,
     n_b: int,
-    lam: float,
+    lam: float | np.ndarray,
 ) -> np.ndarray:
-    """The codes ``(nearest << 16 | A << 8 | B) + 1`` of grid nodes (the compiled ``_node_pair``).
+    """The codes ``(near << 16 | A << 8 | B) + 1`` of grid nodes (the compiled ``_node_pair``;
+    ``near`` the nearest entry, or the second nearest when the nearest is A or B).
 
     Parameters
     ----------
@@ -33,7 +34,8 @@ def node_pairs(
     lab : ndarray, shape (N, 3), float64
     n_a, n_b : int
         Nearest entries tried as A and as B (n_b <= N).
-    lam : float
+    lam : float or ndarray, shape (U,)
+        The dither's weight (at each node).
 
     Returns
     -------
@@ -85,7 +87,10 @@ def node_pairs(
             best = np.where(better, cost, best)
             best_a = np.where(better, a, best_a)
             best_b = np.where(better, b, best_b)
-    return ((near[:, 0] << 16 | best_a << 8 | best_b) + 1).astype(np.int32)
+    first = near[:, 0]
+    if n_b > 1:
+        first = np.where((best_a == first) | (best_b == first), near[:, 1], first)
+    return ((first << 16 | best_a << 8 | best_b) + 1).astype(np.int32)
 
 
 def nearest_of(
@@ -96,7 +101,7 @@ def nearest_of(
     node_q: np.ndarray,
     jac: np.ndarray,
 ) -> np.ndarray:
-    """Of each pixel's nearest entry, A and B (``code`` - 1, (H, W) int64), the one
+    """Of each pixel's near entry, A and B (``code`` - 1, (H, W) int64), the one
     nearest in OKLab to its bytes ``c`` (H, W, 3) int64, whose OKLab is taken as
     ``node_q + jac (c - node_c)`` from its node's bytes, OKLab (H, W, 3) and
     Jacobian (H, W, 3, 3) (the compiled ``_nearest_of``).
@@ -144,6 +149,9 @@ def quantize_kernel(
     n_b: int,
     lam: float,
     out: np.ndarray,
+    lam_light: float = 0.0,
+    l_from: float = 0.0,
+    l_to: float = 1.0,
 ) -> None:
     """Fill ``out`` with the palette index of each pixel (the compiled ``_quantize_kernel``).
 
@@ -170,7 +178,12 @@ def quantize_kernel(
     dither : bool
     n_a, n_b : int
     lam : float
+        The dither's weight up to lightness ``l_from``.
     out : ndarray, shape (H, W), uint8 (out)
+    lam_light : float
+        Its weight from lightness ``l_to`` on (linear between, as
+        ``termshade.output.palette.weight_at``).
+    l_from, l_to : float
     """
     h, w = out.shape
     if h == 0 or w == 0:
@@ -182,15 +195,20 @@ def quantize_kernel(
     todo = used[pairs[used] == 0]
     for start in range(0, todo.size, _CHUNK):
         part = todo[start : start + _CHUNK]
+        q = node_lab[part]
+        s = np.clip((q[:, 0] - l_from) / (l_to - l_from), 0.0, 1.0)
         pairs[part] = node_pairs(
-            node_rgb[part], node_lab[part], node_jac[part], pal_rgb, lab, n_a, n_b, lam
+            node_rgb[part], q, node_jac[part], pal_rgb, lab, n_a, n_b, lam + (lam_light - lam) * s
         )
     code = pairs[node].astype(np.int64) - 1
-    if not dither:
-        out[:] = nearest_of(code, c, lab, node_rgb[node], node_lab[node], node_jac[node])
-        return
     a = (code >> 8) & 255
     b = code & 255
+    alone = a == b
+    if not dither or alone.any():
+        near = nearest_of(code, c, lab, node_rgb[node], node_lab[node], node_jac[node])
+        if not dither:
+            out[:] = near
+            return
     p = pal_rgb.astype(np.int64)
     pa, pb = p[a], p[b]  # (H, W, 3)
     e = pb - pa
@@ -200,4 +218,7 @@ def quantize_kernel(
     ys = (np.arange(h) + oy) % ranks.shape[0]
     xs = (np.arange(w) + ox) % ranks.shape[1]
     k = ranks.astype(np.int64)[ys[:, None], xs[None, :]]
-    out[:] = np.where((a != b) & (2 * scale * num > (2 * k + 1) * den), b, a)
+    j = (code >> 16) & 255
+    exact = (c == p[j]).all(axis=-1)  # a palette colour is itself
+    dithered = np.where(exact, j, np.where(2 * scale * num > (2 * k + 1) * den, b, a))
+    out[:] = np.where(alone, near, dithered) if alone.any() else dithered
