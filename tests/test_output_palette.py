@@ -197,6 +197,21 @@ def test_copper_has_no_near_pair_that_mixes_within_0_02():
     assert delta_e(mean, np.array(copper)) < best_mix(copper, 0.09) + 0.001
 
 
+def test_a_far_mix_is_measured_with_its_own_oklab():
+    # #503214 (L 0.35): through the Jacobian at the colour, the grey 237 (#3a3a3a) with
+    # a few dots of magenta 89 (#87005f) seemed best; their mix is 0.063 from it, further
+    # than 237 alone (0.0615), in a magenta hue. Measured again: 237 with dark red 88
+    # (#870000), 0.049 away, red-brown
+    colour = (0x50, 0x32, 0x14)
+    assert delta_e(np.array([58, 58, 58]), np.array(colour)) == pytest.approx(0.0615, abs=5e-4)
+    idx = quantize(patch(colour), XTERM256)
+    assert sorted(np.unique(idx) + 16) == [88, 237]
+    mean = XTERM256.rgb[idx].reshape(-1, 3).mean(axis=0)
+    assert delta_e(mean, np.array(colour)) == pytest.approx(0.049, abs=2e-3)
+    lab = P.oklab_float(mean)
+    assert lab[1] > 0 and lab[2] > 0  # warm
+
+
 def test_a_lit_colour_is_not_dotted_where_its_nearest_is_close():
     # #905a25 (OKLab L 0.52, weight 0.6 there) is 94 (#875f00, 0.033 away) alone; at the
     # weight of the dark, 0.1, it was 94 with dots of 95 (#875f5f), pink-grey

@@ -282,6 +282,7 @@ ALLOWED = {
     "collections.abc",
     "termshade.output.cells",
     "termshade.output.fit",
+    "termshade.output.palette",
     "termshade.io._objparse",
     "termshade.io._plyparse",
     "termshade.lighting",

@@ -32,9 +32,12 @@ draws the same indices whatever changes elsewhere.
   the pixel's position on the segment from A to B (below) and ``m`` the mix,
   the pair of least ``|q - m|^2 + weight * t (1 - t) |B - A|^2`` wins against
   each A alone (its OKLab distance): the first term is the error of the mix (the
-  mix is made in bytes, so its OKLab error is taken through the Jacobian of
-  OKLab at the colour, exact as the mix nears it), the second the variance of
-  the two-colour pattern around it, i.e. how visible the dither is.
+  mix is made in bytes; its OKLab error is first estimated through the Jacobian of
+  OKLab at the colour, and a pair that would win on the estimate is measured again
+  with the mix's own OKLab: far from the colour the estimate misleads, and had
+  drawn ``#503214`` as the grey 237 with dots of magenta 89, a mean further from it
+  than 237 alone), the second the variance of the two-colour pattern around it,
+  i.e. how visible the dither is.
 - **The weight** follows the colour's OKLab lightness ``L``
   (:func:`weight_at`): ``Palette.weight`` (:data:`LAMBDA`, 0.1) up to
   :data:`LIGHT_FROM`, ``Palette.light_weight`` (:data:`LIGHT_WEIGHT`, 0.6, for
@@ -373,7 +376,10 @@ or blue-grey dots."""
 LIGHT_FROM = 0.3
 """OKLab lightness up to which the weight is ``Palette.weight`` (``#1f1308``: 0.20)."""
 LIGHT_TO = 0.45
-"""OKLab lightness from which the weight is ``Palette.light_weight`` (``#73481d``: 0.44)."""
+"""OKLab lightness from which the weight is ``Palette.light_weight`` (``#73481d``: 0.44).
+Measured (teapot and bunny, 80x24, lit moments): a ramp over 0.25-0.4 gives 0.3-0.6
+less RMSE, but draws the browns between (``#503214``, L 0.35) in grey alone, where
+0.3-0.45 draws them in grey with dark red 88, 0.049 from them against 0.062, in a warm hue."""
 
 
 def weight_at(lightness: np.ndarray | float, weight: float, light_weight: float) -> np.ndarray:
@@ -546,6 +552,26 @@ def for_depth(depth: int) -> Palette | None:
     return {256: XTERM256, 16: XTERM16}.get(int(depth))
 
 
+@njit(cache=True, inline="always")
+def _oklab_of(r, g, b):
+    """:func:`oklab_float` of one colour of fractional bytes, written out (the plain
+    twin computes it operation for operation): ``(L, a, b)``."""
+    r = r / 255.0
+    g = g / 255.0
+    b = b / 255.0
+    r = r / 12.92 if r <= 0.04045 else ((r + 0.055) / 1.055) ** 2.4
+    g = g / 12.92 if g <= 0.04045 else ((g + 0.055) / 1.055) ** 2.4
+    b = b / 12.92 if b <= 0.04045 else ((b + 0.055) / 1.055) ** 2.4
+    lms0 = np.cbrt(M1[0, 0] * r + M1[0, 1] * g + M1[0, 2] * b)
+    lms1 = np.cbrt(M1[1, 0] * r + M1[1, 1] * g + M1[1, 2] * b)
+    lms2 = np.cbrt(M1[2, 0] * r + M1[2, 1] * g + M1[2, 2] * b)
+    return (
+        M2[0, 0] * lms0 + M2[0, 1] * lms1 + M2[0, 2] * lms2,
+        M2[1, 0] * lms0 + M2[1, 1] * lms1 + M2[1, 2] * lms2,
+        M2[2, 0] * lms0 + M2[2, 1] * lms1 + M2[2, 2] * lms2,
+    )
+
+
 @njit(cache=True)
 def _node_pair(c0, c1, c2, q0, q1, q2, jac, pal_rgb, lab, n_a, n_b, lam, near, dist):
     """The code ``(near << 16 | A << 8 | B) + 1`` of the node of bytes ``c``, OKLab ``q`` and
@@ -607,13 +633,20 @@ def _node_pair(c0, c1, c2, q0, q1, q2, jac, pal_rgb, lab, n_a, n_b, lam, near, d
             f0 = lab[b, 0] - lab[a, 0]
             f1 = lab[b, 1] - lab[a, 1]
             f2 = lab[b, 2] - lab[a, 2]
-            cost = (r0 * r0 + r1 * r1 + r2 * r2) + lam * (t * (1.0 - t)) * (
-                f0 * f0 + f1 * f1 + f2 * f2
-            )
-            if cost < best:
-                best = cost
-                best_a = a
-                best_b = b
+            spread = lam * (t * (1.0 - t)) * (f0 * f0 + f1 * f1 + f2 * f2)
+            cost = (r0 * r0 + r1 * r1 + r2 * r2) + spread
+            if cost < best:  # measured again with the mix's own OKLab
+                m0, m1, m2 = _oklab_of(
+                    pal_rgb[a, 0] + t * e0, pal_rgb[a, 1] + t * e1, pal_rgb[a, 2] + t * e2
+                )
+                d0 = m0 - q0
+                d1 = m1 - q1
+                d2 = m2 - q2
+                cost = (d0 * d0 + d1 * d1 + d2 * d2) + spread
+                if cost < best:
+                    best = cost
+                    best_a = a
+                    best_b = b
     first = near[0]
     if m > 1 and (best_a == first or best_b == first):
         first = near[1]

@@ -9,6 +9,23 @@ import numpy as np
 _CHUNK = 4096  # nodes per block of the (nodes, palette) distance arrays
 
 
+def oklab_of(r: np.ndarray, g: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """OKLab of fractional bytes (U,) each, (U, 3) (the compiled ``_oklab_of``, operation
+    for operation)."""
+    from termshade.output.palette import M1, M2
+
+    def linear(v: np.ndarray) -> np.ndarray:
+        v = v / 255.0
+        return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4)
+
+    with np.errstate(invalid="ignore"):
+        r, g, b = linear(r), linear(g), linear(b)
+        lms = [np.cbrt(M1[i, 0] * r + M1[i, 1] * g + M1[i, 2] * b) for i in range(3)]
+        return np.stack(
+            [M2[i, 0] * lms[0] + M2[i, 1] * lms[1] + M2[i, 2] * lms[2] for i in range(3)], axis=1
+        )
+
+
 def node_pairs(
     c: np.ndarray,
     q: np.ndarray,
@@ -80,10 +97,18 @@ def node_pairs(
             with np.errstate(divide="ignore", invalid="ignore"):
                 t = np.minimum(num / den, 1.0)
             f = lab[b] - lab[a]
-            cost = seen(w0 + t * e0, w1 + t * e1, w2 + t * e2) + lam * (t * (1.0 - t)) * (
-                f[:, 0] * f[:, 0] + f[:, 1] * f[:, 1] + f[:, 2] * f[:, 2]
+            spread = (
+                lam * (t * (1.0 - t)) * (f[:, 0] * f[:, 0] + f[:, 1] * f[:, 1] + f[:, 2] * f[:, 2])
             )
-            better = ok & (cost < best)
+            cost = seen(w0 + t * e0, w1 + t * e1, w2 + t * e2) + spread
+            maybe = ok & (cost < best)
+            if not maybe.any():
+                continue
+            # measured again with the mix's own OKLab
+            mix = oklab_of(pa[:, 0] + t * e0, pa[:, 1] + t * e1, pa[:, 2] + t * e2)
+            dm = mix - q
+            cost = (dm[:, 0] * dm[:, 0] + dm[:, 1] * dm[:, 1] + dm[:, 2] * dm[:, 2]) + spread
+            better = maybe & (cost < best)
             best = np.where(better, cost, best)
             best_a = np.where(better, a, best_a)
             best_b = np.where(better, b, best_b)
