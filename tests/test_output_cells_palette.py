@@ -204,4 +204,4 @@ def test_for_depth():
     assert for_depth(256) is XTERM256 and for_depth(16) is XTERM16
     assert for_depth(TRUECOLOR) is None and for_depth(0) is None
     assert XTERM256.weight == XTERM16.weight == 0.1
-    assert XTERM256.light_weight == XTERM16.light_weight == 0.6
+    assert XTERM256.light_weight == 0.6 and XTERM16.light_weight == 0.3

@@ -102,7 +102,8 @@ def test_palette_checks():
         Palette.from_rgb(np.zeros((2, 3)), light_weight=1.5)
     assert Palette.from_rgb(np.zeros((2, 3)), weight=0.3).light_weight == 0.3  # one weight
     assert XTERM256.weight == XTERM16.weight == P.LAMBDA == 0.1
-    assert XTERM256.light_weight == XTERM16.light_weight == P.LIGHT_WEIGHT == 0.6
+    assert XTERM256.light_weight == P.LIGHT_WEIGHT == 0.6
+    assert XTERM16.light_weight == P.LIGHT_WEIGHT_16 == 0.3
 
 
 def test_weight_follows_lightness_by_hand():

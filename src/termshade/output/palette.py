@@ -38,15 +38,16 @@ draws the same indices whatever changes elsewhere.
   drawn ``#503214`` as the grey 237 with dots of magenta 89, a mean further from it
   than 237 alone), the second the variance of the two-colour pattern around it,
   i.e. how visible the dither is.
-- **The weight** follows the colour's OKLab lightness ``L``
-  (:func:`weight_at`): ``Palette.weight`` (:data:`LAMBDA`, 0.1) up to
-  :data:`LIGHT_FROM`, ``Palette.light_weight`` (:data:`LIGHT_WEIGHT`, 0.6, for
-  the xterm palettes) from :data:`LIGHT_TO` on, linear between. Where the palette has
-  no dark colour of the hue (xterm's cube: every colour but the greys has a channel
-  of 95 or more) only a light dither keeps a dark colour off the greys. In the light
-  a pattern is seen as its dots: at 0.1 copper ``#73481d`` was olive 58 with one
-  pixel in four of magenta 125 (a mean 0.006 from it), at 0.6 it is 94
-  (``#875f00``) and the grey 239 (0.046; each dot within 0.084 of it).
+- **The weight** follows the colour's OKLab lightness ``L`` (:func:`weight_at`):
+  ``Palette.weight`` (:data:`LAMBDA`, 0.1) up to :data:`LIGHT_FROM`,
+  ``Palette.light_weight`` (:data:`LIGHT_WEIGHT`, 0.6, for xterm's 256 colours;
+  :data:`LIGHT_WEIGHT_16`, 0.3, for its 16) from :data:`LIGHT_TO` on, linear
+  between. Where the palette has no dark colour of the hue (xterm's cube: every
+  colour but the greys has a channel of 95 or more) only a light dither keeps a dark
+  colour off the greys. In the light a pattern is seen as its dots: at 0.1 copper
+  ``#73481d`` was olive 58 with one pixel in four of magenta 125 (a mean 0.006 from
+  it), at 0.6 it is 94 (``#875f00``) and the grey 239 (0.046; each dot within 0.084
+  of it).
 - **The dark.** A dark brown such as ``#1f1308``, whose nearest xterm colour
   is the grey 233 (``#121212``, the colour of many terminals' background), is
   drawn as 233 with one pixel in six of 52 (``#5f0000``): the mix keeps its
@@ -367,12 +368,18 @@ pixels cannot average a wide dither), but from 0.15 on ``#1f1308`` becomes the g
 233 and 234, i.e. the background of many terminals, and the dark side of the model
 vanishes: 0.1 for every set, in the dark (see :data:`LIGHT_WEIGHT` for the light)."""
 LIGHT_WEIGHT = 0.6
-"""The xterm palettes' weight in the light (:func:`weight_at`): measured with
+""":data:`XTERM256`'s weight in the light (:func:`weight_at`): measured with
 ``benchmarks/bench_fidelity.py --palette`` (notes in benchmarks/notes/palette.md), the
-ramp from 0.1 to 0.6 lowers RMSE on lit moments of the teapot by 1.3-2 in 256 colours
-and 6-8 in 16, and half blocks' OKLab error of the cells; sextants' goes up from about
-3.2 to 3.6 (x 100), still below chafa's. Looked at: the copper has no magenta, olive
-or blue-grey dots."""
+ramp from 0.1 to 0.6 lowers RMSE on lit moments of the teapot by 1.3-2 and half blocks'
+OKLab error of the cells; sextants' goes up from about 3.1 to 3.4 (x 100), still below
+chafa's. 0.3 and 0.45 measured between 0.1 and 0.6; 0.8 worse than 0.6 in both. Looked
+at: the copper has no magenta, olive or blue-grey dots."""
+LIGHT_WEIGHT_16 = 0.3
+""":data:`XTERM16`'s weight in the light. Its colours lie far apart, so a high weight
+draws a lit copper in grey 8 alone (at 0.6 a band across the teapot) and a low one in
+green and red stripes (0.1); 0.3 draws red with yellow or grey. RMSE on the lit teapot:
+51.2 at 0.1, 45.7 at 0.3, 44.9 at 0.6; the cells' OKLab error 7.2, 8.0, 9.0 (x 100,
+sextants; chafa's best 19.6)."""
 LIGHT_FROM = 0.3
 """OKLab lightness up to which the weight is ``Palette.weight`` (``#1f1308``: 0.20)."""
 LIGHT_TO = 0.45
@@ -539,7 +546,7 @@ XTERM256 = Palette.from_rgb(_xterm256_rgb(), "xterm256", light_weight=LIGHT_WEIG
 """xterm colours 16..255 (entry i is colour 16 + i): the 6x6x6 cube of levels
 0, 95, 135, 175, 215, 255 and the greys 8, 18, .., 238."""
 
-XTERM16 = Palette.from_rgb(XTERM16_RGB, "xterm16", light_weight=LIGHT_WEIGHT)
+XTERM16 = Palette.from_rgb(XTERM16_RGB, "xterm16", light_weight=LIGHT_WEIGHT_16)
 """xterm's default colours 0..15 (entry i is colour i)."""
 
 FIRST_CODE = {"xterm256": 16, "xterm16": 0}
