@@ -146,6 +146,23 @@ def test_dark_brown_keeps_its_hue_and_is_not_the_background():
     assert abs(lab[0] - own[0]) < 0.01  # and its lightness
 
 
+def test_a_palette_colour_is_itself_where_its_node_draws_a_pair():
+    # bytes 145..151 share node level 26, whose byte is 148: the node (148, 148, 148) of
+    # the palette (150, 148, 148), grey 118, grey 178, at weight 0, takes the pair of
+    # the greys (their mix at t = 1/2 is the node exactly, cost 0 against the distance
+    # of (150, 148, 148)); a pixel of the node's colour is dithered half and half, a
+    # pixel of the palette colour is that colour
+    assert P._NODE_OF_BYTE[145:152].tolist() == [26] * 7 and P._NODE_VALUES[26] == 148
+    for choice in ("numba", "plain"):
+        pal = Palette.from_rgb(np.array([[150, 148, 148], [118] * 3, [178] * 3]), weight=0.0)
+        with kernels.forced(choice):
+            grey = quantize(patch((148, 148, 148), 8, 8), pal)
+            assert sorted(np.unique(grey).tolist()) == [1, 2]
+            assert grey.mean() == pytest.approx(1.5)
+            assert (quantize(patch((150, 148, 148), 8, 8), pal) == 0).all()
+            assert (quantize(patch((150, 148, 148), 8, 8), pal, dither=False) == 0).all()
+
+
 def test_copper_is_not_olive():
     # #73481d: its nearest xterm colours are 94 (#875f00) and olive 58 (#5f5f00), both
     # 0.081 away. It is drawn as 94 with the grey 239 (#4e4e4e): no olive pixel and no
@@ -265,6 +282,7 @@ def test_plain_twin_gives_the_same_indices(n):
     )
     img = rng.integers(0, 256, (40, 56, 3)).astype(np.uint8)
     img[:8] = np.linspace(0, 255, 56).astype(np.uint8)[None, :, None]  # greys
+    img[8:12] = np.resize(base.rgb, (4 * 56, 3)).reshape(4, 56, 3)  # its own colours
     got = {}
     for choice in ("numba", "plain"):
         pal = fresh(base)

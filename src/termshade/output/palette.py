@@ -685,6 +685,17 @@ def _nearest_of(code, r, g, b, lab, c, q, jac):
     return best
 
 
+@njit(cache=True, inline="always")
+def _exact_of(code, r, g, b, pal_rgb):
+    """Of the node's near entry, A and B (``code`` - 1), the first whose bytes are
+    ``(r, g, b)``; -1 if none is."""
+    for shift in (16, 8, 0):
+        j = (code >> shift) & 255
+        if r == pal_rgb[j, 0] and g == pal_rgb[j, 1] and b == pal_rgb[j, 2]:
+            return j
+    return -1
+
+
 @njit(cache=True)
 def _quantize_kernel(
     rgb,
@@ -750,24 +761,16 @@ def _quantize_kernel(
                 )
                 pairs[node] = code
             code -= 1
-            if not dither:
-                out[y, x] = _nearest_of(
-                    code, r, g, b, lab, node_rgb[node], node_lab[node], node_jac[node]
-                )
+            j = _exact_of(code, r, g, b, pal_rgb)
+            if j >= 0:  # a palette colour is itself
+                out[y, x] = j
                 continue
             a = (code >> 8) & 255
             bb = code & 255
-            j = (code >> 16) & 255
-            if a == bb:  # A alone: the nearer of it and the node's other near entry
+            if not dither or a == bb:  # A alone: the nearer of it and the other near entry
                 out[y, x] = _nearest_of(
                     code, r, g, b, lab, node_rgb[node], node_lab[node], node_jac[node]
                 )
-                continue
-            jr = np.int64(pal_rgb[j, 0])
-            jg = np.int64(pal_rgb[j, 1])
-            jb = np.int64(pal_rgb[j, 2])
-            if r == jr and g == jg and b == jb:  # a palette colour is itself
-                out[y, x] = j
                 continue
             ar = np.int64(pal_rgb[a, 0])
             ag = np.int64(pal_rgb[a, 1])

@@ -226,15 +226,19 @@ def quantize_kernel(
             node_rgb[part], q, node_jac[part], pal_rgb, lab, n_a, n_b, lam + (lam_light - lam) * s
         )
     code = pairs[node].astype(np.int64) - 1
+    p = pal_rgb.astype(np.int64)
+    exact = np.full(code.shape, -1, np.int64)  # a palette colour is itself
+    for shift in (0, 8, 16):  # the first slot in the compiled order wins
+        j = (code >> shift) & 255
+        exact = np.where((c == p[j]).all(axis=-1), j, exact)
     a = (code >> 8) & 255
     b = code & 255
-    alone = a == b
-    if not dither or alone.any():
+    alone = (a == b) | (not dither)
+    if alone.any():
         near = nearest_of(code, c, lab, node_rgb[node], node_lab[node], node_jac[node])
         if not dither:
-            out[:] = near
+            out[:] = np.where(exact >= 0, exact, near)
             return
-    p = pal_rgb.astype(np.int64)
     pa, pb = p[a], p[b]  # (H, W, 3)
     e = pb - pa
     diff = c - pa
@@ -243,7 +247,7 @@ def quantize_kernel(
     ys = (np.arange(h) + oy) % ranks.shape[0]
     xs = (np.arange(w) + ox) % ranks.shape[1]
     k = ranks.astype(np.int64)[ys[:, None], xs[None, :]]
-    j = (code >> 16) & 255
-    exact = (c == p[j]).all(axis=-1)  # a palette colour is itself
-    dithered = np.where(exact, j, np.where(2 * scale * num > (2 * k + 1) * den, b, a))
-    out[:] = np.where(alone, near, dithered) if alone.any() else dithered
+    dithered = np.where(2 * scale * num > (2 * k + 1) * den, b, a)
+    if alone.any():
+        dithered = np.where(alone, near, dithered)
+    out[:] = np.where(exact >= 0, exact, dithered)
