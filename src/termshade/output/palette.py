@@ -370,16 +370,17 @@ vanishes: 0.1 for every set, in the dark (see :data:`LIGHT_WEIGHT` for the light
 LIGHT_WEIGHT = 0.6
 """:data:`XTERM256`'s weight in the light (:func:`weight_at`): measured with
 ``benchmarks/bench_fidelity.py --palette`` (notes in benchmarks/notes/palette.md), the
-ramp from 0.1 to 0.6 lowers RMSE on lit moments of the teapot by 1.3-2 and half blocks'
-OKLab error of the cells; sextants' goes up from about 3.1 to 3.4 (x 100), still below
-chafa's. 0.3 and 0.45 measured between 0.1 and 0.6; 0.8 worse than 0.6 in both. Looked
-at: the copper has no magenta, olive or blue-grey dots."""
+ramp from 0.1 to 0.6 lowers RMSE at the lit moments by 0.75-2 (teapot and bunny, 80x24
+and 160x48) and half blocks' OKLab error of the cells in every row; sextants' moves from
+2.9-3.8 to 3.2-3.6 (x 100; the teapot's up, the bunny's down), still below chafa's.
+0.3 and 0.45 measured between 0.1 and 0.6; 0.8 worse than 0.6 in both. Looked at: the
+copper has no magenta, olive or blue-grey dots."""
 LIGHT_WEIGHT_16 = 0.3
 """:data:`XTERM16`'s weight in the light. Its colours lie far apart, so a high weight
 draws a lit copper in grey 8 alone (at 0.6 a band across the teapot) and a low one in
-green and red stripes (0.1); 0.3 draws red with yellow or grey. RMSE on the lit teapot:
-51.2 at 0.1, 45.7 at 0.3, 44.9 at 0.6; the cells' OKLab error 7.2, 8.0, 9.0 (x 100,
-sextants; chafa's best 19.6)."""
+green and red stripes (0.1); 0.3 draws red with yellow or grey. Teapot, 80x24, time 0:
+RMSE 51.2 at 0.1, 45.7 at 0.3, 44.9 at 0.6 (half blocks; chafa's best 50.4), the
+cells' OKLab error 7.2, 8.0, 9.0 (x 100, sextants; chafa's best 19.6)."""
 LIGHT_FROM = 0.3
 """OKLab lightness up to which the weight is ``Palette.weight`` (``#1f1308``: 0.20)."""
 LIGHT_TO = 0.45
