@@ -174,9 +174,9 @@ def quantize_kernel(
     n_b: int,
     lam: float,
     out: np.ndarray,
-    lam_light: float = 0.0,
-    l_from: float = 0.0,
-    l_to: float = 1.0,
+    lam_light: float,
+    l_from: float,
+    l_to: float,
 ) -> None:
     """Fill ``out`` with the palette index of each pixel (the compiled ``_quantize_kernel``).
 
