@@ -18,7 +18,7 @@ def cache(tmp_path, monkeypatch):
 
 
 def fresh() -> Palette:
-    return Palette.from_rgb(XTERM256.rgb, XTERM256.name, XTERM256.weight)
+    return Palette.from_rgb(XTERM256.rgb, XTERM256.name, XTERM256.weight, XTERM256.light_weight)
 
 
 def copper() -> np.ndarray:
@@ -75,11 +75,12 @@ def test_pairs_of_another_palette_or_damaged_are_refused(cache):
     assert palette.add_pairs(good) == 1 and palette.add_pairs(good) == 0
 
 
-def test_the_key_names_the_colours_and_the_weight():
+def test_the_key_names_the_colours_and_the_weights():
     a, b = fresh(), Palette.from_rgb(XTERM256.rgb, XTERM256.name, 0.5)
     c = Palette.from_rgb(XTERM256.rgb[::-1].copy(), XTERM256.name, XTERM256.weight)
-    assert len({a.pairs_key, b.pairs_key, c.pairs_key}) == 3
-    assert a.pairs_key == fresh().pairs_key
+    d = Palette.from_rgb(XTERM256.rgb, XTERM256.name, XTERM256.weight)  # one weight, 0.1
+    assert len({a.pairs_key, b.pairs_key, c.pairs_key, d.pairs_key}) == 4
+    assert a.pairs_key == fresh().pairs_key == XTERM256.pairs_key
 
 
 def test_switched_off_nothing_is_kept(cache, monkeypatch):

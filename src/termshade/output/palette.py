@@ -479,11 +479,12 @@ class Palette:
     @property
     def pairs_key(self) -> str:
         """A name for this palette's pair cache kept between runs (its name, size,
-        weight and a checksum of its colours)."""
+        weights and a checksum of its colours)."""
         import zlib
 
         crc = zlib.crc32(self.rgb.tobytes())
-        return f"pairs-{self.name or 'palette'}-{len(self)}-{self.weight:.6g}-{crc:08x}"
+        weights = f"{self.weight:.6g}-{self.light_weight:.6g}"
+        return f"pairs-{self.name or 'palette'}-{len(self)}-{weights}-{crc:08x}"
 
     def pairs(self) -> np.ndarray:
         """A copy of the pair cache (:data:`NODE_LEVELS` ** 3,) int32, 0 where a node's
