@@ -559,9 +559,30 @@ def test_explain_panel_explains_the_frame_on_screen(state, scene, raster_calls, 
     )
     assert np.array_equal(frame.color, plain.color)
     text, _, _ = explain_frame_pixel(frame, frame.width // 2, frame.height // 2)
+    lines = text.splitlines()
+    # half blocks: a cell shows 1x2 of the frame's pixels; the text says which one
+    x, y = frame.width // 2, frame.height // 2
+    where = f"in cell ({x}, {y // 2}) of 1x2 pixels, the pixel (0, {y % 2}) of it"
+    assert frame.width == pic_cols and frame.height == 2 * 39
     panel = ["".join(chr(c) for c in cells.chars[r, pic_cols + 2 :]).rstrip() for r in range(39)]
-    want = panel_lines(text, 60 - 2, 39)
+    want = panel_lines("\n".join([*lines[:2], where, *lines[2:]]), 60 - 2, 39)
     assert panel[: len(want)] == [w.rstrip() for w in want]
+    mark = [(r, c) for r in range(39) for c in range(pic_cols) if cells.chars[r, c] == ord("+")]
+    assert mark == [(y // 2, x)]
+
+
+def test_explain_panel_says_which_pixel_of_a_sextant_cell():
+    from termshade.viewer.frames import explain_text
+
+    frame = termshade.render(termshade.make_scene("teapot"), 2 * 30, 3 * 10, pixel_aspect=2 / 3)
+    text, cell = explain_text(frame, 30, 10)
+    # the centre pixel (30, 15) is in cell (15, 5) (column 30 // 2, row 15 // 3), its
+    # pixel (0, 0): column 30 - 2 * 15, row 15 - 3 * 5
+    assert cell == (5, 15)
+    assert text.splitlines()[1].startswith("pixel (30, 15) of a 60x30 image")
+    assert text.splitlines()[2] == "in cell (15, 5) of 2x3 pixels, the pixel (0, 0) of it"
+    one, _ = explain_text(frame, 60, 30)  # a pixel per cell: nothing to say
+    assert "in cell" not in one
 
 
 def test_v_cycles_the_comparisons_and_the_status_line_says_which():

@@ -334,16 +334,13 @@ def _explain_panel(
     panel; the explained pixel is marked with a red ``+``: a glyph, or drawn into
     ``image`` (the picture in pixels, modified) when given.
     """
-    from termshade.explain import explain_frame_pixel
-
     w, h = frame.width, frame.height
-    text, _, _ = explain_frame_pixel(frame, w // 2, h // 2)
+    text, (mr, mc) = explain_text(frame, pic_cols, rows)
     if image is not None:
         arm = max(min(w, h) // 60, 2)
         image[h // 2, max(w // 2 - arm, 0) : w // 2 + arm + 1] = (*MARK, 255)
         image[max(h // 2 - arm, 0) : h // 2 + arm + 1, w // 2] = (*MARK, 255)
     else:
-        mr, mc = (h // 2) * rows // h, (w // 2) * pic_cols // w
         cells.chars[mr, mc] = ord("+")
         cells.fg[mr, mc] = MARK
         cells.has_fg[mr, mc] = True
@@ -352,6 +349,32 @@ def _explain_panel(
     for i in range(rows):
         line = lines[i] if i < len(lines) else ""
         _put_text(cells, i, pic_cols, ("| " + line)[:width].ljust(width))
+
+
+def explain_text(frame: Frame, pic_cols: int, rows: int) -> tuple[str, tuple[int, int]]:
+    """The explain panel's text for the pixel at the centre of ``frame``, drawn in
+    ``pic_cols`` x ``rows`` cells, and the cell (row, column) it falls in.
+
+    A cell shows several of the frame's pixels (2 of half blocks, 6 of sextants, a
+    cell's worth in real pixels), and the mark covers the whole cell, so the text says
+    which of them is explained: ``in cell (column, row) of 2x3 pixels, the pixel (x, y)
+    of it``, counted from 0 at the cell's top left.
+    """
+    from termshade.explain import explain_frame_pixel
+
+    w, h = frame.width, frame.height
+    x, y = w // 2, h // 2
+    text, _, _ = explain_frame_pixel(frame, x, y)
+    mr, mc = y * rows // h, x * pic_cols // w
+    across, down = max(w // max(pic_cols, 1), 1), max(h // max(rows, 1), 1)
+    if across * down > 1:
+        where = (
+            f"in cell ({mc}, {mr}) of {across}x{down} pixels, "
+            f"the pixel ({x - mc * across}, {y - mr * down}) of it"
+        )
+        lines = text.splitlines()
+        text = "\n".join([*lines[:2], where, *lines[2:]])
+    return text, (mr, mc)
 
 
 def panel_lines(text: str, width: int, rows: int) -> list[str]:
