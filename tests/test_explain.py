@@ -144,3 +144,21 @@ def test_a_background_pixel_is_a_blank_as_render_draws_it():
     assert face == -1 and "a blank" in text and "character '.'" not in text
     covered, _, face = explain_pixel(scene, 32, 24, 64, 48)
     assert face >= 0 and "-> character '" in covered
+
+
+def test_the_palette_line_names_the_colours_terminals_draw():
+    from termshade.explain import palette_line
+
+    # palette colours are themselves: black is cube colour 16 and xterm colour 0; #875f00
+    # is cube levels (2, 1, 0) = 16 + 36 * 2 + 6 * 1 = 94
+    assert palette_line(np.array([0, 0, 0], np.uint8)) == (
+        "drawn in 256 colours as 16 (64/64); in 16 colours as 0 (64/64)"
+        " (an 8x8 patch, ordered dither)"
+    )
+    assert palette_line(np.array([135, 95, 0], np.uint8)).startswith(
+        "drawn in 256 colours as 94 (64/64);"
+    )
+    # in 16 colours a light grey lies between 7 and 8: a dither of both, shares adding to 64
+    sixteen = palette_line(np.array([183, 183, 183], np.uint8)).split("; in 16 colours as ")[1]
+    shares = {int(c): int(n) for c, n in re.findall(r"(\d+) \((\d+)/64\)", sixteen)}
+    assert set(shares) == {7, 8} and sum(shares.values()) == 64

@@ -234,23 +234,38 @@ def _point_lines(
     return out, total
 
 
+def palette_line(rgb8: np.ndarray) -> str:
+    """How 256- and 16-colour terminals draw the colour ``rgb8`` (3,) uint8: the palette
+    colours of an 8x8 patch of it as :func:`termshade.output.palette.quantize` dithers
+    it (terminal colour numbers, with their share of the 64 pixels)."""
+    from termshade.output.palette import FIRST_CODE, XTERM16, XTERM256, quantize
+
+    parts = []
+    for palette, depth in ((XTERM256, 256), (XTERM16, 16)):
+        index = quantize(np.full((8, 8, 3), rgb8, np.uint8), palette)
+        codes, counts = np.unique(index, return_counts=True)
+        first = FIRST_CODE[palette.name]
+        shares = [f"{int(c) + first} ({int(n)}/64)" for c, n in zip(codes, counts, strict=True)]
+        parts.append(f"in {depth} colours as {' and '.join(shares)}")
+    return "drawn " + "; ".join(parts) + " (an 8x8 patch, ordered dither)"
+
+
 def _result_lines(
     value: np.ndarray, rendered: np.ndarray | None = None, covered: bool = True
 ) -> list[str]:
     from termshade.output.cells import RAMP_10, luminance, ramp_indices, to_rgb8
-    from termshade.output.color import rgb_to_256
 
     v32 = np.asarray(value, np.float32)
     clamped = np.clip(v32, 0.0, 1.0)
     rgb8 = to_rgb8(v32[None, None])[0, 0]
     y = float(luminance(v32[None])[0])
     ch = RAMP_10[int(ramp_indices(np.array([y]), len(RAMP_10))[0])]
-    idx = int(np.asarray(rgb_to_256(rgb8[None])).reshape(-1)[0])
     out = [
         f"I (unclamped) = {vec(v32)}",
         f"clamped to [0, 1] = {vec(clamped)}",
         f"8 bit: round(255 I) = ({', '.join(str(int(c)) for c in rgb8)}) = "
-        f"#{''.join(f'{int(c):02x}' for c in rgb8)}  (256-colour palette: {idx})",
+        f"#{''.join(f'{int(c):02x}' for c in rgb8)}",
+        palette_line(rgb8),
         f"luminance Y = 0.2126 R + 0.7152 G + 0.0722 B = {num(y)}"
         + (
             f" -> character '{ch}' of the ramp \"{RAMP_10}\""
