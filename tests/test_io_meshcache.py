@@ -208,7 +208,8 @@ def test_the_command_gives_the_same_picture_from_the_kept_mesh(cache, tmp_path):
     run = [sys.executable, "-m", "termshade", "render", str(path), "--cols", "40", "--rows", "12"]
     time.sleep(meshcache.SETTLED + 0.1)  # its ctime settles
     first = subprocess.run(run, env=env, capture_output=True, check=True).stdout
-    assert len(list(cache.glob("*.npz"))) == 1
+    names = sorted(p.name for p in cache.glob("*.npz"))  # the mesh and its preparation
+    assert len(names) == 2 and names[1] == names[0].replace(".npz", ".render_mesh_180_0.npz")
     second = subprocess.run(run, env=env, capture_output=True, check=True).stdout
     env["TERMSHADE_MESH_CACHE"] = "0"
     parsed = subprocess.run(run, env=env, capture_output=True, check=True).stdout
@@ -235,3 +236,58 @@ def test_an_entry_of_other_code_is_not_loaded(cache, tmp_path):
     assert meshcache.store(cache, "x.npz", str(path), mesh, time.time() + 5.0, "aaaa")
     assert meshcache.load(cache / "x.npz", str(path), "aaaa") is not None
     assert meshcache.load(cache / "x.npz", str(path), "bbbb") is None
+
+
+def test_arrays_prepared_from_a_kept_mesh_come_back_with_it(cache, settled, tmp_path):
+    path = tmp_path / "m.obj"
+    path.write_bytes(OBJ)
+    first = meshcache.read(path, read_obj)
+    arrays = {"a": np.arange(6.0).reshape(2, 3), "b": np.array([1, 2], np.int64)}
+    assert meshcache.keep_prepared(first, "made_of_it", arrays)
+    again = meshcache.read(path, read_obj)  # another Mesh object, loaded from the entry
+    got = meshcache.prepared(again, "made_of_it")
+    assert got is not None and set(got) == {"a", "b"}
+    assert all(np.array_equal(got[k], arrays[k]) for k in arrays)
+    assert meshcache.prepared(again, "another_name") is None
+    path.write_bytes(OBJ.replace(b"v 1 1 0", b"v 1 1 1"))  # a new version of the file
+    changed = meshcache.read(path, read_obj)
+    assert meshcache.prepared(changed, "made_of_it") is None
+    assert meshcache.prepared(read_obj(path), "made_of_it") is None  # not read through it
+
+
+def test_the_renderers_preparation_is_kept_and_used(cache, settled, tmp_path):
+    import termshade
+    from termshade import api, pipeline
+
+    path = tmp_path / "m.obj"
+    path.write_bytes(OBJ)
+    scene = termshade.make_scene(str(path))
+    want = termshade.render(scene, 40, 30)
+    api.keep_prepared(scene)
+    assert len(list(cache.glob("*.render_mesh_180_0.npz"))) == 1
+    again = termshade.make_scene(str(path))
+    assert again.mesh is not scene.mesh
+    seeded = pipeline.known_render_mesh(again.mesh, 180.0)  # before any frame
+    computed = pipeline.known_render_mesh(scene.mesh, 180.0)
+    assert seeded is not None and computed is not None
+    for key in ("positions", "normals", "triangles", "vertex", "face_normal", "valid"):
+        assert np.array_equal(getattr(seeded, key), getattr(computed, key)), key
+    got = termshade.render(again, 40, 30)
+    assert np.array_equal(got.color, want.color) and np.array_equal(got.mask, want.mask)
+
+
+def test_a_preparation_that_does_not_fit_the_mesh_is_not_used(tmp_path):
+    from termshade.geometry import render_mesh_arrays, render_mesh_from_arrays
+    from termshade.pipeline import cached_render_mesh
+
+    path = tmp_path / "m.obj"
+    path.write_bytes(OBJ.replace(b"mtllib look.mtl\n", b""))
+    mesh = read_obj(path)
+    arrays = render_mesh_arrays(cached_render_mesh(mesh, 180.0))
+    assert render_mesh_from_arrays(mesh, arrays) is not None
+    bad = dict(arrays, triangles=arrays["triangles"] + 100)  # past the shading vertices
+    assert render_mesh_from_arrays(mesh, bad) is None
+    assert (
+        render_mesh_from_arrays(mesh, dict(arrays, valid=arrays["valid"].astype(np.int8))) is None
+    )
+    assert render_mesh_from_arrays(mesh, {k: v for k, v in arrays.items() if k != "unit"}) is None

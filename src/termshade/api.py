@@ -5,11 +5,13 @@ from __future__ import annotations
 import os
 import threading
 import warnings
+import weakref
 from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
 from termshade import kernels, speedups
+from termshade.mesh import Mesh
 from termshade.pipeline import Frame, render
 from termshade.scene import Scene
 from termshade.scenefile import read_scene_file, scene_from_dict
@@ -17,14 +19,55 @@ from termshade.threads import in_background
 
 
 def with_mesh(scene: Scene) -> Scene:
-    """``scene`` with its mesh loaded from ``scene.model.source`` (once)."""
+    """``scene`` with its mesh loaded from ``scene.model.source`` (once), and, when the
+    mesh's file was read before (:mod:`termshade.io.meshcache`), the renderer's
+    preparation of it kept then (:func:`keep_prepared`)."""
     if scene.mesh is not None:
         return scene
     from termshade.io import load_mesh
 
     params = {"sides": scene.model.sides} if scene.model.source == "prism" else {}
     mesh = load_mesh(scene.model.source, **params)
+    _seed_prepared(mesh, scene.model.crease_angle)
     return replace(scene, mesh=mesh)
+
+
+def _prepared_name(crease_angle: float) -> str:
+    return "render_mesh_" + f"{crease_angle!r}".replace(".", "_").replace("-", "m")
+
+
+def _seed_prepared(mesh: Mesh, crease_angle: float) -> None:
+    from termshade.geometry import render_mesh_from_arrays
+    from termshade.io import meshcache
+    from termshade.pipeline import remember_render_mesh
+
+    arrays = meshcache.prepared(mesh, _prepared_name(crease_angle))
+    rm = None if arrays is None else render_mesh_from_arrays(mesh, arrays)
+    if rm is not None:
+        remember_render_mesh(mesh, crease_angle, rm)
+        _KEPT.add(mesh)
+
+
+_KEPT: weakref.WeakSet[Mesh] = weakref.WeakSet()
+
+
+def keep_prepared(scene: Scene) -> None:
+    """Keep the renderer's preparation of ``scene``'s mesh (shading vertices, normals,
+    bounds: :class:`termshade.geometry.RenderMesh`) beside the mesh's kept copy, so that
+    the next run that opens the file skips it too; nothing when it is not prepared yet,
+    was loaded so, or the mesh was not read through the cache. Front ends call this once
+    a frame is drawn (the 1.1 M-triangle scan-like bunny: 0.25 s of its first frame)."""
+    from termshade.geometry import render_mesh_arrays
+    from termshade.io import meshcache
+    from termshade.pipeline import known_render_mesh
+
+    mesh, crease = scene.mesh, scene.model.crease_angle
+    if mesh is None or mesh in _KEPT:
+        return
+    rm = known_render_mesh(mesh, crease)
+    if rm is not None:
+        meshcache.keep_prepared(mesh, _prepared_name(crease), render_mesh_arrays(rm))
+        _KEPT.add(mesh)
 
 
 def load_scene(path: str | os.PathLike[str]) -> Scene:

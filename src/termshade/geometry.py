@@ -74,6 +74,77 @@ class RenderMesh:
     unit: float = 1.0
 
 
+#: The arrays of a :class:`RenderMesh` that :func:`render_mesh_arrays` gives (the rest
+#: is the mesh's own).
+PREPARED = (
+    "positions",
+    "normals",
+    "triangles",
+    "vertex",
+    "face_normal",
+    "face_centroid",
+    "valid",
+    "face_material",
+    "center",
+    "radius",
+    "unit",
+)
+
+
+def render_mesh_arrays(rm: RenderMesh) -> dict[str, np.ndarray]:
+    """What of ``rm`` is not the mesh's own, as arrays (for keeping it between runs)."""
+    return {k: np.asarray(getattr(rm, k)) for k in PREPARED}
+
+
+def render_mesh_from_arrays(mesh: Mesh, arrays: dict[str, np.ndarray]) -> RenderMesh | None:
+    """The :class:`RenderMesh` of ``mesh`` from :func:`render_mesh_arrays`, or None when
+    they do not fit it (names, shapes, dtypes, indices in range: the kernels index
+    with them unchecked)."""
+    if set(arrays) != set(PREPARED):
+        return None
+    a = arrays
+    f, v = len(mesh.faces), len(mesh.vertices)
+    s = len(a["positions"])
+    want = {
+        "positions": ((s, 3), np.float64),
+        "normals": ((s, 3), np.float64),
+        "triangles": ((f, 3), np.int64),
+        "vertex": ((s,), np.int64),
+        "face_normal": ((f, 3), np.float64),
+        "face_centroid": ((f, 3), np.float64),
+        "valid": ((f,), np.bool_),
+        "face_material": ((f,), np.int32),
+        "center": ((3,), np.float64),
+        "radius": ((), np.float64),
+        "unit": ((), np.float64),
+    }
+    if any(a[k].shape != shape or a[k].dtype != dtype for k, (shape, dtype) in want.items()):
+        return None
+    tris, vertex, material = a["triangles"], a["vertex"], a["face_material"]
+    if f and (tris.min() < 0 or tris.max() >= s):
+        return None
+    if s and (vertex.min() < 0 or vertex.max() >= v):
+        return None
+    if f and (material.min() < -1 or material.max() >= len(mesh.materials)):
+        return None
+    return RenderMesh(
+        positions=a["positions"],
+        normals=a["normals"],
+        triangles=tris,
+        vertex=vertex,
+        face_normal=a["face_normal"],
+        face_centroid=a["face_centroid"],
+        valid=a["valid"],
+        edges=mesh.edges,
+        face_material=material,
+        polygon=mesh.polygon,
+        materials=mesh.materials,
+        center=a["center"],
+        radius=float(a["radius"]),
+        unit=float(a["unit"]),
+    )
+
+
 def triangle_cross(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Un-normalised face normals ``n' = (P3 - P2) x (P1 - P2)``, shape (F, 3).
 

@@ -125,6 +125,17 @@ def cached_render_mesh(mesh: Mesh, crease_angle: float) -> RenderMesh:
     return per_mesh[crease_angle]
 
 
+def known_render_mesh(mesh: Mesh, crease_angle: float) -> RenderMesh | None:
+    """The :class:`RenderMesh` of ``mesh`` at ``crease_angle`` if this process has it."""
+    return _RENDER_MESHES.get(mesh, {}).get(crease_angle)
+
+
+def remember_render_mesh(mesh: Mesh, crease_angle: float, rm: RenderMesh) -> None:
+    """Use ``rm`` as the :class:`RenderMesh` of ``mesh`` at ``crease_angle`` (one kept
+    from an earlier run: :func:`termshade.api.with_mesh`)."""
+    _RENDER_MESHES.setdefault(mesh, {})[crease_angle] = rm
+
+
 def scene_mesh(scene: Scene) -> Mesh:
     """The loaded mesh of ``scene`` (a :class:`SceneError` when it has none)."""
     if scene.mesh is None:

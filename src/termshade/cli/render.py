@@ -11,7 +11,7 @@ import os
 import sys
 from dataclasses import replace
 
-from termshade.api import rehearsal
+from termshade.api import keep_prepared, rehearsal
 from termshade.framing import fitted_height
 from termshade.graphics import Pixels, detect, truecolor_named
 from termshade.io.tables import kept_pairs
@@ -85,6 +85,7 @@ def run(args: argparse.Namespace) -> int:
         write_stdout(data)
     else:
         atomic_write(args.output, data)
+    keep_prepared(scene)  # the next render of this file starts from its preparation
     return 0
 
 

@@ -181,7 +181,7 @@ def _package_obj(file: str, name: str) -> Mesh:
             from termshade.io.obj import read_obj  # not needed for a kept copy
 
             mesh = meshcache.read(folder / file, read_obj)
-    return _renamed(mesh, name)
+    return meshcache.adopt(_renamed(mesh, name), mesh)
 
 
 def teapot() -> Mesh:

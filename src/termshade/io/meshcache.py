@@ -33,10 +33,12 @@ import json
 import os
 import stat
 import time
+import weakref
 import zipfile
 import zlib
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -53,6 +55,10 @@ ENTRY_MAX = 256 << 20
 TOTAL_MAX = 1 << 30
 
 _ARRAYS = ("vertices", "faces", "polygon", "edges", "normals", "face_normals", "face_material")
+
+#: The entry each mesh of this process was loaded from or stored as, and its token
+#: (the code's key and the file's stamp): what :func:`prepared` files belong to.
+_ORIGIN: weakref.WeakKeyDictionary[Mesh, tuple[Path, str]] = weakref.WeakKeyDictionary()
 
 
 def folder(env: dict[str, str] | os._Environ[str] = os.environ) -> Path:
@@ -162,7 +168,12 @@ def load(entry: Path, path: str, key: str) -> Mesh | None:
         return None  # missing, partial (the zip's checksums), foreign
     with contextlib.suppress(OSError):
         os.utime(entry)  # used now: trimmed last
+    _ORIGIN[mesh] = (entry, _token(key, meta["stamp"]))
     return mesh
+
+
+def _token(key: str, stamp: list[int] | None) -> str:
+    return f"{key}:{stamp}"
 
 
 def _material(fields: dict) -> dict:
@@ -200,8 +211,68 @@ def store(where: Path, name: str, path: str, mesh: Mesh, read_at: float, key: st
     finally:
         with contextlib.suppress(OSError):
             part.unlink()
+    _ORIGIN[mesh] = (where / name, _token(key, stamps[0][1]))
     trim(where)
     return True
+
+
+def adopt(copy: Mesh, mesh: Mesh) -> Mesh:
+    """``copy`` (a :func:`dataclasses.replace` of ``mesh`` with the same arrays) has the
+    entry of ``mesh``, for :func:`prepared`; returns ``copy``."""
+    if mesh in _ORIGIN:
+        _ORIGIN[copy] = _ORIGIN[mesh]
+    return copy
+
+
+def _prepared_path(entry: Path, name: str) -> Path:
+    if not name.isidentifier():
+        raise ValueError(f"a prepared table's name is an identifier, got {name!r}")
+    return entry.with_name(f"{entry.stem}.{name}.npz")
+
+
+def prepared(mesh: Mesh, name: str) -> dict[str, np.ndarray] | None:
+    """Arrays kept beside the entry ``mesh`` came from under ``name`` by
+    :func:`keep_prepared` (what a later stage derived from the mesh, such as the
+    renderer's shading vertices), or None: none kept, or kept for another version of
+    the file or the code, or not loadable. The caller checks that they fit."""
+    origin = _ORIGIN.get(mesh)
+    if origin is None or not speedups.on(speedups.MESH_CACHE):
+        return None
+    entry, token = origin
+    try:
+        with (
+            open(_prepared_path(entry, name), "rb") as file,
+            np.load(file, allow_pickle=False) as data,
+        ):
+            if bytes(data["token"]).decode() != token:
+                return None
+            return {k: data[k] for k in data.files if k != "token"}
+    except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile):
+        return None
+
+
+def keep_prepared(mesh: Mesh, name: str, arrays: dict[str, np.ndarray]) -> bool:
+    """Keep ``arrays`` beside the entry of ``mesh`` under ``name`` (nothing when the mesh
+    was not read through this cache, or the arrays pass :data:`ENTRY_MAX`)."""
+    origin = _ORIGIN.get(mesh)
+    if origin is None or not speedups.on(speedups.MESH_CACHE):
+        return False
+    if sum(np.asarray(a).nbytes for a in arrays.values()) > ENTRY_MAX:
+        return False
+    entry, token = origin
+    path = _prepared_path(entry, name)
+    part = path.with_name(f".{path.name}.{os.getpid()}.part")
+    try:
+        stored: dict[str, Any] = {"token": np.frombuffer(token.encode(), np.uint8), **arrays}
+        with open(part, "wb") as out:
+            np.savez(out, **stored)
+        os.replace(part, path)
+        return True
+    except OSError:
+        return False
+    finally:
+        with contextlib.suppress(OSError):
+            part.unlink()
 
 
 def _fields(material: Material) -> dict:
@@ -232,6 +303,9 @@ def trim(where: Path, total_max: int = TOTAL_MAX) -> None:
 
 
 __all__ = [
+    "adopt",
+    "keep_prepared",
+    "prepared",
     "ENTRY_MAX",
     "KEPT",
     "SETTLED",

@@ -11,7 +11,7 @@ import contextlib
 import os
 from collections.abc import Mapping
 
-from termshade.api import rehearsal
+from termshade.api import keep_prepared, rehearsal
 from termshade.errors import UsageError
 from termshade.io.tables import kept_pairs
 from termshade.output.cells import RAMP_10
@@ -170,13 +170,16 @@ def run_viewer(
         ).frame((MIN_COLS, MIN_ROWS), 0.0),
         scene,
     )
-    with kept_pairs(for_depth(choice.depth)), Terminal(in_fd, out_fd) as term:
-        viewer.feed(found.typed, 0.0)  # keys typed while the terminal was asked
-        try:
-            return run(viewer, term)
-        finally:
-            with contextlib.suppress(OSError):  # a terminal that has gone away
-                term.write(viewer.close())
+    try:
+        with kept_pairs(for_depth(choice.depth)), Terminal(in_fd, out_fd) as term:
+            viewer.feed(found.typed, 0.0)  # keys typed while the terminal was asked
+            try:
+                return run(viewer, term)
+            finally:
+                with contextlib.suppress(OSError):  # a terminal that has gone away
+                    term.write(viewer.close())
+    finally:  # the terminal restored: the next start on this file skips the preparation
+        keep_prepared(scene)
 
 
 __all__ = [
