@@ -78,7 +78,7 @@ def test_second_read_loads_what_the_first_parsed(cache, settled, tmp_path):
     same(first, second)
     assert second.materials[0].color == (0.9, 0.1, 0.1)
     assert second.face_material.tolist() == [0, 0]
-    assert len(list(cache.glob("*.npz"))) == 1
+    assert len(list(cache.glob("*.mesh"))) == 1
 
 
 @pytest.mark.parametrize("name", ["teapot", "tux"])
@@ -88,7 +88,7 @@ def test_builtin_models_through_the_cache_are_the_parsed_ones(cache, name, monke
     monkeypatch.setenv("TERMSHADE_MESH_CACHE", "0")
     same(builtin_mesh(name), again)
     same(kept, again)
-    assert len(list(cache.glob("*.npz"))) == 1
+    assert len(list(cache.glob("*.mesh"))) == 1
 
 
 def test_a_file_changed_just_now_is_parsed_every_time(cache, tmp_path):
@@ -97,7 +97,7 @@ def test_a_file_changed_just_now_is_parsed_every_time(cache, tmp_path):
     meshcache.read(tmp_path / "m.obj", reader)
     meshcache.read(tmp_path / "m.obj", reader)
     assert reader.calls == 2
-    assert not cache.exists() or not list(cache.glob("*.npz"))
+    assert not cache.exists() or not list(cache.glob("*.mesh"))
 
 
 def test_an_old_mtime_with_a_new_ctime_is_not_settled(cache, tmp_path):
@@ -132,7 +132,7 @@ def test_a_damaged_entry_is_a_miss_and_is_replaced(cache, settled, tmp_path):
     path.write_bytes(OBJ)
     reader = Counting()
     meshcache.read(path, reader)
-    (entry,) = cache.glob("*.npz")
+    (entry,) = cache.glob("*.mesh")
     entry.write_bytes(entry.read_bytes()[:100])
     meshcache.read(path, reader)
     meshcache.read(path, reader)
@@ -145,7 +145,7 @@ def test_an_entry_with_pickled_objects_is_not_loaded(cache, settled, tmp_path):
     path.write_bytes(OBJ)
     reader = Counting()
     meshcache.read(path, reader)
-    (entry,) = cache.glob("*.npz")
+    (entry,) = cache.glob("*.mesh")
     with open(entry, "wb") as out:
         np.savez(out, meta=np.array([{"path": str(path)}], dtype=object))
     meshcache.read(path, reader)
@@ -157,16 +157,16 @@ def test_large_meshes_are_not_kept_and_the_folder_is_trimmed(cache, settled, tmp
         (tmp_path / f"m{k}.obj").write_bytes(OBJ)
     monkeypatch.setattr(meshcache, "ENTRY_MAX", 10)
     meshcache.read(tmp_path / "m0.obj", read_obj)
-    assert not cache.exists() or not list(cache.glob("*.npz"))
+    assert not cache.exists() or not list(cache.glob("*.mesh"))
     monkeypatch.setattr(meshcache, "ENTRY_MAX", 1 << 20)
     for k in range(3):
         meshcache.read(tmp_path / f"m{k}.obj", read_obj)
-        entry = max(cache.glob("*.npz"), key=lambda p: p.stat().st_mtime_ns)
+        entry = max(cache.glob("*.mesh"), key=lambda p: p.stat().st_mtime_ns)
         t = 1000.0 + k  # least recently used: m0
         os.utime(entry, (t, t))
     size = entry.stat().st_size
     meshcache.trim(cache, total_max=2 * size)
-    kept = sorted(p.stat().st_mtime for p in cache.glob("*.npz"))
+    kept = sorted(p.stat().st_mtime for p in cache.glob("*.mesh"))
     assert kept == [1001.0, 1002.0]
 
 
@@ -195,7 +195,7 @@ def test_other_formats_round_trip(cache, settled, tmp_path, ext):
     path = tmp_path / f"m{ext}"
     mesh.export(path)
     parsed = read_mesh(path)
-    assert len(list(cache.glob("*.npz"))) == 1
+    assert len(list(cache.glob("*.mesh"))) == 1
     same(parsed, read_mesh(path))
 
 
@@ -208,8 +208,8 @@ def test_the_command_gives_the_same_picture_from_the_kept_mesh(cache, tmp_path):
     run = [sys.executable, "-m", "termshade", "render", str(path), "--cols", "40", "--rows", "12"]
     time.sleep(meshcache.SETTLED + 0.1)  # its ctime settles
     first = subprocess.run(run, env=env, capture_output=True, check=True).stdout
-    names = sorted(p.name for p in cache.glob("*.npz"))  # the mesh and its preparation
-    assert len(names) == 2 and names[1] == names[0].replace(".npz", ".render_mesh_180_0.npz")
+    names = sorted(p.name for p in cache.glob("*.mesh"))  # the mesh and its preparation
+    assert len(names) == 2 and names[1] == names[0].replace(".mesh", ".render_mesh_180_0.mesh")
     second = subprocess.run(run, env=env, capture_output=True, check=True).stdout
     env["TERMSHADE_MESH_CACHE"] = "0"
     parsed = subprocess.run(run, env=env, capture_output=True, check=True).stdout
@@ -264,7 +264,7 @@ def test_the_renderers_preparation_is_kept_and_used(cache, settled, tmp_path):
     scene = termshade.make_scene(str(path))
     want = termshade.render(scene, 40, 30)
     api.keep_prepared(scene)
-    assert len(list(cache.glob("*.render_mesh_180_0.npz"))) == 1
+    assert len(list(cache.glob("*.render_mesh_180_0.mesh"))) == 1
     again = termshade.make_scene(str(path))
     assert again.mesh is not scene.mesh
     seeded = pipeline.known_render_mesh(again.mesh, 180.0)  # before any frame
@@ -291,3 +291,46 @@ def test_a_preparation_that_does_not_fit_the_mesh_is_not_used(tmp_path):
         render_mesh_from_arrays(mesh, dict(arrays, valid=arrays["valid"].astype(np.int8))) is None
     )
     assert render_mesh_from_arrays(mesh, {k: v for k, v in arrays.items() if k != "unit"}) is None
+
+
+def test_arrays_are_written_and_mapped_back(tmp_path):
+    arrays = {
+        "f": np.arange(12.0).reshape(4, 3),
+        "i": np.array([[1, 2, 3]], np.int64),
+        "empty": np.zeros((0, 3), np.int64),
+        "flag": np.array([True, False]),
+        "scalar": np.array(2.5),
+        "small": np.arange(3, dtype=np.int32),
+    }
+    path = tmp_path / "x.mesh"
+    meshcache.write_arrays(path, {"note": "hi"}, arrays)
+    meta, got = meshcache.read_arrays(path)
+    assert meta == {"note": "hi"} and set(got) == set(arrays)
+    for k, a in arrays.items():
+        assert got[k].dtype == a.dtype and got[k].shape == a.shape and np.array_equal(got[k], a)
+    got["f"][0, 0] = 99.0  # copy-on-write: this process's copy only
+    assert meshcache.read_arrays(path)[1]["f"][0, 0] == 0.0
+    with pytest.raises(ValueError):
+        meshcache.write_arrays(path, {}, {"o": np.array(["text"])})
+    whole = path.read_bytes()
+    path.write_bytes(whole[:-8])  # cut short: the last array is not all there
+    assert meshcache.read_arrays(path) is None
+    path.write_bytes(b"PK\x03\x04" + whole[4:])  # not this format
+    assert meshcache.read_arrays(path) is None
+
+
+def test_a_kept_mesh_whose_indices_do_not_fit_is_not_loaded(cache, settled, tmp_path):
+    path = tmp_path / "m.obj"
+    path.write_bytes(OBJ)
+    mesh = meshcache.read(path, read_obj)
+    (entry,) = cache.glob("*.mesh")
+    meta, arrays = meshcache.read_arrays(entry)
+    assert meshcache.load(entry, str(path), meta["key"]) is not None
+    bad = {k: np.array(a) for k, a in arrays.items()}
+    bad["faces"][0, 0] = len(mesh.vertices)  # one past the last vertex
+    meshcache.write_arrays(entry, meta, bad)
+    assert meshcache.load(entry, str(path), meta["key"]) is None
+    bad = {k: np.array(a) for k, a in arrays.items()}
+    bad["face_material"][0] = 5  # the mesh has one material
+    meshcache.write_arrays(entry, meta, bad)
+    assert meshcache.load(entry, str(path), meta["key"]) is None

@@ -1,6 +1,8 @@
 """Parsed meshes kept on disk, so that opening the same file again skips its parser.
 
-A mesh file read once is stored as uncompressed ``.npz`` arrays in
+A mesh file read once is stored as its arrays (:func:`write_arrays`, mapped back by
+:func:`read_arrays`: a kept 1.1 M-triangle mesh loads in milliseconds, where an
+uncompressed ``.npz`` took 0.25-0.45 s to read and check) in
 ``$XDG_CACHE_HOME/termshade/meshes`` (``~/.cache/...``), with what it was read
 from: the file's size, modification and change times, inode and device, and the
 same of every companion file the reader looked at (an OBJ's MTL files, found or
@@ -34,7 +36,6 @@ import os
 import stat
 import time
 import weakref
-import zipfile
 import zlib
 from collections.abc import Callable
 from pathlib import Path
@@ -46,7 +47,7 @@ from termshade import speedups
 from termshade.mesh import Material, Mesh
 
 #: Format of an entry; part of its key, so that a new layout never reads an old one.
-VERSION = 1
+VERSION = 2
 #: Seconds a file must be unchanged before its mesh is kept (see the module docstring).
 SETTLED = 2.0
 #: Largest mesh kept, in bytes of arrays (a 10-million-triangle scan is about 500 MB).
@@ -59,6 +60,76 @@ _ARRAYS = ("vertices", "faces", "polygon", "edges", "normals", "face_normals", "
 #: The entry each mesh of this process was loaded from or stored as, and its token
 #: (the code's key and the file's stamp): what :func:`prepared` files belong to.
 _ORIGIN: weakref.WeakKeyDictionary[Mesh, tuple[Path, str]] = weakref.WeakKeyDictionary()
+
+
+#: The first bytes of a file of :func:`write_arrays`.
+MAGIC = b"TSARRAY1"
+#: Array data starts at multiples of this many bytes.
+ALIGN = 64
+#: The dtypes a kept file may hold.
+DTYPES = ("<f8", "<i8", "<i4", "|u1", "|b1")
+
+
+def write_arrays(path: Path, meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> None:
+    """Write ``meta`` (JSON) and ``arrays`` to ``path`` through a rename: :data:`MAGIC`, the
+    header's length (8 bytes, little-endian), the header (JSON: ``meta`` and each array's
+    offset, dtype and shape), then the arrays' bytes, each at a multiple of :data:`ALIGN`,
+    so that :func:`read_arrays` maps them instead of reading them."""
+    layout, offset, parts = {}, 0, []
+    for name, array in arrays.items():
+        a = np.asarray(array)
+        a = a if a.flags.c_contiguous else a.copy(order="C")  # (0-d arrays stay 0-d)
+        if a.dtype.str not in DTYPES:
+            raise ValueError(f"{name}: dtype {a.dtype.str} cannot be kept")
+        offset = -(-offset // ALIGN) * ALIGN
+        layout[name] = [offset, a.dtype.str, list(a.shape)]
+        parts.append((offset, a))
+        offset += a.nbytes
+    head = json.dumps({"meta": meta, "arrays": layout}).encode()
+    start = -(-(len(MAGIC) + 8 + len(head)) // ALIGN) * ALIGN
+    part = path.with_name(f".{path.name}.{os.getpid()}.part")
+    try:
+        with open(part, "wb") as out:
+            out.write(MAGIC + len(head).to_bytes(8, "little") + head)
+            for at, a in parts:
+                out.seek(start + at)
+                out.write(a.data)
+            out.truncate(start + offset)
+        os.replace(part, path)
+    finally:
+        with contextlib.suppress(OSError):
+            part.unlink()
+
+
+def read_arrays(path: Path) -> tuple[dict[str, Any], dict[str, np.ndarray]] | None:
+    """``(meta, arrays)`` of a file of :func:`write_arrays`, the arrays mapped from it
+    copy-on-write (a page is read when first touched; writing to an array changes this
+    process's copy only); None for a missing, short or foreign file."""
+    try:
+        with open(path, "rb") as file:
+            first = file.read(len(MAGIC) + 8)
+            if len(first) != len(MAGIC) + 8 or first[: len(MAGIC)] != MAGIC:
+                return None
+            n = int.from_bytes(first[len(MAGIC) :], "little")
+            size = os.fstat(file.fileno()).st_size
+            if n > size:
+                return None
+            head = json.loads(file.read(n).decode())
+        start = -(-(len(MAGIC) + 8 + n) // ALIGN) * ALIGN
+        arrays = {}
+        mapped = np.memmap(path, mode="c") if size > start else np.zeros(0, np.uint8)
+        for name, (offset, dtype, shape) in head["arrays"].items():
+            if dtype not in DTYPES or any(not isinstance(d, int) or d < 0 for d in shape):
+                return None
+            count = int(np.prod(shape, dtype=np.int64))
+            nbytes = count * np.dtype(dtype).itemsize
+            at = start + int(offset)
+            if offset < 0 or at + nbytes > size:
+                return None
+            arrays[name] = np.asarray(mapped[at : at + nbytes]).view(dtype).reshape(tuple(shape))
+        return head["meta"], arrays
+    except (OSError, ValueError, KeyError, TypeError, UnicodeDecodeError):
+        return None
 
 
 def folder(env: dict[str, str] | os._Environ[str] = os.environ) -> Path:
@@ -84,7 +155,7 @@ def _entry(path: str, source_key: str) -> str:
     text = f"{VERSION}\0{source_key}\0{os.path.abspath(path)}\0{path}".encode(
         "utf-8", "surrogateescape"
     )
-    return f"{zlib.crc32(text):08x}{zlib.adler32(text):08x}.npz"
+    return f"{zlib.crc32(text):08x}{zlib.adler32(text):08x}.mesh"
 
 
 def _code_key() -> str:
@@ -141,35 +212,74 @@ def read(path: str | os.PathLike[str], reader: Callable[[Path], Mesh]) -> Mesh:
 def load(entry: Path, path: str, key: str) -> Mesh | None:
     """The mesh of ``entry`` when it was read from ``path`` as it is now, by the code of
     source key ``key`` (:func:`termshade.jit.source_key`), else None."""
+    kept = read_arrays(entry)
+    if kept is None:
+        return None  # missing, short or foreign
+    meta, arrays = kept
     try:
-        with open(entry, "rb") as file, np.load(file, allow_pickle=False) as data:
-            meta = json.loads(bytes(data["meta"]).decode())
-            if meta.get("path") != path or meta.get("key") != key:
-                return None
-            if meta.get("stamp") != _stamp(path):
-                return None
-            if any(_stamp(c) != s for c, s in meta.get("companions", ())):
-                return None
-            arrays = {k: data[k] for k in _ARRAYS if k in data.files}
-            mesh = Mesh(
-                vertices=arrays["vertices"],
-                faces=arrays["faces"],
-                polygon=arrays["polygon"],
-                edges=arrays["edges"],
-                normals=arrays.get("normals"),
-                face_normals=arrays.get("face_normals"),
-                materials=tuple(Material(**_material(m)) for m in meta["materials"]),
-                face_material=arrays["face_material"],
-                name=meta["name"],
-                warnings=tuple(meta["warnings"]),
-                companions=tuple(c for c, _ in meta["companions"]),
-            )
-    except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile):
-        return None  # missing, partial (the zip's checksums), foreign
+        if meta.get("path") != path or meta.get("key") != key:
+            return None
+        if meta.get("stamp") != _stamp(path):
+            return None
+        if any(_stamp(c) != s for c, s in meta.get("companions", ())):
+            return None
+        if not _fits(arrays, len(meta["materials"])):
+            return None
+        mesh = Mesh(
+            vertices=arrays["vertices"],
+            faces=arrays["faces"],
+            polygon=arrays["polygon"],
+            edges=arrays["edges"],
+            normals=arrays.get("normals"),
+            face_normals=arrays.get("face_normals"),
+            materials=tuple(Material(**_material(m)) for m in meta["materials"]),
+            face_material=arrays["face_material"],
+            name=meta["name"],
+            warnings=tuple(meta["warnings"]),
+            companions=tuple(c for c, _ in meta["companions"]),
+        )
+    except (ValueError, KeyError, TypeError, AttributeError):
+        return None  # foreign
     with contextlib.suppress(OSError):
         os.utime(entry)  # used now: trimmed last
     _ORIGIN[mesh] = (entry, _token(key, meta["stamp"]))
     return mesh
+
+
+def _fits(arrays: dict[str, np.ndarray], n_materials: int) -> bool:
+    """Do a kept mesh's arrays have the shapes, dtypes and index ranges of a mesh (a
+    damaged file must not reach the kernels, which index with them unchecked)?"""
+    want = {
+        "vertices": (2, np.float64),
+        "faces": (2, np.int64),
+        "polygon": (1, np.int64),
+        "edges": (1, np.uint8),
+        "face_material": (1, np.int32),
+        "normals": (2, np.float64),
+        "face_normals": (2, np.int64),
+    }
+    if not {"vertices", "faces", "polygon", "edges", "face_material"} <= set(arrays) <= set(want):
+        return False
+    if any(a.ndim != want[k][0] or a.dtype != want[k][1] for k, a in arrays.items()):
+        return False
+    v, f = arrays["vertices"], arrays["faces"]
+    if v.shape[1:] != (3,) or f.shape[1:] != (3,):
+        return False
+    n = len(f)
+    if any(len(arrays[k]) != n for k in ("polygon", "edges", "face_material")):
+        return False
+    checks = [(f, len(v)), (arrays["polygon"], n)]
+    if "normals" in arrays or "face_normals" in arrays:
+        normals, corners = arrays.get("normals"), arrays.get("face_normals")
+        if normals is None or corners is None or corners.shape != f.shape:
+            return False
+        if normals.shape[1:] != (3,):
+            return False
+        checks.append((corners, len(normals)))
+    if n and any(a.min() < 0 or a.max() >= top for a, top in checks):
+        return False
+    material = arrays["face_material"]
+    return not n or (material.min() >= -1 and material.max() < n_materials)
 
 
 def _token(key: str, stamp: list[int] | None) -> str:
@@ -202,15 +312,7 @@ def store(where: Path, name: str, path: str, mesh: Mesh, read_at: float, key: st
         "materials": [_fields(m) for m in mesh.materials],
     }
     where.mkdir(parents=True, exist_ok=True)
-    part = where / f".{name}.{os.getpid()}.part"
-    try:
-        with open(part, "wb") as out:
-            blob = np.frombuffer(json.dumps(meta).encode(), np.uint8)
-            np.savez(out, meta=blob, **arrays)
-        os.replace(part, where / name)
-    finally:
-        with contextlib.suppress(OSError):
-            part.unlink()
+    write_arrays(where / name, meta, arrays)
     _ORIGIN[mesh] = (where / name, _token(key, stamps[0][1]))
     trim(where)
     return True
@@ -227,7 +329,7 @@ def adopt(copy: Mesh, mesh: Mesh) -> Mesh:
 def _prepared_path(entry: Path, name: str) -> Path:
     if not name.isidentifier():
         raise ValueError(f"a prepared table's name is an identifier, got {name!r}")
-    return entry.with_name(f"{entry.stem}.{name}.npz")
+    return entry.with_name(f"{entry.stem}.{name}.mesh")
 
 
 def prepared(mesh: Mesh, name: str) -> dict[str, np.ndarray] | None:
@@ -239,16 +341,13 @@ def prepared(mesh: Mesh, name: str) -> dict[str, np.ndarray] | None:
     if origin is None or not speedups.on(speedups.MESH_CACHE):
         return None
     entry, token = origin
-    try:
-        with (
-            open(_prepared_path(entry, name), "rb") as file,
-            np.load(file, allow_pickle=False) as data,
-        ):
-            if bytes(data["token"]).decode() != token:
-                return None
-            return {k: data[k] for k in data.files if k != "token"}
-    except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile):
+    path = _prepared_path(entry, name)
+    kept = read_arrays(path)
+    if kept is None or kept[0].get("token") != token:
         return None
+    with contextlib.suppress(OSError):
+        os.utime(path)  # used now: trimmed last
+    return kept[1]
 
 
 def keep_prepared(mesh: Mesh, name: str, arrays: dict[str, np.ndarray]) -> bool:
@@ -260,19 +359,11 @@ def keep_prepared(mesh: Mesh, name: str, arrays: dict[str, np.ndarray]) -> bool:
     if sum(np.asarray(a).nbytes for a in arrays.values()) > ENTRY_MAX:
         return False
     entry, token = origin
-    path = _prepared_path(entry, name)
-    part = path.with_name(f".{path.name}.{os.getpid()}.part")
     try:
-        stored: dict[str, Any] = {"token": np.frombuffer(token.encode(), np.uint8), **arrays}
-        with open(part, "wb") as out:
-            np.savez(out, **stored)
-        os.replace(part, path)
+        write_arrays(_prepared_path(entry, name), {"token": token}, arrays)
         return True
-    except OSError:
+    except (OSError, ValueError):
         return False
-    finally:
-        with contextlib.suppress(OSError):
-            part.unlink()
 
 
 def _fields(material: Material) -> dict:
@@ -289,7 +380,9 @@ def trim(where: Path, total_max: int = TOTAL_MAX) -> None:
     """Delete the least recently used entries until the folder holds at most ``total_max``
     bytes."""
     entries: list[tuple[float, int, Path]] = []
-    for p in where.glob("*.npz"):
+    for p in where.iterdir():  # kept files, and those of older versions
+        if p.name.startswith(".") or not p.is_file():
+            continue
         with contextlib.suppress(OSError):
             st = p.stat()
             entries.append((st.st_mtime, st.st_size, p))
