@@ -401,7 +401,7 @@ def test_every_numeric_key_s_range_is_in_the_spec_table():
     """The range column of docs/spec/scene.md names each bound of the code's table."""
     import math
 
-    from termshade.scenefile import _shown
+    from termshade.errors import bound_text as _shown
 
     ranges = key_table(SCENE_MD.read_text(), 3)
     for table, key, check in scene_keys():

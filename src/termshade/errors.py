@@ -5,6 +5,16 @@ from __future__ import annotations
 import os
 
 
+def bound_text(x: float) -> str:
+    """A bound as the messages, the help and the docs write it: ``16384``, ``0.5``,
+    ``1e6``, ``-1e300`` (``%g`` with the exponent's sign and zeros dropped)."""
+    text = f"{x:g}"
+    if "e" in text:
+        mantissa, exponent = text.split("e")
+        text = f"{mantissa}e{int(exponent)}"
+    return text
+
+
 class TermshadeError(Exception):
     """An error caused by the user's input (file, option, scene), not by a bug.
 

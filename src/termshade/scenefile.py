@@ -21,7 +21,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from termshade.errors import SceneError
+from termshade.errors import SceneError, bound_text
 from termshade.scene import MODES, SHADINGS, SPECULAR_MODELS, Light, Scene
 
 Check = Callable[[Any, str], Any]
@@ -45,16 +45,7 @@ class Bounds:
 
     def text(self) -> str:
         """The range as the errors say it: ``[0, 180]``, ``(0, 179]``, ``[-1e300, 1e300]``."""
-        return f"{'(' if self.lo_open else '['}{_shown(self.lo)}, {_shown(self.hi)}]"
-
-
-def _shown(x: float) -> str:
-    """``x`` as the docs write it: ``16384``, ``0.5``, ``1e6``, ``-1e300``."""
-    text = f"{x:g}"
-    if "e" in text:
-        mantissa, exponent = text.split("e")
-        text = f"{mantissa}e{int(exponent)}"
-    return text
+        return f"{'(' if self.lo_open else '['}{bound_text(self.lo)}, {bound_text(self.hi)}]"
 
 
 def _out_of_range(value: Any, key: str, bounds: Bounds) -> SceneError:

@@ -12,7 +12,7 @@ from collections.abc import Callable
 from typing import Any
 
 from termshade import __version__
-from termshade.errors import UsageError
+from termshade.errors import UsageError, bound_text
 from termshade.scene import MODES, SHADINGS, SPECULAR_MODELS
 
 COMMANDS = ("render", "view", "compare", "explain", "record")
@@ -88,19 +88,10 @@ def size(text: str) -> tuple[int, int]:
 size.bounds = (1, 16384, False)  # type: ignore[attr-defined]
 
 
-def _shown(x: float) -> str:
-    """A bound as the help writes it: ``4096``, ``0.25``, ``1e6``."""
-    text = f"{x:g}"
-    if "e" in text:
-        mantissa, exponent = text.split("e")
-        text = f"{mantissa}e{int(exponent)}"
-    return text
-
-
 def ranged(kind: type, low: float, high: float, *, open_low: bool = False) -> Callable[[str], Any]:
     """A parser of values of ``kind`` (int or float) in ``[low, high]`` (``(low, high]``
     with ``open_low``); a value outside is a one-line error that names the range."""
-    shown = f"{'more than ' if open_low else ''}{_shown(low)} to {_shown(high)}"
+    shown = f"{'more than ' if open_low else ''}{bound_text(low)} to {bound_text(high)}"
 
     def parse(text: str):
         try:
