@@ -81,7 +81,7 @@ def source_key(package_dir: Path = _PACKAGE_DIR) -> str:
         return _KEYS[signature]
     # the file is named by a checksum of the signature and holds the signature itself,
     # checked whole: two signatures that share a checksum only miss
-    memo = user_cache_root().parent / "source-keys" / f"{zlib.crc32(signature.encode()):08x}"
+    memo = termshade_cache() / "source-keys" / f"{zlib.crc32(signature.encode()):08x}"
     try:
         held, _, key = memo.read_text().rpartition("\n")
     except (OSError, UnicodeDecodeError):
@@ -130,10 +130,16 @@ def _remember(memo: Path, key: str) -> None:
             part.unlink()
 
 
-def user_cache_root(env: dict[str, str] | os._Environ[str] = os.environ) -> Path:
-    """The per-user cache directory (``$XDG_CACHE_HOME`` or ``~/.cache``)."""
+def termshade_cache(env: dict[str, str] | os._Environ[str] = os.environ) -> Path:
+    """termshade's folder of the per-user cache: ``$XDG_CACHE_HOME/termshade``, or
+    ``~/.cache/termshade`` (its ``numba``, ``source-keys``, ``meshes`` and ``tables``)."""
     base = env.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "termshade" / "numba"
+    return Path(base) / "termshade"
+
+
+def user_cache_root(env: dict[str, str] | os._Environ[str] = os.environ) -> Path:
+    """Where the compiled kernels' folders are: :func:`termshade_cache` / ``numba``."""
+    return termshade_cache(env) / "numba"
 
 
 def _writable(path: Path) -> bool:

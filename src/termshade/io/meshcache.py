@@ -134,8 +134,9 @@ def read_arrays(path: Path) -> tuple[dict[str, Any], dict[str, np.ndarray]] | No
 
 def folder(env: dict[str, str] | os._Environ[str] = os.environ) -> Path:
     """``$XDG_CACHE_HOME/termshade/meshes`` (``~/.cache`` when unset)."""
-    base = env.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "termshade" / "meshes"
+    from termshade import jit
+
+    return jit.termshade_cache(env) / "meshes"
 
 
 def _stamp(path: str) -> list[int] | None:

@@ -30,8 +30,7 @@ def folder(env: dict[str, str] | os._Environ[str] = os.environ) -> Path:
     """``$XDG_CACHE_HOME/termshade/tables/<source key>`` (``~/.cache`` when unset)."""
     from termshade import jit
 
-    base = env.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "termshade" / "tables" / jit.source_key()
+    return jit.termshade_cache(env) / "tables" / jit.source_key()
 
 
 def _path(name: str) -> Path:
