@@ -324,15 +324,19 @@ def truecolor_named(env: Mapping[str, str]) -> bool:
     return env.get("COLORTERM", "").strip().lower() in ("truecolor", "24bit")
 
 
-def choose(answers: Answers, env: Mapping[str, str], passthrough: bool = False) -> tuple[str, bool]:
+def choose(
+    answers: Answers, env: Mapping[str, str], passthrough: bool | Callable[[], bool] = False
+) -> tuple[str, bool]:
     """The protocol ``auto`` picks, and whether it goes through tmux's passthrough.
 
+    ``passthrough``: whether tmux lets escape sequences through, or a function that asks
+    it (called only where the answer matters: inside tmux, with kitty outside).
     Returns ("", False) for glyphs.
     """
     if in_tmux(env):
         if answers.sixel:
             return "sixel", False  # tmux draws sixel itself
-        if passthrough and env.get("KITTY_WINDOW_ID"):
+        if env.get("KITTY_WINDOW_ID") and (passthrough() if callable(passthrough) else passthrough):
             return "kitty", True
         return "", False
     if answers.kitty:
@@ -412,9 +416,8 @@ def detect(
             os.unlink(SHM_DIR + query[1])
     if want == "off":
         protocol, tmux = "", False
-    elif want == "auto":  # tmux is asked of its passthrough only where it could matter
-        asked = in_tmux(env) and bool(env.get("KITTY_WINDOW_ID")) and not answers.sixel
-        protocol, tmux = choose(answers, env, asked and tmux_passthrough())
+    elif want == "auto":
+        protocol, tmux = choose(answers, env, tmux_passthrough)
     else:
         protocol, tmux = want, in_tmux(env) and want == "kitty" and tmux_passthrough()
     registers = answers.registers or 256
