@@ -55,16 +55,18 @@ from termshade.output.ansi import encode_full  # noqa: E402
 from termshade.output.color import TRUECOLOR  # noqa: E402
 from termshade.output.present import Target, render_for, to_cells  # noqa: E402
 
-SETS = ("ramp", "half", "quadrant", "sextant", "octant", "braille")
+SETS = ("ramp", "ascii", "half", "quadrant", "sextant", "octant", "braille")
 CHAFA = {
-    "ramp": "ascii",
+    "ramp": None,
+    "ascii": "ascii",
     "half": "half",
     "quadrant": "quad",
     "sextant": "sextant",
     "octant": None,
     "braille": "braille",
 }
-"""chafa 1.12's symbol class of each set (it has no octants)."""
+"""chafa 1.12's symbol class of each set (it has no octants; ``ramp``, luminance
+alone without colour fitting, is the lecture's exercise and has no counterpart)."""
 
 
 def scene_named(name: str):

@@ -40,7 +40,8 @@ RED, GREEN, BLUE, WHITE = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), (1.
 @pytest.mark.parametrize(
     "glyphs, expected",
     [
-        ("ascii", (80, 24, 2.0)),
+        ("ramp", (80, 24, 2.0)),
+        ("ascii", (320, 192, 1.0)),
         ("half", (80, 48, 1.0)),
         ("braille", (160, 96, 1.0)),
     ],
@@ -50,7 +51,8 @@ def test_pixel_grid(glyphs, expected):
 
 
 def test_pixel_grid_cell_aspect():
-    assert pixel_grid("ascii", 10, 5, cell_aspect=2.4) == (10, 5, 2.4)
+    assert pixel_grid("ramp", 10, 5, cell_aspect=2.4) == (10, 5, 2.4)
+    assert pixel_grid("ascii", 10, 5, cell_aspect=2.4) == (40, 40, 1.2)
     assert pixel_grid("half", 10, 5, cell_aspect=2.4) == (10, 10, 1.2)
     assert pixel_grid("braille", 10, 5, cell_aspect=2.4) == (20, 20, 1.2)
 
@@ -348,5 +350,6 @@ def test_line_glyphs_and_grid():
 
     assert line_glyphs("half", "wire") == "quadrant" == line_glyphs("half", "cull")
     assert line_glyphs("half", "fill") == "half"
-    assert line_glyphs("braille", "wire") == "braille" and line_glyphs("ascii", "cull") == "ascii"
+    assert line_glyphs("braille", "wire") == "braille-dots"
+    assert line_glyphs("ascii", "cull") == "ascii"
     assert pixel_grid("quadrant", 80, 23, 2.0) == (160, 46, 2.0)

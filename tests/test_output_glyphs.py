@@ -19,7 +19,7 @@ from termshade.output.glyphs import (
 @pytest.mark.parametrize(
     "name, across, down, aspect",
     [
-        ("ascii", 1, 1, 2.0),
+        ("ascii", 4, 8, 1.0),
         ("ramp", 1, 1, 2.0),
         ("half", 1, 2, 1.0),
         ("braille", 2, 4, 1.0),
@@ -39,7 +39,8 @@ def test_line_modes_draw_half_with_quadrants_and_others_unchanged():
     assert glyph_set("half", "wire").name == "quadrant"
     assert glyph_set("half", "cull").name == "quadrant"
     assert glyph_set("half", "shade").name == "half"
-    assert glyph_set("braille", "wire").name == "braille"
+    assert glyph_set("braille", "wire").name == "braille-dots"
+    assert glyph_set("braille", "shade").name == "braille"
     assert glyph_set("ascii", "cull").name == "ascii"
 
 
@@ -52,7 +53,8 @@ def test_default_is_half_with_colour_on_utf8_else_ascii():
     plain = {"TERM": "xterm-256color"}
     assert default_glyphs(16777216, env=plain) == "half"
     assert default_glyphs(16, env=plain) == "half"
-    assert default_glyphs(0, env=plain) == "ascii"
+    assert default_glyphs(0, env=plain) == "ramp"
+    assert default_glyphs(0, utf8=False, env=plain) == "ramp"
     assert default_glyphs(256, utf8=False, env=plain) == "ascii"
 
 

@@ -236,15 +236,19 @@ def test_utf8_locale_and_glyph_choice(monkeypatch):
     assert not utf8_locale({"LANG": "C", "LC_CTYPE": "C.UTF-8"})  # Python's coercion
     assert utf8_locale({"LANG": "de_DE.UTF-8", "LC_CTYPE": "C.UTF-8"})
     assert not utf8_locale({"LANG": "en_US.UTF-8", "LC_CTYPE": "POSIX"})
-    assert glyph_choice(None, TRUECOLOR, True) == ("half", ("half", "quadrant", "ramp", "braille"))
+    assert glyph_choice(None, TRUECOLOR, True) == (
+        "half",
+        ("half", "quadrant", "ascii", "braille", "ramp"),
+    )
     assert glyph_choice("sextant", TRUECOLOR, True) == (
         "sextant",
-        ("half", "quadrant", "sextant", "ramp", "braille"),
+        ("half", "quadrant", "sextant", "ascii", "braille", "ramp"),
     )
     monkeypatch.setenv("TERM", "foot")
     assert glyph_choice(None, TRUECOLOR, True) == ("sextant", GLYPH_ORDER)
-    assert glyph_choice(None, 0, True)[0] == "ascii"
-    assert glyph_choice(None, TRUECOLOR, False) == ("ascii", ("ascii",))
+    assert glyph_choice(None, 0, True)[0] == "ramp"
+    assert glyph_choice(None, TRUECOLOR, False) == ("ascii", ("ascii", "ramp"))
+    assert glyph_choice(None, 0, False) == ("ramp", ("ramp",))
     with pytest.raises(UsageError, match="UTF-8"):
         glyph_choice("half", TRUECOLOR, False)
 

@@ -239,11 +239,13 @@ def add_terminal_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--glyphs",
         choices=GLYPH_CHOICES,
-        help="ramp (or ascii): a character by luminance, one pixel per cell; "
+        help="ramp: a character by luminance, one pixel per cell; "
         "half, quadrant, sextant, octant: blocks of 1x2, 2x2, 2x3, 2x4 pixels "
-        "in two fitted colours; braille: 2x4 dots (default: TERMSHADE_GLYPHS, "
-        "else sextant on kitty, foot, VTE, WezTerm, Contour, Ghostty, half "
-        "elsewhere and in tmux, ascii without colour)",
+        "in two fitted colours; ascii, braille: the character (ASCII) or dot "
+        "pattern whose shape fits the cell best, in two fitted colours "
+        "(default: TERMSHADE_GLYPHS, else sextant on kitty, foot, VTE, WezTerm, "
+        "Contour, Ghostty, half elsewhere and in tmux, ramp without colour, "
+        "ascii without UTF-8)",
     )
     p.add_argument(
         "--color",
@@ -360,7 +362,7 @@ def _add_render(sub: argparse._SubParsersAction) -> None:
 def _add_view(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("view", help="the interactive full-screen viewer (the default)")
     add_scene_options(p)
-    add_cell_options(p, ramp_help="character ramp of the ascii glyphs: 10 steps or about 70")
+    add_cell_options(p, ramp_help="character ramp of the ramp glyphs: 10 steps or about 70")
     p.add_argument(
         "--fps",
         type=positive(float, 1000),
@@ -490,11 +492,11 @@ def _add_record(sub: argparse._SubParsersAction) -> None:
         default=24,
         help=f"height in cells of .cast and .txt, 1 to {MAX_CELLS} (default 24)",
     )
-    add_cell_options(p, ramp_help="character ramp for ascii glyphs and .txt")
+    add_cell_options(p, ramp_help="character ramp of the ramp glyphs and .txt")
     p.add_argument(
         "--glyphs",
         choices=GLYPH_CHOICES,
-        help=".cast glyphs (default: TERMSHADE_GLYPHS, else half, ascii without colour)",
+        help=".cast glyphs (default: TERMSHADE_GLYPHS, else half, ramp without colour)",
     )
     p.add_argument(
         "--color",

@@ -105,7 +105,7 @@ def output_target(scene: Scene, args: argparse.Namespace, kind: str) -> Target:
     if kind == "txt":
         return Target(
             kind="txt",
-            glyphs="ascii",
+            glyphs="ramp",
             depth=0,
             cols=args.cols or 80,
             rows=args.rows or 24,

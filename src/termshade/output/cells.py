@@ -7,17 +7,20 @@ colours. No escape codes are produced here; see :mod:`termshade.output.ansi`.
 
 Glyph sets (their sizes and choice are data in :mod:`termshade.output.glyphs`):
 
-``ascii``
-    1 pixel per cell; the character comes from the luminance ramp.
+``ramp``
+    1 pixel per cell; the character comes from the luminance ramp
+    (:func:`cells_ascii`).
 ``half``
     Upper half block ``▀``: fg = top pixel, bg = bottom pixel.
-``braille``
-    2x4 dots per cell (wire and cull modes); a dot is set where mask is True.
+``braille-dots``
+    2x4 dots per cell (braille's wire and cull modes); a dot is set where mask is
+    True (:func:`cells_braille`). Shaded braille and ASCII are fitted by their
+    shapes, :mod:`termshade.output.shapes`.
 ``quadrant``
     2x2 quarter blocks per cell (``▘▝▖▗▚▞▌▐▙▛▜▟``...), drawn where mask is True;
     what ``half`` draws lines with (:attr:`~termshade.output.glyphs.GlyphSet.lines`).
 
-Ramp mapping (ascii): ``Y = 0.2126 R + 0.7152 G + 0.0722 B`` of the clamped
+Ramp mapping (ramp): ``Y = 0.2126 R + 0.7152 G + 0.0722 B`` of the clamped
 values, computed in float32; with a ramp of ``n`` characters the index is
 ``min(floor(Y * n), n - 1)``, so ``[k/n, (k+1)/n)`` maps to ``ramp[k]`` and
 ``Y = 1`` maps to the last character. Ramps run dark to light and contain no
@@ -30,7 +33,7 @@ counts as 0.
 In a palette (256 or 16 colours; the ``palette`` argument) each pixel is first
 quantised with the ordered dither of :func:`termshade.output.palette.quantize`
 (at the frame's pixels, i.e. the glyph set's sub-pixels, each cell dithered as a
-whole, anchored at the top left of the screen): ``ascii`` and ``half`` then draw
+whole, anchored at the top left of the screen): ``ramp`` and ``half`` then draw
 each pixel in its palette colour; ``braille`` draws a cell's dots in the medoid of theirs
 (:func:`termshade.output.fit.palette_cells`). The characters do not change.
 """

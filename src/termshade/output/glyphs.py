@@ -19,6 +19,7 @@ from termshade.errors import UsageError
 from .cells import RAMP_10, Cells, cells_ascii, cells_braille, cells_half
 from .fit import cells_octant, cells_quadrant_fit, cells_sextant
 from .palette import Palette
+from .shapes import ascii_shapes, braille_shapes, cells_shapes
 
 CellFunction = Callable[[np.ndarray, np.ndarray, bool, str, "Palette | None"], Cells]
 """``(color (H, W, 3) float32, mask (H, W) bool, use_color, ramp, palette) -> Cells``;
@@ -66,7 +67,7 @@ class GlyphSet:
         return (self.across * cols, self.down * rows, float(cell_aspect) * self.across / self.down)
 
 
-def _ascii(
+def _ramp(
     color: np.ndarray,
     mask: np.ndarray,
     use_color: bool,
@@ -74,6 +75,16 @@ def _ascii(
     palette: Palette | None = None,
 ) -> Cells:
     return cells_ascii(color, mask, ramp=ramp, use_color=use_color, palette=palette)
+
+
+def _ascii(
+    color: np.ndarray,
+    mask: np.ndarray,
+    use_color: bool,
+    ramp: str,
+    palette: Palette | None = None,
+) -> Cells:
+    return cells_shapes(color, mask, ascii_shapes(), use_color=use_color, palette=palette)
 
 
 def _half(
@@ -86,7 +97,7 @@ def _half(
     return cells_half(color, mask, use_color=use_color, palette=palette)
 
 
-def _braille(
+def _braille_dots(
     color: np.ndarray,
     mask: np.ndarray,
     use_color: bool,
@@ -94,6 +105,16 @@ def _braille(
     palette: Palette | None = None,
 ) -> Cells:
     return cells_braille(color, mask, use_color=use_color, palette=palette)
+
+
+def _braille(
+    color: np.ndarray,
+    mask: np.ndarray,
+    use_color: bool,
+    ramp: str,
+    palette: Palette | None = None,
+) -> Cells:
+    return cells_shapes(color, mask, braille_shapes(), use_color=use_color, palette=palette)
 
 
 def _quadrant(
@@ -127,19 +148,22 @@ def _octant(
 
 
 GLYPH_SETS: dict[str, GlyphSet] = {
-    "ramp": GlyphSet("ramp", 1, 1, False, _ascii),
-    "ascii": GlyphSet("ascii", 1, 1, False, _ascii),
+    "ramp": GlyphSet("ramp", 1, 1, False, _ramp),
+    "ascii": GlyphSet("ascii", 4, 8, False, _ascii),
     "half": GlyphSet("half", 1, 2, True, _half, lines="quadrant"),
     "quadrant": GlyphSet("quadrant", 2, 2, True, _quadrant),
     "sextant": GlyphSet("sextant", 2, 3, True, _sextant),
     "octant": GlyphSet("octant", 2, 4, True, _octant),
-    "braille": GlyphSet("braille", 2, 4, True, _braille),
+    "braille": GlyphSet("braille", 2, 4, True, _braille, lines="braille-dots"),
+    "braille-dots": GlyphSet("braille-dots", 2, 4, True, _braille_dots),
 }
-"""Every glyph set by name. ``ramp`` is the luminance ramp, one pixel per cell;
-``ascii`` is the same set under its old name (there is no fitted ASCII yet).
+"""Every glyph set by name. ``ramp`` is the luminance ramp, one pixel per cell.
 ``half`` keeps its rule (fg top, bg bottom), which is already the least-squares
-fit of two sub-pixels; ``quadrant``, ``sextant`` and ``octant`` are fitted
-(:mod:`termshade.output.fit`)."""
+fit of two sub-pixels; ``quadrant``, ``sextant`` and ``octant`` are fitted block
+patterns (:mod:`termshade.output.fit`); ``ascii`` (4 x 8 samples per cell) and
+``braille`` (a sample per dot) are glyph shapes fitted with two colours
+(:mod:`termshade.output.shapes`). ``braille-dots``, a dot wherever a line is, draws
+braille's line modes."""
 
 CHOICES = ("ramp", "ascii", "half", "quadrant", "sextant", "octant", "braille")
 """The sets a user chooses with ``--glyphs`` (and ``g`` in the viewer)."""
@@ -197,8 +221,9 @@ def default_glyphs(
 ) -> str:
     """The glyph set used when none is asked for.
 
-    ``TERMSHADE_GLYPHS`` when set (one of :data:`CHOICES`); else ``ascii`` without
-    colour or UTF-8 (shapes of blocks without colour read poorly); else
+    ``TERMSHADE_GLYPHS`` when set (one of :data:`CHOICES`); else ``ramp`` without
+    colour (shapes of blocks without colour read poorly), ``ascii`` in colour without
+    UTF-8; else
     ``sextant`` on a terminal known to draw them (:func:`sextant_terminal`),
     ``half`` elsewhere (and inside tmux, whose outer terminal is not known).
     ``terminal=False`` (a file shown later elsewhere: ``.ans``, ``.cast``) skips
@@ -217,7 +242,9 @@ def default_glyphs(
                 f"TERMSHADE_GLYPHS={asked} is not a glyph set (known: {', '.join(CHOICES)})"
             )
         return asked
-    if depth <= 0 or not utf8:
+    if depth <= 0:
+        return "ramp"
+    if not utf8:
         return "ascii"
     return "sextant" if terminal and sextant_terminal(env) else "half"
 

@@ -32,7 +32,7 @@ from .ansi import encode_lines, encode_text
 from .cells import RAMP_10, RAMP_70, Cells, to_rgb8
 from .color import TRUECOLOR
 from .files import atomic_write, npy_bytes, png_bytes
-from .fit import BLOCK_SETS, downsample, on_background
+from .fit import TWO_COLOUR_SETS, downsample, on_background
 from .glyphs import LINE_MODES, GlyphSet, default_glyphs, glyph_set
 from .palette import for_depth
 from .pixels import PROTOCOLS, encode
@@ -134,7 +134,7 @@ class Target:
 
     def glyph_set(self, mode: str = "shade") -> GlyphSet:
         """The glyph set frames of render ``mode`` are drawn with."""
-        return glyph_set("ascii" if self.kind == "txt" else self.glyphs, mode)
+        return glyph_set("ramp" if self.kind == "txt" else self.glyphs, mode)
 
     def pixels(self, mode: str = "shade") -> tuple[int, int, float]:
         """(width, height, pixel_aspect) a frame of render ``mode`` is rendered at."""
@@ -200,7 +200,7 @@ def to_cells(frame: Frame, target: Target, mode: str = "shade") -> Cells:
     use_color = target.depth > 0 and target.kind != "txt"
     glyphs = target.glyph_set(mode)
     color, mask = frame.color, frame.mask
-    if target.background is not None and use_color and glyphs.name in BLOCK_SETS:
+    if target.background is not None and use_color and glyphs.name in TWO_COLOUR_SETS:
         color, mask = on_background(color, mask, glyphs.across, glyphs.down, target.background)
     palette = for_depth(target.depth) if use_color else None  # 256 and 16: dithered
     return glyphs.cells(color, mask, use_color, target.ramp, palette)
@@ -288,5 +288,5 @@ def save(frame: Frame, path: str | os.PathLike[str], *, ramp: str | None = None)
     kind = file_kind(path, IMAGE_SUFFIXES)
     if kind == "png" and (frame.width == 0 or frame.height == 0):
         raise UsageError(f"cannot write a {frame.width}x{frame.height} PNG", path)
-    target = Target(kind=kind, glyphs="ascii", depth=0, ramp=ramp or "short")
+    target = Target(kind=kind, glyphs="ramp", depth=0, ramp=ramp or "short")
     atomic_write(path, present(frame, target))

@@ -68,15 +68,16 @@ def utf8_locale(env: Mapping[str, str]) -> bool:
 def glyph_choice(requested: str | None, depth: int, utf8: bool) -> tuple[str, tuple[str, ...]]:
     """The start glyph set and the sets ``g`` cycles through.
 
-    Without UTF-8 only ``ascii`` is possible (an explicit other set is an
-    error); otherwise the default is :func:`~termshade.output.glyphs.default_glyphs`
+    Without UTF-8 only ``ascii`` and ``ramp`` are possible (an explicit other set is
+    an error); otherwise the default is :func:`~termshade.output.glyphs.default_glyphs`
     and ``g`` cycles the sets the terminal can show
     (:func:`~termshade.output.glyphs.showable`).
     """
     if not utf8:
         if requested not in (None, "ascii", "ramp"):
             raise UsageError(f"--glyphs {requested} needs a UTF-8 locale (LANG, LC_ALL)")
-        return requested or "ascii", (requested or "ascii",)
+        start = requested or default_glyphs(depth, utf8=False)
+        return start, ("ascii", "ramp") if depth > 0 else (start,)
     start = requested or default_glyphs(depth)
     return start, showable(GLYPH_ORDER, start)
 
@@ -119,7 +120,7 @@ def run_viewer(
     color : {"auto", "always", "never"}
     depth : 16, 256, "truecolor" or None (detect)
     ramp : str
-        Characters of the ascii glyph set, dark to light.
+        Characters of the ramp glyph set, dark to light.
     cell_aspect : float
     fps : float
         Frame rate limit.

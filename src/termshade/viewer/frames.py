@@ -63,7 +63,7 @@ class Display:
     cell_aspect : float
         Displayed cell height / width.
     ramp : str
-        Character ramp of the ascii glyph set.
+        Character ramp of the ramp glyph set.
     tolerance : int
         Colour tolerance of :func:`settle` (truecolor only), 0 = exact.
     pixels : termshade.graphics.Pixels

@@ -42,7 +42,7 @@ ZOOM_RANGE = (0.2, 5.0)
 PITCH_LIMIT = 89.0
 LIGHT_STEP = 10.0
 """Degrees the light moves per ``j``/``k`` press."""
-GLYPH_ORDER = ("half", "quadrant", "sextant", "octant", "ramp", "braille")
+GLYPH_ORDER = ("half", "quadrant", "sextant", "octant", "ascii", "braille", "ramp")
 
 HELP_LINES = (
     "termshade viewer keys",
@@ -72,7 +72,7 @@ class ViewState:
     glyphs : str
         Current glyph set, one of ``glyph_sets``.
     glyph_sets : tuple of str
-        The sets ``g`` cycles through (only ``ascii`` without UTF-8).
+        The sets ``g`` cycles through (only ``ascii`` and ``ramp`` without UTF-8).
     yaw, pitch : float
         Camera orbit, degrees, added to the scene's camera (about its target;
         a framed camera turns its viewing direction and stays framed).

@@ -1,0 +1,357 @@
+"""Glyphs fitted by their shapes: coloured ASCII and braille, two colours per cell.
+
+A shape set knows each glyph as its ink coverage ``alpha`` over a cell drawn
+finely (anti-aliased, in [0, 1]); the terminal paints a pixel of the cell
+``alpha f + (1 - alpha) b`` for foreground ``f`` and background ``b``. The frame
+gives each cell ``n = across x down`` samples ``s_i`` (clamped colours, uniform
+over their part of the cell). For glyph ``k`` let ``a_i`` be the mean ``alpha``
+over sample ``i``'s fine pixels and, over the whole cell, in units of a sample's
+area, ``G0 = sum alpha^2``, ``G1 = sum alpha (1 - alpha)``, ``G2 = sum (1 -
+alpha)^2`` (so ``G0 + 2 G1 + G2 = n``). The squared error of drawing the cell
+with ``(k, f, b)``, per channel, is::
+
+    E = Q - 2 (f RA + b RB) + G0 f^2 + 2 G1 f b + G2 b^2,
+    Q = sum s_i^2,  RA = sum a_i s_i,  RB = sum (1 - a_i) s_i,
+
+least for ``[f, b] = M+ [RA, RB]`` (``M = [[G0, G1], [G1, G2]]``, ``M+`` its
+pseudo-inverse), where it is ``Q - [RA, RB] M+ [RA, RB]``. For all glyphs at
+once the ``RA`` are one matrix product (ink (K, n) by samples (n, cells x 3)),
+so every glyph's least error is computed: the glyphs of the largest gains form
+a shortlist (:data:`SHORTLIST`), whose colours are clamped to [0, 1] and whose
+exact error ``E`` at the clamped colours then decides (chafa shortlists by
+bitmap distance, then measures; here the shortlist is by the unclamped error
+itself). A glyph must win over the space (the cell in its mean colour) by more
+than :data:`TIE`, so a uniform cell is a space.
+
+The terminal's background unknown, a partly covered cell cannot be fitted: with
+at least half its samples covered, the uncovered ones take the covered mean and
+the cell is fitted whole; with fewer, the glyph is the one whose ink best
+matches the coverage (``f = 1``, ``b = 0`` on the covered/uncovered samples),
+drawn in the covered mean over the default background. Without colour each
+cell's glyph is the one whose mean ink per sample is nearest its luminance (ink =
+the terminal's default foreground, assumed light on dark): a ramp that follows
+the shapes.
+
+In a palette (256 or 16 colours) the cell is fitted as in direct colour, then
+its ``f`` and its ``b`` are each ordered-dithered at cell resolution
+(:func:`~termshade.output.palette.quantize`, anchored at the screen): a region of
+one colour between two palette colours alternates them from cell to cell in a
+fixed pattern. (Dithering the 32 samples of an ASCII cell first cost 5x the time
+for no gain in the fidelity benchmark.)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from importlib import resources
+
+import numpy as np
+
+from .cells import BRAILLE_BASE, BRAILLE_BITS, SPACE, Cells, luminance, to_rgb8
+from .palette import Palette, quantize
+
+SHORTLIST = 2
+"""Glyphs of largest unclamped gain whose clamped error is measured exactly."""
+TIE = 1e-4
+"""A glyph must beat the space by more than this (squared error in frame values,
+over the cell's samples; one 8-bit step in one sample is 1.5e-5)."""
+CHUNK = 2048
+"""Cells fitted at a time, so the work arrays stay a few MB whatever the frame."""
+
+BRAILLE_DOT_RADIUS = 0.32
+"""A braille dot's radius as a fraction of the smaller side of its 1/2 x 1/4
+share of the cell (round dots, as terminals that draw braille themselves do)."""
+
+
+@dataclass(frozen=True, eq=False)
+class Shapes:
+    """The glyphs of a shape set as the fit needs them.
+
+    Attributes
+    ----------
+    name : str
+    across, down : int
+        Samples per cell, horizontally and vertically.
+    codes : ndarray, shape (K,), uint32
+        Code points; ``codes[0]`` is the space.
+    ink : ndarray, shape (K, down * across), float32
+        Mean coverage of each sample, row by row.
+    gram : ndarray, shape (K, 3), float64
+        ``(G0, G1, G2)`` (module docstring), in sample areas.
+    inverse : ndarray, shape (K, 3), float64
+        ``M+`` as ``(m00, m01, m11)``.
+    ink_and_one : ndarray, shape (K + 1, down * across), float32
+        ``ink`` and a row of ones (whose product with the samples is their sum).
+    """
+
+    name: str
+    across: int
+    down: int
+    codes: np.ndarray
+    ink: np.ndarray
+    gram: np.ndarray
+    inverse: np.ndarray
+    ink_and_one: np.ndarray
+
+
+def shapes_from_masks(
+    name: str, codes: np.ndarray, masks: np.ndarray, across: int, down: int
+) -> Shapes:
+    """A shape set from fine coverage masks.
+
+    Parameters
+    ----------
+    codes : ndarray, shape (K,), uint32
+        ``codes[0]`` must be the space (an empty mask).
+    masks : ndarray, shape (K, H, W), float in [0, 1]
+        Coverage of each glyph; ``H`` a multiple of ``down``, ``W`` of ``across``.
+    across, down : int
+        Samples per cell.
+    """
+    m = np.clip(np.asarray(masks, np.float64), 0.0, 1.0)
+    k, h, w = m.shape
+    if h % down or w % across or int(codes[0]) != SPACE or m[0].any():
+        raise ValueError(f"masks {m.shape} do not fit {across}x{down} samples with a space first")
+    per = (h // down) * (w // across)  # fine pixels per sample
+    ink = m.reshape(k, down, h // down, across, w // across).mean(axis=(2, 4))
+    gram = np.stack(
+        [(m * m).sum((1, 2)), (m * (1 - m)).sum((1, 2)), ((1 - m) ** 2).sum((1, 2))], axis=1
+    ) / float(per)
+    full = np.stack([gram[:, [0, 1]], gram[:, [1, 2]]], axis=1)  # (K, 2, 2)
+    pinv = np.linalg.pinv(full)
+    flat = ink.reshape(k, down * across).astype(np.float32)
+    return Shapes(
+        name,
+        int(across),
+        int(down),
+        np.asarray(codes, np.uint32),
+        flat,
+        gram,
+        np.stack([pinv[:, 0, 0], pinv[:, 0, 1], pinv[:, 1, 1]], axis=1),
+        np.concatenate([flat, np.ones((1, down * across), np.float32)]),
+    )
+
+
+@lru_cache(maxsize=1)
+def ascii_shapes() -> Shapes:
+    """The printable ASCII characters (U+0020..U+007E) as DejaVu Sans Mono draws them
+    in a 1:2 cell (``data/ascii_shapes.npy``, made by ``docs/make_ascii_shapes.py``),
+    sampled 4 x 8 per cell."""
+    with resources.as_file(resources.files("termshade") / "data" / "ascii_shapes.npy") as path:
+        masks = np.load(path).astype(np.float64) / 255.0
+    codes = np.arange(0x20, 0x7F, dtype=np.uint32)
+    return shapes_from_masks("ascii", codes, masks, 4, 8)
+
+
+def braille_masks(fine: int = 8) -> np.ndarray:
+    """Coverage (256, 4 fine, 2 fine) of the 256 braille patterns, pattern ``p`` being
+    U+2800 + p: round dots of :data:`BRAILLE_DOT_RADIUS` centred in their share of
+    the cell, ``fine`` x ``fine`` pixels per share, anti-aliased 4 x 4."""
+    over = 4 * fine
+    yy, xx = (np.mgrid[0:over, 0:over] + 0.5) / over - 0.5
+    dot = (xx * xx + yy * yy <= BRAILLE_DOT_RADIUS**2).astype(np.float64)
+    dot = dot.reshape(fine, 4, fine, 4).mean(axis=(1, 3))  # one share, (fine, fine)
+    out = np.zeros((256, 4 * fine, 2 * fine))
+    for p in range(256):
+        for row in range(4):
+            for col in range(2):
+                if p & int(BRAILLE_BITS[row, col]):
+                    out[p, row * fine : (row + 1) * fine, col * fine : (col + 1) * fine] = dot
+    return out
+
+
+@lru_cache(maxsize=1)
+def braille_shapes() -> Shapes:
+    """The braille patterns, one sample per dot (2 x 4 per cell); the space stands for
+    the empty pattern U+2800."""
+    codes = BRAILLE_BASE + np.arange(256, dtype=np.uint32)
+    codes[0] = SPACE
+    return shapes_from_masks("braille", codes, braille_masks(), 2, 4)
+
+
+def fit_shapes(samples: np.ndarray, shapes: Shapes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The glyph and two colours of least error for each cell (module docstring).
+
+    Parameters
+    ----------
+    samples : ndarray, shape (N, n, 3), float
+        Each cell's samples (row by row), clamped to [0, 1].
+
+    Returns
+    -------
+    index : ndarray, shape (N,), int64
+        Into ``shapes.codes``.
+    fg, bg : ndarray, shape (N, 3), float32
+        In [0, 1].
+    """
+    s = np.asarray(samples, np.float32)
+    count = s.shape[0]
+    index = np.zeros(count, np.int64)
+    fg = np.zeros((count, 3), np.float32)
+    bg = np.zeros((count, 3), np.float32)
+    for start in range(0, count, CHUNK):
+        part = slice(start, min(start + CHUNK, count))
+        index[part], fg[part], bg[part] = _fit_chunk(s[part], shapes)
+    return index, fg, bg
+
+
+def _fit_chunk(s: np.ndarray, shapes: Shapes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    cells, n, _ = s.shape
+    # RA per glyph, channel and cell: (K, 3, cells), one product
+    both = (shapes.ink_and_one @ s.transpose(1, 2, 0).reshape(n, 3 * cells)).reshape(-1, 3, cells)
+    ra, total = both[:-1], both[-1]  # (K, 3, cells); the sums T, (3, cells)
+    # the least error's gain [RA, RB] M+ [RA, RB] with RB = T - RA, summed over channels:
+    # (m00 - 2 m01 + m11) |RA|^2 + 2 (m01 - m11) RA.T + m11 |T|^2
+    m00, m01, m11 = (shapes.inverse[:, j, None].astype(np.float32) for j in range(3))
+    ra2 = ra[:, 0] * ra[:, 0] + ra[:, 1] * ra[:, 1] + ra[:, 2] * ra[:, 2]
+    rat = ra[:, 0] * total[0] + ra[:, 1] * total[1] + ra[:, 2] * total[2]
+    gain = (m00 - 2 * m01 + m11) * ra2 + 2 * (m01 - m11) * rat + m11 * (total * total).sum(0)
+    cols = np.arange(cells)
+    short = np.zeros((min(SHORTLIST, gain.shape[0]) + 1, cells), np.int64)  # [0]: the space
+    for j in range(1, short.shape[0]):  # the largest gains, one at a time
+        short[j] = np.argmax(gain, axis=0)
+        gain[short[j], cols] = -np.inf
+    a = ra[short, :, cols]  # (L + 1, cells, 3)
+    b = total.T[None] - a
+    inv = shapes.inverse[short].astype(np.float32)  # (L + 1, cells, 3)
+    g = shapes.gram[short].astype(np.float32)
+    f = np.clip(inv[..., 0:1] * a + inv[..., 1:2] * b, 0.0, 1.0)
+    k = np.clip(inv[..., 1:2] * a + inv[..., 2:3] * b, 0.0, 1.0)
+    err = (
+        -2 * (f * a + k * b) + g[..., 0:1] * f * f + 2 * g[..., 1:2] * f * k + g[..., 2:3] * k * k
+    ).sum(axis=2)  # E - Q, (L + 1, cells)
+    err[1:] += np.float32(TIE)
+    best = np.argmin(err, axis=0)
+    return short[best, cols], f[best, cols], k[best, cols]
+
+
+def fit_coverage(weight: np.ndarray, shapes: Shapes, tone: bool = False) -> np.ndarray:
+    """The glyph whose ink best matches ``weight`` (ink 1, elsewhere 0): least
+    ``G0 - 2 sum a_i w_i`` (the error over the fine pixels), the space unless a glyph
+    wins by more than :data:`TIE`. ``tone``: least ``sum (a_i - w_i)^2`` instead, each
+    sample's mean ink against its weight, so that a grey of 0.3 draws ink on about
+    0.3 of the cell (seen from a distance), where the fine error would draw nothing
+    below 0.5.
+
+    Parameters
+    ----------
+    weight : ndarray, shape (N, n), float in [0, 1]
+
+    Returns
+    -------
+    ndarray, shape (N,), int64
+    """
+    w = np.asarray(weight, np.float32)
+    index = np.zeros(w.shape[0], np.int64)
+    own = (shapes.ink * shapes.ink).sum(axis=1) if tone else shapes.gram[:, 0]
+    for start in range(0, w.shape[0], CHUNK):
+        part = w[start : start + CHUNK]
+        err = own[:, None].astype(np.float32) - 2 * (shapes.ink @ part.T)  # (K, cells)
+        err[1:] += np.float32(TIE)
+        index[start : start + CHUNK] = np.argmin(err, axis=0)
+    return index
+
+
+def _cell_samples(image: np.ndarray, across: int, down: int) -> np.ndarray:
+    """(down * rows, across * cols, ...) -> (rows * cols, down * across, ...), row by row."""
+    h, w = image.shape[:2]
+    rows, cols = h // down, w // across
+    blocks = image.reshape(rows, down, cols, across, *image.shape[2:]).swapaxes(1, 2)
+    return blocks.reshape(rows * cols, down * across, *image.shape[2:])
+
+
+def cells_shapes(
+    color: np.ndarray,
+    mask: np.ndarray,
+    shapes: Shapes,
+    use_color: bool = True,
+    palette: Palette | None = None,
+) -> Cells:
+    """Cells of a shape set fitted to a frame (module docstring).
+
+    Parameters
+    ----------
+    color : ndarray, shape (down * rows, across * cols, 3), float
+        Linear, unclamped.
+    mask : ndarray, shape (down * rows, across * cols), bool
+    shapes : Shapes
+    use_color : bool
+        False: glyphs alone by luminance, default colours.
+    palette : Palette, optional
+        Draw in its colours; None: any colour.
+
+    Returns
+    -------
+    Cells, shape (rows, cols)
+    """
+    color = np.asarray(color)
+    mask = np.asarray(mask, dtype=bool)
+    across, down = shapes.across, shapes.down
+    h, w = mask.shape
+    if color.shape != (h, w, 3) or h % down or w % across:
+        raise ValueError(
+            f"expected color ({down}k, {across}j, 3) and a matching mask, "
+            f"got {color.shape} and {mask.shape}"
+        )
+    rows, cols = h // down, w // across
+    c = np.minimum(np.fmax(np.asarray(color, np.float32), np.float32(0)), np.float32(1))  # NaN: 0
+    s = _cell_samples(c, across, down)  # (N, n, 3)
+    m = _cell_samples(mask, across, down)  # (N, n)
+    covered = np.count_nonzero(m, axis=1)
+    n = across * down
+    index = np.zeros(rows * cols, np.int64)
+    fg = np.zeros((rows * cols, 3), np.float32)
+    bg = np.zeros((rows * cols, 3), np.float32)
+    if not use_color:
+        y = np.where(m, luminance(s), np.float32(0))
+        index = fit_coverage(y, shapes, tone=True)
+        none = np.zeros(rows * cols, bool)
+        return _cells(shapes, index, fg, bg, none, none, rows, cols)
+    whole = 2 * covered >= n
+    samples = s[whole]
+    holes = np.flatnonzero(covered[whole] < n)  # whole cells with uncovered samples
+    if holes.size:
+        inside = m[whole][holes]
+        samples[holes] = np.where(inside[..., None], samples[holes], _mean(samples[holes], inside))
+    index[whole], fg[whole], bg[whole] = fit_shapes(samples, shapes)
+    part = (covered > 0) & ~whole
+    index[part] = fit_coverage(m[part].astype(np.float32), shapes)
+    fg[part] = _mean(s[part], m[part])[:, 0]
+    if palette is not None:
+        fg, bg = _dithered(fg, palette, rows, cols), _dithered(bg, palette, rows, cols)
+    has_fg = (index > 0) & (covered > 0)
+    return _cells(shapes, index, fg, bg, has_fg, whole, rows, cols)
+
+
+def _mean(samples: np.ndarray, inside: np.ndarray) -> np.ndarray:
+    """Mean (N, 1, 3) of each cell's samples (N, n, 3) where ``inside`` (N, n)."""
+    total = (samples * inside[..., None]).sum(axis=1, keepdims=True)
+    return total / np.maximum(inside.sum(axis=1), 1)[:, None, None]
+
+
+def _dithered(rgb: np.ndarray, palette: Palette, rows: int, cols: int) -> np.ndarray:
+    """Each cell's colour (rows * cols, 3) in the palette, ordered-dithered at cell
+    resolution (:func:`~termshade.output.palette.quantize`, anchored at the screen's
+    top left), as frame values."""
+    idx = quantize(to_rgb8(rgb).reshape(rows, cols, 3), palette).reshape(-1)
+    return palette.rgb[idx].astype(np.float32) / np.float32(255)
+
+
+def _cells(
+    shapes: Shapes,
+    index: np.ndarray,
+    fg: np.ndarray,
+    bg: np.ndarray,
+    has_fg: np.ndarray,
+    has_bg: np.ndarray,
+    rows: int,
+    cols: int,
+) -> Cells:
+    return Cells(
+        shapes.codes[index].reshape(rows, cols),
+        to_rgb8(fg).reshape(rows, cols, 3),
+        to_rgb8(bg).reshape(rows, cols, 3),
+        has_fg.reshape(rows, cols),
+        has_bg.reshape(rows, cols),
+    )
