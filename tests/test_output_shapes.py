@@ -190,18 +190,25 @@ def test_without_colour_the_glyph_follows_the_luminance():
     assert dark == SPACE and ink[light] > ink[mid] > 0
 
 
-def test_in_256_colours_a_dark_warm_region_keeps_its_hue():
-    # #1f1308 has no near colour in the cube; its cells alternate two, in a fixed
-    # screen pattern, so the region's mean stays warm (not grey 233 everywhere)
-    sh = braille_shapes()
+@pytest.mark.parametrize("shapes", [braille_shapes, ascii_shapes])
+def test_in_256_colours_a_dark_warm_region_keeps_its_hue(shapes):
+    # #1f1308 has no near colour in the cube (its nearest is grey 233): the dithered
+    # samples draw it as glyphs in two palette colours whose painted mean stays warm
+    sh = shapes()
     pal = for_depth(256)
-    color, mask = frame(16, 8, sh, np.array([0x1F, 0x13, 0x08]) / 255)
+    want = np.array([0x1F, 0x13, 0x08])
+    color, mask = frame(16, 8, sh, want / 255)
     cells = cells_shapes(color, mask, sh, palette=pal)
-    assert (cells.chars == SPACE).all() and cells.has_bg.all()
-    drawn = {tuple(c) for c in cells.bg.reshape(-1, 3).tolist()}
-    assert drawn <= {tuple(c) for c in pal.rgb.tolist()} and len(drawn) >= 2
-    lab = oklab_float(cells.bg.reshape(-1, 3).mean(axis=0)[None] / 255)
-    want = oklab_float(np.array([[0x1F, 0x13, 0x08]]) / 255)
-    assert np.linalg.norm(lab - want) < 0.03
+    palette_colours = {tuple(c) for c in pal.rgb.tolist()}
+    assert {tuple(c) for c in cells.bg.reshape(-1, 3).tolist()} <= palette_colours
+    assert {tuple(c) for c in cells.fg[cells.has_fg].tolist()} <= palette_colours
+    ink = sh.ink.mean(axis=1)[np.searchsorted(sh.codes, cells.chars)]  # (rows, cols)
+    painted = ink[..., None] * cells.fg + (1 - ink[..., None]) * cells.bg
+    lab = oklab_float(painted.reshape(-1, 3).mean(axis=0)[None])  # from bytes
+    # nearer the colour than grey 233 alone (0.032 away), and red of grey
+    target, grey = oklab_float(want[None]), oklab_float(np.array([[18, 18, 18]]))
+    print(lab, np.linalg.norm(lab - target), np.linalg.norm(grey - target))
+    assert np.linalg.norm(lab - target) < np.linalg.norm(grey - target)
+    assert lab[0, 1] > 0.004
     again = cells_shapes(color, mask, sh, palette=pal)
-    assert (again.bg == cells.bg).all()  # the same pattern every frame
+    assert (again.chars == cells.chars).all() and (again.bg == cells.bg).all()  # stable

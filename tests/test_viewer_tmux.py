@@ -230,11 +230,13 @@ def test_a_c_locale_gets_ascii_glyphs():
     try:
         t.wait(lambda: "fps" in status(t), "the status line", STARTUP)
         assert "| glyphs ascii |" in status(t)
-        t.keys("g", "w")  # no other glyph set to go to
-        t.wait(lambda: "wire" in status(t), "wire mode")
-        assert "| glyphs ascii |" in status(t)
+        assert block_count(t) == 0
+        t.keys("g", "w")  # the ramp, the only other set without UTF-8
+        t.wait(lambda: "wire" in status(t) and "| glyphs ramp |" in status(t), "wire, ramp")
         assert block_count(t) == 0
         assert sum(t.text().count(ch) for ch in "%@#*+=") > 50
+        t.keys("g")  # and back
+        t.wait(lambda: "| glyphs ascii |" in status(t), "ascii again")
     finally:
         t.kill()
 

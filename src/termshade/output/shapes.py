@@ -32,12 +32,18 @@ cell's glyph is the one whose mean ink per sample is nearest its luminance (ink 
 the terminal's default foreground, assumed light on dark): a ramp that follows
 the shapes.
 
-In a palette (256 or 16 colours) the cell is fitted as in direct colour, then
-its ``f`` and its ``b`` are each ordered-dithered at cell resolution
-(:func:`~termshade.output.palette.quantize`, anchored at the screen): a region of
-one colour between two palette colours alternates them from cell to cell in a
-fixed pattern. (Dithering the 32 samples of an ASCII cell first cost 5x the time
-for no gain in the fidelity benchmark.)
+In a palette (256 or 16 colours) the samples are first dithered
+(:func:`~termshade.output.palette.quantize`, each cell as a whole, anchored at the
+screen), the cell is fitted to the dithered colours, and ``f`` and ``b`` are drawn
+in the colours of the cell's own samples nearest them (when both are the same
+colour, the ink takes the sample colour farthest from it): the glyph's shape
+carries the dither. A cell that is a space (a uniform cell, or a dithered one
+whose samples no glyph's shape fits) shows one colour: its mean, dithered at cell
+resolution (the 8x8 Bayer matrix over cells), so that a region between two
+palette colours alternates them from cell to cell in a fixed pattern. Fitting
+in direct colour and then dithering ``f`` and ``b`` from cell to cell was tried:
+faster, but on the teapot at 80x24 in 256 colours, time 4, the cells' mean OKLab
+distance (x 100) was 4.9 against 2.6 (``benchmarks/bench_fidelity.py --palette``).
 """
 
 from __future__ import annotations
@@ -296,6 +302,10 @@ def cells_shapes(
         )
     rows, cols = h // down, w // across
     c = np.minimum(np.fmax(np.asarray(color, np.float32), np.float32(0)), np.float32(1))  # NaN: 0
+    plain = c
+    if use_color and palette is not None:
+        c = palette.rgb[quantize(to_rgb8(c), palette, cell=(across, down))] / np.float32(255)
+        c = c.astype(np.float32)
     s = _cell_samples(c, across, down)  # (N, n, 3)
     m = _cell_samples(mask, across, down)  # (N, n)
     covered = np.count_nonzero(m, axis=1)
@@ -319,7 +329,14 @@ def cells_shapes(
     index[part] = fit_coverage(m[part].astype(np.float32), shapes)
     fg[part] = _mean(s[part], m[part])[:, 0]
     if palette is not None:
-        fg, bg = _dithered(fg, palette, rows, cols), _dithered(bg, palette, rows, cols)
+        fg, bg = _among(fg, s), _among(bg, s)  # s: the dithered samples
+        same = (fg == bg).all(axis=1) & (index > 0)
+        fg[same] = _farthest(bg[same], s[same])  # ink in the cell's other colour
+        # a space shows one colour: its cell's mean, dithered from cell to cell
+        space = whole & (index == 0)
+        means = _cell_samples(plain, across, down).mean(axis=1).reshape(rows, cols, 3)
+        idx = quantize(to_rgb8(means), palette).reshape(-1)
+        bg[space] = palette.rgb[idx[space]] / np.float32(255)
     has_fg = (index > 0) & (covered > 0)
     return _cells(shapes, index, fg, bg, has_fg, whole, rows, cols)
 
@@ -330,12 +347,16 @@ def _mean(samples: np.ndarray, inside: np.ndarray) -> np.ndarray:
     return total / np.maximum(inside.sum(axis=1), 1)[:, None, None]
 
 
-def _dithered(rgb: np.ndarray, palette: Palette, rows: int, cols: int) -> np.ndarray:
-    """Each cell's colour (rows * cols, 3) in the palette, ordered-dithered at cell
-    resolution (:func:`~termshade.output.palette.quantize`, anchored at the screen's
-    top left), as frame values."""
-    idx = quantize(to_rgb8(rgb).reshape(rows, cols, 3), palette).reshape(-1)
-    return palette.rgb[idx].astype(np.float32) / np.float32(255)
+def _farthest(rgb: np.ndarray, samples: np.ndarray) -> np.ndarray:
+    """For each cell, the colour among its samples (N, n, 3) farthest from ``rgb``."""
+    d = ((samples - rgb[:, None, :]) ** 2).sum(axis=2)
+    return samples[np.arange(len(samples)), np.argmax(d, axis=1)]
+
+
+def _among(rgb: np.ndarray, samples: np.ndarray) -> np.ndarray:
+    """For each cell, the colour among its samples (N, n, 3) nearest ``rgb`` (N, 3)."""
+    d = ((samples - rgb[:, None, :]) ** 2).sum(axis=2)
+    return samples[np.arange(len(samples)), np.argmin(d, axis=1)]
 
 
 def _cells(
