@@ -59,7 +59,7 @@ SETS = ("ramp", "ascii", "half", "quadrant", "sextant", "octant", "braille")
 CHAFA = {
     "ramp": None,
     "ascii": "ascii",
-    "half": "half",
+    "half": "hhalf",
     "quadrant": "quad",
     "sextant": "sextant",
     "octant": None,

@@ -1,5 +1,6 @@
 """The fidelity measurement of benchmarks/fidelity.py: pyte painting and RMSE on a built-in."""
 
+import shutil
 import sys
 from pathlib import Path
 
@@ -8,7 +9,16 @@ import pytest
 pytest.importorskip("pyte")
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 
-from fidelity import CELL_H, CELL_W, TERMINAL_BG, paint, reference, rmse, termshade_bytes
+from fidelity import (
+    CELL_H,
+    CELL_W,
+    TERMINAL_BG,
+    chafa_bytes,
+    paint,
+    reference,
+    rmse,
+    termshade_bytes,
+)
 
 import termshade
 
@@ -35,6 +45,29 @@ def test_sextant_beats_half_beats_the_ramp_on_the_teapot():
     # a known background lowers the error at the silhouette
     dark = termshade_bytes(scene, "sextant", cols, rows, background=TERMINAL_BG)
     assert rmse(paint(dark, cols, rows), ref) < err["sextant"]
+
+
+@pytest.mark.skipif(shutil.which("chafa") is None, reason="chafa is not installed")
+def test_each_fitted_set_is_at_or_below_chafa_with_its_symbol_class():
+    # teapot 80x24, truecolor, 3x3 samples, the terminal's background known (chafa's
+    # input is opaque over it), measured: ascii 12.31 / 12.98, half 10.01 / 12.83
+    # (chafa hhalf, the same two glyphs), quadrant 9.44 / 11.29, sextant 8.22 / 8.27,
+    # braille 12.10 / 12.28; the ramp (luminance alone) 63 against ascii's 12
+    scene = termshade.make_scene("teapot")
+    cols, rows = 80, 24
+    ref = reference(scene, cols, rows)
+    classes = {"ascii": "ascii", "half": "hhalf", "quadrant": "quad", "sextant": "sextant"}
+    classes["braille"] = "braille"
+    err = {}
+    for glyphs in (*classes, "ramp"):
+        ours = termshade_bytes(scene, glyphs, cols, rows, samples=3, background=TERMINAL_BG)
+        err[glyphs] = rmse(paint(ours, cols, rows), ref)
+    for glyphs, symbols in classes.items():
+        theirs = chafa_bytes(ref, symbols, cols, rows, ("-w", "9"))
+        assert theirs is not None
+        chafa = rmse(paint(theirs, cols, rows), ref)
+        assert err[glyphs] <= chafa, (glyphs, err[glyphs], chafa)
+    assert err["ramp"] > 3 * err["ascii"]
 
 
 def test_palette_cells_keep_the_colour_of_cells_better_than_nearest_rgb():
