@@ -326,14 +326,19 @@ def _timed(job) -> float:
 def test_cells_dithered_as_wholes():
     # t = 1/4 in sextant cells: a cell of Bayer rank k draws floor(6/4 + 1 - (k + 1/2)/64)
     # pixels in B: 2 where k < 32, else 1; the first in the cell's order are sub-pixels
-    # 1 and 4 (row by row: (0, 0) then (1, 1))
+    # 1 and 4 (row by row: (0, 0) then (1, 1)); in a checkerboard of 2x2-cell blocks
+    # the order is reversed: sub-pixels 6 and 3 ((2, 1) then (1, 0))
     pal = Palette.from_rgb(np.array([[0, 0, 0], [64, 0, 0]]))
     idx = quantize(patch((16, 0, 0), 3 * 8, 2 * 8), pal, cell=(2, 3))
     for r in range(8):
         for c in range(8):
             sub = idx[3 * r : 3 * r + 3, 2 * c : 2 * c + 2].ravel()
-            want = [1, 0, 0, 1, 0, 0] if P.BAYER[r, c] < 32 else [1, 0, 0, 0, 0, 0]
-            assert sub.tolist() == want
+            two = P.BAYER[r, c] < 32
+            if (r // 2 + c // 2) % 2 == 0:
+                want = [1, 0, 0, 1, 0, 0] if two else [1, 0, 0, 0, 0, 0]
+            else:
+                want = [0, 0, 1, 0, 0, 1] if two else [0, 0, 0, 0, 0, 1]
+            assert sub.tolist() == want, (r, c)
     assert idx.mean() == pytest.approx(0.25)
     # one colour per cell: B where 1/4 > (k + 1/2) / 64, i.e. k < 16
     idx = quantize(patch((16, 0, 0), 4 * 8, 2 * 8), pal, cell=(2, 4), single=True)

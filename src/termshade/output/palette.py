@@ -348,7 +348,13 @@ def cell_ranks(across: int, down: int, single: bool = False) -> tuple[np.ndarray
     k = BAYER[y // down, x // across]
     if single:
         return k.astype(np.int32), 64
-    j = np.asarray(order)[(y % down) * across + x % across]
+    # a checkerboard of 2x2-cell blocks (the Bayer matrix's second level) turns its
+    # sub-pixels in the reverse order, n - 1 - j: the cells of a low ratio (the
+    # first level's, one in four) then put their B pixels at alternating places
+    # instead of all on their top rows
+    rank = np.asarray(order)[(y % down) * across + x % across]
+    flip = ((y // down // 2) + (x // across // 2)) % 2 == 1
+    j = np.where(flip, n - 1 - rank, rank)
     return (64 * j + k).astype(np.int32), 64 * n
 
 
