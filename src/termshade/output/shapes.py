@@ -89,6 +89,9 @@ class Shapes:
         ``M+`` as ``(m00, m01, m11)``.
     ink_and_one : ndarray, shape (K + 1, down * across), float32
         ``ink`` and a row of ones (whose product with the samples is their sum).
+    dither_step : int
+        In a palette, samples per dithered pixel along each axis (divides ``across``
+        and ``down``).
     """
 
     name: str
@@ -99,10 +102,11 @@ class Shapes:
     gram: np.ndarray
     inverse: np.ndarray
     ink_and_one: np.ndarray
+    dither_step: int = 1
 
 
 def shapes_from_masks(
-    name: str, codes: np.ndarray, masks: np.ndarray, across: int, down: int
+    name: str, codes: np.ndarray, masks: np.ndarray, across: int, down: int, dither_step: int = 1
 ) -> Shapes:
     """A shape set from fine coverage masks.
 
@@ -136,6 +140,7 @@ def shapes_from_masks(
         gram,
         np.stack([pinv[:, 0, 0], pinv[:, 0, 1], pinv[:, 1, 1]], axis=1),
         np.concatenate([flat, np.ones((1, down * across), np.float32)]),
+        int(dither_step),
     )
 
 
@@ -147,7 +152,7 @@ def ascii_shapes() -> Shapes:
     with resources.as_file(resources.files("termshade") / "data" / "ascii_shapes.npy") as path:
         masks = np.load(path).astype(np.float64) / 255.0
     codes = np.arange(0x20, 0x7F, dtype=np.uint32)
-    return shapes_from_masks("ascii", codes, masks, 4, 8)
+    return shapes_from_masks("ascii", codes, masks, 4, 8, dither_step=2)
 
 
 def braille_masks(fine: int = 8) -> np.ndarray:
@@ -304,8 +309,7 @@ def cells_shapes(
     c = np.minimum(np.fmax(np.asarray(color, np.float32), np.float32(0)), np.float32(1))  # NaN: 0
     plain = c
     if use_color and palette is not None:
-        c = palette.rgb[quantize(to_rgb8(c), palette, cell=(across, down))] / np.float32(255)
-        c = c.astype(np.float32)
+        c = _dither(c, palette, across, down, shapes.dither_step)
     s = _cell_samples(c, across, down)  # (N, n, 3)
     m = _cell_samples(mask, across, down)  # (N, n)
     covered = np.count_nonzero(m, axis=1)
@@ -334,7 +338,7 @@ def cells_shapes(
         fg[same] = _farthest(bg[same], s[same])  # ink in the cell's other colour
         # a space shows one colour: its cell's mean, dithered from cell to cell
         space = whole & (index == 0)
-        means = _cell_samples(plain, across, down).mean(axis=1).reshape(rows, cols, 3)
+        means = _block_mean(plain, across, down)
         idx = quantize(to_rgb8(means), palette).reshape(-1)
         bg[space] = palette.rgb[idx[space]] / np.float32(255)
     has_fg = (index > 0) & (covered > 0)
@@ -347,16 +351,42 @@ def _mean(samples: np.ndarray, inside: np.ndarray) -> np.ndarray:
     return total / np.maximum(inside.sum(axis=1), 1)[:, None, None]
 
 
+def _dither(color: np.ndarray, palette: Palette, across: int, down: int, step: int) -> np.ndarray:
+    """The frame's palette colours (frame values), dithered with each cell as a whole at
+    ``step`` x ``step`` samples per dithered pixel (their mean)."""
+    if step > 1:
+        color = _block_mean(color, step, step)
+    idx = quantize(to_rgb8(color), palette, cell=(across // step, down // step))
+    out = palette.rgb[idx].astype(np.float32) / np.float32(255)
+    return np.repeat(np.repeat(out, step, 0), step, 1) if step > 1 else out
+
+
+def _block_mean(image: np.ndarray, across: int, down: int) -> np.ndarray:
+    """The mean (H / down, W / across, 3) of each ``across`` x ``down`` block of
+    ``image`` (H, W, 3), as a sum of strided views (faster than a reduction over
+    a reshaped array's inner axes)."""
+    total = np.zeros_like(image[::down, ::across])
+    for dy in range(down):
+        for dx in range(across):
+            total += image[dy::down, dx::across]
+    return total / np.float32(across * down)
+
+
 def _farthest(rgb: np.ndarray, samples: np.ndarray) -> np.ndarray:
     """For each cell, the colour among its samples (N, n, 3) farthest from ``rgb``."""
-    d = ((samples - rgb[:, None, :]) ** 2).sum(axis=2)
-    return samples[np.arange(len(samples)), np.argmax(d, axis=1)]
+    return samples[np.arange(len(samples)), np.argmax(_distances(samples, rgb), axis=1)]
 
 
 def _among(rgb: np.ndarray, samples: np.ndarray) -> np.ndarray:
     """For each cell, the colour among its samples (N, n, 3) nearest ``rgb`` (N, 3)."""
-    d = ((samples - rgb[:, None, :]) ** 2).sum(axis=2)
-    return samples[np.arange(len(samples)), np.argmin(d, axis=1)]
+    return samples[np.arange(len(samples)), np.argmin(_distances(samples, rgb), axis=1)]
+
+
+def _distances(samples: np.ndarray, rgb: np.ndarray) -> np.ndarray:
+    """Squared distances (N, n) of each cell's samples (N, n, 3) to its colour (N, 3),
+    channel by channel (a sum over a last axis of 3 is slow in numpy)."""
+    d = [samples[..., ch] - rgb[:, None, ch] for ch in range(3)]
+    return d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
 
 
 def _cells(
