@@ -4,7 +4,7 @@ The bytes a program writes for ``cols`` x ``rows`` cells are decoded with the VT
 emulator pyte and each cell is painted at ``CELL_W`` x ``CELL_H`` pixels by
 ``benchmarks/screenshot.py``: its glyph's shape in the foreground colour over the
 background colour (the default colours are screenshot's, light grey on
-near-black #121212). Block elements, quadrants, sextants, octants and braille are
+near-black #121212). Block elements, quadrants, sextants, wedges, octants and braille are
 exact geometric masks; other glyphs (ASCII) are drawn with DejaVu Sans Mono when
 it is installed. The painting is compared with the scene rendered at
 ``REFERENCE_SAMPLES`` x ``REFERENCE_SAMPLES`` samples per painted pixel, over

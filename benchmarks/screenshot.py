@@ -12,7 +12,7 @@ the keys (space separated tmux key names; ``wait:S`` sleeps S seconds), waits
 ``--settle`` seconds and captures the pane with its escape codes.
 
 Painting: each cell is ``--cell WxH`` pixels in its background colour; block
-elements (U+2580..U+259F), sextants, octants and braille (U+2800..U+28FF) are
+elements (U+2580..U+259F), sextants, wedges (U+1FB3C..U+1FB67), octants and braille are
 painted as exact geometric masks, other characters with DejaVu Sans Mono when present, else PIL's
 default font. Colours: truecolor and 256 as sent, the 16 named ones from the
 xterm palette; the default colours are light grey on near-black.
@@ -120,6 +120,10 @@ def block_mask(code: int, w: int, h: int) -> np.ndarray | None:
                 if bits & _BRAILLE[row][col]:
                     cx, cy = (col + 0.5) * w / 2, (row + 0.5) * h / 4
                     m[(xx - cx) ** 2 + (yy - cy) ** 2 <= r * r] = 1
+    elif 0x1FB3C <= code <= 0x1FB67:  # the smooth mosaics' wedges
+        from termshade.output.wedges import wedge_mask
+
+        m = wedge_mask(code, w, h)
     else:
         cells = _block_patterns().get(code)
         if cells is None:

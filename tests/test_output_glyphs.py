@@ -26,6 +26,7 @@ from termshade.output.glyphs import (
         ("quadrant", 2, 2, 2.0),
         ("sextant", 2, 3, 4 / 3),
         ("octant", 2, 4, 1.0),
+        ("wedge", 4, 6, 4 / 3),
     ],
 )
 def test_grid_is_cells_times_pixels_per_cell(name, across, down, aspect):
@@ -82,7 +83,10 @@ def test_default_is_half_with_colour_on_utf8_else_ascii():
 )
 def test_sextant_terminals_from_the_environment(env, name):
     assert sextant_terminal(env) == name
-    assert default_glyphs(16777216, env=env) == ("sextant" if name else "half")
+    wedges = name in ("kitty", "Ghostty")
+    assert default_glyphs(16777216, env=env) == (
+        "wedge" if wedges else "sextant" if name else "half"
+    )
     assert default_glyphs(16777216, env=env, terminal=False) == "half"  # a file
 
 
@@ -94,8 +98,10 @@ def test_termshade_glyphs_overrides_the_default():
 
 
 def test_showable_drops_sextants_and_octants_where_unknown():
-    order = ("half", "quadrant", "sextant", "octant", "ramp", "braille")
-    assert showable(order, env={"TERM": "foot"}) == order
+    order = ("half", "quadrant", "sextant", "wedge", "octant", "ramp", "braille")
+    assert showable(order, env={"TERM": "xterm-kitty"}) == order
+    assert "wedge" not in showable(order, env={"TERM": "foot"})  # wedges not seen there
+    assert showable(order, "wedge", env={"TERM": "foot"}) == order
     assert showable(order, env={"TERM": "tmux-256color"}) == ("half", "quadrant", "ramp", "braille")
     assert showable(order, "octant", env={"TERM": "xterm"}) == (
         "half",

@@ -19,7 +19,7 @@ COMMANDS = ("render", "view", "compare", "explain", "record")
 """The subcommands; ``termshade.cli.<name>`` runs each (``run(args) -> int``)."""
 
 SHOWS = ("normals", "light", "depth", "normal-colors")
-GLYPH_CHOICES = ("ramp", "ascii", "half", "quadrant", "sextant", "octant", "braille")
+GLYPH_CHOICES = ("ramp", "ascii", "half", "quadrant", "sextant", "wedge", "octant", "braille")
 WHATS = ("shading", "specular", "terms")
 MAX_CELLS = 4096
 """Largest ``--cols`` and ``--rows``."""
@@ -241,10 +241,11 @@ def add_terminal_options(p: argparse.ArgumentParser) -> None:
         choices=GLYPH_CHOICES,
         help="ramp: a character by luminance, one pixel per cell; "
         "half, quadrant, sextant, octant: blocks of 1x2, 2x2, 2x3, 2x4 pixels "
-        "in two fitted colours; ascii, braille: the character (ASCII) or dot "
-        "pattern whose shape fits the cell best, in two fitted colours "
-        "(default: TERMSHADE_GLYPHS, else sextant on kitty, foot, VTE, WezTerm, "
-        "Contour, Ghostty, half elsewhere and in tmux, ramp without colour, "
+        "in two fitted colours; wedge: sextants and the diagonal wedges between "
+        "their corners; ascii, braille: the character (ASCII) or dot pattern whose "
+        "shape fits the cell best, in two fitted colours (default: "
+        "TERMSHADE_GLYPHS, else wedge on kitty and Ghostty, sextant on foot, VTE, "
+        "WezTerm, Contour, half elsewhere and in tmux, ramp without colour, "
         "ascii without UTF-8)",
     )
     p.add_argument(

@@ -20,6 +20,7 @@ from .cells import RAMP_10, Cells, cells_ascii, cells_braille, cells_half
 from .fit import cells_octant, cells_quadrant_fit, cells_sextant
 from .palette import Palette
 from .shapes import ascii_shapes, braille_shapes, cells_shapes
+from .wedges import wedge_shapes
 
 CellFunction = Callable[[np.ndarray, np.ndarray, bool, str, "Palette | None"], Cells]
 """``(color (H, W, 3) float32, mask (H, W) bool, use_color, ramp, palette) -> Cells``;
@@ -117,6 +118,16 @@ def _braille(
     return cells_shapes(color, mask, braille_shapes(), use_color=use_color, palette=palette)
 
 
+def _wedge(
+    color: np.ndarray,
+    mask: np.ndarray,
+    use_color: bool,
+    ramp: str,
+    palette: Palette | None = None,
+) -> Cells:
+    return cells_shapes(color, mask, wedge_shapes(), use_color=use_color, palette=palette)
+
+
 def _quadrant(
     color: np.ndarray,
     mask: np.ndarray,
@@ -154,6 +165,7 @@ GLYPH_SETS: dict[str, GlyphSet] = {
     "quadrant": GlyphSet("quadrant", 2, 2, True, _quadrant),
     "sextant": GlyphSet("sextant", 2, 3, True, _sextant),
     "octant": GlyphSet("octant", 2, 4, True, _octant),
+    "wedge": GlyphSet("wedge", 4, 6, True, _wedge, lines="sextant"),
     "braille": GlyphSet("braille", 2, 4, True, _braille, lines="braille-dots"),
     "braille-dots": GlyphSet("braille-dots", 2, 4, True, _braille_dots),
 }
@@ -162,14 +174,20 @@ GLYPH_SETS: dict[str, GlyphSet] = {
 fit of two sub-pixels; ``quadrant``, ``sextant`` and ``octant`` are fitted block
 patterns (:mod:`termshade.output.fit`); ``ascii`` (4 x 8 samples per cell) and
 ``braille`` (a sample per dot) are glyph shapes fitted with two colours
-(:mod:`termshade.output.shapes`). ``braille-dots``, a dot wherever a line is, draws
+(:mod:`termshade.output.shapes`), and so is ``wedge``, the sextants with the
+smooth mosaics' diagonal wedges (4 x 6 samples, :mod:`termshade.output.wedges`;
+its line modes are drawn in sextants). ``braille-dots``, a dot wherever a line is, draws
 braille's line modes."""
 
-CHOICES = ("ramp", "ascii", "half", "quadrant", "sextant", "octant", "braille")
+CHOICES = ("ramp", "ascii", "half", "quadrant", "sextant", "wedge", "octant", "braille")
 """The sets a user chooses with ``--glyphs`` (and ``g`` in the viewer)."""
 
 SEXTANT_TERMINALS = ("kitty", "foot", "VTE", "WezTerm", "Contour", "Ghostty")
 """Terminals whose own glyph drawing has sextants (notcurses' table)."""
+WEDGE_TERMINALS = ("kitty", "Ghostty")
+"""Of those, the ones known to draw the smooth mosaics' wedges too: kitty (seen
+drawing them here, 0.26.5; it draws their sloped points at quarters of the height
+before 0.34, at thirds after), Ghostty (its sprite font draws them)."""
 
 
 def glyph_set(name: str, mode: str = "shade") -> GlyphSet:
@@ -224,8 +242,10 @@ def default_glyphs(
     ``TERMSHADE_GLYPHS`` when set (one of :data:`CHOICES`); else ``ramp`` without
     colour (shapes of blocks without colour read poorly), ``ascii`` in colour without
     UTF-8; else
-    ``sextant`` on a terminal known to draw them (:func:`sextant_terminal`),
-    ``half`` elsewhere (and inside tmux, whose outer terminal is not known).
+    ``wedge`` on a terminal known to draw sextants and wedges
+    (:data:`WEDGE_TERMINALS`), ``sextant`` on one known to draw sextants
+    (:func:`sextant_terminal`), ``half`` elsewhere (and inside tmux, whose outer
+    terminal is not known).
     ``terminal=False`` (a file shown later elsewhere: ``.ans``, ``.cast``) skips
     the detection.
 
@@ -246,19 +266,25 @@ def default_glyphs(
         return "ramp"
     if not utf8:
         return "ascii"
-    return "sextant" if terminal and sextant_terminal(env) else "half"
+    known = sextant_terminal(env) if terminal else None
+    if known is None:
+        return "half"
+    return "wedge" if known in WEDGE_TERMINALS else "sextant"
 
 
 def showable(
     order: tuple[str, ...], keep: str | None = None, env: Mapping[str, str] | None = None
 ) -> tuple[str, ...]:
-    """The sets of ``order`` the terminal can show: without sextants and octants
-    unless :func:`sextant_terminal` knows it has them (``keep`` stays in any case).
+    """The sets of ``order`` the terminal can show: without sextants, octants and
+    wedges unless :func:`sextant_terminal` knows it has them, without wedges unless
+    it is one of :data:`WEDGE_TERMINALS` (``keep`` stays in any case).
     """
     env = os.environ if env is None else env
-    if sextant_terminal(env):
-        return order
-    return tuple(g for g in order if g not in ("sextant", "octant") or g == keep)
+    known = sextant_terminal(env)
+    hidden = (
+        () if known in WEDGE_TERMINALS else ("wedge",) if known else ("sextant", "octant", "wedge")
+    )
+    return tuple(g for g in order if g not in hidden or g == keep)
 
 
 def pixel_grid(

@@ -24,9 +24,9 @@ itself). A glyph must win over the space (the cell in its mean colour) by more
 than :data:`TIE`, so a uniform cell is a space.
 
 The terminal's background unknown, a partly covered cell cannot be fitted: with
-at least half its samples covered, the uncovered ones take the covered mean and
-the cell is fitted whole; with fewer, the glyph is the one whose ink best
-matches the coverage (``f = 1``, ``b = 0`` on the covered/uncovered samples),
+at least ``whole_from`` (a half) of its samples covered, the uncovered ones take
+the covered mean and the cell is fitted whole; with fewer, the glyph is the one
+whose ink best matches the coverage (``f = 1``, ``b = 0`` on the covered/uncovered samples),
 drawn in the covered mean over the default background. Without colour each
 cell's glyph is the one whose mean ink per sample is nearest its luminance (ink =
 the terminal's default foreground, assumed light on dark): a ramp that follows
@@ -92,6 +92,10 @@ class Shapes:
     dither_step : int
         In a palette, samples per dithered pixel along each axis (divides ``across``
         and ``down``).
+    whole_from : float
+        With the background unknown, the share of covered samples from which a cell
+        is fitted whole (module docstring): 0.5 for glyphs whose ink covers little
+        of a cell (ASCII, braille), 1 for those that draw any coverage (wedges).
     """
 
     name: str
@@ -103,10 +107,17 @@ class Shapes:
     inverse: np.ndarray
     ink_and_one: np.ndarray
     dither_step: int = 1
+    whole_from: float = 0.5
 
 
 def shapes_from_masks(
-    name: str, codes: np.ndarray, masks: np.ndarray, across: int, down: int, dither_step: int = 1
+    name: str,
+    codes: np.ndarray,
+    masks: np.ndarray,
+    across: int,
+    down: int,
+    dither_step: int = 1,
+    whole_from: float = 0.5,
 ) -> Shapes:
     """A shape set from fine coverage masks.
 
@@ -141,6 +152,7 @@ def shapes_from_masks(
         np.stack([pinv[:, 0, 0], pinv[:, 0, 1], pinv[:, 1, 1]], axis=1),
         np.concatenate([flat, np.ones((1, down * across), np.float32)]),
         int(dither_step),
+        float(whole_from),
     )
 
 
@@ -322,7 +334,7 @@ def cells_shapes(
         index = fit_coverage(y, shapes, tone=True)
         none = np.zeros(rows * cols, bool)
         return _cells(shapes, index, fg, bg, none, none, rows, cols)
-    whole = 2 * covered >= n
+    whole = covered >= np.ceil(shapes.whole_from * n)
     samples = s[whole]
     holes = np.flatnonzero(covered[whole] < n)  # whole cells with uncovered samples
     if holes.size:

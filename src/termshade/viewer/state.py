@@ -42,7 +42,7 @@ ZOOM_RANGE = (0.2, 5.0)
 PITCH_LIMIT = 89.0
 LIGHT_STEP = 10.0
 """Degrees the light moves per ``j``/``k`` press."""
-GLYPH_ORDER = ("half", "quadrant", "sextant", "octant", "ascii", "braille", "ramp")
+GLYPH_ORDER = ("half", "quadrant", "sextant", "wedge", "octant", "ascii", "braille", "ramp")
 
 HELP_LINES = (
     "termshade viewer keys",

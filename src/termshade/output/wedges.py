@@ -1,0 +1,108 @@
+"""Sextants with the smooth mosaics: block patterns and diagonal wedges in one set.
+
+Unicode 13's Symbols for Legacy Computing put beside the 2x3 sextants 44 "smooth
+mosaic terminal graphic characters" (U+1FB3C..U+1FB67): the cell cut by a straight
+line between two points of the sextant grid, one side filled. Their names say the
+geometry, for example ``LOWER LEFT BLOCK DIAGONAL LOWER MIDDLE LEFT TO LOWER
+CENTRE``: the line runs from the left edge at 2/3 of the height to the middle of
+the bottom edge, and the side that holds the lower left corner is ink. Points
+(x across, y down, the cell being [0, 1] x [0, 1]): the corners, the CENTREs of
+the top and bottom edges (x = 1/2), and the MIDDLE LEFT / RIGHT points of the side
+edges at y = 1/3 (UPPER) and 2/3 (LOWER), where the sextants' rows meet.
+
+Silhouettes that run diagonally through a cell, which the sextants draw as steps,
+are drawn by a wedge at the right slope. The ``wedge`` glyph set fits all 64
+sextant patterns and the 44 wedges by their shapes (:mod:`.shapes`), 4 x 6
+samples per cell (2 x 2 per sextant sub-cell, so that the side of a sub-cell a
+line leaves is seen).
+"""
+
+from __future__ import annotations
+
+import unicodedata
+from functools import lru_cache
+
+import numpy as np
+
+from .fit import SEXTANTS
+from .shapes import Shapes, shapes_from_masks
+
+FIRST, LAST = 0x1FB3C, 0x1FB67
+"""The smooth mosaics used: the wedges between sextant grid points."""
+
+POINTS = {
+    "UPPER LEFT": (0.0, 0.0),
+    "UPPER CENTRE": (0.5, 0.0),
+    "UPPER RIGHT": (1.0, 0.0),
+    "UPPER MIDDLE LEFT": (0.0, 1 / 3),
+    "LOWER MIDDLE LEFT": (0.0, 2 / 3),
+    "UPPER MIDDLE RIGHT": (1.0, 1 / 3),
+    "LOWER MIDDLE RIGHT": (1.0, 2 / 3),
+    "LOWER LEFT": (0.0, 1.0),
+    "LOWER CENTRE": (0.5, 1.0),
+    "LOWER RIGHT": (1.0, 1.0),
+}
+"""The points that the mosaics' names use, (x, y) in the cell."""
+
+FINE = (16, 24)
+"""Pixels (width, height) a glyph is drawn at for its shape: 4 x 4 per sample."""
+OVER = 4
+"""Anti-aliasing: samples per fine pixel along each axis."""
+
+
+def wedge_geometry(
+    code: int,
+) -> tuple[tuple[float, float], tuple[float, float], tuple[float, float]]:
+    """The line's two points and the inked corner of the smooth mosaic ``code``,
+    read from its Unicode name.
+
+    Raises
+    ------
+    ValueError
+        For a code point outside U+1FB3C..U+1FB67.
+    """
+    if not FIRST <= code <= LAST:
+        raise ValueError(f"U+{code:04X} is not a wedge of the sextant grid")
+    corner, line = unicodedata.name(chr(code)).split(" BLOCK DIAGONAL ")
+    start, end = line.split(" TO ")
+    return POINTS[start], POINTS[end], POINTS[corner]
+
+
+def wedge_mask(code: int, width: int, height: int, over: int = OVER) -> np.ndarray:
+    """Coverage (height, width) in [0, 1] of the wedge ``code`` drawn over
+    ``width`` x ``height`` pixels, each the mean of ``over`` x ``over`` samples.
+    """
+    (x0, y0), (x1, y1), (cx, cy) = wedge_geometry(code)
+    yy, xx = np.mgrid[0 : height * over, 0 : width * over] + 0.5
+    # a nudge off the grid, so that no sample lies on a line: the two wedges of one
+    # line then split every sample between them
+    xx, yy = xx / (width * over) + 1e-9, yy / (height * over) + 2e-9
+
+    def side(x: np.ndarray | float, y: np.ndarray | float) -> np.ndarray | float:
+        # the cross product (end - start) x (p - start): its sign says the side of p
+        return (x1 - x0) * (y - y0) - (y1 - y0) * (x - x0)
+
+    inked = np.asarray(side(xx, yy)) * np.sign(side(cx, cy)) >= 0
+    return inked.reshape(height, over, width, over).mean(axis=(1, 3))
+
+
+def sextant_mask(pattern: int, width: int, height: int) -> np.ndarray:
+    """Coverage (height, width) of sextant ``pattern`` (bit i: sub-cell i + 1, row by
+    row); ``width`` even and ``height`` a multiple of 3."""
+    bits = (pattern >> np.arange(6)) & 1
+    return np.kron(bits.reshape(3, 2), np.ones((height // 3, width // 2)))
+
+
+@lru_cache(maxsize=1)
+def wedge_shapes() -> Shapes:
+    """The 64 sextant patterns (the empty one first, as the space) and the 44 wedges,
+    sampled 4 x 6 per cell; a partly covered cell with the background unknown is
+    drawn by its coverage (``whole_from`` 1); in a palette dithered at the sextants'
+    2 x 3 (``dither_step`` 2)."""
+    w, h = FINE
+    wedges = range(FIRST, LAST + 1)
+    codes = [int(SEXTANTS[p]) for p in range(64)] + list(wedges)
+    masks = [sextant_mask(p, w, h) for p in range(64)] + [wedge_mask(c, w, h) for c in wedges]
+    return shapes_from_masks(
+        "wedge", np.array(codes, np.uint32), np.array(masks), 4, 6, dither_step=2, whole_from=1.0
+    )

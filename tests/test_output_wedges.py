@@ -1,0 +1,97 @@
+"""Sextants with the smooth mosaics' wedges (output/wedges.py): geometry from the
+Unicode names, hand-computed areas, and the fit of a diagonal edge."""
+
+import numpy as np
+import pytest
+
+from termshade.output.cells import SPACE
+from termshade.output.fit import SEXTANTS
+from termshade.output.palette import for_depth
+from termshade.output.shapes import cells_shapes
+from termshade.output.wedges import (
+    FIRST,
+    LAST,
+    sextant_mask,
+    wedge_geometry,
+    wedge_mask,
+    wedge_shapes,
+)
+
+
+@pytest.mark.parametrize(
+    "code, area",
+    [
+        # LOWER LEFT ... LOWER MIDDLE LEFT TO LOWER CENTRE: legs 1/3 and 1/2: 1/12
+        (0x1FB3C, 1 / 12),
+        # LOWER LEFT ... LOWER MIDDLE LEFT TO LOWER RIGHT: legs 1/3 and 1: 1/6
+        (0x1FB3D, 1 / 6),
+        # LOWER LEFT ... UPPER LEFT TO LOWER CENTRE: legs 1 and 1/2: 1/4
+        (0x1FB40, 1 / 4),
+        # UPPER LEFT ... UPPER MIDDLE LEFT TO UPPER CENTRE: 1/12
+        (0x1FB57, 1 / 12),
+        # UPPER RIGHT ... UPPER MIDDLE LEFT TO LOWER MIDDLE RIGHT: above y = 1/3 + x/3,
+        # the integral of 1/3 + x/3 over [0, 1]: 1/2
+        (0x1FB67, 1 / 2),
+        # LOWER RIGHT ... LOWER MIDDLE LEFT TO UPPER MIDDLE RIGHT: below y = 2/3 - x/3: 1/2
+        (0x1FB46, 1 / 2),
+    ],
+)
+def test_wedge_areas_by_hand(code, area):
+    assert wedge_mask(code, 48, 72).mean() == pytest.approx(area, abs=2e-3)
+
+
+def test_every_wedge_name_is_read_and_pairs_fill_the_cell():
+    for code in range(FIRST, LAST + 1):
+        start, end, corner = wedge_geometry(code)
+        assert start != end and 0 < wedge_mask(code, 16, 24).mean() < 1
+    # 1FB3C (lower left) and 1FB52 (upper right) share their line: together the cell
+    together = wedge_mask(0x1FB3C, 16, 24) + wedge_mask(0x1FB52, 16, 24)
+    assert together == pytest.approx(np.ones((24, 16)), abs=1e-9)
+    with pytest.raises(ValueError, match="not a wedge"):
+        wedge_geometry(0x1FB68)
+
+
+def test_sextant_masks_are_the_blocks():
+    m = sextant_mask(0b100001, 4, 6)  # sub-cells 1 (top left) and 6 (bottom right)
+    assert m[:2, :2].all() and m[4:, 2:].all() and m.sum() == 8
+
+
+def test_the_table_holds_the_sextants_then_the_wedges():
+    sh = wedge_shapes()
+    assert sh.codes[0] == SPACE and (sh.codes[:64] == SEXTANTS).all()
+    assert sh.codes[64:].tolist() == list(range(FIRST, LAST + 1))
+    assert (sh.across, sh.down, sh.whole_from) == (4, 6, 1.0)
+
+
+def test_a_diagonal_edge_is_drawn_as_its_wedge():
+    # a cell of 4 x 6 samples split along 1FB3D's line, orange below, blue above:
+    # the fit picks 1FB3D or its complement 1FB53 with the colours swapped
+    sh = wedge_shapes()
+    ink = sh.ink[64 + 0x1FB3D - FIRST].reshape(6, 4)
+    orange, blue = np.array([0.9, 0.5, 0.1]), np.array([0.1, 0.2, 0.8])
+    color = (ink[..., None] * orange + (1 - ink[..., None]) * blue).astype(np.float32)
+    cells = cells_shapes(color, np.ones((6, 4), bool), sh)
+    code = int(cells.chars[0, 0])
+    assert code in (0x1FB3D, 0x1FB53)
+    ink_colour = cells.fg[0, 0] if code == 0x1FB3D else cells.bg[0, 0]
+    assert ink_colour[0] > ink_colour[2]  # the wedge's side is the orange one
+
+
+def test_with_the_background_unknown_a_partial_cell_draws_its_coverage():
+    # the model covers the lower left triangle of the cell: a wedge over the default
+    sh = wedge_shapes()
+    ink = sh.ink[64 + 0x1FB40 - FIRST].reshape(6, 4)
+    cells = cells_shapes(np.full((6, 4, 3), 0.5, np.float32), ink > 0.5, sh)
+    assert int(cells.chars[0, 0]) == 0x1FB40
+    assert cells.has_fg[0, 0] and not cells.has_bg[0, 0]
+
+
+def test_wedges_in_256_colours_use_palette_colours():
+    sh = wedge_shapes()
+    pal = for_depth(256)
+    rng = np.random.default_rng(1)
+    color = rng.random((12, 16, 3)).astype(np.float32)
+    cells = cells_shapes(color, np.ones((12, 16), bool), sh, palette=pal)
+    known = {tuple(c) for c in pal.rgb.tolist()}
+    assert {tuple(c) for c in cells.bg.reshape(-1, 3).tolist()} <= known
+    assert {tuple(c) for c in cells.fg[cells.has_fg].tolist()} <= known
