@@ -212,3 +212,10 @@ def test_in_256_colours_a_dark_warm_region_keeps_its_hue(shapes):
     assert lab[0, 1] > 0.004
     again = cells_shapes(color, mask, sh, palette=pal)
     assert (again.chars == cells.chars).all() and (again.bg == cells.bg).all()  # stable
+
+
+def test_the_twin_keeps_the_kernels_shortlist():
+    from termshade.output import shapes
+    from termshade.plain import shapes as twin
+
+    assert twin.SHORTLIST == shapes.SHORTLIST == 2

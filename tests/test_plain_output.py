@@ -18,7 +18,7 @@ except ImportError:  # not installed: use the checkout
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 import termshade
-from termshade.output import ansi, cells, color, fit
+from termshade.output import ansi, cells, color, fit, shapes
 from termshade.output.cells import RAMP_10, RAMP_70
 from termshade.output.color import TRUECOLOR
 from termshade.output.glyphs import CHOICES as GLYPH_SETS
@@ -27,6 +27,7 @@ from termshade.plain import ansi as pansi
 from termshade.plain import cells as pcells
 from termshade.plain import color as pcolor
 from termshade.plain import fit as pfit
+from termshade.plain import shapes as pshapes
 
 DEPTHS = [0, 16, 256, TRUECOLOR]
 
@@ -35,6 +36,7 @@ TWINS = [
     (cells, "_rgb8_kernel", pcells.rgb8_kernel),
     (cells, "_half_kernel", pcells.half_kernel),
     (fit, "_fit_kernel", pfit.fit_kernel),
+    (shapes, "_pick_kernel", pshapes.pick_kernel),
     (color, "_to_256_kernel", pcolor.to_256_kernel),
     (color, "_to_16_kernel", pcolor.to_16_kernel),
     (ansi, "_pack_kernel", pansi.pack_kernel),

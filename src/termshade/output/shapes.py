@@ -54,11 +54,15 @@ from importlib import resources
 
 import numpy as np
 
+from termshade import kernels
+from termshade.jit import njit
+
 from .cells import BRAILLE_BASE, BRAILLE_BITS, SPACE, Cells, luminance, to_rgb8
 from .palette import Palette, quantize
 
 SHORTLIST = 2
-"""Glyphs of largest unclamped gain whose clamped error is measured exactly."""
+"""Glyphs of largest unclamped gain whose clamped error is measured exactly (the
+kernel keeps two; 1, 2, 4 and 8 measured the same on the teapot)."""
 TIE = 1e-4
 """A glyph must beat the space by more than this (squared error in frame values,
 over the cell's samples; one 8-bit step in one sample is 1.5e-5)."""
@@ -223,30 +227,79 @@ def _fit_chunk(s: np.ndarray, shapes: Shapes) -> tuple[np.ndarray, np.ndarray, n
     cells, n, _ = s.shape
     # RA per glyph, channel and cell: (K, 3, cells), one product
     both = (shapes.ink_and_one @ s.transpose(1, 2, 0).reshape(n, 3 * cells)).reshape(-1, 3, cells)
-    ra, total = both[:-1], both[-1]  # (K, 3, cells); the sums T, (3, cells)
-    # the least error's gain [RA, RB] M+ [RA, RB] with RB = T - RA, summed over channels:
-    # (m00 - 2 m01 + m11) |RA|^2 + 2 (m01 - m11) RA.T + m11 |T|^2
-    m00, m01, m11 = (shapes.inverse[:, j, None].astype(np.float32) for j in range(3))
-    ra2 = ra[:, 0] * ra[:, 0] + ra[:, 1] * ra[:, 1] + ra[:, 2] * ra[:, 2]
-    rat = ra[:, 0] * total[0] + ra[:, 1] * total[1] + ra[:, 2] * total[2]
-    gain = (m00 - 2 * m01 + m11) * ra2 + 2 * (m01 - m11) * rat + m11 * (total * total).sum(0)
-    cols = np.arange(cells)
-    short = np.zeros((min(SHORTLIST, gain.shape[0]) + 1, cells), np.int64)  # [0]: the space
-    for j in range(1, short.shape[0]):  # the largest gains, one at a time
-        short[j] = np.argmax(gain, axis=0)
-        gain[short[j], cols] = -np.inf
-    a = ra[short, :, cols]  # (L + 1, cells, 3)
-    b = total.T[None] - a
-    inv = shapes.inverse[short].astype(np.float32)  # (L + 1, cells, 3)
-    g = shapes.gram[short].astype(np.float32)
-    f = np.clip(inv[..., 0:1] * a + inv[..., 1:2] * b, 0.0, 1.0)
-    k = np.clip(inv[..., 1:2] * a + inv[..., 2:3] * b, 0.0, 1.0)
-    err = (
-        -2 * (f * a + k * b) + g[..., 0:1] * f * f + 2 * g[..., 1:2] * f * k + g[..., 2:3] * k * k
-    ).sum(axis=2)  # E - Q, (L + 1, cells)
-    err[1:] += np.float32(TIE)
-    best = np.argmin(err, axis=0)
-    return short[best, cols], f[best, cols], k[best, cols]
+    ra, total = both[:-1], np.ascontiguousarray(both[-1])  # the sums T, (3, cells)
+    index = np.empty(cells, np.int64)
+    fg = np.empty((cells, 3), np.float32)
+    bg = np.empty((cells, 3), np.float32)
+    kernels.pick(_pick_kernel, "shapes:pick_kernel")(
+        ra,
+        total,
+        shapes.inverse.astype(np.float32),
+        shapes.gram.astype(np.float32),
+        np.float32(TIE),
+        index,
+        fg,
+        bg,
+    )
+    return index, fg, bg
+
+
+@njit(cache=True)
+def _pick_kernel(ra, total, inverse, gram, tie, index, fg, bg):
+    """Each cell's glyph and colours from the products ``ra`` (K, 3, N) and the sums
+    ``total`` (3, N), all float32: the two glyphs of largest gain (the first of
+    equals), then the least exact error at clamped colours among the space and
+    them (the space unless one wins by ``tie``). Writes ``index`` (N,) and ``fg``,
+    ``bg`` (N, 3). The arithmetic is float32 in the order of its twin."""
+    count = ra.shape[0]
+    cells = ra.shape[2]
+    two = np.float32(2.0)
+    best1 = np.full(cells, -np.inf, np.float32)
+    best2 = np.full(cells, -np.inf, np.float32)
+    first = np.zeros(cells, np.int64)
+    second = np.zeros(cells, np.int64)
+    tt = np.empty(cells, np.float32)
+    for c in range(cells):
+        tt[c] = total[0, c] * total[0, c] + total[1, c] * total[1, c] + total[2, c] * total[2, c]
+    for k in range(count):  # glyph by glyph, the cells contiguous
+        m00, m01, m11 = inverse[k, 0], inverse[k, 1], inverse[k, 2]
+        c1 = m00 - two * m01 + m11
+        c2 = two * (m01 - m11)
+        for c in range(cells):
+            a0, a1, a2 = ra[k, 0, c], ra[k, 1, c], ra[k, 2, c]
+            ra2 = a0 * a0 + a1 * a1 + a2 * a2
+            rat = a0 * total[0, c] + a1 * total[1, c] + a2 * total[2, c]
+            gain = c1 * ra2 + c2 * rat + m11 * tt[c]
+            if gain > best1[c]:
+                best2[c], second[c] = best1[c], first[c]
+                best1[c], first[c] = gain, k
+            elif gain > best2[c]:
+                best2[c], second[c] = gain, k
+    if count < 2:
+        second[:] = first
+    for c in range(cells):
+        least = np.float32(np.inf)
+        for j in range(3):
+            k = 0 if j == 0 else first[c] if j == 1 else second[c]
+            err = np.float32(0.0)
+            f3 = np.empty(3, np.float32)
+            b3 = np.empty(3, np.float32)
+            for ch in range(3):
+                a = ra[k, ch, c]
+                b = total[ch, c] - a
+                f = min(max(inverse[k, 0] * a + inverse[k, 1] * b, np.float32(0)), np.float32(1))
+                q = min(max(inverse[k, 1] * a + inverse[k, 2] * b, np.float32(0)), np.float32(1))
+                term = -two * (f * a + q * b) + gram[k, 0] * f * f
+                term = term + two * gram[k, 1] * f * q + gram[k, 2] * q * q
+                err = err + term
+                f3[ch], b3[ch] = f, q
+            if j > 0:
+                err = err + tie
+            if err < least:
+                least = err
+                index[c] = k
+                for ch in range(3):
+                    fg[c, ch], bg[c, ch] = f3[ch], b3[ch]
 
 
 def fit_coverage(weight: np.ndarray, shapes: Shapes, tone: bool = False) -> np.ndarray:
