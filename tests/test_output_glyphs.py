@@ -87,6 +87,7 @@ def test_sextant_terminals_from_the_environment(env, name):
     assert default_glyphs(16777216, env=env) == (
         "wedge" if wedges else "sextant" if name else "half"
     )
+    assert default_glyphs(16777216, env=env, live=True) == ("sextant" if name else "half")
     assert default_glyphs(16777216, env=env, terminal=False) == "half"  # a file
 
 

@@ -235,7 +235,11 @@ def sextant_terminal(env: Mapping[str, str]) -> str | None:
 
 
 def default_glyphs(
-    depth: int, utf8: bool = True, env: Mapping[str, str] | None = None, terminal: bool = True
+    depth: int,
+    utf8: bool = True,
+    env: Mapping[str, str] | None = None,
+    terminal: bool = True,
+    live: bool = False,
 ) -> str:
     """The glyph set used when none is asked for.
 
@@ -243,7 +247,9 @@ def default_glyphs(
     colour (shapes of blocks without colour read poorly), ``ascii`` in colour without
     UTF-8; else
     ``wedge`` on a terminal known to draw sextants and wedges
-    (:data:`WEDGE_TERMINALS`), ``sextant`` on one known to draw sextants
+    (:data:`WEDGE_TERMINALS`) unless ``live`` (the viewer: a wedge frame takes 24 ms
+    at 160x48 against 9 for sextants, and the viewer holds 60 fps), ``sextant`` on
+    one known to draw sextants
     (:func:`sextant_terminal`), ``half`` elsewhere (and inside tmux, whose outer
     terminal is not known).
     ``terminal=False`` (a file shown later elsewhere: ``.ans``, ``.cast``) skips
@@ -269,7 +275,7 @@ def default_glyphs(
     known = sextant_terminal(env) if terminal else None
     if known is None:
         return "half"
-    return "wedge" if known in WEDGE_TERMINALS else "sextant"
+    return "wedge" if known in WEDGE_TERMINALS and not live else "sextant"
 
 
 def showable(
