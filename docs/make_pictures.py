@@ -23,13 +23,13 @@ from termshade.output.present import Target, present, render_for
 from termshade.output.present import rgba8 as to_rgba8
 
 DOCS = Path(__file__).resolve().parent
-GLYPHS = ("ramp", "ascii", "half", "quadrant", "sextant", "octant", "braille")
+GLYPHS = ("ramp", "ascii", "half", "quadrant", "sextant", "wedge", "octant", "braille")
 """The glyph sets of the README's row, coarse to fine (with pixels last)."""
 
 
 def glyph_sets(scene, cols: int = 40, rows: int = 13, cell=(8, 16)) -> np.ndarray:
     """One frame in each glyph set of :data:`GLYPHS` as a terminal paints it, and in
-    real pixels at the same size, labelled: (H, W, 3) uint8, two rows of four."""
+    real pixels at the same size, labelled: (H, W, 3) uint8, two rows of five."""
     from PIL import Image, ImageDraw
 
     sys.path.insert(0, str(DOCS.parent / "benchmarks"))
@@ -49,10 +49,10 @@ def glyph_sets(scene, cols: int = 40, rows: int = 13, cell=(8, 16)) -> np.ndarra
     panels.append(("pixels (kitty, sixel, iTerm2)", Image.fromarray(rgb)))
     w, h = cols * cell[0], rows * cell[1]
     label, gap = 18, 6
-    out = Image.new("RGB", (4 * w + 3 * gap, 2 * (h + label) + gap), (60, 60, 60))
+    out = Image.new("RGB", (5 * w + 4 * gap, 2 * (h + label) + gap), (60, 60, 60))
     draw = ImageDraw.Draw(out)
     for i, (name, img) in enumerate(panels):
-        x, y = (i % 4) * (w + gap), (i // 4) * (h + label + gap)
+        x, y = (i % 5) * (w + gap), (i // 5) * (h + label + gap)
         draw.text((x + 4, y + 3), name, fill=(230, 230, 230))
         out.paste(img, (x, y + label))
     return np.asarray(out)

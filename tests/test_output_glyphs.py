@@ -83,11 +83,7 @@ def test_default_is_half_with_colour_on_utf8_else_ascii():
 )
 def test_sextant_terminals_from_the_environment(env, name):
     assert sextant_terminal(env) == name
-    wedges = name in ("kitty", "Ghostty")
-    assert default_glyphs(16777216, env=env) == (
-        "wedge" if wedges else "sextant" if name else "half"
-    )
-    assert default_glyphs(16777216, env=env, live=True) == ("sextant" if name else "half")
+    assert default_glyphs(16777216, env=env) == ("sextant" if name else "half")
     assert default_glyphs(16777216, env=env, terminal=False) == "half"  # a file
 
 

@@ -247,7 +247,7 @@ def test_utf8_locale_and_glyph_choice(monkeypatch):
     monkeypatch.setenv("TERM", "foot")  # sextants, not known to draw wedges
     no_wedges = tuple(g for g in GLYPH_ORDER if g != "wedge")
     assert glyph_choice(None, TRUECOLOR, True) == ("sextant", no_wedges)
-    monkeypatch.setenv("TERM", "xterm-kitty")  # wedges in the cycle; sextants hold 60 fps
+    monkeypatch.setenv("TERM", "xterm-kitty")  # wedges in the cycle, not the default
     assert glyph_choice(None, TRUECOLOR, True) == ("sextant", GLYPH_ORDER)
     monkeypatch.setenv("TERM", "foot")
     assert glyph_choice(None, 0, True)[0] == "ramp"

@@ -244,9 +244,9 @@ def add_terminal_options(p: argparse.ArgumentParser) -> None:
         "in two fitted colours; wedge: sextants and the diagonal wedges between "
         "their corners; ascii, braille: the character (ASCII) or dot pattern whose "
         "shape fits the cell best, in two fitted colours (default: "
-        "TERMSHADE_GLYPHS, else wedge on kitty and Ghostty (sextant in the viewer), "
-        "sextant on foot, VTE, WezTerm, Contour, half elsewhere and in tmux, ramp "
-        "without colour, ascii without UTF-8)",
+        "TERMSHADE_GLYPHS, else sextant on kitty, foot, VTE, WezTerm, Contour, "
+        "Ghostty, half elsewhere and in tmux, ramp without colour, ascii without "
+        "UTF-8)",
     )
     p.add_argument(
         "--color",

@@ -185,9 +185,10 @@ CHOICES = ("ramp", "ascii", "half", "quadrant", "sextant", "wedge", "octant", "b
 SEXTANT_TERMINALS = ("kitty", "foot", "VTE", "WezTerm", "Contour", "Ghostty")
 """Terminals whose own glyph drawing has sextants (notcurses' table)."""
 WEDGE_TERMINALS = ("kitty", "Ghostty")
-"""Of those, the ones known to draw the smooth mosaics' wedges too: kitty (seen
-drawing them here, 0.26.5; it draws their sloped points at quarters of the height
-before 0.34, at thirds after), Ghostty (its sprite font draws them)."""
+"""Of those, the ones known to draw the smooth mosaics' wedges too, where ``g``
+offers ``wedge``: kitty (seen drawing them here, 0.26.5; it puts their sloped
+points at quarters of the height before 0.34, at thirds after), Ghostty (its
+sprite font draws them)."""
 
 
 def glyph_set(name: str, mode: str = "shade") -> GlyphSet:
@@ -235,23 +236,17 @@ def sextant_terminal(env: Mapping[str, str]) -> str | None:
 
 
 def default_glyphs(
-    depth: int,
-    utf8: bool = True,
-    env: Mapping[str, str] | None = None,
-    terminal: bool = True,
-    live: bool = False,
+    depth: int, utf8: bool = True, env: Mapping[str, str] | None = None, terminal: bool = True
 ) -> str:
     """The glyph set used when none is asked for.
 
     ``TERMSHADE_GLYPHS`` when set (one of :data:`CHOICES`); else ``ramp`` without
     colour (shapes of blocks without colour read poorly), ``ascii`` in colour without
     UTF-8; else
-    ``wedge`` on a terminal known to draw sextants and wedges
-    (:data:`WEDGE_TERMINALS`) unless ``live`` (the viewer: a wedge frame takes 24 ms
-    at 160x48 against 9 for sextants, and the viewer holds 60 fps), ``sextant`` on
-    one known to draw sextants
-    (:func:`sextant_terminal`), ``half`` elsewhere (and inside tmux, whose outer
-    terminal is not known).
+    ``sextant`` on a terminal known to draw them (:func:`sextant_terminal`), ``half``
+    elsewhere (and inside tmux, whose outer terminal is not known). Not ``wedge``,
+    though it measures closer (docs/decisions.md): it draws an edge that runs
+    nearly level as a row of teeth.
     ``terminal=False`` (a file shown later elsewhere: ``.ans``, ``.cast``) skips
     the detection.
 
@@ -272,10 +267,7 @@ def default_glyphs(
         return "ramp"
     if not utf8:
         return "ascii"
-    known = sextant_terminal(env) if terminal else None
-    if known is None:
-        return "half"
-    return "wedge" if known in WEDGE_TERMINALS and not live else "sextant"
+    return "sextant" if terminal and sextant_terminal(env) else "half"
 
 
 def showable(

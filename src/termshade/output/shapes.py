@@ -100,6 +100,9 @@ class Shapes:
         With the background unknown, the share of covered samples from which a cell
         is fitted whole (module docstring): 0.5 for glyphs whose ink covers little
         of a cell (ASCII, braille), 1 for those that draw any coverage (wedges).
+    bias : ndarray, shape (K,), float32
+        What each glyph must win by (squared error over the cell's samples): 0 for
+        the space, :data:`TIE` for the others unless the set says more.
     """
 
     name: str
@@ -112,6 +115,7 @@ class Shapes:
     ink_and_one: np.ndarray
     dither_step: int = 1
     whole_from: float = 0.5
+    bias: np.ndarray | None = None
 
 
 def shapes_from_masks(
@@ -122,6 +126,7 @@ def shapes_from_masks(
     down: int,
     dither_step: int = 1,
     whole_from: float = 0.5,
+    bias: np.ndarray | None = None,
 ) -> Shapes:
     """A shape set from fine coverage masks.
 
@@ -157,7 +162,17 @@ def shapes_from_masks(
         np.concatenate([flat, np.ones((1, down * across), np.float32)]),
         int(dither_step),
         float(whole_from),
+        _bias(k, bias),
     )
+
+
+def _bias(count: int, extra: np.ndarray | None) -> np.ndarray:
+    """:data:`TIE` for every glyph but the space (0), plus ``extra`` (count,)."""
+    out = np.full(count, TIE, np.float32)
+    if extra is not None:
+        out += np.asarray(extra, np.float32)
+    out[0] = 0
+    return out
 
 
 @lru_cache(maxsize=1)
@@ -236,7 +251,7 @@ def _fit_chunk(s: np.ndarray, shapes: Shapes) -> tuple[np.ndarray, np.ndarray, n
         total,
         shapes.inverse.astype(np.float32),
         shapes.gram.astype(np.float32),
-        np.float32(TIE),
+        shapes.bias,
         index,
         fg,
         bg,
@@ -245,12 +260,12 @@ def _fit_chunk(s: np.ndarray, shapes: Shapes) -> tuple[np.ndarray, np.ndarray, n
 
 
 @njit(cache=True)
-def _pick_kernel(ra, total, inverse, gram, tie, index, fg, bg):
+def _pick_kernel(ra, total, inverse, gram, bias, index, fg, bg):
     """Each cell's glyph and colours from the products ``ra`` (K, 3, N) and the sums
-    ``total`` (3, N), all float32: the two glyphs of largest gain (the first of
-    equals), then the least exact error at clamped colours among the space and
-    them (the space unless one wins by ``tie``). Writes ``index`` (N,) and ``fg``,
-    ``bg`` (N, 3). The arithmetic is float32 in the order of its twin."""
+    ``total`` (3, N), all float32: the two glyphs of largest gain less ``bias`` (K,)
+    (the first of equals), then the least exact error at clamped colours plus
+    ``bias`` among the space and them. Writes ``index`` (N,) and ``fg``, ``bg``
+    (N, 3). The arithmetic is float32 in the order of its twin."""
     count = ra.shape[0]
     cells = ra.shape[2]
     two = np.float32(2.0)
@@ -269,7 +284,7 @@ def _pick_kernel(ra, total, inverse, gram, tie, index, fg, bg):
             a0, a1, a2 = ra[k, 0, c], ra[k, 1, c], ra[k, 2, c]
             ra2 = a0 * a0 + a1 * a1 + a2 * a2
             rat = a0 * total[0, c] + a1 * total[1, c] + a2 * total[2, c]
-            gain = c1 * ra2 + c2 * rat + m11 * tt[c]
+            gain = c1 * ra2 + c2 * rat + m11 * tt[c] - bias[k]
             if gain > best1[c]:
                 best2[c], second[c] = best1[c], first[c]
                 best1[c], first[c] = gain, k
@@ -293,8 +308,7 @@ def _pick_kernel(ra, total, inverse, gram, tie, index, fg, bg):
                 term = term + two * gram[k, 1] * f * q + gram[k, 2] * q * q
                 err = err + term
                 f3[ch], b3[ch] = f, q
-            if j > 0:
-                err = err + tie
+            err = err + bias[k]
             if err < least:
                 least = err
                 index[c] = k

@@ -44,6 +44,13 @@ POINTS = {
 }
 """The points that the mosaics' names use, (x, y) in the cell."""
 
+WEDGE_BIAS = 0.05
+"""What a wedge must win by over a sextant (squared error in frame values over the
+cell's 24 samples). Unbiased, smooth shading inside the model was drawn in wedges
+along its bands, a scaly texture; 0.05 leaves those cells to the sextants and keeps
+the wedges at edges. RMSE, teapot 80x24, 3x3 samples, background known: 7.28 at
+0, 7.43 at 0.05, 7.54 at 0.1, 7.67 at 0.2."""
+
 FINE = (16, 24)
 """Pixels (width, height) a glyph is drawn at for its shape: 4 x 4 per sample."""
 OVER = 4
@@ -95,14 +102,22 @@ def sextant_mask(pattern: int, width: int, height: int) -> np.ndarray:
 
 @lru_cache(maxsize=1)
 def wedge_shapes() -> Shapes:
-    """The 64 sextant patterns (the empty one first, as the space) and the 44 wedges,
-    sampled 4 x 6 per cell; a partly covered cell with the background unknown is
-    drawn by its coverage (``whole_from`` 1); in a palette dithered at the sextants'
-    2 x 3 (``dither_step`` 2)."""
+    """The 64 sextant patterns (the empty one first, as the space) and the 44 wedges
+    (each biased by :data:`WEDGE_BIAS`), sampled 4 x 6 per cell; a partly covered
+    cell with the background unknown is drawn by its coverage (``whole_from`` 1); in
+    a palette dithered at the sextants' 2 x 3 (``dither_step`` 2)."""
     w, h = FINE
     wedges = range(FIRST, LAST + 1)
     codes = [int(SEXTANTS[p]) for p in range(64)] + list(wedges)
     masks = [sextant_mask(p, w, h) for p in range(64)] + [wedge_mask(c, w, h) for c in wedges]
+    extra = np.r_[np.zeros(64), np.full(len(wedges), WEDGE_BIAS)]
     return shapes_from_masks(
-        "wedge", np.array(codes, np.uint32), np.array(masks), 4, 6, dither_step=2, whole_from=1.0
+        "wedge",
+        np.array(codes, np.uint32),
+        np.array(masks),
+        4,
+        6,
+        dither_step=2,
+        whole_from=1.0,
+        bias=extra,
     )

@@ -15,7 +15,7 @@ def pick_kernel(
     total: np.ndarray,
     inverse: np.ndarray,
     gram: np.ndarray,
-    tie: np.float32,
+    bias: np.ndarray,
     index: np.ndarray,
     fg: np.ndarray,
     bg: np.ndarray,
@@ -30,7 +30,7 @@ def pick_kernel(
         The sums of each cell's samples.
     inverse, gram : ndarray, shape (K, 3), float32
         ``M+`` as (m00, m01, m11) and ``(G0, G1, G2)`` of each glyph.
-    tie : float32
+    bias : ndarray, shape (K,), float32
     index : ndarray, shape (N,), int64, out
     fg, bg : ndarray, shape (N, 3), float32, out
     """
@@ -42,6 +42,7 @@ def pick_kernel(
     rat = ra[:, 0] * total[0] + ra[:, 1] * total[1] + ra[:, 2] * total[2]
     tt = total[0] * total[0] + total[1] * total[1] + total[2] * total[2]
     gain = (m00 - np.float32(2) * m01 + m11) * ra2 + np.float32(2) * (m01 - m11) * rat + m11 * tt
+    gain = gain - bias[:, None]
     cols = np.arange(cells)
     short = np.zeros((SHORTLIST + 1, cells), np.int64)  # [0]: the space
     for j in range(1, SHORTLIST + 1):  # the largest gains, one at a time
@@ -57,7 +58,7 @@ def pick_kernel(
     term = -two * (f * a + q * b) + g[..., 0:1] * f * f
     term = term + two * g[..., 1:2] * f * q + g[..., 2:3] * q * q
     err = (term[..., 0] + term[..., 1]) + term[..., 2]  # E - Q, (L + 1, cells)
-    err[1:] += tie
+    err = err + bias[short]
     best = np.argmin(err, axis=0)
     index[:] = short[best, cols]
     fg[:] = f[best, cols]

@@ -78,7 +78,7 @@ def glyph_choice(requested: str | None, depth: int, utf8: bool) -> tuple[str, tu
             raise UsageError(f"--glyphs {requested} needs a UTF-8 locale (LANG, LC_ALL)")
         start = requested or default_glyphs(depth, utf8=False)
         return start, ("ascii", "ramp") if depth > 0 else (start,)
-    start = requested or default_glyphs(depth, live=True)
+    start = requested or default_glyphs(depth)
     return start, showable(GLYPH_ORDER, start)
 
 
