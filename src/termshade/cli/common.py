@@ -118,7 +118,7 @@ def lines_target(
         cell_aspect=args.cell_aspect,
         ramp=args.ramp,
         shows=tuple(getattr(args, "show", None) or ()),
-        samples=getattr(args, "samples", 1),
+        samples=getattr(args, "samples", None) or 1,
     )
 
 

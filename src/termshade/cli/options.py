@@ -213,10 +213,11 @@ def add_samples(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--samples",
         type=ranged(int, 1, 4),
-        default=1,
+        default=None,
         metavar="N",
         help="text: render N x N samples per glyph sub-pixel and average them, "
-        "1 to 4 (default 1; 3 smooths edges, about 9x the pixels)",
+        "1 to 4 (default 1; on a terminal that tells its background colour up to 3, "
+        "within 120,000 pixels; 3 smooths edges, about 9x the pixels)",
     )
 
 

@@ -13,13 +13,13 @@ from dataclasses import replace
 
 from termshade.api import keep_prepared, rehearsal
 from termshade.framing import fitted_height
-from termshade.graphics import Pixels, detect, truecolor_named
+from termshade.graphics import Pixels, detect, in_tmux, truecolor_named
 from termshade.io.tables import kept_pairs
 from termshade.output.color import TRUECOLOR, normalize_depth
 from termshade.output.files import atomic_write, is_regular
 from termshade.output.palette import for_depth
 from termshade.output.pixels import PROTOCOLS, SUFFIXES
-from termshade.output.present import Target, file_kind, present, render_for
+from termshade.output.present import Target, file_kind, present, render_for, still_samples
 from termshade.pipeline import Frame
 from termshade.scene import Scene
 
@@ -73,6 +73,7 @@ def run(args: argparse.Namespace) -> int:
     warming = rehearsal(lambda s: present(render_for(s, small), small, mode), scene)
     if target.in_cells and not args.rows:
         target = fitted_rows(scene, target)
+    target = over_background(target, pixels, args.samples, mode)
     with kept_pairs(for_depth(target.depth) if target.in_cells else None):
         frame = render_for(scene, target, args.time)
         note_thinned(frame, scene)
@@ -112,7 +113,7 @@ def output_target(scene: Scene, args: argparse.Namespace, kind: str) -> Target:
             cell_aspect=args.cell_aspect,
             ramp=args.ramp,
             shows=shows,
-            samples=args.samples,
+            samples=args.samples or 1,
         )
     cols, rows = text_size(args, sys.stdout)
     if kind == "ans":  # a file has no terminal: the depth asked for, truecolor by default
@@ -146,6 +147,20 @@ def pixel_target(scene: Scene, args: argparse.Namespace, pixels: Pixels) -> Targ
         shows=tuple(args.show or ()),
         registers=pixels.registers,
     )
+
+
+def over_background(target: Target, pixels: Pixels, samples: int | None, mode: str) -> Target:
+    """Text for a terminal that told its background colour (OSC 11; not inside tmux,
+    whose outer terminal is another): the edges fitted against that colour, and
+    supersampled within :data:`~termshade.output.present.SAMPLE_BUDGET` unless
+    ``--samples`` says how much."""
+    if target.kind != "lines" or target.depth <= 0 or pixels.background is None:
+        return target
+    if in_tmux(os.environ):
+        return target
+    r, g, b = (v / 255 for v in pixels.background)
+    known = replace(target, background=(r, g, b))
+    return replace(known, samples=samples or still_samples(known, mode))
 
 
 def fitted_rows(scene: Scene, target: Target) -> Target:

@@ -57,6 +57,23 @@ but lowers the error by only 2-4 % (``benchmarks/bench_fidelity.py``) for about 
 the pixels, so the default keeps the frame as fast as one sample."""
 
 
+SAMPLE_BUDGET = 120_000
+"""Rendered pixels up to which a still frame over a known background is
+supersampled (:func:`still_samples`). 3 x 3 samples cost 50 ms more on the numpy
+path for 80x24 sextants (104k pixels) and bring the error there from 9.13 to 8.22
+(teapot, ``benchmarks/bench_fidelity.py``): edges blend into the background."""
+
+
+def still_samples(target: Target, mode: str = "shade", budget: int = SAMPLE_BUDGET) -> int:
+    """The most samples per sub-pixel along each axis, at most 3, whose frame of render
+    ``mode`` stays within ``budget`` pixels (1 when even 2 do not)."""
+    w, h, _ = target.pixels(mode)
+    for k in (3, 2):
+        if w * h * k * k <= budget:
+            return k
+    return 1
+
+
 @dataclass(frozen=True)
 class Target:
     """Where and how a frame is shown.
