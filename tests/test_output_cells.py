@@ -351,5 +351,5 @@ def test_line_glyphs_and_grid():
     assert line_glyphs("half", "wire") == "quadrant" == line_glyphs("half", "cull")
     assert line_glyphs("half", "fill") == "half"
     assert line_glyphs("braille", "wire") == "braille-dots"
-    assert line_glyphs("ascii", "cull") == "ascii"
+    assert line_glyphs("ascii", "cull") == "ramp"
     assert pixel_grid("quadrant", 80, 23, 2.0) == (160, 46, 2.0)

@@ -42,7 +42,8 @@ def test_line_modes_draw_half_with_quadrants_and_others_unchanged():
     assert glyph_set("half", "shade").name == "half"
     assert glyph_set("braille", "wire").name == "braille-dots"
     assert glyph_set("braille", "shade").name == "braille"
-    assert glyph_set("ascii", "cull").name == "ascii"
+    assert glyph_set("ascii", "cull").name == "ramp"  # a line is thinner than a glyph
+    assert glyph_set("ascii", "shade").name == "ascii"
 
 
 def test_unknown_set_is_a_value_error():

@@ -207,7 +207,6 @@ def test_in_256_colours_a_dark_warm_region_keeps_its_hue(shapes):
     lab = oklab_float(painted.reshape(-1, 3).mean(axis=0)[None])  # from bytes
     # nearer the colour than grey 233 alone (0.032 away), and red of grey
     target, grey = oklab_float(want[None]), oklab_float(np.array([[18, 18, 18]]))
-    print(lab, np.linalg.norm(lab - target), np.linalg.norm(grey - target))
     assert np.linalg.norm(lab - target) < np.linalg.norm(grey - target)
     assert lab[0, 1] > 0.004
     again = cells_shapes(color, mask, sh, palette=pal)
@@ -219,3 +218,49 @@ def test_the_twin_keeps_the_kernels_shortlist():
     from termshade.plain import shapes as twin
 
     assert twin.SHORTLIST == shapes.SHORTLIST == 2
+
+
+def test_a_foreground_beyond_white_is_clamped_and_measured_there():
+    # G inks half of the top sample's area, alpha 0.5 on both its fine pixels:
+    # G0 = 0.25, G1 = 0.25, G2 = 1.25, M+ = [[5, -1], [-1, 1]]. White over black:
+    # RA = 0.5, RB = 0.5: f = 2, b = 0 unclamped; f clamps to 1, which paints the top
+    # 0.5 where the picture is 1: E = 2 x 0.25 / 2 = 0.25, below the space's 0.5
+    masks = np.array([[[0.0, 0.0], [0.0, 0.0]], [[0.5, 0.5], [0.0, 0.0]]])
+    sh = shapes_from_masks("g", CODES[:2], masks, 1, 2)
+    assert sh.inverse[1] == pytest.approx([5.0, -1.0, 1.0])
+    index, fg, bg = fit_shapes(grey(1.0, 0.0), sh)
+    assert index.tolist() == [1]
+    assert fg[0].tolist() == [1.0] * 3 and bg[0].tolist() == [0.0] * 3
+
+
+def test_a_whole_cell_with_holes_takes_the_covered_mean_there():
+    # 20 of 32 ascii samples covered in one grey (at least half: fitted whole); the
+    # uncovered ones take that grey, so the cell is one colour: a space in it
+    sh = ascii_shapes()
+    color = np.zeros((8, 4, 3), np.float32)
+    mask = np.zeros((8, 4), bool)
+    mask[:5] = True
+    color[mask] = 0.5
+    cells = cells_shapes(color, mask, sh)
+    assert cells.chars[0, 0] == SPACE and cells.has_bg[0, 0]
+    assert cells.bg[0, 0].tolist() == [128, 128, 128]
+
+
+def test_in_a_palette_uncovered_samples_lend_no_colour():
+    # a braille cell: rows 0-1 white, row 2 grey 0.2, row 3 not covered (its colour 0):
+    # the glyph's colours come from the covered samples only
+    sh = braille_shapes()
+    pal = for_depth(256)
+    color = np.zeros((4, 2, 3), np.float32)
+    color[:2], color[2] = 1.0, 0.2
+    mask = np.ones((4, 2), bool)
+    mask[3] = False
+    cells = cells_shapes(color, mask, sh, palette=pal)
+    drawn = [tuple(cells.bg[0, 0])] + ([tuple(cells.fg[0, 0])] if cells.has_fg[0, 0] else [])
+    assert (0, 0, 0) not in drawn
+    # a flat cell of 0.45 with 6 of 8 covered: a space in the covered mean's colours
+    color = np.full((4, 2, 3), 0.45, np.float32)
+    color[3] = 0.0
+    cells = cells_shapes(color, mask, sh, palette=pal)
+    assert cells.chars[0, 0] == SPACE
+    assert abs(int(cells.bg[0, 0, 0]) - 115) <= 20  # 0.45 * 255, not 88 (with the 0s)

@@ -44,9 +44,15 @@ def test_every_wedge_name_is_read_and_pairs_fill_the_cell():
     for code in range(FIRST, LAST + 1):
         start, end, corner = wedge_geometry(code)
         assert start != end and 0 < wedge_mask(code, 16, 24).mean() < 1
-    # 1FB3C (lower left) and 1FB52 (upper right) share their line: together the cell
-    together = wedge_mask(0x1FB3C, 16, 24) + wedge_mask(0x1FB52, 16, 24)
-    assert together == pytest.approx(np.ones((24, 16)), abs=1e-9)
+    # the 44 wedges are 22 lines, each with the two sides: together the cell
+    lines: dict[frozenset, list[int]] = {}
+    for code in range(FIRST, LAST + 1):
+        start, end, _ = wedge_geometry(code)
+        lines.setdefault(frozenset((start, end)), []).append(code)
+    assert len(lines) == 22 and all(len(pair) == 2 for pair in lines.values())
+    for a, b in lines.values():
+        together = wedge_mask(a, 16, 24) + wedge_mask(b, 16, 24)
+        assert together == pytest.approx(np.ones((24, 16)), abs=1e-9), (hex(a), hex(b))
     with pytest.raises(ValueError, match="not a wedge"):
         wedge_geometry(0x1FB68)
 
@@ -57,7 +63,12 @@ def test_sextant_masks_are_the_blocks():
 
 
 def test_the_table_holds_the_sextants_then_the_wedges():
+    from termshade.output.shapes import TIE
+    from termshade.output.wedges import WEDGE_BIAS
+
     sh = wedge_shapes()
+    assert sh.bias[0] == 0 and (sh.bias[1:64] == np.float32(TIE)).all()
+    assert sh.bias[64:] == pytest.approx(np.full(44, TIE + WEDGE_BIAS))
     assert sh.codes[0] == SPACE and (sh.codes[:64] == SEXTANTS).all()
     assert sh.codes[64:].tolist() == list(range(FIRST, LAST + 1))
     assert (sh.across, sh.down, sh.whole_from) == (4, 6, 1.0)

@@ -75,7 +75,7 @@ def assert_same_cells(a: cells.Cells, b: cells.Cells) -> None:
 def check_frame(color_px: np.ndarray, mask: np.ndarray, glyphs: str, prev=None) -> None:
     """Cells and every encoding of a frame agree, kernels against twins."""
     for use_color in (True, False):
-        for ramp in (RAMP_10, RAMP_70) if glyphs == "ascii" else (RAMP_10,):
+        for ramp in (RAMP_10, RAMP_70) if glyphs == "ramp" else (RAMP_10,):
             k, t = both(cells_for, glyphs, color_px, mask, use_color=use_color, ramp=ramp)
             assert_same_cells(k, t)
     frame = cells_for(glyphs, color_px, mask)

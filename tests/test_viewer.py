@@ -255,6 +255,9 @@ def test_utf8_locale_and_glyph_choice(monkeypatch):
     assert glyph_choice(None, 0, False) == ("ramp", ("ramp",))
     with pytest.raises(UsageError, match="UTF-8"):
         glyph_choice("half", TRUECOLOR, False)
+    monkeypatch.setenv("TERMSHADE_GLYPHS", "wedge")
+    with pytest.raises(UsageError, match="TERMSHADE_GLYPHS=wedge needs a UTF-8"):
+        glyph_choice(None, TRUECOLOR, False)
 
 
 # ------------------------------------------------------------- status line

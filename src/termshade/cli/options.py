@@ -224,7 +224,7 @@ def add_samples(p: argparse.ArgumentParser) -> None:
 def add_cell_options(
     p: argparse.ArgumentParser, *, ramp_help: str = "character ramp for text: 10 steps or about 70"
 ) -> None:
-    """The shape of terminal cells and the ascii ramp."""
+    """The shape of terminal cells and the character ramp."""
     p.add_argument(
         "--cell-aspect",
         type=ranged(float, 0.25, 8),
@@ -246,8 +246,8 @@ def add_terminal_options(p: argparse.ArgumentParser) -> None:
         "their corners; ascii, braille: the character (ASCII) or dot pattern whose "
         "shape fits the cell best, in two fitted colours (default: "
         "TERMSHADE_GLYPHS, else sextant on kitty, foot, VTE, WezTerm, Contour, "
-        "Ghostty, half elsewhere and in tmux, ramp without colour, ascii without "
-        "UTF-8)",
+        "Ghostty, half elsewhere and in tmux, ramp without colour; the viewer "
+        "without a UTF-8 locale: ascii)",
     )
     p.add_argument(
         "--color",

@@ -34,8 +34,8 @@ In a palette (256 or 16 colours; the ``palette`` argument) each pixel is first
 quantised with the ordered dither of :func:`termshade.output.palette.quantize`
 (at the frame's pixels, i.e. the glyph set's sub-pixels, each cell dithered as a
 whole, anchored at the top left of the screen): ``ramp`` and ``half`` then draw
-each pixel in its palette colour; ``braille`` draws a cell's dots in the medoid of theirs
-(:func:`termshade.output.fit.palette_cells`). The characters do not change.
+each pixel in its palette colour; ``braille-dots`` draws a cell's dots in the medoid
+of theirs (:func:`termshade.output.fit.palette_cells`). The characters do not change.
 """
 
 from __future__ import annotations

@@ -160,7 +160,7 @@ def _octant(
 
 GLYPH_SETS: dict[str, GlyphSet] = {
     "ramp": GlyphSet("ramp", 1, 1, False, _ramp),
-    "ascii": GlyphSet("ascii", 4, 8, False, _ascii),
+    "ascii": GlyphSet("ascii", 4, 8, False, _ascii, lines="ramp"),
     "half": GlyphSet("half", 1, 2, True, _half, lines="quadrant"),
     "quadrant": GlyphSet("quadrant", 2, 2, True, _quadrant),
     "sextant": GlyphSet("sextant", 2, 3, True, _sextant),
@@ -308,7 +308,7 @@ def cells_for(
     color : ndarray, shape (H, W, 3), float32;  mask : ndarray, shape (H, W), bool
         Sized for the set by :func:`pixel_grid`.
     ramp : str
-        Characters, dark to light, for ``ascii``.
+        Characters, dark to light, for ``ramp``.
     palette : Palette, optional
         Draw in its colours (:func:`termshade.output.palette.for_depth`); None: any.
     """

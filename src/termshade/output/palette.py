@@ -333,7 +333,10 @@ def cell_ranks(across: int, down: int, single: bool = False) -> tuple[np.ndarray
     :data:`WITHIN` order ``j`` gets rank ``64 j + k`` of ``64 n``: so a cell whose
     pixels all have the ratio ``t`` draws ``floor(n t + 1 - (k + 1/2) / 64)`` of them
     in B, the nearest counts to ``n t`` in the proportions that average to it, and the
-    cell's own mean is as near the colour as ``n`` pixels allow. ``single``: every
+    cell's own mean is as near the colour as ``n`` pixels allow. In a checkerboard of
+    2 x 2-cell blocks (``(row // 2 + col // 2)`` odd) the order is reversed, ``j`` being
+    ``n - 1 - WITHIN``: low ratios' B pixels then alternate between a cell's first and
+    last places instead of lining up on its first row. ``single``: every
     sub-pixel the cell's rank ``k`` (of 64), the whole cell A or B (one colour per cell).
 
     Returns

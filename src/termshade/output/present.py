@@ -89,7 +89,7 @@ class Target:
         (:data:`PROTOCOL_KINDS`).
     glyphs : str
         Glyph set of cell kinds (:data:`termshade.output.glyphs.GLYPH_SETS`);
-        ``txt`` always uses ``ascii``.
+        ``txt`` always uses ``ramp``.
     depth : int
         Colour depth: 0 (none), 16, 256 or 16777216 (truecolor).
     cols, rows : int
@@ -100,7 +100,7 @@ class Target:
     cell_aspect : float
         Displayed cell height / width.
     ramp : str
-        Characters of the ``ascii`` glyph set, dark to light.
+        Characters of the ``ramp`` glyph set, dark to light.
     shows : tuple of str
         Overlays drawn into the frame (:mod:`termshade.overlays`).
     samples : int

@@ -113,9 +113,9 @@ class Shapes:
     gram: np.ndarray
     inverse: np.ndarray
     ink_and_one: np.ndarray
+    bias: np.ndarray
     dither_step: int = 1
     whole_from: float = 0.5
-    bias: np.ndarray | None = None
 
 
 def shapes_from_masks(
@@ -132,12 +132,22 @@ def shapes_from_masks(
 
     Parameters
     ----------
+    name : str
     codes : ndarray, shape (K,), uint32
         ``codes[0]`` must be the space (an empty mask).
     masks : ndarray, shape (K, H, W), float in [0, 1]
         Coverage of each glyph; ``H`` a multiple of ``down``, ``W`` of ``across``.
     across, down : int
         Samples per cell.
+    dither_step, whole_from : int, float
+        See :class:`Shapes`.
+    bias : ndarray, shape (K,), optional
+        Added to :data:`TIE` as what each glyph but the space must win by.
+
+    Raises
+    ------
+    ValueError
+        When the masks do not divide into the samples or do not start with a space.
     """
     m = np.clip(np.asarray(masks, np.float64), 0.0, 1.0)
     k, h, w = m.shape
@@ -160,9 +170,9 @@ def shapes_from_masks(
         gram,
         np.stack([pinv[:, 0, 0], pinv[:, 0, 1], pinv[:, 1, 1]], axis=1),
         np.concatenate([flat, np.ones((1, down * across), np.float32)]),
+        _bias(k, bias),
         int(dither_step),
         float(whole_from),
-        _bias(k, bias),
     )
 
 
@@ -218,7 +228,7 @@ def fit_shapes(samples: np.ndarray, shapes: Shapes) -> tuple[np.ndarray, np.ndar
     Parameters
     ----------
     samples : ndarray, shape (N, n, 3), float
-        Each cell's samples (row by row), clamped to [0, 1].
+        Each cell's samples (row by row); clamped to [0, 1] here, NaN as 0.
 
     Returns
     -------
@@ -227,7 +237,7 @@ def fit_shapes(samples: np.ndarray, shapes: Shapes) -> tuple[np.ndarray, np.ndar
     fg, bg : ndarray, shape (N, 3), float32
         In [0, 1].
     """
-    s = np.asarray(samples, np.float32)
+    s = np.minimum(np.fmax(np.asarray(samples, np.float32), np.float32(0)), np.float32(1))
     count = s.shape[0]
     index = np.zeros(count, np.int64)
     fg = np.zeros((count, 3), np.float32)
@@ -294,6 +304,9 @@ def _pick_kernel(ra, total, inverse, gram, bias, index, fg, bg):
         second[:] = first
     for c in range(cells):
         least = np.float32(np.inf)
+        index[c] = 0  # the space, if no error compares (NaN input)
+        for ch in range(3):
+            fg[c, ch], bg[c, ch] = np.float32(0), np.float32(0)
         for j in range(3):
             k = 0 if j == 0 else first[c] if j == 1 else second[c]
             err = np.float32(0.0)
@@ -318,11 +331,11 @@ def _pick_kernel(ra, total, inverse, gram, bias, index, fg, bg):
 
 def fit_coverage(weight: np.ndarray, shapes: Shapes, tone: bool = False) -> np.ndarray:
     """The glyph whose ink best matches ``weight`` (ink 1, elsewhere 0): least
-    ``G0 - 2 sum a_i w_i`` (the error over the fine pixels), the space unless a glyph
-    wins by more than :data:`TIE`. ``tone``: least ``sum (a_i - w_i)^2`` instead, each
-    sample's mean ink against its weight, so that a grey of 0.3 draws ink on about
-    0.3 of the cell (seen from a distance), where the fine error would draw nothing
-    below 0.5.
+    ``G0 - 2 sum a_i w_i`` (the error over the fine pixels) plus the glyph's
+    ``bias`` (the space unless a glyph wins by more than that). ``tone``: least
+    ``sum (a_i - w_i)^2`` instead, each sample's mean ink against its weight, so
+    that a grey of 0.3 draws ink on about 0.3 of the cell (seen from a distance),
+    where the fine error would draw nothing below 0.5.
 
     Parameters
     ----------
@@ -338,7 +351,7 @@ def fit_coverage(weight: np.ndarray, shapes: Shapes, tone: bool = False) -> np.n
     for start in range(0, w.shape[0], CHUNK):
         part = w[start : start + CHUNK]
         err = own[:, None].astype(np.float32) - 2 * (shapes.ink @ part.T)  # (K, cells)
-        err[1:] += np.float32(TIE)
+        err += shapes.bias[:, None]
         index[start : start + CHUNK] = np.argmin(err, axis=0)
     return index
 
@@ -412,16 +425,40 @@ def cells_shapes(
     index[part] = fit_coverage(m[part].astype(np.float32), shapes)
     fg[part] = _mean(s[part], m[part])[:, 0]
     if palette is not None:
-        fg, bg = _among(fg, s), _among(bg, s)  # s: the dithered samples
-        same = (fg == bg).all(axis=1) & (index > 0)
-        fg[same] = _farthest(bg[same], s[same])  # ink in the cell's other colour
-        # a space shows one colour: its cell's mean, dithered from cell to cell
         space = whole & (index == 0)
-        means = _block_mean(plain, across, down)
-        idx = quantize(to_rgb8(means), palette).reshape(-1)
-        bg[space] = palette.rgb[idx[space]] / np.float32(255)
+        means = _covered_means(plain, mask, across, down)
+        fg, bg = _in_palette(fg, bg, index, s, m, space, means, palette)
     has_fg = (index > 0) & (covered > 0)
     return _cells(shapes, index, fg, bg, has_fg, whole, rows, cols)
+
+
+def _in_palette(
+    fg: np.ndarray,
+    bg: np.ndarray,
+    index: np.ndarray,
+    s: np.ndarray,
+    m: np.ndarray,
+    space: np.ndarray,
+    means: np.ndarray,
+    palette: Palette,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The fitted colours (N, 3) of cells fitted to dithered samples ``s`` (N, n, 3;
+    covered where ``m``) as palette colours: each the nearest of the cell's covered
+    samples (the ink the other colour when both would be one); a ``space`` cell its
+    covered mean (``means``, (rows, cols, 3)) dithered at cell resolution."""
+    fg, bg = _among(fg, s, m), _among(bg, s, m)
+    same = (fg == bg).all(axis=1) & (index > 0)
+    fg[same] = _farthest(bg[same], s[same], m[same])  # ink in the cell's other colour
+    idx = quantize(to_rgb8(means), palette).reshape(-1)
+    bg[space] = palette.rgb[idx[space]] / np.float32(255)
+    return fg, bg
+
+
+def _covered_means(image: np.ndarray, mask: np.ndarray, across: int, down: int) -> np.ndarray:
+    """The mean (rows, cols, 3) of each cell's covered pixels of ``image`` (0 where none)."""
+    total = _block_mean(image * mask[..., None], across, down)
+    share = _block_mean(mask[..., None].astype(np.float32), across, down)
+    return total / np.maximum(share, np.float32(1e-9))
 
 
 def _mean(samples: np.ndarray, inside: np.ndarray) -> np.ndarray:
@@ -451,14 +488,18 @@ def _block_mean(image: np.ndarray, across: int, down: int) -> np.ndarray:
     return total / np.float32(across * down)
 
 
-def _farthest(rgb: np.ndarray, samples: np.ndarray) -> np.ndarray:
-    """For each cell, the colour among its samples (N, n, 3) farthest from ``rgb``."""
-    return samples[np.arange(len(samples)), np.argmax(_distances(samples, rgb), axis=1)]
+def _farthest(rgb: np.ndarray, samples: np.ndarray, inside: np.ndarray) -> np.ndarray:
+    """For each cell, the colour among its samples (N, n, 3) where ``inside`` (N, n)
+    farthest from ``rgb`` (N, 3)."""
+    d = np.where(inside, _distances(samples, rgb), -np.inf)
+    return samples[np.arange(len(samples)), np.argmax(d, axis=1)]
 
 
-def _among(rgb: np.ndarray, samples: np.ndarray) -> np.ndarray:
-    """For each cell, the colour among its samples (N, n, 3) nearest ``rgb`` (N, 3)."""
-    return samples[np.arange(len(samples)), np.argmin(_distances(samples, rgb), axis=1)]
+def _among(rgb: np.ndarray, samples: np.ndarray, inside: np.ndarray) -> np.ndarray:
+    """For each cell, the colour among its samples (N, n, 3) where ``inside`` (N, n)
+    nearest ``rgb`` (N, 3) (any sample of a cell with none inside)."""
+    d = np.where(inside, _distances(samples, rgb), np.inf)
+    return samples[np.arange(len(samples)), np.argmin(d, axis=1)]
 
 
 def _distances(samples: np.ndarray, rgb: np.ndarray) -> np.ndarray:

@@ -83,7 +83,7 @@ def wedge_mask(code: int, width: int, height: int, over: int = OVER) -> np.ndarr
     yy, xx = np.mgrid[0 : height * over, 0 : width * over] + 0.5
     # a nudge off the grid, so that no sample lies on a line: the two wedges of one
     # line then split every sample between them
-    xx, yy = xx / (width * over) + 1e-9, yy / (height * over) + 2e-9
+    xx, yy = xx / (width * over) + 1e-9, yy / (height * over) + 3.7e-9  # no line's slope
 
     def side(x: np.ndarray | float, y: np.ndarray | float) -> np.ndarray | float:
         # the cross product (end - start) x (p - start): its sign says the side of p

@@ -77,6 +77,8 @@ def glyph_choice(requested: str | None, depth: int, utf8: bool) -> tuple[str, tu
         if requested not in (None, "ascii", "ramp"):
             raise UsageError(f"--glyphs {requested} needs a UTF-8 locale (LANG, LC_ALL)")
         start = requested or default_glyphs(depth, utf8=False)
+        if start not in ("ascii", "ramp"):  # TERMSHADE_GLYPHS asked for one
+            raise UsageError(f"TERMSHADE_GLYPHS={start} needs a UTF-8 locale (LANG, LC_ALL)")
         return start, ("ascii", "ramp") if depth > 0 else (start,)
     start = requested or default_glyphs(depth)
     return start, showable(GLYPH_ORDER, start)
