@@ -128,3 +128,15 @@ def test_supersampled_frames_have_the_target_size_and_line_modes_one_sample():
     assert np.isinf(frame.depth[~frame.mask]).all() and np.isfinite(frame.depth[frame.mask]).all()
     with pytest.raises(ValueError, match="samples"):
         Target(samples=0)
+
+
+def test_too_many_cells_for_their_glyphs_is_an_error_in_cells():
+    # ascii draws 4x8 pixels a cell: 2100x1100 cells would be 8400x8800 pixels,
+    # over 2**26 (67,108,864), refused before anything is allocated
+    import termshade
+    from termshade.errors import UsageError
+    from termshade.output.present import Target, render_for
+
+    target = Target(kind="lines", glyphs="ascii", depth=16777216, cols=2100, rows=1100)
+    with pytest.raises(UsageError, match="2100x1100 cells of ascii glyphs are a 8400x8800"):
+        render_for(termshade.make_scene("cube"), target)

@@ -25,7 +25,7 @@ import numpy as np
 
 from termshade.errors import UsageError
 from termshade.lines import terminal_spacing
-from termshade.pipeline import Frame, render
+from termshade.pipeline import MAX_PIXELS, MAX_SIDE, Frame, render
 from termshade.scene import Scene
 
 from .ansi import encode_lines, encode_text
@@ -197,6 +197,8 @@ def render_for(scene: Scene, target: Target, time: float = 0.0) -> Frame:
     the line spacing of its cells and its overlays drawn in."""
     w, h, aspect = target.pixels(scene.settings.mode)
     k = target.supersampling(scene.settings.mode)
+    if target.in_cells:
+        _check_cells(target, scene.settings.mode, w * k, h * k)
     spacing = terminal_spacing(w, target.cols) if target.in_cells else None
     extra: dict[str, Any] = {"line_spacing": spacing} if spacing is not None else {}
     frame = render(scene, w * k, h * k, time=time, pixel_aspect=aspect, **extra)
@@ -210,6 +212,20 @@ def render_for(scene: Scene, target: Target, time: float = 0.0) -> Frame:
 
         frame = apply(frame, target.shows)
     return frame
+
+
+def _check_cells(target: Target, mode: str, width: int, height: int) -> None:
+    """Refuse cells whose frame would be too large to render, saying so in cells."""
+    if width <= MAX_SIDE and height <= MAX_SIDE and width * height <= MAX_PIXELS:
+        return
+    glyphs = target.glyph_set(mode)
+    raise UsageError(
+        f"{target.cols}x{target.rows} cells of {glyphs.name} glyphs are a "
+        f"{width}x{height} frame ({glyphs.across}x{glyphs.down} pixels a cell, "
+        f"{target.supersampling(mode)}x{target.supersampling(mode)} samples each): too "
+        f"large (at most {MAX_SIDE} pixels a side and {MAX_PIXELS} pixels); use fewer "
+        "cells or --samples 1"
+    )
 
 
 def to_cells(frame: Frame, target: Target, mode: str = "shade") -> Cells:
