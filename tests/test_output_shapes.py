@@ -264,3 +264,20 @@ def test_in_a_palette_uncovered_samples_lend_no_colour():
     cells = cells_shapes(color, mask, sh, palette=pal)
     assert cells.chars[0, 0] == SPACE
     assert abs(int(cells.bg[0, 0, 0]) - 115) <= 20  # 0.45 * 255, not 88 (with the 0s)
+
+
+@pytest.mark.parametrize("shapes", [braille_shapes, ascii_shapes])
+def test_a_flat_dithered_region_keeps_its_mean(shapes):
+    # palette black and #640000, the region 25/100 of the way: its cells' dither has a
+    # share of 1/4 in red. Drawn as dots where the red samples are, braille painted a
+    # mean of 8 (a dot covers a third of its sample); drawn by density, 25
+    from termshade.output.palette import Palette
+
+    sh = shapes()
+    pal = Palette.from_rgb(np.array([[0, 0, 0], [100, 0, 0]]))
+    color = np.broadcast_to(np.array([25 / 255, 0, 0], np.float32), (64, 64, 3)).copy()
+    cells = cells_shapes(color, np.ones((64, 64), bool), sh, palette=pal)
+    ink = sh.ink.mean(axis=1)[np.searchsorted(sh.codes, cells.chars)]
+    painted = ink[..., None] * cells.fg + (1 - ink[..., None]) * cells.bg
+    assert painted[..., 0].mean() == pytest.approx(25, abs=2)
+    assert (cells.bg[..., 0] == 0).mean() > 0.9  # black the ground, red the ink

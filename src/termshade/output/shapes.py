@@ -48,7 +48,7 @@ distance (x 100) was 4.9 against 2.6 (``benchmarks/bench_fidelity.py --palette``
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from importlib import resources
 
@@ -103,6 +103,10 @@ class Shapes:
     bias : ndarray, shape (K,), float32
         What each glyph must win by (squared error over the cell's samples): 0 for
         the space, :data:`TIE` for the others unless the set says more.
+    dense_flat : bool
+        In a palette, draw a flat cell's dither by the glyph whose mean ink is the
+        share of its second colour (:func:`_by_density`): for glyphs whose ink covers
+        a small part of a sample (braille, ASCII).
     """
 
     name: str
@@ -116,6 +120,7 @@ class Shapes:
     bias: np.ndarray
     dither_step: int = 1
     whole_from: float = 0.5
+    dense_flat: bool = False
 
 
 def shapes_from_masks(
@@ -193,7 +198,7 @@ def ascii_shapes() -> Shapes:
     with resources.as_file(resources.files("termshade") / "data" / "ascii_shapes.npy") as path:
         masks = np.load(path).astype(np.float64) / 255.0
     codes = np.arange(0x20, 0x7F, dtype=np.uint32)
-    return shapes_from_masks("ascii", codes, masks, 4, 8, dither_step=2)
+    return replace(shapes_from_masks("ascii", codes, masks, 4, 8, dither_step=2), dense_flat=True)
 
 
 def braille_masks(fine: int = 8) -> np.ndarray:
@@ -219,7 +224,7 @@ def braille_shapes() -> Shapes:
     the empty pattern U+2800."""
     codes = BRAILLE_BASE + np.arange(256, dtype=np.uint32)
     codes[0] = SPACE
-    return shapes_from_masks("braille", codes, braille_masks(), 2, 4)
+    return replace(shapes_from_masks("braille", codes, braille_masks(), 2, 4), dense_flat=True)
 
 
 def fit_shapes(samples: np.ndarray, shapes: Shapes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -428,6 +433,9 @@ def cells_shapes(
         space = whole & (index == 0)
         means = _covered_means(plain, mask, across, down)
         fg, bg = _in_palette(fg, bg, index, s, m, space, means, palette)
+        if shapes.dense_flat:
+            flat = whole & (covered == n) & _flat(plain, across, down)
+            index[flat], fg[flat], bg[flat] = _by_density(s[flat], shapes)
     has_fg = (index > 0) & (covered > 0)
     return _cells(shapes, index, fg, bg, has_fg, whole, rows, cols)
 
@@ -452,6 +460,44 @@ def _in_palette(
     idx = quantize(to_rgb8(means), palette).reshape(-1)
     bg[space] = palette.rgb[idx[space]] / np.float32(255)
     return fg, bg
+
+
+FLAT = 3 / 255
+"""A cell whose samples lie within this of their mean (root mean square, before the
+dither) is flat: in a palette its dither is drawn by glyph density."""
+
+
+def _flat(image: np.ndarray, across: int, down: int) -> np.ndarray:
+    """Whether each cell's pixels of ``image`` (H, W, 3) lie within :data:`FLAT` of
+    their mean (root mean square): (rows * cols,) bool."""
+    mean = _block_mean(image, across, down)
+    square = _block_mean(image * image, across, down)
+    spread = (square - mean * mean).sum(axis=2)  # the variance, summed over channels
+    return (spread <= np.float32(FLAT * FLAT)).reshape(-1)
+
+
+def _by_density(samples: np.ndarray, shapes: Shapes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Flat cells whose dithered samples (N, n, 3) hold one or two palette colours:
+    the glyph whose mean ink is nearest the minority colour's share, in it, over the
+    majority colour; so the cell's painted mean is its dither's (a braille dot covers
+    a third of its sample: drawn where the dither put the other colour, it would
+    carry a third of the share). Of glyphs of equal ink the first is taken.
+
+    Returns
+    -------
+    (index (N,) int64, fg (N, 3) float32, bg (N, 3) float32)
+    """
+    count, n, _ = samples.shape
+    first = samples[:, 0]
+    same = (samples == first[:, None]).all(axis=2)  # (N, n)
+    other = samples[np.arange(count), np.argmin(same, axis=1)]  # first other colour
+    share = same.mean(axis=1)
+    major = np.where((share >= 0.5)[:, None], first, other)
+    minor = np.where((share >= 0.5)[:, None], other, first)
+    want = np.minimum(share, 1 - share)  # the minority's share (0: one colour)
+    ink = shapes.ink.mean(axis=1)  # (K,)
+    index = np.argmin(np.abs(ink[None, :] - want[:, None]), axis=1)
+    return index, minor.astype(np.float32), major.astype(np.float32)
 
 
 def _covered_means(image: np.ndarray, mask: np.ndarray, across: int, down: int) -> np.ndarray:
