@@ -30,10 +30,11 @@ GOLDEN = {
     "quadrant": "b69c6e13aec133e4",
     "sextant": "4eb09e331a94e8d2",
     "octant": "e5b6a0ba0073f86c",
-    "braille": "f85383a17f2e87ec",
+    "braille-dots": "f85383a17f2e87ec",
 }
 """sha256 (first 16 digits) of the .ans bytes of the teapot at time 1, 40x12 cells,
-truecolor, written by the version before palettes (commit c241be3)."""
+truecolor, written by the version before palettes (commit c241be3); ``braille-dots``
+is the braille of then (the fitted ``braille``, ``ascii`` and ``wedge`` came later)."""
 
 
 @pytest.mark.parametrize("choice", ["numba", "plain"])
@@ -76,9 +77,14 @@ def test_every_set_draws_palette_colours(glyphs, depth):
     assert drawn and drawn <= allowed
     assert len(drawn) >= 2
     # the characters are those of the truecolor frame where a cell is not split
-    # differently: the coverage (and so the blank cells) is the same
+    # differently: the coverage (and so the blank cells) is the same. Blank: a space
+    # in the default colours (the shape sets draw a uniform cell as a coloured space)
     true = to_cells(frame, Target(kind="lines", glyphs=glyphs, cols=40, rows=12))
-    assert ((cells.chars == 0x20) == (true.chars == 0x20)).all()
+
+    def blank(c):
+        return (c.chars == 0x20) & ~c.has_bg
+
+    assert (blank(cells) == blank(true)).all()
 
 
 def test_half_blocks_dither_at_the_half_cells():

@@ -128,7 +128,8 @@ def _clip_polygon(poly, n, near, guard, perspective):
     one, so an edge shared by two triangles is cut at the same point. A
     point cut at the near plane gets its depth (and perspective w) set to
     ``near`` exactly: interpolating towards a vertex far behind the camera
-    can cancel it to 0.
+    can cancel it to 0; a point cut at a guard plane keeps them at ``near`` or
+    more for the same reason (vertices 1e100 away cancel there too).
     """
     for p in range(5):
         out = np.empty_like(poly)
@@ -147,6 +148,10 @@ def _clip_polygon(poly, n, near, guard, perspective):
                     out[m, 3] = near
                     if perspective:
                         out[m, 2] = near
+                else:  # a guard-band cut stays in front: the same cancellation
+                    out[m, 3] = max(out[m, 3], near)
+                    if perspective:
+                        out[m, 2] = max(out[m, 2], near)
                 m += 1
         poly, n = out, m
         if n < 3:
@@ -277,8 +282,11 @@ def rasterize(
                 for k in range(3):
                     c = 0 if k == 0 else t + k
                     w = clipped[c, 2]
-                    xf = _fixed((clipped[c, 0] / w + 1.0) * 0.5 * width)
-                    yf = _fixed((1.0 - clipped[c, 1] / w) * 0.5 * height)
+                    # inside the guard band, as the clip made it in exact arithmetic
+                    nx = min(max(clipped[c, 0] / w, -gx), gx)
+                    ny = min(max(clipped[c, 1] / w, -gx), gx)
+                    xf = _fixed((nx + 1.0) * 0.5 * width)
+                    yf = _fixed((1.0 - ny) * 0.5 * height)
                     if k == 0:
                         x0, y0, iw0, d0 = xf, yf, 1.0 / w, clipped[c, 3]
                     elif k == 1:

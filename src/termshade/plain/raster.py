@@ -355,8 +355,11 @@ def clipped_triangles(
         poly = clip_polygon(poly, near, g, perspective)
         for t in range(len(poly) - 2):  # fan (0, t + 1, t + 2)
             corners = [poly[0], poly[t + 1], poly[t + 2]]
-            xs = [math.floor((c[0] / c[2] + 1.0) * 0.5 * width * SUB + 0.5) for c in corners]
-            ys = [math.floor((1.0 - c[1] / c[2]) * 0.5 * height * SUB + 0.5) for c in corners]
+            # inside the guard band, as the clip made it in exact arithmetic
+            nx = [min(max(c[0] / c[2], -g), g) for c in corners]
+            ny = [min(max(c[1] / c[2], -g), g) for c in corners]
+            xs = [math.floor((x + 1.0) * 0.5 * width * SUB + 0.5) for x in nx]
+            ys = [math.floor((1.0 - y) * 0.5 * height * SUB + 0.5) for y in ny]
             box = (
                 max(0, first_centre(min(xs))),
                 min(width - 1, last_centre(max(xs))),
@@ -410,7 +413,8 @@ def clip_polygon(
     one, so an edge shared by two faces is cut at the same point for both. A
     point cut at the near plane gets its depth (and perspective w) set to
     ``near`` exactly: interpolating towards a vertex far behind the camera
-    can cancel it to 0.
+    can cancel it to 0; a point cut at a guard plane keeps them at ``near`` or
+    more for the same reason (vertices 1e100 away cancel there too).
     """
     planes = (
         lambda r: r[3] - near,  # d >= near
@@ -435,6 +439,10 @@ def clip_polygon(
                     cut[3] = near
                     if perspective:
                         cut[2] = near
+                else:  # a guard-band cut stays in front: the same cancellation
+                    cut[3] = max(cut[3], near)
+                    if perspective:
+                        cut[2] = max(cut[2], near)
                 out.append(tuple(cut))
         poly = out
         if len(poly) < 3:
