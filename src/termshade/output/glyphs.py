@@ -19,7 +19,7 @@ from termshade.errors import UsageError
 from .cells import RAMP_10, Cells, cells_ascii, cells_braille, cells_half
 from .fit import cells_octant, cells_quadrant_fit, cells_sextant
 from .palette import Palette
-from .shapes import ascii_shapes, braille_shapes, cells_shapes
+from .shapes import Shapes, ascii_shapes, braille_shapes, cells_shapes
 from .wedges import wedge_shapes
 
 CellFunction = Callable[[np.ndarray, np.ndarray, bool, str, "Palette | None"], Cells]
@@ -78,16 +78,6 @@ def _ramp(
     return cells_ascii(color, mask, ramp=ramp, use_color=use_color, palette=palette)
 
 
-def _ascii(
-    color: np.ndarray,
-    mask: np.ndarray,
-    use_color: bool,
-    ramp: str,
-    palette: Palette | None = None,
-) -> Cells:
-    return cells_shapes(color, mask, ascii_shapes(), use_color=use_color, palette=palette)
-
-
 def _half(
     color: np.ndarray,
     mask: np.ndarray,
@@ -108,24 +98,20 @@ def _braille_dots(
     return cells_braille(color, mask, use_color=use_color, palette=palette)
 
 
-def _braille(
-    color: np.ndarray,
-    mask: np.ndarray,
-    use_color: bool,
-    ramp: str,
-    palette: Palette | None = None,
-) -> Cells:
-    return cells_shapes(color, mask, braille_shapes(), use_color=use_color, palette=palette)
+def _by_shape(shapes: Callable[[], Shapes]) -> CellFunction:
+    """The cell function of a shape set (:func:`~termshade.output.shapes.cells_shapes`),
+    its table made when first drawn."""
 
+    def cells(
+        color: np.ndarray,
+        mask: np.ndarray,
+        use_color: bool,
+        ramp: str,
+        palette: Palette | None = None,
+    ) -> Cells:
+        return cells_shapes(color, mask, shapes(), use_color=use_color, palette=palette)
 
-def _wedge(
-    color: np.ndarray,
-    mask: np.ndarray,
-    use_color: bool,
-    ramp: str,
-    palette: Palette | None = None,
-) -> Cells:
-    return cells_shapes(color, mask, wedge_shapes(), use_color=use_color, palette=palette)
+    return cells
 
 
 def _quadrant(
@@ -160,13 +146,13 @@ def _octant(
 
 GLYPH_SETS: dict[str, GlyphSet] = {
     "ramp": GlyphSet("ramp", 1, 1, False, _ramp),
-    "ascii": GlyphSet("ascii", 4, 8, False, _ascii, lines="ramp"),
+    "ascii": GlyphSet("ascii", 4, 8, False, _by_shape(ascii_shapes), lines="ramp"),
     "half": GlyphSet("half", 1, 2, True, _half, lines="quadrant"),
     "quadrant": GlyphSet("quadrant", 2, 2, True, _quadrant),
     "sextant": GlyphSet("sextant", 2, 3, True, _sextant),
     "octant": GlyphSet("octant", 2, 4, True, _octant),
-    "wedge": GlyphSet("wedge", 4, 6, True, _wedge, lines="sextant"),
-    "braille": GlyphSet("braille", 2, 4, True, _braille, lines="braille-dots"),
+    "wedge": GlyphSet("wedge", 4, 6, True, _by_shape(wedge_shapes), lines="sextant"),
+    "braille": GlyphSet("braille", 2, 4, True, _by_shape(braille_shapes), lines="braille-dots"),
     "braille-dots": GlyphSet("braille-dots", 2, 4, True, _braille_dots),
 }
 """Every glyph set by name. ``ramp`` is the luminance ramp, one pixel per cell.
