@@ -106,3 +106,41 @@ def test_wedges_in_256_colours_use_palette_colours():
     known = {tuple(c) for c in pal.rgb.tolist()}
     assert {tuple(c) for c in cells.bg.reshape(-1, 3).tolist()} <= known
     assert {tuple(c) for c in cells.fg[cells.has_fg].tolist()} <= known
+
+
+def test_wedge_angles_on_screen_by_hand():
+    from termshade.output.wedges import wedge_angle
+
+    # LOWER MIDDLE LEFT (0, 2/3) to LOWER RIGHT (1, 1): rises 1/3 of a cell twice as
+    # high as wide over its width, atan(2/3) = 33.69 degrees (y down)
+    assert np.degrees(wedge_angle(0x1FB3D)) == pytest.approx(33.690, abs=1e-3)
+    # UPPER LEFT (0, 0) to LOWER CENTRE (1/2, 1): atan(2 / 0.5) = 75.96 degrees
+    assert np.degrees(wedge_angle(0x1FB40)) == pytest.approx(75.964, abs=1e-3)
+    # UPPER MIDDLE LEFT (0, 1/3) to UPPER CENTRE (1/2, 0): 180 - atan(4/3) = 126.87
+    assert np.degrees(wedge_angle(0x1FB57)) == pytest.approx(126.870, abs=1e-3)
+
+
+def test_edge_angles_of_steps():
+    from termshade.output.shapes import edge_angles
+
+    left_right = np.tile([0.0, 0.0, 1.0, 1.0], 6)  # 4 x 6 samples, a vertical edge
+    top_bottom = np.repeat([0.0, 0.0, 0.0, 1.0, 1.0, 1.0], 4)  # a level edge
+    flat = np.full(24, 0.5)
+    angles = edge_angles(np.stack([left_right, top_bottom, flat]), 4, 6)
+    assert np.degrees(angles[0]) == pytest.approx(90.0, abs=1e-4)
+    assert np.degrees(angles[1]) == pytest.approx(0.0, abs=1e-4) or np.degrees(
+        angles[1]
+    ) == pytest.approx(180.0, abs=1e-4)
+    assert np.isnan(angles[2])
+
+
+def test_a_level_edge_through_a_cell_is_a_sextant_not_a_tooth():
+    # the model covers the lower half of a cell (3 of its 6 sample rows), the
+    # background unknown: the sloped wedge from (0, 1/3) to (1, 2/3) covers half the
+    # cell too and would win on area; its slope (34 degrees) is far from the level
+    # edge, so a sextant pattern draws it
+    sh = wedge_shapes()
+    mask = np.zeros((6, 4), bool)
+    mask[3:] = True
+    cells = cells_shapes(np.full((6, 4, 3), 0.6, np.float32), mask, sh)
+    assert int(cells.chars[0, 0]) in set(SEXTANTS.tolist())

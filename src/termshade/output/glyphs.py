@@ -231,8 +231,8 @@ def default_glyphs(
     UTF-8; else
     ``sextant`` on a terminal known to draw them (:func:`sextant_terminal`), ``half``
     elsewhere (and inside tmux, whose outer terminal is not known). Not ``wedge``,
-    though it measures closer (docs/decisions.md): it draws an edge that runs
-    nearly level as a row of teeth.
+    though it measures closer (docs/decisions.md): its silhouettes still show some
+    teeth, and it has been looked at in few scenes.
     ``terminal=False`` (a file shown later elsewhere: ``.ans``, ``.cast``) skips
     the detection.
 

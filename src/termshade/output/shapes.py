@@ -66,6 +66,13 @@ kernel keeps two; 1, 2, 4 and 8 measured the same on the teapot)."""
 TIE = 1e-4
 """A glyph must beat the space by more than this (squared error in frame values,
 over the cell's samples; one 8-bit step in one sample is 1.5e-5)."""
+ANGLE_TOLERANCE = float(np.radians(25.0))
+"""How far (radians) a cell's edge may run from a glyph's edge (:attr:`Shapes.angle`).
+Wedges unconstrained drew an edge that runs nearly level as a row of teeth (a sloped
+wedge halves a sextant's error there); the shallowest wedge slopes 34 degrees on
+screen. Teapot 80x24, wedge, RMSE (k=1 / k=3, background known): unconstrained 8.32
+/ 7.43; within 15 degrees 9.02 / 7.68, 20: 8.86 / 7.66, 25: 8.86 / 7.60, 30: 8.86 /
+7.48 (at 30 teeth came back along the bottom)."""
 CHUNK = 2048
 """Cells fitted at a time, so the work arrays stay a few MB whatever the frame."""
 
@@ -107,6 +114,11 @@ class Shapes:
         In a palette, draw a flat cell's dither by the glyph whose mean ink is the
         share of its second colour (:func:`_by_density`): for glyphs whose ink covers
         a small part of a sample (braille, ASCII).
+    angle : ndarray, shape (K,), float32, optional
+        The direction (radians in [0, pi), on screen, y down, a cell twice as high
+        as wide) of each glyph's edge, NaN for glyphs without one: a glyph is only
+        drawn in a cell whose own edge runs within :data:`ANGLE_TOLERANCE` of it
+        (:func:`edge_angles`). None: no glyph has one.
     """
 
     name: str
@@ -121,6 +133,7 @@ class Shapes:
     dither_step: int = 1
     whole_from: float = 0.5
     dense_flat: bool = False
+    angle: np.ndarray | None = None
 
 
 def shapes_from_masks(
@@ -132,6 +145,7 @@ def shapes_from_masks(
     dither_step: int = 1,
     whole_from: float = 0.5,
     bias: np.ndarray | None = None,
+    angle: np.ndarray | None = None,
 ) -> Shapes:
     """A shape set from fine coverage masks.
 
@@ -178,6 +192,7 @@ def shapes_from_masks(
         _bias(k, bias),
         int(dither_step),
         float(whole_from),
+        angle=None if angle is None else np.asarray(angle, np.float32),
     )
 
 
@@ -227,7 +242,9 @@ def braille_shapes() -> Shapes:
     return replace(shapes_from_masks("braille", codes, braille_masks(), 2, 4), dense_flat=True)
 
 
-def fit_shapes(samples: np.ndarray, shapes: Shapes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def fit_shapes(
+    samples: np.ndarray, shapes: Shapes, edges: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The glyph and two colours of least error for each cell (module docstring).
 
     Parameters
@@ -247,13 +264,17 @@ def fit_shapes(samples: np.ndarray, shapes: Shapes) -> tuple[np.ndarray, np.ndar
     index = np.zeros(count, np.int64)
     fg = np.zeros((count, 3), np.float32)
     bg = np.zeros((count, 3), np.float32)
+    if edges is None:
+        edges = np.full(count, np.nan, np.float32)
     for start in range(0, count, CHUNK):
         part = slice(start, min(start + CHUNK, count))
-        index[part], fg[part], bg[part] = _fit_chunk(s[part], shapes)
+        index[part], fg[part], bg[part] = _fit_chunk(s[part], shapes, edges[part])
     return index, fg, bg
 
 
-def _fit_chunk(s: np.ndarray, shapes: Shapes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _fit_chunk(
+    s: np.ndarray, shapes: Shapes, edges: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     cells, n, _ = s.shape
     # RA per glyph, channel and cell: (K, 3, cells), one product
     both = (shapes.ink_and_one @ s.transpose(1, 2, 0).reshape(n, 3 * cells)).reshape(-1, 3, cells)
@@ -267,6 +288,9 @@ def _fit_chunk(s: np.ndarray, shapes: Shapes) -> tuple[np.ndarray, np.ndarray, n
         shapes.inverse.astype(np.float32),
         shapes.gram.astype(np.float32),
         shapes.bias,
+        _angles(shapes),
+        np.ascontiguousarray(edges, np.float32),
+        np.float32(ANGLE_TOLERANCE),
         index,
         fg,
         bg,
@@ -274,13 +298,51 @@ def _fit_chunk(s: np.ndarray, shapes: Shapes) -> tuple[np.ndarray, np.ndarray, n
     return index, fg, bg
 
 
+def _angles(shapes: Shapes) -> np.ndarray:
+    """:attr:`Shapes.angle`, all NaN when the set has none: (K,) float32."""
+    if shapes.angle is None:
+        return np.full(len(shapes.codes), np.nan, np.float32)
+    return np.asarray(shapes.angle, np.float32)
+
+
+def edge_angles(weights: np.ndarray, across: int, down: int, aspect: float = 2.0) -> np.ndarray:
+    """The direction of each cell's edge: perpendicular to the least-squares gradient
+    of its samples over their positions on screen (a cell ``aspect`` times as high as
+    wide), channels joined by their structure tensor.
+
+    Parameters
+    ----------
+    weights : ndarray, shape (N, n) or (N, n, C), float
+
+    Returns
+    -------
+    ndarray, shape (N,), float32
+        Radians in [0, pi) (y down); NaN where the samples do not vary.
+    """
+    w = np.asarray(weights, np.float32)
+    if w.ndim == 2:
+        w = w[..., None]
+    x = np.tile((np.arange(across) + 0.5) / across, down)
+    y = np.repeat((np.arange(down) + 0.5) / down * aspect, across)
+    dx, dy = (x - x.mean()).astype(np.float32), (y - y.mean()).astype(np.float32)
+    c = w - w.mean(axis=1, keepdims=True)
+    gx = np.einsum("nkc,k->nc", c, dx) / np.float32((dx * dx).sum())
+    gy = np.einsum("nkc,k->nc", c, dy) / np.float32((dy * dy).sum())
+    jxx, jyy, jxy = (gx * gx).sum(1), (gy * gy).sum(1), (gx * gy).sum(1)
+    gradient = 0.5 * np.arctan2(2 * jxy, jxx - jyy)
+    edge = np.mod(gradient + np.pi / 2, np.pi).astype(np.float32)
+    return np.where(jxx + jyy > 1e-6, edge, np.float32(np.nan)).astype(np.float32)
+
+
 @njit(cache=True)
-def _pick_kernel(ra, total, inverse, gram, bias, index, fg, bg):
+def _pick_kernel(ra, total, inverse, gram, bias, angle, edge, tolerance, index, fg, bg):
     """Each cell's glyph and colours from the products ``ra`` (K, 3, N) and the sums
     ``total`` (3, N), all float32: the two glyphs of largest gain less ``bias`` (K,)
     (the first of equals), then the least exact error at clamped colours plus
-    ``bias`` among the space and them. Writes ``index`` (N,) and ``fg``, ``bg``
-    (N, 3). The arithmetic is float32 in the order of its twin."""
+    ``bias`` among the space and them; a glyph with an ``angle`` (K,) only where the
+    cell's ``edge`` (N,) is within ``tolerance`` of it (NaN: no condition). Writes
+    ``index`` (N,) and ``fg``, ``bg`` (N, 3). The arithmetic is float32 in the order
+    of its twin."""
     count = ra.shape[0]
     cells = ra.shape[2]
     two = np.float32(2.0)
@@ -295,7 +357,12 @@ def _pick_kernel(ra, total, inverse, gram, bias, index, fg, bg):
         m00, m01, m11 = inverse[k, 0], inverse[k, 1], inverse[k, 2]
         c1 = m00 - two * m01 + m11
         c2 = two * (m01 - m11)
+        ak = angle[k]
         for c in range(cells):
+            if ak == ak and edge[c] == edge[c]:  # both given (not NaN)
+                apart = abs(ak - edge[c])
+                if min(apart, np.float32(np.pi) - apart) > tolerance:
+                    continue
             a0, a1, a2 = ra[k, 0, c], ra[k, 1, c], ra[k, 2, c]
             ra2 = a0 * a0 + a1 * a1 + a2 * a2
             rat = a0 * total[0, c] + a1 * total[1, c] + a2 * total[2, c]
@@ -334,7 +401,9 @@ def _pick_kernel(ra, total, inverse, gram, bias, index, fg, bg):
                     fg[c, ch], bg[c, ch] = f3[ch], b3[ch]
 
 
-def fit_coverage(weight: np.ndarray, shapes: Shapes, tone: bool = False) -> np.ndarray:
+def fit_coverage(
+    weight: np.ndarray, shapes: Shapes, tone: bool = False, edges: np.ndarray | None = None
+) -> np.ndarray:
     """The glyph whose ink best matches ``weight`` (ink 1, elsewhere 0): least
     ``G0 - 2 sum a_i w_i`` (the error over the fine pixels) plus the glyph's
     ``bias`` (the space unless a glyph wins by more than that). ``tone``: least
@@ -357,6 +426,9 @@ def fit_coverage(weight: np.ndarray, shapes: Shapes, tone: bool = False) -> np.n
         part = w[start : start + CHUNK]
         err = own[:, None].astype(np.float32) - 2 * (shapes.ink @ part.T)  # (K, cells)
         err += shapes.bias[:, None]
+        if edges is not None:
+            apart = np.abs(_angles(shapes)[:, None] - edges[None, start : start + CHUNK])
+            err[np.minimum(apart, np.float32(np.pi) - apart) > ANGLE_TOLERANCE] = np.inf
         index[start : start + CHUNK] = np.argmin(err, axis=0)
     return index
 
@@ -425,9 +497,12 @@ def cells_shapes(
     if holes.size:
         inside = m[whole][holes]
         samples[holes] = np.where(inside[..., None], samples[holes], _mean(samples[holes], inside))
-    index[whole], fg[whole], bg[whole] = fit_shapes(samples, shapes)
+    edges = edge_angles(samples, across, down) if shapes.angle is not None else None
+    index[whole], fg[whole], bg[whole] = fit_shapes(samples, shapes, edges)
     part = (covered > 0) & ~whole
-    index[part] = fit_coverage(m[part].astype(np.float32), shapes)
+    weights = m[part].astype(np.float32)
+    edges = edge_angles(weights, across, down) if shapes.angle is not None else None
+    index[part] = fit_coverage(weights, shapes, edges=edges)
     fg[part] = _mean(s[part], m[part])[:, 0]
     if palette is not None:
         space = whole & (index == 0)

@@ -93,6 +93,13 @@ def wedge_mask(code: int, width: int, height: int, over: int = OVER) -> np.ndarr
     return inked.reshape(height, over, width, over).mean(axis=(1, 3))
 
 
+def wedge_angle(code: int, aspect: float = 2.0) -> float:
+    """The direction of the wedge's line on screen (y down, the cell ``aspect`` times
+    as high as wide): radians in [0, pi)."""
+    (x0, y0), (x1, y1), _ = wedge_geometry(code)
+    return float(np.mod(np.arctan2((y1 - y0) * aspect, x1 - x0), np.pi))
+
+
 def sextant_mask(pattern: int, width: int, height: int) -> np.ndarray:
     """Coverage (height, width) of sextant ``pattern`` (bit i: sub-cell i + 1, row by
     row); ``width`` even and ``height`` a multiple of 3."""
@@ -111,6 +118,7 @@ def wedge_shapes() -> Shapes:
     codes = [int(SEXTANTS[p]) for p in range(64)] + list(wedges)
     masks = [sextant_mask(p, w, h) for p in range(64)] + [wedge_mask(c, w, h) for c in wedges]
     extra = np.r_[np.zeros(64), np.full(len(wedges), WEDGE_BIAS)]
+    angle = np.r_[np.full(64, np.nan), [wedge_angle(c) for c in wedges]].astype(np.float32)
     return shapes_from_masks(
         "wedge",
         np.array(codes, np.uint32),
@@ -120,4 +128,5 @@ def wedge_shapes() -> Shapes:
         dither_step=2,
         whole_from=1.0,
         bias=extra,
+        angle=angle,
     )

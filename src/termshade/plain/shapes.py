@@ -16,6 +16,9 @@ def pick_kernel(
     inverse: np.ndarray,
     gram: np.ndarray,
     bias: np.ndarray,
+    angle: np.ndarray,
+    edge: np.ndarray,
+    tolerance: np.float32,
     index: np.ndarray,
     fg: np.ndarray,
     bg: np.ndarray,
@@ -31,6 +34,9 @@ def pick_kernel(
     inverse, gram : ndarray, shape (K, 3), float32
         ``M+`` as (m00, m01, m11) and ``(G0, G1, G2)`` of each glyph.
     bias : ndarray, shape (K,), float32
+    angle : ndarray, shape (K,), float32
+    edge : ndarray, shape (N,), float32
+    tolerance : float32
     index : ndarray, shape (N,), int64, out
     fg, bg : ndarray, shape (N, 3), float32, out
     """
@@ -43,6 +49,9 @@ def pick_kernel(
     tt = total[0] * total[0] + total[1] * total[1] + total[2] * total[2]
     gain = (m00 - np.float32(2) * m01 + m11) * ra2 + np.float32(2) * (m01 - m11) * rat + m11 * tt
     gain = gain - bias[:, None]
+    apart = np.abs(angle[:, None] - edge[None, :])
+    off = np.minimum(apart, np.float32(np.pi) - apart) > tolerance  # False with a NaN
+    gain[off] = -np.inf
     cols = np.arange(cells)
     short = np.zeros((SHORTLIST + 1, cells), np.int64)  # [0]: the space
     for j in range(1, SHORTLIST + 1):  # the largest gains, one at a time
