@@ -51,11 +51,12 @@ def test_the_gram_of_a_soft_glyph_by_hand():
 
 def test_a_glyph_whose_best_colours_leave_the_range_is_measured_clamped():
     # white over black with only the space and A: unclamped A wants f = 1, b = -1
-    # (error 0); clamped to b = 0 it paints the bottom 0.5 where the picture is 0:
-    # E = 2 fine pixels x 0.25 / 2 = 0.25 per channel, below the space's 0.5
+    # (error 0). b clamps to 0; f is solved again for it: f = (RA - G1 b) / G0 =
+    # 1 / 1.25 = 0.8, E = Q - 2 f RA + G0 f^2 = 1 - 1.6 + 0.8 = 0.2 per channel (0.25
+    # with f left at 1), below the space's 0.5
     index, fg, bg = fit_shapes(grey(1.0, 0.0), tiny((0, 1)))
     assert index.tolist() == [1]
-    assert fg[0].tolist() == [1.0, 1.0, 1.0] and bg[0].tolist() == [0.0, 0.0, 0.0]
+    assert fg[0] == pytest.approx([0.8] * 3) and bg[0].tolist() == [0.0, 0.0, 0.0]
 
 
 def test_the_exact_shape_wins_with_its_colours():
@@ -223,14 +224,15 @@ def test_the_twin_keeps_the_kernels_shortlist():
 def test_a_foreground_beyond_white_is_clamped_and_measured_there():
     # G inks half of the top sample's area, alpha 0.5 on both its fine pixels:
     # G0 = 0.25, G1 = 0.25, G2 = 1.25, M+ = [[5, -1], [-1, 1]]. White over black:
-    # RA = 0.5, RB = 0.5: f = 2, b = 0 unclamped; f clamps to 1, which paints the top
-    # 0.5 where the picture is 1: E = 2 x 0.25 / 2 = 0.25, below the space's 0.5
+    # RA = 0.5, RB = 0.5: f = 2, b = 0 unclamped; f clamps to 1 and b is solved again:
+    # b = (RB - G1 f) / G2 = 0.25 / 1.25 = 0.2, E = 1 - 2 (0.5 + 0.1) + 0.25 + 0.1 +
+    # 0.05 = 0.2 (0.25 with b left at 0), below the space's 0.5
     masks = np.array([[[0.0, 0.0], [0.0, 0.0]], [[0.5, 0.5], [0.0, 0.0]]])
     sh = shapes_from_masks("g", CODES[:2], masks, 1, 2)
     assert sh.inverse[1] == pytest.approx([5.0, -1.0, 1.0])
     index, fg, bg = fit_shapes(grey(1.0, 0.0), sh)
     assert index.tolist() == [1]
-    assert fg[0].tolist() == [1.0] * 3 and bg[0].tolist() == [0.0] * 3
+    assert fg[0].tolist() == [1.0] * 3 and bg[0] == pytest.approx([0.2] * 3)
 
 
 def test_a_whole_cell_with_holes_takes_the_covered_mean_there():

@@ -334,11 +334,29 @@ def edge_angles(weights: np.ndarray, across: int, down: int, aspect: float = 2.0
     return np.where(jxx + jyy > 1e-6, edge, np.float32(np.nan)).astype(np.float32)
 
 
+@njit(cache=True, inline="always")
+def _clamped_pair(a, b, m00, m01, m11, g0, g1, g2):
+    """The least-squares ``(f, b)`` of one channel clamped to [0, 1]; where only one of
+    them had to be clamped, the other solved again for it (the least error along that
+    edge of the square), in float32 in the order of the twin."""
+    zero, one = np.float32(0), np.float32(1)
+    f0 = m00 * a + m01 * b
+    q0 = m01 * a + m11 * b
+    f = min(max(f0, zero), one)
+    q = min(max(q0, zero), one)
+    if f != f0 and q == q0 and g2 > zero:
+        q = min(max((b - g1 * f) / g2, zero), one)
+    elif q != q0 and f == f0 and g0 > zero:
+        f = min(max((a - g1 * q) / g0, zero), one)
+    return f, q
+
+
 @njit(cache=True)
 def _pick_kernel(ra, total, inverse, gram, bias, angle, edge, tolerance, index, fg, bg):
     """Each cell's glyph and colours from the products ``ra`` (K, 3, N) and the sums
     ``total`` (3, N), all float32: the two glyphs of largest gain less ``bias`` (K,)
-    (the first of equals), then the least exact error at clamped colours plus
+    (the first of equals), then the least exact error at clamped colours (the other
+    solved again where one was clamped, :func:`_clamped_pair`) plus
     ``bias`` among the space and them; a glyph with an ``angle`` (K,) only where the
     cell's ``edge`` (N,) is within ``tolerance`` of it (NaN: no condition). Writes
     ``index`` (N,) and ``fg``, ``bg`` (N, 3). The arithmetic is float32 in the order
@@ -387,8 +405,10 @@ def _pick_kernel(ra, total, inverse, gram, bias, angle, edge, tolerance, index, 
             for ch in range(3):
                 a = ra[k, ch, c]
                 b = total[ch, c] - a
-                f = min(max(inverse[k, 0] * a + inverse[k, 1] * b, np.float32(0)), np.float32(1))
-                q = min(max(inverse[k, 1] * a + inverse[k, 2] * b, np.float32(0)), np.float32(1))
+                f, q = _clamped_pair(
+                    a, b, inverse[k, 0], inverse[k, 1], inverse[k, 2], gram[k, 0], gram[k, 1],
+                    gram[k, 2],
+                )  # fmt: skip
                 term = -two * (f * a + q * b) + gram[k, 0] * f * f
                 term = term + two * gram[k, 1] * f * q + gram[k, 2] * q * q
                 err = err + term

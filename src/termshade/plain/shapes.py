@@ -10,6 +10,27 @@ SHORTLIST = 2
 (``termshade.output.shapes.SHORTLIST``; this module imports no kernel module)."""
 
 
+def clamped_pair(
+    a: np.ndarray, b: np.ndarray, inv: np.ndarray, g: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The least-squares ``(f, b)`` clamped to [0, 1], the other solved again where only
+    one had to be clamped (``_clamped_pair``), channel by channel: a, b (..., 3),
+    inv and g (..., 3) as (m00, m01, m11) and (G0, G1, G2)."""
+    zero, one = np.float32(0), np.float32(1)
+    m00, m01, m11 = inv[..., 0:1], inv[..., 1:2], inv[..., 2:3]
+    g0, g1, g2 = g[..., 0:1], g[..., 1:2], g[..., 2:3]
+    f0 = m00 * a + m01 * b
+    q0 = m01 * a + m11 * b
+    f = np.minimum(np.maximum(f0, zero), one)
+    q = np.minimum(np.maximum(q0, zero), one)
+    redo_q = (f != f0) & (q == q0) & (g2 > zero)
+    redo_f = (q != q0) & (f == f0) & (g0 > zero)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        q_again = np.minimum(np.maximum((b - g1 * f) / np.where(g2 > zero, g2, one), zero), one)
+        f_again = np.minimum(np.maximum((a - g1 * q) / np.where(g0 > zero, g0, one), zero), one)
+    return np.where(redo_f, f_again, f), np.where(redo_q, q_again, q)
+
+
 def pick_kernel(
     ra: np.ndarray,
     total: np.ndarray,
@@ -62,8 +83,7 @@ def pick_kernel(
     b = total.T[None] - a
     inv, g = inverse[short], gram[short]  # (L + 1, cells, 3)
     two = np.float32(2)
-    f = np.minimum(np.maximum(inv[..., 0:1] * a + inv[..., 1:2] * b, np.float32(0)), np.float32(1))
-    q = np.minimum(np.maximum(inv[..., 1:2] * a + inv[..., 2:3] * b, np.float32(0)), np.float32(1))
+    f, q = clamped_pair(a, b, inv, g)
     term = -two * (f * a + q * b) + g[..., 0:1] * f * f
     term = term + two * g[..., 1:2] * f * q + g[..., 2:3] * q * q
     err = (term[..., 0] + term[..., 1]) + term[..., 2]  # E - Q, (L + 1, cells)
