@@ -378,6 +378,29 @@ def palette_rgb(palette: Palette, index: np.ndarray) -> tuple[np.ndarray, np.nda
     return np.where(has[..., None], palette.rgb[np.where(has, index, 0)], 0).astype(np.uint8), has
 
 
+def cell_frame(
+    color: np.ndarray, mask: np.ndarray, across: int, down: int
+) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """``color`` and ``mask`` as arrays, checked to be a frame of cells of ``across`` x
+    ``down`` sub-pixels, and its (rows, cols).
+
+    Raises
+    ------
+    ValueError
+        For a colour that is not (down * rows, across * cols, 3) or a mask of another
+        size.
+    """
+    color = np.asarray(color)
+    mask = np.asarray(mask, dtype=bool)
+    h, w = mask.shape
+    if color.shape != (h, w, 3) or h % down or w % across:
+        raise ValueError(
+            f"expected color ({down}k, {across}j, 3) and a matching mask, "
+            f"got {color.shape} and {mask.shape}"
+        )
+    return color, mask, h // down, w // across
+
+
 def fit_cells(
     color: np.ndarray,
     mask: np.ndarray,
@@ -407,15 +430,7 @@ def fit_cells(
     -------
     Cells, shape (rows, cols)
     """
-    color = np.asarray(color)
-    mask = np.asarray(mask, dtype=bool)
-    h, w = mask.shape
-    if color.shape != (h, w, 3) or h % down or w % across:
-        raise ValueError(
-            f"expected color ({down}k, {across}j, 3) and a matching mask, "
-            f"got {color.shape} and {mask.shape}"
-        )
-    rows, cols = h // down, w // across
+    color, mask, rows, cols = cell_frame(color, mask, across, down)
     if palette is not None and use_color:
         pattern, fgi, bgi = palette_cells(color, mask, across, down, palette)
         fg_rgb, has_fg = palette_rgb(palette, fgi)

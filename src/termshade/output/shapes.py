@@ -58,6 +58,7 @@ from termshade import kernels
 from termshade.jit import njit
 
 from .cells import BRAILLE_BASE, BRAILLE_BITS, SPACE, Cells, luminance, to_rgb8
+from .fit import cell_frame
 from .palette import Palette, quantize
 
 SHORTLIST = 2
@@ -485,16 +486,8 @@ def cells_shapes(
     -------
     Cells, shape (rows, cols)
     """
-    color = np.asarray(color)
-    mask = np.asarray(mask, dtype=bool)
     across, down = shapes.across, shapes.down
-    h, w = mask.shape
-    if color.shape != (h, w, 3) or h % down or w % across:
-        raise ValueError(
-            f"expected color ({down}k, {across}j, 3) and a matching mask, "
-            f"got {color.shape} and {mask.shape}"
-        )
-    rows, cols = h // down, w // across
+    color, mask, rows, cols = cell_frame(color, mask, across, down)
     c = np.minimum(np.fmax(np.asarray(color, np.float32), np.float32(0)), np.float32(1))  # NaN: 0
     plain = c
     if use_color and palette is not None:
