@@ -516,12 +516,12 @@ def on_background(
     return np.where(mask[..., None], np.asarray(color, np.float32), bg), cell_mask
 
 
-def _block_sum(a: np.ndarray, k: int) -> np.ndarray:
-    """Sums of ``k`` x ``k`` blocks of ``a`` (k*H, k*W, C) -> (H, W, C), one axis at a time
-    (numpy reduces one strided axis much faster than two)."""
-    h, w, ch = a.shape[0] // k, a.shape[1] // k, a.shape[2]
-    rows = a.reshape(h, k, w * k * ch).sum(axis=1)
-    return rows.reshape(h, w, k, ch).sum(axis=2)
+def block_sum(a: np.ndarray, down: int, across: int) -> np.ndarray:
+    """Sums of ``across`` x ``down`` blocks of ``a`` (down*H, across*W, C) -> (H, W, C),
+    one axis at a time (numpy reduces one strided axis much faster than two)."""
+    h, w, ch = a.shape[0] // down, a.shape[1] // across, a.shape[2]
+    rows = a.reshape(h, down, w * across * ch).sum(axis=1)
+    return rows.reshape(h, w, across, ch).sum(axis=2)
 
 
 def downsample(
@@ -557,12 +557,12 @@ def downsample(
     """
     c = np.asarray(color, np.float32)
     m = np.asarray(mask, bool)
-    count = _block_sum(m[..., None].astype(np.int32), k)[..., 0]
-    covered_sum = _block_sum(np.where(m[..., None], c, np.float32(0)), k)
+    count = block_sum(m[..., None].astype(np.int32), k, k)[..., 0]
+    covered_sum = block_sum(np.where(m[..., None], c, np.float32(0)), k, k)
     others = k * k - count
     if background is None:
         covered = 2 * count > k * k
-        rest = _block_sum(c, k) - covered_sum
+        rest = block_sum(c, k, k) - covered_sum
         out = np.where(
             covered[..., None],
             covered_sum / np.maximum(count, 1)[..., None],

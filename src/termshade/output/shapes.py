@@ -58,7 +58,7 @@ from termshade import kernels
 from termshade.jit import njit
 
 from .cells import BRAILLE_BASE, BRAILLE_BITS, SPACE, Cells, luminance, to_rgb8
-from .fit import cell_frame
+from .fit import block_sum, cell_frame, sub_pixels
 from .palette import Palette, quantize
 
 SHORTLIST = 2
@@ -455,11 +455,10 @@ def fit_coverage(
 
 
 def _cell_samples(image: np.ndarray, across: int, down: int) -> np.ndarray:
-    """(down * rows, across * cols, ...) -> (rows * cols, down * across, ...), row by row."""
-    h, w = image.shape[:2]
-    rows, cols = h // down, w // across
-    blocks = image.reshape(rows, down, cols, across, *image.shape[2:]).swapaxes(1, 2)
-    return blocks.reshape(rows * cols, down * across, *image.shape[2:])
+    """(down * rows, across * cols, ...) -> (rows * cols, down * across, ...), row by row
+    (:func:`~termshade.output.fit.sub_pixels`, the cells in one run)."""
+    blocks = sub_pixels(image, across, down)
+    return blocks.reshape(-1, *blocks.shape[2:])
 
 
 def cells_shapes(
@@ -612,14 +611,9 @@ def _dither(color: np.ndarray, palette: Palette, across: int, down: int, step: i
 
 
 def _block_mean(image: np.ndarray, across: int, down: int) -> np.ndarray:
-    """The mean (H / down, W / across, 3) of each ``across`` x ``down`` block of
-    ``image`` (H, W, 3), as a sum of strided views (faster than a reduction over
-    a reshaped array's inner axes)."""
-    total = np.zeros_like(image[::down, ::across])
-    for dy in range(down):
-        for dx in range(across):
-            total += image[dy::down, dx::across]
-    return total / np.float32(across * down)
+    """The mean (H / down, W / across, C) of each ``across`` x ``down`` block of
+    ``image`` (H, W, C) (:func:`~termshade.output.fit.block_sum`)."""
+    return block_sum(image, down, across) / np.float32(across * down)
 
 
 def _farthest(rgb: np.ndarray, samples: np.ndarray, inside: np.ndarray) -> np.ndarray:
