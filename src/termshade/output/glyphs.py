@@ -78,82 +78,42 @@ def _ramp(
     return cells_ascii(color, mask, ramp=ramp, use_color=use_color, palette=palette)
 
 
-def _half(
-    color: np.ndarray,
-    mask: np.ndarray,
-    use_color: bool,
-    ramp: str,
-    palette: Palette | None = None,
-) -> Cells:
-    return cells_half(color, mask, use_color=use_color, palette=palette)
+def _without_ramp(cells: Callable[..., Cells]) -> CellFunction:
+    """The cell function of a set drawn by ``cells(color, mask, use_color=...,
+    palette=...)``, which takes no ramp."""
 
-
-def _braille_dots(
-    color: np.ndarray,
-    mask: np.ndarray,
-    use_color: bool,
-    ramp: str,
-    palette: Palette | None = None,
-) -> Cells:
-    return cells_braille(color, mask, use_color=use_color, palette=palette)
-
-
-def _by_shape(shapes: Callable[[], Shapes]) -> CellFunction:
-    """The cell function of a shape set (:func:`~termshade.output.shapes.cells_shapes`),
-    its table made when first drawn."""
-
-    def cells(
+    def call(
         color: np.ndarray,
         mask: np.ndarray,
         use_color: bool,
         ramp: str,
         palette: Palette | None = None,
     ) -> Cells:
-        return cells_shapes(color, mask, shapes(), use_color=use_color, palette=palette)
+        return cells(color, mask, use_color=use_color, palette=palette)
 
-    return cells
-
-
-def _quadrant(
-    color: np.ndarray,
-    mask: np.ndarray,
-    use_color: bool,
-    ramp: str,
-    palette: Palette | None = None,
-) -> Cells:
-    return cells_quadrant_fit(color, mask, use_color=use_color, palette=palette)
+    return call
 
 
-def _sextant(
-    color: np.ndarray,
-    mask: np.ndarray,
-    use_color: bool,
-    ramp: str,
-    palette: Palette | None = None,
-) -> Cells:
-    return cells_sextant(color, mask, use_color=use_color, palette=palette)
-
-
-def _octant(
-    color: np.ndarray,
-    mask: np.ndarray,
-    use_color: bool,
-    ramp: str,
-    palette: Palette | None = None,
-) -> Cells:
-    return cells_octant(color, mask, use_color=use_color, palette=palette)
+def _by_shape(shapes: Callable[[], Shapes]) -> CellFunction:
+    """The cell function of a shape set (:func:`~termshade.output.shapes.cells_shapes`),
+    its table made when first drawn."""
+    return _without_ramp(
+        lambda color, mask, use_color, palette: cells_shapes(
+            color, mask, shapes(), use_color=use_color, palette=palette
+        )
+    )
 
 
 GLYPH_SETS: dict[str, GlyphSet] = {
     "ramp": GlyphSet("ramp", 1, 1, False, _ramp),
     "ascii": GlyphSet("ascii", 4, 8, False, _by_shape(ascii_shapes), lines="ramp"),
-    "half": GlyphSet("half", 1, 2, True, _half, lines="quadrant"),
-    "quadrant": GlyphSet("quadrant", 2, 2, True, _quadrant),
-    "sextant": GlyphSet("sextant", 2, 3, True, _sextant),
-    "octant": GlyphSet("octant", 2, 4, True, _octant),
+    "half": GlyphSet("half", 1, 2, True, _without_ramp(cells_half), lines="quadrant"),
+    "quadrant": GlyphSet("quadrant", 2, 2, True, _without_ramp(cells_quadrant_fit)),
+    "sextant": GlyphSet("sextant", 2, 3, True, _without_ramp(cells_sextant)),
+    "octant": GlyphSet("octant", 2, 4, True, _without_ramp(cells_octant)),
     "wedge": GlyphSet("wedge", 4, 6, True, _by_shape(wedge_shapes), lines="sextant"),
     "braille": GlyphSet("braille", 2, 4, True, _by_shape(braille_shapes), lines="braille-dots"),
-    "braille-dots": GlyphSet("braille-dots", 2, 4, True, _braille_dots),
+    "braille-dots": GlyphSet("braille-dots", 2, 4, True, _without_ramp(cells_braille)),
 }
 """Every glyph set by name. ``ramp`` is the luminance ramp, one pixel per cell.
 ``half`` keeps its rule (fg top, bg bottom), which is already the least-squares
