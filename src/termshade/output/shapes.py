@@ -48,7 +48,7 @@ distance (x 100) was 4.9 against 2.6 (``benchmarks/bench_fidelity.py --palette``
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
 
@@ -56,6 +56,7 @@ import numpy as np
 
 from termshade import kernels
 from termshade.jit import njit
+from termshade.plain.shapes import off_angle
 
 from .cells import BRAILLE_BASE, BRAILLE_BITS, SPACE, Cells, luminance, to_rgb8
 from .fit import block_sum, cell_frame, sub_pixels
@@ -115,11 +116,11 @@ class Shapes:
         In a palette, draw a flat cell's dither by the glyph whose mean ink is the
         share of its second colour (:func:`_by_density`): for glyphs whose ink covers
         a small part of a sample (braille, ASCII).
-    angle : ndarray, shape (K,), float32, optional
+    angle : ndarray, shape (K,), float32
         The direction (radians in [0, pi), on screen, y down, a cell twice as high
         as wide) of each glyph's edge, NaN for glyphs without one: a glyph is only
         drawn in a cell whose own edge runs within :data:`ANGLE_TOLERANCE` of it
-        (:func:`edge_angles`). None: no glyph has one.
+        (:func:`edge_angles`).
     """
 
     name: str
@@ -134,7 +135,12 @@ class Shapes:
     dither_step: int = 1
     whole_from: float = 0.5
     dense_flat: bool = False
-    angle: np.ndarray | None = None
+    angle: np.ndarray = field(default_factory=lambda: np.zeros(0, np.float32))
+
+    @property
+    def angled(self) -> bool:
+        """Whether any glyph has an edge direction (:attr:`angle` not all NaN)."""
+        return bool(np.isfinite(self.angle).any())
 
 
 def shapes_from_masks(
@@ -147,6 +153,7 @@ def shapes_from_masks(
     whole_from: float = 0.5,
     bias: np.ndarray | None = None,
     angle: np.ndarray | None = None,
+    dense_flat: bool = False,
 ) -> Shapes:
     """A shape set from fine coverage masks.
 
@@ -159,10 +166,12 @@ def shapes_from_masks(
         Coverage of each glyph; ``H`` a multiple of ``down``, ``W`` of ``across``.
     across, down : int
         Samples per cell.
-    dither_step, whole_from : int, float
+    dither_step, whole_from, dense_flat : int, float, bool
         See :class:`Shapes`.
     bias : ndarray, shape (K,), optional
         Added to :data:`TIE` as what each glyph but the space must win by.
+    angle : ndarray, shape (K,), optional
+        :attr:`Shapes.angle`; None: all NaN (no glyph has an edge direction).
 
     Raises
     ------
@@ -193,7 +202,8 @@ def shapes_from_masks(
         _bias(k, bias),
         int(dither_step),
         float(whole_from),
-        angle=None if angle is None else np.asarray(angle, np.float32),
+        bool(dense_flat),
+        np.full(k, np.nan, np.float32) if angle is None else np.asarray(angle, np.float32),
     )
 
 
@@ -214,7 +224,7 @@ def ascii_shapes() -> Shapes:
     with resources.as_file(resources.files("termshade") / "data" / "ascii_shapes.npy") as path:
         masks = np.load(path).astype(np.float64) / 255.0
     codes = np.arange(0x20, 0x7F, dtype=np.uint32)
-    return replace(shapes_from_masks("ascii", codes, masks, 4, 8, dither_step=2), dense_flat=True)
+    return shapes_from_masks("ascii", codes, masks, 4, 8, dither_step=2, dense_flat=True)
 
 
 def braille_masks(fine: int = 8) -> np.ndarray:
@@ -240,7 +250,7 @@ def braille_shapes() -> Shapes:
     the empty pattern U+2800."""
     codes = BRAILLE_BASE + np.arange(256, dtype=np.uint32)
     codes[0] = SPACE
-    return replace(shapes_from_masks("braille", codes, braille_masks(), 2, 4), dense_flat=True)
+    return shapes_from_masks("braille", codes, braille_masks(), 2, 4, dense_flat=True)
 
 
 def fit_shapes(
@@ -289,7 +299,7 @@ def _fit_chunk(
         shapes.inverse.astype(np.float32),
         shapes.gram.astype(np.float32),
         shapes.bias,
-        _angles(shapes),
+        shapes.angle,
         np.ascontiguousarray(edges, np.float32),
         np.float32(ANGLE_TOLERANCE),
         index,
@@ -297,13 +307,6 @@ def _fit_chunk(
         bg,
     )
     return index, fg, bg
-
-
-def _angles(shapes: Shapes) -> np.ndarray:
-    """:attr:`Shapes.angle`, all NaN when the set has none: (K,) float32."""
-    if shapes.angle is None:
-        return np.full(len(shapes.codes), np.nan, np.float32)
-    return np.asarray(shapes.angle, np.float32)
 
 
 def edge_angles(weights: np.ndarray, across: int, down: int, aspect: float = 2.0) -> np.ndarray:
@@ -448,8 +451,7 @@ def fit_coverage(
         err = own[:, None].astype(np.float32) - 2 * (shapes.ink @ part.T)  # (K, cells)
         err += shapes.bias[:, None]
         if edges is not None:
-            apart = np.abs(_angles(shapes)[:, None] - edges[None, start : start + CHUNK])
-            err[np.minimum(apart, np.float32(np.pi) - apart) > ANGLE_TOLERANCE] = np.inf
+            err[off_angle(shapes.angle, edges[start : start + CHUNK], ANGLE_TOLERANCE)] = np.inf
         index[start : start + CHUNK] = np.argmin(err, axis=0)
     return index
 
@@ -509,11 +511,11 @@ def cells_shapes(
     if holes.size:
         inside = m[whole][holes]
         samples[holes] = np.where(inside[..., None], samples[holes], _mean(samples[holes], inside))
-    edges = edge_angles(samples, across, down) if shapes.angle is not None else None
+    edges = edge_angles(samples, across, down) if shapes.angled else None
     index[whole], fg[whole], bg[whole] = fit_shapes(samples, shapes, edges)
     part = (covered > 0) & ~whole
     weights = m[part].astype(np.float32)
-    edges = edge_angles(weights, across, down) if shapes.angle is not None else None
+    edges = edge_angles(weights, across, down) if shapes.angled else None
     index[part] = fit_coverage(weights, shapes, edges=edges)
     fg[part] = _mean(s[part], m[part])[:, 0]
     if palette is not None:

@@ -10,6 +10,14 @@ SHORTLIST = 2
 (``termshade.output.shapes.SHORTLIST``; this module imports no kernel module)."""
 
 
+def off_angle(angle: np.ndarray, edge: np.ndarray, tolerance: float | np.floating) -> np.ndarray:
+    """Where a glyph's edge ``angle`` (K,) and a cell's ``edge`` (N,) (radians in
+    [0, pi)) lie more than ``tolerance`` apart, as lines: (K, N) bool, False where
+    either is NaN."""
+    apart = np.abs(angle[:, None] - edge[None, :])
+    return np.minimum(apart, np.float32(np.pi) - apart) > tolerance
+
+
 def clamped_pair(
     a: np.ndarray, b: np.ndarray, inv: np.ndarray, g: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -70,9 +78,7 @@ def pick_kernel(
     tt = total[0] * total[0] + total[1] * total[1] + total[2] * total[2]
     gain = (m00 - np.float32(2) * m01 + m11) * ra2 + np.float32(2) * (m01 - m11) * rat + m11 * tt
     gain = gain - bias[:, None]
-    apart = np.abs(angle[:, None] - edge[None, :])
-    off = np.minimum(apart, np.float32(np.pi) - apart) > tolerance  # False with a NaN
-    gain[off] = -np.inf
+    gain[off_angle(angle, edge, tolerance)] = -np.inf
     cols = np.arange(cells)
     short = np.zeros((SHORTLIST + 1, cells), np.int64)  # [0]: the space
     for j in range(1, SHORTLIST + 1):  # the largest gains, one at a time
