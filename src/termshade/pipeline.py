@@ -481,6 +481,12 @@ class Setup:
         return np.stack([x, y], axis=1), d
 
 
+def renderable(width: int, height: int) -> bool:
+    """Whether a ``width`` x ``height`` frame is within :data:`MAX_SIDE` a side and
+    :data:`MAX_PIXELS` in all."""
+    return width <= MAX_SIDE and height <= MAX_SIDE and width * height <= MAX_PIXELS
+
+
 def setup(
     scene: Scene, width: int, height: int, pixel_aspect: float = 1.0, time: float = 0.0
 ) -> Setup:
@@ -489,7 +495,7 @@ def setup(
     mesh = scene_mesh(scene)
     if width < 0 or height < 0:
         raise SceneError(f"image size {width}x{height}: must not be negative")
-    if width > MAX_SIDE or height > MAX_SIDE or width * height > MAX_PIXELS:
+    if not renderable(width, height):
         # refused before the buffers (about 33 bytes a pixel) are allocated
         raise SceneError(
             f"image size {width}x{height}: too large (at most {MAX_SIDE} "

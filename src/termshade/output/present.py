@@ -25,7 +25,7 @@ import numpy as np
 
 from termshade.errors import UsageError
 from termshade.lines import terminal_spacing
-from termshade.pipeline import MAX_PIXELS, MAX_SIDE, Frame, render
+from termshade.pipeline import MAX_PIXELS, MAX_SIDE, Frame, render, renderable
 from termshade.scene import Scene
 
 from .ansi import encode_lines, encode_text
@@ -216,7 +216,7 @@ def render_for(scene: Scene, target: Target, time: float = 0.0) -> Frame:
 
 def _check_cells(target: Target, mode: str, width: int, height: int) -> None:
     """Refuse cells whose frame would be too large to render, saying so in cells."""
-    if width <= MAX_SIDE and height <= MAX_SIDE and width * height <= MAX_PIXELS:
+    if renderable(width, height):
         return
     glyphs = target.glyph_set(mode)
     raise UsageError(
