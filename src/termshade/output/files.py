@@ -47,10 +47,8 @@ def atomic_file(path: str | os.PathLike[str]) -> Iterator[BinaryIO]:
         return
     target = Path(path)
     directory = target.parent if str(target.parent) else Path(".")
-    import tempfile  # (and with it shutil, bz2, lzma, random): only when a file is written
-
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
+        fd, tmp = _new_file(directory, target.name)
     except FileNotFoundError:
         raise UsageError("directory does not exist", directory) from None
     except OSError as exc:
@@ -58,7 +56,6 @@ def atomic_file(path: str | os.PathLike[str]) -> Iterator[BinaryIO]:
     try:
         with os.fdopen(fd, "wb") as fh:
             yield fh
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; a new file is 0666 - umask
         os.replace(tmp, target)
     except BaseException:
         with contextlib.suppress(OSError):
@@ -111,25 +108,32 @@ class GifStream:
         self.fh.write(b";")
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+def _new_file(directory: Path, name: str) -> tuple[int, Path]:
+    """A file of a new name ``.NAME.XXXXXXXX.tmp`` in ``directory``, created (``O_EXCL``:
+    never one that exists) with the mode a new file gets, 0666 less the umask; as
+    ``tempfile.mkstemp`` does, without importing tempfile (and with it shutil, bz2,
+    lzma and random: 10 ms of a new process)."""
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0)
+    for _ in range(100):
+        tmp = directory / f".{name}.{os.urandom(4).hex()}.tmp"
+        try:
+            return os.open(tmp, flags, 0o666), tmp
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"no free temporary name beside {name}")
 
 
-#: zlib level of PNG files: a rendered frame at 640x480 takes 16 ms and 93 kB at 3,
-#: 41 ms and 71 kB at Pillow's 6, 234 ms and 63 kB at 9 (the teapot, one run).
+#: zlib level of PNG files: a rendered 640x480 frame takes 9 ms and 93 kB at 3, 24 ms
+#: and 70 kB at 6 (the teapot, one run, :mod:`termshade.output.png`).
 PNG_LEVEL = 3
 
 
-def png_bytes(rgba: np.ndarray, compress_level: int = PNG_LEVEL) -> bytes:
-    """Encode (H, W, 4) uint8 as PNG bytes (zlib ``compress_level`` 0-9: 1 for frames
-    that are shown once, several times faster)."""
-    from PIL import Image
+def png_bytes(image: np.ndarray, compress_level: int = PNG_LEVEL) -> bytes:
+    """Encode (H, W, 4) RGBA or (H, W, 3) RGB uint8 as PNG bytes (zlib
+    ``compress_level`` 0-9: 1 for frames that are shown once, about twice as fast)."""
+    from .png import png_bytes as encode
 
-    buf = io.BytesIO()
-    Image.fromarray(rgba, "RGBA").save(buf, format="PNG", compress_level=compress_level)
-    return buf.getvalue()
+    return encode(image, compress_level)
 
 
 def npy_bytes(array: np.ndarray) -> bytes:

@@ -181,7 +181,8 @@ def cell_target(
     return Target(
         kind=kind,
         depth=depth,
-        glyphs=glyphs or default_glyphs(depth, utf8, terminal=kind in ("lines", "screen")),
+        glyphs=glyphs
+        or default_glyphs(depth, utf8, terminal=kind in ("lines", "screen"), still=kind == "lines"),
         cols=cols,
         rows=rows,
         cell_aspect=cell_aspect,
@@ -252,8 +253,10 @@ def rgba8(color: np.ndarray, mask: np.ndarray) -> np.ndarray:
     -------
     ndarray, shape (H, W, 4), uint8
     """
-    alpha = np.where(mask, 255, 0).astype(np.uint8)[..., None]
-    return np.concatenate([to_rgb8(color), alpha], axis=2)
+    out = np.empty((*mask.shape, 4), np.uint8)
+    out[..., :3] = to_rgb8(color)
+    np.multiply(mask, 255, out=out[..., 3], casting="unsafe")
+    return out
 
 
 def present_cells(cells: Cells, target: Target) -> bytes:

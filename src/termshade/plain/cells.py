@@ -23,8 +23,10 @@ def to_byte(v: np.ndarray) -> np.ndarray:
     numpy.ndarray, same shape, uint8
     """
     v = np.asarray(v, dtype=np.float32)
-    c = np.minimum(np.where(v > 0, v, np.float32(0)), np.float32(1))  # NaN fails v > 0
-    return (c * np.float32(255.0) + np.float32(0.5)).astype(np.int32).astype(np.uint8)
+    c = np.fmin(np.fmax(v, np.float32(0)), np.float32(1))  # fmax takes 0 over NaN
+    c *= np.float32(255.0)
+    c += np.float32(0.5)
+    return c.astype(np.uint8)  # truncates: the values are in [0.5, 255.5]
 
 
 def rgb8_kernel(flat: np.ndarray, out: np.ndarray) -> None:
