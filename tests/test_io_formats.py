@@ -71,6 +71,8 @@ EXPECTED = {
     "ply_zero_faces.ply": " no faces",
     "stl_garbage.stl": " no faces",
     "stl_nan.stl": " coordinate is not finite",
+    "stl_binary_empty.stl": " no faces",  # binary STL, read with numpy: a count of 0
+    "stl_binary_nan.stl": " coordinate is not finite",
     # header counts checked against the file's size before anything is allocated
     "ply_huge_vertex_count.ply": "3: ply: element vertex: header claims 1000000000 but the 26 "
     "bytes of data hold at most 4",
@@ -156,9 +158,21 @@ def test_trimesh_formats_and_case(tmp_path, ext):
     assert np.allclose(np.abs(mesh.vertices), 0.5)
 
 
-def test_stl_merges_nothing(tmp_path):
+def test_stl_corners_are_welded_by_first_use(tmp_path):
+    # STL stores 3 corners per triangle (36 for a box) and no vertex list: equal
+    # corners are one vertex, numbered by first use, so the box has its 8 corners and
+    # every face keeps its place and its positions
+    import trimesh
+
     mesh = read_mesh(box_export(tmp_path, ".stl"))
-    assert mesh.vertices.shape == (36, 3)  # 3 per triangle, as in the file
+    soup = trimesh.load(str(tmp_path / "box.stl"), process=False)
+    assert mesh.vertices.shape == (8, 3) and mesh.n_triangles == 12
+    assert np.array_equal(mesh.vertices[mesh.faces], np.asarray(soup.vertices)[soup.faces])
+    firsts = mesh.faces.reshape(-1)
+    assert np.array_equal(
+        np.unique(firsts, return_index=True)[1], np.sort(np.unique(firsts, return_index=True)[1])
+    )  # vertex k first appears before vertex k + 1
+    assert firsts[:3].tolist() == [0, 1, 2]
 
 
 def test_ply_normals(tmp_path):
@@ -329,3 +343,20 @@ def test_gltf_in_latin1_is_text_but_not_utf8(tmp_path):
     with pytest.raises(MeshError) as err:
         read_mesh(path)
     assert str(err.value) == f"{path}:2: gltf: JSON is not UTF-8 text"
+
+
+def test_binary_stl_is_read_as_trimesh_reads_it(tmp_path):
+    # numpy reads the records; the corners come out as trimesh's, then are welded
+    import trimesh
+
+    from termshade.io.formats import binary_stl
+
+    sphere = trimesh.creation.icosphere(subdivisions=2)
+    path = tmp_path / "s.stl"
+    path.write_bytes(sphere.export(file_type="stl"))
+    soup = trimesh.load(str(path), process=False)
+    mine = binary_stl(path.read_bytes())
+    assert np.array_equal(mine.vertices, np.asarray(soup.vertices))
+    assert np.array_equal(mine.faces, np.asarray(soup.faces))
+    mesh = read_mesh(path)
+    assert mesh.vertices.shape == (len(sphere.vertices), 3)  # 3 x 320 corners -> 162

@@ -2,7 +2,8 @@
 
 A :class:`Mesh` is what every loader returns and what the rest of the
 pipeline reads. It keeps the file's vertices in the file's order (nothing is
-merged) and its faces in the file's order, polygons split into triangles.
+merged, but for STL's corners: :func:`termshade.io._weld.weld`) and its faces in the file's order,
+polygons split into triangles.
 """
 
 from __future__ import annotations

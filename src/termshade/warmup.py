@@ -129,9 +129,12 @@ def file_steps() -> list[tuple[str, Callable[[], object]]]:
         "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
         "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"
     )
+    stl = "solid w\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+    stl += "endloop\nendfacet\nendsolid w\n"
     return [
         ("obj", lambda: read(".obj", obj)),
         ("ply", lambda: read(".ply", ply)),
+        ("stl", lambda: read(".stl", stl)),
         ("crease", lambda: render(make_scene("prism", model={"crease_angle": 30.0}), 4, 4)),
     ]
 

@@ -20,14 +20,23 @@ import stat
 import struct
 import warnings
 from collections.abc import Iterator
+from dataclasses import replace
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 
 from termshade.errors import MeshError
 from termshade.io import meshcache
-from termshade.io.limits import CHECKS, HEAD_CHECKS, is_binary_stl, plain_off, plain_stl
+from termshade.io.limits import (
+    CHECKS,
+    HEAD_CHECKS,
+    STL_HEADER,
+    is_binary_stl,
+    plain_off,
+    plain_stl,
+)
 from termshade.io.obj import parse_obj, read_bytes, read_obj
 from termshade.io.ply import parse_ply, read_ply
 from termshade.io.stream import mesh_format_of, read_pipe, refuse_device, stat_kind
@@ -121,7 +130,9 @@ def _parse_trimesh(data: bytes, path: Path, file_type: str) -> Mesh:
     """:func:`_read_trimesh` of the file's bytes ``data``."""
     if not data:
         raise MeshError("no faces (empty file)", path)
-    if file_type in ("gltf", "off") or (file_type == "stl" and not is_binary_stl(data, len(data))):
+    if file_type == "stl" and is_binary_stl(data, len(data)):  # the count fits the size
+        return welded(_validate(binary_stl(data), path))
+    if file_type in ("gltf", "off", "stl"):  # text (a binary STL that does not fit: below)
         data = to_utf8(data)  # UTF-16 or UTF-32 with a byte order mark
         if file_type != "off":  # (OFF: plain_off below) trimesh takes neither a UTF-8 mark
             data = line_feeds(data.removeprefix(BOM))  # nor (STL) a CR alone as line end
@@ -168,7 +179,35 @@ def _parse_trimesh(data: bytes, path: Path, file_type: str) -> Mesh:
         if isinstance(exc, (KeyboardInterrupt, SystemExit)):
             raise
         raise MeshError(f"cannot read {file_type}: {_short(exc)}", path) from None
-    return _validate(loaded, path)
+    mesh = _validate(loaded, path)
+    return welded(mesh) if file_type == "stl" else mesh
+
+
+#: A binary STL triangle (after the 80-byte header and the uint32 count): its normal,
+#: its three corners, and a uint16 "attribute byte count", little-endian.
+STL_RECORD = np.dtype([("normal", "<f4", 3), ("corners", "<f4", (3, 3)), ("attribute", "<u2")])
+
+
+def binary_stl(data: bytes) -> SimpleNamespace:
+    """The triangles of a binary STL file whose size its header's count fits
+    (:func:`~termshade.io.limits.is_binary_stl`), as trimesh gives them: ``vertices``
+    (3T, 3) float64, the corners in file order, and ``faces`` (T, 3) int64 =
+    ``arange(3T)``. Read with numpy, not trimesh: importing trimesh took 130-220 ms
+    of a file's first open, more than reading a million triangles (30-60 ms)."""
+    records = np.frombuffer(data, STL_RECORD, offset=STL_HEADER)  # the rest: the count's
+    vertices = records["corners"].reshape(-1, 3).astype(np.float64)
+    return SimpleNamespace(vertices=vertices, faces=np.arange(len(vertices)).reshape(-1, 3))
+
+
+def welded(mesh: Mesh) -> Mesh:
+    """An STL mesh with its repeated corner positions as one vertex (docs/spec/shading.md
+    section 4): STL stores every triangle's three corners and no vertex list, so without
+    this every vertex has one face and smooth shading is flat. Vertices are numbered by
+    their first use, faces keep their order; the file's normals, if any, stay per corner."""
+    from termshade.io._weld import weld  # not needed by the other formats
+
+    vertices, index = weld(mesh.vertices)
+    return replace(mesh, vertices=vertices, faces=index[mesh.faces])
 
 
 def _check_head(path: Path, file_type: str) -> None:
