@@ -13,13 +13,16 @@ viewer runs on the compiled kernels (its status line loses "numpy").
 Warm (after the background compile finished): the same, plus ``--version``,
 ``--help`` and ``python -c "import numpy, PIL.Image"`` as the yardstick, and
 the first frame of a scan-like mesh: ``--scan`` (a scanned mesh such as the
-Stanford bunny; default the built-in tux, which is not a scan) subdivided (each triangle into four, new vertices
-after the old ones in order of first use, so the file keeps the scan's vertex
-order) until it has about ``--scan-triangles`` triangles.
+Stanford bunny; default the built-in tux, which is not a scan) subdivided (each
+triangle into four, new vertices after the old ones in order of first use, so the
+file keeps the scan's vertex order) until it has about ``--scan-triangles`` triangles.
 Files are read as a user meets them: a second open loads the mesh kept in the
 cache (:mod:`termshade.io.meshcache`); the rows marked "parsed" run with
 ``TERMSHADE_MESH_CACHE=0``, as the first open of a file.
-Prints medians; ratios from one run are what to compare on a noisy machine.
+Prints medians; ratios from one run are what to compare on a noisy machine. The
+warm runs are interleaved (each round runs every figure once), and what is typed
+into tmux (the viewer, ``render`` until on screen) is compared with the yardstick
+typed into a pane the same way (its ``print`` of blocks and "fps" on screen).
 """
 
 from __future__ import annotations
@@ -252,26 +255,31 @@ def main() -> None:
             f"scan-like {n} tris": ts + ["render", str(scan), "--cols", "160", "--rows", "48"],
         }
         parsed = {**env, "TERMSHADE_MESH_CACHE": "0"}  # every read parses: a file's first open
-        results = {
-            name: statistics.median(timed(cmd, env) for _ in range(args.repeat))
-            for name, cmd in jobs.items()
-        }
-        for name in (f"{source.name} 160x48", f"scan-like {n} tris"):
-            first = statistics.median(timed(jobs[name], parsed) for _ in range(args.repeat))
-            results[f"{name}, parsed"] = first
-        yard = results["import numpy, PIL"]
-        for name, value in results.items():
-            print(f"warm  {name:24s} {value:6.2f} s  ({value / yard:.2f}x import numpy, PIL)")
-        if shutil.which("tmux"):
-            for model in ("", str(source)):
-                first = statistics.median(viewer_frames(env, model)[0] for _ in range(args.repeat))
-                shown = model and Path(model).name or "teapot"
-                print(
-                    f"warm  viewer {shown:17s} {first:6.2f} s  "
-                    f"({first / yard:.2f}x import numpy, PIL)"
-                )
-            t = terminal_frame(env, "teapot")
-            print(f"warm  terminal teapot           {t:6.2f} s")
+        runs: dict[str, list[float]] = {name: [] for name in jobs}
+        runs.update({f"{name}, parsed": [] for name in list(jobs)[-2:]})
+        panes: dict[str, list[float]] = {}
+        for _ in range(args.repeat):  # interleaved: a busy moment of the machine hits all
+            for name, cmd in jobs.items():
+                runs[name].append(timed(cmd, env))
+            for name in list(jobs)[-2:]:
+                runs[f"{name}, parsed"].append(timed(jobs[name], parsed))
+            if shutil.which("tmux"):
+                panes.setdefault("yardstick in a pane", []).append(pane_yardstick(env))
+                for model in ("", str(source)):
+                    shown = model and Path(model).name or "teapot"
+                    panes.setdefault(f"viewer {shown}", []).append(viewer_first_frame(env, model))
+                shown_render = panes.setdefault("render teapot in a pane", [])
+                shown_render.append(terminal_frame(env, "teapot"))
+        yard = statistics.median(runs["import numpy, PIL"])
+        for name, values in runs.items():
+            value = statistics.median(values)
+            print(f"warm  {name:30s} {value:6.2f} s  ({value / yard:.2f}x import numpy, PIL)")
+        if panes:  # typed into tmux, until on screen: against the yardstick typed the same way
+            pane_yard = statistics.median(panes["yardstick in a pane"])
+            for name, values in panes.items():
+                value = statistics.median(values)
+                ratio = value / pane_yard
+                print(f"pane  {name:30s} {value:6.2f} s  ({ratio:.2f}x the pane's yardstick)")
 
 
 if __name__ == "__main__":

@@ -49,7 +49,7 @@ def test_the_key_is_kept_under_the_files_signature(tmp_path, monkeypatch):
     monkeypatch.setattr(jit, "_KEYS", {})  # (a copy keeps the files' times: same signature)
     copy = tmp_path / "termshade"
     shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
-    files = sorted(copy.rglob("*.py"))
+    files = jit._sources(str(copy))
     want = jit._content_key(copy, files, jit._compiler_identity())
     assert jit.source_key(copy) == want
     (memo,) = (tmp_path / "cache" / "termshade" / "source-keys").iterdir()

@@ -8,7 +8,12 @@
 
 __version__ = "0.1.0"
 
+import os
 from typing import Any
+
+DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data")
+"""The package's ``data/`` folder (the built-in meshes, the ASCII glyph shapes): a
+folder of files, as pip installs it (importlib.resources would add 10 ms of imports)."""
 
 __all__ = ["Frame", "Scene", "load_scene", "make_scene", "render", "save"]
 

@@ -34,7 +34,7 @@ import sys
 import threading
 import zlib
 from collections.abc import Callable
-from functools import update_wrapper
+from functools import lru_cache, update_wrapper
 from pathlib import Path
 from typing import Any
 
@@ -43,10 +43,11 @@ from termshade import __version__, speedups
 _PACKAGE_DIR = Path(__file__).resolve().parent
 
 
+@lru_cache(maxsize=1)
 def _compiler_identity() -> bytes:
     """What else decides whether compiled kernels can be reused: the interpreter, the
     machine, and which numba and llvmlite are installed (their files' place, size and
-    time, found without importing them)."""
+    time, found without importing them; once a process: finding them takes 1-9 ms)."""
     import importlib.util
 
     parts = [sys.implementation.cache_tag or "", os.uname().machine]  # platform.machine()
@@ -74,7 +75,7 @@ def source_key(package_dir: Path = _PACKAGE_DIR) -> str:
     str
         16 hex digits.
     """
-    files = sorted(package_dir.rglob("*.py"))
+    files = _sources(str(package_dir))
     identity = _compiler_identity()
     signature = _signature(package_dir, files, identity)
     if signature in _KEYS:
@@ -96,24 +97,39 @@ def source_key(package_dir: Path = _PACKAGE_DIR) -> str:
 _KEYS: dict[str, str] = {}
 
 
-def _signature(package_dir: Path, files: list[Path], identity: bytes) -> str:
+def _sources(folder: str, relative: str = "") -> list[tuple[str, os.stat_result]]:
+    """The ``.py`` files under ``folder`` (``__pycache__`` aside): their paths relative to
+    it, in sorted order, with their ``stat``. (os.scandir: pathlib's rglob took 5 ms.)"""
+    found: list[tuple[str, os.stat_result]] = []
+    with os.scandir(os.path.join(folder, relative)) as entries:
+        for entry in sorted(entries, key=lambda e: e.name):
+            name = os.path.join(relative, entry.name)
+            if entry.is_dir() and entry.name != "__pycache__":
+                found += _sources(folder, name)
+            elif entry.name.endswith(".py") and entry.is_file():
+                found.append((name, entry.stat()))
+    return found
+
+
+def _signature(package_dir: Path, files: list[tuple[str, os.stat_result]], identity: bytes) -> str:
     """The version, the compiler's identity and each file's name, size and modification
     time (ns), as one line of text."""
     parts = [__version__, identity.decode("utf-8", "replace")]
-    for path in files:
-        st = path.stat()
-        parts.append(f"{path.relative_to(package_dir)}:{st.st_size}:{st.st_mtime_ns}")
+    for name, st in files:
+        parts.append(f"{name}:{st.st_size}:{st.st_mtime_ns}")
     return ";".join(parts).replace("\n", " ")
 
 
-def _content_key(package_dir: Path, files: list[Path], identity: bytes) -> str:
+def _content_key(
+    package_dir: Path, files: list[tuple[str, os.stat_result]], identity: bytes
+) -> str:
     import hashlib  # only when the sources changed: a warm start does not import it
 
     digest = hashlib.sha1(__version__.encode())
     digest.update(identity)
-    for path in files:
-        digest.update(str(path.relative_to(package_dir)).encode())
-        digest.update(path.read_bytes())
+    for name, _ in files:
+        digest.update(name.encode())
+        digest.update((package_dir / name).read_bytes())
     return digest.hexdigest()[:16]
 
 

@@ -36,7 +36,7 @@ def run(argv: Sequence[str]) -> int:
     if not argv or (argv[0] not in COMMANDS and argv[0] not in ("-h", "--help", "--version")):
         # `termshade`, `termshade MODEL`, `termshade --glyphs ascii`: the viewer
         argv = ["view", *argv]
-    args = build_parser().parse_args(argv)
+    args = build_parser(argv[0] if argv[0] in COMMANDS else None).parse_args(argv)
     announce_first_compile(args.command)
     command = importlib.import_module(f"termshade.cli.{args.command}")
     status: int = command.run(args)

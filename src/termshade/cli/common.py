@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import shutil
 import sys
 from dataclasses import replace
 from typing import TextIO
@@ -12,6 +11,7 @@ from typing import TextIO
 from termshade.api import with_mesh
 from termshade.errors import UsageError
 from termshade.output.color import ColorChoice, decide_color
+from termshade.output.glyphs import utf8_locale
 from termshade.output.present import Target, cell_target
 from termshade.scene import Light, Scene
 from termshade.scenefile import read_scene_file
@@ -91,12 +91,34 @@ def loaded_scene(args: argparse.Namespace) -> Scene:
     return scene
 
 
+def terminal_size(stream: TextIO) -> tuple[int, int]:
+    """(columns, lines) as ``shutil.get_terminal_size`` gives them (``COLUMNS`` and
+    ``LINES`` first, then the terminal, else 80 x 25), without importing shutil (and
+    with it bz2 and lzma)."""
+    told = [_positive(os.environ.get("COLUMNS")), _positive(os.environ.get("LINES"))]
+    if not all(told):
+        try:
+            found = tuple(os.get_terminal_size(stream.fileno()))
+        except (AttributeError, ValueError, OSError):
+            found = (0, 0)
+        told = [t or f or d for t, f, d in zip(told, found, (80, 25), strict=True)]
+    return told[0], told[1]
+
+
+def _positive(text: str | None) -> int:
+    """``text`` as a positive integer, else 0."""
+    try:
+        return max(int(text or ""), 0)
+    except ValueError:
+        return 0
+
+
 def text_size(args: argparse.Namespace, stream: TextIO) -> tuple[int, int]:
     """(cols, rows): the options, else the terminal's size, else 80 x 24."""
     cols, rows = 80, 24
     if stream.isatty():
-        size = shutil.get_terminal_size((80, 25))
-        cols, rows = size.columns, max(size.lines - 1, 1)  # keep the prompt line
+        size = terminal_size(stream)
+        cols, rows = size[0], max(size[1] - 1, 1)  # keep the prompt line
     return args.cols or cols, args.rows or rows
 
 
@@ -108,11 +130,14 @@ def color_choice(args: argparse.Namespace, isatty: bool) -> ColorChoice:
 def lines_target(
     args: argparse.Namespace, depth: int, cols: int, rows: int, kind: str = "lines"
 ) -> Target:
-    """The target of text with colour (standard output or ``.ans``) by the options."""
+    """The target of text with colour (standard output or ``.ans``) by the options. On
+    standard output the default glyphs follow the locale (ASCII without UTF-8, as in
+    the viewer); a ``.ans`` file is UTF-8, to be shown elsewhere."""
     return cell_target(
         kind,
         depth,
         glyphs=args.glyphs,
+        utf8=kind != "lines" or utf8_locale(os.environ),
         cols=cols,
         rows=rows,
         cell_aspect=args.cell_aspect,

@@ -13,10 +13,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from importlib import resources
+from pathlib import Path
 
 import numpy as np
 
+from termshade import DATA
 from termshade.errors import MeshError
 from termshade.mesh import Mesh
 
@@ -175,12 +176,12 @@ def _package_obj(file: str, name: str) -> Mesh:
     """An OBJ file of the package's ``data/`` folder (with the MTL files beside it)."""
     from termshade.io import meshcache
 
-    with resources.as_file(resources.files("termshade") / "data") as folder:
-        mesh = meshcache.lookup(folder / file)
-        if mesh is None:
-            from termshade.io.obj import read_obj  # not needed for a kept copy
+    path = Path(DATA) / file
+    mesh = meshcache.lookup(path)
+    if mesh is None:
+        from termshade.io.obj import read_obj  # not needed for a kept copy
 
-            mesh = meshcache.read(folder / file, read_obj)
+        mesh = meshcache.read(path, read_obj)
     return meshcache.adopt(_renamed(mesh, name), mesh)
 
 
