@@ -55,14 +55,15 @@ from termshade.output.ansi import encode_full  # noqa: E402
 from termshade.output.color import TRUECOLOR  # noqa: E402
 from termshade.output.present import Target, render_for, to_cells  # noqa: E402
 
-SETS = ("ramp", "ascii", "half", "quadrant", "sextant", "wedge", "octant", "braille")
+SETS = ("ramp", "ascii", "half", "quadrant", "sextant", "mosaic", "wedge", "octant", "braille")
 CHAFA = {
     "ramp": None,
     "ascii": "ascii",
     "half": "hhalf",
     "quadrant": "quad",
     "sextant": "sextant",
-    "wedge": "sextant+wedge",
+    "mosaic": "block+sextant",
+    "wedge": "block+sextant+wedge",
     "octant": None,
     "braille": "braille",
 }

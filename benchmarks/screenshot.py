@@ -76,24 +76,31 @@ def colour(name: str, default: tuple[int, int, int]) -> tuple[int, int, int]:
         return default
 
 
+def _span(n: int, start: float, end: float) -> np.ndarray:
+    """Coverage (n,) of pixels 0..n-1 by the interval [start, end) in pixel units: an
+    eighth of a 12-pixel cell is 1.5 pixels, the second one half covered."""
+    i = np.arange(n)
+    return np.clip(np.minimum(i + 1, end) - np.maximum(i, start), 0.0, 1.0)
+
+
 def block_mask(code: int, w: int, h: int) -> np.ndarray | None:
     """Coverage (h, w) float in [0, 1] of a block element or braille pattern; None
     for any other character."""
     m = np.zeros((h, w))
     if code == 0x2580:
-        m[: h // 2] = 1
+        m[:] = _span(h, 0, h / 2)[:, None]
     elif 0x2581 <= code <= 0x2588:  # lower 1/8 .. full block
-        m[h - round(h * (code - 0x2580) / 8) :] = 1
+        m[:] = _span(h, h - h * (code - 0x2580) / 8, h)[:, None]
     elif 0x2589 <= code <= 0x258F:  # left 7/8 .. left 1/8
-        m[:, : round(w * (0x2590 - code) / 8)] = 1
+        m[:] = _span(w, 0, w * (0x2590 - code) / 8)[None, :]
     elif code == 0x2590:
         m[:, w // 2 :] = 1
     elif 0x2591 <= code <= 0x2593:  # light, medium, dark shade
         m[:] = (code - 0x2590) / 4
     elif code == 0x2594:
-        m[: max(h // 8, 1)] = 1
+        m[:] = _span(h, 0, h / 8)[:, None]
     elif code == 0x2595:
-        m[:, w - max(w // 8, 1) :] = 1
+        m[:] = _span(w, w - w / 8, w)[None, :]
     elif 0x2596 <= code <= 0x259F:  # quadrants
         quads = {
             0x2596: "l",

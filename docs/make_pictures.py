@@ -23,7 +23,7 @@ from termshade.output.present import Target, present, render_for
 from termshade.output.present import rgba8 as to_rgba8
 
 DOCS = Path(__file__).resolve().parent
-GLYPHS = ("ramp", "ascii", "half", "quadrant", "sextant", "wedge", "octant", "braille")
+GLYPHS = ("ramp", "ascii", "half", "quadrant", "sextant", "mosaic", "wedge", "octant", "braille")
 """The glyph sets of the README's row, coarse to fine (with pixels last)."""
 
 

@@ -39,9 +39,9 @@ def test_sextant_beats_half_beats_the_ramp_on_the_teapot():
     ref = reference(scene, cols, rows, samples=1)
     err = {
         g: rmse(paint(termshade_bytes(scene, g, cols, rows), cols, rows), ref)
-        for g in ("ramp", "half", "sextant")
+        for g in ("ramp", "half", "sextant", "mosaic")
     }
-    assert err["sextant"] < err["half"] < err["ramp"]
+    assert err["mosaic"] < err["sextant"] < err["half"] < err["ramp"], err
     # a known background lowers the error at the silhouette
     dark = termshade_bytes(scene, "sextant", cols, rows, background=TERMINAL_BG)
     assert rmse(paint(dark, cols, rows), ref) < err["sextant"]
@@ -52,13 +52,13 @@ def test_each_fitted_set_is_at_or_below_chafa_with_its_symbol_class():
     # teapot 80x24, truecolor, 3x3 samples, the terminal's background known (chafa's
     # input is opaque over it), measured: ascii 12.31 / 12.98, half 10.01 / 12.83
     # (chafa hhalf, the same two glyphs), quadrant 9.44 / 11.29, sextant 8.22 / 8.27,
-    # braille 12.10 / 12.28, wedge 7.43 / 7.69; the ramp (luminance alone) 63 against
-    # ascii's 12
+    # braille 12.10 / 12.28, mosaic 7.14 / 7.32 (chafa block+sextant), wedge 6.68 / 6.94
+    # (block+sextant+wedge); the ramp (luminance alone) 63 against ascii's 12
     scene = termshade.make_scene("teapot")
     cols, rows = 80, 24
     ref = reference(scene, cols, rows)
     classes = {"ascii": "ascii", "half": "hhalf", "quadrant": "quad", "sextant": "sextant"}
-    classes.update(braille="braille", wedge="sextant+wedge")
+    classes.update(braille="braille", mosaic="block+sextant", wedge="block+sextant+wedge")
     err = {}
     for glyphs in (*classes, "ramp"):
         ours = termshade_bytes(scene, glyphs, cols, rows, samples=3, background=TERMINAL_BG)
@@ -69,7 +69,7 @@ def test_each_fitted_set_is_at_or_below_chafa_with_its_symbol_class():
         chafa = rmse(paint(theirs, cols, rows), ref)
         assert err[glyphs] <= chafa, (glyphs, err[glyphs], chafa)
     assert err["ramp"] > 3 * err["ascii"]
-    assert err["wedge"] < err["sextant"]
+    assert err["wedge"] < err["mosaic"] < err["sextant"]
 
 
 def test_palette_cells_keep_the_colour_of_cells_better_than_nearest_rgb():

@@ -26,7 +26,8 @@ from termshade.output.glyphs import (
         ("quadrant", 2, 2, 2.0),
         ("sextant", 2, 3, 4 / 3),
         ("octant", 2, 4, 1.0),
-        ("wedge", 4, 6, 4 / 3),
+        ("mosaic", 4, 12, 2 / 3),
+        ("wedge", 4, 12, 2 / 3),
     ],
 )
 def test_grid_is_cells_times_pixels_per_cell(name, across, down, aspect):
@@ -85,6 +86,9 @@ def test_default_is_half_with_colour_on_utf8_else_ascii():
 def test_sextant_terminals_from_the_environment(env, name):
     assert sextant_terminal(env) == name
     assert default_glyphs(16777216, env=env) == ("sextant" if name else "half")
+    assert default_glyphs(16777216, env=env, still=True) == ("mosaic" if name else "half")
+    assert default_glyphs(256, env=env, still=True) == ("mosaic" if name else "half")
+    assert default_glyphs(16, env=env, still=True) == ("sextant" if name else "half")
     assert default_glyphs(16777216, env=env, terminal=False) == "half"  # a file
 
 
@@ -96,7 +100,7 @@ def test_termshade_glyphs_overrides_the_default():
 
 
 def test_showable_drops_sextants_and_octants_where_unknown():
-    order = ("half", "quadrant", "sextant", "wedge", "octant", "ramp", "braille")
+    order = ("half", "quadrant", "sextant", "mosaic", "wedge", "octant", "ramp", "braille")
     assert showable(order, env={"TERM": "xterm-kitty"}) == order
     assert "wedge" not in showable(order, env={"TERM": "foot"})  # wedges not seen there
     assert showable(order, "wedge", env={"TERM": "foot"}) == order
@@ -129,3 +133,12 @@ def test_cell_functions_are_the_cells_module_ones():
         b = direct(color, mask, use_color=True)
         assert np.array_equal(a.chars, b.chars) and np.array_equal(a.fg, b.fg)
         assert np.array_equal(a.has_bg, b.has_bg)
+
+
+def test_the_cli_and_the_viewer_know_every_glyph_set():
+    from termshade.cli.options import GLYPH_CHOICES
+    from termshade.output.glyphs import CHOICES, GLYPH_SETS
+    from termshade.viewer.state import GLYPH_ORDER
+
+    assert GLYPH_CHOICES == CHOICES  # written out there so that --help needs no numpy
+    assert sorted(GLYPH_ORDER) == sorted(CHOICES) and set(CHOICES) <= set(GLYPH_SETS)

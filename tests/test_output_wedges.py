@@ -4,6 +4,7 @@ Unicode names, hand-computed areas, and the fit of a diagonal edge."""
 import numpy as np
 import pytest
 
+from termshade.output.blocks import block_codes, sextant_mask
 from termshade.output.cells import SPACE
 from termshade.output.fit import SEXTANTS
 from termshade.output.palette import for_depth
@@ -11,11 +12,12 @@ from termshade.output.shapes import cells_shapes
 from termshade.output.wedges import (
     FIRST,
     LAST,
-    sextant_mask,
     wedge_geometry,
     wedge_mask,
     wedge_shapes,
 )
+
+W0 = 64 + 26  # the first wedge's row: after the sextants and the block elements
 
 
 @pytest.mark.parametrize(
@@ -62,26 +64,27 @@ def test_sextant_masks_are_the_blocks():
     assert m[:2, :2].all() and m[4:, 2:].all() and m.sum() == 8
 
 
-def test_the_table_holds_the_sextants_then_the_wedges():
+def test_the_table_holds_the_sextants_the_blocks_then_the_wedges():
     from termshade.output.shapes import TIE
     from termshade.output.wedges import WEDGE_BIAS
 
     sh = wedge_shapes()
-    assert sh.bias[0] == 0 and (sh.bias[1:64] == np.float32(TIE)).all()
-    assert sh.bias[64:] == pytest.approx(np.full(44, TIE + WEDGE_BIAS))
+    assert sh.bias[0] == 0 and (sh.bias[1:W0] == np.float32(TIE)).all()
+    assert sh.bias[W0:] == pytest.approx(np.full(44, TIE + WEDGE_BIAS))
     assert sh.codes[0] == SPACE and (sh.codes[:64] == SEXTANTS).all()
-    assert sh.codes[64:].tolist() == list(range(FIRST, LAST + 1))
-    assert (sh.across, sh.down, sh.whole_from) == (4, 6, 1.0)
+    assert sh.codes[64:W0].tolist() == block_codes()
+    assert sh.codes[W0:].tolist() == list(range(FIRST, LAST + 1))
+    assert (sh.across, sh.down, sh.whole_from) == (4, 12, 0.9)
 
 
 def test_a_diagonal_edge_is_drawn_as_its_wedge():
-    # a cell of 4 x 6 samples split along 1FB3D's line, orange below, blue above:
+    # a cell of 4 x 12 samples split along 1FB3D's line, orange below, blue above:
     # the fit picks 1FB3D or its complement 1FB53 with the colours swapped
     sh = wedge_shapes()
-    ink = sh.ink[64 + 0x1FB3D - FIRST].reshape(6, 4)
+    ink = sh.ink[W0 + 0x1FB3D - FIRST].reshape(12, 4)
     orange, blue = np.array([0.9, 0.5, 0.1]), np.array([0.1, 0.2, 0.8])
     color = (ink[..., None] * orange + (1 - ink[..., None]) * blue).astype(np.float32)
-    cells = cells_shapes(color, np.ones((6, 4), bool), sh)
+    cells = cells_shapes(color, np.ones((12, 4), bool), sh)
     code = int(cells.chars[0, 0])
     assert code in (0x1FB3D, 0x1FB53)
     ink_colour = cells.fg[0, 0] if code == 0x1FB3D else cells.bg[0, 0]
@@ -91,8 +94,8 @@ def test_a_diagonal_edge_is_drawn_as_its_wedge():
 def test_with_the_background_unknown_a_partial_cell_draws_its_coverage():
     # the model covers the lower left triangle of the cell: a wedge over the default
     sh = wedge_shapes()
-    ink = sh.ink[64 + 0x1FB40 - FIRST].reshape(6, 4)
-    cells = cells_shapes(np.full((6, 4, 3), 0.5, np.float32), ink > 0.5, sh)
+    ink = sh.ink[W0 + 0x1FB40 - FIRST].reshape(12, 4)
+    cells = cells_shapes(np.full((12, 4, 3), 0.5, np.float32), ink > 0.5, sh)
     assert int(cells.chars[0, 0]) == 0x1FB40
     assert cells.has_fg[0, 0] and not cells.has_bg[0, 0]
 
@@ -101,8 +104,8 @@ def test_wedges_in_256_colours_use_palette_colours():
     sh = wedge_shapes()
     pal = for_depth(256)
     rng = np.random.default_rng(1)
-    color = rng.random((12, 16, 3)).astype(np.float32)
-    cells = cells_shapes(color, np.ones((12, 16), bool), sh, palette=pal)
+    color = rng.random((24, 16, 3)).astype(np.float32)
+    cells = cells_shapes(color, np.ones((24, 16), bool), sh, palette=pal)
     known = {tuple(c) for c in pal.rgb.tolist()}
     assert {tuple(c) for c in cells.bg.reshape(-1, 3).tolist()} <= known
     assert {tuple(c) for c in cells.fg[cells.has_fg].tolist()} <= known
@@ -134,13 +137,15 @@ def test_edge_angles_of_steps():
     assert np.isnan(angles[2])
 
 
-def test_a_level_edge_through_a_cell_is_a_sextant_not_a_tooth():
-    # the model covers the lower half of a cell (3 of its 6 sample rows), the
-    # background unknown: the sloped wedge from (0, 1/3) to (1, 2/3) covers half the
-    # cell too and would win on area; its slope (34 degrees) is far from the level
-    # edge, so a sextant pattern draws it
+def test_a_level_edge_through_a_cell_is_a_block_not_a_tooth():
+    # the model covers the lower third of a cell (4 of its 12 sample rows), the
+    # background unknown: a sloped wedge of about that area could win on coverage; the
+    # edge is level, more than ANGLE_TOLERANCE from every wedge's slope (the shallowest
+    # is 34 degrees), so the sextant pattern of the lower row draws it; the lower half
+    # (6 rows) is the block element, not the sloped wedge through the middle
     sh = wedge_shapes()
-    mask = np.zeros((6, 4), bool)
-    mask[3:] = True
-    cells = cells_shapes(np.full((6, 4, 3), 0.6, np.float32), mask, sh)
-    assert int(cells.chars[0, 0]) in set(SEXTANTS.tolist())
+    for rows, want in ((4, int(SEXTANTS[0b110000])), (6, 0x2584)):
+        mask = np.zeros((12, 4), bool)
+        mask[12 - rows :] = True
+        cells = cells_shapes(np.full((12, 4, 3), 0.6, np.float32), mask, sh)
+        assert int(cells.chars[0, 0]) == want

@@ -481,7 +481,7 @@ def cells_octant(
 
 BLOCK_SETS = ("half", "quadrant", "sextant", "octant")
 """The glyph sets whose cells are two-colour block patterns."""
-TWO_COLOUR_SETS = (*BLOCK_SETS, "ascii", "braille", "wedge")
+TWO_COLOUR_SETS = (*BLOCK_SETS, "ascii", "braille", "mosaic", "wedge")
 """The glyph sets that fit two colours per cell, and so can draw a known background
 (:func:`on_background`)."""
 

@@ -16,6 +16,7 @@ import numpy as np
 
 from termshade.errors import UsageError
 
+from .blocks import mosaic_shapes
 from .cells import RAMP_10, Cells, cells_ascii, cells_braille, cells_half
 from .fit import cells_octant, cells_quadrant_fit, cells_sextant
 from .palette import Palette
@@ -111,7 +112,8 @@ GLYPH_SETS: dict[str, GlyphSet] = {
     "quadrant": GlyphSet("quadrant", 2, 2, True, _without_ramp(cells_quadrant_fit)),
     "sextant": GlyphSet("sextant", 2, 3, True, _without_ramp(cells_sextant)),
     "octant": GlyphSet("octant", 2, 4, True, _without_ramp(cells_octant)),
-    "wedge": GlyphSet("wedge", 4, 6, True, _by_shape(wedge_shapes), lines="sextant"),
+    "mosaic": GlyphSet("mosaic", 4, 12, True, _by_shape(mosaic_shapes), lines="sextant"),
+    "wedge": GlyphSet("wedge", 4, 12, True, _by_shape(wedge_shapes), lines="sextant"),
     "braille": GlyphSet("braille", 2, 4, True, _by_shape(braille_shapes), lines="braille-dots"),
     "braille-dots": GlyphSet("braille-dots", 2, 4, True, _without_ramp(cells_braille)),
 }
@@ -120,12 +122,13 @@ GLYPH_SETS: dict[str, GlyphSet] = {
 fit of two sub-pixels; ``quadrant``, ``sextant`` and ``octant`` are fitted block
 patterns (:mod:`termshade.output.fit`); ``ascii`` (4 x 8 samples per cell) and
 ``braille`` (a sample per dot) are glyph shapes fitted with two colours
-(:mod:`termshade.output.shapes`), and so is ``wedge``, the sextants with the
-smooth mosaics' diagonal wedges (4 x 6 samples, :mod:`termshade.output.wedges`;
-its line modes are drawn in sextants). ``braille-dots``, a dot wherever a line is, draws
-braille's line modes."""
+(:mod:`termshade.output.shapes`), and so are ``mosaic``, the sextants with the block
+elements (eighths, halves, quadrants; 4 x 12 samples, :mod:`termshade.output.blocks`)
+and ``wedge``, those with the smooth mosaics' diagonal wedges too
+(:mod:`termshade.output.wedges`); their line modes are drawn in sextants.
+``braille-dots``, a dot wherever a line is, draws braille's line modes."""
 
-CHOICES = ("ramp", "ascii", "half", "quadrant", "sextant", "wedge", "octant", "braille")
+CHOICES = ("ramp", "ascii", "half", "quadrant", "sextant", "mosaic", "wedge", "octant", "braille")
 """The sets a user chooses with ``--glyphs`` (and ``g`` in the viewer)."""
 
 SEXTANT_TERMINALS = ("kitty", "foot", "VTE", "WezTerm", "Contour", "Ghostty")
@@ -135,6 +138,32 @@ WEDGE_TERMINALS = ("kitty", "Ghostty")
 offers ``wedge``: kitty (seen drawing them here, 0.26.5; it puts their sloped
 points at quarters of the height before 0.34, at thirds after), Ghostty (its
 sprite font draws them)."""
+
+
+_COERCED = ("C.UTF-8", "C.utf8", "UTF-8")
+"""LC_CTYPE values Python itself sets when it starts in the C locale (PEP 538)."""
+
+
+def _is_utf8(value: str) -> bool:
+    low = value.lower()
+    return "utf-8" in low or "utf8" in low
+
+
+def utf8_locale(env: Mapping[str, str]) -> bool:
+    """Whether the locale (``LC_ALL``, else ``LC_CTYPE``, else ``LANG``) is UTF-8.
+
+    Python coerces a C locale to UTF-8 at start-up by setting ``LC_CTYPE``
+    (PEP 538), so ``LANG=C`` reaches us as ``LANG=C, LC_CTYPE=C.UTF-8``;
+    such an ``LC_CTYPE`` next to a C or missing ``LANG`` is taken as that
+    coercion, and the locale as not UTF-8.
+    """
+    if env.get("LC_ALL"):
+        return _is_utf8(env["LC_ALL"])
+    lang = env.get("LANG", "")
+    ctype = env.get("LC_CTYPE", "")
+    if ctype and not (ctype in _COERCED and lang in ("", "C", "POSIX")):
+        return _is_utf8(ctype)
+    return _is_utf8(lang)
 
 
 def glyph_set(name: str, mode: str = "shade") -> GlyphSet:
@@ -182,17 +211,25 @@ def sextant_terminal(env: Mapping[str, str]) -> str | None:
 
 
 def default_glyphs(
-    depth: int, utf8: bool = True, env: Mapping[str, str] | None = None, terminal: bool = True
+    depth: int,
+    utf8: bool = True,
+    env: Mapping[str, str] | None = None,
+    terminal: bool = True,
+    still: bool = False,
 ) -> str:
     """The glyph set used when none is asked for.
 
     ``TERMSHADE_GLYPHS`` when set (one of :data:`CHOICES`); else ``ramp`` without
     colour (shapes of blocks without colour read poorly), ``ascii`` in colour without
     UTF-8; else
-    ``sextant`` on a terminal known to draw them (:func:`sextant_terminal`), ``half``
-    elsewhere (and inside tmux, whose outer terminal is not known). Not ``wedge``,
-    though it measures closer (docs/decisions.md): its silhouettes still show some
-    teeth, and it has been looked at in few scenes.
+    on a terminal known to draw sextants (:func:`sextant_terminal`), ``mosaic`` for a
+    ``still`` frame in 256 colours or more (``render``; RMSE 12 % below ``sextant`` in
+    truecolor, docs/decisions.md; in 16 colours its 2 x 2-sample dither drew dashes
+    and measured worse than ``sextant``, which it keeps) and
+    ``sextant`` for the viewer's live frames (``mosaic`` draws at 4 x 12 samples a
+    cell, about 30 ms a 160x48 frame against 9); ``half`` elsewhere (and inside tmux,
+    whose outer terminal is not known). Not ``wedge``, though it measures closer: its
+    silhouettes still show some teeth, and it has been looked at in few scenes.
     ``terminal=False`` (a file shown later elsewhere: ``.ans``, ``.cast``) skips
     the detection.
 
@@ -213,21 +250,26 @@ def default_glyphs(
         return "ramp"
     if not utf8:
         return "ascii"
-    return "sextant" if terminal and sextant_terminal(env) else "half"
+    if terminal and sextant_terminal(env):
+        return "mosaic" if still and depth > 16 else "sextant"
+    return "half"
 
 
 def showable(
     order: tuple[str, ...], keep: str | None = None, env: Mapping[str, str] | None = None
 ) -> tuple[str, ...]:
-    """The sets of ``order`` the terminal can show: without sextants, octants and
-    wedges unless :func:`sextant_terminal` knows it has them, without wedges unless
+    """The sets of ``order`` the terminal can show: without sextants, mosaics, octants
+    and wedges unless :func:`sextant_terminal` knows it has them, without wedges unless
     it is one of :data:`WEDGE_TERMINALS` (``keep`` stays in any case).
     """
     env = os.environ if env is None else env
     known = sextant_terminal(env)
-    hidden = (
-        () if known in WEDGE_TERMINALS else ("wedge",) if known else ("sextant", "octant", "wedge")
-    )
+    if known in WEDGE_TERMINALS:
+        hidden: tuple[str, ...] = ()
+    elif known:
+        hidden = ("wedge",)
+    else:
+        hidden = ("sextant", "mosaic", "octant", "wedge")
     return tuple(g for g in order if g not in hidden or g == keep)
 
 

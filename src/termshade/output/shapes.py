@@ -48,13 +48,13 @@ distance (x 100) was 4.9 against 2.6 (``benchmarks/bench_fidelity.py --palette``
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from functools import lru_cache
-from importlib import resources
 
 import numpy as np
 
-from termshade import kernels
+from termshade import DATA, kernels
 from termshade.jit import njit
 from termshade.plain.shapes import off_angle
 
@@ -72,9 +72,9 @@ ANGLE_TOLERANCE = float(np.radians(25.0))
 """How far (radians) a cell's edge may run from a glyph's edge (:attr:`Shapes.angle`).
 Wedges unconstrained drew an edge that runs nearly level as a row of teeth (a sloped
 wedge halves a sextant's error there); the shallowest wedge slopes 34 degrees on
-screen. Teapot 80x24, wedge, RMSE (k=1 / k=3, background known): unconstrained 8.32
-/ 7.43; within 15 degrees 9.02 / 7.68, 20: 8.86 / 7.66, 25: 8.86 / 7.60, 30: 8.86 /
-7.48 (at 30 teeth came back along the bottom)."""
+screen. Teapot 80x24, wedge at 4x6 samples (session 8), RMSE (k=1 / k=3, background
+known): unconstrained 8.32 / 7.43; within 15 degrees 9.02 / 7.68, 20: 8.86 / 7.66,
+25: 8.86 / 7.60, 30: 8.86 / 7.48 (at 30 teeth came back along the bottom)."""
 CHUNK = 2048
 """Cells fitted at a time, so the work arrays stay a few MB whatever the frame."""
 
@@ -108,7 +108,8 @@ class Shapes:
     whole_from : float
         With the background unknown, the share of covered samples from which a cell
         is fitted whole (module docstring): 0.5 for glyphs whose ink covers little
-        of a cell (ASCII, braille), 1 for those that draw any coverage (wedges).
+        of a cell (ASCII, braille), 0.9 for those that draw coverage (mosaic, wedge:
+        :data:`termshade.output.blocks.WHOLE_FROM`).
     bias : ndarray, shape (K,), float32
         What each glyph must win by (squared error over the cell's samples): 0 for
         the space, :data:`TIE` for the others unless the set says more.
@@ -221,8 +222,7 @@ def ascii_shapes() -> Shapes:
     """The printable ASCII characters (U+0020..U+007E) as DejaVu Sans Mono draws them
     in a 1:2 cell (``data/ascii_shapes.npy``, made by ``docs/make_ascii_shapes.py``),
     sampled 4 x 8 per cell."""
-    with resources.as_file(resources.files("termshade") / "data" / "ascii_shapes.npy") as path:
-        masks = np.load(path).astype(np.float64) / 255.0
+    masks = np.load(os.path.join(DATA, "ascii_shapes.npy")).astype(np.float64) / 255.0
     codes = np.arange(0x20, 0x7F, dtype=np.uint32)
     return shapes_from_masks("ascii", codes, masks, 4, 8, dither_step=2, dense_flat=True)
 

@@ -12,9 +12,8 @@ edges at y = 1/3 (UPPER) and 2/3 (LOWER), where the sextants' rows meet.
 
 Silhouettes that run diagonally through a cell, which the sextants draw as steps,
 are drawn by a wedge at the right slope. The ``wedge`` glyph set fits all 64
-sextant patterns and the 44 wedges by their shapes (:mod:`.shapes`), 4 x 6
-samples per cell (2 x 2 per sextant sub-cell, so that the side of a sub-cell a
-line leaves is seen).
+sextant patterns, the block elements of the ``mosaic`` set (:mod:`.blocks`) and
+the 44 wedges by their shapes (:mod:`.shapes`), 4 x 12 samples per cell.
 """
 
 from __future__ import annotations
@@ -24,8 +23,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from .fit import SEXTANTS
-from .shapes import Shapes, shapes_from_masks
+from .blocks import FINE, mosaic_glyphs, mosaic_table
+from .shapes import Shapes
 
 FIRST, LAST = 0x1FB3C, 0x1FB67
 """The smooth mosaics used: the wedges between sextant grid points."""
@@ -44,15 +43,17 @@ POINTS = {
 }
 """The points that the mosaics' names use, (x, y) in the cell."""
 
-WEDGE_BIAS = 0.05
-"""What a wedge must win by over a sextant (squared error in frame values over the
-cell's 24 samples). Unbiased, smooth shading inside the model was drawn in wedges
-along its bands, a scaly texture; 0.05 leaves those cells to the sextants and keeps
-the wedges at edges. RMSE, teapot 80x24, 3x3 samples, background known: 7.28 at
-0, 7.43 at 0.05, 7.54 at 0.1, 7.67 at 0.2."""
+WEDGE_BIAS = 0.1
+"""What a wedge must win by over the other glyphs (squared error in frame values over
+the cell's 48 samples). Unbiased, smooth shading inside the model was drawn in wedges
+along its bands, a scaly texture; a bias leaves those cells to the blocks and keeps
+the wedges at edges. At 4x6 samples (session 8) 0.05 was chosen: RMSE, teapot 80x24,
+3x3 samples, background known, 7.28 at 0, 7.43 at 0.05, 7.54 at 0.1, 7.67 at 0.2. At
+4x12 the error sums over twice the samples, so 0.1 keeps that strength (at 0.05 the
+teapot's two-colour wedge cells went from 9 to 18): teapot / bunny, k=1 background
+unknown, k=3 known: 7.48 / 6.71, 7.50 / 6.66 at 0.1; 7.47 / 6.68, 7.47 / 6.60 at
+0.05."""
 
-FINE = (16, 24)
-"""Pixels (width, height) a glyph is drawn at for its shape: 4 x 4 per sample."""
 OVER = 4
 """Anti-aliasing: samples per fine pixel along each axis."""
 
@@ -100,33 +101,19 @@ def wedge_angle(code: int, aspect: float = 2.0) -> float:
     return float(np.mod(np.arctan2((y1 - y0) * aspect, x1 - x0), np.pi))
 
 
-def sextant_mask(pattern: int, width: int, height: int) -> np.ndarray:
-    """Coverage (height, width) of sextant ``pattern`` (bit i: sub-cell i + 1, row by
-    row); ``width`` even and ``height`` a multiple of 3."""
-    bits = (pattern >> np.arange(6)) & 1
-    return np.kron(bits.reshape(3, 2), np.ones((height // 3, width // 2)))
-
-
 @lru_cache(maxsize=1)
 def wedge_shapes() -> Shapes:
-    """The 64 sextant patterns (the empty one first, as the space) and the 44 wedges
-    (each biased by :data:`WEDGE_BIAS`), sampled 4 x 6 per cell; a partly covered
-    cell with the background unknown is drawn by its coverage (``whole_from`` 1); in
-    a palette dithered at the sextants' 2 x 3 (``dither_step`` 2)."""
+    """The ``mosaic`` set's glyphs (the 64 sextant patterns, the empty one first as the
+    space, and the block elements: :func:`.blocks.mosaic_glyphs`) and the 44 wedges
+    (each biased by :data:`WEDGE_BIAS`), sampled 4 x 12 per cell; with the background
+    unknown a cell less covered than :data:`.blocks.WHOLE_FROM` is drawn by its
+    coverage; in a palette dithered at 2 x 2 samples (``dither_step`` 2)."""
     w, h = FINE
     wedges = range(FIRST, LAST + 1)
-    codes = [int(SEXTANTS[p]) for p in range(64)] + list(wedges)
-    masks = [sextant_mask(p, w, h) for p in range(64)] + [wedge_mask(c, w, h) for c in wedges]
-    extra = np.r_[np.zeros(64), np.full(len(wedges), WEDGE_BIAS)]
-    angle = np.r_[np.full(64, np.nan), [wedge_angle(c) for c in wedges]].astype(np.float32)
-    return shapes_from_masks(
-        "wedge",
-        np.array(codes, np.uint32),
-        np.array(masks),
-        4,
-        6,
-        dither_step=2,
-        whole_from=1.0,
-        bias=extra,
-        angle=angle,
-    )
+    codes, masks = mosaic_glyphs()
+    plain = len(codes)
+    codes += list(wedges)
+    masks += [wedge_mask(c, w, h) for c in wedges]
+    extra = np.r_[np.zeros(plain), np.full(len(wedges), WEDGE_BIAS)]
+    angle = np.r_[np.full(plain, np.nan), [wedge_angle(c) for c in wedges]].astype(np.float32)
+    return mosaic_table("wedge", codes, masks, bias=extra, angle=angle)
