@@ -160,16 +160,16 @@ def test_closed_pipe_ends_quietly():
     assert r.stderr == ""
 
 
-@pytest.mark.terminal
-def test_on_a_terminal_auto_is_colour_and_sized_to_it():
+def on_a_pty(args: list[str], env: dict[str, str], cols: int = 70, rows: int = 20) -> bytes:
+    """What ``termshade render ARGS`` writes to a pty of ``cols`` x ``rows``."""
     master, slave = os.openpty()
-    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 20, 70, 0, 0))
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", rows, cols, 0, 0))
     try:
         proc = subprocess.Popen(
-            [sys.executable, "-m", "termshade", "render", "sphere"],
+            [sys.executable, "-m", "termshade", "render", *args],
             stdout=slave,
             stderr=subprocess.PIPE,
-            env={**BASE_ENV, "COLORTERM": "truecolor", "TERM": "xterm-256color"},
+            env={**BASE_ENV, **env},
         )
         os.close(slave)
         slave = -1
@@ -188,7 +188,12 @@ def test_on_a_terminal_auto_is_colour_and_sized_to_it():
         os.close(master)
         if slave >= 0:
             os.close(slave)
-    data = data.replace(b"\r\n", b"\n")
+    return data.replace(b"\r\n", b"\n")
+
+
+@pytest.mark.terminal
+def test_on_a_terminal_auto_is_colour_and_sized_to_it():
+    data = on_a_pty(["sphere"], {"COLORTERM": "truecolor", "TERM": "xterm-256color"})
     assert b"\x1b[38;2;" in data
     assert "\u2580" in data.decode()  # half blocks by default
     assert data.count(b"\n") == 19  # rows - 1 (the prompt)
@@ -197,6 +202,17 @@ def test_on_a_terminal_auto_is_colour_and_sized_to_it():
     assert max(len(line) for line in lines) <= 70
     covered = np.array([[screen.buffer[y][x].data != " " for x in range(70)] for y in range(19)])
     assert covered.sum() > 50
+
+
+@pytest.mark.terminal
+def test_a_still_on_a_sextant_terminal_is_drawn_in_mosaics():
+    # foot draws sextants and block elements itself: render's default there is mosaic,
+    # sextants with eighths, halves and quadrants; the viewer keeps sextants (live)
+    data = on_a_pty(["teapot"], {"COLORTERM": "truecolor", "TERM": "foot"}).decode()
+    codes = {ord(ch) for ch in data}
+    assert any(0x1FB00 <= c <= 0x1FB3B for c in codes)  # sextants
+    eighths = {0x2581, 0x2582, 0x2583, 0x2585, 0x2586, 0x2587, 0x2589, 0x258A, 0x258B}
+    assert codes & (eighths | {0x258D, 0x258E, 0x258F, 0x2594, 0x2595})  # blocks too
 
 
 @pytest.mark.parametrize("args", [["view"], [], ["view", "sphere", "--fps", "30"]])
@@ -214,3 +230,44 @@ def test_viewer_needs_a_terminal(args):
         "termshade: error: the viewer needs a terminal (standard input is not a tty)\n"
     )
     assert r.stdout == ""
+
+
+def test_terminal_size_follows_shutil(monkeypatch):
+    """COLUMNS and LINES first, then the terminal, else 80 x 25, as
+    shutil.get_terminal_size (which the CLI no longer imports)."""
+    import io
+    import shutil
+
+    from termshade.cli.common import terminal_size
+
+    master, slave = os.openpty()
+    try:
+        fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 33, 111, 0, 0))
+        with os.fdopen(os.dup(slave), "w") as tty:
+            cases = [({}, (111, 33)), ({"COLUMNS": "70"}, (70, 33)), ({"LINES": "9"}, (111, 9))]
+            cases += [({"COLUMNS": "x", "LINES": "-4"}, (111, 33))]
+            cases += [({"COLUMNS": "70", "LINES": "9"}, (70, 9))]
+            for env, want in cases:
+                monkeypatch.delenv("COLUMNS", raising=False)
+                monkeypatch.delenv("LINES", raising=False)
+                for k, v in env.items():
+                    monkeypatch.setenv(k, v)
+                assert terminal_size(tty) == want
+                monkeypatch.setattr(sys, "__stdout__", tty)
+                assert tuple(shutil.get_terminal_size((80, 25))) == want
+    finally:
+        os.close(master)
+        os.close(slave)
+    monkeypatch.delenv("COLUMNS", raising=False)
+    monkeypatch.delenv("LINES", raising=False)
+    assert terminal_size(io.StringIO()) == (80, 25)  # no terminal: the fallback
+
+
+@pytest.mark.terminal
+def test_a_terminal_without_utf8_gets_ascii_by_default():
+    # LANG=C (Python coerces LC_CTYPE to C.UTF-8 for itself; that is not the
+    # terminal's locale): coloured ASCII, as the viewer does; a file stays UTF-8
+    env = {"COLORTERM": "truecolor", "TERM": "xterm-256color", "LANG": "C"}
+    data = on_a_pty(["teapot"], {**env, "LC_ALL": "", "LC_CTYPE": ""})
+    assert b"\x1b[38;2;" in data and max(data) < 0x80
+    assert sum(ch not in b" \n" for ch in data) > 200  # a picture, not blanks

@@ -244,3 +244,40 @@ def test_tmux_tells_its_clients_features(monkeypatch):
     assert not graphics.tmux_rgb()
     assert graphics.truecolor_named({"COLORTERM": "24bit"})
     assert not graphics.truecolor_named({"COLORTERM": "yes"})
+
+
+def test_told_background_is_the_answer_outside_tmux():
+    from termshade.graphics import Pixels, told_background
+
+    told = Pixels(background=(255, 51, 0))
+    assert told_background(told, {}) == (1.0, 0.2, 0.0)
+    assert told_background(told, {"TMUX": "/tmp/tmux-0/default,1,0"}) is None  # tmux's own
+    assert told_background(Pixels(), {}) is None  # no answer
+
+
+def test_the_viewer_fits_its_edges_to_a_told_background():
+    # a sextant cell half covered by a grey model over a told dark blue background:
+    # the cell is drawn with that blue as its second colour, not left to the default
+    import numpy as np
+
+    import termshade
+    from termshade.output.present import to_cells
+    from termshade.pipeline import Frame
+    from termshade.viewer.frames import Display
+    from termshade.viewer.state import initial_state
+
+    scene = termshade.make_scene("cube")
+    state = initial_state(scene, "sextant", ("sextant",))
+    blue = (0.0, 0.0, 0.4)
+    for background, want_bg in ((blue, True), (None, False)):
+        target = Display(background=background).target(state, 1, 1)
+        assert target.background == background
+        color = np.full((3, 2, 3), 0.5, np.float32)
+        mask = np.zeros((3, 2), bool)
+        mask[:, 0] = True  # the left column covered
+        frame = Frame(color=color, mask=mask, depth=np.zeros((3, 2)), face=np.zeros((3, 2), int))
+        cells = to_cells(frame, target)
+        assert bool(cells.has_bg[0, 0]) == want_bg
+        if want_bg:
+            assert cells.bg[0, 0].tolist() == [0, 0, 102]
+    assert Display(depth=0, background=blue).target(state, 1, 1).background is None

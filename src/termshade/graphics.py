@@ -296,6 +296,16 @@ def in_tmux(env: Mapping[str, str]) -> bool:
     return bool(env.get("TMUX"))
 
 
+def told_background(pixels: Pixels, env: Mapping[str, str]) -> tuple[float, float, float] | None:
+    """The background colour the terminal told (OSC 11), as three values in [0, 1], or
+    None: no answer, or inside tmux (which answers for itself, not for the terminal
+    it runs in)."""
+    if pixels.background is None or in_tmux(env):
+        return None
+    r, g, b = (v / 255 for v in pixels.background)
+    return (r, g, b)
+
+
 def _tmux(*args: str) -> str:
     """What a tmux command prints ("" when tmux cannot be asked)."""
     import subprocess  # only inside tmux

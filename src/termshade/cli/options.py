@@ -19,7 +19,19 @@ COMMANDS = ("render", "view", "compare", "explain", "record")
 """The subcommands; ``termshade.cli.<name>`` runs each (``run(args) -> int``)."""
 
 SHOWS = ("normals", "light", "depth", "normal-colors")
-GLYPH_CHOICES = ("ramp", "ascii", "half", "quadrant", "sextant", "wedge", "octant", "braille")
+#: ``termshade.output.glyphs.CHOICES`` (not imported here: ``--help`` and ``--version``
+#: start without numpy; a test keeps the two equal).
+GLYPH_CHOICES = (
+    "ramp",
+    "ascii",
+    "half",
+    "quadrant",
+    "sextant",
+    "mosaic",
+    "wedge",
+    "octant",
+    "braille",
+)
 WHATS = ("shading", "specular", "terms")
 MAX_CELLS = 4096
 """Largest ``--cols`` and ``--rows``."""
@@ -242,12 +254,14 @@ def add_terminal_options(p: argparse.ArgumentParser) -> None:
         choices=GLYPH_CHOICES,
         help="ramp: a character by luminance, one pixel per cell; "
         "half, quadrant, sextant, octant: blocks of 1x2, 2x2, 2x3, 2x4 pixels "
-        "in two fitted colours; wedge: sextants and the diagonal wedges between "
-        "their corners; ascii, braille: the character (ASCII) or dot pattern whose "
+        "in two fitted colours; mosaic: sextants and the block elements (eighths, "
+        "quadrants); wedge: those and the diagonal wedges between the sextants' "
+        "corners; ascii, braille: the character (ASCII) or dot pattern whose "
         "shape fits the cell best, in two fitted colours (default: "
-        "TERMSHADE_GLYPHS, else sextant on kitty, foot, VTE, WezTerm, Contour, "
-        "Ghostty, half elsewhere and in tmux, ramp without colour; the viewer "
-        "without a UTF-8 locale: ascii)",
+        "TERMSHADE_GLYPHS, else on kitty, foot, VTE, WezTerm, Contour, Ghostty "
+        "mosaic for render (sextant in 16 colours) and sextant for the viewer, half "
+        "elsewhere and in tmux, "
+        "ramp without colour, ascii on a terminal without a UTF-8 locale)",
     )
     p.add_argument(
         "--color",
@@ -515,8 +529,10 @@ def _add_record(sub: argparse._SubParsersAction) -> None:
     add_shows(p, "draw an overlay into every frame (repeatable)")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``termshade`` parser with every subcommand."""
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The ``termshade`` parser with every subcommand, or with the one named ``only``
+    (one of :data:`COMMANDS`: a command's own parse needs no other's parser, 10 ms of
+    a start)."""
     parser = Parser(
         prog="termshade",
         description="Render 3D models in the terminal with "
@@ -527,8 +543,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"termshade {__version__}")
     sub = parser.add_subparsers(dest="command", parser_class=Parser)
-    for add in (_add_render, _add_view, _add_compare, _add_explain, _add_record):
-        add(sub)
+    adders = dict(
+        zip(
+            COMMANDS, (_add_render, _add_view, _add_compare, _add_explain, _add_record), strict=True
+        )
+    )
+    for name, add in adders.items():
+        if only in (None, name):
+            add(sub)
     return parser
 
 

@@ -13,7 +13,7 @@ from dataclasses import replace
 
 from termshade.api import keep_prepared, rehearsal
 from termshade.framing import fitted_height
-from termshade.graphics import Pixels, detect, in_tmux, truecolor_named
+from termshade.graphics import Pixels, detect, told_background, truecolor_named
 from termshade.io.tables import kept_pairs
 from termshade.output.color import TRUECOLOR, normalize_depth
 from termshade.output.files import atomic_write, is_regular
@@ -154,12 +154,10 @@ def over_background(target: Target, pixels: Pixels, samples: int | None, mode: s
     whose outer terminal is another): the edges fitted against that colour, and
     supersampled within :data:`~termshade.output.present.SAMPLE_BUDGET` unless
     ``--samples`` says how much."""
-    if target.kind != "lines" or target.depth <= 0 or pixels.background is None:
+    background = told_background(pixels, os.environ)
+    if target.kind != "lines" or target.depth <= 0 or background is None:
         return target
-    if in_tmux(os.environ):
-        return target
-    r, g, b = (v / 255 for v in pixels.background)
-    known = replace(target, background=(r, g, b))
+    known = replace(target, background=background)
     return replace(known, samples=samples or still_samples(known, mode))
 
 

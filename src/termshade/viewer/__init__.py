@@ -16,7 +16,7 @@ from termshade.errors import UsageError
 from termshade.io.tables import kept_pairs
 from termshade.output.cells import RAMP_10
 from termshade.output.color import decide_color
-from termshade.output.glyphs import default_glyphs, showable
+from termshade.output.glyphs import default_glyphs, showable, utf8_locale
 from termshade.output.palette import for_depth
 from termshade.scene import Scene
 
@@ -37,32 +37,6 @@ from .state import GLYPH_ORDER, ViewState, advance, handle_key, initial_state, s
 
 DEFAULT_TOLERANCE = 1
 """Colour tolerance of the viewer at truecolor (see :mod:`.frames`)."""
-
-
-_COERCED = ("C.UTF-8", "C.utf8", "UTF-8")
-"""LC_CTYPE values Python itself sets when it starts in the C locale (PEP 538)."""
-
-
-def _is_utf8(value: str) -> bool:
-    low = value.lower()
-    return "utf-8" in low or "utf8" in low
-
-
-def utf8_locale(env: Mapping[str, str]) -> bool:
-    """Whether the locale (``LC_ALL``, else ``LC_CTYPE``, else ``LANG``) is UTF-8.
-
-    Python coerces a C locale to UTF-8 at start-up by setting ``LC_CTYPE``
-    (PEP 538), so ``LANG=C`` reaches us as ``LANG=C, LC_CTYPE=C.UTF-8``;
-    such an ``LC_CTYPE`` next to a C or missing ``LANG`` is taken as that
-    coercion, and the locale as not UTF-8.
-    """
-    if env.get("LC_ALL"):
-        return _is_utf8(env["LC_ALL"])
-    lang = env.get("LANG", "")
-    ctype = env.get("LC_CTYPE", "")
-    if ctype and not (ctype in _COERCED and lang in ("", "C", "POSIX")):
-        return _is_utf8(ctype)
-    return _is_utf8(lang)
 
 
 def glyph_choice(requested: str | None, depth: int, utf8: bool) -> tuple[str, tuple[str, ...]]:
@@ -147,7 +121,7 @@ def run_viewer(
     int
         Exit status (see :func:`.loop.run`).
     """
-    from termshade.graphics import detect, requested, truecolor_named
+    from termshade.graphics import detect, requested, told_background, truecolor_named
     from termshade.terminal import Terminal, require_tty
 
     env = os.environ if env is None else env
@@ -164,7 +138,12 @@ def run_viewer(
     start_glyphs, sets = with_pixels(start_glyphs, sets, found.protocol, glyphs, explicit)
     state = initial_state(scene, start_glyphs, sets, light_time=time, compare=compare)
     display = Display(
-        depth=choice.depth, cell_aspect=cell_aspect, ramp=ramp, tolerance=tolerance, pixels=found
+        depth=choice.depth,
+        cell_aspect=cell_aspect,
+        ramp=ramp,
+        tolerance=tolerance,
+        pixels=found,
+        background=told_background(found, env),
     )
     viewer = Viewer(scene, state, display, fps=fps)
     rehearsal(

@@ -68,6 +68,10 @@ class Display:
         Colour tolerance of :func:`settle` (truecolor only), 0 = exact.
     pixels : termshade.graphics.Pixels
         The terminal's graphics protocol (``protocol == ""``: none) and cell size.
+    background : tuple of 3 float, optional
+        The terminal's background colour (frame values: its 8-bit colour / 255) when
+        it told it (:func:`termshade.graphics.told_background`): cells at the model's
+        edge are fitted against it. None: edges over the unknown default background.
     """
 
     depth: int = TRUECOLOR
@@ -75,6 +79,7 @@ class Display:
     ramp: str = RAMP_10
     tolerance: int = 0
     pixels: Pixels = Pixels()
+    background: tuple[float, float, float] | None = None
 
     def in_pixels(self, state: ViewState) -> bool:
         """Whether ``state`` draws the picture in real pixels."""
@@ -110,6 +115,7 @@ class Display:
             ramp=self.ramp,
             shows=shows,
             samples=1,
+            background=self.background if self.depth > 0 else None,
         )
 
 

@@ -42,7 +42,17 @@ ZOOM_RANGE = (0.2, 5.0)
 PITCH_LIMIT = 89.0
 LIGHT_STEP = 10.0
 """Degrees the light moves per ``j``/``k`` press."""
-GLYPH_ORDER = ("half", "quadrant", "sextant", "wedge", "octant", "ascii", "braille", "ramp")
+GLYPH_ORDER = (
+    "half",
+    "quadrant",
+    "sextant",
+    "mosaic",
+    "wedge",
+    "octant",
+    "ascii",
+    "braille",
+    "ramp",
+)
 
 HELP_LINES = (
     "termshade viewer keys",
@@ -50,7 +60,7 @@ HELP_LINES = (
     "w wire    c cull    f fill    s shade",
     "  (a dense mesh: a coarser lattice and the outline, status: drawn/edges)",
     "1 flat    2 Gouraud 3 Phong   b Phong/Blinn",
-    "g glyphs (half, quadrant, sextant, octant, ramp, braille)",
+    "g glyphs: the next set the terminal shows (half, quadrant, sextant, ...)",
     "arrows, mouse drag  orbit the camera",
     "+ -  zoom           l  light orbit on/off",
     "j k  move the light   space  pause",
