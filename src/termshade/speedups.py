@@ -16,6 +16,8 @@
                             in ``~/.cache/termshade/meshes`` (:mod:`termshade.io.meshcache`)
 ``TERMSHADE_TABLE_CACHE=0`` a palette's colour pairs are computed in each run, none kept in
                             ``~/.cache/termshade/tables`` (:mod:`termshade.io.tables`)
+``TERMSHADE_HEAP=0``        glibc's malloc keeps its own settings: a command's first frame
+                            maps and faults in its arrays anew (:mod:`termshade.cli.heap`)
 ========================== ===================================================================
 
 Unset, or any other value, leaves a trick on. The switches are read when the
@@ -33,6 +35,7 @@ PARSE_THREADS = "TERMSHADE_PARSE_THREADS"
 FAST_PATHS = "TERMSHADE_FAST_PATHS"
 MESH_CACHE = "TERMSHADE_MESH_CACHE"
 TABLE_CACHE = "TERMSHADE_TABLE_CACHE"
+HEAP = "TERMSHADE_HEAP"
 
 
 def on(name: str, env: dict[str, str] | os._Environ[str] = os.environ) -> bool:

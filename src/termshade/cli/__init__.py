@@ -19,6 +19,7 @@ from collections.abc import Sequence
 
 from termshade.errors import TermshadeError
 
+from .heap import keep_freed_memory
 from .options import COMMANDS, build_parser, join_negative_values
 
 EXIT_USAGE = 2
@@ -37,6 +38,7 @@ def run(argv: Sequence[str]) -> int:
         # `termshade`, `termshade MODEL`, `termshade --glyphs ascii`: the viewer
         argv = ["view", *argv]
     args = build_parser(argv[0] if argv[0] in COMMANDS else None).parse_args(argv)
+    keep_freed_memory()  # before the first frame's arrays
     announce_first_compile(args.command)
     command = importlib.import_module(f"termshade.cli.{args.command}")
     status: int = command.run(args)

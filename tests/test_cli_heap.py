@@ -1,0 +1,77 @@
+"""The command's malloc settings: freed frame-sized memory is kept for the next arrays."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+from termshade.cli import heap
+
+ON_GLIBC = heap.glibc()
+
+FAULTS = """
+import resource, sys
+import numpy as np
+from termshade.cli.heap import keep_freed_memory
+if sys.argv[1] == "keep":
+    assert keep_freed_memory()
+before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+for _ in range(2):  # a frame's temporaries: growing sizes, each freed, twice
+    for mib in range(1, 9):
+        a = np.ones(mib << 17)
+        del a
+print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
+"""
+
+
+def faults(how: str) -> int:
+    """Page faults of arrays of 1 to 8 MiB made and freed, twice over."""
+    env = {**os.environ, "TERMSHADE_HEAP": "1"}
+    out = subprocess.run(
+        [sys.executable, "-c", FAULTS, how], capture_output=True, text=True, env=env, check=True
+    )
+    return int(out.stdout)
+
+
+def test_glibc_is_told_by_confstr():
+    assert heap.glibc(lambda name: "glibc 2.36")
+    assert not heap.glibc(lambda name: None)
+    assert not heap.glibc(lambda name: "musl 1.2")
+
+    def unknown(name: str) -> str:
+        raise ValueError("unrecognized configuration name")
+
+    assert not heap.glibc(unknown)
+
+
+def test_the_switch_leaves_malloc_alone():
+    assert not heap.keep_freed_memory({"TERMSHADE_HEAP": "0"})
+
+
+@pytest.mark.skipif(not ON_GLIBC, reason="mallopt is glibc's")
+def test_freed_arrays_are_reused_without_page_faults():
+    peak = (8 << 20) // 4096  # the largest array's pages
+    kept, plain = faults("keep"), faults("plain")
+    # kept, the heap grows once to the largest array and every later one reuses it...
+    assert kept <= 1.1 * peak, kept
+    # ... glibc alone maps each new larger block on its own and faults it in again when
+    # its moving threshold sends the next one to the heap (5644 faults measured here)
+    assert plain >= 2 * kept, (plain, kept)
+
+
+def test_a_render_without_the_heap_settings_writes_the_same_png(tmp_path):
+    def png(**env: str) -> bytes:
+        out = tmp_path / f"{len(env)}.png"
+        done = subprocess.run(
+            [sys.executable, "-m", "termshade", "render", "cube", "--size", "96x64", "-o", out],
+            capture_output=True,
+            text=True,
+            env={**os.environ, **env},
+        )
+        assert done.returncode == 0, done.stderr
+        return out.read_bytes()
+
+    assert png() == png(TERMSHADE_HEAP="0")
