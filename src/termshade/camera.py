@@ -8,10 +8,10 @@ screen (pixels, origin top left, y down).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
+from termshade.classcache import dataclass
 from termshade.errors import SceneError
 from termshade.scene import Camera
 

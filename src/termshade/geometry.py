@@ -14,11 +14,11 @@ optionally only of those within the crease angle of the corner's own face.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from termshade import speedups
+from termshade.classcache import dataclass
 from termshade.jit import njit
 from termshade.mesh import Material, Mesh
 

@@ -34,8 +34,8 @@ import struct
 import termios
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
 
+from termshade.classcache import dataclass
 from termshade.errors import UsageError
 from termshade.output import kitty
 from termshade.output.pixels import PROTOCOLS

@@ -18,11 +18,11 @@ uses the model's object space: the model matrix is a similarity transform
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
+from termshade.classcache import dataclass
 from termshade.jit import njit
 
 SPEC_NONE, SPEC_PHONG, SPEC_BLINN = 0, 1, 2

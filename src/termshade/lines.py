@@ -27,11 +27,11 @@ from __future__ import annotations
 
 import math
 import weakref
-from dataclasses import dataclass
 
 import numpy as np
 
 from termshade.camera import Projection
+from termshade.classcache import dataclass
 from termshade.geometry import RenderMesh
 
 #: Default lattice spacing of :func:`plan`, in pixel widths (images).

@@ -3,8 +3,7 @@ option parsing reads the defaults without loading the pipeline)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
+from termshade.classcache import dataclass
 from termshade.renamed import old_keyword, warn_renamed
 
 

@@ -8,10 +8,11 @@ polygons split into triangles.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 
 import numpy as np
 
+from termshade.classcache import dataclass
 from termshade.material import Material
 
 __all__ = ["Material", "Mesh", "triangle_mesh"]

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import functools
 import weakref
-from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
 from termshade import camera as cam
 from termshade import facing, geometry, kernels, raster, shading
+from termshade.classcache import dataclass
 from termshade.errors import SceneError
 from termshade.framing import framed
 from termshade.geometry import RenderMesh

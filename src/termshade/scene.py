@@ -7,9 +7,10 @@ again with another camera or light (``dataclasses.replace``) re-reads nothing.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import TYPE_CHECKING, Literal
 
+from termshade.classcache import dataclass
 from termshade.material import Material
 from termshade.renamed import old_keyword, warn_renamed
 

@@ -17,10 +17,11 @@ import os
 import re
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from termshade.classcache import dataclass
 from termshade.errors import SceneError, bound_text
 from termshade.scene import MODES, SHADINGS, SPECULAR_MODELS, Light, Scene
 

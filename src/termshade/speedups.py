@@ -16,6 +16,9 @@
                             in ``~/.cache/termshade/meshes`` (:mod:`termshade.io.meshcache`)
 ``TERMSHADE_TABLE_CACHE=0`` a palette's colour pairs are computed in each run, none kept in
                             ``~/.cache/termshade/tables`` (:mod:`termshade.io.tables`)
+``TERMSHADE_CLASS_CACHE=0`` every dataclass of termshade's compiles its methods, none is
+                            taken from ``~/.cache/termshade/classes-*.marshal``
+                            (:mod:`termshade.classcache`)
 ``TERMSHADE_HEAP=0``        glibc's malloc keeps its own settings: a command's first frame
                             maps and faults in its arrays anew (:mod:`termshade.cli.heap`)
 ========================== ===================================================================
@@ -36,6 +39,7 @@ FAST_PATHS = "TERMSHADE_FAST_PATHS"
 MESH_CACHE = "TERMSHADE_MESH_CACHE"
 TABLE_CACHE = "TERMSHADE_TABLE_CACHE"
 HEAP = "TERMSHADE_HEAP"
+CLASS_CACHE = "TERMSHADE_CLASS_CACHE"
 
 
 def on(name: str, env: dict[str, str] | os._Environ[str] = os.environ) -> bool:

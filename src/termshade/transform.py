@@ -10,11 +10,11 @@ instead of moving every vertex and normal into world space.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from termshade.camera import unit
+from termshade.classcache import dataclass
 from termshade.errors import SceneError
 from termshade.geometry import RenderMesh
 from termshade.scene import Light, ModelSpec

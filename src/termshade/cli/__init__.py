@@ -92,6 +92,9 @@ def console_main() -> None:
     teardown, which spends ~0.15 s finalising numba and LLVM, is skipped.
     """
     status = main()
+    classes = sys.modules.get("termshade.classcache")  # atexit does not run after _exit
+    if classes is not None:
+        classes.save()
     for stream in (sys.stdout, sys.stderr):
         with contextlib.suppress(BrokenPipeError, OSError, ValueError):
             stream.flush()

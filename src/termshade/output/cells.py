@@ -40,11 +40,10 @@ of theirs (:func:`termshade.output.fit.palette_cells`). The characters do not ch
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from termshade import kernels
+from termshade.classcache import dataclass
 from termshade.jit import njit
 
 from .palette import Palette, quantize

@@ -31,12 +31,12 @@ containing ``256color`` gives 256, else 16.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 
 from termshade import kernels
+from termshade.classcache import dataclass
 from termshade.jit import njit
 
 TRUECOLOR = 16777216

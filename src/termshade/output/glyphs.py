@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
 
 import numpy as np
 
+from termshade.classcache import dataclass
 from termshade.errors import UsageError
 
 from .blocks import mosaic_shapes

@@ -73,12 +73,13 @@ whose bytes are one of the three is that colour: a palette colour is itself.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 from functools import lru_cache
 
 import numpy as np
 
 from termshade import kernels
+from termshade.classcache import dataclass
 from termshade.jit import njit
 
 from .color import CUBE_LEVELS, GREY_LEVELS

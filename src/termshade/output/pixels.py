@@ -21,9 +21,11 @@ iterm     iTerm2, WezTerm, mintty      :mod:`.iterm`: base64 PNG in OSC 1337
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import field
 
 import numpy as np
+
+from termshade.classcache import dataclass
 
 from . import iterm, kitty, sixel
 from .files import png_bytes

@@ -17,12 +17,13 @@ file's format each exist once, here or in the module named.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from termshade.classcache import dataclass
 from termshade.errors import UsageError
 from termshade.lines import terminal_spacing
 from termshade.pipeline import MAX_PIXELS, MAX_SIDE, Frame, render, renderable

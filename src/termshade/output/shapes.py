@@ -49,12 +49,13 @@ distance (x 100) was 4.9 against 2.6 (``benchmarks/bench_fidelity.py --palette``
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
+from dataclasses import field
 from functools import lru_cache
 
 import numpy as np
 
 from termshade import DATA, kernels
+from termshade.classcache import dataclass
 from termshade.jit import njit
 from termshade.plain.shapes import off_angle
 

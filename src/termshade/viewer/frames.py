@@ -19,10 +19,11 @@ The colour tolerance of the frames (:func:`settle`) and the diffing
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
+from termshade.classcache import dataclass
 from termshade.graphics import Pixels
 from termshade.output.cells import RAMP_10, SPACE, Cells
 from termshade.output.color import TRUECOLOR

@@ -14,7 +14,8 @@ rest has not arrived yet), so :class:`InputDecoder` holds it back until
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+
+from termshade.classcache import dataclass
 
 ESC_TIMEOUT = 0.05
 """Seconds of quiet after which a held-back ``ESC`` is the Esc key."""

@@ -14,11 +14,12 @@ it; wall time never enters directly.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
+from termshade.classcache import dataclass
 from termshade.scene import (
     Camera,
     Light,
