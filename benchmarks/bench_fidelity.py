@@ -7,7 +7,8 @@ in 8-bit sRGB. chafa, when installed, gets the same reference as an opaque PNG
 (over the painted terminal's background) and the same cells (``--symbols X -w 9``). ``--samples`` lists the
 supersampling factors measured for termshade, each with the terminal's
 background unknown (the default: edges over the default background) and known
-(``Target.background``, as chafa's input implies). ``--times`` also reports the
+(``Target.background``, as chafa's input implies). Each table's heading gives the
+floor of any two-colour glyph set (:func:`fidelity.two_colour_floor`). ``--times`` also reports the
 time of :func:`~termshade.output.present.to_cells` per frame for each set at
 160x48 and 320x96 cells (best of 5, frame already rendered).
 
@@ -49,6 +50,7 @@ from fidelity import (  # noqa: E402
     reference,
     rmse,
     termshade_bytes,
+    two_colour_floor,
 )
 from termshade import kernels  # noqa: E402
 from termshade.output.ansi import encode_full  # noqa: E402
@@ -214,7 +216,11 @@ def main(argv: list[str] | None = None) -> int:
     for name in args.scenes.split(","):
         scene = scene_named(name)
         for cols, rows in sizes:
-            print(f"\n{name} {cols}x{rows}, truecolor, RMSE (8-bit sRGB)")
+            floor = two_colour_floor(reference(scene, cols, rows), cols, rows)
+            print(
+                f"\n{name} {cols}x{rows}, truecolor, RMSE (8-bit sRGB); any two colours a "
+                f"cell, shapes free (fidelity.two_colour_floor): {floor:.2f}"
+            )
             print(
                 "| glyphs | "
                 + " | ".join(f"termshade k={k}{bg}" for k in samples for bg in ("", ", bg known"))

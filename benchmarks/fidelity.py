@@ -96,6 +96,49 @@ def cell_delta_e(painting: np.ndarray, ref: np.ndarray, cols: int, rows: int) ->
     return float(np.linalg.norm(oklab_float(a[on]) - oklab_float(b[on]), axis=1).mean() * 100)
 
 
+def two_colour_floor(ref: np.ndarray, cols: int, rows: int, rounds: int = 10) -> float:
+    """An estimate of the least RMSE any glyph set of two colours a cell can reach on
+    ``ref``: each cell's painted pixels split in two by the best threshold along their
+    principal axis (the exact best split of their projection on it), refined by
+    ``rounds`` of Lloyd's 2-means, each part drawn in its mean. The glyph shapes are
+    free (any subset of the cell's pixels), so no real set goes below it; a set's gap
+    to it is what its shapes cost.
+
+    Parameters
+    ----------
+    ref : ndarray, shape (rows * CELL_H, cols * CELL_W, 3), 0..255
+    """
+    x = (
+        np.asarray(ref, np.float64)
+        .reshape(rows, CELL_H, cols, CELL_W, 3)
+        .transpose(0, 2, 1, 3, 4)
+        .reshape(rows * cols, CELL_H * CELL_W, 3)
+    )
+    n = x.shape[1]
+    d = x - x.mean(axis=1, keepdims=True)
+    axis = np.linalg.svd(d, full_matrices=False)[2][:, 0, :]  # (cells, 3)
+    order = np.argsort(np.einsum("cpk,ck->cp", d, axis), axis=1)
+    xs = np.take_along_axis(x, order[..., None], axis=1)
+    below = np.cumsum(xs, axis=1)[:, :-1]  # sums of the first k, k = 1 .. n-1
+    k = np.arange(1, n)[None, :, None]
+    gain = ((below**2) / k + ((xs.sum(axis=1, keepdims=True) - below) ** 2) / (n - k)).sum(2)
+    first = gain.argmax(axis=1) + 1  # pixels below the best threshold
+    upper = np.zeros(order.shape, bool)
+    upper[np.arange(n)[None, :] >= first[:, None]] = True
+    part = np.empty(order.shape, bool)
+    np.put_along_axis(part, order, upper, axis=1)
+    for _ in range(rounds):
+        c1 = (x * part[..., None]).sum(1) / np.maximum(part.sum(1), 1)[:, None]
+        c0 = (x * ~part[..., None]).sum(1) / np.maximum((~part).sum(1), 1)[:, None]
+        part = ((x - c1[:, None]) ** 2).sum(2) < ((x - c0[:, None]) ** 2).sum(2)
+    sse = 0.0
+    for side in (part, ~part):
+        count = np.maximum(side.sum(1), 1)[:, None]
+        mean = (x * side[..., None]).sum(1) / count
+        sse += float((((x - mean[:, None]) ** 2).sum(2) * side).sum())
+    return float(np.sqrt(sse / ref.size))
+
+
 def termshade_bytes(
     scene: Scene,
     glyphs: str,
