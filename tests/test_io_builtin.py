@@ -122,7 +122,32 @@ def test_sphere_and_torus_normals():
 
 def test_teapot_from_package_data():
     mesh = builtin_mesh("teapot")
-    assert mesh.vertices.shape == (3644, 3) and mesh.n_triangles == 6320 and mesh.normals is None
+    assert mesh.vertices.shape == (3644, 3) and mesh.n_triangles == 6320
+    assert mesh.normals is not None and mesh.normals.shape == (3241, 3)
+
+
+def test_teapot_corners_at_one_position_share_a_normal():
+    """The patches repeat their shared edges' vertices; the normals are per position
+    (no seam), each the normalised sum of the cross products of the faces there."""
+    mesh = builtin_mesh("teapot")
+    v, f, n, fn = mesh.vertices, mesh.faces, mesh.normals, mesh.face_normals
+    assert n is not None and fn is not None
+    _, position = np.unique(v, axis=0, return_inverse=True)
+    position = position.reshape(-1)[f].reshape(-1)
+    normal = fn.reshape(-1)
+    assert len(np.unique(position)) == 3241
+    # one normal per position, and the seams' repeated vertices have the same one
+    assert len(np.unique(np.stack([position, normal]), axis=1)[0]) == 3241
+    count = np.unique(v, axis=0, return_counts=True)[1]
+    repeated = np.flatnonzero(count > 1)  # positions written by two or more patches
+    assert len(repeated) == 393 and (count - 1).sum() == 3644 - 3241
+    # a seam vertex, by hand: the faces at its position, their cross products summed
+    corner = int(np.flatnonzero(np.isin(position, repeated))[0])
+    here = position == position[corner]
+    faces = np.unique(np.flatnonzero(here) // 3)
+    p1, p2, p3 = (v[f[faces, k]] for k in range(3))
+    total = np.cross(p2 - p1, p3 - p1).sum(axis=0)
+    assert n[normal[corner]] == pytest.approx(total / np.linalg.norm(total), abs=1e-6)
 
 
 def test_tux_from_package_data_with_its_materials():

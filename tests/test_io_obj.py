@@ -318,10 +318,16 @@ def test_triangle_files_match_a_plain_parse(where, name, nv, nf):
     assert mesh.vertices.shape == (nv, 3) and mesh.n_triangles == nf
     lines = path.read_text().splitlines()
     v = np.array([[float(w) for w in ln.split()[1:4]] for ln in lines if ln.startswith("v ")])
-    f = np.array([[int(w) - 1 for w in ln.split()[1:4]] for ln in lines if ln.startswith("f ")])
+    corners = [ln.split()[1:4] for ln in lines if ln.startswith("f ")]
+    f = np.array([[int(w.split("/")[0]) - 1 for w in c] for c in corners])
     assert np.array_equal(mesh.vertices, v) and np.array_equal(mesh.faces, f)
     assert (mesh.edges == 7).all() and np.array_equal(mesh.polygon, np.arange(nf))
-    assert mesh.normals is None
+    vn = [[float(w) for w in ln.split()[1:4]] for ln in lines if ln.startswith("vn ")]
+    if not vn:  # tux and the bunny
+        assert mesh.normals is None
+        return
+    fn = np.array([[int(w.split("/")[2]) - 1 for w in c] for c in corners])  # the teapot
+    assert np.array_equal(mesh.normals, vn) and np.array_equal(mesh.face_normals, fn)
 
 
 def test_line_continuation_in_a_crlf_file(tmp_path):

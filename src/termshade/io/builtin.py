@@ -186,7 +186,10 @@ def _package_obj(file: str, name: str) -> Mesh:
 
 
 def teapot() -> Mesh:
-    """The Utah teapot (Newell 1975), from the package's ``data/teapot.obj``; no normals."""
+    """The Utah teapot (Newell 1975), from the package's ``data/teapot.obj``: 3644
+    vertices, 6320 triangles and a normal per position, so that its 32 patches, which
+    repeat the vertices of their shared edges, shade without seams
+    (``docs/make_teapot_normals.py``)."""
     return _package_obj("teapot.obj", "teapot")
 
 
