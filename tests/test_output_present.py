@@ -140,3 +140,34 @@ def test_too_many_cells_for_their_glyphs_is_an_error_in_cells():
     target = Target(kind="lines", glyphs="ascii", depth=16777216, cols=2100, rows=1100)
     with pytest.raises(UsageError, match="2100x1100 cells of ascii glyphs are a 8400x8800"):
         render_for(termshade.make_scene("cube"), target)
+
+
+def test_line_colours_too_dark_to_see_are_left_to_the_terminal():
+    from termshade.output.cells import Cells
+    from termshade.output.present import DARK_LINE, readable_lines
+
+    fg = np.array([[[5, 5, 5], [204, 52, 1], [70, 70, 70], [0, 0, 0]]], np.uint8)
+    has = np.array([[True, True, True, False]])
+    cells = Cells(
+        np.full((1, 4), 0x2588, np.uint32), fg, np.zeros_like(fg), has, np.zeros_like(has)
+    )
+    out = readable_lines(cells)
+    # #050505 (OKLab L 0.07) goes; orange (0.58) and #464646 (0.41) stay
+    assert out.has_fg.tolist() == [[False, True, True, False]]
+    assert np.array_equal(out.fg, fg) and DARK_LINE == 0.3
+    assert readable_lines(out) is out  # nothing left to change
+
+
+def test_a_black_material_wireframe_is_drawn_in_the_default_foreground():
+    from termshade.output.palette import oklab
+
+    for mode in ("wire", "cull", "shade"):
+        scene = termshade.make_scene("tux", settings={"mode": mode})
+        target = Target(kind="lines", glyphs="sextant", cols=60, rows=20)
+        cells = to_cells(render_for(scene, target), target, mode)
+        shown = oklab(cells.fg[cells.has_fg])[:, 0]
+        if mode == "shade":  # lit faces keep their dark colours
+            assert shown.min() < 0.3
+        else:
+            assert len(shown) and shown.min() >= 0.3
+            assert (~cells.has_fg & (cells.chars != 0x20)).sum() > 50  # the black body's lines

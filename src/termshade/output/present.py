@@ -35,7 +35,7 @@ from .color import TRUECOLOR
 from .files import atomic_write, npy_bytes, png_bytes
 from .fit import TWO_COLOUR_SETS, downsample, on_background
 from .glyphs import LINE_MODES, GlyphSet, default_glyphs, glyph_set
-from .palette import for_depth
+from .palette import for_depth, oklab
 from .pixels import PROTOCOLS, encode
 from .sixel import REGISTERS
 
@@ -238,7 +238,29 @@ def to_cells(frame: Frame, target: Target, mode: str = "shade") -> Cells:
     if target.background is not None and use_color and glyphs.name in TWO_COLOUR_SETS:
         color, mask = on_background(color, mask, glyphs.across, glyphs.down, target.background)
     palette = for_depth(target.depth) if use_color else None  # 256 and 16: dithered
-    return glyphs.cells(color, mask, use_color, target.ramp, palette)
+    cells = glyphs.cells(color, mask, use_color, target.ramp, palette)
+    if use_color and mode in LINE_MODES:
+        cells = readable_lines(cells)
+    return cells
+
+
+DARK_LINE = 0.3
+"""OKLab lightness below which a line's colour is left to the terminal: such a cell's
+foreground is the default one (Tux's black material, ``Kd`` 0.02, drew its wireframe in
+``#050505``, unseen on a dark terminal; the default foreground is made to be seen on
+the terminal's own background, whatever that is)."""
+
+
+def readable_lines(cells: Cells, dark: float = DARK_LINE) -> Cells:
+    """``cells`` of a line mode with every foreground darker than OKLab lightness ``dark``
+    taken back to the terminal's default (``has_fg`` False there)."""
+    if not cells.has_fg.any():
+        return cells
+    lightness = oklab(cells.fg)[..., 0]
+    unseen = cells.has_fg & (lightness < dark)
+    if not unseen.any():
+        return cells
+    return replace(cells, has_fg=cells.has_fg & ~unseen)
 
 
 def rgba8(color: np.ndarray, mask: np.ndarray) -> np.ndarray:
