@@ -184,6 +184,19 @@ def test_scene_error_names_the_key_and_its_line(tmp_path):
     assert r.stderr == f"termshade: error: {scene}:2: lights[0].color: expected 3 numbers\n"
 
 
+def test_a_scene_naming_a_missing_mesh_gives_its_line_and_where_it_looked(tmp_path):
+    scene = tmp_path / "s.toml"
+    scene.write_text('# a scene\n[model]\nsource = "gone.obj"\n')
+    r = run("render", "--scene", "s.toml", "-o", "x.png", cwd=tmp_path)
+    assert r.returncode == 2
+    assert r.stderr == (
+        f"termshade: error: s.toml:3: model.source: gone.obj: no such file (looked for "
+        f"{tmp_path / 'gone.obj'})\n"
+    )
+    # a model given on the command line replaces the scene's: no error
+    assert run("render", "cube", "--scene", "s.toml", "-o", "x.png", cwd=tmp_path).returncode == 0
+
+
 @pytest.mark.slow
 def test_every_bad_file_is_a_clean_error():
     files = sorted(p for p in BAD.iterdir() if p.is_file() and p.suffix != ".mtl")
@@ -233,6 +246,21 @@ def test_a_bare_model_or_viewer_option_opens_the_viewer():
         assert r.stderr == (
             "termshade: error: the viewer needs a terminal (standard input is not a tty)\n"
         )
+
+
+@pytest.mark.parametrize("word, meant", [("rendr", "render"), ("explian", "explain")])
+def test_a_mistyped_command_is_named_not_taken_for_a_model(word, meant, tmp_path):
+    r = run(word, "teapot", cwd=tmp_path, stdin=subprocess.DEVNULL)
+    assert r.returncode == 2
+    assert r.stderr == (
+        f"termshade: error: {word}: no such command, file or built-in model (commands: "
+        f"render, view, compare, explain, record); did you mean {meant}?\n"
+    )
+    (tmp_path / word).write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")  # a file of that name
+    r = run(word, cwd=tmp_path, stdin=subprocess.DEVNULL)
+    assert (
+        r.stderr == "termshade: error: the viewer needs a terminal (standard input is not a tty)\n"
+    )
 
 
 def test_a_rehearsal_runs_on_one_triangle_and_keeps_its_errors():

@@ -410,6 +410,12 @@ def scene_text(raw: bytes, p: Path) -> str:
         ) from None
 
 
+def file_text(path: str | os.PathLike[str]) -> str:
+    """The text of the scene file ``path`` as :func:`read_scene_file` reads it."""
+    p = Path(path)
+    return scene_text(_scene_bytes(p), p)
+
+
 def read_scene_file(path: str | os.PathLike[str]) -> Scene:
     """Parse and validate a TOML scene file (the mesh is not loaded yet).
 

@@ -17,7 +17,7 @@ import os
 import sys
 from collections.abc import Sequence
 
-from termshade.errors import TermshadeError
+from termshade.errors import TermshadeError, UsageError
 
 from .heap import keep_freed_memory
 from .options import COMMANDS, build_parser, join_negative_values
@@ -36,6 +36,8 @@ def run(argv: Sequence[str]) -> int:
     argv = join_negative_values(list(argv))
     if not argv or (argv[0] not in COMMANDS and argv[0] not in ("-h", "--help", "--version")):
         # `termshade`, `termshade MODEL`, `termshade --glyphs ascii`: the viewer
+        if argv:
+            refuse_mistyped_command(argv[0])
         argv = ["view", *argv]
     args = build_parser(argv[0] if argv[0] in COMMANDS else None).parse_args(argv)
     keep_freed_memory()  # before the first frame's arrays
@@ -43,6 +45,31 @@ def run(argv: Sequence[str]) -> int:
     command = importlib.import_module(f"termshade.cli.{args.command}")
     status: int = command.run(args)
     return status
+
+
+def refuse_mistyped_command(word: str) -> None:
+    """``termshade rendr ...``: a first word that is no file and no built-in model but
+    close to a command is a mistyped command, not a model for the viewer.
+
+    Raises
+    ------
+    UsageError
+        Naming the command meant.
+    """
+    if word.startswith("-") or os.path.exists(word):
+        return
+    from termshade.io.builtin import BUILTIN_NAMES
+
+    if word in BUILTIN_NAMES:
+        return
+    import difflib
+
+    close = difflib.get_close_matches(word, COMMANDS, n=1, cutoff=0.7)
+    if close:
+        raise UsageError(
+            f"{word}: no such command, file or built-in model (commands: "
+            f"{', '.join(COMMANDS)}); did you mean {close[0]}?"
+        )
 
 
 def announce_first_compile(command: str) -> None:

@@ -9,7 +9,7 @@ from dataclasses import replace
 from typing import TextIO
 
 from termshade.api import with_mesh
-from termshade.errors import UsageError
+from termshade.errors import MeshError, SceneError, UsageError
 from termshade.output.color import ColorChoice, decide_color
 from termshade.output.glyphs import utf8_locale
 from termshade.output.present import Target, cell_target
@@ -72,7 +72,33 @@ def scene_from_args(args: argparse.Namespace) -> Scene:
     scene = replace(scene, model=model, settings=rs, lights=lights, material=material)
     if args.model == "-":
         return mesh_from_stdin(scene, getattr(args, "mesh_format", None))
-    return with_mesh(scene)
+    try:
+        return with_mesh(scene)
+    except MeshError as exc:
+        if args.scene and not args.model and exc.message == "no such file":
+            raise missing_source(args.scene, scene.model.source) from None
+        raise
+
+
+def missing_source(scene_file: str, source: str) -> SceneError:
+    """The error of a scene file whose ``model.source`` names no file: at that key's line,
+    with where it was looked for (beside the scene file, then the current folder)."""
+    from pathlib import Path
+
+    from termshade.scenefile import file_text, key_line
+
+    path = Path(scene_file)
+    try:
+        line = key_line(file_text(path), "model.source")
+    except SceneError:
+        line = None
+    places: list[str] = []
+    if not Path(source).is_absolute():
+        for place in (path.parent / source, Path(source)):
+            if str(place.absolute()) not in places:
+                places.append(str(place.absolute()))
+    looked = f" (looked for {' and '.join(places)})" if places else ""
+    return SceneError(f"model.source: {source}: no such file{looked}", path, line)
 
 
 def print_warnings(scene: Scene) -> None:
