@@ -59,6 +59,21 @@ def test_explain_triangle_face_and_every_shading_model_give_0_7071(capsys, shadi
     assert sums and all(abs(float(x) - 0.7071) < 1e-4 for x in sums[0].split(","))
 
 
+@pytest.mark.parametrize(
+    "shading, says",
+    [
+        ("flat", "(flat shading: the whole face in this colour):"),
+        ("phong", ": the colour flat shading would give the whole face; phong shading "),
+        ("gouraud", ": the colour flat shading would give the whole face; gouraud shading "),
+    ],
+)
+def test_a_face_says_what_its_centroid_value_is_under_each_shading(capsys, shading, says):
+    status, out, _ = run_cli(capsys, "explain", "triangle", "--shading", shading, "--face", "0")
+    assert status == 0 and f"{shading} shading" in out.splitlines()[0]
+    (line,) = [ln for ln in out.splitlines() if ln.startswith("evaluated once at the face")]
+    assert says in line
+
+
 @pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
 @pytest.mark.parametrize("model", ["teapot", "prism"])
 def test_explained_pixel_equals_the_rendered_pixel(shading, model):

@@ -303,10 +303,22 @@ def explain_face(scene: Scene, face: int, *, time: float = 0.0) -> tuple[str, np
     lines = _header(scene, time) + _face_lines(ctx, face)
     value = np.zeros(3)
     if ctx.rm.valid[face]:
-        lines.append("evaluated once at the face's centroid with the face normal (flat shading):")
+        lines.append(_face_evaluation(scene.settings.shading))
         pl, value = _point_lines(ctx, face, ctx.rm.face_centroid[face], ctx.rm.face_normal[face])
         lines += pl + _result_lines(value)
     return "\n".join(lines) + "\n", value
+
+
+def _face_evaluation(shading: str) -> str:
+    """The line before a face's numbers: where they are evaluated, and what the scene's
+    shading model draws with them."""
+    where = "evaluated once at the face's centroid with the face normal"
+    if shading == "flat":
+        return f"{where} (flat shading: the whole face in this colour):"
+    return (
+        f"{where}: the colour flat shading would give the whole face; {shading} shading "
+        "evaluates each pixel (--pixel X,Y shows one):"
+    )
 
 
 def explain_pixel(
