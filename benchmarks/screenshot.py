@@ -265,6 +265,10 @@ def main(argv: list[str] | None = None) -> int:
     if args.input:
         with open(args.input, "rb") as f:
             data = f.read()
+        # tmux capture-pane ends its last row with a newline, which would scroll the
+        # painted screen up by one row
+        if data.endswith(b"\n") and data.count(b"\n") >= args.rows:
+            data = data[:-1]
     elif not command:
         p.error("give a command after -- or --input FILE")
     elif args.tmux is not None:
