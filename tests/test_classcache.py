@@ -8,6 +8,7 @@ import os
 import subprocess
 import sys
 import types
+import zlib
 from pathlib import Path
 
 import pytest
@@ -28,15 +29,35 @@ class Point:
 '''
 
 
-def make(deco: str, name: str) -> type:
+@pytest.fixture(autouse=True)
+def own_cache(tmp_path, monkeypatch):
+    """Each test's classes go to a cache of its own (not the user's, even at exit)."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.setattr(classcache, "_kept", {})
+    monkeypatch.setattr(classcache, "_used", set())
+    monkeypatch.setattr(classcache, "_compiled", 0)
+
+
+def make(deco: str, name: str, text: str = CLASS) -> type:
     """``Point`` made by ``deco`` in a fresh module called ``name``."""
     module = types.ModuleType(name)
     sys.modules[name] = module
     try:
-        exec(CLASS.format(deco=deco), module.__dict__)
+        exec(text.format(deco=deco), module.__dict__)
     finally:
         del sys.modules[name]
     return module.Point
+
+
+NO_DOC = """
+from termshade.classcache import dataclass as cached
+from dataclasses import dataclass as plain
+
+@{deco}(frozen=True, order=True)
+class Point:
+    x: float = 0.0
+    label: "str" = "p"
+"""
 
 
 def test_a_cached_class_behaves_as_a_plain_one():
@@ -55,6 +76,40 @@ def test_a_cached_class_behaves_as_a_plain_one():
     assert not hasattr(dataclasses, "exec")  # dataclasses itself is left as it was
 
 
+@pytest.mark.parametrize("text", [CLASS, NO_DOC])
+def test_a_cached_class_has_the_plain_signature_annotations_and_doc(text):
+    import inspect
+    import typing
+
+    cached = make("cached", "termshade._probe_sig", text)
+    plain = make("plain", "termshade._probe_sig", text)
+    assert str(inspect.signature(cached)) == str(inspect.signature(plain))
+    assert cached.__init__.__annotations__ == plain.__init__.__annotations__
+    assert typing.get_type_hints(cached.__init__) == typing.get_type_hints(plain.__init__)
+    assert cached.__doc__ == plain.__doc__
+    assert classcache._compiled > 0  # it went through the cache
+
+
+def test_a_class_another_thread_makes_meanwhile_is_left_alone():
+    import inspect
+    import threading
+
+    made = {}
+
+    def other() -> None:
+        made["cls"] = make("plain", "elsewhere._probe_thread", NO_DOC)
+        made["ours"] = make("plain", "termshade._probe_thread", NO_DOC)  # not the owner
+
+    with classcache._shadowed_exec():  # as while one of termshade's classes is made
+        thread = threading.Thread(target=other)
+        thread.start()
+        thread.join()
+    plain = make("plain", "elsewhere._probe_alone", NO_DOC)
+    assert str(inspect.signature(made["cls"])) == str(inspect.signature(plain))
+    assert str(inspect.signature(made["ours"])) == str(inspect.signature(plain))
+    assert classcache._used == set() and classcache._kept == {}
+
+
 def test_the_same_text_is_compiled_once():
     make("cached", "termshade._probe_once")
     before = classcache._compiled
@@ -62,10 +117,12 @@ def test_the_same_text_is_compiled_once():
     assert classcache._compiled == before
 
 
-def test_classes_outside_termshade_are_not_kept():
-    before = len(classcache._used)
-    make("cached", "elsewhere._probe")
-    assert len(classcache._used) == before
+@pytest.mark.parametrize("name", ["elsewhere._probe", "termshade_plugin", "termshadex.a"])
+def test_classes_outside_termshade_are_not_kept(name):
+    make("cached", name)
+    assert classcache._used == set() and classcache._kept == {}
+    make("cached", "termshade._probe_kept")
+    assert classcache._used and set(classcache._kept) == classcache._used
 
 
 PROBE = """
@@ -91,14 +148,30 @@ def test_a_second_process_compiles_nothing(tmp_path):
     path = classcache.cache_path({"XDG_CACHE_HOME": str(tmp_path)})
     compiled, used = run_probe(tmp_path)
     assert compiled == used > 20  # scene and pipeline: 9 classes, several methods each
-    kept = marshal.loads(Path(path).read_bytes())
+    kept = marshal.loads(Path(path).read_bytes()[len(classcache.MAGIC) + 4 :])
     assert len(kept) == used and all(isinstance(c, types.CodeType) for c in kept.values())
     stamp = os.stat(path).st_mtime_ns
     assert run_probe(tmp_path) == (0, used)
     assert os.stat(path).st_mtime_ns == stamp  # nothing new: not written again
 
 
-@pytest.mark.parametrize("content", [b"", b"not marshal", marshal.dumps([1, 2]), b"\xe3" * 40])
+def sealed(body: bytes) -> bytes:
+    """``body`` with the file's head and a right checksum."""
+    return classcache.MAGIC + zlib.crc32(body).to_bytes(4, "big") + body
+
+
+@pytest.mark.parametrize(
+    "content",
+    [
+        b"",
+        b"not marshal",
+        marshal.dumps({"text": 1}),  # no head
+        sealed(marshal.dumps([1, 2])),  # not a dict
+        sealed(b"\xe3" * 40),  # marshal fails
+        sealed(marshal.dumps({"pass": compile("pass", "<string>", "exec")}))[:-1],  # cut
+        classcache.MAGIC + b"\0\0\0\0" + marshal.dumps({}),  # wrong checksum
+    ],
+)
 def test_a_broken_file_is_an_empty_cache_and_is_replaced(tmp_path, content):
     path = classcache.cache_path({"XDG_CACHE_HOME": str(tmp_path)})
     os.makedirs(os.path.dirname(path))
@@ -123,13 +196,10 @@ def test_the_switch_compiles_as_dataclasses_does(tmp_path):
 
 
 def test_a_full_file_is_rewritten_with_the_texts_of_this_run(tmp_path, monkeypatch):
-    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
     stale = {f"# old text {i}": compile("pass", "<string>", "exec") for i in range(5)}
     monkeypatch.setattr(classcache, "MAX_ENTRIES", 4)
     monkeypatch.setattr(classcache, "_kept", dict(stale))
-    monkeypatch.setattr(classcache, "_used", set())
-    monkeypatch.setattr(classcache, "_compiled", 0)
     make("cached", "termshade._probe_full")
     assert classcache.save()
-    kept = marshal.loads(Path(classcache.cache_path()).read_bytes())
+    kept = marshal.loads(Path(classcache.cache_path()).read_bytes()[len(classcache.MAGIC) + 4 :])
     assert kept and not set(kept) & set(stale) and set(kept) == classcache._used
