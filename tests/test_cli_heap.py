@@ -29,7 +29,9 @@ print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
 
 def faults(how: str) -> int:
     """Page faults of arrays of 1 to 8 MiB made and freed, twice over."""
-    env = {**os.environ, "TERMSHADE_HEAP": "1"}
+    # numpy asks for huge pages for arrays of 4 MiB or more, which makes glibc's own
+    # count vary with the kernel's setting: without them the counts are steady
+    env = {**os.environ, "TERMSHADE_HEAP": "1", "NUMPY_MADVISE_HUGEPAGE": "0"}
     out = subprocess.run(
         [sys.executable, "-c", FAULTS, how], capture_output=True, text=True, env=env, check=True
     )
@@ -47,6 +49,13 @@ def test_glibc_is_told_by_confstr():
     assert not heap.glibc(unknown)
 
 
+def test_no_confstr_is_no_glibc(monkeypatch):
+    import os as os_module
+
+    monkeypatch.delattr(os_module, "confstr")
+    assert not heap.glibc() and not heap.keep_freed_memory({})
+
+
 def test_the_switch_leaves_malloc_alone():
     assert not heap.keep_freed_memory({"TERMSHADE_HEAP": "0"})
 
@@ -58,8 +67,8 @@ def test_freed_arrays_are_reused_without_page_faults():
     # kept, the heap grows once to the largest array and every later one reuses it...
     assert kept <= 1.1 * peak, kept
     # ... glibc alone maps each new larger block on its own and faults it in again when
-    # its moving threshold sends the next one to the heap (5644 faults measured here)
-    assert plain >= 2 * kept, (plain, kept)
+    # its moving threshold sends the next one to the heap (11,272 against 2,048 here)
+    assert plain >= 3 * kept, (plain, kept)
 
 
 def test_a_render_without_the_heap_settings_writes_the_same_png(tmp_path):
