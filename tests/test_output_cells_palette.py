@@ -5,6 +5,7 @@ functions' ``palette``); truecolor output is what it was."""
 from __future__ import annotations
 
 import hashlib
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -41,6 +42,9 @@ is the braille of then (the fitted ``braille``, ``ascii`` and ``wedge`` came lat
 @pytest.mark.parametrize("glyphs", sorted(GOLDEN))
 def test_truecolor_bytes_are_what_they_were(glyphs, choice):
     scene = termshade.make_scene("teapot")
+    # the teapot of then had no normals in its file (they came with commit eaac5c5)
+    assert scene.mesh is not None
+    scene = replace(scene, mesh=replace(scene.mesh, normals=None, face_normals=None))
     target = Target(kind="ans", glyphs=glyphs, depth=TRUECOLOR, cols=40, rows=12)
     with kernels.forced(choice):
         data = present(render_for(scene, target, 1.0), target)
