@@ -105,8 +105,19 @@ def test_compare_cli_png_and_text(tmp_path, capsys):
     )
     lines = capsys.readouterr().out.splitlines()
     assert len(lines) == 12 and all(len(x) <= 83 for x in lines)
+    (top,) = [i for i, line in enumerate(lines) if "ambient" in line]
     for label in ("ambient", "diffuse", "specular", "sum"):
-        assert label in lines[0]
+        assert label in lines[top]
+    # the labels sit right above the panels, the block centred in the rows asked for
+    drawn = [i for i, line in enumerate(lines) if line.strip()]
+    assert drawn[0] == top and drawn[1] <= top + 2  # at most the picture's margin between
+    below = len(lines) - 1 - drawn[-1]
+    assert abs(top - below) <= 1 + 1  # one row of rounding, one of the picture's margin
+    # without --rows: only the labels' row and the rows the panels need
+    assert cli.main(["compare", "cube", "--what", "terms", "--cols", "83", "--color", "never"]) == 0
+    fitted = capsys.readouterr().out.splitlines()
+    assert "ambient" in fitted[0] and 3 <= len(fitted) < 24  # not the 24 rows of a pipe
+    assert fitted[-1].strip() or fitted[-2].strip()  # no run of blank rows at the end
 
 
 @pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])

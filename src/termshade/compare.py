@@ -33,7 +33,7 @@ import numpy as np
 
 from termshade.output.cells import Cells
 from termshade.output.files import png_bytes
-from termshade.output.present import Target, render_for, rgba8, to_cells
+from termshade.output.present import Target, fitted_rows, render_for, rgba8, to_cells
 from termshade.pipeline import Frame
 from termshade.scene import Light, Scene, ShadingModel, SpecularModel
 
@@ -160,32 +160,45 @@ def _put(cells: Cells, row: int, col: int, text: str, width: int) -> None:
 
 def panel_grid(n: int, cols: int, rows: int) -> tuple[int, int]:
     """(columns, rows) of each of ``n`` panels on a screen of ``cols`` x ``rows``
-    cells: labels in row 0, one blank column between panels."""
+    cells at most: a row for the labels, one blank column between panels."""
     return max((cols - (n - 1)) // n, 1), max(rows - 1, 1)
 
 
-def compare_labels(scene: Scene, what: str, cols: int, rows: int) -> Cells:
-    """A blank screen of ``cols`` x ``rows`` cells with each panel's label, centred
-    above it in row 0."""
+def panel_layout(scene: Scene, what: str, target: Target) -> tuple[int, int, int]:
+    """(columns, rows, label row) of the panels on ``target``'s cells: as many rows as
+    the framed picture needs (:func:`~termshade.output.present.fitted_rows`, at most
+    :func:`panel_grid`'s), the labels on the row above them, the whole block centred in
+    the screen's height (its top row when it fills the screen)."""
     scenes = panel_scenes(scene, what)
-    pcols, _ = panel_grid(len(scenes), cols, rows)
-    out = Cells.blank(rows, cols)
+    pcols, prow = panel_grid(len(scenes), target.cols, target.rows)
+    panel = replace(target, cols=pcols, rows=prow, shows=())
+    need = min(fitted_rows(scenes[0][1], panel).rows, prow)
+    return pcols, need, max((target.rows - 1 - need) // 2, 0)
+
+
+def compare_labels(scene: Scene, what: str, target: Target) -> Cells:
+    """A blank screen of ``target.cols`` x ``target.rows`` cells with each panel's
+    label, centred above it (:func:`panel_layout`)."""
+    scenes = panel_scenes(scene, what)
+    cols = target.cols
+    pcols, _, top = panel_layout(scene, what, target)
+    out = Cells.blank(target.rows, cols)
     for i, (label, _) in enumerate(scenes):
         x0 = i * (pcols + 1)
         if x0 >= cols:
             break
-        _put(out, 0, x0 + max((pcols - len(label)) // 2, 0), label, min(x0 + pcols, cols) - x0)
+        _put(out, top, x0 + max((pcols - len(label)) // 2, 0), label, min(x0 + pcols, cols) - x0)
     return out
 
 
 def compare_cells(scene: Scene, what: str, target: Target, *, time: float = 0.0) -> Cells:
-    """The panels on a screen of ``target.cols`` x ``target.rows`` cells: labels in
-    row 0, one blank column between panels, each drawn as ``target`` says."""
+    """The panels on a screen of ``target.cols`` x ``target.rows`` cells, laid out by
+    :func:`panel_layout`, one blank column between them, each drawn as ``target`` says."""
     scenes = panel_scenes(scene, what)
-    cols, rows = target.cols, target.rows
-    pcols, prow = panel_grid(len(scenes), cols, rows)
+    cols = target.cols
+    pcols, prow, top = panel_layout(scene, what, target)
     panel = replace(target, cols=pcols, rows=prow, shows=())
-    out = compare_labels(scene, what, cols, rows)
+    out = compare_labels(scene, what, target)
     for i, (_, s) in enumerate(scenes):
         x0 = i * (pcols + 1)
         if x0 >= cols:
@@ -193,7 +206,7 @@ def compare_cells(scene: Scene, what: str, target: Target, *, time: float = 0.0)
         c = to_cells(render_for(s, panel, time), panel, s.settings.mode)
         x1 = min(x0 + pcols, cols)
         for name in ("chars", "fg", "bg", "has_fg", "has_bg"):
-            getattr(out, name)[rows - prow :, x0:x1] = getattr(c, name)[:, : x1 - x0]
+            getattr(out, name)[top + 1 : top + 1 + prow, x0:x1] = getattr(c, name)[:, : x1 - x0]
     return out
 
 
@@ -209,15 +222,16 @@ def compare_image(scene: Scene, what: str, target: Target, *, time: float = 0.0)
     """
     scenes = panel_scenes(scene, what)
     cols, rows = target.cols, target.rows
-    pcols, prow = panel_grid(len(scenes), cols, rows)
+    pcols, prow, top = panel_layout(scene, what, target)
     cw, ch = target.width // cols, target.height // rows
     panel = replace(target, width=pcols * cw, height=prow * ch, cols=pcols, rows=prow, shows=())
     out = np.zeros((target.height, target.width, 4), np.uint8)
+    y0 = (top + 1) * ch
     for i, (_, s) in enumerate(scenes):
         x0 = i * (pcols + 1) * cw
         if x0 >= target.width:
             break
         frame = render_for(s, panel, time)
         x1 = min(x0 + frame.width, target.width)
-        out[(rows - prow) * ch :, x0:x1] = rgba8(frame.color, frame.mask)[:, : x1 - x0]
+        out[y0 : y0 + frame.height, x0:x1] = rgba8(frame.color, frame.mask)[:, : x1 - x0]
     return out

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import replace
 
 from termshade import compare
 from termshade.output.files import atomic_write, is_regular
@@ -57,6 +58,8 @@ def run(args: argparse.Namespace) -> int:
         )
     cols, rows = text_size(args, sys.stdout)
     target = lines_target(args, choice.depth, cols, rows)
+    if not args.rows:  # the labels' row and the rows the panels need, as render prints
+        target = replace(target, rows=1 + compare.panel_layout(scene, args.what, target)[1])
     cells = compare.compare_cells(scene, args.what, target, time=args.time)
     write_stdout(present_cells(cells, target))
     return 0

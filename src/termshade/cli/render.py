@@ -19,7 +19,14 @@ from termshade.output.color import TRUECOLOR, normalize_depth
 from termshade.output.files import atomic_write, is_regular
 from termshade.output.palette import for_depth
 from termshade.output.pixels import PROTOCOLS, SUFFIXES
-from termshade.output.present import Target, file_kind, present, render_for, still_samples
+from termshade.output.present import (
+    Target,
+    file_kind,
+    fitted_rows,
+    present,
+    render_for,
+    still_samples,
+)
 from termshade.pipeline import Frame
 from termshade.scene import Scene
 
@@ -159,15 +166,6 @@ def over_background(target: Target, pixels: Pixels, samples: int | None, mode: s
         return target
     known = replace(target, background=background)
     return replace(known, samples=samples or still_samples(known, mode))
-
-
-def fitted_rows(scene: Scene, target: Target) -> Target:
-    """``target`` with only the rows a framed picture needs (the model's projected
-    height plus the margin), at most the rows it has."""
-    w, h, aspect = target.pixels(scene.settings.mode)
-    step = h // target.rows
-    rows = fitted_height(scene, w, h, aspect, step=step) // step
-    return replace(target, rows=max(rows, 1))
 
 
 def note_thinned(frame: Frame, scene: Scene) -> None:

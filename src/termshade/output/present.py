@@ -216,6 +216,17 @@ def render_for(scene: Scene, target: Target, time: float = 0.0) -> Frame:
     return frame
 
 
+def fitted_rows(scene: Scene, target: Target) -> Target:
+    """``target`` (in cells) with only the rows a framed picture needs (the model's
+    projected height plus the margin), at most the rows it has."""
+    from termshade.framing import fitted_height
+
+    w, h, aspect = target.pixels(scene.settings.mode)
+    step = h // target.rows
+    rows = fitted_height(scene, w, h, aspect, step=step) // step
+    return replace(target, rows=max(rows, 1))
+
+
 def _check_cells(target: Target, mode: str, width: int, height: int) -> None:
     """Refuse cells whose frame would be too large to render, saying so in cells."""
     if renderable(width, height):

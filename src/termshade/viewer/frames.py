@@ -294,7 +294,7 @@ def picture_image(
         from termshade.compare import compare_image, compare_labels
 
         image = compare_image(shown, state.compare, target, time=state.light_time)
-        return image, compare_labels(shown, state.compare, cols, rows), None, None
+        return image, compare_labels(shown, state.compare, target), None, None
     rendered = render_for(shown, replace(target, shows=()), state.light_time)
     frame = overlaid(rendered, target.shows)
     return rgba8(frame.color, frame.mask), Cells.blank(rows, cols), frame.lines, rendered
