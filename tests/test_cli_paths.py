@@ -93,6 +93,7 @@ def test_dash_model_errors_name_standard_input(monkeypatch, capsys):
         ),
         (["record", "cube", "-o", "x.gif", "--seconds", "1e9"], "--seconds: 1e9 is out of range"),
         (["view", "cube", "--fps", "1e9"], "--fps: 1e9 is out of range"),
+        (["view", "cube", "--fps", "0"], "--fps: 0 is out of range (above 0, at most 1000)"),
         (["explain", "cube", "--pixel", "-1,2"], None),
     ],
 )

@@ -103,7 +103,10 @@ size.bounds = (1, 16384, False)  # type: ignore[attr-defined]
 def ranged(kind: type, low: float, high: float, *, open_low: bool = False) -> Callable[[str], Any]:
     """A parser of values of ``kind`` (int or float) in ``[low, high]`` (``(low, high]``
     with ``open_low``); a value outside is a one-line error that names the range."""
-    shown = f"{'more than ' if open_low else ''}{bound_text(low)} to {bound_text(high)}"
+    if open_low:
+        shown = f"above {bound_text(low)}, at most {bound_text(high)}"
+    else:
+        shown = f"{bound_text(low)} to {bound_text(high)}"
 
     def parse(text: str):
         try:
@@ -488,7 +491,7 @@ def _add_record(sub: argparse._SubParsersAction) -> None:
         "--seconds",
         type=positive(float, 86400),
         metavar="S",
-        help="record S seconds instead of one full orbit, more than 0 to 86400 (a day)",
+        help="record S seconds instead of one full orbit, above 0, at most 86400 (a day)",
     )
     p.add_argument(
         "--size",

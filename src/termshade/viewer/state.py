@@ -60,7 +60,7 @@ HELP_LINES = (
     "",
     "w wire    c cull    f fill    s shade",
     "  (a dense mesh: a coarser lattice and the outline, status: drawn/edges)",
-    "1 flat    2 Gouraud 3 Phong   b Phong/Blinn",
+    "1 flat    2 Gouraud  3 Phong  b Phong/Blinn",
     "g glyphs: the next set the terminal shows (half, quadrant, sextant, ...)",
     "arrows, mouse drag  orbit the camera",
     "+ -  zoom           l  light orbit on/off",
@@ -68,7 +68,7 @@ HELP_LINES = (
     "a d e  ambient, diffuse, specular term on/off",
     "v compare: shading, specular, terms, off   p explain the centre pixel",
     "o overlays (normals, light, depth, normal colours)",
-    "r reset view and light (keeps the glyphs)   h ? this help   q Esc quit",
+    "r reset view, light and settings (keeps the glyphs)   h ? help   q Esc quit",
 )
 
 
