@@ -197,6 +197,18 @@ def test_a_scene_naming_a_missing_mesh_gives_its_line_and_where_it_looked(tmp_pa
     assert run("render", "cube", "--scene", "s.toml", "-o", "x.png", cwd=tmp_path).returncode == 0
 
 
+def test_a_scene_of_zero_width_says_so_for_a_png(tmp_path):
+    (tmp_path / "s.toml").write_text("[image]\nheight = 30\nwidth = 0\n")
+    r = run("render", "cube", "--scene", "s.toml", "-o", "x.png", cwd=tmp_path)
+    assert r.returncode == 2 and not (tmp_path / "x.png").exists()
+    assert r.stderr == (
+        "termshade: error: s.toml:3: image.width = 0: a png image needs at least 1 pixel "
+        "a side (or give --size WxH)\n"
+    )
+    ok = run("render", "cube", "--scene", "s.toml", "-o", "x.png", "--size", "8x6", cwd=tmp_path)
+    assert ok.returncode == 0 and (tmp_path / "x.png").exists()
+
+
 @pytest.mark.slow
 def test_every_bad_file_is_a_clean_error():
     files = sorted(p for p in BAD.iterdir() if p.is_file() and p.suffix != ".mtl")

@@ -12,6 +12,7 @@ import sys
 from dataclasses import replace
 
 from termshade.api import keep_prepared, rehearsal
+from termshade.errors import SceneError
 from termshade.framing import fitted_height
 from termshade.graphics import Pixels, detect, told_background, truecolor_named
 from termshade.io.tables import kept_pairs
@@ -107,6 +108,8 @@ def output_target(scene: Scene, args: argparse.Namespace, kind: str) -> Target:
     shows = tuple(args.show or ())
     if kind in ("png", "npy", *PROTOCOLS):  # a protocol's file: at its own pixel size
         width, height = args.size or (scene.width, scene.height)
+        if not args.size and args.scene and 0 in (width, height):
+            raise empty_image(args.scene, "width" if width == 0 else "height", kind)
         if kind in PROTOCOLS:
             return Target(kind=kind, width=width, height=height, cols=0, rows=0, shows=shows)
         return Target(kind=kind, width=width, height=height, shows=shows)
@@ -166,6 +169,22 @@ def over_background(target: Target, pixels: Pixels, samples: int | None, mode: s
         return target
     known = replace(target, background=background)
     return replace(known, samples=samples or still_samples(known, mode))
+
+
+def empty_image(scene_file: str, key: str, kind: str) -> SceneError:
+    """The error of a scene file whose ``[image]`` size is 0 for an output in pixels
+    (0 is allowed for cells, which size themselves), at that key's line."""
+    from termshade.scenefile import file_text, key_line
+
+    try:
+        line = key_line(file_text(scene_file), f"image.{key}")
+    except SceneError:
+        line = None
+    return SceneError(
+        f"image.{key} = 0: a {kind} image needs at least 1 pixel a side (or give --size WxH)",
+        scene_file,
+        line,
+    )
 
 
 def note_thinned(frame: Frame, scene: Scene) -> None:
