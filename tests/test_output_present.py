@@ -148,22 +148,28 @@ def test_line_colours_too_dark_to_see_are_left_to_the_terminal():
 
     fg = np.array([[[5, 5, 5], [204, 52, 1], [70, 70, 70], [0, 0, 0]]], np.uint8)
     has = np.array([[True, True, True, False]])
-    cells = Cells(
-        np.full((1, 4), 0x2588, np.uint32), fg, np.zeros_like(fg), has, np.zeros_like(has)
-    )
+    bg = fg[:, ::-1].copy()  # 0 0 0 (unset), #464646, orange, #050505
+    has_bg = has[:, ::-1].copy()
+    cells = Cells(np.full((1, 4), 0x2580, np.uint32), fg, bg, has, has_bg)
     out = readable_lines(cells)
-    # #050505 (OKLab L 0.07) goes; orange (0.58) and #464646 (0.41) stay
+    # #050505 (OKLab L 0.07) goes, as a foreground and as a background (no black block
+    # where a dark line shares a cell with a light one); orange (0.58), #464646 (0.41) stay
     assert out.has_fg.tolist() == [[False, True, True, False]]
-    assert np.array_equal(out.fg, fg) and DARK_LINE == 0.3
+    assert out.has_bg.tolist() == [[False, True, True, False]]
+    assert np.array_equal(out.fg, fg) and np.array_equal(out.bg, bg) and DARK_LINE == 0.3
     assert readable_lines(out) is out  # nothing left to change
 
 
 def test_a_black_material_wireframe_is_drawn_in_the_default_foreground():
     from termshade.output.palette import oklab
 
-    for mode in ("wire", "cull", "shade"):
+    for glyphs, depth, mode in [
+        (glyphs, depth, mode)
+        for glyphs, depth in (("sextant", 2**24), ("half", 256))  # half: tmux's default
+        for mode in ("wire", "cull", "shade")
+    ]:
         scene = termshade.make_scene("tux", settings={"mode": mode})
-        target = Target(kind="lines", glyphs="sextant", cols=60, rows=20)
+        target = Target(kind="lines", glyphs=glyphs, depth=depth, cols=60, rows=20)
         cells = to_cells(render_for(scene, target), target, mode)
         shown = oklab(cells.fg[cells.has_fg])[:, 0]
         if mode == "shade":  # lit faces keep their dark colours
@@ -171,3 +177,5 @@ def test_a_black_material_wireframe_is_drawn_in_the_default_foreground():
         else:
             assert len(shown) and shown.min() >= 0.3
             assert (~cells.has_fg & (cells.chars != 0x20)).sum() > 50  # the black body's lines
+            behind = oklab(cells.bg[cells.has_bg])[:, 0]
+            assert not len(behind) or behind.min() >= 0.3  # no black blocks

@@ -259,19 +259,27 @@ DARK_LINE = 0.3
 """OKLab lightness below which a line's colour is left to the terminal: such a cell's
 foreground is the default one (Tux's black material, ``Kd`` 0.02, drew its wireframe in
 ``#050505``, unseen on a dark terminal; the default foreground is made to be seen on
-the terminal's own background, whatever that is)."""
+the terminal's own background, whatever that is), and such a background (where a dark
+line shares a cell with a light one) the default background, not a black block."""
 
 
 def readable_lines(cells: Cells, dark: float = DARK_LINE) -> Cells:
     """``cells`` of a line mode with every foreground darker than OKLab lightness ``dark``
-    taken back to the terminal's default (``has_fg`` False there)."""
-    if not cells.has_fg.any():
+    taken back to the terminal's default (``has_fg`` False there), and every such
+    background too (``has_bg`` False)."""
+    fg = cells.has_fg & _darker(cells.fg, cells.has_fg, dark)
+    bg = cells.has_bg & _darker(cells.bg, cells.has_bg, dark)
+    if not (fg.any() or bg.any()):
         return cells
-    lightness = oklab(cells.fg)[..., 0]
-    unseen = cells.has_fg & (lightness < dark)
-    if not unseen.any():
-        return cells
-    return replace(cells, has_fg=cells.has_fg & ~unseen)
+    return replace(cells, has_fg=cells.has_fg & ~fg, has_bg=cells.has_bg & ~bg)
+
+
+def _darker(rgb: np.ndarray, has: np.ndarray, dark: float) -> np.ndarray:
+    """Where ``rgb`` (..., 3) uint8 is set (``has``) and darker than OKLab ``dark``."""
+    out = np.zeros(has.shape, bool)
+    if has.any():
+        out[has] = oklab(rgb[has])[:, 0] < dark
+    return out
 
 
 def rgba8(color: np.ndarray, mask: np.ndarray) -> np.ndarray:
