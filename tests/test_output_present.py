@@ -179,3 +179,18 @@ def test_a_black_material_wireframe_is_drawn_in_the_default_foreground():
             assert (~cells.has_fg & (cells.chars != 0x20)).sum() > 50  # the black body's lines
             behind = oklab(cells.bg[cells.has_bg])[:, 0]
             assert not len(behind) or behind.min() >= 0.3  # no black blocks
+
+
+@pytest.mark.parametrize("depth", [256, 16])
+@pytest.mark.parametrize("mode", ["wire", "cull"])
+def test_lines_in_a_palette_are_one_colour_not_dashes(mode, depth):
+    from termshade.output.palette import for_depth
+
+    scene = termshade.make_scene("teapot", settings={"mode": mode})  # one material
+    target = Target(kind="lines", glyphs="half", depth=depth, cols=60, rows=20)
+    cells = to_cells(render_for(scene, target), target, mode)
+    shown = {tuple(c) for c in cells.fg[cells.has_fg].tolist()}
+    shown |= {tuple(c) for c in cells.bg[cells.has_bg].tolist()}
+    palette = for_depth(depth)
+    assert palette is not None and len(shown) == 1  # the copper's nearest, no dither dashes
+    assert shown <= {tuple(c) for c in palette.rgb.tolist()}

@@ -35,7 +35,7 @@ from .color import TRUECOLOR
 from .files import atomic_write, npy_bytes, png_bytes
 from .fit import TWO_COLOUR_SETS, downsample, on_background
 from .glyphs import LINE_MODES, GlyphSet, default_glyphs, glyph_set
-from .palette import for_depth, oklab
+from .palette import Palette, for_depth, oklab, quantize
 from .pixels import PROTOCOLS, encode
 from .sixel import REGISTERS
 
@@ -249,10 +249,30 @@ def to_cells(frame: Frame, target: Target, mode: str = "shade") -> Cells:
     if target.background is not None and use_color and glyphs.name in TWO_COLOUR_SETS:
         color, mask = on_background(color, mask, glyphs.across, glyphs.down, target.background)
     palette = for_depth(target.depth) if use_color else None  # 256 and 16: dithered
+    if palette is not None and mode in LINE_MODES:
+        color = solid_lines(color, palette)
     cells = glyphs.cells(color, mask, use_color, target.ramp, palette)
     if use_color and mode in LINE_MODES:
         cells = readable_lines(cells)
     return cells
+
+
+def solid_lines(color: np.ndarray, palette: Palette) -> np.ndarray:
+    """A line mode's frame in ``palette``'s nearest colours, undithered: a line is one
+    sample wide, so the ordered dither drew it as dashes of two colours (the teapot's
+    copper lines in 256 colours, 172 and 173 by turns); the cells then find each
+    colour in the palette as it is.
+
+    Parameters
+    ----------
+    color : ndarray, shape (H, W, 3), float
+
+    Returns
+    -------
+    ndarray, shape (H, W, 3), float32
+    """
+    index = quantize(to_rgb8(color), palette, dither=False)
+    return palette.rgb[index].astype(np.float32) / np.float32(255.0)
 
 
 DARK_LINE = 0.3
