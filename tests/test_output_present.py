@@ -182,8 +182,8 @@ def test_a_black_material_wireframe_is_drawn_in_the_default_foreground():
 
 
 @pytest.mark.parametrize("depth", [256, 16])
-@pytest.mark.parametrize("mode", ["wire", "cull"])
-def test_lines_in_a_palette_are_one_colour_not_dashes(mode, depth):
+@pytest.mark.parametrize("mode", ["wire", "cull", "fill"])
+def test_unlit_modes_in_a_palette_are_one_colour_not_a_pattern(mode, depth):
     from termshade.output.palette import for_depth
 
     scene = termshade.make_scene("teapot", settings={"mode": mode})  # one material
@@ -192,5 +192,6 @@ def test_lines_in_a_palette_are_one_colour_not_dashes(mode, depth):
     shown = {tuple(c) for c in cells.fg[cells.has_fg].tolist()}
     shown |= {tuple(c) for c in cells.bg[cells.has_bg].tolist()}
     palette = for_depth(depth)
-    assert palette is not None and len(shown) == 1  # the copper's nearest, no dither dashes
+    assert palette is not None and len(shown) == 1  # the copper's nearest: no dashes, no
+    # checkerboard
     assert shown <= {tuple(c) for c in palette.rgb.tolist()}

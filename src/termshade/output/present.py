@@ -249,18 +249,24 @@ def to_cells(frame: Frame, target: Target, mode: str = "shade") -> Cells:
     if target.background is not None and use_color and glyphs.name in TWO_COLOUR_SETS:
         color, mask = on_background(color, mask, glyphs.across, glyphs.down, target.background)
     palette = for_depth(target.depth) if use_color else None  # 256 and 16: dithered
-    if palette is not None and mode in LINE_MODES:
-        color = solid_lines(color, palette)
+    if palette is not None and mode in UNLIT_MODES:
+        color = undithered(color, palette)
     cells = glyphs.cells(color, mask, use_color, target.ramp, palette)
     if use_color and mode in LINE_MODES:
         cells = readable_lines(cells)
     return cells
 
 
-def solid_lines(color: np.ndarray, palette: Palette) -> np.ndarray:
-    """A line mode's frame in ``palette``'s nearest colours, undithered: a line is one
-    sample wide, so the ordered dither drew it as dashes of two colours (the teapot's
-    copper lines in 256 colours, 172 and 173 by turns); the cells then find each
+UNLIT_MODES = ("wire", "cull", "fill")
+"""The render modes that draw each face in its material's colour, unlit (spec section
+7): one colour per material, drawn in a palette undithered (:func:`undithered`)."""
+
+
+def undithered(color: np.ndarray, palette: Palette) -> np.ndarray:
+    """An unlit mode's frame in ``palette``'s nearest colours, undithered. Its colours
+    are the materials' own, one each, so a dither shows no shading, only a pattern: a
+    line (one sample wide) drew as dashes of two colours (the teapot's copper, 172 and
+    173 by turns) and ``fill`` as a checkerboard of them. The cells then find each
     colour in the palette as it is.
 
     Parameters
