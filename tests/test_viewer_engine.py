@@ -19,9 +19,12 @@ def state(tmp_path, monkeypatch):
     return tmp_path
 
 
-def test_compiling_shows_the_progress(state, monkeypatch):
+def test_compiling_shows_the_progress_and_since_when(state, monkeypatch):
     monkeypatch.setattr(warmup, "progress", lambda: 0.4)
-    assert engine.Engine().note(0.0) == "numpy, compiling 40%"
+    e = engine.Engine()
+    assert e.note(0.0) == "numpy, compiling 40%"
+    assert e.note(0.1) == "numpy, compiling 40%"  # looked again only after POLL
+    assert e.note(12.4) == "numpy, compiling 40%, 12 s"  # a long first step still moves
 
 
 def test_without_a_compile_running_it_says_numpy(state):

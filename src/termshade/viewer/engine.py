@@ -2,7 +2,9 @@
 
 On a cold cache the viewer starts on the plain numpy path while
 :mod:`termshade.warmup` compiles in a background process; the status line
-says ``numpy, compiling 40 %``. When the compile is done, a thread imports
+says ``numpy, compiling 40%, 12 s`` (the seconds since the viewer saw the compile
+start: its first step, numba's import and the largest kernels, shows 0 % for a
+quarter of a minute). When the compile is done, a thread imports
 numba and loads the kernels from the cache, and the next frames run on them;
 the note disappears.
 """
@@ -29,6 +31,7 @@ class Engine:
         self._loader: threading.Thread | None = None
         self._checked = float("-inf")
         self._first: float | None = None
+        self._compile_seen: float | None = None
         self._note = ""
 
     def note(self, now: float) -> str:
@@ -37,10 +40,10 @@ class Engine:
             self._first = now
         if now - self._checked >= POLL:
             self._checked = now
-            self._note = self._look(now - self._first >= SETTLE)
+            self._note = self._look(now, now - self._first >= SETTLE)
         return self._note
 
-    def _look(self, settled: bool) -> str:
+    def _look(self, now: float, settled: bool) -> str:
         if kernels.compiled():
             return ""
         if kernels.setting() == "plain":
@@ -55,7 +58,12 @@ class Engine:
         if done is None and warmup.wanted():  # not started yet, or the compiler died
             warmup.start()
             done = 0.0
-        return "numpy" if done is None else f"numpy, compiling {done:.0%}"
+        if done is None:
+            return "numpy"
+        if self._compile_seen is None:
+            self._compile_seen = now
+        seconds = now - self._compile_seen
+        return f"numpy, compiling {done:.0%}" + (f", {seconds:.0f} s" if seconds >= 1 else "")
 
 
 def _load_numba() -> None:
