@@ -11,7 +11,6 @@ from typing import TextIO
 from termshade.api import with_mesh
 from termshade.errors import MeshError, SceneError, UsageError
 from termshade.output.color import ColorChoice, decide_color
-from termshade.output.glyphs import utf8_locale
 from termshade.output.present import Target, cell_target
 from termshade.scene import Light, Scene
 from termshade.scenefile import read_scene_file
@@ -159,6 +158,8 @@ def lines_target(
     """The target of text with colour (standard output or ``.ans``) by the options. On
     standard output the default glyphs follow the locale (ASCII without UTF-8, as in
     the viewer); a ``.ans`` file is UTF-8, to be shown elsewhere."""
+    from termshade.output.glyphs import utf8_locale
+
     return cell_target(
         kind,
         depth,

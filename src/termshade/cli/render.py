@@ -7,19 +7,18 @@ graphics protocol (:mod:`termshade.graphics`; ``--pixels``), else in glyphs."""
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 from termshade.api import keep_prepared, rehearsal
 from termshade.errors import SceneError
 from termshade.framing import fitted_height
-from termshade.graphics import Pixels, detect, told_background, truecolor_named
-from termshade.io.tables import kept_pairs
 from termshade.output.color import TRUECOLOR, normalize_depth
 from termshade.output.files import atomic_write, is_regular
-from termshade.output.palette import for_depth
-from termshade.output.pixels import PROTOCOLS, SUFFIXES
+from termshade.output.kinds import PROTOCOLS, SUFFIXES
 from termshade.output.present import (
     Target,
     file_kind,
@@ -32,6 +31,9 @@ from termshade.pipeline import Frame
 from termshade.scene import Scene
 
 from .common import color_choice, lines_target, loaded_scene, text_size, write_stdout
+
+if TYPE_CHECKING:  # the terminal's questions: imported for a terminal only (a PNG: never)
+    from termshade.graphics import Pixels
 
 OUTPUTS = (".png", ".npy", ".txt", ".ans", *SUFFIXES)
 """The files ``-o`` writes."""
@@ -55,12 +57,14 @@ def output_kind(args: argparse.Namespace) -> str:
     return SUFFIXES.get("." + kind, kind)
 
 
-def terminal_pixels(args: argparse.Namespace, kind: str) -> Pixels:
-    """The pixel protocol of a frame for the terminal (``lines`` without ``-o``); sets
-    ``args.color_depth`` to truecolor when the terminal says it has direct colour and
-    neither ``--color-depth`` nor ``COLORTERM`` says a depth."""
+def terminal_pixels(args: argparse.Namespace, kind: str) -> Pixels | None:
+    """The pixel protocol of a frame for the terminal (``lines`` without ``-o``), None
+    for a file; sets ``args.color_depth`` to truecolor when the terminal says it has
+    direct colour and neither ``--color-depth`` nor ``COLORTERM`` says a depth."""
     if kind != "lines" or args.output not in (None, "-") or args.format:
-        return Pixels()
+        return None
+    from termshade.graphics import detect, truecolor_named
+
     ask = args.color_depth is None and args.color != "never" and not truecolor_named(os.environ)
     found = detect(args.pixels, os.environ, 0, 1, colour=ask)
     if ask and found.rgb:
@@ -72,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
     kind = output_kind(args)
     scene = loaded_scene(args)
     pixels = terminal_pixels(args, kind)
-    if pixels.protocol:
+    if pixels is not None and pixels.protocol:
         target = pixel_target(scene, args, pixels)
     else:
         target = output_target(scene, args, kind)
@@ -81,12 +85,13 @@ def run(args: argparse.Namespace) -> int:
     warming = rehearsal(lambda s: present(render_for(s, small), small, mode), scene)
     if target.in_cells and not args.rows:
         target = fitted_rows(scene, target)
-    target = over_background(target, pixels, args.samples, mode)
-    with kept_pairs(for_depth(target.depth) if target.in_cells else None):
+    if pixels is not None:
+        target = over_background(target, pixels, args.samples, mode)
+    with kept_palette(target):
         frame = render_for(scene, target, args.time)
         note_thinned(frame, scene)
         data = present(frame, target, mode)
-    if pixels.protocol:  # the prompt goes below the image
+    if pixels is not None and pixels.protocol:  # the prompt goes below the image
         data += b"\n"
     if warming is not None:
         warming.join()
@@ -96,6 +101,17 @@ def run(args: argparse.Namespace) -> int:
         atomic_write(args.output, data)
     keep_prepared(scene)  # the next render of this file starts from its preparation
     return 0
+
+
+def kept_palette(target: Target) -> contextlib.AbstractContextManager[object]:
+    """The palette's colour pairs kept between runs (:func:`~termshade.io.tables.kept_pairs`)
+    for a target in cells; nothing for one in pixels."""
+    if not target.in_cells:
+        return contextlib.nullcontext()
+    from termshade.io.tables import kept_pairs
+    from termshade.output.palette import for_depth
+
+    return kept_pairs(for_depth(target.depth))
 
 
 def output_target(scene: Scene, args: argparse.Namespace, kind: str) -> Target:
@@ -164,6 +180,8 @@ def over_background(target: Target, pixels: Pixels, samples: int | None, mode: s
     whose outer terminal is another): the edges fitted against that colour, and
     supersampled within :data:`~termshade.output.present.SAMPLE_BUDGET` unless
     ``--samples`` says how much."""
+    from termshade.graphics import told_background
+
     background = told_background(pixels, os.environ)
     if target.kind != "lines" or target.depth <= 0 or background is None:
         return target

@@ -40,13 +40,16 @@ of theirs (:func:`termshade.output.fit.palette_cells`). The characters do not ch
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from termshade import kernels
 from termshade.classcache import dataclass
 from termshade.jit import njit
 
-from .palette import Palette, quantize
+if TYPE_CHECKING:  # the palette is imported when cells are drawn in one
+    from .palette import Palette
 
 RAMP_10 = ".,:-=+*#%@"
 """Default 10-step ramp, dark to light."""
@@ -264,6 +267,8 @@ def snapped(color: np.ndarray, palette: Palette, cell: tuple[int, int] = (1, 1))
     -------
     ndarray, shape (H, W, 3), float32
     """
+    from .palette import quantize
+
     idx = quantize(to_rgb8(color), palette, cell=cell)
     return palette.rgb[idx].astype(np.float32) / np.float32(255.0)
 

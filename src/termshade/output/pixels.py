@@ -29,12 +29,7 @@ from termshade.classcache import dataclass
 
 from . import iterm, kitty, sixel
 from .files import png_bytes
-
-PROTOCOLS = ("kitty", "sixel", "iterm")
-"""The pixel protocols, best first (what ``auto`` prefers when a terminal has several)."""
-
-SUFFIXES = {".kitty": "kitty", ".six": "sixel", ".sixel": "sixel", ".iterm": "iterm"}
-"""Files ``render -o`` writes a protocol's escape stream to."""
+from .kinds import PROTOCOLS
 
 TMUX_START = b"\x1bPtmux;"
 

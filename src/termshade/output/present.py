@@ -19,25 +19,24 @@ from __future__ import annotations
 import os
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from termshade.classcache import dataclass
 from termshade.errors import UsageError
 from termshade.lines import terminal_spacing
-from termshade.pipeline import MAX_PIXELS, MAX_SIDE, Frame, render, renderable
+from termshade.pipeline import LINE_MODES, MAX_PIXELS, MAX_SIDE, Frame, render, renderable
 from termshade.scene import Scene
 
-from .ansi import encode_lines, encode_text
 from .cells import RAMP_10, RAMP_70, Cells, to_rgb8
 from .color import TRUECOLOR
 from .files import atomic_write, npy_bytes, png_bytes
-from .fit import TWO_COLOUR_SETS, downsample, on_background
-from .glyphs import LINE_MODES, GlyphSet, default_glyphs, glyph_set
-from .palette import Palette, for_depth, oklab, quantize
-from .pixels import PROTOCOLS, encode
-from .sixel import REGISTERS
+from .kinds import GLYPH_NAMES, PROTOCOLS, REGISTERS
+
+if TYPE_CHECKING:  # the encoders are imported where a target needs them (a PNG: none)
+    from .glyphs import GlyphSet
+    from .palette import Palette
 
 RAMPS = {"short": RAMP_10, "long": RAMP_70}
 """The character ramps of ``--ramp``, dark to light."""
@@ -137,7 +136,8 @@ class Target:
     def __post_init__(self) -> None:
         if self.kind not in CELL_KINDS + PIXEL_KINDS + PROTOCOL_KINDS:
             raise ValueError(f"unknown target kind {self.kind!r}")
-        glyph_set(self.glyphs)  # a known set
+        if self.glyphs not in GLYPH_NAMES:  # as glyph_set says it
+            raise ValueError(f"unknown glyph set {self.glyphs!r}; expected one of {GLYPH_NAMES}")
         object.__setattr__(self, "shows", tuple(self.shows))
         object.__setattr__(self, "ramp", RAMPS.get(self.ramp, self.ramp))
         if int(self.samples) != self.samples or self.samples < 1:
@@ -152,6 +152,8 @@ class Target:
 
     def glyph_set(self, mode: str = "shade") -> GlyphSet:
         """The glyph set frames of render ``mode`` are drawn with."""
+        from .glyphs import glyph_set
+
         return glyph_set("ramp" if self.kind == "txt" else self.glyphs, mode)
 
     def pixels(self, mode: str = "shade") -> tuple[int, int, float]:
@@ -179,6 +181,8 @@ def cell_target(
     samples: int = SAMPLES,
 ) -> Target:
     """A cells target with the default glyph set for ``depth`` unless ``glyphs`` is given."""
+    from .glyphs import default_glyphs
+
     return Target(
         kind=kind,
         depth=depth,
@@ -205,6 +209,8 @@ def render_for(scene: Scene, target: Target, time: float = 0.0) -> Frame:
     extra: dict[str, Any] = {"line_spacing": spacing} if spacing is not None else {}
     frame = render(scene, w * k, h * k, time=time, pixel_aspect=aspect, **extra)
     if k > 1:
+        from .fit import downsample
+
         color, mask, depth, face = downsample(
             frame.color, frame.mask, frame.depth, frame.face, k, target.background
         )
@@ -243,6 +249,9 @@ def _check_cells(target: Target, mode: str, width: int, height: int) -> None:
 
 def to_cells(frame: Frame, target: Target, mode: str = "shade") -> Cells:
     """``frame`` (rendered by :func:`render_for` for ``target``) as terminal cells."""
+    from .fit import TWO_COLOUR_SETS, on_background
+    from .palette import for_depth
+
     use_color = target.depth > 0 and target.kind != "txt"
     glyphs = target.glyph_set(mode)
     color, mask = frame.color, frame.mask
@@ -277,6 +286,8 @@ def undithered(color: np.ndarray, palette: Palette) -> np.ndarray:
     -------
     ndarray, shape (H, W, 3), float32
     """
+    from .palette import quantize
+
     index = quantize(to_rgb8(color), palette, dither=False)
     return palette.rgb[index].astype(np.float32) / np.float32(255.0)
 
@@ -302,6 +313,8 @@ def readable_lines(cells: Cells, dark: float = DARK_LINE) -> Cells:
 
 def _darker(rgb: np.ndarray, has: np.ndarray, dark: float) -> np.ndarray:
     """Where ``rgb`` (..., 3) uint8 is set (``has``) and darker than OKLab ``dark``."""
+    from .palette import oklab
+
     out = np.zeros(has.shape, bool)
     if has.any():
         out[has] = oklab(rgb[has])[:, 0] < dark
@@ -333,6 +346,8 @@ def present_cells(cells: Cells, target: Target) -> bytes:
     text at depth 0 and for ``txt``."""
     if target.kind not in ("lines", "ans", "txt"):
         raise ValueError(f"a {target.kind} target is not drawn as lines of text")
+    from .ansi import encode_lines, encode_text
+
     if target.depth > 0 and target.kind != "txt":
         return encode_lines(cells, target.depth) + b"\n"
     return (encode_text(cells) + "\n").encode("utf-8")
@@ -363,6 +378,8 @@ def present(frame: Frame, target: Target, mode: str = "shade") -> bytes:
         if frame.width == 0 or frame.height == 0:
             raise UsageError(f"cannot show a {frame.width}x{frame.height} image")
         rgba = rgba8(frame.color, frame.mask)
+        from .pixels import encode
+
         return encode(rgba, target.kind, target.cols, target.rows, colors=target.registers)
     raise ValueError(f"a {target.kind} target takes a stream of frames, not one")
 

@@ -35,16 +35,13 @@ import numpy as np
 from termshade import kernels
 from termshade.jit import njit
 
+from .kinds import REGISTERS
 from .palette import BAYER, Palette, quantize
 
 START = b"\x1bP0;1;0q"
 """DCS with P2 = 1 (pixels left out stay as they are)."""
 END = b"\x1b\\"
 
-REGISTERS = 256
-"""Colour registers used when the terminal does not say (xterm, foot, WezTerm,
-mlterm: 256 or more; the VT340 had 16, xterm ``-ti vt340`` reports 16 unless
-configured)."""
 
 PAIR_MAX = 64
 """Largest palette mapped by pairs of colours (see the module docstring)."""
