@@ -251,9 +251,11 @@ def _ramp_codes(ramp: str) -> np.ndarray:
     return np.array([ord(ch) for ch in ramp], dtype=np.uint32)
 
 
-def snapped(color: np.ndarray, palette: Palette, cell: tuple[int, int] = (1, 1)) -> np.ndarray:
-    """Each pixel's dithered palette colour as frame values (bytes / 255), whose 8-bit
-    codes (:func:`to_rgb8`) are the palette's bytes.
+def snapped(
+    color: np.ndarray, palette: Palette, cell: tuple[int, int] = (1, 1), dither: bool = True
+) -> np.ndarray:
+    """Each pixel's dithered palette colour (``dither`` False: its nearest) as frame
+    values (bytes / 255), whose 8-bit codes (:func:`to_rgb8`) are the palette's bytes.
 
     Parameters
     ----------
@@ -262,6 +264,8 @@ def snapped(color: np.ndarray, palette: Palette, cell: tuple[int, int] = (1, 1))
     cell : (across, down)
         Pixels per terminal cell: each cell is dithered as a whole (``quantize``'s
         ``cell``).
+    dither : bool
+        False: each pixel the palette colour nearest it (``quantize``'s ``dither``).
 
     Returns
     -------
@@ -269,7 +273,7 @@ def snapped(color: np.ndarray, palette: Palette, cell: tuple[int, int] = (1, 1))
     """
     from .palette import quantize
 
-    idx = quantize(to_rgb8(color), palette, cell=cell)
+    idx = quantize(to_rgb8(color), palette, cell=cell, dither=dither)
     return palette.rgb[idx].astype(np.float32) / np.float32(255.0)
 
 

@@ -29,14 +29,13 @@ from termshade.lines import terminal_spacing
 from termshade.pipeline import LINE_MODES, MAX_PIXELS, MAX_SIDE, Frame, render, renderable
 from termshade.scene import Scene
 
-from .cells import RAMP_10, RAMP_70, Cells, to_rgb8
+from .cells import RAMP_10, RAMP_70, Cells, snapped, to_rgb8
 from .color import TRUECOLOR
 from .files import atomic_write, npy_bytes, png_bytes
 from .kinds import GLYPH_NAMES, PROTOCOLS, REGISTERS
 
 if TYPE_CHECKING:  # the encoders are imported where a target needs them (a PNG: none)
     from .glyphs import GlyphSet
-    from .palette import Palette
 
 RAMPS = {"short": RAMP_10, "long": RAMP_70}
 """The character ramps of ``--ramp``, dark to light."""
@@ -259,7 +258,7 @@ def to_cells(frame: Frame, target: Target, mode: str = "shade") -> Cells:
         color, mask = on_background(color, mask, glyphs.across, glyphs.down, target.background)
     palette = for_depth(target.depth) if use_color else None  # 256 and 16: dithered
     if palette is not None and mode in UNLIT_MODES:
-        color = undithered(color, palette)
+        color = snapped(color, palette, dither=False)
     cells = glyphs.cells(color, mask, use_color, target.ramp, palette)
     if use_color and mode in LINE_MODES:
         cells = readable_lines(cells)
@@ -268,28 +267,11 @@ def to_cells(frame: Frame, target: Target, mode: str = "shade") -> Cells:
 
 UNLIT_MODES = ("wire", "cull", "fill")
 """The render modes that draw each face in its material's colour, unlit (spec section
-7): one colour per material, drawn in a palette undithered (:func:`undithered`)."""
-
-
-def undithered(color: np.ndarray, palette: Palette) -> np.ndarray:
-    """An unlit mode's frame in ``palette``'s nearest colours, undithered. Its colours
-    are the materials' own, one each, so a dither shows no shading, only a pattern: a
-    line (one sample wide) drew as dashes of two colours (the teapot's copper, 172 and
-    173 by turns) and ``fill`` as a checkerboard of them. The cells then find each
-    colour in the palette as it is.
-
-    Parameters
-    ----------
-    color : ndarray, shape (H, W, 3), float
-
-    Returns
-    -------
-    ndarray, shape (H, W, 3), float32
-    """
-    from .palette import quantize
-
-    index = quantize(to_rgb8(color), palette, dither=False)
-    return palette.rgb[index].astype(np.float32) / np.float32(255.0)
+7): one colour per material, so in a palette a dither shows no shading, only a
+pattern (a line, one sample wide, drew as dashes of two colours, the teapot's copper
+172 and 173 by turns; ``fill`` as a checkerboard of them). Their frames are taken to
+the palette's nearest colours undithered first (:func:`~.cells.snapped`); the cells
+then find each colour in the palette as it is."""
 
 
 DARK_LINE = 0.3
