@@ -380,6 +380,21 @@ def fitted_height(
     from termshade.pipeline import cached_render_mesh
 
     rm = cached_render_mesh(scene.mesh, scene.model.crease_angle)
+    key = (scene.model, scene.camera, int(width), steps, step, float(pixel_aspect))
+    # kept per mesh, as framed's cameras: the viewer's compare panels ask each frame
+    return _cached(
+        _FITTED, rm, key, lambda: _fitted_height(scene, rm, width, steps, step, pixel_aspect)
+    )
+
+
+_FITTED: weakref.WeakKeyDictionary[RenderMesh, dict] = weakref.WeakKeyDictionary()
+
+
+def _fitted_height(
+    scene: Scene, rm: RenderMesh, width: int, steps: int, step: int, pixel_aspect: float
+) -> int:
+    """:func:`fitted_height` of a framed scene whose mesh is ``rm``: ``steps`` rows of
+    ``step`` pixels at most."""
     if not SIZE_RANGE[0] <= world_size(scene, rm) <= SIZE_RANGE[1]:
         return steps * step
     q = aligned(scene, rm, scene.camera.direction)[0]
