@@ -410,10 +410,15 @@ def scene_text(raw: bytes, p: Path) -> str:
         ) from None
 
 
-def file_text(path: str | os.PathLike[str]) -> str:
-    """The text of the scene file ``path`` as :func:`read_scene_file` reads it."""
+def line_in_file(path: str | os.PathLike[str], dotted: str) -> int | None:
+    """:func:`key_line` of ``dotted`` in the scene file ``path`` as :func:`read_scene_file`
+    reads it; None also when the file cannot be read again (for an error found later,
+    such as a ``model.source`` that names no file)."""
     p = Path(path)
-    return scene_text(_scene_bytes(p), p)
+    try:
+        return key_line(scene_text(_scene_bytes(p), p), dotted)
+    except SceneError:
+        return None
 
 
 def read_scene_file(path: str | os.PathLike[str]) -> Scene:

@@ -84,13 +84,10 @@ def missing_source(scene_file: str, source: str) -> SceneError:
     with where it was looked for (beside the scene file, then the current folder)."""
     from pathlib import Path
 
-    from termshade.scenefile import file_text, key_line
+    from termshade.scenefile import line_in_file
 
     path = Path(scene_file)
-    try:
-        line = key_line(file_text(path), "model.source")
-    except SceneError:
-        line = None
+    line = line_in_file(path, "model.source")
     places: list[str] = []
     if not Path(source).is_absolute():
         for place in (path.parent / source, Path(source)):

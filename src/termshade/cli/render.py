@@ -192,16 +192,12 @@ def over_background(target: Target, pixels: Pixels, samples: int | None, mode: s
 def empty_image(scene_file: str, key: str, kind: str) -> SceneError:
     """The error of a scene file whose ``[image]`` size is 0 for an output in pixels
     (0 is allowed for cells, which size themselves), at that key's line."""
-    from termshade.scenefile import file_text, key_line
+    from termshade.scenefile import line_in_file
 
-    try:
-        line = key_line(file_text(scene_file), f"image.{key}")
-    except SceneError:
-        line = None
     return SceneError(
         f"image.{key} = 0: a {kind} image needs at least 1 pixel a side (or give --size WxH)",
         scene_file,
-        line,
+        line_in_file(scene_file, f"image.{key}"),
     )
 
 
