@@ -13,25 +13,16 @@ from typing import Any
 
 from termshade import __version__
 from termshade.errors import UsageError, bound_text
+from termshade.output.kinds import CHOICES
 from termshade.scene import MODES, SHADINGS, SPECULAR_MODELS
 
 COMMANDS = ("render", "view", "compare", "explain", "record")
 """The subcommands; ``termshade.cli.<name>`` runs each (``run(args) -> int``)."""
 
 SHOWS = ("normals", "light", "depth", "normal-colors")
-#: ``termshade.output.glyphs.CHOICES`` (not imported here: ``--help`` and ``--version``
-#: start without numpy; a test keeps the two equal).
-GLYPH_CHOICES = (
-    "ramp",
-    "ascii",
-    "half",
-    "quadrant",
-    "sextant",
-    "mosaic",
-    "wedge",
-    "octant",
-    "braille",
-)
+#: ``termshade.output.glyphs.CHOICES``, from the module of names that imports nothing
+#: (``--help`` and ``--version`` start without numpy).
+GLYPH_CHOICES = CHOICES
 WHATS = ("shading", "specular", "terms")
 MAX_CELLS = 4096
 """Largest ``--cols`` and ``--rows``."""

@@ -16,6 +16,7 @@ import numpy as np
 from termshade.classcache import dataclass
 from termshade.errors import UsageError
 
+from . import kinds
 from .blocks import mosaic_shapes
 from .cells import RAMP_10, Cells, cells_ascii, cells_braille, cells_half
 from .fit import cells_octant, cells_quadrant_fit, cells_sextant
@@ -128,7 +129,7 @@ and ``wedge``, those with the smooth mosaics' diagonal wedges too
 (:mod:`termshade.output.wedges`); their line modes are drawn in sextants.
 ``braille-dots``, a dot wherever a line is, draws braille's line modes."""
 
-CHOICES = ("ramp", "ascii", "half", "quadrant", "sextant", "mosaic", "wedge", "octant", "braille")
+CHOICES = kinds.CHOICES
 """The sets a user chooses with ``--glyphs`` (and ``g`` in the viewer)."""
 
 SEXTANT_TERMINALS = ("kitty", "foot", "VTE", "WezTerm", "Contour", "Ghostty")

@@ -2,7 +2,7 @@
 to read a file's suffix without importing the encoders (a PNG's start needs none of them).
 
 Each name here is re-exported where its encoder lives (:mod:`.pixels`, :mod:`.sixel`,
-:mod:`.glyphs`), and tests keep the two the same.
+:mod:`.glyphs`, :mod:`termshade.cli.options`), and tests keep the two the same.
 """
 
 from __future__ import annotations
@@ -17,6 +17,9 @@ REGISTERS = 256
 """Colour registers used when the terminal does not say (xterm, foot, WezTerm,
 mlterm: 256 or more; the VT340 had 16, xterm ``-ti vt340`` reports 16 unless
 configured)."""
+
+CHOICES = ("ramp", "ascii", "half", "quadrant", "sextant", "mosaic", "wedge", "octant", "braille")
+"""The glyph sets a user chooses with ``--glyphs`` (and ``g`` in the viewer)."""
 
 GLYPH_NAMES = (
     "ramp",
