@@ -224,7 +224,9 @@ def test_equal_depth_overlap_keeps_the_first():
     assert set(np.unique(k[0])) == {-1, 0} and k[3].max() == 3
 
 
-def test_degenerate_triangles():
+@pytest.mark.parametrize("block", [1 << 15, 1, 2])
+def test_degenerate_triangles(block, monkeypatch):
+    monkeypatch.setattr(plain, "BLOCK", block)  # blocks of faces, some all invalid
     tris = [
         (1, 1),
         (5, 5),
@@ -517,6 +519,7 @@ def test_meshes_turned_and_close(source, monkeypatch):
 
 def test_small_batches_give_the_same_pixels(monkeypatch):
     # triangles and fragments split into many batches: ties and the depth test across them
+    monkeypatch.setattr(plain, "BLOCK", 5)
     monkeypatch.setattr(plain, "ROWS_PER_BATCH", 3)
     monkeypatch.setattr(plain, "FRAGMENTS_PER_BATCH", 5)
     draw_pixels([(0, 0), (8, 0), (0, 8)] * 4, 8, 8)
@@ -528,10 +531,13 @@ def test_small_batches_give_the_same_pixels(monkeypatch):
         visibility_both(scene, 57, 31, monkeypatch)
 
 
+@pytest.mark.parametrize("block", [1 << 15, 97])
 @pytest.mark.parametrize("case", ["teapot", "inside", "near"])
-def test_same_bits_as_the_kernel(case, monkeypatch):
+def test_same_bits_as_the_kernel(case, block, monkeypatch):
     """Not only within rounding: the same float operations in the same order give the
-    kernel's depth and barycentrics bit for bit (also where faces are clipped)."""
+    kernel's depth and barycentrics bit for bit (also where faces are clipped), whatever
+    the blocks of vertices and faces of the first passes."""
+    monkeypatch.setattr(plain, "BLOCK", block)
     if case == "near":
         pos = [
             (-10, -1, -10),

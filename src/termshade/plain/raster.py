@@ -54,6 +54,10 @@ Steps of :func:`rasterize`
    zero area, empty boxes, beyond the far plane (:func:`whole_triangles`);
    the others are clipped in clip space, a face at a time in Python, into fans
    of screen triangles (:func:`clipped_triangles`, rare);
+   Steps 1 and 2 take :data:`BLOCK` vertices or faces at a time: a dense mesh's
+   first passes are then a few small temporaries used again and again, not a
+   dozen arrays as long as the mesh, each of whose pages the system must first
+   map (a 1.1M-triangle scan's first frame: 20-30 ms less);
 3. the pixel centres inside each screen triangle (:func:`fragments`), their
    perspective-correct weights and depth, the depth test (:class:`DepthTest`)
    and the writes, a batch of fragments at a time.
@@ -78,6 +82,7 @@ GUARD = float(1 << 21)  # pixels: larger screen coordinates are clipped away
 FAN = 8  # drawing order of fan triangle t of face f: FAN f + t (a clipped polygon: <= 8 corners)
 ROWS_PER_BATCH = 1 << 13  # triangle rows set up at once
 FRAGMENTS_PER_BATCH = 1 << 14  # fragments (or line samples) shaded and depth-tested at once
+BLOCK = 1 << 15  # vertices or faces of a first pass at a time (their temporaries: ~1 MB)
 _EYE3 = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 
 
@@ -104,10 +109,11 @@ def view_space(positions: np.ndarray, mv: np.ndarray) -> np.ndarray:
     gathers from 1-D rows much faster than rows of a 2-D array). Summed left to
     right, as the kernel does (``@`` may round differently)."""
     p = np.asarray(positions, np.float64)
-    x, y, z = p[:, 0], p[:, 1], p[:, 2]
     out = np.empty((3, p.shape[0]))
-    for r in range(3):
-        out[r] = mv[r, 0] * x + mv[r, 1] * y + mv[r, 2] * z + mv[r, 3]
+    for s in range(0, p.shape[0], BLOCK):  # in blocks: small temporaries, reused
+        x, y, z = p[s : s + BLOCK, 0], p[s : s + BLOCK, 1], p[s : s + BLOCK, 2]
+        for r in range(3):
+            out[r, s : s + BLOCK] = mv[r, 0] * x + mv[r, 1] * y + mv[r, 2] * z + mv[r, 3]
     return out
 
 
@@ -165,25 +171,48 @@ class Vertices(NamedTuple):
 def screen_vertices(
     view: np.ndarray, perspective: bool, sx: float, sy: float, near: float, width: int, height: int
 ) -> Vertices:
-    """Project view-space vertices (3, S) to fixed-point screen positions."""
+    """Project view-space vertices (3, S) to fixed-point screen positions, a block of
+    :data:`BLOCK` vertices at a time (each number as for all at once: the arithmetic is
+    elementwise; the blocks keep the temporaries small and their memory reused)."""
+    count = view.shape[1]
+    inside = np.empty(count, bool)
+    x, y, box = np.empty(count, np.int64), np.empty(count, np.int64), np.empty((count, 4), np.int16)
+    inv_w, depth = np.empty(count), np.empty(count)
+    for s in range(0, count, BLOCK):
+        e = min(s + BLOCK, count)
+        _screen_block(
+            view[:, s:e],
+            perspective,
+            sx,
+            sy,
+            near,
+            width,
+            height,
+            (inside[s:e], x[s:e], y[s:e], inv_w[s:e], depth[s:e], box[s:e]),
+        )
+    return Vertices(inside, x, y, inv_w, depth, box.view(np.int64)[:, 0])
+
+
+def _screen_block(view, perspective, sx, sy, near, width, height, out) -> None:
+    """:func:`screen_vertices` of the vertices (3, B) into ``out``: its six arrays' blocks."""
+    inside_out, x_out, y_out, inv_w_out, depth_out, box = out
     xc, yc, w, d = clip_coords(view, perspective, sx, sy)
     g = GUARD / max(width, height)  # the guard band, |x_c / w| <= g, in clip units
     inside = ~((d < near) | (np.abs(xc) > g * w) | (np.abs(yc) > g * w))
     if not inside.all():
         xc, yc, w = np.where(inside, xc, 0.0), np.where(inside, yc, 0.0), np.where(inside, w, 1.0)
-    inv_w = 1.0 / w
+    inv_w = np.divide(1.0, w, out=inv_w_out)
     x = fixed((xc * inv_w + 1.0) * (0.5 * width))
     y = fixed((1.0 - yc * inv_w) * (0.5 * height))
     if not inside.all():
         inv_w[~inside] = -1.0
+    inside_out[:], x_out[:], y_out[:], depth_out[:] = inside, x, y, d
     # Clamping each corner's value clamps the face's min / max alike; a first index
     # beyond the image (W) or a last one before it (-1) keeps the box empty.
-    box = np.empty((len(x), 4), np.int16)
     box[:, 0] = np.clip(first_centre(x), 0, width)
     box[:, 1] = np.clip(last_centre(x), -1, width - 1)
     box[:, 2] = np.clip(first_centre(y), 0, height)
     box[:, 3] = np.clip(last_centre(y), -1, height - 1)
-    return Vertices(inside, x, y, inv_w, d, box.view(np.int64)[:, 0])
 
 
 def centre_box(verts: Vertices, corners: list[np.ndarray]) -> list[np.ndarray]:
@@ -274,20 +303,8 @@ def whole_triangles(
     screen area is >= 0: it faces away), has zero area or lies beyond the far
     plane.
     """
-    if valid.all():
-        faces, corners = np.arange(len(triangles)), [triangles[:, k] for k in range(3)]
-    else:
-        faces = true_at(valid)
-        corners = [triangles[faces, k] for k in range(3)]
-    box = centre_box(verts, corners)
-    keep = (box[0] <= box[1]) & (box[2] <= box[3])  # most faces of a dense mesh: False
-    cut_faces = faces[:0]
-    if not verts.inside.all():
-        whole = verts.inside[corners[0]] & verts.inside[corners[1]] & verts.inside[corners[2]]
-        cut_faces = faces[true_at(~whole)]
-        keep &= whole
-    sel = true_at(keep)
-    faces, at, box = faces[sel], rows([c[sel] for c in corners]), [b[sel] for b in box]
+    faces, at, box, cut = _candidates(verts, triangles, valid)
+    cut_faces = faces[:0] if not cut else np.concatenate(cut)
     x, y = verts.x[at], verts.y[at]  # at: (3, T) the corners' vertex indices
     area = doubled_area(x, y)
     depth = verts.depth[at]
@@ -306,6 +323,40 @@ def whole_triangles(
         rows([b[sel] for b in box], np.int64),
         None,
     ), cut_faces
+
+
+def _candidates(
+    verts: Vertices, triangles: np.ndarray, valid: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, list[np.ndarray], list[np.ndarray]]:
+    """The faces (T,) with all corners inside and a box of pixel centres that is not
+    empty, their corners' vertices (3, T), boxes (4 arrays (T,)), and the list of
+    blocks of faces (each (N,)) with a corner outside; a block of :data:`BLOCK` faces
+    at a time."""
+    all_inside, all_valid = bool(verts.inside.all()), bool(valid.all())
+    found, cut = [], []
+    for s in range(0, len(triangles), BLOCK):
+        e = min(s + BLOCK, len(triangles))
+        if all_valid:
+            faces = np.arange(s, e)
+            corners = [triangles[s:e, k] for k in range(3)]
+        else:
+            faces = true_at(valid[s:e]) + s
+            corners = [triangles[faces, k] for k in range(3)]
+        box = centre_box(verts, corners)
+        keep = (box[0] <= box[1]) & (box[2] <= box[3])  # most faces of a dense mesh: False
+        if not all_inside:
+            inside = verts.inside
+            whole = inside[corners[0]] & inside[corners[1]] & inside[corners[2]]
+            cut.append(faces[true_at(~whole)])
+            keep &= whole
+        sel = true_at(keep)
+        found.append((faces[sel], [c[sel] for c in corners], [b[sel] for b in box]))
+    if not found:
+        return np.arange(0), np.zeros((3, 0), np.int64), [np.zeros(0, np.int16)] * 4, cut
+    faces = np.concatenate([f for f, _, _ in found])
+    at = rows([np.concatenate([c[k] for _, c, _ in found]) for k in range(3)])
+    box = [np.concatenate([b[k] for _, _, b in found]) for k in range(4)]
+    return faces, at, box, cut
 
 
 def orient(order, face, x, y, inv_w, depth, area, box, corner_bary) -> Triangles:
