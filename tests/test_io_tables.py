@@ -18,7 +18,14 @@ def cache(tmp_path, monkeypatch):
 
 
 def fresh() -> Palette:
-    return Palette.from_rgb(XTERM256.rgb, XTERM256.name, XTERM256.weight, XTERM256.light_weight)
+    return Palette.from_rgb(
+        XTERM256.rgb,
+        XTERM256.name,
+        XTERM256.weight,
+        XTERM256.light_weight,
+        XTERM256.floor,
+        XTERM256.lift,
+    )
 
 
 def copper() -> np.ndarray:
@@ -79,7 +86,11 @@ def test_the_key_names_the_colours_and_the_weights():
     a, b = fresh(), Palette.from_rgb(XTERM256.rgb, XTERM256.name, 0.5)
     c = Palette.from_rgb(XTERM256.rgb[::-1].copy(), XTERM256.name, XTERM256.weight)
     d = Palette.from_rgb(XTERM256.rgb, XTERM256.name, XTERM256.weight)  # one weight, 0.1
-    assert len({a.pairs_key, b.pairs_key, c.pairs_key, d.pairs_key}) == 4
+    w = XTERM256.weight, XTERM256.light_weight
+    e = Palette.from_rgb(XTERM256.rgb, XTERM256.name, *w, floor=0.2)  # another floor
+    f = Palette.from_rgb(XTERM256.rgb, XTERM256.name, *w, floor=XTERM256.floor, lift=0.1)
+    keys = {a.pairs_key, b.pairs_key, c.pairs_key, d.pairs_key, e.pairs_key, f.pairs_key}
+    assert len(keys) == 6
     assert a.pairs_key == fresh().pairs_key == XTERM256.pairs_key
 
 

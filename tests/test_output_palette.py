@@ -14,7 +14,7 @@ from termshade.output.palette import XTERM16, XTERM256, Palette, oklab, quantize
 
 def fresh(pal: Palette) -> Palette:
     """The same colours with an empty pair cache."""
-    return Palette.from_rgb(pal.rgb, pal.name, pal.weight, pal.light_weight)
+    return Palette.from_rgb(pal.rgb, pal.name, pal.weight, pal.light_weight, pal.floor, pal.lift)
 
 
 def patch(rgb: tuple[int, int, int], h: int = 16, w: int = 16) -> np.ndarray:
@@ -102,6 +102,14 @@ def test_palette_checks():
         Palette.from_rgb(np.zeros((2, 3)), light_weight=1.5)
     assert Palette.from_rgb(np.zeros((2, 3)), weight=0.3).light_weight == 0.3  # one weight
     assert XTERM256.weight == XTERM16.weight == P.LAMBDA == 0.1
+    assert (XTERM256.floor, XTERM256.lift) == (P.FLOOR_256, P.LIFT_256) == (0.185, 0.14)
+    assert XTERM16.floor == XTERM16.lift == 0.0
+    assert Palette.from_rgb(np.eye(3) * 255, floor=0.5).lift == 0.5  # the floor unless given
+    for bad in ({"floor": 1.5}, {"floor": -0.1}, {"floor": 0.3, "lift": 0.4}):
+        with pytest.raises(ValueError):
+            Palette.from_rgb(np.eye(3) * 255, **bad)
+    with pytest.raises(ValueError):  # above the lightest entry: no colour could be drawn
+        Palette.from_rgb(np.zeros((2, 3)), floor=0.1)
     assert XTERM256.light_weight == P.LIGHT_WEIGHT == 0.6
     assert XTERM16.light_weight == P.LIGHT_WEIGHT_16 == 0.3
 
@@ -117,33 +125,64 @@ def test_weight_follows_lightness_by_hand():
 @pytest.mark.parametrize(("weight", "light"), [(None, None), (0.1, 0.1), (1.0, 1.0), (0.0, 0.6)])
 def test_palette_colours_are_themselves(weight, light):
     # whatever the weight: a node that draws A alone (every node at weight 1) takes the
-    # nearer of its two nearest entries, and a pixel of a palette colour is that colour
+    # nearer of its two nearest entries, and a pixel of a palette colour is that colour;
+    # but 233, lighter than XTERM256's lift, is drawn above its floor (as 234)
     for base in (XTERM256, XTERM16):
         pal = base if weight is None else Palette.from_rgb(base.rgb, base.name, weight, light)
         img = pal.rgb[None, :, :]
-        assert (quantize(img, pal) == np.arange(len(pal))).all()
-        assert (quantize(img, pal, dither=False) == np.arange(len(pal))).all()
-        assert (quantize(img, pal, cell=(2, 3)) == np.arange(len(pal))).all()
+        own = np.arange(len(pal))
+        if pal.floor:
+            own[233 - 16] = 234 - 16
+        assert (quantize(img, pal) == own).all()
+        assert (quantize(img, pal, dither=False) == own).all()
+        assert (quantize(img, pal, cell=(2, 3)) == own).all()
 
 
-def test_dark_brown_keeps_its_hue_and_is_not_the_background():
-    # #1f1308, the teapot's ambient: its nearest xterm colour in OKLab is the grey 233
-    # (#121212, many terminals' background); the dither mixes colours that keep it
+def test_band_lightness_by_hand():
+    # L of a grey v is cbrt(linear(v / 255)): 232 (8): 8/255 = 0.031373 <= 0.04045, so
+    # 0.031373 / 12.92 = 0.0024282, cbrt 0.13444; 233 (18): ((0.070588 + 0.055) / 1.055)
+    # ** 2.4 = 0.119041 ** 2.4 = 0.0060486, cbrt 0.18220; 234 (28): 0.156212 ** 2.4 =
+    # 0.011612, cbrt 0.22645
+    lab = XTERM256.lab
+    assert lab[232 - 16, 0] == pytest.approx(0.13444, abs=1e-4)
+    assert lab[233 - 16, 0] == pytest.approx(0.18220, abs=1e-4)
+    assert lab[234 - 16, 0] == pytest.approx(0.22645, abs=1e-4)
+    band = np.flatnonzero(lab[:, 0] < XTERM256.floor) + 16
+    assert band.tolist() == [16, 232, 233]  # black and the two darkest greys
+    assert lab[232 - 16, 0] < XTERM256.lift < lab[233 - 16, 0]
+
+
+def test_dark_brown_is_not_the_background():
+    # #1f1308, the teapot's ambient (L 0.1995): its nearest xterm colour in OKLab is the
+    # grey 233 (#121212, the background of many terminals), 0.033 from it; with the
+    # floor it is 234 (#1c1c1c), 0.039 from it, one calm colour (no lattice of dots)
     colour = (0x1F, 0x13, 0x08)
-    assert quantize(patch(colour, 1, 1), XTERM256, dither=False)[0, 0] == 233 - 16
+    plain = Palette.from_rgb(XTERM256.rgb, "no floor", XTERM256.weight, XTERM256.light_weight)
+    assert quantize(patch(colour, 1, 1), plain, dither=False)[0, 0] == 233 - 16
+    assert delta_e(np.array([18, 18, 18]), np.array(colour)) == pytest.approx(0.0331, abs=5e-4)
+    assert quantize(patch(colour, 1, 1), XTERM256, dither=False)[0, 0] == 234 - 16
     idx = quantize(patch(colour), XTERM256)
-    used = XTERM256.rgb[np.unique(idx)].astype(int)
-    chroma = used.max(axis=1) - used.min(axis=1)
-    assert (chroma > 0).any(), "some pixels are not grey"
-    assert (idx != 233 - 16).any()
-    mean = XTERM256.rgb[idx].reshape(-1, 3).mean(axis=0)
-    # the mix: 233 and 52 (#5f0000) in about 1 : 5; its distance 0.022, 233 alone 0.033
-    assert delta_e(mean, np.array(colour)) < 0.025
-    assert delta_e(np.array([18, 18, 18]), np.array(colour)) > 0.033
-    lab, own = P.oklab_float(mean), P.oklab_float(np.array(colour))
-    assert lab[1] > 0 and lab[2] > 0  # a warm hue (#1f1308: 63 degrees), not grey
-    assert np.hypot(lab[1], lab[2]) > 0.5 * np.hypot(own[1], own[2])
-    assert abs(lab[0] - own[0]) < 0.01  # and its lightness
+    assert (idx == 234 - 16).all()
+    assert delta_e(np.array([28, 28, 28]), np.array(colour)) == pytest.approx(0.0390, abs=5e-4)
+
+
+@pytest.mark.parametrize(
+    ("colour", "in_band"),
+    [
+        ((0x1F, 0x08, 0x00), False),  # Tux's feet in the dark, L 0.171 (nearest: 233)
+        ((0x14, 0x14, 0x14), False),  # a grey just lighter than 233
+        ((0x0A, 0x0A, 0x0A), False),  # L cbrt(10 / 255 / 12.92) = 0.1448
+        ((0x09, 0x09, 0x09), True),  # near black, L cbrt(9 / 255 / 12.92) = 0.1398
+        ((0x04, 0x02, 0x00), True),
+        ((0x12, 0x12, 0x12), False),  # 233 itself (L 0.182 > the lift)
+        ((0x08, 0x08, 0x08), True),  # 232 itself (L 0.134)
+    ],
+)
+def test_only_near_black_takes_the_band(colour, in_band):
+    band = {16 - 16, 232 - 16, 233 - 16}
+    idx = quantize(patch(colour), XTERM256)
+    assert np.isin(idx, list(band)).all() == in_band
+    assert np.isin(idx, list(band)).any() == in_band
 
 
 def test_a_palette_colour_is_itself_where_its_node_draws_a_pair():
@@ -269,7 +308,7 @@ def test_still_region_does_not_change_when_the_light_moves_elsewhere():
         assert (quantize(img[10:30, 7:33], pal, origin=(10, 7)) == a[10:30, 7:33]).all()
 
 
-@pytest.mark.parametrize("n", [1, 2, 16, 240, 256])
+@pytest.mark.parametrize("n", [1, 2, 16, 240, 256, 5, 40])
 def test_plain_twin_gives_the_same_indices(n):
     rng = np.random.default_rng(n)
     colours = rng.integers(0, 256, (n, 3)) if n not in (16, 240) else None
@@ -280,6 +319,9 @@ def test_plain_twin_gives_the_same_indices(n):
         if n == 240
         else Palette.from_rgb(colours, light_weight=0.5)
     )
+    if n in (5, 40):  # a floor at the lightest entry (one entry left) or mid-way
+        top = float(np.sort(base.lab[:, 0])[-1 if n == 5 else n // 2])
+        base = Palette.from_rgb(colours, "", 0.2, 0.5, floor=top, lift=top * 0.8)
     img = rng.integers(0, 256, (40, 56, 3)).astype(np.uint8)
     img[:8] = np.linspace(0, 255, 56).astype(np.uint8)[None, :, None]  # greys
     img[8:12] = np.resize(base.rgb, (4 * 56, 3)).reshape(4, 56, 3)  # its own colours

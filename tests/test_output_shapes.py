@@ -192,9 +192,9 @@ def test_without_colour_the_glyph_follows_the_luminance():
 
 
 @pytest.mark.parametrize("shapes", [braille_shapes, ascii_shapes])
-def test_in_256_colours_a_dark_warm_region_keeps_its_hue(shapes):
-    # #1f1308 has no near colour in the cube (its nearest is grey 233): the dithered
-    # samples draw it as glyphs in two palette colours whose painted mean stays warm
+def test_in_256_colours_a_dark_warm_region_is_not_the_background(shapes):
+    # #1f1308 has no near colour in the cube (its nearest is grey 233, the background of
+    # dark terminals): it is drawn above the palette's floor, in grey 234, 0.039 away
     sh = shapes()
     pal = for_depth(256)
     want = np.array([0x1F, 0x13, 0x08])
@@ -206,10 +206,12 @@ def test_in_256_colours_a_dark_warm_region_keeps_its_hue(shapes):
     ink = sh.ink.mean(axis=1)[np.searchsorted(sh.codes, cells.chars)]  # (rows, cols)
     painted = ink[..., None] * cells.fg + (1 - ink[..., None]) * cells.bg
     lab = oklab_float(painted.reshape(-1, 3).mean(axis=0)[None])  # from bytes
-    # nearer the colour than grey 233 alone (0.032 away), and red of grey
-    target, grey = oklab_float(want[None]), oklab_float(np.array([[18, 18, 18]]))
-    assert np.linalg.norm(lab - target) < np.linalg.norm(grey - target)
-    assert lab[0, 1] > 0.004
+    target = oklab_float(want[None])
+    assert np.linalg.norm(lab - target) < 0.040
+    band = {(0, 0, 0), (8, 8, 8), (18, 18, 18)}
+    drawn = {tuple(c) for c in cells.bg.reshape(-1, 3).tolist()}
+    drawn |= {tuple(c) for c in cells.fg[cells.has_fg].tolist()}
+    assert not drawn & band
     again = cells_shapes(color, mask, sh, palette=pal)
     assert (again.chars == cells.chars).all() and (again.bg == cells.bg).all()  # stable
 

@@ -49,10 +49,13 @@ draws the same indices whatever changes elsewhere.
   it), at 0.6 it is 94 (``#875f00``) and the grey 239 (0.046; each dot within 0.084
   of it).
 - **The dark.** A dark brown such as ``#1f1308``, whose nearest xterm colour
-  is the grey 233 (``#121212``, the colour of many terminals' background), is
-  drawn as 233 with one pixel in six of 52 (``#5f0000``): the mix keeps its
-  lightness and a warm hue (measured in the tests), and the model does not vanish
-  into the background.
+  is the grey 233 (``#121212``, the colour of many terminals' background), would
+  vanish into the background. A palette's *floor* (``Palette.floor``,
+  :data:`FLOOR_256`) marks its darkest entries (xterm's 16, 232 and 233) as the
+  band a colour lighter than its *lift* (:data:`LIFT_256`) is not drawn in: the
+  brown is 234 (``#1c1c1c``), one calm colour, the model's shape. (It had been
+  233 with one pixel in six of 52, ``#5f0000``: a lattice of red dots over the
+  model's whole dark side.)
 - **The ratio** is the projection of the pixel's own sRGB bytes on the
   segment from A's to B's bytes: the dither mixes in the space the frame's
   values are in (the 8-bit codes the terminal shows, averaged as the fidelity
@@ -435,6 +438,13 @@ class Palette:
     light_weight : float
         Its weight in the light (:func:`weight_at`; ``weight`` unless given: one weight
         at every lightness), in [0, 1].
+    floor : float
+        OKLab lightness in [0, 1]: the entries darker than it (the *band*) draw only
+        colours at most ``lift`` light (:data:`FLOOR_256`); 0: every entry draws every
+        colour.
+    lift : float
+        The lightness above which a colour takes no entry of the band, at most ``floor``
+        (``floor`` unless given).
     """
 
     rgb: np.ndarray
@@ -442,6 +452,8 @@ class Palette:
     name: str = ""
     weight: float | None = None
     light_weight: float | None = None
+    floor: float = 0.0
+    lift: float | None = None
     _pairs: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -459,6 +471,17 @@ class Palette:
         if not 0.0 <= light <= 1.0:
             raise ValueError(f"a palette's light weight is in [0, 1], got {self.light_weight!r}")
         object.__setattr__(self, "light_weight", light)
+        if not 0.0 <= float(self.floor) <= 1.0:
+            raise ValueError(
+                f"a palette's floor is an OKLab lightness in [0, 1], got {self.floor!r}"
+            )
+        if float(self.floor) > float(lab[:, 0].max()):
+            raise ValueError("a palette's floor must not be above its lightest entry")
+        object.__setattr__(self, "floor", float(self.floor))
+        lift = self.floor if self.lift is None else float(self.lift)
+        if not 0.0 <= lift <= self.floor:
+            raise ValueError(f"a palette's lift is in [0, floor], got {self.lift!r}")
+        object.__setattr__(self, "lift", lift)
         rgb.flags.writeable = False
         lab.flags.writeable = False
         object.__setattr__(self, "rgb", rgb)
@@ -474,6 +497,8 @@ class Palette:
         name: str = "",
         weight: float | None = None,
         light_weight: float | None = None,
+        floor: float = 0.0,
+        lift: float | None = None,
     ) -> Palette:
         """A palette of sRGB bytes ``rgb`` (N, 3), its OKLab values computed."""
         rgb = np.asarray(rgb)
@@ -481,7 +506,7 @@ class Palette:
             raise ValueError(f"a palette is (N, 3) bytes, got shape {rgb.shape}")
         if rgb.size and (rgb.min() < 0 or rgb.max() > 255):
             raise ValueError("palette values must be bytes, 0..255")
-        return cls(rgb.astype(np.uint8), oklab(rgb), name, weight, light_weight)
+        return cls(rgb.astype(np.uint8), oklab(rgb), name, weight, light_weight, floor, lift)
 
     def __len__(self) -> int:
         return int(self.rgb.shape[0])
@@ -493,7 +518,7 @@ class Palette:
         import zlib
 
         crc = zlib.crc32(self.rgb.tobytes())
-        weights = f"{self.weight:.6g}-{self.light_weight:.6g}"
+        weights = f"{self.weight:.6g}-{self.light_weight:.6g}-{self.floor:.6g}-{self.lift:.6g}"
         return f"pairs-{self.name or 'palette'}-{len(self)}-{weights}-{crc:08x}"
 
     def pairs(self) -> np.ndarray:
@@ -554,7 +579,35 @@ def _xterm256_rgb() -> np.ndarray:
     return np.concatenate([cube, greys]).astype(np.uint8)
 
 
-XTERM256 = Palette.from_rgb(_xterm256_rgb(), "xterm256", light_weight=LIGHT_WEIGHT)
+FLOOR_256 = 0.185
+""":data:`XTERM256`'s floor (``Palette.floor``): an OKLab lightness between its grey 233
+(``#121212``, L 0.182) and 234 (``#1c1c1c``, 0.226). Colours 16 (black), 232 and 233,
+the *band* below it, are the background of dark terminals: a colour lighter than
+:data:`LIFT_256` is not drawn in them, so a model's dark side never merges with the
+background. Before, the teapot's ambient ``#1f1308`` (L 0.20, its nearest entry 233)
+was 233 with a lattice of dark red 52 dots, which both new-user trials named first; now
+it is 234 (0.039 from it in OKLab): the palette has no dark brown, and a calm grey
+reads as the model's shape. Measured (bench_fidelity --palette, teapot 80x24, half
+blocks, moments 0/2/4/6): RMSE 21.3/15.3/14.5/19.9 -> 21.1/12.7/11.4/19.6, the cells'
+OKLab error (x 100) 4.34/4.35/4.34/4.51 -> 4.25/3.92/3.87/4.41; sextants' RMSE falls
+as much (19.9/14.3/13.5/18.7 -> 19.7/11.4/10.3/18.3), their OKLab error rises at the
+lit moments (2.56 -> 3.63 at 2 s, chafa's best 3.05): six sub-pixels average the dots
+to the brown, the grey stays 0.039 from it. A higher weight in the dark (0.3) then
+measured a little better still, but drew the browns between (``#503214``) in grey
+alone: not taken."""
+
+LIFT_256 = 0.14
+""":data:`XTERM256`'s lift (``Palette.lift``): just above grey 232 (L 0.134). Tux's
+feet in the dark (``#1f0800``, L 0.171, nearest 233) are 234 rather than the
+background; only near-black colours take 16, 232 or 233."""
+
+XTERM256 = Palette.from_rgb(
+    _xterm256_rgb(),
+    "xterm256",
+    light_weight=LIGHT_WEIGHT,
+    floor=FLOOR_256,
+    lift=LIFT_256,
+)
 """xterm colours 16..255 (entry i is colour 16 + i): the 6x6x6 cube of levels
 0, 95, 135, 175, 215, 255 and the greys 8, 18, .., 238."""
 
@@ -592,17 +645,21 @@ def _oklab_of(r, g, b):
 
 
 @njit(cache=True)
-def _node_pair(c0, c1, c2, q0, q1, q2, jac, pal_rgb, lab, n_a, n_b, lam, near, dist):
+def _node_pair(c0, c1, c2, q0, q1, q2, jac, pal_rgb, lab, n_a, n_b, lam, floor, lift, near, dist):
     """The code ``(near << 16 | A << 8 | B) + 1`` of the node of bytes ``c``, OKLab ``q`` and
     Jacobian ``jac`` (3, 3) (see the module docstring); ``near`` is the nearest entry, or
-    the second nearest when the nearest is A or B (so a pixel can take either).
+    the second nearest when the nearest is A or B (so a pixel can take either). A node
+    lighter than ``lift`` takes no entry darker than ``floor`` (``Palette.floor``).
 
     ``near`` (>= n_b,) int64 and ``dist`` (>= n_b,) float64 are scratch: the
     ``n_b`` nearest entries in OKLab, nearest first (equal distances in index order).
     """
     n = lab.shape[0]
     m = 0
+    lifted = q0 > lift
     for j in range(n):
+        if lifted and lab[j, 0] < floor:
+            continue
         d0 = lab[j, 0] - q0
         d1 = lab[j, 1] - q1
         d2 = lab[j, 2] - q2
@@ -731,6 +788,8 @@ def _quantize_kernel(
     lam_light,
     l_from,
     l_to,
+    floor,
+    lift,
 ):
     """Fill ``out`` (H, W) with the palette index of each pixel of ``rgb`` (H, W, 3) uint8.
 
@@ -741,7 +800,7 @@ def _quantize_kernel(
     ``k`` of the screen pixels modulo its shape, ``scale`` their count: B where the
     pixel's ratio exceeds ``(k + 1/2) / scale``. The dither's weight at a node is
     :func:`weight_at` of its lightness (``lam`` up to ``l_from``, ``lam_light`` from
-    ``l_to``).
+    ``l_to``), ``floor`` and ``lift`` the palette's (``Palette.floor``).
     """
     h, w = out.shape
     near = np.empty(max(n_b, 1), np.int64)
@@ -768,6 +827,8 @@ def _quantize_kernel(
                     n_a,
                     n_b,
                     lam + (lam_light - lam) * s,
+                    floor,
+                    lift,
                     near,
                     dist,
                 )
@@ -866,6 +927,8 @@ def quantize(
         float(palette.light_weight or 0.0),
         LIGHT_FROM,
         LIGHT_TO,
+        palette.floor,
+        palette.lift,
     )
     return out
 

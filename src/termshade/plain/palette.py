@@ -35,9 +35,12 @@ def node_pairs(
     n_a: int,
     n_b: int,
     lam: float | np.ndarray,
+    floor: float = 0.0,
+    lift: float = 0.0,
 ) -> np.ndarray:
     """The codes ``(near << 16 | A << 8 | B) + 1`` of grid nodes (the compiled ``_node_pair``;
-    ``near`` the nearest entry, or the second nearest when the nearest is A or B).
+    ``near`` the nearest entry, or the second nearest when the nearest is A or B; a node
+    lighter than ``lift`` takes no entry darker than ``floor``).
 
     Parameters
     ----------
@@ -53,6 +56,8 @@ def node_pairs(
         Nearest entries tried as A and as B (n_b <= N).
     lam : float or ndarray, shape (U,)
         The dither's weight (at each node).
+    floor, lift : float
+        ``Palette.floor`` (at least one entry is at least that light) and ``.lift``.
 
     Returns
     -------
@@ -62,7 +67,11 @@ def node_pairs(
     d1 = lab[None, :, 1] - q[:, 1:2]
     d2 = lab[None, :, 2] - q[:, 2:3]
     d = d0 * d0 + d1 * d1 + d2 * d2  # (U, N)
+    if floor > 0.0:  # the compiled loop skips these entries: here they sort last, unused
+        d = np.where((q[:, 0:1] > lift) & (lab[None, :, 0] < floor), np.inf, d)
     near = np.argsort(d, axis=1, kind="stable")[:, :n_b]  # (U, n_b)
+    rows = np.arange(q.shape[0])
+    found = np.isfinite(d[rows[:, None], near])  # (U, n_b): among the compiled loop's m
     j = [[jac[:, i, k] for k in range(3)] for i in range(3)]
 
     def seen(x0: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
@@ -80,7 +89,7 @@ def node_pairs(
         w0 = pa[:, 0] - c[:, 0]
         w1 = pa[:, 1] - c[:, 1]
         w2 = pa[:, 2] - c[:, 2]
-        cost = d[np.arange(q.shape[0]), a]  # A alone: its own OKLab distance
+        cost = d[rows, a]  # A alone: its own OKLab distance (inf: not an entry of the node)
         better = cost < best
         best = np.where(better, cost, best)
         best_a = np.where(better, a, best_a)
@@ -93,7 +102,7 @@ def node_pairs(
             e2 = pb[:, 2] - pa[:, 2]
             den = e0 * e0 + e1 * e1 + e2 * e2
             num = -(w0 * e0 + w1 * e1 + w2 * e2)
-            ok = (b != a) & (den > 0.0) & (num > 0.0)
+            ok = (b != a) & (den > 0.0) & (num > 0.0) & found[:, ib] & found[:, ia]
             with np.errstate(divide="ignore", invalid="ignore"):
                 t = np.minimum(num / den, 1.0)
             f = lab[b] - lab[a]
@@ -114,7 +123,8 @@ def node_pairs(
             best_b = np.where(better, b, best_b)
     first = near[:, 0]
     if n_b > 1:
-        first = np.where((best_a == first) | (best_b == first), near[:, 1], first)
+        taken = (best_a == first) | (best_b == first)
+        first = np.where(taken & found[:, 1], near[:, 1], first)
     return ((first << 16 | best_a << 8 | best_b) + 1).astype(np.int32)
 
 
@@ -177,6 +187,8 @@ def quantize_kernel(
     lam_light: float,
     l_from: float,
     l_to: float,
+    floor: float = 0.0,
+    lift: float = 0.0,
 ) -> None:
     """Fill ``out`` with the palette index of each pixel (the compiled ``_quantize_kernel``).
 
@@ -209,6 +221,8 @@ def quantize_kernel(
         Its weight from lightness ``l_to`` on (linear between, as
         ``termshade.output.palette.weight_at``).
     l_from, l_to : float
+    floor, lift : float
+        ``Palette.floor`` and ``Palette.lift``.
     """
     h, w = out.shape
     if h == 0 or w == 0:
@@ -223,7 +237,16 @@ def quantize_kernel(
         q = node_lab[part]
         s = np.clip((q[:, 0] - l_from) / (l_to - l_from), 0.0, 1.0)
         pairs[part] = node_pairs(
-            node_rgb[part], q, node_jac[part], pal_rgb, lab, n_a, n_b, lam + (lam_light - lam) * s
+            node_rgb[part],
+            q,
+            node_jac[part],
+            pal_rgb,
+            lab,
+            n_a,
+            n_b,
+            lam + (lam_light - lam) * s,
+            floor,
+            lift,
         )
     code = pairs[node].astype(np.int64) - 1
     p = pal_rgb.astype(np.int64)
