@@ -562,6 +562,28 @@ def test_same_bits_as_the_kernel(case, block, monkeypatch):
     np.testing.assert_array_equal(a.bary[a.face >= 0], b.bary[a.face >= 0])
 
 
+@pytest.mark.parametrize("threads", ["1", "0"])
+def test_first_passes_on_two_threads_give_the_same_bits(threads, monkeypatch):
+    # blocks of 61 vertices or faces, the halves on two threads (or one): the teapot seen
+    # from inside (faces clipped) and from outside, the kernel's depths and barycentrics
+    monkeypatch.setattr(plain, "BLOCK", 61)
+    monkeypatch.setattr(plain, "cpu_count", lambda: 2)
+    monkeypatch.setenv("TERMSHADE_RASTER_THREADS", threads)
+    calls = []
+    run_all = plain.run_all
+    monkeypatch.setattr(plain, "run_all", lambda jobs: calls.append(len(jobs)) or run_all(jobs))
+    for camera in ({"position": [0.2, 0.3, 0.9], "near": 0.05}, {}):
+        scene = make_scene("teapot", camera=camera, settings={"cull": False})
+        with backend("numba", monkeypatch):
+            a = render_module.visibility(scene, 97, 61)
+        with backend("plain", monkeypatch):
+            b = render_module.visibility(scene, 97, 61)
+        np.testing.assert_array_equal(a.face, b.face)
+        np.testing.assert_array_equal(a.depth, b.depth)
+        np.testing.assert_array_equal(a.bary[a.face >= 0], b.bary[a.face >= 0])
+    assert (len(calls) > 0) == (threads == "1") and set(calls) <= {2}
+
+
 # ---------------------------------------------------------------- lines
 
 

@@ -21,6 +21,8 @@
                             (:mod:`termshade.classcache`)
 ``TERMSHADE_HEAP=0``        glibc's malloc keeps its own settings: a command's first frame
                             maps and faults in its arrays anew (:mod:`termshade.cli.heap`)
+``TERMSHADE_RASTER_THREADS``  ``0``: the plain raster's first passes over a large mesh run
+                            on one thread (:func:`termshade.plain.raster.in_halves`)
 ========================== ===================================================================
 
 Unset, or any other value, leaves a trick on. The switches are read when the
@@ -40,6 +42,7 @@ MESH_CACHE = "TERMSHADE_MESH_CACHE"
 TABLE_CACHE = "TERMSHADE_TABLE_CACHE"
 HEAP = "TERMSHADE_HEAP"
 CLASS_CACHE = "TERMSHADE_CLASS_CACHE"
+RASTER_THREADS = "TERMSHADE_RASTER_THREADS"
 
 
 def on(name: str, env: dict[str, str] | os._Environ[str] = os.environ) -> bool:

@@ -57,7 +57,9 @@ Steps of :func:`rasterize`
    Steps 1 and 2 take :data:`BLOCK` vertices or faces at a time: a dense mesh's
    first passes are then a few small temporaries used again and again, not a
    dozen arrays as long as the mesh, each of whose pages the system must first
-   map (a 1.1M-triangle scan's first frame: 20-30 ms less);
+   map (a 1.1M-triangle scan's first frame: 20-30 ms less); with two CPUs the blocks
+   run in two halves on two threads (:func:`in_halves`; numpy lets go of the GIL
+   inside each operation);
 3. the pixel centres inside each screen triangle (:func:`fragments`), their
    perspective-correct weights and depth, the depth test (:class:`DepthTest`)
    and the writes, a batch of fragments at a time.
@@ -67,12 +69,14 @@ from __future__ import annotations
 
 import math
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from typing import NamedTuple
 
 import numpy as np
 
+from termshade import speedups
 from termshade.facing import back_faces, screen_back, view_back
+from termshade.threads import cpu_count, run_all
 
 SUB_BITS = 8
 SUB = 1 << SUB_BITS  # sub-pixel steps per pixel
@@ -83,6 +87,7 @@ FAN = 8  # drawing order of fan triangle t of face f: FAN f + t (a clipped polyg
 ROWS_PER_BATCH = 1 << 13  # triangle rows set up at once
 FRAGMENTS_PER_BATCH = 1 << 14  # fragments (or line samples) shaded and depth-tested at once
 BLOCK = 1 << 15  # vertices or faces of a first pass at a time (their temporaries: ~1 MB)
+THREADED_FROM = 4  # blocks from which a first pass runs on two threads
 _EYE3 = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 
 
@@ -110,10 +115,14 @@ def view_space(positions: np.ndarray, mv: np.ndarray) -> np.ndarray:
     right, as the kernel does (``@`` may round differently)."""
     p = np.asarray(positions, np.float64)
     out = np.empty((3, p.shape[0]))
-    for s in range(0, p.shape[0], BLOCK):  # in blocks: small temporaries, reused
-        x, y, z = p[s : s + BLOCK, 0], p[s : s + BLOCK, 1], p[s : s + BLOCK, 2]
-        for r in range(3):
-            out[r, s : s + BLOCK] = mv[r, 0] * x + mv[r, 1] * y + mv[r, 2] * z + mv[r, 3]
+
+    def blocks(starts: range) -> None:  # in blocks: small temporaries, reused
+        for s in starts:
+            x, y, z = p[s : s + BLOCK, 0], p[s : s + BLOCK, 1], p[s : s + BLOCK, 2]
+            for r in range(3):
+                out[r, s : s + BLOCK] = mv[r, 0] * x + mv[r, 1] * y + mv[r, 2] * z + mv[r, 3]
+
+    in_halves(blocks, p.shape[0])
     return out
 
 
@@ -178,18 +187,22 @@ def screen_vertices(
     inside = np.empty(count, bool)
     x, y, box = np.empty(count, np.int64), np.empty(count, np.int64), np.empty((count, 4), np.int16)
     inv_w, depth = np.empty(count), np.empty(count)
-    for s in range(0, count, BLOCK):
-        e = min(s + BLOCK, count)
-        _screen_block(
-            view[:, s:e],
-            perspective,
-            sx,
-            sy,
-            near,
-            width,
-            height,
-            (inside[s:e], x[s:e], y[s:e], inv_w[s:e], depth[s:e], box[s:e]),
-        )
+
+    def blocks(starts: range) -> None:
+        for s in starts:
+            e = min(s + BLOCK, count)
+            _screen_block(
+                view[:, s:e],
+                perspective,
+                sx,
+                sy,
+                near,
+                width,
+                height,
+                (inside[s:e], x[s:e], y[s:e], inv_w[s:e], depth[s:e], box[s:e]),
+            )
+
+    in_halves(blocks, count)
     return Vertices(inside, x, y, inv_w, depth, box.view(np.int64)[:, 0])
 
 
@@ -333,30 +346,50 @@ def _candidates(
     blocks of faces (each (N,)) with a corner outside; a block of :data:`BLOCK` faces
     at a time."""
     all_inside, all_valid = bool(verts.inside.all()), bool(valid.all())
-    found, cut = [], []
-    for s in range(0, len(triangles), BLOCK):
-        e = min(s + BLOCK, len(triangles))
-        if all_valid:
-            faces = np.arange(s, e)
-            corners = [triangles[s:e, k] for k in range(3)]
-        else:
-            faces = true_at(valid[s:e]) + s
-            corners = [triangles[faces, k] for k in range(3)]
-        box = centre_box(verts, corners)
-        keep = (box[0] <= box[1]) & (box[2] <= box[3])  # most faces of a dense mesh: False
-        if not all_inside:
-            inside = verts.inside
-            whole = inside[corners[0]] & inside[corners[1]] & inside[corners[2]]
-            cut.append(faces[true_at(~whole)])
-            keep &= whole
-        sel = true_at(keep)
-        found.append((faces[sel], [c[sel] for c in corners], [b[sel] for b in box]))
+    parts: dict[int, tuple] = {}
+
+    def blocks(starts: range) -> None:
+        for s in starts:
+            e = min(s + BLOCK, len(triangles))
+            if all_valid:
+                faces = np.arange(s, e)
+                corners = [triangles[s:e, k] for k in range(3)]
+            else:
+                faces = true_at(valid[s:e]) + s
+                corners = [triangles[faces, k] for k in range(3)]
+            box = centre_box(verts, corners)
+            keep = (box[0] <= box[1]) & (box[2] <= box[3])  # a dense mesh's faces: mostly not
+            cut_here = faces[:0]
+            if not all_inside:
+                inside = verts.inside
+                whole = inside[corners[0]] & inside[corners[1]] & inside[corners[2]]
+                cut_here = faces[true_at(~whole)]
+                keep &= whole
+            sel = true_at(keep)
+            parts[s] = (faces[sel], [c[sel] for c in corners], [b[sel] for b in box], cut_here)
+
+    in_halves(blocks, len(triangles))
+    found = [parts[s][:3] for s in sorted(parts)]  # in the faces' order, as one pass
+    cut = [parts[s][3] for s in sorted(parts) if parts[s][3].size]
     if not found:
         return np.arange(0), np.zeros((3, 0), np.int64), [np.zeros(0, np.int16)] * 4, cut
     faces = np.concatenate([f for f, _, _ in found])
     at = rows([np.concatenate([c[k] for _, c, _ in found]) for k in range(3)])
     box = [np.concatenate([b[k] for _, _, b in found]) for k in range(4)]
     return faces, at, box, cut
+
+
+def in_halves(work: Callable[[range], None], count: int) -> None:
+    """``work(starts)`` over the block starts ``range(0, count, BLOCK)``: in two halves on
+    two threads when there are :data:`THREADED_FROM` blocks or more and two CPUs (numpy
+    lets go of the GIL inside each operation on a block), else at once. ``work`` writes
+    each block's results to its own place, so the halves' order does not matter."""
+    starts = range(0, count, BLOCK)
+    if len(starts) < THREADED_FROM or not speedups.on(speedups.RASTER_THREADS) or cpu_count() < 2:
+        work(starts)
+        return
+    half = len(starts) // 2
+    run_all([lambda: work(starts[:half]), lambda: work(starts[half:])])
 
 
 def orient(order, face, x, y, inv_w, depth, area, box, corner_bary) -> Triangles:
