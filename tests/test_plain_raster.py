@@ -340,10 +340,16 @@ def test_huge_coordinates_are_clipped_at_the_guard_band(scale, perspective):
 @pytest.mark.parametrize("big", [1.7976931348623157e308, 1e308, 5e-324, 2.2250738585072014e-308])
 @pytest.mark.parametrize("mode", ["shade", "wire"])
 @pytest.mark.parametrize("normalize", [False, True])
-def test_coordinates_at_the_ends_of_float64(big, mode, normalize, monkeypatch):
+@pytest.mark.parametrize("threaded", [False, True])
+def test_coordinates_at_the_ends_of_float64(big, mode, normalize, threaded, monkeypatch):
     # not normalised, such coordinates overflow to inf or underflow to 0 on the way to
     # clip space: the twin computes on (IEEE, no FloatingPointError) and agrees with
-    # the kernels pixel for pixel
+    # the kernels pixel for pixel; also where the first passes run on two threads
+    # (blocks of one vertex), which must take the caller's numpy error settings
+    if threaded:
+        monkeypatch.setattr(plain, "BLOCK", 1)
+        monkeypatch.setattr(plain, "THREADED_FROM", 1)
+        monkeypatch.setattr(plain, "cpu_count", lambda: 2)
     pos = [[-big, -big, 0.0], [big, -big, 0.0], [0.0, big, 0.0]]
     scene = make_scene(
         "triangle",
@@ -572,8 +578,8 @@ def test_first_passes_on_two_threads_give_the_same_bits(threads, monkeypatch):
     calls = []
     run_all = plain.run_all
     monkeypatch.setattr(plain, "run_all", lambda jobs: calls.append(len(jobs)) or run_all(jobs))
-    for camera in ({"position": [0.2, 0.3, 0.9], "near": 0.05}, {}):
-        scene = make_scene("teapot", camera=camera, settings={"cull": False})
+    for cam in ({"position": [0.2, 0.3, 0.9], "near": 0.05}, {}):
+        scene = make_scene("teapot", camera=cam, settings={"cull": False})
         with backend("numba", monkeypatch):
             a = render_module.visibility(scene, 97, 61)
         with backend("plain", monkeypatch):

@@ -21,8 +21,9 @@
                             (:mod:`termshade.classcache`)
 ``TERMSHADE_HEAP=0``        glibc's malloc keeps its own settings: a command's first frame
                             maps and faults in its arrays anew (:mod:`termshade.cli.heap`)
-``TERMSHADE_RASTER_THREADS``  ``0``: the plain raster's first passes over a large mesh run
-                            on one thread (:func:`termshade.plain.raster.in_halves`)
+``TERMSHADE_RASTER_...=0``  ``TERMSHADE_RASTER_THREADS=0``: the plain raster's first passes
+                            over a large mesh run on one thread, not two
+                            (:func:`termshade.plain.raster.in_halves`)
 ========================== ===================================================================
 
 Unset, or any other value, leaves a trick on. The switches are read when the

@@ -71,7 +71,8 @@ draws the same indices whatever changes elsewhere.
 three: a palette colour near its node's colour (the nearest, or the second nearest
 when the nearest is A or B), A and B (the pixel's OKLab taken from its node's to
 first order). So does the dither where a node draws A alone (no pair won). A pixel
-whose bytes are one of the three is that colour: a palette colour is itself.
+whose bytes are one of the three is that colour: a palette colour is itself (but an
+entry of the floor's band lighter than the lift, xterm's 233, which is drawn as 234).
 """
 
 from __future__ import annotations

@@ -383,13 +383,21 @@ def in_halves(work: Callable[[range], None], count: int) -> None:
     """``work(starts)`` over the block starts ``range(0, count, BLOCK)``: in two halves on
     two threads when there are :data:`THREADED_FROM` blocks or more and two CPUs (numpy
     lets go of the GIL inside each operation on a block), else at once. ``work`` writes
-    each block's results to its own place, so the halves' order does not matter."""
+    each block's results to its own place, so the halves' order does not matter. Both
+    threads run under the caller's numpy error settings (``np.errstate`` is per thread:
+    a new one would warn where :func:`rasterize` computes on in IEEE arithmetic)."""
     starts = range(0, count, BLOCK)
     if len(starts) < THREADED_FROM or not speedups.on(speedups.RASTER_THREADS) or cpu_count() < 2:
         work(starts)
         return
     half = len(starts) // 2
-    run_all([lambda: work(starts[:half]), lambda: work(starts[half:])])
+    errors = np.geterr()
+
+    def part(these: range) -> None:
+        with np.errstate(**errors):
+            work(these)
+
+    run_all([lambda: part(starts[:half]), lambda: part(starts[half:])])
 
 
 def orient(order, face, x, y, inv_w, depth, area, box, corner_bary) -> Triangles:
