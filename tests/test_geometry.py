@@ -7,6 +7,7 @@ import pytest
 
 from termshade.geometry import build_render_mesh, edge_owners, triangle_cross
 from termshade.io import builtin_mesh
+from termshade.io.builtin import TORUS_TILT
 from termshade.mesh import Mesh, triangle_mesh
 
 
@@ -120,9 +121,10 @@ def test_builtin_normals_point_outwards(name):
     p = rm.positions[rm.triangles].mean(axis=1)
     centre = rm.center
     radial = p - centre
-    if name == "torus":  # outward from the tube's centre circle
-        ring = radial.copy()
-        ring[:, 1] = 0
+    if name == "torus":  # outward from the tube's centre circle (its axis tilted about x)
+        tilt = np.radians(TORUS_TILT)
+        axis = np.array([0.0, np.cos(tilt), np.sin(tilt)])
+        ring = radial - np.outer(radial @ axis, axis)
         ring = ring / np.linalg.norm(ring, axis=1, keepdims=True)
         radial = radial - ring
     assert (np.einsum("ij,ij->i", rm.face_normal, radial) > 0).all()

@@ -7,6 +7,7 @@ import pytest
 
 from termshade.errors import MeshError
 from termshade.io import BUILTIN_NAMES, builtin_mesh, load_mesh
+from termshade.io.builtin import TORUS_TILT
 
 CLOSED = ["cube", "prism", "sphere", "torus"]
 
@@ -50,8 +51,10 @@ def test_closed_models_are_counter_clockwise_from_outside(name):
     n = cross(mesh)
     assert (np.linalg.norm(n, axis=1) > 1e-9).all()  # no degenerate triangles
     centroid = mesh.vertices[mesh.faces].mean(axis=1)
-    if name == "torus":  # away from the tube's centre line
-        ring = centroid * [1, 0, 1]
+    if name == "torus":  # away from the tube's centre line (its axis tilted about x)
+        tilt = np.radians(TORUS_TILT)
+        axis = np.array([0.0, np.cos(tilt), np.sin(tilt)])
+        ring = centroid - np.outer(centroid @ axis, axis)
         ring /= np.linalg.norm(ring, axis=1, keepdims=True)
         centroid = centroid - ring
     assert (np.einsum("ij,ij->i", n, centroid) > 0).all()

@@ -293,6 +293,7 @@ ALLOWED = {
     "termshade.mesh",
     "termshade.facing",
     "termshade.speedups",
+    "termshade.threads",
 }
 """The termshade modules are imported for their constants and data types: they do
 not import numba (``termshade.jit.njit`` is lazy; test_the_twins_import_no_numba)."""

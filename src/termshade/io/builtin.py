@@ -149,8 +149,14 @@ def sphere(segments: int = 24, rings: int = 12) -> Mesh:
     return _from_polygons("sphere", vertices, polygons, vertices, polygons)
 
 
+TORUS_TILT = 30.0
+"""Degrees the built-in torus's axis leans from y towards +z (a turn about x): the default
+camera looks along -z, and a torus around y itself was seen edge-on, its hole hidden."""
+
+
 def torus(segments: int = 32, rings: int = 16, major: float = 1.0, minor: float = 0.4) -> Mesh:
-    """Torus around the y axis: ``segments`` around the ring, ``rings`` around the tube."""
+    """Torus around the y axis turned :data:`TORUS_TILT` degrees about x (its top towards
+    the viewer): ``segments`` around the ring, ``rings`` around the tube."""
     x, z = _ring(segments)
     phi = 2 * np.pi * np.arange(rings) / rings
     cphi, sphi = np.cos(phi), np.sin(phi)
@@ -160,6 +166,9 @@ def torus(segments: int = 32, rings: int = 16, major: float = 1.0, minor: float 
     ).reshape(-1, 3)
     centres = np.repeat(np.column_stack([x, np.zeros(segments), z]) * major, rings, axis=0)
     vertices = centres + minor * normals
+    c, s = np.cos(np.radians(TORUS_TILT)), np.sin(np.radians(TORUS_TILT))
+    turn = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])  # (y, z) -> (c y - s z, ...)
+    vertices, normals = vertices @ turn.T, normals @ turn.T
 
     def at(i: int, j: int) -> int:
         return (i % segments) * rings + j % rings

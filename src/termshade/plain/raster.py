@@ -74,8 +74,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from termshade import speedups
 from termshade.facing import back_faces, screen_back, view_back
+from termshade.speedups import RASTER_THREADS
+from termshade.speedups import on as switched_on
 from termshade.threads import cpu_count, run_all
 
 SUB_BITS = 8
@@ -387,7 +388,7 @@ def in_halves(work: Callable[[range], None], count: int) -> None:
     threads run under the caller's numpy error settings (``np.errstate`` is per thread:
     a new one would warn where :func:`rasterize` computes on in IEEE arithmetic)."""
     starts = range(0, count, BLOCK)
-    if len(starts) < THREADED_FROM or not speedups.on(speedups.RASTER_THREADS) or cpu_count() < 2:
+    if len(starts) < THREADED_FROM or not switched_on(RASTER_THREADS) or cpu_count() < 2:
         work(starts)
         return
     half = len(starts) // 2
