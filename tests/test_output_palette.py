@@ -185,6 +185,25 @@ def test_only_near_black_takes_the_band(colour, in_band):
     assert np.isin(idx, list(band)).any() == in_band
 
 
+def test_a_dither_never_turns_the_hue_away():
+    # #2a1e0c (the teapot's brown at a grazing light; OKLab hue 63 degrees from grey
+    # 234) had been 234 with dots of green 22 (#005f00): from 234 the way to 22 is at
+    # 142 degrees, 79 from the way to the colour; a B more than 60 degrees off is no pair
+    colour = (0x2A, 0x1E, 0x0C)
+    used = set((quantize(patch(colour, 16, 16), XTERM256) + 16).ravel().tolist())
+    assert 22 not in used and 234 in used
+    q, a = P.oklab_float(np.array(colour)), XTERM256.lab[234 - 16].astype(float)
+    for b in used - {234}:
+        u = XTERM256.lab[b - 16].astype(float)[1:] - a[1:]
+        v = q[1:] - a[1:]
+        assert u @ v >= 0.5 * np.linalg.norm(u) * np.linalg.norm(v)
+    # the rule by hand: from (0, 0) the way (0.1, 0.1) against the colour at (0.03, 0)
+    # is 45 degrees off (allowed), (-0.1, 0.1) 135 (not); a colour within 0.02: no rule
+    assert not P._turns_hue.py_func(0.0, 0.0, 0.1, 0.1, 0.03, 0.0)
+    assert P._turns_hue.py_func(0.0, 0.0, -0.1, 0.1, 0.03, 0.0)
+    assert not P._turns_hue.py_func(0.0, 0.0, -0.1, 0.1, 0.019, 0.0)
+
+
 def test_a_palette_colour_is_itself_where_its_node_draws_a_pair():
     # bytes 145..151 share node level 26, whose byte is 148: the node (148, 148, 148) of
     # the palette (150, 148, 148), grey 118, grey 178, at weight 0, takes the pair of

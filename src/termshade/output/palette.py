@@ -645,6 +645,34 @@ def _oklab_of(r, g, b):
     )
 
 
+HUE_FROM = 0.02
+"""OKLab chroma distance (a, b) of a colour from A from which a pair's B must lie towards
+it in hue (:data:`HUE_TURN`)."""
+
+HUE_TURN = 0.5
+"""Cosine of the largest angle (60 degrees) in the (a, b) plane between the way from A to
+B and the way from A to the colour: B's dots must move the mix towards the colour's hue.
+The teapot's brown ``#2a1e0c`` (hue 63 degrees from grey 234) had been 234 with one pixel
+in 32 of green 22 (``#005f00``, the way from 234 at 142 degrees): the dots brought its
+lightness nearer and its hue away, seen as a green speck (a new-user trial)."""
+
+
+@njit(cache=True, inline="always")
+def _turns_hue(a1, a2, b1, b2, q1, q2):
+    """Whether B (OKLab a, b: ``b1, b2``) leads away from the colour's hue (``q1, q2``) as
+    seen from A (``a1, a2``): the colour at least :data:`HUE_FROM` from A in (a, b) and the
+    angle between the two ways more than 60 degrees (the plain twin computes it alike)."""
+    u1 = b1 - a1
+    u2 = b2 - a2
+    v1 = q1 - a1
+    v2 = q2 - a2
+    vv = v1 * v1 + v2 * v2
+    if vv < HUE_FROM * HUE_FROM:
+        return False
+    uv = u1 * v1 + u2 * v2
+    return uv < HUE_TURN * np.sqrt((u1 * u1 + u2 * u2) * vv)
+
+
 @njit(cache=True)
 def _node_pair(c0, c1, c2, q0, q1, q2, jac, pal_rgb, lab, n_a, n_b, lam, floor, lift, near, dist):
     """The code ``(near << 16 | A << 8 | B) + 1`` of the node of bytes ``c``, OKLab ``q`` and
@@ -699,6 +727,8 @@ def _node_pair(c0, c1, c2, q0, q1, q2, jac, pal_rgb, lab, n_a, n_b, lam, floor, 
             den = e0 * e0 + e1 * e1 + e2 * e2
             num = -(w0 * e0 + w1 * e1 + w2 * e2)
             if not (den > 0.0 and num > 0.0):
+                continue
+            if _turns_hue(lab[a, 1], lab[a, 2], lab[b, 1], lab[b, 2], q1, q2):
                 continue
             t = min(num / den, 1.0)
             x0 = w0 + t * e0  # the mix - c, bytes

@@ -103,6 +103,7 @@ def node_pairs(
             den = e0 * e0 + e1 * e1 + e2 * e2
             num = -(w0 * e0 + w1 * e1 + w2 * e2)
             ok = (b != a) & (den > 0.0) & (num > 0.0) & found[:, ib] & found[:, ia]
+            ok &= ~turns_hue(lab[a], lab[b], q)
             with np.errstate(divide="ignore", invalid="ignore"):
                 t = np.minimum(num / den, 1.0)
             f = lab[b] - lab[a]
@@ -126,6 +127,17 @@ def node_pairs(
         taken = (best_a == first) | (best_b == first)
         first = np.where(taken & found[:, 1], near[:, 1], first)
     return ((first << 16 | best_a << 8 | best_b) + 1).astype(np.int32)
+
+
+def turns_hue(la: np.ndarray, lb: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """The compiled ``_turns_hue`` of OKLab rows A, B and the colours (U, 3) each: (U,) bool."""
+    from termshade.output.palette import HUE_FROM, HUE_TURN
+
+    u1, u2 = lb[:, 1] - la[:, 1], lb[:, 2] - la[:, 2]
+    v1, v2 = q[:, 1] - la[:, 1], q[:, 2] - la[:, 2]
+    vv = v1 * v1 + v2 * v2
+    uv = u1 * v1 + u2 * v2
+    return (vv >= HUE_FROM * HUE_FROM) & (uv < HUE_TURN * np.sqrt((u1 * u1 + u2 * u2) * vv))
 
 
 def nearest_of(
