@@ -14,7 +14,9 @@ from termshade.output.palette import XTERM16, XTERM256, Palette, oklab, quantize
 
 def fresh(pal: Palette) -> Palette:
     """The same colours with an empty pair cache."""
-    return Palette.from_rgb(pal.rgb, pal.name, pal.weight, pal.light_weight, pal.floor, pal.lift)
+    return Palette.from_rgb(
+        pal.rgb, pal.name, pal.weight, pal.light_weight, pal.floor, pal.lift, pal.hue_turn
+    )
 
 
 def patch(rgb: tuple[int, int, int], h: int = 16, w: int = 16) -> np.ndarray:
@@ -105,7 +107,7 @@ def test_palette_checks():
     assert (XTERM256.floor, XTERM256.lift) == (P.FLOOR_256, P.LIFT_256) == (0.185, 0.14)
     assert XTERM16.floor == XTERM16.lift == 0.0
     assert Palette.from_rgb(np.eye(3) * 255, floor=0.5).lift == 0.5  # the floor unless given
-    for bad in ({"floor": 1.5}, {"floor": -0.1}, {"floor": 0.3, "lift": 0.4}):
+    for bad in ({"floor": 1.5}, {"floor": -0.1}, {"floor": 0.3, "lift": 0.4}, {"hue_turn": 2}):
         with pytest.raises(ValueError):
             Palette.from_rgb(np.eye(3) * 255, **bad)
     with pytest.raises(ValueError):  # above the lightest entry: no colour could be drawn
@@ -185,23 +187,33 @@ def test_only_near_black_takes_the_band(colour, in_band):
     assert np.isin(idx, list(band)).any() == in_band
 
 
-def test_a_dither_never_turns_the_hue_away():
-    # #2a1e0c (the teapot's brown at a grazing light; OKLab hue 63 degrees from grey
-    # 234) had been 234 with dots of green 22 (#005f00): from 234 the way to 22 is at
-    # 142 degrees, 79 from the way to the colour; a B more than 60 degrees off is no pair
+def test_a_dither_keeps_to_the_hue():
+    # #2a1e0c (the teapot's brown at a grazing light, OKLab hue 63 degrees) had been grey
+    # 234 with dots of green 22 (#005f00, hue 142): an entry more than 30 degrees off the
+    # hue of a chromatic colour is in no pair drawn for it
+    assert XTERM256.hue_turn == P.HUE_TURN_256 == 0.866 and XTERM16.hue_turn == -1.0
     colour = (0x2A, 0x1E, 0x0C)
     used = set((quantize(patch(colour, 16, 16), XTERM256) + 16).ravel().tolist())
     assert 22 not in used and 234 in used
-    q, a = P.oklab_float(np.array(colour)), XTERM256.lab[234 - 16].astype(float)
-    for b in used - {234}:
-        u = XTERM256.lab[b - 16].astype(float)[1:] - a[1:]
-        v = q[1:] - a[1:]
-        assert u @ v >= 0.5 * np.linalg.norm(u) * np.linalg.norm(v)
-    # the rule by hand: from (0, 0) the way (0.1, 0.1) against the colour at (0.03, 0)
-    # is 45 degrees off (allowed), (-0.1, 0.1) 135 (not); a colour within 0.02: no rule
-    assert not P._turns_hue.py_func(0.0, 0.0, 0.1, 0.1, 0.03, 0.0)
-    assert P._turns_hue.py_func(0.0, 0.0, -0.1, 0.1, 0.03, 0.0)
-    assert not P._turns_hue.py_func(0.0, 0.0, -0.1, 0.1, 0.019, 0.0)
+    q = P.oklab_float(np.array(colour))
+    for b in used:
+        e = XTERM256.lab[b - 16].astype(float)
+        if np.hypot(e[1], e[2]) >= P.HUE_FROM:
+            assert e[1:] @ q[1:] >= 0.866 * np.hypot(e[1], e[2]) * np.hypot(q[1], q[2])
+    # the rule by hand: the colour at hue 0 (0.03, 0); an entry at (0.1, 0.05) is
+    # atan(0.5) = 26.6 degrees off (allowed), (0.1, 0.1) 45 (off), (-0.1, 0.1) 135 (off);
+    # an entry or a colour of chroma under 0.02: no rule
+    off = P._off_hue.py_func
+    assert not off(0.1, 0.05, 0.03, 0.0, 0.866)
+    assert off(0.1, 0.1, 0.03, 0.0, 0.866)
+    assert off(-0.1, 0.1, 0.03, 0.0, 0.866)
+    assert not off(-0.1, 0.1, 0.019, 0.0, 0.866)
+    assert not off(-0.014, 0.014, 0.03, 0.0, 0.866)
+    assert not off(-0.1, 0.1, 0.03, 0.0, -1.0)  # no rule at all
+    # the browns of the shadow's edge: grey 237, without the dots of dark red 88 (hue
+    # 29, 35 degrees off); the lit copper keeps 94 (hue 80) with a grey
+    brown = (0x50, 0x32, 0x14)
+    assert set((quantize(patch(brown, 16, 16), XTERM256) + 16).ravel().tolist()) == {237}
 
 
 def test_a_palette_colour_is_itself_where_its_node_draws_a_pair():
@@ -277,10 +289,13 @@ def test_a_far_mix_is_measured_with_its_own_oklab():
     # #503214 (L 0.35): through the Jacobian at the colour, the grey 237 (#3a3a3a) with
     # a few dots of magenta 89 (#87005f) seemed best; their mix is 0.063 from it, further
     # than 237 alone (0.0615), in a magenta hue. Measured again: 237 with dark red 88
-    # (#870000), 0.049 away, red-brown
+    # (#870000), 0.049 away, red-brown. (XTERM256's hue rule keeps both 89 and 88 out,
+    # test_a_dither_keeps_to_the_hue: here it is off)
     colour = (0x50, 0x32, 0x14)
     assert delta_e(np.array([58, 58, 58]), np.array(colour)) == pytest.approx(0.0615, abs=5e-4)
-    idx = quantize(patch(colour), XTERM256)
+    base = XTERM256
+    any_hue = Palette.from_rgb(base.rgb, "", base.weight, base.light_weight, base.floor, base.lift)
+    idx = quantize(patch(colour), any_hue)
     assert sorted(np.unique(idx) + 16) == [88, 237]
     mean = XTERM256.rgb[idx].reshape(-1, 3).mean(axis=0)
     assert delta_e(mean, np.array(colour)) == pytest.approx(0.049, abs=2e-3)
@@ -338,9 +353,10 @@ def test_plain_twin_gives_the_same_indices(n):
         if n == 240
         else Palette.from_rgb(colours, light_weight=0.5)
     )
-    if n in (5, 40):  # a floor at the lightest entry (one entry left) or mid-way
+    if n in (5, 40):  # a floor at the lightest entry (one entry left) or mid-way; a hue rule
         top = float(np.sort(base.lab[:, 0])[-1 if n == 5 else n // 2])
-        base = Palette.from_rgb(colours, "", 0.2, 0.5, floor=top, lift=top * 0.8)
+        turn = 0.5 if n == 5 else 0.866
+        base = Palette.from_rgb(colours, "", 0.2, 0.5, floor=top, lift=top * 0.8, hue_turn=turn)
     img = rng.integers(0, 256, (40, 56, 3)).astype(np.uint8)
     img[:8] = np.linspace(0, 255, 56).astype(np.uint8)[None, :, None]  # greys
     img[8:12] = np.resize(base.rgb, (4 * 56, 3)).reshape(4, 56, 3)  # its own colours

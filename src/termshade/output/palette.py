@@ -446,6 +446,10 @@ class Palette:
     lift : float
         The lightness above which a colour takes no entry of the band, at most ``floor``
         (``floor`` unless given).
+    hue_turn : float
+        In [-1, 1]: the cosine of the largest angle between the hue of a colour and of
+        an entry of a pair drawn for it, both of some chroma (:func:`_off_hue`;
+        :data:`HUE_TURN_256`); -1: any.
     """
 
     rgb: np.ndarray
@@ -455,6 +459,7 @@ class Palette:
     light_weight: float | None = None
     floor: float = 0.0
     lift: float | None = None
+    hue_turn: float = -1.0
     _pairs: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -483,6 +488,9 @@ class Palette:
         if not 0.0 <= lift <= self.floor:
             raise ValueError(f"a palette's lift is in [0, floor], got {self.lift!r}")
         object.__setattr__(self, "lift", lift)
+        if not -1.0 <= float(self.hue_turn) <= 1.0:
+            raise ValueError(f"a palette's hue_turn is a cosine, in [-1, 1], got {self.hue_turn!r}")
+        object.__setattr__(self, "hue_turn", float(self.hue_turn))
         rgb.flags.writeable = False
         lab.flags.writeable = False
         object.__setattr__(self, "rgb", rgb)
@@ -500,6 +508,7 @@ class Palette:
         light_weight: float | None = None,
         floor: float = 0.0,
         lift: float | None = None,
+        hue_turn: float = -1.0,
     ) -> Palette:
         """A palette of sRGB bytes ``rgb`` (N, 3), its OKLab values computed."""
         rgb = np.asarray(rgb)
@@ -507,7 +516,9 @@ class Palette:
             raise ValueError(f"a palette is (N, 3) bytes, got shape {rgb.shape}")
         if rgb.size and (rgb.min() < 0 or rgb.max() > 255):
             raise ValueError("palette values must be bytes, 0..255")
-        return cls(rgb.astype(np.uint8), oklab(rgb), name, weight, light_weight, floor, lift)
+        return cls(
+            rgb.astype(np.uint8), oklab(rgb), name, weight, light_weight, floor, lift, hue_turn
+        )
 
     def __len__(self) -> int:
         return int(self.rgb.shape[0])
@@ -520,6 +531,7 @@ class Palette:
 
         crc = zlib.crc32(self.rgb.tobytes())
         weights = f"{self.weight:.6g}-{self.light_weight:.6g}-{self.floor:.6g}-{self.lift:.6g}"
+        weights += f"-{self.hue_turn:.6g}"
         return f"pairs-{self.name or 'palette'}-{len(self)}-{weights}-{crc:08x}"
 
     def pairs(self) -> np.ndarray:
@@ -602,12 +614,27 @@ LIFT_256 = 0.14
 feet in the dark (``#1f0800``, L 0.171, nearest 233) are 234 rather than the
 background; only near-black colours take 16, 232 or 233."""
 
+HUE_TURN_256 = 0.866
+""":data:`XTERM256`'s ``hue_turn``: cos 30 degrees. A pair whose entry (of chroma 0.02 or
+more) lies more than 30 degrees off the hue of the colour (as chromatic) is not drawn.
+The teapot's brown ``#2a1e0c`` (hue 63 degrees) had been grey 234 with one pixel in 32 of
+green 22 (``#005f00``, hue 142): its lightness nearer, its hue away, seen as a green
+speck (a new-user trial); the browns at the shadow's edge (``#503214``) were grey 237
+with dots of dark red 88 (hue 29), the trial's "red speckle": they are grey now, and the
+lit copper stays 94 (hue 80) with grey 239. bench_fidelity --palette (teapot and
+bunny, 80x24 and 160x48, 4 moments), against no rule: RMSE lower in 31 of 32 values of
+256 colours (by up to 0.44; one 0.02 higher), half blocks' cell error at or below in
+every row, sextants' within 0.06 of before. 16 colours have no rule: their few colours
+lie far apart in hue (a dark brown is black with dots of red 1, 34 degrees off), and
+without dots it would be black, the background."""
+
 XTERM256 = Palette.from_rgb(
     _xterm256_rgb(),
     "xterm256",
     light_weight=LIGHT_WEIGHT,
     floor=FLOOR_256,
     lift=LIFT_256,
+    hue_turn=HUE_TURN_256,
 )
 """xterm colours 16..255 (entry i is colour 16 + i): the 6x6x6 cube of levels
 0, 95, 135, 175, 215, 255 and the greys 8, 18, .., 238."""
@@ -646,39 +673,31 @@ def _oklab_of(r, g, b):
 
 
 HUE_FROM = 0.02
-"""OKLab chroma distance (a, b) of a colour from A from which a pair's B must lie towards
-it in hue (:data:`HUE_TURN`)."""
-
-HUE_TURN = 0.5
-"""Cosine of the largest angle (60 degrees) in the (a, b) plane between the way from A to
-B and the way from A to the colour: B's dots must move the mix towards the colour's hue.
-The teapot's brown ``#2a1e0c`` (hue 63 degrees from grey 234) had been 234 with one pixel
-in 32 of green 22 (``#005f00``, the way from 234 at 142 degrees): the dots brought its
-lightness nearer and its hue away, seen as a green speck (a new-user trial)."""
+"""OKLab chroma (distance from grey in a, b) from which a colour, and an entry of a pair
+drawn for it, have a hue that ``Palette.hue_turn`` compares."""
 
 
 @njit(cache=True, inline="always")
-def _turns_hue(a1, a2, b1, b2, q1, q2):
-    """Whether B (OKLab a, b: ``b1, b2``) leads away from the colour's hue (``q1, q2``) as
-    seen from A (``a1, a2``): the colour at least :data:`HUE_FROM` from A in (a, b) and the
-    angle between the two ways more than 60 degrees (the plain twin computes it alike)."""
-    u1 = b1 - a1
-    u2 = b2 - a2
-    v1 = q1 - a1
-    v2 = q2 - a2
-    vv = v1 * v1 + v2 * v2
-    if vv < HUE_FROM * HUE_FROM:
+def _off_hue(e1, e2, q1, q2, turn):
+    """Whether an entry of OKLab ``(a, b) = (e1, e2)`` is off the hue of a colour ``(q1,
+    q2)``: both at least :data:`HUE_FROM` from grey and the angle between their hues more
+    than ``arccos(turn)`` (the plain twin computes it alike)."""
+    ee = e1 * e1 + e2 * e2
+    qq = q1 * q1 + q2 * q2
+    if ee < HUE_FROM * HUE_FROM or qq < HUE_FROM * HUE_FROM:
         return False
-    uv = u1 * v1 + u2 * v2
-    return uv < HUE_TURN * np.sqrt((u1 * u1 + u2 * u2) * vv)
+    return e1 * q1 + e2 * q2 < turn * np.sqrt(ee * qq)
 
 
 @njit(cache=True)
-def _node_pair(c0, c1, c2, q0, q1, q2, jac, pal_rgb, lab, n_a, n_b, lam, floor, lift, near, dist):
+def _node_pair(
+    c0, c1, c2, q0, q1, q2, jac, pal_rgb, lab, n_a, n_b, lam, floor, lift, turn, near, dist
+):
     """The code ``(near << 16 | A << 8 | B) + 1`` of the node of bytes ``c``, OKLab ``q`` and
     Jacobian ``jac`` (3, 3) (see the module docstring); ``near`` is the nearest entry, or
     the second nearest when the nearest is A or B (so a pixel can take either). A node
-    lighter than ``lift`` takes no entry darker than ``floor`` (``Palette.floor``).
+    lighter than ``lift`` takes no entry darker than ``floor`` (``Palette.floor``), and no
+    pair with an entry off its hue (:func:`_off_hue` with ``turn``, ``Palette.hue_turn``).
 
     ``near`` (>= n_b,) int64 and ``dist`` (>= n_b,) float64 are scratch: the
     ``n_b`` nearest entries in OKLab, nearest first (equal distances in index order).
@@ -728,7 +747,9 @@ def _node_pair(c0, c1, c2, q0, q1, q2, jac, pal_rgb, lab, n_a, n_b, lam, floor, 
             num = -(w0 * e0 + w1 * e1 + w2 * e2)
             if not (den > 0.0 and num > 0.0):
                 continue
-            if _turns_hue(lab[a, 1], lab[a, 2], lab[b, 1], lab[b, 2], q1, q2):
+            if _off_hue(lab[a, 1], lab[a, 2], q1, q2, turn):
+                continue
+            if _off_hue(lab[b, 1], lab[b, 2], q1, q2, turn):
                 continue
             t = min(num / den, 1.0)
             x0 = w0 + t * e0  # the mix - c, bytes
@@ -821,6 +842,7 @@ def _quantize_kernel(
     l_to,
     floor,
     lift,
+    turn,
 ):
     """Fill ``out`` (H, W) with the palette index of each pixel of ``rgb`` (H, W, 3) uint8.
 
@@ -831,7 +853,7 @@ def _quantize_kernel(
     ``k`` of the screen pixels modulo its shape, ``scale`` their count: B where the
     pixel's ratio exceeds ``(k + 1/2) / scale``. The dither's weight at a node is
     :func:`weight_at` of its lightness (``lam`` up to ``l_from``, ``lam_light`` from
-    ``l_to``), ``floor`` and ``lift`` the palette's (``Palette.floor``).
+    ``l_to``), ``floor``, ``lift`` and ``turn`` the palette's (``Palette.floor``, ``.hue_turn``).
     """
     h, w = out.shape
     near = np.empty(max(n_b, 1), np.int64)
@@ -860,6 +882,7 @@ def _quantize_kernel(
                     lam + (lam_light - lam) * s,
                     floor,
                     lift,
+                    turn,
                     near,
                     dist,
                 )
@@ -960,6 +983,7 @@ def quantize(
         LIGHT_TO,
         palette.floor,
         palette.lift,
+        palette.hue_turn,
     )
     return out
 

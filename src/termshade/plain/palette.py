@@ -37,6 +37,7 @@ def node_pairs(
     lam: float | np.ndarray,
     floor: float = 0.0,
     lift: float = 0.0,
+    hue_turn: float = -1.0,
 ) -> np.ndarray:
     """The codes ``(near << 16 | A << 8 | B) + 1`` of grid nodes (the compiled ``_node_pair``;
     ``near`` the nearest entry, or the second nearest when the nearest is A or B; a node
@@ -58,6 +59,8 @@ def node_pairs(
         The dither's weight (at each node).
     floor, lift : float
         ``Palette.floor`` (at least one entry is at least that light) and ``.lift``.
+    hue_turn : float
+        ``Palette.hue_turn``.
 
     Returns
     -------
@@ -103,7 +106,7 @@ def node_pairs(
             den = e0 * e0 + e1 * e1 + e2 * e2
             num = -(w0 * e0 + w1 * e1 + w2 * e2)
             ok = (b != a) & (den > 0.0) & (num > 0.0) & found[:, ib] & found[:, ia]
-            ok &= ~turns_hue(lab[a], lab[b], q)
+            ok &= ~off_hue(lab[a], q, hue_turn) & ~off_hue(lab[b], q, hue_turn)
             with np.errstate(divide="ignore", invalid="ignore"):
                 t = np.minimum(num / den, 1.0)
             f = lab[b] - lab[a]
@@ -129,15 +132,14 @@ def node_pairs(
     return ((first << 16 | best_a << 8 | best_b) + 1).astype(np.int32)
 
 
-def turns_hue(la: np.ndarray, lb: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """The compiled ``_turns_hue`` of OKLab rows A, B and the colours (U, 3) each: (U,) bool."""
-    from termshade.output.palette import HUE_FROM, HUE_TURN
+def off_hue(e: np.ndarray, q: np.ndarray, turn: float) -> np.ndarray:
+    """The compiled ``_off_hue`` of OKLab rows of entries and colours (U, 3) each: (U,) bool."""
+    from termshade.output.palette import HUE_FROM
 
-    u1, u2 = lb[:, 1] - la[:, 1], lb[:, 2] - la[:, 2]
-    v1, v2 = q[:, 1] - la[:, 1], q[:, 2] - la[:, 2]
-    vv = v1 * v1 + v2 * v2
-    uv = u1 * v1 + u2 * v2
-    return (vv >= HUE_FROM * HUE_FROM) & (uv < HUE_TURN * np.sqrt((u1 * u1 + u2 * u2) * vv))
+    ee = e[:, 1] * e[:, 1] + e[:, 2] * e[:, 2]
+    qq = q[:, 1] * q[:, 1] + q[:, 2] * q[:, 2]
+    chromatic = (ee >= HUE_FROM * HUE_FROM) & (qq >= HUE_FROM * HUE_FROM)
+    return chromatic & (e[:, 1] * q[:, 1] + e[:, 2] * q[:, 2] < turn * np.sqrt(ee * qq))
 
 
 def nearest_of(
@@ -201,6 +203,7 @@ def quantize_kernel(
     l_to: float,
     floor: float = 0.0,
     lift: float = 0.0,
+    hue_turn: float = -1.0,
 ) -> None:
     """Fill ``out`` with the palette index of each pixel (the compiled ``_quantize_kernel``).
 
@@ -233,8 +236,8 @@ def quantize_kernel(
         Its weight from lightness ``l_to`` on (linear between, as
         ``termshade.output.palette.weight_at``).
     l_from, l_to : float
-    floor, lift : float
-        ``Palette.floor`` and ``Palette.lift``.
+    floor, lift, hue_turn : float
+        ``Palette.floor``, ``.lift`` and ``.hue_turn``.
     """
     h, w = out.shape
     if h == 0 or w == 0:
@@ -259,6 +262,7 @@ def quantize_kernel(
             lam + (lam_light - lam) * s,
             floor,
             lift,
+            hue_turn,
         )
     code = pairs[node].astype(np.int64) - 1
     p = pal_rgb.astype(np.int64)
