@@ -90,7 +90,9 @@ def test_the_key_names_the_colours_and_the_weights():
     w = XTERM256.weight, XTERM256.light_weight
     e = Palette.from_rgb(XTERM256.rgb, XTERM256.name, *w, floor=0.2)  # another floor
     f = Palette.from_rgb(XTERM256.rgb, XTERM256.name, *w, floor=XTERM256.floor, lift=0.1)
-    g = Palette.from_rgb(XTERM256.rgb, XTERM256.name, *w, floor=XTERM256.floor, hue_turn=0.5)
+    g = Palette.from_rgb(
+        XTERM256.rgb, XTERM256.name, *w, floor=XTERM256.floor, lift=XTERM256.lift, hue_turn=0.5
+    )  # only the hue rule differs from a
     keys = {a.pairs_key, b.pairs_key, c.pairs_key, d.pairs_key, e.pairs_key, f.pairs_key}
     assert len(keys | {g.pairs_key}) == 7
     assert a.pairs_key == fresh().pairs_key == XTERM256.pairs_key

@@ -188,7 +188,7 @@ def test_only_near_black_takes_the_band(colour, in_band):
 
 
 def test_a_dither_keeps_to_the_hue():
-    # #2a1e0c (the teapot's brown at a grazing light, OKLab hue 63 degrees) had been grey
+    # #2a1e0c (the teapot's brown at a grazing light, OKLab hue 76 degrees) had been grey
     # 234 with dots of green 22 (#005f00, hue 142): an entry more than 30 degrees off the
     # hue of a chromatic colour is in no pair drawn for it
     assert XTERM256.hue_turn == P.HUE_TURN_256 == 0.866 and XTERM16.hue_turn == -1.0
@@ -210,8 +210,10 @@ def test_a_dither_keeps_to_the_hue():
     assert not off(-0.1, 0.1, 0.019, 0.0, 0.866)
     assert not off(-0.014, 0.014, 0.03, 0.0, 0.866)
     assert not off(-0.1, 0.1, 0.03, 0.0, -1.0)  # no rule at all
+    assert not off(-0.1, 0.0, 0.1, 0.0, -1.0)  # not even for opposite hues
     # the browns of the shadow's edge: grey 237, without the dots of dark red 88 (hue
-    # 29, 35 degrees off); the lit copper keeps 94 (hue 80) with a grey
+    # 29; #503214's grid node (81, 48, 18) is at 60.0 degrees, 30.8 off); the lit copper
+    # keeps 94 (hue 80) with a grey (test_copper_is_not_olive)
     brown = (0x50, 0x32, 0x14)
     assert set((quantize(patch(brown, 16, 16), XTERM256) + 16).ravel().tolist()) == {237}
 

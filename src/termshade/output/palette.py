@@ -56,6 +56,9 @@ draws the same indices whatever changes elsewhere.
   brown is 234 (``#1c1c1c``), one calm colour, the model's shape. (It had been
   233 with one pixel in six of 52, ``#5f0000``: a lattice of red dots over the
   model's whole dark side.)
+- **The hue.** A palette's ``hue_turn`` (xterm 256: :data:`HUE_TURN_256`, 30 degrees)
+  keeps out of a colour's pairs any entry of some chroma further off its hue: a few dots
+  of green had made a brown's mix lighter and greener.
 - **The ratio** is the projection of the pixel's own sRGB bytes on the
   segment from A's to B's bytes: the dither mixes in the space the frame's
   values are in (the 8-bit codes the terminal shows, averaged as the fidelity
@@ -401,7 +404,9 @@ LIGHT_TO = 0.45
 """OKLab lightness from which the weight is ``Palette.light_weight`` (``#73481d``: 0.44).
 Measured (teapot and bunny, 80x24, lit moments): a ramp over 0.25-0.4 gives 0.3-0.6
 less RMSE, but draws the browns between (``#503214``, L 0.35) in grey alone, where
-0.3-0.45 draws them in grey with dark red 88, 0.049 from them against 0.062, in a warm hue."""
+0.3-0.45 drew them in grey with dark red 88, 0.049 from them against 0.062, in a warm hue.
+(Since :data:`HUE_TURN_256` they are grey 237 alone in 256 colours either way: the ramp
+could be measured again.)"""
 
 
 def weight_at(lightness: np.ndarray | float, weight: float, light_weight: float) -> np.ndarray:
@@ -607,7 +612,8 @@ as much (19.9/14.3/13.5/18.7 -> 19.7/11.4/10.3/18.3), their OKLab error rises at
 lit moments (2.56 -> 3.63 at 2 s, chafa's best 3.05): six sub-pixels average the dots
 to the brown, the grey stays 0.039 from it. A higher weight in the dark (0.3) then
 measured a little better still, but drew the browns between (``#503214``) in grey
-alone: not taken."""
+alone: not taken (since :data:`HUE_TURN_256` they are grey alone anyway: worth
+measuring again)."""
 
 LIFT_256 = 0.14
 """:data:`XTERM256`'s lift (``Palette.lift``): just above grey 232 (L 0.134). Tux's
@@ -617,11 +623,13 @@ background; only near-black colours take 16, 232 or 233."""
 HUE_TURN_256 = 0.866
 """:data:`XTERM256`'s ``hue_turn``: cos 30 degrees. A pair whose entry (of chroma 0.02 or
 more) lies more than 30 degrees off the hue of the colour (as chromatic) is not drawn.
-The teapot's brown ``#2a1e0c`` (hue 63 degrees) had been grey 234 with one pixel in 32 of
+The teapot's brown ``#2a1e0c`` (hue 76 degrees) had been grey 234 with one pixel in 32 of
 green 22 (``#005f00``, hue 142): its lightness nearer, its hue away, seen as a green
-speck (a new-user trial); the browns at the shadow's edge (``#503214``) were grey 237
-with dots of dark red 88 (hue 29), the trial's "red speckle": they are grey now, and the
-lit copper stays 94 (hue 80) with grey 239. bench_fidelity --palette (teapot and
+speck (a new-user trial); the browns at the shadow's edge (``#503214``, hue 63; its grid
+node's 60) were grey 237 with dots of dark red 88 (hue 29), the trial's "red speckle":
+they are grey now (the rule is judged at the node, so browns whose node lies below
+about 59 degrees keep some dots of 88 or 52), and the lit copper stays 94 (hue 80) with
+grey 239. bench_fidelity --palette (teapot and
 bunny, 80x24 and 160x48, 4 moments), against no rule: RMSE lower in 31 of 32 values of
 256 colours (by up to 0.44; one 0.02 higher), half blocks' cell error at or below in
 every row, sextants' within 0.06 of before. 16 colours have no rule: their few colours
@@ -682,6 +690,8 @@ def _off_hue(e1, e2, q1, q2, turn):
     """Whether an entry of OKLab ``(a, b) = (e1, e2)`` is off the hue of a colour ``(q1,
     q2)``: both at least :data:`HUE_FROM` from grey and the angle between their hues more
     than ``arccos(turn)`` (the plain twin computes it alike)."""
+    if turn <= -1.0:  # no rule
+        return False
     ee = e1 * e1 + e2 * e2
     qq = q1 * q1 + q2 * q2
     if ee < HUE_FROM * HUE_FROM or qq < HUE_FROM * HUE_FROM:

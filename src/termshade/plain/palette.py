@@ -136,6 +136,8 @@ def off_hue(e: np.ndarray, q: np.ndarray, turn: float) -> np.ndarray:
     """The compiled ``_off_hue`` of OKLab rows of entries and colours (U, 3) each: (U,) bool."""
     from termshade.output.palette import HUE_FROM
 
+    if turn <= -1.0:  # no rule
+        return np.zeros(len(e), bool)
     ee = e[:, 1] * e[:, 1] + e[:, 2] * e[:, 2]
     qq = q[:, 1] * q[:, 1] + q[:, 2] * q[:, 2]
     chromatic = (ee >= HUE_FROM * HUE_FROM) & (qq >= HUE_FROM * HUE_FROM)
