@@ -248,6 +248,9 @@ def test_every_bad_file_is_a_clean_error():
 def test_missing_models_say_what_is_missing(model, message, tmp_path):
     r = run("render", model, cwd=tmp_path)
     assert r.returncode == 2 and r.stderr == f"termshade: error: {message}\n"
+    # the viewer too, before it asks for a terminal (a trial's `termshade x </dev/null`)
+    r = run(model, cwd=tmp_path, stdin=subprocess.DEVNULL)
+    assert r.returncode == 2 and r.stderr == f"termshade: error: {message}\n"
 
 
 def test_a_bare_model_or_viewer_option_opens_the_viewer():

@@ -21,6 +21,10 @@ def descriptor(stream: object) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.model and args.model != "-":  # a mistyped model is the error to tell first
+        from termshade.io import check_source
+
+        check_source(args.model)
     require_tty(descriptor(sys.stdin), descriptor(sys.stdout))
     scene = loaded_scene(args)
     tolerance = DEFAULT_TOLERANCE if args.tolerance is None else args.tolerance

@@ -42,6 +42,7 @@ __all__ = [
     "BUILTIN_NAMES",
     "KNOWN_EXTENSIONS",
     "builtin_mesh",
+    "check_source",
     "load_mesh",
     "read_mesh",
     "read_obj",
@@ -74,17 +75,32 @@ def load_mesh(source: str | os.PathLike[str], **builtin_params) -> Mesh:
     if builtin_params:
         names = ", ".join(sorted(builtin_params))
         raise MeshError(f"parameters ({names}) apply only to built-in models", source)
+    check_source(source)
     path = os.fspath(source)
-    if not os.path.lexists(path):
-        raise MeshError(_not_found(path), source)
-    if os.path.isdir(path):
-        raise MeshError("is a directory", source)
     kept = meshcache.lookup(path)
     if kept is not None:
         return kept
     from termshade.io.formats import read_mesh
 
     return read_mesh(source)
+
+
+def check_source(source: str | os.PathLike[str]) -> None:
+    """Nothing for a built-in name or a path that is not a directory; else the
+    :class:`MeshError` :func:`load_mesh` would raise (``no such file``, ``is a directory``),
+    without reading anything.
+
+    Raises
+    ------
+    MeshError
+    """
+    if is_builtin(source):
+        return
+    path = os.fspath(source)
+    if not os.path.lexists(path):
+        raise MeshError(_not_found(path), source)
+    if os.path.isdir(path):
+        raise MeshError("is a directory", source)
 
 
 def _not_found(path: str) -> str:
