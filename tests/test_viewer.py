@@ -607,7 +607,12 @@ def test_v_cycles_the_comparisons_and_the_status_line_says_which():
     assert seen == ["shading", "specular", "terms", ""]
     scene = termshade.make_scene("cube")
     line = status_text(scene, ViewState(compare="terms"), 30.0, True)
-    assert line.startswith("compare terms |")
+    assert line.startswith("compare terms | spec phong |")
+    # the specular panels show each specular model: no one model named (a trial)
+    line = status_text(scene, ViewState(compare="specular"), 30.0, True)
+    assert line.startswith("compare specular | light") and "spec " not in line
+    line = status_text(scene, ViewState(compare="shading", specular_model="blinn"), 30.0, True)
+    assert line.startswith("compare shading | spec blinn |")
 
 
 def test_compare_mode_shows_the_labelled_panels():

@@ -207,7 +207,8 @@ def status_text(
         mode = f"{state.mode} {lines[0]:,}/{lines[1]:,} edges"
     if state.compare:
         mode = f"compare {state.compare}"
-    spec = f"spec {state.specular_model}" if shaded else ""
+    # the specular panels show each model: the one chosen says nothing there
+    spec = f"spec {state.specular_model}" if shaded and state.compare != "specular" else ""
     zoom = f"zoom {1.0 / state.zoom:.2g}x" if abs(state.zoom - 1.0) > 1e-9 else ""  # magnification
     parts = [
         mode,
