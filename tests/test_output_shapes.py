@@ -285,3 +285,8 @@ def test_a_flat_dithered_region_keeps_its_mean(shapes):
     painted = ink[..., None] * cells.fg + (1 - ink[..., None]) * cells.bg
     assert painted[..., 0].mean() == pytest.approx(25, abs=2)
     assert (cells.bg[..., 0] == 0).mean() > 0.9  # black the ground, red the ink
+    if shapes is ascii_shapes:  # by the lecture's ramp, not letters (a trial saw NNNN, WWW)
+        from termshade.output.cells import RAMP_10
+
+        assert {chr(c) for c in cells.chars.ravel()} <= set(" " + RAMP_10)
+        assert "@" in {chr(c) for c in cells.chars.ravel()}  # ink 0.26 for the share 1/4

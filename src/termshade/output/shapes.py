@@ -59,7 +59,7 @@ from termshade.classcache import dataclass
 from termshade.jit import njit
 from termshade.plain.shapes import off_angle
 
-from .cells import BRAILLE_BASE, BRAILLE_BITS, SPACE, Cells, luminance, to_rgb8
+from .cells import BRAILLE_BASE, BRAILLE_BITS, RAMP_10, SPACE, Cells, luminance, to_rgb8
 from .fit import block_sum, cell_frame, sub_pixels
 from .palette import Palette, quantize
 
@@ -118,6 +118,10 @@ class Shapes:
         In a palette, draw a flat cell's dither by the glyph whose mean ink is the
         share of its second colour (:func:`_by_density`): for glyphs whose ink covers
         a small part of a sample (braille, ASCII).
+    density : ndarray, shape (D,), int64
+        The glyphs (indices) :func:`_by_density` chooses among; empty: all. ASCII's are
+        the space and the lecture's ramp :data:`~termshade.output.cells.RAMP_10`, so a
+        flat dithered region reads as shading, not as a field of letters (``N``, ``W``).
     angle : ndarray, shape (K,), float32
         The direction (radians in [0, pi), on screen, y down, a cell twice as high
         as wide) of each glyph's edge, NaN for glyphs without one: a glyph is only
@@ -138,6 +142,7 @@ class Shapes:
     whole_from: float = 0.5
     dense_flat: bool = False
     angle: np.ndarray = field(default_factory=lambda: np.zeros(0, np.float32))
+    density: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
 
     @property
     def angled(self) -> bool:
@@ -156,6 +161,7 @@ def shapes_from_masks(
     bias: np.ndarray | None = None,
     angle: np.ndarray | None = None,
     dense_flat: bool = False,
+    density: str = "",
 ) -> Shapes:
     """A shape set from fine coverage masks.
 
@@ -174,6 +180,8 @@ def shapes_from_masks(
         Added to :data:`TIE` as what each glyph but the space must win by.
     angle : ndarray, shape (K,), optional
         :attr:`Shapes.angle`; None: all NaN (no glyph has an edge direction).
+    density : str
+        The characters of :attr:`Shapes.density` (with the space); "": all.
 
     Raises
     ------
@@ -206,7 +214,20 @@ def shapes_from_masks(
         float(whole_from),
         bool(dense_flat),
         np.full(k, np.nan, np.float32) if angle is None else np.asarray(angle, np.float32),
+        _indices(codes, density),
     )
+
+
+def _indices(codes: np.ndarray, chars: str) -> np.ndarray:
+    """The indices (D,) int64 into ``codes`` of the space and ``chars``, in code order;
+    empty for no ``chars``."""
+    if not chars:
+        return np.zeros(0, np.int64)
+    wanted = {SPACE, *(ord(c) for c in chars)}
+    found = np.flatnonzero(np.isin(np.asarray(codes, np.int64), sorted(wanted)))
+    if len(found) != len(wanted):
+        raise ValueError(f"density glyphs {chars!r} are not all in the set")
+    return found.astype(np.int64)
 
 
 def _bias(count: int, extra: np.ndarray | None) -> np.ndarray:
@@ -225,7 +246,9 @@ def ascii_shapes() -> Shapes:
     sampled 4 x 8 per cell."""
     masks = np.load(os.path.join(DATA, "ascii_shapes.npy")).astype(np.float64) / 255.0
     codes = np.arange(0x20, 0x7F, dtype=np.uint32)
-    return shapes_from_masks("ascii", codes, masks, 4, 8, dither_step=2, dense_flat=True)
+    return shapes_from_masks(
+        "ascii", codes, masks, 4, 8, dither_step=2, dense_flat=True, density=RAMP_10
+    )
 
 
 def braille_masks(fine: int = 8) -> np.ndarray:
@@ -568,8 +591,9 @@ def _flat(image: np.ndarray, across: int, down: int) -> np.ndarray:
 
 def _by_density(samples: np.ndarray, shapes: Shapes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Flat cells whose dithered samples (N, n, 3) hold one or two palette colours:
-    the glyph whose mean ink is nearest the minority colour's share, in it, over the
-    majority colour; so the cell's painted mean is its dither's (a braille dot covers
+    the glyph (of :attr:`Shapes.density`) whose mean ink is nearest the minority colour's
+    share, in it, over the majority colour; so the cell's painted mean is its dither's
+    (as near as those glyphs' ink allows; a braille dot covers
     a third of its sample: drawn where the dither put the other colour, it would
     carry a third of the share). Of glyphs of equal ink the first is taken.
 
@@ -585,8 +609,9 @@ def _by_density(samples: np.ndarray, shapes: Shapes) -> tuple[np.ndarray, np.nda
     major = np.where((share >= 0.5)[:, None], first, other)
     minor = np.where((share >= 0.5)[:, None], other, first)
     want = np.minimum(share, 1 - share)  # the minority's share (0: one colour)
-    ink = shapes.ink.mean(axis=1)  # (K,)
-    index = np.argmin(np.abs(ink[None, :] - want[:, None]), axis=1)
+    pick = shapes.density if shapes.density.size else np.arange(len(shapes.codes))
+    ink = shapes.ink[pick].mean(axis=1)  # (D,)
+    index = pick[np.argmin(np.abs(ink[None, :] - want[:, None]), axis=1)]
     return index, minor.astype(np.float32), major.astype(np.float32)
 
 
