@@ -559,10 +559,16 @@ def test_same_bits_as_the_kernel(case, block, monkeypatch):
         return
     camera = {"position": [0.2, 0.3, 0.9], "near": 0.05} if case == "inside" else {}
     scene = make_scene("teapot", camera=camera, settings={"cull": False})
+    same_bits_both(scene, 123, 77, monkeypatch)
+
+
+def same_bits_both(scene, width, height, monkeypatch):
+    """The kernel's and the twin's visibility of ``scene``: the same faces, depths and
+    barycentrics, bit for bit."""
     with backend("numba", monkeypatch):
-        a = render_module.visibility(scene, 123, 77)
+        a = render_module.visibility(scene, width, height)
     with backend("plain", monkeypatch):
-        b = render_module.visibility(scene, 123, 77)
+        b = render_module.visibility(scene, width, height)
     np.testing.assert_array_equal(a.face, b.face)
     np.testing.assert_array_equal(a.depth, b.depth)
     np.testing.assert_array_equal(a.bary[a.face >= 0], b.bary[a.face >= 0])
@@ -580,13 +586,7 @@ def test_first_passes_on_two_threads_give_the_same_bits(threads, monkeypatch):
     monkeypatch.setattr(plain, "run_all", lambda jobs: calls.append(len(jobs)) or run_all(jobs))
     for cam in ({"position": [0.2, 0.3, 0.9], "near": 0.05}, {}):
         scene = make_scene("teapot", camera=cam, settings={"cull": False})
-        with backend("numba", monkeypatch):
-            a = render_module.visibility(scene, 97, 61)
-        with backend("plain", monkeypatch):
-            b = render_module.visibility(scene, 97, 61)
-        np.testing.assert_array_equal(a.face, b.face)
-        np.testing.assert_array_equal(a.depth, b.depth)
-        np.testing.assert_array_equal(a.bary[a.face >= 0], b.bary[a.face >= 0])
+        same_bits_both(scene, 97, 61, monkeypatch)
     assert (len(calls) > 0) == (threads == "1") and set(calls) <= {2}
 
 
