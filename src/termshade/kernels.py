@@ -10,7 +10,9 @@ unset or ``auto``:
 
 - numba runs once the background compile has finished (:func:`ready`) and
   either the front end asked for it (:func:`prefer_numba`: the viewer, once it
-  has loaded the kernels) or the work is larger than its stage's limit:
+  has loaded the kernels), or numba is imported already (:func:`numba_loaded`: a
+  large file's reader loaded it, so its import is paid), or the work is larger
+  than its stage's limit:
   :data:`PLAIN_MAX_TRIANGLES` for parsing a file (the plain readers are slow),
   :data:`PLAIN_MAX_RENDER` for drawing (importing numba and loading the
   kernels, about 0.6 s, costs more than the plain path drawing a mesh of a
@@ -26,6 +28,7 @@ from __future__ import annotations
 
 import importlib
 import os
+import sys
 import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -110,7 +113,14 @@ def compiled(triangles: int = 0, limit: int = PLAIN_MAX_TRIANGLES) -> bool:
     choice = getattr(_LOCAL, "choice", None) or (_PINNED[0] if _PINNED else setting())
     if choice != "auto":
         return choice == "numba"
-    return ready() and (bool(_PREFER) or triangles > limit)
+    return ready() and (bool(_PREFER) or triangles > limit or numba_loaded())
+
+
+def numba_loaded() -> bool:
+    """Whether numba is imported in this process: then only the kernels' loading from the
+    cache is left to pay, and they beat the plain path on the mesh that made a reader
+    import it (a 1.1M-triangle OBJ opened for the first time, 160x48: 0.92 -> 0.78 s)."""
+    return "numba" in sys.modules
 
 
 def name(triangles: int = 0) -> str:
