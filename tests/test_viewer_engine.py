@@ -14,6 +14,7 @@ from termshade.viewer import engine
 def state(tmp_path, monkeypatch):
     monkeypatch.setattr(jit, "_CACHE_DIR", [tmp_path])
     monkeypatch.setattr(kernels, "_PREFER", [])
+    monkeypatch.setattr(kernels, "_RAN", [])
     monkeypatch.setenv("TERMSHADE_KERNELS", "auto")
     monkeypatch.setenv("TERMSHADE_COMPILE", "0")  # no real compiler from this test
     return tmp_path

@@ -78,7 +78,7 @@ def test_no_writable_cache_means_no_compile(monkeypatch):
 
 def test_auto_choice(state, monkeypatch):
     monkeypatch.setattr(kernels, "_PREFER", [])
-    monkeypatch.setattr(kernels, "numba_loaded", lambda: False)
+    monkeypatch.setattr(kernels, "_RAN", [])
     assert not kernels.compiled(10**9)  # not compiled yet: plain
     (state / kernels.COMPLETE).write_text("ok\n")
     assert kernels.compiled(kernels.PLAIN_MAX_TRIANGLES + 1)
@@ -87,9 +87,12 @@ def test_auto_choice(state, monkeypatch):
     render = kernels.PLAIN_MAX_RENDER
     assert not kernels.compiled(kernels.PLAIN_MAX_TRIANGLES + 1, render)
     assert kernels.compiled(render + 1, render)
-    monkeypatch.setattr(kernels, "numba_loaded", lambda: True)  # a reader imported it
-    assert kernels.compiled(6320, render)
-    monkeypatch.setattr(kernels, "numba_loaded", lambda: False)
+    with kernels.forced("numba"):  # a forced choice (the viewer's loader) does not count
+        kernels.module(kernels, 1)
+    assert not kernels.compiled(6320, render)
+    assert kernels.module(kernels, render + 1, render) is kernels  # a large file's reader
+    assert kernels.compiled(6320, render)  # then every stage: numba's import is paid
+    monkeypatch.setattr(kernels, "_RAN", [])
     kernels.prefer_numba()
     assert kernels.compiled(6320)
     with kernels.forced("plain"):

@@ -10,9 +10,9 @@ unset or ``auto``:
 
 - numba runs once the background compile has finished (:func:`ready`) and
   either the front end asked for it (:func:`prefer_numba`: the viewer, once it
-  has loaded the kernels), or numba is imported already (:func:`numba_loaded`: a
-  large file's reader loaded it, so its import is paid), or the work is larger
-  than its stage's limit:
+  has loaded the kernels), or a stage of this process already ran on numba by
+  itself (:data:`_RAN`: a large file's reader, so numba's import is paid), or the
+  work is larger than its stage's limit:
   :data:`PLAIN_MAX_TRIANGLES` for parsing a file (the plain readers are slow),
   :data:`PLAIN_MAX_RENDER` for drawing (importing numba and loading the
   kernels, about 0.6 s, costs more than the plain path drawing a mesh of a
@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import importlib
 import os
-import sys
 import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -113,14 +112,22 @@ def compiled(triangles: int = 0, limit: int = PLAIN_MAX_TRIANGLES) -> bool:
     choice = getattr(_LOCAL, "choice", None) or (_PINNED[0] if _PINNED else setting())
     if choice != "auto":
         return choice == "numba"
-    return ready() and (bool(_PREFER) or triangles > limit or numba_loaded())
+    return ready() and (bool(_PREFER) or bool(_RAN) or triangles > limit)
 
 
-def numba_loaded() -> bool:
-    """Whether numba is imported in this process: then only the kernels' loading from the
-    cache is left to pay, and they beat the plain path on the mesh that made a reader
-    import it (a 1.1M-triangle OBJ opened for the first time, 160x48: 0.92 -> 0.78 s)."""
-    return "numba" in sys.modules
+_RAN: list[bool] = []
+"""True once a stage chose numba by itself in ``auto`` (a large file's reader): numba's
+import is then paid, and the later stages take the kernels at any size (a 1.1M-triangle
+OBJ opened for the first time, 160x48: 0.97 -> 0.79 s). A forced choice (the viewer's
+loader thread, a rehearsal) does not count: the viewer switches when its loader is done."""
+
+
+def _chosen(triangles: int, limit: int) -> bool:
+    """:func:`compiled`, remembering (:data:`_RAN`) an ``auto`` choice of numba."""
+    yes = compiled(triangles, limit)
+    if yes and getattr(_LOCAL, "choice", None) is None and not _PINNED and setting() == "auto":
+        _RAN[:] = [True]
+    return yes
 
 
 def name(triangles: int = 0) -> str:
@@ -135,7 +142,7 @@ def module(
     :mod:`termshade.plain` of the same name without a leading underscore
     (``termshade.raster`` -> ``termshade.plain.raster``, ``termshade.io._objparse``
     -> ``termshade.plain.objparse``), imported when first needed."""
-    if compiled(triangles, limit):
+    if _chosen(triangles, limit):
         return compiled_module
     name = compiled_module.__name__.rpartition(".")[2].lstrip("_")
     return importlib.import_module(f"termshade.plain.{name}")
@@ -145,7 +152,7 @@ def pick(kernel: Callable[..., Any], twin: str, triangles: int = 0) -> Callable[
     """``kernel`` when :func:`compiled`, else its numpy twin ``"module:function"`` in
     :mod:`termshade.plain` (imported when first needed: the twins import the
     modules that call them, for their constants)."""
-    if compiled(triangles):
+    if _chosen(triangles, PLAIN_MAX_TRIANGLES):
         return kernel
     module, _, function = twin.partition(":")
     return getattr(importlib.import_module(f"termshade.plain.{module}"), function)
