@@ -259,6 +259,15 @@ def make_pixel_scene():
     return pixel_scene
 
 
+@pytest.fixture(autouse=True)
+def _each_test_chooses_its_kernels_afresh(monkeypatch):
+    """A test that read a large file on numba (termshade.kernels._RAN) leaves no choice
+    behind for the tests after it on the same worker."""
+    from termshade import kernels
+
+    monkeypatch.setattr(kernels, "_RAN", [])
+
+
 __all__ = ["frame_from_pixels", "pixel_scene", "pixels_to_world", "raster_calls", "replace"]
 
 
