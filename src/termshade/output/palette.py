@@ -746,6 +746,8 @@ def _node_pair(
             best = cost
             best_a = a
             best_b = a
+        if _off_hue(lab[a, 1], lab[a, 2], q1, q2, turn):
+            continue  # A alone only
         for ib in range(m):
             b = near[ib]
             if b == a:
@@ -756,8 +758,6 @@ def _node_pair(
             den = e0 * e0 + e1 * e1 + e2 * e2
             num = -(w0 * e0 + w1 * e1 + w2 * e2)
             if not (den > 0.0 and num > 0.0):
-                continue
-            if _off_hue(lab[a, 1], lab[a, 2], q1, q2, turn):
                 continue
             if _off_hue(lab[b, 1], lab[b, 2], q1, q2, turn):
                 continue

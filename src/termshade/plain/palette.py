@@ -75,6 +75,9 @@ def node_pairs(
     near = np.argsort(d, axis=1, kind="stable")[:, :n_b]  # (U, n_b)
     rows = np.arange(q.shape[0])
     found = np.isfinite(d[rows[:, None], near])  # (U, n_b): among the compiled loop's m
+    # (U, n_b): an entry that may be in a pair: found, and on the colour's hue
+    hues = off_hue(lab[near].reshape(-1, 3), np.repeat(q, near.shape[1], axis=0), hue_turn)
+    paired = found & ~hues.reshape(near.shape)
     j = [[jac[:, i, k] for k in range(3)] for i in range(3)]
 
     def seen(x0: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
@@ -105,8 +108,7 @@ def node_pairs(
             e2 = pb[:, 2] - pa[:, 2]
             den = e0 * e0 + e1 * e1 + e2 * e2
             num = -(w0 * e0 + w1 * e1 + w2 * e2)
-            ok = (b != a) & (den > 0.0) & (num > 0.0) & found[:, ib] & found[:, ia]
-            ok &= ~off_hue(lab[a], q, hue_turn) & ~off_hue(lab[b], q, hue_turn)
+            ok = (b != a) & (den > 0.0) & (num > 0.0) & paired[:, ib] & paired[:, ia]
             with np.errstate(divide="ignore", invalid="ignore"):
                 t = np.minimum(num / den, 1.0)
             f = lab[b] - lab[a]
