@@ -109,10 +109,16 @@ def ready() -> bool:
 def compiled(triangles: int = 0, limit: int = PLAIN_MAX_TRIANGLES) -> bool:
     """Should work on ``triangles`` triangles run on numba? ``limit``: the most the
     plain path takes while numba is not loaded (:data:`PLAIN_MAX_RENDER` for drawing)."""
-    choice = getattr(_LOCAL, "choice", None) or (_PINNED[0] if _PINNED else setting())
+    choice = _choice()
     if choice != "auto":
         return choice == "numba"
     return ready() and (bool(_PREFER) or bool(_RAN) or triangles > limit)
+
+
+def _choice() -> str:
+    """This thread's choice: forced (:func:`forced`), else pinned (:func:`use`), else the
+    setting (``TERMSHADE_KERNELS``)."""
+    return getattr(_LOCAL, "choice", None) or (_PINNED[0] if _PINNED else setting())
 
 
 _RAN: list[bool] = []
@@ -125,7 +131,7 @@ loader thread, a rehearsal) does not count: the viewer switches when its loader 
 def _chosen(triangles: int, limit: int) -> bool:
     """:func:`compiled`, remembering (:data:`_RAN`) an ``auto`` choice of numba."""
     yes = compiled(triangles, limit)
-    if yes and getattr(_LOCAL, "choice", None) is None and not _PINNED and setting() == "auto":
+    if yes and _choice() == "auto":
         _RAN[:] = [True]
     return yes
 
