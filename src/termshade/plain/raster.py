@@ -317,8 +317,7 @@ def whole_triangles(
     screen area is >= 0: it faces away), has zero area or lies beyond the far
     plane.
     """
-    faces, at, box, cut = _candidates(verts, triangles, valid)
-    cut_faces = faces[:0] if not cut else np.concatenate(cut)
+    faces, at, box, cut_faces = _candidates(verts, triangles, valid)
     x, y = verts.x[at], verts.y[at]  # at: (3, T) the corners' vertex indices
     area = doubled_area(x, y)
     depth = verts.depth[at]
@@ -341,11 +340,10 @@ def whole_triangles(
 
 def _candidates(
     verts: Vertices, triangles: np.ndarray, valid: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, list[np.ndarray], list[np.ndarray]]:
+) -> tuple[np.ndarray, np.ndarray, list[np.ndarray], np.ndarray]:
     """The faces (T,) with all corners inside and a box of pixel centres that is not
-    empty, their corners' vertices (3, T), boxes (4 arrays (T,)), and the list of
-    blocks of faces (each (N,)) with a corner outside; a block of :data:`BLOCK` faces
-    at a time."""
+    empty, their corners' vertices (3, T), boxes (4 arrays (T,)), and the faces (N,)
+    with a corner outside; a block of :data:`BLOCK` faces at a time."""
     all_inside, all_valid = bool(verts.inside.all()), bool(valid.all())
     parts: dict[int, tuple] = {}
 
@@ -370,14 +368,14 @@ def _candidates(
             parts[s] = (faces[sel], [c[sel] for c in corners], [b[sel] for b in box], cut_here)
 
     in_halves(blocks, len(triangles))
-    found = [parts[s][:3] for s in sorted(parts)]  # in the faces' order, as one pass
-    cut = [parts[s][3] for s in sorted(parts) if parts[s][3].size]
-    if not found:
-        return np.arange(0), np.zeros((3, 0), np.int64), [np.zeros(0, np.int16)] * 4, cut
-    faces = np.concatenate([f for f, _, _ in found])
-    at = rows([np.concatenate([c[k] for _, c, _ in found]) for k in range(3)])
-    box = [np.concatenate([b[k] for _, _, b in found]) for k in range(4)]
-    return faces, at, box, cut
+    found = [parts[s] for s in sorted(parts)]  # in the faces' order, as one pass
+    if not found:  # no faces
+        none = np.arange(0)
+        return none, np.zeros((3, 0), np.int64), [np.zeros(0, np.int16)] * 4, none
+    faces = np.concatenate([f for f, _, _, _ in found])
+    at = rows([np.concatenate([c[k] for _, c, _, _ in found]) for k in range(3)])
+    box = [np.concatenate([b[k] for _, _, b, _ in found]) for k in range(4)]
+    return faces, at, box, np.concatenate([cut for _, _, _, cut in found])
 
 
 def in_halves(work: Callable[[range], None], count: int) -> None:
