@@ -410,3 +410,65 @@ def test_fitted_height():
     assert framing.fitted_height(scene, 200, 40, 1.0, step=2) == 40  # capped
     fixed = termshade.make_scene("torus", camera={"position": [0, 0, 3.5]})
     assert framing.fitted_height(fixed, 200, 400, 1.0, step=2) == 400
+
+
+def fresh(name: str = "cube") -> Scene:
+    """A scene of a built-in whose mesh (hence render mesh) is new: no framing made yet."""
+    return replace(Scene(), model=ModelSpec(source=name), mesh=builtin_mesh(name))
+
+
+def test_notes_give_back_the_same_cameras_and_rows():
+    scene = fresh()
+    rm = cached_render_mesh(scene.mesh, 180.0)
+    want = framing.framed(scene, 64, 48).camera
+    rows = framing.fitted_height(scene, 64, 100, 2.0, step=2)
+    notes = framing.new_notes(rm)
+    assert notes is not None and len(notes) == 2
+    assert {k.split(":")[0] for k in notes} == {"framed", "fitted"}
+    assert framing.new_notes(rm) is None  # nothing new since
+    again = fresh()
+    framing.take_notes(cached_render_mesh(again.mesh, 180.0), notes)
+    assert framing.framed(again, 64, 48).camera == want
+    assert framing.fitted_height(again, 64, 100, 2.0, step=2) == rows
+    # a note stands for exactly its key: another size is framed, and differs
+    assert framing.framed(again, 48, 64).camera != want
+
+
+@pytest.mark.parametrize(
+    "bad", [[1.0] * 11, [1.0] * 11 + [1], ["x"] * 12, [1.0] * 13, {"a": 1}, None]
+)
+def test_a_note_that_is_not_a_camera_is_not_used(bad):
+    scene = fresh()
+    rm = cached_render_mesh(scene.mesh, 180.0)
+    want = framing.framed(scene, 64, 48).camera
+    notes = framing.new_notes(rm)
+    assert notes is not None
+    (key,) = [k for k in notes if k.startswith("framed:")]
+    again = fresh()
+    framing.take_notes(cached_render_mesh(again.mesh, 180.0), {key: bad, 7: [1.0] * 12})
+    assert framing.framed(again, 64, 48).camera == want
+    framing.take_notes(cached_render_mesh(again.mesh, 180.0), "not notes")
+
+
+def test_a_camera_kept_with_an_integer_up_is_not_noted():
+    # a model too small to frame keeps the fixed camera, and its up as given
+    scene = fresh()
+    scene = replace(
+        scene,
+        model=replace(scene.model, normalize=False, scale=1e-120),
+        camera=replace(scene.camera, up=(0, 1, 0)),
+    )
+    rm = cached_render_mesh(scene.mesh, 180.0)
+    assert framing.framed(scene, 64, 48).camera.up == (0, 1, 0)
+    assert framing.new_notes(rm) is None
+
+
+def test_notes_are_kept_up_to_their_most():
+    scene = fresh()
+    rm = cached_render_mesh(scene.mesh, 180.0)
+    for w in range(10, 10 + framing.NOTES_MAX + 5):
+        framing.framed(scene, w, 48)
+    notes = framing.new_notes(rm)
+    assert notes is not None and len(notes) == framing.NOTES_MAX
+    assert any(", 78, 48, 1.0)" in k for k in notes)  # the newest kept, the oldest not
+    assert not any(", 10, 48, 1.0)" in k for k in notes)

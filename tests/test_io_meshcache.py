@@ -208,8 +208,10 @@ def test_the_command_gives_the_same_picture_from_the_kept_mesh(cache, tmp_path):
     run = [sys.executable, "-m", "termshade", "render", str(path), "--cols", "40", "--rows", "12"]
     time.sleep(meshcache.SETTLED + 0.1)  # its ctime settles
     first = subprocess.run(run, env=env, capture_output=True, check=True).stdout
-    names = sorted(p.name for p in cache.glob("*.mesh"))  # the mesh and its preparation
-    assert len(names) == 2 and names[1] == names[0].replace(".mesh", ".render_mesh_180_0.mesh")
+    # the mesh, its preparation and its framed camera
+    stem = sorted(p.name for p in cache.glob("*.mesh"))[0].split(".")[0]
+    names = {p.name for p in cache.glob("*.mesh")}
+    assert names == {f"{stem}.{n}mesh" for n in ("", "render_mesh_180_0.", "framing_180_0.")}
     second = subprocess.run(run, env=env, capture_output=True, check=True).stdout
     env["TERMSHADE_MESH_CACHE"] = "0"
     parsed = subprocess.run(run, env=env, capture_output=True, check=True).stdout
@@ -274,6 +276,46 @@ def test_the_renderers_preparation_is_kept_and_used(cache, settled, tmp_path):
         assert np.array_equal(getattr(seeded, key), getattr(computed, key)), key
     got = termshade.render(again, 40, 30)
     assert np.array_equal(got.color, want.color) and np.array_equal(got.mask, want.mask)
+
+
+def test_the_framed_cameras_are_kept_and_read_instead_of_computed(
+    cache, settled, tmp_path, monkeypatch
+):
+    import termshade
+    from termshade import api, framing
+
+    path = tmp_path / "m.obj"
+    path.write_bytes(OBJ)
+    scene = termshade.make_scene(str(path))
+    want = termshade.render(scene, 40, 30)
+    rows = framing.fitted_height(scene, 40, 90, 2.0, step=2)
+    api.keep_prepared(scene)
+    assert len(list(cache.glob("*.framing_180_0.mesh"))) == 1
+    again = termshade.make_scene(str(path))
+
+    def not_again(*args, **kwargs):
+        raise AssertionError("framed again")
+
+    monkeypatch.setattr(framing, "_framed_camera", not_again)
+    monkeypatch.setattr(framing, "_fitted_height", not_again)
+    got = termshade.render(again, 40, 30)
+    assert np.array_equal(got.color, want.color) and np.array_equal(got.mask, want.mask)
+    assert framing.framed(again, 40, 30).camera == framing.framed(scene, 40, 30).camera
+    assert framing.fitted_height(again, 40, 90, 2.0, step=2) == rows
+    with pytest.raises(AssertionError, match="framed again"):  # a size not seen before
+        framing.framed(again, 41, 30)
+
+
+def test_notes_kept_for_another_version_of_the_file_are_not_read(cache, settled, tmp_path):
+    path = tmp_path / "m.obj"
+    path.write_bytes(OBJ)
+    first = meshcache.read(path, read_obj)
+    assert meshcache.keep_notes(first, "noted", {"a": [1.5]})
+    assert meshcache.notes(meshcache.read(path, read_obj), "noted") == {"a": [1.5]}
+    assert meshcache.notes(meshcache.read(path, read_obj), "other") is None
+    path.write_bytes(OBJ.replace(b"v 1 1 0", b"v 1 1 1"))
+    assert meshcache.notes(meshcache.read(path, read_obj), "noted") is None
+    assert not meshcache.keep_notes(read_obj(path), "noted", {})  # not read through it
 
 
 def test_a_preparation_that_does_not_fit_the_mesh_is_not_used(tmp_path):

@@ -10,7 +10,7 @@ from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
-from termshade import kernels, speedups
+from termshade import framing, kernels, speedups
 from termshade.mesh import Mesh
 from termshade.pipeline import Frame, render
 from termshade.scene import Scene
@@ -46,6 +46,11 @@ def _seed_prepared(mesh: Mesh, crease_angle: float) -> None:
     if rm is not None:
         remember_render_mesh(mesh, crease_angle, rm)
         _KEPT.add(mesh)
+        framing.take_notes(rm, meshcache.notes(mesh, _notes_name(crease_angle)))
+
+
+def _notes_name(crease_angle: float) -> str:
+    return _prepared_name(crease_angle).replace("render_mesh_", "framing_", 1)
 
 
 _KEPT: weakref.WeakSet[Mesh] = weakref.WeakSet()
@@ -55,19 +60,24 @@ def keep_prepared(scene: Scene) -> None:
     """Keep the renderer's preparation of ``scene``'s mesh (shading vertices, normals,
     bounds: :class:`termshade.geometry.RenderMesh`) beside the mesh's kept copy, so that
     the next run that opens the file skips it too; nothing when it is not prepared yet,
-    was loaded so, or the mesh was not read through the cache. Front ends call this once
-    a frame is drawn (the 1.1 M-triangle scan-like bunny: 0.25 s of its first frame)."""
+    was loaded so, or the mesh was not read through the cache. The framed cameras made
+    for it are kept too, when new (:func:`termshade.framing.new_notes`; the scan: 20-40
+    ms of a first frame). Front ends call this once a frame is drawn (the 1.1 M-triangle
+    scan-like bunny: 0.25 s of its first frame)."""
     from termshade.geometry import render_mesh_arrays
     from termshade.io import meshcache
     from termshade.pipeline import known_render_mesh
 
     mesh, crease = scene.mesh, scene.model.crease_angle
-    if mesh is None or mesh in _KEPT:
+    rm = None if mesh is None else known_render_mesh(mesh, crease)
+    if mesh is None or rm is None:
         return
-    rm = known_render_mesh(mesh, crease)
-    if rm is not None:
+    if mesh not in _KEPT:
         meshcache.keep_prepared(mesh, _prepared_name(crease), render_mesh_arrays(rm))
         _KEPT.add(mesh)
+    notes = framing.new_notes(rm)
+    if notes is not None:
+        meshcache.keep_notes(mesh, _notes_name(crease), notes)
 
 
 def load_scene(path: str | os.PathLike[str]) -> Scene:

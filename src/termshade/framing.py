@@ -27,7 +27,9 @@ sees the aligned point (x, y, z) at depth ``d = cz - z`` and
 
 Only the model's unique used vertices enter (the extreme points of a mesh are
 vertices); they are cached per mesh, their aligned coordinates per model
-placement and direction, and the framed camera per image size.
+placement and direction, and the framed camera per image size. Each framed
+camera is also noted (:func:`new_notes`), so that a front end can keep it with
+the mesh's kept copy and hand it back on the next run (:func:`take_notes`).
 """
 
 from __future__ import annotations
@@ -357,10 +359,18 @@ def framed(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0) -> 
 
     rm = cached_render_mesh(scene.mesh, scene.model.crease_angle)
     key = (scene.model, scene.camera, int(width), int(height), float(pixel_aspect))
-    camera = _cached(
-        _FRAMED, rm, key, lambda: _framed_camera(scene, rm, width, height, pixel_aspect)
-    )
-    return replace(scene, camera=camera)
+
+    def make() -> Camera:
+        note = _noted(rm, "framed", key)
+        if note is not None:
+            found = _camera_of_note(scene.camera, note)
+            if found is not None:
+                return found
+        camera = _framed_camera(scene, rm, width, height, pixel_aspect)
+        _note(rm, "framed", key, _note_of_camera(camera))
+        return camera
+
+    return replace(scene, camera=_cached(_FRAMED, rm, key, make))
 
 
 def fitted_height(
@@ -381,10 +391,17 @@ def fitted_height(
 
     rm = cached_render_mesh(scene.mesh, scene.model.crease_angle)
     key = (scene.model, scene.camera, int(width), steps, step, float(pixel_aspect))
+
+    def make() -> int:
+        note = _noted(rm, "fitted", key)
+        if note is not None and len(note) == 1 and type(note[0]) is int and note[0] >= 0:
+            return note[0]
+        rows = _fitted_height(scene, rm, width, steps, step, pixel_aspect)
+        _note(rm, "fitted", key, [rows])
+        return rows
+
     # kept per mesh, as framed's cameras: the viewer's compare panels ask each frame
-    return _cached(
-        _FITTED, rm, key, lambda: _fitted_height(scene, rm, width, steps, step, pixel_aspect)
-    )
+    return _cached(_FITTED, rm, key, make)
 
 
 _FITTED: weakref.WeakKeyDictionary[RenderMesh, dict] = weakref.WeakKeyDictionary()
@@ -424,6 +441,88 @@ def _fitted_height(
         else:
             lo = mid
     return hi * step
+
+
+# ---------------------------------------------------------------- notes kept between runs
+#
+# A framed camera costs passes over every vertex (the 1.1 M-triangle scan: 20-40 ms of its
+# first frame, most of it the first touch of the aligned copy). Each framing made is also
+# written down as a *note*: a list of numbers under the text ``kind:repr(key)``, which is
+# exact (a float's repr reads back as the same float, and the key's dataclasses show every
+# field). A front end keeps a mesh's notes beside its kept copy (termshade.io.meshcache:
+# tied to the file's stamp and the code's key) and hands them back on the next run
+# (:func:`take_notes`), where the same framing is then read instead of computed.
+
+NOTES_MAX = 64
+"""Notes kept per mesh, the most recent."""
+
+_NOTES: weakref.WeakKeyDictionary[RenderMesh, dict[str, list]] = weakref.WeakKeyDictionary()
+_CHANGED: weakref.WeakSet[RenderMesh] = weakref.WeakSet()
+
+
+def _note_key(kind: str, key: tuple) -> str | None:
+    try:
+        hash(key)
+    except TypeError:  # a spec built by hand with lists in it: not kept
+        return None
+    return f"{kind}:{key!r}"
+
+
+def _noted(rm: RenderMesh, kind: str, key: tuple) -> list | None:
+    """The note of ``kind`` for ``key``, or None."""
+    text, notes = _note_key(kind, key), _NOTES.get(rm)
+    found = None if text is None or notes is None else notes.get(text)
+    return found if isinstance(found, list) else None
+
+
+def _note(rm: RenderMesh, kind: str, key: tuple, value: list | None) -> None:
+    text = _note_key(kind, key)
+    if text is None or value is None:
+        return
+    notes = _NOTES.setdefault(rm, {})
+    notes.pop(text, None)
+    notes[text] = value
+    while len(notes) > NOTES_MAX:
+        del notes[next(iter(notes))]
+    _CHANGED.add(rm)
+
+
+def _note_of_camera(camera: Camera) -> list | None:
+    """The framed camera's own numbers (position, target, up, height, near, far), or None
+    when one is not a float (an ``up`` given as integers: then nothing is noted)."""
+    assert camera.position is not None
+    values = [*camera.position, *camera.target, *camera.up, camera.height, camera.near]
+    values.append(camera.far)
+    return values if all(type(v) is float for v in values) else None
+
+
+def _camera_of_note(camera: Camera, note: list) -> Camera | None:
+    """``camera`` framed as ``note`` says, or None for a note that is not one."""
+    if len(note) != 12 or not all(type(v) is float for v in note):
+        return None
+    p, t, u = tuple(note[0:3]), tuple(note[3:6]), tuple(note[6:9])
+    return replace(camera, position=p, target=t, up=u, height=note[9], near=note[10], far=note[11])
+
+
+def take_notes(rm: RenderMesh, notes: object) -> None:
+    """Framings kept from an earlier run of the same mesh and code (``notes`` as
+    :func:`new_notes` gave them; anything else is ignored). Notes made in this process
+    win over them."""
+    if not isinstance(notes, dict):
+        return
+    kept = {k: v for k, v in notes.items() if isinstance(k, str) and isinstance(v, list)}
+    mine = _NOTES.get(rm, {})
+    merged = {k: v for k, v in kept.items() if k not in mine}
+    merged.update(mine)
+    _NOTES[rm] = dict(list(merged.items())[-NOTES_MAX:])
+
+
+def new_notes(rm: RenderMesh) -> dict[str, list] | None:
+    """All notes of ``rm`` when one was made since the last call (to keep them), else None."""
+    if rm not in _CHANGED:
+        return None
+    _CHANGED.discard(rm)
+    return dict(_NOTES.get(rm, {}))
 
 
 def projected_extent(

@@ -17,7 +17,9 @@ first that nothing it was read from has changed.
   they were read; a file written just
   now is parsed every time until it has settled.
 - **What is kept**: every array of the :class:`~termshade.mesh.Mesh`, its
-  materials, name and warnings (so a cached read warns as the parse did);
+  materials, name and warnings (so a cached read warns as the parse did), and
+  beside it what later stages derived from it under a name (:func:`keep_prepared`:
+  arrays; :func:`keep_notes`: a small JSON value, such as the framed cameras);
   nothing is pickled (``allow_pickle=False``), and an entry that does not load
   or does not match is a miss, parsed again and replaced.
 - **Bounds.** Meshes of more than :data:`ENTRY_MAX` bytes of arrays are not kept;
@@ -338,6 +340,13 @@ def prepared(mesh: Mesh, name: str) -> dict[str, np.ndarray] | None:
     :func:`keep_prepared` (what a later stage derived from the mesh, such as the
     renderer's shading vertices), or None: none kept, or kept for another version of
     the file or the code, or not loadable. The caller checks that they fit."""
+    kept = _kept(mesh, name)
+    return None if kept is None else kept[1]
+
+
+def _kept(mesh: Mesh, name: str) -> tuple[dict[str, Any], dict[str, np.ndarray]] | None:
+    """What :func:`keep_prepared` or :func:`keep_notes` kept for ``mesh`` under ``name``
+    (its meta and arrays), when it was kept for this file and code."""
     origin = _ORIGIN.get(mesh)
     if origin is None or not speedups.on(speedups.MESH_CACHE):
         return None
@@ -348,7 +357,29 @@ def prepared(mesh: Mesh, name: str) -> dict[str, np.ndarray] | None:
         return None
     with contextlib.suppress(OSError):
         os.utime(path)  # used now: trimmed last
-    return kept[1]
+    return kept
+
+
+def notes(mesh: Mesh, name: str) -> object:
+    """The JSON value kept beside the entry of ``mesh`` under ``name`` by :func:`keep_notes`
+    (what a later stage noted of the mesh, such as its framed cameras), or None. The caller
+    checks what it holds."""
+    kept = _kept(mesh, name)
+    return None if kept is None else kept[0].get("notes")
+
+
+def keep_notes(mesh: Mesh, name: str, value: object) -> bool:
+    """Keep the JSON value ``value`` (small) beside the entry of ``mesh`` under ``name``
+    (nothing when the mesh was not read through this cache)."""
+    origin = _ORIGIN.get(mesh)
+    if origin is None or not speedups.on(speedups.MESH_CACHE):
+        return False
+    entry, token = origin
+    try:
+        write_arrays(_prepared_path(entry, name), {"token": token, "notes": value}, {})
+        return True
+    except (OSError, ValueError, TypeError):
+        return False
 
 
 def keep_prepared(mesh: Mesh, name: str, arrays: dict[str, np.ndarray]) -> bool:
