@@ -22,16 +22,21 @@ def to_byte(v: np.ndarray) -> np.ndarray:
     -------
     numpy.ndarray, same shape, uint8
     """
-    v = np.asarray(v, dtype=np.float32)
-    c = np.fmin(np.fmax(v, np.float32(0)), np.float32(1))  # fmax takes 0 over NaN
+    return _scaled(v).astype(np.uint8)  # truncates: the values are in [0.5, 255.5]
+
+
+def _scaled(v: np.ndarray) -> np.ndarray:
+    """``255 * clamp(v, 0, 1) + 0.5`` in float32, in one new array."""
+    c = np.fmax(np.asarray(v, dtype=np.float32), np.float32(0))  # fmax takes 0 over NaN
+    np.fmin(c, np.float32(1), out=c)
     c *= np.float32(255.0)
     c += np.float32(0.5)
-    return c.astype(np.uint8)  # truncates: the values are in [0.5, 255.5]
+    return c
 
 
 def rgb8_kernel(flat: np.ndarray, out: np.ndarray) -> None:
     """Fill ``out`` (N,) uint8 with :func:`to_byte` of ``flat`` (N,) float32."""
-    out[:] = to_byte(flat)
+    np.copyto(out, _scaled(flat), casting="unsafe")  # truncates, as to_byte
 
 
 def half_kernel(
