@@ -27,11 +27,12 @@ print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
 """
 
 
-def faults(how: str) -> int:
+def faults(how: str, huge: bool = False) -> int:
     """Page faults of arrays of 1 to 8 MiB made and freed, twice over."""
     # numpy asks for huge pages for arrays of 4 MiB or more, which makes glibc's own
     # count vary with the kernel's setting: without them the counts are steady
     env = {**os.environ, "TERMSHADE_HEAP": "1", "NUMPY_MADVISE_HUGEPAGE": "0"}
+    env["TERMSHADE_HUGE_PAGES"] = "1" if huge else "0"
     out = subprocess.run(
         [sys.executable, "-c", FAULTS, how], capture_output=True, text=True, env=env, check=True
     )
@@ -84,3 +85,29 @@ def test_a_render_without_the_heap_settings_writes_the_same_png(tmp_path):
         return out.read_bytes()
 
     assert png() == png(TERMSHADE_HEAP="0")
+
+
+def transparent_huge_pages() -> bool:
+    """The kernel backs memory with huge pages when asked (THP ``always`` or ``madvise``)."""
+    try:
+        with open("/sys/kernel/mm/transparent_hugepage/enabled") as f:
+            return "[never]" not in f.read()
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not (ON_GLIBC and transparent_huge_pages()), reason="glibc and THP")
+def test_the_heap_ahead_is_marked_for_huge_pages_and_faults_less():
+    code = (
+        "from termshade.cli import heap; print(heap.keep_freed_memory()); "
+        "print(sum('hg' in l.split() for l in open('/proc/self/smaps') if l.startswith('VmFlags')))"
+    )
+    env = {**os.environ, "TERMSHADE_HEAP": "1"}
+    for switch, marked in (("1", "1"), ("0", "0")):
+        env["TERMSHADE_HUGE_PAGES"] = switch
+        out = subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
+        )
+        assert out.stdout.split() == ["True", marked]  # one range: the heap's new part
+    small, huge = faults("keep"), faults("keep", huge=True)
+    assert huge < small / 4, (huge, small)  # 2 MiB a fault where 4 KiB were

@@ -21,6 +21,9 @@
                             (:mod:`termshade.classcache`)
 ``TERMSHADE_HEAP=0``        glibc's malloc keeps its own settings: a command's first frame
                             maps and faults in its arrays anew (:mod:`termshade.cli.heap`)
+``TERMSHADE_HUGE_PAGES=0``  the heap a first frame uses is not marked for transparent huge
+                            pages; its first touch faults 4 KiB at a time
+                            (:func:`termshade.cli.heap.huge_heap_ahead`)
 ``TERMSHADE_RASTER_...=0``  ``TERMSHADE_RASTER_THREADS=0``: the plain raster's first passes
                             over a large mesh run on one thread, not two
                             (:func:`termshade.plain.raster.in_halves`)
@@ -42,6 +45,7 @@ FAST_PATHS = "TERMSHADE_FAST_PATHS"
 MESH_CACHE = "TERMSHADE_MESH_CACHE"
 TABLE_CACHE = "TERMSHADE_TABLE_CACHE"
 HEAP = "TERMSHADE_HEAP"
+HUGE_PAGES = "TERMSHADE_HUGE_PAGES"
 CLASS_CACHE = "TERMSHADE_CLASS_CACHE"
 RASTER_THREADS = "TERMSHADE_RASTER_THREADS"
 

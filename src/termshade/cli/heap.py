@@ -12,8 +12,14 @@ what its largest frame needed (plus what fragmentation pins, as glibc's own movi
 threshold does after a first frame): the memory of a long job stays at its peak, it
 does not grow with the job's length.
 
+A first touch costs 0.3-1 ms per MiB on this machine kind (a virtual machine: each
+4 KiB page faults on its own), so the heap a first frame will use is also marked for
+transparent huge pages before anything is put there (:func:`huge_heap_ahead`): the
+teapot's first 640x480 render in a new process, 50 -> 37 ms (the second one: 31).
+
 The switch ``TERMSHADE_HEAP=0`` (:mod:`termshade.speedups`) leaves malloc as it is;
-so does any C library but glibc. Nothing else changes: the frames are the same bytes.
+so does any C library but glibc; ``TERMSHADE_HUGE_PAGES=0`` keeps the heap settings
+without the huge pages. Nothing else changes: the frames are the same bytes.
 """
 
 from __future__ import annotations
@@ -35,6 +41,17 @@ MMAP_FROM = 32 << 20
 KEEP = 64 << 20
 """Up to 64 MiB of free heap top is kept for the next frame (a 640x480 frame's
 temporaries are about 20 MiB; blocks from 32 MiB are mapped alone anyway)."""
+
+
+AHEAD = 30 << 20
+"""Heap prepared for huge pages at the start (:func:`huge_heap_ahead`): a 640x480 frame's
+arrays and temporaries, under :data:`MMAP_FROM` so that it comes from the heap."""
+
+HUGE_PAGE = 2 << 20
+"""A transparent huge page on x86-64 and most arm64 kernels."""
+
+MADV_HUGEPAGE = 14
+"""``madvise`` advice (Linux ``mman-common.h``): back the range with huge pages."""
 
 
 def glibc(confstr: Callable[[str], str | None] | None = None) -> bool:
@@ -63,4 +80,35 @@ def keep_freed_memory(env: dict[str, str] | os._Environ[str] = os.environ) -> bo
         return False
     mallopt.argtypes = [ctypes.c_int, ctypes.c_int]
     mallopt.restype = ctypes.c_int
-    return mallopt(M_MMAP_THRESHOLD, MMAP_FROM) == 1 and mallopt(M_TRIM_THRESHOLD, KEEP) == 1
+    took = mallopt(M_MMAP_THRESHOLD, MMAP_FROM) == 1 and mallopt(M_TRIM_THRESHOLD, KEEP) == 1
+    if took and speedups.on(speedups.HUGE_PAGES, env):
+        huge_heap_ahead()
+    return took
+
+
+def huge_heap_ahead(size: int = AHEAD) -> bool:
+    """Grow the heap by ``size`` bytes without touching them, ask the kernel to back that
+    range with transparent huge pages (``madvise(MADV_HUGEPAGE)``), and free it, so that
+    the next arrays are carved from it: their first touch then faults 2 MiB at a time
+    instead of 4 KiB (where the kernel's THP mode is ``always`` or ``madvise``; under
+    ``never`` it changes nothing). Returns whether the kernel took the advice."""
+    import ctypes
+
+    libc = ctypes.CDLL(None, use_errno=True)
+    try:
+        malloc, free, madvise = libc.malloc, libc.free, libc.madvise
+    except AttributeError:
+        return False
+    malloc.restype, malloc.argtypes = ctypes.c_void_p, [ctypes.c_size_t]
+    free.restype, free.argtypes = None, [ctypes.c_void_p]
+    madvise.restype = ctypes.c_int
+    madvise.argtypes = [ctypes.c_void_p, ctypes.c_size_t, ctypes.c_int]
+    block = malloc(size)
+    if not block:
+        return False
+    try:  # the whole huge pages inside the block (its header and the heap's top aside)
+        start = -(-block // HUGE_PAGE) * HUGE_PAGE
+        end = (block + size) // HUGE_PAGE * HUGE_PAGE
+        return end > start and madvise(start, end - start, MADV_HUGEPAGE) == 0
+    finally:
+        free(block)  # kept at the heap's top: KEEP is larger
