@@ -15,9 +15,11 @@ ON_GLIBC = heap.glibc()
 FAULTS = """
 import resource, sys
 import numpy as np
+from termshade.cli import heap
 from termshade.cli.heap import keep_freed_memory
 if sys.argv[1] == "keep":
     assert keep_freed_memory()
+    heap.frame_ahead(int(sys.argv[2]))
 before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
 for _ in range(2):  # a frame's temporaries: growing sizes, each freed, twice
     for mib in range(1, 9):
@@ -33,8 +35,13 @@ def faults(how: str, huge: bool = False) -> int:
     # count vary with the kernel's setting: without them the counts are steady
     env = {**os.environ, "TERMSHADE_HEAP": "1", "NUMPY_MADVISE_HUGEPAGE": "0"}
     env["TERMSHADE_HUGE_PAGES"] = "1" if huge else "0"
+    pixels = str(640 * 480)  # a large frame: huge pages, when switched on
     out = subprocess.run(
-        [sys.executable, "-c", FAULTS, how], capture_output=True, text=True, env=env, check=True
+        [sys.executable, "-c", FAULTS, how, pixels],
+        capture_output=True,
+        text=True,
+        env=env,
+        check=True,
     )
     return int(out.stdout)
 
@@ -99,15 +106,24 @@ def transparent_huge_pages() -> bool:
 @pytest.mark.skipif(not (ON_GLIBC and transparent_huge_pages()), reason="glibc and THP")
 def test_the_heap_ahead_is_marked_for_huge_pages_and_faults_less():
     code = (
-        "from termshade.cli import heap; print(heap.keep_freed_memory()); "
+        "import sys; from termshade.cli import heap; print(heap.keep_freed_memory()); "
+        "print(heap.frame_ahead(int(sys.argv[1])), heap.frame_ahead(int(sys.argv[1]))); "
         "print(sum('hg' in l.split() for l in open('/proc/self/smaps') if l.startswith('VmFlags')))"
     )
     env = {**os.environ, "TERMSHADE_HEAP": "1"}
-    for switch, marked in (("1", "1"), ("0", "0")):
+    for switch, pixels, marked in (
+        ("1", 640 * 480, ["True", "False", "1"]),  # once: one range, the heap's new part
+        ("1", 160 * 96, ["False", "False", "0"]),  # a small frame stays on 4 KiB pages
+        ("0", 640 * 480, ["False", "False", "0"]),
+    ):
         env["TERMSHADE_HUGE_PAGES"] = switch
         out = subprocess.run(
-            [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
+            [sys.executable, "-c", code, str(pixels)],
+            capture_output=True,
+            text=True,
+            env=env,
+            check=True,
         )
-        assert out.stdout.split() == ["True", marked]  # one range: the heap's new part
+        assert out.stdout.split() == ["True", *marked], (switch, pixels)
     small, huge = faults("keep"), faults("keep", huge=True)
     assert huge < small / 4, (huge, small)  # 2 MiB a fault where 4 KiB were

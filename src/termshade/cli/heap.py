@@ -13,9 +13,9 @@ threshold does after a first frame): the memory of a long job stays at its peak,
 does not grow with the job's length.
 
 A first touch costs 0.3-1 ms per MiB on this machine kind (a virtual machine: each
-4 KiB page faults on its own), so the heap a first frame will use is also marked for
-transparent huge pages before anything is put there (:func:`huge_heap_ahead`): the
-teapot's first 640x480 render in a new process, 50 -> 37 ms (the second one: 31).
+4 KiB page faults on its own), so before a large first frame the heap it will use is
+also marked for transparent huge pages (:func:`frame_ahead`): the teapot's first
+640x480 render in a new process, 50 -> 37-40 ms (the second one: 31).
 
 The switch ``TERMSHADE_HEAP=0`` (:mod:`termshade.speedups`) leaves malloc as it is;
 so does any C library but glibc; ``TERMSHADE_HUGE_PAGES=0`` keeps the heap settings
@@ -44,8 +44,14 @@ temporaries are about 20 MiB; blocks from 32 MiB are mapped alone anyway)."""
 
 
 AHEAD = 30 << 20
-"""Heap prepared for huge pages at the start (:func:`huge_heap_ahead`): a 640x480 frame's
-arrays and temporaries, under :data:`MMAP_FROM` so that it comes from the heap."""
+"""Most heap prepared for huge pages (:func:`frame_ahead`): under :data:`MMAP_FROM`, so
+that it comes from the heap."""
+
+BYTES_PER_PIXEL = 64
+"""About what a frame's arrays and temporaries take a pixel (640x480: ~20 MiB)."""
+
+HUGE_FROM = 200_000
+"""Frames of this many pixels or more start on huge pages (a 640x480 PNG: 307,200)."""
 
 HUGE_PAGE = 2 << 20
 """A transparent huge page on x86-64 and most arm64 kernels."""
@@ -80,10 +86,27 @@ def keep_freed_memory(env: dict[str, str] | os._Environ[str] = os.environ) -> bo
         return False
     mallopt.argtypes = [ctypes.c_int, ctypes.c_int]
     mallopt.restype = ctypes.c_int
-    took = mallopt(M_MMAP_THRESHOLD, MMAP_FROM) == 1 and mallopt(M_TRIM_THRESHOLD, KEEP) == 1
-    if took and speedups.on(speedups.HUGE_PAGES, env):
-        huge_heap_ahead()
-    return took
+    global _KEEPING
+    _KEEPING = mallopt(M_MMAP_THRESHOLD, MMAP_FROM) == 1 and mallopt(M_TRIM_THRESHOLD, KEEP) == 1
+    return _KEEPING
+
+
+_KEEPING = False  # keep_freed_memory took its settings in this process
+_AHEAD = False  # frame_ahead marked a range
+
+
+def frame_ahead(pixels: int, env: dict[str, str] | os._Environ[str] = os.environ) -> bool:
+    """Before a large first frame (``pixels`` at least :data:`HUGE_FROM`) in a process whose
+    heap is kept (:func:`keep_freed_memory`): :func:`huge_heap_ahead` for about its arrays
+    (:data:`BYTES_PER_PIXEL` each, at most :data:`AHEAD`), once. A small frame is left to
+    4 KiB pages: it would touch a few KiB of each 2 MiB page and pay for zeroing all of it
+    (the viewer's 160x48 first frame: 36 -> 45 ms with huge pages). Returns whether a
+    range was marked now."""
+    global _AHEAD
+    if _AHEAD or not _KEEPING or pixels < HUGE_FROM or not speedups.on(speedups.HUGE_PAGES, env):
+        return False
+    _AHEAD = huge_heap_ahead(min(BYTES_PER_PIXEL * pixels, AHEAD))
+    return _AHEAD
 
 
 def huge_heap_ahead(size: int = AHEAD) -> bool:

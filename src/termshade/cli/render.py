@@ -31,6 +31,7 @@ from termshade.pipeline import Frame
 from termshade.scene import Scene
 
 from .common import color_choice, lines_target, loaded_scene, text_size, write_stdout
+from .heap import frame_ahead
 
 if TYPE_CHECKING:  # the terminal's questions: imported for a terminal only (a PNG: never)
     from termshade.graphics import Pixels
@@ -87,6 +88,8 @@ def run(args: argparse.Namespace) -> int:
         target = fitted_rows(scene, target)
     if pixels is not None:
         target = over_background(target, pixels, args.samples, mode)
+    w, h, _ = target.pixels(mode)
+    frame_ahead(w * h * target.supersampling(mode) ** 2)
     with kept_palette(target):
         frame = render_for(scene, target, args.time)
         note_thinned(frame, scene)

@@ -3,11 +3,18 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+from typing import TYPE_CHECKING
 
 from termshade.output.present import RAMPS
+from termshade.scene import Scene
 from termshade.terminal import require_tty
-from termshade.viewer import DEFAULT_TOLERANCE, run_viewer
+from termshade.threads import run_all
+from termshade.viewer import DEFAULT_TOLERANCE, asks_colour, run_viewer
+
+if TYPE_CHECKING:
+    from termshade.graphics import Pixels
 
 from .common import loaded_scene
 
@@ -26,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
 
         check_source(args.model)
     require_tty(descriptor(sys.stdin), descriptor(sys.stdout))
-    scene = loaded_scene(args)
+    scene, found = scene_and_terminal(args)
     tolerance = DEFAULT_TOLERANCE if args.tolerance is None else args.tolerance
     return run_viewer(
         scene,
@@ -39,4 +46,23 @@ def run(args: argparse.Namespace) -> int:
         tolerance=tolerance,
         time=args.time,
         pixels=args.pixels,
+        found=found,
     )
+
+
+def scene_and_terminal(args: argparse.Namespace) -> tuple[Scene, Pixels]:
+    """The scene loaded, and the terminal asked what it can show meanwhile (on another
+    thread: the answer's round trip, through tmux a few ms, overlaps the loading). An
+    error of either is raised after both have ended (the terminal's mode restored)."""
+    from termshade.graphics import detect
+
+    ask = asks_colour(args.color_depth, args.color, os.environ)
+    scene: list[Scene] = []
+    found: list[Pixels] = []
+    run_all(
+        [
+            lambda: scene.append(loaded_scene(args)),
+            lambda: found.append(detect(args.pixels, os.environ, 0, 1, colour=ask)),
+        ]
+    )
+    return scene[0], found[0]

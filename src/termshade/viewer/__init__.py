@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import os
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 from termshade.api import keep_prepared, rehearsal
 from termshade.errors import UsageError
@@ -34,6 +35,9 @@ from .frames import (
 from .keys import InputDecoder, Mouse, decode
 from .loop import Viewer, run
 from .state import GLYPH_ORDER, ViewState, advance, handle_key, initial_state, scene_for
+
+if TYPE_CHECKING:
+    from termshade.graphics import Pixels
 
 DEFAULT_TOLERANCE = 1
 """Colour tolerance of the viewer at truecolor (see :mod:`.frames`)."""
@@ -69,6 +73,14 @@ def with_pixels(
     return (start if requested and not explicit else PIXELS), (PIXELS, *sets)
 
 
+def asks_colour(depth: str | int | None, color: str, env: Mapping[str, str]) -> bool:
+    """Whether the viewer asks the terminal if it has direct colour: no depth given, colour
+    not off, and ``COLORTERM`` does not say truecolor."""
+    from termshade.graphics import truecolor_named
+
+    return depth is None and color != "never" and not truecolor_named(env)
+
+
 def run_viewer(
     scene: Scene,
     *,
@@ -85,6 +97,7 @@ def run_viewer(
     env: Mapping[str, str] | None = None,
     in_fd: int = 0,
     out_fd: int = 1,
+    found: Pixels | None = None,
 ) -> int:
     """Run the full-screen viewer on ``scene`` until the user quits.
 
@@ -115,19 +128,23 @@ def run_viewer(
         The environment (default ``os.environ``).
     in_fd, out_fd : int
         The terminal.
+    found : Pixels, optional
+        What :func:`termshade.graphics.detect` found, when the caller asked the terminal
+        already (with ``colour=asks_colour(depth, color, env)``); None: asked here.
 
     Returns
     -------
     int
         Exit status (see :func:`.loop.run`).
     """
-    from termshade.graphics import detect, requested, told_background, truecolor_named
+    from termshade.graphics import detect, requested, told_background
     from termshade.terminal import Terminal, require_tty
 
     env = os.environ if env is None else env
     require_tty(in_fd, out_fd)
-    ask_colour = depth is None and color != "never" and not truecolor_named(env)
-    found = detect(pixels, env, in_fd, out_fd, colour=ask_colour)
+    ask_colour = asks_colour(depth, color, env)
+    if found is None:
+        found = detect(pixels, env, in_fd, out_fd, colour=ask_colour)
     if ask_colour and found.rgb:  # the terminal says so, though COLORTERM does not
         depth = "truecolor"
     choice = decide_color(color, depth, env, isatty=True)
@@ -174,6 +191,7 @@ __all__ = [
     "ViewState",
     "Viewer",
     "advance",
+    "asks_colour",
     "compose",
     "decode",
     "glyph_choice",
