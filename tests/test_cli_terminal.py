@@ -271,3 +271,45 @@ def test_a_terminal_without_utf8_gets_ascii_by_default():
     data = on_a_pty(["teapot"], {**env, "LC_ALL": "", "LC_CTYPE": ""})
     assert b"\x1b[38;2;" in data and max(data) < 0x80
     assert sum(ch not in b" \n" for ch in data) > 200  # a picture, not blanks
+
+
+def test_help_wraps_at_the_width_shutil_gives(monkeypatch):
+    """argparse's width (shutil's columns less 2), from COLUMNS, the terminal or 80,
+    without importing shutil (help_width)."""
+    import shutil
+
+    from termshade.cli.options import help_width
+
+    master, slave = os.openpty()
+    try:
+        fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 33, 111, 0, 0))
+        with os.fdopen(os.dup(slave), "w") as tty:
+            monkeypatch.setattr(sys, "__stdout__", tty)
+            for env in ({}, {"COLUMNS": "70"}, {"COLUMNS": "x"}, {"COLUMNS": "-3"}):
+                monkeypatch.delenv("COLUMNS", raising=False)
+                for k, v in env.items():
+                    monkeypatch.setenv(k, v)
+                assert help_width() == shutil.get_terminal_size().columns - 2, env
+        monkeypatch.delenv("COLUMNS", raising=False)
+        with open(os.devnull, "w") as null:  # not a terminal: 80
+            monkeypatch.setattr(sys, "__stdout__", null)
+            assert help_width() == shutil.get_terminal_size().columns - 2 == 78
+    finally:
+        os.close(master)
+        os.close(slave)
+
+
+def test_a_command_does_not_import_shutil(tmp_path):
+    code = (
+        "import sys; from termshade.cli import main; "
+        f"main(['render', 'cube', '--size', '32x24', '-o', {str(tmp_path / 'x.png')!r}]); "
+        "print('shutil' in sys.modules, 'bz2' in sys.modules)"
+    )
+    # a warm start's path (a cold one starts the background compile, with subprocess;
+    # numba, which the suite's processes are pinned to, imports shutil itself)
+    env = {k: v for k, v in BASE_ENV.items() if k != "TERMSHADE_KERNELS"}
+    env["TERMSHADE_COMPILE"] = "0"
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
+    )
+    assert out.stdout.split() == ["False", "False"]

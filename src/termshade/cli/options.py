@@ -7,8 +7,10 @@ here, so ``termshade --help`` and ``--version`` start without numpy.
 from __future__ import annotations
 
 import argparse
+import os
 import re
-from collections.abc import Callable
+import sys
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from termshade import __version__
@@ -30,8 +32,42 @@ MAX_FRAMES = 100000
 """Largest ``record --frames``."""
 
 
+def help_width(environ: Mapping[str, str] = os.environ) -> int:
+    """The width argparse's formatters wrap help at: the terminal's columns less 2, as
+    ``shutil.get_terminal_size`` gives them (``COLUMNS`` first, then standard output's
+    terminal, else 80), without importing shutil: argparse makes a formatter for every
+    option it is given, and shutil brings bz2, lzma and fnmatch (3 ms of each start)."""
+    try:
+        columns = int(environ.get("COLUMNS", "0"))
+    except ValueError:
+        columns = 0
+    if columns <= 0:
+        try:
+            columns = os.get_terminal_size(sys.__stdout__.fileno()).columns  # type: ignore[union-attr]
+        except (AttributeError, ValueError, OSError):
+            columns = 0
+    return (columns if columns > 0 else 80) - 2
+
+
+class HelpFormatter(argparse.HelpFormatter):
+    """argparse's formatter at :func:`help_width`."""
+
+    def __init__(self, prog: str, **kwargs: Any) -> None:
+        kwargs.setdefault("width", help_width())
+        super().__init__(prog, **kwargs)
+
+
+class RawDescriptionHelpFormatter(HelpFormatter, argparse.RawDescriptionHelpFormatter):
+    """argparse's formatter that keeps the description's lines, at :func:`help_width`."""
+
+
 class Parser(argparse.ArgumentParser):
-    """argparse with one-line errors raised as :class:`UsageError`."""
+    """argparse with one-line errors raised as :class:`UsageError`, and formatters that
+    do not import shutil (:class:`HelpFormatter`)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message: str) -> None:  # type: ignore[override]
         raise UsageError(message)
@@ -532,7 +568,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
         description="Render 3D models in the terminal with "
         "ambient, Lambert, Phong and Blinn lighting; flat, Gouraud or Phong shading.",
         usage="termshade [MODEL] [view options]  |  termshade COMMAND ...",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        formatter_class=RawDescriptionHelpFormatter,
         epilog=EPILOG,
     )
     parser.add_argument("--version", action="version", version=f"termshade {__version__}")
