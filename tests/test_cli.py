@@ -128,6 +128,34 @@ def test_user_errors_are_one_line_with_status_2(args, message, tmp_path):
     assert "Traceback" not in r.stderr
 
 
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["render", "teapot", "-o", "{d}"],
+        ["render", "teapot", "-o", "{d}/"],
+        ["render", "teapot", "-o", "{d}.obj"],  # a folder named like a mesh
+        ["record", "cube", "--frames", "2", "-o", "{d}"],
+        ["compare", "cube", "-o", "{d}"],
+        ["render", "teapot", "-o", "/dev/full"],  # a full disk
+        ["render", "teapot", "--cols", "20", "--rows", "5", "-o", "/dev/full"],
+        ["record", "cube", "--frames", "2", "--size", "32x24", "-o", "/dev/full"],
+    ],
+)
+def test_an_output_that_cannot_be_written_is_one_line(args, tmp_path):
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out.obj").mkdir()
+    args = [a.format(d=tmp_path / "out") for a in args]
+    r = run(*args, cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    want = "No space left on device" if "/dev/full" in args else "is a directory"
+    assert r.stderr.startswith("termshade: error: ") and r.stderr.endswith(
+        f"cannot write: {want}\n"
+    )
+    assert r.stderr.count("\n") == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out", "out.obj"]  # nothing left
+    assert not any((tmp_path / "out").iterdir())
+
+
 @pytest.mark.slow
 def test_negative_light_coordinates_need_no_equals_sign(tmp_path):
     import numpy as np

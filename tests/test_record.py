@@ -4,6 +4,11 @@ from __future__ import annotations
 
 import io
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
 
 import numpy as np
 import pyte
@@ -172,4 +177,30 @@ def test_a_failed_recording_leaves_no_file(tmp_path, scene, monkeypatch):
     monkeypatch.setattr(record, "frames_at", broken)
     with pytest.raises(RuntimeError):
         record.record(scene, tmp_path / "o.gif", frames=3)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP])
+@pytest.mark.parametrize("name", ["r.gif", "r.cast"])
+def test_a_recording_ended_by_a_signal_leaves_no_file(tmp_path, sig, name):
+    size = ["--size", "48x32"] if name.endswith(".gif") else ["--cols", "30", "--rows", "8"]
+    p = subprocess.Popen(
+        [sys.executable, "-m", "termshade", "record", "cube", "--frames", "100000", *size]
+        + ["-o", name],
+        cwd=tmp_path,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env={**os.environ, "TERMSHADE_COMPILE": "0"},
+    )
+    try:
+        deadline = time.monotonic() + 60
+        while not list(tmp_path.glob(".*.tmp")) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert list(tmp_path.glob(".*.tmp")), "the recording never started"
+        p.send_signal(sig)
+        assert p.wait(timeout=60) == 128 + sig
+    finally:
+        p.kill()
+        p.wait()
     assert list(tmp_path.iterdir()) == []

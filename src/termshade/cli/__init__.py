@@ -40,11 +40,32 @@ def run(argv: Sequence[str]) -> int:
             refuse_mistyped_command(argv[0])
         argv = ["view", *argv]
     args = build_parser(argv[0] if argv[0] in COMMANDS else None).parse_args(argv)
+    stop_on_termination()
     keep_freed_memory()  # before the first frame's arrays
     announce_first_compile(args.command)
     command = importlib.import_module(f"termshade.cli.{args.command}")
     status: int = command.run(args)
     return status
+
+
+class Terminated(BaseException):
+    """SIGTERM or SIGHUP arrived (:func:`stop_on_termination`); ``args[0]`` is the signal."""
+
+
+def stop_on_termination() -> None:
+    """End the command on SIGTERM and SIGHUP as on Ctrl-C: by an exception, so that its
+    ``finally`` blocks run (the temporary file of an output being written is removed,
+    the terminal restored) and it exits with status 128 + the signal's number. Signals
+    whose handler is not the default (set by the caller) are left alone; the viewer's
+    terminal installs its own while it runs."""
+    import signal
+
+    def stop(signum: int, frame: object) -> None:
+        raise Terminated(signum)
+
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        if signal.getsignal(sig) is signal.SIG_DFL:
+            signal.signal(sig, stop)
 
 
 def refuse_mistyped_command(word: str) -> None:
@@ -109,6 +130,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_USAGE
     except KeyboardInterrupt:
         return 130
+    except Terminated as stop:
+        return 128 + int(stop.args[0])
 
 
 def console_main() -> None:

@@ -37,12 +37,14 @@ def atomic_file(path: str | os.PathLike[str]) -> Iterator[BinaryIO]:
     folder, renamed to ``path`` when the block ends normally and removed when it
     raises, so no half-written file is left under the final name. A path that is not a
     regular file (``/dev/null``, a named pipe) is written directly."""
-    if not is_regular(path) and not os.path.isdir(path):
+    if os.path.isdir(path):
+        raise UsageError("cannot write: is a directory", path)
+    if not is_regular(path):
         try:
             fh = open(path, "wb")  # noqa: SIM115 (closed by the with below; only open's error is the user's)
         except OSError as exc:
             raise UsageError(f"cannot write: {exc.strerror}", path) from None
-        with fh:
+        with _told(path), fh:
             yield fh
         return
     target = Path(path)
@@ -54,13 +56,26 @@ def atomic_file(path: str | os.PathLike[str]) -> Iterator[BinaryIO]:
     except OSError as exc:
         raise UsageError(f"cannot write: {exc.strerror}", target) from None
     try:
-        with os.fdopen(fd, "wb") as fh:
+        with _told(target), os.fdopen(fd, "wb") as fh:
             yield fh
-        os.replace(tmp, target)
+        with _told(target):
+            os.replace(tmp, target)
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+
+
+@contextmanager
+def _told(path: str | os.PathLike[str]) -> Iterator[None]:
+    """A failed write or rename of ``path`` (a full disk, ``/dev/full``, a folder in the
+    way) as the user's error, in one line; a reader that went away stays a broken pipe."""
+    try:
+        yield
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        raise UsageError(f"cannot write: {exc.strerror or exc}", path) from None
 
 
 def atomic_write(path: str | os.PathLike[str], data: bytes) -> None:
