@@ -373,3 +373,15 @@ def test_the_command_runs_openblas_on_one_thread_unless_told(user):
     )
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     assert out.stdout.split() == [user or "1"], out.stderr
+
+
+def test_a_mesh_of_zero_area_faces_says_nothing_can_be_drawn(tmp_path):
+    path = Path(__file__).parent / "data" / "degenerate.obj"
+    for out in (["--cols", "20", "--rows", "5"], ["-o", "x.png", "--size", "16x12"]):
+        r = run("render", str(path), *out, cwd=tmp_path)
+        assert r.returncode == 0
+        assert r.stderr == (
+            f"termshade: warning: {path}: every face has zero area (its corners coincide "
+            "or lie on a line): nothing to draw\n"
+        )
+    assert run("render", "cube", "--cols", "20", "--rows", "5").stderr == ""

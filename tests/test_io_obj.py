@@ -262,6 +262,15 @@ def test_missing_mtl_is_a_warning(tmp_path):
     )
 
 
+def test_unknown_materials_are_one_warning(tmp_path):
+    body = SQUARE + "usemtl red\nf 1 2 3\nusemtl blue\nf 1 3 4\nusemtl red\nf 2 3 4\n"
+    path = obj(tmp_path, "mtllib nothere.mtl\n" + body)
+    assert read_obj(path).warnings == (
+        f"{path}:1: no such material file 'nothere.mtl'",
+        f"{path}:6: unknown materials 'red', 'blue'",
+    )
+
+
 def test_mtllib_several_files_and_spaces(tmp_path):
     (tmp_path / "a b.mtl").write_text("newmtl one\nKd 0.5 0.5 0.5\n")
     (tmp_path / "c.mtl").write_text("newmtl two\nKd 0.25\n")

@@ -205,7 +205,17 @@ def empty_image(scene_file: str, key: str, kind: str) -> SceneError:
 
 
 def note_thinned(frame: Frame, scene: Scene) -> None:
-    """Say on stderr when a line mode drew a lattice instead of every edge."""
+    """Say on stderr when a line mode drew a lattice instead of every edge, and when
+    nothing could be drawn because every face of the mesh has zero area."""
+    from termshade.pipeline import known_render_mesh
+
+    rm = None if scene.mesh is None else known_render_mesh(scene.mesh, scene.model.crease_angle)
+    if rm is not None and len(rm.valid) and not rm.valid.any():
+        print(
+            f"termshade: warning: {scene.model.source}: every face has zero area "
+            "(its corners coincide or lie on a line): nothing to draw",
+            file=sys.stderr,
+        )
     if frame.lines is not None:
         drawn, total = frame.lines
         print(

@@ -196,14 +196,18 @@ def _polygon_materials(
 ) -> np.ndarray:
     """Material index per file face (int32, -1 before any usemtl or unknown)."""
     values = np.full(len(use_face) + 1, -1, np.int32)
-    unknown: set[str] = set()
+    unknown: dict[str, int] = {}  # name: where it is first used
     for u, (start, end) in enumerate(use_span):
         name = decode_name(data[start:end])
         if name in index:
             values[u + 1] = index[name]
         elif name not in unknown:
-            unknown.add(name)
-            warnings.append(f"{path}:{line_of(data, int(start))}: unknown material '{name}'")
+            unknown[name] = int(start)
+    if unknown:  # one line for all (a missing material file makes every name unknown)
+        names = ", ".join(f"'{n}'" for n in unknown)
+        plural = "s" if len(unknown) > 1 else ""
+        first = line_of(data, next(iter(unknown.values())))
+        warnings.append(f"{path}:{first}: unknown material{plural} {names}")
     bounds = np.concatenate(([0], use_face, [n_polygons]))
     return np.repeat(values, np.diff(bounds))
 
