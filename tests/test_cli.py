@@ -14,8 +14,8 @@ from PIL import Image
 BAD = Path(__file__).parent / "data" / "bad"
 
 
-def run(*args, cwd=None, stdin=None):
-    env = {**os.environ, "COLUMNS": "100", "LINES": "30"}
+def run(*args, cwd=None, stdin=None, env=None):
+    env = {**os.environ, "COLUMNS": "100", "LINES": "30", **(env or {})}
     env.pop("FORCE_COLOR", None)
     return subprocess.run(
         [sys.executable, "-m", "termshade", *args],
@@ -385,3 +385,28 @@ def test_a_mesh_of_zero_area_faces_says_nothing_can_be_drawn(tmp_path):
             "or lie on a line): nothing to draw\n"
         )
     assert run("render", "cube", "--cols", "20", "--rows", "5").stderr == ""
+
+
+@pytest.mark.parametrize(
+    "env, message",
+    [
+        ({"TERMSHADE_KERNELS": "foo"}, "TERMSHADE_KERNELS=foo: expected auto, numba or plain"),
+        (
+            {"TERMSHADE_PARSE_THREADS": "abc"},
+            "TERMSHADE_PARSE_THREADS=abc: expected a whole number, 1 or more",
+        ),
+        (
+            {"TERMSHADE_PARSE_THREADS": "0"},
+            "TERMSHADE_PARSE_THREADS=0: expected a whole number, 1 or more",
+        ),
+    ],
+)
+def test_a_setting_that_means_nothing_is_refused(env, message, tmp_path):
+    r = run("render", "cube", "--cols", "10", "--rows", "4", env=env, cwd=tmp_path)
+    assert (r.returncode, r.stderr) == (2, f"termshade: error: {message}\n")
+
+
+def test_settings_that_mean_something_are_taken(tmp_path):
+    for env in ({"TERMSHADE_KERNELS": " Plain "}, {"TERMSHADE_PARSE_THREADS": "2"}):
+        r = run("render", "cube", "--cols", "10", "--rows", "4", env=env, cwd=tmp_path)
+        assert (r.returncode, r.stderr) == (0, ""), env

@@ -15,7 +15,7 @@ import contextlib
 import importlib
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 from termshade.errors import TermshadeError, UsageError
 
@@ -40,12 +40,35 @@ def run(argv: Sequence[str]) -> int:
             refuse_mistyped_command(argv[0])
         argv = ["view", *argv]
     args = build_parser(argv[0] if argv[0] in COMMANDS else None).parse_args(argv)
+    check_environment(os.environ)
     stop_on_termination()
     keep_freed_memory()  # before the first frame's arrays
     announce_first_compile(args.command)
     command = importlib.import_module(f"termshade.cli.{args.command}")
     status: int = command.run(args)
     return status
+
+
+def check_environment(env: Mapping[str, str]) -> None:
+    """Refuse a value of ``TERMSHADE_KERNELS`` or ``TERMSHADE_PARSE_THREADS`` that means
+    nothing (the library takes it as unset; a command says so, as it does for
+    ``TERMSHADE_GLYPHS`` and ``TERMSHADE_PIXELS``).
+
+    Raises
+    ------
+    UsageError
+    """
+    kernels = env.get("TERMSHADE_KERNELS", "").strip().lower()
+    if kernels not in ("", "auto", "numba", "plain"):
+        raise UsageError(
+            f"TERMSHADE_KERNELS={env['TERMSHADE_KERNELS']}: expected auto, numba or plain"
+        )
+    threads = env.get("TERMSHADE_PARSE_THREADS", "").strip()
+    if threads and not (threads.isdigit() and int(threads) >= 1):
+        raise UsageError(
+            f"TERMSHADE_PARSE_THREADS={env['TERMSHADE_PARSE_THREADS']}: expected a whole "
+            "number, 1 or more"
+        )
 
 
 class Terminated(BaseException):
