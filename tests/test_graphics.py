@@ -281,3 +281,22 @@ def test_the_viewer_fits_its_edges_to_a_told_background():
         if want_bg:
             assert cells.bg[0, 0].tolist() == [0, 0, 102]
     assert Display(depth=0, background=blue).target(state, 1, 1).background is None
+
+
+@pytest.mark.parametrize("passes", [False, True])
+def test_kitty_asked_for_in_a_tmux_pane_that_drops_it_is_glyphs_and_said(monkeypatch, passes):
+    monkeypatch.setattr(graphics, "tmux_passthrough", lambda: passes)
+    env = {"TERM": "tmux-256color", "TMUX": "/tmp/t,1,0"}
+    term = FakeTerminal(b"\x1b[?62;22c")
+    try:
+        found = graphics.detect("kitty", env, term.slave, term.slave)
+    finally:
+        term.close()
+    if passes:
+        assert (found.protocol, found.tmux, found.dropped) == ("kitty", True, "")
+        assert graphics.dropped_note(found) == ""
+    else:
+        assert (found.protocol, found.dropped) == ("", "kitty")
+        assert graphics.dropped_note(found).startswith(
+            "termshade: warning: --pixels kitty: this tmux pane does not let its images through"
+        )

@@ -372,6 +372,10 @@ class Pixels:
     typed: bytes = b""
     geometry: tuple[int, int] | None = None
     shm: bool = False
+    dropped: str = ""
+    """A protocol asked for by name that this terminal would not show (kitty in a tmux
+    pane that does not pass it through): glyphs instead, and a front end says so
+    (:func:`dropped_note`)."""
 
     def label(self) -> str:
         """What the status line says: ``kitty``, ``kitty shm``, ``kitty via tmux``,
@@ -430,6 +434,9 @@ def detect(
         protocol, tmux = choose(answers, env, tmux_passthrough)
     else:
         protocol, tmux = want, in_tmux(env) and want == "kitty" and tmux_passthrough()
+    dropped = ""
+    if protocol == "kitty" and in_tmux(env) and not tmux:  # tmux would swallow every frame
+        protocol, dropped = "", "kitty"
     registers = answers.registers or 256
     return Pixels(
         protocol=protocol,
@@ -441,4 +448,15 @@ def detect(
         typed=typed,
         geometry=answers.geometry,
         shm=answers.shm,
+        dropped=dropped,
+    )
+
+
+def dropped_note(pixels: Pixels) -> str:
+    """The warning for a protocol that was asked for and dropped ("" when none was)."""
+    if not pixels.dropped:
+        return ""
+    return (
+        f"termshade: warning: --pixels {pixels.dropped}: this tmux pane does not let its "
+        "images through (tmux set -g allow-passthrough on); drawing glyphs"
     )

@@ -64,12 +64,14 @@ def terminal_pixels(args: argparse.Namespace, kind: str) -> Pixels | None:
     direct colour and neither ``--color-depth`` nor ``COLORTERM`` says a depth."""
     if kind != "lines" or args.output not in (None, "-") or args.format:
         return None
-    from termshade.graphics import detect, truecolor_named
+    from termshade.graphics import detect, dropped_note, truecolor_named
 
     ask = args.color_depth is None and args.color != "never" and not truecolor_named(os.environ)
     found = detect(args.pixels, os.environ, 0, 1, colour=ask)
     if ask and found.rgb:
         args.color_depth = "truecolor"
+    if found.dropped:
+        print(dropped_note(found), file=sys.stderr)
     return found
 
 

@@ -34,6 +34,10 @@ def run(args: argparse.Namespace) -> int:
         check_source(args.model)
     require_tty(descriptor(sys.stdin), descriptor(sys.stdout))
     scene, found = scene_and_terminal(args)
+    if found.dropped:  # on the screen the viewer leaves, read when it ends
+        from termshade.graphics import dropped_note
+
+        print(dropped_note(found), file=sys.stderr)
     tolerance = DEFAULT_TOLERANCE if args.tolerance is None else args.tolerance
     return run_viewer(
         scene,
