@@ -120,6 +120,7 @@ def test_cast_is_asciinema_v2_and_replays_to_the_frames(tmp_path, scene, glyphs)
     record.record(scene, out, frames=n, cols=cols, rows=rows, glyphs=glyphs)
     header, screens = _replay(out)
     assert header["version"] == 2 and header["width"] == cols and header["height"] == rows
+    assert header["env"]["COLORTERM"] == "truecolor"  # the frames' escapes are direct colour
     assert len(screens) == n + 1  # n frames, then the cursor shown again
     w, h, aspect = pixel_grid(glyphs, cols, rows, 2.0)
     times = record.frame_times(record.orbiting(scene), n)
@@ -204,3 +205,8 @@ def test_a_recording_ended_by_a_signal_leaves_no_file(tmp_path, sig, name):
         p.kill()
         p.wait()
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_cast_in_256_colours_does_not_claim_direct_colour():
+    lines = list(record.cast_lines([], [], 256, 10, 4))
+    assert json.loads(lines[0])["env"] == {"TERM": "xterm-256color", "SHELL": "/bin/sh"}

@@ -136,12 +136,10 @@ def cast_lines(
     """The lines of an asciinema v2 recording of the cell frames shown at ``times``:
     the header, one ``[time, "o", data]`` event per frame (a full frame first, then
     the cells that change), and one that shows the cursor again."""
-    header = {
-        "version": 2,
-        "width": int(cols),
-        "height": int(rows),
-        "env": {"TERM": "xterm-256color", "SHELL": "/bin/sh"},
-    }
+    env = {"TERM": "xterm-256color", "SHELL": "/bin/sh"}
+    if depth > 256:  # direct colour, which TERM does not tell (as in a terminal)
+        env["COLORTERM"] = "truecolor"
+    header = {"version": 2, "width": int(cols), "height": int(rows), "env": env}
     if title:
         header["title"] = title
     yield json.dumps(header)
