@@ -58,6 +58,25 @@ def output_kind(args: argparse.Namespace) -> str:
     return SUFFIXES.get("." + kind, kind)
 
 
+def scene_and_pixels(args: argparse.Namespace, kind: str) -> tuple[Scene, Pixels | None]:
+    """The scene loaded and :func:`terminal_pixels`: for a frame to the terminal at once,
+    on two threads (the terminal's answer, through tmux a few ms, overlaps the loading;
+    an error of either is raised after both have ended, the terminal's mode restored)."""
+    if kind != "lines" or args.output not in (None, "-") or args.format:
+        return loaded_scene(args), None
+    from termshade.threads import run_all
+
+    scene: list[Scene] = []
+    pixels: list[Pixels | None] = []
+    run_all(
+        [
+            lambda: scene.append(loaded_scene(args)),
+            lambda: pixels.append(terminal_pixels(args, kind)),
+        ]
+    )
+    return scene[0], pixels[0]
+
+
 def terminal_pixels(args: argparse.Namespace, kind: str) -> Pixels | None:
     """The pixel protocol of a frame for the terminal (``lines`` without ``-o``), None
     for a file; sets ``args.color_depth`` to truecolor when the terminal says it has
@@ -77,8 +96,7 @@ def terminal_pixels(args: argparse.Namespace, kind: str) -> Pixels | None:
 
 def run(args: argparse.Namespace) -> int:
     kind = output_kind(args)
-    scene = loaded_scene(args)
-    pixels = terminal_pixels(args, kind)
+    scene, pixels = scene_and_pixels(args, kind)
     if pixels is not None and pixels.protocol:
         target = pixel_target(scene, args, pixels)
     else:
