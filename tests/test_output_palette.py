@@ -6,8 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import termshade
 from termshade import kernels
 from termshade.output import palette as P
+from termshade.output.cells import to_rgb8
 from termshade.output.color import rgb_to_16, rgb_to_256
 from termshade.output.palette import XTERM16, XTERM256, Palette, oklab, quantize
 
@@ -191,7 +193,7 @@ def test_a_dither_keeps_to_the_hue():
     # #2a1e0c (the teapot's brown at a grazing light, OKLab hue 76 degrees) had been grey
     # 234 with dots of green 22 (#005f00, hue 142): an entry more than 30 degrees off the
     # hue of a chromatic colour is in no pair drawn for it
-    assert XTERM256.hue_turn == P.HUE_TURN_256 == 0.866 and XTERM16.hue_turn == -1.0
+    assert XTERM256.hue_turn == P.HUE_TURN_256 == 0.866 and XTERM16.hue_turn == 0.5
     colour = (0x2A, 0x1E, 0x0C)
     used = set((quantize(patch(colour, 16, 16), XTERM256) + 16).ravel().tolist())
     assert 22 not in used and 234 in used
@@ -431,3 +433,12 @@ def test_cell_ranks_are_a_permutation_per_cell_block():
         ranks, scale = P.cell_ranks(across, down)
         assert scale == 64 * across * down
         assert sorted(ranks.ravel().tolist()) == list(range(scale))
+
+
+def test_the_lit_teapot_in_16_colours_has_no_green_or_cyan():
+    # the trial's find: about a hundred green cells on the orange teapot in 16 colours
+    frame = termshade.render(termshade.make_scene("teapot"), 160, 96, pixel_aspect=1.0)
+    idx = quantize(to_rgb8(frame.color), XTERM16, cell=(1, 2))
+    covered = idx[frame.mask]
+    assert not np.isin(covered, [2, 6, 10, 14]).any()  # green, cyan and their bright twins
+    assert np.isin(covered, [1, 3, 9, 11]).sum() > covered.size / 4  # reds and yellows

@@ -632,9 +632,20 @@ about 59 degrees keep some dots of 88 or 52), and the lit copper stays 94 (hue 8
 grey 239. bench_fidelity --palette (teapot and
 bunny, 80x24 and 160x48, 4 moments), against no rule: RMSE lower in 31 of 32 values of
 256 colours (by up to 0.44; one 0.02 higher), half blocks' cell error at or below in
-every row, sextants' within 0.06 of before. 16 colours have no rule: their few colours
-lie far apart in hue (a dark brown is black with dots of red 1, 34 degrees off), and
-without dots it would be black, the background."""
+every row, sextants' within 0.06 of before. 16 colours have a wider one,
+:data:`HUE_TURN_16`."""
+
+HUE_TURN_16 = 0.5
+""":data:`XTERM16`'s ``hue_turn``: cos 60 degrees. Its few colours lie far apart in hue
+(a dark brown is black with dots of red 1, 34 degrees off, which the rule keeps), but
+without any rule the lit copper took dots of green 2 and cyan 6 (a new-user trial: about
+a hundred green cells on the orange teapot). bench_fidelity --palette at 16 colours
+(teapot, bunny, Tux; 80x24 and 160x48; 4 moments; half blocks and sextants), against no
+rule: no green or cyan cells; RMSE lower in 46 of 48 values (by up to 1.2; two 0.02
+higher), the cells' OKLab error lower in 33, higher in 12 (sextants at the lit moments,
+by up to 0.27, e.g. teapot 80x24 8.00 -> 8.12; chafa's best there 19.7). At 30 degrees
+RMSE fell further but the lit moments' error rose by up to 2.1; at 90 degrees the green
+stayed."""
 
 XTERM256 = Palette.from_rgb(
     _xterm256_rgb(),
@@ -647,7 +658,9 @@ XTERM256 = Palette.from_rgb(
 """xterm colours 16..255 (entry i is colour 16 + i): the 6x6x6 cube of levels
 0, 95, 135, 175, 215, 255 and the greys 8, 18, .., 238."""
 
-XTERM16 = Palette.from_rgb(XTERM16_RGB, "xterm16", light_weight=LIGHT_WEIGHT_16)
+XTERM16 = Palette.from_rgb(
+    XTERM16_RGB, "xterm16", light_weight=LIGHT_WEIGHT_16, hue_turn=HUE_TURN_16
+)
 """xterm's default colours 0..15 (entry i is colour i)."""
 
 FIRST_CODE = {"xterm256": 16, "xterm16": 0}
