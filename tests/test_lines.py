@@ -182,3 +182,55 @@ def test_line_frame_reused_only_for_the_same_view():
         line_spacing=20.0,
     )
     assert not np.array_equal(turned.face, fresh.face)
+
+
+def _two_faces(fold_degrees: float, materials=(0, 0)):
+    """Occurrence arrays of two triangles sharing the edge (0, 1) along x, the second
+    turned about it by ``fold_degrees`` (0: coplanar), as Topology holds them."""
+    t = np.radians(180.0 - fold_degrees)
+    p = np.array([[0, 0, 0], [1, 0, 0], [0.5, 1, 0], [0.5, np.cos(t), np.sin(t)]], float)
+    tri = np.array([[0, 1, 2], [1, 0, 3]])
+    cross = np.cross(p[tri[:, 1]] - p[tri[:, 0]], p[tri[:, 2]] - p[tri[:, 0]])
+    # occurrences: face 0 edges (0,1) (1,2) (2,0); face 1 edges (1,0) (0,3) (3,1)
+    occ_edge = np.array([0, 1, 2, 0, 3, 4])
+    occ_face = np.array([0, 0, 0, 1, 1, 1])
+    uses = np.bincount(occ_edge)
+    return occ_edge, occ_face, uses, cross, np.array(materials, np.int32)
+
+
+@pytest.mark.parametrize(
+    "fold, materials, feature",
+    [
+        (0.0, (0, 0), False),  # flat
+        (lines.CREASE - 5, (0, 0), False),
+        (lines.CREASE + 5, (0, 0), True),  # a crease
+        (90.0, (0, 0), True),
+        (0.0, (0, 1), True),  # flat, but where one material meets another
+        (0.0, (-1, 0), True),
+    ],
+)
+def test_feature_edges_are_creases_and_material_boundaries(fold, materials, feature):
+    got = lines.feature_edges(*_two_faces(fold, materials))
+    assert got.shape == ((2, 1) if feature else (2, 0))
+    if feature:  # the shared edge's two occurrences, one of each face
+        assert sorted(got[:, 0].tolist()) == [0, 3]
+
+
+def test_a_face_of_zero_area_folds_nothing():
+    occ_edge, occ_face, uses, cross, material = _two_faces(90.0)
+    cross[1] = 0.0
+    assert lines.feature_edges(occ_edge, occ_face, uses, cross, material).shape == (2, 0)
+
+
+def test_a_thinned_wireframe_draws_the_edges_between_materials():
+    scene = termshade.make_scene("tux")
+    rm = cached_render_mesh(scene.mesh, 180.0)
+    topo = lines.topology(rm)
+    fa, fb = topo.occ_face[topo.feature]
+    assert (rm.face_material[fa] != rm.face_material[fb]).sum() > 400  # eyes, beak, belly
+    frame = termshade.render(
+        replace(scene, settings=replace(scene.settings, mode="wire")), 320, 240
+    )
+    assert frame.lines is not None  # thinned
+    drawn, _ = frame.lines
+    assert drawn >= topo.feature.shape[1]

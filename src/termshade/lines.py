@@ -7,7 +7,9 @@ silhouette: every pixel is on some edge. Then the line modes draw instead
   spacing projects to about ``spacing`` pixels (every vertex moves to the mean
   of its grid cube's vertices, edges inside one cube vanish, the edges left
   between two cubes are drawn once), a coarser version of the same surface;
-* at full resolution, the boundary edges (one face only) and the *outline*:
+* at full resolution, the boundary edges (one face only), the *feature* edges
+  (between two materials, or where the surface folds by more than
+  :data:`CREASE` degrees: Tux's eyes, beak and belly) and the *outline*:
   the pixels at the edge of the area the triangles cover (the outer silhouette
   and the holes through the model), so the shape stays exact.
 
@@ -56,6 +58,9 @@ JOIN = 2
 #: this much larger, so the two layers together are about as dense as ``cull``'s one.
 WIRE_FACTOR = 2.0
 MAX_LEVEL = 40  # grid levels are half octaves: 2**20 cubes a side at most
+#: Degrees by which the surface must fold at an edge for a thinned line mode to draw it
+#: at full resolution (with the edges between materials: :func:`feature_edges`).
+CREASE = 60.0
 
 
 def terminal_spacing(width: int, cols: int) -> float:
@@ -95,6 +100,9 @@ class Topology:
         The occurrences of boundary edges (edges of one face).
     area : float
         Surface area of the valid triangles, object space.
+    feature : (2, K) int64
+        The two occurrences of each *feature* edge: an edge of two faces of different
+        materials, or where the surface folds by more than :data:`CREASE` degrees.
     """
 
     occ_face: np.ndarray
@@ -106,6 +114,7 @@ class Topology:
     offset: np.ndarray
     boundary: np.ndarray
     area: float
+    feature: np.ndarray
 
     @property
     def n_edges(self) -> int:
@@ -142,6 +151,7 @@ class Topology:
             np.einsum("ij,ij->i", p0, cross),
             np.flatnonzero(uses[occ_edge] == 1),
             0.5 * float(np.linalg.norm(cross[rm.valid], axis=1).sum()),
+            feature_edges(occ_edge, occ_face.astype(np.int64), uses, cross, rm.face_material),
         )
 
     def spacing(self, ppu: float, front_only: bool) -> float:
@@ -154,6 +164,31 @@ class Topology:
         """
         lines = self.n_edges * (0.5 if front_only else 1.0)
         return math.sqrt(2.0 * 0.25 * self.area / max(lines, 1.0)) * ppu
+
+
+def feature_edges(
+    occ_edge: np.ndarray,
+    occ_face: np.ndarray,
+    uses: np.ndarray,
+    cross: np.ndarray,
+    material: np.ndarray,
+) -> np.ndarray:
+    """The two occurrences (2, K) of each edge shared by two faces whose materials
+    differ or whose normals (from the triangles' ``cross`` (F, 3)) turn by more than
+    :data:`CREASE` degrees: the lines that keep a thinned mesh's features (Tux's eyes
+    and beak, the teapot's rim). A face of zero area folds nothing."""
+    order = np.argsort(occ_edge, kind="stable")
+    start = np.cumsum(uses) - uses  # the edge's first place in ``order``
+    two = np.flatnonzero(uses == 2)
+    a, b = order[start[two]], order[start[two] + 1]
+    fa, fb = occ_face[a], occ_face[b]
+    na, nb = cross[fa], cross[fb]
+    lengths = np.linalg.norm(na, axis=1) * np.linalg.norm(nb, axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = np.einsum("ij,ij->i", na, nb) / lengths
+    folds = (lengths > 0) & (cos < math.cos(math.radians(CREASE)))
+    keep = folds | (material[fa] != material[fb])
+    return np.stack([a[keep], b[keep]]).astype(np.int64)
 
 
 @dataclass(frozen=True, eq=False)
@@ -390,6 +425,15 @@ def plan(
     if front_only:
         front = front_faces(rm, eye, view, proj.perspective, handed)
         pick = topo.boundary[front[topo.occ_face[topo.boundary]]]
+        a, b = topo.feature  # a feature edge is seen when one of its faces is
+        pick = np.concatenate(
+            [
+                pick,
+                np.where(front[topo.occ_face[a]], a, b)[
+                    front[topo.occ_face[a]] | front[topo.occ_face[b]]
+                ],
+            ]
+        )
         seen = np.zeros(lat.n_edges, bool)
         seen[lat.occ_lattice[lat.joined[front[topo.occ_face[lat.joined]]]]] = True
         seen &= facing > GRAZING
@@ -397,7 +441,7 @@ def plan(
         hit[topo.occ_edge[front[topo.occ_face]]] = True
         total = int(np.count_nonzero(hit))
     else:
-        pick = topo.boundary
+        pick = np.concatenate([topo.boundary, topo.feature[0]])
         seen = np.abs(facing) > GRAZING
         total = topo.n_edges
     bits = np.zeros(len(rm.triangles), np.uint8)
