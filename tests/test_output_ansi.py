@@ -348,3 +348,51 @@ def test_pyte_large_half_frames(depth):
         stream.feed(wrap_frame(encode_diff(prev, cells, depth)))
         assert_screen_shows(screen, cells, depth)
         prev = cells
+
+
+def encode_lines_cell_by_cell(cells: Cells, depth) -> bytes:
+    """encode_lines written plainly, a cell at a time (how it was before runs were
+    found with numpy): the reference its output must equal byte for byte."""
+    kind = ansi._depth_kind(depth)
+    fgc, bgc = ansi._codes(cells, kind)
+    rows = []
+    for r in range(cells.shape[0]):
+        end = ansi._line_end(cells.chars[r], fgc[r], bgc[r])
+        parts: list[bytes] = []
+        cur_f, cur_b = ansi._DEFAULT, ansi._DEFAULT
+        for c in range(end):
+            f, b = int(fgc[r, c]), int(bgc[r, c])
+            if kind != ansi._KIND_NONE and (f != cur_f or b != cur_b):
+                sgr = [ansi.sgr_part(f, False, kind)] if f != cur_f else []
+                if b != cur_b:
+                    sgr.append(ansi.sgr_part(b, True, kind))
+                parts.append(ansi.CSI + b";".join(sgr) + b"m")
+                cur_f, cur_b = f, b
+            parts.append(chr(cells.chars[r, c]).encode("utf-8"))
+        if (cur_f, cur_b) != (ansi._DEFAULT, ansi._DEFAULT):
+            parts.append(ansi.RESET)
+        rows.append(b"".join(parts))
+    return ansi.RESET + b"\n".join(rows)
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    rows=st.integers(1, 5),
+    cols=st.integers(0, 12),
+    depth=st.sampled_from(DEPTHS),
+)
+def test_encode_lines_equals_the_cell_by_cell_encoding(seed, rows, cols, depth):
+    cells = random_cells(np.random.default_rng(seed), rows, cols)
+    assert ansi.encode_lines(cells, depth) == encode_lines_cell_by_cell(cells, depth)
+
+
+@pytest.mark.parametrize("depth", DEPTHS)
+def test_encode_lines_of_a_dithered_frame_equals_the_cell_by_cell_encoding(depth):
+    import termshade
+    from termshade.output.present import Target, render_for, to_cells
+
+    scene = termshade.make_scene("teapot")
+    target = Target(kind="lines", glyphs="half", depth=depth or 256, cols=60, rows=20)
+    cells = to_cells(render_for(scene, target), target)
+    assert ansi.encode_lines(cells, depth) == encode_lines_cell_by_cell(cells, depth)

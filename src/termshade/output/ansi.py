@@ -392,20 +392,43 @@ def encode_lines(cells: Cells, depth: int | str) -> bytes:
     """
     kind = _depth_kind(depth)
     fgc, bgc = _codes(cells, kind)
+    parts_of: dict[tuple[int, bool], bytes] = {}  # each colour's SGR part, made once
+
+    def part(code: int, is_bg: bool) -> bytes:
+        found = parts_of.get((code, is_bg))
+        if found is None:
+            found = parts_of[(code, is_bg)] = sgr_part(code, is_bg, kind)
+        return found
+
     rows = []
     for r in range(cells.shape[0]):
         end = _line_end(cells.chars[r], fgc[r], bgc[r])
+        text = cells.chars[r, :end].astype("<u4").tobytes().decode("utf-32-le")
+        if kind == _KIND_NONE:
+            rows.append(text.encode("utf-8"))
+            continue
+        f_row, b_row = fgc[r, :end].tolist(), bgc[r, :end].tolist()
+        # a run of cells in one style starts where the style differs from the cell before
+        # (the row starts in the default style)
+        f, b = fgc[r, :end], bgc[r, :end]
+        change = np.ones(end, bool)
+        if end:
+            change[0] = f_row[0] != _DEFAULT or b_row[0] != _DEFAULT
+            change[1:] = (f[1:] != f[:-1]) | (b[1:] != b[:-1])
+        starts = np.flatnonzero(change).tolist()
         parts: list[bytes] = []
         cur_f, cur_b = _DEFAULT, _DEFAULT
-        for c in range(end):
-            f, b = int(fgc[r, c]), int(bgc[r, c])
-            if kind != _KIND_NONE and (f != cur_f or b != cur_b):
-                sgr = [sgr_part(f, False, kind)] if f != cur_f else []
-                if b != cur_b:
-                    sgr.append(sgr_part(b, True, kind))
-                parts.append(CSI + b";".join(sgr) + b"m")
-                cur_f, cur_b = f, b
-            parts.append(chr(cells.chars[r, c]).encode("utf-8"))
+        if not starts or starts[0] > 0:
+            parts.append(text[: starts[0] if starts else end].encode("utf-8"))
+        for i, at in enumerate(starts):
+            fc, bc = f_row[at], b_row[at]
+            sgr = [part(fc, False)] if fc != cur_f else []
+            if bc != cur_b:
+                sgr.append(part(bc, True))
+            parts.append(CSI + b";".join(sgr) + b"m")
+            cur_f, cur_b = fc, bc
+            stop = starts[i + 1] if i + 1 < len(starts) else end
+            parts.append(text[at:stop].encode("utf-8"))
         if (cur_f, cur_b) != (_DEFAULT, _DEFAULT):
             parts.append(RESET)
         rows.append(b"".join(parts))
