@@ -5,7 +5,6 @@ from __future__ import annotations
 import fcntl
 import os
 import struct
-import subprocess
 import termios
 import threading
 import time
@@ -227,20 +226,21 @@ def test_truecolor_from_the_terminal_when_colorterm_is_silent():
         silent.close()
 
 
-def test_tmux_tells_its_clients_features(monkeypatch):
-    calls = []
+def fake_tmux(folder, monkeypatch, script: str) -> None:
+    """A ``tmux`` on PATH that runs the shell ``script`` (its arguments are "$@")."""
+    tmux = folder / "tmux"
+    tmux.write_text("#!/bin/sh\n" + script + "\n")
+    tmux.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{folder}{os.pathsep}{os.environ.get('PATH', '')}")
 
-    class Done:
-        stdout = "256,RGB,title\n"
 
-    def run(argv, **kwargs):
-        calls.append(argv)
-        return Done()
-
-    monkeypatch.setattr(subprocess, "run", run)  # graphics imports it when it asks tmux
+def test_tmux_tells_its_clients_features(monkeypatch, tmp_path):
+    said = tmp_path / "args"
+    fake_tmux(tmp_path, monkeypatch, f'echo "$@" > {said}; echo "$FEATURES"; echo noise >&2')
+    monkeypatch.setenv("FEATURES", "256,RGB,title")
     assert graphics.tmux_rgb()
-    assert calls == [["tmux", "display", "-p", "#{client_termfeatures}"]]
-    Done.stdout = "256,title\n"
+    assert said.read_text() == "display -p #{client_termfeatures}\n"
+    monkeypatch.setenv("FEATURES", "256,title")
     assert not graphics.tmux_rgb()
     assert graphics.truecolor_named({"COLORTERM": "24bit"})
     assert not graphics.truecolor_named({"COLORTERM": "yes"})
@@ -300,3 +300,14 @@ def test_kitty_asked_for_in_a_tmux_pane_that_drops_it_is_glyphs_and_said(monkeyp
         assert graphics.dropped_note(found).startswith(
             "termshade: warning: --pixels kitty: this tmux pane does not let its images through"
         )
+
+
+def test_a_tmux_that_is_missing_fails_or_hangs_answers_nothing(monkeypatch, tmp_path):
+    fake_tmux(tmp_path, monkeypatch, "echo partial; exec sleep 30")
+    start = time.monotonic()
+    assert graphics._tmux("display", timeout=0.3) == ""  # killed, nothing taken
+    assert time.monotonic() - start < 5
+    fake_tmux(tmp_path, monkeypatch, "echo on; exit 1")
+    assert graphics._tmux("show") == "on\n"  # what it printed, whatever its status
+    monkeypatch.setenv("PATH", str(tmp_path / "nothing-here"))
+    assert graphics._tmux("show") == "" and not graphics.tmux_passthrough()

@@ -306,14 +306,48 @@ def told_background(pixels: Pixels, env: Mapping[str, str]) -> tuple[float, floa
     return (r, g, b)
 
 
-def _tmux(*args: str) -> str:
-    """What a tmux command prints ("" when tmux cannot be asked)."""
-    import subprocess  # only inside tmux
-
+def _tmux(*args: str, timeout: float = 1.0) -> str:
+    """What a tmux command prints on standard output ("" when tmux cannot be asked; what
+    came within ``timeout`` seconds, the command then killed). Started by
+    ``os.posix_spawnp``: :mod:`subprocess` would be imported for it (with selectors and
+    signal, 2-3 ms on the thread that asks the terminal while the scene loads)."""
     try:
-        return subprocess.run(["tmux", *args], capture_output=True, text=True, timeout=1.0).stdout
-    except (OSError, subprocess.SubprocessError):
+        r, w = os.pipe()  # both close on exec; the child's standard output is a dup of w
+    except OSError:
         return ""
+    try:
+        try:
+            pid = os.posix_spawnp(
+                "tmux",
+                ["tmux", *args],
+                os.environ,
+                file_actions=[
+                    (os.POSIX_SPAWN_OPEN, 0, os.devnull, os.O_RDONLY, 0),
+                    (os.POSIX_SPAWN_DUP2, w, 1),
+                    (os.POSIX_SPAWN_OPEN, 2, os.devnull, os.O_WRONLY, 0),
+                ],
+            )
+        except OSError:
+            return ""
+        os.close(w)
+        w = -1
+        data, done = b"", False
+        end = time.monotonic() + timeout
+        while not done and (left := end - time.monotonic()) > 0:
+            if not select.select([r], [], [], left)[0]:
+                break
+            chunk = os.read(r, 65536)
+            data, done = data + chunk, not chunk
+        if not done:
+            with contextlib.suppress(OSError):
+                os.kill(pid, 9)  # SIGKILL
+        with contextlib.suppress(OSError):
+            os.waitpid(pid, 0)
+        return data.decode("utf-8", "replace") if done else ""
+    finally:
+        os.close(r)
+        if w >= 0:
+            os.close(w)
 
 
 def tmux_passthrough() -> bool:
