@@ -410,3 +410,26 @@ def test_settings_that_mean_something_are_taken(tmp_path):
     for env in ({"TERMSHADE_KERNELS": " Plain "}, {"TERMSHADE_PARSE_THREADS": "2"}):
         r = run("render", "cube", "--cols", "10", "--rows", "4", env=env, cwd=tmp_path)
         assert (r.returncode, r.stderr) == (0, ""), env
+
+
+def test_the_command_gives_back_the_termination_signals_when_it_ends(tmp_path, monkeypatch):
+    # SIGTERM and SIGHUP raise while a command runs (its finally blocks clean up) and are
+    # the default again once it has ended: one that comes during the fast exit of the
+    # installed command ends the process as before instead of raising where nothing
+    # catches it (a kitty window closed under the viewer printed a traceback)
+    import signal
+
+    from termshade import cli
+
+    seen = {}
+
+    def command(args):
+        seen.update({s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)})
+        return 0
+
+    monkeypatch.setattr("termshade.cli.render.run", command)
+    before = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)}
+    assert cli.main(["render", "cube", "-o", str(tmp_path / "x.png")]) == 0
+    assert {s: signal.getsignal(s) for s in before} == before
+    for s, handler in seen.items():  # raised while it ran, where they had been the default
+        assert (handler is not signal.SIG_DFL) == (before[s] is signal.SIG_DFL)

@@ -15,7 +15,7 @@ import contextlib
 import importlib
 import os
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 
 from termshade.errors import TermshadeError, UsageError
 
@@ -41,11 +41,11 @@ def run(argv: Sequence[str]) -> int:
         argv = ["view", *argv]
     args = build_parser(argv[0] if argv[0] in COMMANDS else None).parse_args(argv)
     check_environment(os.environ)
-    stop_on_termination()
     keep_freed_memory()  # before the first frame's arrays
-    announce_first_compile(args.command)
-    command = importlib.import_module(f"termshade.cli.{args.command}")
-    status: int = command.run(args)
+    with stopped_by_termination():
+        announce_first_compile(args.command)
+        command = importlib.import_module(f"termshade.cli.{args.command}")
+        status: int = command.run(args)
     return status
 
 
@@ -75,20 +75,28 @@ class Terminated(BaseException):
     """SIGTERM or SIGHUP arrived (:func:`stop_on_termination`); ``args[0]`` is the signal."""
 
 
-def stop_on_termination() -> None:
-    """End the command on SIGTERM and SIGHUP as on Ctrl-C: by an exception, so that its
-    ``finally`` blocks run (the temporary file of an output being written is removed,
-    the terminal restored) and it exits with status 128 + the signal's number. Signals
-    whose handler is not the default (set by the caller) are left alone; the viewer's
-    terminal installs its own while it runs."""
+@contextlib.contextmanager
+def stopped_by_termination() -> Iterator[None]:
+    """While the command runs, SIGTERM and SIGHUP end it as Ctrl-C does: by an exception,
+    so that its ``finally`` blocks run (the temporary file of an output being written is
+    removed, the terminal restored) and it exits with status 128 + the signal's number.
+    Signals whose handler is not the default (set by the caller) are left alone; the
+    viewer's terminal installs its own while it runs. After the block the handlers are
+    the default again: a signal then ends the process as it always did (one during the
+    fast exit must not raise where nothing catches it)."""
     import signal
 
     def stop(signum: int, frame: object) -> None:
         raise Terminated(signum)
 
-    for sig in (signal.SIGTERM, signal.SIGHUP):
-        if signal.getsignal(sig) is signal.SIG_DFL:
-            signal.signal(sig, stop)
+    taken = [s for s in (signal.SIGTERM, signal.SIGHUP) if signal.getsignal(s) is signal.SIG_DFL]
+    for sig in taken:
+        signal.signal(sig, stop)
+    try:
+        yield
+    finally:
+        for sig in taken:
+            signal.signal(sig, signal.SIG_DFL)
 
 
 def refuse_mistyped_command(word: str) -> None:
