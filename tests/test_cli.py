@@ -433,3 +433,23 @@ def test_the_command_gives_back_the_termination_signals_when_it_ends(tmp_path, m
     assert {s: signal.getsignal(s) for s in before} == before
     for s, handler in seen.items():  # raised while it ran, where they had been the default
         assert (handler is not signal.SIG_DFL) == (before[s] is signal.SIG_DFL)
+
+
+def test_the_viewer_keeps_the_termination_signals_to_its_terminal(monkeypatch):
+    # the viewer's terminal handles SIGTERM and SIGHUP while it runs; around it they stay
+    # the default (a window closed under it sent one more during its clean-up, raised in
+    # a weakref callback)
+    import signal
+
+    from termshade import cli
+
+    seen = {}
+
+    def command(args):
+        seen.update({s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)})
+        return 0
+
+    monkeypatch.setattr("termshade.cli.view.run", command)
+    before = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)}
+    assert cli.main(["view", "cube"]) == 0
+    assert seen == before == {s: signal.getsignal(s) for s in before}

@@ -42,7 +42,8 @@ def run(argv: Sequence[str]) -> int:
     args = build_parser(argv[0] if argv[0] in COMMANDS else None).parse_args(argv)
     check_environment(os.environ)
     keep_freed_memory()  # before the first frame's arrays
-    with stopped_by_termination():
+    # the viewer's terminal handles them itself while it runs (viewer.loop)
+    with stopped_by_termination(args.command != "view"):
         announce_first_compile(args.command)
         command = importlib.import_module(f"termshade.cli.{args.command}")
         status: int = command.run(args)
@@ -76,20 +77,25 @@ class Terminated(BaseException):
 
 
 @contextlib.contextmanager
-def stopped_by_termination() -> Iterator[None]:
+def stopped_by_termination(on: bool = True) -> Iterator[None]:
     """While the command runs, SIGTERM and SIGHUP end it as Ctrl-C does: by an exception,
     so that its ``finally`` blocks run (the temporary file of an output being written is
     removed, the terminal restored) and it exits with status 128 + the signal's number.
     Signals whose handler is not the default (set by the caller) are left alone; the
     viewer's terminal installs its own while it runs. After the block the handlers are
     the default again: a signal then ends the process as it always did (one during the
-    fast exit must not raise where nothing catches it)."""
+    fast exit must not raise where nothing catches it). The handler gives the signal its
+    default back before it raises: where the exception cannot leave (a weakref callback,
+    a ``__del__``: Python prints it and goes on) the next such signal ends the process.
+    ``on`` False: nothing changes."""
     import signal
 
     def stop(signum: int, frame: object) -> None:
+        signal.signal(signum, signal.SIG_DFL)
         raise Terminated(signum)
 
     taken = [s for s in (signal.SIGTERM, signal.SIGHUP) if signal.getsignal(s) is signal.SIG_DFL]
+    taken = taken if on else []
     for sig in taken:
         signal.signal(sig, stop)
     try:
