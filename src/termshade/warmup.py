@@ -101,7 +101,15 @@ def render_steps() -> list[tuple[str, Callable[[], object]]]:
             for dither in (True, False):
                 quantize(image, palette, dither=dither)
 
-    steps: list[tuple[str, Callable[[], object]]] = [("palette", quantize_all)]
+    def explain_numbers() -> None:  # the viewer's p and termshade explain: light_terms
+        from termshade.explain import explain_face
+
+        explain_face(base, 0)
+
+    steps: list[tuple[str, Callable[[], object]]] = [
+        ("palette", quantize_all),
+        ("explain", explain_numbers),
+    ]
     for scene in scenes:
         steps.append(
             (f"{scene.settings.mode} {scene.settings.shading}", partial(frame_and_text, scene))
@@ -150,6 +158,7 @@ def steps() -> list[Step]:
     moves evenly.
     """
     weights = {"obj": 27.0, "ply": 14.0, "crease": 34.0, "shade phong": 8.0, "wire phong": 2.0}
+    weights["explain"] = 2.0  # its lighting kernel compiled in 1.8 s at the viewer's first p
     return [(name, weights.get(name, 0.5), job) for name, job in file_steps() + render_steps()]
 
 
