@@ -361,13 +361,14 @@ def framed(scene: Scene, width: int, height: int, pixel_aspect: float = 1.0) -> 
     key = (scene.model, scene.camera, int(width), int(height), float(pixel_aspect))
 
     def make() -> Camera:
-        note = _noted(rm, "framed", key)
+        text = _note_key("framed", key)
+        note = _noted(rm, text)
         if note is not None:
             found = _camera_of_note(scene.camera, note)
             if found is not None:
                 return found
         camera = _framed_camera(scene, rm, width, height, pixel_aspect)
-        _note(rm, "framed", key, _note_of_camera(camera))
+        _note(rm, text, _note_of_camera(camera))
         return camera
 
     return replace(scene, camera=_cached(_FRAMED, rm, key, make))
@@ -393,11 +394,12 @@ def fitted_height(
     key = (scene.model, scene.camera, int(width), steps, step, float(pixel_aspect))
 
     def make() -> int:
-        note = _noted(rm, "fitted", key)
+        text = _note_key("fitted", key)
+        note = _noted(rm, text)
         if note is not None and len(note) == 1 and type(note[0]) is int and note[0] >= 0:
             return note[0]
         rows = _fitted_height(scene, rm, width, steps, step, pixel_aspect)
-        _note(rm, "fitted", key, [rows])
+        _note(rm, text, [rows])
         return rows
 
     # kept per mesh, as framed's cameras: the viewer's compare panels ask each frame
@@ -468,15 +470,14 @@ def _note_key(kind: str, key: tuple) -> str | None:
     return f"{kind}:{key!r}"
 
 
-def _noted(rm: RenderMesh, kind: str, key: tuple) -> list | None:
-    """The note of ``kind`` for ``key``, or None."""
-    text, notes = _note_key(kind, key), _NOTES.get(rm)
+def _noted(rm: RenderMesh, text: str | None) -> list | None:
+    """The note of ``rm`` under ``text`` (:func:`_note_key`), or None."""
+    notes = _NOTES.get(rm)
     found = None if text is None or notes is None else notes.get(text)
     return found if isinstance(found, list) else None
 
 
-def _note(rm: RenderMesh, kind: str, key: tuple, value: list | None) -> None:
-    text = _note_key(kind, key)
+def _note(rm: RenderMesh, text: str | None, value: list | None) -> None:
     if text is None or value is None:
         return
     notes = _NOTES.setdefault(rm, {})
