@@ -412,6 +412,26 @@ def test_settings_that_mean_something_are_taken(tmp_path):
         assert (r.returncode, r.stderr) == (0, ""), env
 
 
+def termination_handlers(monkeypatch, command: str, argv: list[str]):
+    """The SIGTERM and SIGHUP handlers before ``cli.main(argv)``, while its ``command``
+    module's run runs (replaced by one that only looks), and after."""
+    import signal
+
+    from termshade import cli
+
+    sigs = (signal.SIGTERM, signal.SIGHUP)
+    seen = {}
+
+    def run(args):
+        seen.update({s: signal.getsignal(s) for s in sigs})
+        return 0
+
+    monkeypatch.setattr(f"termshade.cli.{command}.run", run)
+    before = {s: signal.getsignal(s) for s in sigs}
+    assert cli.main(argv) == 0
+    return before, seen, {s: signal.getsignal(s) for s in sigs}
+
+
 def test_the_command_gives_back_the_termination_signals_when_it_ends(tmp_path, monkeypatch):
     # SIGTERM and SIGHUP raise while a command runs (its finally blocks clean up) and are
     # the default again once it has ended: one that comes during the fast exit of the
@@ -419,18 +439,9 @@ def test_the_command_gives_back_the_termination_signals_when_it_ends(tmp_path, m
     # catches it (a kitty window closed under the viewer printed a traceback)
     import signal
 
-    from termshade import cli
-
-    seen = {}
-
-    def command(args):
-        seen.update({s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)})
-        return 0
-
-    monkeypatch.setattr("termshade.cli.render.run", command)
-    before = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)}
-    assert cli.main(["render", "cube", "-o", str(tmp_path / "x.png")]) == 0
-    assert {s: signal.getsignal(s) for s in before} == before
+    argv = ["render", "cube", "-o", str(tmp_path / "x.png")]
+    before, seen, after = termination_handlers(monkeypatch, "render", argv)
+    assert after == before
     for s, handler in seen.items():  # raised while it ran, where they had been the default
         assert (handler is not signal.SIG_DFL) == (before[s] is signal.SIG_DFL)
 
@@ -439,17 +450,5 @@ def test_the_viewer_keeps_the_termination_signals_to_its_terminal(monkeypatch):
     # the viewer's terminal handles SIGTERM and SIGHUP while it runs; around it they stay
     # the default (a window closed under it sent one more during its clean-up, raised in
     # a weakref callback)
-    import signal
-
-    from termshade import cli
-
-    seen = {}
-
-    def command(args):
-        seen.update({s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)})
-        return 0
-
-    monkeypatch.setattr("termshade.cli.view.run", command)
-    before = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)}
-    assert cli.main(["view", "cube"]) == 0
-    assert seen == before == {s: signal.getsignal(s) for s in before}
+    before, seen, after = termination_handlers(monkeypatch, "view", ["view", "cube"])
+    assert seen == before == after

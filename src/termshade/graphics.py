@@ -363,6 +363,12 @@ def tmux_rgb() -> bool:
     return "RGB" in _tmux("display", "-p", "#{client_termfeatures}").strip().split(",")
 
 
+def asks_colour(depth: str | int | None, color: str, env: Mapping[str, str]) -> bool:
+    """Whether a front end asks the terminal if it has direct colour (``detect``'s
+    ``colour``): no depth given, colour not off, and ``COLORTERM`` does not say truecolor."""
+    return depth is None and color != "never" and not truecolor_named(env)
+
+
 def truecolor_named(env: Mapping[str, str]) -> bool:
     """``COLORTERM`` says truecolor (the way most terminals tell)."""
     return env.get("COLORTERM", "").strip().lower() in ("truecolor", "24bit")

@@ -73,7 +73,7 @@ def check_environment(env: Mapping[str, str]) -> None:
 
 
 class Terminated(BaseException):
-    """SIGTERM or SIGHUP arrived (:func:`stop_on_termination`); ``args[0]`` is the signal."""
+    """SIGTERM or SIGHUP arrived (:func:`stopped_by_termination`); ``args[0]`` is the signal."""
 
 
 @contextlib.contextmanager

@@ -30,7 +30,14 @@ from termshade.output.present import (
 from termshade.pipeline import Frame
 from termshade.scene import Scene
 
-from .common import color_choice, lines_target, loaded_scene, text_size, write_stdout
+from .common import (
+    color_choice,
+    lines_target,
+    loaded_scene,
+    loaded_scene_while,
+    text_size,
+    write_stdout,
+)
 from .heap import frame_ahead
 
 if TYPE_CHECKING:  # the terminal's questions: imported for a terminal only (a PNG: never)
@@ -59,22 +66,11 @@ def output_kind(args: argparse.Namespace) -> str:
 
 
 def scene_and_pixels(args: argparse.Namespace, kind: str) -> tuple[Scene, Pixels | None]:
-    """The scene loaded and :func:`terminal_pixels`: for a frame to the terminal at once,
-    on two threads (the terminal's answer, through tmux a few ms, overlaps the loading;
-    an error of either is raised after both have ended, the terminal's mode restored)."""
+    """The scene and :func:`terminal_pixels`: for a frame to the terminal, the terminal is
+    asked while the scene loads (:func:`~.common.loaded_scene_while`)."""
     if kind != "lines" or args.output not in (None, "-") or args.format:
         return loaded_scene(args), None
-    from termshade.threads import run_all
-
-    scene: list[Scene] = []
-    pixels: list[Pixels | None] = []
-    run_all(
-        [
-            lambda: scene.append(loaded_scene(args)),
-            lambda: pixels.append(terminal_pixels(args, kind)),
-        ]
-    )
-    return scene[0], pixels[0]
+    return loaded_scene_while(args, lambda: terminal_pixels(args, kind))
 
 
 def terminal_pixels(args: argparse.Namespace, kind: str) -> Pixels | None:
@@ -83,9 +79,9 @@ def terminal_pixels(args: argparse.Namespace, kind: str) -> Pixels | None:
     direct colour and neither ``--color-depth`` nor ``COLORTERM`` says a depth."""
     if kind != "lines" or args.output not in (None, "-") or args.format:
         return None
-    from termshade.graphics import detect, dropped_note, truecolor_named
+    from termshade.graphics import asks_colour, detect, dropped_note
 
-    ask = args.color_depth is None and args.color != "never" and not truecolor_named(os.environ)
+    ask = asks_colour(args.color_depth, args.color, os.environ)
     found = detect(args.pixels, os.environ, 0, 1, colour=ask)
     if ask and found.rgb:
         args.color_depth = "truecolor"
@@ -112,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
     frame_ahead(w * h * target.supersampling(mode) ** 2)
     with kept_palette(target):
         frame = render_for(scene, target, args.time)
-        note_thinned(frame, scene)
+        note_frame(frame, scene)
         data = present(frame, target, mode)
     if pixels is not None and pixels.protocol:  # the prompt goes below the image
         data += b"\n"
@@ -224,7 +220,7 @@ def empty_image(scene_file: str, key: str, kind: str) -> SceneError:
     )
 
 
-def note_thinned(frame: Frame, scene: Scene) -> None:
+def note_frame(frame: Frame, scene: Scene) -> None:
     """Say on stderr when a line mode drew a lattice instead of every edge, and when
     nothing could be drawn because every face of the mesh has zero area."""
     from termshade.pipeline import known_render_mesh

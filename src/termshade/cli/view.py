@@ -10,13 +10,12 @@ from typing import TYPE_CHECKING
 from termshade.output.present import RAMPS
 from termshade.scene import Scene
 from termshade.terminal import require_tty
-from termshade.threads import run_all
-from termshade.viewer import DEFAULT_TOLERANCE, asks_colour, run_viewer
+from termshade.viewer import DEFAULT_TOLERANCE, run_viewer
 
 if TYPE_CHECKING:
     from termshade.graphics import Pixels
 
-from .common import loaded_scene
+from .common import loaded_scene_while
 
 
 def descriptor(stream: object) -> int:
@@ -55,18 +54,9 @@ def run(args: argparse.Namespace) -> int:
 
 
 def scene_and_terminal(args: argparse.Namespace) -> tuple[Scene, Pixels]:
-    """The scene loaded, and the terminal asked what it can show meanwhile (on another
-    thread: the answer's round trip, through tmux a few ms, overlaps the loading). An
-    error of either is raised after both have ended (the terminal's mode restored)."""
-    from termshade.graphics import detect
+    """The scene, and what the terminal can show, asked while it loads
+    (:func:`~.common.loaded_scene_while`)."""
+    from termshade.graphics import asks_colour, detect
 
     ask = asks_colour(args.color_depth, args.color, os.environ)
-    scene: list[Scene] = []
-    found: list[Pixels] = []
-    run_all(
-        [
-            lambda: scene.append(loaded_scene(args)),
-            lambda: found.append(detect(args.pixels, os.environ, 0, 1, colour=ask)),
-        ]
-    )
-    return scene[0], found[0]
+    return loaded_scene_while(args, lambda: detect(args.pixels, os.environ, 0, 1, colour=ask))

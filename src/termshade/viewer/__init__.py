@@ -73,14 +73,6 @@ def with_pixels(
     return (start if requested and not explicit else PIXELS), (PIXELS, *sets)
 
 
-def asks_colour(depth: str | int | None, color: str, env: Mapping[str, str]) -> bool:
-    """Whether the viewer asks the terminal if it has direct colour: no depth given, colour
-    not off, and ``COLORTERM`` does not say truecolor."""
-    from termshade.graphics import truecolor_named
-
-    return depth is None and color != "never" and not truecolor_named(env)
-
-
 def run_viewer(
     scene: Scene,
     *,
@@ -130,14 +122,14 @@ def run_viewer(
         The terminal.
     found : Pixels, optional
         What :func:`termshade.graphics.detect` found, when the caller asked the terminal
-        already (with ``colour=asks_colour(depth, color, env)``); None: asked here.
+        already (with ``colour=graphics.asks_colour(depth, color, env)``); None: asked here.
 
     Returns
     -------
     int
         Exit status (see :func:`.loop.run`).
     """
-    from termshade.graphics import detect, requested, told_background
+    from termshade.graphics import asks_colour, detect, requested, told_background
     from termshade.terminal import Terminal, require_tty
 
     env = os.environ if env is None else env
@@ -191,7 +183,6 @@ __all__ = [
     "ViewState",
     "Viewer",
     "advance",
-    "asks_colour",
     "compose",
     "decode",
     "glyph_choice",
