@@ -154,14 +154,14 @@ def nearest_of(
     node_q: np.ndarray,
     jac: np.ndarray,
 ) -> np.ndarray:
-    """Of each pixel's near entry, A and B (``code`` - 1, (H, W) int64), the one
-    nearest in OKLab to its bytes ``c`` (H, W, 3) int64, whose OKLab is taken as
-    ``node_q + jac (c - node_c)`` from its node's bytes, OKLab (H, W, 3) and
-    Jacobian (H, W, 3, 3) (the compiled ``_nearest_of``).
+    """Of each colour's near entry, A and B (``code`` - 1, (...) int64), the one
+    nearest in OKLab to its bytes ``c`` (..., 3) int64, whose OKLab is taken as
+    ``node_q + jac (c - node_c)`` from its node's bytes, OKLab (..., 3) and
+    Jacobian (..., 3, 3) (the compiled ``_nearest_of``).
 
     Returns
     -------
-    ndarray, shape (H, W), int64
+    ndarray, shape (...), int64
     """
     w = c - node_c
     w0, w1, w2 = w[..., 0], w[..., 1], w[..., 2]
@@ -246,10 +246,15 @@ def quantize_kernel(
     h, w = out.shape
     if h == 0 or w == 0:
         return
-    c = rgb.astype(np.int64)
+    # Everything but the threshold depends on the colour alone: worked out once per
+    # distinct colour (U of them), then gathered for the pixels.
+    packed = (rgb[..., 0].astype(np.int32) << 16) | (rgb[..., 1].astype(np.int32) << 8)
+    packed |= rgb[..., 2]
+    colours, inverse = np.unique(packed.ravel(), return_inverse=True)
+    c = np.stack([colours >> 16, (colours >> 8) & 255, colours & 255], axis=1).astype(np.int64)
     lv = node_of_byte.astype(np.int64)
-    node = (lv[c[..., 0]] * levels + lv[c[..., 1]]) * levels + lv[c[..., 2]]  # (H, W)
-    used = np.flatnonzero(np.bincount(node.ravel(), minlength=pairs.size))  # sorted, unique
+    node = (lv[c[:, 0]] * levels + lv[c[:, 1]]) * levels + lv[c[:, 2]]  # (U,), sorted
+    used = np.flatnonzero(np.bincount(node, minlength=pairs.size))  # sorted, unique
     todo = used[pairs[used] == 0]
     for start in range(0, todo.size, _CHUNK):
         part = todo[start : start + _CHUNK]
@@ -268,29 +273,52 @@ def quantize_kernel(
             lift,
             hue_turn,
         )
+    fixed, a, b, num, den = colour_choices(
+        c, node, pairs, pal_rgb, lab, node_rgb, node_lab, node_jac, dither
+    )
+    fixed, a, b = fixed[inverse], a[inverse], b[inverse]
+    if not dither:
+        out[:] = fixed.reshape(h, w)
+        return
+    ys = (np.arange(h) + oy) % ranks.shape[0]
+    xs = (np.arange(w) + ox) % ranks.shape[1]
+    k = ranks.astype(np.int64)[ys[:, None], xs[None, :]].ravel()
+    dithered = np.where(2 * scale * num[inverse] > (2 * k + 1) * den[inverse], b, a)
+    out[:] = np.where(fixed >= 0, fixed, dithered).reshape(h, w)
+
+
+def colour_choices(
+    c: np.ndarray,
+    node: np.ndarray,
+    pairs: np.ndarray,
+    pal_rgb: np.ndarray,
+    lab: np.ndarray,
+    node_rgb: np.ndarray,
+    node_lab: np.ndarray,
+    node_jac: np.ndarray,
+    dither: bool,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """What :func:`quantize_kernel` decides of each distinct colour ``c`` (U, 3) int64 of
+    grid node ``node`` (U,): the entry it takes whatever its position (``fixed``: the
+    colour itself, or its nearest when its pair is one entry or ``dither`` is off; else
+    -1), its pair's entries A and B, and the ratio ``num / den`` of its place from A
+    to B; each (U,) int64.
+    """
     code = pairs[node].astype(np.int64) - 1
     p = pal_rgb.astype(np.int64)
-    exact = np.full(code.shape, -1, np.int64)  # a palette colour is itself
+    fixed = np.full(code.shape, -1, np.int64)  # a palette colour is itself
     for shift in (0, 8, 16):  # the first slot in the compiled order wins
         j = (code >> shift) & 255
-        exact = np.where((c == p[j]).all(axis=-1), j, exact)
+        fixed = np.where((c == p[j]).all(axis=-1), j, fixed)
     a = (code >> 8) & 255
     b = code & 255
     alone = (a == b) | (not dither)
     if alone.any():
         near = nearest_of(code, c, lab, node_rgb[node], node_lab[node], node_jac[node])
-        if not dither:
-            out[:] = np.where(exact >= 0, exact, near)
-            return
-    pa, pb = p[a], p[b]  # (H, W, 3)
+        fixed = np.where((fixed < 0) & alone, near, fixed)
+    pa, pb = p[a], p[b]  # (U, 3)
     e = pb - pa
     diff = c - pa
-    num = diff[..., 0] * e[..., 0] + diff[..., 1] * e[..., 1] + diff[..., 2] * e[..., 2]
-    den = e[..., 0] * e[..., 0] + e[..., 1] * e[..., 1] + e[..., 2] * e[..., 2]
-    ys = (np.arange(h) + oy) % ranks.shape[0]
-    xs = (np.arange(w) + ox) % ranks.shape[1]
-    k = ranks.astype(np.int64)[ys[:, None], xs[None, :]]
-    dithered = np.where(2 * scale * num > (2 * k + 1) * den, b, a)
-    if alone.any():
-        dithered = np.where(alone, near, dithered)
-    out[:] = np.where(exact >= 0, exact, dithered)
+    num = diff[:, 0] * e[:, 0] + diff[:, 1] * e[:, 1] + diff[:, 2] * e[:, 2]
+    den = e[:, 0] * e[:, 0] + e[:, 1] * e[:, 1] + e[:, 2] * e[:, 2]
+    return fixed, a, b, num, den
