@@ -38,7 +38,7 @@ from collections.abc import Callable, Mapping
 from termshade.classcache import dataclass
 from termshade.errors import UsageError
 from termshade.output import kitty
-from termshade.output.pixels import PROTOCOLS
+from termshade.output.kinds import PROTOCOLS
 
 CHOICES = ("auto", *PROTOCOLS, "off")
 """Values of ``--pixels`` and ``TERMSHADE_PIXELS``."""

@@ -19,6 +19,7 @@ from collections.abc import Iterator, Mapping, Sequence
 
 from termshade.errors import TermshadeError, UsageError
 
+from . import asking
 from .heap import keep_freed_memory
 from .options import COMMANDS, build_parser, join_negative_values
 
@@ -43,7 +44,7 @@ def run(argv: Sequence[str]) -> int:
     check_environment(os.environ)
     keep_freed_memory()  # before the first frame's arrays
     # the viewer's terminal handles them itself while it runs (viewer.loop)
-    with stopped_by_termination(args.command != "view"):
+    with stopped_by_termination(args.command != "view"), asking.started(args):
         announce_first_compile(args.command)
         command = importlib.import_module(f"termshade.cli.{args.command}")
         status: int = command.run(args)

@@ -5,9 +5,8 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from collections.abc import Callable
 from dataclasses import replace
-from typing import TextIO, TypeVar
+from typing import TextIO
 
 from termshade.api import with_mesh
 from termshade.errors import MeshError, SceneError, UsageError
@@ -15,8 +14,6 @@ from termshade.output.color import ColorChoice, decide_color
 from termshade.output.present import Target, cell_target
 from termshade.scene import Light, Scene
 from termshade.scenefile import read_scene_file
-
-T = TypeVar("T")
 
 
 def mesh_from_stdin(scene: Scene, mesh_format: str | None) -> Scene:
@@ -114,18 +111,6 @@ def loaded_scene(args: argparse.Namespace) -> Scene:
     scene = scene_from_args(args)
     print_warnings(scene)
     return scene
-
-
-def loaded_scene_while(args: argparse.Namespace, job: Callable[[], T]) -> tuple[Scene, T]:
-    """:func:`loaded_scene` and ``job()`` (asking the terminal) at once, on two threads:
-    the terminal's answer, through tmux a few ms, overlaps the loading. An error of
-    either is raised after both have ended (the terminal's mode restored)."""
-    from termshade.threads import run_all
-
-    scene: list[Scene] = []
-    answer: list[T] = []
-    run_all([lambda: scene.append(loaded_scene(args)), lambda: answer.append(job())])
-    return scene[0], answer[0]
 
 
 def terminal_size(stream: TextIO) -> tuple[int, int]:

@@ -34,7 +34,6 @@ from .common import (
     color_choice,
     lines_target,
     loaded_scene,
-    loaded_scene_while,
     text_size,
     write_stdout,
 )
@@ -66,11 +65,10 @@ def output_kind(args: argparse.Namespace) -> str:
 
 
 def scene_and_pixels(args: argparse.Namespace, kind: str) -> tuple[Scene, Pixels | None]:
-    """The scene and :func:`terminal_pixels`: for a frame to the terminal, the terminal is
-    asked while the scene loads (:func:`~.common.loaded_scene_while`)."""
-    if kind != "lines" or args.output not in (None, "-") or args.format:
-        return loaded_scene(args), None
-    return loaded_scene_while(args, lambda: terminal_pixels(args, kind))
+    """The scene and :func:`terminal_pixels` (for a frame to the terminal, asked since
+    the command line was read, :mod:`.asking`)."""
+    scene = loaded_scene(args)
+    return scene, terminal_pixels(args, kind)
 
 
 def terminal_pixels(args: argparse.Namespace, kind: str) -> Pixels | None:
@@ -79,11 +77,12 @@ def terminal_pixels(args: argparse.Namespace, kind: str) -> Pixels | None:
     direct colour and neither ``--color-depth`` nor ``COLORTERM`` says a depth."""
     if kind != "lines" or args.output not in (None, "-") or args.format:
         return None
-    from termshade.graphics import asks_colour, detect, dropped_note
+    from termshade.graphics import asks_colour, dropped_note
 
-    ask = asks_colour(args.color_depth, args.color, os.environ)
-    found = detect(args.pixels, os.environ, 0, 1, colour=ask)
-    if ask and found.rgb:
+    from .asking import answer
+
+    found = answer(args)
+    if asks_colour(args.color_depth, args.color, os.environ) and found.rgb:
         args.color_depth = "truecolor"
     if found.dropped:
         print(dropped_note(found), file=sys.stderr)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from typing import TYPE_CHECKING
 
@@ -15,7 +14,8 @@ from termshade.viewer import DEFAULT_TOLERANCE, run_viewer
 if TYPE_CHECKING:
     from termshade.graphics import Pixels
 
-from .common import loaded_scene_while
+from .asking import answer
+from .common import loaded_scene
 
 
 def descriptor(stream: object) -> int:
@@ -54,9 +54,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def scene_and_terminal(args: argparse.Namespace) -> tuple[Scene, Pixels]:
-    """The scene, and what the terminal can show, asked while it loads
-    (:func:`~.common.loaded_scene_while`)."""
-    from termshade.graphics import asks_colour, detect
-
-    ask = asks_colour(args.color_depth, args.color, os.environ)
-    return loaded_scene_while(args, lambda: detect(args.pixels, os.environ, 0, 1, colour=ask))
+    """The scene, and what the terminal can show (asked since the command line was
+    read, :mod:`.asking`)."""
+    scene = loaded_scene(args)
+    return scene, answer(args)

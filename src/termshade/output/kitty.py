@@ -20,8 +20,10 @@ from __future__ import annotations
 import base64
 import zlib
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
-import numpy as np
+if TYPE_CHECKING:  # numpy is imported where arrays are read: the query needs none of it
+    import numpy as np
 
 START = b"\x1b_G"
 END = b"\x1b\\"
@@ -73,6 +75,8 @@ def pixels(rgba: np.ndarray, opaque: bool = False) -> tuple[int, bytes]:
     ----------
     rgba : ndarray, shape (H, W, 4), uint8
     """
+    import numpy as np
+
     if opaque or bool(np.all(rgba[..., 3] == 255)):
         return 24, np.ascontiguousarray(rgba[..., :3]).tobytes()
     return 32, np.ascontiguousarray(rgba).tobytes()
