@@ -8,8 +8,10 @@ its colours. Adding a glyph set is one entry in :data:`GLYPH_SETS`.
 
 from __future__ import annotations
 
+import importlib
 import os
 from collections.abc import Callable, Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -17,12 +19,10 @@ from termshade.classcache import dataclass
 from termshade.errors import UsageError
 
 from . import kinds
-from .blocks import mosaic_shapes
 from .cells import RAMP_10, Cells, cells_ascii, cells_braille, cells_half
-from .fit import cells_octant, cells_quadrant_fit, cells_sextant
-from .palette import Palette
-from .shapes import Shapes, ascii_shapes, braille_shapes, cells_shapes
-from .wedges import wedge_shapes
+
+if TYPE_CHECKING:
+    from .palette import Palette
 
 CellFunction = Callable[[np.ndarray, np.ndarray, bool, str, "Palette | None"], Cells]
 """``(color (H, W, 3) float32, mask (H, W) bool, use_color, ramp, palette) -> Cells``;
@@ -96,26 +96,51 @@ def _without_ramp(cells: Callable[..., Cells]) -> CellFunction:
     return call
 
 
-def _by_shape(shapes: Callable[[], Shapes]) -> CellFunction:
-    """The cell function of a shape set (:func:`~termshade.output.shapes.cells_shapes`),
-    its table made when first drawn."""
-    return _without_ramp(
-        lambda color, mask, use_color, palette: cells_shapes(
-            color, mask, shapes(), use_color=use_color, palette=palette
+def _later(module: str, name: str) -> Callable[..., Cells]:
+    """The function ``name`` of ``termshade.output.<module>``, imported when first called:
+    a start draws with one set, and the fitted sets' modules (their tables, the shapes'
+    kernels, :mod:`unicodedata`) are some milliseconds of it."""
+
+    def call(*args: object, **kwargs: object) -> Cells:
+        found: Callable[..., Cells] = getattr(
+            importlib.import_module(f"termshade.output.{module}"), name
         )
-    )
+        return found(*args, **kwargs)
+
+    return call
+
+
+def _by_shape(module: str, name: str) -> CellFunction:
+    """The cell function of the shape set ``name()`` of ``termshade.output.<module>``
+    (:func:`~termshade.output.shapes.cells_shapes`), its table made when first drawn."""
+
+    def draw(
+        color: np.ndarray, mask: np.ndarray, use_color: bool, palette: Palette | None
+    ) -> Cells:
+        from .shapes import cells_shapes
+
+        shapes = getattr(importlib.import_module(f"termshade.output.{module}"), name)()
+        return cells_shapes(color, mask, shapes, use_color=use_color, palette=palette)
+
+    return _without_ramp(draw)
 
 
 GLYPH_SETS: dict[str, GlyphSet] = {
     "ramp": GlyphSet("ramp", 1, 1, False, _ramp),
-    "ascii": GlyphSet("ascii", 4, 8, False, _by_shape(ascii_shapes), lines="ramp"),
+    "ascii": GlyphSet("ascii", 4, 8, False, _by_shape("shapes", "ascii_shapes"), lines="ramp"),
     "half": GlyphSet("half", 1, 2, True, _without_ramp(cells_half), lines="quadrant"),
-    "quadrant": GlyphSet("quadrant", 2, 2, True, _without_ramp(cells_quadrant_fit)),
-    "sextant": GlyphSet("sextant", 2, 3, True, _without_ramp(cells_sextant)),
-    "octant": GlyphSet("octant", 2, 4, True, _without_ramp(cells_octant)),
-    "mosaic": GlyphSet("mosaic", 4, 12, True, _by_shape(mosaic_shapes), lines="sextant"),
-    "wedge": GlyphSet("wedge", 4, 12, True, _by_shape(wedge_shapes), lines="sextant"),
-    "braille": GlyphSet("braille", 2, 4, True, _by_shape(braille_shapes), lines="braille-dots"),
+    "quadrant": GlyphSet(
+        "quadrant", 2, 2, True, _without_ramp(_later("fit", "cells_quadrant_fit"))
+    ),
+    "sextant": GlyphSet("sextant", 2, 3, True, _without_ramp(_later("fit", "cells_sextant"))),
+    "octant": GlyphSet("octant", 2, 4, True, _without_ramp(_later("fit", "cells_octant"))),
+    "mosaic": GlyphSet(
+        "mosaic", 4, 12, True, _by_shape("blocks", "mosaic_shapes"), lines="sextant"
+    ),
+    "wedge": GlyphSet("wedge", 4, 12, True, _by_shape("wedges", "wedge_shapes"), lines="sextant"),
+    "braille": GlyphSet(
+        "braille", 2, 4, True, _by_shape("shapes", "braille_shapes"), lines="braille-dots"
+    ),
     "braille-dots": GlyphSet("braille-dots", 2, 4, True, _without_ramp(cells_braille)),
 }
 """Every glyph set by name. ``ramp`` is the luminance ramp, one pixel per cell.

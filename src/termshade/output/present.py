@@ -248,14 +248,16 @@ def _check_cells(target: Target, mode: str, width: int, height: int) -> None:
 
 def to_cells(frame: Frame, target: Target, mode: str = "shade") -> Cells:
     """``frame`` (rendered by :func:`render_for` for ``target``) as terminal cells."""
-    from .fit import TWO_COLOUR_SETS, on_background
     from .palette import for_depth
 
     use_color = target.depth > 0 and target.kind != "txt"
     glyphs = target.glyph_set(mode)
     color, mask = frame.color, frame.mask
-    if target.background is not None and use_color and glyphs.name in TWO_COLOUR_SETS:
-        color, mask = on_background(color, mask, glyphs.across, glyphs.down, target.background)
+    if target.background is not None and use_color:
+        from .fit import TWO_COLOUR_SETS, on_background
+
+        if glyphs.name in TWO_COLOUR_SETS:
+            color, mask = on_background(color, mask, glyphs.across, glyphs.down, target.background)
     palette = for_depth(target.depth) if use_color else None  # 256 and 16: dithered
     if palette is not None and mode in UNLIT_MODES:
         color = snapped(color, palette, dither=False)
