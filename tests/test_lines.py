@@ -86,9 +86,10 @@ def _coverage(scene, mode, cols, rows):
 
 @pytest.mark.parametrize("source", ["teapot", BUNNY])
 @pytest.mark.parametrize("mode", ["wire", "cull"])
-@pytest.mark.parametrize("cols,rows,high", [(160, 47, 0.65), (80, 23, 0.8)])
+@pytest.mark.parametrize("cols,rows,high", [(160, 47, 0.7), (80, 23, 0.8)])
 def test_lines_do_not_fill_the_silhouette(source, mode, cols, rows, high):
-    """Fraction of the fill mode's cells that show a line (measured 0.49-0.75)."""
+    """Fraction of the fill mode's cells that show a line (measured 0.49-0.75; the
+    teapot's own view, spout and lid in sight, 0.654 at 160x47 in wire)."""
     if source == BUNNY and not os.path.exists(BUNNY):
         pytest.skip("no shared bunny")
     scene = termshade.make_scene(source, model=FRAMED)
@@ -107,8 +108,11 @@ def test_unthinned_teapot_is_solid():
 
 @pytest.mark.parametrize("mode", ["wire", "cull"])
 def test_outline_kept(mode):
+    """The outline of what the triangles cover, culled or not: culling opens holes (the
+    teapot's inside seen past the lid is back faces), which the line modes do not draw."""
     scene = termshade.make_scene("teapot", model=FRAMED)
-    fill = render(_mode(scene, "fill"), 320, 94, pixel_aspect=2.0)
+    uncull = replace(scene, settings=replace(scene.settings, cull=False))
+    fill = render(_mode(uncull, "fill"), 320, 94, pixel_aspect=2.0)
     frame = render(
         _mode(scene, mode), 320, 94, pixel_aspect=2.0, line_spacing=lines.terminal_spacing(320, 160)
     )

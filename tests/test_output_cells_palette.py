@@ -42,9 +42,14 @@ is the braille of then (the fitted ``braille``, ``ascii`` and ``wedge`` came lat
 @pytest.mark.parametrize("glyphs", sorted(GOLDEN))
 def test_truecolor_bytes_are_what_they_were(glyphs, choice):
     scene = termshade.make_scene("teapot")
-    # the teapot of then had no normals in its file (they came with commit eaac5c5)
+    # the teapot of then had no normals in its file (they came with commit eaac5c5),
+    # and was turned 30 degrees about y (its own view came in session 13)
     assert scene.mesh is not None
-    scene = replace(scene, mesh=replace(scene.mesh, normals=None, face_normals=None))
+    scene = replace(
+        scene,
+        model=replace(scene.model, rotate=(0.0, 30.0, 0.0)),
+        mesh=replace(scene.mesh, normals=None, face_normals=None),
+    )
     target = Target(kind="ans", glyphs=glyphs, depth=TRUECOLOR, cols=40, rows=12)
     with kernels.forced(choice):
         data = present(render_for(scene, target, 1.0), target)

@@ -461,3 +461,23 @@ def test_scene_file_encodings_and_line_ends_in_errors(tmp_path, data, line, mess
     with pytest.raises(SceneError) as err:
         read_scene_file(path)
     assert str(err.value).startswith(f"{path}:{line}: {message}"), str(err.value)
+
+
+def test_rotate_unset_is_the_models_own_view():
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from termshade.scene import DEFAULT_ROTATE, ModelSpec, model_rotate
+    from termshade.transform import model_matrix, rotation_xyz
+
+    assert Scene().model.rotate is None
+    assert model_rotate(Scene().model) == (20.0, -15.0, 0.0)  # the teapot, spout in sight
+    assert model_rotate(ModelSpec(source="cube")) == DEFAULT_ROTATE == (0.0, 30.0, 0.0)
+    assert model_rotate(ModelSpec(source="./teapot")) == DEFAULT_ROTATE  # a file of that name
+    # a scene file's rotate is used as it is, for the teapot too
+    told = scene_from_dict({"model": {"rotate": [0, 30, 0]}})
+    assert model_rotate(told.model) == (0.0, 30.0, 0.0)
+    unit = SimpleNamespace(center=np.zeros(3), radius=1.0, unit=1.0)  # what M reads of a mesh
+    m = model_matrix(Scene().model, unit)
+    assert np.allclose(m[:3, :3], rotation_xyz((20.0, -15.0, 0.0)))

@@ -40,16 +40,34 @@ class ModelSpec:
     The model matrix is ``M = T * Rz * Ry * Rx * S * N``: N centres the
     bounding box and scales the farthest vertex to distance 1 (when
     ``normalize``), then the uniform scale S, the rotations in degrees about
-    x, y, z, and the translation T.
+    x, y, z, and the translation T. ``rotate`` None is the model's own view
+    (:func:`model_rotate`).
     """
 
     source: str = "teapot"
     normalize: bool = True
     scale: float = 1.0
-    rotate: Vec3 = (0.0, 30.0, 0.0)
+    rotate: Vec3 | None = None
     translate: Vec3 = (0.0, 0.0, 0.0)
     crease_angle: float = 180.0
     sides: int = 12  # built-in prism only
+
+
+DEFAULT_ROTATE: Vec3 = (0.0, 30.0, 0.0)
+"""``model.rotate`` of a model without a view of its own: turned 30 degrees about y."""
+
+VIEWS: dict[str, Vec3] = {"teapot": (20.0, -15.0, 0.0)}
+"""Built-in models' own views (``model.rotate`` when unset): the teapot tilted 20 degrees
+towards the camera and turned -15 about y shows its spout, handle and lid (at 30 about
+y its spout turned away behind the body)."""
+
+
+def model_rotate(spec: ModelSpec) -> Vec3:
+    """The rotation of ``spec``'s model in degrees about x, y, z: ``spec.rotate``, else the
+    built-in's own view (:data:`VIEWS`), else :data:`DEFAULT_ROTATE`."""
+    if spec.rotate is not None:
+        return spec.rotate
+    return VIEWS.get(spec.source, DEFAULT_ROTATE)
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ from termshade.camera import unit
 from termshade.classcache import dataclass
 from termshade.errors import SceneError
 from termshade.geometry import RenderMesh
-from termshade.scene import Light, ModelSpec
+from termshade.scene import Light, ModelSpec, model_rotate
 
 
 def rotation_xyz(degrees: tuple[float, float, float]) -> np.ndarray:
@@ -47,7 +47,7 @@ def model_matrix(spec: ModelSpec, mesh: RenderMesh) -> np.ndarray:
         if mesh.radius > 0:
             scale = spec.scale / mesh.radius
     m = np.eye(4)
-    m[:3, :3] = rotation_xyz(spec.rotate) * scale
+    m[:3, :3] = rotation_xyz(model_rotate(spec)) * scale
     m[:3, 3] = np.asarray(spec.translate, np.float64) - m[:3, :3] @ center
     return m
 
