@@ -313,3 +313,25 @@ def test_a_command_does_not_import_shutil(tmp_path):
         [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
     )
     assert out.stdout.split() == ["False", "False"]
+
+
+def test_a_warm_start_does_not_import_pathlib(tmp_path):
+    """pathlib (with urllib.parse and ipaddress) is 6-8 ms of a start: the paths of the
+    caches, the kept teapot and the PNG written are strings."""
+    code = (
+        "import sys; from termshade.cli import main; "
+        f"main(['render', 'teapot', '--size', '32x24', '-o', {str(tmp_path / 'x.png')!r}]); "
+        "print('pathlib' in sys.modules)"
+    )
+    env = {k: v for k, v in BASE_ENV.items() if k != "TERMSHADE_KERNELS"}
+    env |= {"TERMSHADE_COMPILE": "0", "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    env |= {"TERMSHADE_MESH_CACHE": "1", "TERMSHADE_TABLE_CACHE": "1"}  # as a user has them
+    runs = [
+        subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
+        ).stdout.split()
+        for _ in range(2)
+    ]
+    # the first start parses the teapot's OBJ file (the parsers take Paths) and keeps it
+    assert runs == [["True"], ["False"]]
+    assert (tmp_path / "x.png").stat().st_size > 100

@@ -195,3 +195,33 @@ def test_unlit_modes_in_a_palette_are_one_colour_not_a_pattern(mode, depth):
     assert palette is not None and len(shown) == 1  # the copper's nearest: no dashes, no
     # checkerboard
     assert shown <= {tuple(c) for c in palette.rgb.tolist()}
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "x.png",
+        "x.PNG",
+        "a/b.c/d",
+        "a/b.c/d.ans",
+        ".png",
+        "a.",
+        "a..png",
+        "dir/x.png/",
+        "x.tar.gz",
+        "/",
+        "",
+        "./x.npy",
+        "a//b.six",
+        "..",
+        "x/..",
+        ".hidden.txt",
+        "a.b/",
+    ],
+)
+def test_suffix_of_is_pathlibs_suffix(name):
+    from pathlib import PurePath
+
+    from termshade.output.present import suffix_of
+
+    assert suffix_of(name) == PurePath(name).suffix

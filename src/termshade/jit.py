@@ -35,12 +35,14 @@ import threading
 import zlib
 from collections.abc import Callable
 from functools import lru_cache, update_wrapper
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from termshade import __version__, speedups
 
-_PACKAGE_DIR = Path(__file__).resolve().parent
+if TYPE_CHECKING:  # paths are strings on a start's way (pathlib: 6-8 ms of imports)
+    from pathlib import Path
+
+_PACKAGE_DIR = os.path.dirname(os.path.realpath(__file__))
 
 
 @lru_cache(maxsize=1)
@@ -60,7 +62,7 @@ def _compiler_identity() -> bytes:
     return "|".join(parts).encode()
 
 
-def source_key(package_dir: Path = _PACKAGE_DIR) -> str:
+def source_key(package_dir: str | os.PathLike[str] = _PACKAGE_DIR) -> str:
     """Hash of the package version, all its ``.py`` files' contents, and the
     compiler's identity (:func:`_compiler_identity`).
 
@@ -75,16 +77,18 @@ def source_key(package_dir: Path = _PACKAGE_DIR) -> str:
     str
         16 hex digits.
     """
-    files = _sources(str(package_dir))
+    package_dir = os.fspath(package_dir)
+    files = _sources(package_dir)
     identity = _compiler_identity()
     signature = _signature(package_dir, files, identity)
     if signature in _KEYS:
         return _KEYS[signature]
     # the file is named by a checksum of the signature and holds the signature itself,
     # checked whole: two signatures that share a checksum only miss
-    memo = termshade_cache() / "source-keys" / f"{zlib.crc32(signature.encode()):08x}"
+    memo = os.path.join(cache_home(), "source-keys", f"{zlib.crc32(signature.encode()):08x}")
     try:
-        held, _, key = memo.read_text().rpartition("\n")
+        with open(memo, encoding="utf-8") as file:
+            held, _, key = file.read().rpartition("\n")
     except (OSError, UnicodeDecodeError):
         held, key = "", ""
     if held != signature or len(key) != 16 or any(c not in "0123456789abcdef" for c in key):
@@ -111,7 +115,7 @@ def _sources(folder: str, relative: str = "") -> list[tuple[str, os.stat_result]
     return found
 
 
-def _signature(package_dir: Path, files: list[tuple[str, os.stat_result]], identity: bytes) -> str:
+def _signature(package_dir: str, files: list[tuple[str, os.stat_result]], identity: bytes) -> str:
     """The version, the compiler's identity and each file's name, size and modification
     time (ns), as one line of text."""
     parts = [__version__, identity.decode("utf-8", "replace")]
@@ -120,37 +124,45 @@ def _signature(package_dir: Path, files: list[tuple[str, os.stat_result]], ident
     return ";".join(parts).replace("\n", " ")
 
 
-def _content_key(
-    package_dir: Path, files: list[tuple[str, os.stat_result]], identity: bytes
-) -> str:
+def _content_key(package_dir: str, files: list[tuple[str, os.stat_result]], identity: bytes) -> str:
     import hashlib  # only when the sources changed: a warm start does not import it
 
     digest = hashlib.sha1(__version__.encode())
     digest.update(identity)
     for name, _ in files:
         digest.update(name.encode())
-        digest.update((package_dir / name).read_bytes())
+        with open(os.path.join(package_dir, name), "rb") as file:
+            digest.update(file.read())
     return digest.hexdigest()[:16]
 
 
-def _remember(memo: Path, key: str) -> None:
+def _remember(memo: str, key: str) -> None:
     """Write the text ``key`` to ``memo`` through a rename (nothing when it cannot be
     written)."""
-    part = memo.with_name(f".{memo.name}.{os.getpid()}")
+    folder, name = os.path.split(memo)
+    part = os.path.join(folder, f".{name}.{os.getpid()}")
     try:
-        memo.parent.mkdir(parents=True, exist_ok=True)
-        part.write_text(key)
+        os.makedirs(folder, exist_ok=True)
+        with open(part, "w", encoding="utf-8") as file:
+            file.write(key)
         os.replace(part, memo)
     except OSError:
         with contextlib.suppress(OSError):
-            part.unlink()
+            os.unlink(part)
 
 
-def termshade_cache(env: dict[str, str] | os._Environ[str] = os.environ) -> Path:
+def cache_home(env: dict[str, str] | os._Environ[str] = os.environ) -> str:
     """termshade's folder of the per-user cache: ``$XDG_CACHE_HOME/termshade``, or
     ``~/.cache/termshade`` (its ``numba``, ``source-keys``, ``meshes`` and ``tables``)."""
     base = env.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "termshade"
+    return os.path.join(base, "termshade")
+
+
+def termshade_cache(env: dict[str, str] | os._Environ[str] = os.environ) -> Path:
+    """:func:`cache_home` as a :class:`~pathlib.Path`."""
+    from pathlib import Path
+
+    return Path(cache_home(env))
 
 
 def user_cache_root(env: dict[str, str] | os._Environ[str] = os.environ) -> Path:
@@ -158,12 +170,12 @@ def user_cache_root(env: dict[str, str] | os._Environ[str] = os.environ) -> Path
     return termshade_cache(env) / "numba"
 
 
-def _writable(path: Path) -> bool:
+def _writable(path: str) -> bool:
     """Can files be made in ``path`` (made if missing)? Tried with a file of this
     process, removed at once."""
-    probe = path / f".probe-{os.getpid()}-{threading.get_ident()}"
+    probe = os.path.join(path, f".probe-{os.getpid()}-{threading.get_ident()}")
     try:
-        path.mkdir(parents=True, exist_ok=True)
+        os.makedirs(path, exist_ok=True)
         os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
         os.unlink(probe)
         return True
@@ -177,27 +189,44 @@ def choose_cache_dir(env: dict[str, str] | os._Environ[str] = os.environ) -> Pat
     Falls back to a directory in the system's temporary directory when the
     user cache directory cannot be written.
     """
+    from pathlib import Path
+
+    path = _chosen_cache_dir(env)
+    return None if path is None else Path(path)
+
+
+def _chosen_cache_dir(env: dict[str, str] | os._Environ[str]) -> str | None:
+    """:func:`choose_cache_dir` as a string."""
     if env.get("NUMBA_CACHE_DIR"):
         return None
     key = source_key()
-    if _writable(user_cache_root(env) / key):
-        return user_cache_root(env) / key
+    path = os.path.join(cache_home(env), "numba", key)
+    if _writable(path):
+        return path
     import tempfile  # only when the user cache cannot be written
 
-    path = Path(tempfile.gettempdir()) / f"termshade-{os.getuid()}" / key
+    path = os.path.join(tempfile.gettempdir(), f"termshade-{os.getuid()}", key)
     return path if _writable(path) else None
 
 
-_CACHE_DIR: list[Path | None] = []
+_CACHE_DIR: list[str | None] = []
 
 
 def cache_dir() -> Path | None:
     """Where this process's compiled kernels live (and the compile state beside them):
     :func:`choose_cache_dir`, or the user's ``NUMBA_CACHE_DIR``; None when no
     directory can be written (kernels are then compiled in memory only)."""
+    from pathlib import Path
+
+    path = cache_dir_name()
+    return None if path is None else Path(path)
+
+
+def cache_dir_name() -> str | None:
+    """:func:`cache_dir` as a string (chosen once a process)."""
     if not _CACHE_DIR:
         own = os.environ.get("NUMBA_CACHE_DIR")
-        path = Path(own) if own else choose_cache_dir()
+        path = own or _chosen_cache_dir(os.environ)
         _CACHE_DIR.append(path if path is not None and _writable(path) else None)
     return _CACHE_DIR[0]
 
@@ -249,9 +278,9 @@ def activate() -> None:
             return
         import numba
 
-        path = cache_dir()
+        path = cache_dir_name()
         if path is not None and not os.environ.get("NUMBA_CACHE_DIR"):
-            numba.config.CACHE_DIR = str(path)  # type: ignore[attr-defined]  # set at run time
+            numba.config.CACHE_DIR = path  # type: ignore[attr-defined]  # set at run time
         for kernel in _DECLARED:
             kernel.dispatcher = _dispatcher(kernel.py_func, kernel.options)
         _swap_globals()

@@ -31,11 +31,13 @@ import os
 import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from pathlib import Path
 from types import ModuleType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from termshade import jit
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 CHOICES = ("auto", "numba", "plain")
 
@@ -102,8 +104,8 @@ def state_dir() -> Path | None:
 
 def ready() -> bool:
     """True when the background compile finished for this version of the sources."""
-    path = state_dir()
-    return path is not None and (path / COMPLETE).is_file()
+    path = jit.cache_dir_name()  # a string: every start asks, pathlib is not imported
+    return path is not None and os.path.isfile(os.path.join(path, COMPLETE))
 
 
 def compiled(triangles: int = 0, limit: int = PLAIN_MAX_TRIANGLES) -> bool:

@@ -18,12 +18,14 @@ import re
 import warnings
 from collections.abc import Callable
 from dataclasses import replace
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from termshade.classcache import dataclass
 from termshade.errors import SceneError, bound_text
 from termshade.scene import MODES, SHADINGS, SPECULAR_MODELS, Light, Scene
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 Check = Callable[[Any, str], Any]
 
@@ -414,6 +416,8 @@ def line_in_file(path: str | os.PathLike[str], dotted: str) -> int | None:
     """:func:`key_line` of ``dotted`` in the scene file ``path`` as :func:`read_scene_file`
     reads it; None also when the file cannot be read again (for an error found later,
     such as a ``model.source`` that names no file)."""
+    from pathlib import Path  # a scene file only: a start without one needs no pathlib
+
     p = Path(path)
     try:
         return key_line(scene_text(_scene_bytes(p), p), dotted)
@@ -427,6 +431,8 @@ def read_scene_file(path: str | os.PathLike[str]) -> Scene:
     Errors name the file: ``scene.toml: camera.fov: expected a number``, and
     TOML syntax errors give the line.
     """
+    from pathlib import Path  # a scene file only: a start without one needs no pathlib
+
     p = Path(path)
     text = scene_text(_scene_bytes(p), p)
     import tomllib  # here: a start without a scene file does not import it

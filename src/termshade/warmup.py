@@ -32,12 +32,13 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import replace
 from functools import partial
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 from termshade import kernels
 
 if TYPE_CHECKING:
+    from pathlib import Path
+
     from termshade.scene import Mode, ShadingModel
 
 LOCK = "compile.lock"
@@ -120,6 +121,7 @@ def render_steps() -> list[tuple[str, Callable[[], object]]]:
 
 def file_steps() -> list[tuple[str, Callable[[], object]]]:
     import tempfile
+    from pathlib import Path
 
     from termshade.api import make_scene, render
 
@@ -296,8 +298,10 @@ def wanted(env: dict[str, str] | os._Environ[str] = os.environ) -> bool:
         return False
     if env.get("NUMBA_DISABLE_JIT", "0") not in ("", "0"):  # nothing would be compiled
         return False
+    if kernels.ready():  # the warm start's answer, before the state folder's Path
+        return False
     state = kernels.state_dir()
-    if state is None or kernels.ready():
+    if state is None:
         return False
     if any((state / _name(FAILED, k)).exists() for k in range(PARTS)):
         return False  # it failed for this version: the plain path it is

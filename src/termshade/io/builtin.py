@@ -12,8 +12,8 @@ read from package data (``data/SOURCES.md`` gives their origin and licence).
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable, Sequence
-from pathlib import Path
 
 import numpy as np
 
@@ -185,7 +185,7 @@ def _package_obj(file: str, name: str) -> Mesh:
     """An OBJ file of the package's ``data/`` folder (with the MTL files beside it)."""
     from termshade.io import meshcache
 
-    path = Path(DATA) / file
+    path = os.path.join(DATA, file)
     mesh = meshcache.lookup(path)
     if mesh is None:
         from termshade.io.obj import read_obj  # not needed for a kept copy

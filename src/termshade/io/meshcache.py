@@ -40,13 +40,17 @@ import time
 import weakref
 import zlib
 from collections.abc import Callable
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from termshade import speedups
 from termshade.mesh import Material, Mesh
+
+if TYPE_CHECKING:  # the entries' paths are strings (pathlib: 6-8 ms of a start's imports)
+    from pathlib import Path
+
+PathName = str | os.PathLike[str]
 
 #: Format of an entry; part of its key, so that a new layout never reads an old one.
 VERSION = 2
@@ -61,7 +65,7 @@ _ARRAYS = ("vertices", "faces", "polygon", "edges", "normals", "face_normals", "
 
 #: The entry each mesh of this process was loaded from or stored as, and its token
 #: (the code's key and the file's stamp): what :func:`prepared` files belong to.
-_ORIGIN: weakref.WeakKeyDictionary[Mesh, tuple[Path, str]] = weakref.WeakKeyDictionary()
+_ORIGIN: weakref.WeakKeyDictionary[Mesh, tuple[str, str]] = weakref.WeakKeyDictionary()
 
 
 #: The first bytes of a file of :func:`write_arrays`.
@@ -72,7 +76,7 @@ ALIGN = 64
 DTYPES = ("<f8", "<i8", "<i4", "|u1", "|b1")
 
 
-def write_arrays(path: Path, meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> None:
+def write_arrays(path: PathName, meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> None:
     """Write ``meta`` (JSON) and ``arrays`` to ``path`` through a rename: :data:`MAGIC`, the
     header's length (8 bytes, little-endian), the header (JSON: ``meta`` and each array's
     offset, dtype and shape), then the arrays' bytes, each at a multiple of :data:`ALIGN`,
@@ -89,7 +93,9 @@ def write_arrays(path: Path, meta: dict[str, Any], arrays: dict[str, np.ndarray]
         offset += a.nbytes
     head = json.dumps({"meta": meta, "arrays": layout}).encode()
     start = -(-(len(MAGIC) + 8 + len(head)) // ALIGN) * ALIGN
-    part = path.with_name(f".{path.name}.{os.getpid()}.part")
+    path = os.fspath(path)
+    folder, name = os.path.split(path)
+    part = os.path.join(folder, f".{name}.{os.getpid()}.part")
     try:
         with open(part, "wb") as out:
             out.write(MAGIC + len(head).to_bytes(8, "little") + head)
@@ -100,10 +106,10 @@ def write_arrays(path: Path, meta: dict[str, Any], arrays: dict[str, np.ndarray]
         os.replace(part, path)
     finally:
         with contextlib.suppress(OSError):
-            part.unlink()
+            os.unlink(part)
 
 
-def read_arrays(path: Path) -> tuple[dict[str, Any], dict[str, np.ndarray]] | None:
+def read_arrays(path: PathName) -> tuple[dict[str, Any], dict[str, np.ndarray]] | None:
     """``(meta, arrays)`` of a file of :func:`write_arrays`, the arrays mapped from it
     copy-on-write (a page is read when first touched; writing to an array changes this
     process's copy only); None for a missing, short or foreign file."""
@@ -134,11 +140,11 @@ def read_arrays(path: Path) -> tuple[dict[str, Any], dict[str, np.ndarray]] | No
         return None
 
 
-def folder(env: dict[str, str] | os._Environ[str] = os.environ) -> Path:
+def folder(env: dict[str, str] | os._Environ[str] = os.environ) -> str:
     """``$XDG_CACHE_HOME/termshade/meshes`` (``~/.cache`` when unset)."""
     from termshade import jit
 
-    return jit.termshade_cache(env) / "meshes"
+    return os.path.join(jit.cache_home(env), "meshes")
 
 
 def _stamp(path: str) -> list[int] | None:
@@ -183,7 +189,7 @@ def lookup(path: str | os.PathLike[str]) -> Mesh | None:
     except OSError:
         return None
     key = _code_key()
-    return load(folder() / _entry(given, key), given, key)
+    return load(os.path.join(folder(), _entry(given, key)), given, key)
 
 
 def read(path: str | os.PathLike[str], reader: Callable[[Path], Mesh]) -> Mesh:
@@ -196,13 +202,15 @@ def read(path: str | os.PathLike[str], reader: Callable[[Path], Mesh]) -> Mesh:
     reader : callable
         Parses the file; its mesh's ``companions`` name the other files it looked at.
     """
+    from pathlib import Path  # a file to parse: its parser takes a Path
+
     given = os.fspath(path)
     if not speedups.on(speedups.MESH_CACHE):
         return reader(Path(given))
     key = _code_key()
     name = _entry(given, key)
     where = folder()
-    mesh = load(where / name, given, key)
+    mesh = load(os.path.join(where, name), given, key)
     if mesh is not None:
         return mesh
     before = time.time()
@@ -212,9 +220,10 @@ def read(path: str | os.PathLike[str], reader: Callable[[Path], Mesh]) -> Mesh:
     return mesh
 
 
-def load(entry: Path, path: str, key: str) -> Mesh | None:
+def load(entry: PathName, path: str, key: str) -> Mesh | None:
     """The mesh of ``entry`` when it was read from ``path`` as it is now, by the code of
     source key ``key`` (:func:`termshade.jit.source_key`), else None."""
+    entry = os.fspath(entry)
     kept = read_arrays(entry)
     if kept is None:
         return None  # missing, short or foreign
@@ -293,7 +302,7 @@ def _material(fields: dict) -> dict:
     return {**fields, "color": tuple(fields["color"])}
 
 
-def store(where: Path, name: str, path: str, mesh: Mesh, read_at: float, key: str = "") -> bool:
+def store(where: PathName, name: str, path: str, mesh: Mesh, read_at: float, key: str = "") -> bool:
     """Keep ``mesh``, read from ``path`` at ``read_at`` (``time.time()``) by the code of
     source key ``key``, as the entry ``name`` of the folder ``where``; False when it is
     not kept (too large, or a file it was read from changed less than :data:`SETTLED`
@@ -314,9 +323,10 @@ def store(where: Path, name: str, path: str, mesh: Mesh, read_at: float, key: st
         "warnings": list(mesh.warnings),
         "materials": [_fields(m) for m in mesh.materials],
     }
-    where.mkdir(parents=True, exist_ok=True)
-    write_arrays(where / name, meta, arrays)
-    _ORIGIN[mesh] = (where / name, _token(key, stamps[0][1]))
+    entry = os.path.join(where, name)
+    os.makedirs(where, exist_ok=True)
+    write_arrays(entry, meta, arrays)
+    _ORIGIN[mesh] = (entry, _token(key, stamps[0][1]))
     trim(where)
     return True
 
@@ -329,10 +339,11 @@ def adopt(copy: Mesh, mesh: Mesh) -> Mesh:
     return copy
 
 
-def _prepared_path(entry: Path, name: str) -> Path:
+def _prepared_path(entry: str, name: str) -> str:
     if not name.isidentifier():
         raise ValueError(f"a prepared table's name is an identifier, got {name!r}")
-    return entry.with_name(f"{entry.stem}.{name}.mesh")
+    folder, file = os.path.split(entry)
+    return os.path.join(folder, f"{os.path.splitext(file)[0]}.{name}.mesh")
 
 
 def prepared(mesh: Mesh, name: str) -> dict[str, np.ndarray] | None:
@@ -408,22 +419,23 @@ def _fields(material: Material) -> dict:
     }
 
 
-def trim(where: Path, total_max: int = TOTAL_MAX) -> None:
+def trim(where: PathName, total_max: int = TOTAL_MAX) -> None:
     """Delete the least recently used entries until the folder holds at most ``total_max``
     bytes."""
-    entries: list[tuple[float, int, Path]] = []
-    for p in where.iterdir():  # kept files, and those of older versions
-        if p.name.startswith(".") or not p.is_file():
-            continue
-        with contextlib.suppress(OSError):
-            st = p.stat()
-            entries.append((st.st_mtime, st.st_size, p))
+    entries: list[tuple[float, int, str]] = []
+    with os.scandir(where) as found:
+        for p in found:  # kept files, and those of older versions
+            if p.name.startswith(".") or not p.is_file():
+                continue
+            with contextlib.suppress(OSError):
+                st = p.stat()
+                entries.append((st.st_mtime, st.st_size, p.path))
     total = sum(size for _, size, _ in entries)
-    for _, size, p in sorted(entries):
+    for _, size, path in sorted(entries):
         if total <= total_max:
             break
         with contextlib.suppress(OSError):
-            p.unlink()
+            os.unlink(path)
             total -= size
 
 

@@ -15,7 +15,6 @@ from __future__ import annotations
 import contextlib
 import os
 from collections.abc import Iterator
-from pathlib import Path
 from typing import Protocol
 
 import numpy as np
@@ -26,17 +25,17 @@ from termshade import speedups
 TABLE_MAX = 1 << 22
 
 
-def folder(env: dict[str, str] | os._Environ[str] = os.environ) -> Path:
+def folder(env: dict[str, str] | os._Environ[str] = os.environ) -> str:
     """``$XDG_CACHE_HOME/termshade/tables/<source key>`` (``~/.cache`` when unset)."""
     from termshade import jit
 
-    return jit.termshade_cache(env) / "tables" / jit.source_key()
+    return os.path.join(jit.cache_home(env), "tables", jit.source_key())
 
 
-def _path(name: str) -> Path:
+def _path(name: str) -> str:
     if not name or any(c not in "abcdefghijklmnopqrstuvwxyz0123456789-._" for c in name.lower()):
         raise ValueError(f"a table name is letters, digits and -._, got {name!r}")
-    return folder() / f"{name}.npy"
+    return os.path.join(folder(), f"{name}.npy")
 
 
 def load(name: str) -> np.ndarray | None:
@@ -54,9 +53,10 @@ def save(name: str, table: np.ndarray) -> bool:
     if table.nbytes > TABLE_MAX:
         return False
     path = _path(name)
-    part = path.with_name(f".{path.name}.{os.getpid()}")
+    where, file = os.path.split(path)
+    part = os.path.join(where, f".{file}.{os.getpid()}")
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
+        os.makedirs(where, exist_ok=True)
         with open(part, "wb") as out:
             np.save(out, table, allow_pickle=False)
         os.replace(part, path)
@@ -65,7 +65,7 @@ def save(name: str, table: np.ndarray) -> bool:
         return False
     finally:
         with contextlib.suppress(OSError):
-            part.unlink()
+            os.unlink(part)
 
 
 class PairCache(Protocol):

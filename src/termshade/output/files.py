@@ -12,7 +12,6 @@ import os
 import stat
 from collections.abc import Iterator
 from contextlib import contextmanager
-from pathlib import Path
 from typing import BinaryIO
 
 import numpy as np
@@ -47,10 +46,12 @@ def atomic_file(path: str | os.PathLike[str]) -> Iterator[BinaryIO]:
         with _told(path), fh:
             yield fh
         return
-    target = Path(path)
-    directory = target.parent if str(target.parent) else Path(".")
+    text = os.fspath(path)
+    target = text.rstrip("/") or text  # as pathlib names it: "out.png/" is out.png
+    directory, name = os.path.split(target)
+    directory = directory or "."
     try:
-        fd, tmp = _new_file(directory, target.name)
+        fd, tmp = _new_file(directory, name)
     except FileNotFoundError:
         raise UsageError("directory does not exist", directory) from None
     except OSError as exc:
@@ -123,14 +124,14 @@ class GifStream:
         self.fh.write(b";")
 
 
-def _new_file(directory: Path, name: str) -> tuple[int, Path]:
+def _new_file(directory: str, name: str) -> tuple[int, str]:
     """A file of a new name ``.NAME.XXXXXXXX.tmp`` in ``directory``, created (``O_EXCL``:
     never one that exists) with the mode a new file gets, 0666 less the umask; as
     ``tempfile.mkstemp`` does, without importing tempfile (and with it shutil, bz2,
     lzma and random: 10 ms of a new process)."""
     flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0)
     for _ in range(100):
-        tmp = directory / f".{name}.{os.urandom(4).hex()}.tmp"
+        tmp = os.path.join(directory, f".{name}.{os.urandom(4).hex()}.tmp")
         try:
             return os.open(tmp, flags, 0o666), tmp
         except FileExistsError:

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import os
 from dataclasses import replace
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -368,6 +367,16 @@ def present(frame: Frame, target: Target, mode: str = "shade") -> bytes:
     raise ValueError(f"a {target.kind} target takes a stream of frames, not one")
 
 
+def suffix_of(path: str | os.PathLike[str]) -> str:
+    """``pathlib.PurePath(path).suffix`` without pathlib (6-8 ms of imports): the last
+    name's final ``.xxx``, "" for none, for a name that ends in a dot or starts with its
+    only dot; trailing slashes do not count."""
+    text = os.fspath(path).rstrip("/")
+    name = text.rpartition("/")[2]
+    at = name.rfind(".")
+    return name[at:] if 0 < at < len(name) - 1 else ""
+
+
 def file_kind(path: str | os.PathLike[str], known: tuple[str, ...]) -> str:
     """The kind of output a file name asks for, by its suffix (``.png`` -> ``png``).
 
@@ -376,7 +385,7 @@ def file_kind(path: str | os.PathLike[str], known: tuple[str, ...]) -> str:
     UsageError
         ``unknown output format '.x' (known: ...)`` when the suffix is not in ``known``.
     """
-    suffix = Path(path).suffix.lower()
+    suffix = suffix_of(path).lower()
     if suffix not in known:
         shown = f"'{suffix}'" if suffix else "(none)"
         raise UsageError(f"unknown output format {shown} (known: {', '.join(known)})", path)
