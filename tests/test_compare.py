@@ -11,6 +11,7 @@ from PIL import Image
 
 import termshade
 from termshade import cli, compare
+from termshade.output.present import render_for, to_cells
 from termshade.output.present import rgba8 as to_rgba8
 
 
@@ -157,3 +158,30 @@ def test_viewer_keys_compare_explain_terms_overlays():
     plain = compose(scene, st, 60, 20, display).text()
     st_o = handle_key(st, "o")
     assert st_o.show == "normals" and compose(scene, st_o, 60, 20, display).text() != plain
+
+
+def test_a_wide_model_gets_two_bands_of_larger_panels():
+    from termshade.compare import _picture_size, panel_grid, panel_layout
+    from termshade.output.present import Target
+
+    target = Target(kind="lines", glyphs="half", depth=0, cols=160, rows=48)
+    wide, tall = termshade.make_scene("teapot"), termshade.make_scene("prism")
+    layout = panel_layout(wide, "shading", target)
+    assert (layout.bands, layout.across) == (2, 2)
+    one, two = (
+        _picture_size(wide, replace(target, cols=c, rows=r))
+        for c, r in (panel_grid(3, 160, 48, 1), panel_grid(3, 160, 48, 2))
+    )
+    assert two > 1.3 * one  # the teapot 3 across: 52 columns, its height to spare
+    assert layout.height <= 48 and layout.place(2) == (layout.rows + 1, 0)
+    # the lecture's prism is tall: three across, one band
+    assert panel_layout(tall, "shading", target).bands == 1
+    # every panel is the render of its scene at the panel's size, where the layout puts it
+    cells = compare.compare_cells(wide, "shading", target)
+    panel = replace(target, cols=layout.cols, rows=layout.rows)
+    for i, (label, s) in enumerate(compare.panel_scenes(wide, "shading")):
+        row, col = layout.place(i)
+        alone = to_cells(render_for(s, panel, 0.0), panel, s.settings.mode)
+        got = cells.chars[row + 1 : row + 1 + layout.rows, col : col + layout.cols]
+        assert (got == alone.chars).all(), label
+        assert label in "".join(map(chr, cells.chars[row]))

@@ -101,9 +101,12 @@ def test_compare_in_pixels_keeps_labels_as_text(scene):
     v = viewer(scene, compare="shading")
     shown = compose_screen(scene, v.state, 62, 12, v.display)
     assert shown.image is not None and shown.image.shape == (11 * 8, 62 * 4, 4)
-    top = "".join(chr(c) for c in shown.cells.chars[0])
-    assert "flat" in top.lower() and "phong" in top.lower()
-    assert not shown.image[:8].any()  # the labels' row is transparent
+    rows = ["".join(chr(c) for c in row).lower() for row in shown.cells.chars]
+    assert "flat" in rows[0] and "gouraud" in rows[0]  # 62 x 11 cells: two bands
+    second = next(k for k, row in enumerate(rows) if "phong" in row)  # (then the status)
+    assert 0 < second < len(rows) - 1
+    for k in (0, second):  # the labels' rows are transparent
+        assert not shown.image[8 * k : 8 * (k + 1)].any()
     assert shown.image[8:, :, 3].any()
 
 

@@ -12,9 +12,10 @@ the panels out of the composite and compare). In the PNG the panels stand
 side by side, :data:`GAP` pixels apart, under a :data:`LABEL_HEIGHT`-pixel
 strip with each panel's label; :func:`panel_boxes` says where each is.
 
-On the terminal the panels share the screen's width, each labelled in the
-top row (:func:`compare_cells`); ``termshade compare`` there is the viewer in
-its compare mode (``ViewState.compare``), the light orbiting in all panels at
+On the terminal the panels share the screen, in one band or two (two when that
+draws the pictures larger: a wide model, the four ``terms``), each labelled on the
+row above it (:func:`panel_layout`, :func:`compare_cells`); ``termshade compare``
+there is the viewer in its compare mode (``ViewState.compare``), the light orbiting in all panels at
 once. When standard output is not a terminal one frame is printed.
 
 The built-in ``prism`` (the lecture's cylinder) gets a teaching default when
@@ -27,7 +28,7 @@ orbits, and the Phong highlight moves smoothly.
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -158,22 +159,62 @@ def _put(cells: Cells, row: int, col: int, text: str, width: int) -> None:
         cells.has_bg[row, col + k] = False
 
 
-def panel_grid(n: int, cols: int, rows: int) -> tuple[int, int]:
+def panel_grid(n: int, cols: int, rows: int, bands: int = 1) -> tuple[int, int]:
     """(columns, rows) of each of ``n`` panels on a screen of ``cols`` x ``rows``
-    cells at most: a row for the labels, one blank column between panels."""
-    return max((cols - (n - 1)) // n, 1), max(rows - 1, 1)
+    cells at most, in ``bands`` bands of ``ceil(n / bands)`` panels: a row for the
+    labels above each band, one blank column between panels."""
+    across = -(-n // bands)
+    return max((cols - (across - 1)) // across, 1), max(rows // bands - 1, 1)
 
 
-def panel_layout(scene: Scene, what: str, target: Target) -> tuple[int, int, int]:
-    """(columns, rows, label row) of the panels on ``target``'s cells: as many rows as
-    the framed picture needs (:func:`~termshade.output.present.fitted_rows`, at most
-    :func:`panel_grid`'s), the labels on the row above them, the whole block centred in
-    the screen's height (its top row when it fills the screen)."""
+class PanelLayout(NamedTuple):
+    """Where the panels go on the screen: each ``cols`` x ``rows`` cells, ``across``
+    to a band, one blank column between them; band ``b``'s labels on row ``top + b *
+    (rows + 1)``, its pictures on the rows below."""
+
+    cols: int
+    rows: int
+    across: int
+    top: int
+    bands: int
+
+    def place(self, i: int) -> tuple[int, int]:
+        """(label row, first column) of panel ``i``."""
+        band, k = divmod(i, self.across)
+        return self.top + band * (self.rows + 1), k * (self.cols + 1)
+
+    @property
+    def height(self) -> int:
+        """Rows of the labels and pictures together."""
+        return self.bands * (self.rows + 1)
+
+
+def panel_layout(scene: Scene, what: str, target: Target) -> PanelLayout:
+    """The panels on ``target``'s cells (:class:`PanelLayout`): in one band, or in two
+    when that draws the framed pictures larger; as many rows as the framed picture needs
+    (:func:`~termshade.output.present.fitted_rows`, at most :func:`panel_grid`'s), the
+    block centred in the screen's height (from its top row when it fills the screen)."""
     scenes = panel_scenes(scene, what)
-    pcols, prow = panel_grid(len(scenes), target.cols, target.rows)
+    n = len(scenes)
+    best: tuple[float, int, int, int] | None = None
+    for bands in (1, 2) if n > 1 else (1,):
+        pcols, prow = panel_grid(n, target.cols, target.rows, bands)
+        size = _picture_size(scenes[0][1], replace(target, cols=pcols, rows=prow, shows=()))
+        if best is None or size > best[0] * 1.05:  # two bands only when clearly larger
+            best = (size, bands, pcols, prow)
+    _, bands, pcols, prow = best  # type: ignore[misc]
     panel = replace(target, cols=pcols, rows=prow, shows=())
     need = min(fitted_rows(scenes[0][1], panel).rows, prow)
-    return pcols, need, max((target.rows - 1 - need) // 2, 0)
+    top = max((target.rows - bands * (need + 1)) // 2, 0)
+    return PanelLayout(pcols, need, -(-n // bands), top, bands)
+
+
+def _picture_size(scene: Scene, panel: Target) -> float:
+    """How large the framed picture of ``scene`` comes out on ``panel`` (its cells):
+    its width in columns when the width binds, less by the height's share when the
+    height binds (the rows it would need at that width, :func:`fitted_rows`)."""
+    unbound = fitted_rows(scene, replace(panel, rows=8 * panel.rows)).rows
+    return panel.cols * min(1.0, panel.rows / max(unbound, 1))
 
 
 def compare_labels(scene: Scene, what: str, target: Target) -> Cells:
@@ -181,13 +222,14 @@ def compare_labels(scene: Scene, what: str, target: Target) -> Cells:
     label, centred above it (:func:`panel_layout`)."""
     scenes = panel_scenes(scene, what)
     cols = target.cols
-    pcols, _, top = panel_layout(scene, what, target)
+    layout = panel_layout(scene, what, target)
+    pcols = layout.cols
     out = Cells.blank(target.rows, cols)
     for i, (label, _) in enumerate(scenes):
-        x0 = i * (pcols + 1)
-        if x0 >= cols:
+        row, x0 = layout.place(i)
+        if x0 >= cols or row >= target.rows:
             break
-        _put(out, top, x0 + max((pcols - len(label)) // 2, 0), label, min(x0 + pcols, cols) - x0)
+        _put(out, row, x0 + max((pcols - len(label)) // 2, 0), label, min(x0 + pcols, cols) - x0)
     return out
 
 
@@ -196,17 +238,19 @@ def compare_cells(scene: Scene, what: str, target: Target, *, time: float = 0.0)
     :func:`panel_layout`, one blank column between them, each drawn as ``target`` says."""
     scenes = panel_scenes(scene, what)
     cols = target.cols
-    pcols, prow, top = panel_layout(scene, what, target)
+    layout = panel_layout(scene, what, target)
+    pcols, prow = layout.cols, layout.rows
     panel = replace(target, cols=pcols, rows=prow, shows=())
     out = compare_labels(scene, what, target)
     for i, (_, s) in enumerate(scenes):
-        x0 = i * (pcols + 1)
-        if x0 >= cols:
+        row, x0 = layout.place(i)
+        if x0 >= cols or row + 1 >= target.rows:
             break
         c = to_cells(render_for(s, panel, time), panel, s.settings.mode)
-        x1 = min(x0 + pcols, cols)
+        x1, y1 = min(x0 + pcols, cols), min(row + 1 + prow, target.rows)
         for name in ("chars", "fg", "bg", "has_fg", "has_bg"):
-            getattr(out, name)[top + 1 : top + 1 + prow, x0:x1] = getattr(c, name)[:, : x1 - x0]
+            part = getattr(c, name)[: y1 - row - 1, : x1 - x0]
+            getattr(out, name)[row + 1 : y1, x0:x1] = part
     return out
 
 
@@ -222,16 +266,17 @@ def compare_image(scene: Scene, what: str, target: Target, *, time: float = 0.0)
     """
     scenes = panel_scenes(scene, what)
     cols, rows = target.cols, target.rows
-    pcols, prow, top = panel_layout(scene, what, target)
+    layout = panel_layout(scene, what, target)
+    pcols, prow = layout.cols, layout.rows
     cw, ch = target.width // cols, target.height // rows
     panel = replace(target, width=pcols * cw, height=prow * ch, cols=pcols, rows=prow, shows=())
     out = np.zeros((target.height, target.width, 4), np.uint8)
-    y0 = (top + 1) * ch
     for i, (_, s) in enumerate(scenes):
-        x0 = i * (pcols + 1) * cw
-        if x0 >= target.width:
+        row, col = layout.place(i)
+        x0, y0 = col * cw, (row + 1) * ch
+        if x0 >= target.width or y0 >= target.height:
             break
         frame = render_for(s, panel, time)
-        x1 = min(x0 + frame.width, target.width)
-        out[y0 : y0 + frame.height, x0:x1] = rgba8(frame.color, frame.mask)[:, : x1 - x0]
+        x1, y1 = min(x0 + frame.width, target.width), min(y0 + frame.height, target.height)
+        out[y0:y1, x0:x1] = rgba8(frame.color, frame.mask)[: y1 - y0, : x1 - x0]
     return out

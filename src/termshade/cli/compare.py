@@ -58,8 +58,8 @@ def run(args: argparse.Namespace) -> int:
         )
     cols, rows = text_size(args, sys.stdout)
     target = lines_target(args, choice.depth, cols, rows)
-    if not args.rows:  # the labels' row and the rows the panels need, as render prints
-        target = replace(target, rows=1 + compare.panel_layout(scene, args.what, target)[1])
+    if not args.rows:  # the labels' rows and the rows the panels need, as render prints
+        target = replace(target, rows=compare.panel_layout(scene, args.what, target).height)
     cells = compare.compare_cells(scene, args.what, target, time=args.time)
     write_stdout(present_cells(cells, target))
     return 0
