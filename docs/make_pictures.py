@@ -76,9 +76,7 @@ def main() -> None:
         DOCS / "compare_prism_later.png", compare.compare_png(prism, "shading", 240, 200, time=0.7)
     )
     atomic_write(DOCS / "compare_terms.png", compare.compare_png(teapot, "terms", 200, 160))
-    cube = termshade.make_scene(
-        "cube", settings={"shading": "flat"}, model={"rotate": [20.0, 35.0, 0.0]}
-    )
+    cube = termshade.make_scene("cube", settings={"shading": "flat"})  # as the README's command
     frame = overlays.render_with(cube, 400, 300, ["normals", "light"])
     atomic_write(DOCS / "normals_cube.png", opaque_png(frame))
     record.record(teapot, DOCS / "orbit.gif", frames=32, size=(200, 150))

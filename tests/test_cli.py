@@ -271,6 +271,11 @@ def test_every_bad_file_is_a_clean_error():
         ),
         ("tux.ob", "tux.ob: no such file"),
         (".", ".: is a directory"),
+        (  # no far-fetched guess (a trial's "did you mean torus?")
+            "bogus",
+            "bogus: no such file or built-in model (built-ins: cube, prism, sphere, torus, "
+            "teapot, tux, triangle)",
+        ),
     ],
 )
 def test_missing_models_say_what_is_missing(model, message, tmp_path):

@@ -146,7 +146,9 @@ def test_help_shows_defaults_and_the_viewer(capsys):
     assert "termshade MODEL" in top and "q (quit)" in top
     with pytest.raises(SystemExit):
         main("render", "--help")
-    text = " ".join(capsys.readouterr().out.split())
+    out = capsys.readouterr().out
+    assert out.startswith("usage: termshade render [-h]")  # not the top usage's words
+    text = " ".join(out.split())
     for default in (
         "default: the scene's, 640x480",
         "default 180",

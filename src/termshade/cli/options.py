@@ -572,7 +572,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
         epilog=EPILOG,
     )
     parser.add_argument("--version", action="version", version=f"termshade {__version__}")
-    sub = parser.add_subparsers(dest="command", parser_class=Parser)
+    sub = parser.add_subparsers(dest="command", parser_class=Parser, prog="termshade")
     adders = dict(
         zip(
             COMMANDS, (_add_render, _add_view, _add_compare, _add_explain, _add_record), strict=True

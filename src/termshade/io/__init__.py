@@ -109,6 +109,6 @@ def _not_found(path: str) -> str:
         return "no such file"
     import difflib
 
-    close = difflib.get_close_matches(path, BUILTIN_NAMES, n=1)
+    close = difflib.get_close_matches(path, BUILTIN_NAMES, n=1, cutoff=0.7)
     hint = f"; did you mean {close[0]}?" if close else ""
     return f"no such file or built-in model (built-ins: {', '.join(BUILTIN_NAMES)}){hint}"
