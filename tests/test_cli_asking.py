@@ -101,3 +101,14 @@ def test_asking_needs_no_numpy():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_a_missing_model_is_told_before_the_viewer_asks(monkeypatch, tmp_path):
+    from termshade.errors import MeshError
+
+    monkeypatch.setattr(graphics, "detect", lambda *a, **k: pytest.fail("asked"))
+    with (
+        pytest.raises(MeshError, match="no such file"),
+        asking.started(parsed("view", str(tmp_path / "none.obj"))),
+    ):
+        pytest.fail("the command ran")

@@ -439,3 +439,14 @@ def test_a_png_sequence_needs_file_names(tmp_path, capsys):
         record(make_scene("cube"), "-", frames=2, kind="png")
     assert main("record", "cube", "-o", "-", "--format", "png") == 2
     assert "invalid choice: 'png'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name", ["x.png", "./x.png", "x.png/", "x.png/.", "d/../x.png"])
+def test_output_names_are_read_as_pathlib_reads_them(name, tmp_path, monkeypatch):
+    """The PNG's temporary file and its suffix come from the name as pathlib would read
+    it (termshade no longer imports pathlib for them)."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "d").mkdir()
+    assert main("render", "cube", "--size", "8x6", "-o", name) == 0
+    assert (tmp_path / "x.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d", "x.png"]  # no temporary left

@@ -198,30 +198,30 @@ def test_unlit_modes_in_a_palette_are_one_colour_not_a_pattern(mode, depth):
 
 
 @pytest.mark.parametrize(
-    "name",
+    "name, suffix",
     [
-        "x.png",
-        "x.PNG",
-        "a/b.c/d",
-        "a/b.c/d.ans",
-        ".png",
-        "a.",
-        "a..png",
-        "dir/x.png/",
-        "x.tar.gz",
-        "/",
-        "",
-        "./x.npy",
-        "a//b.six",
-        "..",
-        "x/..",
-        ".hidden.txt",
-        "a.b/",
+        ("x.png", ".png"),
+        ("x.PNG", ".PNG"),
+        ("a/b.c/d", ""),
+        ("a/b.c/d.ans", ".ans"),
+        (".png", ""),
+        ("a.", ""),  # (Python 3.14's pathlib says ".")
+        ("a..png", ".png"),
+        ("dir/x.png/", ".png"),
+        ("x.png/.", ".png"),
+        ("x.tar.gz", ".gz"),
+        ("/", ""),
+        ("", ""),
+        ("./x.npy", ".npy"),
+        ("a//b.six", ".six"),
+        ("..", ""),
+        ("x/..", ""),
+        (".hidden.txt", ".txt"),
+        ("a.b/", ".b"),
     ],
 )
-def test_suffix_of_is_pathlibs_suffix(name):
-    from pathlib import PurePath
-
+def test_suffix_of_is_pathlibs_suffix(name, suffix):
+    """PurePath(name).suffix of Python 3.11-3.13, without importing pathlib."""
     from termshade.output.present import suffix_of
 
-    assert suffix_of(name) == PurePath(name).suffix
+    assert suffix_of(name) == suffix

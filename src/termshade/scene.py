@@ -64,7 +64,9 @@ y its spout turned away behind the body)."""
 
 def model_rotate(spec: ModelSpec) -> Vec3:
     """The rotation of ``spec``'s model in degrees about x, y, z: ``spec.rotate``, else the
-    built-in's own view (:data:`VIEWS`), else :data:`DEFAULT_ROTATE`."""
+    built-in's own view (:data:`VIEWS`, by ``spec.source``: a scene given another mesh
+    by hand keeps its source's view unless it sets ``rotate``), else
+    :data:`DEFAULT_ROTATE`."""
     if spec.rotate is not None:
         return spec.rotate
     return VIEWS.get(spec.source, DEFAULT_ROTATE)

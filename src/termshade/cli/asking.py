@@ -27,7 +27,14 @@ if TYPE_CHECKING:
 
 
 def view_question(args: argparse.Namespace) -> Callable[[], Pixels] | None:
-    """The viewer asks for the pixel protocol and, unless a depth is given, direct colour."""
+    """The viewer asks for the pixel protocol and, unless a depth is given, direct colour;
+    a model that is not there is the error to tell first, before anything is asked
+    (``termshade MODEL`` has imported the readers already to tell a model from a
+    mistyped command)."""
+    if args.command == "view" and args.model and args.model != "-":
+        from termshade.io import check_source
+
+        check_source(args.model)
     from termshade.graphics import asks_colour, detect
 
     ask = asks_colour(args.color_depth, args.color, os.environ)

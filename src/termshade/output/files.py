@@ -30,6 +30,14 @@ def is_regular(path: str | os.PathLike[str]) -> bool:
         return False
 
 
+def trimmed(path: str) -> str:
+    """``path`` without trailing slashes and ``/.`` (``out.png/.`` is ``out.png``, as
+    pathlib reads it); ``/`` stays."""
+    while len(path) > 1 and path.endswith(("/", "/.")):
+        path = path[:-1] if path.endswith("/") else path[:-2]
+    return path
+
+
 @contextmanager
 def atomic_file(path: str | os.PathLike[str]) -> Iterator[BinaryIO]:
     """A binary file to write ``path`` with, in pieces: a temporary file in the same
@@ -46,8 +54,7 @@ def atomic_file(path: str | os.PathLike[str]) -> Iterator[BinaryIO]:
         with _told(path), fh:
             yield fh
         return
-    text = os.fspath(path)
-    target = text.rstrip("/") or text  # as pathlib names it: "out.png/" is out.png
+    target = trimmed(os.fspath(path))  # as pathlib names it: "out.png/" is out.png
     directory, name = os.path.split(target)
     directory = directory or "."
     try:

@@ -30,7 +30,7 @@ from termshade.scene import Scene
 
 from .cells import RAMP_10, RAMP_70, Cells, snapped, to_rgb8
 from .color import TRUECOLOR
-from .files import atomic_write, npy_bytes, png_bytes
+from .files import atomic_write, npy_bytes, png_bytes, trimmed
 from .kinds import GLYPH_NAMES, PROTOCOLS, REGISTERS
 
 if TYPE_CHECKING:  # the encoders are imported where a target needs them (a PNG: none)
@@ -368,11 +368,10 @@ def present(frame: Frame, target: Target, mode: str = "shade") -> bytes:
 
 
 def suffix_of(path: str | os.PathLike[str]) -> str:
-    """``pathlib.PurePath(path).suffix`` without pathlib (6-8 ms of imports): the last
-    name's final ``.xxx``, "" for none, for a name that ends in a dot or starts with its
-    only dot; trailing slashes do not count."""
-    text = os.fspath(path).rstrip("/")
-    name = text.rpartition("/")[2]
+    """``pathlib.PurePath(path).suffix`` of Python 3.11-3.13 without pathlib (6-8 ms of
+    imports): the last name's final ``.xxx``; "" for none, for a name that ends in a dot
+    or starts with its only dot; trailing slashes and ``/.`` do not count."""
+    name = trimmed(os.fspath(path)).rpartition("/")[2]
     at = name.rfind(".")
     return name[at:] if 0 < at < len(name) - 1 else ""
 
