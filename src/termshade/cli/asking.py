@@ -41,11 +41,14 @@ def view_question(args: argparse.Namespace) -> Callable[[], Pixels] | None:
     return lambda: detect(args.pixels, os.environ, 0, 1, colour=ask)
 
 
+def to_terminal(args: argparse.Namespace) -> bool:
+    """Whether ``render`` draws its frame on the terminal (no ``-o`` file, no ``--format``)."""
+    return args.output in (None, "-") and not args.format
+
+
 def render_question(args: argparse.Namespace) -> Callable[[], Pixels] | None:
-    """``render`` asks only for a frame to the terminal (no ``-o`` file, no ``--format``)."""
-    if args.output not in (None, "-") or args.format:
-        return None
-    return view_question(args)
+    """``render`` asks only for a frame to the terminal (:func:`to_terminal`)."""
+    return view_question(args) if to_terminal(args) else None
 
 
 QUESTIONS: dict[str, Callable[[argparse.Namespace], Callable[[], Pixels] | None]] = {
@@ -121,4 +124,12 @@ def answer(args: argparse.Namespace) -> Pixels:
     return question()
 
 
-__all__ = ["QUESTIONS", "Asking", "answer", "render_question", "started", "view_question"]
+__all__ = [
+    "QUESTIONS",
+    "Asking",
+    "answer",
+    "render_question",
+    "started",
+    "to_terminal",
+    "view_question",
+]

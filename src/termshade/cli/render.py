@@ -30,13 +30,8 @@ from termshade.output.present import (
 from termshade.pipeline import Frame
 from termshade.scene import Scene
 
-from .common import (
-    color_choice,
-    lines_target,
-    loaded_scene,
-    text_size,
-    write_stdout,
-)
+from .asking import answer, to_terminal
+from .common import color_choice, lines_target, loaded_scene, text_size, write_stdout
 from .heap import frame_ahead
 
 if TYPE_CHECKING:  # the terminal's questions: imported for a terminal only (a PNG: never)
@@ -64,22 +59,14 @@ def output_kind(args: argparse.Namespace) -> str:
     return SUFFIXES.get("." + kind, kind)
 
 
-def scene_and_pixels(args: argparse.Namespace, kind: str) -> tuple[Scene, Pixels | None]:
-    """The scene and :func:`terminal_pixels` (for a frame to the terminal, asked since
-    the command line was read, :mod:`.asking`)."""
-    scene = loaded_scene(args)
-    return scene, terminal_pixels(args, kind)
-
-
-def terminal_pixels(args: argparse.Namespace, kind: str) -> Pixels | None:
-    """The pixel protocol of a frame for the terminal (``lines`` without ``-o``), None
-    for a file; sets ``args.color_depth`` to truecolor when the terminal says it has
-    direct colour and neither ``--color-depth`` nor ``COLORTERM`` says a depth."""
-    if kind != "lines" or args.output not in (None, "-") or args.format:
+def terminal_pixels(args: argparse.Namespace) -> Pixels | None:
+    """The pixel protocol of a frame for the terminal (:func:`.asking.to_terminal`; asked
+    since the command line was read), None for a file; sets ``args.color_depth`` to
+    truecolor when the terminal says it has direct colour and neither ``--color-depth``
+    nor ``COLORTERM`` says a depth."""
+    if not to_terminal(args):
         return None
     from termshade.graphics import asks_colour, dropped_note
-
-    from .asking import answer
 
     found = answer(args)
     if asks_colour(args.color_depth, args.color, os.environ) and found.rgb:
@@ -91,7 +78,8 @@ def terminal_pixels(args: argparse.Namespace, kind: str) -> Pixels | None:
 
 def run(args: argparse.Namespace) -> int:
     kind = output_kind(args)
-    scene, pixels = scene_and_pixels(args, kind)
+    scene = loaded_scene(args)
+    pixels = terminal_pixels(args)
     if pixels is not None and pixels.protocol:
         target = pixel_target(scene, args, pixels)
     else:

@@ -4,15 +4,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import TYPE_CHECKING
 
 from termshade.output.present import RAMPS
-from termshade.scene import Scene
 from termshade.terminal import require_tty
 from termshade.viewer import DEFAULT_TOLERANCE, run_viewer
-
-if TYPE_CHECKING:
-    from termshade.graphics import Pixels
 
 from .asking import answer
 from .common import loaded_scene
@@ -27,12 +22,10 @@ def descriptor(stream: object) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.model and args.model != "-":  # a mistyped model is the error to tell first
-        from termshade.io import check_source
-
-        check_source(args.model)
+    # a mistyped model was told before the terminal was asked (asking.view_question)
     require_tty(descriptor(sys.stdin), descriptor(sys.stdout))
-    scene, found = scene_and_terminal(args)
+    scene = loaded_scene(args)
+    found = answer(args)  # asked since the command line was read (.asking)
     if found.dropped:  # on the screen the viewer leaves, read when it ends
         from termshade.graphics import dropped_note
 
@@ -51,10 +44,3 @@ def run(args: argparse.Namespace) -> int:
         pixels=args.pixels,
         found=found,
     )
-
-
-def scene_and_terminal(args: argparse.Namespace) -> tuple[Scene, Pixels]:
-    """The scene, and what the terminal can show (asked since the command line was
-    read, :mod:`.asking`)."""
-    scene = loaded_scene(args)
-    return scene, answer(args)
