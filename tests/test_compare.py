@@ -161,7 +161,7 @@ def test_viewer_keys_compare_explain_terms_overlays():
 
 
 def test_a_wide_model_gets_two_bands_of_larger_panels():
-    from termshade.compare import _picture_size, panel_grid, panel_layout
+    from termshade.compare import _picture_fit, panel_grid, panel_layout
     from termshade.output.present import Target
 
     target = Target(kind="lines", glyphs="half", depth=0, cols=160, rows=48)
@@ -169,7 +169,7 @@ def test_a_wide_model_gets_two_bands_of_larger_panels():
     layout = panel_layout(wide, "shading", target)
     assert (layout.bands, layout.across) == (2, 2)
     one, two = (
-        _picture_size(wide, replace(target, cols=c, rows=r))
+        _picture_fit(wide, replace(target, cols=c, rows=r))[0]
         for c, r in (panel_grid(3, 160, 48, 1), panel_grid(3, 160, 48, 2))
     )
     assert two > 1.3 * one  # the teapot 3 across: 52 columns, its height to spare

@@ -15,8 +15,8 @@ strip with each panel's label; :func:`panel_boxes` says where each is.
 On the terminal the panels share the screen, in one band or two (two when that
 draws the pictures larger: a wide model, the four ``terms``), each labelled on the
 row above it (:func:`panel_layout`, :func:`compare_cells`); ``termshade compare``
-there is the viewer in its compare mode (``ViewState.compare``), the light orbiting in all panels at
-once. When standard output is not a terminal one frame is printed.
+there is the viewer in its compare mode (``ViewState.compare``), the light orbiting in
+all panels at once. When standard output is not a terminal one frame is printed.
 
 The built-in ``prism`` (the lecture's cylinder) gets a teaching default when
 the user sets no light and no exponent (:func:`teaching_defaults`): one point
@@ -199,31 +199,32 @@ def panel_layout(scene: Scene, what: str, target: Target) -> PanelLayout:
     best: tuple[float, int, int, int] | None = None
     for bands in (1, 2) if n > 1 else (1,):
         pcols, prow = panel_grid(n, target.cols, target.rows, bands)
-        size = _picture_size(scenes[0][1], replace(target, cols=pcols, rows=prow, shows=()))
+        size, need = _picture_fit(scenes[0][1], replace(target, cols=pcols, rows=prow, shows=()))
         if best is None or size > best[0] * 1.05:  # two bands only when clearly larger
-            best = (size, bands, pcols, prow)
-    _, bands, pcols, prow = best  # type: ignore[misc]
-    panel = replace(target, cols=pcols, rows=prow, shows=())
-    need = min(fitted_rows(scenes[0][1], panel).rows, prow)
+            best = (size, bands, pcols, need)
+    _, bands, pcols, need = best  # type: ignore[misc]
     top = max((target.rows - bands * (need + 1)) // 2, 0)
     return PanelLayout(pcols, need, -(-n // bands), top, bands)
 
 
-def _picture_size(scene: Scene, panel: Target) -> float:
-    """How large the framed picture of ``scene`` comes out on ``panel`` (its cells):
-    its width in columns when the width binds, less by the height's share when the
-    height binds (the rows it would need at that width, :func:`fitted_rows`)."""
+def _picture_fit(scene: Scene, panel: Target) -> tuple[float, int]:
+    """How large the framed picture of ``scene`` comes out on ``panel`` (its cells), and
+    the rows of ``panel`` it needs: its width in columns when the width binds, less by
+    the height's share when the height binds (the rows it would need at that width,
+    :func:`fitted_rows`, which also gives the rows when they fit)."""
     unbound = fitted_rows(scene, replace(panel, rows=8 * panel.rows)).rows
-    return panel.cols * min(1.0, panel.rows / max(unbound, 1))
+    return panel.cols * min(1.0, panel.rows / max(unbound, 1)), min(unbound, panel.rows)
 
 
 def compare_labels(scene: Scene, what: str, target: Target) -> Cells:
     """A blank screen of ``target.cols`` x ``target.rows`` cells with each panel's
     label, centred above it (:func:`panel_layout`)."""
-    scenes = panel_scenes(scene, what)
-    cols = target.cols
-    layout = panel_layout(scene, what, target)
-    pcols = layout.cols
+    return _labels(panel_scenes(scene, what), panel_layout(scene, what, target), target)
+
+
+def _labels(scenes: list[tuple[str, Scene]], layout: PanelLayout, target: Target) -> Cells:
+    """:func:`compare_labels` of the panels ``scenes`` laid out by ``layout``."""
+    cols, pcols = target.cols, layout.cols
     out = Cells.blank(target.rows, cols)
     for i, (label, _) in enumerate(scenes):
         row, x0 = layout.place(i)
@@ -241,7 +242,7 @@ def compare_cells(scene: Scene, what: str, target: Target, *, time: float = 0.0)
     layout = panel_layout(scene, what, target)
     pcols, prow = layout.cols, layout.rows
     panel = replace(target, cols=pcols, rows=prow, shows=())
-    out = compare_labels(scene, what, target)
+    out = _labels(scenes, layout, target)
     for i, (_, s) in enumerate(scenes):
         row, x0 = layout.place(i)
         if x0 >= cols or row + 1 >= target.rows:
