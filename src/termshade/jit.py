@@ -158,18 +158,6 @@ def cache_home(env: dict[str, str] | os._Environ[str] = os.environ) -> str:
     return os.path.join(base, "termshade")
 
 
-def termshade_cache(env: dict[str, str] | os._Environ[str] = os.environ) -> Path:
-    """:func:`cache_home` as a :class:`~pathlib.Path`."""
-    from pathlib import Path
-
-    return Path(cache_home(env))
-
-
-def user_cache_root(env: dict[str, str] | os._Environ[str] = os.environ) -> Path:
-    """Where the compiled kernels' folders are: :func:`termshade_cache` / ``numba``."""
-    return termshade_cache(env) / "numba"
-
-
 def _writable(path: str) -> bool:
     """Can files be made in ``path`` (made if missing)? Tried with a file of this
     process, removed at once."""
