@@ -426,14 +426,8 @@ def plan(
         front = front_faces(rm, eye, view, proj.perspective, handed)
         pick = topo.boundary[front[topo.occ_face[topo.boundary]]]
         a, b = topo.feature  # a feature edge is seen when one of its faces is
-        pick = np.concatenate(
-            [
-                pick,
-                np.where(front[topo.occ_face[a]], a, b)[
-                    front[topo.occ_face[a]] | front[topo.occ_face[b]]
-                ],
-            ]
-        )
+        front_a, front_b = front[topo.occ_face[a]], front[topo.occ_face[b]]
+        pick = np.concatenate([pick, np.where(front_a, a, b)[front_a | front_b]])
         seen = np.zeros(lat.n_edges, bool)
         seen[lat.occ_lattice[lat.joined[front[topo.occ_face[lat.joined]]]]] = True
         seen &= facing > GRAZING
